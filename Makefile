@@ -1,0 +1,44 @@
+# csynth: every target sets up its own virtual environment (.venv) on first use.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+CSYNTH := $(VENV)/bin/csynth
+STAMP  := $(VENV)/.installed-test
+BSTAMP := $(VENV)/.installed-bench
+
+.PHONY: test demo bench diagrams schemas clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[test]'
+	touch $@
+
+$(BSTAMP): $(STAMP)
+	$(PY) -m pip install --quiet -e '.[test,bench]'
+	touch $@
+
+## test: the whole test suite
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+## demo: synthesize every shipped example into out/
+demo: $(STAMP)
+	$(CSYNTH) batch examples --out out --report out/report.json --junit out/junit.xml
+	@echo "Mechanisms and diagrams are in out/ (report: out/report.json, JUnit: out/junit.xml)"
+
+## bench: benchmarks against scipy least squares; writes BENCHMARKS.md
+bench: $(BSTAMP)
+	$(PY) benchmarks/run.py
+
+## diagrams: regenerate the README's diagrams of the paper examples
+diagrams: $(STAMP)
+	$(CSYNTH) serial examples/paper-serial.yaml -o docs/paper-serial.mechanism.yaml --svg docs/paper-serial.svg
+	$(CSYNTH) parallel examples/paper-parallel.yaml -o docs/paper-parallel.mechanism.yaml --svg docs/paper-parallel.svg
+
+## schemas: re-export the JSON Schemas in schemas/
+schemas: $(STAMP)
+	$(CSYNTH) schema --out schemas
+
+clean:
+	rm -rf $(VENV) out
