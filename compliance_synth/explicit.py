@@ -1,0 +1,172 @@
+"""Explicit construction choices (``construction:`` in a spec), completed by the sampler.
+
+Role names are the paper's.  Serial (Secs. 5.1, 5.3): lines ``l12``, ``l34``, ``l23`` as
+``{point, direction}``, ``l14`` as ``{direction}`` (it passes through P), point ``J5``.
+Parallel (Sec. 5.2): points ``T12``, ``T34``, ``T23``, line ``l5``, and ``T14`` as ``{x: a}``
+or ``{y: b}`` (where l_t meets that vertical / horizontal line) or ``[x, y]`` (on l_t).
+Fixed components must then be J1/J5 (S1/S5): J5 (S5) *is* the element e5, and l12 passes
+through J1 (T12 lies on S1), which also fixes l14 = J1 P (T14 = S1 ∩ l_t) (Sec. 5.3).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from . import sampler
+from .duality import ElementKind
+from .errors import NoMechanismError, SpecError
+from .screws import twist_at_infinity, twist_from_point, wrench_from_line
+
+__all__ = ["ROLES", "complete_construction", "role_vectors"]
+
+ROLES = {
+    "serial": ("l12", "l34", "l23", "l14", "J5"),
+    "parallel": ("T12", "T34", "T23", "T14", "l5"),
+}
+# role -> (slot in construct(), what the user gives)
+_SERIAL = {"l12": "f12", "l34": "f34", "l23": "f23", "l14": "h", "J5": "e5"}
+_PARALLEL = {"T12": "f12", "T34": "f34", "T23": "f23", "T14": "h", "l5": "e5"}
+# Candidates drawn to complete a partial construction (in rounds, until one is admissible).
+COMPLETION_ROUNDS = (512, 8192)
+
+
+def _line(value, field):
+    if not isinstance(value, dict) or set(value) != {"point", "direction"}:
+        raise SpecError("expected {point: [x, y], direction: [dx, dy]}", field)
+    d = np.asarray(value["direction"], float)
+    if not np.any(d != 0):
+        raise SpecError("direction must be a non-zero vector", field + ".direction")
+    return wrench_from_line(value["point"], d)
+
+
+def _point(value, field):
+    p = np.asarray(value, float)
+    if p.shape != (2,):
+        raise SpecError("expected a point [x, y]", field)
+    return twist_from_point(p)
+
+
+def role_vectors(kind: ElementKind, construction: dict):
+    """Raw-frame vectors of the user's choices: {slot: vector}, slot "f14" for a given T14 point."""
+    table = _SERIAL if kind.mechanism == "serial" else _PARALLEL
+    out = {}
+    for role, value in construction.items():
+        field = f"construction.{role}"
+        if role not in table:
+            raise SpecError(f"unknown construction choice (expected one of {', '.join(table)})", field)
+        if kind.mechanism == "serial":
+            if role == "l14":
+                if not isinstance(value, dict) or set(value) != {"direction"}:
+                    raise SpecError("expected {direction: [dx, dy]} (l14 passes through P)", field)
+                d = np.asarray(value["direction"], float)
+                if not np.any(d != 0):
+                    raise SpecError("direction must be a non-zero vector", field + ".direction")
+                out["h"] = twist_at_infinity(d)
+            elif role == "J5":
+                out["e5"] = _point(value, field)
+            else:
+                out[table[role]] = _line(value, field)
+        else:
+            if role == "l5":
+                out["e5"] = _line(value, field)
+            elif role == "T14":
+                if isinstance(value, dict) and set(value) == {"x"}:
+                    out["h"] = np.array([0.0, 1.0, float(value["x"])])  # the line x = a
+                elif isinstance(value, dict) and set(value) == {"y"}:
+                    out["h"] = np.array([1.0, 0.0, -float(value["y"])])  # the line y = b
+                else:
+                    out["f14"] = _point(value, field)
+            else:
+                out[table[role]] = _point(value, field)
+    return out
+
+
+def _unit(kind, v, co):
+    return kind.unit_co(v) if co else kind.unit(v)
+
+
+def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, errors):
+    """Whitened elements (S, 5, 3), construction items per spec, and whether all was given."""
+    S = M_w.shape[0]
+    roles = {"serial": ("J1", "J5"), "parallel": ("S1", "S5")}[kind.mechanism]
+    for nm in fixed_names:
+        if nm not in roles:
+            raise SpecError(f"with explicit construction choices, fixed components must be "
+                            f"{roles[0]}/{roles[1]} (Section 5.3)", f"fixed.{nm}")
+    raw = role_vectors(kind, construction)
+    first, last = roles
+    lines_word = "l14" if kind.mechanism == "serial" else "T14"
+    if first in fixed_names and ("h" in raw or "f14" in raw):
+        raise SpecError(f"determined by the fixed {first} (Section 5.3); omit it", f"construction.{lines_word}")
+    all_given = all(k in raw for k in ("f12", "f34", "f23", "e5")) and (
+        "h" in raw or "f14" in raw or first in fixed_names)
+    if last in fixed_names and "e5" in raw:
+        pass  # checked below for equality with the fixed element
+    E_out = np.full((S, 5, 3), np.nan)
+    items_out = [None] * S
+    Bco = kind.co_element_map(n)
+    Bel = kind.element_map(n)
+    for s in range(S):
+        if errors[s] is not None:
+            continue
+        given = {}
+        for slot, vec in raw.items():
+            co = slot in ("f12", "f34", "f23", "f14")
+            X = Bco[s] if co else Bel[s]
+            given[slot] = _unit(kind, X @ vec, co)
+        fixed = {}
+        for nm, vec in zip(fixed_names, fw[s]):
+            fixed["e1" if nm == first else "e5"] = vec
+        try:
+            if "e5" in fixed:
+                if "e5" in given:
+                    a, b = given["e5"], fixed["e5"]
+                    if min(np.linalg.norm(a - b), np.linalg.norm(a + b)) > 1e-9:
+                        role = "J5" if kind.mechanism == "serial" else "l5"
+                        raise SpecError(f"contradicts the fixed {last}", f"construction.{role}")
+                given["e5"] = fixed["e5"]
+            if "e1" in fixed and "f12" in given:
+                if abs(np.dot(given["f12"], fixed["e1"])) > 1e-9:
+                    role = "l12" if kind.mechanism == "serial" else "T12"
+                    what = "does not pass through" if kind.mechanism == "serial" else "does not lie on"
+                    raise SpecError(f"{what} the fixed {first} (Section 5.3)", f"construction.{role}")
+            rng = np.random.default_rng(int(seeds[s]))
+            found = False
+            for count in ((1,) if all_given else COMPLETION_ROUNDS):
+                E, v, items, res = sampler.completion_candidates(kind, M_w[s], given, fixed, rng, count)
+                if "f14" in given:
+                    off = np.abs(np.einsum("ni,ni->n", kind.unit(items["p"]), kind.unit_co(items["f14"])))
+                    if all_given and not off[0] <= 1e-9:
+                        raise NoMechanismError("does not lie on l_t (Eq. 66): the equality condition "
+                                               "(Eq. 65) fails", "construction.T14")
+                admissible = np.all(v > 0, axis=-1) & (res < 1e-8)
+                if all_given:
+                    if not admissible[0]:
+                        raise NoMechanismError(_inadmissible(kind, v[0], res[0]), "construction")
+                    pick = 0
+                else:
+                    free_mask = np.array([i not in (0 if "e1" in fixed else -1, 4 if "e5" in fixed else -1)
+                                          for i in range(5)])
+                    sc, deg = sampler.score(kind, kind.unit(E), free_mask)
+                    sc = np.where(admissible & (deg >= sampler.DEGENERACY_MIN), sc, -np.inf)
+                    pick = int(np.argmax(sc))
+                    if not np.isfinite(sc[pick]):
+                        continue
+                E_out[s] = kind.unit(E[pick])
+                items_out[s] = {key: val[pick] for key, val in items.items()}
+                found = True
+                break
+            if not found:
+                raise NoMechanismError(f"no admissible completion of the given construction choices "
+                                       f"in {sum(COMPLETION_ROUNDS)} draws", "construction")
+        except (SpecError, NoMechanismError) as exc:
+            errors[s] = exc
+    return E_out, items_out, all_given
+
+
+def _inadmissible(kind, v, res):
+    if not np.all(np.isfinite(v)) or not res < 1e-8:
+        return ("inadmissible: the chosen lines and points give a singular construction "
+                "(coincident or parallel choices)")
+    prop = "Proposition 1 (Eq. 21)" if kind.mechanism == "serial" else "Proposition 2 (Eq. 24)"
+    bad = ", ".join(f"{kind.names[i]}: {kind.value_name} {v[i]:.4g}" for i in range(5) if not v[i] > 0)
+    return f"inadmissible: {bad} not positive; condition (ii) of {prop} fails"

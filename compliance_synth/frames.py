@@ -1,0 +1,236 @@
+"""The centre of an elastic behaviour, its characteristic length, κ and the whitened frame.
+
+A behaviour is given either as a compliance ``C`` (acting on wrenches) or as a stiffness
+``K = C⁻¹`` (acting on twists), both ``(..., 3, 3)``.  For ``C = [[A, b], [bᵀ, c33]]`` the
+compliance centre is ``r_c = S b / c33`` (Eq. 54); in the centre frame ``C`` is
+``diag(D, c_φ)`` (Eq. 27) with ``D = A − b bᵀ / c33`` and ``c_φ = c33``.  For
+``K = [[D_K, v], [vᵀ, k33]]`` the stiffness centre is ``r_c = −S D_K⁻¹ v`` (Eq. 60), the same
+point, and by block inversion ``D = D_K⁻¹``, ``c_φ = 1 / (k33 − vᵀ D_K⁻¹ v)``.  Only 2×2
+blocks are ever inverted: a raw 3×3 matrix is never inverted before it is normalized.
+
+Definitions (DESIGN.md): characteristic length ``ℓ = sqrt(tr D / c_φ)``; intrinsic condition
+number ``κ = λ_max(D) / λ_min(D)``; the *whitened frame* is the affine map of the plane taking the
+centre to the origin and ``D`` to ``(c_φ/2)·I`` (so ``ℓ = 1`` there).  On twists this map is
+
+    A = [[H, H τ], [0, 0, 1]],   H = sqrt(c_φ/2) · D^(-1/2),   τ = (−y_c, x_c),
+
+points map by ``A`` and lines by ``A⁻ᵀ`` (both keep incidences, so Eq. 8 / Eq. 10 keep their
+values up to the change of scale of each element).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import NumericallySingularError, SpecError
+
+__all__ = [
+    "KAPPA_LIMIT",
+    "SYMMETRY_TOLERANCE",
+    "Normalization",
+    "normalization",
+    "compliance_from_stiffness",
+    "stiffness_from_compliance",
+    "check_behaviour",
+]
+
+# κ beyond which a behaviour is refused as numerically singular.  Measured (README,
+# "Numerical limits"): up to this κ every seeded spec of the population synthesizes and
+# verifies with ε ≤ τ; beyond it the Schur complement D = A − b bᵀ/c33 loses all digits
+# of its small eigenvalue for ordinary frames.
+KAPPA_LIMIT = 1e10
+# DESIGN.md: the spec is accepted when replacing it by its symmetric part changes it by ε ≤ 1e-12.
+SYMMETRY_TOLERANCE = 1e-12
+
+_FORMS = ("compliance", "stiffness")
+
+
+def _sqrtm2(X):
+    """Symmetric square root of SPD 2×2 matrices ``(..., 2, 2)`` in closed form."""
+    a, b, d = X[..., 0, 0], X[..., 0, 1], X[..., 1, 1]
+    s = np.sqrt(np.maximum(a * d - b * b, 0.0))
+    t = np.sqrt(a + d + 2.0 * s)
+    out = np.empty_like(X)
+    out[..., 0, 0] = (a + s) / t
+    out[..., 1, 1] = (d + s) / t
+    out[..., 0, 1] = out[..., 1, 0] = b / t
+    return out
+
+
+def _inv2(X):
+    """Inverse of 2×2 matrices ``(..., 2, 2)``."""
+    a, b, c, d = X[..., 0, 0], X[..., 0, 1], X[..., 1, 0], X[..., 1, 1]
+    det = a * d - b * c
+    out = np.empty_like(X)
+    out[..., 0, 0], out[..., 1, 1] = d / det, a / det
+    out[..., 0, 1], out[..., 1, 0] = -b / det, -c / det
+    return out
+
+
+def _eig2(X):
+    """Eigenvalues (λ_min, λ_max) of symmetric 2×2 matrices, λ_min from the determinant."""
+    a, b, d = X[..., 0, 0], X[..., 0, 1], X[..., 1, 1]
+    half = 0.5 * (a + d)
+    rad = np.hypot(0.5 * (a - d), b)
+    lmax = half + rad
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lmin = np.where(lmax > 0, (a * d - b * b) / lmax, half - rad)
+    return lmin, lmax
+
+
+@dataclass(frozen=True)
+class Normalization:
+    """Centre-frame quantities of a behaviour (all with the behaviour's leading shape).
+
+    Attributes
+    ----------
+    centre : (..., 2)  compliance / stiffness centre (Eqs. 54, 60), length units
+    D : (..., 2, 2)    translational block of C in the centre frame (Eq. 27), length²·compliance
+    c_phi : (...)      principal rotational compliance (Eq. 27), rad/(N·length)
+    ell : (...)        characteristic length sqrt(tr D / c_φ)
+    kappa : (...)      intrinsic condition number λ_max(D)/λ_min(D)
+    lambda_min : (...) λ_min(D) (≤ 0 when the matrix is not positive definite)
+    twist_map : (..., 3, 3)   A, the whitening map on twists (points)
+    twist_map_inv : (..., 3, 3)  A⁻¹
+    """
+
+    centre: np.ndarray
+    D: np.ndarray
+    c_phi: np.ndarray
+    ell: np.ndarray
+    kappa: np.ndarray
+    lambda_min: np.ndarray
+    twist_map: np.ndarray
+    twist_map_inv: np.ndarray
+
+    @property
+    def wrench_map(self):
+        """A⁻ᵀ: the whitening map on wrenches (lines)."""
+        return np.swapaxes(self.twist_map_inv, -1, -2)
+
+    @property
+    def wrench_map_inv(self):
+        """Aᵀ: from whitened wrenches back to the given frame."""
+        return np.swapaxes(self.twist_map, -1, -2)
+
+
+def normalization(M, form: str) -> Normalization:
+    """Centre, D, c_φ, ℓ, κ and the whitened frame of ``M`` given as ``form``.
+
+    Parameters
+    ----------
+    M : array_like, shape (..., 3, 3)
+        Symmetric compliance (``form="compliance"``) or stiffness (``form="stiffness"``).
+
+    >>> n = normalization([[6, -4, 2], [-4, 12, 10], [2, 10, 18]], "stiffness")
+    >>> [round(float(v), 12) for v in n.centre]
+    [1.214285714286, -1.142857142857]
+    """
+    if form not in _FORMS:
+        raise ValueError(f"form must be one of {_FORMS}, got {form!r}")
+    M = np.asarray(M, dtype=float)
+    top = M[..., :2, :2]
+    col = M[..., :2, 2]
+    corner = M[..., 2, 2]
+    with np.errstate(all="ignore"):
+        if form == "compliance":
+            c_phi = corner
+            D = top - col[..., :, None] * col[..., None, :] / corner[..., None, None]
+            centre = np.stack([-col[..., 1], col[..., 0]], axis=-1) / corner[..., None]  # S b / c33
+            root_D = _sqrtm2(D)
+            inv_root_D = _inv2(root_D)
+        else:
+            DK_inv = _inv2(top)
+            x = np.einsum("...ij,...j->...i", DK_inv, col)  # D_K⁻¹ v
+            c_phi = 1.0 / (corner - np.einsum("...i,...i->...", col, x))
+            D = DK_inv
+            centre = -np.stack([-x[..., 1], x[..., 0]], axis=-1)  # −S D_K⁻¹ v
+            inv_root_D = _sqrtm2(top)
+            root_D = _inv2(inv_root_D)
+        lmin, lmax = _eig2(D)
+        kappa = lmax / lmin
+        ell = np.sqrt((D[..., 0, 0] + D[..., 1, 1]) / c_phi)
+        scale = np.sqrt(c_phi / 2.0)
+        H = scale[..., None, None] * inv_root_D
+        H_inv = root_D / scale[..., None, None]
+        tau = np.stack([-centre[..., 1], centre[..., 0]], axis=-1)
+        A = np.zeros(M.shape)
+        A[..., :2, :2] = H
+        A[..., :2, 2] = np.einsum("...ij,...j->...i", H, tau)
+        A[..., 2, 2] = 1.0
+        A_inv = np.zeros(M.shape)
+        A_inv[..., :2, :2] = H_inv
+        A_inv[..., :2, 2] = -tau
+        A_inv[..., 2, 2] = 1.0
+    return Normalization(centre, D, c_phi, ell, kappa, lmin, A, A_inv)
+
+
+def _congruence(X, M):
+    return X @ M @ np.swapaxes(X, -1, -2)
+
+
+def stiffness_from_compliance(C):
+    """``K = C⁻¹``, inverted in the whitened frame: ``K = Aᵀ (A C Aᵀ)⁻¹ A``.
+
+    >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+    >>> np.round(stiffness_from_compliance(C), 10).tolist()
+    [[6.0, -4.0, 2.0], [-4.0, 12.0, 10.0], [2.0, 10.0, 18.0]]
+    """
+    C = np.asarray(C, dtype=float)
+    n = normalization(C, "compliance")
+    K_w = np.linalg.inv(_congruence(n.twist_map, C))
+    K = _congruence(np.swapaxes(n.twist_map, -1, -2), K_w)
+    return 0.5 * (K + np.swapaxes(K, -1, -2))
+
+
+def compliance_from_stiffness(K):
+    """``C = K⁻¹``, inverted in the whitened frame: ``C = A⁻¹ (A⁻ᵀ K A⁻¹)⁻¹ A⁻ᵀ``.
+
+    >>> K = [[6, -4, 2], [-4, 12, 10], [2, 10, 18]]
+    >>> np.round(compliance_from_stiffness(K), 12).tolist()
+    [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+    """
+    K = np.asarray(K, dtype=float)
+    n = normalization(K, "stiffness")
+    C_w = np.linalg.inv(_congruence(n.wrench_map, K))
+    C = _congruence(n.twist_map_inv, C_w)
+    return 0.5 * (C + np.swapaxes(C, -1, -2))
+
+
+def check_behaviour(M, form: str, field: str | None = None):
+    """Validate one behaviour matrix; return its symmetric part as a float (3, 3) array.
+
+    Raises
+    ------
+    SpecError
+        not 3×3, not finite, not symmetric (the antisymmetric part, whitened, exceeds
+        ``SYMMETRY_TOLERANCE``), or not positive definite.
+    NumericallySingularError
+        κ > ``KAPPA_LIMIT``.
+    """
+    field = field or form
+    try:
+        M = np.array(M, dtype=float)
+    except (TypeError, ValueError):
+        raise SpecError("expected a 3x3 matrix of numbers", field) from None
+    if M.shape != (3, 3):
+        raise SpecError(f"expected a 3x3 matrix, got shape {M.shape}", field)
+    if not np.all(np.isfinite(M)):
+        raise SpecError("matrix entries must be finite", field)
+    sym = 0.5 * (M + M.T)
+    n = normalization(sym, form)
+    if not (np.isfinite(n.c_phi) and n.c_phi > 0 and n.lambda_min > 0 and np.isfinite(n.kappa)):
+        raise SpecError("matrix is not positive definite", field)
+    if n.kappa > KAPPA_LIMIT:
+        raise NumericallySingularError(
+            f"numerically singular: intrinsic condition number κ = {n.kappa:.3g} exceeds "
+            f"the supported limit {KAPPA_LIMIT:.0e}", field)
+    X = n.twist_map if form == "compliance" else n.wrench_map
+    whitened = _congruence(X, sym)
+    skew = _congruence(X, 0.5 * (M - M.T))
+    eps_sym = np.linalg.norm(skew, 2) / np.linalg.eigvalsh(whitened)[0]
+    if not eps_sym <= SYMMETRY_TOLERANCE:
+        raise SpecError(f"matrix is not symmetric (relative asymmetry {eps_sym:.2e} > "
+                        f"{SYMMETRY_TOLERANCE:.0e})", field)
+    return sym

@@ -1,0 +1,92 @@
+"""Five-spring parallel mechanisms: springs are lines, the target is a stiffness (Sec. 5.2).
+
+``K = Σ k_i w_i w_iᵀ`` (Eq. 10) with unit spring wrenches ``w_i = [n, p × n]`` (Eq. 4) and
+spring rates ``k_i > 0`` in force/length.  The dual of :mod:`serial`: the same shared
+mathematics with lines as elements.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .duality import PARALLEL
+from .errors import SpecError
+from .screws import line_from_wrench, wrench_from_line
+from .synthesis import Synthesis, synthesize
+
+__all__ = ["ParallelResult", "synthesize_parallel", "fixed_springs"]
+
+
+class ParallelResult(Synthesis):
+    """A parallel synthesis: ``points``, unit ``directions`` (..., 5, 2), ``stiffnesses`` (..., 5).
+
+    ``points`` is the foot of the perpendicular from the stiffness centre on each axis (for a
+    fixed spring: the point the user gave).
+    """
+
+    @property
+    def directions(self):
+        return line_from_wrench(self.elements)[1]
+
+    @property
+    def points(self):
+        n = self._normalization
+        w = self.elements
+        centre = n.centre.reshape(*w.shape[:-2], 1, 2)
+        d = line_from_wrench(w)[1]
+        foot, _ = line_from_wrench(w)
+        # move the foot point (closest to the origin) to the one closest to the centre
+        along = np.einsum("...i,...i->...", centre - foot, d)
+        pts = foot + along[..., None] * d
+        for i, name in enumerate(self.kind.names):
+            if name in self._given_points:
+                pts[..., i, :] = self._given_points[name]
+        return pts
+
+    @property
+    def stiffnesses(self):
+        return self.values
+
+
+def fixed_springs(fixed):
+    """``{name: {point, direction}}`` -> (``{name: unit wrench}``, ``{name: point}``)."""
+    wrenches, points = {}, {}
+    for name, axis in (fixed or {}).items():
+        field = f"fixed.{name}"
+        if not isinstance(axis, dict) or set(axis) != {"point", "direction"}:
+            raise SpecError("expected {point: [x, y], direction: [dx, dy]}", field)
+        p = np.asarray(axis["point"], dtype=float)
+        d = np.asarray(axis["direction"], dtype=float)
+        if p.shape != (2,) or not np.all(np.isfinite(p)):
+            raise SpecError("expected a finite point [x, y]", field + ".point")
+        if d.shape != (2,) or not np.all(np.isfinite(d)):
+            raise SpecError("expected a finite direction [dx, dy]", field + ".direction")
+        if not np.any(d != 0):
+            raise SpecError("direction must be a non-zero vector", field + ".direction")
+        wrenches[name] = wrench_from_line(p, d)
+        points[name] = p
+    return wrenches, points
+
+
+def synthesize_parallel(K, fixed=None, seed=0, construction=None) -> ParallelResult:
+    """Synthesize a five-spring parallel mechanism realizing the stiffness ``K``.
+
+    Parameters
+    ----------
+    K : array_like, (3, 3) or a stack (..., 3, 3)
+        Symmetric positive-definite stiffness.
+    fixed : dict, optional
+        Up to two spring axes already placed, ``{"S1": {"point": (x, y), "direction": (dx, dy)}}``.
+    seed : int or int array of the leading shape
+    construction : dict, optional
+        Explicit choices of Sec. 5.2 by role name (``T12``, ``T34``, ``T23``, ``l5``, ``T14``).
+
+    >>> K = [[6, -4, 2], [-4, 12, 10], [2, 10, 18]]
+    >>> r = synthesize_parallel(K, fixed={"S1": {"point": (0, 0), "direction": (1, 0)}}, seed=0)
+    >>> r.directions.shape, bool((r.stiffnesses > 0).all())
+    ((5, 2), True)
+    """
+    wrenches, points = fixed_springs(fixed)
+    result = synthesize(PARALLEL, K, wrenches, construction, seed)
+    result.__class__ = ParallelResult
+    result._given_points = points
+    return result

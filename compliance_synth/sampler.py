@@ -1,0 +1,179 @@
+"""Seeded samplers that draw admissible mechanisms in the whitened frame, in bulk.
+
+Every choice the paper leaves "judicious" is made here, for many candidates at once, and
+the best-spread admissible candidate is kept (:func:`score`).
+
+*Free synthesis* draws directly inside the admissible set.  In the whitened frame, with
+``M_w = L Lᵀ`` (Cholesky), ``M_w = Σ v_i e_i e_iᵀ`` with ``v_i > 0`` holds exactly when the
+vectors ``u_i = sqrt(v_i) L⁻¹ e_i`` form a tight frame, ``Σ u_i u_iᵀ = I``, i.e. are the rows
+of a 5×3 matrix with orthonormal columns.  So a candidate is: values ``v_a`` for the fixed
+elements small enough that ``R = I − Σ v_a (L⁻¹e_a)(L⁻¹e_a)ᵀ`` stays positive definite (the
+remainder construction of DESIGN.md), and a random ``(5−k)×3`` matrix ``Q`` with orthonormal
+columns; the free elements are ``e_i = L chol(R) q_i`` with value 1.  Every draw satisfies
+Propositions 1/2 (equality and all five inequalities), with or without fixed components,
+wherever they are, so no draw is rejected for admissibility; only spread is judged.
+
+*Construction completion* runs the paper's construction (:mod:`construction`) on the
+choices the user gave and random draws for the rest, and keeps admissible candidates.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .construction import construct
+from .duality import ElementKind
+from .realization import TRIPLES, values_by_solve, whitened_residual
+
+__all__ = ["DEGENERACY_MIN", "free_candidates", "score", "triple_dets", "orthonormal_columns"]
+
+# DESIGN.md: synthesized mechanisms keep the smallest whitened triple determinant ≥ 1e-3.
+DEGENERACY_MIN = 1e-3
+# Fixed-component values are drawn as this fraction range of the largest value that keeps the
+# remainder positive definite: away from 0 (the fixed component must carry load) and from the
+# bound (the remainder would be nearly singular, pushing free joints to infinity).
+FIXED_SHARE = (0.05, 0.9)
+
+
+def _cholesky3(M):
+    """Closed-form lower Cholesky factor of SPD 3×3 matrices ``(..., 3, 3)``."""
+    L = np.zeros(M.shape)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        l00 = np.sqrt(M[..., 0, 0])
+        l10 = M[..., 1, 0] / l00
+        l20 = M[..., 2, 0] / l00
+        l11 = np.sqrt(M[..., 1, 1] - l10 * l10)
+        l21 = (M[..., 2, 1] - l20 * l10) / l11
+        l22 = np.sqrt(M[..., 2, 2] - l20 * l20 - l21 * l21)
+    L[..., 0, 0], L[..., 1, 0], L[..., 2, 0] = l00, l10, l20
+    L[..., 1, 1], L[..., 2, 1], L[..., 2, 2] = l11, l21, l22
+    return L
+
+
+def _solve_lower3(L, b):
+    """``L⁻¹ b`` for lower-triangular ``L`` ``(..., 3, 3)`` and ``b`` ``(..., 3)``."""
+    x0 = b[..., 0] / L[..., 0, 0]
+    x1 = (b[..., 1] - L[..., 1, 0] * x0) / L[..., 1, 1]
+    x2 = (b[..., 2] - L[..., 2, 0] * x0 - L[..., 2, 1] * x1) / L[..., 2, 2]
+    return np.stack([x0, x1, x2], axis=-1)
+
+
+def orthonormal_columns(G):
+    """Gram–Schmidt (twice) on the three columns of ``G`` ``(..., m, 3)``, m ≥ 3."""
+    cols = []
+    for k in range(3):
+        v = G[..., :, k]
+        for _ in range(2):
+            for c in cols:
+                v = v - np.einsum("...i,...i->...", c, v)[..., None] * c
+        cols.append(v / np.linalg.norm(v, axis=-1, keepdims=True))
+    return np.stack(cols, axis=-1)
+
+
+def triple_dets(E_unit):
+    """``|det[e_i e_j e_k]|`` for the ten triples, ``(..., 10)``."""
+    a, b, c = (E_unit[..., TRIPLES[:, k], :] for k in range(3))
+    return np.abs(np.einsum("...i,...i->...", a, np.cross(b, c)))
+
+
+def score(kind: ElementKind, E_unit, free_mask, waived_triples=None):
+    """Spread of candidates (larger is better) and their degeneracy, in the whitened frame.
+
+    ``degeneracy / R^p`` with ``R = max(1, largest distance of a free element from the
+    centre)`` and ``p = 2`` for joints (a triangle area) or ``1`` for springs: compact,
+    well-spread mechanisms win over ones with a component far away.
+    """
+    dets = triple_dets(E_unit)
+    if waived_triples is not None:
+        dets = np.where(waived_triples, np.inf, dets)
+    deg = np.min(dets, axis=-1)
+    if kind.element == "point":
+        reach = np.linalg.norm(E_unit[..., :2], axis=-1)
+        power = 2
+    else:
+        reach = np.abs(E_unit[..., 2])
+        power = 1
+    reach = np.max(np.where(free_mask, reach, 0.0), axis=-1)
+    s = deg / np.maximum(1.0, reach) ** power
+    return np.nan_to_num(s, nan=-1.0), np.nan_to_num(deg, nan=0.0)
+
+
+def free_candidates(M_w, fixed_w, gaussians, uniforms):
+    """Admissible candidates by the tight-frame parametrization (module docstring).
+
+    Parameters
+    ----------
+    M_w : (S, 3, 3)  target in the whitened frame
+    fixed_w : (S, k, 3)  fixed elements in the whitened frame, k = 0, 1, 2
+    gaussians : (S, N, 5, 3) standard normal draws;  uniforms : (S, N, 2) uniform draws
+
+    Returns
+    -------
+    E : (S, N, 5, 3)  elements, fixed ones first (slots 0..k-1)
+    v : (S, N, 5)     their values (M_w = Σ v_i e_i e_iᵀ)
+    """
+    S, N = gaussians.shape[:2]
+    k = fixed_w.shape[1]
+    L = _cholesky3(M_w)  # (S, 3, 3)
+    R = np.broadcast_to(np.eye(3), (S, N, 3, 3)).copy()
+    v_fixed = np.zeros((S, N, k))
+    if k:
+        u = _solve_lower3(L[:, None], fixed_w)  # (S, k, 3)
+        u2 = np.einsum("ski,ski->sk", u, u)
+        if k == 1:
+            bound = np.ones((S, 1))
+        else:
+            rho = np.einsum("si,si->s", u[:, 0], u[:, 1]) / np.sqrt(u2[:, 0] * u2[:, 1])
+            bound = np.repeat((1.0 / (1.0 + np.abs(rho)))[:, None], 2, axis=1)
+        lo, hi = FIXED_SHARE
+        share = lo + (hi - lo) * uniforms[..., :k]  # (S, N, k)
+        v_fixed = share * bound[:, None, :] / u2[:, None, :]
+        R -= np.einsum("snk,ski,skj->snij", v_fixed, u, u)
+    LR = L[:, None] @ _cholesky3(R)  # (S, N, 3, 3)
+    Q = orthonormal_columns(gaussians[..., : 5 - k, :])  # (S, N, 5-k, 3)
+    free = np.einsum("snij,snmj->snmi", LR, Q)
+    E = np.concatenate([np.broadcast_to(fixed_w[:, None], (S, N, k, 3)), free], axis=2)
+    v = np.concatenate([v_fixed, np.ones((S, N, 5 - k))], axis=2)
+    return E, v
+
+
+def completion_candidates(kind: ElementKind, M_w, given, fixed, rng, count):
+    """Candidates of the paper's construction with the missing choices drawn at random.
+
+    Parameters
+    ----------
+    M_w : (3, 3)  target in the whitened frame
+    given : dict role -> whitened vector for the choices the user made: "f12", "f34", "e5",
+            "f23" and one of "h" (element defining f14 = p × h) or "f14"
+    fixed : dict role -> whitened fixed element ("e1" for J1/S1, "e5" for J5/S5)
+    count : number of candidates to draw (1 when nothing is missing)
+
+    Returns
+    -------
+    E : (count, 5, 3) elements; v : (count, 5) least-squares values; items : construction items
+    residual : (count,) whitened residual of the values (near 0 unless the construction is degenerate)
+    """
+    size = (count,)
+    pick = lambda role, draw: np.broadcast_to(given[role], (*size, 3)) if role in given else draw()  # noqa: E731
+    if "e1" in fixed:
+        # Sec. 5.3: l12 passes through the fixed J1 (dually T12 lies on the fixed S1).
+        f12 = pick("f12", lambda: np.cross(fixed["e1"], kind.random_elements(rng, size)))
+    else:
+        f12 = pick("f12", lambda: kind.random_co_elements(rng, size))
+    f34 = pick("f34", lambda: kind.random_co_elements(rng, size))
+    e5 = pick("e5", lambda: kind.random_elements(rng, size))
+    f23 = pick("f23", lambda: kind.random_co_elements(rng, size))
+    if "f14" in given:
+        E, items = construct(M_w, f12, f34, e5, f23, f14=np.broadcast_to(given["f14"], (*size, 3)))
+    else:
+        h = fixed["e1"] if "e1" in fixed else None
+        h = np.broadcast_to(h, (*size, 3)) if h is not None else pick("h", lambda: kind.random_elements(rng, size))
+        E, items = construct(M_w, f12, f34, e5, f23, h=h)
+    with np.errstate(all="ignore"):
+        finite = np.all(np.isfinite(E), axis=(-1, -2)) & np.all(np.abs(E).sum(-1) > 0, axis=-1)
+        Es = np.where(finite[:, None, None], E, np.eye(3)[[0, 1, 2, 0, 1]] + 1.0)
+        Es = Es / np.linalg.norm(Es, axis=-1, keepdims=True)
+        v = values_by_solve(np.broadcast_to(M_w, (count, 3, 3)), Es)
+        residual = whitened_residual(np.broadcast_to(M_w, (count, 3, 3)), Es, v)
+    v = np.where(finite[:, None], v, np.nan)
+    residual = np.where(finite, residual, np.inf)
+    return Es, v, items, residual

@@ -1,0 +1,151 @@
+"""Planar screw primitives on homogeneous 3-vectors (paper Sec. 2, Eqs. 1-7).
+
+Conventions (Huang & Schimmels 2019, doi:10.1016/j.mechmachtheory.2019.01.012):
+
+* a point ``(x, y)`` is the unit twist ``t = [y, -x, 1]`` (Eq. 1 with u = r x k);
+* a line through ``p`` with unit direction ``n`` is the unit wrench
+  ``w = [nx, ny, px*ny - py*nx]`` (Eq. 4);
+* ``w . t`` is the signed distance from the point of ``t`` to the line of ``w`` when both
+  are unit screws (Eq. 6); zero means incidence (Eq. 7);
+* ``t_i x t_j`` is the line through two points (Eq. 13) and ``w_i x w_j`` the point where
+  two lines meet (Eq. 22).  A twist whose third component is zero is a point at infinity,
+  a wrench whose first two components are zero is the line at infinity.
+
+Every function broadcasts over leading dimensions: points ``(..., 2)``, screws ``(..., 3)``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "twist_from_point",
+    "point_from_twist",
+    "wrench_from_line",
+    "line_from_wrench",
+    "twist_at_infinity",
+    "join",
+    "meet",
+    "unit_twist",
+    "unit_wrench",
+    "incidence",
+]
+
+
+def twist_from_point(point):
+    """Unit twist ``[y, -x, 1]`` of a revolute joint at ``point`` (Eq. 1).
+
+    Parameters
+    ----------
+    point : array_like, shape (..., 2)
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+
+    >>> twist_from_point([-2.0, -2.0]).tolist()
+    [-2.0, 2.0, 1.0]
+    """
+    p = np.asarray(point, dtype=float)
+    return np.stack([p[..., 1], -p[..., 0], np.ones_like(p[..., 0])], axis=-1)
+
+
+def point_from_twist(twist):
+    """Centre ``(x, y)`` of a twist (Eq. 2); NaN-free only for finite points.
+
+    Parameters
+    ----------
+    twist : array_like, shape (..., 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+
+    >>> point_from_twist([-4.0, -2.0, 2.0]).tolist()
+    [1.0, -2.0]
+    """
+    t = np.asarray(twist, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.stack([-t[..., 1] / t[..., 2], t[..., 0] / t[..., 2]], axis=-1)
+
+
+def twist_at_infinity(direction):
+    """The point at infinity in ``direction`` (a twist with third component 0).
+
+    >>> twist_at_infinity([1.0, 0.0]).tolist()
+    [0.0, -1.0, 0.0]
+    """
+    d = np.asarray(direction, dtype=float)
+    return np.stack([d[..., 1], -d[..., 0], np.zeros_like(d[..., 0])], axis=-1)
+
+
+def wrench_from_line(point, direction):
+    """Unit wrench of the line through ``point`` along ``direction`` (Eq. 4).
+
+    Parameters
+    ----------
+    point : array_like, shape (..., 2)
+    direction : array_like, shape (..., 2), non-zero (normalized here)
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+
+    >>> wrench_from_line([0.0, -0.5], [2.0, 0.0]).tolist()
+    [1.0, 0.0, 0.5]
+    """
+    p = np.asarray(point, dtype=float)
+    d = np.asarray(direction, dtype=float)
+    n = d / np.linalg.norm(d, axis=-1, keepdims=True)
+    moment = p[..., 0] * n[..., 1] - p[..., 1] * n[..., 0]
+    return np.concatenate([n, moment[..., None]], axis=-1)
+
+
+def line_from_wrench(wrench):
+    """Foot point (closest to the origin, Eq. 5) and unit direction of a wrench's axis.
+
+    Returns
+    -------
+    point, direction : ndarray, shape (..., 2) each
+
+    >>> p, n = line_from_wrench([2.0, 0.0, 2.0])
+    >>> p.tolist(), n.tolist()
+    ([0.0, -1.0], [1.0, 0.0])
+    """
+    w = np.asarray(wrench, dtype=float)
+    norm = np.linalg.norm(w[..., :2], axis=-1, keepdims=True)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        n = w[..., :2] / norm
+        d = w[..., 2] / norm[..., 0]
+    # Eq. 5: r = -d S n with S = [[0, -1], [1, 0]], i.e. r = d * (n_y, -n_x).
+    point = np.stack([d * n[..., 1], -d * n[..., 0]], axis=-1)
+    return point, n
+
+
+def join(a, b):
+    """The line through two points, or the point where two lines meet (Eqs. 13, 22).
+
+    Homogeneous: the result's scale is arbitrary; it is zero when ``a`` and ``b`` coincide.
+    """
+    return np.cross(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+
+
+meet = join  # the same operation read on the dual elements (Eq. 22)
+
+
+def unit_twist(twist):
+    """Scale a twist to third component 1 (a unit twist, Eq. 30)."""
+    t = np.asarray(twist, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return t / t[..., 2:3]
+
+
+def unit_wrench(wrench):
+    """Scale a wrench to ``|n| = 1`` (a unit wrench, Eq. 38)."""
+    w = np.asarray(wrench, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return w / np.linalg.norm(w[..., :2], axis=-1, keepdims=True)
+
+
+def incidence(twist, wrench):
+    """Reciprocal product ``w . t`` (Eq. 6): the signed distance for unit screws."""
+    return np.einsum("...i,...i->...", np.asarray(twist, float), np.asarray(wrench, float))

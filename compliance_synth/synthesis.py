@@ -1,0 +1,302 @@
+"""Synthesis of a five-component mechanism, once for both kinds (Secs. 5.1–5.3).
+
+:func:`synthesize` takes the target in the kind's own form (C for a serial mechanism, K for a
+parallel one), up to two fixed elements (unit screws in the given frame) and, optionally,
+explicit construction choices; it works in the whitened frame of the target (``frames``),
+draws candidates in bulk (``sampler``), keeps the best-spread admissible one and maps it back.
+Stacks of targets ``(..., 3, 3)`` go through the same code; one failing element never aborts
+a stack (its ``ok`` is False and its ``messages`` entry says why).
+"""
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import sampler
+from .accuracy import tolerance
+from .duality import ElementKind
+from .errors import CsynthError, NoMechanismError, SpecError
+from .frames import Normalization, check_behaviour, normalization
+from .realization import TRIPLES, values_by_solve, whitened_residual
+
+__all__ = ["Synthesis", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL"]
+
+# Candidates per spec in successive rounds; a spec moves on only while no candidate of the
+# previous round was acceptable.  16 suffice for nearly every spec in the envelope.
+ROUNDS = (16, 256, 4096)
+# DESIGN.md: fixed components closer than this (whitened, ℓ = 1) waive the degeneracy bar.
+NEAR_COINCIDENT = 0.05
+# DESIGN.md: incidence / equality tolerance, in ℓ in the whitened frame.
+INCIDENCE_TOL = 1e-9
+
+
+@dataclass
+class Synthesis:
+    """Result of :func:`synthesize`; arrays carry the target's leading shape.
+
+    Attributes
+    ----------
+    kind : ElementKind
+    target : (..., 3, 3) symmetric target in the kind's form
+    elements : (..., 5, 3) unit elements, rows in name order (J1..J5 / S1..S5)
+    values : (..., 5) compliances (rad/(N·length)) or stiffnesses (N/length)
+    fixed : (5,) bool, which names were fixed
+    ok : (...) bool;  messages : (...) object array, None where ok
+    degeneracy : (...) smallest whitened triple determinant
+    residual : (...) double-precision estimate of ε (the exact ε is ``accuracy.exact_error``)
+    warnings : list (one list of strings per element, flattened C order)
+    construction : list (one dict per element or None): the construction's items, whitened
+    """
+
+    kind: ElementKind
+    target: np.ndarray
+    elements: np.ndarray
+    values: np.ndarray
+    fixed: np.ndarray
+    ok: np.ndarray
+    messages: np.ndarray
+    degeneracy: np.ndarray
+    residual: np.ndarray
+    seeds: np.ndarray
+    warnings: list = field(default_factory=list)
+    construction: list = field(default_factory=list)
+    errors: list = field(default_factory=list)
+
+
+def _seeds(seed, lead):
+    if isinstance(seed, (bool, np.bool_)):
+        raise SpecError("seed must be a non-negative integer", "seed")
+    if isinstance(seed, (int, np.integer)):
+        if seed < 0:
+            raise SpecError("seed must be a non-negative integer", "seed")
+        return (int(seed) + np.arange(int(np.prod(lead, dtype=int)))).reshape(lead)
+    arr = np.asarray(seed)
+    if arr.shape != tuple(lead) or not np.issubdtype(arr.dtype, np.integer) or np.any(arr < 0):
+        raise SpecError(f"seed must be a non-negative integer or an integer array of shape {tuple(lead)}", "seed")
+    return arr.astype(np.int64)
+
+
+def _assign_free_names(kind: ElementKind, E_raw, fixed_names):
+    """Which slot takes each name: fixed components keep theirs; free ones take the rest.
+
+    Rule: serial — the assignment giving the shortest chain J1→…→J5 (sum of link lengths);
+    parallel — free springs in order of axis angle in [0, π).  ``E_raw`` is ``(S, 5, 3)`` in
+    slot order (fixed first); returns ``(S, 5)``: slot index for J1..J5 / S1..S5.
+    """
+    S = E_raw.shape[0]
+    k = len(fixed_names)
+    names = list(kind.names)
+    free_idx = [i for i, nm in enumerate(names) if nm not in fixed_names]
+    base = np.zeros(5, dtype=int)
+    for slot, nm in enumerate(fixed_names):
+        base[names.index(nm)] = slot
+    if kind.element == "point":
+        pts = np.stack([-E_raw[..., 1], E_raw[..., 0]], axis=-1)  # (S, 5, 2)
+        perms = np.array(list(itertools.permutations(range(k, 5))))  # (P, 5-k)
+        table = np.tile(base, (len(perms), 1))
+        table[:, free_idx] = perms
+        chains = pts[:, table]  # (S, P, 5, 2)
+        length = np.linalg.norm(np.diff(chains, axis=2), axis=-1).sum(-1)
+        return table[np.argmin(length, axis=1)]
+    angle = np.mod(np.arctan2(E_raw[..., 1], E_raw[..., 0]), np.pi)  # (S, 5)
+    order = np.tile(base, (S, 1))
+    order[:, free_idx] = np.argsort(angle[:, k:], axis=-1, kind="stable") + k
+    return order
+
+
+def _fixed_whitened(kind, n_flat, fixed_raw):
+    """Fixed raw unit elements (k, 3) -> whitened unit elements (S, k, 3)."""
+    B = kind.element_map(n_flat)
+    return kind.unit(np.einsum("sij,kj->ski", B, fixed_raw))
+
+
+def _fixed_gap(fw):
+    """Whitened distance between two fixed unit elements (up to sign), ``(S,)``."""
+    a, b = fw[:, 0], fw[:, 1]
+    return np.minimum(np.linalg.norm(a - b, axis=-1), np.linalg.norm(a + b, axis=-1))
+
+
+def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0) -> Synthesis:
+    """Synthesize mechanisms realizing ``M`` (``(3, 3)`` or a stack ``(..., 3, 3)``).
+
+    Parameters
+    ----------
+    kind : duality.SERIAL or duality.PARALLEL
+    M : array_like, target in ``kind.form``
+    fixed : dict name -> unit element (3,) in the given frame (at most two)
+    construction : dict of whitening-independent explicit choices (see ``explicit``), or None
+    seed : int, or int array of the leading shape
+
+    Single targets raise :class:`CsynthError` subclasses; stacks report per element.
+    """
+    M = np.asarray(M, dtype=float)
+    if M.ndim < 2 or M.shape[-2:] != (3, 3):
+        raise SpecError(f"expected a 3x3 matrix or a stack (..., 3, 3), got shape {M.shape}", kind.form)
+    single = M.ndim == 2
+    lead = M.shape[:-2]
+    seeds = _seeds(seed, lead).reshape(-1)
+    flat = M.reshape(-1, 3, 3)
+    S = flat.shape[0]
+    fixed = dict(fixed or {})
+    fixed_names = list(fixed)
+    for nm in fixed_names:
+        if nm not in kind.names:
+            raise SpecError(f"unknown {'joint' if kind.element == 'point' else 'spring'} "
+                            f"(expected {kind.names[0]}..{kind.names[-1]})", f"fixed.{nm}")
+    if len(fixed_names) > 2:
+        raise SpecError("at most two components can be fixed (Section 5.3)", "fixed")
+    fixed_raw = np.array([fixed[nm] for nm in fixed_names], float).reshape(-1, 3)
+
+    # Validation, element by element (a stack never aborts on one bad element).
+    errors: list = [None] * S
+    sym = np.empty_like(flat)
+    for s in range(S):
+        try:
+            sym[s] = check_behaviour(flat[s], kind.form)
+        except CsynthError as exc:
+            errors[s] = exc
+            sym[s] = np.diag([1.0, 1.0, 1.0])
+    if single and errors[0] is not None:
+        raise errors[0]
+
+    n = normalization(sym, kind.form)
+    B = kind.element_map(n)
+    M_w = B @ sym @ np.swapaxes(B, -1, -2)
+    M_w = 0.5 * (M_w + np.swapaxes(M_w, -1, -2))
+    fw = _fixed_whitened(kind, n, fixed_raw)  # (S, k, 3)
+    waived = np.zeros(S, bool)
+    if len(fixed_names) == 2:
+        gap = _fixed_gap(fw)
+        for s in np.nonzero(gap <= INCIDENCE_TOL)[0]:
+            if errors[s] is None:
+                errors[s] = SpecError(f"{fixed_names[0]} and {fixed_names[1]} coincide", "fixed")
+        if single and errors[0] is not None:
+            raise errors[0]
+        waived = gap < NEAR_COINCIDENT
+    warnings = [[] for _ in range(S)]
+    for s in np.nonzero(waived)[0]:
+        warnings[s].append(f"fixed {fixed_names[0]} and {fixed_names[1]} are within "
+                           f"{NEAR_COINCIDENT} ℓ of each other: the degeneracy bar is waived")
+
+    if construction is not None:
+        from .explicit import complete_construction  # the paper's route with user choices
+
+        E_w, items, user_chose_all = complete_construction(
+            kind, M_w, n, fixed_names, fw, construction, seeds, errors)
+        slot_fixed = {nm: kind.names.index(nm) for nm in fixed_names}
+    else:
+        E_w, items = _free_synthesis(kind, M_w, fw, seeds, waived, errors)
+        slot_fixed = {nm: i for i, nm in enumerate(fixed_names)}
+        user_chose_all = False
+    if single and errors[0] is not None:
+        raise errors[0]
+
+    # Back to the given frame as unit elements; fixed ones are copied verbatim.
+    B_inv = kind.element_map_inv(n)
+    E_raw = kind.unit(np.einsum("sij,smj->smi", B_inv, E_w))
+    for nm, slot in slot_fixed.items():
+        E_raw[:, slot] = fixed_raw[fixed_names.index(nm)]
+    if construction is None:
+        order = _assign_free_names(kind, E_raw, fixed_names)
+        E_raw = np.take_along_axis(E_raw, order[..., None], axis=1)
+        E_w = np.take_along_axis(E_w, order[..., None], axis=1)
+    fixed_mask = np.array([nm in fixed for nm in kind.names])
+
+    # Values from the final elements by a least-squares solve in the whitened frame.
+    scale = np.trace(M_w, axis1=-2, axis2=-1)[:, None, None]
+    Ew_final = np.einsum("sij,smj->smi", B, E_raw)
+    good = np.array([e is None for e in errors])
+    safe_E = np.where(good[:, None, None], Ew_final, np.eye(3)[[0, 1, 2, 0, 1]] + 1.0)
+    safe_M = np.where(good[:, None, None], M_w / scale, np.eye(3))
+    v = values_by_solve(safe_M, safe_E) * scale[:, :, 0]
+    residual = whitened_residual(safe_M, safe_E, v / scale[:, :, 0])
+    deg = sampler.triple_dets(kind.unit(Ew_final))
+    if len(fixed_names) == 2:
+        i0, i1 = (kind.names.index(nm) for nm in fixed_names)
+        both = np.array([(i0 in t) and (i1 in t) for t in TRIPLES])
+        deg = np.where(waived[:, None] & both, np.inf, deg)
+    deg = deg.min(-1)
+    tau = tolerance(sym, kind.form)
+    for s in range(S):
+        if errors[s] is not None:
+            continue
+        if not np.all(v[s] > 0):
+            bad = [f"{kind.names[i]} = {v[s, i]:.3g}" for i in range(5) if not v[s, i] > 0]
+            errors[s] = NoMechanismError("no admissible mechanism: the final values are not all "
+                                         "positive (" + ", ".join(bad) + ")")
+        elif not residual[s] <= tau[s]:
+            errors[s] = NoMechanismError(f"no admissible mechanism: realization error {residual[s]:.2e} "
+                                         f"exceeds the tolerance {tau[s]:.2e}")
+        elif not (deg[s] >= sampler.DEGENERACY_MIN or waived[s]):
+            if user_chose_all:
+                warnings[s].append(f"degenerate configuration (degeneracy {deg[s]:.2e} < "
+                                   f"{sampler.DEGENERACY_MIN}): the construction chosen is singular "
+                                   "(Section 5.3); values are unique but some Eq. 25/26 pairings are 0/0")
+            else:
+                errors[s] = NoMechanismError(f"no admissible mechanism: degeneracy {deg[s]:.2e} "
+                                             f"below {sampler.DEGENERACY_MIN}")
+    if single and errors[0] is not None:
+        raise errors[0]
+    ok = np.array([e is None for e in errors])
+    messages = np.array([None if e is None else str(e) for e in errors], dtype=object)
+    nan = ~ok
+    E_raw[nan] = np.nan
+    v[nan] = np.nan
+    if construction is None:
+        items = [None] * S
+    result = Synthesis(
+        kind=kind,
+        target=sym.reshape(M.shape),
+        elements=E_raw.reshape(*lead, 5, 3),
+        values=v.reshape(*lead, 5),
+        fixed=fixed_mask,
+        ok=ok.reshape(lead),
+        messages=messages.reshape(lead),
+        degeneracy=np.where(ok, deg, np.nan).reshape(lead),
+        residual=np.where(ok, residual, np.nan).reshape(lead),
+        seeds=seeds.reshape(lead),
+        warnings=warnings,
+        construction=items,
+        errors=errors,
+    )
+    result._normalization = n  # for construction records
+    result._whitened = (M_w, Ew_final)
+    return result
+
+
+def _free_synthesis(kind, M_w, fw, seeds, waived, errors):
+    """Tight-frame candidates, best spread kept (``sampler``); returns whitened elements (S, 5, 3)."""
+    S = M_w.shape[0]
+    k = fw.shape[1]
+    scale = np.trace(M_w, axis1=-2, axis2=-1)[:, None, None]
+    Mn = M_w / scale
+    free_mask = np.arange(5) >= k
+    both = None
+    if k == 2:
+        both = np.array([(0 in t) and (1 in t) for t in TRIPLES])
+    rngs = [np.random.default_rng(int(sd)) for sd in seeds]
+    chosen = np.full((S, 5, 3), np.nan)
+    pending = np.array([errors[s] is None for s in range(S)])
+    for count in ROUNDS:
+        idx = np.nonzero(pending)[0]
+        if idx.size == 0:
+            break
+        gauss = np.stack([rngs[s].standard_normal((count, 5, 3)) for s in idx])
+        unif = np.stack([rngs[s].random((count, 2)) for s in idx])
+        E, _ = sampler.free_candidates(Mn[idx], fw[idx], gauss, unif)
+        Eu = kind.unit(E)
+        w = None if both is None else (waived[idx][:, None, None] & both)
+        sc, deg = sampler.score(kind, Eu, free_mask, w)
+        best = np.argmax(sc, axis=1)
+        take = lambda a: np.take_along_axis(a, best[:, None], axis=1)[:, 0]  # noqa: E731
+        deg_b = take(deg)
+        accept = (deg_b >= sampler.DEGENERACY_MIN) | waived[idx]
+        chosen[idx[accept]] = np.take_along_axis(Eu, best[:, None, None, None], axis=1)[:, 0][accept]
+        pending[idx[accept]] = False
+    for s in np.nonzero(pending)[0]:
+        errors[s] = NoMechanismError(
+            f"no admissible non-degenerate mechanism found in {sum(ROUNDS)} candidates "
+            "(the fixed components leave too little room)")
+    return chosen, None

@@ -1,0 +1,332 @@
+"""Construction diagrams (compliance_synth.diagram) on the paper's Sec. 6 examples and edge cases."""
+from __future__ import annotations
+
+import copy
+import os
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from compliance_synth.diagram import diagram_limits, render_svg
+
+ROOT = Path(__file__).resolve().parents[1]
+SVG_NS = "{http://www.w3.org/2000/svg}"
+
+C_PAPER = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+K_PAPER = [[6.0, -4.0, 2.0], [-4.0, 12.0, 10.0], [2.0, 10.0, 18.0]]
+
+
+# ---------------------------------------------------------------------------------------------
+# Mechanism dicts (as loaded from a mechanism file)
+# ---------------------------------------------------------------------------------------------
+def serial_paper():
+    """Sec. 6.1: J1, J5 fixed; l12 slope 1 through J1, l34: x = 1, l23: y = -0.5; exact numbers."""
+    joints = [
+        ("J1", [-2.0, -2.0], 0.0022222, True),
+        ("J2", [-0.5, -0.5], 0.0088889, False),
+        ("J3", [1.0, -0.5], 0.1667433, False),
+        ("J4", [1.0, -52.0 / 17.0], 0.0221456, False),
+        ("J5", [2.0, -2.0], 0.08, True),
+    ]
+    p = [5.0 / 6.0, -3.0]
+    return {
+        "mechanism": "serial",
+        "units": {"length": "m", "force": "N"},
+        "target": {"compliance": copy.deepcopy(C_PAPER)},
+        "joints": [{"name": n, "position": pos, "compliance": c, "fixed": f} for n, pos, c, f in joints],
+        "construction": {
+            "roles": {r: r for r in ("J1", "J2", "J3", "J4", "J5")},
+            "lines": {
+                "l12": {"point": [-2.0, -2.0], "direction": [1.0, 1.0]},
+                "l34": {"point": [1.0, 0.0], "direction": [0.0, 1.0]},
+                "l23": {"point": [0.0, -0.5], "direction": [1.0, 0.0]},
+                "l14": {"point": [-2.0, -2.0], "direction": [p[0] + 2.0, p[1] + 2.0]},
+            },
+            "points": {"T12": [49.0 / 33.0, -52.0 / 33.0], "T34": [3.0, -7.0 / 3.0],
+                       "T23": [29.0 / 18.0, -7.0 / 3.0], "P": p},
+            "ratio": 2.0 / 3.0,
+        },
+        "achieved": {"error": 0.0},
+    }
+
+
+def _spring(name, a, b, k, fixed=False):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = (b - a) / np.linalg.norm(b - a)
+    return {"name": name, "point": a.tolist(), "direction": d.tolist(), "stiffness": k, "fixed": fixed,
+            "attachments": [a.tolist(), b.tolist()]}
+
+
+def parallel_paper():
+    """Sec. 6.2: T12 = (1,-2), T34 = (2,-2), l5: y = -0.5, T23 = (2,-4), T14 = (1,-8/7)."""
+    t12, t34, t23, t14 = [1.0, -2.0], [2.0, -2.0], [2.0, -4.0], [1.0, -8.0 / 7.0]
+    return {
+        "mechanism": "parallel",
+        "units": {"length": "m", "force": "N"},
+        "target": {"stiffness": copy.deepcopy(K_PAPER)},
+        "springs": [
+            _spring("S1", t12, t14, 4.6666667),
+            _spring("S2", t12, t23, 1.6666667),
+            _spring("S3", t23, t34, 3.1428571),
+            _spring("S4", t14, t34, 6.7460317),
+            _spring("S5", [0.25, -0.5], [2.0, -0.5], 1.7777778),
+        ],
+        "construction": {
+            "roles": {r: r for r in ("S1", "S2", "S3", "S4", "S5")},
+            "lines": {
+                "l5": {"point": [0.0, -0.5], "direction": [1.0, 0.0]},
+                "w12": {"point": [1.0 / 3.0, 1.0 / 3.0], "direction": [-1.0, 1.0]},  # K t12 = [-6, 6, 4]
+                "w34": {"point": [1.0, 0.0], "direction": [1.0, 3.0]},  # K t34 = [-2, -6, -6]
+                "l_t": {"point": [0.0, -31.0 / 35.0], "direction": [35.0, -9.0]},
+            },
+            "points": {"T12": t12, "T34": t34, "T23": t23, "T14": t14},
+            "ratio": -56.0 / 9.0,
+        },
+    }
+
+
+def serial_geometry_only():
+    """The Sec. 6.1 joints without values, fixed flags, units or construction."""
+    m = serial_paper()
+    for j in m["joints"]:
+        del j["compliance"], j["fixed"]
+    del m["units"], m["construction"], m["achieved"]
+    return m
+
+
+def serial_no_construction():
+    m = serial_paper()
+    del m["construction"]
+    return m
+
+
+def parallel_geometry_only():
+    """Sec. 6.2 axes only: no stiffnesses, no attachments, no construction."""
+    m = parallel_paper()
+    for s in m["springs"]:
+        del s["stiffness"], s["attachments"], s["fixed"]
+    del m["construction"]
+    return m
+
+
+def serial_far():
+    """Joints about 30 units from the origin (and the centre), plus an absurdly far construction point."""
+    m = serial_paper()
+    for j in m["joints"]:
+        j["position"] = [j["position"][0] + 30.0, j["position"][1] + 30.0]
+    m["construction"]["points"]["T99"] = [5000.0, -5000.0]
+    return m
+
+
+def parallel_with_infinity():
+    """A construction point at infinity (null) and a null line are skipped."""
+    m = parallel_paper()
+    m["construction"]["points"]["T14"] = None
+    m["construction"]["points"]["T13"] = None  # w1 and w3 are parallel in the paper's mechanism
+    m["construction"]["lines"]["l_t"] = None
+    return m
+
+
+EXAMPLES = {
+    "serial_paper": serial_paper,
+    "parallel_paper": parallel_paper,
+    "serial_geometry_only": serial_geometry_only,
+    "serial_no_construction": serial_no_construction,
+    "parallel_geometry_only": parallel_geometry_only,
+    "serial_far": serial_far,
+    "parallel_with_infinity": parallel_with_infinity,
+}
+
+
+# ---------------------------------------------------------------------------------------------
+# Helpers
+# ---------------------------------------------------------------------------------------------
+def _texts(svg: str) -> list[str]:
+    root = ET.fromstring(svg)
+    return ["".join(el.itertext()).strip() for el in root.iter(f"{SVG_NS}text")]
+
+
+def _component_names(m):
+    return [c["name"] for c in (m.get("joints") or m.get("springs"))]
+
+
+def _component_points(m):
+    if m["mechanism"] == "serial":
+        return [j["position"] for j in m["joints"]]
+    pts = []
+    for s in m["springs"]:
+        pts.append(s["point"])
+        pts.extend(s.get("attachments") or [])
+    return pts
+
+
+@pytest.fixture(scope="module")
+def svgs():
+    return {name: render_svg(make()) for name, make in EXAMPLES.items()}
+
+
+# ---------------------------------------------------------------------------------------------
+# Tests
+# ---------------------------------------------------------------------------------------------
+@pytest.mark.parametrize("name", sorted(EXAMPLES))
+def test_svg_parses_and_labels_every_component(svgs, name):
+    m = EXAMPLES[name]()
+    texts = _texts(svgs[name])
+    for comp in _component_names(m):
+        assert any(t == comp or t.startswith(comp + " ") for t in texts), (comp, texts)
+    title = "Serial mechanism (5 joints)" if m["mechanism"] == "serial" else "Parallel mechanism (5 springs)"
+    assert title in texts
+
+
+@pytest.mark.parametrize("name", sorted(EXAMPLES))
+def test_components_inside_limits(name):
+    m = EXAMPLES[name]()
+    xmin, xmax, ymin, ymax = diagram_limits(m)
+    assert xmin < xmax and ymin < ymax
+    for x, y in _component_points(m):
+        # strictly inside, with room for the label and the symbols
+        assert xmin + 0.05 * (xmax - xmin) <= x <= xmax - 0.05 * (xmax - xmin)
+        assert ymin + 0.05 * (ymax - ymin) <= y <= ymax - 0.05 * (ymax - ymin)
+
+
+@pytest.mark.parametrize("name", ["serial_paper", "parallel_paper"])
+def test_construction_points_and_centre_inside_limits(name):
+    m = EXAMPLES[name]()
+    xmin, xmax, ymin, ymax = diagram_limits(m)
+    pts = list(m["construction"]["points"].values()) + [[17 / 14, -8 / 7]]
+    for x, y in pts:
+        assert xmin < x < xmax and ymin < y < ymax
+
+
+def test_figure_uses_diagram_limits_and_equal_aspect():
+    import matplotlib
+
+    from compliance_synth.diagram import _figure
+
+    for make in (serial_paper, parallel_paper, serial_far):
+        m = make()
+        with matplotlib.rc_context({"svg.hashsalt": "csynth"}):
+            fig = _figure(m)
+        ax = fig.axes[0]
+        assert ax.get_xlim() == pytest.approx(diagram_limits(m)[:2])
+        assert ax.get_ylim() == pytest.approx(diagram_limits(m)[2:])
+        assert ax.get_aspect() == 1.0
+
+
+def test_far_construction_points_are_excluded_but_centre_kept():
+    m = serial_far()
+    xmin, xmax, ymin, ymax = diagram_limits(m)
+    assert xmax < 100 and ymin > -100  # T99 at (5000, -5000) is left out
+    cx, cy = 17 / 14, -8 / 7
+    assert xmin < cx < xmax and ymin < cy < ymax
+    texts = _texts(render_svg(m))
+    assert "T99" not in texts
+
+
+def test_points_at_infinity_are_skipped(svgs):
+    texts = _texts(svgs["parallel_with_infinity"])
+    assert "T14" not in texts and "T13" not in texts and "l_t" not in texts
+    assert "T12" in texts and "w12" in texts
+
+
+def test_deterministic_bytes(svgs):
+    for name in ("serial_paper", "parallel_paper"):
+        assert render_svg(EXAMPLES[name]()) == svgs[name]
+
+
+def test_deterministic_across_processes(svgs, tmp_path):
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); sys.path.insert(0, sys.argv[2]);"
+            "from test_diagram import serial_paper; from compliance_synth.diagram import render_svg;"
+            "sys.stdout.write(render_svg(serial_paper()))")
+    env = dict(os.environ, PYTHONHASHSEED="12345")
+    out = subprocess.run([sys.executable, "-c", code, str(ROOT), str(ROOT / "tests")], capture_output=True,
+                         env=env, check=True, text=True, encoding="utf-8").stdout
+    assert out == svgs["serial_paper"]
+
+
+def test_no_matplotlib_at_import():
+    code = "import compliance_synth.diagram, sys; assert 'matplotlib' not in sys.modules"
+    subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True)
+
+
+def test_global_matplotlib_state_unchanged():
+    import matplotlib
+
+    before = dict(matplotlib.rcParams)
+    render_svg(serial_paper())
+    after = dict(matplotlib.rcParams)
+    assert {k: v for k, v in after.items() if before.get(k) != v} == {}
+    if "matplotlib.pyplot" in sys.modules:
+        assert sys.modules["matplotlib.pyplot"].get_fignums() == []
+
+
+def test_text_is_text_and_no_date(svgs):
+    svg = svgs["serial_paper"]
+    assert "<dc:date>" not in svg
+    texts = _texts(svg)
+    assert "x [m]" in texts and "y [m]" in texts
+    assert "x" in _texts(svgs["serial_geometry_only"])  # no units: no bracket
+    assert not any("[" in t for t in _texts(svgs["serial_geometry_only"]) if t.startswith(("x", "y")))
+
+
+def test_values_fixed_and_units_in_labels(svgs):
+    texts = _texts(svgs["serial_paper"])
+    assert "J3  c=0.1667" in texts
+    assert "J1  c=0.002222 (fixed)" in texts and "J5  c=0.08 (fixed)" in texts
+    assert any("rad/(N·m)" in t for t in texts)
+    assert "fixed joint (given)" in texts
+    ptexts = _texts(svgs["parallel_paper"])
+    assert "S4  k=6.746" in ptexts
+    assert any("N/m" in t for t in ptexts)
+
+
+def test_geometry_only_has_no_values(svgs):
+    for name in ("serial_geometry_only", "parallel_geometry_only"):
+        texts = _texts(svgs[name])
+        assert not any("c=" in t or "k=" in t or "(fixed)" in t for t in texts)
+
+
+def test_construction_elements_drawn(svgs):
+    texts = _texts(svgs["serial_paper"])
+    for label in ("l12", "l34", "l23", "l14", "T12", "T34", "T23", "P", "Cc"):
+        assert label in texts, label
+    ptexts = _texts(svgs["parallel_paper"])
+    for label in ("l5", "w12", "w34", "l_t", "T12", "T34", "T23", "T14", "Ck"):
+        assert label in ptexts, label
+    no_cons = _texts(svgs["serial_no_construction"])
+    assert "l12" not in no_cons and "T12" not in no_cons and "Cc" in no_cons
+
+
+def test_admissible_regions_of_the_paper_examples(svgs):
+    texts = _texts(svgs["serial_paper"])
+    assert "T12 ∈ △J3J4J5" in texts
+    assert "T34: outside △J1J2J5, between l15 and l25" in texts
+    ptexts = _texts(svgs["parallel_paper"])
+    # Sec. 6.2: T12 and T34 are both outside the triangles of the other three axes (Fig. 8b).
+    assert "△S3S4S5: w12 must cross it" in ptexts
+    assert "cell of T34: w34 must not cross it" in ptexts
+    assert not any("NOT satisfied" in t for t in texts + ptexts)
+
+
+def test_violated_condition_is_flagged():
+    m = serial_paper()
+    m["construction"]["points"]["T12"] = [-1.0, -2.5]  # outside triangle J3J4J5
+    texts = _texts(render_svg(m))
+    assert "T12 ∈ △J3J4J5 — NOT satisfied" in texts
+    p = parallel_paper()
+    p["construction"]["lines"]["w12"] = {"point": [1.0, -2.0], "direction": [1.0, 0.0]}
+    ptexts = _texts(render_svg(p))
+    assert any(t.startswith("△S3S4S5: w12 must cross it — NOT satisfied") for t in ptexts)
+
+
+def test_roles_map_regions_to_components():
+    """Role J2 played by component J4 and vice versa: the T12 region uses the role's joints."""
+    m = serial_paper()
+    m["construction"]["roles"].update({"J2": "J4", "J4": "J2"})
+    texts = _texts(render_svg(m))
+    assert any(t.startswith("T12") and "△J3J2J5" in t for t in texts)
+    assert any("roles:" in t and "J2→J4" in t for t in texts)
