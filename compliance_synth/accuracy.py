@@ -51,18 +51,20 @@ def tolerance(M, form):
 
 
 def element_outer_exact(kind_element, e):
-    """``e eᵀ`` as Fractions for a unit element written as floats.
+    """``e eᵀ`` as Fractions for a unit element given by the floats written in a file.
 
-    Points ``[y, -x, 1]`` are exact.  A line's unit wrench is ``w/|n|`` with
-    ``w = [nx, ny, px ny − py nx]`` from the written point and direction, so
-    ``ŵŵᵀ = w wᵀ / (nᵀ n)``, exact in rationals.
+    A point is ``e = (x, y)``: its twist ``[y, −x, 1]`` is exact.  A line is
+    ``e = (px, py, dx, dy)``: its unit wrench is ``w/|d|`` with ``w = [dx, dy, px dy − py dx]``
+    formed exactly, so ``ŵŵᵀ = w wᵀ / (dᵀ d)`` is exact in rationals.
     """
-    w = [Fraction(float(x)) for x in e]
-    outer = [[a * b for b in w] for a in w]
-    if kind_element == "line":
-        nn = w[0] * w[0] + w[1] * w[1]
-        outer = [[x / nn for x in row] for row in outer]
-    return outer
+    q = [Fraction(float(x)) for x in e]
+    if kind_element == "point":
+        w = [q[1], -q[0], Fraction(1)]
+        return [[a * b for b in w] for a in w]
+    px, py, dx, dy = q
+    w = [dx, dy, px * dy - py * dx]
+    nn = dx * dx + dy * dy
+    return [[a * b / nn for b in w] for a in w]
 
 
 def _mat_mul(A, B):

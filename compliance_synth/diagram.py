@@ -13,7 +13,9 @@ regions of Proposition 3 (serial) / Proposition 4 (parallel) that the constructi
   "T34 is outside triangle J1J2J5 and inside the area bounded by lines l15 and l25");
 * parallel, for the spring pairs (S1, S2) and (S3, S4): the triangle formed by the other three
   axes, which ``w_ij = K t_ij`` must miss when T_ij is inside it (Fig. 8a), or must cross
-  without crossing the cell of the axes' arrangement that contains T_ij (Fig. 8b).
+  without crossing the cell of the axes' arrangement that contains T_ij (Fig. 8b) -- which is
+  the same as crossing it through two named sides (it cuts off the vertex opposite the third);
+  the diagram shades the triangle and names those sides.
 
 A region whose condition the file's own construction point/line violates is labelled
 "NOT satisfied".  ``diagram_limits(mechanism)`` gives the data limits the diagram uses.
@@ -50,6 +52,8 @@ _PARALLEL_ROLES = ("S1", "S2", "S3", "S4", "S5")
 _REGION_PAIRS = (((0, 1), (2, 3, 4)), ((2, 3), (0, 1, 4)))
 
 _LINE_COLOURS = ("#1f5fbf", "#2e8b57", "#c0392b", "#8e44ad", "#b8860b", "#16a085", "#d35400")
+_NAMED_LINE_COLOURS = {"l12": "#1f5fbf", "l34": "#8e44ad", "l23": "#c0392b", "l14": "#2e8b57",
+                       "w12": "#c0392b", "w34": "#8e44ad", "l5": "#1f5fbf", "l_t": "#2e8b57"}
 _SPRING_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#8c564b")
 _REGION_COLOURS = ("#3b82f6", "#f59e0b")
 _POINT_COLOUR = "#b03a00"
@@ -401,7 +405,7 @@ def _digits(name):
 # Admissible regions
 # --------------------------------------------------------------------------------------------
 def _serial_regions(m: _Mech, lim):
-    """[(polygons, label, colour)] for Prop. 3 (ii) on the pairs (J1,J2) and (J3,J4)."""
+    """Region dicts (polys, label, colour, lines) for Prop. 3 (ii) on the pairs (J1,J2), (J3,J4)."""
     out = []
     box = _box_polygon(lim)
     for k, ((i, j), others) in enumerate(_REGION_PAIRS):
@@ -431,6 +435,7 @@ def _serial_regions(m: _Mech, lim):
                 halfplanes.append((edge, _side(tri[q], edge)))
             polys = [_clip_polygon(box, halfplanes)]
             label = f"{pair_label} ∈ {tri_label}"
+            bounds = []
         else:
             # Fig. 6b: the joint alone on its side of l_ij is the apex of a double wedge.
             lone = next(q for q in range(3) if sides.count(sides[q]) == 1 and sides[q] != 0) \
@@ -445,6 +450,7 @@ def _serial_regions(m: _Mech, lim):
             l1 = "l" + "".join(sorted((_digits(nl), _digits(na))))
             l2 = "l" + "".join(sorted((_digits(nl), _digits(nb))))
             label = f"{pair_label}: outside {tri_label}, between {l1} and {l2}"
+            bounds = [(l1, la), (l2, lb)]
         tp = m.points.get(pair_label)
         if tp is not None:
             ok = _prop_ii_satisfied(tri, w, screws.twist_from_point(tp))
@@ -452,12 +458,12 @@ def _serial_regions(m: _Mech, lim):
                 label += " — NOT satisfied"
         polys = [p for p in polys if p]
         if polys:
-            out.append((polys, label, _REGION_COLOURS[k % 2], None))
+            out.append({"polys": polys, "label": label, "colour": _REGION_COLOURS[k % 2], "lines": bounds})
     return out
 
 
 def _parallel_regions(m: _Mech, lim):
-    """[(polygons, label, colour, hatch)] for Prop. 4 (ii) on the pairs (S1,S2) and (S3,S4)."""
+    """Region dicts (polys, label, colour, lines) for Prop. 4 (ii) on the pairs (S1,S2), (S3,S4)."""
     out = []
     box = _box_polygon(lim)
     for k, ((i, j), others) in enumerate(_REGION_PAIRS):
@@ -494,19 +500,23 @@ def _parallel_regions(m: _Mech, lim):
         if wline is not None:
             check = _prop_ii_satisfied(tri, tu, wline)
         bad = " — NOT satisfied" if check is False else ""
+        if not tri_poly:
+            continue
         if all(s > 0 for s in pattern):
             # Fig. 8a: T_ij inside the triangle; w_ij must not cross it.
-            if tri_poly:
-                out.append(([tri_poly], f"{pair_label} ∈ {tri_label}: {wij_label} must miss it{bad}",
-                             colour, None))
+            label = f"{pair_label} ∈ {tri_label}: {wij_label} must miss it{bad}"
         else:
-            # Fig. 8b: w_ij must cross the triangle but not the arrangement cell holding T_ij.
-            cell = _clip_polygon(box, [(tri[q], _side(tu, tri[q])) for q in range(3)])
-            if tri_poly:
-                out.append(([tri_poly], f"{tri_label}: {wij_label} must cross it{bad}", colour, "//"))
-            if cell:
-                out.append(([cell], f"cell of {pair_label}: {wij_label} must not cross it{bad}",
-                             colour, None))
+            # Fig. 8b: w_ij must cross the triangle without crossing the arrangement cell that
+            # holds T_ij.  Equivalently (sign rule of _prop_ii_satisfied) it must enter and leave
+            # through the two sides other than the side on the axis m whose sign differs from the
+            # other two: w_ij cuts off the vertex opposite that side.
+            m_odd = next((q for q in range(3) if pattern[q] != 0 and pattern.count(pattern[q]) == 1), None)
+            if m_odd is None or 0 in pattern:  # T_ij on an axis of the triangle
+                label = f"{tri_label}: {wij_label} must cross it{bad}"
+            else:
+                sides = [names[2 + q] for q in range(3) if q != m_odd]
+                label = f"{tri_label}: {wij_label} must cross sides {sides[0]}, {sides[1]}{bad}"
+        out.append({"polys": [tri_poly], "label": label, "colour": colour, "lines": []})
     return out
 
 
@@ -542,10 +552,12 @@ class _Placer:
         for a, b in zip(pts[:-1], pts[1:]):
             self.add_segment(a, b, tag)
 
-    def text_size(self, text, fontsize):
+    def text_size(self, text, fontsize, weight="normal"):
         w, h, d = self.renderer.get_text_width_height_descent(
-            text, self.fontprops_for(fontsize), ismath=False)
-        return w * self.scale + 2.0, h * self.scale + 1.0
+            text, self.fontprops_for(fontsize, weight), ismath=False)
+        # + the rounded white background box (pad 0.12 em each side) and a little air
+        pad = 2 * 0.12 * fontsize + 1.5
+        return w * self.scale + pad, h * self.scale + pad
 
     @staticmethod
     def _overlap(a, b):
@@ -591,7 +603,7 @@ class _Placer:
                 s += 0.35 * area
         return s
 
-    def candidates_around(self, anchor, w, h, radii=(4.0, 9.0, 16.0)):
+    def candidates_around(self, anchor, w, h, radii=(4.0, 9.0, 16.0, 26.0)):
         x, y = anchor
         dirs = [(1, 1), (1, -1), (-1, 1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1)]
         for ri, r in enumerate(radii):
@@ -612,10 +624,10 @@ class _Placer:
                     y0 = y - h / 2
                 yield (x0, y0, x0 + w, y0 + h), ri * 8 + di
 
-    def place(self, text, anchors, fontsize, ignore_tags=()):
+    def place(self, text, anchors, fontsize, ignore_tags=(), weight="normal"):
         """Best box among the candidates around each anchor (data coords); returns
         (anchor_data, box_centre_points) and records the box."""
-        w, h = self.text_size(text, fontsize)
+        w, h = self.text_size(text, fontsize, weight)
         best = None
         for ai, anchor in enumerate(anchors):
             ap = self.to_pt(anchor)
@@ -632,6 +644,11 @@ class _Placer:
 # --------------------------------------------------------------------------------------------
 # Drawing
 # --------------------------------------------------------------------------------------------
+def _darker(colour, f=0.7):
+    r, g, b = (int(colour[i:i + 2], 16) for i in (1, 3, 5))
+    return "#%02x%02x%02x" % (int(r * f), int(g * f), int(b * f))
+
+
 def _fmt(v):
     return f"{v:.4g}"
 
@@ -672,9 +689,10 @@ def _figure(mechanism: dict):
     renderer = fig.canvas.get_renderer()
     base_font = FontProperties()
 
-    def fontprops_for(size):
+    def fontprops_for(size, weight="normal"):
         fp = base_font.copy()
         fp.set_size(size)
+        fp.set_weight(weight)
         return fp
 
     placer = _Placer(ax, renderer, fontprops_for)
@@ -684,26 +702,32 @@ def _figure(mechanism: dict):
     # ---- admissible regions (below everything) ----
     if m.has_construction:
         regions = _serial_regions(m, lim) if m.kind == "serial" else _parallel_regions(m, lim)
-        for polys, label, colour, hatch in regions:
-            for poly in polys:
-                if hatch:
-                    ax.add_patch(Polygon(np.asarray(poly), closed=True, facecolor="none", edgecolor=colour,
-                                         hatch=hatch, linewidth=0.8, alpha=0.7, zorder=1))
-                else:
-                    ax.add_patch(Polygon(np.asarray(poly), closed=True, facecolor=colour, edgecolor=colour,
-                                         alpha=0.16, linewidth=0.6, zorder=1))
-            if hatch:
-                handles.append(Patch(facecolor="none", edgecolor=colour, hatch=hatch, alpha=0.7, label=label))
-            else:
-                handles.append(Patch(facecolor=colour, edgecolor=colour, alpha=0.25, label=label))
+        for reg in regions:
+            colour = reg["colour"]
+            for poly in reg["polys"]:
+                ax.add_patch(Polygon(np.asarray(poly), closed=True, facecolor=colour, edgecolor="none",
+                                     alpha=0.16, zorder=1))
+            handles.append(Patch(facecolor=colour, edgecolor="none", alpha=0.3, label=reg["label"]))
+            for name, w in reg["lines"]:
+                seg = _clip_line(w, lim)
+                if seg is None:
+                    continue
+                a, b = seg
+                ax.plot([a[0], b[0]], [a[1], b[1]], linestyle=(0, (1.5, 2.0)), linewidth=0.9,
+                        color=colour, zorder=2)
+                placer.add_segment(a, b, tag=("line", name))
+                anchors = [a + f * (b - a) for f in (0.5, 0.35, 0.65, 0.2, 0.8, 0.1, 0.9, 0.04, 0.96)]
+                pending.append((3, name, anchors, 8.5, _darker(colour), (("line", name),), "normal"))
 
     # ---- construction lines ----
     if m.has_construction:
-        for idx, (name, w) in enumerate(sorted(m.lines.items())):
+        others = iter(_LINE_COLOURS[4:] * 8)
+        for name, w in sorted(m.lines.items()):
             seg = _clip_line(w, lim)
             if seg is None:
                 continue
-            colour = _LINE_COLOURS[idx % len(_LINE_COLOURS)]
+            # a line keeps its colour whatever else the file has
+            colour = _NAMED_LINE_COLOURS.get(name) or next(others, "#555555")
             a, b = seg
             ax.plot([a[0], b[0]], [a[1], b[1]], linestyle=(0, (5, 3)), linewidth=0.9, color=colour, zorder=2)
             placer.add_segment(a, b, tag=("line", name))
@@ -747,10 +771,12 @@ def _figure(mechanism: dict):
 
     # ---- labels, in priority order (components first) ----
     for _, text, anchors, size, colour, ignore, weight in sorted(pending, key=lambda r: r[0]):
-        anchor, (dx, dy) = placer.place(text, anchors, size, ignore)
+        anchor, (dx, dy) = placer.place(text, anchors, size, ignore, weight)
         ax.annotate(text, xy=(anchor[0], anchor[1]), xytext=(dx, dy), textcoords="offset points",
                     ha="center", va="center", fontsize=size, color=colour, fontweight=weight, zorder=10,
-                    annotation_clip=False)
+                    annotation_clip=False,
+                    bbox={"boxstyle": "round,pad=0.12", "facecolor": "white", "edgecolor": "none",
+                          "alpha": 0.78})
 
     # ---- legend (outside the axes, right) ----
     title = []
@@ -781,7 +807,9 @@ def _draw_serial(ax, m, span, placer, pending, handles, Line2D, Polygon):
         ax.plot(xs, ys, color="#4d4d4d", linewidth=2.6, solid_capstyle="round", zorder=4)
         placer.add_polyline(pos, tag="chain")
         handles.append(Line2D([], [], color="#4d4d4d", linewidth=2.6, label="link (chain J1→J5)"))
-    size = 0.035 * span
+    spread = _spread(pos)
+    # symbol size: a fraction of the plot, but small against a tight cluster of joints
+    size = min(0.035 * span, 0.12 * spread) if spread > 0 else 0.035 * span
     # ground symbol under the first joint
     if pos:
         g = pos[0]
@@ -867,11 +895,11 @@ def _draw_parallel(ax, m, lim, span, placer, pending, handles, Line2D):
             placer.add_segment(a, b, tag=("axis", c["name"]))
         e0, e1 = c["ends"]
         length = np.linalg.norm(e1 - e0)
-        amp = min(0.018 * span, 0.18 * length) if length > 0 else 0.0
+        amp = min(0.013 * span, 0.15 * length) if length > 0 else 0.0
         zz = _zigzag(e0, e1, amp)
         lw = 2.6 if c["fixed"] else 1.5
         ax.plot(zz[:, 0], zz[:, 1], color=colour, linewidth=lw, zorder=5, solid_joinstyle="miter")
-        placer.add_polyline([e0, e1], tag=("spring", c["name"]))
+        placer.add_polyline(list(zz), tag=("spring", c["name"]))
         if c["fixed"]:
             any_fixed = True
             ax.plot([e0[0], e1[0]], [e0[1], e1[1]], marker="s", markersize=7, markerfacecolor="black",
@@ -888,7 +916,7 @@ def _draw_parallel(ax, m, lim, span, placer, pending, handles, Line2D):
             text += " (fixed)"
         mid = 0.5 * (e0 + e1)
         anchors = [mid, e0 + 0.3 * (e1 - e0), e0 + 0.7 * (e1 - e0)]
-        pending.append((0, text, anchors, 9.5, colour, (("axis", c["name"]),), "bold"))
+        pending.append((0, text, anchors, 9.5, colour, (), "bold"))
     handles.append(Line2D([], [], color="#555555", linewidth=1.5, marker="o", markersize=5.5,
                           markerfacecolor="white", markeredgecolor="#555555",
                           label="line spring (attachment points)"))
@@ -915,7 +943,8 @@ def render_svg(mechanism: dict) -> str:
     rc = {
         "svg.fonttype": "none",
         "svg.hashsalt": "csynth",
-        "font.family": "DejaVu Sans",
+        "font.family": "sans-serif",
+        "font.sans-serif": ["DejaVu Sans", "Bitstream Vera Sans", "Arial", "Helvetica"],
         "font.size": 9,
         "axes.titlesize": 12,
         "axes.labelsize": 10,

@@ -18,17 +18,20 @@ from .duality import KINDS
 from .frames import normalization
 from .realization import (PAIRINGS, degeneracy, leverages, pairing_values, values_by_solve)
 from .sampler import DEGENERACY_MIN
-from .screws import point_from_twist
+from .screws import point_from_twist, twist_from_point, wrench_from_line
 
-__all__ = ["verify", "achieved_exact", "centre_region"]
+__all__ = ["verify", "achieved_exact", "centre_region", "written_elements"]
 
 
-def achieved_exact(kind, elements, values):
-    """``Σ v_i e_i e_iᵀ`` as 3×3 Fractions from the written floats (Eq. 8 / Eq. 10)."""
+def achieved_exact(kind, written, values):
+    """``Σ v_i e_i e_iᵀ`` as 3×3 Fractions from the written floats (Eq. 8 / Eq. 10).
+
+    ``written`` rows: ``(x, y)`` per joint, or ``(px, py, dx, dy)`` per spring.
+    """
     from fractions import Fraction
 
     total = [[Fraction(0)] * 3 for _ in range(3)]
-    for e, v in zip(elements, values):
+    for e, v in zip(written, values):
         outer = element_outer_exact(kind.element, e)
         fv = Fraction(float(v))
         for i in range(3):
@@ -70,7 +73,16 @@ def centre_region(kind, elements, centre):
     return tri_found, "inside the union of the triangles formed by three spring axes"
 
 
-def verify(mechanism: str, target, target_form: str, elements, values=None, tol=None,
+def written_elements(mechanism, written):
+    """Unit elements ``(5, 3)`` from written geometry: positions ``(5, 2)`` (serial) or
+    ``(5, 4)`` rows ``(px, py, dx, dy)`` (parallel)."""
+    W = np.asarray(written, float)
+    if mechanism == "serial":
+        return twist_from_point(W)
+    return wrench_from_line(W[:, :2], W[:, 2:])
+
+
+def verify(mechanism: str, target, target_form: str, written, values=None, tol=None,
            names=None):
     """Verify one mechanism.
 
@@ -78,8 +90,8 @@ def verify(mechanism: str, target, target_form: str, elements, values=None, tol=
     ----------
     mechanism : "serial" or "parallel"
     target : (3, 3) target matrix in ``target_form`` ("compliance" or "stiffness")
-    elements : (5, 3) unit elements as written (twists ``[y, −x, 1]`` or wrenches
-               ``[nx, ny, px ny − py nx]`` from the written point and direction)
+    written : the geometry as written: joint positions ``(5, 2)``, or spring rows
+              ``(px, py, dx, dy)`` ``(5, 4)`` (a point on the axis and its direction)
     values : (5,) or None (geometry only: computed here)
     tol : override of τ
 
@@ -91,7 +103,7 @@ def verify(mechanism: str, target, target_form: str, elements, values=None, tol=
     """
     kind = KINDS[mechanism]
     names = list(names or kind.names)
-    E = np.asarray(elements, float)
+    E = written_elements(mechanism, written)
     target = np.asarray(target, float)
     own = kind.form
     # The target in the mechanism's own form, computed in a normalized frame.
@@ -113,7 +125,7 @@ def verify(mechanism: str, target, target_form: str, elements, values=None, tol=
     pairing = np.take_along_axis(pv, best[:, None], axis=-1)[:, 0] * scale
     given = values is not None
     v = np.asarray(values, float) if given else computed
-    exact = achieved_exact(kind, E, v)
+    exact = achieved_exact(kind, np.asarray(written, float), v)
     eps = exact_error(target, target_form, exact, own)
     tau = float(tolerance(target, target_form)) if tol is None else float(tol)
     deg, tri = degeneracy(kind.unit(E_w))
@@ -151,8 +163,17 @@ def verify(mechanism: str, target, target_form: str, elements, values=None, tol=
                               inequalities, holds, region, lev)
     from .realization import TRIPLES
 
+    achieved = np.array([[float(x) for x in row] for row in exact])
+    if target_form != own:
+        from .frames import compliance_from_stiffness, stiffness_from_compliance
+
+        with np.errstate(all="ignore"):
+            achieved = (stiffness_from_compliance(achieved) if own == "compliance"
+                        else compliance_from_stiffness(achieved))
     return {
         "mechanism": mechanism,
+        "achieved_matrix": ([[float(x) for x in row] for row in achieved]
+                            if np.all(np.isfinite(achieved)) else None),
         "realized": realized,
         "epsilon": eps,
         "tolerance": tau,

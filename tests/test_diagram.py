@@ -116,9 +116,15 @@ def parallel_geometry_only():
 def serial_far():
     """Joints about 30 units from the origin (and the centre), plus an absurdly far construction point."""
     m = serial_paper()
+    shift = np.array([30.0, 30.0])
     for j in m["joints"]:
-        j["position"] = [j["position"][0] + 30.0, j["position"][1] + 30.0]
-    m["construction"]["points"]["T99"] = [5000.0, -5000.0]
+        j["position"] = (np.asarray(j["position"]) + shift).tolist()
+    cons = m["construction"]
+    for line in cons["lines"].values():
+        line["point"] = (np.asarray(line["point"]) + shift).tolist()
+    for key, p in cons["points"].items():
+        cons["points"][key] = (np.asarray(p) + shift).tolist()
+    cons["points"]["T99"] = [5000.0, -5000.0]
     return m
 
 
@@ -307,8 +313,10 @@ def test_admissible_regions_of_the_paper_examples(svgs):
     assert "T34: outside △J1J2J5, between l15 and l25" in texts
     ptexts = _texts(svgs["parallel_paper"])
     # Sec. 6.2: T12 and T34 are both outside the triangles of the other three axes (Fig. 8b).
-    assert "△S3S4S5: w12 must cross it" in ptexts
-    assert "cell of T34: w34 must not cross it" in ptexts
+    # w12 (x + y = 2/3) cuts off T35 = (2, -0.5): it crosses the sides on S3 and S5, not S4.
+    assert "△S3S4S5: w12 must cross sides S3, S5" in ptexts
+    # w34 (y = 3x - 3) cuts off T25 = (0.25, -0.5): sides S2 and S5.
+    assert "△S1S2S5: w34 must cross sides S2, S5" in ptexts
     assert not any("NOT satisfied" in t for t in texts + ptexts)
 
 
@@ -318,9 +326,10 @@ def test_violated_condition_is_flagged():
     texts = _texts(render_svg(m))
     assert "T12 ∈ △J3J4J5 — NOT satisfied" in texts
     p = parallel_paper()
-    p["construction"]["lines"]["w12"] = {"point": [1.0, -2.0], "direction": [1.0, 0.0]}
+    # y = -1 cuts off T34 = (2, -2) instead of T35 = (2, -0.5)
+    p["construction"]["lines"]["w12"] = {"point": [0.0, -1.0], "direction": [1.0, 0.0]}
     ptexts = _texts(render_svg(p))
-    assert any(t.startswith("△S3S4S5: w12 must cross it — NOT satisfied") for t in ptexts)
+    assert "△S3S4S5: w12 must cross sides S3, S5 — NOT satisfied" in ptexts
 
 
 def test_roles_map_regions_to_components():

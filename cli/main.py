@@ -1,0 +1,160 @@
+"""The ``csynth`` command line (DESIGN.md "CLI").  Thin: parse, load, call, write, print.
+
+Heavy imports (numpy, pydantic, yaml, matplotlib) happen inside the commands, so
+``csynth --help`` stays fast.
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+app = typer.Typer(
+    name="csynth",
+    help="Synthesize planar compliant mechanisms (5-joint serial, 5-spring parallel) that "
+    "realize a given compliance or stiffness (Huang & Schimmels 2019).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+SpecArg = Annotated[Path, typer.Argument(help="Spec file (YAML).", show_default=False)]
+OutOpt = Annotated[Optional[Path], typer.Option("-o", "--output", help="Mechanism file to write "
+                                                "[default: <spec stem>.mechanism.yaml]")]
+SvgOpt = Annotated[Optional[Path], typer.Option("--svg", help="Diagram to write [default: <spec stem>.svg]")]
+NoSvgOpt = Annotated[bool, typer.Option("--no-svg", help="Do not draw a diagram.")]
+SeedOpt = Annotated[Optional[int], typer.Option("--seed", min=0, help="Sampler seed (overrides the spec's).")]
+
+
+def _fail(lines: str, code: int):
+    for line in str(lines).splitlines() or [""]:
+        typer.echo(line, err=True)
+    raise typer.Exit(code)
+
+
+def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed):
+    from .pipeline import OutputError, synthesize_spec, write_atomically
+
+    if svg is not None and no_svg:
+        _fail("--svg and --no-svg exclude each other", 2)
+    outcome = synthesize_spec(spec, kind, seed=seed, svg=not no_svg)
+    if outcome.exit_code:
+        _fail(outcome.message, outcome.exit_code)
+    stem = spec.name.rsplit(".", 1)[0] if "." in spec.name else spec.name
+    files = {output or Path(f"{stem}.mechanism.yaml"): outcome.mechanism_text}
+    if not no_svg:
+        files[svg or Path(f"{stem}.svg")] = outcome.svg_text
+    try:
+        write_atomically(files)
+    except OutputError as exc:
+        _fail(str(exc), 2)
+    names = " and ".join(str(p) for p in files)
+    typer.echo(f"{spec}: realized (ε = {outcome.epsilon:.2e} ≤ τ = {outcome.tolerance:.2e}); wrote {names}")
+
+
+@app.command()
+def serial(spec: SpecArg, output: OutOpt = None, svg: SvgOpt = None, no_svg: NoSvgOpt = False,
+           seed: SeedOpt = None):
+    """Synthesize a five-joint serial mechanism realizing the spec's compliance."""
+    _synthesize_command("serial", spec, output, svg, no_svg, seed)
+
+
+@app.command()
+def parallel(spec: SpecArg, output: OutOpt = None, svg: SvgOpt = None, no_svg: NoSvgOpt = False,
+             seed: SeedOpt = None):
+    """Synthesize a five-spring parallel mechanism realizing the spec's stiffness."""
+    _synthesize_command("parallel", spec, output, svg, no_svg, seed)
+
+
+@app.command()
+def verify(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", show_default=False)],
+           tol: Annotated[Optional[float], typer.Option("--tol", help="Tolerance on ε instead of τ.")] = None,
+           as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False):
+    """Check a mechanism file against its target; exit 1 when it does not realize it."""
+    from .reports import verify_file
+
+    code = verify_file(mech, tol, as_json)
+    raise typer.Exit(code)
+
+
+@app.command()
+def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", show_default=False)],
+         output: Annotated[Optional[Path], typer.Option("-o", "--output", help="SVG to write "
+                                                        "[default: <mechanism stem>.svg]")] = None):
+    """Redraw the construction diagram of a mechanism file."""
+    from compliance_synth.errors import CsynthError
+
+    from .pipeline import OutputError, write_atomically
+
+    try:
+        from compliance_synth.diagram import render_svg
+        from schemas.mechanism import load_mechanism
+
+        mechanism = load_mechanism(mech)
+        svg = render_svg(mechanism.model_dump(exclude_none=True))
+    except CsynthError as exc:
+        _fail(str(exc), exc.exit_code)
+    name = mech.name
+    for suffix in (".mechanism.yaml", ".yaml", ".yml"):
+        if name.endswith(suffix):
+            name = name[: -len(suffix)]
+            break
+    target = output or Path(f"{name}.svg")
+    try:
+        write_atomically({target: svg})
+    except OutputError as exc:
+        _fail(str(exc), 2)
+    typer.echo(f"wrote {target}")
+
+
+@app.command()
+def schema(out: Annotated[Optional[Path], typer.Option("--out", help="Folder for spec.schema.json "
+                                                       "and mechanism.schema.json")] = None):
+    """Export the JSON Schemas of the spec and mechanism files."""
+    import json
+
+    from schemas.export import json_schemas
+
+    from .pipeline import OutputError, write_atomically
+
+    schemas = json_schemas()
+    if out is None:
+        typer.echo(json.dumps(schemas, indent=2, sort_keys=True))
+        return
+    if not out.is_dir():
+        _fail(f"{out}: not a folder", 2)
+    try:
+        write_atomically({out / f"{key}.schema.json": json.dumps(value, indent=2, sort_keys=True) + "\n"
+                          for key, value in schemas.items()})
+    except OutputError as exc:
+        _fail(str(exc), 2)
+    typer.echo(f"wrote {out / 'spec.schema.json'} and {out / 'mechanism.schema.json'}")
+
+
+@app.command()
+def batch(inputs: Annotated[list[Path], typer.Argument(help="Spec files or folders (searched recursively "
+                                                       "for *.yaml / *.yml).", show_default=False)],
+          out: Annotated[Path, typer.Option("--out", help="Output folder.")],
+          jobs: Annotated[Optional[int], typer.Option("--jobs", min=1, help="Worker processes "
+                                                      "[default: number of CPUs]")] = None,
+          no_svg: NoSvgOpt = False,
+          report: Annotated[Optional[Path], typer.Option("--report", help="JSON report to write.")] = None,
+          junit: Annotated[Optional[Path], typer.Option("--junit", help="JUnit XML to write.")] = None):
+    """Synthesize every spec (each names its mechanism:) into --out; exit 1 if any failed."""
+    from .batch import run_batch
+
+    raise typer.Exit(run_batch(inputs, out, jobs, no_svg, report, junit))
+
+
+def main():  # console script entry point
+    try:
+        app()
+    except KeyboardInterrupt:
+        typer.echo("interrupted", err=True)
+        sys.exit(130)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,136 @@
+"""From a spec file to the mechanism document and its diagram (no printing, no exits).
+
+Shared by the single commands and by ``csynth batch`` workers, so every path gives the same
+bytes and the same one-line messages.
+"""
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+
+@dataclass
+class Outcome:
+    """What one spec produced: texts to write, or the error that stopped it."""
+
+    spec: str
+    kind: str | None
+    status: str  # "realized" | "not realized" | "invalid"
+    message: str = ""
+    mechanism_text: str | None = None
+    svg_text: str | None = None
+    epsilon: float | None = None
+    tolerance: float | None = None
+    min_value: float | None = None
+    exit_code: int = 0
+
+
+def _attachments(result, spec_len):
+    import numpy as np
+
+    pts, dirs = result.points, result.directions
+    half = 0.5 * float(result._normalization.ell)
+    return [[pts[i] - half * dirs[i], pts[i] + half * dirs[i]] for i in range(5)]
+
+
+def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool = True) -> Outcome:
+    """Run one spec; CsynthError subclasses become an Outcome with the message and exit code."""
+    from compliance_synth.errors import CsynthError
+
+    source = str(path)
+    try:
+        return _synthesize(source, kind, seed, svg)
+    except CsynthError as exc:
+        lines = str(exc)
+        if not lines.startswith(source + ":"):
+            lines = f"{source}: {lines}"
+        status = "not realized" if exc.exit_code == 3 else "invalid"
+        return Outcome(source, kind, status, lines, exit_code=exc.exit_code)
+
+
+def _synthesize(source, kind, seed, svg):
+    import numpy as np
+
+    from compliance_synth import (compliance_from_stiffness, stiffness_from_compliance,
+                                  synthesize_parallel, synthesize_serial)
+    from compliance_synth.frames import check_behaviour
+    from compliance_synth.record import construction_record
+    from compliance_synth.verify import verify
+    from schemas.mechanism import mechanism_document, written_geometry, validate_mechanism
+    from schemas.spec import construction_dict, fixed_dict, load_spec
+    from schemas.yaml_loader import dump_yaml, load_yaml_bytes
+
+    spec = load_spec(source, kind)
+    kind = kind or spec.mechanism
+    matrix = check_behaviour(spec.matrix, spec.form, spec.form)
+    own = "compliance" if kind == "serial" else "stiffness"
+    if spec.form != own:
+        matrix = compliance_from_stiffness(matrix) if own == "compliance" else stiffness_from_compliance(matrix)
+    seed = seed if seed is not None else (spec.seed if spec.seed is not None else 0)
+    synth = synthesize_serial if kind == "serial" else synthesize_parallel
+    result = synth(matrix, fixed=fixed_dict(spec), seed=seed, construction=construction_dict(spec))
+    record = construction_record(result)
+    attachments = _attachments(result, None) if kind == "parallel" else None
+    # Build once to get the written numbers, verify them, then build the final document.
+    draft = mechanism_document(result, spec, kind, {"achieved_matrix": None, "epsilon": 0.0,
+                                                    "tolerance": 0.0, "min_value": 0.0,
+                                                    "degeneracy": 0.0}, record, seed, attachments)
+    mech = validate_mechanism(load_yaml_bytes(dump_yaml(draft).encode()), source)
+    report = verify(kind, spec.matrix, spec.form, written_geometry(mech), mech.values)
+    doc = mechanism_document(result, spec, kind, report, record, seed, attachments)
+    text = dump_yaml(doc)
+    svg_text = None
+    if svg:
+        from compliance_synth.diagram import render_svg
+
+        svg_text = render_svg(load_yaml_bytes(text.encode()))
+    if not report["realized"]:
+        from compliance_synth.errors import NoMechanismError
+
+        raise NoMechanismError("internal check failed: the written mechanism does not verify "
+                               f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
+    return Outcome(source, kind, "realized", "", text, svg_text, report["epsilon"],
+                   report["tolerance"], report["min_value"])
+
+
+class OutputError(Exception):
+    """An output could not be written (exit 2)."""
+
+
+def write_atomically(files: dict[Path, str]) -> None:
+    """Write every file to a temporary name in its folder, then rename them all.
+
+    Nothing is replaced unless every temporary file was written completely; an earlier file of
+    the same name stays intact when anything fails.
+    """
+    temps = []
+    try:
+        for target, text in files.items():
+            target = Path(target)
+            folder = target.parent if str(target.parent) else Path(".")
+            try:
+                fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+            except OSError as exc:
+                raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
+            temps.append((tmp, target))
+            try:
+                with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+                    fh.write(text)
+                    fh.flush()
+                    os.fsync(fh.fileno())
+            except OSError as exc:
+                raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
+        for tmp, target in temps:
+            try:
+                os.replace(tmp, target)
+            except OSError as exc:
+                raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
+        temps = []
+    finally:
+        for tmp, _ in temps:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass

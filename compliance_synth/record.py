@@ -1,0 +1,106 @@
+"""The construction record of a synthesized mechanism (for files, diagrams and audits).
+
+Every realizing mechanism *is* an instance of the paper's construction: with roles assigned
+to its components, l12 = J1J2, l34 = J3J4, l23 = J2J3, T12 = C·w12, T34 = C·w34,
+T23 = C·w23 and P = C·w23 − γ′ t5 on l14 (Sec. 5.1), or dually T12 = w1 × w2, …,
+w12 = K·t12, l_t = K·t23 − γ′ w5 through T14 (Sec. 5.2).  For a mechanism the sampler drew
+directly, the roles are the assignment whose construction points are best conditioned
+(farthest from infinity); for an explicit construction they are the paper's own.
+"""
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from .construction import construct, ratio
+from .screws import line_from_wrench, point_from_twist
+
+__all__ = ["construction_record"]
+
+_PERMS = np.array(list(itertools.permutations(range(5))))
+# A homogeneous point whose third component is this small relative to its norm (whitened
+# frame, ℓ = 1) is reported as at infinity (it would be more than 1e9 ℓ away).
+AT_INFINITY = 1e-9
+
+
+def _finiteness(kind_type, v):
+    if kind_type == "point":
+        return np.abs(v[..., 2]) / np.linalg.norm(v, axis=-1)
+    return np.linalg.norm(v[..., :2], axis=-1) / np.linalg.norm(v, axis=-1)
+
+
+def _items_for_roles(M_w, E_w, perm):
+    e = E_w[..., perm, :]
+    f12 = np.cross(e[..., 0, :], e[..., 1, :])
+    f34 = np.cross(e[..., 2, :], e[..., 3, :])
+    f23 = np.cross(e[..., 1, :], e[..., 2, :])
+    f14 = np.cross(e[..., 0, :], e[..., 3, :])
+    _, items = construct(M_w, f12, f34, e[..., 4, :], f23, f14=f14)
+    items["e5"] = e[..., 4, :]
+    return items
+
+
+def _best_roles(kind, M_w, E_w):
+    items = _items_for_roles(M_w, E_w, _PERMS)  # vectorized over the 120 role assignments
+    el, co = kind.element, kind.co_element
+    quality = np.min(np.stack([
+        _finiteness(el, items["g12"]), _finiteness(el, items["g34"]), _finiteness(el, items["g23"]),
+        _finiteness(el, items["p"]), _finiteness(co, items["f12"]), _finiteness(co, items["f34"]),
+        _finiteness(co, items["f23"]), _finiteness(co, items["f14"])]), axis=0)
+    return _PERMS[int(np.argmax(np.nan_to_num(quality, nan=-1.0)))]
+
+
+def _as_point(t):
+    if not np.all(np.isfinite(t)) or abs(t[2]) <= AT_INFINITY * np.linalg.norm(t):
+        return None
+    return [float(c) for c in point_from_twist(t)]
+
+
+def _as_line(w):
+    if not np.all(np.isfinite(w)) or np.linalg.norm(w[:2]) <= AT_INFINITY * np.linalg.norm(w):
+        return None
+    p, n = line_from_wrench(w)
+    return {"point": [float(c) for c in p], "direction": [float(c) for c in n]}
+
+
+def construction_record(result, index=0):
+    """Roles, lines, points and γ′ of element ``index`` of a :class:`Synthesis`, given frame."""
+    kind = result.kind
+    n = result._normalization
+    M_w, E_w = result._whitened
+    M_w = M_w[index] / np.trace(M_w[index])
+    E_w = E_w[index]
+    names = kind.names
+    given = result.construction[index] if result.construction else None
+    if given is not None:
+        perm = np.arange(5)
+        items = dict(given)
+        items["e5"] = E_w[4]
+    else:
+        perm = _best_roles(kind, M_w, E_w)
+        items = _items_for_roles(M_w, E_w, perm)
+    el_inv = kind.element_map_inv(n)[index] if n.twist_map.ndim == 3 else kind.element_map_inv(n)
+    co_inv = kind.co_element_map_inv(n)[index] if n.twist_map.ndim == 3 else kind.co_element_map_inv(n)
+    raw = {}
+    for key in ("f12", "f34", "f23", "f14"):
+        raw[key] = co_inv @ items[key]
+    for key in ("g12", "g34", "g23", "p", "e5"):
+        raw[key] = el_inv @ items[key]
+    M = np.asarray(result.target, float)
+    M = M[index] if M.ndim == 3 else M
+    gamma = float(ratio(M, kind.unit_co(raw["f12"]), kind.unit_co(raw["f34"]), kind.unit(raw["e5"]),
+                        kind.unit_co(raw["f23"])))
+    roles = {names[r]: names[int(perm[r])] for r in range(5)}
+    if kind.mechanism == "serial":
+        lines = {"l12": _as_line(raw["f12"]), "l34": _as_line(raw["f34"]),
+                 "l23": _as_line(raw["f23"]), "l14": _as_line(raw["f14"])}
+        points = {"T12": _as_point(raw["g12"]), "T34": _as_point(raw["g34"]),
+                  "T23": _as_point(raw["g23"]), "P": _as_point(raw["p"])}
+    else:
+        lines = {"l5": _as_line(raw["e5"]), "w12": _as_line(raw["g12"]), "w34": _as_line(raw["g34"]),
+                 "w23": _as_line(raw["g23"]), "l_t": _as_line(raw["p"])}
+        points = {"T12": _as_point(raw["f12"]), "T34": _as_point(raw["f34"]),
+                  "T23": _as_point(raw["f23"]), "T14": _as_point(raw["f14"])}
+    return {"roles": roles, "lines": lines, "points": points,
+            "ratio": gamma if np.isfinite(gamma) else None}

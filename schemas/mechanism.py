@@ -1,0 +1,197 @@
+"""The mechanism file (DESIGN.md "Mechanism file"): model, writer's document, reader.
+
+Synthesis writes it; ``verify`` and ``draw`` read it.  Floats are written with full
+precision (``repr``) so a round trip is exact, and ``achieved`` is always recomputed from
+the numbers as written.
+"""
+from __future__ import annotations
+
+from typing import Literal, Optional
+
+import numpy as np
+from pydantic import Field, ValidationError, field_validator, model_validator
+
+from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error
+from .spec import Units
+from .yaml_loader import YamlLoadError, load_yaml_file
+
+__all__ = ["MechanismFile", "load_mechanism", "validate_mechanism", "written_geometry"]
+
+
+class Target(Strict):
+    compliance: Optional[Matrix] = None
+    stiffness: Optional[Matrix] = None
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.compliance is None) == (self.stiffness is None):
+            raise ValueError("give exactly one of compliance / stiffness")
+        return self
+
+    @property
+    def form(self):
+        return "compliance" if self.compliance is not None else "stiffness"
+
+    @property
+    def matrix(self):
+        return self.compliance if self.compliance is not None else self.stiffness
+
+
+class Joint(Strict):
+    name: str
+    position: Point
+    compliance: Optional[Number] = None
+    fixed: Optional[bool] = Field(default=None, strict=True)
+
+
+class Spring(Strict):
+    name: str
+    point: Point
+    direction: Point
+    stiffness: Optional[Number] = None
+    fixed: Optional[bool] = Field(default=None, strict=True)
+    attachments: Optional[list[Point]] = Field(default=None, min_length=2, max_length=2)
+
+    @field_validator("direction")
+    @classmethod
+    def _nonzero(cls, d):
+        if d[0] == 0 and d[1] == 0:
+            raise ValueError("direction must be a non-zero vector")
+        return d
+
+
+class Achieved(Strict):
+    matrix: Optional[Matrix] = None
+    error: Optional[Number] = None
+    tolerance: Optional[Number] = None
+    min_value: Optional[Number] = None
+    degeneracy: Optional[Number] = None
+    warnings: Optional[list[str]] = None
+
+
+class ConstructionRecord(Strict):
+    roles: Optional[dict[str, str]] = None
+    lines: Optional[dict[str, Optional[dict[str, Point]]]] = None
+    points: Optional[dict[str, Optional[Point]]] = None
+    ratio: Optional[Number] = None
+
+
+def _names(items, prefix, what):
+    names = [it.name for it in items]
+    expected = [f"{prefix}{i}" for i in range(1, 6)]
+    if sorted(names) != expected:
+        raise ValueError(f"expected exactly five {what}s named {prefix}1..{prefix}5, got {names}")
+    return sorted(items, key=lambda it: it.name)
+
+
+class MechanismFile(Strict):
+    mechanism: Literal["serial", "parallel"]
+    units: Optional[Units] = None
+    target: Target
+    joints: Optional[list[Joint]] = None
+    springs: Optional[list[Spring]] = None
+    achieved: Optional[Achieved] = None
+    construction: Optional[ConstructionRecord] = None
+    seed: Optional[int] = Field(default=None, ge=0, strict=True)
+
+    @model_validator(mode="after")
+    def _components(self):
+        if self.mechanism == "serial":
+            if self.springs is not None:
+                raise ValueError("a serial mechanism has joints, not springs")
+            if self.joints is None:
+                raise ValueError("joints: required key missing")
+            self.joints = _names(self.joints, "J", "joint")
+            values = [j.compliance for j in self.joints]
+        else:
+            if self.joints is not None:
+                raise ValueError("a parallel mechanism has springs, not joints")
+            if self.springs is None:
+                raise ValueError("springs: required key missing")
+            self.springs = _names(self.springs, "S", "spring")
+            values = [s.stiffness for s in self.springs]
+        if any(v is None for v in values) and not all(v is None for v in values):
+            raise ValueError("give a value for every component or for none (geometry only)")
+        return self
+
+    @property
+    def components(self):
+        return self.joints if self.mechanism == "serial" else self.springs
+
+    @property
+    def values(self):
+        vals = [c.compliance if self.mechanism == "serial" else c.stiffness for c in self.components]
+        return None if vals[0] is None else np.array(vals, float)
+
+
+def written_geometry(mech: MechanismFile):
+    """The geometry as written: positions ``(5, 2)`` or spring rows ``(px, py, dx, dy)``."""
+    if mech.mechanism == "serial":
+        return np.array([j.position for j in mech.joints], float)
+    return np.array([[*s.point, *s.direction] for s in mech.springs], float)
+
+
+def validate_mechanism(data, source: str) -> MechanismFile:
+    if not isinstance(data, dict):
+        raise SchemaError(f"{source}: expected a mapping of mechanism keys at the top level")
+    try:
+        return MechanismFile.model_validate(data)
+    except ValidationError as exc:
+        lines = format_validation_error(exc)
+        raise SchemaError("\n".join(f"{source}: {ln}" for ln in lines)) from None
+
+
+def load_mechanism(path) -> MechanismFile:
+    source = str(path)
+    try:
+        data = load_yaml_file(path)
+    except YamlLoadError as exc:
+        raise SchemaError(f"{source}: {exc}") from None
+    return validate_mechanism(data, source)
+
+
+
+
+def mechanism_document(result, spec, kind: str, verification: dict, record: dict | None,
+                       seed: int, attachments=None) -> dict:
+    """The mechanism file as plain data, in the order of DESIGN.md.
+
+    ``verification`` is :func:`compliance_synth.verify.verify` run on the numbers written
+    here, so ``achieved`` is recomputed from the file's own content.
+    """
+    doc = {"mechanism": kind}
+    if spec.units is not None:
+        doc["units"] = spec.units.model_dump()
+    doc["target"] = {spec.form: [list(map(float, row)) for row in spec.matrix]}
+    values = result.values
+    if kind == "serial":
+        pos = result.positions
+        doc["joints"] = [{"name": nm, "position": [float(pos[i, 0]), float(pos[i, 1])],
+                          "compliance": float(values[i]), "fixed": bool(result.fixed[i])}
+                         for i, nm in enumerate(result.kind.names)]
+    else:
+        pts, dirs = result.points, result.directions
+        doc["springs"] = [{"name": nm, "point": [float(pts[i, 0]), float(pts[i, 1])],
+                           "direction": [float(dirs[i, 0]), float(dirs[i, 1])],
+                           "stiffness": float(values[i]), "fixed": bool(result.fixed[i]),
+                           "attachments": [[float(c) for c in a] for a in attachments[i]]}
+                          for i, nm in enumerate(result.kind.names)]
+    doc["achieved"] = verification_summary(verification, result.warnings[0])
+    if record is not None:
+        doc["construction"] = record
+    doc["seed"] = int(seed)
+    return doc
+
+
+def verification_summary(verification: dict, warnings=()) -> dict:
+    return {
+        "matrix": verification["achieved_matrix"],
+        "error": verification["epsilon"],
+        "tolerance": verification["tolerance"],
+        "min_value": verification["min_value"],
+        "degeneracy": verification["degeneracy"],
+        "warnings": list(warnings),
+    }
+
+
+__all__ += ["mechanism_document", "verification_summary"]

@@ -1,0 +1,177 @@
+"""The spec file (DESIGN.md "Spec file"): pydantic models and the loader.
+
+A spec names a behaviour (exactly one of ``compliance`` / ``stiffness``), up to two fixed
+components, optional explicit construction choices, a seed and units.  The mechanism kind
+comes from the command (``csynth serial|parallel``) or from ``mechanism:`` (batch).
+"""
+from __future__ import annotations
+
+import re
+from typing import Literal, Optional, Union
+
+from pydantic import Field, ValidationError, field_validator, model_validator
+
+from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error
+from .yaml_loader import YamlLoadError, load_yaml_file
+
+__all__ = ["Line", "Units", "SerialSpec", "ParallelSpec", "SPEC_MODELS", "load_spec", "validate_spec"]
+
+
+class Line(Strict):
+    """A line through ``point`` along ``direction`` (any non-zero vector)."""
+
+    point: Point
+    direction: Point
+
+    @field_validator("direction")
+    @classmethod
+    def _nonzero(cls, d):
+        if d[0] == 0 and d[1] == 0:
+            raise ValueError("direction must be a non-zero vector")
+        return d
+
+
+class Direction(Strict):
+    direction: Point
+
+    @field_validator("direction")
+    @classmethod
+    def _nonzero(cls, d):
+        if d[0] == 0 and d[1] == 0:
+            raise ValueError("direction must be a non-zero vector")
+        return d
+
+
+class AtX(Strict):
+    x: Number
+
+
+class AtY(Strict):
+    y: Number
+
+
+class Units(Strict):
+    length: str = Field(min_length=1, max_length=32)
+    force: str = Field(min_length=1, max_length=32)
+
+
+class SerialConstruction(Strict):
+    """Explicit choices of Secs. 5.1/5.3 by role name."""
+
+    l12: Optional[Line] = None
+    l34: Optional[Line] = None
+    l23: Optional[Line] = None
+    l14: Optional[Direction] = None
+    J5: Optional[Point] = None
+
+
+class ParallelConstruction(Strict):
+    """Explicit choices of Sec. 5.2 by role name."""
+
+    T12: Optional[Point] = None
+    T34: Optional[Point] = None
+    T23: Optional[Point] = None
+    l5: Optional[Line] = None
+    T14: Optional[Union[AtX, AtY, Point]] = None
+
+
+def _check_names(fixed, prefix, what):
+    if fixed is None:
+        return fixed
+    for name in fixed:
+        if not isinstance(name, str) or not re.fullmatch(f"{prefix}[1-5]", name):
+            raise ValueError(f"unknown {what} {name!r} (expected {prefix}1..{prefix}5)")
+    if len(fixed) > 2:
+        raise ValueError(f"at most two {what}s can be fixed (Section 5.3), got {len(fixed)}")
+    return fixed
+
+
+class _Spec(Strict):
+    compliance: Optional[Matrix] = None
+    stiffness: Optional[Matrix] = None
+    seed: Optional[int] = Field(default=None, ge=0, strict=True)
+    units: Optional[Units] = None
+
+    @model_validator(mode="after")
+    def _one_matrix(self):
+        if (self.compliance is None) == (self.stiffness is None):
+            raise ValueError("give exactly one of compliance / stiffness")
+        return self
+
+    @property
+    def form(self) -> str:
+        return "compliance" if self.compliance is not None else "stiffness"
+
+    @property
+    def matrix(self):
+        return self.compliance if self.compliance is not None else self.stiffness
+
+
+class SerialSpec(_Spec):
+    mechanism: Optional[Literal["serial"]] = None
+    fixed: Optional[dict[str, Point]] = None
+    construction: Optional[SerialConstruction] = None
+
+    @field_validator("fixed", mode="before")
+    @classmethod
+    def _names(cls, fixed):
+        return _check_names(fixed, "J", "joint") if isinstance(fixed, dict) else fixed
+
+
+class ParallelSpec(_Spec):
+    mechanism: Optional[Literal["parallel"]] = None
+    fixed: Optional[dict[str, Line]] = None
+    construction: Optional[ParallelConstruction] = None
+
+    @field_validator("fixed", mode="before")
+    @classmethod
+    def _names(cls, fixed):
+        return _check_names(fixed, "S", "spring") if isinstance(fixed, dict) else fixed
+
+
+SPEC_MODELS = {"serial": SerialSpec, "parallel": ParallelSpec}
+
+
+def validate_spec(data, kind: str | None, source: str):
+    """Validate a loaded document; ``kind`` None means it must name its ``mechanism:``.
+
+    Raises :class:`SchemaError` with the message ``"<source>: <field>: <message>"`` (one line
+    per problem).
+    """
+    if not isinstance(data, dict):
+        raise SchemaError(f"{source}: expected a mapping of spec keys at the top level")
+    declared = data.get("mechanism")
+    if kind is None:
+        if declared not in ("serial", "parallel"):
+            raise SchemaError(f"{source}: mechanism: required (serial or parallel) for batch specs")
+        kind = declared
+    elif "mechanism" in data and declared != kind:
+        raise SchemaError(f"{source}: mechanism: this spec is for {declared!r}, not {kind!r}")
+    try:
+        return SPEC_MODELS[kind].model_validate(data)
+    except ValidationError as exc:
+        lines = format_validation_error(exc)
+        raise SchemaError("\n".join(f"{source}: {ln}" for ln in lines)) from None
+
+
+def load_spec(path, kind: str | None):
+    """Read, parse and validate a spec file; errors are :class:`SchemaError`."""
+    source = str(path)
+    try:
+        data = load_yaml_file(path)
+    except YamlLoadError as exc:
+        raise SchemaError(f"{source}: {exc}") from None
+    return validate_spec(data, kind, source)
+
+
+def construction_dict(spec) -> dict | None:
+    """The explicit choices as plain data for the engine (None when absent)."""
+    if spec.construction is None:
+        return None
+    return spec.construction.model_dump(exclude_none=True)
+
+
+def fixed_dict(spec) -> dict:
+    if not spec.fixed:
+        return {}
+    return {name: (v.model_dump() if hasattr(v, "model_dump") else list(v)) for name, v in spec.fixed.items()}
