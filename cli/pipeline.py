@@ -27,11 +27,14 @@ class Outcome:
     exit_code: int = 0
 
 
-def _attachments(result, spec_len):
-    import numpy as np
+# Attachment points: on each axis, half a characteristic length either side of its point (the
+# foot of the perpendicular from the stiffness centre, or the fixed spring's given point).
+ATTACHMENT_HALF_SPAN = 0.5
 
+
+def _attachments(result):
     pts, dirs = result.points, result.directions
-    half = 0.5 * float(result._normalization.ell)
+    half = ATTACHMENT_HALF_SPAN * float(result._normalization.ell.reshape(-1)[0])
     return [[pts[i] - half * dirs[i], pts[i] + half * dirs[i]] for i in range(5)]
 
 
@@ -48,6 +51,9 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
             lines = f"{source}: {lines}"
         status = "not realized" if exc.exit_code == 3 else "invalid"
         return Outcome(source, kind, status, lines, exit_code=exc.exit_code)
+    except Exception as exc:  # a defect: still one line, never a traceback
+        return Outcome(source, kind, "invalid", f"{source}: internal error: {type(exc).__name__}: {exc}",
+                       exit_code=2)
 
 
 def _synthesize(source, kind, seed, svg):
@@ -72,7 +78,7 @@ def _synthesize(source, kind, seed, svg):
     synth = synthesize_serial if kind == "serial" else synthesize_parallel
     result = synth(matrix, fixed=fixed_dict(spec), seed=seed, construction=construction_dict(spec))
     record = construction_record(result)
-    attachments = _attachments(result, None) if kind == "parallel" else None
+    attachments = _attachments(result) if kind == "parallel" else None
     # Build once to get the written numbers, verify them, then build the final document.
     draft = mechanism_document(result, spec, kind, {"achieved_matrix": None, "epsilon": 0.0,
                                                     "tolerance": 0.0, "min_value": 0.0,

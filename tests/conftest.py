@@ -1,0 +1,23 @@
+"""Shared fixtures: the paper's Section 6 behaviour and seeded spec populations."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, settings
+
+settings.register_profile("csynth", derandomize=True, deadline=None, max_examples=60,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.load_profile("csynth")
+
+K_PAPER = np.array([[6.0, -4.0, 2.0], [-4.0, 12.0, 10.0], [2.0, 10.0, 18.0]])
+C_PAPER = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
+
+
+@pytest.fixture
+def paper_C():
+    return C_PAPER.copy()
+
+
+@pytest.fixture
+def paper_K():
+    return K_PAPER.copy()
