@@ -147,6 +147,12 @@ def validate_spec(data, kind: str | None, source: str):
         kind = declared
     elif "mechanism" in data and declared != kind:
         raise SchemaError(f"{source}: mechanism: this spec is for {declared!r}, not {kind!r}")
+    fixed = data.get("fixed")
+    if isinstance(fixed, dict):
+        prefix, what = ("J", "joint") if kind == "serial" else ("S", "spring")
+        for name in fixed:
+            if not isinstance(name, str) or not re.fullmatch(f"{prefix}[1-5]", name):
+                raise SchemaError(f"{source}: fixed.{name}: unknown {what} (expected {prefix}1..{prefix}5)")
     try:
         return SPEC_MODELS[kind].model_validate(data)
     except ValidationError as exc:

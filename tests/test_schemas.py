@@ -1,0 +1,68 @@
+"""The exported JSON Schemas are current, and the models accept/reject what DESIGN.md says."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from cli.main import app
+from schemas.export import json_schemas
+from schemas.spec import validate_spec
+
+SCHEMAS = Path(__file__).resolve().parent.parent / "schemas"
+
+
+@pytest.mark.parametrize("key", ["spec", "mechanism"])
+def test_committed_schema_files_are_current(key):
+    committed = json.loads((SCHEMAS / f"{key}.schema.json").read_text())
+    assert committed == json_schemas()[key], "stale: run `make schemas`"
+
+
+def test_schema_command_prints_both():
+    res = CliRunner().invoke(app, ["schema"])
+    assert res.exit_code == 0
+    assert set(json.loads(res.output)) == {"spec", "mechanism"}
+
+
+def test_schema_command_writes_files(tmp_path):
+    res = CliRunner().invoke(app, ["schema", "--out", str(tmp_path)])
+    assert res.exit_code == 0
+    for key in ("spec", "mechanism"):
+        assert json.loads((tmp_path / f"{key}.schema.json").read_text()) == json_schemas()[key]
+
+
+GOOD = {"compliance": [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]}
+
+
+@pytest.mark.parametrize("patch, field", [
+    ({"compliance": [[1, 0, 0], [0, 1, 0], [0, 0, True]]}, "compliance"),
+    ({"compliance": [[1, 0, 0], [0, 1, 0], [0, 0, "1"]]}, "compliance"),
+    ({"seed": -1}, "seed"),
+    ({"seed": 1.0}, "seed"),
+    ({"seed": True}, "seed"),
+    ({"colour": "red"}, "colour"),
+    ({"fixed": {"J7": [0, 0]}}, "fixed"),
+    ({"fixed": {"J1": [0, 0], "J2": [1, 0], "J3": [0, 1]}}, "fixed"),
+    ({"units": {"length": "m"}}, "units.force"),
+])
+def test_spec_model_rejects(patch, field):
+    from schemas.common import SchemaError
+
+    with pytest.raises(SchemaError, match=rf"spec.yaml: {field}"):
+        validate_spec({**GOOD, **patch}, "serial", "spec.yaml")
+
+
+def test_unknown_joint_message():
+    from schemas.common import SchemaError
+
+    with pytest.raises(SchemaError, match=r"^spec.yaml: fixed.J7: unknown joint \(expected J1..J5\)$"):
+        validate_spec({**GOOD, "fixed": {"J7": [0, 0]}}, "serial", "spec.yaml")
+
+
+def test_mechanism_kind_must_match():
+    from schemas.common import SchemaError
+
+    with pytest.raises(SchemaError, match="mechanism: this spec is for 'parallel', not 'serial'"):
+        validate_spec({**GOOD, "mechanism": "parallel"}, "serial", "spec.yaml")
