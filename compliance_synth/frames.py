@@ -33,6 +33,7 @@ __all__ = [
     "compliance_from_stiffness",
     "stiffness_from_compliance",
     "check_behaviour",
+    "assess_behaviours",
 ]
 
 # κ beyond which a behaviour is refused as numerically singular.  Measured (README,
@@ -198,14 +199,58 @@ def compliance_from_stiffness(K):
     return 0.5 * (C + np.swapaxes(C, -1, -2))
 
 
+def assess_behaviours(M, form: str, field: str | None = None):
+    """Validate a stack of behaviour matrices ``(S, 3, 3)`` at once.
+
+    Returns ``(symmetric parts, errors)`` with ``errors[s]`` None or the :class:`SpecError`
+    for element ``s``: not finite, not positive definite (c_φ ≤ 0 or λ_min(D) ≤ 0),
+    κ > ``KAPPA_LIMIT`` (:class:`NumericallySingularError`), or not symmetric — the
+    antisymmetric part whitened by the symmetric part's Cholesky factor,
+    ``‖L⁻¹ N L⁻ᵀ‖₂``, exceeds ``SYMMETRY_TOLERANCE``.
+    """
+    field = field or form
+    M = np.asarray(M, dtype=float)
+    S = M.shape[0]
+    finite = np.all(np.isfinite(M), axis=(-1, -2))
+    M = np.where(finite[:, None, None], M, np.eye(3))
+    sym = 0.5 * (M + np.swapaxes(M, -1, -2))
+    n = normalization(sym, form)
+    with np.errstate(all="ignore"):
+        pd = np.isfinite(n.c_phi) & (n.c_phi > 0) & (n.lambda_min > 0) & np.isfinite(n.kappa)
+        X = n.twist_map if form == "compliance" else n.wrench_map
+        W = _congruence(X, sym)
+        W = 0.5 * (W + np.swapaxes(W, -1, -2))
+        good = pd & finite & (n.kappa <= KAPPA_LIMIT)
+        W = np.where(good[:, None, None], W, np.eye(3))
+        L = np.linalg.cholesky(W)
+        skew = _congruence(X, 0.5 * (M - np.swapaxes(M, -1, -2)))
+        Li = np.linalg.inv(L)
+        A = _congruence(Li, skew)  # antisymmetric: its 2-norm is the norm of its three entries
+        eps_sym = np.sqrt(A[:, 0, 1] ** 2 + A[:, 0, 2] ** 2 + A[:, 1, 2] ** 2)
+    errors = [None] * S
+    for s in np.nonzero(~(good & (eps_sym <= SYMMETRY_TOLERANCE)))[0]:
+        if not finite[s]:
+            errors[s] = SpecError("matrix entries must be finite", field)
+        elif not pd[s]:
+            errors[s] = SpecError("matrix is not positive definite", field)
+        elif not n.kappa[s] <= KAPPA_LIMIT:
+            errors[s] = NumericallySingularError(
+                f"numerically singular: intrinsic condition number κ = {n.kappa[s]:.3g} exceeds "
+                f"the supported limit {KAPPA_LIMIT:.0e}", field)
+        else:
+            errors[s] = SpecError(f"matrix is not symmetric (relative asymmetry {eps_sym[s]:.2e} > "
+                                  f"{SYMMETRY_TOLERANCE:.0e})", field)
+    return sym, errors
+
+
 def check_behaviour(M, form: str, field: str | None = None):
     """Validate one behaviour matrix; return its symmetric part as a float (3, 3) array.
 
     Raises
     ------
     SpecError
-        not 3×3, not finite, not symmetric (the antisymmetric part, whitened, exceeds
-        ``SYMMETRY_TOLERANCE``), or not positive definite.
+        not 3×3, not finite, not symmetric, or not positive definite (see
+        :func:`assess_behaviours`).
     NumericallySingularError
         κ > ``KAPPA_LIMIT``.
     """
@@ -216,21 +261,7 @@ def check_behaviour(M, form: str, field: str | None = None):
         raise SpecError("expected a 3x3 matrix of numbers", field) from None
     if M.shape != (3, 3):
         raise SpecError(f"expected a 3x3 matrix, got shape {M.shape}", field)
-    if not np.all(np.isfinite(M)):
-        raise SpecError("matrix entries must be finite", field)
-    sym = 0.5 * (M + M.T)
-    n = normalization(sym, form)
-    if not (np.isfinite(n.c_phi) and n.c_phi > 0 and n.lambda_min > 0 and np.isfinite(n.kappa)):
-        raise SpecError("matrix is not positive definite", field)
-    if n.kappa > KAPPA_LIMIT:
-        raise NumericallySingularError(
-            f"numerically singular: intrinsic condition number κ = {n.kappa:.3g} exceeds "
-            f"the supported limit {KAPPA_LIMIT:.0e}", field)
-    X = n.twist_map if form == "compliance" else n.wrench_map
-    whitened = _congruence(X, sym)
-    skew = _congruence(X, 0.5 * (M - M.T))
-    eps_sym = np.linalg.norm(skew, 2) / np.linalg.eigvalsh(whitened)[0]
-    if not eps_sym <= SYMMETRY_TOLERANCE:
-        raise SpecError(f"matrix is not symmetric (relative asymmetry {eps_sym:.2e} > "
-                        f"{SYMMETRY_TOLERANCE:.0e})", field)
-    return sym
+    sym, errors = assess_behaviours(M[None], form, field)
+    if errors[0] is not None:
+        raise errors[0]
+    return sym[0]

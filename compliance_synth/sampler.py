@@ -58,21 +58,29 @@ def _solve_lower3(L, b):
 
 
 def orthonormal_columns(G):
-    """Gram–Schmidt (twice) on the three columns of ``G`` ``(..., m, 3)``, m ≥ 3."""
-    cols = []
-    for k in range(3):
-        v = G[..., :, k]
-        for _ in range(2):
-            for c in cols:
-                v = v - np.einsum("...i,...i->...", c, v)[..., None] * c
-        cols.append(v / np.linalg.norm(v, axis=-1, keepdims=True))
-    return np.stack(cols, axis=-1)
+    """Orthonormalize the three columns of ``G`` ``(..., m, 3)`` (m ≥ 3) by Cholesky QR, twice.
+
+    ``Q = G L⁻ᵀ`` with ``GᵀG = L Lᵀ``; the second pass brings ``QᵀQ`` to ``I`` within a few
+    units of roundoff (one pass leaves an error growing with cond(G)²).
+    """
+    Q = G
+    for _ in range(2):
+        L = _cholesky3(np.einsum("...mi,...mj->...ij", Q, Q))
+        Q = _solve_lower3(L[..., None, :, :], Q)
+    return Q
 
 
 def triple_dets(E_unit):
-    """``|det[e_i e_j e_k]|`` for the ten triples, ``(..., 10)``."""
-    a, b, c = (E_unit[..., TRIPLES[:, k], :] for k in range(3))
-    return np.abs(np.einsum("...i,...i->...", a, np.cross(b, c)))
+    """``|det[e_i e_j e_k]|`` for the ten triples, ``(..., 10)``.
+
+    Expanded along the first vector of each triple with the 2×2 minors of the other two,
+    on component arrays (cheaper than gathering ten 3×3 matrices per candidate).
+    """
+    x, y, z = E_unit[..., 0], E_unit[..., 1], E_unit[..., 2]
+    i, j, k = TRIPLES[:, 0], TRIPLES[:, 1], TRIPLES[:, 2]
+    xj, yj, zj, xk, yk, zk = x[..., j], y[..., j], z[..., j], x[..., k], y[..., k], z[..., k]
+    det = x[..., i] * (yj * zk - zj * yk) - y[..., i] * (xj * zk - zj * xk) + z[..., i] * (xj * yk - yj * xk)
+    return np.abs(det)
 
 
 def score(kind: ElementKind, E_unit, free_mask, waived_triples=None):
@@ -114,9 +122,10 @@ def free_candidates(M_w, fixed_w, gaussians, uniforms):
     S, N = gaussians.shape[:2]
     k = fixed_w.shape[1]
     L = _cholesky3(M_w)  # (S, 3, 3)
-    R = np.broadcast_to(np.eye(3), (S, N, 3, 3)).copy()
     v_fixed = np.zeros((S, N, k))
+    LR = np.broadcast_to(L[:, None], (S, N, 3, 3))
     if k:
+        R = np.broadcast_to(np.eye(3), (S, N, 3, 3)).copy()
         u = _solve_lower3(L[:, None], fixed_w)  # (S, k, 3)
         u2 = np.einsum("ski,ski->sk", u, u)
         if k == 1:
@@ -128,7 +137,7 @@ def free_candidates(M_w, fixed_w, gaussians, uniforms):
         share = lo + (hi - lo) * uniforms[..., :k]  # (S, N, k)
         v_fixed = share * bound[:, None, :] / u2[:, None, :]
         R -= np.einsum("snk,ski,skj->snij", v_fixed, u, u)
-    LR = L[:, None] @ _cholesky3(R)  # (S, N, 3, 3)
+        LR = L[:, None] @ _cholesky3(R)  # (S, N, 3, 3)
     Q = orthonormal_columns(gaussians[..., : 5 - k, :])  # (S, N, 5-k, 3)
     free = np.einsum("snij,snmj->snmi", LR, Q)
     E = np.concatenate([np.broadcast_to(fixed_w[:, None], (S, N, k, 3)), free], axis=2)

@@ -18,7 +18,7 @@ from . import sampler
 from .accuracy import tolerance
 from .duality import ElementKind
 from .errors import CsynthError, NoMechanismError, SpecError
-from .frames import Normalization, check_behaviour, normalization
+from .frames import assess_behaviours, normalization
 from .realization import TRIPLES, values_by_solve, whitened_residual
 
 __all__ = ["Synthesis", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL"]
@@ -97,8 +97,9 @@ def _assign_free_names(kind: ElementKind, E_raw, fixed_names):
         perms = np.array(list(itertools.permutations(range(k, 5))))  # (P, 5-k)
         table = np.tile(base, (len(perms), 1))
         table[:, free_idx] = perms
-        chains = pts[:, table]  # (S, P, 5, 2)
-        length = np.linalg.norm(np.diff(chains, axis=2), axis=-1).sum(-1)
+        dist = np.linalg.norm(pts[:, :, None, :] - pts[:, None, :, :], axis=-1).reshape(S, 25)
+        links = table[:, :-1] * 5 + table[:, 1:]  # (P, 4) index of each link in dist
+        length = dist[:, links].sum(-1)  # (S, P)
         return table[np.argmin(length, axis=1)]
     angle = np.mod(np.arctan2(E_raw[..., 1], E_raw[..., 0]), np.pi)  # (S, 5)
     order = np.tile(base, (S, 1))
@@ -150,14 +151,9 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0) -> S
     fixed_raw = np.array([fixed[nm] for nm in fixed_names], float).reshape(-1, 3)
 
     # Validation, element by element (a stack never aborts on one bad element).
-    errors: list = [None] * S
-    sym = np.empty_like(flat)
-    for s in range(S):
-        try:
-            sym[s] = check_behaviour(flat[s], kind.form)
-        except CsynthError as exc:
-            errors[s] = exc
-            sym[s] = np.diag([1.0, 1.0, 1.0])
+    sym, errors = assess_behaviours(flat, kind.form)
+    bad = np.array([e is not None for e in errors])
+    sym[bad] = np.diag([1.0, 1.0, 1.0])
     if single and errors[0] is not None:
         raise errors[0]
 
@@ -217,26 +213,31 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0) -> S
         i0, i1 = (kind.names.index(nm) for nm in fixed_names)
         both = np.array([(i0 in t) and (i1 in t) for t in TRIPLES])
         deg = np.where(waived[:, None] & both, np.inf, deg)
+    worst_triple = deg.argmin(-1)
     deg = deg.min(-1)
     tau = tolerance(sym, kind.form)
-    for s in range(S):
-        if errors[s] is not None:
-            continue
-        if not np.all(v[s] > 0):
+    good = np.array([e is None for e in errors])
+    positive = np.all(v > 0, axis=-1)
+    accurate = residual <= tau
+    spread = (deg >= sampler.DEGENERACY_MIN) | waived
+    for s in np.nonzero(good & ~(positive & accurate & spread))[0]:
+        if not positive[s]:
             bad = [f"{kind.names[i]} = {v[s, i]:.3g}" for i in range(5) if not v[s, i] > 0]
             errors[s] = NoMechanismError("no admissible mechanism: the final values are not all "
                                          "positive (" + ", ".join(bad) + ")")
-        elif not residual[s] <= tau[s]:
+        elif not accurate[s]:
             errors[s] = NoMechanismError(f"no admissible mechanism: realization error {residual[s]:.2e} "
                                          f"exceeds the tolerance {tau[s]:.2e}")
-        elif not (deg[s] >= sampler.DEGENERACY_MIN or waived[s]):
-            if user_chose_all:
-                warnings[s].append(f"degenerate configuration (degeneracy {deg[s]:.2e} < "
-                                   f"{sampler.DEGENERACY_MIN}): the construction chosen is singular "
-                                   "(Section 5.3); values are unique but some Eq. 25/26 pairings are 0/0")
-            else:
-                errors[s] = NoMechanismError(f"no admissible mechanism: degeneracy {deg[s]:.2e} "
-                                             f"below {sampler.DEGENERACY_MIN}")
+        elif user_chose_all:
+            trio = ", ".join(kind.names[i] for i in TRIPLES[worst_triple[s]])
+            shape = "collinear or coincident" if kind.element == "point" else "concurrent or parallel"
+            level = "≈ 0" if deg[s] < 1e-12 else f"{deg[s]:.2e}"
+            warnings[s].append(f"degenerate configuration: {trio} are {shape} (degeneracy {level} < "
+                               f"{sampler.DEGENERACY_MIN}); the chosen construction is singular "
+                               "(Section 5.3): values are unique but some Eq. 25/26 pairings are 0/0")
+        else:
+            errors[s] = NoMechanismError(f"no admissible mechanism: degeneracy {deg[s]:.2e} "
+                                         f"below {sampler.DEGENERACY_MIN}")
     if single and errors[0] is not None:
         raise errors[0]
     ok = np.array([e is None for e in errors])
@@ -283,12 +284,16 @@ def _free_synthesis(kind, M_w, fw, seeds, waived, errors):
         idx = np.nonzero(pending)[0]
         if idx.size == 0:
             break
-        gauss = np.stack([rngs[s].standard_normal((count, 5, 3)) for s in idx])
-        unif = np.stack([rngs[s].random((count, 2)) for s in idx])
+        gauss = np.empty((idx.size, count, 5, 3))
+        unif = np.empty((idx.size, count, 2))
+        for j, s in enumerate(idx):
+            rngs[s].standard_normal(out=gauss[j])
+            rngs[s].random(out=unif[j])
         E, _ = sampler.free_candidates(Mn[idx], fw[idx], gauss, unif)
         Eu = kind.unit(E)
         w = None if both is None else (waived[idx][:, None, None] & both)
-        sc, deg = sampler.score(kind, Eu, free_mask, w)
+        # Scoring only ranks candidates and compares with DEGENERACY_MIN: single precision suffices.
+        sc, deg = sampler.score(kind, Eu.astype(np.float32), free_mask, w)
         best = np.argmax(sc, axis=1)
         take = lambda a: np.take_along_axis(a, best[:, None], axis=1)[:, 0]  # noqa: E731
         deg_b = take(deg)

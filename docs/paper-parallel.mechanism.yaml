@@ -58,8 +58,9 @@ achieved:
   min_value: 1.6666666666666694
   degeneracy: 8.044330061068547e-17
   warnings:
-  - 'degenerate configuration (degeneracy 0.00e+00 < 0.001): the construction chosen
-    is singular (Section 5.3); values are unique but some Eq. 25/26 pairings are 0/0'
+  - 'degenerate configuration: S2, S4, S5 are concurrent or parallel (degeneracy ≈
+    0 < 0.001); the chosen construction is singular (Section 5.3): values are unique
+    but some Eq. 25/26 pairings are 0/0'
 construction:
   roles:
     S1: S1
