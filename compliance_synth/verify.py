@@ -20,7 +20,7 @@ from .realization import (PAIRINGS, degeneracy, leverages, pairing_values, value
 from .sampler import DEGENERACY_MIN
 from .screws import point_from_twist, twist_from_point, wrench_from_line
 
-__all__ = ["verify", "achieved_exact", "centre_region", "written_elements"]
+__all__ = ["verify", "achieved_exact", "centre_region", "written_elements", "geometric_condition"]
 
 
 def achieved_exact(kind, written, values):
@@ -213,9 +213,10 @@ def _diagnose(kind, names, M, E, v, computed, given, eps, tau, equality, inequal
     for i, c in enumerate(v):
         if c < 0:
             out.append(f"{names[i]}: {word} {c:.6g} is negative (not passive)")
-    for ineq in inequalities:
-        if not ineq["holds"]:
-            out.append(_geometric_reason(kind, names, M, E, ineq))
+    for pair in ((0, 1), (2, 3)):
+        holds_pair, text = geometric_condition(kind.mechanism, M, E, pair, names)
+        if not holds_pair:
+            out.append(text)
     if not holds:
         centre = "compliance" if kind.element == "point" else "stiffness"
         out.append(f"the {centre} centre is not {region} (Section 4.4)")
@@ -226,20 +227,98 @@ def _diagnose(kind, names, M, E, v, computed, given, eps, tau, equality, inequal
     return out
 
 
-def _geometric_reason(kind, names, M, E, ineq):
-    """Proposition 3/4 (ii) wording for a failed inequality of element r."""
-    r = names.index(ineq["element"])
-    others = [k for k in range(5) if k != r]
-    i, j = names.index(ineq["pairing"][0][:2]), names.index(ineq["pairing"][0][2:])
-    rest = [k for k in others if k not in (i, j)] + [r]
-    if kind.element == "point":
-        f = np.cross(E[i], E[j])  # line J_i J_j
-        t = M @ f  # twist C·w_ij
-        return (f"T{names[i][1:]}{names[j][1:]} = C·w{names[i][1:]}{names[j][1:]} is not in the region "
-                f"Proposition 3 (ii) requires relative to triangle "
-                f"{''.join(names[k] for k in rest)}, so {', '.join(names[k] for k in rest)} cannot all "
-                f"have positive compliances ({names[r]} gets {ineq['value']:.4g})")
-    return (f"w{names[i][1:]}{names[j][1:]} = K·t{names[i][1:]}{names[j][1:]} crosses the region "
-            f"Proposition 4 (ii) forbids relative to the triangle of axes "
-            f"{', '.join(names[k] for k in rest)}, so they cannot all have positive stiffnesses "
-            f"({names[r]} gets {ineq['value']:.4g})")
+def _barycentric(p, a, b, c):
+    """Barycentric coordinates of point ``p`` in triangle ``abc`` (plane points)."""
+    T = np.array([[a[0], b[0], c[0]], [a[1], b[1], c[1]], [1.0, 1.0, 1.0]])
+    return np.linalg.solve(T, [p[0], p[1], 1.0])
+
+
+def _side(w, t):
+    """Side of unit point ``t`` relative to line ``w`` (+1, -1, 0)."""
+    return np.sign(np.dot(w, t))
+
+
+def geometric_condition(mechanism, M, E, pair, names=None):
+    """Condition (ii) of Proposition 3 (serial) or 4 (parallel) for the pair ``(i, j)``.
+
+    Serial: the line l_ij through J_i, J_j and the twist T_ij = C·w_ij; with the other three
+    joints J_p J_q J_r: (a) l_ij misses triangle J_pJ_qJ_r ⇒ T_ij must lie inside it (Fig. 6a);
+    (b) l_ij crosses it, leaving J_odd alone on one side ⇒ T_ij must lie outside the triangle in
+    the area bounded by lines J_odd J_a and J_odd J_b (Fig. 6b).  Parallel: the point T_ij = w_i ×
+    w_j and the line w_ij = K·t_ij; the triangle of the other three axes has vertices T_qr, …:
+    (a) T_ij inside it ⇒ w_ij must not cross it (Fig. 8a); (b) outside ⇒ w_ij must cross it
+    separating exactly the vertices Proposition 4 names (Fig. 8b).
+
+    Returns ``(holds, text)``; ``holds`` is equivalent to the three other values being ≥ 0
+    (for a positive-definite target), which the tests check against Eq. 25/26.
+    """
+    names = list(names or KINDS[mechanism].names)
+    i, j = pair
+    others = [k for k in range(5) if k not in pair]
+    E = np.asarray(E, float)
+    lab = lambda ks: "".join(names[k] for k in ks)  # noqa: E731
+    ij = f"{names[i][1:]}{names[j][1:]}"
+    if mechanism == "serial":
+        t = E / E[:, 2:3]
+        w = np.cross(t[i], t[j])
+        w = w / np.linalg.norm(w[:2])
+        T = M @ w
+        if abs(T[2]) < 1e-300:
+            return False, f"T{ij} = C·w{ij} is at infinity (l{ij} passes through the compliance centre)"
+        T = T / T[2]
+        sides = [_side(w, t[k]) for k in others]
+        pts = [(-t[k][1], t[k][0]) for k in others]
+        lam = _barycentric((-T[1], T[0]), *pts)
+        tri = "△" + lab(others)
+        if sides[0] == sides[1] == sides[2]:
+            holds = bool(np.all(lam >= 0))
+            where = "inside" if holds else "outside"
+            text = (f"l{ij} misses {tri}, so T{ij} = C·w{ij} must lie inside it (Proposition 3 (ii)a); "
+                    f"it lies {where}")
+            if not holds:
+                text += f", so {', '.join(names[k] for k in others)} cannot all have positive compliances"
+            return holds, text
+        odd = next(m for m in range(3) if sides[m] != sides[(m + 1) % 3] and sides[m] != sides[(m + 2) % 3])
+        a, b = [m for m in range(3) if m != odd]
+        holds = bool(lam[a] * lam[b] > 0 and lam[odd] * lam[a] < 0)
+        J = names[others[odd]]
+        text = (f"l{ij} crosses {tri}, so T{ij} = C·w{ij} must lie outside it, in the area bounded by "
+                f"lines {J}{names[others[a]]} and {J}{names[others[b]]} (Proposition 3 (ii)b, Fig. 6b); "
+                f"it {'does' if holds else 'does not'}")
+        if not holds:
+            text += f", so {', '.join(names[k] for k in others)} cannot all have positive compliances"
+        return holds, text
+    # parallel: lines are elements, points co-elements
+    w = E / np.linalg.norm(E[:, :2], axis=1, keepdims=True)
+    Tij = np.cross(w[i], w[j])
+    if abs(Tij[2]) < 1e-300:
+        return False, f"S{names[i][1:]} ∥ S{names[j][1:]}: T{ij} is at infinity"
+    Tij = Tij / Tij[2]
+    wij = M @ Tij
+    verts = {}
+    ok = True
+    inside = True
+    crossing = []
+    for m, k in enumerate(others):
+        q, r = [o for o in others if o != k]
+        V = np.cross(w[q], w[r])
+        if abs(V[2]) < 1e-300:
+            return False, f"the triangle of axes {', '.join(names[o] for o in others)} is degenerate"
+        V = V / V[2]
+        same = _side(w[k], Tij) * _side(w[k], V)  # T_ij and the vertex opposite axis k on one side?
+        inside &= same > 0
+        verts[k] = (V, same)
+    signs = {k: _side(wij, V) for k, (V, _) in verts.items()}
+    # k_k ≥ 0  ⟺  w_ij · V_opp(k) has the sign of (w_k · t_ij)(w_k · V_opp(k)); up to w_ij's sign
+    ref = [signs[k] * verts[k][1] for k in others]
+    ok = bool(all(x > 0 for x in ref) or all(x < 0 for x in ref))
+    tri = "the triangle of axes " + ", ".join(names[k] for k in others)
+    if inside:
+        text = (f"T{ij} lies inside {tri}, so w{ij} = K·t{ij} must not cross it (Proposition 4 (ii)a); "
+                f"it {'does not' if ok else 'does'}")
+    else:
+        text = (f"T{ij} lies outside {tri}, so w{ij} = K·t{ij} must cross it without crossing the "
+                f"shaded area of Fig. 8b (Proposition 4 (ii)b); it {'does so' if ok else 'does not'}")
+    if not ok:
+        text += f", so {', '.join(names[k] for k in others)} cannot all have positive stiffnesses"
+    return ok, text
