@@ -1,28 +1,39 @@
-"""``csynth batch``: many specs, spread over processes, with JSON and JUnit reports.
+"""``csynth batch``: many specs over worker processes, with JSON and JUnit reports (DESIGN.md "CLI").
 
-Every spec goes through :func:`cli.pipeline.synthesize_spec`, the same path as the single
-commands, with the seed from the spec itself, so outputs are byte-identical for any --jobs.
+Every spec goes through :func:`cli.pipeline.synthesize_spec`, the path of ``csynth serial|parallel``,
+with the seed from the spec itself: a spec's outputs and its failure message are the single
+command's, and the bytes do not depend on ``--jobs``. Workers only compute; this process writes each
+spec's files (atomically) as soon as it finishes, so an interrupted batch leaves complete files only.
 """
 from __future__ import annotations
 
 import json
 import os
 import sys
+import tempfile
 import time
+from collections import deque
+from contextlib import contextmanager
 from pathlib import Path
 
 import typer
 
+SUFFIXES = (".yaml", ".yml")
 
-def collect(inputs):
-    """``[(spec path, output stem)]`` for files and folders; folders are searched recursively."""
+
+def collect(inputs, out: Path):
+    """``[(spec path, output stem)]``: a file gives its stem, a folder every ``*.yaml`` / ``*.yml``
+    below it (sorted) with its path relative to the folder. Hidden files and folders (``.git``,
+    ``.github``, ``.venv``) and the output folder itself are not searched."""
+    skip = out.resolve()
     found = []
-    for arg in inputs:
-        arg = Path(arg)
+    for arg in map(Path, inputs):
         if arg.is_dir():
-            specs = sorted(p for p in arg.rglob("*") if p.suffix in (".yaml", ".yml") and p.is_file())
-            for p in specs:
-                found.append((p, p.relative_to(arg).with_suffix("")))
+            specs = []
+            for root, dirs, files in os.walk(arg):
+                dirs[:] = [d for d in dirs if not d.startswith(".") and Path(root, d).resolve() != skip]
+                specs += [Path(root, f) for f in files if f.endswith(SUFFIXES) and not f.startswith(".")]
+            found += [(p, p.relative_to(arg).with_suffix("")) for p in sorted(specs)]
         elif arg.is_file():
             found.append((arg, Path(arg.stem)))
         else:
@@ -30,152 +41,261 @@ def collect(inputs):
     return found
 
 
-def _work(item):
-    spec, no_svg = item
-    from .pipeline import synthesize_spec
+def outputs_of(out: Path, stem: Path, no_svg: bool) -> list[Path]:
+    """The files batch writes for one spec: the mechanism file, then the diagram."""
+    return [out / f"{stem}.mechanism.yaml"] + ([] if no_svg else [out / f"{stem}.svg"])
 
-    start = time.perf_counter()
-    outcome = synthesize_spec(spec, None, svg=not no_svg)
-    outcome.seconds = time.perf_counter() - start
-    return outcome
+
+class UsageError(Exception):
+    """The batch cannot start (exit 2); raised before anything is written."""
+
+
+def plan(inputs, out: Path, no_svg: bool, report, junit):
+    """The specs and their output stems, after the checks that make a batch a usage error."""
+    try:
+        items = collect(inputs, out)
+    except FileNotFoundError as exc:
+        raise UsageError(str(exc)) from None
+    if not items:
+        raise UsageError("no specs found (*.yaml / *.yml)")
+    owner = {os.path.abspath(p): f"--{name}" for name, p in (("report", report), ("junit", junit)) if p}
+    for spec, stem in items:
+        for path in outputs_of(out, stem, no_svg):
+            key = os.path.abspath(path)
+            if key in owner:
+                raise UsageError(f"{spec}: would write {path}, as {owner[key]} does")
+            owner[key] = str(spec)
+    for folder in dict.fromkeys([out, *(p.parent for p in (report, junit) if p)]):
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryFile(dir=folder):
+                pass
+        except OSError as exc:
+            raise UsageError(f"{folder}: output folder not writable: {exc.strerror or exc}") from None
+    return items
 
 
 def run_batch(inputs, out: Path, jobs, no_svg, report, junit) -> int:
     from .pipeline import OutputError, write_atomically
 
     try:
-        items = collect(inputs)
-    except FileNotFoundError as exc:
+        items = plan(inputs, out, no_svg, report, junit)
+    except UsageError as exc:
         typer.echo(str(exc), err=True)
         return 2
-    if not items:
-        typer.echo("no specs found (*.yaml / *.yml)", err=True)
-        return 2
-    targets = {}
-    for spec, stem in items:
-        key = (out / stem).with_suffix(".mechanism.yaml") if False else out / f"{stem}.mechanism.yaml"
-        if key in targets:
-            typer.echo(f"{spec}: would write {key}, as {targets[key]} does", err=True)
-            return 2
-        targets[key] = spec
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".csynth-write-test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as exc:
-        typer.echo(f"{out}: output folder not writable: {exc.strerror or exc}", err=True)
-        return 2
-
-    jobs = jobs or os.cpu_count() or 1
-    work = [(str(spec), no_svg) for spec, _ in items]
-    outcomes = []
-    show_progress = sys.stderr.isatty()
+    jobs = min(jobs or _cpus(), len(items))
+    results = [None] * len(items)  # per spec: (outcome, seconds, files written)
     start = time.perf_counter()
-    if jobs == 1:
-        iterator = map(_work, work)
-        pool = None
-    else:
-        from concurrent.futures import ProcessPoolExecutor
-
-        pool = ProcessPoolExecutor(max_workers=jobs)
-        iterator = pool.map(_work, work, chunksize=max(1, len(work) // (jobs * 8)))
     try:
-        if show_progress:
-            from rich.progress import Progress
+        with _progress(len(items)) as advance:
+            def done(i, outcome, seconds):
+                results[i] = (outcome, seconds, _write(outcome, outputs_of(out, items[i][1], no_svg)))
+                advance()
 
-            with Progress(transient=True) as progress:
-                task = progress.add_task("synthesizing", total=len(work))
-                for outcome in iterator:
-                    outcomes.append(outcome)
-                    progress.advance(task)
-        else:
-            outcomes = list(iterator)
-    finally:
-        if pool is not None:
-            pool.shutdown()
+            work = [str(spec) for spec, _ in items]
+            if jobs == 1:  # in this process: no start-up cost, and a debugger works
+                for i, spec in enumerate(work):
+                    done(i, *_work(spec, no_svg))
+            else:
+                run_in_processes(work, no_svg, jobs, done)
+    except KeyboardInterrupt:
+        finished = sum(r is not None for r in results)
+        typer.echo(f"interrupted: {finished} of {len(items)} specs finished (their outputs are in {out}); "
+                   "no report written", err=True)
+        return 130
     elapsed = time.perf_counter() - start
 
-    failures = []
-    for (spec, stem), outcome in zip(items, outcomes):
-        if outcome.exit_code:
-            failures.append(outcome)
-            continue
-        files = {out / f"{stem}.mechanism.yaml": outcome.mechanism_text}
-        if not no_svg:
-            files[out / f"{stem}.svg"] = outcome.svg_text
-        try:
-            for path in files:
-                path.parent.mkdir(parents=True, exist_ok=True)
-            write_atomically(files)
-        except OSError as exc:
-            outcome.status, outcome.message, outcome.exit_code = "invalid", f"{spec}: {exc}", 2
-            failures.append(outcome)
-        except OutputError as exc:
-            outcome.status, outcome.message, outcome.exit_code = "invalid", str(exc), 2
-            failures.append(outcome)
-    for outcome in failures:
-        typer.echo(outcome.message.splitlines()[0] if outcome.message else outcome.spec, err=True)
-    _summary(outcomes, elapsed)
+    _summary(results, elapsed, jobs)
     try:
         if report is not None:
-            write_atomically({report: json.dumps(_report(outcomes, elapsed), indent=2) + "\n"})
+            write_atomically({report: json.dumps(_report(results, elapsed), indent=2) + "\n"})
         if junit is not None:
-            write_atomically({junit: _junit(outcomes, elapsed)})
+            write_atomically({junit: _junit(results, elapsed)})
     except OutputError as exc:
         typer.echo(str(exc), err=True)
         return 2
-    return 1 if failures else 0
+    return 1 if any(o.exit_code for o, _, _ in results) else 0
 
 
-def _summary(outcomes, elapsed):
+def _write(outcome, files):
+    """Write a realized spec's files; the list written (none for a failure, which a write error becomes)."""
+    from .pipeline import OutputError, write_atomically
+
+    texts, outcome.mechanism_text, outcome.svg_text = (outcome.mechanism_text, outcome.svg_text), None, None
+    if outcome.exit_code:
+        return []
+    try:
+        files[0].parent.mkdir(parents=True, exist_ok=True)
+        write_atomically(dict(zip(files, texts)))
+    except OutputError as exc:
+        outcome.message = str(exc)
+    except OSError as exc:
+        outcome.message = f"{files[0].parent}: cannot write: {exc.strerror or exc}"
+    else:
+        return files
+    outcome.status, outcome.exit_code = "invalid", 2
+    return []
+
+
+def _cpus() -> int:
+    try:
+        return len(os.sched_getaffinity(0))  # the CPUs this process may use (containers, taskset)
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+def _work(spec: str, no_svg: bool):
+    """One spec, as ``csynth serial|parallel`` runs it: ``(Outcome, seconds)``."""
+    from .pipeline import synthesize_spec
+
+    start = time.perf_counter()
+    outcome = synthesize_spec(spec, None, svg=not no_svg)
+    if outcome.kind is None:  # failed before the kind was taken from the spec: name it if it can be read
+        outcome.kind = _declared_kind(spec)
+    return outcome, time.perf_counter() - start
+
+
+def _declared_kind(spec):
+    from schemas.yaml_loader import load_yaml_file
+
+    try:
+        kind = load_yaml_file(spec).get("mechanism")
+    except Exception:
+        return None
+    return kind if kind in ("serial", "parallel") else None
+
+
+def _init_worker():
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole process group: the parent decides
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")  # parallelism is the processes; 3x3 algebra gains nothing from threads
+
+
+def run_in_processes(work, no_svg, jobs, done, fn=_work):
+    """Run ``fn(work[i], no_svg)`` over ``jobs`` fresh processes, calling ``done(i, *result)`` as each ends.
+
+    At most ``jobs`` specs are in flight, so when a worker dies (a crash, the OOM killer) the
+    broken pool loses only those; each is then re-run alone, and the one whose process dies again
+    is reported as an internal error while the batch goes on.
+    """
+    from .pipeline import Outcome
+
+    lost, todo = _pool_run(fn, work, no_svg, range(len(work)), jobs, done)
+    while lost or todo:
+        for i in lost:
+            if _pool_run(fn, work, no_svg, [i], 1, done)[0]:
+                done(i, Outcome(work[i], _declared_kind(work[i]), "invalid",
+                                f"{work[i]}: internal error: the worker process died", exit_code=2), None)
+        lost, todo = _pool_run(fn, work, no_svg, todo, jobs, done) if todo else ([], [])
+
+
+def _pool_run(fn, work, no_svg, indices, jobs, done):
+    """One pool until it is done or broken: ``(indices lost to a dying worker, indices not started)``."""
+    import multiprocessing
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    from .pipeline import Outcome
+
+    # spawn, not fork: a forked child would inherit the progress bar's thread and its locks
+    pool = ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"), initializer=_init_worker)
+    todo, running, lost = deque(indices), {}, []
+    try:
+        while running or (todo and not lost):
+            while todo and not lost and len(running) < jobs:
+                i = todo.popleft()
+                try:
+                    running[pool.submit(fn, work[i], no_svg)] = i
+                except BrokenProcessPool:  # broke while idle: re-run this one alone too
+                    lost.append(i)
+            finished, _ = wait(running, return_when=FIRST_COMPLETED)
+            for future in finished:
+                i = running.pop(future)
+                try:
+                    result = future.result()
+                except BrokenProcessPool:
+                    lost.append(i)
+                    continue
+                except Exception as exc:  # e.g. a result that cannot be sent back: still one line
+                    result = (Outcome(work[i], None, "invalid", f"{work[i]}: internal error: "
+                                      f"{type(exc).__name__}: {exc}", exit_code=2), None)
+                done(i, *result)
+    except BaseException:  # Ctrl-C: stop now, do not wait for the specs in flight
+        for process in (getattr(pool, "_processes", None) or {}).values():  # no public API before 3.14
+            process.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
+    return sorted(lost), list(todo)
+
+
+@contextmanager
+def _progress(total):
+    """A rich progress bar on stderr when it is a terminal; otherwise nothing until the summary."""
+    if not sys.stderr.isatty():
+        yield lambda: None
+        return
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    with Progress(TextColumn("synthesizing"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  console=Console(stderr=True), transient=True) as progress:
+        task = progress.add_task("synthesizing", total=total)
+        yield lambda: progress.advance(task)
+
+
+def _summary(results, elapsed, jobs):
+    """The counts as a table, then every failure's message exactly as the single command prints it."""
+    from rich import box
     from rich.console import Console
     from rich.table import Table
 
-    counts = {"realized": 0, "not realized": 0, "invalid": 0}
-    for o in outcomes:
-        counts[o.status] += 1
-    console = Console(stderr=True, highlight=False)
-    table = Table(title=f"csynth batch: {len(outcomes)} specs in {elapsed:.1f} s", show_edge=False)
-    for col in counts:
-        table.add_column(col, justify="right")
-    table.add_row(*(str(v) for v in counts.values()))
+    outcomes = [o for o, _, _ in results]
+    tty = sys.stderr.isatty()
+    console = Console(stderr=True, highlight=False, soft_wrap=True)
+    console.print(f"csynth batch: {len(outcomes)} specs in {elapsed:.1f} s ({jobs} jobs)", markup=False)
+    table = Table(box=box.ROUNDED if tty else box.ASCII)
+    for status in ("realized", "not realized", "invalid"):
+        table.add_column(status, justify="right")
+    table.add_row(*(str(sum(o.status == s for o in outcomes)) for s in ("realized", "not realized", "invalid")))
     console.print(table)
     failed = [o for o in outcomes if o.exit_code]
     if failed:
-        console.print("failures:")
-        for o in failed:
-            console.print(f"  {o.status}: {o.message.splitlines()[0] if o.message else o.spec}")
+        typer.echo(f"{len(failed)} failed:", err=True)
+        for o in failed:  # plain echo: rich would wrap long lines and read [..] as markup
+            for line in o.message.splitlines() or [o.spec]:
+                typer.echo(line, err=True)
 
 
-def _report(outcomes, elapsed):
+def _report(results, elapsed):
+    outcomes = [o for o, _, _ in results]
     return {
         "specs": len(outcomes),
         "realized": sum(o.status == "realized" for o in outcomes),
         "not_realized": sum(o.status == "not realized" for o in outcomes),
         "invalid": sum(o.status == "invalid" for o in outcomes),
         "seconds": elapsed,
-        "results": [{"path": o.spec, "kind": o.kind, "status": o.status, "message": o.message,
-                     "error": o.epsilon, "tolerance": o.tolerance, "min_value": o.min_value,
-                     "seconds": getattr(o, "seconds", None)} for o in outcomes],
+        "results": [{"path": o.spec, "kind": o.kind, "status": o.status, "exit_code": o.exit_code,
+                     "message": o.message, "error": o.epsilon, "tolerance": o.tolerance,
+                     "min_value": o.min_value, "outputs": [str(p) for p in files], "seconds": seconds}
+                    for o, seconds, files in results],
     }
 
 
-def _junit(outcomes, elapsed):
+def _junit(results, elapsed):
     from xml.etree import ElementTree as ET
 
-    failures = sum(1 for o in outcomes if o.exit_code)
-    suite = ET.Element("testsuite", name="csynth batch", tests=str(len(outcomes)),
-                       failures=str(failures), errors="0", time=f"{elapsed:.3f}")
-    for o in outcomes:
+    failures = sum(1 for o, _, _ in results if o.exit_code)
+    suite = ET.Element("testsuite", name="csynth batch", tests=str(len(results)), failures=str(failures),
+                       errors="0", skipped="0", time=f"{elapsed:.3f}")
+    for o, seconds, _ in results:
         case = ET.SubElement(suite, "testcase", classname=f"csynth.{o.kind or 'spec'}", name=o.spec,
-                             time=f"{getattr(o, 'seconds', 0.0):.3f}")
+                             time=f"{seconds or 0.0:.3f}")
         if o.exit_code:
-            fail = ET.SubElement(case, "failure", message=o.message.splitlines()[0] if o.message else "",
-                                 type=o.status)
-            fail.text = o.message
+            ET.SubElement(case, "failure", message=o.message, type=o.status).text = o.message
         else:
-            case.set("classname", f"csynth.{o.kind}")
             ET.SubElement(case, "system-out").text = (f"realized: error {o.epsilon:.3e} <= tolerance "
                                                       f"{o.tolerance:.3e}, min value {o.min_value:.6g}")
     suites = ET.Element("testsuites")

@@ -26,6 +26,10 @@ OutOpt = Annotated[Optional[Path], typer.Option("-o", "--output", help="Mechanis
 SvgOpt = Annotated[Optional[Path], typer.Option("--svg", help="Diagram to write [default: <spec stem>.svg]")]
 NoSvgOpt = Annotated[bool, typer.Option("--no-svg", help="Do not draw a diagram.")]
 SeedOpt = Annotated[Optional[int], typer.Option("--seed", min=0, help="Sampler seed (overrides the spec's).")]
+DesignsOpt = Annotated[int, typer.Option("--designs", min=1, max=100, help="Write the N best distinct designs "
+                                         "(design k > 1 as <name>-k.mechanism.yaml / <name>-k.svg).")]
+RoundOpt = Annotated[int, typer.Option("--round-values", min=1, max=17, help="Significant digits for the "
+                                       "quality report's rounding error.")]
 
 
 def _fail(lines: str, code: int):
@@ -34,18 +38,34 @@ def _fail(lines: str, code: int):
     raise typer.Exit(code)
 
 
-def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed):
+def _numbered(path: Path, k: int) -> Path:
+    """``name.mechanism.yaml`` -> ``name-k.mechanism.yaml`` (design k of --designs)."""
+    name = path.name
+    for suffix in (".mechanism.yaml", ".yaml", ".yml", ".svg"):
+        if name.endswith(suffix):
+            return path.with_name(f"{name[: -len(suffix)]}-{k}{suffix}")
+    return path.with_name(f"{name}-{k}")
+
+
+def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, designs=1, round_digits=3):
     from .pipeline import OutputError, synthesize_spec, write_atomically
 
     if svg is not None and no_svg:
         _fail("--svg and --no-svg exclude each other", 2)
-    outcome = synthesize_spec(spec, kind, seed=seed, svg=not no_svg)
+    outcome = synthesize_spec(spec, kind, seed=seed, svg=not no_svg, designs=designs,
+                              round_digits=round_digits)
     if outcome.exit_code:
         _fail(outcome.message, outcome.exit_code)
     stem = spec.name.rsplit(".", 1)[0] if "." in spec.name else spec.name
-    files = {output or Path(f"{stem}.mechanism.yaml"): outcome.mechanism_text}
+    mech_path = output or Path(f"{stem}.mechanism.yaml")
+    svg_path = svg or Path(f"{stem}.svg")
+    files = {mech_path: outcome.mechanism_text}
     if not no_svg:
-        files[svg or Path(f"{stem}.svg")] = outcome.svg_text
+        files[svg_path] = outcome.svg_text
+    for k, (text, picture) in enumerate(outcome.extra_designs or [], start=2):
+        files[_numbered(mech_path, k)] = text
+        if not no_svg:
+            files[_numbered(svg_path, k)] = picture
     try:
         write_atomically(files)
     except OutputError as exc:
@@ -56,26 +76,27 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed):
 
 @app.command()
 def serial(spec: SpecArg, output: OutOpt = None, svg: SvgOpt = None, no_svg: NoSvgOpt = False,
-           seed: SeedOpt = None):
+           seed: SeedOpt = None, designs: DesignsOpt = 1, round_values: RoundOpt = 3):
     """Synthesize a five-joint serial mechanism realizing the spec's compliance."""
-    _synthesize_command("serial", spec, output, svg, no_svg, seed)
+    _synthesize_command("serial", spec, output, svg, no_svg, seed, designs, round_values)
 
 
 @app.command()
 def parallel(spec: SpecArg, output: OutOpt = None, svg: SvgOpt = None, no_svg: NoSvgOpt = False,
-             seed: SeedOpt = None):
+             seed: SeedOpt = None, designs: DesignsOpt = 1, round_values: RoundOpt = 3):
     """Synthesize a five-spring parallel mechanism realizing the spec's stiffness."""
-    _synthesize_command("parallel", spec, output, svg, no_svg, seed)
+    _synthesize_command("parallel", spec, output, svg, no_svg, seed, designs, round_values)
 
 
 @app.command()
 def verify(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", show_default=False)],
            tol: Annotated[Optional[float], typer.Option("--tol", help="Tolerance on ε instead of τ.")] = None,
-           as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False):
+           as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
+           round_values: RoundOpt = 3):
     """Check a mechanism file against its target; exit 1 when it does not realize it."""
     from .reports import verify_file
 
-    code = verify_file(mech, tol, as_json)
+    code = verify_file(mech, tol, as_json, round_values)
     raise typer.Exit(code)
 
 

@@ -25,26 +25,17 @@ class Outcome:
     tolerance: float | None = None
     min_value: float | None = None
     exit_code: int = 0
+    extra_designs: list = None  # [(mechanism text, svg text)] for designs 2..N
 
 
-# Attachment points: on each axis, half a characteristic length either side of its point (the
-# foot of the perpendicular from the stiffness centre, or the fixed spring's given point).
-ATTACHMENT_HALF_SPAN = 0.5
-
-
-def _attachments(result):
-    pts, dirs = result.points, result.directions
-    half = ATTACHMENT_HALF_SPAN * float(result._normalization.ell.reshape(-1)[0])
-    return [[pts[i] - half * dirs[i], pts[i] + half * dirs[i]] for i in range(5)]
-
-
-def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool = True) -> Outcome:
+def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool = True,
+                    designs: int = 1, round_digits: int = 3) -> Outcome:
     """Run one spec; CsynthError subclasses become an Outcome with the message and exit code."""
     from compliance_synth.errors import CsynthError
 
     source = str(path)
     try:
-        return _synthesize(source, kind, seed, svg)
+        return _synthesize(source, kind, seed, svg, designs, round_digits)
     except CsynthError as exc:
         lines = str(exc)
         if not lines.startswith(source + ":"):
@@ -56,17 +47,11 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
                        exit_code=2)
 
 
-def _synthesize(source, kind, seed, svg):
-    import numpy as np
-
+def _synthesize(source, kind, seed, svg, designs, round_digits):
     from compliance_synth import (compliance_from_stiffness, stiffness_from_compliance,
                                   synthesize_parallel, synthesize_serial)
     from compliance_synth.frames import check_behaviour
-    from compliance_synth.record import construction_record
-    from compliance_synth.verify import verify
-    from schemas.mechanism import mechanism_document, written_geometry, validate_mechanism
-    from schemas.spec import construction_dict, fixed_dict, load_spec
-    from schemas.yaml_loader import dump_yaml, load_yaml_bytes
+    from schemas.spec import construction_dict, fixed_dict, load_spec, synthesis_options
 
     spec = load_spec(source, kind)
     kind = kind or spec.mechanism
@@ -76,29 +61,52 @@ def _synthesize(source, kind, seed, svg):
         matrix = compliance_from_stiffness(matrix) if own == "compliance" else stiffness_from_compliance(matrix)
     seed = seed if seed is not None else (spec.seed if spec.seed is not None else 0)
     synth = synthesize_serial if kind == "serial" else synthesize_parallel
-    result = synth(matrix, fixed=fixed_dict(spec), seed=seed, construction=construction_dict(spec))
+    result = synth(matrix, fixed=fixed_dict(spec), seed=seed, construction=construction_dict(spec),
+                   designs=designs, **synthesis_options(spec))
+    singles = [result] if designs == 1 else [result.take(i) for i in range(designs)]
+    if designs > 1 and not all(r.ok for r in singles):
+        from compliance_synth.errors import NoMechanismError
+
+        found = sum(bool(r.ok) for r in singles)
+        raise NoMechanismError(f"only {found} admissible distinct designs found, {designs} asked")
+    made = [_document(source, spec, kind, r, seed, svg, round_digits) for r in singles]
+    text, svg_text, report = made[0]
+    return Outcome(source, kind, "realized", "", text, svg_text, report["epsilon"],
+                   report["tolerance"], report["min_value"],
+                   extra_designs=[(t, g) for t, g, _ in made[1:]])
+
+
+def _document(source, spec, kind, result, seed, svg, round_digits):
+    """Mechanism text (achieved and quality recomputed from the written numbers), SVG, report."""
+    from compliance_synth.errors import NoMechanismError
+    from compliance_synth.quality import quality_report
+    from compliance_synth.record import construction_record
+    from compliance_synth.verify import verify
+    from schemas.mechanism import mechanism_document, validate_mechanism, written_geometry
+    from schemas.yaml_loader import dump_yaml, load_yaml_bytes
+
     record = construction_record(result)
-    attachments = _attachments(result) if kind == "parallel" else None
+    attachments = result.attachments if kind == "parallel" else None
     # Build once to get the written numbers, verify them, then build the final document.
     draft = mechanism_document(result, spec, kind, {"achieved_matrix": None, "epsilon": 0.0,
                                                     "tolerance": 0.0, "min_value": 0.0,
                                                     "degeneracy": 0.0}, record, seed, attachments)
     mech = validate_mechanism(load_yaml_bytes(dump_yaml(draft).encode()), source)
-    report = verify(kind, spec.matrix, spec.form, written_geometry(mech), mech.values)
-    doc = mechanism_document(result, spec, kind, report, record, seed, attachments)
+    written = written_geometry(mech)
+    report = verify(kind, spec.matrix, spec.form, written, mech.values)
+    if not report["realized"]:
+        raise NoMechanismError("internal check failed: the written mechanism does not verify "
+                               f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
+    att = [s.attachments for s in mech.springs] if kind == "parallel" else None
+    quality = quality_report(kind, spec.matrix, spec.form, written, mech.values, att, round_digits)
+    doc = mechanism_document(result, spec, kind, report, record, seed, attachments, quality)
     text = dump_yaml(doc)
     svg_text = None
     if svg:
         from compliance_synth.diagram import render_svg
 
         svg_text = render_svg(load_yaml_bytes(text.encode()))
-    if not report["realized"]:
-        from compliance_synth.errors import NoMechanismError
-
-        raise NoMechanismError("internal check failed: the written mechanism does not verify "
-                               f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
-    return Outcome(source, kind, "realized", "", text, svg_text, report["epsilon"],
-                   report["tolerance"], report["min_value"])
+    return text, svg_text, report
 
 
 class OutputError(Exception):

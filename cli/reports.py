@@ -6,7 +6,9 @@ import json
 import typer
 
 
-def verify_file(path, tol, as_json) -> int:
+def verify_file(path, tol, as_json, round_digits=3) -> int:
+    import numpy as np
+
     from compliance_synth.errors import CsynthError
     from compliance_synth.verify import verify
     from schemas.mechanism import load_mechanism, written_geometry
@@ -17,6 +19,16 @@ def verify_file(path, tol, as_json) -> int:
             raise CsynthError("--tol must be a non-negative number")
         report = verify(mech.mechanism, mech.target.matrix, mech.target.form,
                         written_geometry(mech), mech.values, tol=tol)
+        values = np.array([c["value"] for c in report["components"]])
+        if np.all(values > 0):
+            from compliance_synth.quality import quality_report
+
+            att = ([s.attachments for s in mech.springs] if mech.mechanism == "parallel"
+                   and all(s.attachments for s in mech.springs) else None)
+            report["quality"] = quality_report(mech.mechanism, mech.target.matrix, mech.target.form,
+                                               written_geometry(mech), values, att, round_digits)
+        else:
+            report["quality"] = None
     except CsynthError as exc:
         for line in str(exc).splitlines():
             typer.echo(line if line.startswith(str(path)) else f"{path}: {line}", err=True)
@@ -70,5 +82,12 @@ def _print(report, mech):
                   f"{' — DEGENERATE' if report['degenerate'] else ''}; "
                   f"centre ({report['centre'][0]:.6g}, {report['centre'][1]:.6g}) "
                   f"{'is' if report['centre_region']['holds'] else 'is NOT'} {report['centre_region']['requirement']}")
+    q = report.get("quality")
+    if q:
+        radius = f"{q['enclosing_radius']:.6g}" if q["enclosing_radius"] is not None else "n/a"
+        console.print(f"quality: enclosing radius {radius}, value ratio {q['value_ratio']:.4g}, margin "
+                      f"(smallest leverage) {q['margin']:.4g}; sensitivity per ℓ: "
+                      + ", ".join(f"{k} {v:.3g}" for k, v in q["sensitivity"].items())
+                      + f"; values rounded to {q['rounding']['digits']} digits give ε = {q['rounding']['error']:.3e}")
     for line in report["diagnosis"]:
         console.print(f"- {line}")

@@ -46,6 +46,18 @@ class ParallelResult(Synthesis):
     def stiffnesses(self):
         return self.values
 
+    @property
+    def attachments(self):
+        """Two attachment points per spring ``(..., 5, 2, 2)`` (``objectives.spring_attachments``)."""
+        from .objectives import DEFAULT_SPRING_LENGTH, spring_attachments
+
+        workspace, min_length = getattr(self, "_mounting", (None, None))
+        ell = self._normalization.ell.reshape(*self.elements.shape[:-2], 1)
+        if min_length is None:
+            min_length = DEFAULT_SPRING_LENGTH * ell
+        att, _ = spring_attachments(self.points, self.directions, ell, workspace, min_length)
+        return att
+
 
 def fixed_springs(fixed):
     """``{name: {point, direction}}`` -> (``{name: unit wrench}``, ``{name: point}``)."""
@@ -67,7 +79,7 @@ def fixed_springs(fixed):
     return wrenches, points
 
 
-def synthesize_parallel(K, fixed=None, seed=0, construction=None) -> ParallelResult:
+def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options) -> ParallelResult:
     """Synthesize a five-spring parallel mechanism realizing the stiffness ``K``.
 
     Parameters
@@ -79,6 +91,9 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None) -> ParallelRes
     seed : int or int array of the leading shape
     construction : dict, optional
         Explicit choices of Sec. 5.2 by role name (``T12``, ``T34``, ``T23``, ``l5``, ``T14``).
+    **options
+        ``workspace``, ``min_spring_length``, ``objective``, ``samples``, ``designs``
+        (see :func:`synthesis.synthesize`).
 
     >>> K = [[6, -4, 2], [-4, 12, 10], [2, 10, 18]]
     >>> r = synthesize_parallel(K, fixed={"S1": {"point": (0, 0), "direction": (1, 0)}}, seed=0)
@@ -86,7 +101,8 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None) -> ParallelRes
     ((5, 2), True)
     """
     wrenches, points = fixed_springs(fixed)
-    result = synthesize(PARALLEL, K, wrenches, construction, seed)
+    result = synthesize(PARALLEL, K, wrenches, construction, seed, **options)
     result.__class__ = ParallelResult
     result._given_points = points
+    result._mounting = (options.get("workspace"), options.get("min_spring_length"))
     return result

@@ -39,7 +39,7 @@ def fixed_joints(fixed):
     return out
 
 
-def synthesize_serial(C, fixed=None, seed=0, construction=None) -> SerialResult:
+def synthesize_serial(C, fixed=None, seed=0, construction=None, **options) -> SerialResult:
     """Synthesize a five-joint serial mechanism realizing the compliance ``C``.
 
     Parameters
@@ -51,12 +51,14 @@ def synthesize_serial(C, fixed=None, seed=0, construction=None) -> SerialResult:
     seed : int or int array of the leading shape
     construction : dict, optional
         Explicit choices of Sec. 5.1/5.3 by role name (``l12``, ``l34``, ``l23``, ``l14``, ``J5``).
+    **options
+        ``workspace``, ``objective``, ``samples``, ``designs`` (see :func:`synthesis.synthesize`).
 
     >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
     >>> r = synthesize_serial(C, fixed={"J1": (-2, -2), "J5": (2, -2)}, seed=0)
     >>> r.positions.shape, bool((r.compliances > 0).all())
     ((5, 2), True)
     """
-    result = synthesize(SERIAL, C, fixed_joints(fixed), construction, seed)
+    result = synthesize(SERIAL, C, fixed_joints(fixed), construction, seed, **options)
     result.__class__ = SerialResult
     return result

@@ -18,7 +18,7 @@ from . import sampler
 from .accuracy import tolerance
 from .duality import ElementKind
 from .errors import CsynthError, NoMechanismError, SpecError
-from .frames import assess_behaviours, normalization
+from .frames import Normalization, assess_behaviours, normalization
 from .realization import TRIPLES, values_by_solve, whitened_residual
 
 __all__ = ["Synthesis", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL"]
@@ -63,6 +63,20 @@ class Synthesis:
     warnings: list = field(default_factory=list)
     construction: list = field(default_factory=list)
     errors: list = field(default_factory=list)
+
+    def take(self, i: int):
+        """Element ``i`` of a one-dimensional stack, as a single result of the same class."""
+        import copy
+
+        one = copy.copy(self)
+        for name in ("target", "elements", "values", "ok", "messages", "degeneracy", "residual", "seeds"):
+            setattr(one, name, getattr(self, name)[i])
+        one.warnings = [self.warnings[i]]
+        one.construction = [self.construction[i]] if self.construction else []
+        one.errors = [self.errors[i]]
+        one._normalization = _subset(self._normalization, [i])
+        one._whitened = tuple(a[[i]] for a in self._whitened)
+        return one
 
 
 def _seeds(seed, lead):
@@ -119,7 +133,8 @@ def _fixed_gap(fw):
     return np.minimum(np.linalg.norm(a - b, axis=-1), np.linalg.norm(a + b, axis=-1))
 
 
-def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0) -> Synthesis:
+def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, workspace=None,
+               min_spring_length=None, objective=None, samples=None, designs=1) -> Synthesis:
     """Synthesize mechanisms realizing ``M`` (``(3, 3)`` or a stack ``(..., 3, 3)``).
 
     Parameters
@@ -127,12 +142,23 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0) -> S
     kind : duality.SERIAL or duality.PARALLEL
     M : array_like, target in ``kind.form``
     fixed : dict name -> unit element (3,) in the given frame (at most two)
-    construction : dict of whitening-independent explicit choices (see ``explicit``), or None
+    construction : dict of explicit choices by role name (see ``explicit``), or None
     seed : int, or int array of the leading shape
+    workspace : workspace.Workspace, optional — where components may go
+    min_spring_length : attachment points at least this far apart (parallel; default ℓ/4)
+    objective : None (``"spread"``), ``"compact"``, ``"balanced"`` or ``"robust"`` (``objectives``)
+    samples : candidate budget per round (default 16, then 256 and 4096; 256 with an objective
+              or a workspace)
+    designs : with a single target, return this many best distinct designs as a stack
 
     Single targets raise :class:`CsynthError` subclasses; stacks report per element.
     """
     M = np.asarray(M, dtype=float)
+    if designs > 1:
+        if M.ndim != 2:
+            raise SpecError("designs > 1 needs a single target", "designs")
+        M = np.broadcast_to(M, (designs, 3, 3)).copy()
+        seed = np.full(designs, int(seed), dtype=np.int64)
     if M.ndim < 2 or M.shape[-2:] != (3, 3):
         raise SpecError(f"expected a 3x3 matrix or a stack (..., 3, 3), got shape {M.shape}", kind.form)
     single = M.ndim == 2
@@ -171,6 +197,12 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0) -> S
         if single and errors[0] is not None:
             raise errors[0]
         waived = gap < NEAR_COINCIDENT
+    if objective == "spread":
+        objective = None
+    if workspace is not None:
+        _check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_raw, errors)
+        if single and errors[0] is not None:
+            raise errors[0]
     warnings = [[] for _ in range(S)]
     for s in np.nonzero(waived)[0]:
         warnings[s].append(f"fixed {fixed_names[0]} and {fixed_names[1]} are within "
@@ -183,7 +215,9 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0) -> S
             kind, M_w, n, fixed_names, fw, construction, seeds, errors)
         slot_fixed = {nm: kind.names.index(nm) for nm in fixed_names}
     else:
-        E_w, items = _free_synthesis(kind, M_w, fw, seeds, waived, errors)
+        ranks = np.arange(S) if designs > 1 else np.zeros(S, dtype=int)
+        E_w, items = _free_synthesis(kind, M_w, n, fw, seeds, waived, errors,
+                                     Selection(objective, workspace, min_spring_length, samples, ranks))
         slot_fixed = {nm: i for i, nm in enumerate(fixed_names)}
         user_chose_all = False
     if single and errors[0] is not None:
@@ -267,8 +301,32 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0) -> S
     return result
 
 
-def _free_synthesis(kind, M_w, fw, seeds, waived, errors):
-    """Tight-frame candidates, best spread kept (``sampler``); returns whitened elements (S, 5, 3)."""
+@dataclass
+class Selection:
+    """How the free sampler chooses among admissible candidates (``objectives``)."""
+
+    objective: str | None = None
+    workspace: object = None
+    min_spring_length: float | None = None
+    samples: int | None = None
+    ranks: np.ndarray | None = None
+
+    @property
+    def rounds(self):
+        if self.samples is not None:
+            return (int(self.samples), 8 * int(self.samples))
+        if self.objective is not None or self.workspace is not None:
+            return (256, 2048)
+        return ROUNDS
+
+
+def _free_synthesis(kind, M_w, n, fw, seeds, waived, errors, selection):
+    """Tight-frame candidates, the best acceptable kept (``sampler``, ``objectives``).
+
+    Returns the chosen whitened unit elements ``(S, 5, 3)``, slots in fixed-first order.
+    """
+    from . import objectives
+
     S = M_w.shape[0]
     k = fw.shape[1]
     scale = np.trace(M_w, axis1=-2, axis2=-1)[:, None, None]
@@ -280,7 +338,9 @@ def _free_synthesis(kind, M_w, fw, seeds, waived, errors):
     rngs = [np.random.default_rng(int(sd)) for sd in seeds]
     chosen = np.full((S, 5, 3), np.nan)
     pending = np.array([errors[s] is None for s in range(S)])
-    for count in ROUNDS:
+    ranks = selection.ranks if selection.ranks is not None else np.zeros(S, dtype=int)
+    fullrank = selection.objective is not None or selection.workspace is not None
+    for count in selection.rounds:
         idx = np.nonzero(pending)[0]
         if idx.size == 0:
             break
@@ -289,19 +349,61 @@ def _free_synthesis(kind, M_w, fw, seeds, waived, errors):
         for j, s in enumerate(idx):
             rngs[s].standard_normal(out=gauss[j])
             rngs[s].random(out=unif[j])
-        E, _ = sampler.free_candidates(Mn[idx], fw[idx], gauss, unif)
+        E, v = sampler.free_candidates(Mn[idx], fw[idx], gauss, unif)
         Eu = kind.unit(E)
         w = None if both is None else (waived[idx][:, None, None] & both)
         # Scoring only ranks candidates and compares with DEGENERACY_MIN: single precision suffices.
         sc, deg = sampler.score(kind, Eu.astype(np.float32), free_mask, w)
-        best = np.argmax(sc, axis=1)
-        take = lambda a: np.take_along_axis(a, best[:, None], axis=1)[:, 0]  # noqa: E731
-        deg_b = take(deg)
-        accept = (deg_b >= sampler.DEGENERACY_MIN) | waived[idx]
-        chosen[idx[accept]] = np.take_along_axis(Eu, best[:, None, None, None], axis=1)[:, 0][accept]
-        pending[idx[accept]] = False
+        acceptable = (deg >= sampler.DEGENERACY_MIN) | waived[idx][:, None]
+        if fullrank:
+            sub = _subset(n, idx)
+            acceptable &= objectives.within_workspace(kind, sub, E, selection.workspace,
+                                                      selection.min_spring_length)
+            if selection.objective is not None:
+                sc = objectives.metric(selection.objective, kind, sub, Mn[idx], E, v,
+                                       selection.workspace, selection.min_spring_length)
+        sc = np.where(acceptable, sc, -np.inf)
+        order = np.argsort(-sc, axis=1, kind="stable")
+        pick = np.take_along_axis(order, np.minimum(ranks[idx], count - 1)[:, None], axis=1)[:, 0]
+        ok = np.isfinite(np.take_along_axis(sc, pick[:, None], axis=1)[:, 0])
+        chosen[idx[ok]] = np.take_along_axis(Eu, pick[:, None, None, None], axis=1)[:, 0][ok]
+        pending[idx[ok]] = False
     for s in np.nonzero(pending)[0]:
+        where = " inside the workspace" if selection.workspace is not None else ""
         errors[s] = NoMechanismError(
-            f"no admissible non-degenerate mechanism found in {sum(ROUNDS)} candidates "
-            "(the fixed components leave too little room)")
+            f"no admissible non-degenerate mechanism{where} found in {sum(selection.rounds)} candidates"
+            + (" (the fixed components leave too little room)" if k and not where else "")
+            + (f" (design {ranks[s] + 1})" if ranks[s] else ""))
     return chosen, None
+
+
+def _check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_raw, errors):
+    """Fixed components must lie in the workspace (exit 2); Section 4.4 shortcut (exit 3)."""
+    from .objectives import DEFAULT_SPRING_LENGTH, spring_attachments
+    from .screws import line_from_wrench, point_from_twist
+
+    for s in range(len(errors)):
+        if errors[s] is not None:
+            continue
+        for nm, e in zip(fixed_names, fixed_raw):
+            if kind.element == "point":
+                if not workspace.contains(point_from_twist(e)):
+                    errors[s] = SpecError("outside the workspace", f"fixed.{nm}")
+            else:
+                p, d = line_from_wrench(e)
+                min_len = (DEFAULT_SPRING_LENGTH * n.ell[s] if min_spring_length is None
+                           else min_spring_length)
+                _, ok = spring_attachments(p, d, n.ell[s], workspace, min_len)
+                if not ok:
+                    errors[s] = SpecError(f"the axis crosses the workspace over less than the minimum "
+                                          f"spring length {min_len:.6g}", f"fixed.{nm}")
+        if errors[s] is None and kind.element == "point" and not workspace.hull_contains(n.centre[s]):
+            x, y = n.centre[s]
+            errors[s] = NoMechanismError(
+                f"the compliance centre ({x:.6g}, {y:.6g}) lies outside the workspace; a realization "
+                "needs it inside the joints' convex hull (Section 4.4)", "workspace")
+
+
+def _subset(n: Normalization, idx):
+    """The normalization of a subset of specs."""
+    return Normalization(*(getattr(n, f)[idx] for f in n.__dataclass_fields__))

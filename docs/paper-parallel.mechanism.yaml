@@ -61,6 +61,20 @@ achieved:
   - 'degenerate configuration: S2, S4, S5 are concurrent or parallel (degeneracy ≈
     0 < 0.001); the chosen construction is singular (Section 5.3): values are unique
     but some Eq. 25/26 pairings are 0/0'
+quality:
+  enclosing_radius: 0.885518224463735
+  value_ratio: 4.047619047619041
+  margin: 0.2733333333333338
+  sensitivity:
+    S1: 1.216515138991168
+    S2: 0.670154318135085
+    S3: 1.6836734693877555
+    S4: 1.5142444035357248
+    S5: 0.9218546344217398
+  rounding:
+    digits: 3
+    values: [4.67, 1.67, 3.14, 6.75, 1.78]
+    error: 0.001112886909829048
 construction:
   roles:
     S1: S1

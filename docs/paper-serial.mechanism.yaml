@@ -38,6 +38,20 @@ achieved:
   min_value: 0.002222222222222222
   degeneracy: 2.3572441536675854
   warnings: []
+quality:
+  enclosing_radius: 2.0
+  value_ratio: 75.03448275862071
+  margin: 0.28888888888888875
+  sensitivity:
+    J1: 0.2192676932636777
+    J2: 0.373427943453995
+    J3: 1.8899528090510243
+    J4: 0.8467947207286816
+    J5: 1.4622787765394492
+  rounding:
+    digits: 3
+    values: [0.00222, 0.00889, 0.167, 0.0221, 0.08]
+    error: 0.0015044650267142462
 construction:
   roles:
     J1: J1

@@ -69,6 +69,20 @@ class Achieved(Strict):
     warnings: Optional[list[str]] = None
 
 
+class Rounding(Strict):
+    digits: int = Field(ge=1, le=17, strict=True)
+    values: list[Number]
+    error: Number
+
+
+class Quality(Strict):
+    enclosing_radius: Optional[Number] = None
+    value_ratio: Optional[Number] = None
+    margin: Optional[Number] = None
+    sensitivity: Optional[dict[str, Number]] = None
+    rounding: Optional[Rounding] = None
+
+
 class ConstructionRecord(Strict):
     roles: Optional[dict[str, str]] = None
     lines: Optional[dict[str, Optional[dict[str, Point]]]] = None
@@ -91,6 +105,7 @@ class MechanismFile(Strict):
     joints: Optional[list[Joint]] = None
     springs: Optional[list[Spring]] = None
     achieved: Optional[Achieved] = None
+    quality: Optional[Quality] = None
     construction: Optional[ConstructionRecord] = None
     seed: Optional[int] = Field(default=None, ge=0, strict=True)
 
@@ -153,7 +168,7 @@ def load_mechanism(path) -> MechanismFile:
 
 
 def mechanism_document(result, spec, kind: str, verification: dict, record: dict | None,
-                       seed: int, attachments=None) -> dict:
+                       seed: int, attachments=None, quality: dict | None = None) -> dict:
     """The mechanism file as plain data, in the order of DESIGN.md.
 
     ``verification`` is :func:`compliance_synth.verify.verify` run on the numbers written
@@ -177,6 +192,8 @@ def mechanism_document(result, spec, kind: str, verification: dict, record: dict
                            "attachments": [[float(c) for c in a] for a in attachments[i]]}
                           for i, nm in enumerate(result.kind.names)]
     doc["achieved"] = verification_summary(verification, result.warnings[0])
+    if quality is not None:
+        doc["quality"] = quality
     if record is not None:
         doc["construction"] = record
     doc["seed"] = int(seed)

@@ -50,6 +50,59 @@ class AtY(Strict):
     y: Number
 
 
+class BoxRegion(Strict):
+    min: Point
+    max: Point
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if not (self.min[0] < self.max[0] and self.min[1] < self.max[1]):
+            raise ValueError("box: min must be below and left of max")
+        return self
+
+
+class DiskRegion(Strict):
+    centre: Point
+    radius: Number
+
+    @field_validator("radius")
+    @classmethod
+    def _positive(cls, r):
+        if not r > 0:
+            raise ValueError("radius must be positive")
+        return r
+
+
+class Workspace(Strict):
+    """Exactly one of ``box``, ``disk``, ``polygon`` (vertices in order, at least three)."""
+
+    box: Optional[BoxRegion] = None
+    disk: Optional[DiskRegion] = None
+    polygon: Optional[list[Point]] = Field(default=None, min_length=3, max_length=256)
+
+    @model_validator(mode="after")
+    def _one(self):
+        given = [k for k in ("box", "disk", "polygon") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError("give exactly one of box / disk / polygon")
+        if self.polygon is not None:
+            xy = self.polygon
+            area = 0.5 * sum(xy[i][0] * xy[(i + 1) % len(xy)][1] - xy[(i + 1) % len(xy)][0] * xy[i][1]
+                             for i in range(len(xy)))
+            if area == 0:
+                raise ValueError("polygon has zero area")
+        return self
+
+    def region(self):
+        from compliance_synth.workspace import box, disk, polygon
+
+        if self.box is not None:
+            return box(self.box.min, self.box.max)
+        if self.disk is not None:
+            return disk(self.disk.centre, self.disk.radius)
+        return polygon(self.polygon)
+
+
 class Units(Strict):
     length: str = Field(min_length=1, max_length=32)
     force: str = Field(min_length=1, max_length=32)
@@ -91,11 +144,17 @@ class _Spec(Strict):
     stiffness: Optional[Matrix] = None
     seed: Optional[int] = Field(default=None, ge=0, strict=True)
     units: Optional[Units] = None
+    workspace: Optional[Workspace] = None
+    objective: Optional[Literal["spread", "compact", "balanced", "robust"]] = None
+    samples: Optional[int] = Field(default=None, ge=1, le=1_000_000, strict=True)
 
     @model_validator(mode="after")
     def _one_matrix(self):
         if (self.compliance is None) == (self.stiffness is None):
             raise ValueError("give exactly one of compliance / stiffness")
+        if self.construction is not None and (self.workspace or self.objective or self.samples):
+            raise ValueError("explicit construction choices cannot be combined with workspace, "
+                             "objective or samples (those steer the sampler)")
         return self
 
     @property
@@ -122,6 +181,14 @@ class ParallelSpec(_Spec):
     mechanism: Optional[Literal["parallel"]] = None
     fixed: Optional[dict[str, Line]] = None
     construction: Optional[ParallelConstruction] = None
+    min_spring_length: Optional[Number] = None
+
+    @field_validator("min_spring_length")
+    @classmethod
+    def _positive(cls, v):
+        if v is not None and not v > 0:
+            raise ValueError("min_spring_length must be positive")
+        return v
 
     @field_validator("fixed", mode="before")
     @classmethod
@@ -175,6 +242,20 @@ def construction_dict(spec) -> dict | None:
     if spec.construction is None:
         return None
     return spec.construction.model_dump(exclude_none=True)
+
+
+def synthesis_options(spec) -> dict:
+    """Workspace, objective and budget as keyword arguments of the engine."""
+    options = {}
+    if spec.workspace is not None:
+        options["workspace"] = spec.workspace.region()
+    if getattr(spec, "min_spring_length", None) is not None:
+        options["min_spring_length"] = spec.min_spring_length
+    if spec.objective is not None:
+        options["objective"] = spec.objective
+    if spec.samples is not None:
+        options["samples"] = spec.samples
+    return options
 
 
 def fixed_dict(spec) -> dict:

@@ -1,0 +1,134 @@
+"""Quality of a mechanism: size, value spread, margin, sensitivity, and rounding error.
+
+* **enclosing radius** — the smallest circle containing the joints (serial) or the springs'
+  attachment points (parallel), in length units;
+* **value ratio** — largest over smallest value (dimensionless);
+* **margin** — the smallest *leverage* ``v_i e_iᵀ M⁻¹ e_i`` (leverages sum to 3; at most 0.6 each
+  when equal).  A value reaches its realization-condition boundary (Eq. 21/24: v_i = 0) exactly when
+  its leverage does, so the smallest leverage is the margin to the nearest boundary; it is frame-
+  and unit-free;
+* **sensitivity** — the relative change of the achieved matrix, ``‖L⁻¹ ΔM L⁻ᵀ‖₂`` (the ε of
+  DESIGN.md), per characteristic length ℓ of displacement of each component, to first order
+  (worst direction for a joint; a normal offset of the axis for a spring);
+* **rounding error** — ε after rounding every value to a number of significant digits, as a
+  designer buying springs would.
+"""
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+__all__ = ["enclosing_radius", "value_ratio", "sensitivities", "round_significant", "quality_report"]
+
+
+def enclosing_radius(points):
+    """Radius of the smallest circle containing the points ``(..., n, 2)`` (brute force, n ≤ 12)."""
+    P = np.asarray(points, float)
+    n = P.shape[-2]
+    centres, radii = [], []
+    for i, j in itertools.combinations(range(n), 2):
+        c = 0.5 * (P[..., i, :] + P[..., j, :])
+        centres.append(c)
+        radii.append(0.5 * np.linalg.norm(P[..., i, :] - P[..., j, :], axis=-1))
+    for i, j, k in itertools.combinations(range(n), 3):
+        a, b, c = P[..., i, :], P[..., j, :], P[..., k, :]
+        d = 2 * (a[..., 0] * (b[..., 1] - c[..., 1]) + b[..., 0] * (c[..., 1] - a[..., 1])
+                 + c[..., 0] * (a[..., 1] - b[..., 1]))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            na, nb, nc = (np.sum(q * q, axis=-1) for q in (a, b, c))
+            ux = (na * (b[..., 1] - c[..., 1]) + nb * (c[..., 1] - a[..., 1]) + nc * (a[..., 1] - b[..., 1])) / d
+            uy = (na * (c[..., 0] - b[..., 0]) + nb * (a[..., 0] - c[..., 0]) + nc * (b[..., 0] - a[..., 0])) / d
+        u = np.stack([ux, uy], axis=-1)
+        centres.append(u)
+        radii.append(np.linalg.norm(a - u, axis=-1))
+    C = np.stack(centres, axis=-2)  # (..., m, 2)
+    R = np.stack(radii, axis=-1)  # (..., m)
+    far = np.linalg.norm(P[..., None, :, :] - C[..., :, None, :], axis=-1).max(-1)
+    ok = np.isfinite(R) & (far <= R * (1 + 1e-9) + 1e-300)
+    return np.min(np.where(ok, R, np.inf), axis=-1)
+
+
+def value_ratio(values):
+    v = np.asarray(values, float)
+    return v.max(-1) / v.min(-1)
+
+
+def sensitivities(mechanism, M_w_chol, E_w, v, ell_w_per_length, directions=None):
+    """First-order sensitivity per component (see module docstring), in the whitened frame.
+
+    ``E_w`` are the elements in the whitened frame with values ``v`` (so ``M_w = Σ v e eᵀ``),
+    ``M_w_chol`` the Cholesky factor of ``M_w`` and ``ell_w_per_length`` the whitened length of
+    one ℓ of displacement along each plane direction: a ``(3, 2)`` matrix taking a plane
+    displacement (in ℓ) to the change of a *unit* element's twist (serial) — for springs the
+    change of the moment per ℓ of normal offset is a scalar in the whitened frame.
+    """
+    Li = np.linalg.inv(M_w_chol)
+    out = []
+    for i in range(5):
+        u = Li @ E_w[i]
+        if mechanism == "serial":
+            G = Li @ ell_w_per_length  # (3, 2)
+            best = 0.0
+            for th in np.linspace(0, np.pi, 181):
+                du = G @ np.array([np.cos(th), np.sin(th)])
+                best = max(best, v[i] * (np.linalg.norm(du) * np.linalg.norm(u) + abs(du @ u)))
+            out.append(best)
+        else:
+            du = Li @ (ell_w_per_length[i])
+            out.append(v[i] * (np.linalg.norm(du) * np.linalg.norm(u) + abs(du @ u)))
+    return np.array(out)
+
+
+def round_significant(values, digits: int):
+    """Round each value to ``digits`` significant digits."""
+    return np.array([float(f"{x:.{digits - 1}e}") for x in np.asarray(values, float)])
+
+
+def quality_report(kind, target, target_form, written, values, attachments=None, digits=3):
+    """The ``quality`` block of a mechanism file and of ``verify`` (plain data).
+
+    Parameters: ``written`` as for :func:`verify.verify`; ``attachments`` (5, 2, 2) for springs.
+    """
+    from .accuracy import exact_error
+    from .duality import KINDS
+    from .frames import compliance_from_stiffness, normalization, stiffness_from_compliance
+    from .realization import leverages
+    from .verify import achieved_exact, written_elements
+
+    kind_ = KINDS[kind]
+    W = np.asarray(written, float)
+    E = written_elements(kind, W)
+    v = np.asarray(values, float)
+    own = kind_.form
+    M = np.asarray(target, float)
+    if target_form != own:
+        M = compliance_from_stiffness(M) if own == "compliance" else stiffness_from_compliance(M)
+    n = normalization(M, own)
+    B = kind_.element_map(n)
+    M_w = B @ M @ B.T
+    M_w = 0.5 * (M_w + M_w.T)
+    E_w = E @ B.T
+    L = np.linalg.cholesky(M_w)
+    lev = leverages(M_w, E_w, v)
+    ell = float(n.ell)
+    if kind == "serial":
+        # a joint moved by ℓ·d changes its twist by ℓ [d_y, -d_x, 0]
+        per_length = B @ (ell * np.array([[0.0, 1.0], [-1.0, 0.0], [0.0, 0.0]]))
+        pts = W
+    else:
+        # an axis offset by ℓ along its normal changes its unit wrench by [0, 0, -ℓ]
+        per_length = np.array([B @ np.array([0.0, 0.0, -ell]) for _ in range(5)])
+        pts = np.asarray(attachments, float).reshape(-1, 2) if attachments is not None else None
+    sens = sensitivities(kind, L, E_w, v, per_length)
+    rounded = round_significant(v, digits)
+    eps_round = exact_error(target, target_form, achieved_exact(kind_, W, rounded), own)
+    names = kind_.names
+    report = {
+        "enclosing_radius": float(enclosing_radius(pts)) if pts is not None else None,
+        "value_ratio": float(value_ratio(v)) if np.all(v > 0) else None,
+        "margin": float(np.min(lev)),
+        "sensitivity": {nm: float(s) for nm, s in zip(names, sens)},
+        "rounding": {"digits": int(digits), "values": [float(x) for x in rounded], "error": float(eps_round)},
+    }
+    return report

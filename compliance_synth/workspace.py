@@ -1,0 +1,126 @@
+"""Workspaces: where components may be placed (a box, a disk or a polygon).
+
+Serial: every joint inside.  Parallel: each spring's two attachment points inside and at least
+``min_length`` apart; the axis itself may extend beyond.  All tests broadcast over leading
+dimensions of points ``(..., 2)`` and lines (point, unit direction).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Workspace", "box", "disk", "polygon"]
+
+# Points on the boundary count as inside (a fixed joint placed exactly on the edge is allowed).
+BOUNDARY_TOL = 1e-12
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """A closed region: a polygon (vertices ``(n, 2)``, either orientation) or a disk."""
+
+    kind: str
+    vertices: np.ndarray | None = None
+    centre: np.ndarray | None = None
+    radius: float | None = None
+
+    @property
+    def scale(self):
+        if self.kind == "disk":
+            return self.radius
+        return float(np.ptp(self.vertices, axis=0).max())
+
+    def contains(self, p):
+        """``(...)`` bool: the points ``p`` ``(..., 2)`` lie in the region (boundary included)."""
+        p = np.asarray(p, float)
+        tol = BOUNDARY_TOL * max(self.scale, 1e-300)
+        if self.kind == "disk":
+            return np.linalg.norm(p - self.centre, axis=-1) <= self.radius + tol
+        V = self.vertices
+        a, b = V, np.roll(V, -1, axis=0)
+        x, y = p[..., None, 0], p[..., None, 1]
+        # even-odd rule, plus points within tol of an edge
+        cond = (a[:, 1] > y) != (b[:, 1] > y)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xint = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+        inside = np.sum(cond & (x < xint), axis=-1) % 2 == 1
+        ab = b - a
+        t = np.clip(((x - a[:, 0]) * ab[:, 0] + (y - a[:, 1]) * ab[:, 1]) / np.einsum("ij,ij->i", ab, ab), 0, 1)
+        dist = np.hypot(x - (a[:, 0] + t * ab[:, 0]), y - (a[:, 1] + t * ab[:, 1]))
+        return inside | np.any(dist <= tol, axis=-1)
+
+    def chord(self, point, direction):
+        """The longest segment of each line inside the region.
+
+        Parameters: ``point``, ``direction`` ``(..., 2)`` (direction of unit length).
+        Returns ``(start, end, length)``; length 0 (and NaN ends) where the line misses it.
+        """
+        p = np.asarray(point, float)
+        d = np.asarray(direction, float)
+        if self.kind == "disk":
+            q = p - self.centre
+            b = np.einsum("...i,...i->...", q, d)
+            disc = b * b - (np.einsum("...i,...i->...", q, q) - self.radius ** 2)
+            root = np.sqrt(np.maximum(disc, 0.0))
+            t0, t1 = -b - root, -b + root
+            hit = disc > 0
+        else:
+            V = self.vertices
+            a, e = V, np.roll(V, -1, axis=0) - V
+            # p + t d = a + s e  ->  solve for t, s per edge
+            den = d[..., None, 0] * e[:, 1] - d[..., None, 1] * e[:, 0]
+            rx, ry = a[:, 0] - p[..., None, 0], a[:, 1] - p[..., None, 1]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                t = (rx * e[:, 1] - ry * e[:, 0]) / den
+                s = (rx * d[..., None, 1] - ry * d[..., None, 0]) / den
+            t = np.where((np.abs(den) > 0) & (s >= 0) & (s <= 1), t, np.nan)
+            t = np.sort(t, axis=-1)  # NaNs last
+            lo, hi = t[..., :-1], t[..., 1:]
+            mid = 0.5 * (lo + hi)
+            inside = self.contains(p[..., None, :] + mid[..., None] * d[..., None, :])
+            length = np.where(inside & np.isfinite(mid), hi - lo, 0.0)
+            k = np.argmax(length, axis=-1)
+            t0 = np.take_along_axis(lo, k[..., None], -1)[..., 0]
+            t1 = np.take_along_axis(hi, k[..., None], -1)[..., 0]
+            hit = np.take_along_axis(length, k[..., None], -1)[..., 0] > 0
+        start = np.where(hit[..., None], p + t0[..., None] * d, np.nan)
+        end = np.where(hit[..., None], p + t1[..., None] * d, np.nan)
+        return start, end, np.where(hit, t1 - t0, 0.0)
+
+    def hull_contains(self, p):
+        """The point lies in the convex hull of the region (Section 4.4 shortcut for serial)."""
+        if self.kind == "disk":
+            return bool(self.contains(p))
+        return bool(_convex_hull(self.vertices).contains(p))
+
+
+def _convex_hull(V):
+    pts = sorted(map(tuple, np.asarray(V, float)))
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower, upper = [], []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return Workspace("polygon", vertices=np.array(lower[:-1] + upper[:-1]))
+
+
+def box(lo, hi):
+    (x0, y0), (x1, y1) = lo, hi
+    return Workspace("polygon", vertices=np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float))
+
+
+def disk(centre, radius):
+    return Workspace("disk", centre=np.asarray(centre, float), radius=float(radius))
+
+
+def polygon(vertices):
+    return Workspace("polygon", vertices=np.asarray(vertices, float))
