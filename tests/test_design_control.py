@@ -1,0 +1,177 @@
+"""Issue 9: workspaces, objectives, designs, and the quality report."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from cli.main import app
+from compliance_synth import NoMechanismError, SpecError, synthesize_parallel, synthesize_serial
+from compliance_synth.accuracy import exact_error
+from compliance_synth.duality import SERIAL
+from compliance_synth.frames import normalization, stiffness_from_compliance
+from compliance_synth.quality import enclosing_radius, quality_report, round_significant, value_ratio
+from compliance_synth.realization import leverages
+from compliance_synth.verify import achieved_exact, verify
+from compliance_synth.workspace import box, disk, polygon
+
+from population import compliance_with
+
+C_PAPER = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
+
+
+def _workspace_around(rng, centre, ell):
+    """A box, disk or polygon containing the disk of radius 2ℓ around the centre."""
+    kind = rng.integers(3)
+    if kind == 0:
+        lo = centre - 2 * ell - rng.uniform(0, 2, 2) * ell
+        hi = centre + 2 * ell + rng.uniform(0, 2, 2) * ell
+        return box(lo, hi)
+    if kind == 1:
+        off = rng.normal(size=2) * 0.5 * ell
+        return disk(centre + off, (2 + np.linalg.norm(off) / ell + rng.uniform(0, 1)) * ell)
+    # a regular octagon circumscribing the 2ℓ disk (plus margin), rotated
+    r = (2 / np.cos(np.pi / 8) + rng.uniform(0, 1)) * ell
+    a0 = rng.uniform(0, np.pi)
+    ang = a0 + np.arange(8) * np.pi / 4
+    return polygon(centre + r * np.stack([np.cos(ang), np.sin(ang)], axis=1))
+
+
+def test_serial_inside_workspaces_containing_2ell_disk():
+    rng = np.random.default_rng(9)
+    for i in range(150):
+        C, centre, ell = compliance_with(rng, 10 ** rng.uniform(0, 2), rng.uniform(0, 5),
+                                         10 ** rng.uniform(-3, 3), 10 ** rng.uniform(-3, 3))
+        ws = _workspace_around(rng, centre, ell)
+        fixed = {}
+        for nm in rng.permutation(["J1", "J2", "J3", "J4", "J5"])[: rng.integers(0, 3)]:
+            phi, rad = rng.uniform(0, 2 * np.pi), rng.uniform(0, 2) * ell
+            fixed[str(nm)] = tuple(centre + rad * np.array([np.cos(phi), np.sin(phi)]))
+        r = synthesize_serial(C, fixed=fixed, seed=i, workspace=ws)
+        assert np.all(ws.contains(r.positions)), i
+        rep = verify("serial", C, "compliance", r.positions, r.compliances)
+        assert rep["realized"] and rep["min_value"] > 0, i
+
+
+def test_parallel_springs_mount_inside_the_workspace():
+    rng = np.random.default_rng(10)
+    for i in range(40):
+        C, centre, ell = compliance_with(rng, 10 ** rng.uniform(0, 2), rng.uniform(0, 5))
+        K = stiffness_from_compliance(C)
+        ws = disk(centre, 2.5 * ell)
+        r = synthesize_parallel(K, seed=i, workspace=ws)
+        att = r.attachments
+        assert np.all(ws.contains(att.reshape(-1, 2)))
+        assert np.all(np.linalg.norm(att[:, 1] - att[:, 0], axis=-1) >= 0.25 * ell * (1 - 1e-12))
+
+
+def test_convex_workspace_excluding_the_centre_is_exit_3(tmp_path):
+    spec = tmp_path / "away.yaml"
+    spec.write_text("compliance: [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]\n"
+                    "workspace: {box: {min: [3, 3], max: [5, 5]}}\n")
+    res = CliRunner().invoke(app, ["serial", str(spec), "--no-svg"], catch_exceptions=False)
+    assert res.exit_code == 3
+    assert "compliance centre (1.21429, -1.14286) lies outside the workspace" in res.output
+    assert "Section 4.4" in res.output
+
+
+def test_fixed_joint_outside_workspace_is_exit_2(tmp_path):
+    with pytest.raises(SpecError, match=r"fixed.J1: outside the workspace"):
+        synthesize_serial(C_PAPER, fixed={"J1": (9, 9)}, workspace=disk((1.2, -1.1), 2))
+
+
+def _population(n, seed):
+    rng = np.random.default_rng(seed)
+    return [compliance_with(rng, 10 ** rng.uniform(0, 3), rng.uniform(0, 3))[0] for _ in range(n)]
+
+
+@pytest.mark.parametrize("kind", ["serial", "parallel"])
+def test_each_objective_improves_its_own_metric(kind):
+    specs = _population(30, 11)
+    metrics = {}
+    for objective in ("compact", "balanced", "robust"):
+        rows = []
+        for i, C in enumerate(specs):
+            if kind == "serial":
+                r = synthesize_serial(C, seed=i, objective=objective)
+                pts, M, E, v = r.positions, C, r.elements, r.compliances
+            else:
+                M = stiffness_from_compliance(C)
+                r = synthesize_parallel(M, seed=i, objective=objective)
+                pts, E, v = r.attachments.reshape(-1, 2), r.elements, r.stiffnesses
+            rows.append((enclosing_radius(pts) / float(normalization(C, "compliance").ell),
+                         value_ratio(v), np.min(leverages(M, E, v))))
+        metrics[objective] = np.median(np.array(rows), axis=0)
+    radius, ratio, margin = (np.array([metrics[o][k] for o in ("compact", "balanced", "robust")]) for k in range(3))
+    assert np.argmin(radius) == 0, metrics
+    assert np.argmin(ratio) == 1, metrics
+    assert np.argmax(margin) == 2, metrics
+
+
+@pytest.mark.parametrize("objective", [None, "compact", "balanced", "robust"])
+def test_seeds_still_matter_under_every_objective(objective):
+    a = synthesize_serial(C_PAPER, seed=1, objective=objective, workspace=disk((1.2, -1.1), 3))
+    b = synthesize_serial(C_PAPER, seed=2, objective=objective, workspace=disk((1.2, -1.1), 3))
+    assert not np.allclose(a.positions, b.positions)
+
+
+def test_designs_are_distinct_and_ranked():
+    r = synthesize_serial(C_PAPER, seed=0, objective="compact", designs=4)
+    radii = [enclosing_radius(r.positions[k]) for k in range(4)]
+    assert radii == sorted(radii)
+    assert len({tuple(np.round(r.positions[k].ravel(), 9)) for k in range(4)}) == 4
+
+
+@pytest.mark.parametrize("kind", ["serial", "parallel"])
+def test_sensitivity_agrees_with_finite_differences(kind):
+    C = C_PAPER
+    if kind == "serial":
+        r = synthesize_serial(C, seed=3)
+        written = r.positions
+        M, form = C, "compliance"
+    else:
+        M, form = stiffness_from_compliance(C), "stiffness"
+        r = synthesize_parallel(M, seed=3)
+        written = np.concatenate([r.points, r.directions], axis=1)
+    v = r.values
+    q = quality_report(kind, M, form, written, v, r.attachments if kind == "parallel" else None)
+    ell = float(normalization(C, "compliance").ell)
+    h = 1e-6
+    from compliance_synth.duality import KINDS
+
+    for i, name in enumerate(KINDS[kind].names):
+        best = 0.0
+        if kind == "serial":
+            for th in np.linspace(0, np.pi, 181):
+                W = written.copy()
+                W[i] += h * ell * np.array([np.cos(th), np.sin(th)])
+                best = max(best, exact_error(M, form, achieved_exact(KINDS[kind], W, v), form) / h)
+        else:
+            W = written.copy()
+            n = W[i, 2:] / np.linalg.norm(W[i, 2:])
+            W[i, :2] += h * ell * np.array([-n[1], n[0]])
+            best = exact_error(M, form, achieved_exact(KINDS[kind], W, v), form) / h
+        assert best == pytest.approx(q["sensitivity"][name], rel=2e-3), name
+
+
+def test_rounding_error_agrees_with_recomputation():
+    r = synthesize_serial(C_PAPER, seed=5)
+    for digits in (1, 2, 3, 6):
+        q = quality_report("serial", C_PAPER, "compliance", r.positions, r.compliances, digits=digits)
+        rounded = round_significant(r.compliances, digits)
+        rep = verify("serial", C_PAPER, "compliance", r.positions, rounded)
+        assert q["rounding"]["error"] == rep["epsilon"]
+        assert q["rounding"]["values"] == rounded.tolist()
+
+
+def test_cli_designs_and_round_values(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    spec = tmp_path / "s.yaml"
+    spec.write_text("compliance: [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]\n"
+                    "objective: robust\nsamples: 300\n")
+    res = CliRunner().invoke(app, ["serial", str(spec), "--designs", "3", "--round-values", "2", "--no-svg"])
+    assert res.exit_code == 0, res.output
+    for name in ("s.mechanism.yaml", "s-2.mechanism.yaml", "s-3.mechanism.yaml"):
+        text = (tmp_path / name).read_text()
+        assert "digits: 2" in text
+        assert CliRunner().invoke(app, ["verify", name]).exit_code == 0
