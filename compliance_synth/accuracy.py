@@ -23,9 +23,9 @@ __all__ = ["U", "gamma", "tolerance", "exact_error", "element_outer_exact"]
 U = 2.0 ** -53  # unit roundoff of IEEE double
 
 
-def _cholesky_normalized(M, form):
+def _cholesky_normalized(M, form, n=None):
     """A Cholesky factor of ``M`` computed through its whitened frame (stable for any frame)."""
-    n = normalization(M, form)
+    n = normalization(M, form) if n is None else n
     X = n.twist_map if form == "compliance" else n.wrench_map
     X_inv = n.twist_map_inv if form == "compliance" else n.wrench_map_inv
     Mw = X @ M @ np.swapaxes(X, -1, -2)
@@ -36,18 +36,21 @@ def _cholesky_normalized(M, form):
     return L * np.sign(np.diagonal(L, axis1=-2, axis2=-1))[..., None, :]
 
 
-def gamma(M, form):
-    """Input conditioning ``γ(M) = ‖ |L⁻¹| |M| |L⁻ᵀ| ‖₂`` (DESIGN.md), shape ``(...)``."""
+def gamma(M, form, n=None):
+    """Input conditioning ``γ(M) = ‖ |L⁻¹| |M| |L⁻ᵀ| ‖₂`` (DESIGN.md), shape ``(...)``.
+
+    ``n``: the normalization of ``M`` when already computed.
+    """
     M = np.asarray(M, float)
-    L = _cholesky_normalized(M, form)
+    L = _cholesky_normalized(M, form, n)
     Li = np.abs(np.linalg.inv(L))
     G = Li @ np.abs(M) @ np.swapaxes(Li, -1, -2)
     return np.linalg.norm(G, 2, axis=(-2, -1))
 
 
-def tolerance(M, form):
+def tolerance(M, form, n=None):
     """``τ = max(1e-9, 100 u γ(M))``: the finest realization judgeable for this spec."""
-    return np.maximum(1e-9, 100.0 * U * gamma(M, form))
+    return np.maximum(1e-9, 100.0 * U * gamma(M, form, n))
 
 
 def element_outer_exact(kind_element, e):

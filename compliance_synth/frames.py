@@ -202,7 +202,7 @@ def compliance_from_stiffness(K):
 def assess_behaviours(M, form: str, field: str | None = None):
     """Validate a stack of behaviour matrices ``(S, 3, 3)`` at once.
 
-    Returns ``(symmetric parts, errors)`` with ``errors[s]`` None or the :class:`SpecError`
+    Returns ``(symmetric parts, errors, normalization)`` with ``errors[s]`` None or the :class:`SpecError`
     for element ``s``: not finite, not positive definite (c_φ ≤ 0 or λ_min(D) ≤ 0),
     κ > ``KAPPA_LIMIT`` (:class:`NumericallySingularError`), or not symmetric — the
     antisymmetric part whitened by the symmetric part's Cholesky factor,
@@ -240,7 +240,7 @@ def assess_behaviours(M, form: str, field: str | None = None):
         else:
             errors[s] = SpecError(f"matrix is not symmetric (relative asymmetry {eps_sym[s]:.2e} > "
                                   f"{SYMMETRY_TOLERANCE:.0e})", field)
-    return sym, errors
+    return sym, errors, n
 
 
 def check_behaviour(M, form: str, field: str | None = None):
@@ -261,7 +261,7 @@ def check_behaviour(M, form: str, field: str | None = None):
         raise SpecError("expected a 3x3 matrix of numbers", field) from None
     if M.shape != (3, 3):
         raise SpecError(f"expected a 3x3 matrix, got shape {M.shape}", field)
-    sym, errors = assess_behaviours(M[None], form, field)
+    sym, errors, _ = assess_behaviours(M[None], form, field)
     if errors[0] is not None:
         raise errors[0]
     return sym[0]

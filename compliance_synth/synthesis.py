@@ -177,13 +177,14 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     fixed_raw = np.array([fixed[nm] for nm in fixed_names], float).reshape(-1, 3)
 
     # Validation, element by element (a stack never aborts on one bad element).
-    sym, errors = assess_behaviours(flat, kind.form)
+    sym, errors, n = assess_behaviours(flat, kind.form)
     bad = np.array([e is not None for e in errors])
-    sym[bad] = np.diag([1.0, 1.0, 1.0])
+    if bad.any():
+        sym[bad] = np.diag([1.0, 1.0, 1.0])
+        n = normalization(sym, kind.form)
     if single and errors[0] is not None:
         raise errors[0]
 
-    n = normalization(sym, kind.form)
     B = kind.element_map(n)
     M_w = B @ sym @ np.swapaxes(B, -1, -2)
     M_w = 0.5 * (M_w + np.swapaxes(M_w, -1, -2))
@@ -249,7 +250,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
         deg = np.where(waived[:, None] & both, np.inf, deg)
     worst_triple = deg.argmin(-1)
     deg = deg.min(-1)
-    tau = tolerance(sym, kind.form)
+    tau = tolerance(sym, kind.form, n)
     good = np.array([e is None for e in errors])
     positive = np.all(v > 0, axis=-1)
     accurate = residual <= tau
