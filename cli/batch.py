@@ -57,7 +57,7 @@ def plan(inputs, out: Path, no_svg: bool, report, junit):
     except FileNotFoundError as exc:
         raise UsageError(str(exc)) from None
     if not items:
-        raise UsageError("no specs found (*.yaml / *.yml)")
+        raise UsageError(f"{', '.join(map(str, inputs))}: no specs found (*.yaml / *.yml)")
     owner = {os.path.abspath(p): f"--{name}" for name, p in (("report", report), ("junit", junit)) if p}
     for spec, stem in items:
         for path in outputs_of(out, stem, no_svg):
@@ -65,6 +65,9 @@ def plan(inputs, out: Path, no_svg: bool, report, junit):
             if key in owner:
                 raise UsageError(f"{spec}: would write {path}, as {owner[key]} does")
             owner[key] = str(spec)
+    for name, path in (("report", report), ("junit", junit)):
+        if path is not None and path.is_dir():
+            raise UsageError(f"{path}: --{name} is a folder, not a file")
     for folder in dict.fromkeys([out, *(p.parent for p in (report, junit) if p)]):
         try:
             folder.mkdir(parents=True, exist_ok=True)
@@ -255,7 +258,7 @@ def _summary(results, elapsed, jobs):
     outcomes = [o for o, _, _ in results]
     tty = sys.stderr.isatty()
     console = Console(stderr=True, highlight=False, soft_wrap=True)
-    console.print(f"csynth batch: {len(outcomes)} specs in {elapsed:.1f} s ({jobs} jobs)", markup=False)
+    console.print(f"csynth batch: {len(outcomes)} specs in {elapsed:.1f} s ({jobs} job{'s' if jobs > 1 else ''})", markup=False)
     table = Table(box=box.ROUNDED if tty else box.ASCII)
     for status in ("realized", "not realized", "invalid"):
         table.add_column(status, justify="right")
@@ -292,7 +295,7 @@ def _junit(results, elapsed):
                        errors="0", skipped="0", time=f"{elapsed:.3f}")
     for o, seconds, _ in results:
         case = ET.SubElement(suite, "testcase", classname=f"csynth.{o.kind or 'spec'}", name=o.spec,
-                             time=f"{seconds or 0.0:.3f}")
+                             file=o.spec, time=f"{seconds or 0.0:.3f}")
         if o.exit_code:
             ET.SubElement(case, "failure", message=o.message, type=o.status).text = o.message
         else:

@@ -10,9 +10,37 @@ from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
+from typer.core import TyperGroup
+
+
+class _OneLineErrors(TyperGroup):
+    """Usage errors (bad options, missing arguments) as one line on stderr, exit 2."""
+
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        from typer import _click  # the click that typer vendors (there is no other)
+
+        try:
+            rv = super().main(args=args, prog_name=prog_name, complete_var=complete_var,
+                              standalone_mode=False, **extra)
+        except _click.exceptions.NoArgsIsHelpError as exc:
+            exc.show()
+            rv = exc.exit_code
+        except _click.exceptions.ClickException as exc:
+            message = " ".join(exc.format_message().split())
+            command = exc.ctx.command_path if getattr(exc, "ctx", None) else (prog_name or "csynth")
+            typer.echo(f"{command}: {message}", err=True)
+            rv = exc.exit_code
+        except typer.Abort:
+            typer.echo("aborted", err=True)
+            rv = 1
+        if not standalone_mode:
+            return rv
+        sys.exit(rv if isinstance(rv, int) else 0)
+
 
 app = typer.Typer(
     name="csynth",
+    cls=_OneLineErrors,
     help="Synthesize planar compliant mechanisms (5-joint serial, 5-spring parallel) that "
     "realize a given compliance or stiffness (Huang & Schimmels 2019).",
     no_args_is_help=True,
@@ -20,7 +48,7 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
-SpecArg = Annotated[Path, typer.Argument(help="Spec file (YAML).", show_default=False)]
+SpecArg = Annotated[Path, typer.Argument(help="Spec file (YAML).", show_default=False, readable=False)]
 OutOpt = Annotated[Optional[Path], typer.Option("-o", "--output", help="Mechanism file to write "
                                                 "[default: <spec stem>.mechanism.yaml]")]
 SvgOpt = Annotated[Optional[Path], typer.Option("--svg", help="Diagram to write [default: <spec stem>.svg]")]
@@ -89,7 +117,7 @@ def parallel(spec: SpecArg, output: OutOpt = None, svg: SvgOpt = None, no_svg: N
 
 
 @app.command()
-def verify(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", show_default=False)],
+def verify(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", show_default=False, readable=False)],
            tol: Annotated[Optional[float], typer.Option("--tol", help="Tolerance on ε instead of τ.")] = None,
            as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
            round_values: RoundOpt = 3):
@@ -101,7 +129,7 @@ def verify(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", s
 
 
 @app.command()
-def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", show_default=False)],
+def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", show_default=False, readable=False)],
          output: Annotated[Optional[Path], typer.Option("-o", "--output", help="SVG to write "
                                                         "[default: <mechanism stem>.svg]")] = None):
     """Redraw the construction diagram of a mechanism file."""

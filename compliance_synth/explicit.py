@@ -97,10 +97,8 @@ def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, er
     lines_word = "l14" if kind.mechanism == "serial" else "T14"
     if first in fixed_names and ("h" in raw or "f14" in raw):
         raise SpecError(f"determined by the fixed {first} (Section 5.3); omit it", f"construction.{lines_word}")
-    all_given = all(k in raw for k in ("f12", "f34", "f23", "e5")) and (
-        "h" in raw or "f14" in raw or first in fixed_names)
-    if last in fixed_names and "e5" in raw:
-        pass  # checked below for equality with the fixed element
+    all_given = all(k in raw for k in ("f12", "f34", "f23")) and (
+        "e5" in raw or last in fixed_names) and ("h" in raw or "f14" in raw or first in fixed_names)
     E_out = np.full((S, 5, 3), np.nan)
     items_out = [None] * S
     Bco = kind.co_element_map(n)
@@ -141,7 +139,8 @@ def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, er
                 admissible = np.all(v > 0, axis=-1) & (res < 1e-8)
                 if all_given:
                     if not admissible[0]:
-                        raise NoMechanismError(_inadmissible(kind, v[0], res[0]), "construction")
+                        raise NoMechanismError(_inadmissible(kind, v[0], res[0], M_w[s], E[0]),
+                                               "construction")
                     pick = 0
                 else:
                     free_mask = np.array([i not in (0 if "e1" in fixed else -1, 4 if "e5" in fixed else -1)
@@ -163,10 +162,20 @@ def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, er
     return E_out, items_out, all_given
 
 
-def _inadmissible(kind, v, res):
+def _inadmissible(kind, v, res, M_w, E):
+    """Name the failed condition; the geometric reading (Props. 3/4) is affine invariant, so it is
+    evaluated in the whitened frame."""
+    from .verify import geometric_condition
+
     if not np.all(np.isfinite(v)) or not res < 1e-8:
         return ("inadmissible: the chosen lines and points give a singular construction "
                 "(coincident or parallel choices)")
     prop = "Proposition 1 (Eq. 21)" if kind.mechanism == "serial" else "Proposition 2 (Eq. 24)"
     bad = ", ".join(f"{kind.names[i]}: {kind.value_name} {v[i]:.4g}" for i in range(5) if not v[i] > 0)
-    return f"inadmissible: {bad} not positive; condition (ii) of {prop} fails"
+    why = []
+    for pair in ((0, 1), (2, 3)):
+        holds, text = geometric_condition(kind.mechanism, M_w, E, pair)
+        if not holds:
+            why.append(text)
+    return f"inadmissible: {bad} not positive; condition (ii) of {prop} fails" + (
+        ": " + "; ".join(why) if why else "")

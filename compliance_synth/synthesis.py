@@ -30,6 +30,9 @@ ROUNDS = (16, 256, 4096)
 NEAR_COINCIDENT = 0.05
 # DESIGN.md: incidence / equality tolerance, in ℓ in the whitened frame.
 INCIDENCE_TOL = 1e-9
+# Fixed components farther than this from the centre (whitened, in ℓ) are beyond what double
+# precision synthesizes: their values would be ~1/R² of the others (README, numerical limits).
+FIXED_REACH_LIMIT = 1e6
 
 
 @dataclass
@@ -80,16 +83,20 @@ class Synthesis:
 
 
 def _seeds(seed, lead):
+    """Per-element seeds as Python ints (any size: ``numpy.random.default_rng`` takes them all)."""
+    count = int(np.prod(lead, dtype=int))
     if isinstance(seed, (bool, np.bool_)):
         raise SpecError("seed must be a non-negative integer", "seed")
     if isinstance(seed, (int, np.integer)):
         if seed < 0:
             raise SpecError("seed must be a non-negative integer", "seed")
-        return (int(seed) + np.arange(int(np.prod(lead, dtype=int)))).reshape(lead)
+        return np.array([int(seed) + i for i in range(count)], dtype=object).reshape(lead)
     arr = np.asarray(seed)
-    if arr.shape != tuple(lead) or not np.issubdtype(arr.dtype, np.integer) or np.any(arr < 0):
+    items = arr.reshape(-1).tolist()
+    if arr.shape != tuple(lead) or not all(isinstance(x, int) and not isinstance(x, bool) and x >= 0
+                                           for x in items):
         raise SpecError(f"seed must be a non-negative integer or an integer array of shape {tuple(lead)}", "seed")
-    return arr.astype(np.int64)
+    return np.array(items, dtype=object).reshape(lead)
 
 
 def _assign_free_names(kind: ElementKind, E_raw, fixed_names):
@@ -158,7 +165,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
         if M.ndim != 2:
             raise SpecError("designs > 1 needs a single target", "designs")
         M = np.broadcast_to(M, (designs, 3, 3)).copy()
-        seed = np.full(designs, int(seed), dtype=np.int64)
+        seed = np.array([int(seed)] * designs, dtype=object)
     if M.ndim < 2 or M.shape[-2:] != (3, 3):
         raise SpecError(f"expected a 3x3 matrix or a stack (..., 3, 3), got shape {M.shape}", kind.form)
     single = M.ndim == 2
@@ -189,6 +196,17 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     M_w = B @ sym @ np.swapaxes(B, -1, -2)
     M_w = 0.5 * (M_w + np.swapaxes(M_w, -1, -2))
     fw = _fixed_whitened(kind, n, fixed_raw)  # (S, k, 3)
+    with np.errstate(all="ignore"):
+        reach = (np.linalg.norm(fw[..., :2], axis=-1) if kind.element == "point"
+                 else np.abs(fw[..., 2])) if fw.shape[1] else np.zeros((S, 0))
+    for s, j in zip(*np.nonzero(~(reach <= FIXED_REACH_LIMIT))):
+        if errors[s] is None:
+            errors[s] = NoMechanismError(
+                f"{fixed_names[j]} lies {reach[s, j]:.3g} characteristic lengths from the centre (whitened): "
+                f"beyond the {FIXED_REACH_LIMIT:.0e} ℓ that double precision can synthesize", f"fixed.{fixed_names[j]}")
+    if single and errors[0] is not None:
+        raise errors[0]
+    fw = np.where(np.isfinite(fw), fw, 0.0)
     waived = np.zeros(S, bool)
     if len(fixed_names) == 2:
         gap = _fixed_gap(fw)
