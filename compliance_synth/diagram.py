@@ -21,11 +21,16 @@ A region whose condition the file's own construction point/line violates is labe
 "NOT satisfied".  ``diagram_limits(mechanism)`` gives the data limits the diagram uses.
 
 Matplotlib is imported inside the drawing functions only: importing this module costs numpy.
+Only the parts needed are imported (Figure, the SVG backend, lines, patches; no pyplot, no
+mathtext).  The figure is laid out at 72 dpi, so display units are the SVG's points; labels are
+measured with the SVG renderer, the tight bounding box comes from one layout pass and savefig
+gets it explicitly, so the figure is drawn once.
 All line/point algebra goes through :mod:`compliance_synth.screws` (points are twists
 ``[y, -x, 1]``, lines are wrenches ``[nx, ny, px*ny - py*nx]``).
 """
 from __future__ import annotations
 
+import gc
 import io
 import math
 
@@ -523,8 +528,32 @@ def _parallel_regions(m: _Mech, lim):
 # --------------------------------------------------------------------------------------------
 # Label placement (greedy, in display points)
 # --------------------------------------------------------------------------------------------
+# Candidate offsets around an anchor, in rank order (rank = radius index * 8 + direction index):
+# (ox, oy, ux, uy) with (ox, oy) the offset of the box corner/edge nearest the anchor.
+_PLACE_RADII = (4.0, 9.0, 16.0, 26.0)
+_PLACE_DIRS = ((1, 1), (1, -1), (-1, 1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1))
+
+
+def _candidate_offsets():
+    rows = []
+    for r in _PLACE_RADII:
+        for ux, uy in _PLACE_DIRS:
+            n = math.hypot(ux, uy)
+            rows.append((r * ux / n, r * uy / n, ux, uy))
+    return np.array(rows, dtype=float)
+
+
+_CANDIDATES = _candidate_offsets()
+
+
 class _Placer:
-    """Greedy placement of text boxes avoiding markers, segments and earlier labels."""
+    """Greedy placement of text boxes avoiding markers, segments and earlier labels.
+
+    Everything is in display points (the figure is drawn at 72 dpi).  The candidates of one
+    label (32 boxes around each of its anchors) are scored at once against all obstacles with
+    numpy; the per-box arithmetic and the summation order are those of the scalar rules
+    (``score``), so the choice is the same box.
+    """
 
     def __init__(self, ax, renderer, fontprops_for):
         self.ax = ax
@@ -536,9 +565,10 @@ class _Placer:
         self.boxes = []      # placed label boxes
         self.markers = []    # marker boxes
         self.segments = []   # (p, q, tag)
+        self._trans = ax.transData
 
     def to_pt(self, xy):
-        p = self.ax.transData.transform(np.asarray(xy, dtype=float))
+        p = self._trans.transform(np.asarray(xy, dtype=float))
         return p * self.scale
 
     def add_marker(self, xy, radius=4.5):
@@ -560,82 +590,79 @@ class _Placer:
         return w * self.scale + pad, h * self.scale + pad
 
     @staticmethod
-    def _overlap(a, b):
-        dx = min(a[2], b[2]) - max(a[0], b[0])
-        dy = min(a[3], b[3]) - max(a[1], b[1])
-        return dx * dy if dx > 0 and dy > 0 else 0.0
+    def _overlaps(x0, y0, x1, y1, others):
+        """Overlap areas of the boxes (x0, y0, x1, y1) (arrays, n) with ``others`` (m, 4): (n, m)."""
+        o = np.asarray(others, dtype=float).reshape(-1, 4)
+        dx = np.minimum(x1[:, None], o[None, :, 2]) - np.maximum(x0[:, None], o[None, :, 0])
+        dy = np.minimum(y1[:, None], o[None, :, 3]) - np.maximum(y0[:, None], o[None, :, 1])
+        return np.where((dx > 0) & (dy > 0), dx * dy, 0.0)
 
     @staticmethod
-    def _seg_hits_box(p, q, box):
-        """Liang-Barsky: does segment pq meet the rectangle?"""
-        x0, y0, x1, y1 = box
-        t0, t1 = 0.0, 1.0
-        dx, dy = q[0] - p[0], q[1] - p[1]
-        for pp, qq in ((-dx, p[0] - x0), (dx, x1 - p[0]), (-dy, p[1] - y0), (dy, y1 - p[1])):
-            if pp == 0:
-                if qq < 0:
-                    return False
-            else:
-                r = qq / pp
-                if pp < 0:
-                    t0 = max(t0, r)
-                else:
-                    t1 = min(t1, r)
-                if t0 > t1:
-                    return False
-        return True
+    def _segs_hit_boxes(p, q, x0, y0, x1, y1):
+        """Liang-Barsky for every (box, segment) pair: does segment p[k]q[k] meet box i? (n, m)"""
+        px, py = p[None, :, 0], p[None, :, 1]
+        dx, dy = q[None, :, 0] - px, q[None, :, 1] - py
+        n = x0.shape[0]
+        hit = np.ones((n, p.shape[0]), dtype=bool)
+        t0 = np.zeros(hit.shape)
+        t1 = np.ones(hit.shape)
+        x0, y0, x1, y1 = x0[:, None], y0[:, None], x1[:, None], y1[:, None]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for pp, qq in ((-dx, px - x0), (dx, x1 - px), (-dy, py - y0), (dy, y1 - py)):
+                pp = np.broadcast_to(pp, hit.shape)
+                zero = pp == 0
+                hit &= ~(zero & (qq < 0))
+                r = qq / np.where(zero, 1.0, pp)
+                t0 = np.where(pp < 0, np.maximum(t0, r), t0)
+                t1 = np.where(pp > 0, np.minimum(t1, r), t1)
+                hit &= ~(t0 > t1)
+        return hit
 
-    def score(self, box, ignore_tags=()):
+    def scores(self, x0, y0, x1, y1, ignore_tags=()):
+        """Penalty of every candidate box: outside the frame, over earlier labels, over markers,
+        crossed by segments (except those tagged ``ignore_tags``)."""
         fx0, fy0, fx1, fy1 = self.frame
-        area = (box[2] - box[0]) * (box[3] - box[1])
-        s = 0.0
-        out = (max(0.0, fx0 - box[0]) + max(0.0, box[2] - fx1) + max(0.0, fy0 - box[1])
-               + max(0.0, box[3] - fy1))
-        s += 400.0 * out
-        for b in self.boxes:
-            s += 30.0 * self._overlap(box, b)
-        for b in self.markers:
-            s += 12.0 * self._overlap(box, b)
-        for p, q, tag in self.segments:
-            if tag is not None and tag in ignore_tags:
-                continue
-            if self._seg_hits_box(p, q, box):
-                s += 0.35 * area
-        return s
-
-    def candidates_around(self, anchor, w, h, radii=(4.0, 9.0, 16.0, 26.0)):
-        x, y = anchor
-        dirs = [(1, 1), (1, -1), (-1, 1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1)]
-        for ri, r in enumerate(radii):
-            for di, (ux, uy) in enumerate(dirs):
-                n = math.hypot(ux, uy)
-                ox, oy = r * ux / n, r * uy / n
-                if ux > 0:
-                    x0 = x + ox
-                elif ux < 0:
-                    x0 = x + ox - w
-                else:
-                    x0 = x - w / 2
-                if uy > 0:
-                    y0 = y + oy
-                elif uy < 0:
-                    y0 = y + oy - h
-                else:
-                    y0 = y - h / 2
-                yield (x0, y0, x0 + w, y0 + h), ri * 8 + di
+        area = (x1 - x0) * (y1 - y0)
+        out = (np.maximum(0.0, fx0 - x0) + np.maximum(0.0, x1 - fx1) + np.maximum(0.0, fy0 - y0)
+               + np.maximum(0.0, y1 - fy1))
+        terms = [(400.0 * out)[:, None]]
+        if self.boxes:
+            terms.append(30.0 * self._overlaps(x0, y0, x1, y1, self.boxes))
+        if self.markers:
+            terms.append(12.0 * self._overlaps(x0, y0, x1, y1, self.markers))
+        segs = [(p, q) for p, q, tag in self.segments if tag is None or tag not in ignore_tags]
+        if segs:
+            p = np.array([s[0] for s in segs], dtype=float)
+            q = np.array([s[1] for s in segs], dtype=float)
+            hit = self._segs_hit_boxes(p, q, x0, y0, x1, y1)
+            terms.append(np.where(hit, (0.35 * area)[:, None], 0.0))
+        # cumulative sum: the same left-to-right additions as a scalar loop over the obstacles
+        return np.cumsum(np.hstack(terms), axis=1)[:, -1]
 
     def place(self, text, anchors, fontsize, ignore_tags=(), weight="normal"):
         """Best box among the candidates around each anchor (data coords); returns
         (anchor_data, box_centre_points) and records the box."""
         w, h = self.text_size(text, fontsize, weight)
-        best = None
-        for ai, anchor in enumerate(anchors):
-            ap = self.to_pt(anchor)
-            for box, rank in self.candidates_around(ap, w, h):
-                sc = self.score(box, ignore_tags) + 0.02 * w * h * 0.05 * rank + 0.5 * ai
-                if best is None or sc < best[0] - 1e-9:
-                    best = (sc, box, anchor, ap)
-        _, box, anchor, ap = best
+        aps = [self.to_pt(a) for a in anchors]
+        ox, oy, ux, uy = _CANDIDATES.T
+        x = np.repeat([ap[0] for ap in aps], len(_CANDIDATES))
+        y = np.repeat([ap[1] for ap in aps], len(_CANDIDATES))
+        ox, oy = np.tile(ox, len(aps)), np.tile(oy, len(aps))
+        ux, uy = np.tile(ux, len(aps)), np.tile(uy, len(aps))
+        x0 = np.where(ux > 0, x + ox, np.where(ux < 0, x + ox - w, x - w / 2))
+        y0 = np.where(uy > 0, y + oy, np.where(uy < 0, y + oy - h, y - h / 2))
+        x1, y1 = x0 + w, y0 + h
+        rank = np.tile(np.arange(len(_CANDIDATES), dtype=float), len(aps))
+        ai = np.repeat(np.arange(len(aps), dtype=float), len(_CANDIDATES))
+        sc = self.scores(x0, y0, x1, y1, ignore_tags) + 0.02 * w * h * 0.05 * rank + 0.5 * ai
+        # first candidate better than every earlier one by more than 1e-9 (a scalar scan keeps
+        # the tie-breaking of the rank order exactly)
+        best, k = None, 0
+        for i, s in enumerate(sc.tolist()):
+            if best is None or s < best - 1e-9:
+                best, k = s, i
+        box = (float(x0[k]), float(y0[k]), float(x1[k]), float(y1[k]))
+        anchor, ap = anchors[k // len(_CANDIDATES)], aps[k // len(_CANDIDATES)]
         self.boxes.append(box)
         cx, cy = (box[0] + box[2]) / 2, (box[1] + box[3]) / 2
         return anchor, (cx - ap[0], cy - ap[1])
@@ -658,8 +685,14 @@ def _figure(mechanism: dict):
 
     Call inside the rc settings of :func:`render_svg` for identical output.
     """
+    return _build(mechanism)[0]
+
+
+def _build(mechanism: dict):
+    """The Figure (72 dpi: display units are points, as in the SVG) and the SVG renderer that
+    measured its labels (for the tight bounding box)."""
+    from matplotlib.backends.backend_svg import FigureCanvasSVG, RendererSVG
     from matplotlib.figure import Figure
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.font_manager import FontProperties
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch, Polygon
@@ -673,8 +706,8 @@ def _figure(mechanism: dict):
     aw, ah = _AXES_WIDTH_IN, _AXES_WIDTH_IN * ratio
     left, right, bottom, top = 0.75, 3.4, 0.6, 0.55
     fw, fh = aw + left + right, ah + bottom + top
-    fig = Figure(figsize=(fw, fh), dpi=100)
-    FigureCanvasAgg(fig)
+    fig = Figure(figsize=(fw, fh), dpi=72)
+    FigureCanvasSVG(fig)
     ax = fig.add_axes((left / fw, bottom / fh, aw / fw, ah / fh))
     ax.set_xlim(xmin, xmax)
     ax.set_ylim(ymin, ymax)
@@ -686,7 +719,9 @@ def _figure(mechanism: dict):
     ax.grid(True, color="#e6e6e6", linewidth=0.6, zorder=0)
     ax.set_axisbelow(True)
 
-    renderer = fig.canvas.get_renderer()
+    # Text is measured as the SVG backend measures it when it draws (unhinted, 72 dpi); this
+    # renderer writes its header to a scratch buffer and draws nothing.
+    renderer = RendererSVG(fw * 72, fh * 72, io.StringIO())
     base_font = FontProperties()
 
     def fontprops_for(size, weight="normal"):
@@ -795,7 +830,7 @@ def _figure(mechanism: dict):
                     fontsize=8, title="\n".join(title) if title else None, title_fontsize=8,
                     frameon=True, alignment="left")
     leg.set_zorder(20)
-    return fig
+    return fig, renderer
 
 
 def _draw_serial(ax, m, span, placer, pending, handles, Line2D, Polygon):
@@ -835,8 +870,8 @@ def _draw_serial(ax, m, span, placer, pending, handles, Line2D, Polygon):
         jaw = np.array(jaw)
         ax.plot(jaw[:, 0], jaw[:, 1], color="#4d4d4d", linewidth=2.2, zorder=4, solid_capstyle="round")
         placer.markers.append(_box_of(placer, np.vstack([jaw, [e]])))
-        handles.append(Line2D([], [], color="#4d4d4d", linewidth=2.2, marker=r"$\sqsupset$", markersize=9,
-                              linestyle="none", label="end effector (after J5)"))
+        handles.append(Line2D([], [], color="#4d4d4d", marker=_gripper_marker(), markersize=12,
+                              markeredgewidth=2.0, linestyle="none", label="end effector (after J5)"))
     any_fixed = False
     for c in comps:
         p = c["pos"]
@@ -859,6 +894,22 @@ def _draw_serial(ax, m, span, placer, pending, handles, Line2D, Polygon):
     if any_fixed:
         handles.append(Line2D([], [], marker="s", markersize=9, markerfacecolor="black",
                               markeredgecolor="black", linestyle="none", label="fixed joint (given)"))
+
+
+def _gripper_marker():
+    """Legend marker of the end-effector symbol (stem and open jaw, as drawn after J5).
+
+    A path, not a mathtext glyph: a ``$...$`` marker builds matplotlib's mathtext parser,
+    which costs more than the rest of a first drawing."""
+    from matplotlib.markers import MarkerStyle
+    from matplotlib.path import Path
+
+    # stem 1.3, jaw 1.1 wide and 0.8 deep (the proportions of _draw_serial), centred on x
+    x0 = -0.25
+    verts = [(-1.3 - x0, 0.0), (0.0 - x0, 0.0),
+             (0.8 - x0, 0.55), (0.0 - x0, 0.55), (0.0 - x0, -0.55), (0.8 - x0, -0.55)]
+    codes = [Path.MOVETO, Path.LINETO, Path.MOVETO, Path.LINETO, Path.LINETO, Path.LINETO]
+    return MarkerStyle(Path(verts, codes), fillstyle="none", capstyle="round", joinstyle="miter")
 
 
 def _box_of(placer, pts):
@@ -932,6 +983,19 @@ def render_svg(mechanism: dict) -> str:
     Text stays text, the output is byte-for-byte deterministic for the same input and
     matplotlib version, and matplotlib's global state (rcParams, pyplot figures) is unchanged.
     """
+    # Importing matplotlib and building and drawing a figure make some 10^5 objects; meanwhile
+    # the cyclic collector would scan the caller's whole heap several times (in the CLI, about a
+    # tenth of a first drawing). It is off for the drawing only, and back on even if it fails.
+    gc_was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        return _render_svg(mechanism)
+    finally:
+        if gc_was_enabled:
+            gc.enable()
+
+
+def _render_svg(mechanism: dict) -> str:
     import sys
 
     import matplotlib
@@ -952,11 +1016,11 @@ def render_svg(mechanism: dict) -> str:
         "path.simplify": False,
     }
     with matplotlib.rc_context(rc):
-        fig = _figure(mechanism)
-        try:
-            buf = io.StringIO()
-            fig.savefig(buf, format="svg", metadata={"Date": None}, bbox_inches="tight", pad_inches=0.15)
-        finally:
-            fig.clear()
-            del fig
+        fig, renderer = _build(mechanism)
+        # The tight box (what bbox_inches="tight" gets from a whole extra draw) from one layout
+        # pass with the renderer that measured the labels; with an explicit box, savefig draws
+        # the figure once.
+        bbox = fig.get_tightbbox(renderer).padded(0.15)
+        buf = io.StringIO()
+        fig.savefig(buf, format="svg", metadata={"Date": None}, bbox_inches=bbox)
     return buf.getvalue()
