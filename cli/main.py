@@ -5,6 +5,7 @@ Heavy imports (numpy, pydantic, yaml, matplotlib) happen inside the commands, so
 """
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
@@ -80,25 +81,34 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
 
     if svg is not None and no_svg:
         _fail("--svg and --no-svg exclude each other", 2)
+    stem = spec.name.rsplit(".", 1)[0] if "." in spec.name else spec.name
+    mech_path = output or Path(f"{stem}.mechanism.yaml")
+    svg_path = svg or Path(f"{stem}.svg")
+    paths = [(mech_path, svg_path)] + [(_numbered(mech_path, k), _numbered(svg_path, k))
+                                       for k in range(2, designs + 1)]
+    if no_svg:
+        paths = [(m, None) for m, _ in paths]
+    seen = {}
+    for path in (p for pair in paths for p in pair if p is not None):
+        real = os.path.realpath(path)
+        if real in seen:
+            _fail(f"{path}: the same file as {seen[real]}: each output needs its own path", 2)
+        seen[real] = path
     outcome = synthesize_spec(spec, kind, seed=seed, svg=not no_svg, designs=designs,
                               round_digits=round_digits)
     if outcome.exit_code:
         _fail(outcome.message, outcome.exit_code)
-    stem = spec.name.rsplit(".", 1)[0] if "." in spec.name else spec.name
-    mech_path = output or Path(f"{stem}.mechanism.yaml")
-    svg_path = svg or Path(f"{stem}.svg")
-    files = {mech_path: outcome.mechanism_text}
-    if not no_svg:
-        files[svg_path] = outcome.svg_text
-    for k, (text, picture) in enumerate(outcome.extra_designs or [], start=2):
-        files[_numbered(mech_path, k)] = text
-        if not no_svg:
-            files[_numbered(svg_path, k)] = picture
+    texts = [(outcome.mechanism_text, outcome.svg_text), *(outcome.extra_designs or [])]
+    files = []
+    for (m, v), (text, picture) in zip(paths, texts):
+        files.append((m, text))
+        if v is not None:
+            files.append((v, picture))
     try:
         write_atomically(files)
     except OutputError as exc:
         _fail(str(exc), 2)
-    names = " and ".join(str(p) for p in files)
+    names = " and ".join(str(p) for p, _ in files)
     typer.echo(f"{spec}: realized (ε = {outcome.epsilon:.2e} ≤ τ = {outcome.tolerance:.2e}); wrote {names}")
 
 

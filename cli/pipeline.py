@@ -83,15 +83,18 @@ def _document(source, spec, kind, result, seed, svg, round_digits):
     from compliance_synth.record import construction_record
     from compliance_synth.verify import verify
     from schemas.mechanism import mechanism_document, validate_mechanism, written_geometry
-    from schemas.yaml_loader import dump_yaml, load_yaml_bytes
+    from schemas.yaml_loader import _plain_data, dump_yaml
 
     record = construction_record(result)
     attachments = result.attachments if kind == "parallel" else None
-    # Build once to get the written numbers, verify them, then build the final document.
+    # Build once to get the written numbers, verify them, then build the final document.  The
+    # plain data of a document is exactly what reading its text gives (dump_yaml writes floats
+    # by repr, which reads back to the same float; tested in test_yaml_loader), so the draft
+    # is validated as data, not written and read back.
     draft = mechanism_document(result, spec, kind, {"achieved_matrix": None, "epsilon": 0.0,
                                                     "tolerance": 0.0, "min_value": 0.0,
                                                     "degeneracy": 0.0}, record, seed, attachments)
-    mech = validate_mechanism(load_yaml_bytes(dump_yaml(draft).encode()), source)
+    mech = validate_mechanism(_plain_data(draft), source)
     written = written_geometry(mech)
     report = verify(kind, spec.matrix, spec.form, written, mech.values)
     if not report["realized"]:
@@ -100,12 +103,13 @@ def _document(source, spec, kind, result, seed, svg, round_digits):
     att = [s.attachments for s in mech.springs] if kind == "parallel" else None
     quality = quality_report(kind, spec.matrix, spec.form, written, mech.values, att, round_digits)
     doc = mechanism_document(result, spec, kind, report, record, seed, attachments, quality)
-    text = dump_yaml(doc)
+    plain = _plain_data(doc)
+    text = dump_yaml(plain)
     svg_text = None
     if svg:
         from compliance_synth.diagram import render_svg
 
-        svg_text = render_svg(load_yaml_bytes(text.encode()))
+        svg_text = render_svg(plain)
     return text, svg_text, report
 
 
@@ -113,15 +117,25 @@ class OutputError(Exception):
     """An output could not be written (exit 2)."""
 
 
-def write_atomically(files: dict[Path, str]) -> None:
-    """Write every file to a temporary name in its folder, then rename them all.
+def write_atomically(files) -> None:
+    """Write every file (a dict or pairs ``(path, text)``) to a temporary name in its folder,
+    then rename them all.  Two paths naming the same file are refused before anything is written.
 
     Nothing is replaced unless every temporary file was written completely; an earlier file of
     the same name stays intact when anything fails.
     """
+    files = list(files.items()) if isinstance(files, dict) else list(files)
+    seen = {}
+    for target, _ in files:
+        real = os.path.realpath(target)
+        if real in seen:
+            raise OutputError(f"{target}: the same file as {seen[real]}: each output needs its own path")
+        seen[real] = target
+    umask = os.umask(0)
+    os.umask(umask)
     temps = []
     try:
-        for target, text in files.items():
+        for target, text in files:
             target = Path(target)
             folder = target.parent if str(target.parent) else Path(".")
             try:
@@ -130,6 +144,12 @@ def write_atomically(files: dict[Path, str]) -> None:
                 raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
             temps.append((tmp, target))
             try:
+                # an ordinary file's mode (mkstemp makes 0o600): the replaced file's, else 0o666 & ~umask
+                try:
+                    mode = os.stat(target).st_mode & 0o7777
+                except OSError:
+                    mode = 0o666 & ~umask
+                os.fchmod(fd, mode)
                 with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
                     fh.write(text)
                     fh.flush()

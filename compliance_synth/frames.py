@@ -116,8 +116,30 @@ class Normalization:
         return np.swapaxes(self.twist_map, -1, -2)
 
 
+def _prescale_exponents(M):
+    """Exponents ``(e_a, e_q)`` of the exact change of units ``M' = a P M P``, ``a = 2^e_a``,
+    ``P = diag(1, 1, 2^e_q)``, that brings the translational and rotational diagonal entries
+    near 1.  Powers of two keep every entry exact (barring underflow of entries some 10^300
+    below the diagonal), and the scaled matrix is the same behaviour in other length and value
+    units (DESIGN.md, units), so no square or product of entries leaves the float range."""
+    with np.errstate(all="ignore"):
+        t = np.maximum(np.abs(M[..., 0, 0]), np.abs(M[..., 1, 1]))
+        c = np.abs(M[..., 2, 2])
+        ok = np.isfinite(t) & np.isfinite(c) & (t > 0) & (c > 0)
+        _, et = np.frexp(np.where(ok, t, 1.0))
+        _, ec = np.frexp(np.where(ok, c, 1.0))
+    e_a = -et.astype(np.int64)
+    e_q = np.round((et.astype(np.int64) - ec.astype(np.int64)) / 2).astype(np.int64)
+    return e_a, e_q
+
+
 def normalization(M, form: str) -> Normalization:
     """Centre, D, c_φ, ℓ, κ and the whitened frame of ``M`` given as ``form``.
+
+    The matrix is first brought to units where its diagonal is near 1 by an exact power-of-two
+    change of units (:func:`_prescale_exponents`) and the results are mapped back exactly, so
+    behaviours whose entries span the whole float range (lengths in units of 10^±150) are as
+    accurate as any other.
 
     Parameters
     ----------
@@ -131,6 +153,35 @@ def normalization(M, form: str) -> Normalization:
     if form not in _FORMS:
         raise ValueError(f"form must be one of {_FORMS}, got {form!r}")
     M = np.asarray(M, dtype=float)
+    e_a, e_q = _prescale_exponents(M)
+    E = np.zeros(M.shape, dtype=np.int64) + e_a[..., None, None]
+    E[..., 2, :2] += e_q[..., None]
+    E[..., :2, 2] += e_q[..., None]
+    E[..., 2, 2] += 2 * e_q
+    n = _normalization_unit_scale(np.ldexp(M, E), form)
+    # back to the given units: compliance C = P⁻¹C'P⁻¹/a, points x = q·x';
+    # stiffness K = P⁻¹K'P⁻¹/a, points x = x'/q (q = 2^e_q, a = 2^e_a)
+    sign = 1 if form == "compliance" else -1
+    eq = sign * e_q
+    ea = -sign * e_a
+    A = n.twist_map.copy()
+    A[..., :, :2] = np.ldexp(A[..., :, :2], -eq[..., None, None])
+    A_inv = n.twist_map_inv.copy()
+    A_inv[..., :2, :] = np.ldexp(A_inv[..., :2, :], eq[..., None, None])
+    return Normalization(
+        centre=np.ldexp(n.centre, eq[..., None]),
+        D=np.ldexp(n.D, ea[..., None, None]),
+        c_phi=np.ldexp(n.c_phi, ea - 2 * eq),
+        ell=np.ldexp(n.ell, eq),
+        kappa=n.kappa,
+        lambda_min=np.ldexp(n.lambda_min, ea),
+        twist_map=A,
+        twist_map_inv=A_inv,
+    )
+
+
+def _normalization_unit_scale(M, form: str) -> Normalization:
+    """:func:`normalization` of a matrix whose diagonal is near 1."""
     top = M[..., :2, :2]
     col = M[..., :2, 2]
     corner = M[..., 2, 2]
@@ -144,7 +195,12 @@ def normalization(M, form: str) -> Normalization:
         else:
             DK_inv = _inv2(top)
             x = np.einsum("...ij,...j->...i", DK_inv, col)  # D_K⁻¹ v
-            c_phi = 1.0 / (corner - np.einsum("...i,...i->...", col, x))
+            # Schur complement k33 − vᵀ D_K⁻¹ v as the minimum of the quadratic
+            # k33 − 2vᵀx + xᵀ D_K x: stationary in x, so the error of the solve (κ·u relative,
+            # fatal when the centre is far from the origin) enters only to second order
+            r = np.einsum("...ij,...j->...i", top, x) - col
+            schur = (corner - np.einsum("...i,...i->...", col, x)) + np.einsum("...i,...i->...", x, r)
+            c_phi = 1.0 / schur
             D = DK_inv
             centre = -np.stack([-x[..., 1], x[..., 0]], axis=-1)  # −S D_K⁻¹ v
             inv_root_D = _sqrtm2(top)

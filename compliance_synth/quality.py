@@ -23,16 +23,34 @@ __all__ = ["enclosing_radius", "value_ratio", "sensitivities", "round_significan
 
 
 def enclosing_radius(points):
-    """Radius of the smallest circle containing the points ``(..., n, 2)`` (brute force, n ≤ 12)."""
+    """Radius of the smallest circle containing the points ``(..., n, 2)`` (brute force, n ≤ 12).
+
+    The points are first moved to their mean and scaled by a power of two to unit size, so that
+    the squared norms of the circumcircle formula stay in range for any units.
+
+    >>> float(enclosing_radius([[1e200, 0.0], [-1e200, 0.0], [0.0, 1e199]]))
+    1e+200
+    """
     P = np.asarray(points, float)
+    with np.errstate(all="ignore"):
+        mid = 0.5 * P.max(-2, keepdims=True) + 0.5 * P.min(-2, keepdims=True)
+        P = P - mid
+        size = np.abs(P).max(axis=(-2, -1))
+        _, e = np.frexp(np.where(np.isfinite(size) & (size > 0), size, 1.0))
+    return np.ldexp(_enclosing_radius_unit(np.ldexp(P, -e[..., None, None])), e)
+
+
+def _enclosing_radius_unit(P):
+    """Smallest enclosing circle by brute force over every pair (diameter circles) and triple
+    (circumcircles) of points at once: the smallest candidate that contains all points."""
     n = P.shape[-2]
-    centres, radii = [], []
-    for i, j in itertools.combinations(range(n), 2):
-        c = 0.5 * (P[..., i, :] + P[..., j, :])
-        centres.append(c)
-        radii.append(0.5 * np.linalg.norm(P[..., i, :] - P[..., j, :], axis=-1))
-    for i, j, k in itertools.combinations(range(n), 3):
-        a, b, c = P[..., i, :], P[..., j, :], P[..., k, :]
+    pairs = np.array(list(itertools.combinations(range(n), 2)), dtype=int).reshape(-1, 2)
+    triples = np.array(list(itertools.combinations(range(n), 3)), dtype=int).reshape(-1, 3)
+    pi, pj = P[..., pairs[:, 0], :], P[..., pairs[:, 1], :]
+    centres = [0.5 * (pi + pj)]
+    radii = [0.5 * np.linalg.norm(pi - pj, axis=-1)]
+    if len(triples):
+        a, b, c = (P[..., triples[:, k], :] for k in range(3))
         d = 2 * (a[..., 0] * (b[..., 1] - c[..., 1]) + b[..., 0] * (c[..., 1] - a[..., 1])
                  + c[..., 0] * (a[..., 1] - b[..., 1]))
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -42,10 +60,11 @@ def enclosing_radius(points):
         u = np.stack([ux, uy], axis=-1)
         centres.append(u)
         radii.append(np.linalg.norm(a - u, axis=-1))
-    C = np.stack(centres, axis=-2)  # (..., m, 2)
-    R = np.stack(radii, axis=-1)  # (..., m)
-    far = np.linalg.norm(P[..., None, :, :] - C[..., :, None, :], axis=-1).max(-1)
-    ok = np.isfinite(R) & (far <= R * (1 + 1e-9) + 1e-300)
+    C = np.concatenate(centres, axis=-2)  # (..., m, 2)
+    R = np.concatenate(radii, axis=-1)  # (..., m)
+    with np.errstate(invalid="ignore"):
+        far = np.linalg.norm(P[..., None, :, :] - C[..., :, None, :], axis=-1).max(-1)
+        ok = np.isfinite(R) & (far <= R * (1 + 1e-9) + 1e-300)
     return np.min(np.where(ok, R, np.inf), axis=-1)
 
 
@@ -69,11 +88,10 @@ def sensitivities(mechanism, M_w_chol, E_w, v, ell_w_per_length, directions=None
         u = Li @ E_w[i]
         if mechanism == "serial":
             G = Li @ ell_w_per_length  # (3, 2)
-            best = 0.0
-            for th in np.linspace(0, np.pi, 181):
-                du = G @ np.array([np.cos(th), np.sin(th)])
-                best = max(best, v[i] * (np.linalg.norm(du) * np.linalg.norm(u) + abs(du @ u)))
-            out.append(best)
+            th = np.linspace(0, np.pi, 181)
+            du = np.stack([np.cos(th), np.sin(th)], axis=-1) @ G.T  # (181, 3), every direction
+            out.append(float(np.max(v[i] * (np.linalg.norm(du, axis=-1) * np.linalg.norm(u)
+                                            + np.abs(du @ u)))))
         else:
             du = Li @ (ell_w_per_length[i])
             out.append(v[i] * (np.linalg.norm(du) * np.linalg.norm(u) + abs(du @ u)))

@@ -99,10 +99,13 @@ def _seeds(seed, lead):
     return np.array(items, dtype=object).reshape(lead)
 
 
-def _assign_free_names(kind: ElementKind, E_raw, fixed_names):
+def _assign_free_names(kind: ElementKind, E_raw, E_w, fixed_names):
     """Which slot takes each name: fixed components keep theirs; free ones take the rest.
 
-    Rule: serial — the assignment giving the shortest chain J1→…→J5 (sum of link lengths);
+    Rule: serial — the assignment giving the shortest chain J1→…→J5 (sum of link lengths); a
+    chain and its reverse are equally long, so among chains within a relative 1e-9 of the
+    shortest the one whose J1 has the smallest whitened x wins (the whitened frame does not
+    move with the given frame, so the choice is the same in any frame and units);
     parallel — free springs in order of axis angle in [0, π).  ``E_raw`` is ``(S, 5, 3)`` in
     slot order (fixed first); returns ``(S, 5)``: slot index for J1..J5 / S1..S5.
     """
@@ -121,7 +124,9 @@ def _assign_free_names(kind: ElementKind, E_raw, fixed_names):
         dist = np.linalg.norm(pts[:, :, None, :] - pts[:, None, :, :], axis=-1).reshape(S, 25)
         links = table[:, :-1] * 5 + table[:, 1:]  # (P, 4) index of each link in dist
         length = dist[:, links].sum(-1)  # (S, P)
-        return table[np.argmin(length, axis=1)]
+        tied = length <= length.min(axis=1, keepdims=True) * (1.0 + 1e-9)
+        first_x = -E_w[..., 1][:, table[:, 0]]  # whitened x of the joint taking J1, (S, P)
+        return table[np.argmin(np.where(tied, first_x, np.inf), axis=1)]
     angle = np.mod(np.arctan2(E_raw[..., 1], E_raw[..., 0]), np.pi)  # (S, 5)
     order = np.tile(base, (S, 1))
     order[:, free_idx] = np.argsort(angle[:, k:], axis=-1, kind="stable") + k
@@ -248,7 +253,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     for nm, slot in slot_fixed.items():
         E_raw[:, slot] = fixed_raw[fixed_names.index(nm)]
     if construction is None:
-        order = _assign_free_names(kind, E_raw, fixed_names)
+        order = _assign_free_names(kind, E_raw, E_w, fixed_names)
         E_raw = np.take_along_axis(E_raw, order[..., None], axis=1)
         E_w = np.take_along_axis(E_w, order[..., None], axis=1)
     fixed_mask = np.array([nm in fixed for nm in kind.names])

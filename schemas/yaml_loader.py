@@ -596,7 +596,10 @@ def dump_yaml(obj: Any) -> str:
         to 16 numbers in flow style (so a matrix is a block list of flow
         rows), floats written with ``repr``, strings quoted where they would
         otherwise read back as another type, unicode written as is, no
-        anchors or aliases.  ``load_yaml_bytes(dump_yaml(x).encode()) == x``.
+        anchors or aliases, no line folding.  ``load_yaml_bytes(dump_yaml(x).encode()) == x``.
+        Mappings and lists are laid out by a small emitter of this module (PyYAML's emitter
+        spends ~50 µs per node); whether a string may be written plain is PyYAML's own analysis
+        plus both resolvers, and strings that may not are written double-quoted with escapes.
 
     Raises
     ------
@@ -610,9 +613,115 @@ def dump_yaml(obj: Any) -> str:
     Examples
     --------
     >>> print(dump_yaml({"name": "yes", "k": [[1.0, 1e-05], [0.5, 2]]}), end="")
-    name: 'yes'
+    name: "yes"
     k:
     - [1.0, 1e-05]
     - [0.5, 2]
     """
-    return yaml.dump(_plain_data(obj), Dumper=_Dumper)
+    data = _plain_data(obj)
+    if not isinstance(data, (dict, list)):
+        return yaml.dump(data, Dumper=_Dumper)  # scalar roots (with PyYAML's "..." end marker)
+    text = _inline(data)
+    if text is not None:
+        return text + "\n"
+    lines: list[str] = []
+    _emit(data, lines, "", "")
+    return "\n".join(lines) + "\n"
+
+
+class _ScalarAnalysis(yaml.emitter.Emitter):
+    """Only for :meth:`analyze_scalar` (no stream)."""
+
+    def __init__(self):  # noqa: D107 - only what analyze_scalar reads
+        self.allow_unicode = True
+
+
+_ANALYSIS = _ScalarAnalysis()
+_STR_RESOLVER = _DumpResolver()
+_ESCAPES = {"\0": "\\0", "\a": "\\a", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\v": "\\v",
+            "\f": "\\f", "\r": "\\r", "\x1b": "\\e", '"': '\\"', "\\": "\\\\",
+            "\x85": "\\N", "\u2028": "\\L", "\u2029": "\\P"}
+
+
+def _printable(ch: str) -> bool:
+    o = ord(ch)
+    return (0x20 <= o <= 0x7E or o == 0x85 or 0xA0 <= o <= 0xD7FF or 0xE000 <= o <= 0xFFFD
+            or 0x10000 <= o <= 0x10FFFF) and o != 0xFEFF
+
+
+def _quoted(text: str) -> str:
+    out = []
+    for ch in text:
+        if ch in _ESCAPES:
+            out.append(_ESCAPES[ch])
+        elif _printable(ch):
+            out.append(ch)
+        elif ord(ch) <= 0xFF:
+            out.append(f"\\x{ord(ch):02X}")
+        elif ord(ch) <= 0xFFFF:
+            out.append(f"\\u{ord(ch):04X}")
+        else:
+            out.append(f"\\U{ord(ch):08X}")
+    return '"' + "".join(out) + '"'
+
+
+def _scalar(value, key: bool = False) -> str:
+    if value is None:
+        return "null"
+    if value is True or value is False:
+        return "true" if value else "false"
+    if type(value) is int:
+        return str(value)
+    if type(value) is float:
+        if value != value:
+            return ".nan"
+        if value in (float("inf"), float("-inf")):
+            return ".inf" if value > 0 else "-.inf"
+        return repr(value)
+    text = value
+    if text and _STR_RESOLVER.resolve(ScalarNode, text, (True, False)) == _TAG_STR:
+        analysis = _ANALYSIS.analyze_scalar(text)
+        if analysis.allow_block_plain and not analysis.multiline and not (key and len(text) > 128):
+            return text
+    return _quoted(text)
+
+
+def _inline(value) -> str | None:
+    """The one-line text of a scalar, an empty container or a short list of numbers; else None."""
+    if isinstance(value, dict):
+        return None if value else "{}"
+    if isinstance(value, list):
+        if not value:
+            return "[]"
+        if len(value) <= _FLOW_MAX_ITEMS and all(type(x) in (int, float) for x in value):
+            return "[" + ", ".join(_scalar(x) for x in value) + "]"
+        return None
+    return _scalar(value)
+
+
+def _emit(data, lines: list, first: str, indent: str) -> None:
+    """Block-style lines of a non-empty container; ``first`` prefixes the first line (a list
+    item's dash), ``indent`` the others."""
+    if isinstance(data, dict):
+        prefix = first
+        for key, value in data.items():
+            head = prefix + _scalar(key, key=True) + ":"
+            prefix = indent
+            text = _inline(value)
+            if text is not None:
+                lines.append(head + " " + text)
+            elif isinstance(value, dict):
+                lines.append(head)
+                _emit(value, lines, indent + "  ", indent + "  ")
+            else:  # a block list: its dashes at the key's indentation
+                lines.append(head)
+                _emit(value, lines, indent, indent)
+        return
+    prefix = first
+    for item in data:
+        text = _inline(item)
+        if text is not None:
+            lines.append(prefix + "- " + text)
+        else:
+            _emit(item, lines, prefix + "- ", indent + "  ")
+        prefix = indent

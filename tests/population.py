@@ -137,3 +137,82 @@ def extra_case(rng, kind, klass):
                 d = np.array([-radial[1], radial[0]]) * np.cos(turn) + radial * np.sin(turn)
                 fixed[f"S{nm}"] = {"point": (float(p[0]), float(p[1])), "direction": (float(d[0]), float(d[1]))}
     return C, fixed
+
+
+# --- Exactly representable behaviours and frames (test_properties.py): a behaviour assembled from
+# short-mantissa centre-frame parts and a dyadic centre, so that the same behaviour in a translated
+# frame is again exactly representable and a translation property judges the engine, not the
+# rounding of the translated spec (which alone moves the behaviour by up to u·γ).
+
+def short(x, bits=12):
+    """``x`` rounded to ``bits`` significant bits (an exact float with a short mantissa)."""
+    x = float(x)
+    if x == 0.0:
+        return 0.0
+    m, e = np.frexp(x)
+    return float(np.ldexp(np.round(m * 2.0 ** bits), int(e) - bits))
+
+
+def exact_parts(rng, kind, kappa, length_scale=1.0, value_scale=1.0):
+    """Centre-frame parts ``(P, corner, ell)`` of a behaviour with intrinsic condition ≈ ``kappa``:
+    serial — D = P (compliance block) and c_φ = corner; parallel — D_K = P (stiffness block, D = P⁻¹)
+    and k33 = corner.  All entries have short mantissas; ``ell`` is approximate (for placing things)."""
+    from fractions import Fraction
+
+    th = rng.uniform(0, np.pi)
+    a = short(np.cos(th), 6)
+    b = short(np.sin(th), 6)
+    small = short(rng.uniform(0.7, 1.4) / np.sqrt(kappa), 4)
+    # P = G Gᵀ with G = [[a, -small b], [b, small a]] (rotated diag(1, small²)) times a scale
+    G = [[Fraction(a), Fraction(-small * b)], [Fraction(b), Fraction(small * a)]]
+    P = [[sum(G[i][k] * G[j][k] for k in range(2)) for j in range(2)] for i in range(2)]
+    if kind == "serial":
+        unit = Fraction(short(value_scale * length_scale ** 2, 3))
+        corner = Fraction(short(rng.uniform(0.5, 2.0) * value_scale, 5))
+    else:
+        unit = Fraction(short(value_scale, 3))
+        corner = Fraction(short(rng.uniform(0.5, 2.0) * value_scale * length_scale ** 2, 5))
+    P = [[unit * x for x in row] for row in P]
+    if kind == "serial":
+        ell = float(((P[0][0] + P[1][1]) / corner) ** 0.5)
+    else:
+        det = P[0][0] * P[1][1] - P[0][1] ** 2
+        ell = float(((P[0][0] + P[1][1]) / det * corner) ** 0.5)
+    return P, corner, ell
+
+
+def exact_matrix(kind, parts, centre):
+    """The behaviour of ``parts`` (``exact_parts``) with its centre at ``centre`` (exact floats),
+    in the kind's own form.  Returns ``(M, exact)``: float 3×3 and whether it is exact."""
+    from fractions import Fraction
+
+    P, corner, _ = parts
+    cx, cy = (Fraction(float(c)) for c in centre)
+    M0 = [[P[0][0], P[0][1], 0], [P[1][0], P[1][1], 0], [0, 0, corner]]
+    if kind == "serial":
+        X = [[1, 0, cy], [0, 1, -cx], [0, 0, 1]]          # twists of points moved by the centre
+    else:
+        X = [[1, 0, 0], [0, 1, 0], [-cy, cx, 1]]          # X⁻ᵀ: wrenches of lines moved by it
+    XM = [[sum(Fraction(X[i][k]) * M0[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+    M = [[sum(XM[i][k] * X[j][k] for k in range(3)) for j in range(3)] for i in range(3)]
+    Mf = np.array([[float(x) for x in row] for row in M])
+    exact = all(Fraction(float(x)) == x for row in M for x in row)
+    return Mf, exact
+
+
+def exact_translation_pair(kind, parts, centre, shift):
+    """The behaviour with its centre at ``centre`` and at ``centre + shift``, both exactly
+    representable: ``centre`` and ``shift`` are rounded to ever fewer significant bits until they
+    are.  Returns ``(M1, M2, centre, shift)`` with the rounded (exact float) centre and shift, or
+    None when even one significant bit is not exact (rare; draw another case)."""
+    for bits in (10, 8, 6, 5, 4, 3, 2, 1):
+        c = [short(x, bits) for x in centre]
+        d = [short(x, bits) for x in shift]
+        moved = [c[0] + d[0], c[1] + d[1]]
+        if any(moved[i] - d[i] != c[i] for i in range(2)):  # the sum must be exact too
+            continue
+        M1, ok1 = exact_matrix(kind, parts, c)
+        M2, ok2 = exact_matrix(kind, parts, moved)
+        if ok1 and ok2:
+            return M1, M2, c, d
+    return None  # the caller draws another case

@@ -1,0 +1,321 @@
+"""Issue 7: extreme but valid specs outside the supported envelope (DESIGN.md).
+
+Outside the envelope a spec may be refused, but only honestly: each spec below is either
+realized -- the mechanism file csynth wrote loads and verifies with
+``compliance_synth.verify.verify`` (ε ≤ τ, every value > 0) -- or refused with exit 3 and a
+one-line reason.  Never a written mechanism that fails verification, never exit 2 for these
+valid specs (except "numerically singular" for κ beyond ``KAPPA_LIMIT``), never a crash.
+
+Classes (seeded, a few dozen specs each; generators from ``tests/population.py``):
+
+* ``ill``        κ from 1e6 up to ``KAPPA_LIMIT``, origin 0..5 ℓ from the centre, 0-2 fixed
+                 components within 3 ℓ, lengths and values ×10^U(-3, 3)
+* ``units``      κ up to 1e4, lengths and values scaled by 10^U(-12, 12) independently
+* ``far100``     κ up to 1e2, fixed components 100 ℓ from the centre
+* ``ill-far``    κ = 1e6, fixed components 30 ℓ from the centre
+* ``far-frame``  κ 10^5.5..1e6 given as a *stiffness*, the frame's origin 100..300 ℓ from the
+                 centre (inside the envelope: "any frame"), no fixed components
+* ``huge-units`` lengths scaled by 10^±(13..75) (ℓ from 1e-75 to 1e75 units)
+* ``float-edge-units`` lengths scaled by 10^±(80..150): the raw entries' squares leave the
+                 float range, the behaviour does not
+
+Parallel specs are given as a compliance or as a stiffness (built exactly in that form).
+"""
+from __future__ import annotations
+
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from cli.main import app
+from compliance_synth import frames
+from compliance_synth.frames import normalization
+from compliance_synth.verify import verify
+from schemas.mechanism import load_mechanism, written_geometry
+from schemas.yaml_loader import dump_yaml
+
+from population import compliance_with
+
+RUNNER = CliRunner()
+
+
+# --------------------------------------------------------------------------------------------
+# generators
+# --------------------------------------------------------------------------------------------
+
+def stiffness_with(rng, kappa, origin_distance, length_scale=1.0, value_scale=1.0):
+    """Like ``population.compliance_with`` but built exactly as a stiffness (no inversion of
+    a compliance): K = T⁻ᵀ diag(D⁻¹, 1/c_φ) T⁻¹ in the given frame, then units.
+
+    Returns (K, centre, ell).
+    """
+    th = rng.uniform(0, np.pi)
+    R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+    lam = np.array([1.0, 1.0 / kappa])
+    c_phi = rng.uniform(0.5, 2.0)
+    ell = np.sqrt(lam.sum() / c_phi)
+    u = rng.normal(size=2)
+    centre = u / np.linalg.norm(u) * origin_distance * ell
+    K0 = np.zeros((3, 3))
+    K0[:2, :2] = R @ np.diag(1.0 / lam) @ R.T
+    K0[2, 2] = 1.0 / c_phi
+    Ti = np.array([[1, 0, -centre[1]], [0, 1, centre[0]], [0, 0, 1.0]])  # T⁻¹ for twists
+    K = Ti.T @ K0 @ Ti
+    # lengths ×s: K' = T K T with T = diag(1, 1, s) up to a value factor (DESIGN.md)
+    Tk = np.diag([1.0 / length_scale, 1.0 / length_scale, 1.0])
+    K = value_scale * Tk @ K @ Tk
+    return 0.5 * (K + K.T), centre * length_scale, ell * length_scale
+
+
+def behaviour(rng, kind, form, kappa, origin_distance, length_scale, value_scale):
+    if form == "compliance":
+        M, centre, ell = compliance_with(rng, kappa, origin_distance, length_scale, value_scale)
+        M = 0.5 * (M + M.T)
+    else:
+        M, centre, ell = stiffness_with(rng, kappa, origin_distance, length_scale, value_scale)
+    return M, centre, ell
+
+
+def place_fixed(rng, kind, names, centre, ell, distances):
+    """Fixed components at the given distances (in ℓ) from the centre; a spring's axis passes
+    at that distance (its direction is perpendicular to the radius, tilted a little)."""
+    fixed = {}
+    for nm, r in zip(names, distances):
+        phi = rng.uniform(0, 2 * np.pi)
+        radial = np.array([np.cos(phi), np.sin(phi)])
+        p = centre + r * ell * radial
+        if kind == "serial":
+            fixed[f"J{nm}"] = [float(p[0]), float(p[1])]
+        else:
+            tilt = rng.uniform(-0.2, 0.2)
+            d = np.array([-radial[1], radial[0]]) * np.cos(tilt) + radial * np.sin(tilt)
+            fixed[f"S{nm}"] = {"point": [float(p[0]), float(p[1])],
+                               "direction": [float(d[0]), float(d[1])]}
+    return fixed
+
+
+def make_spec(klass, kind, form, i):
+    rng = np.random.default_rng([_CLASS_ID[klass],
+                                 0 if kind == "serial" else 1, 0 if form == "compliance" else 1, i])
+    s = 10 ** rng.uniform(-3, 3)
+    a = 10 ** rng.uniform(-3, 3)
+    nfix, reach = 0, 3.0
+    if klass == "ill":
+        kappa = 10 ** rng.uniform(6, np.log10(frames.KAPPA_LIMIT) - 0.01)
+        dist = rng.uniform(0, 5)
+        nfix = int(rng.integers(0, 3))
+        distances = rng.uniform(0, reach, 2)
+    elif klass == "units":
+        kappa = 10 ** rng.uniform(0, 4)
+        dist = rng.uniform(0, 5)
+        s = 10 ** rng.uniform(-12, 12)
+        a = 10 ** rng.uniform(-12, 12)
+        nfix = int(rng.integers(0, 3))
+        distances = rng.uniform(0, reach, 2)
+    elif klass == "far100":
+        kappa = 10 ** rng.uniform(0, 2)
+        dist = rng.uniform(0, 5)
+        nfix = int(rng.integers(1, 3))
+        distances = [100.0, rng.choice([100.0, rng.uniform(0, 100)])]
+    elif klass == "ill-far":
+        kappa = 1e6
+        dist = rng.uniform(0, 5)
+        nfix = int(rng.integers(1, 3))
+        distances = [30.0, rng.choice([30.0, rng.uniform(0, 30)])]
+    elif klass == "far-frame":
+        kappa = 10 ** rng.uniform(5.5, 6)
+        dist = 10 ** rng.uniform(2, np.log10(300))
+    elif klass in ("huge-units", "float-edge-units"):
+        kappa = 10 ** rng.uniform(0, 2)
+        dist = rng.uniform(0, 3)
+        lo, hi = (13, 75) if klass == "huge-units" else (80, 150)
+        s = 10 ** (rng.choice([-1, 1]) * rng.uniform(lo, hi))
+        a = 10 ** rng.uniform(-3, 3)
+        nfix = int(rng.integers(0, 2))
+        distances = rng.uniform(0, reach, 2)
+    else:  # pragma: no cover
+        raise ValueError(klass)
+    M, centre, ell = behaviour(rng, kind, form, kappa, dist, s, a)
+    doc = {form: M.tolist(), "seed": i}
+    if nfix:
+        names = rng.permutation(5)[:nfix] + 1
+        doc["fixed"] = place_fixed(rng, kind, names, centre, ell, distances)
+    return doc
+
+
+_CLASS_ID = {"ill": 1, "units": 2, "far100": 3, "ill-far": 4, "far-frame": 5, "huge-units": 6,
+             "float-edge-units": 7}
+
+
+# --------------------------------------------------------------------------------------------
+# the check
+# --------------------------------------------------------------------------------------------
+
+def judge(folder: Path, kind: str, doc: dict, label: str):
+    """Run one spec through the CLI; return (outcome, problem or None)."""
+    spec = folder / f"{label}.yaml"
+    spec.write_text(dump_yaml(doc))
+    out = folder / f"{label}.mechanism.yaml"
+    out.unlink(missing_ok=True)
+    r = RUNNER.invoke(app, [kind, str(spec), "-o", str(out), "--no-svg"])
+    text = r.output
+    if not (r.exception is None or isinstance(r.exception, SystemExit)):
+        return "crash", f"crashed: {r.exception!r}"
+    if "Traceback" in text or "internal error" in text:
+        return "crash", text.strip()
+    if r.exit_code == 0:
+        if not out.exists():
+            return "wrong", "exit 0 but no mechanism file"
+        try:
+            mech = load_mechanism(out)
+        except Exception as exc:  # the file csynth wrote must load
+            return "wrong", f"written file does not load: {exc}"
+        rep = verify(kind, mech.target.matrix, mech.target.form, written_geometry(mech), mech.values)
+        if not rep["realized"]:
+            return "wrong", f"written mechanism does not verify: ε = {rep['epsilon']:.3e} > τ = {rep['tolerance']:.3e}"
+        if not np.all(mech.values > 0):
+            return "wrong", f"written values not all > 0: {mech.values.tolist()}"
+        return "realized", None
+    if out.exists():
+        return "wrong", f"exit {r.exit_code} but a mechanism file was written"
+    lines = r.stderr.splitlines()
+    if len(lines) != 1 or not lines[0].startswith(f"{spec}: ") or len(lines[0]) <= len(f"{spec}: "):
+        return "noise", f"exit {r.exit_code}, stderr not one line with a reason: {lines}"
+    if r.exit_code == 3:
+        return "exit 3", None
+    if r.exit_code == 2 and "numerically singular" in lines[0]:
+        form = "compliance" if "compliance" in doc else "stiffness"
+        if float(normalization(np.array(doc[form]), form).kappa) > frames.KAPPA_LIMIT:
+            return "singular", None
+    return f"exit {r.exit_code}", f"a valid spec refused with exit {r.exit_code}: {lines[0]}"
+
+
+CASES = [
+    ("ill", "serial", "compliance", 30),
+    ("ill", "parallel", "compliance", 24),
+    ("ill", "parallel", "stiffness", 24),
+    ("units", "serial", "compliance", 30),
+    ("units", "parallel", "stiffness", 30),
+    ("far100", "serial", "compliance", 30),
+    ("far100", "parallel", "stiffness", 30),
+    ("ill-far", "serial", "compliance", 24),
+    ("ill-far", "parallel", "stiffness", 24),
+    ("far-frame", "parallel", "stiffness", 30),
+    ("far-frame", "serial", "stiffness", 20),
+    ("huge-units", "serial", "compliance", 20),
+    ("huge-units", "parallel", "stiffness", 20),
+    ("float-edge-units", "serial", "compliance", 10),
+    ("float-edge-units", "parallel", "stiffness", 10),
+]
+
+
+@pytest.mark.timeout(120)
+@pytest.mark.parametrize("klass, kind, form, n", CASES,
+                         ids=[f"{c}-{k}-{f}" for c, k, f, _ in CASES])
+def test_extreme_specs_are_realized_or_honestly_refused(tmp_path, klass, kind, form, n):
+    tally = Counter()
+    problems = []
+    for i in range(n):
+        doc = make_spec(klass, kind, form, i)
+        outcome, problem = judge(tmp_path, kind, doc, f"{klass}-{i}")
+        tally[outcome] += 1
+        if problem is not None:
+            problems.append(f"spec {i}: {problem}\n    {dump_yaml(doc).strip()[:600]}")
+    print(f"{klass} {kind} ({form}): " + ", ".join(f"{k} {v}" for k, v in sorted(tally.items())))
+    assert not problems, (f"{len(problems)} of {n} {klass} {kind} specs ({dict(tally)}):\n"
+                          + "\n".join(problems[:3]))
+
+
+# --------------------------------------------------------------------------------------------
+# minimal reproductions of what the classes above found
+# --------------------------------------------------------------------------------------------
+
+@pytest.mark.timeout(20)
+@pytest.mark.parametrize("kind", ["serial", "parallel"])
+def test_tiny_rotational_compliance_writes_a_loadable_file(tmp_path, kind):
+    """κ = 1 with c_φ = 3e-262 (ℓ ≈ 8e130 units): a valid behaviour.  Whatever csynth writes
+    must load and verify (a ``.inf`` anywhere in the file makes its own reader refuse it)."""
+    doc = {"compliance": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 3.1481817113766174e-262]]}
+    outcome, problem = judge(tmp_path, kind, doc, "tiny-cphi")
+    assert problem is None, problem
+
+
+# κ = 1e6 (inside the envelope), the stiffness centre 300 ℓ from the origin along the stiff
+# direction, no fixed components: exactly positive definite (the exact Schur complement
+# k33 − vᵀ D_K⁻¹ v is 0.99999920, i.e. c_φ = 1), u·γ ≈ 1e-5.
+K_FAR_FRAME = [
+    [87333.1052129683, -282320.95437628095, 88656061.99840187],
+    [-282320.95437628095, 912667.8947870317, -286600946.7376818],
+    [88656061.99840187, -286600946.7376818, 90000000001.0],
+]
+
+
+def _far_frame_stiffness(kappa, d, th):
+    R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
+    DK = R @ np.diag([1.0, kappa]) @ R.T
+    stiff = R[:, 1]
+    cx, cy = -stiff[1] * d, stiff[0] * d
+    Ti = np.array([[1, 0, -cy], [0, 1, cx], [0, 0, 1.0]])
+    K0 = np.zeros((3, 3))
+    K0[:2, :2] = DK
+    K0[2, 2] = 1.0
+    K = Ti.T @ K0 @ Ti
+    return 0.5 * (K + K.T)
+
+
+def _exact_schur(K):
+    from fractions import Fraction as F
+
+    q = [[F(float(x)) for x in row] for row in K]
+    a, b, c = q[0]
+    d, e, f = q[1]
+    i = q[2][2]
+    det2 = a * e - b * d
+    x0 = (e * c - b * f) / det2
+    x1 = (-d * c + a * f) / det2
+    return float(i - (c * x0 + f * x1))
+
+
+@pytest.mark.timeout(20)
+def test_far_frame_stiffness_normalization_is_accurate():
+    """The centre-frame c_φ of K_FAR_FRAME is 1.0000008 exactly; csynth's normalization must
+    get it to a few digits (u·γ ≈ 1e-5 allows ~1e-5), not 0.46."""
+    c_phi_exact = 1.0 / _exact_schur(K_FAR_FRAME)
+    assert abs(c_phi_exact - 1.0) < 1e-5
+    n = normalization(K_FAR_FRAME, "stiffness")
+    assert abs(float(n.c_phi) / c_phi_exact - 1.0) < 1e-3, (float(n.c_phi), c_phi_exact)
+
+
+@pytest.mark.timeout(20)
+@pytest.mark.parametrize("th", [0.257, 0.879])
+@pytest.mark.parametrize("kind", ["parallel", "serial"])
+def test_far_frame_stiffness_is_not_refused_as_indefinite(tmp_path, kind, th):
+    """κ = 1e6, origin 300 ℓ away (inside the envelope): exit 0, not "matrix is not positive
+    definite" (csynth computes c_φ = −68.6 and −0.15 for these two)."""
+    K = _far_frame_stiffness(1e6, 300.0, th)
+    assert _exact_schur(K) > 0.99
+    outcome, problem = judge(tmp_path, kind, {"stiffness": K.tolist()}, "far-frame")
+    assert problem is None, problem
+    assert outcome == "realized"
+
+
+# κ = 1e8 (below KAPPA_LIMIT), compliance centre 3 ℓ from the origin, no fixed components:
+# ``csynth serial`` realizes it; ``csynth parallel`` converts it to a stiffness and then calls
+# that (non-existent) ``stiffness`` field "not positive definite".
+C_KAPPA_1E8 = [
+    [7.34128563333361, 3.4707321164661997, 3.3796026357163687],
+    [3.4707321164661997, 2.6587144666663898, 1.9963684129372625],
+    [3.3796026357163687, 1.9963684129372625, 1.7119111846047406],
+]
+
+
+@pytest.mark.timeout(20)
+@pytest.mark.parametrize("kind", ["serial", "parallel"])
+def test_ill_conditioned_compliance_is_not_refused_as_indefinite(tmp_path, kind):
+    n = normalization(C_KAPPA_1E8, "compliance")
+    assert 0.9e8 < float(n.kappa) < 1.1e8 < frames.KAPPA_LIMIT
+    outcome, problem = judge(tmp_path, kind, {"compliance": C_KAPPA_1E8}, "kappa-1e8")
+    assert problem is None, problem
