@@ -63,11 +63,27 @@ def orthonormal_columns(G):
     ``Q = G L⁻ᵀ`` with ``GᵀG = L Lᵀ``; the second pass brings ``QᵀQ`` to ``I`` within a few
     units of roundoff (one pass leaves an error growing with cond(G)²).
     """
-    Q = G
-    for _ in range(2):
-        L = _cholesky3(np.einsum("...mi,...mj->...ij", Q, Q))
-        Q = _solve_lower3(L[..., None, :, :], Q)
-    return Q
+    return np.moveaxis(_orthonormal_components(np.moveaxis(G, -1, 0)), 0, -1)
+
+
+def _orthonormal_components(g):
+    """:func:`orthonormal_columns` on component-major data ``g`` ``(3, ..., m)``: the three
+    columns are contiguous arrays, so the Gram entries are contiguous dot products (several
+    times faster than a batched 5×3 Gram matrix per candidate)."""
+    q0, q1, q2 = (np.ascontiguousarray(c) for c in g)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for _ in range(2):
+            dot = lambda a, b: np.einsum("...m,...m->...", a, b)[..., None]  # noqa: E731
+            l00 = np.sqrt(dot(q0, q0))
+            l10 = dot(q1, q0) / l00
+            l20 = dot(q2, q0) / l00
+            l11 = np.sqrt(dot(q1, q1) - l10 * l10)
+            l21 = (dot(q2, q1) - l20 * l10) / l11
+            l22 = np.sqrt(dot(q2, q2) - l20 * l20 - l21 * l21)
+            q0 = q0 / l00
+            q1 = (q1 - l10 * q0) / l11
+            q2 = (q2 - l20 * q0 - l21 * q1) / l22
+    return np.stack([q0, q1, q2])
 
 
 def triple_dets(E_unit):
@@ -123,7 +139,7 @@ def free_candidates(M_w, fixed_w, gaussians, uniforms):
     k = fixed_w.shape[1]
     L = _cholesky3(M_w)  # (S, 3, 3)
     v_fixed = np.zeros((S, N, k))
-    LR = np.broadcast_to(L[:, None], (S, N, 3, 3))
+    LR = L[:, None]  # (S, 1, 3, 3): the same for every candidate without fixed elements
     if k:
         R = np.broadcast_to(np.eye(3), (S, N, 3, 3)).copy()
         u = _solve_lower3(L[:, None], fixed_w)  # (S, k, 3)
@@ -138,11 +154,16 @@ def free_candidates(M_w, fixed_w, gaussians, uniforms):
         v_fixed = share * bound[:, None, :] / u2[:, None, :]
         R -= np.einsum("snk,ski,skj->snij", v_fixed, u, u)
         LR = L[:, None] @ _cholesky3(R)  # (S, N, 3, 3)
-    Q = orthonormal_columns(gaussians[..., : 5 - k, :])  # (S, N, 5-k, 3)
-    free = np.einsum("snij,snmj->snmi", LR, Q)
-    E = np.concatenate([np.broadcast_to(fixed_w[:, None], (S, N, k, 3)), free], axis=2)
+    # Component-major from here on: E is returned as a (S, N, 5, 3) view of (3, S, N, 5) storage,
+    # so the per-component work downstream (unit, triple determinants) runs on contiguous arrays.
+    q = _orthonormal_components(np.moveaxis(gaussians[..., : 5 - k, :], -1, 0))  # (3, S, N, 5-k)
+    LR = LR[..., None]  # (S, N or 1, 3, 3, 1)
+    Es = np.empty((3, S, N, 5))
+    Es[..., :k] = np.moveaxis(fixed_w, -1, 0)[:, :, None, :]
+    for i in range(3):
+        Es[i, ..., k:] = LR[..., i, 0, :] * q[0] + LR[..., i, 1, :] * q[1] + LR[..., i, 2, :] * q[2]
     v = np.concatenate([v_fixed, np.ones((S, N, 5 - k))], axis=2)
-    return E, v
+    return np.moveaxis(Es, 0, -1), v
 
 
 def completion_candidates(kind: ElementKind, M_w, given, fixed, rng, count):
