@@ -1,0 +1,576 @@
+"""Benchmarks of csynth (issue 8); writes BENCHMARKS.md at the repository root.
+
+Run with ``make bench`` (or ``python benchmarks/run.py`` in a venv with csynth and scipy).
+
+Measured, on seeded populations of the supported envelope (``tests/population.py``):
+
+* csynth's Python API (``synthesize_serial`` / ``synthesize_parallel``, in-process) against the
+  peer (``benchmarks/peer.py``: scipy least squares), on the same specs, judged the same way
+  (``benchmarks/judge.py``): success rate, median / 95th-percentile time per spec, worst ε/τ;
+* CLI wall times (whole processes), ``csynth batch`` throughput with and without SVG, the
+  sampler's candidates per second, the stacked API in specs per second, the drawing cost —
+  each next to its target with a pass/fail mark.
+
+Options: ``--per-class N`` (default 100), ``--batch N`` (default 1000), ``--batch-svg N``
+(default 200), ``--stack N`` (default 20000), ``--out PATH`` (default BENCHMARKS.md).
+"""
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(ROOT / "tests"))
+
+import numpy as np  # noqa: E402
+
+from compliance_synth import (CsynthError, stiffness_from_compliance, synthesize_parallel,  # noqa: E402
+                              synthesize_serial)
+from judge import judge  # noqa: E402
+from peer import SOLVER_OPTIONS, peer_parallel, peer_serial  # noqa: E402
+import population as _population  # noqa: E402
+
+# The envelope's classes (tests/population.py CLASSES) and, where the test population defines
+# them, its extra classes (near-coincident fixed pairs, two fixed far away on the same side).
+CLASSES = tuple(_population.CLASSES) + tuple(getattr(_population, "EXTRA_CLASSES", ()))
+
+
+def case(rng, kind, klass):
+    if klass in _population.CLASSES:
+        return _population.envelope_case(rng, kind, klass)
+    return _population.extra_case(rng, kind, klass)
+
+KINDS = ("serial", "parallel")
+FORM = {"serial": "compliance", "parallel": "stiffness"}
+CLASS_TEXT = {
+    "free": "free (κ 1–1e6, no fixed)",
+    "one": "one fixed (≤ 3 ℓ)",
+    "two": "two fixed (≤ 3 ℓ)",
+    "ill": "κ 1e4–1e6 (0–2 fixed)",
+    "far": "far fixed (1–2, ≤ 30 ℓ, κ ≤ 1e2)",
+    "centre": "fixed at / through the centre",
+    "near": "two fixed 1e-6–1e-1 ℓ apart (whitened)",
+    "far_side": "two fixed 10–30 ℓ away, same side (κ ≤ 1e2)",
+}
+CSYNTH = Path(sys.executable).parent / "csynth"
+
+# Issue 8 targets.
+TARGET_BATCH_NOSVG = 10.0  # s for 1,000 specs without SVG
+TARGET_BATCH_SVG = 60.0  # s for 1,000 specs with SVG
+TARGET_STACK = 20_000.0  # specs/s through the stacked API
+TARGET_DRAW = 0.5  # s: cost of the diagram in `csynth serial` (svg minus no-svg)
+STACK_REPEATS = 3
+
+
+def log(msg):
+    print(msg, flush=True)
+
+
+# ----------------------------------------------------------------------------- specs
+def population(kind, klass, count):
+    """The same seeded specs for csynth and the peer: [(M, fixed)] in the kind's own form."""
+    seed = 8000 + 100 * KINDS.index(kind) + CLASSES.index(klass)
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(count):
+        C, fixed = case(rng, kind, klass)
+        M = C if kind == "serial" else stiffness_from_compliance(C)
+        out.append((M, fixed))
+    return out
+
+
+def csynth_written(kind, r):
+    if kind == "serial":
+        return r.positions, r.compliances
+    return np.concatenate([r.points, r.directions], axis=-1), r.stiffnesses
+
+
+def run_csynth(kind, M, fixed, seed):
+    synth = synthesize_serial if kind == "serial" else synthesize_parallel
+    t0 = time.perf_counter()
+    try:
+        r = synth(M, fixed=fixed, seed=seed)
+    except CsynthError as exc:
+        return time.perf_counter() - t0, None, None, str(exc)
+    dt = time.perf_counter() - t0
+    W, v = csynth_written(kind, r)
+    return dt, W, v, ""
+
+
+def run_peer(kind, M, fixed, seed):
+    fit = peer_serial if kind == "serial" else peer_parallel
+    t0 = time.perf_counter()
+    W, v, info = fit(M, fixed, seed=seed)
+    return time.perf_counter() - t0, W, v, info
+
+
+def percentile(xs, q):
+    return float(np.percentile(np.asarray(xs, float), q)) if xs else float("nan")
+
+
+def kappa_of(kind, M):
+    from compliance_synth.frames import normalization
+
+    return float(normalization(M, FORM[kind]).kappa)
+
+
+def peer_cause(jd, info):
+    """Why a peer run failed, in a few bands (for the report's summary line)."""
+    stop = "stopped at max_nfev" if info["status"] == 0 else "converged"
+    if jd["realized"]:
+        return f"{stop}: {jd['reason']}"
+    r = jd["ratio"]
+    band = ("ε/τ ≤ 1e3 (close, not exact enough)" if r <= 1e3 else
+            "ε/τ 1e3–1e8" if r <= 1e8 else "ε/τ > 1e8 (wrong local solution)")
+    return f"{stop}, {band}"
+
+
+def bench_population(per_class):
+    rows, failures = [], []
+    # warm-up (imports, first-call caches) outside the timings
+    for kind in KINDS:
+        M, fixed = population(kind, "two", 1)[0]
+        run_csynth(kind, M, fixed, 0)
+        run_peer(kind, M, fixed, 0)
+    for kind in KINDS:
+        for klass in CLASSES:
+            specs = population(kind, klass, per_class)
+            stats = {"csynth": {"ok": 0, "t": [], "ratio": [], "deg": 0},
+                     "peer": {"ok": 0, "t": [], "ratio": [], "deg": 0, "nfev": []}}
+            for j, (M, fixed) in enumerate(specs):
+                dt, W, v, msg = run_csynth(kind, M, fixed, j)
+                s = stats["csynth"]
+                s["t"].append(dt)
+                if W is None:
+                    failures.append(("csynth", kind, klass, j, msg))
+                else:
+                    jd = judge(kind, M, FORM[kind], W, v, fixed)
+                    s["ok"] += jd["success"]
+                    s["ratio"].append(jd["ratio"])
+                    s["deg"] += jd["success"] and jd["degeneracy"] < 1e-3
+                    if not jd["success"]:
+                        failures.append(("csynth", kind, klass, j, jd["reason"]))
+                dt, W, v, info = run_peer(kind, M, fixed, j)
+                s = stats["peer"]
+                s["t"].append(dt)
+                s["nfev"].append(info["nfev"])
+                jd = judge(kind, M, FORM[kind], W, v, fixed)
+                s["ok"] += jd["success"]
+                s["ratio"].append(jd["ratio"])
+                s["deg"] += jd["success"] and jd["degeneracy"] < 1e-3
+                if not jd["success"]:
+                    failures.append(("peer", kind, klass, j, peer_cause(jd, info), kappa_of(kind, M)))
+            row = {"kind": kind, "class": klass, "n": len(specs)}
+            for who in ("csynth", "peer"):
+                s = stats[who]
+                row[who] = {"success": s["ok"] / len(specs), "ok": s["ok"],
+                            "median_ms": 1e3 * statistics.median(s["t"]),
+                            "p95_ms": 1e3 * percentile(s["t"], 95),
+                            "worst_ratio": max(s["ratio"]) if s["ratio"] else float("nan"),
+                            "degenerate": s["deg"]}
+            row["peer"]["median_nfev"] = statistics.median(stats["peer"]["nfev"])
+            row["speed_ratio"] = row["peer"]["median_ms"] / row["csynth"]["median_ms"]
+            rows.append(row)
+            log(f"  {kind:8s} {klass:7s} csynth {row['csynth']['ok']}/{len(specs)} "
+                f"{row['csynth']['median_ms']:.2f} ms | peer {row['peer']['ok']}/{len(specs)} "
+                f"{row['peer']['median_ms']:.1f} ms")
+    return rows, failures
+
+
+# ----------------------------------------------------------------------------- CLI
+def run_process(args, cwd):
+    t0 = time.perf_counter()
+    proc = subprocess.run(args, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return time.perf_counter() - t0, proc
+
+
+def median_wall(args, cwd, runs=7):
+    times, codes = [], set()
+    for _ in range(runs):
+        dt, proc = run_process(args, cwd)
+        times.append(dt)
+        codes.add(proc.returncode)
+    return statistics.median(times), sorted(codes)
+
+
+def bench_cli(tmp):
+    spec = str(ROOT / "examples" / "paper-serial.yaml")
+    mech = str(tmp / "paper-serial.mechanism.yaml")
+    dt, proc = run_process([str(CSYNTH), "serial", spec, "-o", mech, "--no-svg"], tmp)
+    if proc.returncode:
+        raise RuntimeError(f"csynth serial failed: {proc.stderr}")
+    cases = [
+        ("csynth --help", [str(CSYNTH), "--help"]),
+        ("csynth verify paper-serial.mechanism.yaml (output of the next line)", [str(CSYNTH), "verify", mech]),
+        ("csynth serial examples/paper-serial.yaml --no-svg",
+         [str(CSYNTH), "serial", spec, "-o", str(tmp / "a.mechanism.yaml"), "--no-svg"]),
+        ("csynth serial examples/paper-serial.yaml (with SVG)",
+         [str(CSYNTH), "serial", spec, "-o", str(tmp / "b.mechanism.yaml"), "--svg", str(tmp / "b.svg")]),
+    ]
+    out = []
+    for label, args in cases:
+        med, codes = median_wall(args, tmp)
+        out.append((label, med, codes))
+        log(f"  {label}: {med:.3f} s (exit {codes})")
+    return out
+
+
+def write_batch_specs(folder, count):
+    """``count`` spec files cycling through the classes and both kinds."""
+    folder.mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(880)
+    combos = [(k, c) for c in CLASSES for k in KINDS]
+    for i in range(count):
+        kind, klass = combos[i % len(combos)]
+        C, fixed = case(rng, kind, klass)
+        doc = {"mechanism": kind}
+        if kind == "serial":
+            doc["compliance"] = C.tolist()
+            doc["fixed"] = {nm: list(p) for nm, p in fixed.items()}
+        else:
+            doc["stiffness"] = stiffness_from_compliance(C).tolist()
+            doc["fixed"] = {nm: {"point": list(a["point"]), "direction": list(a["direction"])}
+                            for nm, a in fixed.items()}
+        if not doc["fixed"]:
+            del doc["fixed"]
+        doc["seed"] = i
+        # JSON is YAML 1.2; floats are written with repr (exact round trip)
+        (folder / f"spec{i:04d}-{kind}-{klass}.yaml").write_text(json.dumps(doc) + "\n")
+
+
+def bench_batch(tmp, count, svg_count):
+    specs = tmp / "batch-specs"
+    write_batch_specs(specs, count)
+    res = {}
+    for label, n, svg in (("no-svg", count, False), ("svg", svg_count, True)):
+        src = specs if n == count else tmp / f"batch-specs-{n}"
+        if src != specs:
+            src.mkdir(exist_ok=True)
+            for p in sorted(specs.iterdir())[:n]:
+                (src / p.name).write_text(p.read_text())
+        out = tmp / f"batch-out-{label}"
+        report = tmp / f"batch-{label}.json"
+        args = [str(CSYNTH), "batch", str(src), "--out", str(out), "--report", str(report)]
+        if not svg:
+            args.append("--no-svg")
+        dt, proc = run_process(args, tmp)
+        rep = json.loads(report.read_text()) if report.exists() else {}
+        failed = [r for r in rep.get("results", []) if r["status"] != "realized"]
+        res[label] = {"n": n, "seconds": dt, "exit": proc.returncode, "realized": rep.get("realized"),
+                      "failed": failed, "per_1000": dt * 1000.0 / n}
+        log(f"  batch {label}: {n} specs in {dt:.2f} s (exit {proc.returncode}, realized "
+            f"{rep.get('realized')})")
+    return res
+
+
+# ----------------------------------------------------------------------------- engine
+def bench_candidates():
+    """Candidates per second of the bulk sampler (free_candidates + unit + score)."""
+    from compliance_synth import sampler, synthesis
+    from compliance_synth.duality import PARALLEL, SERIAL
+    from compliance_synth.frames import normalization
+    from compliance_synth.parallel import fixed_springs
+    from compliance_synth.serial import fixed_joints
+
+    out = []
+    S, N = 64, 4096
+    for kind, nfix in ((SERIAL, 0), (SERIAL, 2), (PARALLEL, 0), (PARALLEL, 2)):
+        rng = np.random.default_rng(5)
+        Mn, fws = [], []
+        klass = "free" if nfix == 0 else "two"
+        for M, fixed in population(kind.mechanism, klass, S):
+            n = normalization(M, kind.form)
+            B = kind.element_map(n)
+            Mw = B @ M @ B.T
+            Mw = 0.5 * (Mw + Mw.T)
+            Mn.append(Mw / np.trace(Mw))
+            if nfix:
+                raw = fixed_joints(fixed) if kind.mechanism == "serial" else fixed_springs(fixed)[0]
+                raw = np.array(list(raw.values()))
+                fws.append(synthesis._fixed_whitened(kind, normalization(M[None], kind.form), raw)[0])
+            else:
+                fws.append(np.zeros((0, 3)))
+        Mn, fw = np.array(Mn), np.array(fws).reshape(S, nfix, 3)
+        free_mask = np.arange(5) >= nfix
+        times = []
+        for _ in range(3):
+            gauss = rng.standard_normal((S, N, 5, 3))
+            unif = rng.random((S, N, 2))
+            t0 = time.perf_counter()
+            E, _ = sampler.free_candidates(Mn, fw, gauss, unif)
+            sampler.score(kind, kind.unit(E), free_mask)
+            times.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        rng.standard_normal((S, N, 5, 3))
+        rng.random((S, N, 2))
+        t_rng = time.perf_counter() - t0
+        best = min(times)
+        out.append({"kind": kind.mechanism, "fixed": nfix, "candidates": S * N,
+                    "per_second": S * N / best, "rng_per_second": S * N / t_rng})
+        log(f"  candidates {kind.mechanism} k={nfix}: {S * N / best:.3g}/s (draws alone {S * N / t_rng:.3g}/s)")
+    return out
+
+
+def bench_stack(count, judged=200):
+    out = []
+    rng = np.random.default_rng(20_000)
+    Cs = np.array([case(rng, "serial", "free")[0] for _ in range(count)])
+    Ks = stiffness_from_compliance(Cs)
+    for kind, stack, synth in (("serial", Cs, synthesize_serial), ("parallel", Ks, synthesize_parallel)):
+        synth(stack[:50], seed=0)  # warm-up
+        times = []
+        for _ in range(STACK_REPEATS):  # best of a few: the machine may be shared
+            t0 = time.perf_counter()
+            r = synth(stack, seed=0)
+            times.append(time.perf_counter() - t0)
+        dt = min(times)
+        ok = np.asarray(r.ok)
+        idx = np.nonzero(ok)[0]
+        pick = np.random.default_rng(7).choice(idx, size=min(judged, idx.size), replace=False)
+        W, v = csynth_written(kind, r)
+        bad = []
+        for i in pick:
+            jd = judge(kind, stack[i], FORM[kind], W[i], v[i], {})
+            if not jd["success"]:
+                bad.append((int(i), jd["reason"]))
+        msgs = {}
+        for i in np.nonzero(~ok)[0]:
+            msgs.setdefault(str(r.messages[i]), []).append(int(i))
+        out.append({"kind": kind, "n": count, "seconds": dt, "times": times, "per_second": count / dt,
+                    "ok_fraction": float(ok.mean()), "judged": int(pick.size), "judged_bad": bad,
+                    "failures": msgs})
+        log(f"  stack {kind}: {count} in {dt:.2f} s = {count / dt:.0f}/s, ok {ok.mean():.4f}, "
+            f"judged {pick.size}, bad {len(bad)}")
+    return out
+
+
+# ----------------------------------------------------------------------------- report
+def machine():
+    cpu = "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import scipy
+
+    return {"platform": platform.platform(), "cpu": cpu, "cores": os.cpu_count(),
+            "python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__}
+
+
+def mark(ok):
+    return "pass" if ok else "**FAIL**"
+
+
+def fmt_ratio(x):
+    return "—" if not np.isfinite(x) else f"{x:.2g}"
+
+
+def render(info, rows, failures, cli, batch, cand, stack, per_class, total_s):
+    L = []
+    L.append("# csynth benchmarks")
+    L.append("")
+    L.append("<!-- Generated by `make bench` (benchmarks/run.py). Do not edit by hand: rerun it. -->")
+    L.append("")
+    L.append("Generated by `make bench` (`benchmarks/run.py`); never edited by hand.")
+    L.append("")
+    L.append(f"- Date: {info['date']}")
+    L.append(f"- Machine: {info['platform']}; CPU {info['cpu']}; {info['cores']} cores")
+    L.append(f"- Python {info['python']}, numpy {info['numpy']}, scipy {info['scipy']}")
+    L.append(f"- Whole run: {total_s:.0f} s; load average (1 min) {info['load_start']:.2f} at the start, "
+             f"{info['load_end']:.2f} at the end (a value near or above the core count means the machine was "
+             "shared and timings are pessimistic)")
+    L.append("")
+    L.append("## Targets")
+    L.append("")
+    L.append("| measurement | target | measured | |")
+    L.append("| --- | --- | --- | --- |")
+    for kind in KINDS:
+        ok = sum(r["csynth"]["ok"] for r in rows if r["kind"] == kind)
+        n = sum(r["n"] for r in rows if r["kind"] == kind)
+        L.append(f"| csynth {kind}: envelope specs realized (DESIGN.md) | 100 % | {ok}/{n} = "
+                 f"{100 * ok / n:.1f} % | {mark(ok == n)} |")
+    b = batch["no-svg"]
+    L.append(f"| `csynth batch` 1,000 specs, `--no-svg` | < {TARGET_BATCH_NOSVG:.0f} s | "
+             f"{b['per_1000']:.2f} s ({b['n']} specs, {b['realized']} realized) | "
+             f"{mark(b['per_1000'] < TARGET_BATCH_NOSVG)} |")
+    b = batch["svg"]
+    L.append(f"| `csynth batch` 1,000 specs, with SVG | < {TARGET_BATCH_SVG:.0f} s | "
+             f"{b['per_1000']:.1f} s (extrapolated from {b['n']} specs in {b['seconds']:.1f} s) | "
+             f"{mark(b['per_1000'] < TARGET_BATCH_SVG)} |")
+    for s in stack:
+        L.append(f"| stacked `synthesize_{s['kind']}`, N = {s['n']:,} | ≥ {TARGET_STACK:,.0f} specs/s | "
+                 f"{s['per_second']:,.0f} specs/s | {mark(s['per_second'] >= TARGET_STACK)} |")
+    svg_t = dict((c[0], c[1]) for c in cli)
+    draw = svg_t["csynth serial examples/paper-serial.yaml (with SVG)"] - \
+        svg_t["csynth serial examples/paper-serial.yaml --no-svg"]
+    L.append(f"| drawing cost (`csynth serial` with SVG minus `--no-svg`) | < {TARGET_DRAW} s | "
+             f"{draw:.3f} s | {mark(draw < TARGET_DRAW)} |")
+    L.append("")
+    L.append("## csynth against a least-squares peer")
+    L.append("")
+    L.append(f"{per_class} seeded specs per class and kind (`tests/population.py`, any frame, lengths "
+             "and values scaled 1e-3..1e3). The same specs go through csynth's Python API "
+             "(`synthesize_serial` / `synthesize_parallel`, in-process, seed = spec index) and through "
+             "the peer (`benchmarks/peer.py`): `scipy.optimize.least_squares` "
+             f"(method {SOLVER_OPTIONS['method']!r}, xtol = ftol = gtol = 1e-15, max_nfev = "
+             f"{SOLVER_OPTIONS['max_nfev']}, analytic Jacobian) over the free joint positions / spring "
+             "lines (angle, offset) and the log-values, minimizing the 6 independent entries of "
+             "Σ v e eᵀ − M in the centre frame with lengths in ℓ, from one start around the centre "
+             "at scale ℓ with equal values, no restarts; fixed components stay fixed.")
+    L.append("")
+    L.append("Both are judged the same way (`benchmarks/judge.py`): `compliance_synth.verify.verify` "
+             "says realized (exact ε ≤ τ), all values > 0, fixed components honoured (1e-9 ℓ, "
+             "whitened). Time is per spec (`perf_counter` around the call; judging not included). "
+             "Worst ε/τ is over every mechanism produced (a value > 1 is a failure). "
+             "\"peer deg.\" counts the peer's *successes* with degeneracy < 1e-3 (three joints "
+             "nearly collinear, two nearly coincident, three axes nearly concurrent or parallel, in "
+             "the whitened frame): csynth never writes one; the peer is not asked to avoid them, and "
+             "they are counted as successes.")
+    L.append("")
+    L.append("| kind | class | csynth success | csynth median | csynth p95 | csynth worst ε/τ | "
+             "peer success | peer median | peer p95 | peer worst ε/τ | peer deg. | peer median nfev | "
+             "peer/csynth median time |")
+    L.append("| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for r in rows:
+        c, p = r["csynth"], r["peer"]
+        L.append(f"| {r['kind']} | {CLASS_TEXT[r['class']]} | {100 * c['success']:.0f} % | "
+                 f"{c['median_ms']:.2f} ms | {c['p95_ms']:.2f} ms | {fmt_ratio(c['worst_ratio'])} | "
+                 f"{100 * p['success']:.0f} % | {p['median_ms']:.1f} ms | {p['p95_ms']:.1f} ms | "
+                 f"{fmt_ratio(p['worst_ratio'])} | {p['degenerate']} | {p['median_nfev']:.0f} | "
+                 f"{r['speed_ratio']:.1f}× |")
+    for kind in KINDS:
+        sel = [r for r in rows if r["kind"] == kind]
+        n = sum(r["n"] for r in sel)
+        cok = sum(r["csynth"]["ok"] for r in sel)
+        pok = sum(r["peer"]["ok"] for r in sel)
+        L.append(f"| {kind} | **all** | {100 * cok / n:.1f} % | | | | {100 * pok / n:.1f} % | | | | | | |")
+    L.append("")
+    cf = [f for f in failures if f[0] == "csynth"]
+    if cf:
+        L.append("csynth failures (kind, class, spec index, message):")
+        L.append("")
+        for who, kind, klass, j, msg in cf[:20]:
+            L.append(f"- {kind} / {klass} / #{j}: {msg}")
+        L.append("")
+    pf = {}
+    for f in failures:
+        if f[0] == "peer":
+            pf.setdefault(f[4], []).append(f[5])
+    if pf:
+        L.append("Peer failures by cause (with the range of κ of the failed specs):")
+        L.append("")
+        for k, ks in sorted(pf.items(), key=lambda kv: -len(kv[1])):
+            L.append(f"- {k}: {len(ks)} (κ {min(ks):.2g} – {max(ks):.2g}, median {statistics.median(ks):.2g})")
+        L.append("")
+        L.append("The peer fits in the centre frame with lengths in ℓ, where D keeps its anisotropy κ: a "
+                 "residual of ~1e-12 there (where the fits stop, cost ~1e-25) is a realization error of up to ~1e-12·κ, so a fit that "
+                 "converges can still miss τ at large κ; csynth works in the whitened frame (D isotropic).")
+        L.append("")
+    L.append("## Command line (whole processes, median of 7 runs)")
+    L.append("")
+    L.append("| command | median wall time | exit |")
+    L.append("| --- | ---: | --- |")
+    for label, med, codes in cli:
+        L.append(f"| `{label}` | {med:.3f} s | {', '.join(map(str, codes))} |")
+    L.append(f"| drawing cost (SVG minus no-SVG) | {draw:.3f} s | |")
+    L.append("")
+    L.append("`csynth batch` on generated specs (cycling through the classes above and both kinds; "
+             f"default `--jobs` = {info['cores']} CPUs; whole process):")
+    L.append("")
+    L.append("| run | specs | wall time | per 1,000 specs | realized | exit |")
+    L.append("| --- | ---: | ---: | ---: | ---: | --- |")
+    for label in ("no-svg", "svg"):
+        b = batch[label]
+        extra = "" if b["n"] == 1000 else " (extrapolated)"
+        L.append(f"| {'`--no-svg`' if label == 'no-svg' else 'with SVG'} | {b['n']} | {b['seconds']:.2f} s | "
+                 f"{b['per_1000']:.2f} s{extra} | {b['realized']} | {b['exit']} |")
+    L.append("")
+    L.append("\"Per 1,000 specs\" is the wall time scaled linearly by 1,000 / specs (the one-off start of "
+             "the process and its workers is scaled too, so a smaller run's figure is slightly pessimistic).")
+    for label in ("no-svg", "svg"):
+        for f in batch[label]["failed"][:10]:
+            L.append(f"\n- batch {label} failure: `{Path(f['path']).name}`: {f['message']}")
+    L.append("")
+    L.append("## Engine")
+    L.append("")
+    L.append("Bulk sampler: `sampler.free_candidates` + `unit` + `score` on 64 specs × 4,096 candidates "
+             "(best of 3; the random draws are not included, their rate is given separately).")
+    L.append("")
+    L.append("| kind | fixed | candidates per second | random draws per second |")
+    L.append("| --- | ---: | ---: | ---: |")
+    for c in cand:
+        L.append(f"| {c['kind']} | {c['fixed']} | {c['per_second']:,.0f} | {c['rng_per_second']:,.0f} |")
+    L.append("")
+    L.append("Stacked API: one call on a stack of free specs (class \"free\": κ 1–1e6, any frame and "
+             f"units), `seed=0`, best of {STACK_REPEATS} calls (all times listed); a random subset of the "
+             "ok elements judged with `verify` (`benchmarks/judge.py`).")
+    L.append("")
+    L.append("| call | N | time (best; all) | specs per second | ok | judged | judged not realized |")
+    L.append("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for s in stack:
+        L.append(f"| `synthesize_{s['kind']}(stack, seed=0)` | {s['n']:,} | {s['seconds']:.2f} s; "
+                 f"{', '.join(f'{t:.2f}' for t in s['times'])} | "
+                 f"{s['per_second']:,.0f} | {100 * s['ok_fraction']:.2f} % | {s['judged']} | "
+                 f"{len(s['judged_bad'])} |")
+    for s in stack:
+        for msg, idx in s["failures"].items():
+            L.append(f"\n- stacked {s['kind']}: {len(idx)} element(s) not ok: {msg} (e.g. index {idx[0]})")
+    L.append("")
+    return "\n".join(L)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--per-class", type=int, default=100)
+    ap.add_argument("--batch", type=int, default=1000)
+    ap.add_argument("--batch-svg", type=int, default=200)
+    ap.add_argument("--stack", type=int, default=20_000)
+    ap.add_argument("--out", type=Path, default=ROOT / "BENCHMARKS.md")
+    ap.add_argument("--json", type=Path, default=None, help="also dump the raw numbers as JSON")
+    args = ap.parse_args(argv)
+    start = time.perf_counter()
+    info = machine()
+    info["date"] = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    info["load_start"] = os.getloadavg()[0]
+    log("population: csynth vs peer")
+    rows, failures = bench_population(args.per_class)
+    log("engine: candidates")
+    cand = bench_candidates()
+    log("engine: stacked API")
+    stack = bench_stack(args.stack)
+    with tempfile.TemporaryDirectory(prefix="csynth-bench-") as tmp:
+        tmp = Path(tmp)
+        log("CLI")
+        cli = bench_cli(tmp)
+        log("batch")
+        batch = bench_batch(tmp, args.batch, args.batch_svg)
+    total = time.perf_counter() - start
+    info["load_end"] = os.getloadavg()[0]
+    text = render(info, rows, failures, cli, batch, cand, stack, args.per_class, total)
+    args.out.write_text(text)
+    if args.json:
+        args.json.write_text(json.dumps({"info": info, "rows": rows, "failures": failures, "cli": cli,
+                                         "batch": batch, "candidates": cand, "stack": stack,
+                                         "seconds": total}, indent=1, default=str))
+    log(f"wrote {args.out} ({total:.0f} s)")
+    for f in failures:
+        if f[0] == "csynth":
+            log(f"  csynth failure: {f}")
+
+
+if __name__ == "__main__":
+    main()
