@@ -45,7 +45,8 @@ def gamma(M, form, n=None):
     L = _cholesky_normalized(M, form, n)
     Li = np.abs(np.linalg.inv(L))
     G = Li @ np.abs(M) @ np.swapaxes(Li, -1, -2)
-    return np.linalg.norm(G, 2, axis=(-2, -1))
+    # G is symmetric and non-negative: its 2-norm is its largest eigenvalue
+    return np.linalg.eigvalsh(0.5 * (G + np.swapaxes(G, -1, -2)))[..., -1]
 
 
 def tolerance(M, form, n=None):

@@ -136,10 +136,10 @@ def _prescale_exponents(M):
 def normalization(M, form: str) -> Normalization:
     """Centre, D, c_φ, ℓ, κ and the whitened frame of ``M`` given as ``form``.
 
-    The matrix is first brought to units where its diagonal is near 1 by an exact power-of-two
-    change of units (:func:`_prescale_exponents`) and the results are mapped back exactly, so
-    behaviours whose entries span the whole float range (lengths in units of 10^±150) are as
-    accurate as any other.
+    A matrix with entries beyond 1e±100 is first brought to units where its diagonal is near 1 by
+    an exact power-of-two change of units (:func:`_prescale_exponents`) and the results are
+    mapped back exactly, so behaviours whose entries span the whole float range (lengths in
+    units of 10^±150) are as accurate as any other.
 
     Parameters
     ----------
@@ -153,6 +153,11 @@ def normalization(M, form: str) -> Normalization:
     if form not in _FORMS:
         raise ValueError(f"form must be one of {_FORMS}, got {form!r}")
     M = np.asarray(M, dtype=float)
+    with np.errstate(invalid="ignore"):
+        diag = np.abs(np.diagonal(M, axis1=-2, axis2=-1))
+        ordinary = bool(np.all(np.abs(M) <= 1e100) and np.all(diag >= 1e-100))
+    if ordinary:  # no product of two entries can leave the float range: no rescaling needed
+        return _normalization_unit_scale(M, form)
     e_a, e_q = _prescale_exponents(M)
     E = np.zeros(M.shape, dtype=np.int64) + e_a[..., None, None]
     E[..., 2, :2] += e_q[..., None]
@@ -181,7 +186,7 @@ def normalization(M, form: str) -> Normalization:
 
 
 def _normalization_unit_scale(M, form: str) -> Normalization:
-    """:func:`normalization` of a matrix whose diagonal is near 1."""
+    """:func:`normalization` of a matrix whose entries' products stay in the float range."""
     top = M[..., :2, :2]
     col = M[..., :2, 2]
     corner = M[..., 2, 2]
@@ -274,15 +279,18 @@ def assess_behaviours(M, form: str, field: str | None = None):
     with np.errstate(all="ignore"):
         pd = np.isfinite(n.c_phi) & (n.c_phi > 0) & (n.lambda_min > 0) & np.isfinite(n.kappa)
         X = n.twist_map if form == "compliance" else n.wrench_map
-        W = _congruence(X, sym)
-        W = 0.5 * (W + np.swapaxes(W, -1, -2))
         good = pd & finite & (n.kappa <= KAPPA_LIMIT)
-        W = np.where(good[:, None, None], W, np.eye(3))
-        L = np.linalg.cholesky(W)
-        skew = _congruence(X, 0.5 * (M - np.swapaxes(M, -1, -2)))
-        Li = np.linalg.inv(L)
-        A = _congruence(Li, skew)  # antisymmetric: its 2-norm is the norm of its three entries
-        eps_sym = np.sqrt(A[:, 0, 1] ** 2 + A[:, 0, 2] ** 2 + A[:, 1, 2] ** 2)
+        if np.array_equal(M, np.swapaxes(M, -1, -2)):
+            eps_sym = np.zeros(S)  # exactly symmetric (the usual case): no asymmetry to whiten
+        else:
+            W = _congruence(X, sym)
+            W = 0.5 * (W + np.swapaxes(W, -1, -2))
+            W = np.where(good[:, None, None], W, np.eye(3))
+            L = np.linalg.cholesky(W)
+            skew = _congruence(X, 0.5 * (M - np.swapaxes(M, -1, -2)))
+            Li = np.linalg.inv(L)
+            A = _congruence(Li, skew)  # antisymmetric: its 2-norm is the norm of its three entries
+            eps_sym = np.sqrt(A[:, 0, 1] ** 2 + A[:, 0, 2] ** 2 + A[:, 1, 2] ** 2)
     errors = [None] * S
     for s in np.nonzero(~(good & (eps_sym <= SYMMETRY_TOLERANCE)))[0]:
         if not finite[s]:

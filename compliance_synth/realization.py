@@ -27,6 +27,7 @@ __all__ = [
     "values_by_pairing",
     "values_by_solve",
     "whitened_residual",
+    "values_and_residual",
     "degeneracy",
     "leverages",
     "equality_ratios",
@@ -100,9 +101,15 @@ def values_by_solve(M, E):
     realize ``M``, and defined even where some Eq. 25/26 pairings are 0/0 (a degenerate
     configuration whose 6×5 system still has full column rank, like the paper's Sec. 6.2).
     """
-    U = _whiten(np.asarray(M, float), np.asarray(E, float))
-    iu = np.triu_indices(3)
-    weight = np.where(iu[0] == iu[1], 1.0, np.sqrt(2.0))
+    return _values_from_whitened(_whiten(np.asarray(M, float), np.asarray(E, float)))
+
+
+_IU = np.triu_indices(3)
+_WEIGHT = np.where(_IU[0] == _IU[1], 1.0, np.sqrt(2.0))
+
+
+def _values_from_whitened(U):
+    iu, weight = _IU, _WEIGHT
     Phi = (U[..., :, iu[0]] * U[..., :, iu[1]] * weight)  # (..., 5, 6)
     Phi = np.swapaxes(Phi, -1, -2)  # (..., 6, 5)
     rhs = np.broadcast_to(np.eye(3)[iu] * weight, Phi.shape[:-1])
@@ -114,9 +121,19 @@ def values_by_solve(M, E):
 
 def whitened_residual(M, E, v):
     """``‖L⁻¹(Σ v_i e_i e_iᵀ − M)L⁻ᵀ‖₂`` in double (use the exact ε of ``accuracy`` for verdicts)."""
-    U = _whiten(np.asarray(M, float), np.asarray(E, float))
+    return _residual_from_whitened(_whiten(np.asarray(M, float), np.asarray(E, float)), v)
+
+
+def _residual_from_whitened(U, v):
     S = np.einsum("...k,...ki,...kj->...ij", v, U, U) - np.eye(3)
     return np.max(np.abs(np.linalg.eigvalsh(S)), axis=-1)
+
+
+def values_and_residual(M, E):
+    """:func:`values_by_solve` and the :func:`whitened_residual` of those values, whitening once."""
+    U = _whiten(np.asarray(M, float), np.asarray(E, float))
+    v = _values_from_whitened(U)
+    return v, _residual_from_whitened(U, v)
 
 
 def degeneracy(E_unit):

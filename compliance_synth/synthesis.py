@@ -9,17 +9,18 @@ a stack (its ``ok`` is False and its ``messages`` entry says why).
 """
 from __future__ import annotations
 
+import functools
 import itertools
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import sampler
+from . import objectives, sampler
 from .accuracy import tolerance
 from .duality import ElementKind
 from .errors import CsynthError, NoMechanismError, SpecError
 from .frames import Normalization, assess_behaviours, normalization
-from .realization import TRIPLES, values_by_solve, whitened_residual
+from .realization import TRIPLES, values_and_residual
 
 __all__ = ["Synthesis", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL"]
 
@@ -118,11 +119,9 @@ def _assign_free_names(kind: ElementKind, E_raw, E_w, fixed_names):
         base[names.index(nm)] = slot
     if kind.element == "point":
         pts = np.stack([-E_raw[..., 1], E_raw[..., 0]], axis=-1)  # (S, 5, 2)
-        perms = np.array(list(itertools.permutations(range(k, 5))))  # (P, 5-k)
-        table = np.tile(base, (len(perms), 1))
-        table[:, free_idx] = perms
-        dist = np.linalg.norm(pts[:, :, None, :] - pts[:, None, :, :], axis=-1).reshape(S, 25)
-        links = table[:, :-1] * 5 + table[:, 1:]  # (P, 4) index of each link in dist
+        table, links = _chain_tables(tuple(base.tolist()), tuple(free_idx), k)
+        diff = pts[:, :, None, :] - pts[:, None, :, :]
+        dist = np.sqrt(diff[..., 0] ** 2 + diff[..., 1] ** 2).reshape(S, 25)
         length = dist[:, links].sum(-1)  # (S, P)
         tied = length <= length.min(axis=1, keepdims=True) * (1.0 + 1e-9)
         first_x = -E_w[..., 1][:, table[:, 0]]  # whitened x of the joint taking J1, (S, P)
@@ -131,6 +130,24 @@ def _assign_free_names(kind: ElementKind, E_raw, E_w, fixed_names):
     order = np.tile(base, (S, 1))
     order[:, free_idx] = np.argsort(angle[:, k:], axis=-1, kind="stable") + k
     return order
+
+
+# _TRIPLES_WITH[i]: which of the ten triples contain slot i (10,)
+_TRIPLES_WITH = np.array([[i in t for t in TRIPLES] for i in range(5)])
+_TRIPLES_WITH.setflags(write=False)
+
+
+@functools.lru_cache(maxsize=None)
+def _chain_tables(base, free_idx, k):
+    """Every assignment of the free slots to the free names, ``(P, 5)``, and the index of each
+    of its four links in a flattened 5×5 distance table, ``(P, 4)``."""
+    perms = np.array(list(itertools.permutations(range(k, 5))))  # (P, 5-k)
+    table = np.tile(np.array(base), (len(perms), 1))
+    table[:, list(free_idx)] = perms
+    table.setflags(write=False)
+    links = table[:, :-1] * 5 + table[:, 1:]
+    links.setflags(write=False)
+    return table, links
 
 
 def _fixed_whitened(kind, n_flat, fixed_raw):
@@ -264,12 +281,12 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     good = np.array([e is None for e in errors])
     safe_E = np.where(good[:, None, None], Ew_final, np.eye(3)[[0, 1, 2, 0, 1]] + 1.0)
     safe_M = np.where(good[:, None, None], M_w / scale, np.eye(3))
-    v = values_by_solve(safe_M, safe_E) * scale[:, :, 0]
-    residual = whitened_residual(safe_M, safe_E, v / scale[:, :, 0])
+    v, residual = values_and_residual(safe_M, safe_E)
+    v = v * scale[:, :, 0]
     deg = sampler.triple_dets(kind.unit(Ew_final))
     if len(fixed_names) == 2:
         i0, i1 = (kind.names.index(nm) for nm in fixed_names)
-        both = np.array([(i0 in t) and (i1 in t) for t in TRIPLES])
+        both = _TRIPLES_WITH[i0] & _TRIPLES_WITH[i1]
         deg = np.where(waived[:, None] & both, np.inf, deg)
     worst_triple = deg.argmin(-1)
     deg = deg.min(-1)
@@ -349,8 +366,6 @@ def _free_synthesis(kind, M_w, n, fw, seeds, waived, errors, selection):
 
     Returns the chosen whitened unit elements ``(S, 5, 3)``, slots in fixed-first order.
     """
-    from . import objectives
-
     S = M_w.shape[0]
     k = fw.shape[1]
     scale = np.trace(M_w, axis1=-2, axis2=-1)[:, None, None]
@@ -358,7 +373,7 @@ def _free_synthesis(kind, M_w, n, fw, seeds, waived, errors, selection):
     free_mask = np.arange(5) >= k
     both = None
     if k == 2:
-        both = np.array([(0 in t) and (1 in t) for t in TRIPLES])
+        both = _TRIPLES_WITH[0] & _TRIPLES_WITH[1]
     rngs = [np.random.default_rng(int(sd)) for sd in seeds]
     chosen = np.full((S, 5, 3), np.nan)
     pending = np.array([errors[s] is None for s in range(S)])
