@@ -6,19 +6,24 @@ target given in the other form (a serial mechanism's compliance against a stiffn
 or a parallel mechanism's stiffness against a compliance target) ``ε = max |e/(1+e)|`` over the
 eigenvalues ``e`` of ``M P − I`` with ``P`` the achieved matrix in its own form.
 
-The difference ``M̂ − M`` (or ``M P − I``) is formed exactly with :class:`fractions.Fraction`
-from the floats, after an exact congruence by a float translation to the centre (any
-congruence leaves ε unchanged); only then is the result rounded and whitened in double.
+The difference ``M̂ − M`` (or ``M P − I``) is formed exactly from the floats — every float is
+an integer over a power of two, so the sums and products are Python-integer matrices over one
+common denominator (:class:`ExactMatrix`) — after an exact congruence by a float translation to
+the centre (any congruence leaves ε unchanged); only then is each entry rounded once and the
+result whitened in double.
 """
 from __future__ import annotations
 
+import math
 from fractions import Fraction
+from typing import NamedTuple
 
 import numpy as np
 
 from .frames import normalization
 
-__all__ = ["U", "gamma", "tolerance", "exact_error", "element_outer_exact"]
+__all__ = ["U", "gamma", "tolerance", "exact_error", "element_outer_exact", "ExactMatrix",
+           "exact_matrix", "weighted_sum_exact"]
 
 U = 2.0 ** -53  # unit roundoff of IEEE double
 
@@ -54,21 +59,86 @@ def tolerance(M, form, n=None):
     return np.maximum(1e-9, 100.0 * U * gamma(M, form, n))
 
 
-def element_outer_exact(kind_element, e):
-    """``e eᵀ`` as Fractions for a unit element given by the floats written in a file.
+class ExactMatrix(NamedTuple):
+    """A 3×3 rational matrix ``num / den`` with Python-integer entries (exact, no gcds)."""
+
+    num: list
+    den: int
+
+    def fractions(self):
+        return [[Fraction(x, self.den) for x in row] for row in self.num]
+
+    def to_float(self):
+        """Each entry correctly rounded to double (int / int true division rounds correctly)."""
+        return np.array([[x / self.den for x in row] for row in self.num])
+
+
+def dyadic(values):
+    """Floats as integers over one power of two: ``(ints, k)`` with ``values[i] = ints[i] / 2**k``."""
+    parts = [float(x).as_integer_ratio() for x in values]
+    k = max(q.bit_length() - 1 for _, q in parts)
+    return [p << (k - (q.bit_length() - 1)) for p, q in parts], k
+
+
+def exact_matrix(M):
+    """A float 3×3 matrix as an :class:`ExactMatrix`."""
+    ints, k = dyadic([x for row in np.asarray(M, float) for x in row])
+    return ExactMatrix([ints[0:3], ints[3:6], ints[6:9]], 1 << k)
+
+
+def _as_exact(A):
+    if isinstance(A, ExactMatrix):
+        return A
+    rows = [[Fraction(x) for x in row] for row in A]  # Fractions (or ints) from a caller
+    den = 1
+    for row in rows:
+        for x in row:
+            den = den * x.denominator // math.gcd(den, x.denominator)
+    return ExactMatrix([[x.numerator * (den // x.denominator) for x in row] for row in rows], den)
+
+
+def element_outer_integer(kind_element, e):
+    """``e eᵀ = W / d`` for a unit element given by the floats written in a file: ``(W, d)``
+    with ``W`` a 3×3 integer matrix and ``d`` a positive integer.
 
     A point is ``e = (x, y)``: its twist ``[y, −x, 1]`` is exact.  A line is
     ``e = (px, py, dx, dy)``: its unit wrench is ``w/|d|`` with ``w = [dx, dy, px dy − py dx]``
     formed exactly, so ``ŵŵᵀ = w wᵀ / (dᵀ d)`` is exact in rationals.
     """
-    q = [Fraction(float(x)) for x in e]
     if kind_element == "point":
-        w = [q[1], -q[0], Fraction(1)]
-        return [[a * b for b in w] for a in w]
-    px, py, dx, dy = q
-    w = [dx, dy, px * dy - py * dx]
-    nn = dx * dx + dy * dy
-    return [[a * b / nn for b in w] for a in w]
+        (x, y), k = dyadic(e)
+        w = [y, -x, 1 << k]
+        d = 1 << (2 * k)
+    else:
+        (px, py, dx, dy), k = dyadic(e)
+        w = [dx << k, dy << k, px * dy - py * dx]  # w = [dx, dy, px dy − py dx] · 2^(2k)
+        d = (dx * dx + dy * dy) << (2 * k)
+    return [[a * b for b in w] for a in w], d
+
+
+def element_outer_exact(kind_element, e):
+    """``e eᵀ`` as Fractions (see :func:`element_outer_integer`)."""
+    W, d = element_outer_integer(kind_element, e)
+    return [[Fraction(x, d) for x in row] for row in W]
+
+
+def weighted_sum_exact(kind_element, elements, values):
+    """``Σ v_i e_i e_iᵀ`` exactly, as an :class:`ExactMatrix` (Eq. 8 / Eq. 10)."""
+    terms = []
+    for e, v in zip(elements, values):
+        W, d = element_outer_integer(kind_element, e)
+        p, q = float(v).as_integer_ratio()
+        terms.append(([[p * x for x in row] for row in W], d * q))
+    den = 1
+    for _, d in terms:
+        den = den * d // math.gcd(den, d)
+    num = [[0] * 3 for _ in range(3)]
+    for W, d in terms:
+        f = den // d
+        for i in range(3):
+            for j in range(3):
+                num[i][j] += W[i][j] * f
+    return ExactMatrix(num, den)
 
 
 def _mat_mul(A, B):
@@ -79,34 +149,43 @@ def _transpose(A):
     return [list(r) for r in zip(*A)]
 
 
+def _congruence_exact(X, A: ExactMatrix, x_den: int) -> ExactMatrix:
+    """``(X/x) A (X/x)ᵀ`` for an integer matrix ``X``."""
+    return ExactMatrix(_mat_mul(_mat_mul(X, A.num), _transpose(X)), A.den * x_den * x_den)
+
+
 def exact_error(target, target_form, achieved_exact, achieved_form):
-    """ε of an exactly known achieved matrix (Fractions, 3×3 lists) against a float target.
+    """ε of an exactly known achieved matrix against a float target.
 
     Parameters
     ----------
     target : (3, 3) floats, in ``target_form`` ("compliance" or "stiffness")
-    achieved_exact : 3×3 nested lists of Fraction, in ``achieved_form``
+    achieved_exact : :class:`ExactMatrix` (or 3×3 nested lists of Fraction), in ``achieved_form``
     """
     M = np.asarray(target, float)
     n = normalization(M, target_form)
-    # Exact congruence by the float translation to the centre (twists: T; wrenches: T⁻ᵀ).
-    xc, yc = (Fraction(float(c)) for c in n.centre)
-    T = [[1, 0, -yc], [0, 1, xc], [0, 0, 1]]
-    Tinv_t = [[1, 0, 0], [0, 1, 0], [yc, -xc, 1]]  # (T⁻¹)ᵀ
+    # Exact congruence by the float translation to the centre (twists: T; wrenches: T⁻ᵀ),
+    # both as integer matrices over 2^k.
+    (xc, yc), k = dyadic(n.centre)
+    one = 1 << k
+    T = [[one, 0, -yc], [0, one, xc], [0, 0, one]]
+    Tinv_t = [[one, 0, 0], [0, one, 0], [yc, -xc, one]]  # (T⁻¹)ᵀ
     X_t = T if target_form == "compliance" else Tinv_t
     X_a = T if achieved_form == "compliance" else Tinv_t
-    Mq = [[Fraction(float(x)) for x in row] for row in M]
-    Mn = _mat_mul(_mat_mul(X_t, Mq), _transpose(X_t))
-    Pn = _mat_mul(_mat_mul(X_a, achieved_exact), _transpose(X_a))
-    Mn_f = np.array([[float(x) for x in row] for row in Mn])
-    L = np.linalg.cholesky(Mn_f)
+    Mn = _congruence_exact(X_t, exact_matrix(M), one)
+    Pn = _congruence_exact(X_a, _as_exact(achieved_exact), one)
+    L = np.linalg.cholesky(Mn.to_float())
     if target_form == achieved_form:
-        Delta = np.array([[float(Pn[i][j] - Mn[i][j]) for j in range(3)] for i in range(3)])
+        # Δ = Pn − Mn over the common denominator, each entry rounded once
+        den = Pn.den * Mn.den
+        Delta = ExactMatrix([[Pn.num[i][j] * Mn.den - Mn.num[i][j] * Pn.den for j in range(3)]
+                             for i in range(3)], den).to_float()
         Li = np.linalg.inv(L)
         W = Li @ Delta @ Li.T
         return float(np.max(np.abs(np.linalg.eigvalsh(0.5 * (W + W.T)))))
-    prod = _mat_mul(Mn, Pn)
-    E = np.array([[float(prod[i][j] - (1 if i == j else 0)) for j in range(3)] for i in range(3)])
+    prod = _mat_mul(Mn.num, Pn.num)
+    den = Mn.den * Pn.den
+    E = ExactMatrix([[prod[i][j] - (den if i == j else 0) for j in range(3)] for i in range(3)], den).to_float()
     S = np.linalg.solve(L, E @ L)  # L⁻¹ (M P − I) L = Lᵀ P L − I, symmetric
     e = np.linalg.eigvalsh(0.5 * (S + S.T))
     with np.errstate(divide="ignore"):

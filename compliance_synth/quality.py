@@ -112,7 +112,7 @@ def quality_report(kind, target, target_form, written, values, attachments=None,
     from .duality import KINDS
     from .frames import compliance_from_stiffness, normalization, stiffness_from_compliance
     from .realization import leverages
-    from .verify import achieved_exact, written_elements
+    from .verify import achieved_exact_matrix, written_elements
 
     kind_ = KINDS[kind]
     W = np.asarray(written, float)
@@ -140,7 +140,7 @@ def quality_report(kind, target, target_form, written, values, attachments=None,
         pts = np.asarray(attachments, float).reshape(-1, 2) if attachments is not None else None
     sens = sensitivities(kind, L, E_w, v, per_length)
     rounded = round_significant(v, digits)
-    eps_round = exact_error(target, target_form, achieved_exact(kind_, W, rounded), own)
+    eps_round = exact_error(target, target_form, achieved_exact_matrix(kind_, W, rounded), own)
     names = kind_.names
     report = {
         "enclosing_radius": float(enclosing_radius(pts)) if pts is not None else None,

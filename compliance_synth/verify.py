@@ -13,14 +13,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from .accuracy import element_outer_exact, exact_error, tolerance
+from .accuracy import exact_error, tolerance, weighted_sum_exact
 from .duality import KINDS
 from .frames import normalization
 from .realization import (PAIRINGS, degeneracy, leverages, pairing_values, values_by_solve)
 from .sampler import DEGENERACY_MIN
 from .screws import point_from_twist, twist_from_point, wrench_from_line
 
-__all__ = ["verify", "achieved_exact", "centre_region", "written_elements", "geometric_condition"]
+__all__ = ["verify", "achieved_exact", "achieved_exact_matrix", "centre_region", "written_elements",
+           "geometric_condition"]
 
 
 def achieved_exact(kind, written, values):
@@ -28,16 +29,12 @@ def achieved_exact(kind, written, values):
 
     ``written`` rows: ``(x, y)`` per joint, or ``(px, py, dx, dy)`` per spring.
     """
-    from fractions import Fraction
+    return achieved_exact_matrix(kind, written, values).fractions()
 
-    total = [[Fraction(0)] * 3 for _ in range(3)]
-    for e, v in zip(written, values):
-        outer = element_outer_exact(kind.element, e)
-        fv = Fraction(float(v))
-        for i in range(3):
-            for j in range(3):
-                total[i][j] += fv * outer[i][j]
-    return total
+
+def achieved_exact_matrix(kind, written, values):
+    """:func:`achieved_exact` as an :class:`accuracy.ExactMatrix` (integers over one denominator)."""
+    return weighted_sum_exact(kind.element, np.asarray(written, float), np.asarray(values, float))
 
 
 def _in_triangle(p, a, b, c):
@@ -125,7 +122,7 @@ def verify(mechanism: str, target, target_form: str, written, values=None, tol=N
     pairing = np.take_along_axis(pv, best[:, None], axis=-1)[:, 0] * scale
     given = values is not None
     v = np.asarray(values, float) if given else computed
-    exact = achieved_exact(kind, np.asarray(written, float), v)
+    exact = achieved_exact_matrix(kind, np.asarray(written, float), v)
     eps = exact_error(target, target_form, exact, own)
     tau = float(tolerance(target, target_form)) if tol is None else float(tol)
     deg, tri = degeneracy(kind.unit(E_w))
@@ -163,7 +160,7 @@ def verify(mechanism: str, target, target_form: str, written, values=None, tol=N
                               inequalities, holds, region, lev)
     from .realization import TRIPLES
 
-    achieved = np.array([[float(x) for x in row] for row in exact])
+    achieved = exact.to_float()
     if target_form != own:
         from .frames import compliance_from_stiffness, stiffness_from_compliance
 
