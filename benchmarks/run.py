@@ -69,6 +69,8 @@ CSYNTH = Path(sys.executable).parent / "csynth"
 TARGET_BATCH_NOSVG = 10.0  # s for 1,000 specs without SVG
 TARGET_BATCH_SVG = 60.0  # s for 1,000 specs with SVG
 TARGET_STACK = 20_000.0  # specs/s through the stacked API
+TARGET_SINGLE_MS = 1.0  # issues 2, 3: median in-process time per spec
+TARGET_RATIO = 50.0  # issue 8: peer median / csynth median
 TARGET_DRAW = 0.5  # s: cost of the diagram in `csynth serial` (svg minus no-svg)
 STACK_REPEATS = 3
 
@@ -178,7 +180,7 @@ def bench_population(per_class):
                             "median_ms": 1e3 * statistics.median(s["t"]),
                             "p95_ms": 1e3 * percentile(s["t"], 95),
                             "worst_ratio": max(s["ratio"]) if s["ratio"] else float("nan"),
-                            "degenerate": s["deg"]}
+                            "degenerate": s["deg"], "times": s["t"]}
             row["peer"]["median_nfev"] = statistics.median(stats["peer"]["nfev"])
             row["speed_ratio"] = row["peer"]["median_ms"] / row["csynth"]["median_ms"]
             rows.append(row)
@@ -403,14 +405,25 @@ def render(info, rows, failures, cli, batch, cand, stack, per_class, total_s):
         n = sum(r["n"] for r in rows if r["kind"] == kind)
         L.append(f"| csynth {kind}: envelope specs realized (DESIGN.md) | 100 % | {ok}/{n} = "
                  f"{100 * ok / n:.1f} % | {mark(ok == n)} |")
+    for kind in KINDS:
+        ct = [t for r in rows if r["kind"] == kind for t in r["csynth"]["times"]]
+        pt = [t for r in rows if r["kind"] == kind for t in r["peer"]["times"]]
+        cm, pm = 1e3 * statistics.median(ct), 1e3 * statistics.median(pt)
+        worst = max(r["csynth"]["median_ms"] for r in rows if r["kind"] == kind)
+        L.append(f"| csynth {kind}: median in-process time per spec (all classes pooled; slowest "
+                 f"class median) | < {TARGET_SINGLE_MS:g} ms | {cm:.2f} ms ({worst:.2f} ms) | "
+                 f"{mark(cm < TARGET_SINGLE_MS)} |")
+        L.append(f"| {kind}: peer median / csynth median (pooled) | ≥ {TARGET_RATIO:.0f}× | "
+                 f"{pm:.1f} ms / {cm:.2f} ms = {pm / cm:.1f}× | {mark(pm / cm >= TARGET_RATIO)} |")
     b = batch["no-svg"]
     L.append(f"| `csynth batch` 1,000 specs, `--no-svg` | < {TARGET_BATCH_NOSVG:.0f} s | "
              f"{b['per_1000']:.2f} s ({b['n']} specs, {b['realized']} realized) | "
              f"{mark(b['per_1000'] < TARGET_BATCH_NOSVG)} |")
     b = batch["svg"]
+    how = (f"{b['n']} specs, {b['realized']} realized" if b["n"] == 1000 else
+           f"extrapolated from {b['n']} specs in {b['seconds']:.1f} s")
     L.append(f"| `csynth batch` 1,000 specs, with SVG | < {TARGET_BATCH_SVG:.0f} s | "
-             f"{b['per_1000']:.1f} s (extrapolated from {b['n']} specs in {b['seconds']:.1f} s) | "
-             f"{mark(b['per_1000'] < TARGET_BATCH_SVG)} |")
+             f"{b['per_1000']:.1f} s ({how}) | {mark(b['per_1000'] < TARGET_BATCH_SVG)} |")
     for s in stack:
         L.append(f"| stacked `synthesize_{s['kind']}`, N = {s['n']:,} | ≥ {TARGET_STACK:,.0f} specs/s | "
                  f"{s['per_second']:,.0f} specs/s | {mark(s['per_second'] >= TARGET_STACK)} |")
@@ -537,7 +550,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--per-class", type=int, default=100)
     ap.add_argument("--batch", type=int, default=1000)
-    ap.add_argument("--batch-svg", type=int, default=200)
+    ap.add_argument("--batch-svg", type=int, default=1000)
     ap.add_argument("--stack", type=int, default=20_000)
     ap.add_argument("--out", type=Path, default=ROOT / "BENCHMARKS.md")
     ap.add_argument("--json", type=Path, default=None, help="also dump the raw numbers as JSON")

@@ -148,11 +148,14 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
     from .pipeline import OutputError, write_atomically
 
     try:
+        import numpy as np
+
         from compliance_synth.diagram import render_svg
         from schemas.mechanism import load_mechanism
 
-        mechanism = load_mechanism(mech)
-        svg = render_svg(mechanism.model_dump(exclude_none=True))
+        with np.errstate(all="ignore"):  # points at infinity are handled explicitly
+            mechanism = load_mechanism(mech)
+            svg = render_svg(mechanism.model_dump(exclude_none=True))
     except CsynthError as exc:
         _fail(str(exc), exc.exit_code)
     name = mech.name

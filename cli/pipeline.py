@@ -31,11 +31,16 @@ class Outcome:
 def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool = True,
                     designs: int = 1, round_digits: int = 3) -> Outcome:
     """Run one spec; CsynthError subclasses become an Outcome with the message and exit code."""
+    import numpy as np
+
     from compliance_synth.errors import CsynthError
 
     source = str(path)
     try:
-        return _synthesize(source, kind, seed, svg, designs, round_digits)
+        # Overflow or 0/0 in intermediate quantities (e.g. a construction point at infinity) is
+        # judged by explicit checks; numpy's RuntimeWarnings would only be noise on stderr.
+        with np.errstate(all="ignore"):
+            return _synthesize(source, kind, seed, svg, designs, round_digits)
     except CsynthError as exc:
         lines = str(exc)
         if not lines.startswith(source + ":"):

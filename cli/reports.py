@@ -10,25 +10,12 @@ def verify_file(path, tol, as_json, round_digits=3) -> int:
     import numpy as np
 
     from compliance_synth.errors import CsynthError
-    from compliance_synth.verify import verify
-    from schemas.mechanism import load_mechanism, written_geometry
 
     try:
-        mech = load_mechanism(path)
-        if tol is not None and not (tol >= 0):
-            raise CsynthError("--tol must be a non-negative number")
-        report = verify(mech.mechanism, mech.target.matrix, mech.target.form,
-                        written_geometry(mech), mech.values, tol=tol)
-        values = np.array([c["value"] for c in report["components"]])
-        if np.all(values > 0):
-            from compliance_synth.quality import quality_report
-
-            att = ([s.attachments for s in mech.springs] if mech.mechanism == "parallel"
-                   and all(s.attachments for s in mech.springs) else None)
-            report["quality"] = quality_report(mech.mechanism, mech.target.matrix, mech.target.form,
-                                               written_geometry(mech), values, att, round_digits)
-        else:
-            report["quality"] = None
+        # Floating-point exceptions in intermediate quantities are judged by explicit checks;
+        # numpy's RuntimeWarnings would only be noise on stderr.
+        with np.errstate(all="ignore"):
+            mech, report = _verify_report(path, tol, round_digits)
     except CsynthError as exc:
         for line in str(exc).splitlines():
             typer.echo(line if line.startswith(str(path)) else f"{path}: {line}", err=True)
@@ -44,6 +31,32 @@ def verify_file(path, tol, as_json, round_digits=3) -> int:
     else:
         _print(report, mech)
     return 0 if report["realized"] else 1
+
+
+def _verify_report(path, tol, round_digits):
+    """The loaded mechanism and the engine's report with its quality block."""
+    import numpy as np
+
+    from compliance_synth.errors import CsynthError
+    from compliance_synth.verify import verify
+    from schemas.mechanism import load_mechanism, written_geometry
+
+    mech = load_mechanism(path)
+    if tol is not None and not (tol >= 0):
+        raise CsynthError("--tol must be a non-negative number")
+    report = verify(mech.mechanism, mech.target.matrix, mech.target.form,
+                    written_geometry(mech), mech.values, tol=tol)
+    values = np.array([c["value"] for c in report["components"]])
+    if np.all(values > 0):
+        from compliance_synth.quality import quality_report
+
+        att = ([s.attachments for s in mech.springs] if mech.mechanism == "parallel"
+               and all(s.attachments for s in mech.springs) else None)
+        report["quality"] = quality_report(mech.mechanism, mech.target.matrix, mech.target.form,
+                                           written_geometry(mech), values, att, round_digits)
+    else:
+        report["quality"] = None
+    return mech, report
 
 
 def _nan_safe(x):

@@ -319,3 +319,27 @@ def test_ill_conditioned_compliance_is_not_refused_as_indefinite(tmp_path, kind)
     assert 0.9e8 < float(n.kappa) < 1.1e8 < frames.KAPPA_LIMIT
     outcome, problem = judge(tmp_path, kind, {"compliance": C_KAPPA_1E8}, "kappa-1e8")
     assert problem is None, problem
+
+
+@pytest.mark.timeout(60)
+@pytest.mark.parametrize("command", ["parallel", "serial"])
+def test_successful_runs_print_nothing_on_stderr(tmp_path, command):
+    """A realized extreme spec (c_φ = 3e-262: construction points overflow to infinity on the
+    way) is a success: the one-line report on stdout, nothing on stderr (no numpy warnings)."""
+    import subprocess
+    import sys
+
+    spec = tmp_path / "tiny.yaml"
+    spec.write_text(dump_yaml({"compliance": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0],
+                                              [0.0, 0.0, 3.1481817113766174e-262]]}))
+    csynth = [sys.executable, "-c", "from cli.main import main; main()"]
+    root = Path(__file__).resolve().parent.parent
+    r = subprocess.run([*csynth, command, str(spec), "-o", str(tmp_path / "m.mechanism.yaml"),
+                        "--svg", str(tmp_path / "m.svg")], capture_output=True, text=True, cwd=root)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr == ""
+    for args in (["verify", str(tmp_path / "m.mechanism.yaml")],
+                 ["draw", str(tmp_path / "m.mechanism.yaml"), "-o", str(tmp_path / "again.svg")]):
+        r = subprocess.run([*csynth, *args], capture_output=True, text=True, cwd=root)
+        assert r.returncode == 0, r.stderr
+        assert r.stderr == "", args
