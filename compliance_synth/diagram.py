@@ -18,7 +18,22 @@ regions of Proposition 3 (serial) / Proposition 4 (parallel) that the constructi
   the diagram shades the triangle and names those sides.
 
 A region whose condition the file's own construction point/line violates is labelled
-"NOT satisfied".  ``diagram_limits(mechanism)`` gives the data limits the diagram uses.
+"NOT satisfied".  ``diagram_limits(mechanism)`` gives the data limits of the main panel.
+
+Two kinds of mechanism get a second panel below the main one (same figure, same width, drawn by
+the same functions; ``diagram_panels(mechanism)`` names the panels), and only these:
+
+* multi-scale -- the main panel's content spans at least 8 times the core near the centre (the
+  centre and the components and construction points inside the largest gap, by a ratio over 2,
+  of their distances from it), so the core would be at most 1/8 of the plot: a zoom around the
+  centre, to scale in the file's units, shown by a dashed box in the main panel.  The labels of
+  the components, construction points and centre inside that box move to the zoom.
+* anisotropic -- the target's intrinsic condition number κ >= 100: the physical picture is the
+  whitened one squeezed by sqrt(κ) >= 10, axes drawn within a few degrees of each other.  The
+  same construction in the whitened frame (``frames.normalization``: points by the twist map A,
+  lines by A^-T; centre at the origin, ℓ = 1), titled as an affine view not to scale, components
+  named without values; if it is multi-scale itself, it shows the core, with an arrow at the
+  edge naming each component off it and its distance in ℓ.
 
 Matplotlib is imported inside the drawing functions only: importing this module costs numpy.
 Only the parts needed are imported (Figure, the SVG backend, lines, patches; no pyplot, no
@@ -30,6 +45,7 @@ All line/point algebra goes through :mod:`compliance_synth.screws` (points are t
 """
 from __future__ import annotations
 
+import copy
 import gc
 import io
 import math
@@ -37,8 +53,9 @@ import math
 import numpy as np
 
 from compliance_synth import screws
+from compliance_synth.frames import normalization
 
-__all__ = ["render_svg", "diagram_limits"]
+__all__ = ["render_svg", "diagram_limits", "diagram_panels"]
 
 # Margin added on each side of the bounding box of everything drawn (fraction of its size).
 _MARGIN = 0.12
@@ -50,6 +67,17 @@ _ASPECT_MIN, _ASPECT_MAX = 0.55, 1.45
 # A twist whose third component is below this (relative to its norm) is a point at infinity.
 _INF_TOL = 1e-12
 _AXES_WIDTH_IN = 6.6
+# Second panels (see _panels).  Whitened frame: from κ = 100 on, the whitened unit disc is drawn
+# as an ellipse of axis ratio sqrt(κ) >= 10, so lines 45° apart in the whitened frame (where the
+# sampler spreads them) are drawn within 6° of each other and points along the weak direction
+# within a tenth of the spread: axes and joints overlap and their labels pile up.
+_KAPPA_PANEL = 100.0
+# Zoom: the content of the main panel spans at least this many times the core near the centre
+# (see _focus_points); the core then covers at most 1/8 of the plot, a few dozen points, less
+# than one label.
+_ZOOM_FACTOR = 8.0
+# The core ends at a gap in the distances from the centre of at least this ratio.
+_GAP_RATIO = 2.0
 
 _SERIAL_ROLES = ("J1", "J2", "J3", "J4", "J5")
 _PARALLEL_ROLES = ("S1", "S2", "S3", "S4", "S5")
@@ -63,6 +91,7 @@ _SPRING_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#8c564b")
 _REGION_COLOURS = ("#3b82f6", "#f59e0b")
 _POINT_COLOUR = "#b03a00"
 _CENTRE_COLOUR = "#d00000"
+_ZOOM_COLOUR = "#333333"
 
 
 # --------------------------------------------------------------------------------------------
@@ -264,7 +293,9 @@ def _spread(points):
 # --------------------------------------------------------------------------------------------
 # Limits
 # --------------------------------------------------------------------------------------------
-def _limits(m: _Mech):
+def _content_points(m: _Mech):
+    """What the limits of a whole-mechanism panel contain: every component point, and the
+    construction points and centre within ``_FAR_FACTOR`` spreads of the components."""
     comps = m.component_points()
     extra = list(m.points.values()) + ([m.centre] if m.centre is not None else [])
     if comps:
@@ -279,12 +310,18 @@ def _limits(m: _Mech):
     allpts = comps + keep
     if not allpts:
         allpts = [np.zeros(2)]
+    return allpts
+
+
+def _framed(allpts, ell):
+    """Limits around ``allpts``: a margin on each side and the height/width ratio kept within
+    ``[_ASPECT_MIN, _ASPECT_MAX]`` (the shorter side grows)."""
     arr = np.asarray(allpts, dtype=float)
     lo, hi = arr.min(axis=0), arr.max(axis=0)
     size = hi - lo
     big = float(size.max())
     if big <= 0:
-        big = m.ell if m.ell is not None else 1.0
+        big = ell if ell is not None else 1.0
         big = big if big > 0 else 1.0
     size = np.maximum(size, 0.25 * big)
     mid = 0.5 * (lo + hi)
@@ -298,14 +335,163 @@ def _limits(m: _Mech):
             float(mid[1] - size[1] / 2), float(mid[1] + size[1] / 2))
 
 
+def _limits(m: _Mech):
+    return _framed(_content_points(m), m.ell)
+
+
 def diagram_limits(mechanism: dict) -> tuple[float, float, float, float]:
-    """Data limits ``(xmin, xmax, ymin, ymax)`` of the diagram of ``mechanism``.
+    """Data limits ``(xmin, xmax, ymin, ymax)`` of the diagram of ``mechanism`` (its main panel).
 
     They contain every joint (serial) or spring point and attachment point (parallel), every
     finite construction point and the centre, with a margin of 12 % on each side; construction
     points or a centre more than 20 times the components' spread away are left out.
     """
     return _limits(_Mech(mechanism))
+
+
+# --------------------------------------------------------------------------------------------
+# Second panels: zoom on the core, whitened frame
+# --------------------------------------------------------------------------------------------
+def _focus_points(m: _Mech):
+    """The core near the centre: the centre and the components and construction points inside
+    the largest gap of their distances from it.
+
+    Each component counts at its farthest point (joint; spring point and attachment points),
+    each construction point at itself.  With the items sorted by distance ``d``, the core is
+    the inner part of the split where ``d[k+1] / d[k]`` is largest and at least ``_GAP_RATIO``,
+    among the splits that keep at least two components inside and leave something outside.
+    Returns the points of the core, or [] when there is no such gap (one scale)."""
+    c = m.centre
+    if c is None:
+        return []
+    items = []  # (distance, is a component, points)
+    for comp in m.components:
+        pts = [comp["pos"]] if m.kind == "serial" else [comp["point"], *comp["ends"]]
+        items.append((max(math.hypot(*(p - c)) for p in pts), True, pts))
+    for _, p in sorted(m.points.items()):
+        items.append((math.hypot(*(p - c)), False, [p]))
+    items.sort(key=lambda r: (r[0], not r[1]))
+    best, split, inner = _GAP_RATIO, None, 0
+    for k in range(len(items) - 1):
+        inner += items[k][1]
+        if inner < 2 or not items[k][0] > 0:
+            continue
+        ratio = items[k + 1][0] / items[k][0]
+        if ratio > best:
+            best, split = ratio, k + 1
+    if split is None:
+        return []
+    return [c] + [p for it in items[:split] for p in it[2]]
+
+
+def _clustered(content, focus):
+    """The multi-scale trigger: the plotted content spans at least ``_ZOOM_FACTOR`` times the
+    extent of the core and its construction points (larger side of each bounding box)."""
+    f = _spread(focus)
+    return len(focus) >= 2 and f > 0 and _spread(content) >= _ZOOM_FACTOR * f
+
+
+def _whitening(m: _Mech):
+    """``(κ, A, A^-T)`` of the target (``compliance_synth.frames.normalization``), or None when
+    the file has no usable target (missing, not positive definite)."""
+    if m.compliance is not None:
+        matrix, form = m.compliance, "compliance"
+    elif m.stiffness is not None:
+        matrix, form = m.stiffness, "stiffness"
+    else:
+        return None
+    with np.errstate(all="ignore"):
+        n = normalization(matrix, form)
+        kappa = float(n.kappa)
+        a, w = np.asarray(n.twist_map, dtype=float), np.asarray(n.wrench_map, dtype=float)
+    if not (math.isfinite(kappa) and kappa >= 1.0 and float(n.lambda_min) > 0 and float(n.c_phi) > 0
+            and np.all(np.isfinite(a)) and np.all(np.isfinite(w))):
+        return None
+    return kappa, a, w
+
+
+def _whitened(m: _Mech, a, w):
+    """``m`` in the whitened frame: points (joints, attachment and construction points, the
+    centre) mapped by the twist map ``a``, lines (spring axes, construction lines) by the
+    wrench map ``w = a^-T``.  Incidences and the sides of lines are kept, so the admissible
+    regions and their checks are those of the physical mechanism."""
+    def pt(p):
+        return screws.point_from_twist(a @ screws.twist_from_point(p))
+
+    def line(wr):
+        return screws.unit_wrench(w @ wr)
+
+    mw = copy.copy(m)
+    mw.length_unit = "ℓ"
+    mw.ell = 1.0
+    mw.centre = pt(m.centre) if m.centre is not None else None
+    comps = []
+    for c in m.components:
+        d = dict(c)
+        if m.kind == "serial":
+            d["pos"] = pt(c["pos"])
+        else:
+            d["wrench"] = line(c["wrench"])
+            d["dir"] = screws.line_from_wrench(d["wrench"])[1]
+            d["point"] = pt(c["point"])
+            d["ends"] = (pt(c["ends"][0]), pt(c["ends"][1]))
+            if c["attachments"] is not None:
+                d["attachments"] = d["ends"]
+        comps.append(d)
+    mw.components = comps
+    mw.by_name = {c["name"]: c for c in comps}
+    mw.lines = {k: line(v) for k, v in m.lines.items()}
+    mw.points = {k: pt(v) for k, v in m.points.items()}
+    return mw
+
+
+def _squarer(lim):
+    """``lim`` widened, if it is taller than wide, to a square: a second panel goes below the
+    main one at its width, and should not make the figure much taller than needed."""
+    xmin, xmax, ymin, ymax = lim
+    w, h = xmax - xmin, ymax - ymin
+    if h <= w:
+        return lim
+    mid = 0.5 * (xmin + xmax)
+    return (mid - h / 2, mid + h / 2, ymin, ymax)
+
+
+def _panels(m: _Mech):
+    """The second panels the mechanism needs, in drawing order (below the main panel).
+
+    * ``zoom`` -- multi-scale: :func:`_clustered` on the physical drawing (the main panel's
+      content vs. the core near the centre, :func:`_focus_points`).
+      The zoom shows that core to scale; its labels move there.
+    * ``whitened`` -- anisotropy: κ of the target >= ``_KAPPA_PANEL``.  The same construction
+      in the whitened frame; when the whitened drawing is itself multi-scale (fixed components
+      far away in ℓ) it shows the core, with an arrow at the edge for each component off it.
+
+    Each is a dict: kind, mech, lim (and focused, kappa / magnification).
+    """
+    out = []
+    focus = _focus_points(m)
+    if _clustered(_content_points(m), focus):
+        lim = _squarer(_framed(focus, m.ell))
+        main = _limits(m)
+        mag = max(main[1] - main[0], main[3] - main[2]) / max(lim[1] - lim[0], lim[3] - lim[2])
+        out.append({"kind": "zoom", "mech": m, "lim": lim, "focused": True, "magnification": mag})
+    wh = _whitening(m)
+    if wh is not None and wh[0] >= _KAPPA_PANEL:
+        mw = _whitened(m, wh[1], wh[2])
+        focus_w = _focus_points(mw)
+        focused = _clustered(_content_points(mw), focus_w)
+        lim = _squarer(_framed(focus_w, 1.0) if focused else _limits(mw))
+        out.append({"kind": "whitened", "mech": mw, "lim": lim, "focused": focused, "kappa": wh[0]})
+    return out
+
+
+def diagram_panels(mechanism: dict) -> tuple[str, ...]:
+    """Names of the panels of the diagram of ``mechanism``: ``"main"``, then ``"zoom"`` when the
+    drawing is multi-scale (its content spans >= 8 times the core near the centre: the centre and
+    the components and construction points inside the largest gap, by a ratio >= 2, of their
+    distances from it) and ``"whitened"`` when the target's intrinsic condition number κ is
+    >= 100."""
+    return ("main",) + tuple(p["kind"] for p in _panels(_Mech(mechanism)))
 
 
 # --------------------------------------------------------------------------------------------
@@ -634,8 +820,13 @@ class _Placer:
         if segs:
             p = np.array([s[0] for s in segs], dtype=float)
             q = np.array([s[1] for s in segs], dtype=float)
-            hit = self._segs_hit_boxes(p, q, x0, y0, x1, y1)
-            terms.append(np.where(hit, (0.35 * area)[:, None], 0.0))
+            # only segments that reach the box around all candidates can hit one; the others
+            # would add zero columns (x + 0.0 == x: the sums are unchanged)
+            near = ~((np.maximum(p[:, 0], q[:, 0]) < x0.min() - 1.0) | (np.minimum(p[:, 0], q[:, 0]) > x1.max() + 1.0)
+                     | (np.maximum(p[:, 1], q[:, 1]) < y0.min() - 1.0) | (np.minimum(p[:, 1], q[:, 1]) > y1.max() + 1.0))
+            if near.any():
+                hit = self._segs_hit_boxes(p[near], q[near], x0, y0, x1, y1)
+                terms.append(np.where(hit, (0.35 * area)[:, None], 0.0))
         # cumulative sum: the same left-to-right additions as a scalar loop over the obstacles
         return np.cumsum(np.hstack(terms), axis=1)[:, -1]
 
@@ -688,36 +879,157 @@ def _figure(mechanism: dict):
     return _build(mechanism)[0]
 
 
+def _inside(p, lim):
+    return lim[0] <= p[0] <= lim[1] and lim[2] <= p[1] <= lim[3]
+
+
+def _setup_axes(ax, lim, title, xlabel, ylabel, title_size=None):
+    xmin, xmax, ymin, ymax = lim
+    ax.set_xlim(xmin, xmax)
+    ax.set_ylim(ymin, ymax)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if title_size is None:
+        ax.set_title(title)
+    else:
+        ax.set_title(title, fontsize=title_size)
+    ax.grid(True, color="#e6e6e6", linewidth=0.6, zorder=0)
+    ax.set_axisbelow(True)
+
+
+class _Panel:
+    """One axes of the diagram and what its drawing functions share.
+
+    ``values``: component labels with values and "(fixed)" (else names only, as in the
+    whitened frame, where a spring's value belongs to a rescaled wrench); ``hide``: a box whose
+    components, points and centre are labelled in the zoom panel instead; ``zoom_box``: the
+    rectangle to draw for the zoom panel; ``offpanel``: an arrow at the edge, with the name and
+    distance, for each component off the panel.
+    """
+
+    def __init__(self, ax, m, lim, placer, mpl, values=True, hide=None, zoom_box=None, offpanel=False):
+        self.ax, self.m, self.lim, self.placer, self.mpl = ax, m, lim, placer, mpl
+        self.span = max(lim[1] - lim[0], lim[3] - lim[2])
+        self.values, self.hide, self.zoom_box, self.offpanel = values, hide, zoom_box, offpanel
+        self.handles = []
+        self.pending = []  # (priority, text, anchors, fontsize, colour, ignore_tags, weight)
+        self.off = []  # components off the panel: (name, point, colour)
+
+    def hidden(self, pts):
+        return self.hide is not None and all(_inside(p, self.hide) for p in pts)
+
+    def label_component(self, c, text, anchors, colour, pts, along=None):
+        """Queue the label of component ``c`` at the anchors inside the panel; failing those, at
+        points of the segment ``along`` inside it (a spring crossing the panel); failing those
+        too, at an arrow at the edge (``offpanel``)."""
+        if self.hidden(pts):
+            return
+        if not self.values:
+            text = c["name"]
+        inside = [a for a in anchors if _inside(a, self.lim)]
+        if not inside and along is not None:
+            a, b = along
+            seen = [a + f * (b - a) for f in np.linspace(0.02, 0.98, 25)]
+            seen = [q for q in seen if _inside(q, self.lim)]
+            middle = 0.5 * (len(seen) - 1)  # the middle of the visible part first
+            inside = [seen[i] for i in sorted(range(len(seen)), key=lambda i: (abs(i - middle), i))][:6]
+        if inside:
+            self.pending.append((0, text, inside, 9.5, colour, (), "bold"))
+        elif self.offpanel:
+            self.off.append((c["name"], np.asarray(anchors[0], dtype=float), colour))
+
+    def draw_offpanel_arrows(self):
+        """One arrow at the edge per direction (components within 0.2 rad of each other, as
+        seen from the panel's middle, share it), each component labelled with its distance
+        from the centre."""
+        if not self.off:
+            return
+        xmin, xmax, ymin, ymax = self.lim
+        c0 = np.array([0.5 * (xmin + xmax), 0.5 * (ymin + ymax)])
+        items = sorted(((math.atan2(p[1] - c0[1], p[0] - c0[0]), name, p, colour)
+                        for name, p, colour in self.off if np.linalg.norm(p - c0) > 0), key=lambda r: r[0])
+        groups = []
+        for it in items:
+            if groups and it[0] - groups[-1][-1][0] < 0.2:
+                groups[-1].append(it)
+            else:
+                groups.append([it])
+        if len(groups) > 1 and groups[0][0][0] + 2 * math.pi - groups[-1][-1][0] < 0.2:
+            groups[0] = groups.pop() + groups[0]
+        ref = self.m.centre if self.m.centre is not None else c0
+        for group in groups:
+            u = np.sum([[math.cos(g[0]), math.sin(g[0])] for g in group], axis=0)
+            u = u / np.linalg.norm(u)
+            reach = [0.46 * (xmax - xmin) / abs(u[0]) if u[0] != 0 else math.inf,
+                     0.46 * (ymax - ymin) / abs(u[1]) if u[1] != 0 else math.inf]
+            tip = c0 + min(reach) * u
+            tail = tip - 0.07 * self.span * u
+            colour = group[0][3] if len(group) == 1 else _ZOOM_COLOUR
+            self.ax.annotate("", xy=(tip[0], tip[1]), xytext=(tail[0], tail[1]), zorder=9,
+                             arrowprops={"arrowstyle": "-|>", "color": colour, "linewidth": 1.4,
+                                         "shrinkA": 0, "shrinkB": 0, "mutation_scale": 12})
+            self.placer.add_segment(tail, tip)
+            self.placer.add_marker(tip, 4.0)
+            for _, name, p, col in group:
+                dist = float(np.linalg.norm(p - ref))
+                self.pending.append((0, f"{name}: {_fmt(dist)} ℓ away", [tail, 0.5 * (tail + tip)], 9.5, col,
+                                     (), "bold"))
+
+
 def _build(mechanism: dict):
     """The Figure (72 dpi: display units are points, as in the SVG) and the SVG renderer that
-    measured its labels (for the tight bounding box)."""
+    measured its labels (for the tight bounding box).
+
+    The main panel is the mechanism as built; the second panels of :func:`_panels` go below it,
+    at the same width, each drawn by the same :func:`_draw_panel`.  The legend (right of the
+    main panel) serves them all.
+    """
     from matplotlib.backends.backend_svg import FigureCanvasSVG, RendererSVG
     from matplotlib.figure import Figure
     from matplotlib.font_manager import FontProperties
     from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch, Polygon
+    from matplotlib.patches import Patch, Polygon, Rectangle
+    from matplotlib.ticker import MaxNLocator
 
+    mpl = {"Line2D": Line2D, "Patch": Patch, "Polygon": Polygon, "Rectangle": Rectangle}
     m = _Mech(mechanism)
     lim = _limits(m)
+    extra = _panels(m)
     xmin, xmax, ymin, ymax = lim
-    span = max(xmax - xmin, ymax - ymin)
     ratio = (ymax - ymin) / (xmax - xmin)
 
     aw, ah = _AXES_WIDTH_IN, _AXES_WIDTH_IN * ratio
     left, right, bottom, top = 0.75, 3.4, 0.6, 0.55
-    fw, fh = aw + left + right, ah + bottom + top
+    gap = 0.85  # above a second panel: its two-line title
+    heights = [aw * (p["lim"][3] - p["lim"][2]) / (p["lim"][1] - p["lim"][0]) for p in extra]
+    below = sum(gap + h + bottom for h in heights)
+    fw, fh = aw + left + right, ah + bottom + top + below
     fig = Figure(figsize=(fw, fh), dpi=72)
     FigureCanvasSVG(fig)
-    ax = fig.add_axes((left / fw, bottom / fh, aw / fw, ah / fh))
-    ax.set_xlim(xmin, xmax)
-    ax.set_ylim(ymin, ymax)
-    ax.set_aspect("equal", adjustable="box")
+    ax = fig.add_axes((left / fw, (bottom + below) / fh, aw / fw, ah / fh))
     unit = f" [{m.length_unit}]" if m.length_unit else ""
-    ax.set_xlabel(f"x{unit}")
-    ax.set_ylabel(f"y{unit}")
-    ax.set_title("Serial mechanism (5 joints)" if m.kind == "serial" else "Parallel mechanism (5 springs)")
-    ax.grid(True, color="#e6e6e6", linewidth=0.6, zorder=0)
-    ax.set_axisbelow(True)
+    _setup_axes(ax, lim, "Serial mechanism (5 joints)" if m.kind == "serial" else "Parallel mechanism (5 springs)",
+                f"x{unit}", f"y{unit}")
+    centre_name = "compliance centre Cc" if m.kind == "serial" else "stiffness centre Ck"
+    axes2 = []
+    y_top = below
+    for p, h in zip(extra, heights):
+        y_top -= gap
+        ax2 = fig.add_axes((left / fw, (y_top - h) / fh, aw / fw, h / fh))
+        y_top -= h + bottom
+        if p["kind"] == "zoom":
+            title = (f"zoom ×{p['magnification']:.3g} around the {centre_name}\n"
+                     "to scale, physical units (dashed box in the panel above)")
+            _setup_axes(ax2, p["lim"], title, f"x{unit}", f"y{unit}", title_size=10.5)
+        else:
+            title = ("whitened frame (affine view: centre at origin, ℓ = 1; not to scale)\n"
+                     f"κ = {p['kappa']:.3g}: read the construction here, build from the physical drawing")
+            _setup_axes(ax2, p["lim"], title, "whitened x [ℓ]", "whitened y [ℓ]", title_size=10.5)
+        # fewer ticks than the main panel: they cost a third of a second panel's drawing
+        ax2.xaxis.set_major_locator(MaxNLocator(nbins=5))
+        ax2.yaxis.set_major_locator(MaxNLocator(nbins=5))
+        axes2.append(ax2)
 
     # Text is measured as the SVG backend measures it when it draws (unhinted, 72 dpi); this
     # renderer writes its header to a scratch buffer and draws nothing.
@@ -730,9 +1042,42 @@ def _build(mechanism: dict):
         fp.set_weight(weight)
         return fp
 
-    placer = _Placer(ax, renderer, fontprops_for)
-    handles = []
-    pending = []  # (priority, text, anchors, fontsize, colour, ignore_tags, weight)
+    zoom = next((p for p in extra if p["kind"] == "zoom"), None)
+    main = _Panel(ax, m, lim, _Placer(ax, renderer, fontprops_for), mpl,
+                  hide=zoom["lim"] if zoom else None, zoom_box=zoom["lim"] if zoom else None)
+    _draw_panel(main)
+    for p, ax2 in zip(extra, axes2):
+        _draw_panel(_Panel(ax2, p["mech"], p["lim"], _Placer(ax2, renderer, fontprops_for), mpl,
+                           values=p["kind"] == "zoom", offpanel=p["kind"] == "whitened" and p["focused"]))
+    handles = main.handles
+
+    # ---- legend (outside the axes, right) ----
+    title = []
+    if m.kind == "serial" and any(c["value"] is not None for c in m.components):
+        u = f" [rad/({m.force_unit}·{m.length_unit})]" if m.force_unit and m.length_unit else ""
+        title.append(f"c: joint compliance{u}")
+    if m.kind == "parallel" and any(c["value"] is not None for c in m.components):
+        u = f" [{m.force_unit}/{m.length_unit}]" if m.force_unit and m.length_unit else ""
+        title.append(f"k: spring stiffness{u}")
+    if m.has_construction and m.ratio is not None:
+        title.append(f"construction ratio γ′ = {_fmt(m.ratio)}")
+    non_identity = [f"{r}→{n}" for r, n in m.roles.items() if r != n]
+    if m.has_construction and non_identity:
+        title.append("roles: " + ", ".join(non_identity))
+    leg = ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+                    fontsize=8, title="\n".join(title) if title else None, title_fontsize=8,
+                    frameon=True, alignment="left")
+    leg.set_zorder(20)
+    return fig, renderer
+
+
+def _draw_panel(pn: _Panel):
+    """Draw the mechanism ``pn.m`` in the axes ``pn.ax`` within ``pn.lim``: admissible regions,
+    construction lines, components, construction points, the centre, then the labels."""
+    ax, m, lim, placer = pn.ax, pn.m, pn.lim, pn.placer
+    Line2D, Patch, Polygon = pn.mpl["Line2D"], pn.mpl["Patch"], pn.mpl["Polygon"]
+    xmin, xmax, ymin, ymax = lim
+    handles, pending = pn.handles, pn.pending
 
     # ---- admissible regions (below everything) ----
     if m.has_construction:
@@ -775,9 +1120,9 @@ def _build(mechanism: dict):
 
     # ---- components ----
     if m.kind == "serial":
-        _draw_serial(ax, m, span, placer, pending, handles, Line2D, Polygon)
+        _draw_serial(pn)
     else:
-        _draw_parallel(ax, m, lim, span, placer, pending, handles, Line2D)
+        _draw_parallel(pn)
 
     # ---- construction points ----
     if m.has_construction and m.points:
@@ -786,7 +1131,8 @@ def _build(mechanism: dict):
                 continue
             ax.plot([p[0]], [p[1]], marker="D", markersize=4.5, color=_POINT_COLOUR, linestyle="none", zorder=6)
             placer.add_marker(p, 3.5)
-            pending.append((2, name, [p], 8.5, _POINT_COLOUR, (), "normal"))
+            if not pn.hidden([p]):
+                pending.append((2, name, [p], 8.5, _POINT_COLOUR, (), "normal"))
         handles.append(Line2D([], [], marker="D", markersize=4.5, color=_POINT_COLOUR, linestyle="none",
                               label="construction point"))
 
@@ -799,41 +1145,45 @@ def _build(mechanism: dict):
                 linestyle="none", zorder=8)
         placer.add_marker(c, 5.5)
         cname = "Cc" if m.kind == "serial" else "Ck"
-        pending.append((1, cname, [c], 9, _CENTRE_COLOUR, (), "bold"))
+        if not pn.hidden([c]):
+            pending.append((1, cname, [c], 9, _CENTRE_COLOUR, (), "bold"))
         handles.append(Line2D([], [], marker="o", markersize=9, markerfacecolor="white",
                               markeredgecolor=_CENTRE_COLOUR, markeredgewidth=1.4, linestyle="none",
                               label=("compliance centre Cc" if m.kind == "serial" else "stiffness centre Ck")))
 
+    # ---- the region the zoom panel shows ----
+    if pn.zoom_box is not None:
+        zx0, zx1, zy0, zy1 = pn.zoom_box
+        ax.add_patch(pn.mpl["Rectangle"]((zx0, zy0), zx1 - zx0, zy1 - zy0, fill=False, edgecolor=_ZOOM_COLOUR,
+                                         linewidth=1.1, linestyle=(0, (3, 2)), zorder=9))
+        corners = [np.array([zx1, zy1]), np.array([zx0, zy1]), np.array([zx1, zy0]), np.array([zx0, zy0])]
+        placer.markers.append(_box_of(placer, corners))
+        pending.append((1, "zoom: panel below", corners, 8.5, _ZOOM_COLOUR, (), "normal"))
+        handles.append(Patch(facecolor="none", edgecolor=_ZOOM_COLOUR, linestyle=(0, (3, 2)),
+                             label="zoomed region (panel below)"))
+
+    pn.draw_offpanel_arrows()
+
     # ---- labels, in priority order (components first) ----
+    fx0, fy0, fx1, fy1 = placer.frame
     for _, text, anchors, size, colour, ignore, weight in sorted(pending, key=lambda r: r[0]):
         anchor, (dx, dy) = placer.place(text, anchors, size, ignore, weight)
-        ax.annotate(text, xy=(anchor[0], anchor[1]), xytext=(dx, dy), textcoords="offset points",
-                    ha="center", va="center", fontsize=size, color=colour, fontweight=weight, zorder=10,
-                    annotation_clip=False,
-                    bbox={"boxstyle": "round,pad=0.12", "facecolor": "white", "edgecolor": "none",
-                          "alpha": 0.78})
-
-    # ---- legend (outside the axes, right) ----
-    title = []
-    if m.kind == "serial" and any(c["value"] is not None for c in m.components):
-        u = f" [rad/({m.force_unit}·{m.length_unit})]" if m.force_unit and m.length_unit else ""
-        title.append(f"c: joint compliance{u}")
-    if m.kind == "parallel" and any(c["value"] is not None for c in m.components):
-        u = f" [{m.force_unit}/{m.length_unit}]" if m.force_unit and m.length_unit else ""
-        title.append(f"k: spring stiffness{u}")
-    if m.has_construction and m.ratio is not None:
-        title.append(f"construction ratio γ′ = {_fmt(m.ratio)}")
-    non_identity = [f"{r}→{n}" for r, n in m.roles.items() if r != n]
-    if m.has_construction and non_identity:
-        title.append("roles: " + ", ".join(non_identity))
-    leg = ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
-                    fontsize=8, title="\n".join(title) if title else None, title_fontsize=8,
-                    frameon=True, alignment="left")
-    leg.set_zorder(20)
-    return fig, renderer
+        ann = ax.annotate(text, xy=(anchor[0], anchor[1]), xytext=(dx, dy), textcoords="offset points",
+                          ha="center", va="center", fontsize=size, color=colour, fontweight=weight, zorder=10,
+                          annotation_clip=False,
+                          bbox={"boxstyle": "round,pad=0.12", "facecolor": "white", "edgecolor": "none",
+                                "alpha": 0.78})
+        # A label well inside the frame cannot widen the tight box (which holds the frame):
+        # leaving it out of the layout saves measuring it again there; the drawing is the same.
+        bx0, by0, bx1, by1 = placer.boxes[-1]
+        inset = 0.5 * size
+        if bx0 >= fx0 + inset and by0 >= fy0 + inset and bx1 <= fx1 - inset and by1 <= fy1 - inset:
+            ann.set_in_layout(False)
 
 
-def _draw_serial(ax, m, span, placer, pending, handles, Line2D, Polygon):
+def _draw_serial(pn: _Panel):
+    ax, m, span, placer, handles = pn.ax, pn.m, pn.span, pn.placer, pn.handles
+    Line2D, Patch, Polygon = pn.mpl["Line2D"], pn.mpl["Patch"], pn.mpl["Polygon"]
     comps = m.components
     pos = [c["pos"] for c in comps]
     # chain links J1 -> J2 -> ... -> J5 in the file's (chain) order
@@ -854,7 +1204,6 @@ def _draw_serial(ax, m, span, placer, pending, handles, Line2D, Polygon):
         ax.add_patch(Polygon(base, closed=True, facecolor="white", edgecolor="black", hatch="////",
                              linewidth=0.8, zorder=3))
         placer.markers.append(_box_of(placer, np.vstack([tri, base])))
-        from matplotlib.patches import Patch
         handles.append(Patch(facecolor="white", edgecolor="black", hatch="////", label="ground (base, at J1)"))
     # end-effector symbol after the last joint: the last link continued, ending in a gripper
     if len(pos) >= 2:
@@ -888,7 +1237,7 @@ def _draw_serial(ax, m, span, placer, pending, handles, Line2D, Polygon):
             text += f"  c={_fmt(c['value'])}"
         if c["fixed"]:
             text += " (fixed)"
-        pending.append((0, text, [p], 9.5, "black", (), "bold"))
+        pn.label_component(c, text, [p], "black", [p])
     handles.append(Line2D([], [], marker="o", markersize=8.5, markerfacecolor="white", markeredgecolor="black",
                           markeredgewidth=1.6, linestyle="none", label="revolute joint"))
     if any_fixed:
@@ -935,7 +1284,9 @@ def _zigzag(a, b, amplitude, turns=6):
     return np.array(pts)
 
 
-def _draw_parallel(ax, m, lim, span, placer, pending, handles, Line2D):
+def _draw_parallel(pn: _Panel):
+    ax, m, lim, span, placer, handles = pn.ax, pn.m, pn.lim, pn.span, pn.placer, pn.handles
+    Line2D = pn.mpl["Line2D"]
     any_fixed = False
     for idx, c in enumerate(m.components):
         colour = _SPRING_COLOURS[idx % len(_SPRING_COLOURS)]
@@ -967,7 +1318,7 @@ def _draw_parallel(ax, m, lim, span, placer, pending, handles, Line2D):
             text += " (fixed)"
         mid = 0.5 * (e0 + e1)
         anchors = [mid, e0 + 0.3 * (e1 - e0), e0 + 0.7 * (e1 - e0)]
-        pending.append((0, text, anchors, 9.5, colour, (), "bold"))
+        pn.label_component(c, text, anchors, colour, [c["point"], e0, e1], along=(e0, e1))
     handles.append(Line2D([], [], color="#555555", linewidth=1.5, marker="o", markersize=5.5,
                           markerfacecolor="white", markeredgecolor="#555555",
                           label="line spring (attachment points)"))

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from compliance_synth.diagram import diagram_limits, render_svg
+from compliance_synth.diagram import diagram_limits, diagram_panels, render_svg
 
 ROOT = Path(__file__).resolve().parents[1]
 SVG_NS = "{http://www.w3.org/2000/svg}"
@@ -339,3 +339,272 @@ def test_roles_map_regions_to_components():
     texts = _texts(render_svg(m))
     assert any(t.startswith("T12") and "△J3J2J5" in t for t in texts)
     assert any("roles:" in t and "J2→J4" in t for t in texts)
+
+
+
+# ---------------------------------------------------------------------------------------------
+# Second panels: zoom (multi-scale mechanisms) and whitened frame (ill-conditioned behaviours)
+# ---------------------------------------------------------------------------------------------
+KAPPA_PANEL = 100.0  # the whitened panel is drawn iff κ >= this
+ZOOM_FACTOR = 8.0    # the zoom panel is drawn iff the main content spans >= this times the core
+GAP_RATIO = 2.0      # the core near the centre ends at a gap of distances of more than this ratio
+FAR_FACTOR = 20.0    # construction points farther than this many component spreads are not plotted
+ZOOM_TITLE = "zoom ×"
+WHITENED_TITLE = "whitened frame (affine view: centre at origin, ℓ = 1; not to scale)"
+
+# The two cases reported as unreadable (specs as given, `csynth parallel` / `csynth serial`).
+ILL_SPEC = {"mechanism": "parallel", "units": {"length": "mm", "force": "N"},
+            "compliance": [[1.0731820654495643, 1.3060148827881832, -0.5599999999999999],
+                           [1.3060148827881832, 2.1188279345504357, -1.2000000000000002],
+                           [-0.5599999999999999, -1.2000000000000002, 0.8]], "seed": 1}
+FAR_SPEC = {"mechanism": "serial", "compliance": copy.deepcopy(C_PAPER),
+            "fixed": {"J1": [25.0, -3.0], "J5": [-18.0, 20.0]}, "seed": 3}
+
+
+def _seeded_specs():
+    """Seeded envelope specs (tests/population.py) of the ``ill`` (κ 1e4..1e6, fixed components
+    within 3 ℓ) and ``far`` (κ <= 1e2, fixed components up to 30 ℓ away) classes, both kinds; the
+    two reported cases; the first of them as a serial spec; and κ = 300 with a fixed component
+    25 ℓ away (both triggers)."""
+    sys.path.insert(0, str(ROOT / "tests"))
+    from population import compliance_with, envelope_case
+
+    specs = {"ill_reported": ILL_SPEC, "far_reported": FAR_SPEC,
+             "ill_reported_serial": dict(ILL_SPEC, mechanism="serial")}
+    for kind in ("serial", "parallel"):
+        for klass in ("ill", "far"):
+            for s in range(4):
+                C, fixed = envelope_case(np.random.default_rng(1000 * s + 3), kind, klass)
+                fixed = {k: (list(map(float, v)) if kind == "serial" else
+                             {"point": list(map(float, v["point"])), "direction": list(map(float, v["direction"]))})
+                         for k, v in fixed.items()}
+                spec = {"mechanism": kind, "compliance": np.asarray(C).tolist(), "seed": s}
+                if fixed:
+                    spec["fixed"] = fixed
+                specs[f"{kind}_{klass}_{s}"] = spec
+        C, centre, ell = compliance_with(np.random.default_rng(77), 300.0, 1.0)
+        p = [float(v) for v in centre + 25 * ell * np.array([np.cos(1.0), np.sin(1.0)])]
+        fixed = {"J1": p} if kind == "serial" else {"S1": {"point": p, "direction": [-np.sin(1.0), np.cos(1.0)]}}
+        specs[f"{kind}_both"] = {"mechanism": kind, "compliance": C.tolist(), "fixed": fixed, "seed": 0}
+    return specs
+
+
+SEEDED = _seeded_specs()
+
+
+@pytest.fixture(scope="module")
+def seeded(tmp_path_factory):
+    """name -> (mechanism dict, svg) for every synthesized spec of SEEDED."""
+    from cli.pipeline import synthesize_spec
+    from schemas.yaml_loader import dump_yaml, load_yaml_bytes
+
+    out = {}
+    folder = tmp_path_factory.mktemp("specs")
+    for name, spec in SEEDED.items():
+        path = folder / f"{name}.yaml"
+        path.write_text(dump_yaml(spec))
+        outcome = synthesize_spec(path, spec["mechanism"], svg=False)
+        if name.endswith("_both") and outcome.exit_code == 3:
+            continue  # outside the supported envelope: may legitimately find nothing
+        assert outcome.exit_code == 0, outcome.message
+        mech = load_yaml_bytes(outcome.mechanism_text.encode())
+        out[name] = (mech, render_svg(mech))
+    return out
+
+
+def _kappa(m):
+    from compliance_synth.frames import normalization
+
+    form = "compliance" if "compliance" in m["target"] else "stiffness"
+    return float(normalization(m["target"][form], form).kappa)
+
+
+def _centre(m):
+    from compliance_synth.frames import normalization
+
+    form = "compliance" if "compliance" in m["target"] else "stiffness"
+    return np.asarray(normalization(m["target"][form], form).centre, dtype=float)
+
+
+def _extent(points):
+    arr = np.asarray(points, dtype=float)
+    return float(np.max(arr.max(axis=0) - arr.min(axis=0)))
+
+
+def _pieces(m):
+    """(name, points) of every component: a joint, or a spring's point and attachment points."""
+    if m["mechanism"] == "serial":
+        return [(j["name"], [j["position"]]) for j in m["joints"]]
+    return [(s["name"], [s["point"], *s["attachments"]]) for s in m["springs"]]
+
+
+def _core(m):
+    """The core near the centre, restated from the mechanism file: the centre and the components
+    (at their farthest point) and construction points inside the largest gap, by a ratio > 2, of
+    their distances from the centre, keeping two components inside and something outside."""
+    c = _centre(m)
+    items = [(max(np.linalg.norm(np.asarray(p) - c) for p in pts), True, pts) for _, pts in _pieces(m)]
+    items += [(np.linalg.norm(np.asarray(p) - c), False, [p])
+              for _, p in sorted((m.get("construction") or {}).get("points", {}).items()) if p is not None]
+    items.sort(key=lambda r: (r[0], not r[1]))
+    best, split = GAP_RATIO, None
+    for k in range(len(items) - 1):
+        if sum(it[1] for it in items[:k + 1]) >= 2 and items[k][0] > 0 and items[k + 1][0] / items[k][0] > best:
+            best, split = items[k + 1][0] / items[k][0], k + 1
+    return None if split is None else [c] + [np.asarray(p, float) for it in items[:split] for p in it[2]]
+
+
+def _zoom_expected(m):
+    """The multi-scale trigger: the main panel's content (every component point, and the
+    construction points and centre within 20 component spreads) spans at least 8 times the core."""
+    comps = np.asarray(_component_points(m), dtype=float)
+    cons = [np.asarray(p, float) for p in (m.get("construction") or {}).get("points", {}).values()
+            if p is not None]
+    mid = 0.5 * (comps.min(axis=0) + comps.max(axis=0))
+    spread = _extent(comps)
+    content = list(comps) + [p for p in cons + [_centre(m)] if np.linalg.norm(p - mid) <= FAR_FACTOR * spread]
+    core = _core(m)
+    return core is not None and _extent(content) >= ZOOM_FACTOR * _extent(core)
+
+
+@pytest.mark.parametrize("name", sorted(SEEDED))
+def test_second_panels_exactly_when_triggered(seeded, name):
+    if name not in seeded:
+        pytest.skip("not realized (outside the envelope)")
+    m, svg = seeded[name]
+    texts = _texts(svg)  # parses
+    want_zoom, want_white = _zoom_expected(m), _kappa(m) >= KAPPA_PANEL
+    expected = ("main",) + (("zoom",) if want_zoom else ()) + (("whitened",) if want_white else ())
+    assert diagram_panels(m) == expected
+    assert any(t.startswith(ZOOM_TITLE) for t in texts) == want_zoom
+    assert (WHITENED_TITLE in texts) == want_white
+    assert ("zoomed region (panel below)" in texts) == want_zoom
+    if want_white:
+        assert "whitened x [ℓ]" in texts and "whitened y [ℓ]" in texts
+        assert any(t.startswith("κ = ") for t in texts)
+
+
+def test_seeded_cases_cover_both_triggers_and_neither(seeded):
+    panels = [diagram_panels(m) for m, _ in seeded.values()]
+    assert any("zoom" in p for p in panels) and any("whitened" in p for p in panels)
+    assert any(p == ("main",) for p in panels)  # a far-fixed case whose core is not tiny
+    assert diagram_panels(seeded["ill_reported"][0]) == ("main", "whitened")
+    assert diagram_panels(seeded["far_reported"][0]) == ("main", "zoom")
+    assert diagram_panels(seeded["ill_reported_serial"][0]) == ("main", "whitened")
+
+
+@pytest.mark.parametrize("name", sorted(SEEDED))
+def test_second_panels_keep_every_component_label(seeded, name):
+    """Every component has a text element, and the labels with values survive the zoom (the
+    main panel leaves the labels of the zoomed components to the zoom panel)."""
+    if name not in seeded:
+        pytest.skip("not realized (outside the envelope)")
+    m, svg = seeded[name]
+    texts = _texts(svg)
+    items = m["joints"] if m["mechanism"] == "serial" else m["springs"]
+    key, sym = ("compliance", "c") if m["mechanism"] == "serial" else ("stiffness", "k")
+    for item in items:
+        label = f"{item['name']}  {sym}={item[key]:.4g}" + (" (fixed)" if item.get("fixed") else "")
+        assert label in texts, (label, texts)
+
+
+@pytest.mark.parametrize("name", sorted(SEEDED))
+def test_second_panels_components_inside_main_panel(seeded, name):
+    import matplotlib
+
+    from compliance_synth.diagram import _figure
+
+    if name not in seeded:
+        pytest.skip("not realized (outside the envelope)")
+    m, _ = seeded[name]
+    xmin, xmax, ymin, ymax = diagram_limits(m)
+    for x, y in _component_points(m):
+        assert xmin + 0.05 * (xmax - xmin) <= x <= xmax - 0.05 * (xmax - xmin)
+        assert ymin + 0.05 * (ymax - ymin) <= y <= ymax - 0.05 * (ymax - ymin)
+    with matplotlib.rc_context({"svg.hashsalt": "csynth"}):
+        fig = _figure(m)
+    panels = diagram_panels(m)
+    assert len(fig.axes) == len(panels)
+    main = fig.axes[0]
+    assert main.get_xlim() == pytest.approx((xmin, xmax)) and main.get_ylim() == pytest.approx((ymin, ymax))
+    for ax in fig.axes:
+        assert ax.get_aspect() == 1.0
+    if "zoom" in panels:
+        # to scale, around the centre, at most 1/8 of the main panel across, at least two
+        # components inside; a component wholly inside is labelled there, not in the main panel
+        zoom = fig.axes[panels.index("zoom")]
+        (zx0, zx1), (zy0, zy1) = zoom.get_xlim(), zoom.get_ylim()
+        assert max(zx1 - zx0, zy1 - zy0) <= max(xmax - xmin, ymax - ymin) / ZOOM_FACTOR * (1 + 1e-9)
+        cx, cy = _centre(m)
+        assert zx0 < cx < zx1 and zy0 < cy < zy1
+        inside = [name for name, pts in _pieces(m) if all(zx0 < x < zx1 and zy0 < y < zy1 for x, y in pts)]
+        assert len(inside) >= 2
+        main_texts = [t.get_text() for t in main.texts]
+        zoom_texts = [t.get_text() for t in zoom.texts]
+        for name in inside:
+            assert not any(t == name or t.startswith(name + " ") for t in main_texts), name
+            assert any(t == name or t.startswith(name + " ") for t in zoom_texts), name
+
+
+def _spec_kappa(spec):
+    from compliance_synth.frames import normalization
+
+    return float(normalization(spec["compliance"], "compliance").kappa)
+
+
+@pytest.mark.parametrize("name", sorted(n for n, spec in SEEDED.items() if _spec_kappa(spec) >= KAPPA_PANEL))
+def test_whitened_panel_maps_the_mechanism(seeded, name):
+    """The whitened panel is the twist map A of frames.normalization applied to the points: the
+    centre at the origin, the free joints / spring attachments inside the panel."""
+    import matplotlib
+
+    from compliance_synth.diagram import _figure
+    from compliance_synth.frames import normalization
+
+    if name not in seeded:
+        pytest.skip("not realized (outside the envelope)")
+    m, _ = seeded[name]
+    panels = diagram_panels(m)
+    assert "whitened" in panels
+    with matplotlib.rc_context({"svg.hashsalt": "csynth"}):
+        fig = _figure(m)
+    ax = fig.axes[panels.index("whitened")]
+    (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+    assert x0 < 0 < x1 and y0 < 0 < y1  # the centre
+    form = "compliance" if "compliance" in m["target"] else "stiffness"
+    A = normalization(m["target"][form], form).twist_map
+    texts = [t.get_text() for t in ax.texts]
+    for name, pts in _pieces(m):
+        if m["mechanism"] == "parallel":
+            pts = pts[1:]  # the attachment points, between which the spring is drawn
+        w = []
+        for x, y in pts:
+            t = A @ np.array([y, -x, 1.0])
+            w.append((-t[1] / t[2], t[0] / t[2]))
+        mid = np.mean(w, axis=0)
+        # label anchors: the joint, or the middle and 30 % / 70 % along the spring
+        anchors = [mid] if m["mechanism"] == "serial" else [mid] + [w[0] + f * (np.subtract(w[1], w[0]))
+                                                                    for f in (0.3, 0.7)]
+        if m["mechanism"] == "parallel":  # a spring crossing the panel is labelled where it crosses
+            anchors += [w[0] + f * (np.subtract(w[1], w[0])) for f in np.linspace(0.02, 0.98, 25)]
+        seen = [x0 <= a[0] <= x1 and y0 <= a[1] <= y1 for a in anchors]
+        if seen[0]:
+            assert name in texts  # labelled by name (a whitened spring's value is not its own)
+        elif not any(seen):  # off the panel: an arrow at the edge names it with its distance
+            d = float(np.linalg.norm(w[0] if m["mechanism"] == "serial" else mid))
+            assert any(t.startswith(f"{name}: ") and t.endswith(" ℓ away") for t in texts), (name, texts)
+            assert any(abs(float(t.split(": ")[1].split(" ")[0]) - d) <= 1e-3 * d
+                       for t in texts if t.startswith(f"{name}: ")), (name, d, texts)
+
+
+def test_second_panels_deterministic(seeded):
+    for name in ("ill_reported", "far_reported"):
+        m, svg = seeded[name]
+        assert render_svg(copy.deepcopy(m)) == svg
+
+
+@pytest.mark.parametrize("name", sorted(EXAMPLES))
+def test_no_second_panel_for_the_examples(svgs, name):
+    assert diagram_panels(EXAMPLES[name]()) == ("main",)
+    texts = _texts(svgs[name])
+    assert WHITENED_TITLE not in texts and not any(t.startswith(ZOOM_TITLE) for t in texts)
