@@ -19,6 +19,7 @@ from pathlib import Path
 import typer
 
 SUFFIXES = (".yaml", ".yml")
+MECHANISM_SUFFIX = ".mechanism.yaml"  # csynth's own outputs in an input folder are not specs
 
 
 def collect(inputs, out: Path):
@@ -32,7 +33,8 @@ def collect(inputs, out: Path):
             specs = []
             for root, dirs, files in os.walk(arg):
                 dirs[:] = [d for d in dirs if not d.startswith(".") and Path(root, d).resolve() != skip]
-                specs += [Path(root, f) for f in files if f.endswith(SUFFIXES) and not f.startswith(".")]
+                specs += [Path(root, f) for f in files if f.endswith(SUFFIXES) and not f.startswith(".")
+                          and not f.endswith(MECHANISM_SUFFIX)]
             found += [(p, p.relative_to(arg).with_suffix("")) for p in sorted(specs)]
         elif arg.is_file():
             found.append((arg, Path(arg.stem)))
@@ -58,12 +60,26 @@ def plan(inputs, out: Path, no_svg: bool, report, junit):
         raise UsageError(str(exc)) from None
     if not items:
         raise UsageError(f"{', '.join(map(str, inputs))}: no specs found (*.yaml / *.yml)")
-    owner = {os.path.abspath(p): f"--{name}" for name, p in (("report", report), ("junit", junit)) if p}
+    # Every file written must be distinct from every other and from every input (realpath:
+    # symlinks and ./.. aliases name the same file).
+    inputs_of = {os.path.realpath(spec): spec for spec, _ in items}
+    owner = {}
+    for name, p in (("report", report), ("junit", junit)):
+        if p is None:
+            continue
+        key = os.path.realpath(p)
+        if key in owner:
+            raise UsageError(f"{p}: --{name} is the same file as {owner[key]}")
+        if key in inputs_of:
+            raise UsageError(f"{p}: --{name} would overwrite the input spec {inputs_of[key]}")
+        owner[key] = f"--{name}"
     for spec, stem in items:
         for path in outputs_of(out, stem, no_svg):
-            key = os.path.abspath(path)
+            key = os.path.realpath(path)
             if key in owner:
                 raise UsageError(f"{spec}: would write {path}, as {owner[key]} does")
+            if key in inputs_of:
+                raise UsageError(f"{spec}: would write {path}, which is the input spec {inputs_of[key]}")
             owner[key] = str(spec)
     for name, path in (("report", report), ("junit", junit)):
         if path is not None and path.is_dir():

@@ -88,7 +88,7 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
                                        for k in range(2, designs + 1)]
     if no_svg:
         paths = [(m, None) for m, _ in paths]
-    seen = {}
+    seen = {os.path.realpath(spec): spec}  # an output must not replace the input either
     for path in (p for pair in paths for p in pair if p is not None):
         real = os.path.realpath(path)
         if real in seen:
@@ -158,12 +158,16 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
             svg = render_svg(mechanism.model_dump(exclude_none=True))
     except CsynthError as exc:
         _fail(str(exc), exc.exit_code)
+    except Exception as exc:  # a defect or an undrawable file: still one line, never a traceback
+        _fail(f"{mech}: cannot draw: {type(exc).__name__}: {exc}", 2)
     name = mech.name
     for suffix in (".mechanism.yaml", ".yaml", ".yml"):
         if name.endswith(suffix):
             name = name[: -len(suffix)]
             break
     target = output or Path(f"{name}.svg")
+    if os.path.realpath(target) == os.path.realpath(mech):
+        _fail(f"{target}: the same file as {mech}: the diagram needs its own path", 2)
     try:
         write_atomically({target: svg})
     except OutputError as exc:

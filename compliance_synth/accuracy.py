@@ -20,7 +20,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .frames import normalization
+from .frames import symmetric_part as _sym, normalization
 
 __all__ = ["U", "gamma", "tolerance", "exact_error", "element_outer_exact", "ExactMatrix",
            "exact_matrix", "weighted_sum_exact"]
@@ -34,7 +34,7 @@ def _cholesky_normalized(M, form, n=None):
     X = n.twist_map if form == "compliance" else n.wrench_map
     X_inv = n.twist_map_inv if form == "compliance" else n.wrench_map_inv
     Mw = X @ M @ np.swapaxes(X, -1, -2)
-    F = X_inv @ np.linalg.cholesky(0.5 * (Mw + np.swapaxes(Mw, -1, -2)))  # M = F Fᵀ
+    F = X_inv @ np.linalg.cholesky(_sym(Mw))  # M = F Fᵀ
     # The Cholesky factor is the triangular one with F = L Q: Fᵀ = Qᵀ Lᵀ is a QR decomposition.
     _, R = np.linalg.qr(np.swapaxes(F, -1, -2))
     L = np.swapaxes(R, -1, -2)
@@ -51,7 +51,7 @@ def gamma(M, form, n=None):
     Li = np.abs(np.linalg.inv(L))
     G = Li @ np.abs(M) @ np.swapaxes(Li, -1, -2)
     # G is symmetric and non-negative: its 2-norm is its largest eigenvalue
-    return np.linalg.eigvalsh(0.5 * (G + np.swapaxes(G, -1, -2)))[..., -1]
+    return np.linalg.eigvalsh(_sym(G))[..., -1]
 
 
 def tolerance(M, form, n=None):

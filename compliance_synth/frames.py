@@ -41,6 +41,9 @@ __all__ = [
 # verifies with ε ≤ τ; beyond it the Schur complement D = A − b bᵀ/c33 loses all digits
 # of its small eigenvalue for ordinary frames.
 KAPPA_LIMIT = 1e10
+# Entries (and non-zero diagonal entries) csynth computes with: beyond, sums of two entries or of
+# the whitened values can leave the double range (measured: 1e306·I synthesizes, 1e308·I cannot).
+ENTRY_RANGE = (1e-300, 1e300)
 # DESIGN.md: the spec is accepted when replacing it by its symmetric part changes it by ε ≤ 1e-12.
 SYMMETRY_TOLERANCE = 1e-12
 
@@ -228,6 +231,14 @@ def _normalization_unit_scale(M, form: str) -> Normalization:
     return Normalization(centre, D, c_phi, ell, kappa, lmin, A, A_inv)
 
 
+def symmetric_part(X):
+    """``(X + Xᵀ)/2`` over the last two axes, halving first (no overflow near the float limit)."""
+    return 0.5 * X + 0.5 * np.swapaxes(X, -1, -2)
+
+
+_sym = symmetric_part
+
+
 def _congruence(X, M):
     return X @ M @ np.swapaxes(X, -1, -2)
 
@@ -243,7 +254,7 @@ def stiffness_from_compliance(C):
     n = normalization(C, "compliance")
     K_w = np.linalg.inv(_congruence(n.twist_map, C))
     K = _congruence(np.swapaxes(n.twist_map, -1, -2), K_w)
-    return 0.5 * (K + np.swapaxes(K, -1, -2))
+    return _sym(K)
 
 
 def compliance_from_stiffness(K):
@@ -257,7 +268,7 @@ def compliance_from_stiffness(K):
     n = normalization(K, "stiffness")
     C_w = np.linalg.inv(_congruence(n.wrench_map, K))
     C = _congruence(n.twist_map_inv, C_w)
-    return 0.5 * (C + np.swapaxes(C, -1, -2))
+    return _sym(C)
 
 
 def assess_behaviours(M, form: str, field: str | None = None):
@@ -274,7 +285,7 @@ def assess_behaviours(M, form: str, field: str | None = None):
     S = M.shape[0]
     finite = np.all(np.isfinite(M), axis=(-1, -2))
     M = np.where(finite[:, None, None], M, np.eye(3))
-    sym = 0.5 * (M + np.swapaxes(M, -1, -2))
+    sym = symmetric_part(M)
     n = normalization(sym, form)
     with np.errstate(all="ignore"):
         pd = np.isfinite(n.c_phi) & (n.c_phi > 0) & (n.lambda_min > 0) & np.isfinite(n.kappa)
@@ -284,17 +295,25 @@ def assess_behaviours(M, form: str, field: str | None = None):
             eps_sym = np.zeros(S)  # exactly symmetric (the usual case): no asymmetry to whiten
         else:
             W = _congruence(X, sym)
-            W = 0.5 * (W + np.swapaxes(W, -1, -2))
+            W = _sym(W)
             W = np.where(good[:, None, None], W, np.eye(3))
             L = np.linalg.cholesky(W)
-            skew = _congruence(X, 0.5 * (M - np.swapaxes(M, -1, -2)))
+            skew = _congruence(X, 0.5 * M - 0.5 * np.swapaxes(M, -1, -2))
             Li = np.linalg.inv(L)
             A = _congruence(Li, skew)  # antisymmetric: its 2-norm is the norm of its three entries
             eps_sym = np.sqrt(A[:, 0, 1] ** 2 + A[:, 0, 2] ** 2 + A[:, 1, 2] ** 2)
     errors = [None] * S
-    for s in np.nonzero(~(good & (eps_sym <= SYMMETRY_TOLERANCE)))[0]:
+    with np.errstate(invalid="ignore"):
+        diag = np.abs(np.diagonal(M, axis1=-2, axis2=-1))
+        in_range = (np.all(np.abs(M) <= ENTRY_RANGE[1], axis=(-1, -2))
+                    & np.all((diag >= ENTRY_RANGE[0]) | (diag == 0), axis=-1))
+    for s in np.nonzero(~(good & in_range & (eps_sym <= SYMMETRY_TOLERANCE)))[0]:
         if not finite[s]:
             errors[s] = SpecError("matrix entries must be finite", field)
+        elif not in_range[s]:
+            errors[s] = SpecError(f"matrix entries beyond {ENTRY_RANGE[1]:.0e} in magnitude, or diagonal "
+                                  f"entries below {ENTRY_RANGE[0]:.0e}, are outside the range csynth "
+                                  "computes in (their sums and products over- or underflow): choose other units", field)
         elif not pd[s]:
             errors[s] = SpecError("matrix is not positive definite", field)
         elif not n.kappa[s] <= KAPPA_LIMIT:

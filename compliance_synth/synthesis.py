@@ -19,7 +19,7 @@ from . import objectives, sampler
 from .accuracy import tolerance
 from .duality import ElementKind
 from .errors import CsynthError, NoMechanismError, SpecError
-from .frames import Normalization, assess_behaviours, normalization
+from .frames import symmetric_part as _sym, Normalization, assess_behaviours, normalization
 from .realization import TRIPLES, values_and_residual
 
 __all__ = ["Synthesis", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL"]
@@ -216,7 +216,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
 
     B = kind.element_map(n)
     M_w = B @ sym @ np.swapaxes(B, -1, -2)
-    M_w = 0.5 * (M_w + np.swapaxes(M_w, -1, -2))
+    M_w = _sym(M_w)
     fw = _fixed_whitened(kind, n, fixed_raw)  # (S, k, 3)
     with np.errstate(all="ignore"):
         reach = (np.linalg.norm(fw[..., :2], axis=-1) if kind.element == "point"
@@ -254,6 +254,9 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
 
         E_w, items, user_chose_all = complete_construction(
             kind, M_w, n, fixed_names, fw, construction, seeds, errors)
+        if designs > 1 and user_chose_all:
+            raise SpecError(f"{designs} designs asked, but the construction fixes every choice: "
+                            "there is only one design", "designs")
         slot_fixed = {nm: kind.names.index(nm) for nm in fixed_names}
     else:
         ranks = np.arange(S) if designs > 1 else np.zeros(S, dtype=int)

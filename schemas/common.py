@@ -6,18 +6,24 @@ must fit a float.  Every model forbids unknown keys.
 from __future__ import annotations
 
 import math
+import re
 from typing import Annotated
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError, WithJsonSchema
 
 from compliance_synth.errors import CsynthError
 
-__all__ = ["Number", "Point", "Row", "Matrix", "Strict", "SchemaError", "format_validation_error"]
+from .yaml_loader import Underflow
+
+__all__ = ["Number", "Point", "Row", "Matrix", "Strict", "SchemaError", "format_validation_error", "one_line"]
 
 
 def _number(value):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ValueError(f"expected a number, got {type(value).__name__} {value!r:.40}")
+    if isinstance(value, Underflow):
+        raise ValueError(f"{value.text} is not zero but rounds to 0 in double precision "
+                         "(smaller than 5e-324): write 0 or use other units")
     try:
         f = float(value)
     except OverflowError:
@@ -84,12 +90,37 @@ def _loc(loc) -> str:
     return "".join(parts)
 
 
+# Accepted forms of the models that appear as union members or nested mappings, as a user
+# writes them (pydantic names the branch by its class, which means nothing to a user).
+FORMS = {
+    "Line": "{point: [x, y], direction: [dx, dy]}",
+    "AtX": "{x: number}",
+    "AtY": "{y: number}",
+    "Direction": "{direction: [dx, dy]}",
+    "BoxRegion": "{box: [[xmin, ymin], [xmax, ymax]]}",
+    "DiskRegion": "{disk: {centre: [x, y], radius: r}}",
+    "Units": "{length: ..., force: ...}",
+}
+_BRANCH = re.compile(r"[A-Z][A-Za-z]+|function-[a-z]+\[.*\]|list\[.*\]")
+
+
+def _form(segment: str) -> str:
+    if segment in FORMS:
+        return FORMS[segment]
+    if "_pair" in segment:
+        return "[x, y]"
+    return segment
+
+
 def format_validation_error(exc: ValidationError) -> list[str]:
-    """One ``field.path: message`` line per pydantic error."""
-    lines = []
+    """``field.path: message`` lines, one per problem; the errors of a union (one per branch
+    tried) become one line listing the accepted forms."""
+    lines, unions = [], {}
     for err in exc.errors(include_url=False):
-        loc = [p for p in err["loc"] if not (isinstance(p, str) and (p.startswith("function-") or p in (
-            "list[float]", "list[list[float]]")))]
+        loc = list(err["loc"])
+        branch = next((i for i, p in enumerate(loc) if isinstance(p, str) and _BRANCH.fullmatch(p)
+                       and not p.startswith(("function-before[_number", "list[float]", "list[list[float]]",
+                                             "function-before[_matrix", "function-before[_row"))), None)
         msg = err["msg"]
         if msg.startswith("Value error, "):
             msg = msg[len("Value error, "):]
@@ -97,6 +128,33 @@ def format_validation_error(exc: ValidationError) -> list[str]:
             msg = "unknown key"
         elif err["type"] == "missing":
             msg = "required key missing"
-        where = _loc(loc)
+        elif err["type"] in ("model_type", "model_attributes_type", "dict_type"):
+            cls = (err.get("ctx") or {}).get("class_name")
+            msg = f"expected a mapping {FORMS[cls]}" if cls in FORMS else "expected a mapping"
+        elif msg == "Keys should be strings":
+            msg = "unknown key (keys are names)"
+        if branch is not None and branch < len(loc) - 0:
+            where = _loc(_clean(loc[:branch]))
+            unions.setdefault(where, []).append(_form(loc[branch]))
+            continue
+        where = _loc(_clean(loc))
         lines.append(f"{where}: {msg}" if where else msg)
+    for where, forms in unions.items():
+        forms = list(dict.fromkeys(forms))
+        accepted = ", ".join(forms[:-1]) + f" or {forms[-1]}" if len(forms) > 1 else forms[0]
+        lines.append(f"{where}: expected {accepted}")
     return lines
+
+
+def _clean(loc):
+    return [p for p in loc if not (isinstance(p, str) and (p.startswith("function-") or p in (
+        "list[float]", "list[list[float]]")))]
+
+
+def one_line(lines: list[str]) -> str:
+    """Several problems as one line: the first, then how many more and where."""
+    if len(lines) <= 1:
+        return lines[0] if lines else "invalid"
+    more = [ln.split(": ", 1)[0] for ln in lines[1:]]
+    shown = ", ".join(more[:3]) + (", ..." if len(more) > 3 else "")
+    return f"{lines[0]} (and {len(more)} more problem{'s' if len(more) > 1 else ''}: {shown})"

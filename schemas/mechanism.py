@@ -11,7 +11,7 @@ from typing import Literal, Optional
 import numpy as np
 from pydantic import Field, ValidationError, field_validator, model_validator
 
-from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error
+from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
 from .spec import Units
 from .yaml_loader import YamlLoadError, load_yaml_file
 
@@ -152,8 +152,7 @@ def validate_mechanism(data, source: str) -> MechanismFile:
     try:
         return MechanismFile.model_validate(data)
     except ValidationError as exc:
-        lines = format_validation_error(exc)
-        raise SchemaError("\n".join(f"{source}: {ln}" for ln in lines)) from None
+        raise SchemaError(f"{source}: {one_line(format_validation_error(exc))}") from None
 
 
 def load_mechanism(path) -> MechanismFile:

@@ -11,7 +11,7 @@ from typing import Literal, Optional, Union
 
 from pydantic import Field, ValidationError, field_validator, model_validator
 
-from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error
+from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
 from .yaml_loader import YamlLoadError, load_yaml_file
 
 __all__ = ["Line", "Units", "SerialSpec", "ParallelSpec", "SPEC_MODELS", "load_spec", "validate_spec"]
@@ -208,8 +208,10 @@ def validate_spec(data, kind: str | None, source: str):
     if not isinstance(data, dict):
         raise SchemaError(f"{source}: expected a mapping of spec keys at the top level")
     declared = data.get("mechanism")
+    if "mechanism" in data and declared not in ("serial", "parallel"):
+        raise SchemaError(f"{source}: mechanism: expected serial or parallel, got {str(declared)[:40]!r}")
     if kind is None:
-        if declared not in ("serial", "parallel"):
+        if declared is None:
             raise SchemaError(f"{source}: mechanism: required (serial or parallel) for batch specs")
         kind = declared
     elif "mechanism" in data and declared != kind:
@@ -223,8 +225,7 @@ def validate_spec(data, kind: str | None, source: str):
     try:
         return SPEC_MODELS[kind].model_validate(data)
     except ValidationError as exc:
-        lines = format_validation_error(exc)
-        raise SchemaError("\n".join(f"{source}: {ln}" for ln in lines)) from None
+        raise SchemaError(f"{source}: {one_line(format_validation_error(exc))}") from None
 
 
 def load_spec(path, kind: str | None):

@@ -182,7 +182,20 @@ def _plain_value(value: str, mark) -> object:
         return float("-inf") if value.startswith("-") else float("inf")
     if lowered == ".nan":
         return float("nan")
-    return float(value)
+    number = float(value)
+    if number == 0.0 and any(c in "123456789" for c in lowered.split("e")[0]):
+        return Underflow(value)  # a non-zero literal that rounds to zero: the schema refuses it
+    return number
+
+
+class Underflow(float):
+    """A float literal whose value is not zero but rounds to 0.0 (e.g. ``1e-400``): it reads as
+    0.0 but remembers its text, so that a schema can refuse it instead of silently using 0."""
+
+    def __new__(cls, text: str):
+        self = super().__new__(cls, 0.0 if not text.startswith("-") else -0.0)
+        self.text = text
+        return self
 
 
 # --------------------------------------------------------------------------

@@ -66,7 +66,7 @@ SPEC_CASES = [
     ("unknown key", "serial", C_GOOD + "colour: red\n", "colour", ["unknown"], 1),
     ("unknown nested key", "serial", C_GOOD + "units: {length: m, force: N, time: s}\n", "units.time",
      ["unknown"], 1),
-    ("two errors, two lines", "serial", C_GOOD + "colour: red\nseed: -1\n", None, [], 2),
+    ("two errors, one line", "serial", C_GOOD + "colour: red\nseed: -1\n", None, ["and 1 more problem"], 1),
     # shapes
     ("2x3 matrix", "serial", compliance(("1", "0", "0"), ("0", "1", "0")), "compliance", [], 1),
     ("row of 4", "serial", compliance(("1", "0", "0", "0"), ("0", "1", "0"), ("0", "0", "1")), "compliance",

@@ -343,3 +343,39 @@ def test_successful_runs_print_nothing_on_stderr(tmp_path, command):
         r = subprocess.run([*csynth, *args], capture_output=True, text=True, cwd=root)
         assert r.returncode == 0, r.stderr
         assert r.stderr == "", args
+
+
+@pytest.mark.timeout(20)
+@pytest.mark.parametrize("entry, code", [(1e308, 2), (1e301, 2), (1e300, 0), (1e-300, 0), (1e-301, 2)])
+def test_entries_near_the_float_limits_are_realized_or_refused_by_name(tmp_path, entry, code):
+    """Entries up to 1e±300 are computed with; beyond, exit 2 naming the field and asking for
+    other units (never a wrong "not positive definite" or "no admissible mechanism")."""
+    doc = {"compliance": (np.eye(3) * entry).tolist()}
+    outcome, problem = judge(tmp_path, "serial", doc, "edge")
+    if code == 0:
+        assert problem is None and outcome == "realized", problem
+    else:
+        spec = tmp_path / "edge.yaml"
+        r = RUNNER.invoke(app, ["serial", str(spec), "--no-svg", "-o", str(tmp_path / "x.mechanism.yaml")])
+        assert r.exit_code == 2
+        assert r.stderr.startswith(f"{spec}: compliance: matrix entries beyond 1e+300")
+        assert "other units" in r.stderr and len(r.stderr.splitlines()) == 1
+
+
+@pytest.mark.timeout(20)
+@pytest.mark.parametrize("text", ["1e-400", "-2.5e-330", "0.000001e-320"])
+def test_a_literal_that_underflows_to_zero_is_refused_not_zeroed(tmp_path, text):
+    """No silent change of the user's numbers: a non-zero literal that rounds to 0.0 is an error
+    naming the field (exit 2), while ``0.0e-400`` (zero) and the subnormal 5e-324 are numbers."""
+    spec = tmp_path / "uf.yaml"
+    spec.write_text("mechanism: serial\ncompliance:\n"
+                    f"- [1.0, {text}, 0.0]\n- [{text}, 1.0, 0.0]\n- [0.0, 0.0, 1.0]\n")
+    r = RUNNER.invoke(app, ["serial", str(spec), "--no-svg", "-o", str(tmp_path / "x.mechanism.yaml")])
+    assert r.exit_code == 2
+    assert r.stderr.startswith(f"{spec}: compliance: row 1: {text} is not zero but rounds to 0")
+    assert len(r.stderr.splitlines()) == 1
+    for ok in ("0.0e-400", "5e-324"):
+        spec.write_text("mechanism: serial\ncompliance:\n"
+                        f"- [1.0, {ok}, 0.0]\n- [{ok}, 1.0, 0.0]\n- [0.0, 0.0, 1.0]\n")
+        r = RUNNER.invoke(app, ["serial", str(spec), "--no-svg", "-o", str(tmp_path / "x.mechanism.yaml")])
+        assert r.exit_code == 0, r.output

@@ -1,10 +1,10 @@
 # csynth batch in GitHub Actions: on every push and pull request, synthesize every spec under
-# specs/ (searched recursively for *.yaml / *.yml), publish one JUnit test case per spec (a
+# $SPECS (searched recursively for *.yaml / *.yml), publish one JUnit test case per spec (a
 # failed spec is a failed test with csynth's one-line message), and keep the mechanism files,
 # SVG diagrams and reports as a build artifact.
 #
 # Use: copy this file to .github/workflows/csynth-batch.yml in the repository that holds your
-# specs, and set CSYNTH below to what pip should install.
+# specs, and set CSYNTH (what pip should install) and SPECS (the folder of specs) below.
 # Exit codes of the batch step: 0 every spec realized, 1 some spec failed (the job fails, the
 # report and artifact are still published), 2 usage error (no specs, colliding or unwritable outputs).
 name: csynth batch
@@ -26,6 +26,8 @@ jobs:
       # "." when this repository is csynth itself; otherwise csynth's git URL pinned to a tag or
       # commit, e.g. "csynth @ git+https://github.com/<owner>/csynth@<tag>"
       CSYNTH: "."
+      # the folder of specs to synthesize ("examples/" when this repository is csynth itself)
+      SPECS: "specs/"
     steps:
       - uses: actions/checkout@v4
 
@@ -36,9 +38,9 @@ jobs:
       - name: Install csynth
         run: python -m pip install "$CSYNTH"
 
-      - name: Synthesize specs/
+      - name: Synthesize the specs
         # --jobs defaults to the runner's CPUs; outputs do not depend on it (seeds come from the specs)
-        run: csynth batch specs/ --out out --junit out/junit.xml --report out/report.json
+        run: csynth batch "$SPECS" --out out --junit out/junit.xml --report out/report.json
 
       - name: Publish the JUnit report
         if: always()
