@@ -126,8 +126,9 @@ def write_atomically(files) -> None:
     """Write every file (a dict or pairs ``(path, text)``) to a temporary name in its folder,
     then rename them all.  Two paths naming the same file are refused before anything is written.
 
-    Nothing is replaced unless every temporary file was written completely; an earlier file of
-    the same name stays intact when anything fails.
+    Nothing is replaced unless every temporary file was written completely, and the renames are
+    all or nothing (:func:`_replace_all`): an earlier file of the same name stays intact when
+    anything fails.
     """
     files = list(files.items()) if isinstance(files, dict) else list(files)
     seen = {}
@@ -161,11 +162,7 @@ def write_atomically(files) -> None:
                     os.fsync(fh.fileno())
             except OSError as exc:
                 raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
-        for tmp, target in temps:
-            try:
-                os.replace(tmp, target)
-            except OSError as exc:
-                raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
+        _replace_all(temps)
         temps = []
     finally:
         for tmp, _ in temps:
@@ -173,3 +170,40 @@ def write_atomically(files) -> None:
                 os.unlink(tmp)
             except OSError:
                 pass
+
+
+def _replace_all(temps) -> None:
+    """Rename every temporary file onto its target, all or nothing: an earlier file is kept as a
+    hard link first, and if a later rename fails the ones already done are undone (earlier
+    files restored, new ones removed) before the error is raised."""
+    backups = []
+    try:
+        for _, target in temps:
+            backup = None
+            if os.path.lexists(target):
+                backup = f"{target.parent / ('.' + target.name)}.{os.getpid()}.{len(backups)}.bak"
+                try:
+                    os.link(target, backup)
+                except OSError:
+                    backup = None  # no hard links here: that file cannot be restored
+            backups.append(backup)
+        for k, (tmp, target) in enumerate(temps):
+            try:
+                os.replace(tmp, target)
+            except OSError as exc:
+                for (_, done), backup in zip(temps[:k], backups[:k]):
+                    try:
+                        if backup is not None:
+                            os.replace(backup, done)
+                        else:
+                            os.unlink(done)
+                    except OSError:
+                        pass
+                raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
+    finally:
+        for backup in backups:
+            if backup is not None:
+                try:
+                    os.unlink(backup)
+                except OSError:
+                    pass

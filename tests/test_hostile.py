@@ -750,14 +750,10 @@ def test_second_rename_failure_leaves_no_temp_and_complete_files(earlier, monkey
     clean(r)
     assert r.exit_code == 2
     no_temp_files(spec.parent)
-    # each file is either the earlier one or a complete new one, never a torn write
-    for path, earlier_text in ((mech, EARLIER_MECH), (svg, EARLIER_SVG)):
-        text = path.read_text()
-        if text != earlier_text:
-            if path == mech:
-                load_mechanism(mech)
-            else:
-                assert text.rstrip().endswith("</svg>")
+    # all or nothing: the mechanism renamed first is put back, both files are the earlier ones
+    assert mech.read_text() == EARLIER_MECH
+    assert svg.read_text() == EARLIER_SVG
+    assert [Path(c).name for c in calls[:2]] == [mech.name, svg.name]
 
 
 @pytest.mark.timeout(20)
