@@ -412,10 +412,22 @@ def _free_synthesis(kind, M_w, n, fw, seeds, waived, errors, selection):
         pending[idx[ok]] = False
     for s in np.nonzero(pending)[0]:
         where = " inside the workspace" if selection.workspace is not None else ""
+        why = ""
+        if selection.workspace is not None:
+            ws = selection.workspace
+            size = (2 * ws.scale if ws.kind == "disk" else ws.scale) / float(n.ell[s])
+            if kind.element == "point":
+                why = ("; the five joints must lie in it around the compliance centre with all "
+                       "compliances positive (Eq. 21, Sec. 4.4)")
+            else:
+                why = ("; each spring needs both attachment points in it, at least the minimum spring "
+                       "length apart, with all five stiffnesses positive (Eq. 24)")
+            why += f"; the workspace measures {size:.3g} ℓ across"
+        elif k:
+            why = " (the fixed components leave too little room)"
         errors[s] = NoMechanismError(
             f"no admissible non-degenerate mechanism{where} found in {sum(selection.rounds)} candidates"
-            + (" (the fixed components leave too little room)" if k and not where else "")
-            + (f" (design {ranks[s] + 1})" if ranks[s] else ""))
+            + why + (f" (design {ranks[s] + 1})" if ranks[s] else ""))
     return chosen, None
 
 

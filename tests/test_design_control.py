@@ -109,10 +109,24 @@ def test_each_objective_improves_its_own_metric(kind):
 
 
 @pytest.mark.parametrize("objective", [None, "compact", "balanced", "robust"])
-def test_seeds_still_matter_under_every_objective(objective):
-    a = synthesize_serial(C_PAPER, seed=1, objective=objective, workspace=disk((1.2, -1.1), 3))
-    b = synthesize_serial(C_PAPER, seed=2, objective=objective, workspace=disk((1.2, -1.1), 3))
+@pytest.mark.parametrize("case", range(3))
+def test_seeds_still_matter_under_every_objective(objective, case):
+    """Serial and parallel, on the paper's matrix and two seeded ones, inside a workspace."""
+    if case == 0:
+        C = C_PAPER
+    else:
+        C, _, _ = compliance_with(np.random.default_rng(case), 10 ** (2 * case), 1.0)
+        C = 0.5 * (C + C.T)
+    centre = normalization(C, "compliance").centre
+    ell = float(normalization(C, "compliance").ell)
+    ws = disk(tuple(centre), 3 * ell)
+    a = synthesize_serial(C, seed=1, objective=objective, workspace=ws)
+    b = synthesize_serial(C, seed=2, objective=objective, workspace=ws)
     assert not np.allclose(a.positions, b.positions)
+    K = stiffness_from_compliance(C)
+    a = synthesize_parallel(K, seed=1, objective=objective, workspace=ws)
+    b = synthesize_parallel(K, seed=2, objective=objective, workspace=ws)
+    assert not (np.allclose(a.points, b.points) and np.allclose(a.directions, b.directions))
 
 
 def test_designs_are_distinct_and_ranked():
