@@ -253,10 +253,10 @@ def write_batch_specs(folder, count):
 
 def bench_batch(tmp, count, svg_count):
     specs = tmp / "batch-specs"
-    write_batch_specs(specs, count)
+    write_batch_specs(specs, max(count, svg_count))
     res = {}
     for label, n, svg in (("no-svg", count, False), ("svg", svg_count, True)):
-        src = specs if n == count else tmp / f"batch-specs-{n}"
+        src = specs if n == max(count, svg_count) else tmp / f"batch-specs-{n}"
         if src != specs:
             src.mkdir(exist_ok=True)
             for p in sorted(specs.iterdir())[:n]:
