@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import typer
 
@@ -21,13 +22,15 @@ def verify_file(path, tol, as_json, round_digits=3) -> int:
             typer.echo(line if line.startswith(str(path)) else f"{path}: {line}", err=True)
         return exc.exit_code
     except (ValueError, FloatingPointError, ZeroDivisionError, ArithmeticError) as exc:
-        # e.g. a target that is not positive definite
-        typer.echo(f"{path}: target: cannot be judged ({exc})", err=True)
+        # Not expected: degenerate geometry is judged (exit 1) and the target is validated on
+        # loading; kept so that no numerical surprise ever becomes a traceback.
+        typer.echo(f"{path}: the mechanism cannot be judged numerically ({type(exc).__name__}: {exc})",
+                   err=True)
         return 2
     report["file"] = str(path)
     report["units"] = mech.units.model_dump() if mech.units else None
     if as_json:
-        typer.echo(json.dumps(report, indent=2, allow_nan=False, default=_nan_safe))
+        typer.echo(json.dumps(_json_safe(report), indent=2, allow_nan=False))
     else:
         _print(report, mech)
     return 0 if report["realized"] else 1
@@ -44,63 +47,108 @@ def _verify_report(path, tol, round_digits):
     mech = load_mechanism(path)
     if tol is not None and not (tol >= 0):
         raise CsynthError("--tol must be a non-negative number")
+    attachments = ([s.attachments for s in mech.springs] if mech.mechanism == "parallel" else None)
     report = verify(mech.mechanism, mech.target.matrix, mech.target.form,
-                    written_geometry(mech), mech.values, tol=tol)
+                    written_geometry(mech), mech.values, tol=tol, attachments=attachments)
     values = np.array([c["value"] for c in report["components"]])
-    if np.all(values > 0):
+    report["quality"] = None
+    if np.all(np.isfinite(values)):
+        # defined for any finite values; value_ratio (largest over smallest) only when all are > 0,
+        # quality_report sets it to null otherwise
         from compliance_synth.quality import quality_report
 
         att = ([s.attachments for s in mech.springs] if mech.mechanism == "parallel"
                and all(s.attachments for s in mech.springs) else None)
-        report["quality"] = quality_report(mech.mechanism, mech.target.matrix, mech.target.form,
-                                           written_geometry(mech), values, att, round_digits)
-    else:
-        report["quality"] = None
+        try:
+            report["quality"] = quality_report(mech.mechanism, mech.target.matrix, mech.target.form,
+                                               written_geometry(mech), values, att, round_digits)
+        except (ArithmeticError, ValueError):  # e.g. a component 1e300 away: the sums overflow
+            report["quality"] = None
     return mech, report
 
 
-def _nan_safe(x):
-    return None
+def _json_safe(x):
+    """The report as JSON data: numbers that are not finite (ε of a component 1e300 away) → null."""
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: _json_safe(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_json_safe(v) for v in x]
+    return x
+
+
+def _num(x, fmt):
+    """``x`` formatted, or ``n/a`` for a quantity that is not defined (null in the JSON)."""
+    return "n/a" if x is None else format(x, fmt)
 
 
 def _print(report, mech):
     from rich.console import Console
     from rich.table import Table
+    from rich.text import Text
 
-    console = Console(highlight=False, soft_wrap=True)
+    # Everything printed is plain text: file names, units and the diagnosis come from the user or
+    # are derived from the file, so no rich markup ("[rad/(N·m)]" is not a style tag), no emoji
+    # codes and no highlighting.
+    console = Console(highlight=False, soft_wrap=True, markup=False, emoji=False)
     units = report["units"]
     if mech.mechanism == "serial":
-        vunit = f" [rad/({units['force']}·{units['length']})]" if units else ""
+        vunit = f"[rad/({units['force']}·{units['length']})]" if units else ""
     else:
-        vunit = f" [{units['force']}/{units['length']}]" if units else ""
+        vunit = f"[{units['force']}/{units['length']}]" if units else ""
     verdict = "REALIZED" if report["realized"] else "NOT REALIZED"
+    eps, tau = report["epsilon"], report["tolerance"]
+    why = ""
+    if not report["realized"] and eps is not None and eps <= tau:  # realized but for these
+        reasons = [f"{c['name']} < 0" for c in report["components"] if c["status"] == "negative"]
+        reasons += [f"{a['spring']}'s attachments fail" for a in report["attachments"] if not a["holds"]]
+        why = " but " + ", ".join(reasons)
     console.print(f"{report['file']}: {verdict} — {mech.mechanism} mechanism, "
-                  f"ε = {report['epsilon']:.3e} {'≤' if report['epsilon'] <= report['tolerance'] else '>'} "
-                  f"τ = {report['tolerance']:.3e}  (values: {report['value_source']})")
+                  f"ε = {_num(eps, '.3e')} {'≤' if eps is not None and eps <= tau else '>'} "
+                  f"τ = {tau:.3e}{why}  (values: {report['value_source']})")
     table = Table(show_edge=False, pad_edge=False)
     word = "compliance" if mech.mechanism == "serial" else "stiffness"
-    for col in ("name", f"{word}{vunit}", "from geometry", "Eq. 25/26 pairing", "leverage", "status"):
-        table.add_column(col, justify="left" if col in ("name", "status") else "right")
+    for col in ("name", f"{word}\n{vunit}" if vunit else word, "from geometry", "Eq. 25/26 pairing",
+                "leverage", "status"):
+        table.add_column(Text(col), justify="left" if col in ("name", "status") else "right")
     for c in report["components"]:
-        table.add_row(c["name"], f"{c['value']:.10g}", f"{c['computed']:.10g}", f"{c['pairing']:.10g}",
-                      f"{c['leverage']:.4f}", c["status"])
+        table.add_row(*(Text(x) for x in (c["name"], f"{c['value']:.10g}", f"{c['computed']:.10g}",
+                                          _num(c["pairing"], ".10g"), f"{c['leverage']:.4f}", c["status"])))
     console.print(table)
     eq = report["equality"]
-    console.print(f"equality (Eq. {'20' if mech.mechanism == 'serial' else '23'}): {eq['lhs']:.10g} vs "
-                  f"{eq['rhs']:.10g} (relative difference {eq['relative_difference']:.2e}) — "
-                  f"{'holds' if eq['holds'] else 'FAILS'}")
+    eqn = "20" if mech.mechanism == "serial" else "23"
+    verdict_eq = "holds" if eq["holds"] else "FAILS"
+    if eq["lhs"] is not None:
+        console.print(f"equality (Eq. {eqn}, {eq['element']}: {' vs '.join('|'.join(p) for p in eq['pairings'])}): "
+                      f"{eq['lhs']:.10g} vs {eq['rhs']:.10g} (relative difference "
+                      f"{eq['relative_difference']:.2e}, ε ≤ τ allows {eq['tolerance']:.2e}; smallest ε of "
+                      f"any values {eq['error']:.3e}) — {verdict_eq}")
+    else:
+        console.print(f"equality (Eq. {eqn}): no two Eq. 25/26 pairings are defined"
+                      f"{'' if report['values_determined'] else ' (the values are not determined)'}; "
+                      f"smallest ε of any values {_num(eq['error'], '.3e')} — {verdict_eq}")
     ineq = ", ".join(f"{i['element']} {i['value']:.4g}{'' if i['holds'] else ' FAILS'}" for i in report["inequalities"])
     console.print(f"inequalities (Eq. {'21' if mech.mechanism == 'serial' else '24'}): {ineq}")
     console.print(f"degeneracy {report['degeneracy']:.4g} (smallest at {'/'.join(report['degenerate_triple'])})"
                   f"{' — DEGENERATE' if report['degenerate'] else ''}; "
                   f"centre ({report['centre'][0]:.6g}, {report['centre'][1]:.6g}) "
                   f"{'is' if report['centre_region']['holds'] else 'is NOT'} {report['centre_region']['requirement']}")
+    if report["realized"]:  # a failing verdict lists them in the diagnosis
+        for d in report["degeneracies"]:
+            console.print(f"degenerate: {d['text']}")
+    if report["attachments"]:
+        bad = [a["spring"] for a in report["attachments"] if not a["holds"]]
+        console.print("attachments: " + (f"FAIL for {', '.join(bad)} (see below)" if bad else
+                                         f"{', '.join(a['spring'] for a in report['attachments'])} on their axes"))
     q = report.get("quality")
     if q:
-        radius = f"{q['enclosing_radius']:.6g}" if q["enclosing_radius"] is not None else "n/a"
-        console.print(f"quality: enclosing radius {radius}, value ratio {q['value_ratio']:.4g}, margin "
-                      f"(smallest leverage) {q['margin']:.4g}; sensitivity per ℓ: "
-                      + ", ".join(f"{k} {v:.3g}" for k, v in q["sensitivity"].items())
-                      + f"; values rounded to {q['rounding']['digits']} digits give ε = {q['rounding']['error']:.3e}")
+        sens = q.get("sensitivity") or {}
+        rounding = q.get("rounding") or {}
+        console.print(f"quality: enclosing radius {_num(q.get('enclosing_radius'), '.6g')}, value ratio "
+                      f"{_num(q.get('value_ratio'), '.4g')}, margin (smallest leverage) {_num(q.get('margin'), '.4g')}; "
+                      "sensitivity per ℓ: " + ", ".join(f"{k} {v:.3g}" for k, v in sens.items())
+                      + f"; values rounded to {rounding.get('digits', 'n/a')} digits give ε = "
+                      + _num(rounding.get("error"), ".3e"))
     for line in report["diagnosis"]:
         console.print(f"- {line}")

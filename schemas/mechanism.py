@@ -147,12 +147,32 @@ def written_geometry(mech: MechanismFile):
 
 
 def validate_mechanism(data, source: str) -> MechanismFile:
+    """Validate a loaded mechanism document.
+
+    The target is checked exactly as a spec's matrix is (``frames.check_behaviour``: finite,
+    symmetric to ``SYMMETRY_TOLERANCE``, positive definite, κ within ``KAPPA_LIMIT``), with the
+    field path ``target.compliance`` / ``target.stiffness``, and replaced by its symmetric part
+    (DESIGN.md, Symmetry).  Errors: :class:`SchemaError`, or the :class:`SpecError` /
+    :class:`NumericallySingularError` of that check with the source prefixed; all exit 2.
+    """
+    from compliance_synth.errors import SpecError
+    from compliance_synth.frames import check_behaviour
+
     if not isinstance(data, dict):
         raise SchemaError(f"{source}: expected a mapping of mechanism keys at the top level")
     try:
-        return MechanismFile.model_validate(data)
+        mech = MechanismFile.model_validate(data)
     except ValidationError as exc:
         raise SchemaError(f"{source}: {one_line(format_validation_error(exc))}") from None
+    form = mech.target.form
+    try:
+        with np.errstate(all="ignore"):
+            sym = check_behaviour(mech.target.matrix, form, f"target.{form}")
+    except SpecError as exc:
+        # the same class and message as for a spec's matrix, the field prefixed by the file
+        raise type(exc)(exc.args[0], f"{source}: {exc.field}") from None
+    setattr(mech.target, form, [[float(x) for x in row] for row in sym])
+    return mech
 
 
 def load_mechanism(path) -> MechanismFile:

@@ -94,11 +94,25 @@ def test_tampering_verdict_matches_exact_computation(tmp_path, kind, seed):
         exact = exact_verdict(kind, mech2.target.matrix, W2, mech2.values, rep2["tolerance"])
         negative = any(v < 0 for v in mech2.values)
         assert rep2["realized"] == (exact and not negative), (mode, i, rep2["epsilon"], rep2["tolerance"])
+        name = rep2["components"][i]["name"]
+        diagnosis = rep2["diagnosis"]
         if mode == "negative":
             assert not rep2["realized"]
-            assert any("negative" in line for line in rep2["diagnosis"])
+            ineq = "21" if kind == "serial" else "24"
+            # the condition that fails, by name and equation
+            assert any(line.startswith(f"{name} = -") and "< 0" in line and f"Eq. {ineq} violated" in line
+                       for line in diagnosis), diagnosis
         if not rep2["realized"]:
-            assert rep2["diagnosis"], "a failing verdict must say what does not hold"
+            assert diagnosis, "a failing verdict must say what does not hold"
+            if rep2["epsilon"] > rep2["tolerance"]:  # ε, against τ
+                assert any(f"ε = {rep2['epsilon']:.3e}" in line and "τ" in line for line in diagnosis), diagnosis
+            if mode == "value":  # the value that differs from the one the geometry implies
+                assert rep2["equality"]["holds"]  # the geometry is untouched
+                assert any(line.startswith(f"{name}: {vkey} ") and "differs from the value the geometry implies"
+                           in line for line in diagnosis), diagnosis
+            if mode == "move":  # the moved geometry: either no values realize it, or the values differ
+                assert any("equality condition fails" in line or "differs from the value" in line
+                           for line in diagnosis), diagnosis
         lev = rep2["components"][i]["leverage"]
         if mode == "value" and 1e-6 * lev > 3 * rep2["tolerance"]:
             # a relative change δ of one value moves ε by about δ times its leverage
@@ -203,3 +217,17 @@ def test_tol_option_tightens_the_verdict(tmp_path, monkeypatch):
     CliRunner().invoke(app, ["serial", str(ROOT / "examples" / "paper-serial.yaml"), "--no-svg"])
     assert CliRunner().invoke(app, ["verify", "paper-serial.mechanism.yaml", "--tol", "0"]).exit_code == 1
     assert CliRunner().invoke(app, ["verify", "paper-serial.mechanism.yaml", "--tol", "1e-6"]).exit_code == 0
+
+
+def test_random_points_do_not_verify_through_the_cli(tmp_path):
+    """tests/test_paper.py::test_random_points_do_not_verify, through `csynth verify`: exit 1."""
+    rng = np.random.default_rng(7)
+    C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+    doc = {"mechanism": "serial", "target": {"compliance": C},
+           "joints": [{"name": f"J{k + 1}", "position": [float(x) for x in p]}
+                      for k, p in enumerate(rng.normal(size=(5, 2)))]}
+    path = tmp_path / "random.yaml"
+    path.write_text(dump_yaml(doc))
+    res = CliRunner().invoke(app, ["verify", str(path)])
+    assert res.exit_code == 1, res.output
+    assert "NOT REALIZED" in res.output and "Traceback" not in res.output
