@@ -977,6 +977,62 @@ class _Panel:
                                      (), "bold"))
 
 
+_TEXT_METRICS: dict = {}  # (text, font, ismath) -> (width, height, descent) at 72 dpi
+_TEXT_METRICS_MAX = 20000
+_SVG_CLASSES = None
+
+
+def _svg_classes():
+    """The SVG canvas and renderer, with text measurement cached across figures.
+
+    matplotlib caches text metrics per renderer, and every figure (and the measuring pass
+    before ``savefig``) has a new one, so the same labels and tick texts were measured by
+    FreeType again for every diagram -- most of the drawing time in a batch.  The metrics do not
+    depend on the renderer (the SVG backend measures unhinted text at 72 dpi), so they are kept
+    in one dictionary.  ``print_svg`` is matplotlib's own, with this renderer.
+    """
+    global _SVG_CLASSES
+    if _SVG_CLASSES is not None:
+        return _SVG_CLASSES
+    import codecs
+
+    from matplotlib import cbook
+    from matplotlib.backends.backend_mixed import MixedModeRenderer
+    from matplotlib.backends.backend_svg import FigureCanvasSVG, RendererSVG
+
+    class Renderer(RendererSVG):
+        def get_text_width_height_descent(self, s, prop, ismath):
+            key = (s, tuple(prop.get_family()), prop.get_style(), prop.get_variant(), prop.get_weight(),
+                   prop.get_stretch(), prop.get_size_in_points(), prop.get_file(),
+                   prop.get_math_fontfamily(), ismath)
+            hit = _TEXT_METRICS.get(key)
+            if hit is None:
+                if len(_TEXT_METRICS) >= _TEXT_METRICS_MAX:
+                    _TEXT_METRICS.clear()
+                hit = _TEXT_METRICS[key] = super().get_text_width_height_descent(s, prop, ismath)
+            return hit
+
+    class Canvas(FigureCanvasSVG):
+        def print_svg(self, filename, *, bbox_inches_restore=None, metadata=None, **_):
+            # FigureCanvasSVG.print_svg (matplotlib 3.8-3.11) with the caching renderer
+            with cbook.open_file_cm(filename, "w", encoding="utf-8") as fh:
+                if not cbook.file_requires_unicode(fh):
+                    fh = codecs.getwriter("utf-8")(fh)
+                dpi = self.figure.dpi
+                self.figure.dpi = 72
+                width, height = self.figure.get_size_inches()
+                w, h = width * 72, height * 72
+                renderer = MixedModeRenderer(
+                    self.figure, width, height, dpi,
+                    Renderer(w, h, fh, image_dpi=dpi, metadata=metadata),
+                    bbox_inches_restore=bbox_inches_restore)
+                self.figure.draw(renderer)
+                renderer.finalize()
+
+    _SVG_CLASSES = (Canvas, Renderer)
+    return _SVG_CLASSES
+
+
 def _build(mechanism: dict):
     """The Figure (72 dpi: display units are points, as in the SVG) and the SVG renderer that
     measured its labels (for the tight bounding box).
@@ -985,7 +1041,7 @@ def _build(mechanism: dict):
     at the same width, each drawn by the same :func:`_draw_panel`.  The legend (right of the
     main panel) serves them all.
     """
-    from matplotlib.backends.backend_svg import FigureCanvasSVG, RendererSVG
+    canvas_class, renderer_class = _svg_classes()
     from matplotlib.figure import Figure
     from matplotlib.font_manager import FontProperties
     from matplotlib.lines import Line2D
@@ -1006,7 +1062,7 @@ def _build(mechanism: dict):
     below = sum(gap + h + bottom for h in heights)
     fw, fh = aw + left + right, ah + bottom + top + below
     fig = Figure(figsize=(fw, fh), dpi=72)
-    FigureCanvasSVG(fig)
+    canvas_class(fig)
     ax = fig.add_axes((left / fw, (bottom + below) / fh, aw / fw, ah / fh))
     unit = f" [{m.length_unit}]" if m.length_unit else ""
     _setup_axes(ax, lim, "Serial mechanism (5 joints)" if m.kind == "serial" else "Parallel mechanism (5 springs)",
@@ -1033,7 +1089,7 @@ def _build(mechanism: dict):
 
     # Text is measured as the SVG backend measures it when it draws (unhinted, 72 dpi); this
     # renderer writes its header to a scratch buffer and draws nothing.
-    renderer = RendererSVG(fw * 72, fh * 72, io.StringIO())
+    renderer = renderer_class(fw * 72, fh * 72, io.StringIO())
     base_font = FontProperties()
 
     def fontprops_for(size, weight="normal"):
