@@ -71,6 +71,7 @@ TARGET_BATCH_SVG = 60.0  # s for 1,000 specs with SVG
 TARGET_STACK = 20_000.0  # specs/s through the stacked API
 TARGET_SINGLE_MS = 1.0  # issues 2, 3: median in-process time per spec
 TARGET_RATIO = 50.0  # issue 8: peer median / csynth median
+CLI_RUNS = 7  # whole-process timings: median of this many runs
 TARGET_DRAW = 0.5  # s: cost of the diagram in `csynth serial` (svg minus no-svg)
 STACK_REPEATS = 3
 
@@ -150,8 +151,10 @@ def bench_population(per_class):
             specs = population(kind, klass, per_class)
             stats = {"csynth": {"ok": 0, "t": [], "ratio": [], "deg": 0},
                      "peer": {"ok": 0, "t": [], "ratio": [], "deg": 0, "nfev": []}}
-            for j, (M, fixed) in enumerate(specs):
-                dt, W, v, msg = run_csynth(kind, M, fixed, j)
+            # Each solver runs over the whole class in turn (as a user runs a population), so
+            # neither is timed just after the other has evicted its code and data from the caches.
+            runs = [run_csynth(kind, M, fixed, j) for j, (M, fixed) in enumerate(specs)]
+            for j, ((M, fixed), (dt, W, v, msg)) in enumerate(zip(specs, runs)):
                 s = stats["csynth"]
                 s["t"].append(dt)
                 if W is None:
@@ -163,6 +166,7 @@ def bench_population(per_class):
                     s["deg"] += jd["success"] and jd["degeneracy"] < 1e-3
                     if not jd["success"]:
                         failures.append(("csynth", kind, klass, j, jd["reason"]))
+            for j, (M, fixed) in enumerate(specs):
                 dt, W, v, info = run_peer(kind, M, fixed, j)
                 s = stats["peer"]
                 s["t"].append(dt)
@@ -197,7 +201,7 @@ def run_process(args, cwd):
     return time.perf_counter() - t0, proc
 
 
-def median_wall(args, cwd, runs=7):
+def median_wall(args, cwd, runs=CLI_RUNS):
     times, codes = [], set()
     for _ in range(runs):
         dt, proc = run_process(args, cwd)
@@ -432,6 +436,13 @@ def render(info, rows, failures, cli, batch, cand, stack, per_class, total_s):
         svg_t["csynth serial examples/paper-serial.yaml --no-svg"]
     L.append(f"| drawing cost (`csynth serial` with SVG minus `--no-svg`) | < {TARGET_DRAW} s | "
              f"{draw:.3f} s | {mark(draw < TARGET_DRAW)} |")
+    for label, shown, limit in (
+            ("csynth --help", "`csynth --help`", 0.2),
+            ("csynth verify paper-serial.mechanism.yaml (output of the next line)", "`csynth verify`", 0.4),
+            ("csynth serial examples/paper-serial.yaml (with SVG)", "`csynth serial` with SVG", 1.0)):
+        if label in svg_t:
+            L.append(f"| {shown} wall time (median of {CLI_RUNS} processes) | < {limit} s | "
+                     f"{svg_t[label]:.3f} s | {mark(svg_t[label] < limit)} |")
     L.append("")
     L.append("## csynth against a least-squares peer")
     L.append("")
@@ -447,7 +458,8 @@ def render(info, rows, failures, cli, batch, cand, stack, per_class, total_s):
     L.append("")
     L.append("Both are judged the same way (`benchmarks/judge.py`): `compliance_synth.verify.verify` "
              "says realized (exact ε ≤ τ), all values > 0, fixed components honoured (1e-9 ℓ, "
-             "whitened). Time is per spec (`perf_counter` around the call; judging not included). "
+             "whitened). Time is per spec (`perf_counter` around the call; judging not included; "
+             "each solver runs over a whole class before the other). "
              "Worst ε/τ is over every mechanism produced (a value > 1 is a failure). "
              "\"peer deg.\" counts the peer's *successes* with degeneracy < 1e-3 (three joints "
              "nearly collinear, two nearly coincident, three axes nearly concurrent or parallel, in "
@@ -493,7 +505,7 @@ def render(info, rows, failures, cli, batch, cand, stack, per_class, total_s):
                  "residual of ~1e-12 there (where the fits stop, cost ~1e-25) is a realization error of up to ~1e-12·κ, so a fit that "
                  "converges can still miss τ at large κ; csynth works in the whitened frame (D isotropic).")
         L.append("")
-    L.append("## Command line (whole processes, median of 7 runs)")
+    L.append(f"## Command line (whole processes, median of {CLI_RUNS} runs)")
     L.append("")
     L.append("| command | median wall time | exit |")
     L.append("| --- | ---: | --- |")
@@ -555,6 +567,10 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, default=ROOT / "BENCHMARKS.md")
     ap.add_argument("--json", type=Path, default=None, help="also dump the raw numbers as JSON")
     args = ap.parse_args(argv)
+    # Byte-compile the project first, as an installed tool is (`make` does the same): on a machine
+    # with PYTHONDONTWRITEBYTECODE set, every csynth process would otherwise compile its modules.
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "cli"), str(ROOT / "compliance_synth"),
+                    str(ROOT / "schemas")], check=False, stdout=subprocess.DEVNULL)
     start = time.perf_counter()
     info = machine()
     info["date"] = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")

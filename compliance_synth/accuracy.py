@@ -20,7 +20,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .frames import symmetric_part as _sym, normalization
+from .frames import normalization, ordinary, prescaled
+from .frames import symmetric_part as _sym
 
 __all__ = ["U", "gamma", "tolerance", "exact_error", "element_outer_exact", "ExactMatrix",
            "exact_matrix", "weighted_sum_exact"]
@@ -29,16 +30,46 @@ U = 2.0 ** -53  # unit roundoff of IEEE double
 
 
 def _cholesky_normalized(M, form, n=None):
-    """A Cholesky factor of ``M`` computed through its whitened frame (stable for any frame)."""
+    """The Cholesky factor ``L`` of ``M`` (lower, positive diagonal) computed through its
+    whitened frame, stable for any frame: ``M = F Fᵀ`` with ``F = X⁻¹ chol(X M Xᵀ)``, and ``L``
+    is the triangular factor of ``F = L Q``, i.e. ``Lᵀ`` is the R of a QR decomposition of
+    ``Fᵀ``, here by modified Gram-Schmidt on the three rows of ``F`` (whose R factor is
+    backward stable, as Householder's; Björck & Paige 1992), in closed form over the stack."""
+    from .sampler import _cholesky3
+
     n = normalization(M, form) if n is None else n
     X = n.twist_map if form == "compliance" else n.wrench_map
     X_inv = n.twist_map_inv if form == "compliance" else n.wrench_map_inv
-    Mw = X @ M @ np.swapaxes(X, -1, -2)
-    F = X_inv @ np.linalg.cholesky(_sym(Mw))  # M = F Fᵀ
-    # The Cholesky factor is the triangular one with F = L Q: Fᵀ = Qᵀ Lᵀ is a QR decomposition.
-    _, R = np.linalg.qr(np.swapaxes(F, -1, -2))
-    L = np.swapaxes(R, -1, -2)
-    return L * np.sign(np.diagonal(L, axis1=-2, axis2=-1))[..., None, :]
+    F = X_inv @ _cholesky3(_sym(X @ M @ np.swapaxes(X, -1, -2)))
+    f0, f1, f2 = F[..., 0, :], F[..., 1, :], F[..., 2, :]
+    dot = lambda a, b: np.sum(a * b, axis=-1)  # noqa: E731
+    r00 = np.sqrt(dot(f0, f0))
+    q0 = f0 / r00[..., None]
+    r01 = dot(q0, f1)
+    v1 = f1 - r01[..., None] * q0
+    r11 = np.sqrt(dot(v1, v1))
+    q1 = v1 / r11[..., None]
+    r02 = dot(q0, f2)
+    v2 = f2 - r02[..., None] * q0
+    r12 = dot(q1, v2)
+    v2 = v2 - r12[..., None] * q1
+    r22 = np.sqrt(dot(v2, v2))
+    L = np.zeros(F.shape)
+    L[..., 0, 0], L[..., 1, 0], L[..., 2, 0] = r00, r01, r02
+    L[..., 1, 1], L[..., 2, 1], L[..., 2, 2] = r11, r12, r22
+    return L
+
+
+def _lower_inverse(L):
+    """Inverse of lower-triangular 3×3 matrices ``(..., 3, 3)`` in closed form."""
+    l00, l10, l11 = L[..., 0, 0], L[..., 1, 0], L[..., 1, 1]
+    l20, l21, l22 = L[..., 2, 0], L[..., 2, 1], L[..., 2, 2]
+    Li = np.zeros(L.shape)
+    Li[..., 0, 0], Li[..., 1, 1], Li[..., 2, 2] = 1.0 / l00, 1.0 / l11, 1.0 / l22
+    Li[..., 1, 0] = -l10 / (l00 * l11)
+    Li[..., 2, 1] = -l21 / (l11 * l22)
+    Li[..., 2, 0] = (l10 * l21 - l11 * l20) / (l00 * l11 * l22)
+    return Li
 
 
 def gamma(M, form, n=None):
@@ -47,9 +78,13 @@ def gamma(M, form, n=None):
     ``n``: the normalization of ``M`` when already computed.
     """
     M = np.asarray(M, float)
-    L = _cholesky_normalized(M, form, n)
-    Li = np.abs(np.linalg.inv(L))
-    G = Li @ np.abs(M) @ np.swapaxes(Li, -1, -2)
+    if not ordinary(M):
+        # γ is unchanged by a diagonal congruence and a scalar factor (L → D L cancels in
+        # |L⁻¹| |M| |L⁻ᵀ|): compute it in units where the entries are near 1
+        M, n = prescaled(M)[0], None
+    with np.errstate(all="ignore"):
+        Li = np.abs(_lower_inverse(_cholesky_normalized(M, form, n)))
+        G = Li @ np.abs(M) @ np.swapaxes(Li, -1, -2)
     # G is symmetric and non-negative: its 2-norm is its largest eigenvalue
     return np.linalg.eigvalsh(_sym(G))[..., -1]
 

@@ -136,6 +136,24 @@ def _prescale_exponents(M):
     return e_a, e_q
 
 
+def ordinary(M) -> bool:
+    """Every entry within 1e100 and every diagonal entry at least 1e-100 in magnitude: products
+    of two entries (and of their square roots) stay well inside the float range."""
+    with np.errstate(invalid="ignore"):
+        diag = np.abs(np.diagonal(M, axis1=-2, axis2=-1))
+        return bool(np.all(np.abs(M) <= 1e100) and np.all(diag >= 1e-100))
+
+
+def prescaled(M):
+    """``(a P M P, e_a, e_q)``: the exact change of units of :func:`_prescale_exponents`."""
+    e_a, e_q = _prescale_exponents(M)
+    E = np.zeros(M.shape, dtype=np.int64) + e_a[..., None, None]
+    E[..., 2, :2] += e_q[..., None]
+    E[..., :2, 2] += e_q[..., None]
+    E[..., 2, 2] += 2 * e_q
+    return np.ldexp(M, E), e_a, e_q
+
+
 def normalization(M, form: str) -> Normalization:
     """Centre, D, c_φ, ℓ, κ and the whitened frame of ``M`` given as ``form``.
 
@@ -156,17 +174,10 @@ def normalization(M, form: str) -> Normalization:
     if form not in _FORMS:
         raise ValueError(f"form must be one of {_FORMS}, got {form!r}")
     M = np.asarray(M, dtype=float)
-    with np.errstate(invalid="ignore"):
-        diag = np.abs(np.diagonal(M, axis1=-2, axis2=-1))
-        ordinary = bool(np.all(np.abs(M) <= 1e100) and np.all(diag >= 1e-100))
-    if ordinary:  # no product of two entries can leave the float range: no rescaling needed
+    if ordinary(M):  # no product of two entries can leave the float range: no rescaling needed
         return _normalization_unit_scale(M, form)
-    e_a, e_q = _prescale_exponents(M)
-    E = np.zeros(M.shape, dtype=np.int64) + e_a[..., None, None]
-    E[..., 2, :2] += e_q[..., None]
-    E[..., :2, 2] += e_q[..., None]
-    E[..., 2, 2] += 2 * e_q
-    n = _normalization_unit_scale(np.ldexp(M, E), form)
+    M_scaled, e_a, e_q = prescaled(M)
+    n = _normalization_unit_scale(M_scaled, form)
     # back to the given units: compliance C = P⁻¹C'P⁻¹/a, points x = q·x';
     # stiffness K = P⁻¹K'P⁻¹/a, points x = x'/q (q = 2^e_q, a = 2^e_a)
     sign = 1 if form == "compliance" else -1

@@ -90,8 +90,10 @@ def values_by_pairing(M, E):
 
 
 def _whiten(M, E):
-    L = np.linalg.cholesky(M)
-    return np.linalg.solve(L[..., None, :, :], E[..., None])[..., 0]  # u_i = L⁻¹ e_i
+    """``u_i = L⁻¹ e_i`` with ``M = L Lᵀ`` (closed-form 3×3 Cholesky and forward substitution)."""
+    from .sampler import _cholesky3, _solve_lower3
+
+    return _solve_lower3(_cholesky3(M)[..., None, :, :], E)
 
 
 def values_by_solve(M, E):

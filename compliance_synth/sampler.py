@@ -111,14 +111,12 @@ def score(kind: ElementKind, E_unit, free_mask, waived_triples=None):
         dets = np.where(waived_triples, np.inf, dets)
     deg = np.min(dets, axis=-1)
     if kind.element == "point":
-        reach = np.linalg.norm(E_unit[..., :2], axis=-1)
-        power = 2
+        reach2 = E_unit[..., 0] ** 2 + E_unit[..., 1] ** 2  # squared distance: R² for p = 2
     else:
-        reach = np.abs(E_unit[..., 2])
-        power = 1
-    reach = np.max(np.where(free_mask, reach, 0.0), axis=-1)
-    s = deg / np.maximum(1.0, reach) ** power
-    return np.nan_to_num(s, nan=-1.0), np.nan_to_num(deg, nan=0.0)
+        reach2 = np.abs(E_unit[..., 2])  # R for p = 1
+    reach2 = np.max(np.where(free_mask, reach2, 0.0), axis=-1)
+    s = deg / np.maximum(1.0, reach2)
+    return np.where(s == s, s, -1.0), np.where(deg == deg, deg, 0.0)  # NaN: unusable candidate
 
 
 def free_candidates(M_w, fixed_w, gaussians, uniforms):
