@@ -101,11 +101,11 @@ def _document(source, spec, kind, result, seed, svg, round_digits):
                                                     "degeneracy": 0.0}, record, seed, attachments)
     mech = validate_mechanism(_plain_data(draft), source)
     written = written_geometry(mech)
-    report = verify(kind, spec.matrix, spec.form, written, mech.values)
+    att = [s.attachments for s in mech.springs] if kind == "parallel" else None
+    report = verify(kind, spec.matrix, spec.form, written, mech.values, attachments=att)
     if not report["realized"]:
         raise NoMechanismError("internal check failed: the written mechanism does not verify "
                                f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
-    att = [s.attachments for s in mech.springs] if kind == "parallel" else None
     quality = quality_report(kind, spec.matrix, spec.form, written, mech.values, att, round_digits)
     doc = mechanism_document(result, spec, kind, report, record, seed, attachments, quality)
     plain = _plain_data(doc)
