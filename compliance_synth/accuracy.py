@@ -22,6 +22,7 @@ import numpy as np
 
 from .frames import normalization, ordinary, prescaled
 from .frames import symmetric_part as _sym
+from .linalg3 import cholesky3, lower_inverse3
 
 __all__ = ["U", "gamma", "tolerance", "exact_error", "element_outer_exact", "ExactMatrix",
            "exact_matrix", "weighted_sum_exact"]
@@ -35,12 +36,10 @@ def _cholesky_normalized(M, form, n=None):
     is the triangular factor of ``F = L Q``, i.e. ``Lᵀ`` is the R of a QR decomposition of
     ``Fᵀ``, here by modified Gram-Schmidt on the three rows of ``F`` (whose R factor is
     backward stable, as Householder's; Björck & Paige 1992), in closed form over the stack."""
-    from .sampler import _cholesky3
-
     n = normalization(M, form) if n is None else n
     X = n.twist_map if form == "compliance" else n.wrench_map
     X_inv = n.twist_map_inv if form == "compliance" else n.wrench_map_inv
-    F = X_inv @ _cholesky3(_sym(X @ M @ np.swapaxes(X, -1, -2)))
+    F = X_inv @ cholesky3(_sym(X @ M @ np.swapaxes(X, -1, -2)))
     f0, f1, f2 = F[..., 0, :], F[..., 1, :], F[..., 2, :]
     dot = lambda a, b: np.sum(a * b, axis=-1)  # noqa: E731
     r00 = np.sqrt(dot(f0, f0))
@@ -60,18 +59,6 @@ def _cholesky_normalized(M, form, n=None):
     return L
 
 
-def _lower_inverse(L):
-    """Inverse of lower-triangular 3×3 matrices ``(..., 3, 3)`` in closed form."""
-    l00, l10, l11 = L[..., 0, 0], L[..., 1, 0], L[..., 1, 1]
-    l20, l21, l22 = L[..., 2, 0], L[..., 2, 1], L[..., 2, 2]
-    Li = np.zeros(L.shape)
-    Li[..., 0, 0], Li[..., 1, 1], Li[..., 2, 2] = 1.0 / l00, 1.0 / l11, 1.0 / l22
-    Li[..., 1, 0] = -l10 / (l00 * l11)
-    Li[..., 2, 1] = -l21 / (l11 * l22)
-    Li[..., 2, 0] = (l10 * l21 - l11 * l20) / (l00 * l11 * l22)
-    return Li
-
-
 def gamma(M, form, n=None):
     """Input conditioning ``γ(M) = ‖ |L⁻¹| |M| |L⁻ᵀ| ‖₂`` (DESIGN.md), shape ``(...)``.
 
@@ -83,7 +70,7 @@ def gamma(M, form, n=None):
         # |L⁻¹| |M| |L⁻ᵀ|): compute it in units where the entries are near 1
         M, n = prescaled(M)[0], None
     with np.errstate(all="ignore"):
-        Li = np.abs(_lower_inverse(_cholesky_normalized(M, form, n)))
+        Li = np.abs(lower_inverse3(_cholesky_normalized(M, form, n)))
         G = Li @ np.abs(M) @ np.swapaxes(Li, -1, -2)
     # G is symmetric and non-negative: its 2-norm is its largest eigenvalue
     return np.linalg.eigvalsh(_sym(G))[..., -1]

@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 
 from .quality import enclosing_radius
-from .sampler import _cholesky3, _solve_lower3
+from .linalg3 import cholesky3, solve_lower3
 from .screws import line_from_wrench, point_from_twist
 
 __all__ = ["OBJECTIVES", "metric", "within_workspace", "spring_attachments", "DEFAULT_SPRING_LENGTH"]
@@ -86,8 +86,8 @@ def within_workspace(kind, n, E, workspace, min_spring_length=None):
 def metric(objective, kind, n, Mn, E, v, workspace=None, min_spring_length=None):
     """``(S, N)`` metric of each candidate for ``objective`` (larger is better)."""
     if objective == "robust":
-        L = _cholesky3(Mn)[:, None, None]  # (S, 1, 1, 3, 3)
-        U = _solve_lower3(L, E)
+        L = cholesky3(Mn)[:, None, None]  # (S, 1, 1, 3, 3)
+        U = solve_lower3(L, E)
         return np.min(v * np.einsum("...i,...i->...", U, U), axis=-1)
     if objective == "balanced":
         Er = _raw(kind, n, E)

@@ -19,18 +19,22 @@ import itertools
 
 import numpy as np
 
+from .linalg3 import cholesky3, solve_lower3
+
 __all__ = [
     "PAIRINGS",
     "TRIPLES",
     "co_elements",
-    "pairing_values",
-    "values_by_pairing",
+    "pairing_terms",
     "values_by_solve",
     "whitened_residual",
     "values_and_residual",
+    "triple_dets",
     "degeneracy",
     "leverages",
-    "equality_ratios",
+    "sym_vec",
+    "sym_unvec",
+    "design_matrix",
 ]
 
 TRIPLES = np.array(list(itertools.combinations(range(5), 3)))
@@ -53,47 +57,31 @@ def co_elements(E):
     return np.cross(E[..., :, None, :], E[..., None, :, :])
 
 
-def pairing_values(M, E):
-    """Every Eq. 25/26 ratio and its conditioning.
+def pairing_terms(M, E):
+    """The parts of every Eq. 25/26 ratio: ``v_r = num / (d_a d_b)`` with ``num = f_aᵀ M f_b``,
+    ``d_a = f_aᵀ e_r``, ``d_b = f_bᵀ e_r`` for ``f_a = f_ij``, ``f_b = f_pq`` (the three pairings
+    of the other four elements, :data:`PAIRINGS`).
 
-    Returns
-    -------
-    values : (..., 5, 3)   v_r for r = 1..5 and the three pairings of the other four
-    quality : (..., 5, 3)  |f̂_ijᵀ ê_r| |f̂_pqᵀ ê_r| with every vector scaled to norm 1:
-                           near 0 where the ratio is nearly 0/0 (three elements nearly
-                           dependent), so the best-conditioned pairing has the largest one.
+    Returns ``values, f_a, f_b, d_a, d_b`` with shapes ``(..., 5, 3)`` (``f``: ``(..., 5, 3, 3)``).
     """
     M = np.asarray(M, float)
     E = np.asarray(E, float)
     F = co_elements(E)
     P = PAIRINGS
-    r = np.arange(5)[:, None]
     f_a = F[..., P[..., 0], P[..., 1], :]  # (..., 5, 3, 3)
     f_b = F[..., P[..., 2], P[..., 3], :]
-    e_r = E[..., r, :]  # (..., 5, 1, 3)
+    e_r = E[..., np.arange(5)[:, None], :]  # (..., 5, 1, 3)
     num = np.einsum("...i,...ij,...j->...", f_a, M[..., None, None, :, :], f_b)
-    da = np.einsum("...i,...i->...", f_a, e_r)
-    db = np.einsum("...i,...i->...", f_b, e_r)
+    d_a = np.einsum("...i,...i->...", f_a, e_r)
+    d_b = np.einsum("...i,...i->...", f_b, e_r)
     with np.errstate(divide="ignore", invalid="ignore"):
-        values = num / (da * db)
-        norm = (np.linalg.norm(f_a, axis=-1) * np.linalg.norm(f_b, axis=-1)
-                * np.linalg.norm(e_r, axis=-1) ** 2)
-        quality = np.abs(da * db) / norm
-    return values, np.nan_to_num(quality)
-
-
-def values_by_pairing(M, E):
-    """Eq. 25/26 with the best-conditioned pairing for each element, ``(..., 5)``."""
-    values, quality = pairing_values(M, E)
-    best = np.argmax(quality, axis=-1)
-    return np.take_along_axis(values, best[..., None], axis=-1)[..., 0]
+        values = num / (d_a * d_b)
+    return values, f_a, f_b, d_a, d_b
 
 
 def _whiten(M, E):
     """``u_i = L⁻¹ e_i`` with ``M = L Lᵀ`` (closed-form 3×3 Cholesky and forward substitution)."""
-    from .sampler import _cholesky3, _solve_lower3
-
-    return _solve_lower3(_cholesky3(M)[..., None, :, :], E)
+    return solve_lower3(cholesky3(M)[..., None, :, :], E)
 
 
 def values_by_solve(M, E):
@@ -110,11 +98,29 @@ _IU = np.triu_indices(3)
 _WEIGHT = np.where(_IU[0] == _IU[1], 1.0, np.sqrt(2.0))
 
 
+def sym_vec(X):
+    """Isometric vectorization of symmetric 3×3 matrices ``(..., 3, 3)`` -> ``(..., 6)``
+    (off-diagonal entries times √2, so the Frobenius norm is the Euclidean norm)."""
+    return X[..., _IU[0], _IU[1]] * _WEIGHT
+
+
+def sym_unvec(y):
+    """Inverse of :func:`sym_vec`."""
+    X = np.zeros(y.shape[:-1] + (3, 3))
+    X[..., _IU[0], _IU[1]] = y / _WEIGHT
+    X[..., _IU[1], _IU[0]] = y / _WEIGHT
+    return X
+
+
+def design_matrix(U):
+    """Eq. 8 / Eq. 10 as a linear system in the values: the ``(..., 6, 5)`` matrix whose columns
+    are ``sym_vec(u_i u_iᵀ)`` for the elements ``U`` ``(..., 5, 3)``."""
+    return np.swapaxes(U[..., :, _IU[0]] * U[..., :, _IU[1]] * _WEIGHT, -1, -2)
+
+
 def _values_from_whitened(U):
-    iu, weight = _IU, _WEIGHT
-    Phi = (U[..., :, iu[0]] * U[..., :, iu[1]] * weight)  # (..., 5, 6)
-    Phi = np.swapaxes(Phi, -1, -2)  # (..., 6, 5)
-    rhs = np.broadcast_to(np.eye(3)[iu] * weight, Phi.shape[:-1])
+    Phi = design_matrix(U)  # (..., 6, 5)
+    rhs = np.broadcast_to(sym_vec(np.eye(3)), Phi.shape[:-1])
     Q, R = np.linalg.qr(Phi)
     qtb = np.einsum("...ji,...j->...i", Q, rhs)
     with np.errstate(all="ignore"):
@@ -138,17 +144,32 @@ def values_and_residual(M, E):
     return v, _residual_from_whitened(U, v)
 
 
+def triple_dets(E_unit):
+    """``|det[e_i e_j e_k]|`` for the ten triples, ``(..., 10)``.
+
+    Expanded along the first vector of each triple with the 2×2 minors of the other two,
+    on component arrays (cheaper than gathering ten 3×3 matrices per candidate).
+    """
+    x, y, z = E_unit[..., 0], E_unit[..., 1], E_unit[..., 2]
+    i, j, k = TRIPLES[:, 0], TRIPLES[:, 1], TRIPLES[:, 2]
+    xj, yj, zj, xk, yk, zk = x[..., j], y[..., j], z[..., j], x[..., k], y[..., k], z[..., k]
+    det = x[..., i] * (yj * zk - zj * yk) - y[..., i] * (xj * zk - zj * xk) + z[..., i] * (xj * yk - yj * xk)
+    return np.abs(det)
+
+
 def degeneracy(E_unit):
     """Smallest ``|det[e_i e_j e_k]|`` over the ten triples of unit elements (DESIGN.md).
 
     Pass unit elements of the whitened frame: twice the smallest triangle area in ℓ² for
     joints, or the smallest triple product of unit wrenches in ℓ for springs.  Zero for
-    three collinear joints, two coincident joints, three concurrent or parallel axes.
+    three collinear joints, two coincident joints, three concurrent or parallel axes; a triple
+    whose determinant is not finite (a component numerically at infinity) does not count.
 
     Returns ``(value, triple_index)`` with shapes ``(...)``.
     """
-    T = np.asarray(E_unit, float)[..., TRIPLES, :]  # (..., 10, 3, 3)
-    dets = np.abs(np.linalg.det(T))
+    with np.errstate(invalid="ignore", over="ignore"):
+        dets = triple_dets(np.asarray(E_unit, float))
+    dets = np.where(np.isfinite(dets), dets, np.inf)
     k = np.argmin(dets, axis=-1)
     return np.take_along_axis(dets, k[..., None], axis=-1)[..., 0], k
 
@@ -157,13 +178,3 @@ def leverages(M, E, v):
     """``v_i e_iᵀ M⁻¹ e_i``: each component's share of the behaviour (they sum to 3 when realized)."""
     U = _whiten(np.asarray(M, float), np.asarray(E, float))
     return v * np.einsum("...i,...i->...", U, U)
-
-
-def equality_ratios(M, E, r=4):
-    """The two sides of the equality condition (Eq. 20 / 23) for ``(i,j,p,q,r) = (1,2,3,4,5)``:
-
-    ``f12ᵀ M f34 / ((f12ᵀ e5)(f34ᵀ e5))`` and ``f13ᵀ M f24 / ((f13ᵀ e5)(f24ᵀ e5))`` (Eq. 17),
-    returned as the first two pairings of :func:`pairing_values` for element ``r``.
-    """
-    values, quality = pairing_values(M, E)
-    return values[..., r, :], quality[..., r, :]

@@ -22,9 +22,10 @@ import numpy as np
 
 from .construction import construct
 from .duality import ElementKind
-from .realization import TRIPLES, values_by_solve, whitened_residual
+from .linalg3 import cholesky3, solve_lower3
+from .realization import triple_dets, values_by_solve, whitened_residual
 
-__all__ = ["DEGENERACY_MIN", "free_candidates", "score", "triple_dets", "orthonormal_columns"]
+__all__ = ["DEGENERACY_MIN", "free_candidates", "score", "orthonormal_columns"]
 
 # DESIGN.md: synthesized mechanisms keep the smallest whitened triple determinant ≥ 1e-3.
 DEGENERACY_MIN = 1e-3
@@ -32,29 +33,6 @@ DEGENERACY_MIN = 1e-3
 # remainder positive definite: away from 0 (the fixed component must carry load) and from the
 # bound (the remainder would be nearly singular, pushing free joints to infinity).
 FIXED_SHARE = (0.05, 0.9)
-
-
-def _cholesky3(M):
-    """Closed-form lower Cholesky factor of SPD 3×3 matrices ``(..., 3, 3)``."""
-    L = np.zeros(M.shape)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        l00 = np.sqrt(M[..., 0, 0])
-        l10 = M[..., 1, 0] / l00
-        l20 = M[..., 2, 0] / l00
-        l11 = np.sqrt(M[..., 1, 1] - l10 * l10)
-        l21 = (M[..., 2, 1] - l20 * l10) / l11
-        l22 = np.sqrt(M[..., 2, 2] - l20 * l20 - l21 * l21)
-    L[..., 0, 0], L[..., 1, 0], L[..., 2, 0] = l00, l10, l20
-    L[..., 1, 1], L[..., 2, 1], L[..., 2, 2] = l11, l21, l22
-    return L
-
-
-def _solve_lower3(L, b):
-    """``L⁻¹ b`` for lower-triangular ``L`` ``(..., 3, 3)`` and ``b`` ``(..., 3)``."""
-    x0 = b[..., 0] / L[..., 0, 0]
-    x1 = (b[..., 1] - L[..., 1, 0] * x0) / L[..., 1, 1]
-    x2 = (b[..., 2] - L[..., 2, 0] * x0 - L[..., 2, 1] * x1) / L[..., 2, 2]
-    return np.stack([x0, x1, x2], axis=-1)
 
 
 def orthonormal_columns(G):
@@ -84,19 +62,6 @@ def _orthonormal_components(g):
             q1 = (q1 - l10 * q0) / l11
             q2 = (q2 - l20 * q0 - l21 * q1) / l22
     return np.stack([q0, q1, q2])
-
-
-def triple_dets(E_unit):
-    """``|det[e_i e_j e_k]|`` for the ten triples, ``(..., 10)``.
-
-    Expanded along the first vector of each triple with the 2×2 minors of the other two,
-    on component arrays (cheaper than gathering ten 3×3 matrices per candidate).
-    """
-    x, y, z = E_unit[..., 0], E_unit[..., 1], E_unit[..., 2]
-    i, j, k = TRIPLES[:, 0], TRIPLES[:, 1], TRIPLES[:, 2]
-    xj, yj, zj, xk, yk, zk = x[..., j], y[..., j], z[..., j], x[..., k], y[..., k], z[..., k]
-    det = x[..., i] * (yj * zk - zj * yk) - y[..., i] * (xj * zk - zj * xk) + z[..., i] * (xj * yk - yj * xk)
-    return np.abs(det)
 
 
 def score(kind: ElementKind, E_unit, free_mask, waived_triples=None):
@@ -135,12 +100,12 @@ def free_candidates(M_w, fixed_w, gaussians, uniforms):
     """
     S, N = gaussians.shape[:2]
     k = fixed_w.shape[1]
-    L = _cholesky3(M_w)  # (S, 3, 3)
+    L = cholesky3(M_w)  # (S, 3, 3)
     v_fixed = np.zeros((S, N, k))
     LR = L[:, None]  # (S, 1, 3, 3): the same for every candidate without fixed elements
     if k:
         R = np.broadcast_to(np.eye(3), (S, N, 3, 3)).copy()
-        u = _solve_lower3(L[:, None], fixed_w)  # (S, k, 3)
+        u = solve_lower3(L[:, None], fixed_w)  # (S, k, 3)
         u2 = np.einsum("ski,ski->sk", u, u)
         if k == 1:
             bound = np.ones((S, 1))
@@ -151,7 +116,7 @@ def free_candidates(M_w, fixed_w, gaussians, uniforms):
         share = lo + (hi - lo) * uniforms[..., :k]  # (S, N, k)
         v_fixed = share * bound[:, None, :] / u2[:, None, :]
         R -= np.einsum("snk,ski,skj->snij", v_fixed, u, u)
-        LR = L[:, None] @ _cholesky3(R)  # (S, N, 3, 3)
+        LR = L[:, None] @ cholesky3(R)  # (S, N, 3, 3)
     # Component-major from here on: E is returned as a (S, N, 5, 3) view of (3, S, N, 5) storage,
     # so the per-component work downstream (unit, triple determinants) runs on contiguous arrays.
     q = _orthonormal_components(np.moveaxis(gaussians[..., : 5 - k, :], -1, 0))  # (3, S, N, 5-k)

@@ -20,7 +20,7 @@ from .accuracy import tolerance
 from .duality import ElementKind
 from .errors import CsynthError, NoMechanismError, SpecError
 from .frames import symmetric_part as _sym, Normalization, assess_behaviours, normalization
-from .realization import TRIPLES, values_and_residual
+from .realization import TRIPLES, triple_dets, values_and_residual
 
 __all__ = ["Synthesis", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL"]
 
@@ -286,7 +286,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     safe_M = np.where(good[:, None, None], M_w / scale, np.eye(3))
     v, residual = values_and_residual(safe_M, safe_E)
     v = v * scale[:, :, 0]
-    deg = sampler.triple_dets(kind.unit(Ew_final))
+    deg = triple_dets(kind.unit(Ew_final))
     if len(fixed_names) == 2:
         i0, i1 = (kind.names.index(nm) for nm in fixed_names)
         both = _TRIPLES_WITH[i0] & _TRIPLES_WITH[i1]

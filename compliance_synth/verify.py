@@ -31,7 +31,7 @@ import numpy as np
 from .accuracy import exact_error, tolerance, weighted_sum_exact
 from .duality import KINDS
 from .frames import normalization
-from .realization import PAIRINGS, TRIPLES, co_elements
+from .realization import PAIRINGS, TRIPLES, degeneracy, design_matrix, pairing_terms, sym_unvec, sym_vec
 from .sampler import DEGENERACY_MIN
 from .screws import point_from_twist, twist_from_point, wrench_from_line
 
@@ -53,9 +53,6 @@ FAR = 1e8
 # value: setting it to 0 moves ε by less than 1e-12, far below any τ (≥ 1e-9).
 ZERO_LEVERAGE = 1e-12
 _U = 2.0 ** -53  # unit roundoff of double
-
-_IU = np.triu_indices(3)
-_WEIGHT = np.where(_IU[0] == _IU[1], 1.0, np.sqrt(2.0))  # isometric vectorization of symmetric 3×3
 
 
 def achieved_exact(kind, written, values):
@@ -133,35 +130,17 @@ def _unit_screws(kind, U):
         return kind.unit(U)
 
 
-def _vec(X):
-    return X[..., _IU[0], _IU[1]] * _WEIGHT
-
-
-def _unvec(y):
-    X = np.zeros(y.shape[:-1] + (3, 3))
-    X[..., _IU[0], _IU[1]] = y / _WEIGHT
-    X[..., _IU[1], _IU[0]] = y / _WEIGHT
-    return X
-
-
 def _pairings(M, U):
-    """Every Eq. 25/26 ratio for norm-1 elements ``U`` (5, 3) and matrix ``M``.
+    """Every Eq. 25/26 ratio for norm-1 elements ``U`` (5, 3) and matrix ``M``
+    (:func:`realization.pairing_terms`), with its incidence: the smaller of ``|f̂_ijᵀ ê_r|`` and
+    ``|f̂_pqᵀ ê_r|`` (unit vectors), at most the incidence tolerance where the ratio is 0/0 or
+    x/0 (element r lies on a co-element, three elements dependent).
 
-    Returns ``values`` (5, 3) (``v_r`` by the three pairings of the other four elements),
-    ``incidence`` (5, 3): the smaller of ``|f̂_ijᵀ ê_r|`` and ``|f̂_pqᵀ ê_r|`` (unit vectors) — at
-    most the incidence tolerance where the ratio is 0/0 or x/0 (element r lies on a co-element,
-    three elements dependent) — and the co-elements ``f_a, f_b`` (5, 3, 3) with ``d_a, d_b``.
+    Returns ``values`` (5, 3), ``incidence`` (5, 3), ``usable`` (5, 3) and the terms
+    ``f_a, f_b`` (5, 3, 3), ``d_a, d_b`` (5, 3).
     """
-    F = co_elements(U)
-    P = PAIRINGS
-    f_a = F[P[..., 0], P[..., 1]]
-    f_b = F[P[..., 2], P[..., 3]]
-    e_r = U[:, None, :]
+    values, f_a, f_b, d_a, d_b = pairing_terms(M, U)
     with np.errstate(all="ignore"):
-        num = np.einsum("rki,ij,rkj->rk", f_a, M, f_b)
-        d_a = np.sum(f_a * e_r, axis=-1)
-        d_b = np.sum(f_b * e_r, axis=-1)
-        values = num / (d_a * d_b)
         inc = np.minimum(np.abs(d_a) / np.linalg.norm(f_a, axis=-1),
                          np.abs(d_b) / np.linalg.norm(f_b, axis=-1))
     inc = np.nan_to_num(inc)
@@ -181,7 +160,7 @@ def _minimax_values(Phi, col, W):
     lam, Q = np.linalg.eigh(0.5 * (W + W.T))
     nuclear = float(np.sum(np.abs(lam)))
     delta = -(np.trace(W) / nuclear) * (Q * np.where(lam >= 0, 1.0, -1.0)) @ Q.T
-    rhs = _vec(np.eye(3) + delta)
+    rhs = sym_vec(np.eye(3) + delta)
     return np.linalg.lstsq(Phi / col, rhs, rcond=None)[0] / col
 
 
@@ -384,7 +363,7 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
 
     Ul = np.linalg.solve(L, Uw.T).T  # L⁻¹ ê_i: the target becomes the identity
     col = np.sum(Ul * Ul, axis=-1)  # |L⁻¹ ê_i|²
-    Phi = _vec(Ul[:, :, None] * Ul[:, None, :]).T  # (6, 5): Eq. 8 / Eq. 10 as a linear system
+    Phi = design_matrix(Ul)  # (6, 5): Eq. 8 / Eq. 10 as a linear system
     sv = np.linalg.svd(Phi / col, compute_uv=False)
     rank = int(np.sum(sv > INCIDENCE_TOLERANCE * sv[0]))
     determined = rank == 5
@@ -398,7 +377,7 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         if eq["W"] is not None:
             computed_unit = _minimax_values(Phi, col, eq["W"])
         else:  # values not determined: the minimum-norm least-squares values
-            computed_unit = np.linalg.lstsq(Phi / col, _vec(np.eye(3)), rcond=INCIDENCE_TOLERANCE)[0] / col
+            computed_unit = np.linalg.lstsq(Phi / col, sym_vec(np.eye(3)), rcond=INCIDENCE_TOLERANCE)[0] / col
         # a computed value whose leverage is rounding noise is a zero value (no −1e-17 "negatives")
         computed_unit = np.where(np.abs(computed_unit * col) <= ZERO_LEVERAGE, 0.0, computed_unit)
         computed = to_file(computed_unit) + 0.0  # + 0.0: no −0
@@ -417,10 +396,8 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     with np.errstate(all="ignore"):
         # DESIGN.md degeneracy: the unit elements of the whitened frame as mapped (B e), the same
         # numbers the writer records; non-finite (a component 1e300 away) counts as not degenerate
-        dets = np.abs(np.linalg.det(kind.unit(E @ B.T)[TRIPLES]))
-    dets = np.where(np.isfinite(dets), dets, np.inf)
-    tri = int(np.argmin(dets))
-    deg = float(dets[tri])
+        deg, tri = degeneracy(kind.unit(E @ B.T))
+    deg, tri = float(deg), int(tri)
     with np.errstate(all="ignore"):
         far = (np.hypot(Us[:, 0], Us[:, 1]) if kind.element == "point"
                else np.abs(Us[:, 2]))  # whitened distance of a joint / an axis from the centre
@@ -557,7 +534,7 @@ def _equality(kind, names, pv, inc, usable, f_a, f_b, d_a, d_b, L, Phi, col, det
         out.update(lhs=lhs, rhs=rhs, element=names[rr], pairings=pairs)
     else:  # the normal of the realizable set from the linear system (its left null vector)
         Q, _, _ = np.linalg.svd(Phi / col)
-        W = _unvec(Q[:, 5])
+        W = sym_unvec(Q[:, 5])
         diff = abs(float(np.trace(W)))
     nuclear = float(np.sum(np.abs(np.linalg.eigvalsh(0.5 * (W + W.T)))))
     out["W"] = W

@@ -56,7 +56,7 @@ achieved:
   error: 7.935149875126667e-16
   tolerance: 1e-09
   min_value: 1.6666666666666707
-  degeneracy: 7.239897054961659e-16
+  degeneracy: 7.216449660063518e-16
   warnings:
   - "degenerate configuration: S2, S4, S5 are concurrent or parallel (degeneracy ≈ 0 < 0.001); the chosen construction is singular (Section 5.3): values are unique but some Eq. 25/26 pairings are 0/0"
 quality:

@@ -36,7 +36,7 @@ achieved:
   error: 5.759276327630266e-16
   tolerance: 1e-09
   min_value: 0.002222222222222222
-  degeneracy: 2.3572441536675854
+  degeneracy: 2.357244153667585
   warnings: []
 quality:
   enclosing_radius: 2.0
