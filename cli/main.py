@@ -5,7 +5,6 @@ Heavy imports (numpy, pydantic, yaml, matplotlib) happen inside the commands, so
 """
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
@@ -77,7 +76,7 @@ def _numbered(path: Path, k: int) -> Path:
 
 
 def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, designs=1, round_digits=3):
-    from .pipeline import OutputError, synthesize_spec, write_atomically
+    from .pipeline import OutputError, same_file, synthesize_spec, write_atomically
 
     if svg is not None and no_svg:
         _fail("--svg and --no-svg exclude each other", 2)
@@ -88,12 +87,9 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
                                        for k in range(2, designs + 1)]
     if no_svg:
         paths = [(m, None) for m, _ in paths]
-    seen = {os.path.realpath(spec): spec}  # an output must not replace the input either
-    for path in (p for pair in paths for p in pair if p is not None):
-        real = os.path.realpath(path)
-        if real in seen:
-            _fail(f"{path}: the same file as {seen[real]}: each output needs its own path", 2)
-        seen[real] = path
+    clash = same_file([spec, *(p for pair in paths for p in pair if p is not None)])  # inputs too
+    if clash:
+        _fail(clash, 2)
     outcome = synthesize_spec(spec, kind, seed=seed, svg=not no_svg, designs=designs,
                               round_digits=round_digits)
     if outcome.exit_code:
@@ -145,17 +141,14 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
     """Redraw the construction diagram of a mechanism file."""
     from compliance_synth.errors import CsynthError
 
-    from .pipeline import OutputError, write_atomically
+    from .pipeline import OutputError, same_file, write_atomically
 
     try:
-        import numpy as np
-
         from compliance_synth.diagram import render_svg
         from schemas.mechanism import load_mechanism
 
-        with np.errstate(all="ignore"):  # points at infinity are handled explicitly
-            mechanism = load_mechanism(mech)
-            svg = render_svg(mechanism.model_dump(exclude_none=True))
+        mechanism = load_mechanism(mech)
+        svg = render_svg(mechanism.model_dump(exclude_none=True))
     except CsynthError as exc:
         _fail(str(exc), exc.exit_code)
     except Exception as exc:  # a defect or an undrawable file: still one line, never a traceback
@@ -166,8 +159,9 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
             name = name[: -len(suffix)]
             break
     target = output or Path(f"{name}.svg")
-    if os.path.realpath(target) == os.path.realpath(mech):
-        _fail(f"{target}: the same file as {mech}: the diagram needs its own path", 2)
+    clash = same_file([mech, target], "the diagram needs its own path")
+    if clash:
+        _fail(clash, 2)
     try:
         write_atomically({target: svg})
     except OutputError as exc:

@@ -31,16 +31,11 @@ class Outcome:
 def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool = True,
                     designs: int = 1, round_digits: int = 3) -> Outcome:
     """Run one spec; CsynthError subclasses become an Outcome with the message and exit code."""
-    import numpy as np
-
     from compliance_synth.errors import CsynthError
 
     source = str(path)
     try:
-        # Overflow or 0/0 in intermediate quantities (e.g. a construction point at infinity) is
-        # judged by explicit checks; numpy's RuntimeWarnings would only be noise on stderr.
-        with np.errstate(all="ignore"):
-            return _synthesize(source, kind, seed, svg, designs, round_digits)
+        return _synthesize(source, kind, seed, svg, designs, round_digits)
     except CsynthError as exc:
         lines = str(exc)
         if not lines.startswith(source + ":"):
@@ -122,6 +117,18 @@ class OutputError(Exception):
     """An output could not be written (exit 2)."""
 
 
+def same_file(paths, what="each output needs its own path") -> str | None:
+    """The message for the first path that names the same file as an earlier one (realpath:
+    ``./x``, ``d/../x`` and symlinks are the same file), or None when all are distinct."""
+    seen = {}
+    for path in paths:
+        real = os.path.realpath(path)
+        if real in seen:
+            return f"{path}: the same file as {seen[real]}: {what}"
+        seen[real] = path
+    return None
+
+
 def write_atomically(files) -> None:
     """Write every file (a dict or pairs ``(path, text)``) to a temporary name in its folder,
     then rename them all.  Two paths naming the same file are refused before anything is written.
@@ -131,12 +138,9 @@ def write_atomically(files) -> None:
     anything fails.
     """
     files = list(files.items()) if isinstance(files, dict) else list(files)
-    seen = {}
-    for target, _ in files:
-        real = os.path.realpath(target)
-        if real in seen:
-            raise OutputError(f"{target}: the same file as {seen[real]}: each output needs its own path")
-        seen[real] = target
+    clash = same_file([target for target, _ in files])
+    if clash:
+        raise OutputError(clash)
     umask = os.umask(0)
     os.umask(umask)
     temps = []

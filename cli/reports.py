@@ -8,15 +8,10 @@ import typer
 
 
 def verify_file(path, tol, as_json, round_digits=3) -> int:
-    import numpy as np
-
     from compliance_synth.errors import CsynthError
 
     try:
-        # Floating-point exceptions in intermediate quantities are judged by explicit checks;
-        # numpy's RuntimeWarnings would only be noise on stderr.
-        with np.errstate(all="ignore"):
-            mech, report = _verify_report(path, tol, round_digits)
+        mech, report = _verify_report(path, tol, round_digits)
     except CsynthError as exc:
         for line in str(exc).splitlines():
             typer.echo(line if line.startswith(str(path)) else f"{path}: {line}", err=True)

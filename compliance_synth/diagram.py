@@ -1393,10 +1393,13 @@ def render_svg(mechanism: dict) -> str:
     # Importing matplotlib and building and drawing a figure make some 10^5 objects; meanwhile
     # the cyclic collector would scan the caller's whole heap several times (in the CLI, about a
     # tenth of a first drawing). It is off for the drawing only, and back on even if it fails.
+    # Hand-written files may put construction points at infinity or components far away: those
+    # are handled explicitly, so floating-point exceptions are not warned of.
     gc_was_enabled = gc.isenabled()
     gc.disable()
     try:
-        return _render_svg(mechanism)
+        with np.errstate(all="ignore"):
+            return _render_svg(mechanism)
     finally:
         if gc_was_enabled:
             gc.enable()

@@ -107,7 +107,14 @@ def quality_report(kind, target, target_form, written, values, attachments=None,
     """The ``quality`` block of a mechanism file and of ``verify`` (plain data).
 
     Parameters: ``written`` as for :func:`verify.verify`; ``attachments`` (5, 2, 2) for springs.
+    A component numerically at infinity makes some entries non-finite (reported as such), so
+    floating-point exceptions are not warned of, as in :func:`verify.verify`.
     """
+    with np.errstate(all="ignore"):
+        return _quality_report(kind, target, target_form, written, values, attachments, digits)
+
+
+def _quality_report(kind, target, target_form, written, values, attachments, digits):
     from .accuracy import exact_error
     from .duality import KINDS
     from .frames import compliance_from_stiffness, normalization, stiffness_from_compliance

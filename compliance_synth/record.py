@@ -65,7 +65,16 @@ def _as_line(w):
 
 
 def construction_record(result, index=0):
-    """Roles, lines, points and γ′ of element ``index`` of a :class:`Synthesis`, given frame."""
+    """Roles, lines, points and γ′ of element ``index`` of a :class:`Synthesis`, given frame.
+
+    Construction points and lines may lie at (or overflow to) infinity; they are recorded as
+    None (:func:`_as_point`, :func:`_as_line`), so floating-point exceptions are not warned of.
+    """
+    with np.errstate(all="ignore"):
+        return _construction_record(result, index)
+
+
+def _construction_record(result, index):
     kind = result.kind
     n = result._normalization
     M_w, E_w = result._whitened

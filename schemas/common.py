@@ -133,7 +133,7 @@ def format_validation_error(exc: ValidationError) -> list[str]:
             msg = f"expected a mapping {FORMS[cls]}" if cls in FORMS else "expected a mapping"
         elif msg == "Keys should be strings":
             msg = "unknown key (keys are names)"
-        if branch is not None and branch < len(loc) - 0:
+        if branch is not None:
             where = _loc(_clean(loc[:branch]))
             unions.setdefault(where, []).append(_form(loc[branch]))
             continue
@@ -147,6 +147,7 @@ def format_validation_error(exc: ValidationError) -> list[str]:
 
 
 def _clean(loc):
+    """The field path without pydantic's validator and type segments."""
     return [p for p in loc if not (isinstance(p, str) and (p.startswith("function-") or p in (
         "list[float]", "list[list[float]]")))]
 
