@@ -24,7 +24,7 @@ from .frames import normalization, ordinary, prescaled
 from .frames import symmetric_part as _sym
 from .linalg3 import cholesky3, lower_inverse3
 
-__all__ = ["U", "gamma", "tolerance", "exact_error", "element_outer_exact", "ExactMatrix",
+__all__ = ["U", "gamma", "tolerance", "exact_error", "element_outer_integer", "ExactMatrix",
            "exact_matrix", "weighted_sum_exact"]
 
 U = 2.0 ** -53  # unit roundoff of IEEE double
@@ -136,12 +136,6 @@ def element_outer_integer(kind_element, e):
         w = [dx << k, dy << k, px * dy - py * dx]  # w = [dx, dy, px dy − py dx] · 2^(2k)
         d = (dx * dx + dy * dy) << (2 * k)
     return [[a * b for b in w] for a in w], d
-
-
-def element_outer_exact(kind_element, e):
-    """``e eᵀ`` as Fractions (see :func:`element_outer_integer`)."""
-    W, d = element_outer_integer(kind_element, e)
-    return [[Fraction(x, d) for x in row] for row in W]
 
 
 def weighted_sum_exact(kind_element, elements, values):

@@ -385,7 +385,9 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
             S = np.einsum("k,ki,kj->ij", computed_unit, Ul, Ul) - np.eye(3)
             eq["error"] = float(np.max(np.abs(np.linalg.eigvalsh(S))))
     v = np.asarray(values, float) if given else computed
-    eps = _exact_epsilon(kind, target, target_form, written, v, own)
+    # Eq. 8 / Eq. 10 from the written numbers, exactly (once: for ε and the achieved matrix)
+    exact = achieved_exact_matrix(kind, written, v) if np.all(np.isfinite(v)) else None
+    eps = _exact_epsilon(exact, target, target_form, own)
     tau = float(tolerance(target, target_form)) if tol is None else float(tol)
     v_unit = to_unit(v) if given else computed_unit
     with np.errstate(all="ignore"):
@@ -441,7 +443,7 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         diagnosis = _diagnose(kind, names, M, E, v, computed, v_unit, computed_unit, col, given, eps,
                               tau, equality, determined, rank, degeneracies, att, holds, region, lev)
 
-    achieved = _achieved_float(kind, written, v, own, target_form)
+    achieved = _achieved_float(exact, own, target_form)
     return {
         "mechanism": mechanism,
         "achieved_matrix": ([[float(x) for x in row] for row in achieved]
@@ -469,33 +471,33 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     }
 
 
-def _exact_epsilon(kind, target, target_form, written, v, own):
-    """ε formed exactly (DESIGN.md); ``inf`` where the achieved matrix leaves the float range
-    (a component some 1e300 away with a non-zero value) or the values are not finite."""
-    if not np.all(np.isfinite(v)):
+def _exact_epsilon(exact, target, target_form, own):
+    """ε formed exactly (DESIGN.md) from the exact achieved matrix; ``inf`` where it leaves the
+    float range (a component some 1e300 away with a non-zero value) or is unknown (``exact``
+    None: values not finite)."""
+    if exact is None:
         return float("inf")
     try:
-        with np.errstate(all="ignore"):
-            eps = exact_error(target, target_form, achieved_exact_matrix(kind, written, v), own)
+        eps = exact_error(target, target_form, exact, own)
     except (OverflowError, ZeroDivisionError, np.linalg.LinAlgError):
         return float("inf")
     return float(eps) if np.isfinite(eps) else float("inf")
 
 
-def _achieved_float(kind, written, v, own, target_form):
-    if not np.all(np.isfinite(v)):
+def _achieved_float(exact, own, target_form):
+    """The achieved matrix in the target's form, in double (None where it is not representable)."""
+    if exact is None:
         return None
     try:
-        achieved = achieved_exact_matrix(kind, written, v).to_float()
+        achieved = exact.to_float()
     except OverflowError:
         return None
     if target_form != own:
         from .frames import compliance_from_stiffness, stiffness_from_compliance
 
         try:
-            with np.errstate(all="ignore"):
-                achieved = (stiffness_from_compliance(achieved) if own == "compliance"
-                            else compliance_from_stiffness(achieved))
+            achieved = (stiffness_from_compliance(achieved) if own == "compliance"
+                        else compliance_from_stiffness(achieved))
         except (ValueError, np.linalg.LinAlgError):
             return None
     return achieved
