@@ -38,8 +38,9 @@ the same functions; ``diagram_panels(mechanism)`` names the panels), and only th
 Matplotlib is imported inside the drawing functions only: importing this module costs numpy.
 Only the parts needed are imported (Figure, the SVG backend, lines, patches; no pyplot, no
 mathtext).  The figure is laid out at 72 dpi, so display units are the SVG's points; labels are
-measured with the SVG renderer, the tight bounding box comes from one layout pass and savefig
-gets it explicitly, so the figure is drawn once.
+measured with the SVG renderer, and the figure is drawn once: the renderer records the box of
+everything it draws and the document is cut to it (what ``bbox_inches="tight"`` gets from a
+whole layout pass before the drawing).
 All line/point algebra goes through :mod:`compliance_synth.screws` (points are twists
 ``[y, -x, 1]``, lines are wrenches ``[nx, ny, px*ny - py*nx]``).
 """
@@ -751,11 +752,14 @@ class _Placer:
         self.boxes = []      # placed label boxes
         self.markers = []    # marker boxes
         self.segments = []   # (p, q, tag)
-        self._trans = ax.transData
+        # data -> points: transData is affine (linear axes) and fixed while the labels are placed
+        (a, b, c), (d, e, f), _ = ax.transData.get_affine().get_matrix() * self.scale
+        self._affine = (float(a), float(b), float(c), float(d), float(e), float(f))
 
     def to_pt(self, xy):
-        p = self._trans.transform(np.asarray(xy, dtype=float))
-        return p * self.scale
+        a, b, c, d, e, f = self._affine
+        x, y = float(xy[0]), float(xy[1])
+        return np.array([a * x + b * y + c, d * x + e * y + f])
 
     def add_marker(self, xy, radius=4.5):
         x, y = self.to_pt(xy)
@@ -862,6 +866,14 @@ class _Placer:
 # --------------------------------------------------------------------------------------------
 # Drawing
 # --------------------------------------------------------------------------------------------
+def _plot(ax, xs, ys, **style):
+    """``ax.plot(xs, ys, **style)`` for one line whose style is given: the Line2D is added
+    directly (plot's argument parsing costs as much as the line itself)."""
+    from matplotlib.lines import Line2D
+
+    return ax.add_line(Line2D(xs, ys, **style))
+
+
 def _darker(colour, f=0.7):
     r, g, b = (int(colour[i:i + 2], 16) for i in (1, 3, 5))
     return "#%02x%02x%02x" % (int(r * f), int(g * f), int(b * f))
@@ -883,17 +895,28 @@ def _inside(p, lim):
     return lim[0] <= p[0] <= lim[1] and lim[2] <= p[1] <= lim[3]
 
 
-def _setup_axes(ax, lim, title, xlabel, ylabel, title_size=None):
+def _setup_axes(ax, lim, title, xlabel, ylabel, title_size=None, nbins=None):
     xmin, xmax, ymin, ymax = lim
     ax.set_xlim(xmin, xmax)
     ax.set_ylim(ymin, ymax)
     ax.set_aspect("equal", adjustable="box")
+    if nbins is not None:
+        from matplotlib.ticker import MaxNLocator
+
+        ax.xaxis.set_major_locator(MaxNLocator(nbins=nbins))
+        ax.yaxis.set_major_locator(MaxNLocator(nbins=nbins))
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
+    # matplotlib moves a title up only over x ticks at the top (none here) or over the y axis'
+    # offset text ("1e3", "+1.2e5"), and finding out lays out every y tick label again at each
+    # draw (a tenth of the drawing).  Without an offset text the title is pinned where that
+    # would leave it (y = 1, the axes' top, plus the title pad); with one it stays automatic.
+    ax.yaxis.get_majorticklabels()  # formats the ticks, which sets the offset text
+    pinned = {} if ax.yaxis.get_major_formatter().get_offset() else {"y": 1.0}
     if title_size is None:
-        ax.set_title(title)
+        ax.set_title(title, **pinned)
     else:
-        ax.set_title(title, fontsize=title_size)
+        ax.set_title(title, fontsize=title_size, **pinned)
     ax.grid(True, color="#e6e6e6", linewidth=0.6, zorder=0)
     ax.set_axisbelow(True)
 
@@ -977,8 +1000,23 @@ class _Panel:
                                      (), "bold"))
 
 
+# matplotlib settings of every drawing (render_svg applies them around it, for identical output)
+_RC = {
+    "svg.fonttype": "none",
+    "svg.hashsalt": "csynth",
+    "font.family": "sans-serif",
+    "font.sans-serif": ["DejaVu Sans", "Bitstream Vera Sans", "Arial", "Helvetica"],
+    "font.size": 9,
+    "axes.titlesize": 12,
+    "axes.labelsize": 10,
+    "hatch.linewidth": 0.6,
+    "path.simplify": False,
+}
+
+
 _TEXT_METRICS: dict = {}  # (text, font, ismath) -> (width, height, descent) at 72 dpi
 _TEXT_METRICS_MAX = 20000
+_TIGHT_PAD = 0.15 * 72  # points of margin around everything drawn (bbox_inches="tight", pad_inches=0.15)
 _SVG_CLASSES = None
 
 
@@ -998,9 +1036,22 @@ def _svg_classes():
 
     from matplotlib import cbook
     from matplotlib.backends.backend_mixed import MixedModeRenderer
-    from matplotlib.backends.backend_svg import FigureCanvasSVG, RendererSVG
+    from matplotlib.backends.backend_svg import FigureCanvasSVG, RendererSVG, _short_float_fmt
+    from matplotlib.path import Path
+
+    _UNDRAWN = (Path.STOP, Path.CLOSEPOLY)  # codes whose vertex is ignored
 
     class Renderer(RendererSVG):
+        """The SVG renderer with cached text metrics, recording the box of all it draws.
+
+        ``ink`` is ``[x0, y0, x1, y1]`` (display points, y up) of every path, marker and text
+        drawn while ``recording`` (each cut to its clip rectangle): the tight box, found in the
+        drawing itself instead of by a layout pass before it.  The diagram draws only these
+        three kinds of primitive (no collections, no images).
+        """
+
+        recording = True
+
         def get_text_width_height_descent(self, s, prop, ismath):
             key = (s, tuple(prop.get_family()), prop.get_style(), prop.get_variant(), prop.get_weight(),
                    prop.get_stretch(), prop.get_size_in_points(), prop.get_file(),
@@ -1012,22 +1063,94 @@ def _svg_classes():
                 hit = _TEXT_METRICS[key] = super().get_text_width_height_descent(s, prop, ismath)
             return hit
 
+        def _record(self, gc, x0, y0, x1, y1):
+            if not self.recording:
+                return
+            clip = gc.get_clip_rectangle()
+            if clip is not None:
+                x0, y0 = max(x0, clip.x0), max(y0, clip.y0)
+                x1, y1 = min(x1, clip.x1), min(y1, clip.y1)
+            if not (x0 <= x1 and y0 <= y1):
+                return
+            ink = getattr(self, "ink", None)
+            self.ink = [x0, y0, x1, y1] if ink is None else [
+                min(ink[0], x0), min(ink[1], y0), max(ink[2], x1), max(ink[3], y1)]
+
+        @staticmethod
+        def _extent(path, transform):
+            """Box of the path's vertices (curves lie within their control points), or None."""
+            v = path.vertices
+            if path.codes is not None:  # a CLOSEPOLY or STOP vertex is not drawn
+                v = v[(path.codes != _UNDRAWN[0]) & (path.codes != _UNDRAWN[1])]
+            if not len(v):
+                return None
+            v = transform.transform(v)
+            with np.errstate(invalid="ignore"):
+                lo, hi = np.nanmin(v, axis=0), np.nanmax(v, axis=0)
+            return (lo[0], lo[1], hi[0], hi[1]) if np.isfinite(lo).all() and np.isfinite(hi).all() else None
+
+        def draw_path(self, gc, path, transform, rgbFace=None):
+            box = self._extent(path, transform)
+            if box is not None:
+                self._record(gc, *box)
+            super().draw_path(gc, path, transform, rgbFace)
+
+        def draw_markers(self, gc, marker_path, marker_trans, path, trans, rgbFace=None):
+            at, mark = self._extent(path, trans), self._extent(marker_path, marker_trans)
+            if at is not None and mark is not None:
+                self._record(gc, at[0] + mark[0], at[1] + mark[1], at[2] + mark[2], at[3] + mark[3])
+            super().draw_markers(gc, marker_path, marker_trans, path, trans, rgbFace)
+
+        def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
+            # (x, y) is the left end of the baseline, with y downwards (this renderer's flipy());
+            # the box turns about it by ``angle``, counter-clockwise in display coordinates
+            w, h, d = self.get_text_width_height_descent(s, prop, ismath)
+            y_up = self.height - y
+            c, sn = math.cos(math.radians(angle)), math.sin(math.radians(angle))
+            xs = [x + u * c - v * sn for u, v in ((0, -d), (w, -d), (w, h - d), (0, h - d))]
+            ys = [y_up + u * sn + v * c for u, v in ((0, -d), (w, -d), (w, h - d), (0, h - d))]
+            self._record(gc, min(xs), min(ys), max(xs), max(ys))
+            super().draw_text(gc, x, y, s, prop, angle, ismath, mtext)
+
     class Canvas(FigureCanvasSVG):
         def print_svg(self, filename, *, bbox_inches_restore=None, metadata=None, **_):
-            # FigureCanvasSVG.print_svg (matplotlib 3.8-3.11) with the caching renderer
+            # FigureCanvasSVG.print_svg (matplotlib 3.8-3.11) with the recording renderer; the
+            # document is then cut to the box of what was drawn (the figure's background
+            # excepted), ``_TIGHT_PAD`` points around it, by its size and viewBox.
+            dpi = self.figure.dpi
+            self.figure.dpi = 72
+            width, height = self.figure.get_size_inches()
+            w, h = width * 72, height * 72
+            out = io.StringIO()
+            svg = Renderer(w, h, out, image_dpi=dpi, metadata=metadata)
+            renderer = MixedModeRenderer(self.figure, width, height, dpi, svg,
+                                         bbox_inches_restore=bbox_inches_restore)
+            background = self.figure.patch
+
+            def draw_background(r):
+                svg.recording = False
+                type(background).draw(background, r)
+                svg.recording = True
+
+            background.draw = draw_background
+            try:
+                self.figure.draw(renderer)
+            finally:
+                del background.draw
+            renderer.finalize()
+            text = out.getvalue()
+            x0, y0, x1, y1 = svg.ink
+            x0, y0, x1, y1 = x0 - _TIGHT_PAD, y0 - _TIGHT_PAD, x1 + _TIGHT_PAD, y1 + _TIGHT_PAD
+            f = _short_float_fmt
+            old = f'width="{f(w)}pt" height="{f(h)}pt" viewBox="0 0 {f(w)} {f(h)}"'
+            new = (f'width="{f(x1 - x0)}pt" height="{f(y1 - y0)}pt" '
+                   f'viewBox="{f(x0)} {f(h - y1)} {f(x1 - x0)} {f(y1 - y0)}"')
+            assert old in text[:1000], "unexpected SVG header"
+            text = text.replace(old, new, 1)
             with cbook.open_file_cm(filename, "w", encoding="utf-8") as fh:
                 if not cbook.file_requires_unicode(fh):
                     fh = codecs.getwriter("utf-8")(fh)
-                dpi = self.figure.dpi
-                self.figure.dpi = 72
-                width, height = self.figure.get_size_inches()
-                w, h = width * 72, height * 72
-                renderer = MixedModeRenderer(
-                    self.figure, width, height, dpi,
-                    Renderer(w, h, fh, image_dpi=dpi, metadata=metadata),
-                    bbox_inches_restore=bbox_inches_restore)
-                self.figure.draw(renderer)
-                renderer.finalize()
+                fh.write(text)
 
     _SVG_CLASSES = (Canvas, Renderer)
     return _SVG_CLASSES
@@ -1035,7 +1158,7 @@ def _svg_classes():
 
 def _build(mechanism: dict):
     """The Figure (72 dpi: display units are points, as in the SVG) and the SVG renderer that
-    measured its labels (for the tight bounding box).
+    measured its labels.
 
     The main panel is the mechanism as built; the second panels of :func:`_panels` go below it,
     at the same width, each drawn by the same :func:`_draw_panel`.  The legend (right of the
@@ -1046,8 +1169,6 @@ def _build(mechanism: dict):
     from matplotlib.font_manager import FontProperties
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch, Polygon, Rectangle
-    from matplotlib.ticker import MaxNLocator
-
     mpl = {"Line2D": Line2D, "Patch": Patch, "Polygon": Polygon, "Rectangle": Rectangle}
     m = _Mech(mechanism)
     lim = _limits(m)
@@ -1077,14 +1198,12 @@ def _build(mechanism: dict):
         if p["kind"] == "zoom":
             title = (f"zoom ×{p['magnification']:.3g} around the {centre_name}\n"
                      "to scale, physical units (dashed box in the panel above)")
-            _setup_axes(ax2, p["lim"], title, f"x{unit}", f"y{unit}", title_size=10.5)
+            _setup_axes(ax2, p["lim"], title, f"x{unit}", f"y{unit}", title_size=10.5, nbins=5)
         else:
             title = ("whitened frame (affine view: centre at origin, ℓ = 1; not to scale)\n"
                      f"κ = {p['kappa']:.3g}: read the construction here, build from the physical drawing")
-            _setup_axes(ax2, p["lim"], title, "whitened x [ℓ]", "whitened y [ℓ]", title_size=10.5)
-        # fewer ticks than the main panel: they cost a third of a second panel's drawing
-        ax2.xaxis.set_major_locator(MaxNLocator(nbins=5))
-        ax2.yaxis.set_major_locator(MaxNLocator(nbins=5))
+            _setup_axes(ax2, p["lim"], title, "whitened x [ℓ]", "whitened y [ℓ]", title_size=10.5, nbins=5)
+        # (nbins=5: fewer ticks than the main panel; they cost a third of a second panel's drawing)
         axes2.append(ax2)
 
     # Text is measured as the SVG backend measures it when it draws (unhinted, 72 dpi); this
@@ -1149,7 +1268,7 @@ def _draw_panel(pn: _Panel):
                 if seg is None:
                     continue
                 a, b = seg
-                ax.plot([a[0], b[0]], [a[1], b[1]], linestyle=(0, (1.5, 2.0)), linewidth=0.9,
+                _plot(ax, [a[0], b[0]], [a[1], b[1]], linestyle=(0, (1.5, 2.0)), linewidth=0.9,
                         color=colour, zorder=2)
                 placer.add_segment(a, b, tag=("line", name))
                 anchors = [a + f * (b - a) for f in (0.5, 0.35, 0.65, 0.2, 0.8, 0.1, 0.9, 0.04, 0.96)]
@@ -1165,7 +1284,7 @@ def _draw_panel(pn: _Panel):
             # a line keeps its colour whatever else the file has
             colour = _NAMED_LINE_COLOURS.get(name) or next(others, "#555555")
             a, b = seg
-            ax.plot([a[0], b[0]], [a[1], b[1]], linestyle=(0, (5, 3)), linewidth=0.9, color=colour, zorder=2)
+            _plot(ax, [a[0], b[0]], [a[1], b[1]], linestyle=(0, (5, 3)), linewidth=0.9, color=colour, zorder=2)
             placer.add_segment(a, b, tag=("line", name))
             fr = (0.5, 0.35, 0.65, 0.2, 0.8, 0.1, 0.9, 0.04, 0.96)
             anchors = [a + f * (b - a) for f in fr]
@@ -1185,7 +1304,7 @@ def _draw_panel(pn: _Panel):
         for name, p in sorted(m.points.items()):
             if not (xmin <= p[0] <= xmax and ymin <= p[1] <= ymax):
                 continue
-            ax.plot([p[0]], [p[1]], marker="D", markersize=4.5, color=_POINT_COLOUR, linestyle="none", zorder=6)
+            _plot(ax, [p[0]], [p[1]], marker="D", markersize=4.5, color=_POINT_COLOUR, linestyle="none", zorder=6)
             placer.add_marker(p, 3.5)
             if not pn.hidden([p]):
                 pending.append((2, name, [p], 8.5, _POINT_COLOUR, (), "normal"))
@@ -1195,9 +1314,9 @@ def _draw_panel(pn: _Panel):
     # ---- centre ----
     if m.centre is not None and xmin <= m.centre[0] <= xmax and ymin <= m.centre[1] <= ymax:
         c = m.centre
-        ax.plot([c[0]], [c[1]], marker="o", markersize=9, markerfacecolor="white",
+        _plot(ax, [c[0]], [c[1]], marker="o", markersize=9, markerfacecolor="white",
                 markeredgecolor=_CENTRE_COLOUR, markeredgewidth=1.4, linestyle="none", zorder=7)
-        ax.plot([c[0]], [c[1]], marker="+", markersize=9, color=_CENTRE_COLOUR, markeredgewidth=1.4,
+        _plot(ax, [c[0]], [c[1]], marker="+", markersize=9, color=_CENTRE_COLOUR, markeredgewidth=1.4,
                 linestyle="none", zorder=8)
         placer.add_marker(c, 5.5)
         cname = "Cc" if m.kind == "serial" else "Ck"
@@ -1221,20 +1340,13 @@ def _draw_panel(pn: _Panel):
     pn.draw_offpanel_arrows()
 
     # ---- labels, in priority order (components first) ----
-    fx0, fy0, fx1, fy1 = placer.frame
     for _, text, anchors, size, colour, ignore, weight in sorted(pending, key=lambda r: r[0]):
         anchor, (dx, dy) = placer.place(text, anchors, size, ignore, weight)
-        ann = ax.annotate(text, xy=(anchor[0], anchor[1]), xytext=(dx, dy), textcoords="offset points",
+        ax.annotate(text, xy=(anchor[0], anchor[1]), xytext=(dx, dy), textcoords="offset points",
                           ha="center", va="center", fontsize=size, color=colour, fontweight=weight, zorder=10,
                           annotation_clip=False,
                           bbox={"boxstyle": "round,pad=0.12", "facecolor": "white", "edgecolor": "none",
                                 "alpha": 0.78})
-        # A label well inside the frame cannot widen the tight box (which holds the frame):
-        # leaving it out of the layout saves measuring it again there; the drawing is the same.
-        bx0, by0, bx1, by1 = placer.boxes[-1]
-        inset = 0.5 * size
-        if bx0 >= fx0 + inset and by0 >= fy0 + inset and bx1 <= fx1 - inset and by1 <= fy1 - inset:
-            ann.set_in_layout(False)
 
 
 def _draw_serial(pn: _Panel):
@@ -1245,7 +1357,7 @@ def _draw_serial(pn: _Panel):
     # chain links J1 -> J2 -> ... -> J5 in the file's (chain) order
     if len(pos) >= 2:
         xs, ys = [p[0] for p in pos], [p[1] for p in pos]
-        ax.plot(xs, ys, color="#4d4d4d", linewidth=2.6, solid_capstyle="round", zorder=4)
+        _plot(ax, xs, ys, color="#4d4d4d", linewidth=2.6, solid_capstyle="round", zorder=4)
         placer.add_polyline(pos, tag="chain")
         handles.append(Line2D([], [], color="#4d4d4d", linewidth=2.6, label="link (chain J1→J5)"))
     spread = _spread(pos)
@@ -1270,10 +1382,10 @@ def _draw_serial(pn: _Panel):
         stem_end = e + 1.3 * size * d
         jaw = [stem_end + 0.55 * size * nrm + 0.8 * size * d, stem_end + 0.55 * size * nrm,
                stem_end - 0.55 * size * nrm, stem_end - 0.55 * size * nrm + 0.8 * size * d]
-        ax.plot([e[0], stem_end[0]], [e[1], stem_end[1]], color="#4d4d4d", linewidth=2.6, zorder=4,
+        _plot(ax, [e[0], stem_end[0]], [e[1], stem_end[1]], color="#4d4d4d", linewidth=2.6, zorder=4,
                 solid_capstyle="round")
         jaw = np.array(jaw)
-        ax.plot(jaw[:, 0], jaw[:, 1], color="#4d4d4d", linewidth=2.2, zorder=4, solid_capstyle="round")
+        _plot(ax, jaw[:, 0], jaw[:, 1], color="#4d4d4d", linewidth=2.2, zorder=4, solid_capstyle="round")
         placer.markers.append(_box_of(placer, np.vstack([jaw, [e]])))
         handles.append(Line2D([], [], color="#4d4d4d", marker=_gripper_marker(), markersize=12,
                               markeredgewidth=2.0, linestyle="none", label="end effector (after J5)"))
@@ -1282,10 +1394,10 @@ def _draw_serial(pn: _Panel):
         p = c["pos"]
         if c["fixed"]:
             any_fixed = True
-            ax.plot([p[0]], [p[1]], marker="s", markersize=9, markerfacecolor="black",
+            _plot(ax, [p[0]], [p[1]], marker="s", markersize=9, markerfacecolor="black",
                     markeredgecolor="black", linestyle="none", zorder=6)
         else:
-            ax.plot([p[0]], [p[1]], marker="o", markersize=8.5, markerfacecolor="white",
+            _plot(ax, [p[0]], [p[1]], marker="o", markersize=8.5, markerfacecolor="white",
                     markeredgecolor="black", markeredgewidth=1.6, linestyle="none", zorder=6)
         placer.add_marker(p, 5.0)
         text = c["name"]
@@ -1349,21 +1461,21 @@ def _draw_parallel(pn: _Panel):
         seg = _clip_line(c["wrench"], lim)
         if seg is not None:
             a, b = seg
-            ax.plot([a[0], b[0]], [a[1], b[1]], color=colour, linewidth=0.7, alpha=0.55, zorder=2)
+            _plot(ax, [a[0], b[0]], [a[1], b[1]], color=colour, linewidth=0.7, alpha=0.55, zorder=2)
             placer.add_segment(a, b, tag=("axis", c["name"]))
         e0, e1 = c["ends"]
         length = np.linalg.norm(e1 - e0)
         amp = min(0.013 * span, 0.15 * length) if length > 0 else 0.0
         zz = _zigzag(e0, e1, amp)
         lw = 2.6 if c["fixed"] else 1.5
-        ax.plot(zz[:, 0], zz[:, 1], color=colour, linewidth=lw, zorder=5, solid_joinstyle="miter")
+        _plot(ax, zz[:, 0], zz[:, 1], color=colour, linewidth=lw, zorder=5, solid_joinstyle="miter")
         placer.add_polyline(list(zz), tag=("spring", c["name"]))
         if c["fixed"]:
             any_fixed = True
-            ax.plot([e0[0], e1[0]], [e0[1], e1[1]], marker="s", markersize=7, markerfacecolor="black",
+            _plot(ax, [e0[0], e1[0]], [e0[1], e1[1]], marker="s", markersize=7, markerfacecolor="black",
                     markeredgecolor="black", linestyle="none", zorder=6)
         else:
-            ax.plot([e0[0], e1[0]], [e0[1], e1[1]], marker="o", markersize=5.5, markerfacecolor="white",
+            _plot(ax, [e0[0], e1[0]], [e0[1], e1[1]], marker="o", markersize=5.5, markerfacecolor="white",
                     markeredgecolor=colour, markeredgewidth=1.4, linestyle="none", zorder=6)
         placer.add_marker(e0, 4.0)
         placer.add_marker(e1, 4.0)
@@ -1414,23 +1526,8 @@ def _render_svg(mechanism: dict) -> str:
         # Headless by default; never switch a backend a caller's pyplot already uses
         # (switching closes their figures). The figure below does not go through pyplot.
         matplotlib.use("Agg")
-    rc = {
-        "svg.fonttype": "none",
-        "svg.hashsalt": "csynth",
-        "font.family": "sans-serif",
-        "font.sans-serif": ["DejaVu Sans", "Bitstream Vera Sans", "Arial", "Helvetica"],
-        "font.size": 9,
-        "axes.titlesize": 12,
-        "axes.labelsize": 10,
-        "hatch.linewidth": 0.6,
-        "path.simplify": False,
-    }
-    with matplotlib.rc_context(rc):
-        fig, renderer = _build(mechanism)
-        # The tight box (what bbox_inches="tight" gets from a whole extra draw) from one layout
-        # pass with the renderer that measured the labels; with an explicit box, savefig draws
-        # the figure once.
-        bbox = fig.get_tightbbox(renderer).padded(0.15)
+    with matplotlib.rc_context(_RC):
+        fig, _ = _build(mechanism)
         buf = io.StringIO()
-        fig.savefig(buf, format="svg", metadata={"Date": None}, bbox_inches=bbox)
+        fig.savefig(buf, format="svg", metadata={"Date": None})
     return buf.getvalue()

@@ -608,3 +608,50 @@ def test_no_second_panel_for_the_examples(svgs, name):
     assert diagram_panels(EXAMPLES[name]()) == ("main",)
     texts = _texts(svgs[name])
     assert WHITENED_TITLE not in texts and not any(t.startswith(ZOOM_TITLE) for t in texts)
+
+
+def _svg_box(svg):
+    """``(x, y, w, h)`` of the root's viewBox, after checking that width/height (pt) match it."""
+    root = ET.fromstring(svg)
+    x, y, w, h = (float(v) for v in root.get("viewBox").split())
+    assert root.get("width") == root.get("viewBox").split()[2] + "pt"
+    assert root.get("height") == root.get("viewBox").split()[3] + "pt"
+    return x, y, w, h
+
+
+def _tight_box(m):
+    """matplotlib's own tight box of the figure (what ``bbox_inches="tight"`` crops to), as
+    ``(x0, y0, x1, y1)`` in the SVG's coordinates (points, y down)."""
+    import matplotlib
+
+    from compliance_synth import diagram
+
+    with matplotlib.rc_context(diagram._RC):
+        fig, renderer = diagram._build(m)
+        tight = fig.get_tightbbox(renderer)  # inches (72 dpi: 1 in = 72 display points)
+    height = fig.get_size_inches()[1] * 72
+    return tight.x0 * 72, height - tight.y1 * 72, tight.x1 * 72, height - tight.y0 * 72
+
+
+PAD = 0.15 * 72  # the margin around everything drawn, in points
+
+
+@pytest.mark.parametrize("name", sorted(EXAMPLES) + sorted(SEEDED))
+def test_document_is_cut_to_matplotlibs_tight_box(svgs, seeded, name):
+    """The drawing records the box of what it draws and the SVG is cut to it, 0.15 in (10.8 pt)
+    around: that box is matplotlib's own tight box (titles, tick and axis labels, legend, labels
+    outside the frame) within 3 points on every side -- text is measured by its glyphs' box, not
+    matplotlib's line box -- so the document's edge is at least 7.8 pt outside everything
+    matplotlib counts as part of the figure."""
+    if name in EXAMPLES:
+        m, svg = EXAMPLES[name](), svgs[name]
+    elif name in seeded:
+        m, svg = seeded[name]
+    else:
+        pytest.skip("not realized (outside the envelope)")
+    x, y, w, h = _svg_box(svg)
+    tight = _tight_box(m)
+    inner = (x + PAD, y + PAD, x + w - PAD, y + h - PAD)
+    for got, want, outward in zip(inner, tight, (-1, -1, 1, 1)):
+        excess = outward * (got - want)  # > 0: the drawn box extends beyond matplotlib's
+        assert abs(excess) <= 3.0, (name, inner, tight)
