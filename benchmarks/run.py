@@ -12,7 +12,7 @@ Measured, on seeded populations of the supported envelope (``tests/population.py
   each next to its target with a pass/fail mark.
 
 Options: ``--per-class N`` (default 100), ``--batch N`` (default 1000), ``--batch-svg N``
-(default 200), ``--stack N`` (default 20000), ``--out PATH`` (default BENCHMARKS.md).
+(default 1000), ``--stack N`` (default 20000), ``--out PATH`` (default BENCHMARKS.md).
 """
 from __future__ import annotations
 
@@ -451,6 +451,15 @@ def render(info, rows, failures, cli, batch, cand, stack, per_class, total_s):
             L.append(f"| {shown} wall time (median of {CLI_RUNS} processes) | < {limit} s | "
                      f"{svg_t[label]:.3f} s | {mark(svg_t[label] < limit)} |")
     L.append("")
+    for s in stack:
+        pt = [t for r in rows if r["kind"] == s["kind"] for t in r["peer"]["times"]]
+        pm = 1e3 * statistics.median(pt)
+        per = 1e3 / s["per_second"]
+        L.append(f"For scale ({s['kind']}): within a stack, csynth costs {per:.3f} ms per spec, "
+                 f"{pm / per:.0f}× below the peer's pooled median ({pm:.1f} ms). The ratio target above "
+                 "is judged on single calls, whose time is mostly numpy's fixed cost per operation "
+                 "on 3×3 arrays, not the algebra.")
+        L.append("")
     L.append("## csynth against a least-squares peer")
     L.append("")
     L.append(f"{per_class} seeded specs per class and kind (`tests/population.py`, any frame, lengths "
