@@ -836,28 +836,32 @@ class _Placer:
 
     def place(self, text, anchors, fontsize, ignore_tags=(), weight="normal"):
         """Best box among the candidates around each anchor (data coords); returns
-        (anchor_data, box_centre_points) and records the box."""
+        (anchor_data, box_centre_points) and records the box.
+
+        Anchor ``i``'s candidates cost at least ``0.5 i`` (penalties and the rank term are
+        non-negative), so once the best so far is below that by more than the 1e-9 tie margin,
+        no later anchor can win: the anchors are scored in turn and the rest skipped (the same
+        choice as scoring all of them, since each candidate's score is computed alone).
+        """
         w, h = self.text_size(text, fontsize, weight)
-        aps = [self.to_pt(a) for a in anchors]
         ox, oy, ux, uy = _CANDIDATES.T
-        x = np.repeat([ap[0] for ap in aps], len(_CANDIDATES))
-        y = np.repeat([ap[1] for ap in aps], len(_CANDIDATES))
-        ox, oy = np.tile(ox, len(aps)), np.tile(oy, len(aps))
-        ux, uy = np.tile(ux, len(aps)), np.tile(uy, len(aps))
-        x0 = np.where(ux > 0, x + ox, np.where(ux < 0, x + ox - w, x - w / 2))
-        y0 = np.where(uy > 0, y + oy, np.where(uy < 0, y + oy - h, y - h / 2))
-        x1, y1 = x0 + w, y0 + h
-        rank = np.tile(np.arange(len(_CANDIDATES), dtype=float), len(aps))
-        ai = np.repeat(np.arange(len(aps), dtype=float), len(_CANDIDATES))
-        sc = self.scores(x0, y0, x1, y1, ignore_tags) + 0.02 * w * h * 0.05 * rank + 0.5 * ai
-        # first candidate better than every earlier one by more than 1e-9 (a scalar scan keeps
-        # the tie-breaking of the rank order exactly)
-        best, k = None, 0
-        for i, s in enumerate(sc.tolist()):
-            if best is None or s < best - 1e-9:
-                best, k = s, i
-        box = (float(x0[k]), float(y0[k]), float(x1[k]), float(y1[k]))
-        anchor, ap = anchors[k // len(_CANDIDATES)], aps[k // len(_CANDIDATES)]
+        rank = np.arange(len(_CANDIDATES), dtype=float)
+        best, pick = None, None
+        for i, a in enumerate(anchors):
+            if best is not None and best < 0.5 * i - 1e-9:
+                break
+            ax_, ay_ = self.to_pt(a)
+            x0 = np.where(ux > 0, ax_ + ox, np.where(ux < 0, ax_ + ox - w, ax_ - w / 2))
+            y0 = np.where(uy > 0, ay_ + oy, np.where(uy < 0, ay_ + oy - h, ay_ - h / 2))
+            x1, y1 = x0 + w, y0 + h
+            sc = self.scores(x0, y0, x1, y1, ignore_tags) + 0.02 * w * h * 0.05 * rank + 0.5 * float(i)
+            # first candidate better than every earlier one by more than 1e-9 (a scalar scan keeps
+            # the tie-breaking of the rank order exactly)
+            for k, sk in enumerate(sc.tolist()):
+                if best is None or sk < best - 1e-9:
+                    best, pick = sk, (i, k, (float(x0[k]), float(y0[k]), float(x1[k]), float(y1[k])), (ax_, ay_))
+        i, k, box, ap = pick
+        anchor = anchors[i]
         self.boxes.append(box)
         cx, cy = (box[0] + box[2]) / 2, (box[1] + box[3]) / 2
         return anchor, (cx - ap[0], cy - ap[1])
