@@ -1019,9 +1019,33 @@ _RC = {
 
 
 _TEXT_METRICS: dict = {}  # (text, font, ismath) -> (width, height, descent) at 72 dpi
+_FONT_HEIGHTS: dict = {}  # font -> (ascent, descent, line gap) at 72 dpi
 _TEXT_METRICS_MAX = 20000
 _TIGHT_PAD = 0.15 * 72  # points of margin around everything drawn (bbox_inches="tight", pad_inches=0.15)
 _SVG_CLASSES = None
+
+
+def _font_key(prop):
+    """What the metrics of a FontProperties depend on (it is mutable, so not itself a key)."""
+    return (tuple(prop.get_family()), prop.get_style(), prop.get_variant(), prop.get_weight(),
+            prop.get_stretch(), prop.get_size_in_points(), prop.get_file(), prop.get_math_fontfamily())
+
+
+def _font_height_metrics(prop, dpi=72):
+    """Ascent, descent and line gap of the font of ``prop`` from its OS/2 or hhea table, as
+    matplotlib 3.11's ``Text._get_layout`` reads them (same expressions, so the same floats);
+    ``(None, None, None)`` (matplotlib then measures "lp") when the font has neither table."""
+    from matplotlib.font_manager import fontManager, get_font
+
+    font = get_font(fontManager._find_fonts_by_props(prop))
+    for table_name, linegap_key, ascent_key, descent_key in (
+            ("OS/2", "sTypoLineGap", "sTypoAscender", "sTypoDescender"), ("hhea", "lineGap", "ascent", "descent")):
+        table = font.get_sfnt_table(table_name)
+        if table is None:
+            continue
+        scale = 1 / font.get_sfnt_table("head")["unitsPerEm"] * prop.get_size_in_points() * dpi / 72
+        return table[ascent_key] * scale, -table[descent_key] * scale, table[linegap_key] * scale
+    return None, None, None
 
 
 def _svg_classes():
@@ -1057,14 +1081,22 @@ def _svg_classes():
         recording = True
 
         def get_text_width_height_descent(self, s, prop, ismath):
-            key = (s, tuple(prop.get_family()), prop.get_style(), prop.get_variant(), prop.get_weight(),
-                   prop.get_stretch(), prop.get_size_in_points(), prop.get_file(),
-                   prop.get_math_fontfamily(), ismath)
+            key = (s, _font_key(prop), ismath)
             hit = _TEXT_METRICS.get(key)
             if hit is None:
                 if len(_TEXT_METRICS) >= _TEXT_METRICS_MAX:
                     _TEXT_METRICS.clear()
                 hit = _TEXT_METRICS[key] = super().get_text_width_height_descent(s, prop, ismath)
+            return hit
+
+        def _get_font_height_metrics(self, prop):
+            # matplotlib 3.11 asks the renderer for a font's ascent, descent and line gap at every
+            # text layout before reading them from the font's tables itself (finding the font
+            # file each time): the same numbers, read once per font and size.
+            key = _font_key(prop)
+            hit = _FONT_HEIGHTS.get(key)
+            if hit is None:
+                hit = _FONT_HEIGHTS[key] = _font_height_metrics(prop)
             return hit
 
         def _record(self, gc, x0, y0, x1, y1):

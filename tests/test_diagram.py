@@ -655,3 +655,26 @@ def test_document_is_cut_to_matplotlibs_tight_box(svgs, seeded, name):
     for got, want, outward in zip(inner, tight, (-1, -1, 1, 1)):
         excess = outward * (got - want)  # > 0: the drawn box extends beyond matplotlib's
         assert abs(excess) <= 3.0, (name, inner, tight)
+
+
+def test_cached_font_heights_give_matplotlibs_layout():
+    """The drawing's renderer answers matplotlib's font-height question from a cache: text laid
+    out with it is laid out exactly as with matplotlib's own SVG renderer (one and two lines,
+    the sizes and weights the diagram uses)."""
+    import io as _io
+
+    import matplotlib
+    from matplotlib.backends.backend_svg import RendererSVG
+    from matplotlib.figure import Figure
+
+    from compliance_synth import diagram
+
+    _, renderer_class = diagram._svg_classes()
+    with matplotlib.rc_context(diagram._RC):
+        fig = Figure(figsize=(4, 3), dpi=72)
+        ours, theirs = renderer_class(288, 216, _io.StringIO()), RendererSVG(288, 216, _io.StringIO())
+        for text, size, weight in (("J2  c=0.008889", 9.5, "bold"), ("T12", 8.5, "normal"),
+                                   ("whitened frame\nκ = 1e+05: read here", 10.5, "normal"), ("lp", 12, "normal")):
+            t = fig.text(0.1, 0.1, text, fontsize=size, fontweight=weight)
+            (box_a, lines_a, *rest_a), (box_b, lines_b, *rest_b) = t._get_layout(ours), t._get_layout(theirs)
+            assert box_a.bounds == box_b.bounds and lines_a == lines_b and repr(rest_a) == repr(rest_b)
