@@ -1121,9 +1121,13 @@ def _svg_classes():
             if not len(v):
                 return None
             v = transform.transform(v)
-            with np.errstate(invalid="ignore"):
-                lo, hi = np.nanmin(v, axis=0), np.nanmax(v, axis=0)
-            return (lo[0], lo[1], hi[0], hi[1]) if np.isfinite(lo).all() and np.isfinite(hi).all() else None
+            lo, hi = v.min(axis=0), v.max(axis=0)
+            if not (np.isfinite(lo).all() and np.isfinite(hi).all()):  # NaN breaks a line
+                with np.errstate(invalid="ignore"):
+                    lo, hi = np.nanmin(v, axis=0), np.nanmax(v, axis=0)
+                if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
+                    return None
+            return (lo[0], lo[1], hi[0], hi[1])
 
         def draw_path(self, gc, path, transform, rgbFace=None):
             box = self._extent(path, transform)

@@ -131,7 +131,12 @@ def join(a, b):
 
     Homogeneous: the result's scale is arbitrary; it is zero when ``a`` and ``b`` coincide.
     """
-    return np.cross(np.asarray(a, dtype=float), np.asarray(b, dtype=float))
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    # the cross product, written out: the same products and differences as np.cross (so the
+    # same floats) without its axis bookkeeping, which costs ten times the arithmetic on 3-vectors
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
 meet = join  # the same operation read on the dual elements (Eq. 22)
