@@ -522,3 +522,18 @@ def test_one_invalid_element_fails_alone(kind, pop_seed, size, bad, seed, which)
     others = [i for i in range(size) if i != bad]
     assert np.all(result.ok[others]), [result.messages[i] for i in others]
     _check_against_single_calls(kind, stack, {}, seed, result, skip=(bad,))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 2**32 - 1), st.sampled_from([(3,), (5, 3), (4, 1, 3)]))
+def test_join_is_the_cross_product_bitwise(seed, shape):
+    """screws.join (Eqs. 13, 22) writes the cross product out: the same floats as np.cross,
+    broadcasting included, for finite and for infinite/NaN entries."""
+    from compliance_synth import screws
+
+    rng = np.random.default_rng(seed)
+    a = rng.standard_normal(shape) * 10.0 ** rng.integers(-150, 150, shape)
+    b = rng.standard_normal((2,) + shape if len(shape) > 1 else shape)
+    a.flat[rng.integers(0, a.size)] = rng.choice([np.inf, -np.inf, np.nan, 0.0])
+    with np.errstate(all="ignore"):
+        np.testing.assert_array_equal(screws.join(a, b), np.cross(a, b))
