@@ -1063,6 +1063,7 @@ def _svg_classes():
     import codecs
 
     from matplotlib import cbook
+    from matplotlib.backend_bases import RendererBase
     from matplotlib.backends.backend_mixed import MixedModeRenderer
     from matplotlib.backends.backend_svg import FigureCanvasSVG, RendererSVG, _short_float_fmt
     from matplotlib.path import Path
@@ -1075,7 +1076,7 @@ def _svg_classes():
         ``ink`` is ``[x0, y0, x1, y1]`` (display points, y up) of every path, marker and text
         drawn while ``recording`` (each cut to its clip rectangle): the tight box, found in the
         drawing itself instead of by a layout pass before it.  The diagram draws only these
-        three kinds of primitive (no collections, no images).
+        three kinds of primitive (collections are drawn path by path; no images).
         """
 
         recording = True
@@ -1140,6 +1141,11 @@ def _svg_classes():
             if at is not None and mark is not None:
                 self._record(gc, at[0] + mark[0], at[1] + mark[1], at[2] + mark[2], at[3] + mark[3])
             super().draw_markers(gc, marker_path, marker_trans, path, trans, rgbFace)
+
+        def draw_path_collection(self, *args, **kwargs):
+            # each path through draw_path, so that it is recorded (RendererSVG writes large
+            # collections itself); the diagram draws none, this keeps the box right if it does
+            return RendererBase.draw_path_collection(self, *args, **kwargs)
 
         def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
             # (x, y) is the left end of the baseline, with y downwards (this renderer's flipy());

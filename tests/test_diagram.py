@@ -678,3 +678,36 @@ def test_cached_font_heights_give_matplotlibs_layout():
             t = fig.text(0.1, 0.1, text, fontsize=size, fontweight=weight)
             (box_a, lines_a, *rest_a), (box_b, lines_b, *rest_b) = t._get_layout(ours), t._get_layout(theirs)
             assert box_a.bounds == box_b.bounds and lines_a == lines_b and repr(rest_a) == repr(rest_b)
+
+
+def test_document_box_holds_collections_too():
+    """The diagram draws no collections, but if a drawing does, the document still holds them:
+    200 markers of one path (which the SVG backend writes as a collection of its own) placed
+    right of the axes, up to x = 3 in, widen the document to reach them."""
+    import io as _io
+
+    import matplotlib
+    from matplotlib.collections import PathCollection
+    from matplotlib.figure import Figure
+    from matplotlib.path import Path as MPath
+
+    from compliance_synth import diagram
+
+    canvas_class, _ = diagram._svg_classes()
+    right = []
+    for far in (False, True):
+        with matplotlib.rc_context(diagram._RC):
+            fig = Figure(figsize=(3, 2), dpi=72)
+            canvas_class(fig)
+            ax = fig.add_axes((0.2, 0.2, 0.5, 0.6))
+            ax.plot([0, 1], [0, 1])
+            if far:
+                offsets = np.column_stack([np.linspace(2.5, 3.0, 200), np.full(200, 1.0)])
+                fig.add_artist(PathCollection([MPath.unit_rectangle()], sizes=[4.0], offsets=offsets,
+                                              offset_transform=fig.dpi_scale_trans))
+            buf = _io.StringIO()
+            fig.savefig(buf, format="svg")
+        x, _, w, _ = _svg_box(buf.getvalue())
+        right.append(x + w)
+    assert right[0] < 2.5 * 72
+    assert right[1] >= 3.0 * 72 + PAD
