@@ -1080,6 +1080,7 @@ def _svg_classes():
         """
 
         recording = True
+        ink = None
 
         def get_text_width_height_descent(self, s, prop, ismath):
             key = (s, _font_key(prop), ismath)
@@ -1109,7 +1110,7 @@ def _svg_classes():
                 x1, y1 = min(x1, clip.x1), min(y1, clip.y1)
             if not (x0 <= x1 and y0 <= y1):
                 return
-            ink = getattr(self, "ink", None)
+            ink = self.ink
             self.ink = [x0, y0, x1, y1] if ink is None else [
                 min(ink[0], x0), min(ink[1], y0), max(ink[2], x1), max(ink[3], y1)]
 
