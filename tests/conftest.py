@@ -21,3 +21,23 @@ def paper_C():
 @pytest.fixture
 def paper_K():
     return K_PAPER.copy()
+
+
+@pytest.fixture
+def second_rename_fails(monkeypatch):
+    """``os.replace`` fails (EXDEV, as across file systems) on its second call; the list of the
+    destinations it was called with is returned.  ``monkeypatch.undo()`` once the command ran."""
+    import errno
+    import os
+
+    real = os.replace
+    calls = []
+
+    def second_fails(src, dst, *a, **k):
+        calls.append(dst)
+        if len(calls) == 2:
+            raise OSError(errno.EXDEV, "Invalid cross-device link")
+        return real(src, dst, *a, **k)
+
+    monkeypatch.setattr(os, "replace", second_fails)
+    return calls

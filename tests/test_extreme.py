@@ -37,7 +37,7 @@ from compliance_synth.verify import verify
 from schemas.mechanism import load_mechanism, written_geometry
 from schemas.yaml_loader import dump_yaml
 
-from population import compliance_with
+from population import compliance_with, stiffness_with
 
 RUNNER = CliRunner()
 
@@ -45,30 +45,6 @@ RUNNER = CliRunner()
 # --------------------------------------------------------------------------------------------
 # generators
 # --------------------------------------------------------------------------------------------
-
-def stiffness_with(rng, kappa, origin_distance, length_scale=1.0, value_scale=1.0):
-    """Like ``population.compliance_with`` but built exactly as a stiffness (no inversion of
-    a compliance): K = T⁻ᵀ diag(D⁻¹, 1/c_φ) T⁻¹ in the given frame, then units.
-
-    Returns (K, centre, ell).
-    """
-    th = rng.uniform(0, np.pi)
-    R = np.array([[np.cos(th), -np.sin(th)], [np.sin(th), np.cos(th)]])
-    lam = np.array([1.0, 1.0 / kappa])
-    c_phi = rng.uniform(0.5, 2.0)
-    ell = np.sqrt(lam.sum() / c_phi)
-    u = rng.normal(size=2)
-    centre = u / np.linalg.norm(u) * origin_distance * ell
-    K0 = np.zeros((3, 3))
-    K0[:2, :2] = R @ np.diag(1.0 / lam) @ R.T
-    K0[2, 2] = 1.0 / c_phi
-    Ti = np.array([[1, 0, -centre[1]], [0, 1, centre[0]], [0, 0, 1.0]])  # T⁻¹ for twists
-    K = Ti.T @ K0 @ Ti
-    # lengths ×s: K' = T K T with T = diag(1, 1, s) up to a value factor (DESIGN.md)
-    Tk = np.diag([1.0 / length_scale, 1.0 / length_scale, 1.0])
-    K = value_scale * Tk @ K @ Tk
-    return 0.5 * (K + K.T), centre * length_scale, ell * length_scale
-
 
 def behaviour(rng, kind, form, kappa, origin_distance, length_scale, value_scale):
     if form == "compliance":

@@ -593,36 +593,23 @@ def test_kappa_beyond_limit_is_numerically_singular(work, kind, form, factor):
 # --------------------------------------------------------------------------------------------
 
 @pytest.mark.timeout(20)
-@pytest.mark.parametrize("fixed", [
-    "{J1: [1e200, 0]}",
-    "{J1: [1e300, 1e300]}",
-    "{J1: [1e308, 0]}",
-    "{J1: [-1.7976931348623157e308, 1.7976931348623157e308]}",
-    "{J1: [5e-324, 0], J5: [1e300, 5e-324]}",
-    "{J1: [1e150, 0], J5: [-1e150, 0]}",
+@pytest.mark.parametrize("kind, fixed", [
+    ("serial", "{J1: [1e200, 0]}"),
+    ("serial", "{J1: [1e300, 1e300]}"),
+    ("serial", "{J1: [1e308, 0]}"),
+    ("serial", "{J1: [-1.7976931348623157e308, 1.7976931348623157e308]}"),
+    ("serial", "{J1: [5e-324, 0], J5: [1e300, 5e-324]}"),
+    ("serial", "{J1: [1e150, 0], J5: [-1e150, 0]}"),
+    ("parallel", "{S1: {point: [1e300, 1e300], direction: [1e-300, 1]}}"),
+    ("parallel", "{S1: {point: [1e200, 0], direction: [0, 1]}}"),
+    ("parallel", "{S1: {point: [1e308, -1e308], direction: [1, 1]}}"),
 ])
-def test_far_fixed_joint_never_an_internal_error(work, fixed):
-    """A fixed joint 1e200 m away is valid (finite) input far outside the envelope:
+def test_far_fixed_component_never_an_internal_error(work, kind, fixed):
+    """A fixed joint or spring 1e200 m away is valid (finite) input far outside the envelope:
     realized or exit 3 with a reason, never "internal error"."""
     path = work / "spec.yaml"
-    path.write_text(C_TEXT + f"fixed: {fixed}\n")
-    r = run("serial", path)
-    clean(r)
-    assert r.exit_code in (0, 3), r.output
-    if r.exit_code == 3:
-        refused(r, path, code=3)
-
-
-@pytest.mark.timeout(20)
-@pytest.mark.parametrize("axis", [
-    "{point: [1e300, 1e300], direction: [1e-300, 1]}",
-    "{point: [1e200, 0], direction: [0, 1]}",
-    "{point: [1e308, -1e308], direction: [1, 1]}",
-])
-def test_far_fixed_spring_never_an_internal_error(work, axis):
-    path = work / "spec.yaml"
-    path.write_text(K_TEXT + f"fixed: {{S1: {axis}}}\n")
-    r = run("parallel", path)
+    path.write_text((C_TEXT if kind == "serial" else K_TEXT) + f"fixed: {fixed}\n")
+    r = run(kind, path)
     clean(r)
     assert r.exit_code in (0, 3), r.output
     if r.exit_code == 3:
@@ -733,18 +720,9 @@ def test_rename_failure_keeps_earlier_files(earlier, monkeypatch):
 
 
 @pytest.mark.timeout(20)
-def test_second_rename_failure_leaves_no_temp_and_complete_files(earlier, monkeypatch):
+def test_second_rename_failure_leaves_no_temp_and_complete_files(earlier, monkeypatch, second_rename_fails):
     spec, mech, svg = earlier
-    real = os.replace
-    calls = []
-
-    def second_fails(src, dst, *a, **k):
-        calls.append(dst)
-        if len(calls) == 2:
-            raise OSError(errno.EXDEV, "Invalid cross-device link")
-        return real(src, dst, *a, **k)
-
-    monkeypatch.setattr(os, "replace", second_fails)
+    calls = second_rename_fails
     r = run("serial", spec)
     monkeypatch.undo()
     clean(r)

@@ -122,22 +122,9 @@ def test_designs_of_a_fully_chosen_construction_are_refused(work):
 
 
 @pytest.mark.timeout(30)
-def test_a_failed_second_rename_leaves_no_new_file_either(work, monkeypatch):
+def test_a_failed_second_rename_leaves_no_new_file_either(work, monkeypatch, second_rename_fails):
     """First run, nothing earlier to restore: when the diagram cannot be renamed into place, the
     mechanism already renamed is removed again (all or nothing), exit 2, one line."""
-    import errno
-    import os
-
-    real = os.replace
-    calls = []
-
-    def second_fails(src, dst, *a, **k):
-        calls.append(dst)
-        if len(calls) == 2:
-            raise OSError(errno.EXDEV, "Invalid cross-device link")
-        return real(src, dst, *a, **k)
-
-    monkeypatch.setattr(os, "replace", second_fails)
     r = RUNNER.invoke(app, ["serial", "s.yaml"])
     monkeypatch.undo()
     one_line_exit_2(r, "s.svg: cannot write: Invalid cross-device link")

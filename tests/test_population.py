@@ -257,18 +257,30 @@ def _tampered(text, edit):
     return dump_yaml(doc)
 
 
+def _realized_two_fixed(tmp_path, kind):
+    """A realized spec of the "two fixed" class: (judge inputs, mechanism text, ℓ, index of a fixed
+    component)."""
+    spec, form, M, fixed, cli_seed, label = _spec(kind, "two", 0)
+    path = tmp_path / f"{kind}.yaml"
+    path.write_text(dump_yaml(spec))
+    out = synthesize_spec(path, kind, seed=cli_seed, svg=False)
+    assert out.exit_code == 0, out.message
+    judged = (kind, spec, form, M, fixed)
+    assert _judge(*judged, out.mechanism_text, path.name) == []
+    return judged, out.mechanism_text, float(normalization(M, form).ell), int(next(iter(fixed))[1]) - 1
+
+
+def _assert_caught(judged, text, edits):
+    for edit, words in edits:
+        problems = _judge(*judged, _tampered(text, edit), "tampered.yaml")
+        assert any(words in p for p in problems), (edit.__name__, problems)
+
+
 def test_the_judge_fails_tampered_files(tmp_path):
     """The acceptance check above can fail: small edits of a realized file are caught."""
     # serial, two fixed joints
-    spec, form, M, fixed, cli_seed, label = _spec("serial", "two", 0)
-    path = tmp_path / "s.yaml"
-    path.write_text(dump_yaml(spec))
-    out = synthesize_spec(path, "serial", seed=cli_seed, svg=False)
-    assert out.exit_code == 0, out.message
-    assert _judge("serial", spec, form, M, fixed, out.mechanism_text, "s.yaml") == []
-    ell = float(normalization(M, form).ell)
-    free = next(j for j in range(5) if f"J{j + 1}" not in fixed)
-    fixed_i = int(next(iter(fixed))[1]) - 1
+    judged, text, ell, fixed_i = _realized_two_fixed(tmp_path, "serial")
+    free = next(j for j in range(5) if f"J{j + 1}" not in judged[4])
 
     def move_free(doc):
         doc["joints"][free]["position"][0] += 1e-6 * ell
@@ -283,20 +295,11 @@ def test_the_judge_fails_tampered_files(tmp_path):
     def unflag(doc):
         doc["joints"][fixed_i]["fixed"] = False
 
-    for edit, words in ((move_free, "ε"), (move_fixed, "not the given"), (negate, "values"),
-                        (unflag, "written fixed")):
-        problems = _judge("serial", spec, form, M, fixed, _tampered(out.mechanism_text, edit), "s.yaml")
-        assert any(words in p for p in problems), (edit.__name__, problems)
+    _assert_caught(judged, text, ((move_free, "ε"), (move_fixed, "not the given"), (negate, "values"),
+                                  (unflag, "written fixed")))
 
     # parallel, two fixed springs
-    spec, form, M, fixed, cli_seed, label = _spec("parallel", "two", 0)
-    path = tmp_path / "p.yaml"
-    path.write_text(dump_yaml(spec))
-    out = synthesize_spec(path, "parallel", seed=cli_seed, svg=False)
-    assert out.exit_code == 0, out.message
-    assert _judge("parallel", spec, form, M, fixed, out.mechanism_text, "p.yaml") == []
-    ell = float(normalization(M, form).ell)
-    fixed_i = int(next(iter(fixed))[1]) - 1
+    judged, text, ell, fixed_i = _realized_two_fixed(tmp_path, "parallel")
 
     def turn_fixed(doc):
         dx, dy = doc["springs"][fixed_i]["direction"]
@@ -309,6 +312,4 @@ def test_the_judge_fails_tampered_files(tmp_path):
         h = 1e-8 * ell
         doc["springs"][fixed_i]["point"] = [px - h * dy, py + h * dx]
 
-    for edit, words in ((turn_fixed, "not parallel"), (shift_fixed, "off the given line")):
-        problems = _judge("parallel", spec, form, M, fixed, _tampered(out.mechanism_text, edit), "p.yaml")
-        assert any(words in p for p in problems), (edit.__name__, problems)
+    _assert_caught(judged, text, ((turn_fixed, "not parallel"), (shift_fixed, "off the given line")))
