@@ -33,7 +33,7 @@ from .duality import KINDS
 from .frames import normalization
 from .realization import PAIRINGS, TRIPLES, degeneracy, design_matrix, pairing_terms, sym_unvec, sym_vec
 from .sampler import DEGENERACY_MIN
-from .screws import point_from_twist, twist_from_point, wrench_from_line
+from .screws import join, meet, point_from_twist, twist_from_point, wrench_from_line
 
 __all__ = ["verify", "achieved_exact", "achieved_exact_matrix", "centre_region", "written_elements",
            "geometric_condition", "attachment_checks", "INCIDENCE_TOLERANCE", "LOW_LEVERAGE"]
@@ -88,7 +88,7 @@ def centre_region(kind, elements, centre):
     for t in itertools.combinations(range(5), 3):
         corners = []
         for a, b in ((t[0], t[1]), (t[1], t[2]), (t[0], t[2])):
-            x = np.cross(E[a], E[b])
+            x = meet(E[a], E[b])
             if not abs(x[2]) >= 1e-14 * np.linalg.norm(x):  # parallel (or identical) axes
                 break
             corners.append(point_from_twist(x))
@@ -221,7 +221,7 @@ def _degeneracies(kind, names, Us, E, far_distance):
     # three or more distinct components on one line (joints) or through one point (axes)
     found = []
     for a, b in itertools.combinations(reps, 2):
-        f = np.cross(Us[a], Us[b])
+        f = join(Us[a], Us[b])  # the line through two joints, or where two axes meet
         if point:
             f = f / np.linalg.norm(f[:2])  # the unit line through the two joints (Eq. 13)
             members = [k for k in reps if abs(f @ Us[k]) <= slack(a, b, k)]
@@ -245,7 +245,7 @@ def _degeneracies(kind, names, Us, E, far_distance):
             text = f"{listed} are parallel (they meet at infinity; degeneracy 0, a singular mechanism, Sec. 5.3)"
         else:
             with np.errstate(all="ignore"):
-                x, y = point_from_twist(np.cross(E[where[0]], E[where[1]]))
+                x, y = point_from_twist(meet(E[where[0]], E[where[1]]))
             at = f" at ({x:.6g}, {y:.6g})" if np.isfinite(x) and np.isfinite(y) else ""
             text = f"{listed} are concurrent{at} (degeneracy 0; a singular mechanism, Sec. 5.3)"
         out.append({"kind": what, "components": [names[k] for k in everyone], "text": text})
@@ -690,7 +690,7 @@ def _geometric_condition(mechanism, M, E, pair, names):
     ij = f"{names[i][1:]}{names[j][1:]}"
     if mechanism == "serial":
         t = E / E[:, 2:3]
-        w = np.cross(t[i], t[j])
+        w = join(t[i], t[j])
         if not np.linalg.norm(w[:2]) > 0:
             return False, f"{names[i]} and {names[j]} coincide: l{ij} is undefined (Proposition 3 does not apply)"
         w = w / np.linalg.norm(w[:2])
@@ -725,7 +725,7 @@ def _geometric_condition(mechanism, M, E, pair, names):
         return holds, text
     # parallel: lines are elements, points co-elements
     w = E / np.linalg.norm(E[:, :2], axis=1, keepdims=True)
-    Tij = np.cross(w[i], w[j])
+    Tij = meet(w[i], w[j])
     if abs(Tij[2]) < 1e-300:
         return False, f"S{names[i][1:]} ∥ S{names[j][1:]}: T{ij} is at infinity"
     Tij = Tij / Tij[2]
@@ -734,7 +734,7 @@ def _geometric_condition(mechanism, M, E, pair, names):
     inside = True
     for m, k in enumerate(others):
         q, r = [o for o in others if o != k]
-        V = np.cross(w[q], w[r])
+        V = meet(w[q], w[r])
         if abs(V[2]) < 1e-300:
             return False, f"the triangle of axes {', '.join(names[o] for o in others)} is degenerate"
         V = V / V[2]
