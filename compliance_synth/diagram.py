@@ -911,6 +911,8 @@ def _setup_axes(ax, lim, title, xlabel, ylabel, title_size=None, nbins=None):
         ax.yaxis.set_major_locator(MaxNLocator(nbins=nbins))
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
+    for axis in (ax.xaxis, ax.yaxis):
+        _fix_ticks(axis)
     # matplotlib moves a title up only over x ticks at the top (none here) or over the y axis'
     # offset text ("1e3", "+1.2e5"), and finding out lays out every y tick label again at each
     # draw (a tenth of the drawing).  Without an offset text the title is pinned where that
@@ -923,6 +925,28 @@ def _setup_axes(ax, lim, title, xlabel, ylabel, title_size=None, nbins=None):
         ax.set_title(title, fontsize=title_size, **pinned)
     ax.grid(True, color="#e6e6e6", linewidth=0.6, zorder=0)
     ax.set_axisbelow(True)
+
+
+def _fix_ticks(axis):
+    """Fix ``axis``' ticks to those its locator puts inside the (final) limits, labelled as its
+    formatter labels them, unless the formatter shows an offset ("1e3", "+1.2e5").
+
+    The limits never change once set, so neither do the ticks; but matplotlib asks the locator
+    and the formatter again at every layout of the axis (several per drawing), and makes a Tick
+    (five artists) for every location, also the one or two beyond the limits it never draws.
+    """
+    from matplotlib.ticker import FixedFormatter, FixedLocator
+
+    locs = axis.get_majorticklocs()
+    formatter = axis.get_major_formatter()
+    labels = formatter.format_ticks(locs)
+    if formatter.get_offset():
+        return
+    lo, hi = sorted(axis.get_view_interval())
+    tol = (hi - lo) * 1e-10  # matplotlib's own "inside the view" test, within 1e-10 of its span
+    inside = [(loc, label) for loc, label in zip(locs, labels) if lo - tol <= loc <= hi + tol]
+    axis.set_major_locator(FixedLocator([loc for loc, _ in inside]))
+    axis.set_major_formatter(FixedFormatter([label for _, label in inside]))
 
 
 class _Panel:

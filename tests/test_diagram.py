@@ -711,3 +711,43 @@ def test_document_box_holds_collections_too():
         right.append(x + w)
     assert right[0] < 2.5 * 72
     assert right[1] >= 3.0 * 72 + PAD
+
+
+@pytest.mark.parametrize("name", sorted(EXAMPLES) + sorted(SEEDED))
+def test_fixed_ticks_draw_matplotlibs_own_ticks(svgs, seeded, name, monkeypatch):
+    """Each axis' ticks are fixed once its limits are (:func:`diagram._fix_ticks`): the document
+    is byte for byte the one drawn with matplotlib's automatic locator and formatter."""
+    from compliance_synth import diagram
+
+    if name in EXAMPLES:
+        m, svg = EXAMPLES[name](), svgs[name]
+    elif name in seeded:
+        m, svg = seeded[name]
+    else:
+        pytest.skip("not realized (outside the envelope)")
+    monkeypatch.setattr(diagram, "_fix_ticks", lambda axis: None)
+    assert render_svg(copy.deepcopy(m)) == svg
+
+
+@pytest.mark.parametrize("lim, fixed", [((-0.37, 2.41), True), ((1e5, 1e5 + 1.0), False)])
+def test_fix_ticks_keeps_the_ticks_inside_and_leaves_offsets_automatic(lim, fixed):
+    """Ticks beyond the limits are dropped (matplotlib never draws them); an axis whose labels
+    need an offset text keeps matplotlib's locator and formatter."""
+    import matplotlib
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import FixedLocator
+
+    from compliance_synth import diagram
+
+    with matplotlib.rc_context(diagram._RC):
+        ax = Figure().add_subplot()
+        ax.set_xlim(*lim)
+        auto_locs = list(ax.xaxis.get_majorticklocs())
+        auto_labels = [t.get_text() for t in ax.xaxis.get_majorticklabels()]
+        diagram._fix_ticks(ax.xaxis)
+        assert isinstance(ax.xaxis.get_major_locator(), FixedLocator) == fixed
+        if fixed:
+            locs = list(ax.xaxis.get_majorticklocs())
+            assert locs == [x for x in auto_locs if lim[0] <= x <= lim[1]] and len(locs) < len(auto_locs)
+            inside = [s for x, s in zip(auto_locs, auto_labels) if lim[0] <= x <= lim[1]]
+            assert [t.get_text() for t in ax.xaxis.get_majorticklabels()] == inside
