@@ -789,24 +789,20 @@ class _Placer:
 
     @staticmethod
     def _segs_hit_boxes(p, q, x0, y0, x1, y1):
-        """Liang-Barsky for every (box, segment) pair: does segment p[k]q[k] meet box i? (n, m)"""
-        px, py = p[None, :, 0], p[None, :, 1]
-        dx, dy = q[None, :, 0] - px, q[None, :, 1] - py
-        n = x0.shape[0]
-        hit = np.ones((n, p.shape[0]), dtype=bool)
-        t0 = np.zeros(hit.shape)
-        t1 = np.ones(hit.shape)
-        x0, y0, x1, y1 = x0[:, None], y0[:, None], x1[:, None], y1[:, None]
+        """Liang-Barsky for every (box, segment) pair: does segment p[k]q[k] meet box i? (n, m)
+
+        The four edges at once: the entry parameter t0 only grows and the exit t1 only shrinks
+        edge by edge, so "t0 > t1 after some edge" is "t0 > t1 after the last"."""
+        px, py = p[:, 0], p[:, 1]
+        dx, dy = q[:, 0] - px, q[:, 1] - py
+        pp = np.stack([-dx, dx, -dy, dy])[:, None, :]                             # (4, 1, m)
+        qq = np.stack([px - x0[:, None], x1[:, None] - px, py - y0[:, None], y1[:, None] - py])  # (4, n, m)
+        zero = pp == 0
         with np.errstate(divide="ignore", invalid="ignore"):
-            for pp, qq in ((-dx, px - x0), (dx, x1 - px), (-dy, py - y0), (dy, y1 - py)):
-                pp = np.broadcast_to(pp, hit.shape)
-                zero = pp == 0
-                hit &= ~(zero & (qq < 0))
-                r = qq / np.where(zero, 1.0, pp)
-                t0 = np.where(pp < 0, np.maximum(t0, r), t0)
-                t1 = np.where(pp > 0, np.minimum(t1, r), t1)
-                hit &= ~(t0 > t1)
-        return hit
+            r = qq / np.where(zero, 1.0, pp)
+        t0 = np.where(pp < 0, r, 0.0).max(axis=0)
+        t1 = np.where(pp > 0, r, 1.0).min(axis=0)
+        return ~(zero & (qq < 0)).any(axis=0) & ~(t0 > t1)
 
     def scores(self, x0, y0, x1, y1, ignore_tags=()):
         """Penalty of every candidate box: outside the frame, over earlier labels, over markers,
@@ -872,10 +868,11 @@ class _Placer:
 # --------------------------------------------------------------------------------------------
 def _plot(ax, xs, ys, **style):
     """``ax.plot(xs, ys, **style)`` for one line whose style is given: the Line2D is added
-    directly (plot's argument parsing costs as much as the line itself)."""
+    directly (plot's argument parsing costs as much as the line itself), and as an artist, not
+    through ``add_line``, which would also grow the data limits: the limits are set already."""
     from matplotlib.lines import Line2D
 
-    return ax.add_line(Line2D(xs, ys, **style))
+    return ax.add_artist(Line2D(xs, ys, **style))
 
 
 def _darker(colour, f=0.7):

@@ -9,6 +9,8 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
 import pytest
 
 from compliance_synth.diagram import diagram_limits, diagram_panels, render_svg
@@ -751,3 +753,31 @@ def test_fix_ticks_keeps_the_ticks_inside_and_leaves_offsets_automatic(lim, fixe
             assert locs == [x for x in auto_locs if lim[0] <= x <= lim[1]] and len(locs) < len(auto_locs)
             inside = [s for x, s in zip(auto_locs, auto_labels) if lim[0] <= x <= lim[1]]
             assert [t.get_text() for t in ax.xaxis.get_majorticklabels()] == inside
+
+
+_coords = st.integers(-60, 60)
+
+
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(segments=st.lists(st.tuples(_coords, _coords, _coords, _coords), min_size=1, max_size=6),
+       boxes=st.lists(st.tuples(_coords, _coords, st.integers(0, 40), st.integers(0, 40)), min_size=1, max_size=6))
+def test_label_placer_finds_exactly_the_segments_that_meet_a_box(segments, boxes):
+    """The placer's Liang-Barsky test against separating axes in exact integer arithmetic: a
+    segment and a box (both closed) are apart iff the x axis, the y axis or the segment's normal
+    separates them. Small integers keep every float division exact enough to decide touching."""
+    from compliance_synth.diagram import _Placer
+
+    p = np.array([s[:2] for s in segments], dtype=float)
+    q = np.array([s[2:] for s in segments], dtype=float)
+    x0, y0 = (np.array([b[i] for b in boxes], dtype=float) for i in (0, 1))
+    x1, y1 = x0 + [b[2] for b in boxes], y0 + [b[3] for b in boxes]
+    hit = _Placer._segs_hit_boxes(p, q, x0, y0, x1, y1)
+    assert hit.shape == (len(boxes), len(segments))
+    for i, (bx, by, bw, bh) in enumerate(boxes):
+        for k, (px, py, qx, qy) in enumerate(segments):
+            apart = (max(px, qx) < bx or min(px, qx) > bx + bw or max(py, qy) < by or min(py, qy) > by + bh)
+            nx, ny = py - qy, qx - px
+            sides = {(nx * (cx - px) + ny * (cy - py) > 0) - (nx * (cx - px) + ny * (cy - py) < 0)
+                     for cx in (bx, bx + bw) for cy in (by, by + bh)}
+            apart = apart or sides in ({1}, {-1})
+            assert hit[i, k] == (not apart), ((bx, by, bw, bh), (px, py, qx, qy))
