@@ -866,13 +866,19 @@ class _Placer:
 # --------------------------------------------------------------------------------------------
 # Drawing
 # --------------------------------------------------------------------------------------------
+def _add(ax, artist):
+    """Put ``artist`` in ``ax``: ``add_line`` and ``add_patch`` would also grow the data limits
+    (for a patch, from its Bezier segments), but every axes' limits are set before anything is
+    drawn in it."""
+    return ax.add_artist(artist)
+
+
 def _plot(ax, xs, ys, **style):
     """``ax.plot(xs, ys, **style)`` for one line whose style is given: the Line2D is added
-    directly (plot's argument parsing costs as much as the line itself), and as an artist, not
-    through ``add_line``, which would also grow the data limits: the limits are set already."""
+    directly (plot's argument parsing costs as much as the line itself)."""
     from matplotlib.lines import Line2D
 
-    return ax.add_artist(Line2D(xs, ys, **style))
+    return _add(ax, Line2D(xs, ys, **style))
 
 
 def _darker(colour, f=0.7):
@@ -1328,7 +1334,7 @@ def _draw_panel(pn: _Panel):
         for reg in regions:
             colour = reg["colour"]
             for poly in reg["polys"]:
-                ax.add_patch(Polygon(np.asarray(poly), closed=True, facecolor=colour, edgecolor="none",
+                _add(ax, Polygon(np.asarray(poly), closed=True, facecolor=colour, edgecolor="none",
                                      alpha=0.16, zorder=1))
             handles.append(Patch(facecolor=colour, edgecolor="none", alpha=0.3, label=reg["label"]))
             for name, w in reg["lines"]:
@@ -1397,7 +1403,7 @@ def _draw_panel(pn: _Panel):
     # ---- the region the zoom panel shows ----
     if pn.zoom_box is not None:
         zx0, zx1, zy0, zy1 = pn.zoom_box
-        ax.add_patch(pn.mpl["Rectangle"]((zx0, zy0), zx1 - zx0, zy1 - zy0, fill=False, edgecolor=_ZOOM_COLOUR,
+        _add(ax, pn.mpl["Rectangle"]((zx0, zy0), zx1 - zx0, zy1 - zy0, fill=False, edgecolor=_ZOOM_COLOUR,
                                          linewidth=1.1, linestyle=(0, (3, 2)), zorder=9))
         corners = [np.array([zx1, zy1]), np.array([zx0, zy1]), np.array([zx1, zy0]), np.array([zx0, zy0])]
         placer.markers.append(_box_of(placer, corners))
@@ -1435,9 +1441,9 @@ def _draw_serial(pn: _Panel):
     if pos:
         g = pos[0]
         tri = np.array([g, g + [-0.6 * size, -size], g + [0.6 * size, -size]])
-        ax.add_patch(Polygon(tri, closed=True, facecolor="#d9d9d9", edgecolor="black", linewidth=1.0, zorder=3))
+        _add(ax, Polygon(tri, closed=True, facecolor="#d9d9d9", edgecolor="black", linewidth=1.0, zorder=3))
         base = np.array([g + [-size, -size], g + [size, -size], g + [size, -1.45 * size], g + [-size, -1.45 * size]])
-        ax.add_patch(Polygon(base, closed=True, facecolor="white", edgecolor="black", hatch="////",
+        _add(ax, Polygon(base, closed=True, facecolor="white", edgecolor="black", hatch="////",
                              linewidth=0.8, zorder=3))
         placer.markers.append(_box_of(placer, np.vstack([tri, base])))
         handles.append(Patch(facecolor="white", edgecolor="black", hatch="////", label="ground (base, at J1)"))
