@@ -1375,10 +1375,12 @@ def _draw_panel(pn: _Panel):
 
     # ---- construction points ----
     if m.has_construction and m.points:
-        for name, p in sorted(m.points.items()):
-            if not (xmin <= p[0] <= xmax and ymin <= p[1] <= ymax):
-                continue
-            _plot(ax, [p[0]], [p[1]], marker="D", markersize=4.5, color=_POINT_COLOUR, linestyle="none", zorder=6)
+        shown = [(name, p) for name, p in sorted(m.points.items())
+                 if xmin <= p[0] <= xmax and ymin <= p[1] <= ymax]
+        if shown:
+            _plot(ax, [p[0] for _, p in shown], [p[1] for _, p in shown], marker="D", markersize=4.5,
+                  color=_POINT_COLOUR, linestyle="none", zorder=6)
+        for name, p in shown:
             placer.add_marker(p, 3.5)
             if not pn.hidden([p]):
                 pending.append((2, name, [p], 8.5, _POINT_COLOUR, (), "normal"))
@@ -1463,16 +1465,17 @@ def _draw_serial(pn: _Panel):
         placer.markers.append(_box_of(placer, np.vstack([jaw, [e]])))
         handles.append(Line2D([], [], color="#4d4d4d", marker=_gripper_marker(), markersize=12,
                               markeredgewidth=2.0, linestyle="none", label="end effector (after J5)"))
-    any_fixed = False
+    # the joints: one line of markers for the free ones, one for the fixed
+    free, fixed = [c["pos"] for c in comps if not c["fixed"]], [c["pos"] for c in comps if c["fixed"]]
+    any_fixed = bool(fixed)
+    if free:
+        _plot(ax, [p[0] for p in free], [p[1] for p in free], marker="o", markersize=8.5, markerfacecolor="white",
+              markeredgecolor="black", markeredgewidth=1.6, linestyle="none", zorder=6)
+    if fixed:
+        _plot(ax, [p[0] for p in fixed], [p[1] for p in fixed], marker="s", markersize=9, markerfacecolor="black",
+              markeredgecolor="black", linestyle="none", zorder=6)
     for c in comps:
         p = c["pos"]
-        if c["fixed"]:
-            any_fixed = True
-            _plot(ax, [p[0]], [p[1]], marker="s", markersize=9, markerfacecolor="black",
-                    markeredgecolor="black", linestyle="none", zorder=6)
-        else:
-            _plot(ax, [p[0]], [p[1]], marker="o", markersize=8.5, markerfacecolor="white",
-                    markeredgecolor="black", markeredgewidth=1.6, linestyle="none", zorder=6)
         placer.add_marker(p, 5.0)
         text = c["name"]
         if c["value"] is not None:
