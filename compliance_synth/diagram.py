@@ -752,6 +752,7 @@ class _Placer:
         self.boxes = []      # placed label boxes
         self.markers = []    # marker boxes
         self.segments = []   # (p, q, tag)
+        self._segment_cache = {}
         # data -> points: transData is affine (linear axes) and fixed while the labels are placed
         (a, b, c), (d, e, f), _ = ax.transData.get_affine().get_matrix() * self.scale
         self._affine = (float(a), float(b), float(c), float(d), float(e), float(f))
@@ -804,6 +805,17 @@ class _Placer:
         t1 = np.where(pp > 0, r, 1.0).min(axis=0)
         return ~(zero & (qq < 0)).any(axis=0) & ~(t0 > t1)
 
+    def _segment_arrays(self, ignore_tags):
+        """Ends ``p``, ``q`` (m, 2) of the segments not tagged ``ignore_tags`` and their bounding
+        boxes ``lo``, ``hi``; kept until a segment is added (the labels are placed after all are)."""
+        key = (len(self.segments), ignore_tags)
+        if key not in self._segment_cache:
+            kept = [(p, q) for p, q, tag in self.segments if tag is None or tag not in ignore_tags]
+            p = np.array([s[0] for s in kept], dtype=float).reshape(-1, 2)
+            q = np.array([s[1] for s in kept], dtype=float).reshape(-1, 2)
+            self._segment_cache[key] = (p, q, np.minimum(p, q), np.maximum(p, q))
+        return self._segment_cache[key]
+
     def scores(self, x0, y0, x1, y1, ignore_tags=()):
         """Penalty of every candidate box: outside the frame, over earlier labels, over markers,
         crossed by segments (except those tagged ``ignore_tags``)."""
@@ -816,14 +828,12 @@ class _Placer:
             terms.append(30.0 * self._overlaps(x0, y0, x1, y1, self.boxes))
         if self.markers:
             terms.append(12.0 * self._overlaps(x0, y0, x1, y1, self.markers))
-        segs = [(p, q) for p, q, tag in self.segments if tag is None or tag not in ignore_tags]
-        if segs:
-            p = np.array([s[0] for s in segs], dtype=float)
-            q = np.array([s[1] for s in segs], dtype=float)
+        p, q, lo, hi = self._segment_arrays(ignore_tags)
+        if len(p):
             # only segments that reach the box around all candidates can hit one; the others
             # would add zero columns (x + 0.0 == x: the sums are unchanged)
-            near = ~((np.maximum(p[:, 0], q[:, 0]) < x0.min() - 1.0) | (np.minimum(p[:, 0], q[:, 0]) > x1.max() + 1.0)
-                     | (np.maximum(p[:, 1], q[:, 1]) < y0.min() - 1.0) | (np.minimum(p[:, 1], q[:, 1]) > y1.max() + 1.0))
+            near = ~((hi[:, 0] < x0.min() - 1.0) | (lo[:, 0] > x1.max() + 1.0)
+                     | (hi[:, 1] < y0.min() - 1.0) | (lo[:, 1] > y1.max() + 1.0))
             if near.any():
                 hit = self._segs_hit_boxes(p[near], q[near], x0, y0, x1, y1)
                 terms.append(np.where(hit, (0.35 * area)[:, None], 0.0))
@@ -1128,6 +1138,15 @@ def _svg_classes():
                 hit = _FONT_HEIGHTS[key] = _font_height_metrics(prop)
             return hit
 
+        def _unbounded(self, gc):
+            """Whether what ``gc`` draws may reach beyond the box so far: not when it is clipped
+            to a rectangle inside it (the axes' contents, once the axes' background is drawn)."""
+            if not self.recording:
+                return False
+            clip, ink = gc.get_clip_rectangle(), self.ink
+            return (clip is None or ink is None or clip.x0 < ink[0] or clip.y0 < ink[1]
+                    or clip.x1 > ink[2] or clip.y1 > ink[3])
+
         def _record(self, gc, x0, y0, x1, y1):
             if not self.recording:
                 return
@@ -1159,15 +1178,17 @@ def _svg_classes():
             return (lo[0], lo[1], hi[0], hi[1])
 
         def draw_path(self, gc, path, transform, rgbFace=None):
-            box = self._extent(path, transform)
-            if box is not None:
-                self._record(gc, *box)
+            if self._unbounded(gc):
+                box = self._extent(path, transform)
+                if box is not None:
+                    self._record(gc, *box)
             super().draw_path(gc, path, transform, rgbFace)
 
         def draw_markers(self, gc, marker_path, marker_trans, path, trans, rgbFace=None):
-            at, mark = self._extent(path, trans), self._extent(marker_path, marker_trans)
-            if at is not None and mark is not None:
-                self._record(gc, at[0] + mark[0], at[1] + mark[1], at[2] + mark[2], at[3] + mark[3])
+            if self._unbounded(gc):
+                at, mark = self._extent(path, trans), self._extent(marker_path, marker_trans)
+                if at is not None and mark is not None:
+                    self._record(gc, at[0] + mark[0], at[1] + mark[1], at[2] + mark[2], at[3] + mark[3])
             super().draw_markers(gc, marker_path, marker_trans, path, trans, rgbFace)
 
         def draw_path_collection(self, *args, **kwargs):
