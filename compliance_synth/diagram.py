@@ -903,7 +903,7 @@ def _fmt(v):
 def _figure(mechanism: dict):
     """Build the matplotlib Figure of the diagram (no pyplot: nothing global is registered).
 
-    Call inside the rc settings of :func:`render_svg` for identical output.
+    Call inside :func:`_style` for identical output.
     """
     return _build(mechanism)[0]
 
@@ -1041,7 +1041,7 @@ class _Panel:
                                      (), "bold"))
 
 
-# matplotlib settings of every drawing (render_svg applies them around it, for identical output)
+# matplotlib settings of every drawing, over matplotlib's defaults (see _style)
 _RC = {
     "svg.fonttype": "none",
     "svg.hashsalt": "csynth",
@@ -1053,6 +1053,15 @@ _RC = {
     "hatch.linewidth": 0.6,
     "path.simplify": False,
 }
+
+
+def _style():
+    """The settings every drawing is made in: matplotlib's defaults, not the user's matplotlibrc
+    or rcParams (the same file gives the same SVG on every machine), with ``_RC`` over them.
+    A context manager; everything is restored on leaving it."""
+    import matplotlib.style
+
+    return matplotlib.style.context(["default", _RC])
 
 
 _TEXT_METRICS: dict = {}  # (text, font, ismath) -> (width, height, descent) at 72 dpi
@@ -1624,7 +1633,7 @@ def _render_svg(mechanism: dict) -> str:
         # Headless by default; never switch a backend a caller's pyplot already uses
         # (switching closes their figures). The figure below does not go through pyplot.
         matplotlib.use("Agg")
-    with matplotlib.rc_context(_RC):
+    with _style():
         fig, _ = _build(mechanism)
         buf = io.StringIO()
         fig.savefig(buf, format="svg", metadata={"Date": None})

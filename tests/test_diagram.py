@@ -272,6 +272,19 @@ def test_global_matplotlib_state_unchanged():
         assert sys.modules["matplotlib.pyplot"].get_fignums() == []
 
 
+def test_users_matplotlib_settings_do_not_change_the_diagram(svgs):
+    """A user's matplotlibrc or rcParams (line widths, colours, tick direction, fonts, grid) do
+    not reach the drawing: the same file gives the same SVG on every machine."""
+    import matplotlib
+
+    mine = {"lines.linewidth": 4.0, "axes.facecolor": "yellow", "axes.edgecolor": "red", "xtick.direction": "in",
+            "ytick.major.size": 9.0, "grid.color": "blue", "legend.fontsize": 15, "font.size": 20,
+            "axes.formatter.use_mathtext": True, "svg.fonttype": "path"}
+    with matplotlib.rc_context(mine):
+        assert render_svg(serial_paper()) == svgs["serial_paper"]
+        assert {k: matplotlib.rcParams[k] for k in mine} == mine  # and theirs are back afterwards
+
+
 def test_text_is_text_and_no_date(svgs):
     svg = svgs["serial_paper"]
     assert "<dc:date>" not in svg
@@ -624,11 +637,9 @@ def _svg_box(svg):
 def _tight_box(m):
     """matplotlib's own tight box of the figure (what ``bbox_inches="tight"`` crops to), as
     ``(x0, y0, x1, y1)`` in the SVG's coordinates (points, y down)."""
-    import matplotlib
-
     from compliance_synth import diagram
 
-    with matplotlib.rc_context(diagram._RC):
+    with diagram._style():
         fig, renderer = diagram._build(m)
         tight = fig.get_tightbbox(renderer)  # inches (72 dpi: 1 in = 72 display points)
     height = fig.get_size_inches()[1] * 72
@@ -665,14 +676,13 @@ def test_cached_font_heights_give_matplotlibs_layout():
     the sizes and weights the diagram uses)."""
     import io as _io
 
-    import matplotlib
     from matplotlib.backends.backend_svg import RendererSVG
     from matplotlib.figure import Figure
 
     from compliance_synth import diagram
 
     _, renderer_class = diagram._svg_classes()
-    with matplotlib.rc_context(diagram._RC):
+    with diagram._style():
         fig = Figure(figsize=(4, 3), dpi=72)
         ours, theirs = renderer_class(288, 216, _io.StringIO()), RendererSVG(288, 216, _io.StringIO())
         for text, size, weight in (("J2  c=0.008889", 9.5, "bold"), ("T12", 8.5, "normal"),
@@ -688,7 +698,6 @@ def test_document_box_holds_collections_too():
     right of the axes, up to x = 3 in, widen the document to reach them."""
     import io as _io
 
-    import matplotlib
     from matplotlib.collections import PathCollection
     from matplotlib.figure import Figure
     from matplotlib.path import Path as MPath
@@ -698,7 +707,7 @@ def test_document_box_holds_collections_too():
     canvas_class, _ = diagram._svg_classes()
     right = []
     for far in (False, True):
-        with matplotlib.rc_context(diagram._RC):
+        with diagram._style():
             fig = Figure(figsize=(3, 2), dpi=72)
             canvas_class(fig)
             ax = fig.add_axes((0.2, 0.2, 0.5, 0.6))
@@ -735,13 +744,12 @@ def test_fixed_ticks_draw_matplotlibs_own_ticks(svgs, seeded, name, monkeypatch)
 def test_fix_ticks_keeps_the_ticks_inside_and_leaves_offsets_automatic(lim, fixed):
     """Ticks beyond the limits are dropped (matplotlib never draws them); an axis whose labels
     need an offset text keeps matplotlib's locator and formatter."""
-    import matplotlib
     from matplotlib.figure import Figure
     from matplotlib.ticker import FixedLocator
 
     from compliance_synth import diagram
 
-    with matplotlib.rc_context(diagram._RC):
+    with diagram._style():
         ax = Figure().add_subplot()
         ax.set_xlim(*lim)
         auto_locs = list(ax.xaxis.get_majorticklocs())
