@@ -49,6 +49,7 @@ from __future__ import annotations
 import copy
 import gc
 import io
+import itertools
 import math
 
 import numpy as np
@@ -609,7 +610,8 @@ def _serial_regions(m: _Mech, lim):
         names = [c["name"] for c in comps]
         tri = t[2:]
         area = float(np.linalg.det(np.array(tri)))
-        if abs(area) <= 1e-12 * max(_spread([c["pos"] for c in comps]), 1e-300) ** 2:
+        size = max(_spread([c["pos"] for c in comps]), 1e-300)
+        if abs(area) <= 1e-12 * size * size:  # (a float's ** 2 raises on overflow; * gives inf)
             continue
         w = screws.join(t[0], t[1])
         if not np.linalg.norm(w[:2]) > 0:
@@ -768,6 +770,7 @@ class _Placer:
 
     def add_segment(self, a, b, tag=None):
         self.segments.append((self.to_pt(a), self.to_pt(b), tag))
+        self._segment_cache.clear()
 
     def add_polyline(self, pts, tag=None):
         for a, b in zip(pts[:-1], pts[1:]):
@@ -792,8 +795,9 @@ class _Placer:
     def _segs_hit_boxes(p, q, x0, y0, x1, y1):
         """Liang-Barsky for every (box, segment) pair: does segment p[k]q[k] meet box i? (n, m)
 
-        The four edges at once: the entry parameter t0 only grows and the exit t1 only shrinks
-        edge by edge, so "t0 > t1 after some edge" is "t0 > t1 after the last"."""
+        The four edges as one array: the entry parameter t0 and the exit t1 after each edge are
+        running maxima and minima along it, and a pair misses once t0 > t1 after some edge
+        (for finite ends that is after the last; an infinite end can make a later t0 NaN)."""
         px, py = p[:, 0], p[:, 1]
         dx, dy = q[:, 0] - px, q[:, 1] - py
         pp = np.stack([-dx, dx, -dy, dy])[:, None, :]                             # (4, 1, m)
@@ -801,14 +805,14 @@ class _Placer:
         zero = pp == 0
         with np.errstate(divide="ignore", invalid="ignore"):
             r = qq / np.where(zero, 1.0, pp)
-        t0 = np.where(pp < 0, r, 0.0).max(axis=0)
-        t1 = np.where(pp > 0, r, 1.0).min(axis=0)
-        return ~(zero & (qq < 0)).any(axis=0) & ~(t0 > t1)
+        t0 = np.maximum.accumulate(np.where(pp < 0, r, 0.0), axis=0)
+        t1 = np.minimum.accumulate(np.where(pp > 0, r, 1.0), axis=0)
+        return ~((zero & (qq < 0)) | (t0 > t1)).any(axis=0)
 
     def _segment_arrays(self, ignore_tags):
         """Ends ``p``, ``q`` (m, 2) of the segments not tagged ``ignore_tags`` and their bounding
         boxes ``lo``, ``hi``; kept until a segment is added (the labels are placed after all are)."""
-        key = (len(self.segments), ignore_tags)
+        key = ignore_tags
         if key not in self._segment_cache:
             kept = [(p, q) for p, q, tag in self.segments if tag is None or tag not in ignore_tags]
             p = np.array([s[0] for s in kept], dtype=float).reshape(-1, 2)
@@ -924,8 +928,11 @@ def _setup_axes(ax, lim, title, xlabel, ylabel, title_size=None, nbins=None):
         ax.yaxis.set_major_locator(MaxNLocator(nbins=nbins))
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    for axis in (ax.xaxis, ax.yaxis):
-        _fix_ticks(axis)
+    if ax.get_xlim() == (xmin, xmax) and ax.get_ylim() == (ymin, ymax):
+        # (otherwise matplotlib widened a span too small for floats, the aspect will then change
+        # the axes' size at the drawing, and with it how many ticks the locator gives)
+        for axis in (ax.xaxis, ax.yaxis):
+            _fix_ticks(axis)
     # matplotlib moves a title up only over x ticks at the top (none here) or over the y axis'
     # offset text ("1e3", "+1.2e5"), and finding out lays out every y tick label again at each
     # draw (a tenth of the drawing).  Without an offset text the title is pinned where that
@@ -944,9 +951,10 @@ def _fix_ticks(axis):
     """Fix ``axis``' ticks to those its locator puts inside the (final) limits, labelled as its
     formatter labels them, unless the formatter shows an offset ("1e3", "+1.2e5").
 
-    The limits never change once set, so neither do the ticks; but matplotlib asks the locator
-    and the formatter again at every layout of the axis (several per drawing), and makes a Tick
-    (five artists) for every location, also the one or two beyond the limits it never draws.
+    Called once the limits are set as asked (so the axes' size will not change either), when
+    the ticks cannot change any more; but matplotlib asks the locator and the formatter again at
+    every layout of the axis (several per drawing), and makes a Tick (five artists) for every
+    location, also the one or two beyond the limits it never draws.
     """
     from matplotlib.ticker import FixedFormatter, FixedLocator
 
@@ -1495,15 +1503,17 @@ def _draw_serial(pn: _Panel):
         placer.markers.append(_box_of(placer, np.vstack([jaw, [e]])))
         handles.append(Line2D([], [], color="#4d4d4d", marker=_gripper_marker(), markersize=12,
                               markeredgewidth=2.0, linestyle="none", label="end effector (after J5)"))
-    # the joints: one line of markers for the free ones, one for the fixed
-    free, fixed = [c["pos"] for c in comps if not c["fixed"]], [c["pos"] for c in comps if c["fixed"]]
-    any_fixed = bool(fixed)
-    if free:
-        _plot(ax, [p[0] for p in free], [p[1] for p in free], marker="o", markersize=8.5, markerfacecolor="white",
-              markeredgecolor="black", markeredgewidth=1.6, linestyle="none", zorder=6)
-    if fixed:
-        _plot(ax, [p[0] for p in fixed], [p[1] for p in fixed], marker="s", markersize=9, markerfacecolor="black",
-              markeredgecolor="black", linestyle="none", zorder=6)
+    # the joints: one line of markers for each run of free or of fixed joints along the chain (so
+    # that where two overlap, the later is on top, as if each were drawn alone)
+    any_fixed = any(c["fixed"] for c in comps)
+    for fixed, run in itertools.groupby(comps, key=lambda c: bool(c["fixed"])):
+        xs, ys = zip(*((c["pos"][0], c["pos"][1]) for c in run))
+        if fixed:
+            _plot(ax, xs, ys, marker="s", markersize=9, markerfacecolor="black", markeredgecolor="black",
+                  linestyle="none", zorder=6)
+        else:
+            _plot(ax, xs, ys, marker="o", markersize=8.5, markerfacecolor="white", markeredgecolor="black",
+                  markeredgewidth=1.6, linestyle="none", zorder=6)
     for c in comps:
         p = c["pos"]
         placer.add_marker(p, 5.0)

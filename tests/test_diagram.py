@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import copy
+import math
 import os
 import subprocess
 import sys
@@ -740,10 +741,12 @@ def test_fixed_ticks_draw_matplotlibs_own_ticks(svgs, seeded, name, monkeypatch)
     assert render_svg(copy.deepcopy(m)) == svg
 
 
-@pytest.mark.parametrize("lim, fixed", [((-0.37, 2.41), True), ((1e5, 1e5 + 1.0), False)])
-def test_fix_ticks_keeps_the_ticks_inside_and_leaves_offsets_automatic(lim, fixed):
-    """Ticks beyond the limits are dropped (matplotlib never draws them); an axis whose labels
-    need an offset text keeps matplotlib's locator and formatter."""
+@pytest.mark.parametrize("lim, fixed", [((-0.37, 2.41), True), ((-0.37, 1.0 - 2.0 ** -52), True),
+                                        ((1e5, 1e5 + 1.0), False)])
+def test_fix_ticks_keeps_the_ticks_matplotlib_draws_and_leaves_offsets_automatic(lim, fixed):
+    """The ticks fixed are those matplotlib draws with its automatic locator and formatter: not
+    those beyond the limits, but one within 1e-10 of the span outside (1.0 against a limit
+    2^-52 below it) still; an axis whose labels need an offset text stays automatic."""
     from matplotlib.figure import Figure
     from matplotlib.ticker import FixedLocator
 
@@ -752,15 +755,13 @@ def test_fix_ticks_keeps_the_ticks_inside_and_leaves_offsets_automatic(lim, fixe
     with diagram._style():
         ax = Figure().add_subplot()
         ax.set_xlim(*lim)
-        auto_locs = list(ax.xaxis.get_majorticklocs())
-        auto_labels = [t.get_text() for t in ax.xaxis.get_majorticklabels()]
+        located = len(ax.xaxis.get_majorticklocs())
+        drawn = [(t.get_loc(), t.label1.get_text()) for t in ax.xaxis._update_ticks()]  # matplotlib's own choice
         diagram._fix_ticks(ax.xaxis)
         assert isinstance(ax.xaxis.get_major_locator(), FixedLocator) == fixed
         if fixed:
-            locs = list(ax.xaxis.get_majorticklocs())
-            assert locs == [x for x in auto_locs if lim[0] <= x <= lim[1]] and len(locs) < len(auto_locs)
-            inside = [s for x, s in zip(auto_locs, auto_labels) if lim[0] <= x <= lim[1]]
-            assert [t.get_text() for t in ax.xaxis.get_majorticklabels()] == inside
+            assert [(t.get_loc(), t.label1.get_text()) for t in ax.xaxis._update_ticks()] == drawn
+            assert len(ax.xaxis.get_majorticklocs()) == len(drawn) < located
 
 
 _coords = st.integers(-60, 60)
@@ -789,3 +790,103 @@ def test_label_placer_finds_exactly_the_segments_that_meet_a_box(segments, boxes
                      for cx in (bx, bx + bw) for cy in (by, by + bh)}
             apart = apart or sides in ({1}, {-1})
             assert hit[i, k] == (not apart), ((bx, by, bw, bh), (px, py, qx, qy))
+
+
+def _liang_barsky(px, py, qx, qy, x0, y0, x1, y1):
+    """The textbook loop, edge by edge, in numpy's float semantics (a NaN stays NaN through the
+    running max and min, and compares false): does segment pq meet the box?"""
+    with np.errstate(all="ignore"):
+        px, py, qx, qy = map(np.float64, (px, py, qx, qy))
+        dx, dy = qx - px, qy - py
+        t0, t1 = np.float64(0.0), np.float64(1.0)
+        for p, q in ((-dx, px - x0), (dx, x1 - px), (-dy, py - y0), (dy, y1 - py)):
+            if p == 0:
+                if q < 0:
+                    return False
+                continue
+            if p < 0:
+                t0 = np.maximum(t0, q / p)
+            elif p > 0:
+                t1 = np.minimum(t1, q / p)
+            if t0 > t1:
+                return False
+    return True
+
+
+_ends = st.one_of(st.integers(-60, 60).map(float), st.sampled_from([math.inf, -math.inf, math.nan, 1e308, -1e308]))
+
+
+@settings(max_examples=300, derandomize=True, deadline=None)
+@given(segments=st.lists(st.tuples(_ends, _ends, _ends, _ends), min_size=1, max_size=6),
+       boxes=st.lists(st.tuples(_coords, _coords, st.integers(0, 40), st.integers(0, 40)), min_size=1, max_size=6))
+def test_label_placer_segment_test_is_the_edge_by_edge_loop_also_for_infinite_ends(segments, boxes):
+    """Segments of far-away or infinite construction elements reach the placer with infinite or
+    NaN ends (points of a 1e301 coordinate): its all-edges-at-once test answers as the loop does."""
+    from compliance_synth.diagram import _Placer
+
+    p = np.array([s[:2] for s in segments], dtype=float)
+    q = np.array([s[2:] for s in segments], dtype=float)
+    x0, y0 = (np.array([b[i] for b in boxes], dtype=float) for i in (0, 1))
+    x1, y1 = x0 + [b[2] for b in boxes], y0 + [b[3] for b in boxes]
+    with np.errstate(all="ignore"):  # as render_svg draws: inf - inf is NaN, without a warning
+        hit = _Placer._segs_hit_boxes(p, q, x0, y0, x1, y1)
+    want = [[_liang_barsky(*s, x0[i], y0[i], x1[i], y1[i]) for s in segments] for i in range(len(boxes))]
+    assert hit.tolist() == want
+
+
+def _shifted(m, offset):
+    """``m`` with every position moved by ``offset`` (the target dropped: its centre would not follow)."""
+    m = copy.deepcopy(m)
+    for j in m["joints"]:
+        j["position"] = [a + b for a, b in zip(j["position"], offset)]
+    c = m["construction"]
+    c["points"] = {k: [a + b for a, b in zip(v, offset)] for k, v in c["points"].items()}
+    for line in c["lines"].values():
+        line["point"] = [a + b for a, b in zip(line["point"], offset)]
+    del m["target"]
+    return m
+
+
+def _far_first_joint(m):
+    m = copy.deepcopy(m)
+    m["joints"][0]["position"] = [-2.0, 1e200]
+    return m
+
+
+HAND_EDITED = {  # mechanism files as a user might edit them
+    "shifted_1e16_x": lambda: _shifted(serial_paper(), (1e16, 0.0)),
+    "shifted_1e16_y": lambda: _shifted(serial_paper(), (0.0, 1e16)),
+    "shifted_1e5": lambda: _shifted(serial_paper(), (1e5, 1e5)),
+    "first_joint_at_1e200": lambda: _far_first_joint(serial_paper()),
+}
+
+
+@pytest.mark.parametrize("name", sorted(HAND_EDITED))
+def test_hand_edited_files_draw_with_matplotlibs_own_ticks(name, monkeypatch):
+    """Far-off files still draw, every joint labelled, and their ticks are matplotlib's: at
+    1e16 a span of 4 is below float resolution, matplotlib widens the limits and the aspect
+    then shrinks the axes (so the automatic locator gives fewer ticks): those stay automatic."""
+    from compliance_synth import diagram
+
+    m = HAND_EDITED[name]()
+    svg = render_svg(copy.deepcopy(m))
+    texts = _texts(svg)
+    assert all(any(t.startswith(j["name"]) for t in texts) for j in m["joints"])
+    monkeypatch.setattr(diagram, "_fix_ticks", lambda axis: None)
+    assert render_svg(copy.deepcopy(m)) == svg
+
+
+def test_joint_markers_are_drawn_in_chain_order():
+    """Joints are drawn as lines of markers, one per run of free or fixed joints, so the chain's
+    order is the drawing order: where a fixed joint overlaps the free one after it, the free
+    one is on top, as when each joint was a line of its own."""
+    from compliance_synth import diagram
+
+    m = serial_paper()
+    m["joints"][1]["fixed"], m["joints"][2]["fixed"] = True, False
+    m["joints"][2]["position"] = [m["joints"][1]["position"][0] + 0.05, m["joints"][1]["position"][1]]
+    with diagram._style():
+        fig, _ = diagram._build(m)
+    drawn = [(tuple(xy), line.get_marker()) for line in fig.axes[0].lines
+             if line.get_zorder() == 6 and line.get_marker() in ("o", "s") for xy in line.get_xydata()]
+    assert drawn == [(tuple(j["position"]), "s" if j["fixed"] else "o") for j in m["joints"]]
