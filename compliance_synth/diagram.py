@@ -1268,6 +1268,42 @@ def _svg_classes():
     return _SVG_CLASSES
 
 
+_BLANK_FIGURES: dict = {}  # number of axes -> an empty Figure, pickled (see _blank_figure)
+_BLANK_TICKS = 8  # major ticks made in advance on every axis of a blank figure
+
+
+def _blank_figure(size, rects):
+    """An empty 72-dpi Figure of ``size`` inches, on the recording SVG canvas, with an Axes at
+    each of ``rects`` (figure fractions).
+
+    Making Axes and their Ticks is about a tenth of a drawing, the same work for every diagram
+    with as many panels.  So each number of axes is made once per process, with ``_BLANK_TICKS``
+    major ticks on every axis (an axis makes more if it needs them and draws only those it
+    needs), and pickled; every diagram unpickles its own copy: new objects each time, so nothing
+    of one diagram reaches the next.  Call inside :func:`_style`, as the first blank was made.
+    """
+    import pickle
+
+    from matplotlib.figure import Figure
+
+    canvas_class, _ = _svg_classes()
+    blob = _BLANK_FIGURES.get(len(rects))
+    if blob is None:
+        blank = Figure(dpi=72)
+        for rect in rects:
+            ax = blank.add_axes(rect)
+            ax.xaxis.get_major_ticks(_BLANK_TICKS)
+            ax.yaxis.get_major_ticks(_BLANK_TICKS)
+        blob = _BLANK_FIGURES[len(rects)] = pickle.dumps(blank)
+    fig = pickle.loads(blob)
+    canvas_class(fig)
+    fig.set_size_inches(size)
+    for ax, rect in zip(fig.axes, rects):
+        ax.set_position(rect)
+        ax.set_in_layout(True)  # set_position takes an Axes out of layouts; add_axes leaves it in
+    return fig
+
+
 def _build(mechanism: dict):
     """The Figure (72 dpi: display units are points, as in the SVG) and the SVG renderer that
     measured its labels.
@@ -1276,8 +1312,7 @@ def _build(mechanism: dict):
     at the same width, each drawn by the same :func:`_draw_panel`.  The legend (right of the
     main panel) serves them all.
     """
-    canvas_class, renderer_class = _svg_classes()
-    from matplotlib.figure import Figure
+    _, renderer_class = _svg_classes()
     from matplotlib.font_manager import FontProperties
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch, Polygon, Rectangle
@@ -1294,19 +1329,18 @@ def _build(mechanism: dict):
     heights = [aw * (p["lim"][3] - p["lim"][2]) / (p["lim"][1] - p["lim"][0]) for p in extra]
     below = sum(gap + h + bottom for h in heights)
     fw, fh = aw + left + right, ah + bottom + top + below
-    fig = Figure(figsize=(fw, fh), dpi=72)
-    canvas_class(fig)
-    ax = fig.add_axes((left / fw, (bottom + below) / fh, aw / fw, ah / fh))
+    rects, y_top = [(left / fw, (bottom + below) / fh, aw / fw, ah / fh)], below
+    for h in heights:
+        y_top -= gap
+        rects.append((left / fw, (y_top - h) / fh, aw / fw, h / fh))
+        y_top -= h + bottom
+    fig = _blank_figure((fw, fh), rects)
+    ax, axes2 = fig.axes[0], fig.axes[1:]
     unit = f" [{m.length_unit}]" if m.length_unit else ""
     _setup_axes(ax, lim, "Serial mechanism (5 joints)" if m.kind == "serial" else "Parallel mechanism (5 springs)",
                 f"x{unit}", f"y{unit}")
     centre_name = "compliance centre Cc" if m.kind == "serial" else "stiffness centre Ck"
-    axes2 = []
-    y_top = below
-    for p, h in zip(extra, heights):
-        y_top -= gap
-        ax2 = fig.add_axes((left / fw, (y_top - h) / fh, aw / fw, h / fh))
-        y_top -= h + bottom
+    for p, ax2 in zip(extra, axes2):
         if p["kind"] == "zoom":
             title = (f"zoom ×{p['magnification']:.3g} around the {centre_name}\n"
                      "to scale, physical units (dashed box in the panel above)")
@@ -1316,7 +1350,6 @@ def _build(mechanism: dict):
                      f"κ = {p['kappa']:.3g}: read the construction here, build from the physical drawing")
             _setup_axes(ax2, p["lim"], title, "whitened x [ℓ]", "whitened y [ℓ]", title_size=10.5, nbins=5)
         # (nbins=5: fewer ticks than the main panel; they cost a third of a second panel's drawing)
-        axes2.append(ax2)
 
     # Text is measured as the SVG backend measures it when it draws (unhinted, 72 dpi); this
     # renderer writes its header to a scratch buffer and draws nothing.

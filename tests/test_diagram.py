@@ -613,6 +613,25 @@ def test_whitened_panel_maps_the_mechanism(seeded, name):
                        for t in texts if t.startswith(f"{name}: ")), (name, d, texts)
 
 
+def test_diagrams_do_not_depend_on_those_drawn_before(seeded, tmp_path):
+    """Every diagram unpickles its own blank figure (one per number of panels, made by the first
+    diagram that needs it): another process drawing the seeded cases in the reverse order, so
+    that other diagrams make the blanks and precede each one, writes the same bytes."""
+    from schemas.yaml_loader import dump_yaml
+
+    names = sorted(seeded)
+    assert {len(diagram_panels(seeded[n][0])) for n in names} >= {1, 2}
+    for name in names:
+        (tmp_path / f"{name}.yaml").write_text(dump_yaml(seeded[name][0]))
+    code = ("import sys; from pathlib import Path; from schemas.yaml_loader import load_yaml_file;"
+            "from compliance_synth.diagram import render_svg\n"
+            "for p in sys.argv[2:]: Path(p).with_suffix('.svg').write_text(render_svg(load_yaml_file(p)), encoding='utf-8')")
+    files = [str(tmp_path / f"{name}.yaml") for name in reversed(names)]
+    subprocess.run([sys.executable, "-c", code, str(ROOT), *files], cwd=ROOT, check=True)
+    for name in names:
+        assert (tmp_path / f"{name}.svg").read_text(encoding="utf-8") == seeded[name][1], name
+
+
 def test_second_panels_deterministic(seeded):
     for name in ("ill_reported", "far_reported"):
         m, svg = seeded[name]
