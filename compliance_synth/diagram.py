@@ -916,11 +916,19 @@ def _inside(p, lim):
     return lim[0] <= p[0] <= lim[1] and lim[2] <= p[1] <= lim[3]
 
 
+def _blank_axes(ax):
+    """What every axes of the diagram has, whatever it shows: equal aspect (by its box), and a
+    light grid below everything."""
+    ax.set_aspect("equal", adjustable="box")
+    ax.grid(True, color="#e6e6e6", linewidth=0.6, zorder=0)
+    ax.set_axisbelow(True)
+
+
 def _setup_axes(ax, lim, title, xlabel, ylabel, title_size=None, nbins=None):
+    """Limits, ticks, labels and title of an axes of a blank figure (:func:`_blank_axes`)."""
     xmin, xmax, ymin, ymax = lim
     ax.set_xlim(xmin, xmax)
     ax.set_ylim(ymin, ymax)
-    ax.set_aspect("equal", adjustable="box")
     if nbins is not None:
         from matplotlib.ticker import MaxNLocator
 
@@ -943,8 +951,6 @@ def _setup_axes(ax, lim, title, xlabel, ylabel, title_size=None, nbins=None):
         ax.set_title(title, **pinned)
     else:
         ax.set_title(title, fontsize=title_size, **pinned)
-    ax.grid(True, color="#e6e6e6", linewidth=0.6, zorder=0)
-    ax.set_axisbelow(True)
 
 
 def _fix_ticks(axis):
@@ -1273,8 +1279,8 @@ _BLANK_TICKS = 8  # major ticks made in advance on every axis of a blank figure
 
 
 def _blank_figure(size, rects):
-    """An empty 72-dpi Figure of ``size`` inches, on the recording SVG canvas, with an Axes at
-    each of ``rects`` (figure fractions).
+    """An empty 72-dpi Figure of ``size`` inches, on the recording SVG canvas, with a blank
+    Axes (:func:`_blank_axes`) at each of ``rects`` (figure fractions).
 
     Making Axes and their Ticks is about a tenth of a drawing, the same work for every diagram
     with as many panels.  So each number of axes is made once per process, with ``_BLANK_TICKS``
@@ -1292,6 +1298,7 @@ def _blank_figure(size, rects):
         blank = Figure(dpi=72)
         for rect in rects:
             ax = blank.add_axes(rect)
+            _blank_axes(ax)
             ax.xaxis.get_major_ticks(_BLANK_TICKS)
             ax.yaxis.get_major_ticks(_BLANK_TICKS)
         blob = _BLANK_FIGURES[len(rects)] = pickle.dumps(blank)
