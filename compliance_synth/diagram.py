@@ -812,13 +812,12 @@ class _Placer:
     def _segment_arrays(self, ignore_tags):
         """Ends ``p``, ``q`` (m, 2) of the segments not tagged ``ignore_tags`` and their bounding
         boxes ``lo``, ``hi``; kept until a segment is added (the labels are placed after all are)."""
-        key = ignore_tags
-        if key not in self._segment_cache:
+        if ignore_tags not in self._segment_cache:
             kept = [(p, q) for p, q, tag in self.segments if tag is None or tag not in ignore_tags]
             p = np.array([s[0] for s in kept], dtype=float).reshape(-1, 2)
             q = np.array([s[1] for s in kept], dtype=float).reshape(-1, 2)
-            self._segment_cache[key] = (p, q, np.minimum(p, q), np.maximum(p, q))
-        return self._segment_cache[key]
+            self._segment_cache[ignore_tags] = (p, q, np.minimum(p, q), np.maximum(p, q))
+        return self._segment_cache[ignore_tags]
 
     def scores(self, x0, y0, x1, y1, ignore_tags=()):
         """Penalty of every candidate box: outside the frame, over earlier labels, over markers,
@@ -1413,7 +1412,7 @@ def _draw_panel(pn: _Panel):
             colour = reg["colour"]
             for poly in reg["polys"]:
                 _add(ax, Polygon(np.asarray(poly), closed=True, facecolor=colour, edgecolor="none",
-                                     alpha=0.16, zorder=1))
+                                 alpha=0.16, zorder=1))
             handles.append(Patch(facecolor=colour, edgecolor="none", alpha=0.3, label=reg["label"]))
             for name, w in reg["lines"]:
                 seg = _clip_line(w, lim)
@@ -1421,7 +1420,7 @@ def _draw_panel(pn: _Panel):
                     continue
                 a, b = seg
                 _plot(ax, [a[0], b[0]], [a[1], b[1]], linestyle=(0, (1.5, 2.0)), linewidth=0.9,
-                        color=colour, zorder=2)
+                      color=colour, zorder=2)
                 placer.add_segment(a, b, tag=("line", name))
                 anchors = [a + f * (b - a) for f in (0.5, 0.35, 0.65, 0.2, 0.8, 0.1, 0.9, 0.04, 0.96)]
                 pending.append((3, name, anchors, 8.5, _darker(colour), (("line", name),), "normal"))
@@ -1469,9 +1468,9 @@ def _draw_panel(pn: _Panel):
     if m.centre is not None and xmin <= m.centre[0] <= xmax and ymin <= m.centre[1] <= ymax:
         c = m.centre
         _plot(ax, [c[0]], [c[1]], marker="o", markersize=9, markerfacecolor="white",
-                markeredgecolor=_CENTRE_COLOUR, markeredgewidth=1.4, linestyle="none", zorder=7)
+              markeredgecolor=_CENTRE_COLOUR, markeredgewidth=1.4, linestyle="none", zorder=7)
         _plot(ax, [c[0]], [c[1]], marker="+", markersize=9, color=_CENTRE_COLOUR, markeredgewidth=1.4,
-                linestyle="none", zorder=8)
+              linestyle="none", zorder=8)
         placer.add_marker(c, 5.5)
         cname = "Cc" if m.kind == "serial" else "Ck"
         if not pn.hidden([c]):
@@ -1484,7 +1483,7 @@ def _draw_panel(pn: _Panel):
     if pn.zoom_box is not None:
         zx0, zx1, zy0, zy1 = pn.zoom_box
         _add(ax, pn.mpl["Rectangle"]((zx0, zy0), zx1 - zx0, zy1 - zy0, fill=False, edgecolor=_ZOOM_COLOUR,
-                                         linewidth=1.1, linestyle=(0, (3, 2)), zorder=9))
+                                     linewidth=1.1, linestyle=(0, (3, 2)), zorder=9))
         corners = [np.array([zx1, zy1]), np.array([zx0, zy1]), np.array([zx1, zy0]), np.array([zx0, zy0])]
         placer.markers.append(_box_of(placer, corners))
         pending.append((1, "zoom: panel below", corners, 8.5, _ZOOM_COLOUR, (), "normal"))
@@ -1497,10 +1496,10 @@ def _draw_panel(pn: _Panel):
     for _, text, anchors, size, colour, ignore, weight in sorted(pending, key=lambda r: r[0]):
         anchor, (dx, dy) = placer.place(text, anchors, size, ignore, weight)
         ax.annotate(text, xy=(anchor[0], anchor[1]), xytext=(dx, dy), textcoords="offset points",
-                          ha="center", va="center", fontsize=size, color=colour, fontweight=weight, zorder=10,
-                          annotation_clip=False,
-                          bbox={"boxstyle": "round,pad=0.12", "facecolor": "white", "edgecolor": "none",
-                                "alpha": 0.78})
+                    ha="center", va="center", fontsize=size, color=colour, fontweight=weight, zorder=10,
+                    annotation_clip=False,
+                    bbox={"boxstyle": "round,pad=0.12", "facecolor": "white", "edgecolor": "none",
+                          "alpha": 0.78})
 
 
 def _draw_serial(pn: _Panel):
@@ -1524,7 +1523,7 @@ def _draw_serial(pn: _Panel):
         _add(ax, Polygon(tri, closed=True, facecolor="#d9d9d9", edgecolor="black", linewidth=1.0, zorder=3))
         base = np.array([g + [-size, -size], g + [size, -size], g + [size, -1.45 * size], g + [-size, -1.45 * size]])
         _add(ax, Polygon(base, closed=True, facecolor="white", edgecolor="black", hatch="////",
-                             linewidth=0.8, zorder=3))
+                         linewidth=0.8, zorder=3))
         placer.markers.append(_box_of(placer, np.vstack([tri, base])))
         handles.append(Patch(facecolor="white", edgecolor="black", hatch="////", label="ground (base, at J1)"))
     # end-effector symbol after the last joint: the last link continued, ending in a gripper
@@ -1537,7 +1536,7 @@ def _draw_serial(pn: _Panel):
         jaw = [stem_end + 0.55 * size * nrm + 0.8 * size * d, stem_end + 0.55 * size * nrm,
                stem_end - 0.55 * size * nrm, stem_end - 0.55 * size * nrm + 0.8 * size * d]
         _plot(ax, [e[0], stem_end[0]], [e[1], stem_end[1]], color="#4d4d4d", linewidth=2.6, zorder=4,
-                solid_capstyle="round")
+              solid_capstyle="round")
         jaw = np.array(jaw)
         _plot(ax, jaw[:, 0], jaw[:, 1], color="#4d4d4d", linewidth=2.2, zorder=4, solid_capstyle="round")
         placer.markers.append(_box_of(placer, np.vstack([jaw, [e]])))
@@ -1630,10 +1629,10 @@ def _draw_parallel(pn: _Panel):
         if c["fixed"]:
             any_fixed = True
             _plot(ax, [e0[0], e1[0]], [e0[1], e1[1]], marker="s", markersize=7, markerfacecolor="black",
-                    markeredgecolor="black", linestyle="none", zorder=6)
+                  markeredgecolor="black", linestyle="none", zorder=6)
         else:
             _plot(ax, [e0[0], e1[0]], [e0[1], e1[1]], marker="o", markersize=5.5, markerfacecolor="white",
-                    markeredgecolor=colour, markeredgewidth=1.4, linestyle="none", zorder=6)
+                  markeredgecolor=colour, markeredgewidth=1.4, linestyle="none", zorder=6)
         placer.add_marker(e0, 4.0)
         placer.add_marker(e1, 4.0)
         text = c["name"]

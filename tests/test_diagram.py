@@ -669,6 +669,15 @@ def _tight_box(m):
 PAD = 0.15 * 72  # the margin around everything drawn, in points
 
 
+def _drawn(svgs, seeded, name):
+    """``(mechanism, svg)`` of an example or a seeded case (skipped if it was not realized)."""
+    if name in EXAMPLES:
+        return EXAMPLES[name](), svgs[name]
+    if name not in seeded:
+        pytest.skip("not realized (outside the envelope)")
+    return seeded[name]
+
+
 @pytest.mark.parametrize("name", sorted(EXAMPLES) + sorted(SEEDED))
 def test_document_is_cut_to_matplotlibs_tight_box(svgs, seeded, name):
     """The drawing records the box of what it draws and the SVG is cut to it, 0.15 in (10.8 pt)
@@ -676,12 +685,7 @@ def test_document_is_cut_to_matplotlibs_tight_box(svgs, seeded, name):
     outside the frame) within 3 points on every side -- text is measured by its glyphs' box, not
     matplotlib's line box -- so the document's edge is at least 7.8 pt outside everything
     matplotlib counts as part of the figure."""
-    if name in EXAMPLES:
-        m, svg = EXAMPLES[name](), svgs[name]
-    elif name in seeded:
-        m, svg = seeded[name]
-    else:
-        pytest.skip("not realized (outside the envelope)")
+    m, svg = _drawn(svgs, seeded, name)
     x, y, w, h = _svg_box(svg)
     tight = _tight_box(m)
     inner = (x + PAD, y + PAD, x + w - PAD, y + h - PAD)
@@ -750,12 +754,7 @@ def test_fixed_ticks_draw_matplotlibs_own_ticks(svgs, seeded, name, monkeypatch)
     is byte for byte the one drawn with matplotlib's automatic locator and formatter."""
     from compliance_synth import diagram
 
-    if name in EXAMPLES:
-        m, svg = EXAMPLES[name](), svgs[name]
-    elif name in seeded:
-        m, svg = seeded[name]
-    else:
-        pytest.skip("not realized (outside the envelope)")
+    m, svg = _drawn(svgs, seeded, name)
     monkeypatch.setattr(diagram, "_fix_ticks", lambda axis: None)
     assert render_svg(copy.deepcopy(m)) == svg
 
