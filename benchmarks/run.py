@@ -39,6 +39,7 @@ from compliance_synth import (CsynthError, stiffness_from_compliance, synthesize
                               synthesize_serial)
 from judge import judge  # noqa: E402
 from peer import SOLVER_OPTIONS, peer_parallel, peer_serial  # noqa: E402
+from single_call_floor import floor_ms  # noqa: E402
 import population as _population  # noqa: E402
 
 # The envelope's classes (tests/population.py CLASSES) and, where the test population defines
@@ -392,7 +393,7 @@ def fmt_ratio(x):
     return "—" if not np.isfinite(x) else f"{x:.2g}"
 
 
-def render(info, rows, failures, cli, batch, cand, stack, per_class, total_s):
+def render(info, rows, failures, cli, batch, cand, stack, floor, per_class, total_s):
     L = []
     L.append("# csynth benchmarks")
     L.append("")
@@ -460,6 +461,15 @@ def render(info, rows, failures, cli, batch, cand, stack, per_class, total_s):
                  "is judged on single calls, whose time is mostly numpy's fixed cost per operation "
                  "on 3×3 arrays, not the algebra.")
         L.append("")
+    pt = [t for r in rows if r["kind"] == "serial" for t in r["peer"]["times"]]
+    budget = 1e3 * statistics.median(pt) / TARGET_RATIO
+    L.append(f"For scale (single calls): the ratio target allows {budget:.3f} ms per serial spec. The bare "
+             "numpy algebra of one free serial spec (`benchmarks/single_call_floor.py`: whitening, Cholesky, "
+             "16 tight-frame candidates, their triple determinants, least-squares values and residual; no "
+             "validation, fixed components, tolerance τ, naming, checks or result object) costs "
+             f"{floor['ms']:.3f} ms per call ({100 * floor['ms'] / budget:.0f} % of that budget; worst "
+             f"residual {floor['worst']:.1e}).")
+    L.append("")
     L.append("## csynth against a least-squares peer")
     L.append("")
     L.append(f"{per_class} seeded specs per class and kind (`tests/population.py`, any frame, lengths "
@@ -599,6 +609,10 @@ def main(argv=None):
     cand = bench_candidates()
     log("engine: stacked API")
     stack = bench_stack(args.stack)
+    log("engine: single-call floor")
+    ms, worst = floor_ms()
+    floor = {"ms": ms, "worst": worst}
+    log(f"  bare algebra {ms:.3f} ms per call")
     with tempfile.TemporaryDirectory(prefix="csynth-bench-") as tmp:
         tmp = Path(tmp)
         log("CLI")
@@ -607,11 +621,11 @@ def main(argv=None):
         batch = bench_batch(tmp, args.batch, args.batch_svg)
     total = time.perf_counter() - start
     info["load_end"] = os.getloadavg()[0]
-    text = render(info, rows, failures, cli, batch, cand, stack, args.per_class, total)
+    text = render(info, rows, failures, cli, batch, cand, stack, floor, args.per_class, total)
     args.out.write_text(text)
     if args.json:
         args.json.write_text(json.dumps({"info": info, "rows": rows, "failures": failures, "cli": cli,
-                                         "batch": batch, "candidates": cand, "stack": stack,
+                                         "batch": batch, "candidates": cand, "stack": stack, "floor": floor,
                                          "seconds": total}, indent=1, default=str))
     log(f"wrote {args.out} ({total:.0f} s)")
     for f in failures:
