@@ -36,14 +36,17 @@ def _raw(kind, n, E):
 def spring_attachments(points, directions, ell, workspace=None, min_length=None):
     """Two attachment points per axis ``(..., 2, 2)`` and whether they are acceptable ``(...)``.
 
-    Without a workspace: ``ATTACHMENT_HALF_SPAN`` ℓ either side of the axis point.  With one: the
-    middle of the longest chord of the axis inside it, at most ℓ/2 either side, and the chord must
-    be at least ``min_length`` long.
+    The half span is ``ATTACHMENT_HALF_SPAN`` ℓ, or half of ``min_length`` when that is longer, so
+    the points are always at least ``min_length`` apart.  Without a workspace: the half span either
+    side of the axis point.  With one: the middle of the longest chord of the axis inside it, at
+    most the half span either side, and the chord must be at least ``min_length`` long.
     """
     p = np.asarray(points, float)
     d = np.asarray(directions, float)
     ell = np.asarray(ell, float)[..., None]
     half = ATTACHMENT_HALF_SPAN * ell
+    if min_length is not None:
+        half = np.maximum(half, 0.5 * np.asarray(min_length, float)[..., None])
     if workspace is None:
         a, b = p - half * d, p + half * d
         ok = np.ones(p.shape[:-1], bool)

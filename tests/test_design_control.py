@@ -65,6 +65,25 @@ def test_parallel_springs_mount_inside_the_workspace():
         assert np.all(np.linalg.norm(att[:, 1] - att[:, 0], axis=-1) >= 0.25 * ell * (1 - 1e-12))
 
 
+@pytest.mark.parametrize("with_workspace", [True, False])
+def test_attachments_are_min_spring_length_apart_when_it_exceeds_the_default_span(with_workspace):
+    # The default span is ℓ; a longer min_spring_length must set the span, with or without a
+    # workspace (the points stay inside the workspace when there is one).
+    rng = np.random.default_rng(11)
+    for i in range(20):
+        C, centre, ell = compliance_with(rng, 10 ** rng.uniform(0, 2), rng.uniform(0, 5),
+                                         10 ** rng.uniform(-3, 3), 10 ** rng.uniform(-3, 3))
+        K = stiffness_from_compliance(C)
+        length = rng.uniform(1.5, 3.5) * ell
+        ws = disk(centre, 5 * ell) if with_workspace else None
+        r = synthesize_parallel(K, seed=i, workspace=ws, min_spring_length=length)
+        att = r.attachments
+        gap = np.linalg.norm(att[:, 1] - att[:, 0], axis=-1)
+        assert np.all(gap >= length * (1 - 1e-12)), (i, gap / length)
+        if ws is not None:
+            assert np.all(ws.contains(att.reshape(-1, 2))), i
+
+
 def test_convex_workspace_excluding_the_centre_is_exit_3(tmp_path):
     spec = tmp_path / "away.yaml"
     spec.write_text("compliance: [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]\n"
