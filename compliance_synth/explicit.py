@@ -84,9 +84,14 @@ def _unit(kind, v, co):
     return kind.unit_co(v) if co else kind.unit(v)
 
 
-def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, errors):
-    """Whitened elements (S, 5, 3), construction items per spec, and whether all was given."""
+def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, errors, ranks=None):
+    """Whitened elements (S, 5, 3), construction items per spec, and whether all was given.
+
+    ``ranks`` ``(S,)``: which admissible completion each spec takes, 0 the best-spread (several
+    designs of one target share its seed and differ in rank, as in the free synthesis).
+    """
     S = M_w.shape[0]
+    ranks = np.zeros(S, dtype=int) if ranks is None else ranks
     roles = {"serial": ("J1", "J5"), "parallel": ("S1", "S5")}[kind.mechanism]
     for nm in fixed_names:
         if nm not in roles:
@@ -147,7 +152,8 @@ def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, er
                                           for i in range(5)])
                     sc, deg = sampler.score(kind, kind.unit(E), free_mask)
                     sc = np.where(admissible & (deg >= sampler.DEGENERACY_MIN), sc, -np.inf)
-                    pick = int(np.argmax(sc))
+                    order = np.argsort(-sc, kind="stable")
+                    pick = int(order[min(int(ranks[s]), count - 1)])
                     if not np.isfinite(sc[pick]):
                         continue
                 E_out[s] = kind.unit(E[pick])
@@ -156,7 +162,8 @@ def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, er
                 break
             if not found:
                 raise NoMechanismError(f"no admissible completion of the given construction choices "
-                                       f"in {sum(COMPLETION_ROUNDS)} draws", "construction")
+                                       f"in {sum(COMPLETION_ROUNDS)} draws"
+                                       + (f" (design {ranks[s] + 1})" if ranks[s] else ""), "construction")
         except (SpecError, NoMechanismError) as exc:
             errors[s] = exc
     return E_out, items_out, all_given

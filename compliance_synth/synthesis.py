@@ -253,7 +253,8 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
         from .explicit import complete_construction  # the paper's route with user choices
 
         E_w, items, user_chose_all = complete_construction(
-            kind, M_w, n, fixed_names, fw, construction, seeds, errors)
+            kind, M_w, n, fixed_names, fw, construction, seeds, errors,
+            np.arange(S) if designs > 1 else None)
         if designs > 1 and user_chose_all:
             raise SpecError(f"{designs} designs asked, but the construction fixes every choice: "
                             "there is only one design", "designs")

@@ -156,6 +156,31 @@ def test_designs_are_distinct_and_ranked():
 
 
 @pytest.mark.parametrize("kind", ["serial", "parallel"])
+def test_designs_with_a_partial_construction_are_distinct(kind):
+    # The construction leaves choices open: each design completes it differently, the first as a
+    # single call does, and every one realizes the target.
+    if kind == "serial":
+        synth, M, form = synthesize_serial, C_PAPER, "compliance"
+        choices = {"fixed": {"J1": (0, 0), "J5": (2, -2)},
+                   "construction": {"l12": {"point": (0, 0), "direction": (1, 1)}}}
+    else:
+        synth, M, form = synthesize_parallel, stiffness_from_compliance(C_PAPER), "stiffness"
+        choices = {"construction": {"T12": (1, 1)}}
+    r = synth(M, seed=3, designs=3, **choices)
+    one = synth(M, seed=3, **choices)
+    assert np.array_equal(r.elements[0], one.elements) and np.array_equal(r.values[0], one.values)
+    assert len({tuple(np.round(r.elements[k].ravel(), 9)) for k in range(3)}) == 3
+    for k in range(3):
+        assert verify(kind, M, form, _written(kind, r, k), r.values[k])["realized"], k
+
+
+def _written(kind, r, k):
+    if kind == "serial":
+        return r.positions[k]
+    return np.concatenate([r.points[k], r.directions[k]], axis=-1)
+
+
+@pytest.mark.parametrize("kind", ["serial", "parallel"])
 def test_sensitivity_agrees_with_finite_differences(kind):
     C = C_PAPER
     if kind == "serial":
