@@ -156,12 +156,15 @@ def completion_candidates(kind: ElementKind, M_w, given, fixed, rng, count):
     e5 = pick("e5", lambda: kind.random_elements(rng, size))
     f23 = pick("f23", lambda: kind.random_co_elements(rng, size))
     if "f14" in given:
-        E, items = construct(M_w, f12, f34, e5, f23, f14=np.broadcast_to(given["f14"], (*size, 3)))
+        f14, h = np.broadcast_to(given["f14"], (*size, 3)), None
     else:
-        h = fixed["e1"] if "e1" in fixed else None
+        f14, h = None, fixed["e1"] if "e1" in fixed else None
         h = np.broadcast_to(h, (*size, 3)) if h is not None else pick("h", lambda: kind.random_elements(rng, size))
-        E, items = construct(M_w, f12, f34, e5, f23, h=h)
+    # Some draws (or the user's choices) make the construction singular: their NaN / inf
+    # elements are expected here and set aside by `finite` below.
     with np.errstate(all="ignore"):
+        E, items = (construct(M_w, f12, f34, e5, f23, f14=f14) if f14 is not None
+                    else construct(M_w, f12, f34, e5, f23, h=h))
         finite = np.all(np.isfinite(E), axis=(-1, -2)) & np.all(np.abs(E).sum(-1) > 0, axis=-1)
         Es = np.where(finite[:, None, None], E, np.eye(3)[[0, 1, 2, 0, 1]] + 1.0)
         Es = Es / np.linalg.norm(Es, axis=-1, keepdims=True)

@@ -46,7 +46,10 @@ class Workspace:
             xint = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
         inside = np.sum(cond & (x < xint), axis=-1) % 2 == 1
         ab = b - a
-        t = np.clip(((x - a[:, 0]) * ab[:, 0] + (y - a[:, 1]) * ab[:, 1]) / np.einsum("ij,ij->i", ab, ab), 0, 1)
+        ab2 = np.einsum("ij,ij->i", ab, ab)
+        with np.errstate(divide="ignore", invalid="ignore"):  # a repeated vertex: an edge of length 0
+            t = ((x - a[:, 0]) * ab[:, 0] + (y - a[:, 1]) * ab[:, 1]) / ab2
+        t = np.clip(np.where(ab2 > 0, t, 0.0), 0, 1)
         dist = np.hypot(x - (a[:, 0] + t * ab[:, 0]), y - (a[:, 1] + t * ab[:, 1]))
         return inside | np.any(dist <= tol, axis=-1)
 

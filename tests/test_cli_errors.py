@@ -450,3 +450,20 @@ def test_a_good_spec_passes_the_same_checks_inverted(tmp_path, monkeypatch):
                                      " S4: {point: [3, 3.001], direction: [1, 1]}}\n")
     res = CliRunner().invoke(app, ["parallel", "p.yaml", "--no-svg"])
     assert res.exit_code == 0, res.stderr
+
+
+@pytest.mark.parametrize("spec, code, ends", [
+    # a construction whose completions are all singular (NaN elements inside the construction)
+    (C_GOOD + "construction: {l14: {direction: [1, 0]}}\n", 3, "no admissible completion"),
+    # a polygon given closed (last vertex = first): an edge of length 0
+    ("compliance: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n"
+     "workspace: {polygon: [[-3, -3], [3, -3], [3, 3], [-3, 3], [-3, -3]]}\n", 0, "wrote spec.mechanism.yaml"),
+])
+def test_numerical_warnings_never_reach_stderr(tmp_path, spec, code, ends):
+    """The whole process, with Python's default warning filters: csynth's own line is all it prints."""
+    (tmp_path / "spec.yaml").write_text(spec)
+    proc = subprocess.run([sys.executable, "-m", "cli.main", "serial", "spec.yaml", "--no-svg"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=120,
+                          env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+    out = (proc.stderr + proc.stdout).splitlines()
+    assert proc.returncode == code and len(out) == 1 and ends in out[0], proc.stdout + proc.stderr
