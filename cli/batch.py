@@ -81,17 +81,42 @@ def plan(inputs, out: Path, no_svg: bool, report, junit):
             if key in inputs_of:
                 raise UsageError(f"{spec}: would write {path}, which is the input spec {inputs_of[key]}")
             owner[key] = str(spec)
+    out_key = os.path.realpath(out)
     for name, path in (("report", report), ("junit", junit)):
-        if path is not None and path.is_dir():
+        if path is None:
+            continue
+        if path.is_dir():
             raise UsageError(f"{path}: --{name} is a folder, not a file")
-    for folder in dict.fromkeys([out, *(p.parent for p in (report, junit) if p)]):
-        try:
-            folder.mkdir(parents=True, exist_ok=True)
-            with tempfile.TemporaryFile(dir=folder):
-                pass
-        except OSError as exc:
-            raise UsageError(f"{folder}: output folder not writable: {exc.strerror or exc}") from None
+        key = os.path.realpath(path)
+        if out_key == key:
+            raise UsageError(f"{path}: --{name} is the output folder, not a file")
+        if out_key.startswith(key.rstrip(os.sep) + os.sep):
+            raise UsageError(f"{path}: --{name} is a folder above the output folder {out}, not a file")
+    _make_folders([out, *(p.parent for p in (report, junit) if p)])
     return items
+
+
+def _make_folders(folders):
+    """Create the output folders and check each is writable; on failure remove the ones made here
+    (nothing is left behind by a usage error)."""
+    made = []
+    try:
+        for folder in dict.fromkeys(folders):
+            missing = [p for p in (folder, *folder.parents) if not p.exists()]
+            try:
+                folder.mkdir(parents=True, exist_ok=True)
+                made.extend(missing)  # deepest first
+                with tempfile.TemporaryFile(dir=folder):
+                    pass
+            except OSError as exc:
+                raise UsageError(f"{folder}: output folder not writable: {exc.strerror or exc}") from None
+    except UsageError:
+        for p in made:
+            try:
+                p.rmdir()
+            except OSError:
+                pass
+        raise
 
 
 def run_batch(inputs, out: Path, jobs, no_svg, report, junit) -> int:

@@ -256,6 +256,22 @@ def test_unwritable_output_folder(tmp_path):
         assert res.exit_code == 2 and "output folder not writable" in res.stderr
 
 
+@pytest.mark.parametrize("option, path, words", [
+    ("--report", "out/deep", "is the output folder"),
+    ("--junit", "out/deep", "is the output folder"),
+    ("--report", "out", "a folder above the output folder"),
+    ("--report", "file/r.json", "output folder not writable"),  # the report's folder cannot exist
+])
+def test_report_paths_that_cannot_be_files_fail_before_anything_is_written(tmp_path, monkeypatch, option,
+                                                                           path, words):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "x.yaml").write_text("mechanism: serial\n" + PAPER_C)
+    (tmp_path / "file").write_text("")
+    res = CliRunner().invoke(app, ["batch", "x.yaml", "--out", "out/deep", option, path, "--no-svg"])
+    assert res.exit_code == 2 and words in res.stderr and len(res.stderr.splitlines()) == 1, res.stderr
+    assert sorted(os.listdir(tmp_path)) == ["file", "x.yaml"]  # no output folder left behind
+
+
 def test_output_folder_inside_the_input_is_not_searched_and_write_errors_fail_one_spec(tmp_path):
     specs = tmp_path / "specs"
     specs.mkdir()
