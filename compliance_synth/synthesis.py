@@ -182,6 +182,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
 
     Single targets raise :class:`CsynthError` subclasses; stacks report per element.
     """
+    _check_options(objective, samples, designs, min_spring_length, workspace, construction)
     M = np.asarray(M, dtype=float)
     if designs > 1:
         if M.ndim != 2:
@@ -207,7 +208,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
 
     # Validation, element by element (a stack never aborts on one bad element).
     sym, errors, n = assess_behaviours(flat, kind.form)
-    bad = np.array([e is not None for e in errors])
+    bad = np.array([e is not None for e in errors], dtype=bool)
     if bad.any():
         sym[bad] = np.diag([1.0, 1.0, 1.0])
         n = normalization(sym, kind.form)
@@ -282,7 +283,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     # Values from the final elements by a least-squares solve in the whitened frame.
     scale = np.trace(M_w, axis1=-2, axis2=-1)[:, None, None]
     Ew_final = np.einsum("sij,smj->smi", B, E_raw)
-    good = np.array([e is None for e in errors])
+    good = np.array([e is None for e in errors], dtype=bool)
     safe_E = np.where(good[:, None, None], Ew_final, np.eye(3)[[0, 1, 2, 0, 1]] + 1.0)
     safe_M = np.where(good[:, None, None], M_w / scale, np.eye(3))
     v, residual = values_and_residual(safe_M, safe_E)
@@ -295,7 +296,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     worst_triple = deg.argmin(-1)
     deg = deg.min(-1)
     tau = tolerance(sym, kind.form, n)
-    good = np.array([e is None for e in errors])
+    good = np.array([e is None for e in errors], dtype=bool)
     positive = np.all(v > 0, axis=-1)
     accurate = residual <= tau
     spread = (deg >= sampler.DEGENERACY_MIN) | waived
@@ -319,7 +320,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
                                          f"below {sampler.DEGENERACY_MIN}")
     if single and errors[0] is not None:
         raise errors[0]
-    ok = np.array([e is None for e in errors])
+    ok = np.array([e is None for e in errors], dtype=bool)
     messages = np.array([None if e is None else str(e) for e in errors], dtype=object)
     nan = ~ok
     E_raw[nan] = np.nan
@@ -344,6 +345,37 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     result._normalization = n  # for construction records
     result._whitened = (M_w, Ew_final)
     return result
+
+
+def _is_int(x):
+    return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
+
+
+def _check_options(objective, samples, designs, min_spring_length, workspace, construction):
+    """The keyword options as the spec schema checks them (``schemas/spec.py``): a SpecError naming
+    the option, never a numpy error from deep inside."""
+    from .workspace import Workspace
+
+    if objective is not None and objective not in objectives.OBJECTIVES:
+        raise SpecError(f"unknown objective {objective!r} (expected one of {', '.join(objectives.OBJECTIVES)})",
+                        "objective")
+    if samples is not None and not (_is_int(samples) and 1 <= samples <= 1_000_000):
+        raise SpecError(f"must be an integer from 1 to 1000000, got {samples!r}", "samples")
+    if not (_is_int(designs) and designs >= 1):
+        raise SpecError(f"must be a positive integer, got {designs!r}", "designs")
+    if min_spring_length is not None:
+        ok = isinstance(min_spring_length, (int, float, np.integer, np.floating)) and not isinstance(
+            min_spring_length, (bool, np.bool_))
+        if not (ok and np.isfinite(min_spring_length) and min_spring_length > 0):
+            raise SpecError(f"must be a positive finite length, got {min_spring_length!r}",
+                            "min_spring_length")
+    if workspace is not None and not isinstance(workspace, Workspace):
+        raise SpecError("expected a compliance_synth.workspace.Workspace (box, disk or polygon), got "
+                        f"{type(workspace).__name__}", "workspace")
+    if construction is not None and (workspace is not None or objective not in (None, "spread")
+                                     or samples is not None):
+        raise SpecError("explicit construction choices cannot be combined with a workspace, objective "
+                        "or samples (those steer the sampler)", "construction")
 
 
 @dataclass

@@ -233,3 +233,46 @@ def test_cli_designs_and_round_values(tmp_path, monkeypatch):
         text = (tmp_path / name).read_text()
         assert "digits: 2" in text
         assert CliRunner().invoke(app, ["verify", name]).exit_code == 0
+
+
+@pytest.mark.parametrize("options, field", [
+    (dict(objective="smallest"), "objective"),
+    (dict(samples=0), "samples"),
+    (dict(samples=-3), "samples"),
+    (dict(samples=2.5), "samples"),
+    (dict(samples=True), "samples"),
+    (dict(designs=0), "designs"),
+    (dict(designs=2.0), "designs"),
+    (dict(min_spring_length=-1.0), "min_spring_length"),
+    (dict(min_spring_length=0), "min_spring_length"),
+    (dict(min_spring_length=float("inf")), "min_spring_length"),
+    (dict(min_spring_length="1"), "min_spring_length"),
+    (dict(workspace={"disk": {"centre": (0, 0), "radius": 3}}), "workspace"),
+    (dict(construction={"T12": (1, 1)}, objective="compact"), "construction"),
+    (dict(construction={"T12": (1, 1)}, samples=100), "construction"),
+])
+def test_bad_api_options_are_spec_errors_naming_the_option(options, field):
+    # DESIGN.md: every error of the API is a CsynthError; the options are checked as the spec
+    # schema checks them, for single calls and stacks alike.
+    K = stiffness_from_compliance(C_PAPER)
+    for M in (K, np.stack([K, K])):
+        if "designs" in options and M.ndim == 3:
+            continue  # designs needs a single target (its own SpecError)
+        with pytest.raises(SpecError) as info:
+            synthesize_parallel(M, **options)
+        assert info.value.field == field, info.value
+
+
+def test_good_api_options_of_other_integer_types_are_accepted():
+    r = synthesize_serial(C_PAPER, samples=np.int64(8), designs=np.int32(2), seed=1)
+    assert r.ok.shape == (2,) and bool(r.ok.all())
+    r = synthesize_parallel(stiffness_from_compliance(C_PAPER), min_spring_length=np.float32(0.5))
+    assert bool(r.ok)
+
+
+@pytest.mark.parametrize("lead", [(0,), (2, 0), (0, 3)])
+def test_empty_stacks_give_empty_results(lead):
+    r = synthesize_serial(np.zeros((*lead, 3, 3)))
+    assert r.ok.shape == lead and r.positions.shape == (*lead, 5, 2) and r.compliances.shape == (*lead, 5)
+    r = synthesize_parallel(np.zeros((*lead, 3, 3)), fixed={"S1": {"point": (0, 0), "direction": (1, 0)}})
+    assert r.ok.shape == lead and r.attachments.shape == (*lead, 5, 2, 2)
