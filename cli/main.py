@@ -183,8 +183,12 @@ def schema(out: Annotated[Optional[Path], typer.Option("--out", help="Folder for
     if out is None:
         typer.echo(json.dumps(schemas, indent=2, sort_keys=True))
         return
-    if not out.is_dir():
+    if out.exists() and not out.is_dir():
         _fail(f"{out}: not a folder", 2)
+    try:
+        out.mkdir(parents=True, exist_ok=True)  # as `batch --out` does
+    except OSError as exc:
+        _fail(f"{out}: cannot create the folder: {exc.strerror or exc}", 2)
     try:
         write_atomically({out / f"{key}.schema.json": json.dumps(value, indent=2, sort_keys=True) + "\n"
                           for key, value in schemas.items()})

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -31,6 +32,17 @@ def test_schema_command_writes_files(tmp_path):
     assert res.exit_code == 0
     for key in ("spec", "mechanism"):
         assert json.loads((tmp_path / f"{key}.schema.json").read_text()) == json_schemas()[key]
+
+
+def test_schema_command_makes_its_folder_and_refuses_a_file(tmp_path):
+    res = CliRunner().invoke(app, ["schema", "--out", str(tmp_path / "new" / "schemas")])
+    assert res.exit_code == 0, res.output
+    assert sorted(os.listdir(tmp_path / "new" / "schemas")) == ["mechanism.schema.json", "spec.schema.json"]
+    (tmp_path / "plain").write_text("a file\n")
+    for out in (tmp_path / "plain", tmp_path / "plain" / "below"):
+        res = CliRunner().invoke(app, ["schema", "--out", str(out)])
+        assert res.exit_code == 2 and len(res.stderr.splitlines()) == 1, res.output
+    assert (tmp_path / "plain").read_text() == "a file\n"
 
 
 GOOD = {"compliance": [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]}
