@@ -28,6 +28,7 @@ def collect(inputs, out: Path):
     ``.github``, ``.venv``) and the output folder itself are not searched."""
     skip = out.resolve()
     found = []
+    reached = {}  # real path of a spec -> (argument, path) that reached it first
     for arg in map(Path, inputs):
         if arg.is_dir():
             specs = []
@@ -35,11 +36,20 @@ def collect(inputs, out: Path):
                 dirs[:] = [d for d in dirs if not d.startswith(".") and Path(root, d).resolve() != skip]
                 specs += [Path(root, f) for f in files if f.endswith(SUFFIXES) and not f.startswith(".")
                           and not f.endswith(MECHANISM_SUFFIX)]
-            found += [(p, p.relative_to(arg).with_suffix("")) for p in sorted(specs)]
+            mine = [(p, p.relative_to(arg).with_suffix("")) for p in sorted(specs)]
         elif arg.is_file():
-            found.append((arg, Path(arg.stem)))
+            mine = [(arg, Path(arg.stem))]
         else:
             raise FileNotFoundError(f"{arg}: no such file or folder")
+        # One spec reached by two arguments (a folder and a file or sub-folder in it) would be
+        # synthesized twice under two names: a mistake, refused.  Within one folder, a symlinked
+        # copy is a spec of its own name and is kept.
+        for p, _ in mine:
+            key = os.path.realpath(p)
+            first = reached.setdefault(key, (arg, p))
+            if first[0] != arg:
+                raise UsageError(f"{p}: reached by the arguments {first[0]} and {arg}; give each spec once")
+        found += mine
     return found
 
 

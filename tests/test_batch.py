@@ -256,6 +256,21 @@ def test_unwritable_output_folder(tmp_path):
         assert res.exit_code == 2 and "output folder not writable" in res.stderr
 
 
+def test_a_spec_reached_by_two_arguments_is_a_usage_error(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "specs" / "a").mkdir(parents=True)
+    (tmp_path / "specs" / "a" / "x.yaml").write_text("mechanism: serial\n" + PAPER_C)
+    for args in (["specs", "specs/a"], ["specs", "specs/a/x.yaml"], ["specs/a", "specs"]):
+        res = CliRunner().invoke(app, ["batch", *args, "--out", "out", "--no-svg"])
+        assert res.exit_code == 2 and "reached by the arguments" in res.stderr, (args, res.stderr)
+        assert not (tmp_path / "out").exists()
+    # within one folder, a symlinked copy is a spec of its own name
+    (tmp_path / "specs" / "y.yaml").symlink_to("a/x.yaml")
+    res = CliRunner().invoke(app, ["batch", "specs", "--out", "out", "--no-svg"])
+    assert res.exit_code == 0, res.stderr
+    assert (tmp_path / "out" / "y.mechanism.yaml").read_text() == (tmp_path / "out" / "a" / "x.mechanism.yaml").read_text()
+
+
 @pytest.mark.parametrize("option, path, words", [
     ("--report", "out/deep", "is the output folder"),
     ("--junit", "out/deep", "is the output folder"),
