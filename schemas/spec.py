@@ -166,9 +166,14 @@ class _Spec(Strict):
         return self.compliance if self.compliance is not None else self.stiffness
 
 
+def _fixed_names(prefix):
+    """JSON Schema of the names under ``fixed`` (the models check them in ``_check_names``)."""
+    return {"propertyNames": {"enum": [f"{prefix}{i}" for i in range(1, 6)]}, "maxProperties": 2}
+
+
 class SerialSpec(_Spec):
     mechanism: Optional[Literal["serial"]] = None
-    fixed: Optional[dict[str, Point]] = None
+    fixed: Optional[dict[str, Point]] = Field(default=None, json_schema_extra=_fixed_names("J"))
     construction: Optional[SerialConstruction] = None
 
     @field_validator("fixed", mode="before")
@@ -179,7 +184,7 @@ class SerialSpec(_Spec):
 
 class ParallelSpec(_Spec):
     mechanism: Optional[Literal["parallel"]] = None
-    fixed: Optional[dict[str, Line]] = None
+    fixed: Optional[dict[str, Line]] = Field(default=None, json_schema_extra=_fixed_names("S"))
     construction: Optional[ParallelConstruction] = None
     min_spring_length: Optional[Number] = None
 

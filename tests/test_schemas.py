@@ -45,6 +45,18 @@ def test_schema_command_makes_its_folder_and_refuses_a_file(tmp_path):
     assert (tmp_path / "plain").read_text() == "a file\n"
 
 
+def test_schema_names_the_components_that_can_be_fixed():
+    # editors validating against the JSON Schema flag `fixed: {J7: ...}` as csynth does
+    kinds = json_schemas()["spec"]["oneOf"]
+    assert len(kinds) == 2
+    for kind in kinds:
+        fixed = kind["properties"]["fixed"]
+        prefix = fixed["propertyNames"]["enum"][0][0]
+        assert fixed["propertyNames"] == {"enum": [f"{prefix}{i}" for i in range(1, 6)]}
+        assert fixed["maxProperties"] == 2
+    assert {kind["properties"]["fixed"]["propertyNames"]["enum"][0] for kind in kinds} == {"J1", "S1"}
+
+
 GOOD = {"compliance": [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]}
 
 
