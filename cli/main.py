@@ -5,6 +5,7 @@ Heavy imports (numpy, pydantic, yaml, matplotlib) happen inside the commands, so
 """
 from __future__ import annotations
 
+import os
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
@@ -87,9 +88,19 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
                                        for k in range(2, designs + 1)]
     if no_svg:
         paths = [(m, None) for m, _ in paths]
-    clash = same_file([spec, *(p for pair in paths for p in pair if p is not None)])  # inputs too
+    roles = [(spec, "the spec")]
+    for k, (m, v) in enumerate(paths, start=1):
+        design = "the " if k == 1 else f"design {k}'s "
+        roles.append((m, f"{design}mechanism file" + (" (-o)" if k == 1 else "")))
+        if v is not None:
+            roles.append((v, f"{design}diagram" + (" (--svg)" if k == 1 else "")))
+    clash = same_file([p for p, _ in roles])  # inputs too
     if clash:
-        _fail(clash, 2)
+        seen = {}
+        for p, role in roles:
+            first = seen.setdefault(os.path.realpath(p), role)
+            if first != role:
+                _fail(f"{p}: {role} would be the same file as {first}: each output needs its own path", 2)
     outcome = synthesize_spec(spec, kind, seed=seed, svg=not no_svg, designs=designs,
                               round_digits=round_digits)
     if outcome.exit_code:

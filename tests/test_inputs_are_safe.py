@@ -40,9 +40,18 @@ def work(tmp_path, monkeypatch):
 def test_synthesis_never_writes_over_its_spec(work, args):
     (work / "sub").mkdir()
     r = RUNNER.invoke(app, ["serial", "s.yaml", *args])
-    one_line_exit_2(r, f"{Path(args[1])}: the same file as s.yaml")
+    role = "the mechanism file (-o)" if args[0] == "-o" else "the diagram (--svg)"
+    one_line_exit_2(r, f"{Path(args[1])}: {role} would be the same file as the spec")
     assert (work / "s.yaml").read_text() == SPEC
     assert sorted(p.name for p in work.iterdir()) == ["s.yaml", "sub"]
+
+
+@pytest.mark.timeout(30)
+def test_a_clash_with_an_implicit_design_output_names_both_roles(work):
+    # -o m.yaml --designs 2 also writes m-2.yaml: a --svg of that name is named as what it clashes with
+    r = RUNNER.invoke(app, ["serial", "s.yaml", "-o", "m.yaml", "--svg", "m-2.yaml", "--designs", "2"])
+    one_line_exit_2(r, "m-2.yaml: design 2's mechanism file would be the same file as the diagram (--svg)")
+    assert sorted(p.name for p in work.iterdir()) == ["s.yaml"]
 
 
 @pytest.mark.timeout(30)
