@@ -641,8 +641,10 @@ def _serial_regions(m: _Mech, lim):
             polys = [_clip_polygon(box, [(la, sa), (lb, sb), (lab, -sl)]),
                      _clip_polygon(box, [(la, -sa), (lb, -sb)])]
             nl, na, nb = names[2 + lone], names[2 + a], names[2 + b]
-            l1 = "l" + "".join(sorted((_digits(nl), _digits(na))))
-            l2 = "l" + "".join(sorted((_digits(nl), _digits(nb))))
+            # The bounding lines are named by the joints they pass through, as the triangle is
+            # ("J1J4"): "l14" would read as the construction line of the paper's roles.
+            l1 = "".join(sorted((nl, na)))
+            l2 = "".join(sorted((nl, nb)))
             label = f"{pair_label}: outside {tri_label}, between {l1} and {l2}"
             bounds = [(l1, la), (l2, lb)]
         tp = m.points.get(pair_label)
@@ -1519,9 +1521,11 @@ def _draw_serial(pn: _Panel):
     # ground symbol under the first joint
     if pos:
         g = pos[0]
-        tri = np.array([g, g + [-0.6 * size, -size], g + [0.6 * size, -size]])
+        tri_at = np.array([[0.0, 0.0], [-0.6, -1.0], [0.6, -1.0]])  # in units of the symbol size
+        base_at = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, -1.45], [-1.0, -1.45]])
+        gsize = _fitted_size(g, np.vstack([tri_at, base_at]), size, pn.lim, span)
+        tri, base = g + gsize * tri_at, g + gsize * base_at
         _add(ax, Polygon(tri, closed=True, facecolor="#d9d9d9", edgecolor="black", linewidth=1.0, zorder=3))
-        base = np.array([g + [-size, -size], g + [size, -size], g + [size, -1.45 * size], g + [-size, -1.45 * size]])
         _add(ax, Polygon(base, closed=True, facecolor="white", edgecolor="black", hatch="////",
                          linewidth=0.8, zorder=3))
         placer.markers.append(_box_of(placer, np.vstack([tri, base])))
@@ -1532,12 +1536,14 @@ def _draw_serial(pn: _Panel):
         d = e - prev
         d = d / np.linalg.norm(d) if np.linalg.norm(d) > 0 else np.array([1.0, 0.0])
         nrm = np.array([-d[1], d[0]])
-        stem_end = e + 1.3 * size * d
-        jaw = [stem_end + 0.55 * size * nrm + 0.8 * size * d, stem_end + 0.55 * size * nrm,
-               stem_end - 0.55 * size * nrm, stem_end - 0.55 * size * nrm + 0.8 * size * d]
+        stem_at = 1.3 * d
+        jaw_at = np.array([stem_at + 0.55 * nrm + 0.8 * d, stem_at + 0.55 * nrm,
+                           stem_at - 0.55 * nrm, stem_at - 0.55 * nrm + 0.8 * d])
+        esize = _fitted_size(e, np.vstack([[stem_at], jaw_at]), size, pn.lim, span)
+        stem_end = e + esize * stem_at
         _plot(ax, [e[0], stem_end[0]], [e[1], stem_end[1]], color="#4d4d4d", linewidth=2.6, zorder=4,
               solid_capstyle="round")
-        jaw = np.array(jaw)
+        jaw = e + esize * jaw_at
         _plot(ax, jaw[:, 0], jaw[:, 1], color="#4d4d4d", linewidth=2.2, zorder=4, solid_capstyle="round")
         placer.markers.append(_box_of(placer, np.vstack([jaw, [e]])))
         handles.append(Line2D([], [], color="#4d4d4d", marker=_gripper_marker(), markersize=12,
@@ -1567,6 +1573,22 @@ def _draw_serial(pn: _Panel):
     if any_fixed:
         handles.append(Line2D([], [], marker="s", markersize=9, markerfacecolor="black",
                               markeredgecolor="black", linestyle="none", label="fixed joint (given)"))
+
+
+def _fitted_size(at, offsets, size, lim, span):
+    """The size of a symbol drawn at ``at + size * offsets``, reduced (to half at most) where the
+    symbol would otherwise reach past the panel's edge (less 1 % of the span): the ground and
+    the end effector of a joint near the edge are drawn whole, not clipped."""
+    lo = np.array([lim[0], lim[2]]) + 0.01 * span
+    hi = np.array([lim[1], lim[3]]) - 0.01 * span
+    fit = size
+    for off in np.asarray(offsets, dtype=float):
+        for k in range(2):
+            if off[k] > 0:
+                fit = min(fit, (hi[k] - at[k]) / off[k])
+            elif off[k] < 0:
+                fit = min(fit, (lo[k] - at[k]) / off[k])
+    return max(fit, 0.5 * size)
 
 
 def _gripper_marker():

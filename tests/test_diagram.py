@@ -4,6 +4,7 @@ from __future__ import annotations
 import copy
 import math
 import os
+import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -326,7 +327,7 @@ def test_construction_elements_drawn(svgs):
 def test_admissible_regions_of_the_paper_examples(svgs):
     texts = _texts(svgs["serial_paper"])
     assert "T12 ∈ △J3J4J5" in texts
-    assert "T34: outside △J1J2J5, between l15 and l25" in texts
+    assert "T34: outside △J1J2J5, between J1J5 and J2J5" in texts
     ptexts = _texts(svgs["parallel_paper"])
     # Sec. 6.2: T12 and T34 are both outside the triangles of the other three axes (Fig. 8b).
     # w12 (x + y = 2/3) cuts off T35 = (2, -0.5): it crosses the sides on S3 and S5, not S4.
@@ -908,3 +909,51 @@ def test_joint_markers_are_drawn_in_chain_order():
     drawn = [(tuple(xy), line.get_marker()) for line in fig.axes[0].lines
              if line.get_zorder() == 6 and line.get_marker() in ("o", "s") for xy in line.get_xydata()]
     assert drawn == [(tuple(j["position"]), "s" if j["fixed"] else "o") for j in m["joints"]]
+
+
+_CONSTRUCTION_LABEL = re.compile(r"^(l\d\d?|l_t|w\d\d|T\d\d|[JS]\d[JS]\d|P|Cc|Ck)$")
+SHIPPED = sorted(p.stem for p in (ROOT / "examples").glob("*.yaml"))
+
+
+@pytest.fixture(scope="module")
+def shipped():
+    """name -> svg of every example in examples/ (as `csynth serial|parallel` draws it)."""
+    from cli.pipeline import synthesize_spec
+    from schemas.yaml_loader import load_yaml_file
+
+    out = {}
+    for name in SHIPPED:
+        path = ROOT / "examples" / f"{name}.yaml"
+        outcome = synthesize_spec(path, load_yaml_file(path)["mechanism"], svg=True)
+        assert outcome.exit_code == 0, outcome.message
+        out[name] = outcome.svg_text
+    return out
+
+
+@pytest.mark.parametrize("name", SHIPPED + sorted(SEEDED))
+def test_a_construction_label_names_one_thing_in_each_panel(shipped, seeded, name):
+    # With the paper's roles permuted onto the components (the legend's "roles:"), the region
+    # boundaries once took the roles' line names ("l14" through J1 and J4 beside the construction
+    # line l14 = J1'P): one label on two lines.  In each panel every line / point label is unique.
+    svg = shipped[name] if name in shipped else _drawn({}, seeded, name)[1]
+    root = ET.fromstring(svg)
+    panels = [g for g in root.iter(f"{SVG_NS}g") if re.fullmatch(r"axes_\d+", g.get("id") or "")]
+    assert panels
+    for g in panels:
+        labels = [t for t in ("".join(el.itertext()).strip() for el in g.iter(f"{SVG_NS}text"))
+                  if _CONSTRUCTION_LABEL.match(t)]
+        assert len(labels) == len(set(labels)), (name, g.get("id"), sorted(labels))
+
+
+def test_symbols_near_the_edge_are_made_smaller_not_clipped():
+    from compliance_synth.diagram import _fitted_size
+
+    lim, span = (0.0, 10.0, 0.0, 8.0), 10.0
+    gripper = np.array([[1.3, 0.0], [2.1, 0.55], [1.3, 0.55], [1.3, -0.55], [2.1, -0.55]])
+    assert _fitted_size(np.array([5.0, 4.0]), gripper, 0.35, lim, span) == 0.35  # room: unchanged
+    at = np.array([9.5, 4.0])  # 9.5 + 2.1 · 0.35 would pass x = 9.9 (the edge less 1 %)
+    size = _fitted_size(at, gripper, 0.35, lim, span)
+    assert size == pytest.approx(0.4 / 2.1) and np.all(at + size * gripper <= [9.9 + 1e-12, 7.9])
+    ground = np.array([[0.0, 0.0], [-0.6, -1.0], [0.6, -1.0], [-1.0, -1.45], [1.0, -1.45]])
+    size = _fitted_size(np.array([5.0, 0.3]), ground, 0.35, lim, span)
+    assert size == 0.5 * 0.35  # at most halved, even where half still reaches past the edge
