@@ -157,10 +157,12 @@ def prescaled(M):
 def normalization(M, form: str) -> Normalization:
     """Centre, D, c_φ, ℓ, κ and the whitened frame of ``M`` given as ``form``.
 
-    A matrix with entries beyond 1e±100 is first brought to units where its diagonal is near 1 by
-    an exact power-of-two change of units (:func:`_prescale_exponents`) and the results are
-    mapped back exactly, so behaviours whose entries span the whole float range (lengths in
-    units of 10^±150) are as accurate as any other.
+    Every matrix is first brought to units where its diagonal is near 1 by an exact power-of-two
+    change of units (:func:`_prescale_exponents`) and the results are mapped back exactly, so
+    behaviours whose entries span the whole float range (lengths in units of 10^±150) are as
+    accurate as any other, and a change of the given units by powers of two changes nothing but
+    those exponents: the synthesis of ``α·S C S`` (``S = diag(s, s, 1)``, ``α``, ``s`` powers of
+    two) is that of ``C`` with positions ×s and values ×α, bit for bit (DESIGN.md, units).
 
     Parameters
     ----------
@@ -174,8 +176,6 @@ def normalization(M, form: str) -> Normalization:
     if form not in _FORMS:
         raise ValueError(f"form must be one of {_FORMS}, got {form!r}")
     M = np.asarray(M, dtype=float)
-    if ordinary(M):  # no product of two entries can leave the float range: no rescaling needed
-        return _normalization_unit_scale(M, form)
     M_scaled, e_a, e_q = prescaled(M)
     n = _normalization_unit_scale(M_scaled, form)
     # back to the given units: compliance C = P⁻¹C'P⁻¹/a, points x = q·x';

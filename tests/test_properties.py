@@ -3,7 +3,8 @@ exactly"), for both mechanism kinds, on seeded populations drawn by hypothesis:
 
 * units — lengths ×s and values ×α are C′ = α·S C S, S = diag(s, s, 1) (compliance) and
   K′ = α·T K T, T = diag(1, 1, s) (stiffness); the same seed gives the same mechanism with
-  positions ×s and values ×α, to 1e-9 (positions in ℓ, values relative);
+  positions ×s and values ×α (DESIGN.md: to 1e-9, positions in ℓ, values relative; for the
+  powers of two used here, bit for bit);
 * translation — the same seed gives the same mechanism moved, to 1e-9;
 * rotation — the result realizes the rotated spec;
 * seeds matter — where nothing pins the design, different seeds give different mechanisms;
@@ -132,7 +133,9 @@ def test_units_scale_the_same_mechanism(kind, klass, pop_seed, seed):
     else:
         exp_pos, exp_dir = s * r1.points, r1.directions
     dp, dv = _compare(kind, exp_pos, exp_dir, a * r1.values, r2, s * ell)
-    assert dp <= EQUIVARIANCE_TOL and dv <= EQUIVARIANCE_TOL, (
+    # DESIGN.md asks for 1e-9; the engine works in units prescaled by powers of two
+    # (frames.normalization), so the two syntheses are the same computation: equal bit for bit.
+    assert dp == 0 and dv == 0, (
         f"{label}, seed {seed}, s = 2^{k_s}, α = 2^{k_a}: positions differ by {dp:.3e} ℓ, values by "
         f"{dv:.3e} (relative)\nexpected positions ×s:\n{exp_pos}\ngot:\n"
         f"{r2.positions if kind == 'serial' else r2.points}")
