@@ -37,9 +37,8 @@ def _cholesky_normalized(M, form, n=None):
     ``Fᵀ``, here by modified Gram-Schmidt on the three rows of ``F`` (whose R factor is
     backward stable, as Householder's; Björck & Paige 1992), in closed form over the stack."""
     n = normalization(M, form) if n is None else n
-    X = n.twist_map if form == "compliance" else n.wrench_map
     X_inv = n.twist_map_inv if form == "compliance" else n.wrench_map_inv
-    F = X_inv @ cholesky3(_sym(X @ M @ np.swapaxes(X, -1, -2)))
+    F = X_inv @ cholesky3(n.whitened)  # n.whitened = X M Xᵀ, computed at the centre
     f0, f1, f2 = F[..., 0, :], F[..., 1, :], F[..., 2, :]
     dot = lambda a, b: np.sum(a * b, axis=-1)  # noqa: E731
     r00 = np.sqrt(dot(f0, f0))

@@ -6,7 +6,11 @@ compliance centre is ``r_c = S b / c33`` (Eq. 54); in the centre frame ``C`` is
 ``diag(D, c_φ)`` (Eq. 27) with ``D = A − b bᵀ / c33`` and ``c_φ = c33``.  For
 ``K = [[D_K, v], [vᵀ, k33]]`` the stiffness centre is ``r_c = −S D_K⁻¹ v`` (Eq. 60), the same
 point, and by block inversion ``D = D_K⁻¹``, ``c_φ = 1 / (k33 − vᵀ D_K⁻¹ v)``.  Only 2×2
-blocks are ever inverted: a raw 3×3 matrix is never inverted before it is normalized.
+blocks are ever inverted: a raw 3×3 matrix is never inverted before it is normalized.  The sums
+in which the terms cancel when the centre is far from the origin (D, the centre's residual, the
+Schur complement) are compensated (``compensated``), and the whitened target is formed from the
+behaviour at the centre, not as ``A M Aᵀ``: both are then as accurate wherever the centre is, so a
+translated behaviour gives the same whitened problem.
 
 Definitions (DESIGN.md): characteristic length ``ℓ = sqrt(tr D / c_φ)``; intrinsic condition
 number ``κ = λ_max(D) / λ_min(D)``; the *whitened frame* is the affine map of the plane taking the
@@ -23,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .compensated import accurate_sum, two_product
 from .errors import NumericallySingularError, SpecError
 
 __all__ = [
@@ -97,6 +102,9 @@ class Normalization:
     lambda_min : (...) λ_min(D) (≤ 0 when the matrix is not positive definite)
     twist_map : (..., 3, 3)   A, the whitening map on twists (points)
     twist_map_inv : (..., 3, 3)  A⁻¹
+    whitened : (..., 3, 3)  the target in the whitened frame, in its own form (A C Aᵀ or A⁻ᵀ K A⁻¹,
+                            ≈ diag(c_φ/2, c_φ/2, c_φ) or its inverse), computed from the behaviour
+                            at the centre: accurate wherever the centre is
     """
 
     centre: np.ndarray
@@ -107,6 +115,7 @@ class Normalization:
     lambda_min: np.ndarray
     twist_map: np.ndarray
     twist_map_inv: np.ndarray
+    whitened: np.ndarray
 
     @property
     def wrench_map(self):
@@ -196,6 +205,7 @@ def normalization(M, form: str) -> Normalization:
         lambda_min=np.ldexp(n.lambda_min, ea),
         twist_map=A,
         twist_map_inv=A_inv,
+        whitened=np.ldexp(n.whitened, (-(e_a + 2 * e_q))[..., None, None]),
     )
 
 
@@ -207,18 +217,27 @@ def _normalization_unit_scale(M, form: str) -> Normalization:
     with np.errstate(all="ignore"):
         if form == "compliance":
             c_phi = corner
-            D = top - col[..., :, None] * col[..., None, :] / corner[..., None, None]
             centre = np.stack([-col[..., 1], col[..., 0]], axis=-1) / corner[..., None]  # S b / c33
+            tau = -col / corner[..., None]  # = (−y_c, x_c) of this centre, bit for bit
+            D, z = _at_centre(top, col, corner, tau)
+            Y = D + z[..., :, None] * z[..., None, :] / corner[..., None, None]
             root_D = _sqrtm2(D)
             inv_root_D = _inv2(root_D)
         else:
             DK_inv = _inv2(top)
-            x = np.einsum("...ij,...j->...i", DK_inv, col)  # D_K⁻¹ v
-            # Schur complement k33 − vᵀ D_K⁻¹ v as the minimum of the quadratic
-            # k33 − 2vᵀx + xᵀ D_K x: stationary in x, so the error of the solve (κ·u relative,
-            # fatal when the centre is far from the origin) enters only to second order
-            r = np.einsum("...ij,...j->...i", top, x) - col
-            schur = (corner - np.einsum("...i,...i->...", col, x)) + np.einsum("...i,...i->...", x, r)
+            # The centre −S D_K⁻¹ v (Eq. 60) through x = D_K⁻¹ v, refined once with the residual
+            # r = v − D_K x summed compensated (the solve alone is off by κ·u relative).
+            x = np.einsum("...ij,...j->...i", DK_inv, col)
+            x = x + np.einsum("...ij,...j->...i", DK_inv, _residual(top, col, x))
+            tau = x  # = (−y_c, x_c) of that centre, bit for bit
+            # The behaviour moved to that centre: K' = [[D_K, r], [rᵀ, k']] with r = v − D_K x
+            # (zero but for the rounding of x) and the Schur complement
+            # k' = k33 − 2vᵀx + xᵀ D_K x = (k33 − vᵀx) − xᵀ r, whose rotational stiffness is
+            # 1/c_φ; k33 and vᵀx nearly cancel when the centre is far: compensated sums.
+            r = _residual(top, col, x)
+            p, e = two_product(col, x)
+            schur = accurate_sum([corner, -p[..., 0], -e[..., 0], -p[..., 1], -e[..., 1],
+                                  -np.einsum("...i,...i->...", x, r)])
             c_phi = 1.0 / schur
             D = DK_inv
             centre = -np.stack([-x[..., 1], x[..., 0]], axis=-1)  # −S D_K⁻¹ v
@@ -230,7 +249,6 @@ def _normalization_unit_scale(M, form: str) -> Normalization:
         scale = np.sqrt(c_phi / 2.0)
         H = scale[..., None, None] * inv_root_D
         H_inv = root_D / scale[..., None, None]
-        tau = np.stack([-centre[..., 1], centre[..., 0]], axis=-1)
         A = np.zeros(M.shape)
         A[..., :2, :2] = H
         A[..., :2, 2] = np.einsum("...ij,...j->...i", H, tau)
@@ -239,7 +257,49 @@ def _normalization_unit_scale(M, form: str) -> Normalization:
         A_inv[..., :2, :2] = H_inv
         A_inv[..., :2, 2] = -tau
         A_inv[..., 2, 2] = 1.0
-    return Normalization(centre, D, c_phi, ell, kappa, lmin, A, A_inv)
+        # The whitened target from the behaviour at the centre (not A M Aᵀ, whose terms cancel):
+        # compliance A C Aᵀ = [[H Y Hᵀ, H z], [·, c33]], stiffness A⁻ᵀ K A⁻¹ = [[H⁻¹ D_K H⁻¹, H⁻¹ r],
+        # [·, k']] (H, H⁻¹ symmetric).
+        W = np.zeros(M.shape)
+        if form == "compliance":
+            W[..., :2, :2] = H @ Y @ H
+            W[..., :2, 2] = W[..., 2, :2] = np.einsum("...ij,...j->...i", H, z)
+            W[..., 2, 2] = corner
+        else:
+            W[..., :2, :2] = H_inv @ top @ H_inv
+            W[..., :2, 2] = W[..., 2, :2] = np.einsum("...ij,...j->...i", H_inv, r)
+            W[..., 2, 2] = schur
+        W = symmetric_part(W)
+    return Normalization(centre, D, c_phi, ell, kappa, lmin, A, A_inv, W)
+
+
+def _residual(top, col, x):
+    """``v − D_K x`` summed compensated (``compensated``): accurate however far the centre is."""
+    p, e = two_product(top, x[..., None, :])
+    return accurate_sum([col, -p[..., 0], -e[..., 0], -p[..., 1], -e[..., 1]])
+
+
+_I, _J = [0, 0, 1], [0, 1, 1]  # the entries (0, 0), (0, 1), (1, 1) of a symmetric 2×2
+
+
+def _at_centre(top, col, corner, tau):
+    """A compliance ``[[A, b], [bᵀ, c33]]`` moved to the float centre ``τ = −b / c33``: its translational
+    part ``D = A − b bᵀ / c33`` (Eq. 27) and what is left of ``b``, ``z = b + c33 τ`` (zero but for
+    the rounding of τ).
+
+    ``c33 τ = p + e`` and ``b_i τ_j = p_ij + e_ij`` exactly (``compensated.two_product``); then
+    ``z = (b + p) + e``, the first sum exact (b ≈ −p, Sterbenz), and
+    ``D_ij = ((A_ij + p_ij) + e_ij) − b_i z_j / c33`` (= ``A_ij − b_i b_j / c33``), whose first sum is
+    exact where A and b τᵀ cancel (a centre far from the origin) and otherwise rounds to the result:
+    D is accurate to its own roundoff wherever the centre is, where ``A − b bᵀ / c33`` in floats is
+    accurate only to the roundoff of A.  ``D₁₀`` is ``D₀₁`` (symmetric by construction).
+    """
+    p, e = two_product(corner[..., None], tau)
+    z = (col + p) + e
+    p, e = two_product(col[..., _I], tau[..., _J])
+    d = ((top[..., _I, _J] + p) + e) - col[..., _I] * z[..., _J] / corner[..., None]
+    D = np.stack([d[..., :2], d[..., 1:]], axis=-2)
+    return D, z
 
 
 def symmetric_part(X):
