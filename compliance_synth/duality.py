@@ -14,7 +14,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .compensated import accurate_sum, two_product
 from .frames import Normalization
 
 __all__ = ["ElementKind", "SERIAL", "PARALLEL", "KINDS", "random_points", "random_lines"]
@@ -100,24 +99,6 @@ class ElementKind:
     def element_map(self, n: Normalization):
         """Matrix taking elements to the whitened frame (A for points, A⁻ᵀ for lines)."""
         return n.twist_map if self.element == "point" else n.wrench_map
-
-    def whiten(self, n: Normalization, E):
-        """Elements ``E`` ``(S, m, 3)`` of the given frame in the whitened frame, as ``element_map(n) @ e``
-        but without its cancellation for an element near a centre far from the origin
-        (``A = [[H, H τ], [0, 0, 1]]``, ``frames``): points ``A t = [H (t_xy + τ t₃), t₃]`` (for unit
-        twists, t₃ = 1, the shift is one correctly rounded addition), lines
-        ``A⁻ᵀ w = [H⁻¹ w_xy, w₃ − τ·w_xy]`` with the moment summed compensated (``compensated``)."""
-        c = n.centre[:, None, :]
-        tau = np.stack([-c[..., 1], c[..., 0]], axis=-1)  # (S, 1, 2)
-        E = np.asarray(E, float)
-        if self.element == "point":
-            moved = E[..., :2] + tau * E[..., 2:3]
-            xy = np.einsum("sij,smj->smi", n.twist_map[:, :2, :2], moved)
-            return np.concatenate([xy, E[..., 2:3]], axis=-1)
-        p, e = two_product(tau, E[..., :2])
-        moment = accurate_sum([E[..., 2], -p[..., 0], -e[..., 0], -p[..., 1], -e[..., 1]])
-        xy = np.einsum("sij,smj->smi", n.twist_map_inv[:, :2, :2], E[..., :2])  # H⁻¹ (symmetric)
-        return np.concatenate([xy, moment[..., None]], axis=-1)
 
     def element_map_inv(self, n: Normalization):
         return n.twist_map_inv if self.element == "point" else n.wrench_map_inv

@@ -6,11 +6,11 @@ compliance centre is ``r_c = S b / c33`` (Eq. 54); in the centre frame ``C`` is
 ``diag(D, c_φ)`` (Eq. 27) with ``D = A − b bᵀ / c33`` and ``c_φ = c33``.  For
 ``K = [[D_K, v], [vᵀ, k33]]`` the stiffness centre is ``r_c = −S D_K⁻¹ v`` (Eq. 60), the same
 point, and by block inversion ``D = D_K⁻¹``, ``c_φ = 1 / (k33 − vᵀ D_K⁻¹ v)``.  Only 2×2
-blocks are ever inverted: a raw 3×3 matrix is never inverted before it is normalized.  The sums
-in which the terms cancel when the centre is far from the origin (D, the centre's residual, the
-Schur complement) are compensated (``compensated``), and the whitened target is formed from the
-behaviour at the centre, not as ``A M Aᵀ``: both are then as accurate wherever the centre is, so a
-translated behaviour gives the same whitened problem.
+blocks are ever inverted: a raw 3×3 matrix is never inverted before it is normalized.  The whitened
+target is formed from the behaviour at the centre, not as ``A M Aᵀ`` (whose terms cancel when the
+centre is far from the origin), and for a compliance the sum that cancels the same way,
+``D = A − b bᵀ / c33``, is compensated (``compensated``): D and the whitened target are then as
+accurate wherever the centre is, and a translated compliance gives the same whitened problem.
 
 Definitions (DESIGN.md): characteristic length ``ℓ = sqrt(tr D / c_φ)``; intrinsic condition
 number ``κ = λ_max(D) / λ_min(D)``; the *whitened frame* is the affine map of the plane taking the
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .compensated import accurate_sum, two_product
+from .compensated import two_product
 from .errors import NumericallySingularError, SpecError
 
 __all__ = [
@@ -134,15 +134,13 @@ def _prescale_exponents(M):
     near 1.  Powers of two keep every entry exact (barring underflow of entries some 10^300
     below the diagonal), and the scaled matrix is the same behaviour in other length and value
     units (DESIGN.md, units), so no square or product of entries leaves the float range."""
-    with np.errstate(all="ignore"):
-        t = np.maximum(np.abs(M[..., 0, 0]), np.abs(M[..., 1, 1]))
-        c = np.abs(M[..., 2, 2])
-        ok = np.isfinite(t) & np.isfinite(c) & (t > 0) & (c > 0)
-        _, et = np.frexp(np.where(ok, t, 1.0))
-        _, ec = np.frexp(np.where(ok, c, 1.0))
-    e_a = -et.astype(np.int64)
-    e_q = np.round((et.astype(np.int64) - ec.astype(np.int64)) / 2).astype(np.int64)
-    return e_a, e_q
+    # frexp gives exponent 0 for 0, ±inf and NaN (no scaling of a matrix that is refused anyway);
+    # the floor of the half exponent difference moves by exactly s for a change of units by 2^s,
+    # so the prescaled matrix does not depend on such a change at all.
+    _, et = np.frexp(np.maximum(np.abs(M[..., 0, 0]), np.abs(M[..., 1, 1])))
+    _, ec = np.frexp(np.abs(M[..., 2, 2]))
+    et, ec = et.astype(np.int64), ec.astype(np.int64)
+    return -et, (et - ec) >> 1
 
 
 def ordinary(M) -> bool:
@@ -225,19 +223,16 @@ def _normalization_unit_scale(M, form: str) -> Normalization:
             inv_root_D = _inv2(root_D)
         else:
             DK_inv = _inv2(top)
-            # The centre −S D_K⁻¹ v (Eq. 60) through x = D_K⁻¹ v, refined once with the residual
-            # r = v − D_K x summed compensated (the solve alone is off by κ·u relative).
-            x = np.einsum("...ij,...j->...i", DK_inv, col)
-            x = x + np.einsum("...ij,...j->...i", DK_inv, _residual(top, col, x))
-            tau = x  # = (−y_c, x_c) of that centre, bit for bit
+            x = np.einsum("...ij,...j->...i", DK_inv, col)  # D_K⁻¹ v
+            tau = x  # = (−y_c, x_c) of the centre −S D_K⁻¹ v (Eq. 60), bit for bit
             # The behaviour moved to that centre: K' = [[D_K, r], [rᵀ, k']] with r = v − D_K x
-            # (zero but for the rounding of x) and the Schur complement
-            # k' = k33 − 2vᵀx + xᵀ D_K x = (k33 − vᵀx) − xᵀ r, whose rotational stiffness is
-            # 1/c_φ; k33 and vᵀx nearly cancel when the centre is far: compensated sums.
-            r = _residual(top, col, x)
-            p, e = two_product(col, x)
-            schur = accurate_sum([corner, -p[..., 0], -e[..., 0], -p[..., 1], -e[..., 1],
-                                  -np.einsum("...i,...i->...", x, r)])
+            # (zero but for the rounding of x) and the Schur complement k33 − vᵀ D_K⁻¹ v as the
+            # minimum of the quadratic k' = k33 − 2vᵀx + xᵀ D_K x: stationary in x, so the error of
+            # the solve (κ·u relative, large when the centre is far from the origin) enters only
+            # to second order.  (Not compensated as the compliance form is: for a stiffness that
+            # also needs a refined solve, some 60 more numpy operations a spec; README, limits.)
+            r = col - np.einsum("...ij,...j->...i", top, x)
+            schur = (corner - np.einsum("...i,...i->...", col, x)) - np.einsum("...i,...i->...", x, r)
             c_phi = 1.0 / schur
             D = DK_inv
             centre = -np.stack([-x[..., 1], x[..., 0]], axis=-1)  # −S D_K⁻¹ v
@@ -273,15 +268,6 @@ def _normalization_unit_scale(M, form: str) -> Normalization:
     return Normalization(centre, D, c_phi, ell, kappa, lmin, A, A_inv, W)
 
 
-def _residual(top, col, x):
-    """``v − D_K x`` summed compensated (``compensated``): accurate however far the centre is."""
-    p, e = two_product(top, x[..., None, :])
-    return accurate_sum([col, -p[..., 0], -e[..., 0], -p[..., 1], -e[..., 1]])
-
-
-_I, _J = [0, 0, 1], [0, 1, 1]  # the entries (0, 0), (0, 1), (1, 1) of a symmetric 2×2
-
-
 def _at_centre(top, col, corner, tau):
     """A compliance ``[[A, b], [bᵀ, c33]]`` moved to the float centre ``τ = −b / c33``: its translational
     part ``D = A − b bᵀ / c33`` (Eq. 27) and what is left of ``b``, ``z = b + c33 τ`` (zero but for
@@ -296,9 +282,10 @@ def _at_centre(top, col, corner, tau):
     """
     p, e = two_product(corner[..., None], tau)
     z = (col + p) + e
-    p, e = two_product(col[..., _I], tau[..., _J])
-    d = ((top[..., _I, _J] + p) + e) - col[..., _I] * z[..., _J] / corner[..., None]
-    D = np.stack([d[..., :2], d[..., 1:]], axis=-2)
+    b, c = col[..., :, None], corner[..., None, None]
+    p, e = two_product(b, tau[..., None, :])
+    D = ((top + p) + e) - b * z[..., None, :] / c
+    D[..., 1, 0] = D[..., 0, 1]
     return D, z
 
 

@@ -152,8 +152,8 @@ def _chain_tables(base, free_idx, k):
 
 def _fixed_whitened(kind, n_flat, fixed_raw):
     """Fixed raw unit elements (k, 3) -> whitened unit elements (S, k, 3)."""
-    S = n_flat.centre.shape[0]
-    return kind.unit(kind.whiten(n_flat, np.broadcast_to(fixed_raw, (S, *fixed_raw.shape))))
+    B = kind.element_map(n_flat)
+    return kind.unit(np.einsum("sij,kj->ski", B, fixed_raw))
 
 
 def _fixed_gap(fw):
@@ -280,7 +280,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
 
     # Values from the final elements by a least-squares solve in the whitened frame.
     scale = np.trace(M_w, axis1=-2, axis2=-1)[:, None, None]
-    Ew_final = kind.whiten(n, E_raw)
+    Ew_final = np.einsum("sij,smj->smi", kind.element_map(n), E_raw)
     good = np.array([e is None for e in errors], dtype=bool)
     safe_E = np.where(good[:, None, None], Ew_final, np.eye(3)[[0, 1, 2, 0, 1]] + 1.0)
     safe_M = np.where(good[:, None, None], M_w / scale, np.eye(3))
