@@ -18,8 +18,8 @@ import numpy as np
 from . import objectives, sampler
 from .accuracy import tolerance
 from .duality import ElementKind
-from .errors import CsynthError, NoMechanismError, SpecError
-from .frames import symmetric_part as _sym, Normalization, assess_behaviours, normalization
+from .errors import NoMechanismError, SpecError
+from .frames import Normalization, assess_behaviours, normalization
 from .realization import TRIPLES, triple_dets, values_and_residual
 
 __all__ = ["Synthesis", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL"]
