@@ -110,23 +110,20 @@ def _make_folders(folders):
     """Create the output folders and check each is writable; on failure remove the ones made here
     (nothing is left behind by a usage error)."""
     made = []
-    try:
-        for folder in dict.fromkeys(folders):
-            missing = [p for p in (folder, *folder.parents) if not p.exists()]
-            try:
-                folder.mkdir(parents=True, exist_ok=True)
-                made.extend(missing)  # deepest first
-                with tempfile.TemporaryFile(dir=folder):
-                    pass
-            except OSError as exc:
-                raise UsageError(f"{folder}: output folder not writable: {exc.strerror or exc}") from None
-    except UsageError:
-        for p in made:
-            try:
-                p.rmdir()
-            except OSError:
+    for folder in dict.fromkeys(folders):
+        missing = [p for p in (folder, *folder.parents) if not p.exists()]  # deepest first
+        made += missing
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryFile(dir=folder):
                 pass
-        raise
+        except OSError as exc:
+            for p in made:
+                try:
+                    p.rmdir()
+                except OSError:
+                    pass
+            raise UsageError(f"{folder}: output folder not writable: {exc.strerror or exc}") from None
 
 
 def run_batch(inputs, out: Path, jobs, no_svg, report, junit) -> int:

@@ -77,7 +77,7 @@ def _numbered(path: Path, k: int) -> Path:
 
 
 def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, designs=1, round_digits=3):
-    from .pipeline import OutputError, same_file, synthesize_spec, write_atomically
+    from .pipeline import OutputError, synthesize_spec, write_atomically
 
     if svg is not None and no_svg:
         _fail("--svg and --no-svg exclude each other", 2)
@@ -94,13 +94,11 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
         roles.append((m, f"{design}mechanism file" + (" (-o)" if k == 1 else "")))
         if v is not None:
             roles.append((v, f"{design}diagram" + (" (--svg)" if k == 1 else "")))
-    clash = same_file([p for p, _ in roles])  # inputs too
-    if clash:
-        seen = {}
-        for p, role in roles:
-            first = seen.setdefault(os.path.realpath(p), role)
-            if first != role:
-                _fail(f"{p}: {role} would be the same file as {first}: each output needs its own path", 2)
+    seen = {}  # realpath: ./x, d/../x and symlinks are the same file (inputs too)
+    for p, role in roles:
+        first = seen.setdefault(os.path.realpath(p), role)
+        if first != role:
+            _fail(f"{p}: {role} would be the same file as {first}: each output needs its own path", 2)
     outcome = synthesize_spec(spec, kind, seed=seed, svg=not no_svg, designs=designs,
                               round_digits=round_digits)
     if outcome.exit_code:

@@ -215,16 +215,15 @@ def _normalization_unit_scale(M, form: str) -> Normalization:
     with np.errstate(all="ignore"):
         if form == "compliance":
             c_phi = corner
-            centre = np.stack([-col[..., 1], col[..., 0]], axis=-1) / corner[..., None]  # S b / c33
-            tau = -col / corner[..., None]  # = (−y_c, x_c) of this centre, bit for bit
+            tau = -col / corner[..., None]  # (−y_c, x_c) of the centre S b / c33 (Eq. 54)
             D, z = _at_centre(top, col, corner, tau)
             Y = D + z[..., :, None] * z[..., None, :] / corner[..., None, None]
             root_D = _sqrtm2(D)
             inv_root_D = _inv2(root_D)
         else:
             DK_inv = _inv2(top)
-            x = np.einsum("...ij,...j->...i", DK_inv, col)  # D_K⁻¹ v
-            tau = x  # = (−y_c, x_c) of the centre −S D_K⁻¹ v (Eq. 60), bit for bit
+            tau = np.einsum("...ij,...j->...i", DK_inv, col)  # D_K⁻¹ v = (−y_c, x_c) of −S D_K⁻¹ v (Eq. 60)
+            x = tau
             # The behaviour moved to that centre: K' = [[D_K, r], [rᵀ, k']] with r = v − D_K x
             # (zero but for the rounding of x) and the Schur complement k33 − vᵀ D_K⁻¹ v as the
             # minimum of the quadratic k' = k33 − 2vᵀx + xᵀ D_K x: stationary in x, so the error of
@@ -235,9 +234,9 @@ def _normalization_unit_scale(M, form: str) -> Normalization:
             schur = (corner - np.einsum("...i,...i->...", col, x)) - np.einsum("...i,...i->...", x, r)
             c_phi = 1.0 / schur
             D = DK_inv
-            centre = -np.stack([-x[..., 1], x[..., 0]], axis=-1)  # −S D_K⁻¹ v
             inv_root_D = _sqrtm2(top)
             root_D = _inv2(inv_root_D)
+        centre = np.stack([tau[..., 1], -tau[..., 0]], axis=-1)
         lmin, lmax = _eig2(D)
         kappa = lmax / lmin
         ell = np.sqrt((D[..., 0, 0] + D[..., 1, 1]) / c_phi)
@@ -255,15 +254,11 @@ def _normalization_unit_scale(M, form: str) -> Normalization:
         # The whitened target from the behaviour at the centre (not A M Aᵀ, whose terms cancel):
         # compliance A C Aᵀ = [[H Y Hᵀ, H z], [·, c33]], stiffness A⁻ᵀ K A⁻¹ = [[H⁻¹ D_K H⁻¹, H⁻¹ r],
         # [·, k']] (H, H⁻¹ symmetric).
+        P, T, t, k = (H, Y, z, corner) if form == "compliance" else (H_inv, top, r, schur)
         W = np.zeros(M.shape)
-        if form == "compliance":
-            W[..., :2, :2] = H @ Y @ H
-            W[..., :2, 2] = W[..., 2, :2] = np.einsum("...ij,...j->...i", H, z)
-            W[..., 2, 2] = corner
-        else:
-            W[..., :2, :2] = H_inv @ top @ H_inv
-            W[..., :2, 2] = W[..., 2, :2] = np.einsum("...ij,...j->...i", H_inv, r)
-            W[..., 2, 2] = schur
+        W[..., :2, :2] = P @ T @ P
+        W[..., :2, 2] = W[..., 2, :2] = np.einsum("...ij,...j->...i", P, t)
+        W[..., 2, 2] = k
         W = symmetric_part(W)
     return Normalization(centre, D, c_phi, ell, kappa, lmin, A, A_inv, W)
 

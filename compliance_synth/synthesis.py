@@ -21,6 +21,7 @@ from .duality import ElementKind
 from .errors import NoMechanismError, SpecError
 from .frames import Normalization, assess_behaviours, normalization
 from .realization import TRIPLES, triple_dets, values_and_residual
+from .workspace import Workspace
 
 __all__ = ["Synthesis", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL"]
 
@@ -352,8 +353,6 @@ def _is_int(x):
 def _check_options(objective, samples, designs, min_spring_length, workspace, construction):
     """The keyword options as the spec schema checks them (``schemas/spec.py``): a SpecError naming
     the option, never a numpy error from deep inside."""
-    from .workspace import Workspace
-
     if objective is not None and objective not in objectives.OBJECTIVES:
         raise SpecError(f"unknown objective {objective!r} (expected one of {', '.join(objectives.OBJECTIVES)})",
                         "objective")
