@@ -8,15 +8,15 @@ BSTAMP := $(VENV)/.installed-bench
 
 .PHONY: test demo bench diagrams schemas clean
 
-$(STAMP): pyproject.toml
+$(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[test]'
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[test]'
 	$(PY) -m compileall -q cli compliance_synth schemas > /dev/null
 	touch $@
 
 $(BSTAMP): $(STAMP)
-	$(PY) -m pip install --quiet -e '.[test,bench]'
+	$(PY) -m pip install --quiet -c constraints.txt -e '.[test,bench]'
 	touch $@
 
 ## test: the whole test suite

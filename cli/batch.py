@@ -237,7 +237,7 @@ def run_in_processes(work, no_svg, jobs, done, fn=_work):
     while lost or todo:
         for i in lost:
             if _pool_run(fn, work, no_svg, [i], 1, done)[0]:
-                done(i, Outcome(work[i], _declared_kind(work[i]), "invalid",
+                done(i, Outcome(work[i], _declared_kind(work[i]), "internal error",
                                 f"{work[i]}: internal error: the worker process died", exit_code=2), None)
         lost, todo = _pool_run(fn, work, no_svg, todo, jobs, done) if todo else ([], [])
 
@@ -270,7 +270,7 @@ def _pool_run(fn, work, no_svg, indices, jobs, done):
                     lost.append(i)
                     continue
                 except Exception as exc:  # e.g. a result that cannot be sent back: still one line
-                    result = (Outcome(work[i], None, "invalid", f"{work[i]}: internal error: "
+                    result = (Outcome(work[i], None, "internal error", f"{work[i]}: internal error: "
                                       f"{type(exc).__name__}: {exc}", exit_code=2), None)
                 done(i, *result)
     except BaseException:  # Ctrl-C: stop now, do not wait for the specs in flight
@@ -308,9 +308,11 @@ def _summary(results, elapsed, jobs):
     console = Console(stderr=True, highlight=False, soft_wrap=True)
     console.print(f"csynth batch: {len(outcomes)} specs in {elapsed:.1f} s ({jobs} job{'s' if jobs > 1 else ''})", markup=False)
     table = Table(box=box.ROUNDED if tty else box.ASCII)
-    for status in ("realized", "not realized", "invalid"):
+    statuses = ["realized", "not realized", "invalid"]
+    statuses += [s for s in ("internal error",) if any(o.status == s for o in outcomes)]
+    for status in statuses:
         table.add_column(status, justify="right")
-    table.add_row(*(str(sum(o.status == s for o in outcomes)) for s in ("realized", "not realized", "invalid")))
+    table.add_row(*(str(sum(o.status == s for o in outcomes)) for s in statuses))
     console.print(table)
     failed = [o for o in outcomes if o.exit_code]
     if failed:
@@ -327,6 +329,7 @@ def _report(results, elapsed):
         "realized": sum(o.status == "realized" for o in outcomes),
         "not_realized": sum(o.status == "not realized" for o in outcomes),
         "invalid": sum(o.status == "invalid" for o in outcomes),
+        "internal_error": sum(o.status == "internal error" for o in outcomes),
         "seconds": elapsed,
         "results": [{"path": o.spec, "kind": o.kind, "status": o.status, "exit_code": o.exit_code,
                      "message": o.message, "error": o.epsilon, "tolerance": o.tolerance,
@@ -338,13 +341,16 @@ def _report(results, elapsed):
 def _junit(results, elapsed):
     from xml.etree import ElementTree as ET
 
-    failures = sum(1 for o, _, _ in results if o.exit_code)
+    errors = sum(1 for o, _, _ in results if o.status == "internal error")  # csynth's fault, not the spec's
+    failures = sum(1 for o, _, _ in results if o.exit_code) - errors
     suite = ET.Element("testsuite", name="csynth batch", tests=str(len(results)), failures=str(failures),
-                       errors="0", skipped="0", time=f"{elapsed:.3f}")
+                       errors=str(errors), skipped="0", time=f"{elapsed:.3f}")
     for o, seconds, _ in results:
         case = ET.SubElement(suite, "testcase", classname=f"csynth.{o.kind or 'spec'}", name=o.spec,
                              file=o.spec, time=f"{seconds or 0.0:.3f}")
-        if o.exit_code:
+        if o.status == "internal error":
+            ET.SubElement(case, "error", message=o.message, type=o.status).text = o.message
+        elif o.exit_code:
             ET.SubElement(case, "failure", message=o.message, type=o.status).text = o.message
         else:
             ET.SubElement(case, "system-out").text = (f"realized: error {o.epsilon:.3e} <= tolerance "

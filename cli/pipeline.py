@@ -17,7 +17,7 @@ class Outcome:
 
     spec: str
     kind: str | None
-    status: str  # "realized" | "not realized" | "invalid"
+    status: str  # "realized" | "not realized" | "invalid" | "internal error"
     message: str = ""
     mechanism_text: str | None = None
     svg_text: str | None = None
@@ -31,11 +31,13 @@ class Outcome:
 def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool = True,
                     designs: int = 1, round_digits: int = 3) -> Outcome:
     """Run one spec; CsynthError subclasses become an Outcome with the message and exit code."""
-    from compliance_synth.errors import CsynthError
+    from compliance_synth.errors import CsynthError, InternalError
 
     source = str(path)
     try:
         return _synthesize(source, kind, seed, svg, designs, round_digits)
+    except InternalError as exc:  # a defect of csynth, never filed as the user's fault
+        return Outcome(source, kind, "internal error", f"{source}: {exc}", exit_code=exc.exit_code)
     except CsynthError as exc:
         lines = str(exc)
         if not lines.startswith(source + ":"):
@@ -43,8 +45,8 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
         status = "not realized" if exc.exit_code == 3 else "invalid"
         return Outcome(source, kind, status, lines, exit_code=exc.exit_code)
     except Exception as exc:  # a defect: still one line, never a traceback
-        return Outcome(source, kind, "invalid", f"{source}: internal error: {type(exc).__name__}: {exc}",
-                       exit_code=2)
+        return Outcome(source, kind, "internal error",
+                       f"{source}: internal error: {type(exc).__name__}: {exc}", exit_code=2)
 
 
 def _synthesize(source, kind, seed, svg, designs, round_digits):

@@ -3,7 +3,7 @@
 Numpy only at import time; matplotlib is imported by :mod:`compliance_synth.diagram` when a
 diagram is drawn.
 """
-from .errors import CsynthError, NoMechanismError, NumericallySingularError, SpecError
+from .errors import CsynthError, InternalError, NoMechanismError, NumericallySingularError, SpecError
 from .frames import compliance_from_stiffness, stiffness_from_compliance
 from .parallel import synthesize_parallel
 from .serial import synthesize_serial
@@ -13,6 +13,7 @@ __all__ = [
     "SpecError",
     "NumericallySingularError",
     "NoMechanismError",
+    "InternalError",
     "synthesize_serial",
     "synthesize_parallel",
     "compliance_from_stiffness",

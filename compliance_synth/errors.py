@@ -1,7 +1,10 @@
 """Domain exceptions.  The CLI prints their message on one line and exits with ``exit_code``."""
 from __future__ import annotations
 
-__all__ = ["CsynthError", "SpecError", "NumericallySingularError", "NoMechanismError"]
+import functools
+
+__all__ = ["CsynthError", "SpecError", "NumericallySingularError", "NoMechanismError", "InternalError",
+           "guarded"]
 
 
 class CsynthError(Exception):
@@ -32,3 +35,26 @@ class NoMechanismError(CsynthError):
     """A valid specification for which no admissible mechanism was found (exit 3)."""
 
     exit_code = 3
+
+
+class InternalError(CsynthError):
+    """A defect of csynth, not of the input: an exception the engine did not expect (exit 2 from a
+    single command, the status ``internal error`` in ``batch``).  The original is ``__cause__``."""
+
+    exit_code = 2
+
+
+def guarded(function):
+    """Let a public engine function raise only :class:`CsynthError` subclasses: any other exception
+    (a numpy ``LinAlgError``, an ``IndexError`` ...) becomes an :class:`InternalError` naming it."""
+
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        try:
+            return function(*args, **kwargs)
+        except CsynthError:
+            raise
+        except Exception as exc:
+            raise InternalError(f"internal error: {type(exc).__name__}: {exc}") from exc
+
+    return wrapper

@@ -28,11 +28,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from .compensated import two_product
-from .errors import NumericallySingularError, SpecError
+from .linalg3 import cholesky3, lower_inverse3
+from .errors import NumericallySingularError, SpecError, guarded
 
 __all__ = [
     "KAPPA_LIMIT",
-    "SYMMETRY_TOLERANCE",
+    "TAU_LIMIT",
     "Normalization",
     "normalization",
     "compliance_from_stiffness",
@@ -49,8 +50,10 @@ KAPPA_LIMIT = 1e10
 # Entries (and non-zero diagonal entries) csynth computes with: beyond, sums of two entries or of
 # the whitened values can leave the double range (measured: 1e306·I synthesizes, 1e308·I cannot).
 ENTRY_RANGE = (1e-300, 1e300)
-# DESIGN.md: the spec is accepted when replacing it by its symmetric part changes it by ε ≤ 1e-12.
-SYMMETRY_TOLERANCE = 1e-12
+# DESIGN.md "Supported envelope": a behaviour whose own digits fix it to worse than this τ (1 %)
+# is numerically singular in its frame (e.g. four cable axes through one point: rank 2 in exact
+# arithmetic, positive definite only by rounding) and is refused instead of "realized" within τ.
+TAU_LIMIT = 1e-2
 
 _FORMS = ("compliance", "stiffness")
 
@@ -296,6 +299,7 @@ def _congruence(X, M):
     return X @ M @ np.swapaxes(X, -1, -2)
 
 
+@guarded
 def stiffness_from_compliance(C):
     """``K = C⁻¹``, inverted in the whitened frame: ``K = Aᵀ (A C Aᵀ)⁻¹ A``.
 
@@ -310,6 +314,7 @@ def stiffness_from_compliance(C):
     return _sym(K)
 
 
+@guarded
 def compliance_from_stiffness(K):
     """``C = K⁻¹``, inverted in the whitened frame: ``C = A⁻¹ (A⁻ᵀ K A⁻¹)⁻¹ A⁻ᵀ``.
 
@@ -327,12 +332,16 @@ def compliance_from_stiffness(K):
 def assess_behaviours(M, form: str, field: str | None = None):
     """Validate a stack of behaviour matrices ``(S, 3, 3)`` at once.
 
-    Returns ``(symmetric parts, errors, normalization)`` with ``errors[s]`` None or the :class:`SpecError`
-    for element ``s``: not finite, not positive definite (c_φ ≤ 0 or λ_min(D) ≤ 0),
-    κ > ``KAPPA_LIMIT`` (:class:`NumericallySingularError`), or not symmetric — the
-    antisymmetric part whitened by the symmetric part's Cholesky factor,
-    ``‖L⁻¹ N L⁻ᵀ‖₂``, exceeds ``SYMMETRY_TOLERANCE``.
+    Returns ``(symmetric parts, errors, normalization, τ)`` with ``errors[s]`` None or the
+    :class:`SpecError` for element ``s``: not finite, not positive definite (c_φ ≤ 0 or
+    λ_min(D) ≤ 0), κ > ``KAPPA_LIMIT`` or τ > ``TAU_LIMIT`` (:class:`NumericallySingularError`),
+    or not symmetric — replacing it by its symmetric part changes it by ε (the antisymmetric
+    part whitened by the symmetric part's Cholesky factor, ``‖L⁻¹ N L⁻ᵀ‖₂``) beyond τ
+    (DESIGN.md "Incidence and equality tolerances": below τ the skew part is rounding, e.g.
+    of ``K = inv(C)``, and the symmetric part is used silently).  ``τ`` ``(S,)`` is the
+    tolerance of each symmetric part (:func:`accuracy.tolerance`).
     """
+    from .accuracy import tolerance  # accuracy builds on this module
     field = field or form
     M = np.asarray(M, dtype=float)
     S = M.shape[0]
@@ -350,9 +359,9 @@ def assess_behaviours(M, form: str, field: str | None = None):
             W = _congruence(X, sym)
             W = _sym(W)
             W = np.where(good[:, None, None], W, np.eye(3))
-            L = np.linalg.cholesky(W)
+            L = cholesky3(W)  # NaN, not an exception, where rounding made W indefinite
             skew = _congruence(X, 0.5 * M - 0.5 * np.swapaxes(M, -1, -2))
-            Li = np.linalg.inv(L)
+            Li = lower_inverse3(L)
             A = _congruence(Li, skew)  # antisymmetric: its 2-norm is the norm of its three entries
             eps_sym = np.sqrt(A[:, 0, 1] ** 2 + A[:, 0, 2] ** 2 + A[:, 1, 2] ** 2)
     errors = [None] * S
@@ -360,7 +369,12 @@ def assess_behaviours(M, form: str, field: str | None = None):
         diag = np.abs(np.diagonal(M, axis1=-2, axis2=-1))
         in_range = (np.all(np.abs(M) <= ENTRY_RANGE[1], axis=(-1, -2))
                     & np.all((diag >= ENTRY_RANGE[0]) | (diag == 0), axis=-1))
-    for s in np.nonzero(~(good & in_range & (eps_sym <= SYMMETRY_TOLERANCE)))[0]:
+    with np.errstate(all="ignore"):
+        judged = good & in_range  # τ of the others would over- or underflow; they are refused anyway
+        tau = (tolerance(sym, form, n) if judged.all() else
+               np.where(judged, tolerance(np.where(judged[:, None, None], sym, np.eye(3)), form), np.nan))
+    eps_sym = np.where(np.isfinite(eps_sym), eps_sym, np.inf)
+    for s in np.nonzero(~(good & in_range & (tau <= TAU_LIMIT) & (eps_sym <= tau)))[0]:
         if not finite[s]:
             errors[s] = SpecError("matrix entries must be finite", field)
         elif not in_range[s]:
@@ -368,15 +382,23 @@ def assess_behaviours(M, form: str, field: str | None = None):
                                   f"entries below {ENTRY_RANGE[0]:.0e}, are outside the range csynth "
                                   "computes in (their sums and products over- or underflow): choose other units", field)
         elif not pd[s]:
-            errors[s] = SpecError("matrix is not positive definite", field)
+            errors[s] = SpecError("matrix is not positive definite (if it is meant to be: it is singular or "
+                                  "nearly so in its own digits, e.g. a cable suspension whose axes all pass "
+                                  "through one point)", field)
         elif not n.kappa[s] <= KAPPA_LIMIT:
             errors[s] = NumericallySingularError(
                 f"numerically singular: intrinsic condition number κ = {n.kappa[s]:.3g} exceeds "
-                f"the supported limit {KAPPA_LIMIT:.0e}", field)
+                f"the supported limit {KAPPA_LIMIT:.0e} (check that it is not singular, e.g. the axes "
+                "of a cable suspension through one point)", field)
+        elif not tau[s] <= TAU_LIMIT:
+            errors[s] = NumericallySingularError(
+                f"numerically singular in this frame (τ = {tau[s]:.2e} > {TAU_LIMIT:.0e}: its entries fix "
+                "the behaviour only to that relative accuracy): give it in or near its centre frame, or "
+                "check that it is not singular (e.g. the axes of a cable suspension through one point)", field)
         else:
-            errors[s] = SpecError(f"matrix is not symmetric (relative asymmetry {eps_sym[s]:.2e} > "
-                                  f"{SYMMETRY_TOLERANCE:.0e})", field)
-    return sym, errors, n
+            errors[s] = SpecError(f"matrix is not symmetric: its symmetric part differs from it by "
+                                  f"ε = {eps_sym[s]:.2e} > τ = {tau[s]:.2e}", field)
+    return sym, errors, n, tau
 
 
 def check_behaviour(M, form: str, field: str | None = None):
@@ -388,7 +410,7 @@ def check_behaviour(M, form: str, field: str | None = None):
         not 3×3, not finite, not symmetric, or not positive definite (see
         :func:`assess_behaviours`).
     NumericallySingularError
-        κ > ``KAPPA_LIMIT``.
+        κ > ``KAPPA_LIMIT`` or τ > ``TAU_LIMIT``.
     """
     field = field or form
     try:
@@ -397,7 +419,7 @@ def check_behaviour(M, form: str, field: str | None = None):
         raise SpecError("expected a 3x3 matrix of numbers", field) from None
     if M.shape != (3, 3):
         raise SpecError(f"expected a 3x3 matrix, got shape {M.shape}", field)
-    sym, errors, _ = assess_behaviours(M[None], form, field)
+    sym, errors, _, _ = assess_behaviours(M[None], form, field)
     if errors[0] is not None:
         raise errors[0]
     return sym[0]

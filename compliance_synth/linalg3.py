@@ -1,5 +1,5 @@
-"""Closed-form 3×3 linear algebra over stacks ``(..., 3, 3)``: Cholesky factor, forward
-substitution and triangular inverse.
+"""Closed-form small linear algebra over stacks ``(..., 3, 3)``: Cholesky factor, forward
+substitution, triangular inverse and a small least-squares solve.
 
 On the small matrices of this project numpy's ``linalg`` spends most of its time on per-call
 overhead; these are a handful of elementwise operations that broadcast over any leading shape.
@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["cholesky3", "solve_lower3", "lower_inverse3"]
+__all__ = ["cholesky3", "solve_lower3", "lower_inverse3", "lstsq_columns"]
 
 
 def cholesky3(M):
@@ -44,3 +44,41 @@ def lower_inverse3(L):
     Li[..., 2, 1] = -l21 / (l11 * l22)
     Li[..., 2, 0] = (l10 * l21 - l11 * l20) / (l00 * l11 * l22)
     return Li
+
+
+def lstsq_columns(A, b):
+    """Least-squares solutions ``x`` of ``A x ≈ b`` for small stacks ``A`` ``(..., m, k)``, ``b`` ``(..., m)``.
+
+    Modified Gram-Schmidt on the augmented matrix ``[A b]`` and back substitution (backward stable
+    for least squares; Björck 1967), in elementwise operations over the stack only: no LAPACK call,
+    so the bits do not depend on the BLAS kernel, and a rank-deficient element gives non-finite
+    values instead of an exception (the caller discards it like any inadmissible candidate).
+
+    >>> A = np.array([[1.0, 0.0], [0.0, 2.0], [0.0, 0.0]])
+    >>> lstsq_columns(A, np.array([1.0, 4.0, 5.0])).tolist()
+    [1.0, 2.0]
+    """
+    A = np.asarray(A, float)
+    k = A.shape[-1]
+    Q = np.concatenate([A, np.asarray(b, float)[..., :, None]], axis=-1)  # (..., m, k + 1), a copy
+    # Each column scaled by a power of two to a largest entry in [0.5, 1) (exact): the squares
+    # below then neither overflow nor underflow whatever the units.
+    with np.errstate(all="ignore"):
+        big = np.max(np.abs(Q), axis=-2)
+        shift = np.where(np.isfinite(big) & (big > 0), np.frexp(big)[1], 0)
+    Q = np.ldexp(Q, -shift[..., None, :])
+    R = np.zeros(A.shape[:-2] + (k, k + 1))
+    with np.errstate(all="ignore"):
+        for j in range(k):
+            q = Q[..., :, j]
+            r = np.sqrt(np.sum(q * q, axis=-1))
+            q = q / r[..., None]
+            R[..., j, j] = r
+            rest = np.sum(q[..., :, None] * Q[..., :, j + 1:], axis=-2)  # (..., k - j)
+            R[..., j, j + 1:] = rest
+            Q[..., :, j + 1:] -= q[..., :, None] * rest[..., None, :]
+        x = np.zeros(A.shape[:-2] + (k,))
+        for j in range(k - 1, -1, -1):
+            acc = R[..., j, k] - np.sum(R[..., j, j + 1:k] * x[..., j + 1:], axis=-1)
+            x[..., j] = acc / R[..., j, j]
+        return np.ldexp(x, shift[..., k:k + 1] - shift[..., :k])

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .duality import PARALLEL
-from .errors import SpecError
+from .errors import SpecError, guarded
 from .screws import line_from_wrench, wrench_from_line
 from .synthesis import Synthesis, synthesize
 
@@ -79,6 +79,7 @@ def fixed_springs(fixed):
     return wrenches, points
 
 
+@guarded
 def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options) -> ParallelResult:
     """Synthesize a five-spring parallel mechanism realizing the stiffness ``K``.
 

@@ -19,7 +19,7 @@ import itertools
 
 import numpy as np
 
-from .linalg3 import cholesky3, solve_lower3
+from .linalg3 import cholesky3, lstsq_columns, solve_lower3
 
 __all__ = [
     "PAIRINGS",
@@ -121,10 +121,7 @@ def design_matrix(U):
 def _values_from_whitened(U):
     Phi = design_matrix(U)  # (..., 6, 5)
     rhs = np.broadcast_to(sym_vec(np.eye(3)), Phi.shape[:-1])
-    Q, R = np.linalg.qr(Phi)
-    qtb = np.einsum("...ji,...j->...i", Q, rhs)
-    with np.errstate(all="ignore"):
-        return np.linalg.solve(R, qtb[..., None])[..., 0]
+    return lstsq_columns(Phi, rhs)  # a singular candidate gives non-finite values, never an exception
 
 
 def whitened_residual(M, E, v):
@@ -134,7 +131,9 @@ def whitened_residual(M, E, v):
 
 def _residual_from_whitened(U, v):
     S = np.einsum("...k,...ki,...kj->...ij", v, U, U) - np.eye(3)
-    return np.max(np.abs(np.linalg.eigvalsh(S)), axis=-1)
+    finite = np.all(np.isfinite(S), axis=(-1, -2))  # a singular candidate: discarded, never an exception
+    S = np.where(finite[..., None, None], S, 0.0)
+    return np.where(finite, np.max(np.abs(np.linalg.eigvalsh(S)), axis=-1), np.inf)
 
 
 def values_and_residual(M, E):

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .duality import SERIAL
-from .errors import SpecError
+from .errors import SpecError, guarded
 from .screws import point_from_twist, twist_from_point
 from .synthesis import Synthesis, synthesize
 
@@ -39,6 +39,7 @@ def fixed_joints(fixed):
     return out
 
 
+@guarded
 def synthesize_serial(C, fixed=None, seed=0, construction=None, **options) -> SerialResult:
     """Synthesize a five-joint serial mechanism realizing the compliance ``C``.
 

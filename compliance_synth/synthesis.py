@@ -16,7 +16,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import objectives, sampler
-from .accuracy import tolerance
 from .duality import ElementKind
 from .errors import NoMechanismError, SpecError
 from .frames import Normalization, assess_behaviours, normalization
@@ -208,7 +207,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     fixed_raw = np.array([fixed[nm] for nm in fixed_names], float).reshape(-1, 3)
 
     # Validation, element by element (a stack never aborts on one bad element).
-    sym, errors, n = assess_behaviours(flat, kind.form)
+    sym, errors, n, tau = assess_behaviours(flat, kind.form)
     bad = np.array([e is not None for e in errors], dtype=bool)
     if bad.any():
         sym[bad] = np.diag([1.0, 1.0, 1.0])
@@ -294,7 +293,6 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
         deg = np.where(waived[:, None] & both, np.inf, deg)
     worst_triple = deg.argmin(-1)
     deg = deg.min(-1)
-    tau = tolerance(sym, kind.form, n)
     good = np.array([e is None for e in errors], dtype=bool)
     positive = np.all(v > 0, axis=-1)
     accurate = residual <= tau

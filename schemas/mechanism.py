@@ -150,7 +150,7 @@ def validate_mechanism(data, source: str) -> MechanismFile:
     """Validate a loaded mechanism document.
 
     The target is checked exactly as a spec's matrix is (``frames.check_behaviour``: finite,
-    symmetric to ``SYMMETRY_TOLERANCE``, positive definite, κ within ``KAPPA_LIMIT``), with the
+    symmetric within τ, positive definite, κ within ``KAPPA_LIMIT`` and τ within ``TAU_LIMIT``), with the
     field path ``target.compliance`` / ``target.stiffness``, and replaced by its symmetric part
     (DESIGN.md, Symmetry).  Errors: :class:`SchemaError`, or the :class:`SpecError` /
     :class:`NumericallySingularError` of that check with the source prefixed; all exit 2.

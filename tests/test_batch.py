@@ -323,6 +323,38 @@ def test_a_dying_worker_fails_only_its_spec():
     assert sorted(seen) == list(range(len(work)))
     assert [o.exit_code for o in (seen[i] for i in range(len(work)))] == [0, 2, 0, 0, 0]
     assert seen[1].message == "die: internal error: the worker process died"
+    assert seen[1].status == "internal error"  # csynth's fault, not filed as an invalid spec
+
+
+def test_an_internal_error_is_its_own_status_and_a_junit_error(tmp_path, monkeypatch):
+    """A defect met while synthesizing one spec is an internal error in the summary, the report
+    and JUnit (``<error>``), never "invalid"; the other specs go on."""
+    import compliance_synth
+    import xml.etree.ElementTree as ET
+
+    (tmp_path / "in").mkdir()
+    for name in ("a", "b"):
+        (tmp_path / "in" / f"{name}.yaml").write_text(
+            "mechanism: serial\ncompliance: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n" + ("seed: 7\n" if name == "b" else ""))
+    real = compliance_synth.synthesize_serial
+
+    def flaky(C, seed=0, **kw):
+        if seed == 7:
+            raise compliance_synth.InternalError("internal error: LinAlgError: Singular matrix")
+        return real(C, seed=seed, **kw)
+
+    monkeypatch.setattr(compliance_synth, "synthesize_serial", flaky)
+    out = tmp_path / "out"
+    res = CliRunner().invoke(app, ["batch", str(tmp_path / "in"), "--out", str(out), "--jobs", "1",
+                                   "--report", str(tmp_path / "r.json"), "--junit", str(tmp_path / "j.xml")])
+    assert res.exit_code == 1, res.stderr
+    assert "internal error" in res.stderr
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert (report["realized"], report["invalid"], report["internal_error"]) == (1, 0, 1)
+    assert [r["status"] for r in report["results"]] == ["realized", "internal error"]
+    suite = ET.parse(tmp_path / "j.xml").getroot().find("testsuite")
+    assert (suite.get("errors"), suite.get("failures")) == ("1", "0")
+    assert [c.find("error") is not None for c in suite.iter("testcase")] == [False, True]
 
 
 def test_every_shipped_example_synthesizes(tmp_path):

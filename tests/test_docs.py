@@ -1,6 +1,7 @@
 """The README's diagrams of the paper examples (docs/) are current: `make diagrams` regenerates them."""
 from __future__ import annotations
 
+import math
 import re
 from pathlib import Path
 from xml.etree import ElementTree as ET
@@ -9,8 +10,34 @@ import matplotlib
 import pytest
 
 from cli.pipeline import synthesize_spec
+from schemas.yaml_loader import load_yaml_bytes
 
 ROOT = Path(__file__).resolve().parent.parent
+
+
+def _numbers_agree(committed, made, path="") -> list[str]:
+    """Where two loaded documents differ: keys, strings and integers exactly, floats to 1e-9
+    relative (an absolute 1e-12 near zero), so the comparison holds on every CPU and BLAS kernel."""
+    if isinstance(committed, dict) and isinstance(made, dict):
+        if committed.keys() != made.keys():
+            return [f"{path}: keys {sorted(committed)} != {sorted(made)}"]
+        return [d for k in committed for d in _numbers_agree(committed[k], made[k], f"{path}.{k}")]
+    if isinstance(committed, list) and isinstance(made, list):
+        if len(committed) != len(made):
+            return [f"{path}: {len(committed)} items != {len(made)}"]
+        return [d for k, (a, b) in enumerate(zip(committed, made)) for d in _numbers_agree(a, b, f"{path}[{k}]")]
+    if isinstance(committed, float) and isinstance(made, float):
+        return [] if math.isclose(committed, made, rel_tol=1e-9, abs_tol=1e-12) else [f"{path}: {committed!r} != {made!r}"]
+    return [] if committed == made and type(committed) is type(made) else [f"{path}: {committed!r} != {made!r}"]
+
+
+def test_numbers_agree_can_fail():
+    """Control: the comparison above notices a changed value, key and string."""
+    doc = {"a": [1.0, 2.0], "b": "x", "c": 3}
+    assert _numbers_agree(doc, {"a": [1.0, 2.0 + 1e-12], "b": "x", "c": 3}) == []
+    assert _numbers_agree(doc, {"a": [1.0, 2.0001], "b": "x", "c": 3}) == [".a[1]: 2.0 != 2.0001"]
+    assert _numbers_agree(doc, {"a": [1.0, 2.0], "b": "y", "c": 3})
+    assert _numbers_agree(doc, {"a": [1.0, 2.0], "b": "x"})
 
 
 def _texts(svg: str):
@@ -23,10 +50,12 @@ def test_committed_paper_diagrams_are_current(kind):
     outcome = synthesize_spec(ROOT / "examples" / f"paper-{kind}.yaml", kind)
     assert outcome.exit_code == 0, outcome.message
     committed_mech = (ROOT / "docs" / f"paper-{kind}.mechanism.yaml").read_text()
-    assert committed_mech == outcome.mechanism_text, "stale docs/: run `make diagrams`"
+    differences = _numbers_agree(load_yaml_bytes(committed_mech.encode()),
+                                 load_yaml_bytes(outcome.mechanism_text.encode()))
+    assert differences == [], f"stale docs/ (run `make diagrams`): {differences[:5]}"
     committed_svg = (ROOT / "docs" / f"paper-{kind}.svg").read_text()
     made_with = re.search(r"Matplotlib v([0-9.]+)", committed_svg)
-    if made_with and made_with.group(1) == matplotlib.__version__:
+    if committed_mech == outcome.mechanism_text and made_with and made_with.group(1) == matplotlib.__version__:
         assert committed_svg == outcome.svg_text, "stale docs/: run `make diagrams`"
     else:  # another matplotlib draws other path bytes; the content must still agree
         assert _texts(committed_svg) == _texts(outcome.svg_text), "stale docs/: run `make diagrams`"
