@@ -40,11 +40,11 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 import compliance_synth.frames as frames  # noqa: E402
-from cli.pipeline import synthesize_spec  # noqa: E402
+from compliance_synth.cli.pipeline import synthesize_spec  # noqa: E402
 from compliance_synth.frames import normalization  # noqa: E402
 from compliance_synth.verify import verify  # noqa: E402
-from schemas.mechanism import validate_mechanism, written_geometry  # noqa: E402
-from schemas.yaml_loader import dump_yaml, load_yaml_bytes  # noqa: E402
+from compliance_synth.schemas.mechanism import validate_mechanism, written_geometry  # noqa: E402
+from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes  # noqa: E402
 
 
 def behaviour(rng, kind, kappa, distance, parallel_form="stiffness"):
@@ -146,7 +146,7 @@ def main(argv=None):
     saved = frames.KAPPA_LIMIT
     # Raise the limit wherever it is read (frames, and any module that imported the name).
     patched = [m for m in list(sys.modules.values())
-               if m is not None and getattr(m, "__name__", "").startswith(("compliance_synth", "cli", "schemas"))
+               if m is not None and getattr(m, "__name__", "").startswith("compliance_synth")
                and isinstance(getattr(m, "KAPPA_LIMIT", None), float)]
     for m in patched:
         m.KAPPA_LIMIT = float("inf")  # measure beyond the documented limit

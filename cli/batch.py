@@ -1,6 +1,6 @@
 """``csynth batch``: many specs over worker processes, with JSON and JUnit reports (DESIGN.md "CLI").
 
-Every spec goes through :func:`cli.pipeline.synthesize_spec`, the path of ``csynth serial|parallel``,
+Every spec goes through :func:`compliance_synth.cli.pipeline.synthesize_spec`, the path of ``csynth serial|parallel``,
 with the seed from the spec itself: a spec's outputs and its failure message are the single
 command's, and the bytes do not depend on ``--jobs``. Workers only compute; this process writes each
 spec's files (atomically) as soon as it finishes, so an interrupted batch leaves complete files only.
@@ -207,7 +207,7 @@ def _work(spec: str, no_svg: bool):
 
 
 def _declared_kind(spec):
-    from schemas.yaml_loader import load_yaml_file
+    from compliance_synth.schemas.yaml_loader import load_yaml_file
 
     try:
         kind = load_yaml_file(spec).get("mechanism")

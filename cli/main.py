@@ -154,7 +154,7 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
 
     try:
         from compliance_synth.diagram import render_svg
-        from schemas.mechanism import load_mechanism
+        from compliance_synth.schemas.mechanism import load_mechanism
 
         mechanism = load_mechanism(mech)
         svg = render_svg(mechanism.model_dump(exclude_none=True))
@@ -184,7 +184,7 @@ def schema(out: Annotated[Optional[Path], typer.Option("--out", help="Folder for
     """Export the JSON Schemas of the spec and mechanism files."""
     import json
 
-    from schemas.export import json_schemas
+    from compliance_synth.schemas.export import json_schemas
 
     from .pipeline import OutputError, write_atomically
 

@@ -53,7 +53,7 @@ def _synthesize(source, kind, seed, svg, designs, round_digits):
     from compliance_synth import (compliance_from_stiffness, stiffness_from_compliance,
                                   synthesize_parallel, synthesize_serial)
     from compliance_synth.frames import check_behaviour
-    from schemas.spec import construction_dict, fixed_dict, load_spec, synthesis_options
+    from compliance_synth.schemas.spec import construction_dict, fixed_dict, load_spec, synthesis_options
 
     spec = load_spec(source, kind)
     kind = kind or spec.mechanism
@@ -84,8 +84,8 @@ def _document(source, spec, kind, result, seed, svg, round_digits):
     from compliance_synth.quality import quality_report
     from compliance_synth.record import construction_record
     from compliance_synth.verify import verify
-    from schemas.mechanism import mechanism_document, validate_mechanism, written_geometry
-    from schemas.yaml_loader import _plain_data, dump_yaml
+    from compliance_synth.schemas.mechanism import mechanism_document, validate_mechanism, written_geometry
+    from compliance_synth.schemas.yaml_loader import _plain_data, dump_yaml
 
     record = construction_record(result)
     attachments = result.attachments if kind == "parallel" else None

@@ -37,7 +37,7 @@ def _verify_report(path, tol, round_digits):
 
     from compliance_synth.errors import CsynthError
     from compliance_synth.verify import verify
-    from schemas.mechanism import load_mechanism, written_geometry
+    from compliance_synth.schemas.mechanism import load_mechanism, written_geometry
 
     mech = load_mechanism(path)
     if tol is not None and not (tol >= 0):

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from cli.batch import run_in_processes
-from cli.main import app
+from compliance_synth.cli.batch import run_in_processes
+from compliance_synth.cli.main import app
 from compliance_synth.verify import verify
-from schemas.mechanism import load_mechanism, written_geometry
-from schemas.yaml_loader import load_yaml_file
+from compliance_synth.schemas.mechanism import load_mechanism, written_geometry
+from compliance_synth.schemas.yaml_loader import load_yaml_file
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
@@ -308,7 +308,7 @@ def test_output_folder_inside_the_input_is_not_searched_and_write_errors_fail_on
 
 
 def _dies_on_request(spec, no_svg):
-    from cli.pipeline import Outcome
+    from compliance_synth.cli.pipeline import Outcome
 
     if "die" in spec:
         os._exit(7)

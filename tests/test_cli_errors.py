@@ -21,7 +21,7 @@ from types import SimpleNamespace
 import pytest
 from typer.testing import CliRunner
 
-from cli.main import app
+from compliance_synth.cli.main import app
 
 C_GOOD = "compliance:\n  - [0.58, 0.46, -0.32]\n  - [0.46, 0.52, -0.34]\n  - [-0.32, -0.34, 0.28]\n"
 K_GOOD = "stiffness:\n  - [6, -4, 2]\n  - [-4, 12, 10]\n  - [2, 10, 18]\n"
@@ -188,7 +188,7 @@ def _invoke_honouring_permissions(args, cwd, path):
     if not _setpriv_works():
         pytest.skip("running as root: permission bits do not bind and setpriv is not available")
     cmd = ["setpriv", "--bounding-set=-dac_override,-dac_read_search", sys.executable, "-c",
-           "import sys; from cli.main import main; sys.argv[0] = 'csynth'; main()", *args]
+           "import sys; from compliance_synth.cli.main import main; sys.argv[0] = 'csynth'; main()", *args]
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(p for p in sys.path if p))
     proc = subprocess.run(cmd, cwd=cwd, capture_output=True, text=True, env=env, timeout=120)
     return SimpleNamespace(exit_code=proc.returncode, stdout=proc.stdout, stderr=proc.stderr)
@@ -462,7 +462,7 @@ def test_a_good_spec_passes_the_same_checks_inverted(tmp_path, monkeypatch):
 def test_numerical_warnings_never_reach_stderr(tmp_path, spec, code, ends):
     """The whole process, with Python's default warning filters: csynth's own line is all it prints."""
     (tmp_path / "spec.yaml").write_text(spec)
-    proc = subprocess.run([sys.executable, "-m", "cli.main", "serial", "spec.yaml", "--no-svg"],
+    proc = subprocess.run([sys.executable, "-m", "compliance_synth.cli.main", "serial", "spec.yaml", "--no-svg"],
                           cwd=tmp_path, capture_output=True, text=True, timeout=120,
                           env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
     out = (proc.stderr + proc.stdout).splitlines()

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from cli.main import app
+from compliance_synth.cli.main import app
 from compliance_synth import NoMechanismError, SpecError, synthesize_parallel, synthesize_serial
 from compliance_synth.accuracy import exact_error
 from compliance_synth.duality import SERIAL

@@ -412,8 +412,8 @@ SEEDED = _seeded_specs()
 @pytest.fixture(scope="module")
 def seeded(tmp_path_factory):
     """name -> (mechanism dict, svg) for every synthesized spec of SEEDED."""
-    from cli.pipeline import synthesize_spec
-    from schemas.yaml_loader import dump_yaml, load_yaml_bytes
+    from compliance_synth.cli.pipeline import synthesize_spec
+    from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
 
     out = {}
     folder = tmp_path_factory.mktemp("specs")
@@ -618,13 +618,13 @@ def test_diagrams_do_not_depend_on_those_drawn_before(seeded, tmp_path):
     """Every diagram unpickles its own blank figure (one per number of panels, made by the first
     diagram that needs it): another process drawing the seeded cases in the reverse order, so
     that other diagrams make the blanks and precede each one, writes the same bytes."""
-    from schemas.yaml_loader import dump_yaml
+    from compliance_synth.schemas.yaml_loader import dump_yaml
 
     names = sorted(seeded)
     assert {len(diagram_panels(seeded[n][0])) for n in names} >= {1, 2}
     for name in names:
         (tmp_path / f"{name}.yaml").write_text(dump_yaml(seeded[name][0]))
-    code = ("import sys; from pathlib import Path; from schemas.yaml_loader import load_yaml_file;"
+    code = ("import sys; from pathlib import Path; from compliance_synth.schemas.yaml_loader import load_yaml_file;"
             "from compliance_synth.diagram import render_svg\n"
             "for p in sys.argv[2:]: Path(p).with_suffix('.svg').write_text(render_svg(load_yaml_file(p)), encoding='utf-8')")
     files = [str(tmp_path / f"{name}.yaml") for name in reversed(names)]
@@ -918,8 +918,8 @@ SHIPPED = sorted(p.stem for p in (ROOT / "examples").glob("*.yaml"))
 @pytest.fixture(scope="module")
 def shipped():
     """name -> svg of every example in examples/ (as `csynth serial|parallel` draws it)."""
-    from cli.pipeline import synthesize_spec
-    from schemas.yaml_loader import load_yaml_file
+    from compliance_synth.cli.pipeline import synthesize_spec
+    from compliance_synth.schemas.yaml_loader import load_yaml_file
 
     out = {}
     for name in SHIPPED:

@@ -9,8 +9,8 @@ from xml.etree import ElementTree as ET
 import matplotlib
 import pytest
 
-from cli.pipeline import synthesize_spec
-from schemas.yaml_loader import load_yaml_bytes
+from compliance_synth.cli.pipeline import synthesize_spec
+from compliance_synth.schemas.yaml_loader import load_yaml_bytes
 
 ROOT = Path(__file__).resolve().parent.parent
 

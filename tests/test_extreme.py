@@ -30,12 +30,12 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from cli.main import app
+from compliance_synth.cli.main import app
 from compliance_synth import frames
 from compliance_synth.frames import normalization
 from compliance_synth.verify import verify
-from schemas.mechanism import load_mechanism, written_geometry
-from schemas.yaml_loader import dump_yaml
+from compliance_synth.schemas.mechanism import load_mechanism, written_geometry
+from compliance_synth.schemas.yaml_loader import dump_yaml
 
 from population import compliance_with, stiffness_with
 
@@ -308,7 +308,7 @@ def test_successful_runs_print_nothing_on_stderr(tmp_path, command):
     spec = tmp_path / "tiny.yaml"
     spec.write_text(dump_yaml({"compliance": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0],
                                               [0.0, 0.0, 3.1481817113766174e-262]]}))
-    csynth = [sys.executable, "-c", "from cli.main import main; main()"]
+    csynth = [sys.executable, "-c", "from compliance_synth.cli.main import main; main()"]
     root = Path(__file__).resolve().parent.parent
     r = subprocess.run([*csynth, command, str(spec), "-o", str(tmp_path / "m.mechanism.yaml"),
                         "--svg", str(tmp_path / "m.svg")], capture_output=True, text=True, cwd=root)

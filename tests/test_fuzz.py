@@ -24,8 +24,8 @@ from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
-from cli.main import app
-from schemas.yaml_loader import dump_yaml, load_yaml_bytes
+from compliance_synth.cli.main import app
+from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"

@@ -24,11 +24,11 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from cli.main import app
+from compliance_synth.cli.main import app
 from compliance_synth import frames
 from compliance_synth.frames import normalization
-from schemas.mechanism import load_mechanism
-from schemas.yaml_loader import dump_yaml, load_yaml_bytes
+from compliance_synth.schemas.mechanism import load_mechanism
+from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
 
 from population import compliance_with
 
@@ -141,8 +141,8 @@ def assert_nothing_written(work, *inputs):
 def _warm_imports():
     """Import the heavy modules once, so timings below measure the refusal, not imports."""
     import compliance_synth.synthesis  # noqa: F401
-    import schemas.mechanism  # noqa: F401
-    import schemas.spec  # noqa: F401
+    import compliance_synth.schemas.mechanism  # noqa: F401
+    import compliance_synth.schemas.spec  # noqa: F401
     RUNNER.invoke(app, ["verify", str(ROOT / "does-not-exist.yaml")])
 
 
@@ -639,7 +639,7 @@ def test_fixed_spring_direction_is_any_non_zero_vector(work, scale):
 
 REAL_PROCESS_SCRIPT = """
 import sys
-from cli.main import main
+from compliance_synth.cli.main import main
 sys.argv = ["csynth", "serial", sys.argv[1], "-o", sys.argv[2], "--no-svg"]
 main()
 """

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from cli.main import app
+from compliance_synth.cli.main import app
 
 RUNNER = CliRunner()
 SPEC = ("mechanism: serial\ncompliance:\n  - [0.58, 0.46, -0.32]\n  - [0.46, 0.52, -0.34]\n"

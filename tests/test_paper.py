@@ -7,13 +7,13 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from cli.main import app
+from compliance_synth.cli.main import app
 from compliance_synth import (compliance_from_stiffness, stiffness_from_compliance,
                               synthesize_parallel, synthesize_serial)
 from compliance_synth.frames import normalization
 from compliance_synth.verify import verify
-from schemas.mechanism import load_mechanism, written_geometry
-from schemas.spec import construction_dict, fixed_dict, load_spec
+from compliance_synth.schemas.mechanism import load_mechanism, written_geometry
+from compliance_synth.schemas.spec import construction_dict, fixed_dict, load_spec
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 C_EXACT = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]

@@ -1,7 +1,7 @@
 """Acceptance of issues 2 and 3: 100 % of the supported envelope is realized (DESIGN.md).
 
 Every spec is written as a YAML file, run through the CLI's own path without SVG
-(:func:`cli.pipeline.synthesize_spec`), and judged from the mechanism text it produced: the text
+(:func:`compliance_synth.cli.pipeline.synthesize_spec`), and judged from the mechanism text it produced: the text
 is re-loaded and validated as a mechanism file, and the written numbers are verified again with
 :func:`compliance_synth.verify.verify` against the spec's matrix exactly as the spec file gave it.
 
@@ -19,12 +19,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cli.pipeline import synthesize_spec
+from compliance_synth.cli.pipeline import synthesize_spec
 from compliance_synth import stiffness_from_compliance
 from compliance_synth.frames import normalization
 from compliance_synth.verify import verify
-from schemas.mechanism import validate_mechanism, written_geometry
-from schemas.yaml_loader import dump_yaml, load_yaml_bytes
+from compliance_synth.schemas.mechanism import validate_mechanism, written_geometry
+from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
 
 from population import CLASSES, EXTRA_CLASSES, envelope_case, extra_case
 

@@ -26,13 +26,13 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
-from cli.main import app
+from compliance_synth.cli.main import app
 from compliance_synth import (CsynthError, stiffness_from_compliance, synthesize_parallel,
                               synthesize_serial)
 from compliance_synth.frames import normalization
 from compliance_synth.verify import verify
-from schemas.mechanism import load_mechanism, written_geometry
-from schemas.yaml_loader import dump_yaml
+from compliance_synth.schemas.mechanism import load_mechanism, written_geometry
+from compliance_synth.schemas.yaml_loader import dump_yaml
 
 from population import (CLASSES, compliance_with, envelope_case, exact_parts,
                         exact_translation_pair, short)

@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from cli.main import app
-from schemas.export import json_schemas
-from schemas.spec import validate_spec
+from compliance_synth.cli.main import app
+from compliance_synth.schemas.export import json_schemas
+from compliance_synth.schemas.spec import validate_spec
 
 SCHEMAS = Path(__file__).resolve().parent.parent / "schemas"
 
@@ -72,21 +72,21 @@ GOOD = {"compliance": [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 
     ({"units": {"length": "m"}}, "units.force"),
 ])
 def test_spec_model_rejects(patch, field):
-    from schemas.common import SchemaError
+    from compliance_synth.schemas.common import SchemaError
 
     with pytest.raises(SchemaError, match=rf"spec.yaml: {field}"):
         validate_spec({**GOOD, **patch}, "serial", "spec.yaml")
 
 
 def test_unknown_joint_message():
-    from schemas.common import SchemaError
+    from compliance_synth.schemas.common import SchemaError
 
     with pytest.raises(SchemaError, match=r"^spec.yaml: fixed.J7: unknown joint \(expected J1..J5\)$"):
         validate_spec({**GOOD, "fixed": {"J7": [0, 0]}}, "serial", "spec.yaml")
 
 
 def test_mechanism_kind_must_match():
-    from schemas.common import SchemaError
+    from compliance_synth.schemas.common import SchemaError
 
     with pytest.raises(SchemaError, match="mechanism: this spec is for 'parallel', not 'serial'"):
         validate_spec({**GOOD, "mechanism": "parallel"}, "serial", "spec.yaml")

@@ -9,13 +9,13 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from cli.main import app
-from cli.pipeline import synthesize_spec
+from compliance_synth.cli.main import app
+from compliance_synth.cli.pipeline import synthesize_spec
 from compliance_synth.frames import normalization
 from compliance_synth.screws import twist_from_point, wrench_from_line
 from compliance_synth.verify import achieved_exact, geometric_condition, verify
-from schemas.mechanism import validate_mechanism, written_geometry
-from schemas.yaml_loader import dump_yaml, load_yaml_bytes
+from compliance_synth.schemas.mechanism import validate_mechanism, written_geometry
+from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
 
 from population import envelope_case
 

@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from cli.main import app
+from compliance_synth.cli.main import app
 from compliance_synth.screws import twist_from_point, wrench_from_line
 from compliance_synth.verify import verify
-from schemas.yaml_loader import dump_yaml, load_yaml_bytes
+from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"

@@ -10,8 +10,8 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from schemas import yaml_loader
-from schemas.yaml_loader import (
+from compliance_synth.schemas import yaml_loader
+from compliance_synth.schemas.yaml_loader import (
     MAX_BYTES,
     MAX_DEPTH,
     YamlLoadError,
