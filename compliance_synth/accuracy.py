@@ -22,7 +22,7 @@ import numpy as np
 
 from .frames import normalization, ordinary, prescaled
 from .frames import symmetric_part as _sym
-from .linalg3 import cholesky3, lower_inverse3
+from .linalg3 import cholesky3, congruence, dot, eigvalsh_extremes3, lower_inverse3, matmul, sym_norm3
 
 __all__ = ["U", "gamma", "tolerance", "exact_error", "element_outer_integer", "ExactMatrix",
            "exact_matrix", "weighted_sum_exact"]
@@ -38,9 +38,8 @@ def _cholesky_normalized(M, form, n=None):
     backward stable, as Householder's; Björck & Paige 1992), in closed form over the stack."""
     n = normalization(M, form) if n is None else n
     X_inv = n.twist_map_inv if form == "compliance" else n.wrench_map_inv
-    F = X_inv @ cholesky3(n.whitened)  # n.whitened = X M Xᵀ, computed at the centre
+    F = matmul(X_inv, cholesky3(n.whitened))  # n.whitened = X M Xᵀ, computed at the centre
     f0, f1, f2 = F[..., 0, :], F[..., 1, :], F[..., 2, :]
-    dot = lambda a, b: np.sum(a * b, axis=-1)  # noqa: E731
     r00 = np.sqrt(dot(f0, f0))
     q0 = f0 / r00[..., None]
     r01 = dot(q0, f1)
@@ -70,9 +69,9 @@ def gamma(M, form, n=None):
         M, n = prescaled(M)[0], None
     with np.errstate(all="ignore"):
         Li = np.abs(lower_inverse3(_cholesky_normalized(M, form, n)))
-        G = Li @ np.abs(M) @ np.swapaxes(Li, -1, -2)
-    # G is symmetric and non-negative: its 2-norm is its largest eigenvalue
-    return np.linalg.eigvalsh(_sym(G))[..., -1]
+        G = congruence(Li, np.abs(M))
+        # G is symmetric and non-negative: its 2-norm is its largest eigenvalue
+        return eigvalsh_extremes3(_sym(G))[1]
 
 
 def tolerance(M, form, n=None):
@@ -189,19 +188,18 @@ def exact_error(target, target_form, achieved_exact, achieved_form):
     X_a = T if achieved_form == "compliance" else Tinv_t
     Mn = _congruence_exact(X_t, exact_matrix(M), one)
     Pn = _congruence_exact(X_a, _as_exact(achieved_exact), one)
-    L = np.linalg.cholesky(Mn.to_float())
+    L = cholesky3(Mn.to_float())
+    Li = lower_inverse3(L)
     if target_form == achieved_form:
         # Δ = Pn − Mn over the common denominator, each entry rounded once
         den = Pn.den * Mn.den
         Delta = ExactMatrix([[Pn.num[i][j] * Mn.den - Mn.num[i][j] * Pn.den for j in range(3)]
                              for i in range(3)], den).to_float()
-        Li = np.linalg.inv(L)
-        W = Li @ Delta @ Li.T
-        return float(np.max(np.abs(np.linalg.eigvalsh(0.5 * (W + W.T)))))
+        return float(sym_norm3(_sym(congruence(Li, Delta))))
     prod = _mat_mul(Mn.num, Pn.num)
     den = Mn.den * Pn.den
     E = ExactMatrix([[prod[i][j] - (den if i == j else 0) for j in range(3)] for i in range(3)], den).to_float()
-    S = np.linalg.solve(L, E @ L)  # L⁻¹ (M P − I) L = Lᵀ P L − I, symmetric
-    e = np.linalg.eigvalsh(0.5 * (S + S.T))
+    S = matmul(Li, matmul(E, L))  # L⁻¹ (M P − I) L = Lᵀ P L − I, symmetric
+    e = np.array(eigvalsh_extremes3(_sym(S)))  # e/(1+e) is monotone: its extremes are at e's
     with np.errstate(divide="ignore"):
         return float(np.max(np.abs(e / (1.0 + e))))

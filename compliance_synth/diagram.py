@@ -56,6 +56,7 @@ import numpy as np
 
 from compliance_synth import screws
 from compliance_synth.frames import normalization
+from compliance_synth.linalg3 import det3, dot, matvec, norm
 
 __all__ = ["render_svg", "diagram_limits", "diagram_panels"]
 
@@ -128,14 +129,14 @@ def _line_spec(spec):
         return None
     if isinstance(spec, dict):
         p, d = _vec2(spec.get("point")), _vec2(spec.get("direction"))
-        if p is None or d is None or not np.linalg.norm(d) > 0:
+        if p is None or d is None or not norm(d) > 0:
             return None
         return screws.wrench_from_line(p, d)
     try:
         w = np.asarray(spec, dtype=float).reshape(-1)
     except (TypeError, ValueError):
         return None
-    if w.shape != (3,) or not np.all(np.isfinite(w)) or not np.linalg.norm(w[:2]) > 0:
+    if w.shape != (3,) or not np.all(np.isfinite(w)) or not norm(w[:2]) > 0:
         return None
     return screws.unit_wrench(w)
 
@@ -143,7 +144,7 @@ def _line_spec(spec):
 def _finite_point(twist):
     """Point of a homogeneous twist, or None at (or numerically near) infinity."""
     t = np.asarray(twist, dtype=float)
-    if not np.all(np.isfinite(t)) or abs(t[2]) <= _INF_TOL * max(np.linalg.norm(t), 1e-300):
+    if not np.all(np.isfinite(t)) or abs(t[2]) <= _INF_TOL * max(norm(t), 1e-300):
         return None
     p = screws.point_from_twist(t)
     return p if np.all(np.isfinite(p)) else None
@@ -188,10 +189,10 @@ class _Mech:
                     continue
             else:
                 p, d = _vec2(item.get("point")), _vec2(item.get("direction"))
-                if p is None or d is None or not np.linalg.norm(d) > 0:
+                if p is None or d is None or not norm(d) > 0:
                     continue
                 comp["point"] = p
-                comp["dir"] = d / np.linalg.norm(d)
+                comp["dir"] = d / norm(d)
                 comp["wrench"] = screws.wrench_from_line(p, d)
                 comp["value"] = _number(item.get("stiffness"))
                 att = item.get("attachments")
@@ -222,39 +223,30 @@ class _Mech:
             self._spring_geometry()
 
     # centre and characteristic length ------------------------------------------------------
-    def _centre(self):
+    def _normalization(self):
+        """The target's normalization (``frames.normalization``: the one computation of the
+        centre, ℓ and the whitened frame), or None when the file has no usable target."""
+        if self.compliance is not None:
+            matrix, form = self.compliance, "compliance"
+        elif self.stiffness is not None:
+            matrix, form = self.stiffness, "stiffness"
+        else:
+            return None
         with np.errstate(all="ignore"):
-            if self.compliance is not None and self.compliance[2, 2] != 0:
-                b, c33 = self.compliance[:2, 2], self.compliance[2, 2]
-                r = np.array([-b[1], b[0]]) / c33  # r = S b / c33 (Eq. 54)
-            elif self.stiffness is not None:
-                try:
-                    x = np.linalg.solve(self.stiffness[:2, :2], self.stiffness[:2, 2])
-                except np.linalg.LinAlgError:
-                    return None
-                r = -np.array([-x[1], x[0]])  # r = -S D^-1 v (Eq. 60)
-            else:
-                return None
+            return normalization(matrix, form)
+
+    def _centre(self):
+        n = self._normalization()
+        if n is None:
+            return None
+        r = np.asarray(n.centre, float)
         return r if np.all(np.isfinite(r)) else None
 
     def _ell(self):
         """Characteristic length sqrt(tr(D)/c_phi) in the centre frame (DESIGN.md), or None."""
-        with np.errstate(all="ignore"):
-            if self.compliance is not None:
-                a, b, c33 = self.compliance[:2, :2], self.compliance[:2, 2], self.compliance[2, 2]
-                d = a - np.outer(b, b) / c33
-                val = np.trace(d) / c33
-            elif self.stiffness is not None:
-                # For C = K^-1: A - b b^T/c33 = D_K^-1 and 1/c33 = k33 - v^T D_K^-1 v.
-                dk, v, k33 = self.stiffness[:2, :2], self.stiffness[:2, 2], self.stiffness[2, 2]
-                try:
-                    dinv = np.linalg.inv(dk)
-                except np.linalg.LinAlgError:
-                    return None
-                val = np.trace(dinv) * (k33 - v @ dinv @ v)
-            else:
-                return None
-        return float(np.sqrt(val)) if np.isfinite(val) and val > 0 else None
+        n = self._normalization()
+        val = float(n.ell) if n is not None else math.nan
+        return val if math.isfinite(val) and val > 0 else None
 
     def _spring_geometry(self):
         """Attachment points of every spring (given, or the axis point +- half a length)."""
@@ -306,7 +298,7 @@ def _content_points(m: _Mech):
         mid = 0.5 * (lo + hi)
         spread = _spread(comps)
         scale = spread if spread > 0 else (m.ell if m.ell is not None else 1.0)
-        keep = [p for p in extra if np.linalg.norm(p - mid) <= _FAR_FACTOR * scale]
+        keep = [p for p in extra if norm(p - mid) <= _FAR_FACTOR * scale]
     else:
         keep = extra
     allpts = comps + keep
@@ -418,10 +410,10 @@ def _whitened(m: _Mech, a, w):
     wrench map ``w = a^-T``.  Incidences and the sides of lines are kept, so the admissible
     regions and their checks are those of the physical mechanism."""
     def pt(p):
-        return screws.point_from_twist(a @ screws.twist_from_point(p))
+        return screws.point_from_twist(matvec(a, screws.twist_from_point(p)))
 
     def line(wr):
-        return screws.unit_wrench(w @ wr)
+        return screws.unit_wrench(matvec(w, wr))
 
     mw = copy.copy(m)
     mw.length_unit = "ℓ"
@@ -517,9 +509,9 @@ def _clip_line(w, lim):
     if len(pts) < 2:
         return None
     _, n = screws.line_from_wrench(w)
-    s = [float(np.dot(p, n)) for p in pts]
+    s = [float(dot(p, n)) for p in pts]
     a, b = pts[int(np.argmin(s))], pts[int(np.argmax(s))]
-    if np.linalg.norm(b - a) <= eps:
+    if norm(b - a) <= eps:
         return None
     return a, b
 
@@ -558,7 +550,7 @@ def _side(point_twist, w):
 
 def _oriented_towards(f, x):
     """``f`` with its sign chosen so that ``f . x > 0``."""
-    return f if float(np.dot(f, x)) >= 0 else -f
+    return f if float(dot(f, x)) >= 0 else -f
 
 
 def _prop_ii_satisfied(elements, f, x):
@@ -577,13 +569,13 @@ def _prop_ii_satisfied(elements, f, x):
     for m in range(3):
         a, b = [elements[k] for k in range(3) if k != m]
         g = screws.join(a, b)
-        gn = np.linalg.norm(g)
+        gn = norm(g)
         if not gn > 0:
             return None
         g = g / gn
-        lhs = float(np.dot(g, xs)) / max(np.linalg.norm(xs), 1e-300)
-        rhs = float(np.dot(elements[m], f)) * float(np.dot(elements[m], g))
-        if abs(lhs) < 1e-12 or abs(rhs) < 1e-12 * max(np.linalg.norm(elements[m]) ** 2, 1e-300):
+        lhs = float(dot(g, xs)) / max(norm(xs), 1e-300)
+        rhs = float(dot(elements[m], f)) * float(dot(elements[m], g))
+        if abs(lhs) < 1e-12 or abs(rhs) < 1e-12 * max(norm(elements[m]) ** 2, 1e-300):
             return None
         if (lhs > 0) != (rhs > 0):
             return False
@@ -609,12 +601,12 @@ def _serial_regions(m: _Mech, lim):
         t = [screws.twist_from_point(c["pos"]) for c in comps]
         names = [c["name"] for c in comps]
         tri = t[2:]
-        area = float(np.linalg.det(np.array(tri)))
+        area = float(det3(np.array(tri)))
         size = max(_spread([c["pos"] for c in comps]), 1e-300)
         if abs(area) <= 1e-12 * size * size:  # (a float's ** 2 raises on overflow; * gives inf)
             continue
         w = screws.join(t[0], t[1])
-        if not np.linalg.norm(w[:2]) > 0:
+        if not norm(w[:2]) > 0:
             continue
         pair_label = f"T{_digits(roles[0])}{_digits(roles[1])}"
         tri_label = "△" + "".join(names[2:])
@@ -677,7 +669,7 @@ def _parallel_regions(m: _Mech, lim):
         if any(_finite_point(v) is None for v in verts):
             continue  # two of the three axes are parallel: no bounded triangle
         vp = [screws.unit_twist(v) for v in verts]
-        if abs(float(np.linalg.det(np.array(tri)))) <= 1e-12:
+        if abs(float(det3(np.array(tri)))) <= 1e-12:
             continue  # concurrent axes
         tij = screws.meet(w[0], w[1])
         pair_label = f"T{_digits(roles[0])}{_digits(roles[1])}"
@@ -1026,20 +1018,24 @@ class _Panel:
             return
         xmin, xmax, ymin, ymax = self.lim
         c0 = np.array([0.5 * (xmin + xmax), 0.5 * (ymin + ymax)])
-        items = sorted(((math.atan2(p[1] - c0[1], p[0] - c0[0]), name, p, colour)
-                        for name, p, colour in self.off if np.linalg.norm(p - c0) > 0), key=lambda r: r[0])
+        # directions from the middle, in order of angle (a pseudo-angle: monotone in the angle,
+        # elementwise arithmetic only, so the same on every machine); neighbours closer than
+        # 0.2 rad (cosine of their angle above cos 0.2) share an arrow
+        items = sorted(((_pseudo_angle(p - c0), name, p, colour, (p - c0) / norm(p - c0))
+                        for name, p, colour in self.off if norm(p - c0) > 0), key=lambda r: r[0])
+        close = lambda a, b: float(dot(a[4], b[4])) > _COS_GROUP  # noqa: E731
         groups = []
         for it in items:
-            if groups and it[0] - groups[-1][-1][0] < 0.2:
+            if groups and close(groups[-1][-1], it):
                 groups[-1].append(it)
             else:
                 groups.append([it])
-        if len(groups) > 1 and groups[0][0][0] + 2 * math.pi - groups[-1][-1][0] < 0.2:
+        if len(groups) > 1 and close(groups[-1][-1], groups[0][0]):
             groups[0] = groups.pop() + groups[0]
         ref = self.m.centre if self.m.centre is not None else c0
         for group in groups:
-            u = np.sum([[math.cos(g[0]), math.sin(g[0])] for g in group], axis=0)
-            u = u / np.linalg.norm(u)
+            u = np.sum([g[4] for g in group], axis=0)
+            u = u / norm(u)
             reach = [0.46 * (xmax - xmin) / abs(u[0]) if u[0] != 0 else math.inf,
                      0.46 * (ymax - ymin) / abs(u[1]) if u[1] != 0 else math.inf]
             tip = c0 + min(reach) * u
@@ -1050,10 +1046,26 @@ class _Panel:
                                          "shrinkA": 0, "shrinkB": 0, "mutation_scale": 12})
             self.placer.add_segment(tail, tip)
             self.placer.add_marker(tip, 4.0)
-            for _, name, p, col in group:
-                dist = float(np.linalg.norm(p - ref))
+            for _, name, p, col, _ in group:
+                dist = float(norm(p - ref))
                 self.pending.append((0, f"{name}: {_fmt(dist)} ℓ away", [tail, 0.5 * (tail + tip)], 9.5, col,
                                      (), "bold"))
+
+
+_COS_GROUP = 0.9800665778412416  # cos(0.2): off-panel components within 0.2 rad share an arrow
+
+
+def _pseudo_angle(d):
+    """A number in [0, 4) increasing with the angle of ``d`` ≠ 0 from the +x axis over [0, 2π)
+    (the "diamond angle"), from + − ÷ only.
+
+    >>> [_pseudo_angle(v) for v in ((1, 0), (0, 1), (-1, 0), (0, -1), (1, -1))]
+    [0.0, 1.0, 2.0, 3.0, 3.5]
+    """
+    x, y = float(d[0]), float(d[1])
+    if y >= 0:
+        return y / (x + y) if x >= 0 else 1.0 - x / (y - x)
+    return 2.0 - y / (-x - y) if x < 0 else 3.0 + x / (x - y)
 
 
 # matplotlib settings of every drawing, over matplotlib's defaults (see _style)
@@ -1534,7 +1546,7 @@ def _draw_serial(pn: _Panel):
     if len(pos) >= 2:
         e, prev = pos[-1], pos[-2]
         d = e - prev
-        d = d / np.linalg.norm(d) if np.linalg.norm(d) > 0 else np.array([1.0, 0.0])
+        d = d / norm(d) if norm(d) > 0 else np.array([1.0, 0.0])
         nrm = np.array([-d[1], d[0]])
         stem_at = 1.3 * d
         jaw_at = np.array([stem_at + 0.55 * nrm + 0.8 * d, stem_at + 0.55 * nrm,
@@ -1615,7 +1627,7 @@ def _box_of(placer, pts):
 def _zigzag(a, b, amplitude, turns=6):
     """Polyline of a spring symbol from a to b: straight leads, then a zig-zag."""
     d = b - a
-    length = np.linalg.norm(d)
+    length = norm(d)
     if not length > 0:
         return np.array([a, b])
     u = d / length
@@ -1642,7 +1654,7 @@ def _draw_parallel(pn: _Panel):
             _plot(ax, [a[0], b[0]], [a[1], b[1]], color=colour, linewidth=0.7, alpha=0.55, zorder=2)
             placer.add_segment(a, b, tag=("axis", c["name"]))
         e0, e1 = c["ends"]
-        length = np.linalg.norm(e1 - e0)
+        length = norm(e1 - e0)
         amp = min(0.013 * span, 0.15 * length) if length > 0 else 0.0
         zz = _zigzag(e0, e1, amp)
         lw = 2.6 if c["fixed"] else 1.5

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .frames import Normalization
+from .linalg3 import norm
 
 __all__ = ["ElementKind", "SERIAL", "PARALLEL", "KINDS", "random_points", "random_lines"]
 
@@ -30,10 +31,17 @@ def random_points(rng, size):
 
 
 def random_lines(rng, size):
-    """Unit wrenches of random lines, ``(*size, 3)``: uniform direction, normal offset."""
-    theta = rng.uniform(0.0, np.pi, size)
+    """Unit wrenches of random lines, ``(*size, 3)``: uniform direction, normal offset.
+
+    The direction is a normalized Gaussian pair turned into the upper half-plane (a line's
+    direction up to sign): uniform on the circle without trigonometry, whose last bits differ
+    between numpy's SIMD kernels (README, "Same bits on every machine").
+    """
+    g = rng.standard_normal((*size, 2))
     d = rng.standard_normal(size) * SAMPLING_SPREAD
-    return np.stack([np.cos(theta), np.sin(theta), d], axis=-1)
+    g = g * np.where((g[..., 1] < 0) | ((g[..., 1] == 0) & (g[..., 0] < 0)), -1.0, 1.0)[..., None]
+    g = g / norm(g, keepdims=True)
+    return np.stack([g[..., 0], g[..., 1], d], axis=-1)
 
 
 def _unit_point(t):
@@ -43,7 +51,7 @@ def _unit_point(t):
 
 def _unit_line(w):
     with np.errstate(divide="ignore", invalid="ignore"):
-        return w / np.linalg.norm(w[..., :2], axis=-1, keepdims=True)
+        return w / norm(w[..., :2], keepdims=True)
 
 
 def _point_scale(t):
@@ -51,7 +59,7 @@ def _point_scale(t):
 
 
 def _line_scale(w):
-    return np.linalg.norm(w[..., :2], axis=-1)
+    return norm(w[..., :2])
 
 
 @dataclass(frozen=True)

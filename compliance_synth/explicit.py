@@ -14,6 +14,7 @@ import numpy as np
 from . import sampler
 from .duality import ElementKind
 from .errors import NoMechanismError, SpecError
+from .linalg3 import dot, matvec, norm
 from .screws import twist_at_infinity, twist_from_point, wrench_from_line
 
 __all__ = ["ROLES", "complete_construction", "role_vectors"]
@@ -115,7 +116,11 @@ def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, er
         for slot, vec in raw.items():
             co = slot in ("f12", "f34", "f23", "f14")
             X = Bco[s] if co else Bel[s]
-            given[slot] = _unit(kind, X @ vec, co)
+            mapped = matvec(X, vec)
+            if slot == "h" and kind.element == "point":  # l14's direction: a point at infinity,
+                given[slot] = mapped / norm(mapped)      # which the unit-point scaling would void
+            else:
+                given[slot] = _unit(kind, mapped, co)
         fixed = {}
         for nm, vec in zip(fixed_names, fw[s]):
             fixed["e1" if nm == first else "e5"] = vec
@@ -123,17 +128,18 @@ def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, er
             if "e5" in fixed:
                 if "e5" in given:
                     a, b = given["e5"], fixed["e5"]
-                    if min(np.linalg.norm(a - b), np.linalg.norm(a + b)) > 1e-9:
+                    if min(norm(a - b), norm(a + b)) > 1e-9:
                         role = "J5" if kind.mechanism == "serial" else "l5"
                         raise SpecError(f"contradicts the fixed {last}", f"construction.{role}")
                 given["e5"] = fixed["e5"]
             if "e1" in fixed and "f12" in given:
-                if abs(np.dot(given["f12"], fixed["e1"])) > 1e-9:
+                if abs(dot(given["f12"], fixed["e1"])) > 1e-9:
                     role = "l12" if kind.mechanism == "serial" else "T12"
                     what = "does not pass through" if kind.mechanism == "serial" else "does not lie on"
                     raise SpecError(f"{what} the fixed {first} (Section 5.3)", f"construction.{role}")
             rng = np.random.default_rng(int(seeds[s]))
             found = False
+            singular = nonpositive = 0  # why the draws failed, for the message
             for count in ((1,) if all_given else COMPLETION_ROUNDS):
                 E, v, items, res = sampler.completion_candidates(kind, M_w[s], given, fixed, rng, count)
                 if "f14" in given:
@@ -142,6 +148,9 @@ def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, er
                         raise NoMechanismError("does not lie on l_t (Eq. 66): the equality condition "
                                                "(Eq. 65) fails", "construction.T14")
                 admissible = np.all(v > 0, axis=-1) & (res < 1e-8)
+                closed = np.all(np.isfinite(v), axis=-1) & (res < 1e-8)
+                singular += int(np.sum(~closed))
+                nonpositive += int(np.sum(closed & ~admissible))
                 if all_given:
                     if not admissible[0]:
                         raise NoMechanismError(_inadmissible(kind, v[0], res[0], M_w[s], E[0]),
@@ -161,12 +170,27 @@ def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, er
                 found = True
                 break
             if not found:
-                raise NoMechanismError(f"no admissible completion of the given construction choices "
-                                       f"in {sum(COMPLETION_ROUNDS)} draws"
+                raise NoMechanismError(_no_completion(kind, singular, nonpositive, sum(COMPLETION_ROUNDS))
                                        + (f" (design {ranks[s] + 1})" if ranks[s] else ""), "construction")
         except (SpecError, NoMechanismError) as exc:
             errors[s] = exc
     return E_out, items_out, all_given
+
+
+def _no_completion(kind, singular, nonpositive, draws):
+    """Why no random completion of the user's choices was admissible, in the paper's terms."""
+    prop = "Proposition 1 (Eq. 21)" if kind.mechanism == "serial" else "Proposition 2 (Eq. 24)"
+    parts = []
+    if singular:
+        parts.append(f"{singular} singular (the given choices leave the construction of Secs. 5.1–5.3 "
+                     "no proper intersection: coincident, parallel or concurrent elements)")
+    if nonpositive:
+        parts.append(f"{nonpositive} with a {kind.value_name} ≤ 0 (condition (ii) of {prop} fails)")
+    rest = draws - singular - nonpositive
+    if rest:
+        parts.append(f"{rest} degenerate (a triple of {'joints collinear' if kind.element == 'point' else 'axes concurrent or parallel'})")
+    return (f"no admissible completion of the given construction choices in {draws} draws: "
+            + "; ".join(parts))
 
 
 def _inadmissible(kind, v, res, M_w, E):

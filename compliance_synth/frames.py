@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .compensated import two_product
-from .linalg3 import cholesky3, lower_inverse3
+from .linalg3 import cholesky3, congruence, lower_inverse3, matmul, spd_inverse3
 from .errors import NumericallySingularError, SpecError, guarded
 
 __all__ = [
@@ -259,7 +259,7 @@ def _normalization_unit_scale(M, form: str) -> Normalization:
         # [·, k']] (H, H⁻¹ symmetric).
         P, T, t, k = (H, Y, z, corner) if form == "compliance" else (H_inv, top, r, schur)
         W = np.zeros(M.shape)
-        W[..., :2, :2] = P @ T @ P
+        W[..., :2, :2] = matmul(matmul(P, T), P)
         W[..., :2, 2] = W[..., 2, :2] = np.einsum("...ij,...j->...i", P, t)
         W[..., 2, 2] = k
         W = symmetric_part(W)
@@ -295,10 +295,6 @@ def symmetric_part(X):
 _sym = symmetric_part
 
 
-def _congruence(X, M):
-    return X @ M @ np.swapaxes(X, -1, -2)
-
-
 @guarded
 def stiffness_from_compliance(C):
     """``K = C⁻¹``, inverted in the whitened frame: ``K = Aᵀ (A C Aᵀ)⁻¹ A``.
@@ -309,8 +305,8 @@ def stiffness_from_compliance(C):
     """
     C = np.asarray(C, dtype=float)
     n = normalization(C, "compliance")
-    K_w = np.linalg.inv(_congruence(n.twist_map, C))
-    K = _congruence(np.swapaxes(n.twist_map, -1, -2), K_w)
+    K_w = spd_inverse3(congruence(n.twist_map, C))
+    K = congruence(np.swapaxes(n.twist_map, -1, -2), K_w)
     return _sym(K)
 
 
@@ -324,8 +320,8 @@ def compliance_from_stiffness(K):
     """
     K = np.asarray(K, dtype=float)
     n = normalization(K, "stiffness")
-    C_w = np.linalg.inv(_congruence(n.wrench_map, K))
-    C = _congruence(n.twist_map_inv, C_w)
+    C_w = spd_inverse3(congruence(n.wrench_map, K))
+    C = congruence(n.twist_map_inv, C_w)
     return _sym(C)
 
 
@@ -356,13 +352,13 @@ def assess_behaviours(M, form: str, field: str | None = None):
         if np.array_equal(M, np.swapaxes(M, -1, -2)):
             eps_sym = np.zeros(S)  # exactly symmetric (the usual case): no asymmetry to whiten
         else:
-            W = _congruence(X, sym)
+            W = congruence(X, sym)
             W = _sym(W)
             W = np.where(good[:, None, None], W, np.eye(3))
             L = cholesky3(W)  # NaN, not an exception, where rounding made W indefinite
-            skew = _congruence(X, 0.5 * M - 0.5 * np.swapaxes(M, -1, -2))
+            skew = congruence(X, 0.5 * M - 0.5 * np.swapaxes(M, -1, -2))
             Li = lower_inverse3(L)
-            A = _congruence(Li, skew)  # antisymmetric: its 2-norm is the norm of its three entries
+            A = congruence(Li, skew)  # antisymmetric: its 2-norm is the norm of its three entries
             eps_sym = np.sqrt(A[:, 0, 1] ** 2 + A[:, 0, 2] ** 2 + A[:, 1, 2] ** 2)
     errors = [None] * S
     with np.errstate(invalid="ignore"):

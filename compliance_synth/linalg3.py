@@ -1,16 +1,39 @@
-"""Closed-form small linear algebra over stacks ``(..., 3, 3)``: Cholesky factor, forward
-substitution, triangular inverse and a small least-squares solve.
+"""Small linear algebra over stacks ``(..., 3, 3)`` in elementwise operations only: products,
+norms, Cholesky factor, substitutions, inverses, a small least-squares solve and the extreme
+eigenvalues of symmetric 3×3 matrices.
 
-On the small matrices of this project numpy's ``linalg`` spends most of its time on per-call
-overhead; these are a handful of elementwise operations that broadcast over any leading shape.
+The engine's one rule for portable results (README, "Same bits on every machine"): numpy's
+``@``, ``dot`` and ``linalg`` run BLAS/LAPACK kernels that OpenBLAS picks by CPU at run time
+(and whose last bits differ between them); elementwise ``+ − × ÷ sqrt``, default ``einsum`` and
+sums do not.  So every product, solve and eigenvalue the engine needs is written here, in a
+fixed order of operations, and broadcasts over any leading shape; a singular element gives
+non-finite numbers, never an exception.  On matrices this small numpy's ``linalg`` also spends
+most of its time on per-call overhead.
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
-__all__ = ["cholesky3", "solve_lower3", "lower_inverse3", "lstsq_columns"]
+U = 2.0 ** -53  # unit roundoff of IEEE double
 
 
+def _quiet(function):
+    """No floating-point warnings: a singular or overflowing element gives inf/NaN, which the
+    callers judge (a candidate discarded, a check failed) — never a warning on a user's stderr."""
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        with np.errstate(all="ignore"):
+            return function(*args, **kwargs)
+
+    return wrapper
+
+__all__ = ["cholesky3", "solve_lower3", "lower_inverse3", "lstsq_columns", "dot", "norm", "matmul", "matvec",
+           "congruence", "det3", "inv3", "spd_inverse3", "eigvalsh_extremes3", "sym_norm3"]
+
+
+@_quiet
 def cholesky3(M):
     """Closed-form lower Cholesky factor of SPD 3×3 matrices ``(..., 3, 3)``."""
     L = np.zeros(M.shape)
@@ -26,6 +49,7 @@ def cholesky3(M):
     return L
 
 
+@_quiet
 def solve_lower3(L, b):
     """``L⁻¹ b`` for lower-triangular ``L`` ``(..., 3, 3)`` and ``b`` ``(..., 3)``."""
     x0 = b[..., 0] / L[..., 0, 0]
@@ -34,18 +58,24 @@ def solve_lower3(L, b):
     return np.stack([x0, x1, x2], axis=-1)
 
 
+@_quiet
 def lower_inverse3(L):
     """Inverse of lower-triangular 3×3 matrices ``(..., 3, 3)`` in closed form."""
     l00, l10, l11 = L[..., 0, 0], L[..., 1, 0], L[..., 1, 1]
     l20, l21, l22 = L[..., 2, 0], L[..., 2, 1], L[..., 2, 2]
     Li = np.zeros(L.shape)
-    Li[..., 0, 0], Li[..., 1, 1], Li[..., 2, 2] = 1.0 / l00, 1.0 / l11, 1.0 / l22
-    Li[..., 1, 0] = -l10 / (l00 * l11)
-    Li[..., 2, 1] = -l21 / (l11 * l22)
-    Li[..., 2, 0] = (l10 * l21 - l11 * l20) / (l00 * l11 * l22)
+    i00, i11, i22 = 1.0 / l00, 1.0 / l11, 1.0 / l22
+    # forward substitution on the unit columns: never a product of three diagonal entries,
+    # which underflows (or overflows) in extreme units
+    i10 = -(l10 * i00) / l11
+    Li[..., 0, 0], Li[..., 1, 1], Li[..., 2, 2] = i00, i11, i22
+    Li[..., 1, 0] = i10
+    Li[..., 2, 1] = -(l21 * i11) / l22
+    Li[..., 2, 0] = -(l20 * i00 + l21 * i10) / l22
     return Li
 
 
+@_quiet
 def lstsq_columns(A, b):
     """Least-squares solutions ``x`` of ``A x ≈ b`` for small stacks ``A`` ``(..., m, k)``, ``b`` ``(..., m)``.
 
@@ -82,3 +112,152 @@ def lstsq_columns(A, b):
             acc = R[..., j, k] - np.sum(R[..., j, j + 1:k] * x[..., j + 1:], axis=-1)
             x[..., j] = acc / R[..., j, j]
         return np.ldexp(x, shift[..., k:k + 1] - shift[..., :k])
+
+
+# --- Products, norms, inverses and extreme eigenvalues in elementwise operations -------------
+# numpy's ``@``, ``dot`` and ``linalg`` go through BLAS/LAPACK kernels chosen at run time by the
+# CPU (OpenBLAS's Haswell, SkylakeX, Sandybridge ... kernels), which change last bits; sums of
+# elementwise products in a fixed order do not (README, "Same bits on every machine").
+
+
+@_quiet
+def dot(a, b):
+    """``Σ_k a[..., k] b[..., k]`` over the last axis, summed left to right."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    acc = a[..., 0] * b[..., 0]
+    for k in range(1, a.shape[-1]):
+        acc = acc + a[..., k] * b[..., k]
+    return acc
+
+
+@_quiet
+def norm(a, keepdims=False):
+    """Euclidean norm over the last axis (``sqrt`` of :func:`dot`; no BLAS ``nrm2``)."""
+    out = np.sqrt(dot(a, a))
+    return out[..., None] if keepdims else out
+
+
+@_quiet
+def matmul(A, B):
+    """``A @ B`` for stacks ``(..., m, k)`` and ``(..., k, n)``, summed over ``k`` left to right."""
+    A, B = np.asarray(A, float), np.asarray(B, float)
+    acc = A[..., :, 0, None] * B[..., None, 0, :]
+    for k in range(1, A.shape[-1]):
+        acc = acc + A[..., :, k, None] * B[..., None, k, :]
+    return acc
+
+
+@_quiet
+def matvec(A, x):
+    """``A @ x`` for stacks ``(..., m, k)`` and ``(..., k)``."""
+    A, x = np.asarray(A, float), np.asarray(x, float)
+    acc = A[..., :, 0] * x[..., None, 0]
+    for k in range(1, A.shape[-1]):
+        acc = acc + A[..., :, k] * x[..., None, k]
+    return acc
+
+
+@_quiet
+def congruence(X, M):
+    """``X M Xᵀ`` over stacks."""
+    return matmul(matmul(X, M), np.swapaxes(X, -1, -2))
+
+
+@_quiet
+def det3(M):
+    """Determinants of 3×3 stacks, expanded along the first row."""
+    M = np.asarray(M, float)
+    return (M[..., 0, 0] * (M[..., 1, 1] * M[..., 2, 2] - M[..., 1, 2] * M[..., 2, 1])
+            - M[..., 0, 1] * (M[..., 1, 0] * M[..., 2, 2] - M[..., 1, 2] * M[..., 2, 0])
+            + M[..., 0, 2] * (M[..., 1, 0] * M[..., 2, 1] - M[..., 1, 1] * M[..., 2, 0]))
+
+
+@_quiet
+def inv3(M):
+    """Inverses of 3×3 stacks by the adjugate (non-finite where singular, never an exception).
+
+    Meant for well-conditioned matrices (normalized frames, affine maps); an SPD matrix is
+    better inverted through :func:`cholesky3` (:func:`spd_inverse3`).
+
+    >>> inv3(np.array([[2.0, 0, 0], [0, 4.0, 0], [0, 0, 0.5]])).tolist()
+    [[0.5, 0.0, 0.0], [0.0, 0.25, 0.0], [0.0, 0.0, 2.0]]
+    """
+    M = np.asarray(M, float)
+    a = lambda i, j: M[..., i, j]  # noqa: E731
+    cof = np.empty(M.shape)
+    for i in range(3):
+        for j in range(3):
+            r0, r1 = [r for r in range(3) if r != i]
+            c0, c1 = [c for c in range(3) if c != j]
+            minor = a(r0, c0) * a(r1, c1) - a(r0, c1) * a(r1, c0)
+            cof[..., j, i] = minor if (i + j) % 2 == 0 else 0.0 - minor
+    with np.errstate(divide="ignore", invalid="ignore"):
+        det = M[..., 0, 0] * cof[..., 0, 0] + M[..., 0, 1] * cof[..., 1, 0] + M[..., 0, 2] * cof[..., 2, 0]
+        return cof / det[..., None, None]
+
+
+@_quiet
+def spd_inverse3(M):
+    """Inverses of SPD 3×3 stacks: ``L⁻ᵀ L⁻¹`` with ``M = L Lᵀ`` (:func:`cholesky3`)."""
+    Li = lower_inverse3(cholesky3(np.asarray(M, float)))
+    return matmul(np.swapaxes(Li, -1, -2), Li)
+
+
+@_quiet
+def eigvalsh_extremes3(S):
+    """Smallest and largest eigenvalue of symmetric 3×3 stacks ``(..., 3, 3)``.
+
+    Laguerre's method on the characteristic polynomial ``p(λ) = det(λI − S)``, started outside
+    the spectrum at ``m ∓ s√2`` (``m``, ``s`` the mean and standard deviation of the eigenvalues,
+    from the trace and the Frobenius norm: no eigenvalue lies beyond).  For a polynomial whose
+    roots are all real, Laguerre's iterates move monotonically onto the nearest root, cubically
+    near it; each element stops when an iterate no longer moves inwards, so its result does not
+    depend on the rest of the stack.  Accurate to a few units of roundoff of the largest
+    ``|λ|`` (what a norm or a verdict needs).  Non-finite input gives NaN.
+
+    >>> lo, hi = eigvalsh_extremes3(np.array([[2.0, 1, 0], [1, 2, 0], [0, 0, 5]]))
+    >>> round(float(lo), 12), round(float(hi), 12)
+    (1.0, 5.0)
+    """
+    S = np.asarray(S, float)
+    with np.errstate(all="ignore"):
+        # in units where the largest entry is in [0.5, 1) (a power of two: exact), so that the
+        # cubic's coefficients neither overflow nor underflow
+        big = np.max(np.abs(S), axis=(-1, -2))
+        shift = np.where(np.isfinite(big) & (big > 0), np.frexp(big)[1], 0)
+        S = np.ldexp(S, -shift[..., None, None])
+    a, b, c = S[..., 0, 0], S[..., 1, 1], S[..., 2, 2]
+    d, e, f = S[..., 0, 1], S[..., 1, 2], S[..., 0, 2]
+    with np.errstate(all="ignore"):
+        # p(λ) = λ³ − p1 λ² + p2 λ − p3, with p' = 3λ² − 2 p1 λ + p2 and p'' = 6λ − 2 p1
+        p1 = a + b + c
+        p2 = (a * b - d * d) + (b * c - e * e) + (a * c - f * f)
+        p3 = a * (b * c - e * e) - d * (d * c - e * f) + f * (d * e - b * f)
+        m = p1 / 3.0
+        frob2 = a * a + b * b + c * c + 2.0 * (d * d + e * e + f * f)
+        spread = np.sqrt(np.maximum(frob2 / 3.0 - m * m, 0.0) * 2.0) * (1.0 + 1e-12)
+        lam = np.stack([m - spread, m + spread])  # (2, ...): below and above every eigenvalue
+        inward = np.array([1.0, -1.0]).reshape((2,) + (1,) * np.ndim(m))
+        active = np.isfinite(lam)
+        lam = np.where(active, lam, np.nan)
+        # steps below this are rounding noise (an iterate can creep by ulps for many steps)
+        floor = 8.0 * U * (np.abs(m) + spread)
+        for _ in range(60):  # cubic convergence: a handful of steps in practice
+            p = ((lam - p1) * lam + p2) * lam - p3
+            dp = (3.0 * lam - 2.0 * p1) * lam + p2
+            ddp = 6.0 * lam - 2.0 * p1
+            root = np.sqrt(np.maximum(4.0 * dp * dp - 6.0 * p * ddp, 0.0))
+            step = 3.0 * p / (dp + root)  # p' > 0 outside the spectrum: the larger denominator
+            moved = active & (-inward * step > 0)
+            lam = np.where(moved, lam - step, lam)
+            active = moved & (np.abs(step) > floor)
+            if not active.any():
+                break
+    return np.ldexp(lam[0], shift), np.ldexp(lam[1], shift)
+
+
+@_quiet
+def sym_norm3(S):
+    """2-norm of symmetric 3×3 stacks: ``max(|λ_min|, |λ_max|)``."""
+    lo, hi = eigvalsh_extremes3(S)
+    return np.maximum(np.abs(lo), np.abs(hi))

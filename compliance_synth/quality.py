@@ -19,6 +19,8 @@ import itertools
 
 import numpy as np
 
+from .linalg3 import cholesky3, dot, lower_inverse3, matmul, matvec, norm
+
 __all__ = ["enclosing_radius", "value_ratio", "sensitivities", "round_significant", "quality_report"]
 
 
@@ -48,7 +50,7 @@ def _enclosing_radius_unit(P):
     triples = np.array(list(itertools.combinations(range(n), 3)), dtype=int).reshape(-1, 3)
     pi, pj = P[..., pairs[:, 0], :], P[..., pairs[:, 1], :]
     centres = [0.5 * (pi + pj)]
-    radii = [0.5 * np.linalg.norm(pi - pj, axis=-1)]
+    radii = [0.5 * norm(pi - pj)]
     if len(triples):
         a, b, c = (P[..., triples[:, k], :] for k in range(3))
         d = 2 * (a[..., 0] * (b[..., 1] - c[..., 1]) + b[..., 0] * (c[..., 1] - a[..., 1])
@@ -59,11 +61,11 @@ def _enclosing_radius_unit(P):
             uy = (na * (c[..., 0] - b[..., 0]) + nb * (a[..., 0] - c[..., 0]) + nc * (b[..., 0] - a[..., 0])) / d
         u = np.stack([ux, uy], axis=-1)
         centres.append(u)
-        radii.append(np.linalg.norm(a - u, axis=-1))
+        radii.append(norm(a - u))
     C = np.concatenate(centres, axis=-2)  # (..., m, 2)
     R = np.concatenate(radii, axis=-1)  # (..., m)
     with np.errstate(invalid="ignore"):
-        far = np.linalg.norm(P[..., None, :, :] - C[..., :, None, :], axis=-1).max(-1)
+        far = norm(P[..., None, :, :] - C[..., :, None, :]).max(-1)
         ok = np.isfinite(R) & (far <= R * (1 + 1e-9) + 1e-300)
     return np.min(np.where(ok, R, np.inf), axis=-1)
 
@@ -82,20 +84,26 @@ def sensitivities(mechanism, M_w_chol, E_w, v, ell_w_per_length, directions=None
     displacement (in ℓ) to the change of a *unit* element's twist (serial) — for springs the
     change of the moment per ℓ of normal offset is a scalar in the whitened frame.
     """
-    Li = np.linalg.inv(M_w_chol)
+    Li = lower_inverse3(M_w_chol)
     out = []
     for i in range(5):
-        u = Li @ E_w[i]
+        u = matvec(Li, E_w[i])
         if mechanism == "serial":
-            G = Li @ ell_w_per_length  # (3, 2)
-            th = np.linspace(0, np.pi, 181)
-            du = np.stack([np.cos(th), np.sin(th)], axis=-1) @ G.T  # (181, 3), every direction
-            out.append(float(np.max(v[i] * (np.linalg.norm(du, axis=-1) * np.linalg.norm(u)
-                                            + np.abs(du @ u)))))
+            G = matmul(Li, ell_w_per_length)  # (3, 2)
+            du = matvec(G, _DIRECTIONS)  # (181, 3), every direction
+            out.append(float(np.max(v[i] * (norm(du) * norm(u) + np.abs(dot(du, u))))))
         else:
-            du = Li @ (ell_w_per_length[i])
-            out.append(v[i] * (np.linalg.norm(du) * np.linalg.norm(u) + abs(du @ u)))
+            du = matvec(Li, ell_w_per_length[i])
+            out.append(v[i] * (norm(du) * norm(u) + abs(dot(du, u))))
     return np.array(out)
+
+
+# 181 unit directions over a half-turn (a displacement and its opposite count the same), from the
+# rational parametrization ((1 − t²), 2t)/(1 + t²) of the circle: no trigonometry, so the same bits
+# on every machine (README, "Same bits on every machine").
+_T = np.linspace(-1.0, 1.0, 181)
+_DIRECTIONS = np.stack([(1.0 - _T * _T) / (1.0 + _T * _T), 2.0 * _T / (1.0 + _T * _T)], axis=-1)
+_DIRECTIONS.setflags(write=False)
 
 
 def round_significant(values, digits: int):
@@ -131,19 +139,18 @@ def _quality_report(kind, target, target_form, written, values, attachments, dig
         M = compliance_from_stiffness(M) if own == "compliance" else stiffness_from_compliance(M)
     n = normalization(M, own)
     B = kind_.element_map(n)
-    M_w = B @ M @ B.T
-    M_w = 0.5 * (M_w + M_w.T)
-    E_w = E @ B.T
-    L = np.linalg.cholesky(M_w)
+    M_w = n.whitened  # B M Bᵀ, formed at the centre (frames.normalization)
+    E_w = matvec(B, E)
+    L = cholesky3(M_w)
     lev = leverages(M_w, E_w, v)
     ell = float(n.ell)
     if kind == "serial":
         # a joint moved by ℓ·d changes its twist by ℓ [d_y, -d_x, 0]
-        per_length = B @ (ell * np.array([[0.0, 1.0], [-1.0, 0.0], [0.0, 0.0]]))
+        per_length = matmul(B, ell * np.array([[0.0, 1.0], [-1.0, 0.0], [0.0, 0.0]]))
         pts = W
     else:
         # an axis offset by ℓ along its normal changes its unit wrench by [0, 0, -ℓ]
-        per_length = np.array([B @ np.array([0.0, 0.0, -ell]) for _ in range(5)])
+        per_length = np.broadcast_to(matvec(B, np.array([0.0, 0.0, -ell])), (5, 3))
         pts = np.asarray(attachments, float).reshape(-1, 2) if attachments is not None else None
     sens = sensitivities(kind, L, E_w, v, per_length)
     rounded = round_significant(v, digits)

@@ -125,15 +125,17 @@ def _values_from_whitened(U):
 
 
 def whitened_residual(M, E, v):
-    """``‖L⁻¹(Σ v_i e_i e_iᵀ − M)L⁻ᵀ‖₂`` in double (use the exact ε of ``accuracy`` for verdicts)."""
+    """``‖L⁻¹(Σ v_i e_i e_iᵀ − M)L⁻ᵀ‖_F`` in double: the Frobenius norm, an upper bound of the
+    2-norm that ε is (at most √3 times it), so a candidate passing it passes ε; cheaper than an
+    eigenvalue problem and free of LAPACK.  Use the exact ε of ``accuracy`` for verdicts."""
     return _residual_from_whitened(_whiten(np.asarray(M, float), np.asarray(E, float)), v)
 
 
 def _residual_from_whitened(U, v):
     S = np.einsum("...k,...ki,...kj->...ij", v, U, U) - np.eye(3)
-    finite = np.all(np.isfinite(S), axis=(-1, -2))  # a singular candidate: discarded, never an exception
-    S = np.where(finite[..., None, None], S, 0.0)
-    return np.where(finite, np.max(np.abs(np.linalg.eigvalsh(S)), axis=-1), np.inf)
+    with np.errstate(invalid="ignore", over="ignore"):
+        frobenius = np.sqrt(np.einsum("...ij,...ij->...", S, S))
+    return np.where(np.isfinite(frobenius), frobenius, np.inf)  # a singular candidate: discarded
 
 
 def values_and_residual(M, E):

@@ -14,6 +14,7 @@ import itertools
 import numpy as np
 
 from .construction import construct, ratio
+from .linalg3 import matvec, norm
 from .screws import line_from_wrench, point_from_twist
 
 __all__ = ["construction_record"]
@@ -26,8 +27,8 @@ AT_INFINITY = 1e-9
 
 def _finiteness(kind_type, v):
     if kind_type == "point":
-        return np.abs(v[..., 2]) / np.linalg.norm(v, axis=-1)
-    return np.linalg.norm(v[..., :2], axis=-1) / np.linalg.norm(v, axis=-1)
+        return np.abs(v[..., 2]) / norm(v)
+    return norm(v[..., :2]) / norm(v)
 
 
 def _items_for_roles(M_w, E_w, perm):
@@ -52,13 +53,13 @@ def _best_roles(kind, M_w, E_w):
 
 
 def _as_point(t):
-    if not np.all(np.isfinite(t)) or abs(t[2]) <= AT_INFINITY * np.linalg.norm(t):
+    if not np.all(np.isfinite(t)) or abs(t[2]) <= AT_INFINITY * norm(t):
         return None
     return [float(c) for c in point_from_twist(t)]
 
 
 def _as_line(w):
-    if not np.all(np.isfinite(w)) or np.linalg.norm(w[:2]) <= AT_INFINITY * np.linalg.norm(w):
+    if not np.all(np.isfinite(w)) or norm(w[:2]) <= AT_INFINITY * norm(w):
         return None
     p, n = line_from_wrench(w)
     return {"point": [float(c) for c in p], "direction": [float(c) for c in n]}
@@ -93,9 +94,9 @@ def _construction_record(result, index):
     co_inv = kind.co_element_map_inv(n)[index] if n.twist_map.ndim == 3 else kind.co_element_map_inv(n)
     raw = {}
     for key in ("f12", "f34", "f23", "f14"):
-        raw[key] = co_inv @ items[key]
+        raw[key] = matvec(co_inv, items[key])
     for key in ("g12", "g34", "g23", "p", "e5"):
-        raw[key] = el_inv @ items[key]
+        raw[key] = matvec(el_inv, items[key])
     M = np.asarray(result.target, float)
     M = M[index] if M.ndim == 3 else M
     gamma = float(ratio(M, kind.unit_co(raw["f12"]), kind.unit_co(raw["f34"]), kind.unit(raw["e5"]),

@@ -22,7 +22,7 @@ import numpy as np
 
 from .construction import construct
 from .duality import ElementKind
-from .linalg3 import cholesky3, solve_lower3
+from .linalg3 import cholesky3, matmul, norm, solve_lower3
 from .realization import triple_dets, values_by_solve, whitened_residual
 
 __all__ = ["DEGENERACY_MIN", "free_candidates", "score", "orthonormal_columns"]
@@ -116,7 +116,7 @@ def free_candidates(M_w, fixed_w, gaussians, uniforms):
         share = lo + (hi - lo) * uniforms[..., :k]  # (S, N, k)
         v_fixed = share * bound[:, None, :] / u2[:, None, :]
         R -= np.einsum("snk,ski,skj->snij", v_fixed, u, u)
-        LR = L[:, None] @ cholesky3(R)  # (S, N, 3, 3)
+        LR = matmul(L[:, None], cholesky3(R))  # (S, N, 3, 3)
     # Component-major from here on: E is returned as a (S, N, 5, 3) view of (3, S, N, 5) storage,
     # so the per-component work downstream (unit, triple determinants) runs on contiguous arrays.
     q = _orthonormal_components(np.moveaxis(gaussians[..., : 5 - k, :], -1, 0))  # (3, S, N, 5-k)
@@ -167,7 +167,7 @@ def completion_candidates(kind: ElementKind, M_w, given, fixed, rng, count):
                     else construct(M_w, f12, f34, e5, f23, h=h))
         finite = np.all(np.isfinite(E), axis=(-1, -2)) & np.all(np.abs(E).sum(-1) > 0, axis=-1)
         Es = np.where(finite[:, None, None], E, np.eye(3)[[0, 1, 2, 0, 1]] + 1.0)
-        Es = Es / np.linalg.norm(Es, axis=-1, keepdims=True)
+        Es = Es / norm(Es, keepdims=True)
         v = values_by_solve(np.broadcast_to(M_w, (count, 3, 3)), Es)
         residual = whitened_residual(np.broadcast_to(M_w, (count, 3, 3)), Es, v)
     v = np.where(finite[:, None], v, np.nan)

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .linalg3 import norm
+
 __all__ = [
     "twist_from_point",
     "point_from_twist",
@@ -117,10 +119,10 @@ def line_from_wrench(wrench):
     ([0.0, -1.0], [1.0, 0.0])
     """
     w = np.asarray(wrench, dtype=float)
-    norm = np.linalg.norm(w[..., :2], axis=-1, keepdims=True)
+    length = norm(w[..., :2], keepdims=True)
     with np.errstate(divide="ignore", invalid="ignore"):
-        n = w[..., :2] / norm
-        d = w[..., 2] / norm[..., 0]
+        n = w[..., :2] / length
+        d = w[..., 2] / length[..., 0]
     # Eq. 5: r = -d S n with S = [[0, -1], [1, 0]], i.e. r = d * (n_y, -n_x).
     point = np.stack([d * n[..., 1], -d * n[..., 0]], axis=-1)
     return point, n
@@ -153,7 +155,7 @@ def unit_wrench(wrench):
     """Scale a wrench to ``|n| = 1`` (a unit wrench, Eq. 38)."""
     w = np.asarray(wrench, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return w / np.linalg.norm(w[..., :2], axis=-1, keepdims=True)
+        return w / norm(w[..., :2], keepdims=True)
 
 
 def incidence(twist, wrench):

@@ -18,7 +18,9 @@ import numpy as np
 from . import objectives, sampler
 from .duality import ElementKind
 from .errors import NoMechanismError, SpecError
+from .compensated import two_product
 from .frames import Normalization, assess_behaviours, normalization
+from .linalg3 import norm
 from .realization import TRIPLES, triple_dets, values_and_residual
 from .workspace import Workspace
 
@@ -49,7 +51,7 @@ class Synthesis:
     fixed : (5,) bool, which names were fixed
     ok : (...) bool;  messages : (...) object array, None where ok
     degeneracy : (...) smallest whitened triple determinant
-    residual : (...) double-precision estimate of ε (the exact ε is ``accuracy.exact_error``)
+    residual : (...) double-precision bound of ε (whitened Frobenius norm; the exact ε is ``accuracy.exact_error``)
     warnings : list (one list of strings per element, flattened C order)
     construction : list (one dict per element or None): the construction's items, whitened
     """
@@ -126,10 +128,26 @@ def _assign_free_names(kind: ElementKind, E_raw, E_w, fixed_names):
         tied = length <= length.min(axis=1, keepdims=True) * (1.0 + 1e-9)
         first_x = -E_w[..., 1][:, table[:, 0]]  # whitened x of the joint taking J1, (S, P)
         return table[np.argmin(np.where(tied, first_x, np.inf), axis=1)]
-    angle = np.mod(np.arctan2(E_raw[..., 1], E_raw[..., 0]), np.pi)  # (S, 5)
     order = np.tile(base, (S, 1))
-    order[:, free_idx] = np.argsort(angle[:, k:], axis=-1, kind="stable") + k
+    order[:, free_idx] = np.argsort(_angle_ranks(E_raw[:, k:, :2]), axis=-1, kind="stable") + k
     return order
+
+
+def _angle_ranks(d):
+    """Rank of each direction ``d`` ``(S, m, 2)`` by its angle in [0, π) (a line's direction up
+    to sign), ties by index: the number of directions before it.  Decided by the signs of cross
+    products, formed with error-free products (no ``arctan2``, whose last bits depend on the
+    CPU's SIMD kernels), so the order is the same on every machine."""
+    flip = (d[..., 1] < 0) | ((d[..., 1] == 0) & (d[..., 0] < 0))
+    d = np.where(flip[..., None], -d, d)
+    a, b = d[:, :, None, :], d[:, None, :, :]  # a: direction j, b: direction i
+    p, e = two_product(a[..., 0], b[..., 1])
+    q, f = two_product(a[..., 1], b[..., 0])
+    cross = (p - q) + (e - f)  # sign of a × b: > 0 when j's angle is smaller than i's
+    m = d.shape[1]
+    earlier = np.arange(m)[:, None] < np.arange(m)[None, :]
+    before = (cross > 0) | ((cross == 0) & earlier)
+    return before.sum(axis=1)
 
 
 # _TRIPLES_WITH[i]: which of the ten triples contain slot i (10,)
@@ -159,7 +177,7 @@ def _fixed_whitened(kind, n_flat, fixed_raw):
 def _fixed_gap(fw):
     """Whitened distance between two fixed unit elements (up to sign), ``(S,)``."""
     a, b = fw[:, 0], fw[:, 1]
-    return np.minimum(np.linalg.norm(a - b, axis=-1), np.linalg.norm(a + b, axis=-1))
+    return np.minimum(norm(a - b), norm(a + b))
 
 
 def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, workspace=None,
@@ -218,7 +236,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     M_w = n.whitened  # B sym Bᵀ, computed at the centre (frames.normalization)
     fw = _fixed_whitened(kind, n, fixed_raw)  # (S, k, 3)
     with np.errstate(all="ignore"):
-        reach = (np.linalg.norm(fw[..., :2], axis=-1) if kind.element == "point"
+        reach = (norm(fw[..., :2]) if kind.element == "point"
                  else np.abs(fw[..., 2])) if fw.shape[1] else np.zeros((S, 0))
     for s, j in zip(*np.nonzero(~(reach <= FIXED_REACH_LIMIT))):
         if errors[s] is None:

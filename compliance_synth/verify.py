@@ -30,7 +30,9 @@ import numpy as np
 
 from .accuracy import exact_error, tolerance, weighted_sum_exact
 from .duality import KINDS
+from .errors import CsynthError
 from .frames import normalization
+from .linalg3 import cholesky3, dot, matvec, norm, solve_lower3
 from .realization import PAIRINGS, TRIPLES, degeneracy, design_matrix, pairing_terms, sym_unvec, sym_vec
 from .sampler import DEGENERACY_MIN
 from .screws import join, meet, point_from_twist, twist_from_point, wrench_from_line
@@ -89,7 +91,7 @@ def centre_region(kind, elements, centre):
         corners = []
         for a, b in ((t[0], t[1]), (t[1], t[2]), (t[0], t[2])):
             x = meet(E[a], E[b])
-            if not abs(x[2]) >= 1e-14 * np.linalg.norm(x):  # parallel (or identical) axes
+            if not abs(x[2]) >= 1e-14 * norm(x):  # parallel (or identical) axes
                 break
             corners.append(point_from_twist(x))
         else:
@@ -119,8 +121,8 @@ def _whitened_unit(E, B):
     """
     E = np.asarray(E, float)
     _, k = np.frexp(np.max(np.abs(E), axis=-1))
-    Ew = np.ldexp(E, -k[:, None]) @ B.T
-    r = np.linalg.norm(Ew, axis=-1)
+    Ew = matvec(B, np.ldexp(E, -k[:, None]))
+    r = norm(Ew)
     return Ew / r[:, None], r, k
 
 
@@ -141,8 +143,8 @@ def _pairings(M, U):
     """
     values, f_a, f_b, d_a, d_b = pairing_terms(M, U)
     with np.errstate(all="ignore"):
-        inc = np.minimum(np.abs(d_a) / np.linalg.norm(f_a, axis=-1),
-                         np.abs(d_b) / np.linalg.norm(f_b, axis=-1))
+        inc = np.minimum(np.abs(d_a) / norm(f_a),
+                         np.abs(d_b) / norm(f_b))
     inc = np.nan_to_num(inc)
     usable = (inc > INCIDENCE_TOLERANCE) & np.isfinite(values)
     return values, inc, usable, (f_a, f_b, d_a, d_b)
@@ -151,6 +153,27 @@ def _pairings(M, U):
 def _pairing_functional(f_a, f_b, d_a, d_b):
     """``G`` with ``⟨G, M⟩ = f_aᵀ M f_b / (d_a d_b)`` (one side of Eq. 20/23 as a linear map of M)."""
     return (np.outer(f_a, f_b) + np.outer(f_b, f_a)) / (2.0 * d_a * d_b)
+
+
+# The diagnosis's own linear algebra (rank, minimum-norm and minimax values, the normal of the
+# realizable set, Prop. 3 (ii) barycentrics): independent checks through LAPACK, allowed to differ
+# in last bits between CPUs because nothing they compute is written into a mechanism file
+# (tests/test_portable.py lists them; the numbers that are written come from ``linalg3``).
+
+def _numerical_rank(A):
+    """Rank of the scaled design matrix, relative to its largest singular value."""
+    sv = np.linalg.svd(A, compute_uv=False)
+    return int(np.sum(sv > INCIDENCE_TOLERANCE * sv[0]))
+
+
+def _minimum_norm_values(Phi, col):
+    """The minimum-norm least-squares values on the norm-1 whitened elements (values not determined)."""
+    return np.linalg.lstsq(Phi / col, sym_vec(np.eye(3)), rcond=INCIDENCE_TOLERANCE)[0] / col
+
+
+def _spectral_norm(S):
+    """``‖S‖₂`` of a symmetric matrix, in double."""
+    return float(np.max(np.abs(np.linalg.eigvalsh(S))))
 
 
 def _minimax_values(Phi, col, W):
@@ -181,7 +204,7 @@ def _degeneracies(kind, names, Us, E, far_distance):
     out = []
     # components numerically at infinity are named as such, not compared with the others
     finite = np.all(np.isfinite(Us), axis=-1) & (far_distance <= FAR)
-    size = np.where(finite, np.linalg.norm(np.where(finite[:, None], Us, 0.0), axis=-1), np.inf)
+    size = np.where(finite, norm(np.where(finite[:, None], Us, 0.0)), np.inf)
 
     def slack(*ks):  # rounding of the whitened coordinates of components far from the centre
         return tol + 16 * _U * sum(size[k] for k in ks)
@@ -197,9 +220,9 @@ def _degeneracies(kind, names, Us, E, far_distance):
     for i, j in itertools.combinations(range(5), 2):
         if not (finite[i] and finite[j]):
             continue
-        d = np.linalg.norm(Us[i] - Us[j])
+        d = norm(Us[i] - Us[j])
         if not point:
-            d = min(d, np.linalg.norm(Us[i] + Us[j]))
+            d = min(d, norm(Us[i] + Us[j]))
         if d <= slack(i, j):
             group[root(j)] = root(i)
     groups = {}
@@ -223,15 +246,15 @@ def _degeneracies(kind, names, Us, E, far_distance):
     for a, b in itertools.combinations(reps, 2):
         f = join(Us[a], Us[b])  # the line through two joints, or where two axes meet
         if point:
-            f = f / np.linalg.norm(f[:2])  # the unit line through the two joints (Eq. 13)
-            members = [k for k in reps if abs(f @ Us[k]) <= slack(a, b, k)]
+            f = f / norm(f[:2])  # the unit line through the two joints (Eq. 13)
+            members = [k for k in reps if abs(dot(f, Us[k])) <= slack(a, b, k)]
             what, where = "collinear", None
         elif abs(f[2]) <= tol:  # parallel axes meet at infinity
             members = [k for k in reps if abs(Us[a][0] * Us[k][1] - Us[a][1] * Us[k][0]) <= tol]
             what, where = "parallel", None
         else:
             t = f / f[2]  # the unit twist where the two axes meet (Eq. 22)
-            members = [k for k in reps if abs(Us[k] @ t) <= slack(a, b, k) * max(1.0, np.linalg.norm(t))]
+            members = [k for k in reps if abs(dot(Us[k], t)) <= slack(a, b, k) * max(1.0, norm(t))]
             what, where = "concurrent", (a, b)
         if len(members) >= 3 and not any(set(members) <= set(s) for _, s, _ in found):
             found = [x for x in found if not set(x[1]) < set(members)]
@@ -287,14 +310,14 @@ def attachment_checks(written, attachments, n, names=None):
         p, d = W[i, :2], W[i, 2:]
         w = wrench_from_line(p, d)  # unit wrench of the axis (Eq. 4)
         with np.errstate(all="ignore"):
-            n_w = float(np.linalg.norm((n.wrench_map @ w)[:2]))
+            n_w = float(norm(matvec(n.wrench_map, w)[:2]))
             rel = a - p
             s = np.abs(rel[:, 0] * w[1] - rel[:, 1] * w[0])  # distance in length units (Eq. 6)
             dist = s / n_w
-            slack = 8 * _U * (np.linalg.norm(a, axis=-1) + np.linalg.norm(p)) / n_w
+            slack = 8 * _U * (norm(a) + norm(p)) / n_w
             gap = a[1] - a[0]
-            sep = float(np.linalg.norm(A[:2, :2] @ np.array([gap[1], -gap[0]])))
-            sep_slack = 8 * _U * float(np.linalg.norm(A[:2, :2], 2) * np.abs(a).sum())
+            sep = float(norm(matvec(A[:2, :2], np.array([gap[1], -gap[0]]))))
+            sep_slack = 8 * _U * float(np.sqrt(np.sum(A[:2, :2] ** 2)) * np.abs(a).sum())  # ‖·‖_F ≥ ‖·‖₂
         on_axis = bool(np.all(dist <= INCIDENCE_TOLERANCE + slack))
         apart = bool(sep > INCIDENCE_TOLERANCE + sep_slack)
         out.append({"spring": names[i], "attachments": [[float(c) for c in x] for x in a],
@@ -346,10 +369,10 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         M = compliance_from_stiffness(target) if own == "compliance" else stiffness_from_compliance(target)
     n = normalization(M, own)
     B = kind.element_map(n)
-    M_w = B @ M @ B.T
+    M_w = n.whitened  # B M Bᵀ, formed at the centre (frames.normalization)
     scale = float(np.trace(M_w))
-    M_w = 0.5 * (M_w + M_w.T) / scale
-    L = np.linalg.cholesky(M_w)
+    M_w = M_w / scale
+    L = cholesky3(M_w)
 
     # Norm-1 whitened elements: a value v as written is v̂ = v r² 4^k / scale on them.
     Uw, r, k = _whitened_unit(E, B)
@@ -361,11 +384,10 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         with np.errstate(all="ignore"):
             return np.ldexp(np.asarray(v, float) * r ** 2 / scale, 2 * k)
 
-    Ul = np.linalg.solve(L, Uw.T).T  # L⁻¹ ê_i: the target becomes the identity
+    Ul = solve_lower3(L, Uw)  # L⁻¹ ê_i: the target becomes the identity
     col = np.sum(Ul * Ul, axis=-1)  # |L⁻¹ ê_i|²
     Phi = design_matrix(Ul)  # (6, 5): Eq. 8 / Eq. 10 as a linear system
-    sv = np.linalg.svd(Phi / col, compute_uv=False)
-    rank = int(np.sum(sv > INCIDENCE_TOLERANCE * sv[0]))
+    rank = _numerical_rank(Phi / col)
     determined = rank == 5
 
     # Eq. 25/26 pairings; the equality Eq. 20/23 from the two best-conditioned ones.
@@ -377,13 +399,13 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         if eq["W"] is not None:
             computed_unit = _minimax_values(Phi, col, eq["W"])
         else:  # values not determined: the minimum-norm least-squares values
-            computed_unit = np.linalg.lstsq(Phi / col, sym_vec(np.eye(3)), rcond=INCIDENCE_TOLERANCE)[0] / col
+            computed_unit = _minimum_norm_values(Phi, col)
         # a computed value whose leverage is rounding noise is a zero value (no −1e-17 "negatives")
         computed_unit = np.where(np.abs(computed_unit * col) <= ZERO_LEVERAGE, 0.0, computed_unit)
         computed = to_file(computed_unit) + 0.0  # + 0.0: no −0
         if eq["W"] is None:
             S = np.einsum("k,ki,kj->ij", computed_unit, Ul, Ul) - np.eye(3)
-            eq["error"] = float(np.max(np.abs(np.linalg.eigvalsh(S))))
+            eq["error"] = _spectral_norm(S)
     v = np.asarray(values, float) if given else computed
     # Eq. 8 / Eq. 10 from the written numbers, exactly (once: for ε and the achieved matrix)
     exact = achieved_exact_matrix(kind, written, v) if np.all(np.isfinite(v)) else None
@@ -398,7 +420,7 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     with np.errstate(all="ignore"):
         # DESIGN.md degeneracy: the unit elements of the whitened frame as mapped (B e), the same
         # numbers the writer records; non-finite (a component 1e300 away) counts as not degenerate
-        deg, tri = degeneracy(kind.unit(E @ B.T))
+        deg, tri = degeneracy(kind.unit(matvec(B, E)))
     deg, tri = float(deg), int(tri)
     with np.errstate(all="ignore"):
         far = (np.hypot(Us[:, 0], Us[:, 1]) if kind.element == "point"
@@ -498,7 +520,7 @@ def _achieved_float(exact, own, target_form):
         try:
             achieved = (stiffness_from_compliance(achieved) if own == "compliance"
                         else compliance_from_stiffness(achieved))
-        except (ValueError, np.linalg.LinAlgError):
+        except (ValueError, CsynthError):
             return None
     return achieved
 
@@ -658,7 +680,7 @@ def _barycentric(p, a, b, c):
 
 def _side(w, t):
     """Side of unit point ``t`` relative to line ``w`` (+1, -1, 0)."""
-    return np.sign(np.dot(w, t))
+    return np.sign(dot(w, t))
 
 
 def geometric_condition(mechanism, M, E, pair, names=None):
@@ -691,9 +713,9 @@ def _geometric_condition(mechanism, M, E, pair, names):
     if mechanism == "serial":
         t = E / E[:, 2:3]
         w = join(t[i], t[j])
-        if not np.linalg.norm(w[:2]) > 0:
+        if not norm(w[:2]) > 0:
             return False, f"{names[i]} and {names[j]} coincide: l{ij} is undefined (Proposition 3 does not apply)"
-        w = w / np.linalg.norm(w[:2])
+        w = w / norm(w[:2])
         T = M @ w
         if abs(T[2]) < 1e-300:
             return False, f"T{ij} = C·w{ij} is at infinity (l{ij} passes through the compliance centre)"

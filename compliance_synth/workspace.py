@@ -10,6 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .linalg3 import norm
+
 __all__ = ["Workspace", "box", "disk", "polygon"]
 
 # Points on the boundary count as inside (a fixed joint placed exactly on the edge is allowed).
@@ -36,7 +38,7 @@ class Workspace:
         p = np.asarray(p, float)
         tol = BOUNDARY_TOL * max(self.scale, 1e-300)
         if self.kind == "disk":
-            return np.linalg.norm(p - self.centre, axis=-1) <= self.radius + tol
+            return norm(p - self.centre) <= self.radius + tol
         V = self.vertices
         a, b = V, np.roll(V, -1, axis=0)
         x, y = p[..., None, 0], p[..., None, 1]

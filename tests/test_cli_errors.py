@@ -454,7 +454,8 @@ def test_a_good_spec_passes_the_same_checks_inverted(tmp_path, monkeypatch):
 
 @pytest.mark.parametrize("spec, code, ends", [
     # a construction whose completions are all singular (NaN elements inside the construction)
-    (C_GOOD + "construction: {l14: {direction: [1, 0]}}\n", 3, "no admissible completion"),
+    (C_GOOD + "construction: {l12: {point: [0, 0], direction: [1, 0]}, l34: {point: [0, 0], direction: [1, 0]}}\n",
+     3, "singular (the given choices leave the construction"),
     # a polygon given closed (last vertex = first): an edge of length 0
     ("compliance: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n"
      "workspace: {polygon: [[-3, -3], [3, -3], [3, 3], [-3, 3], [-3, -3]]}\n", 0, "wrote spec.mechanism.yaml"),

@@ -7,6 +7,7 @@ from pathlib import Path
 from xml.etree import ElementTree as ET
 
 import matplotlib
+import numpy
 import pytest
 
 from compliance_synth.cli.pipeline import synthesize_spec
@@ -31,6 +32,15 @@ def _numbers_agree(committed, made, path="") -> list[str]:
     return [] if committed == made and type(committed) is type(made) else [f"{path}: {committed!r} != {made!r}"]
 
 
+def _pinned(package: str) -> str | None:
+    """The version constraints.txt pins ``package`` to (the versions the references were made with)."""
+    for line in (ROOT / "constraints.txt").read_text().splitlines():
+        name, _, version = line.partition("==")
+        if name.strip().lower() == package:
+            return version.strip()
+    return None
+
+
 def test_numbers_agree_can_fail():
     """Control: the comparison above notices a changed value, key and string."""
     doc = {"a": [1.0, 2.0], "b": "x", "c": 3}
@@ -53,6 +63,8 @@ def test_committed_paper_diagrams_are_current(kind):
     differences = _numbers_agree(load_yaml_bytes(committed_mech.encode()),
                                  load_yaml_bytes(outcome.mechanism_text.encode()))
     assert differences == [], f"stale docs/ (run `make diagrams`): {differences[:5]}"
+    if _pinned("numpy") == numpy.__version__:  # csynth's output is CPU-independent (README): bit for bit
+        assert committed_mech == outcome.mechanism_text, "stale docs/: run `make diagrams`"
     committed_svg = (ROOT / "docs" / f"paper-{kind}.svg").read_text()
     made_with = re.search(r"Matplotlib v([0-9.]+)", committed_svg)
     if committed_mech == outcome.mechanism_text and made_with and made_with.group(1) == matplotlib.__version__:

@@ -31,10 +31,10 @@ def _line(rng, with_point=True):
 
 
 def _choice(rng, role):
-    if role in ("l34", "l23", "l14"):
+    if role == "l14":  # direction only: l14 passes through P (Sec. 5.1)
         return _line(rng, with_point=False)
-    if role in ("l12", "l5"):
-        return _line(rng, with_point=role == "l5")
+    if role in ("l12", "l34", "l23", "l5"):
+        return _line(rng)
     if role == "T14":
         return {"x": float(rng.normal())} if rng.random() < 0.5 else {"y": float(rng.normal())}
     return [float(x) for x in rng.normal(size=2)]  # J5, T12, T34, T23
@@ -77,12 +77,21 @@ def test_random_construction_choices_never_crash(kind):
     assert seen.get("realized", 0) > 0, seen  # the battery reaches realizable choices too
 
 
-def test_every_l14_direction_is_realized_or_refused_with_a_reason():
-    """The filed case: 48 directions of l14 (alone), each exit 3 with the paper's reason or realized."""
+def test_every_l14_direction_is_realized():
+    """The filed case: l14 given by its direction alone (it passes through P, Sec. 5.1).  Its point at
+    infinity used to be scaled as a finite joint (to NaN), so every completion was singular: 48 of
+    48 directions crashed, then were refused; each is realized."""
     for k in range(48):
         a = np.pi * k / 48
         construction = {"l14": {"direction": [float(np.cos(a)), float(np.sin(a))]}}
-        assert _outcome(lambda: synthesize_serial(C_PAPER, construction=construction)) in ("realized", "exit 3")
+        assert _outcome(lambda: synthesize_serial(C_PAPER, construction=construction, seed=k)) == "realized"
+
+
+def test_a_construction_with_only_singular_completions_says_so():
+    """l12 = l34: every completion is singular; exit 3 naming that, never a numpy error."""
+    same = {"point": [0.0, 0.0], "direction": [1.0, 0.0]}
+    with pytest.raises(NoMechanismError, match="8704 singular"):
+        synthesize_serial(C_PAPER, construction={"l12": same, "l34": same})
 
 
 @pytest.mark.parametrize("kind", ["serial", "parallel"])
