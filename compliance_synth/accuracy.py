@@ -57,11 +57,8 @@ def _cholesky_normalized(M, form, n=None):
     return L
 
 
-def gamma(M, form, n=None):
-    """Input conditioning ``γ(M) = ‖ |L⁻¹| |M| |L⁻ᵀ| ‖₂`` (DESIGN.md), shape ``(...)``.
-
-    ``n``: the normalization of ``M`` when already computed.
-    """
+def _conditioning_matrix(M, form, n=None):
+    """``G = |L⁻¹| |M| |L⁻ᵀ|`` (symmetric, non-negative), whose 2-norm is γ."""
     M = np.asarray(M, float)
     if not ordinary(M):
         # γ is unchanged by a diagonal congruence and a scalar factor (L → D L cancels in
@@ -69,14 +66,37 @@ def gamma(M, form, n=None):
         M, n = prescaled(M)[0], None
     with np.errstate(all="ignore"):
         Li = np.abs(lower_inverse3(_cholesky_normalized(M, form, n)))
-        G = congruence(Li, np.abs(M))
-        # G is symmetric and non-negative: its 2-norm is its largest eigenvalue
-        return eigvalsh_extremes3(_sym(G))[1]
+        return _sym(congruence(Li, np.abs(M)))
+
+
+def gamma(M, form, n=None):
+    """Input conditioning ``γ(M) = ‖ |L⁻¹| |M| |L⁻ᵀ| ‖₂`` (DESIGN.md), shape ``(...)``.
+
+    ``n``: the normalization of ``M`` when already computed.  G is symmetric and non-negative:
+    its 2-norm is its largest eigenvalue.
+    """
+    return eigvalsh_extremes3(_conditioning_matrix(M, form, n), sides=(1,))
+
+
+# τ's floor, and the γ below which 100 u γ cannot exceed it
+TAU_FLOOR = 1e-9
+_GAMMA_FLOOR = TAU_FLOOR / (100.0 * U)
 
 
 def tolerance(M, form, n=None):
-    """``τ = max(1e-9, 100 u γ(M))``: the finest realization judgeable for this spec."""
-    return np.maximum(1e-9, 100.0 * U * gamma(M, form, n))
+    """``τ = max(1e-9, 100 u γ(M))``: the finest realization judgeable for this spec.
+
+    Where the largest row sum of G (an upper bound of its 2-norm) keeps ``100 u γ`` below the
+    floor, τ is the floor exactly and the eigenvalue is not computed.
+    """
+    G = _conditioning_matrix(M, form, n)
+    rows = G[..., 0] + G[..., 1] + G[..., 2]
+    bound = np.maximum(np.maximum(rows[..., 0], rows[..., 1]), rows[..., 2])
+    need = ~(bound <= _GAMMA_FLOOR)  # NaN too: computed (and non-finite) like the rest
+    g = np.zeros(bound.shape)
+    if np.any(need):
+        g[need] = eigvalsh_extremes3(G[need], sides=(1,))
+    return np.maximum(TAU_FLOOR, 100.0 * U * g)
 
 
 class ExactMatrix(NamedTuple):

@@ -204,8 +204,11 @@ def spd_inverse3(M):
 
 
 @_quiet
-def eigvalsh_extremes3(S):
+def eigvalsh_extremes3(S, sides=(0, 1)):
     """Smallest and largest eigenvalue of symmetric 3×3 stacks ``(..., 3, 3)``.
+
+    ``sides``: ``(0, 1)`` for both, ``(1,)`` for the largest only (returned alone), ``(0,)`` the
+    smallest only — each side is iterated on its own, so asking for one costs half.
 
     Laguerre's method on the characteristic polynomial ``p(λ) = det(λI − S)``, started outside
     the spectrum at ``m ∓ s√2`` (``m``, ``s`` the mean and standard deviation of the eigenvalues,
@@ -236,8 +239,9 @@ def eigvalsh_extremes3(S):
         m = p1 / 3.0
         frob2 = a * a + b * b + c * c + 2.0 * (d * d + e * e + f * f)
         spread = np.sqrt(np.maximum(frob2 / 3.0 - m * m, 0.0) * 2.0) * (1.0 + 1e-12)
-        lam = np.stack([m - spread, m + spread])  # (2, ...): below and above every eigenvalue
-        inward = np.array([1.0, -1.0]).reshape((2,) + (1,) * np.ndim(m))
+        sign = np.array([-1.0, 1.0])[list(sides)].reshape((len(sides),) + (1,) * np.ndim(m))
+        lam = m + sign * spread  # below (side 0) and above (side 1) every eigenvalue
+        inward = -sign
         active = np.isfinite(lam)
         lam = np.where(active, lam, np.nan)
         # steps below this are rounding noise (an iterate can creep by ulps for many steps)
@@ -253,7 +257,8 @@ def eigvalsh_extremes3(S):
             active = moved & (np.abs(step) > floor)
             if not active.any():
                 break
-    return np.ldexp(lam[0], shift), np.ldexp(lam[1], shift)
+    out = tuple(np.ldexp(lam[k], shift) for k in range(len(sides)))
+    return out if len(out) > 1 else out[0]
 
 
 @_quiet
