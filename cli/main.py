@@ -11,11 +11,49 @@ from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
-from typer.core import TyperGroup
+from typer.core import TyperCommand, TyperGroup
+
+
+def _flag_help_option(command, ctx):
+    """The help option of ``command`` without a value metavar (it takes none)."""
+    option = super(type(command), command).get_help_option(ctx)
+    if option is not None:
+        option.metavar = ""
+    return option
+
+
+def _flag_params(command, ctx):
+    """The parameters of ``command``; flags (which take no value) show no value metavar."""
+    params = super(type(command), command).get_params(ctx)
+    for param in params:
+        if getattr(param, "is_flag", False) and param.metavar is None:
+            param.metavar = ""
+    return params
+
+
+def _usage_pieces(command, ctx):
+    """``[OPTIONS] SPEC`` in the conventions users know (typer writes ``{SPEC}``)."""
+    from typer.core import TyperArgument as Argument
+
+    pieces = [command.options_metavar] if command.options_metavar else []
+    for param in command.get_params(ctx):
+        if isinstance(param, Argument):
+            name = param.metavar or param.name.upper()
+            pieces.append(name if param.required else f"[{name}]")
+    return pieces
+
+
+class _Command(TyperCommand):
+    get_help_option = _flag_help_option
+    get_params = _flag_params
+    collect_usage_pieces = _usage_pieces
 
 
 class _OneLineErrors(TyperGroup):
     """Usage errors (bad options, missing arguments) as one line on stderr, exit 2."""
+
+    get_help_option = _flag_help_option
+    get_params = _flag_params
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         from typer import _click  # the click that typer vendors (there is no other)
@@ -45,20 +83,55 @@ app = typer.Typer(
     help="Synthesize planar compliant mechanisms (5-joint serial, 5-spring parallel) that "
     "realize a given compliance or stiffness (Huang & Schimmels 2019).",
     no_args_is_help=True,
-    add_completion=False,
+    add_completion=True,
     pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
 )
 
-SpecArg = Annotated[Path, typer.Argument(help="Spec file (YAML).", show_default=False, readable=False)]
-OutOpt = Annotated[Optional[Path], typer.Option("-o", "--output", help="Mechanism file to write "
-                                                "[default: <spec stem>.mechanism.yaml]")]
-SvgOpt = Annotated[Optional[Path], typer.Option("--svg", help="Diagram to write [default: <spec stem>.svg]")]
-NoSvgOpt = Annotated[bool, typer.Option("--no-svg", help="Do not draw a diagram.")]
-SeedOpt = Annotated[Optional[int], typer.Option("--seed", min=0, help="Sampler seed (overrides the spec's).")]
-DesignsOpt = Annotated[int, typer.Option("--designs", min=1, max=100, help="Write the N best distinct designs "
-                                         "(design k > 1 as <name>-k.mechanism.yaml / <name>-k.svg).")]
-RoundOpt = Annotated[int, typer.Option("--round-values", min=1, max=17, help="Significant digits for the "
-                                       "quality report's rounding error.")]
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("csynth")
+    except PackageNotFoundError:  # running from a source tree that was never installed
+        return "unknown"
+
+
+def _show_version(value: bool):
+    if value:
+        typer.echo(f"csynth {_version()}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(version: Annotated[bool, typer.Option("--version", "-V", callback=_show_version, is_eager=True,
+                                                metavar="", help="Print the version and exit.")] = False):
+    """Synthesize planar compliant mechanisms (5-joint serial, 5-spring parallel) that realize a
+    given compliance or stiffness (Huang & Schimmels 2019)."""
+
+
+def _command(example: str):
+    """A command with one example in its help epilog."""
+    return app.command(cls=_Command, epilog=f"Example: {example}")
+
+
+SpecArg = Annotated[Path, typer.Argument(help="Spec file (YAML).", show_default=False, readable=False,
+                                         metavar="SPEC")]
+OutOpt = Annotated[Optional[Path], typer.Option("-o", "--output", metavar="MECH", help="Mechanism file to write "
+                                                "(default: <spec stem>.mechanism.yaml in the current folder).")]
+SvgOpt = Annotated[Optional[Path], typer.Option("--svg", metavar="SVG", help="Diagram to write "
+                                                "(default: <spec stem>.svg in the current folder).")]
+NoSvgOpt = Annotated[bool, typer.Option("--no-svg", metavar="", help="Do not draw a diagram.")]
+QuietOpt = Annotated[bool, typer.Option("-q", "--quiet", metavar="", help="Print errors only.")]
+VerboseOpt = Annotated[bool, typer.Option("-v", "--verbose", metavar="",
+                                          help="Also print the sampler's choices and timings (stderr).")]
+SeedOpt = Annotated[Optional[int], typer.Option("--seed", min=0, metavar="N",
+                                                help="Sampler seed (overrides the spec's).")]
+DesignsOpt = Annotated[int, typer.Option("--designs", min=1, max=100, metavar="N", help="Write the N best "
+                                         "distinct designs (design k > 1 as <name>-k.mechanism.yaml / <name>-k.svg).")]
+RoundOpt = Annotated[int, typer.Option("--round-values", min=1, max=17, metavar="DIGITS", help="Significant "
+                                       "digits for the quality report's rounding error.")]
 
 
 def _fail(lines: str, code: int):
@@ -76,9 +149,15 @@ def _numbered(path: Path, k: int) -> Path:
     return path.with_name(f"{name}-{k}")
 
 
-def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, designs=1, round_digits=3):
+def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, designs=1, round_digits=3,
+                        quiet=False, verbose=False):
+    import time
+
     from .pipeline import OutputError, synthesize_spec, write_atomically
 
+    if quiet and verbose:
+        _fail("--quiet and --verbose exclude each other", 2)
+    start = time.perf_counter()
     if svg is not None and no_svg:
         _fail("--svg and --no-svg exclude each other", 2)
     stem = spec.name.rsplit(".", 1)[0] if "." in spec.name else spec.name
@@ -103,6 +182,7 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
                               round_digits=round_digits)
     if outcome.exit_code:
         _fail(outcome.message, outcome.exit_code)
+    synthesized = time.perf_counter()
     texts = [(outcome.mechanism_text, outcome.svg_text), *(outcome.extra_designs or [])]
     files = []
     for (m, v), (text, picture) in zip(paths, texts):
@@ -114,39 +194,49 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
     except OutputError as exc:
         _fail(str(exc), 2)
     names = " and ".join(str(p) for p, _ in files)
-    typer.echo(f"{spec}: realized (ε = {outcome.epsilon:.2e} ≤ τ = {outcome.tolerance:.2e}); wrote {names}")
+    if verbose:
+        typer.echo(f"{spec}: seed {outcome.seed}; {outcome.detail}", err=True)
+        typer.echo(f"{spec}: synthesized, verified and drawn in {synthesized - start:.3f} s, written in "
+                   f"{time.perf_counter() - synthesized:.3f} s", err=True)
+    if not quiet:
+        typer.echo(f"{spec}: realized (ε = {outcome.epsilon:.2e} ≤ τ = {outcome.tolerance:.2e}); wrote {names}")
 
 
-@app.command()
+@_command("csynth serial examples/paper-serial.yaml -o chain.mechanism.yaml")
 def serial(spec: SpecArg, output: OutOpt = None, svg: SvgOpt = None, no_svg: NoSvgOpt = False,
-           seed: SeedOpt = None, designs: DesignsOpt = 1, round_values: RoundOpt = 3):
+           seed: SeedOpt = None, designs: DesignsOpt = 1, round_values: RoundOpt = 3,
+           quiet: QuietOpt = False, verbose: VerboseOpt = False):
     """Synthesize a five-joint serial mechanism realizing the spec's compliance."""
-    _synthesize_command("serial", spec, output, svg, no_svg, seed, designs, round_values)
+    _synthesize_command("serial", spec, output, svg, no_svg, seed, designs, round_values, quiet, verbose)
 
 
-@app.command()
+@_command("csynth parallel examples/paper-parallel.yaml --no-svg")
 def parallel(spec: SpecArg, output: OutOpt = None, svg: SvgOpt = None, no_svg: NoSvgOpt = False,
-             seed: SeedOpt = None, designs: DesignsOpt = 1, round_values: RoundOpt = 3):
+             seed: SeedOpt = None, designs: DesignsOpt = 1, round_values: RoundOpt = 3,
+             quiet: QuietOpt = False, verbose: VerboseOpt = False):
     """Synthesize a five-spring parallel mechanism realizing the spec's stiffness."""
-    _synthesize_command("parallel", spec, output, svg, no_svg, seed, designs, round_values)
+    _synthesize_command("parallel", spec, output, svg, no_svg, seed, designs, round_values, quiet, verbose)
 
 
-@app.command()
-def verify(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", show_default=False, readable=False)],
-           tol: Annotated[Optional[float], typer.Option("--tol", help="Tolerance on ε instead of τ.")] = None,
-           as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON.")] = False,
-           round_values: RoundOpt = 3):
-    """Check a mechanism file against its target; exit 1 when it does not realize it."""
-    from .reports import verify_file
+@_command("csynth verify chain.mechanism.yaml other.mechanism.yaml --json")
+def verify(mechs: Annotated[list[Path], typer.Argument(help="Mechanism files (YAML).", show_default=False,
+                                                      readable=False, metavar="MECH...")],
+           tol: Annotated[Optional[float], typer.Option("--tol", metavar="T", help="Tolerance on ε instead of τ.")] = None,
+           as_json: Annotated[bool, typer.Option("--json", metavar="", help="Print the report as JSON (a list "
+                                                 "for several files).")] = False,
+           round_values: RoundOpt = 3, quiet: QuietOpt = False):
+    """Check mechanism files against their targets; exit 1 when one does not realize its target
+    (2 for an unreadable or invalid file: the highest status of the files)."""
+    from .reports import verify_files
 
-    code = verify_file(mech, tol, as_json, round_values)
-    raise typer.Exit(code)
+    raise typer.Exit(verify_files(mechs, tol, as_json, round_values, quiet))
 
 
-@app.command()
-def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", show_default=False, readable=False)],
-         output: Annotated[Optional[Path], typer.Option("-o", "--output", help="SVG to write "
-                                                        "[default: <mechanism stem>.svg]")] = None):
+@_command("csynth draw chain.mechanism.yaml -o chain.svg")
+def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", show_default=False, readable=False,
+                                              metavar="MECH")],
+         output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="SVG", help="SVG to write "
+                                                        "(default: <mechanism stem>.svg in the current folder).")] = None):
     """Redraw the construction diagram of a mechanism file."""
     from compliance_synth.errors import CsynthError
 
@@ -178,9 +268,10 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
     typer.echo(f"wrote {target}")
 
 
-@app.command()
-def schema(out: Annotated[Optional[Path], typer.Option("--out", help="Folder for spec.schema.json "
-                                                       "and mechanism.schema.json")] = None):
+@_command("csynth schema --out schemas")
+def schema(out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Folder for spec.schema.json "
+                                                       "and mechanism.schema.json (default: print one JSON "
+                                                       "object on stdout).")] = None):
     """Export the JSON Schemas of the spec and mechanism files."""
     import json
 
@@ -206,27 +297,86 @@ def schema(out: Annotated[Optional[Path], typer.Option("--out", help="Folder for
     typer.echo(f"wrote {out / 'spec.schema.json'} and {out / 'mechanism.schema.json'}")
 
 
-@app.command()
+@_command("csynth batch examples --out out --junit out/junit.xml --report out/report.json")
 def batch(inputs: Annotated[list[Path], typer.Argument(help="Spec files or folders (searched recursively "
-                                                       "for *.yaml / *.yml).", show_default=False)],
-          out: Annotated[Path, typer.Option("--out", help="Output folder.")],
-          jobs: Annotated[Optional[int], typer.Option("--jobs", min=1, help="Worker processes "
-                                                      "[default: number of CPUs]")] = None,
+                                                       "for *.yaml / *.yml).", show_default=False,
+                                                       metavar="PATH...")],
+          out: Annotated[Path, typer.Option("--out", metavar="DIR", help="Output folder.")],
+          jobs: Annotated[Optional[int], typer.Option("--jobs", min=1, metavar="N", help="Worker processes "
+                                                      "(default: the CPUs available).")] = None,
           no_svg: NoSvgOpt = False,
-          report: Annotated[Optional[Path], typer.Option("--report", help="JSON report to write.")] = None,
-          junit: Annotated[Optional[Path], typer.Option("--junit", help="JUnit XML to write.")] = None):
+          report: Annotated[Optional[Path], typer.Option("--report", metavar="R.json",
+                                                         help="JSON report to write.")] = None,
+          junit: Annotated[Optional[Path], typer.Option("--junit", metavar="J.xml",
+                                                        help="JUnit XML to write.")] = None):
     """Synthesize every spec (each names its mechanism:) into --out; exit 1 if any failed."""
     from .batch import run_batch
 
     raise typer.Exit(run_batch(inputs, out, jobs, no_svg, report, junit))
 
 
+class _StdoutFailed(Exception):
+    """Writing to stdout failed (raised instead of the OSError, which click would turn into exit 1)."""
+
+    def __init__(self, error: OSError):
+        super().__init__(str(error))
+        self.error = error
+
+
+class _GuardedStdout:
+    """``sys.stdout`` whose write/flush failures reach :func:`main` as :class:`_StdoutFailed`."""
+
+    def __init__(self, stream):
+        self._stream = stream
+
+    def write(self, text):
+        try:
+            return self._stream.write(text)
+        except OSError as exc:
+            raise _StdoutFailed(exc) from None
+
+    def flush(self):
+        try:
+            return self._stream.flush()
+        except OSError as exc:
+            raise _StdoutFailed(exc) from None
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
 def main():  # console script entry point
+    stdout = sys.stdout
+    sys.stdout = _GuardedStdout(stdout)
     try:
-        app()
+        try:
+            app()
+        finally:
+            sys.stdout.flush()  # a closed or full stdout fails here, not in the interpreter's exit
+            sys.stdout = stdout
     except KeyboardInterrupt:
         typer.echo("interrupted", err=True)
         sys.exit(130)
+    except _StdoutFailed as failed:
+        sys.stdout = stdout
+        _silence_stdout()
+        if isinstance(failed.error, BrokenPipeError):  # `| head -0`: the reader left; the shell's status
+            sys.exit(141)
+        typer.echo(f"csynth: cannot write to standard output: {failed.error.strerror or failed.error}",
+                   err=True)  # `> /dev/full`
+        sys.exit(2)
+    except Exception as exc:  # a defect of csynth: still one line, never a traceback
+        typer.echo(f"csynth: internal error: {type(exc).__name__}: {exc}", err=True)
+        sys.exit(2)
+
+
+def _silence_stdout():
+    """Point stdout at /dev/null so the interpreter's own final flush cannot fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
 
 
 if __name__ == "__main__":

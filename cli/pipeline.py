@@ -26,6 +26,8 @@ class Outcome:
     min_value: float | None = None
     exit_code: int = 0
     extra_designs: list = None  # [(mechanism text, svg text)] for designs 2..N
+    seed: int | None = None
+    detail: str = ""  # what `--verbose` shows of the sampler's choices
 
 
 def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool = True,
@@ -73,9 +75,12 @@ def _synthesize(source, kind, seed, svg, designs, round_digits):
         raise NoMechanismError(f"only {found} admissible distinct designs found, {designs} asked")
     made = [_document(source, spec, kind, r, seed, svg, round_digits) for r in singles]
     text, svg_text, report = made[0]
+    roles = (report.get("roles") or {})
+    detail = (f"degeneracy {report['degeneracy']:.3g} (bar 1e-3), smallest value {report['min_value']:.4g}"
+              + (f", paper roles {', '.join(f'{k}={v}' for k, v in roles.items())}" if roles else ""))
     return Outcome(source, kind, "realized", "", text, svg_text, report["epsilon"],
                    report["tolerance"], report["min_value"],
-                   extra_designs=[(t, g) for t, g, _ in made[1:]])
+                   extra_designs=[(t, g) for t, g, _ in made[1:]], seed=seed, detail=detail)
 
 
 def _document(source, spec, kind, result, seed, svg, round_digits):
@@ -105,6 +110,7 @@ def _document(source, spec, kind, result, seed, svg, round_digits):
                                f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
     quality = quality_report(kind, spec.matrix, spec.form, written, mech.values, att, round_digits)
     doc = mechanism_document(result, spec, kind, report, record, seed, attachments, quality)
+    report = {**report, "roles": (record or {}).get("roles")}
     plain = _plain_data(doc)
     text = dump_yaml(plain)
     svg_text = None

@@ -112,20 +112,93 @@ def _form(segment: str) -> str:
     return segment
 
 
+def _models_in(annotation):
+    """The Strict models an annotation can hold (through Optional, unions, lists, dicts, Annotated)."""
+    import typing
+
+    if isinstance(annotation, type) and issubclass(annotation, Strict):
+        return [annotation]
+    out = []
+    for arg in typing.get_args(annotation):
+        out += _models_in(arg)
+    return out
+
+
+def _keys_at(model, path) -> set[str]:
+    """The keys a mapping at ``path`` (an error location without its last segment) may have,
+    following the model's fields; a dict key or a list index passes on to the values' models."""
+    current = [model] if model is not None else []
+    for seg in path:
+        if not isinstance(seg, str) or not any(seg in _fields(m) for m in current):
+            continue  # a dict key (J1, S2) or a list index: the same models hold the values
+        current = [sub for m in current if seg in _fields(m) for sub in _models_in(_fields(m)[seg].annotation)]
+    return {key for m in current for key in _fields(m)}
+
+
+def _fields(model) -> dict:
+    return {f.alias or name: f for name, f in model.model_fields.items()}
+
+
+def _strict_models():
+    seen, todo = {}, [Strict]
+    while todo:
+        for sub in todo.pop().__subclasses__():
+            seen.setdefault(sub.__name__, sub)
+            todo.append(sub)
+    return seen
+
+
+def _suggestion(exc: ValidationError, loc, missing_here) -> str:
+    """`` (did you mean `name`?)`` for a misspelt key, from the keys valid where it stands."""
+    import difflib
+
+    key = loc[-1]
+    if not isinstance(key, str):
+        return ""
+    model = _strict_models().get(exc.title)
+    path = [p for p in _clean(loc[:-1])]
+    valid = _keys_at(model, path) if model is not None else set()
+    candidates = list(missing_here) + sorted(valid - set(missing_here))
+    match = difflib.get_close_matches(key, candidates, n=1, cutoff=0.6)
+    if not match:  # a case or separator slip: `Compliance`, `min-spring-length`
+        folded = {c.lower().replace("-", "_"): c for c in candidates}
+        hit = folded.get(key.lower().replace("-", "_"))
+        match = [hit] if hit else []
+    return f" (did you mean `{match[0]}`?)" if match else ""
+
+
 def format_validation_error(exc: ValidationError) -> list[str]:
     """``field.path: message`` lines, one per problem; the errors of a union (one per branch
-    tried) become one line listing the accepted forms."""
+    tried) become one line listing the accepted forms.  An unknown key names the closest valid
+    key of its mapping ("did you mean"); a required key that such a suggestion names is not
+    reported again as missing."""
+    errors = exc.errors(include_url=False)
+    missing = {}  # parent location -> the keys missing there
+    for err in errors:
+        loc = _clean(list(err["loc"]))
+        if err["type"] == "missing" and loc and isinstance(loc[-1], str):
+            missing.setdefault(tuple(loc[:-1]), []).append(loc[-1])
+    hints, suggested = {}, set()
+    for k, err in enumerate(errors):
+        if err["type"] == "extra_forbidden":
+            parent = tuple(_clean(list(err["loc"])[:-1]))
+            hints[k] = _suggestion(exc, list(err["loc"]), missing.get(parent, []))
+            if hints[k]:
+                suggested.add((parent, hints[k].split("`")[1]))
     lines, unions = [], {}
-    for err in exc.errors(include_url=False):
+    for k, err in enumerate(errors):
         loc = list(err["loc"])
-        branch = next((i for i, p in enumerate(loc) if isinstance(p, str) and _BRANCH.fullmatch(p)
+        if err["type"] == "missing" and (tuple(_clean(loc[:-1])), loc[-1]) in suggested:
+            continue
+        scan = loc[:-1] if err["type"] == "extra_forbidden" else loc  # a key `Compliance` is no branch
+        branch = next((i for i, p in enumerate(scan) if isinstance(p, str) and _BRANCH.fullmatch(p)
                        and not p.startswith(("function-before[_number", "list[float]", "list[list[float]]",
                                              "function-before[_matrix", "function-before[_row"))), None)
         msg = err["msg"]
         if msg.startswith("Value error, "):
             msg = msg[len("Value error, "):]
         if err["type"] == "extra_forbidden":
-            msg = "unknown key"
+            msg = "unknown key" + hints[k]
         elif err["type"] == "missing":
             msg = "required key missing"
         elif err["type"] in ("model_type", "model_attributes_type", "dict_type"):
@@ -156,6 +229,7 @@ def one_line(lines: list[str]) -> str:
     """Several problems as one line: the first, then how many more and where."""
     if len(lines) <= 1:
         return lines[0] if lines else "invalid"
-    more = [ln.split(": ", 1)[0] for ln in lines[1:]]
+    more = [ln.split(": ", 1)[0] + (" " + ln[ln.index("(did you mean"):] if "(did you mean" in ln else "")
+            for ln in lines[1:]]
     shown = ", ".join(more[:3]) + (", ..." if len(more) > 3 else "")
     return f"{lines[0]} (and {len(more)} more problem{'s' if len(more) > 1 else ''}: {shown})"

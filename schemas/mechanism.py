@@ -181,6 +181,13 @@ def load_mechanism(path) -> MechanismFile:
         data = load_yaml_file(path)
     except YamlLoadError as exc:
         raise SchemaError(f"{source}: {exc}") from None
+    if isinstance(data, dict) and "target" not in data:
+        found = next((k for k in ("compliance", "stiffness") if k in data), None)
+        if found:
+            kind = data.get("mechanism") if data.get("mechanism") in ("serial", "parallel") else None
+            how = f"`csynth {kind}`" if kind else "`csynth serial` or `csynth parallel`"
+            raise SchemaError(f"{source}: this is a spec (it has `{found}:` and no `target:`), not a "
+                              f"mechanism file: {how} synthesizes a mechanism from it")
     return validate_mechanism(data, source)
 
 

@@ -240,6 +240,11 @@ def load_spec(path, kind: str | None):
         data = load_yaml_file(path)
     except YamlLoadError as exc:
         raise SchemaError(f"{source}: {exc}") from None
+    if isinstance(data, dict) and "compliance" not in data and "stiffness" not in data:
+        found = next((k for k in ("joints", "springs", "target", "achieved") if k in data), None)
+        if found:
+            raise SchemaError(f"{source}: this is a mechanism file (it has `{found}:`), not a spec: "
+                              "`csynth verify` checks it and `csynth draw` draws it")
     return validate_spec(data, kind, source)
 
 

@@ -1,0 +1,174 @@
+"""Issue 17: a command line that fits users' habits — help, version, completion, quiet/verbose,
+several files for verify, a closed or full stdout, misspelt keys and the wrong kind of file."""
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from compliance_synth.cli.main import app
+
+ROOT = Path(__file__).resolve().parent.parent
+COMMANDS = ["serial", "parallel", "verify", "draw", "schema", "batch"]
+USAGE = {"serial": "[OPTIONS] SPEC", "parallel": "[OPTIONS] SPEC", "verify": "[OPTIONS] MECH...",
+         "draw": "[OPTIONS] MECH", "schema": "[OPTIONS]", "batch": "[OPTIONS] PATH..."}
+FLAGS = ["--no-svg", "--quiet", "--verbose", "--help", "--json", "--version", "--install-completion",
+         "--show-completion"]
+C_GOOD = "compliance: [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]\n"
+
+
+def _help(*args):
+    res = CliRunner().invoke(app, list(args), env={"COLUMNS": "120", "TERM": "dumb"})
+    assert res.exit_code == 0, res.output
+    return res.output
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+@pytest.mark.parametrize("flag", ["--help", "-h"])
+def test_every_help_has_a_conventional_usage_line_and_no_flag_metavar(command, flag):
+    text = _help(command, flag)
+    assert f"Usage: csynth {command} {USAGE[command]}" in text, text
+    assert "{" not in text.split("Usage:")[1].splitlines()[0]
+    for line in text.splitlines():
+        for name in FLAGS:
+            if re.search(rf"(^|[│\s]){re.escape(name)}\s", line):
+                assert not re.search(r"<\w[\w ]*>", line), line  # e.g. <bool>, <path>
+    assert "Example: csynth" in text
+
+
+def test_the_root_help_and_version():
+    text = _help("-h")
+    assert "Usage: csynth [OPTIONS] COMMAND [ARGS]..." in text
+    version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    for flag in ("--version", "-V"):
+        res = CliRunner().invoke(app, [flag])
+        assert res.exit_code == 0 and res.output.strip() == f"csynth {version}"
+
+
+@pytest.mark.skipif(shutil.which("bash") is None, reason="needs bash")
+def test_bash_completion_completes_a_command():
+    csynth = Path(sys.executable).parent / "csynth"
+    if not csynth.exists():
+        pytest.skip("the console script is not installed beside this Python")
+    script = (f'source <("{csynth}" --show-completion bash); COMP_WORDS=(csynth ser); COMP_CWORD=1; '
+              f'_csynth_completion csynth; printf "%s\\n" "${{COMPREPLY[@]}}"')
+    env = {**os.environ, "PATH": f"{csynth.parent}{os.pathsep}{os.environ.get('PATH', '')}"}
+    proc = subprocess.run(["bash", "-c", script], capture_output=True, text=True, env=env, timeout=60)
+    assert proc.stdout.split() == ["serial"], proc.stdout + proc.stderr
+
+
+@pytest.fixture()
+def two_mechanisms(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a.yaml").write_text(C_GOOD)
+    assert CliRunner().invoke(app, ["serial", "a.yaml", "--no-svg", "-q"]).exit_code == 0
+    good = tmp_path / "a.mechanism.yaml"
+    bad = tmp_path / "bad.mechanism.yaml"
+    bad.write_text(good.read_text().replace("compliance: 0.", "compliance: 1.", 1))
+    return good, bad
+
+
+def test_quiet_prints_nothing_and_verbose_prints_choices(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a.yaml").write_text(C_GOOD)
+    res = CliRunner().invoke(app, ["serial", "a.yaml", "--no-svg", "-q"])
+    assert res.exit_code == 0 and res.stdout == "" and res.stderr == ""
+    res = CliRunner().invoke(app, ["serial", "a.yaml", "--no-svg", "-v"])
+    assert res.exit_code == 0 and "realized" in res.stdout
+    assert "seed 0" in res.stderr and "degeneracy" in res.stderr and " s" in res.stderr
+    res = CliRunner().invoke(app, ["serial", "a.yaml", "-q", "-v"])
+    assert res.exit_code == 2
+
+
+def test_verify_takes_several_files(two_mechanisms, tmp_path):
+    good, bad = two_mechanisms
+    res = CliRunner().invoke(app, ["verify", str(good), str(bad)])
+    assert res.exit_code == 1, res.output
+    assert res.stdout.count("NOT REALIZED") == 1 and res.stdout.count("REALIZED") == 2
+    res = CliRunner().invoke(app, ["verify", str(good), str(bad), "--json"])
+    reports = json.loads(res.stdout)
+    assert isinstance(reports, list) and [r["realized"] for r in reports] == [True, False]
+    one = json.loads(CliRunner().invoke(app, ["verify", str(good), "--json"]).stdout)
+    assert isinstance(one, dict) and one["realized"]
+    res = CliRunner().invoke(app, ["verify", str(good), str(tmp_path / "missing.yaml"), str(bad)])
+    assert res.exit_code == 2 and len(res.stderr.splitlines()) == 1  # the highest status: 2 over 1 over 0
+
+
+def test_a_closed_or_full_stdout_is_one_line_at_most(two_mechanisms):
+    good, _ = two_mechanisms
+    cmd = [sys.executable, "-c", "from compliance_synth.cli.main import main; main()", "verify", str(good), "--json"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()  # the reader has gone (`| head -0`)
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) in (141, 2) and len(err.splitlines()) <= 1 and "Traceback" not in err, err
+    if os.path.exists("/dev/full"):
+        with open("/dev/full", "w") as full:
+            proc = subprocess.run(cmd, stdout=full, stderr=subprocess.PIPE, text=True, timeout=120)
+        assert proc.returncode == 2 and len(proc.stderr.splitlines()) == 1, proc.stderr
+        assert "cannot write to standard output" in proc.stderr
+
+
+MISSPELT = [  # (spec text, field reported, suggestion)
+    ("complience: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n", "complience", "compliance"),
+    ("stifness: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n", "stifness", "stiffness"),
+    ("Compliance: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n", "Compliance", "compliance"),
+    (C_GOOD + "sed: 3\n", "sed", "seed"),
+    (C_GOOD + "seeds: 3\n", "seeds", "seed"),
+    (C_GOOD + "fixd: {J1: [0, 0]}\n", "fixd", "fixed"),
+    (C_GOOD + "fixes: {J1: [0, 0]}\n", "fixes", "fixed"),
+    (C_GOOD + "unit: {length: m, force: N}\n", "unit", "units"),
+    (C_GOOD + "units: {lenght: m, force: N}\n", "units.lenght", "length"),
+    (C_GOOD + "units: {length: m, froce: N}\n", "units.froce", "force"),
+    (C_GOOD + "units: {length: m, forces: N}\n", "units.forces", "force"),
+    (C_GOOD + "objectve: compact\n", "objectve", "objective"),
+    (C_GOOD + "objectives: compact\n", "objectives", "objective"),
+    (C_GOOD + "sample: 100\n", "sample", "samples"),
+    (C_GOOD + "samles: 100\n", "samles", "samples"),
+    (C_GOOD + "workspce: {disk: {centre: [0, 0], radius: 3}}\n", "workspce", "workspace"),
+    (C_GOOD + "workspace: {disc: {centre: [0, 0], radius: 3}}\n", "workspace.disc", "disk"),
+    (C_GOOD + "workspace: {disk: {center: [0, 0], radius: 3}}\n", "workspace.disk.center", "centre"),
+    (C_GOOD + "workspace: {disk: {centre: [0, 0], radus: 3}}\n", "workspace.disk.radus", "radius"),
+    (C_GOOD + "workspace: {polygn: [[0, 0], [1, 0], [0, 1]]}\n", "workspace.polygn", "polygon"),
+    (C_GOOD + "constrution: {J5: [0, 0]}\n", "constrution", "construction"),
+    (C_GOOD + "construction: {l12: {piont: [0, 0], direction: [1, 0]}}\n", "construction.l12.piont", "point"),
+    (C_GOOD + "construction: {l12: {point: [0, 0], directon: [1, 0]}}\n", "construction.l12.directon", "direction"),
+    (C_GOOD + "construction: {l14: {dirction: [1, 0]}}\n", "construction.l14.dirction", "direction"),
+    (C_GOOD + "mechansim: serial\n", "mechansim", "mechanism"),
+    (C_GOOD + "mechanisms: serial\n", "mechanisms", "mechanism"),
+    ("mechanism: parallel\nstiffness: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\nmin_spring_lenght: 2\n",
+     "min_spring_lenght", "min_spring_length"),
+    ("mechanism: parallel\nstiffness: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\nmin-spring-length: 2\n",
+     "min-spring-length", "min_spring_length"),
+    ("mechanism: parallel\nstiffness: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\nfixed: {S1: {pont: [0, 0], direction: [1, 0]}}\n",
+     "fixed.S1.pont", "point"),
+    ("mechanism: parallel\nstiffness: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\nfixed: {S1: {point: [0, 0], direktion: [1, 0]}}\n",
+     "fixed.S1.direktion", "direction"),
+]
+
+
+@pytest.mark.parametrize("text, field, suggestion", MISSPELT)
+def test_a_misspelt_key_gets_the_closest_valid_key(tmp_path, monkeypatch, text, field, suggestion):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.yaml").write_text(text)
+    kind = "parallel" if "stiffness" in text or "stifness" in text else "serial"
+    res = CliRunner().invoke(app, [kind, "s.yaml", "--no-svg"])
+    assert res.exit_code == 2
+    assert f"{field}: unknown key (did you mean `{suggestion}`?)" in res.stderr, res.stderr
+
+
+def test_the_wrong_kind_of_file_names_the_command(two_mechanisms, tmp_path):
+    good, _ = two_mechanisms
+    res = CliRunner().invoke(app, ["serial", str(good), "--no-svg"])
+    assert res.exit_code == 2 and "this is a mechanism file" in res.stderr and "csynth verify" in res.stderr
+    res = CliRunner().invoke(app, ["verify", str(tmp_path / "a.yaml")])
+    assert res.exit_code == 2 and "this is a spec" in res.stderr and "csynth serial" in res.stderr
+    res = CliRunner().invoke(app, ["draw", str(tmp_path / "a.yaml")])
+    assert res.exit_code == 2 and "this is a spec" in res.stderr
