@@ -1,6 +1,6 @@
 """One judgement for csynth and for the peer (DESIGN.md definitions).
 
-A mechanism succeeds when ``compliance_synth.verify.verify`` says it is realized (exact ε ≤ τ,
+A mechanism succeeds when ``compliance_synth.verification.verify`` says it is realized (exact ε ≤ τ,
 no negative value), every value is > 0, and every fixed component is honoured: a fixed joint
 is written within the incidence tolerance (1e-9 ℓ in the whitened frame) of the given
 position; a fixed spring's axis is the given line to the same tolerance (whitened unit
@@ -12,7 +12,7 @@ import numpy as np
 
 from compliance_synth.frames import normalization
 from compliance_synth.screws import twist_from_point, wrench_from_line
-from compliance_synth.verify import verify
+from compliance_synth.verification import verify
 
 __all__ = ["judge", "INCIDENCE_TOL"]
 

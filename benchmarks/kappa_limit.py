@@ -7,7 +7,7 @@ specs as a stiffness; random rotation, lengths scaled 10^U(-3,3), values 10^U(-3
 components), runs each through the same pipeline as ``csynth serial|parallel``
 (``cli.pipeline.synthesize_spec``) with ``compliance_synth.frames.KAPPA_LIMIT`` raised for the
 run, and re-verifies every written mechanism independently from its text
-(``compliance_synth.verify.verify``: ε ≤ τ and every value > 0).
+(``compliance_synth.verification.verify``: ε ≤ τ and every value > 0).
 
 Columns:
   realized   written and independently verified
@@ -42,7 +42,7 @@ if str(ROOT) not in sys.path:
 import compliance_synth.frames as frames  # noqa: E402
 from compliance_synth.cli.pipeline import synthesize_spec  # noqa: E402
 from compliance_synth.frames import normalization  # noqa: E402
-from compliance_synth.verify import verify  # noqa: E402
+from compliance_synth.verification import verify  # noqa: E402
 from compliance_synth.schemas.mechanism import validate_mechanism, written_geometry  # noqa: E402
 from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes  # noqa: E402
 

@@ -482,7 +482,7 @@ def render(info, rows, failures, cli, batch, cand, stack, floor, per_class, tota
              "Σ v e eᵀ − M in the centre frame with lengths in ℓ, from one start around the centre "
              "at scale ℓ with equal values, no restarts; fixed components stay fixed.")
     L.append("")
-    L.append("Both are judged the same way (`benchmarks/judge.py`): `compliance_synth.verify.verify` "
+    L.append("Both are judged the same way (`benchmarks/judge.py`): `compliance_synth.verification.verify` "
              "says realized (exact ε ≤ τ), all values > 0, fixed components honoured (1e-9 ℓ, "
              "whitened). Time is per spec (`perf_counter` around the call; judging not included; "
              f"each solver runs over a whole class before the other; csynth's time is the best of "

@@ -59,33 +59,11 @@ def _verify_one(path, tol, round_digits):
 
 def _verify_report(path, tol, round_digits):
     """The loaded mechanism and the engine's report with its quality block."""
-    import numpy as np
-
-    from compliance_synth.errors import CsynthError
-    from compliance_synth.verify import verify
-    from compliance_synth.schemas.mechanism import load_mechanism, written_geometry
+    from compliance_synth.schemas.files import verify_mechanism
+    from compliance_synth.schemas.mechanism import load_mechanism
 
     mech = load_mechanism(path)
-    if tol is not None and not (tol >= 0):
-        raise CsynthError("--tol must be a non-negative number")
-    attachments = ([s.attachments for s in mech.springs] if mech.mechanism == "parallel" else None)
-    report = verify(mech.mechanism, mech.target.matrix, mech.target.form,
-                    written_geometry(mech), mech.values, tol=tol, attachments=attachments)
-    values = np.array([c["value"] for c in report["components"]])
-    report["quality"] = None
-    if np.all(np.isfinite(values)):
-        # defined for any finite values; value_ratio (largest over smallest) only when all are > 0,
-        # quality_report sets it to null otherwise
-        from compliance_synth.quality import quality_report
-
-        att = ([s.attachments for s in mech.springs] if mech.mechanism == "parallel"
-               and all(s.attachments for s in mech.springs) else None)
-        try:
-            report["quality"] = quality_report(mech.mechanism, mech.target.matrix, mech.target.form,
-                                               written_geometry(mech), values, att, round_digits)
-        except (ArithmeticError, ValueError):  # e.g. a component 1e300 away: the sums overflow
-            report["quality"] = None
-    return mech, report
+    return mech, verify_mechanism(mech, tol=tol, round_digits=round_digits)
 
 
 def _json_safe(x):

@@ -1,7 +1,9 @@
 """csynth engine: geometry-based synthesis of planar compliances (Huang & Schimmels 2019).
 
 Numpy only at import time; matplotlib is imported by :mod:`compliance_synth.diagram` when a
-diagram is drawn.
+diagram is drawn.  The file functions ``load_mechanism``, ``verify``, ``write_mechanism`` and
+``draw`` (from :mod:`compliance_synth.schemas`) and ``__version__`` are loaded on first use, so
+``import compliance_synth`` loads neither YAML, pydantic nor matplotlib.
 """
 from .errors import CsynthError, InternalError, NoMechanismError, NumericallySingularError, SpecError
 from .frames import compliance_from_stiffness, stiffness_from_compliance
@@ -18,4 +20,36 @@ __all__ = [
     "synthesize_parallel",
     "compliance_from_stiffness",
     "stiffness_from_compliance",
+    "load_mechanism",
+    "verify",
+    "write_mechanism",
+    "draw",
+    "__version__",
 ]
+
+_LAZY = {
+    "load_mechanism": ("compliance_synth.schemas.mechanism", "load_mechanism"),
+    "verify": ("compliance_synth.schemas.files", "verify_mechanism"),
+    "write_mechanism": ("compliance_synth.schemas.files", "write_mechanism"),
+    "draw": ("compliance_synth.schemas.files", "draw"),
+}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        module, attr = _LAZY[name]
+        value = getattr(importlib.import_module(module), attr)
+        globals()[name] = value
+        return value
+    if name == "__version__":
+        from importlib.metadata import PackageNotFoundError, version
+
+        try:
+            value = version("csynth")
+        except PackageNotFoundError:  # a source tree that was never installed
+            value = "unknown"
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'compliance_synth' has no attribute {name!r}")

@@ -11,7 +11,7 @@ import numpy as np
 from .duality import PARALLEL
 from .errors import SpecError, guarded
 from .screws import line_from_wrench, wrench_from_line
-from .synthesis import Synthesis, synthesize
+from .synthesis import Synthesis, plain_workspace, synthesize
 
 __all__ = ["ParallelResult", "synthesize_parallel", "fixed_springs"]
 
@@ -62,12 +62,18 @@ class ParallelResult(Synthesis):
 def fixed_springs(fixed):
     """``{name: {point, direction}}`` -> (``{name: unit wrench}``, ``{name: point}``)."""
     wrenches, points = {}, {}
+    if fixed is not None and not isinstance(fixed, dict):
+        raise SpecError(f"expected a mapping {{S1: {{point: [x, y], direction: [dx, dy]}}, ...}}, got "
+                        f"{type(fixed).__name__}", "fixed")
     for name, axis in (fixed or {}).items():
         field = f"fixed.{name}"
         if not isinstance(axis, dict) or set(axis) != {"point", "direction"}:
             raise SpecError("expected {point: [x, y], direction: [dx, dy]}", field)
-        p = np.asarray(axis["point"], dtype=float)
-        d = np.asarray(axis["direction"], dtype=float)
+        try:
+            p = np.asarray(axis["point"], dtype=float)
+            d = np.asarray(axis["direction"], dtype=float)
+        except (TypeError, ValueError):
+            raise SpecError("expected {point: [x, y], direction: [dx, dy]} of numbers", field) from None
         if p.shape != (2,) or not np.all(np.isfinite(p)):
             raise SpecError("expected a finite point [x, y]", field + ".point")
         if d.shape != (2,) or not np.all(np.isfinite(d)):
@@ -101,6 +107,7 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options) -> 
     >>> r.directions.shape, bool((r.stiffnesses > 0).all())
     ((5, 2), True)
     """
+    options = plain_workspace(options)
     wrenches, points = fixed_springs(fixed)
     result = synthesize(PARALLEL, K, wrenches, construction, seed, **options)
     result.__class__ = ParallelResult

@@ -114,9 +114,9 @@ def round_significant(values, digits: int):
 def quality_report(kind, target, target_form, written, values, attachments=None, digits=3):
     """The ``quality`` block of a mechanism file and of ``verify`` (plain data).
 
-    Parameters: ``written`` as for :func:`verify.verify`; ``attachments`` (5, 2, 2) for springs.
+    Parameters: ``written`` as for :func:`verification.verify`; ``attachments`` (5, 2, 2) for springs.
     A component numerically at infinity makes some entries non-finite (reported as such), so
-    floating-point exceptions are not warned of, as in :func:`verify.verify`.
+    floating-point exceptions are not warned of, as in :func:`verification.verify`.
     """
     with np.errstate(all="ignore"):
         return _quality_report(kind, target, target_form, written, values, attachments, digits)
@@ -127,7 +127,7 @@ def _quality_report(kind, target, target_form, written, values, attachments, dig
     from .duality import KINDS
     from .frames import compliance_from_stiffness, normalization, stiffness_from_compliance
     from .realization import leverages
-    from .verify import achieved_exact_matrix, written_elements
+    from .verification import achieved_exact_matrix, written_elements
 
     kind_ = KINDS[kind]
     W = np.asarray(written, float)

@@ -82,7 +82,7 @@ def _construction_record(result, index):
     M_w = M_w[index] / np.trace(M_w[index])
     E_w = E_w[index]
     names = kind.names
-    given = result.construction[index] if result.construction else None
+    given = result.element_constructions[index] if result.element_constructions else None
     if given is not None:
         perm = np.arange(5)
         items = dict(given)

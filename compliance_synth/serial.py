@@ -11,7 +11,7 @@ import numpy as np
 from .duality import SERIAL
 from .errors import SpecError, guarded
 from .screws import point_from_twist, twist_from_point
-from .synthesis import Synthesis, synthesize
+from .synthesis import Synthesis, plain_workspace, synthesize
 
 __all__ = ["SerialResult", "synthesize_serial", "fixed_joints"]
 
@@ -31,8 +31,13 @@ class SerialResult(Synthesis):
 def fixed_joints(fixed):
     """``{name: (x, y)}`` -> ``{name: unit twist}``, validating each position."""
     out = {}
+    if fixed is not None and not isinstance(fixed, dict):
+        raise SpecError(f"expected a mapping {{J1: [x, y], ...}}, got {type(fixed).__name__}", "fixed")
     for name, pos in (fixed or {}).items():
-        p = np.asarray(pos, dtype=float)
+        try:
+            p = np.asarray(pos, dtype=float)
+        except (TypeError, ValueError):
+            raise SpecError("expected a finite position [x, y]", f"fixed.{name}") from None
         if p.shape != (2,) or not np.all(np.isfinite(p)):
             raise SpecError("expected a finite position [x, y]", f"fixed.{name}")
         out[name] = twist_from_point(p)
@@ -60,6 +65,7 @@ def synthesize_serial(C, fixed=None, seed=0, construction=None, **options) -> Se
     >>> r.positions.shape, bool((r.compliances > 0).all())
     ((5, 2), True)
     """
+    options = plain_workspace(options)
     result = synthesize(SERIAL, C, fixed_joints(fixed), construction, seed, **options)
     result.__class__ = SerialResult
     return result

@@ -52,8 +52,13 @@ class Synthesis:
     ok : (...) bool;  messages : (...) object array, None where ok
     degeneracy : (...) smallest whitened triple determinant
     residual : (...) double-precision bound of ε (whitened Frobenius norm; the exact ε is ``accuracy.exact_error``)
-    warnings : list (one list of strings per element, flattened C order)
-    construction : list (one dict per element or None): the construction's items, whitened
+    warnings : the warnings (strings) of a single call; a stack's: one list per element (C order)
+    construction : a single call's construction items (whitened; None without ``construction=``);
+        a stack's: one per element
+
+    A single call (a ``(3, 3)`` target) carries plain Python scalars — ``ok`` a ``bool``,
+    ``messages`` ``None`` or a ``str``, ``degeneracy`` / ``residual`` ``float``, ``seeds`` ``int`` —
+    and ``(5, 3)`` / ``(5,)`` arrays; a stack keeps its leading shape everywhere.
     """
 
     kind: ElementKind
@@ -66,9 +71,20 @@ class Synthesis:
     degeneracy: np.ndarray
     residual: np.ndarray
     seeds: np.ndarray
-    warnings: list = field(default_factory=list)
-    construction: list = field(default_factory=list)
+    element_warnings: list = field(default_factory=list)  # one list per element (C order)
+    element_constructions: list = field(default_factory=list)  # one dict or None per element
     errors: list = field(default_factory=list)
+    single: bool = False
+
+    @property
+    def warnings(self):
+        return self.element_warnings[0] if self.single else self.element_warnings
+
+    @property
+    def construction(self):
+        if self.single:
+            return self.element_constructions[0] if self.element_constructions else None
+        return self.element_constructions
 
     def take(self, i: int):
         """Element ``i`` of a one-dimensional stack, as a single result of the same class."""
@@ -77,12 +93,23 @@ class Synthesis:
         one = copy.copy(self)
         for name in ("target", "elements", "values", "ok", "messages", "degeneracy", "residual", "seeds"):
             setattr(one, name, getattr(self, name)[i])
-        one.warnings = [self.warnings[i]]
-        one.construction = [self.construction[i]] if self.construction else []
+        one.element_warnings = [self.element_warnings[i]]
+        one.element_constructions = [self.element_constructions[i]] if self.element_constructions else []
         one.errors = [self.errors[i]]
         one._normalization = _subset(self._normalization, [i])
         one._whitened = tuple(a[[i]] for a in self._whitened)
+        one._as_single()
         return one
+
+    def _as_single(self):
+        """Plain Python scalars for a single call's per-element fields."""
+        self.single = True
+        self.ok = bool(self.ok)
+        message = np.asarray(self.messages, dtype=object).reshape(-1)[0]
+        self.messages = None if message is None else str(message)
+        self.degeneracy = float(self.degeneracy)
+        self.residual = float(self.residual)
+        self.seeds = int(np.asarray(self.seeds, dtype=object)[()])
 
 
 def _seeds(seed, lead):
@@ -353,13 +380,23 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
         degeneracy=np.where(ok, deg, np.nan).reshape(lead),
         residual=np.where(ok, residual, np.nan).reshape(lead),
         seeds=seeds.reshape(lead),
-        warnings=warnings,
-        construction=items,
+        element_warnings=warnings,
+        element_constructions=items,
         errors=errors,
     )
     result._normalization = n  # for construction records
     result._whitened = (M_w, Ew_final)
+    if single:
+        result._as_single()
     return result
+
+
+def plain_workspace(options: dict) -> dict:
+    """``options`` with a spec-form ``workspace`` (plain data, as in a spec file) made a
+    :class:`~compliance_synth.workspace.Workspace` (:meth:`Workspace.from_spec`)."""
+    if isinstance(options.get("workspace"), dict):
+        return {**options, "workspace": Workspace.from_spec(options["workspace"])}
+    return options
 
 
 def _is_int(x):
@@ -383,8 +420,12 @@ def _check_options(objective, samples, designs, min_spring_length, workspace, co
             raise SpecError(f"must be a positive finite length, got {min_spring_length!r}",
                             "min_spring_length")
     if workspace is not None and not isinstance(workspace, Workspace):
-        raise SpecError("expected a compliance_synth.workspace.Workspace (box, disk or polygon), got "
+        raise SpecError("expected a compliance_synth.workspace.Workspace (box, disk or polygon) or a spec's "
+                        f"workspace data ({{box: ...}}, {{disk: ...}} or {{polygon: ...}}), got "
                         f"{type(workspace).__name__}", "workspace")
+    if construction is not None and not isinstance(construction, dict):
+        raise SpecError(f"expected a mapping of role names to choices, got {type(construction).__name__}",
+                        "construction")
     if construction is not None and (workspace is not None or objective not in (None, "spread")
                                      or samples is not None):
         raise SpecError("explicit construction choices cannot be combined with a workspace, objective "

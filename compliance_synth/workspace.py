@@ -20,12 +20,49 @@ BOUNDARY_TOL = 1e-12
 
 @dataclass(frozen=True)
 class Workspace:
-    """A closed region: a polygon (vertices ``(n, 2)``, either orientation) or a disk."""
+    """A closed region where components may be placed: a polygon (vertices ``(n, 2)``, either
+    orientation) or a disk.
+
+    Make one with :func:`box`, :func:`disk` or :func:`polygon`, or from a spec's plain data with
+    :meth:`from_spec`; pass it as ``workspace=`` to ``synthesize_serial`` / ``synthesize_parallel``
+    (which also take the plain data directly).
+
+    >>> box((-3, -3), (3, 3)).contains([[0, 0], [4, 0]]).tolist()
+    [True, False]
+    >>> Workspace.from_spec({"disk": {"centre": [0, 0], "radius": 2}}).radius
+    2.0
+    """
 
     kind: str
     vertices: np.ndarray | None = None
     centre: np.ndarray | None = None
     radius: float | None = None
+
+    @classmethod
+    def from_spec(cls, data) -> "Workspace":
+        """The workspace of a spec's ``workspace:`` block, as plain data (``{"box": {"min": [x, y],
+        "max": [x, y]}}``, ``{"disk": {"centre": [x, y], "radius": r}}`` or ``{"polygon": [[x, y],
+        ...]}``), validated by the spec file's own model with its messages.
+
+        Raises
+        ------
+        SpecError
+            The data is not a valid workspace (the message names the field, ``workspace.…``).
+        """
+        from pydantic import ValidationError
+
+        from .errors import SpecError
+        from .schemas.common import format_validation_error, one_line
+        from .schemas.spec import Workspace as WorkspaceModel
+
+        try:
+            model = WorkspaceModel.model_validate(data)
+        except ValidationError as exc:
+            lines = [f"workspace.{ln}" if ln[:1].isalpha() else f"workspace{ln}"
+                     for ln in format_validation_error(exc)]
+            field, _, message = one_line(lines).partition(": ")
+            raise SpecError(message, field) from None
+        return model.region()
 
     @property
     def scale(self):
@@ -119,13 +156,16 @@ def _convex_hull(V):
 
 
 def box(lo, hi):
+    """The axis-aligned rectangle with corners ``lo = (xmin, ymin)`` and ``hi = (xmax, ymax)``."""
     (x0, y0), (x1, y1) = lo, hi
     return Workspace("polygon", vertices=np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float))
 
 
 def disk(centre, radius):
+    """The closed disk of ``radius`` about ``centre = (x, y)``."""
     return Workspace("disk", centre=np.asarray(centre, float), radius=float(radius))
 
 
 def polygon(vertices):
+    """The polygon with ``vertices`` ``(n, 2)`` in order (either orientation; simple, n ≥ 3)."""
     return Workspace("polygon", vertices=np.asarray(vertices, float))

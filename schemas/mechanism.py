@@ -197,7 +197,7 @@ def mechanism_document(result, spec, kind: str, verification: dict, record: dict
                        seed: int, attachments=None, quality: dict | None = None) -> dict:
     """The mechanism file as plain data, in the order of DESIGN.md.
 
-    ``verification`` is :func:`compliance_synth.verify.verify` run on the numbers written
+    ``verification`` is :func:`compliance_synth.verification.verify` run on the numbers written
     here, so ``achieved`` is recomputed from the file's own content.
     """
     doc = {"mechanism": kind}
@@ -217,7 +217,7 @@ def mechanism_document(result, spec, kind: str, verification: dict, record: dict
                            "stiffness": float(values[i]), "fixed": bool(result.fixed[i]),
                            "attachments": [[float(c) for c in a] for a in attachments[i]]}
                           for i, nm in enumerate(result.kind.names)]
-    doc["achieved"] = verification_summary(verification, result.warnings[0])
+    doc["achieved"] = verification_summary(verification, result.element_warnings[0])
     if quality is not None:
         doc["quality"] = quality
     if record is not None:

@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 
 from compliance_synth.cli.batch import run_in_processes
 from compliance_synth.cli.main import app
-from compliance_synth.verify import verify
+from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import load_mechanism, written_geometry
 from compliance_synth.schemas.yaml_loader import load_yaml_file
 

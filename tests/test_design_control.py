@@ -12,7 +12,7 @@ from compliance_synth.duality import SERIAL
 from compliance_synth.frames import normalization, stiffness_from_compliance
 from compliance_synth.quality import enclosing_radius, quality_report, round_significant, value_ratio
 from compliance_synth.realization import leverages
-from compliance_synth.verify import achieved_exact, verify
+from compliance_synth.verification import achieved_exact, verify
 from compliance_synth.workspace import box, disk, polygon
 
 from population import compliance_with
@@ -247,7 +247,8 @@ def test_cli_designs_and_round_values(tmp_path, monkeypatch):
     (dict(min_spring_length=0), "min_spring_length"),
     (dict(min_spring_length=float("inf")), "min_spring_length"),
     (dict(min_spring_length="1"), "min_spring_length"),
-    (dict(workspace={"disk": {"centre": (0, 0), "radius": 3}}), "workspace"),
+    (dict(workspace=[(0, 0), 3]), "workspace"),  # a spec-form dict is accepted (tests/test_api.py)
+    (dict(workspace={"disk": {"centre": (0, 0)}}), "workspace.disk.radius"),
     (dict(construction={"T12": (1, 1)}, objective="compact"), "construction"),
     (dict(construction={"T12": (1, 1)}, samples=100), "construction"),
 ])

@@ -2,7 +2,7 @@
 
 Outside the envelope a spec may be refused, but only honestly: each spec below is either
 realized -- the mechanism file csynth wrote loads and verifies with
-``compliance_synth.verify.verify`` (ε ≤ τ, every value > 0) -- or refused with exit 3 and a
+``compliance_synth.verification.verify`` (ε ≤ τ, every value > 0) -- or refused with exit 3 and a
 one-line reason.  Never a written mechanism that fails verification, never exit 2 for these
 valid specs (except "numerically singular" for κ beyond ``KAPPA_LIMIT``), never a crash.
 
@@ -33,7 +33,7 @@ from typer.testing import CliRunner
 from compliance_synth.cli.main import app
 from compliance_synth import frames
 from compliance_synth.frames import normalization
-from compliance_synth.verify import verify
+from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import load_mechanism, written_geometry
 from compliance_synth.schemas.yaml_loader import dump_yaml
 

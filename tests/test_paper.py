@@ -11,7 +11,7 @@ from compliance_synth.cli.main import app
 from compliance_synth import (compliance_from_stiffness, stiffness_from_compliance,
                               synthesize_parallel, synthesize_serial)
 from compliance_synth.frames import normalization
-from compliance_synth.verify import verify
+from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import load_mechanism, written_geometry
 from compliance_synth.schemas.spec import construction_dict, fixed_dict, load_spec
 
@@ -36,7 +36,7 @@ def test_serial_61_from_explicit_choices():
     np.testing.assert_allclose(r.compliances, [0.0022222, 0.0088889, 0.1667433, 0.0221456, 0.0800000],
                                rtol=0, atol=5e-8)
     assert r.positions[0].tolist() == [-2.0, -2.0] and r.positions[4].tolist() == [2.0, -2.0]
-    assert r.warnings[0] == []
+    assert r.warnings == []
 
 
 def test_serial_61_construction_points():
@@ -65,7 +65,7 @@ def test_parallel_62_from_explicit_choices():
         np.testing.assert_allclose(sign * got, want, atol=5e-8)
     # S2, S4, S5 concurrent and S1 ∥ S3 (NOTES.md): written with a degeneracy warning
     assert r.degeneracy < 1e-12
-    assert any("degenerate" in w for w in r.warnings[0])
+    assert any("degenerate" in w for w in r.warnings)
 
 
 @pytest.mark.parametrize("kind", ["serial", "parallel"])

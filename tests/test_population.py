@@ -3,7 +3,7 @@
 Every spec is written as a YAML file, run through the CLI's own path without SVG
 (:func:`compliance_synth.cli.pipeline.synthesize_spec`), and judged from the mechanism text it produced: the text
 is re-loaded and validated as a mechanism file, and the written numbers are verified again with
-:func:`compliance_synth.verify.verify` against the spec's matrix exactly as the spec file gave it.
+:func:`compliance_synth.verification.verify` against the spec's matrix exactly as the spec file gave it.
 
 Classes (``tests/population.py``): free, one fixed, two fixed, κ 1e4–1e6 ("ill"), fixed
 components up to 30 ℓ away with κ ≤ 1e2 ("far"), a fixed joint exactly at the compliance
@@ -22,7 +22,7 @@ import pytest
 from compliance_synth.cli.pipeline import synthesize_spec
 from compliance_synth import stiffness_from_compliance
 from compliance_synth.frames import normalization
-from compliance_synth.verify import verify
+from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import validate_mechanism, written_geometry
 from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
 

@@ -27,14 +27,14 @@ BANNED_MATH = {"sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log
 
 # (module, function): why a banned call is allowed there.
 ALLOWED = {
-    ("verify", "_numerical_rank"): "diagnosis only (rank of the design matrix; nothing written)",
-    ("verify", "_minimum_norm_values"): "diagnosis only (geometry-only values in verify's report)",
-    ("verify", "_spectral_norm"): "diagnosis only",
-    ("verify", "_minimax_values"): "diagnosis only",
-    ("verify", "_equality"): "diagnosis only (the equality block of verify's report)",
-    ("verify", "_barycentric"): "Prop. 3 (ii) text of a diagnosis",
-    ("verify", "_geometric_condition"): "Prop. 3/4 (ii) text of a diagnosis",
-    ("verify", "_exact_epsilon"): "catches LinAlgError only",
+    ("verification", "_numerical_rank"): "diagnosis only (rank of the design matrix; nothing written)",
+    ("verification", "_minimum_norm_values"): "diagnosis only (geometry-only values in verify's report)",
+    ("verification", "_spectral_norm"): "diagnosis only",
+    ("verification", "_minimax_values"): "diagnosis only",
+    ("verification", "_equality"): "diagnosis only (the equality block of verify's report)",
+    ("verification", "_barycentric"): "Prop. 3 (ii) text of a diagnosis",
+    ("verification", "_geometric_condition"): "Prop. 3/4 (ii) text of a diagnosis",
+    ("verification", "_exact_epsilon"): "catches LinAlgError only",
     ("diagram", "draw_text"): "the SVG backend's ink box follows matplotlib's own text rotation",
 }
 

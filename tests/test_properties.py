@@ -30,7 +30,7 @@ from compliance_synth.cli.main import app
 from compliance_synth import (CsynthError, stiffness_from_compliance, synthesize_parallel,
                               synthesize_serial)
 from compliance_synth.frames import normalization
-from compliance_synth.verify import verify
+from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import load_mechanism, written_geometry
 from compliance_synth.schemas.yaml_loader import dump_yaml
 
@@ -307,7 +307,7 @@ def test_rotation_realizes_the_rotated_spec(kind, klass, pop_seed, seed):
     where = f"{label}, seed {seed}, rotated by {theta!r}"
     assert rep["realized"] and rep["epsilon"] <= rep["tolerance"], f"{where}: {rep['diagnosis']}"
     assert np.all(r.values > 0), f"{where}: values {r.values}"
-    assert rep["degeneracy"] >= DEGENERACY_MIN or any("waived" in w for w in r.warnings[0]), \
+    assert rep["degeneracy"] >= DEGENERACY_MIN or any("waived" in w for w in r.warnings), \
         f"{where}: degeneracy {rep['degeneracy']:.3e}"
     names = list(r.kind.names)
     for k, v in fixed2.items():

@@ -13,7 +13,7 @@ from compliance_synth.cli.main import app
 from compliance_synth.cli.pipeline import synthesize_spec
 from compliance_synth.frames import normalization
 from compliance_synth.screws import twist_from_point, wrench_from_line
-from compliance_synth.verify import achieved_exact, geometric_condition, verify
+from compliance_synth.verification import achieved_exact, geometric_condition, verify
 from compliance_synth.schemas.mechanism import validate_mechanism, written_geometry
 from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
 

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 
 from compliance_synth.cli.main import app
 from compliance_synth.screws import twist_from_point, wrench_from_line
-from compliance_synth.verify import verify
+from compliance_synth.verification import verify
 from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -1,0 +1,301 @@
+"""Mechanism files and diagrams from results, and writing files atomically.
+
+The layer between the engine's results and the files users keep: the mechanism document (achieved
+values and quality recomputed from the numbers as written), its diagram, and the atomic writes
+every command and the public API use (``compliance_synth.write_mechanism`` / ``draw``).
+"""
+from __future__ import annotations
+
+import os
+import tempfile
+from pathlib import Path
+
+from compliance_synth.errors import CsynthError
+
+__all__ = ["mechanism_texts", "verify_mechanism", "write_mechanism", "draw", "OutputError", "same_file",
+           "write_atomically"]
+
+
+def mechanism_texts(source, spec, kind, result, seed, svg=True, round_digits=3):
+    """Mechanism text (achieved and quality recomputed from the written numbers), SVG, report."""
+    from compliance_synth.errors import NoMechanismError
+    from compliance_synth.quality import quality_report
+    from compliance_synth.record import construction_record
+    from compliance_synth.verification import verify
+    from .mechanism import mechanism_document, validate_mechanism, written_geometry
+    from .yaml_loader import _plain_data, dump_yaml
+
+    record = construction_record(result)
+    attachments = result.attachments if kind == "parallel" else None
+    # Build once to get the written numbers, verify them, then build the final document.  The
+    # plain data of a document is exactly what reading its text gives (dump_yaml writes floats
+    # by repr, which reads back to the same float; tested in test_yaml_loader), so the draft
+    # is validated as data, not written and read back.
+    draft = mechanism_document(result, spec, kind, {"achieved_matrix": None, "epsilon": 0.0,
+                                                    "tolerance": 0.0, "min_value": 0.0,
+                                                    "degeneracy": 0.0}, record, seed, attachments)
+    mech = validate_mechanism(_plain_data(draft), source)
+    written = written_geometry(mech)
+    att = [s.attachments for s in mech.springs] if kind == "parallel" else None
+    report = verify(kind, spec.matrix, spec.form, written, mech.values, attachments=att)
+    if not report["realized"]:
+        raise NoMechanismError("internal check failed: the written mechanism does not verify "
+                               f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
+    quality = quality_report(kind, spec.matrix, spec.form, written, mech.values, att, round_digits)
+    doc = mechanism_document(result, spec, kind, report, record, seed, attachments, quality)
+    report = {**report, "roles": (record or {}).get("roles")}
+    plain = _plain_data(doc)
+    text = dump_yaml(plain)
+    svg_text = None
+    if svg:
+        from compliance_synth.diagram import render_svg
+
+        svg_text = render_svg(plain)
+    return text, svg_text, report
+
+
+def _as_mechanism(mechanism):
+    """A :class:`~compliance_synth.schemas.mechanism.MechanismFile` from itself or a path."""
+    from .mechanism import MechanismFile, load_mechanism
+
+    if isinstance(mechanism, MechanismFile):
+        return mechanism
+    if isinstance(mechanism, (str, os.PathLike)):
+        return load_mechanism(mechanism)
+    raise CsynthError(f"expected a mechanism file's path or a loaded mechanism, got {type(mechanism).__name__}",
+                      "mechanism")
+
+
+def verify_mechanism(mechanism, tol=None, round_digits=3) -> dict:
+    """Judge a mechanism against its target, from its numbers as written (``csynth verify``).
+
+    Parameters
+    ----------
+    mechanism : path or MechanismFile
+        A mechanism file, or one loaded by :func:`compliance_synth.load_mechanism`.
+    tol : float, optional
+        Tolerance on ε instead of the file's τ.
+    round_digits : int
+        Significant digits of the quality block's rounding check.
+
+    Returns
+    -------
+    dict
+        The report ``csynth verify --json`` prints (``docs/verify-json.md``): ``realized``,
+        ``epsilon``, ``tolerance``, ``components``, the diagnosis, ``quality`` ...
+
+    Raises
+    ------
+    CsynthError
+        The file cannot be read or is invalid (exit 2 on the command line).
+
+    Examples
+    --------
+    >>> import compliance_synth as cs
+    >>> report = cs.verify("docs/paper-serial.mechanism.yaml")
+    >>> report["realized"], report["epsilon"] <= report["tolerance"]
+    (True, True)
+    """
+    import numpy as np
+
+    from compliance_synth.verification import verify
+
+    from .mechanism import written_geometry
+
+    mech = _as_mechanism(mechanism)
+    if tol is not None and not (isinstance(tol, (int, float)) and tol >= 0):
+        raise CsynthError("--tol must be a non-negative number", "tol")
+    attachments = ([s.attachments for s in mech.springs] if mech.mechanism == "parallel" else None)
+    report = verify(mech.mechanism, mech.target.matrix, mech.target.form,
+                    written_geometry(mech), mech.values, tol=tol, attachments=attachments)
+    values = np.array([c["value"] for c in report["components"]])
+    report["quality"] = None
+    if np.all(np.isfinite(values)):
+        # defined for any finite values; value_ratio (largest over smallest) only when all are > 0,
+        # quality_report sets it to null otherwise
+        from compliance_synth.quality import quality_report
+
+        att = ([s.attachments for s in mech.springs] if mech.mechanism == "parallel"
+               and all(s.attachments for s in mech.springs) else None)
+        try:
+            report["quality"] = quality_report(mech.mechanism, mech.target.matrix, mech.target.form,
+                                               written_geometry(mech), values, att, round_digits)
+        except (ArithmeticError, ValueError):  # e.g. a component 1e300 away: the sums overflow
+            report["quality"] = None
+    return report
+
+
+def write_mechanism(result, path, *, units=None, svg=None) -> None:
+    """Write a single synthesis result as a mechanism file (and optionally its diagram), as
+    ``csynth serial|parallel`` writes them: achieved values recomputed from the written numbers,
+    the file verified before it is written, atomically.
+
+    Parameters
+    ----------
+    result : the result of ``synthesize_serial`` / ``synthesize_parallel`` for one target
+    path : the mechanism file to write (YAML)
+    units : dict, optional
+        ``{"length": ..., "force": ...}``, recorded in the file.
+    svg : path, optional
+        Also draw the construction diagram there.
+
+    Raises
+    ------
+    CsynthError
+        A stacked result, a failed one, or an output that cannot be written.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import compliance_synth as cs
+    >>> r = cs.synthesize_serial([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "chain.mechanism.yaml"
+    >>> cs.write_mechanism(r, out)
+    >>> cs.verify(out)["realized"]
+    True
+    """
+    from .spec import validate_spec
+
+    kind = getattr(getattr(result, "kind", None), "mechanism", None)
+    if kind not in ("serial", "parallel") or not getattr(result, "single", False):
+        raise CsynthError("expected the result of one synthesize_serial / synthesize_parallel call "
+                          "(a stack: write each element's .take(i))", "result")
+    if not result.ok:
+        raise CsynthError(f"the synthesis failed: {result.messages}", "result")
+    form = "compliance" if kind == "serial" else "stiffness"
+    spec_data = {"mechanism": kind, form: result.target.tolist(), "seed": int(result.seeds)}
+    if units is not None:
+        spec_data["units"] = units
+    spec = validate_spec(spec_data, kind, str(path))
+    text, svg_text, _ = mechanism_texts(str(path), spec, kind, result, int(result.seeds), svg is not None)
+    files = {Path(path): text}
+    if svg is not None:
+        files[Path(svg)] = svg_text
+    write_atomically(files)
+
+
+def draw(mechanism, path) -> None:
+    """Draw a mechanism's construction diagram as SVG (``csynth draw``).
+
+    Parameters
+    ----------
+    mechanism : path or MechanismFile
+    path : the SVG file to write (its suffix must be ``.svg``)
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import compliance_synth as cs
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "paper.svg"
+    >>> cs.draw("docs/paper-serial.mechanism.yaml", out)
+    >>> out.read_text().startswith("<?xml")
+    True
+    """
+    from compliance_synth.diagram import render_svg
+
+    if Path(path).suffix.lower() != ".svg":
+        raise CsynthError(f"{path}: only SVG is drawn (a path ending in .svg)", "path")
+    mech = _as_mechanism(mechanism)
+    write_atomically({Path(path): render_svg(mech.model_dump(exclude_none=True))})
+
+
+class OutputError(CsynthError):
+    """An output could not be written (exit 2)."""
+
+    exit_code = 2
+
+
+def same_file(paths, what="each output needs its own path") -> str | None:
+    """The message for the first path that names the same file as an earlier one (realpath:
+    ``./x``, ``d/../x`` and symlinks are the same file), or None when all are distinct."""
+    seen = {}
+    for path in paths:
+        real = os.path.realpath(path)
+        if real in seen:
+            return f"{path}: the same file as {seen[real]}: {what}"
+        seen[real] = path
+    return None
+
+
+def write_atomically(files) -> None:
+    """Write every file (a dict or pairs ``(path, text)``) to a temporary name in its folder,
+    then rename them all.  Two paths naming the same file are refused before anything is written.
+
+    Nothing is replaced unless every temporary file was written completely, and the renames are
+    all or nothing (:func:`_replace_all`): an earlier file of the same name stays intact when
+    anything fails.
+    """
+    files = list(files.items()) if isinstance(files, dict) else list(files)
+    clash = same_file([target for target, _ in files])
+    if clash:
+        raise OutputError(clash)
+    umask = os.umask(0)
+    os.umask(umask)
+    temps = []
+    try:
+        for target, text in files:
+            target = Path(target)
+            folder = target.parent if str(target.parent) else Path(".")
+            try:
+                fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+            except OSError as exc:
+                raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
+            temps.append((tmp, target))
+            try:
+                # an ordinary file's mode (mkstemp makes 0o600): the replaced file's, else 0o666 & ~umask
+                try:
+                    mode = os.stat(target).st_mode & 0o7777
+                except OSError:
+                    mode = 0o666 & ~umask
+                os.fchmod(fd, mode)
+                with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+                    fh.write(text)
+                    fh.flush()
+                    os.fsync(fh.fileno())
+            except OSError as exc:
+                raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
+        _replace_all(temps)
+        temps = []
+    finally:
+        for tmp, _ in temps:
+            try:
+                os.unlink(tmp)
+            except OSError:
+                pass
+
+
+def _replace_all(temps) -> None:
+    """Rename every temporary file onto its target, all or nothing: an earlier file is kept as a
+    hard link first, and if a later rename fails the ones already done are undone (earlier
+    files restored, new ones removed) before the error is raised."""
+    backups = []
+    try:
+        for _, target in temps:
+            backup = None
+            if os.path.lexists(target):
+                backup = f"{target.parent / ('.' + target.name)}.{os.getpid()}.{len(backups)}.bak"
+                try:
+                    os.link(target, backup)
+                except OSError:
+                    backup = None  # no hard links here: that file cannot be restored
+            backups.append(backup)
+        for k, (tmp, target) in enumerate(temps):
+            try:
+                os.replace(tmp, target)
+            except OSError as exc:
+                for (_, done), backup in zip(temps[:k], backups[:k]):
+                    try:
+                        if backup is not None:
+                            os.replace(backup, done)
+                        else:
+                            os.unlink(done)
+                    except OSError:
+                        pass
+                raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
+    finally:
+        for backup in backups:
+            if backup is not None:
+                try:
+                    os.unlink(backup)
+                except OSError:
+                    pass
