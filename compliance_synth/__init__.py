@@ -1,14 +1,11 @@
 """csynth engine: geometry-based synthesis of planar compliances (Huang & Schimmels 2019).
 
 Numpy only at import time; matplotlib is imported by :mod:`compliance_synth.diagram` when a
-diagram is drawn.  The file functions ``load_mechanism``, ``verify``, ``write_mechanism`` and
+diagram is drawn.  The engine's functions are imported on first use, and the file functions ``load_mechanism``, ``verify``, ``write_mechanism`` and
 ``draw`` (from :mod:`compliance_synth.schemas`) and ``__version__`` are loaded on first use, so
 ``import compliance_synth`` loads neither YAML, pydantic nor matplotlib.
 """
 from .errors import CsynthError, InternalError, NoMechanismError, NumericallySingularError, SpecError
-from .frames import compliance_from_stiffness, stiffness_from_compliance
-from .parallel import synthesize_parallel
-from .serial import synthesize_serial
 
 __all__ = [
     "CsynthError",
@@ -27,7 +24,13 @@ __all__ = [
     "__version__",
 ]
 
+# Loaded on first use: numpy for the engine, YAML/pydantic for files; importing the package (as
+# ``csynth --help`` does, through compliance_synth.cli) loads none of them.
 _LAZY = {
+    "synthesize_serial": ("compliance_synth.serial", "synthesize_serial"),
+    "synthesize_parallel": ("compliance_synth.parallel", "synthesize_parallel"),
+    "compliance_from_stiffness": ("compliance_synth.frames", "compliance_from_stiffness"),
+    "stiffness_from_compliance": ("compliance_synth.frames", "stiffness_from_compliance"),
     "load_mechanism": ("compliance_synth.schemas.mechanism", "load_mechanism"),
     "verify": ("compliance_synth.schemas.files", "verify_mechanism"),
     "write_mechanism": ("compliance_synth.schemas.files", "write_mechanism"),
@@ -53,3 +56,7 @@ def __getattr__(name):
         globals()[name] = value
         return value
     raise AttributeError(f"module 'compliance_synth' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

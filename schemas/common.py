@@ -71,7 +71,9 @@ Matrix = Annotated[list[list[float]], BeforeValidator(_matrix), WithJsonSchema(
 class Strict(BaseModel):
     """Base model: unknown keys are errors."""
 
-    model_config = ConfigDict(extra="forbid", strict=False)
+    # defer_build: a model's validator is built on its first use, not at import (a command uses a
+    # few of the models; building all of them cost ~0.2 s of every process's start-up)
+    model_config = ConfigDict(extra="forbid", strict=False, defer_build=True)
 
 
 class SchemaError(CsynthError):
