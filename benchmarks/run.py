@@ -71,7 +71,12 @@ TARGET_BATCH_NOSVG = 10.0  # s for 1,000 specs without SVG
 TARGET_BATCH_SVG = 60.0  # s for 1,000 specs with SVG
 TARGET_STACK = 20_000.0  # specs/s through the stacked API
 TARGET_SINGLE_MS = 1.0  # issues 2, 3: median in-process time per spec
-TARGET_RATIO = 50.0  # issue 8: peer median / csynth median
+TARGET_RATIO = 10.0  # issue 17 (was 50, retired): peer median / csynth median, single calls
+TARGET_STACK_RATIO = 300.0  # issue 17: peer median / csynth's per-spec time within a stack
+# issue 17: whole-process start-up against the imports it needs, measured in the same run
+TARGET_START_NOSVG = 1.5  # `csynth serial --no-svg` / `python -c "import numpy, yaml, pydantic"`
+TARGET_START_VERIFY = 1.5  # `csynth verify` / the same floor
+TARGET_START_SVG = 1.3  # `csynth serial` with SVG / importing matplotlib and saving a trivial figure
 CLI_RUNS = 7  # whole-process timings: median of this many runs
 CSYNTH_REPEATS = 3  # in-process csynth time per spec: best of this many passes (the peer runs once)
 TARGET_DRAW = 0.5  # s: cost of the diagram in `csynth serial` (svg minus no-svg)
@@ -224,7 +229,12 @@ def bench_cli(tmp):
     dt, proc = run_process([str(CSYNTH), "serial", spec, "-o", mech, "--no-svg"], tmp)
     if proc.returncode:
         raise RuntimeError(f"csynth serial failed: {proc.stderr}")
+    py = sys.executable
     cases = [
+        ("floor: import numpy, yaml, pydantic", [py, "-c", "import numpy, yaml, pydantic"]),
+        ("floor: import typer", [py, "-c", "import typer"]),
+        ("floor: matplotlib, one trivial SVG", [py, "-c", "import matplotlib; matplotlib.use('svg'); "
+                                                "import matplotlib.pyplot as plt; plt.figure().savefig('floor.svg')"]),
         ("csynth --help", [str(CSYNTH), "--help"]),
         ("csynth verify paper-serial.mechanism.yaml (output of the next line)", [str(CSYNTH), "verify", mech]),
         ("csynth serial examples/paper-serial.yaml --no-svg",
@@ -444,13 +454,25 @@ def render(info, rows, failures, cli, batch, cand, stack, floor, per_class, tota
         svg_t["csynth serial examples/paper-serial.yaml --no-svg"]
     L.append(f"| drawing cost (`csynth serial` with SVG minus `--no-svg`) | < {TARGET_DRAW} s | "
              f"{draw:.3f} s | {mark(draw < TARGET_DRAW)} |")
-    for label, shown, limit in (
-            ("csynth --help", "`csynth --help`", 0.2),
-            ("csynth verify paper-serial.mechanism.yaml (output of the next line)", "`csynth verify`", 0.4),
-            ("csynth serial examples/paper-serial.yaml (with SVG)", "`csynth serial` with SVG", 1.0)):
-        if label in svg_t:
-            L.append(f"| {shown} wall time (median of {CLI_RUNS} processes) | < {limit} s | "
-                     f"{svg_t[label]:.3f} s | {mark(svg_t[label] < limit)} |")
+    floor = svg_t["floor: import numpy, yaml, pydantic"]
+    for label, shown, base, base_label, limit in (
+            ("csynth serial examples/paper-serial.yaml --no-svg", "`csynth serial --no-svg`", floor,
+             "`import numpy, yaml, pydantic`", TARGET_START_NOSVG),
+            ("csynth verify paper-serial.mechanism.yaml (output of the next line)", "`csynth verify`", floor,
+             "`import numpy, yaml, pydantic`", TARGET_START_VERIFY),
+            ("csynth serial examples/paper-serial.yaml (with SVG)", "`csynth serial` with SVG",
+             svg_t["floor: matplotlib, one trivial SVG"], "matplotlib + one trivial SVG", TARGET_START_SVG)):
+        ratio = svg_t[label] / base
+        L.append(f"| {shown} start-up over {base_label} (medians of {CLI_RUNS} processes, same run) | "
+                 f"≤ {limit}× | {svg_t[label]:.3f} s / {base:.3f} s = {ratio:.2f}× | {mark(ratio <= limit)} |")
+    L.append(f"| `csynth --help` (reported, no target) over `import typer` | – | {svg_t['csynth --help']:.3f} s / "
+             f"{svg_t['floor: import typer']:.3f} s = {svg_t['csynth --help'] / svg_t['floor: import typer']:.2f}× | |")
+    for s in stack:
+        pt = [t for r in rows if r["kind"] == s["kind"] for t in r["peer"]["times"]]
+        pm = 1e3 * statistics.median(pt)
+        per = 1e3 / s["per_second"]
+        L.append(f"| {s['kind']}: peer median / csynth per spec within a stack | ≥ {TARGET_STACK_RATIO:.0f}× | "
+                 f"{pm:.1f} ms / {per:.3f} ms = {pm / per:.0f}× | {mark(pm / per >= TARGET_STACK_RATIO)} |")
     L.append("")
     for s in stack:
         pt = [t for r in rows if r["kind"] == s["kind"] for t in r["peer"]["times"]]

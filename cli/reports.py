@@ -9,8 +9,8 @@ import typer
 
 def verify_files(paths, tol, as_json, round_digits=3, quiet=False) -> int:
     """Verify each file in turn (one result each); the exit status is the highest of the files'
-    (2 over 1 over 0).  ``--json`` prints one object for one file, a list for several (a file
-    that could not be read is ``{"file": ..., "error": message, "exit_code": 2}`` there)."""
+    (2 over 1 over 0).  ``--json`` prints one object for one file, a list for several; a file
+    that cannot be read or is invalid gets its one line on stderr and no entry."""
     results, worst = [], 0
     for path in paths:
         code, report = _verify_one(path, tol, round_digits)
@@ -23,9 +23,10 @@ def verify_files(paths, tol, as_json, round_digits=3, quiet=False) -> int:
     if as_json:
         for r in results:
             r.pop("_mech", None)
-        payload = results[0] if len(paths) == 1 else results
-        if len(paths) > 1 or results:
-            typer.echo(json.dumps(_json_safe(payload), indent=2, allow_nan=False))
+        if len(paths) > 1:
+            typer.echo(json.dumps(_json_safe(results), indent=2, allow_nan=False))
+        elif results:  # one file: its object (nothing on stdout when it could not be read)
+            typer.echo(json.dumps(_json_safe(results[0]), indent=2, allow_nan=False))
     return worst
 
 

@@ -98,6 +98,8 @@ def test_verify_takes_several_files(two_mechanisms, tmp_path):
     assert isinstance(reports, list) and [r["realized"] for r in reports] == [True, False]
     one = json.loads(CliRunner().invoke(app, ["verify", str(good), "--json"]).stdout)
     assert isinstance(one, dict) and one["realized"]
+    res = CliRunner().invoke(app, ["verify", str(tmp_path / "missing.yaml"), "--json"])
+    assert res.exit_code == 2 and res.stdout == ""
     res = CliRunner().invoke(app, ["verify", str(good), str(tmp_path / "missing.yaml"), str(bad)])
     assert res.exit_code == 2 and len(res.stderr.splitlines()) == 1  # the highest status: 2 over 1 over 0
 
