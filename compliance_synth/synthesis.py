@@ -509,7 +509,8 @@ def _free_synthesis(kind, M_w, n, fw, seeds, waived, errors, selection):
             else:
                 why = ("; each spring needs both attachment points in it, at least the minimum spring "
                        "length apart, with all five stiffnesses positive (Eq. 24)")
-            why += f"; the workspace measures {size:.3g} ℓ across"
+            why += (f"; the workspace measures {size * float(n.ell[s]):.3g} across [{size:.3g} ℓ, "
+                    f"ℓ = {float(n.ell[s]):.3g}]")
         elif k:
             why = " (the fixed components leave too little room)"
         errors[s] = NoMechanismError(
@@ -523,8 +524,16 @@ def _check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_r
     from .objectives import DEFAULT_SPRING_LENGTH, spring_attachments
     from .screws import line_from_wrench, point_from_twist
 
+    longest = workspace.diameter
     for s in range(len(errors)):
         if errors[s] is not None:
+            continue
+        if kind.element == "line" and min_spring_length is not None and min_spring_length > longest:
+            errors[s] = NoMechanismError(
+                f"min_spring_length {min_spring_length:.6g} is longer than any segment inside the "
+                f"workspace (the longest measures {longest:.6g} [{longest / float(n.ell[s]):.3g} ℓ]): "
+                "no spring can have both attachments in it; enlarge the workspace or shorten the springs",
+                "min_spring_length")
             continue
         for nm, e in zip(fixed_names, fixed_raw):
             if kind.element == "point":
@@ -541,7 +550,7 @@ def _check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_r
         if errors[s] is None and kind.element == "point" and not workspace.hull_contains(n.centre[s]):
             x, y = n.centre[s]
             errors[s] = NoMechanismError(
-                f"the compliance centre ({x:.6g}, {y:.6g}) lies outside the workspace; a realization "
+                f"the compliance centre ({x + 0.0:.6g}, {y + 0.0:.6g}) lies outside the workspace; a realization "
                 "needs it inside the joints' convex hull (Section 4.4)", "workspace")
 
 

@@ -410,7 +410,8 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     # Eq. 8 / Eq. 10 from the written numbers, exactly (once: for ε and the achieved matrix)
     exact = achieved_exact_matrix(kind, written, v) if np.all(np.isfinite(v)) else None
     eps = _exact_epsilon(exact, target, target_form, own)
-    tau = float(tolerance(target, target_form)) if tol is None else float(tol)
+    own_tau = float(tolerance(target, target_form))  # the finest the file's own floats can be judged
+    tau = own_tau if tol is None else float(tol)
     v_unit = to_unit(v) if given else computed_unit
     with np.errstate(all="ignore"):
         lev = v_unit * col
@@ -461,7 +462,12 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     negative = [c["name"] for c in components if c["status"] == "negative"]
     realized = bool(eps <= tau and not negative and all(a["holds"] for a in att))
     diagnosis = []
-    if not realized:
+    if not realized and tol is not None and tau < own_tau and eps <= own_tau:
+        # --tol asks for more than the file's numbers can show: say that, not a geometric failure
+        diagnosis = [f"ε = {eps:.3e} exceeds --tol {tau:.3e}, which is finer than τ = {own_tau:.3e}, the "
+                     "finest this file's own floats can be judged (the rounding of the target's entries "
+                     "alone changes the behaviour by about u·γ): within τ the mechanism realizes its target"]
+    elif not realized:
         diagnosis = _diagnose(kind, names, M, E, v, computed, v_unit, computed_unit, col, given, eps,
                               tau, equality, determined, rank, degeneracies, att, holds, region, lev)
 

@@ -65,6 +65,15 @@ class Workspace:
         return model.region()
 
     @property
+    def diameter(self) -> float:
+        """The longest segment inside the region (the largest distance between two of its points)."""
+        if self.kind == "disk":
+            return 2.0 * self.radius
+        V = self.vertices
+        diff = V[:, None, :] - V[None, :, :]
+        return float(np.sqrt(np.max(diff[..., 0] ** 2 + diff[..., 1] ** 2)))
+
+    @property
     def scale(self):
         if self.kind == "disk":
             return self.radius

@@ -73,6 +73,40 @@ class DiskRegion(Strict):
         return r
 
 
+def _crossing_edges(xy):
+    """The first two non-adjacent edges of the closed polygon ``xy`` that cross or touch, as
+    ``((i, i+1), (j, j+1))`` vertex indices, or None for a simple polygon (exact orientation
+    tests on the given floats via fractions)."""
+    from fractions import Fraction
+
+    given = [(Fraction(x), Fraction(y)) for x, y in xy]
+    # a repeated vertex (a polygon given closed, last = first) is one vertex: its zero-length
+    # edge crosses nothing; indices stay those of the vertices as given
+    keep = [k for k in range(len(given)) if given[k] != given[k - 1]] or [0]
+    pts = [given[k] for k in keep]
+    n = len(pts)
+
+    def orient(p, q, r):
+        v = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+        return (v > 0) - (v < 0)
+
+    def on_segment(p, q, r):  # r on segment pq, given collinear
+        return min(p[0], q[0]) <= r[0] <= max(p[0], q[0]) and min(p[1], q[1]) <= r[1] <= max(p[1], q[1])
+
+    for i in range(n):
+        a, b = pts[i], pts[(i + 1) % n]
+        for j in range(i + 1, n):
+            if j == i + 1 or (i == 0 and j == n - 1):
+                continue  # adjacent edges share a vertex
+            c, d = pts[j], pts[(j + 1) % n]
+            o1, o2, o3, o4 = orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b)
+            if (o1 * o2 < 0 and o3 * o4 < 0) or (o1 == 0 and on_segment(a, b, c)) or (
+                    o2 == 0 and on_segment(a, b, d)) or (o3 == 0 and on_segment(c, d, a)) or (
+                    o4 == 0 and on_segment(c, d, b)):
+                return (keep[i], keep[(i + 1) % n]), (keep[j], keep[(j + 1) % n])
+    return None
+
+
 class Workspace(Strict):
     """Exactly one of ``box``, ``disk``, ``polygon`` (vertices in order, at least three)."""
 
@@ -87,6 +121,11 @@ class Workspace(Strict):
             raise ValueError("give exactly one of box / disk / polygon")
         if self.polygon is not None:
             xy = self.polygon
+            crossing = _crossing_edges(xy)
+            if crossing is not None:
+                (a, b), (c, d) = crossing
+                raise ValueError(f"polygon is self-intersecting: edge {a}–{b} crosses edge {c}–{d} "
+                                 "(vertices numbered from 0, in the order given; a simple polygon is needed)")
             area = 0.5 * sum(xy[i][0] * xy[(i + 1) % len(xy)][1] - xy[(i + 1) % len(xy)][0] * xy[i][1]
                              for i in range(len(xy)))
             if area == 0:

@@ -174,3 +174,25 @@ def test_the_wrong_kind_of_file_names_the_command(two_mechanisms, tmp_path):
     assert res.exit_code == 2 and "this is a spec" in res.stderr and "csynth serial" in res.stderr
     res = CliRunner().invoke(app, ["draw", str(tmp_path / "a.yaml")])
     assert res.exit_code == 2 and "this is a spec" in res.stderr
+
+
+def test_specific_messages(tmp_path, monkeypatch, two_mechanisms):
+    """A spring length no workspace segment reaches, a self-intersecting polygon (its crossing
+    edges named), a --tol finer than the file's own floats, and workspace sizes in the spec's units."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "p.yaml").write_text("mechanism: parallel\nstiffness: [[6, -4, 2], [-4, 12, 10], [2, 10, 18]]\n"
+                                     "workspace: {disk: {centre: [0, 0], radius: 1}}\nmin_spring_length: 3\n")
+    res = CliRunner().invoke(app, ["parallel", "p.yaml", "--no-svg"])
+    assert res.exit_code == 3 and "min_spring_length 3 is longer than any segment inside the workspace" in res.stderr
+    (tmp_path / "b.yaml").write_text(C_GOOD + "workspace: {polygon: [[0, 0], [2, 2], [2, 0], [0, 2]]}\n")
+    res = CliRunner().invoke(app, ["serial", "b.yaml", "--no-svg"])
+    assert res.exit_code == 2 and "self-intersecting: edge 0–1 crosses edge 2–3" in res.stderr
+    (tmp_path / "c.yaml").write_text(C_GOOD + "workspace: {polygon: [[-3, -3], [3, -3], [3, 3], [-3, 3], [-3, -3]]}\n")
+    assert CliRunner().invoke(app, ["serial", "c.yaml", "--no-svg"]).exit_code == 0  # closed, not crossing
+    good, _ = two_mechanisms
+    res = CliRunner().invoke(app, ["verify", str(good), "--tol", "1e-20"])
+    assert res.exit_code == 1 and "finer than τ" in res.stdout and "realizes its target" in res.stdout
+    (tmp_path / "w.yaml").write_text("compliance: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n"
+                                     "workspace: {box: {min: [-0.1, -0.1], max: [0.1, 0.1]}}\n")
+    res = CliRunner().invoke(app, ["serial", "w.yaml", "--no-svg"])
+    assert res.exit_code == 3 and "measures 0.2 across [0.141 ℓ, ℓ = 1.41]" in res.stderr, res.stderr
