@@ -76,3 +76,36 @@ def test_committed_paper_diagrams_are_current(kind):
 def test_readme_shows_the_diagrams():
     readme = (ROOT / "README.md").read_text()
     assert "docs/paper-serial.svg" in readme and "docs/paper-parallel.svg" in readme
+
+
+def test_every_local_link_of_the_readme_and_docs_resolves():
+    """A reader who has only the repository finds everything the README and docs/ cite."""
+    for page in [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]:
+        text = page.read_text()
+        assert "DESIGN.md" not in text and "../shared" not in text, page
+        for target in re.findall(r"\]\(([^)#]+)\)", text):
+            if "://" in target:
+                continue
+            assert (page.parent / target).exists(), f"{page.name}: {target}"
+
+
+def test_the_worked_example_of_the_conventions_page():
+    """docs/conventions.md: its spec has the centre and principal compliances it was built from."""
+    import numpy as np
+
+    from compliance_synth import synthesize_serial
+    from compliance_synth.frames import normalization
+
+    text = (ROOT / "docs" / "conventions.md").read_text()
+    block = re.search(r"```yaml\n(mechanism: serial.*?)```", text, re.S).group(1)
+    spec = load_yaml_bytes(block.encode())
+    C = np.array(spec["compliance"])
+    n = normalization(C, "compliance")
+    assert np.allclose(n.centre, [10.0, -5.0], rtol=0, atol=1e-9)
+    D = C[:2, :2] - np.outer(C[:2, 2], C[:2, 2]) / C[2, 2]
+    lam, vec = np.linalg.eigh(D)
+    assert np.allclose(lam, [0.005, 0.02], rtol=1e-9)
+    assert np.isclose(abs(vec[:, 1] @ [0.6, 0.8]), 1.0)  # the larger one along (3, 4)/5
+    assert np.isclose(C[2, 2], 1e-4) and np.isclose(float(n.ell), np.sqrt(250.0))
+    r = synthesize_serial(C, seed=0)
+    assert r.ok and np.all(r.compliances > 0)
