@@ -233,6 +233,9 @@ def bench_cli(tmp):
     cases = [
         ("floor: import numpy, yaml, pydantic", [py, "-c", "import numpy, yaml, pydantic"]),
         ("floor: import typer", [py, "-c", "import typer"]),
+        ("floor: numpy, yaml, typer and one pydantic model", [py, "-c", "import numpy, yaml, typer\n"
+                                                                "from pydantic import BaseModel\n"
+                                                                "class M(BaseModel):\n    x: int\nM(x=1)"]),
         ("floor: matplotlib, one trivial SVG", [py, "-c", "import matplotlib; matplotlib.use('svg'); "
                                                 "import matplotlib.pyplot as plt; plt.figure().savefig('floor.svg')"]),
         ("csynth --help", [str(CSYNTH), "--help"]),
@@ -454,17 +457,21 @@ def render(info, rows, failures, cli, batch, cand, stack, floor, per_class, tota
         svg_t["csynth serial examples/paper-serial.yaml --no-svg"]
     L.append(f"| drawing cost (`csynth serial` with SVG minus `--no-svg`) | < {TARGET_DRAW} s | "
              f"{draw:.3f} s | {mark(draw < TARGET_DRAW)} |")
-    floor = svg_t["floor: import numpy, yaml, pydantic"]
+    import_floor = svg_t["floor: import numpy, yaml, pydantic"]
     for label, shown, base, base_label, limit in (
-            ("csynth serial examples/paper-serial.yaml --no-svg", "`csynth serial --no-svg`", floor,
+            ("csynth serial examples/paper-serial.yaml --no-svg", "`csynth serial --no-svg`", import_floor,
              "`import numpy, yaml, pydantic`", TARGET_START_NOSVG),
-            ("csynth verify paper-serial.mechanism.yaml (output of the next line)", "`csynth verify`", floor,
+            ("csynth verify paper-serial.mechanism.yaml (output of the next line)", "`csynth verify`", import_floor,
              "`import numpy, yaml, pydantic`", TARGET_START_VERIFY),
             ("csynth serial examples/paper-serial.yaml (with SVG)", "`csynth serial` with SVG",
              svg_t["floor: matplotlib, one trivial SVG"], "matplotlib + one trivial SVG", TARGET_START_SVG)):
         ratio = svg_t[label] / base
         L.append(f"| {shown} start-up over {base_label} (medians of {CLI_RUNS} processes, same run) | "
                  f"≤ {limit}× | {svg_t[label]:.3f} s / {base:.3f} s = {ratio:.2f}× | {mark(ratio <= limit)} |")
+    dep = svg_t["floor: numpy, yaml, typer and one pydantic model"]
+    L.append(f"| the dependencies alone — numpy, yaml, typer and one pydantic model — over `import numpy, "
+             f"yaml, pydantic` (reported: the part of each start-up ratio csynth's own code cannot remove) | – | "
+             f"{dep:.3f} s / {import_floor:.3f} s = {dep / import_floor:.2f}× | |")
     L.append(f"| `csynth --help` (reported, no target) over `import typer` | – | {svg_t['csynth --help']:.3f} s / "
              f"{svg_t['floor: import typer']:.3f} s = {svg_t['csynth --help'] / svg_t['floor: import typer']:.2f}× | |")
     for s in stack:

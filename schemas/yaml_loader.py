@@ -502,7 +502,7 @@ class _Representer(yaml.representer.BaseRepresenter):
             # repr is the shortest text that reads back to the same float,
             # and always matches the core-schema float pattern
             # ('1e-05', '1e+16', '5e-324', '-0.0', '0.1').
-            text = repr(float(data))
+            text = _float_text(float(data))
         return self.represent_scalar(_TAG_FLOAT, text)
 
     def represent_str(self, data):
@@ -593,6 +593,17 @@ def _plain_data(obj: object, depth: int = 0) -> object:
     raise TypeError(f"cannot write {type(obj).__name__} objects as YAML")
 
 
+def _float_text(value: float) -> str:
+    """The shortest text that reads back to ``value``, in a form YAML 1.1 and 1.2 loaders both
+    read as a float: always a ``.`` and a signed exponent (``1.0e-09``; PyYAML's YAML 1.1 resolver
+    reads ``repr``'s ``1e-09`` as a string)."""
+    text = repr(value)
+    mantissa, e, exponent = text.partition("e")
+    if e and "." not in mantissa:
+        text = f"{mantissa}.0e{exponent}"
+    return text
+
+
 def dump_yaml(obj: Any) -> str:
     """Write ``obj`` as deterministic YAML text.
 
@@ -607,7 +618,7 @@ def dump_yaml(obj: Any) -> str:
     str
         YAML text: mappings in block style and insertion order, lists of up
         to 16 numbers in flow style (so a matrix is a block list of flow
-        rows), floats written with ``repr``, strings quoted where they would
+        rows), floats written with ``repr`` (with a ``.`` before an exponent), strings quoted where they would
         otherwise read back as another type, unicode written as is, no
         anchors or aliases, no line folding.  ``load_yaml_bytes(dump_yaml(x).encode()) == x``.
         Mappings and lists are laid out by a small emitter of this module (PyYAML's emitter
@@ -628,7 +639,7 @@ def dump_yaml(obj: Any) -> str:
     >>> print(dump_yaml({"name": "yes", "k": [[1.0, 1e-05], [0.5, 2]]}), end="")
     name: "yes"
     k:
-    - [1.0, 1e-05]
+    - [1.0, 1.0e-05]
     - [0.5, 2]
     """
     data = _plain_data(obj)
@@ -690,7 +701,7 @@ def _scalar(value, key: bool = False) -> str:
             return ".nan"
         if value in (float("inf"), float("-inf")):
             return ".inf" if value > 0 else "-.inf"
-        return repr(value)
+        return _float_text(value)
     text = value
     if text and _STR_RESOLVER.resolve(ScalarNode, text, (True, False)) == _TAG_STR:
         analysis = _ANALYSIS.analyze_scalar(text)

@@ -552,8 +552,8 @@ def test_dump_layout():
         "name: serial\n"
         "stiffness:\n"
         "- [1.0, 0.5, 0.0]\n"
-        "- [0.5, 2.0, 1e-05]\n"
-        "- [0.0, 1e-05, 3.0]\n"
+        "- [0.5, 2.0, 1.0e-05]\n"
+        "- [0.0, 1.0e-05, 3.0]\n"
         "point: [1.0, 2.0]\n"
         "nested:\n"
         "  count: 3\n"
@@ -591,7 +591,8 @@ def test_dump_floats_round_trip_exactly(value):
 
 
 def test_dump_float_text_is_repr():
-    assert dump_yaml([1e-05, 1e16, -0.0, 0.1]) == "[1e-05, 1e+16, -0.0, 0.1]\n"
+    """repr, with a ``.`` before an exponent so that YAML 1.1 loaders read a float too."""
+    assert dump_yaml([1e-05, 1e16, -0.0, 0.1, 2.5e-07]) == "[1.0e-05, 1.0e+16, -0.0, 0.1, 2.5e-07]\n"
     assert dump_yaml([math.inf, -math.inf, math.nan]) == "[.inf, -.inf, .nan]\n"
 
 
@@ -713,3 +714,42 @@ def test_matrix_round_trip_and_layout(matrix):
     text = dump_yaml({"m": matrix})
     assert same(load_yaml_bytes(text.encode()), {"m": matrix}), text
     assert all(line.startswith(("m:", "- [", "  ")) for line in text.splitlines()), text
+
+
+def test_written_numbers_read_back_as_the_same_floats_under_pyyaml():
+    """Issue 16: PyYAML's YAML 1.1 resolver (``yaml.safe_load``) reads every number csynth writes
+    as the same float csynth's YAML 1.2 loader reads (``1.0e-09``, never ``1e-09``)."""
+    import math
+    from pathlib import Path
+
+    import numpy as np
+    import yaml as pyyaml
+
+    from compliance_synth.cli.pipeline import synthesize_spec
+
+    def same(a, b, where):
+        if isinstance(b, float):
+            assert type(a) is float and (a == b or (math.isnan(a) and math.isnan(b))), where
+        elif isinstance(b, dict):
+            assert list(a) == list(b), where
+            for k in b:
+                same(a[k], b[k], f"{where}.{k}")
+        elif isinstance(b, list):
+            for k, (x, y) in enumerate(zip(a, b, strict=True)):
+                same(x, y, f"{where}[{k}]")
+        else:
+            assert a == b, where
+
+    rng = np.random.default_rng(16)
+    values = [float(v) for v in rng.normal(size=500) * 10.0 ** rng.integers(-300, 300, 500)]
+    values += [1e-9, 1e-5, 1e20, 5e-324, 1.7976931348623157e308, 1e16, -0.0]
+    text = yaml_loader.dump_yaml({"v": values, "m": [values[:3], values[3:6]]})
+    same(pyyaml.safe_load(text), yaml_loader.load_yaml_bytes(text.encode()), "values")
+    examples = Path(__file__).resolve().parent.parent / "examples"
+    for spec in sorted(examples.glob("*.yaml")):
+        kind = "parallel" if "parallel:" in spec.read_text() or "mechanism: parallel" in spec.read_text() else None
+        outcome = synthesize_spec(spec, kind or yaml_loader.load_yaml_file(spec).get("mechanism") or "serial",
+                                  svg=False)
+        assert outcome.exit_code == 0, outcome.message
+        same(pyyaml.safe_load(outcome.mechanism_text), yaml_loader.load_yaml_bytes(outcome.mechanism_text.encode()),
+             spec.name)
