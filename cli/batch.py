@@ -332,7 +332,8 @@ def _report(results, elapsed):
         "internal_error": sum(o.status == "internal error" for o in outcomes),
         "seconds": elapsed,
         "results": [{"path": o.spec, "kind": o.kind, "status": o.status, "exit_code": o.exit_code,
-                     "message": o.message, "error": o.epsilon, "tolerance": o.tolerance,
+                     "message": o.message, "warnings": list(o.warnings or []),
+                     "error": o.epsilon, "tolerance": o.tolerance,
                      "min_value": o.min_value, "outputs": [str(p) for p in files], "seconds": seconds}
                     for o, seconds, files in results],
     }
@@ -354,7 +355,12 @@ def _junit(results, elapsed):
             ET.SubElement(case, "failure", message=o.message, type=o.status).text = o.message
         else:
             ET.SubElement(case, "system-out").text = (f"realized: error {o.epsilon:.3e} <= tolerance "
-                                                      f"{o.tolerance:.3e}, min value {o.min_value:.6g}")
+                                                      f"{o.tolerance:.3e}, min value {o.min_value:.6g}"
+                                                      + "".join(f"\nwarning: {w}" for w in o.warnings or []))
+            if o.warnings:
+                props = ET.SubElement(case, "properties")
+                for w in o.warnings:
+                    ET.SubElement(props, "property", name="warning", value=w)
     suites = ET.Element("testsuites")
     suites.append(suite)
     ET.indent(suites)

@@ -121,7 +121,7 @@ SpecArg = Annotated[Path, typer.Argument(help="Spec file (YAML).", show_default=
 OutOpt = Annotated[Optional[Path], typer.Option("-o", "--output", metavar="MECH", help="Mechanism file to write "
                                                 "(default: <spec stem>.mechanism.yaml in the current folder).")]
 SvgOpt = Annotated[Optional[Path], typer.Option("--svg", metavar="SVG", help="Diagram to write "
-                                                "(default: <spec stem>.svg in the current folder).")]
+                                                "(default: beside the mechanism file, with its stem).")]
 NoSvgOpt = Annotated[bool, typer.Option("--no-svg", metavar="", help="Do not draw a diagram.")]
 QuietOpt = Annotated[bool, typer.Option("-q", "--quiet", metavar="", help="Print errors only.")]
 VerboseOpt = Annotated[bool, typer.Option("-v", "--verbose", metavar="",
@@ -138,6 +138,14 @@ def _fail(lines: str, code: int):
     for line in str(lines).splitlines() or [""]:
         typer.echo(line, err=True)
     raise typer.Exit(code)
+
+
+def _stem_of(name: str) -> str:
+    """``a.mechanism.yaml`` -> ``a``; ``a.yaml`` / ``a.yml`` -> ``a``; other names unchanged but for their suffix."""
+    for suffix in (".mechanism.yaml", ".mechanism.yml", ".yaml", ".yml"):
+        if name.endswith(suffix) and len(name) > len(suffix):
+            return name[: -len(suffix)]
+    return name.rsplit(".", 1)[0] if "." in name.lstrip(".") else name
 
 
 def _numbered(path: Path, k: int) -> Path:
@@ -162,7 +170,8 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
         _fail("--svg and --no-svg exclude each other", 2)
     stem = spec.name.rsplit(".", 1)[0] if "." in spec.name else spec.name
     mech_path = output or Path(f"{stem}.mechanism.yaml")
-    svg_path = svg or Path(f"{stem}.svg")
+    # the diagram goes beside the mechanism file, with its stem (-o out/a.yaml -> out/a.svg)
+    svg_path = svg or mech_path.with_name(_stem_of(mech_path.name) + ".svg")
     paths = [(mech_path, svg_path)] + [(_numbered(mech_path, k), _numbered(svg_path, k))
                                        for k in range(2, designs + 1)]
     if no_svg:
@@ -200,6 +209,8 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
                    f"{time.perf_counter() - synthesized:.3f} s", err=True)
     if not quiet:
         typer.echo(f"{spec}: realized (ε = {outcome.epsilon:.2e} ≤ τ = {outcome.tolerance:.2e}); wrote {names}")
+        for warning in outcome.warnings or []:  # after the result line; -q silences them
+            typer.echo(f"{spec}: warning: {warning}", err=True)
 
 
 @_command("csynth serial examples/paper-serial.yaml -o chain.mechanism.yaml")

@@ -26,6 +26,7 @@ class Outcome:
     exit_code: int = 0
     extra_designs: list = None  # [(mechanism text, svg text)] for designs 2..N
     seed: int | None = None
+    warnings: list = None  # the mechanism file's warnings (achieved.warnings), shown to the user
     detail: str = ""  # what `--verbose` shows of the sampler's choices
 
 
@@ -80,4 +81,5 @@ def _synthesize(source, kind, seed, svg, designs, round_digits):
               + (f", paper roles {', '.join(f'{k}={v}' for k, v in roles.items())}" if roles else ""))
     return Outcome(source, kind, "realized", "", text, svg_text, report["epsilon"],
                    report["tolerance"], report["min_value"],
-                   extra_designs=[(t, g) for t, g, _ in made[1:]], seed=seed, detail=detail)
+                   extra_designs=[(t, g) for t, g, _ in made[1:]], seed=seed, detail=detail,
+                   warnings=list(singles[0].warnings))

@@ -196,3 +196,30 @@ def test_specific_messages(tmp_path, monkeypatch, two_mechanisms):
                                      "workspace: {box: {min: [-0.1, -0.1], max: [0.1, 0.1]}}\n")
     res = CliRunner().invoke(app, ["serial", "w.yaml", "--no-svg"])
     assert res.exit_code == 3 and "measures 0.2 across [0.141 ℓ, ℓ = 1.41]" in res.stderr, res.stderr
+
+
+def test_warnings_reach_the_user_and_the_svg_goes_beside_the_mechanism(tmp_path, monkeypatch):
+    """Issue 16 (part): the paper's Sec. 6.2 mechanism is degenerate by its own definition: the
+    warning is a line on stderr after the result line (-q silences it), in batch's report and in
+    JUnit; without --svg the diagram goes beside -o with its stem."""
+    import xml.etree.ElementTree as ET
+
+    monkeypatch.chdir(tmp_path)
+    spec = ROOT / "examples" / "paper-parallel.yaml"
+    (tmp_path / "o").mkdir()
+    res = CliRunner().invoke(app, ["parallel", str(spec), "-o", "o/pp.mechanism.yaml"])
+    assert res.exit_code == 0 and "wrote o/pp.mechanism.yaml and o/pp.svg" in res.stdout
+    assert sorted(p.name for p in (tmp_path / "o").iterdir()) == ["pp.mechanism.yaml", "pp.svg"]
+    assert [ln for ln in res.stderr.splitlines() if ": warning: degenerate configuration" in ln], res.stderr
+    res = CliRunner().invoke(app, ["parallel", str(spec), "-o", "o/pp.mechanism.yaml", "-q"])
+    assert res.exit_code == 0 and res.stdout == "" and res.stderr == ""
+    (tmp_path / "in").mkdir()
+    (tmp_path / "in" / "pp.yaml").write_text(spec.read_text())
+    res = CliRunner().invoke(app, ["batch", "in", "--out", "b", "--no-svg", "--report", "r.json", "--junit", "j.xml",
+                                   "--jobs", "1"])
+    assert res.exit_code == 0, res.stderr
+    entry = json.loads((tmp_path / "r.json").read_text())["results"][0]
+    assert any("degenerate configuration" in w for w in entry["warnings"])
+    case = ET.parse(tmp_path / "j.xml").getroot().find("testsuite").find("testcase")
+    assert "warning: degenerate configuration" in case.find("system-out").text
+    assert case.find("properties/property").get("name") == "warning"
