@@ -119,7 +119,8 @@ def _command(example: str):
 SpecArg = Annotated[Path, typer.Argument(help="Spec file (YAML).", show_default=False, readable=False,
                                          metavar="SPEC")]
 OutOpt = Annotated[Optional[Path], typer.Option("-o", "--output", metavar="MECH", help="Mechanism file to write "
-                                                "(default: <spec stem>.mechanism.yaml in the current folder).")]
+                                                "(default: <spec stem>.mechanism.yaml in the current folder; "
+                                                "- for stdout). SPEC - reads stdin.")]
 SvgOpt = Annotated[Optional[Path], typer.Option("--svg", metavar="SVG", help="Diagram to write "
                                                 "(default: beside the mechanism file, with its stem).")]
 NoSvgOpt = Annotated[bool, typer.Option("--no-svg", metavar="", help="Do not draw a diagram.")]
@@ -168,16 +169,26 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
     start = time.perf_counter()
     if svg is not None and no_svg:
         _fail("--svg and --no-svg exclude each other", 2)
-    stem = spec.name.rsplit(".", 1)[0] if "." in spec.name else spec.name
+    to_stdout = output is not None and str(output) == "-"
+    if to_stdout and designs > 1:
+        _fail("-o - writes one mechanism to stdout: --designs needs files", 2)
+    stem = "stdin" if str(spec) == "-" else (spec.name.rsplit(".", 1)[0] if "." in spec.name else spec.name)
     mech_path = output or Path(f"{stem}.mechanism.yaml")
-    # the diagram goes beside the mechanism file, with its stem (-o out/a.yaml -> out/a.svg)
+    # the diagram goes beside the mechanism file, with its stem (-o out/a.yaml -> out/a.svg); with
+    # -o - (stdout) only where --svg names it
     svg_path = svg or mech_path.with_name(_stem_of(mech_path.name) + ".svg")
+    if to_stdout and svg is None:
+        no_svg = True
     paths = [(mech_path, svg_path)] + [(_numbered(mech_path, k), _numbered(svg_path, k))
                                        for k in range(2, designs + 1)]
     if no_svg:
         paths = [(m, None) for m, _ in paths]
-    roles = [(spec, "the spec")]
-    for k, (m, v) in enumerate(paths, start=1):
+    roles = [(spec, "the spec")] if str(spec) != "-" else []
+    for k, (m, v) in enumerate(paths if not to_stdout else [(None, paths[0][1])], start=1):
+        if m is None:
+            if v is not None:
+                roles.append((v, "the diagram (--svg)"))
+            continue
         design = "the " if k == 1 else f"design {k}'s "
         roles.append((m, f"{design}mechanism file" + (" (-o)" if k == 1 else "")))
         if v is not None:
@@ -195,20 +206,24 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
     texts = [(outcome.mechanism_text, outcome.svg_text), *(outcome.extra_designs or [])]
     files = []
     for (m, v), (text, picture) in zip(paths, texts):
-        files.append((m, text))
+        if not to_stdout:
+            files.append((m, text))
         if v is not None:
             files.append((v, picture))
     try:
         write_atomically(files)
     except OutputError as exc:
         _fail(str(exc), 2)
-    names = " and ".join(str(p) for p, _ in files)
+    if to_stdout:  # the pipe carries YAML only: the result line goes to stderr
+        sys.stdout.write(outcome.mechanism_text)
+    names = " and ".join(["stdout"] * to_stdout + [str(p) for p, _ in files])
     if verbose:
         typer.echo(f"{spec}: seed {outcome.seed}; {outcome.detail}", err=True)
         typer.echo(f"{spec}: synthesized, verified and drawn in {synthesized - start:.3f} s, written in "
                    f"{time.perf_counter() - synthesized:.3f} s", err=True)
     if not quiet:
-        typer.echo(f"{spec}: realized (ε = {outcome.epsilon:.2e} ≤ τ = {outcome.tolerance:.2e}); wrote {names}")
+        typer.echo(f"{spec}: realized (ε = {outcome.epsilon:.2e} ≤ τ = {outcome.tolerance:.2e}); wrote {names}",
+                   err=to_stdout)
         for warning in outcome.warnings or []:  # after the result line; -q silences them
             typer.echo(f"{spec}: warning: {warning}", err=True)
 

@@ -220,6 +220,9 @@ def same_file(paths, what="each output needs its own path") -> str | None:
 def write_atomically(files) -> None:
     """Write every file (a dict or pairs ``(path, text)``) to a temporary name in its folder,
     then rename them all.  Two paths naming the same file are refused before anything is written.
+    A symlink is written through (its target replaced atomically in the target's folder, the link
+    kept); an existing path that is not a regular file (a FIFO, a device, ``/dev/stdout``) is
+    written to directly, never renamed over; an existing folder is an :class:`OutputError`.
 
     Nothing is replaced unless every temporary file was written completely, and the renames are
     all or nothing (:func:`_replace_all`): an earlier file of the same name stays intact when
@@ -229,11 +232,24 @@ def write_atomically(files) -> None:
     clash = same_file([target for target, _ in files])
     if clash:
         raise OutputError(clash)
+    regular = []
+    for target, text in files:
+        target = Path(target)
+        if target.is_dir():
+            raise OutputError(f"{target}: cannot write: is a folder, not a file")
+        if target.exists() and not target.is_file():
+            continue  # a FIFO, a device, /dev/stdout: written to directly below, never renamed over
+        # a symlink is written through: its target is replaced (in the target's folder), the link stays
+        regular.append((Path(os.path.realpath(target)) if target.is_symlink() else target, text))
     umask = os.umask(0)
     os.umask(umask)
     temps = []
     try:
         for target, text in files:
+            target = Path(target)
+            if target.exists() and not target.is_file() and not target.is_dir():
+                _write_directly(target, text)
+        for target, text in regular:
             target = Path(target)
             folder = target.parent if str(target.parent) else Path(".")
             try:
@@ -262,6 +278,15 @@ def write_atomically(files) -> None:
                 os.unlink(tmp)
             except OSError:
                 pass
+
+
+def _write_directly(target: Path, text: str) -> None:
+    """Write to an existing file that is not a regular one (a FIFO, a device) by opening it."""
+    try:
+        with open(target, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+    except OSError as exc:
+        raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
 
 
 def _replace_all(temps) -> None:

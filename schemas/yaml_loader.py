@@ -58,6 +58,7 @@ human-readable line without a file name; the caller adds ``"file: "``.
 from __future__ import annotations
 
 import os
+import sys
 import re
 from typing import Any
 
@@ -416,7 +417,7 @@ def load_yaml_file(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> ob
     Parameters
     ----------
     path : str or os.PathLike
-        The file to read.
+        The file to read; ``-`` reads standard input.
     max_bytes : int, optional
         Refuse files longer than this many bytes (default :data:`MAX_BYTES`).
         At most ``max_bytes + 1`` bytes are ever read.
@@ -428,8 +429,11 @@ def load_yaml_file(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> ob
         everything :func:`load_yaml_bytes` raises.
     """
     try:
-        with open(path, "rb") as handle:
-            data = handle.read(max_bytes + 1)
+        if str(path) == "-":  # standard input, the way to stream a file
+            data = sys.stdin.buffer.read(max_bytes + 1)
+        else:
+            with open(path, "rb") as handle:
+                data = handle.read(max_bytes + 1)
     except OSError as exc:
         raise YamlLoadError(
             f"cannot read file: {_one_line(exc.strerror or exc)}"

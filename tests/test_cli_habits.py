@@ -223,3 +223,42 @@ def test_warnings_reach_the_user_and_the_svg_goes_beside_the_mechanism(tmp_path,
     case = ET.parse(tmp_path / "j.xml").getroot().find("testsuite").find("testcase")
     assert "warning: degenerate configuration" in case.find("system-out").text
     assert case.find("properties/property").get("name") == "warning"
+
+
+def test_stdout_stdin_symlinks_and_fifos(tmp_path, monkeypatch):
+    """Issue 16 (part): `-o -` pipes a mechanism into `verify -`; a symlinked output keeps its link
+    and updates its target; a FIFO output receives the file and stays a FIFO; a folder is exit 2."""
+    import stat
+    import threading
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a.yaml").write_text(C_GOOD)
+    csynth = [sys.executable, "-c", "from compliance_synth.cli.main import main; main()"]
+    producer = subprocess.Popen([*csynth, "serial", "a.yaml", "-o", "-"], stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, cwd=tmp_path)
+    consumer = subprocess.run([*csynth, "verify", "-"], stdin=producer.stdout, capture_output=True, text=True,
+                              cwd=tmp_path, timeout=120)
+    producer.stdout.close()
+    assert producer.wait(timeout=120) == 0 and consumer.returncode == 0, consumer.stderr
+    assert "wrote stdout" in producer.stderr.read().decode() and "REALIZED" in consumer.stdout
+    assert sorted(os.listdir(tmp_path)) == ["a.yaml"]  # no SVG unless --svg names one, no file "-"
+
+    (tmp_path / "real").mkdir()
+    (tmp_path / "real" / "m.yaml").write_text("old\n")
+    (tmp_path / "link.yaml").symlink_to(tmp_path / "real" / "m.yaml")
+    res = CliRunner().invoke(app, ["serial", "a.yaml", "-o", "link.yaml", "--no-svg"])
+    assert res.exit_code == 0, res.stderr
+    assert (tmp_path / "link.yaml").is_symlink() and "joints:" in (tmp_path / "real" / "m.yaml").read_text()
+
+    fifo = tmp_path / "pipe.yaml"
+    os.mkfifo(fifo)
+    got = {}
+    reader = threading.Thread(target=lambda: got.setdefault("text", fifo.read_text()))
+    reader.start()
+    res = CliRunner().invoke(app, ["serial", "a.yaml", "-o", str(fifo), "--no-svg"])
+    reader.join(timeout=60)
+    assert res.exit_code == 0 and "joints:" in got.get("text", "") and stat.S_ISFIFO(os.stat(fifo).st_mode)
+
+    (tmp_path / "folder.yaml").mkdir()
+    res = CliRunner().invoke(app, ["serial", "a.yaml", "-o", "folder.yaml", "--no-svg"])
+    assert res.exit_code == 2 and "is a folder" in res.stderr
