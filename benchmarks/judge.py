@@ -1,4 +1,4 @@
-"""One judgement for csynth and for the peer (DESIGN.md definitions).
+"""One judgement for csynth and for the peer (the definitions of docs/definitions.md).
 
 A mechanism succeeds when ``compliance_synth.verification.verify`` says it is realized (exact ε ≤ τ,
 no negative value), every value is > 0, and every fixed component is honoured: a fixed joint
@@ -16,7 +16,7 @@ from compliance_synth.verification import verify
 
 __all__ = ["judge", "INCIDENCE_TOL"]
 
-# DESIGN.md "Incidence and equality tolerances": within 1e-9 ℓ in the whitened frame.
+# docs/definitions.md "Incidence and equality tolerance": within 1e-9 ℓ in the whitened frame.
 INCIDENCE_TOL = 1e-9
 
 

@@ -428,7 +428,7 @@ def render(info, rows, failures, cli, batch, cand, stack, floor, per_class, tota
     for kind in KINDS:
         ok = sum(r["csynth"]["ok"] for r in rows if r["kind"] == kind)
         n = sum(r["n"] for r in rows if r["kind"] == kind)
-        L.append(f"| csynth {kind}: envelope specs realized (DESIGN.md) | 100 % | {ok}/{n} = "
+        L.append(f"| csynth {kind}: envelope specs realized (docs/definitions.md) | 100 % | {ok}/{n} = "
                  f"{100 * ok / n:.1f} % | {mark(ok == n)} |")
     for kind in KINDS:
         ct = [t for r in rows if r["kind"] == kind for t in r["csynth"]["times"]]

@@ -7,7 +7,7 @@ method and nothing else: the centre frame and the whitening (Eqs. 27, 54), the C
 the whitened target, 16 tight-frame candidates (``compliance_synth.sampler``), their triple
 determinants, the best-spread one, its values by least squares (Eq. 8) and its residual.  It
 leaves out everything csynth must also do for a spec: validation (finite, symmetric, positive
-definite, κ), fixed components, the tolerance τ (γ, DESIGN.md), the naming of the joints, the
+definite, κ), fixed components, the tolerance τ (γ, docs/definitions.md), the naming of the joints, the
 checks of the result, error messages and the result object.  No user could use it; its time is
 what numpy's fixed cost per call leaves of the peer-ratio budget of issue 8.
 
