@@ -22,10 +22,13 @@ SUFFIXES = (".yaml", ".yml")
 MECHANISM_SUFFIX = ".mechanism.yaml"  # csynth's own outputs in an input folder are not specs
 
 
-def collect(inputs, out: Path):
+def collect(inputs, out: Path, exclude=()):
     """``[(spec path, output stem)]``: a file gives its stem, a folder every ``*.yaml`` / ``*.yml``
     below it (sorted) with its path relative to the folder. Hidden files and folders (``.git``,
-    ``.github``, ``.venv``) and the output folder itself are not searched."""
+    ``.github``, ``.venv``) and the output folder itself are not searched, nor files whose path
+    relative to the folder, or whose name, matches an ``exclude`` glob (``--exclude``)."""
+    import fnmatch
+
     skip = out.resolve()
     found = []
     reached = {}  # real path of a spec -> (argument, path) that reached it first
@@ -36,6 +39,8 @@ def collect(inputs, out: Path):
                 dirs[:] = [d for d in dirs if not d.startswith(".") and Path(root, d).resolve() != skip]
                 specs += [Path(root, f) for f in files if f.endswith(SUFFIXES) and not f.startswith(".")
                           and not f.endswith(MECHANISM_SUFFIX)]
+            specs = [p for p in specs if not any(fnmatch.fnmatch(p.relative_to(arg).as_posix(), pat)
+                                                 or fnmatch.fnmatch(p.name, pat) for pat in exclude)]
             mine = [(p, p.relative_to(arg).with_suffix("")) for p in sorted(specs)]
         elif arg.is_file():
             mine = [(arg, Path(arg.stem))]
@@ -62,10 +67,10 @@ class UsageError(Exception):
     """The batch cannot start (exit 2); raised before anything is written."""
 
 
-def plan(inputs, out: Path, no_svg: bool, report, junit):
+def plan(inputs, out: Path, no_svg: bool, report, junit, exclude=()):
     """The specs and their output stems, after the checks that make a batch a usage error."""
     try:
-        items = collect(inputs, out)
+        items = collect(inputs, out, exclude)
     except FileNotFoundError as exc:
         raise UsageError(str(exc)) from None
     if not items:
@@ -126,11 +131,11 @@ def _make_folders(folders):
             raise UsageError(f"{folder}: output folder not writable: {exc.strerror or exc}") from None
 
 
-def run_batch(inputs, out: Path, jobs, no_svg, report, junit) -> int:
+def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=()) -> int:
     from .pipeline import OutputError, write_atomically
 
     try:
-        items = plan(inputs, out, no_svg, report, junit)
+        items = plan(inputs, out, no_svg, report, junit, exclude)
     except UsageError as exc:
         typer.echo(str(exc), err=True)
         return 2
@@ -173,7 +178,7 @@ def _write(outcome, files):
     from .pipeline import OutputError, write_atomically
 
     texts, outcome.mechanism_text, outcome.svg_text = (outcome.mechanism_text, outcome.svg_text), None, None
-    if outcome.exit_code:
+    if outcome.exit_code or outcome.status == "skipped":
         return []
     try:
         files[0].parent.mkdir(parents=True, exist_ok=True)
@@ -197,13 +202,44 @@ def _cpus() -> int:
 
 def _work(spec: str, no_svg: bool):
     """One spec, as ``csynth serial|parallel`` runs it: ``(Outcome, seconds)``."""
-    from .pipeline import synthesize_spec
+    from .pipeline import Outcome, synthesize_spec
 
     start = time.perf_counter()
+    skipped = _not_a_spec(spec)
+    if skipped:
+        return Outcome(spec, None, "skipped", f"{spec}: skipped: {skipped}"), time.perf_counter() - start
     outcome = synthesize_spec(spec, None, svg=not no_svg)
     if outcome.kind is None:  # failed before the kind was taken from the spec: name it if it can be read
         outcome.kind = _declared_kind(spec)
     return outcome, time.perf_counter() - start
+
+
+def _not_a_spec(spec) -> str | None:
+    """Why a YAML file found by batch is not a spec (a mechanism file, anything without
+    ``compliance:`` or ``stiffness:``), or None: such files are skipped and listed, not failed.
+    A file that cannot be read or parsed is not skipped: it fails as an invalid spec."""
+    from compliance_synth.schemas.yaml_loader import load_yaml_file
+
+    try:
+        data = load_yaml_file(spec)
+    except Exception:
+        return None
+    if not isinstance(data, dict) or "compliance" in data or "stiffness" in data:
+        return None
+    if any(k in data for k in ("joints", "springs", "target")):
+        return "a mechanism file, not a spec"
+    # a spec with a slip in its matrix key (`stiffnes:`) is a spec that fails, with its suggestion
+    import difflib
+
+    keys = [k for k in data if isinstance(k, str)]
+    if any(k in _SPEC_KEYS for k in keys) or any(
+            difflib.get_close_matches(k.lower(), ("compliance", "stiffness"), n=1, cutoff=0.75) for k in keys):
+        return None
+    return "not a spec (no compliance: or stiffness:)"
+
+
+_SPEC_KEYS = {"mechanism", "compliance", "stiffness", "fixed", "construction", "seed", "units", "workspace",
+              "objective", "samples", "min_spring_length"}
 
 
 def _declared_kind(spec):
@@ -306,14 +342,19 @@ def _summary(results, elapsed, jobs):
     outcomes = [o for o, _, _ in results]
     tty = sys.stderr.isatty()
     console = Console(stderr=True, highlight=False, soft_wrap=True)
-    console.print(f"csynth batch: {len(outcomes)} specs in {elapsed:.1f} s ({jobs} job{'s' if jobs > 1 else ''})", markup=False)
+    n = len(outcomes)
+    console.print(f"csynth batch: {n} spec{'s' if n != 1 else ''} in {elapsed:.1f} s "
+                  f"({jobs} job{'s' if jobs > 1 else ''})", markup=False)
     table = Table(box=box.ROUNDED if tty else box.ASCII)
     statuses = ["realized", "not realized", "invalid"]
-    statuses += [s for s in ("internal error",) if any(o.status == s for o in outcomes)]
+    statuses += [s for s in ("skipped", "internal error") if any(o.status == s for o in outcomes)]
     for status in statuses:
         table.add_column(status, justify="right")
     table.add_row(*(str(sum(o.status == s for o in outcomes)) for s in statuses))
     console.print(table)
+    skipped = [o for o in outcomes if o.status == "skipped"]
+    for o in skipped:
+        typer.echo(o.message, err=True)
     failed = [o for o in outcomes if o.exit_code]
     if failed:
         typer.echo(f"{len(failed)} failed:", err=True)
@@ -330,6 +371,7 @@ def _report(results, elapsed):
         "not_realized": sum(o.status == "not realized" for o in outcomes),
         "invalid": sum(o.status == "invalid" for o in outcomes),
         "internal_error": sum(o.status == "internal error" for o in outcomes),
+        "skipped": sum(o.status == "skipped" for o in outcomes),
         "seconds": elapsed,
         "results": [{"path": o.spec, "kind": o.kind, "status": o.status, "exit_code": o.exit_code,
                      "message": o.message, "warnings": list(o.warnings or []),
@@ -344,12 +386,15 @@ def _junit(results, elapsed):
 
     errors = sum(1 for o, _, _ in results if o.status == "internal error")  # csynth's fault, not the spec's
     failures = sum(1 for o, _, _ in results if o.exit_code) - errors
+    skipped = sum(1 for o, _, _ in results if o.status == "skipped")
     suite = ET.Element("testsuite", name="csynth batch", tests=str(len(results)), failures=str(failures),
-                       errors=str(errors), skipped="0", time=f"{elapsed:.3f}")
+                       errors=str(errors), skipped=str(skipped), time=f"{elapsed:.3f}")
     for o, seconds, _ in results:
         case = ET.SubElement(suite, "testcase", classname=f"csynth.{o.kind or 'spec'}", name=o.spec,
                              file=o.spec, time=f"{seconds or 0.0:.3f}")
-        if o.status == "internal error":
+        if o.status == "skipped":
+            ET.SubElement(case, "skipped", message=o.message)
+        elif o.status == "internal error":
             ET.SubElement(case, "error", message=o.message, type=o.status).text = o.message
         elif o.exit_code:
             ET.SubElement(case, "failure", message=o.message, type=o.status).text = o.message

@@ -334,11 +334,14 @@ def batch(inputs: Annotated[list[Path], typer.Argument(help="Spec files or folde
           report: Annotated[Optional[Path], typer.Option("--report", metavar="R.json",
                                                          help="JSON report to write.")] = None,
           junit: Annotated[Optional[Path], typer.Option("--junit", metavar="J.xml",
-                                                        help="JUnit XML to write.")] = None):
+                                                        help="JUnit XML to write.")] = None,
+          exclude: Annotated[Optional[list[str]], typer.Option("--exclude", metavar="GLOB",
+                                                               help="Skip files in the folders whose relative "
+                                                               "path or name matches GLOB (repeatable).")] = None):
     """Synthesize every spec (each names its mechanism:) into --out; exit 1 if any failed."""
     from .batch import run_batch
 
-    raise typer.Exit(run_batch(inputs, out, jobs, no_svg, report, junit))
+    raise typer.Exit(run_batch(inputs, out, jobs, no_svg, report, junit, tuple(exclude or ())))
 
 
 class _StdoutFailed(Exception):

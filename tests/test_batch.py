@@ -372,3 +372,31 @@ def test_every_shipped_example_synthesizes(tmp_path):
              for r in report["results"]}
     assert kinds == {("serial", "compliance"), ("serial", "stiffness"),
                      ("parallel", "compliance"), ("parallel", "stiffness")}
+
+
+def test_files_that_are_not_specs_are_skipped_and_excluded_files_not_read(tmp_path):
+    """Issue 16 (part): a mechanism file or any YAML without compliance/stiffness in a spec folder
+    is skipped and listed (report status, JUnit <skipped>), not failed; a spec with a slip in its
+    matrix key still fails with its suggestion; --exclude GLOB leaves files out; counts are
+    grammatical."""
+    import xml.etree.ElementTree as ET
+
+    specs = tmp_path / "in"
+    specs.mkdir()
+    (specs / "a.yaml").write_text((EXAMPLES / "paper-serial.yaml").read_text())
+    (specs / "old.yaml").write_text((EXAMPLES.parent / "docs" / "paper-serial.mechanism.yaml").read_text())
+    (specs / "notes.yaml").write_text("title: lab notes\n")
+    (specs / "typo.yaml").write_text("mechanism: parallel\nstiffnes: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n")
+    out = tmp_path / "out"
+    res = CliRunner().invoke(app, ["batch", str(specs), "--out", str(out), "--no-svg", "--jobs", "1",
+                                   "--report", str(tmp_path / "r.json"), "--junit", str(tmp_path / "j.xml")])
+    assert res.exit_code == 1  # the typo fails; the skipped files do not
+    status = {Path(r["path"]).name: r["status"] for r in json.loads((tmp_path / "r.json").read_text())["results"]}
+    assert status == {"a.yaml": "realized", "notes.yaml": "skipped", "old.yaml": "skipped", "typo.yaml": "invalid"}
+    assert "old.yaml: skipped: a mechanism file, not a spec" in res.stderr
+    suite = ET.parse(tmp_path / "j.xml").getroot().find("testsuite")
+    assert suite.get("skipped") == "2" and len(suite.findall("testcase/skipped")) == 2
+    assert not (out / "old.mechanism.yaml").exists() and not (out / "notes.mechanism.yaml").exists()
+    res = CliRunner().invoke(app, ["batch", str(specs), "--out", str(tmp_path / "o2"), "--no-svg", "--jobs", "1",
+                                   "--exclude", "typo*", "--exclude", "old.yaml", "--exclude", "notes.yaml"])
+    assert res.exit_code == 0 and "csynth batch: 1 spec in " in res.stderr, res.stderr
