@@ -69,11 +69,18 @@ def _synthesize(source, kind, seed, svg, designs, round_digits):
     result = synth(matrix, fixed=fixed_dict(spec), seed=seed, construction=construction_dict(spec),
                    designs=designs, **synthesis_options(spec))
     singles = [result] if designs == 1 else [result.take(i) for i in range(designs)]
+    shortfall = []
     if designs > 1 and not all(r.ok for r in singles):
         from compliance_synth.errors import NoMechanismError
 
-        found = sum(bool(r.ok) for r in singles)
-        raise NoMechanismError(f"only {found} admissible distinct designs found, {designs} asked")
+        found = [r for r in singles if r.ok]
+        if not found:
+            raise NoMechanismError(f"no admissible distinct design found, {designs} asked: raise samples: "
+                                   "(the sampler's candidate budget) to search further")
+        # the designs found are written (numbered 1..k), with a warning that says how to find more
+        shortfall = [f"only {len(found)} of the {designs} designs asked are admissible and distinct: "
+                     f"wrote {len(found)}; raise samples: (the sampler's candidate budget) to search further"]
+        singles = found
     made = [mechanism_texts(source, spec, kind, r, seed, svg, round_digits) for r in singles]
     text, svg_text, report = made[0]
     roles = (report.get("roles") or {})
@@ -82,4 +89,4 @@ def _synthesize(source, kind, seed, svg, designs, round_digits):
     return Outcome(source, kind, "realized", "", text, svg_text, report["epsilon"],
                    report["tolerance"], report["min_value"],
                    extra_designs=[(t, g) for t, g, _ in made[1:]], seed=seed, detail=detail,
-                   warnings=list(singles[0].warnings))
+                   warnings=list(singles[0].warnings) + shortfall)

@@ -262,3 +262,17 @@ def test_stdout_stdin_symlinks_and_fifos(tmp_path, monkeypatch):
     (tmp_path / "folder.yaml").mkdir()
     res = CliRunner().invoke(app, ["serial", "a.yaml", "-o", "folder.yaml", "--no-svg"])
     assert res.exit_code == 2 and "is a folder" in res.stderr
+
+
+def test_fewer_designs_than_asked_are_written_with_a_warning(tmp_path, monkeypatch):
+    """Issue 16 (part): --designs N that finds k < N writes the k found (exit 0) and says how many,
+    suggesting a larger samples: budget."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "f.yaml").write_text("compliance: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\nsamples: 2\n"
+                                     "workspace: {disk: {centre: [0, 0], radius: 4}}\n")
+    res = CliRunner().invoke(app, ["serial", "f.yaml", "--designs", "8", "--no-svg"])
+    assert res.exit_code == 0, res.stderr
+    written = sorted(p.name for p in tmp_path.glob("f*.mechanism.yaml"))
+    k = len(written)
+    assert 1 <= k < 8 and written[0] == "f-2.mechanism.yaml" and "f.mechanism.yaml" in written
+    assert f"only {k} of the 8 designs asked" in res.stderr and "raise samples:" in res.stderr
