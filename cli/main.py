@@ -89,18 +89,11 @@ app = typer.Typer(
 )
 
 
-def _version() -> str:
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("csynth")
-    except PackageNotFoundError:  # running from a source tree that was never installed
-        return "unknown"
-
-
 def _show_version(value: bool):
     if value:
-        typer.echo(f"csynth {_version()}")
+        import compliance_synth
+
+        typer.echo(f"csynth {compliance_synth.__version__}")
         raise typer.Exit(0)
 
 
@@ -142,11 +135,12 @@ def _fail(lines: str, code: int):
 
 
 def _stem_of(name: str) -> str:
-    """``a.mechanism.yaml`` -> ``a``; ``a.yaml`` / ``a.yml`` -> ``a``; other names unchanged but for their suffix."""
-    for suffix in (".mechanism.yaml", ".mechanism.yml", ".yaml", ".yml"):
-        if name.endswith(suffix) and len(name) > len(suffix):
+    """A mechanism file's name without ``.mechanism.yaml`` / ``.yaml`` / ``.yml`` (other names as they
+    are): the stem its diagram takes."""
+    for suffix in (".mechanism.yaml", ".yaml", ".yml"):
+        if name.endswith(suffix):
             return name[: -len(suffix)]
-    return name.rsplit(".", 1)[0] if "." in name.lstrip(".") else name
+    return name
 
 
 def _numbered(path: Path, k: int) -> Path:
@@ -179,18 +173,15 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
     svg_path = svg or mech_path.with_name(_stem_of(mech_path.name) + ".svg")
     if to_stdout and svg is None:
         no_svg = True
-    paths = [(mech_path, svg_path)] + [(_numbered(mech_path, k), _numbered(svg_path, k))
-                                       for k in range(2, designs + 1)]
+    paths = [(None if to_stdout else mech_path, svg_path)] + [(_numbered(mech_path, k), _numbered(svg_path, k))
+                                                              for k in range(2, designs + 1)]
     if no_svg:
         paths = [(m, None) for m, _ in paths]
     roles = [(spec, "the spec")] if str(spec) != "-" else []
-    for k, (m, v) in enumerate(paths if not to_stdout else [(None, paths[0][1])], start=1):
-        if m is None:
-            if v is not None:
-                roles.append((v, "the diagram (--svg)"))
-            continue
+    for k, (m, v) in enumerate(paths, start=1):  # m None: the mechanism goes to stdout
         design = "the " if k == 1 else f"design {k}'s "
-        roles.append((m, f"{design}mechanism file" + (" (-o)" if k == 1 else "")))
+        if m is not None:
+            roles.append((m, f"{design}mechanism file" + (" (-o)" if k == 1 else "")))
         if v is not None:
             roles.append((v, f"{design}diagram" + (" (--svg)" if k == 1 else "")))
     seen = {}  # realpath: ./x, d/../x and symlinks are the same file (inputs too)
@@ -206,7 +197,7 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
     texts = [(outcome.mechanism_text, outcome.svg_text), *(outcome.extra_designs or [])]
     files = []
     for (m, v), (text, picture) in zip(paths, texts):
-        if not to_stdout:
+        if m is not None:
             files.append((m, text))
         if v is not None:
             files.append((v, picture))
@@ -278,12 +269,7 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
         _fail(str(exc), exc.exit_code)
     except Exception as exc:  # a defect or an undrawable file: still one line, never a traceback
         _fail(f"{mech}: cannot draw: {type(exc).__name__}: {exc}", 2)
-    name = mech.name
-    for suffix in (".mechanism.yaml", ".yaml", ".yml"):
-        if name.endswith(suffix):
-            name = name[: -len(suffix)]
-            break
-    target = output or Path(f"{name}.svg")
+    target = output or Path(f"{_stem_of(mech.name)}.svg")
     clash = same_file([mech, target], "the diagram needs its own path")
     if clash:
         _fail(clash, 2)

@@ -11,33 +11,23 @@ def verify_files(paths, tol, as_json, round_digits=3, quiet=False) -> int:
     """Verify each file in turn (one result each); the exit status is the highest of the files'
     (2 over 1 over 0).  ``--json`` prints one object for one file, a list for several; a file
     that cannot be read or is invalid gets its one line on stderr and no entry."""
-    results, worst = [], 0
+    reports, worst = [], 0
     for path in paths:
-        code, report = _verify_one(path, tol, round_digits)
+        code, mech, report = _verify_one(path, tol, round_digits)
         worst = max(worst, code)
         if report is None:
             continue
-        results.append(report)
+        reports.append(report)
         if not as_json and not quiet:
-            _print(report, report.pop("_mech"))
-    if as_json:
-        for r in results:
-            r.pop("_mech", None)
-        if len(paths) > 1:
-            typer.echo(json.dumps(_json_safe(results), indent=2, allow_nan=False))
-        elif results:  # one file: its object (nothing on stdout when it could not be read)
-            typer.echo(json.dumps(_json_safe(results[0]), indent=2, allow_nan=False))
+            _print(report, mech)
+    if as_json and (len(paths) > 1 or reports):  # one file: its object (nothing when it could not be read)
+        payload = reports if len(paths) > 1 else reports[0]
+        typer.echo(json.dumps(_json_safe(payload), indent=2, allow_nan=False))
     return worst
 
 
-def verify_file(path, tol, as_json, round_digits=3) -> int:
-    """One file, as ``csynth verify FILE`` (kept for callers of a single file)."""
-    return verify_files([path], tol, as_json, round_digits)
-
-
 def _verify_one(path, tol, round_digits):
-    """``(exit code, report)``; errors are printed here (one line) and give ``report`` None for a
-    single human-readable file, or an error entry for JSON lists."""
+    """``(exit code, mechanism, report)``; an error is printed here (one line) and gives None."""
     from compliance_synth.errors import CsynthError
 
     try:
@@ -45,17 +35,16 @@ def _verify_one(path, tol, round_digits):
     except CsynthError as exc:
         for line in str(exc).splitlines():
             typer.echo(line if line.startswith(str(path)) else f"{path}: {line}", err=True)
-        return exc.exit_code, None
+        return exc.exit_code, None, None
     except (ValueError, FloatingPointError, ZeroDivisionError, ArithmeticError) as exc:
         # Not expected: degenerate geometry is judged (exit 1) and the target is validated on
         # loading; kept so that no numerical surprise ever becomes a traceback.
         typer.echo(f"{path}: the mechanism cannot be judged numerically ({type(exc).__name__}: {exc})",
                    err=True)
-        return 2, None
+        return 2, None, None
     report["file"] = str(path)
     report["units"] = mech.units.model_dump() if mech.units else None
-    report["_mech"] = mech
-    return (0 if report["realized"] else 1), report
+    return (0 if report["realized"] else 1), mech, report
 
 
 def _verify_report(path, tol, round_digits):

@@ -170,6 +170,7 @@ class _Mech:
                     arr = None
                 if arr is not None and arr.shape == (3, 3) and np.all(np.isfinite(arr)):
                     setattr(self, key, 0.5 * (arr + arr.T))
+        self.normalization = self._normalization()  # once: the centre, ℓ and the whitened frame
         self.centre = self._centre()
         self.ell = self._ell()
 
@@ -236,7 +237,7 @@ class _Mech:
             return normalization(matrix, form)
 
     def _centre(self):
-        n = self._normalization()
+        n = self.normalization
         if n is None:
             return None
         r = np.asarray(n.centre, float)
@@ -244,7 +245,7 @@ class _Mech:
 
     def _ell(self):
         """Characteristic length sqrt(tr(D)/c_phi) in the centre frame (DESIGN.md), or None."""
-        n = self._normalization()
+        n = self.normalization
         val = float(n.ell) if n is not None else math.nan
         return val if math.isfinite(val) and val > 0 else None
 
@@ -388,14 +389,10 @@ def _clustered(content, focus):
 def _whitening(m: _Mech):
     """``(κ, A, A^-T)`` of the target (``compliance_synth.frames.normalization``), or None when
     the file has no usable target (missing, not positive definite)."""
-    if m.compliance is not None:
-        matrix, form = m.compliance, "compliance"
-    elif m.stiffness is not None:
-        matrix, form = m.stiffness, "stiffness"
-    else:
+    n = m.normalization
+    if n is None:
         return None
     with np.errstate(all="ignore"):
-        n = normalization(matrix, form)
         kappa = float(n.kappa)
         a, w = np.asarray(n.twist_map, dtype=float), np.asarray(n.wrench_map, dtype=float)
     if not (math.isfinite(kappa) and kappa >= 1.0 and float(n.lambda_min) > 0 and float(n.c_phi) > 0

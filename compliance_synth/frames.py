@@ -28,8 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .compensated import two_product
-from .linalg3 import cholesky3, congruence, lower_inverse3, matmul, spd_inverse3
 from .errors import NumericallySingularError, SpecError, guarded
+from .linalg3 import cholesky3, congruence, lower_inverse3, matmul, spd_inverse3
 
 __all__ = [
     "KAPPA_LIMIT",

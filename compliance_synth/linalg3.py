@@ -30,7 +30,7 @@ def _quiet(function):
     return wrapper
 
 __all__ = ["cholesky3", "solve_lower3", "lower_inverse3", "lstsq_columns", "dot", "norm", "matmul", "matvec",
-           "congruence", "det3", "inv3", "spd_inverse3", "eigvalsh_extremes3", "sym_norm3"]
+           "congruence", "det3", "spd_inverse3", "eigvalsh_extremes3", "sym_norm3"]
 
 
 @_quiet
@@ -170,30 +170,6 @@ def det3(M):
     return (M[..., 0, 0] * (M[..., 1, 1] * M[..., 2, 2] - M[..., 1, 2] * M[..., 2, 1])
             - M[..., 0, 1] * (M[..., 1, 0] * M[..., 2, 2] - M[..., 1, 2] * M[..., 2, 0])
             + M[..., 0, 2] * (M[..., 1, 0] * M[..., 2, 1] - M[..., 1, 1] * M[..., 2, 0]))
-
-
-@_quiet
-def inv3(M):
-    """Inverses of 3×3 stacks by the adjugate (non-finite where singular, never an exception).
-
-    Meant for well-conditioned matrices (normalized frames, affine maps); an SPD matrix is
-    better inverted through :func:`cholesky3` (:func:`spd_inverse3`).
-
-    >>> inv3(np.array([[2.0, 0, 0], [0, 4.0, 0], [0, 0, 0.5]])).tolist()
-    [[0.5, 0.0, 0.0], [0.0, 0.25, 0.0], [0.0, 0.0, 2.0]]
-    """
-    M = np.asarray(M, float)
-    a = lambda i, j: M[..., i, j]  # noqa: E731
-    cof = np.empty(M.shape)
-    for i in range(3):
-        for j in range(3):
-            r0, r1 = [r for r in range(3) if r != i]
-            c0, c1 = [c for c in range(3) if c != j]
-            minor = a(r0, c0) * a(r1, c1) - a(r0, c1) * a(r1, c0)
-            cof[..., j, i] = minor if (i + j) % 2 == 0 else 0.0 - minor
-    with np.errstate(divide="ignore", invalid="ignore"):
-        det = M[..., 0, 0] * cof[..., 0, 0] + M[..., 0, 1] * cof[..., 1, 0] + M[..., 0, 2] * cof[..., 2, 0]
-        return cof / det[..., None, None]
 
 
 @_quiet

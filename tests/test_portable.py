@@ -101,7 +101,6 @@ def test_linalg3_agrees_with_numpy(shape):
     assert np.allclose(linalg3.matvec(A, x), (A @ x[..., None])[..., 0], rtol=0, atol=1e-14)
     assert np.allclose(linalg3.dot(x, x), np.sum(x * x, axis=-1), rtol=1e-15)
     assert np.allclose(linalg3.det3(A), np.linalg.det(A), rtol=1e-12, atol=1e-14)
-    assert np.allclose(linalg3.inv3(A), np.linalg.inv(A), rtol=1e-9, atol=1e-9)
     assert np.allclose(linalg3.spd_inverse3(P), np.linalg.inv(P), rtol=1e-9, atol=1e-9)
     S = A + np.swapaxes(A, -1, -2)
     lo, hi = linalg3.eigvalsh_extremes3(S)
