@@ -124,6 +124,8 @@ SeedOpt = Annotated[Optional[int], typer.Option("--seed", min=0, metavar="N",
                                                 help="Sampler seed (overrides the spec's).")]
 DesignsOpt = Annotated[int, typer.Option("--designs", min=1, max=100, metavar="N", help="Write the N best "
                                          "distinct designs (design k > 1 as <name>-k.mechanism.yaml / <name>-k.svg).")]
+ComponentsOpt = Annotated[Optional[int], typer.Option("--components", min=3, max=8, metavar="N", help="Number "
+                                                     "of joints or springs, 3 to 8 (overrides the spec's; default 5).")]
 RoundOpt = Annotated[int, typer.Option("--round-values", min=1, max=17, metavar="DIGITS", help="Significant "
                                        "digits for the quality report's rounding error.")]
 
@@ -153,7 +155,7 @@ def _numbered(path: Path, k: int) -> Path:
 
 
 def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, designs=1, round_digits=3,
-                        quiet=False, verbose=False):
+                        quiet=False, verbose=False, components=None):
     import time
 
     from .pipeline import OutputError, synthesize_spec, write_atomically
@@ -190,7 +192,7 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
         if first != role:
             _fail(f"{p}: {role} would be the same file as {first}: each output needs its own path", 2)
     outcome = synthesize_spec(spec, kind, seed=seed, svg=not no_svg, designs=designs,
-                              round_digits=round_digits)
+                              round_digits=round_digits, components=components)
     if outcome.exit_code:
         _fail(outcome.message, outcome.exit_code)
     synthesized = time.perf_counter()
@@ -221,18 +223,22 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
 
 @_command("csynth serial examples/paper-serial.yaml -o chain.mechanism.yaml")
 def serial(spec: SpecArg, output: OutOpt = None, svg: SvgOpt = None, no_svg: NoSvgOpt = False,
-           seed: SeedOpt = None, designs: DesignsOpt = 1, round_values: RoundOpt = 3,
-           quiet: QuietOpt = False, verbose: VerboseOpt = False):
-    """Synthesize a five-joint serial mechanism realizing the spec's compliance."""
-    _synthesize_command("serial", spec, output, svg, no_svg, seed, designs, round_values, quiet, verbose)
+           seed: SeedOpt = None, components: ComponentsOpt = None, designs: DesignsOpt = 1,
+           round_values: RoundOpt = 3, quiet: QuietOpt = False, verbose: VerboseOpt = False):
+    """Synthesize a serial mechanism of revolute joints (five unless the spec or --components says
+    otherwise) realizing the spec's compliance."""
+    _synthesize_command("serial", spec, output, svg, no_svg, seed, designs, round_values, quiet, verbose,
+                        components)
 
 
 @_command("csynth parallel examples/paper-parallel.yaml --no-svg")
 def parallel(spec: SpecArg, output: OutOpt = None, svg: SvgOpt = None, no_svg: NoSvgOpt = False,
-             seed: SeedOpt = None, designs: DesignsOpt = 1, round_values: RoundOpt = 3,
-             quiet: QuietOpt = False, verbose: VerboseOpt = False):
-    """Synthesize a five-spring parallel mechanism realizing the spec's stiffness."""
-    _synthesize_command("parallel", spec, output, svg, no_svg, seed, designs, round_values, quiet, verbose)
+             seed: SeedOpt = None, components: ComponentsOpt = None, designs: DesignsOpt = 1,
+             round_values: RoundOpt = 3, quiet: QuietOpt = False, verbose: VerboseOpt = False):
+    """Synthesize a parallel mechanism of line springs (five unless the spec or --components says
+    otherwise) realizing the spec's stiffness."""
+    _synthesize_command("parallel", spec, output, svg, no_svg, seed, designs, round_values, quiet, verbose,
+                        components)
 
 
 @_command("csynth verify chain.mechanism.yaml other.mechanism.yaml --json")

@@ -31,13 +31,13 @@ class Outcome:
 
 
 def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool = True,
-                    designs: int = 1, round_digits: int = 3) -> Outcome:
+                    designs: int = 1, round_digits: int = 3, components: int | None = None) -> Outcome:
     """Run one spec; CsynthError subclasses become an Outcome with the message and exit code."""
     from compliance_synth.errors import CsynthError, InternalError
 
     source = str(path)
     try:
-        return _synthesize(source, kind, seed, svg, designs, round_digits)
+        return _synthesize(source, kind, seed, svg, designs, round_digits, components)
     except InternalError as exc:  # a defect of csynth, never filed as the user's fault
         return Outcome(source, kind, "internal error", f"{source}: {exc}", exit_code=exc.exit_code)
     except CsynthError as exc:
@@ -51,22 +51,18 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
                        f"{source}: internal error: {type(exc).__name__}: {exc}", exit_code=2)
 
 
-def _synthesize(source, kind, seed, svg, designs, round_digits):
-    from compliance_synth import (compliance_from_stiffness, stiffness_from_compliance,
-                                  synthesize_parallel, synthesize_serial)
-    from compliance_synth.frames import check_behaviour
+def _synthesize(source, kind, seed, svg, designs, round_digits, components=None):
+    from compliance_synth import synthesize_parallel, synthesize_serial
     from compliance_synth.schemas.files import mechanism_texts
+    from compliance_synth.target import target_of
     from compliance_synth.schemas.spec import construction_dict, fixed_dict, load_spec, synthesis_options
 
-    spec = load_spec(source, kind)
+    spec = load_spec(source, kind, components)
     kind = kind or spec.mechanism
-    matrix = check_behaviour(spec.matrix, spec.form, spec.form)
-    own = "compliance" if kind == "serial" else "stiffness"
-    if spec.form != own:
-        matrix = compliance_from_stiffness(matrix) if own == "compliance" else stiffness_from_compliance(matrix)
+    target = target_of(spec.matrix, spec.form)  # validated and normalized once, for every layer below
     seed = seed if seed is not None else (spec.seed if spec.seed is not None else 0)
     synth = synthesize_serial if kind == "serial" else synthesize_parallel
-    result = synth(matrix, fixed=fixed_dict(spec), seed=seed, construction=construction_dict(spec),
+    result = synth(target, fixed=fixed_dict(spec), seed=seed, construction=construction_dict(spec),
                    designs=designs, **synthesis_options(spec))
     singles = [result] if designs == 1 else [result.take(i) for i in range(designs)]
     shortfall = []

@@ -188,7 +188,7 @@ def _congruence_exact(X, A: ExactMatrix, x_den: int) -> ExactMatrix:
     return ExactMatrix(_mat_mul(_mat_mul(X, A.num), _transpose(X)), A.den * x_den * x_den)
 
 
-def exact_error(target, target_form, achieved_exact, achieved_form):
+def exact_error(target, target_form, achieved_exact, achieved_form, n=None):
     """ε of an exactly known achieved matrix against a float target.
 
     Parameters
@@ -197,7 +197,7 @@ def exact_error(target, target_form, achieved_exact, achieved_form):
     achieved_exact : :class:`ExactMatrix` (or 3×3 nested lists of Fraction), in ``achieved_form``
     """
     M = np.asarray(target, float)
-    n = normalization(M, target_form)
+    n = normalization(M, target_form) if n is None else n  # only its centre is used
     # Exact congruence by the float translation to the centre (twists: T; wrenches: T⁻ᵀ),
     # both as integer matrices over 2^k.
     (xc, yc), k = dyadic(n.centre)

@@ -84,7 +84,17 @@ class ElementKind:
 
     @property
     def names(self):
-        return tuple(f"{self.prefix}{i}" for i in range(1, 6))
+        """The five names of the paper's mechanism (``names_of(n)`` for ``n`` components)."""
+        return self.names_of(5)
+
+    def names_of(self, n: int):
+        """Component names ``J1..Jn`` / ``S1..Sn``."""
+        return tuple(f"{self.prefix}{i}" for i in range(1, n + 1))
+
+    @property
+    def component(self):
+        """"joint" or "spring"."""
+        return "joint" if self.element == "point" else "spring"
 
     def unit(self, e):
         """Scale elements to unit screws (points: third component 1; lines: |n| = 1)."""

@@ -397,6 +397,17 @@ def assess_behaviours(M, form: str, field: str | None = None):
     return sym, errors, n, tau
 
 
+def as_matrix(M, field: str):
+    """``M`` as a float (3, 3) array, or the SpecError naming ``field``."""
+    try:
+        M = np.array(M, dtype=float)
+    except (TypeError, ValueError):
+        raise SpecError("expected a 3x3 matrix of numbers", field) from None
+    if M.shape != (3, 3):
+        raise SpecError(f"expected a 3x3 matrix, got shape {M.shape}", field)
+    return M
+
+
 def check_behaviour(M, form: str, field: str | None = None):
     """Validate one behaviour matrix; return its symmetric part as a float (3, 3) array.
 
@@ -409,12 +420,7 @@ def check_behaviour(M, form: str, field: str | None = None):
         κ > ``KAPPA_LIMIT`` or τ > ``TAU_LIMIT``.
     """
     field = field or form
-    try:
-        M = np.array(M, dtype=float)
-    except (TypeError, ValueError):
-        raise SpecError("expected a 3x3 matrix of numbers", field) from None
-    if M.shape != (3, 3):
-        raise SpecError(f"expected a 3x3 matrix, got shape {M.shape}", field)
+    M = as_matrix(M, field)
     sym, errors, _, _ = assess_behaviours(M[None], form, field)
     if errors[0] is not None:
         raise errors[0]

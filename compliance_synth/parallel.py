@@ -37,7 +37,7 @@ class ParallelResult(Synthesis):
         # move the foot point (closest to the origin) to the one closest to the centre
         along = np.einsum("...i,...i->...", centre - foot, d)
         pts = foot + along[..., None] * d
-        for i, name in enumerate(self.kind.names):
+        for i, name in enumerate(self.kind.names_of(w.shape[-2])):
             if name in self._given_points:
                 pts[..., i, :] = self._given_points[name]
         return pts

@@ -86,7 +86,7 @@ def sensitivities(mechanism, M_w_chol, E_w, v, ell_w_per_length, directions=None
     """
     Li = lower_inverse3(M_w_chol)
     out = []
-    for i in range(5):
+    for i in range(len(E_w)):
         u = matvec(Li, E_w[i])
         if mechanism == "serial":
             G = matmul(Li, ell_w_per_length)  # (3, 2)
@@ -150,12 +150,12 @@ def _quality_report(kind, target, target_form, written, values, attachments, dig
         pts = W
     else:
         # an axis offset by ℓ along its normal changes its unit wrench by [0, 0, -ℓ]
-        per_length = np.broadcast_to(matvec(B, np.array([0.0, 0.0, -ell])), (5, 3))
+        per_length = np.broadcast_to(matvec(B, np.array([0.0, 0.0, -ell])), (len(E), 3))
         pts = np.asarray(attachments, float).reshape(-1, 2) if attachments is not None else None
     sens = sensitivities(kind, L, E_w, v, per_length)
     rounded = round_significant(v, digits)
     eps_round = exact_error(target, target_form, achieved_exact_matrix(kind_, W, rounded), own)
-    names = kind_.names
+    names = kind_.names_of(len(E))
     report = {
         "enclosing_radius": float(enclosing_radius(pts)) if pts is not None else None,
         "value_ratio": float(value_ratio(v)) if np.all(v > 0) else None,

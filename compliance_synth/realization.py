@@ -15,6 +15,7 @@ inequalities (Eq. 21 / Eq. 24).  Differences to the paper: the ratios are writte
 """
 from __future__ import annotations
 
+import functools
 import itertools
 
 import numpy as np
@@ -24,6 +25,7 @@ from .linalg3 import cholesky3, lstsq_columns, solve_lower3
 __all__ = [
     "PAIRINGS",
     "TRIPLES",
+    "triples",
     "co_elements",
     "pairing_terms",
     "values_by_solve",
@@ -37,7 +39,15 @@ __all__ = [
     "design_matrix",
 ]
 
-TRIPLES = np.array(list(itertools.combinations(range(5), 3)))
+@functools.lru_cache(maxsize=None)
+def triples(n: int = 5):
+    """Index triples ``(i, j, k)`` of ``n`` components, ``(C(n, 3), 3)`` in lexicographic order."""
+    t = np.array(list(itertools.combinations(range(n), 3))).reshape(-1, 3)
+    t.setflags(write=False)
+    return t
+
+
+TRIPLES = triples(5)
 
 
 def _pairings():
@@ -146,13 +156,15 @@ def values_and_residual(M, E):
 
 
 def triple_dets(E_unit):
-    """``|det[e_i e_j e_k]|`` for the ten triples, ``(..., 10)``.
+    """``|det[e_i e_j e_k]|`` for every triple of the ``n`` elements ``(..., n, 3)``: ``(..., C(n, 3))``
+    (ten for five components), in the order of :func:`triples`.
 
     Expanded along the first vector of each triple with the 2×2 minors of the other two,
     on component arrays (cheaper than gathering ten 3×3 matrices per candidate).
     """
     x, y, z = E_unit[..., 0], E_unit[..., 1], E_unit[..., 2]
-    i, j, k = TRIPLES[:, 0], TRIPLES[:, 1], TRIPLES[:, 2]
+    t = triples(E_unit.shape[-2])
+    i, j, k = t[:, 0], t[:, 1], t[:, 2]
     xj, yj, zj, xk, yk, zk = x[..., j], y[..., j], z[..., j], x[..., k], y[..., k], z[..., k]
     det = x[..., i] * (yj * zk - zj * yk) - y[..., i] * (xj * zk - zj * xk) + z[..., i] * (xj * yk - yj * xk)
     return np.abs(det)

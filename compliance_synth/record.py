@@ -76,6 +76,8 @@ def construction_record(result, index=0):
 
 
 def _construction_record(result, index):
+    if result.elements.shape[-2] != 5:  # the paper's construction (Secs. 5.1-5.3) is for five components
+        return None
     kind = result.kind
     n = result._normalization
     M_w, E_w = result._whitened

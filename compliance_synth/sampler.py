@@ -20,19 +20,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from . import remainder
 from .construction import construct
 from .duality import ElementKind
-from .linalg3 import cholesky3, matmul, norm, solve_lower3
+from .linalg3 import cholesky3, matmul, matvec, norm, solve_lower3
 from .realization import triple_dets, values_by_solve, whitened_residual
 
 __all__ = ["DEGENERACY_MIN", "free_candidates", "score", "orthonormal_columns"]
 
 # DESIGN.md: synthesized mechanisms keep the smallest whitened triple determinant ≥ 1e-3.
 DEGENERACY_MIN = 1e-3
-# Fixed-component values are drawn as this fraction range of the largest value that keeps the
-# remainder positive definite: away from 0 (the fixed component must carry load) and from the
-# bound (the remainder would be nearly singular, pushing free joints to infinity).
-FIXED_SHARE = (0.05, 0.9)
 
 
 def orthonormal_columns(G):
@@ -90,42 +87,48 @@ def free_candidates(M_w, fixed_w, gaussians, uniforms):
     Parameters
     ----------
     M_w : (S, 3, 3)  target in the whitened frame
-    fixed_w : (S, k, 3)  fixed elements in the whitened frame, k = 0, 1, 2
-    gaussians : (S, N, 5, 3) standard normal draws;  uniforms : (S, N, 2) uniform draws
+    fixed_w : (S, k, 3)  fixed elements in the whitened frame, 0 ≤ k ≤ n − 1
+    gaussians : (S, N, n, 3) standard normal draws (n components);
+    uniforms : (S, N, max(2, k + 1)) uniform draws
 
     Returns
     -------
-    E : (S, N, 5, 3)  elements, fixed ones first (slots 0..k-1)
-    v : (S, N, 5)     their values (M_w = Σ v_i e_i e_iᵀ)
+    E : (S, N, n, 3)  elements, fixed ones first (slots 0..k-1)
+    v : (S, N, n)     their values (M_w = Σ v_i e_i e_iᵀ)
+
+    With ``n − k ≥ 3`` free elements the remainder is positive definite and every draw is
+    admissible; with two or one (:mod:`remainder`) some draws are not (non-finite or
+    non-positive values), which the caller rejects.
     """
-    S, N = gaussians.shape[:2]
+    S, N, n = gaussians.shape[:3]
     k = fixed_w.shape[1]
+    m = n - k
     L = cholesky3(M_w)  # (S, 3, 3)
+    if m < 3:
+        u = solve_lower3(L[:, None], fixed_w)  # (S, k, 3)
+        draw = remainder.rank_two if m == 2 else remainder.rank_one
+        v_fixed, x = draw(u, gaussians, uniforms)  # (S, N, k), (S, N, m, 3)
+        E = np.empty((S, N, n, 3))
+        E[:, :, :k] = fixed_w[:, None]
+        E[:, :, k:] = matvec(L[:, None, None], x)
+        return E, np.concatenate([v_fixed, np.ones((S, N, m))], axis=2)
     v_fixed = np.zeros((S, N, k))
     LR = L[:, None]  # (S, 1, 3, 3): the same for every candidate without fixed elements
     if k:
-        R = np.broadcast_to(np.eye(3), (S, N, 3, 3)).copy()
         u = solve_lower3(L[:, None], fixed_w)  # (S, k, 3)
-        u2 = np.einsum("ski,ski->sk", u, u)
-        if k == 1:
-            bound = np.ones((S, 1))
-        else:
-            rho = np.einsum("si,si->s", u[:, 0], u[:, 1]) / np.sqrt(u2[:, 0] * u2[:, 1])
-            bound = np.repeat((1.0 / (1.0 + np.abs(rho)))[:, None], 2, axis=1)
-        lo, hi = FIXED_SHARE
-        share = lo + (hi - lo) * uniforms[..., :k]  # (S, N, k)
-        v_fixed = share * bound[:, None, :] / u2[:, None, :]
+        v_fixed = remainder.pd_values(u, uniforms)
+        R = np.broadcast_to(np.eye(3), (S, N, 3, 3)).copy()
         R -= np.einsum("snk,ski,skj->snij", v_fixed, u, u)
         LR = matmul(L[:, None], cholesky3(R))  # (S, N, 3, 3)
-    # Component-major from here on: E is returned as a (S, N, 5, 3) view of (3, S, N, 5) storage,
+    # Component-major from here on: E is returned as a (S, N, n, 3) view of (3, S, N, n) storage,
     # so the per-component work downstream (unit, triple determinants) runs on contiguous arrays.
-    q = _orthonormal_components(np.moveaxis(gaussians[..., : 5 - k, :], -1, 0))  # (3, S, N, 5-k)
+    q = _orthonormal_components(np.moveaxis(gaussians[..., :m, :], -1, 0))  # (3, S, N, m)
     LR = LR[..., None]  # (S, N or 1, 3, 3, 1)
-    Es = np.empty((3, S, N, 5))
+    Es = np.empty((3, S, N, n))
     Es[..., :k] = np.moveaxis(fixed_w, -1, 0)[:, :, None, :]
     for i in range(3):
         Es[i, ..., k:] = LR[..., i, 0, :] * q[0] + LR[..., i, 1, :] * q[1] + LR[..., i, 2, :] * q[2]
-    v = np.concatenate([v_fixed, np.ones((S, N, 5 - k))], axis=2)
+    v = np.concatenate([v_fixed, np.ones((S, N, m))], axis=2)
     return np.moveaxis(Es, 0, -1), v
 
 

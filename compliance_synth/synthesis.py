@@ -21,10 +21,14 @@ from .errors import NoMechanismError, SpecError
 from .compensated import two_product
 from .frames import Normalization, assess_behaviours, normalization
 from .linalg3 import norm
-from .realization import TRIPLES, triple_dets, values_and_residual
+from .realization import triple_dets, triples, values_and_residual, whitened_residual
+from .target import Target
 from .workspace import Workspace
 
-__all__ = ["Synthesis", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL"]
+__all__ = ["Synthesis", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL", "COMPONENTS"]
+
+# How many components a mechanism may have (the paper's five by default; README, "Choosing n").
+COMPONENTS = range(3, 9)
 
 # Candidates per spec in successive rounds; a spec moves on only while no candidate of the
 # previous round was acceptable.  16 suffice for nearly every spec in the envelope.
@@ -75,6 +79,11 @@ class Synthesis:
     element_constructions: list = field(default_factory=list)  # one dict or None per element
     errors: list = field(default_factory=list)
     single: bool = False
+
+    @property
+    def names(self):
+        """Component names in row order (``J1..Jn`` / ``S1..Sn``)."""
+        return self.kind.names_of(self.elements.shape[-2])
 
     @property
     def warnings(self):
@@ -139,18 +148,18 @@ def _assign_free_names(kind: ElementKind, E_raw, E_w, fixed_names):
     parallel — free springs in order of axis angle in [0, π).  ``E_raw`` is ``(S, 5, 3)`` in
     slot order (fixed first); returns ``(S, 5)``: slot index for J1..J5 / S1..S5.
     """
-    S = E_raw.shape[0]
+    S, n = E_raw.shape[:2]
     k = len(fixed_names)
-    names = list(kind.names)
+    names = list(kind.names_of(n))
     free_idx = [i for i, nm in enumerate(names) if nm not in fixed_names]
-    base = np.zeros(5, dtype=int)
+    base = np.zeros(n, dtype=int)
     for slot, nm in enumerate(fixed_names):
         base[names.index(nm)] = slot
     if kind.element == "point":
-        pts = np.stack([-E_raw[..., 1], E_raw[..., 0]], axis=-1)  # (S, 5, 2)
+        pts = np.stack([-E_raw[..., 1], E_raw[..., 0]], axis=-1)  # (S, n, 2)
         table, links = _chain_tables(tuple(base.tolist()), tuple(free_idx), k)
         diff = pts[:, :, None, :] - pts[:, None, :, :]
-        dist = np.sqrt(diff[..., 0] ** 2 + diff[..., 1] ** 2).reshape(S, 25)
+        dist = np.sqrt(diff[..., 0] ** 2 + diff[..., 1] ** 2).reshape(S, n * n)
         length = dist[:, links].sum(-1)  # (S, P)
         tied = length <= length.min(axis=1, keepdims=True) * (1.0 + 1e-9)
         first_x = -E_w[..., 1][:, table[:, 0]]  # whitened x of the joint taking J1, (S, P)
@@ -177,20 +186,24 @@ def _angle_ranks(d):
     return before.sum(axis=1)
 
 
-# _TRIPLES_WITH[i]: which of the ten triples contain slot i (10,)
-_TRIPLES_WITH = np.array([[i in t for t in TRIPLES] for i in range(5)])
-_TRIPLES_WITH.setflags(write=False)
+@functools.lru_cache(maxsize=None)
+def _triples_with(n):
+    """``(n, C(n, 3))`` bool: which triples (:func:`realization.triples`) contain slot ``i``."""
+    t = np.array([[i in row for row in triples(n)] for i in range(n)])
+    t.setflags(write=False)
+    return t
 
 
 @functools.lru_cache(maxsize=None)
 def _chain_tables(base, free_idx, k):
-    """Every assignment of the free slots to the free names, ``(P, 5)``, and the index of each
-    of its four links in a flattened 5×5 distance table, ``(P, 4)``."""
-    perms = np.array(list(itertools.permutations(range(k, 5))))  # (P, 5-k)
+    """Every assignment of the free slots to the free names, ``(P, n)``, and the index of each
+    of its ``n − 1`` links in a flattened n×n distance table, ``(P, n − 1)``."""
+    n = len(base)
+    perms = np.array(list(itertools.permutations(range(k, n)))).reshape(-1, n - k)  # (P, n-k)
     table = np.tile(np.array(base), (len(perms), 1))
     table[:, list(free_idx)] = perms
     table.setflags(write=False)
-    links = table[:, :-1] * 5 + table[:, 1:]
+    links = table[:, :-1] * n + table[:, 1:]
     links.setflags(write=False)
     return table, links
 
@@ -201,22 +214,51 @@ def _fixed_whitened(kind, n_flat, fixed_raw):
     return kind.unit(np.einsum("sij,kj->ski", B, fixed_raw))
 
 
-def _fixed_gap(fw):
-    """Whitened distance between two fixed unit elements (up to sign), ``(S,)``."""
-    a, b = fw[:, 0], fw[:, 1]
+def _fixed_gap(fw, i=0, j=1):
+    """Whitened distance between fixed unit elements ``i`` and ``j`` (up to sign), ``(S,)``."""
+    a, b = fw[:, i], fw[:, j]
     return np.minimum(norm(a - b), norm(a + b))
 
 
+@dataclass
+class _Job:
+    """One call's state between the stages of :func:`synthesize` (per-spec lists, ``S`` long)."""
+
+    kind: ElementKind
+    n: int
+    fixed_names: list
+    fixed_raw: np.ndarray  # (k, 3) unit elements in the given frame
+    single: bool
+    errors: list
+    warnings: list
+    designs: int = 1
+    construction: bool = False  # the paper's construction with the user's choices
+    near_pairs: list = field(default_factory=list)  # (i, j, (S,) bool): fixed i and j near-coincident
+
+    @property
+    def names(self):
+        return self.kind.names_of(self.n)
+
+    def stop_single(self):
+        """A single call stops at its first error (a stack carries on, per element)."""
+        if self.single and self.errors[0] is not None:
+            raise self.errors[0]
+
+    def good(self):
+        return np.array([e is None for e in self.errors], dtype=bool)
+
+
 def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, workspace=None,
-               min_spring_length=None, objective=None, samples=None, designs=1) -> Synthesis:
+               min_spring_length=None, objective=None, samples=None, designs=1, components=5) -> Synthesis:
     """Synthesize mechanisms realizing ``M`` (``(3, 3)`` or a stack ``(..., 3, 3)``).
 
     Parameters
     ----------
     kind : duality.SERIAL or duality.PARALLEL
-    M : array_like, target in ``kind.form``
-    fixed : dict name -> unit element (3,) in the given frame (at most two)
-    construction : dict of explicit choices by role name (see ``explicit``), or None
+    M : array_like, target in ``kind.form``, or a single :class:`~compliance_synth.target.Target`
+        (validated and normalized once, in either form)
+    fixed : dict name -> unit element (3,) in the given frame (at most ``components − 1``)
+    construction : dict of explicit choices by role name (see ``explicit``; five components), or None
     seed : int, or int array of the leading shape
     workspace : workspace.Workspace, optional — where components may go
     min_spring_length : attachment points at least this far apart (parallel; default ℓ/4)
@@ -224,10 +266,19 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     samples : candidate budget per round (default 16, then 256 and 4096; 256 with an objective
               or a workspace)
     designs : with a single target, return this many best distinct designs as a stack
+    components : number of joints or springs ``n``, 3 to 8 (default 5, the paper's)
 
     Single targets raise :class:`CsynthError` subclasses; stacks report per element.
+
+    The stages: validate the targets, fix the given components, choose the free ones, map them
+    back to the given frame, compute the values, judge the result.
     """
-    _check_options(objective, samples, designs, min_spring_length, workspace, construction)
+    _check_options(objective, samples, designs, min_spring_length, workspace, construction, components)
+    given = M if isinstance(M, Target) else None
+    if given is not None:  # validated and normalized already (target.py): not again
+        if np.ndim(given.matrix) != 2:
+            raise SpecError("expected a single Target (a stack: pass the matrices)", kind.form)
+        M = given.matrix_in(kind.form)
     M = np.asarray(M, dtype=float)
     if designs > 1:
         if M.ndim != 2:
@@ -236,159 +287,235 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
         seed = np.array([int(seed)] * designs, dtype=object)
     if M.ndim < 2 or M.shape[-2:] != (3, 3):
         raise SpecError(f"expected a 3x3 matrix or a stack (..., 3, 3), got shape {M.shape}", kind.form)
-    single = M.ndim == 2
     lead = M.shape[:-2]
     seeds = _seeds(seed, lead).reshape(-1)
     flat = M.reshape(-1, 3, 3)
     S = flat.shape[0]
-    fixed = dict(fixed or {})
-    fixed_names = list(fixed)
-    for nm in fixed_names:
-        if nm not in kind.names:
-            raise SpecError(f"unknown {'joint' if kind.element == 'point' else 'spring'} "
-                            f"(expected {kind.names[0]}..{kind.names[-1]})", f"fixed.{nm}")
-    if len(fixed_names) > 2:
-        raise SpecError("at most two components can be fixed (Section 5.3)", "fixed")
-    fixed_raw = np.array([fixed[nm] for nm in fixed_names], float).reshape(-1, 3)
+    fixed = _fixed_elements(kind, fixed, components)
+    job = _Job(kind, components, list(fixed), np.array(list(fixed.values()), float).reshape(-1, 3),
+               M.ndim == 2, [None] * S, [[] for _ in range(S)], designs, construction is not None)
 
-    # Validation, element by element (a stack never aborts on one bad element).
-    sym, errors, n, tau = assess_behaviours(flat, kind.form)
-    bad = np.array([e is not None for e in errors], dtype=bool)
-    if bad.any():
-        sym[bad] = np.diag([1.0, 1.0, 1.0])
-        n = normalization(sym, kind.form)
-    if single and errors[0] is not None:
-        raise errors[0]
-
-    M_w = n.whitened  # B sym Bᵀ, computed at the centre (frames.normalization)
-    fw = _fixed_whitened(kind, n, fixed_raw)  # (S, k, 3)
-    with np.errstate(all="ignore"):
-        reach = (norm(fw[..., :2]) if kind.element == "point"
-                 else np.abs(fw[..., 2])) if fw.shape[1] else np.zeros((S, 0))
-    for s, j in zip(*np.nonzero(~(reach <= FIXED_REACH_LIMIT))):
-        if errors[s] is None:
-            errors[s] = NoMechanismError(
-                f"{fixed_names[j]} lies {reach[s, j]:.3g} characteristic lengths from the centre (whitened): "
-                f"beyond the {FIXED_REACH_LIMIT:.0e} ℓ that double precision can synthesize", f"fixed.{fixed_names[j]}")
-    if single and errors[0] is not None:
-        raise errors[0]
-    fw = np.where(np.isfinite(fw), fw, 0.0)
-    waived = np.zeros(S, bool)
-    if len(fixed_names) == 2:
-        gap = _fixed_gap(fw)
-        for s in np.nonzero(gap <= INCIDENCE_TOL)[0]:
-            if errors[s] is None:
-                errors[s] = SpecError(f"{fixed_names[0]} and {fixed_names[1]} coincide", "fixed")
-        if single and errors[0] is not None:
-            raise errors[0]
-        waived = gap < NEAR_COINCIDENT
+    sym, n, tau = _validate(job, flat) if given is None else _as_stack(given, kind.form, S)
+    fw, waived = _fix(job, n)
     if objective == "spread":
         objective = None
     if workspace is not None:
-        _check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_raw, errors)
-        if single and errors[0] is not None:
-            raise errors[0]
-    warnings = [[] for _ in range(S)]
-    for s in np.nonzero(waived)[0]:
-        warnings[s].append(f"fixed {fixed_names[0]} and {fixed_names[1]} are within "
-                           f"{NEAR_COINCIDENT} ℓ of each other: the degeneracy bar is waived")
-
+        _check_workspace(kind, workspace, min_spring_length, n, job.fixed_names, job.fixed_raw, job.errors)
+        job.stop_single()
     if construction is not None:
-        from .explicit import complete_construction  # the paper's route with user choices
-
-        E_w, items, user_chose_all = complete_construction(
-            kind, M_w, n, fixed_names, fw, construction, seeds, errors,
-            np.arange(S) if designs > 1 else None)
-        if designs > 1 and user_chose_all:
-            raise SpecError(f"{designs} designs asked, but the construction fixes every choice: "
-                            "there is only one design", "designs")
-        slot_fixed = {nm: kind.names.index(nm) for nm in fixed_names}
+        E_w, v_w, items, user_chose_all, slot_fixed = _explicit(job, n, fw, construction, seeds)
     else:
         ranks = np.arange(S) if designs > 1 else np.zeros(S, dtype=int)
-        E_w, items = _free_synthesis(kind, M_w, n, fw, seeds, waived, errors,
-                                     Selection(objective, workspace, min_spring_length, samples, ranks))
-        slot_fixed = {nm: i for i, nm in enumerate(fixed_names)}
-        user_chose_all = False
-    if single and errors[0] is not None:
-        raise errors[0]
+        E_w, v_w = _free_synthesis(kind, n.whitened, n, fw, seeds, waived, _mask(job, range(len(fixed))),
+                                   job.errors, Selection(objective, workspace, min_spring_length, samples, ranks),
+                                   components)
+        # two fixed of three, or three of four: the fixed components determine the rest (no choice left)
+        items, user_chose_all = [None] * S, components - len(fixed) == 1 and len(fixed) <= 3
+        slot_fixed = {nm: i for i, nm in enumerate(job.fixed_names)}
+    job.stop_single()
+    E_raw, Ew_final, v_w = _map_back(job, n, E_w, v_w, slot_fixed, named=construction is None)
+    v, residual = _values(job, n, E_raw, Ew_final, v_w)
+    deg, worst = _degeneracy(kind, Ew_final, _mask(job, [job.names.index(nm) for nm in job.fixed_names]))
+    _judge(job, v, residual, tau, deg, worst, waived, user_chose_all)
+    job.stop_single()
+    ok = job.good()
+    E_raw[~ok] = np.nan
+    v[~ok] = np.nan
+    result = Synthesis(
+        kind=kind,
+        target=sym.reshape(M.shape),
+        elements=E_raw.reshape(*lead, components, 3),
+        values=v.reshape(*lead, components),
+        fixed=np.array([nm in fixed for nm in job.names]),
+        ok=ok.reshape(lead),
+        messages=np.array([None if e is None else str(e) for e in job.errors], dtype=object).reshape(lead),
+        degeneracy=np.where(ok, deg, np.nan).reshape(lead),
+        residual=np.where(ok, residual, np.nan).reshape(lead),
+        seeds=seeds.reshape(lead),
+        element_warnings=job.warnings,
+        element_constructions=items,
+        errors=job.errors,
+    )
+    result._normalization = n  # for construction records
+    result._whitened = (n.whitened, Ew_final)
+    if job.single:
+        result._as_single()
+    return result
 
-    # Back to the given frame as unit elements; fixed ones are copied verbatim.
-    B_inv = kind.element_map_inv(n)
-    E_raw = kind.unit(np.einsum("sij,smj->smi", B_inv, E_w))
+
+def _fixed_elements(kind, fixed, components):
+    """The fixed elements by name, checked against ``J1..Jn`` / ``S1..Sn`` and ``k ≤ n − 1``."""
+    fixed = dict(fixed or {})
+    names = kind.names_of(components)
+    for nm in fixed:
+        if nm not in names:
+            raise SpecError(f"unknown {kind.component} (expected {names[0]}..{names[-1]})", f"fixed.{nm}")
+    if len(fixed) > components - 1:
+        raise SpecError(f"at most {components - 1} of the {components} {kind.component}s can be fixed "
+                        f"(one must stay free), got {len(fixed)}", "fixed")
+    return fixed
+
+
+def _validate(job, flat):
+    """Stage 1: each target checked and normalized once (a stack never aborts on one bad element)."""
+    sym, errors, n, tau = assess_behaviours(flat, job.kind.form)
+    job.errors[:] = errors
+    bad = ~job.good()
+    if bad.any():
+        sym[bad] = np.diag([1.0, 1.0, 1.0])
+        n = normalization(sym, job.kind.form)
+    job.stop_single()
+    return sym, n, tau
+
+
+def _as_stack(target, form, S):
+    """A single validated target as ``S`` identical elements (``designs``): matrix, normalization
+    with its whitened matrix in ``form``, τ."""
+    n = target.normalization_in(form)
+    stack = lambda a: np.broadcast_to(np.asarray(a)[None], (S,) + np.shape(a)).copy()  # noqa: E731
+    return (stack(target.matrix_in(form)), Normalization(*(stack(getattr(n, f)) for f in n.__dataclass_fields__)),
+            stack(target.tau))
+
+
+def _fix(job, n):
+    """Stage 2: the fixed elements in the whitened frame, their reach and coincidences.
+
+    Returns the whitened fixed elements ``(S, k, 3)`` and ``waived`` ``(S,)`` (two fixed components
+    within :data:`NEAR_COINCIDENT`); the near pairs are kept in ``job.near_pairs`` (:func:`_mask`).
+    Degenerate triples of fixed components only are the designer's choice: a warning, never a refusal.
+    """
+    kind, names, errors = job.kind, job.fixed_names, job.errors
+    fw = _fixed_whitened(kind, n, job.fixed_raw)  # (S, k, 3)
+    S, k = fw.shape[:2]
+    with np.errstate(all="ignore"):
+        reach = (norm(fw[..., :2]) if kind.element == "point" else np.abs(fw[..., 2])) if k else np.zeros((S, 0))
+    for s, j in zip(*np.nonzero(~(reach <= FIXED_REACH_LIMIT))):
+        if errors[s] is None:
+            errors[s] = NoMechanismError(
+                f"{names[j]} lies {reach[s, j]:.3g} characteristic lengths from the centre (whitened): "
+                f"beyond the {FIXED_REACH_LIMIT:.0e} ℓ that double precision can synthesize", f"fixed.{names[j]}")
+    job.stop_single()
+    fw = np.where(np.isfinite(fw), fw, 0.0)
+    waived = np.zeros(S, bool)
+    for i, j in itertools.combinations(range(k), 2):
+        gap = _fixed_gap(fw, i, j)
+        for s in np.nonzero(gap <= INCIDENCE_TOL)[0]:
+            if errors[s] is None:
+                errors[s] = SpecError(f"{names[i]} and {names[j]} coincide", "fixed")
+        near = gap < NEAR_COINCIDENT
+        waived |= near
+        job.near_pairs.append((i, j, near))
+        for s in np.nonzero(near)[0]:
+            job.warnings[s].append(f"fixed {names[i]} and {names[j]} are within {NEAR_COINCIDENT} ℓ of each "
+                                   "other: the degeneracy bar is waived")
+    job.stop_single()
+    if k >= 3:
+        dets = triple_dets(kind.unit(fw))  # over the k fixed elements: the same triples, first
+        for s, t in zip(*np.nonzero(dets < sampler.DEGENERACY_MIN)):
+            trio = ", ".join(names[x] for x in triples(k)[t])
+            job.warnings[s].append(f"fixed {trio} are {_degenerate_shape(kind)} (degeneracy {dets[s, t]:.2e} < "
+                                   f"{sampler.DEGENERACY_MIN}): kept as placed; their Eq. 25/26 pairings may be 0/0")
+    return fw, waived
+
+
+def _mask(job, positions):
+    """``(S, C(n, 3))`` bool: the triples whose degeneracy is not judged, with fixed component ``i`` at
+    index ``positions[i]`` (slot order for the sampler, name order for the final judgement): those
+    with a near-coincident fixed pair, and those of fixed components only (the designer's choice)."""
+    within = _triples_with(job.n)
+    mask = np.zeros((len(job.errors), within.shape[1]), bool)
+    for i, j, near in job.near_pairs:
+        mask |= near[:, None] & (within[positions[i]] & within[positions[j]])[None, :]
+    if len(positions) >= 3:
+        mask |= np.all(np.isin(triples(job.n), list(positions)), axis=1)[None, :]
+    return mask
+
+
+def _degenerate_shape(kind):
+    return "collinear or coincident" if kind.element == "point" else "concurrent or parallel"
+
+
+def _explicit(job, n, fw, construction, seeds):
+    """Stage 3 with the user's construction choices (the paper's route, five components)."""
+    from .explicit import complete_construction  # the paper's route with user choices
+
+    S = len(job.errors)
+    E_w, items, user_chose_all = complete_construction(
+        job.kind, n.whitened, n, job.fixed_names, fw, construction, seeds, job.errors,
+        np.arange(S) if job.designs > 1 else None)
+    if job.designs > 1 and user_chose_all:
+        raise SpecError(f"{job.designs} designs asked, but the construction fixes every choice: "
+                        "there is only one design", "designs")
+    return E_w, None, items, user_chose_all, {nm: job.names.index(nm) for nm in job.fixed_names}
+
+
+def _map_back(job, n, E_w, v_w, slot_fixed, named):
+    """Stage 4: back to the given frame as unit elements (fixed ones copied verbatim), in name order.
+
+    Returns ``E_raw``, the whitened elements of those (``Ew_final``) and the sampler's values
+    ``v_w`` in the same order (or None)."""
+    kind = job.kind
+    E_raw = kind.unit(np.einsum("sij,smj->smi", kind.element_map_inv(n), E_w))
     for nm, slot in slot_fixed.items():
-        E_raw[:, slot] = fixed_raw[fixed_names.index(nm)]
-    if construction is None:
-        order = _assign_free_names(kind, E_raw, E_w, fixed_names)
+        E_raw[:, slot] = job.fixed_raw[job.fixed_names.index(nm)]
+    if named:
+        order = _assign_free_names(kind, E_raw, E_w, job.fixed_names)
         E_raw = np.take_along_axis(E_raw, order[..., None], axis=1)
-        E_w = np.take_along_axis(E_w, order[..., None], axis=1)
-    fixed_mask = np.array([nm in fixed for nm in kind.names])
+        if v_w is not None:
+            v_w = np.take_along_axis(v_w, order, axis=1)
+    return E_raw, np.einsum("sij,smj->smi", kind.element_map(n), E_raw), v_w
 
-    # Values from the final elements by a least-squares solve in the whitened frame.
+
+def _values(job, n, E_raw, Ew_final, v_w):
+    """Stage 5: values from the final elements by a least-squares solve in the whitened frame
+    (unique for n ≤ 6), or for n > 6 — where Eq. 8/10's six equations leave them free — the
+    sampler's own values carried to the final elements' scale; and the realization residual."""
+    M_w = n.whitened
     scale = np.trace(M_w, axis1=-2, axis2=-1)[:, None, None]
-    Ew_final = np.einsum("sij,smj->smi", kind.element_map(n), E_raw)
-    good = np.array([e is None for e in errors], dtype=bool)
-    safe_E = np.where(good[:, None, None], Ew_final, np.eye(3)[[0, 1, 2, 0, 1]] + 1.0)
+    good = job.good()
+    pad = np.eye(3)[np.arange(job.n) % 3] + 1.0
+    safe_E = np.where(good[:, None, None], Ew_final, pad)
     safe_M = np.where(good[:, None, None], M_w / scale, np.eye(3))
-    v, residual = values_and_residual(safe_M, safe_E)
-    v = v * scale[:, :, 0]
-    deg = triple_dets(kind.unit(Ew_final))
-    if len(fixed_names) == 2:
-        i0, i1 = (kind.names.index(nm) for nm in fixed_names)
-        both = _TRIPLES_WITH[i0] & _TRIPLES_WITH[i1]
-        deg = np.where(waived[:, None] & both, np.inf, deg)
-    worst_triple = deg.argmin(-1)
-    deg = deg.min(-1)
-    good = np.array([e is None for e in errors], dtype=bool)
+    if job.n <= 6:
+        v, residual = values_and_residual(safe_M, safe_E)
+    else:  # the sampler's values on its unit elements, carried to the scale of the final ones
+        v = np.where(good[:, None], v_w / job.kind.scale(safe_E) ** 2, 1.0)
+        residual = whitened_residual(safe_M, safe_E, v)
+    return v * scale[:, :, 0], residual
+
+
+def _degeneracy(kind, Ew_final, mask):
+    """The smallest judged triple determinant ``(S,)`` and which triple it is."""
+    deg = np.where(mask, np.inf, triple_dets(kind.unit(Ew_final)))
+    return deg.min(-1), deg.argmin(-1)
+
+
+def _judge(job, v, residual, tau, deg, worst, waived, user_chose_all):
+    """Stage 6: positive values, ε within τ, a spread configuration — or the reason it is not."""
+    kind, names = job.kind, job.names
+    good = job.good()
     positive = np.all(v > 0, axis=-1)
     accurate = residual <= tau
     spread = (deg >= sampler.DEGENERACY_MIN) | waived
     for s in np.nonzero(good & ~(positive & accurate & spread))[0]:
         if not positive[s]:
-            bad = [f"{kind.names[i]} = {v[s, i]:.3g}" for i in range(5) if not v[s, i] > 0]
-            errors[s] = NoMechanismError("no admissible mechanism: the final values are not all "
-                                         "positive (" + ", ".join(bad) + ")")
+            bad = [f"{names[i]} = {v[s, i]:.3g}" for i in range(job.n) if not v[s, i] > 0]
+            job.errors[s] = NoMechanismError("no admissible mechanism: the final values are not all "
+                                             "positive (" + ", ".join(bad) + ")")
         elif not accurate[s]:
-            errors[s] = NoMechanismError(f"no admissible mechanism: realization error {residual[s]:.2e} "
-                                         f"exceeds the tolerance {tau[s]:.2e}")
+            job.errors[s] = NoMechanismError(f"no admissible mechanism: realization error {residual[s]:.2e} "
+                                             f"exceeds the tolerance {tau[s]:.2e}")
         elif user_chose_all:
-            trio = ", ".join(kind.names[i] for i in TRIPLES[worst_triple[s]])
-            shape = "collinear or coincident" if kind.element == "point" else "concurrent or parallel"
+            trio = ", ".join(names[i] for i in triples(job.n)[worst[s]])
             level = "≈ 0" if deg[s] < 1e-12 else f"{deg[s]:.2e}"
-            warnings[s].append(f"degenerate configuration: {trio} are {shape} (degeneracy {level} < "
-                               f"{sampler.DEGENERACY_MIN}); the chosen construction is singular "
-                               "(Section 5.3): values are unique but some Eq. 25/26 pairings are 0/0")
+            why = ("the chosen construction is singular (Section 5.3): values are unique but some Eq. 25/26 "
+                   "pairings are 0/0") if job.construction else (
+                   f"the {len(job.fixed_names)} fixed {kind.component}s determine the rest: there is no other choice")
+            job.warnings[s].append(f"degenerate configuration: {trio} are {_degenerate_shape(kind)} (degeneracy "
+                                   f"{level} < {sampler.DEGENERACY_MIN}); {why}")
         else:
-            errors[s] = NoMechanismError(f"no admissible mechanism: degeneracy {deg[s]:.2e} "
-                                         f"below {sampler.DEGENERACY_MIN}")
-    if single and errors[0] is not None:
-        raise errors[0]
-    ok = np.array([e is None for e in errors], dtype=bool)
-    messages = np.array([None if e is None else str(e) for e in errors], dtype=object)
-    nan = ~ok
-    E_raw[nan] = np.nan
-    v[nan] = np.nan
-    if construction is None:
-        items = [None] * S
-    result = Synthesis(
-        kind=kind,
-        target=sym.reshape(M.shape),
-        elements=E_raw.reshape(*lead, 5, 3),
-        values=v.reshape(*lead, 5),
-        fixed=fixed_mask,
-        ok=ok.reshape(lead),
-        messages=messages.reshape(lead),
-        degeneracy=np.where(ok, deg, np.nan).reshape(lead),
-        residual=np.where(ok, residual, np.nan).reshape(lead),
-        seeds=seeds.reshape(lead),
-        element_warnings=warnings,
-        element_constructions=items,
-        errors=errors,
-    )
-    result._normalization = n  # for construction records
-    result._whitened = (M_w, Ew_final)
-    if single:
-        result._as_single()
-    return result
+            job.errors[s] = NoMechanismError(f"no admissible mechanism: degeneracy {deg[s]:.2e} "
+                                             f"below {sampler.DEGENERACY_MIN}")
 
 
 def plain_workspace(options: dict) -> dict:
@@ -403,7 +530,7 @@ def _is_int(x):
     return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
 
 
-def _check_options(objective, samples, designs, min_spring_length, workspace, construction):
+def _check_options(objective, samples, designs, min_spring_length, workspace, construction, components=5):
     """The keyword options as the spec schema checks them (``schemas/spec.py``): a SpecError naming
     the option, never a numpy error from deep inside."""
     if objective is not None and objective not in objectives.OBJECTIVES:
@@ -423,6 +550,12 @@ def _check_options(objective, samples, designs, min_spring_length, workspace, co
         raise SpecError("expected a compliance_synth.workspace.Workspace (box, disk or polygon) or a spec's "
                         f"workspace data ({{box: ...}}, {{disk: ...}} or {{polygon: ...}}), got "
                         f"{type(workspace).__name__}", "workspace")
+    if not (_is_int(components) and components in COMPONENTS):
+        raise SpecError(f"must be an integer from {COMPONENTS[0]} to {COMPONENTS[-1]}, got {components!r}",
+                        "components")
+    if construction is not None and components != 5:
+        raise SpecError("the paper's explicit construction (Secs. 5.1-5.3) is for five components; "
+                        f"with {components} leave the choices to the sampler", "construction")
     if construction is not None and not isinstance(construction, dict):
         raise SpecError(f"expected a mapping of role names to choices, got {type(construction).__name__}",
                         "construction")
@@ -451,21 +584,24 @@ class Selection:
         return ROUNDS
 
 
-def _free_synthesis(kind, M_w, n, fw, seeds, waived, errors, selection):
+def _free_synthesis(kind, M_w, n, fw, seeds, waived, mask, errors, selection, components=5):
     """Tight-frame candidates, the best acceptable kept (``sampler``, ``objectives``).
 
-    Returns the chosen whitened unit elements ``(S, 5, 3)``, slots in fixed-first order.
+    ``mask`` ``(S, C(n, 3))``: triples (slot order) whose degeneracy is not judged.  Returns the
+    chosen whitened unit elements ``(S, n, 3)``, slots in fixed-first order, and their values on
+    those unit elements ``(S, n)`` (in the frame of ``M_w / trace``).
     """
     S = M_w.shape[0]
     k = fw.shape[1]
     scale = np.trace(M_w, axis1=-2, axis2=-1)[:, None, None]
     Mn = M_w / scale
-    free_mask = np.arange(5) >= k
-    both = None
-    if k == 2:
-        both = _TRIPLES_WITH[0] & _TRIPLES_WITH[1]
+    free_mask = np.arange(components) >= k
+    masked = bool(mask.any())
     rngs = [np.random.default_rng(int(sd)) for sd in seeds]
-    chosen = np.full((S, 5, 3), np.nan)
+    chosen = np.full((S, components, 3), np.nan)
+    chosen_v = np.full((S, components), np.nan)
+    tried = np.zeros(S, int)
+    finite_seen = np.zeros(S, int)
     pending = np.array([errors[s] is None for s in range(S)])
     ranks = selection.ranks if selection.ranks is not None else np.zeros(S, dtype=int)
     fullrank = selection.objective is not None or selection.workspace is not None
@@ -473,17 +609,23 @@ def _free_synthesis(kind, M_w, n, fw, seeds, waived, errors, selection):
         idx = np.nonzero(pending)[0]
         if idx.size == 0:
             break
-        gauss = np.empty((idx.size, count, 5, 3))
-        unif = np.empty((idx.size, count, 2))
+        gauss = np.empty((idx.size, count, components, 3))
+        unif = np.empty((idx.size, count, k + 1 if components - k <= 2 else max(2, k)))
         for j, s in enumerate(idx):
             rngs[s].standard_normal(out=gauss[j])
             rngs[s].random(out=unif[j])
         E, v = sampler.free_candidates(Mn[idx], fw[idx], gauss, unif)
         Eu = kind.unit(E)
-        w = None if both is None else (waived[idx][:, None, None] & both)
+        w = mask[idx][:, None, :] if masked else None
         # Scoring only ranks candidates and compares with DEGENERACY_MIN: single precision suffices.
         sc, deg = sampler.score(kind, Eu.astype(np.float32), free_mask, w)
-        acceptable = (deg >= sampler.DEGENERACY_MIN) | waived[idx][:, None]
+        usable = np.all(np.isfinite(Eu), axis=(-1, -2)) & np.all(v > 0, axis=-1)  # always, for n − k ≥ 3
+        tried[idx] += count
+        finite_seen[idx] += np.all(np.isfinite(Eu), axis=(-1, -2)).sum(-1)
+        if k == components - 1 and k <= 3:  # determined by the fixed components: degeneracy is warned
+            acceptable = usable
+        else:
+            acceptable = ((deg >= sampler.DEGENERACY_MIN) | waived[idx][:, None]) & usable
         if fullrank:
             sub = _subset(n, idx)
             acceptable &= objectives.within_workspace(kind, sub, E, selection.workspace,
@@ -496,27 +638,80 @@ def _free_synthesis(kind, M_w, n, fw, seeds, waived, errors, selection):
         pick = np.take_along_axis(order, np.minimum(ranks[idx], count - 1)[:, None], axis=1)[:, 0]
         ok = np.isfinite(np.take_along_axis(sc, pick[:, None], axis=1)[:, 0])
         chosen[idx[ok]] = np.take_along_axis(Eu, pick[:, None, None, None], axis=1)[:, 0][ok]
+        v_unit = v * kind.scale(E) ** 2  # values on the unit elements
+        chosen_v[idx[ok]] = np.take_along_axis(v_unit, pick[:, None, None], axis=1)[:, 0][ok]
         pending[idx[ok]] = False
     for s in np.nonzero(pending)[0]:
-        where = " inside the workspace" if selection.workspace is not None else ""
-        why = ""
-        if selection.workspace is not None:
-            ws = selection.workspace
-            size = (2 * ws.scale if ws.kind == "disk" else ws.scale) / float(n.ell[s])
-            if kind.element == "point":
-                why = ("; the five joints must lie in it around the compliance centre with all "
-                       "compliances positive (Eq. 21, Sec. 4.4)")
-            else:
-                why = ("; each spring needs both attachment points in it, at least the minimum spring "
-                       "length apart, with all five stiffnesses positive (Eq. 24)")
-            why += (f"; the workspace measures {size * float(n.ell[s]):.3g} across [{size:.3g} ℓ, "
-                    f"ℓ = {float(n.ell[s]):.3g}]")
-        elif k:
-            why = " (the fixed components leave too little room)"
-        errors[s] = NoMechanismError(
-            f"no admissible non-degenerate mechanism{where} found in {sum(selection.rounds)} candidates"
-            + why + (f" (design {ranks[s] + 1})" if ranks[s] else ""))
-    return chosen, None
+        errors[s] = NoMechanismError(_not_found(kind, n, s, Mn[s], fw[s], components, selection, int(ranks[s]),
+                                                int(tried[s]), int(finite_seen[s])))
+    return chosen, chosen_v
+
+
+_WORDS = {3: "three", 4: "four", 5: "five", 6: "six", 7: "seven", 8: "eight"}
+
+
+def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite):
+    """Why no candidate of spec ``s`` was admissible (exit 3), in the user's terms."""
+    k = fw.shape[0]
+    m = components - k
+    count = _WORDS[components]
+    where = " inside the workspace" if selection.workspace is not None else ""
+    why = ""
+    if m == 1 and k == 3:
+        return _four_component_reason(kind, Mn, fw)
+    if m == 1 and k == 2:
+        from .linalg3 import cholesky3, solve_lower3
+        from .remainder import CONJUGATE_TOL, conjugate_pair
+
+        _, _, cos = conjugate_pair(solve_lower3(cholesky3(Mn)[None, None], fw[None]))
+        form = "K" if kind.element == "point" else "C"
+        return (f"no admissible three-{kind.component} mechanism with these two fixed {kind.component}s: with "
+                f"three, the fixed ones must be conjugate (e1ᵀ {form} e2 = 0: whitened elements orthogonal), "
+                f"and here the cosine between them is {float(cos[0]):.3g} (tolerance {CONJUGATE_TOL:.0e}); "
+                "move one, or fix only one")
+    if m == 1:
+        shape = "curve" if k == 4 else "region"
+        return (f"no admissible position of the last {kind.component} found{where}: {tried} positions searched "
+                f"on the {shape} where the {k} fixed {kind.component}s leave a rank-one remainder (Eq. "
+                f"{'8' if kind.element == 'point' else '10'}); each gave a value ≤ 0 or a degenerate "
+                "configuration; move a fixed component or leave one more free")
+    if m == 2 and finite == 0 and kind.element == "point":
+        return (f"no admissible mechanism with revolute joints: with these {k} fixed joints the two free "
+                "joints would have to be at infinity (prismatic), as when a fixed joint of a three-joint "
+                "chain is at the compliance centre; move the fixed joint away from the centre")
+    if selection.workspace is not None:
+        ws = selection.workspace
+        size = (2 * ws.scale if ws.kind == "disk" else ws.scale) / float(n.ell[s])
+        if kind.element == "point":
+            why = (f"; the {count} joints must lie in it around the compliance centre with all "
+                   "compliances positive (Eq. 21, Sec. 4.4)")
+        else:
+            why = ("; each spring needs both attachment points in it, at least the minimum spring "
+                   f"length apart, with all {count} stiffnesses positive (Eq. 24)")
+        why += (f"; the workspace measures {size * float(n.ell[s]):.3g} across [{size:.3g} ℓ, "
+                f"ℓ = {float(n.ell[s]):.3g}]")
+    elif k:
+        why = " (the fixed components leave too little room)"
+    return (f"no admissible non-degenerate mechanism{where} found in {sum(selection.rounds)} candidates"
+            + why + (f" (design {rank + 1})" if rank else ""))
+
+
+def _four_component_reason(kind, Mn, fw):
+    """The violated closed-form condition of three fixed components of four (``remainder``)."""
+    from .linalg3 import cholesky3, solve_lower3
+    from .remainder import four_component_condition
+
+    u = solve_lower3(cholesky3(Mn)[None, None], fw[None])
+    w, _, _, product = four_component_condition(u)
+    head = (f"no admissible four-{kind.component} mechanism with these three fixed {kind.component}s: "
+            "with G the inverse Gram matrix of their whitened unit elements, a fourth exists only if "
+            "G12·G13·G23 > 0 and every w_i = G_ii − G_ij·G_ik/G_jk > 0")
+    if not product[0] > 0:
+        return head + f"; here G12·G13·G23 = {product[0]:.3g}"
+    bad = [f"w{i + 1} = {w[0, i]:.3g}" for i in range(3) if not w[0, i] > 0]
+    if bad:
+        return head + "; here " + ", ".join(bad)
+    return head + "; it holds, but the fourth would be at infinity"
 
 
 def _check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_raw, errors):

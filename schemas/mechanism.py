@@ -91,11 +91,21 @@ class ConstructionRecord(Strict):
 
 
 def _names(items, prefix, what):
+    """Components named ``J1..Jn`` / ``S1..Sn`` for one n from 3 to 8 (five in the paper), sorted."""
+    from .spec import MAX_COMPONENTS, MIN_COMPONENTS
+
     names = [it.name for it in items]
-    expected = [f"{prefix}{i}" for i in range(1, 6)]
-    if sorted(names) != expected:
-        raise ValueError(f"expected exactly five {what}s named {prefix}1..{prefix}5, got {names}")
-    return sorted(items, key=lambda it: it.name)
+    n = len(names)
+    expected = [f"{prefix}{i}" for i in range(1, n + 1)]
+    if not MIN_COMPONENTS <= n <= MAX_COMPONENTS or sorted(names, key=_number) != expected:
+        raise ValueError(f"expected {MIN_COMPONENTS} to {MAX_COMPONENTS} {what}s named {prefix}1..{prefix}n "
+                         f"(five in the paper), got {names}")
+    return sorted(items, key=lambda it: _number(it.name))
+
+
+def _number(name):
+    digits = name[1:]
+    return int(digits) if digits.isdigit() else 0
 
 
 class MechanismFile(Strict):
@@ -209,14 +219,14 @@ def mechanism_document(result, spec, kind: str, verification: dict, record: dict
         pos = result.positions
         doc["joints"] = [{"name": nm, "position": [float(pos[i, 0]), float(pos[i, 1])],
                           "compliance": float(values[i]), "fixed": bool(result.fixed[i])}
-                         for i, nm in enumerate(result.kind.names)]
+                         for i, nm in enumerate(result.names)]
     else:
         pts, dirs = result.points, result.directions
         doc["springs"] = [{"name": nm, "point": [float(pts[i, 0]), float(pts[i, 1])],
                            "direction": [float(dirs[i, 0]), float(dirs[i, 1])],
                            "stiffness": float(values[i]), "fixed": bool(result.fixed[i]),
                            "attachments": [[float(c) for c in a] for a in attachments[i]]}
-                          for i, nm in enumerate(result.kind.names)]
+                          for i, nm in enumerate(result.names)]
     doc["achieved"] = verification_summary(verification, result.element_warnings[0])
     if quality is not None:
         doc["quality"] = quality

@@ -167,14 +167,19 @@ class ParallelConstruction(Strict):
     T14: Optional[Union[AtX, AtY, Point]] = None
 
 
-def _check_names(fixed, prefix, what):
+# The number of components a spec may ask for (``components:``); the paper's five by default.
+MIN_COMPONENTS, MAX_COMPONENTS, DEFAULT_COMPONENTS = 3, 8, 5
+
+
+def _check_names(fixed, prefix, what, n=DEFAULT_COMPONENTS):
+    """Names under ``fixed`` must be ``J1..Jn`` / ``S1..Sn``, at most ``n − 1`` of them."""
     if fixed is None:
         return fixed
     for name in fixed:
-        if not isinstance(name, str) or not re.fullmatch(f"{prefix}[1-5]", name):
-            raise ValueError(f"unknown {what} {name!r} (expected {prefix}1..{prefix}5)")
-    if len(fixed) > 2:
-        raise ValueError(f"at most two {what}s can be fixed (Section 5.3), got {len(fixed)}")
+        if not isinstance(name, str) or not re.fullmatch(f"{prefix}[1-{n}]", name):
+            raise ValueError(f"unknown {what} {name!r} (expected {prefix}1..{prefix}{n})")
+    if len(fixed) > n - 1:
+        raise ValueError(f"at most {n - 1} of the {n} {what}s can be fixed (one must stay free), got {len(fixed)}")
     return fixed
 
 
@@ -186,11 +191,21 @@ class _Spec(Strict):
     workspace: Optional[Workspace] = None
     objective: Optional[Literal["spread", "compact", "balanced", "robust"]] = None
     samples: Optional[int] = Field(default=None, ge=1, le=1_000_000, strict=True)
+    components: Optional[int] = Field(default=None, ge=MIN_COMPONENTS, le=MAX_COMPONENTS, strict=True,
+                                      description="number of joints or springs, 3 to 8 (default 5)")
 
     @model_validator(mode="after")
     def _one_matrix(self):
         if (self.compliance is None) == (self.stiffness is None):
             raise ValueError("give exactly one of compliance / stiffness")
+        prefix, what = ("J", "joint") if isinstance(self, SerialSpec) else ("S", "spring")
+        try:
+            _check_names(self.fixed, prefix, what, self.n)
+        except ValueError as exc:  # a model-level check: the field is named in the message
+            raise ValueError(f"fixed: {exc}") from None
+        if self.construction is not None and self.n != DEFAULT_COMPONENTS:
+            raise ValueError("construction: the paper's explicit construction (Secs. 5.1-5.3) is for five components; "
+                             f"with components: {self.n} leave the choices to the sampler")
         if self.construction is not None and (self.workspace or self.objective or self.samples):
             raise ValueError("explicit construction choices cannot be combined with workspace, "
                              "objective or samples (those steer the sampler)")
@@ -201,13 +216,19 @@ class _Spec(Strict):
         return "compliance" if self.compliance is not None else "stiffness"
 
     @property
+    def n(self) -> int:
+        """The number of components (``components:``, default 5)."""
+        return self.components if self.components is not None else DEFAULT_COMPONENTS
+
+    @property
     def matrix(self):
         return self.compliance if self.compliance is not None else self.stiffness
 
 
 def _fixed_names(prefix):
     """JSON Schema of the names under ``fixed`` (the models check them in ``_check_names``)."""
-    return {"propertyNames": {"enum": [f"{prefix}{i}" for i in range(1, 6)]}, "maxProperties": 2}
+    return {"propertyNames": {"enum": [f"{prefix}{i}" for i in range(1, MAX_COMPONENTS + 1)]},
+            "maxProperties": MAX_COMPONENTS - 1}
 
 
 class SerialSpec(_Spec):
@@ -218,7 +239,7 @@ class SerialSpec(_Spec):
     @field_validator("fixed", mode="before")
     @classmethod
     def _names(cls, fixed):
-        return _check_names(fixed, "J", "joint") if isinstance(fixed, dict) else fixed
+        return _check_names(fixed, "J", "joint", MAX_COMPONENTS) if isinstance(fixed, dict) else fixed
 
 
 class ParallelSpec(_Spec):
@@ -237,14 +258,15 @@ class ParallelSpec(_Spec):
     @field_validator("fixed", mode="before")
     @classmethod
     def _names(cls, fixed):
-        return _check_names(fixed, "S", "spring") if isinstance(fixed, dict) else fixed
+        return _check_names(fixed, "S", "spring", MAX_COMPONENTS) if isinstance(fixed, dict) else fixed
 
 
 SPEC_MODELS = {"serial": SerialSpec, "parallel": ParallelSpec}
 
 
-def validate_spec(data, kind: str | None, source: str):
-    """Validate a loaded document; ``kind`` None means it must name its ``mechanism:``.
+def validate_spec(data, kind: str | None, source: str, components: int | None = None):
+    """Validate a loaded document; ``kind`` None means it must name its ``mechanism:``;
+    ``components`` (``--components``) overrides the spec's ``components:``.
 
     Raises :class:`SchemaError` with the message ``"<source>: <field>: <message>"`` (one line
     per problem).
@@ -260,19 +282,24 @@ def validate_spec(data, kind: str | None, source: str):
         kind = declared
     elif "mechanism" in data and declared != kind:
         raise SchemaError(f"{source}: mechanism: this spec is for {declared!r}, not {kind!r}")
+    if components is not None:
+        data = {**data, "components": components}
+    n = data.get("components")
+    n = n if isinstance(n, int) and not isinstance(n, bool) and MIN_COMPONENTS <= n <= MAX_COMPONENTS else 5
     fixed = data.get("fixed")
     if isinstance(fixed, dict):
         prefix, what = ("J", "joint") if kind == "serial" else ("S", "spring")
         for name in fixed:
-            if not isinstance(name, str) or not re.fullmatch(f"{prefix}[1-5]", name):
-                raise SchemaError(f"{source}: fixed.{name}: unknown {what} (expected {prefix}1..{prefix}5)")
+            if not isinstance(name, str) or not re.fullmatch(f"{prefix}[1-{n}]", name):
+                how = "" if n == DEFAULT_COMPONENTS else f" with components {n}"
+                raise SchemaError(f"{source}: fixed.{name}: unknown {what} (expected {prefix}1..{prefix}{n}{how})")
     try:
         return SPEC_MODELS[kind].model_validate(data)
     except ValidationError as exc:
         raise SchemaError(f"{source}: {one_line(format_validation_error(exc))}") from None
 
 
-def load_spec(path, kind: str | None):
+def load_spec(path, kind: str | None, components: int | None = None):
     """Read, parse and validate a spec file; errors are :class:`SchemaError`."""
     source = str(path)
     try:
@@ -284,7 +311,7 @@ def load_spec(path, kind: str | None):
         if found:
             raise SchemaError(f"{source}: this is a mechanism file (it has `{found}:`), not a spec: "
                               "`csynth verify` checks it and `csynth draw` draws it")
-    return validate_spec(data, kind, source)
+    return validate_spec(data, kind, source, components)
 
 
 def construction_dict(spec) -> dict | None:
@@ -305,6 +332,8 @@ def synthesis_options(spec) -> dict:
         options["objective"] = spec.objective
     if spec.samples is not None:
         options["samples"] = spec.samples
+    if spec.components is not None:
+        options["components"] = spec.components
     return options
 
 

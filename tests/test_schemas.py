@@ -46,14 +46,15 @@ def test_schema_command_makes_its_folder_and_refuses_a_file(tmp_path):
 
 
 def test_schema_names_the_components_that_can_be_fixed():
-    # editors validating against the JSON Schema flag `fixed: {J7: ...}` as csynth does
+    # editors validating against the JSON Schema flag `fixed: {J9: ...}` as csynth does (the
+    # models check the names against `components:`; the schema allows the largest n, 8)
     kinds = json_schemas()["spec"]["oneOf"]
     assert len(kinds) == 2
     for kind in kinds:
         fixed = kind["properties"]["fixed"]
         prefix = fixed["propertyNames"]["enum"][0][0]
-        assert fixed["propertyNames"] == {"enum": [f"{prefix}{i}" for i in range(1, 6)]}
-        assert fixed["maxProperties"] == 2
+        assert fixed["propertyNames"] == {"enum": [f"{prefix}{i}" for i in range(1, 9)]}
+        assert fixed["maxProperties"] == 7
     assert {kind["properties"]["fixed"]["propertyNames"]["enum"][0] for kind in kinds} == {"J1", "S1"}
 
 
@@ -68,7 +69,10 @@ GOOD = {"compliance": [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 
     ({"seed": True}, "seed"),
     ({"colour": "red"}, "colour"),
     ({"fixed": {"J7": [0, 0]}}, "fixed"),
-    ({"fixed": {"J1": [0, 0], "J2": [1, 0], "J3": [0, 1]}}, "fixed"),
+    ({"fixed": {f"J{i}": [i, i * i] for i in range(1, 6)}}, "fixed"),  # all five: one must stay free
+    ({"fixed": {"J5": [0, 0]}, "components": 4}, "fixed"),  # J1..J4 only
+    ({"components": 9}, "components"),
+    ({"components": 2}, "components"),
     ({"units": {"length": "m"}}, "units.force"),
 ])
 def test_spec_model_rejects(patch, field):

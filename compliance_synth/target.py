@@ -1,0 +1,113 @@
+"""A target behaviour validated and normalized once, for every layer that needs it.
+
+A spec's (or a mechanism file's) matrix is checked by :func:`frames.assess_behaviours` — finite,
+symmetric within τ, positive definite, κ and τ within their limits — which also computes its
+normalization (centre, ℓ, κ, the whitened frame; Eqs. 27, 54, 60) and τ.  A :class:`Target` keeps
+all of it, so synthesis, the verifier, the quality report and the diagram use one normalization
+instead of each computing its own (issue 18: the same target was normalized nine times a spec).
+
+The normalization's maps (``A``, ``A⁻¹``) do not depend on the form the behaviour is given in —
+the whitened frame is that of the behaviour — so a target given as a stiffness serves a serial
+synthesis, which works on the compliance, through the same maps: only the whitened matrix is
+inverted (:meth:`Target.normalization_in`; well conditioned, ≈ diag(c_φ/2, c_φ/2, c_φ)).
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from .frames import Normalization, as_matrix, assess_behaviours
+from .linalg3 import congruence, spd_inverse3
+
+__all__ = ["Target", "assess_target", "target_of"]
+
+_FORMS = ("compliance", "stiffness")
+
+
+@dataclass(frozen=True, eq=False)
+class Target:
+    """A validated behaviour: its symmetric part, normalization and τ (a single one or a stack).
+
+    Attributes
+    ----------
+    matrix : (..., 3, 3) the symmetric part of the matrix as given, in ``form``
+    form : "compliance" or "stiffness"
+    normalization : frames.Normalization of ``matrix`` (its ``whitened`` in ``form``)
+    tau : (...) the tolerance τ of ``matrix`` (docs/definitions.md)
+    """
+
+    matrix: np.ndarray
+    form: str
+    normalization: Normalization
+    tau: np.ndarray
+
+    @property
+    def centre(self):
+        """The compliance / stiffness centre (Eqs. 54, 60), in length units."""
+        return self.normalization.centre
+
+    @property
+    def ell(self):
+        """The characteristic length ℓ = sqrt(tr D / c_φ)."""
+        return self.normalization.ell
+
+    @property
+    def kappa(self):
+        """The intrinsic condition number κ = λ_max(D) / λ_min(D)."""
+        return self.normalization.kappa
+
+    def normalization_in(self, form: str) -> Normalization:
+        """The normalization with its whitened matrix in ``form`` (the same maps)."""
+        if form == self.form:
+            return self.normalization
+        return dataclasses.replace(self.normalization, whitened=_symmetric(spd_inverse3(self.normalization.whitened)))
+
+    def matrix_in(self, form: str) -> np.ndarray:
+        """The behaviour in ``form``: inverted in the whitened frame (``K = Aᵀ (A C Aᵀ)⁻¹ A`` or
+        ``C = A⁻¹ (A⁻ᵀ K A⁻¹)⁻¹ A⁻ᵀ``; frames.stiffness_from_compliance, without normalizing again)."""
+        if form == self.form:
+            return self.matrix
+        n = self.normalization
+        if self.form == "compliance":  # to a stiffness
+            W = spd_inverse3(congruence(n.twist_map, self.matrix))
+            return _symmetric(congruence(np.swapaxes(n.twist_map, -1, -2), W))
+        W = spd_inverse3(congruence(n.wrench_map, self.matrix))
+        return _symmetric(congruence(n.twist_map_inv, W))
+
+    def take(self, i):
+        """Element ``i`` of a one-dimensional stack, as a single target."""
+        n = Normalization(*(getattr(self.normalization, f.name)[i]
+                            for f in dataclasses.fields(self.normalization)))
+        return Target(self.matrix[i], self.form, n, np.asarray(self.tau)[i])
+
+
+def _symmetric(X):
+    return 0.5 * X + 0.5 * np.swapaxes(X, -1, -2)
+
+
+def assess_target(M, form: str, field: str | None = None):
+    """Validate a stack ``(S, 3, 3)``: ``(Target, errors)`` with ``errors[s]`` None or the
+    :class:`~compliance_synth.errors.SpecError` of element ``s`` (frames.assess_behaviours); a bad
+    element's matrix is replaced by the identity (and normalized as such) so the stack goes on."""
+    if form not in _FORMS:
+        raise ValueError(f"form must be one of {_FORMS}, got {form!r}")
+    sym, errors, n, tau = assess_behaviours(M, form, field)
+    bad = np.array([e is not None for e in errors], dtype=bool)
+    if bad.any():
+        from .frames import normalization
+
+        sym[bad] = np.diag([1.0, 1.0, 1.0])
+        n = normalization(sym, form)
+    return Target(sym, form, n, tau), errors
+
+
+def target_of(M, form: str, field: str | None = None) -> Target:
+    """One validated target ``(3, 3)``; raises the SpecError of :func:`frames.check_behaviour`."""
+    if isinstance(M, Target):
+        return M
+    target, errors = assess_target(as_matrix(M, field or form)[None], form, field)
+    if errors[0] is not None:
+        raise errors[0]
+    return target.take(0)

@@ -1,0 +1,216 @@
+"""Any number of components (3 to 8), with up to n − 1 of them placed by the designer.
+
+Every mechanism here is judged by recomputing its matrix exactly from the returned numbers
+(ε ≤ τ, accuracy.exact_error), with values > 0, fixed components honoured bit for bit and the
+degeneracy bar of docs/definitions.md.
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import compliance_synth as cs
+from compliance_synth.accuracy import exact_error, tolerance
+from compliance_synth.errors import NoMechanismError, SpecError
+from compliance_synth.frames import normalization
+from compliance_synth.remainder import four_component_condition
+from compliance_synth.verification import achieved_exact_matrix
+from compliance_synth.duality import SERIAL, PARALLEL
+
+KINDS = {"serial": SERIAL, "parallel": PARALLEL}
+
+
+def _target(rng):
+    A = rng.standard_normal((3, 3))
+    C = A @ A.T + 0.3 * np.eye(3)
+    return C
+
+
+def _written(kind, r):
+    if kind == "serial":
+        return r.positions
+    return np.concatenate([r.points, r.directions], axis=-1)
+
+
+def _synth(kind, M, **kw):
+    return (cs.synthesize_serial if kind == "serial" else cs.synthesize_parallel)(M, **kw)
+
+
+def _fixed_near_centre(kind, M, names, rng, low=0.3, high=3.0):
+    """Fixed components ``low``–``high`` ℓ from the centre, in the given frame."""
+    n = normalization(np.asarray(M, float), KINDS[kind].form)
+    c, ell = np.asarray(n.centre, float), float(n.ell)
+    out = {}
+    for nm in names:
+        a = rng.uniform(0, 2 * np.pi)
+        rad = rng.uniform(low, high) * ell
+        p = c + rad * np.array([np.cos(a), np.sin(a)])
+        if kind == "serial":
+            out[nm] = tuple(p)
+        else:
+            b = rng.uniform(0, np.pi)
+            out[nm] = {"point": tuple(p), "direction": (np.cos(b), np.sin(b))}
+    return out
+
+
+def _judge(kind, M, r, fixed):
+    """The realization judged from the numbers as a file would carry them."""
+    W = _written(kind, r)
+    own = KINDS[kind].form
+    eps = exact_error(M, own, achieved_exact_matrix(KINDS[kind], W, r.values), own)
+    assert eps <= float(tolerance(np.asarray(M, float), own)), eps
+    assert np.all(r.values > 0)
+    for nm, given in fixed.items():
+        i = r.names.index(nm)
+        if kind == "serial":
+            assert tuple(r.positions[i]) == tuple(given)
+        else:
+            assert tuple(r.points[i]) == tuple(given["point"])
+    assert r.degeneracy >= 1e-3 or r.warnings
+
+
+@pytest.mark.parametrize("kind", ["serial", "parallel"])
+@pytest.mark.parametrize("n", [3, 4, 6, 7, 8])
+def test_every_target_realized_with_up_to_n_minus_3_fixed(kind, n):
+    rng = np.random.default_rng(100 + n)
+    names = KINDS[kind].names_of(n)
+    for k in range(0, n - 2):
+        for trial in range(4):
+            M = _target(rng)
+            if kind == "parallel":
+                M = np.linalg.inv(M)
+            chosen = [names[i] for i in rng.choice(n, k, replace=False)]
+            fixed = _fixed_near_centre(kind, M, chosen, rng)
+            r = _synth(kind, M, fixed=fixed, seed=trial, components=n)
+            assert r.elements.shape == (n, 3) and r.names == names
+            _judge(kind, M, r, fixed)
+
+
+@pytest.mark.parametrize("kind", ["serial", "parallel"])
+@pytest.mark.parametrize("n", [3, 4, 5, 6, 8])
+def test_n_minus_2_fixed_in_general_position(kind, n):
+    """k = n − 2 fixed 0.3–3 ℓ from the centre: realized (five with three fixed included)."""
+    rng = np.random.default_rng(200 + n)
+    names = KINDS[kind].names_of(n)
+    realized = 0
+    trials = 8
+    for trial in range(trials):
+        M = _target(rng)
+        if kind == "parallel":
+            M = np.linalg.inv(M)
+        fixed = _fixed_near_centre(kind, M, [names[i] for i in rng.choice(n, n - 2, replace=False)], rng)
+        try:
+            r = _synth(kind, M, fixed=fixed, seed=trial, components=n)
+        except NoMechanismError as exc:
+            assert "no admissible" in str(exc)
+            continue
+        _judge(kind, M, r, fixed)
+        realized += 1
+    assert realized >= trials - 1
+
+
+@pytest.mark.parametrize("kind", ["serial", "parallel"])
+@pytest.mark.parametrize("n", [3, 4, 5, 6, 7, 8])
+def test_n_minus_1_fixed_from_a_realizing_mechanism(kind, n):
+    """Drawn mechanisms given back with n − 1 components fixed are realized."""
+    rng = np.random.default_rng(300 + n)
+    names = KINDS[kind].names_of(n)
+    for trial in range(4):
+        M = _target(rng)
+        if kind == "parallel":
+            M = np.linalg.inv(M)
+        drawn = _synth(kind, M, seed=trial, components=n)
+        keep = rng.choice(n, n - 1, replace=False)
+        if kind == "serial":
+            fixed = {names[i]: tuple(drawn.positions[i]) for i in keep}
+        else:
+            fixed = {names[i]: {"point": tuple(drawn.points[i]), "direction": tuple(drawn.directions[i])}
+                     for i in keep}
+        r = _synth(kind, M, fixed=fixed, seed=trial, components=n)
+        _judge(kind, M, r, fixed)
+
+
+@pytest.mark.parametrize("kind", ["serial", "parallel"])
+def test_four_components_three_fixed_follow_the_closed_form(kind):
+    """n = 4, k = 3: realized exactly when G₁₂G₁₃G₂₃ > 0 and every w_i > 0 (issue 19)."""
+    from compliance_synth.linalg3 import cholesky3, solve_lower3
+    from compliance_synth.synthesis import _fixed_whitened
+    from compliance_synth.frames import normalization as norm_of
+
+    rng = np.random.default_rng(4)
+    kd = KINDS[kind]
+    names = kd.names_of(4)
+    outcomes = {True: 0, False: 0}
+    for trial in range(40):
+        M = _target(rng)
+        if kind == "parallel":
+            M = np.linalg.inv(M)
+        fixed = _fixed_near_centre(kind, M, names[:3], rng, 0.2, 2.0)
+        raw = (cs.serial.fixed_joints(fixed) if kind == "serial" else cs.parallel.fixed_springs(fixed)[0])
+        nrm = norm_of(M[None], kd.form)
+        fw = _fixed_whitened(kd, nrm, np.array(list(raw.values())))
+        Mn = nrm.whitened / np.trace(nrm.whitened, axis1=-2, axis2=-1)[:, None, None]
+        w, _, _, product = four_component_condition(solve_lower3(cholesky3(Mn)[:, None], fw))
+        feasible = bool(product[0] > 0 and np.all(w[0] > 0))
+        try:
+            r = _synth(kind, M, fixed=fixed, seed=trial, components=4)
+            assert feasible
+            _judge(kind, M, r, fixed)
+        except NoMechanismError as exc:
+            assert not feasible, str(exc)
+            assert "G12·G13·G23" in str(exc)
+        outcomes[feasible] += 1
+    assert outcomes[True] and outcomes[False]  # both sides of the condition were exercised
+
+
+def test_three_joints_one_at_the_compliance_centre_is_refused_with_the_reason():
+    C = np.diag([1.0, 2.0, 0.5])  # compliance centre at the origin
+    with pytest.raises(NoMechanismError, match="prismatic"):
+        cs.synthesize_serial(C, fixed={"J2": (0.0, 0.0)}, components=3)
+
+
+def test_three_springs_one_through_the_stiffness_centre_is_realized():
+    """The dual is not an exception: the two free springs come out parallel, which lines may be."""
+    K = np.diag([1.0, 2.0, 0.5])
+    fixed = {"S1": {"point": (0.0, 0.0), "direction": (1.0, 0.0)}}
+    r = cs.synthesize_parallel(K, fixed=fixed, components=3)
+    _judge("parallel", K, r, fixed)
+
+
+def test_components_and_fixed_names_are_checked():
+    C = np.diag([1.0, 2.0, 0.5])
+    for bad in (2, 9, 5.0, True, "5"):
+        with pytest.raises(SpecError, match="components|from 3 to 8"):
+            cs.synthesize_serial(C, components=bad)
+    with pytest.raises(SpecError, match=r"expected J1\.\.J4"):
+        cs.synthesize_serial(C, fixed={"J5": (1.0, 1.0)}, components=4)
+    with pytest.raises(SpecError, match="at most 3 of the 4 joints"):
+        cs.synthesize_serial(C, fixed={f"J{i}": (i, 1.0) for i in range(1, 5)}, components=4)
+    with pytest.raises(SpecError, match="five components"):
+        cs.synthesize_serial(C, components=4, construction={"J5": (1.0, 1.0)})
+
+
+def test_stacks_share_n():
+    rng = np.random.default_rng(9)
+    Ms = np.stack([_target(rng) for _ in range(6)]).reshape(2, 3, 3, 3)
+    r = cs.synthesize_serial(Ms, components=7, seed=np.arange(6).reshape(2, 3).tolist())
+    assert r.positions.shape == (2, 3, 7, 2) and r.compliances.shape == (2, 3, 7)
+    assert bool(np.all(r.ok))
+
+
+def test_five_with_three_fixed_is_always_realizable():
+    rng = np.random.default_rng(53)
+    for trial in range(6):
+        M = _target(rng)
+        fixed = _fixed_near_centre("serial", M, ["J1", "J3", "J5"], rng)
+        r = cs.synthesize_serial(M, fixed=fixed, seed=trial)
+        _judge("serial", M, r, fixed)
+
+
+def test_collinear_fixed_joints_are_the_designers_choice():
+    """Three mounting holes on one straight edge: realized, with a warning (not refused)."""
+    C = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
+    fixed = {"J1": (-2.0, -2.0), "J3": (0.0, -2.0), "J5": (2.0, -2.0)}
+    r = cs.synthesize_serial(C, fixed=fixed, seed=0)
+    _judge("serial", C, r, fixed)
+    assert any("collinear" in w for w in r.warnings)
