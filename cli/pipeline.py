@@ -53,9 +53,11 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
 
 def _synthesize(source, kind, seed, svg, designs, round_digits, components=None):
     from compliance_synth import synthesize_parallel, synthesize_serial
+    from compliance_synth.mechanism import from_synthesis
     from compliance_synth.schemas.files import mechanism_texts
+    from compliance_synth.schemas.spec import (construction_dict, fixed_dict, load_spec, spec_settings,
+                                               synthesis_options)
     from compliance_synth.target import target_of
-    from compliance_synth.schemas.spec import construction_dict, fixed_dict, load_spec, synthesis_options
 
     spec = load_spec(source, kind, components)
     kind = kind or spec.mechanism
@@ -77,7 +79,9 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None)
         shortfall = [f"only {len(found)} of the {designs} designs asked are admissible and distinct: "
                      f"wrote {len(found)}; raise samples: (the sampler's candidate budget) to search further"]
         singles = found
-    made = [mechanism_texts(source, spec, kind, r, seed, svg, round_digits) for r in singles]
+    settings = spec_settings(spec, seed)
+    units = spec.units.model_dump() if spec.units is not None else None
+    made = [mechanism_texts(from_synthesis(r, target, settings, units), svg, round_digits) for r in singles]
     text, svg_text, report = made[0]
     roles = (report.get("roles") or {})
     detail = (f"degeneracy {report['degeneracy']:.3g} (bar 1e-3), smallest value {report['min_value']:.4g}"

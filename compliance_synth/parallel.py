@@ -29,7 +29,7 @@ class ParallelResult(Synthesis):
 
     @property
     def points(self):
-        n = self._normalization
+        n = self.normalization
         w = self.elements
         centre = n.centre.reshape(*w.shape[:-2], 1, 2)
         d = line_from_wrench(w)[1]
@@ -38,8 +38,8 @@ class ParallelResult(Synthesis):
         along = np.einsum("...i,...i->...", centre - foot, d)
         pts = foot + along[..., None] * d
         for i, name in enumerate(self.kind.names_of(w.shape[-2])):
-            if name in self._given_points:
-                pts[..., i, :] = self._given_points[name]
+            if name in self.given_points:
+                pts[..., i, :] = self.given_points[name]
         return pts
 
     @property
@@ -51,8 +51,8 @@ class ParallelResult(Synthesis):
         """Two attachment points per spring ``(..., 5, 2, 2)`` (``objectives.spring_attachments``)."""
         from .objectives import DEFAULT_SPRING_LENGTH, spring_attachments
 
-        workspace, min_length = getattr(self, "_mounting", (None, None))
-        ell = self._normalization.ell.reshape(*self.elements.shape[:-2], 1)
+        workspace, min_length = self.mounting
+        ell = self.normalization.ell.reshape(*self.elements.shape[:-2], 1)
         if min_length is None:
             min_length = DEFAULT_SPRING_LENGTH * ell
         att, _ = spring_attachments(self.points, self.directions, ell, workspace, min_length)
@@ -110,7 +110,5 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options) -> 
     options = plain_workspace(options)
     wrenches, points = fixed_springs(fixed)
     result = synthesize(PARALLEL, K, wrenches, construction, seed, **options)
-    result.__class__ = ParallelResult
-    result._given_points = points
-    result._mounting = (options.get("workspace"), options.get("min_spring_length"))
-    return result
+    return ParallelResult(**{**vars(result), "given_points": points,
+                             "mounting": (options.get("workspace"), options.get("min_spring_length"))})

@@ -79,8 +79,8 @@ def _construction_record(result, index):
     if result.elements.shape[-2] != 5:  # the paper's construction (Secs. 5.1-5.3) is for five components
         return None
     kind = result.kind
-    n = result._normalization
-    M_w, E_w = result._whitened
+    n = result.normalization
+    M_w, E_w = result.whitened
     M_w = M_w[index] / np.trace(M_w[index])
     E_w = E_w[index]
     names = kind.names

@@ -66,6 +66,4 @@ def synthesize_serial(C, fixed=None, seed=0, construction=None, **options) -> Se
     ((5, 2), True)
     """
     options = plain_workspace(options)
-    result = synthesize(SERIAL, C, fixed_joints(fixed), construction, seed, **options)
-    result.__class__ = SerialResult
-    return result
+    return SerialResult(**vars(synthesize(SERIAL, C, fixed_joints(fixed), construction, seed, **options)))

@@ -79,6 +79,19 @@ class Synthesis:
     element_constructions: list = field(default_factory=list)  # one dict or None per element
     errors: list = field(default_factory=list)
     single: bool = False
+    normalization: Normalization | None = None  # flat: one per element (C order), kept (S, ...) shaped
+    tau: np.ndarray | None = None  # (S,) the tolerance of each target
+    whitened: tuple = ()  # (M_w (S, 3, 3), the final elements in the whitened frame (S, n, 3))
+    given_points: dict = field(default_factory=dict)  # parallel: the fixed springs' points as given
+    mounting: tuple = (None, None)  # parallel: (workspace, min_spring_length) for the attachments
+
+    @property
+    def target_object(self):
+        """A single result's target as a :class:`~compliance_synth.target.Target` (its normalization)."""
+        if not self.single:
+            raise ValueError("target_object is defined for a single result (take(i) of a stack)")
+        n = Normalization(*(getattr(self.normalization, f)[0] for f in self.normalization.__dataclass_fields__))
+        return Target(np.asarray(self.target, float), self.kind.form, n, np.asarray(self.tau)[0])
 
     @property
     def names(self):
@@ -105,8 +118,9 @@ class Synthesis:
         one.element_warnings = [self.element_warnings[i]]
         one.element_constructions = [self.element_constructions[i]] if self.element_constructions else []
         one.errors = [self.errors[i]]
-        one._normalization = _subset(self._normalization, [i])
-        one._whitened = tuple(a[[i]] for a in self._whitened)
+        one.normalization = _subset(self.normalization, [i])
+        one.tau = np.asarray(self.tau)[[i]]
+        one.whitened = tuple(a[[i]] for a in self.whitened)
         one._as_single()
         return one
 
@@ -335,9 +349,10 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
         element_warnings=job.warnings,
         element_constructions=items,
         errors=job.errors,
+        normalization=n,
+        tau=np.asarray(tau),
+        whitened=(n.whitened, Ew_final),
     )
-    result._normalization = n  # for construction records
-    result._whitened = (n.whitened, Ew_final)
     if job.single:
         result._as_single()
     return result

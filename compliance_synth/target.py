@@ -36,12 +36,19 @@ class Target:
     form : "compliance" or "stiffness"
     normalization : frames.Normalization of ``matrix`` (its ``whitened`` in ``form``)
     tau : (...) the tolerance τ of ``matrix`` (docs/definitions.md)
+    given : the matrix exactly as the user gave it (what a file records), or None when it is ``matrix``
     """
 
     matrix: np.ndarray
     form: str
     normalization: Normalization
     tau: np.ndarray
+    given: np.ndarray | None = None
+
+    @property
+    def as_given(self):
+        """The matrix as the user gave it (its symmetric part is :attr:`matrix`)."""
+        return self.matrix if self.given is None else self.given
 
     @property
     def centre(self):
@@ -107,7 +114,9 @@ def target_of(M, form: str, field: str | None = None) -> Target:
     """One validated target ``(3, 3)``; raises the SpecError of :func:`frames.check_behaviour`."""
     if isinstance(M, Target):
         return M
-    target, errors = assess_target(as_matrix(M, field or form)[None], form, field)
+    M = as_matrix(M, field or form)
+    target, errors = assess_target(M[None], form, field)
     if errors[0] is not None:
         raise errors[0]
-    return target.take(0)
+    one = target.take(0)
+    return one if np.array_equal(M, one.matrix) else dataclasses.replace(one, given=M)

@@ -16,42 +16,31 @@ __all__ = ["mechanism_texts", "verify_mechanism", "write_mechanism", "draw", "Ou
            "write_atomically"]
 
 
-def mechanism_texts(source, spec, kind, result, seed, svg=True, round_digits=3):
-    """Mechanism text (achieved and quality recomputed from the written numbers), SVG, report."""
+def mechanism_texts(mech, svg=True, round_digits=3):
+    """A synthesized :class:`~compliance_synth.mechanism.Mechanism` as its file's text (achieved and
+    quality computed from the numbers as written: the Mechanism holds exactly those floats), its
+    diagram's SVG (or None) and the verification report.  Raises NoMechanismError when the written
+    numbers do not verify (a defect: synthesis judged them already)."""
     from compliance_synth.errors import NoMechanismError
     from compliance_synth.quality import quality_report
-    from compliance_synth.record import construction_record
     from compliance_synth.verification import verify
-    from .mechanism import mechanism_document, validate_mechanism, written_geometry
+    from .mechanism import mechanism_document
     from .yaml_loader import _plain_data, dump_yaml
 
-    record = construction_record(result)
-    attachments = result.attachments if kind == "parallel" else None
-    # Build once to get the written numbers, verify them, then build the final document.  The
-    # plain data of a document is exactly what reading its text gives (dump_yaml writes floats
-    # by repr, which reads back to the same float; tested in test_yaml_loader), so the draft
-    # is validated as data, not written and read back.
-    draft = mechanism_document(result, spec, kind, {"achieved_matrix": None, "epsilon": 0.0,
-                                                    "tolerance": 0.0, "min_value": 0.0,
-                                                    "degeneracy": 0.0}, record, seed, attachments)
-    mech = validate_mechanism(_plain_data(draft), source)
-    written = written_geometry(mech)
-    att = [s.attachments for s in mech.springs] if kind == "parallel" else None
-    report = verify(kind, spec.matrix, spec.form, written, mech.values, attachments=att)
+    target, att = mech.target, mech.attachment_list()
+    report = verify(mech.mechanism, target.as_given, target.form, mech.geometry, mech.values, attachments=att)
     if not report["realized"]:
         raise NoMechanismError("internal check failed: the written mechanism does not verify "
                                f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
-    quality = quality_report(kind, spec.matrix, spec.form, written, mech.values, att, round_digits)
-    doc = mechanism_document(result, spec, kind, report, record, seed, attachments, quality)
-    report = {**report, "roles": (record or {}).get("roles")}
-    plain = _plain_data(doc)
-    text = dump_yaml(plain)
+    quality = quality_report(mech.mechanism, target.as_given, target.form, mech.geometry, mech.values, att,
+                             round_digits)
+    plain = _plain_data(mechanism_document(mech, report, quality))
     svg_text = None
     if svg:
         from compliance_synth.diagram import render_svg
 
         svg_text = render_svg(plain)
-    return text, svg_text, report
+    return dump_yaml(plain), svg_text, {**report, "roles": (mech.construction or {}).get("roles")}
 
 
 def _as_mechanism(mechanism):
@@ -154,7 +143,8 @@ def write_mechanism(result, path, *, units=None, svg=None) -> None:
     >>> cs.verify(out)["realized"]
     True
     """
-    from .spec import validate_spec
+    from compliance_synth.mechanism import Settings, from_synthesis
+    from .spec import Units
 
     kind = getattr(getattr(result, "kind", None), "mechanism", None)
     if kind not in ("serial", "parallel") or not getattr(result, "single", False):
@@ -162,12 +152,14 @@ def write_mechanism(result, path, *, units=None, svg=None) -> None:
                           "(a stack: write each element's .take(i))", "result")
     if not result.ok:
         raise CsynthError(f"the synthesis failed: {result.messages}", "result")
-    form = "compliance" if kind == "serial" else "stiffness"
-    spec_data = {"mechanism": kind, form: result.target.tolist(), "seed": int(result.seeds)}
     if units is not None:
-        spec_data["units"] = units
-    spec = validate_spec(spec_data, kind, str(path))
-    text, svg_text, _ = mechanism_texts(str(path), spec, kind, result, int(result.seeds), svg is not None)
+        try:
+            units = Units.model_validate(units).model_dump()
+        except ValueError as exc:
+            raise CsynthError(f"expected {{length: ..., force: ...}}: {exc}".splitlines()[0], "units") from None
+    mech = from_synthesis(result, settings=Settings(seed=int(result.seeds), components=len(result.names)),
+                          units=units)
+    text, svg_text, _ = mechanism_texts(mech, svg is not None)
     files = {Path(path): text}
     if svg is not None:
         files[Path(svg)] = svg_text

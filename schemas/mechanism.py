@@ -203,36 +203,35 @@ def load_mechanism(path) -> MechanismFile:
 
 
 
-def mechanism_document(result, spec, kind: str, verification: dict, record: dict | None,
-                       seed: int, attachments=None, quality: dict | None = None) -> dict:
-    """The mechanism file as plain data, in the order of DESIGN.md.
+def mechanism_document(mech, verification: dict, quality: dict | None = None) -> dict:
+    """The mechanism file of a :class:`~compliance_synth.mechanism.Mechanism` as plain data, in
+    the order of docs/formats.md.
 
-    ``verification`` is :func:`compliance_synth.verification.verify` run on the numbers written
-    here, so ``achieved`` is recomputed from the file's own content.
+    ``verification`` is :func:`compliance_synth.verification.verify` run on the mechanism's numbers
+    (exactly those written here), so ``achieved`` is recomputed from the file's own content.
     """
-    doc = {"mechanism": kind}
-    if spec.units is not None:
-        doc["units"] = spec.units.model_dump()
-    doc["target"] = {spec.form: [list(map(float, row)) for row in spec.matrix]}
-    values = result.values
-    if kind == "serial":
-        pos = result.positions
-        doc["joints"] = [{"name": nm, "position": [float(pos[i, 0]), float(pos[i, 1])],
-                          "compliance": float(values[i]), "fixed": bool(result.fixed[i])}
-                         for i, nm in enumerate(result.names)]
+    doc = {"mechanism": mech.mechanism}
+    if mech.units is not None:
+        doc["units"] = dict(mech.units)
+    doc["target"] = {mech.target.form: [list(map(float, row)) for row in mech.target.as_given]}
+    values, geometry = mech.values, mech.geometry
+    if mech.mechanism == "serial":
+        doc["joints"] = [{"name": nm, "position": [float(geometry[i, 0]), float(geometry[i, 1])],
+                          "compliance": float(values[i]), "fixed": bool(mech.fixed[i])}
+                         for i, nm in enumerate(mech.names)]
     else:
-        pts, dirs = result.points, result.directions
-        doc["springs"] = [{"name": nm, "point": [float(pts[i, 0]), float(pts[i, 1])],
-                           "direction": [float(dirs[i, 0]), float(dirs[i, 1])],
-                           "stiffness": float(values[i]), "fixed": bool(result.fixed[i]),
-                           "attachments": [[float(c) for c in a] for a in attachments[i]]}
-                          for i, nm in enumerate(result.names)]
-    doc["achieved"] = verification_summary(verification, result.element_warnings[0])
+        doc["springs"] = [{"name": nm, "point": [float(geometry[i, 0]), float(geometry[i, 1])],
+                           "direction": [float(geometry[i, 2]), float(geometry[i, 3])],
+                           "stiffness": float(values[i]), "fixed": bool(mech.fixed[i]),
+                           "attachments": [[float(c) for c in a] for a in mech.attachments[i]]}
+                          for i, nm in enumerate(mech.names)]
+    doc["achieved"] = verification_summary(verification, mech.warnings)
     if quality is not None:
         doc["quality"] = quality
-    if record is not None:
-        doc["construction"] = record
-    doc["seed"] = int(seed)
+    if mech.construction is not None:
+        doc["construction"] = mech.construction
+    if mech.settings is not None:
+        doc["seed"] = int(mech.settings.seed)
     return doc
 
 

@@ -337,6 +337,15 @@ def synthesis_options(spec) -> dict:
     return options
 
 
+def spec_settings(spec, seed: int):
+    """The :class:`~compliance_synth.mechanism.Settings` a spec synthesizes with (``seed``: the one used)."""
+    from compliance_synth.mechanism import Settings
+
+    return Settings(seed=int(seed), components=spec.n, objective=spec.objective, samples=spec.samples,
+                    min_spring_length=getattr(spec, "min_spring_length", None),
+                    workspace=spec.workspace.model_dump(exclude_none=True) if spec.workspace is not None else None)
+
+
 def fixed_dict(spec) -> dict:
     if not spec.fixed:
         return {}
