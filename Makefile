@@ -6,7 +6,7 @@ CSYNTH := $(VENV)/bin/csynth
 STAMP  := $(VENV)/.installed-test
 BSTAMP := $(VENV)/.installed-bench
 
-.PHONY: test demo bench diagrams schemas clean
+.PHONY: test quick demo bench diagrams schemas clean
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +22,10 @@ $(BSTAMP): $(STAMP)
 ## test: the whole test suite
 test: $(STAMP)
 	$(PY) -m pytest -q
+
+## quick: the suite without the tests marked slow (large populations, fuzzing), while working
+quick: $(STAMP)
+	$(PY) -m pytest -q -m "not slow"
 
 ## demo: synthesize every shipped example into out/
 demo: $(STAMP)

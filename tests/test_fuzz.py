@@ -27,6 +27,8 @@ from typer.testing import CliRunner
 from compliance_synth.cli.main import app
 from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
 
+pytestmark = pytest.mark.slow  # Makefile: `make quick` skips these
+
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 RUNNER = CliRunner()

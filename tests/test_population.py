@@ -186,6 +186,7 @@ CASES = [(kind, klass, PER_CLASS) for kind in KINDS for klass in CLASSES] + \
         [(kind, klass, PER_EXTRA) for kind in KINDS for klass in EXTRA_CLASSES]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind, klass, count", CASES, ids=[f"{k}-{c}" for k, c, _ in CASES])
 def test_envelope_is_realized_from_the_written_file(kind, klass, count, tmp_path):
     failures = []
