@@ -34,6 +34,8 @@ from .errors import CsynthError
 from .frames import normalization
 from .linalg3 import cholesky3, dot, matvec, norm, solve_lower3
 from .realization import PAIRINGS, TRIPLES, degeneracy, design_matrix, pairing_terms, sym_unvec, sym_vec
+from .regions import condition_ii
+from .regions import side as _side
 from .sampler import DEGENERACY_MIN
 from .screws import join, meet, point_from_twist, twist_from_point, wrench_from_line
 
@@ -678,17 +680,6 @@ def _equality_text(kind, names, equality, tau):
             f"on these {what} realize {m}; the closest any values come is ε = {equality['error']:.3e} > τ")
 
 
-def _barycentric(p, a, b, c):
-    """Barycentric coordinates of point ``p`` in triangle ``abc`` (plane points)."""
-    T = np.array([[a[0], b[0], c[0]], [a[1], b[1], c[1]], [1.0, 1.0, 1.0]])
-    return np.linalg.solve(T, [p[0], p[1], 1.0])
-
-
-def _side(w, t):
-    """Side of unit point ``t`` relative to line ``w`` (+1, -1, 0)."""
-    return np.sign(dot(w, t))
-
-
 def geometric_condition(mechanism, M, E, pair, names=None):
     """Condition (ii) of Proposition 3 (serial) or 4 (parallel) for the pair ``(i, j)``.
 
@@ -701,7 +692,8 @@ def geometric_condition(mechanism, M, E, pair, names=None):
     separating exactly the vertices Proposition 4 names (Fig. 8b).
 
     Returns ``(holds, text)``; ``holds`` is equivalent to the three other values being ≥ 0
-    (for a positive-definite target), which the tests check against Eq. 25/26.  Where the
+    (for a positive-definite target), which the tests check against Eq. 25/26.  It is decided by
+    :func:`compliance_synth.regions.condition_ii`, the sign rule the diagram uses too.  Where the
     Proposition does not apply (J_i = J_j, or the other three joints collinear; parallel or
     identical axes) ``holds`` is False and the text says why.
     """
@@ -727,14 +719,11 @@ def _geometric_condition(mechanism, M, E, pair, names):
             return False, f"T{ij} = C·w{ij} is at infinity (l{ij} passes through the compliance centre)"
         T = T / T[2]
         sides = [_side(w, t[k]) for k in others]
-        pts = [(-t[k][1], t[k][0]) for k in others]
         tri = "△" + lab(others)
-        try:
-            lam = _barycentric((-T[1], T[0]), *pts)
-        except np.linalg.LinAlgError:
+        holds = condition_ii(t[others], w, T)  # the sign rule the diagram uses too
+        if holds is None:
             return False, f"{tri} is degenerate (collinear joints): Proposition 3 (ii) does not apply"
         if sides[0] == sides[1] == sides[2]:
-            holds = bool(np.all(lam >= 0))
             where = "inside" if holds else "outside"
             text = (f"l{ij} misses {tri}, so T{ij} = C·w{ij} must lie inside it (Proposition 3 (ii)a); "
                     f"it lies {where}")
@@ -743,7 +732,6 @@ def _geometric_condition(mechanism, M, E, pair, names):
             return holds, text
         odd = next(m for m in range(3) if sides[m] != sides[(m + 1) % 3] and sides[m] != sides[(m + 2) % 3])
         a, b = [m for m in range(3) if m != odd]
-        holds = bool(lam[a] * lam[b] > 0 and lam[odd] * lam[a] < 0)
         J = names[others[odd]]
         text = (f"l{ij} crosses {tri}, so T{ij} = C·w{ij} must lie outside it, in the area bounded by "
                 f"lines {J}{names[others[a]]} and {J}{names[others[b]]} (Proposition 3 (ii)b, Fig. 6b); "
@@ -758,7 +746,6 @@ def _geometric_condition(mechanism, M, E, pair, names):
         return False, f"S{names[i][1:]} ∥ S{names[j][1:]}: T{ij} is at infinity"
     Tij = Tij / Tij[2]
     wij = M @ Tij
-    verts = {}
     inside = True
     for m, k in enumerate(others):
         q, r = [o for o in others if o != k]
@@ -768,11 +755,8 @@ def _geometric_condition(mechanism, M, E, pair, names):
         V = V / V[2]
         same = _side(w[k], Tij) * _side(w[k], V)  # T_ij and the vertex opposite axis k on one side?
         inside &= same > 0
-        verts[k] = (V, same)
-    signs = {k: _side(wij, V) for k, (V, _) in verts.items()}
-    # k_k ≥ 0  ⟺  w_ij · V_opp(k) has the sign of (w_k · t_ij)(w_k · V_opp(k)); up to w_ij's sign
-    ref = [signs[k] * verts[k][1] for k in others]
-    ok = bool(all(x > 0 for x in ref) or all(x < 0 for x in ref))
+    # k_k ≥ 0  ⟺  w_ij · V_opp(k) has the sign of (w_k · t_ij)(w_k · V_opp(k)) (regions.condition_ii)
+    ok = condition_ii(w[others], Tij, wij) is True
     tri = "the triangle of axes " + ", ".join(names[k] for k in others)
     if inside:
         text = (f"T{ij} lies inside {tri}, so w{ij} = K·t{ij} must not cross it (Proposition 4 (ii)a); "

@@ -32,7 +32,6 @@ ALLOWED = {
     ("verification", "_spectral_norm"): "diagnosis only",
     ("verification", "_minimax_values"): "diagnosis only",
     ("verification", "_equality"): "diagnosis only (the equality block of verify's report)",
-    ("verification", "_barycentric"): "Prop. 3 (ii) text of a diagnosis",
     ("verification", "_geometric_condition"): "Prop. 3/4 (ii) text of a diagnosis",
     ("verification", "_exact_epsilon"): "catches LinAlgError only",
     ("diagram", "draw_text"): "the SVG backend's ink box follows matplotlib's own text rotation",
