@@ -259,7 +259,11 @@ def test_deterministic_across_processes(svgs, tmp_path):
 
 
 def test_no_matplotlib_at_import():
-    code = "import compliance_synth.diagram, sys; assert 'matplotlib' not in sys.modules"
+    """The package, and the scene computed with numpy only (model, scene, regions, placement)."""
+    code = ("import sys, compliance_synth.diagram as d\n"
+            "from compliance_synth.diagram import model, scene, regions, placement\n"
+            "d.diagram_limits({}), d.diagram_panels({})\n"
+            "assert 'matplotlib' not in sys.modules")
     subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True)
 
 
@@ -751,12 +755,12 @@ def test_document_box_holds_collections_too():
 
 @pytest.mark.parametrize("name", sorted(EXAMPLES) + sorted(SEEDED))
 def test_fixed_ticks_draw_matplotlibs_own_ticks(svgs, seeded, name, monkeypatch):
-    """Each axis' ticks are fixed once its limits are (:func:`diagram._fix_ticks`): the document
-    is byte for byte the one drawn with matplotlib's automatic locator and formatter."""
-    from compliance_synth import diagram
+    """Each axis' ticks are fixed once its limits are (:func:`diagram.figure._fix_ticks`): the
+    document is byte for byte the one drawn with matplotlib's automatic locator and formatter."""
+    from compliance_synth.diagram import figure
 
     m, svg = _drawn(svgs, seeded, name)
-    monkeypatch.setattr(diagram, "_fix_ticks", lambda axis: None)
+    monkeypatch.setattr(figure, "_fix_ticks", lambda axis: None)
     assert render_svg(copy.deepcopy(m)) == svg
 
 
@@ -885,13 +889,13 @@ def test_hand_edited_files_draw_with_matplotlibs_own_ticks(name, monkeypatch):
     """Far-off files still draw, every joint labelled, and their ticks are matplotlib's: at
     1e16 a span of 4 is below float resolution, matplotlib widens the limits and the aspect
     then shrinks the axes (so the automatic locator gives fewer ticks): those stay automatic."""
-    from compliance_synth import diagram
+    from compliance_synth.diagram import figure
 
     m = HAND_EDITED[name]()
     svg = render_svg(copy.deepcopy(m))
     texts = _texts(svg)
     assert all(any(t.startswith(j["name"]) for t in texts) for j in m["joints"])
-    monkeypatch.setattr(diagram, "_fix_ticks", lambda axis: None)
+    monkeypatch.setattr(figure, "_fix_ticks", lambda axis: None)
     assert render_svg(copy.deepcopy(m)) == svg
 
 
@@ -957,3 +961,37 @@ def test_symbols_near_the_edge_are_made_smaller_not_clipped():
     ground = np.array([[0.0, 0.0], [-0.6, -1.0], [0.6, -1.0], [-1.0, -1.45], [1.0, -1.45]])
     size = _fitted_size(np.array([5.0, 0.3]), ground, 0.35, lim, span)
     assert size == 0.5 * 0.35  # at most halved, even where half still reaches past the edge
+
+
+def test_svg_backend_is_guarded_by_matplotlib_version():
+    """The recording canvas copies matplotlib 3.8-3.11 internals and the font-height cache 3.11's
+    text layout: each is used on those versions only (and with the internals it calls there)."""
+    from compliance_synth.diagram import svg
+
+    assert svg._own_backend()  # the pinned matplotlib (constraints.txt) is one it copies
+    assert svg._own_backend("3.8.0") and svg._own_backend("3.11.9")
+    assert not any(svg._own_backend(v) for v in ("3.7.3", "3.12.0", "4.0.0", "unknown"))
+    assert svg._font_heights_cached("3.11.2")
+    assert not any(svg._font_heights_cached(v) for v in ("3.8.4", "3.10.7", "3.12.0"))
+
+
+@pytest.mark.parametrize("name", ["serial_paper", "parallel_paper"])
+def test_plain_savefig_fallback_gives_the_same_valid_deterministic_drawing(svgs, name, monkeypatch):
+    """With the recording canvas ruled out (as on a matplotlib it does not know), the figure is
+    drawn on matplotlib's own SVG canvas and cut by ``bbox_inches="tight"``: a valid document,
+    the same bytes on every call (no date, the fixed ``svg.hashsalt``), with the same texts in
+    the same order, and within a few points of the recording canvas' size."""
+    from compliance_synth.diagram import svg
+
+    monkeypatch.setattr(svg, "_OWN", False)
+    m = EXAMPLES[name]()
+    plain = render_svg(copy.deepcopy(m))
+    assert render_svg(copy.deepcopy(m)) == plain
+    assert plain != svgs[name]  # the fallback was taken
+    assert "<dc:date>" not in plain and "csynth" not in plain  # no date; the salt only seeds ids
+    assert _texts(plain) == _texts(svgs[name])
+    _, _, w, h = _svg_box(plain)
+    _, _, w0, h0 = _svg_box(svgs[name])
+    assert abs(w - w0) <= 6.0 and abs(h - h0) <= 6.0, ((w, h), (w0, h0))
+    monkeypatch.undo()
+    assert render_svg(copy.deepcopy(m)) == svgs[name]

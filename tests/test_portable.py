@@ -34,7 +34,7 @@ ALLOWED = {
     ("verification", "_equality"): "diagnosis only (the equality block of verify's report)",
     ("verification", "_geometric_condition"): "Prop. 3/4 (ii) text of a diagnosis",
     ("verification", "_exact_epsilon"): "catches LinAlgError only",
-    ("diagram", "draw_text"): "the SVG backend's ink box follows matplotlib's own text rotation",
+    ("diagram.svg", "draw_text"): "the SVG backend's ink box follows matplotlib's own text rotation",
 }
 
 
@@ -64,12 +64,17 @@ def _banned_calls(path: Path):
     return found
 
 
+def _modules():
+    """``(dotted name within the engine, path)`` of every module, subpackages' too ("diagram.svg")."""
+    return [(".".join(p.relative_to(ENGINE).with_suffix("").parts), p) for p in sorted(ENGINE.rglob("*.py"))]
+
+
 def test_the_engine_calls_no_cpu_dependent_kernel():
     offending = []
-    for path in sorted(ENGINE.glob("*.py")):
+    for module, path in _modules():
         for function, line, what in _banned_calls(path):
-            if (path.stem, function) not in ALLOWED:
-                offending.append(f"{path.name}:{line} {function}: {what}")
+            if (module, function) not in ALLOWED:
+                offending.append(f"{path.relative_to(ENGINE)}:{line} {function}: {what}")
     assert offending == [], "\n".join(offending)
 
 
@@ -85,7 +90,7 @@ def test_the_guard_can_fail(tmp_path):
 
 def test_the_allow_list_is_current():
     """Every allowed place still exists and still needs its exemption."""
-    used = {(p.stem, f) for p in ENGINE.glob("*.py") for f, _, _ in _banned_calls(p)}
+    used = {(module, f) for module, p in _modules() for f, _, _ in _banned_calls(p)}
     assert set(ALLOWED) <= used, set(ALLOWED) - used
 
 

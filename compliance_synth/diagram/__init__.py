@@ -1,0 +1,112 @@
+"""Construction diagrams of synthesized mechanisms (paper Figs. 10-13) as SVG text.
+
+``render_svg(mechanism)`` draws a mechanism given as the plain dict of a mechanism file
+(DESIGN.md, "Mechanism file"): the components (joints and the chain, or springs and their
+axes), the compliance/stiffness centre of the target, and, when the file has a
+``construction`` section, the construction lines and points of Sec. 5.1/5.2 and the admissible
+regions of Proposition 3 (serial) / Proposition 4 (parallel) that the construction relies on
+(:mod:`.regions`).  ``diagram_limits(mechanism)`` gives the data limits of the main panel,
+``diagram_panels(mechanism)`` names the panels (a zoom for multi-scale drawings, the whitened
+frame for anisotropic targets: :mod:`.scene`).
+
+The modules, by concern:
+
+* :mod:`.model` -- :class:`~.model._Mech`, what is drawn of one mechanism, read from the file's
+  dict (the one place that knows the file's layout);
+* :mod:`.scene` -- limits, the core near the centre, the second panels, the whitened frame and
+  the figure's layout (numpy only);
+* :mod:`.regions` -- the admissible regions of Props. 3/4 (ii) and the clipping to a panel
+  (numpy only; the condition itself is :mod:`compliance_synth.regions`, the verifier's);
+* :mod:`.placement` -- greedy label placement in display points (numpy only);
+* :mod:`.panel`, :mod:`.drawing`, :mod:`.components`, :mod:`.figure` -- the drawing with
+  matplotlib: one panel, its layers, the serial and parallel components, the figure and legend;
+* :mod:`.svg` -- the SVG backend (cached text metrics, the document cut to what is drawn),
+  guarded by matplotlib's version, with matplotlib's plain SVG canvas as the fallback.
+
+Importing this package costs numpy: matplotlib is imported with the drawing modules, when a
+diagram is drawn.  Only the parts needed are imported (Figure, the SVG backend, lines, patches;
+no pyplot, no mathtext).  The figure is laid out at 72 dpi, so display units are the SVG's
+points; labels are measured with the SVG renderer, and the figure is drawn once: the renderer
+records the box of everything it draws and the document is cut to it (what
+``bbox_inches="tight"`` gets from a whole layout pass before the drawing).
+"""
+from __future__ import annotations
+
+import gc
+import importlib
+
+import numpy as np
+
+from .model import _Mech
+from .scene import _limits, _panels
+
+__all__ = ["render_svg", "diagram_limits", "diagram_panels"]
+
+
+def diagram_limits(mechanism: dict) -> tuple[float, float, float, float]:
+    """Data limits ``(xmin, xmax, ymin, ymax)`` of the diagram of ``mechanism`` (its main panel).
+
+    They contain every joint (serial) or spring point and attachment point (parallel), every
+    finite construction point and the centre, with a margin of 12 % on each side; construction
+    points or a centre more than 20 times the components' spread away are left out.
+    """
+    return _limits(_Mech.from_dict(mechanism))
+
+
+def diagram_panels(mechanism: dict) -> tuple[str, ...]:
+    """Names of the panels of the diagram of ``mechanism``: ``"main"``, then ``"zoom"`` when the
+    drawing is multi-scale (its content spans >= 8 times the core near the centre: the centre and
+    the components and construction points inside the largest gap, by a ratio >= 2, of their
+    distances from it) and ``"whitened"`` when the target's intrinsic condition number κ is
+    >= 100."""
+    return ("main",) + tuple(p["kind"] for p in _panels(_Mech.from_dict(mechanism)))
+
+
+def render_svg(mechanism: dict) -> str:
+    """SVG text of the construction diagram of ``mechanism`` (a mechanism-file dict).
+
+    Text stays text, the output is byte-for-byte deterministic for the same input and
+    matplotlib version, and matplotlib's global state (rcParams, pyplot figures) is unchanged.
+    """
+    # Importing matplotlib and building and drawing a figure make some 10^5 objects; meanwhile
+    # the cyclic collector would scan the caller's whole heap several times (in the CLI, about a
+    # tenth of a first drawing). It is off for the drawing only, and back on even if it fails.
+    # Hand-written files may put construction points at infinity or components far away: those
+    # are handled explicitly, so floating-point exceptions are not warned of.
+    gc_was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        with np.errstate(all="ignore"):
+            return _render_svg(mechanism)
+    finally:
+        if gc_was_enabled:
+            gc.enable()
+
+
+def _render_svg(mechanism: dict) -> str:
+    import sys
+
+    import matplotlib
+
+    if "matplotlib.pyplot" not in sys.modules:
+        # Headless by default; never switch a backend a caller's pyplot already uses
+        # (switching closes their figures). The figure below does not go through pyplot.
+        matplotlib.use("Agg")
+    from .figure import _build
+    from .svg import _save_svg, _style
+
+    with _style():
+        fig, _ = _build(mechanism)
+        return _save_svg(fig)
+
+
+# The drawing's internals, for tests and for callers of the single module this package was:
+# importable from here, loaded (with matplotlib) on first use.
+_LAZY = {"_build": "figure", "_figure": "figure", "_fix_ticks": "figure", "_style": "svg",
+         "_svg_classes": "svg", "_Placer": "placement", "_fitted_size": "components"}
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

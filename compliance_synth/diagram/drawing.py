@@ -1,0 +1,138 @@
+"""Drawing one panel: admissible regions, construction lines, components, construction points,
+the centre, the zoom box, then the labels (placed greedily, components first)."""
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch, Polygon, Rectangle
+
+from .components import _draw_parallel, _draw_serial
+from .panel import _ZOOM_COLOUR, _add, _darker, _Panel, _plot
+from .placement import _box_of
+from .regions import _clip_line, _parallel_regions, _serial_regions
+
+_LINE_COLOURS = ("#1f5fbf", "#2e8b57", "#c0392b", "#8e44ad", "#b8860b", "#16a085", "#d35400")
+_NAMED_LINE_COLOURS = {"l12": "#1f5fbf", "l34": "#8e44ad", "l23": "#c0392b", "l14": "#2e8b57",
+                       "w12": "#c0392b", "w34": "#8e44ad", "l5": "#1f5fbf", "l_t": "#2e8b57"}
+_POINT_COLOUR = "#b03a00"
+_CENTRE_COLOUR = "#d00000"
+# where along a clipped line its label may go (fractions of the segment), in order of preference
+_ALONG = (0.5, 0.35, 0.65, 0.2, 0.8, 0.1, 0.9, 0.04, 0.96)
+
+
+def _draw_panel(pn: _Panel):
+    """Draw the mechanism ``pn.m`` in the axes ``pn.ax`` within ``pn.lim``: admissible regions,
+    construction lines, components, construction points, the centre, then the labels."""
+    m = pn.m
+    if m.has_construction:
+        _draw_regions(pn)  # below everything
+        _draw_construction_lines(pn)
+    if m.kind == "serial":
+        _draw_serial(pn)
+    else:
+        _draw_parallel(pn)
+    if m.has_construction and m.points:
+        _draw_construction_points(pn)
+    _draw_centre(pn)
+    if pn.zoom_box is not None:
+        _draw_zoom_box(pn)
+    pn.draw_offpanel_arrows()
+    _place_labels(pn)
+
+
+def _draw_regions(pn: _Panel):
+    """The admissible regions of Props. 3/4 (ii) (:mod:`.regions`) and their bounding lines."""
+    ax, m, lim = pn.ax, pn.m, pn.lim
+    regions = _serial_regions(m, lim) if m.kind == "serial" else _parallel_regions(m, lim)
+    for reg in regions:
+        colour = reg["colour"]
+        for poly in reg["polys"]:
+            _add(ax, Polygon(np.asarray(poly), closed=True, facecolor=colour, edgecolor="none",
+                             alpha=0.16, zorder=1))
+        pn.handles.append(Patch(facecolor=colour, edgecolor="none", alpha=0.3, label=reg["label"]))
+        for name, w in reg["lines"]:
+            seg = _clip_line(w, lim)
+            if seg is None:
+                continue
+            a, b = seg
+            _plot(ax, [a[0], b[0]], [a[1], b[1]], linestyle=(0, (1.5, 2.0)), linewidth=0.9,
+                  color=colour, zorder=2)
+            pn.placer.add_segment(a, b, tag=("line", name))
+            anchors = [a + f * (b - a) for f in _ALONG]
+            pn.pending.append((3, name, anchors, 8.5, _darker(colour), (("line", name),), "normal"))
+
+
+def _draw_construction_lines(pn: _Panel):
+    ax, m = pn.ax, pn.m
+    others = iter(_LINE_COLOURS[4:] * 8)
+    for name, w in sorted(m.lines.items()):
+        seg = _clip_line(w, pn.lim)
+        if seg is None:
+            continue
+        # a line keeps its colour whatever else the file has
+        colour = _NAMED_LINE_COLOURS.get(name) or next(others, "#555555")
+        a, b = seg
+        _plot(ax, [a[0], b[0]], [a[1], b[1]], linestyle=(0, (5, 3)), linewidth=0.9, color=colour, zorder=2)
+        pn.placer.add_segment(a, b, tag=("line", name))
+        anchors = [a + f * (b - a) for f in _ALONG]
+        pn.pending.append((3, name, anchors, 8.5, colour, (("line", name),), "normal"))
+    if m.lines:
+        pn.handles.append(Line2D([], [], linestyle=(0, (5, 3)), linewidth=0.9, color="#555555",
+                                 label="construction line"))
+
+
+def _draw_construction_points(pn: _Panel):
+    xmin, xmax, ymin, ymax = pn.lim
+    shown = [(name, p) for name, p in sorted(pn.m.points.items())
+             if xmin <= p[0] <= xmax and ymin <= p[1] <= ymax]
+    if shown:
+        _plot(pn.ax, [p[0] for _, p in shown], [p[1] for _, p in shown], marker="D", markersize=4.5,
+              color=_POINT_COLOUR, linestyle="none", zorder=6)
+    for name, p in shown:
+        pn.placer.add_marker(p, 3.5)
+        if not pn.hidden([p]):
+            pn.pending.append((2, name, [p], 8.5, _POINT_COLOUR, (), "normal"))
+    pn.handles.append(Line2D([], [], marker="D", markersize=4.5, color=_POINT_COLOUR, linestyle="none",
+                             label="construction point"))
+
+
+def _draw_centre(pn: _Panel):
+    """The compliance (serial) or stiffness (parallel) centre, when it is inside the panel."""
+    m, (xmin, xmax, ymin, ymax) = pn.m, pn.lim
+    if m.centre is None or not (xmin <= m.centre[0] <= xmax and ymin <= m.centre[1] <= ymax):
+        return
+    c = m.centre
+    _plot(pn.ax, [c[0]], [c[1]], marker="o", markersize=9, markerfacecolor="white",
+          markeredgecolor=_CENTRE_COLOUR, markeredgewidth=1.4, linestyle="none", zorder=7)
+    _plot(pn.ax, [c[0]], [c[1]], marker="+", markersize=9, color=_CENTRE_COLOUR, markeredgewidth=1.4,
+          linestyle="none", zorder=8)
+    pn.placer.add_marker(c, 5.5)
+    cname = "Cc" if m.kind == "serial" else "Ck"
+    if not pn.hidden([c]):
+        pn.pending.append((1, cname, [c], 9, _CENTRE_COLOUR, (), "bold"))
+    pn.handles.append(Line2D([], [], marker="o", markersize=9, markerfacecolor="white",
+                             markeredgecolor=_CENTRE_COLOUR, markeredgewidth=1.4, linestyle="none",
+                             label=("compliance centre Cc" if m.kind == "serial" else "stiffness centre Ck")))
+
+
+def _draw_zoom_box(pn: _Panel):
+    """The region the zoom panel shows, as a dashed box."""
+    zx0, zx1, zy0, zy1 = pn.zoom_box
+    _add(pn.ax, Rectangle((zx0, zy0), zx1 - zx0, zy1 - zy0, fill=False, edgecolor=_ZOOM_COLOUR,
+                          linewidth=1.1, linestyle=(0, (3, 2)), zorder=9))
+    corners = [np.array([zx1, zy1]), np.array([zx0, zy1]), np.array([zx1, zy0]), np.array([zx0, zy0])]
+    pn.placer.markers.append(_box_of(pn.placer, corners))
+    pn.pending.append((1, "zoom: panel below", corners, 8.5, _ZOOM_COLOUR, (), "normal"))
+    pn.handles.append(Patch(facecolor="none", edgecolor=_ZOOM_COLOUR, linestyle=(0, (3, 2)),
+                            label="zoomed region (panel below)"))
+
+
+def _place_labels(pn: _Panel):
+    """The queued labels, in priority order (components first), each where the placer finds room."""
+    for _, text, anchors, size, colour, ignore, weight in sorted(pn.pending, key=lambda r: r[0]):
+        anchor, (dx, dy) = pn.placer.place(text, anchors, size, ignore, weight)
+        pn.ax.annotate(text, xy=(anchor[0], anchor[1]), xytext=(dx, dy), textcoords="offset points",
+                       ha="center", va="center", fontsize=size, color=colour, fontweight=weight, zorder=10,
+                       annotation_clip=False,
+                       bbox={"boxstyle": "round,pad=0.12", "facecolor": "white", "edgecolor": "none",
+                             "alpha": 0.78})

@@ -1,0 +1,195 @@
+"""The figure: a blank figure with its axes (made once per number of panels), each axes'
+limits, ticks and title, the panels drawn into it, and the legend."""
+from __future__ import annotations
+
+import io
+import pickle
+
+from matplotlib.figure import Figure
+from matplotlib.font_manager import FontProperties
+from matplotlib.ticker import FixedFormatter, FixedLocator, MaxNLocator
+
+from .drawing import _draw_panel
+from .model import _Mech
+from .panel import _fmt, _Panel
+from .placement import _Placer
+from .scene import _Scene
+from .svg import _backend
+
+
+def _blank_axes(ax):
+    """What every axes of the diagram has, whatever it shows: equal aspect (by its box), and a
+    light grid below everything."""
+    ax.set_aspect("equal", adjustable="box")
+    ax.grid(True, color="#e6e6e6", linewidth=0.6, zorder=0)
+    ax.set_axisbelow(True)
+
+
+def _setup_axes(ax, lim, title, xlabel, ylabel, title_size=None, nbins=None):
+    """Limits, ticks, labels and title of an axes of a blank figure (:func:`_blank_axes`)."""
+    xmin, xmax, ymin, ymax = lim
+    ax.set_xlim(xmin, xmax)
+    ax.set_ylim(ymin, ymax)
+    if nbins is not None:
+        ax.xaxis.set_major_locator(MaxNLocator(nbins=nbins))
+        ax.yaxis.set_major_locator(MaxNLocator(nbins=nbins))
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    if ax.get_xlim() == (xmin, xmax) and ax.get_ylim() == (ymin, ymax):
+        # (otherwise matplotlib widened a span too small for floats, the aspect will then change
+        # the axes' size at the drawing, and with it how many ticks the locator gives)
+        for axis in (ax.xaxis, ax.yaxis):
+            _fix_ticks(axis)
+    # matplotlib moves a title up only over x ticks at the top (none here) or over the y axis'
+    # offset text ("1e3", "+1.2e5"), and finding out lays out every y tick label again at each
+    # draw (a tenth of the drawing).  Without an offset text the title is pinned where that
+    # would leave it (y = 1, the axes' top, plus the title pad); with one it stays automatic.
+    ax.yaxis.get_majorticklabels()  # formats the ticks, which sets the offset text
+    pinned = {} if ax.yaxis.get_major_formatter().get_offset() else {"y": 1.0}
+    if title_size is None:
+        ax.set_title(title, **pinned)
+    else:
+        ax.set_title(title, fontsize=title_size, **pinned)
+
+
+def _fix_ticks(axis):
+    """Fix ``axis``' ticks to those its locator puts inside the (final) limits, labelled as its
+    formatter labels them, unless the formatter shows an offset ("1e3", "+1.2e5").
+
+    Called once the limits are set as asked (so the axes' size will not change either), when
+    the ticks cannot change any more; but matplotlib asks the locator and the formatter again at
+    every layout of the axis (several per drawing), and makes a Tick (five artists) for every
+    location, also the one or two beyond the limits it never draws.
+    """
+    locs = axis.get_majorticklocs()
+    formatter = axis.get_major_formatter()
+    labels = formatter.format_ticks(locs)
+    if formatter.get_offset():
+        return
+    lo, hi = sorted(axis.get_view_interval())
+    tol = (hi - lo) * 1e-10  # matplotlib's own "inside the view" test, within 1e-10 of its span
+    inside = [(loc, label) for loc, label in zip(locs, labels) if lo - tol <= loc <= hi + tol]
+    axis.set_major_locator(FixedLocator([loc for loc, _ in inside]))
+    axis.set_major_formatter(FixedFormatter([label for _, label in inside]))
+
+
+_BLANK_FIGURES: dict = {}  # number of axes -> an empty Figure, pickled (see _blank_figure)
+_BLANK_TICKS = 8  # major ticks made in advance on every axis of a blank figure
+
+
+def _blank_figure(size, rects):
+    """An empty 72-dpi Figure of ``size`` inches, on the recording SVG canvas, with a blank
+    Axes (:func:`_blank_axes`) at each of ``rects`` (figure fractions).
+
+    Making Axes and their Ticks is about a tenth of a drawing, the same work for every diagram
+    with as many panels.  So each number of axes is made once per process, with ``_BLANK_TICKS``
+    major ticks on every axis (an axis makes more if it needs them and draws only those it
+    needs), and pickled; every diagram unpickles its own copy: new objects each time, so nothing
+    of one diagram reaches the next.  Call inside :func:`_style`, as the first blank was made.
+    """
+    canvas_class, _ = _backend()
+    blob = _BLANK_FIGURES.get(len(rects))
+    if blob is None:
+        blank = Figure(dpi=72)
+        for rect in rects:
+            ax = blank.add_axes(rect)
+            _blank_axes(ax)
+            ax.xaxis.get_major_ticks(_BLANK_TICKS)
+            ax.yaxis.get_major_ticks(_BLANK_TICKS)
+        blob = _BLANK_FIGURES[len(rects)] = pickle.dumps(blank)
+    fig = pickle.loads(blob)
+    canvas_class(fig)
+    fig.set_size_inches(size)
+    for ax, rect in zip(fig.axes, rects):
+        ax.set_position(rect)
+        ax.set_in_layout(True)  # set_position takes an Axes out of layouts; add_axes leaves it in
+    return fig
+
+
+def _build(mechanism: dict):
+    """The Figure (72 dpi: display units are points, as in the SVG) and the SVG renderer that
+    measured its labels, of the plain dict of a mechanism file.  Call inside ``svg._style``."""
+    return _build_scene(_Scene(_Mech.from_dict(mechanism)))
+
+
+def _figure(mechanism: dict):
+    """Build the matplotlib Figure of the diagram (no pyplot: nothing global is registered).
+
+    Call inside ``svg._style`` for identical output.
+    """
+    return _build(mechanism)[0]
+
+
+def _build_scene(scene: _Scene):
+    """The Figure and the renderer of :func:`_build`, of a computed scene.
+
+    The main panel is the mechanism as built; the second panels of ``scene.extra`` go below it,
+    at the same width, each drawn by the same :func:`.drawing._draw_panel`.  The legend (right
+    of the main panel) serves them all.
+    """
+    _, renderer_class = _backend()
+    m, extra = scene.m, scene.extra
+    fw, fh = scene.size
+    fig = _blank_figure((fw, fh), scene.rects)
+    ax, axes2 = fig.axes[0], fig.axes[1:]
+    _setup_panels(m, scene.lim, ax, extra, axes2)
+
+    # Text is measured as the SVG backend measures it when it draws (unhinted, 72 dpi); this
+    # renderer writes its header to a scratch buffer and draws nothing.
+    renderer = renderer_class(fw * 72, fh * 72, io.StringIO())
+    base_font = FontProperties()
+
+    def fontprops_for(size, weight="normal"):
+        fp = base_font.copy()
+        fp.set_size(size)
+        fp.set_weight(weight)
+        return fp
+
+    zoom = scene.zoom
+    main = _Panel(ax, m, scene.lim, _Placer(ax, renderer, fontprops_for),
+                  hide=zoom["lim"] if zoom else None, zoom_box=zoom["lim"] if zoom else None)
+    _draw_panel(main)
+    for p, ax2 in zip(extra, axes2):
+        _draw_panel(_Panel(ax2, p["mech"], p["lim"], _Placer(ax2, renderer, fontprops_for),
+                           values=p["kind"] == "zoom", offpanel=p["kind"] == "whitened" and p["focused"]))
+    _legend(ax, m, main.handles)
+    return fig, renderer
+
+
+def _setup_panels(m, lim, ax, extra, axes2):
+    """Limits, ticks, axis labels and titles of the main panel ``ax`` and the second ones."""
+    unit = f" [{m.length_unit}]" if m.length_unit else ""
+    _setup_axes(ax, lim, "Serial mechanism (5 joints)" if m.kind == "serial" else "Parallel mechanism (5 springs)",
+                f"x{unit}", f"y{unit}")
+    centre_name = "compliance centre Cc" if m.kind == "serial" else "stiffness centre Ck"
+    for p, ax2 in zip(extra, axes2):
+        if p["kind"] == "zoom":
+            title = (f"zoom ×{p['magnification']:.3g} around the {centre_name}\n"
+                     "to scale, physical units (dashed box in the panel above)")
+            _setup_axes(ax2, p["lim"], title, f"x{unit}", f"y{unit}", title_size=10.5, nbins=5)
+        else:
+            title = ("whitened frame (affine view: centre at origin, ℓ = 1; not to scale)\n"
+                     f"κ = {p['kappa']:.3g}: read the construction here, build from the physical drawing")
+            _setup_axes(ax2, p["lim"], title, "whitened x [ℓ]", "whitened y [ℓ]", title_size=10.5, nbins=5)
+        # (nbins=5: fewer ticks than the main panel; they cost a third of a second panel's drawing)
+
+
+def _legend(ax, m, handles):
+    """The legend, outside the main panel on the right: the handles of what was drawn, under a
+    title naming the values' units, the construction ratio and the roles (when not the paper's)."""
+    title = []
+    if m.kind == "serial" and any(c["value"] is not None for c in m.components):
+        u = f" [rad/({m.force_unit}·{m.length_unit})]" if m.force_unit and m.length_unit else ""
+        title.append(f"c: joint compliance{u}")
+    if m.kind == "parallel" and any(c["value"] is not None for c in m.components):
+        u = f" [{m.force_unit}/{m.length_unit}]" if m.force_unit and m.length_unit else ""
+        title.append(f"k: spring stiffness{u}")
+    if m.has_construction and m.ratio is not None:
+        title.append(f"construction ratio γ′ = {_fmt(m.ratio)}")
+    non_identity = [f"{r}→{n}" for r, n in m.roles.items() if r != n]
+    if m.has_construction and non_identity:
+        title.append("roles: " + ", ".join(non_identity))
+    leg = ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+                    fontsize=8, title="\n".join(title) if title else None, title_fontsize=8,
+                    frameon=True, alignment="left")
+    leg.set_zorder(20)

@@ -1,0 +1,211 @@
+"""What the diagram draws of one mechanism: :class:`_Mech`, read leniently from a file's dict.
+
+The scene (:mod:`.scene`), the regions (:mod:`.regions`) and the drawing (:mod:`.drawing`) read
+only this object, never the file's dict: :meth:`_Mech.from_dict` is the one place that knows the
+mechanism file's layout (DESIGN.md, "Mechanism file"), and another source of a mechanism (an
+engine object) needs only another constructor filling the same fields.  Numpy only.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from compliance_synth import screws
+from compliance_synth.frames import normalization
+from compliance_synth.linalg3 import norm
+
+_SERIAL_ROLES = ("J1", "J2", "J3", "J4", "J5")
+_PARALLEL_ROLES = ("S1", "S2", "S3", "S4", "S5")
+# A twist whose third component is below this (relative to its norm) is a point at infinity.
+_INF_TOL = 1e-12
+
+
+def _vec2(value):
+    """A finite 2-vector as a float array, or None (missing, null, malformed, infinite)."""
+    if value is None:
+        return None
+    try:
+        v = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        return None
+    if v.shape != (2,) or not np.all(np.isfinite(v)):
+        return None
+    return v
+
+
+def _number(value):
+    if value is None or isinstance(value, bool):
+        return None
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        return None
+    return x if math.isfinite(x) else None
+
+
+def _line_spec(spec):
+    """``{point, direction}`` (or a 3-vector wrench) -> unit wrench, or None."""
+    if spec is None:
+        return None
+    if isinstance(spec, dict):
+        p, d = _vec2(spec.get("point")), _vec2(spec.get("direction"))
+        if p is None or d is None or not norm(d) > 0:
+            return None
+        return screws.wrench_from_line(p, d)
+    try:
+        w = np.asarray(spec, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        return None
+    if w.shape != (3,) or not np.all(np.isfinite(w)) or not norm(w[:2]) > 0:
+        return None
+    return screws.unit_wrench(w)
+
+
+def _finite_point(twist):
+    """Point of a homogeneous twist, or None at (or numerically near) infinity."""
+    t = np.asarray(twist, dtype=float)
+    if not np.all(np.isfinite(t)) or abs(t[2]) <= _INF_TOL * max(norm(t), 1e-300):
+        return None
+    p = screws.point_from_twist(t)
+    return p if np.all(np.isfinite(p)) else None
+
+
+def _spread(points):
+    if not points:
+        return 0.0
+    arr = np.asarray(points, dtype=float)
+    return float(np.max(np.ptp(arr, axis=0)))
+
+
+def _target_normalization(target):
+    """The normalization (``frames.normalization``: the engine's one computation of the centre,
+    ℓ and the whitened frame) of a file's ``target`` section -- its compliance, else its
+    stiffness, symmetrized -- or None when it has no finite 3×3 matrix."""
+    target = target if isinstance(target, dict) else {}
+    for form in ("compliance", "stiffness"):
+        value = target.get(form)
+        if value is None:
+            continue
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            continue
+        if arr.shape == (3, 3) and np.all(np.isfinite(arr)):
+            with np.errstate(all="ignore"):
+                return normalization(0.5 * (arr + arr.T), form)
+    return None
+
+
+def _component_from_dict(kind, item, default_name):
+    """One joint (``pos``) or spring (``point``, ``dir``, ``wrench``, ``attachments``) as the
+    drawing's dict, with ``name``, ``fixed`` and ``value``; None when its geometry is unusable."""
+    item = item or {}
+    comp = {"name": str(item.get("name", default_name)), "fixed": bool(item.get("fixed", False))}
+    if kind == "serial":
+        comp["pos"] = _vec2(item.get("position"))
+        comp["value"] = _number(item.get("compliance"))
+        return comp if comp["pos"] is not None else None
+    p, d = _vec2(item.get("point")), _vec2(item.get("direction"))
+    if p is None or d is None or not norm(d) > 0:
+        return None
+    comp["point"] = p
+    comp["dir"] = d / norm(d)
+    comp["wrench"] = screws.wrench_from_line(p, d)
+    comp["value"] = _number(item.get("stiffness"))
+    att = item.get("attachments")
+    pts = [_vec2(a) for a in att] if isinstance(att, (list, tuple)) else []
+    comp["attachments"] = (pts[0], pts[1]) if len(pts) == 2 and all(a is not None for a in pts) else None
+    return comp
+
+
+class _Mech:
+    """The mechanism as the diagram draws it.
+
+    ``kind`` ("serial" | "parallel"); ``components``: dicts with ``name``, ``fixed``, ``value``
+    and ``pos`` (joint) or ``point``, ``dir``, ``wrench``, ``attachments``, ``ends``,
+    ``ends_given`` (spring); ``normalization`` of the target (or None), and from it ``centre``
+    and ``ell``; the construction: ``has_construction``, ``roles`` (role -> component name),
+    ``lines`` (name -> unit wrench), ``points`` (name -> point), ``ratio``; the units' names.
+    """
+
+    def __init__(self, kind, components, normalization=None, *, length_unit=None, force_unit=None,
+                 has_construction=False, roles=None, lines=None, points=None, ratio=None):
+        self.kind = kind
+        self.length_unit, self.force_unit = length_unit, force_unit
+        self.normalization = normalization  # once: the centre, ℓ and the whitened frame
+        self.centre = self._centre()
+        self.ell = self._ell()
+        self.components = components
+        self.by_name = {c["name"]: c for c in components}
+        names = _SERIAL_ROLES if kind == "serial" else _PARALLEL_ROLES
+        self.has_construction = has_construction
+        self.roles = {r: str((roles or {}).get(r, r)) for r in names}
+        self.lines = dict(lines or {})
+        self.points = dict(points or {})
+        self.ratio = ratio
+        if kind == "parallel":
+            self._spring_geometry()
+
+    @classmethod
+    def from_dict(cls, mech: dict):
+        """Read the plain dict of a mechanism file, leniently: what is missing or malformed is
+        left out (a component without a usable position or axis, a line or point that is null)."""
+        mech = mech or {}
+        kind = "parallel" if mech.get("mechanism") == "parallel" else "serial"
+        units = mech.get("units") or {}
+        units = units if isinstance(units, dict) else {}
+        names = _SERIAL_ROLES if kind == "serial" else _PARALLEL_ROLES
+        items = mech.get("joints" if kind == "serial" else "springs") or []
+        components = [c for i, item in enumerate(items)
+                      if (c := _component_from_dict(kind, item, names[i] if i < 5 else f"#{i + 1}")) is not None]
+        cons = mech.get("construction")
+        has_construction = isinstance(cons, dict)
+        cons = cons if has_construction else {}
+        roles = cons.get("roles") if isinstance(cons.get("roles"), dict) else {}
+        lines = {str(k): w for k, spec in (cons.get("lines") or {}).items() if (w := _line_spec(spec)) is not None}
+        points = {str(k): p for k, val in (cons.get("points") or {}).items() if (p := _vec2(val)) is not None}
+        return cls(kind, components, _target_normalization(mech.get("target")),
+                   length_unit=units.get("length"), force_unit=units.get("force"),
+                   has_construction=has_construction, roles=roles, lines=lines, points=points,
+                   ratio=_number(cons.get("ratio")))
+
+    def _centre(self):
+        n = self.normalization
+        if n is None:
+            return None
+        r = np.asarray(n.centre, float)
+        return r if np.all(np.isfinite(r)) else None
+
+    def _ell(self):
+        """Characteristic length sqrt(tr(D)/c_phi) in the centre frame (DESIGN.md), or None."""
+        n = self.normalization
+        val = float(n.ell) if n is not None else math.nan
+        return val if math.isfinite(val) and val > 0 else None
+
+    def _spring_geometry(self):
+        """Attachment points of every spring (given, or the axis point +- half a length)."""
+        pts = [c["point"] for c in self.components]
+        spread = _spread(pts)
+        length = self.ell if self.ell is not None else (spread if spread > 0 else 1.0)
+        if spread > 0:
+            length = min(max(length, 0.15 * spread), 0.6 * spread)
+        for c in self.components:
+            if c["attachments"] is None:
+                c["ends"] = (c["point"] - 0.5 * length * c["dir"], c["point"] + 0.5 * length * c["dir"])
+                c["ends_given"] = False
+            else:
+                c["ends"] = c["attachments"]
+                c["ends_given"] = True
+
+    def component_points(self):
+        if self.kind == "serial":
+            return [c["pos"] for c in self.components]
+        out = []
+        for c in self.components:
+            out.append(c["point"])
+            out.extend(c["ends"])
+        return out
+
+    def role(self, role_name):
+        return self.by_name.get(self.roles.get(role_name, role_name))

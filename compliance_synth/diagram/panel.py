@@ -1,0 +1,140 @@
+"""One panel (axes) of the diagram and what its drawing functions share; small drawing helpers.
+
+:class:`_Panel` queues the labels of what is drawn in it (placed at the end, by
+:mod:`.placement`) and draws the arrows at its edge for the components off it.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from matplotlib.lines import Line2D
+
+from compliance_synth.linalg3 import dot, norm
+
+_ZOOM_COLOUR = "#333333"
+
+
+def _add(ax, artist):
+    """Put ``artist`` in ``ax``: ``add_line`` and ``add_patch`` would also grow the data limits
+    (for a patch, from its Bezier segments), but every axes' limits are set before anything is
+    drawn in it."""
+    return ax.add_artist(artist)
+
+
+def _plot(ax, xs, ys, **style):
+    """``ax.plot(xs, ys, **style)`` for one line whose style is given: the Line2D is added
+    directly (plot's argument parsing costs as much as the line itself)."""
+    return _add(ax, Line2D(xs, ys, **style))
+
+
+def _darker(colour, f=0.7):
+    r, g, b = (int(colour[i:i + 2], 16) for i in (1, 3, 5))
+    return "#%02x%02x%02x" % (int(r * f), int(g * f), int(b * f))
+
+
+def _fmt(v):
+    return f"{v:.4g}"
+
+
+def _inside(p, lim):
+    return lim[0] <= p[0] <= lim[1] and lim[2] <= p[1] <= lim[3]
+
+
+class _Panel:
+    """One axes of the diagram and what its drawing functions share.
+
+    ``values``: component labels with values and "(fixed)" (else names only, as in the
+    whitened frame, where a spring's value belongs to a rescaled wrench); ``hide``: a box whose
+    components, points and centre are labelled in the zoom panel instead; ``zoom_box``: the
+    rectangle to draw for the zoom panel; ``offpanel``: an arrow at the edge, with the name and
+    distance, for each component off the panel.
+    """
+
+    def __init__(self, ax, m, lim, placer, values=True, hide=None, zoom_box=None, offpanel=False):
+        self.ax, self.m, self.lim, self.placer = ax, m, lim, placer
+        self.span = max(lim[1] - lim[0], lim[3] - lim[2])
+        self.values, self.hide, self.zoom_box, self.offpanel = values, hide, zoom_box, offpanel
+        self.handles = []
+        self.pending = []  # (priority, text, anchors, fontsize, colour, ignore_tags, weight)
+        self.off = []  # components off the panel: (name, point, colour)
+
+    def hidden(self, pts):
+        return self.hide is not None and all(_inside(p, self.hide) for p in pts)
+
+    def label_component(self, c, text, anchors, colour, pts, along=None):
+        """Queue the label of component ``c`` at the anchors inside the panel; failing those, at
+        points of the segment ``along`` inside it (a spring crossing the panel); failing those
+        too, at an arrow at the edge (``offpanel``)."""
+        if self.hidden(pts):
+            return
+        if not self.values:
+            text = c["name"]
+        inside = [a for a in anchors if _inside(a, self.lim)]
+        if not inside and along is not None:
+            a, b = along
+            seen = [a + f * (b - a) for f in np.linspace(0.02, 0.98, 25)]
+            seen = [q for q in seen if _inside(q, self.lim)]
+            middle = 0.5 * (len(seen) - 1)  # the middle of the visible part first
+            inside = [seen[i] for i in sorted(range(len(seen)), key=lambda i: (abs(i - middle), i))][:6]
+        if inside:
+            self.pending.append((0, text, inside, 9.5, colour, (), "bold"))
+        elif self.offpanel:
+            self.off.append((c["name"], np.asarray(anchors[0], dtype=float), colour))
+
+    def draw_offpanel_arrows(self):
+        """One arrow at the edge per direction (components within 0.2 rad of each other, as
+        seen from the panel's middle, share it), each component labelled with its distance
+        from the centre."""
+        if not self.off:
+            return
+        xmin, xmax, ymin, ymax = self.lim
+        c0 = np.array([0.5 * (xmin + xmax), 0.5 * (ymin + ymax)])
+        # directions from the middle, in order of angle (a pseudo-angle: monotone in the angle,
+        # elementwise arithmetic only, so the same on every machine); neighbours closer than
+        # 0.2 rad (cosine of their angle above cos 0.2) share an arrow
+        items = sorted(((_pseudo_angle(p - c0), name, p, colour, (p - c0) / norm(p - c0))
+                        for name, p, colour in self.off if norm(p - c0) > 0), key=lambda r: r[0])
+        close = lambda a, b: float(dot(a[4], b[4])) > _COS_GROUP  # noqa: E731
+        groups = []
+        for it in items:
+            if groups and close(groups[-1][-1], it):
+                groups[-1].append(it)
+            else:
+                groups.append([it])
+        if len(groups) > 1 and close(groups[-1][-1], groups[0][0]):
+            groups[0] = groups.pop() + groups[0]
+        ref = self.m.centre if self.m.centre is not None else c0
+        for group in groups:
+            u = np.sum([g[4] for g in group], axis=0)
+            u = u / norm(u)
+            reach = [0.46 * (xmax - xmin) / abs(u[0]) if u[0] != 0 else math.inf,
+                     0.46 * (ymax - ymin) / abs(u[1]) if u[1] != 0 else math.inf]
+            tip = c0 + min(reach) * u
+            tail = tip - 0.07 * self.span * u
+            colour = group[0][3] if len(group) == 1 else _ZOOM_COLOUR
+            self.ax.annotate("", xy=(tip[0], tip[1]), xytext=(tail[0], tail[1]), zorder=9,
+                             arrowprops={"arrowstyle": "-|>", "color": colour, "linewidth": 1.4,
+                                         "shrinkA": 0, "shrinkB": 0, "mutation_scale": 12})
+            self.placer.add_segment(tail, tip)
+            self.placer.add_marker(tip, 4.0)
+            for _, name, p, col, _ in group:
+                dist = float(norm(p - ref))
+                self.pending.append((0, f"{name}: {_fmt(dist)} ℓ away", [tail, 0.5 * (tail + tip)], 9.5, col,
+                                     (), "bold"))
+
+
+_COS_GROUP = 0.9800665778412416  # cos(0.2): off-panel components within 0.2 rad share an arrow
+
+
+def _pseudo_angle(d):
+    """A number in [0, 4) increasing with the angle of ``d`` ≠ 0 from the +x axis over [0, 2π)
+    (the "diamond angle"), from + − ÷ only.
+
+    >>> [_pseudo_angle(v) for v in ((1, 0), (0, 1), (-1, 0), (0, -1), (1, -1))]
+    [0.0, 1.0, 2.0, 3.0, 3.5]
+    """
+    x, y = float(d[0]), float(d[1])
+    if y >= 0:
+        return y / (x + y) if x >= 0 else 1.0 - x / (y - x)
+    return 2.0 - y / (-x - y) if x < 0 else 3.0 + x / (x - y)

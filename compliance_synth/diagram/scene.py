@@ -1,0 +1,265 @@
+"""The scene of a diagram, computed with numpy only: the limits of the main panel, the core near
+the centre, the second panels (zoom, whitened frame) and the figure's layout.
+
+Two kinds of mechanism get a second panel below the main one (same figure, same width, drawn by
+the same functions), and only these:
+
+* multi-scale -- the main panel's content spans at least 8 times the core near the centre (the
+  centre and the components and construction points inside the largest gap, by a ratio over 2,
+  of their distances from it), so the core would be at most 1/8 of the plot: a zoom around the
+  centre, to scale in the file's units, shown by a dashed box in the main panel.  The labels of
+  the components, construction points and centre inside that box move to the zoom.
+* anisotropic -- the target's intrinsic condition number κ >= 100: the physical picture is the
+  whitened one squeezed by sqrt(κ) >= 10, axes drawn within a few degrees of each other.  The
+  same construction in the whitened frame (``frames.normalization``: points by the twist map A,
+  lines by A^-T; centre at the origin, ℓ = 1), titled as an affine view not to scale, components
+  named without values; if it is multi-scale itself, it shows the core, with an arrow at the
+  edge naming each component off it and its distance in ℓ.
+"""
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+
+from compliance_synth import screws
+from compliance_synth.linalg3 import matvec, norm
+
+from .model import _Mech, _spread
+
+# Margin added on each side of the bounding box of everything drawn (fraction of its size).
+_MARGIN = 0.12
+# Construction points and centres farther than this many times the components' spread from the
+# components are left out of the limits (their lines are simply clipped).
+_FAR_FACTOR = 20.0
+# Height/width ratio of the plotted area is kept within these bounds (the shorter side grows).
+_ASPECT_MIN, _ASPECT_MAX = 0.55, 1.45
+_AXES_WIDTH_IN = 6.6
+# Second panels (see _panels).  Whitened frame: from κ = 100 on, the whitened unit disc is drawn
+# as an ellipse of axis ratio sqrt(κ) >= 10, so lines 45° apart in the whitened frame (where the
+# sampler spreads them) are drawn within 6° of each other and points along the weak direction
+# within a tenth of the spread: axes and joints overlap and their labels pile up.
+_KAPPA_PANEL = 100.0
+# Zoom: the content of the main panel spans at least this many times the core near the centre
+# (see _focus_points); the core then covers at most 1/8 of the plot, a few dozen points, less
+# than one label.
+_ZOOM_FACTOR = 8.0
+# The core ends at a gap in the distances from the centre of at least this ratio.
+_GAP_RATIO = 2.0
+
+
+# --------------------------------------------------------------------------------------------
+# Limits
+# --------------------------------------------------------------------------------------------
+def _content_points(m: _Mech):
+    """What the limits of a whole-mechanism panel contain: every component point, and the
+    construction points and centre within ``_FAR_FACTOR`` spreads of the components."""
+    comps = m.component_points()
+    extra = list(m.points.values()) + ([m.centre] if m.centre is not None else [])
+    if comps:
+        arr = np.asarray(comps)
+        lo, hi = arr.min(axis=0), arr.max(axis=0)
+        mid = 0.5 * (lo + hi)
+        spread = _spread(comps)
+        scale = spread if spread > 0 else (m.ell if m.ell is not None else 1.0)
+        keep = [p for p in extra if norm(p - mid) <= _FAR_FACTOR * scale]
+    else:
+        keep = extra
+    allpts = comps + keep
+    if not allpts:
+        allpts = [np.zeros(2)]
+    return allpts
+
+
+def _framed(allpts, ell):
+    """Limits around ``allpts``: a margin on each side and the height/width ratio kept within
+    ``[_ASPECT_MIN, _ASPECT_MAX]`` (the shorter side grows)."""
+    arr = np.asarray(allpts, dtype=float)
+    lo, hi = arr.min(axis=0), arr.max(axis=0)
+    size = hi - lo
+    big = float(size.max())
+    if big <= 0:
+        big = ell if ell is not None else 1.0
+        big = big if big > 0 else 1.0
+    size = np.maximum(size, 0.25 * big)
+    mid = 0.5 * (lo + hi)
+    size = size * (1 + 2 * _MARGIN)
+    ratio = size[1] / size[0]
+    if ratio < _ASPECT_MIN:
+        size[1] = _ASPECT_MIN * size[0]
+    elif ratio > _ASPECT_MAX:
+        size[0] = size[1] / _ASPECT_MAX
+    return (float(mid[0] - size[0] / 2), float(mid[0] + size[0] / 2),
+            float(mid[1] - size[1] / 2), float(mid[1] + size[1] / 2))
+
+
+def _limits(m: _Mech):
+    return _framed(_content_points(m), m.ell)
+
+
+# --------------------------------------------------------------------------------------------
+# Second panels: zoom on the core, whitened frame
+# --------------------------------------------------------------------------------------------
+def _focus_points(m: _Mech):
+    """The core near the centre: the centre and the components and construction points inside
+    the largest gap of their distances from it.
+
+    Each component counts at its farthest point (joint; spring point and attachment points),
+    each construction point at itself.  With the items sorted by distance ``d``, the core is
+    the inner part of the split where ``d[k+1] / d[k]`` is largest and at least ``_GAP_RATIO``,
+    among the splits that keep at least two components inside and leave something outside.
+    Returns the points of the core, or [] when there is no such gap (one scale)."""
+    c = m.centre
+    if c is None:
+        return []
+    items = []  # (distance, is a component, points)
+    for comp in m.components:
+        pts = [comp["pos"]] if m.kind == "serial" else [comp["point"], *comp["ends"]]
+        items.append((max(math.hypot(*(p - c)) for p in pts), True, pts))
+    for _, p in sorted(m.points.items()):
+        items.append((math.hypot(*(p - c)), False, [p]))
+    items.sort(key=lambda r: (r[0], not r[1]))
+    best, split, inner = _GAP_RATIO, None, 0
+    for k in range(len(items) - 1):
+        inner += items[k][1]
+        if inner < 2 or not items[k][0] > 0:
+            continue
+        ratio = items[k + 1][0] / items[k][0]
+        if ratio > best:
+            best, split = ratio, k + 1
+    if split is None:
+        return []
+    return [c] + [p for it in items[:split] for p in it[2]]
+
+
+def _clustered(content, focus):
+    """The multi-scale trigger: the plotted content spans at least ``_ZOOM_FACTOR`` times the
+    extent of the core and its construction points (larger side of each bounding box)."""
+    f = _spread(focus)
+    return len(focus) >= 2 and f > 0 and _spread(content) >= _ZOOM_FACTOR * f
+
+
+def _whitening(m: _Mech):
+    """``(κ, A, A^-T)`` of the target (``compliance_synth.frames.normalization``), or None when
+    the file has no usable target (missing, not positive definite)."""
+    n = m.normalization
+    if n is None:
+        return None
+    with np.errstate(all="ignore"):
+        kappa = float(n.kappa)
+        a, w = np.asarray(n.twist_map, dtype=float), np.asarray(n.wrench_map, dtype=float)
+    if not (math.isfinite(kappa) and kappa >= 1.0 and float(n.lambda_min) > 0 and float(n.c_phi) > 0
+            and np.all(np.isfinite(a)) and np.all(np.isfinite(w))):
+        return None
+    return kappa, a, w
+
+
+def _whitened(m: _Mech, a, w):
+    """``m`` in the whitened frame: points (joints, attachment and construction points, the
+    centre) mapped by the twist map ``a``, lines (spring axes, construction lines) by the
+    wrench map ``w = a^-T``.  Incidences and the sides of lines are kept, so the admissible
+    regions and their checks are those of the physical mechanism."""
+    def pt(p):
+        return screws.point_from_twist(matvec(a, screws.twist_from_point(p)))
+
+    def line(wr):
+        return screws.unit_wrench(matvec(w, wr))
+
+    mw = copy.copy(m)
+    mw.length_unit = "ℓ"
+    mw.ell = 1.0
+    mw.centre = pt(m.centre) if m.centre is not None else None
+    comps = []
+    for c in m.components:
+        d = dict(c)
+        if m.kind == "serial":
+            d["pos"] = pt(c["pos"])
+        else:
+            d["wrench"] = line(c["wrench"])
+            d["dir"] = screws.line_from_wrench(d["wrench"])[1]
+            d["point"] = pt(c["point"])
+            d["ends"] = (pt(c["ends"][0]), pt(c["ends"][1]))
+            if c["attachments"] is not None:
+                d["attachments"] = d["ends"]
+        comps.append(d)
+    mw.components = comps
+    mw.by_name = {c["name"]: c for c in comps}
+    mw.lines = {k: line(v) for k, v in m.lines.items()}
+    mw.points = {k: pt(v) for k, v in m.points.items()}
+    return mw
+
+
+def _squarer(lim):
+    """``lim`` widened, if it is taller than wide, to a square: a second panel goes below the
+    main one at its width, and should not make the figure much taller than needed."""
+    xmin, xmax, ymin, ymax = lim
+    w, h = xmax - xmin, ymax - ymin
+    if h <= w:
+        return lim
+    mid = 0.5 * (xmin + xmax)
+    return (mid - h / 2, mid + h / 2, ymin, ymax)
+
+
+def _panels(m: _Mech):
+    """The second panels the mechanism needs, in drawing order (below the main panel).
+
+    * ``zoom`` -- multi-scale: :func:`_clustered` on the physical drawing (the main panel's
+      content vs. the core near the centre, :func:`_focus_points`).
+      The zoom shows that core to scale; its labels move there.
+    * ``whitened`` -- anisotropy: κ of the target >= ``_KAPPA_PANEL``.  The same construction
+      in the whitened frame; when the whitened drawing is itself multi-scale (fixed components
+      far away in ℓ) it shows the core, with an arrow at the edge for each component off it.
+
+    Each is a dict: kind, mech, lim (and focused, kappa / magnification).
+    """
+    out = []
+    focus = _focus_points(m)
+    if _clustered(_content_points(m), focus):
+        lim = _squarer(_framed(focus, m.ell))
+        main = _limits(m)
+        mag = max(main[1] - main[0], main[3] - main[2]) / max(lim[1] - lim[0], lim[3] - lim[2])
+        out.append({"kind": "zoom", "mech": m, "lim": lim, "focused": True, "magnification": mag})
+    wh = _whitening(m)
+    if wh is not None and wh[0] >= _KAPPA_PANEL:
+        mw = _whitened(m, wh[1], wh[2])
+        focus_w = _focus_points(mw)
+        focused = _clustered(_content_points(mw), focus_w)
+        lim = _squarer(_framed(focus_w, 1.0) if focused else _limits(mw))
+        out.append({"kind": "whitened", "mech": mw, "lim": lim, "focused": focused, "kappa": wh[0]})
+    return out
+
+
+# --------------------------------------------------------------------------------------------
+# The figure's layout
+# --------------------------------------------------------------------------------------------
+class _Scene:
+    """Everything the drawing needs before matplotlib is involved: the mechanism ``m``, the
+    main panel's limits ``lim``, the second panels ``extra`` (:func:`_panels`), the figure's
+    ``size`` (inches) and the axes' ``rects`` (figure fractions; the main panel first)."""
+
+    def __init__(self, m: _Mech):
+        self.m = m
+        self.lim = _limits(m)
+        self.extra = _panels(m)
+        self.size, self.rects = _layout(self.lim, self.extra)
+        self.zoom = next((p for p in self.extra if p["kind"] == "zoom"), None)
+
+
+def _layout(lim, extra):
+    """``((width, height), rects)``: the main panel ``_AXES_WIDTH_IN`` wide at the aspect of
+    ``lim``, a legend column right of it, and each second panel below it at the same width."""
+    xmin, xmax, ymin, ymax = lim
+    ratio = (ymax - ymin) / (xmax - xmin)
+    aw, ah = _AXES_WIDTH_IN, _AXES_WIDTH_IN * ratio
+    left, right, bottom, top = 0.75, 3.4, 0.6, 0.55
+    gap = 0.85  # above a second panel: its two-line title
+    heights = [aw * (p["lim"][3] - p["lim"][2]) / (p["lim"][1] - p["lim"][0]) for p in extra]
+    below = sum(gap + h + bottom for h in heights)
+    fw, fh = aw + left + right, ah + bottom + top + below
+    rects, y_top = [(left / fw, (bottom + below) / fh, aw / fw, ah / fh)], below
+    for h in heights:
+        y_top -= gap
+        rects.append((left / fw, (y_top - h) / fh, aw / fw, h / fh))
+        y_top -= h + bottom
+    return (fw, fh), rects
