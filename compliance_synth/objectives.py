@@ -103,6 +103,6 @@ def metric(objective, kind, n, Mn, E, v, workspace=None, min_spring_length=None)
             p, d = _axes(kind, n, E)
             att, _ = spring_attachments(p, d, n.ell[:, None, None], workspace,
                                         _min_length(n, min_spring_length))
-            pts = att.reshape(*att.shape[:2], 10, 2)
+            pts = att.reshape(*att.shape[:2], -1, 2)
         return -enclosing_radius(pts)
     raise ValueError(f"unknown objective {objective!r} (expected one of {', '.join(OBJECTIVES)})")
