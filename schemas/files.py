@@ -39,7 +39,7 @@ def mechanism_texts(mech, svg=True, round_digits=3):
     if svg:
         from compliance_synth.diagram import render_svg
 
-        svg_text = render_svg(plain)
+        svg_text = render_svg(mech)
     return dump_yaml(plain), svg_text, {**report, "roles": (mech.construction or {}).get("roles")}
 
 

@@ -50,7 +50,7 @@ def diagram_limits(mechanism: dict) -> tuple[float, float, float, float]:
     finite construction point and the centre, with a margin of 12 % on each side; construction
     points or a centre more than 20 times the components' spread away are left out.
     """
-    return _limits(_Mech.from_dict(mechanism))
+    return _limits(_Mech.of(mechanism))
 
 
 def diagram_panels(mechanism: dict) -> tuple[str, ...]:
@@ -59,11 +59,12 @@ def diagram_panels(mechanism: dict) -> tuple[str, ...]:
     the components and construction points inside the largest gap, by a ratio >= 2, of their
     distances from it) and ``"whitened"`` when the target's intrinsic condition number κ is
     >= 100."""
-    return ("main",) + tuple(p["kind"] for p in _panels(_Mech.from_dict(mechanism)))
+    return ("main",) + tuple(p["kind"] for p in _panels(_Mech.of(mechanism)))
 
 
-def render_svg(mechanism: dict) -> str:
-    """SVG text of the construction diagram of ``mechanism`` (a mechanism-file dict).
+def render_svg(mechanism) -> str:
+    """SVG text of the construction diagram of ``mechanism`` (a
+    :class:`~compliance_synth.mechanism.Mechanism`, or a mechanism file's plain dict).
 
     Text stays text, the output is byte-for-byte deterministic for the same input and
     matplotlib version, and matplotlib's global state (rcParams, pyplot figures) is unchanged.

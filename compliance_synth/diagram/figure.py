@@ -109,7 +109,7 @@ def _blank_figure(size, rects):
 def _build(mechanism: dict):
     """The Figure (72 dpi: display units are points, as in the SVG) and the SVG renderer that
     measured its labels, of the plain dict of a mechanism file.  Call inside ``svg._style``."""
-    return _build_scene(_Scene(_Mech.from_dict(mechanism)))
+    return _build_scene(_Scene(_Mech.of(mechanism)))
 
 
 def _figure(mechanism: dict):

@@ -148,6 +148,39 @@ class _Mech:
             self._spring_geometry()
 
     @classmethod
+    def of(cls, mechanism):
+        """From a :class:`compliance_synth.mechanism.Mechanism` or a mechanism file's plain dict."""
+        from compliance_synth.mechanism import Mechanism
+
+        return cls.from_mechanism(mechanism) if isinstance(mechanism, Mechanism) else cls.from_dict(mechanism)
+
+    @classmethod
+    def from_mechanism(cls, mech):
+        """From a :class:`compliance_synth.mechanism.Mechanism`: its numbers as written and its
+        target's one normalization (nothing parsed, nothing computed again)."""
+        serial = mech.mechanism == "serial"
+        components = []
+        for i, name in enumerate(mech.names):
+            item = {"name": name, "fixed": bool(mech.fixed[i]) if mech.fixed else False}
+            g = mech.geometry[i]
+            if serial:
+                item["position"], item["compliance"] = g, None if mech.values is None else mech.values[i]
+            else:
+                item.update(point=g[:2], direction=g[2:], stiffness=None if mech.values is None else mech.values[i],
+                            attachments=None if mech.attachments is None else list(mech.attachments[i]))
+            comp = _component_from_dict(mech.mechanism, item, name)
+            if comp is not None:
+                components.append(comp)
+        cons = mech.construction or {}
+        units = mech.units or {}
+        return cls(mech.mechanism, components, mech.target.normalization,
+                   length_unit=units.get("length"), force_unit=units.get("force"),
+                   has_construction=mech.construction is not None, roles=cons.get("roles") or {},
+                   lines={k: w for k, spec in (cons.get("lines") or {}).items() if (w := _line_spec(spec)) is not None},
+                   points={k: p for k, val in (cons.get("points") or {}).items() if (p := _vec2(val)) is not None},
+                   ratio=_number(cons.get("ratio")))
+
+    @classmethod
     def from_dict(cls, mech: dict):
         """Read the plain dict of a mechanism file, leniently: what is missing or malformed is
         left out (a component without a usable position or axis, a line or point that is null)."""
@@ -158,7 +191,7 @@ class _Mech:
         names = _SERIAL_ROLES if kind == "serial" else _PARALLEL_ROLES
         items = mech.get("joints" if kind == "serial" else "springs") or []
         components = [c for i, item in enumerate(items)
-                      if (c := _component_from_dict(kind, item, names[i] if i < 5 else f"#{i + 1}")) is not None]
+                      if (c := _component_from_dict(kind, item, f"{names[0][0]}{i + 1}")) is not None]
         cons = mech.get("construction")
         has_construction = isinstance(cons, dict)
         cons = cons if has_construction else {}
