@@ -12,12 +12,10 @@ import numpy as np
 
 from compliance_synth.frames import normalization
 from compliance_synth.screws import twist_from_point, wrench_from_line
+from compliance_synth.tolerances import INCIDENCE_TOL  # docs/definitions.md "Incidence and equality tolerance"
 from compliance_synth.verification import verify
 
 __all__ = ["judge", "INCIDENCE_TOL"]
-
-# docs/definitions.md "Incidence and equality tolerance": within 1e-9 ℓ in the whitened frame.
-INCIDENCE_TOL = 1e-9
 
 
 def _fixed_gap(kind, M, form, written, fixed):

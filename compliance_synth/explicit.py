@@ -16,6 +16,7 @@ from .duality import ElementKind
 from .errors import NoMechanismError, SpecError
 from .linalg3 import dot, matvec, norm
 from .screws import twist_at_infinity, twist_from_point, wrench_from_line
+from .tolerances import DEGENERACY_MIN, INCIDENCE_TOL
 
 __all__ = ["ROLES", "complete_construction", "role_vectors"]
 
@@ -128,12 +129,12 @@ def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, er
             if "e5" in fixed:
                 if "e5" in given:
                     a, b = given["e5"], fixed["e5"]
-                    if min(norm(a - b), norm(a + b)) > 1e-9:
+                    if min(norm(a - b), norm(a + b)) > INCIDENCE_TOL:
                         role = "J5" if kind.mechanism == "serial" else "l5"
                         raise SpecError(f"contradicts the fixed {last}", f"construction.{role}")
                 given["e5"] = fixed["e5"]
             if "e1" in fixed and "f12" in given:
-                if abs(dot(given["f12"], fixed["e1"])) > 1e-9:
+                if abs(dot(given["f12"], fixed["e1"])) > INCIDENCE_TOL:
                     role = "l12" if kind.mechanism == "serial" else "T12"
                     what = "does not pass through" if kind.mechanism == "serial" else "does not lie on"
                     raise SpecError(f"{what} the fixed {first} (Section 5.3)", f"construction.{role}")
@@ -144,7 +145,7 @@ def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, er
                 E, v, items, res = sampler.completion_candidates(kind, M_w[s], given, fixed, rng, count)
                 if "f14" in given:
                     off = np.abs(np.einsum("ni,ni->n", kind.unit(items["p"]), kind.unit_co(items["f14"])))
-                    if all_given and not off[0] <= 1e-9:
+                    if all_given and not off[0] <= INCIDENCE_TOL:
                         raise NoMechanismError("does not lie on l_t (Eq. 66): the equality condition "
                                                "(Eq. 65) fails", "construction.T14")
                 admissible = np.all(v > 0, axis=-1) & (res < 1e-8)
@@ -160,7 +161,7 @@ def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, er
                     free_mask = np.array([i not in (0 if "e1" in fixed else -1, 4 if "e5" in fixed else -1)
                                           for i in range(5)])
                     sc, deg = sampler.score(kind, kind.unit(E), free_mask)
-                    sc = np.where(admissible & (deg >= sampler.DEGENERACY_MIN), sc, -np.inf)
+                    sc = np.where(admissible & (deg >= DEGENERACY_MIN), sc, -np.inf)
                     order = np.argsort(-sc, kind="stable")
                     pick = int(order[min(int(ranks[s]), count - 1)])
                     if not np.isfinite(sc[pick]):

@@ -16,13 +16,11 @@ import numpy as np
 from .construction import construct, ratio
 from .linalg3 import matvec, norm
 from .screws import line_from_wrench, point_from_twist
+from .tolerances import AT_INFINITY
 
 __all__ = ["construction_record"]
 
 _PERMS = np.array(list(itertools.permutations(range(5))))
-# A homogeneous point whose third component is this small relative to its norm (whitened
-# frame, ℓ = 1) is reported as at infinity (it would be more than 1e9 ℓ away).
-AT_INFINITY = 1e-9
 
 
 def _finiteness(kind_type, v):

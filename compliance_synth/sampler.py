@@ -24,11 +24,10 @@ from .construction import construct
 from .duality import ElementKind
 from .linalg3 import cholesky3, matmul, norm, solve_lower3
 from .realization import triple_dets, values_by_solve, whitened_residual
+from .tolerances import DEGENERACY_MIN  # named with its reason in tolerances; importable from here
 
 __all__ = ["DEGENERACY_MIN", "free_candidates", "score", "orthonormal_columns"]
 
-# DESIGN.md: synthesized mechanisms keep the smallest whitened triple determinant ≥ 1e-3.
-DEGENERACY_MIN = 1e-3
 # Fixed-component values are drawn as this fraction range of the largest value that keeps the
 # remainder positive definite: away from 0 (the fixed component must carry load) and from the
 # bound (the remainder would be nearly singular, pushing free joints to infinity).

@@ -22,6 +22,7 @@ from .compensated import two_product
 from .frames import Normalization, assess_behaviours, normalization
 from .linalg3 import norm
 from .realization import TRIPLES, triple_dets, values_and_residual
+from .tolerances import INCIDENCE_TOL, NEAR_COINCIDENT
 from .workspace import Workspace
 
 __all__ = ["Synthesis", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL"]
@@ -29,10 +30,6 @@ __all__ = ["Synthesis", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TO
 # Candidates per spec in successive rounds; a spec moves on only while no candidate of the
 # previous round was acceptable.  16 suffice for nearly every spec in the envelope.
 ROUNDS = (16, 256, 4096)
-# DESIGN.md: fixed components closer than this (whitened, ℓ = 1) waive the degeneracy bar.
-NEAR_COINCIDENT = 0.05
-# DESIGN.md: incidence / equality tolerance, in ℓ in the whitened frame.
-INCIDENCE_TOL = 1e-9
 # Fixed components farther than this from the centre (whitened, in ℓ) are beyond what double
 # precision synthesizes: their values would be ~1/R² of the others (README, numerical limits).
 FIXED_REACH_LIMIT = 1e6
