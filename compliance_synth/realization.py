@@ -27,6 +27,7 @@ __all__ = [
     "co_elements",
     "pairing_terms",
     "values_by_solve",
+    "whitened_deviation",
     "whitened_residual",
     "values_and_residual",
     "triple_dets",
@@ -131,8 +132,21 @@ def whitened_residual(M, E, v):
     return _residual_from_whitened(_whiten(np.asarray(M, float), np.asarray(E, float)), v)
 
 
+def whitened_deviation(U, v):
+    """``Σ v_i u_i u_iᵀ − I``: the achieved matrix minus the target in the frame where the target
+    is the identity (``U`` ``(..., 5, 3)`` are ``L⁻¹ e_i``, ``v`` ``(..., 5)`` the values on them).
+
+    ε in double is a norm of it: its 2-norm is the ε of DESIGN.md (the verifier's diagnosis), its
+    Frobenius norm the engine's cheaper bound (:func:`whitened_residual`).
+
+    >>> whitened_deviation(np.eye(3)[[0, 1, 2, 0, 1]], np.array([1.0, 1.0, 2.0, 0.0, 0.0])).diagonal().tolist()
+    [0.0, 0.0, 1.0]
+    """
+    return np.einsum("...k,...ki,...kj->...ij", v, U, U) - np.eye(3)
+
+
 def _residual_from_whitened(U, v):
-    S = np.einsum("...k,...ki,...kj->...ij", v, U, U) - np.eye(3)
+    S = whitened_deviation(U, v)
     with np.errstate(invalid="ignore", over="ignore"):
         frobenius = np.sqrt(np.einsum("...ij,...ij->...", S, S))
     return np.where(np.isfinite(frobenius), frobenius, np.inf)  # a singular candidate: discarded
