@@ -25,16 +25,16 @@ BANNED_NUMPY = {"dot", "vdot", "matmul", "inner", "outer_product", "tensordot", 
 BANNED_MATH = {"sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log", "log10", "log2",
                "radians", "degrees"}
 
-# (module, function): why a banned call is allowed there.
+# (module, function): why a banned call is allowed there; the module is dotted below compliance_synth/.
 ALLOWED = {
-    ("verification", "_numerical_rank"): "diagnosis only (rank of the design matrix; nothing written)",
-    ("verification", "_minimum_norm_values"): "diagnosis only (geometry-only values in verify's report)",
-    ("verification", "_spectral_norm"): "diagnosis only",
-    ("verification", "_minimax_values"): "diagnosis only",
-    ("verification", "_equality"): "diagnosis only (the equality block of verify's report)",
-    ("verification", "_barycentric"): "Prop. 3 (ii) text of a diagnosis",
-    ("verification", "_geometric_condition"): "Prop. 3/4 (ii) text of a diagnosis",
-    ("verification", "_exact_epsilon"): "catches LinAlgError only",
+    ("verification.equality", "_numerical_rank"): "diagnosis only (rank of the design matrix; nothing written)",
+    ("verification.equality", "_minimum_norm_values"): "diagnosis only (geometry-only values in verify's report)",
+    ("verification.equality", "_spectral_norm"): "diagnosis only",
+    ("verification.equality", "_minimax_values"): "diagnosis only",
+    ("verification.equality", "_equality"): "diagnosis only (the equality block of verify's report)",
+    ("verification.propositions", "_barycentric"): "Prop. 3 (ii) text of a diagnosis",
+    ("verification.propositions", "_geometric_condition"): "Prop. 3/4 (ii) text of a diagnosis",
+    ("verification.orchestration", "_exact_epsilon"): "catches LinAlgError only",
     ("diagram", "draw_text"): "the SVG backend's ink box follows matplotlib's own text rotation",
 }
 
@@ -65,12 +65,19 @@ def _banned_calls(path: Path):
     return found
 
 
+def _modules():
+    """``(dotted name below compliance_synth, path)`` of every module of the engine, packages included."""
+    for path in sorted(ENGINE.rglob("*.py")):
+        parts = path.relative_to(ENGINE).with_suffix("").parts
+        yield ".".join(parts[:-1] if parts[-1] == "__init__" else parts), path
+
+
 def test_the_engine_calls_no_cpu_dependent_kernel():
     offending = []
-    for path in sorted(ENGINE.glob("*.py")):
+    for module, path in _modules():
         for function, line, what in _banned_calls(path):
-            if (path.stem, function) not in ALLOWED:
-                offending.append(f"{path.name}:{line} {function}: {what}")
+            if (module, function) not in ALLOWED:
+                offending.append(f"{path.relative_to(ENGINE)}:{line} {function}: {what}")
     assert offending == [], "\n".join(offending)
 
 
@@ -86,7 +93,7 @@ def test_the_guard_can_fail(tmp_path):
 
 def test_the_allow_list_is_current():
     """Every allowed place still exists and still needs its exemption."""
-    used = {(p.stem, f) for p in ENGINE.glob("*.py") for f, _, _ in _banned_calls(p)}
+    used = {(m, f) for m, p in _modules() for f, _, _ in _banned_calls(p)}
     assert set(ALLOWED) <= used, set(ALLOWED) - used
 
 

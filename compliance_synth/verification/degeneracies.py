@@ -1,0 +1,206 @@
+"""Degeneracies named by component (coincident, collinear, concurrent or parallel, far away) and the
+springs' attachments checked against their axes, within the incidence tolerance of the whitened
+frame (``docs/definitions.md``)."""
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+
+from ..duality import KINDS
+from ..linalg3 import U, dot, matvec, norm
+from ..screws import join, meet, point_from_twist, wrench_from_line
+from ..tolerances import FAR, INCIDENCE_TOL
+
+__all__ = ["join_names", "degeneracies", "far_distances", "attachment_checks"]
+
+
+def join_names(names, ks):
+    """``"J1, J2 and J3"`` for the indices ``ks`` (in order).
+
+    >>> join_names(["J1", "J2", "J3", "J4", "J5"], [3, 0, 1])
+    'J1, J2 and J4'
+    """
+    ks = sorted(ks)
+    return ", ".join(names[k] for k in ks[:-1]) + " and " + names[ks[-1]] if len(ks) > 1 else names[ks[0]]
+
+
+def far_distances(kind, Us):
+    """Whitened distance (ℓ) of each joint / axis from the centre, from the unit screws ``Us``
+    (5, 3); ``inf`` where not finite."""
+    with np.errstate(all="ignore"):
+        far = (np.hypot(Us[:, 0], Us[:, 1]) if kind.element == "point"
+               else np.abs(Us[:, 2]))  # whitened distance of a joint / an axis from the centre
+    return np.where(np.isnan(far), np.inf, far)
+
+
+def _coincident(point, Us, finite, slack):
+    """Groups (lists of indices, in order of their first member) of coincident components."""
+    group = list(range(5))
+
+    def root(i):
+        while group[i] != i:
+            i = group[i]
+        return i
+
+    for i, j in itertools.combinations(range(5), 2):
+        if not (finite[i] and finite[j]):
+            continue
+        d = norm(Us[i] - Us[j])
+        if not point:
+            d = min(d, norm(Us[i] + Us[j]))
+        if d <= slack(i, j):
+            group[root(j)] = root(i)
+    groups = {}
+    for i in range(5):
+        groups.setdefault(root(i), []).append(i)
+    return list(groups.values())
+
+
+def _coincident_text(point, names, E, members):
+    if point:
+        x, y = point_from_twist(E[members[0]])
+        return (f"{join_names(names, members)} coincide at ({x:.6g}, {y:.6g}): joints at one "
+                f"point act as one (degeneracy 0)")
+    return f"{join_names(names, members)} lie on the same axis: springs on one line act as one (degeneracy 0)"
+
+
+def _aligned(point, Us, reps, slack):
+    """Three or more distinct components on one line (joints) or through one point (axes):
+    ``(what, members, where)`` with ``what`` collinear / parallel / concurrent."""
+    found = []
+    for a, b in itertools.combinations(reps, 2):
+        f = join(Us[a], Us[b])  # the line through two joints, or where two axes meet
+        if point:
+            f = f / norm(f[:2])  # the unit line through the two joints (Eq. 13)
+            members = [k for k in reps if abs(dot(f, Us[k])) <= slack(a, b, k)]
+            what, where = "collinear", None
+        elif abs(f[2]) <= INCIDENCE_TOL:  # parallel axes meet at infinity
+            members = [k for k in reps if abs(Us[a][0] * Us[k][1] - Us[a][1] * Us[k][0]) <= INCIDENCE_TOL]
+            what, where = "parallel", None
+        else:
+            t = f / f[2]  # the unit twist where the two axes meet (Eq. 22)
+            members = [k for k in reps if abs(dot(Us[k], t)) <= slack(a, b, k) * max(1.0, norm(t))]
+            what, where = "concurrent", (a, b)
+        if len(members) >= 3 and not any(set(members) <= set(s) for _, s, _ in found):
+            found = [x for x in found if not set(x[1]) < set(members)]
+            found.append((what, members, where))
+    return found
+
+
+def _aligned_text(what, listed, E, where):
+    if what == "collinear":
+        return f"{listed} are collinear (degeneracy 0; Proposition 3 assumes no three joints collinear)"
+    if what == "parallel":
+        return f"{listed} are parallel (they meet at infinity; degeneracy 0, a singular mechanism, Sec. 5.3)"
+    with np.errstate(all="ignore"):
+        x, y = point_from_twist(meet(E[where[0]], E[where[1]]))
+    at = f" at ({x:.6g}, {y:.6g})" if np.isfinite(x) and np.isfinite(y) else ""
+    return f"{listed} are concurrent{at} (degeneracy 0; a singular mechanism, Sec. 5.3)"
+
+
+def _far_text(point, name, distance):
+    where = "from the compliance centre" if point else "from the stiffness centre"
+    return (f"{name} lies {distance:.3g} ℓ {where}: numerically "
+            f"{'a point' if point else 'a line'} at infinity (beyond {FAR:.0e} ℓ)")
+
+
+def degeneracies(kind, names, Us, E, far_distance):
+    """Coincident, collinear (joints) / concurrent or parallel (axes) and far components.
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    names : list of str, length 5
+    Us : ndarray, shape (5, 3)
+        Whitened unit screws (points: third component 1; lines: |n| = 1).
+    E : ndarray, shape (5, 3)
+        The elements as written (for the coordinates the texts quote).
+    far_distance : ndarray, shape (5,)
+        :func:`far_distances`: beyond :data:`tolerances.FAR` a component is named as at infinity
+        and not compared with the others.
+
+    Returns
+    -------
+    list of dict
+        ``{"kind", "components", "text"}``; ``text`` is one line.
+    """
+    point = kind.element == "point"
+    finite = np.all(np.isfinite(Us), axis=-1) & (far_distance <= FAR)
+    size = np.where(finite, norm(np.where(finite[:, None], Us, 0.0)), np.inf)
+
+    def slack(*ks):  # rounding of the whitened coordinates of components far from the centre
+        return INCIDENCE_TOL + 16 * U * sum(size[k] for k in ks)
+
+    out = []
+    groups = _coincident(point, Us, finite, slack)
+    for members in groups:
+        if len(members) > 1:
+            out.append({"kind": "coincident", "components": [names[k] for k in members],
+                        "text": _coincident_text(point, names, E, members)})
+    reps = [m[0] for m in groups if finite[m[0]]]
+    mates = {m[0]: m for m in groups}
+    for what, members, where in _aligned(point, Us, reps, slack):
+        everyone = sorted(k for m in members for k in mates[m])
+        out.append({"kind": what, "components": [names[k] for k in everyone],
+                    "text": _aligned_text(what, join_names(names, everyone), E, where)})
+    for i in range(5):
+        if far_distance[i] > FAR:
+            out.append({"kind": "far", "components": [names[i]], "text": _far_text(point, names[i], far_distance[i])})
+    return out
+
+
+def attachment_checks(written, attachments, n, names=None):
+    """Each spring's attachment points against its axis (parallel files).
+
+    A spring mounted between two points acts along the line through them, so the file realizes
+    what it claims only if both points lie on the axis written (``point``, ``direction``) within
+    the incidence tolerance (:data:`tolerances.INCIDENCE_TOL` ℓ in the whitened frame, plus the
+    rounding of the written coordinates) and are distinct.  The whitened distance of a point from a
+    unit line ``w`` is ``wᵀt / |n_w|`` with ``n_w`` the first two components of ``A⁻ᵀ w``.
+
+    Parameters
+    ----------
+    written : array_like, shape (5, 4)
+        Spring rows ``(px, py, dx, dy)``.
+    attachments : list or None
+        Per spring None or its two attachment points ``[[x, y], [x, y]]``.
+    n : frames.Normalization
+        The target's normalization (its ``twist_map`` and ``wrench_map``).
+    names : list of str, optional
+
+    Returns
+    -------
+    list of dict
+        ``{"spring", "attachments", "distances" (ℓ), "separation" (ℓ), "tolerance" (ℓ), "holds"}``
+        for the springs that have attachments.
+    """
+    names = list(names or KINDS["parallel"].names)
+    if attachments is None:
+        return []
+    W = np.asarray(written, float)
+    out = []
+    for i, att in enumerate(attachments):
+        if att is not None:
+            out.append(_attachment_check(names[i], W[i], np.asarray(att, float), n))
+    return out
+
+
+def _attachment_check(name, row, a, n):
+    A = n.twist_map
+    p, d = row[:2], row[2:]
+    w = wrench_from_line(p, d)  # unit wrench of the axis (Eq. 4)
+    with np.errstate(all="ignore"):
+        n_w = float(norm(matvec(n.wrench_map, w)[:2]))
+        rel = a - p
+        s = np.abs(rel[:, 0] * w[1] - rel[:, 1] * w[0])  # distance in length units (Eq. 6)
+        dist = s / n_w
+        slack = 8 * U * (norm(a) + norm(p)) / n_w
+        gap = a[1] - a[0]
+        sep = float(norm(matvec(A[:2, :2], np.array([gap[1], -gap[0]]))))
+        sep_slack = 8 * U * float(np.sqrt(np.sum(A[:2, :2] ** 2)) * np.abs(a).sum())  # ‖·‖_F ≥ ‖·‖₂
+    on_axis = bool(np.all(dist <= INCIDENCE_TOL + slack))
+    apart = bool(sep > INCIDENCE_TOL + sep_slack)
+    return {"spring": name, "attachments": [[float(c) for c in x] for x in a],
+            "distances": [float(x) for x in dist], "separation": sep,
+            "tolerance": INCIDENCE_TOL, "holds": on_axis and apart}

@@ -1,0 +1,183 @@
+"""The verifier's frame: elements from the written geometry, the exact achieved matrix, and the
+whitened problem (target normalized once, elements of norm 1, the target made the identity)."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..accuracy import weighted_sum_exact
+from ..frames import Normalization, compliance_from_stiffness, normalization, stiffness_from_compliance
+from ..linalg3 import cholesky3, matvec, norm, solve_lower3
+from ..realization import design_matrix
+from ..screws import twist_from_point, wrench_from_line
+
+__all__ = ["written_elements", "achieved_exact", "achieved_exact_matrix", "own_form", "WhitenedFrame",
+           "whitened_frame"]
+
+
+def written_elements(mechanism, written):
+    """Unit elements from the geometry as written.
+
+    Parameters
+    ----------
+    mechanism : {"serial", "parallel"}
+    written : array_like, shape (5, 2) or (5, 4)
+        Joint positions ``(x, y)`` (serial) or spring rows ``(px, py, dx, dy)``: a point on the
+        axis and its direction (parallel).
+
+    Returns
+    -------
+    ndarray, shape (5, 3)
+        Unit twists of the joints (Eq. 3) or unit wrenches of the axes (Eq. 4).
+
+    Examples
+    --------
+    >>> written_elements("serial", [[1.0, 2.0]] * 5)[0].tolist()
+    [2.0, -1.0, 1.0]
+    """
+    W = np.asarray(written, float)
+    if mechanism == "serial":
+        return twist_from_point(W)
+    return wrench_from_line(W[:, :2], W[:, 2:])
+
+
+def achieved_exact(kind, written, values):
+    """``Σ v_i e_i e_iᵀ`` as 3×3 Fractions from the written floats (Eq. 8 / Eq. 10).
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    written : array_like, shape (5, 2) or (5, 4)
+        As for :func:`written_elements`.
+    values : array_like, shape (5,)
+
+    Returns
+    -------
+    list of list of fractions.Fraction, 3×3
+    """
+    return achieved_exact_matrix(kind, written, values).fractions()
+
+
+def achieved_exact_matrix(kind, written, values):
+    """:func:`achieved_exact` as an :class:`accuracy.ExactMatrix` (integers over one denominator).
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    written : array_like, shape (5, 2) or (5, 4)
+    values : array_like, shape (5,)
+
+    Returns
+    -------
+    accuracy.ExactMatrix
+    """
+    return weighted_sum_exact(kind.element, np.asarray(written, float), np.asarray(values, float))
+
+
+def own_form(kind, target, target_form):
+    """The target ``(3, 3)`` in the mechanism's own form (compliance for serial, stiffness for
+    parallel), converted by :mod:`frames` when written in the other."""
+    target = np.asarray(target, float)
+    if target_form == kind.form:
+        return target
+    return compliance_from_stiffness(target) if kind.form == "compliance" else stiffness_from_compliance(target)
+
+
+def _whitened_unit(E, B):
+    """Elements mapped to the whitened frame (``B e``) and scaled to norm 1, without overflow.
+
+    Returns ``(U, r, k)`` with ``B e_i = r_i 2^k_i U_i``: a value ``v`` on the element as written
+    is ``v r² 4^k`` on ``U_i`` (Eq. 8 / Eq. 10 are quadratic in the element).
+    """
+    E = np.asarray(E, float)
+    _, k = np.frexp(np.max(np.abs(E), axis=-1))
+    Ew = matvec(B, np.ldexp(E, -k[:, None]))
+    r = norm(Ew)
+    return Ew / r[:, None], r, k
+
+
+@dataclass(frozen=True)
+class WhitenedFrame:
+    """One verification problem in the whitened frame, the target normalized once.
+
+    Attributes
+    ----------
+    M : ndarray (3, 3)
+        The target in the mechanism's own form.
+    n : frames.Normalization
+        Its normalization (centre, ℓ, κ, whitening maps).
+    B : ndarray (3, 3)
+        The element map of the whitened frame (``kind.element_map(n)``).
+    M_w : ndarray (3, 3)
+        ``n.whitened`` (formed at the centre) divided by ``scale``: trace 1.
+    scale : float
+        ``tr n.whitened``.
+    L : ndarray (3, 3)
+        Cholesky factor of ``M_w``.
+    Uw : ndarray (5, 3)
+        Whitened elements of norm 1 (``B e_i = r_i 2^k_i Uw_i``).
+    r, k : ndarray (5,)
+        Their norms and binary exponents.
+    Ul : ndarray (5, 3)
+        ``L⁻¹ Uw_i``: the elements of the problem whose target is the identity.
+    col : ndarray (5,)
+        ``|L⁻¹ Uw_i|²`` (a value's leverage is its value on ``Uw`` times this).
+    Phi : ndarray (6, 5)
+        Eq. 8 / Eq. 10 on ``Ul`` as a linear system (:func:`realization.design_matrix`).
+    """
+
+    M: np.ndarray
+    n: Normalization
+    B: np.ndarray
+    M_w: np.ndarray
+    scale: float
+    L: np.ndarray
+    Uw: np.ndarray
+    r: np.ndarray
+    k: np.ndarray
+    Ul: np.ndarray
+    col: np.ndarray
+    Phi: np.ndarray
+
+    def to_file(self, vh):
+        """Values on the norm-1 whitened elements as values on the elements as written (may
+        underflow to 0: a component numerically at infinity)."""
+        with np.errstate(all="ignore"):
+            return np.ldexp(np.asarray(vh, float) * self.scale / self.r ** 2, -2 * self.k)
+
+    def to_unit(self, v):
+        """Values as written as values on the norm-1 whitened elements (may overflow to ±inf: a
+        large value on a component 1e300 away)."""
+        with np.errstate(all="ignore"):
+            return np.ldexp(np.asarray(v, float) * self.r ** 2 / self.scale, 2 * self.k)
+
+
+def whitened_frame(kind, target, target_form, E):
+    """The :class:`WhitenedFrame` of a target and the unit elements ``E`` ``(5, 3)``.
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    target : array_like, shape (3, 3)
+        In ``target_form``.
+    target_form : {"compliance", "stiffness"}
+    E : array_like, shape (5, 3)
+        Unit elements as written (:func:`written_elements`).
+
+    Returns
+    -------
+    WhitenedFrame
+    """
+    M = own_form(kind, target, target_form)
+    n = normalization(M, kind.form)
+    B = kind.element_map(n)
+    M_w = n.whitened  # B M Bᵀ, formed at the centre (frames.normalization)
+    scale = float(np.trace(M_w))
+    M_w = M_w / scale
+    L = cholesky3(M_w)
+    Uw, r, k = _whitened_unit(E, B)
+    Ul = solve_lower3(L, Uw)  # L⁻¹ ê_i: the target becomes the identity
+    col = np.sum(Ul * Ul, axis=-1)  # |L⁻¹ ê_i|²
+    return WhitenedFrame(M=M, n=n, B=B, M_w=M_w, scale=scale, L=L, Uw=Uw, r=r, k=k, Ul=Ul, col=col,
+                         Phi=design_matrix(Ul))

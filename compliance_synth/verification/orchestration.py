@@ -1,0 +1,216 @@
+"""Orchestration: :func:`verify` runs the steps of one verification in order and assembles the
+report (``docs/verify-json.md``)."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..accuracy import exact_error, tolerance
+from ..duality import KINDS
+from ..errors import CsynthError
+from ..frames import compliance_from_stiffness, stiffness_from_compliance
+from ..linalg3 import matvec
+from ..realization import PAIRINGS, TRIPLES, degeneracy
+from ..tolerances import DEGENERACY_MIN
+from .degeneracies import attachment_checks, degeneracies, far_distances
+from .diagnosis import Findings, diagnose, finer_than_tau
+from .equality import computed_values, equality, finish_equality, pairings, rank
+from .frame import achieved_exact_matrix, whitened_frame, written_elements
+from .propositions import centre_region
+
+__all__ = ["verify"]
+
+
+def verify(mechanism: str, target, target_form: str, written, values=None, tol=None,
+           names=None, attachments=None):
+    """Verify one mechanism.
+
+    Parameters
+    ----------
+    mechanism : {"serial", "parallel"}
+    target : array_like, shape (3, 3)
+        The target matrix in ``target_form``.
+    target_form : {"compliance", "stiffness"}
+    written : array_like, shape (5, 2) or (5, 4)
+        The geometry as written: joint positions, or spring rows ``(px, py, dx, dy)`` (a point on
+        the axis and its direction).
+    values : array_like, shape (5,), optional
+        None: geometry only (the values are computed here).
+    tol : float, optional
+        Override of τ.
+    names : list of str, optional
+        The components' names (default J1…J5 / S1…S5).
+    attachments : list, optional
+        Parallel only: per spring None or its two attachment points.
+
+    Returns
+    -------
+    dict
+        See ``docs/verify-json.md``; the keys: realized, epsilon, tolerance, values,
+        computed_values, value_source, components, equality, inequalities, degeneracy,
+        degeneracies, values_determined, attachments, centre, centre_region, diagnosis.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> joints = [[0.0, 0.0], [2.0, 0.0], [0.0, 2.0], [2.0, 2.0], [1.0, 3.0]]
+    >>> rep = verify("serial", np.diag([1.0, 1.0, 1.0]), "compliance", joints)
+    >>> rep["values_determined"], rep["value_source"].startswith("computed")
+    (True, True)
+    """
+    # components far away overflow intermediate products; every such case is judged explicitly
+    with np.errstate(all="ignore"):
+        return _verify(mechanism, target, target_form, written, values, tol, names, attachments)
+
+
+def _verify(mechanism, target, target_form, written, values, tol, names, attachments):
+    kind = KINDS[mechanism]
+    names = list(names or kind.names)
+    written = np.asarray(written, float)
+    E = written_elements(mechanism, written)
+    target = np.asarray(target, float)
+    frame = whitened_frame(kind, target, target_form, E)
+    r = rank(frame)
+    determined = r == 5
+    # Eq. 25/26 pairings; the equality Eq. 20/23 from the two best-conditioned ones.
+    pairing = pairings(frame.M_w, frame.Uw)
+    eq = equality(kind, names, frame, pairing, determined)
+    computed_unit, computed = computed_values(frame, eq)
+    given = values is not None
+    v = np.asarray(values, float) if given else computed
+    # Eq. 8 / Eq. 10 from the written numbers, exactly (once: for ε and the achieved matrix)
+    exact = achieved_exact_matrix(kind, written, v) if np.all(np.isfinite(v)) else None
+    eps = _exact_epsilon(exact, target, target_form, kind.form)
+    own_tau = float(tolerance(target, target_form))  # the finest the file's own floats can be judged
+    tau = own_tau if tol is None else float(tol)
+    v_unit = frame.to_unit(v) if given else computed_unit
+    with np.errstate(all="ignore"):
+        lev = v_unit * frame.col
+    lev = np.where(v == 0, 0.0, lev)
+    deg, tri, found = _degeneracy(kind, names, frame, E)
+    components, best, best_ok, paired = _components(kind, names, frame, pairing, v, computed, lev)
+    equality_block = _equality_block(eq, tau, names, frame)
+    att = attachment_checks(written, attachments, frame.n, names) if mechanism == "parallel" else []
+    holds, region = centre_region(kind, E, frame.n.centre)
+    negative = [c["name"] for c in components if c["status"] == "negative"]
+    realized = bool(eps <= tau and not negative and all(a["holds"] for a in att))
+    diagnosis = []
+    if not realized and tol is not None and tau < own_tau and eps <= own_tau:
+        # --tol asks for more than the file's numbers can show: say that, not a geometric failure
+        diagnosis = finer_than_tau(eps, tau, own_tau)
+    elif not realized:
+        diagnosis = diagnose(Findings(kind, names, frame.M, E, v, computed, v_unit, computed_unit, frame.col,
+                                      given, eps, tau, equality_block, determined, r, found, att, holds,
+                                      region, lev))
+    achieved = _achieved_float(exact, kind.form, target_form)
+    return {
+        "mechanism": mechanism,
+        "achieved_matrix": ([[float(x) for x in row] for row in achieved]
+                            if achieved is not None and np.all(np.isfinite(achieved)) else None),
+        "realized": realized,
+        "epsilon": eps,
+        "tolerance": tau,
+        "value_source": "file" if given else ("computed from the geometry (the values with the smallest "
+                                              "ε; Eq. 25/26 pairings beside them)"),
+        "components": components,
+        "min_value": float(np.min(v)),
+        "equality": equality_block,
+        "inequalities": _inequalities(names, frame, best, best_ok, paired, computed),
+        "degeneracy": deg,
+        "degenerate_triple": [names[kk] for kk in TRIPLES[tri]],
+        "degenerate": bool(deg < DEGENERACY_MIN),
+        "degeneracies": found,
+        "values_determined": bool(determined),
+        "attachments": att,
+        "centre": [float(c) for c in frame.n.centre],
+        "centre_region": {"holds": bool(holds), "requirement": region},
+        "characteristic_length": float(frame.n.ell),
+        "kappa": float(frame.n.kappa),
+        "diagnosis": diagnosis,
+    }
+
+
+def _degeneracy(kind, names, frame, E):
+    """The degeneracy (DESIGN.md) with its triple, and the degeneracies named by component."""
+    with np.errstate(all="ignore"):
+        Us = kind.unit(frame.Uw)  # whitened unit screws (points: third component 1; lines: |n| = 1)
+        # DESIGN.md degeneracy: the unit elements of the whitened frame as mapped (B e), the same
+        # numbers the writer records; non-finite (a component 1e300 away) counts as not degenerate
+        deg, tri = degeneracy(kind.unit(matvec(frame.B, E)))
+    found = degeneracies(kind, names, Us, E, far_distances(kind, Us))
+    return float(deg), int(tri), found
+
+
+def _components(kind, names, frame, pairing, v, computed, lev):
+    """The components block, with the best-conditioned usable pairing of each element: returns
+    ``(components, best, best_ok, paired)`` (``paired``: that pairing's value as written)."""
+    pv, inc, usable, _ = pairing
+    best = np.argmax(np.where(usable, inc, -1.0), axis=-1)
+    best_ok = usable[np.arange(5), best]
+    paired = np.where(best_ok, frame.to_file(pv[np.arange(5), best]), np.nan)
+    components = []
+    for i, nm in enumerate(names):
+        status = "ok"
+        if v[i] == 0:
+            status = "rigid joint" if kind.element == "point" else "absent spring"
+        elif v[i] < 0:
+            status = "negative"
+        components.append({"name": nm, "value": float(v[i]), "computed": float(computed[i]),
+                           "pairing": float(paired[i]) if best_ok[i] else None,
+                           "leverage": float(lev[i]), "status": status})
+    return components, best, best_ok, paired
+
+
+def _equality_block(eq, tau, names, frame):
+    """The equality block of the report: τ applied, both sides as values of the element in the
+    file's units."""
+    block = finish_equality({key: val for key, val in eq.items() if key != "W"}, tau)
+    if block["lhs"] is not None:
+        r_el = names.index(block["element"])
+        unit = float(frame.to_file(np.ones(5))[r_el])
+        block["lhs"], block["rhs"] = block["lhs"] * unit, block["rhs"] * unit
+    return block
+
+
+def _inequalities(names, frame, best, best_ok, paired, computed):
+    """Eq. 21/24: each element's value from its best pairing (or, where every pairing is 0/0, the
+    value the geometry implies) and its margin relative to the target's scale."""
+    out = []
+    for rr in range(5):
+        if best_ok[rr]:
+            i, j, p, q = PAIRINGS[rr, best[rr]]
+            value, pair = float(paired[rr]), [names[i] + names[j], names[p] + names[q]]
+        else:  # every pairing of this element is 0/0: the value the geometry implies instead
+            value, pair = float(computed[rr]), None
+        out.append({"element": names[rr], "pairing": pair, "value": value,
+                    "margin": float(value / frame.scale), "holds": bool(value >= 0)})
+    return out
+
+
+def _exact_epsilon(exact, target, target_form, own):
+    """ε formed exactly (DESIGN.md) from the exact achieved matrix; ``inf`` where it leaves the
+    float range (a component some 1e300 away with a non-zero value) or is unknown (``exact``
+    None: values not finite)."""
+    if exact is None:
+        return float("inf")
+    try:
+        eps = exact_error(target, target_form, exact, own)
+    except (OverflowError, ZeroDivisionError, np.linalg.LinAlgError):
+        return float("inf")
+    return float(eps) if np.isfinite(eps) else float("inf")
+
+
+def _achieved_float(exact, own, target_form):
+    """The achieved matrix in the target's form, in double (None where it is not representable)."""
+    if exact is None:
+        return None
+    try:
+        achieved = exact.to_float()
+    except OverflowError:
+        return None
+    if target_form != own:
+        try:
+            achieved = (stiffness_from_compliance(achieved) if own == "compliance"
+                        else compliance_from_stiffness(achieved))
+        except (ValueError, CsynthError):
+            return None
+    return achieved
