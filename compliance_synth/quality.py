@@ -125,19 +125,17 @@ def quality_report(kind, target, target_form, written, values, attachments=None,
 def _quality_report(kind, target, target_form, written, values, attachments, digits):
     from .accuracy import exact_error
     from .duality import KINDS
-    from .frames import compliance_from_stiffness, normalization, stiffness_from_compliance
+    from .frames import normalization
     from .realization import leverages
     from .verification import achieved_exact_matrix, written_elements
+    from .verification.frame import own_form
 
     kind_ = KINDS[kind]
     W = np.asarray(written, float)
     E = written_elements(kind, W)
     v = np.asarray(values, float)
     own = kind_.form
-    M = np.asarray(target, float)
-    if target_form != own:
-        M = compliance_from_stiffness(M) if own == "compliance" else stiffness_from_compliance(M)
-    n = normalization(M, own)
+    n = normalization(own_form(kind_, target, target_form), own)
     B = kind_.element_map(n)
     M_w = n.whitened  # B M Bᵀ, formed at the centre (frames.normalization)
     E_w = matvec(B, E)
