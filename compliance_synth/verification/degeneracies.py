@@ -16,8 +16,21 @@ __all__ = ["join_names", "degeneracies", "far_distances", "attachment_checks"]
 
 
 def join_names(names, ks):
-    """``"J1, J2 and J3"`` for the indices ``ks`` (in order).
+    """The components ``ks`` named in a sentence, in index order.
 
+    Parameters
+    ----------
+    names : list of str
+    ks : iterable of int
+        At least one index.
+
+    Returns
+    -------
+    str
+        ``"J1, J2 and J3"``.
+
+    Examples
+    --------
     >>> join_names(["J1", "J2", "J3", "J4", "J5"], [3, 0, 1])
     'J1, J2 and J4'
     """
@@ -26,8 +39,19 @@ def join_names(names, ks):
 
 
 def far_distances(kind, Us):
-    """Whitened distance (ℓ) of each joint / axis from the centre, from the unit screws ``Us``
-    (5, 3); ``inf`` where not finite."""
+    """Whitened distance (ℓ) of each joint / axis from the centre.
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    Us : ndarray, shape (5, 3)
+        Whitened unit screws (points: third component 1; lines: |n| = 1).
+
+    Returns
+    -------
+    ndarray, shape (5,)
+        ``|(x, y)|`` of a joint, ``|c|`` of an axis; ``inf`` where not finite.
+    """
     with np.errstate(all="ignore"):
         far = (np.hypot(Us[:, 0], Us[:, 1]) if kind.element == "point"
                else np.abs(Us[:, 2]))  # whitened distance of a joint / an axis from the centre

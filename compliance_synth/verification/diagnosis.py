@@ -74,6 +74,22 @@ def _words(kind):
 def finer_than_tau(eps, tau, own_tau):
     """The one-line diagnosis when ``--tol`` asks for more than the file's numbers can show.
 
+    Parameters
+    ----------
+    eps : float
+        ε, at most ``own_tau``.
+    tau : float
+        The ``--tol`` asked for, below ``own_tau``.
+    own_tau : float
+        τ of the file's own floats (:func:`accuracy.tolerance`).
+
+    Returns
+    -------
+    list of str
+        One line.
+
+    Examples
+    --------
     >>> finer_than_tau(2e-10, 1e-10, 1e-9)[0][:44]
     'ε = 2.000e-10 exceeds --tol 1.000e-10, which'
     """
