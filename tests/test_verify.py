@@ -178,8 +178,10 @@ def test_failing_configuration_is_diagnosed_in_paper_terms(tmp_path):
 
 
 MALFORMED = {
-    "four joints": "mechanism: serial\ntarget: {compliance: [[1,0,0],[0,1,0],[0,0,1]]}\njoints:\n"
-                   + "".join(f"  - {{name: J{i}, position: [{i}, 0]}}\n" for i in range(1, 5)),
+    "two joints": "mechanism: serial\ntarget: {compliance: [[1,0,0],[0,1,0],[0,0,1]]}\njoints:\n"
+                  + "".join(f"  - {{name: J{i}, position: [{i}, 0]}}\n" for i in range(1, 3)),
+    "a gap in the names": "mechanism: serial\ntarget: {compliance: [[1,0,0],[0,1,0],[0,0,1]]}\njoints:\n"
+                          + "".join(f"  - {{name: J{i}, position: [{i}, 0]}}\n" for i in (1, 2, 3, 5)),
     "kind": "mechanism: spatial\ntarget: {compliance: [[1,0,0],[0,1,0],[0,0,1]]}\njoints: []\n",
     "no target": "mechanism: serial\njoints:\n"
                  + "".join(f"  - {{name: J{i}, position: [{i}, 0]}}\n" for i in range(1, 6)),
