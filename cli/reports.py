@@ -114,7 +114,9 @@ def _print(report, mech):
                       f"{eq['relative_difference']:.2e}, ε ≤ τ allows {eq['tolerance']:.2e}; smallest ε of "
                       f"any values {eq['error']:.3e}) — {verdict_eq}")
     else:
-        console.print(f"equality (Eq. {eqn}): no two Eq. 25/26 pairings are defined"
+        none = ("no two Eq. 25/26 pairings are defined" if len(report["components"]) == 5
+                else f"Eq. 25/26 pairings are the paper's, for five components (this one has {len(report['components'])})")
+        console.print(f"equality (Eq. {eqn}): {none}"
                       f"{'' if report['values_determined'] else ' (the values are not determined)'}; "
                       f"smallest ε of any values {_num(eq['error'], '.3e')} — {verdict_eq}")
     ineq = ", ".join(f"{i['element']} {i['value']:.4g}{'' if i['holds'] else ' FAILS'}" for i in report["inequalities"])

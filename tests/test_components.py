@@ -214,3 +214,93 @@ def test_collinear_fixed_joints_are_the_designers_choice():
     r = cs.synthesize_serial(C, fixed=fixed, seed=0)
     _judge("serial", C, r, fixed)
     assert any("collinear" in w for w in r.warnings)
+
+
+# --- through the files: what a user gets from `csynth serial|parallel` and `csynth verify` -----
+
+def _spec_text(kind, M, n, fixed, seed):
+    from compliance_synth.schemas.yaml_loader import dump_yaml
+
+    doc = {"mechanism": kind, KINDS[kind].form: np.asarray(M).tolist(), "components": n, "seed": seed}
+    if fixed:
+        doc["fixed"] = {k: (list(v) if kind == "serial" else {"point": list(v["point"]),
+                                                              "direction": list(v["direction"])})
+                        for k, v in fixed.items()}
+    return dump_yaml(doc)
+
+
+@pytest.mark.parametrize("kind", ["serial", "parallel"])
+@pytest.mark.parametrize("n", [3, 4, 6, 7, 8])
+def test_written_files_verify_for_every_n(kind, n, tmp_path):
+    """Judged from the file: re-read and validated, ε exact from the written numbers, values > 0,
+    fixed components as given, every component named J1..Jn / S1..Sn; the file without its values
+    verifies too (the non-negative least-squares values)."""
+    from compliance_synth.cli.pipeline import synthesize_spec
+    from compliance_synth.schemas.mechanism import validate_mechanism, written_geometry
+    from compliance_synth.schemas.yaml_loader import load_yaml_bytes
+
+    rng = np.random.default_rng(500 + n)
+    names = KINDS[kind].names_of(n)
+    for trial in range(2):
+        M = _target(rng)
+        if kind == "parallel":
+            M = np.linalg.inv(M)
+        fixed = _fixed_near_centre(kind, M, names[: max(0, n - 3)], rng)
+        spec = tmp_path / f"{kind}-{n}-{trial}.yaml"
+        spec.write_text(_spec_text(kind, M, n, fixed, trial))
+        out = synthesize_spec(spec, None, svg=trial == 0)
+        assert out.status == "realized", out.message
+        assert out.svg_text is None or f"({n} {'joints' if kind == 'serial' else 'springs'})" in out.svg_text
+        doc = load_yaml_bytes(out.mechanism_text.encode())
+        mech = validate_mechanism(doc, "file")
+        assert [c.name for c in mech.components] == list(names)
+        report = cs.verify(mech)
+        assert report["realized"] and report["epsilon"] <= report["tolerance"]
+        assert all(c["value"] > 0 for c in report["components"])
+        W = written_geometry(mech)
+        for i, nm in enumerate(names):
+            if nm in fixed:
+                given = fixed[nm] if kind == "serial" else fixed[nm]["point"]
+                assert tuple(W[i, :2]) == tuple(given)
+        key = "compliance" if kind == "serial" else "stiffness"
+        for c in doc["joints" if kind == "serial" else "springs"]:
+            del c[key]
+        del doc["achieved"]
+        bare = cs.verify(validate_mechanism(doc, "file"))
+        assert bare["realized"], bare["diagnosis"]
+        assert all(c["value"] >= 0 for c in bare["components"])
+
+
+def test_nonnegative_least_squares_matches_a_brute_force_search():
+    from itertools import combinations
+
+    from compliance_synth.verification.equality import nonnegative_least_squares
+
+    rng = np.random.default_rng(11)
+    for _ in range(200):
+        A = rng.standard_normal((6, int(rng.integers(3, 9))))
+        b = rng.standard_normal(6)
+        x = nonnegative_least_squares(A, b)
+        assert np.all(x >= 0)
+        best = np.linalg.norm(b)
+        for size in range(1, min(6, A.shape[1]) + 1):
+            for cols in combinations(range(A.shape[1]), size):
+                z, *_ = np.linalg.lstsq(A[:, cols], b, rcond=None)
+                if np.all(z >= 0):
+                    best = min(best, np.linalg.norm(A[:, cols] @ z - b))
+        assert np.linalg.norm(A @ x - b) <= best * (1 + 1e-9) + 1e-12
+
+
+def test_components_option_overrides_the_spec(tmp_path):
+    from typer.testing import CliRunner
+
+    from compliance_synth.cli.main import app
+
+    spec = tmp_path / "s.yaml"
+    spec.write_text("compliance: [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]\ncomponents: 4\n")
+    out = tmp_path / "m.yaml"
+    r = CliRunner().invoke(app, ["serial", str(spec), "--components", "6", "-o", str(out), "--no-svg"])
+    assert r.exit_code == 0, r.output
+    assert out.read_text().count("- name: J") == 6
+    r = CliRunner().invoke(app, ["serial", str(spec), "--components", "9", "--no-svg"])
+    assert r.exit_code == 2

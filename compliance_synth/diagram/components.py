@@ -24,6 +24,11 @@ _LINK_COLOUR = "#4d4d4d"
 # --------------------------------------------------------------------------------------------
 # Serial
 # --------------------------------------------------------------------------------------------
+def _last(pn):
+    """The last joint's name (J5 for the paper's five)."""
+    return pn.m.components[-1]["name"] if pn.m.components else "J5"
+
+
 def _draw_serial(pn: _Panel):
     """The chain J1 -> J5 in the file's order, the ground under the first joint, the end
     effector after the last, and the joints (free or fixed)."""
@@ -33,7 +38,7 @@ def _draw_serial(pn: _Panel):
         xs, ys = [p[0] for p in pos], [p[1] for p in pos]
         _plot(ax, xs, ys, color=_LINK_COLOUR, linewidth=2.6, solid_capstyle="round", zorder=4)
         placer.add_polyline(pos, tag="chain")
-        handles.append(Line2D([], [], color=_LINK_COLOUR, linewidth=2.6, label="link (chain J1→J5)"))
+        handles.append(Line2D([], [], color=_LINK_COLOUR, linewidth=2.6, label=f"link (chain J1→{_last(pn)})"))
     spread = _spread(pos)
     # symbol size: a fraction of the plot, but small against a tight cluster of joints
     size = min(0.035 * span, 0.12 * spread) if spread > 0 else 0.035 * span
@@ -74,7 +79,7 @@ def _draw_end_effector(pn: _Panel, e, prev, size):
     _plot(pn.ax, jaw[:, 0], jaw[:, 1], color=_LINK_COLOUR, linewidth=2.2, zorder=4, solid_capstyle="round")
     pn.placer.markers.append(_box_of(pn.placer, np.vstack([jaw, [e]])))
     pn.handles.append(Line2D([], [], color=_LINK_COLOUR, marker=_gripper_marker(), markersize=12,
-                             markeredgewidth=2.0, linestyle="none", label="end effector (after J5)"))
+                             markeredgewidth=2.0, linestyle="none", label=f"end effector (after {_last(pn)})"))
 
 
 def _draw_joints(pn: _Panel):

@@ -159,7 +159,8 @@ def _build_scene(scene: _Scene):
 def _setup_panels(m, lim, ax, extra, axes2):
     """Limits, ticks, axis labels and titles of the main panel ``ax`` and the second ones."""
     unit = f" [{m.length_unit}]" if m.length_unit else ""
-    _setup_axes(ax, lim, "Serial mechanism (5 joints)" if m.kind == "serial" else "Parallel mechanism (5 springs)",
+    count = m.count
+    _setup_axes(ax, lim, f"Serial mechanism ({count} joints)" if m.kind == "serial" else f"Parallel mechanism ({count} springs)",
                 f"x{unit}", f"y{unit}")
     centre_name = "compliance centre Cc" if m.kind == "serial" else "stiffness centre Ck"
     for p, ax2 in zip(extra, axes2):

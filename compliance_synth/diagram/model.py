@@ -130,8 +130,9 @@ class _Mech:
     """
 
     def __init__(self, kind, components, normalization=None, *, length_unit=None, force_unit=None,
-                 has_construction=False, roles=None, lines=None, points=None, ratio=None):
+                 has_construction=False, roles=None, lines=None, points=None, ratio=None, count=None):
         self.kind = kind
+        self.count = len(components) if count is None else count  # components in the file, drawn or not
         self.length_unit, self.force_unit = length_unit, force_unit
         self.normalization = normalization  # once: the centre, ℓ and the whitened frame
         self.centre = self._centre()
@@ -178,7 +179,7 @@ class _Mech:
                    has_construction=mech.construction is not None, roles=cons.get("roles") or {},
                    lines={k: w for k, spec in (cons.get("lines") or {}).items() if (w := _line_spec(spec)) is not None},
                    points={k: p for k, val in (cons.get("points") or {}).items() if (p := _vec2(val)) is not None},
-                   ratio=_number(cons.get("ratio")))
+                   ratio=_number(cons.get("ratio")), count=mech.n)
 
     @classmethod
     def from_dict(cls, mech: dict):
@@ -201,7 +202,7 @@ class _Mech:
         return cls(kind, components, _target_normalization(mech.get("target")),
                    length_unit=units.get("length"), force_unit=units.get("force"),
                    has_construction=has_construction, roles=roles, lines=lines, points=points,
-                   ratio=_number(cons.get("ratio")))
+                   ratio=_number(cons.get("ratio")), count=len(items) if isinstance(items, list) else None)
 
     def _centre(self):
         n = self.normalization

@@ -60,14 +60,14 @@ def far_distances(kind, Us):
 
 def _coincident(point, Us, finite, slack):
     """Groups (lists of indices, in order of their first member) of coincident components."""
-    group = list(range(5))
+    group = list(range(len(Us)))
 
     def root(i):
         while group[i] != i:
             i = group[i]
         return i
 
-    for i, j in itertools.combinations(range(5), 2):
+    for i, j in itertools.combinations(range(len(Us)), 2):
         if not (finite[i] and finite[j]):
             continue
         d = norm(Us[i] - Us[j])
@@ -76,7 +76,7 @@ def _coincident(point, Us, finite, slack):
         if d <= slack(i, j):
             group[root(j)] = root(i)
     groups = {}
-    for i in range(5):
+    for i in range(len(Us)):
         groups.setdefault(root(i), []).append(i)
     return list(groups.values())
 
@@ -168,7 +168,7 @@ def degeneracies(kind, names, Us, E, far_distance):
         everyone = sorted(k for m in members for k in mates[m])
         out.append({"kind": what, "components": [names[k] for k in everyone],
                     "text": _aligned_text(what, join_names(names, everyone), E, where)})
-    for i in range(5):
+    for i in range(len(far_distance)):
         if far_distance[i] > FAR:
             out.append({"kind": "far", "components": [names[i]], "text": _far_text(point, names[i], far_distance[i])})
     return out
@@ -199,7 +199,7 @@ def attachment_checks(written, attachments, n, names=None):
         ``{"spring", "attachments", "distances" (ℓ), "separation" (ℓ), "tolerance" (ℓ), "holds"}``
         for the springs that have attachments.
     """
-    names = list(names or KINDS["parallel"].names)
+    names = list(names or KINDS["parallel"].names_of(len(written)))
     if attachments is None:
         return []
     W = np.asarray(written, float)

@@ -115,7 +115,7 @@ def diagnose(f):
     out += [d["text"] for d in f.degeneracies]
     out += _value_lines(f)
     out += _sign_lines(f)
-    if f.determined and not f.degeneracies:  # Props. 3/4 assume no coincident/collinear/concurrent ones
+    if f.determined and not f.degeneracies and len(f.v) == 5:  # Props. 3/4: five, none coincident/collinear/concurrent
         for pair in ((0, 1), (2, 3)):
             holds_pair, text = geometric_condition(f.kind.mechanism, f.M, f.E, pair, f.names)
             if not holds_pair:
@@ -134,8 +134,14 @@ def _value_lines(f):
     words = _words(f.kind)
     eq = f.equality
     if not f.determined:
-        out = [f"the values are not determined: the five terms v_i e_i e_iᵀ of Eq. {'8' if serial else '10'} "
-               f"span only {f.rank} of the 6 dimensions of symmetric matrices (Eq. 25/26 pairings are 0/0)"]
+        n = len(f.v)
+        why = " (Eq. 25/26 pairings are 0/0)" if n == 5 else ""
+        count = {5: "five"}.get(n, str(n))
+        out = [f"the values are not determined: the {count} terms v_i e_i e_iᵀ of Eq. {'8' if serial else '10'} "
+               f"span only {f.rank} of the 6 dimensions of symmetric matrices{why}"]
+        if n > 6 and f.rank == 6:
+            out = [f"the values are not unique: {n} terms of Eq. {'8' if serial else '10'} in 6 dimensions; "
+                   "the least-squares non-negative values (Lawson-Hanson) are taken"]
         if eq["error"] is not None and eq["error"] > f.tau:
             out.append(f"no {words} at this configuration realize the target: the closest (least squares) "
                        f"give ε = {eq['error']:.3e} > τ")
@@ -168,7 +174,7 @@ def _sign_lines(f):
     serial = f.kind.element == "point"
     ineq_eq = "21" if serial else "24"
     out = []
-    for i in range(5):
+    for i in range(len(f.v)):
         if f.v[i] < 0:
             out.append(f"{f.names[i]} = {f.v[i]:.6g} < 0: Eq. {ineq_eq} violated (a negative {f.kind.value_name} "
                        f"is not passive; Proposition {'1' if serial else '2'})")
@@ -197,7 +203,7 @@ def _attachment_lines(attachments):
 
 
 def _leverage_lines(f):
-    small = [i for i in range(5) if f.v[i] > 0 and f.lev[i] < LOW_LEVERAGE]
+    small = [i for i in range(len(f.v)) if f.v[i] > 0 and f.lev[i] < LOW_LEVERAGE]
     if not small:
         return []
     return [f"low-leverage components (leverage < {LOW_LEVERAGE:.0e}: a change there hardly moves ε): "

@@ -15,11 +15,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..linalg3 import norm
+from ..linalg3 import lstsq_columns, matvec, norm
 from ..realization import PAIRINGS, pairing_terms, sym_unvec, sym_vec, whitened_deviation
 from ..tolerances import INCIDENCE_TOL, ZERO_LEVERAGE
 
-__all__ = ["pairings", "rank", "equality", "finish_equality", "computed_values"]
+__all__ = ["pairings", "rank", "equality", "finish_equality", "computed_values", "general_equality",
+           "nonnegative_least_squares"]
 
 
 def pairings(M, U):
@@ -237,3 +238,63 @@ def computed_values(frame, eq):
         if eq["W"] is None:
             eq["error"] = _spectral_norm(whitened_deviation(frame.Ul, computed_unit))
     return computed_unit, computed
+
+
+def nonnegative_least_squares(A, b, max_iterations=None):
+    """``argmin ‖A x − b‖₂`` subject to ``x ≥ 0`` (Lawson & Hanson 1974, Ch. 23), for a small ``A``
+    ``(m, k)``: the active-set method with each passive-set solve by :func:`linalg3.lstsq_columns`
+    (no LAPACK: the same bits on every CPU, and so the same vertex where the solution is not
+    unique, as for more than six components).  Deterministic: ties go to the lowest index.
+
+    >>> nonnegative_least_squares(np.eye(2), np.array([1.0, -1.0])).tolist()
+    [1.0, 0.0]
+    """
+    A, b = np.asarray(A, float), np.asarray(b, float)
+    k = A.shape[1]
+    x = np.zeros(k)
+    passive = np.zeros(k, bool)
+    scale = float(np.max(np.abs(matvec(A.T, b)))) or 1.0
+    tol = 1e-12 * scale
+    for _ in range(max_iterations or 3 * k):
+        w = matvec(A.T, b - matvec(A, x))
+        free = np.where(~passive, w, -np.inf)
+        if not passive.all() and free.max() <= tol or passive.all():
+            break
+        passive[int(np.argmax(free))] = True
+        for _ in range(3 * k):
+            z = np.zeros(k)
+            z[passive] = lstsq_columns(A[:, passive], b)
+            if np.all(z[passive] > 0):
+                x = z
+                break
+            blocked = passive & (z <= 0)
+            alpha = np.min(x[blocked] / (x[blocked] - z[blocked]))
+            x = x + alpha * (z - x)
+            passive &= x > tol * 1e-4
+            x = np.where(passive, x, 0.0)
+    return x
+
+
+def general_equality(frame, determined):
+    """The equality block and the values the geometry implies for ``n ≠ 5`` components, where no
+    Eq. 25/26 pairings exist (they are the paper's, for five): ε_min as the ε of the least-squares
+    values (unconstrained: does any set of values realize the target at this geometry?), and as the
+    implied values the non-negative least-squares ones (:func:`nonnegative_least_squares`).
+
+    Returns ``(equality, computed_unit, computed)`` as :func:`equality` and :func:`computed_values`.
+    """
+    rhs = sym_vec(np.eye(3))
+    A = frame.Phi / frame.col
+    with np.errstate(all="ignore"):
+        if determined:
+            free = lstsq_columns(A, rhs) / frame.col
+        else:
+            free = _minimum_norm_values(frame.Phi, frame.col)
+        error = _spectral_norm(whitened_deviation(frame.Ul, free))
+        computed_unit = nonnegative_least_squares(A, rhs) / frame.col
+        computed_unit = np.where(np.abs(computed_unit * frame.col) <= ZERO_LEVERAGE, 0.0, computed_unit)
+        computed = frame.to_file(computed_unit) + 0.0
+    eq = {"lhs": None, "rhs": None, "relative_difference": None, "holds": False, "element": None,
+          "pairings": None, "error": float(error), "tolerance": None, "nuclear": None,
+          "degenerate_pairings": [], "W": None}
+    return eq, computed_unit, computed

@@ -9,11 +9,11 @@ from ..duality import KINDS
 from ..errors import CsynthError
 from ..frames import compliance_from_stiffness, stiffness_from_compliance
 from ..linalg3 import matvec
-from ..realization import PAIRINGS, TRIPLES, degeneracy
+from ..realization import PAIRINGS, degeneracy, triples
 from ..tolerances import DEGENERACY_MIN
 from .degeneracies import attachment_checks, degeneracies, far_distances
 from .diagnosis import Findings, diagnose, finer_than_tau
-from .equality import computed_values, equality, finish_equality, pairings, rank
+from .equality import computed_values, equality, finish_equality, general_equality, pairings, rank
 from .frame import achieved_exact_matrix, whitened_frame, written_elements
 from .propositions import centre_region
 
@@ -64,17 +64,21 @@ def verify(mechanism: str, target, target_form: str, written, values=None, tol=N
 
 def _verify(mechanism, target, target_form, written, values, tol, names, attachments):
     kind = KINDS[mechanism]
-    names = list(names or kind.names)
     written = np.asarray(written, float)
+    names = list(names or kind.names_of(len(written)))
     E = written_elements(mechanism, written)
     target = np.asarray(target, float)
     frame = whitened_frame(kind, target, target_form, E)
+    count = len(E)
     r = rank(frame)
-    determined = r == 5
-    # Eq. 25/26 pairings; the equality Eq. 20/23 from the two best-conditioned ones.
-    pairing = pairings(frame.M_w, frame.Uw)
-    eq = equality(kind, names, frame, pairing, determined)
-    computed_unit, computed = computed_values(frame, eq)
+    determined = r == count
+    if count == 5:  # Eq. 25/26 pairings; the equality Eq. 20/23 from the two best-conditioned ones
+        pairing = pairings(frame.M_w, frame.Uw)
+        eq = equality(kind, names, frame, pairing, determined)
+        computed_unit, computed = computed_values(frame, eq)
+    else:  # the pairings are the paper's, for five: least squares instead
+        pairing = None
+        eq, computed_unit, computed = general_equality(frame, determined)
     given = values is not None
     v = np.asarray(values, float) if given else computed
     # Eq. 8 / Eq. 10 from the written numbers, exactly (once: for ε and the achieved matrix)
@@ -109,14 +113,13 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         "realized": realized,
         "epsilon": eps,
         "tolerance": tau,
-        "value_source": "file" if given else ("computed from the geometry (the values with the smallest "
-                                              "ε; Eq. 25/26 pairings beside them)"),
+        "value_source": "file" if given else _value_source(count),
         "components": components,
         "min_value": float(np.min(v)),
         "equality": equality_block,
-        "inequalities": _inequalities(names, frame, best, best_ok, paired, computed),
+        "inequalities": _inequalities(names, frame, best, best_ok, paired, computed if pairing else v),
         "degeneracy": deg,
-        "degenerate_triple": [names[kk] for kk in TRIPLES[tri]],
+        "degenerate_triple": [names[kk] for kk in triples(count)[tri]],
         "degenerate": bool(deg < DEGENERACY_MIN),
         "degeneracies": found,
         "values_determined": bool(determined),
@@ -127,6 +130,16 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         "kappa": float(frame.n.kappa),
         "diagnosis": diagnosis,
     }
+
+
+def _value_source(count):
+    """How a geometry-only file's values were found."""
+    if count == 5:
+        return "computed from the geometry (the values with the smallest ε; Eq. 25/26 pairings beside them)"
+    if count > 6:
+        return ("computed from the geometry (non-negative least squares; with more than six components "
+                "they are not unique: the Lawson-Hanson solution, at most six non-zero)")
+    return "computed from the geometry (non-negative least squares)"
 
 
 def _degeneracy(kind, names, frame, E):
@@ -143,10 +156,14 @@ def _degeneracy(kind, names, frame, E):
 def _components(kind, names, frame, pairing, v, computed, lev):
     """The components block, with the best-conditioned usable pairing of each element: returns
     ``(components, best, best_ok, paired)`` (``paired``: that pairing's value as written)."""
-    pv, inc, usable, _ = pairing
-    best = np.argmax(np.where(usable, inc, -1.0), axis=-1)
-    best_ok = usable[np.arange(5), best]
-    paired = np.where(best_ok, frame.to_file(pv[np.arange(5), best]), np.nan)
+    count = len(names)
+    if pairing is None:  # n ≠ 5: no Eq. 25/26 pairings
+        best, best_ok, paired = np.zeros(count, int), np.zeros(count, bool), np.full(count, np.nan)
+    else:
+        pv, inc, usable, _ = pairing
+        best = np.argmax(np.where(usable, inc, -1.0), axis=-1)
+        best_ok = usable[np.arange(count), best]
+        paired = np.where(best_ok, frame.to_file(pv[np.arange(count), best]), np.nan)
     components = []
     for i, nm in enumerate(names):
         status = "ok"
@@ -166,7 +183,7 @@ def _equality_block(eq, tau, names, frame):
     block = finish_equality({key: val for key, val in eq.items() if key != "W"}, tau)
     if block["lhs"] is not None:
         r_el = names.index(block["element"])
-        unit = float(frame.to_file(np.ones(5))[r_el])
+        unit = float(frame.to_file(np.ones(len(names)))[r_el])
         block["lhs"], block["rhs"] = block["lhs"] * unit, block["rhs"] * unit
     return block
 
@@ -175,7 +192,7 @@ def _inequalities(names, frame, best, best_ok, paired, computed):
     """Eq. 21/24: each element's value from its best pairing (or, where every pairing is 0/0, the
     value the geometry implies) and its margin relative to the target's scale."""
     out = []
-    for rr in range(5):
+    for rr in range(len(names)):
         if best_ok[rr]:
             i, j, p, q = PAIRINGS[rr, best[rr]]
             value, pair = float(paired[rr]), [names[i] + names[j], names[p] + names[q]]

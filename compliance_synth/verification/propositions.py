@@ -57,10 +57,10 @@ def centre_region(kind, elements, centre):
     E = np.asarray(elements, float)
     if kind.element == "point":
         pts = point_from_twist(E)
-        inside = any(_in_triangle(centre, *pts[list(t)]) for t in itertools.combinations(range(5), 3))
+        inside = any(_in_triangle(centre, *pts[list(t)]) for t in itertools.combinations(range(len(E)), 3))
         return inside, "inside the convex hull of the joints"
     tri_found = False
-    for t in itertools.combinations(range(5), 3):
+    for t in itertools.combinations(range(len(E)), 3):
         corners = []
         for a, b in ((t[0], t[1]), (t[1], t[2]), (t[0], t[2])):
             x = meet(E[a], E[b])
