@@ -82,11 +82,12 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--specs", type=int, default=200)
     ap.add_argument("--out", default=None)
+    ap.add_argument("--kinds", default="serial,parallel")
     args = ap.parse_args(argv)
     lines = [f"# Realization rates with k fixed components placed 0.3–3 ℓ from the centre ({args.specs} "
              "seeded specs per row; exact ε from the returned numbers)",
              "kind      n  k  objective  realized        wrong  free distance / ℓ: median  p90     max    ms/spec  exit-3 reasons"]
-    for kind in ("serial", "parallel"):
+    for kind in args.kinds.split(","):
         for n in range(3, 9):
             for k in sorted({0, max(0, n - 3), n - 2}):
                 for objective in ("spread", "compact"):

@@ -304,3 +304,55 @@ def test_components_option_overrides_the_spec(tmp_path):
     assert out.read_text().count("- name: J") == 6
     r = CliRunner().invoke(app, ["serial", str(spec), "--components", "9", "--no-svg"])
     assert r.exit_code == 2
+
+
+def _envelope_case(rng, kind, klass, n):
+    """The envelope classes of tests/population.py for ``n`` components and k ≤ n − 3 fixed: κ up
+    to 1e6 with fixed components up to 3 ℓ away, up to 30 ℓ at κ ≤ 1e2, a fixed one exactly at the
+    centre; any frame (centre up to 5 ℓ from the origin), lengths and values scaled 1e-3..1e3."""
+    from population import compliance_with
+
+    s, a = 10 ** rng.uniform(-3, 3), 10 ** rng.uniform(-3, 3)
+    kappa, reach = {"ill": (10 ** rng.uniform(4, 6), 3.0), "far": (10 ** rng.uniform(0, 2), 30.0)}.get(
+        klass, (10 ** rng.uniform(0, 6), 3.0))
+    C, centre, ell = compliance_with(rng, kappa, rng.uniform(0, 5), s, a)
+    top = n - 3
+    k = {"free": 0, "most": top, "ill": int(rng.integers(0, top + 1))}.get(klass, min(1, top) if klass != "far"
+                                                                        else int(rng.integers(min(1, top), top + 1)))
+    fixed = {}
+    for j, i in enumerate(rng.permutation(n)[:k] + 1):
+        phi = rng.uniform(0, 2 * np.pi)
+        p = centre + rng.uniform(0, reach) * ell * np.array([np.cos(phi), np.sin(phi)])
+        if klass == "centre" and j == 0:
+            p = centre.copy()
+        if kind == "serial":
+            fixed[f"J{i}"] = (float(p[0]), float(p[1]))
+        else:
+            d = rng.normal(size=2)
+            fixed[f"S{i}"] = {"point": (float(p[0]), float(p[1])), "direction": (float(d[0]), float(d[1]))}
+    return C, fixed
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", ["serial", "parallel"])
+@pytest.mark.parametrize("n", [3, 4, 6, 7, 8])
+def test_envelope_for_every_n_judged_from_the_file(kind, n, tmp_path):
+    """Issue 19's acceptance, sized for the suite (the full counts: benchmarks/components.py):
+    every envelope class with k ≤ n − 3 fixed is realized, judged from the written file."""
+    from compliance_synth import stiffness_from_compliance
+    from compliance_synth.cli.pipeline import synthesize_spec
+    from compliance_synth.schemas.mechanism import validate_mechanism
+    from compliance_synth.schemas.yaml_loader import load_yaml_bytes
+
+    rng = np.random.default_rng(700 + 10 * n + (kind == "parallel"))
+    for klass in ("free", "most", "ill", "far", "centre"):
+        for trial in range(2):
+            C, fixed = _envelope_case(rng, kind, klass, n)
+            M = C if kind == "serial" else stiffness_from_compliance(C)
+            spec = tmp_path / f"{klass}-{trial}.yaml"
+            spec.write_text(_spec_text(kind, M, n, fixed, trial))
+            out = synthesize_spec(spec, None, svg=False)
+            assert out.status == "realized", (klass, fixed, out.message)
+            report = cs.verify(validate_mechanism(load_yaml_bytes(out.mechanism_text.encode()), "f"))
+            assert report["realized"] and all(c["value"] > 0 for c in report["components"]), (klass, report)
+            assert report["degeneracy"] >= 1e-3 or out.warnings, (klass, report["degeneracy"])
