@@ -44,6 +44,8 @@ def collect(inputs, out: Path, exclude=()):
             mine = [(p, p.relative_to(arg).with_suffix("")) for p in sorted(specs)]
         elif arg.is_file():
             mine = [(arg, Path(arg.stem))]
+        elif not_regular(arg):
+            raise UsageError(f"{arg}: not a regular file ({not_regular(arg)}); give a spec file or a folder")
         else:
             raise FileNotFoundError(f"{arg}: no such file or folder")
         # One spec reached by two arguments (a folder and a file or sub-folder in it) would be
@@ -131,50 +133,130 @@ def _make_folders(folders):
             raise UsageError(f"{folder}: output folder not writable: {exc.strerror or exc}") from None
 
 
-def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=()) -> int:
-    from .pipeline import OutputError, write_atomically
+def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=(), timeout=None) -> int:
+    import signal
 
+    from .pipeline import OutputError, Outcome, write_atomically
+
+    if timeout is not None and not (timeout > 0 and timeout != float("inf")):
+        typer.echo(f"--timeout: must be a positive number of seconds, got {timeout:g}", err=True)
+        return 2
     try:
         items = plan(inputs, out, no_svg, report, junit, exclude)
     except UsageError as exc:
         typer.echo(str(exc), err=True)
         return 2
-    jobs = min(jobs or _cpus(), len(items))
     results = [None] * len(items)  # per spec: (outcome, seconds, files written)
+    work, todo = [str(spec) for spec, _ in items], []
+    for i, (spec, _) in enumerate(items):
+        odd = not_regular(spec)  # a FIFO, socket or device in a folder: listed, never opened
+        if odd:
+            results[i] = (Outcome(work[i], None, "skipped", f"{spec}: skipped: not a regular file ({odd})"), 0.0, [])
+        else:
+            todo.append(i)
+    jobs = max(1, min(jobs or _cpus(), len(todo)))
     start = time.perf_counter()
-    try:
-        with _progress(len(items)) as advance:
-            def done(i, outcome, seconds):
-                results[i] = (outcome, seconds, _write(outcome, outputs_of(out, items[i][1], no_svg)))
-                advance()
+    interrupted = False
+    armed = [True]  # SIGINT interrupts the batch until every spec is written, never after
 
-            work = [str(spec) for spec, _ in items]
-            if jobs == 1:  # in this process: no start-up cost, and a debugger works
-                for i, spec in enumerate(work):
-                    done(i, *_work(spec, no_svg))
-            else:
-                run_in_processes(work, no_svg, jobs, done)
-    except KeyboardInterrupt:
-        finished = sum(r is not None for r in results)
-        typer.echo(f"interrupted: {finished} of {len(items)} specs finished (their outputs are in {out}); "
-                   "no report written", err=True)
-        return 130
-    elapsed = time.perf_counter() - start
+    def on_sigint(signum, frame):
+        if armed[0]:
+            armed[0] = False
+            raise KeyboardInterrupt
 
-    _summary(results, elapsed, jobs)
+    sigint = signal.getsignal(signal.SIGINT)
+    if _main_thread():
+        signal.signal(signal.SIGINT, on_sigint)
     try:
-        if report is not None:
-            write_atomically({report: json.dumps(_report(results, elapsed), indent=2) + "\n"})
-        if junit is not None:
-            write_atomically({junit: _junit(results, elapsed)})
-    except OutputError as exc:
-        typer.echo(str(exc), err=True)
-        return 2
-    return 1 if any(o.exit_code for o, _, _ in results) else 0
+        try:
+            with _progress(len(items)) as advance:
+                def done(i, outcome, seconds):
+                    with _signals_deferred():  # the files and their record: both or neither
+                        results[todo[i]] = (outcome, seconds, _write(outcome, outputs_of(out, items[todo[i]][1],
+                                                                                          no_svg)))
+                    advance()
+
+                mine = [work[i] for i in todo]
+                if jobs == 1 and timeout is None:  # in this process: no start-up cost, and a debugger works
+                    for i, spec in enumerate(mine):
+                        done(i, *_work(spec, no_svg))
+                else:
+                    run_in_processes(mine, no_svg, jobs, done, timeout=timeout)
+            armed[0] = False
+        except KeyboardInterrupt:
+            armed[0] = False
+            interrupted = any(r is None for r in results)  # if every spec was written, the batch is complete
+        elapsed = time.perf_counter() - start
+        finished = [r for r in results if r is not None]
+        if interrupted:
+            typer.echo(f"interrupted: {len(finished)} of {len(items)} specs written", err=True)
+        else:
+            _summary(finished, elapsed, jobs)
+        extra = {"interrupted": True, "specs_planned": len(items)} if interrupted else {}
+        try:
+            if report is not None:
+                write_atomically({report: json.dumps(_report(finished, elapsed, extra), indent=2) + "\n"})
+            if junit is not None:
+                write_atomically({junit: _junit(finished, elapsed, extra)})
+        except OutputError as exc:
+            typer.echo(str(exc), err=True)
+            return 130 if interrupted else 2
+        if interrupted:
+            return 130
+        return 1 if any(o.exit_code for o, _, _ in finished) else 0
+    finally:
+        if _main_thread():
+            signal.signal(signal.SIGINT, sigint)
+
+
+def _main_thread():
+    import threading
+
+    return threading.current_thread() is threading.main_thread()
+
+
+@contextmanager
+def _signals_deferred():
+    """Block SIGINT and the terminating signals for a moment (a spec's files and their record):
+    one that arrives meanwhile is delivered when the block ends."""
+    import signal
+
+    from .signals import terminating_signals
+
+    mask = {signal.SIGINT, *terminating_signals()}
+    try:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, mask)
+    except (AttributeError, OSError, ValueError):
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+def not_regular(path) -> str | None:
+    """What a path that exists but is not a regular file is (``"a FIFO"``, ``"a socket"``, ``"a
+    character device"`` …), found with ``stat`` (which never opens it); None for a regular file
+    or a path that cannot be stat'ed (reading it then gives the error)."""
+    import stat
+
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return None
+    if stat.S_ISREG(mode):
+        return None
+    for test, what in ((stat.S_ISFIFO, "a FIFO"), (stat.S_ISSOCK, "a socket"), (stat.S_ISCHR, "a character device"),
+                       (stat.S_ISBLK, "a block device"), (stat.S_ISDIR, "a folder")):
+        if test(mode):
+            return what
+    return "not a regular file"
 
 
 def _write(outcome, files):
-    """Write a realized spec's files; the list written (none for a failure, which a write error becomes)."""
+    """Write a realized spec's files; the list written (none for a failure; a write error makes
+    the spec an ``io error``: its input was fine, its output could not be written)."""
     from .pipeline import OutputError, write_atomically
 
     texts, outcome.mechanism_text, outcome.svg_text = (outcome.mechanism_text, outcome.svg_text), None, None
@@ -189,7 +271,7 @@ def _write(outcome, files):
         outcome.message = f"{files[0].parent}: cannot write: {exc.strerror or exc}"
     else:
         return files
-    outcome.status, outcome.exit_code = "invalid", 2
+    outcome.status, outcome.exit_code = "io error", 2
     return []
 
 
@@ -205,6 +287,9 @@ def _work(spec: str, no_svg: bool):
     from .pipeline import Outcome, synthesize_spec
 
     start = time.perf_counter()
+    odd = not_regular(spec)
+    if odd:
+        return Outcome(spec, None, "skipped", f"{spec}: skipped: not a regular file ({odd})"), 0.0
     skipped = _not_a_spec(spec)
     if skipped:
         return Outcome(spec, None, "skipped", f"{spec}: skipped: {skipped}"), time.perf_counter() - start
@@ -245,6 +330,8 @@ _SPEC_KEYS = {"mechanism", "compliance", "stiffness", "fixed", "construction", "
 def _declared_kind(spec):
     from compliance_synth.schemas.yaml_loader import load_yaml_file
 
+    if not_regular(spec):  # never opened here: a FIFO would block this process
+        return None
     try:
         kind = load_yaml_file(spec).get("mechanism")
     except Exception:
@@ -252,70 +339,186 @@ def _declared_kind(spec):
     return kind if kind in ("serial", "parallel") else None
 
 
-def _init_worker():
-    import signal
-
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the whole process group: the parent decides
-    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")  # parallelism is the processes; 3x3 algebra gains nothing from threads
+WORKER_DIED = "internal error: the worker process died"
 
 
-def run_in_processes(work, no_svg, jobs, done, fn=_work):
-    """Run ``fn(work[i], no_svg)`` over ``jobs`` fresh processes, calling ``done(i, *result)`` as each ends.
+def run_in_processes(work, no_svg, jobs, done, fn=_work, timeout=None):
+    """Run ``fn(work[i], no_svg)`` over ``jobs`` worker processes, calling ``done(i, *result)`` as each ends.
 
-    At most ``jobs`` specs are in flight, so when a worker dies (a crash, the OOM killer) the
-    broken pool loses only those; each is then re-run alone, and the one whose process dies again
-    is reported as an internal error while the batch goes on.
+    Each worker runs one spec at a time, so a worker that dies (a crash, the out-of-memory killer)
+    loses only its own spec: that spec is re-run once, alone, after the others; if its worker dies
+    again it is reported as an internal error.  A spec still running after ``timeout`` seconds has
+    its worker killed and the status ``timeout`` (not re-run).  However this function ends —
+    normally, by an exception, by KeyboardInterrupt or :class:`~compliance_synth.cli.signals.Terminated`
+    — every worker has been killed and reaped when it returns; a worker whose parent dies without
+    that (SIGKILL) is killed by the kernel (Linux parent-death signal) or ends itself within 0.25 s.
     """
     from .pipeline import Outcome
 
-    lost, todo = _pool_run(fn, work, no_svg, range(len(work)), jobs, done)
-    while lost or todo:
-        for i in lost:
-            if _pool_run(fn, work, no_svg, [i], 1, done)[0]:
-                done(i, Outcome(work[i], _declared_kind(work[i]), "internal error",
-                                f"{work[i]}: internal error: the worker process died", exit_code=2), None)
-        lost, todo = _pool_run(fn, work, no_svg, todo, jobs, done) if todo else ([], [])
-
-
-def _pool_run(fn, work, no_svg, indices, jobs, done):
-    """One pool until it is done or broken: ``(indices lost to a dying worker, indices not started)``."""
-    import multiprocessing
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-    from concurrent.futures.process import BrokenProcessPool
-
-    from .pipeline import Outcome
-
-    # spawn, not fork: a forked child would inherit the progress bar's thread and its locks
-    pool = ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"), initializer=_init_worker)
-    todo, running, lost = deque(indices), {}, []
+    pool = _Pool(fn, no_svg, timeout)
     try:
-        while running or (todo and not lost):
-            while todo and not lost and len(running) < jobs:
+        alone = pool.run(work, range(len(work)), jobs, done)
+        for i in alone:  # the specs whose worker died: once more, one at a time
+            if pool.run(work, [i], 1, done):
+                done(i, Outcome(work[i], _declared_kind(work[i]), "internal error", f"{work[i]}: {WORKER_DIED}",
+                                exit_code=2), None)
+    finally:
+        pool.close()
+
+
+class _Pool:
+    """Worker processes (``python -c …_worker_main()``), one task at a time each, over pipes.
+
+    Plain subprocesses, not multiprocessing: no resource-tracker process, nothing but the workers
+    to end, and a worker can be killed (timeout) without breaking the others."""
+
+    def __init__(self, fn, no_svg, timeout):
+        self.fn, self.no_svg, self.timeout = fn, no_svg, timeout
+        self.idle, self.busy = [], {}  # busy: worker -> (index, start time)
+
+    def _spawn(self):
+        import subprocess
+        from multiprocessing.connection import Connection
+
+        env = dict(os.environ, CSYNTH_BATCH_PARENT=str(os.getpid()))
+        for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+            env.setdefault(var, "1")  # parallelism is the processes; 3x3 algebra gains nothing from threads
+        proc = subprocess.Popen([sys.executable, "-c", "from compliance_synth.cli.batch import _worker_main; "
+                                 "_worker_main()"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, env=env)
+        proc.to = Connection(os.dup(proc.stdin.fileno()), readable=False)
+        proc.back = Connection(os.dup(proc.stdout.fileno()), writable=False)
+        proc.stdin.close()
+        proc.stdout.close()
+        try:
+            proc.to.send(list(sys.path))  # first, so that the worker can unpickle fn
+            proc.to.send((self.fn, self.no_svg))
+        except OSError:
+            pass  # died at once: seen as a death when its first spec is sent
+        return proc
+
+    def _end(self, proc):
+        for conn in (proc.to, proc.back):
+            try:
+                conn.close()
+            except OSError:
+                pass
+        try:
+            proc.kill()
+        except OSError:
+            pass
+        proc.wait()
+
+    def close(self):
+        for proc in self.idle + list(self.busy):
+            self._end(proc)
+        self.idle, self.busy = [], {}
+
+    def run(self, work, indices, jobs, done):
+        """Run these specs; the indices whose worker died, sorted."""
+        from multiprocessing.connection import wait
+
+        from .pipeline import Outcome
+
+        todo, died = deque(indices), []
+        while todo or self.busy:
+            while todo and len(self.busy) < jobs:
+                proc = self.idle.pop() if self.idle else self._spawn()
                 i = todo.popleft()
                 try:
-                    running[pool.submit(fn, work[i], no_svg)] = i
-                except BrokenProcessPool:  # broke while idle: re-run this one alone too
-                    lost.append(i)
-            finished, _ = wait(running, return_when=FIRST_COMPLETED)
-            for future in finished:
-                i = running.pop(future)
-                try:
-                    result = future.result()
-                except BrokenProcessPool:
-                    lost.append(i)
+                    proc.to.send((i, work[i]))
+                except OSError:  # the worker is gone: so is its spec's run
+                    self._end(proc)
+                    died.append(i)
                     continue
-                except Exception as exc:  # e.g. a result that cannot be sent back: still one line
-                    result = (Outcome(work[i], None, "internal error", f"{work[i]}: internal error: "
-                                      f"{type(exc).__name__}: {exc}", exit_code=2), None)
+                self.busy[proc] = (i, None)  # started when the worker says so
+            if not self.busy:
+                continue
+            started = [t for _, t in self.busy.values() if t is not None]
+            wait_for = None
+            if self.timeout is not None and started:
+                wait_for = max(0.0, min(started) + self.timeout - time.monotonic())
+            ready = wait([p.back for p in self.busy], wait_for)
+            for proc in [p for p in self.busy if p.back in ready]:
+                i, _ = self.busy[proc]
+                try:
+                    message = proc.back.recv()
+                except (EOFError, OSError):
+                    del self.busy[proc]
+                    self._end(proc)
+                    died.append(i)
+                    continue
+                if message[0] == "start":  # the clock of --timeout starts now (after the worker's start-up)
+                    self.busy[proc] = (i, time.monotonic())
+                    continue
+                del self.busy[proc]
+                self.idle.append(proc)
+                _, ok, result = message
+                if not ok:  # fn raised, or its result could not be sent back: still one line
+                    result = (Outcome(work[i], None, "internal error", f"{work[i]}: internal error: {result}",
+                                      exit_code=2), None)
                 done(i, *result)
-    except BaseException:  # Ctrl-C: stop now, do not wait for the specs in flight
-        for process in (getattr(pool, "_processes", None) or {}).values():  # no public API before 3.14
-            process.terminate()
-        pool.shutdown(wait=False, cancel_futures=True)
-        raise
-    pool.shutdown()
-    return sorted(lost), list(todo)
+            if self.timeout is not None:
+                now = time.monotonic()
+                for proc in [p for p, (_, t) in self.busy.items() if t is not None and now - t >= self.timeout]:
+                    i, started = self.busy.pop(proc)
+                    self._end(proc)
+                    done(i, Outcome(work[i], _declared_kind(work[i]), "timeout",
+                                    f"{work[i]}: timeout: still running after {self.timeout:g} s (--timeout), "
+                                    "stopped", exit_code=TIMEOUT_EXIT), now - started)
+        return sorted(died)
+
+
+TIMEOUT_EXIT = 124  # the report's exit_code of a spec stopped by --timeout (as timeout(1) exits)
+
+
+def _worker_main():
+    """A batch worker: specs from stdin, results to stdout (pickled, framed), until stdin closes.
+
+    It dies with the batch: a parent-death signal (Linux), and a thread that ends it when its parent
+    changes (any system).  SIGINT is ignored: Ctrl-C reaches the whole process group, and the
+    batch decides."""
+    import pickle
+    import signal
+    import threading
+    from multiprocessing.connection import Connection
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    parent = int(os.environ.get("CSYNTH_BATCH_PARENT", os.getppid()))
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
+    if os.getppid() != parent:  # the batch ended before the line above
+        os._exit(1)
+
+    def watch():
+        while True:
+            time.sleep(0.25)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+    back = Connection(os.dup(1), readable=False)
+    tasks = Connection(os.dup(0), writable=False)
+    devnull = os.open(os.devnull, os.O_RDONLY)
+    os.dup2(devnull, 0)
+    os.dup2(2, 1)  # a stray print goes to stderr, never into the results
+    try:
+        sys.path[:] = tasks.recv()
+        fn, no_svg = tasks.recv()
+        import compliance_synth.cli.pipeline  # noqa: F401  (start-up, not a spec's time)
+        while True:
+            i, spec = tasks.recv()
+            back.send(("start", i))
+            try:
+                message = pickle.dumps(("done", True, fn(spec, no_svg)))
+            except Exception as exc:
+                message = pickle.dumps(("done", False, f"{type(exc).__name__}: {exc}"))
+            back.send_bytes(message)
+    except (EOFError, OSError):  # the batch closed the pipe: done
+        os._exit(0)
 
 
 @contextmanager
@@ -333,6 +536,12 @@ def _progress(total):
         yield lambda: progress.advance(task)
 
 
+STATUSES = ("realized", "not realized", "invalid", "skipped", "io error", "timeout", "internal error")
+# JUnit: the user's specs that fail are <failure>; csynth's own faults, outputs that could not be
+# written and specs stopped by --timeout are <error>.
+_ERRORS = ("io error", "timeout", "internal error")
+
+
 def _summary(results, elapsed, jobs):
     """The counts as a table, then every failure's message exactly as the single command prints it."""
     from rich import box
@@ -346,8 +555,7 @@ def _summary(results, elapsed, jobs):
     console.print(f"csynth batch: {n} spec{'s' if n != 1 else ''} in {elapsed:.1f} s "
                   f"({jobs} job{'s' if jobs > 1 else ''})", markup=False)
     table = Table(box=box.ROUNDED if tty else box.ASCII)
-    statuses = ["realized", "not realized", "invalid"]
-    statuses += [s for s in ("skipped", "internal error") if any(o.status == s for o in outcomes)]
+    statuses = list(STATUSES[:3]) + [s for s in STATUSES[3:] if any(o.status == s for o in outcomes)]
     for status in statuses:
         table.add_column(status, justify="right")
     table.add_row(*(str(sum(o.status == s for o in outcomes)) for s in statuses))
@@ -363,15 +571,16 @@ def _summary(results, elapsed, jobs):
                 typer.echo(line, err=True)
 
 
-def _report(results, elapsed):
+def _report(results, elapsed, extra=None):
+    """The JSON report; ``extra`` (``interrupted``, ``specs_planned``) when SIGINT stopped the
+    batch: then ``specs`` and ``results`` are the specs finished so far."""
     outcomes = [o for o, _, _ in results]
+    counts = {s.replace(" ", "_"): sum(o.status == s for o in outcomes) for s in STATUSES}
     return {
         "specs": len(outcomes),
-        "realized": sum(o.status == "realized" for o in outcomes),
-        "not_realized": sum(o.status == "not realized" for o in outcomes),
-        "invalid": sum(o.status == "invalid" for o in outcomes),
-        "internal_error": sum(o.status == "internal error" for o in outcomes),
-        "skipped": sum(o.status == "skipped" for o in outcomes),
+        **counts,
+        "interrupted": False,
+        **(extra or {}),
         "seconds": elapsed,
         "results": [{"path": o.spec, "kind": o.kind, "status": o.status, "exit_code": o.exit_code,
                      "message": o.message, "warnings": list(o.warnings or []),
@@ -381,20 +590,26 @@ def _report(results, elapsed):
     }
 
 
-def _junit(results, elapsed):
+def _junit(results, elapsed, extra=None):
     from xml.etree import ElementTree as ET
 
-    errors = sum(1 for o, _, _ in results if o.status == "internal error")  # csynth's fault, not the spec's
+    errors = sum(1 for o, _, _ in results if o.status in _ERRORS)  # not the spec's fault
     failures = sum(1 for o, _, _ in results if o.exit_code) - errors
     skipped = sum(1 for o, _, _ in results if o.status == "skipped")
     suite = ET.Element("testsuite", name="csynth batch", tests=str(len(results)), failures=str(failures),
                        errors=str(errors), skipped=str(skipped), time=f"{elapsed:.3f}")
+    if extra:
+        props = ET.SubElement(suite, "properties")
+        ET.SubElement(props, "property", name="interrupted", value="true")
+        ET.SubElement(props, "property", name="specs_planned", value=str(extra["specs_planned"]))
+        ET.SubElement(suite, "system-err").text = (f"interrupted: {len(results)} of {extra['specs_planned']} "
+                                                   "specs written")
     for o, seconds, _ in results:
         case = ET.SubElement(suite, "testcase", classname=f"csynth.{o.kind or 'spec'}", name=o.spec,
                              file=o.spec, time=f"{seconds or 0.0:.3f}")
         if o.status == "skipped":
             ET.SubElement(case, "skipped", message=o.message)
-        elif o.status == "internal error":
+        elif o.status in _ERRORS:
             ET.SubElement(case, "error", message=o.message, type=o.status).text = o.message
         elif o.exit_code:
             ET.SubElement(case, "failure", message=o.message, type=o.status).text = o.message

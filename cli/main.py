@@ -323,11 +323,14 @@ def batch(inputs: Annotated[list[Path], typer.Argument(help="Spec files or folde
                                                         help="JUnit XML to write.")] = None,
           exclude: Annotated[Optional[list[str]], typer.Option("--exclude", metavar="GLOB",
                                                                help="Skip files in the folders whose relative "
-                                                               "path or name matches GLOB (repeatable).")] = None):
+                                                               "path or name matches GLOB (repeatable).")] = None,
+          timeout: Annotated[Optional[float], typer.Option("--timeout", metavar="S", help="Stop a spec "
+                                                           "still running after S seconds (status timeout; "
+                                                           "default: no limit).")] = None):
     """Synthesize every spec (each names its mechanism:) into --out; exit 1 if any failed."""
     from .batch import run_batch
 
-    raise typer.Exit(run_batch(inputs, out, jobs, no_svg, report, junit, tuple(exclude or ())))
+    raise typer.Exit(run_batch(inputs, out, jobs, no_svg, report, junit, tuple(exclude or ()), timeout))
 
 
 class _StdoutFailed(Exception):
@@ -361,6 +364,9 @@ class _GuardedStdout:
 
 
 def main():  # console script entry point
+    from . import signals
+
+    signals.install()  # SIGTERM, SIGHUP ...: an exception, so temporary files and workers are cleaned up
     stdout = sys.stdout
     sys.stdout = _GuardedStdout(stdout)
     try:
@@ -369,6 +375,8 @@ def main():  # console script entry point
         finally:
             sys.stdout.flush()  # a closed or full stdout fails here, not in the interpreter's exit
             sys.stdout = stdout
+    except signals.Terminated as terminated:
+        signals.die(terminated.signum)
     except KeyboardInterrupt:
         typer.echo("interrupted", err=True)
         sys.exit(130)

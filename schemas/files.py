@@ -7,6 +7,7 @@ every command and the public API use (``compliance_synth.write_mechanism`` / ``d
 from __future__ import annotations
 
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -252,8 +253,10 @@ def write_atomically(files) -> None:
         for target, text in regular:
             target = Path(target)
             folder = target.parent if str(target.parent) else Path(".")
+            _remove_stale_temporaries(folder)
             try:
-                fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+                fd, tmp = tempfile.mkstemp(prefix=_hidden_prefix(folder, target.name, 8 + len(".tmp")),
+                                           suffix=".tmp", dir=folder)
             except OSError as exc:
                 raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
             temps.append((tmp, target))
@@ -280,6 +283,74 @@ def write_atomically(files) -> None:
                 pass
 
 
+# Temporary and backup files are hidden names in the target's folder that carry their writer:
+# ``.NAME.<pid>.<host>.<random>.tmp`` and ``.NAME.<pid>.<host>.<k>.bak``, where <host> is 8 hex
+# digits of a hash of the host name.  A name near the file system's limit (NAME_MAX, 255 bytes)
+# is shortened (``.NAME-PREFIX~.<pid>.<host>.…``) so that any name the folder accepts can be written.
+# A later write into the folder removes the ones whose writer (same host, that pid) no longer runs:
+# what a SIGKILL left behind; a live writer's are never touched.
+_STALE = re.compile(r"\A\..*\.(\d+)\.([0-9a-f]{8})\.[a-z0-9_]+\.(?:tmp|bak)\Z", re.DOTALL)
+_cleaned = set()  # folders already searched for stale temporaries by this process
+
+
+def _host_tag() -> str:
+    import hashlib
+    import socket
+
+    return hashlib.sha256(socket.gethostname().encode("utf-8", "surrogateescape")).hexdigest()[:8]
+
+
+def _hidden_prefix(folder, name: str, tail: int) -> str:
+    """``.NAME.<pid>.<host>.`` for a hidden file in ``folder`` whose name continues with ``tail``
+    more bytes; NAME is cut (and marked ``~``) when the whole would exceed the folder's NAME_MAX."""
+    try:
+        limit = os.pathconf(folder if str(folder) else ".", "PC_NAME_MAX")
+    except (OSError, ValueError):
+        limit = 255
+    limit = min(limit if limit and limit > 0 else 255, 255)
+    writer = f".{os.getpid()}.{_host_tag()}."
+    encoded = os.fsencode(name)
+    room = limit - 1 - len(writer) - tail
+    if len(encoded) > room:
+        name = os.fsdecode(encoded[:max(room - 1, 1)]) + "~"  # bytes as the file system sees them
+    return f".{name}{writer}"
+
+
+def _writer_gone(pid: int) -> bool:
+    if pid == os.getpid():
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    except (PermissionError, OSError):
+        return False  # exists (another user's) or cannot tell: keep it
+    return False
+
+
+def _remove_stale_temporaries(folder) -> None:
+    """Remove csynth's temporary and backup files in ``folder`` whose writer process no longer runs
+    on this host (left by a SIGKILL); once per folder and process, never failing the write."""
+    key = os.path.realpath(folder if str(folder) else ".")
+    if key in _cleaned:
+        return
+    _cleaned.add(key)
+    host = _host_tag()
+    try:
+        entries = list(os.scandir(key))
+    except OSError:
+        return
+    for entry in entries:
+        m = _STALE.match(entry.name)
+        if not m or m.group(2) != host:
+            continue
+        try:
+            if entry.is_file(follow_symlinks=False) and _writer_gone(int(m.group(1))):
+                os.unlink(entry.path)
+        except (OSError, ValueError):
+            pass
+
+
 def _write_directly(target: Path, text: str) -> None:
     """Write to an existing file that is not a regular one (a FIFO, a device) by opening it."""
     try:
@@ -298,7 +369,8 @@ def _replace_all(temps) -> None:
         for _, target in temps:
             backup = None
             if os.path.lexists(target):
-                backup = f"{target.parent / ('.' + target.name)}.{os.getpid()}.{len(backups)}.bak"
+                prefix = _hidden_prefix(target.parent, target.name, len(f"{len(backups)}.bak"))
+                backup = str(target.parent / f"{prefix}{len(backups)}.bak")
                 try:
                     os.link(target, backup)
                 except OSError:

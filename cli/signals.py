@@ -1,0 +1,70 @@
+"""Signals that end csynth: turned into an exception, so that ``finally`` clauses run.
+
+The default action of SIGTERM, SIGHUP and the other catchable terminating signals ends a process
+at once: a temporary file being written stays behind, and batch's worker processes are never
+told.  :func:`install` makes each such signal (whose handler is still the default: a signal the
+caller ignores, as ``nohup`` does SIGHUP, stays ignored) raise :class:`Terminated` in the main
+thread; once the cleanup has run, :func:`die` ends the process by that same signal, so that the
+caller sees the status it expects (143 in a shell for SIGTERM).  SIGINT keeps Python's
+KeyboardInterrupt (exit 130); SIGKILL cannot be caught (stale temporaries are removed by the next
+write into the folder, ``schemas/files.py``).
+"""
+from __future__ import annotations
+
+import os
+import signal
+import sys
+
+# Never caught here: SIGINT (KeyboardInterrupt), the faults of the process itself, job control,
+# and the signals whose default is to be ignored.
+_KEEP = {"SIGINT", "SIGKILL", "SIGSTOP", "SIGSEGV", "SIGBUS", "SIGFPE", "SIGILL", "SIGABRT", "SIGCHLD",
+         "SIGCONT", "SIGURG", "SIGWINCH", "SIGTSTP", "SIGTTIN", "SIGTTOU", "SIGPIPE", "SIGXFSZ"}
+
+
+class Terminated(BaseException):
+    """A terminating signal arrived (not an ``Exception``: no ``except Exception`` swallows it)."""
+
+    def __init__(self, signum: int):
+        super().__init__(f"terminated by signal {signum}")
+        self.signum = signum
+
+
+_first = []
+
+
+def _raise(signum, frame):
+    if _first:  # a second signal during the cleanup: let the cleanup finish, then die by the first
+        return
+    _first.append(signum)
+    raise Terminated(signum)
+
+
+def terminating_signals():
+    keep = {getattr(signal, name) for name in _KEEP if hasattr(signal, name)}
+    return [s for s in sorted(signal.valid_signals()) if s not in keep]
+
+
+def install() -> None:
+    """Make every catchable terminating signal still at its default raise :class:`Terminated`."""
+    for signum in terminating_signals():
+        try:
+            if signal.getsignal(signum) == signal.SIG_DFL:
+                signal.signal(signum, _raise)
+        except (OSError, ValueError, RuntimeError):  # not settable here, or not the main thread
+            pass
+
+
+def die(signum: int) -> None:
+    """End this process by ``signum``'s default action (after the cleanup has run)."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except Exception:
+            pass
+    try:
+        signal.signal(signum, signal.SIG_DFL)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signum})
+        os.kill(os.getpid(), signum)
+    except (OSError, ValueError):
+        pass
+    os._exit(128 + signum)
