@@ -19,13 +19,79 @@ from .quality import enclosing_radius
 from .linalg3 import cholesky3, solve_lower3
 from .screws import line_from_wrench, point_from_twist
 
-__all__ = ["OBJECTIVES", "metric", "within_workspace", "spring_attachments", "DEFAULT_SPRING_LENGTH"]
+__all__ = ["OBJECTIVES", "metric", "within_workspace", "spring_attachments", "DEFAULT_SPRING_LENGTH",
+           "check_budget", "WORK_BUDGET", "CHUNK_UNITS"]
 
 OBJECTIVES = ("spread", "compact", "balanced", "robust")
 # Default minimum distance between a spring's attachment points, in characteristic lengths.
 DEFAULT_SPRING_LENGTH = 0.25
 # Without a workspace, attachments lie this many ℓ either side of the axis point.
 ATTACHMENT_HALF_SPAN = 0.5
+
+
+# Candidates are evaluated in chunks of at most this many units (a unit: one component of one
+# candidate against one workspace vertex), so that the temporary arrays stay near 100 MB whatever
+# the spec asks (an evaluation holds some ten float arrays of that many entries).  The chunks do
+# not change any number: every candidate is computed by itself, in the same order of operations.
+CHUNK_UNITS = 1 << 20
+# The largest work a spec may ask, in candidate evaluations times workspace vertices (a disk, or
+# no workspace, counts as one vertex): a count, never a time, so that the answer is the same on
+# every machine.  The default rounds (256 then 2048 candidates with a workspace) against a polygon
+# of 256 vertices (the most a spec may give) are 0.6 million; ``samples: 8000`` there is 18.4
+# million, ``samples: 500000`` with a box 18 million.  Measured on a shared 2-core machine: some
+# 1.2 million a second (serial), 0.6 million (parallel).
+WORK_BUDGET = 20_000_000
+
+
+def workspace_vertices(workspace) -> int:
+    """The vertices a candidate is tested against: a polygon's count, 1 for a disk or none."""
+    if workspace is None or workspace.vertices is None:
+        return 1
+    return int(len(workspace.vertices))
+
+
+def check_budget(candidates, workspace, errors) -> None:
+    """Refuse (NoMechanismError, exit 3, in ``errors`` for every spec still pending) a spec whose
+    work — ``candidates`` evaluations times the workspace's vertices — exceeds :data:`WORK_BUDGET`."""
+    from .errors import NoMechanismError
+
+    vertices = workspace_vertices(workspace)
+    work = int(candidates) * vertices
+    if workspace is None or work <= WORK_BUDGET:
+        return
+    for s in range(len(errors)):
+        if errors[s] is None:
+            errors[s] = NoMechanismError(
+                f"the search would test {candidates} candidates against a workspace of {vertices} "
+                f"{'vertices' if vertices > 1 else 'vertex'}, {work:.3g} candidate-vertex tests: beyond the "
+                f"work budget of {WORK_BUDGET:.3g}; lower samples: (each sample is 9 candidates over the two "
+                f"rounds: at most {max(1, WORK_BUDGET // vertices // 9)} here) or give the workspace fewer vertices",
+                "samples")
+
+
+def _chunked(fn, units, n, *arrays):
+    """``fn(n_part, *array_parts)`` ``(s, m)`` over blocks of specs and candidates, joined ``(S, N)``:
+    each block at most :data:`CHUNK_UNITS` units, ``units`` per candidate."""
+    S, N = arrays[0].shape[:2]
+    per = max(1, CHUNK_UNITS // max(int(units), 1))  # candidates per block
+    if S * N <= per:
+        return fn(n, *arrays)
+    rows = max(1, min(S, per // max(N, 1)))  # whole specs at once when they fit
+    cols = N if rows > 1 else min(N, per)
+    out = None
+    for a in range(0, S, rows):
+        idx = np.arange(a, min(a + rows, S))
+        sub = type(n)(*(getattr(n, f)[idx] for f in n.__dataclass_fields__))
+        for b in range(0, N, cols):
+            part = fn(sub, *(x[a:a + rows, b:b + cols] for x in arrays))
+            if out is None:
+                out = np.empty((S, N), dtype=part.dtype)
+            out[a:a + rows, b:b + cols] = part
+    return out
+
+
+def _units(workspace, per_component=1):
+    return 5 * per_component * (workspace_vertices(workspace) + 8)
 
 
 def _raw(kind, n, E):
@@ -76,9 +142,14 @@ def _min_length(n, min_spring_length):
 
 
 def within_workspace(kind, n, E, workspace, min_spring_length=None):
-    """``(S, N)`` bool: every joint inside / every spring mountable inside the workspace."""
+    """``(S, N)`` bool: every joint inside / every spring mountable inside the workspace (in chunks)."""
     if workspace is None:
         return np.ones(E.shape[:2], bool)
+    return _chunked(lambda sub, Ep: _within(kind, sub, Ep, workspace, min_spring_length),
+                    _units(workspace, 1 if kind.element == "point" else 4), n, E)
+
+
+def _within(kind, n, E, workspace, min_spring_length):
     if kind.element == "point":
         return np.all(workspace.contains(point_from_twist(_raw(kind, n, E))), axis=-1)
     p, d = _axes(kind, n, E)
@@ -87,7 +158,21 @@ def within_workspace(kind, n, E, workspace, min_spring_length=None):
 
 
 def metric(objective, kind, n, Mn, E, v, workspace=None, min_spring_length=None):
-    """``(S, N)`` metric of each candidate for ``objective`` (larger is better)."""
+    """``(S, N)`` metric of each candidate for ``objective`` (larger is better), in chunks."""
+    if objective not in OBJECTIVES[1:]:
+        raise ValueError(f"unknown objective {objective!r} (expected one of {', '.join(OBJECTIVES)})")
+    per = 40 if objective == "compact" else 1  # compact: every pair and triple of the points
+    if objective == "compact" and kind.element == "line":
+        per = 4 * (workspace_vertices(workspace) + 8) + 200
+    Mi = np.broadcast_to(np.arange(E.shape[0])[:, None], E.shape[:2])  # which spec: Mn follows the chunk
+
+    def part(sub, Ep, vp, ip):
+        return _metric(objective, kind, sub, Mn[ip[:, 0]], Ep, vp, workspace, min_spring_length)
+
+    return _chunked(part, 5 * per, n, E, v, Mi)
+
+
+def _metric(objective, kind, n, Mn, E, v, workspace, min_spring_length):
     if objective == "robust":
         L = cholesky3(Mn)[:, None, None]  # (S, 1, 1, 3, 3)
         U = solve_lower3(L, E)

@@ -304,6 +304,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
                             "there is only one design", "designs")
         slot_fixed = {nm: kind.names.index(nm) for nm in fixed_names}
     else:
+        objectives.check_budget(designs * sum(Selection(objective, workspace, None, samples).rounds), workspace, errors)
         ranks = np.arange(S) if designs > 1 else np.zeros(S, dtype=int)
         E_w, items = _free_synthesis(kind, M_w, n, fw, seeds, waived, errors,
                                      Selection(objective, workspace, min_spring_length, samples, ranks))

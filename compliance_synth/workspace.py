@@ -16,6 +16,8 @@ __all__ = ["Workspace", "box", "disk", "polygon"]
 
 # Points on the boundary count as inside (a fixed joint placed exactly on the edge is allowed).
 BOUNDARY_TOL = 1e-12
+# Points tested against a polygon's edges at once in a chord (points × vertices): memory, not results.
+CHUNK_UNITS = 1 << 20
 
 
 @dataclass(frozen=True)
@@ -127,9 +129,14 @@ class Workspace:
                 s = (rx * d[..., None, 1] - ry * d[..., None, 0]) / den
             t = np.where((np.abs(den) > 0) & (s >= 0) & (s <= 1), t, np.nan)
             t = np.sort(t, axis=-1)  # NaNs last
-            lo, hi = t[..., :-1], t[..., 1:]
+            # Only the pieces between two crossings can be inside: past the last crossing of every
+            # line the pieces have a NaN end and length 0, so they are not tested (the same result,
+            # without testing every vertex against every piece).
+            k_max = int(np.max(np.sum(~np.isnan(t), axis=-1), initial=0)) - 1
+            k_max = min(max(k_max, 1), t.shape[-1] - 1)
+            lo, hi = t[..., :k_max], t[..., 1:k_max + 1]
             mid = 0.5 * (lo + hi)
-            inside = self.contains(p[..., None, :] + mid[..., None] * d[..., None, :])
+            inside = self._contains_in_chunks(p[..., None, :] + mid[..., None] * d[..., None, :])
             length = np.where(inside & np.isfinite(mid), hi - lo, 0.0)
             k = np.argmax(length, axis=-1)
             t0 = np.take_along_axis(lo, k[..., None], -1)[..., 0]
@@ -138,6 +145,17 @@ class Workspace:
         start = np.where(hit[..., None], p + t0[..., None] * d, np.nan)
         end = np.where(hit[..., None], p + t1[..., None] * d, np.nan)
         return start, end, np.where(hit, t1 - t0, 0.0)
+
+    def _contains_in_chunks(self, q):
+        """:meth:`contains` of the points ``q`` ``(..., k, 2)``, a block of rows at a time (memory)."""
+        rows = q.reshape(-1, *q.shape[-2:])
+        per = max(1, CHUNK_UNITS // max(1, q.shape[-2] * len(self.vertices)))
+        if rows.shape[0] <= per:
+            return self.contains(q)
+        out = np.empty(rows.shape[:2], bool)
+        for a in range(0, rows.shape[0], per):
+            out[a:a + per] = self.contains(rows[a:a + per])
+        return out.reshape(q.shape[:-1])
 
     def hull_contains(self, p):
         """The point lies in the convex hull of the region (Section 4.4 shortcut for serial)."""

@@ -93,11 +93,20 @@ def _crossing_edges(xy):
     def on_segment(p, q, r):  # r on segment pq, given collinear
         return min(p[0], q[0]) <= r[0] <= max(p[0], q[0]) and min(p[1], q[1]) <= r[1] <= max(p[1], q[1])
 
+    # Each edge's bounding box, in the given floats (comparisons of floats are exact): two edges
+    # whose boxes are apart neither cross nor touch, and skip the exact tests (most pairs).
+    fl = [(float(x), float(y)) for x, y in pts]
+    boxes = [(min(fl[k][0], fl[(k + 1) % n][0]), max(fl[k][0], fl[(k + 1) % n][0]),
+              min(fl[k][1], fl[(k + 1) % n][1]), max(fl[k][1], fl[(k + 1) % n][1])) for k in range(n)]
     for i in range(n):
         a, b = pts[i], pts[(i + 1) % n]
+        bi = boxes[i]
         for j in range(i + 1, n):
             if j == i + 1 or (i == 0 and j == n - 1):
                 continue  # adjacent edges share a vertex
+            bj = boxes[j]
+            if bj[0] > bi[1] or bi[0] > bj[1] or bj[2] > bi[3] or bi[2] > bj[3]:
+                continue
             c, d = pts[j], pts[(j + 1) % n]
             o1, o2, o3, o4 = orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b)
             if (o1 * o2 < 0 and o3 * o4 < 0) or (o1 == 0 and on_segment(a, b, c)) or (
