@@ -137,6 +137,7 @@ def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=(), timeou
     import signal
 
     from .pipeline import OutputError, Outcome, write_atomically
+    from .signals import deferred, raise_or_defer
 
     if timeout is not None and not (timeout > 0 and timeout != float("inf")):
         typer.echo(f"--timeout: must be a positive number of seconds, got {timeout:g}", err=True)
@@ -162,7 +163,7 @@ def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=(), timeou
     def on_sigint(signum, frame):
         if armed[0]:
             armed[0] = False
-            raise KeyboardInterrupt
+            raise_or_defer(KeyboardInterrupt())
 
     sigint = signal.getsignal(signal.SIGINT)
     if _main_thread():
@@ -171,7 +172,7 @@ def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=(), timeou
         try:
             with _progress(len(items)) as advance:
                 def done(i, outcome, seconds):
-                    with _signals_deferred():  # the files and their record: both or neither
+                    with deferred():  # the files and their record: both or neither
                         results[todo[i]] = (outcome, seconds, _write(outcome, outputs_of(out, items[todo[i]][1],
                                                                                           no_svg)))
                     advance()
@@ -213,26 +214,6 @@ def _main_thread():
     import threading
 
     return threading.current_thread() is threading.main_thread()
-
-
-@contextmanager
-def _signals_deferred():
-    """Block SIGINT and the terminating signals for a moment (a spec's files and their record):
-    one that arrives meanwhile is delivered when the block ends."""
-    import signal
-
-    from .signals import terminating_signals
-
-    mask = {signal.SIGINT, *terminating_signals()}
-    try:
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, mask)
-    except (AttributeError, OSError, ValueError):
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, old)
 
 
 def not_regular(path) -> str | None:

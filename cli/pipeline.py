@@ -16,7 +16,7 @@ class Outcome:
 
     spec: str
     kind: str | None
-    status: str  # "realized" | "not realized" | "invalid" | "internal error"
+    status: str  # "realized" | "not realized" | "invalid" | "skipped" | "io error" | "timeout" | "internal error"
     message: str = ""
     mechanism_text: str | None = None
     svg_text: str | None = None

@@ -14,6 +14,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
+from contextlib import contextmanager
 
 # Never caught here: SIGINT (KeyboardInterrupt), the faults of the process itself, job control,
 # and the signals whose default is to be ignored.
@@ -30,13 +31,39 @@ class Terminated(BaseException):
 
 
 _first = []
+_deferring = [0]
+_pending = []  # the exception a signal raises once the deferred section ends
+
+
+@contextmanager
+def deferred():
+    """A section no signal interrupts (batch: a spec's files and their record, both or neither):
+    a signal's exception (Terminated, or batch's KeyboardInterrupt) is raised when it ends."""
+    _deferring[0] += 1
+    try:
+        yield
+    finally:
+        _deferring[0] -= 1
+        if not _deferring[0] and _pending:
+            exc = _pending[0]
+            _pending.clear()
+            raise exc
+
+
+def raise_or_defer(exc: BaseException) -> None:
+    """Raise ``exc`` from a signal handler now, or at the end of the current :func:`deferred` section."""
+    if _deferring[0]:
+        if not _pending:
+            _pending.append(exc)
+        return
+    raise exc
 
 
 def _raise(signum, frame):
     if _first:  # a second signal during the cleanup: let the cleanup finish, then die by the first
         return
     _first.append(signum)
-    raise Terminated(signum)
+    raise_or_defer(Terminated(signum))
 
 
 def terminating_signals():
