@@ -1,7 +1,7 @@
 """Objectives and workspace limits for choosing among admissible candidates, in bulk.
 
-Candidates arrive as whitened homogeneous elements ``E`` ``(S, N, 5, 3)`` with values ``v``
-``(S, N, 5)`` (``M_w = Σ v e eᵀ``).  Metrics are "larger is better":
+Candidates arrive as whitened homogeneous elements ``E`` ``(S, N, n, 3)`` with values ``v``
+``(S, N, n)`` (``M_w = Σ v e eᵀ``).  Metrics are "larger is better":
 
 * ``spread`` (the default, :func:`sampler.score`): degeneracy over reach² — well-spread and near
   the centre;
@@ -90,8 +90,8 @@ def _chunked(fn, units, n, *arrays):
     return out
 
 
-def _units(workspace, per_component=1):
-    return 5 * per_component * (workspace_vertices(workspace) + 8)
+def _units(workspace, per_component=1, components=5):
+    return components * per_component * (workspace_vertices(workspace) + 8)
 
 
 def _raw(kind, n, E):
@@ -146,7 +146,7 @@ def within_workspace(kind, n, E, workspace, min_spring_length=None):
     if workspace is None:
         return np.ones(E.shape[:2], bool)
     return _chunked(lambda sub, Ep: _within(kind, sub, Ep, workspace, min_spring_length),
-                    _units(workspace, 1 if kind.element == "point" else 4), n, E)
+                    _units(workspace, 1 if kind.element == "point" else 4, E.shape[2]), n, E)
 
 
 def _within(kind, n, E, workspace, min_spring_length):
@@ -169,7 +169,7 @@ def metric(objective, kind, n, Mn, E, v, workspace=None, min_spring_length=None)
     def part(sub, Ep, vp, ip):
         return _metric(objective, kind, sub, Mn[ip[:, 0]], Ep, vp, workspace, min_spring_length)
 
-    return _chunked(part, 5 * per, n, E, v, Mi)
+    return _chunked(part, E.shape[2] * per, n, E, v, Mi)
 
 
 def _metric(objective, kind, n, Mn, E, v, workspace, min_spring_length):

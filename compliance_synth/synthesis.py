@@ -316,7 +316,9 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     if construction is not None:
         E_w, v_w, items, user_chose_all, slot_fixed = _explicit(job, n, fw, construction, seeds)
     else:
-        objectives.check_budget(designs * sum(Selection(objective, workspace, None, samples).rounds), workspace, errors)
+        objectives.check_budget(designs * sum(Selection(objective, workspace, None, samples).rounds), workspace,
+                                job.errors)
+        job.stop_single()
         ranks = np.arange(S) if designs > 1 else np.zeros(S, dtype=int)
         E_w, v_w = _free_synthesis(kind, n.whitened, n, fw, seeds, waived, _mask(job, range(len(fixed))),
                                    job.errors, Selection(objective, workspace, min_spring_length, samples, ranks),
