@@ -130,12 +130,19 @@ def _quality_report(kind, target, target_form, written, values, attachments, dig
     from .verification import achieved_exact_matrix, written_elements
     from .verification.frame import own_form
 
+    from .target import Target
+
     kind_ = KINDS[kind]
     W = np.asarray(written, float)
     E = written_elements(kind, W)
     v = np.asarray(values, float)
     own = kind_.form
-    n = normalization(own_form(kind_, target, target_form), own)
+    given = target if isinstance(target, Target) else None  # normalized once already
+    if given is not None:
+        target, target_form = given.as_given, given.form
+        n = given.normalization_in(own)
+    else:
+        n = normalization(own_form(kind_, target, target_form), own)
     B = kind_.element_map(n)
     M_w = n.whitened  # B M Bᵀ, formed at the centre (frames.normalization)
     E_w = matvec(B, E)
@@ -152,7 +159,8 @@ def _quality_report(kind, target, target_form, written, values, attachments, dig
         pts = np.asarray(attachments, float).reshape(-1, 2) if attachments is not None else None
     sens = sensitivities(kind, L, E_w, v, per_length)
     rounded = round_significant(v, digits)
-    eps_round = exact_error(target, target_form, achieved_exact_matrix(kind_, W, rounded), own)
+    eps_round = exact_error(target, target_form, achieved_exact_matrix(kind_, W, rounded), own,
+                            None if given is None else given.normalization)
     names = kind_.names_of(len(E))
     report = {
         "enclosing_radius": float(enclosing_radius(pts)) if pts is not None else None,

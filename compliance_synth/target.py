@@ -74,13 +74,16 @@ class Target:
     def matrix_in(self, form: str) -> np.ndarray:
         """The behaviour in ``form``: inverted in the whitened frame (``K = Aᵀ (A C Aᵀ)⁻¹ A`` or
         ``C = A⁻¹ (A⁻ᵀ K A⁻¹)⁻¹ A⁻ᵀ``; frames.stiffness_from_compliance, without normalizing again)."""
-        if form == self.form:
-            return self.matrix
+        return self.matrix if form == self.form else self.inverse(self.matrix, self.form)
+
+    def inverse(self, X, form: str) -> np.ndarray:
+        """``X⁻¹`` for a behaviour ``X`` given as ``form`` near this target (e.g. the matrix a
+        mechanism achieves), inverted in this target's whitened frame, where it is well conditioned."""
         n = self.normalization
-        if self.form == "compliance":  # to a stiffness
-            W = spd_inverse3(congruence(n.twist_map, self.matrix))
+        if form == "compliance":  # to a stiffness
+            W = spd_inverse3(congruence(n.twist_map, X))
             return _symmetric(congruence(np.swapaxes(n.twist_map, -1, -2), W))
-        W = spd_inverse3(congruence(n.wrench_map, self.matrix))
+        W = spd_inverse3(congruence(n.wrench_map, X))
         return _symmetric(congruence(n.twist_map_inv, W))
 
     def take(self, i):

@@ -29,12 +29,11 @@ def mechanism_texts(mech, svg=True, round_digits=3):
     from .yaml_loader import _plain_data, dump_yaml
 
     target, att = mech.target, mech.attachment_list()
-    report = verify(mech.mechanism, target.as_given, target.form, mech.geometry, mech.values, attachments=att)
+    report = verify(mech.mechanism, target, target.form, mech.geometry, mech.values, attachments=att)
     if not report["realized"]:
         raise NoMechanismError("internal check failed: the written mechanism does not verify "
                                f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
-    quality = quality_report(mech.mechanism, target.as_given, target.form, mech.geometry, mech.values, att,
-                             round_digits)
+    quality = quality_report(mech.mechanism, target, target.form, mech.geometry, mech.values, att, round_digits)
     plain = _plain_data(mechanism_document(mech, report, quality))
     svg_text = None
     if svg:
@@ -96,8 +95,9 @@ def verify_mechanism(mechanism, tol=None, round_digits=3) -> dict:
     if tol is not None and not (isinstance(tol, (int, float)) and tol >= 0):
         raise CsynthError("--tol must be a non-negative number", "tol")
     attachments = ([s.attachments for s in mech.springs] if mech.mechanism == "parallel" else None)
-    report = verify(mech.mechanism, mech.target.matrix, mech.target.form,
-                    written_geometry(mech), mech.values, tol=tol, attachments=attachments)
+    target = mech.target_object  # validated and normalized once, when the file was read
+    report = verify(mech.mechanism, target, target.form, written_geometry(mech), mech.values, tol=tol,
+                    attachments=attachments)
     values = np.array([c["value"] for c in report["components"]])
     report["quality"] = None
     if np.all(np.isfinite(values)):
@@ -108,8 +108,8 @@ def verify_mechanism(mechanism, tol=None, round_digits=3) -> dict:
         att = ([s.attachments for s in mech.springs] if mech.mechanism == "parallel"
                and all(s.attachments for s in mech.springs) else None)
         try:
-            report["quality"] = quality_report(mech.mechanism, mech.target.matrix, mech.target.form,
-                                               written_geometry(mech), values, att, round_digits)
+            report["quality"] = quality_report(mech.mechanism, target, target.form, written_geometry(mech),
+                                               values, att, round_digits)
         except (ArithmeticError, ValueError):  # e.g. a component 1e300 away: the sums overflow
             report["quality"] = None
     return report

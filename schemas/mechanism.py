@@ -6,10 +6,11 @@ the numbers as written.
 """
 from __future__ import annotations
 
+import dataclasses
 from typing import Literal, Optional
 
 import numpy as np
-from pydantic import Field, ValidationError, field_validator, model_validator
+from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
 
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
 from .spec import Units
@@ -118,6 +119,16 @@ class MechanismFile(Strict):
     quality: Optional[Quality] = None
     construction: Optional[ConstructionRecord] = None
     seed: Optional[int] = Field(default=None, ge=0, strict=True)
+    _target: object = PrivateAttr(default=None)  # the validated target (compliance_synth.target.Target)
+
+    @property
+    def target_object(self):
+        """The target validated and normalized once by :func:`validate_mechanism` (a Target)."""
+        from compliance_synth.target import target_of
+
+        if self._target is None:
+            self._target = target_of(self.target.matrix, self.target.form, f"target.{self.target.form}")
+        return self._target
 
     @model_validator(mode="after")
     def _components(self):
@@ -166,7 +177,7 @@ def validate_mechanism(data, source: str) -> MechanismFile:
     :class:`NumericallySingularError` of that check with the source prefixed; all exit 2.
     """
     from compliance_synth.errors import SpecError
-    from compliance_synth.frames import check_behaviour
+    from compliance_synth.target import target_of
 
     if not isinstance(data, dict):
         raise SchemaError(f"{source}: expected a mapping of mechanism keys at the top level")
@@ -177,11 +188,12 @@ def validate_mechanism(data, source: str) -> MechanismFile:
     form = mech.target.form
     try:
         with np.errstate(all="ignore"):
-            sym = check_behaviour(mech.target.matrix, form, f"target.{form}")
+            target = target_of(mech.target.matrix, form, f"target.{form}")  # normalized once, kept
     except SpecError as exc:
         # the same class and message as for a spec's matrix, the field prefixed by the file
         raise type(exc)(exc.args[0], f"{source}: {exc.field}") from None
-    setattr(mech.target, form, [[float(x) for x in row] for row in sym])
+    setattr(mech.target, form, [[float(x) for x in row] for row in target.matrix])
+    mech._target = dataclasses.replace(target, given=None)  # judged as its symmetric part, as written above
     return mech
 
 

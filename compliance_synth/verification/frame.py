@@ -153,7 +153,7 @@ class WhitenedFrame:
             return np.ldexp(np.asarray(v, float) * self.r ** 2 / self.scale, 2 * self.k)
 
 
-def whitened_frame(kind, target, target_form, E):
+def whitened_frame(kind, target, target_form, E, given=None):
     """The :class:`WhitenedFrame` of a target and the unit elements ``E`` ``(5, 3)``.
 
     Parameters
@@ -165,12 +165,19 @@ def whitened_frame(kind, target, target_form, E):
     E : array_like, shape (5, 3)
         Unit elements as written (:func:`written_elements`).
 
+    given : compliance_synth.target.Target, optional
+        The target validated and normalized once: its normalization is used (nothing is
+        normalized again; ``target`` and ``target_form`` are then its own).
+
     Returns
     -------
     WhitenedFrame
     """
-    M = own_form(kind, target, target_form)
-    n = normalization(M, kind.form)
+    if given is not None:  # a Target: validated and normalized once already (compliance_synth.target)
+        M, n = given.matrix_in(kind.form), given.normalization_in(kind.form)
+    else:
+        M = own_form(kind, target, target_form)
+        n = normalization(M, kind.form)
     B = kind.element_map(n)
     M_w = n.whitened  # B M Bᵀ, formed at the centre (frames.normalization)
     scale = float(np.trace(M_w))

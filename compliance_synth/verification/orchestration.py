@@ -10,6 +10,7 @@ from ..errors import CsynthError
 from ..frames import compliance_from_stiffness, stiffness_from_compliance
 from ..linalg3 import matvec
 from ..realization import PAIRINGS, degeneracy, triples
+from ..target import Target
 from ..tolerances import DEGENERACY_MIN
 from .degeneracies import attachment_checks, degeneracies, far_distances
 from .diagnosis import Findings, diagnose, finer_than_tau
@@ -27,10 +28,11 @@ def verify(mechanism: str, target, target_form: str, written, values=None, tol=N
     Parameters
     ----------
     mechanism : {"serial", "parallel"}
-    target : array_like, shape (3, 3)
-        The target matrix in ``target_form``.
+    target : array_like, shape (3, 3), or compliance_synth.target.Target
+        The target matrix in ``target_form``; a Target (validated and normalized once) is used as
+        it is: nothing is normalized again.
     target_form : {"compliance", "stiffness"}
-    written : array_like, shape (5, 2) or (5, 4)
+    written : array_like, shape (n, 2) or (n, 4), n from 3 to 8
         The geometry as written: joint positions, or spring rows ``(px, py, dx, dy)`` (a point on
         the axis and its direction).
     values : array_like, shape (5,), optional
@@ -67,8 +69,11 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     written = np.asarray(written, float)
     names = list(names or kind.names_of(len(written)))
     E = written_elements(mechanism, written)
+    known = target if isinstance(target, Target) else None  # normalized once already
+    if known is not None:
+        target, target_form = known.as_given, known.form
     target = np.asarray(target, float)
-    frame = whitened_frame(kind, target, target_form, E)
+    frame = whitened_frame(kind, target, target_form, E, known)
     count = len(E)
     r = rank(frame)
     determined = r == count
@@ -83,8 +88,9 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     v = np.asarray(values, float) if given else computed
     # Eq. 8 / Eq. 10 from the written numbers, exactly (once: for ε and the achieved matrix)
     exact = achieved_exact_matrix(kind, written, v) if np.all(np.isfinite(v)) else None
-    eps = _exact_epsilon(exact, target, target_form, kind.form)
-    own_tau = float(tolerance(target, target_form))  # the finest the file's own floats can be judged
+    eps = _exact_epsilon(exact, target, target_form, kind.form, known)
+    # the finest the file's own floats can be judged
+    own_tau = float(known.tau) if known is not None else float(tolerance(target, target_form))
     tau = own_tau if tol is None else float(tol)
     v_unit = frame.to_unit(v) if given else computed_unit
     with np.errstate(all="ignore"):
@@ -105,7 +111,7 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         diagnosis = diagnose(Findings(kind, names, frame.M, E, v, computed, v_unit, computed_unit, frame.col,
                                       given, eps, tau, equality_block, determined, r, found, att, holds,
                                       region, lev))
-    achieved = _achieved_float(exact, kind.form, target_form)
+    achieved = _achieved_float(exact, kind.form, target_form, known)
     return {
         "mechanism": mechanism,
         "achieved_matrix": ([[float(x) for x in row] for row in achieved]
@@ -203,20 +209,20 @@ def _inequalities(names, frame, best, best_ok, paired, computed):
     return out
 
 
-def _exact_epsilon(exact, target, target_form, own):
+def _exact_epsilon(exact, target, target_form, own, given=None):
     """ε formed exactly (DESIGN.md) from the exact achieved matrix; ``inf`` where it leaves the
     float range (a component some 1e300 away with a non-zero value) or is unknown (``exact``
     None: values not finite)."""
     if exact is None:
         return float("inf")
     try:
-        eps = exact_error(target, target_form, exact, own)
+        eps = exact_error(target, target_form, exact, own, None if given is None else given.normalization)
     except (OverflowError, ZeroDivisionError, np.linalg.LinAlgError):
         return float("inf")
     return float(eps) if np.isfinite(eps) else float("inf")
 
 
-def _achieved_float(exact, own, target_form):
+def _achieved_float(exact, own, target_form, known=None):
     """The achieved matrix in the target's form, in double (None where it is not representable)."""
     if exact is None:
         return None
@@ -226,6 +232,8 @@ def _achieved_float(exact, own, target_form):
         return None
     if target_form != own:
         try:
+            if known is not None:  # inverted in the target's whitened frame: no second normalization
+                return known.inverse(achieved, own)
             achieved = (stiffness_from_compliance(achieved) if own == "compliance"
                         else compliance_from_stiffness(achieved))
         except (ValueError, CsynthError):

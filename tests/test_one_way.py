@@ -1,0 +1,65 @@
+"""Issue 18: one way through the house — a spec's target is validated and normalized once, and
+every later layer (synthesis, the verifier, the quality report, the file, the diagram) uses that
+one normalization (compliance_synth.target.Target, compliance_synth.mechanism.Mechanism)."""
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+import compliance_synth as cs
+import compliance_synth.frames as frames
+from compliance_synth.cli.pipeline import synthesize_spec
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+@pytest.fixture
+def normalizations(monkeypatch):
+    """Counts every normalization (frames.normalization computes through _normalization_unit_scale,
+    looked up in the module at each call, so every importer's calls are counted)."""
+    calls = []
+    real = frames._normalization_unit_scale
+
+    def counted(M, form):
+        calls.append(form)
+        return real(M, form)
+
+    monkeypatch.setattr(frames, "_normalization_unit_scale", counted)
+    return calls
+
+
+@pytest.mark.parametrize("name", ["paper-serial", "paper-parallel", "rcc-peg-tip", "gripper-pad",
+                                  "camera-isolation-mount"])
+def test_one_spec_normalizes_its_target_once(name, normalizations):
+    """rcc-peg-tip and gripper-pad give the other form (stiffness for serial, compliance for
+    parallel): converted through the one normalization, not normalized again."""
+    out = synthesize_spec(EXAMPLES / f"{name}.yaml", None, svg=True)
+    assert out.status == "realized", out.message
+    assert len(normalizations) == 1, normalizations
+
+
+def test_verifying_a_file_normalizes_its_target_once(tmp_path, normalizations):
+    src = Path(__file__).resolve().parent.parent / "docs" / "paper-parallel.mechanism.yaml"
+    shutil.copy(src, tmp_path / "m.yaml")
+    report = cs.verify(tmp_path / "m.yaml")
+    assert report["realized"] and report["quality"] is not None
+    assert len(normalizations) == 1, normalizations
+
+
+def test_the_file_is_built_from_the_mechanism_it_describes():
+    """What is written is the Mechanism's numbers, read back to the same floats."""
+    from compliance_synth.mechanism import from_synthesis
+    from compliance_synth.schemas.files import mechanism_texts
+    from compliance_synth.schemas.mechanism import validate_mechanism, written_geometry
+    from compliance_synth.schemas.yaml_loader import load_yaml_bytes
+
+    r = cs.synthesize_parallel([[6, -4, 2], [-4, 12, 10], [2, 10, 18]], seed=3)
+    mech = from_synthesis(r)
+    text, _, report = mechanism_texts(mech, svg=False)
+    back = validate_mechanism(load_yaml_bytes(text.encode()), "m")
+    assert (written_geometry(back) == mech.geometry).all()
+    assert (back.values == mech.values).all()
+    assert [s.attachments for s in back.springs] == mech.attachment_list()
+    assert back.achieved.error == report["epsilon"]
