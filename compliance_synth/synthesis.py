@@ -16,24 +16,19 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import objectives, sampler
+from .choice import ROUNDS, Selection, choose_free, subset
 from .duality import ElementKind
 from .errors import NoMechanismError, SpecError
-from .compensated import two_product
 from .frames import Normalization, assess_behaviours, normalization
 from .linalg3 import norm
+from .naming import assign_free_names
+from .options import COMPONENTS, check_options, check_workspace, plain_workspace
 from .realization import triple_dets, triples, values_and_residual, whitened_residual
 from .target import Target
 from .tolerances import INCIDENCE_TOL, NEAR_COINCIDENT
-from .workspace import Workspace
 
-__all__ = ["Synthesis", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL", "COMPONENTS"]
+__all__ = ["Synthesis", "synthesize", "plain_workspace", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL", "COMPONENTS"]
 
-# How many components a mechanism may have (the paper's five by default; README, "Choosing n").
-COMPONENTS = range(3, 9)
-
-# Candidates per spec in successive rounds; a spec moves on only while no candidate of the
-# previous round was acceptable.  16 suffice for nearly every spec in the envelope.
-ROUNDS = (16, 256, 4096)
 # Fixed components farther than this from the centre (whitened, in ℓ) are beyond what double
 # precision synthesizes: their values would be ~1/R² of the others (README, numerical limits).
 FIXED_REACH_LIMIT = 1e6
@@ -115,7 +110,7 @@ class Synthesis:
         one.element_warnings = [self.element_warnings[i]]
         one.element_constructions = [self.element_constructions[i]] if self.element_constructions else []
         one.errors = [self.errors[i]]
-        one.normalization = _subset(self.normalization, [i])
+        one.normalization = subset(self.normalization, [i])
         one.tau = np.asarray(self.tau)[[i]]
         one.whitened = tuple(a[[i]] for a in self.whitened)
         one._as_single()
@@ -149,74 +144,12 @@ def _seeds(seed, lead):
     return np.array(items, dtype=object).reshape(lead)
 
 
-def _assign_free_names(kind: ElementKind, E_raw, E_w, fixed_names):
-    """Which slot takes each name: fixed components keep theirs; free ones take the rest.
-
-    Rule: serial — the assignment giving the shortest chain J1→…→J5 (sum of link lengths); a
-    chain and its reverse are equally long, so among chains within a relative 1e-9 of the
-    shortest the one whose J1 has the smallest whitened x wins (the whitened frame does not
-    move with the given frame, so the choice is the same in any frame and units);
-    parallel — free springs in order of axis angle in [0, π).  ``E_raw`` is ``(S, 5, 3)`` in
-    slot order (fixed first); returns ``(S, 5)``: slot index for J1..J5 / S1..S5.
-    """
-    S, n = E_raw.shape[:2]
-    k = len(fixed_names)
-    names = list(kind.names_of(n))
-    free_idx = [i for i, nm in enumerate(names) if nm not in fixed_names]
-    base = np.zeros(n, dtype=int)
-    for slot, nm in enumerate(fixed_names):
-        base[names.index(nm)] = slot
-    if kind.element == "point":
-        pts = np.stack([-E_raw[..., 1], E_raw[..., 0]], axis=-1)  # (S, n, 2)
-        table, links = _chain_tables(tuple(base.tolist()), tuple(free_idx), k)
-        diff = pts[:, :, None, :] - pts[:, None, :, :]
-        dist = np.sqrt(diff[..., 0] ** 2 + diff[..., 1] ** 2).reshape(S, n * n)
-        length = dist[:, links].sum(-1)  # (S, P)
-        tied = length <= length.min(axis=1, keepdims=True) * (1.0 + 1e-9)
-        first_x = -E_w[..., 1][:, table[:, 0]]  # whitened x of the joint taking J1, (S, P)
-        return table[np.argmin(np.where(tied, first_x, np.inf), axis=1)]
-    order = np.tile(base, (S, 1))
-    order[:, free_idx] = np.argsort(_angle_ranks(E_raw[:, k:, :2]), axis=-1, kind="stable") + k
-    return order
-
-
-def _angle_ranks(d):
-    """Rank of each direction ``d`` ``(S, m, 2)`` by its angle in [0, π) (a line's direction up
-    to sign), ties by index: the number of directions before it.  Decided by the signs of cross
-    products, formed with error-free products (no ``arctan2``, whose last bits depend on the
-    CPU's SIMD kernels), so the order is the same on every machine."""
-    flip = (d[..., 1] < 0) | ((d[..., 1] == 0) & (d[..., 0] < 0))
-    d = np.where(flip[..., None], -d, d)
-    a, b = d[:, :, None, :], d[:, None, :, :]  # a: direction j, b: direction i
-    p, e = two_product(a[..., 0], b[..., 1])
-    q, f = two_product(a[..., 1], b[..., 0])
-    cross = (p - q) + (e - f)  # sign of a × b: > 0 when j's angle is smaller than i's
-    m = d.shape[1]
-    earlier = np.arange(m)[:, None] < np.arange(m)[None, :]
-    before = (cross > 0) | ((cross == 0) & earlier)
-    return before.sum(axis=1)
-
-
 @functools.lru_cache(maxsize=None)
 def _triples_with(n):
     """``(n, C(n, 3))`` bool: which triples (:func:`realization.triples`) contain slot ``i``."""
     t = np.array([[i in row for row in triples(n)] for i in range(n)])
     t.setflags(write=False)
     return t
-
-
-@functools.lru_cache(maxsize=None)
-def _chain_tables(base, free_idx, k):
-    """Every assignment of the free slots to the free names, ``(P, n)``, and the index of each
-    of its ``n − 1`` links in a flattened n×n distance table, ``(P, n − 1)``."""
-    n = len(base)
-    perms = np.array(list(itertools.permutations(range(k, n)))).reshape(-1, n - k)  # (P, n-k)
-    table = np.tile(np.array(base), (len(perms), 1))
-    table[:, list(free_idx)] = perms
-    table.setflags(write=False)
-    links = table[:, :-1] * n + table[:, 1:]
-    links.setflags(write=False)
-    return table, links
 
 
 def _fixed_whitened(kind, n_flat, fixed_raw):
@@ -284,20 +217,9 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     The stages: validate the targets, fix the given components, choose the free ones, map them
     back to the given frame, compute the values, judge the result.
     """
-    _check_options(objective, samples, designs, min_spring_length, workspace, construction, components)
+    check_options(objective, samples, designs, min_spring_length, workspace, construction, components)
     given = M if isinstance(M, Target) else None
-    if given is not None:  # validated and normalized already (target.py): not again
-        if np.ndim(given.matrix) != 2:
-            raise SpecError("expected a single Target (a stack: pass the matrices)", kind.form)
-        M = given.matrix_in(kind.form)
-    M = np.asarray(M, dtype=float)
-    if designs > 1:
-        if M.ndim != 2:
-            raise SpecError("designs > 1 needs a single target", "designs")
-        M = np.broadcast_to(M, (designs, 3, 3)).copy()
-        seed = np.array([int(seed)] * designs, dtype=object)
-    if M.ndim < 2 or M.shape[-2:] != (3, 3):
-        raise SpecError(f"expected a 3x3 matrix or a stack (..., 3, 3), got shape {M.shape}", kind.form)
+    M, seed = _targets(kind, M, given, seed, designs)
     lead = M.shape[:-2]
     seeds = _seeds(seed, lead).reshape(-1)
     flat = M.reshape(-1, 3, 3)
@@ -311,7 +233,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     if objective == "spread":
         objective = None
     if workspace is not None:
-        _check_workspace(kind, workspace, min_spring_length, n, job.fixed_names, job.fixed_raw, job.errors)
+        check_workspace(kind, workspace, min_spring_length, n, job.fixed_names, job.fixed_raw, job.errors)
         job.stop_single()
     if construction is not None:
         E_w, v_w, items, user_chose_all, slot_fixed = _explicit(job, n, fw, construction, seeds)
@@ -320,9 +242,9 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
                                 job.errors)
         job.stop_single()
         ranks = np.arange(S) if designs > 1 else np.zeros(S, dtype=int)
-        E_w, v_w = _free_synthesis(kind, n.whitened, n, fw, seeds, waived, _mask(job, range(len(fixed))),
-                                   job.errors, Selection(objective, workspace, min_spring_length, samples, ranks),
-                                   components)
+        E_w, v_w = choose_free(kind, n.whitened, n, fw, seeds, waived, _mask(job, range(len(fixed))),
+                               job.errors, Selection(objective, workspace, min_spring_length, samples, ranks),
+                               components)
         # two fixed of three, or three of four: the fixed components determine the rest (no choice left)
         items, user_chose_all = [None] * S, components - len(fixed) == 1 and len(fixed) <= 3
         slot_fixed = {nm: i for i, nm in enumerate(job.fixed_names)}
@@ -332,15 +254,39 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     deg, worst = _degeneracy(kind, Ew_final, _mask(job, [job.names.index(nm) for nm in job.fixed_names]))
     _judge(job, v, residual, tau, deg, worst, waived, user_chose_all)
     job.stop_single()
+    return _result(job, M, sym, n, tau, E_raw, Ew_final, v, residual, deg, seeds, items)
+
+
+def _targets(kind, M, given, seed, designs):
+    """The targets as a float array ``(..., 3, 3)`` in the kind's form (``designs`` copies of a
+    single one), and the seed to go with them."""
+    if given is not None:  # validated and normalized already (target.py): not again
+        if np.ndim(given.matrix) != 2:
+            raise SpecError("expected a single Target (a stack: pass the matrices)", kind.form)
+        M = given.matrix_in(kind.form)
+    M = np.asarray(M, dtype=float)
+    if designs > 1:
+        if M.ndim != 2:
+            raise SpecError("designs > 1 needs a single target", "designs")
+        M = np.broadcast_to(M, (designs, 3, 3)).copy()
+        seed = np.array([int(seed)] * designs, dtype=object)
+    if M.ndim < 2 or M.shape[-2:] != (3, 3):
+        raise SpecError(f"expected a 3x3 matrix or a stack (..., 3, 3), got shape {M.shape}", kind.form)
+    return M, seed
+
+
+def _result(job, M, sym, n, tau, E_raw, Ew_final, v, residual, deg, seeds, items):
+    """The :class:`Synthesis` of the stages' results (failed elements NaN), in the targets' shape."""
+    lead = M.shape[:-2]
     ok = job.good()
     E_raw[~ok] = np.nan
     v[~ok] = np.nan
     result = Synthesis(
-        kind=kind,
+        kind=job.kind,
         target=sym.reshape(M.shape),
-        elements=E_raw.reshape(*lead, components, 3),
-        values=v.reshape(*lead, components),
-        fixed=np.array([nm in fixed for nm in job.names]),
+        elements=E_raw.reshape(*lead, job.n, 3),
+        values=v.reshape(*lead, job.n),
+        fixed=np.array([nm in job.fixed_names for nm in job.names]),
         ok=ok.reshape(lead),
         messages=np.array([None if e is None else str(e) for e in job.errors], dtype=object).reshape(lead),
         degeneracy=np.where(ok, deg, np.nan).reshape(lead),
@@ -474,7 +420,7 @@ def _map_back(job, n, E_w, v_w, slot_fixed, named):
     for nm, slot in slot_fixed.items():
         E_raw[:, slot] = job.fixed_raw[job.fixed_names.index(nm)]
     if named:
-        order = _assign_free_names(kind, E_raw, E_w, job.fixed_names)
+        order = assign_free_names(kind, E_raw, E_w, job.fixed_names)
         E_raw = np.take_along_axis(E_raw, order[..., None], axis=1)
         if v_w is not None:
             v_w = np.take_along_axis(v_w, order, axis=1)
@@ -533,237 +479,3 @@ def _judge(job, v, residual, tau, deg, worst, waived, user_chose_all):
                                              f"below {sampler.DEGENERACY_MIN}")
 
 
-def plain_workspace(options: dict) -> dict:
-    """``options`` with a spec-form ``workspace`` (plain data, as in a spec file) made a
-    :class:`~compliance_synth.workspace.Workspace` (:meth:`Workspace.from_spec`)."""
-    if isinstance(options.get("workspace"), dict):
-        return {**options, "workspace": Workspace.from_spec(options["workspace"])}
-    return options
-
-
-def _is_int(x):
-    return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
-
-
-def _check_options(objective, samples, designs, min_spring_length, workspace, construction, components=5):
-    """The keyword options as the spec schema checks them (``schemas/spec.py``): a SpecError naming
-    the option, never a numpy error from deep inside."""
-    if objective is not None and objective not in objectives.OBJECTIVES:
-        raise SpecError(f"unknown objective {objective!r} (expected one of {', '.join(objectives.OBJECTIVES)})",
-                        "objective")
-    if samples is not None and not (_is_int(samples) and 1 <= samples <= 1_000_000):
-        raise SpecError(f"must be an integer from 1 to 1000000, got {samples!r}", "samples")
-    if not (_is_int(designs) and designs >= 1):
-        raise SpecError(f"must be a positive integer, got {designs!r}", "designs")
-    if min_spring_length is not None:
-        ok = isinstance(min_spring_length, (int, float, np.integer, np.floating)) and not isinstance(
-            min_spring_length, (bool, np.bool_))
-        if not (ok and np.isfinite(min_spring_length) and min_spring_length > 0):
-            raise SpecError(f"must be a positive finite length, got {min_spring_length!r}",
-                            "min_spring_length")
-    if workspace is not None and not isinstance(workspace, Workspace):
-        raise SpecError("expected a compliance_synth.workspace.Workspace (box, disk or polygon) or a spec's "
-                        f"workspace data ({{box: ...}}, {{disk: ...}} or {{polygon: ...}}), got "
-                        f"{type(workspace).__name__}", "workspace")
-    if not (_is_int(components) and components in COMPONENTS):
-        raise SpecError(f"must be an integer from {COMPONENTS[0]} to {COMPONENTS[-1]}, got {components!r}",
-                        "components")
-    if construction is not None and components != 5:
-        raise SpecError("the paper's explicit construction (Secs. 5.1-5.3) is for five components; "
-                        f"with {components} leave the choices to the sampler", "construction")
-    if construction is not None and not isinstance(construction, dict):
-        raise SpecError(f"expected a mapping of role names to choices, got {type(construction).__name__}",
-                        "construction")
-    if construction is not None and (workspace is not None or objective not in (None, "spread")
-                                     or samples is not None):
-        raise SpecError("explicit construction choices cannot be combined with a workspace, objective "
-                        "or samples (those steer the sampler)", "construction")
-
-
-@dataclass
-class Selection:
-    """How the free sampler chooses among admissible candidates (``objectives``)."""
-
-    objective: str | None = None
-    workspace: object = None
-    min_spring_length: float | None = None
-    samples: int | None = None
-    ranks: np.ndarray | None = None
-
-    @property
-    def rounds(self):
-        if self.samples is not None:
-            return (int(self.samples), 8 * int(self.samples))
-        if self.objective is not None or self.workspace is not None:
-            return (256, 2048)
-        return ROUNDS
-
-
-def _free_synthesis(kind, M_w, n, fw, seeds, waived, mask, errors, selection, components=5):
-    """Tight-frame candidates, the best acceptable kept (``sampler``, ``objectives``).
-
-    ``mask`` ``(S, C(n, 3))``: triples (slot order) whose degeneracy is not judged.  Returns the
-    chosen whitened unit elements ``(S, n, 3)``, slots in fixed-first order, and their values on
-    those unit elements ``(S, n)`` (in the frame of ``M_w / trace``).
-    """
-    S = M_w.shape[0]
-    k = fw.shape[1]
-    scale = np.trace(M_w, axis1=-2, axis2=-1)[:, None, None]
-    Mn = M_w / scale
-    free_mask = np.arange(components) >= k
-    masked = bool(mask.any())
-    rngs = [np.random.default_rng(int(sd)) for sd in seeds]
-    chosen = np.full((S, components, 3), np.nan)
-    chosen_v = np.full((S, components), np.nan)
-    tried = np.zeros(S, int)
-    finite_seen = np.zeros(S, int)
-    pending = np.array([errors[s] is None for s in range(S)])
-    ranks = selection.ranks if selection.ranks is not None else np.zeros(S, dtype=int)
-    fullrank = selection.objective is not None or selection.workspace is not None
-    for count in selection.rounds:
-        idx = np.nonzero(pending)[0]
-        if idx.size == 0:
-            break
-        gauss = np.empty((idx.size, count, components, 3))
-        unif = np.empty((idx.size, count, k + 1 if components - k <= 2 else max(2, k)))
-        for j, s in enumerate(idx):
-            rngs[s].standard_normal(out=gauss[j])
-            rngs[s].random(out=unif[j])
-        E, v = sampler.free_candidates(Mn[idx], fw[idx], gauss, unif)
-        Eu = kind.unit(E)
-        w = mask[idx][:, None, :] if masked else None
-        # Scoring only ranks candidates and compares with DEGENERACY_MIN: single precision suffices.
-        sc, deg = sampler.score(kind, Eu.astype(np.float32), free_mask, w)
-        usable = np.all(np.isfinite(Eu), axis=(-1, -2)) & np.all(v > 0, axis=-1)  # always, for n − k ≥ 3
-        tried[idx] += count
-        finite_seen[idx] += np.all(np.isfinite(Eu), axis=(-1, -2)).sum(-1)
-        if k == components - 1 and k <= 3:  # determined by the fixed components: degeneracy is warned
-            acceptable = usable
-        else:
-            acceptable = ((deg >= sampler.DEGENERACY_MIN) | waived[idx][:, None]) & usable
-        if fullrank:
-            sub = _subset(n, idx)
-            acceptable &= objectives.within_workspace(kind, sub, E, selection.workspace,
-                                                      selection.min_spring_length)
-            if selection.objective is not None:
-                sc = objectives.metric(selection.objective, kind, sub, Mn[idx], E, v,
-                                       selection.workspace, selection.min_spring_length)
-        sc = np.where(acceptable, sc, -np.inf)
-        order = np.argsort(-sc, axis=1, kind="stable")
-        pick = np.take_along_axis(order, np.minimum(ranks[idx], count - 1)[:, None], axis=1)[:, 0]
-        ok = np.isfinite(np.take_along_axis(sc, pick[:, None], axis=1)[:, 0])
-        chosen[idx[ok]] = np.take_along_axis(Eu, pick[:, None, None, None], axis=1)[:, 0][ok]
-        v_unit = v * kind.scale(E) ** 2  # values on the unit elements
-        chosen_v[idx[ok]] = np.take_along_axis(v_unit, pick[:, None, None], axis=1)[:, 0][ok]
-        pending[idx[ok]] = False
-    for s in np.nonzero(pending)[0]:
-        errors[s] = NoMechanismError(_not_found(kind, n, s, Mn[s], fw[s], components, selection, int(ranks[s]),
-                                                int(tried[s]), int(finite_seen[s])))
-    return chosen, chosen_v
-
-
-_WORDS = {3: "three", 4: "four", 5: "five", 6: "six", 7: "seven", 8: "eight"}
-
-
-def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite):
-    """Why no candidate of spec ``s`` was admissible (exit 3), in the user's terms."""
-    k = fw.shape[0]
-    m = components - k
-    count = _WORDS[components]
-    where = " inside the workspace" if selection.workspace is not None else ""
-    why = ""
-    if m == 1 and k == 3:
-        return _four_component_reason(kind, Mn, fw)
-    if m == 1 and k == 2:
-        from .linalg3 import cholesky3, solve_lower3
-        from .remainder import CONJUGATE_TOL, conjugate_pair
-
-        _, _, cos = conjugate_pair(solve_lower3(cholesky3(Mn)[None, None], fw[None]))
-        form = "K" if kind.element == "point" else "C"
-        return (f"no admissible three-{kind.component} mechanism with these two fixed {kind.component}s: with "
-                f"three, the fixed ones must be conjugate (e1ᵀ {form} e2 = 0: whitened elements orthogonal), "
-                f"and here the cosine between them is {float(cos[0]):.3g} (tolerance {CONJUGATE_TOL:.0e}); "
-                "move one, or fix only one")
-    if m == 1:
-        shape = "curve" if k == 4 else "region"
-        return (f"no admissible position of the last {kind.component} found{where}: {tried} positions searched "
-                f"on the {shape} where the {k} fixed {kind.component}s leave a rank-one remainder (Eq. "
-                f"{'8' if kind.element == 'point' else '10'}); each gave a value ≤ 0 or a degenerate "
-                "configuration; move a fixed component or leave one more free")
-    if m == 2 and finite == 0 and kind.element == "point":
-        return (f"no admissible mechanism with revolute joints: with these {k} fixed joints the two free "
-                "joints would have to be at infinity (prismatic), as when a fixed joint of a three-joint "
-                "chain is at the compliance centre; move the fixed joint away from the centre")
-    if selection.workspace is not None:
-        ws = selection.workspace
-        size = (2 * ws.scale if ws.kind == "disk" else ws.scale) / float(n.ell[s])
-        if kind.element == "point":
-            why = (f"; the {count} joints must lie in it around the compliance centre with all "
-                   "compliances positive (Eq. 21, Sec. 4.4)")
-        else:
-            why = ("; each spring needs both attachment points in it, at least the minimum spring "
-                   f"length apart, with all {count} stiffnesses positive (Eq. 24)")
-        why += (f"; the workspace measures {size * float(n.ell[s]):.3g} across [{size:.3g} ℓ, "
-                f"ℓ = {float(n.ell[s]):.3g}]")
-    elif k:
-        why = " (the fixed components leave too little room)"
-    return (f"no admissible non-degenerate mechanism{where} found in {sum(selection.rounds)} candidates"
-            + why + (f" (design {rank + 1})" if rank else ""))
-
-
-def _four_component_reason(kind, Mn, fw):
-    """The violated closed-form condition of three fixed components of four (``remainder``)."""
-    from .linalg3 import cholesky3, solve_lower3
-    from .remainder import four_component_condition
-
-    u = solve_lower3(cholesky3(Mn)[None, None], fw[None])
-    w, _, _, product = four_component_condition(u)
-    head = (f"no admissible four-{kind.component} mechanism with these three fixed {kind.component}s: "
-            "with G the inverse Gram matrix of their whitened unit elements, a fourth exists only if "
-            "G12·G13·G23 > 0 and every w_i = G_ii − G_ij·G_ik/G_jk > 0")
-    if not product[0] > 0:
-        return head + f"; here G12·G13·G23 = {product[0]:.3g}"
-    bad = [f"w{i + 1} = {w[0, i]:.3g}" for i in range(3) if not w[0, i] > 0]
-    if bad:
-        return head + "; here " + ", ".join(bad)
-    return head + "; it holds, but the fourth would be at infinity"
-
-
-def _check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_raw, errors):
-    """Fixed components must lie in the workspace (exit 2); Section 4.4 shortcut (exit 3)."""
-    from .objectives import DEFAULT_SPRING_LENGTH, spring_attachments
-    from .screws import line_from_wrench, point_from_twist
-
-    longest = workspace.diameter
-    for s in range(len(errors)):
-        if errors[s] is not None:
-            continue
-        if kind.element == "line" and min_spring_length is not None and min_spring_length > longest:
-            errors[s] = NoMechanismError(
-                f"min_spring_length {min_spring_length:.6g} is longer than any segment inside the "
-                f"workspace (the longest measures {longest:.6g} [{longest / float(n.ell[s]):.3g} ℓ]): "
-                "no spring can have both attachments in it; enlarge the workspace or shorten the springs",
-                "min_spring_length")
-            continue
-        for nm, e in zip(fixed_names, fixed_raw):
-            if kind.element == "point":
-                if not workspace.contains(point_from_twist(e)):
-                    errors[s] = SpecError("outside the workspace", f"fixed.{nm}")
-            else:
-                p, d = line_from_wrench(e)
-                min_len = (DEFAULT_SPRING_LENGTH * n.ell[s] if min_spring_length is None
-                           else min_spring_length)
-                _, ok = spring_attachments(p, d, n.ell[s], workspace, min_len)
-                if not ok:
-                    errors[s] = SpecError(f"the axis crosses the workspace over less than the minimum "
-                                          f"spring length {min_len:.6g}", f"fixed.{nm}")
-        if errors[s] is None and kind.element == "point" and not workspace.hull_contains(n.centre[s]):
-            x, y = n.centre[s]
-            errors[s] = NoMechanismError(
-                f"the compliance centre ({x + 0.0:.6g}, {y + 0.0:.6g}) lies outside the workspace; a realization "
-                "needs it inside the joints' convex hull (Section 4.4)", "workspace")
-
-
-def _subset(n: Normalization, idx):
-    """The normalization of a subset of specs."""
-    return Normalization(*(getattr(n, f)[idx] for f in n.__dataclass_fields__))

@@ -1,0 +1,178 @@
+"""Stage 3 of :func:`synthesis.synthesize`: choosing the free components in bulk.
+
+Seeded rounds of tight-frame candidates (:mod:`sampler`), each judged for spread (degeneracy,
+:func:`sampler.score`), the workspace and an objective (:mod:`objectives`); the best acceptable
+one is kept, or the reason none was (exit 3) is said in the user's terms.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import objectives, sampler
+from .errors import NoMechanismError
+from .frames import Normalization
+
+__all__ = ["ROUNDS", "Selection", "choose_free", "subset"]
+
+# Candidates per spec in successive rounds; a spec moves on only while no candidate of the
+# previous round was acceptable.  16 suffice for nearly every spec in the envelope.
+ROUNDS = (16, 256, 4096)
+
+
+@dataclass
+class Selection:
+    """How the free sampler chooses among admissible candidates (``objectives``)."""
+
+    objective: str | None = None
+    workspace: object = None
+    min_spring_length: float | None = None
+    samples: int | None = None
+    ranks: np.ndarray | None = None
+
+    @property
+    def rounds(self):
+        if self.samples is not None:
+            return (int(self.samples), 8 * int(self.samples))
+        if self.objective is not None or self.workspace is not None:
+            return (256, 2048)
+        return ROUNDS
+
+
+def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, components=5):
+    """Tight-frame candidates, the best acceptable kept (``sampler``, ``objectives``).
+
+    ``mask`` ``(S, C(n, 3))``: triples (slot order) whose degeneracy is not judged.  Returns the
+    chosen whitened unit elements ``(S, n, 3)``, slots in fixed-first order, and their values on
+    those unit elements ``(S, n)`` (in the frame of ``M_w / trace``).
+    """
+    S = M_w.shape[0]
+    k = fw.shape[1]
+    scale = np.trace(M_w, axis1=-2, axis2=-1)[:, None, None]
+    Mn = M_w / scale
+    free_mask = np.arange(components) >= k
+    masked = bool(mask.any())
+    rngs = [np.random.default_rng(int(sd)) for sd in seeds]
+    chosen = np.full((S, components, 3), np.nan)
+    chosen_v = np.full((S, components), np.nan)
+    tried = np.zeros(S, int)
+    finite_seen = np.zeros(S, int)
+    pending = np.array([errors[s] is None for s in range(S)])
+    ranks = selection.ranks if selection.ranks is not None else np.zeros(S, dtype=int)
+    fullrank = selection.objective is not None or selection.workspace is not None
+    for count in selection.rounds:
+        idx = np.nonzero(pending)[0]
+        if idx.size == 0:
+            break
+        gauss = np.empty((idx.size, count, components, 3))
+        unif = np.empty((idx.size, count, k + 1 if components - k <= 2 else max(2, k)))
+        for j, s in enumerate(idx):
+            rngs[s].standard_normal(out=gauss[j])
+            rngs[s].random(out=unif[j])
+        E, v = sampler.free_candidates(Mn[idx], fw[idx], gauss, unif)
+        Eu = kind.unit(E)
+        w = mask[idx][:, None, :] if masked else None
+        # Scoring only ranks candidates and compares with DEGENERACY_MIN: single precision suffices.
+        sc, deg = sampler.score(kind, Eu.astype(np.float32), free_mask, w)
+        usable = np.all(np.isfinite(Eu), axis=(-1, -2)) & np.all(v > 0, axis=-1)  # always, for n − k ≥ 3
+        tried[idx] += count
+        finite_seen[idx] += np.all(np.isfinite(Eu), axis=(-1, -2)).sum(-1)
+        if k == components - 1 and k <= 3:  # determined by the fixed components: degeneracy is warned
+            acceptable = usable
+        else:
+            acceptable = ((deg >= sampler.DEGENERACY_MIN) | waived[idx][:, None]) & usable
+        if fullrank:
+            sub = subset(n, idx)
+            acceptable &= objectives.within_workspace(kind, sub, E, selection.workspace,
+                                                      selection.min_spring_length)
+            if selection.objective is not None:
+                sc = objectives.metric(selection.objective, kind, sub, Mn[idx], E, v,
+                                       selection.workspace, selection.min_spring_length)
+        sc = np.where(acceptable, sc, -np.inf)
+        order = np.argsort(-sc, axis=1, kind="stable")
+        pick = np.take_along_axis(order, np.minimum(ranks[idx], count - 1)[:, None], axis=1)[:, 0]
+        ok = np.isfinite(np.take_along_axis(sc, pick[:, None], axis=1)[:, 0])
+        chosen[idx[ok]] = np.take_along_axis(Eu, pick[:, None, None, None], axis=1)[:, 0][ok]
+        v_unit = v * kind.scale(E) ** 2  # values on the unit elements
+        chosen_v[idx[ok]] = np.take_along_axis(v_unit, pick[:, None, None], axis=1)[:, 0][ok]
+        pending[idx[ok]] = False
+    for s in np.nonzero(pending)[0]:
+        errors[s] = NoMechanismError(_not_found(kind, n, s, Mn[s], fw[s], components, selection, int(ranks[s]),
+                                                int(tried[s]), int(finite_seen[s])))
+    return chosen, chosen_v
+
+
+_WORDS = {3: "three", 4: "four", 5: "five", 6: "six", 7: "seven", 8: "eight"}
+
+
+def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite):
+    """Why no candidate of spec ``s`` was admissible (exit 3), in the user's terms."""
+    k = fw.shape[0]
+    m = components - k
+    count = _WORDS[components]
+    where = " inside the workspace" if selection.workspace is not None else ""
+    why = ""
+    if m == 1 and k == 3:
+        return _four_component_reason(kind, Mn, fw)
+    if m == 1 and k == 2:
+        from .linalg3 import cholesky3, solve_lower3
+        from .remainder import CONJUGATE_TOL, conjugate_pair
+
+        _, _, cos = conjugate_pair(solve_lower3(cholesky3(Mn)[None, None], fw[None]))
+        form = "K" if kind.element == "point" else "C"
+        return (f"no admissible three-{kind.component} mechanism with these two fixed {kind.component}s: with "
+                f"three, the fixed ones must be conjugate (e1ᵀ {form} e2 = 0: whitened elements orthogonal), "
+                f"and here the cosine between them is {float(cos[0]):.3g} (tolerance {CONJUGATE_TOL:.0e}); "
+                "move one, or fix only one")
+    if m == 1:
+        shape = "curve" if k == 4 else "region"
+        return (f"no admissible position of the last {kind.component} found{where}: {tried} positions searched "
+                f"on the {shape} where the {k} fixed {kind.component}s leave a rank-one remainder (Eq. "
+                f"{'8' if kind.element == 'point' else '10'}); each gave a value ≤ 0 or a degenerate "
+                "configuration; move a fixed component or leave one more free")
+    if m == 2 and finite == 0 and kind.element == "point":
+        return (f"no admissible mechanism with revolute joints: with these {k} fixed joints the two free "
+                "joints would have to be at infinity (prismatic), as when a fixed joint of a three-joint "
+                "chain is at the compliance centre; move the fixed joint away from the centre")
+    if selection.workspace is not None:
+        ws = selection.workspace
+        size = (2 * ws.scale if ws.kind == "disk" else ws.scale) / float(n.ell[s])
+        if kind.element == "point":
+            why = (f"; the {count} joints must lie in it around the compliance centre with all "
+                   "compliances positive (Eq. 21, Sec. 4.4)")
+        else:
+            why = ("; each spring needs both attachment points in it, at least the minimum spring "
+                   f"length apart, with all {count} stiffnesses positive (Eq. 24)")
+        why += (f"; the workspace measures {size * float(n.ell[s]):.3g} across [{size:.3g} ℓ, "
+                f"ℓ = {float(n.ell[s]):.3g}]")
+    elif k:
+        why = " (the fixed components leave too little room)"
+    return (f"no admissible non-degenerate mechanism{where} found in {sum(selection.rounds)} candidates"
+            + why + (f" (design {rank + 1})" if rank else ""))
+
+
+def _four_component_reason(kind, Mn, fw):
+    """The violated closed-form condition of three fixed components of four (``remainder``)."""
+    from .linalg3 import cholesky3, solve_lower3
+    from .remainder import four_component_condition
+
+    u = solve_lower3(cholesky3(Mn)[None, None], fw[None])
+    w, _, _, product = four_component_condition(u)
+    head = (f"no admissible four-{kind.component} mechanism with these three fixed {kind.component}s: "
+            "with G the inverse Gram matrix of their whitened unit elements, a fourth exists only if "
+            "G12·G13·G23 > 0 and every w_i = G_ii − G_ij·G_ik/G_jk > 0")
+    if not product[0] > 0:
+        return head + f"; here G12·G13·G23 = {product[0]:.3g}"
+    bad = [f"w{i + 1} = {w[0, i]:.3g}" for i in range(3) if not w[0, i] > 0]
+    if bad:
+        return head + "; here " + ", ".join(bad)
+    return head + "; it holds, but the fourth would be at infinity"
+
+
+def subset(n: Normalization, idx):
+    """The normalization of a subset of specs."""
+    return Normalization(*(getattr(n, f)[idx] for f in n.__dataclass_fields__))
+
+
+_free_synthesis, _subset = choose_free, subset

@@ -1,0 +1,82 @@
+"""Which free component takes which name, after synthesis (serial: the shortest chain; parallel:
+axes in order of their angle).
+
+The sampler returns free elements in no particular order; the names J1..Jn / S1..Sn are given here
+by a rule that is the same in any frame and units, and on every machine (no trigonometry).
+"""
+from __future__ import annotations
+
+import functools
+import itertools
+
+import numpy as np
+
+from .compensated import two_product
+from .duality import ElementKind
+
+__all__ = ["assign_free_names"]
+
+
+def assign_free_names(kind: ElementKind, E_raw, E_w, fixed_names):
+    """Which slot takes each name: fixed components keep theirs; free ones take the rest.
+
+    Rule: serial — the assignment giving the shortest chain J1→…→J5 (sum of link lengths); a
+    chain and its reverse are equally long, so among chains within a relative 1e-9 of the
+    shortest the one whose J1 has the smallest whitened x wins (the whitened frame does not
+    move with the given frame, so the choice is the same in any frame and units);
+    parallel — free springs in order of axis angle in [0, π).  ``E_raw`` is ``(S, 5, 3)`` in
+    slot order (fixed first); returns ``(S, 5)``: slot index for J1..J5 / S1..S5.
+    """
+    S, n = E_raw.shape[:2]
+    k = len(fixed_names)
+    names = list(kind.names_of(n))
+    free_idx = [i for i, nm in enumerate(names) if nm not in fixed_names]
+    base = np.zeros(n, dtype=int)
+    for slot, nm in enumerate(fixed_names):
+        base[names.index(nm)] = slot
+    if kind.element == "point":
+        pts = np.stack([-E_raw[..., 1], E_raw[..., 0]], axis=-1)  # (S, n, 2)
+        table, links = _chain_tables(tuple(base.tolist()), tuple(free_idx), k)
+        diff = pts[:, :, None, :] - pts[:, None, :, :]
+        dist = np.sqrt(diff[..., 0] ** 2 + diff[..., 1] ** 2).reshape(S, n * n)
+        length = dist[:, links].sum(-1)  # (S, P)
+        tied = length <= length.min(axis=1, keepdims=True) * (1.0 + 1e-9)
+        first_x = -E_w[..., 1][:, table[:, 0]]  # whitened x of the joint taking J1, (S, P)
+        return table[np.argmin(np.where(tied, first_x, np.inf), axis=1)]
+    order = np.tile(base, (S, 1))
+    order[:, free_idx] = np.argsort(_angle_ranks(E_raw[:, k:, :2]), axis=-1, kind="stable") + k
+    return order
+
+
+def _angle_ranks(d):
+    """Rank of each direction ``d`` ``(S, m, 2)`` by its angle in [0, π) (a line's direction up
+    to sign), ties by index: the number of directions before it.  Decided by the signs of cross
+    products, formed with error-free products (no ``arctan2``, whose last bits depend on the
+    CPU's SIMD kernels), so the order is the same on every machine."""
+    flip = (d[..., 1] < 0) | ((d[..., 1] == 0) & (d[..., 0] < 0))
+    d = np.where(flip[..., None], -d, d)
+    a, b = d[:, :, None, :], d[:, None, :, :]  # a: direction j, b: direction i
+    p, e = two_product(a[..., 0], b[..., 1])
+    q, f = two_product(a[..., 1], b[..., 0])
+    cross = (p - q) + (e - f)  # sign of a × b: > 0 when j's angle is smaller than i's
+    m = d.shape[1]
+    earlier = np.arange(m)[:, None] < np.arange(m)[None, :]
+    before = (cross > 0) | ((cross == 0) & earlier)
+    return before.sum(axis=1)
+
+
+@functools.lru_cache(maxsize=None)
+def _chain_tables(base, free_idx, k):
+    """Every assignment of the free slots to the free names, ``(P, n)``, and the index of each
+    of its ``n − 1`` links in a flattened n×n distance table, ``(P, n − 1)``."""
+    n = len(base)
+    perms = np.array(list(itertools.permutations(range(k, n)))).reshape(-1, n - k)  # (P, n-k)
+    table = np.tile(np.array(base), (len(perms), 1))
+    table[:, list(free_idx)] = perms
+    table.setflags(write=False)
+    links = table[:, :-1] * n + table[:, 1:]
+    links.setflags(write=False)
+    return table, links
+
+
+_assign_free_names = assign_free_names

@@ -1,0 +1,99 @@
+"""The keyword options of :func:`synthesis.synthesize` checked as the spec schema checks them,
+and the workspace's own checks before sampling (fixed components inside it, Sec. 4.4)."""
+from __future__ import annotations
+
+import numpy as np
+
+from . import objectives
+from .errors import NoMechanismError, SpecError
+from .workspace import Workspace
+
+__all__ = ["COMPONENTS", "plain_workspace", "check_options", "check_workspace"]
+
+# How many components a mechanism may have (the paper's five by default; README, "Choosing n").
+COMPONENTS = range(3, 9)
+
+
+def plain_workspace(options: dict) -> dict:
+    """``options`` with a spec-form ``workspace`` (plain data, as in a spec file) made a
+    :class:`~compliance_synth.workspace.Workspace` (:meth:`Workspace.from_spec`)."""
+    if isinstance(options.get("workspace"), dict):
+        return {**options, "workspace": Workspace.from_spec(options["workspace"])}
+    return options
+
+
+def _is_int(x):
+    return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
+
+
+def check_options(objective, samples, designs, min_spring_length, workspace, construction, components=5):
+    """The keyword options as the spec schema checks them (``schemas/spec.py``): a SpecError naming
+    the option, never a numpy error from deep inside."""
+    if objective is not None and objective not in objectives.OBJECTIVES:
+        raise SpecError(f"unknown objective {objective!r} (expected one of {', '.join(objectives.OBJECTIVES)})",
+                        "objective")
+    if samples is not None and not (_is_int(samples) and 1 <= samples <= 1_000_000):
+        raise SpecError(f"must be an integer from 1 to 1000000, got {samples!r}", "samples")
+    if not (_is_int(designs) and designs >= 1):
+        raise SpecError(f"must be a positive integer, got {designs!r}", "designs")
+    if min_spring_length is not None:
+        ok = isinstance(min_spring_length, (int, float, np.integer, np.floating)) and not isinstance(
+            min_spring_length, (bool, np.bool_))
+        if not (ok and np.isfinite(min_spring_length) and min_spring_length > 0):
+            raise SpecError(f"must be a positive finite length, got {min_spring_length!r}",
+                            "min_spring_length")
+    if workspace is not None and not isinstance(workspace, Workspace):
+        raise SpecError("expected a compliance_synth.workspace.Workspace (box, disk or polygon) or a spec's "
+                        f"workspace data ({{box: ...}}, {{disk: ...}} or {{polygon: ...}}), got "
+                        f"{type(workspace).__name__}", "workspace")
+    if not (_is_int(components) and components in COMPONENTS):
+        raise SpecError(f"must be an integer from {COMPONENTS[0]} to {COMPONENTS[-1]}, got {components!r}",
+                        "components")
+    if construction is not None and components != 5:
+        raise SpecError("the paper's explicit construction (Secs. 5.1-5.3) is for five components; "
+                        f"with {components} leave the choices to the sampler", "construction")
+    if construction is not None and not isinstance(construction, dict):
+        raise SpecError(f"expected a mapping of role names to choices, got {type(construction).__name__}",
+                        "construction")
+    if construction is not None and (workspace is not None or objective not in (None, "spread")
+                                     or samples is not None):
+        raise SpecError("explicit construction choices cannot be combined with a workspace, objective "
+                        "or samples (those steer the sampler)", "construction")
+
+
+def check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_raw, errors):
+    """Fixed components must lie in the workspace (exit 2); Section 4.4 shortcut (exit 3)."""
+    from .objectives import DEFAULT_SPRING_LENGTH, spring_attachments
+    from .screws import line_from_wrench, point_from_twist
+
+    longest = workspace.diameter
+    for s in range(len(errors)):
+        if errors[s] is not None:
+            continue
+        if kind.element == "line" and min_spring_length is not None and min_spring_length > longest:
+            errors[s] = NoMechanismError(
+                f"min_spring_length {min_spring_length:.6g} is longer than any segment inside the "
+                f"workspace (the longest measures {longest:.6g} [{longest / float(n.ell[s]):.3g} ℓ]): "
+                "no spring can have both attachments in it; enlarge the workspace or shorten the springs",
+                "min_spring_length")
+            continue
+        for nm, e in zip(fixed_names, fixed_raw):
+            if kind.element == "point":
+                if not workspace.contains(point_from_twist(e)):
+                    errors[s] = SpecError("outside the workspace", f"fixed.{nm}")
+            else:
+                p, d = line_from_wrench(e)
+                min_len = (DEFAULT_SPRING_LENGTH * n.ell[s] if min_spring_length is None
+                           else min_spring_length)
+                _, ok = spring_attachments(p, d, n.ell[s], workspace, min_len)
+                if not ok:
+                    errors[s] = SpecError(f"the axis crosses the workspace over less than the minimum "
+                                          f"spring length {min_len:.6g}", f"fixed.{nm}")
+        if errors[s] is None and kind.element == "point" and not workspace.hull_contains(n.centre[s]):
+            x, y = n.centre[s]
+            errors[s] = NoMechanismError(
+                f"the compliance centre ({x + 0.0:.6g}, {y + 0.0:.6g}) lies outside the workspace; a realization "
+                "needs it inside the joints' convex hull (Section 4.4)", "workspace")
+
+
+_check_options, _check_workspace = check_options, check_workspace
