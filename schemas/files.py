@@ -23,7 +23,7 @@ def mechanism_texts(source, spec, kind, result, seed, svg=True, round_digits=3):
     from compliance_synth.record import construction_record
     from compliance_synth.verification import verify
     from .mechanism import mechanism_document, validate_mechanism, written_geometry
-    from .yaml_loader import _plain_data, dump_yaml
+    from .yaml_writer import _plain_data, dump_yaml
 
     record = construction_record(result)
     attachments = result.attachments if kind == "parallel" else None

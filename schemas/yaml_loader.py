@@ -1,78 +1,56 @@
-"""Safe YAML reading and writing for csynth input and mechanism files.
+"""Safe YAML reading for csynth input and mechanism files (writing: :mod:`.yaml_writer`).
 
-This module reads YAML with the **YAML 1.2 core schema** and nothing else.
-PyYAML's own loaders implement YAML 1.1, and two things about them are a
-poor fit for numerical input files:
+Files are read with the **YAML 1.2 core schema** on PyYAML's own machinery: its parser (libyaml's
+C parser when PyYAML was built with it, else the pure-Python one), its composer and a constructor
+and resolver of this module.  PyYAML's own loaders implement YAML 1.1, a poor fit for numbers:
+``1e-3`` is a string there, ``yes``/``no``/``on``/``off`` are booleans, ``1:30`` is 90, ``017`` is
+15, and aliases expand into shared references (a "billion laughs" document is a huge graph).
 
-* The YAML 1.1 resolver reads plain scalars unexpectedly: ``1e-3`` is a
-  *string* (its float pattern needs a dot), while ``yes``, ``no``, ``on``
-  and ``off`` are booleans, ``1:30`` is the sexagesimal integer 90,
-  ``017`` is octal 15 and ``2001-12-14`` is a date.
-* ``yaml.safe_load`` expands aliases into *shared references*, so a
-  "billion laughs" document of nested aliases expands into a huge object
-  graph, and one edited list silently changes another.
+What this module adds to PyYAML, and why:
 
-So the loader uses only PyYAML's parser (the libyaml C parser if it is
-available, else the pure-Python one) and builds the Python objects itself
-from the event stream with an explicit stack -- no PyYAML composer,
-resolver or constructor is involved.  While it reads events it refuses:
+* anchors, aliases and explicit tags of any kind (``!!python/object``, ``!foo``, ``!!str``, ``!``)
+  are refused on the event stream, before their node is composed: nothing is ever expanded or
+  constructed from a tag (libyaml's composer is C code that no override reaches, so the composer
+  used is PyYAML's Python one, on the chosen parser's events);
+* nesting deeper than :data:`MAX_DEPTH` is refused on the event stream too, so a 100000-deep
+  ``[[[[...`` fails at once instead of recursing;
+* one document only; an empty stream is an error;
+* input longer than :data:`MAX_BYTES`, input that is not UTF-8 (PyYAML would read UTF-16 with a
+  byte-order mark) and non-printable characters such as NUL are refused with a byte offset or a
+  line and column, the same message whichever parser runs;
+* duplicate mapping keys, and keys that are null, lists or mappings, are refused in
+  ``construct_mapping``.
 
-* anchors and aliases (before anything is built, so an expansion bomb
-  costs nothing);
-* explicit tags of any kind (``!!python/object``, ``!foo``, ``!!str``,
-  ``!``) -- nothing is ever constructed from a tag;
-* more than one document, and an empty stream;
-* nesting deeper than :data:`MAX_DEPTH` (checked on the event stream, so a
-  100000-deep ``[[[[...`` fails at once instead of recursing);
-* input longer than :data:`MAX_BYTES`, input that is not UTF-8, and
-  non-printable characters such as NUL bytes;
-* duplicate mapping keys, and mapping keys that are null, lists or dicts.
-
-Plain scalars are resolved as the core schema says:
+Plain scalars resolve as the core schema says (quoted and block scalars are always strings):
 
 ============  ===========================================================
 ``None``      ``null``, ``Null``, ``NULL``, ``~`` and the empty scalar
 ``bool``      ``true``, ``True``, ``TRUE``, ``false``, ``False``, ``FALSE``
-``int``       ``[-+]?[0-9]+`` (so ``017`` is 17), ``0o[0-7]+``,
-              ``0x[0-9a-fA-F]+``; of any size
+``int``       ``[-+]?[0-9]+`` (so ``017`` is 17), ``0o[0-7]+``, ``0x[0-9a-fA-F]+``; of any size
 ``float``     ``[-+]?(\\.[0-9]+|[0-9]+(\\.[0-9]*)?)([eE][-+]?[0-9]+)?``,
-              ``[-+]?\\.(inf|Inf|INF)``, ``\\.(nan|NaN|NAN)``; a literal
-              that overflows (``1e400``) becomes ``inf``
-``str``       everything else, e.g. ``yes``, ``1_000``, ``0b101``,
-              ``2001-12-14``; quoted and block scalars are always strings
+              ``[-+]?\\.(inf|Inf|INF)``, ``\\.(nan|NaN|NAN)``; ``1e400`` becomes ``inf``
+``str``       everything else, e.g. ``yes``, ``1_000``, ``0b101``, ``2001-12-14``
 ============  ===========================================================
 
-Values that are read but are not sensible (``inf``, ``nan``, huge ints)
-are left for the caller's validation to reject.
-
-:func:`dump_yaml` writes the matching output: deterministic, block-style
-mappings in insertion order, short lists of numbers in flow style, floats
-written with ``repr`` so they read back exactly, strings quoted whenever
-they would read back as something else (under this loader *or* a YAML 1.1
-reader), and never an alias.
-
-Every failure is a :class:`YamlLoadError` whose message is a single,
-human-readable line without a file name; the caller adds ``"file: "``.
+Values that are read but are not sensible (``inf``, ``nan``, huge ints) are left for the caller's
+validation to reject.  Every failure is a :class:`YamlLoadError` whose message is a single line
+without a file name; the caller adds ``"file: "``.
 """
 
 from __future__ import annotations
 
 import os
-import sys
 import re
-from typing import Any
+import sys
 
 import yaml
-from yaml.nodes import ScalarNode, SequenceNode
+from yaml.composer import Composer
+from yaml.constructor import BaseConstructor
+from yaml.events import AliasEvent, ScalarEvent, SequenceStartEvent, StreamEndEvent
+from yaml.nodes import ScalarNode
+from yaml.resolver import BaseResolver
 
-__all__ = [
-    "MAX_BYTES",
-    "MAX_DEPTH",
-    "YamlLoadError",
-    "dump_yaml",
-    "load_yaml_bytes",
-    "load_yaml_file",
-]
+__all__ = ["MAX_BYTES", "MAX_DEPTH", "YamlLoadError", "dump_yaml", "load_yaml_bytes", "load_yaml_file"]
 
 #: Largest input, in bytes, that :func:`load_yaml_bytes` accepts by default.
 MAX_BYTES = 1_000_000
@@ -80,9 +58,28 @@ MAX_BYTES = 1_000_000
 #: Deepest nesting of lists and mappings (the root container is depth 1).
 MAX_DEPTH = 64
 
-# The parser only: the C one when PyYAML was built with libyaml.  Tests
-# may swap it for ``yaml.SafeLoader`` to exercise the pure-Python parser.
-_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+class _PythonParser(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser):
+    """PyYAML's pure-Python parser, alone."""
+
+    def __init__(self, stream) -> None:
+        yaml.reader.Reader.__init__(self, stream)
+        yaml.scanner.Scanner.__init__(self)
+        yaml.parser.Parser.__init__(self)
+
+
+# The parser only (what gives events): the C one when PyYAML was built with libyaml.  Tests may
+# swap it for ``yaml.SafeLoader`` (or any loader class) to exercise the pure-Python parser.
+_LOADER = yaml.cyaml.CParser if yaml.__with_libyaml__ else _PythonParser
+
+
+def __getattr__(name: str):
+    """The writer's names, still importable from here (:mod:`.yaml_writer` imports this module)."""
+    if name in ("dump_yaml", "_plain_data", "_float_text"):
+        from . import yaml_writer
+
+        return getattr(yaml_writer, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 class YamlLoadError(ValueError):
@@ -91,102 +88,6 @@ class YamlLoadError(ValueError):
     The message is one human-readable line, with a line and column where
     one is known, and without a file name (the caller prefixes it).
     """
-
-
-# --------------------------------------------------------------------------
-# Core-schema resolution of plain scalars
-# --------------------------------------------------------------------------
-
-_TAG_NULL = "tag:yaml.org,2002:null"
-_TAG_BOOL = "tag:yaml.org,2002:bool"
-_TAG_INT = "tag:yaml.org,2002:int"
-_TAG_FLOAT = "tag:yaml.org,2002:float"
-_TAG_STR = "tag:yaml.org,2002:str"
-_TAG_SEQ = "tag:yaml.org,2002:seq"
-_TAG_MAP = "tag:yaml.org,2002:map"
-
-_NULL_RE = re.compile(r"null|Null|NULL|~|")
-_BOOL_RE = re.compile(r"true|True|TRUE|false|False|FALSE")
-_INT_DEC_RE = re.compile(r"[-+]?[0-9]+")
-_INT_OCT_RE = re.compile(r"0o[0-7]+")
-_INT_HEX_RE = re.compile(r"0x[0-9a-fA-F]+")
-_FLOAT_RE = re.compile(r"[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?")
-_INF_RE = re.compile(r"[-+]?\.(inf|Inf|INF)")
-_NAN_RE = re.compile(r"\.(nan|NaN|NAN)")
-
-# Characters YAML allows in a stream (the libyaml / PyYAML reader's set).
-_NONPRINTABLE_RE = re.compile(
-    "[^\t\n\r\x20-\x7e\x85\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]"
-)
-
-
-def _core_tag(value: str) -> str:
-    """Return the core-schema tag of the plain scalar ``value``."""
-    if _NULL_RE.fullmatch(value):
-        return _TAG_NULL
-    if _BOOL_RE.fullmatch(value):
-        return _TAG_BOOL
-    if (
-        _INT_DEC_RE.fullmatch(value)
-        or _INT_OCT_RE.fullmatch(value)
-        or _INT_HEX_RE.fullmatch(value)
-    ):
-        return _TAG_INT
-    if (
-        _FLOAT_RE.fullmatch(value)
-        or _INF_RE.fullmatch(value)
-        or _NAN_RE.fullmatch(value)
-    ):
-        return _TAG_FLOAT
-    return _TAG_STR
-
-
-def _plain_value(value: str, mark) -> object:
-    """Convert the plain scalar ``value`` to a Python object (core schema).
-
-    Parameters
-    ----------
-    value : str
-        The scalar's text, as the parser delivered it.
-    mark : yaml.Mark
-        Where the scalar starts, for error messages.
-
-    Raises
-    ------
-    YamlLoadError
-        A decimal integer has more digits than Python will convert
-        (``sys.get_int_max_str_digits``).
-    """
-    tag = _core_tag(value)
-    if tag == _TAG_STR:
-        return value
-    if tag == _TAG_NULL:
-        return None
-    if tag == _TAG_BOOL:
-        return value[0] in "tT"
-    if tag == _TAG_INT:
-        if value.startswith("0o"):
-            return int(value[2:], 8)
-        if value.startswith("0x"):
-            return int(value[2:], 16)
-        try:
-            return int(value, 10)
-        except ValueError:
-            raise YamlLoadError(
-                f"integer with {len(value)} digits is too long to read "
-                f"at {_where(mark)}"
-            ) from None
-    # Float: inf / nan spellings first, else Python's own parser (which
-    # accepts every form the core-schema pattern does and overflows to inf).
-    lowered = value.lower()
-    if lowered.endswith(".inf"):
-        return float("-inf") if value.startswith("-") else float("inf")
-    if lowered == ".nan":
-        return float("nan")
-    number = float(value)
-    if number == 0.0 and any(c in "123456789" for c in lowered.split("e")[0]):
-        return Underflow(value)  # a non-zero literal that rounds to zero: the schema refuses it
-    return number
 
 
 class Underflow(float):
@@ -200,8 +101,28 @@ class Underflow(float):
 
 
 # --------------------------------------------------------------------------
-# Loading
+# The YAML 1.2 core schema: resolver and constructor
 # --------------------------------------------------------------------------
+
+_TAG = "tag:yaml.org,2002:"
+_TAG_STR = _TAG + "str"
+
+
+class CoreResolver(BaseResolver):
+    """PyYAML's resolver with the YAML 1.2 core schema's implicit tags, and no others."""
+
+    yaml_implicit_resolvers: dict = {}
+
+
+for _name, _pattern, _first in [
+    ("null", r"null|Null|NULL|~|", [*"nN~", ""]),
+    ("bool", r"true|True|TRUE|false|False|FALSE", list("tTfF")),
+    ("int", r"[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+", list("-+0123456789")),
+    ("float", r"[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?|[-+]?\.(?:inf|Inf|INF)"
+              r"|\.(?:nan|NaN|NAN)", list("-+.0123456789")),
+]:
+    CoreResolver.add_implicit_resolver(_TAG + _name, re.compile(rf"(?:{_pattern})\Z"), _first)
+del _name, _pattern, _first
 
 
 def _where(mark) -> str:
@@ -220,11 +141,124 @@ def _show(value: object, limit: int = 60) -> str:
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
-def _show_tag(tag: str) -> str:
-    """Write a resolved tag the way it was most likely spelled."""
-    if tag.startswith("tag:yaml.org,2002:"):
-        tag = "!!" + tag[len("tag:yaml.org,2002:") :]
-    return _show(tag)
+class CoreConstructor(BaseConstructor):
+    """Plain data from the core schema's tags (the only ones :class:`CoreResolver` gives)."""
+
+    def construct_int(self, node) -> int:
+        value = node.value
+        if value.startswith(("0o", "0x")):
+            return int(value[2:], 8 if value[1] == "o" else 16)
+        try:
+            return int(value, 10)
+        except ValueError:  # more digits than sys.get_int_max_str_digits()
+            raise YamlLoadError(f"integer with {len(value)} digits is too long to read "
+                                f"at {_where(node.start_mark)}") from None
+
+    def construct_float(self, node) -> float:
+        value = node.value
+        try:
+            number = float(value)  # every form the pattern allows but .inf and .nan; 1e400 is inf
+        except ValueError:
+            return float(value.replace(".", "", 1))  # '-.Inf' is '-Inf' to Python, '.NaN' 'NaN'
+        if number == 0.0 and any(c in "123456789" for c in value.lower().split("e")[0]):
+            return Underflow(value)  # a non-zero literal that rounds to zero: the schema refuses it
+        return number
+
+    def construct_sequence(self, node, deep=False) -> list:
+        constructors = self.yaml_constructors
+        return [constructors[child.tag](self, child) for child in node.value]
+
+    def construct_mapping(self, node, deep=False) -> dict:
+        """A dict in the file's order; keys must be scalars, not null, and not repeated."""
+        items: dict = {}
+        constructors = self.yaml_constructors
+        for key_node, value_node in node.value:
+            if key_node.__class__ is not ScalarNode:
+                raise YamlLoadError("mapping keys must be scalars, not lists or mappings, "
+                                    f"at {_where(key_node.start_mark)}")
+            key = constructors[key_node.tag](self, key_node)
+            if key is None or key in items:
+                problem = "null mapping key" if key is None else f"duplicate key {_show(key)}"
+                raise YamlLoadError(f"{problem} at {_where(key_node.start_mark)}")
+            items[key] = constructors[value_node.tag](self, value_node)
+        return items
+
+    def construct_object(self, node, deep=False):
+        """The node's value: aliases are refused, so each node is constructed once, from its
+        core-schema tag, without PyYAML's bookkeeping of shared and recursive nodes."""
+        return self.yaml_constructors[node.tag](self, node)
+
+
+for _name, _construct in [
+    ("null", lambda self, node: None),
+    ("bool", lambda self, node: node.value[0] in "tT"),
+    ("int", CoreConstructor.construct_int),
+    ("float", CoreConstructor.construct_float),
+    ("str", CoreConstructor.construct_scalar),
+    ("seq", CoreConstructor.construct_sequence),
+    ("map", CoreConstructor.construct_mapping),
+]:
+    CoreConstructor.add_constructor(_TAG + _name, _construct)
+del _name, _construct
+
+
+# --------------------------------------------------------------------------
+# Loading
+# --------------------------------------------------------------------------
+
+
+class _Loader(Composer, CoreConstructor, CoreResolver):
+    """PyYAML's composer on the events of a ``_LOADER`` parser, refusing what it must refuse."""
+
+    def __init__(self, parser) -> None:
+        self.check_event, self.peek_event, self.get_event = (
+            parser.check_event, parser.peek_event, parser.get_event)
+        Composer.__init__(self)
+        CoreConstructor.__init__(self)
+        CoreResolver.__init__(self)
+        self.depth = 0
+
+    def compose_node(self, parent, index):
+        """Refuse an alias, an anchor, a tag or one level too many before composing anything;
+        else compose the node as PyYAML does (no anchors to record, no path resolvers)."""
+        event = self.peek_event()
+        if event.anchor is not None or event.tag is not None:  # an alias has an anchor (its name)
+            raise YamlLoadError(_refused(event))
+        if event.__class__ is ScalarEvent:
+            return self.compose_scalar_node(None)
+        if self.depth >= MAX_DEPTH:
+            raise YamlLoadError(f"nesting deeper than {MAX_DEPTH} levels at {_where(event.start_mark)}")
+        self.depth += 1
+        if isinstance(event, SequenceStartEvent):
+            node = self.compose_sequence_node(None)
+        else:
+            node = self.compose_mapping_node(None)
+        self.depth -= 1
+        return node
+
+    def load_single(self) -> object:
+        """The stream's one document, constructed; refuse an empty stream or a second document."""
+        self.get_event()  # STREAM-START
+        if self.check_event(StreamEndEvent):
+            raise YamlLoadError("empty document")
+        data = self.construct_document(self.compose_document())
+        if not self.check_event(StreamEndEvent):
+            raise YamlLoadError("more than one document (a second '---') "
+                                f"at {_where(self.peek_event().start_mark)}")
+        return data
+
+
+def _refused(event) -> str:
+    """Why an alias, an anchor or an explicit tag is refused, and where."""
+    where = _where(event.start_mark)
+    if isinstance(event, AliasEvent):
+        what = f"alias {_show('*' + str(event.anchor))}"
+    elif event.anchor is not None:
+        what = f"anchor {_show('&' + str(event.anchor))}"
+    else:
+        tag = "!!" + event.tag[len(_TAG):] if event.tag.startswith(_TAG) else event.tag
+        return f"explicit tag {_show(tag)} is not allowed at {where}"
+    return f"{what} is not allowed (anchors and aliases are not supported) at {where}"
 
 
 def _yaml_error_message(exc: yaml.YAMLError) -> str:
@@ -238,8 +272,15 @@ def _yaml_error_message(exc: yaml.YAMLError) -> str:
     return f"YAML error: {_one_line(exc)}"
 
 
+# Characters YAML allows in a stream (the libyaml / PyYAML reader's set).
+_NONPRINTABLE_RE = re.compile("[^\t\n\r\x20-\x7e\x85\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
 def _decode(data: bytes) -> str:
     """Decode UTF-8 strictly and refuse non-printable characters.
+
+    PyYAML's readers would also take UTF-16, and say where a bad character is in units that
+    differ between the C and the Python parser; this message is the same for both.
 
     Raises
     ------
@@ -250,10 +291,8 @@ def _decode(data: bytes) -> str:
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as exc:
-        raise YamlLoadError(
-            f"not UTF-8 text (invalid byte 0x{data[exc.start]:02x} "
-            f"at byte offset {exc.start})"
-        ) from None
+        raise YamlLoadError(f"not UTF-8 text (invalid byte 0x{data[exc.start]:02x} "
+                            f"at byte offset {exc.start})") from None
     if text.startswith("\ufeff"):
         text = text[1:]
     bad = _NONPRINTABLE_RE.search(text)
@@ -261,118 +300,9 @@ def _decode(data: bytes) -> str:
         pos = bad.start()
         line = text.count("\n", 0, pos) + 1
         column = pos - text.rfind("\n", 0, pos)
-        raise YamlLoadError(
-            f"binary content: non-printable character U+{ord(bad.group()):04X} "
-            f"at line {line}, column {column}"
-        )
+        raise YamlLoadError(f"binary content: non-printable character U+{ord(bad.group()):04X} "
+                            f"at line {line}, column {column}")
     return text
-
-
-class _Mapping:
-    """A mapping under construction: the dict and the key awaiting a value."""
-
-    __slots__ = ("items", "key", "has_key")
-
-    def __init__(self) -> None:
-        self.items: dict = {}
-        self.key: object = None
-        self.has_key = False
-
-
-def _build(text: str) -> object:
-    """Build the single document of ``text`` from PyYAML parser events.
-
-    The tree is built with an explicit stack, checking depth, anchors,
-    aliases, tags, keys and the number of documents as events arrive.
-    """
-    stack: list = []  # of list | _Mapping
-    documents = 0
-    root: object = None
-    have_root = False
-
-    def add(value: object, event) -> None:
-        """Attach a finished value to the innermost open container."""
-        nonlocal root, have_root
-        if not stack:
-            root, have_root = value, True
-            return
-        top = stack[-1]
-        if isinstance(top, list):
-            top.append(value)
-        elif not top.has_key:
-            # ``value`` is a key: only scalars reach here (containers are
-            # refused when they start), so it is hashable.
-            if value is None:
-                raise YamlLoadError(
-                    f"null mapping key at {_where(event.start_mark)}"
-                )
-            if value in top.items:
-                raise YamlLoadError(
-                    f"duplicate key {_show(value)} at {_where(event.start_mark)}"
-                )
-            top.key, top.has_key = value, True
-        else:
-            top.items[top.key] = value
-            top.key, top.has_key = None, False
-
-    events = yaml.parse(text, Loader=_LOADER)
-    try:
-        for event in events:
-            if isinstance(event, yaml.AliasEvent):
-                raise YamlLoadError(
-                    f"alias {_show('*' + str(event.anchor))} is not allowed "
-                    f"(anchors and aliases are not supported) "
-                    f"at {_where(event.start_mark)}"
-                )
-            if isinstance(event, yaml.NodeEvent):
-                if event.anchor is not None:
-                    raise YamlLoadError(
-                        f"anchor {_show('&' + str(event.anchor))} is not allowed "
-                        f"(anchors and aliases are not supported) "
-                        f"at {_where(event.start_mark)}"
-                    )
-                if event.tag is not None:
-                    raise YamlLoadError(
-                        f"explicit tag {_show_tag(event.tag)} is not allowed "
-                        f"at {_where(event.start_mark)}"
-                    )
-
-            if isinstance(event, yaml.ScalarEvent):
-                if event.style:  # quoted or block scalar
-                    add(event.value, event)
-                else:
-                    add(_plain_value(event.value, event.start_mark), event)
-            elif isinstance(event, yaml.CollectionStartEvent):
-                if stack and isinstance(stack[-1], _Mapping) and not stack[-1].has_key:
-                    raise YamlLoadError(
-                        "mapping keys must be scalars, not lists or mappings, "
-                        f"at {_where(event.start_mark)}"
-                    )
-                if len(stack) >= MAX_DEPTH:
-                    raise YamlLoadError(
-                        f"nesting deeper than {MAX_DEPTH} levels "
-                        f"at {_where(event.start_mark)}"
-                    )
-                is_seq = isinstance(event, yaml.SequenceStartEvent)
-                stack.append([] if is_seq else _Mapping())
-            elif isinstance(event, yaml.CollectionEndEvent):
-                top = stack.pop()
-                add(top if isinstance(top, list) else top.items, event)
-            elif isinstance(event, yaml.DocumentStartEvent):
-                documents += 1
-                if documents > 1:
-                    raise YamlLoadError(
-                        "more than one document (a second '---') "
-                        f"at {_where(event.start_mark)}"
-                    )
-    except yaml.YAMLError as exc:
-        raise YamlLoadError(_yaml_error_message(exc)) from None
-    finally:
-        events.close()
-
-    if not have_root:
-        raise YamlLoadError("empty document")
-    return root
 
 
 def load_yaml_bytes(data: bytes, *, max_bytes: int = MAX_BYTES) -> object:
@@ -405,10 +335,14 @@ def load_yaml_bytes(data: bytes, *, max_bytes: int = MAX_BYTES) -> object:
     if not isinstance(data, (bytes, bytearray, memoryview)):
         raise TypeError(f"expected bytes, got {type(data).__name__}")
     if len(data) > max_bytes:
-        raise YamlLoadError(
-            f"input too large: {len(data)} bytes (the limit is {max_bytes})"
-        )
-    return _build(_decode(bytes(data)))
+        raise YamlLoadError(f"input too large: {len(data)} bytes (the limit is {max_bytes})")
+    parser = _LOADER(_decode(bytes(data)))
+    try:
+        return _Loader(parser).load_single()
+    except yaml.YAMLError as exc:
+        raise YamlLoadError(_yaml_error_message(exc)) from None
+    finally:
+        parser.dispose()
 
 
 def load_yaml_file(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> object:
@@ -417,7 +351,7 @@ def load_yaml_file(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> ob
     Parameters
     ----------
     path : str or os.PathLike
-        The file to read; ``-`` reads standard input.
+        The file to read; ``-`` reads standard input (the way to stream a file).
     max_bytes : int, optional
         Refuse files longer than this many bytes (default :data:`MAX_BYTES`).
         At most ``max_bytes + 1`` bytes are ever read.
@@ -425,8 +359,8 @@ def load_yaml_file(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> ob
     Raises
     ------
     YamlLoadError
-        ``"cannot read file: <reason>"`` when the file cannot be read, and
-        everything :func:`load_yaml_bytes` raises.
+        ``"cannot read file: <reason>"`` when the file cannot be read, and everything
+        :func:`load_yaml_bytes` raises.
     """
     try:
         if str(path) == "-":  # standard input, the way to stream a file
@@ -435,321 +369,7 @@ def load_yaml_file(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> ob
             with open(path, "rb") as handle:
                 data = handle.read(max_bytes + 1)
     except OSError as exc:
-        raise YamlLoadError(
-            f"cannot read file: {_one_line(exc.strerror or exc)}"
-        ) from None
+        raise YamlLoadError(f"cannot read file: {_one_line(exc.strerror or exc)}") from None
     if len(data) > max_bytes:
-        raise YamlLoadError(
-            f"file too large: more than {max_bytes} bytes"
-        )
+        raise YamlLoadError(f"file too large: more than {max_bytes} bytes")
     return load_yaml_bytes(data, max_bytes=max_bytes)
-
-
-# --------------------------------------------------------------------------
-# Dumping
-# --------------------------------------------------------------------------
-
-#: Lists of at most this many numbers are written in flow style.
-_FLOW_MAX_ITEMS = 16
-
-_YAML11_RESOLVER = yaml.resolver.Resolver()
-_UNICODE_BREAKS_RE = re.compile("[\x85\u2028\u2029]")
-
-
-class _DumpResolver(yaml.resolver.BaseResolver):
-    """Tell the serializer which plain scalars need quoting.
-
-    A string is written plain only if it reads back as a string both under
-    the core schema (this module's loader) and under YAML 1.1 (other
-    tools), so ``'1e-3'``, ``'yes'``, ``'017'``, ``''`` and ``'null'`` are
-    quoted.
-    """
-
-    def resolve(self, kind, value, implicit):
-        if kind is ScalarNode:
-            if not implicit[0]:
-                return _TAG_STR
-            tag = _core_tag(value)
-            if tag == _TAG_STR:
-                other = _YAML11_RESOLVER.resolve(ScalarNode, value, (True, False))
-                if other != _TAG_STR:
-                    return other
-            return tag
-        if kind is SequenceNode:
-            return _TAG_SEQ
-        return _TAG_MAP
-
-
-class _Representer(yaml.representer.BaseRepresenter):
-    """Represent plain Python data; lists of numbers go in flow style."""
-
-    def ignore_aliases(self, data):
-        return True
-
-    def represent_none(self, data):
-        return self.represent_scalar(_TAG_NULL, "null")
-
-    def represent_bool(self, data):
-        return self.represent_scalar(_TAG_BOOL, "true" if data else "false")
-
-    def represent_int(self, data):
-        return self.represent_scalar(_TAG_INT, str(data))
-
-    def represent_float(self, data):
-        if data != data:
-            text = ".nan"
-        elif data == float("inf"):
-            text = ".inf"
-        elif data == float("-inf"):
-            text = "-.inf"
-        else:
-            # repr is the shortest text that reads back to the same float,
-            # and always matches the core-schema float pattern
-            # ('1e-05', '1e+16', '5e-324', '-0.0', '0.1').
-            text = _float_text(float(data))
-        return self.represent_scalar(_TAG_FLOAT, text)
-
-    def represent_str(self, data):
-        # PyYAML's emitter writes NEL, LS and PS raw inside single quotes,
-        # where a reader folds NEL into a space; double quotes escape them.
-        style = '"' if _UNICODE_BREAKS_RE.search(data) else None
-        return self.represent_scalar(_TAG_STR, data, style=style)
-
-    def represent_list(self, data):
-        flow = 0 < len(data) <= _FLOW_MAX_ITEMS and all(
-            type(item) in (int, float) for item in data
-        )
-        return self.represent_sequence(_TAG_SEQ, data, flow_style=flow)
-
-    def represent_dict(self, data):
-        return self.represent_mapping(_TAG_MAP, data, flow_style=False)
-
-
-_Representer.add_representer(type(None), _Representer.represent_none)
-_Representer.add_representer(bool, _Representer.represent_bool)
-_Representer.add_representer(int, _Representer.represent_int)
-_Representer.add_representer(float, _Representer.represent_float)
-_Representer.add_representer(str, _Representer.represent_str)
-_Representer.add_representer(list, _Representer.represent_list)
-_Representer.add_representer(dict, _Representer.represent_dict)
-
-
-class _Dumper(
-    yaml.emitter.Emitter,
-    yaml.serializer.Serializer,
-    _Representer,
-    _DumpResolver,
-):
-    """Pure-Python emitter (same output everywhere) with our rules."""
-
-    def __init__(self, stream, **kwds):
-        yaml.emitter.Emitter.__init__(
-            self,
-            stream,
-            canonical=False,
-            indent=2,
-            width=80,
-            allow_unicode=True,
-            line_break="\n",
-        )
-        yaml.serializer.Serializer.__init__(
-            self, encoding=None, explicit_start=False, explicit_end=False
-        )
-        _Representer.__init__(self, default_flow_style=False, sort_keys=False)
-        _DumpResolver.__init__(self)
-
-
-def _plain_data(obj: object, depth: int = 0) -> object:
-    """Copy ``obj`` as plain dict/list/str/int/float/bool/None data.
-
-    Tuples become lists, and objects with a ``tolist`` method (NumPy arrays
-    and scalars) are converted with it.  Nesting is limited to
-    :data:`MAX_DEPTH`, which also stops reference cycles, so everything
-    written can be read back by :func:`load_yaml_bytes`.
-    """
-    if obj is None or type(obj) in (bool, int, float, str):
-        return obj
-    if isinstance(obj, (bool, int, float, str)):  # subclasses, e.g. IntEnum
-        if isinstance(obj, str):
-            return str.__str__(obj)  # the text, not an Enum's __str__
-        for base in (bool, int, float):
-            if isinstance(obj, base):
-                return base(obj)
-    if hasattr(obj, "tolist") and not isinstance(obj, (dict, list, tuple)):
-        return _plain_data(obj.tolist(), depth)
-    if isinstance(obj, (dict, list, tuple)):
-        if depth >= MAX_DEPTH:
-            raise ValueError(
-                f"cannot write YAML nested deeper than {MAX_DEPTH} levels "
-                "(or a reference cycle)"
-            )
-        if isinstance(obj, dict):
-            out: dict = {}
-            for key, value in obj.items():
-                plain_key = _plain_data(key, MAX_DEPTH)  # keys: scalars only
-                if plain_key is None:
-                    raise ValueError("cannot write YAML with a None mapping key")
-                if plain_key in out:
-                    raise ValueError(f"duplicate key {_show(plain_key)}")
-                out[plain_key] = _plain_data(value, depth + 1)
-            return out
-        return [_plain_data(item, depth + 1) for item in obj]
-    raise TypeError(f"cannot write {type(obj).__name__} objects as YAML")
-
-
-def _float_text(value: float) -> str:
-    """The shortest text that reads back to ``value``, in a form YAML 1.1 and 1.2 loaders both
-    read as a float: always a ``.`` and a signed exponent (``1.0e-09``; PyYAML's YAML 1.1 resolver
-    reads ``repr``'s ``1e-09`` as a string)."""
-    text = repr(value)
-    mantissa, e, exponent = text.partition("e")
-    if e and "." not in mantissa:
-        text = f"{mantissa}.0e{exponent}"
-    return text
-
-
-def dump_yaml(obj: Any) -> str:
-    """Write ``obj`` as deterministic YAML text.
-
-    Parameters
-    ----------
-    obj : object
-        Nested dicts and lists (tuples, NumPy arrays and scalars are
-        converted) of str, int, float, bool and None.
-
-    Returns
-    -------
-    str
-        YAML text: mappings in block style and insertion order, lists of up
-        to 16 numbers in flow style (so a matrix is a block list of flow
-        rows), floats written with ``repr`` (with a ``.`` before an exponent), strings quoted where they would
-        otherwise read back as another type, unicode written as is, no
-        anchors or aliases, no line folding.  ``load_yaml_bytes(dump_yaml(x).encode()) == x``.
-        Mappings and lists are laid out by a small emitter of this module (PyYAML's emitter
-        spends ~50 µs per node); whether a string may be written plain is PyYAML's own analysis
-        plus both resolvers, and strings that may not are written double-quoted with escapes.
-
-    Raises
-    ------
-    TypeError
-        ``obj`` contains an object of another type.
-    ValueError
-        ``obj`` is nested deeper than :data:`MAX_DEPTH`, contains a
-        reference cycle, or has a None (or, after conversion, duplicate)
-        mapping key.
-
-    Examples
-    --------
-    >>> print(dump_yaml({"name": "yes", "k": [[1.0, 1e-05], [0.5, 2]]}), end="")
-    name: "yes"
-    k:
-    - [1.0, 1.0e-05]
-    - [0.5, 2]
-    """
-    data = _plain_data(obj)
-    if not isinstance(data, (dict, list)):
-        return yaml.dump(data, Dumper=_Dumper)  # scalar roots (with PyYAML's "..." end marker)
-    text = _inline(data)
-    if text is not None:
-        return text + "\n"
-    lines: list[str] = []
-    _emit(data, lines, "", "")
-    return "\n".join(lines) + "\n"
-
-
-class _ScalarAnalysis(yaml.emitter.Emitter):
-    """Only for :meth:`analyze_scalar` (no stream)."""
-
-    def __init__(self):  # noqa: D107 - only what analyze_scalar reads
-        self.allow_unicode = True
-
-
-_ANALYSIS = _ScalarAnalysis()
-_STR_RESOLVER = _DumpResolver()
-_ESCAPES = {"\0": "\\0", "\a": "\\a", "\b": "\\b", "\t": "\\t", "\n": "\\n", "\v": "\\v",
-            "\f": "\\f", "\r": "\\r", "\x1b": "\\e", '"': '\\"', "\\": "\\\\",
-            "\x85": "\\N", "\u2028": "\\L", "\u2029": "\\P"}
-
-
-def _printable(ch: str) -> bool:
-    o = ord(ch)
-    return (0x20 <= o <= 0x7E or o == 0x85 or 0xA0 <= o <= 0xD7FF or 0xE000 <= o <= 0xFFFD
-            or 0x10000 <= o <= 0x10FFFF) and o != 0xFEFF
-
-
-def _quoted(text: str) -> str:
-    out = []
-    for ch in text:
-        if ch in _ESCAPES:
-            out.append(_ESCAPES[ch])
-        elif _printable(ch):
-            out.append(ch)
-        elif ord(ch) <= 0xFF:
-            out.append(f"\\x{ord(ch):02X}")
-        elif ord(ch) <= 0xFFFF:
-            out.append(f"\\u{ord(ch):04X}")
-        else:
-            out.append(f"\\U{ord(ch):08X}")
-    return '"' + "".join(out) + '"'
-
-
-def _scalar(value, key: bool = False) -> str:
-    if value is None:
-        return "null"
-    if value is True or value is False:
-        return "true" if value else "false"
-    if type(value) is int:
-        return str(value)
-    if type(value) is float:
-        if value != value:
-            return ".nan"
-        if value in (float("inf"), float("-inf")):
-            return ".inf" if value > 0 else "-.inf"
-        return _float_text(value)
-    text = value
-    if text and _STR_RESOLVER.resolve(ScalarNode, text, (True, False)) == _TAG_STR:
-        analysis = _ANALYSIS.analyze_scalar(text)
-        if analysis.allow_block_plain and not analysis.multiline and not (key and len(text) > 128):
-            return text
-    return _quoted(text)
-
-
-def _inline(value) -> str | None:
-    """The one-line text of a scalar, an empty container or a short list of numbers; else None."""
-    if isinstance(value, dict):
-        return None if value else "{}"
-    if isinstance(value, list):
-        if not value:
-            return "[]"
-        if len(value) <= _FLOW_MAX_ITEMS and all(type(x) in (int, float) for x in value):
-            return "[" + ", ".join(_scalar(x) for x in value) + "]"
-        return None
-    return _scalar(value)
-
-
-def _emit(data, lines: list, first: str, indent: str) -> None:
-    """Block-style lines of a non-empty container; ``first`` prefixes the first line (a list
-    item's dash), ``indent`` the others."""
-    if isinstance(data, dict):
-        prefix = first
-        for key, value in data.items():
-            head = prefix + _scalar(key, key=True) + ":"
-            prefix = indent
-            text = _inline(value)
-            if text is not None:
-                lines.append(head + " " + text)
-            elif isinstance(value, dict):
-                lines.append(head)
-                _emit(value, lines, indent + "  ", indent + "  ")
-            else:  # a block list: its dashes at the key's indentation
-                lines.append(head)
-                _emit(value, lines, indent, indent)
-        return
-    prefix = first
-    for item in data:
-        text = _inline(item)
-        if text is not None:
-            lines.append(prefix + "- " + text)
-        else:
-            _emit(item, lines, prefix + "- ", indent + "  ")
-        prefix = indent
