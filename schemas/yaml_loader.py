@@ -19,7 +19,8 @@ What this module adds to PyYAML, and why:
   byte-order mark) and non-printable characters such as NUL are refused with a byte offset or a
   line and column, the same message whichever parser runs;
 * duplicate mapping keys, and keys that are null, lists or mappings, are refused in
-  ``construct_mapping``.
+  ``construct_mapping``;
+* a file that is not a regular file (a FIFO, socket or device) is refused without blocking.
 
 Plain scalars resolve as the core schema says (quoted and block scalars are always strings):
 
@@ -41,6 +42,7 @@ from __future__ import annotations
 
 import os
 import re
+import stat
 import sys
 
 import yaml
@@ -345,6 +347,28 @@ def load_yaml_bytes(data: bytes, *, max_bytes: int = MAX_BYTES) -> object:
         parser.dispose()
 
 
+def _read_regular_file(path, limit: int) -> bytes:
+    """At most ``limit`` bytes of a regular file, never blocking on anything else.
+
+    A FIFO, socket or device is refused from ``stat`` before it is opened, and again from
+    ``fstat`` after a non-blocking open (in case the name was replaced in between).
+    """
+    _refuse_special(os.stat(path).st_mode)
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    with open(fd, "rb") as handle:  # a folder: IsADirectoryError, as before
+        _refuse_special(os.fstat(fd).st_mode)
+        return handle.read(limit)
+
+
+def _refuse_special(mode: int) -> None:
+    """Refuse a FIFO, socket or device (a folder fails on opening, with the system's words)."""
+    if stat.S_ISREG(mode) or stat.S_ISDIR(mode):
+        return
+    kind = "a FIFO" if stat.S_ISFIFO(mode) else "a socket" if stat.S_ISSOCK(mode) else "a device"
+    raise YamlLoadError(f"cannot read file: not a regular file ({kind}; to stream a file, "
+                        "give - and pipe it to standard input)")
+
+
 def load_yaml_file(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> object:
     """Read one YAML document from a file; see :func:`load_yaml_bytes`.
 
@@ -359,15 +383,15 @@ def load_yaml_file(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> ob
     Raises
     ------
     YamlLoadError
-        ``"cannot read file: <reason>"`` when the file cannot be read, and everything
+        ``"cannot read file: <reason>"`` when the file cannot be read or is not a regular file
+        (a FIFO, socket or device: refused at once, never waited on), and everything
         :func:`load_yaml_bytes` raises.
     """
     try:
         if str(path) == "-":  # standard input, the way to stream a file
             data = sys.stdin.buffer.read(max_bytes + 1)
         else:
-            with open(path, "rb") as handle:
-                data = handle.read(max_bytes + 1)
+            data = _read_regular_file(path, max_bytes + 1)
     except OSError as exc:
         raise YamlLoadError(f"cannot read file: {_one_line(exc.strerror or exc)}") from None
     if len(data) > max_bytes:

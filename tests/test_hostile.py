@@ -314,6 +314,25 @@ def test_endless_device_is_refused(work, command):
     assert files_in(work) == []
 
 
+CLI_SCRIPT = "import sys; from compliance_synth.cli.main import main; sys.argv[0] = 'csynth'; main()"
+
+
+@pytest.mark.timeout(60)
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no FIFOs here")
+@pytest.mark.parametrize("command", ["serial", "verify"])
+def test_a_fifo_is_refused_not_waited_on(work, command):
+    """Issue 21: a FIFO as the spec or the mechanism file, with nobody writing to it, is exit 2
+    "not a regular file" instead of a process blocked forever (``-`` is the way to stream).  A
+    real process, so that a hang fails this test (timeout) instead of freezing the suite."""
+    fifo = work / "f.yaml"
+    os.mkfifo(fifo)
+    p = subprocess.run([sys.executable, "-c", CLI_SCRIPT, command, str(fifo)], capture_output=True,
+                       text=True, timeout=30, stdin=subprocess.DEVNULL, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert p.returncode == 2, p.stderr
+    lines = p.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"{fifo}: ") and "not a regular file" in lines[0], lines
+
+
 @pytest.mark.timeout(20)
 @pytest.mark.parametrize("data", [b"", b"\n", b"# only a comment\n", b"---\n", b"~\n", b"[]\n", b"42\n",
                                   b"'compliance'\n", b"- compliance\n", b"\xef\xbb\xbf"])

@@ -524,6 +524,28 @@ def test_load_directory(tmp_path):
         load_yaml_file(tmp_path)
 
 
+@pytest.mark.timeout(10)
+def test_load_special_files_refused_without_blocking(tmp_path):
+    """Issue 21: a FIFO (nobody writing), a socket or a device is refused at once."""
+    import socket
+
+    specials = []
+    if hasattr(os, "mkfifo"):
+        os.mkfifo(tmp_path / "fifo.yaml")
+        specials.append((tmp_path / "fifo.yaml", "a FIFO"))
+    if hasattr(socket, "AF_UNIX"):
+        server = socket.socket(socket.AF_UNIX)
+        server.bind(str(tmp_path / "sock.yaml"))
+        specials.append((tmp_path / "sock.yaml", "a socket"))
+    if os.path.exists("/dev/null"):
+        specials.append(("/dev/null", "a device"))
+    for path, kind in specials:
+        with pytest.raises(YamlLoadError, match=rf"^cannot read file: not a regular file \({kind}; "):
+            load_yaml_file(path)
+    if hasattr(socket, "AF_UNIX"):
+        server.close()
+
+
 def test_load_file_errors_have_no_path_prefix(tmp_path):
     path = tmp_path / "bad.yaml"
     path.write_bytes(b"a: 1\na: 2\n")
