@@ -47,7 +47,8 @@ def _plain_data(obj: object, depth: int = 0) -> object:
         return _plain_data(obj.tolist(), depth)
     if isinstance(obj, (dict, list, tuple)):
         if depth >= MAX_DEPTH:
-            raise ValueError(f"cannot write YAML nested deeper than {MAX_DEPTH} levels (or a reference cycle)")
+            raise ValueError(f"cannot write YAML nested deeper than {MAX_DEPTH} levels "
+                             "(or a reference cycle)")
         if isinstance(obj, dict):
             out: dict = {}
             for key, value in obj.items():

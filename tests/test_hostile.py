@@ -326,8 +326,8 @@ def test_a_fifo_is_refused_not_waited_on(work, command):
     real process, so that a hang fails this test (timeout) instead of freezing the suite."""
     fifo = work / "f.yaml"
     os.mkfifo(fifo)
-    p = subprocess.run([sys.executable, "-c", CLI_SCRIPT, command, str(fifo)], capture_output=True,
-                       text=True, timeout=30, stdin=subprocess.DEVNULL, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    p = subprocess.run([sys.executable, "-c", CLI_SCRIPT, command, str(fifo)], capture_output=True, text=True,
+                       timeout=30, stdin=subprocess.DEVNULL, env=dict(os.environ, PYTHONPATH=str(ROOT)))
     assert p.returncode == 2, p.stderr
     lines = p.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"{fifo}: ") and "not a regular file" in lines[0], lines
