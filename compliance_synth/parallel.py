@@ -56,7 +56,9 @@ class ParallelResult(Synthesis):
         if min_length is None:
             min_length = DEFAULT_SPRING_LENGTH * ell
         att, _ = spring_attachments(self.points, self.directions, ell, workspace, min_length)
-        return att
+        # attachments that rounding put outside the workspace as written: moved in by a few ulps
+        # (off the axis by as much: far within the incidence tolerance)
+        return att if workspace is None else workspace.inward(att)
 
 
 def fixed_springs(fixed):

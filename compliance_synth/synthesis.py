@@ -23,6 +23,7 @@ from .frames import Normalization, assess_behaviours, normalization
 from .linalg3 import norm
 from .naming import assign_free_names
 from .options import COMPONENTS, check_options, check_workspace, plain_workspace
+from .screws import point_from_twist, twist_from_point
 from .realization import triple_dets, triples, values_and_residual, whitened_residual
 from .target import Target
 from .tolerances import INCIDENCE_TOL, NEAR_COINCIDENT
@@ -177,6 +178,7 @@ class _Job:
     warnings: list
     designs: int = 1
     construction: bool = False  # the paper's construction with the user's choices
+    workspace: object = None  # where the free components must lie, as the numbers are written
     near_pairs: list = field(default_factory=list)  # (i, j, (S,) bool): fixed i and j near-coincident
 
     @property
@@ -226,7 +228,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     S = flat.shape[0]
     fixed = _fixed_elements(kind, fixed, components)
     job = _Job(kind, components, list(fixed), np.array(list(fixed.values()), float).reshape(-1, 3),
-               M.ndim == 2, [None] * S, [[] for _ in range(S)], designs, construction is not None)
+               M.ndim == 2, [None] * S, [[] for _ in range(S)], designs, construction is not None, workspace)
 
     sym, n, tau = _validate(job, flat) if given is None else _as_stack(given, kind.form, S)
     fw, waived = _fix(job, n)
@@ -424,6 +426,12 @@ def _map_back(job, n, E_w, v_w, slot_fixed, named):
         E_raw = np.take_along_axis(E_raw, order[..., None], axis=1)
         if v_w is not None:
             v_w = np.take_along_axis(v_w, order, axis=1)
+    if job.workspace is not None and kind.element == "point":
+        # free joints that rounding put outside the workspace as written: moved in by a few ulps
+        free = np.array([nm not in job.fixed_names for nm in job.names])
+        pts = point_from_twist(E_raw[:, free])
+        inside = job.workspace.inward(np.where(np.isfinite(pts), pts, 0.0))
+        E_raw[:, free] = np.where(np.isfinite(pts).all(-1, keepdims=True), twist_from_point(inside), E_raw[:, free])
     return E_raw, np.einsum("sij,smj->smi", kind.element_map(n), E_raw), v_w
 
 

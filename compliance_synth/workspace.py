@@ -81,10 +81,12 @@ class Workspace:
             return self.radius
         return float(np.ptp(self.vertices, axis=0).max())
 
-    def contains(self, p):
-        """``(...)`` bool: the points ``p`` ``(..., 2)`` lie in the region (boundary included)."""
+    def contains(self, p, exact=False):
+        """``(...)`` bool: the points ``p`` ``(..., 2)`` lie in the region (boundary included; within
+        :data:`BOUNDARY_TOL` of it unless ``exact``: as a reader's own test would find the numbers
+        written, ``min ≤ x ≤ max`` for a box)."""
         p = np.asarray(p, float)
-        tol = BOUNDARY_TOL * max(self.scale, 1e-300)
+        tol = 0.0 if exact else BOUNDARY_TOL * max(self.scale, 1e-300)
         if self.kind == "disk":
             return norm(p - self.centre) <= self.radius + tol
         V = self.vertices
@@ -102,6 +104,51 @@ class Workspace:
         t = np.clip(np.where(ab2 > 0, t, 0.0), 0, 1)
         dist = np.hypot(x - (a[:, 0] + t * ab[:, 0]), y - (a[:, 1] + t * ab[:, 1]))
         return inside | np.any(dist <= tol, axis=-1)
+
+    def inward(self, p):
+        """The points ``p`` ``(..., 2)``, those outside the region by rounding (within the boundary
+        tolerance, not :meth:`contains` ``exact``) moved inside by the fewest units of roundoff: the
+        numbers written then lie in the workspace as written (docs/formats.md).  Points inside are
+        returned unchanged, bit for bit."""
+        p = np.array(p, float)
+        out = ~self.contains(p, exact=True)
+        if not out.any():
+            return p
+        q = p[out]
+        step = self._inward_directions(q)
+        scale = np.maximum(np.max(np.abs(q), axis=-1, keepdims=True), self.scale)
+        done = np.zeros(len(q), bool)
+        for k in range(1, 60):
+            trial = q + step * (scale * 2.0 ** (k - 53))
+            ok = self.contains(trial, exact=True) & ~done
+            q[ok] = trial[ok]
+            done |= ok
+            if done.all():
+                break
+        p[out] = q
+        return p
+
+    def _inward_directions(self, q):
+        """Unit directions into the region from points near its boundary ``(m, 2)``: towards the
+        disk's centre, or the sum of the inward normals of the polygon edges within the boundary
+        tolerance (a corner's bisector)."""
+        if self.kind == "disk":
+            d = self.centre - q
+            return d / np.maximum(norm(d, keepdims=True), 1e-300)
+        V = self.vertices
+        a, b = V, np.roll(V, -1, axis=0)
+        ab = b - a
+        area = 0.5 * np.sum(a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1])
+        normal = np.stack([-ab[:, 1], ab[:, 0]], axis=-1) * (1.0 if area > 0 else -1.0)
+        normal = normal / np.maximum(norm(normal, keepdims=True), 1e-300)  # inward (left of a CCW edge)
+        ab2 = np.einsum("ij,ij->i", ab, ab)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = ((q[:, None, 0] - a[:, 0]) * ab[:, 0] + (q[:, None, 1] - a[:, 1]) * ab[:, 1]) / ab2
+        t = np.clip(np.where(ab2 > 0, t, 0.0), 0, 1)
+        dist = np.hypot(q[:, None, 0] - (a[:, 0] + t * ab[:, 0]), q[:, None, 1] - (a[:, 1] + t * ab[:, 1]))
+        near = dist <= np.maximum(dist.min(axis=-1, keepdims=True), BOUNDARY_TOL * self.scale)
+        d = np.einsum("me,ei->mi", near.astype(float), normal)
+        return d / np.maximum(norm(d, keepdims=True), 1e-300)
 
     def chord(self, point, direction):
         """The longest segment of each line inside the region.

@@ -2,11 +2,15 @@ mechanism: parallel
 units:
   length: m
   force: N
+  stiffness: N/m
 target:
   stiffness:
   - [6.0, -4.0, 2.0]
   - [-4.0, 12.0, 10.0]
   - [2.0, 10.0, 18.0]
+  centre: [1.2142857142857142, -1.1428571428571428]
+  characteristic_length: 1.0714285714285712
+  kappa: 3.499999999999999
 springs:
 - name: S1
   point: [1.0, -1.1428571428571428]
@@ -103,3 +107,8 @@ construction:
     T14: [1.0, -1.142857142857143]
   ratio: -6.222222222222222
 seed: 0
+settings:
+  components: 5
+  objective: spread
+  min_spring_length: 0.2678571428571428
+written_by: csynth 0.1.0

@@ -2,11 +2,15 @@ mechanism: serial
 units:
   length: m
   force: N
+  compliance: rad/(N·m)
 target:
   compliance:
   - [0.58, 0.46, -0.32]
   - [0.46, 0.52, -0.34]
   - [-0.32, -0.34, 0.28]
+  centre: [1.2142857142857142, -1.1428571428571428]
+  characteristic_length: 1.0714285714285714
+  kappa: 3.5000000000000018
 joints:
 - name: J1
   position: [-2.0, -2.0]
@@ -79,3 +83,7 @@ construction:
     P: [0.8333333333333339, -2.999999999999998]
   ratio: -0.12
 seed: 0
+settings:
+  components: 5
+  objective: spread
+written_by: csynth 0.1.0

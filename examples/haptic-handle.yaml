@@ -9,8 +9,8 @@
 # the grip, 30 mm to the right of the grip point.
 mechanism: serial
 compliance:
-  - [0.011,   4e-4, 0.06]
-  - [ 4e-4, 0.0015,    0]
+  - [0.011,   4.0e-4, 0.06]
+  - [ 4.0e-4, 0.0015,    0]
   - [ 0.06,      0,  0.4]
 fixed:
   J1: [0.0, 0.0]

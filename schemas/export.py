@@ -1,4 +1,5 @@
-"""JSON Schemas of the spec and mechanism files, exported from the pydantic models."""
+"""JSON Schemas of the spec and mechanism files, exported from the pydantic models, with a
+description and an example for every top-level key (what an editor shows; docs/formats.md)."""
 from __future__ import annotations
 
 from .mechanism import MechanismFile
@@ -6,20 +7,84 @@ from .spec import ParallelSpec, SerialSpec
 
 __all__ = ["json_schemas"]
 
+_MATRIX_EXAMPLE = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+
+# key -> (description, example); docs/formats.md says the same at more length
+_SPEC_KEYS = {
+    "mechanism": ("serial or parallel; optional for `csynth serial|parallel` (must match), required in "
+                  "specs given to `csynth batch`", "serial"),
+    "compliance": ("the target compliance C (exactly one of compliance / stiffness): 3x3, symmetric, positive "
+                   "definite, rows and columns in the order (x, y, θ); docs/conventions.md", _MATRIX_EXAMPLE),
+    "stiffness": ("the target stiffness K = C⁻¹ (exactly one of compliance / stiffness): 3x3, symmetric, "
+                  "positive definite; docs/conventions.md", [[6, -4, 2], [-4, 12, 10], [2, 10, 18]]),
+    "components": ("number of joints (serial) or springs (parallel), 3 to 8 (default 5, the paper's); "
+                   "--components N overrides it", 5),
+    "fixed": ("components already placed, by name (J1..Jn or S1..Sn), at most n - 1: a joint's position "
+              "[x, y], a spring's axis {point: [x, y], direction: [dx, dy]}", {"J1": [-2.0, -2.0], "J5": [2.0, -2.0]}),
+    "construction": ("explicit choices of the paper's procedure (Secs. 5.1-5.3, five components) by role "
+                     "name; not with workspace, objective or samples",
+                     {"l12": {"point": [-2, -2], "direction": [1, 1]}, "J5": [0.5, -1.5]}),
+    "seed": ("the sampler's seed, a non-negative integer (default 0); --seed overrides it", 0),
+    "units": ("names of the length and force units, copied to the mechanism file and the diagram's axes",
+              {"length": "mm", "force": "N"}),
+    "workspace": ("where the components may be placed: a box, a disk or a simple polygon (3 to 256 vertices)",
+                  {"box": {"min": [-3, -3], "max": [3, 3]}}),
+    "objective": ("how the sampler chooses among admissible mechanisms: spread (default), compact, balanced "
+                  "or robust", "compact"),
+    "samples": ("the sampler's candidate budget per round (1 to 1000000; default 16/256/4096, or 256 with "
+                "an objective or a workspace)", 1000),
+    "min_spring_length": ("parallel: the attachment points of each spring at least this far apart (default "
+                          "ℓ/4), in length units", 0.2),
+}
+
+_MECHANISM_KEYS = {
+    "mechanism": ("serial (joints) or parallel (springs)", "serial"),
+    "units": ("the spec's units and the unit of the values (rad/(force·length) for joint compliances, "
+              "force/length for spring stiffnesses)", {"length": "mm", "force": "N", "compliance": "rad/(N·mm)"}),
+    "target": ("the target as the spec gave it (compliance or stiffness) and, as information, its centre, "
+               "characteristic length ℓ and κ", {"compliance": _MATRIX_EXAMPLE}),
+    "joints": ("serial: J1..Jn in chain order from the base to the end effector: position [x, y], "
+               "compliance (rad/(force·length)), fixed", [{"name": "J1", "position": [-2.0, -2.0],
+                                                          "compliance": 0.1, "fixed": True}]),
+    "springs": ("parallel: S1..Sn: a point on the axis, its unit direction, the stiffness (force/length), fixed "
+                "and the two attachment points", [{"name": "S1", "point": [0.0, 0.0], "direction": [1.0, 0.0],
+                                                  "stiffness": 4.0, "fixed": False,
+                                                  "attachments": [[-0.5, 0.0], [0.5, 0.0]]}]),
+    "achieved": ("recomputed from the numbers as written: the matrix, ε, τ, the smallest value, the "
+                 "degeneracy and the synthesis' warnings", {"error": 5.5e-16, "tolerance": 1e-9}),
+    "quality": ("enclosing radius, value ratio, margin (smallest leverage), sensitivities per ℓ and the "
+                "effect of rounding the values", {"margin": 0.23}),
+    "construction": ("the paper's construction as this mechanism instantiates it (five components): roles, "
+                     "lines, points, γ′", {"roles": {"J1": "J1"}}),
+    "seed": ("the seed the mechanism was synthesized with", 0),
+    "settings": ("the sampler settings used: components, objective, samples, minimum spring length, workspace",
+                 {"components": 5, "objective": "spread"}),
+    "written_by": ("the csynth that wrote the file", "csynth 0.1.0"),
+}
+
+
+def _describe(schema: dict, keys: dict) -> dict:
+    for key, (description, example) in keys.items():
+        prop = schema.get("properties", {}).get(key)
+        if prop is not None:
+            prop.setdefault("description", description)
+            prop.setdefault("examples", [example])
+    return schema
+
 
 def json_schemas() -> dict:
-    """``{"spec": ..., "mechanism": ...}``; the spec schema is either kind's spec."""
-    spec = {
-        "$schema": "https://json-schema.org/draft/2020-12/schema",
-        "title": "csynth spec",
-        "oneOf": [SerialSpec.model_json_schema(ref_template="#/$defs/{model}"),
-                  ParallelSpec.model_json_schema(ref_template="#/$defs/{model}")],
-    }
+    """``{"spec": ..., "mechanism": ...}``.  A spec is a serial or a parallel one; one without
+    ``mechanism:`` and ``fixed:`` is both (the command decides), hence ``anyOf``."""
+    kinds = [_describe(model.model_json_schema(ref_template="#/$defs/{model}"), _SPEC_KEYS)
+             for model in (SerialSpec, ParallelSpec)]
     defs = {}
-    for sub in spec["oneOf"]:
+    for sub in kinds:
         defs.update(sub.pop("$defs", {}))
-    spec["$defs"] = defs
-    mech = MechanismFile.model_json_schema()
+    spec = {"$schema": "https://json-schema.org/draft/2020-12/schema", "title": "csynth spec",
+            "description": "A csynth spec: the target behaviour and what the designer fixed (docs/formats.md)",
+            "anyOf": kinds, "$defs": defs}
+    mech = _describe(MechanismFile.model_json_schema(), _MECHANISM_KEYS)
     mech["$schema"] = "https://json-schema.org/draft/2020-12/schema"
     mech["title"] = "csynth mechanism"
+    mech["description"] = "A csynth mechanism file: the mechanism, its target and how well it realizes it"
     return {"spec": spec, "mechanism": mech}

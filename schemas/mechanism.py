@@ -22,6 +22,13 @@ __all__ = ["MechanismFile", "load_mechanism", "validate_mechanism", "written_geo
 class Target(Strict):
     compliance: Optional[Matrix] = None
     stiffness: Optional[Matrix] = None
+    # what csynth computed of the target when it wrote the file (docs/definitions.md); read as
+    # information only: verify computes them again from the matrix
+    centre: Optional[Point] = Field(default=None, description="the compliance / stiffness centre (Eqs. 54, 60), "
+                                    "in length units")
+    characteristic_length: Optional[Number] = Field(default=None, description="ℓ = sqrt(tr D / c_φ): the unit "
+                                                    "of the sensitivities and of distances in ℓ")
+    kappa: Optional[Number] = Field(default=None, description="κ = λ_max(D) / λ_min(D), the intrinsic condition number")
 
     @model_validator(mode="after")
     def _one(self):
@@ -84,6 +91,23 @@ class Quality(Strict):
     rounding: Optional[Rounding] = None
 
 
+class MechanismUnits(Units):
+    """The spec's units and, derived from them, the unit of the values."""
+
+    compliance: Optional[str] = Field(default=None, max_length=80, description="unit of the joint compliances")
+    stiffness: Optional[str] = Field(default=None, max_length=80, description="unit of the spring stiffnesses")
+
+
+class SynthesisSettings(Strict):
+    """What produced the mechanism besides the target and the seed."""
+
+    components: Optional[int] = Field(default=None, ge=3, le=8, strict=True)
+    objective: Optional[Literal["spread", "compact", "balanced", "robust"]] = None
+    samples: Optional[int] = Field(default=None, ge=1, strict=True)
+    min_spring_length: Optional[Number] = None
+    workspace: Optional[dict] = None
+
+
 class ConstructionRecord(Strict):
     roles: Optional[dict[str, str]] = None
     lines: Optional[dict[str, Optional[dict[str, Point]]]] = None
@@ -111,7 +135,7 @@ def _number(name):
 
 class MechanismFile(Strict):
     mechanism: Literal["serial", "parallel"]
-    units: Optional[Units] = None
+    units: Optional[MechanismUnits] = None
     target: Target
     joints: Optional[list[Joint]] = None
     springs: Optional[list[Spring]] = None
@@ -119,6 +143,8 @@ class MechanismFile(Strict):
     quality: Optional[Quality] = None
     construction: Optional[ConstructionRecord] = None
     seed: Optional[int] = Field(default=None, ge=0, strict=True)
+    settings: Optional[SynthesisSettings] = None
+    written_by: Optional[str] = Field(default=None, max_length=80, description="the csynth that wrote the file")
     _target: object = PrivateAttr(default=None)  # the validated target (compliance_synth.target.Target)
 
     @property
@@ -220,12 +246,17 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None) ->
     the order of docs/formats.md.
 
     ``verification`` is :func:`compliance_synth.verification.verify` run on the mechanism's numbers
-    (exactly those written here), so ``achieved`` is recomputed from the file's own content.
+    (exactly those written here), so ``achieved`` is recomputed from the file's own content.  The
+    target's centre, ℓ and κ, the value unit, the settings and csynth's version are recorded for the
+    reader; they are information (verify computes them again).
     """
     doc = {"mechanism": mech.mechanism}
     if mech.units is not None:
-        doc["units"] = dict(mech.units)
-    doc["target"] = {mech.target.form: [list(map(float, row)) for row in mech.target.as_given]}
+        doc["units"] = value_units(mech.mechanism, mech.units)
+    t = mech.target
+    doc["target"] = {t.form: [list(map(float, row)) for row in t.as_given],
+                     "centre": [float(c) + 0.0 for c in t.centre], "characteristic_length": float(t.ell),
+                     "kappa": float(t.kappa)}
     values, geometry = mech.values, mech.geometry
     if mech.mechanism == "serial":
         doc["joints"] = [{"name": nm, "position": [float(geometry[i, 0]), float(geometry[i, 1])],
@@ -244,7 +275,41 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None) ->
         doc["construction"] = mech.construction
     if mech.settings is not None:
         doc["seed"] = int(mech.settings.seed)
+        doc["settings"] = settings_block(mech)
+    doc["written_by"] = f"csynth {_version()}"
     return doc
+
+
+def value_units(mechanism: str, units: dict) -> dict:
+    """The spec's units with the unit of the values: rad/(force·length) for joint compliances,
+    force/length for spring stiffnesses."""
+    length, force = units["length"], units["force"]
+    if mechanism == "serial":
+        return {"length": length, "force": force, "compliance": f"rad/({force}·{length})"}
+    return {"length": length, "force": force, "stiffness": f"{force}/{length}"}
+
+
+def settings_block(mech) -> dict:
+    """The sampler settings that produced ``mech`` (objective and, for springs, the minimum spring
+    length as used: the defaults made explicit)."""
+    s = mech.settings
+    block = {"components": int(s.components), "objective": s.objective or "spread"}
+    if s.samples is not None:
+        block["samples"] = int(s.samples)
+    if mech.mechanism == "parallel":
+        from compliance_synth.objectives import DEFAULT_SPRING_LENGTH
+
+        block["min_spring_length"] = float(s.min_spring_length if s.min_spring_length is not None
+                                           else DEFAULT_SPRING_LENGTH * mech.ell)
+    if s.workspace is not None:
+        block["workspace"] = s.workspace
+    return block
+
+
+def _version():
+    from compliance_synth import __version__
+
+    return __version__
 
 
 def verification_summary(verification: dict, warnings=()) -> dict:

@@ -1,0 +1,126 @@
+"""Issue 16: files a user can rely on — readable by any YAML tool, valid against csynth's own JSON
+Schemas, complete (centre, ℓ, κ, value units, settings, version), and with every written point in
+the workspace as written."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import jsonschema
+import numpy as np
+import pytest
+import yaml
+
+from compliance_synth.cli.pipeline import synthesize_spec
+from compliance_synth.workspace import Workspace, box, disk, polygon
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+SCHEMAS = {name: json.loads((ROOT / "schemas" / f"{name}.schema.json").read_text()) for name in ("spec", "mechanism")}
+
+
+@pytest.fixture(scope="module")
+def written(tmp_path_factory):
+    """Every example synthesized once: (spec path, mechanism text)."""
+    out = []
+    for spec in EXAMPLES:
+        o = synthesize_spec(spec, None, svg=False)
+        assert o.status == "realized", o.message
+        out.append((spec, o.mechanism_text))
+    return out
+
+
+def test_every_example_spec_and_written_file_is_valid_against_the_json_schemas(written):
+    """Read by PyYAML (YAML 1.1, what most Python users have): numbers are numbers, and the
+    documents validate against schemas/*.schema.json."""
+    spec_validator = jsonschema.Draft202012Validator(SCHEMAS["spec"])
+    mech_validator = jsonschema.Draft202012Validator(SCHEMAS["mechanism"])
+    for spec, text in written:
+        spec_validator.validate(yaml.safe_load(spec.read_text()))
+        doc = yaml.safe_load(text)
+        mech_validator.validate(doc)
+        assert isinstance(doc["achieved"]["tolerance"], float) and isinstance(doc["achieved"]["error"], float)
+    for committed in (ROOT / "docs").glob("*.mechanism.yaml"):
+        mech_validator.validate(yaml.safe_load(committed.read_text()))
+
+
+def test_a_spec_without_mechanism_key_is_valid_for_the_schema():
+    """Either kind's spec: `mechanism:` is optional for `csynth serial|parallel` (README)."""
+    v = jsonschema.Draft202012Validator(SCHEMAS["spec"])
+    v.validate({"compliance": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]})
+    assert not v.is_valid({"compliance": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], "samples": "many"})
+    props = SCHEMAS["spec"]["anyOf"][0]["properties"]
+    assert all("description" in p and "examples" in p for p in props.values()), [k for k, p in props.items()
+                                                                               if "description" not in p]
+
+
+def test_the_file_records_what_its_reader_needs(written):
+    """Centre, ℓ, κ (the sensitivities are per ℓ), the unit of the values, the settings used and
+    the csynth that wrote it — and they agree with the file's own target."""
+    from compliance_synth import __version__
+    from compliance_synth.frames import normalization
+
+    for spec, text in written:
+        doc = yaml.safe_load(text)
+        t = doc["target"]
+        form = "compliance" if "compliance" in t else "stiffness"
+        n = normalization(np.array(t[form], float), form)
+        assert t["centre"] == [float(c) + 0.0 for c in n.centre]
+        assert t["characteristic_length"] == float(n.ell) and t["kappa"] == float(n.kappa)
+        assert doc["written_by"] == f"csynth {__version__}"
+        assert doc["settings"]["components"] == len(doc.get("joints") or doc.get("springs"))
+        assert doc["settings"]["objective"] in ("spread", "compact", "balanced", "robust")
+        if "units" in doc:
+            unit = doc["units"].get("compliance") or doc["units"].get("stiffness")
+            assert doc["units"]["length"] in unit and doc["units"]["force"] in unit
+
+
+@pytest.mark.parametrize("region", [
+    box((-40.0, -40.0), (40.0, 40.0)),
+    disk((0.0, 0.0), 2.0),
+    polygon([[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]]),  # L-shaped
+])
+def test_inward_moves_only_points_outside_as_written(region):
+    rng = np.random.default_rng(0)
+    inside = rng.uniform(0.2, 0.8, (50, 2)) * (region.scale if region.kind != "disk" else 1.0)
+    inside = inside[region.contains(inside, exact=True)]
+    assert (region.inward(inside) == inside).all()  # bit for bit
+    edge = {"disk": np.array([[2.0000000000000004, 0.0], [0.0, -2.0000000000000004]]),
+            "polygon": (np.array([[-40.00000000000001, 3.0], [40.000000000000014, 40.00000000000001]])
+                        if region.scale == 80 else np.array([[1.5, 1 + 5.3e-15], [-5.3e-15, 0.5]]))}[region.kind]
+    assert not region.contains(edge, exact=True).any() and region.contains(edge).all()
+    moved = region.inward(edge)
+    assert region.contains(moved, exact=True).all()
+    assert np.max(np.abs(moved - edge)) < 1e-12 * max(region.scale, 1.0)
+
+
+def test_written_points_lie_in_the_workspace_as_written(tmp_path):
+    """Joints and attachment points, read back, pass a plain `min <= x <= max` / polygon test."""
+    import sys
+
+    sys.path.insert(0, str(ROOT / "tests"))
+    from population import compliance_with
+    from compliance_synth import stiffness_from_compliance
+
+    rng = np.random.default_rng(16)
+    for t in range(12):
+        kind = ("serial", "parallel")[t % 2]
+        C, c, ell = compliance_with(rng, 10 ** rng.uniform(0, 2), rng.uniform(0, 3), 10 ** rng.uniform(-2, 2), 1.0)
+        r = (2.2 if kind == "serial" else 0.9) * ell
+        ws = [{"box": {"min": [float(c[0] - r), float(c[1] - r)], "max": [float(c[0] + r), float(c[1] + r)]}},
+              {"polygon": [[float(c[0] - r), float(c[1] - r)], [float(c[0] + r), float(c[1] - r)],
+                           [float(c[0] + r), float(c[1])], [float(c[0]), float(c[1])],
+                           [float(c[0]), float(c[1] + r)], [float(c[0] - r), float(c[1] + r)]]}][t % 4 // 2]
+        M = C if kind == "serial" else stiffness_from_compliance(C)
+        spec = tmp_path / f"s{t}.yaml"
+        spec.write_text(yaml.safe_dump({"mechanism": kind, ("compliance" if kind == "serial" else "stiffness"):
+                                        M.tolist(), "workspace": ws, "seed": t}))
+        o = synthesize_spec(spec, None, svg=False)
+        if o.status != "realized":
+            assert o.exit_code == 3, o.message
+            continue
+        doc = yaml.safe_load(o.mechanism_text)
+        region = Workspace.from_spec(doc["settings"]["workspace"])
+        pts = [j["position"] for j in doc.get("joints") or []] + [a for s in doc.get("springs") or []
+                                                                   for a in s["attachments"]]
+        assert region.contains(np.array(pts, float), exact=True).all()
