@@ -258,29 +258,28 @@ def verify(mechs: Annotated[list[Path], typer.Argument(help="Mechanism files (YA
 @_command("csynth draw chain.mechanism.yaml -o chain.svg")
 def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", show_default=False, readable=False,
                                               metavar="MECH")],
-         output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="SVG", help="SVG to write "
-                                                        "(default: <mechanism stem>.svg in the current folder).")] = None):
-    """Redraw the construction diagram of a mechanism file."""
+         output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="FILE", help="Diagram to "
+                                                        "write, SVG, PNG or PDF by its suffix (default: <mechanism "
+                                                        "stem>.svg in the current folder).")] = None):
+    """Redraw the construction diagram of a mechanism file (SVG, PNG or PDF)."""
     from compliance_synth.errors import CsynthError
 
     from .pipeline import OutputError, same_file, write_atomically
 
-    try:
-        from compliance_synth.diagram import render_svg
-        from compliance_synth.schemas.mechanism import load_mechanism
-
-        mechanism = load_mechanism(mech)
-        svg = render_svg(mechanism.model_dump(exclude_none=True))
-    except CsynthError as exc:
-        _fail(str(exc), exc.exit_code)
-    except Exception as exc:  # a defect or an undrawable file: still one line, never a traceback
-        _fail(f"{mech}: cannot draw: {type(exc).__name__}: {exc}", 2)
     target = output or Path(f"{_stem_of(mech.name)}.svg")
     clash = same_file([mech, target], "the diagram needs its own path")
     if clash:
         _fail(clash, 2)
     try:
-        write_atomically({target: svg})
+        from compliance_synth.schemas.files import diagram_of
+
+        picture = diagram_of(mech, target)
+    except CsynthError as exc:
+        _fail(str(exc), exc.exit_code)
+    except Exception as exc:  # a defect or an undrawable file: still one line, never a traceback
+        _fail(f"{mech}: cannot draw: {type(exc).__name__}: {exc}", 2)
+    try:
+        write_atomically({target: picture})
     except OutputError as exc:
         _fail(str(exc), 2)
     typer.echo(f"wrote {target}")

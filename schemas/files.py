@@ -13,7 +13,8 @@ from pathlib import Path
 
 from compliance_synth.errors import CsynthError
 
-__all__ = ["mechanism_texts", "verify_mechanism", "write_mechanism", "draw", "OutputError", "same_file",
+__all__ = ["mechanism_texts", "verify_mechanism", "write_mechanism", "draw", "diagram_of", "to_mechanism",
+           "OutputError", "same_file",
            "write_atomically"]
 
 
@@ -168,12 +169,13 @@ def write_mechanism(result, path, *, units=None, svg=None) -> None:
 
 
 def draw(mechanism, path) -> None:
-    """Draw a mechanism's construction diagram as SVG (``csynth draw``).
+    """Draw a mechanism's construction diagram (``csynth draw``), as SVG, PNG or PDF by the
+    suffix of ``path``.
 
     Parameters
     ----------
     mechanism : path or MechanismFile
-    path : the SVG file to write (its suffix must be ``.svg``)
+    path : the file to write (``.svg``, ``.png`` or ``.pdf``)
 
     Examples
     --------
@@ -184,12 +186,39 @@ def draw(mechanism, path) -> None:
     >>> out.read_text().startswith("<?xml")
     True
     """
-    from compliance_synth.diagram import render_svg
+    write_atomically({Path(path): diagram_of(mechanism, path)})
 
-    if Path(path).suffix.lower() != ".svg":
-        raise CsynthError(f"{path}: only SVG is drawn (a path ending in .svg)", "path")
-    mech = _as_mechanism(mechanism)
-    write_atomically({Path(path): render_svg(mech.model_dump(exclude_none=True))})
+
+def diagram_of(mechanism, path):
+    """The diagram of ``mechanism`` (a path or MechanismFile) in the format ``path``'s suffix names:
+    SVG text, or PNG / PDF bytes.  Raises CsynthError for another suffix (before drawing)."""
+    from compliance_synth.diagram import FORMATS, render
+
+    fmt = FORMATS.get(Path(path).suffix.lower())
+    if fmt is None:
+        raise CsynthError(f"{path}: unknown diagram format {Path(path).suffix or '(no suffix)'!r}: "
+                          "give a path ending in .svg, .png or .pdf")
+    return render(to_mechanism(_as_mechanism(mechanism)), fmt)
+
+
+def to_mechanism(mech_file):
+    """The :class:`~compliance_synth.mechanism.Mechanism` of a validated mechanism file: its numbers
+    as written, its target as validated and normalized when it was read."""
+    import numpy as np
+
+    from compliance_synth.mechanism import Mechanism
+    from .mechanism import written_geometry
+
+    springs = mech_file.springs or []
+    attachments = None
+    if springs and all(s.attachments for s in springs):
+        attachments = np.array([s.attachments for s in springs], float)
+    record = mech_file.construction.model_dump() if mech_file.construction is not None else None
+    units = mech_file.units.model_dump(include={"length", "force"}) if mech_file.units is not None else None
+    return Mechanism.of(mech_file.mechanism, mech_file.target_object, written_geometry(mech_file), mech_file.values,
+                        fixed=tuple(bool(c.fixed) for c in mech_file.components), attachments=attachments,
+                        construction=record, units=units,
+                        warnings=tuple((mech_file.achieved.warnings or []) if mech_file.achieved else ()))
 
 
 class OutputError(CsynthError):
@@ -259,7 +288,8 @@ def write_atomically(files) -> None:
                 except OSError:
                     mode = 0o666 & ~umask
                 os.fchmod(fd, mode)
-                with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+                binary = isinstance(text, bytes)  # a PNG or PDF diagram
+                with (os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="\n")) as fh:
                     fh.write(text)
                     fh.flush()
                     os.fsync(fh.fileno())
@@ -346,7 +376,7 @@ def _remove_stale_temporaries(folder) -> None:
 def _write_directly(target: Path, text: str) -> None:
     """Write to an existing file that is not a regular one (a FIFO, a device) by opening it."""
     try:
-        with open(target, "w", encoding="utf-8", newline="\n") as fh:
+        with (open(target, "wb") if isinstance(text, bytes) else open(target, "w", encoding="utf-8", newline="\n")) as fh:
             fh.write(text)
     except OSError as exc:
         raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None

@@ -124,3 +124,31 @@ def test_written_points_lie_in_the_workspace_as_written(tmp_path):
         pts = [j["position"] for j in doc.get("joints") or []] + [a for s in doc.get("springs") or []
                                                                    for a in s["attachments"]]
         assert region.contains(np.array(pts, float), exact=True).all()
+
+
+@pytest.mark.parametrize("suffix, magic", [(".svg", b"<?xml"), (".png", b"\x89PNG"), (".pdf", b"%PDF")])
+def test_draw_writes_the_format_its_suffix_names(tmp_path, suffix, magic):
+    from typer.testing import CliRunner
+
+    from compliance_synth.cli.main import app
+
+    mech = ROOT / "docs" / "paper-parallel.mechanism.yaml"
+    out = tmp_path / f"d{suffix}"
+    r = CliRunner().invoke(app, ["draw", str(mech), "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    first = out.read_bytes()
+    assert first.startswith(magic)
+    CliRunner().invoke(app, ["draw", str(mech), "-o", str(out)])
+    assert out.read_bytes() == first  # no dates: the same bytes again
+    if suffix == ".svg":  # drawn from the file's Mechanism: the synthesis' own diagram
+        assert first == (ROOT / "docs" / "paper-parallel.svg").read_bytes()
+
+
+def test_draw_refuses_an_unknown_format_and_writes_nothing(tmp_path):
+    from typer.testing import CliRunner
+
+    from compliance_synth.cli.main import app
+
+    out = tmp_path / "d.jpg"
+    r = CliRunner().invoke(app, ["draw", str(ROOT / "docs" / "paper-serial.mechanism.yaml"), "-o", str(out)])
+    assert r.exit_code == 2 and "unknown diagram format '.jpg'" in r.output and not out.exists()

@@ -84,6 +84,53 @@ def render_svg(mechanism) -> str:
             gc.enable()
 
 
+# The formats a diagram is drawn in, by the output's suffix (csynth draw -o, compliance_synth.draw).
+FORMATS = {".svg": "svg", ".png": "png", ".pdf": "pdf"}
+
+
+def render(mechanism, fmt: str = "svg"):
+    """The diagram of ``mechanism`` as ``fmt``: SVG text (:func:`render_svg`), or PNG / PDF bytes
+    (the same figure on matplotlib's raster / PDF canvas, 150 dpi, without dates: the same bytes
+    for the same input and matplotlib)."""
+    if fmt == "svg":
+        return render_svg(mechanism)
+    if fmt not in ("png", "pdf"):
+        raise ValueError(f"unknown diagram format {fmt!r} (svg, png or pdf)")
+    gc_was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        with np.errstate(all="ignore"):
+            return _render_other(mechanism, fmt)
+    finally:
+        if gc_was_enabled:
+            gc.enable()
+
+
+def _render_other(mechanism, fmt):
+    import io
+    import sys
+
+    import matplotlib
+
+    if "matplotlib.pyplot" not in sys.modules:
+        matplotlib.use("Agg")
+    from .figure import _build
+    from .svg import _TIGHT_PAD, _style
+
+    with _style():
+        fig, _ = _build(mechanism)
+        if fmt == "png":
+            from matplotlib.backends.backend_agg import FigureCanvasAgg as canvas
+            metadata = {"Software": None}
+        else:
+            from matplotlib.backends.backend_pdf import FigureCanvasPdf as canvas
+            metadata = {"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None}
+        canvas(fig)
+        buf = io.BytesIO()
+        fig.savefig(buf, format=fmt, dpi=150, bbox_inches="tight", pad_inches=_TIGHT_PAD / 72, metadata=metadata)
+        return buf.getvalue()
+
+
 def _render_svg(mechanism: dict) -> str:
     import sys
 
