@@ -2,10 +2,14 @@
 
 Numpy only at import time; matplotlib is imported by :mod:`compliance_synth.diagram` when a
 diagram is drawn.  The engine's functions are imported on first use, and the file functions ``load_mechanism``, ``verify``, ``write_mechanism`` and
-``draw`` (from :mod:`compliance_synth.schemas`) and ``__version__`` are loaded on first use, so
+``draw`` (from :mod:`compliance_synth.schemas`) are loaded on first use, so
 ``import compliance_synth`` loads neither YAML, pydantic nor matplotlib.
 """
 from .errors import CsynthError, InternalError, NoMechanismError, NumericallySingularError, SpecError
+
+# The one place the version is written (pyproject.toml reads it: [tool.setuptools.dynamic]);
+# a literal, so no csynth process pays for importlib.metadata (~10 ms) to write it into a file.
+__version__ = "0.1.0"
 
 __all__ = [
     "CsynthError",
@@ -44,15 +48,6 @@ def __getattr__(name):
 
         module, attr = _LAZY[name]
         value = getattr(importlib.import_module(module), attr)
-        globals()[name] = value
-        return value
-    if name == "__version__":
-        from importlib.metadata import PackageNotFoundError, version
-
-        try:
-            value = version("csynth")
-        except PackageNotFoundError:  # a source tree that was never installed
-            value = "unknown"
         globals()[name] = value
         return value
     raise AttributeError(f"module 'compliance_synth' has no attribute {name!r}")
