@@ -47,7 +47,15 @@ def test_every_help_has_a_conventional_usage_line_and_no_flag_metavar(command, f
 def test_the_root_help_and_version():
     text = _help("-h")
     assert "Usage: csynth [OPTIONS] COMMAND [ARGS]..." in text
-    version = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    assert project["project"]["dynamic"] == ["version"]  # read from the one literal in the package
+    assert project["tool"]["setuptools"]["dynamic"]["version"] == {"attr": "compliance_synth.__version__"}
+    from importlib.metadata import version as installed
+
+    version = installed("csynth")
+    import compliance_synth
+
+    assert version == compliance_synth.__version__
     for flag in ("--version", "-V"):
         res = CliRunner().invoke(app, [flag])
         assert res.exit_code == 0 and res.output.strip() == f"csynth {version}"
