@@ -383,6 +383,57 @@ def bench_stack(count, judged=200):
 
 
 # ----------------------------------------------------------------------------- report
+TARGET_COMPONENTS_RATIO = 1.5  # issue 19: per-spec time for n ≠ 5 within 1.5× of n = 5
+
+
+def bench_components(count):
+    """Per-spec time by number of components (issue 19): the same seeded targets (any frame and
+    units, κ 1..1e6: tests/population.py's free class) synthesized with n = 3..8 and k = n − 3 fixed
+    components placed 0.3–3 ℓ from the centre, in-process, best of CSYNTH_REPEATS passes per spec;
+    every result judged by the exact ε of its numbers."""
+    from compliance_synth.accuracy import exact_error
+    from compliance_synth.duality import KINDS as DUAL
+    from compliance_synth.frames import normalization
+    from compliance_synth.verification import achieved_exact_matrix
+
+    out = []
+    for kind in KINDS:
+        synth = synthesize_serial if kind == "serial" else synthesize_parallel
+        for n in range(3, 9):
+            rng = np.random.default_rng(900 + n)
+            times, ok = [], 0
+            for j in range(count):
+                C, _ = _population.envelope_case(rng, kind, "free")
+                M = C if kind == "serial" else stiffness_from_compliance(C)
+                norm_ = normalization(M, DUAL[kind].form)
+                fixed = {}
+                for i in rng.permutation(n)[: n - 3] + 1:
+                    a = rng.uniform(0, 2 * np.pi)
+                    p = norm_.centre + rng.uniform(0.3, 3.0) * norm_.ell * np.array([np.cos(a), np.sin(a)])
+                    b = rng.uniform(0, np.pi)
+                    fixed[f"{DUAL[kind].prefix}{i}"] = (tuple(map(float, p)) if kind == "serial" else
+                                                         {"point": tuple(map(float, p)),
+                                                          "direction": (float(np.cos(b)), float(np.sin(b)))})
+                best = np.inf
+                for _ in range(CSYNTH_REPEATS):
+                    t0 = time.perf_counter()
+                    try:
+                        r = synth(M, fixed=fixed, seed=j, components=n)
+                    except CsynthError:
+                        r = None
+                    best = min(best, time.perf_counter() - t0)
+                times.append(best)
+                if r is not None:
+                    W = r.positions if kind == "serial" else np.concatenate([r.points, r.directions], axis=-1)
+                    form = DUAL[kind].form
+                    eps = exact_error(M, form, achieved_exact_matrix(DUAL[kind], W, r.values), form)
+                    ok += bool(eps <= float(r.tau[0]) and np.all(r.values > 0))
+            out.append({"kind": kind, "n": n, "k": n - 3, "count": count, "realized": ok,
+                        "median_ms": 1e3 * statistics.median(times), "p95_ms": 1e3 * percentile(times, 95)})
+            log(f"  {kind} n={n}: {ok}/{count} realized, median {out[-1]['median_ms']:.2f} ms")
+    return out
+
+
 def machine():
     cpu = "unknown"
     try:
@@ -406,7 +457,7 @@ def fmt_ratio(x):
     return "—" if not np.isfinite(x) else f"{x:.2g}"
 
 
-def render(info, rows, failures, cli, batch, cand, stack, floor, per_class, total_s):
+def render(info, rows, failures, cli, batch, cand, stack, floor, per_class, total_s, components=()):
     L = []
     L.append("# csynth benchmarks")
     L.append("")
@@ -480,7 +531,29 @@ def render(info, rows, failures, cli, batch, cand, stack, floor, per_class, tota
         per = 1e3 / s["per_second"]
         L.append(f"| {s['kind']}: peer median / csynth per spec within a stack | ≥ {TARGET_STACK_RATIO:.0f}× | "
                  f"{pm:.1f} ms / {per:.3f} ms = {pm / per:.0f}× | {mark(pm / per >= TARGET_STACK_RATIO)} |")
+    for kind in KINDS:
+        five = next((c for c in components if c["kind"] == kind and c["n"] == 5), None)
+        for c in components:
+            if c["kind"] == kind and c["n"] != 5 and five is not None:
+                ratio = c["median_ms"] / five["median_ms"]
+                L.append(f"| {kind}, n = {c['n']} (k = {c['k']} fixed): median per spec over n = 5's (same targets) | "
+                         f"≤ {TARGET_COMPONENTS_RATIO}× | {c['median_ms']:.2f} ms / {five['median_ms']:.2f} ms = "
+                         f"{ratio:.2f}× | {mark(ratio <= TARGET_COMPONENTS_RATIO)} |")
     L.append("")
+    if components:
+        L.append("## Any number of components")
+        L.append("")
+        L.append("The same seeded targets (`tests/population.py`'s free class: any frame and units, κ 1..1e6) with n "
+                 "components, k = n − 3 of them fixed 0.3–3 ℓ from the centre, in-process; each result judged by "
+                 "the exact ε of its numbers. Rates for k = n − 2 and the distances of the free components: "
+                 "`docs/components-rates.txt` (`benchmarks/components.py`).")
+        L.append("")
+        L.append("| kind | n | k | realized | median per spec | p95 |")
+        L.append("| --- | ---: | ---: | ---: | ---: | ---: |")
+        for c in components:
+            L.append(f"| {c['kind']} | {c['n']} | {c['k']} | {c['realized']}/{c['count']} | {c['median_ms']:.2f} ms | "
+                     f"{c['p95_ms']:.2f} ms |")
+        L.append("")
     for s in stack:
         pt = [t for r in rows if r["kind"] == s["kind"] for t in r["peer"]["times"]]
         pm = 1e3 * statistics.median(pt)
@@ -621,6 +694,7 @@ def main(argv=None):
     ap.add_argument("--batch", type=int, default=1000)
     ap.add_argument("--batch-svg", type=int, default=1000)
     ap.add_argument("--stack", type=int, default=20_000)
+    ap.add_argument("--components", type=int, default=100, help="specs per (kind, n) for the table by n")
     ap.add_argument("--out", type=Path, default=ROOT / "BENCHMARKS.md")
     ap.add_argument("--json", type=Path, default=None, help="also dump the raw numbers as JSON")
     args = ap.parse_args(argv)
@@ -646,11 +720,13 @@ def main(argv=None):
         tmp = Path(tmp)
         log("CLI")
         cli = bench_cli(tmp)
+        log("components")
+        components = bench_components(args.components)
         log("batch")
         batch = bench_batch(tmp, args.batch, args.batch_svg)
     total = time.perf_counter() - start
     info["load_end"] = os.getloadavg()[0]
-    text = render(info, rows, failures, cli, batch, cand, stack, floor, args.per_class, total)
+    text = render(info, rows, failures, cli, batch, cand, stack, floor, args.per_class, total, components)
     args.out.write_text(text)
     if args.json:
         args.json.write_text(json.dumps({"info": info, "rows": rows, "failures": failures, "cli": cli,
