@@ -206,7 +206,7 @@ def to_mechanism(mech_file):
     as written, its target as validated and normalized when it was read."""
     import numpy as np
 
-    from compliance_synth.mechanism import Mechanism
+    from compliance_synth.mechanism import Mechanism, Settings
     from .mechanism import written_geometry
 
     springs = mech_file.springs or []
@@ -215,9 +215,13 @@ def to_mechanism(mech_file):
         attachments = np.array([s.attachments for s in springs], float)
     record = mech_file.construction.model_dump() if mech_file.construction is not None else None
     units = mech_file.units.model_dump(include={"length", "force"}) if mech_file.units is not None else None
+    settings = None
+    if mech_file.seed is not None or mech_file.settings is not None:
+        given = mech_file.settings.model_dump(exclude_none=True) if mech_file.settings is not None else {}
+        settings = Settings(seed=mech_file.seed or 0, **given)
     return Mechanism.of(mech_file.mechanism, mech_file.target_object, written_geometry(mech_file), mech_file.values,
                         fixed=tuple(bool(c.fixed) for c in mech_file.components), attachments=attachments,
-                        construction=record, units=units,
+                        construction=record, units=units, settings=settings,
                         warnings=tuple((mech_file.achieved.warnings or []) if mech_file.achieved else ()))
 
 
