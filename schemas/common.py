@@ -9,7 +9,7 @@ import math
 import re
 from typing import Annotated
 
-from pydantic import BaseModel, BeforeValidator, ConfigDict, ValidationError, WithJsonSchema
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, ValidationError, WithJsonSchema
 
 from compliance_synth.errors import CsynthError
 
@@ -62,6 +62,16 @@ def _matrix(value):
 
 _PAIR_SCHEMA = {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}
 Point = Annotated[list[float], BeforeValidator(_pair), WithJsonSchema(_PAIR_SCHEMA)]
+
+
+def _nonzero(d):
+    if d[0] == 0 and d[1] == 0:
+        raise ValueError("direction must be a non-zero vector")
+    return d
+
+
+# A line's direction: any non-zero vector (spec lines, construction choices, spring axes).
+Direction = Annotated[Point, AfterValidator(_nonzero)]
 Row = Annotated[list[float], BeforeValidator(_row)]
 Matrix = Annotated[list[list[float]], BeforeValidator(_matrix), WithJsonSchema(
     {"type": "array", "minItems": 3, "maxItems": 3,

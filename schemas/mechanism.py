@@ -10,8 +10,9 @@ import dataclasses
 from typing import Literal, Optional
 
 import numpy as np
-from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
+from pydantic import Field, PrivateAttr, ValidationError, model_validator
 
+from .common import Direction as NonZero
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
 from .spec import Units
 from .yaml_loader import YamlLoadError, load_yaml_file
@@ -55,17 +56,10 @@ class Joint(Strict):
 class Spring(Strict):
     name: str
     point: Point
-    direction: Point
+    direction: NonZero
     stiffness: Optional[Number] = None
     fixed: Optional[bool] = Field(default=None, strict=True)
     attachments: Optional[list[Point]] = Field(default=None, min_length=2, max_length=2)
-
-    @field_validator("direction")
-    @classmethod
-    def _nonzero(cls, d):
-        if d[0] == 0 and d[1] == 0:
-            raise ValueError("direction must be a non-zero vector")
-        return d
 
 
 class Achieved(Strict):

@@ -11,6 +11,7 @@ from typing import Literal, Optional, Union
 
 from pydantic import Field, ValidationError, field_validator, model_validator
 
+from .common import Direction as NonZero
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
 from .yaml_loader import YamlLoadError, load_yaml_file
 
@@ -21,25 +22,11 @@ class Line(Strict):
     """A line through ``point`` along ``direction`` (any non-zero vector)."""
 
     point: Point
-    direction: Point
-
-    @field_validator("direction")
-    @classmethod
-    def _nonzero(cls, d):
-        if d[0] == 0 and d[1] == 0:
-            raise ValueError("direction must be a non-zero vector")
-        return d
+    direction: NonZero
 
 
 class Direction(Strict):
-    direction: Point
-
-    @field_validator("direction")
-    @classmethod
-    def _nonzero(cls, d):
-        if d[0] == 0 and d[1] == 0:
-            raise ValueError("direction must be a non-zero vector")
-        return d
+    direction: NonZero
 
 
 class AtX(Strict):
