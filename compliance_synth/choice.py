@@ -14,7 +14,7 @@ from . import objectives, sampler
 from .errors import NoMechanismError
 from .frames import Normalization
 
-__all__ = ["ROUNDS", "Selection", "choose_free", "subset"]
+__all__ = ["ROUNDS", "BLOCK", "Selection", "choose_free", "subset"]
 
 # Candidates per spec in successive rounds; a spec moves on only while no candidate of the
 # previous round was acceptable.  16 suffice for nearly every spec in the envelope.
@@ -60,47 +60,91 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
     finite_seen = np.zeros(S, int)
     pending = np.array([errors[s] is None for s in range(S)])
     ranks = selection.ranks if selection.ranks is not None else np.zeros(S, dtype=int)
-    fullrank = selection.objective is not None or selection.workspace is not None
+    judge = _Judge(kind, n, Mn, fw, mask if masked else None, free_mask, waived, selection,
+                   determined=k == components - 1 and k <= 3)
+    width = k + 1 if components - k <= 2 else max(2, k)  # uniform draws per candidate
     for count in selection.rounds:
         idx = np.nonzero(pending)[0]
         if idx.size == 0:
             break
-        gauss = np.empty((idx.size, count, components, 3))
-        unif = np.empty((idx.size, count, k + 1 if components - k <= 2 else max(2, k)))
-        for j, s in enumerate(idx):
-            rngs[s].standard_normal(out=gauss[j])
-            rngs[s].random(out=unif[j])
-        E, v = sampler.free_candidates(Mn[idx], fw[idx], gauss, unif)
-        Eu = kind.unit(E)
-        w = mask[idx][:, None, :] if masked else None
-        # Scoring only ranks candidates and compares with DEGENERACY_MIN: single precision suffices.
-        sc, deg = sampler.score(kind, Eu.astype(np.float32), free_mask, w)
-        usable = np.all(np.isfinite(Eu), axis=(-1, -2)) & np.all(v > 0, axis=-1)  # always, for n − k ≥ 3
-        tried[idx] += count
-        finite_seen[idx] += np.all(np.isfinite(Eu), axis=(-1, -2)).sum(-1)
-        if k == components - 1 and k <= 3:  # determined by the fixed components: degeneracy is warned
-            acceptable = usable
-        else:
-            acceptable = ((deg >= sampler.DEGENERACY_MIN) | waived[idx][:, None]) & usable
-        if fullrank:
-            sub = subset(n, idx)
-            acceptable &= objectives.within_workspace(kind, sub, E, selection.workspace,
-                                                      selection.min_spring_length)
-            if selection.objective is not None:
-                sc = objectives.metric(selection.objective, kind, sub, Mn[idx], E, v,
-                                       selection.workspace, selection.min_spring_length)
-        sc = np.where(acceptable, sc, -np.inf)
-        order = np.argsort(-sc, axis=1, kind="stable")
-        pick = np.take_along_axis(order, np.minimum(ranks[idx], count - 1)[:, None], axis=1)[:, 0]
+        R = int(ranks[idx].max()) + 1
+        best = None
+        for start in range(0, count, BLOCK):  # one block for every round of at most BLOCK candidates
+            c = min(BLOCK, count - start)
+            gauss = np.empty((idx.size, c, components, 3))
+            unif = np.empty((idx.size, c, width))
+            for j, s in enumerate(idx):
+                rngs[s].standard_normal(out=gauss[j])
+                rngs[s].random(out=unif[j])
+            sc, Eu, v_unit, finite = judge(idx, gauss, unif)
+            tried[idx] += c
+            finite_seen[idx] += finite
+            best = _merge(best, sc, Eu, v_unit, start, R)
+        sc, Eu, v_unit, _ = best
+        pick = np.minimum(ranks[idx], sc.shape[1] - 1)
         ok = np.isfinite(np.take_along_axis(sc, pick[:, None], axis=1)[:, 0])
         chosen[idx[ok]] = np.take_along_axis(Eu, pick[:, None, None, None], axis=1)[:, 0][ok]
-        v_unit = v * kind.scale(E) ** 2  # values on the unit elements
         chosen_v[idx[ok]] = np.take_along_axis(v_unit, pick[:, None, None], axis=1)[:, 0][ok]
         pending[idx[ok]] = False
     for s in np.nonzero(pending)[0]:
         errors[s] = NoMechanismError(_not_found(kind, n, s, Mn[s], fw[s], components, selection, int(ranks[s]),
                                                 int(tried[s]), int(finite_seen[s])))
     return chosen, chosen_v
+
+
+# Candidates drawn and judged at once per spec: a round of more (samples: up to 1,000,000, so
+# rounds of up to 8,000,000) is drawn in blocks of this many, each block's normals then its
+# uniforms, and only the best candidates are kept between blocks — memory stays near 100 MB per
+# spec whatever the budget.  Rounds of at most BLOCK candidates (every default round) draw in one
+# block: their numbers are those of drawing the round at once.
+BLOCK = 1 << 16
+
+
+class _Judge:
+    """Scores of a block of candidates: admissible (finite, values > 0), spread (degeneracy ≥ the
+    bar unless waived or determined by the fixed components), inside the workspace, and ranked by
+    the objective.  Returns ``(score, unit elements, values on them, finite count)``, score −inf
+    where not acceptable."""
+
+    def __init__(self, kind, n, Mn, fw, mask, free_mask, waived, selection, determined):
+        self.kind, self.n, self.Mn, self.fw, self.mask = kind, n, Mn, fw, mask
+        self.free_mask, self.waived, self.selection, self.determined = free_mask, waived, selection, determined
+
+    def __call__(self, idx, gauss, unif):
+        kind, selection = self.kind, self.selection
+        E, v = sampler.free_candidates(self.Mn[idx], self.fw[idx], gauss, unif)
+        Eu = kind.unit(E)
+        w = self.mask[idx][:, None, :] if self.mask is not None else None
+        # Scoring only ranks candidates and compares with DEGENERACY_MIN: single precision suffices.
+        sc, deg = sampler.score(kind, Eu.astype(np.float32), self.free_mask, w)
+        finite = np.all(np.isfinite(Eu), axis=(-1, -2))
+        usable = finite & np.all(v > 0, axis=-1)  # always, for n − k ≥ 3
+        if self.determined:  # determined by the fixed components: degeneracy is warned
+            acceptable = usable
+        else:
+            acceptable = ((deg >= sampler.DEGENERACY_MIN) | self.waived[idx][:, None]) & usable
+        if selection.objective is not None or selection.workspace is not None:
+            sub = subset(self.n, idx)
+            acceptable &= objectives.within_workspace(kind, sub, E, selection.workspace, selection.min_spring_length)
+            if selection.objective is not None:
+                sc = objectives.metric(selection.objective, kind, sub, self.Mn[idx], E, v,
+                                       selection.workspace, selection.min_spring_length)
+        return np.where(acceptable, sc, -np.inf), Eu, v * kind.scale(E) ** 2, finite.sum(-1)
+
+
+def _merge(best, sc, Eu, v_unit, start, R):
+    """The ``R`` best candidates so far per spec, in the order a stable sort of all of them by
+    descending score gives (ties: the earlier drawn first).  A first block is kept whole (its
+    candidates sorted), so a round of one block picks as a sort of the round does."""
+    order = np.argsort(-sc, axis=1, kind="stable")
+    keep = order if best is None else order[:, :R]
+    block = tuple(np.take_along_axis(a, keep.reshape(keep.shape + (1,) * (a.ndim - 2)), axis=1)
+                  for a in (sc, Eu, v_unit)) + (keep + start,)
+    if best is None:
+        return block
+    both = tuple(np.concatenate([a, b], axis=1) for a, b in zip(best, block))
+    rank = np.lexsort((both[3], -both[0]), axis=1)[:, :R]
+    return tuple(np.take_along_axis(a, rank.reshape(rank.shape + (1,) * (a.ndim - 2)), axis=1) for a in both)
 
 
 _WORDS = {3: "three", 4: "four", 5: "five", 6: "six", 7: "seven", 8: "eight"}
