@@ -38,6 +38,7 @@ class Settings:
     samples: int | None = None
     min_spring_length: float | None = None
     workspace: dict | None = None
+    construction: dict | None = None  # the explicit choices the spec gave (role -> choice)
 
 
 @dataclass(frozen=True, eq=False)

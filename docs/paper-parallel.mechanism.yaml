@@ -1,8 +1,10 @@
+# csynth mechanism file (docs/formats.md): achieved and quality are recomputed from the numbers as written
 mechanism: parallel
 units:
   length: m
   force: N
   stiffness: N/m
+# the behaviour to realize, as the spec gave it; its centre, characteristic length ℓ and κ
 target:
   stiffness:
   - [6.0, -4.0, 2.0]
@@ -11,6 +13,7 @@ target:
   centre: [1.2142857142857142, -1.1428571428571428]
   characteristic_length: 1.0714285714285712
   kappa: 3.499999999999999
+# S1..Sn: a point on the axis, its unit direction, the stiffness and two mounting points
 springs:
 - name: S1
   point: [1.0, -1.1428571428571428]
@@ -52,6 +55,7 @@ springs:
   attachments:
   - [0.6785714285714286, -0.49999999999999994]
   - [1.7499999999999998, -0.49999999999999983]
+# Σ v e eᵀ of the numbers above, exactly; ε against the target (realized when ε ≤ τ)
 achieved:
   matrix:
   - [5.999999999999997, -3.9999999999999964, 2.0000000000000004]
@@ -63,6 +67,7 @@ achieved:
   degeneracy: 2.7755575615628914e-16
   warnings:
   - "degenerate configuration: S2, S4, S5 are concurrent or parallel (degeneracy ≈ 0 < 0.001); the chosen construction is singular (Section 5.3): values are unique but some Eq. 25/26 pairings are 0/0"
+# margins, sensitivities (per ℓ of displacement) and the effect of rounding the values
 quality:
   enclosing_radius: 0.8855182244637345
   value_ratio: 4.047619047619048
@@ -77,6 +82,7 @@ quality:
     digits: 3
     values: [4.67, 1.67, 3.14, 6.75, 1.78]
     error: 0.0011128869098288845
+# the paper's construction (Secs. 5.1-5.3) as this mechanism instantiates it
 construction:
   roles:
     S1: S1
@@ -106,9 +112,19 @@ construction:
     T23: [2.0, -3.9999999999999996]
     T14: [1.0, -1.142857142857143]
   ratio: -6.222222222222222
+# what produced it: the seed and the sampler settings
 seed: 0
 settings:
   components: 5
   objective: spread
   min_spring_length: 0.2678571428571428
+  construction:
+    T12: [1.0, -2.0]
+    T34: [2.0, -2.0]
+    T23: [2.0, -4.0]
+    l5:
+      point: [0.0, -0.5]
+      direction: [1.0, 0.0]
+    T14:
+      x: 1.0
 written_by: csynth 0.1.0

@@ -1,8 +1,10 @@
+# csynth mechanism file (docs/formats.md): achieved and quality are recomputed from the numbers as written
 mechanism: serial
 units:
   length: m
   force: N
   compliance: rad/(N·m)
+# the behaviour to realize, as the spec gave it; its centre, characteristic length ℓ and κ
 target:
   compliance:
   - [0.58, 0.46, -0.32]
@@ -11,6 +13,7 @@ target:
   centre: [1.2142857142857142, -1.1428571428571428]
   characteristic_length: 1.0714285714285714
   kappa: 3.5000000000000018
+# J1..Jn from the base to the end effector: position [x, y] and joint compliance
 joints:
 - name: J1
   position: [-2.0, -2.0]
@@ -32,6 +35,7 @@ joints:
   position: [2.0, -2.0]
   compliance: 0.08
   fixed: true
+# Σ v e eᵀ of the numbers above, exactly; ε against the target (realized when ε ≤ τ)
 achieved:
   matrix:
   - [0.5800000000000001, 0.46000000000000013, -0.3200000000000002]
@@ -42,6 +46,7 @@ achieved:
   min_value: 0.0022222222222222257
   degeneracy: 2.357244153667582
   warnings: []
+# margins, sensitivities (per ℓ of displacement) and the effect of rounding the values
 quality:
   enclosing_radius: 2.0
   value_ratio: 75.03448275862061
@@ -56,6 +61,7 @@ quality:
     digits: 3
     values: [0.00222, 0.00889, 0.167, 0.0221, 0.08]
     error: 0.0015044650267158623
+# the paper's construction (Secs. 5.1-5.3) as this mechanism instantiates it
 construction:
   roles:
     J1: J1
@@ -82,8 +88,19 @@ construction:
     T23: [1.611111111111111, -2.333333333333333]
     P: [0.8333333333333339, -2.999999999999998]
   ratio: -0.12
+# what produced it: the seed and the sampler settings
 seed: 0
 settings:
   components: 5
   objective: spread
+  construction:
+    l12:
+      point: [-2.0, -2.0]
+      direction: [1.0, 1.0]
+    l34:
+      point: [1.0, 0.0]
+      direction: [0.0, 1.0]
+    l23:
+      point: [0.0, -0.5]
+      direction: [1.0, 0.0]
 written_by: csynth 0.1.0

@@ -26,7 +26,7 @@ def mechanism_texts(mech, svg=True, round_digits=3):
     from compliance_synth.errors import NoMechanismError
     from compliance_synth.quality import quality_report
     from compliance_synth.verification import verify
-    from .mechanism import mechanism_document
+    from .mechanism import mechanism_document, with_comments
     from .yaml_writer import _plain_data, dump_yaml
 
     target, att = mech.target, mech.attachment_list()
@@ -41,7 +41,7 @@ def mechanism_texts(mech, svg=True, round_digits=3):
         from compliance_synth.diagram import render_svg
 
         svg_text = render_svg(mech)
-    return dump_yaml(plain), svg_text, {**report, "roles": (mech.construction or {}).get("roles")}
+    return with_comments(dump_yaml(plain)), svg_text, {**report, "roles": (mech.construction or {}).get("roles")}
 
 
 def _as_mechanism(mechanism):

@@ -100,6 +100,7 @@ class SynthesisSettings(Strict):
     samples: Optional[int] = Field(default=None, ge=1, strict=True)
     min_spring_length: Optional[Number] = None
     workspace: Optional[dict] = None
+    construction: Optional[dict] = None
 
 
 class ConstructionRecord(Strict):
@@ -297,7 +298,33 @@ def settings_block(mech) -> dict:
                                            else DEFAULT_SPRING_LENGTH * mech.ell)
     if s.workspace is not None:
         block["workspace"] = s.workspace
+    if s.construction is not None:
+        block["construction"] = s.construction
     return block
+
+
+# Short comments for a reader of the file, before each block (YAML loaders ignore them).
+COMMENTS = {
+    "mechanism": "csynth mechanism file (docs/formats.md): achieved and quality are recomputed from the numbers as written",
+    "target": "the behaviour to realize, as the spec gave it; its centre, characteristic length ℓ and κ",
+    "joints": "J1..Jn from the base to the end effector: position [x, y] and joint compliance",
+    "springs": "S1..Sn: a point on the axis, its unit direction, the stiffness and two mounting points",
+    "achieved": "Σ v e eᵀ of the numbers above, exactly; ε against the target (realized when ε ≤ τ)",
+    "quality": "margins, sensitivities (per ℓ of displacement) and the effect of rounding the values",
+    "construction": "the paper's construction (Secs. 5.1-5.3) as this mechanism instantiates it",
+    "seed": "what produced it: the seed and the sampler settings",
+}
+
+
+def with_comments(text: str) -> str:
+    """``text`` (a mechanism file) with :data:`COMMENTS` before its top-level blocks."""
+    out = []
+    for line in text.splitlines(keepends=True):
+        key = line.split(":", 1)[0] if line[:1].isalpha() else None
+        if key in COMMENTS:
+            out.append(f"# {COMMENTS[key]}\n")
+        out.append(line)
+    return "".join(out)
 
 
 def _version():

@@ -339,7 +339,8 @@ def spec_settings(spec, seed: int):
 
     return Settings(seed=int(seed), components=spec.n, objective=spec.objective, samples=spec.samples,
                     min_spring_length=getattr(spec, "min_spring_length", None),
-                    workspace=spec.workspace.model_dump(exclude_none=True) if spec.workspace is not None else None)
+                    workspace=spec.workspace.model_dump(exclude_none=True) if spec.workspace is not None else None,
+                    construction=construction_dict(spec))
 
 
 def fixed_dict(spec) -> dict:

@@ -152,3 +152,27 @@ def test_draw_refuses_an_unknown_format_and_writes_nothing(tmp_path):
     out = tmp_path / "d.jpg"
     r = CliRunner().invoke(app, ["draw", str(ROOT / "docs" / "paper-serial.mechanism.yaml"), "-o", str(out)])
     assert r.exit_code == 2 and "unknown diagram format '.jpg'" in r.output and not out.exists()
+
+
+def test_pyyaml_reads_every_number_as_csynth_meant(written):
+    """PyYAML (YAML 1.1) and csynth's YAML 1.2 reader give the same document, number for number:
+    no float read as a string, none read as another float."""
+    from compliance_synth.schemas.yaml_loader import load_yaml_bytes
+
+    def same(a, b, path="$"):
+        assert type(a) is type(b), (path, a, b)
+        if isinstance(a, dict):
+            assert list(a) == list(b), path
+            for k in a:
+                same(a[k], b[k], f"{path}.{k}")
+        elif isinstance(a, list):
+            assert len(a) == len(b), path
+            for i, (x, y) in enumerate(zip(a, b)):
+                same(x, y, f"{path}[{i}]")
+        else:
+            assert a == b, (path, a, b)
+
+    for _, text in written:
+        same(yaml.safe_load(text), load_yaml_bytes(text.encode()))
+    for committed in (ROOT / "docs").glob("*.mechanism.yaml"):
+        same(yaml.safe_load(committed.read_text()), load_yaml_bytes(committed.read_bytes()))
