@@ -113,69 +113,73 @@ def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, er
     for s in range(S):
         if errors[s] is not None:
             continue
-        given = {}
-        for slot, vec in raw.items():
-            co = slot in ("f12", "f34", "f23", "f14")
-            X = Bco[s] if co else Bel[s]
-            mapped = matvec(X, vec)
-            if slot == "h" and kind.element == "point":  # l14's direction: a point at infinity,
-                given[slot] = mapped / norm(mapped)      # which the unit-point scaling would void
-            else:
-                given[slot] = _unit(kind, mapped, co)
-        fixed = {}
-        for nm, vec in zip(fixed_names, fw[s]):
-            fixed["e1" if nm == first else "e5"] = vec
         try:
-            if "e5" in fixed:
-                if "e5" in given:
-                    a, b = given["e5"], fixed["e5"]
-                    if min(norm(a - b), norm(a + b)) > INCIDENCE_TOL:
-                        role = "J5" if kind.mechanism == "serial" else "l5"
-                        raise SpecError(f"contradicts the fixed {last}", f"construction.{role}")
-                given["e5"] = fixed["e5"]
-            if "e1" in fixed and "f12" in given:
-                if abs(dot(given["f12"], fixed["e1"])) > INCIDENCE_TOL:
-                    role = "l12" if kind.mechanism == "serial" else "T12"
-                    what = "does not pass through" if kind.mechanism == "serial" else "does not lie on"
-                    raise SpecError(f"{what} the fixed {first} (Section 5.3)", f"construction.{role}")
-            rng = np.random.default_rng(int(seeds[s]))
-            found = False
-            singular = nonpositive = 0  # why the draws failed, for the message
-            for count in ((1,) if all_given else COMPLETION_ROUNDS):
-                E, v, items, res = sampler.completion_candidates(kind, M_w[s], given, fixed, rng, count)
-                if "f14" in given:
-                    off = np.abs(np.einsum("ni,ni->n", kind.unit(items["p"]), kind.unit_co(items["f14"])))
-                    if all_given and not off[0] <= INCIDENCE_TOL:
-                        raise NoMechanismError("does not lie on l_t (Eq. 66): the equality condition "
-                                               "(Eq. 65) fails", "construction.T14")
-                admissible = np.all(v > 0, axis=-1) & (res < 1e-8)
-                closed = np.all(np.isfinite(v), axis=-1) & (res < 1e-8)
-                singular += int(np.sum(~closed))
-                nonpositive += int(np.sum(closed & ~admissible))
-                if all_given:
-                    if not admissible[0]:
-                        raise NoMechanismError(_inadmissible(kind, v[0], res[0], M_w[s], E[0]),
-                                               "construction")
-                    pick = 0
-                else:
-                    free_mask = np.array([i not in (0 if "e1" in fixed else -1, 4 if "e5" in fixed else -1)
-                                          for i in range(5)])
-                    sc, deg = sampler.score(kind, kind.unit(E), free_mask)
-                    sc = np.where(admissible & (deg >= DEGENERACY_MIN), sc, -np.inf)
-                    order = np.argsort(-sc, kind="stable")
-                    pick = int(order[min(int(ranks[s]), count - 1)])
-                    if not np.isfinite(sc[pick]):
-                        continue
-                E_out[s] = kind.unit(E[pick])
-                items_out[s] = {key: val[pick] for key, val in items.items()}
-                found = True
-                break
-            if not found:
-                raise NoMechanismError(_no_completion(kind, singular, nonpositive, sum(COMPLETION_ROUNDS))
-                                       + (f" (design {ranks[s] + 1})" if ranks[s] else ""), "construction")
+            given, fixed = _mapped_choices(kind, raw, Bco[s], Bel[s], fixed_names, fw[s], first, last)
+            E_out[s], items_out[s] = _complete_one(kind, M_w[s], given, fixed, all_given,
+                                                   np.random.default_rng(int(seeds[s])), int(ranks[s]))
         except (SpecError, NoMechanismError) as exc:
             errors[s] = exc
     return E_out, items_out, all_given
+
+
+def _mapped_choices(kind, raw, Bco, Bel, fixed_names, fw, first, last):
+    """The user's choices and the fixed elements in the whitened frame of one spec, checked against
+    each other (Sec. 5.3: l12 through the fixed J1, J5 equal to the fixed one)."""
+    given = {}
+    for slot, vec in raw.items():
+        co = slot in ("f12", "f34", "f23", "f14")
+        mapped = matvec(Bco if co else Bel, vec)
+        if slot == "h" and kind.element == "point":  # l14's direction: a point at infinity,
+            given[slot] = mapped / norm(mapped)      # which the unit-point scaling would void
+        else:
+            given[slot] = _unit(kind, mapped, co)
+    fixed = {("e1" if nm == first else "e5"): vec for nm, vec in zip(fixed_names, fw)}
+    if "e5" in fixed:
+        if "e5" in given:
+            a, b = given["e5"], fixed["e5"]
+            if min(norm(a - b), norm(a + b)) > INCIDENCE_TOL:
+                role = "J5" if kind.mechanism == "serial" else "l5"
+                raise SpecError(f"contradicts the fixed {last}", f"construction.{role}")
+        given["e5"] = fixed["e5"]
+    if "e1" in fixed and "f12" in given:
+        if abs(dot(given["f12"], fixed["e1"])) > INCIDENCE_TOL:
+            role = "l12" if kind.mechanism == "serial" else "T12"
+            what = "does not pass through" if kind.mechanism == "serial" else "does not lie on"
+            raise SpecError(f"{what} the fixed {first} (Section 5.3)", f"construction.{role}")
+    return given, fixed
+
+
+def _complete_one(kind, M_w, given, fixed, all_given, rng, rank):
+    """The construction of one spec completed with random draws for what the user left open: the
+    whitened unit elements ``(5, 3)`` and the construction items of the pick of rank ``rank``."""
+    singular = nonpositive = 0  # why the draws failed, for the message
+    for count in ((1,) if all_given else COMPLETION_ROUNDS):
+        E, v, items, res = sampler.completion_candidates(kind, M_w, given, fixed, rng, count)
+        if "f14" in given:
+            off = np.abs(np.einsum("ni,ni->n", kind.unit(items["p"]), kind.unit_co(items["f14"])))
+            if all_given and not off[0] <= INCIDENCE_TOL:
+                raise NoMechanismError("does not lie on l_t (Eq. 66): the equality condition "
+                                       "(Eq. 65) fails", "construction.T14")
+        admissible = np.all(v > 0, axis=-1) & (res < 1e-8)
+        closed = np.all(np.isfinite(v), axis=-1) & (res < 1e-8)
+        singular += int(np.sum(~closed))
+        nonpositive += int(np.sum(closed & ~admissible))
+        if all_given:
+            if not admissible[0]:
+                raise NoMechanismError(_inadmissible(kind, v[0], res[0], M_w, E[0]), "construction")
+            pick = 0
+        else:
+            free_mask = np.array([i not in (0 if "e1" in fixed else -1, 4 if "e5" in fixed else -1)
+                                  for i in range(5)])
+            sc, deg = sampler.score(kind, kind.unit(E), free_mask)
+            sc = np.where(admissible & (deg >= DEGENERACY_MIN), sc, -np.inf)
+            order = np.argsort(-sc, kind="stable")
+            pick = int(order[min(rank, count - 1)])
+            if not np.isfinite(sc[pick]):
+                continue
+        return kind.unit(E[pick]), {key: val[pick] for key, val in items.items()}
+    raise NoMechanismError(_no_completion(kind, singular, nonpositive, sum(COMPLETION_ROUNDS))
+                           + (f" (design {rank + 1})" if rank else ""), "construction")
 
 
 def _no_completion(kind, singular, nonpositive, draws):
