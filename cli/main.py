@@ -126,6 +126,9 @@ DesignsOpt = Annotated[int, typer.Option("--designs", min=1, max=100, metavar="N
                                          "distinct designs (design k > 1 as <name>-k.mechanism.yaml / <name>-k.svg).")]
 ComponentsOpt = Annotated[Optional[int], typer.Option("--components", min=3, max=8, metavar="N", help="Number "
                                                      "of joints or springs, 3 to 8 (overrides the spec's; default 5).")]
+_VIEW_HELP = ("construction (the default: the paper's construction), build (the mechanism alone, to scale, "
+              "with coordinates, values and lengths in the file's units) or both side by side.")
+SvgViewOpt = Annotated[str, typer.Option("--svg-view", metavar="VIEW", help="What the diagram shows: " + _VIEW_HELP)]
 RoundOpt = Annotated[int, typer.Option("--round-values", min=1, max=17, metavar="DIGITS", help="Significant "
                                        "digits for the quality report's rounding error.")]
 
@@ -154,11 +157,20 @@ def _numbered(path: Path, k: int) -> Path:
     return path.with_name(f"{name}-{k}")
 
 
+def _check_view(option: str, view: str):
+    from compliance_synth.diagram import VIEWS
+
+    if view not in VIEWS:
+        _fail(f"{option} {view!r}: give construction, build or both", 2)
+
+
 def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, designs=1, round_digits=3,
-                        quiet=False, verbose=False, components=None):
+                        quiet=False, verbose=False, components=None, svg_view="construction"):
     import time
 
     from .pipeline import OutputError, synthesize_spec, write_atomically
+
+    _check_view("--svg-view", svg_view)
 
     if quiet and verbose:
         _fail("--quiet and --verbose exclude each other", 2)
@@ -192,7 +204,7 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
         if first != role:
             _fail(f"{p}: {role} would be the same file as {first}: each output needs its own path", 2)
     outcome = synthesize_spec(spec, kind, seed=seed, svg=not no_svg, designs=designs,
-                              round_digits=round_digits, components=components)
+                              round_digits=round_digits, components=components, svg_view=svg_view)
     if outcome.exit_code:
         _fail(outcome.message, outcome.exit_code)
     synthesized = time.perf_counter()
@@ -224,21 +236,23 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
 @_command("csynth serial examples/paper-serial.yaml -o chain.mechanism.yaml")
 def serial(spec: SpecArg, output: OutOpt = None, svg: SvgOpt = None, no_svg: NoSvgOpt = False,
            seed: SeedOpt = None, components: ComponentsOpt = None, designs: DesignsOpt = 1,
-           round_values: RoundOpt = 3, quiet: QuietOpt = False, verbose: VerboseOpt = False):
+           round_values: RoundOpt = 3, quiet: QuietOpt = False, verbose: VerboseOpt = False,
+           svg_view: SvgViewOpt = "construction"):
     """Synthesize a serial mechanism of revolute joints (five unless the spec or --components says
     otherwise) realizing the spec's compliance."""
     _synthesize_command("serial", spec, output, svg, no_svg, seed, designs, round_values, quiet, verbose,
-                        components)
+                        components, svg_view)
 
 
 @_command("csynth parallel examples/paper-parallel.yaml --no-svg")
 def parallel(spec: SpecArg, output: OutOpt = None, svg: SvgOpt = None, no_svg: NoSvgOpt = False,
              seed: SeedOpt = None, components: ComponentsOpt = None, designs: DesignsOpt = 1,
-             round_values: RoundOpt = 3, quiet: QuietOpt = False, verbose: VerboseOpt = False):
+             round_values: RoundOpt = 3, quiet: QuietOpt = False, verbose: VerboseOpt = False,
+             svg_view: SvgViewOpt = "construction"):
     """Synthesize a parallel mechanism of line springs (five unless the spec or --components says
     otherwise) realizing the spec's stiffness."""
     _synthesize_command("parallel", spec, output, svg, no_svg, seed, designs, round_values, quiet, verbose,
-                        components)
+                        components, svg_view)
 
 
 @_command("csynth verify chain.mechanism.yaml other.mechanism.yaml --json")
@@ -260,11 +274,16 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
                                               metavar="MECH")],
          output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="FILE", help="Diagram to "
                                                         "write, SVG, PNG or PDF by its suffix (default: <mechanism "
-                                                        "stem>.svg in the current folder).")] = None):
-    """Redraw the construction diagram of a mechanism file (SVG, PNG or PDF)."""
+                                                        "stem>.svg in the current folder).")] = None,
+         view: Annotated[str, typer.Option("--view", metavar="VIEW", help=_VIEW_HELP)] = "construction"):
+    """Redraw the diagram of a mechanism file (SVG, PNG or PDF): its construction, or the build view.
+    A file that does not realize its target is drawn without its construction, "not realized (ε = …)"
+    in the title."""
     from compliance_synth.errors import CsynthError
 
     from .pipeline import OutputError, same_file, write_atomically
+
+    _check_view("--view", view)
 
     target = output or Path(f"{_stem_of(mech.name)}.svg")
     clash = same_file([mech, target], "the diagram needs its own path")
@@ -273,7 +292,7 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
     try:
         from compliance_synth.schemas.files import diagram_of
 
-        picture = diagram_of(mech, target)
+        picture = diagram_of(mech, target, view)
     except CsynthError as exc:
         _fail(str(exc), exc.exit_code)
     except Exception as exc:  # a defect or an undrawable file: still one line, never a traceback

@@ -31,13 +31,14 @@ class Outcome:
 
 
 def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool = True,
-                    designs: int = 1, round_digits: int = 3, components: int | None = None) -> Outcome:
+                    designs: int = 1, round_digits: int = 3, components: int | None = None,
+                    svg_view: str = "construction") -> Outcome:
     """Run one spec; CsynthError subclasses become an Outcome with the message and exit code."""
     from compliance_synth.errors import CsynthError, InternalError
 
     source = str(path)
     try:
-        return _synthesize(source, kind, seed, svg, designs, round_digits, components)
+        return _synthesize(source, kind, seed, svg, designs, round_digits, components, svg_view)
     except InternalError as exc:  # a defect of csynth, never filed as the user's fault
         return Outcome(source, kind, "internal error", f"{source}: {exc}", exit_code=exc.exit_code)
     except CsynthError as exc:
@@ -51,7 +52,7 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
                        f"{source}: internal error: {type(exc).__name__}: {exc}", exit_code=2)
 
 
-def _synthesize(source, kind, seed, svg, designs, round_digits, components=None):
+def _synthesize(source, kind, seed, svg, designs, round_digits, components=None, svg_view="construction"):
     from compliance_synth import synthesize_parallel, synthesize_serial
     from compliance_synth.mechanism import from_synthesis
     from compliance_synth.schemas.files import mechanism_texts
@@ -81,7 +82,8 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None)
         singles = found
     settings = spec_settings(spec, seed)
     units = spec.units.model_dump() if spec.units is not None else None
-    made = [mechanism_texts(from_synthesis(r, target, settings, units), svg, round_digits) for r in singles]
+    made = [mechanism_texts(from_synthesis(r, target, settings, units), svg, round_digits, view=svg_view)
+            for r in singles]
     text, svg_text, report = made[0]
     roles = (report.get("roles") or {})
     detail = (f"degeneracy {report['degeneracy']:.3g} (bar 1e-3), smallest value {report['min_value']:.4g}"

@@ -18,10 +18,10 @@ __all__ = ["mechanism_texts", "verify_mechanism", "write_mechanism", "draw", "di
            "write_atomically"]
 
 
-def mechanism_texts(mech, svg=True, round_digits=3):
+def mechanism_texts(mech, svg=True, round_digits=3, view="construction"):
     """A synthesized :class:`~compliance_synth.mechanism.Mechanism` as its file's text (achieved and
     quality computed from the numbers as written: the Mechanism holds exactly those floats), its
-    diagram's SVG (or None) and the verification report.  Raises NoMechanismError when the written
+    diagram's SVG (or None; ``view`` as for ``diagram.render_svg``) and the verification report.  Raises NoMechanismError when the written
     numbers do not verify (a defect: synthesis judged them already)."""
     from compliance_synth.errors import NoMechanismError
     from compliance_synth.quality import quality_report
@@ -40,7 +40,7 @@ def mechanism_texts(mech, svg=True, round_digits=3):
     if svg:
         from compliance_synth.diagram import render_svg
 
-        svg_text = render_svg(mech)
+        svg_text = render_svg(mech, view)
     return dump_yaml(plain), svg_text, {**report, "roles": (mech.construction or {}).get("roles")}
 
 
@@ -168,14 +168,14 @@ def write_mechanism(result, path, *, units=None, svg=None) -> None:
     write_atomically(files)
 
 
-def draw(mechanism, path) -> None:
-    """Draw a mechanism's construction diagram (``csynth draw``), as SVG, PNG or PDF by the
-    suffix of ``path``.
+def draw(mechanism, path, view="construction") -> None:
+    """Draw a mechanism's diagram (``csynth draw``), as SVG, PNG or PDF by the suffix of ``path``.
 
     Parameters
     ----------
     mechanism : path or MechanismFile
     path : the file to write (``.svg``, ``.png`` or ``.pdf``)
+    view : ``"construction"`` (default), ``"build"`` or ``"both"`` (``csynth draw --view``)
 
     Examples
     --------
@@ -186,19 +186,31 @@ def draw(mechanism, path) -> None:
     >>> out.read_text().startswith("<?xml")
     True
     """
-    write_atomically({Path(path): diagram_of(mechanism, path)})
+    write_atomically({Path(path): diagram_of(mechanism, path, view)})
 
 
-def diagram_of(mechanism, path):
+def diagram_of(mechanism, path, view="construction"):
     """The diagram of ``mechanism`` (a path or MechanismFile) in the format ``path``'s suffix names:
-    SVG text, or PNG / PDF bytes.  Raises CsynthError for another suffix (before drawing)."""
-    from compliance_synth.diagram import FORMATS, render
+    SVG text, or PNG / PDF bytes.  Raises CsynthError for another suffix (before drawing).
+
+    The file is verified first (its numbers as written): one that does not realize its target is
+    drawn without its construction record (that of other numbers), "not realized (ε = …)" in the
+    title."""
+    from compliance_synth.diagram import FORMATS, VIEWS, render
+    from compliance_synth.verification import verify
 
     fmt = FORMATS.get(Path(path).suffix.lower())
     if fmt is None:
         raise CsynthError(f"{path}: unknown diagram format {Path(path).suffix or '(no suffix)'!r}: "
                           "give a path ending in .svg, .png or .pdf")
-    return render(to_mechanism(_as_mechanism(mechanism)), fmt)
+    if view not in VIEWS:
+        raise CsynthError(f"unknown diagram view {view!r}: give construction, build or both", "view")
+    mech = to_mechanism(_as_mechanism(mechanism))
+    target = mech.target
+    report = verify(mech.mechanism, target, target.form, mech.geometry, mech.values,
+                    attachments=mech.attachment_list())
+    status = None if report["realized"] else {"epsilon": float(report["epsilon"])}
+    return render(mech, fmt, view, status)
 
 
 def to_mechanism(mech_file):

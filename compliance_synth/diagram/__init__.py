@@ -62,9 +62,15 @@ def diagram_panels(mechanism: dict) -> tuple[str, ...]:
     return ("main",) + tuple(p["kind"] for p in _panels(_Mech.of(mechanism)))
 
 
-def render_svg(mechanism) -> str:
+def render_svg(mechanism, view: str = "construction", status=None) -> str:
     """SVG text of the construction diagram of ``mechanism`` (a
     :class:`~compliance_synth.mechanism.Mechanism`, or a mechanism file's plain dict).
+
+    ``view``: ``"construction"`` (the default), ``"build"`` (the mechanism alone, to scale, with
+    its coordinates, values and lengths) or ``"both"`` side by side.  ``status``: ``{"epsilon":
+    ε}`` for a mechanism that does not realize its target (the caller's verification: this
+    package does no I/O and judges nothing): its construction is left out and the title says
+    "not realized (ε = …)".
 
     Text stays text, the output is byte-for-byte deterministic for the same input and
     matplotlib version, and matplotlib's global state (rcParams, pyplot figures) is unchanged.
@@ -78,7 +84,7 @@ def render_svg(mechanism) -> str:
     gc.disable()
     try:
         with np.errstate(all="ignore"):
-            return _render_svg(mechanism)
+            return _render_svg(mechanism, view, status)
     finally:
         if gc_was_enabled:
             gc.enable()
@@ -86,27 +92,32 @@ def render_svg(mechanism) -> str:
 
 # The formats a diagram is drawn in, by the output's suffix (csynth draw -o, compliance_synth.draw).
 FORMATS = {".svg": "svg", ".png": "png", ".pdf": "pdf"}
+# The views a diagram shows (csynth draw --view, --svg-view on synthesis): the construction
+# diagram (the default), the build view, or both side by side.
+VIEWS = ("construction", "build", "both")
 
 
-def render(mechanism, fmt: str = "svg"):
+def render(mechanism, fmt: str = "svg", view: str = "construction", status=None):
     """The diagram of ``mechanism`` as ``fmt``: SVG text (:func:`render_svg`), or PNG / PDF bytes
     (the same figure on matplotlib's raster / PDF canvas, 150 dpi, without dates: the same bytes
-    for the same input and matplotlib)."""
+    for the same input and matplotlib); ``view`` and ``status`` as for :func:`render_svg`."""
+    if view not in VIEWS:
+        raise ValueError(f"unknown diagram view {view!r} (construction, build or both)")
     if fmt == "svg":
-        return render_svg(mechanism)
+        return render_svg(mechanism, view, status)
     if fmt not in ("png", "pdf"):
         raise ValueError(f"unknown diagram format {fmt!r} (svg, png or pdf)")
     gc_was_enabled = gc.isenabled()
     gc.disable()
     try:
         with np.errstate(all="ignore"):
-            return _render_other(mechanism, fmt)
+            return _render_other(mechanism, fmt, view, status)
     finally:
         if gc_was_enabled:
             gc.enable()
 
 
-def _render_other(mechanism, fmt):
+def _render_other(mechanism, fmt, view="construction", status=None):
     import io
     import sys
 
@@ -118,7 +129,7 @@ def _render_other(mechanism, fmt):
     from .svg import _TIGHT_PAD, _style
 
     with _style():
-        fig, _ = _build(mechanism)
+        fig, _ = _build(mechanism, view, status)
         if fmt == "png":
             from matplotlib.backends.backend_agg import FigureCanvasAgg as canvas
             metadata = {"Software": None}
@@ -131,7 +142,7 @@ def _render_other(mechanism, fmt):
         return buf.getvalue()
 
 
-def _render_svg(mechanism: dict) -> str:
+def _render_svg(mechanism, view="construction", status=None) -> str:
     import sys
 
     import matplotlib
@@ -144,7 +155,7 @@ def _render_svg(mechanism: dict) -> str:
     from .svg import _save_svg, _style
 
     with _style():
-        fig, _ = _build(mechanism)
+        fig, _ = _build(mechanism, view, status)
         return _save_svg(fig)
 
 

@@ -99,9 +99,14 @@ def _draw_joints(pn: _Panel):
     for c in comps:
         p = c["pos"]
         pn.placer.add_marker(p, 5.0)
-        text = c["name"]
-        if c["value"] is not None:
-            text += f"  c={_fmt(c['value'])}"
+        if pn.build:
+            text = f"{c['name']} {pn.xy(p)}"
+            if c["value"] is not None:
+                text += f"  c = {_fmt(c['value'])}{pn.value_unit()}"
+        else:
+            text = c["name"]
+            if c["value"] is not None:
+                text += f"  c={_fmt(c['value'])}"
         if c["fixed"]:
             text += " (fixed)"
         pn.label_component(c, text, [p], "black", [p])
@@ -199,9 +204,20 @@ def _draw_spring(pn: _Panel, c, colour):
               markeredgecolor=colour, markeredgewidth=1.4, linestyle="none", zorder=6)
     placer.add_marker(e0, 4.0)
     placer.add_marker(e1, 4.0)
-    text = c["name"]
-    if c["value"] is not None:
-        text += f"  k={_fmt(c['value'])}"
+    if pn.build:
+        text = c["name"]
+        if c["value"] is not None:
+            text += f"  k = {_fmt(c['value'])}{pn.value_unit()}"
+        if c["ends_given"]:
+            text += f"  L = {pn.length(length)}"
+            for e in (e0, e1):
+                pn.pending.append((1, pn.xy(e), [e], 8.5, colour, (), "normal"))
+        else:  # no attachments in the file: its axis, as written
+            text += f"  axis through {pn.xy(c['point'])}, direction ({_fmt(c['dir'][0])}, {_fmt(c['dir'][1])})"
+    else:
+        text = c["name"]
+        if c["value"] is not None:
+            text += f"  k={_fmt(c['value'])}"
     if c["fixed"]:
         text += " (fixed)"
     mid = 0.5 * (e0 + e1)

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.lines import Line2D
-from matplotlib.patches import Patch, Polygon, Rectangle
+from matplotlib.patches import Circle, Patch, Polygon, Rectangle
+
+from compliance_synth.linalg3 import norm
 
 from .components import _draw_parallel, _draw_serial
 from .panel import _ZOOM_COLOUR, _add, _darker, _Panel, _plot
@@ -15,6 +17,8 @@ _LINE_COLOURS = ("#1f5fbf", "#2e8b57", "#c0392b", "#8e44ad", "#b8860b", "#16a085
 _NAMED_LINE_COLOURS = {"l12": "#1f5fbf", "l34": "#8e44ad", "l23": "#c0392b", "l14": "#2e8b57",
                        "w12": "#c0392b", "w34": "#8e44ad", "l5": "#1f5fbf", "l_t": "#2e8b57"}
 _POINT_COLOUR = "#b03a00"
+_WORKSPACE_COLOUR = "#2e7d32"
+_WORKSPACE_FILL = (0.18, 0.49, 0.20, 0.07)  # the workspace's colour, faint (its edge is drawn opaque)
 _CENTRE_COLOUR = "#d00000"
 # where along a clipped line its label may go (fractions of the segment), in order of preference
 _ALONG = (0.5, 0.35, 0.65, 0.2, 0.8, 0.1, 0.9, 0.04, 0.96)
@@ -24,8 +28,10 @@ def _draw_panel(pn: _Panel):
     """Draw the mechanism ``pn.m`` in the axes ``pn.ax`` within ``pn.lim``: admissible regions,
     construction lines, components, construction points, the centre, then the labels."""
     m = pn.m
+    if m.workspace is not None and pn.workspace_gid:
+        _draw_workspace(pn)  # below everything
     if m.has_construction:
-        _draw_regions(pn)  # below everything
+        _draw_regions(pn)
         _draw_construction_lines(pn)
     if m.kind == "serial":
         _draw_serial(pn)
@@ -37,7 +43,48 @@ def _draw_panel(pn: _Panel):
     if pn.zoom_box is not None:
         _draw_zoom_box(pn)
     pn.draw_offpanel_arrows()
+    pn.draw_far_points()
     _place_labels(pn)
+
+
+def _draw_build_panel(pn: _Panel):
+    """The build view: the workspace, the mechanism alone (no construction), each component
+    labelled with its coordinates and value, the links' (serial) or springs' (parallel) lengths,
+    the centre with its coordinates, then the labels (placed with leaders)."""
+    m = pn.m
+    if m.workspace is not None and pn.workspace_gid:
+        _draw_workspace(pn)
+    if m.kind == "serial":
+        _draw_serial(pn)
+        _queue_link_lengths(pn)
+    else:
+        _draw_parallel(pn)
+    _draw_centre(pn)
+    _place_labels(pn)
+
+
+def _queue_link_lengths(pn: _Panel):
+    """The length of each link, between consecutive joints, at its middle."""
+    pos = [c["pos"] for c in pn.m.components]
+    for a, b in zip(pos[:-1], pos[1:]):
+        mid = 0.5 * (a + b)
+        pn.pending.append((2, pn.length(float(norm(b - a))), [mid, a + 0.3 * (b - a), a + 0.7 * (b - a)], 8.5,
+                           "#4d4d4d", ("chain",), "normal"))
+
+
+def _draw_workspace(pn: _Panel):
+    """The workspace (box, disk, polygon) as one patch with the SVG id ``pn.workspace_gid``."""
+    ws = pn.m.workspace
+    style = {"facecolor": _WORKSPACE_FILL, "edgecolor": _WORKSPACE_COLOUR, "linewidth": 1.2,
+             "linestyle": (0, (6, 3)), "zorder": 0.5}
+    if ws["kind"] == "disk":
+        patch = Circle((float(ws["centre"][0]), float(ws["centre"][1])), ws["radius"], **style)
+    else:
+        patch = Polygon(np.asarray(ws["vertices"], dtype=float), closed=True, **style)
+    patch.set_gid(pn.workspace_gid)
+    _add(pn.ax, patch)
+    pn.handles.append(Patch(facecolor=_WORKSPACE_FILL, edgecolor=_WORKSPACE_COLOUR, linestyle=(0, (6, 3)),
+                            label="workspace"))
 
 
 def _draw_regions(pn: _Panel):
@@ -84,7 +131,7 @@ def _draw_construction_lines(pn: _Panel):
 def _draw_construction_points(pn: _Panel):
     xmin, xmax, ymin, ymax = pn.lim
     shown = [(name, p) for name, p in sorted(pn.m.points.items())
-             if xmin <= p[0] <= xmax and ymin <= p[1] <= ymax]
+             if xmin <= p[0] <= xmax and ymin <= p[1] <= ymax and name not in pn.far]
     if shown:
         _plot(pn.ax, [p[0] for _, p in shown], [p[1] for _, p in shown], marker="D", markersize=4.5,
               color=_POINT_COLOUR, linestyle="none", zorder=6)
@@ -108,6 +155,8 @@ def _draw_centre(pn: _Panel):
           linestyle="none", zorder=8)
     pn.placer.add_marker(c, 5.5)
     cname = "Cc" if m.kind == "serial" else "Ck"
+    if pn.build:
+        cname += f" {pn.xy(c)}"
     if not pn.hidden([c]):
         pn.pending.append((1, cname, [c], 9, _CENTRE_COLOUR, (), "bold"))
     pn.handles.append(Line2D([], [], marker="o", markersize=9, markerfacecolor="white",
@@ -131,8 +180,11 @@ def _place_labels(pn: _Panel):
     """The queued labels, in priority order (components first), each where the placer finds room."""
     for _, text, anchors, size, colour, ignore, weight in sorted(pn.pending, key=lambda r: r[0]):
         anchor, (dx, dy) = pn.placer.place(text, anchors, size, ignore, weight)
+        # the build view's labels may sit farther from their anchor: a leader joins them
+        leader = {"arrowprops": {"arrowstyle": "-", "color": colour, "linewidth": 0.6, "alpha": 0.8,
+                                 "shrinkA": 0, "shrinkB": 2}} if pn.build else {}
         pn.ax.annotate(text, xy=(anchor[0], anchor[1]), xytext=(dx, dy), textcoords="offset points",
                        ha="center", va="center", fontsize=size, color=colour, fontweight=weight, zorder=10,
                        annotation_clip=False,
                        bbox={"boxstyle": "round,pad=0.12", "facecolor": "white", "edgecolor": "none",
-                             "alpha": 0.78})
+                             "alpha": 0.78}, **leader)

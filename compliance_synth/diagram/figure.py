@@ -2,6 +2,7 @@
 limits, ticks and title, the panels drawn into it, and the legend."""
 from __future__ import annotations
 
+import copy
 import io
 import pickle
 
@@ -9,11 +10,11 @@ from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties
 from matplotlib.ticker import FixedFormatter, FixedLocator, MaxNLocator
 
-from .drawing import _draw_panel
+from .drawing import _draw_build_panel, _draw_panel
 from .model import _Mech
 from .panel import _fmt, _Panel
 from .placement import _Placer
-from .scene import _Scene
+from .scene import _BuildScene, _Scene, _side_by_side
 from .svg import _backend
 
 
@@ -106,10 +107,27 @@ def _blank_figure(size, rects):
     return fig
 
 
-def _build(mechanism: dict):
+VIEWS = ("construction", "build", "both")
+
+
+def _build(mechanism, view="construction", status=None):
     """The Figure (72 dpi: display units are points, as in the SVG) and the SVG renderer that
-    measured its labels, of the plain dict of a mechanism file.  Call inside ``svg._style``."""
-    return _build_scene(_Scene(_Mech.of(mechanism)))
+    measured its labels, of a mechanism (a Mechanism or a file's plain dict).  ``view``: the
+    construction diagram, the build view (:class:`.scene._BuildScene`) or both side by side;
+    ``status``: ``{"epsilon": ε}`` when the file does not realize its target (its construction is
+    then left out, the title says so).  Call inside ``svg._style``."""
+    if view not in VIEWS:
+        raise ValueError(f"unknown diagram view {view!r} (construction, build or both)")
+    m = _Mech.of(mechanism)
+    note = None
+    if status is not None:
+        # the construction record is that of the numbers that realized the target, not of these
+        m = copy.copy(m)
+        m.has_construction, m.points, m.lines = False, {}, {}
+        note = f"not realized (ε = {status['epsilon']:.2e})"
+    scene = _Scene(m) if view != "build" else None
+    build = _BuildScene(m) if view != "construction" else None
+    return _build_scene(scene, build, note)
 
 
 def _figure(mechanism: dict):
@@ -120,19 +138,18 @@ def _figure(mechanism: dict):
     return _build(mechanism)[0]
 
 
-def _build_scene(scene: _Scene):
-    """The Figure and the renderer of :func:`_build`, of a computed scene.
+def _build_scene(scene, build=None, note=None):
+    """The Figure and the renderer of :func:`_build`, of a computed scene (or None) and build
+    scene (or None).
 
     The main panel is the mechanism as built; the second panels of ``scene.extra`` go below it,
     at the same width, each drawn by the same :func:`.drawing._draw_panel`.  The legend (right
-    of the main panel) serves them all.
+    of the main panel) serves them all.  The build view goes right of it, with its own legend.
     """
     _, renderer_class = _backend()
-    m, extra = scene.m, scene.extra
-    fw, fh = scene.size
-    fig = _blank_figure((fw, fh), scene.rects)
-    ax, axes2 = fig.axes[0], fig.axes[1:]
-    _setup_panels(m, scene.lim, ax, extra, axes2)
+    layouts = ([(scene.size, scene.rects)] if scene is not None else []) + ([(build.size, build.rects)] if build else [])
+    (fw, fh), rects = layouts[0] if len(layouts) == 1 else _side_by_side(layouts)
+    fig = _blank_figure((fw, fh), rects)
 
     # Text is measured as the SVG backend measures it when it draws (unhinted, 72 dpi); this
     # renderer writes its header to a scratch buffer and draws nothing.
@@ -145,23 +162,42 @@ def _build_scene(scene: _Scene):
         fp.set_weight(weight)
         return fp
 
-    zoom = scene.zoom
-    main = _Panel(ax, m, scene.lim, _Placer(ax, renderer, fontprops_for),
-                  hide=zoom["lim"] if zoom else None, zoom_box=zoom["lim"] if zoom else None)
-    _draw_panel(main)
-    for p, ax2 in zip(extra, axes2):
-        _draw_panel(_Panel(ax2, p["mech"], p["lim"], _Placer(ax2, renderer, fontprops_for),
-                           values=p["kind"] == "zoom", offpanel=p["kind"] == "whitened" and p["focused"]))
-    _legend(ax, m, main.handles)
+    if scene is not None:
+        m, extra = scene.m, scene.extra
+        ax, axes2 = fig.axes[0], fig.axes[1:1 + len(extra)]
+        _setup_panels(m, scene.lim, ax, extra, axes2, note)
+        zoom = scene.zoom
+        main = _Panel(ax, m, scene.lim, _Placer(ax, renderer, fontprops_for),
+                      hide=zoom["lim"] if zoom else None, zoom_box=zoom["lim"] if zoom else None,
+                      far=scene.far, workspace_gid="workspace")
+        _draw_panel(main)
+        for p, ax2 in zip(extra, axes2):
+            _draw_panel(_Panel(ax2, p["mech"], p["lim"], _Placer(ax2, renderer, fontprops_for),
+                               values=p["kind"] == "zoom", offpanel=p["kind"] == "whitened" and p["focused"],
+                               workspace_gid="workspace-zoom" if p["kind"] == "zoom" else None))
+        _legend(ax, m, main.handles)
+    if build is not None:
+        axb, mb = fig.axes[-1], build.m
+        unit = f" [{mb.length_unit}]" if mb.length_unit else ""
+        what = f"({mb.count} joints)" if mb.kind == "serial" else f"({mb.count} springs)"
+        title = f"{mb.kind.capitalize()} mechanism {what}: build view, to scale"
+        _setup_axes(axb, build.lim, title + (f" — {note}" if note else ""), f"x{unit}", f"y{unit}")
+        pn = _Panel(axb, mb, build.lim, _Placer(axb, renderer, fontprops_for, far=True),
+                    workspace_gid="workspace" if scene is None else "workspace-build", build=True,
+                    decimals=build.decimals)
+        _draw_build_panel(pn)
+        lu = f" {mb.length_unit}" if mb.length_unit else ""
+        _legend(axb, mb, pn.handles, extra=[f"coordinates and lengths{lu}, to {build.decimals} decimals",
+                                            "values to 4 significant digits"])
     return fig, renderer
 
 
-def _setup_panels(m, lim, ax, extra, axes2):
+def _setup_panels(m, lim, ax, extra, axes2, note=None):
     """Limits, ticks, axis labels and titles of the main panel ``ax`` and the second ones."""
     unit = f" [{m.length_unit}]" if m.length_unit else ""
     count = m.count
-    _setup_axes(ax, lim, f"Serial mechanism ({count} joints)" if m.kind == "serial" else f"Parallel mechanism ({count} springs)",
-                f"x{unit}", f"y{unit}")
+    title = f"Serial mechanism ({count} joints)" if m.kind == "serial" else f"Parallel mechanism ({count} springs)"
+    _setup_axes(ax, lim, title + (f" — {note}" if note else ""), f"x{unit}", f"y{unit}")
     centre_name = "compliance centre Cc" if m.kind == "serial" else "stiffness centre Ck"
     for p, ax2 in zip(extra, axes2):
         if p["kind"] == "zoom":
@@ -175,9 +211,10 @@ def _setup_panels(m, lim, ax, extra, axes2):
         # (nbins=5: fewer ticks than the main panel; they cost a third of a second panel's drawing)
 
 
-def _legend(ax, m, handles):
+def _legend(ax, m, handles, extra=()):
     """The legend, outside the main panel on the right: the handles of what was drawn, under a
-    title naming the values' units, the construction ratio and the roles (when not the paper's)."""
+    title naming the values' units, the construction ratio and the roles (when not the paper's),
+    then the lines ``extra``."""
     title = []
     if m.kind == "serial" and any(c["value"] is not None for c in m.components):
         u = f" [rad/({m.force_unit}·{m.length_unit})]" if m.force_unit and m.length_unit else ""
@@ -190,6 +227,7 @@ def _legend(ax, m, handles):
     non_identity = [f"{r}→{n}" for r, n in m.roles.items() if r != n]
     if m.has_construction and non_identity:
         title.append("roles: " + ", ".join(non_identity))
+    title.extend(extra)
     leg = ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
                     fontsize=8, title="\n".join(title) if title else None, title_fontsize=8,
                     frameon=True, alignment="left")

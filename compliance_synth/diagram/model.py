@@ -44,6 +44,21 @@ def _number(value):
     return x if math.isfinite(x) else None
 
 
+def _decimals(scale):
+    """Decimals that show 4 significant digits of ``scale`` (> 0): 200 -> 1, 4 -> 3, 0.16 -> 4.
+    The exponent is read from the number's own decimal form (no logarithm: the same on every CPU)."""
+    if not (scale > 0 and math.isfinite(scale)):
+        return 3
+    exponent = int(f"{scale:.3e}".split("e")[1])
+    return min(max(3 - exponent, 0), 15)
+
+
+def _fixed(v, decimals):
+    """``v`` with ``decimals`` decimals, ASCII minus, never "-0.0"."""
+    text = f"{float(v):.{decimals}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0 else text
+
+
 def _line_spec(spec):
     """``{point, direction}`` (or a 3-vector wrench) -> unit wrench, or None."""
     if spec is None:
@@ -119,6 +134,43 @@ def _component_from_dict(kind, item, default_name):
     return comp
 
 
+def _workspace_region(spec):
+    """The region of a workspace in spec form (``{box: ...}``, ``{disk: ...}``, ``{polygon: ...}``,
+    as ``Settings.workspace`` and a file's ``settings.workspace`` hold it) as the drawing's dict:
+    ``{"kind": "polygon", "vertices": (n, 2)}`` (a box is its four corners) or ``{"kind": "disk",
+    "centre", "radius"}``; None when there is none or it is not a valid workspace (a hand-edited
+    file is drawn without it)."""
+    if not isinstance(spec, dict) or not spec:
+        return None
+    from compliance_synth.errors import CsynthError
+    from compliance_synth.workspace import Workspace
+
+    try:
+        region = Workspace.from_spec(spec)
+    except (CsynthError, TypeError, ValueError):
+        return None
+    if region.kind == "disk":
+        centre = _vec2(region.centre)
+        radius = _number(region.radius)
+        if centre is None or radius is None or not radius > 0:
+            return None
+        return {"kind": "disk", "centre": centre, "radius": radius}
+    v = np.asarray(region.vertices, dtype=float)
+    if v.ndim != 2 or v.shape[1] != 2 or len(v) < 3 or not np.all(np.isfinite(v)):
+        return None
+    return {"kind": "polygon", "vertices": v}
+
+
+def _workspace_points(ws):
+    """Points whose bounding box is the workspace's (a disk's four extreme points)."""
+    if ws is None:
+        return []
+    if ws["kind"] == "disk":
+        c, r = ws["centre"], ws["radius"]
+        return [c + np.array([r, 0.0]), c - np.array([r, 0.0]), c + np.array([0.0, r]), c - np.array([0.0, r])]
+    return list(ws["vertices"])
+
+
 class _Mech:
     """The mechanism as the diagram draws it.
 
@@ -126,12 +178,15 @@ class _Mech:
     and ``pos`` (joint) or ``point``, ``dir``, ``wrench``, ``attachments``, ``ends``,
     ``ends_given`` (spring); ``normalization`` of the target (or None), and from it ``centre``
     and ``ell``; the construction: ``has_construction``, ``roles`` (role -> component name),
-    ``lines`` (name -> unit wrench), ``points`` (name -> point), ``ratio``; the units' names.
+    ``lines`` (name -> unit wrench), ``points`` (name -> point), ``ratio``; the units' names;
+    ``workspace`` (:func:`_workspace_region`, or None).
     """
 
     def __init__(self, kind, components, normalization=None, *, length_unit=None, force_unit=None,
-                 has_construction=False, roles=None, lines=None, points=None, ratio=None, count=None):
+                 has_construction=False, roles=None, lines=None, points=None, ratio=None, count=None,
+                 workspace=None):
         self.kind = kind
+        self.workspace = workspace
         self.count = len(components) if count is None else count  # components in the file, drawn or not
         self.length_unit, self.force_unit = length_unit, force_unit
         self.normalization = normalization  # once: the centre, ℓ and the whitened frame
@@ -179,7 +234,8 @@ class _Mech:
                    has_construction=mech.construction is not None, roles=cons.get("roles") or {},
                    lines={k: w for k, spec in (cons.get("lines") or {}).items() if (w := _line_spec(spec)) is not None},
                    points={k: p for k, val in (cons.get("points") or {}).items() if (p := _vec2(val)) is not None},
-                   ratio=_number(cons.get("ratio")), count=mech.n)
+                   ratio=_number(cons.get("ratio")), count=mech.n,
+                   workspace=_workspace_region(mech.settings.workspace if mech.settings is not None else None))
 
     @classmethod
     def from_dict(cls, mech: dict):
@@ -199,10 +255,12 @@ class _Mech:
         roles = cons.get("roles") if isinstance(cons.get("roles"), dict) else {}
         lines = {str(k): w for k, spec in (cons.get("lines") or {}).items() if (w := _line_spec(spec)) is not None}
         points = {str(k): p for k, val in (cons.get("points") or {}).items() if (p := _vec2(val)) is not None}
+        settings = mech.get("settings")
         return cls(kind, components, _target_normalization(mech.get("target")),
                    length_unit=units.get("length"), force_unit=units.get("force"),
                    has_construction=has_construction, roles=roles, lines=lines, points=points,
-                   ratio=_number(cons.get("ratio")), count=len(items) if isinstance(items, list) else None)
+                   ratio=_number(cons.get("ratio")), count=len(items) if isinstance(items, list) else None,
+                   workspace=_workspace_region(settings.get("workspace") if isinstance(settings, dict) else None))
 
     def _centre(self):
         n = self.normalization

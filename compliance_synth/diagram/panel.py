@@ -12,7 +12,10 @@ from matplotlib.lines import Line2D
 
 from compliance_synth.linalg3 import dot, norm
 
+from .model import _fixed
+
 _ZOOM_COLOUR = "#333333"
+_POINT_COLOUR = "#b03a00"  # construction points (drawing.py)
 
 
 def _add(ax, artist):
@@ -51,10 +54,16 @@ class _Panel:
     distance, for each component off the panel.
     """
 
-    def __init__(self, ax, m, lim, placer, values=True, hide=None, zoom_box=None, offpanel=False):
+    def __init__(self, ax, m, lim, placer, values=True, hide=None, zoom_box=None, offpanel=False,
+                 far=None, workspace_gid=None, build=False, decimals=3):
         self.ax, self.m, self.lim, self.placer = ax, m, lim, placer
         self.span = max(lim[1] - lim[0], lim[3] - lim[2])
         self.values, self.hide, self.zoom_box, self.offpanel = values, hide, zoom_box, offpanel
+        # far: construction points drawn as arrows at the edge (name -> point); workspace_gid: the
+        # SVG id of the workspace drawn in this panel (None: not drawn); build: the build view's
+        # labels (coordinates, values and lengths with units, ``decimals`` decimals for lengths)
+        self.far = dict(far or {})
+        self.workspace_gid, self.build, self.decimals = workspace_gid, build, decimals
         self.handles = []
         self.pending = []  # (priority, text, anchors, fontsize, colour, ignore_tags, weight)
         self.off = []  # components off the panel: (name, point, colour)
@@ -82,19 +91,57 @@ class _Panel:
         elif self.offpanel:
             self.off.append((c["name"], np.asarray(anchors[0], dtype=float), colour))
 
+    def xy(self, p):
+        """A point's coordinates as the build view shows them: ``(x, y)`` to ``decimals``."""
+        return f"({_fixed(p[0], self.decimals)}, {_fixed(p[1], self.decimals)})"
+
+    def length(self, d):
+        """A length as the build view shows it, with the file's length unit."""
+        unit = f" {self.m.length_unit}" if self.m.length_unit else ""
+        return f"{_fixed(d, self.decimals)}{unit}"
+
+    def value_unit(self):
+        """The unit of the values (joint compliance or spring stiffness), or "" without units."""
+        m = self.m
+        if not (m.force_unit and m.length_unit):
+            return ""
+        return f" rad/({m.force_unit}·{m.length_unit})" if m.kind == "serial" else f" {m.force_unit}/{m.length_unit}"
+
     def draw_offpanel_arrows(self):
         """One arrow at the edge per direction (components within 0.2 rad of each other, as
         seen from the panel's middle, share it), each component labelled with its distance
         from the centre."""
         if not self.off:
             return
+        ref = self.m.centre if self.m.centre is not None else None
+
+        def text(name, p, c0):
+            dist = float(norm(p - (ref if ref is not None else c0)))
+            return f"{name}: {_fmt(dist)} ℓ away"
+
+        self._edge_arrows(self.off, text)
+
+    def draw_far_points(self):
+        """The far construction points (``far``): an arrow at the edge towards each (points
+        within 0.2 rad of each other share one), labelled with the point's name and coordinates."""
+        if not self.far:
+            return
+        unit = f" {self.m.length_unit}" if self.m.length_unit else ""
+        self._edge_arrows([(name, np.asarray(p, dtype=float), _POINT_COLOUR) for name, p in sorted(self.far.items())],
+                          lambda name, p, c0: f"{name} at ({_fmt(p[0])}, {_fmt(p[1])}){unit}")
+        self.handles.append(Line2D([], [], color=_POINT_COLOUR, marker=">", markersize=6, linewidth=1.4,
+                                   label="far construction point (arrow at the edge)"))
+
+    def _edge_arrows(self, off, text_of):
+        """The arrows of :meth:`draw_offpanel_arrows` for ``off`` ((name, point, colour) ...), each
+        item labelled ``text_of(name, point, middle of the panel)``."""
         xmin, xmax, ymin, ymax = self.lim
         c0 = np.array([0.5 * (xmin + xmax), 0.5 * (ymin + ymax)])
         # directions from the middle, in order of angle (a pseudo-angle: monotone in the angle,
         # elementwise arithmetic only, so the same on every machine); neighbours closer than
         # 0.2 rad (cosine of their angle above cos 0.2) share an arrow
         items = sorted(((_pseudo_angle(p - c0), name, p, colour, (p - c0) / norm(p - c0))
-                        for name, p, colour in self.off if norm(p - c0) > 0), key=lambda r: r[0])
+                        for name, p, colour in off if norm(p - c0) > 0), key=lambda r: r[0])
         close = lambda a, b: float(dot(a[4], b[4])) > _COS_GROUP  # noqa: E731
         groups = []
         for it in items:
@@ -104,7 +151,6 @@ class _Panel:
                 groups.append([it])
         if len(groups) > 1 and close(groups[-1][-1], groups[0][0]):
             groups[0] = groups.pop() + groups[0]
-        ref = self.m.centre if self.m.centre is not None else c0
         for group in groups:
             u = np.sum([g[4] for g in group], axis=0)
             u = u / norm(u)
@@ -119,9 +165,7 @@ class _Panel:
             self.placer.add_segment(tail, tip)
             self.placer.add_marker(tip, 4.0)
             for _, name, p, col, _ in group:
-                dist = float(norm(p - ref))
-                self.pending.append((0, f"{name}: {_fmt(dist)} ℓ away", [tail, 0.5 * (tail + tip)], 9.5, col,
-                                     (), "bold"))
+                self.pending.append((0, text_of(name, p, c0), [tail, 0.5 * (tail + tip)], 9.5, col, (), "bold"))
 
 
 _COS_GROUP = 0.9800665778412416  # cos(0.2): off-panel components within 0.2 rad share an arrow

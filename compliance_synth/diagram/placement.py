@@ -15,9 +15,14 @@ _PLACE_RADII = (4.0, 9.0, 16.0, 26.0)
 _PLACE_DIRS = ((1, 1), (1, -1), (-1, 1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1))
 
 
-def _candidate_offsets():
+# The build view's labels are longer (coordinates, values, units) and drawn with leaders: they may
+# also go farther from their anchors.
+_FAR_RADII = _PLACE_RADII + (40.0, 60.0, 90.0)
+
+
+def _candidate_offsets(radii=_PLACE_RADII):
     rows = []
-    for r in _PLACE_RADII:
+    for r in radii:
         for ux, uy in _PLACE_DIRS:
             n = math.hypot(ux, uy)
             rows.append((r * ux / n, r * uy / n, ux, uy))
@@ -25,6 +30,7 @@ def _candidate_offsets():
 
 
 _CANDIDATES = _candidate_offsets()
+_FAR_CANDIDATES = _candidate_offsets(_FAR_RADII)
 
 
 class _Placer:
@@ -36,8 +42,9 @@ class _Placer:
     (``score``), so the choice is the same box.
     """
 
-    def __init__(self, ax, renderer, fontprops_for):
+    def __init__(self, ax, renderer, fontprops_for, far=False):
         self.ax = ax
+        self.candidates = _FAR_CANDIDATES if far else _CANDIDATES  # far: also 40-90 points away
         self.renderer = renderer
         self.fontprops_for = fontprops_for
         self.scale = 72.0 / ax.figure.dpi
@@ -145,8 +152,8 @@ class _Placer:
         choice as scoring all of them, since each candidate's score is computed alone).
         """
         w, h = self.text_size(text, fontsize, weight)
-        ox, oy, ux, uy = _CANDIDATES.T
-        rank = np.arange(len(_CANDIDATES), dtype=float)
+        ox, oy, ux, uy = self.candidates.T
+        rank = np.arange(len(self.candidates), dtype=float)
         best, pick = None, None
         for i, a in enumerate(anchors):
             if best is not None and best < 0.5 * i - 1e-9:

@@ -26,13 +26,22 @@ import numpy as np
 from compliance_synth import screws
 from compliance_synth.linalg3 import matvec, norm
 
-from .model import _Mech, _spread
+from .model import _decimals, _Mech, _spread, _workspace_points
 
 # Margin added on each side of the bounding box of everything drawn (fraction of its size).
 _MARGIN = 0.12
 # Construction points and centres farther than this many times the components' spread from the
 # components are left out of the limits (their lines are simply clipped).
 _FAR_FACTOR = 20.0
+# Construction points farther than this many times the components' spread beyond the components'
+# bounding box are "far" (linear-flexure-guide: T23 2.4 spreads below the springs): the physical
+# panels leave them out of their limits, so the mechanism fills the panel, and the main panel
+# shows each as an arrow at its edge with the point's coordinates (:meth:`.panel._Panel.draw_far_points`).
+# The paper's Sec. 6.2 T23 (1.4 spreads beyond) stays in the drawing.
+_EDGE_FACTOR = 1.5
+# The build view's limits contain the workspace unless it spans more than this many times the
+# components' spread (it is then clipped: the mechanism stays readable).
+_BUILD_WORKSPACE_FACTOR = 4.0
 # Height/width ratio of the plotted area is kept within these bounds (the shorter side grows).
 _ASPECT_MIN, _ASPECT_MAX = 0.55, 1.45
 _AXES_WIDTH_IN = 6.6
@@ -52,11 +61,27 @@ _GAP_RATIO = 2.0
 # --------------------------------------------------------------------------------------------
 # Limits
 # --------------------------------------------------------------------------------------------
-def _content_points(m: _Mech):
-    """What the limits of a whole-mechanism panel contain: every component point, and the
-    construction points and centre within ``_FAR_FACTOR`` spreads of the components."""
+def _far_points(m: _Mech):
+    """The construction points (name -> point) more than ``_EDGE_FACTOR`` spreads of the
+    components beyond their bounding box (none without components or with a spread of 0)."""
     comps = m.component_points()
-    extra = list(m.points.values()) + ([m.centre] if m.centre is not None else [])
+    spread = _spread(comps)
+    if not comps or not spread > 0:
+        return {}
+    arr = np.asarray(comps, dtype=float)
+    lo, hi = arr.min(axis=0), arr.max(axis=0)
+    reach = _EDGE_FACTOR * spread
+    return {k: p for k, p in sorted(m.points.items())
+            if max(lo[0] - p[0], p[0] - hi[0], lo[1] - p[1], p[1] - hi[1]) > reach}
+
+
+def _content_points(m: _Mech, edge=True):
+    """What the limits of a whole-mechanism panel contain: every component point, and the
+    construction points and centre within ``_FAR_FACTOR`` spreads of the components; with
+    ``edge`` (the physical panels) not the far points of :func:`_far_points` either."""
+    comps = m.component_points()
+    far = _far_points(m) if edge else {}
+    extra = [p for k, p in m.points.items() if k not in far] + ([m.centre] if m.centre is not None else [])
     if comps:
         arr = np.asarray(comps)
         lo, hi = arr.min(axis=0), arr.max(axis=0)
@@ -94,8 +119,20 @@ def _framed(allpts, ell):
             float(mid[1] - size[1] / 2), float(mid[1] + size[1] / 2))
 
 
-def _limits(m: _Mech):
-    return _framed(_content_points(m), m.ell)
+def _limits(m: _Mech, edge=True):
+    return _framed(_content_points(m, edge), m.ell)
+
+
+def _build_limits(m: _Mech):
+    """Limits of the build view: the components, the centre and the workspace (unless it spans
+    more than ``_BUILD_WORKSPACE_FACTOR`` times the components' spread)."""
+    comps = m.component_points()
+    pts = list(comps) + ([m.centre] if m.centre is not None else [])
+    ws = _workspace_points(m.workspace)
+    spread = _spread(comps)
+    if ws and (not comps or _spread(ws) <= _BUILD_WORKSPACE_FACTOR * max(spread, 1e-300)):
+        pts += ws
+    return _framed(pts if pts else [np.zeros(2)], m.ell)
 
 
 # --------------------------------------------------------------------------------------------
@@ -168,6 +205,7 @@ def _whitened(m: _Mech, a, w):
 
     mw = copy.copy(m)
     mw.length_unit = "ℓ"
+    mw.workspace = None  # the physical panels draw it
     mw.ell = 1.0
     mw.centre = pt(m.centre) if m.centre is not None else None
     comps = []
@@ -224,8 +262,8 @@ def _panels(m: _Mech):
     if wh is not None and wh[0] >= _KAPPA_PANEL:
         mw = _whitened(m, wh[1], wh[2])
         focus_w = _focus_points(mw)
-        focused = _clustered(_content_points(mw), focus_w)
-        lim = _squarer(_framed(focus_w, 1.0) if focused else _limits(mw))
+        focused = _clustered(_content_points(mw, edge=False), focus_w)
+        lim = _squarer(_framed(focus_w, 1.0) if focused else _limits(mw, edge=False))
         out.append({"kind": "whitened", "mech": mw, "lim": lim, "focused": focused, "kappa": wh[0]})
     return out
 
@@ -244,6 +282,36 @@ class _Scene:
         self.extra = _panels(m)
         self.size, self.rects = _layout(self.lim, self.extra)
         self.zoom = next((p for p in self.extra if p["kind"] == "zoom"), None)
+        self.far = _far_points(m)
+
+
+class _BuildScene:
+    """The build view: the mechanism alone (``m`` without its construction), the limits
+    (:func:`_build_limits`), the layout of one panel with its legend, and the ``decimals`` of
+    its coordinates and lengths: 4 significant digits of the components' extent (200 mm: 0.1 mm)."""
+
+    def __init__(self, m: _Mech):
+        mb = copy.copy(m)
+        mb.has_construction, mb.points, mb.lines = False, {}, {}
+        self.m = mb
+        self.lim = _build_limits(mb)
+        self.size, self.rects = _layout(self.lim, [])
+        spread = _spread(mb.component_points())
+        self.decimals = _decimals(spread if spread > 0 else (mb.ell or 1.0))
+
+
+def _side_by_side(layouts):
+    """One figure of several layouts ``(size, rects)`` side by side, their tops aligned:
+    ``((width, height), rects)`` with every rect in the new figure's fractions."""
+    width = sum(size[0] for size, _ in layouts)
+    height = max(size[1] for size, _ in layouts)
+    rects, x0 = [], 0.0
+    for (fw, fh), own in layouts:
+        y0 = height - fh
+        for x, y, w, h in own:
+            rects.append(((x0 + x * fw) / width, (y0 + y * fh) / height, w * fw / width, h * fh / height))
+        x0 += fw
+    return (width, height), rects
 
 
 def _layout(lim, extra):
