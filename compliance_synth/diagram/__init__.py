@@ -7,7 +7,10 @@ axes), the compliance/stiffness centre of the target, and, when the file has a
 regions of Proposition 3 (serial) / Proposition 4 (parallel) that the construction relies on
 (:mod:`.regions`).  ``diagram_limits(mechanism)`` gives the data limits of the main panel,
 ``diagram_panels(mechanism)`` names the panels (a zoom for multi-scale drawings, the whitened
-frame for anisotropic targets: :mod:`.scene`).
+frame for anisotropic targets: :mod:`.scene`).  The workspace of the file's settings is drawn in
+the physical panels; ``render_svg(mechanism, "build")`` draws the build view instead (the
+mechanism alone, to scale, with its coordinates, values and lengths), ``"both"`` the two side by
+side.
 
 The modules, by concern:
 
@@ -48,7 +51,9 @@ def diagram_limits(mechanism: dict) -> tuple[float, float, float, float]:
 
     They contain every joint (serial) or spring point and attachment point (parallel), every
     finite construction point and the centre, with a margin of 12 % on each side; construction
-    points or a centre more than 20 times the components' spread away are left out.
+    points or a centre more than 20 times the components' spread away are left out, and so are
+    construction points more than 1.5 spreads beyond the components' bounding box (drawn as
+    arrows at the edge with their coordinates).
     """
     return _limits(_Mech.of(mechanism))
 

@@ -11,7 +11,7 @@ from matplotlib.font_manager import FontProperties
 from matplotlib.ticker import FixedFormatter, FixedLocator, MaxNLocator
 
 from .drawing import _draw_build_panel, _draw_panel
-from .model import _Mech
+from .model import _Mech, _step
 from .panel import _fmt, _Panel
 from .placement import _Placer
 from .scene import _BuildScene, _Scene, _side_by_side
@@ -186,8 +186,8 @@ def _build_scene(scene, build=None, note=None):
                     workspace_gid="workspace" if scene is None else "workspace-build", build=True,
                     decimals=build.decimals)
         _draw_build_panel(pn)
-        lu = f" {mb.length_unit}" if mb.length_unit else ""
-        _legend(axb, mb, pn.handles, extra=[f"coordinates and lengths{lu}, to {build.decimals} decimals",
+        lu, step = f" {mb.length_unit}" if mb.length_unit else "", _step(build.decimals)
+        _legend(axb, mb, pn.handles, extra=[f"coordinates and lengths{' in' + lu if lu else ''} to {step}{lu}",
                                             "values to 4 significant digits"])
     return fig, renderer
 

@@ -59,6 +59,11 @@ def _fixed(v, decimals):
     return text[1:] if text.startswith("-") and float(text) == 0 else text
 
 
+def _step(decimals):
+    """The resolution of ``decimals`` decimals as text: 0 -> "1", 2 -> "0.01"."""
+    return "1" if decimals <= 0 else "0." + "0" * (decimals - 1) + "1"
+
+
 def _line_spec(spec):
     """``{point, direction}`` (or a 3-vector wrench) -> unit wrench, or None."""
     if spec is None:
