@@ -69,7 +69,7 @@ def _queue_link_lengths(pn: _Panel):
     for a, b in zip(pos[:-1], pos[1:]):
         mid = 0.5 * (a + b)
         pn.pending.append((2, pn.length(float(norm(b - a))), [mid, a + 0.3 * (b - a), a + 0.7 * (b - a)], 8.5,
-                           "#4d4d4d", ("chain",), "normal"))
+                           "#4d4d4d", (), "normal"))  # beside the link, not over it
 
 
 def _draw_workspace(pn: _Panel):
