@@ -5,7 +5,6 @@ from __future__ import annotations
 import dataclasses
 import subprocess
 import sys
-import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -96,7 +95,9 @@ def test_any_bad_argument_is_a_csynth_error_naming_it(kwargs, field):
 
 
 def test_the_file_functions_and_version(tmp_path):
-    assert cs.__version__ == tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    from importlib.metadata import version
+
+    assert cs.__version__ == version("csynth")  # the literal pyproject.toml reads (dynamic version)
     r = cs.synthesize_parallel(K, seed=2)
     cs.write_mechanism(r, tmp_path / "m.mechanism.yaml", units={"length": "mm", "force": "N"},
                        svg=tmp_path / "m.svg")
@@ -104,8 +105,10 @@ def test_the_file_functions_and_version(tmp_path):
     assert mech.units.length == "mm" and cs.verify(mech)["realized"]
     cs.draw(mech, tmp_path / "again.svg")
     assert (tmp_path / "again.svg").read_text() == (tmp_path / "m.svg").read_text()
+    cs.draw(mech, tmp_path / "x.png")  # by the suffix (issue 16)
+    assert (tmp_path / "x.png").read_bytes().startswith(b"\x89PNG")
     with pytest.raises(cs.CsynthError):
-        cs.draw(mech, tmp_path / "x.png")
+        cs.draw(mech, tmp_path / "x.gif")
     with pytest.raises(cs.CsynthError):
         cs.write_mechanism(cs.synthesize_serial(np.broadcast_to(np.array(C), (2, 3, 3))), tmp_path / "s.yaml")
 

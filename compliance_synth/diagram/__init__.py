@@ -7,7 +7,10 @@ axes), the compliance/stiffness centre of the target, and, when the file has a
 regions of Proposition 3 (serial) / Proposition 4 (parallel) that the construction relies on
 (:mod:`.regions`).  ``diagram_limits(mechanism)`` gives the data limits of the main panel,
 ``diagram_panels(mechanism)`` names the panels (a zoom for multi-scale drawings, the whitened
-frame for anisotropic targets: :mod:`.scene`).
+frame for anisotropic targets: :mod:`.scene`).  The workspace of the file's settings is drawn in
+the physical panels; ``render_svg(mechanism, "build")`` draws the build view instead (the
+mechanism alone, to scale, with its coordinates, values and lengths), ``"both"`` the two side by
+side.
 
 The modules, by concern:
 
@@ -48,7 +51,9 @@ def diagram_limits(mechanism: dict) -> tuple[float, float, float, float]:
 
     They contain every joint (serial) or spring point and attachment point (parallel), every
     finite construction point and the centre, with a margin of 12 % on each side; construction
-    points or a centre more than 20 times the components' spread away are left out.
+    points or a centre more than 20 times the components' spread away are left out, and so are
+    construction points more than 1.5 spreads beyond the components' bounding box (drawn as
+    arrows at the edge with their coordinates).
     """
     return _limits(_Mech.of(mechanism))
 
@@ -62,9 +67,15 @@ def diagram_panels(mechanism: dict) -> tuple[str, ...]:
     return ("main",) + tuple(p["kind"] for p in _panels(_Mech.of(mechanism)))
 
 
-def render_svg(mechanism) -> str:
+def render_svg(mechanism, view: str = "construction", status=None) -> str:
     """SVG text of the construction diagram of ``mechanism`` (a
     :class:`~compliance_synth.mechanism.Mechanism`, or a mechanism file's plain dict).
+
+    ``view``: ``"construction"`` (the default), ``"build"`` (the mechanism alone, to scale, with
+    its coordinates, values and lengths) or ``"both"`` side by side.  ``status``: ``{"epsilon":
+    ε}`` for a mechanism that does not realize its target (the caller's verification: this
+    package does no I/O and judges nothing): its construction is left out and the title says
+    "not realized (ε = …)".
 
     Text stays text, the output is byte-for-byte deterministic for the same input and
     matplotlib version, and matplotlib's global state (rcParams, pyplot figures) is unchanged.
@@ -78,7 +89,7 @@ def render_svg(mechanism) -> str:
     gc.disable()
     try:
         with np.errstate(all="ignore"):
-            return _render_svg(mechanism)
+            return _render_svg(mechanism, view, status)
     finally:
         if gc_was_enabled:
             gc.enable()
@@ -86,27 +97,32 @@ def render_svg(mechanism) -> str:
 
 # The formats a diagram is drawn in, by the output's suffix (csynth draw -o, compliance_synth.draw).
 FORMATS = {".svg": "svg", ".png": "png", ".pdf": "pdf"}
+# The views a diagram shows (csynth draw --view, --svg-view on synthesis): the construction
+# diagram (the default), the build view, or both side by side.
+VIEWS = ("construction", "build", "both")
 
 
-def render(mechanism, fmt: str = "svg"):
+def render(mechanism, fmt: str = "svg", view: str = "construction", status=None):
     """The diagram of ``mechanism`` as ``fmt``: SVG text (:func:`render_svg`), or PNG / PDF bytes
     (the same figure on matplotlib's raster / PDF canvas, 150 dpi, without dates: the same bytes
-    for the same input and matplotlib)."""
+    for the same input and matplotlib); ``view`` and ``status`` as for :func:`render_svg`."""
+    if view not in VIEWS:
+        raise ValueError(f"unknown diagram view {view!r} (construction, build or both)")
     if fmt == "svg":
-        return render_svg(mechanism)
+        return render_svg(mechanism, view, status)
     if fmt not in ("png", "pdf"):
         raise ValueError(f"unknown diagram format {fmt!r} (svg, png or pdf)")
     gc_was_enabled = gc.isenabled()
     gc.disable()
     try:
         with np.errstate(all="ignore"):
-            return _render_other(mechanism, fmt)
+            return _render_other(mechanism, fmt, view, status)
     finally:
         if gc_was_enabled:
             gc.enable()
 
 
-def _render_other(mechanism, fmt):
+def _render_other(mechanism, fmt, view="construction", status=None):
     import io
     import sys
 
@@ -118,7 +134,7 @@ def _render_other(mechanism, fmt):
     from .svg import _TIGHT_PAD, _style
 
     with _style():
-        fig, _ = _build(mechanism)
+        fig, _ = _build(mechanism, view, status)
         if fmt == "png":
             from matplotlib.backends.backend_agg import FigureCanvasAgg as canvas
             metadata = {"Software": None}
@@ -131,7 +147,7 @@ def _render_other(mechanism, fmt):
         return buf.getvalue()
 
 
-def _render_svg(mechanism: dict) -> str:
+def _render_svg(mechanism, view="construction", status=None) -> str:
     import sys
 
     import matplotlib
@@ -144,7 +160,7 @@ def _render_svg(mechanism: dict) -> str:
     from .svg import _save_svg, _style
 
     with _style():
-        fig, _ = _build(mechanism)
+        fig, _ = _build(mechanism, view, status)
         return _save_svg(fig)
 
 
