@@ -394,7 +394,7 @@ def _seeded_specs():
              "ill_reported_serial": dict(ILL_SPEC, mechanism="serial")}
     for kind in ("serial", "parallel"):
         for klass in ("ill", "far"):
-            for s in range(4):
+            for s in (0, 2):  # of seeds 0..3 before issue 18: 0 draws a zoom panel, 2 (far) none
                 C, fixed = envelope_case(np.random.default_rng(1000 * s + 3), kind, klass)
                 fixed = {k: (list(map(float, v)) if kind == "serial" else
                              {"point": list(map(float, v["point"])), "direction": list(map(float, v["direction"]))})

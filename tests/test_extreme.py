@@ -6,7 +6,7 @@ realized -- the mechanism file csynth wrote loads and verifies with
 one-line reason.  Never a written mechanism that fails verification, never exit 2 for these
 valid specs (except "numerically singular" for κ beyond ``KAPPA_LIMIT``), never a crash.
 
-Classes (seeded, a few dozen specs each; generators from ``tests/population.py``):
+Classes (seeded, 10-15 specs each, a few dozen with ``CSYNTH_LARGE=1``; generators from ``tests/population.py``):
 
 * ``ill``        κ from 1e6 up to ``KAPPA_LIMIT``, origin 0..5 ℓ from the centre, 0-2 fixed
                  components within 3 ℓ, lengths and values ×10^U(-3, 3)
@@ -23,6 +23,7 @@ Parallel specs are given as a compliance or as a stiffness (built exactly in tha
 """
 from __future__ import annotations
 
+import os
 from collections import Counter
 from pathlib import Path
 
@@ -169,20 +170,26 @@ def judge(folder: Path, kind: str, doc: dict, label: str):
     return f"exit {r.exit_code}", f"a valid spec refused with exit {r.exit_code}: {lines[0]}"
 
 
+# Specs per class: sized for the suite (every class, kind and form; about half the seeds of
+# before issue 18); CSYNTH_LARGE=1 runs the former counts.
+def _count(suite, large):
+    return large if os.environ.get("CSYNTH_LARGE") == "1" else suite
+
+
 CASES = [
-    ("ill", "serial", "compliance", 30),
-    ("ill", "parallel", "compliance", 24),
-    ("ill", "parallel", "stiffness", 24),
-    ("units", "serial", "compliance", 30),
-    ("units", "parallel", "stiffness", 30),
-    ("far100", "serial", "compliance", 30),
-    ("far100", "parallel", "stiffness", 30),
-    ("ill-far", "serial", "compliance", 24),
-    ("ill-far", "parallel", "stiffness", 24),
-    ("far-frame", "parallel", "stiffness", 30),
-    ("far-frame", "serial", "stiffness", 20),
-    ("huge-units", "serial", "compliance", 20),
-    ("huge-units", "parallel", "stiffness", 20),
+    ("ill", "serial", "compliance", _count(15, 30)),
+    ("ill", "parallel", "compliance", _count(12, 24)),
+    ("ill", "parallel", "stiffness", _count(12, 24)),
+    ("units", "serial", "compliance", _count(15, 30)),
+    ("units", "parallel", "stiffness", _count(15, 30)),
+    ("far100", "serial", "compliance", _count(15, 30)),
+    ("far100", "parallel", "stiffness", _count(15, 30)),
+    ("ill-far", "serial", "compliance", _count(12, 24)),
+    ("ill-far", "parallel", "stiffness", _count(12, 24)),
+    ("far-frame", "parallel", "stiffness", _count(15, 30)),
+    ("far-frame", "serial", "stiffness", _count(10, 20)),
+    ("huge-units", "serial", "compliance", _count(10, 20)),
+    ("huge-units", "parallel", "stiffness", _count(10, 20)),
     ("float-edge-units", "serial", "compliance", 10),
     ("float-edge-units", "parallel", "stiffness", 10),
 ]

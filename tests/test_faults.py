@@ -113,9 +113,9 @@ needs_proc = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="ne
 
 
 @needs_proc
-@pytest.mark.parametrize("sig, delay", [(signal.SIGTERM, 0.3), (signal.SIGTERM, 1.5), (signal.SIGINT, 0.3),
-                                        (signal.SIGINT, 1.5), (signal.SIGHUP, 0.8), (signal.SIGKILL, 0.3),
-                                        (signal.SIGKILL, 1.5)],
+# every signal, both moments (early and late in the computation) for SIGTERM, one for the others
+@pytest.mark.parametrize("sig, delay", [(signal.SIGTERM, 0.3), (signal.SIGTERM, 1.5), (signal.SIGINT, 1.5),
+                                        (signal.SIGHUP, 0.8), (signal.SIGKILL, 0.3)],
                          ids=lambda v: signal.Signals(v).name if isinstance(v, signal.Signals) else f"{v}s")
 def test_a_signalled_batch_leaves_nothing_running_and_closes_its_output(tmp_path, sig, delay):
     """SIGTERM, SIGINT, SIGHUP or SIGKILL to a batch while its workers compute: the batch's output

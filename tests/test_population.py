@@ -1,9 +1,16 @@
 """Acceptance of issues 2 and 3: 100 % of the supported envelope is realized (DESIGN.md).
 
-Every spec is written as a YAML file, run through the CLI's own path without SVG
-(:func:`compliance_synth.cli.pipeline.synthesize_spec`), and judged from the mechanism text it produced: the text
-is re-loaded and validated as a mechanism file, and the written numbers are verified again with
-:func:`compliance_synth.verification.verify` against the spec's matrix exactly as the spec file gave it.
+Every spec of the population (1,020 per kind) goes through the engine's API the way the CLI calls
+it (:func:`compliance_synth.synthesize_serial` / ``synthesize_parallel``: the free specs in the kind's
+own form as one stack of matrices with their seeds, the others one call per spec with the validated
+:class:`~compliance_synth.target.Target`, as the CLI converts the other form),
+and the numbers are verified again with :func:`compliance_synth.verification.verify` against the
+spec's matrix exactly as the spec gave it.  A sample of every class (the first 24 specs, 12 of an
+extra class: every combination of form, ``mechanism:`` key and seed source) is written as a YAML
+file, run through the CLI's own path without SVG (:func:`compliance_synth.cli.pipeline.synthesize_spec`)
+and judged from the mechanism text it produced: the text is re-loaded and validated as a mechanism
+file and judged the same way; on that sample the written numbers are the engine's to the last bit,
+so the engine's population is the CLI's.
 
 Classes (``tests/population.py``): free, one fixed, two fixed, κ 1e4–1e6 ("ill"), fixed
 components up to 30 ℓ away with κ ≤ 1e2 ("far"), a fixed joint exactly at the compliance
@@ -16,11 +23,14 @@ whitened frame, on both sides of the 0.05 waiver bar) and "far_side" (two fixed 
 """
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 
 from compliance_synth.cli.pipeline import synthesize_spec
-from compliance_synth import stiffness_from_compliance
+from compliance_synth import stiffness_from_compliance, synthesize_parallel, synthesize_serial
+from compliance_synth.target import target_of
 from compliance_synth.frames import normalization
 from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import validate_mechanism, written_geometry
@@ -31,6 +41,11 @@ from population import CLASSES, EXTRA_CLASSES, envelope_case, extra_case
 # Specs per class and kind: 6 envelope classes x 170 = 1,020 per kind, plus the extra classes.
 PER_CLASS = 170
 PER_EXTRA = 40
+# Of them, through the CLI path and judged from the written file: every combination of i % 2 (form),
+# i % 3 (`mechanism:` key) and i % 4 (seed source), twice per envelope class, once per extra class.
+# CSYNTH_LARGE=1: every spec also through the CLI path (as before issue 18; about 3x the time).
+FILE_SAMPLE = PER_CLASS if os.environ.get("CSYNTH_LARGE") == "1" else 24
+FILE_SAMPLE_EXTRA = PER_EXTRA if os.environ.get("CSYNTH_LARGE") == "1" else 12
 BASE_SEED = 20190113  # population seed: rng = default_rng([BASE_SEED, kind, class, index])
 
 DEGENERACY_MIN = 1e-3      # DESIGN.md: synthesized mechanisms keep the whitened degeneracy ≥ 1e-3
@@ -129,9 +144,26 @@ def _judge(kind, spec, form, M, fixed, mech_text, source):
     values = mech.values
     if values is None:
         return problems + ["the mechanism file has no values"]
-    rep = verify(kind, M, form, written_geometry(mech), values)
+    comps = {c.name: c for c in mech.components}
+    for name, c in comps.items():
+        if bool(c.fixed) != (name in fixed):
+            problems.append(f"{name}: written fixed: {c.fixed}, spec fixed {sorted(fixed)}")
+    if kind == "serial":
+        for name in fixed:
+            if any(type(x) is not float for x in comps[name].position):
+                problems.append(f"{name}: written position {comps[name].position!r} is not floats")
+    warnings = list(mech.achieved.warnings or []) if mech.achieved is not None else []
+    return problems + _judge_numbers(kind, M, form, fixed, written_geometry(mech), values, warnings)
+
+
+def _judge_numbers(kind, M, form, fixed, geometry, values, warnings, target=None):
+    """Problems of one mechanism's numbers — geometry as written (positions, or spring rows
+    ``(px, py, dx, dy)``), values, warnings — judged by the verifier against the spec's matrix as
+    given (``target``: the same matrix as a validated Target, normalized once)."""
+    problems = []
+    rep = verify(kind, M if target is None else target, form, geometry, values)
     if not np.all(values > 0) or not rep["min_value"] > 0:
-        problems.append(f"values not all > 0: {values.tolist()}")
+        problems.append(f"values not all > 0: {np.asarray(values).tolist()}")
     if not rep["epsilon"] <= rep["tolerance"]:
         problems.append(f"ε = {rep['epsilon']:.3e} > τ = {rep['tolerance']:.3e}")
     if not rep["realized"]:
@@ -139,35 +171,30 @@ def _judge(kind, spec, form, M, fixed, mech_text, source):
 
     n = normalization(M, form)
     ell = float(n.ell)
-    comps = {c.name: c for c in mech.components}
-    for name, c in comps.items():
-        if bool(c.fixed) != (name in fixed):
-            problems.append(f"{name}: written fixed: {c.fixed}, spec fixed {sorted(fixed)}")
+    names = list(KIND_NAMES[kind])
     for name, given in fixed.items():
-        c = comps[name]
+        row = np.asarray(geometry[names.index(name)], float)
         if kind == "serial":
-            if list(c.position) != list(given) or any(type(x) is not float for x in c.position):
-                problems.append(f"{name}: written position {c.position!r} is not the given {given!r}")
+            if row.tolist() != list(given):
+                problems.append(f"{name}: written position {row.tolist()!r} is not the given {given!r}")
             continue
         g_pt = np.asarray(given["point"], float)
         g_d = np.asarray(given["direction"], float)
         g_d = g_d / np.linalg.norm(g_d)
-        w_pt = np.asarray(c.point, float)
-        w_d = np.asarray(c.direction, float)
-        w_d = w_d / np.linalg.norm(w_d)
+        w_pt = row[:2]
+        w_d = row[2:] / np.linalg.norm(row[2:])
         sin = abs(g_d[0] * w_d[1] - g_d[1] * w_d[0])
         if not sin <= ANGLE:
-            problems.append(f"{name}: written direction {c.direction!r} is not parallel to the given "
+            problems.append(f"{name}: written direction {row[2:].tolist()!r} is not parallel to the given "
                             f"{given['direction']!r} (sin = {sin:.2e})")
         raw = abs((w_pt[0] - g_pt[0]) * g_d[1] - (w_pt[1] - g_pt[1]) * g_d[0]) / ell
         wg = _whitened_unit(kind, n, _raw_element(kind, given))
         tp = n.twist_map @ np.array([w_pt[1], -w_pt[0], 1.0])
         whitened = abs(float(wg @ (tp / tp[2])))
         if not (raw <= INCIDENCE and whitened <= INCIDENCE):
-            problems.append(f"{name}: written point {c.point!r} is {raw:.2e} ℓ ({whitened:.2e} ℓ whitened) "
+            problems.append(f"{name}: written point {w_pt.tolist()!r} is {raw:.2e} ℓ ({whitened:.2e} ℓ whitened) "
                             "off the given line")
 
-    warnings = list(mech.achieved.warnings or []) if mech.achieved is not None else []
     waived = any("waived" in w for w in warnings)
     gap = _fixed_gap(kind, n, fixed)
     if gap is not None and abs(gap - NEAR_COINCIDENT) > BAR_MARGIN:
@@ -182,14 +209,82 @@ def _judge(kind, spec, form, M, fixed, mech_text, source):
     return problems
 
 
+KIND_NAMES = {"serial": [f"J{i}" for i in range(1, 6)], "parallel": [f"S{i}" for i in range(1, 6)]}
+
+
+def _seed_of(spec, cli_seed):
+    """The seed the CLI uses: ``--seed``, else the spec's ``seed:``, else 0."""
+    return cli_seed if cli_seed is not None else spec.get("seed", 0)
+
+
+def _geometry(kind, r, i=None):
+    """Geometry as the mechanism file writes it, of a single result or element ``i`` of a stack."""
+    pick = (lambda a: a) if i is None else (lambda a: a[i])  # noqa: E731
+    if kind == "serial":
+        return pick(r.positions), pick(r.compliances)
+    return np.concatenate([pick(r.points), pick(r.directions)], axis=-1), pick(r.stiffnesses)
+
+
+def _engine_outcomes(kind, klass, count):
+    """``(spec, form, M, fixed, label, problems_or_None, geometry, values, warnings, target)`` of the
+    first ``count`` specs of a class, through the engine as the CLI calls it; the free specs in the
+    kind's own form as one stack, with their per-spec seeds."""
+    synth = synthesize_serial if kind == "serial" else synthesize_parallel
+    specs = [_spec(kind, klass, i) for i in range(count)]
+    out = [None] * count
+    if klass == "free":  # the specs giving the kind's own form: one stack (the others as the CLI: below)
+        form = OWN_FORM[kind]
+        idx = [i for i, s in enumerate(specs) if s[1] == form]
+        if idx:
+            seeds = np.array([_seed_of(specs[i][0], specs[i][4]) for i in idx], dtype=object)
+            r = synth(np.array([specs[i][2] for i in idx]), seed=seeds)
+            for j, i in enumerate(idx):
+                spec, form_i, M, fixed, _, label = specs[i]
+                if not r.ok[j]:
+                    out[i] = (spec, form_i, M, fixed, label, [f"not ok: {r.messages[j]}"], None, None, None, None)
+                    continue
+                out[i] = (spec, form_i, M, fixed, label, None, *_geometry(kind, r, j), r.warnings[j],
+                          target_of(M, form_i))
+    for i, (spec, form, M, fixed, cli_seed, label) in enumerate(specs):
+        if out[i] is not None:
+            continue
+        target = target_of(M, form)
+        try:
+            r = synth(target, fixed=fixed, seed=_seed_of(spec, cli_seed))
+        except Exception as exc:  # noqa: BLE001 - a refusal is a failure of this spec
+            out[i] = (spec, form, M, fixed, label, [f"{type(exc).__name__}: {exc}"], None, None, None, None)
+            continue
+        out[i] = (spec, form, M, fixed, label, None, *_geometry(kind, r), list(r.warnings), target)
+    return out
+
+
 CASES = [(kind, klass, PER_CLASS) for kind in KINDS for klass in CLASSES] + \
         [(kind, klass, PER_EXTRA) for kind in KINDS for klass in EXTRA_CLASSES]
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("kind, klass, count", CASES, ids=[f"{k}-{c}" for k, c, _ in CASES])
+def test_envelope_is_realized_by_the_engine(kind, klass, count):
+    failures = []
+    for spec, form, M, fixed, label, problems, geometry, values, warnings, target in _engine_outcomes(kind, klass,
+                                                                                                     count):
+        if problems is None:
+            try:
+                problems = _judge_numbers(kind, M, form, fixed, geometry, values, warnings, target)
+            except Exception as exc:  # noqa: BLE001
+                problems = [f"{type(exc).__name__}: {exc}"]
+        failures.extend(f"{label}: {p}" for p in problems)
+    assert not failures, (f"{len(failures)} problem(s) in {count} {kind} specs of class {klass!r}:\n"
+                          + "\n".join(failures[:20]))
+
+
+FILE_CASES = [(kind, klass, FILE_SAMPLE if klass in CLASSES else FILE_SAMPLE_EXTRA) for kind, klass, _ in CASES]
+
+
+@pytest.mark.parametrize("kind, klass, count", FILE_CASES, ids=[f"{k}-{c}" for k, c, _ in FILE_CASES])
 def test_envelope_is_realized_from_the_written_file(kind, klass, count, tmp_path):
     failures = []
+    engine = _engine_outcomes(kind, klass, count)
     for i in range(count):
         spec, form, M, fixed, cli_seed, label = _spec(kind, klass, i)
         path = tmp_path / f"{kind}-{klass}-{i}.yaml"
@@ -202,6 +297,14 @@ def test_envelope_is_realized_from_the_written_file(kind, klass, count, tmp_path
             failures.append(f"{label}: an SVG was drawn with svg=False")
         try:
             problems = _judge(kind, spec, form, M, fixed, outcome.mechanism_text, str(path))
+            # the engine's population is the CLI's: the same numbers to the last bit, the same warnings
+            mech = validate_mechanism(load_yaml_bytes(outcome.mechanism_text.encode()), str(path))
+            *_, geometry, values, warnings, _ = engine[i]
+            if geometry is None or not (np.array_equal(written_geometry(mech), geometry)
+                                        and np.array_equal(mech.values, values)):
+                problems.append("the written numbers are not the engine's")
+            if warnings is not None and list(mech.achieved.warnings or []) != list(warnings):
+                problems.append(f"warnings {mech.achieved.warnings} are not the engine's {warnings}")
         except Exception as exc:  # a written file that does not even load is a failure of this spec
             problems = [f"{type(exc).__name__}: {exc}"]
         failures.extend(f"{label}: {p}" for p in problems)
