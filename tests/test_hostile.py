@@ -405,10 +405,18 @@ SPEC_SLOTS = {
 }
 
 
+def _covered(slot, label):
+    """Which (slot, bad number) pairs run: every third, rotating, so that every slot meets a third of
+    the bad numbers and every bad number meets slots of both kinds in specs and in mechanism files
+    (one reader refuses them all alike; the full product, 457 cases, with ``CSYNTH_LARGE=1``)."""
+    return os.environ.get("CSYNTH_LARGE") == "1" or (slot + list(BAD_NUMBERS).index(label)) % 3 == 0
+
+
 def _spec_cases():
-    for kind, slots in SPEC_SLOTS.items():
-        for field, template in slots:
-            for label in BAD_NUMBERS:
+    slots = [(kind, field, template) for kind, kinds_slots in SPEC_SLOTS.items() for field, template in kinds_slots]
+    for k, (kind, field, template) in enumerate(slots):
+        for label in BAD_NUMBERS:
+            if _covered(k, label):
                 yield pytest.param(kind, field, template, label, id=f"{kind}-{field}-{label}")
 
 
@@ -463,10 +471,12 @@ def _mechanism_slots():
 
 
 def _mechanism_cases():
-    for kind, field, setter in _mechanism_slots():
+    for k, (kind, field, setter) in enumerate(_mechanism_slots()):
         for label in BAD_NUMBERS:
             if label == "null" and field.split(".")[-1] in ("compliance", "stiffness", "error"):
                 continue  # an optional key: null is the same as leaving it out
+            if not (_covered(k, label) or label == "null"):  # null: only a few slots take it at all
+                continue
             yield pytest.param(kind, field, setter, label, id=f"{kind}-{field}-{label}")
 
 

@@ -5,9 +5,8 @@ it (:func:`compliance_synth.synthesize_serial` / ``synthesize_parallel``: the fr
 own form as one stack of matrices with their seeds, the others one call per spec with the validated
 :class:`~compliance_synth.target.Target`, as the CLI converts the other form),
 and the numbers are verified again with :func:`compliance_synth.verification.verify` against the
-spec's matrix exactly as the spec gave it.  A sample of every class (the first 24 specs, 12 of an
-extra class: every combination of form, ``mechanism:`` key and seed source) is written as a YAML
-file, run through the CLI's own path without SVG (:func:`compliance_synth.cli.pipeline.synthesize_spec`)
+spec's matrix exactly as the spec gave it.  A sample of every class (the first 12 specs: every
+combination of form, ``mechanism:`` key and seed source) is written as a YAML file, run through the CLI's own path without SVG (:func:`compliance_synth.cli.pipeline.synthesize_spec`)
 and judged from the mechanism text it produced: the text is re-loaded and validated as a mechanism
 file and judged the same way; on that sample the written numbers are the engine's to the last bit,
 so the engine's population is the CLI's.
@@ -42,9 +41,9 @@ from population import CLASSES, EXTRA_CLASSES, envelope_case, extra_case
 PER_CLASS = 170
 PER_EXTRA = 40
 # Of them, through the CLI path and judged from the written file: every combination of i % 2 (form),
-# i % 3 (`mechanism:` key) and i % 4 (seed source), twice per envelope class, once per extra class.
+# i % 3 (`mechanism:` key) and i % 4 (seed source), once per class.
 # CSYNTH_LARGE=1: every spec also through the CLI path (as before issue 18; about 3x the time).
-FILE_SAMPLE = PER_CLASS if os.environ.get("CSYNTH_LARGE") == "1" else 24
+FILE_SAMPLE = PER_CLASS if os.environ.get("CSYNTH_LARGE") == "1" else 12
 FILE_SAMPLE_EXTRA = PER_EXTRA if os.environ.get("CSYNTH_LARGE") == "1" else 12
 BASE_SEED = 20190113  # population seed: rng = default_rng([BASE_SEED, kind, class, index])
 

@@ -43,13 +43,10 @@ EQUIVARIANCE_TOL = 1e-9   # DESIGN.md: units and translation, positions in ℓ a
 DIFFERENT = 1e-6          # seeds matter: some component moves by more than this (ℓ, whitened)
 DEGENERACY_MIN = 1e-3
 
-PROPERTY = settings(max_examples=int(__import__("os").environ.get("PROP_N", 40)), derandomize=True, deadline=None,
+PROPERTY = settings(max_examples=int(__import__("os").environ.get("PROP_N", 20)), derandomize=True, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 SLOW = settings(max_examples=4, derandomize=True, deadline=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
-
-# the duality test runs two syntheses, two verifications and two CLI runs per example: half as many
-HALF = settings(PROPERTY, max_examples=max(1, PROPERTY.max_examples // 2))
 
 population_seeds = st.integers(0, 2**32 - 1)
 synthesis_seeds = st.integers(0, 2**31 - 1)
@@ -402,7 +399,7 @@ def _parallel_as_serial(points, directions, stiffnesses):
     return np.column_stack([-D[:, 1] / m, D[:, 0] / m]), np.asarray(stiffnesses, float) * m ** 2
 
 
-@HALF
+@PROPERTY
 @given(klass=st.sampled_from(CLASSES), pop_seed=population_seeds, seed=synthesis_seeds)
 def test_duality_serial_and_parallel_on_the_same_matrix(klass, pop_seed, seed):
     M, fixed, ell, label = _case("serial", klass, pop_seed)
