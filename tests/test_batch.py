@@ -363,7 +363,9 @@ def test_every_shipped_example_synthesizes(tmp_path):
     for path in examples:
         text = path.read_text(encoding="utf-8")
         assert text.startswith("#") and "units:" in text, path  # says what it models, and in which units
-    res = CliRunner().invoke(app, ["batch", str(EXAMPLES), "--out", str(tmp_path), "--report",
+    # --no-svg: every example's diagram is drawn by test_diagram's `shipped` fixture, and the batch's
+    # SVG writing is exercised by `mixed` above (with --jobs 1 and 2)
+    res = CliRunner().invoke(app, ["batch", str(EXAMPLES), "--out", str(tmp_path), "--no-svg", "--report",
                                    str(tmp_path / "report.json")])
     assert res.exit_code == 0, res.stderr
     report = json.loads((tmp_path / "report.json").read_text())
