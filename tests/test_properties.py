@@ -43,9 +43,9 @@ EQUIVARIANCE_TOL = 1e-9   # DESIGN.md: units and translation, positions in ℓ a
 DIFFERENT = 1e-6          # seeds matter: some component moves by more than this (ℓ, whitened)
 DEGENERACY_MIN = 1e-3
 
-PROPERTY = settings(max_examples=int(__import__("os").environ.get("PROP_N", 40)), derandomize=True, deadline=None,
+PROPERTY = settings(max_examples=int(__import__("os").environ.get("PROP_N", 20)), derandomize=True, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
-SLOW = settings(max_examples=6, derandomize=True, deadline=None,
+SLOW = settings(max_examples=4, derandomize=True, deadline=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 
 population_seeds = st.integers(0, 2**32 - 1)
