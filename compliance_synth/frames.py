@@ -194,6 +194,13 @@ def normalization(M, form: str) -> Normalization:
     eq = sign * e_q
     ea = -sign * e_a
     A = n.twist_map.copy()
+    with np.errstate(over="ignore", under="ignore"):  # beyond the range: refused by the caller's checks
+        return _scaled_back(n, A, eq, ea, e_a, e_q)
+
+
+def _scaled_back(n, A, eq, ea, e_a, e_q):
+    """:func:`normalization`'s results in the given units (exact powers of two; a behaviour whose
+    entries leave the float range over- or underflows here and is refused by assess_behaviours)."""
     A[..., :, :2] = np.ldexp(A[..., :, :2], -eq[..., None, None])
     A_inv = n.twist_map_inv.copy()
     A_inv[..., :2, :] = np.ldexp(A_inv[..., :2, :], eq[..., None, None])

@@ -98,7 +98,7 @@ def _construction_record(result, index):
     for key in ("g12", "g34", "g23", "p", "e5"):
         raw[key] = matvec(el_inv, items[key])
     M = np.asarray(result.target, float)
-    M = M[index] if M.ndim == 3 else M
+    M = M.reshape(-1, 3, 3)[index] if M.ndim > 2 else M  # a stack of any shape, flat index
     gamma = float(ratio(M, kind.unit_co(raw["f12"]), kind.unit_co(raw["f34"]), kind.unit(raw["e5"]),
                         kind.unit_co(raw["f23"])))
     roles = {names[r]: names[int(perm[r])] for r in range(5)}

@@ -272,11 +272,9 @@ def test_plausible_specs(data, kind):
     synth(kind, dump_yaml(doc).encode())
 
 
-@pytest.mark.xfail(strict=True, reason="frames.py:203: np.ldexp overflows with a RuntimeWarning (an extra "
-                                       "stderr line; an internal error under -W error) before the range refusal")
 def test_found_tiny_stiffness_is_refused_without_a_warning():
-    """Drawn by test_plausible_specs (40 examples): exit 2 with the range message is right, but a
-    RuntimeWarning is raised on the way (DESIGN.md: one line on stderr)."""
+    """Drawn by test_plausible_specs (40 examples): exit 2 with the range message, and no
+    RuntimeWarning on the way (frames.normalization's scaling back overflowed once)."""
     synth("serial", b"stiffness:\n- [1.0405878229874063e-298, 5.637284118693218e-299, 0.0]\n"
                     b"- [5.637284118693218e-299, 1.2433666247760372e-298, 0.0]\n- [0.0, 0.0, 1.0e-312]\n"
                     b"fixed:\n  J4: [1000000000000.0, 1.0e+300]\n  J2: [1.0e+200, 5.0e-324]\nseed: 20373023\n")

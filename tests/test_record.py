@@ -12,10 +12,8 @@ from compliance_synth.screws import twist_from_point, unit_twist, unit_wrench, w
 
 from conftest import C_PAPER, K_PAPER
 
-# record.py indexes a stack by its flat element index, but takes the target as ``target[index]``
-# only for a one-dimensional stack (``M.ndim == 3``): a (2, 3) stack fails there (record.py:101).
-SHAPES = [(), (4,), pytest.param((2, 3), marks=pytest.mark.xfail(
-    raises=TypeError, strict=True, reason="construction_record reads target[index] only for 1-D stacks"))]
+# record.py indexes a stack by its flat element index (a (2, 3) stack failed there once).
+SHAPES = [(), (4,), (2, 3)]
 SERIAL_FIXED = {"J1": [-2.0, -2.0], "J5": [2.0, -2.0]}
 SERIAL_CONSTRUCTION = {"l12": {"point": [-2.0, -2.0], "direction": [1.0, 1.0]},
                        "l34": {"point": [1.0, 0.0], "direction": [0.0, 1.0]},
