@@ -50,23 +50,43 @@ def workspace_vertices(workspace) -> int:
     return int(len(workspace.vertices))
 
 
-def check_budget(candidates, workspace, errors) -> None:
+def compact_units(points: int) -> int:
+    """The work of the ``compact`` metric per candidate, in candidate evaluations: the smallest
+    enclosing circle of ``points`` points, tested over their triples against every point, grows
+    like points⁴; five joints are one unit, ten attachment points (five springs) 16, sixteen (eight
+    springs) 105 (measured: about 3,200 such candidates a second on a shared 2-core machine)."""
+    return max(1, round((points / 5) ** 4))
+
+
+def check_budget(candidates, workspace, errors, objective=None, points=5) -> None:
     """Refuse (NoMechanismError, exit 3, in ``errors`` for every spec still pending) a spec whose
-    work — ``candidates`` evaluations times the workspace's vertices — exceeds :data:`WORK_BUDGET`."""
+    work — ``candidates`` evaluations times the workspace's vertices, times the ``compact`` metric's
+    units (:func:`compact_units` of its ``points``: joints, or twice the springs) — exceeds
+    :data:`WORK_BUDGET`."""
     from .errors import NoMechanismError
 
     vertices = workspace_vertices(workspace)
-    work = int(candidates) * vertices
-    if workspace is None or work <= WORK_BUDGET:
+    units = compact_units(points) if objective == "compact" else 1
+    work = int(candidates) * vertices * units
+    if work <= WORK_BUDGET:
         return
+    if workspace is None and units == 1:  # neither: bounded by the samples maximum alone
+        return
+    if units > 1:
+        why = (f"the search would evaluate {candidates} candidates with the compact objective, whose enclosing "
+               f"circle of {points} points costs {units} candidate evaluations each"
+               + (f", against a workspace of {vertices} vertices" if vertices > 1 else "")
+               + f": {work:.3g} units, beyond the work budget of {WORK_BUDGET:.3g}")
+    else:
+        why = (f"the search would test {candidates} candidates against a workspace of {vertices} "
+               f"{'vertices' if vertices > 1 else 'vertex'}, {work:.3g} candidate-vertex tests: beyond the "
+               f"work budget of {WORK_BUDGET:.3g}")
+    hint = "" if units > 1 else " or give the workspace fewer vertices"
     for s in range(len(errors)):
         if errors[s] is None:
             errors[s] = NoMechanismError(
-                f"the search would test {candidates} candidates against a workspace of {vertices} "
-                f"{'vertices' if vertices > 1 else 'vertex'}, {work:.3g} candidate-vertex tests: beyond the "
-                f"work budget of {WORK_BUDGET:.3g}; lower samples: (each sample is 9 candidates over the two "
-                f"rounds: at most {max(1, WORK_BUDGET // vertices // 9)} here) or give the workspace fewer vertices",
-                "samples")
+                f"{why}; lower samples: (each sample is 9 candidates over the two rounds: at most "
+                f"{max(1, WORK_BUDGET // vertices // units // 9)} here){hint}", "samples")
 
 
 def _chunked(fn, units, n, *arrays):

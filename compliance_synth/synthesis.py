@@ -241,7 +241,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
         E_w, v_w, items, user_chose_all, slot_fixed = _explicit(job, n, fw, construction, seeds)
     else:
         objectives.check_budget(designs * sum(Selection(objective, workspace, None, samples).rounds), workspace,
-                                job.errors)
+                                job.errors, objective, components * (1 if kind.element == "point" else 2))
         job.stop_single()
         ranks = np.arange(S) if designs > 1 else np.zeros(S, dtype=int)
         E_w, v_w = choose_free(kind, n.whitened, n, fw, seeds, waived, _mask(job, range(len(fixed))),

@@ -528,3 +528,21 @@ def test_candidate_evaluation_memory_is_bounded():
     finally:
         tracemalloc.stop()
     assert peak < 256 * 2 ** 20, peak
+
+
+def test_the_compact_objective_counts_its_points_in_the_budget():
+    """compact finds a smallest enclosing circle per candidate (work like points⁴): eight springs'
+    sixteen attachment points with samples: 1000000 are refused at once, as a 256-vertex polygon is."""
+    from compliance_synth import objectives as O
+    from compliance_synth.errors import NoMechanismError
+
+    assert O.compact_units(5) == 1 and O.compact_units(10) == 16 and O.compact_units(16) == 105
+    errors = [None]
+    O.check_budget(9_000_000, None, errors, "compact", 16)
+    assert isinstance(errors[0], NoMechanismError) and "at most 21164" in str(errors[0])
+    errors = [None]
+    O.check_budget(9 * 21164, None, errors, "compact", 16)
+    assert errors == [None]
+    errors = [None]
+    O.check_budget(9_000_000, None, errors, "spread", 16)  # spread: no budget without a workspace
+    assert errors == [None]
