@@ -247,12 +247,25 @@ def verify(mechs: Annotated[list[Path], typer.Argument(help="Mechanism files (YA
            tol: Annotated[Optional[float], typer.Option("--tol", metavar="T", help="Tolerance on ε instead of τ.")] = None,
            as_json: Annotated[bool, typer.Option("--json", metavar="", help="Print the report as JSON (a list "
                                                  "for several files).")] = False,
-           round_values: RoundOpt = 3, quiet: QuietOpt = False):
+           round_values: RoundOpt = 3, quiet: QuietOpt = False,
+           refit: Annotated[Optional[str], typer.Option("--refit", metavar="values|NAME", help="Write the file "
+                                                        "refit: `values` recomputes the values for the geometry; "
+                                                        "a component (J3, S2) is first moved back by its suspect "
+                                                        "displacement. Exit 0 written, 3 no admissible refit.")] = None,
+           output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="PATH", help="The refit file "
+                                                          "(default: <stem>.refit.mechanism.yaml beside MECH; "
+                                                          "- for stdout).")] = None):
     """Check mechanism files against their targets; exit 1 when one does not realize its target
     (2 for an unreadable or invalid file: the highest status of the files)."""
-    from .reports import verify_files
+    from .reports import refit_file, verify_files
 
-    raise typer.Exit(verify_files(mechs, tol, as_json, round_values, quiet))
+    if refit is None:
+        if output is not None:
+            _fail("-o names the file --refit writes: give --refit values or --refit NAME", 2)
+        raise typer.Exit(verify_files(mechs, tol, as_json, round_values, quiet))
+    if len(mechs) != 1:
+        _fail(f"--refit writes one file: give one mechanism file ({len(mechs)} given)", 2)
+    raise typer.Exit(refit_file(mechs[0], refit, output, tol, as_json, round_values, quiet))
 
 
 @_command("csynth draw chain.mechanism.yaml -o chain.svg")

@@ -72,7 +72,7 @@ def _num(x, fmt):
     return "n/a" if x is None else format(x, fmt)
 
 
-def _print(report, mech):
+def _print(report, mech, err=False):
     from rich.console import Console
     from rich.table import Table
     from rich.text import Text
@@ -80,7 +80,7 @@ def _print(report, mech):
     # Everything printed is plain text: file names, units and the diagnosis come from the user or
     # are derived from the file, so no rich markup ("[rad/(N·m)]" is not a style tag), no emoji
     # codes and no highlighting.
-    console = Console(highlight=False, soft_wrap=True, markup=False, emoji=False)
+    console = Console(highlight=False, soft_wrap=True, markup=False, emoji=False, stderr=err)
     units = report["units"]
     if mech.mechanism == "serial":
         vunit = f"[rad/({units['force']}·{units['length']})]" if units else ""
@@ -143,3 +143,78 @@ def _print(report, mech):
                       + _num(rounding.get("error"), ".3e"))
     for line in report["diagnosis"]:
         console.print(f"- {line}")
+    if report.get("suspects"):
+        console.print("suspects (ε left when each alone is undone, the other numbers as written): " + ", ".join(
+            f"{s['name']} {s['kind']} {s['epsilon_after']:.2e}" for s in report["suspects"][:4]))
+
+
+def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -> int:
+    """``csynth verify MECH --refit values|NAME [-o OUT]``: verify MECH (its report as without
+    --refit), then write the refit file (:func:`compliance_synth.schemas.files.refit_mechanism`).
+    Exit 0 when written (it realizes its target), 3 when no admissible refit (nothing written), 2
+    for a bad input or an output that cannot be written.  ``-o -``: the refit YAML on stdout, the
+    report and the result line on stderr."""
+    from pathlib import Path
+
+    from compliance_synth.errors import CsynthError
+    from compliance_synth.schemas.files import OutputError, refit_mechanism, write_atomically
+
+    to_stdout = output is not None and str(output) == "-"
+    if to_stdout and as_json:
+        typer.echo("--json and -o - would both write to stdout: give -o a file", err=True)
+        return 2
+    if output is None:
+        from .main import _stem_of
+
+        stem = "stdin" if str(path) == "-" else _stem_of(Path(path).name)
+        output = (Path(".") if str(path) == "-" else Path(path).parent) / f"{stem}.refit.mechanism.yaml"
+    code, mech, report = _verify_one(path, tol, round_digits)
+    if report is None:
+        return code
+    if not as_json and not quiet:
+        _print(report, mech, err=to_stdout)
+    try:
+        text, refit, moved = refit_mechanism(mech, which, round_digits)
+    except CsynthError as exc:
+        message = " ".join(str(exc).split())
+        if as_json:
+            report["refit"] = {"which": which, "written": None, "error": message}
+            typer.echo(json.dumps(_json_safe(report), indent=2, allow_nan=False))
+        typer.echo(f"{path}: {message}: nothing written", err=True)
+        return exc.exit_code
+    if not to_stdout:
+        try:
+            write_atomically({output: text})
+        except OutputError as exc:
+            typer.echo(str(exc), err=True)
+            return 2
+    written = "stdout" if to_stdout else str(output)
+    if as_json:
+        report["refit"] = {"which": which, "written": written, "moved": moved, "epsilon": refit["epsilon"],
+                           "tolerance": refit["tolerance"], "values": [c["value"] for c in refit["components"]]}
+        typer.echo(json.dumps(_json_safe(report), indent=2, allow_nan=False))
+    else:
+        import sys
+
+        if to_stdout:
+            sys.stdout.write(text)
+        if not quiet or to_stdout:
+            what = "values refit" if moved is None else f"{_moved_text(moved, report)}, values refit"
+            typer.echo(f"{path}: refit ({what}): realized (ε = {refit['epsilon']:.2e} ≤ τ = "
+                       f"{refit['tolerance']:.2e}); wrote {written}", err=to_stdout or quiet)
+    return 0
+
+
+def _moved_text(moved, report):
+    """``J3 moved by (−1.00, 0.00) mm [0.05 ℓ; ℓ = 20 mm]``: the refit's move (refit minus written)."""
+    from compliance_synth.verification.diagnosis import _pair
+
+    units = report.get("units")
+    length = f" {units['length']}" if units else ""
+    ell = report["characteristic_length"]
+    dx, dy = -moved["displacement"][0], -moved["displacement"][1]
+    where = f"[{math.hypot(dx, dy) / ell:.3g} ℓ; ℓ = {ell:.4g}{length}]"
+    if moved["rotation"] is None:
+        return f"{moved['name']} moved by {_pair(dx, dy)}{length} {where}"
+    return (f"{moved['name']}'s axis shifted by {_pair(dx, dy)}{length} {where} and turned by "
+            f"{-moved['rotation']:.3g}°")

@@ -108,7 +108,7 @@ class Mechanism:
         """Per spring its two attachment points as nested lists (None for a serial chain)."""
         if self.attachments is None:
             return None
-        return [np.asarray(a, float).tolist() for a in self.attachments]
+        return [None if a is None else np.asarray(a, float).tolist() for a in self.attachments]
 
     @classmethod
     def of(cls, mechanism: str, target: Target, geometry, values=None, **fields):

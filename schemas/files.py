@@ -13,7 +13,7 @@ from pathlib import Path
 
 from compliance_synth.errors import CsynthError
 
-__all__ = ["mechanism_texts", "verify_mechanism", "write_mechanism", "draw", "OutputError", "same_file",
+__all__ = ["mechanism_texts", "verify_mechanism", "refit_mechanism", "write_mechanism", "draw", "OutputError", "same_file",
            "write_atomically"]
 
 
@@ -33,7 +33,8 @@ def mechanism_texts(mech, svg=True, round_digits=3):
     if not report["realized"]:
         raise NoMechanismError("internal check failed: the written mechanism does not verify "
                                f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
-    quality = quality_report(mech.mechanism, target, target.form, mech.geometry, mech.values, att, round_digits)
+    whole = att if att is not None and all(a is not None for a in att) else None  # quality: all or none
+    quality = quality_report(mech.mechanism, target, target.form, mech.geometry, mech.values, whole, round_digits)
     plain = _plain_data(mechanism_document(mech, report, quality))
     svg_text = None
     if svg:
@@ -97,7 +98,7 @@ def verify_mechanism(mechanism, tol=None, round_digits=3) -> dict:
     attachments = ([s.attachments for s in mech.springs] if mech.mechanism == "parallel" else None)
     target = mech.target_object  # validated and normalized once, when the file was read
     report = verify(mech.mechanism, target, target.form, written_geometry(mech), mech.values, tol=tol,
-                    attachments=attachments)
+                    attachments=attachments, units=mech.units.model_dump() if mech.units else None)
     values = np.array([c["value"] for c in report["components"]])
     report["quality"] = None
     if np.all(np.isfinite(values)):
@@ -113,6 +114,111 @@ def verify_mechanism(mechanism, tol=None, round_digits=3) -> dict:
         except (ArithmeticError, ValueError):  # e.g. a component 1e300 away: the sums overflow
             report["quality"] = None
     return report
+
+
+def refit_mechanism(mechanism, which, round_digits=3):
+    """A mechanism file refit (``csynth verify --refit``): ``which`` ``"values"`` recomputes the
+    values for the geometry as written; a component's name (``"J3"``, ``"S2"``) first moves that
+    component back by its suspect displacement (the move that, the values held as written, best
+    explains the error: :func:`compliance_synth.verification.suspects.realizing_row`), then
+    recomputes the values.  Values: the non-negative least-squares ones in the target's whitened
+    frame (:func:`~compliance_synth.verification.suspects.refit_values`).  A moved spring's
+    attachments are projected onto its new axis; a moved component drops the file's construction
+    record (it belonged to the old geometry), a values refit keeps it.  The text is built as
+    synthesis builds it (:class:`~compliance_synth.mechanism.Mechanism`, :func:`mechanism_texts`):
+    ``achieved`` and ``quality`` recomputed from the numbers written.
+
+    Parameters
+    ----------
+    mechanism : path or MechanismFile
+    which : "values" or a component's name
+    round_digits : int
+
+    Returns
+    -------
+    text : str
+        The refit mechanism file.
+    report : dict
+        Its verification report (realized).
+    moved : dict or None
+        For a component: ``name``, ``displacement`` (written minus refit, length units; a
+        spring's normal shift at its written point), ``rotation`` (spring, degrees; else None).
+
+    Raises
+    ------
+    CsynthError
+        Exit 2: ``which`` names no component.  NoMechanismError (exit 3): no admissible refit
+        (the values found do not realize the target, a value would be negative, no values in
+        the file to hold while moving a component, or the move cannot be fitted).
+    """
+    import numpy as np
+
+    from compliance_synth.duality import KINDS
+    from compliance_synth.errors import NoMechanismError
+    from compliance_synth.mechanism import Mechanism, Settings
+    from compliance_synth.verification.frame import whitened_frame, written_elements
+    from compliance_synth.verification.suspects import on_axis, realizing_row, refit_values
+
+    from .mechanism import written_geometry
+
+    mech = _as_mechanism(mechanism)
+    kind = KINDS[mech.mechanism]
+    target = mech.target_object
+    geometry = written_geometry(mech)
+    names = list(kind.names_of(len(geometry)))
+    attachments = None
+    if mech.mechanism == "parallel" and any(s.attachments for s in mech.springs):
+        attachments = [None if s.attachments is None else np.array(s.attachments, float) for s in mech.springs]
+    moved, construction = None, None
+    if which == "values":
+        if mech.construction is not None:
+            construction = mech.construction.model_dump(exclude_none=True)
+    elif which in names:
+        j = names.index(which)
+        if mech.values is None:
+            raise NoMechanismError(f"--refit {which}: the file has no values to hold while {which} is moved back "
+                                   "(--refit values computes them for the geometry as written)")
+        with np.errstate(all="ignore"):
+            frame = whitened_frame(kind, target.as_given, target.form,
+                                   written_elements(mech.mechanism, geometry), target)
+            found = realizing_row(kind, frame, geometry, frame.to_unit(mech.values), j)
+        if found is None:
+            raise NoMechanismError(f"--refit {which}: no move of {which} can be fitted (its value is 0 or it "
+                                   "lies numerically at infinity)")
+        row, disp, rotation = found
+        geometry = geometry.copy()
+        geometry[j] = row
+        if attachments is not None and attachments[j] is not None:
+            attachments[j] = on_axis(row, attachments[j])
+        moved = {"name": which, "displacement": [float(disp[0]), float(disp[1])], "rotation": rotation}
+    else:
+        raise CsynthError(f"--refit {which}: expected `values` or a component of this file "
+                          f"({', '.join(names)})", "refit")
+    with np.errstate(all="ignore"):
+        values = refit_values(kind, target, geometry)
+    if not np.all(np.isfinite(values)):
+        raise NoMechanismError(f"--refit {which}: no values can be computed for this geometry (degenerate)")
+    if attachments is not None and all(a is not None for a in attachments):
+        attachments = np.array(attachments, float)
+    fixed = tuple(bool(c.fixed) for c in mech.components)
+    warnings = tuple(mech.achieved.warnings or ()) if mech.achieved is not None else ()
+    settings = Settings(seed=mech.seed, components=len(names)) if mech.seed is not None else None
+    refit = Mechanism.of(mech.mechanism, target, geometry, values, fixed=fixed, attachments=attachments,
+                         construction=construction, warnings=warnings, settings=settings,
+                         units=mech.units.model_dump() if mech.units else None)
+    try:
+        text, _, report = mechanism_texts(refit, svg=False, round_digits=round_digits)
+    except NoMechanismError:
+        from compliance_synth.verification import verify
+
+        check = verify(mech.mechanism, target, target.form, geometry, values, attachments=refit.attachment_list())
+        eps = check["epsilon"]
+        raise NoMechanismError(f"--refit {which}: no admissible refit: the values refit "
+                               f"{'after moving ' + which + ' back ' if moved else ''}give ε = {eps:.3e} > "
+                               f"τ = {check['tolerance']:.3e}" if eps > check["tolerance"] else
+                               f"--refit {which}: no admissible refit (ε = {eps:.3e} ≤ τ, but: "
+                               + "; ".join(check["diagnosis"][:2]) + ")") from None
+    return text, report, moved
 
 
 def write_mechanism(result, path, *, units=None, svg=None) -> None:

@@ -234,9 +234,11 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None) ->
     else:
         doc["springs"] = [{"name": nm, "point": [float(geometry[i, 0]), float(geometry[i, 1])],
                            "direction": [float(geometry[i, 2]), float(geometry[i, 3])],
-                           "stiffness": float(values[i]), "fixed": bool(mech.fixed[i]),
-                           "attachments": [[float(c) for c in a] for a in mech.attachments[i]]}
+                           "stiffness": float(values[i]), "fixed": bool(mech.fixed[i])}
                           for i, nm in enumerate(mech.names)]
+        for i, spring in enumerate(doc["springs"]):  # a file read without attachments keeps none
+            if mech.attachments is not None and mech.attachments[i] is not None:
+                spring["attachments"] = [[float(c) for c in a] for a in mech.attachments[i]]
     doc["achieved"] = verification_summary(verification, mech.warnings)
     if quality is not None:
         doc["quality"] = quality

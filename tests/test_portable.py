@@ -34,6 +34,9 @@ ALLOWED = {
     ("verification.equality", "_equality"): "diagnosis only (the equality block of verify's report)",
     ("verification.propositions", "_geometric_condition"): "Prop. 3/4 (ii) text of a diagnosis",
     ("verification.orchestration", "_exact_epsilon"): "catches LinAlgError only",
+    ("verification.suspects", "_exact_eps"): "catches LinAlgError only",
+    ("verification.suspects", "rotation_degrees"): "diagnosis only (a suspect's turn in degrees, in verify's "
+                                                   "report; a refit file carries the direction itself)",
     ("diagram.svg", "draw_text"): "the SVG backend's ink box follows matplotlib's own text rotation",
 }
 

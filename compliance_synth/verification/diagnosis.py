@@ -9,7 +9,7 @@ import numpy as np
 from ..tolerances import LOW_LEVERAGE
 from .propositions import geometric_condition
 
-__all__ = ["Findings", "diagnose", "finer_than_tau", "equality_text"]
+__all__ = ["Findings", "diagnose", "finer_than_tau", "equality_text", "suspect_line"]
 
 
 @dataclass(frozen=True)
@@ -245,3 +245,54 @@ def equality_text(kind, names, equality, tau):
             f"{ga}ᵀ{m}{gb}/(({ga}ᵀ{e})({gb}ᵀ{e})) = {equality['rhs']:.10g} (relative difference "
             f"{equality['relative_difference']:.2e}, ε ≤ τ allows {equality['tolerance']:.2e}): no {words} "
             f"on these {what} realize {m}; the closest any values come is ε = {equality['error']:.3e} > τ")
+
+
+def _pair(dx, dy):
+    """A displacement ``(dx, dy)`` with common decimals, three significant digits on the larger."""
+    m = max(abs(dx), abs(dy))
+    if m == 0:
+        return "(0, 0)"
+    exponent = int(f"{m:.2e}".split("e")[1])
+    if not -4 <= exponent <= 5:
+        return f"({dx:.2e}, {dy:.2e})"
+    dec = max(0, 2 - exponent)
+    return "(" + ", ".join(f"{(round(c, dec) + 0.0):.{dec}f}" for c in (dx, dy)) + ")"
+
+
+def suspect_line(kind, suspect, ell, tau, units=None):
+    """The diagnosis line naming the top suspect (:func:`.suspects.suspects`), distances in the
+    file's units first, in ℓ in brackets, ℓ stated.
+
+    Examples
+    --------
+    >>> from compliance_synth.duality import SERIAL
+    >>> s = {"name": "J3", "kind": "position", "displacement": [1.0, 0.0], "distance": 1.0,
+    ...      "distance_ell": 0.05, "epsilon_after": 1e-16}
+    >>> suspect_line(SERIAL, s, 20.0, 1e-9, {"length": "mm", "force": "N"})[:77]
+    'J3 appears moved by (1.00, 0.00) mm [0.05 ℓ; ℓ = 20 mm] from a realizing posi'
+    """
+    length = f" {units['length']}" if units else ""
+    name, eps = suspect["name"], suspect["epsilon_after"]
+    if suspect["kind"] == "value":
+        value_unit = ""
+        if units:
+            value_unit = (f" rad/({units['force']}·{units['length']})" if kind.element == "point"
+                          else f" {units['force']}/{units['length']}")
+        rel = suspect.get("relative_change")
+        what = (f"{name}'s {kind.value_name} appears changed by {suspect['displacement']:+.4g}{value_unit}"
+                + (f" (relative {rel:.2e})" if rel is not None else "")
+                + f" from a realizing value ({suspect['realizing']:.10g})")
+    else:
+        dx, dy = suspect["displacement"]
+        where = f"[{suspect['distance_ell']:.3g} ℓ; ℓ = {ell:.4g}{length}]"
+        if suspect["kind"] == "position":
+            what = f"{name} appears moved by {_pair(dx, dy)}{length} {where} from a realizing position"
+        else:
+            what = (f"{name}'s axis appears shifted by {_pair(dx, dy)}{length} {where} at its written point "
+                    f"and turned by {suspect['rotation']:.3g}° from a realizing axis")
+    how = "the values" if suspect["kind"] != "value" else "the other values"
+    if eps <= tau:
+        return (f"{what}: undone, with {how} as written, ε = {eps:.1e} ≤ τ "
+                f"(csynth verify --refit {name if suspect['kind'] != 'value' else 'values'} writes it)")
+    return (f"no single component or value explains the error: the closest, {what}, leaves ε = {eps:.2e} > τ "
+            f"when undone")

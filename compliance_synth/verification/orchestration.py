@@ -10,19 +10,20 @@ from ..errors import CsynthError
 from ..frames import compliance_from_stiffness, stiffness_from_compliance
 from ..linalg3 import matvec
 from ..realization import PAIRINGS, degeneracy, triples
-from ..target import Target
+from ..target import Target, target_of
 from ..tolerances import DEGENERACY_MIN
 from .degeneracies import attachment_checks, degeneracies, far_distances
-from .diagnosis import Findings, diagnose, finer_than_tau
+from .diagnosis import Findings, diagnose, finer_than_tau, suspect_line
 from .equality import computed_values, equality, finish_equality, general_equality, pairings, rank
 from .frame import achieved_exact_matrix, whitened_frame, written_elements
 from .propositions import centre_region
+from .suspects import suspects
 
 __all__ = ["verify"]
 
 
 def verify(mechanism: str, target, target_form: str, written, values=None, tol=None,
-           names=None, attachments=None):
+           names=None, attachments=None, units=None):
     """Verify one mechanism.
 
     Parameters
@@ -43,13 +44,15 @@ def verify(mechanism: str, target, target_form: str, written, values=None, tol=N
         The components' names (default J1…J5 / S1…S5).
     attachments : list, optional
         Parallel only: per spring None or its two attachment points.
+    units : dict, optional
+        ``{"length": ..., "force": ...}``: the units the diagnosis names (lengths, values).
 
     Returns
     -------
     dict
         See ``docs/verify-json.md``; the keys: realized, epsilon, tolerance, values,
         computed_values, value_source, components, equality, inequalities, degeneracy,
-        degeneracies, values_determined, attachments, centre, centre_region, diagnosis.
+        degeneracies, values_determined, attachments, centre, centre_region, diagnosis, suspects.
 
     Examples
     --------
@@ -61,10 +64,10 @@ def verify(mechanism: str, target, target_form: str, written, values=None, tol=N
     """
     # components far away overflow intermediate products; every such case is judged explicitly
     with np.errstate(all="ignore"):
-        return _verify(mechanism, target, target_form, written, values, tol, names, attachments)
+        return _verify(mechanism, target, target_form, written, values, tol, names, attachments, units)
 
 
-def _verify(mechanism, target, target_form, written, values, tol, names, attachments):
+def _verify(mechanism, target, target_form, written, values, tol, names, attachments, units=None):
     kind = KINDS[mechanism]
     written = np.asarray(written, float)
     names = list(names or kind.names_of(len(written)))
@@ -104,13 +107,21 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     negative = [c["name"] for c in components if c["status"] == "negative"]
     realized = bool(eps <= tau and not negative and all(a["holds"] for a in att))
     diagnosis = []
-    if not realized and tol is not None and tau < own_tau and eps <= own_tau:
+    finer = not realized and tol is not None and tau < own_tau and eps <= own_tau
+    if finer:
         # --tol asks for more than the file's numbers can show: say that, not a geometric failure
         diagnosis = finer_than_tau(eps, tau, own_tau)
     elif not realized:
         diagnosis = diagnose(Findings(kind, names, frame.M, E, v, computed, v_unit, computed_unit, frame.col,
                                       given, eps, tau, equality_block, determined, r, found, att, holds,
                                       region, lev))
+    culprits = []
+    if not realized and given and eps > tau and np.isfinite(eps) and not finer:
+        # which single component or value, moved back, realizes the target (values held as written)
+        whole = known if known is not None else target_of(target, target_form)
+        culprits = suspects(kind, frame, whole, written, v, names)
+        if culprits:
+            diagnosis.append(suspect_line(kind, culprits[0], float(frame.n.ell), tau, units))
     achieved = _achieved_float(exact, kind.form, target_form, known)
     return {
         "mechanism": mechanism,
@@ -135,6 +146,7 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         "characteristic_length": float(frame.n.ell),
         "kappa": float(frame.n.kappa),
         "diagnosis": diagnosis,
+        "suspects": culprits,
     }
 
 

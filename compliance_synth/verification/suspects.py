@@ -1,0 +1,294 @@
+"""Which single component or value explains a realization error: the suspects of a diagnosis.
+
+A mechanism file that does not realize its target was most often realized once and then edited:
+a joint moved, a spring's axis shifted or turned, a value retyped.  For each component alone this
+module finds the smallest change of its geometry that explains the error with the values *as
+written* — two parameters for a joint (its position), two for a spring (the normal offset of its
+axis at the written point and the turn of its direction about that point) — and for each value
+alone the change that explains it, and ranks them by the exact ε that is left.
+
+Why the values stay as written during the fit: with every value free, any one of five or more
+components can be moved onto a realizing position (5 values + 2 coordinates ≥ 6 conditions), so
+the error alone cannot tell them apart; the written values are the realizing values of the
+geometry they came with, and only the displaced component, moved back, makes them realize the
+target again (6 conditions, 2 unknowns: generically no other component can).
+
+The fit is Gauss–Newton in the whitened frame of the target (:class:`.frame.WhitenedFrame`), on
+the residual ``sym_vec(Σ v̂_i u_i u_iᵀ − I)`` (the Frobenius norm of the whitened deviation), each
+step a 6×2 least-squares solve by :func:`linalg3.lstsq_columns`, a spring's direction turned by
+its tangent (elementwise arithmetic and ``sqrt`` only): the moved geometry is the same on every
+CPU, so a refit file written from it is too (``--refit``).  The ε reported after each move is the
+exact ε (:func:`accuracy.exact_error`).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..accuracy import exact_error
+from ..linalg3 import lstsq_columns, matvec, solve_lower3
+from ..realization import sym_vec
+from .frame import achieved_exact_matrix
+
+__all__ = ["suspects", "component_fit", "value_fit", "realizing_row", "on_axis", "refit_values", "rotation_degrees"]
+
+_ITERATIONS = 12
+
+
+def _element(kind, row):
+    """The unit screw of one written row (joint ``(x, y)`` or spring ``(px, py, dx, dy)``) and its
+    derivatives by the two parameters of a move: ``(e, de)`` with ``de`` ``(2, 3)``.  Joint: by x
+    and y.  Spring (direction made unit here): by the offset ``s`` along the normal ``d⊥ = (−dy, dx)``
+    and the tangent ``t`` of the turn about the written point (``d → (d + t d⊥)/√(1 + t²)``)."""
+    if kind.element == "point":
+        x, y = row
+        return np.array([y, -x, 1.0]), np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0]])
+    px, py, dx, dy = row
+    nx, ny = -dy, dx
+    e = np.array([dx, dy, px * dy - py * dx])
+    de = np.array([[0.0, 0.0, nx * dy - ny * dx], [nx, ny, px * ny - py * nx]])
+    return e, de
+
+
+def _unit_row(kind, row):
+    """A spring row with its direction of norm 1 (joints as they are)."""
+    row = np.array(row, float)
+    if kind.element == "line":
+        big = max(abs(row[2]), abs(row[3]))
+        d = row[2:] / big
+        row[2:] = d / math.sqrt(d[0] * d[0] + d[1] * d[1])
+    return row
+
+
+def _moved(kind, row, step):
+    """``row`` moved by the parameters ``step`` (see :func:`_element`)."""
+    if kind.element == "point":
+        return row + step
+    px, py, dx, dy = row
+    s, t = step
+    nx, ny = -dy, dx
+    qx, qy = dx + t * nx, dy + t * ny
+    h = math.sqrt(qx * qx + qy * qy)
+    return np.array([px + s * nx, py + s * ny, qx / h, qy / h])
+
+
+def _whitened(frame, j, e):
+    """``e`` (an element of component j, or a derivative of one) in the whitened problem, at the
+    scale of ``frame.Ul[j]`` (so that the written value of j applies unchanged)."""
+    return solve_lower3(frame.L, matvec(frame.B, np.ldexp(e, -int(frame.k[j])))) / frame.r[j]
+
+
+def _residual(U, vh):
+    """``sym_vec(Σ v̂_i u_i u_iᵀ − I)`` and its squared norm."""
+    S = np.einsum("k,ki,kj->ij", vh, U, U) - np.eye(3)
+    s = sym_vec(S)
+    return s, float(np.sum(s * s))
+
+
+def component_fit(kind, frame, written, vh, j):
+    """The geometry of component ``j`` alone that best explains the error with the values held.
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    frame : frame.WhitenedFrame
+        Of the written geometry.
+    written : ndarray (n, 2) or (n, 4)
+    vh : ndarray (n,)
+        The values on the norm-1 whitened elements (``frame.to_unit`` of the values as written).
+    j : int
+
+    Returns
+    -------
+    ndarray or None
+        The row of component j at the realizing position found (a spring's direction of norm 1),
+        or None when the fit is not defined (a value 0, a component at infinity).
+    """
+    if not (np.isfinite(vh[j]) and vh[j] != 0):
+        return None
+    U = np.array(frame.Ul, float)
+    row = _unit_row(kind, written[j])
+    e, _ = _element(kind, row)
+    U[j] = _whitened(frame, j, e)
+    s, f = _residual(U, vh)
+    for _ in range(_ITERATIONS):
+        e, de = _element(kind, row)
+        u, du = _whitened(frame, j, e), np.stack([_whitened(frame, j, d) for d in de])
+        J = vh[j] * sym_vec(du[:, :, None] * u[None, None, :] + u[None, :, None] * du[:, None, :])  # (2, 6)
+        step = lstsq_columns(J.T, -s)
+        if not np.all(np.isfinite(step)):
+            break
+        for _halving in range(8):  # damped: never accept a step that makes the residual worse
+            trial = _moved(kind, row, step)
+            Ut = U.copy()
+            Ut[j] = _whitened(frame, j, _element(kind, trial)[0])
+            st, ft = _residual(Ut, vh)
+            if np.isfinite(ft) and ft < f:
+                break
+            step = step / 2.0
+        else:
+            break
+        done = ft >= f * (1.0 - 1e-6)  # no further progress worth a step
+        row, U, s, f = trial, Ut, st, ft
+        if done or f == 0.0:
+            break
+    return row if np.all(np.isfinite(row)) else None
+
+
+def value_fit(frame, vh, j):
+    """The change of value ``j`` alone (on the norm-1 whitened element) that best explains the
+    error: ``−⟨a_j, s⟩ / ⟨a_j, a_j⟩`` with ``a_j = sym_vec(u_j u_jᵀ)`` (linear: exact in one step)."""
+    s, _ = _residual(frame.Ul, vh)
+    a = frame.Phi[:, j]
+    aa = float(np.sum(a * a))
+    if not (np.isfinite(aa) and aa > 0):
+        return None
+    return -float(np.sum(a * s)) / aa
+
+
+def refit_values(kind, target, written):
+    """Values for a geometry (``--refit``): the non-negative least-squares values in the whitened
+    frame (:func:`.equality.nonnegative_least_squares`, the report's ``computed`` for n ≠ 5 and,
+    where the geometry realizes the target with positive values, the realizing ones for any n),
+    on the elements as written; same bits on every CPU."""
+    from .equality import nonnegative_least_squares
+    from .frame import whitened_frame, written_elements
+
+    E = written_elements(kind.mechanism, written)
+    frame = whitened_frame(kind, target.as_given, target.form, E, target)
+    with np.errstate(all="ignore"):
+        unit = nonnegative_least_squares(frame.Phi / frame.col, sym_vec(np.eye(3))) / frame.col
+    return frame.to_file(unit) + 0.0
+
+
+def _exact_eps(kind, target, written, values):
+    try:
+        with np.errstate(all="ignore"):
+            exact = achieved_exact_matrix(kind, written, values)
+            eps = exact_error(target.as_given, target.form, exact, kind.form, target.normalization)
+    except (OverflowError, ZeroDivisionError, ValueError, np.linalg.LinAlgError):
+        return float("inf")
+    return float(eps) if np.isfinite(eps) else float("inf")
+
+
+def rotation_degrees(d_from, d_to):
+    """The signed angle from one direction to another, in degrees (report only; a refit file
+    carries the direction itself)."""
+    cross = d_from[0] * d_to[1] - d_from[1] * d_to[0]
+    dot = d_from[0] * d_to[0] + d_from[1] * d_to[1]
+    return float(math.degrees(math.atan2(cross, dot)))
+
+
+def _axis_move(written_row, fitted_row):
+    """A spring's realizing axis ``fitted_row`` against the written one: ``(foot, direction,
+    displacement)``: the foot of the written point on the realizing axis, the realizing direction
+    turned to the written one's side, and the written point minus that foot (normal to the axis)."""
+    p = np.asarray(written_row[:2], float)
+    q, d = np.asarray(fitted_row[:2], float), np.asarray(fitted_row[2:], float)
+    dw = _unit_row_direction(written_row[2:])
+    if d[0] * dw[0] + d[1] * dw[1] < 0:
+        d = -d
+    along = (p[0] - q[0]) * d[0] + (p[1] - q[1]) * d[1]
+    foot = q + along * d
+    return foot, d, p - foot
+
+
+def _unit_row_direction(d):
+    d = np.asarray(d, float)
+    d = d / max(abs(d[0]), abs(d[1]))
+    return d / math.sqrt(d[0] * d[0] + d[1] * d[1])
+
+
+def realizing_row(kind, frame, written, vh, j):
+    """Component ``j``'s realizing row with the values held (:func:`component_fit`), as a file
+    writes it, or None: ``(row, displacement, rotation)`` — a joint's position and the written one
+    minus it (rotation None); for a spring the foot of the written point on the realizing axis and
+    its unit direction (on the written one's side), the written point minus that foot, and the
+    turn from the realizing direction to the written one in degrees."""
+    written = np.asarray(written, float)
+    with np.errstate(all="ignore"):
+        row = component_fit(kind, frame, written, vh, j)
+    if row is None:
+        return None
+    if kind.element == "point":
+        return row, written[j] - row, None
+    foot, d, disp = _axis_move(written[j], row)
+    return np.concatenate([foot, d]), disp, rotation_degrees(d, _unit_row_direction(written[j][2:]))
+
+
+def on_axis(row, points):
+    """``points`` ``(m, 2)`` projected orthogonally onto the axis of a spring row (unit direction):
+    attachments carried to a refit axis."""
+    q, d = np.asarray(row[:2], float), np.asarray(row[2:], float)
+    pts = np.asarray(points, float)
+    along = (pts[:, 0] - q[0]) * d[0] + (pts[:, 1] - q[1]) * d[1]
+    return q[None, :] + along[:, None] * d[None, :]
+
+
+def suspects(kind, frame, target, written, values, names):
+    """Every single component and value, with the move that best explains the error, best first.
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    frame : frame.WhitenedFrame
+        Of the written geometry.
+    target : compliance_synth.target.Target
+    written : ndarray (n, 2) or (n, 4)
+    values : ndarray (n,)
+        As written (the fit holds them).
+    names : list of str
+
+    Returns
+    -------
+    list of dict
+        ``name``, ``kind`` (``"position"``, ``"axis"`` or ``"value"``), ``displacement`` (written
+        minus realizing: ``[dx, dy]`` in length units for a joint or for the normal shift of an
+        axis at its written point; the value change for a value), ``rotation`` (axis: the turn
+        from the realizing direction to the written one, degrees; else null), ``distance``
+        (``|displacement|`` in length units; null for a value), ``distance_ell`` (the same over
+        ℓ), ``relative_change`` (value: the change over the realizing value; else null),
+        ``epsilon_after`` (the exact ε with the move undone and every other number as written)
+        and ``realizing`` (the realizing row or value, as a refit writes it).  Sorted by
+        ``epsilon_after``, then ``distance_ell``; moves that cannot be fitted are left out.
+    """
+    written = np.asarray(written, float)
+    values = np.asarray(values, float)
+    ell = float(target.ell)
+    with np.errstate(all="ignore"):
+        vh = frame.to_unit(values)
+    out = []
+    geometric = "position" if kind.element == "point" else "axis"
+    for j, name in enumerate(names):
+        found = realizing_row(kind, frame, written, vh, j)
+        if found is None:
+            continue
+        realizing, disp, rotation = found
+        moved = written.copy()
+        moved[j] = realizing
+        dist = math.hypot(float(disp[0]), float(disp[1]))
+        out.append({"name": name, "kind": geometric, "displacement": [float(disp[0]), float(disp[1])],
+                    "rotation": rotation, "distance": dist, "distance_ell": dist / ell,
+                    "relative_change": None, "epsilon_after": _exact_eps(kind, target, moved, values),
+                    "realizing": [float(x) for x in realizing]})
+    for j, name in enumerate(names):
+        with np.errstate(all="ignore"):
+            dv = value_fit(frame, vh, j)
+        if dv is None:
+            continue
+        with np.errstate(all="ignore"):
+            change = float(frame.to_file(np.where(np.arange(len(names)) == j, dv, 0.0))[j])
+        new = values.copy()
+        new[j] = values[j] + change
+        if not np.isfinite(new[j]):
+            continue
+        rel = abs(change) / abs(new[j]) if new[j] != 0 else float("inf")
+        out.append({"name": name, "kind": "value", "displacement": -change, "rotation": None,
+                    "distance": None, "distance_ell": None, "relative_change": -change / new[j] if new[j] else None,
+                    "epsilon_after": _exact_eps(kind, target, written, new), "realizing": float(new[j]),
+                    "_rank": rel})
+    out.sort(key=lambda s: (s["epsilon_after"], s["distance_ell"] if s["kind"] != "value" else s["_rank"]))
+    for s in out:
+        s.pop("_rank", None)
+    return out
