@@ -118,8 +118,11 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     culprits = []
     if not realized and given and eps > tau and np.isfinite(eps) and not finer:
         # which single component or value, moved back, realizes the target (values held as written)
-        whole = known if known is not None else target_of(target, target_form)
-        culprits = suspects(kind, frame, whole, written, v, names)
+        try:
+            whole = known if known is not None else target_of(target, target_form)
+            culprits = suspects(kind, frame, whole, written, v, names)
+        except (CsynthError, ArithmeticError, ValueError):  # a target or a geometry out of range: none named
+            culprits = []
         if culprits:
             diagnosis.append(suspect_line(kind, culprits[0], float(frame.n.ell), tau, units))
     achieved = _achieved_float(exact, kind.form, target_form, known)

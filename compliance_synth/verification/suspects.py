@@ -27,7 +27,7 @@ import math
 import numpy as np
 
 from ..accuracy import exact_error
-from ..linalg3 import lstsq_columns, matvec, solve_lower3
+from ..linalg3 import eigvalsh_extremes3, lstsq_columns, matvec, solve_lower3
 from ..realization import sym_vec
 from .frame import achieved_exact_matrix
 
@@ -86,8 +86,69 @@ def _residual(U, vh):
     return s, float(np.sum(s * s))
 
 
+def _gauss_newton(kind, frame, U, vh, j, row):
+    """Damped Gauss–Newton on component j's two parameters from ``row``: ``(row, f)`` with ``f``
+    the squared Frobenius residual at the end."""
+    U = np.array(U, float)
+    e, _ = _element(kind, row)
+    U[j] = _whitened(frame, j, e)
+    s, f = _residual(U, vh)
+    for _ in range(_ITERATIONS):
+        e, de = _element(kind, row)
+        u, du = _whitened(frame, j, e), np.stack([_whitened(frame, j, d) for d in de])
+        J = vh[j] * sym_vec(du[:, :, None] * u[None, None, :] + u[None, :, None] * du[:, None, :])  # (2, 6)
+        step = lstsq_columns(J.T, -s)
+        if not np.all(np.isfinite(step)):
+            break
+        for _halving in range(30):  # damped: never accept a step that makes the residual worse
+            trial = _moved(kind, row, step)
+            Ut = U.copy()
+            Ut[j] = _whitened(frame, j, _element(kind, trial)[0])
+            st, ft = _residual(Ut, vh)
+            if np.isfinite(ft) and ft < f:
+                break
+            step = step / 2.0
+        else:
+            break
+        done = ft >= f * (1.0 - 1e-6)  # no further progress worth a step
+        row, U, s, f = trial, Ut, st, ft
+        if done or f == 0.0:
+            break
+    return row, f
+
+
+def _rank_one_start(kind, frame, vh, j):
+    """Where component j would have to be for the others, values as written, to leave exactly its
+    own term: the residual of the others ``I − Σ_{i≠j} v̂_i u_i u_iᵀ`` is ``v̂_j u_j u_jᵀ`` there, so
+    ``u_j`` is its dominant eigenvector (of the sign of ``v̂_j``), mapped back to the plane (a
+    point or a line: up to scale).  None when that is not defined.  A start for Gauss–Newton that
+    does not depend on how far the component moved (large moves at large κ are far from linear)."""
+    others = np.where(np.arange(len(vh)) == j, 0.0, vh)
+    D = np.eye(3) - np.einsum("k,ki,kj->ij", others, frame.Ul, frame.Ul)
+    lo, hi = eigvalsh_extremes3(D)
+    lam = float(hi) if vh[j] > 0 else float(lo)
+    A = D - lam * np.eye(3)
+    crosses = [np.cross(A[a], A[b]) for a, b in ((0, 1), (0, 2), (1, 2))]
+    q = max(crosses, key=lambda c: float(np.sum(c * c)))
+    # u = L⁻¹ B ẽ / r: ẽ ∝ B⁻¹ L q (the adjugate: the scale does not matter here)
+    B = frame.B
+    adj = np.stack([np.cross(B[1], B[2]), np.cross(B[2], B[0]), np.cross(B[0], B[1])], axis=-1)
+    e = matvec(adj, matvec(frame.L, q))
+    with np.errstate(all="ignore"):
+        if kind.element == "point":
+            row = np.array([-e[1] / e[2], e[0] / e[2]])
+        else:
+            h = math.sqrt(float(e[0] * e[0] + e[1] * e[1]))
+            nx, ny, m = e[0] / h, e[1] / h, e[2] / h
+            row = np.array([m * ny, -m * nx, nx, ny])
+    return row if np.all(np.isfinite(row)) else None
+
+
 def component_fit(kind, frame, written, vh, j):
     """The geometry of component ``j`` alone that best explains the error with the values held.
+
+    Gauss–Newton from two starts, the better end kept: the written geometry, and the position
+    where the others leave exactly a term of component j (:func:`_rank_one_start`).
 
     Parameters
     ----------
@@ -107,33 +168,15 @@ def component_fit(kind, frame, written, vh, j):
     """
     if not (np.isfinite(vh[j]) and vh[j] != 0):
         return None
-    U = np.array(frame.Ul, float)
-    row = _unit_row(kind, written[j])
-    e, _ = _element(kind, row)
-    U[j] = _whitened(frame, j, e)
-    s, f = _residual(U, vh)
-    for _ in range(_ITERATIONS):
-        e, de = _element(kind, row)
-        u, du = _whitened(frame, j, e), np.stack([_whitened(frame, j, d) for d in de])
-        J = vh[j] * sym_vec(du[:, :, None] * u[None, None, :] + u[None, :, None] * du[:, None, :])  # (2, 6)
-        step = lstsq_columns(J.T, -s)
-        if not np.all(np.isfinite(step)):
-            break
-        for _halving in range(8):  # damped: never accept a step that makes the residual worse
-            trial = _moved(kind, row, step)
-            Ut = U.copy()
-            Ut[j] = _whitened(frame, j, _element(kind, trial)[0])
-            st, ft = _residual(Ut, vh)
-            if np.isfinite(ft) and ft < f:
-                break
-            step = step / 2.0
-        else:
-            break
-        done = ft >= f * (1.0 - 1e-6)  # no further progress worth a step
-        row, U, s, f = trial, Ut, st, ft
-        if done or f == 0.0:
-            break
-    return row if np.all(np.isfinite(row)) else None
+    best, best_f = None, np.inf
+    start = _rank_one_start(kind, frame, vh, j)
+    for row in (_unit_row(kind, written[j]), start):
+        if row is None:
+            continue
+        row, f = _gauss_newton(kind, frame, frame.Ul, vh, j, row)
+        if np.all(np.isfinite(row)) and f < best_f:
+            best, best_f = row, f
+    return best
 
 
 def value_fit(frame, vh, j):
