@@ -30,7 +30,9 @@ The package, by concern:
 * :mod:`.equality` — Eq. 25/26 pairings, ε_min, the minimax / least-squares values;
 * :mod:`.propositions` — Props. 3/4 (ii) and the Section 4.4 region of the centre;
 * :mod:`.degeneracies` — degeneracies named by component, spring attachments;
-* :mod:`.diagnosis` — the wording of a diagnosis.
+* :mod:`.diagnosis` — the wording of a diagnosis;
+* :mod:`.suspects` — which single component or value, undone, explains a realization error
+  (the report's ``suspects``; ``csynth verify --refit``).
 
 Every tolerance is named in :mod:`compliance_synth.tolerances`; ``INCIDENCE_TOLERANCE``,
 ``LOW_LEVERAGE``, ``FAR`` and ``ZERO_LEVERAGE`` stay importable from here.
