@@ -157,8 +157,7 @@ def refit_mechanism(mechanism, which, round_digits=3):
     from compliance_synth.duality import KINDS
     from compliance_synth.errors import NoMechanismError
     from compliance_synth.mechanism import Mechanism, Settings
-    from compliance_synth.verification.frame import whitened_frame, written_elements
-    from compliance_synth.verification.suspects import on_axis, realizing_row, refit_values
+    from compliance_synth.verification.suspects import refit_values
 
     from .mechanism import written_geometry
 
@@ -175,23 +174,7 @@ def refit_mechanism(mechanism, which, round_digits=3):
         if mech.construction is not None:
             construction = mech.construction.model_dump(exclude_none=True)
     elif which in names:
-        j = names.index(which)
-        if mech.values is None:
-            raise NoMechanismError(f"--refit {which}: the file has no values to hold while {which} is moved back "
-                                   "(--refit values computes them for the geometry as written)")
-        with np.errstate(all="ignore"):
-            frame = whitened_frame(kind, target.as_given, target.form,
-                                   written_elements(mech.mechanism, geometry), target)
-            found = realizing_row(kind, frame, geometry, frame.to_unit(mech.values), j)
-        if found is None:
-            raise NoMechanismError(f"--refit {which}: no move of {which} can be fitted (its value is 0 or it "
-                                   "lies numerically at infinity)")
-        row, disp, rotation = found
-        geometry = geometry.copy()
-        geometry[j] = row
-        if attachments is not None and attachments[j] is not None:
-            attachments[j] = on_axis(row, attachments[j])
-        moved = {"name": which, "displacement": [float(disp[0]), float(disp[1])], "rotation": rotation}
+        geometry, attachments, moved = _move_back(kind, mech, target, geometry, attachments, names.index(which))
     else:
         raise CsynthError(f"--refit {which}: expected `values` or a component of this file "
                           f"({', '.join(names)})", "refit")
@@ -210,16 +193,51 @@ def refit_mechanism(mechanism, which, round_digits=3):
     try:
         text, _, report = mechanism_texts(refit, svg=False, round_digits=round_digits)
     except NoMechanismError:
-        from compliance_synth.verification import verify
-
-        check = verify(mech.mechanism, target, target.form, geometry, values, attachments=refit.attachment_list())
-        eps = check["epsilon"]
-        raise NoMechanismError(f"--refit {which}: no admissible refit: the values refit "
-                               f"{'after moving ' + which + ' back ' if moved else ''}give ε = {eps:.3e} > "
-                               f"τ = {check['tolerance']:.3e}" if eps > check["tolerance"] else
-                               f"--refit {which}: no admissible refit (ε = {eps:.3e} ≤ τ, but: "
-                               + "; ".join(check["diagnosis"][:2]) + ")") from None
+        raise _no_refit(mech.mechanism, which, target, geometry, values, refit, moved) from None
     return text, report, moved
+
+
+def _move_back(kind, mech, target, geometry, attachments, j):
+    """Component ``j`` moved back by its suspect displacement, the values held as written: the new
+    geometry, attachments (a moved spring's projected onto its new axis) and what moved."""
+    import numpy as np
+
+    from compliance_synth.errors import NoMechanismError
+    from compliance_synth.verification.frame import whitened_frame, written_elements
+    from compliance_synth.verification.suspects import on_axis, realizing_row
+
+    which = kind.names_of(len(geometry))[j]
+    if mech.values is None:
+        raise NoMechanismError(f"--refit {which}: the file has no values to hold while {which} is moved back "
+                               "(--refit values computes them for the geometry as written)")
+    with np.errstate(all="ignore"):
+        frame = whitened_frame(kind, target.as_given, target.form, written_elements(mech.mechanism, geometry), target)
+        found = realizing_row(kind, frame, geometry, frame.to_unit(mech.values), j)
+    if found is None:
+        raise NoMechanismError(f"--refit {which}: no move of {which} can be fitted (its value is 0 or it "
+                               "lies numerically at infinity)")
+    row, disp, rotation = found
+    geometry = geometry.copy()
+    geometry[j] = row
+    if attachments is not None and attachments[j] is not None:
+        attachments[j] = on_axis(row, attachments[j])
+    return geometry, attachments, {"name": which, "displacement": [float(disp[0]), float(disp[1])],
+                                   "rotation": rotation}
+
+
+def _no_refit(mechanism, which, target, geometry, values, refit, moved):
+    """The exit-3 error of a refit that does not realize, saying why (ε, or the diagnosis)."""
+    from compliance_synth.errors import NoMechanismError
+    from compliance_synth.verification import verify
+
+    check = verify(mechanism, target, target.form, geometry, values, attachments=refit.attachment_list())
+    eps = check["epsilon"]
+    if eps > check["tolerance"]:
+        return NoMechanismError(f"--refit {which}: no admissible refit: the values refit "
+                                f"{'after moving ' + which + ' back ' if moved else ''}give ε = {eps:.3e} > "
+                                f"τ = {check['tolerance']:.3e}")
+    return NoMechanismError(f"--refit {which}: no admissible refit (ε = {eps:.3e} ≤ τ, but: "
+                            + "; ".join(check["diagnosis"][:2]) + ")")
 
 
 def write_mechanism(result, path, *, units=None, svg=None) -> None:

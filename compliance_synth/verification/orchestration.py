@@ -80,13 +80,7 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     count = len(E)
     r = rank(frame)
     determined = r == count
-    if count == 5:  # Eq. 25/26 pairings; the equality Eq. 20/23 from the two best-conditioned ones
-        pairing = pairings(frame.M_w, frame.Uw)
-        eq = equality(kind, names, frame, pairing, determined)
-        computed_unit, computed = computed_values(frame, eq)
-    else:  # the pairings are the paper's, for five: least squares instead
-        pairing = None
-        eq, computed_unit, computed = general_equality(frame, determined)
+    pairing, eq, computed_unit, computed = _equality_and_values(kind, names, frame, determined)
     given = values is not None
     v = np.asarray(values, float) if given else computed
     # Eq. 8 / Eq. 10 from the written numbers, exactly (once: for ε and the achieved matrix)
@@ -117,12 +111,7 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
                                       region, lev))
     culprits = []
     if not realized and given and eps > tau and np.isfinite(eps) and not finer:
-        # which single component or value, moved back, realizes the target (values held as written)
-        try:
-            whole = known if known is not None else target_of(target, target_form)
-            culprits = suspects(kind, frame, whole, written, v, names)
-        except (CsynthError, ArithmeticError, ValueError):  # a target or a geometry out of range: none named
-            culprits = []
+        culprits = _culprits(kind, frame, known, target, target_form, written, v, names)
         if culprits:
             diagnosis.append(suspect_line(kind, culprits[0], float(frame.n.ell), tau, units))
     achieved = _achieved_float(exact, kind.form, target_form, known)
@@ -151,6 +140,27 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         "diagnosis": diagnosis,
         "suspects": culprits,
     }
+
+
+def _equality_and_values(kind, names, frame, determined):
+    """``(pairing, equality, computed_unit, computed)``: for five components the Eq. 25/26 pairings
+    and the equality Eq. 20/23 from the two best-conditioned ones; for another n (the pairings are
+    the paper's, for five) no pairings and least squares instead."""
+    if len(names) != 5:
+        return (None,) + general_equality(frame, determined)
+    pairing = pairings(frame.M_w, frame.Uw)
+    eq = equality(kind, names, frame, pairing, determined)
+    return (pairing, eq) + computed_values(frame, eq)
+
+
+def _culprits(kind, frame, known, target, target_form, written, v, names):
+    """Which single component or value, moved back, realizes the target (values held as written);
+    none named for a target or a geometry out of range."""
+    try:
+        whole = known if known is not None else target_of(target, target_form)
+        return suspects(kind, frame, whole, written, v, names)
+    except (CsynthError, ArithmeticError, ValueError):
+        return []
 
 
 def _value_source(count):
