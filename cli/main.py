@@ -3,7 +3,6 @@
 Heavy imports (numpy, pydantic, yaml, matplotlib) happen inside the commands, so
 ``csynth --help`` stays fast.
 """
-from __future__ import annotations
 
 import os
 import sys
@@ -368,16 +367,32 @@ class _GuardedStdout:
         return getattr(self._stream, name)
 
 
+def _invoked(commands, argv):
+    """The commands typer builds for this run: only the one named by ``argv[1]`` when it names one
+    (typer builds every command's Click object, ~2 ms each, and a run dispatches to one); all of
+    them otherwise (``csynth``, ``csynth --help``, a misspelt command, shell completion), so that
+    help, suggestions and completion see every command."""
+    if len(argv) < 2 or any(var.endswith("_COMPLETE") for var in os.environ):
+        return commands
+    from typer.main import get_command_name
+
+    picked = [c for c in commands if (c.name or get_command_name(c.callback.__name__)) == argv[1]]
+    return picked or commands
+
+
 def main():  # console script entry point
     from . import signals
 
     signals.install()  # SIGTERM, SIGHUP ...: an exception, so temporary files and workers are cleaned up
     stdout = sys.stdout
     sys.stdout = _GuardedStdout(stdout)
+    commands = app.registered_commands
+    app.registered_commands = _invoked(commands, sys.argv)
     try:
         try:
             app()
         finally:
+            app.registered_commands = commands
             sys.stdout.flush()  # a closed or full stdout fails here, not in the interpreter's exit
             sys.stdout = stdout
     except signals.Terminated as terminated:
