@@ -134,7 +134,10 @@ def _make_folders(folders):
 
 
 def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=(), timeout=None) -> int:
+    import gc
     import signal
+
+    gc.enable()  # main() turns it off for a single command's run; a batch runs long
 
     from .pipeline import OutputError, Outcome, write_atomically
     from .signals import deferred, raise_or_defer

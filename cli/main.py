@@ -381,6 +381,13 @@ def _invoked(commands, argv):
 
 
 def main():  # console script entry point
+    import gc
+
+    # No cyclic garbage collection in a command's run: start-up creates some 10^5 objects (numpy,
+    # pydantic, typer, the models) that the collector would scan again and again (~3 % of a
+    # process) and frees nothing; one spec's work makes little cyclic garbage and the process
+    # ends.  `csynth batch`, which runs long, turns it back on (cli/batch.py, run_batch).
+    gc.disable()
     from . import signals
 
     signals.install()  # SIGTERM, SIGHUP ...: an exception, so temporary files and workers are cleaned up
