@@ -388,6 +388,14 @@ def main():  # console script entry point
     # process) and frees nothing; one spec's work makes little cyclic garbage and the process
     # ends.  `csynth batch`, which runs long, turns it back on (cli/batch.py, run_batch).
     gc.disable()
+    # Set before numpy is first imported (in the commands): 3x3 algebra gains nothing from BLAS
+    # threads (batch workers get the same), and starting them and their spinning costs each run
+    # CPU time; the results are the same.  Pydantic plugins (entry points of the `pydantic`
+    # group) are not loaded for csynth's own file models: finding them imports importlib.metadata
+    # and reads every installed package's metadata (~3 % of a run).  A value the user set stays.
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     from . import signals
 
     signals.install()  # SIGTERM, SIGHUP ...: an exception, so temporary files and workers are cleaned up
