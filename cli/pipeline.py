@@ -52,7 +52,6 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
 
 
 def _synthesize(source, kind, seed, svg, designs, round_digits, components=None):
-    from compliance_synth import synthesize_parallel, synthesize_serial
     from compliance_synth.mechanism import from_synthesis
     from compliance_synth.schemas.files import mechanism_texts
     from compliance_synth.schemas.spec import (construction_dict, fixed_dict, load_spec, spec_settings,
@@ -63,7 +62,10 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None)
     kind = kind or spec.mechanism
     target = target_of(spec.matrix, spec.form)  # validated and normalized once, for every layer below
     seed = seed if seed is not None else (spec.seed if spec.seed is not None else 0)
-    synth = synthesize_serial if kind == "serial" else synthesize_parallel
+    if kind == "serial":  # the other kind's modules are not imported
+        from compliance_synth import synthesize_serial as synth
+    else:
+        from compliance_synth import synthesize_parallel as synth
     result = synth(target, fixed=fixed_dict(spec), seed=seed, construction=construction_dict(spec),
                    designs=designs, **synthesis_options(spec))
     singles = [result] if designs == 1 else [result.take(i) for i in range(designs)]

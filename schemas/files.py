@@ -26,7 +26,7 @@ def mechanism_texts(mech, svg=True, round_digits=3):
     from compliance_synth.errors import NoMechanismError
     from compliance_synth.quality import quality_report
     from compliance_synth.verification import verify
-    from .mechanism import mechanism_document
+    from .document import mechanism_document
     from .yaml_writer import _plain_data, dump_yaml
 
     target, att = mech.target, mech.attachment_list()

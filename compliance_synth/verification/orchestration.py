@@ -13,7 +13,6 @@ from ..realization import PAIRINGS, degeneracy, triples
 from ..target import Target
 from ..tolerances import DEGENERACY_MIN
 from .degeneracies import attachment_checks, degeneracies, far_distances
-from .diagnosis import Findings, diagnose, finer_than_tau
 from .equality import computed_values, equality, finish_equality, general_equality, pairings, rank
 from .frame import achieved_exact_matrix, whitened_frame, written_elements
 from .propositions import centre_region
@@ -105,9 +104,13 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     realized = bool(eps <= tau and not negative and all(a["holds"] for a in att))
     diagnosis = []
     if not realized and tol is not None and tau < own_tau and eps <= own_tau:
+        from .diagnosis import finer_than_tau  # only for a failure (start-up of a realized run)
+
         # --tol asks for more than the file's numbers can show: say that, not a geometric failure
         diagnosis = finer_than_tau(eps, tau, own_tau)
     elif not realized:
+        from .diagnosis import Findings, diagnose
+
         diagnosis = diagnose(Findings(kind, names, frame.M, E, v, computed, v_unit, computed_unit, frame.col,
                                       given, eps, tau, equality_block, determined, r, found, att, holds,
                                       region, lev))

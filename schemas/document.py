@@ -1,0 +1,92 @@
+"""The mechanism file's document as written (DESIGN.md "Mechanism file"): plain data from a
+synthesized :class:`~compliance_synth.mechanism.Mechanism`.
+
+No pydantic here: writing a file needs none of the models that read one
+(:mod:`compliance_synth.schemas.mechanism`, which re-exports these functions), so
+``csynth serial`` does not create them.
+"""
+from __future__ import annotations
+
+__all__ = ["mechanism_document", "verification_summary", "value_units", "settings_block"]
+
+
+def mechanism_document(mech, verification: dict, quality: dict | None = None) -> dict:
+    """The mechanism file of a :class:`~compliance_synth.mechanism.Mechanism` as plain data, in
+    the order of docs/formats.md.
+
+    ``verification`` is :func:`compliance_synth.verification.verify` run on the mechanism's numbers
+    (exactly those written here), so ``achieved`` is recomputed from the file's own content.  The
+    target's centre, ℓ and κ, the value unit, the settings and csynth's version are recorded for the
+    reader; they are information (verify computes them again).
+    """
+    doc = {"mechanism": mech.mechanism}
+    if mech.units is not None:
+        doc["units"] = value_units(mech.mechanism, mech.units)
+    t = mech.target
+    doc["target"] = {t.form: [list(map(float, row)) for row in t.as_given],
+                     "centre": [float(c) + 0.0 for c in t.centre], "characteristic_length": float(t.ell),
+                     "kappa": float(t.kappa)}
+    values, geometry = mech.values, mech.geometry
+    if mech.mechanism == "serial":
+        doc["joints"] = [{"name": nm, "position": [float(geometry[i, 0]), float(geometry[i, 1])],
+                          "compliance": float(values[i]), "fixed": bool(mech.fixed[i])}
+                         for i, nm in enumerate(mech.names)]
+    else:
+        doc["springs"] = [{"name": nm, "point": [float(geometry[i, 0]), float(geometry[i, 1])],
+                           "direction": [float(geometry[i, 2]), float(geometry[i, 3])],
+                           "stiffness": float(values[i]), "fixed": bool(mech.fixed[i]),
+                           "attachments": [[float(c) for c in a] for a in mech.attachments[i]]}
+                          for i, nm in enumerate(mech.names)]
+    doc["achieved"] = verification_summary(verification, mech.warnings)
+    if quality is not None:
+        doc["quality"] = quality
+    if mech.construction is not None:
+        doc["construction"] = mech.construction
+    if mech.settings is not None:
+        doc["seed"] = int(mech.settings.seed)
+        doc["settings"] = settings_block(mech)
+    doc["written_by"] = f"csynth {_version()}"
+    return doc
+
+
+def value_units(mechanism: str, units: dict) -> dict:
+    """The spec's units with the unit of the values: rad/(force·length) for joint compliances,
+    force/length for spring stiffnesses."""
+    length, force = units["length"], units["force"]
+    if mechanism == "serial":
+        return {"length": length, "force": force, "compliance": f"rad/({force}·{length})"}
+    return {"length": length, "force": force, "stiffness": f"{force}/{length}"}
+
+
+def settings_block(mech) -> dict:
+    """The sampler settings that produced ``mech`` (objective and, for springs, the minimum spring
+    length as used: the defaults made explicit)."""
+    s = mech.settings
+    block = {"components": int(s.components), "objective": s.objective or "spread"}
+    if s.samples is not None:
+        block["samples"] = int(s.samples)
+    if mech.mechanism == "parallel":
+        from compliance_synth.objectives import DEFAULT_SPRING_LENGTH
+
+        block["min_spring_length"] = float(s.min_spring_length if s.min_spring_length is not None
+                                           else DEFAULT_SPRING_LENGTH * mech.ell)
+    if s.workspace is not None:
+        block["workspace"] = s.workspace
+    return block
+
+
+def _version():
+    from compliance_synth import __version__
+
+    return __version__
+
+
+def verification_summary(verification: dict, warnings=()) -> dict:
+    return {
+        "matrix": verification["achieved_matrix"],
+        "error": verification["epsilon"],
+        "tolerance": verification["tolerance"],
+        "min_value": verification["min_value"],
+        "degeneracy": verification["degeneracy"],
+        "warnings": list(warnings),
+    }
