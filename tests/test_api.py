@@ -96,7 +96,11 @@ def test_any_bad_argument_is_a_csynth_error_naming_it(kwargs, field):
 
 
 def test_the_file_functions_and_version(tmp_path):
-    assert cs.__version__ == tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["version"]
+    from importlib.metadata import version as installed
+
+    # the version is the package's literal (pyproject.toml reads it: [tool.setuptools.dynamic])
+    assert tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dynamic"] == ["version"]
+    assert cs.__version__ == installed("csynth")
     r = cs.synthesize_parallel(K, seed=2)
     cs.write_mechanism(r, tmp_path / "m.mechanism.yaml", units={"length": "mm", "force": "N"},
                        svg=tmp_path / "m.svg")
@@ -105,7 +109,7 @@ def test_the_file_functions_and_version(tmp_path):
     cs.draw(mech, tmp_path / "again.svg")
     assert (tmp_path / "again.svg").read_text() == (tmp_path / "m.svg").read_text()
     with pytest.raises(cs.CsynthError):
-        cs.draw(mech, tmp_path / "x.png")
+        cs.draw(mech, tmp_path / "x.bmp")  # SVG, PNG or PDF by the suffix (issue 16): another is an error
     with pytest.raises(cs.CsynthError):
         cs.write_mechanism(cs.synthesize_serial(np.broadcast_to(np.array(C), (2, 3, 3))), tmp_path / "s.yaml")
 
