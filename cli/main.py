@@ -3,7 +3,6 @@
 Heavy imports (numpy, pydantic, yaml, matplotlib) happen inside the commands, so
 ``csynth --help`` stays fast.
 """
-from __future__ import annotations
 
 import os
 import sys
@@ -400,16 +399,47 @@ class _GuardedStdout:
         return getattr(self._stream, name)
 
 
+def _invoked(commands, argv):
+    """The commands typer builds for this run: only the one named by ``argv[1]`` when it names one
+    (typer builds every command's Click object, ~2 ms each, and a run dispatches to one); all of
+    them otherwise (``csynth``, ``csynth --help``, a misspelt command, shell completion), so that
+    help, suggestions and completion see every command."""
+    if len(argv) < 2 or any(var.endswith("_COMPLETE") for var in os.environ):
+        return commands
+    from typer.main import get_command_name
+
+    picked = [c for c in commands if (c.name or get_command_name(c.callback.__name__)) == argv[1]]
+    return picked or commands
+
+
 def main():  # console script entry point
+    import gc
+
+    # No cyclic garbage collection in a command's run: start-up creates some 10^5 objects (numpy,
+    # pydantic, typer, the models) that the collector would scan again and again (~3 % of a
+    # process) and frees nothing; one spec's work makes little cyclic garbage and the process
+    # ends.  `csynth batch`, which runs long, turns it back on (cli/batch.py, run_batch).
+    gc.disable()
+    # Set before numpy is first imported (in the commands): 3x3 algebra gains nothing from BLAS
+    # threads (batch workers get the same), and starting them and their spinning costs each run
+    # CPU time; the results are the same.  Pydantic plugins (entry points of the `pydantic`
+    # group) are not loaded for csynth's own file models: finding them imports importlib.metadata
+    # and reads every installed package's metadata (~3 % of a run).  A value the user set stays.
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
+    os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
     from . import signals
 
     signals.install()  # SIGTERM, SIGHUP ...: an exception, so temporary files and workers are cleaned up
     stdout = sys.stdout
     sys.stdout = _GuardedStdout(stdout)
+    commands = app.registered_commands
+    app.registered_commands = _invoked(commands, sys.argv)
     try:
         try:
             app()
         finally:
+            app.registered_commands = commands
             sys.stdout.flush()  # a closed or full stdout fails here, not in the interpreter's exit
             sys.stdout = stdout
     except signals.Terminated as terminated:

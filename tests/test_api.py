@@ -108,7 +108,7 @@ def test_the_file_functions_and_version(tmp_path):
     cs.draw(mech, tmp_path / "x.png")  # by the suffix (issue 16)
     assert (tmp_path / "x.png").read_bytes().startswith(b"\x89PNG")
     with pytest.raises(cs.CsynthError):
-        cs.draw(mech, tmp_path / "x.gif")
+        cs.draw(mech, tmp_path / "x.gif")  # SVG, PNG or PDF by the suffix (issue 16): another is an error
     with pytest.raises(cs.CsynthError):
         cs.write_mechanism(cs.synthesize_serial(np.broadcast_to(np.array(C), (2, 3, 3))), tmp_path / "s.yaml")
 

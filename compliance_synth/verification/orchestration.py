@@ -13,11 +13,9 @@ from ..realization import PAIRINGS, degeneracy, triples
 from ..target import Target, target_of
 from ..tolerances import DEGENERACY_MIN
 from .degeneracies import attachment_checks, degeneracies, far_distances
-from .diagnosis import Findings, diagnose, finer_than_tau, suspect_line
 from .equality import computed_values, equality, finish_equality, general_equality, pairings, rank
 from .frame import achieved_exact_matrix, whitened_frame, written_elements
 from .propositions import centre_region
-from .suspects import suspects
 
 __all__ = ["verify"]
 
@@ -103,9 +101,13 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     diagnosis = []
     finer = not realized and tol is not None and tau < own_tau and eps <= own_tau
     if finer:
+        from .diagnosis import finer_than_tau  # only for a failure (start-up of a realized run)
+
         # --tol asks for more than the file's numbers can show: say that, not a geometric failure
         diagnosis = finer_than_tau(eps, tau, own_tau)
     elif not realized:
+        from .diagnosis import Findings, diagnose
+
         diagnosis = diagnose(Findings(kind, names, frame.M, E, v, computed, v_unit, computed_unit, frame.col,
                                       given, eps, tau, equality_block, determined, r, found, att, holds,
                                       region, lev))
@@ -113,6 +115,8 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     if not realized and given and eps > tau and np.isfinite(eps) and not finer:
         culprits = _culprits(kind, frame, known, target, target_form, written, v, names)
         if culprits:
+            from .diagnosis import suspect_line
+
             diagnosis.append(suspect_line(kind, culprits[0], float(frame.n.ell), tau, units))
     achieved = _achieved_float(exact, kind.form, target_form, known)
     return {
@@ -156,6 +160,8 @@ def _equality_and_values(kind, names, frame, determined):
 def _culprits(kind, frame, known, target, target_form, written, v, names):
     """Which single component or value, moved back, realizes the target (values held as written);
     none named for a target or a geometry out of range."""
+    from .suspects import suspects  # only for a failure (start-up of a realized run)
+
     try:
         whole = known if known is not None else target_of(target, target_form)
         return suspects(kind, frame, whole, written, v, names)
