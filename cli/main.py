@@ -287,7 +287,8 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
          output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="FILE", help="Diagram to "
                                                         "write, SVG, PNG or PDF by its suffix (default: <mechanism "
                                                         "stem>.svg in the current folder).")] = None,
-         view: Annotated[str, typer.Option("--view", metavar="VIEW", help=_VIEW_HELP)] = "construction"):
+         view: Annotated[str, typer.Option("--view", metavar="VIEW", help=_VIEW_HELP)] = "construction",
+         quiet: QuietOpt = False):
     """Redraw the diagram of a mechanism file (SVG, PNG or PDF): its construction, or the build view.
     A file that does not realize its target is drawn without its construction, "not realized (ε = …)"
     in the title."""
@@ -313,13 +314,15 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
         write_atomically({target: picture})
     except OutputError as exc:
         _fail(str(exc), 2)
-    typer.echo(f"wrote {target}")
+    if not quiet:
+        typer.echo(f"wrote {target}")
 
 
 @_command("csynth schema --out schemas")
 def schema(out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Folder for spec.schema.json "
                                                        "and mechanism.schema.json (default: print one JSON "
-                                                       "object on stdout).")] = None):
+                                                       "object on stdout).")] = None,
+           quiet: QuietOpt = False):
     """Export the JSON Schemas of the spec and mechanism files."""
     import json
 
@@ -342,7 +345,8 @@ def schema(out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", h
                           for key, value in schemas.items()})
     except OutputError as exc:
         _fail(str(exc), 2)
-    typer.echo(f"wrote {out / 'spec.schema.json'} and {out / 'mechanism.schema.json'}")
+    if not quiet:
+        typer.echo(f"wrote {out / 'spec.schema.json'} and {out / 'mechanism.schema.json'}")
 
 
 @_command("csynth batch examples --out out --junit out/junit.xml --report out/report.json")

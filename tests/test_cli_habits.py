@@ -284,3 +284,12 @@ def test_fewer_designs_than_asked_are_written_with_a_warning(tmp_path, monkeypat
     k = len(written)
     assert 1 <= k < 8 and written[0] == "f-2.mechanism.yaml" and "f.mechanism.yaml" in written
     assert f"only {k} of the 8 designs asked" in res.stderr and "raise samples:" in res.stderr
+
+
+def test_quiet_on_every_command_that_prints_a_result(tmp_path):
+    """-q prints errors only: draw and schema too (issue 17: -q/-v were on three commands)."""
+    mech = ROOT / "docs" / "paper-serial.mechanism.yaml"
+    for args in (["draw", str(mech), "-o", str(tmp_path / "d.svg"), "-q"], ["schema", "--out", str(tmp_path), "-q"]):
+        res = CliRunner().invoke(app, args)
+        assert res.exit_code == 0 and res.output == "", (args, res.output)
+    assert (tmp_path / "d.svg").exists() and (tmp_path / "spec.schema.json").exists()
