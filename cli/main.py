@@ -232,26 +232,26 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
             typer.echo(f"{spec}: warning: {warning}", err=True)
 
 
-@_command("csynth serial examples/paper-serial.yaml -o chain.mechanism.yaml")
-def serial(spec: SpecArg, output: OutOpt = None, svg: SvgOpt = None, no_svg: NoSvgOpt = False,
-           seed: SeedOpt = None, components: ComponentsOpt = None, designs: DesignsOpt = 1,
-           round_values: RoundOpt = 3, quiet: QuietOpt = False, verbose: VerboseOpt = False,
-           svg_view: SvgViewOpt = "construction"):
-    """Synthesize a serial mechanism of revolute joints (five unless the spec or --components says
-    otherwise) realizing the spec's compliance."""
-    _synthesize_command("serial", spec, output, svg, no_svg, seed, designs, round_values, quiet, verbose,
-                        components, svg_view)
+def _synthesis_command(kind: str, example: str, doc: str):
+    """``csynth serial`` / ``csynth parallel``: one command, the kind its only difference."""
+    def command(spec: SpecArg, output: OutOpt = None, svg: SvgOpt = None, no_svg: NoSvgOpt = False,
+                seed: SeedOpt = None, components: ComponentsOpt = None, designs: DesignsOpt = 1,
+                round_values: RoundOpt = 3, quiet: QuietOpt = False, verbose: VerboseOpt = False,
+                svg_view: SvgViewOpt = "construction"):
+        _synthesize_command(kind, spec, output, svg, no_svg, seed, designs, round_values, quiet, verbose,
+                            components, svg_view)
+
+    command.__name__ = command.__qualname__ = kind
+    command.__doc__ = doc
+    return _command(example)(command)
 
 
-@_command("csynth parallel examples/paper-parallel.yaml --no-svg")
-def parallel(spec: SpecArg, output: OutOpt = None, svg: SvgOpt = None, no_svg: NoSvgOpt = False,
-             seed: SeedOpt = None, components: ComponentsOpt = None, designs: DesignsOpt = 1,
-             round_values: RoundOpt = 3, quiet: QuietOpt = False, verbose: VerboseOpt = False,
-             svg_view: SvgViewOpt = "construction"):
-    """Synthesize a parallel mechanism of line springs (five unless the spec or --components says
-    otherwise) realizing the spec's stiffness."""
-    _synthesize_command("parallel", spec, output, svg, no_svg, seed, designs, round_values, quiet, verbose,
-                        components, svg_view)
+serial = _synthesis_command("serial", "csynth serial examples/paper-serial.yaml -o chain.mechanism.yaml", """\
+Synthesize a serial mechanism of revolute joints (five unless the spec or --components says
+    otherwise) realizing the spec's compliance.""")
+parallel = _synthesis_command("parallel", "csynth parallel examples/paper-parallel.yaml --no-svg", """\
+Synthesize a parallel mechanism of line springs (five unless the spec or --components says
+    otherwise) realizing the spec's stiffness.""")
 
 
 @_command("csynth verify chain.mechanism.yaml other.mechanism.yaml --json")
