@@ -63,6 +63,38 @@ def _as_line(w):
     return {"point": [float(c) for c in p], "direction": [float(c) for c in n]}
 
 
+# What the literature states for three and four components (the seed paper's introduction, its
+# refs. [6] and [30]), for every pair (i, j): the serial statements; the parallel ones are dual.
+_STATEMENTS = {
+    ("serial", 3): "three joints: each T_ij = C·w_ij (w_ij the line through J_i and J_j) is the third joint",
+    ("serial", 4): "four joints: each T_ij = C·w_ij lies on the line through the other two joints",
+    ("parallel", 3): "three springs: each w_ij = K·t_ij (t_ij where axes i and j meet) is the third axis",
+    ("parallel", 4): "four springs: each w_ij = K·t_ij passes through the point where the other two axes meet",
+}
+
+
+def _few_components_record(result, index, count):
+    """For three or four components: every pair's co-element (the line l_ij through two joints, or
+    the point T_ij where two axes meet) and its image by the target (T_ij = C·w_ij, or
+    w_ij = K·t_ij), with the statement they satisfy (:data:`_STATEMENTS`), in the given frame."""
+    kind = result.kind
+    E = np.asarray(result.elements, float).reshape(-1, count, 3)[index]
+    M = np.asarray(result.target, float)
+    M = M.reshape(-1, 3, 3)[index] if M.ndim > 2 else M
+    names = kind.names_of(count)
+    lines, points = {}, {}
+    for i, j in itertools.combinations(range(count), 2):
+        f = np.cross(E[i], E[j])  # serial: the line through J_i, J_j; parallel: where axes i, j meet
+        g = matvec(M, f)  # serial: T_ij = C·w_ij (a point); parallel: w_ij = K·t_ij (a line)
+        ij = names[i][1:] + names[j][1:]
+        if kind.element == "point":
+            lines[f"l{ij}"], points[f"T{ij}"] = _as_line(f), _as_point(g)
+        else:
+            points[f"T{ij}"], lines[f"w{ij}"] = _as_point(f), _as_line(g)
+    return {"roles": None, "lines": lines, "points": points, "ratio": None,
+            "statement": _STATEMENTS[(kind.mechanism, count)]}
+
+
 def construction_record(result, index=0):
     """Roles, lines, points and γ′ of element ``index`` of a :class:`Synthesis`, given frame.
 
@@ -74,7 +106,10 @@ def construction_record(result, index=0):
 
 
 def _construction_record(result, index):
-    if result.elements.shape[-2] != 5:  # the paper's construction (Secs. 5.1-5.3) is for five components
+    count = result.elements.shape[-2]
+    if count in (3, 4):  # what the earlier papers state for three and four components
+        return _few_components_record(result, index, count)
+    if count != 5:  # the paper's construction (Secs. 5.1-5.3) is for five components
         return None
     kind = result.kind
     n = result.normalization

@@ -108,6 +108,8 @@ class ConstructionRecord(Strict):
     lines: Optional[dict[str, Optional[dict[str, Point]]]] = None
     points: Optional[dict[str, Optional[Point]]] = None
     ratio: Optional[Number] = None
+    statement: Optional[str] = Field(default=None, max_length=200,
+                                     description="for three or four components: what the construction satisfies")
 
 
 def _names(items, prefix, what):

@@ -356,3 +356,39 @@ def test_envelope_for_every_n_judged_from_the_file(kind, n, tmp_path):
             report = cs.verify(validate_mechanism(load_yaml_bytes(out.mechanism_text.encode()), "f"))
             assert report["realized"] and all(c["value"] > 0 for c in report["components"]), (klass, report)
             assert report["degeneracy"] >= 1e-3 or out.warnings, (klass, report["degeneracy"])
+
+
+@pytest.mark.parametrize("kind", ["serial", "parallel"])
+@pytest.mark.parametrize("n", [3, 4])
+def test_the_construction_record_states_what_the_literature_says_for_three_and_four(kind, n):
+    """n = 3: T_ij = C·w_ij is the third joint (dually w_ij = K·t_ij the third axis); n = 4: T_ij on
+    the line through the other two joints (w_ij through the point where the other two axes meet)."""
+    from compliance_synth.record import construction_record
+    from compliance_synth.screws import twist_from_point, wrench_from_line
+
+    rng = np.random.default_rng(40 + n)
+    for trial in range(5):
+        M = _target(rng)
+        if kind == "parallel":
+            M = np.linalg.inv(M)
+        r = _synth(kind, M, seed=trial, components=n)
+        rec = construction_record(r)
+        assert rec["statement"].startswith({3: "three", 4: "four"}[n])
+        E = r.elements / np.linalg.norm(r.elements, axis=-1, keepdims=True)
+        for i, j in [(a, b) for a in range(n) for b in range(a + 1, n)]:
+            ij = f"{i + 1}{j + 1}"
+            others = [k for k in range(n) if k not in (i, j)]
+            if kind == "serial":
+                T = twist_from_point(np.array(rec["points"][f"T{ij}"]))
+                if n == 3:
+                    assert np.allclose(rec["points"][f"T{ij}"], r.positions[others[0]], atol=1e-9)
+                else:  # on the line through the other two joints: det[t_p, t_q, T] = 0
+                    assert abs(np.linalg.det(np.stack([E[others[0]], E[others[1]], T / np.linalg.norm(T)]))) < 1e-9
+            else:
+                w = rec["lines"][f"w{ij}"]
+                W = wrench_from_line(np.array(w["point"]), np.array(w["direction"]))
+                W = W / np.linalg.norm(W)
+                if n == 3:  # the third axis, up to sign
+                    assert min(np.linalg.norm(W - E[others[0]]), np.linalg.norm(W + E[others[0]])) < 1e-9
+                else:  # through the meet of the other two axes: det[w_p, w_q, W] = 0
+                    assert abs(np.linalg.det(np.stack([E[others[0]], E[others[1]], W]))) < 1e-9
