@@ -136,8 +136,9 @@ def test_records_of_drawn_parallel_mechanisms_are_their_construction():
         assert abs(float(unit_wrench(lt) @ twist_from_point(pts["T14"]))) < 1e-9  # l_t through T14
 
 
-def test_record_only_for_five_components_and_at_infinity_is_none():
-    assert construction_record(synthesize_serial(C_PAPER, seed=0, components=4)) is None
+def test_record_for_five_components_the_literature_for_three_and_four_and_at_infinity_is_none():
+    four = construction_record(synthesize_serial(C_PAPER, seed=0, components=4))
+    assert four["roles"] is None and four["statement"].startswith("four joints") and len(four["points"]) == 6
     assert construction_record(synthesize_parallel(K_PAPER, seed=0, components=6)) is None
     assert _as_point(np.array([1.0, 2.0, 0.0])) is None and _as_point(np.array([np.nan, 0, 1])) is None
     assert _as_point(np.array([-4.0, -2.0, 2.0])) == [1.0, -2.0]
