@@ -216,7 +216,7 @@ def _four_component_reason(kind, Mn, fw):
 
 def subset(n: Normalization, idx):
     """The normalization of a subset of specs."""
-    return Normalization(*(getattr(n, f)[idx] for f in n.__dataclass_fields__))
+    return n.take(idx)
 
 
 _free_synthesis, _subset = choose_free, subset

@@ -130,6 +130,10 @@ class Normalization:
         """Aᵀ: from whitened wrenches back to the given frame."""
         return np.swapaxes(self.twist_map, -1, -2)
 
+    def take(self, idx):
+        """The normalization of the elements ``idx`` of a stack (an index or an index array)."""
+        return Normalization(*(getattr(self, f)[idx] for f in self.__dataclass_fields__))
+
 
 def _prescale_exponents(M):
     """Exponents ``(e_a, e_q)`` of the exact change of units ``M' = a P M P``, ``a = 2^e_a``,

@@ -101,7 +101,7 @@ def _chunked(fn, units, n, *arrays):
     out = None
     for a in range(0, S, rows):
         idx = np.arange(a, min(a + rows, S))
-        sub = type(n)(*(getattr(n, f)[idx] for f in n.__dataclass_fields__))
+        sub = n.take(idx)
         for b in range(0, N, cols):
             part = fn(sub, *(x[a:a + rows, b:b + cols] for x in arrays))
             if out is None:

@@ -19,13 +19,13 @@ from . import objectives, sampler
 from .choice import ROUNDS, Selection, choose_free, subset
 from .duality import ElementKind
 from .errors import NoMechanismError, SpecError
-from .frames import Normalization, assess_behaviours, normalization
+from .frames import Normalization
 from .linalg3 import norm
 from .naming import assign_free_names
 from .options import COMPONENTS, check_options, check_workspace, plain_workspace
 from .screws import point_from_twist, twist_from_point
 from .realization import triple_dets, triples, values_and_residual, whitened_residual
-from .target import Target
+from .target import Target, assess_target
 from .tolerances import INCIDENCE_TOL, NEAR_COINCIDENT
 
 __all__ = ["Synthesis", "synthesize", "plain_workspace", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL", "COMPONENTS"]
@@ -83,8 +83,8 @@ class Synthesis:
         """A single result's target as a :class:`~compliance_synth.target.Target` (its normalization)."""
         if not self.single:
             raise ValueError("target_object is defined for a single result (take(i) of a stack)")
-        n = Normalization(*(getattr(self.normalization, f)[0] for f in self.normalization.__dataclass_fields__))
-        return Target(np.asarray(self.target, float), self.kind.form, n, np.asarray(self.tau)[0])
+        return Target(np.asarray(self.target, float), self.kind.form, self.normalization.take(0),
+                      np.asarray(self.tau)[0])
 
     @property
     def names(self):
@@ -320,15 +320,12 @@ def _fixed_elements(kind, fixed, components):
 
 
 def _validate(job, flat):
-    """Stage 1: each target checked and normalized once (a stack never aborts on one bad element)."""
-    sym, errors, n, tau = assess_behaviours(flat, job.kind.form)
+    """Stage 1: each target checked and normalized once (a stack never aborts on one bad element:
+    target.assess_target puts the identity in its place)."""
+    target, errors = assess_target(flat, job.kind.form)
     job.errors[:] = errors
-    bad = ~job.good()
-    if bad.any():
-        sym[bad] = np.diag([1.0, 1.0, 1.0])
-        n = normalization(sym, job.kind.form)
     job.stop_single()
-    return sym, n, tau
+    return target.matrix, target.normalization, target.tau
 
 
 def _as_stack(target, form, S):

@@ -88,9 +88,7 @@ class Target:
 
     def take(self, i):
         """Element ``i`` of a one-dimensional stack, as a single target."""
-        n = Normalization(*(getattr(self.normalization, f.name)[i]
-                            for f in dataclasses.fields(self.normalization)))
-        return Target(self.matrix[i], self.form, n, np.asarray(self.tau)[i])
+        return Target(self.matrix[i], self.form, self.normalization.take(i), np.asarray(self.tau)[i])
 
 
 def _symmetric(X):

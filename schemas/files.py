@@ -184,12 +184,11 @@ def refit_mechanism(mechanism, which, round_digits=3):
         raise NoMechanismError(f"--refit {which}: no values can be computed for this geometry (degenerate)")
     if attachments is not None and all(a is not None for a in attachments):
         attachments = np.array(attachments, float)
-    fixed = tuple(bool(c.fixed) for c in mech.components)
-    warnings = tuple(mech.achieved.warnings or ()) if mech.achieved is not None else ()
+    written = to_mechanism(mech)  # the file's fixed flags, warnings and units, as read
     settings = Settings(seed=mech.seed, components=len(names)) if mech.seed is not None else None
-    refit = Mechanism.of(mech.mechanism, target, geometry, values, fixed=fixed, attachments=attachments,
-                         construction=construction, warnings=warnings, settings=settings,
-                         units=mech.units.model_dump() if mech.units else None)
+    refit = Mechanism.of(mech.mechanism, target, geometry, values, fixed=written.fixed, attachments=attachments,
+                         construction=construction, warnings=written.warnings, settings=settings,
+                         units=written.units)
     try:
         text, _, report = mechanism_texts(refit, svg=False, round_digits=round_digits)
     except NoMechanismError:

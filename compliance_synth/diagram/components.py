@@ -24,6 +24,14 @@ _LINK_COLOUR = "#4d4d4d"
 # --------------------------------------------------------------------------------------------
 # Serial
 # --------------------------------------------------------------------------------------------
+def _value_text(pn, c, letter):
+    """A component's value in its label: ``  c = 0.1 rad/(N·m)`` in the build view (with the unit),
+    ``  c=0.1`` in the construction view, nothing without a value."""
+    if c["value"] is None:
+        return ""
+    return f"  {letter} = {_fmt(c['value'])}{pn.value_unit()}" if pn.build else f"  {letter}={_fmt(c['value'])}"
+
+
 def _last(pn):
     """The last joint's name (J5 for the paper's five)."""
     return pn.m.components[-1]["name"] if pn.m.components else "J5"
@@ -99,14 +107,7 @@ def _draw_joints(pn: _Panel):
     for c in comps:
         p = c["pos"]
         pn.placer.add_marker(p, 5.0)
-        if pn.build:
-            text = f"{c['name']} {pn.xy(p)}"
-            if c["value"] is not None:
-                text += f"  c = {_fmt(c['value'])}{pn.value_unit()}"
-        else:
-            text = c["name"]
-            if c["value"] is not None:
-                text += f"  c={_fmt(c['value'])}"
+        text = (f"{c['name']} {pn.xy(p)}" if pn.build else c["name"]) + _value_text(pn, c, "c")
         if c["fixed"]:
             text += " (fixed)"
         pn.label_component(c, text, [p], "black", [p])
@@ -204,20 +205,14 @@ def _draw_spring(pn: _Panel, c, colour):
               markeredgecolor=colour, markeredgewidth=1.4, linestyle="none", zorder=6)
     placer.add_marker(e0, 4.0)
     placer.add_marker(e1, 4.0)
+    text = c["name"] + _value_text(pn, c, "k")
     if pn.build:
-        text = c["name"]
-        if c["value"] is not None:
-            text += f"  k = {_fmt(c['value'])}{pn.value_unit()}"
         if c["ends_given"]:
             text += f"  L = {pn.length(length)}"
             for e in (e0, e1):
                 pn.pending.append((1, pn.xy(e), [e], 8.5, colour, (), "normal"))
         else:  # no attachments in the file: its axis, as written
             text += f"  axis through {pn.xy(c['point'])}, direction ({_fmt(c['dir'][0])}, {_fmt(c['dir'][1])})"
-    else:
-        text = c["name"]
-        if c["value"] is not None:
-            text += f"  k={_fmt(c['value'])}"
     if c["fixed"]:
         text += " (fixed)"
     mid = 0.5 * (e0 + e1)
