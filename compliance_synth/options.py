@@ -8,7 +8,7 @@ from . import objectives
 from .errors import NoMechanismError, SpecError
 from .workspace import Workspace
 
-__all__ = ["COMPONENTS", "plain_workspace", "check_options", "check_workspace"]
+__all__ = ["COMPONENTS", "plain_workspace", "spec_form", "check_options", "check_workspace"]
 
 # How many components a mechanism may have (the paper's five by default; README, "Choosing n").
 COMPONENTS = range(3, 9)
@@ -20,6 +20,18 @@ def plain_workspace(options: dict) -> dict:
     if isinstance(options.get("workspace"), dict):
         return {**options, "workspace": Workspace.from_spec(options["workspace"])}
     return options
+
+
+def spec_form(kind, fixed, construction, options: dict):
+    """``fixed``, ``construction`` and ``options`` with the spec file's plain data validated by
+    the spec file's models (``schemas/arguments.py``, imported only when one is given) and the
+    workspace made a :class:`~compliance_synth.workspace.Workspace`."""
+    if fixed is not None or construction is not None:
+        from .schemas.arguments import spec_arguments
+
+        components = options.get("components")
+        fixed, construction = spec_arguments(kind, fixed, construction, components if _is_int(components) else None)
+    return fixed, construction, plain_workspace(options)
 
 
 def _is_int(x):

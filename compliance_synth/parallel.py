@@ -9,9 +9,10 @@ from __future__ import annotations
 import numpy as np
 
 from .duality import PARALLEL
-from .errors import SpecError, guarded
+from .errors import guarded
+from .options import spec_form
 from .screws import line_from_wrench, wrench_from_line
-from .synthesis import Synthesis, plain_workspace, synthesize
+from .synthesis import Synthesis, synthesize
 
 __all__ = ["ParallelResult", "synthesize_parallel", "fixed_springs"]
 
@@ -62,28 +63,12 @@ class ParallelResult(Synthesis):
 
 
 def fixed_springs(fixed):
-    """``{name: {point, direction}}`` -> (``{name: unit wrench}``, ``{name: point}``)."""
+    """``{name: {point, direction}}`` (validated, :func:`options.spec_form`) -> (``{name: unit
+    wrench}`` (Eq. 4), ``{name: point}``)."""
     wrenches, points = {}, {}
-    if fixed is not None and not isinstance(fixed, dict):
-        raise SpecError(f"expected a mapping {{S1: {{point: [x, y], direction: [dx, dy]}}, ...}}, got "
-                        f"{type(fixed).__name__}", "fixed")
     for name, axis in (fixed or {}).items():
-        field = f"fixed.{name}"
-        if not isinstance(axis, dict) or set(axis) != {"point", "direction"}:
-            raise SpecError("expected {point: [x, y], direction: [dx, dy]}", field)
-        try:
-            p = np.asarray(axis["point"], dtype=float)
-            d = np.asarray(axis["direction"], dtype=float)
-        except (TypeError, ValueError):
-            raise SpecError("expected {point: [x, y], direction: [dx, dy]} of numbers", field) from None
-        if p.shape != (2,) or not np.all(np.isfinite(p)):
-            raise SpecError("expected a finite point [x, y]", field + ".point")
-        if d.shape != (2,) or not np.all(np.isfinite(d)):
-            raise SpecError("expected a finite direction [dx, dy]", field + ".direction")
-        if not np.any(d != 0):
-            raise SpecError("direction must be a non-zero vector", field + ".direction")
-        wrenches[name] = wrench_from_line(p, d)
-        points[name] = p
+        points[name] = np.asarray(axis["point"], dtype=float)
+        wrenches[name] = wrench_from_line(points[name], np.asarray(axis["direction"], dtype=float))
     return wrenches, points
 
 
@@ -96,10 +81,13 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options) -> 
     K : array_like, (3, 3) or a stack (..., 3, 3)
         Symmetric positive-definite stiffness.
     fixed : dict, optional
-        Up to two spring axes already placed, ``{"S1": {"point": (x, y), "direction": (dx, dy)}}``.
+        Spring axes already placed, ``{"S1": {"point": (x, y), "direction": (dx, dy)}}``: up to
+        ``components − 1`` of S1..Sn, in the form of a spec file's ``fixed:`` (tuples and numpy
+        arrays are taken as lists), validated by the spec file's model with its messages.
     seed : int or int array of the leading shape
     construction : dict, optional
-        Explicit choices of Sec. 5.2 by role name (``T12``, ``T34``, ``T23``, ``l5``, ``T14``).
+        Explicit choices of Sec. 5.2 by role name (``T12``, ``T34``, ``T23``, ``l5``, ``T14``), in the
+        form of a spec file's ``construction:`` and validated as it is.
     **options
         ``workspace``, ``min_spring_length``, ``objective``, ``samples``, ``designs``
         (see :func:`synthesis.synthesize`).
@@ -109,7 +97,7 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options) -> 
     >>> r.directions.shape, bool((r.stiffnesses > 0).all())
     ((5, 2), True)
     """
-    options = plain_workspace(options)
+    fixed, construction, options = spec_form(PARALLEL, fixed, construction, options)
     wrenches, points = fixed_springs(fixed)
     result = synthesize(PARALLEL, K, wrenches, construction, seed, **options)
     return ParallelResult(**{**vars(result), "given_points": points,

@@ -9,9 +9,10 @@ from __future__ import annotations
 import numpy as np
 
 from .duality import SERIAL
-from .errors import SpecError, guarded
+from .errors import guarded
+from .options import spec_form
 from .screws import point_from_twist, twist_from_point
-from .synthesis import Synthesis, plain_workspace, synthesize
+from .synthesis import Synthesis, synthesize
 
 __all__ = ["SerialResult", "synthesize_serial", "fixed_joints"]
 
@@ -29,19 +30,8 @@ class SerialResult(Synthesis):
 
 
 def fixed_joints(fixed):
-    """``{name: (x, y)}`` -> ``{name: unit twist}``, validating each position."""
-    out = {}
-    if fixed is not None and not isinstance(fixed, dict):
-        raise SpecError(f"expected a mapping {{J1: [x, y], ...}}, got {type(fixed).__name__}", "fixed")
-    for name, pos in (fixed or {}).items():
-        try:
-            p = np.asarray(pos, dtype=float)
-        except (TypeError, ValueError):
-            raise SpecError("expected a finite position [x, y]", f"fixed.{name}") from None
-        if p.shape != (2,) or not np.all(np.isfinite(p)):
-            raise SpecError("expected a finite position [x, y]", f"fixed.{name}")
-        out[name] = twist_from_point(p)
-    return out
+    """``{name: [x, y]}`` (validated, :func:`options.spec_form`) -> ``{name: unit twist}`` (Eq. 1)."""
+    return {name: twist_from_point(np.asarray(pos, dtype=float)) for name, pos in (fixed or {}).items()}
 
 
 @guarded
@@ -53,10 +43,13 @@ def synthesize_serial(C, fixed=None, seed=0, construction=None, **options) -> Se
     C : array_like, (3, 3) or a stack (..., 3, 3)
         Symmetric positive-definite compliance, in a frame with lengths in any unit.
     fixed : dict, optional
-        Up to two joints already placed, ``{"J1": (x, y), "J5": (x, y)}`` (any of J1..J5).
+        Joints already placed, ``{"J1": (x, y), "J5": (x, y)}``: up to ``components − 1`` of J1..Jn,
+        in the form of a spec file's ``fixed:`` (tuples and numpy arrays are taken as lists),
+        validated by the spec file's model with its messages.
     seed : int or int array of the leading shape
     construction : dict, optional
-        Explicit choices of Sec. 5.1/5.3 by role name (``l12``, ``l34``, ``l23``, ``l14``, ``J5``).
+        Explicit choices of Sec. 5.1/5.3 by role name (``l12``, ``l34``, ``l23``, ``l14``, ``J5``), in
+        the form of a spec file's ``construction:`` and validated as it is.
     **options
         ``workspace``, ``objective``, ``samples``, ``designs`` (see :func:`synthesis.synthesize`).
 
@@ -65,5 +58,5 @@ def synthesize_serial(C, fixed=None, seed=0, construction=None, **options) -> Se
     >>> r.positions.shape, bool((r.compliances > 0).all())
     ((5, 2), True)
     """
-    options = plain_workspace(options)
+    fixed, construction, options = spec_form(SERIAL, fixed, construction, options)
     return SerialResult(**vars(synthesize(SERIAL, C, fixed_joints(fixed), construction, seed, **options)))

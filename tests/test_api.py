@@ -59,6 +59,40 @@ def _walk(value, where):
             _walk(v, f"{where}[{k}]")
 
 
+@pytest.mark.parametrize("kind, block", [
+    ("serial", {"fixed": {"J1": (0, "a")}}), ("serial", {"fixed": {"J1": [0, 0, 1]}}),
+    ("serial", {"fixed": {"J6": (0, 0)}}), ("serial", {"fixed": {"j1": (0, 0)}}),
+    ("serial", {"fixed": {f"J{i}": (i, i * i) for i in range(1, 6)}}),
+    ("serial", {"construction": {"l13": {"point": [0, 0], "direction": [1, 0]}}}),
+    ("serial", {"construction": {"l12": {"point": [0, 0], "drection": [1, 0]}}}),
+    ("serial", {"construction": {"l14": {"direction": [0, 0]}}}),
+    ("parallel", {"fixed": {"S1": {"point": (0, 0)}}}),
+    ("parallel", {"fixed": {"S1": {"point": (0, 0), "direction": (0, 0)}}}),
+    ("parallel", {"construction": {"T14": {"z": 1}}}), ("parallel", {"construction": {"T12": "x"}}),
+])
+def test_a_bad_argument_gets_the_spec_files_message(kind, block):
+    """The API validates ``fixed=`` / ``construction=`` with the spec file's model: the same
+    field and message as the same block in a spec file."""
+    from compliance_synth.schemas.spec import SchemaError, validate_spec
+
+    matrix = {"serial": {"compliance": C}, "parallel": {"stiffness": K}}[kind]
+    plain = {k: {n: list(v) if isinstance(v, tuple) else v for n, v in b.items()} for k, b in block.items()}
+    with pytest.raises(SchemaError) as in_file:
+        validate_spec({**matrix, **plain}, kind, "spec.yaml")
+    synth = cs.synthesize_serial if kind == "serial" else cs.synthesize_parallel
+    with pytest.raises(cs.SpecError) as in_api:
+        synth(next(iter(matrix.values())), **block)
+    assert f"spec.yaml: {in_api.value}" == str(in_file.value)
+
+
+def test_numpy_arguments_are_the_lists_they_hold():
+    a = cs.synthesize_parallel(K, fixed={"S1": {"point": np.array([1.0, 0.5]), "direction": (np.int64(0), 1)}},
+                               construction={"T12": np.array([1.0, -0.25])}, seed=3)
+    b = cs.synthesize_parallel(K, fixed={"S1": {"point": [1.0, 0.5], "direction": [0, 1]}},
+                               construction={"T12": [1.0, -0.25]}, seed=3)
+    _same(a, b)
+
+
 @pytest.mark.parametrize("kind", ["serial", "parallel"])
 def test_a_single_call_returns_plain_python(kind):
     r = cs.synthesize_serial(C, seed=0) if kind == "serial" else cs.synthesize_parallel(K, seed=0)
