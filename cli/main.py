@@ -132,6 +132,69 @@ RoundOpt = Annotated[int, typer.Option("--round-values", min=1, max=17, metavar=
                                        "digits for the quality report's rounding error.")]
 
 
+RoundDesignOpt = Annotated[Optional[str], typer.Option("--round", metavar="positions=D,values=N", help="Write the "
+                                                       "design rounded: free positions to multiples of D (spec units), "
+                                                       "values to N significant digits (either may be left out), with "
+                                                       "its deviation block; exit 3 when not within --within.")]
+WithinOpt = Annotated[Optional[str], typer.Option("--within", metavar="P%", help="Physical tolerance: the relative "
+                                                  "errors of the principal compliances and the centre's shift over ℓ "
+                                                  "within P %% (with --round: default 1%%).")]
+WithinAngleOpt = Annotated[Optional[str], typer.Option("--within-angle", metavar="A", help="Also bound the "
+                                                       "rotation of the principal directions by A degrees.")]
+
+
+def _positive_number(option: str, text: str, suffixes=()):
+    """``text`` as a positive finite number (an optional unit suffix removed), or exit 2."""
+    import math
+
+    raw = text.strip()
+    for suffix in suffixes:
+        if raw.endswith(suffix):
+            raw = raw[: -len(suffix)].strip()
+            break
+    try:
+        value = float(raw)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and value > 0):
+        _fail(f"{option} {text!r}: expected a positive number", 2)
+    return value
+
+
+def _rounding_option(round_text, within, within_angle):
+    """``--round positions=D,values=N`` with ``--within P%`` / ``--within-angle A`` as the pipeline's
+    ``rounding`` (None without --round); usage errors exit 2 naming the option."""
+    from fractions import Fraction
+
+    if round_text is None:
+        if within is not None or within_angle is not None:
+            _fail("--within and --within-angle bound a rounded design's deviation: give --round too "
+                  "(`csynth verify --within` judges a file)", 2)
+        return None
+    rounding = {"positions": None, "values": None}
+    for item in round_text.split(","):
+        key, eq, value = item.strip().partition("=")
+        if not eq or key not in rounding or rounding[key] is not None:
+            _fail(f"--round {round_text!r}: expected positions=D,values=N (each at most once; "
+                  "either may be left out)", 2)
+        if key == "positions":
+            try:
+                ok = Fraction(value.strip()) > 0 and _positive_number("--round positions", value.strip()) > 0
+            except (ValueError, ZeroDivisionError):
+                ok = False
+            if not ok:
+                _fail(f"--round positions={value}: expected a positive length (e.g. 0.1)", 2)
+            rounding[key] = value.strip()
+        else:
+            if not value.strip().isdigit() or not 1 <= int(value) <= 17:
+                _fail(f"--round values={value}: expected a number of significant digits from 1 to 17", 2)
+            rounding[key] = int(value)
+    rounding["percent"] = _positive_number("--within", within, ("%",)) if within is not None else 1.0
+    rounding["angle"] = (_positive_number("--within-angle", within_angle, ("°", "deg"))
+                         if within_angle is not None else None)
+    return rounding
+
+
 def _fail(lines: str, code: int):
     for line in str(lines).splitlines() or [""]:
         typer.echo(line, err=True)
@@ -164,7 +227,7 @@ def _check_view(option: str, view: str):
 
 
 def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, designs=1, round_digits=3,
-                        quiet=False, verbose=False, components=None, svg_view="construction"):
+                        quiet=False, verbose=False, components=None, svg_view="construction", rounding=None):
     import time
 
     from .pipeline import OutputError, synthesize_spec, write_atomically
@@ -203,7 +266,8 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
         if first != role:
             _fail(f"{p}: {role} would be the same file as {first}: each output needs its own path", 2)
     outcome = synthesize_spec(spec, kind, seed=seed, svg=not no_svg, designs=designs,
-                              round_digits=round_digits, components=components, svg_view=svg_view)
+                              round_digits=round_digits, components=components, svg_view=svg_view,
+                              rounding=rounding)
     if outcome.exit_code:
         _fail(outcome.message, outcome.exit_code)
     synthesized = time.perf_counter()
@@ -225,7 +289,15 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
         typer.echo(f"{spec}: seed {outcome.seed}; {outcome.detail}", err=True)
         typer.echo(f"{spec}: synthesized, verified and drawn in {synthesized - start:.3f} s, written in "
                    f"{time.perf_counter() - synthesized:.3f} s", err=True)
-    if not quiet:
+    if not quiet and outcome.within is not None:
+        from compliance_synth.rounding import rounding_text
+
+        w = outcome.within
+        angle = "" if w["angle"] is None else f" and {w['angle']:g}°"
+        typer.echo(f"{spec}: rounded ({rounding_text(rounding['positions'], rounding['values'])}): within "
+                   f"{w['percent']:g} %{angle} (worst: {w['text']}); ε = {outcome.epsilon:.2e} (τ = "
+                   f"{outcome.tolerance:.2e}); wrote {names}", err=to_stdout)
+    elif not quiet:
         typer.echo(f"{spec}: realized (ε = {outcome.epsilon:.2e} ≤ τ = {outcome.tolerance:.2e}); wrote {names}",
                    err=to_stdout)
         for warning in outcome.warnings or []:  # after the result line; -q silences them
@@ -237,9 +309,10 @@ def _synthesis_command(kind: str, example: str, doc: str):
     def command(spec: SpecArg, output: OutOpt = None, svg: SvgOpt = None, no_svg: NoSvgOpt = False,
                 seed: SeedOpt = None, components: ComponentsOpt = None, designs: DesignsOpt = 1,
                 round_values: RoundOpt = 3, quiet: QuietOpt = False, verbose: VerboseOpt = False,
-                svg_view: SvgViewOpt = "construction"):
+                svg_view: SvgViewOpt = "construction", round_design: RoundDesignOpt = None,
+                within: WithinOpt = None, within_angle: WithinAngleOpt = None):
         _synthesize_command(kind, spec, output, svg, no_svg, seed, designs, round_values, quiet, verbose,
-                            components, svg_view)
+                            components, svg_view, _rounding_option(round_design, within, within_angle))
 
     command.__name__ = command.__qualname__ = kind
     command.__doc__ = doc
@@ -261,6 +334,11 @@ def verify(mechs: Annotated[list[Path], typer.Argument(help="Mechanism files (YA
            as_json: Annotated[bool, typer.Option("--json", metavar="", help="Print the report as JSON (a list "
                                                  "for several files).")] = False,
            round_values: RoundOpt = 3, quiet: QuietOpt = False,
+           within: Annotated[Optional[str], typer.Option("--within", metavar="P%", help="Judge the deviation "
+                                                         "instead of ε: exit 0 when the principal compliances' "
+                                                         "relative errors and the centre's shift over ℓ are within "
+                                                         "P %%, 1 otherwise, naming the worst.")] = None,
+           within_angle: WithinAngleOpt = None,
            refit: Annotated[Optional[str], typer.Option("--refit", metavar="values|NAME", help="Write the file "
                                                         "refit: `values` recomputes the values for the geometry; "
                                                         "a component (J3, S2) is first moved back by its suspect "
@@ -272,10 +350,18 @@ def verify(mechs: Annotated[list[Path], typer.Argument(help="Mechanism files (YA
     (2 for an unreadable or invalid file: the highest status of the files)."""
     from .reports import refit_file, verify_files
 
+    bounds = None
+    if within is not None:
+        bounds = (_positive_number("--within", within, ("%",)),
+                  None if within_angle is None else _positive_number("--within-angle", within_angle, ("°", "deg")))
+    elif within_angle is not None:
+        _fail("--within-angle adds the principal directions to --within P%: give --within too", 2)
     if refit is None:
         if output is not None:
             _fail("-o names the file --refit writes: give --refit values or --refit NAME", 2)
-        raise typer.Exit(verify_files(mechs, tol, as_json, round_values, quiet))
+        raise typer.Exit(verify_files(mechs, tol, as_json, round_values, quiet, bounds))
+    if bounds is not None:
+        _fail("--within judges files as they are: it does not combine with --refit", 2)
     if len(mechs) != 1:
         _fail(f"--refit writes one file: give one mechanism file ({len(mechs)} given)", 2)
     raise typer.Exit(refit_file(mechs[0], refit, output, tol, as_json, round_values, quiet))

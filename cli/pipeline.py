@@ -28,17 +28,19 @@ class Outcome:
     seed: int | None = None
     warnings: list = None  # the mechanism file's warnings (achieved.warnings), shown to the user
     detail: str = ""  # what `--verbose` shows of the sampler's choices
+    within: dict | None = None  # --round: the rounded design's verdict (rounding.judge) and its words
 
 
 def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool = True,
                     designs: int = 1, round_digits: int = 3, components: int | None = None,
-                    svg_view: str = "construction") -> Outcome:
-    """Run one spec; CsynthError subclasses become an Outcome with the message and exit code."""
+                    svg_view: str = "construction", rounding: dict | None = None) -> Outcome:
+    """Run one spec; CsynthError subclasses become an Outcome with the message and exit code.
+    ``rounding``: ``{"positions": D, "values": N, "percent": P, "angle": A}`` (``--round``, ``--within``)."""
     from compliance_synth.errors import CsynthError, InternalError
 
     source = str(path)
     try:
-        return _synthesize(source, kind, seed, svg, designs, round_digits, components, svg_view)
+        return _synthesize(source, kind, seed, svg, designs, round_digits, components, svg_view, rounding)
     except InternalError as exc:  # a defect of csynth, never filed as the user's fault
         return Outcome(source, kind, "internal error", f"{source}: {exc}", exit_code=exc.exit_code)
     except CsynthError as exc:
@@ -52,7 +54,8 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
                        f"{source}: internal error: {type(exc).__name__}: {exc}", exit_code=2)
 
 
-def _synthesize(source, kind, seed, svg, designs, round_digits, components=None, svg_view="construction"):
+def _synthesize(source, kind, seed, svg, designs, round_digits, components=None, svg_view="construction",
+                rounding=None):
     from compliance_synth.mechanism import from_synthesis
     from compliance_synth.schemas.files import mechanism_texts
     from compliance_synth.schemas.spec import (construction_dict, fixed_dict, load_spec, spec_settings,
@@ -84,8 +87,11 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None,
         singles = found
     settings = spec_settings(spec, seed)
     units = spec.units.model_dump() if spec.units is not None else None
-    made = [mechanism_texts(from_synthesis(r, target, settings, units), svg, round_digits, view=svg_view)
-            for r in singles]
+    mechs = [from_synthesis(r, target, settings, units) for r in singles]
+    if rounding is not None:
+        mechs = [_rounded(m, rounding, synthesis_options(spec).get("workspace"), k, len(mechs))
+                 for k, m in enumerate(mechs, start=1)]
+    made = [mechanism_texts(m, svg, round_digits, view=svg_view, rounding=rounding) for m in mechs]
     text, svg_text, report = made[0]
     roles = (report.get("roles") or {})
     detail = (f"degeneracy {report['degeneracy']:.3g} (bar 1e-3), smallest value {report['min_value']:.4g}"
@@ -93,4 +99,36 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None,
     return Outcome(source, kind, "realized", "", text, svg_text, report["epsilon"],
                    report["tolerance"], report["min_value"],
                    extra_designs=[(t, g) for t, g, _ in made[1:]], seed=seed, detail=detail,
-                   warnings=list(singles[0].warnings) + shortfall)
+                   warnings=list(mechs[0].warnings if rounding else singles[0].warnings) + shortfall,
+                   within=_within_words(report, target, units) if rounding is not None else None)
+
+
+def _rounded(mech, rounding, workspace, k, count):
+    """Design ``k`` rounded (``--round``); NoMechanismError (exit 3) naming the worst quantity and
+    the first finer roundings that meet the bound when it is not within ``--within``."""
+    from compliance_synth.errors import NoMechanismError
+    from compliance_synth.rounding import finer_roundings, round_mechanism, rounding_text, worst_text
+
+    args = (rounding.get("positions"), rounding.get("values"), workspace, rounding.get("percent", 1.0),
+            rounding.get("angle"))
+    rounded = round_mechanism(mech, *args)
+    if rounded.within["holds"]:
+        return rounded.mechanism
+    bound = f"{rounding.get('percent', 1.0):g} %" + (f" and {rounding['angle']:g}°" if rounding.get("angle") else "")
+    unit = (mech.units or {}).get("length")
+    finer = finer_roundings(mech, *args)
+    hint = ("; finer rounding that meets it: " + ", or ".join(rounding_text(f["positions"], f["values"]) for f in finer)
+            if finer else "; no finer rounding tried (positions D/2 … D/16, values N+1 … N+4) meets it")
+    design = f"design {k}: " if count > 1 else ""
+    raise NoMechanismError(f"{design}the rounded design ({rounding_text(args[0], args[1])}) is not within {bound}: "
+                           f"worst: {worst_text(rounded.within, rounded.deviation, mech.ell, unit)}{hint}; "
+                           "nothing written")
+
+
+def _within_words(report, target, units):
+    """The rounded design's verdict for the result line: ``{"holds", "worst", "text"}``."""
+    from compliance_synth.rounding import worst_text
+
+    block = report["deviation"]
+    unit = (units or {}).get("length")
+    return {**block["within"], "text": worst_text(block["within"], block, float(target.ell), unit)}

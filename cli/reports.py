@@ -7,31 +7,35 @@ import math
 import typer
 
 
-def verify_files(paths, tol, as_json, round_digits=3, quiet=False) -> int:
+def verify_files(paths, tol, as_json, round_digits=3, quiet=False, within=None) -> int:
     """Verify each file in turn (one result each); the exit status is the highest of the files'
     (2 over 1 over 0).  ``--json`` prints one object for one file, a list for several; a file
-    that cannot be read or is invalid gets its one line on stderr and no entry."""
+    that cannot be read or is invalid gets its one line on stderr and no entry.  ``within``
+    ``(P, A)`` (``--within``): a file's status is 0 when its deviation is within P % (and A°),
+    1 otherwise."""
     reports, worst = [], 0
     for path in paths:
-        code, mech, report = _verify_one(path, tol, round_digits)
+        code, mech, report = _verify_one(path, tol, round_digits, within)
         worst = max(worst, code)
         if report is None:
             continue
         reports.append(report)
         if not as_json and not quiet:
             _print(report, mech)
+            if within is not None:
+                _print_within(report)
     if as_json and (len(paths) > 1 or reports):  # one file: its object (nothing when it could not be read)
         payload = reports if len(paths) > 1 else reports[0]
         typer.echo(json.dumps(_json_safe(payload), indent=2, allow_nan=False))
     return worst
 
 
-def _verify_one(path, tol, round_digits):
+def _verify_one(path, tol, round_digits, within=None):
     """``(exit code, mechanism, report)``; an error is printed here (one line) and gives None."""
     from compliance_synth.errors import CsynthError
 
     try:
-        mech, report = _verify_report(path, tol, round_digits)
+        mech, report = _verify_report(path, tol, round_digits, within)
     except CsynthError as exc:
         for line in str(exc).splitlines():
             typer.echo(line if line.startswith(str(path)) else f"{path}: {line}", err=True)
@@ -44,16 +48,41 @@ def _verify_one(path, tol, round_digits):
         return 2, None, None
     report["file"] = str(path)
     report["units"] = mech.units.model_dump() if mech.units else None
+    if within is not None:
+        return (0 if report["within"]["holds"] else 1), mech, report
     return (0 if report["realized"] else 1), mech, report
 
 
-def _verify_report(path, tol, round_digits):
+def _verify_report(path, tol, round_digits, within=None):
     """The loaded mechanism and the engine's report with its quality block."""
     from compliance_synth.schemas.files import verify_mechanism
     from compliance_synth.schemas.mechanism import load_mechanism
 
     mech = load_mechanism(path)
-    return mech, verify_mechanism(mech, tol=tol, round_digits=round_digits)
+    if within is None:
+        return mech, verify_mechanism(mech, tol=tol, round_digits=round_digits)
+    return mech, verify_mechanism(mech, tol=tol, round_digits=round_digits, within=within)
+
+
+def _print_within(report):
+    """The ``--within`` verdict: ``within 1 % (worst: centre shift 0.08 % of ℓ …)`` or ``NOT within``."""
+    from compliance_synth.rounding import worst_text
+
+    w = report["within"]
+    bound = f"{w['percent']:g} %" + ("" if w["angle"] is None else f" and {w['angle']:g}°")
+    verdict = "within" if w["holds"] else "NOT within"
+    if report["deviation"] is None:
+        typer.echo(f"{report['file']}: NOT within {bound}: the achieved matrix is not representable")
+        return
+    unit = (report.get("units") or {}).get("length")
+    why = ""
+    if not w["holds"] and w["worst"]["value"] <= w["worst"]["bound"]:
+        why = " (a value is negative or attachments are off their axes)"
+    typer.echo(f"{report['file']}: {verdict} {bound}{why} — worst: "
+               f"{worst_text(w, report['deviation'], report['characteristic_length'], unit)}")
+    note = report["deviation"].get("note")
+    if note:
+        typer.echo(f"{report['file']}: {note}")
 
 
 def _json_safe(x):

@@ -11,14 +11,15 @@ __all__ = ["mechanism_document", "verification_summary", "value_units", "setting
            "COMMENTS"]
 
 
-def mechanism_document(mech, verification: dict, quality: dict | None = None) -> dict:
+def mechanism_document(mech, verification: dict, quality: dict | None = None, deviation: dict | None = None) -> dict:
     """The mechanism file of a :class:`~compliance_synth.mechanism.Mechanism` as plain data, in
     the order of docs/formats.md.
 
     ``verification`` is :func:`compliance_synth.verification.verify` run on the mechanism's numbers
     (exactly those written here), so ``achieved`` is recomputed from the file's own content.  The
     target's centre, ℓ and κ, the value unit, the settings and csynth's version are recorded for the
-    reader; they are information (verify computes them again).
+    reader; they are information (verify computes them again).  ``deviation``: a rounded design's
+    deviation block (:func:`compliance_synth.rounding.deviation`), written after ``achieved``.
     """
     doc = {"mechanism": mech.mechanism}
     if mech.units is not None:
@@ -41,6 +42,8 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None) ->
             if mech.attachments is not None and mech.attachments[i] is not None:
                 spring["attachments"] = [[float(c) for c in a] for a in mech.attachments[i]]
     doc["achieved"] = verification_summary(verification, mech.warnings)
+    if deviation is not None:
+        doc["deviation"] = deviation
     if quality is not None:
         doc["quality"] = quality
     if mech.construction is not None:
@@ -87,6 +90,7 @@ COMMENTS = {
     "joints": "J1..Jn from the base to the end effector: position [x, y] and joint compliance",
     "springs": "S1..Sn: a point on the axis, its unit direction, the stiffness and two mounting points",
     "achieved": "Σ v e eᵀ of the numbers above, exactly; ε against the target (realized when ε ≤ τ)",
+    "deviation": "the rounded design against its target: centre shift, principal compliances and directions (compliance terms)",
     "quality": "margins, sensitivities (per ℓ of displacement) and the effect of rounding the values",
     "construction": "the paper's construction (Secs. 5.1-5.3) as this mechanism instantiates it",
     "seed": "what produced it: the seed and the sampler settings",

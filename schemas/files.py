@@ -14,15 +14,21 @@ from pathlib import Path
 from compliance_synth.errors import CsynthError
 
 __all__ = ["mechanism_texts", "verify_mechanism", "refit_mechanism", "write_mechanism", "draw", "diagram_of",
-           "to_mechanism", "OutputError", "same_file",
+           "to_mechanism", "deviation_of", "OutputError", "same_file",
            "write_atomically"]
 
 
-def mechanism_texts(mech, svg=True, round_digits=3, view="construction"):
+def mechanism_texts(mech, svg=True, round_digits=3, view="construction", rounding=None):
     """A synthesized :class:`~compliance_synth.mechanism.Mechanism` as its file's text (achieved and
     quality computed from the numbers as written: the Mechanism holds exactly those floats), its
     diagram's SVG (or None; ``view`` as for ``diagram.render_svg``) and the verification report.  Raises NoMechanismError when the written
-    numbers do not verify (a defect: synthesis judged them already)."""
+    numbers do not verify (a defect: synthesis judged them already).
+
+    ``rounding``: for a rounded design (:func:`compliance_synth.rounding.round_mechanism`), ``{"positions":
+    D, "values": N, "percent": P, "angle": A}``: it need not realize its target (ε is stated as it
+    is), the file gets the ``deviation`` block of its achieved matrix as written with the verdict
+    of ``--within P% --within-angle A`` (also the report's ``deviation``), and a diagram that is
+    not realized says so."""
     from compliance_synth.errors import NoMechanismError
     from compliance_synth.quality import quality_report
     from compliance_synth.verification import verify
@@ -31,18 +37,46 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction"):
 
     target, att = mech.target, mech.attachment_list()
     report = verify(mech.mechanism, target, target.form, mech.geometry, mech.values, attachments=att)
-    if not report["realized"]:
+    if not report["realized"] and rounding is None:
         raise NoMechanismError("internal check failed: the written mechanism does not verify "
                                f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
     whole = att if att is not None and all(a is not None for a in att) else None  # quality: all or none
     quality = quality_report(mech.mechanism, target, target.form, mech.geometry, mech.values, whole, round_digits)
-    plain = _plain_data(mechanism_document(mech, report, quality))
+    extra = {}
+    if rounding is not None:
+        positions = rounding.get("positions")
+        extra["deviation"] = {"rounding": {"positions": None if positions is None else float(positions),
+                                           "values": rounding.get("values")},
+                              **deviation_of(target, report, rounding.get("percent", 1.0), rounding.get("angle"))}
+    plain = _plain_data(mechanism_document(mech, report, quality, extra.get("deviation")))
     svg_text = None
     if svg:
         from compliance_synth.diagram import render_svg
 
-        svg_text = render_svg(mech, view)
-    return with_comments(dump_yaml(plain)), svg_text, {**report, "roles": (mech.construction or {}).get("roles")}
+        status = None if report["realized"] else {"epsilon": float(report["epsilon"])}
+        svg_text = render_svg(mech, view, status) if status else render_svg(mech, view)
+    return (with_comments(dump_yaml(plain)), svg_text,
+            {**report, "roles": (mech.construction or {}).get("roles"), **extra})
+
+
+def deviation_of(target, report, percent=1.0, angle=None):
+    """The deviation block of a verification report's achieved matrix (in the target's form) with
+    its verdict ``within`` (:func:`compliance_synth.rounding.deviation`, :func:`~compliance_synth.rounding.judge`):
+    the one computation behind a rounded file's block and ``verify --within``.  A mechanism with a
+    negative value or attachments off their axes is never within.  None when the achieved matrix
+    is not representable (values not finite)."""
+    import numpy as np
+
+    from compliance_synth.rounding import deviation, judge
+
+    if report.get("achieved_matrix") is None:
+        return None
+    block = deviation(target, np.array(report["achieved_matrix"], float), target.form)
+    within = judge(block, percent, angle)
+    admissible = (all(c["status"] != "negative" for c in report["components"])
+                  and all(a["holds"] for a in report.get("attachments") or []))
+    within["holds"] = bool(within["holds"] and admissible)
+    return {**block, "within": within}
 
 
 def _as_mechanism(mechanism):
@@ -57,7 +91,7 @@ def _as_mechanism(mechanism):
                       "mechanism")
 
 
-def verify_mechanism(mechanism, tol=None, round_digits=3) -> dict:
+def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
     """Judge a mechanism against its target, from its numbers as written (``csynth verify``).
 
     Parameters
@@ -68,6 +102,9 @@ def verify_mechanism(mechanism, tol=None, round_digits=3) -> dict:
         Tolerance on ε instead of the file's τ.
     round_digits : int
         Significant digits of the quality block's rounding check.
+    within : (percent, angle or None), optional
+        A physical tolerance (``verify --within``): the report gains ``deviation``
+        (:func:`deviation_of`) and ``within`` (its verdict).
 
     Returns
     -------
@@ -100,6 +137,12 @@ def verify_mechanism(mechanism, tol=None, round_digits=3) -> dict:
     target = mech.target_object  # validated and normalized once, when the file was read
     report = verify(mech.mechanism, target, target.form, written_geometry(mech), mech.values, tol=tol,
                     attachments=attachments, units=mech.units.model_dump() if mech.units else None)
+    if within is not None:  # ``verify --within P% --within-angle A``: the deviation and its verdict
+        percent, angle = within
+        block = deviation_of(target, report, percent, angle)
+        report["deviation"] = block
+        report["within"] = block.pop("within") if block is not None else {
+            "percent": float(percent), "angle": None if angle is None else float(angle), "holds": False, "worst": None}
     values = np.array([c["value"] for c in report["components"]])
     report["quality"] = None
     if np.all(np.isfinite(values)):

@@ -85,6 +85,66 @@ class Quality(Strict):
     rounding: Optional[Rounding] = None
 
 
+class DeviationCentre(Strict):
+    target: Point
+    achieved: Point
+    shift: Point = Field(description="achieved minus target centre, in length units")
+    distance: Number
+    distance_ell: Number = Field(description="the shift's length over the target's ℓ")
+
+
+class PrincipalPair(Strict):
+    """The two principal translational compliances (eigenvalues of D at the centre), major first."""
+
+    target: list[Number] = Field(min_length=2, max_length=2)
+    achieved: list[Number] = Field(min_length=2, max_length=2)
+    relative_error: list[Number] = Field(min_length=2, max_length=2)
+
+
+class Principal(Strict):
+    target: Number
+    achieved: Number
+    relative_error: Number
+
+
+class PrincipalDirection(Strict):
+    target: Point = Field(description="the unit major eigenvector of the target's D")
+    achieved: Point
+    rotation: Number = Field(description="achieved minus target, degrees, in (-90, 90]")
+
+
+class RoundingSteps(Strict):
+    positions: Optional[Number] = Field(default=None, description="the position grid D, length units")
+    values: Optional[int] = Field(default=None, ge=1, le=17, strict=True, description="significant digits N")
+
+
+class WorstQuantity(Strict):
+    quantity: str = Field(max_length=80)
+    value: Number
+    bound: Number
+    unit: str = Field(max_length=20)
+
+
+class Within(Strict):
+    percent: Number
+    angle: Optional[Number] = None
+    holds: bool = Field(strict=True)
+    worst: WorstQuantity
+
+
+class Deviation(Strict):
+    """A rounded design against its target in physical terms, in compliance terms (C = K⁻¹ for a
+    stiffness): docs/definitions.md "Deviation"."""
+
+    rounding: Optional[RoundingSteps] = None
+    centre: DeviationCentre
+    translational: PrincipalPair
+    rotational: Principal
+    direction: Optional[PrincipalDirection] = None
+    note: Optional[str] = Field(default=None, max_length=200)
+    within: Optional[Within] = None
+
+
 class MechanismUnits(Units):
     """The spec's units and, derived from them, the unit of the values."""
 
@@ -137,6 +197,7 @@ class MechanismFile(Strict):
     joints: Optional[list[Joint]] = None
     springs: Optional[list[Spring]] = None
     achieved: Optional[Achieved] = None
+    deviation: Optional[Deviation] = None
     quality: Optional[Quality] = None
     construction: Optional[ConstructionRecord] = None
     seed: Optional[int] = Field(default=None, ge=0, strict=True)
