@@ -138,7 +138,7 @@ RoundDesignOpt = Annotated[Optional[str], typer.Option("--round", metavar="posit
                                                        "its deviation block; exit 3 when not within --within.")]
 WithinOpt = Annotated[Optional[str], typer.Option("--within", metavar="P%", help="Physical tolerance: the relative "
                                                   "errors of the principal compliances and the centre's shift over ℓ "
-                                                  "within P %% (with --round: default 1%%).")]
+                                                  "within P % (with --round: default 1 %).")]
 WithinAngleOpt = Annotated[Optional[str], typer.Option("--within-angle", metavar="A", help="Also bound the "
                                                        "rotation of the principal directions by A degrees.")]
 
@@ -337,7 +337,7 @@ def verify(mechs: Annotated[list[Path], typer.Argument(help="Mechanism files (YA
            within: Annotated[Optional[str], typer.Option("--within", metavar="P%", help="Judge the deviation "
                                                          "instead of ε: exit 0 when the principal compliances' "
                                                          "relative errors and the centre's shift over ℓ are within "
-                                                         "P %%, 1 otherwise, naming the worst.")] = None,
+                                                         "P %, 1 otherwise, naming the worst.")] = None,
            within_angle: WithinAngleOpt = None,
            refit: Annotated[Optional[str], typer.Option("--refit", metavar="values|NAME", help="Write the file "
                                                         "refit: `values` recomputes the values for the geometry; "
