@@ -84,8 +84,8 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None,
         singles = found
     settings = spec_settings(spec, seed)
     units = spec.units.model_dump() if spec.units is not None else None
-    made = [mechanism_texts(from_synthesis(r, target, settings, units), svg, round_digits, view=svg_view)
-            for r in singles]
+    mechs = [from_synthesis(r, target, settings, units) for r in singles]  # warnings: with its conflicts
+    made = [mechanism_texts(m, svg, round_digits, view=svg_view) for m in mechs]
     text, svg_text, report = made[0]
     roles = (report.get("roles") or {})
     detail = (f"degeneracy {report['degeneracy']:.3g} (bar 1e-3), smallest value {report['min_value']:.4g}"
@@ -93,4 +93,4 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None,
     return Outcome(source, kind, "realized", "", text, svg_text, report["epsilon"],
                    report["tolerance"], report["min_value"],
                    extra_designs=[(t, g) for t, g, _ in made[1:]], seed=seed, detail=detail,
-                   warnings=list(singles[0].warnings) + shortfall)
+                   warnings=list(mechs[0].warnings) + shortfall)

@@ -132,6 +132,8 @@ def _print(report, mech, err=False):
         bad = [a["spring"] for a in report["attachments"] if not a["holds"]]
         console.print("attachments: " + (f"FAIL for {', '.join(bad)} (see below)" if bad else
                                          f"{', '.join(a['spring'] for a in report['attachments'])} on their axes"))
+    for c in report.get("conflicts") or []:  # physical conflicts as written (compliance_synth.conflicts)
+        console.print(f"conflict: {c['text']}")
     q = report.get("quality")
     if q:
         sens = q.get("sensitivity") or {}

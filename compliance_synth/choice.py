@@ -30,6 +30,10 @@ class Selection:
     min_spring_length: float | None = None
     samples: int | None = None
     ranks: np.ndarray | None = None
+    avoid_crossings: bool = False  # prefer candidates without conflicts (objectives.conflict_counts)
+    min_clearance: float | None = None  # in length units (None: conflicts.DEFAULT_CLEARANCE ℓ)
+    fixed_names: tuple = ()  # in slot order
+    fixed_points: np.ndarray | None = None  # parallel: the fixed springs' given points (k, 2), slot order
 
     @property
     def rounds(self):
@@ -40,12 +44,16 @@ class Selection:
         return ROUNDS
 
 
-def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, components=5):
+def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, components=5, warnings=None):
     """Tight-frame candidates, the best acceptable kept (``sampler``, ``objectives``).
 
     ``mask`` ``(S, C(n, 3))``: triples (slot order) whose degeneracy is not judged.  Returns the
     chosen whitened unit elements ``(S, n, 3)``, slots in fixed-first order, and their values on
     those unit elements ``(S, n)`` (in the frame of ``M_w / trace``).
+
+    With ``selection.avoid_crossings`` candidates without conflicts come first; a spec moves on to
+    the next round while its pick has conflicts, and when none of its rounds has a candidate
+    without, it keeps the one with the fewest, saying so in ``warnings[s]``.
     """
     S = M_w.shape[0]
     k = fw.shape[1]
@@ -63,6 +71,7 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
     judge = _Judge(kind, n, Mn, fw, mask if masked else None, free_mask, waived, selection,
                    determined=k == components - 1 and k <= 3)
     width = k + 1 if components - k <= 2 else max(2, k)  # uniform draws per candidate
+    fallback = np.full(S, np.iinfo(np.int64).max)  # avoid_crossings: conflicts of the pick kept so far
     for count in selection.rounds:
         idx = np.nonzero(pending)[0]
         if idx.size == 0:
@@ -76,16 +85,26 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
             for j, s in enumerate(idx):
                 rngs[s].standard_normal(out=gauss[j])
                 rngs[s].random(out=unif[j])
-            sc, Eu, v_unit, finite = judge(idx, gauss, unif)
+            sc, Eu, v_unit, finite, conflicts = judge(idx, gauss, unif)
             tried[idx] += c
             finite_seen[idx] += finite
-            best = _merge(best, sc, Eu, v_unit, start, R)
-        sc, Eu, v_unit, _ = best
+            best = _merge(best, sc, Eu, v_unit, start, R, conflicts)
+        sc, Eu, v_unit = best[:3]
         pick = np.minimum(ranks[idx], sc.shape[1] - 1)
         ok = np.isfinite(np.take_along_axis(sc, pick[:, None], axis=1)[:, 0])
+        if selection.avoid_crossings:  # a pick with conflicts is kept only until a better one is found
+            conf = np.take_along_axis(best[4], pick[:, None], axis=1)[:, 0]
+            ok &= conf < fallback[idx]
+            fallback[idx[ok]] = conf[ok]
         chosen[idx[ok]] = np.take_along_axis(Eu, pick[:, None, None, None], axis=1)[:, 0][ok]
         chosen_v[idx[ok]] = np.take_along_axis(v_unit, pick[:, None, None], axis=1)[:, 0][ok]
-        pending[idx[ok]] = False
+        pending[idx[ok]] = fallback[idx[ok]] > 0 if selection.avoid_crossings else False
+    if selection.avoid_crossings:
+        for s in np.nonzero(pending & (fallback < np.iinfo(np.int64).max))[0]:
+            pending[s] = False
+            warnings[s].append(f"avoid_crossings: none of the {int(tried[s])} candidates searched keeps its free "
+                               f"{kind.component}s clear of crossings and of min_clearance; kept the one with the "
+                               f"fewest conflicts ({int(fallback[s])}, listed below); raise samples: to search further")
     for s in np.nonzero(pending)[0]:
         errors[s] = NoMechanismError(_not_found(kind, n, s, Mn[s], fw[s], components, selection, int(ranks[s]),
                                                 int(tried[s]), int(finite_seen[s])))
@@ -129,13 +148,20 @@ class _Judge:
             if selection.objective is not None:
                 sc = objectives.metric(selection.objective, kind, sub, self.Mn[idx], E, v,
                                        selection.workspace, selection.min_spring_length)
-        return np.where(acceptable, sc, -np.inf), Eu, v * kind.scale(E) ** 2, finite.sum(-1)
+        conflicts = None
+        if selection.avoid_crossings:  # unacceptable candidates last, whatever their conflicts
+            count = objectives.conflict_counts(kind, subset(self.n, idx), E, selection)
+            conflicts = np.where(acceptable, count, np.iinfo(np.int64).max)
+        return np.where(acceptable, sc, -np.inf), Eu, v * kind.scale(E) ** 2, finite.sum(-1), conflicts
 
 
-def _merge(best, sc, Eu, v_unit, start, R):
+def _merge(best, sc, Eu, v_unit, start, R, conflicts=None):
     """The ``R`` best candidates so far per spec, in the order a stable sort of all of them by
-    descending score gives (ties: the earlier drawn first).  A first block is kept whole (its
-    candidates sorted), so a round of one block picks as a sort of the round does."""
+    descending score gives (ties: the earlier drawn first); with ``conflicts`` (avoid_crossings) by
+    fewest conflicts first, then so.  A first block is kept whole (its candidates sorted), so a
+    round of one block picks as a sort of the round does."""
+    if conflicts is not None:
+        return _merge_conflicts(best, sc, Eu, v_unit, start, R, conflicts)
     order = np.argsort(-sc, axis=1, kind="stable")
     keep = order if best is None else order[:, :R]
     block = tuple(np.take_along_axis(a, keep.reshape(keep.shape + (1,) * (a.ndim - 2)), axis=1)
@@ -144,6 +170,19 @@ def _merge(best, sc, Eu, v_unit, start, R):
         return block
     both = tuple(np.concatenate([a, b], axis=1) for a, b in zip(best, block))
     rank = np.lexsort((both[3], -both[0]), axis=1)[:, :R]
+    return tuple(np.take_along_axis(a, rank.reshape(rank.shape + (1,) * (a.ndim - 2)), axis=1) for a in both)
+
+
+def _merge_conflicts(best, sc, Eu, v_unit, start, R, conflicts):
+    """:func:`_merge` ordered by fewest ``conflicts``, then descending score, then draw order."""
+    order = np.lexsort((-sc, conflicts), axis=1)
+    keep = order if best is None else order[:, :R]
+    block = tuple(np.take_along_axis(a, keep.reshape(keep.shape + (1,) * (a.ndim - 2)), axis=1)
+                  for a in (sc, Eu, v_unit)) + (keep + start, np.take_along_axis(conflicts, keep, axis=1))
+    if best is None:
+        return block
+    both = tuple(np.concatenate([a, b], axis=1) for a, b in zip(best, block))
+    rank = np.lexsort((both[3], -both[0], both[4]), axis=1)[:, :R]
     return tuple(np.take_along_axis(a, rank.reshape(rank.shape + (1,) * (a.ndim - 2)), axis=1) for a in both)
 
 

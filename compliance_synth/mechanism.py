@@ -30,6 +30,7 @@ class Settings:
     components : the number of joints or springs
     objective, samples, min_spring_length : the spec's sampler settings (None: defaults)
     workspace : the spec's workspace as written (``{box: ...}``, ``{disk: ...}`` or ``{polygon: ...}``)
+    min_clearance, avoid_crossings : the spec's conflict settings (None: not given; :mod:`conflicts`)
     """
 
     seed: int
@@ -39,6 +40,8 @@ class Settings:
     min_spring_length: float | None = None
     workspace: dict | None = None
     construction: dict | None = None  # the explicit choices the spec gave (role -> choice)
+    min_clearance: float | None = None
+    avoid_crossings: bool | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -128,8 +131,14 @@ def from_synthesis(result, target: Target | None = None, settings: Settings | No
 
     ``target``: the target as the spec gave it (its form may be the other one); default the
     result's own.  The geometry is what a file writes: joint positions, or each spring's axis point
-    (the foot from the centre, or the given point of a fixed spring) and unit direction.
+    (the foot from the centre, or the given point of a fixed spring) and unit direction.  Its
+    warnings are the synthesis' and then its conflicts as written (:func:`conflicts.mechanism_conflicts`,
+    with the settings' ``min_clearance``, else the result's, else the default).
     """
+    import dataclasses
+
+    from .conflicts import mechanism_conflicts
+
     from .record import construction_record
 
     if target is None:
@@ -140,7 +149,9 @@ def from_synthesis(result, target: Target | None = None, settings: Settings | No
     else:
         geometry = np.concatenate([result.points, result.directions], axis=-1)
         attachments = np.array(result.attachments, dtype=float)
-    return Mechanism.of(result.kind.mechanism, target, geometry, result.values,
+    mech = Mechanism.of(result.kind.mechanism, target, geometry, result.values,
                         fixed=tuple(bool(f) for f in result.fixed), attachments=attachments,
                         construction=construction_record(result), warnings=tuple(result.warnings),
                         settings=settings, units=units)
+    _, texts, _ = mechanism_conflicts(mech, getattr(result, "min_clearance", None))
+    return dataclasses.replace(mech, warnings=mech.warnings + tuple(texts)) if texts else mech

@@ -20,7 +20,7 @@ from .linalg3 import cholesky3, solve_lower3
 from .screws import line_from_wrench, point_from_twist
 
 __all__ = ["OBJECTIVES", "metric", "within_workspace", "spring_attachments", "DEFAULT_SPRING_LENGTH",
-           "check_budget", "WORK_BUDGET", "CHUNK_UNITS"]
+           "check_budget", "WORK_BUDGET", "CHUNK_UNITS", "conflict_counts"]
 
 OBJECTIVES = ("spread", "compact", "balanced", "robust")
 # Default minimum distance between a spring's attachment points, in characteristic lengths.
@@ -211,3 +211,66 @@ def _metric(objective, kind, n, Mn, E, v, workspace, min_spring_length):
             pts = att.reshape(*att.shape[:2], -1, 2)
         return -enclosing_radius(pts)
     raise ValueError(f"unknown objective {objective!r} (expected one of {', '.join(OBJECTIVES)})")
+
+
+def conflict_counts(kind, n, E, selection):
+    """``(S, N)`` int: the conflicts of each candidate (:mod:`conflicts`: pairs of joints, or of two
+    springs' attachment points, closer than the clearance; crossing links or springs), in chunks.
+
+    Conflicts among fixed components only are the designer's choice and not counted (the file
+    still warns of them).  ``selection`` gives the clearance (``min_clearance``, default :data:`conflicts.DEFAULT_CLEARANCE`
+    ℓ), the springs' mounting (workspace, minimum length, the fixed springs' given points) and the
+    fixed joints' names.  A chain's links follow the names :func:`naming.assign_free_names` gives
+    (the shortest chain).  When no fixed joint takes an inner name (J2..J(n−1)) they are not
+    tested: a shortest chain whose inner joints may be renamed never crosses itself (two crossing
+    links uncrossed, by reversing the stretch between them, make it shorter), and three collinear
+    joints are below the degeneracy bar.
+    """
+    from math import factorial
+
+    m = E.shape[2]
+    names = kind.names_of(m)
+    inner = kind.element == "point" and any(nm in names[1:-1] for nm in selection.fixed_names)
+    units = m * m * (factorial(m - len(selection.fixed_names)) if inner else 4)
+    return _chunked(lambda sub, Ep: _conflict_counts(kind, sub, Ep, selection, inner), units, n, E)
+
+
+def _conflict_counts(kind, n, E, selection, inner):
+    from .conflicts import CROSSING_MARGIN, DEFAULT_CLEARANCE, folded_back, near_pairs, segment_pairs_meet
+
+    ell = n.ell[:, None, None]
+    clearance = DEFAULT_CLEARANCE * ell if selection.min_clearance is None else np.full_like(ell, selection.min_clearance)
+    margin = CROSSING_MARGIN * ell
+    m, k = E.shape[2], len(selection.fixed_names)
+    i, j = np.triu_indices(m, 1)
+    free = j >= k  # pairs of fixed components only are the designer's choice: not counted
+    if kind.element == "point":
+        pts = point_from_twist(_raw(kind, n, E))  # (S, N, m, 2), slot order
+        count = (near_pairs(pts[..., i, :], pts[..., j, :], clearance) & free).sum(-1)
+        if inner:
+            from .naming import assign_free_names
+
+            flat = lambda a: a.reshape(-1, m, 3)  # noqa: E731
+            order = assign_free_names(kind, flat(kind.unit(_raw(kind, n, E))), flat(kind.unit(E)),
+                                      list(selection.fixed_names)).reshape(E.shape[:3])
+            chain = np.take_along_axis(pts, order[..., None], axis=-2)
+            moved = order >= k  # the joints of the chain that are free
+            a, b = np.triu_indices(m - 1, 2)  # links a and b, not consecutive
+            some = moved[..., a] | moved[..., a + 1] | moved[..., b] | moved[..., b + 1]
+            count = count + (segment_pairs_meet(chain[..., a, :], chain[..., a + 1, :], chain[..., b, :],
+                                                chain[..., b + 1, :], margin) & some).sum(-1)
+            some = moved[..., :-2] | moved[..., 1:-1] | moved[..., 2:]
+            count = count + (folded_back(chain[..., :-2, :], chain[..., 1:-1, :], chain[..., 2:, :],
+                                         margin) & some).sum(-1)
+        return count
+    p, d = _axes(kind, n, E)
+    if selection.fixed_points is not None and len(selection.fixed_points):
+        p = p.copy()
+        p[..., :len(selection.fixed_points), :] = selection.fixed_points  # the given points, as written
+    att, _ = spring_attachments(p, d, ell, selection.workspace, _min_length(n, selection.min_spring_length))
+    near = np.zeros(att.shape[:2] + (len(i),), bool)
+    for x in range(2):
+        for y in range(2):
+            near |= near_pairs(att[..., i, x, :], att[..., j, y, :], clearance)
+    cross = segment_pairs_meet(att[..., i, 0, :], att[..., i, 1, :], att[..., j, 0, :], att[..., j, 1, :], margin)
+    return ((near | cross) & free).sum(-1)

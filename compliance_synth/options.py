@@ -26,7 +26,8 @@ def _is_int(x):
     return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
 
 
-def check_options(objective, samples, designs, min_spring_length, workspace, construction, components=5):
+def check_options(objective, samples, designs, min_spring_length, workspace, construction, components=5,
+                  min_clearance=None, avoid_crossings=False):
     """The keyword options as the spec schema checks them (``schemas/spec.py``): a SpecError naming
     the option, never a numpy error from deep inside."""
     if objective is not None and objective not in objectives.OBJECTIVES:
@@ -36,12 +37,13 @@ def check_options(objective, samples, designs, min_spring_length, workspace, con
         raise SpecError(f"must be an integer from 1 to 1000000, got {samples!r}", "samples")
     if not (_is_int(designs) and designs >= 1):
         raise SpecError(f"must be a positive integer, got {designs!r}", "designs")
-    if min_spring_length is not None:
-        ok = isinstance(min_spring_length, (int, float, np.integer, np.floating)) and not isinstance(
-            min_spring_length, (bool, np.bool_))
-        if not (ok and np.isfinite(min_spring_length) and min_spring_length > 0):
-            raise SpecError(f"must be a positive finite length, got {min_spring_length!r}",
-                            "min_spring_length")
+    for name, length in (("min_spring_length", min_spring_length), ("min_clearance", min_clearance)):
+        if length is not None:
+            ok = isinstance(length, (int, float, np.integer, np.floating)) and not isinstance(length, (bool, np.bool_))
+            if not (ok and np.isfinite(length) and length > 0):
+                raise SpecError(f"must be a positive finite length, got {length!r}", name)
+    if not isinstance(avoid_crossings, (bool, np.bool_)):
+        raise SpecError(f"must be true or false, got {avoid_crossings!r}", "avoid_crossings")
     if workspace is not None and not isinstance(workspace, Workspace):
         raise SpecError("expected a compliance_synth.workspace.Workspace (box, disk or polygon) or a spec's "
                         f"workspace data ({{box: ...}}, {{disk: ...}} or {{polygon: ...}}), got "
@@ -56,9 +58,9 @@ def check_options(objective, samples, designs, min_spring_length, workspace, con
         raise SpecError(f"expected a mapping of role names to choices, got {type(construction).__name__}",
                         "construction")
     if construction is not None and (workspace is not None or objective not in (None, "spread")
-                                     or samples is not None):
-        raise SpecError("explicit construction choices cannot be combined with a workspace, objective "
-                        "or samples (those steer the sampler)", "construction")
+                                     or samples is not None or avoid_crossings):
+        raise SpecError("explicit construction choices cannot be combined with a workspace, objective, "
+                        "samples or avoid_crossings (those steer the sampler)", "construction")
 
 
 def check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_raw, errors):

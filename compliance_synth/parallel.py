@@ -101,8 +101,8 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options) -> 
     construction : dict, optional
         Explicit choices of Sec. 5.2 by role name (``T12``, ``T34``, ``T23``, ``l5``, ``T14``).
     **options
-        ``workspace``, ``min_spring_length``, ``objective``, ``samples``, ``designs``
-        (see :func:`synthesis.synthesize`).
+        ``workspace``, ``min_spring_length``, ``objective``, ``samples``, ``designs``,
+        ``min_clearance``, ``avoid_crossings`` (see :func:`synthesis.synthesize`).
 
     >>> K = [[6, -4, 2], [-4, 12, 10], [2, 10, 18]]
     >>> r = synthesize_parallel(K, fixed={"S1": {"point": (0, 0), "direction": (1, 0)}}, seed=0)
@@ -111,6 +111,6 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options) -> 
     """
     options = plain_workspace(options)
     wrenches, points = fixed_springs(fixed)
-    result = synthesize(PARALLEL, K, wrenches, construction, seed, **options)
+    result = synthesize(PARALLEL, K, wrenches, construction, seed, **options, fixed_points=points)
     return ParallelResult(**{**vars(result), "given_points": points,
                              "mounting": (options.get("workspace"), options.get("min_spring_length"))})

@@ -58,7 +58,8 @@ def synthesize_serial(C, fixed=None, seed=0, construction=None, **options) -> Se
     construction : dict, optional
         Explicit choices of Sec. 5.1/5.3 by role name (``l12``, ``l34``, ``l23``, ``l14``, ``J5``).
     **options
-        ``workspace``, ``objective``, ``samples``, ``designs`` (see :func:`synthesis.synthesize`).
+        ``workspace``, ``objective``, ``samples``, ``designs``, ``min_clearance``, ``avoid_crossings``
+        (see :func:`synthesis.synthesize`).
 
     >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
     >>> r = synthesize_serial(C, fixed={"J1": (-2, -2), "J5": (2, -2)}, seed=0)

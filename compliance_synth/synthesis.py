@@ -77,6 +77,7 @@ class Synthesis:
     whitened: tuple = ()  # (M_w (S, 3, 3), the final elements in the whitened frame (S, n, 3))
     given_points: dict = field(default_factory=dict)  # parallel: the fixed springs' points as given
     mounting: tuple = (None, None)  # parallel: (workspace, min_spring_length) for the attachments
+    min_clearance: float | None = None  # the clearance its conflicts are judged by (None: the default)
 
     @property
     def target_object(self):
@@ -195,7 +196,8 @@ class _Job:
 
 
 def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, workspace=None,
-               min_spring_length=None, objective=None, samples=None, designs=1, components=5) -> Synthesis:
+               min_spring_length=None, objective=None, samples=None, designs=1, components=5,
+               min_clearance=None, avoid_crossings=False, fixed_points=None) -> Synthesis:
     """Synthesize mechanisms realizing ``M`` (``(3, 3)`` or a stack ``(..., 3, 3)``).
 
     Parameters
@@ -213,13 +215,20 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
               or a workspace)
     designs : with a single target, return this many best distinct designs as a stack
     components : number of joints or springs ``n``, 3 to 8 (default 5, the paper's)
+    min_clearance : least distance between two joints or two springs' attachment points, in length
+        units (default :data:`conflicts.DEFAULT_CLEARANCE` ℓ); conflicts are warned of when the
+        mechanism is written (:func:`conflicts.mechanism_conflicts`)
+    avoid_crossings : prefer candidates without conflicts (no crossing links or springs, the
+        clearance kept); when none is found, the one with the fewest, with a warning
+    fixed_points : parallel: the fixed springs' given points by name (their attachments' centre)
 
     Single targets raise :class:`CsynthError` subclasses; stacks report per element.
 
     The stages: validate the targets, fix the given components, choose the free ones, map them
     back to the given frame, compute the values, judge the result.
     """
-    check_options(objective, samples, designs, min_spring_length, workspace, construction, components)
+    check_options(objective, samples, designs, min_spring_length, workspace, construction, components,
+                  min_clearance, avoid_crossings)
     given = M if isinstance(M, Target) else None
     M, seed = _targets(kind, M, given, seed, designs)
     lead = M.shape[:-2]
@@ -244,9 +253,10 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
                                 job.errors, objective, components * (1 if kind.element == "point" else 2))
         job.stop_single()
         ranks = np.arange(S) if designs > 1 else np.zeros(S, dtype=int)
+        selection = Selection(objective, workspace, min_spring_length, samples, ranks, bool(avoid_crossings),
+                              min_clearance, tuple(job.fixed_names), _given_points(job.fixed_names, fixed_points))
         E_w, v_w = choose_free(kind, n.whitened, n, fw, seeds, waived, _mask(job, range(len(fixed))),
-                               job.errors, Selection(objective, workspace, min_spring_length, samples, ranks),
-                               components)
+                               job.errors, selection, components, job.warnings)
         # two fixed of three, or three of four: the fixed components determine the rest (no choice left)
         items, user_chose_all = [None] * S, components - len(fixed) == 1 and len(fixed) <= 3
         slot_fixed = {nm: i for i, nm in enumerate(job.fixed_names)}
@@ -256,7 +266,16 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     deg, worst = _degeneracy(kind, Ew_final, _mask(job, [job.names.index(nm) for nm in job.fixed_names]))
     _judge(job, v, residual, tau, deg, worst, waived, user_chose_all)
     job.stop_single()
-    return _result(job, M, sym, n, tau, E_raw, Ew_final, v, residual, deg, seeds, items)
+    result = _result(job, M, sym, n, tau, E_raw, Ew_final, v, residual, deg, seeds, items)
+    result.min_clearance = None if min_clearance is None else float(min_clearance)
+    return result
+
+
+def _given_points(fixed_names, fixed_points):
+    """The fixed springs' given points ``(k, 2)`` in slot order, or None (serial, or none given)."""
+    if not fixed_points:
+        return None
+    return np.array([fixed_points[nm] for nm in fixed_names], float).reshape(-1, 2)
 
 
 def _targets(kind, M, given, seed, designs):

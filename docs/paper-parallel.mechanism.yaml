@@ -67,6 +67,7 @@ achieved:
   degeneracy: 2.7755575615628914e-16
   warnings:
   - "degenerate configuration: S2, S4, S5 are concurrent or parallel (degeneracy ≈ 0 < 0.001); the chosen construction is singular (Section 5.3): values are unique but some Eq. 25/26 pairings are 0/0"
+  - springs S1 and S4 cross at (1, -1.143) m (their segments between attachments)
 # margins, sensitivities (per ℓ of displacement) and the effect of rounding the values
 quality:
   enclosing_radius: 0.8855182244637345

@@ -77,6 +77,9 @@ def settings_block(mech) -> dict:
         block["workspace"] = s.workspace
     if s.construction is not None:
         block["construction"] = s.construction
+    for key in ("min_clearance", "avoid_crossings"):  # only as the spec gave them
+        if getattr(s, key, None) is not None:
+            block[key] = getattr(s, key)
     return block
 
 

@@ -22,7 +22,7 @@ _SPEC_KEYS = {
     "fixed": ("components already placed, by name (J1..Jn or S1..Sn), at most n - 1: a joint's position "
               "[x, y], a spring's axis {point: [x, y], direction: [dx, dy]}", {"J1": [-2.0, -2.0], "J5": [2.0, -2.0]}),
     "construction": ("explicit choices of the paper's procedure (Secs. 5.1-5.3, five components) by role "
-                     "name; not with workspace, objective or samples",
+                     "name; not with workspace, objective, samples or avoid_crossings",
                      {"l12": {"point": [-2, -2], "direction": [1, 1]}, "J5": [0.5, -1.5]}),
     "seed": ("the sampler's seed, a non-negative integer (default 0); --seed overrides it", 0),
     "units": ("names of the length and force units, copied to the mechanism file and the diagram's axes",
@@ -35,6 +35,10 @@ _SPEC_KEYS = {
                 "an objective or a workspace)", 1000),
     "min_spring_length": ("parallel: the attachment points of each spring at least this far apart (default "
                           "ℓ/4), in length units", 0.2),
+    "min_clearance": ("the least distance between two joints, or two springs' attachment points, in length "
+                      "units (default 0.05 ℓ): closer ones are warned of", 2.0),
+    "avoid_crossings": ("the sampler prefers designs without crossing links or springs and with min_clearance "
+                        "kept (a warning when none is found; default false)", True),
 }
 
 _MECHANISM_KEYS = {
@@ -57,7 +61,8 @@ _MECHANISM_KEYS = {
     "construction": ("the paper's construction as this mechanism instantiates it (five components): roles, "
                      "lines, points, γ′", {"roles": {"J1": "J1"}}),
     "seed": ("the seed the mechanism was synthesized with", 0),
-    "settings": ("the sampler settings used: components, objective, samples, minimum spring length, workspace",
+    "settings": ("the sampler settings used: components, objective, samples, minimum spring length, workspace, "
+                 "min_clearance and avoid_crossings as the spec gave them",
                  {"components": 5, "objective": "spread"}),
     "written_by": ("the csynth that wrote the file", "csynth 0.1.0"),
 }

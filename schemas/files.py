@@ -100,6 +100,7 @@ def verify_mechanism(mechanism, tol=None, round_digits=3) -> dict:
     target = mech.target_object  # validated and normalized once, when the file was read
     report = verify(mech.mechanism, target, target.form, written_geometry(mech), mech.values, tol=tol,
                     attachments=attachments, units=mech.units.model_dump() if mech.units else None)
+    report["conflicts"] = _conflicts_of(mech)
     values = np.array([c["value"] for c in report["components"]])
     report["quality"] = None
     if np.all(np.isfinite(values)):
@@ -115,6 +116,20 @@ def verify_mechanism(mechanism, tol=None, round_digits=3) -> dict:
         except (ArithmeticError, ValueError):  # e.g. a component 1e300 away: the sums overflow
             report["quality"] = None
     return report
+
+
+def _conflicts_of(mech):
+    """The report's ``conflicts``: each of :func:`compliance_synth.conflicts.mechanism_conflicts` as
+    plain data (``what``, ``components``, ``distance`` and ``distance_ell`` or ``point``, ``text``)."""
+    from compliance_synth.conflicts import mechanism_conflicts
+
+    mechanism = to_mechanism(mech)
+    found, texts, clearance = mechanism_conflicts(mechanism)
+    ell = mechanism.ell
+    return [{"what": c.what, "components": list(c.components), "how": c.how,
+             "distance": c.distance, "distance_ell": None if c.distance is None else c.distance / ell,
+             "point": None if c.point is None else list(c.point), "clearance": clearance, "text": t}
+            for c, t in zip(found, texts)]
 
 
 def refit_mechanism(mechanism, which, round_digits=3):
@@ -282,7 +297,8 @@ def write_mechanism(result, path, *, units=None, svg=None) -> None:
             units = Units.model_validate(units).model_dump()
         except ValueError as exc:
             raise CsynthError(f"expected {{length: ..., force: ...}}: {exc}".splitlines()[0], "units") from None
-    mech = from_synthesis(result, settings=Settings(seed=int(result.seeds), components=len(result.names)),
+    mech = from_synthesis(result, settings=Settings(seed=int(result.seeds), components=len(result.names),
+                                                    min_clearance=getattr(result, "min_clearance", None)),
                           units=units)
     text, svg_text, _ = mechanism_texts(mech, svg is not None)
     files = {Path(path): text}

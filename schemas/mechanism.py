@@ -101,6 +101,9 @@ class SynthesisSettings(Strict):
     min_spring_length: Optional[Number] = None
     workspace: Optional[dict] = None
     construction: Optional[dict] = None
+    min_clearance: Optional[Number] = Field(default=None, description="the clearance conflicts were judged by "
+                                            "(length units; absent: 0.05 ℓ)")
+    avoid_crossings: Optional[bool] = Field(default=None, strict=True)
 
 
 class ConstructionRecord(Strict):

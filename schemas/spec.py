@@ -63,42 +63,20 @@ class DiskRegion(Strict):
 def _crossing_edges(xy):
     """The first two non-adjacent edges of the closed polygon ``xy`` that cross or touch, as
     ``((i, i+1), (j, j+1))`` vertex indices, or None for a simple polygon (exact orientation
-    tests on the given floats via fractions)."""
-    from fractions import Fraction
+    tests on the given floats: :func:`compliance_synth.conflicts.segments_touch`)."""
+    from compliance_synth.conflicts import segments_touch
 
-    given = [(Fraction(x), Fraction(y)) for x, y in xy]
+    given = [(float(x), float(y)) for x, y in xy]
     # a repeated vertex (a polygon given closed, last = first) is one vertex: its zero-length
     # edge crosses nothing; indices stay those of the vertices as given
     keep = [k for k in range(len(given)) if given[k] != given[k - 1]] or [0]
     pts = [given[k] for k in keep]
     n = len(pts)
-
-    def orient(p, q, r):
-        v = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
-        return (v > 0) - (v < 0)
-
-    def on_segment(p, q, r):  # r on segment pq, given collinear
-        return min(p[0], q[0]) <= r[0] <= max(p[0], q[0]) and min(p[1], q[1]) <= r[1] <= max(p[1], q[1])
-
-    # Each edge's bounding box, in the given floats (comparisons of floats are exact): two edges
-    # whose boxes are apart neither cross nor touch, and skip the exact tests (most pairs).
-    fl = [(float(x), float(y)) for x, y in pts]
-    boxes = [(min(fl[k][0], fl[(k + 1) % n][0]), max(fl[k][0], fl[(k + 1) % n][0]),
-              min(fl[k][1], fl[(k + 1) % n][1]), max(fl[k][1], fl[(k + 1) % n][1])) for k in range(n)]
     for i in range(n):
-        a, b = pts[i], pts[(i + 1) % n]
-        bi = boxes[i]
         for j in range(i + 1, n):
             if j == i + 1 or (i == 0 and j == n - 1):
                 continue  # adjacent edges share a vertex
-            bj = boxes[j]
-            if bj[0] > bi[1] or bi[0] > bj[1] or bj[2] > bi[3] or bi[2] > bj[3]:
-                continue
-            c, d = pts[j], pts[(j + 1) % n]
-            o1, o2, o3, o4 = orient(a, b, c), orient(a, b, d), orient(c, d, a), orient(c, d, b)
-            if (o1 * o2 < 0 and o3 * o4 < 0) or (o1 == 0 and on_segment(a, b, c)) or (
-                    o2 == 0 and on_segment(a, b, d)) or (o3 == 0 and on_segment(c, d, a)) or (
-                    o4 == 0 and on_segment(c, d, b)):
+            if segments_touch(pts[i], pts[(i + 1) % n], pts[j], pts[(j + 1) % n]):
                 return (keep[i], keep[(i + 1) % n]), (keep[j], keep[(j + 1) % n])
     return None
 
@@ -189,6 +167,15 @@ class _Spec(Strict):
     samples: Optional[int] = Field(default=None, ge=1, le=1_000_000, strict=True)
     components: Optional[int] = Field(default=None, ge=MIN_COMPONENTS, le=MAX_COMPONENTS, strict=True,
                                       description="number of joints or springs, 3 to 8 (default 5)")
+    min_clearance: Optional[Number] = None
+    avoid_crossings: Optional[bool] = Field(default=None, strict=True)
+
+    @field_validator("min_clearance")
+    @classmethod
+    def _clearance(cls, v):
+        if v is not None and not v > 0:
+            raise ValueError("min_clearance must be positive")
+        return v
 
     @model_validator(mode="after")
     def _one_matrix(self):
@@ -205,6 +192,9 @@ class _Spec(Strict):
         if self.construction is not None and (self.workspace or self.objective or self.samples):
             raise ValueError("explicit construction choices cannot be combined with workspace, "
                              "objective or samples (those steer the sampler)")
+        if self.construction is not None and self.avoid_crossings:
+            raise ValueError("explicit construction choices cannot be combined with avoid_crossings "
+                             "(it steers the sampler)")
         return self
 
     @property
@@ -330,6 +320,10 @@ def synthesis_options(spec) -> dict:
         options["samples"] = spec.samples
     if spec.components is not None:
         options["components"] = spec.components
+    if spec.min_clearance is not None:
+        options["min_clearance"] = spec.min_clearance
+    if spec.avoid_crossings:
+        options["avoid_crossings"] = True
     return options
 
 
@@ -340,7 +334,8 @@ def spec_settings(spec, seed: int):
     return Settings(seed=int(seed), components=spec.n, objective=spec.objective, samples=spec.samples,
                     min_spring_length=getattr(spec, "min_spring_length", None),
                     workspace=spec.workspace.model_dump(exclude_none=True) if spec.workspace is not None else None,
-                    construction=construction_dict(spec))
+                    construction=construction_dict(spec), min_clearance=spec.min_clearance,
+                    avoid_crossings=spec.avoid_crossings)
 
 
 def fixed_dict(spec) -> dict:

@@ -1,0 +1,261 @@
+"""Physical conflicts of a mechanism as written (issue 20): components closer than a clearance,
+crossing springs and crossing links.
+
+A serial chain's links are the segments between consecutive joints J1–J2, …, J(n−1)–Jn (the
+ground symbol sits at J1, the end effector after Jn; neither is a segment).  A spring is the
+segment between its two attachment points as written (its axis is an infinite line in the
+algebra; the physical spring is not).  Two segments *cross* when they have a point in common other
+than an endpoint they share — a proper crossing, an endpoint on the other segment, or a collinear
+overlap of positive length (two consecutive links folded back onto each other); consecutive links,
+which share a joint, do not cross otherwise.  The tests on the written numbers are exact
+(orientation signs of the given floats via fractions); distances are Euclidean, in the file's length
+units.  The sampler's bulk filter (:func:`segment_pairs_meet`, :func:`near_pairs`) is conservative:
+it counts segments within :data:`CROSSING_MARGIN` of meeting as crossing and points within a
+relative :data:`CLEARANCE_MARGIN` of the clearance as too close, so that what it accepts passes the
+exact test after the numbers are rounded to the file's floats.
+"""
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+
+__all__ = ["DEFAULT_CLEARANCE", "Conflict", "orientation", "segments_touch", "segments_conflict",
+           "find_conflicts", "conflict_text", "mechanism_conflicts", "segment_pairs_meet", "near_pairs"]
+
+# The default min_clearance, in characteristic lengths: two joints, or two springs' attachment
+# points, closer than this are warned of (the spec's ``min_clearance:`` overrides it, in length units).
+# The same fraction of ℓ as the near-coincidence of fixed components (tolerances.NEAR_COINCIDENT).
+DEFAULT_CLEARANCE = 0.05
+# The sampler's filter: segments within this many ℓ (times their length) of meeting count as
+# crossing, points within this relative margin of the clearance as too close.  Far above the
+# roundoff between a candidate and its written floats (~1e-15 ℓ), far below any physical size.
+CROSSING_MARGIN = 1e-9
+CLEARANCE_MARGIN = 1e-9
+
+
+# ---------------------------------------------------------------------------------------------
+# Exact predicates on given floats (also schemas/spec.py's polygon self-intersection test)
+
+def orientation(p, q, r) -> int:
+    """The sign of the turn p → q → r (+1 left, −1 right, 0 collinear), exact for the given floats."""
+    p, q, r = ([Fraction(c) for c in x] for x in (p, q, r))
+    v = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
+    return (v > 0) - (v < 0)
+
+
+def _within_box(p, q, r) -> bool:
+    """``r`` lies in the bounding box of ``p q`` (on the segment, when the three are collinear)."""
+    return min(p[0], q[0]) <= r[0] <= max(p[0], q[0]) and min(p[1], q[1]) <= r[1] <= max(p[1], q[1])
+
+
+def _boxes_apart(a, b, c, d) -> bool:
+    """The bounding boxes of ``a b`` and ``c d`` are disjoint (float comparisons are exact)."""
+    return (max(a[0], b[0]) < min(c[0], d[0]) or max(c[0], d[0]) < min(a[0], b[0])
+            or max(a[1], b[1]) < min(c[1], d[1]) or max(c[1], d[1]) < min(a[1], b[1]))
+
+
+def segments_touch(a, b, c, d) -> bool:
+    """The closed segments ``a b`` and ``c d`` have a point in common (exact)."""
+    if _boxes_apart(a, b, c, d):
+        return False
+    o1, o2, o3, o4 = orientation(a, b, c), orientation(a, b, d), orientation(c, d, a), orientation(c, d, b)
+    return ((o1 * o2 < 0 and o3 * o4 < 0) or (o1 == 0 and _within_box(a, b, c)) or (o2 == 0 and _within_box(a, b, d))
+            or (o3 == 0 and _within_box(c, d, a)) or (o4 == 0 and _within_box(c, d, b)))
+
+
+def segments_conflict(a, b, c, d):
+    """How the segments ``a b`` and ``c d`` conflict: ``"overlap"`` (collinear, sharing a stretch of
+    positive length), ``"cross"`` (another common point than a shared endpoint) or None (exact)."""
+    a, b, c, d = (tuple(float(x) for x in p) for p in (a, b, c, d))
+    shared = [(p, q) for p, q in ((a, c), (a, d), (b, c), (b, d)) if p == q]
+    collinear = orientation(a, b, c) == 0 and orientation(a, b, d) == 0
+    if shared:
+        if a == b or c == d:  # a segment of length 0 (two coincident points: a clearance conflict)
+            return None
+        if len(shared) > 1:  # the same segment twice
+            return "overlap"
+        s = shared[0][0]
+        u = b if s == a else a  # the far ends, seen from the shared endpoint
+        w = d if s == c else c
+        same_way = (Fraction(u[0]) - Fraction(s[0])) * (Fraction(w[0]) - Fraction(s[0])) + (
+            Fraction(u[1]) - Fraction(s[1])) * (Fraction(w[1]) - Fraction(s[1])) > 0
+        return "overlap" if collinear and same_way else None
+    if not segments_touch(a, b, c, d):
+        return None
+    return "overlap" if collinear and a != b and c != d else "cross"
+
+
+def _meeting_point(a, b, c, d):
+    """Where the segments of a ``"cross"`` conflict meet (an end lying on the other, when parallel)."""
+    a, b, c, d = ([Fraction(x) for x in p] for p in (a, b, c, d))
+    ex, ey, fx, fy = b[0] - a[0], b[1] - a[1], d[0] - c[0], d[1] - c[1]
+    den = ex * fy - ey * fx
+    if den == 0:  # a zero-length segment, or parallel ones touching at an end
+        for p, (q, r) in ((c, (a, b)), (d, (a, b)), (a, (c, d)), (b, (c, d))):
+            if orientation(q, r, p) == 0 and _within_box(q, r, p):
+                return float(p[0]), float(p[1])
+    t = ((c[0] - a[0]) * fy - (c[1] - a[1]) * fx) / den
+    return float(a[0] + t * ex), float(a[1] + t * ey)
+
+
+def _overlap_length(a, b, c, d) -> float:
+    """The length of the stretch two collinear segments share."""
+    a, b, c, d = (np.asarray(p, float) for p in (a, b, c, d))
+    e = (b - a) if np.any(b != a) else (d - c)
+    length = float(np.sqrt(e[0] * e[0] + e[1] * e[1]))
+    u = e / length
+    t = [float((p - a)[0] * u[0] + (p - a)[1] * u[1]) for p in (a, b, c, d)]
+    return max(0.0, min(max(t[0], t[1]), max(t[2], t[3])) - max(min(t[0], t[1]), min(t[2], t[3])))
+
+
+# ---------------------------------------------------------------------------------------------
+# The conflicts of a mechanism as written
+
+@dataclass(frozen=True)
+class Conflict:
+    """One conflict: ``what`` is ``"joints"`` or ``"attachments"`` (closer than the clearance,
+    ``distance`` apart), ``"links"`` or ``"springs"`` (``how`` ``"cross"`` at ``point``, or
+    ``"overlap"`` along ``distance``); ``components``: the two joints or springs, or the two links'
+    joints ``(J1, J2, J3, J4)``."""
+
+    what: str
+    components: tuple
+    distance: float | None = None
+    how: str | None = None
+    point: tuple | None = None
+
+
+def _distance(p, q) -> float:
+    dx, dy = float(p[0]) - float(q[0]), float(p[1]) - float(q[1])
+    return float(np.sqrt(dx * dx + dy * dy))
+
+
+def find_conflicts(element, names, geometry, attachments, clearance):
+    """The conflicts of a mechanism as written, in name order.
+
+    Parameters
+    ----------
+    element : ``"point"`` (serial: ``geometry`` ``(n, 2)`` joint positions, the chain in name order)
+        or ``"line"`` (parallel: ``attachments`` ``(n, 2, 2)``, or None when the file has none)
+    names : the components' names
+    clearance : the least distance between two joints, or two springs' attachment points
+
+    Returns
+    -------
+    list of Conflict
+        Clearance conflicts first (the closest pair of points per pair of components), then crossings.
+    """
+    names = list(names)
+    if element == "point":
+        pts = [tuple(map(float, p)) for p in np.asarray(geometry, float)]
+        segments = [(pts[i], pts[i + 1]) for i in range(len(pts) - 1)]
+        groups = [[p] for p in pts]
+    else:
+        if attachments is None or any(a is None for a in attachments):
+            return []
+        segments = [tuple(tuple(map(float, p)) for p in a) for a in np.asarray(attachments, float)]
+        groups = [list(s) for s in segments]
+    out = []
+    for i, j in itertools.combinations(range(len(groups)), 2):
+        d = min(_distance(p, q) for p in groups[i] for q in groups[j])
+        if d < clearance:
+            out.append(Conflict("joints" if element == "point" else "attachments", (names[i], names[j]), d))
+    for i, j in itertools.combinations(range(len(segments)), 2):
+        how = segments_conflict(*segments[i], *segments[j])
+        if how is None:
+            continue
+        who = ((names[i], names[i + 1], names[j], names[j + 1]) if element == "point" else (names[i], names[j]))
+        if how == "cross":
+            out.append(Conflict("links" if element == "point" else "springs", who, how=how,
+                                point=_meeting_point(*segments[i], *segments[j])))
+        else:
+            out.append(Conflict("links" if element == "point" else "springs", who,
+                                _overlap_length(*segments[i], *segments[j]), how))
+    return out
+
+
+def _len(x, unit, ell, after=""):
+    """A length in the file's units first (then ``after``), in ℓ in brackets."""
+    return f"{x:.3g}{unit}{after} [{x / ell:.3g} ℓ]"
+
+
+def conflict_text(conflict: Conflict, ell, clearance, length_unit=None, default=False) -> str:
+    """The warning of one conflict: distances in the file's length unit first, in ℓ in brackets
+    (``S3 and S4 attachments 0.8 mm apart [0.011 ℓ], closer than min_clearance 2 mm [0.0274 ℓ]``;
+    ``the default min_clearance`` when the spec gave none)."""
+    unit = f" {length_unit}" if length_unit else ""
+    c = conflict
+    if c.what in ("joints", "attachments"):
+        noun = " attachments" if c.what == "attachments" else ""
+        return (f"{c.components[0]} and {c.components[1]}{noun} {_len(c.distance, unit, ell, ' apart')}, closer "
+                f"than {'the default ' if default else ''}min_clearance {_len(clearance, unit, ell)}")
+    who = (f"links {c.components[0]}–{c.components[1]} and {c.components[2]}–{c.components[3]}"
+           if c.what == "links" else f"springs {c.components[0]} and {c.components[1]}")
+    between = "" if c.what == "links" else " (their segments between attachments)"
+    if c.how == "cross":
+        x, y = (v + 0.0 for v in c.point)
+        return f"{who} cross at ({x:.4g}, {y:.4g}){unit}{between}"
+    return f"{who} overlap along {_len(c.distance, unit, ell)}: they lie on one line{between}"
+
+
+def mechanism_conflicts(mech, min_clearance=None):
+    """``(conflicts, texts, clearance)`` of a :class:`~compliance_synth.mechanism.Mechanism` as
+    written: its clearance the settings' ``min_clearance``, else ``min_clearance``, else
+    :data:`DEFAULT_CLEARANCE` ℓ."""
+    given = getattr(mech.settings, "min_clearance", None) if mech.settings is not None else None
+    given = min_clearance if given is None else given
+    clearance = float(given) if given is not None else DEFAULT_CLEARANCE * mech.ell
+    found = find_conflicts(mech.kind.element, mech.names, mech.geometry, mech.attachments, clearance)
+    unit = (mech.units or {}).get("length")
+    return found, [conflict_text(c, mech.ell, clearance, unit, given is None) for c in found], clearance
+
+
+# ---------------------------------------------------------------------------------------------
+# The sampler's bulk filter (floats, conservative)
+
+def _cross(ux, uy, vx, vy):
+    return ux * vy - uy * vx
+
+
+def segment_pairs_meet(a, b, c, d, margin):
+    """``(...)`` bool: the segments ``a b`` and ``c d`` (arrays ``(..., 2)``) meet or come within
+    about ``margin`` (a length, broadcasting against ``(...)``) of meeting: each segment's ends not strictly on one side of the
+    other's line (beyond ``margin``), and their boxes, grown by ``margin``, overlap."""
+    e, f = b - a, d - c
+    le = np.sqrt(e[..., 0] ** 2 + e[..., 1] ** 2)
+    lf = np.sqrt(f[..., 0] ** 2 + f[..., 1] ** 2)
+
+    def side(o, length):
+        tol = margin * length
+        return (o > tol).astype(np.int8) - (o < -tol).astype(np.int8)
+
+    s1 = side(_cross(e[..., 0], e[..., 1], c[..., 0] - a[..., 0], c[..., 1] - a[..., 1]), le)
+    s2 = side(_cross(e[..., 0], e[..., 1], d[..., 0] - a[..., 0], d[..., 1] - a[..., 1]), le)
+    s3 = side(_cross(f[..., 0], f[..., 1], a[..., 0] - c[..., 0], a[..., 1] - c[..., 1]), lf)
+    s4 = side(_cross(f[..., 0], f[..., 1], b[..., 0] - c[..., 0], b[..., 1] - c[..., 1]), lf)
+    grow = np.asarray(margin)[..., None]
+    lo1, hi1 = np.minimum(a, b) - grow, np.maximum(a, b) + grow
+    lo2, hi2 = np.minimum(c, d), np.maximum(c, d)
+    boxes = np.all((lo1 <= hi2) & (lo2 <= hi1), axis=-1)
+    return boxes & (s1 * s2 <= 0) & (s3 * s4 <= 0)
+
+
+def folded_back(a, b, c, margin):
+    """``(...)`` bool: consecutive segments ``a b`` and ``b c`` nearly overlap (``c`` within about
+    ``margin`` of the line ``a b``, on ``a``'s side of ``b``)."""
+    u, w = a - b, c - b
+    lu = np.sqrt(u[..., 0] ** 2 + u[..., 1] ** 2)
+    lw = np.sqrt(w[..., 0] ** 2 + w[..., 1] ** 2)
+    along = u[..., 0] * w[..., 0] + u[..., 1] * w[..., 1]
+    return (np.abs(_cross(u[..., 0], u[..., 1], w[..., 0], w[..., 1])) <= margin * np.maximum(lu, lw)) & (along > 0)
+
+
+def near_pairs(p, q, clearance):
+    """``(...)`` bool: points ``p``, ``q`` ``(..., 2)`` closer than ``clearance`` (grown by
+    :data:`CLEARANCE_MARGIN`)."""
+    d2 = (p[..., 0] - q[..., 0]) ** 2 + (p[..., 1] - q[..., 1]) ** 2
+    limit = clearance * (1.0 + CLEARANCE_MARGIN)
+    return d2 < limit * limit

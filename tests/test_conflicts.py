@@ -1,0 +1,173 @@
+"""Issue 20, conflicts as warnings: components closer than min_clearance, crossing springs and
+crossing links — in the mechanism file, on stderr, in verify's report — and ``avoid_crossings``."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from compliance_synth import SpecError, synthesize_parallel, synthesize_serial
+from compliance_synth.cli.main import app
+from compliance_synth.conflicts import (DEFAULT_CLEARANCE, find_conflicts, mechanism_conflicts, segment_pairs_meet,
+                                        segments_conflict)
+from compliance_synth.mechanism import from_synthesis
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+# A target and seed for which the shortest chain with J3 fixed crosses itself (found by
+# benchmarks/conflicts.py: serial, n = 5, spec 63).
+C_CROSSING = [[0.8857677915641027, 0.45157163412929535, 1.6478756739846583],
+              [0.45157163412929535, 1.3714337574040407, 1.106828468807594],
+              [1.6478756739846583, 1.106828468807594, 5.158504269050355]]
+J3_CROSSING = (-0.3254290845472896, 0.0424266705236066)
+
+
+def _run(*args):
+    return CliRunner().invoke(app, list(args), env={"COLUMNS": "200", "TERM": "dumb"})
+
+
+@pytest.mark.parametrize("a, b, c, d, how", [
+    ((0, 0), (2, 2), (0, 2), (2, 0), "cross"),          # proper crossing
+    ((0, 0), (2, 0), (1, 0), (1, 5), "cross"),          # an end on the other segment (T)
+    ((0, 0), (2, 0), (1, 0), (3, 0), "overlap"),        # collinear, sharing a stretch
+    ((0, 0), (1, 0), (1, 0), (2, 1), None),             # consecutive links, sharing a joint
+    ((0, 0), (1, 0), (1, 0), (0.5, 0), "overlap"),      # consecutive links folded back
+    ((0, 0), (1, 0), (1, 0), (2, 0), None),             # consecutive and collinear, straight on
+    ((0, 0), (1, 0), (2, 0), (3, 0), None),             # collinear, apart
+    ((0, 0), (1, 1), (0.5, 0.5 + 2 ** -50), (0, 3), None),  # an end a hair off the other segment
+])
+def test_exact_segment_tests(a, b, c, d, how):
+    assert segments_conflict(a, b, c, d) == how
+    assert segments_conflict(c, d, a, b) == how
+    if how == "cross":  # the bulk filter is conservative: it finds every exact crossing
+        args = [np.array(p, float) for p in (a, b, c, d)]
+        assert segment_pairs_meet(*args, 1e-9)
+
+
+def test_constructed_conflicts_are_each_named():
+    joints = [(0, 0), (2, 2), (2, 0), (0, 2), (0.001, 2.0)]  # J1–J2 crosses J3–J4; J4, J5 nearly coincide
+    found = find_conflicts("point", ["J1", "J2", "J3", "J4", "J5"], joints, None, 0.05)
+    assert [(c.what, c.components) for c in found] == [("joints", ("J4", "J5")), ("links", ("J1", "J2", "J3", "J4"))]
+    assert found[1].point == (1.0, 1.0)
+    springs = [[(0, 0), (2, 0)], [(1, -1), (1, 1)], [(2.01, 0), (3, 1)]]  # S1 × S2, S1/S3 attachments 0.01 apart
+    found = find_conflicts("line", ["S1", "S2", "S3"], None, springs, 0.05)
+    assert [(c.what, c.components) for c in found] == [("attachments", ("S1", "S3")), ("springs", ("S1", "S2"))]
+    assert found[0].distance == pytest.approx(0.01)
+    assert found[1].point == (1.0, 0.0)
+
+
+def test_near_coincident_fixed_attachments_are_warned_in_file_and_stderr(tmp_path):
+    """Two fixed springs mounted 0.8 mm apart at their ends: the file and stderr say so, with the
+    distance in mm and in ℓ, and the clearance given."""
+    spec = tmp_path / "rcc.yaml"
+    spec.write_text(yaml.safe_dump({
+        "mechanism": "parallel", "stiffness": [[8.0, 0.0, 0.0], [0.0, 8.0, 0.0], [0.0, 0.0, 20000.0]],
+        "fixed": {"S1": {"point": [0.0, -40.0], "direction": [1, 0]},
+                  "S2": {"point": [50.8, 10.0], "direction": [0, 1]}},
+        "units": {"length": "mm", "force": "N"}, "min_clearance": 2.0, "min_spring_length": 100.0}))
+    res = _run("parallel", str(spec), "-o", str(tmp_path / "rcc.mechanism.yaml"), "--no-svg")
+    assert res.exit_code == 0, res.output
+    doc = yaml.safe_load((tmp_path / "rcc.mechanism.yaml").read_text())
+    ell = doc["target"]["characteristic_length"]
+    text = f"S1 and S2 attachments 0.8 mm apart [{0.8 / ell:.3g} ℓ], closer than min_clearance 2 mm [{2 / ell:.3g} ℓ]"
+    assert doc["springs"][0]["attachments"][1] == [50.0, -40.0]
+    assert text in doc["achieved"]["warnings"]
+    assert f"warning: {text}" in res.output
+    assert doc["settings"]["min_clearance"] == 2.0
+    report = json.loads(_run("verify", str(tmp_path / "rcc.mechanism.yaml"), "--json").output)
+    assert [c["text"] for c in report["conflicts"]][:1] == [text]
+    assert report["conflicts"][0]["distance"] == pytest.approx(0.8)
+
+
+def test_crossing_springs_of_an_example_are_warned(tmp_path):
+    res = _run("parallel", str(EXAMPLES / "paper-parallel.yaml"), "-o", str(tmp_path / "p.mechanism.yaml"), "--no-svg")
+    assert res.exit_code == 0
+    warning = "springs S1 and S4 cross at (1, -1.143) m (their segments between attachments)"
+    assert warning in res.output
+    assert warning in yaml.safe_load((tmp_path / "p.mechanism.yaml").read_text())["achieved"]["warnings"]
+    report = json.loads(_run("verify", str(tmp_path / "p.mechanism.yaml"), "--json").output)
+    assert [(c["what"], c["components"], c["how"]) for c in report["conflicts"]] == [("springs", ["S1", "S4"], "cross")]
+
+
+def test_crossing_links_are_warned_and_avoided(tmp_path):
+    r = synthesize_serial(C_CROSSING, fixed={"J3": J3_CROSSING}, seed=63)
+    _, texts, _ = mechanism_conflicts(from_synthesis(r))
+    assert texts == ["links J2–J3 and J4–J5 cross at (-0.2009, 0.2739)"]
+    r = synthesize_serial(C_CROSSING, fixed={"J3": J3_CROSSING}, seed=63, avoid_crossings=True)
+    assert mechanism_conflicts(from_synthesis(r))[0] == [] and r.warnings == []
+    # a chain renamed by hand in its file: crossing links, realized all the same (the order of a
+    # serial chain's joints does not change its compliance)
+    out = tmp_path / "c.mechanism.yaml"
+    assert _run("serial", str(EXAMPLES / "paper-serial.yaml"), "-o", str(out), "--no-svg").exit_code == 0
+    doc = yaml.safe_load(out.read_text())
+    pos = [j["position"] for j in doc["joints"]]
+    for j, p in zip(doc["joints"], [pos[0], pos[2], pos[1], pos[3], pos[4]]):
+        j["position"] = p
+    for key in ("construction", "quality"):
+        doc.pop(key)
+    doc["joints"] = [{k: v for k, v in j.items() if k != "compliance"} for j in doc["joints"]]  # geometry only
+    out.write_text(yaml.safe_dump(doc, allow_unicode=True))
+    res = _run("verify", str(out))
+    report = json.loads(_run("verify", str(out), "--json").output)
+    assert report["realized"]
+    assert any(c["what"] == "links" for c in report["conflicts"])
+    assert "conflict: links" in res.output
+
+
+def test_avoid_crossings_population_has_none():
+    """A seeded population (five components, up to one fixed, both kinds): with avoid_crossings none
+    of the written mechanisms has a conflict; by default most parallel ones do."""
+    rng = np.random.default_rng(20)
+    before = after = 0
+    for i in range(24):
+        A = rng.standard_normal((3, 3))
+        C = A @ A.T + 0.3 * np.eye(3)
+        serial = i % 2 == 0
+        fixed = {}
+        if i % 4 < 2:
+            p = (float(rng.standard_normal()), float(rng.standard_normal()))
+            fixed = {f"J{1 + i % 5}": p} if serial else {f"S{1 + i % 5}": {"point": p, "direction": (1.0, 0.5)}}
+        synth = synthesize_serial if serial else synthesize_parallel
+        M = C if serial else np.linalg.inv(C)
+        before += bool(mechanism_conflicts(from_synthesis(synth(M, fixed=fixed, seed=i)))[0])
+        r = synth(M, fixed=fixed, seed=i, avoid_crossings=True)
+        found = mechanism_conflicts(from_synthesis(r))[0]
+        assert found == [] and not r.warnings, (i, found, r.warnings)
+        after += bool(found)
+    assert before >= 8 and after == 0
+
+
+def test_avoid_crossings_keeps_min_clearance_and_says_when_it_cannot(tmp_path):
+    C = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
+    r = synthesize_serial(C, seed=1, min_clearance=0.5, avoid_crossings=True)
+    d = np.sqrt(((r.positions[:, None] - r.positions[None]) ** 2).sum(-1)) + np.eye(5) * 1e9
+    assert d.min() >= 0.5 and mechanism_conflicts(from_synthesis(r))[0] == []
+    r = synthesize_serial(C, seed=1, min_clearance=1e3, avoid_crossings=True)  # no chain is that wide
+    assert r.ok and r.warnings[0].startswith("avoid_crossings: none of the 4368 candidates searched keeps its free joints")
+    fewest = int(r.warnings[0].split("fewest conflicts (")[1].split(",")[0])
+    texts = from_synthesis(r).warnings[1:]  # the result's clearance, as a file written from it judges it
+    assert len(texts) == fewest and texts[0].endswith("closer than min_clearance 1e+03 [%.3g ℓ]" % (1e3 / r.normalization.ell[0]))
+
+
+def test_default_clearance_is_a_twentieth_of_ell():
+    r = synthesize_parallel(np.linalg.inv([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]), seed=0)
+    assert mechanism_conflicts(from_synthesis(r))[2] == pytest.approx(DEFAULT_CLEARANCE * float(r.normalization.ell[0]))
+
+
+def test_spec_keys_are_checked(tmp_path):
+    base = "mechanism: serial\ncompliance: [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]\n"
+    for extra, message in (("min_clearance: -1\n", "min_clearance"), ("avoid_crossings: 1\n", "avoid_crossings"),
+                           ("avoid_crosings: true\n", "did you mean `avoid_crossings`"),
+                           ("avoid_crossings: true\nconstruction: {l12: {point: [-2, -2], direction: [1, 1]}}\n",
+                            "avoid_crossings")):
+        spec = tmp_path / "s.yaml"
+        spec.write_text(base + extra)
+        res = _run("serial", str(spec), "--no-svg", "-o", str(tmp_path / "s.mechanism.yaml"))
+        assert res.exit_code == 2 and message in res.output, (extra, res.output)
+    with pytest.raises(SpecError, match="min_clearance"):
+        synthesize_serial(np.eye(3), min_clearance=0)
+    with pytest.raises(SpecError, match="avoid_crossings"):
+        synthesize_serial(np.eye(3), avoid_crossings="yes")
