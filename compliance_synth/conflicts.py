@@ -23,7 +23,8 @@ from fractions import Fraction
 import numpy as np
 
 __all__ = ["DEFAULT_CLEARANCE", "Conflict", "orientation", "segments_touch", "segments_conflict",
-           "find_conflicts", "conflict_text", "mechanism_conflicts", "segment_pairs_meet", "near_pairs"]
+           "find_conflicts", "conflict_text", "mechanism_conflicts", "with_conflict_warnings", "segment_pairs_meet",
+           "near_pairs"]
 
 # The default min_clearance, in characteristic lengths: two joints, or two springs' attachment
 # points, closer than this are warned of (the spec's ``min_clearance:`` overrides it, in length units).
@@ -211,6 +212,18 @@ def mechanism_conflicts(mech, min_clearance=None):
     found = find_conflicts(mech.kind.element, mech.names, mech.geometry, mech.attachments, clearance)
     unit = (mech.units or {}).get("length")
     return found, [conflict_text(c, mech.ell, clearance, unit, given is None) for c in found], clearance
+
+
+def with_conflict_warnings(mech, min_clearance=None, replacing=()):
+    """``mech`` with the texts of its conflicts (:func:`mechanism_conflicts`) after its warnings,
+    those in ``replacing`` (the conflicts of the geometry it was made from: a refit) left out."""
+    import dataclasses
+
+    _, texts, _ = mechanism_conflicts(mech, min_clearance)
+    kept = tuple(w for w in mech.warnings if w not in set(replacing))
+    if not texts and len(kept) == len(mech.warnings):
+        return mech
+    return dataclasses.replace(mech, warnings=kept + tuple(texts))
 
 
 # ---------------------------------------------------------------------------------------------

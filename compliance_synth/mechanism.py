@@ -132,12 +132,10 @@ def from_synthesis(result, target: Target | None = None, settings: Settings | No
     ``target``: the target as the spec gave it (its form may be the other one); default the
     result's own.  The geometry is what a file writes: joint positions, or each spring's axis point
     (the foot from the centre, or the given point of a fixed spring) and unit direction.  Its
-    warnings are the synthesis' and then its conflicts as written (:func:`conflicts.mechanism_conflicts`,
+    warnings are the synthesis' and then its conflicts as written (:func:`conflicts.with_conflict_warnings`,
     with the settings' ``min_clearance``, else the result's, else the default).
     """
-    import dataclasses
-
-    from .conflicts import mechanism_conflicts
+    from .conflicts import with_conflict_warnings
 
     from .record import construction_record
 
@@ -153,5 +151,4 @@ def from_synthesis(result, target: Target | None = None, settings: Settings | No
                         fixed=tuple(bool(f) for f in result.fixed), attachments=attachments,
                         construction=construction_record(result), warnings=tuple(result.warnings),
                         settings=settings, units=units)
-    _, texts, _ = mechanism_conflicts(mech, getattr(result, "min_clearance", None))
-    return dataclasses.replace(mech, warnings=mech.warnings + tuple(texts)) if texts else mech
+    return with_conflict_warnings(mech, getattr(result, "min_clearance", None))

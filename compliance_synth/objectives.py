@@ -231,7 +231,10 @@ def conflict_counts(kind, n, E, selection):
     m = E.shape[2]
     names = kind.names_of(m)
     inner = kind.element == "point" and any(nm in names[1:-1] for nm in selection.fixed_names)
-    units = m * m * (factorial(m - len(selection.fixed_names)) if inner else 4)
+    if kind.element == "point":
+        units = m * m * (factorial(m - len(selection.fixed_names)) if inner else 1)
+    else:  # the attachments as within_workspace finds them (a chord per spring and vertex), then pairs
+        units = max(4 * m * m, _units(selection.workspace, 4, m))
     return _chunked(lambda sub, Ep: _conflict_counts(kind, sub, Ep, selection, inner), units, n, E)
 
 

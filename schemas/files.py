@@ -169,6 +169,7 @@ def refit_mechanism(mechanism, which, round_digits=3):
     """
     import numpy as np
 
+    from compliance_synth.conflicts import mechanism_conflicts, with_conflict_warnings
     from compliance_synth.duality import KINDS
     from compliance_synth.errors import NoMechanismError
     from compliance_synth.mechanism import Mechanism, Settings
@@ -200,10 +201,14 @@ def refit_mechanism(mechanism, which, round_digits=3):
     if attachments is not None and all(a is not None for a in attachments):
         attachments = np.array(attachments, float)
     written = to_mechanism(mech)  # the file's fixed flags, warnings and units, as read
-    settings = Settings(seed=mech.seed, components=len(names)) if mech.seed is not None else None
+    clearance = written.settings.min_clearance if written.settings is not None else None
+    settings = (Settings(seed=mech.seed, components=len(names), min_clearance=clearance)
+                if mech.seed is not None else None)
     refit = Mechanism.of(mech.mechanism, target, geometry, values, fixed=written.fixed, attachments=attachments,
                          construction=construction, warnings=written.warnings, settings=settings,
                          units=written.units)
+    # its conflicts judged again: those of the file's geometry replaced by those of the refit's
+    refit = with_conflict_warnings(refit, clearance, mechanism_conflicts(written)[1])
     try:
         text, _, report = mechanism_texts(refit, svg=False, round_digits=round_digits)
     except NoMechanismError:

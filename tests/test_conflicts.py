@@ -115,6 +115,13 @@ def test_crossing_links_are_warned_and_avoided(tmp_path):
     assert report["realized"]
     assert any(c["what"] == "links" for c in report["conflicts"])
     assert "conflict: links" in res.output
+    # a refit file judges its conflicts again: listed once, not carried over and added
+    assert _run("verify", str(out), "--refit", "values", "-o", str(tmp_path / "r.mechanism.yaml")).exit_code == 0
+    warnings = yaml.safe_load((tmp_path / "r.mechanism.yaml").read_text())["achieved"]["warnings"]
+    assert warnings == [c["text"] for c in report["conflicts"]]
+    assert _run("verify", str(tmp_path / "r.mechanism.yaml"), "--refit", "values", "-o",
+                str(tmp_path / "r2.mechanism.yaml")).exit_code == 0
+    assert yaml.safe_load((tmp_path / "r2.mechanism.yaml").read_text())["achieved"]["warnings"] == warnings
 
 
 def test_avoid_crossings_population_has_none():
