@@ -63,8 +63,8 @@ class DiskRegion(Strict):
 def _crossing_edges(xy):
     """The first two non-adjacent edges of the closed polygon ``xy`` that cross or touch, as
     ``((i, i+1), (j, j+1))`` vertex indices, or None for a simple polygon (exact orientation
-    tests on the given floats: :func:`compliance_synth.conflicts.segments_touch`)."""
-    from compliance_synth.conflicts import segments_touch
+    tests on the given floats: :func:`compliance_synth.segments.segments_touch`)."""
+    from compliance_synth.segments import segments_touch
 
     given = [(float(x), float(y)) for x, y in xy]
     # a repeated vertex (a polygon given closed, last = first) is one vertex: its zero-length
@@ -72,10 +72,18 @@ def _crossing_edges(xy):
     keep = [k for k in range(len(given)) if given[k] != given[k - 1]] or [0]
     pts = [given[k] for k in keep]
     n = len(pts)
+    # Each edge's bounding box: two edges whose boxes are apart neither cross nor touch, and skip
+    # the exact tests (most pairs; a 256-vertex polygon has 32,000 pairs).
+    boxes = [(min(pts[k][0], pts[(k + 1) % n][0]), max(pts[k][0], pts[(k + 1) % n][0]),
+              min(pts[k][1], pts[(k + 1) % n][1]), max(pts[k][1], pts[(k + 1) % n][1])) for k in range(n)]
     for i in range(n):
+        bi = boxes[i]
         for j in range(i + 1, n):
             if j == i + 1 or (i == 0 and j == n - 1):
                 continue  # adjacent edges share a vertex
+            bj = boxes[j]
+            if bj[0] > bi[1] or bi[0] > bj[1] or bj[2] > bi[3] or bi[2] > bj[3]:
+                continue
             if segments_touch(pts[i], pts[(i + 1) % n], pts[j], pts[(j + 1) % n]):
                 return (keep[i], keep[(i + 1) % n]), (keep[j], keep[(j + 1) % n])
     return None

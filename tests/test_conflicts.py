@@ -90,6 +90,9 @@ def test_crossing_springs_of_an_example_are_warned(tmp_path):
     assert warning in yaml.safe_load((tmp_path / "p.mechanism.yaml").read_text())["achieved"]["warnings"]
     report = json.loads(_run("verify", str(tmp_path / "p.mechanism.yaml"), "--json").output)
     assert [(c["what"], c["components"], c["how"]) for c in report["conflicts"]] == [("springs", ["S1", "S4"], "cross")]
+    res = _run("batch", str(EXAMPLES / "paper-parallel.yaml"), "--out", str(tmp_path / "b"), "--no-svg",
+               "--report", str(tmp_path / "b" / "r.json"))
+    assert res.exit_code == 0 and warning in (tmp_path / "b" / "r.json").read_text()
 
 
 def test_crossing_links_are_warned_and_avoided(tmp_path):
