@@ -29,6 +29,8 @@ import pytest
 
 from compliance_synth.cli.pipeline import synthesize_spec
 from compliance_synth import stiffness_from_compliance, synthesize_parallel, synthesize_serial
+from compliance_synth.conflicts import mechanism_conflicts
+from compliance_synth.schemas.files import to_mechanism
 from compliance_synth.target import target_of
 from compliance_synth.frames import normalization
 from compliance_synth.verification import verify
@@ -302,8 +304,11 @@ def test_envelope_is_realized_from_the_written_file(kind, klass, count, tmp_path
             if geometry is None or not (np.array_equal(written_geometry(mech), geometry)
                                         and np.array_equal(mech.values, values)):
                 problems.append("the written numbers are not the engine's")
-            if warnings is not None and list(mech.achieved.warnings or []) != list(warnings):
-                problems.append(f"warnings {mech.achieved.warnings} are not the engine's {warnings}")
+            # ... and then the conflicts of the numbers as written (issue 20: the file layer adds them)
+            conflicts = mechanism_conflicts(to_mechanism(mech))[1]
+            if warnings is not None and list(mech.achieved.warnings or []) != list(warnings) + conflicts:
+                problems.append(f"warnings {mech.achieved.warnings} are not the engine's {warnings} "
+                                f"and the file's conflicts {conflicts}")
         except Exception as exc:  # a written file that does not even load is a failure of this spec
             problems = [f"{type(exc).__name__}: {exc}"]
         failures.extend(f"{label}: {p}" for p in problems)
