@@ -23,7 +23,7 @@ import numpy as np
 
 from .segments import meeting_point, orientation, segments_conflict, segments_touch  # noqa: F401 (re-exported)
 
-__all__ = ["DEFAULT_CLEARANCE", "Conflict", "orientation", "segments_touch", "segments_conflict",
+__all__ = ["DEFAULT_CLEARANCE", "Conflict", "clearance_of", "orientation", "segments_touch", "segments_conflict",
            "find_conflicts", "conflict_text", "mechanism_conflicts", "with_conflict_warnings", "segment_pairs_meet",
            "near_pairs"]
 
@@ -138,13 +138,19 @@ def conflict_text(conflict: Conflict, ell, clearance, length_unit=None, default=
     return f"{who} overlap along {_len(c.distance, unit, ell)}: they lie on one line{between}"
 
 
+def clearance_of(min_clearance, ell):
+    """The clearance in length units: ``min_clearance`` as given, or :data:`DEFAULT_CLEARANCE` ℓ
+    (``ell`` a number or an array)."""
+    return DEFAULT_CLEARANCE * ell if min_clearance is None else min_clearance + 0.0 * ell
+
+
 def mechanism_conflicts(mech, min_clearance=None):
     """``(conflicts, texts, clearance)`` of a :class:`~compliance_synth.mechanism.Mechanism` as
     written: its clearance the settings' ``min_clearance``, else ``min_clearance``, else
     :data:`DEFAULT_CLEARANCE` ℓ."""
     given = getattr(mech.settings, "min_clearance", None) if mech.settings is not None else None
     given = min_clearance if given is None else given
-    clearance = float(given) if given is not None else DEFAULT_CLEARANCE * mech.ell
+    clearance = float(clearance_of(given, mech.ell))
     found = find_conflicts(mech.kind.element, mech.names, mech.geometry, mech.attachments, clearance)
     unit = (mech.units or {}).get("length")
     return found, [conflict_text(c, mech.ell, clearance, unit, given is None) for c in found], clearance

@@ -239,10 +239,10 @@ def conflict_counts(kind, n, E, selection):
 
 
 def _conflict_counts(kind, n, E, selection, inner):
-    from .conflicts import CROSSING_MARGIN, DEFAULT_CLEARANCE, folded_back, near_pairs, segment_pairs_meet
+    from .conflicts import CROSSING_MARGIN, clearance_of, folded_back, near_pairs, segment_pairs_meet
 
     ell = n.ell[:, None, None]
-    clearance = DEFAULT_CLEARANCE * ell if selection.min_clearance is None else np.full_like(ell, selection.min_clearance)
+    clearance = clearance_of(selection.min_clearance, ell)
     margin = CROSSING_MARGIN * ell
     m, k = E.shape[2], len(selection.fixed_names)
     i, j = np.triu_indices(m, 1)
