@@ -104,7 +104,9 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
             pending[s] = False
             warnings[s].append(f"avoid_crossings: none of the {int(tried[s])} candidates searched keeps its free "
                                f"{kind.component}s clear of crossings and of min_clearance; kept the one with the "
-                               f"fewest conflicts ({int(fallback[s])}, listed below); raise samples: to search further")
+                               f"fewest conflicts ({int(fallback[s])}, listed below); "
+                               + ("the fixed components determine the rest" if judge.determined
+                                  else "raise samples: to search further"))
     for s in np.nonzero(pending)[0]:
         errors[s] = NoMechanismError(_not_found(kind, n, s, Mn[s], fw[s], components, selection, int(ranks[s]),
                                                 int(tried[s]), int(finite_seen[s])))
