@@ -87,7 +87,7 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None,
         singles = found
     settings = spec_settings(spec, seed)
     units = spec.units.model_dump() if spec.units is not None else None
-    mechs = [from_synthesis(r, target, settings, units) for r in singles]
+    mechs = [from_synthesis(r, target, settings, units) for r in singles]  # warnings: with its conflicts
     if rounding is not None:
         mechs = [_rounded(m, rounding, synthesis_options(spec).get("workspace"), k, len(mechs))
                  for k, m in enumerate(mechs, start=1)]
@@ -99,7 +99,7 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None,
     return Outcome(source, kind, "realized", "", text, svg_text, report["epsilon"],
                    report["tolerance"], report["min_value"],
                    extra_designs=[(t, g) for t, g, _ in made[1:]], seed=seed, detail=detail,
-                   warnings=list(mechs[0].warnings if rounding else singles[0].warnings) + shortfall,
+                   warnings=list(mechs[0].warnings) + shortfall,
                    within=_within_words(report, target, units) if rounding is not None else None)
 
 

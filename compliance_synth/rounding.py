@@ -318,7 +318,8 @@ def _slots(mech, step, workspace):
         for j, p in points:
             candidates, moved = _point_candidates(p, step, workspace)
             if not candidates:
-                from .errors import NoMechanismError
+                from .conflicts import mechanism_conflicts, with_conflict_warnings
+    from .errors import NoMechanismError
 
                 raise NoMechanismError(f"no multiple of {float(step):g} near {name} lies in the workspace")
             slots.append((i, j, candidates))
@@ -439,6 +440,8 @@ def round_mechanism(mech: Mechanism, positions=None, values: int | None = None, 
                   for name in inward)
     rounded = Mechanism.of(mech.mechanism, mech.target, G, V, fixed=mech.fixed, attachments=A,
                            warnings=tuple(mech.warnings) + notes, settings=mech.settings, units=mech.units)
+    # its conflicts judged again on the rounded numbers: those of the unrounded geometry replaced
+    rounded = with_conflict_warnings(rounded, replacing=mechanism_conflicts(mech)[1])
     target = mech.target
     achieved = _achieved_float(achieved_exact_matrix(mech.kind, G, V), mech.kind.form, target.form, target)
     block = deviation(target, achieved, target.form)

@@ -137,6 +137,7 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
     target = mech.target_object  # validated and normalized once, when the file was read
     report = verify(mech.mechanism, target, target.form, written_geometry(mech), mech.values, tol=tol,
                     attachments=attachments, units=mech.units.model_dump() if mech.units else None)
+    report["conflicts"] = _conflicts_of(mech)
     if within is not None:  # ``verify --within P% --within-angle A``: the deviation and its verdict
         percent, angle = within
         block = deviation_of(target, report, percent, angle)
@@ -158,6 +159,20 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
         except (ArithmeticError, ValueError):  # e.g. a component 1e300 away: the sums overflow
             report["quality"] = None
     return report
+
+
+def _conflicts_of(mech):
+    """The report's ``conflicts``: each of :func:`compliance_synth.conflicts.mechanism_conflicts` as
+    plain data (``what``, ``components``, ``distance`` and ``distance_ell`` or ``point``, ``text``)."""
+    from compliance_synth.conflicts import mechanism_conflicts
+
+    mechanism = to_mechanism(mech)
+    found, texts, clearance = mechanism_conflicts(mechanism)
+    ell = mechanism.ell
+    return [{"what": c.what, "components": list(c.components), "how": c.how,
+             "distance": c.distance, "distance_ell": None if c.distance is None else c.distance / ell,
+             "point": None if c.point is None else list(c.point), "clearance": clearance, "text": t}
+            for c, t in zip(found, texts)]
 
 
 def refit_mechanism(mechanism, which, round_digits=3):
@@ -197,6 +212,7 @@ def refit_mechanism(mechanism, which, round_digits=3):
     """
     import numpy as np
 
+    from compliance_synth.conflicts import mechanism_conflicts, with_conflict_warnings
     from compliance_synth.duality import KINDS
     from compliance_synth.errors import NoMechanismError
     from compliance_synth.mechanism import Mechanism, Settings
@@ -228,10 +244,14 @@ def refit_mechanism(mechanism, which, round_digits=3):
     if attachments is not None and all(a is not None for a in attachments):
         attachments = np.array(attachments, float)
     written = to_mechanism(mech)  # the file's fixed flags, warnings and units, as read
-    settings = Settings(seed=mech.seed, components=len(names)) if mech.seed is not None else None
+    clearance = written.settings.min_clearance if written.settings is not None else None
+    settings = (Settings(seed=mech.seed, components=len(names), min_clearance=clearance)
+                if mech.seed is not None else None)
     refit = Mechanism.of(mech.mechanism, target, geometry, values, fixed=written.fixed, attachments=attachments,
                          construction=construction, warnings=written.warnings, settings=settings,
                          units=written.units)
+    # its conflicts judged again: those of the file's geometry replaced by those of the refit's
+    refit = with_conflict_warnings(refit, clearance, mechanism_conflicts(written)[1])
     try:
         text, _, report = mechanism_texts(refit, svg=False, round_digits=round_digits)
     except NoMechanismError:
@@ -325,7 +345,8 @@ def write_mechanism(result, path, *, units=None, svg=None) -> None:
             units = Units.model_validate(units).model_dump()
         except ValueError as exc:
             raise CsynthError(f"expected {{length: ..., force: ...}}: {exc}".splitlines()[0], "units") from None
-    mech = from_synthesis(result, settings=Settings(seed=int(result.seeds), components=len(result.names)),
+    mech = from_synthesis(result, settings=Settings(seed=int(result.seeds), components=len(result.names),
+                                                    min_clearance=getattr(result, "min_clearance", None)),
                           units=units)
     text, svg_text, _ = mechanism_texts(mech, svg is not None)
     files = {Path(path): text}
