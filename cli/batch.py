@@ -133,7 +133,7 @@ def _make_folders(folders):
             raise UsageError(f"{folder}: output folder not writable: {exc.strerror or exc}") from None
 
 
-def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=(), timeout=None) -> int:
+def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=(), timeout=None, quiet=False) -> int:
     import gc
     import signal
 
@@ -173,7 +173,7 @@ def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=(), timeou
         signal.signal(signal.SIGINT, on_sigint)
     try:
         try:
-            with _progress(len(items)) as advance:
+            with _progress(len(items), quiet) as advance:
                 def done(i, outcome, seconds):
                     with deferred():  # the files and their record: both or neither
                         results[todo[i]] = (outcome, seconds, _write(outcome, outputs_of(out, items[todo[i]][1],
@@ -195,7 +195,7 @@ def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=(), timeou
         if interrupted:
             typer.echo(f"interrupted: {len(finished)} of {len(items)} specs written", err=True)
         else:
-            _summary(finished, elapsed, jobs)
+            _summary(finished, elapsed, jobs, quiet)
         extra = {"interrupted": True, "specs_planned": len(items)} if interrupted else {}
         try:
             if report is not None:
@@ -506,9 +506,10 @@ def _worker_main():
 
 
 @contextmanager
-def _progress(total):
-    """A rich progress bar on stderr when it is a terminal; otherwise nothing until the summary."""
-    if not sys.stderr.isatty():
+def _progress(total, quiet=False):
+    """A rich progress bar on stderr when it is a terminal (and not ``-q``); otherwise nothing until
+    the summary."""
+    if quiet or not sys.stderr.isatty():
         yield lambda: None
         return
     from rich.console import Console
@@ -526,13 +527,26 @@ STATUSES = ("realized", "not realized", "invalid", "skipped", "io error", "timeo
 _ERRORS = ("io error", "timeout", "internal error")
 
 
-def _summary(results, elapsed, jobs):
-    """The counts as a table, then every failure's message exactly as the single command prints it."""
+def _summary(results, elapsed, jobs, quiet=False):
+    """The counts as a table, then every failure's message exactly as the single command prints it
+    (``-q``: the failures only)."""
+    outcomes = [o for o, _, _ in results]
+    if not quiet:
+        _counts(outcomes, elapsed, jobs)
+    failed = [o for o in outcomes if o.exit_code]
+    if failed:
+        typer.echo(f"{len(failed)} failed:", err=True)
+        for o in failed:  # plain echo: rich would wrap long lines and read [..] as markup
+            for line in o.message.splitlines() or [o.spec]:
+                typer.echo(line, err=True)
+
+
+def _counts(outcomes, elapsed, jobs):
+    """The header line, the table of counts by status and the skipped specs' lines."""
     from rich import box
     from rich.console import Console
     from rich.table import Table
 
-    outcomes = [o for o, _, _ in results]
     tty = sys.stderr.isatty()
     console = Console(stderr=True, highlight=False, soft_wrap=True)
     n = len(outcomes)
@@ -547,12 +561,6 @@ def _summary(results, elapsed, jobs):
     skipped = [o for o in outcomes if o.status == "skipped"]
     for o in skipped:
         typer.echo(o.message, err=True)
-    failed = [o for o in outcomes if o.exit_code]
-    if failed:
-        typer.echo(f"{len(failed)} failed:", err=True)
-        for o in failed:  # plain echo: rich would wrap long lines and read [..] as markup
-            for line in o.message.splitlines() or [o.spec]:
-                typer.echo(line, err=True)
 
 
 def _report(results, elapsed, extra=None):

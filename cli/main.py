@@ -452,11 +452,12 @@ def batch(inputs: Annotated[list[Path], typer.Argument(help="Spec files or folde
                                                                "path or name matches GLOB (repeatable).")] = None,
           timeout: Annotated[Optional[float], typer.Option("--timeout", metavar="S", help="Stop a spec "
                                                            "still running after S seconds (status timeout; "
-                                                           "default: no limit).")] = None):
+                                                           "default: no limit).")] = None,
+          quiet: QuietOpt = False):
     """Synthesize every spec (each names its mechanism:) into --out; exit 1 if any failed."""
     from .batch import run_batch
 
-    raise typer.Exit(run_batch(inputs, out, jobs, no_svg, report, junit, tuple(exclude or ()), timeout))
+    raise typer.Exit(run_batch(inputs, out, jobs, no_svg, report, junit, tuple(exclude or ()), timeout, quiet))
 
 
 class _StdoutFailed(Exception):

@@ -318,8 +318,7 @@ def _slots(mech, step, workspace):
         for j, p in points:
             candidates, moved = _point_candidates(p, step, workspace)
             if not candidates:
-                from .conflicts import mechanism_conflicts, with_conflict_warnings
-    from .errors import NoMechanismError
+                from .errors import NoMechanismError
 
                 raise NoMechanismError(f"no multiple of {float(step):g} near {name} lies in the workspace")
             slots.append((i, j, candidates))
@@ -425,6 +424,7 @@ def round_mechanism(mech: Mechanism, positions=None, values: int | None = None, 
         No grid point near a component lies in the workspace, or every choice merges a spring's
         attachment points.
     """
+    from .conflicts import mechanism_conflicts, with_conflict_warnings
     from .errors import NoMechanismError
     from .verification.frame import achieved_exact_matrix
     from .verification.orchestration import _achieved_float

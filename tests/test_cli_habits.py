@@ -293,3 +293,18 @@ def test_quiet_on_every_command_that_prints_a_result(tmp_path):
         res = CliRunner().invoke(app, args)
         assert res.exit_code == 0 and res.output == "", (args, res.output)
     assert (tmp_path / "d.svg").exists() and (tmp_path / "spec.schema.json").exists()
+
+
+def test_batch_quiet_prints_the_failures_only(tmp_path):
+    """batch -q: no header, no table; a failing spec's line (and the exit status) as without -q."""
+    good = tmp_path / "in" / "good.yaml"
+    good.parent.mkdir()
+    good.write_text((ROOT / "examples" / "paper-serial.yaml").read_text())
+    res = subprocess.run([sys.executable, "-m", "compliance_synth.cli.main", "batch", "-q", str(good.parent),
+                          "--out", str(tmp_path / "o1"), "--jobs", "1"], capture_output=True, text=True)
+    assert (res.returncode, res.stdout, res.stderr) == (0, "", "")
+    (good.parent / "bad.yaml").write_text(good.read_text() + "foo: 1\n")
+    res = subprocess.run([sys.executable, "-m", "compliance_synth.cli.main", "batch", "-q", str(good.parent),
+                          "--out", str(tmp_path / "o2"), "--jobs", "1"], capture_output=True, text=True)
+    assert res.returncode == 1 and res.stderr == f"1 failed:\n{good.parent / 'bad.yaml'}: foo: unknown key\n"
+    assert (tmp_path / "o2" / "good.mechanism.yaml").exists()
