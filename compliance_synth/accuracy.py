@@ -20,6 +20,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .duality import LINES, POINTS
 from .frames import normalization, ordinary, prescaled
 from .frames import symmetric_part as _sym
 from .linalg3 import cholesky3, congruence, dot, eigvalsh_extremes3, lower_inverse3, matmul, sym_norm3
@@ -138,26 +139,56 @@ def _as_exact(A):
 
 
 def element_outer_integer(kind_element, e):
-    """``e eᵀ = W / d`` for a unit element given by the floats written in a file: ``(W, d)``
-    with ``W`` a 3×3 integer matrix and ``d`` a positive integer.
+    """``e eᵀ = W / d`` for a unit element given by the floats written in a file.
 
     A point is ``e = (x, y)``: its twist ``[y, −x, 1]`` is exact.  A line is
     ``e = (px, py, dx, dy)``: its unit wrench is ``w/|d|`` with ``w = [dx, dy, px dy − py dx]``
     formed exactly, so ``ŵŵᵀ = w wᵀ / (dᵀ d)`` is exact in rationals.
+
+    Parameters
+    ----------
+    kind_element : duality.POINTS or duality.LINES
+    e : array_like, shape (2,) or (4,)
+        The written row: ``(x, y)`` or ``(px, py, dx, dy)``.
+
+    Returns
+    -------
+    W : list of list of int, 3×3
+    d : int, positive
     """
-    if kind_element == "point":
-        (x, y), k = dyadic(e)
-        w = [y, -x, 1 << k]
-        d = 1 << (2 * k)
-    else:
-        (px, py, dx, dy), k = dyadic(e)
-        w = [dx << k, dy << k, px * dy - py * dx]  # w = [dx, dy, px dy − py dx] · 2^(2k)
-        d = (dx * dx + dy * dy) << (2 * k)
+    w, d = _INTEGER_SCREW[kind_element](e)
     return [[a * b for b in w] for a in w], d
 
 
+def _point_integer(e):
+    """A written point: its twist ``[y, −x, 1] · 2^k`` in integers and ``d = 2^(2k)``."""
+    (x, y), k = dyadic(e)
+    return [y, -x, 1 << k], 1 << (2 * k)
+
+
+def _line_integer(e):
+    """A written axis: ``w = [dx, dy, px dy − py dx] · 2^(2k)`` in integers and ``d = |w[:2]|²``."""
+    (px, py, dx, dy), k = dyadic(e)
+    return [dx << k, dy << k, px * dy - py * dx], (dx * dx + dy * dy) << (2 * k)
+
+
+_INTEGER_SCREW = {POINTS: _point_integer, LINES: _line_integer}
+
+
 def weighted_sum_exact(kind_element, elements, values):
-    """``Σ v_i e_i e_iᵀ`` exactly, as an :class:`ExactMatrix` (Eq. 8 / Eq. 10)."""
+    """``Σ v_i e_i e_iᵀ`` exactly, as an :class:`ExactMatrix` (Eq. 8 / Eq. 10).
+
+    Parameters
+    ----------
+    kind_element : duality.POINTS or duality.LINES
+    elements : array_like, shape (n, 2) or (n, 4)
+        The written rows (:func:`element_outer_integer`).
+    values : array_like, shape (n,)
+
+    Returns
+    -------
+    ExactMatrix
+    """
     terms = []
     for e, v in zip(elements, values):
         W, d = element_outer_integer(kind_element, e)

@@ -4,9 +4,17 @@ Serial synthesis decomposes a compliance ``C = Σ c_i t_i t_iᵀ`` (Eq. 8) into 
 (joint twists); parallel synthesis decomposes a stiffness ``K = Σ k_i w_i w_iᵀ`` (Eq. 10)
 into *lines* (spring wrenches).  Both are ``M = Σ v_i e_i e_iᵀ`` over homogeneous
 3-vectors; the *co-elements* that the construction chooses (lines l_ij for a serial
-mechanism, points T_ij for a parallel one) are of the other type.  An :class:`ElementKind`
-says which type the elements are, how to scale them to unit screws and how they move
-under the whitening map; nothing else differs.
+mechanism, points T_ij for a parallel one) are of the other type.
+
+Everything that differs between the two mechanisms is data here, not ``if`` branches elsewhere:
+
+- a :class:`Geometry` says how one type of homogeneous 3-vector behaves — :data:`POINTS` (twists
+  ``[y, −x, 1]``) and :data:`LINES` (wrenches ``[n, m]``): its unit scaling, its random draws in the
+  whitened frame, its distance from the centre, how it moves under the whitening map, how a file
+  writes it (``from_written`` / ``as_written``) and the words for it;
+- an :class:`ElementKind` composes two of them — :data:`SERIAL` (elements :data:`POINTS`,
+  co-elements :data:`LINES`) and :data:`PARALLEL` (the converse) — with the names and words of its
+  mechanism (prefix J/S, "joint"/"spring", "compliance"/"stiffness", the paper's equation numbers).
 """
 from __future__ import annotations
 
@@ -16,8 +24,11 @@ import numpy as np
 
 from .frames import Normalization
 from .linalg3 import norm
+from .screws import line_from_wrench, point_from_twist, twist_from_point, wrench_from_line
+from .tolerances import AT_INFINITY
 
-__all__ = ["ElementKind", "SERIAL", "PARALLEL", "KINDS", "random_points", "random_lines"]
+__all__ = ["Geometry", "POINTS", "LINES", "ElementKind", "SERIAL", "PARALLEL", "KINDS",
+           "random_points", "random_lines"]
 
 # Spread of random points/lines drawn in the whitened frame (where ℓ = 1): most draws fall
 # within 3 ℓ of the centre, where the realization conditions leave the most room.
@@ -25,17 +36,40 @@ SAMPLING_SPREAD = 1.5
 
 
 def random_points(rng, size):
-    """Twists of random points, ``(*size, 3)``, normal around the (whitened) centre."""
+    """Twists of random points, normal around the (whitened) centre.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+    size : tuple of int
+        Leading shape.
+
+    Returns
+    -------
+    ndarray, shape (*size, 3)
+        ``[y, −x, 1]`` with ``x, y`` normal of spread :data:`SAMPLING_SPREAD` (ℓ).
+    """
     p = rng.standard_normal((*size, 2)) * SAMPLING_SPREAD
     return np.stack([p[..., 1], -p[..., 0], np.ones(size)], axis=-1)
 
 
 def random_lines(rng, size):
-    """Unit wrenches of random lines, ``(*size, 3)``: uniform direction, normal offset.
+    """Unit wrenches of random lines: uniform direction, normal offset.
 
     The direction is a normalized Gaussian pair turned into the upper half-plane (a line's
     direction up to sign): uniform on the circle without trigonometry, whose last bits differ
     between numpy's SIMD kernels (README, "Same bits on every machine").
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+    size : tuple of int
+        Leading shape.
+
+    Returns
+    -------
+    ndarray, shape (*size, 3)
+        ``[nx, ny, d]`` with ``|n| = 1`` and offset ``d`` normal of spread :data:`SAMPLING_SPREAD`.
     """
     g = rng.standard_normal((*size, 2))
     d = rng.standard_normal(size) * SAMPLING_SPREAD
@@ -44,43 +78,206 @@ def random_lines(rng, size):
     return np.stack([g[..., 0], g[..., 1], d], axis=-1)
 
 
-def _unit_point(t):
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return t / t[..., 2:3]
+class Geometry:
+    """One type of homogeneous 3-vector of the construction: points (twists) or lines (wrenches).
+
+    Attributes
+    ----------
+    name, plural : "point" / "points" or "line" / "lines"
+    symbol : the paper's letter of its screws, "t" (twists) or "w" (wrenches)
+    not_incident : the words for a vector of this type not incident to one of the other type
+        ("does not lie on" a line, "does not pass through" a point)
+    reach_power : ``p`` of the sampler's spread ``degeneracy / R^p`` (:meth:`reach_p`): 2 for
+        points (a triangle area, ℓ²), 1 for lines (ℓ)
+
+    The two instances are :data:`POINTS` and :data:`LINES`.  (Transitional: an instance compares
+    equal to its :attr:`name`, so ``kind.element == "point"`` still reads right in modules not yet
+    moved onto these attributes.)
+    """
+
+    name: str
+    plural: str
+    symbol: str
+    not_incident: str
+    reach_power: int
+
+    def __eq__(self, other):
+        if isinstance(other, str):
+            return other == self.name
+        return self is other
+
+    def __hash__(self):
+        return hash(self.name)
+
+    def __repr__(self):
+        return self.plural.upper()
+
+    def __reduce__(self):  # one instance of each: pickled and copied kinds stay the same object
+        return _geometry_named, (self.name,)
 
 
-def _unit_line(w):
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return w / norm(w[..., :2], keepdims=True)
+class _Points(Geometry):
+    """Points as twists ``[y, −x, 1]`` (Eq. 1): joints, and the co-elements T_ij of a suspension."""
+
+    name, plural, symbol, not_incident, reach_power = "point", "points", "t", "does not lie on", 2
+
+    def unit(self, t):
+        """Twists ``(..., 3)`` scaled to third component 1 (a point at infinity gives inf/NaN)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return t / t[..., 2:3]
+
+    def scale(self, t):
+        """``s`` ``(...)`` with ``t = s · unit(t)``: the third component."""
+        return t[..., 2]
+
+    def random(self, rng, size):
+        """:func:`random_points`."""
+        return random_points(rng, size)
+
+    def reach(self, t):
+        """Distance ``(...)`` from the origin of unit twists ``(..., 3)``: ``hypot(x, y)``."""
+        return np.hypot(t[..., 0], t[..., 1])
+
+    def reach_p(self, t):
+        """``reach(t) ** reach_power`` ``(...)``, the squared distance ``x² + y²``."""
+        return t[..., 0] ** 2 + t[..., 1] ** 2
+
+    def finiteness(self, t):
+        """``|t₃| / |t|`` ``(...)``: 0 at infinity, 1 at the origin."""
+        return np.abs(t[..., 2]) / norm(t)
+
+    def map(self, n: Normalization):
+        """The whitening map on twists, ``A`` ``(..., 3, 3)``."""
+        return n.twist_map
+
+    def map_inv(self, n: Normalization):
+        """``A⁻¹`` ``(..., 3, 3)``."""
+        return n.twist_map_inv
+
+    def from_written(self, written):
+        """Unit twists ``(..., 3)`` of positions ``(x, y)`` ``(..., 2)`` as a file writes them (Eq. 1)."""
+        return twist_from_point(written)
+
+    def as_written(self, t):
+        """A twist ``(3,)`` as a file writes a point, ``[x, y]``; None at (or near) infinity."""
+        if not np.all(np.isfinite(t)) or abs(t[2]) <= AT_INFINITY * norm(t):
+            return None
+        return [float(c) for c in point_from_twist(t)]
 
 
-def _point_scale(t):
-    return t[..., 2]
+class _Lines(Geometry):
+    """Lines as wrenches ``[n, m]`` (Eq. 4): spring axes, and the co-elements l_ij of a chain."""
+
+    name, plural, symbol, not_incident, reach_power = "line", "lines", "w", "does not pass through", 1
+
+    def unit(self, w):
+        """Wrenches ``(..., 3)`` scaled to ``|n| = 1`` (a line at infinity gives inf/NaN)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return w / norm(w[..., :2], keepdims=True)
+
+    def scale(self, w):
+        """``s`` ``(...)`` with ``w = s · unit(w)``: ``|n|``."""
+        return norm(w[..., :2])
+
+    def random(self, rng, size):
+        """:func:`random_lines`."""
+        return random_lines(rng, size)
+
+    def reach(self, w):
+        """Distance ``(...)`` from the origin of unit wrenches ``(..., 3)``: ``|m|``."""
+        return np.abs(w[..., 2])
+
+    def reach_p(self, w):
+        """``reach(w) ** reach_power`` ``(...)``: ``|m|``."""
+        return np.abs(w[..., 2])
+
+    def finiteness(self, w):
+        """``|n| / |w|`` ``(...)``: 0 at infinity, 1 through the origin."""
+        return norm(w[..., :2]) / norm(w)
+
+    def map(self, n: Normalization):
+        """The whitening map on wrenches, ``A⁻ᵀ`` ``(..., 3, 3)``."""
+        return n.wrench_map
+
+    def map_inv(self, n: Normalization):
+        """``Aᵀ`` ``(..., 3, 3)``."""
+        return n.wrench_map_inv
+
+    def from_written(self, written):
+        """Unit wrenches ``(..., 3)`` of rows ``(px, py, dx, dy)`` ``(..., 4)`` (a point on the axis
+        and its direction) as a file writes them (Eq. 4)."""
+        return wrench_from_line(written[..., :2], written[..., 2:])
+
+    def as_written(self, w):
+        """A wrench ``(3,)`` as a file writes a line, ``{point, direction}``; None at (or near)
+        infinity."""
+        if not np.all(np.isfinite(w)) or norm(w[:2]) <= AT_INFINITY * norm(w):
+            return None
+        p, d = line_from_wrench(w)
+        return {"point": [float(c) for c in p], "direction": [float(c) for c in d]}
 
 
-def _line_scale(w):
-    return norm(w[..., :2])
+POINTS = _Points()
+LINES = _Lines()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class ElementKind:
-    """One side of the duality.
+    """One side of the duality: a mechanism, its element and co-element geometries and its words.
 
     Attributes
     ----------
     mechanism : "serial" or "parallel"
     form : the matrix the elements decompose, "compliance" (serial) or "stiffness" (parallel)
-    element, co_element : "point" or "line"
+    element, co_element : :data:`POINTS` or :data:`LINES`
     prefix : component name prefix, "J" or "S"
-    value_name : "compliance" or "stiffness"
+    value_name, value_plural, value_symbol : "compliance"/"compliances"/"c" or
+        "stiffness"/"stiffnesses"/"k"
+    component, components : "joint"/"joints" or "spring"/"springs" (also the file's list key)
+    matrix_symbol : "C" or "K"
+    zero_phrase : what a value 0 makes of a component, "a rigid joint" or "an absent spring"
+    carriers : what carries the geometry, "joints" or "axes"
+    centre_symbol : "Cc" (compliance centre) or "Ck" (stiffness centre)
+    value_units : the unit of a value from ``{force}`` and ``{length}`` (:meth:`value_unit`)
+    attached : whether components carry attachment points (springs)
+    sum_eq, equality_eq, sign_eq : the paper's equations of ``M = Σ v e eᵀ`` (8/10), of the
+        equality condition (20/23) and of the sign condition (21/24)
+    sign_prop, geometric_prop : the Propositions of the sign condition (1/2) and of its
+        geometric reading (3/4)
+    equality_fig : the paper's figure of the equality condition, "Fig. 5" or "Fig. 7"
+    degenerate_triple : what a degenerate triple is, "joints collinear" or "axes concurrent or
+        parallel"
     """
 
     mechanism: str
     form: str
-    element: str
-    co_element: str
+    element: Geometry
+    co_element: Geometry
     prefix: str
     value_name: str
+    value_plural: str
+    value_symbol: str
+    component: str
+    components: str
+    matrix_symbol: str
+    zero_phrase: str
+    carriers: str
+    centre_symbol: str
+    value_units: str
+    attached: bool
+    sum_eq: str
+    equality_eq: str
+    sign_eq: str
+    sign_prop: str
+    geometric_prop: str
+    equality_fig: str
+    degenerate_triple: str
+
+    def __repr__(self):
+        return self.mechanism.upper()
+
+    def __reduce__(self):  # one instance of each: pickled and copied kinds stay the same object
+        return _kind_named, (self.mechanism,)
 
     @property
     def names(self):
@@ -92,43 +289,76 @@ class ElementKind:
         return tuple(f"{self.prefix}{i}" for i in range(1, n + 1))
 
     @property
-    def component(self):
-        """"joint" or "spring"."""
-        return "joint" if self.element == "point" else "spring"
+    def zero_status(self):
+        """"rigid joint" or "absent spring" (:attr:`zero_phrase` without its article)."""
+        return self.zero_phrase.split(" ", 1)[1]
+
+    @property
+    def centre_name(self):
+        """"compliance centre Cc" or "stiffness centre Ck"."""
+        return f"{self.form} centre {self.centre_symbol}"
+
+    def value_unit(self, force: str, length: str) -> str:
+        """The unit of a value: "rad/(N·m)" for a joint compliance, "N/m" for a spring stiffness."""
+        return self.value_units.format(force=force, length=length)
 
     def unit(self, e):
-        """Scale elements to unit screws (points: third component 1; lines: |n| = 1)."""
-        return _unit_point(e) if self.element == "point" else _unit_line(e)
+        """Scale elements ``(..., 3)`` to unit screws (points: third component 1; lines: |n| = 1)."""
+        return self.element.unit(e)
 
     def scale(self, e):
         """``s`` with ``e = s · unit(e)``; a value ``v`` on ``e`` is ``v s²`` on ``unit(e)``."""
-        return _point_scale(e) if self.element == "point" else _line_scale(e)
+        return self.element.scale(e)
 
     def unit_co(self, f):
-        """Scale co-elements to unit screws."""
-        return _unit_point(f) if self.co_element == "point" else _unit_line(f)
+        """Scale co-elements ``(..., 3)`` to unit screws."""
+        return self.co_element.unit(f)
 
     def random_elements(self, rng, size):
-        return random_points(rng, size) if self.element == "point" else random_lines(rng, size)
+        """Random elements ``(*size, 3)`` in the whitened frame."""
+        return self.element.random(rng, size)
 
     def random_co_elements(self, rng, size):
-        return random_points(rng, size) if self.co_element == "point" else random_lines(rng, size)
+        """Random co-elements ``(*size, 3)`` in the whitened frame."""
+        return self.co_element.random(rng, size)
 
     def element_map(self, n: Normalization):
-        """Matrix taking elements to the whitened frame (A for points, A⁻ᵀ for lines)."""
-        return n.twist_map if self.element == "point" else n.wrench_map
+        """Matrix ``(..., 3, 3)`` taking elements to the whitened frame (A for points, A⁻ᵀ for lines)."""
+        return self.element.map(n)
 
     def element_map_inv(self, n: Normalization):
-        return n.twist_map_inv if self.element == "point" else n.wrench_map_inv
+        """The inverse of :meth:`element_map`."""
+        return self.element.map_inv(n)
 
     def co_element_map(self, n: Normalization):
         """Co-elements move by the dual map, so incidences ``fᵀ e`` are kept."""
-        return n.wrench_map if self.element == "point" else n.twist_map
+        return self.co_element.map(n)
 
     def co_element_map_inv(self, n: Normalization):
-        return n.wrench_map_inv if self.element == "point" else n.twist_map_inv
+        """The inverse of :meth:`co_element_map`."""
+        return self.co_element.map_inv(n)
 
 
-SERIAL = ElementKind("serial", "compliance", "point", "line", "J", "compliance")
-PARALLEL = ElementKind("parallel", "stiffness", "line", "point", "S", "stiffness")
+SERIAL = ElementKind(
+    mechanism="serial", form="compliance", element=POINTS, co_element=LINES, prefix="J",
+    value_name="compliance", value_plural="compliances", value_symbol="c", component="joint",
+    components="joints", matrix_symbol="C", zero_phrase="a rigid joint", carriers="joints",
+    centre_symbol="Cc", value_units="rad/({force}·{length})", attached=False, sum_eq="8",
+    equality_eq="20", sign_eq="21", sign_prop="1", geometric_prop="3", equality_fig="Fig. 5",
+    degenerate_triple="joints collinear")
+PARALLEL = ElementKind(
+    mechanism="parallel", form="stiffness", element=LINES, co_element=POINTS, prefix="S",
+    value_name="stiffness", value_plural="stiffnesses", value_symbol="k", component="spring",
+    components="springs", matrix_symbol="K", zero_phrase="an absent spring", carriers="axes",
+    centre_symbol="Ck", value_units="{force}/{length}", attached=True, sum_eq="10",
+    equality_eq="23", sign_eq="24", sign_prop="2", geometric_prop="4", equality_fig="Fig. 7",
+    degenerate_triple="axes concurrent or parallel")
 KINDS = {"serial": SERIAL, "parallel": PARALLEL}
+
+
+def _kind_named(mechanism):
+    return KINDS[mechanism]
+
+
+def _geometry_named(name):
+    return {"point": POINTS, "line": LINES}[name]

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import sampler
-from .duality import ElementKind
+from .duality import LINES, PARALLEL, POINTS, SERIAL, ElementKind
 from .errors import NoMechanismError, SpecError
 from .linalg3 import dot, matvec, norm
 from .screws import twist_at_infinity, twist_from_point, wrench_from_line
@@ -20,13 +20,13 @@ from .tolerances import DEGENERACY_MIN, INCIDENCE_TOL
 
 __all__ = ["ROLES", "complete_construction", "role_vectors"]
 
-ROLES = {
-    "serial": ("l12", "l34", "l23", "l14", "J5"),
-    "parallel": ("T12", "T34", "T23", "T14", "l5"),
+# role -> its slot in construct(), per kind
+_SLOTS = {
+    SERIAL: {"l12": "f12", "l34": "f34", "l23": "f23", "l14": "h", "J5": "e5"},
+    PARALLEL: {"T12": "f12", "T34": "f34", "T23": "f23", "T14": "h", "l5": "e5"},
 }
-# role -> (slot in construct(), what the user gives)
-_SERIAL = {"l12": "f12", "l34": "f34", "l23": "f23", "l14": "h", "J5": "e5"}
-_PARALLEL = {"T12": "f12", "T34": "f34", "T23": "f23", "T14": "h", "l5": "e5"}
+_ROLE = {kind: {slot: role for role, slot in table.items()} for kind, table in _SLOTS.items()}  # slot -> role
+ROLES = {kind.mechanism: tuple(table) for kind, table in _SLOTS.items()}
 # Candidates drawn to complete a partial construction (in rounds, until one is admissible).
 COMPLETION_ROUNDS = (512, 8192)
 
@@ -47,38 +47,66 @@ def _point(value, field):
     return twist_from_point(p)
 
 
+def _l14(value, field):
+    """Serial ``l14`` (it passes through P): its direction, as the point at infinity ``("h", t)``."""
+    if not isinstance(value, dict) or set(value) != {"direction"}:
+        raise SpecError("expected {direction: [dx, dy]} (l14 passes through P)", field)
+    d = np.asarray(value["direction"], float)
+    if not np.any(d != 0):
+        raise SpecError("direction must be a non-zero vector", field + ".direction")
+    return "h", twist_at_infinity(d)
+
+
+def _t14(value, field):
+    """Parallel ``T14``: ``{x: a}`` / ``{y: b}`` (the line l_t meets, ``("h", w)``) or a point on
+    l_t (``("f14", t)``)."""
+    if isinstance(value, dict) and set(value) == {"x"}:
+        return "h", np.array([0.0, 1.0, float(value["x"])])  # the line x = a
+    if isinstance(value, dict) and set(value) == {"y"}:
+        return "h", np.array([1.0, 0.0, -float(value["y"])])  # the line y = b
+    return "f14", _point(value, field)
+
+
+def _direction(t):
+    """A point at infinity (serial l14's direction) scaled to norm 1: the unit-point scaling would
+    void it."""
+    return t / norm(t)
+
+
+_READ = {POINTS: _point, LINES: _line}  # a choice of a point or a line, by its geometry
+# The choice of slot "h": how it is read, and how it is scaled in the whitened frame.
+_FOURTH = {SERIAL: (_l14, _direction), PARALLEL: (_t14, LINES.unit)}
+
+
 def role_vectors(kind: ElementKind, construction: dict):
-    """Raw-frame vectors of the user's choices: {slot: vector}, slot "f14" for a given T14 point."""
-    table = _SERIAL if kind.mechanism == "serial" else _PARALLEL
+    """Raw-frame vectors of the user's choices.
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    construction : dict
+        Role name (:data:`ROLES`) -> the choice as the spec writes it.
+
+    Returns
+    -------
+    dict
+        Slot of ``construction.construct`` (``f12``, ``f34``, ``f23``, ``h``, ``e5``, or ``f14``
+        for a given T14 point) -> homogeneous vector, shape (3,).
+    """
+    table = _SLOTS[kind]
     out = {}
     for role, value in construction.items():
         field = f"construction.{role}"
         if role not in table:
             raise SpecError(f"unknown construction choice (expected one of {', '.join(table)})", field)
-        if kind.mechanism == "serial":
-            if role == "l14":
-                if not isinstance(value, dict) or set(value) != {"direction"}:
-                    raise SpecError("expected {direction: [dx, dy]} (l14 passes through P)", field)
-                d = np.asarray(value["direction"], float)
-                if not np.any(d != 0):
-                    raise SpecError("direction must be a non-zero vector", field + ".direction")
-                out["h"] = twist_at_infinity(d)
-            elif role == "J5":
-                out["e5"] = _point(value, field)
-            else:
-                out[table[role]] = _line(value, field)
+        slot = table[role]
+        if slot == "h":
+            slot, vec = _FOURTH[kind][0](value, field)
+            out[slot] = vec
+        elif slot == "e5":
+            out["e5"] = _READ[kind.element](value, field)
         else:
-            if role == "l5":
-                out["e5"] = _line(value, field)
-            elif role == "T14":
-                if isinstance(value, dict) and set(value) == {"x"}:
-                    out["h"] = np.array([0.0, 1.0, float(value["x"])])  # the line x = a
-                elif isinstance(value, dict) and set(value) == {"y"}:
-                    out["h"] = np.array([1.0, 0.0, -float(value["y"])])  # the line y = b
-                else:
-                    out["f14"] = _point(value, field)
-            else:
-                out[table[role]] = _point(value, field)
+            out[slot] = _READ[kind.co_element](value, field)
     return out
 
 
@@ -94,16 +122,16 @@ def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, er
     """
     S = M_w.shape[0]
     ranks = np.zeros(S, dtype=int) if ranks is None else ranks
-    roles = {"serial": ("J1", "J5"), "parallel": ("S1", "S5")}[kind.mechanism]
+    roles = (kind.names[0], kind.names[4])
     for nm in fixed_names:
         if nm not in roles:
             raise SpecError(f"with explicit construction choices, fixed components must be "
                             f"{roles[0]}/{roles[1]} (Section 5.3)", f"fixed.{nm}")
     raw = role_vectors(kind, construction)
     first, last = roles
-    lines_word = "l14" if kind.mechanism == "serial" else "T14"
     if first in fixed_names and ("h" in raw or "f14" in raw):
-        raise SpecError(f"determined by the fixed {first} (Section 5.3); omit it", f"construction.{lines_word}")
+        raise SpecError(f"determined by the fixed {first} (Section 5.3); omit it",
+                        f"construction.{_ROLE[kind]['h']}")
     all_given = all(k in raw for k in ("f12", "f34", "f23")) and (
         "e5" in raw or last in fixed_names) and ("h" in raw or "f14" in raw or first in fixed_names)
     E_out = np.full((S, 5, 3), np.nan)
@@ -129,23 +157,18 @@ def _mapped_choices(kind, raw, Bco, Bel, fixed_names, fw, first, last):
     for slot, vec in raw.items():
         co = slot in ("f12", "f34", "f23", "f14")
         mapped = matvec(Bco if co else Bel, vec)
-        if slot == "h" and kind.element == "point":  # l14's direction: a point at infinity,
-            given[slot] = mapped / norm(mapped)      # which the unit-point scaling would void
-        else:
-            given[slot] = _unit(kind, mapped, co)
+        given[slot] = _FOURTH[kind][1](mapped) if slot == "h" else _unit(kind, mapped, co)
     fixed = {("e1" if nm == first else "e5"): vec for nm, vec in zip(fixed_names, fw)}
     if "e5" in fixed:
         if "e5" in given:
             a, b = given["e5"], fixed["e5"]
             if min(norm(a - b), norm(a + b)) > INCIDENCE_TOL:
-                role = "J5" if kind.mechanism == "serial" else "l5"
-                raise SpecError(f"contradicts the fixed {last}", f"construction.{role}")
+                raise SpecError(f"contradicts the fixed {last}", f"construction.{_ROLE[kind]['e5']}")
         given["e5"] = fixed["e5"]
     if "e1" in fixed and "f12" in given:
         if abs(dot(given["f12"], fixed["e1"])) > INCIDENCE_TOL:
-            role = "l12" if kind.mechanism == "serial" else "T12"
-            what = "does not pass through" if kind.mechanism == "serial" else "does not lie on"
-            raise SpecError(f"{what} the fixed {first} (Section 5.3)", f"construction.{role}")
+            raise SpecError(f"{kind.co_element.not_incident} the fixed {first} (Section 5.3)",
+                            f"construction.{_ROLE[kind]['f12']}")
     return given, fixed
 
 
@@ -184,7 +207,7 @@ def _complete_one(kind, M_w, given, fixed, all_given, rng, rank):
 
 def _no_completion(kind, singular, nonpositive, draws):
     """Why no random completion of the user's choices was admissible, in the paper's terms."""
-    prop = "Proposition 1 (Eq. 21)" if kind.mechanism == "serial" else "Proposition 2 (Eq. 24)"
+    prop = f"Proposition {kind.sign_prop} (Eq. {kind.sign_eq})"
     parts = []
     if singular:
         parts.append(f"{singular} singular (the given choices leave the construction of Secs. 5.1–5.3 "
@@ -193,7 +216,7 @@ def _no_completion(kind, singular, nonpositive, draws):
         parts.append(f"{nonpositive} with a {kind.value_name} ≤ 0 (condition (ii) of {prop} fails)")
     rest = draws - singular - nonpositive
     if rest:
-        parts.append(f"{rest} degenerate (a triple of {'joints collinear' if kind.element == 'point' else 'axes concurrent or parallel'})")
+        parts.append(f"{rest} degenerate (a triple of {kind.degenerate_triple})")
     return (f"no admissible completion of the given construction choices in {draws} draws: "
             + "; ".join(parts))
 
@@ -206,7 +229,7 @@ def _inadmissible(kind, v, res, M_w, E):
     if not np.all(np.isfinite(v)) or not res < 1e-8:
         return ("inadmissible: the chosen lines and points give a singular construction "
                 "(coincident or parallel choices)")
-    prop = "Proposition 1 (Eq. 21)" if kind.mechanism == "serial" else "Proposition 2 (Eq. 24)"
+    prop = f"Proposition {kind.sign_prop} (Eq. {kind.sign_eq})"
     bad = ", ".join(f"{kind.names[i]}: {kind.value_name} {v[i]:.4g}" for i in range(5) if not v[i] > 0)
     why = []
     for pair in ((0, 1), (2, 3)):

@@ -13,8 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .duality import KINDS, ElementKind
-from .screws import twist_from_point, wrench_from_line
+from .duality import KINDS, LINES, POINTS, ElementKind
 from .target import Target
 
 __all__ = ["Mechanism", "Settings", "from_synthesis"]
@@ -89,9 +88,7 @@ class Mechanism:
     @property
     def elements(self):
         """Unit screws ``(n, 3)`` of the geometry as written (Eqs. 1, 4)."""
-        if self.kind.element == "point":
-            return twist_from_point(self.geometry)
-        return wrench_from_line(self.geometry[:, :2], self.geometry[:, 2:])
+        return self.kind.element.from_written(self.geometry)
 
     @property
     def centre(self):
@@ -134,13 +131,23 @@ def from_synthesis(result, target: Target | None = None, settings: Settings | No
 
     if target is None:
         target = result.target_object
-    if result.kind.element == "point":
-        geometry = result.positions
-        attachments = None
-    else:
-        geometry = np.concatenate([result.points, result.directions], axis=-1)
-        attachments = np.array(result.attachments, dtype=float)
+    geometry, attachments = _WRITTEN[result.kind.element](result)
     return Mechanism.of(result.kind.mechanism, target, geometry, result.values,
                         fixed=tuple(bool(f) for f in result.fixed), attachments=attachments,
                         construction=construction_record(result), warnings=tuple(result.warnings),
                         settings=settings, units=units)
+
+
+def _joint_rows(result):
+    """A chain's geometry as written: joint positions ``(n, 2)``; no attachments."""
+    return result.positions, None
+
+
+def _spring_rows(result):
+    """A suspension's geometry as written: rows ``(px, py, dx, dy)`` ``(n, 4)`` and the attachment
+    points ``(n, 2, 2)``."""
+    return (np.concatenate([result.points, result.directions], axis=-1),
+            np.array(result.attachments, dtype=float))
+
+
+_WRITTEN = {POINTS: _joint_rows, LINES: _spring_rows}

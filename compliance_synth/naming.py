@@ -12,7 +12,7 @@ import itertools
 import numpy as np
 
 from .compensated import two_product
-from .duality import ElementKind
+from .duality import PARALLEL, SERIAL, ElementKind
 
 __all__ = ["assign_free_names"]
 
@@ -20,12 +20,26 @@ __all__ = ["assign_free_names"]
 def assign_free_names(kind: ElementKind, E_raw, E_w, fixed_names):
     """Which slot takes each name: fixed components keep theirs; free ones take the rest.
 
-    Rule: serial — the assignment giving the shortest chain J1→…→J5 (sum of link lengths); a
+    Rule: serial — the assignment giving the shortest chain J1→…→Jn (sum of link lengths); a
     chain and its reverse are equally long, so among chains within a relative 1e-9 of the
     shortest the one whose J1 has the smallest whitened x wins (the whitened frame does not
     move with the given frame, so the choice is the same in any frame and units);
-    parallel — free springs in order of axis angle in [0, π).  ``E_raw`` is ``(S, 5, 3)`` in
-    slot order (fixed first); returns ``(S, 5)``: slot index for J1..J5 / S1..S5.
+    parallel — free springs in order of axis angle in [0, π).
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    E_raw : ndarray, shape (S, n, 3)
+        Unit elements in the given frame, in slot order (fixed first).
+    E_w : ndarray, shape (S, n, 3)
+        The same in the whitened frame.
+    fixed_names : sequence of str
+        The names of the fixed components, in slot order.
+
+    Returns
+    -------
+    ndarray of int, shape (S, n)
+        The slot index taking J1..Jn / S1..Sn.
     """
     S, n = E_raw.shape[:2]
     k = len(fixed_names)
@@ -34,16 +48,25 @@ def assign_free_names(kind: ElementKind, E_raw, E_w, fixed_names):
     base = np.zeros(n, dtype=int)
     for slot, nm in enumerate(fixed_names):
         base[names.index(nm)] = slot
-    if kind.element == "point":
-        pts = np.stack([-E_raw[..., 1], E_raw[..., 0]], axis=-1)  # (S, n, 2)
-        table, links = _chain_tables(tuple(base.tolist()), tuple(free_idx), k)
-        diff = pts[:, :, None, :] - pts[:, None, :, :]
-        dist = np.sqrt(diff[..., 0] ** 2 + diff[..., 1] ** 2).reshape(S, n * n)
-        length = dist[:, links].sum(-1)  # (S, P)
-        tied = length <= length.min(axis=1, keepdims=True) * (1.0 + 1e-9)
-        first_x = -E_w[..., 1][:, table[:, 0]]  # whitened x of the joint taking J1, (S, P)
-        return table[np.argmin(np.where(tied, first_x, np.inf), axis=1)]
-    order = np.tile(base, (S, 1))
+    return _ORDER[kind](E_raw, E_w, base, free_idx, k)
+
+
+def _chain_order(E_raw, E_w, base, free_idx, k):
+    """Serial: the shortest chain, ties to the smallest whitened x of J1 (:func:`assign_free_names`)."""
+    S, n = E_raw.shape[:2]
+    pts = np.stack([-E_raw[..., 1], E_raw[..., 0]], axis=-1)  # (S, n, 2)
+    table, links = _chain_tables(tuple(base.tolist()), tuple(free_idx), k)
+    diff = pts[:, :, None, :] - pts[:, None, :, :]
+    dist = np.sqrt(diff[..., 0] ** 2 + diff[..., 1] ** 2).reshape(S, n * n)
+    length = dist[:, links].sum(-1)  # (S, P)
+    tied = length <= length.min(axis=1, keepdims=True) * (1.0 + 1e-9)
+    first_x = -E_w[..., 1][:, table[:, 0]]  # whitened x of the joint taking J1, (S, P)
+    return table[np.argmin(np.where(tied, first_x, np.inf), axis=1)]
+
+
+def _angle_order(E_raw, E_w, base, free_idx, k):
+    """Parallel: the free springs in order of axis angle in [0, π) (:func:`assign_free_names`)."""
+    order = np.tile(base, (E_raw.shape[0], 1))
     order[:, free_idx] = np.argsort(_angle_ranks(E_raw[:, k:, :2]), axis=-1, kind="stable") + k
     return order
 
@@ -79,4 +102,4 @@ def _chain_tables(base, free_idx, k):
     return table, links
 
 
-_assign_free_names = assign_free_names
+_ORDER = {SERIAL: _chain_order, PARALLEL: _angle_order}  # the naming rule of each kind

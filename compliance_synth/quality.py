@@ -19,6 +19,7 @@ import itertools
 
 import numpy as np
 
+from .duality import KINDS, LINES, POINTS
 from .linalg3 import cholesky3, dot, lower_inverse3, matmul, matvec, norm
 
 __all__ = ["enclosing_radius", "value_ratio", "sensitivities", "round_significant", "quality_report"]
@@ -75,7 +76,7 @@ def value_ratio(values):
     return v.max(-1) / v.min(-1)
 
 
-def sensitivities(mechanism, M_w_chol, E_w, v, ell_w_per_length, directions=None):
+def sensitivities(mechanism, M_w_chol, E_w, v, ell_w_per_length):
     """First-order sensitivity per component (see module docstring), in the whitened frame.
 
     ``E_w`` are the elements in the whitened frame with values ``v`` (so ``M_w = Σ v e eᵀ``),
@@ -85,17 +86,24 @@ def sensitivities(mechanism, M_w_chol, E_w, v, ell_w_per_length, directions=None
     change of the moment per ℓ of normal offset is a scalar in the whitened frame.
     """
     Li = lower_inverse3(M_w_chol)
-    out = []
-    for i in range(len(E_w)):
-        u = matvec(Li, E_w[i])
-        if mechanism == "serial":
-            G = matmul(Li, ell_w_per_length)  # (3, 2)
-            du = matvec(G, _DIRECTIONS)  # (181, 3), every direction
-            out.append(float(np.max(v[i] * (norm(du) * norm(u) + np.abs(dot(du, u))))))
-        else:
-            du = matvec(Li, ell_w_per_length[i])
-            out.append(v[i] * (norm(du) * norm(u) + abs(dot(du, u))))
-    return np.array(out)
+    worst = _WORST[KINDS[mechanism].element]
+    return np.array([worst(Li, matvec(Li, E_w[i]), v[i], ell_w_per_length, i) for i in range(len(E_w))])
+
+
+def _joint_worst(Li, u, v, ell_w_per_length, i):
+    """A joint: the worst of every direction of displacement (``ell_w_per_length`` ``(3, 2)``)."""
+    G = matmul(Li, ell_w_per_length)  # (3, 2)
+    du = matvec(G, _DIRECTIONS)  # (181, 3), every direction
+    return float(np.max(v * (norm(du) * norm(u) + np.abs(dot(du, u)))))
+
+
+def _axis_worst(Li, u, v, ell_w_per_length, i):
+    """An axis: its normal offset (``ell_w_per_length[i]`` ``(3,)``)."""
+    du = matvec(Li, ell_w_per_length[i])
+    return v * (norm(du) * norm(u) + abs(dot(du, u)))
+
+
+_WORST = {POINTS: _joint_worst, LINES: _axis_worst}
 
 
 # 181 unit directions over a half-turn (a displacement and its opposite count the same), from the
@@ -124,7 +132,6 @@ def quality_report(kind, target, target_form, written, values, attachments=None,
 
 def _quality_report(kind, target, target_form, written, values, attachments, digits):
     from .accuracy import exact_error
-    from .duality import KINDS
     from .frames import normalization
     from .realization import leverages
     from .verification import achieved_exact_matrix, written_elements
@@ -148,15 +155,7 @@ def _quality_report(kind, target, target_form, written, values, attachments, dig
     E_w = matvec(B, E)
     L = cholesky3(M_w)
     lev = leverages(M_w, E_w, v)
-    ell = float(n.ell)
-    if kind == "serial":
-        # a joint moved by ℓ·d changes its twist by ℓ [d_y, -d_x, 0]
-        per_length = matmul(B, ell * np.array([[0.0, 1.0], [-1.0, 0.0], [0.0, 0.0]]))
-        pts = W
-    else:
-        # an axis offset by ℓ along its normal changes its unit wrench by [0, 0, -ℓ]
-        per_length = np.broadcast_to(matvec(B, np.array([0.0, 0.0, -ell])), (len(E), 3))
-        pts = np.asarray(attachments, float).reshape(-1, 2) if attachments is not None else None
+    per_length, pts = _MOVES[kind_.element](B, float(n.ell), W, attachments)
     sens = sensitivities(kind, L, E_w, v, per_length)
     rounded = round_significant(v, digits)
     eps_round = exact_error(target, target_form, achieved_exact_matrix(kind_, W, rounded), own,
@@ -170,3 +169,19 @@ def _quality_report(kind, target, target_form, written, values, attachments, dig
         "rounding": {"digits": int(digits), "values": [float(x) for x in rounded], "error": float(eps_round)},
     }
     return report
+
+
+def _joint_moves(B, ell, W, attachments):
+    """A joint moved by ℓ·d changes its twist by ℓ [d_y, -d_x, 0]: the whitened change per ℓ
+    ``(3, 2)``; the joints ``W`` ``(n, 2)`` bound the mechanism."""
+    return matmul(B, ell * np.array([[0.0, 1.0], [-1.0, 0.0], [0.0, 0.0]])), W
+
+
+def _axis_moves(B, ell, W, attachments):
+    """An axis offset by ℓ along its normal changes its unit wrench by [0, 0, -ℓ]: the whitened
+    change per ℓ ``(n, 3)``; the attachment points ``(2n, 2)`` bound the mechanism (None: unknown)."""
+    per_length = np.broadcast_to(matvec(B, np.array([0.0, 0.0, -ell])), (len(W), 3))
+    return per_length, np.asarray(attachments, float).reshape(-1, 2) if attachments is not None else None
+
+
+_MOVES = {POINTS: _joint_moves, LINES: _axis_moves}  # how a component moves, and what bounds it

@@ -14,19 +14,12 @@ import itertools
 import numpy as np
 
 from .construction import construct, ratio
-from .linalg3 import matvec, norm
-from .screws import line_from_wrench, point_from_twist
-from .tolerances import AT_INFINITY
+from .duality import LINES, PARALLEL, POINTS, SERIAL
+from .linalg3 import matvec
 
 __all__ = ["construction_record"]
 
 _PERMS = np.array(list(itertools.permutations(range(5))))
-
-
-def _finiteness(kind_type, v):
-    if kind_type == "point":
-        return np.abs(v[..., 2]) / norm(v)
-    return norm(v[..., :2]) / norm(v)
 
 
 def _items_for_roles(M_w, E_w, perm):
@@ -44,33 +37,31 @@ def _best_roles(kind, M_w, E_w):
     items = _items_for_roles(M_w, E_w, _PERMS)  # vectorized over the 120 role assignments
     el, co = kind.element, kind.co_element
     quality = np.min(np.stack([
-        _finiteness(el, items["g12"]), _finiteness(el, items["g34"]), _finiteness(el, items["g23"]),
-        _finiteness(el, items["p"]), _finiteness(co, items["f12"]), _finiteness(co, items["f34"]),
-        _finiteness(co, items["f23"]), _finiteness(co, items["f14"])]), axis=0)
+        el.finiteness(items["g12"]), el.finiteness(items["g34"]), el.finiteness(items["g23"]),
+        el.finiteness(items["p"]), co.finiteness(items["f12"]), co.finiteness(items["f34"]),
+        co.finiteness(items["f23"]), co.finiteness(items["f14"])]), axis=0)
     return _PERMS[int(np.argmax(np.nan_to_num(quality, nan=-1.0)))]
-
-
-def _as_point(t):
-    if not np.all(np.isfinite(t)) or abs(t[2]) <= AT_INFINITY * norm(t):
-        return None
-    return [float(c) for c in point_from_twist(t)]
-
-
-def _as_line(w):
-    if not np.all(np.isfinite(w)) or norm(w[:2]) <= AT_INFINITY * norm(w):
-        return None
-    p, n = line_from_wrench(w)
-    return {"point": [float(c) for c in p], "direction": [float(c) for c in n]}
 
 
 # What the literature states for three and four components (the seed paper's introduction, its
 # refs. [6] and [30]), for every pair (i, j): the serial statements; the parallel ones are dual.
 _STATEMENTS = {
-    ("serial", 3): "three joints: each T_ij = C·w_ij (w_ij the line through J_i and J_j) is the third joint",
-    ("serial", 4): "four joints: each T_ij = C·w_ij lies on the line through the other two joints",
-    ("parallel", 3): "three springs: each w_ij = K·t_ij (t_ij where axes i and j meet) is the third axis",
-    ("parallel", 4): "four springs: each w_ij = K·t_ij passes through the point where the other two axes meet",
+    (SERIAL, 3): "three joints: each T_ij = C·w_ij (w_ij the line through J_i and J_j) is the third joint",
+    (SERIAL, 4): "four joints: each T_ij = C·w_ij lies on the line through the other two joints",
+    (PARALLEL, 3): "three springs: each w_ij = K·t_ij (t_ij where axes i and j meet) is the third axis",
+    (PARALLEL, 4): "four springs: each w_ij = K·t_ij passes through the point where the other two axes meet",
 }
+# The names of a pair's co-element f and of its image g by the target: serial l_ij and T_ij = C·w_ij,
+# parallel T_ij and w_ij = K·t_ij.
+_PAIR_NAMES = {SERIAL: ("l", "T"), PARALLEL: ("T", "w")}
+# The five-component record's entries: (name, construction item), recorded by the item's geometry.
+_RECORDED = {
+    SERIAL: (("l12", "f12"), ("l34", "f34"), ("l23", "f23"), ("l14", "f14"),
+             ("T12", "g12"), ("T34", "g34"), ("T23", "g23"), ("P", "p")),
+    PARALLEL: (("l5", "e5"), ("w12", "g12"), ("w34", "g34"), ("w23", "g23"), ("l_t", "p"),
+               ("T12", "f12"), ("T34", "f34"), ("T23", "f23"), ("T14", "f14")),
+}
+_CO_ITEMS = ("f12", "f34", "f23", "f14")  # the co-element items of construct(); the rest are elements
 
 
 def _few_components_record(result, index, count):
@@ -83,23 +74,38 @@ def _few_components_record(result, index, count):
     M = M.reshape(-1, 3, 3)[index] if M.ndim > 2 else M
     names = kind.names_of(count)
     lines, points = {}, {}
+    record = {LINES: lines, POINTS: points}
+    f_name, g_name = _PAIR_NAMES[kind]
     for i, j in itertools.combinations(range(count), 2):
         f = np.cross(E[i], E[j])  # serial: the line through J_i, J_j; parallel: where axes i, j meet
         g = matvec(M, f)  # serial: T_ij = C·w_ij (a point); parallel: w_ij = K·t_ij (a line)
         ij = names[i][1:] + names[j][1:]
-        if kind.element == "point":
-            lines[f"l{ij}"], points[f"T{ij}"] = _as_line(f), _as_point(g)
-        else:
-            points[f"T{ij}"], lines[f"w{ij}"] = _as_point(f), _as_line(g)
+        record[kind.co_element][f"{f_name}{ij}"] = kind.co_element.as_written(f)
+        record[kind.element][f"{g_name}{ij}"] = kind.element.as_written(g)
     return {"roles": None, "lines": lines, "points": points, "ratio": None,
-            "statement": _STATEMENTS[(kind.mechanism, count)]}
+            "statement": _STATEMENTS[(kind, count)]}
 
 
 def construction_record(result, index=0):
     """Roles, lines, points and γ′ of element ``index`` of a :class:`Synthesis`, given frame.
 
     Construction points and lines may lie at (or overflow to) infinity; they are recorded as
-    None (:func:`_as_point`, :func:`_as_line`), so floating-point exceptions are not warned of.
+    None (:meth:`duality.Geometry.as_written`), so floating-point exceptions are not warned of.
+
+    Parameters
+    ----------
+    result : synthesis.Synthesis
+        A synthesis of any stack shape; its elements ``(..., n, 3)``.
+    index : int
+        The flat index of the mechanism in the stack.
+
+    Returns
+    -------
+    dict or None
+        ``roles`` (role name -> component name; None for three or four components), ``lines``
+        (name -> ``{point, direction}`` or None), ``points`` (name -> ``[x, y]`` or None),
+        ``ratio`` (γ′ or None) and, for three or four components, ``statement``; None for more
+        than five components.
     """
     with np.errstate(all="ignore"):
         return _construction_record(result, index)
@@ -137,15 +143,10 @@ def _construction_record(result, index):
     gamma = float(ratio(M, kind.unit_co(raw["f12"]), kind.unit_co(raw["f34"]), kind.unit(raw["e5"]),
                         kind.unit_co(raw["f23"])))
     roles = {names[r]: names[int(perm[r])] for r in range(5)}
-    if kind.mechanism == "serial":
-        lines = {"l12": _as_line(raw["f12"]), "l34": _as_line(raw["f34"]),
-                 "l23": _as_line(raw["f23"]), "l14": _as_line(raw["f14"])}
-        points = {"T12": _as_point(raw["g12"]), "T34": _as_point(raw["g34"]),
-                  "T23": _as_point(raw["g23"]), "P": _as_point(raw["p"])}
-    else:
-        lines = {"l5": _as_line(raw["e5"]), "w12": _as_line(raw["g12"]), "w34": _as_line(raw["g34"]),
-                 "w23": _as_line(raw["g23"]), "l_t": _as_line(raw["p"])}
-        points = {"T12": _as_point(raw["f12"]), "T34": _as_point(raw["f34"]),
-                  "T23": _as_point(raw["f23"]), "T14": _as_point(raw["f14"])}
+    lines, points = {}, {}
+    record = {LINES: lines, POINTS: points}
+    for name, key in _RECORDED[kind]:
+        geometry = kind.co_element if key in _CO_ITEMS else kind.element
+        record[geometry][name] = geometry.as_written(raw[key])
     return {"roles": roles, "lines": lines, "points": points,
             "ratio": gamma if np.isfinite(gamma) else None}

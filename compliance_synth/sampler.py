@@ -71,11 +71,7 @@ def score(kind: ElementKind, E_unit, free_mask, waived_triples=None):
     if waived_triples is not None:
         dets = np.where(waived_triples, np.inf, dets)
     deg = np.min(dets, axis=-1)
-    if kind.element == "point":
-        reach2 = E_unit[..., 0] ** 2 + E_unit[..., 1] ** 2  # squared distance: R² for p = 2
-    else:
-        reach2 = np.abs(E_unit[..., 2])  # R for p = 1
-    reach2 = np.max(np.where(free_mask, reach2, 0.0), axis=-1)
+    reach2 = np.max(np.where(free_mask, kind.element.reach_p(E_unit), 0.0), axis=-1)  # R^p
     s = deg / np.maximum(1.0, reach2)
     return np.where(s == s, s, -1.0), np.where(deg == deg, deg, 0.0)  # NaN: unusable candidate
 

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from compliance_synth import synthesize_parallel, synthesize_serial
-from compliance_synth.record import _as_line, _as_point, construction_record
+from compliance_synth.duality import LINES, POINTS
+from compliance_synth.record import construction_record
 from compliance_synth.screws import twist_from_point, unit_twist, unit_wrench, wrench_from_line
 
 from conftest import C_PAPER, K_PAPER
@@ -140,10 +141,10 @@ def test_record_for_five_components_the_literature_for_three_and_four_and_at_inf
     four = construction_record(synthesize_serial(C_PAPER, seed=0, components=4))
     assert four["roles"] is None and four["statement"].startswith("four joints") and len(four["points"]) == 6
     assert construction_record(synthesize_parallel(K_PAPER, seed=0, components=6)) is None
-    assert _as_point(np.array([1.0, 2.0, 0.0])) is None and _as_point(np.array([np.nan, 0, 1])) is None
-    assert _as_point(np.array([-4.0, -2.0, 2.0])) == [1.0, -2.0]
-    assert _as_line(np.array([0.0, 0.0, 1.0])) is None
-    assert _as_line(np.array([2.0, 0.0, 2.0])) == {"point": [0.0, -1.0], "direction": [1.0, 0.0]}
+    assert POINTS.as_written(np.array([1.0, 2.0, 0.0])) is None and POINTS.as_written(np.array([np.nan, 0, 1])) is None
+    assert POINTS.as_written(np.array([-4.0, -2.0, 2.0])) == [1.0, -2.0]
+    assert LINES.as_written(np.array([0.0, 0.0, 1.0])) is None
+    assert LINES.as_written(np.array([2.0, 0.0, 2.0])) == {"point": [0.0, -1.0], "direction": [1.0, 0.0]}
 
 
 def _conditioning(kind, M_w, E_w, order):

@@ -7,7 +7,7 @@ import itertools
 
 import numpy as np
 
-from ..duality import KINDS
+from ..duality import KINDS, LINES, POINTS
 from ..linalg3 import U, dot, matvec, norm
 from ..screws import join, meet, point_from_twist, wrench_from_line
 from ..tolerances import FAR, INCIDENCE_TOL
@@ -53,12 +53,11 @@ def far_distances(kind, Us):
         ``|(x, y)|`` of a joint, ``|c|`` of an axis; ``inf`` where not finite.
     """
     with np.errstate(all="ignore"):
-        far = (np.hypot(Us[:, 0], Us[:, 1]) if kind.element == "point"
-               else np.abs(Us[:, 2]))  # whitened distance of a joint / an axis from the centre
+        far = kind.element.reach(Us)  # whitened distance of a joint / an axis from the centre
     return np.where(np.isnan(far), np.inf, far)
 
 
-def _coincident(point, Us, finite, slack):
+def _coincident(kind, Us, finite, slack):
     """Groups (lists of indices, in order of their first member) of coincident components."""
     group = list(range(len(Us)))
 
@@ -70,10 +69,7 @@ def _coincident(point, Us, finite, slack):
     for i, j in itertools.combinations(range(len(Us)), 2):
         if not (finite[i] and finite[j]):
             continue
-        d = norm(Us[i] - Us[j])
-        if not point:
-            d = min(d, norm(Us[i] + Us[j]))
-        if d <= slack(i, j):
+        if _DISTANCE[kind.element](Us[i], Us[j]) <= slack(i, j):
             group[root(j)] = root(i)
     groups = {}
     for i in range(len(Us)):
@@ -81,52 +77,83 @@ def _coincident(point, Us, finite, slack):
     return list(groups.values())
 
 
-def _coincident_text(point, names, E, members):
-    if point:
-        x, y = point_from_twist(E[members[0]])
-        return (f"{join_names(names, members)} coincide at ({x:.6g}, {y:.6g}): joints at one "
-                f"point act as one (degeneracy 0)")
+def _point_distance(a, b):
+    """Whitened distance of two unit twists ``(3,)``."""
+    return norm(a - b)
+
+
+def _line_distance(a, b):
+    """Whitened distance of two unit wrenches ``(3,)``, a line's wrench being defined up to sign."""
+    return min(norm(a - b), norm(a + b))
+
+
+def _joints_coincide(names, E, members):
+    x, y = point_from_twist(E[members[0]])
+    return (f"{join_names(names, members)} coincide at ({x:.6g}, {y:.6g}): joints at one "
+            f"point act as one (degeneracy 0)")
+
+
+def _axes_coincide(names, E, members):
     return f"{join_names(names, members)} lie on the same axis: springs on one line act as one (degeneracy 0)"
 
 
-def _aligned(point, Us, reps, slack):
+def _coincident_text(kind, names, E, members):
+    return _COINCIDE_TEXT[kind.element](names, E, members)
+
+
+def _collinear_joints(Us, reps, slack, a, b):
+    """The joints ``reps`` on the line through joints ``a`` and ``b``."""
+    f = join(Us[a], Us[b])  # the line through the two joints
+    f = f / norm(f[:2])  # the unit line through the two joints (Eq. 13)
+    return [k for k in reps if abs(dot(f, Us[k])) <= slack(a, b, k)], "collinear", None
+
+
+def _concurrent_axes(Us, reps, slack, a, b):
+    """The axes ``reps`` through the point where axes ``a`` and ``b`` meet (or parallel to them)."""
+    f = join(Us[a], Us[b])  # where the two axes meet
+    if abs(f[2]) <= INCIDENCE_TOL:  # parallel axes meet at infinity
+        members = [k for k in reps if abs(Us[a][0] * Us[k][1] - Us[a][1] * Us[k][0]) <= INCIDENCE_TOL]
+        return members, "parallel", None
+    t = f / f[2]  # the unit twist where the two axes meet (Eq. 22)
+    members = [k for k in reps if abs(dot(Us[k], t)) <= slack(a, b, k) * max(1.0, norm(t))]
+    return members, "concurrent", (a, b)
+
+
+_DISTANCE = {POINTS: _point_distance, LINES: _line_distance}
+_COINCIDE_TEXT = {POINTS: _joints_coincide, LINES: _axes_coincide}
+_THROUGH_PAIR = {POINTS: _collinear_joints, LINES: _concurrent_axes}
+
+
+def _aligned(kind, Us, reps, slack):
     """Three or more distinct components on one line (joints) or through one point (axes):
     ``(what, members, where)`` with ``what`` collinear / parallel / concurrent."""
     found = []
     for a, b in itertools.combinations(reps, 2):
-        f = join(Us[a], Us[b])  # the line through two joints, or where two axes meet
-        if point:
-            f = f / norm(f[:2])  # the unit line through the two joints (Eq. 13)
-            members = [k for k in reps if abs(dot(f, Us[k])) <= slack(a, b, k)]
-            what, where = "collinear", None
-        elif abs(f[2]) <= INCIDENCE_TOL:  # parallel axes meet at infinity
-            members = [k for k in reps if abs(Us[a][0] * Us[k][1] - Us[a][1] * Us[k][0]) <= INCIDENCE_TOL]
-            what, where = "parallel", None
-        else:
-            t = f / f[2]  # the unit twist where the two axes meet (Eq. 22)
-            members = [k for k in reps if abs(dot(Us[k], t)) <= slack(a, b, k) * max(1.0, norm(t))]
-            what, where = "concurrent", (a, b)
+        members, what, where = _THROUGH_PAIR[kind.element](Us, reps, slack, a, b)
         if len(members) >= 3 and not any(set(members) <= set(s) for _, s, _ in found):
             found = [x for x in found if not set(x[1]) < set(members)]
             found.append((what, members, where))
     return found
 
 
+_ALIGNED_TEXT = {
+    "collinear": "{} are collinear (degeneracy 0; Proposition 3 assumes no three joints collinear)",
+    "parallel": "{} are parallel (they meet at infinity; degeneracy 0, a singular mechanism, Sec. 5.3)",
+}
+
+
 def _aligned_text(what, listed, E, where):
-    if what == "collinear":
-        return f"{listed} are collinear (degeneracy 0; Proposition 3 assumes no three joints collinear)"
-    if what == "parallel":
-        return f"{listed} are parallel (they meet at infinity; degeneracy 0, a singular mechanism, Sec. 5.3)"
+    if what in _ALIGNED_TEXT:
+        return _ALIGNED_TEXT[what].format(listed)
     with np.errstate(all="ignore"):
         x, y = point_from_twist(meet(E[where[0]], E[where[1]]))
     at = f" at ({x:.6g}, {y:.6g})" if np.isfinite(x) and np.isfinite(y) else ""
     return f"{listed} are concurrent{at} (degeneracy 0; a singular mechanism, Sec. 5.3)"
 
 
-def _far_text(point, name, distance):
-    where = "from the compliance centre" if point else "from the stiffness centre"
-    return (f"{name} lies {distance:.3g} ℓ {where}: numerically "
-            f"{'a point' if point else 'a line'} at infinity (beyond {FAR:.0e} ℓ)")
+def _far_text(kind, name, distance):
+    return (f"{name} lies {distance:.3g} ℓ from the {kind.form} centre: numerically "
+            f"a {kind.element.name} at infinity (beyond {FAR:.0e} ℓ)")
 
 
 def degeneracies(kind, names, Us, E, far_distance):
@@ -149,7 +176,6 @@ def degeneracies(kind, names, Us, E, far_distance):
     list of dict
         ``{"kind", "components", "text"}``; ``text`` is one line.
     """
-    point = kind.element == "point"
     finite = np.all(np.isfinite(Us), axis=-1) & (far_distance <= FAR)
     size = np.where(finite, norm(np.where(finite[:, None], Us, 0.0)), np.inf)
 
@@ -157,20 +183,20 @@ def degeneracies(kind, names, Us, E, far_distance):
         return INCIDENCE_TOL + 16 * U * sum(size[k] for k in ks)
 
     out = []
-    groups = _coincident(point, Us, finite, slack)
+    groups = _coincident(kind, Us, finite, slack)
     for members in groups:
         if len(members) > 1:
             out.append({"kind": "coincident", "components": [names[k] for k in members],
-                        "text": _coincident_text(point, names, E, members)})
+                        "text": _coincident_text(kind, names, E, members)})
     reps = [m[0] for m in groups if finite[m[0]]]
     mates = {m[0]: m for m in groups}
-    for what, members, where in _aligned(point, Us, reps, slack):
+    for what, members, where in _aligned(kind, Us, reps, slack):
         everyone = sorted(k for m in members for k in mates[m])
         out.append({"kind": what, "components": [names[k] for k in everyone],
                     "text": _aligned_text(what, join_names(names, everyone), E, where)})
     for i in range(len(far_distance)):
         if far_distance[i] > FAR:
-            out.append({"kind": "far", "components": [names[i]], "text": _far_text(point, names[i], far_distance[i])})
+            out.append({"kind": "far", "components": [names[i]], "text": _far_text(kind, names[i], far_distance[i])})
     return out
 
 

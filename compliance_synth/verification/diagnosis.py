@@ -67,10 +67,6 @@ class Findings:
     lev: np.ndarray
 
 
-def _words(kind):
-    return "compliances" if kind.value_name == "compliance" else "stiffnesses"
-
-
 def finer_than_tau(eps, tau, own_tau):
     """The one-line diagnosis when ``--tol`` asks for more than the file's numbers can show.
 
@@ -122,25 +118,24 @@ def diagnose(f):
                 out.append(text)
     out += _attachment_lines(f.attachments)
     if not f.holds:
-        centre = "compliance" if f.kind.element == "point" else "stiffness"
-        out.append(f"the {centre} centre is not {f.region} (Section 4.4)")
+        out.append(f"the {f.kind.form} centre is not {f.region} (Section 4.4)")
     out += _leverage_lines(f)
     return out
 
 
 def _value_lines(f):
     """Why the values fail: not determined, the equality, or the file's values off the geometry's."""
-    serial = f.kind.element == "point"
-    words = _words(f.kind)
+    kind = f.kind
+    words = kind.value_plural
     eq = f.equality
     if not f.determined:
         n = len(f.v)
         why = " (Eq. 25/26 pairings are 0/0)" if n == 5 else ""
         count = {5: "five"}.get(n, str(n))
-        out = [f"the values are not determined: the {count} terms v_i e_i e_iᵀ of Eq. {'8' if serial else '10'} "
+        out = [f"the values are not determined: the {count} terms v_i e_i e_iᵀ of Eq. {kind.sum_eq} "
                f"span only {f.rank} of the 6 dimensions of symmetric matrices{why}"]
         if n > 6 and f.rank == 6:
-            out = [f"the values are not unique: {n} terms of Eq. {'8' if serial else '10'} in 6 dimensions; "
+            out = [f"the values are not unique: {n} terms of Eq. {kind.sum_eq} in 6 dimensions; "
                    "the least-squares non-negative values (Lawson-Hanson) are taken"]
         if eq["error"] is not None and eq["error"] > f.tau:
             out.append(f"no {words} at this configuration realize the target: the closest (least squares) "
@@ -151,7 +146,7 @@ def _value_lines(f):
     if f.given and f.eps > f.tau:
         return _moved_lines(f)
     if f.eps > f.tau:
-        return [f"the equality of Eq. {'20' if serial else '23'} holds within τ (the smallest ε any "
+        return [f"the equality of Eq. {kind.equality_eq} holds within τ (the smallest ε any "
                 f"{words} reach is {eq['error']:.3e}), but the {words} computed give ε = {f.eps:.3e}"]
     return []
 
@@ -171,15 +166,14 @@ def _moved_lines(f):
 
 def _sign_lines(f):
     """Eq. 21/24: negative values (violations) and zero values (allowed, said when ε fails)."""
-    serial = f.kind.element == "point"
-    ineq_eq = "21" if serial else "24"
+    ineq_eq = f.kind.sign_eq
     out = []
     for i in range(len(f.v)):
         if f.v[i] < 0:
             out.append(f"{f.names[i]} = {f.v[i]:.6g} < 0: Eq. {ineq_eq} violated (a negative {f.kind.value_name} "
-                       f"is not passive; Proposition {'1' if serial else '2'})")
+                       f"is not passive; Proposition {f.kind.sign_prop})")
         elif f.v[i] == 0 and f.eps > f.tau:
-            out.append(f"{f.names[i]} = 0: {'a rigid joint' if serial else 'an absent spring'} (allowed; "
+            out.append(f"{f.names[i]} = 0: {f.kind.zero_phrase} (allowed; "
                        f"Eq. {ineq_eq} holds with equality)")
     return out
 
@@ -225,21 +219,18 @@ def equality_text(kind, names, equality, tau):
     -------
     str
     """
-    serial = kind.element == "point"
-    words = "compliances" if serial else "stiffnesses"
+    words = kind.value_plural
     if equality["lhs"] is None:  # no usable pairing pair: only ε_min is known
-        return (f"the equality condition fails (Proposition {'3' if serial else '4'} (i)): no {words} at this "
+        return (f"the equality condition fails (Proposition {kind.geometric_prop} (i)): no {words} at this "
                 f"configuration realize the target; the closest any values come is ε = {equality['error']:.3e} > τ")
     r = equality["element"][1:]
     (a1, a2), (b1, b2) = equality["pairings"]
-    if serial:
-        co, el, m, prop, fig, eqn = "w", "t", "C", "Proposition 3 (i)", "Fig. 5", "20"
-    else:
-        co, el, m, prop, fig, eqn = "t", "w", "K", "Proposition 4 (i)", "Fig. 7", "23"
+    co, el, m = kind.co_element.symbol, kind.element.symbol, kind.matrix_symbol
+    prop, fig, eqn = f"Proposition {kind.geometric_prop} (i)", kind.equality_fig, kind.equality_eq
     fa, fb = f"{co}{a1[1]}{a1[3]}", f"{co}{a2[1]}{a2[3]}"
     ga, gb = f"{co}{b1[1]}{b1[3]}", f"{co}{b2[1]}{b2[3]}"
     e = f"{el}{r}"
-    what = "joints" if serial else "axes"
+    what = kind.carriers
     return (f"the equality condition fails ({prop}, {fig}: the distance ratios differ): Eq. {eqn} for "
             f"{equality['element']}, {fa}ᵀ{m}{fb}/(({fa}ᵀ{e})({fb}ᵀ{e})) = {equality['lhs']:.10g} but "
             f"{ga}ᵀ{m}{gb}/(({ga}ᵀ{e})({gb}ᵀ{e})) = {equality['rhs']:.10g} (relative difference "
@@ -276,8 +267,7 @@ def suspect_line(kind, suspect, ell, tau, units=None):
     if suspect["kind"] == "value":
         value_unit = ""
         if units:
-            value_unit = (f" rad/({units['force']}·{units['length']})" if kind.element == "point"
-                          else f" {units['force']}/{units['length']}")
+            value_unit = " " + kind.value_unit(units["force"], units["length"])
         rel = suspect.get("relative_change")
         what = (f"{name}'s {kind.value_name} appears changed by {suspect['displacement']:+.4g}{value_unit}"
                 + (f" (relative {rel:.2e})" if rel is not None else "")

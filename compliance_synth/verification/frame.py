@@ -7,10 +7,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..accuracy import weighted_sum_exact
+from ..duality import KINDS
 from ..frames import Normalization, compliance_from_stiffness, normalization, stiffness_from_compliance
 from ..linalg3 import cholesky3, matvec, norm, solve_lower3
 from ..realization import design_matrix
-from ..screws import twist_from_point, wrench_from_line
 
 __all__ = ["written_elements", "achieved_exact", "achieved_exact_matrix", "own_form", "WhitenedFrame",
            "whitened_frame"]
@@ -36,10 +36,7 @@ def written_elements(mechanism, written):
     >>> written_elements("serial", [[1.0, 2.0]] * 5)[0].tolist()
     [2.0, -1.0, 1.0]
     """
-    W = np.asarray(written, float)
-    if mechanism == "serial":
-        return twist_from_point(W)
-    return wrench_from_line(W[:, :2], W[:, 2:])
+    return KINDS[mechanism].element.from_written(np.asarray(written, float))
 
 
 def achieved_exact(kind, written, values):
@@ -81,7 +78,10 @@ def own_form(kind, target, target_form):
     target = np.asarray(target, float)
     if target_form == kind.form:
         return target
-    return compliance_from_stiffness(target) if kind.form == "compliance" else stiffness_from_compliance(target)
+    return _FROM_OTHER[kind.form](target)
+
+
+_FROM_OTHER = {"compliance": compliance_from_stiffness, "stiffness": stiffness_from_compliance}
 
 
 def _whitened_unit(E, B):

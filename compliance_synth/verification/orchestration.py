@@ -94,7 +94,7 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     deg, tri, found = _degeneracy(kind, names, frame, E)
     components, best, best_ok, paired = _components(kind, names, frame, pairing, v, computed, lev)
     equality_block = _equality_block(eq, tau, names, frame)
-    att = attachment_checks(written, attachments, frame.n, names) if mechanism == "parallel" else []
+    att = attachment_checks(written, attachments, frame.n, names) if kind.attached else []
     holds, region = centre_region(kind, E, frame.n.centre)
     negative = [c["name"] for c in components if c["status"] == "negative"]
     realized = bool(eps <= tau and not negative and all(a["holds"] for a in att))
@@ -205,7 +205,7 @@ def _components(kind, names, frame, pairing, v, computed, lev):
     for i, nm in enumerate(names):
         status = "ok"
         if v[i] == 0:
-            status = "rigid joint" if kind.element == "point" else "absent spring"
+            status = kind.zero_status
         elif v[i] < 0:
             status = "negative"
         components.append({"name": nm, "value": float(v[i]), "computed": float(computed[i]),

@@ -6,7 +6,7 @@ import itertools
 
 import numpy as np
 
-from ..duality import KINDS
+from ..duality import KINDS, PARALLEL, SERIAL
 from ..linalg3 import norm
 from ..regions import condition_ii
 from ..regions import side as _side
@@ -54,11 +54,18 @@ def centre_region(kind, elements, centre):
     >>> centre_region(KINDS["serial"], joints, [5.0, 1.0])[0]
     False
     """
-    E = np.asarray(elements, float)
-    if kind.element == "point":
-        pts = point_from_twist(E)
-        inside = any(_in_triangle(centre, *pts[list(t)]) for t in itertools.combinations(range(len(E)), 3))
-        return inside, "inside the convex hull of the joints"
+    return _CENTRE_REGION[kind](np.asarray(elements, float), centre)
+
+
+def _in_joint_hull(E, centre):
+    """Serial: the centre in the convex hull of the joints ``E`` ``(n, 3)`` (in some triangle of three)."""
+    pts = point_from_twist(E)
+    inside = any(_in_triangle(centre, *pts[list(t)]) for t in itertools.combinations(range(len(E)), 3))
+    return inside, "inside the convex hull of the joints"
+
+
+def _in_axis_triangles(E, centre):
+    """Parallel: the centre in a triangle formed by three of the axes ``E`` ``(n, 3)``."""
     tri_found = False
     for t in itertools.combinations(range(len(E)), 3):
         corners = []
@@ -72,6 +79,9 @@ def centre_region(kind, elements, centre):
                 tri_found = True
                 break
     return tri_found, "inside the union of the triangles formed by three spring axes"
+
+
+_CENTRE_REGION = {SERIAL: _in_joint_hull, PARALLEL: _in_axis_triangles}
 
 
 def geometric_condition(mechanism, M, E, pair, names=None):
@@ -116,23 +126,33 @@ def _geometric_condition(mechanism, M, E, pair, names):
     others = [k for k in range(5) if k not in pair]
     E = np.asarray(E, float)
     ij = f"{names[i][1:]}{names[j][1:]}"
-    if mechanism == "serial":
-        t = E / E[:, 2:3]
-        w = join(t[i], t[j])
-        if not norm(w[:2]) > 0:
-            return False, f"{names[i]} and {names[j]} coincide: l{ij} is undefined (Proposition 3 does not apply)"
-        w = w / norm(w[:2])
-        T = M @ w
-        if abs(T[2]) < HOMOGENEOUS_ZERO:
-            return False, f"T{ij} = C·w{ij} is at infinity (l{ij} passes through the compliance centre)"
-        return _serial_condition(names, others, ij, t, w, T / T[2])
-    # parallel: lines are elements, points co-elements
+    return _CONDITION[KINDS[mechanism]](M, E, i, j, others, names, ij)
+
+
+def _serial_geometric(M, E, i, j, others, names, ij):
+    """Proposition 3 (ii) for joints ``E`` (twists, ``(5, 3)``)."""
+    t = E / E[:, 2:3]
+    w = join(t[i], t[j])
+    if not norm(w[:2]) > 0:
+        return False, f"{names[i]} and {names[j]} coincide: l{ij} is undefined (Proposition 3 does not apply)"
+    w = w / norm(w[:2])
+    T = M @ w
+    if abs(T[2]) < HOMOGENEOUS_ZERO:
+        return False, f"T{ij} = C·w{ij} is at infinity (l{ij} passes through the compliance centre)"
+    return _serial_condition(names, others, ij, t, w, T / T[2])
+
+
+def _parallel_geometric(M, E, i, j, others, names, ij):
+    """Proposition 4 (ii) for axes ``E`` (wrenches, ``(5, 3)``): lines are elements, points co-elements."""
     w = E / np.linalg.norm(E[:, :2], axis=1, keepdims=True)
     Tij = meet(w[i], w[j])
     if abs(Tij[2]) < HOMOGENEOUS_ZERO:
         return False, f"S{names[i][1:]} ∥ S{names[j][1:]}: T{ij} is at infinity"
     Tij = Tij / Tij[2]
     return _parallel_condition(names, others, ij, w, Tij, M @ Tij)
+
+
+_CONDITION = {SERIAL: _serial_geometric, PARALLEL: _parallel_geometric}
 
 
 def _cannot(names, others, words):

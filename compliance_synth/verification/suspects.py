@@ -27,6 +27,7 @@ import math
 import numpy as np
 
 from ..accuracy import exact_error
+from ..duality import LINES, POINTS
 from ..linalg3 import eigvalsh_extremes3, lstsq_columns, matvec, solve_lower3
 from ..realization import sym_vec
 from .frame import achieved_exact_matrix
@@ -36,41 +37,104 @@ __all__ = ["suspects", "component_fit", "value_fit", "realizing_row", "on_axis",
 _ITERATIONS = 12
 
 
-def _element(kind, row):
-    """The unit screw of one written row (joint ``(x, y)`` or spring ``(px, py, dx, dy)``) and its
-    derivatives by the two parameters of a move: ``(e, de)`` with ``de`` ``(2, 3)``.  Joint: by x
-    and y.  Spring (direction made unit here): by the offset ``s`` along the normal ``d⊥ = (−dy, dx)``
-    and the tangent ``t`` of the turn about the written point (``d → (d + t d⊥)/√(1 + t²)``)."""
-    if kind.element == "point":
+class _JointRows:
+    """How the fit moves a written joint ``(x, y)``: by x and y."""
+
+    move = "position"  # the suspect's kind
+
+    @staticmethod
+    def element(row):
+        """The twist of the row and its derivatives by x and y: ``(e, de)``, de ``(2, 3)``."""
         x, y = row
         return np.array([y, -x, 1.0]), np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0]])
-    px, py, dx, dy = row
-    nx, ny = -dy, dx
-    e = np.array([dx, dy, px * dy - py * dx])
-    de = np.array([[0.0, 0.0, nx * dy - ny * dx], [nx, ny, px * ny - py * nx]])
-    return e, de
+
+    @staticmethod
+    def unit_row(row):
+        """The row as it is."""
+        return row
+
+    @staticmethod
+    def moved(row, step):
+        """The joint moved by ``step = (dx, dy)``."""
+        return row + step
+
+    @staticmethod
+    def from_screw(e):
+        """The position of the point ``e`` (up to scale)."""
+        return np.array([-e[1] / e[2], e[0] / e[2]])
+
+    @staticmethod
+    def realizing(written_row, row):
+        """``(row, written minus it, None)``."""
+        return row, written_row - row, None
+
+
+class _AxisRows:
+    """How the fit moves a written spring ``(px, py, dx, dy)`` (direction made unit here): by the
+    offset ``s`` along the normal ``d⊥ = (−dy, dx)`` and the tangent ``t`` of the turn about the
+    written point (``d → (d + t d⊥)/√(1 + t²)``)."""
+
+    move = "axis"
+
+    @staticmethod
+    def element(row):
+        """The wrench of the row and its derivatives by ``s`` and ``t``: ``(e, de)``, de ``(2, 3)``."""
+        px, py, dx, dy = row
+        nx, ny = -dy, dx
+        e = np.array([dx, dy, px * dy - py * dx])
+        de = np.array([[0.0, 0.0, nx * dy - ny * dx], [nx, ny, px * ny - py * nx]])
+        return e, de
+
+    @staticmethod
+    def unit_row(row):
+        """The row with its direction of norm 1."""
+        big = max(abs(row[2]), abs(row[3]))
+        d = row[2:] / big
+        row[2:] = d / math.sqrt(d[0] * d[0] + d[1] * d[1])
+        return row
+
+    @staticmethod
+    def moved(row, step):
+        """The axis offset by ``s`` and turned by ``t``, ``step = (s, t)``."""
+        px, py, dx, dy = row
+        s, t = step
+        nx, ny = -dy, dx
+        qx, qy = dx + t * nx, dy + t * ny
+        h = math.sqrt(qx * qx + qy * qy)
+        return np.array([px + s * nx, py + s * ny, qx / h, qy / h])
+
+    @staticmethod
+    def from_screw(e):
+        """The row of the line ``e`` (up to scale): its foot from the origin and unit direction."""
+        h = math.sqrt(float(e[0] * e[0] + e[1] * e[1]))
+        nx, ny, m = e[0] / h, e[1] / h, e[2] / h
+        return np.array([m * ny, -m * nx, nx, ny])
+
+    @staticmethod
+    def realizing(written_row, row):
+        """``(foot and direction, displacement, rotation)`` (:func:`realizing_row`)."""
+        foot, d, disp = _axis_move(written_row, row)
+        return np.concatenate([foot, d]), disp, rotation_degrees(d, _unit_row_direction(written_row[2:]))
+
+
+_ROWS = {POINTS: _JointRows, LINES: _AxisRows}  # written rows of each geometry
+
+
+def _element(kind, row):
+    """The unit screw of one written row (joint ``(x, y)`` or spring ``(px, py, dx, dy)``) and its
+    derivatives by the two parameters of a move: ``(e, de)`` with ``de`` ``(2, 3)``
+    (:class:`_JointRows`, :class:`_AxisRows`)."""
+    return _ROWS[kind.element].element(row)
 
 
 def _unit_row(kind, row):
     """A spring row with its direction of norm 1 (joints as they are)."""
-    row = np.array(row, float)
-    if kind.element == "line":
-        big = max(abs(row[2]), abs(row[3]))
-        d = row[2:] / big
-        row[2:] = d / math.sqrt(d[0] * d[0] + d[1] * d[1])
-    return row
+    return _ROWS[kind.element].unit_row(np.array(row, float))
 
 
 def _moved(kind, row, step):
     """``row`` moved by the parameters ``step`` (see :func:`_element`)."""
-    if kind.element == "point":
-        return row + step
-    px, py, dx, dy = row
-    s, t = step
-    nx, ny = -dy, dx
-    qx, qy = dx + t * nx, dy + t * ny
-    h = math.sqrt(qx * qx + qy * qy)
-    return np.array([px + s * nx, py + s * ny, qx / h, qy / h])
+    return _ROWS[kind.element].moved(row, step)
 
 
 def _whitened(frame, j, e):
@@ -135,12 +199,7 @@ def _rank_one_start(kind, frame, vh, j):
     adj = np.stack([np.cross(B[1], B[2]), np.cross(B[2], B[0]), np.cross(B[0], B[1])], axis=-1)
     e = matvec(adj, matvec(frame.L, q))
     with np.errstate(all="ignore"):
-        if kind.element == "point":
-            row = np.array([-e[1] / e[2], e[0] / e[2]])
-        else:
-            h = math.sqrt(float(e[0] * e[0] + e[1] * e[1]))
-            nx, ny, m = e[0] / h, e[1] / h, e[2] / h
-            row = np.array([m * ny, -m * nx, nx, ny])
+        row = _ROWS[kind.element].from_screw(e)
     return row if np.all(np.isfinite(row)) else None
 
 
@@ -254,10 +313,7 @@ def realizing_row(kind, frame, written, vh, j):
         row = component_fit(kind, frame, written, vh, j)
     if row is None:
         return None
-    if kind.element == "point":
-        return row, written[j] - row, None
-    foot, d, disp = _axis_move(written[j], row)
-    return np.concatenate([foot, d]), disp, rotation_degrees(d, _unit_row_direction(written[j][2:]))
+    return _ROWS[kind.element].realizing(written[j], row)
 
 
 def on_axis(row, points):
@@ -302,7 +358,7 @@ def suspects(kind, frame, target, written, values, names):
     with np.errstate(all="ignore"):
         vh = frame.to_unit(values)
     out = []
-    geometric = "position" if kind.element == "point" else "axis"
+    geometric = _ROWS[kind.element].move
     for j, name in enumerate(names):
         found = realizing_row(kind, frame, written, vh, j)
         if found is None:
