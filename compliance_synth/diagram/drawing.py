@@ -8,6 +8,8 @@ from matplotlib.patches import Circle, Patch, Polygon, Rectangle
 
 from compliance_synth.linalg3 import norm
 
+from compliance_synth.duality import PARALLEL, SERIAL
+
 from .components import _draw_parallel, _draw_serial
 from .panel import _ZOOM_COLOUR, _add, _darker, _Panel, _plot
 from .placement import _box_of
@@ -33,10 +35,7 @@ def _draw_panel(pn: _Panel):
     if m.has_construction:
         _draw_regions(pn)
         _draw_construction_lines(pn)
-    if m.kind == "serial":
-        _draw_serial(pn)
-    else:
-        _draw_parallel(pn)
+    _DRAW[m.kind](pn)
     if m.has_construction and m.points:
         _draw_construction_points(pn)
     _draw_centre(pn)
@@ -54,11 +53,8 @@ def _draw_build_panel(pn: _Panel):
     m = pn.m
     if m.workspace is not None and pn.workspace_gid:
         _draw_workspace(pn)
-    if m.kind == "serial":
-        _draw_serial(pn)
-        _queue_link_lengths(pn)
-    else:
-        _draw_parallel(pn)
+    for draw in _BUILD[m.kind]:
+        draw(pn)
     _draw_centre(pn)
     _place_labels(pn)
 
@@ -90,7 +86,7 @@ def _draw_workspace(pn: _Panel):
 def _draw_regions(pn: _Panel):
     """The admissible regions of Props. 3/4 (ii) (:mod:`.regions`) and their bounding lines."""
     ax, m, lim = pn.ax, pn.m, pn.lim
-    regions = _serial_regions(m, lim) if m.kind == "serial" else _parallel_regions(m, lim)
+    regions = _REGIONS[m.kind](m, lim)
     for reg in regions:
         colour = reg["colour"]
         for poly in reg["polys"]:
@@ -154,14 +150,14 @@ def _draw_centre(pn: _Panel):
     _plot(pn.ax, [c[0]], [c[1]], marker="+", markersize=9, color=_CENTRE_COLOUR, markeredgewidth=1.4,
           linestyle="none", zorder=8)
     pn.placer.add_marker(c, 5.5)
-    cname = "Cc" if m.kind == "serial" else "Ck"
+    cname = m.kind.centre_symbol
     if pn.build:
         cname += f" {pn.xy(c)}"
     if not pn.hidden([c]):
         pn.pending.append((1, cname, [c], 9, _CENTRE_COLOUR, (), "bold"))
     pn.handles.append(Line2D([], [], marker="o", markersize=9, markerfacecolor="white",
                              markeredgecolor=_CENTRE_COLOUR, markeredgewidth=1.4, linestyle="none",
-                             label=("compliance centre Cc" if m.kind == "serial" else "stiffness centre Ck")))
+                             label=m.kind.centre_name))
 
 
 def _draw_zoom_box(pn: _Panel):
@@ -188,3 +184,9 @@ def _place_labels(pn: _Panel):
                        annotation_clip=False,
                        bbox={"boxstyle": "round,pad=0.12", "facecolor": "white", "edgecolor": "none",
                              "alpha": 0.78}, **leader)
+
+
+# What differs between a chain and a suspension in the drawing, keyed by the kind.
+_DRAW = {SERIAL: _draw_serial, PARALLEL: _draw_parallel}  # the components
+_BUILD = {SERIAL: (_draw_serial, _queue_link_lengths), PARALLEL: (_draw_parallel,)}  # build view: + link lengths
+_REGIONS = {SERIAL: _serial_regions, PARALLEL: _parallel_regions}  # Props. 3/4 (ii)

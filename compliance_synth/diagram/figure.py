@@ -179,8 +179,7 @@ def _build_scene(scene, build=None, note=None):
     if build is not None:
         axb, mb = fig.axes[-1], build.m
         unit = f" [{mb.length_unit}]" if mb.length_unit else ""
-        what = f"({mb.count} joints)" if mb.kind == "serial" else f"({mb.count} springs)"
-        title = f"{mb.kind.capitalize()} mechanism {what}: build view, to scale"
+        title = f"{mb.kind.mechanism.capitalize()} mechanism ({mb.count} {mb.kind.components}): build view, to scale"
         _setup_axes(axb, build.lim, title + (f" — {note}" if note else ""), f"x{unit}", f"y{unit}")
         pn = _Panel(axb, mb, build.lim, _Placer(axb, renderer, fontprops_for, far=True),
                     workspace_gid="workspace" if scene is None else "workspace-build", build=True,
@@ -196,9 +195,9 @@ def _setup_panels(m, lim, ax, extra, axes2, note=None):
     """Limits, ticks, axis labels and titles of the main panel ``ax`` and the second ones."""
     unit = f" [{m.length_unit}]" if m.length_unit else ""
     count = m.count
-    title = f"Serial mechanism ({count} joints)" if m.kind == "serial" else f"Parallel mechanism ({count} springs)"
+    title = f"{m.kind.mechanism.capitalize()} mechanism ({count} {m.kind.components})"
     _setup_axes(ax, lim, title + (f" — {note}" if note else ""), f"x{unit}", f"y{unit}")
-    centre_name = "compliance centre Cc" if m.kind == "serial" else "stiffness centre Ck"
+    centre_name = m.kind.centre_name
     for p, ax2 in zip(extra, axes2):
         if p["kind"] == "zoom":
             title = (f"zoom ×{p['magnification']:.3g} around the {centre_name}\n"
@@ -216,12 +215,10 @@ def _legend(ax, m, handles, extra=()):
     title naming the values' units, the construction ratio and the roles (when not the paper's),
     then the lines ``extra``."""
     title = []
-    if m.kind == "serial" and any(c["value"] is not None for c in m.components):
-        u = f" [rad/({m.force_unit}·{m.length_unit})]" if m.force_unit and m.length_unit else ""
-        title.append(f"c: joint compliance{u}")
-    if m.kind == "parallel" and any(c["value"] is not None for c in m.components):
-        u = f" [{m.force_unit}/{m.length_unit}]" if m.force_unit and m.length_unit else ""
-        title.append(f"k: spring stiffness{u}")
+    if any(c["value"] is not None for c in m.components):
+        k = m.kind
+        u = f" [{k.value_unit(m.force_unit, m.length_unit)}]" if m.force_unit and m.length_unit else ""
+        title.append(f"{k.value_symbol}: {k.component} {k.value_name}{u}")
     if m.has_construction and m.ratio is not None:
         title.append(f"construction ratio γ′ = {_fmt(m.ratio)}")
     non_identity = [f"{r}→{n}" for r, n in m.roles.items() if r != n]

@@ -12,11 +12,10 @@ import math
 import numpy as np
 
 from compliance_synth import screws
+from compliance_synth.duality import KINDS, PARALLEL, SERIAL
 from compliance_synth.frames import normalization
 from compliance_synth.linalg3 import norm
 
-_SERIAL_ROLES = ("J1", "J2", "J3", "J4", "J5")
-_PARALLEL_ROLES = ("S1", "S2", "S3", "S4", "S5")
 # A twist whose third component is below this (relative to its norm) is a point at infinity.
 _INF_TOL = 1e-12
 
@@ -122,10 +121,16 @@ def _component_from_dict(kind, item, default_name):
     drawing's dict, with ``name``, ``fixed`` and ``value``; None when its geometry is unusable."""
     item = item or {}
     comp = {"name": str(item.get("name", default_name)), "fixed": bool(item.get("fixed", False))}
-    if kind == "serial":
-        comp["pos"] = _vec2(item.get("position"))
-        comp["value"] = _number(item.get("compliance"))
-        return comp if comp["pos"] is not None else None
+    return _READ[kind](comp, item)
+
+
+def _joint_from_dict(comp, item):
+    comp["pos"] = _vec2(item.get("position"))
+    comp["value"] = _number(item.get("compliance"))
+    return comp if comp["pos"] is not None else None
+
+
+def _spring_from_dict(comp, item):
     p, d = _vec2(item.get("point")), _vec2(item.get("direction"))
     if p is None or d is None or not norm(d) > 0:
         return None
@@ -137,6 +142,33 @@ def _component_from_dict(kind, item, default_name):
     pts = [_vec2(a) for a in att] if isinstance(att, (list, tuple)) else []
     comp["attachments"] = (pts[0], pts[1]) if len(pts) == 2 and all(a is not None for a in pts) else None
     return comp
+
+
+def _joint_item(mech, i):
+    """Joint ``i`` of a Mechanism as a file's item (its position and compliance)."""
+    return {"position": mech.geometry[i], "compliance": None if mech.values is None else mech.values[i]}
+
+
+def _spring_item(mech, i):
+    """Spring ``i`` of a Mechanism as a file's item (its axis, stiffness and attachments)."""
+    g = mech.geometry[i]
+    return {"point": g[:2], "direction": g[2:], "stiffness": None if mech.values is None else mech.values[i],
+            "attachments": None if mech.attachments is None else list(mech.attachments[i])}
+
+
+def _joint_points(comp):
+    """The points a joint occupies: its position."""
+    return [comp["pos"]]
+
+
+def _spring_points(comp):
+    """The points a spring occupies: its axis point and its two ends."""
+    return [comp["point"], *comp["ends"]]
+
+
+_READ = {SERIAL: _joint_from_dict, PARALLEL: _spring_from_dict}  # a file's item, read leniently
+_ITEM = {SERIAL: _joint_item, PARALLEL: _spring_item}  # a Mechanism's component as a file's item
+_POINTS_OF = {SERIAL: _joint_points, PARALLEL: _spring_points}  # what a component occupies
 
 
 def _workspace_region(spec):
@@ -179,7 +211,7 @@ def _workspace_points(ws):
 class _Mech:
     """The mechanism as the diagram draws it.
 
-    ``kind`` ("serial" | "parallel"); ``components``: dicts with ``name``, ``fixed``, ``value``
+    ``kind`` (:data:`duality.SERIAL` | :data:`duality.PARALLEL`); ``components``: dicts with ``name``, ``fixed``, ``value``
     and ``pos`` (joint) or ``point``, ``dir``, ``wrench``, ``attachments``, ``ends``,
     ``ends_given`` (spring); ``normalization`` of the target (or None), and from it ``centre``
     and ``ell``; the construction: ``has_construction``, ``roles`` (role -> component name),
@@ -199,13 +231,12 @@ class _Mech:
         self.ell = self._ell()
         self.components = components
         self.by_name = {c["name"]: c for c in components}
-        names = _SERIAL_ROLES if kind == "serial" else _PARALLEL_ROLES
         self.has_construction = has_construction
-        self.roles = {r: str((roles or {}).get(r, r)) for r in names}
+        self.roles = {r: str((roles or {}).get(r, r)) for r in kind.names}
         self.lines = dict(lines or {})
         self.points = dict(points or {})
         self.ratio = ratio
-        if kind == "parallel":
+        if kind.attached:
             self._spring_geometry()
 
     @classmethod
@@ -219,22 +250,16 @@ class _Mech:
     def from_mechanism(cls, mech):
         """From a :class:`compliance_synth.mechanism.Mechanism`: its numbers as written and its
         target's one normalization (nothing parsed, nothing computed again)."""
-        serial = mech.mechanism == "serial"
         components = []
         for i, name in enumerate(mech.names):
             item = {"name": name, "fixed": bool(mech.fixed[i]) if mech.fixed else False}
-            g = mech.geometry[i]
-            if serial:
-                item["position"], item["compliance"] = g, None if mech.values is None else mech.values[i]
-            else:
-                item.update(point=g[:2], direction=g[2:], stiffness=None if mech.values is None else mech.values[i],
-                            attachments=None if mech.attachments is None else list(mech.attachments[i]))
-            comp = _component_from_dict(mech.mechanism, item, name)
+            item.update(_ITEM[mech.kind](mech, i))
+            comp = _component_from_dict(mech.kind, item, name)
             if comp is not None:
                 components.append(comp)
         cons = mech.construction or {}
         units = mech.units or {}
-        return cls(mech.mechanism, components, mech.target.normalization,
+        return cls(mech.kind, components, mech.target.normalization,
                    length_unit=units.get("length"), force_unit=units.get("force"),
                    has_construction=mech.construction is not None, roles=cons.get("roles") or {},
                    lines={k: w for k, spec in (cons.get("lines") or {}).items() if (w := _line_spec(spec)) is not None},
@@ -247,13 +272,13 @@ class _Mech:
         """Read the plain dict of a mechanism file, leniently: what is missing or malformed is
         left out (a component without a usable position or axis, a line or point that is null)."""
         mech = mech or {}
-        kind = "parallel" if mech.get("mechanism") == "parallel" else "serial"
+        written = mech.get("mechanism")
+        kind = KINDS.get(written, SERIAL) if isinstance(written, str) else SERIAL
         units = mech.get("units") or {}
         units = units if isinstance(units, dict) else {}
-        names = _SERIAL_ROLES if kind == "serial" else _PARALLEL_ROLES
-        items = mech.get("joints" if kind == "serial" else "springs") or []
+        items = mech.get(kind.components) or []
         components = [c for i, item in enumerate(items)
-                      if (c := _component_from_dict(kind, item, f"{names[0][0]}{i + 1}")) is not None]
+                      if (c := _component_from_dict(kind, item, f"{kind.prefix}{i + 1}")) is not None]
         cons = mech.get("construction")
         has_construction = isinstance(cons, dict)
         cons = cons if has_construction else {}
@@ -295,14 +320,13 @@ class _Mech:
                 c["ends"] = c["attachments"]
                 c["ends_given"] = True
 
+    def points_of(self, comp):
+        """The points component ``comp`` occupies (a joint's position; a spring's axis point and ends)."""
+        return _POINTS_OF[self.kind](comp)
+
     def component_points(self):
-        if self.kind == "serial":
-            return [c["pos"] for c in self.components]
-        out = []
-        for c in self.components:
-            out.append(c["point"])
-            out.extend(c["ends"])
-        return out
+        """The points every component occupies, in order."""
+        return [p for c in self.components for p in self.points_of(c)]
 
     def role(self, role_name):
         return self.by_name.get(self.roles.get(role_name, role_name))

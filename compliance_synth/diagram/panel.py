@@ -105,7 +105,7 @@ class _Panel:
         m = self.m
         if not (m.force_unit and m.length_unit):
             return ""
-        return f" rad/({m.force_unit}·{m.length_unit})" if m.kind == "serial" else f" {m.force_unit}/{m.length_unit}"
+        return " " + m.kind.value_unit(m.force_unit, m.length_unit)
 
     def draw_offpanel_arrows(self):
         """One arrow at the edge per direction (components within 0.2 rad of each other, as

@@ -25,7 +25,9 @@ from compliance_synth import screws
 from compliance_synth.linalg3 import det3, dot, norm
 from compliance_synth.regions import condition_ii, side
 
-from .model import _PARALLEL_ROLES, _SERIAL_ROLES, _finite_point, _Mech, _spread
+from compliance_synth.duality import PARALLEL, SERIAL
+
+from .model import _finite_point, _Mech, _spread
 
 # (pair, other three) of the construction: Prop. 3/4 (ii) is checked for these two pairs.
 _REGION_PAIRS = (((0, 1), (2, 3, 4)), ((2, 3), (0, 1, 4)))
@@ -107,7 +109,7 @@ def _serial_regions(m: _Mech, lim):
     out = []
     box = _box_polygon(lim)
     for k, ((i, j), others) in enumerate(_REGION_PAIRS):
-        roles = [_SERIAL_ROLES[r] for r in (i, j) + others]
+        roles = [SERIAL.names[r] for r in (i, j) + others]
         comps = _pair_roles(m, roles)
         if comps is None:
             continue
@@ -170,7 +172,7 @@ def _parallel_regions(m: _Mech, lim):
     out = []
     box = _box_polygon(lim)
     for k, ((i, j), others) in enumerate(_REGION_PAIRS):
-        roles = [_PARALLEL_ROLES[r] for r in (i, j) + others]
+        roles = [PARALLEL.names[r] for r in (i, j) + others]
         comps = _pair_roles(m, roles)
         if comps is None:
             continue
