@@ -32,7 +32,8 @@ ALLOWED = {
     ("verification.equality", "_spectral_norm"): "diagnosis only",
     ("verification.equality", "_minimax_values"): "diagnosis only",
     ("verification.equality", "_equality"): "diagnosis only (the equality block of verify's report)",
-    ("verification.propositions", "_geometric_condition"): "Prop. 3/4 (ii) text of a diagnosis",
+    ("verification.propositions", "_serial_geometric"): "Prop. 3 (ii) text of a diagnosis",
+    ("verification.propositions", "_parallel_geometric"): "Prop. 4 (ii) text of a diagnosis",
     ("verification.orchestration", "_exact_epsilon"): "catches LinAlgError only",
     ("verification.suspects", "_exact_eps"): "catches LinAlgError only",
     ("verification.suspects", "rotation_degrees"): "diagnosis only (a suspect's turn in degrees, in verify's "

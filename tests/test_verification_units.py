@@ -46,7 +46,7 @@ def _problem(joints=JOINTS, M=C_PAPER):
 # tolerances: one definition, the old names are the same objects
 
 def test_tolerances_values_and_aliases():
-    from compliance_synth import record, sampler, synthesis, verification
+    from compliance_synth import duality, sampler, synthesis, verification
 
     assert (tolerances.INCIDENCE_TOL, tolerances.DEGENERACY_MIN, tolerances.NEAR_COINCIDENT) == (1e-9, 1e-3, 0.05)
     assert (tolerances.FAR, tolerances.AT_INFINITY, tolerances.PARALLEL_MEET) == (1e8, 1e-9, 1e-14)
@@ -54,7 +54,7 @@ def test_tolerances_values_and_aliases():
     assert sampler.DEGENERACY_MIN == tolerances.DEGENERACY_MIN
     assert synthesis.INCIDENCE_TOL == verification.INCIDENCE_TOLERANCE == tolerances.INCIDENCE_TOL
     assert synthesis.NEAR_COINCIDENT == tolerances.NEAR_COINCIDENT
-    assert record.AT_INFINITY == tolerances.AT_INFINITY
+    assert duality.AT_INFINITY == tolerances.AT_INFINITY  # the as-written form of construction items
     assert verification.LOW_LEVERAGE == tolerances.LOW_LEVERAGE and verification.FAR == tolerances.FAR
 
 
