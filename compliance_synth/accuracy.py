@@ -20,7 +20,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from .duality import LINES, POINTS
+from .duality import FORMS, LINES, POINTS
 from .frames import normalization, ordinary, prescaled
 from .frames import symmetric_part as _sym
 from .linalg3 import cholesky3, congruence, dot, eigvalsh_extremes3, lower_inverse3, matmul, sym_norm3
@@ -38,7 +38,7 @@ def _cholesky_normalized(M, form, n=None):
     ``Fᵀ``, here by modified Gram-Schmidt on the three rows of ``F`` (whose R factor is
     backward stable, as Householder's; Björck & Paige 1992), in closed form over the stack."""
     n = normalization(M, form) if n is None else n
-    X_inv = n.twist_map_inv if form == "compliance" else n.wrench_map_inv
+    X_inv = FORMS[form].element_map_inv(n)  # a compliance moves as twists, a stiffness as wrenches
     F = matmul(X_inv, cholesky3(n.whitened))  # n.whitened = X M Xᵀ, computed at the centre
     f0, f1, f2 = F[..., 0, :], F[..., 1, :], F[..., 2, :]
     r00 = np.sqrt(dot(f0, f0))
@@ -235,8 +235,8 @@ def exact_error(target, target_form, achieved_exact, achieved_form, n=None):
     one = 1 << k
     T = [[one, 0, -yc], [0, one, xc], [0, 0, one]]
     Tinv_t = [[one, 0, 0], [0, one, 0], [yc, -xc, one]]  # (T⁻¹)ᵀ
-    X_t = T if target_form == "compliance" else Tinv_t
-    X_a = T if achieved_form == "compliance" else Tinv_t
+    by_form = {"compliance": T, "stiffness": Tinv_t}
+    X_t, X_a = by_form[target_form], by_form[achieved_form]
     Mn = _congruence_exact(X_t, exact_matrix(M), one)
     Pn = _congruence_exact(X_a, _as_exact(achieved_exact), one)
     L = cholesky3(Mn.to_float())

@@ -27,7 +27,7 @@ from .linalg3 import norm
 from .screws import line_from_wrench, point_from_twist, twist_from_point, wrench_from_line
 from .tolerances import AT_INFINITY
 
-__all__ = ["Geometry", "POINTS", "LINES", "ElementKind", "SERIAL", "PARALLEL", "KINDS",
+__all__ = ["Geometry", "POINTS", "LINES", "ElementKind", "SERIAL", "PARALLEL", "KINDS", "FORMS",
            "random_points", "random_lines"]
 
 # Spread of random points/lines drawn in the whitened frame (where ℓ = 1): most draws fall
@@ -87,19 +87,16 @@ class Geometry:
     symbol : the paper's letter of its screws, "t" (twists) or "w" (wrenches)
     not_incident : the words for a vector of this type not incident to one of the other type
         ("does not lie on" a line, "does not pass through" a point)
-    reach_power : ``p`` of the sampler's spread ``degeneracy / R^p`` (:meth:`reach_p`): 2 for
-        points (a triangle area, ℓ²), 1 for lines (ℓ)
 
     The two instances are :data:`POINTS` and :data:`LINES`.  (Transitional: an instance compares
-    equal to its :attr:`name`, so ``kind.element == "point"`` still reads right in modules not yet
-    moved onto these attributes.)
+    equal to its :attr:`name`, so that modules not yet moved onto these attributes, which test
+    ``kind.element`` against the string, still read right.)
     """
 
     name: str
     plural: str
     symbol: str
     not_incident: str
-    reach_power: int
 
     def __eq__(self, other):
         if isinstance(other, str):
@@ -119,7 +116,7 @@ class Geometry:
 class _Points(Geometry):
     """Points as twists ``[y, −x, 1]`` (Eq. 1): joints, and the co-elements T_ij of a suspension."""
 
-    name, plural, symbol, not_incident, reach_power = "point", "points", "t", "does not lie on", 2
+    name, plural, symbol, not_incident = "point", "points", "t", "does not lie on"
 
     def unit(self, t):
         """Twists ``(..., 3)`` scaled to third component 1 (a point at infinity gives inf/NaN)."""
@@ -139,7 +136,8 @@ class _Points(Geometry):
         return np.hypot(t[..., 0], t[..., 1])
 
     def reach_p(self, t):
-        """``reach(t) ** reach_power`` ``(...)``, the squared distance ``x² + y²``."""
+        """``R^p`` ``(...)`` of the sampler's spread ``degeneracy / R^p``: ``p = 2`` for points (a
+        triangle area, ℓ²), the squared distance ``x² + y²``."""
         return t[..., 0] ** 2 + t[..., 1] ** 2
 
     def finiteness(self, t):
@@ -168,7 +166,7 @@ class _Points(Geometry):
 class _Lines(Geometry):
     """Lines as wrenches ``[n, m]`` (Eq. 4): spring axes, and the co-elements l_ij of a chain."""
 
-    name, plural, symbol, not_incident, reach_power = "line", "lines", "w", "does not pass through", 1
+    name, plural, symbol, not_incident = "line", "lines", "w", "does not pass through"
 
     def unit(self, w):
         """Wrenches ``(..., 3)`` scaled to ``|n| = 1`` (a line at infinity gives inf/NaN)."""
@@ -188,7 +186,7 @@ class _Lines(Geometry):
         return np.abs(w[..., 2])
 
     def reach_p(self, w):
-        """``reach(w) ** reach_power`` ``(...)``: ``|m|``."""
+        """``R^p`` ``(...)`` of the sampler's spread: ``p = 1`` for lines (ℓ), ``|m|``."""
         return np.abs(w[..., 2])
 
     def finiteness(self, w):
@@ -354,6 +352,7 @@ PARALLEL = ElementKind(
     equality_eq="23", sign_eq="24", sign_prop="2", geometric_prop="4", equality_fig="Fig. 7",
     degenerate_triple="axes concurrent or parallel")
 KINDS = {"serial": SERIAL, "parallel": PARALLEL}
+FORMS = {kind.form: kind for kind in KINDS.values()}  # the kind whose elements decompose a form
 
 
 def _kind_named(mechanism):

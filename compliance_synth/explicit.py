@@ -115,10 +115,36 @@ def _unit(kind, v, co):
 
 
 def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, errors, ranks=None):
-    """Whitened elements (S, 5, 3), construction items per spec, and whether all was given.
+    """Whitened elements, construction items per spec, and whether all was given.
 
-    ``ranks`` ``(S,)``: which admissible completion each spec takes, 0 the best-spread (several
-    designs of one target share its seed and differ in rank, as in the free synthesis).
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    M_w : ndarray, shape (S, 3, 3)
+        The targets in their whitened frames.
+    n : frames.Normalization
+        Of the stack of S targets.
+    fixed_names : sequence of str
+        J1 and/or J5 (S1 and/or S5) only (Section 5.3).
+    fw : ndarray, shape (S, k, 3)
+        The fixed elements in the whitened frames.
+    construction : dict
+        Role name -> the choice as the spec writes it (:func:`role_vectors`).
+    seeds : array_like of int, shape (S,)
+    errors : list, length S
+        Per spec its error so far (None: none); a spec that fails here gets its error.
+    ranks : ndarray of int, shape (S,), optional
+        Which admissible completion each spec takes, 0 the best-spread (several designs of one
+        target share its seed and differ in rank, as in the free synthesis).
+
+    Returns
+    -------
+    E : ndarray, shape (S, 5, 3)
+        The whitened unit elements (NaN for a spec with an error).
+    items : list, length S
+        The construction items of each spec (dict, or None).
+    all_given : bool
+        Whether the choices determine the construction (no random completion).
     """
     S = M_w.shape[0]
     ranks = np.zeros(S, dtype=int) if ranks is None else ranks

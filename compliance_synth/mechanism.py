@@ -126,6 +126,19 @@ def from_synthesis(result, target: Target | None = None, settings: Settings | No
     ``target``: the target as the spec gave it (its form may be the other one); default the
     result's own.  The geometry is what a file writes: joint positions, or each spring's axis point
     (the foot from the centre, or the given point of a fixed spring) and unit direction.
+
+    Parameters
+    ----------
+    result : synthesis.Synthesis
+        Of one target (elements shape (n, 3)).
+    target : target.Target, optional
+    settings : Settings, optional
+    units : dict, optional
+        ``{"length": ..., "force": ...}``.
+
+    Returns
+    -------
+    Mechanism
     """
     from .record import construction_record
 

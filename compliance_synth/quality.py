@@ -84,6 +84,19 @@ def sensitivities(mechanism, M_w_chol, E_w, v, ell_w_per_length):
     one ℓ of displacement along each plane direction: a ``(3, 2)`` matrix taking a plane
     displacement (in ℓ) to the change of a *unit* element's twist (serial) — for springs the
     change of the moment per ℓ of normal offset is a scalar in the whitened frame.
+
+    Parameters
+    ----------
+    mechanism : {"serial", "parallel"}
+    M_w_chol : ndarray, shape (3, 3)
+    E_w : ndarray, shape (n, 3)
+    v : ndarray, shape (n,)
+    ell_w_per_length : ndarray, shape (3, 2) (serial) or (n, 3) (parallel)
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        ``‖L⁻¹ ΔM L⁻ᵀ‖₂`` per ℓ of the worst displacement of each component.
     """
     Li = lower_inverse3(M_w_chol)
     worst = _WORST[KINDS[mechanism].element]
@@ -122,9 +135,29 @@ def round_significant(values, digits: int):
 def quality_report(kind, target, target_form, written, values, attachments=None, digits=3):
     """The ``quality`` block of a mechanism file and of ``verify`` (plain data).
 
-    Parameters: ``written`` as for :func:`verification.verify`; ``attachments`` (5, 2, 2) for springs.
     A component numerically at infinity makes some entries non-finite (reported as such), so
     floating-point exceptions are not warned of, as in :func:`verification.verify`.
+
+    Parameters
+    ----------
+    kind : {"serial", "parallel"}
+    target : array_like, shape (3, 3), or target.Target
+        The behaviour (a Target: normalized once already, ``target_form`` then unused).
+    target_form : {"compliance", "stiffness"}
+    written : array_like, shape (n, 2) or (n, 4)
+        Joint positions or spring rows ``(px, py, dx, dy)``, as written.
+    values : array_like, shape (n,)
+        Compliances (rad/(N·length)) or stiffnesses (N/length).
+    attachments : array_like, shape (n, 2, 2), optional
+        The springs' attachment points (the enclosing radius is then theirs).
+    digits : int
+        Significant digits of the rounding error.
+
+    Returns
+    -------
+    dict
+        ``enclosing_radius``, ``value_ratio``, ``margin``, ``sensitivity`` (name -> per ℓ) and
+        ``rounding`` (``digits``, ``values``, ``error``).
     """
     with np.errstate(all="ignore"):
         return _quality_report(kind, target, target_form, written, values, attachments, digits)

@@ -64,8 +64,26 @@ def score(kind: ElementKind, E_unit, free_mask, waived_triples=None):
     """Spread of candidates (larger is better) and their degeneracy, in the whitened frame.
 
     ``degeneracy / R^p`` with ``R = max(1, largest distance of a free element from the
-    centre)`` and ``p = 2`` for joints (a triangle area) or ``1`` for springs: compact,
-    well-spread mechanisms win over ones with a component far away.
+    centre)`` and ``p = 2`` for joints (a triangle area) or ``1`` for springs
+    (:meth:`duality.Geometry.reach_p`): compact, well-spread mechanisms win over ones with a
+    component far away.
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    E_unit : ndarray, shape (..., n, 3)
+        Unit elements in the whitened frame.
+    free_mask : array_like of bool, shape (n,)
+        Which components are free (the spread counts only theirs).
+    waived_triples : array_like of bool, shape (..., T), optional
+        Triples (in :func:`realization.triple_dets` order) left out of the degeneracy.
+
+    Returns
+    -------
+    score : ndarray, shape (...)
+        -1 for an unusable (NaN) candidate.
+    degeneracy : ndarray, shape (...)
+        The smallest triple determinant (0 for NaN).
     """
     dets = triple_dets(E_unit)
     if waived_triples is not None:

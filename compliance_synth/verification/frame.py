@@ -73,8 +73,19 @@ def achieved_exact_matrix(kind, written, values):
 
 
 def own_form(kind, target, target_form):
-    """The target ``(3, 3)`` in the mechanism's own form (compliance for serial, stiffness for
-    parallel), converted by :mod:`frames` when written in the other."""
+    """The target in the mechanism's own form (compliance for serial, stiffness for parallel),
+    converted by :mod:`frames` when written in the other.
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    target : array_like, shape (3, 3)
+    target_form : {"compliance", "stiffness"}
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+    """
     target = np.asarray(target, float)
     if target_form == kind.form:
         return target

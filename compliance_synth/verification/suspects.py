@@ -307,7 +307,24 @@ def realizing_row(kind, frame, written, vh, j):
     writes it, or None: ``(row, displacement, rotation)`` — a joint's position and the written one
     minus it (rotation None); for a spring the foot of the written point on the realizing axis and
     its unit direction (on the written one's side), the written point minus that foot, and the
-    turn from the realizing direction to the written one in degrees."""
+    turn from the realizing direction to the written one in degrees.
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    frame : frame.WhitenedFrame
+        Of the written geometry.
+    written : ndarray, shape (n, 2) or (n, 4)
+    vh : ndarray, shape (n,)
+        The values on the norm-1 whitened elements.
+    j : int
+
+    Returns
+    -------
+    tuple or None
+        ``row`` (shape (2,) or (4,)), ``displacement`` (shape (2,), length units) and ``rotation``
+        (degrees, or None for a joint).
+    """
     written = np.asarray(written, float)
     with np.errstate(all="ignore"):
         row = component_fit(kind, frame, written, vh, j)
