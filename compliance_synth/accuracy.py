@@ -20,6 +20,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from .duality import FORMS, LINES, POINTS
 from .frames import normalization, ordinary, prescaled
 from .frames import symmetric_part as _sym
 from .linalg3 import cholesky3, congruence, dot, eigvalsh_extremes3, lower_inverse3, matmul, sym_norm3
@@ -37,7 +38,7 @@ def _cholesky_normalized(M, form, n=None):
     ``Fᵀ``, here by modified Gram-Schmidt on the three rows of ``F`` (whose R factor is
     backward stable, as Householder's; Björck & Paige 1992), in closed form over the stack."""
     n = normalization(M, form) if n is None else n
-    X_inv = n.twist_map_inv if form == "compliance" else n.wrench_map_inv
+    X_inv = FORMS[form].element_map_inv(n)  # a compliance moves as twists, a stiffness as wrenches
     F = matmul(X_inv, cholesky3(n.whitened))  # n.whitened = X M Xᵀ, computed at the centre
     f0, f1, f2 = F[..., 0, :], F[..., 1, :], F[..., 2, :]
     r00 = np.sqrt(dot(f0, f0))
@@ -138,26 +139,56 @@ def _as_exact(A):
 
 
 def element_outer_integer(kind_element, e):
-    """``e eᵀ = W / d`` for a unit element given by the floats written in a file: ``(W, d)``
-    with ``W`` a 3×3 integer matrix and ``d`` a positive integer.
+    """``e eᵀ = W / d`` for a unit element given by the floats written in a file.
 
     A point is ``e = (x, y)``: its twist ``[y, −x, 1]`` is exact.  A line is
     ``e = (px, py, dx, dy)``: its unit wrench is ``w/|d|`` with ``w = [dx, dy, px dy − py dx]``
     formed exactly, so ``ŵŵᵀ = w wᵀ / (dᵀ d)`` is exact in rationals.
+
+    Parameters
+    ----------
+    kind_element : duality.POINTS or duality.LINES
+    e : array_like, shape (2,) or (4,)
+        The written row: ``(x, y)`` or ``(px, py, dx, dy)``.
+
+    Returns
+    -------
+    W : list of list of int, 3×3
+    d : int, positive
     """
-    if kind_element == "point":
-        (x, y), k = dyadic(e)
-        w = [y, -x, 1 << k]
-        d = 1 << (2 * k)
-    else:
-        (px, py, dx, dy), k = dyadic(e)
-        w = [dx << k, dy << k, px * dy - py * dx]  # w = [dx, dy, px dy − py dx] · 2^(2k)
-        d = (dx * dx + dy * dy) << (2 * k)
+    w, d = _INTEGER_SCREW[kind_element](e)
     return [[a * b for b in w] for a in w], d
 
 
+def _point_integer(e):
+    """A written point: its twist ``[y, −x, 1] · 2^k`` in integers and ``d = 2^(2k)``."""
+    (x, y), k = dyadic(e)
+    return [y, -x, 1 << k], 1 << (2 * k)
+
+
+def _line_integer(e):
+    """A written axis: ``w = [dx, dy, px dy − py dx] · 2^(2k)`` in integers and ``d = |w[:2]|²``."""
+    (px, py, dx, dy), k = dyadic(e)
+    return [dx << k, dy << k, px * dy - py * dx], (dx * dx + dy * dy) << (2 * k)
+
+
+_INTEGER_SCREW = {POINTS: _point_integer, LINES: _line_integer}
+
+
 def weighted_sum_exact(kind_element, elements, values):
-    """``Σ v_i e_i e_iᵀ`` exactly, as an :class:`ExactMatrix` (Eq. 8 / Eq. 10)."""
+    """``Σ v_i e_i e_iᵀ`` exactly, as an :class:`ExactMatrix` (Eq. 8 / Eq. 10).
+
+    Parameters
+    ----------
+    kind_element : duality.POINTS or duality.LINES
+    elements : array_like, shape (n, 2) or (n, 4)
+        The written rows (:func:`element_outer_integer`).
+    values : array_like, shape (n,)
+
+    Returns
+    -------
+    ExactMatrix
+    """
     terms = []
     for e, v in zip(elements, values):
         W, d = element_outer_integer(kind_element, e)
@@ -204,8 +235,8 @@ def exact_error(target, target_form, achieved_exact, achieved_form, n=None):
     one = 1 << k
     T = [[one, 0, -yc], [0, one, xc], [0, 0, one]]
     Tinv_t = [[one, 0, 0], [0, one, 0], [yc, -xc, one]]  # (T⁻¹)ᵀ
-    X_t = T if target_form == "compliance" else Tinv_t
-    X_a = T if achieved_form == "compliance" else Tinv_t
+    by_form = {"compliance": T, "stiffness": Tinv_t}
+    X_t, X_a = by_form[target_form], by_form[achieved_form]
     Mn = _congruence_exact(X_t, exact_matrix(M), one)
     Pn = _congruence_exact(X_a, _as_exact(achieved_exact), one)
     L = cholesky3(Mn.to_float())

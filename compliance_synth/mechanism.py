@@ -13,8 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .duality import KINDS, ElementKind
-from .screws import twist_from_point, wrench_from_line
+from .duality import KINDS, LINES, POINTS, ElementKind
 from .target import Target
 
 __all__ = ["Mechanism", "Settings", "from_synthesis"]
@@ -92,9 +91,7 @@ class Mechanism:
     @property
     def elements(self):
         """Unit screws ``(n, 3)`` of the geometry as written (Eqs. 1, 4)."""
-        if self.kind.element == "point":
-            return twist_from_point(self.geometry)
-        return wrench_from_line(self.geometry[:, :2], self.geometry[:, 2:])
+        return self.kind.element.from_written(self.geometry)
 
     @property
     def centre(self):
@@ -134,6 +131,19 @@ def from_synthesis(result, target: Target | None = None, settings: Settings | No
     (the foot from the centre, or the given point of a fixed spring) and unit direction.  Its
     warnings are the synthesis' and then its conflicts as written (:func:`conflicts.with_conflict_warnings`,
     with the settings' ``min_clearance``, else the result's, else the default).
+
+    Parameters
+    ----------
+    result : synthesis.Synthesis
+        Of one target (elements shape (n, 3)).
+    target : target.Target, optional
+    settings : Settings, optional
+    units : dict, optional
+        ``{"length": ..., "force": ...}``.
+
+    Returns
+    -------
+    Mechanism
     """
     from .conflicts import with_conflict_warnings
 
@@ -141,14 +151,24 @@ def from_synthesis(result, target: Target | None = None, settings: Settings | No
 
     if target is None:
         target = result.target_object
-    if result.kind.element == "point":
-        geometry = result.positions
-        attachments = None
-    else:
-        geometry = np.concatenate([result.points, result.directions], axis=-1)
-        attachments = np.array(result.attachments, dtype=float)
+    geometry, attachments = _WRITTEN[result.kind.element](result)
     mech = Mechanism.of(result.kind.mechanism, target, geometry, result.values,
                         fixed=tuple(bool(f) for f in result.fixed), attachments=attachments,
                         construction=construction_record(result), warnings=tuple(result.warnings),
                         settings=settings, units=units)
     return with_conflict_warnings(mech, getattr(result, "min_clearance", None))
+
+
+def _joint_rows(result):
+    """A chain's geometry as written: joint positions ``(n, 2)``; no attachments."""
+    return result.positions, None
+
+
+def _spring_rows(result):
+    """A suspension's geometry as written: rows ``(px, py, dx, dy)`` ``(n, 4)`` and the attachment
+    points ``(n, 2, 2)``."""
+    return (np.concatenate([result.points, result.directions], axis=-1),
+            np.array(result.attachments, dtype=float))
+
+
+_WRITTEN = {POINTS: _joint_rows, LINES: _spring_rows}

@@ -64,18 +64,32 @@ def score(kind: ElementKind, E_unit, free_mask, waived_triples=None):
     """Spread of candidates (larger is better) and their degeneracy, in the whitened frame.
 
     ``degeneracy / R^p`` with ``R = max(1, largest distance of a free element from the
-    centre)`` and ``p = 2`` for joints (a triangle area) or ``1`` for springs: compact,
-    well-spread mechanisms win over ones with a component far away.
+    centre)`` and ``p = 2`` for joints (a triangle area) or ``1`` for springs
+    (:meth:`duality.Geometry.reach_p`): compact, well-spread mechanisms win over ones with a
+    component far away.
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    E_unit : ndarray, shape (..., n, 3)
+        Unit elements in the whitened frame.
+    free_mask : array_like of bool, shape (n,)
+        Which components are free (the spread counts only theirs).
+    waived_triples : array_like of bool, shape (..., T), optional
+        Triples (in :func:`realization.triple_dets` order) left out of the degeneracy.
+
+    Returns
+    -------
+    score : ndarray, shape (...)
+        -1 for an unusable (NaN) candidate.
+    degeneracy : ndarray, shape (...)
+        The smallest triple determinant (0 for NaN).
     """
     dets = triple_dets(E_unit)
     if waived_triples is not None:
         dets = np.where(waived_triples, np.inf, dets)
     deg = np.min(dets, axis=-1)
-    if kind.element == "point":
-        reach2 = E_unit[..., 0] ** 2 + E_unit[..., 1] ** 2  # squared distance: R² for p = 2
-    else:
-        reach2 = np.abs(E_unit[..., 2])  # R for p = 1
-    reach2 = np.max(np.where(free_mask, reach2, 0.0), axis=-1)
+    reach2 = np.max(np.where(free_mask, kind.element.reach_p(E_unit), 0.0), axis=-1)  # R^p
     s = deg / np.maximum(1.0, reach2)
     return np.where(s == s, s, -1.0), np.where(deg == deg, deg, 0.0)  # NaN: unusable candidate
 
