@@ -5,6 +5,10 @@ PY     := $(VENV)/bin/python
 CSYNTH := $(VENV)/bin/csynth
 STAMP  := $(VENV)/.installed-test
 BSTAMP := $(VENV)/.installed-bench
+# The suite in parallel processes (pytest-xdist): one per CPU, at most 4; the tests that share a
+# module's expensive fixture stay on one worker (tests/conftest.py). JOBS=0 runs it in this process.
+JOBS   ?= auto
+XDIST  := $(if $(filter 0,$(JOBS)),-p no:xdist,-n $(JOBS) --maxprocesses 4 --dist loadgroup)
 
 .PHONY: test quick demo bench diagrams schemas clean
 
@@ -21,11 +25,11 @@ $(BSTAMP): $(STAMP)
 
 ## test: the whole test suite
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q $(XDIST)
 
 ## quick: the suite without the tests marked slow (large populations, fuzzing), while working
 quick: $(STAMP)
-	$(PY) -m pytest -q -m "not slow"
+	$(PY) -m pytest -q $(XDIST) -m "not slow"
 
 ## demo: synthesize every shipped example into out/
 demo: $(STAMP)

@@ -41,3 +41,23 @@ def second_rename_fails(monkeypatch):
 
     monkeypatch.setattr(os, "replace", second_fails)
     return calls
+
+
+def pytest_collection_modifyitems(config, items):
+    """Under pytest-xdist (``make test``: ``--dist loadgroup``), the tests that share a module-scoped
+    fixture of their own module (a batch run, the drawn examples, a built wheel …) run on one worker,
+    so that the fixture is made once, not once per worker; every other test goes to whichever
+    worker is free.  Without xdist nothing changes."""
+    if not config.pluginmanager.hasplugin("xdist"):
+        return
+    for item in items:
+        info = getattr(item, "_fixtureinfo", None)
+        if info is None:  # doctests
+            continue
+        module = item.nodeid.split("::")[0]
+        for name in info.names_closure:
+            defs = info.name2fixturedefs.get(name) or ()
+            if any(d.scope != "function" and d.baseid == module and not getattr(d, "_autouse", False)
+                   for d in defs):
+                item.add_marker(pytest.mark.xdist_group(module))
+                break
