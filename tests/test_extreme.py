@@ -308,25 +308,38 @@ def test_ill_conditioned_compliance_is_not_refused_as_indefinite(tmp_path, kind)
 @pytest.mark.parametrize("command", ["parallel", "serial"])
 def test_successful_runs_print_nothing_on_stderr(tmp_path, command):
     """A realized extreme spec (c_φ = 3e-262: construction points overflow to infinity on the
-    way) is a success: the one-line report on stdout, nothing on stderr (no numpy warnings)."""
+    way) is a success: the one-line report on stdout, nothing on stderr (no numpy warnings).
+
+    One real process (Python's default warning filters, which pytest's capture would hide) runs
+    the three commands through the console entry point one after the other; before each it
+    writes a marker line to stderr, so stderr must be exactly the three markers, and each
+    command's exit status is printed."""
+    import json
     import subprocess
     import sys
 
     spec = tmp_path / "tiny.yaml"
     spec.write_text(dump_yaml({"compliance": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0],
                                               [0.0, 0.0, 3.1481817113766174e-262]]}))
-    csynth = [sys.executable, "-c", "from compliance_synth.cli.main import main; main()"]
-    root = Path(__file__).resolve().parent.parent
+    mech = str(tmp_path / "m.mechanism.yaml")
     # -q: csynth's own warnings (its springs cross: a conflict, issue 20) silenced, numpy's would not be
-    r = subprocess.run([*csynth, command, str(spec), "-o", str(tmp_path / "m.mechanism.yaml"),
-                        "--svg", str(tmp_path / "m.svg"), "-q"], capture_output=True, text=True, cwd=root)
+    commands = [[command, str(spec), "-o", mech, "--svg", str(tmp_path / "m.svg"), "-q"], ["verify", mech],
+                ["draw", mech, "-o", str(tmp_path / "again.svg")]]
+    script = ("import json, sys\nfrom compliance_synth.cli.main import main\n"
+              "for args in json.loads(sys.argv[1]):\n"
+              "    print('@@', args[0], file=sys.stderr, flush=True)\n"
+              "    sys.argv = ['csynth', *args]\n"
+              "    try:\n        main()\n        code = 0\n"
+              "    except SystemExit as exc:\n        code = exc.code or 0\n"
+              "    sys.stdout.flush()\n    print('exit', args[0], code, flush=True)\n")
+    root = Path(__file__).resolve().parent.parent
+    r = subprocess.run([sys.executable, "-c", script, json.dumps(commands)], capture_output=True, text=True,
+                       cwd=root)
     assert r.returncode == 0, r.stderr
-    assert r.stderr == ""
-    for args in (["verify", str(tmp_path / "m.mechanism.yaml")],
-                 ["draw", str(tmp_path / "m.mechanism.yaml"), "-o", str(tmp_path / "again.svg")]):
-        r = subprocess.run([*csynth, *args], capture_output=True, text=True, cwd=root)
-        assert r.returncode == 0, r.stderr
-        assert r.stderr == "", args
+    assert [ln for ln in r.stdout.splitlines() if ln.startswith("exit ")] == \
+        [f"exit {args[0]} 0" for args in commands], r.stdout + r.stderr
+    assert r.stderr.splitlines() == [f"@@ {args[0]}" for args in commands], r.stderr  # nothing else
+    assert (tmp_path / "m.svg").is_file() and (tmp_path / "again.svg").is_file()
 
 
 @pytest.mark.timeout(20)

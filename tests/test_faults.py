@@ -218,9 +218,8 @@ def test_timeout_status_in_summary_report_and_junit(tmp_path):
     assert proc.returncode == 1 and "timeout" in proc.stderr
     cases = {Path(c.get("name")).name: c for c in ET.parse(out / "j.xml").getroot().iter("testcase")}
     assert cases["s0.yaml"].find("error").get("type") == "timeout"
-    bad = subprocess.run([*CSYNTH, "batch", str(specs), "--out", str(out), "--timeout", "0"],
-                         capture_output=True, text=True, timeout=HANG)
-    assert bad.returncode == 2 and bad.stderr.startswith("--timeout:") and len(bad.stderr.splitlines()) == 1
+    bad = CliRunner().invoke(app, ["batch", str(specs), "--out", str(out), "--timeout", "0"])  # a usage error
+    assert bad.exit_code == 2 and bad.stderr.startswith("--timeout:") and len(bad.stderr.splitlines()) == 1
 
 
 # --- SIGINT at chosen moments, in this process --------------------------------------------------
