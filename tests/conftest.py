@@ -43,21 +43,27 @@ def second_rename_fails(monkeypatch):
     return calls
 
 
-def pytest_collection_modifyitems(config, items):
-    """Under pytest-xdist (``make test``: ``--dist loadgroup``), the tests that share a module-scoped
-    fixture of their own module (a batch run, the drawn examples, a built wheel …) run on one worker,
-    so that the fixture is made once, not once per worker; every other test goes to whichever
-    worker is free.  Without xdist nothing changes."""
-    if not config.pluginmanager.hasplugin("xdist"):
-        return
-    for item in items:
-        info = getattr(item, "_fixtureinfo", None)
-        if info is None:  # doctests
-            continue
-        module = item.nodeid.split("::")[0]
-        for name in info.names_closure:
-            defs = info.name2fixturedefs.get(name) or ()
-            if any(d.scope != "function" and d.baseid == module and not getattr(d, "_autouse", False)
-                   for d in defs):
-                item.add_marker(pytest.mark.xdist_group(module))
-                break
+
+# Under pytest-xdist (`make test`: -n auto --dist loadgroup) these modules go to one worker each,
+# whole, so that the expensive module-scoped fixture their tests share is made once, not once per
+# worker: the batch runs (test_batch: --jobs 1 and 2, with diagrams), the drawn examples and
+# seeded cases (test_diagram, test_build_view), the wheel built by pip (test_packaging).  Every
+# other test is a unit of its own and goes to whichever worker is free.  (xdist's own loadgroup
+# reads `xdist_group` marks from the test ids, which pytest 9.2's node ids no longer let it
+# change, so the grouping is decided here; test_suite_layout.py checks the list.)
+SHARED_FIXTURE_MODULES = frozenset({"tests/test_batch.py", "tests/test_build_view.py", "tests/test_diagram.py",
+                                    "tests/test_packaging.py"})
+
+
+@pytest.hookimpl(tryfirst=True, optionalhook=True)  # before xdist's own scheduler; a no-op without xdist
+def pytest_xdist_make_scheduler(config, log):
+    if config.getvalue("dist") != "loadgroup":
+        return None
+    from xdist.scheduler import LoadScopeScheduling
+
+    class SharedFixtureModules(LoadScopeScheduling):
+        def _split_scope(self, nodeid):
+            module = nodeid.split("::")[0]
+            return module if module in SHARED_FIXTURE_MODULES else nodeid
+
+    return SharedFixtureModules(config, log)
