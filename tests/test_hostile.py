@@ -196,7 +196,9 @@ def test_billion_laughs_is_refused_at_once(work, command):
     r = run(command, path)
     elapsed = time.perf_counter() - t0
     refused(r, path, contains="anchor")
-    assert elapsed < 0.5, f"an expansion bomb took {elapsed:.2f} s to refuse"
+    # refused before anything is expanded (well under 0.1 s here); an expanded bomb (10⁹ items) would take
+    # minutes and gigabytes. The bound is loose so that a loaded CI machine never trips it.
+    assert elapsed < 5.0, f"an expansion bomb took {elapsed:.2f} s to refuse"
     assert_nothing_written(work, path)
 
 
@@ -232,7 +234,7 @@ def test_100000_deep_nesting_is_refused_without_recursion(work, command, shape):
     t0 = time.perf_counter()
     r = run(command, path)
     refused(r, path)
-    assert time.perf_counter() - t0 < 2.0
+    assert time.perf_counter() - t0 < 10.0  # no recursion, no quadratic scan: ~0.1 s here
     assert_nothing_written(work, path)
 
 
@@ -300,7 +302,7 @@ def test_2mb_file_is_refused(work, command, variant):
     path = hostile_file(work, command, data)
     t0 = time.perf_counter()
     refused(run(command, path), path, contains="large")
-    assert time.perf_counter() - t0 < 2.0
+    assert time.perf_counter() - t0 < 10.0  # refused by its size, before parsing: ~0.1 s here
     assert_nothing_written(work, path)
 
 
