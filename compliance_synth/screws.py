@@ -39,11 +39,15 @@ def twist_from_point(point):
     Parameters
     ----------
     point : array_like, shape (..., 2)
+        Positions ``(x, y)``.
 
     Returns
     -------
     ndarray, shape (..., 3)
+        The unit twists (third component 1).
 
+    Examples
+    --------
     >>> twist_from_point([-2.0, -2.0]).tolist()
     [-2.0, 2.0, 1.0]
     """
@@ -52,16 +56,21 @@ def twist_from_point(point):
 
 
 def point_from_twist(twist):
-    """Centre ``(x, y)`` of a twist (Eq. 2); NaN-free only for finite points.
+    """Centre ``(x, y)`` of a twist of any non-zero scale (Eq. 2).
 
     Parameters
     ----------
     twist : array_like, shape (..., 3)
+        Homogeneous twists; the scale cancels.
 
     Returns
     -------
     ndarray, shape (..., 2)
+        ``(-t₁ / t₃, t₀ / t₃)``: inf or NaN for a point at infinity (``t₃ = 0``), without a
+        floating-point warning.
 
+    Examples
+    --------
     >>> point_from_twist([-4.0, -2.0, 2.0]).tolist()
     [1.0, -2.0]
     """
@@ -73,6 +82,18 @@ def point_from_twist(twist):
 def twist_at_infinity(direction):
     """The point at infinity in ``direction`` (a twist with third component 0).
 
+    Parameters
+    ----------
+    direction : array_like, shape (..., 2)
+        Directions ``(dx, dy)``, of any length.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        ``[dy, -dx, 0]``: the twist of :func:`twist_from_point` without its finite part.
+
+    Examples
+    --------
     >>> twist_at_infinity([1.0, 0.0]).tolist()
     [0.0, -1.0, 0.0]
     """
@@ -86,12 +107,18 @@ def wrench_from_line(point, direction):
     Parameters
     ----------
     point : array_like, shape (..., 2)
-    direction : array_like, shape (..., 2), non-zero (normalized here)
+        A point ``p`` on each line.
+    direction : array_like, shape (..., 2)
+        Non-zero directions (normalized here, without overflow or underflow for any finite
+        size); broadcast against ``point``.
 
     Returns
     -------
     ndarray, shape (..., 3)
+        ``[nx, ny, px*ny - py*nx]`` with ``n`` the unit direction.
 
+    Examples
+    --------
     >>> wrench_from_line([0.0, -0.5], [2.0, 0.0]).tolist()
     [1.0, 0.0, 0.5]
     """
@@ -110,10 +137,20 @@ def wrench_from_line(point, direction):
 def line_from_wrench(wrench):
     """Foot point (closest to the origin, Eq. 5) and unit direction of a wrench's axis.
 
+    Parameters
+    ----------
+    wrench : array_like, shape (..., 3)
+        Homogeneous wrenches; the scale cancels, the sign sets the direction.
+
     Returns
     -------
-    point, direction : ndarray, shape (..., 2) each
+    point : ndarray, shape (..., 2)
+        The foot of the perpendicular from the origin on the axis.
+    direction : ndarray, shape (..., 2)
+        The unit direction ``n``.  Both are inf/NaN for the line at infinity (``n = 0``).
 
+    Examples
+    --------
     >>> p, n = line_from_wrench([2.0, 0.0, 2.0])
     >>> p.tolist(), n.tolist()
     ([0.0, -1.0], [1.0, 0.0])
@@ -131,7 +168,29 @@ def line_from_wrench(wrench):
 def join(a, b):
     """The line through two points, or the point where two lines meet (Eqs. 13, 22).
 
-    Homogeneous: the result's scale is arbitrary; it is zero when ``a`` and ``b`` coincide.
+    The cross product ``a × b`` of homogeneous 3-vectors: of two twists, the wrench of the line
+    through their points; of two wrenches, the twist of the point where their lines meet (a point
+    at infinity for parallel lines).  :data:`meet` is the same function.
+
+    Parameters
+    ----------
+    a, b : array_like, shape (..., 3)
+        Two twists or two wrenches, broadcast against each other.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        Homogeneous: its scale is arbitrary; it is zero when ``a`` and ``b`` coincide (up to scale).
+
+    Examples
+    --------
+    The line through (-2, -2) and (2, -2) is y = -2:
+
+    >>> unit_wrench(join(twist_from_point([-2.0, -2.0]), twist_from_point([2.0, -2.0]))).tolist()
+    [1.0, 0.0, 2.0]
+    >>> point_from_twist(meet(wrench_from_line([0.0, 0.0], [1.0, 0.0]),
+    ...                       wrench_from_line([1.0, 0.0], [0.0, 1.0]))).tolist()
+    [1.0, 0.0]
     """
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     # the cross product, written out: the same products and differences as np.cross (so the
@@ -145,19 +204,71 @@ meet = join  # the same operation read on the dual elements (Eq. 22)
 
 
 def unit_twist(twist):
-    """Scale a twist to third component 1 (a unit twist, Eq. 30)."""
+    """Scale a twist to third component 1 (a unit twist, Eq. 30).
+
+    Parameters
+    ----------
+    twist : array_like, shape (..., 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        ``t / t₃``: inf or NaN for a point at infinity, without a floating-point warning.
+
+    Examples
+    --------
+    >>> unit_twist([2.0, -4.0, 2.0]).tolist()
+    [1.0, -2.0, 1.0]
+    """
     t = np.asarray(twist, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
         return t / t[..., 2:3]
 
 
 def unit_wrench(wrench):
-    """Scale a wrench to ``|n| = 1`` (a unit wrench, Eq. 38)."""
+    """Scale a wrench to ``|n| = 1`` (a unit wrench, Eq. 38).
+
+    Parameters
+    ----------
+    wrench : array_like, shape (..., 3)
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        ``w / |w[:2]|``: inf or NaN for the line at infinity, without a floating-point warning.
+
+    Examples
+    --------
+    >>> unit_wrench([3.0, 4.0, 10.0]).tolist()
+    [0.6, 0.8, 2.0]
+    """
     w = np.asarray(wrench, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
         return w / norm(w[..., :2], keepdims=True)
 
 
 def incidence(twist, wrench):
-    """Reciprocal product ``w . t`` (Eq. 6): the signed distance for unit screws."""
+    """Reciprocal product ``w · t`` (Eq. 6): the signed distance for unit screws.
+
+    Zero means the point of ``t`` lies on the line of ``w`` (Eq. 7), at any scale.
+
+    Parameters
+    ----------
+    twist : array_like, shape (..., 3)
+    wrench : array_like, shape (..., 3)
+        Broadcast against ``twist``.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        For unit screws, the distance of the point from the line, positive to the left of the
+        line's direction.
+
+    Examples
+    --------
+    The point (1, 2) is 2 to the left of the x axis directed along +x:
+
+    >>> float(incidence(twist_from_point([1.0, 2.0]), wrench_from_line([0.0, 0.0], [1.0, 0.0])))
+    2.0
+    """
     return np.einsum("...i,...i->...", np.asarray(twist, float), np.asarray(wrench, float))
