@@ -57,8 +57,30 @@ def _gershgorin_bound(u, u2, mask=None):
 
 @_quiet
 def pd_values(u, uniforms):
-    """Values ``(S, N, k)`` of ``k`` fixed directions ``u`` ``(S, k, 3)`` that keep the remainder
-    positive definite, drawn from ``uniforms`` ``(S, N, ≥ k)``."""
+    """Values of ``k`` fixed directions that keep the remainder ``I − Σ v_i u_i u_iᵀ`` positive
+    definite (``m ≥ 3``, module docstring).
+
+    Each value is a share in :data:`FIXED_SHARE` of ``bound / |u_i|²``: ``bound = 1`` for one
+    direction, ``1 / (1 + |cos|)`` for two, the Gershgorin bound on their Gram matrix for more.
+
+    Parameters
+    ----------
+    u : ndarray, shape (S, k, 3)
+        The fixed directions ``L⁻¹ e_i`` of each spec.
+    uniforms : ndarray, shape (S, N, ≥ k)
+        Uniform draws in [0, 1), one per fixed direction and candidate.
+
+    Returns
+    -------
+    ndarray, shape (S, N, k)
+        The values.
+
+    Examples
+    --------
+    >>> u = np.array([[[1.0, 0.0, 0.0], [0.0, 2.0, 0.0]]])
+    >>> pd_values(u, np.full((1, 1, 2), 0.5)).tolist()  # share 0.475 of 1 / |u|²
+    [[[0.475, 0.11875]]]
+    """
     k = u.shape[1]
     u2 = np.einsum("ski,ski->sk", u, u)
     if k == 1:
@@ -100,10 +122,35 @@ def _orthonormal_pair(z):
 def rank_two(u, gaussians, uniforms):
     """Fixed values and two free rows for ``m = 2`` (module docstring).
 
-    ``u`` ``(S, k, 3)``; ``gaussians`` ``(S, N, ≥ 2, ≥ 2)`` (the first 2×2 block draws the rotation),
-    ``uniforms`` ``(S, N, ≥ k + 1)``.  Returns values ``(S, N, k)`` and rows ``x`` ``(S, N, 2, 3)``
-    with ``Σ v_i u_i u_iᵀ + Σ x xᵀ = I``; candidates whose ``A`` is not positive definite (it always
-    is) or whose last direction is degenerate come out non-finite.
+    All fixed values but one are drawn small (:func:`pd_values`' bound); the last, chosen by
+    ``uniforms[..., k]``, is ``w = 1 / (uᵀ A⁻¹ u)``, which leaves ``A − w u uᵀ`` of rank two.
+
+    Parameters
+    ----------
+    u : ndarray, shape (S, k, 3)
+        The fixed directions ``L⁻¹ e_i``, ``k ≥ 1``.
+    gaussians : ndarray, shape (S, N, ≥ 2, ≥ 2)
+        Standard normal draws; the first 2×2 block draws the rotation of the two rows.
+    uniforms : ndarray, shape (S, N, ≥ k + 1)
+        Uniform draws: the first ``k`` the shares, the next which value closes.
+
+    Returns
+    -------
+    v : ndarray, shape (S, N, k)
+        The fixed values.
+    x : ndarray, shape (S, N, 2, 3)
+        The free rows, with ``Σ v_i u_i u_iᵀ + Σ x xᵀ = I``.  Candidates whose ``A`` is not
+        positive definite (it always is) or whose last direction is degenerate come out
+        non-finite.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> u = np.array([[[1.0, 0.2, 0.0], [0.1, 1.0, 0.3], [0.2, 0.0, 1.0]]])
+    >>> v, x = rank_two(u, rng.standard_normal((1, 4, 2, 2)), rng.uniform(size=(1, 4, 4)))
+    >>> R = np.eye(3) - np.einsum("snk,ski,skj->snij", v, u, u) - np.einsum("snmi,snmj->snij", x, x)
+    >>> v.shape, x.shape, bool(np.abs(R).max() < 1e-12)
+    ((1, 4, 3), (1, 4, 2, 3), True)
     """
     S, N = uniforms.shape[:2]
     k = u.shape[1]
@@ -136,10 +183,32 @@ CONJUGATE_TOL = 1e-9
 
 @_quiet
 def conjugate_pair(u):
-    """Three components, two fixed (``n = 3``, ``k = 2``): ``M = E diag(v) Eᵀ`` with ``E`` square, so
-    the whitened directions must be orthogonal (``e₁ᵀ M⁻¹ e₂ = 0``) and the third is their cross
-    product.  Returns values ``(S, 2)``, the free row ``(S, 3)`` and the cosine ``(S,)``; where
-    ``|cos| > CONJUGATE_TOL`` the values are NaN."""
+    """Three components, two fixed (``n = 3``, ``k = 2``): the rank-one condition is conjugacy.
+
+    ``M = E diag(v) Eᵀ`` with ``E`` square, so the whitened directions must be orthogonal
+    (``e₁ᵀ M⁻¹ e₂ = 0``), their values are ``1 / |u_i|²`` and the free row is the unit cross
+    product.
+
+    Parameters
+    ----------
+    u : ndarray, shape (S, 2, 3)
+        The two fixed directions ``L⁻¹ e_i``.
+
+    Returns
+    -------
+    v : ndarray, shape (S, 2)
+        The fixed values; NaN where ``|cos| > CONJUGATE_TOL``.
+    r : ndarray, shape (S, 3)
+        The free row (unit length).
+    cos : ndarray, shape (S,)
+        The cosine of the two directions.
+
+    Examples
+    --------
+    >>> v, r, cos = conjugate_pair(np.array([[[1.0, 0.0, 0.0], [0.0, 2.0, 0.0]]]))
+    >>> v.tolist(), r.tolist(), cos.tolist()
+    ([[1.0, 0.25]], [[0.0, 0.0, 1.0]], [0.0])
+    """
     u2 = np.einsum("ski,ski->sk", u, u)
     unit = u / np.sqrt(u2)[..., None]
     cos = dot(unit[:, 0], unit[:, 1])
@@ -155,9 +224,30 @@ def four_component_condition(u):
 
     With ``G`` the inverse Gram matrix of the unit directions, a realization exists iff
     ``G − diag(w) = p pᵀ`` for some ``w > 0``: iff ``G₁₂ G₁₃ G₂₃ > 0`` and
-    ``w_i = G_ii − G_ij G_ik / G_jk > 0`` for each ``i``.  Returns ``(w, p, unit, product)``: the
-    values on the unit directions ``(S, 3)``, the free row's coefficients ``(S, 3)``, the unit
-    directions and ``G₁₂ G₁₃ G₂₃`` ``(S,)``.
+    ``w_i = G_ii − G_ij G_ik / G_jk > 0`` for each ``i``.
+
+    Parameters
+    ----------
+    u : ndarray, shape (S, 3, 3)
+        The three fixed directions ``L⁻¹ e_i`` (rows).
+
+    Returns
+    -------
+    w : ndarray, shape (S, 3)
+        The values on the unit directions (non-finite where some ``G_jk = 0``).
+    p : ndarray, shape (S, 3)
+        The free row's coefficients on the unit directions (NaN where ``p_i²`` < 0).
+    unit : ndarray, shape (S, 3, 3)
+        The unit directions.
+    product : ndarray, shape (S,)
+        ``G₁₂ G₁₃ G₂₃``.
+
+    Examples
+    --------
+    >>> w, p, unit, product = four_component_condition(np.array([[[1.0, 0.2, 0.0], [0.1, 1.0, 0.3],
+    ...                                                          [0.2, 0.0, 1.0]]]))
+    >>> bool(product[0] < 0)  # no realization with these three fixed
+    True
     """
     unit = u / norm(u, keepdims=True)
     G = spd_inverse3(np.einsum("ski,sli->skl", unit, unit))
@@ -172,8 +262,9 @@ def four_component_condition(u):
 
 @_quiet
 def rank_one(u, gaussians, uniforms):
-    """Fixed values ``(S, N, k)`` and the one free row ``(S, N, 1, 3)`` for ``m = 1``.
+    """Fixed values and the one free row for ``m = 1`` (module docstring).
 
+    ``k = 2``: conjugacy (:func:`conjugate_pair`), the same for every candidate.
     ``k = 3``: the closed form (:func:`four_component_condition`), the same for every candidate.
     ``k = 4``: the rows ``r = ρ d`` for which ``s(I) − ρ² s(d dᵀ)`` lies in the span of the fixed
     ``s(u uᵀ)`` (``s`` = :func:`realization.sym_vec`) form a cone ``dᵀ Q d = 0``, with ``Q`` the normal
@@ -182,6 +273,33 @@ def rank_one(u, gaussians, uniforms):
     ``k ≥ 5``: ``k − 5`` fixed values drawn small first, then a random direction ``d`` and the
     square 6×6 system.  Infeasible candidates (a value or ``ρ²`` ≤ 0) are returned as drawn and
     rejected by the caller's positivity check; no root is non-finite.
+
+    Parameters
+    ----------
+    u : ndarray, shape (S, k, 3)
+        The fixed directions ``L⁻¹ e_i``, ``k ≥ 2``.
+    gaussians : ndarray, shape (S, N, ≥ 2, 3)
+        Standard normal draws (``k = 4``: two per candidate span its great circle; ``k ≥ 5``: the
+        first is the direction ``d``).
+    uniforms : ndarray, shape (S, N, ≥ 1)
+        Uniform draws (``k = 4``: which root; ``k ≥ 5``: the first ``k − 5`` the small values).
+
+    Returns
+    -------
+    v : ndarray, shape (S, N, k)
+        The fixed values (broadcast views for ``k ≤ 3``).
+    x : ndarray, shape (S, N, 1, 3)
+        The free row, with ``Σ v_i u_i u_iᵀ + x xᵀ = I`` where feasible.
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(0)
+    >>> u = rng.standard_normal((1, 4, 3))
+    >>> v, x = rank_one(u, rng.standard_normal((1, 8, 2, 3)), rng.uniform(size=(1, 8, 1)))
+    >>> R = np.eye(3) - np.einsum("snk,ski,skj->snij", v, u, u) - np.einsum("snmi,snmj->snij", x, x)
+    >>> ok = np.isfinite(R).all(axis=(-1, -2))
+    >>> v.shape, x.shape, bool(np.abs(R[ok]).max() < 1e-12)
+    ((1, 8, 4), (1, 8, 1, 3), True)
     """
     S, N = uniforms.shape[:2]
     k = u.shape[1]

@@ -8,7 +8,7 @@ the best-spread admissible candidate is kept (:func:`score`).
 vectors ``u_i = sqrt(v_i) L⁻¹ e_i`` form a tight frame, ``Σ u_i u_iᵀ = I``, i.e. are the rows
 of a 5×3 matrix with orthonormal columns.  So a candidate is: values ``v_a`` for the fixed
 elements small enough that ``R = I − Σ v_a (L⁻¹e_a)(L⁻¹e_a)ᵀ`` stays positive definite (the
-remainder construction of DESIGN.md), and a random ``(5−k)×3`` matrix ``Q`` with orthonormal
+remainder construction of :mod:`remainder`), and a random ``(5−k)×3`` matrix ``Q`` with orthonormal
 columns; the free elements are ``e_i = L chol(R) q_i`` with value 1.  Every draw satisfies
 Propositions 1/2 (equality and all five inequalities), with or without fixed components,
 wherever they are, so no draw is rejected for admissibility; only spread is judged.
@@ -36,6 +36,23 @@ def orthonormal_columns(G):
 
     ``Q = G L⁻ᵀ`` with ``GᵀG = L Lᵀ``; the second pass brings ``QᵀQ`` to ``I`` within a few
     units of roundoff (one pass leaves an error growing with cond(G)²).
+
+    Parameters
+    ----------
+    G : ndarray, shape (..., m, 3)
+        Matrices of full column rank (Gaussian draws, in the sampler).
+
+    Returns
+    -------
+    ndarray, shape (..., m, 3)
+        ``Q`` with ``QᵀQ = I`` spanning the same columns (non-finite for rank-deficient ``G``,
+        without a floating-point warning).
+
+    Examples
+    --------
+    >>> Q = orthonormal_columns(np.random.default_rng(0).standard_normal((5, 3)))
+    >>> Q.shape, bool(np.allclose(Q.T @ Q, np.eye(3), rtol=0, atol=1e-14))
+    ((5, 3), True)
     """
     return np.moveaxis(_orthonormal_components(np.moveaxis(G, -1, 0)), 0, -1)
 
@@ -71,6 +88,7 @@ def score(kind: ElementKind, E_unit, free_mask, waived_triples=None):
     Parameters
     ----------
     kind : duality.ElementKind
+        :data:`~duality.SERIAL` or :data:`~duality.PARALLEL`.
     E_unit : ndarray, shape (..., n, 3)
         Unit elements in the whitened frame.
     free_mask : array_like of bool, shape (n,)
@@ -84,6 +102,16 @@ def score(kind: ElementKind, E_unit, free_mask, waived_triples=None):
         -1 for an unusable (NaN) candidate.
     degeneracy : ndarray, shape (...)
         The smallest triple determinant (0 for NaN).
+
+    Examples
+    --------
+    >>> from compliance_synth.duality import SERIAL
+    >>> rng = np.random.default_rng(1)
+    >>> E, v = free_candidates(np.eye(3)[None], np.zeros((1, 0, 3)), rng.standard_normal((1, 6, 5, 3)),
+    ...                        rng.uniform(size=(1, 6, 2)))
+    >>> spread, degeneracy = score(SERIAL, SERIAL.unit(E), np.ones(5, dtype=bool))
+    >>> spread.shape, bool(np.all(spread > 0) and np.all(degeneracy >= spread))
+    ((1, 6), True)
     """
     dets = triple_dets(E_unit)
     if waived_triples is not None:
@@ -97,21 +125,36 @@ def score(kind: ElementKind, E_unit, free_mask, waived_triples=None):
 def free_candidates(M_w, fixed_w, gaussians, uniforms):
     """Admissible candidates by the tight-frame parametrization (module docstring).
 
-    Parameters
-    ----------
-    M_w : (S, 3, 3)  target in the whitened frame
-    fixed_w : (S, k, 3)  fixed elements in the whitened frame, 0 ≤ k ≤ n − 1
-    gaussians : (S, N, n, 3) standard normal draws (n components);
-    uniforms : (S, N, max(2, k + 1)) uniform draws
-
-    Returns
-    -------
-    E : (S, N, n, 3)  elements, fixed ones first (slots 0..k-1)
-    v : (S, N, n)     their values (M_w = Σ v_i e_i e_iᵀ)
-
     With ``n − k ≥ 3`` free elements the remainder is positive definite and every draw is
     admissible; with two or one (:mod:`remainder`) some draws are not (non-finite or
     non-positive values), which the caller rejects.
+
+    Parameters
+    ----------
+    M_w : ndarray, shape (S, 3, 3)
+        The targets in their whitened frames.
+    fixed_w : ndarray, shape (S, k, 3)
+        The fixed elements in the whitened frames, ``0 ≤ k ≤ n − 1``.
+    gaussians : ndarray, shape (S, N, n, 3)
+        Standard normal draws (``n`` components, ``N`` candidates per spec).
+    uniforms : ndarray, shape (S, N, max(2, k + 1))
+        Uniform draws in [0, 1).
+
+    Returns
+    -------
+    E : ndarray, shape (S, N, n, 3)
+        The elements, fixed ones first (slots ``0..k-1``), free ones at the scale of value 1.
+    v : ndarray, shape (S, N, n)
+        Their values, ``M_w = Σ v_i e_i e_iᵀ`` (Eq. 8 / Eq. 10).
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(1)
+    >>> E, v = free_candidates(np.eye(3)[None], np.zeros((1, 0, 3)), rng.standard_normal((1, 6, 5, 3)),
+    ...                        rng.uniform(size=(1, 6, 2)))
+    >>> M = np.einsum("snk,snki,snkj->snij", v, E, E)
+    >>> E.shape, v.shape, bool(np.allclose(M, np.eye(3), rtol=0, atol=1e-13))
+    ((1, 6, 5, 3), (1, 6, 5), True)
     """
     S, N, n = gaussians.shape[:3]
     k = fixed_w.shape[1]
@@ -150,16 +193,31 @@ def completion_candidates(kind: ElementKind, M_w, given, fixed, rng, count):
 
     Parameters
     ----------
-    M_w : (3, 3)  target in the whitened frame
-    given : dict role -> whitened vector for the choices the user made: "f12", "f34", "e5",
-            "f23" and one of "h" (element defining f14 = p × h) or "f14"
-    fixed : dict role -> whitened fixed element ("e1" for J1/S1, "e5" for J5/S5)
-    count : number of candidates to draw (1 when nothing is missing)
+    kind : duality.ElementKind
+    M_w : ndarray, shape (3, 3)
+        The target in the whitened frame.
+    given : dict of str to ndarray, shape (3,)
+        Slot of :func:`construction.construct` -> whitened vector, for the choices the user made:
+        ``f12``, ``f34``, ``e5``, ``f23`` and one of ``h`` (the element defining ``f14 = p × h``)
+        or ``f14``.
+    fixed : dict of str to ndarray, shape (3,)
+        ``e1`` (J1/S1) and/or ``e5`` (J5/S5) -> the whitened fixed element.
+    rng : numpy.random.Generator
+        Draws the missing choices.
+    count : int
+        The number of candidates (1 when nothing is missing).
 
     Returns
     -------
-    E : (count, 5, 3) elements; v : (count, 5) least-squares values; items : construction items
-    residual : (count,) whitened residual of the values (near 0 unless the construction is degenerate)
+    E : ndarray, shape (count, 5, 3)
+        The elements scaled to norm 1 (a stand-in for a singular candidate, whose ``v`` is NaN).
+    v : ndarray, shape (count, 5)
+        Least-squares values (:func:`realization.values_by_solve`).
+    items : dict of str to ndarray
+        The construction items (:func:`construction.construct`), ``(count, 3)`` each.
+    residual : ndarray, shape (count,)
+        The whitened residual of the values (near 0 unless the construction is degenerate; inf
+        for a singular candidate).
     """
     size = (count,)
     pick = lambda role, draw: np.broadcast_to(given[role], (*size, 3)) if role in given else draw()  # noqa: E731
