@@ -1,4 +1,4 @@
-"""Realization error ε, input conditioning γ and the tolerance τ (DESIGN.md "Definitions").
+"""Realization error ε, input conditioning γ and the tolerance τ (``docs/definitions.md``).
 
 ``ε = ‖L⁻¹ (M̂ − M) L⁻ᵀ‖₂`` for the target ``M = L Lᵀ``: the largest relative deviation of the
 achieved ``M̂`` in any direction; invariant under frame, units and any affine map.  For a
@@ -25,7 +25,7 @@ from .frames import normalization, ordinary, prescaled
 from .frames import symmetric_part as _sym
 from .linalg3 import cholesky3, congruence, dot, eigvalsh_extremes3, lower_inverse3, matmul, sym_norm3
 
-__all__ = ["U", "gamma", "tolerance", "exact_error", "element_outer_integer", "ExactMatrix",
+__all__ = ["U", "tolerance", "exact_error", "element_outer_integer", "ExactMatrix",
            "exact_matrix", "weighted_sum_exact"]
 
 U = 2.0 ** -53  # unit roundoff of IEEE double
@@ -70,15 +70,6 @@ def _conditioning_matrix(M, form, n=None):
         return _sym(congruence(Li, np.abs(M)))
 
 
-def gamma(M, form, n=None):
-    """Input conditioning ``γ(M) = ‖ |L⁻¹| |M| |L⁻ᵀ| ‖₂`` (DESIGN.md), shape ``(...)``.
-
-    ``n``: the normalization of ``M`` when already computed.  G is symmetric and non-negative:
-    its 2-norm is its largest eigenvalue.
-    """
-    return eigvalsh_extremes3(_conditioning_matrix(M, form, n), sides=(1,))
-
-
 # τ's floor, and the γ below which 100 u γ cannot exceed it
 TAU_FLOOR = 1e-9
 _GAMMA_FLOOR = TAU_FLOOR / (100.0 * U)
@@ -87,8 +78,31 @@ _GAMMA_FLOOR = TAU_FLOOR / (100.0 * U)
 def tolerance(M, form, n=None):
     """``τ = max(1e-9, 100 u γ(M))``: the finest realization judgeable for this spec.
 
-    Where the largest row sum of G (an upper bound of its 2-norm) keeps ``100 u γ`` below the
-    floor, τ is the floor exactly and the eigenvalue is not computed.
+    ``γ(M) = ‖G‖₂`` with ``G = |L⁻¹| |M| |L⁻ᵀ|`` (``M = L Lᵀ``) is the input conditioning:
+    rounding the spec's entries to floats changes the behaviour by about ``u γ``.  ``G`` is
+    symmetric and non-negative, so its 2-norm is its largest eigenvalue; where the largest row
+    sum of ``G`` (an upper bound of it) keeps ``100 u γ`` below the floor, τ is the floor
+    exactly and the eigenvalue is not computed.
+
+    Parameters
+    ----------
+    M : array_like, shape (..., 3, 3)
+        Symmetric positive definite targets.
+    form : {"compliance", "stiffness"}
+        The form of ``M``.
+    n : frames.Normalization, optional
+        The normalization of ``M`` when already computed (a normalization, not a count).
+
+    Returns
+    -------
+    ndarray, shape (...)
+        τ, at least :data:`TAU_FLOOR`.
+
+    Examples
+    --------
+    >>> K = np.array([[6.0, -4.0, 2.0], [-4.0, 12.0, 10.0], [2.0, 10.0, 18.0]])
+    >>> float(tolerance(K, "stiffness")), tolerance(np.stack([K, K]), "stiffness").shape
+    (1e-09, (2,))
     """
     G = _conditioning_matrix(M, form, n)
     rows = G[..., 0] + G[..., 1] + G[..., 2]
@@ -101,28 +115,80 @@ def tolerance(M, form, n=None):
 
 
 class ExactMatrix(NamedTuple):
-    """A 3×3 rational matrix ``num / den`` with Python-integer entries (exact, no gcds)."""
+    """A 3×3 rational matrix ``num / den`` with Python-integer entries (exact, no gcds).
+
+    Attributes
+    ----------
+    num : list of list of int
+        The 3×3 numerators.
+    den : int
+        The common denominator, positive.
+
+    Examples
+    --------
+    >>> X = ExactMatrix([[1, 0, 0], [0, 2, 0], [0, 0, 3]], 4)
+    >>> X.to_float().diagonal().tolist(), X.fractions()[1][1]
+    ([0.25, 0.5, 0.75], Fraction(1, 2))
+    """
 
     num: list
     den: int
 
     def fractions(self):
+        """The entries as :class:`fractions.Fraction`, a 3×3 nested list (reduced)."""
         return [[Fraction(x, self.den) for x in row] for row in self.num]
 
     def to_float(self):
-        """Each entry correctly rounded to double (int / int true division rounds correctly)."""
+        """Each entry correctly rounded to double (int / int true division rounds correctly).
+
+        Returns
+        -------
+        ndarray, shape (3, 3)
+        """
         return np.array([[x / self.den for x in row] for row in self.num])
 
 
 def dyadic(values):
-    """Floats as integers over one power of two: ``(ints, k)`` with ``values[i] = ints[i] / 2**k``."""
+    """Floats as integers over one power of two: ``(ints, k)`` with ``values[i] = ints[i] / 2**k``.
+
+    Parameters
+    ----------
+    values : iterable of float
+        Finite floats (at least one).
+
+    Returns
+    -------
+    ints : list of int
+    k : int
+        The smallest common exponent (``k ≥ 0``).
+
+    Examples
+    --------
+    >>> dyadic([0.5, 3.0, 0.25])
+    ([2, 12, 1], 2)
+    """
     parts = [float(x).as_integer_ratio() for x in values]
     k = max(q.bit_length() - 1 for _, q in parts)
     return [p << (k - (q.bit_length() - 1)) for p, q in parts], k
 
 
 def exact_matrix(M):
-    """A float 3×3 matrix as an :class:`ExactMatrix`."""
+    """A float 3×3 matrix as an :class:`ExactMatrix` (exactly: over one power of two).
+
+    Parameters
+    ----------
+    M : array_like, shape (3, 3)
+        Finite floats.
+
+    Returns
+    -------
+    ExactMatrix
+
+    Examples
+    --------
+    >>> exact_matrix(0.5 * np.eye(3))
+    ExactMatrix(num=[[1, 0, 0], [0, 1, 0], [0, 0, 1]], den=2)
+    """
     ints, k = dyadic([x for row in np.asarray(M, float) for x in row])
     return ExactMatrix([ints[0:3], ints[3:6], ints[6:9]], 1 << k)
 
@@ -155,6 +221,17 @@ def element_outer_integer(kind_element, e):
     -------
     W : list of list of int, 3×3
     d : int, positive
+
+    Examples
+    --------
+    The point (0.5, -1) is ``[-1, -0.5, 1] = [-2, -1, 2] / 2``; the line through (0, 1) along
+    (3, 4) is ``[3, 4, -3] / 5``:
+
+    >>> from compliance_synth.duality import LINES, POINTS
+    >>> element_outer_integer(POINTS, [0.5, -1.0])
+    ([[4, 2, -4], [2, 1, -2], [-4, -2, 4]], 4)
+    >>> element_outer_integer(LINES, [0.0, 1.0, 3.0, 4.0])
+    ([[9, 12, -9], [12, 16, -12], [-9, -12, 9]], 25)
     """
     w, d = _INTEGER_SCREW[kind_element](e)
     return [[a * b for b in w] for a in w], d
@@ -188,6 +265,16 @@ def weighted_sum_exact(kind_element, elements, values):
     Returns
     -------
     ExactMatrix
+
+    Examples
+    --------
+    The paper's Sec. 6.1 joints and values give its compliance (to the values' rounding):
+
+    >>> from compliance_synth.duality import POINTS
+    >>> J = [[-2, -2], [-0.5, -0.5], [1, -0.5], [1, -52 / 17], [2, -2]]
+    >>> c = [2 / 900, 8 / 900, 0.16674329501915702, 0.022145593869731774, 0.08]
+    >>> weighted_sum_exact(POINTS, J, c).to_float().round(6).tolist()
+    [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
     """
     terms = []
     for e, v in zip(elements, values):
@@ -222,10 +309,41 @@ def _congruence_exact(X, A: ExactMatrix, x_den: int) -> ExactMatrix:
 def exact_error(target, target_form, achieved_exact, achieved_form, n=None):
     """ε of an exactly known achieved matrix against a float target.
 
+    ``ε = ‖L⁻¹ (M̂ − M) L⁻ᵀ‖₂`` when both are in the same form, ``max |e/(1+e)|`` over the
+    eigenvalues ``e`` of ``M P − I`` otherwise (module docstring).
+
     Parameters
     ----------
-    target : (3, 3) floats, in ``target_form`` ("compliance" or "stiffness")
-    achieved_exact : :class:`ExactMatrix` (or 3×3 nested lists of Fraction), in ``achieved_form``
+    target : array_like, shape (3, 3)
+        The target ``M`` (floats), in ``target_form``.
+    target_form : {"compliance", "stiffness"}
+    achieved_exact : ExactMatrix or list of list of Fraction
+        The achieved matrix, 3×3, exactly, in ``achieved_form``.
+    achieved_form : {"compliance", "stiffness"}
+    n : frames.Normalization, optional
+        The normalization of ``target`` in ``target_form`` when already computed (only its
+        centre is used).
+
+    Returns
+    -------
+    float
+        ε.
+
+    Examples
+    --------
+    The paper's Sec. 6.1 mechanism against its compliance, and against the stiffness
+    ``K = C⁻¹`` of Sec. 6.2:
+
+    >>> from compliance_synth.duality import POINTS
+    >>> J = [[-2, -2], [-0.5, -0.5], [1, -0.5], [1, -52 / 17], [2, -2]]
+    >>> c = [2 / 900, 8 / 900, 0.16674329501915702, 0.022145593869731774, 0.08]
+    >>> achieved = weighted_sum_exact(POINTS, J, c)
+    >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+    >>> K = [[6, -4, 2], [-4, 12, 10], [2, 10, 18]]
+    >>> exact_error(C, "compliance", achieved, "compliance") < 1e-14
+    True
+    >>> exact_error(K, "stiffness", achieved, "compliance") < 1e-14
+    True
     """
     M = np.asarray(target, float)
     n = normalization(M, target_form) if n is None else n  # only its centre is used

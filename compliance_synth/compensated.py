@@ -25,7 +25,27 @@ def _split(a):
 
 
 def two_product(a, b):
-    """``(p, e)`` with ``p = fl(a · b)`` and ``p + e = a · b`` exactly."""
+    """``(p, e)`` with ``p = fl(a · b)`` and ``p + e = a · b`` exactly (Dekker's algorithm).
+
+    Parameters
+    ----------
+    a, b : float or ndarray
+        Broadcast against each other; exact within the range of the module docstring.
+
+    Returns
+    -------
+    p : float or ndarray
+        The rounded product.
+    e : float or ndarray
+        Its rounding error.
+
+    Examples
+    --------
+    >>> a = 1.0 + 2.0 ** -30
+    >>> p, e = two_product(a, 2.0 - a)  # (1 + δ)(1 − δ) = 1 − δ²: 1.0 in double
+    >>> p, e == -(2.0 ** -60)
+    (1.0, True)
+    """
     p = a * b
     ah, al = _split(a)
     bh, bl = _split(b)

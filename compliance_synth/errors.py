@@ -8,7 +8,26 @@ __all__ = ["CsynthError", "SpecError", "NumericallySingularError", "NoMechanismE
 
 
 class CsynthError(Exception):
-    """Base of every csynth error; ``field`` is the spec field path the message is about."""
+    """Base of every csynth error; ``field`` is the spec field path the message is about.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong, in one line.
+    field : str, optional
+        The spec field path (e.g. ``"fixed.J1"``); ``str(error)`` is then ``"field: message"``.
+
+    Attributes
+    ----------
+    exit_code : int
+        The CLI's exit status for this error (2; 3 for :class:`NoMechanismError`).
+    field : str or None
+
+    Examples
+    --------
+    >>> str(SpecError("must be symmetric", "compliance")), SpecError("x").exit_code
+    ('compliance: must be symmetric', 2)
+    """
 
     exit_code = 2
 
@@ -46,7 +65,34 @@ class InternalError(CsynthError):
 
 def guarded(function):
     """Let a public engine function raise only :class:`CsynthError` subclasses: any other exception
-    (a numpy ``LinAlgError``, an ``IndexError`` ...) becomes an :class:`InternalError` naming it."""
+    (a numpy ``LinAlgError``, an ``IndexError`` ...) becomes an :class:`InternalError` naming it.
+
+    Parameters
+    ----------
+    function : callable
+        The function to wrap (a decorator).
+
+    Returns
+    -------
+    callable
+        The wrapped function, with ``function``'s name and docstring.
+
+    Raises
+    ------
+    InternalError
+        From the wrapper, for any exception of ``function`` other than a :class:`CsynthError`
+        (the original is its ``__cause__``).
+
+    Examples
+    --------
+    >>> @guarded
+    ... def first(items):
+    ...     return items[0]
+    >>> first([])
+    Traceback (most recent call last):
+    ...
+    compliance_synth.errors.InternalError: internal error: IndexError: list index out of range
+    """
 
     @functools.wraps(function)
     def wrapper(*args, **kwargs):

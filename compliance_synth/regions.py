@@ -25,10 +25,26 @@ __all__ = ["side", "value_signs", "condition_ii"]
 
 
 def side(w, t):
-    """The side of point ``t`` relative to line ``w`` (homogeneous 3-vectors): the sign of the
-    reciprocal product ``w · t`` (Eq. 6) as ``1.0``, ``-1.0`` or ``0.0`` (on the line).
+    """The side of point ``t`` relative to line ``w``: the sign of the reciprocal product ``w · t``
+    (Eq. 6).
 
-    >>> side([0.0, 1.0, 0.0], [2.0, -1.0, 1.0])  # the point (1, 2) against the line y = 0
+    Parameters
+    ----------
+    w : array_like, shape (3,)
+        A line (homogeneous wrench).
+    t : array_like, shape (3,)
+        A point (homogeneous twist).
+
+    Returns
+    -------
+    float
+        ``1.0`` (left of the line's direction for unit screws), ``-1.0`` or ``0.0`` (on the line).
+
+    Examples
+    --------
+    ``[0, 1, 0]`` is the y axis directed along +y (``x = 0``); the point (1, 2) is on its right:
+
+    >>> side([0.0, 1.0, 0.0], [2.0, -1.0, 1.0])
     -1.0
     """
     return float(np.sign(dot(w, t)))
@@ -48,10 +64,20 @@ def value_signs(others, f, x):
 
     Returns
     -------
-    list of float
+    list of float, or None
         ``sign((g_m · x)(g_m · e_m)(e_m · f))`` for ``m = 0, 1, 2``, ``g_m`` the join of the two
         elements other than ``e_m``.  ``None`` when the three elements are collinear points or
         concurrent lines (some ``g_m · e_m`` is zero): there is no triangle.
+
+    Examples
+    --------
+    The paper's Sec. 6.1: J3, J4, J5 and the line l12 with T12 = C w12 (:func:`condition_ii`):
+
+    >>> J3, J4, J5 = [-0.5, -1.0, 1.0], [-52 / 17, -1.0, 1.0], [-2.0, -2.0, 1.0]
+    >>> value_signs([J3, J4, J5], [1.0, 1.0, 0.0], [-52 / 33, -49 / 33, 1.0])  # agree: (ii) holds
+    [-1.0, -1.0, -1.0]
+    >>> value_signs([J3, J4, J5], [1.0, 1.0, 0.0], [-2.5, 1.0, 1.0])  # T12 = (-1, -2.5): it fails
+    [-1.0, -1.0, 1.0]
     """
     out = []
     for m in range(3):
@@ -65,10 +91,27 @@ def value_signs(others, f, x):
 
 
 def condition_ii(others, f, x):
-    """Condition (ii) of Proposition 3 (serial) or 4 (parallel) for one pair: whether the three
-    other values can all be ``≥ 0`` (their signs, :func:`value_signs`, agree; a zero agrees with
-    either sign).  ``None`` when the other three elements form no triangle.
+    """Condition (ii) of Proposition 3 (serial) or 4 (parallel) for one pair.
 
+    Whether the three other values can all be ``≥ 0``: their signs (:func:`value_signs`) agree; a
+    zero agrees with either sign.
+
+    Parameters
+    ----------
+    others : array_like, shape (3, 3)
+        The other three elements (joint twists, or spring wrenches).
+    f : array_like, shape (3,)
+        The pair's co-element.
+    x : array_like, shape (3,)
+        ``M f`` up to a non-zero factor.
+
+    Returns
+    -------
+    bool or None
+        ``None`` when the other three elements form no triangle.
+
+    Examples
+    --------
     >>> J3, J4, J5 = [-0.5, -1.0, 1.0], [-52 / 17, -1.0, 1.0], [-2.0, -2.0, 1.0]
     >>> l12 = [1.0, 1.0, 0.0]  # the paper's Sec. 6.1: the line y = x through J1 and J2
     >>> condition_ii([J3, J4, J5], l12, [-52 / 33, -49 / 33, 1.0])  # T12 inside △J3J4J5
