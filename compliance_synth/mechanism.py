@@ -25,11 +25,18 @@ class Settings:
 
     Attributes
     ----------
-    seed : the sampler's seed
-    components : the number of joints or springs
-    objective, samples, min_spring_length : the spec's sampler settings (None: defaults)
-    workspace : the spec's workspace as written (``{box: ...}``, ``{disk: ...}`` or ``{polygon: ...}``)
-    min_clearance, avoid_crossings : the spec's conflict settings (None: not given; :mod:`conflicts`)
+    seed : int
+        The sampler's seed.
+    components : int
+        The number of joints or springs.
+    objective, samples, min_spring_length : str, int, float or None
+        The spec's sampler settings (None: defaults).
+    workspace : dict or None
+        The spec's workspace as written (``{box: ...}``, ``{disk: ...}`` or ``{polygon: ...}``).
+    construction : dict or None
+        The explicit construction choices the spec gave (role name -> choice as written).
+    min_clearance, avoid_crossings : float, bool or None
+        The spec's conflict settings (None: not given; :mod:`conflicts`).
     """
 
     seed: int
@@ -49,16 +56,38 @@ class Mechanism:
 
     Attributes
     ----------
-    kind : duality.SERIAL or duality.PARALLEL
-    target : Target — the behaviour to realize, validated and normalized once
-    geometry : (n, 2) joint positions, or (n, 4) spring rows ``(px, py, dx, dy)``, as written
-    values : (n,) compliances (rad/(N·length)) or stiffnesses (N/length); None for geometry only
-    fixed : (n,) which components the designer placed
-    attachments : (n, 2, 2) the springs' attachment points (parallel), or None
-    construction : the construction record (file form; five components only), or None
-    warnings : what the synthesis warned of
-    settings : Settings, or None for a mechanism read from a file without them
-    units : ``{"length": ..., "force": ...}`` or None
+    kind : duality.ElementKind
+        :data:`~duality.SERIAL` or :data:`~duality.PARALLEL`.
+    target : target.Target
+        The behaviour to realize, validated and normalized once.
+    geometry : ndarray, shape (n, 2) or (n, 4)
+        Joint positions, or spring rows ``(px, py, dx, dy)``, as written (read-only).
+    values : ndarray, shape (n,), or None
+        Compliances (rad/(N·length)) or stiffnesses (N/length), read-only; None for geometry only.
+    fixed : tuple of bool, length n
+        Which components the designer placed (``()``: none recorded).
+    attachments : ndarray, shape (n, 2, 2), or None
+        The springs' attachment points (parallel), or None.
+    construction : dict or None
+        The construction record (file form, :func:`record.construction_record`), or None.
+    warnings : tuple of str
+        What the synthesis warned of, then the conflicts (:func:`from_synthesis`).
+    settings : Settings or None
+        None for a mechanism read from a file without them.
+    units : dict or None
+        ``{"length": ..., "force": ...}``.
+    extra : dict
+        What a file carried beyond these fields, kept verbatim.
+
+    Examples
+    --------
+    >>> from compliance_synth import synthesize_serial
+    >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+    >>> mech = from_synthesis(synthesize_serial(C, seed=0))
+    >>> mech.mechanism, mech.n, mech.names, mech.geometry.shape, mech.elements.shape
+    ('serial', 5, ('J1', 'J2', 'J3', 'J4', 'J5'), (5, 2), (5, 3))
+    >>> mech.centre.round(6).tolist(), round(mech.ell, 6), round(mech.kappa, 6)
+    ([1.214286, -1.142857], 1.071429, 3.5)
     """
 
     kind: ElementKind
@@ -80,12 +109,12 @@ class Mechanism:
 
     @property
     def n(self) -> int:
-        """The number of components."""
+        """The number of components (a count; a normalization is ``target.normalization``)."""
         return int(self.geometry.shape[0])
 
     @property
     def names(self):
-        """``J1..Jn`` / ``S1..Sn``."""
+        """``J1..Jn`` / ``S1..Sn`` (tuple of str)."""
         return self.kind.names_of(self.n)
 
     @property
@@ -95,25 +124,58 @@ class Mechanism:
 
     @property
     def centre(self):
+        """The target's compliance / stiffness centre (Eqs. 54, 60), ndarray shape (2,), in length units."""
         return self.target.centre
 
     @property
     def ell(self):
+        """The target's characteristic length ℓ (float, length units)."""
         return float(self.target.ell)
 
     @property
     def kappa(self):
+        """The target's intrinsic condition number κ (float)."""
         return float(self.target.kappa)
 
     def attachment_list(self):
-        """Per spring its two attachment points as nested lists (None for a serial chain)."""
+        """Per spring its two attachment points as nested lists.
+
+        Returns
+        -------
+        list or None
+            ``[[[x, y], [x, y]], ...]`` (an entry None where a spring has none), or None for a
+            serial chain.
+        """
         if self.attachments is None:
             return None
         return [None if a is None else np.asarray(a, float).tolist() for a in self.attachments]
 
     @classmethod
     def of(cls, mechanism: str, target: Target, geometry, values=None, **fields):
-        """A Mechanism from plain arrays (``mechanism`` "serial" or "parallel")."""
+        """A Mechanism from plain arrays (copied and made read-only).
+
+        Parameters
+        ----------
+        mechanism : {"serial", "parallel"}
+        target : target.Target
+        geometry : array_like, shape (n, 2) or (n, 4)
+            Joint positions, or spring rows ``(px, py, dx, dy)``.
+        values : array_like, shape (n,), optional
+        **fields
+            The other attributes of :class:`Mechanism`.
+
+        Returns
+        -------
+        Mechanism
+
+        Examples
+        --------
+        >>> from compliance_synth.target import target_of
+        >>> K = [[6, -4, 2], [-4, 12, 10], [2, 10, 18]]
+        >>> mech = Mechanism.of("parallel", target_of(K, "stiffness"), [[0.0, 1.0, 1.0, 0.0]] * 5)
+        >>> mech.kind, mech.elements[0].tolist(), mech.values
+        (PARALLEL, [1.0, 0.0, -1.0], None)
+        """
         geometry = np.array(geometry, dtype=float)
         values = None if values is None else np.array(values, dtype=float)
         for a in (geometry, values):

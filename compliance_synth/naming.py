@@ -40,6 +40,20 @@ def assign_free_names(kind: ElementKind, E_raw, E_w, fixed_names):
     -------
     ndarray of int, shape (S, n)
         The slot index taking J1..Jn / S1..Sn.
+
+    Examples
+    --------
+    Three joints at (0, 0), (2, 0) and (1, 0.1) chain as slots 0, 2, 1; three springs along
+    90°, 0° and 45° take S1..S3 by angle (in this example the whitened frame is the given one):
+
+    >>> from compliance_synth.duality import PARALLEL, SERIAL
+    >>> from compliance_synth.screws import twist_from_point, wrench_from_line
+    >>> E = twist_from_point([[[0.0, 0.0], [2.0, 0.0], [1.0, 0.1]]])
+    >>> assign_free_names(SERIAL, E, E, ()).tolist()
+    [[0, 2, 1]]
+    >>> W = wrench_from_line(np.zeros((1, 3, 2)), [[[0.0, 1.0], [1.0, 0.0], [1.0, 1.0]]])
+    >>> assign_free_names(PARALLEL, W, W, ()).tolist()
+    [[1, 2, 0]]
     """
     S, n = E_raw.shape[:2]
     k = len(fixed_names)

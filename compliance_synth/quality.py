@@ -3,12 +3,12 @@
 * **enclosing radius** — the smallest circle containing the joints (serial) or the springs'
   attachment points (parallel), in length units;
 * **value ratio** — largest over smallest value (dimensionless);
-* **margin** — the smallest *leverage* ``v_i e_iᵀ M⁻¹ e_i`` (leverages sum to 3; at most 0.6 each
-  when equal).  A value reaches its realization-condition boundary (Eq. 21/24: v_i = 0) exactly when
+* **margin** — the smallest *leverage* ``v_i e_iᵀ M⁻¹ e_i`` (leverages sum to 3, so the smallest of
+  five is at most 0.6, reached when all are equal).  A value reaches its realization-condition boundary (Eq. 21/24: v_i = 0) exactly when
   its leverage does, so the smallest leverage is the margin to the nearest boundary; it is frame-
   and unit-free;
 * **sensitivity** — the relative change of the achieved matrix, ``‖L⁻¹ ΔM L⁻ᵀ‖₂`` (the ε of
-  DESIGN.md), per characteristic length ℓ of displacement of each component, to first order
+  ``docs/definitions.md``), per characteristic length ℓ of displacement of each component, to first order
   (worst direction for a joint; a normal offset of the axis for a spring);
 * **rounding error** — ε after rounding every value to a number of significant digits, as a
   designer buying springs would.
@@ -26,11 +26,27 @@ __all__ = ["enclosing_radius", "value_ratio", "sensitivities", "round_significan
 
 
 def enclosing_radius(points):
-    """Radius of the smallest circle containing the points ``(..., n, 2)`` (brute force, n ≤ 12).
+    """Radius of the smallest circle containing the points (brute force over pairs and triples).
 
-    The points are first moved to their mean and scaled by a power of two to unit size, so that
-    the squared norms of the circumcircle formula stay in range for any units.
+    The points are first moved to the centre of their bounding box and scaled by a power of two
+    to unit size, so that the squared norms of the circumcircle formula stay in range for any
+    units.
 
+    Parameters
+    ----------
+    points : array_like, shape (..., n, 2)
+        ``n ≥ 2`` points per set (cost grows as n⁴: meant for n ≤ 16, two attachment points per
+        spring of up to eight springs).
+
+    Returns
+    -------
+    ndarray, shape (...)
+        The radii (inf where no candidate circle is finite).
+
+    Examples
+    --------
+    >>> float(enclosing_radius([[0.0, 0.0], [2.0, 0.0], [1.0, 1.0]]))
+    1.0
     >>> float(enclosing_radius([[1e200, 0.0], [-1e200, 0.0], [0.0, 1e199]]))
     1e+200
     """
@@ -72,6 +88,21 @@ def _enclosing_radius_unit(P):
 
 
 def value_ratio(values):
+    """Largest over smallest value (dimensionless; meaningful for positive values).
+
+    Parameters
+    ----------
+    values : array_like, shape (..., n)
+
+    Returns
+    -------
+    ndarray, shape (...)
+
+    Examples
+    --------
+    >>> float(value_ratio([0.5, 2.0, 1.0]))
+    4.0
+    """
     v = np.asarray(values, float)
     return v.max(-1) / v.min(-1)
 
@@ -89,9 +120,13 @@ def sensitivities(mechanism, M_w_chol, E_w, v, ell_w_per_length):
     ----------
     mechanism : {"serial", "parallel"}
     M_w_chol : ndarray, shape (3, 3)
+        The lower Cholesky factor ``L`` of the whitened target ``M_w``.
     E_w : ndarray, shape (n, 3)
+        The elements in the whitened frame.
     v : ndarray, shape (n,)
+        Their values.
     ell_w_per_length : ndarray, shape (3, 2) (serial) or (n, 3) (parallel)
+        The change of a unit element per ℓ of displacement (see above).
 
     Returns
     -------
@@ -128,7 +163,23 @@ _DIRECTIONS.setflags(write=False)
 
 
 def round_significant(values, digits: int):
-    """Round each value to ``digits`` significant digits."""
+    """Round each value to ``digits`` significant digits (through its decimal ``repr``).
+
+    Parameters
+    ----------
+    values : array_like, shape (n,)
+    digits : int
+        At least 1.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+
+    Examples
+    --------
+    >>> round_significant([0.0123456, 123456.0, -2.5e-7], 3).tolist()
+    [0.0123, 123000.0, -2.5e-07]
+    """
     return np.array([float(f"{x:.{digits - 1}e}") for x in np.asarray(values, float)])
 
 
@@ -156,8 +207,20 @@ def quality_report(kind, target, target_form, written, values, attachments=None,
     Returns
     -------
     dict
-        ``enclosing_radius``, ``value_ratio``, ``margin``, ``sensitivity`` (name -> per ℓ) and
+        ``enclosing_radius`` (None for springs without attachments), ``value_ratio`` (None
+        unless every value is positive), ``margin``, ``sensitivity`` (name -> per ℓ) and
         ``rounding`` (``digits``, ``values``, ``error``).
+
+    Examples
+    --------
+    The paper's Sec. 6.1 mechanism:
+
+    >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+    >>> J = [[-2, -2], [-0.5, -0.5], [1, -0.5], [1, -52 / 17], [2, -2]]
+    >>> c = [2 / 900, 8 / 900, 0.16674329501915702, 0.022145593869731774, 0.08]
+    >>> q = quality_report("serial", C, "compliance", J, c)
+    >>> q["enclosing_radius"], round(q["margin"], 4), q["rounding"]["values"]
+    (2.0, 0.2889, [0.00222, 0.00889, 0.167, 0.0221, 0.08])
     """
     with np.errstate(all="ignore"):
         return _quality_report(kind, target, target_form, written, values, attachments, digits)

@@ -87,7 +87,7 @@ def _few_components_record(result, index, count):
 
 
 def construction_record(result, index=0):
-    """Roles, lines, points and γ′ of element ``index`` of a :class:`Synthesis`, given frame.
+    """Roles, lines, points and γ′ of mechanism ``index`` of a :class:`Synthesis`, in the given frame.
 
     Construction points and lines may lie at (or overflow to) infinity; they are recorded as
     None (:meth:`duality.Geometry.as_written`), so floating-point exceptions are not warned of.
@@ -104,8 +104,18 @@ def construction_record(result, index=0):
     dict or None
         ``roles`` (role name -> component name; None for three or four components), ``lines``
         (name -> ``{point, direction}`` or None), ``points`` (name -> ``[x, y]`` or None),
-        ``ratio`` (γ′ or None) and, for three or four components, ``statement``; None for more
-        than five components.
+        ``ratio`` (γ′ of Eq. 58 / Eq. 64 on unit screws, or None) and, for three or four
+        components, ``statement``; None for more than five components.
+
+    Examples
+    --------
+    >>> from compliance_synth import synthesize_serial
+    >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+    >>> record = construction_record(synthesize_serial(C, seed=0))
+    >>> sorted(record), sorted(record["lines"]), sorted(record["points"])
+    (['lines', 'points', 'ratio', 'roles'], ['l12', 'l14', 'l23', 'l34'], ['P', 'T12', 'T23', 'T34'])
+    >>> construction_record(synthesize_serial(C, seed=0, components=4))["statement"]
+    'four joints: each T_ij = C·w_ij lies on the line through the other two joints'
     """
     with np.errstate(all="ignore"):
         return _construction_record(result, index)
