@@ -48,6 +48,12 @@ def random_points(rng, size):
     -------
     ndarray, shape (*size, 3)
         ``[y, −x, 1]`` with ``x, y`` normal of spread :data:`SAMPLING_SPREAD` (ℓ).
+
+    Examples
+    --------
+    >>> t = random_points(np.random.default_rng(0), (4,))
+    >>> t.shape, t[:, 2].tolist()
+    ((4, 3), [1.0, 1.0, 1.0, 1.0])
     """
     p = rng.standard_normal((*size, 2)) * SAMPLING_SPREAD
     return np.stack([p[..., 1], -p[..., 0], np.ones(size)], axis=-1)
@@ -69,7 +75,14 @@ def random_lines(rng, size):
     Returns
     -------
     ndarray, shape (*size, 3)
-        ``[nx, ny, d]`` with ``|n| = 1`` and offset ``d`` normal of spread :data:`SAMPLING_SPREAD`.
+        ``[nx, ny, d]`` with ``|n| = 1``, ``ny ≥ 0``, and the moment ``d`` (the signed distance
+        from the centre) normal of spread :data:`SAMPLING_SPREAD`.
+
+    Examples
+    --------
+    >>> w = random_lines(np.random.default_rng(0), (3,))
+    >>> w.shape, bool(np.allclose(np.hypot(w[:, 0], w[:, 1]), 1.0)), bool(np.all(w[:, 1] >= 0))
+    ((3, 3), True, True)
     """
     g = rng.standard_normal((*size, 2))
     d = rng.standard_normal(size) * SAMPLING_SPREAD
@@ -91,6 +104,35 @@ class Geometry:
     The two instances are :data:`POINTS` and :data:`LINES`.  (Transitional: an instance compares
     equal to its :attr:`name`, so that modules not yet moved onto these attributes, which test
     ``kind.element`` against the string, still read right.)
+
+    Methods
+    -------
+    unit(e)
+        Vectors ``(..., 3)`` scaled to unit screws (points: third component 1; lines: ``|n| = 1``).
+    scale(e)
+        ``s`` ``(...)`` with ``e = s · unit(e)``.
+    random(rng, size)
+        Random vectors ``(*size, 3)`` in the whitened frame (:func:`random_points`, :func:`random_lines`).
+    reach(e)
+        Distance ``(...)`` of unit vectors from the origin.
+    reach_p(e)
+        ``R^p`` ``(...)`` of the sampler's spread (:func:`sampler.score`): ``p = 2`` for points, 1 for lines.
+    finiteness(e)
+        ``(...)`` in [0, 1]: 0 at infinity.
+    map(n), map_inv(n)
+        The whitening map of a :class:`~frames.Normalization` ``n`` on this type, ``(..., 3, 3)``,
+        and its inverse.
+    from_written(written)
+        Unit vectors ``(..., 3)`` of rows as a file writes them: ``(x, y)`` or ``(px, py, dx, dy)``.
+    as_written(e)
+        One vector ``(3,)`` as a file writes it, ``[x, y]`` or ``{point, direction}``; None at infinity.
+
+    Examples
+    --------
+    >>> POINTS.unit(np.array([2.0, -4.0, 2.0])).tolist(), POINTS.as_written(np.array([-4.0, -2.0, 2.0]))
+    ([1.0, -2.0, 1.0], [1.0, -2.0])
+    >>> LINES.as_written(np.array([2.0, 0.0, 2.0])), LINES == "line", POINTS.as_written(np.array([1.0, 0.0, 0.0]))
+    ({'point': [0.0, -1.0], 'direction': [1.0, 0.0]}, True, None)
     """
 
     name: str
@@ -245,6 +287,11 @@ class ElementKind:
     equality_fig : the paper's figure of the equality condition, "Fig. 5" or "Fig. 7"
     degenerate_triple : what a degenerate triple is, "joints collinear" or "axes concurrent or
         parallel"
+
+    Examples
+    --------
+    >>> SERIAL.element, SERIAL.co_element, PARALLEL.form, KINDS["parallel"] is PARALLEL
+    (POINTS, LINES, 'stiffness', True)
     """
 
     mechanism: str
@@ -279,61 +326,205 @@ class ElementKind:
 
     @property
     def names(self):
-        """The five names of the paper's mechanism (``names_of(n)`` for ``n`` components)."""
+        """The five names of the paper's mechanism, tuple of str (:meth:`names_of` for any number)."""
         return self.names_of(5)
 
     def names_of(self, n: int):
-        """Component names ``J1..Jn`` / ``S1..Sn``."""
+        """Component names ``J1..Jn`` / ``S1..Sn``.
+
+        Parameters
+        ----------
+        n : int
+            The number of components (a count, not a normalization).
+
+        Returns
+        -------
+        tuple of str
+
+        Examples
+        --------
+        >>> SERIAL.names_of(3), PARALLEL.names_of(2)
+        (('J1', 'J2', 'J3'), ('S1', 'S2'))
+        """
         return tuple(f"{self.prefix}{i}" for i in range(1, n + 1))
 
     @property
     def zero_status(self):
-        """"rigid joint" or "absent spring" (:attr:`zero_phrase` without its article)."""
+        """"rigid joint" or "absent spring" (:attr:`zero_phrase` without its article), str."""
         return self.zero_phrase.split(" ", 1)[1]
 
     @property
     def centre_name(self):
-        """"compliance centre Cc" or "stiffness centre Ck"."""
+        """"compliance centre Cc" or "stiffness centre Ck", str."""
         return f"{self.form} centre {self.centre_symbol}"
 
     def value_unit(self, force: str, length: str) -> str:
-        """The unit of a value: "rad/(N·m)" for a joint compliance, "N/m" for a spring stiffness."""
+        """The unit of a value: "rad/(N·m)" for a joint compliance, "N/m" for a spring stiffness.
+
+        Parameters
+        ----------
+        force, length : str
+            The spec's unit names.
+
+        Returns
+        -------
+        str
+
+        Examples
+        --------
+        >>> SERIAL.value_unit("N", "mm"), PARALLEL.value_unit("N", "mm")
+        ('rad/(N·mm)', 'N/mm')
+        """
         return self.value_units.format(force=force, length=length)
 
     def unit(self, e):
-        """Scale elements ``(..., 3)`` to unit screws (points: third component 1; lines: |n| = 1)."""
+        """Scale elements to unit screws (points: third component 1, Eq. 30; lines: ``|n| = 1``, Eq. 38).
+
+        Parameters
+        ----------
+        e : ndarray, shape (..., 3)
+
+        Returns
+        -------
+        ndarray, shape (..., 3)
+            inf/NaN for an element at infinity, without a floating-point warning.
+
+        Examples
+        --------
+        >>> SERIAL.unit(np.array([2.0, -4.0, 2.0])).tolist(), PARALLEL.unit(np.array([3.0, 4.0, 10.0])).tolist()
+        ([1.0, -2.0, 1.0], [0.6, 0.8, 2.0])
+        """
         return self.element.unit(e)
 
     def scale(self, e):
-        """``s`` with ``e = s · unit(e)``; a value ``v`` on ``e`` is ``v s²`` on ``unit(e)``."""
+        """``s`` with ``e = s · unit(e)``; a value ``v`` on ``e`` is ``v s²`` on ``unit(e)``.
+
+        Parameters
+        ----------
+        e : ndarray, shape (..., 3)
+
+        Returns
+        -------
+        ndarray, shape (...)
+            The third component (points) or ``|n|`` (lines).
+
+        Examples
+        --------
+        >>> float(SERIAL.scale(np.array([2.0, -4.0, 2.0]))), float(PARALLEL.scale(np.array([3.0, 4.0, 10.0])))
+        (2.0, 5.0)
+        """
         return self.element.scale(e)
 
     def unit_co(self, f):
-        """Scale co-elements ``(..., 3)`` to unit screws."""
+        """Scale co-elements to unit screws (lines of a chain, points of a suspension).
+
+        Parameters
+        ----------
+        f : ndarray, shape (..., 3)
+
+        Returns
+        -------
+        ndarray, shape (..., 3)
+
+        Examples
+        --------
+        >>> SERIAL.unit_co(np.array([3.0, 4.0, 10.0])).tolist()
+        [0.6, 0.8, 2.0]
+        """
         return self.co_element.unit(f)
 
     def random_elements(self, rng, size):
-        """Random elements ``(*size, 3)`` in the whitened frame."""
+        """Random elements in the whitened frame (:func:`random_points` or :func:`random_lines`).
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+        size : tuple of int
+            Leading shape.
+
+        Returns
+        -------
+        ndarray, shape (*size, 3)
+        """
         return self.element.random(rng, size)
 
     def random_co_elements(self, rng, size):
-        """Random co-elements ``(*size, 3)`` in the whitened frame."""
+        """Random co-elements in the whitened frame.
+
+        Parameters
+        ----------
+        rng : numpy.random.Generator
+        size : tuple of int
+            Leading shape.
+
+        Returns
+        -------
+        ndarray, shape (*size, 3)
+        """
         return self.co_element.random(rng, size)
 
     def element_map(self, n: Normalization):
-        """Matrix ``(..., 3, 3)`` taking elements to the whitened frame (A for points, A⁻ᵀ for lines)."""
+        """Matrix taking elements to the whitened frame (A for points, A⁻ᵀ for lines).
+
+        Parameters
+        ----------
+        n : frames.Normalization
+            Of one target or a stack (a normalization, not a count).
+
+        Returns
+        -------
+        ndarray, shape (..., 3, 3)
+            The normalization's leading shape.
+        """
         return self.element.map(n)
 
     def element_map_inv(self, n: Normalization):
-        """The inverse of :meth:`element_map`."""
+        """The inverse of :meth:`element_map`.
+
+        Parameters
+        ----------
+        n : frames.Normalization
+
+        Returns
+        -------
+        ndarray, shape (..., 3, 3)
+        """
         return self.element.map_inv(n)
 
     def co_element_map(self, n: Normalization):
-        """Co-elements move by the dual map, so incidences ``fᵀ e`` are kept."""
+        """Matrix taking co-elements to the whitened frame: the dual map, so incidences ``fᵀ e`` are kept.
+
+        Parameters
+        ----------
+        n : frames.Normalization
+
+        Returns
+        -------
+        ndarray, shape (..., 3, 3)
+            ``A⁻ᵀ`` for lines (a chain's co-elements), ``A`` for points.
+
+        Examples
+        --------
+        >>> from compliance_synth.frames import normalization
+        >>> n = normalization([[6, -4, 2], [-4, 12, 10], [2, 10, 18]], "stiffness")
+        >>> t, w = np.array([1.0, 2.0, 1.0]), np.array([0.0, 1.0, 3.0])
+        >>> incidence = (PARALLEL.co_element_map(n) @ t) @ (PARALLEL.element_map(n) @ w)
+        >>> bool(np.isclose(incidence, t @ w))
+        True
+        """
         return self.co_element.map(n)
 
     def co_element_map_inv(self, n: Normalization):
-        """The inverse of :meth:`co_element_map`."""
+        """The inverse of :meth:`co_element_map`.
+
+        Parameters
+        ----------
+        n : frames.Normalization
+
+        Returns
+        -------
+        ndarray, shape (..., 3, 3)
+        """
         return self.co_element.map_inv(n)
 
 
