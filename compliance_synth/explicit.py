@@ -18,7 +18,7 @@ from .linalg3 import dot, matvec, norm
 from .screws import twist_at_infinity, twist_from_point, wrench_from_line
 from .tolerances import DEGENERACY_MIN, INCIDENCE_TOL
 
-__all__ = ["ROLES", "complete_construction", "role_vectors"]
+__all__ = ["complete_construction", "role_vectors"]
 
 # role -> its slot in construct(), per kind
 _SLOTS = {
@@ -26,7 +26,6 @@ _SLOTS = {
     PARALLEL: {"T12": "f12", "T34": "f34", "T23": "f23", "T14": "h", "l5": "e5"},
 }
 _ROLE = {kind: {slot: role for role, slot in table.items()} for kind, table in _SLOTS.items()}  # slot -> role
-ROLES = {kind.mechanism: tuple(table) for kind, table in _SLOTS.items()}
 # Candidates drawn to complete a partial construction (in rounds, until one is admissible).
 COMPLETION_ROUNDS = (512, 8192)
 
@@ -85,13 +84,30 @@ def role_vectors(kind: ElementKind, construction: dict):
     ----------
     kind : duality.ElementKind
     construction : dict
-        Role name (:data:`ROLES`) -> the choice as the spec writes it.
+        Role name (serial ``l12``, ``l34``, ``l23``, ``l14``, ``J5``; parallel ``T12``, ``T34``,
+        ``T23``, ``l5``, ``T14``) -> the choice as the spec writes it (module docstring).
 
     Returns
     -------
-    dict
-        Slot of ``construction.construct`` (``f12``, ``f34``, ``f23``, ``h``, ``e5``, or ``f14``
-        for a given T14 point) -> homogeneous vector, shape (3,).
+    dict of str to ndarray, shape (3,)
+        Slot of :func:`construction.construct` (``f12``, ``f34``, ``f23``, ``h``, ``e5``, or
+        ``f14`` for a given T14 point) -> homogeneous vector.
+
+    Raises
+    ------
+    SpecError
+        For an unknown role, or a choice not of its role's form (a zero direction included).
+
+    Examples
+    --------
+    >>> from compliance_synth.duality import PARALLEL
+    >>> vectors = role_vectors(PARALLEL, {"T14": {"x": 1.0}, "l5": {"point": [0, -0.5], "direction": [1, 0]}})
+    >>> {slot: v.tolist() for slot, v in vectors.items()}  # T14 on the line x = 1; l5: y = -0.5
+    {'h': [0.0, 1.0, 1.0], 'e5': [1.0, 0.0, 0.5]}
+    >>> role_vectors(PARALLEL, {"l12": {"point": [0, 0], "direction": [1, 0]}})
+    Traceback (most recent call last):
+    ...
+    compliance_synth.errors.SpecError: construction.l12: unknown construction choice (expected one of T12, T34, T23, T14, l5)
     """
     table = _SLOTS[kind]
     out = {}
@@ -145,6 +161,14 @@ def complete_construction(kind, M_w, n, fixed_names, fw, construction, seeds, er
         The construction items of each spec (dict, or None).
     all_given : bool
         Whether the choices determine the construction (no random completion).
+
+    Raises
+    ------
+    SpecError
+        For the whole stack: a fixed component other than J1/J5 (S1/S5), a choice of l14 (T14)
+        with J1 (S1) fixed, or a choice :func:`role_vectors` refuses.  Per spec (into
+        ``errors``, not raised): a choice contradicting a fixed component; NoMechanismError when
+        no admissible construction is found.
     """
     S = M_w.shape[0]
     ranks = np.zeros(S, dtype=int) if ranks is None else ranks

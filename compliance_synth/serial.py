@@ -1,4 +1,5 @@
-"""Five-joint serial mechanisms: joints are points, the target is a compliance (Sec. 5.1).
+"""Serial mechanisms (five joints, the paper's, by default): joints are points, the target is a
+compliance (Sec. 5.1).
 
 ``C = Σ c_i t_i t_iᵀ`` (Eq. 8) with unit joint twists ``t_i = [y_i, −x_i, 1]`` (Eq. 1) and
 joint compliances ``c_i > 0`` in rad/(N·length).  All the mathematics is in the shared
@@ -18,42 +19,82 @@ __all__ = ["SerialResult", "synthesize_serial", "fixed_joints"]
 
 
 class SerialResult(Synthesis):
-    """A serial synthesis: ``positions`` (..., 5, 2) rows J1..J5, ``compliances`` (..., 5)."""
+    """A serial synthesis: ``positions`` (..., n, 2) rows J1..Jn, ``compliances`` (..., n)."""
 
     @property
     def positions(self):
+        """The joint positions ``(x, y)``, ndarray shape (..., n, 2), rows J1..Jn (Eq. 2)."""
         return point_from_twist(self.elements)
 
     @property
     def compliances(self):
+        """The joint compliances, ndarray shape (..., n), in rad/(N·length)."""
         return self.values
 
 
 def fixed_joints(fixed):
-    """``{name: [x, y]}`` (validated, :func:`options.spec_form`) -> ``{name: unit twist}`` (Eq. 1)."""
+    """The fixed joints as unit twists (Eq. 1).
+
+    Parameters
+    ----------
+    fixed : dict or None
+        ``{name: [x, y]}``, validated (:func:`options.spec_form`).
+
+    Returns
+    -------
+    dict of str to ndarray, shape (3,)
+        ``{name: unit twist}``.
+
+    Examples
+    --------
+    >>> fixed_joints({"J1": [1.0, 2.0]})["J1"].tolist()
+    [2.0, -1.0, 1.0]
+    """
     return {name: twist_from_point(np.asarray(pos, dtype=float)) for name, pos in (fixed or {}).items()}
 
 
 @guarded
 def synthesize_serial(C, fixed=None, seed=0, construction=None, **options) -> SerialResult:
-    """Synthesize a five-joint serial mechanism realizing the compliance ``C``.
+    """Synthesize a serial mechanism of five joints (or ``components``) realizing the compliance ``C``.
+
+    ``C = Σ c_i t_i t_iᵀ`` (Eq. 8) with ``c_i > 0``: the paper's construction (Secs. 5.1, 5.3)
+    for explicit choices, its tight-frame parametrization (:mod:`sampler`) otherwise.
 
     Parameters
     ----------
-    C : array_like, (3, 3) or a stack (..., 3, 3)
+    C : array_like, shape (3, 3) or (..., 3, 3)
         Symmetric positive-definite compliance, in a frame with lengths in any unit.
     fixed : dict, optional
         Joints already placed, ``{"J1": (x, y), "J5": (x, y)}``: up to ``components − 1`` of J1..Jn,
         in the form of a spec file's ``fixed:`` (tuples and numpy arrays are taken as lists),
         validated by the spec file's model with its messages.
-    seed : int or int array of the leading shape
+    seed : int or array_like of int, shape (...)
+        The sampler's seed, or one per target of a stack.
     construction : dict, optional
         Explicit choices of Sec. 5.1/5.3 by role name (``l12``, ``l34``, ``l23``, ``l14``, ``J5``), in
         the form of a spec file's ``construction:`` and validated as it is.
     **options
-        ``workspace``, ``objective``, ``samples``, ``designs``, ``min_clearance``, ``avoid_crossings``
-        (see :func:`synthesis.synthesize`).
+        ``workspace``, ``objective``, ``samples``, ``designs``, ``components`` (3 to 8),
+        ``min_clearance``, ``avoid_crossings`` (see :func:`synthesis.synthesize`).
 
+    Returns
+    -------
+    SerialResult
+        Arrays with the target's leading shape; a stack reports per element (``ok``,
+        ``messages``) instead of raising.
+
+    Raises
+    ------
+    SpecError
+        An invalid single target or argument (:class:`NumericallySingularError` for a behaviour
+        beyond double precision).
+    NoMechanismError
+        A valid single target for which no admissible mechanism was found.
+    InternalError
+        Any other exception (a defect of csynth; :func:`errors.guarded`).
+
+    Examples
+    --------
     >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
     >>> r = synthesize_serial(C, fixed={"J1": (-2, -2), "J5": (2, -2)}, seed=0)
     >>> r.positions.shape, bool((r.compliances > 0).all())
