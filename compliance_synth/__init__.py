@@ -1,9 +1,17 @@
 """csynth engine: geometry-based synthesis of planar compliances (Huang & Schimmels 2019).
 
-Numpy only at import time; matplotlib is imported by :mod:`compliance_synth.diagram` when a
-diagram is drawn.  The engine's functions are imported on first use, and the file functions ``load_mechanism``, ``verify``, ``write_mechanism`` and
-``draw`` (from :mod:`compliance_synth.schemas`) are loaded on first use, so
-``import compliance_synth`` loads neither YAML, pydantic nor matplotlib.
+Importing the package loads only its exceptions (:mod:`.errors`).  The API functions are imported
+on first use (:func:`__getattr__`): the engine's ``synthesize_serial``, ``synthesize_parallel``,
+``compliance_from_stiffness`` and ``stiffness_from_compliance`` (numpy), and the file functions
+``load_mechanism``, ``verify``, ``write_mechanism`` and ``draw`` (from
+:mod:`compliance_synth.schemas`), so ``import compliance_synth`` loads neither YAML, pydantic nor
+matplotlib; matplotlib is imported by :mod:`compliance_synth.diagram` when a diagram is drawn.
+
+Examples
+--------
+>>> import compliance_synth
+>>> compliance_synth.synthesize_serial.__module__, compliance_synth.verify.__name__
+('compliance_synth.serial', 'verify_mechanism')
 """
 from .errors import CsynthError, InternalError, NoMechanismError, NumericallySingularError, SpecError
 
@@ -43,6 +51,24 @@ _LAZY = {
 
 
 def __getattr__(name):
+    """An API function of :data:`_LAZY`, imported on first use and kept (PEP 562).
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    function
+        ``synthesize_serial``, ``synthesize_parallel``, ``compliance_from_stiffness``,
+        ``stiffness_from_compliance``, ``load_mechanism``, ``verify`` (``schemas.files.verify_mechanism``),
+        ``write_mechanism`` or ``draw``.
+
+    Raises
+    ------
+    AttributeError
+        For any other name.
+    """
     if name in _LAZY:
         import importlib
 
@@ -54,4 +80,10 @@ def __getattr__(name):
 
 
 def __dir__():
+    """The module's names, the lazy ones included (PEP 562).
+
+    Returns
+    -------
+    list of str
+    """
     return sorted(set(globals()) | set(__all__))

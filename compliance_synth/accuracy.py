@@ -135,7 +135,13 @@ class ExactMatrix(NamedTuple):
     den: int
 
     def fractions(self):
-        """The entries as :class:`fractions.Fraction`, a 3×3 nested list (reduced)."""
+        """The entries as fractions, reduced.
+
+        Returns
+        -------
+        list of list of fractions.Fraction
+            3×3.
+        """
         return [[Fraction(x, self.den) for x in row] for row in self.num]
 
     def to_float(self):

@@ -44,10 +44,12 @@ def ratio(M, f12, f34, e5, f23):
     ----------
     M : array_like, shape (..., 3, 3)
         The target, C (serial) or K (parallel), in the frame of the vectors.
-    f12, f34, f23 : array_like, shape (..., 3)
-        The chosen co-elements: lines l12, l34, l23 (serial) or points T12, T34, T23 (parallel).
+    f12, f34 : array_like, shape (..., 3)
+        The chosen co-elements l12, l34 (serial: lines) or T12, T34 (parallel: points).
     e5 : array_like, shape (..., 3)
         The element J5 (a twist) or l5 (a wrench).
+    f23 : array_like, shape (..., 3)
+        The chosen co-element l23 or T23.
 
     Returns
     -------
@@ -119,11 +121,13 @@ def construct(M, f12, f34, e5, f23, h=None, f14=None):
     M : array_like, shape (..., 3, 3)
         The target, C (serial) or K (parallel), in the frame of the vectors; broadcast against
         the vectors' leading shape.
-    f12, f34, f23 : array_like, shape (..., 3)
-        The co-elements (lines for serial, points for parallel), all of the same shape: it is
-        the shape of the result.
+    f12, f34 : array_like, shape (..., 3)
+        The co-elements (lines for serial, points for parallel), of the same shape as ``f23``:
+        it is the shape of the result.
     e5 : array_like, shape (..., 3)
         The element J5 / l5; broadcast to the shape of ``f12``.
+    f23 : array_like, shape (..., 3)
+        The third co-element.
     h : array_like, shape (..., 3), optional
         The element defining ``f14 = p × h``: the direction of l14 as a point at infinity, the
         fixed J1 / S1, or the line on which T14 must lie.  Required unless ``f14`` is given.

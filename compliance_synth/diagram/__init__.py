@@ -1,7 +1,7 @@
 """Construction diagrams of synthesized mechanisms (paper Figs. 10-13) as SVG text.
 
-``render_svg(mechanism)`` draws a mechanism given as the plain dict of a mechanism file
-(DESIGN.md, "Mechanism file"): the components (joints and the chain, or springs and their
+``render_svg(mechanism)`` draws a mechanism (a :class:`~compliance_synth.mechanism.Mechanism`, or
+the plain dict of a mechanism file): the components (joints and the chain, or springs and their
 axes), the compliance/stiffness centre of the target, and, when the file has a
 ``construction`` section, the construction lines and points of Sec. 5.1/5.2 and the admissible
 regions of Proposition 3 (serial) / Proposition 4 (parallel) that the construction relies on
@@ -54,6 +54,26 @@ def diagram_limits(mechanism: dict) -> tuple[float, float, float, float]:
     points or a centre more than 20 times the components' spread away are left out, and so are
     construction points more than 1.5 spreads beyond the components' bounding box (drawn as
     arrows at the edge with their coordinates).
+
+    Parameters
+    ----------
+    mechanism : Mechanism or dict
+        A :class:`~compliance_synth.mechanism.Mechanism`, or a mechanism file's plain dict.
+
+    Returns
+    -------
+    tuple of float
+        ``(xmin, xmax, ymin, ymax)`` in length units.
+
+    Examples
+    --------
+    >>> from compliance_synth import synthesize_serial
+    >>> from compliance_synth.mechanism import from_synthesis
+    >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+    >>> mech = from_synthesis(synthesize_serial(C, fixed={"J1": (-2, -2), "J5": (2, -2)}, seed=0))
+    >>> xmin, xmax, ymin, ymax = diagram_limits(mech)
+    >>> bool(xmin < -2 and xmax > 2 and ymin < -2 < ymax)  # J1 and J5 inside
+    True
     """
     return _limits(_Mech.of(mechanism))
 
@@ -63,22 +83,61 @@ def diagram_panels(mechanism: dict) -> tuple[str, ...]:
     drawing is multi-scale (its content spans >= 8 times the core near the centre: the centre and
     the components and construction points inside the largest gap, by a ratio >= 2, of their
     distances from it) and ``"whitened"`` when the target's intrinsic condition number κ is
-    >= 100."""
+    >= 100.
+
+    Parameters
+    ----------
+    mechanism : Mechanism or dict
+        A :class:`~compliance_synth.mechanism.Mechanism`, or a mechanism file's plain dict.
+
+    Returns
+    -------
+    tuple of str
+
+    Examples
+    --------
+    >>> from compliance_synth import synthesize_serial
+    >>> from compliance_synth.mechanism import from_synthesis
+    >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+    >>> mech = from_synthesis(synthesize_serial(C, fixed={"J1": (-2, -2), "J5": (2, -2)}, seed=0))
+    >>> diagram_panels(mech)
+    ('main',)
+    """
     return ("main",) + tuple(p["kind"] for p in _panels(_Mech.of(mechanism)))
 
 
 def render_svg(mechanism, view: str = "construction", status=None) -> str:
-    """SVG text of the construction diagram of ``mechanism`` (a
-    :class:`~compliance_synth.mechanism.Mechanism`, or a mechanism file's plain dict).
-
-    ``view``: ``"construction"`` (the default), ``"build"`` (the mechanism alone, to scale, with
-    its coordinates, values and lengths) or ``"both"`` side by side.  ``status``: ``{"epsilon":
-    ε}`` for a mechanism that does not realize its target (the caller's verification: this
-    package does no I/O and judges nothing): its construction is left out and the title says
-    "not realized (ε = …)".
+    """SVG text of the construction diagram of ``mechanism``.
 
     Text stays text, the output is byte-for-byte deterministic for the same input and
     matplotlib version, and matplotlib's global state (rcParams, pyplot figures) is unchanged.
+
+    Parameters
+    ----------
+    mechanism : Mechanism or dict
+        A :class:`~compliance_synth.mechanism.Mechanism`, or a mechanism file's plain dict.
+    view : {"construction", "build", "both"}
+        The construction diagram (the default), the build view (the mechanism alone, to scale,
+        with its coordinates, values and lengths), or both side by side.
+    status : dict, optional
+        ``{"epsilon": ε}`` for a mechanism that does not realize its target (the caller's
+        verification: this package does no I/O and judges nothing): its construction is left
+        out and the title says "not realized (ε = …)".
+
+    Returns
+    -------
+    str
+        The SVG document.
+
+    Examples
+    --------
+    >>> from compliance_synth import synthesize_serial
+    >>> from compliance_synth.mechanism import from_synthesis
+    >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+    >>> mech = from_synthesis(synthesize_serial(C, fixed={"J1": (-2, -2), "J5": (2, -2)}, seed=0))
+    >>> svg = render_svg(mech)
+    >>> svg.startswith("<?xml"), svg.rstrip().endswith("</svg>")
+    (True, True)
     """
     # Importing matplotlib and building and drawing a figure make some 10^5 objects; meanwhile
     # the cyclic collector would scan the caller's whole heap several times (in the CLI, about a
@@ -103,9 +162,45 @@ VIEWS = ("construction", "build", "both")
 
 
 def render(mechanism, fmt: str = "svg", view: str = "construction", status=None):
-    """The diagram of ``mechanism`` as ``fmt``: SVG text (:func:`render_svg`), or PNG / PDF bytes
-    (the same figure on matplotlib's raster / PDF canvas, 150 dpi, without dates: the same bytes
-    for the same input and matplotlib); ``view`` and ``status`` as for :func:`render_svg`."""
+    """The diagram of ``mechanism`` as ``fmt``: SVG text (:func:`render_svg`), or PNG / PDF bytes.
+
+    PNG and PDF are the same figure on matplotlib's raster / PDF canvas, 150 dpi, without dates:
+    the same bytes for the same input and matplotlib.
+
+    Parameters
+    ----------
+    mechanism : Mechanism or dict
+        As for :func:`render_svg`.
+    fmt : {"svg", "png", "pdf"}
+        The format (:data:`FORMATS` maps a file suffix to it).
+    view : {"construction", "build", "both"}
+        As for :func:`render_svg` (:data:`VIEWS`).
+    status : dict, optional
+        As for :func:`render_svg`.
+
+    Returns
+    -------
+    str or bytes
+        SVG text, or PNG / PDF bytes.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``fmt`` or ``view``.
+
+    Examples
+    --------
+    >>> from compliance_synth import synthesize_serial
+    >>> from compliance_synth.mechanism import from_synthesis
+    >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+    >>> mech = from_synthesis(synthesize_serial(C, fixed={"J1": (-2, -2), "J5": (2, -2)}, seed=0))
+    >>> render(mech, "png")[:4]
+    b'\x89PNG'
+    >>> render(mech, "gif")
+    Traceback (most recent call last):
+    ...
+    ValueError: unknown diagram format 'gif' (svg, png or pdf)
+    """
     if view not in VIEWS:
         raise ValueError(f"unknown diagram view {view!r} (construction, build or both)")
     if fmt == "svg":
@@ -171,6 +266,21 @@ _LAZY = {"_build": "figure", "_figure": "figure", "_fix_ticks": "figure", "_styl
 
 
 def __getattr__(name):
+    """The drawing's internals of :data:`_LAZY`, imported (with matplotlib) on first use (PEP 562).
+
+    Parameters
+    ----------
+    name : str
+
+    Returns
+    -------
+    object
+
+    Raises
+    ------
+    AttributeError
+        For any other name.
+    """
     if name in _LAZY:
         return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -138,12 +138,39 @@ class Renderer(RendererSVG):
     drawn while ``recording`` (each cut to its clip rectangle): the tight box, found in the
     drawing itself instead of by a layout pass before it.  The diagram draws only these
     three kinds of primitive (collections are drawn path by path; no images).
+
+    Parameters
+    ----------
+    width, height, svgwriter, basename, image_dpi, metadata
+        As for matplotlib's ``RendererSVG`` (this class adds no constructor).
+
+    Attributes
+    ----------
+    recording : bool
+        Whether what is drawn counts for ``ink`` (off for the figure's background).
+    ink : list of float or None
+        ``[x0, y0, x1, y1]`` so far; None before anything is drawn.
     """
 
     recording = True
     ink = None
 
     def get_text_width_height_descent(self, s, prop, ismath):
+        """matplotlib's measure of a text, from the module's cache (one FreeType layout per text).
+
+        Parameters
+        ----------
+        s : str
+            The text.
+        prop : matplotlib.font_manager.FontProperties
+        ismath : bool or str
+            As for ``RendererSVG``.
+
+        Returns
+        -------
+        tuple of float
+            ``(width, height, descent)`` in display points.
+        """
         key = (s, _font_key(prop), ismath)
         hit = _TEXT_METRICS.get(key)
         if hit is None:
@@ -205,6 +232,13 @@ class Renderer(RendererSVG):
         return (lo[0], lo[1], hi[0], hi[1])
 
     def draw_path(self, gc, path, transform, rgbFace=None):
+        """``RendererSVG.draw_path``, recording the path's box (cut to its clip).
+
+        Parameters
+        ----------
+        gc, path, transform, rgbFace
+            As for ``RendererBase.draw_path``.
+        """
         if self._unbounded(gc):
             box = self._extent(path, transform)
             if box is not None:
@@ -212,6 +246,13 @@ class Renderer(RendererSVG):
         super().draw_path(gc, path, transform, rgbFace)
 
     def draw_markers(self, gc, marker_path, marker_trans, path, trans, rgbFace=None):
+        """``RendererSVG.draw_markers``, recording the box of the markers at the path's vertices.
+
+        Parameters
+        ----------
+        gc, marker_path, marker_trans, path, trans, rgbFace
+            As for ``RendererBase.draw_markers``.
+        """
         if self._unbounded(gc):
             at, mark = self._extent(path, trans), self._extent(marker_path, marker_trans)
             if at is not None and mark is not None:
@@ -219,11 +260,29 @@ class Renderer(RendererSVG):
         super().draw_markers(gc, marker_path, marker_trans, path, trans, rgbFace)
 
     def draw_path_collection(self, *args, **kwargs):
+        """``RendererBase.draw_path_collection``: each path through :meth:`draw_path`.
+
+        Parameters
+        ----------
+        *args, **kwargs
+            As for ``RendererBase.draw_path_collection``.
+
+        Returns
+        -------
+        None
+        """
         # each path through draw_path, so that it is recorded (RendererSVG writes large
         # collections itself); the diagram draws none, this keeps the box right if it does
         return RendererBase.draw_path_collection(self, *args, **kwargs)
 
     def draw_text(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
+        """``RendererSVG.draw_text``, recording the box of the turned text.
+
+        Parameters
+        ----------
+        gc, x, y, s, prop, angle, ismath, mtext
+            As for ``RendererBase.draw_text``.
+        """
         # (x, y) is the left end of the baseline, with y downwards (this renderer's flipy());
         # the box turns about it by ``angle``, counter-clockwise in display coordinates
         w, h, d = self.get_text_width_height_descent(s, prop, ismath)
@@ -236,7 +295,28 @@ class Renderer(RendererSVG):
 
 
 class Canvas(FigureCanvasSVG):
+    """matplotlib's SVG canvas drawing with :class:`Renderer` and cutting the document to its ink.
+
+    Parameters
+    ----------
+    figure : matplotlib.figure.Figure
+        As for ``FigureCanvasSVG``.
+    """
+
     def print_svg(self, filename, *, bbox_inches_restore=None, metadata=None, **_):
+        """Write the figure as SVG, cut to the box of what was drawn.
+
+        Parameters
+        ----------
+        filename : str, path or file-like
+            Where ``savefig`` writes.
+        bbox_inches_restore : optional
+            As for ``FigureCanvasSVG.print_svg``.
+        metadata : dict, optional
+            The SVG metadata (``{"Date": None}`` from the diagram).
+        **_
+            Other ``savefig`` keywords, ignored.
+        """
         # FigureCanvasSVG.print_svg (matplotlib 3.8-3.11) with the recording renderer; the
         # document is then cut to the box of what was drawn (the figure's background
         # excepted), ``_TIGHT_PAD`` points around it, by its size and viewBox.
@@ -287,7 +367,7 @@ def _svg_classes():
     before ``savefig``) has a new one, so the same labels and tick texts were measured by
     FreeType again for every diagram -- most of the drawing time in a batch.  The metrics do not
     depend on the renderer (the SVG backend measures unhinted text at 72 dpi), so they are kept
-    in one dictionary.  ``print_svg`` is matplotlib's own, with this renderer.
+    in one dictionary.  ``print_svg`` is a copy of matplotlib's (3.8-3.11), with this renderer.
     """
     return Canvas, Renderer
 
