@@ -253,8 +253,8 @@ class _Lines(Geometry):
         infinity."""
         if not np.all(np.isfinite(w)) or norm(w[:2]) <= AT_INFINITY * norm(w):
             return None
-        p, d = line_from_wrench(w)
-        return {"point": [float(c) for c in p], "direction": [float(c) for c in d]}
+        p, direction = line_from_wrench(w)
+        return {"point": [float(c) for c in p], "direction": [float(c) for c in direction]}
 
 
 POINTS = _Points()

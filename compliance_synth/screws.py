@@ -123,13 +123,13 @@ def wrench_from_line(point, direction):
     [1.0, 0.0, 0.5]
     """
     p = np.asarray(point, dtype=float)
-    d = np.asarray(direction, dtype=float)
+    direction = np.asarray(direction, dtype=float)  # (not ``d``: that is the paper's moment, Eq. 4)
     # scaled by the larger component first, so that directions like (1e-300, 0) or (1e308, 1e308)
     # neither underflow nor overflow when squared
     with np.errstate(invalid="ignore", divide="ignore"):
-        big = np.max(np.abs(d), axis=-1, keepdims=True)
-        d = d / big
-        n = d / np.hypot(d[..., :1], d[..., 1:2])
+        big = np.max(np.abs(direction), axis=-1, keepdims=True)
+        direction = direction / big
+        n = direction / np.hypot(direction[..., :1], direction[..., 1:2])
     moment = p[..., 0] * n[..., 1] - p[..., 1] * n[..., 0]
     return np.concatenate([n, moment[..., None]], axis=-1)
 
