@@ -211,7 +211,7 @@ def _as_exact(A):
 
 
 def element_outer_integer(kind_element, e):
-    """``e eᵀ = W / d`` for a unit element given by the floats written in a file.
+    """The outer product ``e eᵀ = W / d`` of a unit element given by the floats written in a file.
 
     A point is ``e = (x, y)``: its twist ``[y, −x, 1]`` is exact.  A line is
     ``e = (px, py, dx, dy)``: its unit wrench is ``w/|d|`` with ``w = [dx, dy, px dy − py dx]``
@@ -313,7 +313,7 @@ def _congruence_exact(X, A: ExactMatrix, x_den: int) -> ExactMatrix:
 
 
 def exact_error(target, target_form, achieved_exact, achieved_form, n=None):
-    """ε of an exactly known achieved matrix against a float target.
+    """The realization error ε of an exactly known achieved matrix against a float target.
 
     ``ε = ‖L⁻¹ (M̂ − M) L⁻ᵀ‖₂`` when both are in the same form, ``max |e/(1+e)|`` over the
     eigenvalues ``e`` of ``M P − I`` otherwise (module docstring).

@@ -138,11 +138,7 @@ class Renderer(RendererSVG):
     drawn while ``recording`` (each cut to its clip rectangle): the tight box, found in the
     drawing itself instead of by a layout pass before it.  The diagram draws only these
     three kinds of primitive (collections are drawn path by path; no images).
-
-    Parameters
-    ----------
-    width, height, svgwriter, basename, image_dpi, metadata
-        As for matplotlib's ``RendererSVG`` (this class adds no constructor).
+    It is constructed as matplotlib's ``RendererSVG`` (this class adds no constructor).
 
     Attributes
     ----------
@@ -156,7 +152,7 @@ class Renderer(RendererSVG):
     ink = None
 
     def get_text_width_height_descent(self, s, prop, ismath):
-        """matplotlib's measure of a text, from the module's cache (one FreeType layout per text).
+        """The measure of a text, matplotlib's, from the module's cache (one FreeType layout per text).
 
         Parameters
         ----------
@@ -236,8 +232,12 @@ class Renderer(RendererSVG):
 
         Parameters
         ----------
-        gc, path, transform, rgbFace
-            As for ``RendererBase.draw_path``.
+        gc : matplotlib.backend_bases.GraphicsContextBase
+        path : matplotlib.path.Path
+        transform : matplotlib.transforms.Transform
+            From the path's coordinates to display points.
+        rgbFace : color, optional
+            The fill colour.
         """
         if self._unbounded(gc):
             box = self._extent(path, transform)
@@ -250,8 +250,17 @@ class Renderer(RendererSVG):
 
         Parameters
         ----------
-        gc, marker_path, marker_trans, path, trans, rgbFace
-            As for ``RendererBase.draw_markers``.
+        gc : matplotlib.backend_bases.GraphicsContextBase
+        marker_path : matplotlib.path.Path
+            The marker's shape.
+        marker_trans : matplotlib.transforms.Transform
+            The marker's transform (display points, about its vertex).
+        path : matplotlib.path.Path
+            The vertices the marker is drawn at.
+        trans : matplotlib.transforms.Transform
+            From the vertices' coordinates to display points.
+        rgbFace : color, optional
+            The fill colour.
         """
         if self._unbounded(gc):
             at, mark = self._extent(path, trans), self._extent(marker_path, marker_trans)
@@ -280,8 +289,16 @@ class Renderer(RendererSVG):
 
         Parameters
         ----------
-        gc, x, y, s, prop, angle, ismath, mtext
-            As for ``RendererBase.draw_text``.
+        gc : matplotlib.backend_bases.GraphicsContextBase
+        x, y : float
+            The left end of the baseline, in display points with y downwards.
+        s : str
+            The text.
+        prop : matplotlib.font_manager.FontProperties
+        angle : float
+            Counter-clockwise, in degrees.
+        ismath : bool or str, optional
+        mtext : matplotlib.text.Text, optional
         """
         # (x, y) is the left end of the baseline, with y downwards (this renderer's flipy());
         # the box turns about it by ``angle``, counter-clockwise in display coordinates
@@ -295,12 +312,9 @@ class Renderer(RendererSVG):
 
 
 class Canvas(FigureCanvasSVG):
-    """matplotlib's SVG canvas drawing with :class:`Renderer` and cutting the document to its ink.
+    """The SVG canvas that draws with :class:`Renderer` and cuts the document to its ink.
 
-    Parameters
-    ----------
-    figure : matplotlib.figure.Figure
-        As for ``FigureCanvasSVG``.
+    It is constructed as matplotlib's ``FigureCanvasSVG``, from a figure.
     """
 
     def print_svg(self, filename, *, bbox_inches_restore=None, metadata=None, **_):
