@@ -129,6 +129,11 @@ def render_svg(mechanism, view: str = "construction", status=None) -> str:
     str
         The SVG document.
 
+    Raises
+    ------
+    ValueError
+        For an unknown ``view``.
+
     Examples
     --------
     >>> from compliance_synth import synthesize_serial
