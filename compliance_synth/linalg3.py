@@ -1,6 +1,7 @@
 """Small linear algebra over stacks ``(..., 3, 3)`` in elementwise operations only: products,
-norms, Cholesky factor, substitutions, inverses, a small least-squares solve and the extreme
-eigenvalues of symmetric 3×3 matrices.
+norms, Cholesky factor, substitutions, inverses, a small least-squares solve, the extreme
+eigenvalues and the eigen-decomposition of symmetric 3×3 matrices, and the singular value
+decomposition of small matrices (rank, minimum-norm least squares: the verifier's diagnosis).
 
 The engine's one rule for portable results (README, "Same bits on every machine"): numpy's
 ``@``, ``dot`` and ``linalg`` run BLAS/LAPACK kernels that OpenBLAS picks by CPU at run time
@@ -30,7 +31,8 @@ def _quiet(function):
     return wrapper
 
 __all__ = ["cholesky3", "solve_lower3", "lower_inverse3", "lstsq_columns", "dot", "norm", "matmul", "matvec",
-           "congruence", "det3", "spd_inverse3", "eigvalsh_extremes3", "sym_norm3"]
+           "congruence", "det3", "spd_inverse3", "eigvalsh_extremes3", "sym_norm3", "eigh3", "svd_jacobi",
+           "numerical_rank", "lstsq_min_norm"]
 
 
 @_quiet
@@ -242,3 +244,168 @@ def sym_norm3(S):
     """2-norm of symmetric 3×3 stacks: ``max(|λ_min|, |λ_max|)``."""
     lo, hi = eigvalsh_extremes3(S)
     return np.maximum(np.abs(lo), np.abs(hi))
+
+
+# --- Eigen-decomposition and singular values by Jacobi rotations ------------------------------
+# The verifier's diagnosis (rank of the design matrix, minimum-norm and minimax values, the normal
+# of the realizable set) needs full decompositions, not only extreme eigenvalues.  Jacobi's method
+# is a fixed sequence of plane rotations, each from ``+ − × ÷ sqrt`` (the rotation's tangent
+# ``t = sgn(θ) / (|θ| + sqrt(θ² + 1))``: no trigonometry), with a stopping rule judged per element
+# of the stack: the same bits on every CPU, and an element's result does not depend on the rest
+# of the stack (a further sweep over a converged element rotates by exactly the identity).
+
+_JACOBI_SWEEPS = 12  # 3×3: quadratic convergence, 4 or 5 sweeps in practice
+_SVD_SWEEPS = 30  # one-sided, ≤ 8 columns: 6 to 8 sweeps in practice
+_HUGE_ANGLE = 2.0 ** 500  # beyond, θ² would overflow: t = 1 / (2θ) to working accuracy
+
+
+def _power_of_two_scale(X, axes):
+    """``(X 2^-k, k)`` with the largest ``|entry|`` over ``axes`` in [0.5, 1) (exact), so that
+    squares and products neither overflow nor underflow whatever the units (0 for a zero or
+    non-finite element)."""
+    big = np.max(np.abs(X), axis=axes)
+    shift = np.where(np.isfinite(big) & (big > 0), np.frexp(big)[1], 0)
+    return np.ldexp(X, -np.expand_dims(shift, axes)), shift
+
+
+def _rotation_tangent(theta):
+    """The smaller root ``t`` of ``t² + 2θt − 1 = 0`` (``sgn(0) = +1``): the tangent of the
+    rotation (of at most 45°) that annihilates an off-diagonal entry."""
+    big = np.abs(theta) > _HUGE_ANGLE
+    safe = np.where(big, 1.0, theta)
+    sign = np.where(np.signbit(safe), -1.0, 1.0)
+    return np.where(big, 0.5 / theta, sign / (np.abs(safe) + np.sqrt(safe * safe + 1.0)))
+
+
+@_quiet
+def eigh3(S, sweeps=_JACOBI_SWEEPS):
+    """Eigenvalues (ascending) and orthonormal eigenvectors (columns) of symmetric 3×3 stacks.
+
+    Cyclic Jacobi (pairs (1, 2), (1, 3), (2, 3)) on the lower triangle, as ``numpy.linalg.eigh``
+    reads it, in units where the largest entry is in [0.5, 1) (a power of two: exact).  An
+    off-diagonal entry is set to zero without a rotation when it is below ``u·sqrt(|a_pp a_qq|)``
+    (the eigenvalues then keep their relative accuracy) or below ``u²`` of the largest entry;
+    each element stops when a whole sweep finds nothing to rotate.  Accurate to a few units of
+    roundoff of the largest ``|λ|``; repeated eigenvalues give an orthonormal basis of their
+    space.  Non-finite input gives NaN.
+
+    Returns ``(w, V)``: ``w`` ``(..., 3)``, ``V`` ``(..., 3, 3)`` with ``S V = V diag(w)``.
+
+    >>> w, V = eigh3(np.array([[2.0, 1, 0], [1, 2, 0], [0, 0, 5]]))
+    >>> [round(float(x), 12) for x in w]
+    [1.0, 3.0, 5.0]
+    """
+    S = np.asarray(S, float)
+    A, shift = _power_of_two_scale(S, (-1, -2))
+    d = [A[..., 0, 0], A[..., 1, 1], A[..., 2, 2]]
+    off = {(0, 1): A[..., 1, 0], (0, 2): A[..., 2, 0], (1, 2): A[..., 2, 1]}
+    one, zero = np.ones(shift.shape), np.zeros(shift.shape)
+    V = [[one if r == c else zero for c in range(3)] for r in range(3)]  # V[row][column]
+    for _ in range(sweeps):
+        busy = np.zeros(shift.shape, bool)
+        for p, q in ((0, 1), (0, 2), (1, 2)):
+            apq = off[p, q]
+            negligible = ((np.abs(apq) <= U * np.sqrt(np.abs(d[p])) * np.sqrt(np.abs(d[q])))
+                          | (np.abs(apq) <= U * U))
+            rotate = ~negligible
+            busy |= rotate
+            t = np.where(rotate, _rotation_tangent((d[q] - d[p]) / np.where(rotate, 2.0 * apq, 1.0)), 0.0)
+            c = 1.0 / np.sqrt(t * t + 1.0)
+            s = t * c
+            tau = s / (1.0 + c)
+            tapq = np.where(rotate, t * apq, 0.0)
+            d[p], d[q] = d[p] - tapq, d[q] + tapq
+            off[p, q] = apq * 0.0  # annihilated, or negligible: zero (NaN stays NaN)
+            r = 3 - p - q
+            rp, rq = tuple(sorted((r, p))), tuple(sorted((r, q)))
+            arp, arq = off[rp], off[rq]
+            off[rp], off[rq] = arp - s * (arq + tau * arp), arq + s * (arp - tau * arq)
+            for row in range(3):
+                vp, vq = V[row][p], V[row][q]
+                V[row][p], V[row][q] = vp - s * (vq + tau * vp), vq + s * (vp - tau * vq)
+        if not busy.any():
+            break
+    w = np.stack(d, axis=-1)
+    vectors = np.stack([np.stack(V[row], axis=-1) for row in range(3)], axis=-2)
+    order = np.argsort(w, axis=-1, kind="stable")
+    w = np.take_along_axis(w, order, axis=-1)
+    vectors = np.take_along_axis(vectors, order[..., None, :], axis=-1)
+    return np.ldexp(w, shift[..., None]), vectors
+
+
+@_quiet
+def svd_jacobi(A, sweeps=_SVD_SWEEPS):
+    """Singular value decomposition of small stacks ``A`` ``(..., m, n)`` by one-sided Jacobi
+    (Hestenes 1958): plane rotations of pairs of columns, in cyclic order, until every pair is
+    orthogonal to working accuracy (``|aᵢᵀaⱼ| ≤ u |aᵢ| |aⱼ|``, judged per element of the stack).
+
+    Returns ``(U, s, V)``: ``s`` ``(..., n)`` descending, ``V`` ``(..., n, n)`` orthogonal and
+    ``U`` ``(..., m, n)`` with ``A V = U diag(s)``; the columns of ``U`` are unit vectors where
+    ``s > 0`` and zero where ``s = 0``.  For ``n > m`` the last ``n − m`` singular values are
+    (numerically) zero and their columns of ``V`` span the null space of ``A``.  Small singular
+    values are found to high relative accuracy (Demmel & Veselić 1992); no LAPACK call.
+
+    >>> U, s, V = svd_jacobi(np.array([[3.0, 0.0], [0.0, -4.0], [0.0, 0.0]]))
+    >>> s.tolist()
+    [4.0, 3.0]
+    """
+    A = np.asarray(A, float)
+    A, shift = _power_of_two_scale(A, (-1, -2))
+    n = A.shape[-1]
+    cols = [A[..., :, j] for j in range(n)]
+    one, zero = np.ones(shift.shape), np.zeros(shift.shape)
+    V = [[one if r == c else zero for c in range(n)] for r in range(n)]  # V[row][column]
+    for _ in range(sweeps):
+        busy = np.zeros(shift.shape, bool)
+        for i in range(n - 1):
+            for j in range(i + 1, n):
+                ai, aj = cols[i], cols[j]
+                alpha, beta, gamma = dot(ai, ai), dot(aj, aj), dot(ai, aj)
+                rotate = np.abs(gamma) > U * np.sqrt(alpha) * np.sqrt(beta)
+                busy |= rotate
+                zeta = (beta - alpha) / np.where(rotate, 2.0 * gamma, 1.0)
+                t = np.where(rotate, _rotation_tangent(zeta), 0.0)
+                c = 1.0 / np.sqrt(t * t + 1.0)
+                s = t * c
+                cols[i], cols[j] = c[..., None] * ai - s[..., None] * aj, s[..., None] * ai + c[..., None] * aj
+                for row in range(n):
+                    vi, vj = V[row][i], V[row][j]
+                    V[row][i], V[row][j] = c * vi - s * vj, s * vi + c * vj
+        if not busy.any():
+            break
+    sv = np.stack([norm(a) for a in cols], axis=-1)
+    B = np.stack(cols, axis=-1)
+    Vm = np.stack([np.stack(V[row], axis=-1) for row in range(n)], axis=-2)
+    order = np.argsort(-sv, axis=-1, kind="stable")
+    sv = np.take_along_axis(sv, order, axis=-1)
+    B = np.take_along_axis(B, order[..., None, :], axis=-1)
+    Vm = np.take_along_axis(Vm, order[..., None, :], axis=-1)
+    Um = np.where(sv[..., None, :] > 0, B / np.where(sv > 0, sv, 1.0)[..., None, :], 0.0)
+    return Um, np.ldexp(sv, shift[..., None]), Vm
+
+
+def numerical_rank(A, rtol):
+    """The number of singular values of ``A`` ``(..., m, n)`` above ``rtol`` times the largest
+    (:func:`svd_jacobi`)."""
+    _, s, _ = svd_jacobi(A)
+    return np.sum(s > rtol * s[..., :1], axis=-1)
+
+
+@_quiet
+def lstsq_min_norm(A, b, rcond=None):
+    """The minimum-norm least-squares solution of ``A x ≈ b`` for small stacks ``A`` ``(..., m, n)``,
+    ``b`` ``(..., m)``, singular values up to ``rcond`` times the largest taken as zero
+    (``numpy.linalg.lstsq``'s rule; None: ``u·2·max(m, n)``, numpy's machine epsilon times
+    ``max(m, n)``): ``x = Σ_{sⱼ kept} (uⱼᵀb / sⱼ) vⱼ`` from :func:`svd_jacobi`, summed in a fixed
+    order.
+
+    >>> lstsq_min_norm(np.array([[1.0, 1.0], [1.0, 1.0]]), np.array([2.0, 2.0])).round(12).tolist()
+    [1.0, 1.0]
+    """
+    A, b = np.asarray(A, float), np.asarray(b, float)
+    m, n = A.shape[-2:]
+    rcond = 2.0 * U * max(m, n) if rcond is None else rcond
+    Um, s, Vm = svd_jacobi(A)
+    keep = s > rcond * s[..., :1]
+    coef = np.where(keep, dot(np.swapaxes(Um, -1, -2), b[..., None, :]) / np.where(keep, s, 1.0), 0.0)
+    return matvec(Vm, coef)

@@ -27,17 +27,6 @@ BANNED_MATH = {"sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log
 
 # (module, function): why a banned call is allowed there; the module is dotted below compliance_synth/.
 ALLOWED = {
-    ("verification.equality", "_numerical_rank"): "diagnosis only (rank of the design matrix; nothing written)",
-    ("verification.equality", "_minimum_norm_values"): "diagnosis only (geometry-only values in verify's report)",
-    ("verification.equality", "_spectral_norm"): "diagnosis only",
-    ("verification.equality", "_minimax_values"): "diagnosis only",
-    ("verification.equality", "_equality"): "diagnosis only (the equality block of verify's report)",
-    ("verification.propositions", "_serial_geometric"): "Prop. 3 (ii) text of a diagnosis",
-    ("verification.propositions", "_parallel_geometric"): "Prop. 4 (ii) text of a diagnosis",
-    ("verification.orchestration", "_exact_epsilon"): "catches LinAlgError only",
-    ("verification.suspects", "_exact_eps"): "catches LinAlgError only",
-    ("verification.suspects", "rotation_degrees"): "diagnosis only (a suspect's turn in degrees, in verify's "
-                                                   "report; a refit file carries the direction itself)",
     ("diagram.svg", "draw_text"): "the SVG backend's ink box follows matplotlib's own text rotation",
 }
 

@@ -7,15 +7,15 @@ For a fixed geometry the matrices the five elements can realize are the span ``V
 (nuclear norm) is the whitened spectral distance from M to V (see :mod:`compliance_synth.verification`).
 
 The linear algebra here (rank, minimum-norm and minimax values, the normal of the realizable set)
-is the diagnosis's own, through LAPACK: allowed to differ in last bits between CPUs because
-nothing it computes is written into a mechanism file (``tests/test_portable.py`` lists these
-functions; the numbers that are written come from ``linalg3``).
+is portable like the engine's (README, "Same bits on every machine"): singular values by one-sided
+Jacobi, the symmetric 3×3 eigen-decomposition by cyclic Jacobi and products in a fixed order
+(:mod:`compliance_synth.linalg3`), so ``verify``'s report is the same bits on every CPU too.
 """
 from __future__ import annotations
 
 import numpy as np
 
-from ..linalg3 import lstsq_columns, matvec, norm
+from ..linalg3 import eigh3, lstsq_columns, lstsq_min_norm, matmul, matvec, norm, numerical_rank, svd_jacobi
 from ..realization import PAIRINGS, pairing_terms, sym_unvec, sym_vec, whitened_deviation
 from ..tolerances import INCIDENCE_TOL, ZERO_LEVERAGE
 
@@ -61,29 +61,30 @@ def _pairing_functional(f_a, f_b, d_a, d_b):
 
 def _numerical_rank(A):
     """Rank of the scaled design matrix, relative to its largest singular value."""
-    sv = np.linalg.svd(A, compute_uv=False)
-    return int(np.sum(sv > INCIDENCE_TOL * sv[0]))
+    return int(numerical_rank(A, INCIDENCE_TOL))
 
 
 def _minimum_norm_values(Phi, col):
     """The minimum-norm least-squares values on the norm-1 whitened elements (values not determined)."""
-    return np.linalg.lstsq(Phi / col, sym_vec(np.eye(3)), rcond=INCIDENCE_TOL)[0] / col
+    return lstsq_min_norm(Phi / col, sym_vec(np.eye(3)), rcond=INCIDENCE_TOL) / col
 
 
 def _spectral_norm(S):
-    """``‖S‖₂`` of a symmetric matrix, in double."""
-    return float(np.max(np.abs(np.linalg.eigvalsh(S))))
+    """``‖S‖₂`` of a symmetric matrix, in double, from its Jacobi eigenvalues (:func:`linalg3.eigh3`:
+    to working accuracy also where the extreme eigenvalue is repeated, as at the minimax values,
+    whose deviation has eigenvalues ±ε_min — a root that Laguerre's iteration finds only to √u)."""
+    return float(np.max(np.abs(eigh3(S)[0])))
 
 
 def _minimax_values(Phi, col, W):
     """Values on the norm-1 whitened elements reaching ``ε_min = |tr W| / ‖W‖_*``: the target
     (the identity after whitening) plus ``Δ = −tr(W) sign(W) / ‖W‖_*``, the smallest spectral
     change that satisfies ``⟨W, ·⟩ = 0``, decomposed exactly on Eq. 8 / Eq. 10."""
-    lam, Q = np.linalg.eigh(0.5 * (W + W.T))
+    lam, Q = eigh3(0.5 * (W + W.T))
     nuclear = float(np.sum(np.abs(lam)))
-    delta = -(np.trace(W) / nuclear) * (Q * np.where(lam >= 0, 1.0, -1.0)) @ Q.T
+    delta = -(np.trace(W) / nuclear) * matmul(Q * np.where(lam >= 0, 1.0, -1.0), Q.T)
     rhs = sym_vec(np.eye(3) + delta)
-    return np.linalg.lstsq(Phi / col, rhs, rcond=None)[0] / col
+    return lstsq_min_norm(Phi / col, rhs) / col
 
 
 def rank(frame):
@@ -136,16 +137,16 @@ def _equality(kind, names, pv, inc, usable, f_a, f_b, d_a, d_b, L, Phi, col, det
         rr, a, b = choice
         G = (_pairing_functional(f_a[rr, a], f_b[rr, a], d_a[rr, a], d_b[rr, a])
              - _pairing_functional(f_a[rr, b], f_b[rr, b], d_a[rr, b], d_b[rr, b]))
-        W = L.T @ G @ L
+        W = matmul(matmul(L.T, G), L)
         lhs, rhs = float(pv[rr, a]), float(pv[rr, b])
         diff = abs(lhs - rhs)
         pairs = [[names[x] + names[y] for x, y in (PAIRINGS[rr, c][:2], PAIRINGS[rr, c][2:])] for c in (a, b)]
         out.update(lhs=lhs, rhs=rhs, element=names[rr], pairings=pairs)
     else:  # the normal of the realizable set from the linear system (its left null vector)
-        Q, _, _ = np.linalg.svd(Phi / col)
-        W = sym_unvec(Q[:, 5])
+        _, _, V = svd_jacobi((Phi / col).T)  # V's last column: the null vector of (Φ/col)ᵀ
+        W = sym_unvec(V[:, 5])
         diff = abs(float(np.trace(W)))
-    nuclear = float(np.sum(np.abs(np.linalg.eigvalsh(0.5 * (W + W.T)))))
+    nuclear = float(np.sum(np.abs(eigh3(0.5 * (W + W.T))[0])))
     out["W"] = W
     out["nuclear"] = nuclear
     out["error"] = float(diff / nuclear)

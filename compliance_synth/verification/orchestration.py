@@ -248,7 +248,7 @@ def _exact_epsilon(exact, target, target_form, own, given=None):
         return float("inf")
     try:
         eps = exact_error(target, target_form, exact, own, None if given is None else given.normalization)
-    except (OverflowError, ZeroDivisionError, np.linalg.LinAlgError):
+    except (OverflowError, ZeroDivisionError):  # exact_error calls no LAPACK: no LinAlgError
         return float("inf")
     return float(eps) if np.isfinite(eps) else float("inf")
 

@@ -7,7 +7,7 @@ import itertools
 import numpy as np
 
 from ..duality import KINDS, PARALLEL, SERIAL
-from ..linalg3 import norm
+from ..linalg3 import matvec, norm
 from ..regions import condition_ii
 from ..regions import side as _side
 from ..screws import join, meet, point_from_twist
@@ -136,7 +136,7 @@ def _serial_geometric(M, E, i, j, others, names, ij):
     if not norm(w[:2]) > 0:
         return False, f"{names[i]} and {names[j]} coincide: l{ij} is undefined (Proposition 3 does not apply)"
     w = w / norm(w[:2])
-    T = M @ w
+    T = matvec(M, w)
     if abs(T[2]) < HOMOGENEOUS_ZERO:
         return False, f"T{ij} = C·w{ij} is at infinity (l{ij} passes through the compliance centre)"
     return _serial_condition(names, others, ij, t, w, T / T[2])
@@ -144,12 +144,12 @@ def _serial_geometric(M, E, i, j, others, names, ij):
 
 def _parallel_geometric(M, E, i, j, others, names, ij):
     """Proposition 4 (ii) for axes ``E`` (wrenches, ``(5, 3)``): lines are elements, points co-elements."""
-    w = E / np.linalg.norm(E[:, :2], axis=1, keepdims=True)
+    w = E / norm(E[:, :2], keepdims=True)
     Tij = meet(w[i], w[j])
     if abs(Tij[2]) < HOMOGENEOUS_ZERO:
         return False, f"S{names[i][1:]} ∥ S{names[j][1:]}: T{ij} is at infinity"
     Tij = Tij / Tij[2]
-    return _parallel_condition(names, others, ij, w, Tij, M @ Tij)
+    return _parallel_condition(names, others, ij, w, Tij, matvec(M, Tij))
 
 
 _CONDITION = {SERIAL: _serial_geometric, PARALLEL: _parallel_geometric}

@@ -269,17 +269,20 @@ def _exact_eps(kind, target, written, values):
         with np.errstate(all="ignore"):
             exact = achieved_exact_matrix(kind, written, values)
             eps = exact_error(target.as_given, target.form, exact, kind.form, target.normalization)
-    except (OverflowError, ZeroDivisionError, ValueError, np.linalg.LinAlgError):
+    except (OverflowError, ZeroDivisionError, ValueError):  # exact_error calls no LAPACK
         return float("inf")
     return float(eps) if np.isfinite(eps) else float("inf")
 
 
 def rotation_degrees(d_from, d_to):
     """The signed angle from one direction to another, in degrees (report only; a refit file
-    carries the direction itself)."""
+    carries the direction itself), from ``+ − × ÷ sqrt`` only (:func:`rounding.atan2_degrees`):
+    the same bits on every CPU."""
+    from ..rounding import atan2_degrees  # only for a suspect spring (start-up of a realized run)
+
     cross = d_from[0] * d_to[1] - d_from[1] * d_to[0]
     dot = d_from[0] * d_to[0] + d_from[1] * d_to[1]
-    return float(math.degrees(math.atan2(cross, dot)))
+    return float(atan2_degrees(cross, dot))
 
 
 def _axis_move(written_row, fitted_row):
