@@ -257,6 +257,7 @@ def sym_norm3(S):
 _JACOBI_SWEEPS = 12  # 3×3: quadratic convergence, 4 or 5 sweeps in practice
 _SVD_SWEEPS = 30  # one-sided, ≤ 8 columns: 6 to 8 sweeps in practice
 _HUGE_ANGLE = 2.0 ** 500  # beyond, θ² would overflow: t = 1 / (2θ) to working accuracy
+_add = np.add.reduce  # np.sum without its wrapper (called in the inner loop)
 
 
 def _power_of_two_scale(X, axes):
@@ -352,52 +353,52 @@ def svd_jacobi(A, sweeps=_SVD_SWEEPS):
     A = np.asarray(A, float)
     A, shift = _power_of_two_scale(A, (-1, -2))
     n = A.shape[-1]
-    cols = [A[..., :, j] for j in range(n)]
-    one, zero = np.ones(shift.shape), np.zeros(shift.shape)
-    V = [[one if r == c else zero for c in range(n)] for r in range(n)]  # V[row][column]
+    X = np.ascontiguousarray(np.swapaxes(A, -1, -2))  # (..., n, m): row j is column j of A
+    Vt = np.array(np.broadcast_to(np.eye(n), shift.shape + (n, n)))  # row j: column j of V
     for _ in range(sweeps):
         busy = np.zeros(shift.shape, bool)
         for i in range(n - 1):
             for j in range(i + 1, n):
-                ai, aj = cols[i], cols[j]
-                alpha, beta, gamma = dot(ai, ai), dot(aj, aj), dot(ai, aj)
+                ai, aj = X[..., i, :], X[..., j, :]
+                # sums over m ≤ 8 entries, left to right (numpy's pairwise sum below 8 terms)
+                alpha, beta, gamma = _add(ai * ai, axis=-1), _add(aj * aj, axis=-1), _add(ai * aj, axis=-1)
                 rotate = np.abs(gamma) > U * np.sqrt(alpha) * np.sqrt(beta)
+                if not rotate.any():
+                    continue
                 busy |= rotate
                 zeta = (beta - alpha) / np.where(rotate, 2.0 * gamma, 1.0)
                 t = np.where(rotate, _rotation_tangent(zeta), 0.0)
                 c = 1.0 / np.sqrt(t * t + 1.0)
-                s = t * c
-                cols[i], cols[j] = c[..., None] * ai - s[..., None] * aj, s[..., None] * ai + c[..., None] * aj
-                for row in range(n):
-                    vi, vj = V[row][i], V[row][j]
-                    V[row][i], V[row][j] = c * vi - s * vj, s * vi + c * vj
+                s = (t * c)[..., None]
+                c = c[..., None]
+                X[..., i, :], X[..., j, :] = c * ai - s * aj, s * ai + c * aj
+                vi, vj = Vt[..., i, :], Vt[..., j, :]
+                Vt[..., i, :], Vt[..., j, :] = c * vi - s * vj, s * vi + c * vj
         if not busy.any():
             break
-    sv = np.stack([norm(a) for a in cols], axis=-1)
-    B = np.stack(cols, axis=-1)
-    Vm = np.stack([np.stack(V[row], axis=-1) for row in range(n)], axis=-2)
+    sv = np.sqrt(_add(X * X, axis=-1))
     order = np.argsort(-sv, axis=-1, kind="stable")
     sv = np.take_along_axis(sv, order, axis=-1)
-    B = np.take_along_axis(B, order[..., None, :], axis=-1)
-    Vm = np.take_along_axis(Vm, order[..., None, :], axis=-1)
+    B = np.swapaxes(np.take_along_axis(X, order[..., :, None], axis=-2), -1, -2)
+    Vm = np.swapaxes(np.take_along_axis(Vt, order[..., :, None], axis=-2), -1, -2)
     Um = np.where(sv[..., None, :] > 0, B / np.where(sv > 0, sv, 1.0)[..., None, :], 0.0)
     return Um, np.ldexp(sv, shift[..., None]), Vm
 
 
-def numerical_rank(A, rtol):
+def numerical_rank(A, rtol, svd=None):
     """The number of singular values of ``A`` ``(..., m, n)`` above ``rtol`` times the largest
-    (:func:`svd_jacobi`)."""
-    _, s, _ = svd_jacobi(A)
+    (:func:`svd_jacobi`; ``svd``: its result for ``A``, if already computed)."""
+    _, s, _ = svd_jacobi(A) if svd is None else svd
     return np.sum(s > rtol * s[..., :1], axis=-1)
 
 
 @_quiet
-def lstsq_min_norm(A, b, rcond=None):
+def lstsq_min_norm(A, b, rcond=None, svd=None):
     """The minimum-norm least-squares solution of ``A x ≈ b`` for small stacks ``A`` ``(..., m, n)``,
     ``b`` ``(..., m)``, singular values up to ``rcond`` times the largest taken as zero
     (``numpy.linalg.lstsq``'s rule; None: ``u·2·max(m, n)``, numpy's machine epsilon times
     ``max(m, n)``): ``x = Σ_{sⱼ kept} (uⱼᵀb / sⱼ) vⱼ`` from :func:`svd_jacobi`, summed in a fixed
-    order.
+    order (``svd``: :func:`svd_jacobi` of ``A``, if already computed).
 
     >>> lstsq_min_norm(np.array([[1.0, 1.0], [1.0, 1.0]]), np.array([2.0, 2.0])).round(12).tolist()
     [1.0, 1.0]
@@ -405,7 +406,7 @@ def lstsq_min_norm(A, b, rcond=None):
     A, b = np.asarray(A, float), np.asarray(b, float)
     m, n = A.shape[-2:]
     rcond = 2.0 * U * max(m, n) if rcond is None else rcond
-    Um, s, Vm = svd_jacobi(A)
+    Um, s, Vm = svd_jacobi(A) if svd is None else svd
     keep = s > rcond * s[..., :1]
     coef = np.where(keep, dot(np.swapaxes(Um, -1, -2), b[..., None, :]) / np.where(keep, s, 1.0), 0.0)
     return matvec(Vm, coef)

@@ -13,6 +13,8 @@ Jacobi, the symmetric 3×3 eigen-decomposition by cyclic Jacobi and products in 
 """
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from ..linalg3 import eigh3, lstsq_columns, lstsq_min_norm, matmul, matvec, norm, numerical_rank, svd_jacobi
@@ -59,14 +61,30 @@ def _pairing_functional(f_a, f_b, d_a, d_b):
     return (np.outer(f_a, f_b) + np.outer(f_b, f_a)) / (2.0 * d_a * d_b)
 
 
+@functools.lru_cache(maxsize=8)
+def _cached_svd(shape, data):
+    U, s, V = svd_jacobi(np.frombuffer(data).reshape(shape))
+    for x in (U, s, V):
+        x.setflags(write=False)
+    return U, s, V
+
+
+def _svd(A):
+    """:func:`linalg3.svd_jacobi` of a scaled design matrix, computed once per matrix (the rank,
+    then the values, of one verification use the same decomposition)."""
+    A = np.ascontiguousarray(A, float)
+    return _cached_svd(A.shape, A.tobytes())
+
+
 def _numerical_rank(A):
     """Rank of the scaled design matrix, relative to its largest singular value."""
-    return int(numerical_rank(A, INCIDENCE_TOL))
+    return int(numerical_rank(A, INCIDENCE_TOL, svd=_svd(A)))
 
 
 def _minimum_norm_values(Phi, col):
     """The minimum-norm least-squares values on the norm-1 whitened elements (values not determined)."""
-    return lstsq_min_norm(Phi / col, sym_vec(np.eye(3)), rcond=INCIDENCE_TOL) / col
+    A = Phi / col
+    return lstsq_min_norm(A, sym_vec(np.eye(3)), rcond=INCIDENCE_TOL, svd=_svd(A)) / col
 
 
 def _spectral_norm(S):
@@ -84,7 +102,8 @@ def _minimax_values(Phi, col, W):
     nuclear = float(np.sum(np.abs(lam)))
     delta = -(np.trace(W) / nuclear) * matmul(Q * np.where(lam >= 0, 1.0, -1.0), Q.T)
     rhs = sym_vec(np.eye(3) + delta)
-    return lstsq_min_norm(Phi / col, rhs) / col
+    A = Phi / col
+    return lstsq_min_norm(A, rhs, svd=_svd(A)) / col
 
 
 def rank(frame):
