@@ -193,8 +193,13 @@ def eigvalsh_extremes3(S, sides=(0, 1)):
     from the trace and the Frobenius norm: no eigenvalue lies beyond).  For a polynomial whose
     roots are all real, Laguerre's iterates move monotonically onto the nearest root, cubically
     near it; each element stops when an iterate no longer moves inwards, so its result does not
-    depend on the rest of the stack.  Accurate to a few units of roundoff of the largest
-    ``|λ|`` (what a norm or a verdict needs).  Non-finite input gives NaN.
+    depend on the rest of the stack.  A simple extreme root is accurate to a few units of
+    roundoff of the largest ``|λ|``; a repeated one (a double root of the cubic, e.g. a
+    deviation whose eigenvalues are ``ε, ε, −ε``) only to about ``√u ≈ 1e-8`` of it, relative,
+    as for any root finder on the characteristic polynomial.  That is enough for a norm compared
+    with a tolerance (the verdict ε ≤ τ) and the same bits on every machine, but not for the last
+    digits of a repeated eigenvalue: :func:`eigh3` (Jacobi) is accurate there.  Non-finite input
+    gives NaN.
 
     >>> lo, hi = eigvalsh_extremes3(np.array([[2.0, 1, 0], [1, 2, 0], [0, 0, 5]]))
     >>> round(float(lo), 12), round(float(hi), 12)
