@@ -235,6 +235,7 @@ def test_sigint_at_any_moment(tmp_path, monkeypatch, moment):
     out = tmp_path / "out"
     real_write, real_summary, real_atomic = B._write, B._summary, F.write_atomically
     calls = []
+    before = signal.getsignal(signal.SIGINT)  # Python's default_int_handler; SIG_IGN in an xdist worker
 
     def write(outcome, files):
         written = real_write(outcome, files)
@@ -268,7 +269,7 @@ def test_sigint_at_any_moment(tmp_path, monkeypatch, moment):
         assert res.exit_code == 0, res.output
         assert "interrupted" not in res.stderr and "csynth batch: 3 specs" in res.stderr
         assert not report["interrupted"] and report["realized"] == 3
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # put back
+    assert signal.getsignal(signal.SIGINT) is before  # put back
 
 
 # --- temporary files ---------------------------------------------------------------------------
