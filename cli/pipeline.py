@@ -66,10 +66,9 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None,
     kind = kind or spec.mechanism
     target = target_of(spec.matrix, spec.form)  # validated and normalized once, for every layer below
     seed = seed if seed is not None else (spec.seed if spec.seed is not None else 0)
-    if kind == "serial":  # the other kind's modules are not imported
-        from compliance_synth import synthesize_serial as synth
-    else:
-        from compliance_synth import synthesize_parallel as synth
+    import compliance_synth
+
+    synth = getattr(compliance_synth, f"synthesize_{kind}")  # loaded on first use: the other kind's module is not
     result = synth(target, fixed=fixed_dict(spec), seed=seed, construction=construction_dict(spec),
                    designs=designs, **synthesis_options(spec))
     singles = [result] if designs == 1 else [result.take(i) for i in range(designs)]

@@ -111,10 +111,8 @@ def _print(report, mech, err=False):
     # codes and no highlighting.
     console = Console(highlight=False, soft_wrap=True, markup=False, emoji=False, stderr=err)
     units = report["units"]
-    if mech.mechanism == "serial":
-        vunit = f"[rad/({units['force']}·{units['length']})]" if units else ""
-    else:
-        vunit = f"[{units['force']}/{units['length']}]" if units else ""
+    kind = mech.kind
+    vunit = f"[{kind.value_unit(units['force'], units['length'])}]" if units else ""
     verdict = "REALIZED" if report["realized"] else "NOT REALIZED"
     eps, tau = report["epsilon"], report["tolerance"]
     why = ""
@@ -126,7 +124,7 @@ def _print(report, mech, err=False):
                   f"ε = {_num(eps, '.3e')} {'≤' if eps is not None and eps <= tau else '>'} "
                   f"τ = {tau:.3e}{why}  (values: {report['value_source']})")
     table = Table(show_edge=False, pad_edge=False)
-    word = "compliance" if mech.mechanism == "serial" else "stiffness"
+    word = kind.value_name
     for col in ("name", f"{word}\n{vunit}" if vunit else word, "from geometry", "Eq. 25/26 pairing",
                 "leverage", "status"):
         table.add_column(Text(col), justify="left" if col in ("name", "status") else "right")
@@ -135,7 +133,7 @@ def _print(report, mech, err=False):
                                           _num(c["pairing"], ".10g"), f"{c['leverage']:.4f}", c["status"])))
     console.print(table)
     eq = report["equality"]
-    eqn = "20" if mech.mechanism == "serial" else "23"
+    eqn = kind.equality_eq
     verdict_eq = "holds" if eq["holds"] else "FAILS"
     if eq["lhs"] is not None:
         console.print(f"equality (Eq. {eqn}, {eq['element']}: {' vs '.join('|'.join(p) for p in eq['pairings'])}): "
@@ -149,7 +147,7 @@ def _print(report, mech, err=False):
                       f"{'' if report['values_determined'] else ' (the values are not determined)'}; "
                       f"smallest ε of any values {_num(eq['error'], '.3e')} — {verdict_eq}")
     ineq = ", ".join(f"{i['element']} {i['value']:.4g}{'' if i['holds'] else ' FAILS'}" for i in report["inequalities"])
-    console.print(f"inequalities (Eq. {'21' if mech.mechanism == 'serial' else '24'}): {ineq}")
+    console.print(f"inequalities (Eq. {mech.kind.sign_eq}): {ineq}")
     console.print(f"degeneracy {report['degeneracy']:.4g} (smallest at {'/'.join(report['degenerate_triple'])})"
                   f"{' — DEGENERATE' if report['degenerate'] else ''}; "
                   f"centre ({report['centre'][0]:.6g}, {report['centre'][1]:.6g}) "

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import objectives, sampler
+from .duality import PARALLEL, SERIAL
 from .errors import NoMechanismError
 from .frames import Normalization
 
@@ -205,36 +206,43 @@ def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite):
         from .remainder import CONJUGATE_TOL, conjugate_pair
 
         _, _, cos = conjugate_pair(solve_lower3(cholesky3(Mn)[None, None], fw[None]))
-        form = "K" if kind.element == "point" else "C"
         return (f"no admissible three-{kind.component} mechanism with these two fixed {kind.component}s: with "
-                f"three, the fixed ones must be conjugate (e1ᵀ {form} e2 = 0: whitened elements orthogonal), "
+                f"three, the fixed ones must be conjugate (e1ᵀ {kind.dual.matrix_symbol} e2 = 0: whitened "
+                "elements orthogonal), "
                 f"and here the cosine between them is {float(cos[0]):.3g} (tolerance {CONJUGATE_TOL:.0e}); "
                 "move one, or fix only one")
     if m == 1:
         shape = "curve" if k == 4 else "region"
         return (f"no admissible position of the last {kind.component} found{where}: {tried} positions searched "
                 f"on the {shape} where the {k} fixed {kind.component}s leave a rank-one remainder (Eq. "
-                f"{'8' if kind.element == 'point' else '10'}); each gave a value ≤ 0 or a degenerate "
+                f"{kind.sum_eq}); each gave a value ≤ 0 or a degenerate "
                 "configuration; move a fixed component or leave one more free")
-    if m == 2 and finite == 0 and kind.element == "point":
-        return (f"no admissible mechanism with revolute joints: with these {k} fixed joints the two free "
-                "joints would have to be at infinity (prismatic), as when a fixed joint of a three-joint "
-                "chain is at the compliance centre; move the fixed joint away from the centre")
+    if m == 2 and finite == 0 and _AT_INFINITY[kind] is not None:
+        return _AT_INFINITY[kind].format(k=k)
     if selection.workspace is not None:
         ws = selection.workspace
         size = (2 * ws.scale if ws.kind == "disk" else ws.scale) / float(n.ell[s])
-        if kind.element == "point":
-            why = (f"; the {count} joints must lie in it around the compliance centre with all "
-                   "compliances positive (Eq. 21, Sec. 4.4)")
-        else:
-            why = ("; each spring needs both attachment points in it, at least the minimum spring "
-                   f"length apart, with all {count} stiffnesses positive (Eq. 24)")
-        why += (f"; the workspace measures {size * float(n.ell[s]):.3g} across [{size:.3g} ℓ, "
+        why = _INSIDE[kind].format(count=count) + (f"; the workspace measures {size * float(n.ell[s]):.3g} across [{size:.3g} ℓ, "
                 f"ℓ = {float(n.ell[s]):.3g}]")
     elif k:
         why = " (the fixed components leave too little room)"
     return (f"no admissible non-degenerate mechanism{where} found in {sum(selection.rounds)} candidates"
             + why + (f" (design {rank + 1})" if rank else ""))
+
+
+# Why two free components of a spec with finite draws none were found: free joints at infinity
+# (prismatic) are no revolute joints; free springs at infinity never arise (no such reason).
+_AT_INFINITY = {
+    SERIAL: ("no admissible mechanism with revolute joints: with these {k} fixed joints the two free "
+             "joints would have to be at infinity (prismatic), as when a fixed joint of a three-joint "
+             "chain is at the compliance centre; move the fixed joint away from the centre"),
+    PARALLEL: None}
+# What the workspace asks of the components (the "why" of a workspace search that found none).
+_INSIDE = {
+    SERIAL: ("; the {count} joints must lie in it around the compliance centre with all "
+             "compliances positive (Eq. 21, Sec. 4.4)"),
+    PARALLEL: ("; each spring needs both attachment points in it, at least the minimum spring "
+               "length apart, with all {count} stiffnesses positive (Eq. 24)")}
 
 
 def _four_component_reason(kind, Mn, fw):

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .duality import LINES, POINTS
 from .segments import meeting_point, orientation, segments_conflict, segments_touch  # noqa: F401 (re-exported)
 
 __all__ = ["DEFAULT_CLEARANCE", "Conflict", "clearance_of", "orientation", "segments_touch", "segments_conflict",
@@ -75,10 +76,16 @@ def find_conflicts(element, names, geometry, attachments, clearance):
 
     Parameters
     ----------
-    element : ``"point"`` (serial: ``geometry`` ``(n, 2)`` joint positions, the chain in name order)
-        or ``"line"`` (parallel: ``attachments`` ``(n, 2, 2)``, or None when the file has none)
-    names : the components' names
-    clearance : the least distance between two joints, or two springs' attachment points
+    element : Geometry
+        :data:`~compliance_synth.duality.POINTS` (serial: ``geometry``, array_like, shape (n, 2),
+        the joint positions, the chain in name order) or :data:`~compliance_synth.duality.LINES`
+        (parallel: ``attachments``, array_like, shape (n, 2, 2), or None when the file has none).
+    names : sequence of str, length n
+        The components' names.
+    geometry, attachments : array_like or None
+        As above; the one the element does not read is ignored.
+    clearance : float
+        The least distance between two joints, or two springs' attachment points (length units).
 
     Returns
     -------
@@ -86,32 +93,49 @@ def find_conflicts(element, names, geometry, attachments, clearance):
         Clearance conflicts first (the closest pair of points per pair of components), then crossings.
     """
     names = list(names)
-    if element == "point":
-        pts = [tuple(map(float, p)) for p in np.asarray(geometry, float)]
-        segments = [(pts[i], pts[i + 1]) for i in range(len(pts) - 1)]
-        groups = [[p] for p in pts]
-    else:
-        if attachments is None or any(a is None for a in attachments):
-            return []
-        segments = [tuple(tuple(map(float, p)) for p in a) for a in np.asarray(attachments, float)]
-        groups = [list(s) for s in segments]
+    shape = _WRITTEN[element](names, geometry, attachments)
+    if shape is None:
+        return []
+    groups, segments, segment_names = shape
+    near, crossing = _WORDS[element]
     out = []
     for i, j in itertools.combinations(range(len(groups)), 2):
         d = min(_distance(p, q) for p in groups[i] for q in groups[j])
         if d < clearance:
-            out.append(Conflict("joints" if element == "point" else "attachments", (names[i], names[j]), d))
+            out.append(Conflict(near, (names[i], names[j]), d))
     for i, j in itertools.combinations(range(len(segments)), 2):
         how = segments_conflict(*segments[i], *segments[j])
         if how is None:
             continue
-        who = ((names[i], names[i + 1], names[j], names[j + 1]) if element == "point" else (names[i], names[j]))
+        who = segment_names[i] + segment_names[j]
         if how == "cross":
-            out.append(Conflict("links" if element == "point" else "springs", who, how=how,
-                                point=meeting_point(*segments[i], *segments[j])))
+            out.append(Conflict(crossing, who, how=how, point=meeting_point(*segments[i], *segments[j])))
         else:
-            out.append(Conflict("links" if element == "point" else "springs", who,
-                                _overlap_length(*segments[i], *segments[j]), how))
+            out.append(Conflict(crossing, who, _overlap_length(*segments[i], *segments[j]), how))
     return out
+
+
+def _chain_shape(names, geometry, attachments):
+    """A chain as written: each joint's point, the links between consecutive joints, and each
+    link's two joints."""
+    pts = [tuple(map(float, p)) for p in np.asarray(geometry, float)]
+    segments = [(pts[i], pts[i + 1]) for i in range(len(pts) - 1)]
+    return [[p] for p in pts], segments, [(names[i], names[i + 1]) for i in range(len(segments))]
+
+
+def _suspension_shape(names, geometry, attachments):
+    """A suspension as written: each spring's two attachment points and its segment between them
+    (None without attachments: nothing to test)."""
+    if attachments is None or any(a is None for a in attachments):
+        return None
+    segments = [tuple(tuple(map(float, p)) for p in a) for a in np.asarray(attachments, float)]
+    return [list(seg) for seg in segments], segments, [(nm,) for nm in names]
+
+
+# How each element's mechanism is laid out as written, and the words of its two conflicts (points
+# too close; segments that meet).
+_WRITTEN = {POINTS: _chain_shape, LINES: _suspension_shape}
+_WORDS = {POINTS: ("joints", "links"), LINES: ("attachments", "springs")}
 
 
 def _len(x, unit, ell, after=""):

@@ -87,24 +87,18 @@ class Geometry:
     symbol : the paper's letter of its screws, "t" (twists) or "w" (wrenches)
     not_incident : the words for a vector of this type not incident to one of the other type
         ("does not lie on" a line, "does not pass through" a point)
+    degenerate : what three of them are when their triple determinant vanishes ("collinear or
+        coincident" points, "concurrent or parallel" lines)
 
-    The two instances are :data:`POINTS` and :data:`LINES`.  (Transitional: an instance compares
-    equal to its :attr:`name`, so that modules not yet moved onto these attributes, which test
-    ``kind.element`` against the string, still read right.)
+    The two instances are :data:`POINTS` and :data:`LINES`, compared by identity (what differs
+    between them is their methods and the tables keyed by them, never a test of :attr:`name`).
     """
 
     name: str
     plural: str
     symbol: str
     not_incident: str
-
-    def __eq__(self, other):
-        if isinstance(other, str):
-            return other == self.name
-        return self is other
-
-    def __hash__(self):
-        return hash(self.name)
+    degenerate: str
 
     def __repr__(self):
         return self.plural.upper()
@@ -117,6 +111,7 @@ class _Points(Geometry):
     """Points as twists ``[y, −x, 1]`` (Eq. 1): joints, and the co-elements T_ij of a suspension."""
 
     name, plural, symbol, not_incident = "point", "points", "t", "does not lie on"
+    degenerate = "collinear or coincident"
 
     def unit(self, t):
         """Twists ``(..., 3)`` scaled to third component 1 (a point at infinity gives inf/NaN)."""
@@ -167,6 +162,7 @@ class _Lines(Geometry):
     """Lines as wrenches ``[n, m]`` (Eq. 4): spring axes, and the co-elements l_ij of a chain."""
 
     name, plural, symbol, not_incident = "line", "lines", "w", "does not pass through"
+    degenerate = "concurrent or parallel"
 
     def unit(self, w):
         """Wrenches ``(..., 3)`` scaled to ``|n| = 1`` (a line at infinity gives inf/NaN)."""
@@ -285,6 +281,11 @@ class ElementKind:
     def names_of(self, n: int):
         """Component names ``J1..Jn`` / ``S1..Sn``."""
         return tuple(f"{self.prefix}{i}" for i in range(1, n + 1))
+
+    @property
+    def dual(self) -> "ElementKind":
+        """The other kind: its elements are this kind's co-elements (:data:`SERIAL` ↔ :data:`PARALLEL`)."""
+        return next(k for k in KINDS.values() if k is not self)
 
     @property
     def zero_status(self):

@@ -38,6 +38,7 @@ __all__ = [
     "normalization",
     "compliance_from_stiffness",
     "stiffness_from_compliance",
+    "inverse_in_frame",
     "check_behaviour",
     "assess_behaviours",
 ]
@@ -194,7 +195,7 @@ def normalization(M, form: str) -> Normalization:
     n = _normalization_unit_scale(M_scaled, form)
     # back to the given units: compliance C = P⁻¹C'P⁻¹/a, points x = q·x';
     # stiffness K = P⁻¹K'P⁻¹/a, points x = x'/q (q = 2^e_q, a = 2^e_a)
-    sign = 1 if form == "compliance" else -1
+    sign = _FORM[form].sign
     eq = sign * e_q
     ea = -sign * e_a
     A = n.twist_map.copy()
@@ -227,29 +228,7 @@ def _normalization_unit_scale(M, form: str) -> Normalization:
     col = M[..., :2, 2]
     corner = M[..., 2, 2]
     with np.errstate(all="ignore"):
-        if form == "compliance":
-            c_phi = corner
-            tau = -col / corner[..., None]  # (−y_c, x_c) of the centre S b / c33 (Eq. 54)
-            D, z = _at_centre(top, col, corner, tau)
-            Y = D + z[..., :, None] * z[..., None, :] / corner[..., None, None]
-            root_D = _sqrtm2(D)
-            inv_root_D = _inv2(root_D)
-        else:
-            DK_inv = _inv2(top)
-            tau = np.einsum("...ij,...j->...i", DK_inv, col)  # D_K⁻¹ v = (−y_c, x_c) of −S D_K⁻¹ v (Eq. 60)
-            x = tau
-            # The behaviour moved to that centre: K' = [[D_K, r], [rᵀ, k']] with r = v − D_K x
-            # (zero but for the rounding of x) and the Schur complement k33 − vᵀ D_K⁻¹ v as the
-            # minimum of the quadratic k' = k33 − 2vᵀx + xᵀ D_K x: stationary in x, so the error of
-            # the solve (κ·u relative, large when the centre is far from the origin) enters only
-            # to second order.  (Not compensated as the compliance form is: for a stiffness that
-            # also needs a refined solve, some 60 more numpy operations a spec; README, limits.)
-            r = col - np.einsum("...ij,...j->...i", top, x)
-            schur = (corner - np.einsum("...i,...i->...", col, x)) - np.einsum("...i,...i->...", x, r)
-            c_phi = 1.0 / schur
-            D = DK_inv
-            inv_root_D = _sqrtm2(top)
-            root_D = _inv2(inv_root_D)
+        c_phi, tau, D, root_D, inv_root_D, (T, t, k) = _FORM[form].at_centre(top, col, corner)
         centre = np.stack([tau[..., 1], -tau[..., 0]], axis=-1)
         lmin, lmax = _eig2(D)
         kappa = lmax / lmin
@@ -268,13 +247,96 @@ def _normalization_unit_scale(M, form: str) -> Normalization:
         # The whitened target from the behaviour at the centre (not A M Aᵀ, whose terms cancel):
         # compliance A C Aᵀ = [[H Y Hᵀ, H z], [·, c33]], stiffness A⁻ᵀ K A⁻¹ = [[H⁻¹ D_K H⁻¹, H⁻¹ r],
         # [·, k']] (H, H⁻¹ symmetric).
-        P, T, t, k = (H, Y, z, corner) if form == "compliance" else (H_inv, top, r, schur)
+        P = H_inv if _FORM[form].by_inverse else H
         W = np.zeros(M.shape)
         W[..., :2, :2] = matmul(matmul(P, T), P)
         W[..., :2, 2] = W[..., 2, :2] = np.einsum("...ij,...j->...i", P, t)
         W[..., 2, 2] = k
         W = symmetric_part(W)
     return Normalization(centre, D, c_phi, ell, kappa, lmin, A, A_inv, W)
+
+
+def _compliance_at_centre(top, col, corner):
+    """A compliance ``[[A, b], [bᵀ, c33]]`` ``(..., 3, 3)`` in blocks at its centre: ``c_φ``, ``τ``
+    ``(..., 2)`` (``(−y_c, x_c)`` of the centre ``S b / c33``, Eq. 54), ``D``, ``D^(1/2)``,
+    ``D^(-1/2)`` and the blocks ``(Y, z, c33)`` of the behaviour moved to the centre."""
+    c_phi = corner
+    tau = -col / corner[..., None]  # (−y_c, x_c) of the centre S b / c33 (Eq. 54)
+    D, z = _at_centre(top, col, corner, tau)
+    Y = D + z[..., :, None] * z[..., None, :] / corner[..., None, None]
+    root_D = _sqrtm2(D)
+    inv_root_D = _inv2(root_D)
+    return c_phi, tau, D, root_D, inv_root_D, (Y, z, corner)
+
+
+def _stiffness_at_centre(top, col, corner):
+    """A stiffness ``[[D_K, v], [vᵀ, k33]]`` in blocks at its centre, as :func:`_compliance_at_centre`
+    (``τ = D_K⁻¹ v``, Eq. 60; ``D = D_K⁻¹``; the blocks ``(D_K, r, k')``)."""
+    DK_inv = _inv2(top)
+    tau = np.einsum("...ij,...j->...i", DK_inv, col)  # D_K⁻¹ v = (−y_c, x_c) of −S D_K⁻¹ v (Eq. 60)
+    x = tau
+    # The behaviour moved to that centre: K' = [[D_K, r], [rᵀ, k']] with r = v − D_K x
+    # (zero but for the rounding of x) and the Schur complement k33 − vᵀ D_K⁻¹ v as the
+    # minimum of the quadratic k' = k33 − 2vᵀx + xᵀ D_K x: stationary in x, so the error of
+    # the solve (κ·u relative, large when the centre is far from the origin) enters only
+    # to second order.  (Not compensated as the compliance form is: for a stiffness that
+    # also needs a refined solve, some 60 more numpy operations a spec; README, limits.)
+    r = col - np.einsum("...ij,...j->...i", top, x)
+    schur = (corner - np.einsum("...i,...i->...", col, x)) - np.einsum("...i,...i->...", x, r)
+    c_phi = 1.0 / schur
+    D = DK_inv
+    inv_root_D = _sqrtm2(top)
+    root_D = _inv2(inv_root_D)
+    return c_phi, tau, D, root_D, inv_root_D, (top, r, schur)
+
+
+@dataclass(frozen=True)
+class _Form:
+    """What differs between a behaviour given as a compliance and as a stiffness, for this module.
+
+    (``duality.FORMS`` composes the kinds from the point/line geometries, which need this module's
+    :class:`Normalization`: so the forms' numerics are a table here, keyed by the form's name.)
+
+    Attributes
+    ----------
+    sign : points scale by ``q^sign`` when the matrix is prescaled by ``q`` (1 for C, −1 for K)
+    at_centre : the behaviour in blocks at its centre (:func:`_compliance_at_centre`)
+    by_inverse : whether the whitened target's 2×2 block is formed with ``H⁻¹`` (K) or ``H`` (C)
+    whitening, back : the :class:`Normalization` maps that whiten the matrix (``A`` for C, ``A⁻ᵀ``
+        for K) and that take its whitened inverse back (``Aᵀ``, ``A⁻¹``)
+    """
+
+    sign: int
+    at_centre: object
+    by_inverse: bool
+    whitening: str
+    back: str
+
+
+_FORM = {"compliance": _Form(1, _compliance_at_centre, False, "twist_map", "wrench_map_inv"),
+         "stiffness": _Form(-1, _stiffness_at_centre, True, "wrench_map", "twist_map_inv")}
+
+
+def inverse_in_frame(n: Normalization, X, form: str):
+    """``X⁻¹`` for behaviours ``X`` ``(..., 3, 3)`` given as ``form``, inverted in the whitened frame
+    of ``n`` (where it is well conditioned): ``K = Aᵀ (A C Aᵀ)⁻¹ A`` or ``C = A⁻¹ (A⁻ᵀ K A⁻¹)⁻¹ A⁻ᵀ``.
+
+    Parameters
+    ----------
+    n : Normalization
+        Of ``X`` or of a behaviour near it (leading shape that of ``X``, or broadcasting to it).
+    X : ndarray, shape (..., 3, 3)
+    form : {"compliance", "stiffness"}
+        The form ``X`` is given in; the result is in the other.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        The symmetric part of the inverse.
+    """
+    F = _FORM[form]
+    W = spd_inverse3(congruence(getattr(n, F.whitening), X))
+    return _sym(congruence(getattr(n, F.back), W))
 
 
 def _at_centre(top, col, corner, tau):
@@ -315,10 +377,7 @@ def stiffness_from_compliance(C):
     [[6.0, -4.0, 2.0], [-4.0, 12.0, 10.0], [2.0, 10.0, 18.0]]
     """
     C = np.asarray(C, dtype=float)
-    n = normalization(C, "compliance")
-    K_w = spd_inverse3(congruence(n.twist_map, C))
-    K = congruence(np.swapaxes(n.twist_map, -1, -2), K_w)
-    return _sym(K)
+    return inverse_in_frame(normalization(C, "compliance"), C, "compliance")
 
 
 @guarded
@@ -330,10 +389,7 @@ def compliance_from_stiffness(K):
     [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
     """
     K = np.asarray(K, dtype=float)
-    n = normalization(K, "stiffness")
-    C_w = spd_inverse3(congruence(n.wrench_map, K))
-    C = congruence(n.twist_map_inv, C_w)
-    return _sym(C)
+    return inverse_in_frame(normalization(K, "stiffness"), K, "stiffness")
 
 
 def assess_behaviours(M, form: str, field: str | None = None):
@@ -358,7 +414,7 @@ def assess_behaviours(M, form: str, field: str | None = None):
     n = normalization(sym, form)
     with np.errstate(all="ignore"):
         pd = np.isfinite(n.c_phi) & (n.c_phi > 0) & (n.lambda_min > 0) & np.isfinite(n.kappa)
-        X = n.twist_map if form == "compliance" else n.wrench_map
+        X = getattr(n, _FORM[form].whitening)
         good = pd & finite & (n.kappa <= KAPPA_LIMIT)
         if np.array_equal(M, np.swapaxes(M, -1, -2)):
             eps_sym = np.zeros(S)  # exactly symmetric (the usual case): no asymmetry to whiten

@@ -15,12 +15,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from .duality import PARALLEL, SERIAL
 from .quality import enclosing_radius
 from .linalg3 import cholesky3, solve_lower3
 from .screws import line_from_wrench, point_from_twist
 
 __all__ = ["OBJECTIVES", "metric", "within_workspace", "spring_attachments", "DEFAULT_SPRING_LENGTH",
-           "check_budget", "WORK_BUDGET", "CHUNK_UNITS", "conflict_counts"]
+           "check_budget", "WORK_BUDGET", "CHUNK_UNITS", "conflict_counts", "occupied_points"]
 
 OBJECTIVES = ("spread", "compact", "balanced", "robust")
 # Default minimum distance between a spring's attachment points, in characteristic lengths.
@@ -56,6 +57,12 @@ def compact_units(points: int) -> int:
     like points⁴; five joints are one unit, ten attachment points (five springs) 16, sixteen (eight
     springs) 105 (measured: about 3,200 such candidates a second on a shared 2-core machine)."""
     return max(1, round((points / 5) ** 4))
+
+
+def occupied_points(kind, components: int) -> int:
+    """The points ``components`` components occupy (the ``compact`` metric's): one per joint, two
+    attachment points per spring."""
+    return components * _POINTS_PER[kind]
 
 
 def check_budget(candidates, workspace, errors, objective=None, points=5) -> None:
@@ -166,24 +173,48 @@ def within_workspace(kind, n, E, workspace, min_spring_length=None):
     if workspace is None:
         return np.ones(E.shape[:2], bool)
     return _chunked(lambda sub, Ep: _within(kind, sub, Ep, workspace, min_spring_length),
-                    _units(workspace, 1 if kind.element == "point" else 4, E.shape[2]), n, E)
+                    _units(workspace, _WORKSPACE_UNITS[kind], E.shape[2]), n, E)
 
 
 def _within(kind, n, E, workspace, min_spring_length):
-    if kind.element == "point":
-        return np.all(workspace.contains(point_from_twist(_raw(kind, n, E))), axis=-1)
+    return _INSIDE[kind](kind, n, E, workspace, min_spring_length)
+
+
+def _joints_inside(kind, n, E, workspace, min_spring_length):
+    """``(S, N)``: every joint inside the workspace."""
+    return np.all(workspace.contains(point_from_twist(_raw(kind, n, E))), axis=-1)
+
+
+def _springs_inside(kind, n, E, workspace, min_spring_length):
+    """``(S, N)``: every spring has both attachment points inside, at least the minimum length apart."""
     p, d = _axes(kind, n, E)
     _, ok = spring_attachments(p, d, n.ell[:, None, None], workspace, _min_length(n, min_spring_length))
     return np.all(ok, axis=-1)
+
+
+def _joint_points(kind, n, E, workspace, min_spring_length):
+    """The joints ``(S, N, m, 2)``: what a chain occupies."""
+    return point_from_twist(_raw(kind, n, E))
+
+
+def _attachment_points(kind, n, E, workspace, min_spring_length):
+    """The attachment points ``(S, N, 2 m, 2)``: what a suspension occupies."""
+    p, d = _axes(kind, n, E)
+    att, _ = spring_attachments(p, d, n.ell[:, None, None], workspace, _min_length(n, min_spring_length))
+    return att.reshape(*att.shape[:2], -1, 2)
+
+
+def _compact_work(kind, workspace):
+    """Units per component of the ``compact`` metric: every pair and triple of the joints, or of
+    the attachment points as :func:`spring_attachments` finds them (a chord per vertex)."""
+    return _COMPACT_WORK[kind](workspace)
 
 
 def metric(objective, kind, n, Mn, E, v, workspace=None, min_spring_length=None):
     """``(S, N)`` metric of each candidate for ``objective`` (larger is better), in chunks."""
     if objective not in OBJECTIVES[1:]:
         raise ValueError(f"unknown objective {objective!r} (expected one of {', '.join(OBJECTIVES)})")
-    per = 40 if objective == "compact" else 1  # compact: every pair and triple of the points
-    if objective == "compact" and kind.element == "line":
-        per = 4 * (workspace_vertices(workspace) + 8) + 200
+    per = _compact_work(kind, workspace) if objective == "compact" else 1
     Mi = np.broadcast_to(np.arange(E.shape[0])[:, None], E.shape[:2])  # which spec: Mn follows the chunk
 
     def part(sub, Ep, vp, ip):
@@ -202,14 +233,7 @@ def _metric(objective, kind, n, Mn, E, v, workspace, min_spring_length):
         raw_v = v * kind.scale(Er) ** 2
         return -(raw_v.max(-1) / raw_v.min(-1))
     if objective == "compact":
-        if kind.element == "point":
-            pts = point_from_twist(_raw(kind, n, E))
-        else:
-            p, d = _axes(kind, n, E)
-            att, _ = spring_attachments(p, d, n.ell[:, None, None], workspace,
-                                        _min_length(n, min_spring_length))
-            pts = att.reshape(*att.shape[:2], -1, 2)
-        return -enclosing_radius(pts)
+        return -enclosing_radius(_OCCUPIED[kind](kind, n, E, workspace, min_spring_length))
     raise ValueError(f"unknown objective {objective!r} (expected one of {', '.join(OBJECTIVES)})")
 
 
@@ -226,46 +250,73 @@ def conflict_counts(kind, n, E, selection):
     links uncrossed, by reversing the stretch between them, make it shorter), and three collinear
     joints are below the degeneracy bar.
     """
+    m = E.shape[2]
+    units, count = _CONFLICTS[kind](kind, selection, m)
+    return _chunked(lambda sub, Ep: count(kind, sub, Ep, selection), units, n, E)
+
+
+def _chain_conflict_plan(kind, selection, m):
+    """The work per candidate and the counting function of a chain's conflicts: its links are
+    tested only when a fixed joint takes an inner name (:func:`conflict_counts`)."""
+    from functools import partial
     from math import factorial
 
-    m = E.shape[2]
     names = kind.names_of(m)
-    inner = kind.element == "point" and any(nm in names[1:-1] for nm in selection.fixed_names)
-    if kind.element == "point":
-        units = m * m * (factorial(m - len(selection.fixed_names)) if inner else 1)
-    else:  # the attachments as within_workspace finds them (a chord per spring and vertex), then pairs
-        units = max(4 * m * m, _units(selection.workspace, 4, m))
-    return _chunked(lambda sub, Ep: _conflict_counts(kind, sub, Ep, selection, inner), units, n, E)
+    inner = any(nm in names[1:-1] for nm in selection.fixed_names)
+    units = m * m * (factorial(m - len(selection.fixed_names)) if inner else 1)
+    return units, partial(_chain_conflicts, inner=inner)
 
 
-def _conflict_counts(kind, n, E, selection, inner):
-    from .conflicts import CROSSING_MARGIN, clearance_of, folded_back, near_pairs, segment_pairs_meet
+def _suspension_conflict_plan(kind, selection, m):
+    """The work per candidate and the counting function of a suspension's conflicts: the
+    attachments as :func:`within_workspace` finds them (a chord per spring and vertex), then pairs."""
+    return max(4 * m * m, _units(selection.workspace, 4, m)), _suspension_conflicts
+
+
+def _conflict_frame(n, E, selection):
+    """What both kinds' counts share: clearance and crossing margin ``(S, 1, 1)``, the pairs
+    ``i < j`` of slots and which of them count (not both fixed)."""
+    from .conflicts import CROSSING_MARGIN, clearance_of
 
     ell = n.ell[:, None, None]
-    clearance = clearance_of(selection.min_clearance, ell)
-    margin = CROSSING_MARGIN * ell
     m, k = E.shape[2], len(selection.fixed_names)
     i, j = np.triu_indices(m, 1)
     free = j >= k  # pairs of fixed components only are the designer's choice: not counted
-    if kind.element == "point":
-        pts = point_from_twist(_raw(kind, n, E))  # (S, N, m, 2), slot order
-        count = (near_pairs(pts[..., i, :], pts[..., j, :], clearance) & free).sum(-1)
-        if inner:
-            from .naming import assign_free_names
+    return clearance_of(selection.min_clearance, ell), CROSSING_MARGIN * ell, m, k, i, j, free
 
-            flat = lambda a: a.reshape(-1, m, 3)  # noqa: E731
-            order = assign_free_names(kind, flat(kind.unit(_raw(kind, n, E))), flat(kind.unit(E)),
-                                      list(selection.fixed_names)).reshape(E.shape[:3])
-            chain = np.take_along_axis(pts, order[..., None], axis=-2)
-            moved = order >= k  # the joints of the chain that are free
-            a, b = np.triu_indices(m - 1, 2)  # links a and b, not consecutive
-            some = moved[..., a] | moved[..., a + 1] | moved[..., b] | moved[..., b + 1]
-            count = count + (segment_pairs_meet(chain[..., a, :], chain[..., a + 1, :], chain[..., b, :],
-                                                chain[..., b + 1, :], margin) & some).sum(-1)
-            some = moved[..., :-2] | moved[..., 1:-1] | moved[..., 2:]
-            count = count + (folded_back(chain[..., :-2, :], chain[..., 1:-1, :], chain[..., 2:, :],
-                                         margin) & some).sum(-1)
-        return count
+
+def _chain_conflicts(kind, n, E, selection, inner):
+    """``(S, N)``: joints closer than the clearance, and (``inner``) crossing or folded-back links."""
+    from .conflicts import folded_back, near_pairs, segment_pairs_meet
+
+    clearance, margin, m, k, i, j, free = _conflict_frame(n, E, selection)
+    pts = point_from_twist(_raw(kind, n, E))  # (S, N, m, 2), slot order
+    count = (near_pairs(pts[..., i, :], pts[..., j, :], clearance) & free).sum(-1)
+    if inner:
+        from .naming import assign_free_names
+
+        flat = lambda a: a.reshape(-1, m, 3)  # noqa: E731
+        order = assign_free_names(kind, flat(kind.unit(_raw(kind, n, E))), flat(kind.unit(E)),
+                                  list(selection.fixed_names)).reshape(E.shape[:3])
+        chain = np.take_along_axis(pts, order[..., None], axis=-2)
+        moved = order >= k  # the joints of the chain that are free
+        a, b = np.triu_indices(m - 1, 2)  # links a and b, not consecutive
+        some = moved[..., a] | moved[..., a + 1] | moved[..., b] | moved[..., b + 1]
+        count = count + (segment_pairs_meet(chain[..., a, :], chain[..., a + 1, :], chain[..., b, :],
+                                            chain[..., b + 1, :], margin) & some).sum(-1)
+        some = moved[..., :-2] | moved[..., 1:-1] | moved[..., 2:]
+        count = count + (folded_back(chain[..., :-2, :], chain[..., 1:-1, :], chain[..., 2:, :],
+                                     margin) & some).sum(-1)
+    return count
+
+
+def _suspension_conflicts(kind, n, E, selection):
+    """``(S, N)``: pairs of springs whose attachment points are closer than the clearance, or
+    whose segments between them meet."""
+    from .conflicts import near_pairs, segment_pairs_meet
+
+    clearance, margin, m, k, i, j, free = _conflict_frame(n, E, selection)
+    ell = n.ell[:, None, None]
     p, d = _axes(kind, n, E)
     if selection.fixed_points is not None and len(selection.fixed_points):
         p = p.copy()
@@ -277,3 +328,14 @@ def _conflict_counts(kind, n, E, selection, inner):
             near |= near_pairs(att[..., i, x, :], att[..., j, y, :], clearance)
     cross = segment_pairs_meet(att[..., i, 0, :], att[..., i, 1, :], att[..., j, 0, :], att[..., j, 1, :], margin)
     return ((near | cross) & free).sum(-1)
+
+
+# What differs between the kinds: which test says a candidate fits the workspace, and its work
+# per component (a joint against each vertex; a spring's chord and two attachment points); what
+# a candidate occupies (the compact metric's points) and its work; how conflicts are counted.
+_INSIDE = {SERIAL: _joints_inside, PARALLEL: _springs_inside}
+_WORKSPACE_UNITS = {SERIAL: 1, PARALLEL: 4}
+_OCCUPIED = {SERIAL: _joint_points, PARALLEL: _attachment_points}
+_POINTS_PER = {SERIAL: 1, PARALLEL: 2}
+_COMPACT_WORK = {SERIAL: lambda workspace: 40, PARALLEL: lambda workspace: 4 * (workspace_vertices(workspace) + 8) + 200}
+_CONFLICTS = {SERIAL: _chain_conflict_plan, PARALLEL: _suspension_conflict_plan}

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import objectives
+from .duality import PARALLEL, SERIAL
 from .errors import NoMechanismError, SpecError
 from .workspace import Workspace
 
@@ -76,38 +77,70 @@ def check_options(objective, samples, designs, min_spring_length, workspace, con
 
 
 def check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_raw, errors):
-    """Fixed components must lie in the workspace (exit 2); Section 4.4 shortcut (exit 3)."""
-    from .objectives import DEFAULT_SPRING_LENGTH, spring_attachments
-    from .screws import line_from_wrench, point_from_twist
+    """Fixed components must lie in the workspace (exit 2); Section 4.4 shortcut (exit 3).
 
+    Parameters
+    ----------
+    kind : ElementKind
+    workspace : Workspace
+    min_spring_length : float or None
+        In length units (springs; None: :data:`objectives.DEFAULT_SPRING_LENGTH` ℓ).
+    n : Normalization
+        Of the ``S`` specs.
+    fixed_names : list of str
+    fixed_raw : ndarray, shape (k, 3)
+        The fixed unit elements in the given frame.
+    errors : list
+        ``S`` entries, None for a spec still pending; a spec the workspace refuses gets its
+        :class:`SpecError` or :class:`NoMechanismError` there (in place).
+    """
     longest = workspace.diameter
     for s in range(len(errors)):
-        if errors[s] is not None:
-            continue
-        if kind.element == "line" and min_spring_length is not None and min_spring_length > longest:
-            errors[s] = NoMechanismError(
-                f"min_spring_length {min_spring_length:.6g} is longer than any segment inside the "
-                f"workspace (the longest measures {longest:.6g} [{longest / float(n.ell[s]):.3g} ℓ]): "
-                "no spring can have both attachments in it; enlarge the workspace or shorten the springs",
-                "min_spring_length")
-            continue
-        for nm, e in zip(fixed_names, fixed_raw):
-            if kind.element == "point":
-                if not workspace.contains(point_from_twist(e)):
-                    errors[s] = SpecError("outside the workspace", f"fixed.{nm}")
-            else:
-                p, d = line_from_wrench(e)
-                min_len = (DEFAULT_SPRING_LENGTH * n.ell[s] if min_spring_length is None
-                           else min_spring_length)
-                _, ok = spring_attachments(p, d, n.ell[s], workspace, min_len)
-                if not ok:
-                    errors[s] = SpecError(f"the axis crosses the workspace over less than the minimum "
-                                          f"spring length {min_len:.6g}", f"fixed.{nm}")
-        if errors[s] is None and kind.element == "point" and not workspace.hull_contains(n.centre[s]):
-            x, y = n.centre[s]
-            errors[s] = NoMechanismError(
-                f"the compliance centre ({x + 0.0:.6g}, {y + 0.0:.6g}) lies outside the workspace; a realization "
-                "needs it inside the joints' convex hull (Section 4.4)", "workspace")
+        if errors[s] is None:
+            errors[s] = _WORKSPACE_CHECK[kind](s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw)
+
+
+def _joints_in_workspace(s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw):
+    """Spec ``s``: every fixed joint inside, and the compliance centre inside the workspace (a
+    realization needs it inside the joints' convex hull)."""
+    from .screws import point_from_twist
+
+    error = None
+    for nm, e in zip(fixed_names, fixed_raw):
+        if not workspace.contains(point_from_twist(e)):
+            error = SpecError("outside the workspace", f"fixed.{nm}")
+    if error is None and not workspace.hull_contains(n.centre[s]):
+        x, y = n.centre[s]
+        error = NoMechanismError(
+            f"the compliance centre ({x + 0.0:.6g}, {y + 0.0:.6g}) lies outside the workspace; a realization "
+            "needs it inside the joints' convex hull (Section 4.4)", "workspace")
+    return error
+
+
+def _springs_in_workspace(s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw):
+    """Spec ``s``: some segment inside (``longest``: the workspace's diameter) as long as the
+    minimum spring length, and every fixed axis crossing the workspace over at least that length."""
+    from .objectives import DEFAULT_SPRING_LENGTH, spring_attachments
+    from .screws import line_from_wrench
+
+    if min_spring_length is not None and min_spring_length > longest:
+        return NoMechanismError(
+            f"min_spring_length {min_spring_length:.6g} is longer than any segment inside the "
+            f"workspace (the longest measures {longest:.6g} [{longest / float(n.ell[s]):.3g} ℓ]): "
+            "no spring can have both attachments in it; enlarge the workspace or shorten the springs",
+            "min_spring_length")
+    error = None
+    for nm, e in zip(fixed_names, fixed_raw):
+        p, d = line_from_wrench(e)
+        min_len = DEFAULT_SPRING_LENGTH * n.ell[s] if min_spring_length is None else min_spring_length
+        _, ok = spring_attachments(p, d, n.ell[s], workspace, min_len)
+        if not ok:
+            error = SpecError(f"the axis crosses the workspace over less than the minimum "
+                              f"spring length {min_len:.6g}", f"fixed.{nm}")
+    return error
+
+
+_WORKSPACE_CHECK = {SERIAL: _joints_in_workspace, PARALLEL: _springs_in_workspace}
 
 
 _check_options, _check_workspace = check_options, check_workspace

@@ -36,6 +36,7 @@ from fractions import Fraction
 
 import numpy as np
 
+from .duality import PARALLEL, SERIAL
 from .frames import _eig2, normalization
 from .mechanism import Mechanism
 
@@ -307,15 +308,13 @@ def _slots(mech, step, workspace):
     """The points to round: ``[(component, attachment or None, candidates)]`` for every free joint,
     or both attachment points of every free spring, and the names rounded inward."""
     slots, inward = [], []
-    if mech.kind.element == "line" and mech.attachments is None:
+    if mech.kind.attached and mech.attachments is None:
         raise ValueError("a parallel mechanism's positions are rounded at its springs' attachment points: "
                          "this one has none")
     for i, name in enumerate(mech.names):
         if mech.fixed and mech.fixed[i]:
             continue  # placed by the designer: never rounded
-        points = [(None, mech.geometry[i])] if mech.kind.element == "point" else \
-            [(j, np.asarray(mech.attachments[i][j], float)) for j in (0, 1)]
-        for j, p in points:
+        for j, p in _POSITIONS[mech.kind](mech, i):
             candidates, moved = _point_candidates(p, step, workspace)
             if not candidates:
                 from .errors import NoMechanismError
@@ -325,6 +324,19 @@ def _slots(mech, step, workspace):
             if moved and name not in inward:
                 inward.append(name)
     return slots, tuple(inward)
+
+
+def _joint_position(mech, i):
+    """The point rounded of joint ``i``: its position (attachment None)."""
+    return [(None, mech.geometry[i])]
+
+
+def _attachment_positions(mech, i):
+    """The points rounded of spring ``i``: both attachment points (attachment 0 and 1)."""
+    return [(j, np.asarray(mech.attachments[i][j], float)) for j in (0, 1)]
+
+
+_POSITIONS = {SERIAL: _joint_position, PARALLEL: _attachment_positions}  # what a file's positions are
 
 
 def _build(mech, slots, choice):

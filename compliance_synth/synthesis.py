@@ -17,7 +17,7 @@ import numpy as np
 
 from . import objectives, sampler
 from .choice import ROUNDS, Selection, choose_free, subset
-from .duality import ElementKind
+from .duality import LINES, PARALLEL, POINTS, SERIAL, ElementKind
 from .errors import NoMechanismError, SpecError
 from .frames import Normalization
 from .linalg3 import norm
@@ -250,7 +250,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
         E_w, v_w, items, user_chose_all, slot_fixed = _explicit(job, n, fw, construction, seeds)
     else:
         objectives.check_budget(designs * sum(Selection(objective, workspace, None, samples).rounds), workspace,
-                                job.errors, objective, components * (1 if kind.element == "point" else 2))
+                                job.errors, objective, objectives.occupied_points(kind, components))
         job.stop_single()
         ranks = np.arange(S) if designs > 1 else np.zeros(S, dtype=int)
         selection = Selection(objective, workspace, min_spring_length, samples, ranks, bool(avoid_crossings),
@@ -367,7 +367,7 @@ def _fix(job, n):
     fw = _fixed_whitened(kind, n, job.fixed_raw)  # (S, k, 3)
     S, k = fw.shape[:2]
     with np.errstate(all="ignore"):
-        reach = (norm(fw[..., :2]) if kind.element == "point" else np.abs(fw[..., 2])) if k else np.zeros((S, 0))
+        reach = _WHITENED_REACH[kind.element](fw) if k else np.zeros((S, 0))
     for s, j in zip(*np.nonzero(~(reach <= FIXED_REACH_LIMIT))):
         if errors[s] is None:
             errors[s] = NoMechanismError(
@@ -411,7 +411,13 @@ def _mask(job, positions):
 
 
 def _degenerate_shape(kind):
-    return "collinear or coincident" if kind.element == "point" else "concurrent or parallel"
+    return kind.element.degenerate
+
+
+# The distance from the centre of whitened fixed unit elements (S, k, 3), in ℓ: a point's
+# ``sqrt(x² + y²)`` (linalg3.norm: no hypot, whose scaling the limit was not measured with), a
+# line's |m|.
+_WHITENED_REACH = {POINTS: lambda fw: norm(fw[..., :2]), LINES: lambda fw: np.abs(fw[..., 2])}
 
 
 def _explicit(job, n, fw, construction, seeds):
@@ -442,13 +448,24 @@ def _map_back(job, n, E_w, v_w, slot_fixed, named):
         E_raw = np.take_along_axis(E_raw, order[..., None], axis=1)
         if v_w is not None:
             v_w = np.take_along_axis(v_w, order, axis=1)
-    if job.workspace is not None and kind.element == "point":
-        # free joints that rounding put outside the workspace as written: moved in by a few ulps
-        free = np.array([nm not in job.fixed_names for nm in job.names])
-        pts = point_from_twist(E_raw[:, free])
-        inside = job.workspace.inward(np.where(np.isfinite(pts), pts, 0.0))
-        E_raw[:, free] = np.where(np.isfinite(pts).all(-1, keepdims=True), twist_from_point(inside), E_raw[:, free])
+    if job.workspace is not None:
+        _INWARD[kind](job, E_raw)
     return E_raw, np.einsum("sij,smj->smi", kind.element_map(n), E_raw), v_w
+
+
+def _joints_inward(job, E_raw):
+    """Free joints that rounding put outside the workspace as written: moved in by a few ulps (in place)."""
+    free = np.array([nm not in job.fixed_names for nm in job.names])
+    pts = point_from_twist(E_raw[:, free])
+    inside = job.workspace.inward(np.where(np.isfinite(pts), pts, 0.0))
+    E_raw[:, free] = np.where(np.isfinite(pts).all(-1, keepdims=True), twist_from_point(inside), E_raw[:, free])
+
+
+def _springs_inward(job, E_raw):
+    """Springs are not moved: their attachment points, not their axes, lie in the workspace."""
+
+
+_INWARD = {SERIAL: _joints_inward, PARALLEL: _springs_inward}
 
 
 def _values(job, n, E_raw, Ew_final, v_w):

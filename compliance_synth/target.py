@@ -18,8 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .frames import Normalization, as_matrix, assess_behaviours
-from .linalg3 import congruence, spd_inverse3
+from .frames import Normalization, as_matrix, assess_behaviours, inverse_in_frame, symmetric_part
+from .linalg3 import spd_inverse3
 
 __all__ = ["Target", "assess_target", "target_of"]
 
@@ -69,7 +69,7 @@ class Target:
         """The normalization with its whitened matrix in ``form`` (the same maps)."""
         if form == self.form:
             return self.normalization
-        return dataclasses.replace(self.normalization, whitened=_symmetric(spd_inverse3(self.normalization.whitened)))
+        return dataclasses.replace(self.normalization, whitened=symmetric_part(spd_inverse3(self.normalization.whitened)))
 
     def matrix_in(self, form: str) -> np.ndarray:
         """The behaviour in ``form``: inverted in the whitened frame (``K = Aᵀ (A C Aᵀ)⁻¹ A`` or
@@ -79,20 +79,11 @@ class Target:
     def inverse(self, X, form: str) -> np.ndarray:
         """``X⁻¹`` for a behaviour ``X`` given as ``form`` near this target (e.g. the matrix a
         mechanism achieves), inverted in this target's whitened frame, where it is well conditioned."""
-        n = self.normalization
-        if form == "compliance":  # to a stiffness
-            W = spd_inverse3(congruence(n.twist_map, X))
-            return _symmetric(congruence(np.swapaxes(n.twist_map, -1, -2), W))
-        W = spd_inverse3(congruence(n.wrench_map, X))
-        return _symmetric(congruence(n.twist_map_inv, W))
+        return inverse_in_frame(self.normalization, X, form)
 
     def take(self, i):
         """Element ``i`` of a one-dimensional stack, as a single target."""
         return Target(self.matrix[i], self.form, self.normalization.take(i), np.asarray(self.tau)[i])
-
-
-def _symmetric(X):
-    return 0.5 * X + 0.5 * np.swapaxes(X, -1, -2)
 
 
 def assess_target(M, form: str, field: str | None = None):

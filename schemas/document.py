@@ -21,6 +21,8 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
     reader; they are information (verify computes them again).  ``deviation``: a rounded design's
     deviation block (:func:`compliance_synth.rounding.deviation`), written after ``achieved``.
     """
+    from compliance_synth.duality import PARALLEL, SERIAL
+
     doc = {"mechanism": mech.mechanism}
     if mech.units is not None:
         doc["units"] = value_units(mech.mechanism, mech.units)
@@ -28,19 +30,8 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
     doc["target"] = {t.form: [list(map(float, row)) for row in t.as_given],
                      "centre": [float(c) + 0.0 for c in t.centre], "characteristic_length": float(t.ell),
                      "kappa": float(t.kappa)}
-    values, geometry = mech.values, mech.geometry
-    if mech.mechanism == "serial":
-        doc["joints"] = [{"name": nm, "position": [float(geometry[i, 0]), float(geometry[i, 1])],
-                          "compliance": float(values[i]), "fixed": bool(mech.fixed[i])}
-                         for i, nm in enumerate(mech.names)]
-    else:
-        doc["springs"] = [{"name": nm, "point": [float(geometry[i, 0]), float(geometry[i, 1])],
-                           "direction": [float(geometry[i, 2]), float(geometry[i, 3])],
-                           "stiffness": float(values[i]), "fixed": bool(mech.fixed[i])}
-                          for i, nm in enumerate(mech.names)]
-        for i, spring in enumerate(doc["springs"]):  # a file read without attachments keeps none
-            if mech.attachments is not None and mech.attachments[i] is not None:
-                spring["attachments"] = [[float(c) for c in a] for a in mech.attachments[i]]
+    item = {SERIAL: _joint_item, PARALLEL: _spring_item}[mech.kind]  # a component as the file writes it
+    doc[mech.kind.components] = [item(mech, i, nm) for i, nm in enumerate(mech.names)]
     doc["achieved"] = verification_summary(verification, mech.warnings)
     if deviation is not None:
         doc["deviation"] = deviation
@@ -55,13 +46,43 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
     return doc
 
 
+def _joint_item(mech, i, name):
+    """Joint ``i`` as the file writes it: name, position, compliance, fixed."""
+    return {"name": name, "position": [float(mech.geometry[i, 0]), float(mech.geometry[i, 1])],
+            "compliance": float(mech.values[i]), "fixed": bool(mech.fixed[i])}
+
+
+def _spring_item(mech, i, name):
+    """Spring ``i`` as the file writes it: name, axis point and direction, stiffness, fixed, and its
+    attachment points (a file read without attachments keeps none)."""
+    g = mech.geometry
+    spring = {"name": name, "point": [float(g[i, 0]), float(g[i, 1])], "direction": [float(g[i, 2]), float(g[i, 3])],
+              "stiffness": float(mech.values[i]), "fixed": bool(mech.fixed[i])}
+    if mech.attachments is not None and mech.attachments[i] is not None:
+        spring["attachments"] = [[float(c) for c in a] for a in mech.attachments[i]]
+    return spring
+
+
 def value_units(mechanism: str, units: dict) -> dict:
-    """The spec's units with the unit of the values: rad/(force·length) for joint compliances,
-    force/length for spring stiffnesses."""
+    """The spec's units with the unit of the values.
+
+    Parameters
+    ----------
+    mechanism : {"serial", "parallel"}
+    units : dict
+        ``{"length": ..., "force": ...}``, the names as the spec gave them.
+
+    Returns
+    -------
+    dict
+        ``length``, ``force`` and the value's unit under the value's name: ``compliance``
+        rad/(force·length) for joints, ``stiffness`` force/length for springs.
+    """
+    from compliance_synth.duality import KINDS
+
+    kind = KINDS[mechanism]
     length, force = units["length"], units["force"]
-    if mechanism == "serial":
-        return {"length": length, "force": force, "compliance": f"rad/({force}·{length})"}
-    return {"length": length, "force": force, "stiffness": f"{force}/{length}"}
+    return {"length": length, "force": force, kind.value_name: kind.value_unit(force, length)}
 
 
 def settings_block(mech) -> dict:
@@ -71,7 +92,7 @@ def settings_block(mech) -> dict:
     block = {"components": int(s.components), "objective": s.objective or "spread"}
     if s.samples is not None:
         block["samples"] = int(s.samples)
-    if mech.mechanism == "parallel":
+    if mech.kind.attached:  # springs: the distance between their attachment points
         from compliance_synth.objectives import DEFAULT_SPRING_LENGTH
 
         block["min_spring_length"] = float(s.min_spring_length if s.min_spring_length is not None

@@ -133,7 +133,7 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
     mech = _as_mechanism(mechanism)
     if tol is not None and not (isinstance(tol, (int, float)) and tol >= 0):
         raise CsynthError("--tol must be a non-negative number", "tol")
-    attachments = ([s.attachments for s in mech.springs] if mech.mechanism == "parallel" else None)
+    attachments = mech.written_attachments
     target = mech.target_object  # validated and normalized once, when the file was read
     report = verify(mech.mechanism, target, target.form, written_geometry(mech), mech.values, tol=tol,
                     attachments=attachments, units=mech.units.model_dump() if mech.units else None)
@@ -151,8 +151,7 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
         # quality_report sets it to null otherwise
         from compliance_synth.quality import quality_report
 
-        att = ([s.attachments for s in mech.springs] if mech.mechanism == "parallel"
-               and all(s.attachments for s in mech.springs) else None)
+        att = attachments if attachments is not None and all(attachments) else None
         try:
             report["quality"] = quality_report(mech.mechanism, target, target.form, written_geometry(mech),
                                                values, att, round_digits)
@@ -213,7 +212,6 @@ def refit_mechanism(mechanism, which, round_digits=3):
     import numpy as np
 
     from compliance_synth.conflicts import mechanism_conflicts, with_conflict_warnings
-    from compliance_synth.duality import KINDS
     from compliance_synth.errors import NoMechanismError
     from compliance_synth.mechanism import Mechanism, Settings
     from compliance_synth.verification.suspects import refit_values
@@ -221,13 +219,15 @@ def refit_mechanism(mechanism, which, round_digits=3):
     from .mechanism import written_geometry
 
     mech = _as_mechanism(mechanism)
-    kind = KINDS[mech.mechanism]
+    kind = mech.kind
     target = mech.target_object
     geometry = written_geometry(mech)
     names = list(kind.names_of(len(geometry)))
-    attachments = None
-    if mech.mechanism == "parallel" and any(s.attachments for s in mech.springs):
-        attachments = [None if s.attachments is None else np.array(s.attachments, float) for s in mech.springs]
+    attachments = mech.written_attachments
+    if attachments is not None and any(attachments):
+        attachments = [None if a is None else np.array(a, float) for a in attachments]
+    else:
+        attachments = None
     moved, construction = None, None
     if which == "values":
         if mech.construction is not None:

@@ -12,6 +12,8 @@ from typing import Literal, Optional
 import numpy as np
 from pydantic import Field, PrivateAttr, ValidationError, model_validator
 
+from compliance_synth.duality import KINDS, LINES, POINTS
+
 from .common import Direction as NonZero
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
 from .spec import Units
@@ -217,41 +219,60 @@ class MechanismFile(Strict):
             self._target = target_of(self.target.matrix, self.target.form, f"target.{self.target.form}")
         return self._target
 
+    @property
+    def kind(self):
+        """The element kind of the file's ``mechanism:`` (duality.SERIAL or duality.PARALLEL)."""
+        return KINDS[self.mechanism]
+
     @model_validator(mode="after")
     def _components(self):
-        if self.mechanism == "serial":
-            if self.springs is not None:
-                raise ValueError("a serial mechanism has joints, not springs")
-            if self.joints is None:
-                raise ValueError("joints: required key missing")
-            self.joints = _names(self.joints, "J", "joint")
-            values = [j.compliance for j in self.joints]
-        else:
-            if self.joints is not None:
-                raise ValueError("a parallel mechanism has springs, not joints")
-            if self.springs is None:
-                raise ValueError("springs: required key missing")
-            self.springs = _names(self.springs, "S", "spring")
-            values = [s.stiffness for s in self.springs]
+        kind = self.kind
+        own, other = kind.components, kind.dual.components  # "joints" / "springs": the list keys
+        if getattr(self, other) is not None:
+            raise ValueError(f"a {kind.mechanism} mechanism has {own}, not {other}")
+        if getattr(self, own) is None:
+            raise ValueError(f"{own}: required key missing")
+        setattr(self, own, _names(getattr(self, own), kind.prefix, kind.component))
+        values = [getattr(c, kind.value_name) for c in getattr(self, own)]
         if any(v is None for v in values) and not all(v is None for v in values):
             raise ValueError("give a value for every component or for none (geometry only)")
         return self
 
     @property
     def components(self):
-        return self.joints if self.mechanism == "serial" else self.springs
+        """The joints or the springs, in name order."""
+        return getattr(self, self.kind.components)
 
     @property
     def values(self):
-        vals = [c.compliance if self.mechanism == "serial" else c.stiffness for c in self.components]
+        """The compliances or stiffnesses ``(n,)``, or None for a file of geometry only."""
+        vals = [getattr(c, self.kind.value_name) for c in self.components]
         return None if vals[0] is None else np.array(vals, float)
+
+    @property
+    def written_attachments(self):
+        """Each spring's attachment points as written (None where a spring has none); None for a
+        chain, whose components have none."""
+        return [c.attachments for c in self.components] if self.kind.attached else None
 
 
 def written_geometry(mech: MechanismFile):
-    """The geometry as written: positions ``(5, 2)`` or spring rows ``(px, py, dx, dy)``."""
-    if mech.mechanism == "serial":
-        return np.array([j.position for j in mech.joints], float)
-    return np.array([[*s.point, *s.direction] for s in mech.springs], float)
+    """The geometry as written.
+
+    Parameters
+    ----------
+    mech : MechanismFile
+
+    Returns
+    -------
+    ndarray, shape (n, 2) or (n, 4)
+        Joint positions ``(x, y)``, or spring rows ``(px, py, dx, dy)`` (a point on the axis and
+        its direction).
+    """
+    return np.array([_ROW[mech.kind.element](c) for c in mech.components], float)
+
+
+_ROW = {POINTS: lambda joint: joint.position, LINES: lambda spring: [*spring.point, *spring.direction]}
 
 
 def validate_mechanism(data, source: str) -> MechanismFile:
@@ -293,7 +314,7 @@ def load_mechanism(path) -> MechanismFile:
     if isinstance(data, dict) and "target" not in data:
         found = next((k for k in ("compliance", "stiffness") if k in data), None)
         if found:
-            kind = data.get("mechanism") if data.get("mechanism") in ("serial", "parallel") else None
+            kind = data.get("mechanism") if data.get("mechanism") in KINDS else None
             how = f"`csynth {kind}`" if kind else "`csynth serial` or `csynth parallel`"
             raise SchemaError(f"{source}: this is a spec (it has `{found}:` and no `target:`), not a "
                               f"mechanism file: {how} synthesizes a mechanism from it")

@@ -7,7 +7,7 @@ comes from the command (``csynth serial|parallel``) or from ``mechanism:`` (batc
 from __future__ import annotations
 
 import re
-from typing import Literal, Optional, Union
+from typing import ClassVar, Literal, Optional, Union
 
 from pydantic import Field, ValidationError, field_validator, model_validator
 
@@ -189,9 +189,11 @@ class _Spec(Strict):
     def _one_matrix(self):
         if (self.compliance is None) == (self.stiffness is None):
             raise ValueError("give exactly one of compliance / stiffness")
-        prefix, what = ("J", "joint") if isinstance(self, SerialSpec) else ("S", "spring")
+        from compliance_synth.duality import KINDS
+
+        kind = KINDS[self.kind_name]
         try:
-            _check_names(self.fixed, prefix, what, self.n)
+            _check_names(self.fixed, kind.prefix, kind.component, self.n)
         except ValueError as exc:  # a model-level check: the field is named in the message
             raise ValueError(f"fixed: {exc}") from None
         if self.construction is not None and self.n != DEFAULT_COMPONENTS:
@@ -226,6 +228,7 @@ def _fixed_names(prefix):
 
 
 class SerialSpec(_Spec):
+    kind_name: ClassVar[str] = "serial"
     mechanism: Optional[Literal["serial"]] = None
     fixed: Optional[dict[str, Point]] = Field(default=None, json_schema_extra=_fixed_names("J"))
     construction: Optional[SerialConstruction] = None
@@ -237,6 +240,7 @@ class SerialSpec(_Spec):
 
 
 class ParallelSpec(_Spec):
+    kind_name: ClassVar[str] = "parallel"
     mechanism: Optional[Literal["parallel"]] = None
     fixed: Optional[dict[str, Line]] = Field(default=None, json_schema_extra=_fixed_names("S"))
     construction: Optional[ParallelConstruction] = None
@@ -282,7 +286,9 @@ def validate_spec(data, kind: str | None, source: str, components: int | None = 
     n = n if isinstance(n, int) and not isinstance(n, bool) and MIN_COMPONENTS <= n <= MAX_COMPONENTS else 5
     fixed = data.get("fixed")
     if isinstance(fixed, dict):
-        prefix, what = ("J", "joint") if kind == "serial" else ("S", "spring")
+        from compliance_synth.duality import KINDS
+
+        prefix, what = KINDS[kind].prefix, KINDS[kind].component
         for name in fixed:
             if not isinstance(name, str) or not re.fullmatch(f"{prefix}[1-{n}]", name):
                 how = "" if n == DEFAULT_COMPONENTS else f" with components {n}"

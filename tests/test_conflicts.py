@@ -12,6 +12,7 @@ from typer.testing import CliRunner
 
 from compliance_synth import SpecError, synthesize_parallel, synthesize_serial
 from compliance_synth.cli.main import app
+from compliance_synth.duality import LINES, POINTS
 from compliance_synth.conflicts import (DEFAULT_CLEARANCE, find_conflicts, mechanism_conflicts, segment_pairs_meet,
                                         segments_conflict)
 from compliance_synth.mechanism import from_synthesis
@@ -49,11 +50,11 @@ def test_exact_segment_tests(a, b, c, d, how):
 
 def test_constructed_conflicts_are_each_named():
     joints = [(0, 0), (2, 2), (2, 0), (0, 2), (0.001, 2.0)]  # J1–J2 crosses J3–J4; J4, J5 nearly coincide
-    found = find_conflicts("point", ["J1", "J2", "J3", "J4", "J5"], joints, None, 0.05)
+    found = find_conflicts(POINTS, ["J1", "J2", "J3", "J4", "J5"], joints, None, 0.05)
     assert [(c.what, c.components) for c in found] == [("joints", ("J4", "J5")), ("links", ("J1", "J2", "J3", "J4"))]
     assert found[1].point == (1.0, 1.0)
     springs = [[(0, 0), (2, 0)], [(1, -1), (1, 1)], [(2.01, 0), (3, 1)]]  # S1 × S2, S1/S3 attachments 0.01 apart
-    found = find_conflicts("line", ["S1", "S2", "S3"], None, springs, 0.05)
+    found = find_conflicts(LINES, ["S1", "S2", "S3"], None, springs, 0.05)
     assert [(c.what, c.components) for c in found] == [("attachments", ("S1", "S3")), ("springs", ("S1", "S2"))]
     assert found[0].distance == pytest.approx(0.01)
     assert found[1].point == (1.0, 0.0)

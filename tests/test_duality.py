@@ -31,9 +31,9 @@ def test_kinds_and_geometries_stay_one_object_when_pickled_or_copied(kind):
     assert {SERIAL: 1, PARALLEL: 2}[copy.copy(kind)] == (1 if kind is SERIAL else 2)
 
 
-def test_a_geometry_compares_equal_to_its_name_while_modules_move_over():
-    assert POINTS == "point" and LINES == "line" and POINTS != "line" and POINTS != LINES
-    assert {POINTS: 1}["point"] == 1
+def test_a_geometry_is_itself_not_its_name():
+    assert POINTS != "point" and LINES != "line" and POINTS != LINES and POINTS.name == "point"
+    assert "point" not in {POINTS: 1} and SERIAL.dual is PARALLEL and PARALLEL.dual is SERIAL
 
 
 def test_written_forms_round_trip():
