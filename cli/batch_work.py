@@ -1,0 +1,95 @@
+"""``csynth batch``, one spec: what a worker runs for it (the single command's path) and how the
+batch writes its files, skips what is not a spec and names the kind of one that failed early."""
+from __future__ import annotations
+
+import os
+import time
+
+from .batch_plan import not_regular
+
+__all__ = ["work", "write", "declared_kind", "cpus"]
+
+
+def write(outcome, files):
+    """Write a realized spec's files; the list written (none for a failure; a write error makes
+    the spec an ``io error``: its input was fine, its output could not be written)."""
+    from .pipeline import OutputError, write_atomically
+
+    texts, outcome.mechanism_text, outcome.svg_text = (outcome.mechanism_text, outcome.svg_text), None, None
+    if outcome.exit_code or outcome.status == "skipped":
+        return []
+    try:
+        files[0].parent.mkdir(parents=True, exist_ok=True)
+        write_atomically(dict(zip(files, texts)))
+    except OutputError as exc:
+        outcome.message = str(exc)
+    except OSError as exc:
+        outcome.message = f"{files[0].parent}: cannot write: {exc.strerror or exc}"
+    else:
+        return files
+    outcome.status, outcome.exit_code = "io error", 2
+    return []
+
+
+def cpus() -> int:
+    try:
+        return len(os.sched_getaffinity(0))  # the CPUs this process may use (containers, taskset)
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+def work(spec: str, no_svg: bool):
+    """One spec, as ``csynth serial|parallel`` runs it: ``(Outcome, seconds)``."""
+    from .pipeline import Outcome, synthesize_spec
+
+    start = time.perf_counter()
+    odd = not_regular(spec)
+    if odd:
+        return Outcome(spec, None, "skipped", f"{spec}: skipped: not a regular file ({odd})"), 0.0
+    skipped = _not_a_spec(spec)
+    if skipped:
+        return Outcome(spec, None, "skipped", f"{spec}: skipped: {skipped}"), time.perf_counter() - start
+    outcome = synthesize_spec(spec, None, svg=not no_svg)
+    if outcome.kind is None:  # failed before the kind was taken from the spec: name it if it can be read
+        outcome.kind = declared_kind(spec)
+    return outcome, time.perf_counter() - start
+
+
+def _not_a_spec(spec) -> str | None:
+    """Why a YAML file found by batch is not a spec (a mechanism file, anything without
+    ``compliance:`` or ``stiffness:``), or None: such files are skipped and listed, not failed.
+    A file that cannot be read or parsed is not skipped: it fails as an invalid spec."""
+    from compliance_synth.schemas.yaml_loader import load_yaml_file
+
+    try:
+        data = load_yaml_file(spec)
+    except Exception:
+        return None
+    if not isinstance(data, dict) or "compliance" in data or "stiffness" in data:
+        return None
+    if any(k in data for k in ("joints", "springs", "target")):
+        return "a mechanism file, not a spec"
+    # a spec with a slip in its matrix key (`stiffnes:`) is a spec that fails, with its suggestion
+    import difflib
+
+    keys = [k for k in data if isinstance(k, str)]
+    if any(k in _SPEC_KEYS for k in keys) or any(
+            difflib.get_close_matches(k.lower(), ("compliance", "stiffness"), n=1, cutoff=0.75) for k in keys):
+        return None
+    return "not a spec (no compliance: or stiffness:)"
+
+
+_SPEC_KEYS = {"mechanism", "compliance", "stiffness", "fixed", "construction", "seed", "units", "workspace",
+              "objective", "samples", "min_spring_length"}
+
+
+def declared_kind(spec):
+    from compliance_synth.schemas.yaml_loader import load_yaml_file
+
+    if not_regular(spec):  # never opened here: a FIFO would block this process
+        return None
+    try:
+        kind = load_yaml_file(spec).get("mechanism")
+    except Exception:
+        return None
+    return kind if kind in ("serial", "parallel") else None
