@@ -1,4 +1,4 @@
-"""The ``csynth`` command line (DESIGN.md "CLI").  Thin: parse, load, call, write, print.
+"""The ``csynth`` command line (README, "Use").  Thin: parse, load, call, write, print.
 
 Heavy imports (numpy, pydantic, yaml, matplotlib) happen inside the commands, so
 ``csynth --help`` stays fast.

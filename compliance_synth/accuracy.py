@@ -1,4 +1,4 @@
-"""Realization error ε, input conditioning γ and the tolerance τ (DESIGN.md "Definitions").
+"""Realization error ε, input conditioning γ and the tolerance τ (docs/definitions.md).
 
 ``ε = ‖L⁻¹ (M̂ − M) L⁻ᵀ‖₂`` for the target ``M = L Lᵀ``: the largest relative deviation of the
 achieved ``M̂`` in any direction; invariant under frame, units and any affine map.  For a
@@ -71,7 +71,7 @@ def _conditioning_matrix(M, form, n=None):
 
 
 def gamma(M, form, n=None):
-    """Input conditioning ``γ(M) = ‖ |L⁻¹| |M| |L⁻ᵀ| ‖₂`` (DESIGN.md), shape ``(...)``.
+    """Input conditioning ``γ(M) = ‖ |L⁻¹| |M| |L⁻ᵀ| ‖₂`` (docs/definitions.md), shape ``(...)``.
 
     ``n``: the normalization of ``M`` when already computed.  G is symmetric and non-negative:
     its 2-norm is its largest eigenvalue.

@@ -12,7 +12,7 @@ centre is far from the origin), and for a compliance the sum that cancels the sa
 ``D = A − b bᵀ / c33``, is compensated (``compensated``): D and the whitened target are then as
 accurate wherever the centre is, and a translated compliance gives the same whitened problem.
 
-Definitions (DESIGN.md): characteristic length ``ℓ = sqrt(tr D / c_φ)``; intrinsic condition
+Definitions (docs/definitions.md): characteristic length ``ℓ = sqrt(tr D / c_φ)``; intrinsic condition
 number ``κ = λ_max(D) / λ_min(D)``; the *whitened frame* is the affine map of the plane taking the
 centre to the origin and ``D`` to ``(c_φ/2)·I`` (so ``ℓ = 1`` there).  On twists this map is
 
@@ -51,7 +51,7 @@ KAPPA_LIMIT = 1e10
 # Entries (and non-zero diagonal entries) csynth computes with: beyond, sums of two entries or of
 # the whitened values can leave the double range (measured: 1e306·I synthesizes, 1e308·I cannot).
 ENTRY_RANGE = (1e-300, 1e300)
-# DESIGN.md "Supported envelope": a behaviour whose own digits fix it to worse than this τ (1 %)
+# docs/definitions.md, "Symmetry and numerical singularity": a behaviour whose own digits fix it to worse than this τ (1 %)
 # is numerically singular in its frame (e.g. four cable axes through one point: rank 2 in exact
 # arithmetic, positive definite only by rounding) and is refused instead of "realized" within τ.
 TAU_LIMIT = 1e-2
@@ -141,7 +141,7 @@ def _prescale_exponents(M):
     ``P = diag(1, 1, 2^e_q)``, that brings the translational and rotational diagonal entries
     near 1.  Powers of two keep every entry exact (barring underflow of entries some 10^300
     below the diagonal), and the scaled matrix is the same behaviour in other length and value
-    units (DESIGN.md, units), so no square or product of entries leaves the float range."""
+    units (docs/conventions.md, "Units of each entry"), so no square or product of entries leaves the float range."""
     # frexp gives exponent 0 for 0, ±inf and NaN (no scaling of a matrix that is refused anyway);
     # the floor of the half exponent difference moves by exactly s for a change of units by 2^s,
     # so the prescaled matrix does not depend on such a change at all.
@@ -177,7 +177,7 @@ def normalization(M, form: str) -> Normalization:
     behaviours whose entries span the whole float range (lengths in units of 10^±150) are as
     accurate as any other, and a change of the given units by powers of two changes nothing but
     those exponents: the synthesis of ``α·S C S`` (``S = diag(s, s, 1)``, ``α``, ``s`` powers of
-    two) is that of ``C`` with positions ×s and values ×α, bit for bit (DESIGN.md, units).
+    two) is that of ``C`` with positions ×s and values ×α, bit for bit (docs/conventions.md, "Units of each entry").
 
     Parameters
     ----------
@@ -400,7 +400,7 @@ def assess_behaviours(M, form: str, field: str | None = None):
     λ_min(D) ≤ 0), κ > ``KAPPA_LIMIT`` or τ > ``TAU_LIMIT`` (:class:`NumericallySingularError`),
     or not symmetric — replacing it by its symmetric part changes it by ε (the antisymmetric
     part whitened by the symmetric part's Cholesky factor, ``‖L⁻¹ N L⁻ᵀ‖₂``) beyond τ
-    (DESIGN.md "Incidence and equality tolerances": below τ the skew part is rounding, e.g.
+    (docs/definitions.md, "Symmetry and numerical singularity": below τ the skew part is rounding, e.g.
     of ``K = inv(C)``, and the symmetric part is used silently).  ``τ`` ``(S,)`` is the
     tolerance of each symmetric part (:func:`accuracy.tolerance`).
     """

@@ -8,7 +8,7 @@
   its leverage does, so the smallest leverage is the margin to the nearest boundary; it is frame-
   and unit-free;
 * **sensitivity** — the relative change of the achieved matrix, ``‖L⁻¹ ΔM L⁻ᵀ‖₂`` (the ε of
-  DESIGN.md), per characteristic length ℓ of displacement of each component, to first order
+  docs/definitions.md), per characteristic length ℓ of displacement of each component, to first order
   (worst direction for a joint; a normal offset of the axis for a spring);
 * **rounding error** — ε after rounding every value to a number of significant digits, as a
   designer buying springs would.

@@ -146,7 +146,7 @@ def whitened_deviation(U, v):
     """``Σ v_i u_i u_iᵀ − I``: the achieved matrix minus the target in the frame where the target
     is the identity (``U`` ``(..., 5, 3)`` are ``L⁻¹ e_i``, ``v`` ``(..., 5)`` the values on them).
 
-    ε in double is a norm of it: its 2-norm is the ε of DESIGN.md (the verifier's diagnosis), its
+    ε in double is a norm of it: its 2-norm is the ε of docs/definitions.md (the verifier's diagnosis), its
     Frobenius norm the engine's cheaper bound (:func:`whitened_residual`).
 
     >>> whitened_deviation(np.eye(3)[[0, 1, 2, 0, 1]], np.array([1.0, 1.0, 2.0, 0.0, 0.0])).diagonal().tolist()
@@ -185,7 +185,7 @@ def triple_dets(E_unit):
 
 
 def degeneracy(E_unit):
-    """Smallest ``|det[e_i e_j e_k]|`` over the ten triples of unit elements (DESIGN.md).
+    """Smallest ``|det[e_i e_j e_k]|`` over the ten triples of unit elements (docs/definitions.md, "Degeneracy").
 
     Pass unit elements of the whitened frame: twice the smallest triangle area in ℓ² for
     joints, or the smallest triple product of unit wrenches in ℓ for springs.  Zero for

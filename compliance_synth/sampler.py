@@ -8,7 +8,7 @@ the best-spread admissible candidate is kept (:func:`score`).
 vectors ``u_i = sqrt(v_i) L⁻¹ e_i`` form a tight frame, ``Σ u_i u_iᵀ = I``, i.e. are the rows
 of a 5×3 matrix with orthonormal columns.  So a candidate is: values ``v_a`` for the fixed
 elements small enough that ``R = I − Σ v_a (L⁻¹e_a)(L⁻¹e_a)ᵀ`` stays positive definite (the
-remainder construction of DESIGN.md), and a random ``(5−k)×3`` matrix ``Q`` with orthonormal
+remainder construction: README, "How it works", sampling inside the admissible set), and a random ``(5−k)×3`` matrix ``Q`` with orthonormal
 columns; the free elements are ``e_i = L chol(R) q_i`` with value 1.  Every draw satisfies
 Propositions 1/2 (equality and all five inequalities), with or without fixed components,
 wherever they are, so no draw is rejected for admissibility; only spread is judged.

@@ -1,4 +1,4 @@
-"""The mechanism file's document as written (DESIGN.md "Mechanism file"): plain data from a
+"""The mechanism file's document as written (docs/formats.md, "Mechanism file"): plain data from a
 synthesized :class:`~compliance_synth.mechanism.Mechanism`.
 
 No pydantic here: writing a file needs none of the models that read one

@@ -1,4 +1,4 @@
-"""The mechanism file (DESIGN.md "Mechanism file"): model, writer's document, reader.
+"""The mechanism file (docs/formats.md, "Mechanism file"): model, writer's document, reader.
 
 Synthesis writes it; ``verify`` and ``draw`` read it.  Floats are written with full
 precision (``repr``) so a round trip is exact, and ``achieved`` is always recomputed from
@@ -281,7 +281,7 @@ def validate_mechanism(data, source: str) -> MechanismFile:
     The target is checked exactly as a spec's matrix is (``frames.check_behaviour``: finite,
     symmetric within τ, positive definite, κ within ``KAPPA_LIMIT`` and τ within ``TAU_LIMIT``), with the
     field path ``target.compliance`` / ``target.stiffness``, and replaced by its symmetric part
-    (DESIGN.md, Symmetry).  Errors: :class:`SchemaError`, or the :class:`SpecError` /
+    (docs/definitions.md, "Symmetry and numerical singularity").  Errors: :class:`SchemaError`, or the :class:`SpecError` /
     :class:`NumericallySingularError` of that check with the source prefixed; all exit 2.
     """
     from compliance_synth.errors import SpecError

@@ -1,4 +1,4 @@
-"""The spec file (DESIGN.md "Spec file"): pydantic models and the loader.
+"""The spec file (docs/formats.md, "Spec file"): pydantic models and the loader.
 
 A spec names a behaviour (exactly one of ``compliance`` / ``stiffness``), up to two fixed
 components, optional explicit construction choices, a seed and units.  The mechanism kind

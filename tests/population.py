@@ -1,4 +1,4 @@
-"""Seeded random behaviours covering the supported envelope (DESIGN.md)."""
+"""Seeded random behaviours covering the supported envelope (docs/definitions.md)."""
 from __future__ import annotations
 
 import numpy as np
@@ -46,7 +46,7 @@ def stiffness_with(rng, kappa, origin_distance, length_scale=1.0, value_scale=1.
     K0[2, 2] = 1.0 / c_phi
     Ti = np.array([[1, 0, -centre[1]], [0, 1, centre[0]], [0, 0, 1.0]])  # T⁻¹ for twists
     K = Ti.T @ K0 @ Ti
-    # lengths ×s: K' = T K T with T = diag(1, 1, s) up to a value factor (DESIGN.md)
+    # lengths ×s: K' = T K T with T = diag(1, 1, s) up to a value factor (docs/conventions.md, "Units of each entry")
     Tk = np.diag([1.0 / length_scale, 1.0 / length_scale, 1.0])
     K = value_scale * Tk @ K @ Tk
     return 0.5 * (K + K.T), centre * length_scale, ell * length_scale
@@ -91,7 +91,7 @@ EXTRA_CLASSES = ("near", "far_side")
 
 
 def _whitening(C):
-    """(A, A⁻¹) of the whitened frame of compliance ``C`` (DESIGN.md), numpy only."""
+    """(A, A⁻¹) of the whitened frame of compliance ``C`` (docs/definitions.md, "The whitened frame"), numpy only."""
     A_ = np.asarray(C, float)[:2, :2]
     b = np.asarray(C, float)[:2, 2]
     c33 = float(C[2][2])

@@ -1,4 +1,4 @@
-"""``csynth batch`` (DESIGN.md "CLI"): outputs, failures, reports, --jobs, usage errors, examples."""
+"""``csynth batch`` (README, "Batch jobs in CI"): outputs, failures, reports, --jobs, usage errors, examples."""
 from __future__ import annotations
 
 import json

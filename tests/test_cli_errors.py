@@ -1,4 +1,4 @@
-"""Every bad input of issues 2 and 3, through the CLI (DESIGN.md "CLI").
+"""Every bad input of issues 2 and 3, through the CLI (README, "Use").
 
 For each: exit code 2, one line on stderr per error, each naming the spec file and the field
 path (``spec.yaml: fixed.J7: unknown joint (expected J1..J5)``), no traceback, nothing on stdout,
@@ -304,7 +304,7 @@ def test_bad_seed_option(value, tmp_path, monkeypatch):
 @pytest.mark.parametrize("where", ["spec", "option"])
 @pytest.mark.parametrize("value", [2**63, 2**64, 10**30])
 def test_seed_beyond_64_bits_is_realized_or_refused_by_name(where, value, tmp_path, monkeypatch):
-    """A non-negative integer seed too large for int64: DESIGN.md allows any non-negative integer,
+    """A non-negative integer seed too large for int64: docs/formats.md allows any non-negative integer,
     so either it is used (exit 0) or refused as invalid input naming the seed — never a crash."""
     monkeypatch.chdir(tmp_path)
     (tmp_path / "spec.yaml").write_text(C_GOOD + (f"seed: {value}\n" if where == "spec" else ""))

@@ -253,7 +253,7 @@ def test_cli_designs_and_round_values(tmp_path, monkeypatch):
     (dict(construction={"T12": (1, 1)}, samples=100), "construction"),
 ])
 def test_bad_api_options_are_spec_errors_naming_the_option(options, field):
-    # DESIGN.md: every error of the API is a CsynthError; the options are checked as the spec
+    # README, "Use": every error of the API is a CsynthError; the options are checked as the spec
     # schema checks them, for single calls and stacks alike.
     K = stiffness_from_compliance(C_PAPER)
     for M in (K, np.stack([K, K])):

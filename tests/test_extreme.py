@@ -1,4 +1,4 @@
-"""Issue 7: extreme but valid specs outside the supported envelope (DESIGN.md).
+"""Issue 7: extreme but valid specs outside the supported envelope (docs/definitions.md).
 
 Outside the envelope a spec may be refused, but only honestly: each spec below is either
 realized -- the mechanism file csynth wrote loads and verifies with

@@ -6,7 +6,7 @@ Every case runs ``csynth serial``, ``csynth parallel`` or ``csynth verify`` in-p
 there is no ``mix_stderr`` switch).  Each case is its own test, ``@pytest.mark.timeout(20)``
 being only a guard against hangs: the refusals themselves are expected in milliseconds.
 
-Contracts checked (DESIGN.md "YAML", "CLI"): a refused input exits 2 with one stderr line per
+Contracts checked (docs/formats.md, and README, "Use"): a refused input exits 2 with one stderr line per
 problem, each naming the file (and the field path where there is one), never a traceback or
 an "internal error", stdout empty, nothing written; outputs are written to a temporary name in
 the target folder and renamed, so an earlier output is replaced only by a complete new one.
@@ -648,7 +648,7 @@ def test_far_fixed_component_never_an_internal_error(work, kind, fixed):
 @pytest.mark.timeout(20)
 @pytest.mark.parametrize("scale", ["1e-300", "1e-200", "5e-324", "1e200", "1e300", "1.7976931348623157e308"])
 def test_fixed_spring_direction_is_any_non_zero_vector(work, scale):
-    """DESIGN.md: a spring axis direction is "any non-zero vector".  The axis through the
+    """docs/formats.md: a spring axis direction is "any non-zero vector".  The axis through the
     origin along (1, 1) is realized for the paper's stiffness (it passes 1.6 ℓ from the
     centre, inside the envelope); the same axis written with a tiny or huge direction vector
     must give the same mechanism."""

@@ -1,4 +1,4 @@
-"""Acceptance of issues 2 and 3: 100 % of the supported envelope is realized (DESIGN.md).
+"""Acceptance of issues 2 and 3: 100 % of the supported envelope is realized (docs/definitions.md).
 
 Every spec of the population (1,020 per kind) goes through the engine's API the way the CLI calls
 it (:func:`compliance_synth.synthesize_serial` / ``synthesize_parallel``: the free specs in the kind's
@@ -49,9 +49,9 @@ FILE_SAMPLE = PER_CLASS if os.environ.get("CSYNTH_LARGE") == "1" else 12
 FILE_SAMPLE_EXTRA = PER_EXTRA if os.environ.get("CSYNTH_LARGE") == "1" else 12
 BASE_SEED = 20190113  # population seed: rng = default_rng([BASE_SEED, kind, class, index])
 
-DEGENERACY_MIN = 1e-3      # DESIGN.md: synthesized mechanisms keep the whitened degeneracy ≥ 1e-3
-NEAR_COINCIDENT = 0.05     # DESIGN.md: fixed pairs closer than this (whitened) waive that bar
-INCIDENCE = 1e-9           # DESIGN.md: incidence / equality tolerance, ℓ in the whitened frame
+DEGENERACY_MIN = 1e-3      # docs/definitions.md: synthesized mechanisms keep the whitened degeneracy ≥ 1e-3
+NEAR_COINCIDENT = 0.05     # docs/definitions.md: fixed pairs closer than this (whitened) waive that bar
+INCIDENCE = 1e-9           # docs/definitions.md: incidence / equality tolerance, ℓ in the whitened frame
 # A written fixed axis may differ from the given direction only by the rounding of normalizing
 # it: 1e-12 rad moves the axis by 1e-9 ℓ only 1000 ℓ from the written point.
 ANGLE = 1e-12
@@ -323,7 +323,7 @@ def test_population_size_meets_the_acceptance_bar():
 
 
 def _distance_from_centre(kind, v, centre):
-    """Distance of a fixed joint, or of a fixed spring's axis, from the centre (DESIGN.md)."""
+    """Distance of a fixed joint, or of a fixed spring's axis, from the centre (docs/definitions.md, "The supported envelope")."""
     if kind == "serial":
         return float(np.linalg.norm(np.asarray(v, float) - centre))
     p, d = np.asarray(v["point"], float), np.asarray(v["direction"], float)

@@ -1,9 +1,8 @@
-"""Properties DESIGN.md says the tests must state exactly ("Properties the tests must state
-exactly"), for both mechanism kinds, on seeded populations drawn by hypothesis:
+"""Properties stated exactly (equivariance under units and translation, seed determinism), for both mechanism kinds, on seeded populations drawn by hypothesis:
 
 * units — lengths ×s and values ×α are C′ = α·S C S, S = diag(s, s, 1) (compliance) and
   K′ = α·T K T, T = diag(1, 1, s) (stiffness); the same seed gives the same mechanism with
-  positions ×s and values ×α (DESIGN.md: to 1e-9, positions in ℓ, values relative; for the
+  positions ×s and values ×α (to 1e-9, positions in ℓ, values relative; for the
   powers of two used here, bit for bit);
 * translation — the same seed gives the same mechanism moved, to 1e-9;
 * rotation — the result realizes the rotated spec;
@@ -39,7 +38,7 @@ from population import (CLASSES, compliance_with, envelope_case, exact_parts,
 
 KINDS = ("serial", "parallel")
 FORM = {"serial": "compliance", "parallel": "stiffness"}
-EQUIVARIANCE_TOL = 1e-9   # DESIGN.md: units and translation, positions in ℓ and values relative
+EQUIVARIANCE_TOL = 1e-9   # units and translation, positions in ℓ and values relative
 DIFFERENT = 1e-6          # seeds matter: some component moves by more than this (ℓ, whitened)
 DEGENERACY_MIN = 1e-3
 
@@ -133,7 +132,7 @@ def test_units_scale_the_same_mechanism(kind, klass, pop_seed, seed):
     else:
         exp_pos, exp_dir = s * r1.points, r1.directions
     dp, dv = _compare(kind, exp_pos, exp_dir, a * r1.values, r2, s * ell)
-    # DESIGN.md asks for 1e-9; the engine works in units prescaled by powers of two
+    # 1e-9 is the bound; the engine works in units prescaled by powers of two
     # (frames.normalization), so the two syntheses are the same computation: equal bit for bit.
     assert dp == 0 and dv == 0, (
         f"{label}, seed {seed}, s = 2^{k_s}, α = 2^{k_a}: positions differ by {dp:.3e} ℓ, values by "

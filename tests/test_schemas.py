@@ -1,4 +1,4 @@
-"""The exported JSON Schemas are current, and the models accept/reject what DESIGN.md says."""
+"""The exported JSON Schemas are current, and the models accept/reject what docs/formats.md says."""
 from __future__ import annotations
 
 import json

@@ -1,7 +1,7 @@
 """Construction diagrams of synthesized mechanisms (paper Figs. 10-13) as SVG text.
 
 ``render_svg(mechanism)`` draws a mechanism given as the plain dict of a mechanism file
-(DESIGN.md, "Mechanism file"): the components (joints and the chain, or springs and their
+(docs/formats.md, "Mechanism file"): the components (joints and the chain, or springs and their
 axes), the compliance/stiffness centre of the target, and, when the file has a
 ``construction`` section, the construction lines and points of Sec. 5.1/5.2 and the admissible
 regions of Proposition 3 (serial) / Proposition 4 (parallel) that the construction relies on

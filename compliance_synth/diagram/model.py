@@ -2,7 +2,7 @@
 
 The scene (:mod:`.scene`), the regions (:mod:`.regions`) and the drawing (:mod:`.drawing`) read
 only this object, never the file's dict: :meth:`_Mech.from_dict` is the one place that knows the
-mechanism file's layout (DESIGN.md, "Mechanism file"), and another source of a mechanism (an
+mechanism file's layout (docs/formats.md, "Mechanism file"), and another source of a mechanism (an
 engine object) needs only another constructor filling the same fields.  Numpy only.
 """
 from __future__ import annotations
@@ -300,7 +300,7 @@ class _Mech:
         return r if np.all(np.isfinite(r)) else None
 
     def _ell(self):
-        """Characteristic length sqrt(tr(D)/c_phi) in the centre frame (DESIGN.md), or None."""
+        """Characteristic length sqrt(tr(D)/c_phi) in the centre frame (docs/definitions.md), or None."""
         n = self.normalization
         val = float(n.ell) if n is not None else math.nan
         return val if math.isfinite(val) and val > 0 else None
