@@ -144,9 +144,26 @@ def _len(x, unit, ell, after=""):
 
 
 def conflict_text(conflict: Conflict, ell, clearance, length_unit=None, default=False) -> str:
-    """The warning of one conflict: distances in the file's length unit first, in ℓ in brackets
-    (``S3 and S4 attachments 0.8 mm apart [0.011 ℓ], closer than min_clearance 2 mm [0.0274 ℓ]``;
-    ``the default min_clearance`` when the spec gave none)."""
+    """The warning of one conflict, distances in the file's length unit first and in ℓ in brackets.
+
+    E.g. ``S3 and S4 attachments 0.8 mm apart [0.011 ℓ], closer than min_clearance 2 mm [0.0274 ℓ]``.
+
+    Parameters
+    ----------
+    conflict : Conflict
+    ell : float
+        The target's characteristic length.
+    clearance : float
+        The clearance used, in length units.
+    length_unit : str or None
+        The file's length unit (None: no unit written).
+    default : bool
+        Whether the clearance is the default (``the default min_clearance``: the spec gave none).
+
+    Returns
+    -------
+    str
+    """
     unit = f" {length_unit}" if length_unit else ""
     c = conflict
     if c.what in ("joints", "attachments"):
@@ -163,15 +180,41 @@ def conflict_text(conflict: Conflict, ell, clearance, length_unit=None, default=
 
 
 def clearance_of(min_clearance, ell):
-    """The clearance in length units: ``min_clearance`` as given, or :data:`DEFAULT_CLEARANCE` ℓ
-    (``ell`` a number or an array)."""
+    """The clearance in length units.
+
+    Parameters
+    ----------
+    min_clearance : float or None
+        The spec's ``min_clearance`` (length units), or None for :data:`DEFAULT_CLEARANCE` ℓ.
+    ell : float or ndarray, shape (...)
+        The characteristic length ℓ.
+
+    Returns
+    -------
+    float or ndarray, shape (...)
+        ``min_clearance`` as given (broadcast to ``ell``'s shape), or ``DEFAULT_CLEARANCE · ell``.
+    """
     return DEFAULT_CLEARANCE * ell if min_clearance is None else min_clearance + 0.0 * ell
 
 
 def mechanism_conflicts(mech, min_clearance=None):
-    """``(conflicts, texts, clearance)`` of a :class:`~compliance_synth.mechanism.Mechanism` as
-    written: its clearance the settings' ``min_clearance``, else ``min_clearance``, else
-    :data:`DEFAULT_CLEARANCE` ℓ."""
+    """The conflicts of a :class:`~compliance_synth.mechanism.Mechanism` as written.
+
+    Parameters
+    ----------
+    mech : Mechanism
+    min_clearance : float or None
+        Used when the mechanism's settings give none; with neither, :data:`DEFAULT_CLEARANCE` ℓ.
+
+    Returns
+    -------
+    conflicts : list of Conflict
+        :func:`find_conflicts` of its written numbers.
+    texts : list of str
+        Their warnings (:func:`conflict_text`), in the file's length unit.
+    clearance : float
+        The clearance used, in length units.
+    """
     given = getattr(mech.settings, "min_clearance", None) if mech.settings is not None else None
     given = min_clearance if given is None else given
     clearance = float(clearance_of(given, mech.ell))
@@ -181,8 +224,21 @@ def mechanism_conflicts(mech, min_clearance=None):
 
 
 def with_conflict_warnings(mech, min_clearance=None, replacing=()):
-    """``mech`` with the texts of its conflicts (:func:`mechanism_conflicts`) after its warnings,
-    those in ``replacing`` (the conflicts of the geometry it was made from: a refit) left out."""
+    """``mech`` with the texts of its conflicts after its warnings.
+
+    Parameters
+    ----------
+    mech : Mechanism
+    min_clearance : float or None
+        As for :func:`mechanism_conflicts`.
+    replacing : iterable of str
+        Warnings left out: the conflicts of the geometry it was made from (a refit).
+
+    Returns
+    -------
+    Mechanism
+        ``mech`` itself when nothing changes, else a copy with the warnings replaced.
+    """
     import dataclasses
 
     _, texts, _ = mechanism_conflicts(mech, min_clearance)
@@ -200,9 +256,22 @@ def _cross(ux, uy, vx, vy):
 
 
 def segment_pairs_meet(a, b, c, d, margin):
-    """``(...)`` bool: the segments ``a b`` and ``c d`` (arrays ``(..., 2)``) meet or come within
-    about ``margin`` (a length, broadcasting against ``(...)``) of meeting: each segment's ends not strictly on one side of the
-    other's line (beyond ``margin``), and their boxes, grown by ``margin``, overlap."""
+    """Whether segments meet, or come within about ``margin`` of meeting (conservative).
+
+    Each segment's ends are not strictly on one side of the other's line (beyond ``margin`` times
+    its length), and their bounding boxes, grown by ``margin``, overlap.
+
+    Parameters
+    ----------
+    a, b, c, d : ndarray, shape (..., 2)
+        The segments ``a b`` and ``c d``.
+    margin : float or ndarray, shape (...)
+        A length, broadcasting against ``(...)``.
+
+    Returns
+    -------
+    ndarray of bool, shape (...)
+    """
     e, f = b - a, d - c
     le = np.sqrt(e[..., 0] ** 2 + e[..., 1] ** 2)
     lf = np.sqrt(f[..., 0] ** 2 + f[..., 1] ** 2)
@@ -223,8 +292,20 @@ def segment_pairs_meet(a, b, c, d, margin):
 
 
 def folded_back(a, b, c, margin):
-    """``(...)`` bool: consecutive segments ``a b`` and ``b c`` nearly overlap (``c`` within about
-    ``margin`` of the line ``a b``, on ``a``'s side of ``b``)."""
+    """Whether consecutive segments ``a b`` and ``b c`` nearly overlap.
+
+    Parameters
+    ----------
+    a, b, c : ndarray, shape (..., 2)
+    margin : float or ndarray, shape (...)
+        A relative length: ``c`` within about ``margin`` times the longer segment of the line
+        ``a b``.
+
+    Returns
+    -------
+    ndarray of bool, shape (...)
+        True where ``c`` lies that near the line ``a b``, on ``a``'s side of ``b``.
+    """
     u, w = a - b, c - b
     lu = np.sqrt(u[..., 0] ** 2 + u[..., 1] ** 2)
     lw = np.sqrt(w[..., 0] ** 2 + w[..., 1] ** 2)
@@ -233,8 +314,18 @@ def folded_back(a, b, c, margin):
 
 
 def near_pairs(p, q, clearance):
-    """``(...)`` bool: points ``p``, ``q`` ``(..., 2)`` closer than ``clearance`` (grown by
-    :data:`CLEARANCE_MARGIN`)."""
+    """Whether points are closer than the clearance (grown by :data:`CLEARANCE_MARGIN`).
+
+    Parameters
+    ----------
+    p, q : ndarray, shape (..., 2)
+    clearance : float or ndarray, shape (...)
+        In length units.
+
+    Returns
+    -------
+    ndarray of bool, shape (...)
+    """
     d2 = (p[..., 0] - q[..., 0]) ** 2 + (p[..., 1] - q[..., 1]) ** 2
     limit = clearance * (1.0 + CLEARANCE_MARGIN)
     return d2 < limit * limit

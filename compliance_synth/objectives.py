@@ -45,31 +45,83 @@ WORK_BUDGET = 20_000_000
 
 
 def workspace_vertices(workspace) -> int:
-    """The vertices a candidate is tested against: a polygon's count, 1 for a disk or none."""
+    """The vertices a candidate is tested against.
+
+    Parameters
+    ----------
+    workspace : Workspace or None
+        The region candidates must fit in (None: no limit).
+
+    Returns
+    -------
+    int
+        A polygon's vertex count; 1 for a box's or disk's closed-form test, or no workspace.
+    """
     if workspace is None or workspace.vertices is None:
         return 1
     return int(len(workspace.vertices))
 
 
 def compact_units(points: int) -> int:
-    """The work of the ``compact`` metric per candidate, in candidate evaluations: the smallest
-    enclosing circle of ``points`` points, tested over their triples against every point, grows
-    like points⁴; five joints are one unit, ten attachment points (five springs) 16, sixteen (eight
-    springs) 105 (measured: about 3,200 such candidates a second on a shared 2-core machine)."""
+    """The work of the ``compact`` metric per candidate, in candidate evaluations.
+
+    The smallest enclosing circle of ``points`` points, tested over their triples against every
+    point, grows like points⁴; five joints are one unit, ten attachment points (five springs) 16,
+    sixteen (eight springs) 105 (measured: about 3,200 such candidates a second on a shared 2-core
+    machine).
+
+    Parameters
+    ----------
+    points : int
+        The points a candidate occupies (:func:`occupied_points`).
+
+    Returns
+    -------
+    int
+        At least 1.
+    """
     return max(1, round((points / 5) ** 4))
 
 
 def occupied_points(kind, components: int) -> int:
-    """The points ``components`` components occupy (the ``compact`` metric's): one per joint, two
-    attachment points per spring."""
+    """The points ``components`` components occupy (the ``compact`` metric's).
+
+    Parameters
+    ----------
+    kind : ElementKind
+    components : int
+
+    Returns
+    -------
+    int
+        One per joint, two attachment points per spring.
+    """
     return components * _POINTS_PER[kind]
 
 
 def check_budget(candidates, workspace, errors, objective=None, points=5) -> None:
-    """Refuse (NoMechanismError, exit 3, in ``errors`` for every spec still pending) a spec whose
-    work — ``candidates`` evaluations times the workspace's vertices, times the ``compact`` metric's
-    units (:func:`compact_units` of its ``points``: joints, or twice the springs) — exceeds
-    :data:`WORK_BUDGET`."""
+    """Refuse a search whose work exceeds :data:`WORK_BUDGET` (a count, the same on every machine).
+
+    The work is ``candidates`` evaluations times the workspace's vertices, times the ``compact``
+    metric's units (:func:`compact_units` of ``points``).
+
+    Parameters
+    ----------
+    candidates : int
+        Candidate evaluations over all rounds (and designs).
+    workspace : Workspace or None
+        The region candidates must fit in (None: no limit).
+    errors : list
+        Per spec, None while pending; every pending spec gets the :class:`NoMechanismError` (exit 3,
+        field ``samples``) in place.
+    objective : str or None
+    points : int
+        :func:`occupied_points` of the mechanism.
+
+    Returns
+    -------
+    None
+    """
     from .errors import NoMechanismError
 
     vertices = workspace_vertices(workspace)
@@ -127,12 +179,31 @@ def _raw(kind, n, E):
 
 
 def spring_attachments(points, directions, ell, workspace=None, min_length=None):
-    """Two attachment points per axis ``(..., 2, 2)`` and whether they are acceptable ``(...)``.
+    """Two attachment points per spring axis, and whether they are acceptable.
 
     The half span is ``ATTACHMENT_HALF_SPAN`` ℓ, or half of ``min_length`` when that is longer, so
     the points are always at least ``min_length`` apart.  Without a workspace: the half span either
     side of the axis point.  With one: the middle of the longest chord of the axis inside it, at
     most the half span either side, and the chord must be at least ``min_length`` long.
+
+    Parameters
+    ----------
+    points : array_like, shape (..., 2)
+        A point on each axis.
+    directions : array_like, shape (..., 2)
+        Unit directions of the axes.
+    ell : array_like, shape (...)
+        The characteristic length ℓ (broadcasting).
+    workspace : Workspace or None
+    min_length : array_like, shape (...), or None
+        The minimum spring length (length units); required with a workspace.
+
+    Returns
+    -------
+    attachments : ndarray, shape (..., 2, 2)
+        The two points of each spring.
+    ok : ndarray of bool, shape (...)
+        Whether each spring can be mounted so (always, without a workspace).
     """
     p = np.asarray(points, float)
     d = np.asarray(directions, float)
@@ -169,7 +240,26 @@ def _min_length(n, min_spring_length):
 
 
 def within_workspace(kind, n, E, workspace, min_spring_length=None):
-    """``(S, N)`` bool: every joint inside / every spring mountable inside the workspace (in chunks)."""
+    """Whether every joint lies inside, or every spring can be mounted inside, the workspace.
+
+    Evaluated in chunks of at most :data:`CHUNK_UNITS` units (the numbers do not depend on them).
+
+    Parameters
+    ----------
+    kind : ElementKind
+    n : Normalization
+        Of the ``S`` specs.
+    E : ndarray, shape (S, N, m, 3)
+        Whitened candidate elements.
+    workspace : Workspace or None
+        The region candidates must fit in (None: no limit).
+    min_spring_length : float or None
+        Springs: length units (None: :data:`DEFAULT_SPRING_LENGTH` ℓ).
+
+    Returns
+    -------
+    ndarray of bool, shape (S, N)
+    """
     if workspace is None:
         return np.ones(E.shape[:2], bool)
     return _chunked(lambda sub, Ep: _within(kind, sub, Ep, workspace, min_spring_length),
@@ -211,7 +301,33 @@ def _compact_work(kind, workspace):
 
 
 def metric(objective, kind, n, Mn, E, v, workspace=None, min_spring_length=None):
-    """``(S, N)`` metric of each candidate for ``objective`` (larger is better), in chunks."""
+    """The metric of each candidate for ``objective`` (larger is better), in chunks.
+
+    Parameters
+    ----------
+    objective : {"compact", "balanced", "robust"}
+        (``spread`` is :func:`sampler.score`.)
+    kind : ElementKind
+    n : Normalization
+        Of the ``S`` specs.
+    Mn : ndarray, shape (S, 3, 3)
+        The whitened targets over their trace.
+    E : ndarray, shape (S, N, m, 3)
+        Whitened candidate elements.
+    v : ndarray, shape (S, N, m)
+        Their values (``Mn = Σ v e eᵀ``).
+    workspace : Workspace or None
+    min_spring_length : float or None
+
+    Returns
+    -------
+    ndarray, shape (S, N)
+
+    Raises
+    ------
+    ValueError
+        An unknown objective.
+    """
     if objective not in OBJECTIVES[1:]:
         raise ValueError(f"unknown objective {objective!r} (expected one of {', '.join(OBJECTIVES)})")
     per = _compact_work(kind, workspace) if objective == "compact" else 1
@@ -238,17 +354,30 @@ def _metric(objective, kind, n, Mn, E, v, workspace, min_spring_length):
 
 
 def conflict_counts(kind, n, E, selection):
-    """``(S, N)`` int: the conflicts of each candidate (:mod:`conflicts`: pairs of joints, or of two
-    springs' attachment points, closer than the clearance; crossing links or springs), in chunks.
+    """The conflicts of each candidate, in chunks.
 
-    Conflicts among fixed components only are the designer's choice and not counted (the file
-    still warns of them).  ``selection`` gives the clearance (``min_clearance``, default :data:`conflicts.DEFAULT_CLEARANCE`
-    ℓ), the springs' mounting (workspace, minimum length, the fixed springs' given points) and the
-    fixed joints' names.  A chain's links follow the names :func:`naming.assign_free_names` gives
-    (the shortest chain).  When no fixed joint takes an inner name (J2..J(n−1)) they are not
-    tested: a shortest chain whose inner joints may be renamed never crosses itself (two crossing
-    links uncrossed, by reversing the stretch between them, make it shorter), and three collinear
-    joints are below the degeneracy bar.
+    Pairs of joints, or of two springs' attachment points, closer than the clearance; crossing
+    links or springs (:mod:`conflicts`).  Conflicts among fixed components only are the designer's
+    choice and not counted (the file still warns of them).  ``selection`` gives the clearance
+    (``min_clearance``, default :data:`conflicts.DEFAULT_CLEARANCE` ℓ), the springs' mounting
+    (workspace, minimum length, the fixed springs' given points) and the fixed joints' names.  A
+    chain's links follow the names :func:`naming.assign_free_names` gives (the shortest chain).  When
+    no fixed joint takes an inner name (J2..J(n−1)) they are not tested: a shortest chain whose inner
+    joints may be renamed never crosses itself (two crossing links uncrossed, by reversing the
+    stretch between them, make it shorter), and three collinear joints are below the degeneracy bar.
+
+    Parameters
+    ----------
+    kind : ElementKind
+    n : Normalization
+        Of the ``S`` specs.
+    E : ndarray, shape (S, N, m, 3)
+        Whitened candidate elements, slots in fixed-first order.
+    selection : choice.Selection
+
+    Returns
+    -------
+    ndarray of int, shape (S, N)
     """
     m = E.shape[2]
     units, count = _CONFLICTS[kind](kind, selection, m)
