@@ -55,6 +55,32 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
     With ``selection.avoid_crossings`` candidates without conflicts come first; a spec moves on to
     the next round while its pick has conflicts, and when none of its rounds has a candidate
     without, it keeps the one with the fewest, saying so in ``warnings[s]``.
+
+    Parameters
+    ----------
+    kind : ElementKind
+    M_w : ndarray, shape (S, 3, 3)
+        The whitened targets.
+    n : Normalization
+        Of the ``S`` specs.
+    fw : ndarray, shape (S, k, 3)
+        The whitened fixed unit elements.
+    seeds : sequence of int, length S
+    waived : ndarray of bool, shape (S,)
+        Specs whose degeneracy bar is waived (near-coincident fixed components).
+    mask : ndarray of bool, shape (S, C(n, 3))
+    errors : list, length S
+        None while pending; a spec without an acceptable candidate gets its
+        :class:`NoMechanismError` (exit 3) in place.
+    selection : Selection
+    components : int
+    warnings : list of list of str, length S, or None
+
+    Returns
+    -------
+    elements : ndarray, shape (S, components, 3)
+        NaN for a spec that failed.
+    values : ndarray, shape (S, components)
     """
     S = M_w.shape[0]
     k = fw.shape[1]
@@ -264,7 +290,19 @@ def _four_component_reason(kind, Mn, fw):
 
 
 def subset(n: Normalization, idx):
-    """The normalization of a subset of specs."""
+    """The normalization of a subset of specs.
+
+    Parameters
+    ----------
+    n : Normalization
+        Of ``S`` specs.
+    idx : ndarray of int, shape (s,)
+
+    Returns
+    -------
+    Normalization
+        Of the ``s`` specs ``idx``.
+    """
     return n.take(idx)
 
 

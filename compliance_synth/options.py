@@ -16,17 +16,47 @@ COMPONENTS = range(3, 9)
 
 
 def plain_workspace(options: dict) -> dict:
-    """``options`` with a spec-form ``workspace`` (plain data, as in a spec file) made a
-    :class:`~compliance_synth.workspace.Workspace` (:meth:`Workspace.from_spec`)."""
+    """``options`` with a spec-form ``workspace`` made a :class:`~compliance_synth.workspace.Workspace`.
+
+    Parameters
+    ----------
+    options : dict
+        Keyword options of a synthesis; ``workspace`` may be plain data as in a spec file.
+
+    Returns
+    -------
+    dict
+        ``options`` itself when its workspace is not plain data, else a copy
+        (:meth:`Workspace.from_spec`).
+    """
     if isinstance(options.get("workspace"), dict):
         return {**options, "workspace": Workspace.from_spec(options["workspace"])}
     return options
 
 
 def spec_form(kind, fixed, construction, options: dict):
-    """``fixed``, ``construction`` and ``options`` with the spec file's plain data validated by
-    the spec file's models (``schemas/arguments.py``, imported only when one is given) and the
-    workspace made a :class:`~compliance_synth.workspace.Workspace`."""
+    """``fixed``, ``construction`` and ``options`` with a spec file's plain data validated.
+
+    By the spec file's models (``schemas/arguments.py``, imported only when one is given); the
+    workspace made a :class:`~compliance_synth.workspace.Workspace`.
+
+    Parameters
+    ----------
+    kind : ElementKind
+    fixed : dict or None
+    construction : dict or None
+    options : dict
+
+    Returns
+    -------
+    fixed, construction : dict or None
+    options : dict
+
+    Raises
+    ------
+    SpecError
+        What the spec's models refuse, naming the field.
+    """
     if fixed is not None or construction is not None:
         from .schemas.arguments import spec_arguments
 
@@ -41,8 +71,29 @@ def _is_int(x):
 
 def check_options(objective, samples, designs, min_spring_length, workspace, construction, components=5,
                   min_clearance=None, avoid_crossings=False):
-    """The keyword options as the spec schema checks them (``schemas/spec.py``): a SpecError naming
-    the option, never a numpy error from deep inside."""
+    """The keyword options as the spec schema checks them (``schemas/spec.py``).
+
+    Parameters
+    ----------
+    objective : str or None
+    samples : int or None
+    designs : int
+    min_spring_length : float or None
+    workspace : Workspace or None
+    construction : dict or None
+    components : int
+    min_clearance : float or None
+    avoid_crossings : bool
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    SpecError
+        Naming the option, never a numpy error from deep inside.
+    """
     if objective is not None and objective not in objectives.OBJECTIVES:
         raise SpecError(f"unknown objective {objective!r} (expected one of {', '.join(objectives.OBJECTIVES)})",
                         "objective")

@@ -66,30 +66,92 @@ class Target:
         return self.normalization.kappa
 
     def normalization_in(self, form: str) -> Normalization:
-        """The normalization with its whitened matrix in ``form`` (the same maps)."""
+        """The normalization with its whitened matrix in ``form`` (the same maps).
+
+        Parameters
+        ----------
+        form : {"compliance", "stiffness"}
+
+        Returns
+        -------
+        Normalization
+            This target's own when ``form`` is its form; else with the whitened matrix inverted.
+        """
         if form == self.form:
             return self.normalization
         return dataclasses.replace(self.normalization, whitened=symmetric_part(spd_inverse3(self.normalization.whitened)))
 
     def matrix_in(self, form: str) -> np.ndarray:
-        """The behaviour in ``form``: inverted in the whitened frame (``K = Aᵀ (A C Aᵀ)⁻¹ A`` or
-        ``C = A⁻¹ (A⁻ᵀ K A⁻¹)⁻¹ A⁻ᵀ``; frames.stiffness_from_compliance, without normalizing again)."""
+        """The behaviour in ``form``, inverted in the whitened frame when it is the other form.
+
+        ``K = Aᵀ (A C Aᵀ)⁻¹ A`` or ``C = A⁻¹ (A⁻ᵀ K A⁻¹)⁻¹ A⁻ᵀ`` (:func:`frames.inverse_in_frame`,
+        without normalizing again).
+
+        Parameters
+        ----------
+        form : {"compliance", "stiffness"}
+
+        Returns
+        -------
+        ndarray, shape (..., 3, 3)
+        """
         return self.matrix if form == self.form else self.inverse(self.matrix, self.form)
 
     def inverse(self, X, form: str) -> np.ndarray:
-        """``X⁻¹`` for a behaviour ``X`` given as ``form`` near this target (e.g. the matrix a
-        mechanism achieves), inverted in this target's whitened frame, where it is well conditioned."""
+        """``X⁻¹`` for a behaviour given as ``form`` near this target, inverted in this target's whitened frame.
+
+        E.g. the matrix a mechanism achieves: inverted where it is well conditioned.
+
+        Parameters
+        ----------
+        X : ndarray, shape (..., 3, 3)
+        form : {"compliance", "stiffness"}
+            The form ``X`` is given in; the result is in the other.
+
+        Returns
+        -------
+        ndarray, shape (..., 3, 3)
+        """
         return inverse_in_frame(self.normalization, X, form)
 
     def take(self, i):
-        """Element ``i`` of a one-dimensional stack, as a single target."""
+        """Element ``i`` of a one-dimensional stack, as a single target.
+
+        Parameters
+        ----------
+        i : int
+
+        Returns
+        -------
+        Target
+        """
         return Target(self.matrix[i], self.form, self.normalization.take(i), np.asarray(self.tau)[i])
 
 
 def assess_target(M, form: str, field: str | None = None):
-    """Validate a stack ``(S, 3, 3)``: ``(Target, errors)`` with ``errors[s]`` None or the
-    :class:`~compliance_synth.errors.SpecError` of element ``s`` (frames.assess_behaviours); a bad
-    element's matrix is replaced by the identity (and normalized as such) so the stack goes on."""
+    """Validate and normalize a stack of behaviours, element by element.
+
+    Parameters
+    ----------
+    M : array_like, shape (S, 3, 3)
+    form : {"compliance", "stiffness"}
+    field : str or None
+        The field path errors name (default: ``form``).
+
+    Returns
+    -------
+    target : Target
+        Of the stack (leading shape ``(S,)``); a bad element's matrix is replaced by the identity
+        (and normalized as such) so the stack goes on.
+    errors : list, length S
+        None or the :class:`~compliance_synth.errors.SpecError` of element ``s``
+        (:func:`frames.assess_behaviours`).
+
+    Raises
+    ------
+    ValueError
+        An unknown ``form``.
+    """
     if form not in _FORMS:
         raise ValueError(f"form must be one of {_FORMS}, got {form!r}")
     sym, errors, n, tau = assess_behaviours(M, form, field)
@@ -103,7 +165,27 @@ def assess_target(M, form: str, field: str | None = None):
 
 
 def target_of(M, form: str, field: str | None = None) -> Target:
-    """One validated target ``(3, 3)``; raises the SpecError of :func:`frames.check_behaviour`."""
+    """One validated target.
+
+    Parameters
+    ----------
+    M : array_like, shape (3, 3), or Target
+        A Target is returned as it is.
+    form : {"compliance", "stiffness"}
+    field : str or None
+        The field path an error names (default: ``form``).
+
+    Returns
+    -------
+    Target
+        ``given`` holds ``M`` where it differs from its symmetric part.
+
+    Raises
+    ------
+    SpecError
+        That of :func:`frames.check_behaviour` (not finite, not symmetric within τ, not positive
+        definite; :class:`NumericallySingularError` for κ or τ beyond their limits).
+    """
     if isinstance(M, Target):
         return M
     M = as_matrix(M, field or form)
