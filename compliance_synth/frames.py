@@ -183,6 +183,17 @@ def normalization(M, form: str) -> Normalization:
     ----------
     M : array_like, shape (..., 3, 3)
         Symmetric compliance (``form="compliance"``) or stiffness (``form="stiffness"``).
+    form : {"compliance", "stiffness"}
+
+    Returns
+    -------
+    Normalization
+        Of leading shape ``(...)``, in the given units.
+
+    Raises
+    ------
+    ValueError
+        An unknown ``form``.
 
     >>> n = normalization([[6, -4, 2], [-4, 12, 10], [2, 10, 18]], "stiffness")
     >>> [round(float(v), 12) for v in n.centre]
@@ -361,7 +372,16 @@ def _at_centre(top, col, corner, tau):
 
 
 def symmetric_part(X):
-    """``(X + Xᵀ)/2`` over the last two axes, halving first (no overflow near the float limit)."""
+    """``(X + Xᵀ)/2`` over the last two axes, halving first (no overflow near the float limit).
+
+    Parameters
+    ----------
+    X : ndarray, shape (..., m, m)
+
+    Returns
+    -------
+    ndarray, shape (..., m, m)
+    """
     return 0.5 * X + 0.5 * np.swapaxes(X, -1, -2)
 
 
@@ -371,6 +391,16 @@ _sym = symmetric_part
 @guarded
 def stiffness_from_compliance(C):
     """``K = C⁻¹``, inverted in the whitened frame: ``K = Aᵀ (A C Aᵀ)⁻¹ A``.
+
+    Parameters
+    ----------
+    C : array_like, shape (..., 3, 3)
+        Symmetric positive definite compliances.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        The stiffnesses (symmetric).
 
     >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
     >>> np.round(stiffness_from_compliance(C), 10).tolist()
@@ -383,6 +413,16 @@ def stiffness_from_compliance(C):
 @guarded
 def compliance_from_stiffness(K):
     """``C = K⁻¹``, inverted in the whitened frame: ``C = A⁻¹ (A⁻ᵀ K A⁻¹)⁻¹ A⁻ᵀ``.
+
+    Parameters
+    ----------
+    K : array_like, shape (..., 3, 3)
+        Symmetric positive definite stiffnesses.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        The compliances (symmetric).
 
     >>> K = [[6, -4, 2], [-4, 12, 10], [2, 10, 18]]
     >>> np.round(compliance_from_stiffness(K), 12).tolist()
@@ -465,7 +505,23 @@ def assess_behaviours(M, form: str, field: str | None = None):
 
 
 def as_matrix(M, field: str):
-    """``M`` as a float (3, 3) array, or the SpecError naming ``field``."""
+    """``M`` as a float (3, 3) array.
+
+    Parameters
+    ----------
+    M : array_like
+    field : str
+        The field path an error names.
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+
+    Raises
+    ------
+    SpecError
+        Not numbers, or not 3×3.
+    """
     try:
         M = np.array(M, dtype=float)
     except (TypeError, ValueError):
@@ -477,6 +533,17 @@ def as_matrix(M, field: str):
 
 def check_behaviour(M, form: str, field: str | None = None):
     """Validate one behaviour matrix; return its symmetric part as a float (3, 3) array.
+
+    Parameters
+    ----------
+    M : array_like, shape (3, 3)
+    form : {"compliance", "stiffness"}
+    field : str or None
+        The field path an error names (default: ``form``).
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
 
     Raises
     ------
