@@ -12,8 +12,19 @@ __all__ = ["STATUSES", "progress", "summary", "report", "junit"]
 
 @contextmanager
 def progress(total, quiet=False):
-    """A rich progress bar on stderr when it is a terminal (and not ``-q``); otherwise nothing until
-    the summary."""
+    """A rich progress bar on stderr when it is a terminal (and not ``-q``); otherwise nothing until the summary.
+
+    Parameters
+    ----------
+    total : int
+        The specs planned.
+    quiet : bool
+
+    Yields
+    ------
+    callable
+        ``advance()``, called once per spec finished.
+    """
     if quiet or not sys.stderr.isatty():
         yield lambda: None
         return
@@ -33,8 +44,23 @@ _ERRORS = ("io error", "timeout", "internal error")
 
 
 def summary(results, elapsed, jobs, quiet=False):
-    """The counts as a table, then every failure's message exactly as the single command prints it
-    (``-q``: the failures only)."""
+    """The counts as a table, then every failure's message exactly as the single command prints it.
+
+    Parameters
+    ----------
+    results : list of (Outcome, float or None, list of Path)
+        Per finished spec: its outcome, seconds and the files written.
+    elapsed : float
+        Seconds.
+    jobs : int
+    quiet : bool
+        The failures only (no header, no table).
+
+    Returns
+    -------
+    None
+        Printed on stderr.
+    """
     outcomes = [o for o, _, _ in results]
     if not quiet:
         _counts(outcomes, elapsed, jobs)
@@ -69,8 +95,22 @@ def _counts(outcomes, elapsed, jobs):
 
 
 def report(results, elapsed, extra=None):
-    """The JSON report; ``extra`` (``interrupted``, ``specs_planned``) when SIGINT stopped the
-    batch: then ``specs`` and ``results`` are the specs finished so far."""
+    """The JSON report.
+
+    Parameters
+    ----------
+    results : list of (Outcome, float or None, list of Path)
+        Per finished spec: its outcome, seconds and the files written.
+    elapsed : float
+    extra : dict or None
+        ``interrupted`` and ``specs_planned`` when SIGINT stopped the batch: then ``specs`` and
+        ``results`` are the specs finished so far.
+
+    Returns
+    -------
+    dict
+        Counts by status, ``seconds`` and one entry per spec (README, "Batch jobs in CI").
+    """
     outcomes = [o for o, _, _ in results]
     counts = {s.replace(" ", "_"): sum(o.status == s for o in outcomes) for s in STATUSES}
     return {
@@ -88,6 +128,21 @@ def report(results, elapsed, extra=None):
 
 
 def junit(results, elapsed, extra=None):
+    """The JUnit XML: a user's spec that fails is a ``<failure>``, csynth's own faults, unwritable outputs and timeouts are ``<error>``.
+
+    Parameters
+    ----------
+    results : list of (Outcome, float or None, list of Path)
+        Per finished spec: its outcome, seconds and the files written.
+    elapsed : float
+    extra : dict or None
+        As for :func:`report`.
+
+    Returns
+    -------
+    str
+        The document, with its XML declaration and a final newline.
+    """
     from xml.etree import ElementTree as ET
 
     errors = sum(1 for o, _, _ in results if o.status in _ERRORS)  # not the spec's fault

@@ -13,10 +13,32 @@ MECHANISM_SUFFIX = ".mechanism.yaml"  # csynth's own outputs in an input folder 
 
 
 def collect(inputs, out: Path, exclude=()):
-    """``[(spec path, output stem)]``: a file gives its stem, a folder every ``*.yaml`` / ``*.yml``
-    below it (sorted) with its path relative to the folder. Hidden files and folders (``.git``,
-    ``.github``, ``.venv``) and the output folder itself are not searched, nor files whose path
-    relative to the folder, or whose name, matches an ``exclude`` glob (``--exclude``)."""
+    """The specs an argument list names, with their output stems.
+
+    A file gives its stem, a folder every ``*.yaml`` / ``*.yml`` below it (sorted) with its path
+    relative to the folder.  Hidden files and folders (``.git``, ``.github``, ``.venv``) and the
+    output folder itself are not searched, nor files whose path relative to the folder, or whose
+    name, matches an ``exclude`` glob (``--exclude``).
+
+    Parameters
+    ----------
+    inputs : sequence of str or Path
+    out : Path
+        The output folder.
+    exclude : sequence of str
+
+    Returns
+    -------
+    list of (Path, Path)
+        ``(spec path, output stem)``.
+
+    Raises
+    ------
+    UsageError
+        A path that is not a regular file or folder, or one spec reached by two arguments.
+    FileNotFoundError
+        A path that does not exist.
+    """
     import fnmatch
 
     skip = out.resolve()
@@ -51,7 +73,19 @@ def collect(inputs, out: Path, exclude=()):
 
 
 def outputs_of(out: Path, stem: Path, no_svg: bool) -> list[Path]:
-    """The files batch writes for one spec: the mechanism file, then the diagram."""
+    """The files batch writes for one spec: the mechanism file, then the diagram.
+
+    Parameters
+    ----------
+    out : Path
+    stem : Path
+        The spec's output stem (relative to ``out``).
+    no_svg : bool
+
+    Returns
+    -------
+    list of Path
+    """
     return [out / f"{stem}.mechanism.yaml"] + ([] if no_svg else [out / f"{stem}.svg"])
 
 
@@ -60,7 +94,30 @@ class UsageError(Exception):
 
 
 def plan(inputs, out: Path, no_svg: bool, report, junit, exclude=()):
-    """The specs and their output stems, after the checks that make a batch a usage error."""
+    """The specs and their output stems, after the checks that make a batch a usage error.
+
+    Every file written must be distinct from every other and from every input; the reports must
+    be files, not the output folder or one above it.  The output folders are created (and removed
+    again on failure).
+
+    Parameters
+    ----------
+    inputs : sequence of str or Path
+    out : Path
+    no_svg : bool
+    report, junit : Path or None
+    exclude : sequence of str
+
+    Returns
+    -------
+    list of (Path, Path)
+        As :func:`collect`.
+
+    Raises
+    ------
+    UsageError
+        Exit 2, before anything is written.
+    """
     try:
         items = collect(inputs, out, exclude)
     except FileNotFoundError as exc:
@@ -125,9 +182,18 @@ def _make_folders(folders):
 
 
 def not_regular(path) -> str | None:
-    """What a path that exists but is not a regular file is (``"a FIFO"``, ``"a socket"``, ``"a
-    character device"`` …), found with ``stat`` (which never opens it); None for a regular file
-    or a path that cannot be stat'ed (reading it then gives the error)."""
+    """What a path that exists but is not a regular file is, found with ``stat`` (which never opens it).
+
+    Parameters
+    ----------
+    path : str or Path
+
+    Returns
+    -------
+    str or None
+        ``"a FIFO"``, ``"a socket"``, ``"a character device"`` …; None for a regular file or a path
+        that cannot be stat'ed (reading it then gives the error).
+    """
     import stat
 
     try:

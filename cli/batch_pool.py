@@ -24,6 +24,22 @@ def run_in_processes(work, no_svg, jobs, done, fn=_work, timeout=None):
     normally, by an exception, by KeyboardInterrupt or :class:`~compliance_synth.cli.signals.Terminated`
     — every worker has been killed and reaped when it returns; a worker whose parent dies without
     that (SIGKILL) is killed by the kernel (Linux parent-death signal) or ends itself within 0.25 s.
+
+    Parameters
+    ----------
+    work : list of str
+        The specs.
+    no_svg : bool
+    jobs : int
+    done : callable
+        ``done(i, outcome, seconds)``, in this process.
+    fn : callable
+        Picklable by name: :func:`~compliance_synth.cli.batch_work.work`.
+    timeout : float or None
+
+    Returns
+    -------
+    None
     """
     from .pipeline import Outcome
 

@@ -11,8 +11,22 @@ __all__ = ["work", "write", "declared_kind", "cpus"]
 
 
 def write(outcome, files):
-    """Write a realized spec's files; the list written (none for a failure; a write error makes
-    the spec an ``io error``: its input was fine, its output could not be written)."""
+    """Write a realized spec's files.
+
+    A write error makes the spec an ``io error`` (its input was fine, its output could not be
+    written): ``outcome`` is updated in place.  The outcome's texts are dropped once written.
+
+    Parameters
+    ----------
+    outcome : Outcome
+    files : list of Path
+        :func:`~compliance_synth.cli.batch_plan.outputs_of` of the spec.
+
+    Returns
+    -------
+    list of Path
+        The files written (none for a failure).
+    """
     from .pipeline import OutputError, write_atomically
 
     texts, outcome.mechanism_text, outcome.svg_text = (outcome.mechanism_text, outcome.svg_text), None, None
@@ -32,6 +46,12 @@ def write(outcome, files):
 
 
 def cpus() -> int:
+    """The CPUs this process may use (containers, taskset).
+
+    Returns
+    -------
+    int
+    """
     try:
         return len(os.sched_getaffinity(0))  # the CPUs this process may use (containers, taskset)
     except AttributeError:
@@ -39,7 +59,20 @@ def cpus() -> int:
 
 
 def work(spec: str, no_svg: bool):
-    """One spec, as ``csynth serial|parallel`` runs it: ``(Outcome, seconds)``."""
+    """One spec, as ``csynth serial|parallel`` runs it (the seed from the spec itself).
+
+    Parameters
+    ----------
+    spec : str
+        Its path.
+    no_svg : bool
+
+    Returns
+    -------
+    outcome : Outcome
+        ``skipped`` for what is not a regular file or not a spec.
+    seconds : float
+    """
     from .pipeline import Outcome, synthesize_spec
 
     start = time.perf_counter()
@@ -84,6 +117,17 @@ _SPEC_KEYS = {"mechanism", "compliance", "stiffness", "fixed", "construction", "
 
 
 def declared_kind(spec):
+    """The ``mechanism:`` a spec declares, when it can be read.
+
+    Parameters
+    ----------
+    spec : str
+
+    Returns
+    -------
+    str or None
+        ``"serial"`` or ``"parallel"``; None for anything else (a FIFO is never opened).
+    """
     from compliance_synth.schemas.yaml_loader import load_yaml_file
 
     if not_regular(spec):  # never opened here: a FIFO would block this process
