@@ -104,18 +104,7 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
         if idx.size == 0:
             break
         R = int(ranks[idx].max()) + 1
-        best = None
-        for start in range(0, count, BLOCK):  # one block for every round of at most BLOCK candidates
-            c = min(BLOCK, count - start)
-            gauss = np.empty((idx.size, c, components, 3))
-            unif = np.empty((idx.size, c, width))
-            for j, s in enumerate(idx):
-                rngs[s].standard_normal(out=gauss[j])
-                rngs[s].random(out=unif[j])
-            sc, Eu, v_unit, finite, conflicts = judge(idx, gauss, unif)
-            tried[idx] += c
-            finite_seen[idx] += finite
-            best = _merge(best, sc, Eu, v_unit, start, R, conflicts)
+        best = _draw_round(judge, rngs, idx, count, components, width, R, tried, finite_seen)
         sc, Eu, v_unit = best[:3]
         pick = np.minimum(ranks[idx], sc.shape[1] - 1)
         ok = np.isfinite(np.take_along_axis(sc, pick[:, None], axis=1)[:, 0])
@@ -127,17 +116,41 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
         chosen_v[idx[ok]] = np.take_along_axis(v_unit, pick[:, None, None], axis=1)[:, 0][ok]
         pending[idx[ok]] = fallback[idx[ok]] > 0 if selection.avoid_crossings else False
     if selection.avoid_crossings:
-        for s in np.nonzero(pending & (fallback < np.iinfo(np.int64).max))[0]:
-            pending[s] = False
-            warnings[s].append(f"avoid_crossings: none of the {int(tried[s])} candidates searched keeps its free "
-                               f"{kind.component}s clear of crossings and of min_clearance; kept the one with the "
-                               f"fewest conflicts ({int(fallback[s])}, listed below); "
-                               + ("the fixed components determine the rest" if judge.determined
-                                  else "raise samples: to search further"))
+        _keep_fewest_conflicts(kind, pending, fallback, tried, warnings, judge.determined)
     for s in np.nonzero(pending)[0]:
         errors[s] = NoMechanismError(_not_found(kind, n, s, Mn[s], fw[s], components, selection, int(ranks[s]),
                                                 int(tried[s]), int(finite_seen[s])))
     return chosen, chosen_v
+
+
+def _draw_round(judge, rngs, idx, count, components, width, R, tried, finite_seen):
+    """One round of ``count`` candidates for the specs ``idx``, drawn and judged in blocks of at most
+    :data:`BLOCK`; the ``R`` best kept (:func:`_merge`); ``tried`` and ``finite_seen`` counted in place."""
+    best = None
+    for start in range(0, count, BLOCK):  # one block for every round of at most BLOCK candidates
+        c = min(BLOCK, count - start)
+        gauss = np.empty((idx.size, c, components, 3))
+        unif = np.empty((idx.size, c, width))
+        for j, s in enumerate(idx):
+            rngs[s].standard_normal(out=gauss[j])
+            rngs[s].random(out=unif[j])
+        sc, Eu, v_unit, finite, conflicts = judge(idx, gauss, unif)
+        tried[idx] += c
+        finite_seen[idx] += finite
+        best = _merge(best, sc, Eu, v_unit, start, R, conflicts)
+    return best
+
+
+def _keep_fewest_conflicts(kind, pending, fallback, tried, warnings, determined):
+    """avoid_crossings: a spec still pending whose rounds found candidates, all with conflicts,
+    keeps the one with the fewest, saying so (``pending`` cleared and ``warnings`` added in place)."""
+    for s in np.nonzero(pending & (fallback < np.iinfo(np.int64).max))[0]:
+        pending[s] = False
+        warnings[s].append(f"avoid_crossings: none of the {int(tried[s])} candidates searched keeps its free "
+                           f"{kind.component}s clear of crossings and of min_clearance; kept the one with the "
+                           f"fewest conflicts ({int(fallback[s])}, listed below); "
+                           + ("the fixed components determine the rest" if determined
+                              else "raise samples: to search further"))
 
 
 # Candidates drawn and judged at once per spec: a round of more (samples: up to 1,000,000, so
