@@ -35,7 +35,33 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
                     designs: int = 1, round_digits: int = 3, components: int | None = None,
                     svg_view: str = "construction", rounding: dict | None = None) -> Outcome:
     """Run one spec; CsynthError subclasses become an Outcome with the message and exit code.
-    ``rounding``: ``{"positions": D, "values": N, "percent": P, "angle": A}`` (``--round``, ``--within``)."""
+
+    Parameters
+    ----------
+    path : str or Path
+        The spec (``-``: stdin).
+    kind : {"serial", "parallel"} or None
+        The command's kind; None (batch): the spec's ``mechanism:``.
+    seed : int or None
+        ``--seed`` (None: the spec's, else 0).
+    svg : bool
+        Whether to draw the diagram.
+    designs : int
+        ``--designs``.
+    round_digits : int
+        Significant digits of the quality report's rounding check.
+    components : int or None
+        ``--components``.
+    svg_view : {"construction", "build", "both"}
+    rounding : dict or None
+        ``{"positions": D, "values": N, "percent": P, "angle": A}`` (``--round``, ``--within``).
+
+    Returns
+    -------
+    Outcome
+        The texts to write, or the status and one-line message that stopped it (never raises a
+        CsynthError).
+    """
     from compliance_synth.errors import CsynthError, InternalError
 
     source = str(path)

@@ -20,8 +20,20 @@ class OutputError(CsynthError):
 
 
 def same_file(paths, what="each output needs its own path") -> str | None:
-    """The message for the first path that names the same file as an earlier one (realpath:
-    ``./x``, ``d/../x`` and symlinks are the same file), or None when all are distinct."""
+    """The message for the first path that names the same file as an earlier one.
+
+    Parameters
+    ----------
+    paths : iterable of str or Path
+    what : str
+        The end of the message.
+
+    Returns
+    -------
+    str or None
+        ``"<path>: the same file as <earlier>: <what>"`` (realpath: ``./x``, ``d/../x`` and
+        symlinks are the same file), or None when all are distinct.
+    """
     seen = {}
     for path in paths:
         real = os.path.realpath(path)
@@ -41,6 +53,20 @@ def write_atomically(files) -> None:
     Nothing is replaced unless every temporary file was written completely, and the renames are
     all or nothing (:func:`_replace_all`): an earlier file of the same name stays intact when
     anything fails.
+
+    Parameters
+    ----------
+    files : dict or iterable of (path, str)
+        The paths and their texts.
+
+    Returns
+    -------
+    None
+
+    Raises
+    ------
+    OutputError
+        Two paths naming one file, a folder, or a write that failed (naming the path).
     """
     files = list(files.items()) if isinstance(files, dict) else list(files)
     clash = same_file([target for target, _ in files])

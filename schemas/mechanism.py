@@ -283,6 +283,18 @@ def validate_mechanism(data, source: str) -> MechanismFile:
     field path ``target.compliance`` / ``target.stiffness``, and replaced by its symmetric part
     (docs/definitions.md, "Symmetry and numerical singularity").  Errors: :class:`SchemaError`, or the :class:`SpecError` /
     :class:`NumericallySingularError` of that check with the source prefixed; all exit 2.
+
+    Parameters
+    ----------
+    data : object
+        The loaded YAML document.
+    source : str
+        The file's name, prefixed to every message.
+
+    Returns
+    -------
+    MechanismFile
+        With its target validated and normalized once (:attr:`MechanismFile.target_object`).
     """
     from compliance_synth.errors import SpecError
     from compliance_synth.target import target_of
@@ -306,6 +318,23 @@ def validate_mechanism(data, source: str) -> MechanismFile:
 
 
 def load_mechanism(path) -> MechanismFile:
+    """Read, parse and validate a mechanism file.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``-`` reads stdin.
+
+    Returns
+    -------
+    MechanismFile
+
+    Raises
+    ------
+    SchemaError
+        Unreadable, not YAML csynth accepts, a spec rather than a mechanism file, or invalid
+        (:func:`validate_mechanism`); exit 2.
+    """
     source = str(path)
     try:
         data = load_yaml_file(path)

@@ -263,11 +263,27 @@ SPEC_MODELS = {"serial": SerialSpec, "parallel": ParallelSpec}
 
 
 def validate_spec(data, kind: str | None, source: str, components: int | None = None):
-    """Validate a loaded document; ``kind`` None means it must name its ``mechanism:``;
-    ``components`` (``--components``) overrides the spec's ``components:``.
+    """Validate a loaded spec document.
 
-    Raises :class:`SchemaError` with the message ``"<source>: <field>: <message>"`` (one line
-    per problem).
+    Parameters
+    ----------
+    data : object
+        The loaded YAML document.
+    kind : {"serial", "parallel"} or None
+        The command's kind; None (batch) means the spec must name its ``mechanism:``.
+    source : str
+        The file's name, prefixed to every message.
+    components : int or None
+        ``--components``: overrides the spec's ``components:``.
+
+    Returns
+    -------
+    SerialSpec or ParallelSpec
+
+    Raises
+    ------
+    SchemaError
+        With the message ``"<source>: <field>: <message>"`` (one line per problem).
     """
     if not isinstance(data, dict):
         raise SchemaError(f"{source}: expected a mapping of spec keys at the top level")
@@ -300,7 +316,25 @@ def validate_spec(data, kind: str | None, source: str, components: int | None = 
 
 
 def load_spec(path, kind: str | None, components: int | None = None):
-    """Read, parse and validate a spec file; errors are :class:`SchemaError`."""
+    """Read, parse and validate a spec file.
+
+    Parameters
+    ----------
+    path : str or Path
+        ``-`` reads stdin.
+    kind : {"serial", "parallel"} or None
+        As for :func:`validate_spec`.
+    components : int or None
+
+    Returns
+    -------
+    SerialSpec or ParallelSpec
+
+    Raises
+    ------
+    SchemaError
+        Unreadable, not YAML csynth accepts, a mechanism file rather than a spec, or invalid.
+    """
     source = str(path)
     try:
         data = load_yaml_file(path)
