@@ -20,6 +20,22 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
     target's centre, ℓ and κ, the value unit, the settings and csynth's version are recorded for the
     reader; they are information (verify computes them again).  ``deviation``: a rounded design's
     deviation block (:func:`compliance_synth.rounding.deviation`), written after ``achieved``.
+
+    Parameters
+    ----------
+    mech : Mechanism
+    verification : dict
+        The verifier's report on its numbers.
+    quality : dict or None
+        :func:`compliance_synth.quality.quality_report` of them.
+    deviation : dict or None
+
+    Returns
+    -------
+    dict
+        Keys in the file's order: ``mechanism``, ``units``, ``target``, ``joints`` / ``springs``,
+        ``achieved``, ``deviation``, ``quality``, ``construction``, ``seed``, ``settings``,
+        ``written_by``.
     """
     from compliance_synth.duality import PARALLEL, SERIAL
 
@@ -87,7 +103,18 @@ def value_units(mechanism: str, units: dict) -> dict:
 
 def settings_block(mech) -> dict:
     """The sampler settings that produced ``mech`` (objective and, for springs, the minimum spring
-    length as used: the defaults made explicit)."""
+    length as used: the defaults made explicit).
+
+    Parameters
+    ----------
+    mech : Mechanism
+        With its ``settings``.
+
+    Returns
+    -------
+    dict
+        The file's ``settings`` block.
+    """
     s = mech.settings
     block = {"components": int(s.components), "objective": s.objective or "spread"}
     if s.samples is not None:
@@ -139,6 +166,19 @@ def _version():
 
 
 def verification_summary(verification: dict, warnings=()) -> dict:
+    """The file's ``achieved`` block.
+
+    Parameters
+    ----------
+    verification : dict
+        The verifier's report.
+    warnings : iterable of str
+
+    Returns
+    -------
+    dict
+        ``matrix``, ``error`` (ε), ``tolerance`` (τ), ``min_value``, ``degeneracy``, ``warnings``.
+    """
     return {
         "matrix": verification["achieved_matrix"],
         "error": verification["epsilon"],
