@@ -28,7 +28,31 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
     D, "values": N, "percent": P, "angle": A}``: it need not realize its target (ε is stated as it
     is), the file gets the ``deviation`` block of its achieved matrix as written with the verdict
     of ``--within P% --within-angle A`` (also the report's ``deviation``), and a diagram that is
-    not realized says so."""
+    not realized says so.
+
+    Parameters
+    ----------
+    mech : Mechanism
+    svg : bool
+        Whether to draw the diagram.
+    round_digits : int
+        Significant digits of the quality report's rounding check.
+    view : {"construction", "build", "both"}
+    rounding : dict or None
+
+    Returns
+    -------
+    text : str
+        The mechanism file.
+    svg : str or None
+    report : dict
+        The verification report of the numbers written.
+
+    Raises
+    ------
+    NoMechanismError
+        The written numbers do not verify (and ``rounding`` is None).
+    """
     from compliance_synth.errors import NoMechanismError
     from compliance_synth.quality import quality_report
     from compliance_synth.verification import verify
@@ -63,8 +87,24 @@ def deviation_of(target, report, percent=1.0, angle=None):
     """The deviation block of a verification report's achieved matrix (in the target's form) with
     its verdict ``within`` (:func:`compliance_synth.rounding.deviation`, :func:`~compliance_synth.rounding.judge`):
     the one computation behind a rounded file's block and ``verify --within``.  A mechanism with a
-    negative value or attachments off their axes is never within.  None when the achieved matrix
-    is not representable (values not finite)."""
+    negative value or attachments off their axes is never within.
+
+    Parameters
+    ----------
+    target : Target
+    report : dict
+        The verification report (its achieved matrix and components).
+    percent : float
+        ``--within``: the bound on the relative errors and the centre's shift over ℓ, in %.
+    angle : float or None
+        ``--within-angle``: the bound on the rotation of the principal directions, in degrees.
+
+    Returns
+    -------
+    dict or None
+        The block with ``within``; None when the achieved matrix is not representable (values not
+        finite).
+    """
     import numpy as np
 
     from compliance_synth.rounding import deviation, judge
@@ -396,7 +436,19 @@ def diagram_of(mechanism, path, view="construction"):
 
     The file is verified first (its numbers as written): one that does not realize its target is
     drawn without its construction record (that of other numbers), "not realized (ε = …)" in the
-    title."""
+    title.
+
+    Parameters
+    ----------
+    mechanism : str, Path or MechanismFile
+    path : str or Path
+        Where it will be written (its suffix: ``.svg``, ``.png`` or ``.pdf``).
+    view : {"construction", "build", "both"}
+
+    Returns
+    -------
+    str or bytes
+    """
     from compliance_synth.diagram import FORMATS, VIEWS, render
     from compliance_synth.verification import verify
 
@@ -415,8 +467,17 @@ def diagram_of(mechanism, path, view="construction"):
 
 
 def to_mechanism(mech_file):
-    """The :class:`~compliance_synth.mechanism.Mechanism` of a validated mechanism file: its numbers
-    as written, its target as validated and normalized when it was read."""
+    """The :class:`~compliance_synth.mechanism.Mechanism` of a validated mechanism file.
+
+    Parameters
+    ----------
+    mech_file : MechanismFile
+
+    Returns
+    -------
+    Mechanism
+        Its numbers as written, its target as validated and normalized when it was read.
+    """
     import numpy as np
 
     from compliance_synth.mechanism import Mechanism, Settings
