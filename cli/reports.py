@@ -12,7 +12,24 @@ def verify_files(paths, tol, as_json, round_digits=3, quiet=False, within=None) 
     (2 over 1 over 0).  ``--json`` prints one object for one file, a list for several; a file
     that cannot be read or is invalid gets its one line on stderr and no entry.  ``within``
     ``(P, A)`` (``--within``): a file's status is 0 when its deviation is within P % (and A°),
-    1 otherwise."""
+    1 otherwise.
+
+    Parameters
+    ----------
+    paths : sequence of str or Path
+        Mechanism files (``-``: stdin).
+    tol : float or None
+        ``--tol``: the tolerance on ε instead of τ.
+    as_json : bool
+    round_digits : int
+    quiet : bool
+    within : (float, float or None) or None
+
+    Returns
+    -------
+    int
+        The exit status, the highest of the files' (2 over 1 over 0).
+    """
     reports, worst = [], 0
     for path in paths:
         code, mech, report = _verify_one(path, tol, round_digits, within)
@@ -182,7 +199,25 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
     --refit), then write the refit file (:func:`compliance_synth.schemas.files.refit_mechanism`).
     Exit 0 when written (it realizes its target), 3 when no admissible refit (nothing written), 2
     for a bad input or an output that cannot be written.  ``-o -``: the refit YAML on stdout, the
-    report and the result line on stderr."""
+    report and the result line on stderr.
+
+    Parameters
+    ----------
+    path : str or Path
+    which : str
+        ``values`` or a component's name.
+    output : str, Path or None
+        ``-o`` (None: ``<stem>.refit.mechanism.yaml`` beside MECH; ``-``: stdout).
+    tol : float or None
+    as_json : bool
+    round_digits : int
+    quiet : bool
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     from pathlib import Path
 
     from compliance_synth.errors import CsynthError
