@@ -132,10 +132,7 @@ def junit(results, elapsed, extra=None):
 
     Parameters
     ----------
-    results : list of (Outcome, float or None, list of Path)
-        Per finished spec: its outcome, seconds and the files written.
-    elapsed : float
-    extra : dict or None
+    results, elapsed, extra
         As for :func:`report`.
 
     Returns

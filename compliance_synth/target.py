@@ -100,17 +100,9 @@ class Target:
     def inverse(self, X, form: str) -> np.ndarray:
         """``X⁻¹`` for a behaviour given as ``form`` near this target, inverted in this target's whitened frame.
 
-        E.g. the matrix a mechanism achieves: inverted where it is well conditioned.
-
-        Parameters
-        ----------
-        X : ndarray, shape (..., 3, 3)
-        form : {"compliance", "stiffness"}
-            The form ``X`` is given in; the result is in the other.
-
-        Returns
-        -------
-        ndarray, shape (..., 3, 3)
+        E.g. the matrix a mechanism achieves: inverted where it is well conditioned.  Parameters
+        and result as for :func:`frames.inverse_in_frame` (``X`` ``(..., 3, 3)`` given as ``form``;
+        its inverse, in the other form), with this target's normalization.
         """
         return inverse_in_frame(self.normalization, X, form)
 
