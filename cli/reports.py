@@ -12,7 +12,24 @@ def verify_files(paths, tol, as_json, round_digits=3, quiet=False, within=None) 
     (2 over 1 over 0).  ``--json`` prints one object for one file, a list for several; a file
     that cannot be read or is invalid gets its one line on stderr and no entry.  ``within``
     ``(P, A)`` (``--within``): a file's status is 0 when its deviation is within P % (and A°),
-    1 otherwise."""
+    1 otherwise.
+
+    Parameters
+    ----------
+    paths : sequence of str or Path
+        Mechanism files (``-``: stdin).
+    tol : float or None
+        ``--tol``: the tolerance on ε instead of τ.
+    as_json : bool
+    round_digits : int
+    quiet : bool
+    within : (float, float or None) or None
+
+    Returns
+    -------
+    int
+        The exit status, the highest of the files' (2 over 1 over 0).
+    """
     reports, worst = [], 0
     for path in paths:
         code, mech, report = _verify_one(path, tol, round_digits, within)
@@ -111,10 +128,8 @@ def _print(report, mech, err=False):
     # codes and no highlighting.
     console = Console(highlight=False, soft_wrap=True, markup=False, emoji=False, stderr=err)
     units = report["units"]
-    if mech.mechanism == "serial":
-        vunit = f"[rad/({units['force']}·{units['length']})]" if units else ""
-    else:
-        vunit = f"[{units['force']}/{units['length']}]" if units else ""
+    kind = mech.kind
+    vunit = f"[{kind.value_unit(units['force'], units['length'])}]" if units else ""
     verdict = "REALIZED" if report["realized"] else "NOT REALIZED"
     eps, tau = report["epsilon"], report["tolerance"]
     why = ""
@@ -126,7 +141,7 @@ def _print(report, mech, err=False):
                   f"ε = {_num(eps, '.3e')} {'≤' if eps is not None and eps <= tau else '>'} "
                   f"τ = {tau:.3e}{why}  (values: {report['value_source']})")
     table = Table(show_edge=False, pad_edge=False)
-    word = "compliance" if mech.mechanism == "serial" else "stiffness"
+    word = kind.value_name
     for col in ("name", f"{word}\n{vunit}" if vunit else word, "from geometry", "Eq. 25/26 pairing",
                 "leverage", "status"):
         table.add_column(Text(col), justify="left" if col in ("name", "status") else "right")
@@ -135,7 +150,7 @@ def _print(report, mech, err=False):
                                           _num(c["pairing"], ".10g"), f"{c['leverage']:.4f}", c["status"])))
     console.print(table)
     eq = report["equality"]
-    eqn = "20" if mech.mechanism == "serial" else "23"
+    eqn = kind.equality_eq
     verdict_eq = "holds" if eq["holds"] else "FAILS"
     if eq["lhs"] is not None:
         console.print(f"equality (Eq. {eqn}, {eq['element']}: {' vs '.join('|'.join(p) for p in eq['pairings'])}): "
@@ -149,7 +164,7 @@ def _print(report, mech, err=False):
                       f"{'' if report['values_determined'] else ' (the values are not determined)'}; "
                       f"smallest ε of any values {_num(eq['error'], '.3e')} — {verdict_eq}")
     ineq = ", ".join(f"{i['element']} {i['value']:.4g}{'' if i['holds'] else ' FAILS'}" for i in report["inequalities"])
-    console.print(f"inequalities (Eq. {'21' if mech.mechanism == 'serial' else '24'}): {ineq}")
+    console.print(f"inequalities (Eq. {mech.kind.sign_eq}): {ineq}")
     console.print(f"degeneracy {report['degeneracy']:.4g} (smallest at {'/'.join(report['degenerate_triple'])})"
                   f"{' — DEGENERATE' if report['degenerate'] else ''}; "
                   f"centre ({report['centre'][0]:.6g}, {report['centre'][1]:.6g}) "
@@ -184,7 +199,25 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
     --refit), then write the refit file (:func:`compliance_synth.schemas.files.refit_mechanism`).
     Exit 0 when written (it realizes its target), 3 when no admissible refit (nothing written), 2
     for a bad input or an output that cannot be written.  ``-o -``: the refit YAML on stdout, the
-    report and the result line on stderr."""
+    report and the result line on stderr.
+
+    Parameters
+    ----------
+    path : str or Path
+    which : str
+        ``values`` or a component's name.
+    output : str, Path or None
+        ``-o`` (None: ``<stem>.refit.mechanism.yaml`` beside MECH; ``-``: stdout).
+    tol : float or None
+    as_json : bool
+    round_digits : int
+    quiet : bool
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
     from pathlib import Path
 
     from compliance_synth.errors import CsynthError

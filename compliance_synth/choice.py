@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import objectives, sampler
+from .duality import PARALLEL, SERIAL
 from .errors import NoMechanismError
 from .frames import Normalization
 
@@ -54,6 +55,32 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
     With ``selection.avoid_crossings`` candidates without conflicts come first; a spec moves on to
     the next round while its pick has conflicts, and when none of its rounds has a candidate
     without, it keeps the one with the fewest, saying so in ``warnings[s]``.
+
+    Parameters
+    ----------
+    kind : ElementKind
+    M_w : ndarray, shape (S, 3, 3)
+        The whitened targets.
+    n : Normalization
+        Of the ``S`` specs.
+    fw : ndarray, shape (S, k, 3)
+        The whitened fixed unit elements.
+    seeds : sequence of int, length S
+    waived : ndarray of bool, shape (S,)
+        Specs whose degeneracy bar is waived (near-coincident fixed components).
+    mask : ndarray of bool, shape (S, C(n, 3))
+    errors : list, length S
+        None while pending; a spec without an acceptable candidate gets its
+        :class:`NoMechanismError` (exit 3) in place.
+    selection : Selection
+    components : int
+    warnings : list of list of str, length S, or None
+
+    Returns
+    -------
+    elements : ndarray, shape (S, components, 3)
+        NaN for a spec that failed.
+    values : ndarray, shape (S, components)
     """
     S = M_w.shape[0]
     k = fw.shape[1]
@@ -77,18 +104,7 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
         if idx.size == 0:
             break
         R = int(ranks[idx].max()) + 1
-        best = None
-        for start in range(0, count, BLOCK):  # one block for every round of at most BLOCK candidates
-            c = min(BLOCK, count - start)
-            gauss = np.empty((idx.size, c, components, 3))
-            unif = np.empty((idx.size, c, width))
-            for j, s in enumerate(idx):
-                rngs[s].standard_normal(out=gauss[j])
-                rngs[s].random(out=unif[j])
-            sc, Eu, v_unit, finite, conflicts = judge(idx, gauss, unif)
-            tried[idx] += c
-            finite_seen[idx] += finite
-            best = _merge(best, sc, Eu, v_unit, start, R, conflicts)
+        best = _draw_round(judge, rngs, idx, count, components, width, R, tried, finite_seen)
         sc, Eu, v_unit = best[:3]
         pick = np.minimum(ranks[idx], sc.shape[1] - 1)
         ok = np.isfinite(np.take_along_axis(sc, pick[:, None], axis=1)[:, 0])
@@ -100,17 +116,41 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
         chosen_v[idx[ok]] = np.take_along_axis(v_unit, pick[:, None, None], axis=1)[:, 0][ok]
         pending[idx[ok]] = fallback[idx[ok]] > 0 if selection.avoid_crossings else False
     if selection.avoid_crossings:
-        for s in np.nonzero(pending & (fallback < np.iinfo(np.int64).max))[0]:
-            pending[s] = False
-            warnings[s].append(f"avoid_crossings: none of the {int(tried[s])} candidates searched keeps its free "
-                               f"{kind.component}s clear of crossings and of min_clearance; kept the one with the "
-                               f"fewest conflicts ({int(fallback[s])}, listed below); "
-                               + ("the fixed components determine the rest" if judge.determined
-                                  else "raise samples: to search further"))
+        _keep_fewest_conflicts(kind, pending, fallback, tried, warnings, judge.determined)
     for s in np.nonzero(pending)[0]:
         errors[s] = NoMechanismError(_not_found(kind, n, s, Mn[s], fw[s], components, selection, int(ranks[s]),
                                                 int(tried[s]), int(finite_seen[s])))
     return chosen, chosen_v
+
+
+def _draw_round(judge, rngs, idx, count, components, width, R, tried, finite_seen):
+    """One round of ``count`` candidates for the specs ``idx``, drawn and judged in blocks of at most
+    :data:`BLOCK`; the ``R`` best kept (:func:`_merge`); ``tried`` and ``finite_seen`` counted in place."""
+    best = None
+    for start in range(0, count, BLOCK):  # one block for every round of at most BLOCK candidates
+        c = min(BLOCK, count - start)
+        gauss = np.empty((idx.size, c, components, 3))
+        unif = np.empty((idx.size, c, width))
+        for j, s in enumerate(idx):
+            rngs[s].standard_normal(out=gauss[j])
+            rngs[s].random(out=unif[j])
+        sc, Eu, v_unit, finite, conflicts = judge(idx, gauss, unif)
+        tried[idx] += c
+        finite_seen[idx] += finite
+        best = _merge(best, sc, Eu, v_unit, start, R, conflicts)
+    return best
+
+
+def _keep_fewest_conflicts(kind, pending, fallback, tried, warnings, determined):
+    """avoid_crossings: a spec still pending whose rounds found candidates, all with conflicts,
+    keeps the one with the fewest, saying so (``pending`` cleared and ``warnings`` added in place)."""
+    for s in np.nonzero(pending & (fallback < np.iinfo(np.int64).max))[0]:
+        pending[s] = False
+        warnings[s].append(f"avoid_crossings: none of the {int(tried[s])} candidates searched keeps its free "
+                           f"{kind.component}s clear of crossings and of min_clearance; kept the one with the "
+                           f"fewest conflicts ({int(fallback[s])}, listed below); "
+                           + ("the fixed components determine the rest" if determined
+                              else "raise samples: to search further"))
 
 
 # Candidates drawn and judged at once per spec: a round of more (samples: up to 1,000,000, so
@@ -205,36 +245,43 @@ def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite):
         from .remainder import CONJUGATE_TOL, conjugate_pair
 
         _, _, cos = conjugate_pair(solve_lower3(cholesky3(Mn)[None, None], fw[None]))
-        form = "K" if kind.element == "point" else "C"
         return (f"no admissible three-{kind.component} mechanism with these two fixed {kind.component}s: with "
-                f"three, the fixed ones must be conjugate (e1ᵀ {form} e2 = 0: whitened elements orthogonal), "
+                f"three, the fixed ones must be conjugate (e1ᵀ {kind.dual.matrix_symbol} e2 = 0: whitened "
+                "elements orthogonal), "
                 f"and here the cosine between them is {float(cos[0]):.3g} (tolerance {CONJUGATE_TOL:.0e}); "
                 "move one, or fix only one")
     if m == 1:
         shape = "curve" if k == 4 else "region"
         return (f"no admissible position of the last {kind.component} found{where}: {tried} positions searched "
                 f"on the {shape} where the {k} fixed {kind.component}s leave a rank-one remainder (Eq. "
-                f"{'8' if kind.element == 'point' else '10'}); each gave a value ≤ 0 or a degenerate "
+                f"{kind.sum_eq}); each gave a value ≤ 0 or a degenerate "
                 "configuration; move a fixed component or leave one more free")
-    if m == 2 and finite == 0 and kind.element == "point":
-        return (f"no admissible mechanism with revolute joints: with these {k} fixed joints the two free "
-                "joints would have to be at infinity (prismatic), as when a fixed joint of a three-joint "
-                "chain is at the compliance centre; move the fixed joint away from the centre")
+    if m == 2 and finite == 0 and _AT_INFINITY[kind] is not None:
+        return _AT_INFINITY[kind].format(k=k)
     if selection.workspace is not None:
         ws = selection.workspace
         size = (2 * ws.scale if ws.kind == "disk" else ws.scale) / float(n.ell[s])
-        if kind.element == "point":
-            why = (f"; the {count} joints must lie in it around the compliance centre with all "
-                   "compliances positive (Eq. 21, Sec. 4.4)")
-        else:
-            why = ("; each spring needs both attachment points in it, at least the minimum spring "
-                   f"length apart, with all {count} stiffnesses positive (Eq. 24)")
-        why += (f"; the workspace measures {size * float(n.ell[s]):.3g} across [{size:.3g} ℓ, "
+        why = _INSIDE[kind].format(count=count) + (f"; the workspace measures {size * float(n.ell[s]):.3g} across [{size:.3g} ℓ, "
                 f"ℓ = {float(n.ell[s]):.3g}]")
     elif k:
         why = " (the fixed components leave too little room)"
     return (f"no admissible non-degenerate mechanism{where} found in {sum(selection.rounds)} candidates"
             + why + (f" (design {rank + 1})" if rank else ""))
+
+
+# Why two free components of a spec with finite draws none were found: free joints at infinity
+# (prismatic) are no revolute joints; free springs at infinity never arise (no such reason).
+_AT_INFINITY = {
+    SERIAL: ("no admissible mechanism with revolute joints: with these {k} fixed joints the two free "
+             "joints would have to be at infinity (prismatic), as when a fixed joint of a three-joint "
+             "chain is at the compliance centre; move the fixed joint away from the centre"),
+    PARALLEL: None}
+# What the workspace asks of the components (the "why" of a workspace search that found none).
+_INSIDE = {
+    SERIAL: ("; the {count} joints must lie in it around the compliance centre with all "
+             "compliances positive (Eq. 21, Sec. 4.4)"),
+    PARALLEL: ("; each spring needs both attachment points in it, at least the minimum spring "
+               "length apart, with all {count} stiffnesses positive (Eq. 24)")}
 
 
 def _four_component_reason(kind, Mn, fw):
@@ -256,7 +303,19 @@ def _four_component_reason(kind, Mn, fw):
 
 
 def subset(n: Normalization, idx):
-    """The normalization of a subset of specs."""
+    """The normalization of a subset of specs.
+
+    Parameters
+    ----------
+    n : Normalization
+        Of ``S`` specs.
+    idx : ndarray of int, shape (s,)
+
+    Returns
+    -------
+    Normalization
+        Of the ``s`` specs ``idx``.
+    """
     return n.take(idx)
 
 

@@ -1,4 +1,4 @@
-"""The mechanism file's document as written (DESIGN.md "Mechanism file"): plain data from a
+"""The mechanism file's document as written (docs/formats.md, "Mechanism file"): plain data from a
 synthesized :class:`~compliance_synth.mechanism.Mechanism`.
 
 No pydantic here: writing a file needs none of the models that read one
@@ -20,7 +20,25 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
     target's centre, ℓ and κ, the value unit, the settings and csynth's version are recorded for the
     reader; they are information (verify computes them again).  ``deviation``: a rounded design's
     deviation block (:func:`compliance_synth.rounding.deviation`), written after ``achieved``.
+
+    Parameters
+    ----------
+    mech : Mechanism
+    verification : dict
+        The verifier's report on its numbers.
+    quality : dict or None
+        :func:`compliance_synth.quality.quality_report` of them.
+    deviation : dict or None
+
+    Returns
+    -------
+    dict
+        Keys in the file's order: ``mechanism``, ``units``, ``target``, ``joints`` / ``springs``,
+        ``achieved``, ``deviation``, ``quality``, ``construction``, ``seed``, ``settings``,
+        ``written_by``.
     """
+    from compliance_synth.duality import PARALLEL, SERIAL
+
     doc = {"mechanism": mech.mechanism}
     if mech.units is not None:
         doc["units"] = value_units(mech.mechanism, mech.units)
@@ -28,19 +46,8 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
     doc["target"] = {t.form: [list(map(float, row)) for row in t.as_given],
                      "centre": [float(c) + 0.0 for c in t.centre], "characteristic_length": float(t.ell),
                      "kappa": float(t.kappa)}
-    values, geometry = mech.values, mech.geometry
-    if mech.mechanism == "serial":
-        doc["joints"] = [{"name": nm, "position": [float(geometry[i, 0]), float(geometry[i, 1])],
-                          "compliance": float(values[i]), "fixed": bool(mech.fixed[i])}
-                         for i, nm in enumerate(mech.names)]
-    else:
-        doc["springs"] = [{"name": nm, "point": [float(geometry[i, 0]), float(geometry[i, 1])],
-                           "direction": [float(geometry[i, 2]), float(geometry[i, 3])],
-                           "stiffness": float(values[i]), "fixed": bool(mech.fixed[i])}
-                          for i, nm in enumerate(mech.names)]
-        for i, spring in enumerate(doc["springs"]):  # a file read without attachments keeps none
-            if mech.attachments is not None and mech.attachments[i] is not None:
-                spring["attachments"] = [[float(c) for c in a] for a in mech.attachments[i]]
+    item = {SERIAL: _joint_item, PARALLEL: _spring_item}[mech.kind]  # a component as the file writes it
+    doc[mech.kind.components] = [item(mech, i, nm) for i, nm in enumerate(mech.names)]
     doc["achieved"] = verification_summary(verification, mech.warnings)
     if deviation is not None:
         doc["deviation"] = deviation
@@ -55,23 +62,64 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
     return doc
 
 
+def _joint_item(mech, i, name):
+    """Joint ``i`` as the file writes it: name, position, compliance, fixed."""
+    return {"name": name, "position": [float(mech.geometry[i, 0]), float(mech.geometry[i, 1])],
+            "compliance": float(mech.values[i]), "fixed": bool(mech.fixed[i])}
+
+
+def _spring_item(mech, i, name):
+    """Spring ``i`` as the file writes it: name, axis point and direction, stiffness, fixed, and its
+    attachment points (a file read without attachments keeps none)."""
+    g = mech.geometry
+    spring = {"name": name, "point": [float(g[i, 0]), float(g[i, 1])], "direction": [float(g[i, 2]), float(g[i, 3])],
+              "stiffness": float(mech.values[i]), "fixed": bool(mech.fixed[i])}
+    if mech.attachments is not None and mech.attachments[i] is not None:
+        spring["attachments"] = [[float(c) for c in a] for a in mech.attachments[i]]
+    return spring
+
+
 def value_units(mechanism: str, units: dict) -> dict:
-    """The spec's units with the unit of the values: rad/(force·length) for joint compliances,
-    force/length for spring stiffnesses."""
+    """The spec's units with the unit of the values.
+
+    Parameters
+    ----------
+    mechanism : {"serial", "parallel"}
+    units : dict
+        ``{"length": ..., "force": ...}``, the names as the spec gave them.
+
+    Returns
+    -------
+    dict
+        ``length``, ``force`` and the value's unit under the value's name: ``compliance``
+        rad/(force·length) for joints, ``stiffness`` force/length for springs.
+    """
+    from compliance_synth.duality import KINDS
+
+    kind = KINDS[mechanism]
     length, force = units["length"], units["force"]
-    if mechanism == "serial":
-        return {"length": length, "force": force, "compliance": f"rad/({force}·{length})"}
-    return {"length": length, "force": force, "stiffness": f"{force}/{length}"}
+    return {"length": length, "force": force, kind.value_name: kind.value_unit(force, length)}
 
 
 def settings_block(mech) -> dict:
     """The sampler settings that produced ``mech`` (objective and, for springs, the minimum spring
-    length as used: the defaults made explicit)."""
+    length as used: the defaults made explicit).
+
+    Parameters
+    ----------
+    mech : Mechanism
+        With its ``settings``.
+
+    Returns
+    -------
+    dict
+        The file's ``settings`` block.
+    """
     s = mech.settings
     block = {"components": int(s.components), "objective": s.objective or "spread"}
     if s.samples is not None:
         block["samples"] = int(s.samples)
-    if mech.mechanism == "parallel":
+    if mech.kind.attached:  # springs: the distance between their attachment points
         from compliance_synth.objectives import DEFAULT_SPRING_LENGTH
 
         block["min_spring_length"] = float(s.min_spring_length if s.min_spring_length is not None
@@ -118,6 +166,19 @@ def _version():
 
 
 def verification_summary(verification: dict, warnings=()) -> dict:
+    """The file's ``achieved`` block.
+
+    Parameters
+    ----------
+    verification : dict
+        The verifier's report.
+    warnings : iterable of str
+
+    Returns
+    -------
+    dict
+        ``matrix``, ``error`` (ε), ``tolerance`` (τ), ``min_value``, ``degeneracy``, ``warnings``.
+    """
     return {
         "matrix": verification["achieved_matrix"],
         "error": verification["epsilon"],

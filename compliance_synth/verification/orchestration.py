@@ -180,10 +180,10 @@ def _value_source(count):
 
 
 def _degeneracy(kind, names, frame, E):
-    """The degeneracy (DESIGN.md) with its triple, and the degeneracies named by component."""
+    """The degeneracy (docs/definitions.md, "Degeneracy") with its triple, and the degeneracies named by component."""
     with np.errstate(all="ignore"):
         Us = kind.unit(frame.Uw)  # whitened unit screws (points: third component 1; lines: |n| = 1)
-        # DESIGN.md degeneracy: the unit elements of the whitened frame as mapped (B e), the same
+        # the degeneracy of docs/definitions.md: the unit elements of the whitened frame as mapped (B e), the same
         # numbers the writer records; non-finite (a component 1e300 away) counts as not degenerate
         deg, tri = degeneracy(kind.unit(matvec(frame.B, E)))
     found = degeneracies(kind, names, Us, E, far_distances(kind, Us))
@@ -241,7 +241,7 @@ def _inequalities(names, frame, best, best_ok, paired, computed):
 
 
 def _exact_epsilon(exact, target, target_form, own, given=None):
-    """ε formed exactly (DESIGN.md) from the exact achieved matrix; ``inf`` where it leaves the
+    """ε formed exactly (docs/definitions.md) from the exact achieved matrix; ``inf`` where it leaves the
     float range (a component some 1e300 away with a non-zero value) or is unknown (``exact``
     None: values not finite)."""
     if exact is None:
