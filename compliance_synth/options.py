@@ -9,7 +9,7 @@ from .duality import PARALLEL, SERIAL
 from .errors import NoMechanismError, SpecError
 from .workspace import Workspace
 
-__all__ = ["COMPONENTS", "plain_workspace", "spec_form", "check_options", "check_workspace"]
+__all__ = ["COMPONENTS", "SpecBlock", "plain_workspace", "spec_form", "check_options", "check_workspace"]
 
 # How many components a mechanism may have (the paper's five by default; README, "Choosing n").
 COMPONENTS = range(3, 9)
@@ -34,30 +34,38 @@ def plain_workspace(options: dict) -> dict:
     return options
 
 
-def spec_form(kind, fixed, construction, options: dict):
-    """``fixed``, ``construction`` and ``options`` with a spec file's plain data validated.
+class SpecBlock(dict):
+    """A ``fixed:`` or ``construction:`` block already validated by the spec file's models (what
+    ``schemas.spec.fixed_dict`` / ``construction_dict`` return): :func:`spec_form` takes it as it
+    is, so a spec the command line has read is validated once, by its loader."""
 
-    By the spec file's models (``schemas/arguments.py``, imported only when one is given); the
-    workspace made a :class:`~compliance_synth.workspace.Workspace`.
+
+def spec_form(kind, fixed, construction, options: dict):
+    """``fixed``, ``construction`` and ``options`` with the spec file's plain data validated by
+    the spec file's models (``schemas/arguments.py``, imported only when such data is given) and
+    the workspace made a :class:`~compliance_synth.workspace.Workspace`.
 
     Parameters
     ----------
-    kind : ElementKind
-    fixed : dict or None
-    construction : dict or None
+    kind : duality.ElementKind
+    fixed, construction : dict or None
+        As the API takes them; a :class:`SpecBlock` (validated already) passes as it is.
     options : dict
+        The API's keyword options (``workspace`` may be the spec's plain data).
 
     Returns
     -------
-    fixed, construction : dict or None
+    fixed : dict
+    construction : dict or None
     options : dict
 
     Raises
     ------
     SpecError
-        What the spec's models refuse, naming the field.
+        The spec file's message for the first problem, naming the field (``fixed.J1``).
     """
-    if fixed is not None or construction is not None:
+    given = [b for b in (fixed, construction) if b is not None and not isinstance(b, SpecBlock)]
+    if given:
         from .schemas.arguments import spec_arguments
 
         components = options.get("components")

@@ -349,10 +349,13 @@ def load_spec(path, kind: str | None, components: int | None = None):
 
 
 def construction_dict(spec) -> dict | None:
-    """The explicit choices as plain data for the engine (None when absent)."""
+    """The explicit choices as plain data for the engine, marked validated
+    (:class:`~compliance_synth.options.SpecBlock`); None when absent."""
+    from compliance_synth.options import SpecBlock
+
     if spec.construction is None:
         return None
-    return spec.construction.model_dump(exclude_none=True)
+    return SpecBlock(spec.construction.model_dump(exclude_none=True))
 
 
 def synthesis_options(spec) -> dict:
@@ -387,6 +390,9 @@ def spec_settings(spec, seed: int):
 
 
 def fixed_dict(spec) -> dict:
-    if not spec.fixed:
-        return {}
-    return {name: (v.model_dump() if hasattr(v, "model_dump") else list(v)) for name, v in spec.fixed.items()}
+    """The fixed components as plain data for the engine (``{name: [x, y]}`` or ``{name: {point,
+    direction}}``), marked validated (:class:`~compliance_synth.options.SpecBlock`)."""
+    from compliance_synth.options import SpecBlock
+
+    return SpecBlock({name: (v.model_dump() if hasattr(v, "model_dump") else list(v))
+                      for name, v in (spec.fixed or {}).items()})

@@ -63,3 +63,22 @@ def test_the_file_is_built_from_the_mechanism_it_describes():
     assert (back.values == mech.values).all()
     assert [s.attachments for s in back.springs] == mech.attachment_list()
     assert back.achieved.error == report["epsilon"]
+
+
+@pytest.mark.parametrize("name", ["paper-serial", "paper-parallel", "rcc-peg-in-hole"])
+def test_one_spec_is_validated_once(name, monkeypatch):
+    """The command line's path enters the spec models once (the loader); the engine takes the
+    validated fixed/construction blocks as they are (options.SpecBlock), while the Python API
+    validates plain data with the same models (schemas/arguments.py)."""
+    from compliance_synth.schemas import spec as spec_module
+
+    calls = []
+    real = spec_module.validate_spec
+    monkeypatch.setattr(spec_module, "validate_spec", lambda *a, **k: calls.append(a[2]) or real(*a, **k))
+    out = synthesize_spec(EXAMPLES / f"{name}.yaml", None, svg=False)
+    assert out.status == "realized", out.message
+    assert calls == [str(EXAMPLES / f"{name}.yaml")], calls
+    calls.clear()
+    cs.synthesize_serial([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]],
+                         fixed={"J1": (-2, -2)}, seed=0)
+    assert calls == ["<arguments>"]
