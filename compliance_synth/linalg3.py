@@ -13,11 +13,17 @@ most of its time on per-call overhead.
 """
 from __future__ import annotations
 
+import contextvars
 import functools
 
 import numpy as np
 
 U = 2.0 ** -53  # unit roundoff of IEEE double
+
+# Inside a quiet function already (this thread or task): its errstate holds for the nested calls,
+# so they skip entering it again (np.errstate costs microseconds; these functions call each other
+# in inner loops, tens of thousands of times per verification).
+_QUIET = contextvars.ContextVar("csynth_linalg3_quiet", default=False)
 
 
 def _quiet(function):
@@ -25,8 +31,14 @@ def _quiet(function):
     callers judge (a candidate discarded, a check failed) — never a warning on a user's stderr."""
     @functools.wraps(function)
     def wrapper(*args, **kwargs):
-        with np.errstate(all="ignore"):
+        if _QUIET.get():
             return function(*args, **kwargs)
+        token = _QUIET.set(True)
+        try:
+            with np.errstate(all="ignore"):
+                return function(*args, **kwargs)
+        finally:
+            _QUIET.reset(token)
 
     return wrapper
 
