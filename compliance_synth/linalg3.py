@@ -49,7 +49,24 @@ __all__ = ["cholesky3", "solve_lower3", "lower_inverse3", "lstsq_columns", "dot"
 
 @_quiet
 def cholesky3(M):
-    """Closed-form lower Cholesky factor of SPD 3×3 matrices ``(..., 3, 3)``."""
+    """Closed-form lower Cholesky factor of SPD 3×3 matrices.
+
+    Parameters
+    ----------
+    M : ndarray, shape (..., 3, 3)
+        Symmetric positive definite matrices (only the lower triangle is read).
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        ``L`` lower triangular with ``L Lᵀ = M``; NaN entries where an element is not positive
+        definite (no exception, no warning).
+
+    Examples
+    --------
+    >>> cholesky3(np.array([[4.0, 2, 0], [2, 5, 0], [0, 0, 9]])).tolist()
+    [[2.0, 0.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 3.0]]
+    """
     L = np.zeros(M.shape)
     with np.errstate(invalid="ignore", divide="ignore"):
         l00 = np.sqrt(M[..., 0, 0])
@@ -65,7 +82,26 @@ def cholesky3(M):
 
 @_quiet
 def solve_lower3(L, b):
-    """``L⁻¹ b`` for lower-triangular ``L`` ``(..., 3, 3)`` and ``b`` ``(..., 3)``."""
+    """``L⁻¹ b`` by forward substitution for lower-triangular 3×3 stacks.
+
+    Parameters
+    ----------
+    L : ndarray, shape (..., 3, 3)
+        Lower-triangular matrices (the upper triangle is not read).
+    b : ndarray, shape (..., 3)
+        Right-hand sides.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        ``x`` with ``L x = b``; non-finite where a diagonal entry is zero.
+
+    Examples
+    --------
+    >>> L = np.array([[2.0, 0, 0], [1, 2, 0], [0, 0, 3]])
+    >>> solve_lower3(L, np.array([2.0, 5.0, 9.0])).tolist()
+    [1.0, 2.0, 3.0]
+    """
     x0 = b[..., 0] / L[..., 0, 0]
     x1 = (b[..., 1] - L[..., 1, 0] * x0) / L[..., 1, 1]
     x2 = (b[..., 2] - L[..., 2, 0] * x0 - L[..., 2, 1] * x1) / L[..., 2, 2]
@@ -74,7 +110,26 @@ def solve_lower3(L, b):
 
 @_quiet
 def lower_inverse3(L):
-    """Inverse of lower-triangular 3×3 matrices ``(..., 3, 3)`` in closed form."""
+    """Inverse of lower-triangular 3×3 matrices in closed form.
+
+    Forward substitution on the unit columns: never a product of three diagonal entries, which
+    would underflow (or overflow) in extreme units.
+
+    Parameters
+    ----------
+    L : ndarray, shape (..., 3, 3)
+        Lower-triangular matrices (the upper triangle is not read).
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        ``L⁻¹``, lower triangular; non-finite where a diagonal entry is zero.
+
+    Examples
+    --------
+    >>> lower_inverse3(np.array([[2.0, 0, 0], [1, 2, 0], [0, 0, 4]])).tolist()
+    [[0.5, 0.0, 0.0], [-0.25, 0.5, 0.0], [-0.0, -0.0, 0.25]]
+    """
     l00, l10, l11 = L[..., 0, 0], L[..., 1, 0], L[..., 1, 1]
     l20, l21, l22 = L[..., 2, 0], L[..., 2, 1], L[..., 2, 2]
     Li = np.zeros(L.shape)
@@ -91,13 +146,27 @@ def lower_inverse3(L):
 
 @_quiet
 def lstsq_columns(A, b):
-    """Least-squares solutions ``x`` of ``A x ≈ b`` for small stacks ``A`` ``(..., m, k)``, ``b`` ``(..., m)``.
+    """Least-squares solutions ``x`` of ``A x ≈ b`` for small stacks of full column rank.
 
     Modified Gram-Schmidt on the augmented matrix ``[A b]`` and back substitution (backward stable
     for least squares; Björck 1967), in elementwise operations over the stack only: no LAPACK call,
     so the bits do not depend on the BLAS kernel, and a rank-deficient element gives non-finite
     values instead of an exception (the caller discards it like any inadmissible candidate).
 
+    Parameters
+    ----------
+    A : array_like, shape (..., m, k)
+        Design matrices, ``m ≥ k``.
+    b : array_like, shape (..., m)
+        Right-hand sides.
+
+    Returns
+    -------
+    ndarray, shape (..., k)
+        The least-squares solutions; non-finite for a rank-deficient element.
+
+    Examples
+    --------
     >>> A = np.array([[1.0, 0.0], [0.0, 2.0], [0.0, 0.0]])
     >>> lstsq_columns(A, np.array([1.0, 4.0, 5.0])).tolist()
     [1.0, 2.0]
@@ -136,7 +205,23 @@ def lstsq_columns(A, b):
 
 @_quiet
 def dot(a, b):
-    """``Σ_k a[..., k] b[..., k]`` over the last axis, summed left to right."""
+    """``Σ_k a[..., k] b[..., k]`` over the last axis, summed left to right.
+
+    Parameters
+    ----------
+    a, b : array_like, shape (..., k)
+        Vectors (leading shapes broadcast).
+
+    Returns
+    -------
+    ndarray, shape (...)
+        The inner products.
+
+    Examples
+    --------
+    >>> dot([1.0, 2.0, 3.0], [4.0, 5.0, 6.0]).item()
+    32.0
+    """
     a, b = np.asarray(a, float), np.asarray(b, float)
     acc = a[..., 0] * b[..., 0]
     for k in range(1, a.shape[-1]):
@@ -146,14 +231,49 @@ def dot(a, b):
 
 @_quiet
 def norm(a, keepdims=False):
-    """Euclidean norm over the last axis (``sqrt`` of :func:`dot`; no BLAS ``nrm2``)."""
+    """Euclidean norm over the last axis (``sqrt`` of :func:`dot`; no BLAS ``nrm2``).
+
+    Parameters
+    ----------
+    a : array_like, shape (..., k)
+        Vectors.
+    keepdims : bool, optional
+        Keep the reduced axis with length 1.
+
+    Returns
+    -------
+    ndarray, shape (...) or (..., 1)
+        The norms.
+
+    Examples
+    --------
+    >>> norm([[3.0, 4.0], [0.0, 2.0]]).tolist(), norm([3.0, 4.0], keepdims=True).shape
+    ([5.0, 2.0], (1,))
+    """
     out = np.sqrt(dot(a, a))
     return out[..., None] if keepdims else out
 
 
 @_quiet
 def matmul(A, B):
-    """``A @ B`` for stacks ``(..., m, k)`` and ``(..., k, n)``, summed over ``k`` left to right."""
+    """``A @ B`` for stacks, summed over ``k`` left to right.
+
+    Parameters
+    ----------
+    A : array_like, shape (..., m, k)
+    B : array_like, shape (..., k, n)
+        Leading shapes broadcast.
+
+    Returns
+    -------
+    ndarray, shape (..., m, n)
+        The products.
+
+    Examples
+    --------
+    >>> matmul([[1.0, 2.0], [3.0, 4.0]], [[0.0, 1.0], [1.0, 0.0]]).tolist()
+    [[2.0, 1.0], [4.0, 3.0]]
+    """
     A, B = np.asarray(A, float), np.asarray(B, float)
     acc = A[..., :, 0, None] * B[..., None, 0, :]
     for k in range(1, A.shape[-1]):
@@ -163,7 +283,24 @@ def matmul(A, B):
 
 @_quiet
 def matvec(A, x):
-    """``A @ x`` for stacks ``(..., m, k)`` and ``(..., k)``."""
+    """``A @ x`` for stacks of matrices and vectors, summed left to right.
+
+    Parameters
+    ----------
+    A : array_like, shape (..., m, k)
+    x : array_like, shape (..., k)
+        Leading shapes broadcast.
+
+    Returns
+    -------
+    ndarray, shape (..., m)
+        The products.
+
+    Examples
+    --------
+    >>> matvec([[1.0, 2.0], [3.0, 4.0]], [1.0, -1.0]).tolist()
+    [-1.0, -1.0]
+    """
     A, x = np.asarray(A, float), np.asarray(x, float)
     acc = A[..., :, 0] * x[..., None, 0]
     for k in range(1, A.shape[-1]):
@@ -173,13 +310,45 @@ def matvec(A, x):
 
 @_quiet
 def congruence(X, M):
-    """``X M Xᵀ`` over stacks."""
+    """``X M Xᵀ`` over stacks (:func:`matmul` twice).
+
+    Parameters
+    ----------
+    X : array_like, shape (..., m, k)
+    M : array_like, shape (..., k, k)
+        Leading shapes broadcast.
+
+    Returns
+    -------
+    ndarray, shape (..., m, m)
+        The congruent matrices.
+
+    Examples
+    --------
+    >>> congruence([[1.0, 1.0]], [[2.0, 0.0], [0.0, 3.0]]).tolist()
+    [[5.0]]
+    """
     return matmul(matmul(X, M), np.swapaxes(X, -1, -2))
 
 
 @_quiet
 def det3(M):
-    """Determinants of 3×3 stacks, expanded along the first row."""
+    """Determinants of 3×3 stacks, expanded along the first row.
+
+    Parameters
+    ----------
+    M : array_like, shape (..., 3, 3)
+
+    Returns
+    -------
+    ndarray, shape (...)
+        The determinants.
+
+    Examples
+    --------
+    >>> det3([[2.0, 0, 0], [0, 3, 0], [1, 0, 4]]).item()
+    24.0
+    """
     M = np.asarray(M, float)
     return (M[..., 0, 0] * (M[..., 1, 1] * M[..., 2, 2] - M[..., 1, 2] * M[..., 2, 1])
             - M[..., 0, 1] * (M[..., 1, 0] * M[..., 2, 2] - M[..., 1, 2] * M[..., 2, 0])
@@ -188,17 +357,30 @@ def det3(M):
 
 @_quiet
 def spd_inverse3(M):
-    """Inverses of SPD 3×3 stacks: ``L⁻ᵀ L⁻¹`` with ``M = L Lᵀ`` (:func:`cholesky3`)."""
+    """Inverses of SPD 3×3 stacks: ``L⁻ᵀ L⁻¹`` with ``M = L Lᵀ`` (:func:`cholesky3`).
+
+    Parameters
+    ----------
+    M : array_like, shape (..., 3, 3)
+        Symmetric positive definite matrices.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        ``M⁻¹``; NaN where an element is not positive definite.
+
+    Examples
+    --------
+    >>> spd_inverse3(np.diag([2.0, 4.0, 0.5])).round(12).tolist()
+    [[0.5, 0.0, 0.0], [0.0, 0.25, 0.0], [0.0, 0.0, 2.0]]
+    """
     Li = lower_inverse3(cholesky3(np.asarray(M, float)))
     return matmul(np.swapaxes(Li, -1, -2), Li)
 
 
 @_quiet
 def eigvalsh_extremes3(S, sides=(0, 1)):
-    """Smallest and largest eigenvalue of symmetric 3×3 stacks ``(..., 3, 3)``.
-
-    ``sides``: ``(0, 1)`` for both, ``(1,)`` for the largest only (returned alone), ``(0,)`` the
-    smallest only — each side is iterated on its own, so asking for one costs half.
+    """Smallest and largest eigenvalue of symmetric 3×3 stacks.
 
     Laguerre's method on the characteristic polynomial ``p(λ) = det(λI − S)``, started outside
     the spectrum at ``m ∓ s√2`` (``m``, ``s`` the mean and standard deviation of the eigenvalues,
@@ -210,12 +392,29 @@ def eigvalsh_extremes3(S, sides=(0, 1)):
     deviation whose eigenvalues are ``ε, ε, −ε``) only to about ``√u ≈ 1e-8`` of it, relative,
     as for any root finder on the characteristic polynomial.  That is enough for a norm compared
     with a tolerance (the verdict ε ≤ τ) and the same bits on every machine, but not for the last
-    digits of a repeated eigenvalue: :func:`eigh3` (Jacobi) is accurate there.  Non-finite input
-    gives NaN.
+    digits of a repeated eigenvalue: :func:`eigh3` (Jacobi) is accurate there.
 
+    Parameters
+    ----------
+    S : array_like, shape (..., 3, 3)
+        Symmetric matrices.
+    sides : tuple of int, optional
+        ``(0, 1)`` for both, ``(1,)`` for the largest only, ``(0,)`` the smallest only — each
+        side is iterated on its own, so asking for one costs half.
+
+    Returns
+    -------
+    tuple of ndarray, each shape (...), or ndarray, shape (...)
+        ``(λ_min, λ_max)`` for ``sides=(0, 1)``; the one array alone for a single side.
+        Non-finite input gives NaN.
+
+    Examples
+    --------
     >>> lo, hi = eigvalsh_extremes3(np.array([[2.0, 1, 0], [1, 2, 0], [0, 0, 5]]))
     >>> round(float(lo), 12), round(float(hi), 12)
     (1.0, 5.0)
+    >>> round(float(eigvalsh_extremes3(np.diag([1.0, -7.0, 2.0]), sides=(0,))), 12)
+    -7.0
     """
     S = np.asarray(S, float)
     with np.errstate(all="ignore"):
@@ -258,7 +457,23 @@ def eigvalsh_extremes3(S, sides=(0, 1)):
 
 @_quiet
 def sym_norm3(S):
-    """2-norm of symmetric 3×3 stacks: ``max(|λ_min|, |λ_max|)``."""
+    """2-norm of symmetric 3×3 stacks: ``max(|λ_min|, |λ_max|)`` (:func:`eigvalsh_extremes3`).
+
+    Parameters
+    ----------
+    S : array_like, shape (..., 3, 3)
+        Symmetric matrices.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        The spectral norms; NaN for non-finite input.
+
+    Examples
+    --------
+    >>> round(float(sym_norm3(np.diag([1.0, -7.0, 2.0]))), 12)
+    7.0
+    """
     lo, hi = eigvalsh_extremes3(S)
     return np.maximum(np.abs(lo), np.abs(hi))
 
@@ -305,13 +520,27 @@ def eigh3(S, sweeps=_JACOBI_SWEEPS):
     (the eigenvalues then keep their relative accuracy) or below ``u²`` of the largest entry;
     each element stops when a whole sweep finds nothing to rotate.  Accurate to a few units of
     roundoff of the largest ``|λ|``; repeated eigenvalues give an orthonormal basis of their
-    space.  Non-finite input gives NaN.
+    space.
 
-    Returns ``(w, V)``: ``w`` ``(..., 3)``, ``V`` ``(..., 3, 3)`` with ``S V = V diag(w)``.
+    Parameters
+    ----------
+    S : array_like, shape (..., 3, 3)
+        Symmetric matrices (only the lower triangle is read).
+    sweeps : int, optional
+        Most Jacobi sweeps (4 or 5 suffice in practice).
 
+    Returns
+    -------
+    w : ndarray, shape (..., 3)
+        Eigenvalues, ascending; NaN for non-finite input.
+    V : ndarray, shape (..., 3, 3)
+        Orthonormal eigenvectors as columns: ``S V = V diag(w)``.
+
+    Examples
+    --------
     >>> w, V = eigh3(np.array([[2.0, 1, 0], [1, 2, 0], [0, 0, 5]]))
-    >>> [round(float(x), 12) for x in w]
-    [1.0, 3.0, 5.0]
+    >>> [round(float(x), 12) for x in w], V.shape
+    ([1.0, 3.0, 5.0], (3, 3))
     """
     S = np.asarray(S, float)
     A, shift = _power_of_two_scale(S, (-1, -2))
@@ -353,19 +582,36 @@ def eigh3(S, sweeps=_JACOBI_SWEEPS):
 
 @_quiet
 def svd_jacobi(A, sweeps=_SVD_SWEEPS):
-    """Singular value decomposition of small stacks ``A`` ``(..., m, n)`` by one-sided Jacobi
-    (Hestenes 1958): plane rotations of pairs of columns, in cyclic order, until every pair is
+    """Singular value decomposition of small stacks by one-sided Jacobi.
+
+    Plane rotations of pairs of columns (Hestenes 1958), in cyclic order, until every pair is
     orthogonal to working accuracy (``|aᵢᵀaⱼ| ≤ u |aᵢ| |aⱼ|``, judged per element of the stack).
+    Small singular values are found to high relative accuracy (Demmel & Veselić 1992); no LAPACK
+    call.
 
-    Returns ``(U, s, V)``: ``s`` ``(..., n)`` descending, ``V`` ``(..., n, n)`` orthogonal and
-    ``U`` ``(..., m, n)`` with ``A V = U diag(s)``; the columns of ``U`` are unit vectors where
-    ``s > 0`` and zero where ``s = 0``.  For ``n > m`` the last ``n − m`` singular values are
-    (numerically) zero and their columns of ``V`` span the null space of ``A``.  Small singular
-    values are found to high relative accuracy (Demmel & Veselić 1992); no LAPACK call.
+    Parameters
+    ----------
+    A : array_like, shape (..., m, n)
+        Small matrices (the verifier's have ``n ≤ 8``).
+    sweeps : int, optional
+        Most sweeps over all column pairs (6 to 8 suffice in practice).
 
+    Returns
+    -------
+    U : ndarray, shape (..., m, n)
+        ``A V = U diag(s)``; the columns of ``U`` are unit vectors where ``s > 0`` and zero where
+        ``s = 0``.
+    s : ndarray, shape (..., n)
+        Singular values, descending.  For ``n > m`` the last ``n − m`` are (numerically) zero and
+        their columns of ``V`` span the null space of ``A``.
+    V : ndarray, shape (..., n, n)
+        Orthogonal.
+
+    Examples
+    --------
     >>> U, s, V = svd_jacobi(np.array([[3.0, 0.0], [0.0, -4.0], [0.0, 0.0]]))
-    >>> s.tolist()
-    [4.0, 3.0]
+    >>> s.tolist(), U.shape, V.shape
+    ([4.0, 3.0], (3, 2), (2, 2))
     """
     A = np.asarray(A, float)
     A, shift = _power_of_two_scale(A, (-1, -2))
@@ -403,20 +649,57 @@ def svd_jacobi(A, sweeps=_SVD_SWEEPS):
 
 
 def numerical_rank(A, rtol, svd=None):
-    """The number of singular values of ``A`` ``(..., m, n)`` above ``rtol`` times the largest
-    (:func:`svd_jacobi`; ``svd``: its result for ``A``, if already computed)."""
+    """The number of singular values of ``A`` above ``rtol`` times the largest (:func:`svd_jacobi`).
+
+    Parameters
+    ----------
+    A : array_like, shape (..., m, n)
+        Small matrices.
+    rtol : float
+        Relative threshold on the singular values.
+    svd : tuple of ndarray, optional
+        ``(U, s, V)``, :func:`svd_jacobi` of ``A`` if already computed (``A`` is then not read).
+
+    Returns
+    -------
+    ndarray of int, shape (...)
+        The numerical ranks.
+
+    Examples
+    --------
+    >>> int(numerical_rank(np.array([[1.0, 2.0], [2.0, 4.0]]), 1e-12))
+    1
+    """
     _, s, _ = svd_jacobi(A) if svd is None else svd
     return np.sum(s > rtol * s[..., :1], axis=-1)
 
 
 @_quiet
 def lstsq_min_norm(A, b, rcond=None, svd=None):
-    """The minimum-norm least-squares solution of ``A x ≈ b`` for small stacks ``A`` ``(..., m, n)``,
-    ``b`` ``(..., m)``, singular values up to ``rcond`` times the largest taken as zero
-    (``numpy.linalg.lstsq``'s rule; None: ``u·2·max(m, n)``, numpy's machine epsilon times
-    ``max(m, n)``): ``x = Σ_{sⱼ kept} (uⱼᵀb / sⱼ) vⱼ`` from :func:`svd_jacobi`, summed in a fixed
-    order (``svd``: :func:`svd_jacobi` of ``A``, if already computed).
+    """The minimum-norm least-squares solution of ``A x ≈ b`` for small stacks.
 
+    Singular values up to ``rcond`` times the largest are taken as zero (``numpy.linalg.lstsq``'s
+    rule): ``x = Σ_{sⱼ kept} (uⱼᵀb / sⱼ) vⱼ`` from :func:`svd_jacobi`, summed in a fixed order.
+
+    Parameters
+    ----------
+    A : array_like, shape (..., m, n)
+        Small matrices, of any rank.
+    b : array_like, shape (..., m)
+        Right-hand sides.
+    rcond : float, optional
+        Relative cut-off on the singular values; None: ``u·2·max(m, n)`` (numpy's machine epsilon
+        times ``max(m, n)``).
+    svd : tuple of ndarray, optional
+        ``(U, s, V)``, :func:`svd_jacobi` of ``A`` if already computed.
+
+    Returns
+    -------
+    ndarray, shape (..., n)
+        The minimum-norm least-squares solutions.
+
+    Examples
+    --------
     >>> lstsq_min_norm(np.array([[1.0, 1.0], [1.0, 1.0]]), np.array([2.0, 2.0])).round(12).tolist()
     [1.0, 1.0]
     """
