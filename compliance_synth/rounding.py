@@ -55,13 +55,24 @@ _ATAN_SERIES = tuple((-1.0) ** k / (2 * k + 1) for k in range(12))
 
 
 def atan2_degrees(y, x):
-    """The angle of ``(x, y)`` in degrees, in (−180, 180], elementwise, from ``+ − × ÷`` and
-    ``sqrt`` only (the same bits on every CPU; libm's and numpy's arctangents are not).
+    """The angle of ``(x, y)`` in degrees, in (−180, 180], elementwise, from ``+ − × ÷`` and ``sqrt``.
 
-    The octant is reduced to ``t = min/max ∈ [0, 1]``, halved three times by
-    ``atan t = 2 atan(t / (1 + sqrt(1 + t²)))`` and summed as its series; accurate to a few units
-    of roundoff.  ``(0, 0)`` gives 0.
+    The same bits on every CPU (libm's and numpy's arctangents are not).  The octant is reduced to
+    ``t = min/max ∈ [0, 1]``, halved three times by ``atan t = 2 atan(t / (1 + sqrt(1 + t²)))`` and
+    summed as its series; accurate to a few units of roundoff.
 
+    Parameters
+    ----------
+    y, x : array_like, shape (...)
+        Coordinates (broadcast against each other), as for ``numpy.arctan2``.
+
+    Returns
+    -------
+    ndarray, shape (...)
+        The angles in degrees; ``(0, 0)`` gives 0.
+
+    Examples
+    --------
     >>> [round(float(atan2_degrees(y, x)), 12) for y, x in ((1, 1), (1, 0), (0, -1), (-1, -1))]
     [45.0, 90.0, 180.0, -135.0]
     """
@@ -152,8 +163,16 @@ def _major_direction(v):
 
 
 def deviation(target, achieved, form: str) -> dict:
-    """The deviation block of a mechanism file: ``achieved`` (3×3, given as ``form``) against
-    ``target`` (:class:`~compliance_synth.target.Target`), in compliance terms.
+    """The deviation block of a mechanism file: ``achieved`` against ``target``, in compliance terms.
+
+    Parameters
+    ----------
+    target : target.Target
+        The target behaviour (its centre, ℓ and τ).
+    achieved : array_like, shape (3, 3)
+        The achieved matrix, in the form ``form``.
+    form : {"compliance", "stiffness"}
+        The form of ``achieved`` (a stiffness is taken as the compliance ``K⁻¹``).
 
     Returns
     -------
@@ -164,6 +183,8 @@ def deviation(target, achieved, form: str) -> dict:
         ``direction`` {target, achieved (unit major eigenvectors), rotation (degrees, achieved
         minus target, in (−90, 90])} or None with ``note`` saying why.
 
+    Examples
+    --------
     >>> from compliance_synth.target import target_of
     >>> t = target_of(np.diag([2.0, 1.0, 1.0]), "compliance")
     >>> d = deviation(t, np.diag([2.02, 1.0, 1.0]), "compliance")
@@ -204,10 +225,34 @@ def _block_quantities(block):
 
 
 def judge(block, percent: float = 1.0, angle: float | None = None) -> dict:
-    """Whether a deviation block is within ``percent`` % (and ``angle`` degrees for the principal
-    directions): ``{percent, angle, holds, worst: {quantity, value, bound, unit}}``, ``worst`` the
-    quantity with the largest ratio to its bound (relative values as fractions, the rotation in
-    degrees)."""
+    """Whether a deviation block is within ``percent`` % (and ``angle`` degrees).
+
+    Parameters
+    ----------
+    block : dict
+        A :func:`deviation` block (plain data, as a mechanism file holds it).
+    percent : float, optional
+        The bound on the centre shift (over ℓ) and on the three relative errors, in percent.
+    angle : float, optional
+        The bound on the principal directions' rotation, in degrees; None: not bounded (nor is
+        a rotation that is not defined).
+
+    Returns
+    -------
+    dict
+        ``{percent, angle, holds, worst: {quantity, value, bound, unit}}``: ``holds`` whether every
+        quantity is within its bound, ``worst`` the quantity with the largest ratio to its bound
+        (relative values as fractions, the rotation in degrees; ``unit`` ``"relative"``, ``"ℓ"`` or
+        ``"degrees"``).
+
+    Examples
+    --------
+    >>> from compliance_synth.target import target_of
+    >>> t = target_of(np.diag([2.0, 1.0, 1.0]), "compliance")
+    >>> d = deviation(t, np.diag([2.03, 1.0, 1.0]), "compliance")
+    >>> judge(d)["holds"], judge(d, percent=5.0)["holds"], judge(d)["worst"]["quantity"]
+    (False, True, 'major translational compliance')
+    """
     q = _block_quantities(block)
     percent, angle = float(percent), None if angle is None else float(angle)
     rows = _ratios(q, percent, angle)
@@ -218,8 +263,31 @@ def judge(block, percent: float = 1.0, angle: float | None = None) -> dict:
 
 
 def grid_step(step) -> Fraction:
-    """A position grid's step as an exact fraction: ``"0.1"`` and ``0.1`` are 1/10 (a float by its
-    shortest repr), so multiples of it are written as the decimals a drawing gives."""
+    """A position grid's step as an exact fraction.
+
+    ``"0.1"`` and ``0.1`` are both 1/10 (a float is read by its shortest repr), so multiples of it
+    are written as the decimals a drawing gives.
+
+    Parameters
+    ----------
+    step : str, float, int or Fraction
+        The step ``D``.
+
+    Returns
+    -------
+    Fraction
+        The step, positive.
+
+    Raises
+    ------
+    ValueError
+        The step is zero or negative (or, from ``Fraction``, a string that is not a number).
+
+    Examples
+    --------
+    >>> grid_step("0.1"), grid_step(0.1), grid_step(0.25)
+    (Fraction(1, 10), Fraction(1, 10), Fraction(1, 4))
+    """
     if isinstance(step, Fraction):
         f = step
     else:
@@ -462,10 +530,26 @@ def round_mechanism(mech: Mechanism, positions=None, values: int | None = None, 
 
 def finer_roundings(mech: Mechanism, positions=None, values: int | None = None, workspace=None,
                     percent: float = 1.0, angle: float | None = None, tries: int = 4):
-    """The first finer roundings that meet the bounds: ``positions`` halved (D/2, D/4 … up to
-    ``tries`` times, the values' digits kept), ``values`` with more digits (N+1 … up to 17, the
-    grid kept), and, when neither alone does, both together (D/2 and N+1, D/4 and N+2 …).
-    Returns a list of ``{"positions": D' or None, "values": N' or None}``."""
+    """The first finer roundings that meet the bounds.
+
+    ``positions`` halved (D/2, D/4 … up to ``tries`` times, the values' digits kept), ``values``
+    with more digits (N+1 … up to 17, the grid kept), and, when neither alone does, both together
+    (D/2 and N+1, D/4 and N+2 …).  A rounding that raises :class:`~compliance_synth.errors.NoMechanismError`
+    counts as not meeting them.
+
+    Parameters
+    ----------
+    mech, positions, values, workspace, percent, angle
+        As for :func:`round_mechanism`.
+    tries : int, optional
+        The most refinements tried in each direction.
+
+    Returns
+    -------
+    list of dict
+        ``{"positions": D' (Fraction) or None, "values": N' or None}``, at most two (the finer grid
+        first, then more digits) or the one combined; empty when none meets the bounds.
+    """
     from .errors import NoMechanismError
 
     step = None if positions is None else grid_step(positions)
@@ -493,9 +577,34 @@ def finer_roundings(mech: Mechanism, positions=None, values: int | None = None, 
 
 
 def worst_text(within: dict, block: dict, ell: float, unit: str | None = None) -> str:
-    """The worst quantity of a verdict in words, with its bound: ``centre shift 0.31 % of ℓ
-    (0.062 mm; ℓ = 20 mm; bound 1 %)``, ``major translational compliance +1.8 % (bound 1 %)``,
-    ``principal directions turned +2.5° (bound 2°)``."""
+    """The worst quantity of a verdict in words, with its bound.
+
+    E.g. ``centre shift 0.31 % of ℓ (0.062 mm; ℓ = 20 mm; bound 1 %)``, ``major translational
+    compliance +1.8 % (bound 1 %)``, ``principal directions turned +2.5° (bound 2°)``.
+
+    Parameters
+    ----------
+    within : dict
+        A :func:`judge` verdict.
+    block : dict
+        The :func:`deviation` block it judged.
+    ell : float
+        The target's characteristic length ℓ.
+    unit : str, optional
+        The length unit to print after lengths.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> from compliance_synth.target import target_of
+    >>> t = target_of(np.diag([2.0, 1.0, 1.0]), "compliance")
+    >>> d = deviation(t, np.diag([2.03, 1.0, 1.0]), "compliance")
+    >>> worst_text(judge(d), d, t.ell, "mm")
+    'major translational compliance +1.5 % (bound 1 %)'
+    """
     worst = within["worst"]
     name, u = worst["quantity"], f" {unit}" if unit else ""
     if name == QUANTITIES[4]:
@@ -511,7 +620,25 @@ def worst_text(within: dict, block: dict, ell: float, unit: str | None = None) -
 
 
 def rounding_text(positions, values) -> str:
-    """``positions=0.05,values=3`` (the ``--round`` argument of a rounding)."""
+    """The ``--round`` argument of a rounding: ``positions=0.05,values=3``.
+
+    Parameters
+    ----------
+    positions : float or Fraction, optional
+        The grid step (None: positions not rounded).
+    values : int, optional
+        The significant digits (None: values not rounded).
+
+    Returns
+    -------
+    str
+        The parts given, comma-separated (empty when neither is).
+
+    Examples
+    --------
+    >>> rounding_text(0.05, 3), rounding_text(None, 4)
+    ('positions=0.05,values=3', 'values=4')
+    """
     parts = []
     if positions is not None:
         parts.append(f"positions={float(positions):.12g}")

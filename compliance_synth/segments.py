@@ -12,7 +12,25 @@ __all__ = ["orientation", "segments_touch", "segments_conflict", "meeting_point"
 
 
 def orientation(p, q, r) -> int:
-    """The sign of the turn p → q → r (+1 left, −1 right, 0 collinear), exact for the given floats."""
+    """The sign of the turn p → q → r, exact for the given floats.
+
+    Parameters
+    ----------
+    p, q, r : sequence of float, length 2
+        Points ``(x, y)``.
+
+    Returns
+    -------
+    int
+        +1 for a left turn, −1 for a right turn, 0 when the three are collinear.
+
+    Examples
+    --------
+    >>> orientation((0, 0), (1, 0), (1, 1)), orientation((0, 0), (1, 0), (2, 0))
+    (1, 0)
+    >>> orientation((0.1, 0.1), (0.2, 0.3), (0.3, 0.5))  # collinear in decimal, not as floats
+    1
+    """
     p, q, r = ([Fraction(c) for c in x] for x in (p, q, r))
     v = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
     return (v > 0) - (v < 0)
@@ -30,7 +48,24 @@ def _boxes_apart(a, b, c, d) -> bool:
 
 
 def segments_touch(a, b, c, d) -> bool:
-    """The closed segments ``a b`` and ``c d`` have a point in common (exact)."""
+    """Whether the closed segments ``a b`` and ``c d`` have a point in common (exact).
+
+    Parameters
+    ----------
+    a, b, c, d : sequence of float, length 2
+        The segments' endpoints.
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> segments_touch((0, 0), (2, 2), (0, 2), (2, 0)), segments_touch((0, 0), (1, 0), (1, 0), (1, 5))
+    (True, True)
+    >>> segments_touch((0, 0), (1, 0), (0, 1), (1, 1))
+    False
+    """
     if _boxes_apart(a, b, c, d):
         return False
     o1, o2, o3, o4 = orientation(a, b, c), orientation(a, b, d), orientation(c, d, a), orientation(c, d, b)
@@ -39,8 +74,27 @@ def segments_touch(a, b, c, d) -> bool:
 
 
 def segments_conflict(a, b, c, d):
-    """How the segments ``a b`` and ``c d`` conflict: ``"overlap"`` (collinear, sharing a stretch of
-    positive length), ``"cross"`` (another common point than a shared endpoint) or None (exact)."""
+    """How the segments ``a b`` and ``c d`` conflict (exact).
+
+    Parameters
+    ----------
+    a, b, c, d : sequence of float, length 2
+        The segments' endpoints.
+
+    Returns
+    -------
+    {"overlap", "cross"} or None
+        ``"overlap"``: collinear, sharing a stretch of positive length; ``"cross"``: a common point
+        other than a shared endpoint; None: no conflict (disjoint, or meeting only at a shared
+        endpoint; a segment of length 0 at a shared endpoint is not judged here).
+
+    Examples
+    --------
+    >>> segments_conflict((0, 0), (2, 0), (1, 0), (3, 0)), segments_conflict((0, 0), (2, 2), (0, 2), (2, 0))
+    ('overlap', 'cross')
+    >>> segments_conflict((0, 0), (1, 0), (1, 0), (1, 1)) is None
+    True
+    """
     a, b, c, d = (tuple(float(x) for x in p) for p in (a, b, c, d))
     shared = [(p, q) for p, q in ((a, c), (a, d), (b, c), (b, d)) if p == q]
     collinear = orientation(a, b, c) == 0 and orientation(a, b, d) == 0
@@ -61,7 +115,24 @@ def segments_conflict(a, b, c, d):
 
 
 def meeting_point(a, b, c, d):
-    """Where the segments of a ``"cross"`` conflict meet (an end lying on the other, when parallel)."""
+    """Where the segments of a ``"cross"`` conflict meet.
+
+    Parameters
+    ----------
+    a, b, c, d : sequence of float, length 2
+        The endpoints of two segments that :func:`segments_conflict` calls ``"cross"``.
+
+    Returns
+    -------
+    tuple of float, length 2
+        The intersection ``(x, y)`` (computed exactly, then rounded); for parallel segments, an end
+        of one lying on the other.
+
+    Examples
+    --------
+    >>> meeting_point((0, 0), (2, 2), (0, 2), (2, 0))
+    (1.0, 1.0)
+    """
     a, b, c, d = ([Fraction(x) for x in p] for p in (a, b, c, d))
     ex, ey, fx, fy = b[0] - a[0], b[1] - a[1], d[0] - c[0], d[1] - c[1]
     den = ex * fy - ey * fx
