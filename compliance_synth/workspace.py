@@ -22,13 +22,24 @@ CHUNK_UNITS = 1 << 20
 
 @dataclass(frozen=True)
 class Workspace:
-    """A closed region where components may be placed: a polygon (vertices ``(n, 2)``, either
-    orientation) or a disk.
+    """A closed region where components may be placed: a polygon (either orientation) or a disk.
 
     Make one with :func:`box`, :func:`disk` or :func:`polygon`, or from a spec's plain data with
     :meth:`from_spec`; pass it as ``workspace=`` to ``synthesize_serial`` / ``synthesize_parallel``
     (which also take the plain data directly).
 
+    Parameters
+    ----------
+    kind : {"polygon", "disk"}
+    vertices : ndarray, shape (n, 2), optional
+        A polygon's vertices in order (None for a disk).
+    centre : ndarray, shape (2,), optional
+        A disk's centre (None for a polygon).
+    radius : float, optional
+        A disk's radius (None for a polygon).
+
+    Examples
+    --------
     >>> box((-3, -3), (3, 3)).contains([[0, 0], [4, 0]]).tolist()
     [True, False]
     >>> Workspace.from_spec({"disk": {"centre": [0, 0], "radius": 2}}).radius
@@ -42,14 +53,29 @@ class Workspace:
 
     @classmethod
     def from_spec(cls, data) -> "Workspace":
-        """The workspace of a spec's ``workspace:`` block, as plain data (``{"box": {"min": [x, y],
-        "max": [x, y]}}``, ``{"disk": {"centre": [x, y], "radius": r}}`` or ``{"polygon": [[x, y],
-        ...]}``), validated by the spec file's own model with its messages.
+        """The workspace of a spec's ``workspace:`` block, as plain data.
+
+        Validated by the spec file's own model with its messages.
+
+        Parameters
+        ----------
+        data : dict
+            ``{"box": {"min": [x, y], "max": [x, y]}}``, ``{"disk": {"centre": [x, y], "radius": r}}``
+            or ``{"polygon": [[x, y], ...]}``.
+
+        Returns
+        -------
+        Workspace
 
         Raises
         ------
         SpecError
             The data is not a valid workspace (the message names the field, ``workspace.…``).
+
+        Examples
+        --------
+        >>> Workspace.from_spec({"box": {"min": [0, 0], "max": [2, 1]}}).vertices.tolist()
+        [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]]
         """
         from pydantic import ValidationError
 
@@ -77,14 +103,41 @@ class Workspace:
 
     @property
     def scale(self):
+        """The region's size for tolerances: a disk's radius, a polygon's larger bounding-box side.
+
+        Examples
+        --------
+        >>> box((0, 0), (4, 1)).scale, disk((0, 0), 2).scale
+        (4.0, 2.0)
+        """
         if self.kind == "disk":
             return self.radius
         return float(np.ptp(self.vertices, axis=0).max())
 
     def contains(self, p, exact=False):
-        """``(...)`` bool: the points ``p`` ``(..., 2)`` lie in the region (boundary included; within
-        :data:`BOUNDARY_TOL` of it unless ``exact``: as a reader's own test would find the numbers
-        written, ``min ≤ x ≤ max`` for a box)."""
+        """Whether the points lie in the region (boundary included).
+
+        Parameters
+        ----------
+        p : array_like, shape (..., 2)
+            Points.
+        exact : bool, optional
+            Test the numbers as a reader's own test would find them written (``min ≤ x ≤ max`` for a
+            box); otherwise points within :data:`BOUNDARY_TOL` (relative to :attr:`scale`) of the
+            boundary count as inside.
+
+        Returns
+        -------
+        ndarray of bool, shape (...)
+
+        Examples
+        --------
+        >>> w = box((0, 0), (1, 1))
+        >>> w.contains([[1.0, 0.5], [1.0 + 1e-14, 0.5]]).tolist()
+        [True, True]
+        >>> w.contains([1.0 + 1e-14, 0.5], exact=True).item()
+        False
+        """
         p = np.asarray(p, float)
         tol = 0.0 if exact else BOUNDARY_TOL * max(self.scale, 1e-300)
         if self.kind == "disk":
@@ -106,10 +159,28 @@ class Workspace:
         return inside | np.any(dist <= tol, axis=-1)
 
     def inward(self, p):
-        """The points ``p`` ``(..., 2)``, those outside the region by rounding (within the boundary
-        tolerance, not :meth:`contains` ``exact``) moved inside by the fewest units of roundoff: the
+        """The points, those outside the region by rounding moved inside by the fewest units of roundoff.
+
+        Points outside by :meth:`contains` ``exact`` but within the boundary tolerance are moved: the
         numbers written then lie in the workspace as written (docs/formats.md).  Points inside are
-        returned unchanged, bit for bit."""
+        returned unchanged, bit for bit.
+
+        Parameters
+        ----------
+        p : array_like, shape (..., 2)
+            Points (a copy is made).
+
+        Returns
+        -------
+        ndarray, shape (..., 2)
+
+        Examples
+        --------
+        >>> w = box((0, 0), (1, 1))
+        >>> q = w.inward([[1.0 + 1e-14, 0.5], [0.5, 0.5]])
+        >>> w.contains(q, exact=True).tolist(), q[1].tolist()
+        ([True, True], [0.5, 0.5])
+        """
         p = np.array(p, float)
         out = ~self.contains(p, exact=True)
         if not out.any():
@@ -153,8 +224,25 @@ class Workspace:
     def chord(self, point, direction):
         """The longest segment of each line inside the region.
 
-        Parameters: ``point``, ``direction`` ``(..., 2)`` (direction of unit length).
-        Returns ``(start, end, length)``; length 0 (and NaN ends) where the line misses it.
+        Parameters
+        ----------
+        point : array_like, shape (..., 2)
+            A point of each line.
+        direction : array_like, shape (..., 2)
+            Each line's direction, of unit length.
+
+        Returns
+        -------
+        start, end : ndarray, shape (..., 2)
+            The segment's ends (NaN where the line misses the region).
+        length : ndarray, shape (...)
+            Its length (0 where the line misses the region).
+
+        Examples
+        --------
+        >>> start, end, length = box((0, 0), (2, 1)).chord([1.0, 0.5], [1.0, 0.0])
+        >>> start.tolist(), end.tolist(), float(length)
+        ([0.0, 0.5], [2.0, 0.5], 2.0)
         """
         p = np.asarray(point, float)
         d = np.asarray(direction, float)
@@ -205,7 +293,23 @@ class Workspace:
         return out.reshape(q.shape[:-1])
 
     def hull_contains(self, p):
-        """The point lies in the convex hull of the region (Section 4.4 shortcut for serial)."""
+        """Whether a point lies in the convex hull of the region (Section 4.4 shortcut for serial).
+
+        Parameters
+        ----------
+        p : array_like, shape (2,)
+            One point.
+
+        Returns
+        -------
+        bool
+
+        Examples
+        --------
+        >>> L = polygon([[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]])
+        >>> bool(L.contains([1.8, 1.8])), L.hull_contains([1.4, 1.4])
+        (False, True)
+        """
         if self.kind == "disk":
             return bool(self.contains(p))
         return bool(_convex_hull(self.vertices).contains(p))
@@ -230,16 +334,65 @@ def _convex_hull(V):
 
 
 def box(lo, hi):
-    """The axis-aligned rectangle with corners ``lo = (xmin, ymin)`` and ``hi = (xmax, ymax)``."""
+    """The axis-aligned rectangle with corners ``lo`` and ``hi``.
+
+    Parameters
+    ----------
+    lo : sequence of float, length 2
+        ``(xmin, ymin)``.
+    hi : sequence of float, length 2
+        ``(xmax, ymax)``.
+
+    Returns
+    -------
+    Workspace
+        A polygon with vertices ``(4, 2)``, counter-clockwise from ``lo``.
+
+    Examples
+    --------
+    >>> box((0, 0), (2, 1)).diameter == 5 ** 0.5
+    True
+    """
     (x0, y0), (x1, y1) = lo, hi
     return Workspace("polygon", vertices=np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]], float))
 
 
 def disk(centre, radius):
-    """The closed disk of ``radius`` about ``centre = (x, y)``."""
+    """The closed disk of ``radius`` about ``centre``.
+
+    Parameters
+    ----------
+    centre : sequence of float, length 2
+        ``(x, y)``.
+    radius : float
+
+    Returns
+    -------
+    Workspace
+
+    Examples
+    --------
+    >>> disk((1, 0), 2).contains([[3, 0], [3, 1]]).tolist()
+    [True, False]
+    """
     return Workspace("disk", centre=np.asarray(centre, float), radius=float(radius))
 
 
 def polygon(vertices):
-    """The polygon with ``vertices`` ``(n, 2)`` in order (either orientation; simple, n ≥ 3)."""
+    """The polygon with ``vertices`` in order.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (n, 2)
+        Either orientation; simple, ``n ≥ 3`` (not checked here: a spec's model checks it).
+
+    Returns
+    -------
+    Workspace
+
+    Examples
+    --------
+    >>> polygon([[0, 0], [1, 0], [0, 1]]).contains([0.2, 0.2]).item()
+    True
+    """
     return Workspace("polygon", vertices=np.asarray(vertices, float))
