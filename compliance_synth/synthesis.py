@@ -39,23 +39,38 @@ FIXED_REACH_LIMIT = 1e6
 class Synthesis:
     """Result of :func:`synthesize`; arrays carry the target's leading shape.
 
+    ``n`` below is the number of components (``components=``, 3 to 8; the paper's 5).
+
     Attributes
     ----------
     kind : ElementKind
-    target : (..., 3, 3) symmetric target in the kind's form
-    elements : (..., 5, 3) unit elements, rows in name order (J1..J5 / S1..S5)
-    values : (..., 5) compliances (rad/(N·length)) or stiffnesses (N/length)
-    fixed : (5,) bool, which names were fixed
-    ok : (...) bool;  messages : (...) object array, None where ok
-    degeneracy : (...) smallest whitened triple determinant
-    residual : (...) double-precision bound of ε (whitened Frobenius norm; the exact ε is ``accuracy.exact_error``)
-    warnings : the warnings (strings) of a single call; a stack's: one list per element (C order)
-    construction : a single call's construction items (whitened; None without ``construction=``);
-        a stack's: one per element
+    target : ndarray, shape (..., 3, 3)
+        The symmetric target in the kind's form.
+    elements : ndarray, shape (..., n, 3)
+        Unit elements, rows in name order (J1..Jn / S1..Sn).
+    values : ndarray, shape (..., n)
+        Compliances (rad/(N·length)) or stiffnesses (N/length).
+    fixed : ndarray of bool, shape (n,)
+        Which names were fixed.
+    ok : ndarray of bool, shape (...)
+    messages : ndarray of object, shape (...)
+        Why an element failed; None where ok.
+    degeneracy : ndarray, shape (...)
+        The smallest whitened triple determinant.
+    residual : ndarray, shape (...)
+        Double-precision bound of ε (whitened Frobenius norm; the exact ε is
+        ``accuracy.exact_error``).
+    seeds : ndarray of object (int), shape (...)
+        The seed each element was drawn with.
+    warnings : list
+        The warnings (strings) of a single call; a stack's: one list per element (C order).
+    construction : dict, list or None
+        A single call's construction items (whitened; None without ``construction=``); a stack's:
+        one per element.
 
     A single call (a ``(3, 3)`` target) carries plain Python scalars — ``ok`` a ``bool``,
     ``messages`` ``None`` or a ``str``, ``degeneracy`` / ``residual`` ``float``, ``seeds`` ``int`` —
-    and ``(5, 3)`` / ``(5,)`` arrays; a stack keeps its leading shape everywhere.
+    and ``(n, 3)`` / ``(n,)`` arrays; a stack keeps its leading shape everywhere.
     """
 
     kind: ElementKind
@@ -94,16 +109,38 @@ class Synthesis:
 
     @property
     def warnings(self):
+        """The warnings: a list of strings for a single result, one such list per element for a stack."""
         return self.element_warnings[0] if self.single else self.element_warnings
 
     @property
     def construction(self):
+        """The construction record: a single result's dict (None when it has none), a stack's list."""
         if self.single:
             return self.element_constructions[0] if self.element_constructions else None
         return self.element_constructions
 
     def take(self, i: int):
-        """Element ``i`` of a one-dimensional stack, as a single result of the same class."""
+        """Element ``i`` of a one-dimensional stack, as a single result of the same class.
+
+        Parameters
+        ----------
+        i : int
+            Index into the stack's one leading axis.
+
+        Returns
+        -------
+        Synthesis
+            A shallow copy with ``single`` set: ``elements`` ``(n, 3)``, ``values`` ``(n,)`` and plain
+            Python scalars for ``ok``, ``messages``, ``degeneracy``, ``residual`` and ``seeds``.
+
+        Examples
+        --------
+        >>> from compliance_synth.duality import SERIAL
+        >>> stack = synthesize(SERIAL, np.stack([np.diag([2.0, 1.0, 0.5])] * 2), components=4)
+        >>> one = stack.take(1)
+        >>> stack.elements.shape, one.elements.shape, one.ok, one.warnings
+        ((2, 4, 3), (4, 3), True, [])
+        """
         import copy
 
         one = copy.copy(self)
@@ -200,32 +237,69 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
                min_clearance=None, avoid_crossings=False, fixed_points=None) -> Synthesis:
     """Synthesize mechanisms realizing ``M`` (``(3, 3)`` or a stack ``(..., 3, 3)``).
 
+    The stages: validate the targets, fix the given components, choose the free ones, map them
+    back to the given frame, compute the values, judge the result.
+
     Parameters
     ----------
     kind : duality.SERIAL or duality.PARALLEL
-    M : array_like, target in ``kind.form``, or a single :class:`~compliance_synth.target.Target`
-        (validated and normalized once, in either form)
-    fixed : dict name -> unit element (3,) in the given frame (at most ``components − 1``)
-    construction : dict of explicit choices by role name (see ``explicit``; five components), or None
-    seed : int, or int array of the leading shape
-    workspace : workspace.Workspace, optional — where components may go
-    min_spring_length : attachment points at least this far apart (parallel; default ℓ/4)
-    objective : None (``"spread"``), ``"compact"``, ``"balanced"`` or ``"robust"`` (``objectives``)
-    samples : candidate budget per round (default 16, then 256 and 4096; 256 with an objective
-              or a workspace)
-    designs : with a single target, return this many best distinct designs as a stack
-    components : number of joints or springs ``n``, 3 to 8 (default 5, the paper's)
-    min_clearance : least distance between two joints or two springs' attachment points, in length
-        units (default :data:`conflicts.DEFAULT_CLEARANCE` ℓ); conflicts are warned of when the
-        mechanism is written (:func:`conflicts.mechanism_conflicts`)
-    avoid_crossings : prefer candidates without conflicts (no crossing links or springs, the
-        clearance kept); when none is found, the one with the fewest, with a warning
-    fixed_points : parallel: the fixed springs' given points by name (their attachments' centre)
+    M : array_like, shape (3, 3) or (..., 3, 3), or target.Target
+        The target in ``kind.form``, or a single :class:`~compliance_synth.target.Target`
+        (validated and normalized once, in either form).
+    fixed : dict, optional
+        Name -> unit element, shape (3,), in the given frame (at most ``components − 1``).
+    construction : dict, optional
+        Explicit choices by role name (see ``explicit``; five components).
+    seed : int or array_like of int, optional
+        One seed (element ``i`` of a stack drawn with ``seed + i``), or one per element of the
+        leading shape.
+    workspace : workspace.Workspace, optional
+        Where components may go (the API's ``synthesize_serial`` / ``synthesize_parallel`` also
+        take a spec's plain data: :func:`plain_workspace`).
+    min_spring_length : float, optional
+        Parallel: attachment points at least this far apart (default ℓ/4).
+    objective : {None, "spread", "compact", "balanced", "robust"}, optional
+        How the free components are chosen (``objectives``; None is ``"spread"``).
+    samples : int, optional
+        Candidate budget per round (default 16, then 256 and 4096; 256 with an objective or a
+        workspace).
+    designs : int, optional
+        With a single target, return this many best distinct designs as a stack ``(designs,)``.
+    components : int, optional
+        Number of joints or springs ``n``, 3 to 8 (default 5, the paper's).
+    min_clearance : float, optional
+        Least distance between two joints or two springs' attachment points, in length units
+        (default :data:`conflicts.DEFAULT_CLEARANCE` ℓ); conflicts are warned of when the mechanism
+        is written (:func:`conflicts.mechanism_conflicts`).
+    avoid_crossings : bool, optional
+        Prefer candidates without conflicts (no crossing links or springs, the clearance kept);
+        when none is found, the one with the fewest, with a warning.
+    fixed_points : dict, optional
+        Parallel: the fixed springs' given points by name (their attachments' centre).
 
-    Single targets raise :class:`CsynthError` subclasses; stacks report per element.
+    Returns
+    -------
+    Synthesis
+        ``elements`` ``(..., n, 3)`` and ``values`` ``(..., n)`` over the target's leading shape
+        (``(designs, n, 3)`` with ``designs > 1``); a single target's scalars as Python scalars.
 
-    The stages: validate the targets, fix the given components, choose the free ones, map them
-    back to the given frame, compute the values, judge the result.
+    Raises
+    ------
+    SpecError
+        Invalid options or target (a single target; a stack reports per element, ``ok`` False).
+    NumericallySingularError
+        A single target beyond what double precision synthesizes reliably.
+    NoMechanismError
+        A single valid target for which no admissible mechanism was found.
+
+    Examples
+    --------
+    >>> from compliance_synth.duality import SERIAL
+    >>> r = synthesize(SERIAL, np.diag([2.0, 1.0, 0.5]))
+    >>> r.ok, r.names, r.elements.shape, r.values.shape, bool((r.values > 0).all())
+    (True, ('J1', 'J2', 'J3', 'J4', 'J5'), (5, 3), (5,), True)
+    >>> synthesize(SERIAL, np.diag([2.0, 1.0, 0.5]), designs=3).elements.shape
+    (3, 5, 3)
     """
     check_options(objective, samples, designs, min_spring_length, workspace, construction, components,
                   min_clearance, avoid_crossings)
