@@ -132,7 +132,24 @@ class Normalization:
         return np.swapaxes(self.twist_map, -1, -2)
 
     def take(self, idx):
-        """The normalization of the elements ``idx`` of a stack (an index or an index array)."""
+        """The normalization of the elements ``idx`` of a stack.
+
+        Parameters
+        ----------
+        idx : int, slice or array_like of int
+            Index into the stack's leading axis, applied to every field.
+
+        Returns
+        -------
+        Normalization
+            Of shape ``()`` for an integer, ``(k,)`` for ``k`` indices.
+
+        Examples
+        --------
+        >>> n = normalization(np.stack([np.diag([2.0, 1.0, 0.5])] * 3), "compliance")
+        >>> np.shape(n.take(0).c_phi), n.take([0, 2]).c_phi.shape
+        ((), (2,))
+        """
         return Normalization(*(getattr(self, f)[idx] for f in self.__dataclass_fields__))
 
 
@@ -433,16 +450,43 @@ def compliance_from_stiffness(K):
 
 
 def assess_behaviours(M, form: str, field: str | None = None):
-    """Validate a stack of behaviour matrices ``(S, 3, 3)`` at once.
+    """Validate a stack of behaviour matrices at once.
 
-    Returns ``(symmetric parts, errors, normalization, τ)`` with ``errors[s]`` None or the
-    :class:`SpecError` for element ``s``: not finite, not positive definite (c_φ ≤ 0 or
-    λ_min(D) ≤ 0), κ > ``KAPPA_LIMIT`` or τ > ``TAU_LIMIT`` (:class:`NumericallySingularError`),
-    or not symmetric — replacing it by its symmetric part changes it by ε (the antisymmetric
-    part whitened by the symmetric part's Cholesky factor, ``‖L⁻¹ N L⁻ᵀ‖₂``) beyond τ
-    (docs/definitions.md, "Symmetry and numerical singularity": below τ the skew part is rounding, e.g.
-    of ``K = inv(C)``, and the symmetric part is used silently).  ``τ`` ``(S,)`` is the
-    tolerance of each symmetric part (:func:`accuracy.tolerance`).
+    An element is refused when it is not finite, outside the range csynth computes in
+    (``ENTRY_RANGE``), not positive definite (c_φ ≤ 0 or λ_min(D) ≤ 0), κ > ``KAPPA_LIMIT`` or
+    τ > ``TAU_LIMIT`` (:class:`NumericallySingularError`), or not symmetric — replacing it by its
+    symmetric part changes it by ε (the antisymmetric part whitened by the symmetric part's
+    Cholesky factor, ``‖L⁻¹ N L⁻ᵀ‖₂``) beyond τ (docs/definitions.md, "Symmetry and numerical
+    singularity": below τ the skew part is rounding, e.g. of ``K = inv(C)``, and the symmetric
+    part is used silently).
+
+    Parameters
+    ----------
+    M : array_like, shape (S, 3, 3)
+        Behaviour matrices.
+    form : {"compliance", "stiffness"}
+        Their form.
+    field : str, optional
+        The spec field the errors name (default ``form``).
+
+    Returns
+    -------
+    sym : ndarray, shape (S, 3, 3)
+        The symmetric parts (the identity in place of a non-finite element).
+    errors : list of SpecError or None, length S
+        ``errors[s]`` None, or the :class:`SpecError` (or :class:`NumericallySingularError`) for
+        element ``s``; nothing is raised.
+    normalization : Normalization
+        Of the symmetric parts, stack shape ``(S,)``.
+    tau : ndarray, shape (S,)
+        The tolerance of each symmetric part (:func:`accuracy.tolerance`; NaN where not judged).
+
+    Examples
+    --------
+    >>> M = np.stack([np.diag([2.0, 1.0, 0.5]), np.diag([1.0, -1.0, 1.0])])
+    >>> sym, errors, n, tau = assess_behaviours(M, "compliance")
+    >>> sym.shape, [e is None for e in errors], tau.shape
+    ((2, 3, 3), [True, False], (2,))
     """
     from .accuracy import tolerance  # accuracy builds on this module
     field = field or form
