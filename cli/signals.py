@@ -23,7 +23,19 @@ _KEEP = {"SIGINT", "SIGKILL", "SIGSTOP", "SIGSEGV", "SIGBUS", "SIGFPE", "SIGILL"
 
 
 class Terminated(BaseException):
-    """A terminating signal arrived (not an ``Exception``: no ``except Exception`` swallows it)."""
+    """A terminating signal arrived (not an ``Exception``: no ``except Exception`` swallows it).
+
+    Parameters
+    ----------
+    signum : int
+        The signal's number, kept as ``signum`` (:func:`die` ends the process by it).
+
+    Examples
+    --------
+    >>> exc = Terminated(signal.SIGTERM)
+    >>> isinstance(exc, Exception), exc.signum == signal.SIGTERM
+    (False, True)
+    """
 
     def __init__(self, signum: int):
         super().__init__(f"terminated by signal {signum}")
@@ -37,8 +49,27 @@ _pending = []  # the exception a signal raises once the deferred section ends
 
 @contextmanager
 def deferred():
-    """A section no signal interrupts (batch: a spec's files and their record, both or neither):
-    a signal's exception (Terminated, or batch's KeyboardInterrupt) is raised when it ends."""
+    """A section no signal interrupts (batch: a spec's files and their record, both or neither).
+
+    A signal's exception (:class:`Terminated`, or batch's KeyboardInterrupt) handed to
+    :func:`raise_or_defer` inside the section is raised when the outermost section ends (the first
+    one only; sections nest).
+
+    Yields
+    ------
+    None
+
+    Examples
+    --------
+    >>> try:
+    ...     with deferred():
+    ...         raise_or_defer(Terminated(15))
+    ...         print("the section finishes")
+    ... except Terminated as exc:
+    ...     print("then", exc)
+    the section finishes
+    then terminated by signal 15
+    """
     _deferring[0] += 1
     try:
         yield
@@ -51,7 +82,18 @@ def deferred():
 
 
 def raise_or_defer(exc: BaseException) -> None:
-    """Raise ``exc`` from a signal handler now, or at the end of the current :func:`deferred` section."""
+    """Raise ``exc`` from a signal handler now, or at the end of the current :func:`deferred` section.
+
+    Parameters
+    ----------
+    exc : BaseException
+        The exception the signal stands for.  Inside a section only the first one is kept.
+
+    Raises
+    ------
+    BaseException
+        ``exc``, at once outside a :func:`deferred` section.
+    """
     if _deferring[0]:
         if not _pending:
             _pending.append(exc)
@@ -67,6 +109,21 @@ def _raise(signum, frame):
 
 
 def terminating_signals():
+    """The signals :func:`install` turns into :class:`Terminated`.
+
+    Every valid signal of the platform but SIGINT, the faults of the process itself, job control and
+    the signals whose default is to be ignored (``_KEEP``).
+
+    Returns
+    -------
+    list of signal.Signals or int
+        Ascending (real-time signals as plain numbers).
+
+    Examples
+    --------
+    >>> signal.SIGTERM in terminating_signals(), signal.SIGINT in terminating_signals()
+    (True, False)
+    """
     keep = {getattr(signal, name) for name in _KEEP if hasattr(signal, name)}
     return [s for s in sorted(signal.valid_signals()) if s not in keep]
 
@@ -82,7 +139,17 @@ def install() -> None:
 
 
 def die(signum: int) -> None:
-    """End this process by ``signum``'s default action (after the cleanup has run)."""
+    """End this process by ``signum``'s default action (after the cleanup has run).
+
+    Standard output and error are flushed, the signal's default handler restored and the signal
+    unblocked and sent to this process; should the process survive it, it exits with status
+    ``128 + signum`` (a shell's convention) without further cleanup.
+
+    Parameters
+    ----------
+    signum : int
+        The signal that arrived first (:attr:`Terminated.signum`).
+    """
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()
