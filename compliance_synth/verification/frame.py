@@ -22,13 +22,13 @@ def written_elements(mechanism, written):
     Parameters
     ----------
     mechanism : {"serial", "parallel"}
-    written : array_like, shape (5, 2) or (5, 4)
+    written : array_like, shape (n, 2) or (n, 4)
         Joint positions ``(x, y)`` (serial) or spring rows ``(px, py, dx, dy)``: a point on the
-        axis and its direction (parallel).
+        axis and its direction (parallel); ``n`` components, 3 to 8 (the paper's 5).
 
     Returns
     -------
-    ndarray, shape (5, 3)
+    ndarray, shape (n, 3)
         Unit twists of the joints (Eq. 3) or unit wrenches of the axes (Eq. 4).
 
     Examples
@@ -45,9 +45,9 @@ def achieved_exact(kind, written, values):
     Parameters
     ----------
     kind : duality.ElementKind
-    written : array_like, shape (5, 2) or (5, 4)
+    written : array_like, shape (n, 2) or (n, 4)
         As for :func:`written_elements`.
-    values : array_like, shape (5,)
+    values : array_like, shape (n,)
 
     Returns
     -------
@@ -62,8 +62,8 @@ def achieved_exact_matrix(kind, written, values):
     Parameters
     ----------
     kind : duality.ElementKind
-    written : array_like, shape (5, 2) or (5, 4)
-    values : array_like, shape (5,)
+    written : array_like, shape (n, 2) or (n, 4)
+    values : array_like, shape (n,)
 
     Returns
     -------
@@ -126,15 +126,15 @@ class WhitenedFrame:
         ``tr n.whitened``.
     L : ndarray (3, 3)
         Cholesky factor of ``M_w``.
-    Uw : ndarray (5, 3)
+    Uw : ndarray (n, 3)
         Whitened elements of norm 1 (``B e_i = r_i 2^k_i Uw_i``).
-    r, k : ndarray (5,)
+    r, k : ndarray (n,)
         Their norms and binary exponents.
-    Ul : ndarray (5, 3)
+    Ul : ndarray (n, 3)
         ``L⁻¹ Uw_i``: the elements of the problem whose target is the identity.
-    col : ndarray (5,)
+    col : ndarray (n,)
         ``|L⁻¹ Uw_i|²`` (a value's leverage is its value on ``Uw`` times this).
-    Phi : ndarray (6, 5)
+    Phi : ndarray (6, n)
         Eq. 8 / Eq. 10 on ``Ul`` as a linear system (:func:`realization.design_matrix`).
     """
 
@@ -152,20 +152,50 @@ class WhitenedFrame:
     Phi: np.ndarray
 
     def to_file(self, vh):
-        """Values on the norm-1 whitened elements as values on the elements as written (may
-        underflow to 0: a component numerically at infinity)."""
+        """Values on the norm-1 whitened elements as values on the elements as written.
+
+        Parameters
+        ----------
+        vh : array_like, shape (n,)
+            Values on :attr:`Uw`.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            ``vh · scale / r² · 2^(−2k)``; may underflow to 0 (a component numerically at infinity).
+
+        Examples
+        --------
+        >>> from compliance_synth.duality import SERIAL
+        >>> C = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
+        >>> P = [[-2, -2], [-0.5, -0.5], [1, -0.5], [1, -52 / 17], [2, -2]]
+        >>> frame = whitened_frame(SERIAL, C, "compliance", written_elements("serial", P))
+        >>> v = np.array([0.1, 0.2, 0.3, 0.4, 0.5])
+        >>> frame.Phi.shape, bool(np.allclose(frame.to_file(frame.to_unit(v)), v, rtol=1e-15))
+        ((6, 5), True)
+        """
         with np.errstate(all="ignore"):
             return np.ldexp(np.asarray(vh, float) * self.scale / self.r ** 2, -2 * self.k)
 
     def to_unit(self, v):
-        """Values as written as values on the norm-1 whitened elements (may overflow to ±inf: a
-        large value on a component 1e300 away)."""
+        """Values as written as values on the norm-1 whitened elements (the inverse of :meth:`to_file`).
+
+        Parameters
+        ----------
+        v : array_like, shape (n,)
+            Values on the elements as written.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            May overflow to ±inf (a large value on a component 1e300 away).
+        """
         with np.errstate(all="ignore"):
             return np.ldexp(np.asarray(v, float) * self.r ** 2 / self.scale, 2 * self.k)
 
 
 def whitened_frame(kind, target, target_form, E, given=None):
-    """The :class:`WhitenedFrame` of a target and the unit elements ``E`` ``(5, 3)``.
+    """The :class:`WhitenedFrame` of a target and the unit elements ``E`` ``(n, 3)``.
 
     Parameters
     ----------
@@ -173,7 +203,7 @@ def whitened_frame(kind, target, target_form, E, given=None):
     target : array_like, shape (3, 3)
         In ``target_form``.
     target_form : {"compliance", "stiffness"}
-    E : array_like, shape (5, 3)
+    E : array_like, shape (n, 3)
         Unit elements as written (:func:`written_elements`).
 
     given : compliance_synth.target.Target, optional

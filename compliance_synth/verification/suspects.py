@@ -239,8 +239,38 @@ def component_fit(kind, frame, written, vh, j):
 
 
 def value_fit(frame, vh, j):
-    """The change of value ``j`` alone (on the norm-1 whitened element) that best explains the
-    error: ``−⟨a_j, s⟩ / ⟨a_j, a_j⟩`` with ``a_j = sym_vec(u_j u_jᵀ)`` (linear: exact in one step)."""
+    """The change of value ``j`` alone that best explains the error (on the norm-1 whitened element).
+
+    ``−⟨a_j, s⟩ / ⟨a_j, a_j⟩`` with ``a_j = sym_vec(u_j u_jᵀ)`` and ``s`` the residual's
+    ``sym_vec`` (linear: exact in one step).
+
+    Parameters
+    ----------
+    frame : frame.WhitenedFrame
+        Of the written geometry.
+    vh : ndarray, shape (n,)
+        The values on the norm-1 whitened elements (:meth:`WhitenedFrame.to_unit`).
+    j : int
+        The component whose value moves.
+
+    Returns
+    -------
+    float or None
+        The change of ``vh[j]``; None where its column of ``frame.Phi`` is zero or not finite.
+
+    Examples
+    --------
+    >>> from compliance_synth.duality import SERIAL
+    >>> from compliance_synth.target import target_of
+    >>> C = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
+    >>> P = [[-2, -2], [-0.5, -0.5], [1, -0.5], [1, -52 / 17], [2, -2]]
+    >>> from compliance_synth.verification.frame import whitened_frame, written_elements
+    >>> frame = whitened_frame(SERIAL, C, "compliance", written_elements("serial", P))
+    >>> vh = frame.to_unit(refit_values(SERIAL, target_of(C, "compliance"), P))
+    >>> vh[2] *= 1.1
+    >>> round(value_fit(frame, vh, 2) / float(vh[2]) * 1.1, 9)
+    -0.1
+    """
     s, _ = _residual(frame.Ul, vh)
     a = frame.Phi[:, j]
     aa = float(np.sum(a * a))
@@ -250,10 +280,34 @@ def value_fit(frame, vh, j):
 
 
 def refit_values(kind, target, written):
-    """Values for a geometry (``--refit``): the non-negative least-squares values in the whitened
-    frame (:func:`.equality.nonnegative_least_squares`, the report's ``computed`` for n ≠ 5 and,
-    where the geometry realizes the target with positive values, the realizing ones for any n),
-    on the elements as written; same bits on every CPU."""
+    """Values for a geometry (``--refit``), on the elements as written; same bits on every CPU.
+
+    The non-negative least-squares values in the whitened frame
+    (:func:`.equality.nonnegative_least_squares`: the report's ``computed`` for n ≠ 5 and, where
+    the geometry realizes the target with positive values, the realizing ones for any n).
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    target : compliance_synth.target.Target
+        The target, validated and normalized once.
+    written : array_like, shape (n, 2) or (n, 4)
+        The geometry as written (:func:`.frame.written_elements`).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Compliances (serial) or stiffnesses (parallel), non-negative.
+
+    Examples
+    --------
+    >>> from compliance_synth.duality import SERIAL
+    >>> from compliance_synth.target import target_of
+    >>> C = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
+    >>> P = [[-2, -2], [-0.5, -0.5], [1, -0.5], [1, -52 / 17], [2, -2]]
+    >>> refit_values(SERIAL, target_of(C, "compliance"), P).round(6).tolist()
+    [0.002222, 0.008889, 0.166743, 0.022146, 0.08]
+    """
     from .equality import nonnegative_least_squares
     from .frame import whitened_frame, written_elements
 
@@ -275,9 +329,26 @@ def _exact_eps(kind, target, written, values):
 
 
 def rotation_degrees(d_from, d_to):
-    """The signed angle from one direction to another, in degrees (report only; a refit file
-    carries the direction itself), from ``+ − × ÷ sqrt`` only (:func:`rounding.atan2_degrees`):
-    the same bits on every CPU."""
+    """The signed angle from one direction to another, in degrees.
+
+    For the report only (a refit file carries the direction itself); from ``+ − × ÷ sqrt`` only
+    (:func:`rounding.atan2_degrees`): the same bits on every CPU.
+
+    Parameters
+    ----------
+    d_from, d_to : sequence of float, length 2
+        Directions (any non-zero lengths).
+
+    Returns
+    -------
+    float
+        In (−180, 180], counter-clockwise positive.
+
+    Examples
+    --------
+    >>> rotation_degrees([1.0, 0.0], [0.0, 2.0]), rotation_degrees([1.0, 0.0], [1.0, -1.0])
+    (90.0, -45.0)
+    """
     from ..rounding import atan2_degrees  # only for a suspect spring (start-up of a realized run)
 
     cross = d_from[0] * d_to[1] - d_from[1] * d_to[0]
@@ -337,8 +408,24 @@ def realizing_row(kind, frame, written, vh, j):
 
 
 def on_axis(row, points):
-    """``points`` ``(m, 2)`` projected orthogonally onto the axis of a spring row (unit direction):
-    attachments carried to a refit axis."""
+    """Points projected orthogonally onto the axis of a spring row: attachments carried to a refit axis.
+
+    Parameters
+    ----------
+    row : sequence of float, length 4
+        ``(px, py, dx, dy)``: a point on the axis and its unit direction.
+    points : array_like, shape (m, 2)
+
+    Returns
+    -------
+    ndarray, shape (m, 2)
+        The feet of the points on the axis.
+
+    Examples
+    --------
+    >>> on_axis([0.0, 0.0, 1.0, 0.0], [[2.0, 3.0], [-1.0, -1.0]]).tolist()
+    [[2.0, 0.0], [-1.0, 0.0]]
+    """
     q, d = np.asarray(row[:2], float), np.asarray(row[2:], float)
     pts = np.asarray(points, float)
     along = (pts[:, 0] - q[0]) * d[0] + (pts[:, 1] - q[1]) * d[1]
