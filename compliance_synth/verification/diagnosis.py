@@ -251,8 +251,27 @@ def _pair(dx, dy):
 
 
 def suspect_line(kind, suspect, ell, tau, units=None):
-    """The diagnosis line naming the top suspect (:func:`.suspects.suspects`), distances in the
-    file's units first, in ℓ in brackets, ℓ stated.
+    """The diagnosis line naming the top suspect, distances in the file's units first, in ℓ in brackets.
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    suspect : dict
+        The first entry of :func:`.suspects.suspects` (``name``, ``kind``, ``displacement``,
+        ``distance_ell``, ``rotation``, ``epsilon_after``; a value's ``realizing`` and
+        ``relative_change``).
+    ell : float
+        The target's ℓ, stated in the line.
+    tau : float
+        The tolerance: whether undoing the move leaves ε ≤ τ decides the wording.
+    units : dict, optional
+        ``{"length": ..., "force": ...}`` of the file; None: numbers without units.
+
+    Returns
+    -------
+    str
+        One sentence: what appears moved or changed and whether undoing it realizes the target
+        (with the ``csynth verify --refit`` that writes it).
 
     Examples
     --------
@@ -261,6 +280,8 @@ def suspect_line(kind, suspect, ell, tau, units=None):
     ...      "distance_ell": 0.05, "epsilon_after": 1e-16}
     >>> suspect_line(SERIAL, s, 20.0, 1e-9, {"length": "mm", "force": "N"})[:77]
     'J3 appears moved by (1.00, 0.00) mm [0.05 ℓ; ℓ = 20 mm] from a realizing posi'
+    >>> suspect_line(SERIAL, dict(s, epsilon_after=1e-3), 20.0, 1e-9).startswith("no single component")
+    True
     """
     length = f" {units['length']}" if units else ""
     name, eps = suspect["name"], suspect["epsilon_after"]

@@ -261,13 +261,32 @@ def computed_values(frame, eq):
 
 
 def nonnegative_least_squares(A, b, max_iterations=None):
-    """``argmin ‖A x − b‖₂`` subject to ``x ≥ 0`` (Lawson & Hanson 1974, Ch. 23), for a small ``A``
-    ``(m, k)``: the active-set method with each passive-set solve by :func:`linalg3.lstsq_columns`
-    (no LAPACK: the same bits on every CPU, and so the same vertex where the solution is not
-    unique, as for more than six components).  Deterministic: ties go to the lowest index.
+    """``argmin ‖A x − b‖₂`` subject to ``x ≥ 0`` (Lawson & Hanson 1974, Ch. 23), for a small ``A``.
 
+    The active-set method with each passive-set solve by :func:`linalg3.lstsq_columns` (no LAPACK:
+    the same bits on every CPU, and so the same vertex where the solution is not unique, as for
+    more than six components).  Deterministic: ties go to the lowest index.
+
+    Parameters
+    ----------
+    A : array_like, shape (m, k)
+        The design matrix (one matrix, not a stack).
+    b : array_like, shape (m,)
+        The right-hand side.
+    max_iterations : int, optional
+        Most outer iterations (default ``3 k``).
+
+    Returns
+    -------
+    ndarray, shape (k,)
+        The solution, every entry ``≥ 0`` (entries of the active set exactly 0).
+
+    Examples
+    --------
     >>> nonnegative_least_squares(np.eye(2), np.array([1.0, -1.0])).tolist()
     [1.0, 0.0]
+    >>> nonnegative_least_squares(np.array([[1.0, 1.0], [1.0, 0.0]]), np.array([2.0, 1.0])).round(12).tolist()
+    [1.0, 1.0]
     """
     A, b = np.asarray(A, float), np.asarray(b, float)
     k = A.shape[1]
@@ -296,12 +315,31 @@ def nonnegative_least_squares(A, b, max_iterations=None):
 
 
 def general_equality(frame, determined):
-    """The equality block and the values the geometry implies for ``n ≠ 5`` components, where no
-    Eq. 25/26 pairings exist (they are the paper's, for five): ε_min as the ε of the least-squares
-    values (unconstrained: does any set of values realize the target at this geometry?), and as the
-    implied values the non-negative least-squares ones (:func:`nonnegative_least_squares`).
+    """The equality block and the values the geometry implies for ``n ≠ 5`` components.
 
-    Returns ``(equality, computed_unit, computed)`` as :func:`equality` and :func:`computed_values`.
+    Where no Eq. 25/26 pairings exist (they are the paper's, for five): ε_min as the ε of the
+    least-squares values (unconstrained: does any set of values realize the target at this
+    geometry?), and as the implied values the non-negative least-squares ones
+    (:func:`nonnegative_least_squares`).
+
+    Parameters
+    ----------
+    frame : frame.WhitenedFrame
+        Of the written geometry, ``n`` components.
+    determined : bool
+        Eq. 8 / Eq. 10 has full column rank ``n``: the least-squares values are unique (else the
+        minimum-norm ones are taken).
+
+    Returns
+    -------
+    equality : dict
+        The block of :func:`equality` with ``error`` (ε_min) set, ``holds`` False and the
+        pairing fields None (:func:`finish_equality` judges it against τ).
+    computed_unit : ndarray, shape (n,)
+        The non-negative least-squares values on the norm-1 whitened elements, as
+        :func:`computed_values`.
+    computed : ndarray, shape (n,)
+        The same values on the elements as written (no −0).
     """
     rhs = sym_vec(np.eye(3))
     A = frame.Phi / frame.col
