@@ -180,10 +180,31 @@ def _suggestion(exc: ValidationError, loc, missing_here) -> str:
 
 
 def format_validation_error(exc: ValidationError) -> list[str]:
-    """``field.path: message`` lines, one per problem; the errors of a union (one per branch
-    tried) become one line listing the accepted forms.  An unknown key names the closest valid
-    key of its mapping ("did you mean"); a required key that such a suggestion names is not
-    reported again as missing."""
+    """``field.path: message`` lines, one per problem of a pydantic validation error.
+
+    The errors of a union (one per branch tried) become one line listing the accepted forms.  An
+    unknown key names the closest valid key of its mapping ("did you mean"); a required key that
+    such a suggestion names is not reported again as missing.
+
+    Parameters
+    ----------
+    exc : pydantic.ValidationError
+        From validating a spec or mechanism model.
+
+    Returns
+    -------
+    list of str
+        The lines, in pydantic's order of the errors.
+
+    Examples
+    --------
+    >>> from schemas.spec import Workspace
+    >>> try:
+    ...     Workspace.model_validate({"disc": {"centre": [0, 0], "radius": 1}})
+    ... except ValidationError as exc:
+    ...     print(format_validation_error(exc))
+    ['disc: unknown key (did you mean `disk`?)']
+    """
     errors = exc.errors(include_url=False)
     missing = {}  # parent location -> the keys missing there
     for err in errors:
@@ -238,7 +259,26 @@ def _clean(loc):
 
 
 def one_line(lines: list[str]) -> str:
-    """Several problems as one line: the first, then how many more and where."""
+    """Several problems as one line: the first, then how many more and where.
+
+    Parameters
+    ----------
+    lines : list of str
+        ``field.path: message`` lines (:func:`format_validation_error`).
+
+    Returns
+    -------
+    str
+        The first line alone, or followed by ``(and k more problems: field, field, field, ...)``
+        (at most three fields named); ``"invalid"`` for no lines.
+
+    Examples
+    --------
+    >>> one_line(["a: not a number", "b.c: missing", "d: missing"])
+    'a: not a number (and 2 more problems: b.c, d)'
+    >>> one_line([])
+    'invalid'
+    """
     if len(lines) <= 1:
         return lines[0] if lines else "invalid"
     more = [ln.split(": ", 1)[0] + (" " + ln[ln.index("(did you mean"):] if "(did you mean" in ln else "")

@@ -149,7 +149,26 @@ COMMENTS = {
 
 
 def with_comments(text: str) -> str:
-    """``text`` (a mechanism file) with :data:`COMMENTS` before its top-level blocks."""
+    """``text`` (a mechanism file) with :data:`COMMENTS` before its top-level blocks.
+
+    Parameters
+    ----------
+    text : str
+        The YAML text of a mechanism file.
+
+    Returns
+    -------
+    str
+        The same lines, a ``# ...`` comment line before each top-level key that
+        :data:`COMMENTS` describes (YAML loaders ignore them).
+
+    Examples
+    --------
+    >>> print(with_comments("seed: 0\\nother: 1\\n"), end="")
+    # what produced it: the seed and the sampler settings
+    seed: 0
+    other: 1
+    """
     out = []
     for line in text.splitlines(keepends=True):
         key = line.split(":", 1)[0] if line[:1].isalpha() else None

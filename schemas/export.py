@@ -78,8 +78,22 @@ def _describe(schema: dict, keys: dict) -> dict:
 
 
 def json_schemas() -> dict:
-    """``{"spec": ..., "mechanism": ...}``.  A spec is a serial or a parallel one; one without
-    ``mechanism:`` and ``fixed:`` is both (the command decides), hence ``anyOf``."""
+    """The JSON Schemas of the two file formats (``csynth schema`` writes them to ``schemas/``).
+
+    A spec is a serial or a parallel one; one without ``mechanism:`` and ``fixed:`` is both (the
+    command decides), hence ``anyOf``.
+
+    Returns
+    -------
+    dict
+        ``{"spec": ..., "mechanism": ...}``: draft 2020-12 schemas as plain data.
+
+    Examples
+    --------
+    >>> s = json_schemas()
+    >>> sorted(s), len(s["spec"]["anyOf"]), s["mechanism"]["title"]
+    (['mechanism', 'spec'], 2, 'csynth mechanism')
+    """
     kinds = [_describe(model.model_json_schema(ref_template="#/$defs/{model}"), _SPEC_KEYS)
              for model in (SerialSpec, ParallelSpec)]
     defs = {}

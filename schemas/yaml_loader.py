@@ -380,6 +380,11 @@ def load_yaml_file(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES) -> ob
         Refuse files longer than this many bytes (default :data:`MAX_BYTES`).
         At most ``max_bytes + 1`` bytes are ever read.
 
+    Returns
+    -------
+    object
+        The document's root, as :func:`load_yaml_bytes` returns it.
+
     Raises
     ------
     YamlLoadError
