@@ -196,6 +196,15 @@ def _number(name):
 
 
 class MechanismFile(Strict):
+    """A mechanism file (docs/formats.md), as read and validated by :func:`validate_mechanism`.
+
+    A serial file has ``joints:``, a parallel one ``springs:`` (never both); either every component
+    has a value or none does (geometry only).  ``achieved`` and ``quality`` are recomputed from
+    the numbers as written when the file is read.
+
+    (Its JSON Schema description is set by :func:`schemas.export.json_schemas`, not by this
+    docstring.)
+    """
     mechanism: Literal["serial", "parallel"]
     units: Optional[MechanismUnits] = None
     target: Target
