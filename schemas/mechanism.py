@@ -200,7 +200,7 @@ class MechanismFile(Strict):
 
     A serial file has ``joints:``, a parallel one ``springs:`` (never both); either every component
     has a value or none does (geometry only).  ``achieved`` and ``quality`` are recomputed from
-    the numbers as written when the file is read.
+    the numbers as written (the file's own first comment, :data:`COMMENTS`).
 
     (Its JSON Schema description is set by :func:`schemas.export.json_schemas`, not by this
     docstring.)
