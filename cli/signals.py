@@ -59,6 +59,11 @@ def deferred():
     ------
     None
 
+    Raises
+    ------
+    BaseException
+        The first exception deferred inside the section, when the outermost section ends.
+
     Examples
     --------
     >>> try:

@@ -96,7 +96,13 @@ class Synthesis:
 
     @property
     def target_object(self):
-        """A single result's target as a :class:`~compliance_synth.target.Target` (its normalization)."""
+        """A single result's target as a :class:`~compliance_synth.target.Target` (its normalization).
+
+        Raises
+        ------
+        ValueError
+            The result is a stack (take one element with :meth:`take` first).
+        """
         if not self.single:
             raise ValueError("target_object is defined for a single result (take(i) of a stack)")
         return Target(np.asarray(self.target, float), self.kind.form, self.normalization.take(0),

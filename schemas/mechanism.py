@@ -290,8 +290,7 @@ def validate_mechanism(data, source: str) -> MechanismFile:
     The target is checked exactly as a spec's matrix is (``frames.check_behaviour``: finite,
     symmetric within τ, positive definite, κ within ``KAPPA_LIMIT`` and τ within ``TAU_LIMIT``), with the
     field path ``target.compliance`` / ``target.stiffness``, and replaced by its symmetric part
-    (docs/definitions.md, "Symmetry and numerical singularity").  Errors: :class:`SchemaError`, or the :class:`SpecError` /
-    :class:`NumericallySingularError` of that check with the source prefixed; all exit 2.
+    (docs/definitions.md, "Symmetry and numerical singularity").
 
     Parameters
     ----------
@@ -304,6 +303,16 @@ def validate_mechanism(data, source: str) -> MechanismFile:
     -------
     MechanismFile
         With its target validated and normalized once (:attr:`MechanismFile.target_object`).
+
+    Raises
+    ------
+    SchemaError
+        ``data`` is not a mapping, or not a valid mechanism file (the message:
+        ``<source>: field.path: problem``, :func:`~schemas.common.one_line`).
+    SpecError
+        The target's matrix is not a valid behaviour (or :class:`NumericallySingularError`, a
+        subclass), the same class and message as for a spec's matrix, the field prefixed by
+        ``source``.  All exit 2.
     """
     from compliance_synth.errors import SpecError
     from compliance_synth.target import target_of
