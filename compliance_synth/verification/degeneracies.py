@@ -44,12 +44,12 @@ def far_distances(kind, Us):
     Parameters
     ----------
     kind : duality.ElementKind
-    Us : ndarray, shape (5, 3)
+    Us : ndarray, shape (n, 3)
         Whitened unit screws (points: third component 1; lines: |n| = 1).
 
     Returns
     -------
-    ndarray, shape (5,)
+    ndarray, shape (n,)
         ``|(x, y)|`` of a joint, ``|c|`` of an axis; ``inf`` where not finite.
     """
     with np.errstate(all="ignore"):
@@ -162,12 +162,12 @@ def degeneracies(kind, names, Us, E, far_distance):
     Parameters
     ----------
     kind : duality.ElementKind
-    names : list of str, length 5
-    Us : ndarray, shape (5, 3)
+    names : list of str, length n
+    Us : ndarray, shape (n, 3)
         Whitened unit screws (points: third component 1; lines: |n| = 1).
-    E : ndarray, shape (5, 3)
+    E : ndarray, shape (n, 3)
         The elements as written (for the coordinates the texts quote).
-    far_distance : ndarray, shape (5,)
+    far_distance : ndarray, shape (n,)
         :func:`far_distances`: beyond :data:`tolerances.FAR` a component is named as at infinity
         and not compared with the others.
 
@@ -211,7 +211,7 @@ def attachment_checks(written, attachments, n, names=None):
 
     Parameters
     ----------
-    written : array_like, shape (5, 4)
+    written : array_like, shape (n, 4)
         Spring rows ``(px, py, dx, dy)``.
     attachments : list or None
         Per spring None or its two attachment points ``[[x, y], [x, y]]``.

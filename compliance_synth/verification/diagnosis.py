@@ -19,14 +19,14 @@ class Findings:
     Attributes
     ----------
     kind : duality.ElementKind
-    names : list of str (5)
+    names : list of str (n)
     M : ndarray (3, 3)
         The target in the mechanism's own form.
-    E : ndarray (5, 3)
+    E : ndarray (n, 3)
         The elements as written.
-    v, computed : ndarray (5,)
+    v, computed : ndarray (n,)
         The values judged (the file's or the computed ones) and those the geometry implies.
-    v_unit, computed_unit, col : ndarray (5,)
+    v_unit, computed_unit, col : ndarray (n,)
         The same on the norm-1 whitened elements, and ``|L⁻¹ ê_i|²``.
     given : bool
         The values come from the file.
@@ -41,7 +41,7 @@ class Findings:
     holds : bool
         The centre lies in the Section 4.4 region, described by ``region``.
     region : str
-    lev : ndarray (5,)
+    lev : ndarray (n,)
         The leverages.
     """
 

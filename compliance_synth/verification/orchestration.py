@@ -34,12 +34,12 @@ def verify(mechanism: str, target, target_form: str, written, values=None, tol=N
     written : array_like, shape (n, 2) or (n, 4), n from 3 to 8
         The geometry as written: joint positions, or spring rows ``(px, py, dx, dy)`` (a point on
         the axis and its direction).
-    values : array_like, shape (5,), optional
+    values : array_like, shape (n,), optional
         None: geometry only (the values are computed here).
     tol : float, optional
         Override of τ.
     names : list of str, optional
-        The components' names (default J1…J5 / S1…S5).
+        The components' names (default J1…Jn / S1…Sn).
     attachments : list, optional
         Parallel only: per spring None or its two attachment points.
     units : dict, optional

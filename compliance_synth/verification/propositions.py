@@ -34,7 +34,7 @@ def centre_region(kind, elements, centre):
     Parameters
     ----------
     kind : duality.ElementKind
-    elements : array_like, shape (5, 3)
+    elements : array_like, shape (n, 3)
         Unit twists (serial) or unit wrenches (parallel).
     centre : array_like, shape (2,)
 
