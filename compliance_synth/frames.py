@@ -592,10 +592,20 @@ def check_behaviour(M, form: str, field: str | None = None):
     Raises
     ------
     SpecError
-        not 3×3, not finite, not symmetric, or not positive definite (see
-        :func:`assess_behaviours`).
+        not 3×3, not finite, outside the entry range, not symmetric, or not positive definite
+        (see :func:`assess_behaviours`).
     NumericallySingularError
         κ > ``KAPPA_LIMIT`` or τ > ``TAU_LIMIT``.
+
+    Examples
+    --------
+    >>> check_behaviour([[2.0, 0.1, 0.0], [0.1, 1.0, 0.0], [0.0, 0.0, 0.5]], "compliance").shape
+    (3, 3)
+    >>> try:
+    ...     check_behaviour(np.diag([1.0, -1.0, 1.0]), "compliance", "spec.compliance")
+    ... except SpecError as exc:
+    ...     print(exc.field)
+    spec.compliance
     """
     field = field or form
     M = as_matrix(M, field)

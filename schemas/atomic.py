@@ -33,6 +33,13 @@ def same_file(paths, what="each output needs its own path") -> str | None:
     str or None
         ``"<path>: the same file as <earlier>: <what>"`` (realpath: ``./x``, ``d/../x`` and
         symlinks are the same file), or None when all are distinct.
+
+    Examples
+    --------
+    >>> same_file(["out/a.yaml", "out/../out/a.yaml"])
+    'out/../out/a.yaml: the same file as out/a.yaml: each output needs its own path'
+    >>> same_file(["a.yaml", "b.yaml"]) is None
+    True
     """
     seen = {}
     for path in paths:

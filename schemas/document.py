@@ -93,6 +93,13 @@ def value_units(mechanism: str, units: dict) -> dict:
     dict
         ``length``, ``force`` and the value's unit under the value's name: ``compliance``
         rad/(force·length) for joints, ``stiffness`` force/length for springs.
+
+    Examples
+    --------
+    >>> value_units("parallel", {"length": "mm", "force": "N"})
+    {'length': 'mm', 'force': 'N', 'stiffness': 'N/mm'}
+    >>> value_units("serial", {"length": "mm", "force": "N"})["compliance"]
+    'rad/(N·mm)'
     """
     from compliance_synth.duality import KINDS
 

@@ -284,6 +284,17 @@ def validate_spec(data, kind: str | None, source: str, components: int | None = 
     ------
     SchemaError
         With the message ``"<source>: <field>: <message>"`` (one line per problem).
+
+    Examples
+    --------
+    >>> C = [[2, 0, 0], [0, 1, 0], [0, 0, 0.5]]
+    >>> validate_spec({"mechanism": "serial", "compliance": C}, None, "a.yaml").kind_name
+    'serial'
+    >>> try:
+    ...     validate_spec({"compliance": C, "seed": -1}, "serial", "a.yaml")
+    ... except SchemaError as exc:
+    ...     print(exc)
+    a.yaml: seed: Input should be greater than or equal to 0
     """
     if not isinstance(data, dict):
         raise SchemaError(f"{source}: expected a mapping of spec keys at the top level")

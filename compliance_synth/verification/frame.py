@@ -52,6 +52,13 @@ def achieved_exact(kind, written, values):
     Returns
     -------
     list of list of fractions.Fraction, 3×3
+
+    Examples
+    --------
+    >>> from compliance_synth.duality import SERIAL, PARALLEL
+    >>> A = achieved_exact(SERIAL, [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], [1.0, 1.0, 1.0])
+    >>> [[str(x) for x in row] for row in A]
+    [['1', '0', '1'], ['0', '1', '-1'], ['1', '-1', '3']]
     """
     return achieved_exact_matrix(kind, written, values).fractions()
 
@@ -85,6 +92,12 @@ def own_form(kind, target, target_form):
     Returns
     -------
     ndarray, shape (3, 3)
+
+    Examples
+    --------
+    >>> from compliance_synth.duality import SERIAL, PARALLEL
+    >>> own_form(PARALLEL, np.diag([2.0, 4.0, 0.5]), "compliance").round(12).tolist()
+    [[0.5, 0.0, 0.0], [0.0, 0.25, 0.0], [0.0, 0.0, 2.0]]
     """
     target = np.asarray(target, float)
     if target_form == kind.form:
