@@ -47,7 +47,22 @@ class SpecError(CsynthError, ValueError):
 
 
 class NumericallySingularError(SpecError):
-    """The behaviour's intrinsic condition number is beyond what double precision synthesizes reliably."""
+    """The behaviour is beyond what double precision synthesizes reliably (a :class:`SpecError`, exit 2).
+
+    Its intrinsic condition number κ exceeds ``frames.KAPPA_LIMIT``, or its tolerance τ in the
+    frame it was given in exceeds ``frames.TAU_LIMIT`` (its entries fix the behaviour only to
+    that relative accuracy: give it in or near its centre frame).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from compliance_synth.frames import check_behaviour
+    >>> try:
+    ...     check_behaviour(np.diag([1.0, 1e-20, 1.0]), "compliance")
+    ... except NumericallySingularError as exc:
+    ...     print(isinstance(exc, SpecError), str(exc).startswith("compliance: numerically singular"))
+    True True
+    """
 
 
 class NoMechanismError(CsynthError):
