@@ -85,6 +85,13 @@ def outputs_of(out: Path, stem: Path, no_svg: bool) -> list[Path]:
     Returns
     -------
     list of Path
+
+    Examples
+    --------
+    >>> [p.as_posix() for p in outputs_of(Path("out"), Path("sub/a"), no_svg=False)]
+    ['out/sub/a.mechanism.yaml', 'out/sub/a.svg']
+    >>> len(outputs_of(Path("out"), Path("a"), no_svg=True))
+    1
     """
     return [out / f"{stem}.mechanism.yaml"] + ([] if no_svg else [out / f"{stem}.svg"])
 
@@ -193,6 +200,11 @@ def not_regular(path) -> str | None:
     str or None
         ``"a FIFO"``, ``"a socket"``, ``"a character device"`` …; None for a regular file or a path
         that cannot be stat'ed (reading it then gives the error).
+
+    Examples
+    --------
+    >>> not_regular("/"), not_regular("/no/such/path") is None
+    ('a folder', True)
     """
     import stat
 

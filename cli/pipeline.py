@@ -12,7 +12,34 @@ from compliance_synth.schemas.files import OutputError, same_file, write_atomica
 
 @dataclass
 class Outcome:
-    """What one spec produced: texts to write, or the error that stopped it."""
+    """What one spec produced: texts to write, or the error that stopped it.
+
+    Attributes
+    ----------
+    spec : str
+        The spec's path as given.
+    kind : {"serial", "parallel"} or None
+    status : str
+        ``"realized"``, ``"not realized"``, ``"invalid"``, ``"skipped"``, ``"io error"``,
+        ``"timeout"`` or ``"internal error"``.
+    message : str
+        The one-line message (``"<spec>: ..."``) of a spec that did not produce its files.
+    mechanism_text, svg_text : str or None
+        The files' texts (design 1).
+    epsilon, tolerance, min_value : float or None
+        ε, τ and the smallest value of design 1.
+    exit_code : int
+        0, or the error's exit status (2; 3 for no mechanism).
+    extra_designs : list of tuple or None
+        ``[(mechanism text, svg text)]`` for designs 2..N.
+    seed : int or None
+    warnings : list of str or None
+        The mechanism file's warnings (``achieved.warnings``), shown to the user.
+    detail : str
+        What ``--verbose`` shows of the sampler's choices.
+    within : dict or None
+        ``--round``: the rounded design's verdict (:func:`rounding.judge`) and its words.
+    """
 
     spec: str
     kind: str | None
