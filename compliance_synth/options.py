@@ -84,13 +84,23 @@ def check_options(objective, samples, designs, min_spring_length, workspace, con
     Parameters
     ----------
     objective : str or None
+        One of ``objectives.OBJECTIVES`` (None: ``"spread"``).
     samples : int or None
+        From 1 to 1 000 000.
     designs : int
+        At least 1.
     min_spring_length : float or None
+        Positive and finite.
     workspace : Workspace or None
+        A :class:`~compliance_synth.workspace.Workspace` (plain data is converted before:
+        :func:`plain_workspace`).
     construction : dict or None
+        Only with five components, and without a workspace, objective, samples or
+        avoid_crossings (those steer the sampler).
     components : int
+        In :data:`COMPONENTS` (3 to 8).
     min_clearance : float or None
+        Positive and finite.
     avoid_crossings : bool
 
     Returns
@@ -101,6 +111,21 @@ def check_options(objective, samples, designs, min_spring_length, workspace, con
     ------
     SpecError
         Naming the option, never a numpy error from deep inside.
+
+    Examples
+    --------
+    >>> check_options(None, 256, 1, None, None, None) is None
+    True
+    >>> try:
+    ...     check_options("fastest", None, 1, None, None, None)
+    ... except SpecError as exc:
+    ...     print(exc.field)
+    objective
+    >>> try:
+    ...     check_options(None, None, 1, None, None, {"J5": [0, 0]}, components=4)
+    ... except SpecError as exc:
+    ...     print(exc.field)
+    construction
     """
     if objective is not None and objective not in objectives.OBJECTIVES:
         raise SpecError(f"unknown objective {objective!r} (expected one of {', '.join(objectives.OBJECTIVES)})",
