@@ -224,6 +224,15 @@ def attachment_checks(written, attachments, n, names=None):
     list of dict
         ``{"spring", "attachments", "distances" (ℓ), "separation" (ℓ), "tolerance" (ℓ), "holds"}``
         for the springs that have attachments.
+
+    Examples
+    --------
+    >>> from compliance_synth.frames import normalization
+    >>> n = normalization(np.eye(3), "stiffness")
+    >>> rows = [[0, 0, 1, 0], [0, 0, 0, 1]]  # along x and along y, through the origin
+    >>> checks = attachment_checks(rows, [[[-1, 0], [1, 0]], [[0.1, -1], [0.1, 1]]], n)
+    >>> [(c["spring"], c["holds"]) for c in checks]
+    [('S1', True), ('S2', False)]
     """
     names = list(names or KINDS["parallel"].names_of(len(written)))
     if attachments is None:
