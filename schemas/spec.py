@@ -125,6 +125,9 @@ class Workspace(Strict):
 
 
 class Units(Strict):
+    """The spec's units, names only (e.g. length mm, force N): csynth never converts, the
+    mechanism file and the reports carry them."""
+
     length: str = Field(min_length=1, max_length=32)
     force: str = Field(min_length=1, max_length=32)
 
