@@ -399,7 +399,10 @@ def _chain_conflict_plan(kind, selection, m):
 def _suspension_conflict_plan(kind, selection, m):
     """The work per candidate and the counting function of a suspension's conflicts: the
     attachments as :func:`within_workspace` finds them (a chord per spring and vertex), then pairs."""
-    return max(4 * m * m, _units(selection.workspace, 4, m)), _suspension_conflicts
+    from .sliding import SLIDE_PASSES, SLIDE_STEPS
+
+    slide = 4 * m * m * (1 + SLIDE_PASSES * (len(SLIDE_STEPS) + 1))  # the pairs of each trial offset
+    return max(slide, _units(selection.workspace, 4, m)), _suspension_conflicts
 
 
 def _conflict_frame(n, E, selection):
@@ -441,8 +444,10 @@ def _chain_conflicts(kind, n, E, selection, inner):
 
 def _suspension_conflicts(kind, n, E, selection):
     """``(S, N)``: pairs of springs whose attachment points are closer than the clearance, or
-    whose segments between them meet."""
+    whose segments between them meet, the free springs' segments slid off conflicts first
+    (:mod:`sliding`, as the result's attachments are)."""
     from .conflicts import near_pairs, segment_pairs_meet
+    from .sliding import slide_candidates
 
     clearance, margin, m, k, i, j, free = _conflict_frame(n, E, selection)
     ell = n.ell[:, None, None]
@@ -451,6 +456,7 @@ def _suspension_conflicts(kind, n, E, selection):
         p = p.copy()
         p[..., :len(selection.fixed_points), :] = selection.fixed_points  # the given points, as written
     att, _ = spring_attachments(p, d, ell, selection.workspace, _min_length(n, selection.min_spring_length))
+    att = slide_candidates(kind, n, E, selection, p, d, att, clearance[..., 0], margin[..., 0])
     near = np.zeros(att.shape[:2] + (len(i),), bool)
     for x in range(2):
         for y in range(2):

@@ -53,14 +53,18 @@ class ParallelResult(Synthesis):
     @property
     def attachments(self):
         """Two attachment points per spring, ndarray shape (..., n, 2, 2)
-        (:func:`objectives.spring_attachments`, inside the workspace when one is given)."""
+        (:func:`objectives.spring_attachments`, inside the workspace when one is given; with
+        ``avoid_crossings`` the free springs' segments slid along their axes, :mod:`sliding`)."""
         from .objectives import DEFAULT_SPRING_LENGTH, spring_attachments
+        from .sliding import slid_attachments
 
         workspace, min_length = self.mounting
         ell = self.normalization.ell.reshape(*self.elements.shape[:-2], 1)
         if min_length is None:
             min_length = DEFAULT_SPRING_LENGTH * ell
         att, _ = spring_attachments(self.points, self.directions, ell, workspace, min_length)
+        if self.avoid_crossings:  # the free springs' segments slid off conflicts, as the sampler counted them
+            att = slid_attachments(self, att, ell[..., 0], workspace)
         # attachments that rounding put outside the workspace as written: moved in by a few ulps
         # (off the axis by as much: far within the incidence tolerance)
         return att if workspace is None else workspace.inward(att)

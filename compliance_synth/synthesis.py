@@ -78,6 +78,7 @@ class Synthesis:
     given_points: dict = field(default_factory=dict)  # parallel: the fixed springs' points as given
     mounting: tuple = (None, None)  # parallel: (workspace, min_spring_length) for the attachments
     min_clearance: float | None = None  # the clearance its conflicts are judged by (None: the default)
+    avoid_crossings: bool = False  # parallel: free springs' segments slid off conflicts (sliding.py)
 
     @property
     def target_object(self):
@@ -268,6 +269,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     job.stop_single()
     result = _result(job, M, sym, n, tau, E_raw, Ew_final, v, residual, deg, seeds, items)
     result.min_clearance = None if min_clearance is None else float(min_clearance)
+    result.avoid_crossings = bool(avoid_crossings)
     return result
 
 

@@ -24,6 +24,42 @@ C_CROSSING = [[0.8857677915641027, 0.45157163412929535, 1.6478756739846583],
               [0.45157163412929535, 1.3714337574040407, 1.106828468807594],
               [1.6478756739846583, 1.106828468807594, 5.158504269050355]]
 J3_CROSSING = (-0.3254290845472896, 0.0424266705236066)
+# Parallel specs (n, seed, K, fixed) for which avoid_crossings found no conflict-free candidate
+# while every segment was centred on its axis' foot point (benchmarks/conflicts.py, parallel rows
+# n = 4..7, specs 10, 48, 23, 24, 98): the fallback warning, now none (the segments slide).
+FELL_BACK = [
+    (4, 10, [[0.3675946543288861, -0.09619617467670058, -0.0804588826955867],
+             [-0.09619617467670061, 1.338092996162723, -0.5936352368541823],
+             [-0.0804588826955867, -0.5936352368541823, 0.5755285100607866]],
+     {'S1': {'point': (-1.1472755403378676, -0.9023705549711948),
+             'direction': (-0.3731868872580686, 1.3334424174754023)},
+      'S3': {'point': (2.442907131022845, 0.4377993074780707),
+             'direction': (-1.7044439479023608, 0.8301002676117987)}}),
+    (4, 48, [[0.784366324641764, -0.7936673934431153, 0.7190221984042559],
+             [-0.7936673934431153, 1.2815022832445255, -0.792648385447156],
+             [0.7190221984042557, -0.7926483854471559, 1.1839978612139799]],
+     {'S1': {'point': (3.743571503337895, -0.42236759724794065),
+             'direction': (-1.1098575300744078, 0.6728855244224954)},
+      'S2': {'point': (2.4552918556837806, -4.434512608274893),
+             'direction': (0.8099736059531505, -0.4228769775761866)}}),
+    (5, 23, [[0.18664736344460753, -0.2061429695882325, -0.11217043497403684],
+             [-0.20614296958823244, 0.5484967733024385, 0.47443097633091647],
+             [-0.11217043497403684, 0.4744309763309165, 1.318041124793701]],
+     {'S2': {'point': (0.2208540205476568, 0.0481104945887707),
+             'direction': (1.6216209617644144, 0.512817803348213)},
+      'S1': {'point': (0.1614154927244369, -2.0431305594606037),
+             'direction': (0.47463078543728804, 0.01751973013210194)}}),
+    (6, 24, [[0.4655821635923944, -0.49420351316466904, -0.4322851484537585],
+             [-0.494203513164669, 1.0420650860681344, 0.7362289597112636],
+             [-0.4322851484537585, 0.7362289597112635, 0.8422379730910531]],
+     {'S5': {'point': (1.57490074839286, 0.8320056601368369),
+             'direction': (-0.3834361274975014, -1.020313751024489)},
+      'S1': {'point': (0.2519271703016414, 0.6726708351920293),
+             'direction': (-2.560839713330867, -2.344091778425015)}}),
+    (7, 98, [[2.058495998058876, 0.621993333883968, 0.585103197046448],
+             [0.6219933338839683, 0.300464694500667, 0.22215828821082997],
+             [0.585103197046448, 0.22215828821082997, 0.44228409918375255]], {}),
+]
 
 
 def _run(*args):
@@ -129,8 +165,9 @@ def test_crossing_links_are_warned_and_avoided(tmp_path):
 
 
 def test_avoid_crossings_population_has_none():
-    """A seeded population (five components, up to one fixed, both kinds): with avoid_crossings none
-    of the written mechanisms has a conflict; by default most parallel ones do."""
+    """A seeded population (five components, up to one fixed, both kinds), and parallel specs of
+    n = 4..7 that fell back before the segments slid: with avoid_crossings none of the written
+    mechanisms has a conflict; by default most parallel ones do."""
     rng = np.random.default_rng(20)
     before = after = 0
     for i in range(24):
@@ -149,6 +186,38 @@ def test_avoid_crossings_population_has_none():
         assert found == [] and not r.warnings, (i, found, r.warnings)
         after += bool(found)
     assert before >= 8 and after == 0
+    slid = 0
+    for n, seed, K, fixed in FELL_BACK:  # each fell back while the segments stayed centred
+        r = synthesize_parallel(K, fixed=fixed, seed=seed, components=n, avoid_crossings=True)
+        found = mechanism_conflicts(from_synthesis(r))[0]
+        assert found == [] and not r.warnings, (n, seed, found, r.warnings)
+        att, p, d = r.attachments, r.points, r.directions
+        off = att - p[:, None, :]  # on the axis, by construction
+        assert np.abs(off[..., 0] * d[:, None, 1] - off[..., 1] * d[:, None, 0]).max() < 1e-12 * r.normalization.ell[0]
+        slid += int(np.abs(att.mean(axis=1) - p).max() > 1e-9)
+    assert slid == len(FELL_BACK)
+
+
+def test_avoid_crossings_slides_springs_within_the_workspace():
+    """Inside a workspace the slid segments stay on their chords: inside, min_spring_length long,
+    without conflicts; the default places them as before (the chord's middle)."""
+    from compliance_synth.duality import KINDS
+    from compliance_synth.frames import normalization
+    from compliance_synth.workspace import box, disk
+
+    rng = np.random.default_rng(3)
+    for i in range(12):
+        A = rng.standard_normal((3, 3))
+        K = np.linalg.inv(A @ A.T + 0.3 * np.eye(3))
+        norm = normalization(K, KINDS["parallel"].form)
+        c, ell = np.asarray(norm.centre, float), float(norm.ell)
+        ws = disk(c, 2.0 * ell) if i % 2 else box(c - 1.6 * ell, c + 1.6 * ell)
+        n = 4 + i % 4
+        r = synthesize_parallel(K, seed=i, components=n, workspace=ws, avoid_crossings=True)
+        att = r.attachments
+        assert np.all(ws.contains(att.reshape(-1, 2))), i
+        assert np.all(np.hypot(*(att[:, 1] - att[:, 0]).T) >= 0.25 * ell * (1 - 1e-12)), i
+        assert mechanism_conflicts(from_synthesis(r))[0] == [] and not r.warnings, i
 
 
 def test_avoid_crossings_keeps_min_clearance_and_says_when_it_cannot(tmp_path):
