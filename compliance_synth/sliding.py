@@ -97,7 +97,8 @@ def slide_segments(attachments, directions, room, moves, clearance, margin):
     ndarray, shape (..., m, 2, 2)
         The slid segments (a new array).
     """
-    att = np.array(attachments, float)
+    start = np.asarray(attachments, float)  # offsets are from the segments as placed
+    att = start.copy()
     d = np.asarray(directions, float)
     m = att.shape[-3]
     moves = np.broadcast_to(np.asarray(moves, bool), att.shape[:-2])
@@ -107,11 +108,14 @@ def slide_segments(attachments, directions, room, moves, clearance, margin):
     clearance = np.asarray(clearance, float)[..., None, None]
     margin = np.asarray(margin, float)[..., None, None]
     for _ in range(SLIDE_PASSES):
+        changed = False
         for i in range(m):
+            if not moves[..., i].any():  # a fixed spring (everywhere): nothing to try
+                continue
             others = [j for j in range(m) if j != i]
-            base = att[..., i, :, :]
+            base = att[..., i, :, :]  # where it stands now
             shift = np.clip(steps * half[..., i, None], -room[..., i, None], room[..., i, None])  # (..., T)
-            trial = base[..., None, :, :] + (shift[..., None] * d[..., i, None, :])[..., None, :]  # (..., T, 2, 2)
+            trial = start[..., i, None, :, :] + (shift[..., None] * d[..., i, None, :])[..., None, :]  # (..., T, 2, 2)
             against = att[..., others, :, :][..., None, :, :, :]  # (..., 1, m-1, 2, 2)
             hits = pair_conflicts(trial[..., :, None, :, :], against, clearance, margin).sum(-1)  # (..., T)
             now = pair_conflicts(base[..., None, :, :], att[..., others, :, :], clearance[..., 0],
@@ -120,6 +124,9 @@ def slide_segments(attachments, directions, room, moves, clearance, margin):
             better = (np.take_along_axis(hits, best[..., None], -1)[..., 0] < now) & moves[..., i]
             pick = np.take_along_axis(trial, best[..., None, None, None], -3)[..., 0, :, :]
             att[..., i, :, :] = np.where(better[..., None, None], pick, base)
+            changed = changed or bool(better.any())
+        if not changed:  # another pass would find what this one did
+            break
     return att
 
 

@@ -251,3 +251,29 @@ def test_spec_keys_are_checked(tmp_path):
         synthesize_serial(np.eye(3), min_clearance=0)
     with pytest.raises(SpecError, match="avoid_crossings"):
         synthesize_serial(np.eye(3), avoid_crossings="yes")
+
+
+def test_slide_segments_stays_within_its_room_and_never_adds_conflicts():
+    """sliding.slide_segments: free segments move along their axes by at most their room, fixed
+    ones not at all, and no candidate's count of conflicting pairs grows."""
+    from compliance_synth.sliding import pair_conflicts, slide_segments
+
+    rng = np.random.default_rng(7)
+    N, m = 400, 6
+    p = rng.uniform(-0.5, 0.5, (N, m, 2))
+    phi = rng.uniform(0, np.pi, (N, m))
+    d = np.stack([np.cos(phi), np.sin(phi)], -1)
+    att = np.stack([p - 0.5 * d, p + 0.5 * d], -2)
+    room = rng.choice([0.0, 0.7, 1.3, np.inf], (N, m))
+    moves = np.arange(m) >= 1  # the first spring fixed
+    slid = slide_segments(att, d, room, moves, 0.05, 1e-9)
+
+    def count(a):
+        i, j = np.triu_indices(m, 1)
+        return pair_conflicts(a[:, i], a[:, j], 0.05, 1e-9).sum(-1)
+
+    off = (slid - att).mean(-2)  # (N, m, 2): the shift of each segment
+    along = off[..., 0] * d[..., 0] + off[..., 1] * d[..., 1]
+    assert np.abs(off - along[..., None] * d).max() < 1e-12  # along the axis
+    assert np.all(np.abs(along) <= room + 1e-12) and np.all(along[:, 0] == 0)
+    assert np.all(count(slid) <= count(att)) and count(slid).sum() < count(att).sum()
