@@ -38,7 +38,7 @@ class Outcome:
     detail : str
         What ``--verbose`` shows of the sampler's choices.
     within : dict or None
-        ``--round``: the rounded design's verdict (:func:`rounding.judge`) and its words.
+        ``--round``: the rounded design's verdict (:func:`deviation.judge`) and its words.
     """
 
     spec: str
@@ -55,7 +55,7 @@ class Outcome:
     seed: int | None = None
     warnings: list = None  # the mechanism file's warnings (achieved.warnings), shown to the user
     detail: str = ""  # what `--verbose` shows of the sampler's choices
-    within: dict | None = None  # --round: the rounded design's verdict (rounding.judge) and its words
+    within: dict | None = None  # --round: the rounded design's verdict (deviation.judge) and its words
 
 
 def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool = True,
@@ -159,7 +159,8 @@ def _rounded(mech, rounding, workspace, k, count):
     """Design ``k`` rounded (``--round``); NoMechanismError (exit 3) naming the worst quantity and
     the first finer roundings that meet the bound when it is not within ``--within``."""
     from compliance_synth.errors import NoMechanismError
-    from compliance_synth.rounding import finer_roundings, round_mechanism, rounding_text, worst_text
+    from compliance_synth.deviation import worst_text
+    from compliance_synth.rounding import finer_roundings, round_mechanism, rounding_text
 
     args = (rounding.get("positions"), rounding.get("values"), workspace, rounding.get("percent", 1.0),
             rounding.get("angle"))
@@ -179,7 +180,7 @@ def _rounded(mech, rounding, workspace, k, count):
 
 def _within_words(report, target, units):
     """The rounded design's verdict for the result line: ``{"holds", "worst", "text"}``."""
-    from compliance_synth.rounding import worst_text
+    from compliance_synth.deviation import worst_text
 
     block = report["deviation"]
     unit = (units or {}).get("length")

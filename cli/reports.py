@@ -83,7 +83,7 @@ def _verify_report(path, tol, round_digits, within=None):
 
 def _print_within(report):
     """The ``--within`` verdict: ``within 1 % (worst: centre shift 0.08 % of ℓ …)`` or ``NOT within``."""
-    from compliance_synth.rounding import worst_text
+    from compliance_synth.deviation import worst_text
 
     w = report["within"]
     bound = f"{w['percent']:g} %" + ("" if w["angle"] is None else f" and {w['angle']:g}°")

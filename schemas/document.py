@@ -19,7 +19,7 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
     (exactly those written here), so ``achieved`` is recomputed from the file's own content.  The
     target's centre, ℓ and κ, the value unit, the settings and csynth's version are recorded for the
     reader; they are information (verify computes them again).  ``deviation``: a rounded design's
-    deviation block (:func:`compliance_synth.rounding.deviation`), written after ``achieved``.
+    deviation block (:func:`compliance_synth.deviation.deviation`), written after ``achieved``.
 
     Parameters
     ----------

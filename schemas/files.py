@@ -85,7 +85,7 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
 
 def deviation_of(target, report, percent=1.0, angle=None):
     """The deviation block of a verification report's achieved matrix (in the target's form) with
-    its verdict ``within`` (:func:`compliance_synth.rounding.deviation`, :func:`~compliance_synth.rounding.judge`):
+    its verdict ``within`` (:func:`compliance_synth.deviation.deviation`, :func:`~compliance_synth.deviation.judge`):
     the one computation behind a rounded file's block and ``verify --within``.  A mechanism with a
     negative value or attachments off their axes is never within.
 
@@ -107,7 +107,7 @@ def deviation_of(target, report, percent=1.0, angle=None):
     """
     import numpy as np
 
-    from compliance_synth.rounding import deviation, judge
+    from compliance_synth.deviation import deviation, judge
 
     if report.get("achieved_matrix") is None:
         return None

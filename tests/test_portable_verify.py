@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from compliance_synth import linalg3
+from compliance_synth import jacobi
 from compliance_synth.cli.main import app
 from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
 
@@ -44,16 +44,16 @@ def test_eigh3_agrees_with_numpy(shape):
     rng = np.random.default_rng(10 + len(shape))
     A = rng.normal(size=shape + (3, 3))
     S = A + np.swapaxes(A, -1, -2)
-    w, V = linalg3.eigh3(S)
+    w, V = jacobi.eigh3(S)
     assert w.shape == shape + (3,) and V.shape == shape + (3, 3)
     _check_eigh(S, w, V, 1e-13 * np.max(np.abs(S)))
     # the lower triangle is read, as numpy.linalg.eigh does
     skew = S + np.triu(rng.normal(size=shape + (3, 3)), 1)
-    assert np.array_equal(linalg3.eigh3(skew)[0], w)
+    assert np.array_equal(jacobi.eigh3(skew)[0], w)
     # an element's result does not depend on the rest of the stack
     flat_S, flat_w = S.reshape(-1, 3, 3), w.reshape(-1, 3)
     for k in range(len(flat_S)):
-        assert np.array_equal(linalg3.eigh3(flat_S[k])[0], flat_w[k])
+        assert np.array_equal(jacobi.eigh3(flat_S[k])[0], flat_w[k])
 
 
 def test_eigh3_of_repeated_and_degenerate_spectra():
@@ -64,11 +64,11 @@ def test_eigh3_of_repeated_and_degenerate_spectra():
     for lam in spectra:
         for S in (np.diag(lam), Q @ np.diag(lam) @ Q.T):
             S = 0.5 * (S + S.T)
-            w, V = linalg3.eigh3(S)
+            w, V = jacobi.eigh3(S)
             _check_eigh(S, w, V, 1e-14 * max(np.max(np.abs(lam)), 1e-300))
-    w, V = linalg3.eigh3(np.full((3, 3), np.nan))
+    w, V = jacobi.eigh3(np.full((3, 3), np.nan))
     assert np.all(np.isnan(w))
-    w, V = linalg3.eigh3(np.diag([1.0, np.inf, 2.0]))  # non-finite: no exception, no hang
+    w, V = jacobi.eigh3(np.diag([1.0, np.inf, 2.0]))  # non-finite: no exception, no hang
     assert not np.all(np.isfinite(w))
 
 
@@ -78,7 +78,7 @@ def test_svd_rank_and_lstsq_agree_with_numpy(shape, m, n):
     rng = np.random.default_rng(100 * m + n + len(shape))
     A = rng.normal(size=shape + (m, n)) * np.exp(rng.normal(size=shape + (1, n)))  # columns of mixed size
     b = rng.normal(size=shape + (m,))
-    U, s, V = linalg3.svd_jacobi(A)
+    U, s, V = jacobi.svd_jacobi(A)
     assert U.shape == shape + (m, n) and s.shape == shape + (n,) and V.shape == shape + (n, n)
     ref = np.linalg.svd(A, compute_uv=False)
     k = min(m, n)
@@ -87,8 +87,8 @@ def test_svd_rank_and_lstsq_agree_with_numpy(shape, m, n):
     assert np.all(s[..., k:] <= 1e-14 * scale)
     assert np.allclose(A @ V, U * s[..., None, :], rtol=0, atol=1e-14 * scale[..., None])
     assert np.allclose(np.swapaxes(V, -1, -2) @ V, np.eye(n), rtol=0, atol=1e-13)
-    assert np.all(linalg3.numerical_rank(A, 1e-9) == k)
-    x = linalg3.lstsq_min_norm(A, b)
+    assert np.all(jacobi.numerical_rank(A, 1e-9) == k)
+    x = jacobi.lstsq_min_norm(A, b)
     flat = [np.linalg.lstsq(a, c, rcond=None)[0] for a, c in zip(A.reshape(-1, m, n), b.reshape(-1, m))]
     ref_x = np.array(flat).reshape(shape + (n,))
     cond = np.linalg.cond(A)[..., None]
@@ -102,25 +102,25 @@ def test_rank_deficient_designs():
     for r in (0, 1, 3, 4):
         A = rng.normal(size=(6, r)) @ rng.normal(size=(r, 5)) if r else np.zeros((6, 5))
         b = rng.normal(size=6)
-        assert linalg3.numerical_rank(A, 1e-9) == np.linalg.matrix_rank(A) == r
-        x = linalg3.lstsq_min_norm(A, b, rcond=1e-9)
+        assert jacobi.numerical_rank(A, 1e-9) == np.linalg.matrix_rank(A) == r
+        x = jacobi.lstsq_min_norm(A, b, rcond=1e-9)
         assert np.allclose(x, np.linalg.lstsq(A, b, rcond=1e-9)[0], rtol=0, atol=1e-12 * (1 + np.abs(x).max()))
-        _, s, V = linalg3.svd_jacobi(A)
+        _, s, V = jacobi.svd_jacobi(A)
         if r:
             assert np.allclose(A @ V[:, r:], 0.0, atol=1e-13 * s[0])
     # two equal columns (two coincident joints): rank 4 and the minimum-norm split between them
     A = rng.normal(size=(6, 5))
     A[:, 2] = A[:, 1]
     b = rng.normal(size=6)
-    x = linalg3.lstsq_min_norm(A, b, rcond=1e-9)
-    assert linalg3.numerical_rank(A, 1e-9) == 4 and abs(x[1] - x[2]) <= 1e-12 * np.abs(x).max()
+    x = jacobi.lstsq_min_norm(A, b, rcond=1e-9)
+    assert jacobi.numerical_rank(A, 1e-9) == 4 and abs(x[1] - x[2]) <= 1e-12 * np.abs(x).max()
     # the left null vector of a full-rank 6×5 design, as verify takes it
     A = rng.normal(size=(6, 5))
-    _, s, V = linalg3.svd_jacobi(A.T)
+    _, s, V = jacobi.svd_jacobi(A.T)
     q = np.linalg.svd(A)[0][:, 5]
     assert abs(abs(V[:, 5] @ q) - 1.0) <= 1e-13 and s[5] <= 1e-14 * s[0]
     for bad in (np.full((6, 5), np.nan), np.where(np.eye(6, 5) > 0, np.inf, 0.0)):
-        U, s, V = linalg3.svd_jacobi(bad)  # non-finite in, non-finite out: no exception, no hang
+        U, s, V = jacobi.svd_jacobi(bad)  # non-finite in, non-finite out: no exception, no hang
         assert not np.all(np.isfinite(s))
 
 

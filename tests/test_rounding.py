@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from compliance_synth.cli.pipeline import synthesize_spec
-from compliance_synth.rounding import atan2_degrees, deviation, round_mechanism
+from compliance_synth.deviation import atan2_degrees, deviation
+from compliance_synth.rounding import round_mechanism
 from compliance_synth.schemas.files import verify_mechanism
 from compliance_synth.schemas.yaml_loader import load_yaml_file
 from compliance_synth.target import target_of

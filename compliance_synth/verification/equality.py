@@ -17,7 +17,8 @@ import functools
 
 import numpy as np
 
-from ..linalg3 import eigh3, lstsq_columns, lstsq_min_norm, matmul, matvec, norm, numerical_rank, svd_jacobi
+from ..jacobi import eigh3, lstsq_min_norm, numerical_rank, svd_jacobi
+from ..linalg3 import lstsq_columns, matmul, matvec, norm
 from ..realization import PAIRINGS, pairing_terms, sym_unvec, sym_vec, whitened_deviation
 from ..tolerances import INCIDENCE_TOL, ZERO_LEVERAGE
 
@@ -70,7 +71,7 @@ def _cached_svd(shape, data):
 
 
 def _svd(A):
-    """:func:`linalg3.svd_jacobi` of a scaled design matrix, computed once per matrix (the rank,
+    """:func:`jacobi.svd_jacobi` of a scaled design matrix, computed once per matrix (the rank,
     then the values, of one verification use the same decomposition)."""
     A = np.ascontiguousarray(A, float)
     return _cached_svd(A.shape, A.tobytes())
@@ -88,7 +89,7 @@ def _minimum_norm_values(Phi, col):
 
 
 def _spectral_norm(S):
-    """``‖S‖₂`` of a symmetric matrix, in double, from its Jacobi eigenvalues (:func:`linalg3.eigh3`:
+    """``‖S‖₂`` of a symmetric matrix, in double, from its Jacobi eigenvalues (:func:`jacobi.eigh3`:
     to working accuracy also where the extreme eigenvalue is repeated, as at the minimax values,
     whose deviation has eigenvalues ±ε_min — a root that Laguerre's iteration finds only to √u)."""
     return float(np.max(np.abs(eigh3(S)[0])))

@@ -332,7 +332,7 @@ def rotation_degrees(d_from, d_to):
     """The signed angle from one direction to another, in degrees.
 
     For the report only (a refit file carries the direction itself); from ``+ − × ÷ sqrt`` only
-    (:func:`rounding.atan2_degrees`): the same bits on every CPU.
+    (:func:`deviation.atan2_degrees`): the same bits on every CPU.
 
     Parameters
     ----------
@@ -349,7 +349,7 @@ def rotation_degrees(d_from, d_to):
     >>> rotation_degrees([1.0, 0.0], [0.0, 2.0]), rotation_degrees([1.0, 0.0], [1.0, -1.0])
     (90.0, -45.0)
     """
-    from ..rounding import atan2_degrees  # only for a suspect spring (start-up of a realized run)
+    from ..deviation import atan2_degrees  # only for a suspect spring (start-up of a realized run)
 
     cross = d_from[0] * d_to[1] - d_from[1] * d_to[0]
     dot = d_from[0] * d_to[0] + d_from[1] * d_to[1]
