@@ -28,8 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .compensated import two_product
-from .errors import NumericallySingularError, SpecError, guarded
-from .linalg3 import cholesky3, congruence, lower_inverse3, matmul, spd_inverse3
+from .errors import guarded
+from .linalg3 import congruence, matmul, spd_inverse3
 
 __all__ = [
     "KAPPA_LIMIT",
@@ -39,8 +39,6 @@ __all__ = [
     "compliance_from_stiffness",
     "stiffness_from_compliance",
     "inverse_in_frame",
-    "check_behaviour",
-    "assess_behaviours",
 ]
 
 # κ beyond which a behaviour is refused as numerically singular.  Measured (README,
@@ -233,7 +231,7 @@ def normalization(M, form: str) -> Normalization:
 
 def _scaled_back(n, A, eq, ea, e_a, e_q):
     """:func:`normalization`'s results in the given units (exact powers of two; a behaviour whose
-    entries leave the float range over- or underflows here and is refused by assess_behaviours)."""
+    entries leave the float range over- or underflows here and is refused by target.assess_behaviours)."""
     A[..., :, :2] = np.ldexp(A[..., :, :2], -eq[..., None, None])
     A_inv = n.twist_map_inv.copy()
     A_inv[..., :2, :] = np.ldexp(A_inv[..., :2, :], eq[..., None, None])
@@ -447,169 +445,3 @@ def compliance_from_stiffness(K):
     """
     K = np.asarray(K, dtype=float)
     return inverse_in_frame(normalization(K, "stiffness"), K, "stiffness")
-
-
-def assess_behaviours(M, form: str, field: str | None = None):
-    """Validate a stack of behaviour matrices at once.
-
-    An element is refused when it is not finite, outside the range csynth computes in
-    (``ENTRY_RANGE``), not positive definite (c_φ ≤ 0 or λ_min(D) ≤ 0), κ > ``KAPPA_LIMIT`` or
-    τ > ``TAU_LIMIT`` (:class:`NumericallySingularError`), or not symmetric — replacing it by its
-    symmetric part changes it by ε (the antisymmetric part whitened by the symmetric part's
-    Cholesky factor, ``‖L⁻¹ N L⁻ᵀ‖₂``) beyond τ (docs/definitions.md, "Symmetry and numerical
-    singularity": below τ the skew part is rounding, e.g. of ``K = inv(C)``, and the symmetric
-    part is used silently).
-
-    Parameters
-    ----------
-    M : array_like, shape (S, 3, 3)
-        Behaviour matrices.
-    form : {"compliance", "stiffness"}
-        Their form.
-    field : str, optional
-        The spec field the errors name (default ``form``).
-
-    Returns
-    -------
-    sym : ndarray, shape (S, 3, 3)
-        The symmetric parts (the identity in place of a non-finite element).
-    errors : list of SpecError or None, length S
-        ``errors[s]`` None, or the :class:`SpecError` (or :class:`NumericallySingularError`) for
-        element ``s``; nothing is raised.
-    normalization : Normalization
-        Of the symmetric parts, stack shape ``(S,)``.
-    tau : ndarray, shape (S,)
-        The tolerance of each symmetric part (:func:`accuracy.tolerance`; NaN where not judged).
-
-    Examples
-    --------
-    >>> M = np.stack([np.diag([2.0, 1.0, 0.5]), np.diag([1.0, -1.0, 1.0])])
-    >>> sym, errors, n, tau = assess_behaviours(M, "compliance")
-    >>> sym.shape, [e is None for e in errors], tau.shape
-    ((2, 3, 3), [True, False], (2,))
-    """
-    from .accuracy import tolerance  # accuracy builds on this module
-    field = field or form
-    M = np.asarray(M, dtype=float)
-    S = M.shape[0]
-    finite = np.all(np.isfinite(M), axis=(-1, -2))
-    M = np.where(finite[:, None, None], M, np.eye(3))
-    sym = symmetric_part(M)
-    n = normalization(sym, form)
-    with np.errstate(all="ignore"):
-        pd = np.isfinite(n.c_phi) & (n.c_phi > 0) & (n.lambda_min > 0) & np.isfinite(n.kappa)
-        X = getattr(n, _FORM[form].whitening)
-        good = pd & finite & (n.kappa <= KAPPA_LIMIT)
-        if np.array_equal(M, np.swapaxes(M, -1, -2)):
-            eps_sym = np.zeros(S)  # exactly symmetric (the usual case): no asymmetry to whiten
-        else:
-            W = congruence(X, sym)
-            W = _sym(W)
-            W = np.where(good[:, None, None], W, np.eye(3))
-            L = cholesky3(W)  # NaN, not an exception, where rounding made W indefinite
-            skew = congruence(X, 0.5 * M - 0.5 * np.swapaxes(M, -1, -2))
-            Li = lower_inverse3(L)
-            A = congruence(Li, skew)  # antisymmetric: its 2-norm is the norm of its three entries
-            eps_sym = np.sqrt(A[:, 0, 1] ** 2 + A[:, 0, 2] ** 2 + A[:, 1, 2] ** 2)
-    errors = [None] * S
-    with np.errstate(invalid="ignore"):
-        diag = np.abs(np.diagonal(M, axis1=-2, axis2=-1))
-        in_range = (np.all(np.abs(M) <= ENTRY_RANGE[1], axis=(-1, -2))
-                    & np.all((diag >= ENTRY_RANGE[0]) | (diag == 0), axis=-1))
-    with np.errstate(all="ignore"):
-        judged = good & in_range  # τ of the others would over- or underflow; they are refused anyway
-        tau = (tolerance(sym, form, n) if judged.all() else
-               np.where(judged, tolerance(np.where(judged[:, None, None], sym, np.eye(3)), form), np.nan))
-    eps_sym = np.where(np.isfinite(eps_sym), eps_sym, np.inf)
-    for s in np.nonzero(~(good & in_range & (tau <= TAU_LIMIT) & (eps_sym <= tau)))[0]:
-        if not finite[s]:
-            errors[s] = SpecError("matrix entries must be finite", field)
-        elif not in_range[s]:
-            errors[s] = SpecError(f"matrix entries beyond {ENTRY_RANGE[1]:.0e} in magnitude, or diagonal "
-                                  f"entries below {ENTRY_RANGE[0]:.0e}, are outside the range csynth "
-                                  "computes in (their sums and products over- or underflow): choose other units", field)
-        elif not pd[s]:
-            errors[s] = SpecError("matrix is not positive definite (if it is meant to be: it is singular or "
-                                  "nearly so in its own digits, e.g. a cable suspension whose axes all pass "
-                                  "through one point)", field)
-        elif not n.kappa[s] <= KAPPA_LIMIT:
-            errors[s] = NumericallySingularError(
-                f"numerically singular: intrinsic condition number κ = {n.kappa[s]:.3g} exceeds "
-                f"the supported limit {KAPPA_LIMIT:.0e} (check that it is not singular, e.g. the axes "
-                "of a cable suspension through one point)", field)
-        elif not tau[s] <= TAU_LIMIT:
-            errors[s] = NumericallySingularError(
-                f"numerically singular in this frame (τ = {tau[s]:.2e} > {TAU_LIMIT:.0e}: its entries fix "
-                "the behaviour only to that relative accuracy): give it in or near its centre frame, or "
-                "check that it is not singular (e.g. the axes of a cable suspension through one point)", field)
-        else:
-            errors[s] = SpecError(f"matrix is not symmetric: its symmetric part differs from it by "
-                                  f"ε = {eps_sym[s]:.2e} > τ = {tau[s]:.2e}", field)
-    return sym, errors, n, tau
-
-
-def as_matrix(M, field: str):
-    """``M`` as a float (3, 3) array.
-
-    Parameters
-    ----------
-    M : array_like
-    field : str
-        The field path an error names.
-
-    Returns
-    -------
-    ndarray, shape (3, 3)
-
-    Raises
-    ------
-    SpecError
-        Not numbers, or not 3×3.
-    """
-    try:
-        M = np.array(M, dtype=float)
-    except (TypeError, ValueError):
-        raise SpecError("expected a 3x3 matrix of numbers", field) from None
-    if M.shape != (3, 3):
-        raise SpecError(f"expected a 3x3 matrix, got shape {M.shape}", field)
-    return M
-
-
-def check_behaviour(M, form: str, field: str | None = None):
-    """Validate one behaviour matrix; return its symmetric part as a float (3, 3) array.
-
-    Parameters
-    ----------
-    M : array_like, shape (3, 3)
-    form : {"compliance", "stiffness"}
-    field : str or None
-        The field path an error names (default: ``form``).
-
-    Returns
-    -------
-    ndarray, shape (3, 3)
-
-    Raises
-    ------
-    SpecError
-        not 3×3, not finite, outside the entry range, not symmetric, or not positive definite
-        (see :func:`assess_behaviours`).
-    NumericallySingularError
-        κ > ``KAPPA_LIMIT`` or τ > ``TAU_LIMIT``.
-
-    Examples
-    --------
-    >>> check_behaviour([[2.0, 0.1, 0.0], [0.1, 1.0, 0.0], [0.0, 0.0, 0.5]], "compliance").shape
-    (3, 3)
-    >>> try:
-    ...     check_behaviour(np.diag([1.0, -1.0, 1.0]), "compliance", "spec.compliance")
-    ... except SpecError as exc:
-    ...     print(exc.field)
-    spec.compliance
-    """
-    field = field or form
-    M = as_matrix(M, field)
-    sym, errors, _, _ = assess_behaviours(M[None], form, field)
-    if errors[0] is not None:
-        raise errors[0]
-    return sym[0]

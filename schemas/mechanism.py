@@ -287,7 +287,7 @@ _ROW = {POINTS: lambda joint: joint.position, LINES: lambda spring: [*spring.poi
 def validate_mechanism(data, source: str) -> MechanismFile:
     """Validate a loaded mechanism document.
 
-    The target is checked exactly as a spec's matrix is (``frames.check_behaviour``: finite,
+    The target is checked exactly as a spec's matrix is (``target.check_behaviour``: finite,
     symmetric within τ, positive definite, κ within ``KAPPA_LIMIT`` and τ within ``TAU_LIMIT``), with the
     field path ``target.compliance`` / ``target.stiffness``, and replaced by its symmetric part
     (docs/definitions.md, "Symmetry and numerical singularity").
