@@ -13,9 +13,7 @@ import numpy as np
 from . import objectives, sampler
 from .duality import PARALLEL, SERIAL
 from .errors import NoMechanismError
-from .frames import Normalization
-
-__all__ = ["ROUNDS", "BLOCK", "Selection", "choose_free", "subset"]
+__all__ = ["ROUNDS", "BLOCK", "Selection", "choose_free"]
 
 # Candidates per spec in successive rounds; a spec moves on only while no candidate of the
 # previous round was acceptable.  16 suffice for nearly every spec in the envelope.
@@ -98,7 +96,7 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
     judge = _Judge(kind, n, Mn, fw, mask if masked else None, free_mask, waived, selection,
                    determined=k == components - 1 and k <= 3)
     width = k + 1 if components - k <= 2 else max(2, k)  # uniform draws per candidate
-    fallback = np.full(S, np.iinfo(np.int64).max)  # avoid_crossings: conflicts of the pick kept so far
+    fallback = np.full(S, _UNCOUNTED)  # avoid_crossings: conflicts of the pick kept so far
     for count in selection.rounds:
         idx = np.nonzero(pending)[0]
         if idx.size == 0:
@@ -144,7 +142,7 @@ def _draw_round(judge, rngs, idx, count, components, width, R, tried, finite_see
 def _keep_fewest_conflicts(kind, pending, fallback, tried, warnings, determined):
     """avoid_crossings: a spec still pending whose rounds found candidates, all with conflicts,
     keeps the one with the fewest, saying so (``pending`` cleared and ``warnings`` added in place)."""
-    for s in np.nonzero(pending & (fallback < np.iinfo(np.int64).max))[0]:
+    for s in np.nonzero(pending & (fallback < _UNCOUNTED))[0]:
         pending[s] = False
         warnings[s].append(f"avoid_crossings: none of the {int(tried[s])} candidates searched keeps its free "
                            f"{kind.component}s clear of crossings and of min_clearance; kept the one with the "
@@ -159,13 +157,16 @@ def _keep_fewest_conflicts(kind, pending, fallback, tried, warnings, determined)
 # spec whatever the budget.  Rounds of at most BLOCK candidates (every default round) draw in one
 # block: their numbers are those of drawing the round at once.
 BLOCK = 1 << 16
+# A conflict count that ranks after any real one (candidates not acceptable; no pick kept yet).
+_UNCOUNTED = np.iinfo(np.int64).max
 
 
 class _Judge:
     """Scores of a block of candidates: admissible (finite, values > 0), spread (degeneracy ≥ the
     bar unless waived or determined by the fixed components), inside the workspace, and ranked by
-    the objective.  Returns ``(score, unit elements, values on them, finite count)``, score −inf
-    where not acceptable."""
+    the objective.  Returns ``(score, unit elements, values on them, finite count, conflict
+    counts)``, score −inf where not acceptable, the conflict counts None without
+    ``avoid_crossings`` (:data:`_UNCOUNTED` for candidates not acceptable)."""
 
     def __init__(self, kind, n, Mn, fw, mask, free_mask, waived, selection, determined):
         self.kind, self.n, self.Mn, self.fw, self.mask = kind, n, Mn, fw, mask
@@ -184,48 +185,37 @@ class _Judge:
             acceptable = usable
         else:
             acceptable = ((deg >= sampler.DEGENERACY_MIN) | self.waived[idx][:, None]) & usable
+        needed = selection.objective is not None or selection.workspace is not None or selection.avoid_crossings
+        sub = self.n.take(idx) if needed else None
         if selection.objective is not None or selection.workspace is not None:
-            sub = subset(self.n, idx)
             acceptable &= objectives.within_workspace(kind, sub, E, selection.workspace, selection.min_spring_length)
             if selection.objective is not None:
                 sc = objectives.metric(selection.objective, kind, sub, self.Mn[idx], E, v,
                                        selection.workspace, selection.min_spring_length)
         conflicts = None
         if selection.avoid_crossings:  # unacceptable candidates last, whatever their conflicts
-            count = objectives.conflict_counts(kind, subset(self.n, idx), E, selection)
-            conflicts = np.where(acceptable, count, np.iinfo(np.int64).max)
+            count = objectives.conflict_counts(kind, sub, E, selection)
+            conflicts = np.where(acceptable, count, _UNCOUNTED)
         return np.where(acceptable, sc, -np.inf), Eu, v * kind.scale(E) ** 2, finite.sum(-1), conflicts
 
 
 def _merge(best, sc, Eu, v_unit, start, R, conflicts=None):
     """The ``R`` best candidates so far per spec, in the order a stable sort of all of them by
     descending score gives (ties: the earlier drawn first); with ``conflicts`` (avoid_crossings) by
-    fewest conflicts first, then so.  A first block is kept whole (its candidates sorted), so a
-    round of one block picks as a sort of the round does."""
+    fewest conflicts first, then so (the counts carried as a fifth array).  A first block is kept
+    whole (its candidates sorted), so a round of one block picks as a sort of the round does."""
+    take = lambda a, idx: np.take_along_axis(a, idx.reshape(idx.shape + (1,) * (a.ndim - 2)), axis=1)  # noqa: E731
+    order = np.argsort(-sc, axis=1, kind="stable") if conflicts is None else np.lexsort((-sc, conflicts), axis=1)
+    keep = order if best is None else order[:, :R]
+    block = tuple(take(a, keep) for a in (sc, Eu, v_unit)) + (keep + start,)
     if conflicts is not None:
-        return _merge_conflicts(best, sc, Eu, v_unit, start, R, conflicts)
-    order = np.argsort(-sc, axis=1, kind="stable")
-    keep = order if best is None else order[:, :R]
-    block = tuple(np.take_along_axis(a, keep.reshape(keep.shape + (1,) * (a.ndim - 2)), axis=1)
-                  for a in (sc, Eu, v_unit)) + (keep + start,)
+        block += (take(conflicts, keep),)
     if best is None:
         return block
     both = tuple(np.concatenate([a, b], axis=1) for a, b in zip(best, block))
-    rank = np.lexsort((both[3], -both[0]), axis=1)[:, :R]
-    return tuple(np.take_along_axis(a, rank.reshape(rank.shape + (1,) * (a.ndim - 2)), axis=1) for a in both)
-
-
-def _merge_conflicts(best, sc, Eu, v_unit, start, R, conflicts):
-    """:func:`_merge` ordered by fewest ``conflicts``, then descending score, then draw order."""
-    order = np.lexsort((-sc, conflicts), axis=1)
-    keep = order if best is None else order[:, :R]
-    block = tuple(np.take_along_axis(a, keep.reshape(keep.shape + (1,) * (a.ndim - 2)), axis=1)
-                  for a in (sc, Eu, v_unit)) + (keep + start, np.take_along_axis(conflicts, keep, axis=1))
-    if best is None:
-        return block
-    both = tuple(np.concatenate([a, b], axis=1) for a, b in zip(best, block))
-    rank = np.lexsort((both[3], -both[0], both[4]), axis=1)[:, :R]
-    return tuple(np.take_along_axis(a, rank.reshape(rank.shape + (1,) * (a.ndim - 2)), axis=1) for a in both)
+    keys = (both[3], -both[0]) + (() if conflicts is None else (both[4],))
+    rank = np.lexsort(keys, axis=1)[:, :R]
+    return tuple(take(a, rank) for a in both)
 
 
 _WORDS = {3: "three", 4: "four", 5: "five", 6: "six", 7: "seven", 8: "eight"}
@@ -300,23 +290,3 @@ def _four_component_reason(kind, Mn, fw):
     if bad:
         return head + "; here " + ", ".join(bad)
     return head + "; it holds, but the fourth would be at infinity"
-
-
-def subset(n: Normalization, idx):
-    """The normalization of a subset of specs.
-
-    Parameters
-    ----------
-    n : Normalization
-        Of ``S`` specs.
-    idx : ndarray of int, shape (s,)
-
-    Returns
-    -------
-    Normalization
-        Of the ``s`` specs ``idx``.
-    """
-    return n.take(idx)
-
-
-_free_synthesis, _subset = choose_free, subset

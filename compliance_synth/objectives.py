@@ -417,19 +417,43 @@ def _conflict_frame(n, E, selection):
     return clearance_of(selection.min_clearance, ell), CROSSING_MARGIN * ell, m, k, i, j, free
 
 
+def candidate_order(kind, n, E, fixed_names, raw=None):
+    """The slot of each name the candidates will have (:func:`naming.assign_free_names`).
+
+    Parameters
+    ----------
+    kind : ElementKind
+    n : Normalization
+        Of the ``S`` specs.
+    E : ndarray, shape (S, N, m, 3)
+        Whitened candidate elements, slots in fixed-first order.
+    fixed_names : sequence of str
+    raw : ndarray, shape (S, N, m, 3), optional
+        ``E`` in the given frame, if already computed.
+
+    Returns
+    -------
+    ndarray of int, shape (S, N, m)
+        For each name J1..Jn / S1..Sn in order, its slot.
+    """
+    from .naming import assign_free_names
+
+    m = E.shape[2]
+    raw = _raw(kind, n, E) if raw is None else raw
+    return assign_free_names(kind, kind.unit(raw).reshape(-1, m, 3), kind.unit(E).reshape(-1, m, 3),
+                             list(fixed_names)).reshape(E.shape[:3])
+
+
 def _chain_conflicts(kind, n, E, selection, inner):
     """``(S, N)``: joints closer than the clearance, and (``inner``) crossing or folded-back links."""
     from .conflicts import folded_back, near_pairs, segment_pairs_meet
 
     clearance, margin, m, k, i, j, free = _conflict_frame(n, E, selection)
-    pts = point_from_twist(_raw(kind, n, E))  # (S, N, m, 2), slot order
+    raw = _raw(kind, n, E)
+    pts = point_from_twist(raw)  # (S, N, m, 2), slot order
     count = (near_pairs(pts[..., i, :], pts[..., j, :], clearance) & free).sum(-1)
     if inner:
-        from .naming import assign_free_names
-
-        flat = lambda a: a.reshape(-1, m, 3)  # noqa: E731
-        order = assign_free_names(kind, flat(kind.unit(_raw(kind, n, E))), flat(kind.unit(E)),
-                                  list(selection.fixed_names)).reshape(E.shape[:3])
+        order = candidate_order(kind, n, E, selection.fixed_names, raw)
         chain = np.take_along_axis(pts, order[..., None], axis=-2)
         moved = order >= k  # the joints of the chain that are free
         a, b = np.triu_indices(m - 1, 2)  # links a and b, not consecutive
@@ -446,8 +470,7 @@ def _suspension_conflicts(kind, n, E, selection):
     """``(S, N)``: pairs of springs whose attachment points are closer than the clearance, or
     whose segments between them meet, the free springs' segments slid off conflicts first
     (:mod:`sliding`, as the result's attachments are)."""
-    from .conflicts import near_pairs, segment_pairs_meet
-    from .sliding import slide_candidates
+    from .sliding import pair_conflicts, slide_candidates
 
     clearance, margin, m, k, i, j, free = _conflict_frame(n, E, selection)
     ell = n.ell[:, None, None]
@@ -457,12 +480,7 @@ def _suspension_conflicts(kind, n, E, selection):
         p[..., :len(selection.fixed_points), :] = selection.fixed_points  # the given points, as written
     att, _ = spring_attachments(p, d, ell, selection.workspace, _min_length(n, selection.min_spring_length))
     att = slide_candidates(kind, n, E, selection, p, d, att, clearance[..., 0], margin[..., 0])
-    near = np.zeros(att.shape[:2] + (len(i),), bool)
-    for x in range(2):
-        for y in range(2):
-            near |= near_pairs(att[..., i, x, :], att[..., j, y, :], clearance)
-    cross = segment_pairs_meet(att[..., i, 0, :], att[..., i, 1, :], att[..., j, 0, :], att[..., j, 1, :], margin)
-    return ((near | cross) & free).sum(-1)
+    return (pair_conflicts(att[..., i, :, :], att[..., j, :, :], clearance, margin) & free).sum(-1)
 
 
 # What differs between the kinds: which test says a candidate fits the workspace, and its work

@@ -225,6 +225,3 @@ def _springs_in_workspace(s, workspace, longest, min_spring_length, n, fixed_nam
 
 
 _WORKSPACE_CHECK = {SERIAL: _joints_in_workspace, PARALLEL: _springs_in_workspace}
-
-
-_check_options, _check_workspace = check_options, check_workspace

@@ -116,10 +116,9 @@ def slide_segments(attachments, directions, room, moves, clearance, margin):
             base = att[..., i, :, :]  # where it stands now
             shift = np.clip(steps * half[..., i, None], -room[..., i, None], room[..., i, None])  # (..., T)
             trial = start[..., i, None, :, :] + (shift[..., None] * d[..., i, None, :])[..., None, :]  # (..., T, 2, 2)
-            against = att[..., others, :, :][..., None, :, :, :]  # (..., 1, m-1, 2, 2)
-            hits = pair_conflicts(trial[..., :, None, :, :], against, clearance, margin).sum(-1)  # (..., T)
-            now = pair_conflicts(base[..., None, :, :], att[..., others, :, :], clearance[..., 0],
-                                 margin[..., 0]).sum(-1)
+            rest = att[..., others, :, :]  # (..., m-1, 2, 2)
+            hits = pair_conflicts(trial[..., :, None, :, :], rest[..., None, :, :, :], clearance, margin).sum(-1)
+            now = pair_conflicts(base[..., None, :, :], rest, clearance[..., 0], margin[..., 0]).sum(-1)
             best = np.argmin(hits, axis=-1)
             better = (np.take_along_axis(hits, best[..., None], -1)[..., 0] < now) & moves[..., i]
             pick = np.take_along_axis(trial, best[..., None, None, None], -3)[..., 0, :, :]
@@ -155,14 +154,11 @@ def slide_candidates(kind, n, E, selection, points, directions, attachments, cle
     -------
     ndarray, shape (S, N, m, 2, 2)
     """
-    from .naming import assign_free_names
-    from .objectives import _raw
+    from .objectives import candidate_order
 
-    m, k = E.shape[2], len(selection.fixed_names)
+    k = len(selection.fixed_names)
     room = slide_room(points, directions, attachments, selection.workspace)
-    flat = lambda a: a.reshape(-1, m, 3)  # noqa: E731
-    order = assign_free_names(kind, flat(kind.unit(_raw(kind, n, E))), flat(kind.unit(E)),
-                              list(selection.fixed_names)).reshape(E.shape[:3])
+    order = candidate_order(kind, n, E, selection.fixed_names)
     by_name = lambda a, extra: np.take_along_axis(a, order.reshape(order.shape + (1,) * extra), axis=2)  # noqa: E731
     slid = slide_segments(by_name(attachments, 2), by_name(directions, 1), by_name(room, 0), order >= k,
                           clearance, margin)

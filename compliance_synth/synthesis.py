@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import objectives, sampler
-from .choice import ROUNDS, Selection, choose_free, subset
+from .choice import ROUNDS, Selection, choose_free
 from .duality import LINES, PARALLEL, POINTS, SERIAL, ElementKind
 from .errors import NoMechanismError, SpecError
 from .frames import Normalization
@@ -156,7 +156,7 @@ class Synthesis:
         one.element_warnings = [self.element_warnings[i]]
         one.element_constructions = [self.element_constructions[i]] if self.element_constructions else []
         one.errors = [self.errors[i]]
-        one.normalization = subset(self.normalization, [i])
+        one.normalization = self.normalization.take([i])
         one.tau = np.asarray(self.tau)[[i]]
         one.whitened = tuple(a[[i]] for a in self.whitened)
         one._as_single()
