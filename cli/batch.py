@@ -13,10 +13,10 @@ from pathlib import Path
 
 import typer
 
-from .batch_outputs import STATUSES, junit as _junit, progress as _progress, report as _report, summary as _summary
-from .batch_plan import MECHANISM_SUFFIX, SUFFIXES, UsageError, collect, not_regular, outputs_of, plan  # noqa: F401
-from .batch_pool import TIMEOUT_EXIT, WORKER_DIED, run_in_processes  # noqa: F401
-from .batch_work import cpus as _cpus, declared_kind as _declared_kind, work as _work, write as _write  # noqa: F401
+from .batch_outputs import junit as _junit, progress as _progress, report as _report, summary as _summary
+from .batch_plan import UsageError, not_regular, outputs_of, plan
+from .batch_pool import run_in_processes
+from .batch_work import cpus as _cpus, work as _work, write as _write  # _write, _summary: patched by tests
 
 
 def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=(), timeout=None, quiet=False) -> int:

@@ -189,10 +189,15 @@ def _rounding_option(round_text, within, within_angle):
             if not value.strip().isdigit() or not 1 <= int(value) <= 17:
                 _fail(f"--round values={value}: expected a number of significant digits from 1 to 17", 2)
             rounding[key] = int(value)
-    rounding["percent"] = _positive_number("--within", within, ("%",)) if within is not None else 1.0
-    rounding["angle"] = (_positive_number("--within-angle", within_angle, ("°", "deg"))
-                         if within_angle is not None else None)
+    percent, rounding["angle"] = _within_bounds(within, within_angle)
+    rounding["percent"] = percent if percent is not None else 1.0
     return rounding
+
+
+def _within_bounds(within, within_angle):
+    """``--within P%`` and ``--within-angle A`` as numbers (None where not given); exit 2 on a bad one."""
+    return (None if within is None else _positive_number("--within", within, ("%",)),
+            None if within_angle is None else _positive_number("--within-angle", within_angle, ("°", "deg")))
 
 
 def _fail(lines: str, code: int):
@@ -292,10 +297,11 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
     if not quiet and outcome.within is not None:
         from compliance_synth.rounding import rounding_text
 
+        from compliance_synth.deviation import bound_text
+
         w = outcome.within
-        angle = "" if w["angle"] is None else f" and {w['angle']:g}°"
         typer.echo(f"{spec}: rounded ({rounding_text(rounding['positions'], rounding['values'])}): within "
-                   f"{w['percent']:g} %{angle} (worst: {w['text']}); ε = {outcome.epsilon:.2e} (τ = "
+                   f"{bound_text(w['percent'], w['angle'])} (worst: {w['text']}); ε = {outcome.epsilon:.2e} (τ = "
                    f"{outcome.tolerance:.2e}); wrote {names}", err=to_stdout)
     elif not quiet:
         typer.echo(f"{spec}: realized (ε = {outcome.epsilon:.2e} ≤ τ = {outcome.tolerance:.2e}); wrote {names}",
@@ -352,8 +358,7 @@ def verify(mechs: Annotated[list[Path], typer.Argument(help="Mechanism files (YA
 
     bounds = None
     if within is not None:
-        bounds = (_positive_number("--within", within, ("%",)),
-                  None if within_angle is None else _positive_number("--within-angle", within_angle, ("°", "deg")))
+        bounds = _within_bounds(within, within_angle)
     elif within_angle is not None:
         _fail("--within-angle adds the principal directions to --within P%: give --within too", 2)
     if refit is None:

@@ -122,8 +122,9 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None,
     import compliance_synth
 
     synth = getattr(compliance_synth, f"synthesize_{kind}")  # loaded on first use: the other kind's module is not
+    options = synthesis_options(spec)
     result = synth(target, fixed=fixed_dict(spec), seed=seed, construction=construction_dict(spec),
-                   designs=designs, **synthesis_options(spec))
+                   designs=designs, **options)
     singles = [result] if designs == 1 else [result.take(i) for i in range(designs)]
     shortfall = []
     if designs > 1 and not all(r.ok for r in singles):
@@ -141,7 +142,7 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None,
     units = spec.units.model_dump() if spec.units is not None else None
     mechs = [from_synthesis(r, target, settings, units) for r in singles]  # warnings: with its conflicts
     if rounding is not None:
-        mechs = [_rounded(m, rounding, synthesis_options(spec).get("workspace"), k, len(mechs))
+        mechs = [_rounded(m, rounding, options.get("workspace"), k, len(mechs))
                  for k, m in enumerate(mechs, start=1)]
     made = [mechanism_texts(m, svg, round_digits, view=svg_view, rounding=rounding) for m in mechs]
     text, svg_text, report = made[0]
@@ -159,7 +160,7 @@ def _rounded(mech, rounding, workspace, k, count):
     """Design ``k`` rounded (``--round``); NoMechanismError (exit 3) naming the worst quantity and
     the first finer roundings that meet the bound when it is not within ``--within``."""
     from compliance_synth.errors import NoMechanismError
-    from compliance_synth.deviation import worst_text
+    from compliance_synth.deviation import bound_text, worst_text
     from compliance_synth.rounding import finer_roundings, round_mechanism, rounding_text
 
     args = (rounding.get("positions"), rounding.get("values"), workspace, rounding.get("percent", 1.0),
@@ -167,7 +168,7 @@ def _rounded(mech, rounding, workspace, k, count):
     rounded = round_mechanism(mech, *args)
     if rounded.within["holds"]:
         return rounded.mechanism
-    bound = f"{rounding.get('percent', 1.0):g} %" + (f" and {rounding['angle']:g}°" if rounding.get("angle") else "")
+    bound = bound_text(rounding.get("percent", 1.0), rounding.get("angle"))
     unit = (mech.units or {}).get("length")
     finer = finer_roundings(mech, *args)
     hint = ("; finer rounding that meets it: " + ", or ".join(rounding_text(f["positions"], f["values"]) for f in finer)

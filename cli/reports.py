@@ -76,17 +76,15 @@ def _verify_report(path, tol, round_digits, within=None):
     from compliance_synth.schemas.mechanism import load_mechanism
 
     mech = load_mechanism(path)
-    if within is None:
-        return mech, verify_mechanism(mech, tol=tol, round_digits=round_digits)
     return mech, verify_mechanism(mech, tol=tol, round_digits=round_digits, within=within)
 
 
 def _print_within(report):
     """The ``--within`` verdict: ``within 1 % (worst: centre shift 0.08 % of ℓ …)`` or ``NOT within``."""
-    from compliance_synth.deviation import worst_text
+    from compliance_synth.deviation import bound_text, worst_text
 
     w = report["within"]
-    bound = f"{w['percent']:g} %" + ("" if w["angle"] is None else f" and {w['angle']:g}°")
+    bound = bound_text(w["percent"], w["angle"])
     verdict = "within" if w["holds"] else "NOT within"
     if report["deviation"] is None:
         typer.echo(f"{report['file']}: NOT within {bound}: the achieved matrix is not representable")

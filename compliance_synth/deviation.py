@@ -22,7 +22,7 @@ import numpy as np
 
 from .frames import _eig2, normalization
 
-__all__ = ["QUANTITIES", "atan2_degrees", "deviation", "judge", "worst_text"]
+__all__ = ["QUANTITIES", "atan2_degrees", "deviation", "judge", "worst_text", "bound_text"]
 
 # The quantities a physical tolerance bounds, in the order reports list them.
 QUANTITIES = ("centre shift", "major translational compliance", "minor translational compliance",
@@ -240,6 +240,28 @@ def judge(block, percent: float = 1.0, angle: float | None = None) -> dict:
     return {"percent": percent, "angle": angle, "holds": bool(float(_score(q, percent, angle)) <= 1.0),
             "worst": {"quantity": name, "value": float(value), "bound": float(bound),
                       "unit": "degrees" if name == QUANTITIES[4] else ("ℓ" if name == QUANTITIES[0] else "relative")}}
+
+
+def bound_text(percent: float, angle: float | None = None) -> str:
+    """A physical tolerance in words, ``1 %`` or ``1 % and 2°``.
+
+    Parameters
+    ----------
+    percent : float
+        ``--within``.
+    angle : float, optional
+        ``--within-angle`` (None: not given).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> bound_text(1.0), bound_text(0.5, 2.0)
+    ('1 %', '0.5 % and 2°')
+    """
+    return f"{percent:g} %" + ("" if angle is None else f" and {angle:g}°")
 
 
 def worst_text(within: dict, block: dict, ell: float, unit: str | None = None) -> str:

@@ -24,7 +24,7 @@ import numpy as np
 
 from .frames import Normalization
 from .linalg3 import norm
-from .screws import line_from_wrench, point_from_twist, twist_from_point, wrench_from_line
+from .screws import line_from_wrench, point_from_twist, twist_from_point, unit_twist, unit_wrench, wrench_from_line
 from .tolerances import AT_INFINITY
 
 __all__ = ["Geometry", "POINTS", "LINES", "ElementKind", "SERIAL", "PARALLEL", "KINDS", "FORMS",
@@ -156,9 +156,9 @@ class _Points(Geometry):
     degenerate = "collinear or coincident"
 
     def unit(self, t):
-        """Twists ``(..., 3)`` scaled to third component 1 (a point at infinity gives inf/NaN)."""
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return t / t[..., 2:3]
+        """Twists ``(..., 3)`` scaled to third component 1 (a point at infinity gives inf/NaN;
+        :func:`screws.unit_twist`)."""
+        return unit_twist(t)
 
     def scale(self, t):
         """``s`` ``(...)`` with ``t = s · unit(t)``: the third component."""
@@ -207,9 +207,9 @@ class _Lines(Geometry):
     degenerate = "concurrent or parallel"
 
     def unit(self, w):
-        """Wrenches ``(..., 3)`` scaled to ``|n| = 1`` (a line at infinity gives inf/NaN)."""
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return w / norm(w[..., :2], keepdims=True)
+        """Wrenches ``(..., 3)`` scaled to ``|n| = 1`` (a line at infinity gives inf/NaN;
+        :func:`screws.unit_wrench`)."""
+        return unit_wrench(w)
 
     def scale(self, w):
         """``s`` ``(...)`` with ``w = s · unit(w)``: ``|n|``."""

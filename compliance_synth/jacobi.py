@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .linalg3 import U, _quiet, dot, matvec
+from .linalg3 import U, _power_of_two_scale, _quiet, dot, matvec
 
 __all__ = ["eigh3", "svd_jacobi", "numerical_rank", "lstsq_min_norm"]
 
@@ -20,15 +20,6 @@ _JACOBI_SWEEPS = 12  # 3×3: quadratic convergence, 4 or 5 sweeps in practice
 _SVD_SWEEPS = 30  # one-sided, ≤ 8 columns: 6 to 8 sweeps in practice
 _HUGE_ANGLE = 2.0 ** 500  # beyond, θ² would overflow: t = 1 / (2θ) to working accuracy
 _add = np.add.reduce  # np.sum without its wrapper (called in the inner loop)
-
-
-def _power_of_two_scale(X, axes):
-    """``(X 2^-k, k)`` with the largest ``|entry|`` over ``axes`` in [0.5, 1) (exact), so that
-    squares and products neither overflow nor underflow whatever the units (0 for a zero or
-    non-finite element)."""
-    big = np.max(np.abs(X), axis=axes)
-    shift = np.where(np.isfinite(big) & (big > 0), np.frexp(big)[1], 0)
-    return np.ldexp(X, -np.expand_dims(shift, axes)), shift
 
 
 def _rotation_tangent(theta):

@@ -46,6 +46,15 @@ __all__ = ["cholesky3", "solve_lower3", "lower_inverse3", "lstsq_columns", "dot"
            "congruence", "det3", "spd_inverse3", "eigvalsh_extremes3", "sym_norm3"]
 
 
+def _power_of_two_scale(X, axes):
+    """``(X 2^-k, k)`` with the largest ``|entry|`` over ``axes`` in [0.5, 1) (exact), so that
+    squares and products neither overflow nor underflow whatever the units (0 for a zero or
+    non-finite element)."""
+    big = np.max(np.abs(X), axis=axes)
+    shift = np.where(np.isfinite(big) & (big > 0), np.frexp(big)[1], 0)
+    return np.ldexp(X, -np.expand_dims(shift, axes)), shift
+
+
 @_quiet
 def cholesky3(M):
     """Closed-form lower Cholesky factor of SPD 3×3 matrices.
@@ -67,13 +76,12 @@ def cholesky3(M):
     [[2.0, 0.0, 0.0], [1.0, 2.0, 0.0], [0.0, 0.0, 3.0]]
     """
     L = np.zeros(M.shape)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        l00 = np.sqrt(M[..., 0, 0])
-        l10 = M[..., 1, 0] / l00
-        l20 = M[..., 2, 0] / l00
-        l11 = np.sqrt(M[..., 1, 1] - l10 * l10)
-        l21 = (M[..., 2, 1] - l20 * l10) / l11
-        l22 = np.sqrt(M[..., 2, 2] - l20 * l20 - l21 * l21)
+    l00 = np.sqrt(M[..., 0, 0])
+    l10 = M[..., 1, 0] / l00
+    l20 = M[..., 2, 0] / l00
+    l11 = np.sqrt(M[..., 1, 1] - l10 * l10)
+    l21 = (M[..., 2, 1] - l20 * l10) / l11
+    l22 = np.sqrt(M[..., 2, 2] - l20 * l20 - l21 * l21)
     L[..., 0, 0], L[..., 1, 0], L[..., 2, 0] = l00, l10, l20
     L[..., 1, 1], L[..., 2, 1], L[..., 2, 2] = l11, l21, l22
     return L
@@ -175,25 +183,21 @@ def lstsq_columns(A, b):
     Q = np.concatenate([A, np.asarray(b, float)[..., :, None]], axis=-1)  # (..., m, k + 1), a copy
     # Each column scaled by a power of two to a largest entry in [0.5, 1) (exact): the squares
     # below then neither overflow nor underflow whatever the units.
-    with np.errstate(all="ignore"):
-        big = np.max(np.abs(Q), axis=-2)
-        shift = np.where(np.isfinite(big) & (big > 0), np.frexp(big)[1], 0)
-    Q = np.ldexp(Q, -shift[..., None, :])
+    Q, shift = _power_of_two_scale(Q, -2)
     R = np.zeros(A.shape[:-2] + (k, k + 1))
-    with np.errstate(all="ignore"):
-        for j in range(k):
-            q = Q[..., :, j]
-            r = np.sqrt(np.sum(q * q, axis=-1))
-            q = q / r[..., None]
-            R[..., j, j] = r
-            rest = np.sum(q[..., :, None] * Q[..., :, j + 1:], axis=-2)  # (..., k - j)
-            R[..., j, j + 1:] = rest
-            Q[..., :, j + 1:] -= q[..., :, None] * rest[..., None, :]
-        x = np.zeros(A.shape[:-2] + (k,))
-        for j in range(k - 1, -1, -1):
-            acc = R[..., j, k] - np.sum(R[..., j, j + 1:k] * x[..., j + 1:], axis=-1)
-            x[..., j] = acc / R[..., j, j]
-        return np.ldexp(x, shift[..., k:k + 1] - shift[..., :k])
+    for j in range(k):
+        q = Q[..., :, j]
+        r = np.sqrt(np.sum(q * q, axis=-1))
+        q = q / r[..., None]
+        R[..., j, j] = r
+        rest = np.sum(q[..., :, None] * Q[..., :, j + 1:], axis=-2)  # (..., k - j)
+        R[..., j, j + 1:] = rest
+        Q[..., :, j + 1:] -= q[..., :, None] * rest[..., None, :]
+    x = np.zeros(A.shape[:-2] + (k,))
+    for j in range(k - 1, -1, -1):
+        acc = R[..., j, k] - np.sum(R[..., j, j + 1:k] * x[..., j + 1:], axis=-1)
+        x[..., j] = acc / R[..., j, j]
+    return np.ldexp(x, shift[..., k:k + 1] - shift[..., :k])
 
 
 # --- Products, norms, inverses and extreme eigenvalues in elementwise operations -------------
@@ -416,40 +420,36 @@ def eigvalsh_extremes3(S, sides=(0, 1)):
     -7.0
     """
     S = np.asarray(S, float)
-    with np.errstate(all="ignore"):
-        # in units where the largest entry is in [0.5, 1) (a power of two: exact), so that the
-        # cubic's coefficients neither overflow nor underflow
-        big = np.max(np.abs(S), axis=(-1, -2))
-        shift = np.where(np.isfinite(big) & (big > 0), np.frexp(big)[1], 0)
-        S = np.ldexp(S, -shift[..., None, None])
+    # in units where the largest entry is in [0.5, 1) (a power of two: exact), so that the
+    # cubic's coefficients neither overflow nor underflow
+    S, shift = _power_of_two_scale(S, (-1, -2))
     a, b, c = S[..., 0, 0], S[..., 1, 1], S[..., 2, 2]
     d, e, f = S[..., 0, 1], S[..., 1, 2], S[..., 0, 2]
-    with np.errstate(all="ignore"):
-        # p(λ) = λ³ − p1 λ² + p2 λ − p3, with p' = 3λ² − 2 p1 λ + p2 and p'' = 6λ − 2 p1
-        p1 = a + b + c
-        p2 = (a * b - d * d) + (b * c - e * e) + (a * c - f * f)
-        p3 = a * (b * c - e * e) - d * (d * c - e * f) + f * (d * e - b * f)
-        m = p1 / 3.0
-        frob2 = a * a + b * b + c * c + 2.0 * (d * d + e * e + f * f)
-        spread = np.sqrt(np.maximum(frob2 / 3.0 - m * m, 0.0) * 2.0) * (1.0 + 1e-12)
-        sign = np.array([-1.0, 1.0])[list(sides)].reshape((len(sides),) + (1,) * np.ndim(m))
-        lam = m + sign * spread  # below (side 0) and above (side 1) every eigenvalue
-        inward = -sign
-        active = np.isfinite(lam)
-        lam = np.where(active, lam, np.nan)
-        # steps below this are rounding noise (an iterate can creep by ulps for many steps)
-        floor = 8.0 * U * (np.abs(m) + spread)
-        for _ in range(60):  # cubic convergence: a handful of steps in practice
-            p = ((lam - p1) * lam + p2) * lam - p3
-            dp = (3.0 * lam - 2.0 * p1) * lam + p2
-            ddp = 6.0 * lam - 2.0 * p1
-            root = np.sqrt(np.maximum(4.0 * dp * dp - 6.0 * p * ddp, 0.0))
-            step = 3.0 * p / (dp + root)  # p' > 0 outside the spectrum: the larger denominator
-            moved = active & (-inward * step > 0)
-            lam = np.where(moved, lam - step, lam)
-            active = moved & (np.abs(step) > floor)
-            if not active.any():
-                break
+    # p(λ) = λ³ − p1 λ² + p2 λ − p3, with p' = 3λ² − 2 p1 λ + p2 and p'' = 6λ − 2 p1
+    p1 = a + b + c
+    p2 = (a * b - d * d) + (b * c - e * e) + (a * c - f * f)
+    p3 = a * (b * c - e * e) - d * (d * c - e * f) + f * (d * e - b * f)
+    m = p1 / 3.0
+    frob2 = a * a + b * b + c * c + 2.0 * (d * d + e * e + f * f)
+    spread = np.sqrt(np.maximum(frob2 / 3.0 - m * m, 0.0) * 2.0) * (1.0 + 1e-12)
+    sign = np.array([-1.0, 1.0])[list(sides)].reshape((len(sides),) + (1,) * np.ndim(m))
+    lam = m + sign * spread  # below (side 0) and above (side 1) every eigenvalue
+    inward = -sign
+    active = np.isfinite(lam)
+    lam = np.where(active, lam, np.nan)
+    # steps below this are rounding noise (an iterate can creep by ulps for many steps)
+    floor = 8.0 * U * (np.abs(m) + spread)
+    for _ in range(60):  # cubic convergence: a handful of steps in practice
+        p = ((lam - p1) * lam + p2) * lam - p3
+        dp = (3.0 * lam - 2.0 * p1) * lam + p2
+        ddp = 6.0 * lam - 2.0 * p1
+        root = np.sqrt(np.maximum(4.0 * dp * dp - 6.0 * p * ddp, 0.0))
+        step = 3.0 * p / (dp + root)  # p' > 0 outside the spectrum: the larger denominator
+        moved = active & (-inward * step > 0)
+        lam = np.where(moved, lam - step, lam)
+        active = moved & (np.abs(step) > floor)
+        if not active.any():
+            break
     out = tuple(np.ldexp(lam[k], shift) for k in range(len(sides)))
     return out if len(out) > 1 else out[0]
 

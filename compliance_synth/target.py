@@ -18,13 +18,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .accuracy import tolerance
+from .duality import FORMS
 from .errors import NumericallySingularError, SpecError
-from .frames import _FORM  # the two forms' table (whitening map by form)
 from .frames import (ENTRY_RANGE, KAPPA_LIMIT, TAU_LIMIT, Normalization, inverse_in_frame, normalization,
                      symmetric_part)
 from .linalg3 import cholesky3, congruence, lower_inverse3, spd_inverse3
 
-_sym = symmetric_part
 
 __all__ = ["Target", "assess_target", "target_of", "assess_behaviours", "check_behaviour", "as_matrix"]
 
@@ -234,7 +234,6 @@ def assess_behaviours(M, form: str, field: str | None = None):
     >>> sym.shape, [e is None for e in errors], tau.shape
     ((2, 3, 3), [True, False], (2,))
     """
-    from .accuracy import tolerance  # accuracy builds on this module
     field = field or form
     M = np.asarray(M, dtype=float)
     S = M.shape[0]
@@ -244,13 +243,13 @@ def assess_behaviours(M, form: str, field: str | None = None):
     n = normalization(sym, form)
     with np.errstate(all="ignore"):
         pd = np.isfinite(n.c_phi) & (n.c_phi > 0) & (n.lambda_min > 0) & np.isfinite(n.kappa)
-        X = getattr(n, _FORM[form].whitening)
+        X = FORMS[form].element_map(n)  # the whitening map of this form's elements
         good = pd & finite & (n.kappa <= KAPPA_LIMIT)
         if np.array_equal(M, np.swapaxes(M, -1, -2)):
             eps_sym = np.zeros(S)  # exactly symmetric (the usual case): no asymmetry to whiten
         else:
             W = congruence(X, sym)
-            W = _sym(W)
+            W = symmetric_part(W)
             W = np.where(good[:, None, None], W, np.eye(3))
             L = cholesky3(W)  # NaN, not an exception, where rounding made W indefinite
             skew = congruence(X, 0.5 * M - 0.5 * np.swapaxes(M, -1, -2))

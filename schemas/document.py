@@ -2,8 +2,7 @@
 synthesized :class:`~compliance_synth.mechanism.Mechanism`.
 
 No pydantic here: writing a file needs none of the models that read one
-(:mod:`compliance_synth.schemas.mechanism`, which re-exports these functions), so
-``csynth serial`` does not create them.
+(:mod:`compliance_synth.schemas.mechanism`), so ``csynth serial`` does not create them.
 """
 from __future__ import annotations
 

@@ -11,7 +11,7 @@ from pathlib import Path
 
 from compliance_synth.errors import CsynthError
 
-from .atomic import OutputError, _host_tag, same_file, write_atomically  # noqa: F401 (re-exported)
+from .atomic import OutputError, same_file, write_atomically  # noqa: F401 (re-exported)
 
 __all__ = ["mechanism_texts", "verify_mechanism", "refit_mechanism", "write_mechanism", "draw", "diagram_of",
            "to_mechanism", "deviation_of", "OutputError", "same_file",
@@ -57,7 +57,7 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
     from compliance_synth.quality import quality_report
     from compliance_synth.verification import verify
     from .document import mechanism_document, with_comments
-    from .yaml_writer import _plain_data, dump_yaml
+    from .yaml_writer import dump_yaml
 
     target, att = mech.target, mech.attachment_list()
     report = verify(mech.mechanism, target, target.form, mech.geometry, mech.values, attachments=att)
@@ -72,7 +72,7 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
         extra["deviation"] = {"rounding": {"positions": None if positions is None else float(positions),
                                            "values": rounding.get("values")},
                               **deviation_of(target, report, rounding.get("percent", 1.0), rounding.get("angle"))}
-    plain = _plain_data(mechanism_document(mech, report, quality, extra.get("deviation")))
+    plain = mechanism_document(mech, report, quality, extra.get("deviation"))  # dump_yaml makes it plain data
     svg_text = None
     if svg:
         from compliance_synth.diagram import render_svg

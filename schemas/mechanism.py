@@ -200,7 +200,7 @@ class MechanismFile(Strict):
 
     A serial file has ``joints:``, a parallel one ``springs:`` (never both); either every component
     has a value or none does (geometry only).  ``achieved`` and ``quality`` are recomputed from
-    the numbers as written (the file's own first comment, :data:`COMMENTS`).
+    the numbers as written (the file's own first comment, :data:`document.COMMENTS`).
 
     (Its JSON Schema description is set by :func:`schemas.export.json_schemas`, not by this
     docstring.)
@@ -367,10 +367,3 @@ def load_mechanism(path) -> MechanismFile:
                               f"mechanism file: {how} synthesizes a mechanism from it")
     return validate_mechanism(data, source)
 
-
-# The writer's document (no models: csynth serial/parallel write files without creating them);
-# importable from here as before.
-from .document import (COMMENTS, mechanism_document, settings_block, value_units,  # noqa: E402,F401
-                       verification_summary, with_comments)
-
-__all__ += ["mechanism_document", "verification_summary"]

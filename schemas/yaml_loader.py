@@ -77,7 +77,7 @@ _LOADER = yaml.cyaml.CParser if yaml.__with_libyaml__ else _PythonParser
 
 def __getattr__(name: str):
     """The writer's names, still importable from here (:mod:`.yaml_writer` imports this module)."""
-    if name in ("dump_yaml", "_plain_data", "_float_text"):
+    if name == "dump_yaml":
         from . import yaml_writer
 
         return getattr(yaml_writer, name)

@@ -23,9 +23,11 @@ from typer.testing import CliRunner
 
 import compliance_synth as cs
 from compliance_synth.cli import batch as B
+from compliance_synth.cli.batch_work import declared_kind
 from compliance_synth.cli.main import app
 from compliance_synth.cli.pipeline import Outcome
 from compliance_synth.schemas import files as F
+from compliance_synth.schemas.atomic import _host_tag
 
 PAPER_C = "compliance:\n  - [0.58, 0.46, -0.32]\n  - [0.46, 0.52, -0.34]\n  - [-0.32, -0.34, 0.28]\n"
 HANG = 120  # seconds: only a hang waits this long
@@ -311,7 +313,7 @@ def test_a_signal_during_a_write_removes_the_temporary_file(tmp_path, sig):
 
 
 def test_temporary_names_carry_the_writer_and_stale_ones_are_removed(tmp_path, monkeypatch):
-    host = F._host_tag()
+    host = _host_tag()
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
     live = os.getppid()
@@ -378,7 +380,7 @@ def test_batch_skips_fifos_and_sockets_in_folders_without_opening_them(tmp_path)
                            capture_output=True, text=True, timeout=HANG)
     assert given.returncode == 2 and "not a regular file (a FIFO)" in given.stderr
     assert len(given.stderr.splitlines()) == 1
-    assert B._declared_kind(str(specs / "pipe.yaml")) is None  # the parent never opens it
+    assert declared_kind(str(specs / "pipe.yaml")) is None  # the parent never opens it
 
 
 # --- statuses ---------------------------------------------------------------------------------

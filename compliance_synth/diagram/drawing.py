@@ -11,14 +11,13 @@ from compliance_synth.linalg3 import norm
 from compliance_synth.duality import PARALLEL, SERIAL
 
 from .components import _draw_parallel, _draw_serial
-from .panel import _ZOOM_COLOUR, _add, _darker, _Panel, _plot
+from .panel import _POINT_COLOUR, _ZOOM_COLOUR, _add, _darker, _Panel, _plot
 from .placement import _box_of
 from .regions import _clip_line, _parallel_regions, _serial_regions
 
 _LINE_COLOURS = ("#1f5fbf", "#2e8b57", "#c0392b", "#8e44ad", "#b8860b", "#16a085", "#d35400")
 _NAMED_LINE_COLOURS = {"l12": "#1f5fbf", "l34": "#8e44ad", "l23": "#c0392b", "l14": "#2e8b57",
                        "w12": "#c0392b", "w34": "#8e44ad", "l5": "#1f5fbf", "l_t": "#2e8b57"}
-_POINT_COLOUR = "#b03a00"
 _WORKSPACE_COLOUR = "#2e7d32"
 _WORKSPACE_FILL = (0.18, 0.49, 0.20, 0.07)  # the workspace's colour, faint (its edge is drawn opaque)
 _CENTRE_COLOUR = "#d00000"

@@ -10,6 +10,7 @@ from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties
 from matplotlib.ticker import FixedFormatter, FixedLocator, MaxNLocator
 
+from . import VIEWS
 from .drawing import _draw_build_panel, _draw_panel
 from .model import _Mech, _step
 from .panel import _fmt, _Panel
@@ -106,8 +107,6 @@ def _blank_figure(size, rects):
         ax.set_in_layout(True)  # set_position takes an Axes out of layouts; add_axes leaves it in
     return fig
 
-
-VIEWS = ("construction", "build", "both")
 
 
 def _build(mechanism, view="construction", status=None):

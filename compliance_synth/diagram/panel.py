@@ -113,7 +113,7 @@ class _Panel:
         from the centre."""
         if not self.off:
             return
-        ref = self.m.centre if self.m.centre is not None else None
+        ref = self.m.centre
 
         def text(name, p, c0):
             dist = float(norm(p - (ref if ref is not None else c0)))
