@@ -13,7 +13,6 @@ Jacobi, the symmetric 3×3 eigen-decomposition by cyclic Jacobi and products in 
 """
 from __future__ import annotations
 
-import functools
 
 import numpy as np
 
@@ -62,30 +61,15 @@ def _pairing_functional(f_a, f_b, d_a, d_b):
     return (np.outer(f_a, f_b) + np.outer(f_b, f_a)) / (2.0 * d_a * d_b)
 
 
-@functools.lru_cache(maxsize=8)
-def _cached_svd(shape, data):
-    U, s, V = svd_jacobi(np.frombuffer(data).reshape(shape))
-    for x in (U, s, V):
-        x.setflags(write=False)
-    return U, s, V
+def _numerical_rank(A, svd=None):
+    """Rank of the scaled design matrix, relative to its largest singular value (``svd``: its
+    :func:`jacobi.svd_jacobi`, if already computed)."""
+    return int(numerical_rank(A, INCIDENCE_TOL, svd=svd))
 
 
-def _svd(A):
-    """:func:`jacobi.svd_jacobi` of a scaled design matrix, computed once per matrix (the rank,
-    then the values, of one verification use the same decomposition)."""
-    A = np.ascontiguousarray(A, float)
-    return _cached_svd(A.shape, A.tobytes())
-
-
-def _numerical_rank(A):
-    """Rank of the scaled design matrix, relative to its largest singular value."""
-    return int(numerical_rank(A, INCIDENCE_TOL, svd=_svd(A)))
-
-
-def _minimum_norm_values(Phi, col):
+def _minimum_norm_values(frame):
     """The minimum-norm least-squares values on the norm-1 whitened elements (values not determined)."""
-    A = Phi / col
-    return lstsq_min_norm(A, sym_vec(np.eye(3)), rcond=INCIDENCE_TOL, svd=_svd(A)) / col
+    return lstsq_min_norm(frame.design, sym_vec(np.eye(3)), rcond=INCIDENCE_TOL, svd=frame.design_svd) / frame.col
 
 
 def _spectral_norm(S):
@@ -95,16 +79,16 @@ def _spectral_norm(S):
     return float(np.max(np.abs(eigh3(S)[0])))
 
 
-def _minimax_values(Phi, col, W):
+def _minimax_values(frame, W, W_eig):
     """Values on the norm-1 whitened elements reaching ``ε_min = |tr W| / ‖W‖_*``: the target
     (the identity after whitening) plus ``Δ = −tr(W) sign(W) / ‖W‖_*``, the smallest spectral
-    change that satisfies ``⟨W, ·⟩ = 0``, decomposed exactly on Eq. 8 / Eq. 10."""
-    lam, Q = eigh3(0.5 * (W + W.T))
+    change that satisfies ``⟨W, ·⟩ = 0``, decomposed exactly on Eq. 8 / Eq. 10 (``W_eig``: the
+    eigen-decomposition of W's symmetric part, from :func:`equality`)."""
+    lam, Q = W_eig
     nuclear = float(np.sum(np.abs(lam)))
     delta = -(np.trace(W) / nuclear) * matmul(Q * np.where(lam >= 0, 1.0, -1.0), Q.T)
     rhs = sym_vec(np.eye(3) + delta)
-    A = Phi / col
-    return lstsq_min_norm(A, rhs, svd=_svd(A)) / col
+    return lstsq_min_norm(frame.design, rhs, svd=frame.design_svd) / frame.col
 
 
 def rank(frame):
@@ -118,7 +102,7 @@ def rank(frame):
     -------
     int
     """
-    return _numerical_rank(frame.Phi / frame.col)
+    return _numerical_rank(frame.design, frame.design_svd)
 
 
 def _degenerate_pairings(names, usable):
@@ -150,7 +134,7 @@ def _equality(kind, names, pv, inc, usable, f_a, f_b, d_a, d_b, L, Phi, col, det
     choice = _best_pair(inc, usable)
     out = {"lhs": None, "rhs": None, "relative_difference": None, "holds": False, "element": None,
            "pairings": None, "error": None, "tolerance": None, "nuclear": None,
-           "degenerate_pairings": _degenerate_pairings(names, usable), "W": None}
+           "degenerate_pairings": _degenerate_pairings(names, usable), "W": None, "W_eig": None}
     if not determined:
         return out
     if choice is not None:
@@ -166,7 +150,8 @@ def _equality(kind, names, pv, inc, usable, f_a, f_b, d_a, d_b, L, Phi, col, det
         _, _, V = svd_jacobi((Phi / col).T)  # V's last column: the null vector of (Φ/col)ᵀ
         W = sym_unvec(V[:, 5])
         diff = abs(float(np.trace(W)))
-    nuclear = float(np.sum(np.abs(eigh3(0.5 * (W + W.T))[0])))
+    out["W_eig"] = eigh3(0.5 * (W + W.T))  # the nuclear norm here, the minimax values later
+    nuclear = float(np.sum(np.abs(out["W_eig"][0])))
     out["W"] = W
     out["nuclear"] = nuclear
     out["error"] = float(diff / nuclear)
@@ -250,9 +235,9 @@ def computed_values(frame, eq):
     """
     with np.errstate(all="ignore"):
         if eq["W"] is not None:
-            computed_unit = _minimax_values(frame.Phi, frame.col, eq["W"])
+            computed_unit = _minimax_values(frame, eq["W"], eq["W_eig"])
         else:  # values not determined: the minimum-norm least-squares values
-            computed_unit = _minimum_norm_values(frame.Phi, frame.col)
+            computed_unit = _minimum_norm_values(frame)
         # a computed value whose leverage is rounding noise is a zero value (no −1e-17 "negatives")
         computed_unit = np.where(np.abs(computed_unit * frame.col) <= ZERO_LEVERAGE, 0.0, computed_unit)
         computed = frame.to_file(computed_unit) + 0.0  # + 0.0: no −0
@@ -343,17 +328,17 @@ def general_equality(frame, determined):
         The same values on the elements as written (no −0).
     """
     rhs = sym_vec(np.eye(3))
-    A = frame.Phi / frame.col
+    A = frame.design
     with np.errstate(all="ignore"):
         if determined:
             free = lstsq_columns(A, rhs) / frame.col
         else:
-            free = _minimum_norm_values(frame.Phi, frame.col)
+            free = _minimum_norm_values(frame)
         error = _spectral_norm(whitened_deviation(frame.Ul, free))
         computed_unit = nonnegative_least_squares(A, rhs) / frame.col
         computed_unit = np.where(np.abs(computed_unit * frame.col) <= ZERO_LEVERAGE, 0.0, computed_unit)
         computed = frame.to_file(computed_unit) + 0.0
     eq = {"lhs": None, "rhs": None, "relative_difference": None, "holds": False, "element": None,
           "pairings": None, "error": float(error), "tolerance": None, "nuclear": None,
-          "degenerate_pairings": [], "W": None}
+          "degenerate_pairings": [], "W": None, "W_eig": None}
     return eq, computed_unit, computed

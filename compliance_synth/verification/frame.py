@@ -2,6 +2,7 @@
 whitened problem (target normalized once, elements of norm 1, the target made the identity)."""
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -9,6 +10,7 @@ import numpy as np
 from ..accuracy import weighted_sum_exact
 from ..duality import KINDS
 from ..frames import Normalization, compliance_from_stiffness, normalization, stiffness_from_compliance
+from ..jacobi import svd_jacobi
 from ..linalg3 import cholesky3, matvec, norm, solve_lower3
 from ..realization import design_matrix
 
@@ -163,6 +165,17 @@ class WhitenedFrame:
     Ul: np.ndarray
     col: np.ndarray
     Phi: np.ndarray
+
+    @functools.cached_property
+    def design(self):
+        """``Phi / col`` ``(6, n)``: Eq. 8 / Eq. 10 on the norm-1 whitened elements (the rank, the
+        minimum-norm, minimax and non-negative values are all solved on it)."""
+        return self.Phi / self.col
+
+    @functools.cached_property
+    def design_svd(self):
+        """:func:`jacobi.svd_jacobi` of :attr:`design`, computed once per verification."""
+        return svd_jacobi(self.design)
 
     def to_file(self, vh):
         """Values on the norm-1 whitened elements as values on the elements as written.

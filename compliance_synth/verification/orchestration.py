@@ -217,7 +217,7 @@ def _components(kind, names, frame, pairing, v, computed, lev):
 def _equality_block(eq, tau, names, frame):
     """The equality block of the report: τ applied, both sides as values of the element in the
     file's units."""
-    block = finish_equality({key: val for key, val in eq.items() if key != "W"}, tau)
+    block = finish_equality({key: val for key, val in eq.items() if key not in ("W", "W_eig")}, tau)
     if block["lhs"] is not None:
         r_el = names.index(block["element"])
         unit = float(frame.to_file(np.ones(len(names)))[r_el])

@@ -29,7 +29,8 @@ import numpy as np
 from ..accuracy import exact_error
 from ..duality import LINES, POINTS
 from ..linalg3 import eigvalsh_extremes3, lstsq_columns, matvec, solve_lower3
-from ..realization import sym_vec
+from ..realization import sym_vec, whitened_deviation
+from ..screws import line_from_wrench, point_from_twist
 from .frame import achieved_exact_matrix
 
 __all__ = ["suspects", "component_fit", "value_fit", "realizing_row", "on_axis", "refit_values", "rotation_degrees"]
@@ -60,8 +61,8 @@ class _JointRows:
 
     @staticmethod
     def from_screw(e):
-        """The position of the point ``e`` (up to scale)."""
-        return np.array([-e[1] / e[2], e[0] / e[2]])
+        """The position of the point ``e`` (up to scale; :func:`screws.point_from_twist`)."""
+        return point_from_twist(e)
 
     @staticmethod
     def realizing(written_row, row):
@@ -88,9 +89,7 @@ class _AxisRows:
     @staticmethod
     def unit_row(row):
         """The row with its direction of norm 1."""
-        big = max(abs(row[2]), abs(row[3]))
-        d = row[2:] / big
-        row[2:] = d / math.sqrt(d[0] * d[0] + d[1] * d[1])
+        row[2:] = _unit_row_direction(row[2:])
         return row
 
     @staticmethod
@@ -105,10 +104,9 @@ class _AxisRows:
 
     @staticmethod
     def from_screw(e):
-        """The row of the line ``e`` (up to scale): its foot from the origin and unit direction."""
-        h = math.sqrt(float(e[0] * e[0] + e[1] * e[1]))
-        nx, ny, m = e[0] / h, e[1] / h, e[2] / h
-        return np.array([m * ny, -m * nx, nx, ny])
+        """The row of the line ``e`` (up to scale): its foot from the origin and unit direction
+        (:func:`screws.line_from_wrench`)."""
+        return np.concatenate(line_from_wrench(e))
 
     @staticmethod
     def realizing(written_row, row):
@@ -145,8 +143,7 @@ def _whitened(frame, j, e):
 
 def _residual(U, vh):
     """``sym_vec(Σ v̂_i u_i u_iᵀ − I)`` and its squared norm."""
-    S = np.einsum("k,ki,kj->ij", vh, U, U) - np.eye(3)
-    s = sym_vec(S)
+    s = sym_vec(whitened_deviation(U, vh))
     return s, float(np.sum(s * s))
 
 
@@ -158,8 +155,8 @@ def _gauss_newton(kind, frame, U, vh, j, row):
     U[j] = _whitened(frame, j, e)
     s, f = _residual(U, vh)
     for _ in range(_ITERATIONS):
-        e, de = _element(kind, row)
-        u, du = _whitened(frame, j, e), np.stack([_whitened(frame, j, d) for d in de])
+        _, de = _element(kind, row)
+        u, du = U[j], np.stack([_whitened(frame, j, d) for d in de])  # U[j]: this row's, whitened
         J = vh[j] * sym_vec(du[:, :, None] * u[None, None, :] + u[None, :, None] * du[:, None, :])  # (2, 6)
         step = lstsq_columns(J.T, -s)
         if not np.all(np.isfinite(step)):
@@ -314,7 +311,7 @@ def refit_values(kind, target, written):
     E = written_elements(kind.mechanism, written)
     frame = whitened_frame(kind, target.as_given, target.form, E, target)
     with np.errstate(all="ignore"):
-        unit = nonnegative_least_squares(frame.Phi / frame.col, sym_vec(np.eye(3))) / frame.col
+        unit = nonnegative_least_squares(frame.design, sym_vec(np.eye(3))) / frame.col
     return frame.to_file(unit) + 0.0
 
 
