@@ -79,25 +79,31 @@ def work(spec: str, no_svg: bool):
     odd = not_regular(spec)
     if odd:
         return Outcome(spec, None, "skipped", f"{spec}: skipped: not a regular file ({odd})"), 0.0
-    skipped = _not_a_spec(spec)
+    skipped, data = _not_a_spec(spec)
     if skipped:
         return Outcome(spec, None, "skipped", f"{spec}: skipped: {skipped}"), time.perf_counter() - start
-    outcome = synthesize_spec(spec, None, svg=not no_svg)
+    outcome = synthesize_spec(spec, None, svg=not no_svg, data=data)  # the document read once
     if outcome.kind is None:  # failed before the kind was taken from the spec: name it if it can be read
-        outcome.kind = declared_kind(spec)
+        kind = data.get("mechanism") if isinstance(data, dict) else None
+        outcome.kind = kind if kind in ("serial", "parallel") else None
     return outcome, time.perf_counter() - start
 
 
-def _not_a_spec(spec) -> str | None:
-    """Why a YAML file found by batch is not a spec (a mechanism file, anything without
-    ``compliance:`` or ``stiffness:``), or None: such files are skipped and listed, not failed.
-    A file that cannot be read or parsed is not skipped: it fails as an invalid spec."""
+def _not_a_spec(spec):
+    """``(why, data)``: why a YAML file found by batch is not a spec (a mechanism file, anything
+    without ``compliance:`` or ``stiffness:``), or None: such files are skipped and listed, not
+    failed; and the document read (None where it could not be: the spec's own reading then fails
+    it as invalid, with its message)."""
     from compliance_synth.schemas.yaml_loader import load_yaml_file
 
     try:
         data = load_yaml_file(spec)
     except Exception:
-        return None
+        return None, None
+    return _why_not_a_spec(data), data
+
+
+def _why_not_a_spec(data) -> str | None:
     if not isinstance(data, dict) or "compliance" in data or "stiffness" in data:
         return None
     if any(k in data for k in ("joints", "springs", "target")):

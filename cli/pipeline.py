@@ -60,7 +60,7 @@ class Outcome:
 
 def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool = True,
                     designs: int = 1, round_digits: int = 3, components: int | None = None,
-                    svg_view: str = "construction", rounding: dict | None = None) -> Outcome:
+                    svg_view: str = "construction", rounding: dict | None = None, data=None) -> Outcome:
     """Run one spec; CsynthError subclasses become an Outcome with the message and exit code.
 
     Parameters
@@ -82,6 +82,8 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
     svg_view : {"construction", "build", "both"}
     rounding : dict or None
         ``{"positions": D, "values": N, "percent": P, "angle": A}`` (``--round``, ``--within``).
+    data : optional
+        The spec's document, if already read (batch reads it to tell specs from other files).
 
     Returns
     -------
@@ -93,7 +95,7 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
 
     source = str(path)
     try:
-        return _synthesize(source, kind, seed, svg, designs, round_digits, components, svg_view, rounding)
+        return _synthesize(source, kind, seed, svg, designs, round_digits, components, svg_view, rounding, data)
     except InternalError as exc:  # a defect of csynth, never filed as the user's fault
         return Outcome(source, kind, "internal error", f"{source}: {exc}", exit_code=exc.exit_code)
     except CsynthError as exc:
@@ -108,14 +110,14 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
 
 
 def _synthesize(source, kind, seed, svg, designs, round_digits, components=None, svg_view="construction",
-                rounding=None):
+                rounding=None, data=None):
     from compliance_synth.mechanism import from_synthesis
     from compliance_synth.schemas.files import mechanism_texts
     from compliance_synth.schemas.spec import (construction_dict, fixed_dict, load_spec, spec_settings,
                                                synthesis_options)
     from compliance_synth.target import target_of
 
-    spec = load_spec(source, kind, components)
+    spec = load_spec(source, kind, components, data)
     kind = kind or spec.mechanism
     target = target_of(spec.matrix, spec.form)  # validated and normalized once, for every layer below
     seed = seed if seed is not None else (spec.seed if spec.seed is not None else 0)

@@ -267,13 +267,12 @@ class ElementKind:
     form : the matrix the elements decompose, "compliance" (serial) or "stiffness" (parallel)
     element, co_element : :data:`POINTS` or :data:`LINES`
     prefix : component name prefix, "J" or "S"
-    value_name, value_plural, value_symbol : "compliance"/"compliances"/"c" or
-        "stiffness"/"stiffnesses"/"k"
-    component, components : "joint"/"joints" or "spring"/"springs" (also the file's list key)
+    value_plural, value_symbol : "compliances"/"c" or "stiffnesses"/"k" (the value's name is
+        :attr:`form`: :attr:`value_name`)
+    component : "joint" or "spring" (plural :attr:`components`, also the file's list key)
     matrix_symbol : "C" or "K"
     zero_phrase : what a value 0 makes of a component, "a rigid joint" or "an absent spring"
     carriers : what carries the geometry, "joints" or "axes"
-    centre_symbol : "Cc" (compliance centre) or "Ck" (stiffness centre)
     value_units : the unit of a value from ``{force}`` and ``{length}`` (:meth:`value_unit`)
     attached : whether components carry attachment points (springs)
     sum_eq, equality_eq, sign_eq : the paper's equations of ``M = Σ v e eᵀ`` (8/10), of the
@@ -295,15 +294,12 @@ class ElementKind:
     element: Geometry
     co_element: Geometry
     prefix: str
-    value_name: str
     value_plural: str
     value_symbol: str
     component: str
-    components: str
     matrix_symbol: str
     zero_phrase: str
     carriers: str
-    centre_symbol: str
     value_units: str
     attached: bool
     sum_eq: str
@@ -313,6 +309,21 @@ class ElementKind:
     geometric_prop: str
     equality_fig: str
     degenerate_triple: str
+
+    @property
+    def value_name(self):
+        """"compliance" or "stiffness": a value is of the form its elements decompose."""
+        return self.form
+
+    @property
+    def components(self):
+        """"joints" or "springs" (also the file's list key)."""
+        return f"{self.component}s"
+
+    @property
+    def centre_symbol(self):
+        """"Cc" (compliance centre) or "Ck" (stiffness centre)."""
+        return f"C{self.value_symbol}"
 
     def __repr__(self):
         return self.mechanism.upper()
@@ -531,16 +542,14 @@ class ElementKind:
 
 SERIAL = ElementKind(
     mechanism="serial", form="compliance", element=POINTS, co_element=LINES, prefix="J",
-    value_name="compliance", value_plural="compliances", value_symbol="c", component="joint",
-    components="joints", matrix_symbol="C", zero_phrase="a rigid joint", carriers="joints",
-    centre_symbol="Cc", value_units="rad/({force}·{length})", attached=False, sum_eq="8",
+    value_plural="compliances", value_symbol="c", component="joint",
+    matrix_symbol="C", zero_phrase="a rigid joint", carriers="joints", value_units="rad/({force}·{length})", attached=False, sum_eq="8",
     equality_eq="20", sign_eq="21", sign_prop="1", geometric_prop="3", equality_fig="Fig. 5",
     degenerate_triple="joints collinear")
 PARALLEL = ElementKind(
     mechanism="parallel", form="stiffness", element=LINES, co_element=POINTS, prefix="S",
-    value_name="stiffness", value_plural="stiffnesses", value_symbol="k", component="spring",
-    components="springs", matrix_symbol="K", zero_phrase="an absent spring", carriers="axes",
-    centre_symbol="Ck", value_units="{force}/{length}", attached=True, sum_eq="10",
+    value_plural="stiffnesses", value_symbol="k", component="spring",
+    matrix_symbol="K", zero_phrase="an absent spring", carriers="axes", value_units="{force}/{length}", attached=True, sum_eq="10",
     equality_eq="23", sign_eq="24", sign_prop="2", geometric_prop="4", equality_fig="Fig. 7",
     degenerate_triple="axes concurrent or parallel")
 KINDS = {"serial": SERIAL, "parallel": PARALLEL}

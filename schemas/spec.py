@@ -329,7 +329,7 @@ def validate_spec(data, kind: str | None, source: str, components: int | None = 
         raise SchemaError(f"{source}: {one_line(format_validation_error(exc))}") from None
 
 
-def load_spec(path, kind: str | None, components: int | None = None):
+def load_spec(path, kind: str | None, components: int | None = None, data=None):
     """Read, parse and validate a spec file.
 
     Parameters
@@ -339,6 +339,8 @@ def load_spec(path, kind: str | None, components: int | None = None):
     kind : {"serial", "parallel"} or None
         As for :func:`validate_spec`.
     components : int or None
+    data : optional
+        The document, if already read (``csynth batch``); None: read from ``path``.
 
     Returns
     -------
@@ -351,7 +353,7 @@ def load_spec(path, kind: str | None, components: int | None = None):
     """
     source = str(path)
     try:
-        data = load_yaml_file(path)
+        data = load_yaml_file(path) if data is None else data
     except YamlLoadError as exc:
         raise SchemaError(f"{source}: {exc}") from None
     if isinstance(data, dict) and "compliance" not in data and "stiffness" not in data:

@@ -144,19 +144,7 @@ def render_svg(mechanism, view: str = "construction", status=None) -> str:
     >>> svg.startswith("<?xml"), svg.rstrip().endswith("</svg>")
     (True, True)
     """
-    # Importing matplotlib and building and drawing a figure make some 10^5 objects; meanwhile
-    # the cyclic collector would scan the caller's whole heap several times (in the CLI, about a
-    # tenth of a first drawing). It is off for the drawing only, and back on even if it fails.
-    # Hand-written files may put construction points at infinity or components far away: those
-    # are handled explicitly, so floating-point exceptions are not warned of.
-    gc_was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        with np.errstate(all="ignore"):
-            return _render_svg(mechanism, view, status)
-    finally:
-        if gc_was_enabled:
-            gc.enable()
+    return _render(mechanism, "svg", view, status)
 
 
 # The formats a diagram is drawn in, by the output's suffix (csynth draw -o, compliance_synth.draw).
@@ -208,33 +196,47 @@ def render(mechanism, fmt: str = "svg", view: str = "construction", status=None)
     """
     if view not in VIEWS:
         raise ValueError(f"unknown diagram view {view!r} (construction, build or both)")
-    if fmt == "svg":
-        return render_svg(mechanism, view, status)
-    if fmt not in ("png", "pdf"):
+    if fmt not in ("svg", "png", "pdf"):
         raise ValueError(f"unknown diagram format {fmt!r} (svg, png or pdf)")
+    return _render(mechanism, fmt, view, status)
+
+
+def _render(mechanism, fmt, view="construction", status=None):
+    """The figure built and saved as ``fmt``, with the cyclic collector off and floating-point
+    warnings silenced meanwhile."""
+    # Importing matplotlib and building and drawing a figure make some 10^5 objects; meanwhile
+    # the cyclic collector would scan the caller's whole heap several times (in the CLI, about a
+    # tenth of a first drawing). It is off for the drawing only, and back on even if it fails.
+    # Hand-written files may put construction points at infinity or components far away: those
+    # are handled explicitly, so floating-point exceptions are not warned of.
     gc_was_enabled = gc.isenabled()
     gc.disable()
     try:
         with np.errstate(all="ignore"):
-            return _render_other(mechanism, fmt, view, status)
+            return _draw(mechanism, fmt, view, status)
     finally:
         if gc_was_enabled:
             gc.enable()
 
 
-def _render_other(mechanism, fmt, view="construction", status=None):
-    import io
+def _draw(mechanism, fmt, view, status):
     import sys
 
     import matplotlib
 
     if "matplotlib.pyplot" not in sys.modules:
+        # Headless by default; never switch a backend a caller's pyplot already uses
+        # (switching closes their figures). The figure below does not go through pyplot.
         matplotlib.use("Agg")
     from .figure import _build
-    from .svg import _TIGHT_PAD, _style
+    from .svg import _TIGHT_PAD, _save_svg, _style
 
     with _style():
         fig, _ = _build(mechanism, view, status)
+        if fmt == "svg":
+            return _save_svg(fig)
+        import io
+
         if fmt == "png":
             from matplotlib.backends.backend_agg import FigureCanvasAgg as canvas
             metadata = {"Software": None}
@@ -246,22 +248,6 @@ def _render_other(mechanism, fmt, view="construction", status=None):
         fig.savefig(buf, format=fmt, dpi=150, bbox_inches="tight", pad_inches=_TIGHT_PAD / 72, metadata=metadata)
         return buf.getvalue()
 
-
-def _render_svg(mechanism, view="construction", status=None) -> str:
-    import sys
-
-    import matplotlib
-
-    if "matplotlib.pyplot" not in sys.modules:
-        # Headless by default; never switch a backend a caller's pyplot already uses
-        # (switching closes their figures). The figure below does not go through pyplot.
-        matplotlib.use("Agg")
-    from .figure import _build
-    from .svg import _save_svg, _style
-
-    with _style():
-        fig, _ = _build(mechanism, view, status)
-        return _save_svg(fig)
 
 
 # The drawing's internals, for tests and for callers of the single module this package was:
