@@ -134,24 +134,19 @@ def sensitivities(mechanism, M_w_chol, E_w, v, ell_w_per_length):
         ``‖L⁻¹ ΔM L⁻ᵀ‖₂`` per ℓ of the worst displacement of each component.
     """
     Li = lower_inverse3(M_w_chol)
-    worst = _WORST[KINDS[mechanism].element]
-    return np.array([worst(Li, matvec(Li, E_w[i]), v[i], ell_w_per_length, i) for i in range(len(E_w))])
+    du = _DISPLACEMENTS[KINDS[mechanism].element](Li, ell_w_per_length)  # the same for every component
+    return np.array([_worst(v[i], du, matvec(Li, E_w[i])) for i in range(len(E_w))])
 
 
-def _joint_worst(Li, u, v, ell_w_per_length, i):
-    """A joint: the worst of every direction of displacement (``ell_w_per_length`` ``(3, 2)``)."""
-    G = matmul(Li, ell_w_per_length)  # (3, 2)
-    du = matvec(G, _DIRECTIONS)  # (181, 3), every direction
+def _worst(v, du, u):
+    """The largest ``v (|du| |u| + |du·u|)`` over the displacements ``du`` ``(..., 3)``."""
     return float(np.max(v * (norm(du) * norm(u) + np.abs(dot(du, u)))))
 
 
-def _axis_worst(Li, u, v, ell_w_per_length, i):
-    """An axis: its normal offset (``ell_w_per_length[i]`` ``(3,)``)."""
-    du = matvec(Li, ell_w_per_length[i])
-    return v * (norm(du) * norm(u) + abs(dot(du, u)))
-
-
-_WORST = {POINTS: _joint_worst, LINES: _axis_worst}
+# The whitened displacements a component is judged over: a joint every direction of the plane
+# (``ell_w_per_length`` ``(3, 2)``), an axis its normal offset (every row of ``(n, 3)`` the same).
+_DISPLACEMENTS = {POINTS: lambda Li, per: matvec(matmul(Li, per), _DIRECTIONS),
+                  LINES: lambda Li, per: matvec(Li, per[0])}
 
 
 # 181 unit directions over a half-turn (a displacement and its opposite count the same), from the

@@ -150,13 +150,17 @@ class Workspace:
         with np.errstate(divide="ignore", invalid="ignore"):
             xint = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
         inside = np.sum(cond & (x < xint), axis=-1) % 2 == 1
-        ab = b - a
+        return inside | np.any(self._edge_distances(x, y) <= tol, axis=-1)
+
+    def _edge_distances(self, x, y):
+        """Distances from points ``x, y`` ``(..., 1)`` to each polygon edge, ``(..., E)``."""
+        a = self.vertices
+        ab = np.roll(a, -1, axis=0) - a
         ab2 = np.einsum("ij,ij->i", ab, ab)
         with np.errstate(divide="ignore", invalid="ignore"):  # a repeated vertex: an edge of length 0
             t = ((x - a[:, 0]) * ab[:, 0] + (y - a[:, 1]) * ab[:, 1]) / ab2
         t = np.clip(np.where(ab2 > 0, t, 0.0), 0, 1)
-        dist = np.hypot(x - (a[:, 0] + t * ab[:, 0]), y - (a[:, 1] + t * ab[:, 1]))
-        return inside | np.any(dist <= tol, axis=-1)
+        return np.hypot(x - (a[:, 0] + t * ab[:, 0]), y - (a[:, 1] + t * ab[:, 1]))
 
     def inward(self, p):
         """The points, those outside the region by rounding moved inside by the fewest units of roundoff.
@@ -212,11 +216,7 @@ class Workspace:
         area = 0.5 * np.sum(a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1])
         normal = np.stack([-ab[:, 1], ab[:, 0]], axis=-1) * (1.0 if area > 0 else -1.0)
         normal = normal / np.maximum(norm(normal, keepdims=True), 1e-300)  # inward (left of a CCW edge)
-        ab2 = np.einsum("ij,ij->i", ab, ab)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            t = ((q[:, None, 0] - a[:, 0]) * ab[:, 0] + (q[:, None, 1] - a[:, 1]) * ab[:, 1]) / ab2
-        t = np.clip(np.where(ab2 > 0, t, 0.0), 0, 1)
-        dist = np.hypot(q[:, None, 0] - (a[:, 0] + t * ab[:, 0]), q[:, None, 1] - (a[:, 1] + t * ab[:, 1]))
+        dist = self._edge_distances(q[:, None, 0], q[:, None, 1])
         near = dist <= np.maximum(dist.min(axis=-1, keepdims=True), BOUNDARY_TOL * self.scale)
         d = np.einsum("me,ei->mi", near.astype(float), normal)
         return d / np.maximum(norm(d, keepdims=True), 1e-300)
