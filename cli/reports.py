@@ -6,6 +6,8 @@ import math
 
 import typer
 
+from compliance_synth.tolerances import REACH_LIMIT
+
 
 def verify_files(paths, tol, as_json, round_digits=3, quiet=False, within=None) -> int:
     """Verify each file in turn (one result each); the exit status is the highest of the files'
@@ -134,6 +136,10 @@ def _print(report, mech, err=False):
     if not report["realized"] and eps is not None and eps <= tau:  # realized but for these
         reasons = [f"{c['name']} < 0" for c in report["components"] if c["status"] == "negative"]
         reasons += [f"{a['spring']}'s attachments fail" for a in report["attachments"] if not a["holds"]]
+        far = [f"{d['components'][0]} {_num(d['distance'], '.3g')} ℓ" for d in report["degeneracies"]
+               if d["kind"] == "far"]
+        if far:
+            reasons.append(", ".join(far) + f" from the centre, beyond the reach limit Λ = {REACH_LIMIT:.0e} ℓ")
         why = " but " + ", ".join(reasons)
     console.print(f"{report['file']}: {verdict} — {mech.mechanism} mechanism, "
                   f"ε = {_num(eps, '.3e')} {'≤' if eps is not None and eps <= tau else '>'} "

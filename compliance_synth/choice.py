@@ -13,6 +13,7 @@ import numpy as np
 from . import objectives, sampler
 from .duality import PARALLEL, SERIAL
 from .errors import NoMechanismError
+from .tolerances import REACH_LIMIT
 __all__ = ["ROUNDS", "BLOCK", "Selection", "choose_free"]
 
 # Candidates per spec in successive rounds; a spec moves on only while no candidate of the
@@ -91,6 +92,7 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
     chosen_v = np.full((S, components), np.nan)
     tried = np.zeros(S, int)
     finite_seen = np.zeros(S, int)
+    far_seen = np.zeros(S, int)  # usable candidates refused for an element beyond the reach limit
     pending = np.array([errors[s] is None for s in range(S)])
     ranks = selection.ranks if selection.ranks is not None else np.zeros(S, dtype=int)
     judge = _Judge(kind, n, Mn, fw, mask if masked else None, free_mask, waived, selection,
@@ -102,7 +104,7 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
         if idx.size == 0:
             break
         R = int(ranks[idx].max()) + 1
-        best = _draw_round(judge, rngs, idx, count, components, width, R, tried, finite_seen)
+        best = _draw_round(judge, rngs, idx, count, components, width, R, tried, finite_seen, far_seen)
         sc, Eu, v_unit = best[:3]
         pick = np.minimum(ranks[idx], sc.shape[1] - 1)
         ok = np.isfinite(np.take_along_axis(sc, pick[:, None], axis=1)[:, 0])
@@ -117,13 +119,14 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
         _keep_fewest_conflicts(kind, pending, fallback, tried, warnings, judge.determined)
     for s in np.nonzero(pending)[0]:
         errors[s] = NoMechanismError(_not_found(kind, n, s, Mn[s], fw[s], components, selection, int(ranks[s]),
-                                                int(tried[s]), int(finite_seen[s])))
+                                                int(tried[s]), int(finite_seen[s]), int(far_seen[s])))
     return chosen, chosen_v
 
 
-def _draw_round(judge, rngs, idx, count, components, width, R, tried, finite_seen):
+def _draw_round(judge, rngs, idx, count, components, width, R, tried, finite_seen, far_seen):
     """One round of ``count`` candidates for the specs ``idx``, drawn and judged in blocks of at most
-    :data:`BLOCK`; the ``R`` best kept (:func:`_merge`); ``tried`` and ``finite_seen`` counted in place."""
+    :data:`BLOCK`; the ``R`` best kept (:func:`_merge`); ``tried``, ``finite_seen`` and ``far_seen``
+    counted in place."""
     best = None
     for start in range(0, count, BLOCK):  # one block for every round of at most BLOCK candidates
         c = min(BLOCK, count - start)
@@ -132,9 +135,10 @@ def _draw_round(judge, rngs, idx, count, components, width, R, tried, finite_see
         for j, s in enumerate(idx):
             rngs[s].standard_normal(out=gauss[j])
             rngs[s].random(out=unif[j])
-        sc, Eu, v_unit, finite, conflicts = judge(idx, gauss, unif)
+        sc, Eu, v_unit, finite, conflicts, far = judge(idx, gauss, unif)
         tried[idx] += c
         finite_seen[idx] += finite
+        far_seen[idx] += far
         best = _merge(best, sc, Eu, v_unit, start, R, conflicts)
     return best
 
@@ -162,11 +166,12 @@ _UNCOUNTED = np.iinfo(np.int64).max
 
 
 class _Judge:
-    """Scores of a block of candidates: admissible (finite, values > 0), spread (degeneracy ≥ the
-    bar unless waived or determined by the fixed components), inside the workspace, and ranked by
-    the objective.  Returns ``(score, unit elements, values on them, finite count, conflict
-    counts)``, score −inf where not acceptable, the conflict counts None without
-    ``avoid_crossings`` (:data:`_UNCOUNTED` for candidates not acceptable)."""
+    """Scores of a block of candidates: admissible (finite, values > 0, every element within the
+    reach limit Λ), spread (degeneracy ≥ the bar unless waived or determined by the fixed
+    components), inside the workspace, and ranked by the objective.  Returns ``(score, unit
+    elements, values on them, finite count, conflict counts, far count)``, score −inf where not
+    acceptable, the conflict counts None without ``avoid_crossings`` (:data:`_UNCOUNTED` for
+    candidates not acceptable), the far count that of usable candidates with an element beyond Λ."""
 
     def __init__(self, kind, n, Mn, fw, mask, free_mask, waived, selection, determined):
         self.kind, self.n, self.Mn, self.fw, self.mask = kind, n, Mn, fw, mask
@@ -181,6 +186,8 @@ class _Judge:
         sc, deg = sampler.score(kind, Eu.astype(np.float32), self.free_mask, w)
         finite = np.all(np.isfinite(Eu), axis=(-1, -2))
         usable = finite & np.all(v > 0, axis=-1)  # always, for n − k ≥ 3
+        far = usable & ~np.all(kind.element.within_reach(Eu), axis=-1)  # docs/definitions.md: reach limit
+        usable &= ~far
         if self.determined:  # determined by the fixed components: degeneracy is warned
             acceptable = usable
         else:
@@ -196,7 +203,7 @@ class _Judge:
         if selection.avoid_crossings:  # unacceptable candidates last, whatever their conflicts
             count = objectives.conflict_counts(kind, sub, E, selection)
             conflicts = np.where(acceptable, count, _UNCOUNTED)
-        return np.where(acceptable, sc, -np.inf), Eu, v * kind.scale(E) ** 2, finite.sum(-1), conflicts
+        return np.where(acceptable, sc, -np.inf), Eu, v * kind.scale(E) ** 2, finite.sum(-1), conflicts, far.sum(-1)
 
 
 def _merge(best, sc, Eu, v_unit, start, R, conflicts=None):
@@ -221,8 +228,9 @@ def _merge(best, sc, Eu, v_unit, start, R, conflicts=None):
 _WORDS = {3: "three", 4: "four", 5: "five", 6: "six", 7: "seven", 8: "eight"}
 
 
-def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite):
-    """Why no candidate of spec ``s`` was admissible (exit 3), in the user's terms."""
+def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, far=0):
+    """Why no candidate of spec ``s`` was admissible (exit 3), in the user's terms (``far``: usable
+    candidates refused for an element beyond the reach limit)."""
     k = fw.shape[0]
     m = components - k
     count = _WORDS[components]
@@ -234,53 +242,94 @@ def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite):
         from .linalg3 import cholesky3, solve_lower3
         from .remainder import CONJUGATE_TOL, conjugate_pair
 
-        _, _, cos = conjugate_pair(solve_lower3(cholesky3(Mn)[None, None], fw[None]))
-        return (f"no admissible three-{kind.component} mechanism with these two fixed {kind.component}s: with "
-                f"three, the fixed ones must be conjugate (e1ᵀ {kind.dual.matrix_symbol} e2 = 0: whitened "
-                "elements orthogonal), "
+        L = cholesky3(Mn)
+        _, r, cos = conjugate_pair(solve_lower3(L[None, None], fw[None]))
+        head = f"no admissible three-{kind.component} mechanism with these two fixed {kind.component}s: "
+        if abs(float(cos[0])) <= CONJUGATE_TOL:  # conjugate: the third is beyond the reach limit
+            return (head + f"they are conjugate (e1ᵀ {kind.dual.matrix_symbol} e2 = 0), but the third "
+                    + _last_beyond(kind, L, r[0]))
+        return (head + f"with three, the fixed ones must be conjugate (e1ᵀ {kind.dual.matrix_symbol} e2 = 0: "
+                "whitened elements orthogonal), "
                 f"and here the cosine between them is {float(cos[0]):.3g} (tolerance {CONJUGATE_TOL:.0e}); "
                 "move one, or fix only one")
     if m == 1:
         shape = "curve" if k == 4 else "region"
         return (f"no admissible position of the last {kind.component} found{where}: {tried} positions searched "
                 f"on the {shape} where the {k} fixed {kind.component}s leave a rank-one remainder (Eq. "
-                f"{kind.sum_eq}); each gave a value ≤ 0 or a degenerate "
-                "configuration; move a fixed component or leave one more free")
-    if m == 2 and finite == 0 and _AT_INFINITY[kind] is not None:
-        return _AT_INFINITY[kind].format(k=k)
+                f"{kind.sum_eq}); each gave a value ≤ 0, a degenerate configuration or a {kind.component} "
+                f"beyond the reach limit Λ = {REACH_LIMIT:.0e} ℓ; move a fixed component or leave one more free")
+    if m == 2 and (finite == 0 or far) and not _reachable(finite, far, tried):
+        return _AT_INFINITY[kind].format(k=k, fixed=_named(selection.fixed_names), tried=tried,
+                                         limit=f"{REACH_LIMIT:.0e}")
     if selection.workspace is not None:
         ws = selection.workspace
         size = (2 * ws.scale if ws.kind == "disk" else ws.scale) / float(n.ell[s])
         why = _INSIDE[kind].format(count=count) + (f"; the workspace measures {size * float(n.ell[s]):.3g} across [{size:.3g} ℓ, "
                 f"ℓ = {float(n.ell[s]):.3g}]")
+    elif far:
+        why = (f" ({far} of them would put a {kind.component} beyond the reach limit Λ = {REACH_LIMIT:.0e} ℓ "
+               "from the centre)")
     elif k:
         why = " (the fixed components leave too little room)"
     return (f"no admissible non-degenerate mechanism{where} found in {sum(selection.rounds)} candidates"
             + why + (f" (design {rank + 1})" if rank else ""))
 
 
-# Why two free components of a spec with finite draws none were found: free joints at infinity
-# (prismatic) are no revolute joints; free springs at infinity never arise (no such reason).
+def _reachable(finite, far, tried):
+    """Whether some candidate had all its elements finite and within the reach limit (with values
+    of either sign): then the reason of a failure is not the reach."""
+    return finite - far > 0 and far < tried and finite > far
+
+
+def _named(names):
+    """``"J1"``, ``"J1 and J2"``: the fixed components in a sentence."""
+    names = list(names)
+    return " and ".join(names) if len(names) <= 2 else ", ".join(names[:-1]) + " and " + names[-1]
+
+
+def _last_beyond(kind, L, r):
+    """Where the last element would be when the fixed components' condition holds but it lies
+    beyond the reach limit (or at infinity), from its whitened row ``r`` ``(3,)`` on the Cholesky
+    factor ``L``: ``"joint would lie … ℓ from …: it would have to be …"``."""
+    from .linalg3 import matvec
+
+    with np.errstate(all="ignore"):
+        d = float(kind.element.reach(kind.unit(matvec(L, r))))
+    at = (f"would lie {d:.3g} ℓ from the {kind.form} centre (whitened), beyond the reach limit Λ = "
+          f"{REACH_LIMIT:.0e} ℓ" if np.isfinite(d) else "would be at infinity")
+    return (f"{kind.component} {at}: {_TYPE_AT_INFINITY[kind]}; move a fixed {kind.component} away from the "
+            "centre")
+
+
+# What an element at infinity is (the element types csynth does not place yet).
+_TYPE_AT_INFINITY = {
+    SERIAL: "it would have to be a prismatic joint (a point at infinity), which csynth does not place yet",
+    PARALLEL: ("it would have to be a torsional spring (a pure couple: a line at infinity), which csynth does "
+               "not place yet")}
+# Why two free components of a spec were not found when every candidate put one at infinity or
+# beyond the reach limit (serial: a fixed joint of a three-joint chain at or near the centre).
 _AT_INFINITY = {
-    SERIAL: ("no admissible mechanism with revolute joints: with these {k} fixed joints the two free "
-             "joints would have to be at infinity (prismatic), as when a fixed joint of a three-joint "
-             "chain is at the compliance centre; move the fixed joint away from the centre"),
-    PARALLEL: None}
+    SERIAL: ("no admissible mechanism with revolute joints: with {fixed} this close to the compliance centre "
+             "the two free joints would have to be prismatic (points at infinity: each of the {tried} "
+             "candidates searched put one beyond the reach limit Λ = {limit} ℓ or at infinity); csynth does not "
+             "place prismatic joints yet; move the fixed joint away from the centre"),
+    PARALLEL: ("no admissible mechanism with line springs: with {fixed} placed so, each of the {tried} "
+               "candidates searched put a free spring beyond the reach limit Λ = {limit} ℓ or at infinity "
+               "(a torsional spring, which csynth does not place yet); move a fixed spring")}
 # What the workspace asks of the components (the "why" of a workspace search that found none).
 _INSIDE = {
     SERIAL: ("; the {count} joints must lie in it around the compliance centre with all "
              "compliances positive (Eq. 21, Sec. 4.4)"),
     PARALLEL: ("; each spring needs both attachment points in it, at least the minimum spring "
                "length apart, with all {count} stiffnesses positive (Eq. 24)")}
-
-
 def _four_component_reason(kind, Mn, fw):
     """The violated closed-form condition of three fixed components of four (``remainder``)."""
     from .linalg3 import cholesky3, solve_lower3
     from .remainder import four_component_condition
 
-    u = solve_lower3(cholesky3(Mn)[None, None], fw[None])
-    w, _, _, product = four_component_condition(u)
+    L = cholesky3(Mn)
+    u = solve_lower3(L[None, None], fw[None])
+    w, p, unit, product = four_component_condition(u)
     head = (f"no admissible four-{kind.component} mechanism with these three fixed {kind.component}s: "
             "with G the inverse Gram matrix of their whitened unit elements, a fourth exists only if "
             "G12·G13·G23 > 0 and every w_i = G_ii − G_ij·G_ik/G_jk > 0")
@@ -289,4 +338,4 @@ def _four_component_reason(kind, Mn, fw):
     bad = [f"w{i + 1} = {w[0, i]:.3g}" for i in range(3) if not w[0, i] > 0]
     if bad:
         return head + "; here " + ", ".join(bad)
-    return head + "; it holds, but the fourth would be at infinity"
+    return head + "; it holds, but the fourth " + _last_beyond(kind, L, np.einsum("k,ki->i", p[0], unit[0]))

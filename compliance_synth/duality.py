@@ -25,7 +25,7 @@ import numpy as np
 from .frames import Normalization
 from .linalg3 import norm
 from .screws import line_from_wrench, point_from_twist, twist_from_point, unit_twist, unit_wrench, wrench_from_line
-from .tolerances import AT_INFINITY
+from .tolerances import AT_INFINITY, REACH_LIMIT
 
 __all__ = ["Geometry", "POINTS", "LINES", "ElementKind", "SERIAL", "PARALLEL", "KINDS", "FORMS",
            "random_points", "random_lines"]
@@ -115,7 +115,10 @@ class Geometry:
     random(rng, size)
         Random vectors ``(*size, 3)`` in the whitened frame (:func:`random_points`, :func:`random_lines`).
     reach(e)
-        Distance ``(...)`` of unit vectors from the origin.
+        Distance ``(...)`` of unit vectors from the origin (portable: no ``hypot``).
+    within_reach(e)
+        ``(...)`` bool: unit vectors within the reach limit Λ (:data:`tolerances.REACH_LIMIT`) of the
+        origin; False where not finite.
     reach_p(e)
         ``R^p`` ``(...)`` of the sampler's spread (:func:`sampler.score`): ``p = 2`` for points, 1 for lines.
     finiteness(e)
@@ -145,6 +148,12 @@ class Geometry:
     def __repr__(self):
         return self.plural.upper()
 
+    def within_reach(self, e):
+        """``(...)`` bool: unit vectors ``(..., 3)`` whose :meth:`reach` is at most the reach limit Λ
+        (:data:`tolerances.REACH_LIMIT`; whitened, in ℓ); False where not finite."""
+        with np.errstate(invalid="ignore", over="ignore"):
+            return self.reach(e) <= REACH_LIMIT
+
     def __reduce__(self):  # one instance of each: pickled and copied kinds stay the same object
         return _geometry_named, (self.name,)
 
@@ -169,8 +178,8 @@ class _Points(Geometry):
         return random_points(rng, size)
 
     def reach(self, t):
-        """Distance ``(...)`` from the origin of unit twists ``(..., 3)``: ``hypot(x, y)``."""
-        return np.hypot(t[..., 0], t[..., 1])
+        """Distance ``(...)`` from the origin of unit twists ``(..., 3)``: ``sqrt(x² + y²)``."""
+        return norm(t[..., :2])
 
     def reach_p(self, t):
         """``R^p`` ``(...)`` of the sampler's spread ``degeneracy / R^p``: ``p = 2`` for points (a

@@ -17,7 +17,7 @@ import numpy as np
 
 from . import objectives, sampler
 from .choice import ROUNDS, Selection, choose_free
-from .duality import LINES, PARALLEL, POINTS, SERIAL, ElementKind
+from .duality import PARALLEL, SERIAL, ElementKind
 from .errors import NoMechanismError, SpecError
 from .frames import Normalization
 from .linalg3 import norm
@@ -26,13 +26,9 @@ from .options import COMPONENTS, check_options, check_workspace, plain_workspace
 from .screws import point_from_twist, twist_from_point
 from .realization import triple_dets, triples, values_and_residual, whitened_residual
 from .target import Target, assess_target
-from .tolerances import INCIDENCE_TOL, NEAR_COINCIDENT
+from .tolerances import INCIDENCE_TOL, NEAR_COINCIDENT, REACH_LIMIT
 
 __all__ = ["Synthesis", "synthesize", "plain_workspace", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL", "COMPONENTS"]
-
-# Fixed components farther than this from the centre (whitened, in ℓ) are beyond what double
-# precision synthesizes: their values would be ~1/R² of the others (README, numerical limits).
-FIXED_REACH_LIMIT = 1e6
 
 
 @dataclass
@@ -345,7 +341,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     E_raw, Ew_final, v_w = _map_back(job, n, E_w, v_w, slot_fixed, named=construction is None)
     v, residual = _values(job, n, E_raw, Ew_final, v_w)
     deg, worst = _degeneracy(kind, Ew_final, _mask(job, [job.names.index(nm) for nm in job.fixed_names]))
-    _judge(job, v, residual, tau, deg, worst, waived, user_chose_all)
+    _judge(job, v, residual, tau, deg, worst, waived, user_chose_all, Ew_final)
     job.stop_single()
     result = _result(job, M, sym, n, tau, E_raw, Ew_final, v, residual, deg, seeds, items)
     result.min_clearance = None if min_clearance is None else float(min_clearance)
@@ -449,12 +445,13 @@ def _fix(job, n):
     fw = _fixed_whitened(kind, n, job.fixed_raw)  # (S, k, 3)
     S, k = fw.shape[:2]
     with np.errstate(all="ignore"):
-        reach = _WHITENED_REACH[kind.element](fw) if k else np.zeros((S, 0))
-    for s, j in zip(*np.nonzero(~(reach <= FIXED_REACH_LIMIT))):
+        reach = kind.element.reach(fw) if k else np.zeros((S, 0))
+    for s, j in zip(*np.nonzero(~(reach <= REACH_LIMIT))):
         if errors[s] is None:
             errors[s] = NoMechanismError(
-                f"{names[j]} lies {reach[s, j]:.3g} characteristic lengths from the centre (whitened): "
-                f"beyond the {FIXED_REACH_LIMIT:.0e} ℓ that double precision can synthesize", f"fixed.{names[j]}")
+                f"{names[j]} lies {reach[s, j]:.3g} characteristic lengths from the {kind.form} centre "
+                f"(whitened): beyond the reach limit Λ = {REACH_LIMIT:.0e} ℓ of a mechanism one can build "
+                f"({_BEYOND[kind]})", f"fixed.{names[j]}")
     job.stop_single()
     fw = np.where(np.isfinite(fw), fw, 0.0)
     waived = np.zeros(S, bool)
@@ -496,10 +493,9 @@ def _degenerate_shape(kind):
     return kind.element.degenerate
 
 
-# The distance from the centre of whitened fixed unit elements (S, k, 3), in ℓ: a point's
-# ``sqrt(x² + y²)`` (linalg3.norm: no hypot, whose scaling the limit was not measured with), a
-# line's |m|.
-_WHITENED_REACH = {POINTS: lambda fw: norm(fw[..., :2]), LINES: lambda fw: np.abs(fw[..., 2])}
+# What an element beyond the reach limit is, in effect (the element types csynth does not place yet).
+_BEYOND = {SERIAL: "a joint that far is in effect a prismatic joint",
+           PARALLEL: "a spring that far is in effect a torsional spring"}
 
 
 def _explicit(job, n, fw, construction, seeds):
@@ -574,15 +570,24 @@ def _degeneracy(kind, Ew_final, mask):
     return deg.min(-1), deg.argmin(-1)
 
 
-def _judge(job, v, residual, tau, deg, worst, waived, user_chose_all):
-    """Stage 6: positive values, ε within τ, a spread configuration — or the reason it is not."""
+def _judge(job, v, residual, tau, deg, worst, waived, user_chose_all, Ew_final):
+    """Stage 6: every element within the reach limit, positive values, ε within τ, a spread
+    configuration — or the reason it is not."""
     kind, names = job.kind, job.names
     good = job.good()
+    unit = kind.unit(np.where(good[:, None, None], Ew_final, 1.0))
+    near = kind.element.within_reach(unit)  # (S, n)
     positive = np.all(v > 0, axis=-1)
     accurate = residual <= tau
     spread = (deg >= sampler.DEGENERACY_MIN) | waived
-    for s in np.nonzero(good & ~(positive & accurate & spread))[0]:
-        if not positive[s]:
+    for s in np.nonzero(good & ~(near.all(-1) & positive & accurate & spread))[0]:
+        if not near[s].all():
+            i = int(np.argmin(near[s]))
+            job.errors[s] = NoMechanismError(
+                f"no admissible mechanism: {names[i]} would lie {float(kind.element.reach(unit[s, i])):.3g} ℓ "
+                f"from the {kind.form} centre (whitened), beyond the reach limit Λ = {REACH_LIMIT:.0e} ℓ "
+                f"({_BEYOND[kind]})")
+        elif not positive[s]:
             bad = [f"{names[i]} = {v[s, i]:.3g}" for i in range(job.n) if not v[s, i] > 0]
             job.errors[s] = NoMechanismError("no admissible mechanism: the final values are not all "
                                              "positive (" + ", ".join(bad) + ")")

@@ -11,7 +11,7 @@ frame (the centre at the origin, ℓ = 1; ``docs/definitions.md``).
 """
 from __future__ import annotations
 
-__all__ = ["INCIDENCE_TOL", "DEGENERACY_MIN", "NEAR_COINCIDENT", "FAR", "AT_INFINITY", "PARALLEL_MEET",
+__all__ = ["INCIDENCE_TOL", "DEGENERACY_MIN", "NEAR_COINCIDENT", "REACH_LIMIT", "AT_INFINITY", "PARALLEL_MEET",
            "HOMOGENEOUS_ZERO", "LOW_LEVERAGE", "ZERO_LEVERAGE"]
 
 # ---------------------------------------------------------------------------------------------
@@ -40,10 +40,18 @@ NEAR_COINCIDENT = 0.05
 # ---------------------------------------------------------------------------------------------
 # "At infinity": four tests for four kinds of number, kept apart on purpose
 
-# A component farther than this from the centre (whitened distance, in ℓ) is numerically at
-# infinity: its coordinates keep fewer than half of double's digits at the scale of ℓ
-# (1/sqrt(u) ≈ 1e8).  The verifier names it instead of comparing it with the others.
-FAR = 1e8
+# The reach limit Λ, one for every element, free or fixed: a joint, or a spring's axis, farther
+# than this from the centre (whitened distance, in ℓ) is not part of a mechanism one can build.
+# An element R ℓ out carries a value ~1/R² of the others' (its lever arm is R): beyond Λ it is, in
+# effect, an element at infinity — a prismatic joint or a torsional spring, which is what such
+# geometries ask for (three joints with one δ ℓ from the centre put the other two at 1/(2δ) ℓ).
+# Synthesis never chooses a candidate beyond it and refuses a fixed component beyond it (exit 3);
+# verify judges a file with one NOT REALIZED (exit 1).  Why 1e4 and not 1e3: the supported envelope
+# itself (κ ≤ 1e6, fixed components within 3 ℓ) puts a fixed component up to 3·√((κ + 1)/2) ≈ 2.1e3 ℓ
+# from the centre in the whitened frame (a point 3 ℓ out along D's stiff direction), and the suite's
+# envelope populations reach 1.6e3 ℓ; 1e3 would refuse specs the envelope promises.  Free elements
+# csynth places lie far closer (the suite's farthest: 8e2 ℓ; the envelope's: 12 ℓ).
+REACH_LIMIT = 1e4
 # A construction point (a homogeneous twist, whitened frame) whose third component is this small
 # relative to its norm is recorded as at infinity: it would be more than 1e9 ℓ away.
 AT_INFINITY = 1e-9

@@ -49,13 +49,13 @@ def test_tolerances_values_and_aliases():
     from compliance_synth import duality, sampler, synthesis, verification
 
     assert (tolerances.INCIDENCE_TOL, tolerances.DEGENERACY_MIN, tolerances.NEAR_COINCIDENT) == (1e-9, 1e-3, 0.05)
-    assert (tolerances.FAR, tolerances.AT_INFINITY, tolerances.PARALLEL_MEET) == (1e8, 1e-9, 1e-14)
+    assert (tolerances.REACH_LIMIT, tolerances.AT_INFINITY, tolerances.PARALLEL_MEET) == (1e4, 1e-9, 1e-14)
     assert (tolerances.LOW_LEVERAGE, tolerances.ZERO_LEVERAGE, tolerances.HOMOGENEOUS_ZERO) == (1e-3, 1e-12, 1e-300)
     assert sampler.DEGENERACY_MIN == tolerances.DEGENERACY_MIN
     assert synthesis.INCIDENCE_TOL == verification.INCIDENCE_TOLERANCE == tolerances.INCIDENCE_TOL
     assert synthesis.NEAR_COINCIDENT == tolerances.NEAR_COINCIDENT
     assert duality.AT_INFINITY == tolerances.AT_INFINITY  # the as-written form of construction items
-    assert verification.LOW_LEVERAGE == tolerances.LOW_LEVERAGE and verification.FAR == tolerances.FAR
+    assert verification.LOW_LEVERAGE == tolerances.LOW_LEVERAGE and not hasattr(verification, "FAR")
 
 
 def test_every_public_name_is_importable_from_the_package():
@@ -263,10 +263,14 @@ def test_far_distances_and_far_component():
     Us = SERIAL.unit(frame.Uw)
     far = dg.far_distances(SERIAL, Us)
     assert far.shape == (5,) and np.all((far > 0.1) & (far < 10))
-    found = dg.degeneracies(SERIAL, NAMES, Us, E, np.array([1.0, 1.0, 1.0, 2e8, 1.0]))
-    assert [(d["kind"], d["components"]) for d in found] == [("far", ["J4"])]
-    assert found[0]["text"] == ("J4 lies 2e+08 ℓ from the compliance centre: numerically a point at "
-                                "infinity (beyond 1e+08 ℓ)")
+    found = dg.degeneracies(SERIAL, NAMES, Us, E, np.array([1.0, 1.0, 1.0, 2e4, 1.0]))
+    assert [(d["kind"], d["components"], d["distance"]) for d in found] == [("far", ["J4"], 2e4)]
+    assert found[0]["text"] == ("J4 lies 2e+04 ℓ from the compliance centre (whitened): beyond the reach limit "
+                                "Λ = 1e+04 ℓ of a mechanism one can build, in effect a point at infinity")
+    # at the limit itself it is not far; an infinite distance has no number
+    assert dg.degeneracies(SERIAL, NAMES, Us, E, np.array([1.0, 1.0, 1.0, 1e4, 1.0])) == []
+    found = dg.degeneracies(SERIAL, NAMES, Us, E, np.array([1.0, 1.0, 1.0, np.inf, 1.0]))
+    assert found[0]["distance"] is None and "J4 lies infinitely far" in found[0]["text"]
 
 
 def test_attachment_checks_on_and_off_the_axis():

@@ -35,11 +35,12 @@ The package, by concern:
   (the report's ``suspects``; ``csynth verify --refit``).
 
 Every tolerance is named in :mod:`compliance_synth.tolerances`; ``INCIDENCE_TOLERANCE``,
-``LOW_LEVERAGE``, ``FAR`` and ``ZERO_LEVERAGE`` stay importable from here.
+``LOW_LEVERAGE`` and ``ZERO_LEVERAGE`` stay importable from here (the former ``FAR``, 1e8 ℓ, is the reach
+limit ``tolerances.REACH_LIMIT``).
 """
 from __future__ import annotations
 
-from ..tolerances import FAR, INCIDENCE_TOL, LOW_LEVERAGE, ZERO_LEVERAGE
+from ..tolerances import INCIDENCE_TOL, LOW_LEVERAGE, ZERO_LEVERAGE
 from .degeneracies import attachment_checks
 from .frame import achieved_exact, achieved_exact_matrix, written_elements
 from .orchestration import verify

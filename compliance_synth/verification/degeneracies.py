@@ -10,7 +10,7 @@ import numpy as np
 from ..duality import KINDS, LINES, POINTS
 from ..linalg3 import U, dot, matvec, norm
 from ..screws import join, meet, point_from_twist, wrench_from_line
-from ..tolerances import FAR, INCIDENCE_TOL
+from ..tolerances import INCIDENCE_TOL, REACH_LIMIT
 
 __all__ = ["join_names", "degeneracies", "far_distances", "attachment_checks"]
 
@@ -152,8 +152,9 @@ def _aligned_text(what, listed, E, where):
 
 
 def _far_text(kind, name, distance):
-    return (f"{name} lies {distance:.3g} ℓ from the {kind.form} centre: numerically "
-            f"a {kind.element.name} at infinity (beyond {FAR:.0e} ℓ)")
+    at = f"lies {distance:.3g} ℓ" if np.isfinite(distance) else "lies infinitely far"
+    return (f"{name} {at} from the {kind.form} centre (whitened): beyond the reach limit Λ = "
+            f"{REACH_LIMIT:.0e} ℓ of a mechanism one can build, in effect a {kind.element.name} at infinity")
 
 
 def degeneracies(kind, names, Us, E, far_distance):
@@ -168,15 +169,17 @@ def degeneracies(kind, names, Us, E, far_distance):
     E : ndarray, shape (n, 3)
         The elements as written (for the coordinates the texts quote).
     far_distance : ndarray, shape (n,)
-        :func:`far_distances`: beyond :data:`tolerances.FAR` a component is named as at infinity
-        and not compared with the others.
+        :func:`far_distances`: beyond the reach limit :data:`tolerances.REACH_LIMIT` a component is
+        named (kind ``far``, with its ``distance``; the file is then not realized) and not compared
+        with the others.
 
     Returns
     -------
     list of dict
-        ``{"kind", "components", "text"}``; ``text`` is one line.
+        ``{"kind", "components", "text"}`` (``far`` entries also ``distance``, in ℓ, None when
+        infinite); ``text`` is one line.
     """
-    finite = np.all(np.isfinite(Us), axis=-1) & (far_distance <= FAR)
+    finite = np.all(np.isfinite(Us), axis=-1) & (far_distance <= REACH_LIMIT)
     size = np.where(finite, norm(np.where(finite[:, None], Us, 0.0)), np.inf)
 
     def slack(*ks):  # rounding of the whitened coordinates of components far from the centre
@@ -195,8 +198,10 @@ def degeneracies(kind, names, Us, E, far_distance):
         out.append({"kind": what, "components": [names[k] for k in everyone],
                     "text": _aligned_text(what, join_names(names, everyone), E, where)})
     for i in range(len(far_distance)):
-        if far_distance[i] > FAR:
-            out.append({"kind": "far", "components": [names[i]], "text": _far_text(kind, names[i], far_distance[i])})
+        if far_distance[i] > REACH_LIMIT:
+            d = float(far_distance[i])
+            out.append({"kind": "far", "components": [names[i]], "text": _far_text(kind, names[i], d),
+                        "distance": d if np.isfinite(d) else None})
     return out
 
 

@@ -97,7 +97,8 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     att = attachment_checks(written, attachments, frame.n, names) if kind.attached else []
     holds, region = centre_region(kind, E, frame.n.centre)
     negative = [c["name"] for c in components if c["status"] == "negative"]
-    realized = bool(eps <= tau and not negative and all(a["holds"] for a in att))
+    beyond = [d for d in found if d["kind"] == "far"]  # beyond the reach limit: not buildable
+    realized = bool(eps <= tau and not negative and all(a["holds"] for a in att) and not beyond)
     diagnosis = []
     finer = not realized and tol is not None and tau < own_tau and eps <= own_tau
     if finer:
