@@ -127,12 +127,12 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None,
     options = synthesis_options(spec)
     result = synth(target, fixed=fixed_dict(spec), seed=seed, construction=construction_dict(spec),
                    designs=designs, **options)
-    singles = [result] if designs == 1 else [result.take(i) for i in range(designs)]
+    singles = [result] if designs == 1 else [result.take(i) for i in range(designs) if result.ok[i]]
     shortfall = []
-    if designs > 1 and not all(r.ok for r in singles):
+    if designs > 1 and len(singles) < designs:
         from compliance_synth.errors import NoMechanismError
 
-        found = [r for r in singles if r.ok]
+        found = singles
         if not found:
             raise NoMechanismError(f"no admissible distinct design found, {designs} asked: raise samples: "
                                    "(the sampler's candidate budget) to search further")

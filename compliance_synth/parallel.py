@@ -13,16 +13,18 @@ from .duality import PARALLEL
 from .errors import guarded
 from .options import spec_form
 from .screws import line_from_wrench, wrench_from_line
-from .synthesis import Synthesis, synthesize
+from .sliding import mounted_attachments
+from .synthesis import Synthesis, SynthesisStack, fields_of, synthesize
 
-__all__ = ["ParallelResult", "synthesize_parallel", "fixed_springs"]
+__all__ = ["ParallelResult", "ParallelStack", "synthesize_parallel", "fixed_springs"]
 
 
-class ParallelResult(Synthesis):
-    """A parallel synthesis: ``points``, unit ``directions`` (..., n, 2), ``stiffnesses`` (..., n).
+class _Springs:
+    """What a parallel result says in its own words (single or stack alike).
 
     ``points`` is the foot of the perpendicular from the stiffness centre on each axis (for a
-    fixed spring: the point the user gave).
+    fixed spring: the point the user gave); ``attachments`` (a field) the two attachment points
+    of each spring, computed once with the final geometry (:func:`sliding.mounted_attachments`).
     """
 
     @property
@@ -34,40 +36,39 @@ class ParallelResult(Synthesis):
     def points(self):
         """A point on each axis, ndarray shape (..., n, 2): the foot from the stiffness centre, or
         a fixed spring's given point."""
-        w = self.elements
-        centre = self.normalization.centre.reshape(*w.shape[:-2], 1, 2)
-        foot, d = line_from_wrench(w)
-        # move the foot point (closest to the origin) to the one closest to the centre
-        along = np.einsum("...i,...i->...", centre - foot, d)
-        pts = foot + along[..., None] * d
-        for i, name in enumerate(self.kind.names_of(w.shape[-2])):
-            if name in self.given_points:
-                pts[..., i, :] = self.given_points[name]
-        return pts
+        return _axis_points(self.elements, self.normalization.centre, self.kind.names_of(self.elements.shape[-2]),
+                            self.given_points)
 
     @property
     def stiffnesses(self):
         """The spring stiffnesses, ndarray shape (..., n), in force/length."""
         return self.values
 
-    @property
-    def attachments(self):
-        """Two attachment points per spring, ndarray shape (..., n, 2, 2)
-        (:func:`objectives.spring_attachments`, inside the workspace when one is given; with
-        ``avoid_crossings`` the free springs' segments slid along their axes, :mod:`sliding`)."""
-        from .objectives import DEFAULT_SPRING_LENGTH, spring_attachments
-        from .sliding import slid_attachments
 
-        workspace, min_length = self.mounting
-        ell = self.normalization.ell.reshape(*self.elements.shape[:-2], 1)
-        if min_length is None:
-            min_length = DEFAULT_SPRING_LENGTH * ell
-        att, _ = spring_attachments(self.points, self.directions, ell, workspace, min_length)
-        if self.avoid_crossings:  # the free springs' segments slid off conflicts, as the sampler counted them
-            att = slid_attachments(self, att, ell[..., 0], workspace)
-        # attachments that rounding put outside the workspace as written: moved in by a few ulps
-        # (off the axis by as much: far within the incidence tolerance)
-        return att if workspace is None else workspace.inward(att)
+class ParallelResult(_Springs, Synthesis):
+    """A parallel synthesis of one target: ``points``, unit ``directions`` (n, 2), ``stiffnesses`` (n,),
+    ``attachments`` (n, 2, 2)."""
+
+
+class ParallelStack(_Springs, SynthesisStack):
+    """A parallel synthesis of a stack: the arrays of :class:`ParallelResult` with the leading shape."""
+
+    single = ParallelResult
+
+
+def _axis_points(w, centre, names, given_points):
+    """A point on each axis ``(..., n, 2)`` of unit wrenches ``w`` ``(..., n, 3)``: the foot of the
+    perpendicular from ``centre`` (the stiffness centre, flat ``(S, 2)`` or ``(2,)``), or a fixed
+    spring's given point."""
+    centre = centre.reshape(*w.shape[:-2], 1, 2)
+    foot, d = line_from_wrench(w)
+    # move the foot point (closest to the origin) to the one closest to the centre
+    along = np.einsum("...i,...i->...", centre - foot, d)
+    pts = foot + along[..., None] * d
+    for i, name in enumerate(names):
+        if name in given_points:
+            pts[..., i, :] = given_points[name]
+    return pts
 
 
 def fixed_springs(fixed):
@@ -99,7 +100,7 @@ def fixed_springs(fixed):
 
 
 @guarded
-def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options) -> ParallelResult:
+def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options):
     """Synthesize a parallel mechanism of five springs (or ``components``) realizing the stiffness ``K``.
 
     ``K = Σ k_i w_i w_iᵀ`` (Eq. 10) with ``k_i > 0``: the paper's construction (Secs. 5.2, 5.3)
@@ -125,8 +126,9 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options) -> 
 
     Returns
     -------
-    ParallelResult
-        Arrays with the target's leading shape; a stack reports per element (``ok``,
+    ParallelResult or ParallelStack
+        One target: a :class:`ParallelResult` (``(n, 2)`` / ``(n,)`` arrays); a stack (or ``designs >
+        1``): a :class:`ParallelStack` with the leading shape, which reports per element (``ok``,
         ``messages``) instead of raising.
 
     Raises
@@ -149,5 +151,12 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options) -> 
     fixed, construction, options = spec_form(PARALLEL, fixed, construction, options)
     wrenches, points = fixed_springs(fixed)
     result = synthesize(PARALLEL, K, wrenches, construction, seed, **options, fixed_points=points)
-    return ParallelResult(**{**vars(result), "given_points": points,
-                             "mounting": (options.get("workspace"), options.get("min_spring_length"))})
+    fields = fields_of(result)
+    w = result.elements
+    names = PARALLEL.names_of(w.shape[-2])
+    ell = result.normalization.ell.reshape(*w.shape[:-2], 1)
+    fields["given_points"] = points
+    fields["attachments"] = mounted_attachments(
+        _axis_points(w, result.normalization.centre, names, points), line_from_wrench(w)[1], ell, result.fixed,
+        result.min_clearance, options.get("workspace"), options.get("min_spring_length"), result.avoid_crossings)
+    return (ParallelStack if isinstance(result, SynthesisStack) else ParallelResult)(**fields)

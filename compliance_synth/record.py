@@ -64,14 +64,13 @@ _RECORDED = {
 _CO_ITEMS = ("f12", "f34", "f23", "f14")  # the co-element items of construct(); the rest are elements
 
 
-def _few_components_record(result, index, count):
+def _few_components_record(result, count):
     """For three or four components: every pair's co-element (the line l_ij through two joints, or
     the point T_ij where two axes meet) and its image by the target (T_ij = C·w_ij, or
     w_ij = K·t_ij), with the statement they satisfy (:data:`_STATEMENTS`), in the given frame."""
     kind = result.kind
-    E = np.asarray(result.elements, float).reshape(-1, count, 3)[index]
+    E = np.asarray(result.elements, float)
     M = np.asarray(result.target, float)
-    M = M.reshape(-1, 3, 3)[index] if M.ndim > 2 else M
     names = kind.names_of(count)
     lines, points = {}, {}
     record = {LINES: lines, POINTS: points}
@@ -86,8 +85,9 @@ def _few_components_record(result, index, count):
             "statement": _STATEMENTS[(kind, count)]}
 
 
-def construction_record(result, index=0):
-    """Roles, lines, points and γ′ of mechanism ``index`` of a :class:`Synthesis`, in the given frame.
+def construction_record(result):
+    """Roles, lines, points and γ′ of a single :class:`~synthesis.Synthesis`, in the given frame
+    (a stack's element: ``construction_record(stack.take(i))``).
 
     Construction points and lines may lie at (or overflow to) infinity; they are recorded as
     None (:meth:`duality.Geometry.as_written`), so floating-point exceptions are not warned of.
@@ -95,9 +95,7 @@ def construction_record(result, index=0):
     Parameters
     ----------
     result : synthesis.Synthesis
-        A synthesis of any stack shape; its elements ``(..., n, 3)``.
-    index : int
-        The flat index of the mechanism in the stack.
+        One target's synthesis; its elements ``(n, 3)``.
 
     Returns
     -------
@@ -118,22 +116,21 @@ def construction_record(result, index=0):
     'four joints: each T_ij = C·w_ij lies on the line through the other two joints'
     """
     with np.errstate(all="ignore"):
-        return _construction_record(result, index)
+        return _construction_record(result)
 
 
-def _construction_record(result, index):
+def _construction_record(result):
     count = result.elements.shape[-2]
     if count in (3, 4):  # what the earlier papers state for three and four components
-        return _few_components_record(result, index, count)
+        return _few_components_record(result, count)
     if count != 5:  # the paper's construction (Secs. 5.1-5.3) is for five components
         return None
     kind = result.kind
     n = result.normalization
     M_w, E_w = result.whitened
-    M_w = M_w[index] / np.trace(M_w[index])
-    E_w = E_w[index]
+    M_w = M_w / np.trace(M_w)
     names = kind.names
-    given = result.element_constructions[index] if result.element_constructions else None
+    given = result.construction
     if given is not None:
         perm = np.arange(5)
         items = dict(given)
@@ -141,15 +138,14 @@ def _construction_record(result, index):
     else:
         perm = _best_roles(kind, M_w, E_w)
         items = _items_for_roles(M_w, E_w, perm)
-    el_inv = kind.element_map_inv(n)[index] if n.twist_map.ndim == 3 else kind.element_map_inv(n)
-    co_inv = kind.co_element_map_inv(n)[index] if n.twist_map.ndim == 3 else kind.co_element_map_inv(n)
+    el_inv = kind.element_map_inv(n)
+    co_inv = kind.co_element_map_inv(n)
     raw = {}
     for key in ("f12", "f34", "f23", "f14"):
         raw[key] = matvec(co_inv, items[key])
     for key in ("g12", "g34", "g23", "p", "e5"):
         raw[key] = matvec(el_inv, items[key])
     M = np.asarray(result.target, float)
-    M = M.reshape(-1, 3, 3)[index] if M.ndim > 2 else M  # a stack of any shape, flat index
     gamma = float(ratio(M, kind.unit_co(raw["f12"]), kind.unit_co(raw["f34"]), kind.unit(raw["e5"]),
                         kind.unit_co(raw["f23"])))
     roles = {names[r]: names[int(perm[r])] for r in range(5)}

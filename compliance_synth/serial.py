@@ -13,13 +13,13 @@ from .duality import SERIAL
 from .errors import guarded
 from .options import spec_form
 from .screws import point_from_twist, twist_from_point
-from .synthesis import Synthesis, synthesize
+from .synthesis import Synthesis, SynthesisStack, fields_of, synthesize
 
-__all__ = ["SerialResult", "synthesize_serial", "fixed_joints"]
+__all__ = ["SerialResult", "SerialStack", "synthesize_serial", "fixed_joints"]
 
 
-class SerialResult(Synthesis):
-    """A serial synthesis: ``positions`` (..., n, 2) rows J1..Jn, ``compliances`` (..., n)."""
+class _Joints:
+    """What a serial result says in its own words (single or stack alike)."""
 
     @property
     def positions(self):
@@ -30,6 +30,16 @@ class SerialResult(Synthesis):
     def compliances(self):
         """The joint compliances, ndarray shape (..., n), in rad/(N·length)."""
         return self.values
+
+
+class SerialResult(_Joints, Synthesis):
+    """A serial synthesis of one target: ``positions`` (n, 2) rows J1..Jn, ``compliances`` (n,)."""
+
+
+class SerialStack(_Joints, SynthesisStack):
+    """A serial synthesis of a stack: ``positions`` (..., n, 2), ``compliances`` (..., n), ``ok``."""
+
+    single = SerialResult
 
 
 def fixed_joints(fixed):
@@ -54,7 +64,7 @@ def fixed_joints(fixed):
 
 
 @guarded
-def synthesize_serial(C, fixed=None, seed=0, construction=None, **options) -> SerialResult:
+def synthesize_serial(C, fixed=None, seed=0, construction=None, **options):
     """Synthesize a serial mechanism of five joints (or ``components``) realizing the compliance ``C``.
 
     ``C = Σ c_i t_i t_iᵀ`` (Eq. 8) with ``c_i > 0``: the paper's construction (Secs. 5.1, 5.3)
@@ -79,8 +89,9 @@ def synthesize_serial(C, fixed=None, seed=0, construction=None, **options) -> Se
 
     Returns
     -------
-    SerialResult
-        Arrays with the target's leading shape; a stack reports per element (``ok``,
+    SerialResult or SerialStack
+        One target: a :class:`SerialResult` (``(n, 2)`` / ``(n,)`` arrays); a stack (or ``designs >
+        1``): a :class:`SerialStack` with the leading shape, which reports per element (``ok``,
         ``messages``) instead of raising.
 
     Raises
@@ -101,4 +112,5 @@ def synthesize_serial(C, fixed=None, seed=0, construction=None, **options) -> Se
     ((5, 2), True)
     """
     fixed, construction, options = spec_form(SERIAL, fixed, construction, options)
-    return SerialResult(**vars(synthesize(SERIAL, C, fixed_joints(fixed), construction, seed, **options)))
+    result = synthesize(SERIAL, C, fixed_joints(fixed), construction, seed, **options)
+    return (SerialStack if isinstance(result, SynthesisStack) else SerialResult)(**fields_of(result))

@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 __all__ = ["SLIDE_STEPS", "SLIDE_PASSES", "slide_room", "pair_conflicts", "slide_segments", "slide_candidates",
-           "slid_attachments"]
+           "mounted_attachments"]
 
 # Offsets tried per free spring, in its half lengths, smallest first (argmin keeps the first).
 SLIDE_STEPS = (0.0, 1.0, -1.0, 2.0, -2.0, 3.0, -3.0)
@@ -133,7 +133,7 @@ def slide_candidates(kind, n, E, selection, points, directions, attachments, cle
     """The sampler's candidates' segments slid (:func:`slide_segments`), in slot order.
 
     The springs are taken in the order of the names they will have (:func:`naming.assign_free_names`),
-    so that the result's attachments (:func:`slid_attachments`) slide them alike.
+    so that the result's attachments (:func:`mounted_attachments`) slide them alike.
 
     Parameters
     ----------
@@ -166,25 +166,41 @@ def slide_candidates(kind, n, E, selection, points, directions, attachments, cle
     return np.take_along_axis(slid, back[..., None, None], axis=2)
 
 
-def slid_attachments(result, attachments, ell, workspace):
-    """A parallel result's attachments with its free springs' segments slid (:func:`slide_segments`).
+def mounted_attachments(points, directions, ell, fixed, min_clearance, workspace, min_length, avoid_crossings):
+    """Two attachment points per spring, once, with the final geometry: centred on each axis point
+    (:func:`objectives.spring_attachments`, inside the workspace when one is given), with
+    ``avoid_crossings`` the free springs' segments slid off conflicts as the sampler counted them
+    (:func:`slide_segments`), and points that rounding put outside the workspace as written moved in
+    by a few ulps (off the axis by as much: far within the incidence tolerance).
 
     Parameters
     ----------
-    result : ParallelResult
-        Its ``min_clearance`` (None: the default) and fixed springs.
-    attachments : ndarray, shape (..., n, 2, 2)
-        As :func:`objectives.spring_attachments` placed them, in name order.
-    ell : ndarray, shape (...)
+    points, directions : ndarray, shape (..., n, 2)
+        A point on each axis and its unit direction, in name order.
+    ell : ndarray, shape (..., 1)
+        The targets' characteristic lengths.
+    fixed : ndarray of bool, shape (n,)
+        Fixed springs are not slid.
+    min_clearance : float or None
+        In length units (None: :data:`conflicts.DEFAULT_CLEARANCE` ℓ).
     workspace : Workspace or None
+    min_length : float or None
+        The least distance between a spring's attachment points (None: ``DEFAULT_SPRING_LENGTH`` ℓ).
+    avoid_crossings : bool
 
     Returns
     -------
     ndarray, shape (..., n, 2, 2)
     """
     from .conflicts import CROSSING_MARGIN, clearance_of
+    from .objectives import DEFAULT_SPRING_LENGTH, spring_attachments
 
-    room = slide_room(result.points, result.directions, attachments, workspace)
-    moves = ~np.asarray(result.fixed, bool)
-    return slide_segments(attachments, result.directions, room, moves, clearance_of(result.min_clearance, ell),
-                          CROSSING_MARGIN * ell)
+    with np.errstate(invalid="ignore"):  # the NaN rows of a stack's failed elements stay NaN
+        if min_length is None:
+            min_length = DEFAULT_SPRING_LENGTH * ell
+        att, _ = spring_attachments(points, directions, ell, workspace, min_length)
+        if avoid_crossings:
+            room = slide_room(points, directions, att, workspace)
+            att = slide_segments(att, directions, room, ~np.asarray(fixed, bool),
+                                 clearance_of(min_clearance, ell[..., 0]), CROSSING_MARGIN * ell[..., 0])
+        return att if workspace is None else workspace.inward(att)

@@ -9,6 +9,7 @@ a stack (its ``ok`` is False and its ``messages`` entry says why).
 """
 from __future__ import annotations
 
+import dataclasses
 import functools
 import itertools
 from dataclasses import dataclass, field
@@ -28,45 +29,115 @@ from .realization import triple_dets, triples, values_and_residual, whitened_res
 from .target import Target, assess_target
 from .tolerances import INCIDENCE_TOL, NEAR_COINCIDENT, REACH_LIMIT
 
-__all__ = ["Synthesis", "synthesize", "plain_workspace", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL", "COMPONENTS"]
+__all__ = ["Synthesis", "SynthesisStack", "fields_of", "synthesize", "plain_workspace", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL", "COMPONENTS"]
 
 
-@dataclass
+@dataclass(frozen=True, eq=False)
 class Synthesis:
-    """Result of :func:`synthesize`; arrays carry the target's leading shape.
+    """The result of :func:`synthesize` for one target.
 
-    ``n`` below is the number of components (``components=``, 3 to 8; the paper's 5).
+    ``n`` below is the number of components (``components=``, 3 to 8; the paper's 5).  A single
+    call either returns this or raises (:class:`~compliance_synth.errors.SpecError`,
+    :class:`~compliance_synth.errors.NoMechanismError`); a stack returns a :class:`SynthesisStack`.
+
+    Attributes
+    ----------
+    kind : ElementKind
+    target : ndarray, shape (3, 3)
+        The symmetric target in the kind's form.
+    elements : ndarray, shape (n, 3)
+        Unit elements, rows in name order (J1..Jn / S1..Sn).
+    values : ndarray, shape (n,)
+        Compliances (rad/(N·length)) or stiffnesses (N/length).
+    fixed : ndarray of bool, shape (n,)
+        Which names were fixed.
+    degeneracy : float
+        The smallest whitened triple determinant.
+    residual : float
+        Double-precision bound of ε (whitened Frobenius norm; the exact ε is ``accuracy.exact_error``).
+    seed : int
+        The seed it was drawn with.
+    warnings : tuple of str
+    construction : dict or None
+        The construction items (whitened) of an explicit construction; None without ``construction=``.
+    normalization : frames.Normalization
+        Of the target (shape ``()``).
+    tau : float
+        The target's tolerance τ.
+    whitened : tuple
+        ``(M_w (3, 3), the final elements in the whitened frame (n, 3))``.
+    given_points : dict
+        Parallel: the fixed springs' points as given.
+    attachments : ndarray, shape (n, 2, 2), or None
+        Parallel: each spring's two attachment points, computed once with the final geometry
+        (:func:`objectives.mounted_attachments`); None for a chain.
+    min_clearance : float or None
+        The clearance its conflicts are judged by (None: the default).
+    avoid_crossings : bool
+    """
+
+    kind: ElementKind
+    target: np.ndarray
+    elements: np.ndarray
+    values: np.ndarray
+    fixed: np.ndarray
+    degeneracy: float
+    residual: float
+    seed: int
+    warnings: tuple
+    construction: dict | None
+    normalization: Normalization
+    tau: float
+    whitened: tuple
+    given_points: dict = field(default_factory=dict)
+    attachments: np.ndarray | None = None
+    min_clearance: float | None = None
+    avoid_crossings: bool = False
+
+    ok = True  # a single call that returns has succeeded (a failure raises)
+
+    @property
+    def target_object(self):
+        """The target as a :class:`~compliance_synth.target.Target` (its normalization, once)."""
+        return Target(np.asarray(self.target, float), self.kind.form, self.normalization, np.asarray(self.tau))
+
+    @property
+    def names(self):
+        """Component names in row order (``J1..Jn`` / ``S1..Sn``)."""
+        return self.kind.names_of(self.elements.shape[-2])
+
+
+@dataclass(frozen=True, eq=False)
+class SynthesisStack:
+    """The result of :func:`synthesize` for a stack of targets ``(..., 3, 3)`` (or ``designs > 1``):
+    every array carries the stack's leading shape; one failing element never aborts the stack.
 
     Attributes
     ----------
     kind : ElementKind
     target : ndarray, shape (..., 3, 3)
-        The symmetric target in the kind's form.
     elements : ndarray, shape (..., n, 3)
-        Unit elements, rows in name order (J1..Jn / S1..Sn).
+        NaN for an element that failed.
     values : ndarray, shape (..., n)
-        Compliances (rad/(N·length)) or stiffnesses (N/length).
     fixed : ndarray of bool, shape (n,)
-        Which names were fixed.
     ok : ndarray of bool, shape (...)
     messages : ndarray of object, shape (...)
         Why an element failed; None where ok.
-    degeneracy : ndarray, shape (...)
-        The smallest whitened triple determinant.
-    residual : ndarray, shape (...)
-        Double-precision bound of ε (whitened Frobenius norm; the exact ε is
-        ``accuracy.exact_error``).
+    degeneracy, residual : ndarray, shape (...)
     seeds : ndarray of object (int), shape (...)
-        The seed each element was drawn with.
-    warnings : list
-        The warnings (strings) of a single call; a stack's: one list per element (C order).
-    construction : dict, list or None
-        A single call's construction items (whitened; None without ``construction=``); a stack's:
-        one per element.
-
-    A single call (a ``(3, 3)`` target) carries plain Python scalars — ``ok`` a ``bool``,
-    ``messages`` ``None`` or a ``str``, ``degeneracy`` / ``residual`` ``float``, ``seeds`` ``int`` —
-    and ``(n, 3)`` / ``(n,)`` arrays; a stack keeps its leading shape everywhere.
+    warnings : list of tuple of str
+        One per element, C order.
+    constructions : list
+        One construction-items dict or None per element, C order.
+    errors : list
+        The :class:`~compliance_synth.errors.CsynthError` of each element (C order), None where ok.
+    normalization : frames.Normalization
+        Flat, ``(S, ...)`` shaped.
+    tau : ndarray, shape (S,)
+    whitened : tuple
+        ``(M_w (S, 3, 3), the final whitened elements (S, n, 3))``.
+    given_points, attachments, min_clearance, avoid_crossings
+        As :class:`Synthesis` (attachments ``(..., n, 2, 2)``).
     """
 
     kind: ElementKind
@@ -79,62 +150,42 @@ class Synthesis:
     degeneracy: np.ndarray
     residual: np.ndarray
     seeds: np.ndarray
-    element_warnings: list = field(default_factory=list)  # one list per element (C order)
-    element_constructions: list = field(default_factory=list)  # one dict or None per element
-    errors: list = field(default_factory=list)
-    single: bool = False
-    normalization: Normalization | None = None  # flat: one per element (C order), kept (S, ...) shaped
-    tau: np.ndarray | None = None  # (S,) the tolerance of each target
-    whitened: tuple = ()  # (M_w (S, 3, 3), the final elements in the whitened frame (S, n, 3))
-    given_points: dict = field(default_factory=dict)  # parallel: the fixed springs' points as given
-    mounting: tuple = (None, None)  # parallel: (workspace, min_spring_length) for the attachments
-    min_clearance: float | None = None  # the clearance its conflicts are judged by (None: the default)
-    avoid_crossings: bool = False  # parallel: free springs' segments slid off conflicts (sliding.py)
+    warnings: list
+    constructions: list
+    errors: list
+    normalization: Normalization
+    tau: np.ndarray
+    whitened: tuple
+    given_points: dict = field(default_factory=dict)
+    attachments: np.ndarray | None = None
+    min_clearance: float | None = None
+    avoid_crossings: bool = False
 
-    @property
-    def target_object(self):
-        """A single result's target as a :class:`~compliance_synth.target.Target` (its normalization).
-
-        Raises
-        ------
-        ValueError
-            The result is a stack (take one element with :meth:`take` first).
-        """
-        if not self.single:
-            raise ValueError("target_object is defined for a single result (take(i) of a stack)")
-        return Target(np.asarray(self.target, float), self.kind.form, self.normalization.take(0),
-                      np.asarray(self.tau)[0])
+    # the single result type of each stack type (the kind's API subclasses map to theirs)
+    single = Synthesis
 
     @property
     def names(self):
         """Component names in row order (``J1..Jn`` / ``S1..Sn``)."""
         return self.kind.names_of(self.elements.shape[-2])
 
-    @property
-    def warnings(self):
-        """The warnings: a list of strings for a single result, one such list per element for a stack."""
-        return self.element_warnings[0] if self.single else self.element_warnings
-
-    @property
-    def construction(self):
-        """The construction record: a single result's dict (None when it has none), a stack's list."""
-        if self.single:
-            return self.element_constructions[0] if self.element_constructions else None
-        return self.element_constructions
-
     def take(self, i: int):
-        """Element ``i`` of a one-dimensional stack, as a single result of the same class.
+        """Element ``i`` of the stack (its flat index, C order), as a single result (:attr:`single`).
 
         Parameters
         ----------
         i : int
-            Index into the stack's one leading axis.
+            The flat index into the leading shape.
 
         Returns
         -------
         Synthesis
-            A shallow copy with ``single`` set: ``elements`` ``(n, 3)``, ``values`` ``(n,)`` and plain
-            Python scalars for ``ok``, ``messages``, ``degeneracy``, ``residual`` and ``seeds``.
+            ``elements`` ``(n, 3)``, ``values`` ``(n,)`` and plain Python scalars.
+
+        Raises
+        ------
+        CsynthError
+            The element's own error when it failed.
 
         Examples
         --------
@@ -142,31 +193,26 @@ class Synthesis:
         >>> stack = synthesize(SERIAL, np.stack([np.diag([2.0, 1.0, 0.5])] * 2), components=4)
         >>> one = stack.take(1)
         >>> stack.elements.shape, one.elements.shape, one.ok, one.warnings
-        ((2, 4, 3), (4, 3), True, [])
+        ((2, 4, 3), (4, 3), True, ())
         """
-        import copy
+        if self.errors[i] is not None:
+            raise self.errors[i]
+        n = self.elements.shape[-2]
+        flat = lambda a, *tail: np.reshape(a, (-1,) + tail)[i]  # noqa: E731
+        return self.single(
+            kind=self.kind, target=flat(self.target, 3, 3), elements=flat(self.elements, n, 3),
+            values=flat(self.values, n), fixed=self.fixed, degeneracy=float(flat(self.degeneracy)),
+            residual=float(flat(self.residual)), seed=int(flat(self.seeds)), warnings=tuple(self.warnings[i]),
+            construction=self.constructions[i] if self.constructions else None,
+            normalization=self.normalization.take(i), tau=float(np.asarray(self.tau)[i]),
+            whitened=tuple(a[i] for a in self.whitened), given_points=self.given_points,
+            attachments=None if self.attachments is None else flat(self.attachments, n, 2, 2),
+            min_clearance=self.min_clearance, avoid_crossings=self.avoid_crossings)
 
-        one = copy.copy(self)
-        for name in ("target", "elements", "values", "ok", "messages", "degeneracy", "residual", "seeds"):
-            setattr(one, name, getattr(self, name)[i])
-        one.element_warnings = [self.element_warnings[i]]
-        one.element_constructions = [self.element_constructions[i]] if self.element_constructions else []
-        one.errors = [self.errors[i]]
-        one.normalization = self.normalization.take([i])
-        one.tau = np.asarray(self.tau)[[i]]
-        one.whitened = tuple(a[[i]] for a in self.whitened)
-        one._as_single()
-        return one
 
-    def _as_single(self):
-        """Plain Python scalars for a single call's per-element fields."""
-        self.single = True
-        self.ok = bool(self.ok)
-        message = np.asarray(self.messages, dtype=object).reshape(-1)[0]
-        self.messages = None if message is None else str(message)
-        self.degeneracy = float(self.degeneracy)
-        self.residual = float(self.residual)
-        self.seeds = int(np.asarray(self.seeds, dtype=object)[()])
+def fields_of(result) -> dict:
+    """A result's fields by name (to make the kind's own result type of the same values)."""
+    return {f.name: getattr(result, f.name) for f in dataclasses.fields(result)}
 
 
 def _seeds(seed, lead):
@@ -237,7 +283,7 @@ class _Job:
 
 def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, workspace=None,
                min_spring_length=None, objective=None, samples=None, designs=1, components=5,
-               min_clearance=None, avoid_crossings=False, fixed_points=None) -> Synthesis:
+               min_clearance=None, avoid_crossings=False, fixed_points=None):
     """Synthesize mechanisms realizing ``M`` (``(3, 3)`` or a stack ``(..., 3, 3)``).
 
     The stages: validate the targets, fix the given components, choose the free ones, map them
@@ -282,9 +328,10 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
 
     Returns
     -------
-    Synthesis
-        ``elements`` ``(..., n, 3)`` and ``values`` ``(..., n)`` over the target's leading shape
-        (``(designs, n, 3)`` with ``designs > 1``); a single target's scalars as Python scalars.
+    Synthesis or SynthesisStack
+        A single target: :class:`Synthesis`, ``elements`` ``(n, 3)`` and ``values`` ``(n,)``; a stack
+        (or ``designs > 1``): :class:`SynthesisStack` over the target's leading shape
+        (``(designs, n, 3)`` with ``designs > 1``).
 
     Raises
     ------
@@ -344,9 +391,8 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     _judge(job, v, residual, tau, deg, worst, waived, user_chose_all, Ew_final)
     job.stop_single()
     result = _result(job, M, sym, n, tau, E_raw, Ew_final, v, residual, deg, seeds, items)
-    result.min_clearance = None if min_clearance is None else float(min_clearance)
-    result.avoid_crossings = bool(avoid_crossings)
-    return result
+    return dataclasses.replace(result, min_clearance=None if min_clearance is None else float(min_clearance),
+                               avoid_crossings=bool(avoid_crossings))
 
 
 def _given_points(fixed_names, fixed_points):
@@ -375,32 +421,37 @@ def _targets(kind, M, given, seed, designs):
 
 
 def _result(job, M, sym, n, tau, E_raw, Ew_final, v, residual, deg, seeds, items):
-    """The :class:`Synthesis` of the stages' results (failed elements NaN), in the targets' shape."""
+    """The :class:`Synthesis` of a single target, or the :class:`SynthesisStack` of the stages'
+    results (failed elements NaN) in the targets' shape."""
     lead = M.shape[:-2]
     ok = job.good()
+    fixed = np.array([nm in job.fixed_names for nm in job.names])
+    tau = np.asarray(tau)
+    if job.single:
+        return Synthesis(kind=job.kind, target=sym.reshape(3, 3), elements=E_raw[0], values=v[0], fixed=fixed,
+                         degeneracy=float(deg[0]), residual=float(residual[0]), seed=int(seeds[0]),
+                         warnings=tuple(job.warnings[0]), construction=items[0], normalization=n.take(0),
+                         tau=float(tau[0]), whitened=(n.whitened[0], Ew_final[0]))
     E_raw[~ok] = np.nan
     v[~ok] = np.nan
-    result = Synthesis(
+    return SynthesisStack(
         kind=job.kind,
         target=sym.reshape(M.shape),
         elements=E_raw.reshape(*lead, job.n, 3),
         values=v.reshape(*lead, job.n),
-        fixed=np.array([nm in job.fixed_names for nm in job.names]),
+        fixed=fixed,
         ok=ok.reshape(lead),
         messages=np.array([None if e is None else str(e) for e in job.errors], dtype=object).reshape(lead),
         degeneracy=np.where(ok, deg, np.nan).reshape(lead),
         residual=np.where(ok, residual, np.nan).reshape(lead),
         seeds=seeds.reshape(lead),
-        element_warnings=job.warnings,
-        element_constructions=items,
+        warnings=[tuple(w) for w in job.warnings],
+        constructions=list(items),
         errors=job.errors,
         normalization=n,
-        tau=np.asarray(tau),
+        tau=tau,
         whitened=(n.whitened, Ew_final),
     )
-    if job.single:
-        result._as_single()
-    return result
 
 
 def _fixed_elements(kind, fixed, components):

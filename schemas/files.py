@@ -388,18 +388,17 @@ def write_mechanism(result, path, *, units=None, svg=None) -> None:
     from compliance_synth.mechanism import Settings, from_synthesis
     from .spec import Units
 
-    kind = getattr(getattr(result, "kind", None), "mechanism", None)
-    if kind not in ("serial", "parallel") or not getattr(result, "single", False):
+    from compliance_synth.synthesis import Synthesis
+
+    if not isinstance(result, Synthesis):
         raise CsynthError("expected the result of one synthesize_serial / synthesize_parallel call "
                           "(a stack: write each element's .take(i))", "result")
-    if not result.ok:
-        raise CsynthError(f"the synthesis failed: {result.messages}", "result")
     if units is not None:
         try:
             units = Units.model_validate(units).model_dump()
         except ValueError as exc:
             raise CsynthError(f"expected {{length: ..., force: ...}}: {exc}".splitlines()[0], "units") from None
-    mech = from_synthesis(result, settings=Settings(seed=int(result.seeds), components=len(result.names),
+    mech = from_synthesis(result, settings=Settings(seed=result.seed, components=len(result.names),
                                                     min_clearance=getattr(result, "min_clearance", None)),
                           units=units)
     text, svg_text, _ = mechanism_texts(mech, svg is not None)

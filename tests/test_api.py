@@ -21,7 +21,7 @@ K = [[6.0, -4.0, 2.0], [-4.0, 12.0, 10.0], [2.0, 10.0, 18.0]]
 def _same(a, b):
     for name in ("elements", "values", "target"):
         assert np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True), name
-    assert (a.ok, a.messages, a.degeneracy, a.warnings) == (b.ok, b.messages, b.degeneracy, b.warnings)
+    assert (a.degeneracy, a.warnings) == (b.degeneracy, b.warnings)
 
 
 @pytest.mark.parametrize("plain, model", [
@@ -95,12 +95,23 @@ def test_numpy_arguments_are_the_lists_they_hold():
 
 @pytest.mark.parametrize("kind", ["serial", "parallel"])
 def test_a_single_call_returns_plain_python(kind):
+    """One target: one result type whose fields never change type — plain Python scalars and
+    (n, 2) / (n,) arrays, no stack-of-one wrappers; a stack is another type, and its take(i) is
+    the single type again."""
+    from compliance_synth.synthesis import Synthesis, SynthesisStack
+
     r = cs.synthesize_serial(C, seed=0) if kind == "serial" else cs.synthesize_parallel(K, seed=0)
-    assert type(r.ok) is bool and r.messages is None and type(r.degeneracy) is float
-    assert type(r.residual) is float and type(r.seeds) is int
-    assert isinstance(r.warnings, list) and all(isinstance(w, str) for w in r.warnings)
-    assert r.construction is None
-    names = [f.name for f in dataclasses.fields(r) if not f.name.startswith("element_") and f.name != "errors"]
+    assert isinstance(r, Synthesis) and not isinstance(r, SynthesisStack) and r.ok is True
+    assert type(r.degeneracy) is float and type(r.residual) is float and type(r.seed) is int
+    assert type(r.tau) is float and not hasattr(r, "messages") and not hasattr(r, "seeds")
+    assert isinstance(r.warnings, tuple) and all(isinstance(w, str) for w in r.warnings)
+    assert r.construction is None and r.whitened[0].shape == (3, 3) and r.whitened[1].shape == (5, 3)
+    assert np.shape(r.normalization.ell) == () and r.target.shape == (3, 3)
+    stack = (cs.synthesize_serial if kind == "serial" else cs.synthesize_parallel)(
+        np.stack([C, C] if kind == "serial" else [K, K]), seed=0)
+    assert isinstance(stack, SynthesisStack) and type(stack.take(0)) is type(r)
+    assert np.array_equal(stack.take(0).elements, r.elements) and stack.take(0).seed == 0
+    names = [f.name for f in dataclasses.fields(r) if f.name not in ("normalization", "whitened")]
     names += ["positions", "compliances"] if kind == "serial" else ["points", "directions", "stiffnesses",
                                                                    "attachments"]
     for name in names:

@@ -137,7 +137,7 @@ def test_crossing_links_are_warned_and_avoided(tmp_path):
     _, texts, _ = mechanism_conflicts(from_synthesis(r))
     assert texts == ["links J2–J3 and J4–J5 cross at (-0.2009, 0.2739)"]
     r = synthesize_serial(C_CROSSING, fixed={"J3": J3_CROSSING}, seed=63, avoid_crossings=True)
-    assert mechanism_conflicts(from_synthesis(r))[0] == [] and r.warnings == []
+    assert mechanism_conflicts(from_synthesis(r))[0] == [] and r.warnings == ()
     # a chain renamed by hand in its file: crossing links, realized all the same (the order of a
     # serial chain's joints does not change its compliance)
     out = tmp_path / "c.mechanism.yaml"
@@ -193,7 +193,7 @@ def test_avoid_crossings_population_has_none():
         assert found == [] and not r.warnings, (n, seed, found, r.warnings)
         att, p, d = r.attachments, r.points, r.directions
         off = att - p[:, None, :]  # on the axis, by construction
-        assert np.abs(off[..., 0] * d[:, None, 1] - off[..., 1] * d[:, None, 0]).max() < 1e-12 * r.normalization.ell[0]
+        assert np.abs(off[..., 0] * d[:, None, 1] - off[..., 1] * d[:, None, 0]).max() < 1e-12 * float(r.normalization.ell)
         slid += int(np.abs(att.mean(axis=1) - p).max() > 1e-9)
     assert slid == len(FELL_BACK)
 
@@ -229,12 +229,12 @@ def test_avoid_crossings_keeps_min_clearance_and_says_when_it_cannot(tmp_path):
     assert r.ok and r.warnings[0].startswith("avoid_crossings: none of the 4368 candidates searched keeps its free joints")
     fewest = int(r.warnings[0].split("fewest conflicts (")[1].split(",")[0])
     texts = from_synthesis(r).warnings[1:]  # the result's clearance, as a file written from it judges it
-    assert len(texts) == fewest and texts[0].endswith("closer than min_clearance 1e+03 [%.3g ℓ]" % (1e3 / r.normalization.ell[0]))
+    assert len(texts) == fewest and texts[0].endswith("closer than min_clearance 1e+03 [%.3g ℓ]" % (1e3 / float(r.normalization.ell)))
 
 
 def test_default_clearance_is_a_twentieth_of_ell():
     r = synthesize_parallel(np.linalg.inv([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]), seed=0)
-    assert mechanism_conflicts(from_synthesis(r))[2] == pytest.approx(DEFAULT_CLEARANCE * float(r.normalization.ell[0]))
+    assert mechanism_conflicts(from_synthesis(r))[2] == pytest.approx(DEFAULT_CLEARANCE * float(float(r.normalization.ell)))
 
 
 def test_spec_keys_are_checked(tmp_path):

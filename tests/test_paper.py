@@ -36,7 +36,7 @@ def test_serial_61_from_explicit_choices():
     np.testing.assert_allclose(r.compliances, [0.0022222, 0.0088889, 0.1667433, 0.0221456, 0.0800000],
                                rtol=0, atol=5e-8)
     assert r.positions[0].tolist() == [-2.0, -2.0] and r.positions[4].tolist() == [2.0, -2.0]
-    assert r.warnings == []
+    assert r.warnings == ()
 
 
 def test_serial_61_construction_points():

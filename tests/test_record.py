@@ -9,6 +9,7 @@ import pytest
 from compliance_synth import synthesize_parallel, synthesize_serial
 from compliance_synth.duality import LINES, POINTS
 from compliance_synth.record import construction_record
+from compliance_synth.synthesis import SynthesisStack
 from compliance_synth.screws import twist_from_point, unit_twist, unit_wrench, wrench_from_line
 
 from conftest import C_PAPER, K_PAPER
@@ -33,6 +34,11 @@ def _indices(shape):
     return range(int(np.prod(shape, dtype=int))) if shape else [0]
 
 
+def _one(r, i):
+    """Element ``i`` of a stack, or the single result itself."""
+    return r.take(i) if isinstance(r, SynthesisStack) else r
+
+
 def _wrench(line):
     return wrench_from_line(line["point"], line["direction"])
 
@@ -48,7 +54,7 @@ def test_serial_61_record(shape):
     r = synthesize_serial(M, fixed=SERIAL_FIXED, construction=SERIAL_CONSTRUCTION)
     assert np.all(r.ok)
     for i, mi in zip(_indices(shape), np.broadcast_to(m, shape).reshape(-1)):
-        rec = construction_record(r, i)
+        rec = construction_record(_one(r, i))
         assert rec["roles"] == {f"J{j}": f"J{j}" for j in range(1, 6)}  # the paper's own roles
         pts = rec["points"]
         np.testing.assert_allclose(pts["T12"], [49 / 33, -52 / 33], atol=1e-14)  # 1.484848, -1.575758
@@ -70,7 +76,7 @@ def test_parallel_62_record(shape):
     r = synthesize_parallel(M, construction=PARALLEL_CONSTRUCTION)
     assert np.all(r.ok)
     for i, mi in zip(_indices(shape), np.broadcast_to(m, shape).reshape(-1)):
-        rec = construction_record(r, i)
+        rec = construction_record(_one(r, i))
         assert rec["roles"] == {f"S{j}": f"S{j}" for j in range(1, 6)}
         pts = rec["points"]
         for name, want in (("T12", [1, -2]), ("T34", [2, -2]), ("T23", [2, -4]), ("T14", [1, -8 / 7])):
@@ -111,11 +117,11 @@ def test_records_of_drawn_serial_mechanisms_are_their_construction():
     r = synthesize_serial(M, seed=np.array([1, 2, 3, 4]))
     assert np.all(r.ok)
     for i in range(4):
-        rec = construction_record(r, i)
+        rec = construction_record(_one(r, i))
         _check_serial_record(M[i], r.positions[i], rec)
     # the roles are those whose construction points are farthest from infinity: not the names here
     assert any(rec["roles"] != {f"J{j}": f"J{j}" for j in range(1, 6)} for rec in
-               (construction_record(r, i) for i in range(4)))
+               (construction_record(_one(r, i)) for i in range(4)))
 
 
 def test_records_of_drawn_parallel_mechanisms_are_their_construction():
@@ -123,7 +129,7 @@ def test_records_of_drawn_parallel_mechanisms_are_their_construction():
     r = synthesize_parallel(M, seed=np.array([5, 6]))
     assert np.all(r.ok)
     for i in range(2):
-        rec = construction_record(r, i)
+        rec = construction_record(_one(r, i))
         S = {f"S{j + 1}": wrench_from_line(r.points[i, j], r.directions[i, j]) for j in range(5)}
         role = {k: S[v] for k, v in rec["roles"].items()}
         pts, lines = rec["points"], rec["lines"]
@@ -174,6 +180,6 @@ def test_drawn_roles_are_the_best_conditioned_assignment(kind):
             quality = {p: _conditioning(kind, M_w, E_w, p) for p in itertools.permutations(range(5))}
         best = max(quality.values())
         names = [n for n in r.names]
-        roles = construction_record(r, i)["roles"]
+        roles = construction_record(_one(r, i))["roles"]
         chosen = tuple(names.index(roles[n]) for n in names)
         assert quality[chosen] >= best * (1 - 1e-12), (chosen, quality[chosen], best)
