@@ -113,8 +113,7 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None,
                 rounding=None, data=None):
     from compliance_synth.mechanism import from_synthesis
     from compliance_synth.schemas.files import mechanism_texts
-    from compliance_synth.schemas.spec import (construction_dict, fixed_dict, load_spec, spec_settings,
-                                               synthesis_options)
+    from compliance_synth.schemas.spec import load_spec, spec_settings, synthesis_options
     from compliance_synth.target import target_of
 
     spec = load_spec(source, kind, components, data)
@@ -124,9 +123,8 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None,
     import compliance_synth
 
     synth = getattr(compliance_synth, f"synthesize_{kind}")  # loaded on first use: the other kind's module is not
-    options = synthesis_options(spec)
-    result = synth(target, fixed=fixed_dict(spec), seed=seed, construction=construction_dict(spec),
-                   designs=designs, **options)
+    options = synthesis_options(spec, seed, designs)
+    result = synth(target, options=options)
     singles = [result] if designs == 1 else [result.take(i) for i in range(designs) if result.ok[i]]
     shortfall = []
     if designs > 1 and len(singles) < designs:
@@ -144,7 +142,7 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None,
     units = spec.units.model_dump() if spec.units is not None else None
     mechs = [from_synthesis(r, target, settings, units) for r in singles]  # warnings: with its conflicts
     if rounding is not None:
-        mechs = [_rounded(m, rounding, options.get("workspace"), k, len(mechs))
+        mechs = [_rounded(m, rounding, options.workspace, k, len(mechs))
                  for k, m in enumerate(mechs, start=1)]
     made = [mechanism_texts(m, svg, round_digits, view=svg_view, rounding=rounding) for m in mechs]
     text, svg_text, report = made[0]

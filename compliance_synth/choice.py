@@ -14,34 +14,59 @@ from . import objectives, sampler
 from .duality import PARALLEL, SERIAL
 from .errors import NoMechanismError
 from .tolerances import REACH_LIMIT
-__all__ = ["ROUNDS", "BLOCK", "Selection", "choose_free"]
+__all__ = ["ROUNDS", "BLOCK", "Selection", "rounds_of", "choose_free"]
 
 # Candidates per spec in successive rounds; a spec moves on only while no candidate of the
 # previous round was acceptable.  16 suffice for nearly every spec in the envelope.
 ROUNDS = (16, 256, 4096)
 
 
-@dataclass
-class Selection:
-    """How the free sampler chooses among admissible candidates (``objectives``)."""
+def rounds_of(options):
+    """Candidates per round (:data:`ROUNDS`, or ``samples`` then 8 × ``samples``; 256 then 2048 with
+    an objective or a workspace) of a synthesis' :class:`~compliance_synth.options.SynthesisOptions`."""
+    if options.samples is not None:
+        return (int(options.samples), 8 * int(options.samples))
+    if options.objective not in (None, "spread") or options.workspace is not None:
+        return (256, 2048)
+    return ROUNDS
 
-    objective: str | None = None
-    workspace: object = None
-    min_spring_length: float | None = None
-    samples: int | None = None
+
+@dataclass(frozen=True)
+class Selection:
+    """How the free sampler chooses among admissible candidates: the synthesis' options
+    (:class:`~compliance_synth.options.SynthesisOptions`) and what the stages found before it."""
+
+    options: object
     ranks: np.ndarray | None = None
-    avoid_crossings: bool = False  # prefer candidates without conflicts (objectives.conflict_counts)
-    min_clearance: float | None = None  # in length units (None: conflicts.DEFAULT_CLEARANCE ℓ)
     fixed_names: tuple = ()  # in slot order
     fixed_points: np.ndarray | None = None  # parallel: the fixed springs' given points (k, 2), slot order
 
     @property
+    def objective(self):
+        """The objective (None for ``spread``, the default)."""
+        return None if self.options.objective == "spread" else self.options.objective
+
+    @property
+    def workspace(self):
+        return self.options.workspace
+
+    @property
+    def min_spring_length(self):
+        return self.options.min_spring_length
+
+    @property
+    def min_clearance(self):
+        """In length units (None: conflicts.DEFAULT_CLEARANCE ℓ)."""
+        return self.options.min_clearance
+
+    @property
+    def avoid_crossings(self):
+        """Prefer candidates without conflicts (objectives.conflict_counts)."""
+        return bool(self.options.avoid_crossings)
+
+    @property
     def rounds(self):
-        if self.samples is not None:
-            return (int(self.samples), 8 * int(self.samples))
-        if self.objective is not None or self.workspace is not None:
-            return (256, 2048)
-        return ROUNDS
+        return rounds_of(self.options)
 
 
 def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, components=5, warnings=None):

@@ -1,18 +1,297 @@
-"""The keyword options of :func:`synthesis.synthesize` checked as the spec schema checks them,
-and the workspace's own checks before sampling (fixed components inside it, Sec. 4.4)."""
+"""Every option of one synthesis in one frozen object, validated once when it is made.
+
+:class:`SynthesisOptions` holds the number of components, the fixed components, the explicit
+construction choices, the seed, the sampler's budget and objective, the workspace and the
+conflict settings.  Its checks are plain engine functions (no pydantic): the spec file's models
+call the same ones (``schemas/spec.py`` makes a SynthesisOptions while it validates a spec), so a
+spec file and the API's keyword arguments get the same messages, naming the spec's field.  The
+engine (:func:`synthesis.synthesize`) receives the object and never validates its options again.
+
+The workspace's own checks against a target (fixed components inside it, Sec. 4.4) need the
+target and live here too (:func:`check_workspace`).
+"""
 from __future__ import annotations
+
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import objectives
-from .duality import PARALLEL, SERIAL
+from .duality import PARALLEL, SERIAL, ElementKind
 from .errors import NoMechanismError, SpecError
+from .objectives import OBJECTIVES
 from .workspace import Workspace
 
-__all__ = ["COMPONENTS", "SpecBlock", "plain_workspace", "spec_form", "check_options", "check_workspace"]
+__all__ = ["SynthesisOptions", "options_of", "COMPONENTS", "DEFAULT_COMPONENTS", "MAX_SAMPLES", "OBJECTIVES", "SpecBlock",
+           "check_fixed_names", "check_workspace", "plain_workspace"]
 
 # How many components a mechanism may have (the paper's five by default; README, "Choosing n").
 COMPONENTS = range(3, 9)
+DEFAULT_COMPONENTS = 5
+# The largest candidate budget per round a spec may ask (``samples:``).
+MAX_SAMPLES = 1_000_000
+
+
+class SpecBlock(dict):
+    """A ``fixed:`` or ``construction:`` block already validated by the spec file's models (what
+    ``schemas.spec.fixed_dict`` / ``construction_dict`` return): :meth:`SynthesisOptions.of` takes
+    it as it is, so a spec the command line has read is validated once, by its loader."""
+
+
+@dataclass(frozen=True, eq=False)
+class SynthesisOptions:
+    """Every option of one synthesis (frozen; validated when made: the first problem raises).
+
+    Attributes
+    ----------
+    kind : duality.ElementKind
+        :data:`~duality.SERIAL` or :data:`~duality.PARALLEL`.
+    components : int
+        The number of joints or springs, in :data:`COMPONENTS` (default 5).
+    fixed : dict
+        Components already placed, by name (``J1..Jn`` / ``S1..Sn``, at most ``components − 1``):
+        ``[x, y]`` for a joint, ``{"point": [x, y], "direction": [dx, dy]}`` for a spring — the
+        plain data of a spec's ``fixed:``, validated (:meth:`of` validates the API's).
+    construction : dict or None
+        The paper's explicit choices by role name (five components; not with the sampler's
+        settings).
+    seed : int or array_like of int
+        The sampler's seed (an int ≥ 0, or one per target of a stack).
+    samples : int or None
+        Candidates per round, 1 to :data:`MAX_SAMPLES` (None: the default rounds).
+    designs : int
+        How many best distinct designs of a single target (≥ 1).
+    objective : str or None
+        One of :data:`OBJECTIVES` (None: ``"spread"``).
+    workspace : workspace.Workspace or None
+        Where the components must lie.
+    min_clearance : float or None
+        Least distance between two joints or two springs' attachment points, length units
+        (None: :data:`conflicts.DEFAULT_CLEARANCE` ℓ).
+    avoid_crossings : bool or None
+        Prefer designs without conflicts (None: not asked, as False).
+    min_spring_length : float or None
+        Parallel only: least distance between a spring's attachment points (None: ℓ/4).
+
+    Examples
+    --------
+    >>> from compliance_synth.duality import SERIAL
+    >>> SynthesisOptions(SERIAL, components=4, samples=64).samples
+    64
+    >>> try:
+    ...     SynthesisOptions(SERIAL, fixed={"J7": [0.0, 0.0]})
+    ... except SpecError as exc:
+    ...     print(exc)
+    fixed.J7: unknown joint (expected J1..J5)
+    """
+
+    kind: ElementKind
+    components: int = DEFAULT_COMPONENTS
+    fixed: dict = field(default_factory=dict)
+    construction: dict | None = None
+    seed: object = 0
+    samples: int | None = None
+    designs: int = 1
+    objective: str | None = None
+    workspace: Workspace | None = None
+    min_clearance: float | None = None
+    avoid_crossings: bool | None = None
+    min_spring_length: float | None = None
+
+    def __post_init__(self):
+        check_options(self)
+
+    @classmethod
+    def of(cls, kind: ElementKind, fixed=None, construction=None, seed=0, **options) -> "SynthesisOptions":
+        """The options of an API call: ``fixed`` and ``construction`` in the plain data a spec file
+        holds (tuples and numpy arrays taken as the lists they hold) validated by the spec file's
+        own checks, a workspace given as a spec's plain data made a
+        :class:`~compliance_synth.workspace.Workspace`, the rest as keywords.
+
+        Parameters
+        ----------
+        kind : duality.ElementKind
+        fixed, construction : dict or None
+            A :class:`SpecBlock` (validated already) is taken as it is.
+        seed : int or array_like of int
+        **options
+            The other attributes, by name.
+
+        Returns
+        -------
+        SynthesisOptions
+
+        Raises
+        ------
+        SpecError
+            The first problem, naming the field (an unknown keyword too).
+        """
+        unknown = sorted(set(options) - _KEYWORDS)
+        if unknown:
+            raise SpecError(f"unknown option (expected one of {', '.join(sorted(_KEYWORDS))})", unknown[0])
+        if fixed is None:
+            fixed = {}
+        given = [b for b in (fixed, construction) if b and not isinstance(b, SpecBlock)]
+        if given:
+            from .schemas.arguments import spec_arguments  # only when plain data is given (start-up)
+
+            components = options.get("components", DEFAULT_COMPONENTS)
+            fixed, construction = spec_arguments(kind, fixed, construction,
+                                                 components if _is_int(components) else None)
+        return cls(kind, fixed=dict(fixed), construction=construction, seed=seed, **plain_workspace(options))
+
+    @property
+    def names(self):
+        """The component names ``J1..Jn`` / ``S1..Sn`` (tuple of str)."""
+        return self.kind.names_of(self.components)
+
+
+def options_of(kind, options, fixed, seed, construction, keywords) -> SynthesisOptions:
+    """The options of an API call: ``options`` as given (a :class:`SynthesisOptions`, with no other
+    argument beside it), or made of the arguments (:meth:`SynthesisOptions.of`).
+
+    Raises
+    ------
+    SpecError
+        ``options`` of another kind or type, or given together with other arguments.
+    """
+    if options is None:
+        return SynthesisOptions.of(kind, fixed, construction, seed, **keywords)
+    if not isinstance(options, SynthesisOptions) or options.kind is not kind:
+        raise SpecError(f"expected SynthesisOptions of a {kind.mechanism} synthesis, got {options!r}"[:200], "options")
+    if fixed is not None or construction is not None or seed != 0 or keywords:
+        raise SpecError("give either options= or the separate arguments (fixed, seed, construction, keywords), "
+                        "not both", "options")
+    return options
+
+
+_KEYWORDS = {"components", "samples", "designs", "objective", "workspace", "min_clearance", "avoid_crossings",
+             "min_spring_length"}
+
+
+def _is_int(x):
+    return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
+
+
+def check_fixed_names(kind: ElementKind, names, components: int) -> None:
+    """The one rule for the names of fixed components: ``J1..Jn`` / ``S1..Sn``, at most ``n − 1``.
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    names : iterable
+        The names given (any objects: a spec's keys).
+    components : int
+        ``n``.
+
+    Raises
+    ------
+    SpecError
+        ``fixed.NAME: unknown joint (expected J1..J5)`` (``… with components n`` when n ≠ 5), or
+        ``fixed: at most … can be fixed``.
+
+    Examples
+    --------
+    >>> from compliance_synth.duality import PARALLEL
+    >>> check_fixed_names(PARALLEL, ["S1", "S4"], 4) is None
+    True
+    >>> try:
+    ...     check_fixed_names(PARALLEL, ["S5"], 4)
+    ... except SpecError as exc:
+    ...     print(exc)
+    fixed.S5: unknown spring (expected S1..S4 with components 4)
+    """
+    names = list(names)
+    allowed = kind.names_of(components)
+    for name in names:
+        if name not in allowed:
+            how = "" if components == DEFAULT_COMPONENTS else f" with components {components}"
+            raise SpecError(f"unknown {kind.component} (expected {allowed[0]}..{allowed[-1]}{how})",
+                            f"fixed.{name}" if isinstance(name, str) else "fixed")
+    if len(names) > components - 1:
+        raise SpecError(f"at most {components - 1} of the {components} {kind.component}s can be fixed "
+                        f"(one must stay free), got {len(names)}", "fixed")
+
+
+def _check_length(name, length):
+    if length is not None:
+        ok = isinstance(length, (int, float, np.integer, np.floating)) and not isinstance(length, (bool, np.bool_))
+        if not (ok and np.isfinite(length) and length > 0):
+            raise SpecError(f"must be a positive finite length, got {length!r}", name)
+
+
+def check_options(o: SynthesisOptions) -> None:
+    """Every check of :class:`SynthesisOptions`, in the order a reader of a spec meets its keys;
+    the first problem raises.
+
+    Parameters
+    ----------
+    o : SynthesisOptions
+
+    Raises
+    ------
+    SpecError
+        Naming the option, never a numpy error from deep inside.
+
+    Examples
+    --------
+    >>> from compliance_synth.duality import SERIAL
+    >>> try:
+    ...     SynthesisOptions(SERIAL, objective="fastest")
+    ... except SpecError as exc:
+    ...     print(exc.field)
+    objective
+    >>> try:
+    ...     SynthesisOptions(SERIAL, construction={"J5": [0, 0]}, components=4)
+    ... except SpecError as exc:
+    ...     print(exc.field)
+    construction
+    """
+    if o.kind not in (SERIAL, PARALLEL):
+        raise SpecError(f"expected SERIAL or PARALLEL, got {o.kind!r}", "kind")
+    if not (_is_int(o.components) and o.components in COMPONENTS):
+        raise SpecError(f"must be an integer from {COMPONENTS[0]} to {COMPONENTS[-1]}, got {o.components!r}",
+                        "components")
+    if not isinstance(o.fixed, dict):
+        raise SpecError(f"expected a mapping of {o.kind.component} names, got {type(o.fixed).__name__}", "fixed")
+    check_fixed_names(o.kind, o.fixed, o.components)
+    if o.objective is not None and o.objective not in OBJECTIVES:
+        raise SpecError(f"unknown objective {o.objective!r} (expected one of {', '.join(OBJECTIVES)})",
+                        "objective")
+    if o.samples is not None and not (_is_int(o.samples) and 1 <= o.samples <= MAX_SAMPLES):
+        raise SpecError(f"must be an integer from 1 to {MAX_SAMPLES}, got {o.samples!r}", "samples")
+    if not (_is_int(o.designs) and o.designs >= 1):
+        raise SpecError(f"must be a positive integer, got {o.designs!r}", "designs")
+    _check_length("min_clearance", o.min_clearance)
+    if o.min_spring_length is not None and o.kind is not PARALLEL:
+        raise SpecError("only for parallel specs (the least distance between a spring's attachment points)",
+                        "min_spring_length")
+    _check_length("min_spring_length", o.min_spring_length)
+    if o.avoid_crossings is not None and not isinstance(o.avoid_crossings, (bool, np.bool_)):
+        raise SpecError(f"must be true or false, got {o.avoid_crossings!r}", "avoid_crossings")
+    if o.workspace is not None and not isinstance(o.workspace, Workspace):
+        raise SpecError("expected a compliance_synth.workspace.Workspace (box, disk or polygon) or a spec's "
+                        f"workspace data ({{box: ...}}, {{disk: ...}} or {{polygon: ...}}), got "
+                        f"{type(o.workspace).__name__}", "workspace")
+    _check_construction(o)
+
+
+def _check_construction(o):
+    """The explicit construction: a mapping, for five components, not with the sampler's settings."""
+    if o.construction is None:
+        return
+    if not isinstance(o.construction, dict):
+        raise SpecError(f"expected a mapping of role names to choices, got {type(o.construction).__name__}",
+                        "construction")
+    if o.components != DEFAULT_COMPONENTS:
+        raise SpecError("the paper's explicit construction (Secs. 5.1-5.3) is for five components; "
+                        f"with components: {o.components} leave the choices to the sampler", "construction")
+    steering = [name for name, given in (("workspace", o.workspace is not None),
+                                         ("objective", o.objective not in (None, "spread")),
+                                         ("samples", o.samples is not None),
+                                         ("avoid_crossings", bool(o.avoid_crossings))) if given]
+    if steering:
+        raise SpecError(f"explicit construction choices cannot be combined with {', '.join(steering)} "
+                        "(the sampler's settings: workspace, objective, samples, avoid_crossings)", "construction")
 
 
 def plain_workspace(options: dict) -> dict:
@@ -32,132 +311,6 @@ def plain_workspace(options: dict) -> dict:
     if isinstance(options.get("workspace"), dict):
         return {**options, "workspace": Workspace.from_spec(options["workspace"])}
     return options
-
-
-class SpecBlock(dict):
-    """A ``fixed:`` or ``construction:`` block already validated by the spec file's models (what
-    ``schemas.spec.fixed_dict`` / ``construction_dict`` return): :func:`spec_form` takes it as it
-    is, so a spec the command line has read is validated once, by its loader."""
-
-
-def spec_form(kind, fixed, construction, options: dict):
-    """``fixed``, ``construction`` and ``options`` with the spec file's plain data validated by
-    the spec file's models (``schemas/arguments.py``, imported only when such data is given) and
-    the workspace made a :class:`~compliance_synth.workspace.Workspace`.
-
-    Parameters
-    ----------
-    kind : duality.ElementKind
-    fixed, construction : dict or None
-        As the API takes them; a :class:`SpecBlock` (validated already) passes as it is.
-    options : dict
-        The API's keyword options (``workspace`` may be the spec's plain data).
-
-    Returns
-    -------
-    fixed : dict
-    construction : dict or None
-    options : dict
-
-    Raises
-    ------
-    SpecError
-        The spec file's message for the first problem, naming the field (``fixed.J1``).
-    """
-    given = [b for b in (fixed, construction) if b is not None and not isinstance(b, SpecBlock)]
-    if given:
-        from .schemas.arguments import spec_arguments
-
-        components = options.get("components")
-        fixed, construction = spec_arguments(kind, fixed, construction, components if _is_int(components) else None)
-    return fixed, construction, plain_workspace(options)
-
-
-def _is_int(x):
-    return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
-
-
-def check_options(objective, samples, designs, min_spring_length, workspace, construction, components=5,
-                  min_clearance=None, avoid_crossings=False):
-    """The keyword options as the spec schema checks them (``schemas/spec.py``).
-
-    Parameters
-    ----------
-    objective : str or None
-        One of ``objectives.OBJECTIVES`` (None: ``"spread"``).
-    samples : int or None
-        From 1 to 1 000 000.
-    designs : int
-        At least 1.
-    min_spring_length : float or None
-        Positive and finite.
-    workspace : Workspace or None
-        A :class:`~compliance_synth.workspace.Workspace` (plain data is converted before:
-        :func:`plain_workspace`).
-    construction : dict or None
-        Only with five components, and without a workspace, objective, samples or
-        avoid_crossings (those steer the sampler).
-    components : int
-        In :data:`COMPONENTS` (3 to 8).
-    min_clearance : float or None
-        Positive and finite.
-    avoid_crossings : bool
-
-    Returns
-    -------
-    None
-
-    Raises
-    ------
-    SpecError
-        Naming the option, never a numpy error from deep inside.
-
-    Examples
-    --------
-    >>> check_options(None, 256, 1, None, None, None) is None
-    True
-    >>> try:
-    ...     check_options("fastest", None, 1, None, None, None)
-    ... except SpecError as exc:
-    ...     print(exc.field)
-    objective
-    >>> try:
-    ...     check_options(None, None, 1, None, None, {"J5": [0, 0]}, components=4)
-    ... except SpecError as exc:
-    ...     print(exc.field)
-    construction
-    """
-    if objective is not None and objective not in objectives.OBJECTIVES:
-        raise SpecError(f"unknown objective {objective!r} (expected one of {', '.join(objectives.OBJECTIVES)})",
-                        "objective")
-    if samples is not None and not (_is_int(samples) and 1 <= samples <= 1_000_000):
-        raise SpecError(f"must be an integer from 1 to 1000000, got {samples!r}", "samples")
-    if not (_is_int(designs) and designs >= 1):
-        raise SpecError(f"must be a positive integer, got {designs!r}", "designs")
-    for name, length in (("min_spring_length", min_spring_length), ("min_clearance", min_clearance)):
-        if length is not None:
-            ok = isinstance(length, (int, float, np.integer, np.floating)) and not isinstance(length, (bool, np.bool_))
-            if not (ok and np.isfinite(length) and length > 0):
-                raise SpecError(f"must be a positive finite length, got {length!r}", name)
-    if not isinstance(avoid_crossings, (bool, np.bool_)):
-        raise SpecError(f"must be true or false, got {avoid_crossings!r}", "avoid_crossings")
-    if workspace is not None and not isinstance(workspace, Workspace):
-        raise SpecError("expected a compliance_synth.workspace.Workspace (box, disk or polygon) or a spec's "
-                        f"workspace data ({{box: ...}}, {{disk: ...}} or {{polygon: ...}}), got "
-                        f"{type(workspace).__name__}", "workspace")
-    if not (_is_int(components) and components in COMPONENTS):
-        raise SpecError(f"must be an integer from {COMPONENTS[0]} to {COMPONENTS[-1]}, got {components!r}",
-                        "components")
-    if construction is not None and components != 5:
-        raise SpecError("the paper's explicit construction (Secs. 5.1-5.3) is for five components; "
-                        f"with {components} leave the choices to the sampler", "construction")
-    if construction is not None and not isinstance(construction, dict):
-        raise SpecError(f"expected a mapping of role names to choices, got {type(construction).__name__}",
-                        "construction")
-    if construction is not None and (workspace is not None or objective not in (None, "spread")
-                                     or samples is not None or avoid_crossings):
-        raise SpecError("explicit construction choices cannot be combined with a workspace, objective, "
-                        "samples or avoid_crossings (those steer the sampler)", "construction")
 
 
 def check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_raw, errors):

@@ -11,7 +11,7 @@ import numpy as np
 
 from .duality import PARALLEL
 from .errors import guarded
-from .options import spec_form
+from .options import options_of
 from .screws import line_from_wrench, wrench_from_line
 from .sliding import mounted_attachments
 from .synthesis import Synthesis, SynthesisStack, fields_of, synthesize
@@ -77,7 +77,8 @@ def fixed_springs(fixed):
     Parameters
     ----------
     fixed : dict or None
-        ``{name: {"point": [x, y], "direction": [dx, dy]}}``, validated (:func:`options.spec_form`).
+        ``{name: {"point": [x, y], "direction": [dx, dy]}}``, validated
+        (:class:`~compliance_synth.options.SynthesisOptions`).
 
     Returns
     -------
@@ -100,7 +101,7 @@ def fixed_springs(fixed):
 
 
 @guarded
-def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options):
+def synthesize_parallel(K, fixed=None, seed=0, construction=None, *, options=None, **keywords):
     """Synthesize a parallel mechanism of five springs (or ``components``) realizing the stiffness ``K``.
 
     ``K = Σ k_i w_i w_iᵀ`` (Eq. 10) with ``k_i > 0``: the paper's construction (Secs. 5.2, 5.3)
@@ -119,10 +120,13 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options):
     construction : dict, optional
         Explicit choices of Sec. 5.2 by role name (``T12``, ``T34``, ``T23``, ``l5``, ``T14``), in the
         form of a spec file's ``construction:`` and validated as it is.
-    **options
+    options : options.SynthesisOptions, optional
+        Every option at once (made and validated already; then ``fixed``, ``seed``,
+        ``construction`` and the keywords must not be given).
+    **keywords
         ``workspace``, ``min_spring_length``, ``objective``, ``samples``, ``designs``,
-        ``components`` (3 to 8), ``min_clearance``, ``avoid_crossings`` (see
-        :func:`synthesis.synthesize`).
+        ``components`` (3 to 8), ``min_clearance``, ``avoid_crossings`` (the attributes of
+        :class:`~compliance_synth.options.SynthesisOptions`).
 
     Returns
     -------
@@ -148,9 +152,9 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options):
     >>> r.directions.shape, bool((r.stiffnesses > 0).all())
     ((5, 2), True)
     """
-    fixed, construction, options = spec_form(PARALLEL, fixed, construction, options)
-    wrenches, points = fixed_springs(fixed)
-    result = synthesize(PARALLEL, K, wrenches, construction, seed, **options, fixed_points=points)
+    options = options_of(PARALLEL, options, fixed, seed, construction, keywords)
+    wrenches, points = fixed_springs(options.fixed)
+    result = synthesize(PARALLEL, K, options, wrenches, fixed_points=points)
     fields = fields_of(result)
     w = result.elements
     names = PARALLEL.names_of(w.shape[-2])
@@ -158,5 +162,5 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, **options):
     fields["given_points"] = points
     fields["attachments"] = mounted_attachments(
         _axis_points(w, result.normalization.centre, names, points), line_from_wrench(w)[1], ell, result.fixed,
-        result.min_clearance, options.get("workspace"), options.get("min_spring_length"), result.avoid_crossings)
+        result.min_clearance, options.workspace, options.min_spring_length, result.avoid_crossings)
     return (ParallelStack if isinstance(result, SynthesisStack) else ParallelResult)(**fields)

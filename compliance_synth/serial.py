@@ -11,7 +11,7 @@ import numpy as np
 
 from .duality import SERIAL
 from .errors import guarded
-from .options import spec_form
+from .options import options_of
 from .screws import point_from_twist, twist_from_point
 from .synthesis import Synthesis, SynthesisStack, fields_of, synthesize
 
@@ -48,7 +48,7 @@ def fixed_joints(fixed):
     Parameters
     ----------
     fixed : dict or None
-        ``{name: [x, y]}``, validated (:func:`options.spec_form`).
+        ``{name: [x, y]}``, validated (:class:`~compliance_synth.options.SynthesisOptions`).
 
     Returns
     -------
@@ -64,7 +64,7 @@ def fixed_joints(fixed):
 
 
 @guarded
-def synthesize_serial(C, fixed=None, seed=0, construction=None, **options):
+def synthesize_serial(C, fixed=None, seed=0, construction=None, *, options=None, **keywords):
     """Synthesize a serial mechanism of five joints (or ``components``) realizing the compliance ``C``.
 
     ``C = Σ c_i t_i t_iᵀ`` (Eq. 8) with ``c_i > 0``: the paper's construction (Secs. 5.1, 5.3)
@@ -83,9 +83,13 @@ def synthesize_serial(C, fixed=None, seed=0, construction=None, **options):
     construction : dict, optional
         Explicit choices of Sec. 5.1/5.3 by role name (``l12``, ``l34``, ``l23``, ``l14``, ``J5``), in
         the form of a spec file's ``construction:`` and validated as it is.
-    **options
+    options : options.SynthesisOptions, optional
+        Every option at once (made and validated already; then ``fixed``, ``seed``,
+        ``construction`` and the keywords must not be given).
+    **keywords
         ``workspace``, ``objective``, ``samples``, ``designs``, ``components`` (3 to 8),
-        ``min_clearance``, ``avoid_crossings`` (see :func:`synthesis.synthesize`).
+        ``min_clearance``, ``avoid_crossings`` (the attributes of
+        :class:`~compliance_synth.options.SynthesisOptions`).
 
     Returns
     -------
@@ -111,6 +115,6 @@ def synthesize_serial(C, fixed=None, seed=0, construction=None, **options):
     >>> r.positions.shape, bool((r.compliances > 0).all())
     ((5, 2), True)
     """
-    fixed, construction, options = spec_form(SERIAL, fixed, construction, options)
-    result = synthesize(SERIAL, C, fixed_joints(fixed), construction, seed, **options)
+    options = options_of(SERIAL, options, fixed, seed, construction, keywords)
+    result = synthesize(SERIAL, C, options, fixed_joints(options.fixed))
     return (SerialStack if isinstance(result, SynthesisStack) else SerialResult)(**fields_of(result))

@@ -17,19 +17,20 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import objectives, sampler
-from .choice import ROUNDS, Selection, choose_free
+from .choice import ROUNDS, Selection, choose_free, rounds_of
 from .duality import PARALLEL, SERIAL, ElementKind
 from .errors import NoMechanismError, SpecError
 from .frames import Normalization
 from .linalg3 import norm
 from .naming import assign_free_names
-from .options import COMPONENTS, check_options, check_workspace, plain_workspace
+from .options import COMPONENTS, SynthesisOptions, check_workspace
 from .screws import point_from_twist, twist_from_point
 from .realization import triple_dets, triples, values_and_residual, whitened_residual
 from .target import Target, assess_target
 from .tolerances import INCIDENCE_TOL, NEAR_COINCIDENT, REACH_LIMIT
 
-__all__ = ["Synthesis", "SynthesisStack", "fields_of", "synthesize", "plain_workspace", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL", "COMPONENTS"]
+__all__ = ["Synthesis", "SynthesisStack", "fields_of", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL",
+           "COMPONENTS"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -190,7 +191,7 @@ class SynthesisStack:
         Examples
         --------
         >>> from compliance_synth.duality import SERIAL
-        >>> stack = synthesize(SERIAL, np.stack([np.diag([2.0, 1.0, 0.5])] * 2), components=4)
+        >>> stack = synthesize(SERIAL, np.stack([np.diag([2.0, 1.0, 0.5])] * 2), SynthesisOptions(SERIAL, components=4))
         >>> one = stack.take(1)
         >>> stack.elements.shape, one.elements.shape, one.ok, one.warnings
         ((2, 4, 3), (4, 3), True, ())
@@ -281,13 +282,12 @@ class _Job:
         return np.array([e is None for e in self.errors], dtype=bool)
 
 
-def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, workspace=None,
-               min_spring_length=None, objective=None, samples=None, designs=1, components=5,
-               min_clearance=None, avoid_crossings=False, fixed_points=None):
+def synthesize(kind: ElementKind, M, options: SynthesisOptions, fixed=None, fixed_points=None):
     """Synthesize mechanisms realizing ``M`` (``(3, 3)`` or a stack ``(..., 3, 3)``).
 
     The stages: validate the targets, fix the given components, choose the free ones, map them
-    back to the given frame, compute the values, judge the result.
+    back to the given frame, compute the values, judge the result.  The options were validated
+    when they were made (:class:`~compliance_synth.options.SynthesisOptions`): not again here.
 
     Parameters
     ----------
@@ -295,34 +295,13 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     M : array_like, shape (3, 3) or (..., 3, 3), or target.Target
         The target in ``kind.form``, or a single :class:`~compliance_synth.target.Target`
         (validated and normalized once, in either form).
+    options : options.SynthesisOptions
+        Every option of the synthesis (components, construction, seed — one, element ``i`` of a
+        stack drawn with ``seed + i``, or one per element of the leading shape — samples, designs
+        — with a single target, the best distinct designs as a stack ``(designs,)`` — objective,
+        workspace, min_clearance, avoid_crossings, min_spring_length).
     fixed : dict, optional
-        Name -> unit element, shape (3,), in the given frame (at most ``components − 1``).
-    construction : dict, optional
-        Explicit choices by role name (see ``explicit``; five components).
-    seed : int or array_like of int, optional
-        One seed (element ``i`` of a stack drawn with ``seed + i``), or one per element of the
-        leading shape.
-    workspace : workspace.Workspace, optional
-        Where components may go (the API's ``synthesize_serial`` / ``synthesize_parallel`` also
-        take a spec's plain data: :func:`plain_workspace`).
-    min_spring_length : float, optional
-        Parallel: attachment points at least this far apart (default ℓ/4).
-    objective : {None, "spread", "compact", "balanced", "robust"}, optional
-        How the free components are chosen (``objectives``; None is ``"spread"``).
-    samples : int, optional
-        Candidate budget per round (default 16, then 256 and 4096; 256 with an objective or a
-        workspace).
-    designs : int, optional
-        With a single target, return this many best distinct designs as a stack ``(designs,)``.
-    components : int, optional
-        Number of joints or springs ``n``, 3 to 8 (default 5, the paper's).
-    min_clearance : float, optional
-        Least distance between two joints or two springs' attachment points, in length units
-        (default :data:`conflicts.DEFAULT_CLEARANCE` ℓ); conflicts are warned of when the mechanism
-        is written (:func:`conflicts.mechanism_conflicts`).
-    avoid_crossings : bool, optional
-        Prefer candidates without conflicts (no crossing links or springs, the clearance kept);
-        when none is found, the one with the fewest, with a warning.
+        ``options.fixed`` as unit elements: name -> unit element, shape (3,), in the given frame.
     fixed_points : dict, optional
         Parallel: the fixed springs' given points by name (their attachments' centre).
 
@@ -336,7 +315,7 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     Raises
     ------
     SpecError
-        Invalid options or target (a single target; a stack reports per element, ``ok`` False).
+        An invalid target (a single target; a stack reports per element, ``ok`` False).
     NumericallySingularError
         A single target beyond what double precision synthesizes reliably.
     NoMechanismError
@@ -345,40 +324,38 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     Examples
     --------
     >>> from compliance_synth.duality import SERIAL
-    >>> r = synthesize(SERIAL, np.diag([2.0, 1.0, 0.5]))
+    >>> r = synthesize(SERIAL, np.diag([2.0, 1.0, 0.5]), SynthesisOptions(SERIAL))
     >>> r.ok, r.names, r.elements.shape, r.values.shape, bool((r.values > 0).all())
     (True, ('J1', 'J2', 'J3', 'J4', 'J5'), (5, 3), (5,), True)
-    >>> synthesize(SERIAL, np.diag([2.0, 1.0, 0.5]), designs=3).elements.shape
+    >>> synthesize(SERIAL, np.diag([2.0, 1.0, 0.5]), SynthesisOptions(SERIAL, designs=3)).elements.shape
     (3, 5, 3)
     """
-    check_options(objective, samples, designs, min_spring_length, workspace, construction, components,
-                  min_clearance, avoid_crossings)
+    o = options
+    components, designs, workspace, construction = o.components, o.designs, o.workspace, o.construction
+    objective = None if o.objective == "spread" else o.objective
     given = M if isinstance(M, Target) else None
-    M, seed = _targets(kind, M, given, seed, designs)
+    M, seed = _targets(kind, M, given, o.seed, designs)
     lead = M.shape[:-2]
     seeds = _seeds(seed, lead).reshape(-1)
     flat = M.reshape(-1, 3, 3)
     S = flat.shape[0]
-    fixed = _fixed_elements(kind, fixed, components)
+    fixed = dict(fixed or {})
     job = _Job(kind, components, list(fixed), np.array(list(fixed.values()), float).reshape(-1, 3),
                M.ndim == 2, [None] * S, [[] for _ in range(S)], designs, construction is not None, workspace)
 
     sym, n, tau = _validate(job, flat) if given is None else _as_stack(given, kind.form, S)
     fw, waived = _fix(job, n)
-    if objective == "spread":
-        objective = None
     if workspace is not None:
-        check_workspace(kind, workspace, min_spring_length, n, job.fixed_names, job.fixed_raw, job.errors)
+        check_workspace(kind, workspace, o.min_spring_length, n, job.fixed_names, job.fixed_raw, job.errors)
         job.stop_single()
     if construction is not None:
         E_w, v_w, items, user_chose_all, slot_fixed = _explicit(job, n, fw, construction, seeds)
     else:
-        objectives.check_budget(designs * sum(Selection(objective, workspace, None, samples).rounds), workspace,
-                                job.errors, objective, objectives.occupied_points(kind, components))
+        objectives.check_budget(designs * sum(rounds_of(o)), workspace, job.errors, objective,
+                                objectives.occupied_points(kind, components))
         job.stop_single()
         ranks = np.arange(S) if designs > 1 else np.zeros(S, dtype=int)
-        selection = Selection(objective, workspace, min_spring_length, samples, ranks, bool(avoid_crossings),
-                              min_clearance, tuple(job.fixed_names), _given_points(job.fixed_names, fixed_points))
+        selection = Selection(o, ranks, tuple(job.fixed_names), _given_points(job.fixed_names, fixed_points))
         E_w, v_w = choose_free(kind, n.whitened, n, fw, seeds, waived, _mask(job, range(len(fixed))),
                                job.errors, selection, components, job.warnings)
         # two fixed of three, or three of four: the fixed components determine the rest (no choice left)
@@ -391,8 +368,8 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
     _judge(job, v, residual, tau, deg, worst, waived, user_chose_all, Ew_final)
     job.stop_single()
     result = _result(job, M, sym, n, tau, E_raw, Ew_final, v, residual, deg, seeds, items)
-    return dataclasses.replace(result, min_clearance=None if min_clearance is None else float(min_clearance),
-                               avoid_crossings=bool(avoid_crossings))
+    return dataclasses.replace(result, min_clearance=None if o.min_clearance is None else float(o.min_clearance),
+                               avoid_crossings=bool(o.avoid_crossings))
 
 
 def _given_points(fixed_names, fixed_points):
@@ -452,19 +429,6 @@ def _result(job, M, sym, n, tau, E_raw, Ew_final, v, residual, deg, seeds, items
         tau=tau,
         whitened=(n.whitened, Ew_final),
     )
-
-
-def _fixed_elements(kind, fixed, components):
-    """The fixed elements by name, checked against ``J1..Jn`` / ``S1..Sn`` and ``k ≤ n − 1``."""
-    fixed = dict(fixed or {})
-    names = kind.names_of(components)
-    for nm in fixed:
-        if nm not in names:
-            raise SpecError(f"unknown {kind.component} (expected {names[0]}..{names[-1]})", f"fixed.{nm}")
-    if len(fixed) > components - 1:
-        raise SpecError(f"at most {components - 1} of the {components} {kind.component}s can be fixed "
-                        f"(one must stay free), got {len(fixed)}", "fixed")
-    return fixed
 
 
 def _validate(job, flat):

@@ -6,10 +6,11 @@ comes from the command (``csynth serial|parallel``) or from ``mechanism:`` (batc
 """
 from __future__ import annotations
 
-import re
-from typing import ClassVar, Literal, Optional, Union
+from typing import Annotated, ClassVar, Literal, Optional, Union
 
-from pydantic import Field, ValidationError, field_validator, model_validator
+from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
+
+from compliance_synth.options import COMPONENTS, DEFAULT_COMPONENTS, MAX_SAMPLES, OBJECTIVES
 
 from .common import Direction as NonZero
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
@@ -152,20 +153,8 @@ class ParallelConstruction(Strict):
     T14: Optional[Union[AtX, AtY, Point]] = None
 
 
-# The number of components a spec may ask for (``components:``); the paper's five by default.
-MIN_COMPONENTS, MAX_COMPONENTS, DEFAULT_COMPONENTS = 3, 8, 5
-
-
-def _check_names(fixed, prefix, what, n=DEFAULT_COMPONENTS):
-    """Names under ``fixed`` must be ``J1..Jn`` / ``S1..Sn``, at most ``n − 1`` of them."""
-    if fixed is None:
-        return fixed
-    for name in fixed:
-        if not isinstance(name, str) or not re.fullmatch(f"{prefix}[1-{n}]", name):
-            raise ValueError(f"unknown {what} {name!r} (expected {prefix}1..{prefix}{n})")
-    if len(fixed) > n - 1:
-        raise ValueError(f"at most {n - 1} of the {n} {what}s can be fixed (one must stay free), got {len(fixed)}")
-    return fixed
+# The number of components a spec may ask for (``components:``; the engine's rule); five by default.
+MIN_COMPONENTS, MAX_COMPONENTS = COMPONENTS[0], COMPONENTS[-1]
 
 
 class _Spec(Strict):
@@ -174,40 +163,22 @@ class _Spec(Strict):
     seed: Optional[int] = Field(default=None, ge=0, strict=True)
     units: Optional[Units] = None
     workspace: Optional[Workspace] = None
-    objective: Optional[Literal["spread", "compact", "balanced", "robust"]] = None
-    samples: Optional[int] = Field(default=None, ge=1, le=1_000_000, strict=True)
+    # the range and the names are the engine's checks (compliance_synth.options), with its messages;
+    # the JSON Schema states them for editors
+    objective: Optional[Annotated[str, Field(json_schema_extra={"enum": list(OBJECTIVES)})]] = None
+    samples: Optional[Annotated[int, Field(strict=True, json_schema_extra={"minimum": 1, "maximum": MAX_SAMPLES})]] = None
     components: Optional[int] = Field(default=None, ge=MIN_COMPONENTS, le=MAX_COMPONENTS, strict=True,
                                       description="number of joints or springs, 3 to 8 (default 5)")
     min_clearance: Optional[Number] = None
     avoid_crossings: Optional[bool] = Field(default=None, strict=True)
-
-    @field_validator("min_clearance")
-    @classmethod
-    def _clearance(cls, v):
-        if v is not None and not v > 0:
-            raise ValueError("min_clearance must be positive")
-        return v
+    _options = PrivateAttr(default=None)
 
     @model_validator(mode="after")
     def _one_matrix(self):
         if (self.compliance is None) == (self.stiffness is None):
             raise ValueError("give exactly one of compliance / stiffness")
-        from compliance_synth.duality import KINDS
-
-        kind = KINDS[self.kind_name]
-        try:
-            _check_names(self.fixed, kind.prefix, kind.component, self.n)
-        except ValueError as exc:  # a model-level check: the field is named in the message
-            raise ValueError(f"fixed: {exc}") from None
-        if self.construction is not None and self.n != DEFAULT_COMPONENTS:
-            raise ValueError("construction: the paper's explicit construction (Secs. 5.1-5.3) is for five components; "
-                             f"with components: {self.n} leave the choices to the sampler")
-        if self.construction is not None and (self.workspace or self.objective or self.samples):
-            raise ValueError("explicit construction choices cannot be combined with workspace, "
-                             "objective or samples (those steer the sampler)")
-        if self.construction is not None and self.avoid_crossings:
-            raise ValueError("explicit construction choices cannot be combined with avoid_crossings "
-                             "(it steers the sampler)")
+        # every option checked by the engine's own rules (a SpecError is a ValueError naming its field)
+        self._options = spec_options(self)
         return self
 
     @property
@@ -236,10 +207,6 @@ class SerialSpec(_Spec):
     fixed: Optional[dict[str, Point]] = Field(default=None, json_schema_extra=_fixed_names("J"))
     construction: Optional[SerialConstruction] = None
 
-    @field_validator("fixed", mode="before")
-    @classmethod
-    def _names(cls, fixed):
-        return _check_names(fixed, "J", "joint", MAX_COMPONENTS) if isinstance(fixed, dict) else fixed
 
 
 class ParallelSpec(_Spec):
@@ -248,18 +215,6 @@ class ParallelSpec(_Spec):
     fixed: Optional[dict[str, Line]] = Field(default=None, json_schema_extra=_fixed_names("S"))
     construction: Optional[ParallelConstruction] = None
     min_spring_length: Optional[Number] = None
-
-    @field_validator("min_spring_length")
-    @classmethod
-    def _positive(cls, v):
-        if v is not None and not v > 0:
-            raise ValueError("min_spring_length must be positive")
-        return v
-
-    @field_validator("fixed", mode="before")
-    @classmethod
-    def _names(cls, fixed):
-        return _check_names(fixed, "S", "spring", MAX_COMPONENTS) if isinstance(fixed, dict) else fixed
 
 
 SPEC_MODELS = {"serial": SerialSpec, "parallel": ParallelSpec}
@@ -315,14 +270,15 @@ def validate_spec(data, kind: str | None, source: str, components: int | None = 
     n = data.get("components")
     n = n if isinstance(n, int) and not isinstance(n, bool) and MIN_COMPONENTS <= n <= MAX_COMPONENTS else 5
     fixed = data.get("fixed")
-    if isinstance(fixed, dict):
+    if isinstance(fixed, dict):  # the names first: a misnamed entry is named before its value is read
         from compliance_synth.duality import KINDS
+        from compliance_synth.errors import SpecError
+        from compliance_synth.options import check_fixed_names
 
-        prefix, what = KINDS[kind].prefix, KINDS[kind].component
-        for name in fixed:
-            if not isinstance(name, str) or not re.fullmatch(f"{prefix}[1-{n}]", name):
-                how = "" if n == DEFAULT_COMPONENTS else f" with components {n}"
-                raise SchemaError(f"{source}: fixed.{name}: unknown {what} (expected {prefix}1..{prefix}{n}{how})")
+        try:
+            check_fixed_names(KINDS[kind], [nm for nm in fixed if nm not in KINDS[kind].names_of(n)], n)
+        except SpecError as exc:
+            raise SchemaError(f"{source}: {exc}") from None
     try:
         return SPEC_MODELS[kind].model_validate(data)
     except ValidationError as exc:
@@ -374,24 +330,30 @@ def construction_dict(spec) -> dict | None:
     return SpecBlock(spec.construction.model_dump(exclude_none=True))
 
 
-def synthesis_options(spec) -> dict:
-    """Workspace, objective and budget as keyword arguments of the engine."""
-    options = {}
-    if spec.workspace is not None:
-        options["workspace"] = spec.workspace.region()
-    if getattr(spec, "min_spring_length", None) is not None:
-        options["min_spring_length"] = spec.min_spring_length
-    if spec.objective is not None:
-        options["objective"] = spec.objective
-    if spec.samples is not None:
-        options["samples"] = spec.samples
-    if spec.components is not None:
-        options["components"] = spec.components
-    if spec.min_clearance is not None:
-        options["min_clearance"] = spec.min_clearance
-    if spec.avoid_crossings:
-        options["avoid_crossings"] = True
-    return options
+def spec_options(spec):
+    """The :class:`~compliance_synth.options.SynthesisOptions` of a spec (its seed, or 0), made
+    — and so validated by the engine's rules — while the spec's model is validated."""
+    from compliance_synth.duality import KINDS
+    from compliance_synth.options import SynthesisOptions
+
+    return SynthesisOptions(
+        KINDS[spec.kind_name], components=spec.n, fixed=fixed_dict(spec), construction=construction_dict(spec),
+        seed=spec.seed if spec.seed is not None else 0, samples=spec.samples, objective=spec.objective,
+        workspace=spec.workspace.region() if spec.workspace is not None else None,
+        min_clearance=spec.min_clearance, avoid_crossings=spec.avoid_crossings,
+        min_spring_length=getattr(spec, "min_spring_length", None))
+
+
+def synthesis_options(spec, seed: int | None = None, designs: int = 1):
+    """The spec's :class:`~compliance_synth.options.SynthesisOptions` with the seed used (``--seed``
+    or the spec's, else 0) and ``--designs``."""
+    import dataclasses
+
+    options = spec._options
+    seed = options.seed if seed is None else seed
+    if (seed, designs) == (options.seed, options.designs):
+        return options
+    return dataclasses.replace(options, seed=seed, designs=designs)
 
 
 def spec_settings(spec, seed: int):

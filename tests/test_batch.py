@@ -338,10 +338,10 @@ def test_an_internal_error_is_its_own_status_and_a_junit_error(tmp_path, monkeyp
             "mechanism: serial\ncompliance: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n" + ("seed: 7\n" if name == "b" else ""))
     real = compliance_synth.synthesize_serial
 
-    def flaky(C, seed=0, **kw):
-        if seed == 7:
+    def flaky(C, *, options):
+        if options.seed == 7:
             raise compliance_synth.InternalError("internal error: LinAlgError: Singular matrix")
-        return real(C, seed=seed, **kw)
+        return real(C, options=options)
 
     monkeypatch.setattr(compliance_synth, "synthesize_serial", flaky)
     out = tmp_path / "out"
