@@ -14,7 +14,7 @@ from . import objectives, sampler
 from .duality import PARALLEL, SERIAL
 from .errors import NoMechanismError
 from .tolerances import REACH_LIMIT
-__all__ = ["ROUNDS", "BLOCK", "Selection", "rounds_of", "choose_free"]
+__all__ = ["ROUNDS", "BLOCK", "Selection", "rounds_of", "choose_free", "search_last"]
 
 # Candidates per spec in successive rounds; a spec moves on only while no candidate of the
 # previous round was acceptable.  16 suffice for nearly every spec in the envelope.
@@ -140,11 +140,20 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
         chosen[idx[ok]] = np.take_along_axis(Eu, pick[:, None, None, None], axis=1)[:, 0][ok]
         chosen_v[idx[ok]] = np.take_along_axis(v_unit, pick[:, None, None], axis=1)[:, 0][ok]
         pending[idx[ok]] = fallback[idx[ok]] > 0 if selection.avoid_crossings else False
+    searched = np.zeros(S, int)  # directions of the geometric search of the last element
+    if components - k == 1 and k >= 4:  # the seeded rounds found no last element at all: search its geometry
+        for s in np.nonzero(pending & np.isnan(chosen).all(axis=(-1, -2)))[0]:
+            found, searched[s] = search_last(judge, s, Mn[s], fw[s], components, width, int(ranks[s]))
+            if found is not None:
+                chosen[s], chosen_v[s], conf = found
+                pending[s] = bool(selection.avoid_crossings and conf > 0)
+                fallback[s] = conf
     if selection.avoid_crossings:
         _keep_fewest_conflicts(kind, pending, fallback, tried, warnings, judge.determined)
     for s in np.nonzero(pending)[0]:
         errors[s] = NoMechanismError(_not_found(kind, n, s, Mn[s], fw[s], components, selection, int(ranks[s]),
-                                                int(tried[s]), int(finite_seen[s]), int(far_seen[s])))
+                                                int(tried[s]), int(finite_seen[s]), int(far_seen[s]),
+                                                int(searched[s])))
     return chosen, chosen_v
 
 
@@ -166,6 +175,99 @@ def _draw_round(judge, rngs, idx, count, components, width, R, tried, finite_see
         far_seen[idx] += far
         best = _merge(best, sc, Eu, v_unit, start, R, conflicts)
     return best
+
+
+# The geometric search of the last element (one free of n ≥ 5, when the seeded rounds found none):
+# a grid over every direction its whitened row can take (the hemisphere, k ≥ 5 fixed; the real
+# cone dᵀQd = 0, k = 4), then zooms around the directions nearest to admissible.
+LAST_GRID = (64, 4096)  # cube-face points per axis (3·64² = 12,288 directions); points on the cone
+LAST_ZOOMS = 6  # zoom levels after the grid, each cell a quarter of the last
+LAST_KEEP = 8  # directions zoomed around per level (the largest margins)
+_ZOOM_POINTS = 9  # per axis of a zoom cell (81 directions; 4 × 9 + 1 = 37 on the cone)
+
+
+def search_last(judge, s, Mn, fw, components, width, rank):
+    """The last free element of spec ``s`` (``m = 1``, ``k ≥ 4`` fixed) by the geometry of where its
+    row may lie, for a spec whose seeded rounds found none: every direction of a grid (the
+    hemisphere of directions for ``k ≥ 5``; the real cone ``dᵀ Q d = 0`` for ``k = 4``), each judged
+    as a drawn candidate is (:class:`_Judge`: values, degeneracy, reach, workspace, objective,
+    conflicts), then :data:`LAST_ZOOMS` zooms around the :data:`LAST_KEEP` directions of the largest
+    margin (:func:`remainder.last_row_margins`: the smallest trace share of any component, > 0
+    exactly where every value is).  Deterministic, the same bits on every CPU (no random draws, no
+    trigonometry).
+
+    Returns
+    -------
+    found : tuple or None
+        ``(unit elements (n, 3), values (n,), conflicts)`` of the best acceptable direction.
+    count : int
+        The directions judged.
+    """
+    from .linalg3 import cholesky3, solve_lower3
+    from .remainder import cone_directions_at, cone_matrix, last_row_margins, orthonormal_pair
+
+    u = solve_lower3(cholesky3(Mn)[None, None], fw[None])  # (1, k, 3)
+    k = fw.shape[0]
+    if k == 4:
+        Q = cone_matrix(u)[0]
+        t = np.linspace(-1.0, 1.0, LAST_GRID[1] // 2)
+        params = np.stack([np.concatenate([t, t]), np.repeat([1.0, -1.0], t.size)], axis=-1)
+        directions = lambda p: cone_directions_at(Q, p[:, 0], p[:, 1])  # noqa: E731
+        step = 2.0 / (t.size - 1)
+    else:
+        Q = None
+        a, b = np.meshgrid(np.linspace(-1.0, 1.0, LAST_GRID[0]), np.linspace(-1.0, 1.0, LAST_GRID[0]))
+        a, b, one = a.reshape(-1), b.reshape(-1), np.ones(a.size)
+        params = np.concatenate([np.stack(f, axis=-1) for f in ((a, b, one), (a, one, b), (one, a, b))])
+        params = params / np.sqrt(np.sum(params * params, axis=-1, keepdims=True))
+        directions = lambda p: p  # noqa: E731
+        step = 2.0 / (LAST_GRID[0] - 1)
+    count = 0
+    for level in range(LAST_ZOOMS + 1):
+        d = directions(params)
+        gauss, unif = _last_draws(d, k, components, width, Q)
+        sc, Eu, v_unit, _, conflicts, _ = judge(np.array([s]), gauss[None], unif[None])
+        count += len(d)
+        best = _merge(None, sc, Eu, v_unit, 0, rank + 1, conflicts)
+        pick = min(rank, best[0].shape[1] - 1)
+        if np.isfinite(best[0][0, pick]):
+            conf = int(best[4][0, pick]) if conflicts is not None else 0
+            return (best[1][0, pick], best[2][0, pick], conf), count
+        margins = np.nan_to_num(last_row_margins(u, d[None])[0], nan=-np.inf)
+        centres = params[np.argsort(-margins, kind="stable")[:LAST_KEEP]]
+        params = _zoom(centres, step, k, orthonormal_pair)
+        step /= 4.0
+    return None, count
+
+
+def _zoom(centres, step, k, orthonormal_pair):
+    """Grid points within ``step`` of each centre: ``(t, half)`` on the cone (``k = 4``), or unit
+    directions of a square cell in the tangent plane (``k ≥ 5``)."""
+    offsets = np.linspace(-1.0, 1.0, _ZOOM_POINTS if k > 4 else 4 * _ZOOM_POINTS + 1) * step
+    if k == 4:
+        t = (centres[:, :1] + offsets[None, :]).reshape(-1)
+        return np.stack([t, np.repeat(centres[:, 1], offsets.size)], axis=-1)
+    t1, t2 = orthonormal_pair(centres)
+    al, be = np.meshgrid(offsets, offsets)
+    p = (centres[:, None, :] + al.reshape(1, -1, 1) * t1[:, None, :] + be.reshape(1, -1, 1) * t2[:, None, :])
+    p = p.reshape(-1, 3)
+    return p / np.sqrt(np.sum(p * p, axis=-1, keepdims=True))
+
+
+def _last_draws(d, k, components, width, Q=None):
+    """The draws that make :func:`sampler.free_candidates` put the last row along ``d`` ``(N, 3)``:
+    the first normal draw is ``d`` (``k ≥ 5``; the ``k − 5`` values drawn first at the middle share),
+    or, on the cone (``k = 4``), the great circle through ``d`` and ``Q d``'s part orthogonal to it,
+    whose root ``d`` is the second (``uniforms[..., 0] ≥ 0.5``)."""
+    gauss = np.zeros((len(d), components, 3))
+    gauss[:, 0] = d
+    if Q is not None:
+        qd = d[:, 0:1] * Q[:, 0] + d[:, 1:2] * Q[:, 1] + d[:, 2:3] * Q[:, 2]  # Q d (Q symmetric)
+        gauss[:, 1] = qd - np.sum(qd * d, axis=-1, keepdims=True) * d
+    unif = np.full((len(d), width), 0.5)
+    if Q is not None:
+        unif[:, 0] = 0.75
+    return gauss, unif
 
 
 def _keep_fewest_conflicts(kind, pending, fallback, tried, warnings, determined):
@@ -253,7 +355,7 @@ def _merge(best, sc, Eu, v_unit, start, R, conflicts=None):
 _WORDS = {3: "three", 4: "four", 5: "five", 6: "six", 7: "seven", 8: "eight"}
 
 
-def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, far=0):
+def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, far=0, searched=0):
     """Why no candidate of spec ``s`` was admissible (exit 3), in the user's terms (``far``: usable
     candidates refused for an element beyond the reach limit)."""
     k = fw.shape[0]
@@ -279,7 +381,9 @@ def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, f
                 "move one, or fix only one")
     if m == 1:
         shape = "curve" if k == 4 else "region"
-        return (f"no admissible position of the last {kind.component} found{where}: {tried} positions searched "
+        how = (f"{tried} drawn positions and a search of {searched} directions over its whole {shape}"
+               if searched else f"{tried} positions searched")
+        return (f"no admissible position of the last {kind.component} found{where}: {how} "
                 f"on the {shape} where the {k} fixed {kind.component}s leave a rank-one remainder (Eq. "
                 f"{kind.sum_eq}); each gave a value ≤ 0, a degenerate configuration or a {kind.component} "
                 f"beyond the reach limit Λ = {REACH_LIMIT:.0e} ℓ; move a fixed component or leave one more free")

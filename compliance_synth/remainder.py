@@ -26,7 +26,7 @@ from .linalg3 import _quiet, cholesky3, dot, lstsq_columns, matvec, norm, solve_
 from .realization import design_matrix, sym_unvec, sym_vec
 
 __all__ = ["pd_values", "rank_two", "rank_one", "conjugate_pair", "four_component_condition", "FIXED_SHARE",
-           "CONJUGATE_TOL"]
+           "CONJUGATE_TOL", "cone_matrix", "cone_directions_at", "last_row_margins", "orthonormal_pair"]
 
 # Fixed-component values are drawn as this fraction range of the largest value that keeps the
 # remainder positive definite: away from 0 (the fixed component must carry load) and from the
@@ -107,7 +107,7 @@ def _last_index(uniforms, k):
 
 
 @_quiet
-def _orthonormal_pair(z):
+def orthonormal_pair(z):
     """Two unit vectors ``(…, 3)`` completing the unit ``z`` to an orthonormal basis (no branches on
     the data beyond the choice of the coordinate axis least aligned with ``z``)."""
     axis = np.argmin(np.abs(z), axis=-1)
@@ -165,7 +165,7 @@ def rank_two(u, gaussians, uniforms):
     z = solve_lower3(LA, uj)
     z2 = dot(z, z)
     v = np.where(others, v, (1.0 / z2)[..., None])
-    b1, b2 = _orthonormal_pair(z / np.sqrt(z2)[..., None])
+    b1, b2 = orthonormal_pair(z / np.sqrt(z2)[..., None])
     f1, f2 = matvec(LA, b1), matvec(LA, b2)  # A − w u uᵀ = f1 f1ᵀ + f2 f2ᵀ
     g = gaussians[..., :2, :2]
     c0 = g[..., 0] / norm(g[..., 0], keepdims=True)  # columns of a 2×2 orthogonal matrix
@@ -341,9 +341,7 @@ def _cone_directions(u, gaussians, choice):
     """Unit directions ``(S, N, 3)`` on the cone ``dᵀ Q d = 0`` of four fixed directions (see
     :func:`rank_one`), one per candidate: a root of ``Q`` on the great circle through two
     Gaussian draws, the first or second root by ``choice`` (uniform); NaN when the circle misses."""
-    Phi = design_matrix(u)  # (S, 6, 4)
-    basis = np.concatenate([Phi, sym_vec(np.eye(3))[None, :, None] * np.ones((u.shape[0], 1, 1))], axis=-1)
-    Q = sym_unvec(_normal(basis))  # (S, 3, 3)
+    Q = cone_matrix(u)  # (S, 3, 3)
     a = gaussians[..., 0, :] / norm(gaussians[..., 0, :], keepdims=True)
     b = gaussians[..., 1, :] - dot(gaussians[..., 1, :], a)[..., None] * a
     b = b / norm(b, keepdims=True)
@@ -355,6 +353,85 @@ def _cone_directions(u, gaussians, choice):
     first = choice < 0.5  # tan θ = q / C, or = A / q: homogeneous (cos, sin) = (C, q) or (q, A)
     cs = np.where(first, C, q)[..., None] * a + np.where(first, q, A)[..., None] * b
     return np.where((disc >= 0)[..., None], cs / norm(cs, keepdims=True), np.nan)
+
+
+def cone_matrix(u):
+    """``Q`` ``(S, 3, 3)`` of the cone ``dᵀ Q d = 0`` where the last row's direction ``d`` lies for four
+    fixed directions ``u`` ``(S, 4, 3)`` (:func:`rank_one`): ``sym_unvec`` of the unit normal of the
+    span of their ``s(u uᵀ)`` and ``s(I)``."""
+    Phi = design_matrix(u)  # (S, 6, 4)
+    basis = np.concatenate([Phi, sym_vec(np.eye(3))[None, :, None] * np.ones((u.shape[0], 1, 1))], axis=-1)
+    return sym_unvec(_normal(basis))
+
+
+@_quiet
+def last_row_margins(u, d, pre_share=0.5):
+    """How far each direction ``d`` of the last row is from admissible: the smallest share of the
+    trace (``v_i |u_i|²`` of a fixed element, ``ρ²`` of the free one; they sum to 3) over the
+    components, positive exactly where every value is (the geometric search of the last element,
+    :func:`choice.search_last`).
+
+    Parameters
+    ----------
+    u : ndarray, shape (1, k, 3)
+        The fixed directions ``L⁻¹ e_i`` of one spec, ``k ≥ 4``.
+    d : ndarray, shape (1, N, 3)
+        Unit directions of the last row (for ``k = 4`` on the cone of :func:`cone_matrix`).
+    pre_share : float
+        ``k > 5``: the uniform draw of the ``k − 5`` values drawn first (as :func:`rank_one`).
+
+    Returns
+    -------
+    ndarray, shape (1, N)
+        NaN where the system is singular.
+    """
+    k = u.shape[1]
+    S, N = d.shape[:2]
+    if k == 4:
+        v, rho2 = _values_and_reach(u, d, np.broadcast_to(np.eye(3), (S, N, 3, 3)))
+    else:
+        pre = k - 5
+        v_pre = pd_values(u[:, :pre], np.full((S, N, max(pre, 1)), pre_share)) if pre else np.zeros((S, N, 0))
+        v, rho2 = _values_and_reach(u[:, pre:], d, _remainder(v_pre, u[:, :pre]))
+        v = np.concatenate([v_pre, v], axis=-1)
+    u2 = np.einsum("ski,ski->sk", u, u)
+    return np.minimum(np.min(v * u2[:, None, :], axis=-1), rho2)
+
+
+@_quiet
+def cone_directions_at(Q, t, half):
+    """Unit directions ``(N, 3)`` on the real cone ``dᵀ Q d = 0`` of one ``Q`` ``(3, 3)``.
+
+    In ``Q``'s eigenvectors (portable Jacobi) the cone is ``y = (c / √|λ_i|, s / √|λ_j|, 1 / √|λ_o|)``
+    with ``λ_o`` the eigenvalue of the odd sign and ``(c, s)`` on the unit circle, here
+    ``half · ((1 − t²), 2t) / (1 + t²)``: the half circle ``|θ| ≤ π/2`` for ``t`` in [−1, 1] and
+    ``half = 1``, the other for ``half = −1`` (arithmetic only: the same bits on every CPU).  ``Q`` is
+    orthogonal to ``s(I)``, so ``tr Q = 0``: never definite, the cone is always real (all NaN for
+    ``Q = 0``).
+
+    Parameters
+    ----------
+    Q : ndarray, shape (3, 3)
+    t, half : ndarray, shape (N,)
+
+    Returns
+    -------
+    ndarray, shape (N, 3)
+    """
+    from .jacobi import eigh3
+
+    lam, V = eigh3(Q)
+    positive = lam > 0
+    if positive.all() or (~positive).all():
+        return np.full(np.shape(t) + (3,), np.nan)
+    odd = int(np.nonzero(positive)[0][0]) if positive.sum() == 1 else int(np.nonzero(~positive)[0][0])
+    i, j = [x for x in range(3) if x != odd]
+    y = np.zeros(np.shape(t) + (3,))
+    y[..., i] = half * (1.0 - t * t) / (1.0 + t * t) / np.sqrt(abs(lam[i]))
+    y[..., j] = half * (2.0 * t) / (1.0 + t * t) / np.sqrt(abs(lam[j]))
+    y[..., odd] = 1.0 / np.sqrt(abs(lam[odd]))
+    d = y[..., 0:1] * V[:, 0] + y[..., 1:2] * V[:, 1] + y[..., 2:3] * V[:, 2]
+    return d / norm(d, keepdims=True)
 
 
 @_quiet
