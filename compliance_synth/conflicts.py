@@ -1,4 +1,4 @@
-"""Physical conflicts of a mechanism as written (issue 20): components closer than a clearance,
+"""Physical conflicts of a mechanism as written: components closer than a clearance,
 crossing springs and crossing links.
 
 A serial chain's links are the segments between consecutive joints J1–J2, …, J(n−1)–Jn (the

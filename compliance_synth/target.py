@@ -4,7 +4,7 @@ A spec's (or a mechanism file's) matrix is checked by :func:`assess_behaviours` 
 symmetric within τ, positive definite, κ and τ within their limits — which also computes its
 normalization (centre, ℓ, κ, the whitened frame; Eqs. 27, 54, 60) and τ.  A :class:`Target` keeps
 all of it, so synthesis, the verifier, the quality report and the diagram use one normalization
-instead of each computing its own (issue 18: the same target was normalized nine times a spec).
+instead of each computing its own (once a spec, not once per layer).
 
 The normalization's maps (``A``, ``A⁻¹``) do not depend on the form the behaviour is given in —
 the whitened frame is that of the behaviour — so a target given as a stiffness serves a serial

@@ -66,7 +66,7 @@ HOMOGENEOUS_ZERO = 1e-300
 # ---------------------------------------------------------------------------------------------
 # Leverage (verifier reports)
 
-# Issue 4: a relative change δ of one value moves ε by about δ times its leverage, so a 1e-6
+# A relative change δ of one value moves ε by about δ times its leverage, so a 1e-6
 # change on a component whose leverage is below this may pass; the report names those components.
 LOW_LEVERAGE = 1e-3
 # A value computed from the geometry whose leverage is below this is the rounding noise of a zero
