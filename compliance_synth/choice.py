@@ -394,7 +394,7 @@ def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, f
         ws = selection.workspace
         size = (2 * ws.scale if ws.kind == "disk" else ws.scale) / float(n.ell[s])
         why = _INSIDE[kind].format(count=count) + (f"; the workspace measures {size * float(n.ell[s]):.3g} across [{size:.3g} ℓ, "
-                f"ℓ = {float(n.ell[s]):.3g}]")
+                f"ℓ = {float(n.ell[s]):.3g}]") + _disk_feasible(kind, n, s, ws, k)
     elif far:
         why = (f" ({far} of them would put a {kind.component} beyond the reach limit Λ = {REACH_LIMIT:.0e} ℓ "
                "from the centre)")
@@ -402,6 +402,23 @@ def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, f
         why = " (the fixed components leave too little room)"
     return (f"no admissible non-degenerate mechanism{where} found in {sum(selection.rounds)} candidates"
             + why + (f" (design {rank + 1})" if rank else ""))
+
+
+def _disk_feasible(kind, n, s, ws, k):
+    """For a chain in a disk the sampler did not fit: what the exact test says (the disk passed it,
+    :func:`options.disk_radius_needed`) — a mechanism exists without fixed joints, so searching
+    further can succeed; with fixed joints the test is necessary only."""
+    if kind is not SERIAL or ws.kind != "disk":
+        return ""
+    from .options import disk_radius_needed
+
+    need = disk_radius_needed(n.centre[s], float(n.ell[s]), ws.centre)
+    if k:
+        return (f"; the disk's radius {ws.radius:.6g} is at least R_min = {need:.6g} (necessary; with fixed joints "
+                "not sufficient): not found, not shown impossible")
+    return (f"; a mechanism exists (the disk's radius {ws.radius:.6g} ≥ R_min = {need:.6g}: three joints on the circle "
+            "of radius R_min about its centre realize the target), so this is not found, not impossible: raise "
+            "samples: to search further")
 
 
 def _reachable(finite, far, tried):

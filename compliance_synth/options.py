@@ -22,7 +22,7 @@ from .objectives import OBJECTIVES
 from .workspace import Workspace
 
 __all__ = ["SynthesisOptions", "options_of", "COMPONENTS", "DEFAULT_COMPONENTS", "MAX_SAMPLES", "OBJECTIVES", "SpecBlock",
-           "check_fixed_names", "check_workspace", "plain_workspace"]
+           "check_fixed_names", "check_workspace", "disk_radius_needed", "plain_workspace"]
 
 # How many components a mechanism may have (the paper's five by default; README, "Choosing n").
 COMPONENTS = range(3, 9)
@@ -313,8 +313,9 @@ def plain_workspace(options: dict) -> dict:
     return options
 
 
-def check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_raw, errors):
-    """Fixed components must lie in the workspace (exit 2); Section 4.4 shortcut (exit 3).
+def check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_raw, errors, tau=None):
+    """Fixed components must lie in the workspace (exit 2); Section 4.4 shortcut and, for a chain in a
+    disk, the exact reach of every realization (:func:`disk_radius_needed`; exit 3).
 
     Parameters
     ----------
@@ -330,14 +331,51 @@ def check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_ra
     errors : list
         ``S`` entries, None for a spec still pending; a spec the workspace refuses gets its
         :class:`SpecError` or :class:`NoMechanismError` there (in place).
+    tau : ndarray, shape (S,), optional
+        The targets' tolerances (the disk test allows the radius a relative shortfall of τ).
     """
     longest = workspace.diameter
+    tau = np.zeros(len(errors)) if tau is None else np.asarray(tau, float).reshape(-1)
     for s in range(len(errors)):
         if errors[s] is None:
-            errors[s] = _WORKSPACE_CHECK[kind](s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw)
+            errors[s] = _WORKSPACE_CHECK[kind](s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw,
+                                               float(tau[s]))
 
 
-def _joints_in_workspace(s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw):
+def disk_radius_needed(centre, ell, disk_centre):
+    """The least radius of a disk about ``disk_centre`` that can hold the joints of a serial chain
+    realizing a compliance with centre ``centre`` and characteristic length ``ell``.
+
+    For every realization ``C = Σ cᵢ tᵢtᵢᵀ`` with ``cᵢ ≥ 0`` (any number of revolute joints) the
+    compliance-weighted mean of the joint positions is the compliance centre ``p₀`` and their
+    weighted mean squared distance from it is ``ℓ²`` (``Σ cᵢ = c_φ``, ``Σ cᵢ pᵢ = c_φ p₀``,
+    ``Σ cᵢ |pᵢ − p₀|² = tr D = c_φ ℓ²``; Eqs. 8, 27, 54).  So the weighted mean of ``|pᵢ − c|²`` is
+    ``|p₀ − c|² + ℓ²`` and some joint lies at least ``R_min = √(|p₀ − c|² + ℓ²)`` from ``c``: no chain
+    fits a smaller disk.  Conversely three joints on the circle of radius ``R_min`` about ``c``
+    realize the target (the trigonometric moment problem), so ``R_min`` is exact.
+
+    Parameters
+    ----------
+    centre : array_like, shape (2,)
+        ``p₀``, length units.
+    ell : float
+    disk_centre : array_like, shape (2,)
+
+    Returns
+    -------
+    float
+        ``R_min``, length units.
+
+    Examples
+    --------
+    >>> disk_radius_needed((3.0, 0.0), 4.0, (0.0, 0.0))
+    5.0
+    """
+    dx, dy = float(centre[0]) - float(disk_centre[0]), float(centre[1]) - float(disk_centre[1])
+    return float(np.sqrt(dx * dx + dy * dy + float(ell) * float(ell)))
+
+
+def _joints_in_workspace(s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw, tau=0.0):
     """Spec ``s``: every fixed joint inside, and the compliance centre inside the workspace (a
     realization needs it inside the joints' convex hull)."""
     from .screws import point_from_twist
@@ -351,10 +389,29 @@ def _joints_in_workspace(s, workspace, longest, min_spring_length, n, fixed_name
         error = NoMechanismError(
             f"the compliance centre ({x + 0.0:.6g}, {y + 0.0:.6g}) lies outside the workspace; a realization "
             "needs it inside the joints' convex hull (Section 4.4)", "workspace")
+    if error is None and workspace.kind == "disk":
+        error = _disk_too_small(workspace, n.centre[s], float(n.ell[s]), tau)
     return error
 
 
-def _springs_in_workspace(s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw):
+def _disk_too_small(disk, centre, ell, tau):
+    """Exit 3 with the exact reason when no chain fits the disk (:func:`disk_radius_needed`): its
+    radius short of ``R_min`` by more than the target's own tolerance τ (relative)."""
+    need = disk_radius_needed(centre, ell, disk.centre)
+    R = float(disk.radius)
+    if not R < need * (1.0 - tau):
+        return None
+    gap = float(np.sqrt(max(R * R - ell * ell, 0.0)))
+    move = (f", or move its centre to within {gap:.6g} of the compliance centre" if R > ell
+            else f" (a disk of radius ≤ ℓ = {ell:.6g} holds no chain wherever it is)")
+    return NoMechanismError(
+        f"impossible: no serial chain fits this disk — the joints of every realization have the compliance "
+        f"centre as their compliance-weighted mean and ℓ as their RMS distance from it, so one lies at least "
+        f"R_min = √(|p₀ − c|² + ℓ²) = {need:.6g} [{need / ell:.4g} ℓ] from the disk's centre c, and its radius is "
+        f"{R:.6g} [{R / ell:.4g} ℓ, ℓ = {ell:.6g}]; enlarge it to at least {need:.6g}{move}", "workspace")
+
+
+def _springs_in_workspace(s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw, tau=0.0):
     """Spec ``s``: some segment inside (``longest``: the workspace's diameter) as long as the
     minimum spring length, and every fixed axis crossing the workspace over at least that length."""
     from .objectives import DEFAULT_SPRING_LENGTH, spring_attachments

@@ -346,7 +346,7 @@ def synthesize(kind: ElementKind, M, options: SynthesisOptions, fixed=None, fixe
     sym, n, tau = _validate(job, flat) if given is None else _as_stack(given, kind.form, S)
     fw, waived = _fix(job, n)
     if workspace is not None:
-        check_workspace(kind, workspace, o.min_spring_length, n, job.fixed_names, job.fixed_raw, job.errors)
+        check_workspace(kind, workspace, o.min_spring_length, n, job.fixed_names, job.fixed_raw, job.errors, tau)
         job.stop_single()
     if construction is not None:
         E_w, v_w, items, user_chose_all, slot_fixed = _explicit(job, n, fw, construction, seeds)
