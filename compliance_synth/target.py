@@ -273,10 +273,10 @@ def assess_behaviours(M, form: str, field: str | None = None):
             errors[s] = SpecError(f"matrix entries beyond {ENTRY_RANGE[1]:.0e} in magnitude, or diagonal "
                                   f"entries below {ENTRY_RANGE[0]:.0e}, are outside the range csynth "
                                   "computes in (their sums and products over- or underflow): choose other units", field)
+        elif not pd[s] and _asymmetric_pair(M[s], form) is not None:  # a typo in one entry: name the pair
+            errors[s] = SpecError(f"matrix is not symmetric: {_asymmetric_pair(M[s], form)}", field)
         elif not pd[s]:
-            errors[s] = SpecError("matrix is not positive definite (if it is meant to be: it is singular or "
-                                  "nearly so in its own digits, e.g. a cable suspension whose axes all pass "
-                                  "through one point)", field)
+            errors[s] = SpecError(f"matrix is not positive definite: {_indefinite_reason(sym[s], form)}", field)
         elif not n.kappa[s] <= KAPPA_LIMIT:
             errors[s] = NumericallySingularError(
                 f"numerically singular: intrinsic condition number κ = {n.kappa[s]:.3g} exceeds "
@@ -288,9 +288,62 @@ def assess_behaviours(M, form: str, field: str | None = None):
                 "the behaviour only to that relative accuracy): give it in or near its centre frame, or "
                 "check that it is not singular (e.g. the axes of a cable suspension through one point)", field)
         else:
-            errors[s] = SpecError(f"matrix is not symmetric: its symmetric part differs from it by "
-                                  f"ε = {eps_sym[s]:.2e} > τ = {tau[s]:.2e}", field)
+            pair = _asymmetric_pair(M[s], form)
+            errors[s] = SpecError(f"matrix is not symmetric: {pair + '; ' if pair else ''}its symmetric part differs "
+                                  f"from it by ε = {eps_sym[s]:.2e} > τ = {tau[s]:.2e}", field)
     return sym, errors, n, tau
+
+
+# Two entries M[i][j] and M[j][i] are "a pair that differs" when they differ by more than this
+# fraction of the larger (far beyond the rounding of K = inv(C), a few units of 1e-16 times κ).
+_ASYMMETRY_NAMED = 1e-6
+
+
+def _asymmetric_pair(M, form):
+    """``"C[0][1] = 2 but C[1][0] = 0"`` for the pair of entries (rows and columns from 0) that differ
+    most, relative to the larger, when some pair differs by more than :data:`_ASYMMETRY_NAMED`; else None."""
+    worst, where = 0.0, None
+    for i, j in ((0, 1), (0, 2), (1, 2)):
+        a, b = float(M[i, j]), float(M[j, i])
+        big = max(abs(a), abs(b))
+        if big > 0 and abs(a - b) > _ASYMMETRY_NAMED * big and abs(a - b) / big > worst:
+            worst, where = abs(a - b) / big, (i, j, a, b)
+    if where is None:
+        return None
+    i, j, a, b = where
+    sym = "C" if form == "compliance" else "K"
+    return f"{sym}[{i}][{j}] = {a:.6g} but {sym}[{j}][{i}] = {b:.6g} (rows and columns from 0)"
+
+
+# A symmetric matrix with positive diagonal whose unit-diagonal form D M D (D = diag(M)^(-1/2)) has
+# its smallest eigenvalue above −this is singular up to the rounding of its entries, not a typo.
+_NEARLY_SINGULAR = 1e-9
+
+
+def _indefinite_reason(M, form):
+    """Why a symmetric behaviour is not positive definite, in the user's terms: a diagonal entry ≤ 0,
+    or the translational block, or the coupling entries too large for the diagonal (the smallest
+    eigenvalue of the matrix as given, by the portable Jacobi method, and the likely cause)."""
+    from .jacobi import eigh3
+
+    sym = "C" if form == "compliance" else "K"
+    lam = eigh3(M)[0]
+    smallest = f"its smallest eigenvalue is {lam[0]:.3g} (largest {lam[2]:.3g})"
+    for i in range(3):
+        if not M[i, i] > 0:
+            return f"{sym}[{i}][{i}] = {M[i, i]:.6g} ≤ 0, and every diagonal entry must be positive; {smallest}"
+    d = 1.0 / np.sqrt(np.diagonal(M))  # the unit-free form of M: unit diagonal (a congruence: same signs)
+    if eigh3(M * d[:, None] * d[None, :])[0][0] > -_NEARLY_SINGULAR:
+        return (f"it is singular or nearly so in its own digits ({smallest}; of its unit-diagonal form "
+                f"{eigh3(M * d[:, None] * d[None, :])[0][0]:.2g}): rigid or free in a direction, e.g. a cable "
+                "suspension whose axes all pass through one point; csynth realizes only positive definite targets")
+    if not M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0] > 0:
+        return (f"{smallest}: the translational block {sym}[0..1][0..1] is not positive definite ({sym}[0][1]² ≥ "
+                f"{sym}[0][0]·{sym}[1][1]); check {sym}[0][1] = {M[0, 1]:.6g}")
+    return (f"{smallest}: the coupling entries {sym}[0][2] = {M[0, 2]:.6g} and {sym}[1][2] = {M[1, 2]:.6g} are "
+            f"too large for the diagonal (the translational block at the centre, D = A − b bᵀ/{sym}[2][2], is not "
+            "positive definite); check their signs and units (a length times the rotational entry: "
+            "docs/conventions.md)")
 
 
 def as_matrix(M, field: str):
