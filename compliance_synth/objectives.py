@@ -13,6 +13,8 @@ Candidates arrive as whitened homogeneous elements ``E`` ``(S, N, n, 3)`` with v
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .duality import PARALLEL, SERIAL
@@ -21,7 +23,7 @@ from .linalg3 import cholesky3, solve_lower3
 from .screws import line_from_wrench, point_from_twist
 
 __all__ = ["OBJECTIVES", "metric", "within_workspace", "spring_attachments", "DEFAULT_SPRING_LENGTH",
-           "check_budget", "WORK_BUDGET", "CHUNK_UNITS", "conflict_counts", "occupied_points"]
+           "check_budget", "candidate_units", "crossing_units", "WORK_BUDGET", "CHUNK_UNITS", "conflict_counts", "occupied_points"]
 
 OBJECTIVES = ("spread", "compact", "balanced", "robust")
 # Default minimum distance between a spring's attachment points, in characteristic lengths.
@@ -35,12 +37,14 @@ ATTACHMENT_HALF_SPAN = 0.5
 # the spec asks (an evaluation holds some ten float arrays of that many entries).  The chunks do
 # not change any number: every candidate is computed by itself, in the same order of operations.
 CHUNK_UNITS = 1 << 20
-# The largest work a spec may ask, in candidate evaluations times workspace vertices (a disk, or
-# no workspace, counts as one vertex): a count, never a time, so that the answer is the same on
-# every machine.  The default rounds (256 then 2048 candidates with a workspace) against a polygon
-# of 256 vertices (the most a spec may give) are 0.6 million; ``samples: 8000`` there is 18.4
-# million, ``samples: 500000`` with a box 18 million.  Measured on a shared 2-core machine: some
-# 1.2 million a second (serial), 0.6 million (parallel).
+# The largest work a spec may ask, in units of about one candidate evaluation of five components
+# (or one candidate-vertex test against a workspace): a count, never a time, so that the answer
+# is the same on every machine.  A spec's work is its candidates (9 × samples × designs) times the
+# units each costs (:func:`candidate_units`: components, workspace vertices, the compact
+# objective, avoid_crossings).  The default rounds against a polygon of 256 vertices (the most a
+# spec may give) are 0.6 million; ``samples: 8000`` there is 18.4 million, ``samples: 1000000``
+# without a workspace 9 million.  Measured on a shared 2-core machine: some 1.2 million a second
+# (serial), 0.6 million (parallel), 0.7 to 1 million with avoid_crossings.
 WORK_BUDGET = 20_000_000
 
 
@@ -99,11 +103,81 @@ def occupied_points(kind, components: int) -> int:
     return components * _POINTS_PER[kind]
 
 
-def check_budget(candidates, workspace, errors, objective=None, points=5) -> None:
+def crossing_units(kind, components: int, fixed_names=()) -> int:
+    """What counting a candidate's conflicts (``avoid_crossings``) costs, in candidate evaluations.
+
+    Springs: their segments slid over every pair, ``2 n²`` (measured: 48 µs a candidate of five
+    springs, 140 µs of eight, where a plain candidate costs 1–2.5 µs).  A chain: ``2``, its
+    clearances only; when a fixed joint takes an inner name (J2..J(n−1)) its links are tested over
+    the orders of the free joints, ``2 + (n − k)!/10`` for ``k`` fixed (measured: 550 µs a
+    candidate of eight joints, one fixed).
+
+    Parameters
+    ----------
+    kind : ElementKind
+    components : int
+    fixed_names : sequence of str
+        The fixed components' names.
+
+    Returns
+    -------
+    int
+        At least 2.
+
+    Examples
+    --------
+    >>> crossing_units(PARALLEL, 8), crossing_units(SERIAL, 8), crossing_units(SERIAL, 8, ("J2",))
+    (128, 2, 506)
+    """
+    from math import factorial
+
+    if kind is PARALLEL:
+        return 2 * components * components
+    names = kind.names_of(components)
+    if any(nm in names[1:-1] for nm in fixed_names):
+        return 2 + factorial(components - len(fixed_names)) // 10
+    return 2
+
+
+def candidate_units(workspace, objective=None, points=5, components=5, crossings=1):
+    """The work of one candidate, in :data:`WORK_BUDGET`'s units (a Fraction).
+
+    ``max(n, 5) / 5 × compact × (vertices + crossings − 1)``: the components beyond five (every
+    test is elementwise over them), the ``compact`` metric's units (:func:`compact_units`), the
+    workspace's vertices (a disk, or none, counts as one) and the conflicts counted with
+    ``avoid_crossings`` (:func:`crossing_units`; 1 without), which add to the workspace test.
+
+    Parameters
+    ----------
+    workspace : Workspace or None
+    objective : str or None
+    points : int
+        :func:`occupied_points` of the mechanism.
+    components : int
+    crossings : int
+        :func:`crossing_units` with avoid_crossings, else 1.
+
+    Returns
+    -------
+    fractions.Fraction
+
+    Examples
+    --------
+    >>> candidate_units(None), candidate_units(None, components=8, crossings=128)
+    (Fraction(1, 1), Fraction(1024, 5))
+    """
+    from fractions import Fraction
+
+    compact = compact_units(points) if objective == "compact" else 1
+    return Fraction(max(int(components), 5), 5) * compact * (workspace_vertices(workspace) + int(crossings) - 1)
+
+
+def check_budget(candidates, workspace, errors, objective=None, points=5, components=5, crossings=1,
+                 designs=1) -> None:
     """Refuse a search whose work exceeds :data:`WORK_BUDGET` (a count, the same on every machine).
 
-    The work is ``candidates`` evaluations times the workspace's vertices, times the ``compact``
-    metric's units (:func:`compact_units` of ``points``).
+    The work is ``candidates`` evaluations times :func:`candidate_units`, whatever the options
+    (with a workspace or without).
 
     Parameters
     ----------
@@ -117,6 +191,11 @@ def check_budget(candidates, workspace, errors, objective=None, points=5) -> Non
     objective : str or None
     points : int
         :func:`occupied_points` of the mechanism.
+    components : int
+    crossings : int
+        :func:`crossing_units` with ``avoid_crossings``, else 1.
+    designs : int
+        The designs asked (``candidates`` counts them): the largest ``samples`` named is per design.
 
     Returns
     -------
@@ -124,28 +203,41 @@ def check_budget(candidates, workspace, errors, objective=None, points=5) -> Non
     """
     from .errors import NoMechanismError
 
-    vertices = workspace_vertices(workspace)
-    units = compact_units(points) if objective == "compact" else 1
-    work = int(candidates) * vertices * units
+    units = candidate_units(workspace, objective, points, components, crossings)
+    work = int(candidates) * units
     if work <= WORK_BUDGET:
         return
-    if workspace is None and units == 1:  # neither: bounded by the samples maximum alone
-        return
-    if units > 1:
-        why = (f"the search would evaluate {candidates} candidates with the compact objective, whose enclosing "
-               f"circle of {points} points costs {units} candidate evaluations each"
-               + (f", against a workspace of {vertices} vertices" if vertices > 1 else "")
-               + f": {work:.3g} units, beyond the work budget of {WORK_BUDGET:.3g}")
-    else:
-        why = (f"the search would test {candidates} candidates against a workspace of {vertices} "
-               f"{'vertices' if vertices > 1 else 'vertex'}, {work:.3g} candidate-vertex tests: beyond the "
-               f"work budget of {WORK_BUDGET:.3g}")
-    hint = "" if units > 1 else " or give the workspace fewer vertices"
+    why = _budget_reason(int(candidates), units, workspace, objective, points, components, crossings, designs)
+    largest = int(WORK_BUDGET / (9 * int(designs) * units))
+    fix = (f"lower samples: (each sample is 9 candidates over the two rounds: at most {largest} here)"
+           if largest >= 1 else "even samples: 1 exceeds it: ask fewer designs or components")
+    hint = " or give the workspace fewer vertices" if workspace_vertices(workspace) > 1 else ""
     for s in range(len(errors)):
         if errors[s] is None:
-            errors[s] = NoMechanismError(
-                f"{why}; lower samples: (each sample is 9 candidates over the two rounds: at most "
-                f"{max(1, WORK_BUDGET // vertices // units // 9)} here){hint}", "samples")
+            errors[s] = NoMechanismError(f"{why}; {fix}{hint}", "samples")
+
+
+def _budget_reason(candidates, units, workspace, objective, points, components, crossings, designs):
+    """Why a search is beyond the work budget: what each of its candidates costs, in words."""
+    vertices = workspace_vertices(workspace)
+    compact = compact_units(points) if objective == "compact" else 1
+    if compact == 1 and crossings == 1 and components <= 5:  # the workspace alone
+        return (f"the search would test {candidates} candidates against a workspace of {vertices} "
+                f"{'vertices' if vertices > 1 else 'vertex'}, {float(candidates * units):.3g} candidate-vertex "
+                f"tests: beyond the work budget of {WORK_BUDGET:.3g}")
+    costs = []
+    if components > 5:
+        costs.append(f"{components} components (×{components / 5:g})")
+    if compact > 1:
+        costs.append(f"the compact objective, whose enclosing circle of {points} points costs {compact} "
+                     "candidate evaluations each")
+    if vertices > 1:
+        costs.append(f"a workspace of {vertices} vertices")
+    if crossings > 1:
+        costs.append(f"avoid_crossings ({crossings} candidate evaluations each)")
+    asked = f" ({designs} designs)" if designs > 1 else ""
+    return (f"the search would evaluate {candidates} candidates{asked} with " + ", ".join(costs)
+            + f": {math.ceil(candidates * units):,} units, beyond the work budget of {WORK_BUDGET:,}")
 
 
 def _chunked(fn, units, n, *arrays):

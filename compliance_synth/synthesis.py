@@ -331,7 +331,9 @@ def synthesize(kind: ElementKind, M, fixed=None, construction=None, seed=0, *, w
         E_w, v_w, items, user_chose_all, slot_fixed = _explicit(job, n, fw, construction, seeds)
     else:
         objectives.check_budget(designs * sum(Selection(objective, workspace, None, samples).rounds), workspace,
-                                job.errors, objective, objectives.occupied_points(kind, components))
+                                job.errors, objective, objectives.occupied_points(kind, components), components,
+                                objectives.crossing_units(kind, components, job.fixed_names) if avoid_crossings else 1,
+                                designs)
         job.stop_single()
         ranks = np.arange(S) if designs > 1 else np.zeros(S, dtype=int)
         selection = Selection(objective, workspace, min_spring_length, samples, ranks, bool(avoid_crossings),

@@ -432,8 +432,10 @@ def test_check_budget_counts_candidates_times_vertices():
         O.check_budget(fits + 1, ws, errors)
         assert isinstance(errors[0], NoMechanismError) and isinstance(errors[1], ValueError)
     errors = [None]
-    O.check_budget(10 ** 12, None, errors)  # no workspace: bounded by the samples maximum alone
+    O.check_budget(9_000_000, None, errors)  # samples: 1000000 without a workspace fits
     assert errors == [None]
+    O.check_budget(10 ** 12, None, errors)  # without a workspace the budget applies too
+    assert isinstance(errors[0], NoMechanismError)
 
 
 def _cases():
@@ -546,5 +548,5 @@ def test_the_compact_objective_counts_its_points_in_the_budget():
     O.check_budget(9 * 21164, None, errors, "compact", 16)
     assert errors == [None]
     errors = [None]
-    O.check_budget(9_000_000, None, errors, "spread", 16)  # spread: no budget without a workspace
+    O.check_budget(9_000_000, None, errors, "spread", 16)  # spread: one unit a candidate
     assert errors == [None]
