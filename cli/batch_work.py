@@ -32,6 +32,10 @@ def write(outcome, files):
     texts, outcome.mechanism_text, outcome.svg_text = (outcome.mechanism_text, outcome.svg_text), None, None
     if outcome.exit_code or outcome.status == "skipped":
         return []
+    odd = _special_output(files)
+    if odd:
+        outcome.message, outcome.status, outcome.exit_code = odd, "io error", 2
+        return []
     try:
         files[0].parent.mkdir(parents=True, exist_ok=True)
         write_atomically(dict(zip(files, texts)))
@@ -43,6 +47,18 @@ def write(outcome, files):
         return files
     outcome.status, outcome.exit_code = "io error", 2
     return []
+
+
+def _special_output(files):
+    """The message for the first output that exists and is neither a regular file nor a folder (a
+    FIFO, a socket, a device), or None.  Batch writes inside a section that defers signals: opening
+    a FIFO there would wait for a reader with SIGTERM held, so such an output is refused (found
+    with ``stat``, never opened)."""
+    for path in files:
+        what = not_regular(path)
+        if what is not None and what != "a folder":
+            return f"{path}: cannot write: not a regular file ({what}); batch writes regular files only"
+    return None
 
 
 def cpus() -> int:

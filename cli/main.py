@@ -4,6 +4,7 @@ Heavy imports (numpy, pydantic, yaml, matplotlib) happen inside the commands, so
 ``csynth --help`` stays fast.
 """
 
+import math
 import os
 import sys
 from pathlib import Path
@@ -356,6 +357,8 @@ def verify(mechs: Annotated[list[Path], typer.Argument(help="Mechanism files (YA
     (2 for an unreadable or invalid file: the highest status of the files)."""
     from .reports import refit_file, verify_files
 
+    if tol is not None and not (math.isfinite(tol) and tol > 0):
+        _fail(f"--tol {tol:g}: must be a finite positive number (the tolerance on ε)", 2)
     bounds = None
     if within is not None:
         bounds = _within_bounds(within, within_angle)
@@ -425,9 +428,9 @@ def schema(out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", h
     if out is None:
         typer.echo(json.dumps(schemas, indent=2, sort_keys=True))
         return
-    if out.exists() and not out.is_dir():
-        _fail(f"{out}: not a folder", 2)
     try:
+        if out.exists() and not out.is_dir():
+            _fail(f"{out}: not a folder", 2)
         out.mkdir(parents=True, exist_ok=True)  # as `batch --out` does
     except OSError as exc:
         _fail(f"{out}: cannot create the folder: {exc.strerror or exc}", 2)

@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import os
 import re
+import stat
 import tempfile
 from pathlib import Path
 
 from compliance_synth.errors import CsynthError
 
-__all__ = ["OutputError", "same_file", "write_atomically"]
+__all__ = ["OutputError", "same_file", "write_atomically", "existing_mode"]
 
 
 class OutputError(CsynthError):
@@ -79,23 +80,23 @@ def write_atomically(files) -> None:
     clash = same_file([target for target, _ in files])
     if clash:
         raise OutputError(clash)
-    regular = []
+    regular, direct = [], []
     for target, text in files:
         target = Path(target)
-        if target.is_dir():
+        mode = existing_mode(target)
+        if mode is not None and stat.S_ISDIR(mode):
             raise OutputError(f"{target}: cannot write: is a folder, not a file")
-        if target.exists() and not target.is_file():
-            continue  # a FIFO, a device, /dev/stdout: written to directly below, never renamed over
+        if mode is not None and not stat.S_ISREG(mode):
+            direct.append((target, text))  # a FIFO, a device, /dev/stdout: written to directly, never renamed over
+            continue
         # a symlink is written through: its target is replaced (in the target's folder), the link stays
         regular.append((Path(os.path.realpath(target)) if target.is_symlink() else target, text))
     umask = os.umask(0)
     os.umask(umask)
     temps = []
     try:
-        for target, text in files:
-            target = Path(target)
-            if target.exists() and not target.is_file() and not target.is_dir():
-                _write_directly(target, text)
+        for target, text in direct:
+            _write_directly(target, text)
         for target, text in regular:
             target = Path(target)
             folder = target.parent if str(target.parent) else Path(".")
@@ -128,6 +129,38 @@ def write_atomically(files) -> None:
                 os.unlink(tmp)
             except OSError:
                 pass
+
+
+def existing_mode(target) -> int | None:
+    """The mode of what an output path names now, symlinks followed (``os.stat``: never opened).
+
+    Parameters
+    ----------
+    target : str or Path
+
+    Returns
+    -------
+    int or None
+        ``st_mode``; None when nothing is there yet (a dangling symlink included: its target is
+        created).
+
+    Raises
+    ------
+    OutputError
+        The path cannot be written whatever the text: a symlink loop, a name beyond the file
+        system's limit, a component that is not a folder, no permission to look.
+
+    Examples
+    --------
+    >>> existing_mode("/no/such/file") is None
+    True
+    """
+    try:
+        return os.stat(target).st_mode
+    except FileNotFoundError:
+        return None
+    except OSError as exc:
+        raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
 
 
 # Temporary and backup files are hidden names in the target's folder that carry their writer:

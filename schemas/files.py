@@ -6,6 +6,7 @@ every command and the public API use (``compliance_synth.write_mechanism`` / ``d
 """
 from __future__ import annotations
 
+import math
 import os
 from pathlib import Path
 
@@ -171,8 +172,8 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
     from .mechanism import written_geometry
 
     mech = _as_mechanism(mechanism)
-    if tol is not None and not (isinstance(tol, (int, float)) and tol >= 0):
-        raise CsynthError("--tol must be a non-negative number", "tol")
+    if tol is not None and not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
+        raise CsynthError("--tol must be a finite positive number", "tol")
     attachments = mech.written_attachments
     target = mech.target_object  # validated and normalized once, when the file was read
     report = verify(mech.mechanism, target, target.form, written_geometry(mech), mech.values, tol=tol,

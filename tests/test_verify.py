@@ -217,7 +217,7 @@ def test_json_report_structure(tmp_path, monkeypatch):
 def test_tol_option_tightens_the_verdict(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     CliRunner().invoke(app, ["serial", str(ROOT / "examples" / "paper-serial.yaml"), "--no-svg"])
-    assert CliRunner().invoke(app, ["verify", "paper-serial.mechanism.yaml", "--tol", "0"]).exit_code == 1
+    assert CliRunner().invoke(app, ["verify", "paper-serial.mechanism.yaml", "--tol", "1e-300"]).exit_code == 1
     assert CliRunner().invoke(app, ["verify", "paper-serial.mechanism.yaml", "--tol", "1e-6"]).exit_code == 0
 
 

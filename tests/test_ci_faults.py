@@ -1,0 +1,150 @@
+"""What a CI runner meets beyond the signals of test_faults.py: closed pipes, FIFO outputs, file
+names that are not UTF-8, option mixes that multiply the work, file-system limits, symlink loops,
+tolerances that judge nothing, SIGTERM and SIGHUP with reports, edited derived fields.
+
+Every wait has a generous limit that only a hang exceeds; nothing here asserts a speed.
+"""
+from __future__ import annotations
+
+import base64
+from fractions import Fraction
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from xml.dom import minidom
+from xml.etree import ElementTree as ET
+
+import pytest
+from typer.testing import CliRunner
+
+from compliance_synth.cli.main import app
+
+ROOT = Path(__file__).resolve().parent.parent
+PAPER_C = "compliance:\n  - [0.58, 0.46, -0.32]\n  - [0.46, 0.52, -0.34]\n  - [-0.32, -0.34, 0.28]\n"
+PAPER_K = "stiffness:\n  - [6.0, -4.0, 2.0]\n  - [-4.0, 12.0, 10.0]\n  - [2.0, 10.0, 18.0]\n"
+HANG = 120  # seconds: only a hang waits this long
+CSYNTH = [sys.executable, "-m", "compliance_synth.cli.main"]
+
+
+def _one_line(stderr: str) -> str:
+    lines = stderr.splitlines()
+    assert len(lines) == 1 and "Traceback" not in stderr, stderr
+    return lines[0]
+
+
+# --- the work budget ----------------------------------------------------------------------------
+
+@pytest.mark.timeout(HANG)
+def test_eight_springs_avoiding_crossings_with_a_million_samples_is_refused_up_front(tmp_path):
+    """No workspace, avoid_crossings, eight springs, samples: 1000000: exit 3 before any work
+    (the hang guard catches a search), naming the largest samples that fits; that one runs."""
+    spec = tmp_path / "big.yaml"
+    spec.write_text(f"mechanism: parallel\n{PAPER_K}components: 8\navoid_crossings: true\nsamples: 1000000\n")
+    out = tmp_path / "m.mechanism.yaml"
+    proc = subprocess.run([*CSYNTH, "parallel", str(spec), "--no-svg", "-o", str(out)],
+                          capture_output=True, text=True, timeout=HANG)
+    assert proc.returncode == 3, proc.stderr
+    line = _one_line(proc.stderr)
+    assert line.startswith(f"{spec}: samples: the search would evaluate 9000000 candidates with 8 components")
+    assert "avoid_crossings (128 candidate evaluations each)" in line and "at most 10850 here" in line
+    assert not out.exists()
+    spec.write_text(spec.read_text().replace("1000000", "10850"))
+    fits = subprocess.run([*CSYNTH, "parallel", str(spec), "--no-svg", "-o", str(out)],
+                          capture_output=True, text=True, timeout=HANG)
+    assert fits.returncode == 0, fits.stderr
+
+
+def test_the_budget_counts_components_designs_crossings_and_vertices():
+    from compliance_synth import objectives as O
+    from compliance_synth.duality import PARALLEL, SERIAL
+    from compliance_synth.errors import NoMechanismError
+    from compliance_synth.workspace import box
+
+    assert O.candidate_units(None) == 1
+    assert O.candidate_units(box((-1, -1), (1, 1)), components=8, crossings=128) == Fraction(8 * (4 + 127), 5)
+    assert O.crossing_units(PARALLEL, 5) == 50 and O.crossing_units(SERIAL, 5) == 2
+    assert O.crossing_units(SERIAL, 5, ("J1",)) == 2 and O.crossing_units(SERIAL, 5, ("J3",)) == 2 + 24 // 10
+
+    def refused(candidates, **kw):
+        errors = [None]
+        O.check_budget(candidates, None, errors, **kw)
+        return errors[0]
+
+    assert refused(9_000_000) is None  # samples: 1000000, one design, no workspace: fits
+    assert isinstance(refused(3 * 9_000_000, designs=3), NoMechanismError)  # designs multiply
+    assert "at most 740740 here" in str(refused(3 * 9_000_000, designs=3))
+    assert refused(9_000_000, components=8) is None and isinstance(refused(9 * 1_400_000, components=8),
+                                                                   NoMechanismError)
+    err = refused(9 * 5000, components=8, crossings=O.crossing_units(SERIAL, 8, ("J2",)))
+    assert isinstance(err, NoMechanismError) and "at most 2744 here" in str(err)
+
+
+def test_every_example_fits_the_budget():
+    """The shipped examples are all accepted (their outputs are checked byte for byte elsewhere)."""
+    import yaml
+
+    from compliance_synth import objectives as O
+    from compliance_synth.choice import Selection
+    from compliance_synth.duality import PARALLEL, SERIAL
+    from compliance_synth.schemas.spec import load_spec, synthesis_options
+
+    for path in sorted((ROOT / "examples").glob("*.yaml")):
+        spec = load_spec(str(path), None, None, yaml.safe_load(path.read_text()))
+        if spec.construction is not None:
+            continue
+        opts = synthesis_options(spec)
+        kind = SERIAL if spec.mechanism == "serial" else PARALLEL
+        m = opts.get("components", 5)
+        crossings = O.crossing_units(kind, m, tuple(spec.fixed or ())) if opts.get("avoid_crossings") else 1
+        rounds = Selection(opts.get("objective"), opts.get("workspace"), None, opts.get("samples")).rounds
+        assert sum(rounds) * O.candidate_units(opts.get("workspace"), opts.get("objective"),
+                                               O.occupied_points(kind, m), m, crossings) <= O.WORK_BUDGET, path
+
+
+# --- file-system limits and symlink loops ---------------------------------------------------------
+
+@pytest.mark.parametrize("command", ["serial", "draw", "schema"])
+def test_a_name_beyond_the_file_system_limit_is_one_io_line(tmp_path, command):
+    spec = tmp_path / "spec.yaml"
+    spec.write_text("mechanism: serial\n" + PAPER_C)
+    long = tmp_path / ("m" * 300 + ".mechanism.yaml")
+    args = {"serial": ["serial", str(spec), "-o", str(long), "--no-svg"],
+            "draw": ["draw", str(ROOT / "docs" / "paper-serial.mechanism.yaml"), "-o", str(tmp_path / ("d" * 300 + ".svg"))],
+            "schema": ["schema", "--out", str(tmp_path / ("s" * 300))]}[command]
+    proc = subprocess.run([*CSYNTH, *args], capture_output=True, text=True, timeout=HANG)
+    assert proc.returncode == 2, proc.stderr
+    line = _one_line(proc.stderr)
+    assert "internal error" not in line and ("File name too long" in line), line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["spec.yaml"]
+
+
+@pytest.mark.parametrize("loop", ["self", "pair"])
+def test_a_symlink_loop_given_as_output_is_refused_and_kept(tmp_path, loop):
+    spec = tmp_path / "spec.yaml"
+    spec.write_text("mechanism: serial\n" + PAPER_C)
+    a, b = tmp_path / "a.yaml", tmp_path / "b.yaml"
+    if loop == "self":
+        a.symlink_to(a.name)
+    else:
+        a.symlink_to(b.name)
+        b.symlink_to(a.name)
+    res = CliRunner().invoke(app, ["serial", str(spec), "-o", str(a), "--no-svg"])
+    assert res.exit_code == 2, res.output
+    assert _one_line(res.stderr) == f"{a}: cannot write: Too many levels of symbolic links"
+    assert a.is_symlink() and os.readlink(a) == (a.name if loop == "self" else b.name)
+    assert not list(tmp_path.glob(".*"))  # no temporary left
+
+
+# --- verify --tol ---------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("tol", ["inf", "nan", "0", "-1e-3", "-inf"])
+def test_verify_refuses_a_tolerance_that_is_not_finite_and_positive(tol):
+    res = CliRunner().invoke(app, ["verify", str(ROOT / "docs" / "paper-serial.mechanism.yaml"), "--tol", tol])
+    assert res.exit_code == 2, res.output
+    assert _one_line(res.stderr).startswith("--tol ") and "finite positive" in res.stderr
+    fine = CliRunner().invoke(app, ["verify", str(ROOT / "docs" / "paper-serial.mechanism.yaml"), "--tol", "1e-6"])
+    assert fine.exit_code == 0, fine.output
