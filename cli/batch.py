@@ -13,7 +13,8 @@ from pathlib import Path
 
 import typer
 
-from .batch_outputs import junit as _junit, progress as _progress, report as _report, summary as _summary
+from .batch_outputs import (interrupted_line, junit as _junit, progress as _progress, quiet_when_unread,
+                            report as _report, summary as _summary)
 from .batch_plan import UsageError, not_regular, outputs_of, plan
 from .batch_pool import run_in_processes
 from .batch_work import cpus as _cpus, work as _work, write as _write  # _write, _summary: patched by tests
@@ -45,14 +46,28 @@ def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=(), timeou
     -------
     int
         The exit status: 0, 1 when a spec failed, 2 for a usage error or a report that could not be
-        written, 130 when SIGINT stopped the batch before every spec was written.
+        written, 130 when SIGINT stopped the batch before every spec was written.  Standard output
+        or error closed by its reader changes none of it (the messages fall silent).
+
+    Raises
+    ------
+    Terminated
+        SIGTERM, SIGHUP or another terminating signal arrived: once the reports of the specs
+        finished are written (marked interrupted while specs remained), for ``main`` to end the
+        process by that signal.
     """
+    with quiet_when_unread():
+        return _run_batch(inputs, out, jobs, no_svg, report, junit, exclude, timeout, quiet)
+
+
+def _run_batch(inputs, out, jobs, no_svg, report, junit, exclude, timeout, quiet):
+    """:func:`run_batch`, its standard streams already quiet when unread."""
     import gc
     import signal
 
     gc.enable()  # main() turns it off for a single command's run; a batch runs long
 
-    from .signals import deferred, raise_or_defer
+    from .signals import Terminated, deferred, raise_or_defer
 
     if timeout is not None and not (timeout > 0 and timeout != float("inf")):
         typer.echo(f"--timeout: must be a positive number of seconds, got {timeout:g}", err=True)
@@ -65,7 +80,7 @@ def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=(), timeou
     work, results, todo = _regular(items)
     jobs = max(1, min(jobs or _cpus(), len(todo)))
     start = time.perf_counter()
-    interrupted = False
+    interrupted, stop = False, None  # stop: the terminating signal that ended the batch (Terminated)
     armed = [True]  # SIGINT interrupts the batch until every spec is written, never after
 
     def on_sigint(signum, frame):
@@ -95,7 +110,18 @@ def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=(), timeou
         except KeyboardInterrupt:
             armed[0] = False
             interrupted = any(r is None for r in results)  # if every spec was written, the batch is complete
-        return _finish(results, len(items), time.perf_counter() - start, jobs, quiet, report, junit, interrupted)
+        except Terminated as exc:  # SIGTERM, SIGHUP …: the same reports, then the signal's own end
+            armed[0] = False
+            stop, interrupted = exc, any(r is None for r in results)
+        args = (results, len(items), time.perf_counter() - start, jobs, quiet, report, junit, interrupted)
+        try:
+            code = _finish(*args, signum=stop and stop.signum)
+        except Terminated as exc:  # during the summary or reports: written again, whole (a second signal is ignored)
+            stop = stop or exc
+            code = _finish(*args, signum=stop.signum, summary=False)
+        if stop is not None:
+            raise stop
+        return code
     finally:
         if _main_thread():
             signal.signal(signal.SIGINT, sigint)
@@ -117,16 +143,24 @@ def _regular(items):
     return work, results, todo
 
 
-def _finish(results, planned, elapsed, jobs, quiet, report, junit, interrupted):
-    """The summary (or the line of an interrupted batch), the reports, and the exit status."""
+def _finish(results, planned, elapsed, jobs, quiet, report, junit, interrupted, signum=None, summary=True):
+    """The summary (or the line of an interrupted batch), the reports, and the exit status.
+
+    ``signum``: the terminating signal that stopped the batch (its name goes into the reports of
+    an interrupted batch); ``summary`` False: the reports only (they are written again after a
+    signal interrupted the first attempt)."""
+    import signal
+
     from .pipeline import OutputError, write_atomically
 
     finished = [r for r in results if r is not None]
-    if interrupted:
-        typer.echo(f"interrupted: {len(finished)} of {planned} specs written", err=True)
-    else:
-        _summary(finished, elapsed, jobs, quiet)
     extra = {"interrupted": True, "specs_planned": planned} if interrupted else {}
+    if interrupted and signum is not None:
+        extra["signal"] = signal.Signals(signum).name
+    if summary and interrupted:
+        typer.echo(interrupted_line(len(finished), extra), err=True)
+    elif summary:
+        _summary(finished, elapsed, jobs, quiet)
     try:
         if report is not None:
             write_atomically({report: json.dumps(_report(finished, elapsed, extra), indent=2) + "\n"})

@@ -7,7 +7,67 @@ from contextlib import contextmanager
 
 import typer
 
-__all__ = ["STATUSES", "progress", "summary", "report", "junit"]
+__all__ = ["STATUSES", "progress", "summary", "report", "junit", "quiet_when_unread"]
+
+
+class _QuietWhenUnread:
+    """A standard stream that falls silent once writing to it fails (its reader gone: ``| head -0``,
+    a terminal closed): the batch's product is its files and reports, not its messages, so it goes
+    on.  The stream's descriptor is pointed at ``/dev/null``, so that what is still buffered (and the
+    interpreter's last flush) goes nowhere instead of failing again."""
+
+    def __init__(self, stream):
+        self._stream = stream
+        self._silent = False
+
+    def write(self, text):
+        if not self._silent:
+            try:
+                return self._stream.write(text)
+            except (OSError, ValueError):
+                self._silence()
+        return len(text)
+
+    def flush(self):
+        if not self._silent:
+            try:
+                self._stream.flush()
+            except (OSError, ValueError):
+                self._silence()
+
+    def _silence(self):
+        import os
+
+        self._silent = True
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            try:
+                os.dup2(devnull, self._stream.fileno())
+            finally:
+                os.close(devnull)
+            self._stream.flush()
+        except (OSError, ValueError, AttributeError):
+            pass  # no descriptor (a test's capture): silent is enough
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
+@contextmanager
+def quiet_when_unread():
+    """Standard output and error that fall silent, instead of failing, once their reader has gone.
+
+    Yields
+    ------
+    None
+        ``sys.stdout`` and ``sys.stderr`` are restored afterwards.
+    """
+    streams = sys.stdout, sys.stderr
+    sys.stdout, sys.stderr = _QuietWhenUnread(streams[0]), _QuietWhenUnread(streams[1])
+    try:
+        yield
+    finally:
+        sys.stdout, sys.stderr = streams
 
 
 @contextmanager
@@ -94,6 +154,28 @@ def _counts(outcomes, elapsed, jobs):
         typer.echo(o.message, err=True)
 
 
+def interrupted_line(finished, extra):
+    """``interrupted: N of M specs written`` (``interrupted by SIGTERM: …`` for a terminating signal).
+
+    Parameters
+    ----------
+    finished : int
+    extra : dict
+        ``specs_planned`` and, for a signal other than SIGINT, ``signal`` (its name).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> interrupted_line(2, {"specs_planned": 6}), interrupted_line(0, {"specs_planned": 1, "signal": "SIGTERM"})
+    ('interrupted: 2 of 6 specs written', 'interrupted by SIGTERM: 0 of 1 specs written')
+    """
+    by = f" by {extra['signal']}" if extra.get("signal") else ""
+    return f"interrupted{by}: {finished} of {extra['specs_planned']} specs written"
+
+
 def report(results, elapsed, extra=None):
     """The JSON report.
 
@@ -151,8 +233,9 @@ def junit(results, elapsed, extra=None):
         props = ET.SubElement(suite, "properties")
         ET.SubElement(props, "property", name="interrupted", value="true")
         ET.SubElement(props, "property", name="specs_planned", value=str(extra["specs_planned"]))
-        ET.SubElement(suite, "system-err").text = (f"interrupted: {len(results)} of {extra['specs_planned']} "
-                                                   "specs written")
+        if extra.get("signal"):
+            ET.SubElement(props, "property", name="signal", value=extra["signal"])
+        ET.SubElement(suite, "system-err").text = interrupted_line(len(results), extra)
     for o, seconds, _ in results:
         case = ET.SubElement(suite, "testcase", classname=f"csynth.{o.kind or 'spec'}", name=o.spec,
                              file=o.spec, time=f"{seconds or 0.0:.3f}")

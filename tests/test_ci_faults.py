@@ -148,3 +148,156 @@ def test_verify_refuses_a_tolerance_that_is_not_finite_and_positive(tol):
     assert _one_line(res.stderr).startswith("--tol ") and "finite positive" in res.stderr
     fine = CliRunner().invoke(app, ["verify", str(ROOT / "docs" / "paper-serial.mechanism.yaml"), "--tol", "1e-6"])
     assert fine.exit_code == 0, fine.output
+
+
+# --- closed pipes ---------------------------------------------------------------------------------
+
+def default_signals():
+    """For ``preexec_fn``: SIGHUP and SIGINT at their defaults in the child, whatever this process
+    inherited (``nohup``, an xdist worker, a background job): the signal a test sends must arrive."""
+    for sig in (signal.SIGHUP, signal.SIGINT):
+        signal.signal(sig, signal.SIG_DFL)
+
+
+def _specs(folder: Path, bad=False) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    for k in range(2):
+        (folder / f"s{k}.yaml").write_text(f"mechanism: serial\n{PAPER_C}seed: {k}\n")
+    if bad:
+        (folder / "bad.yaml").write_text("mechanism: serial\ncompliance: [[1, 2], [3]]\n")
+    return folder
+
+
+def _reports(out: Path):
+    report = json.loads((out / "r.json").read_bytes().decode("utf-8"))
+    junit = ET.parse(out / "j.xml").getroot().find("testsuite")
+    return report, junit
+
+
+@pytest.mark.parametrize("bad", [False, True], ids=["all realized", "one invalid"])
+@pytest.mark.parametrize("closed", ["2>&1 | head -0", "| head -0", "2>&1 | head -c 10"])
+def test_a_batch_whose_reader_has_gone_writes_everything_and_exits_with_its_status(tmp_path, bad, closed):
+    specs, out = _specs(tmp_path / "specs", bad), tmp_path / "out"
+    command = " ".join([*CSYNTH, "batch", str(specs), "--out", str(out), "--jobs", "1", "--report",
+                        str(out / "r.json"), "--junit", str(out / "j.xml")])
+    status = tmp_path / "status"
+    proc = subprocess.run(["bash", "-c", f"{command} {closed}; echo ${{PIPESTATUS[0]}} > {status}"],
+                          capture_output=True, text=True, timeout=HANG)
+    assert status.read_text().split() == [str(int(bad))], (proc.stdout, proc.stderr)
+    report, junit = _reports(out)
+    assert report["specs"] == 3 if bad else 2 and not report["interrupted"]
+    assert report["realized"] == 2 and junit.get("tests") == str(report["specs"])
+    assert len(list(out.glob("*.mechanism.yaml"))) == 2 and len(list(out.glob("*.svg"))) == 2
+
+
+@pytest.mark.parametrize("command", [["schema"], ["serial", "-", "-o", "-"]])
+def test_a_command_whose_product_is_stdout_still_ends_141_when_its_reader_has_gone(tmp_path, command):
+    spec = tmp_path / "s.yaml"
+    spec.write_text("mechanism: serial\n" + PAPER_C)
+    line = " ".join([*CSYNTH, *command]) + f" < {spec} | head -c 0; echo status=${{PIPESTATUS[0]}}"
+    proc = subprocess.run(["bash", "-c", line], capture_output=True, text=True, timeout=HANG)
+    assert "status=141" in proc.stdout, (proc.stdout, proc.stderr)
+
+
+def _wait_for_workers(pid, count=1, limit=HANG):
+    """Until ``pid`` has ``count`` batch workers (children carrying its pid in their environment)."""
+    end = time.monotonic() + limit
+    while time.monotonic() < end:
+        workers = 0
+        for entry in os.listdir("/proc"):
+            try:
+                if entry.isdigit() and f"CSYNTH_BATCH_PARENT={pid}".encode() in Path(f"/proc/{entry}/environ").read_bytes():
+                    workers += 1
+            except OSError:
+                pass
+        if workers >= count:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+needs_proc = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
+
+
+def _slow_specs(folder: Path, count=4) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    import math
+
+    polygon = [[3 * math.cos(2 * math.pi * k / 256), 3 * math.sin(2 * math.pi * k / 256)] for k in range(256)]
+    for k in range(count):
+        (folder / f"slow{k}.yaml").write_text(f"mechanism: serial\n{PAPER_C}workspace: {{polygon: "
+                                              f"{json.dumps(polygon)}}}\nsamples: 8000\nseed: {k}\n")
+    return folder
+
+
+@needs_proc
+def test_sigint_after_the_reader_died_is_130_with_the_reports(tmp_path):
+    """``csynth batch … 2>&1 | cat``, cat gone, then Ctrl-C: exit 130, the reports of what finished."""
+    specs, out = _slow_specs(tmp_path / "specs"), tmp_path / "out"
+    proc = subprocess.Popen([*CSYNTH, "batch", str(specs), "--out", str(out), "--jobs", "2", "--report",
+                             str(out / "r.json"), "--junit", str(out / "j.xml")], stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, start_new_session=True, preexec_fn=default_signals)
+    try:
+        proc.stdout.close()  # the reader dies
+        assert _wait_for_workers(proc.pid, 2), "the batch started no workers"
+        os.kill(proc.pid, signal.SIGINT)
+        proc.wait(timeout=HANG)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    report, junit = _reports(out)
+    assert proc.returncode == (130 if report["interrupted"] else 0)
+    assert report["specs"] == len(report["results"]) and junit.get("tests") == str(report["specs"])
+
+
+# --- FIFOs where outputs go -----------------------------------------------------------------------
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
+def test_a_fifo_where_a_batch_output_goes_is_an_io_error_never_opened(tmp_path):
+    """The FIFO is found with stat, never opened (opening one waits for a reader, inside the
+    section where the batch defers signals): io error, the batch goes on and ends with status 1."""
+    specs, out = _specs(tmp_path / "specs"), tmp_path / "out"
+    out.mkdir()
+    os.mkfifo(out / "s0.mechanism.yaml")
+    proc = subprocess.run([*CSYNTH, "batch", str(specs), "--out", str(out), "--timeout", "60", "--report",
+                           str(out / "r.json"), "--junit", str(out / "j.xml")],
+                          capture_output=True, text=True, timeout=HANG)
+    assert proc.returncode == 1, proc.stderr
+    report, junit = _reports(out)
+    status = {Path(r["path"]).name: (r["status"], r["message"]) for r in report["results"]}
+    assert status["s0.yaml"] == ("io error", f"{out / 's0.mechanism.yaml'}: cannot write: not a regular file "
+                                 "(a FIFO); batch writes regular files only")
+    assert status["s1.yaml"][0] == "realized"
+    assert Path(out / "s0.mechanism.yaml").is_fifo() and not (out / "s0.svg").exists()
+
+
+@needs_proc
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_a_single_command_waiting_on_a_fifo_output_ends_on_a_signal(tmp_path, sig):
+    """``-o FIFO`` waits for a reader (it is written to directly); a signal ends the wait."""
+    spec, fifo = tmp_path / "s.yaml", tmp_path / "m.mechanism.yaml"
+    spec.write_text("mechanism: serial\n" + PAPER_C)
+    os.mkfifo(fifo)
+    proc = subprocess.Popen([*CSYNTH, "serial", str(spec), "-o", str(fifo), "--no-svg"], stderr=subprocess.PIPE,
+                            text=True, start_new_session=True, preexec_fn=default_signals)
+    try:
+        def waiting():  # blocked in open(2) of the FIFO, waiting for a reader
+            try:
+                return Path(f"/proc/{proc.pid}/wchan").read_text() in ("wait_for_partner", "fifo_open")
+            except OSError:
+                return False
+
+        end = time.monotonic() + HANG
+        while not waiting() and proc.poll() is None and time.monotonic() < end:
+            time.sleep(0.05)
+        assert proc.poll() is None, proc.stderr.read()
+        os.kill(proc.pid, sig)
+        _, err = proc.communicate(timeout=HANG)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == (-sig if sig == signal.SIGTERM else 130), err
+    assert fifo.is_fifo() and not list(tmp_path.glob(".*"))

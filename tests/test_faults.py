@@ -39,7 +39,7 @@ def _polygon(n, r=3.0, centre=(0.0, 0.0)):
     return [[float(centre[0] + r * np.cos(t)), float(centre[1] + r * np.sin(t))] for t in th]
 
 
-def _slow_specs(folder: Path, count=6, samples=3000) -> Path:
+def _slow_specs(folder: Path, count=6, samples=8000) -> Path:
     """Specs that keep a worker busy for a while (a 256-vertex polygon workspace)."""
     folder.mkdir(parents=True, exist_ok=True)
     for k in range(count):
@@ -114,6 +114,14 @@ def _temporaries(out: Path):
 needs_proc = pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs Linux /proc")
 
 
+def default_signals():
+    """For ``preexec_fn``: SIGHUP and SIGINT at their defaults in the child, whatever this process
+    inherited (``nohup`` ignores SIGHUP, an xdist worker or a background job SIGINT, and csynth
+    rightly keeps an ignored signal ignored): the signal a test sends must reach the command."""
+    for sig in (signal.SIGHUP, signal.SIGINT):
+        signal.signal(sig, signal.SIG_DFL)
+
+
 @needs_proc
 # every signal, both moments (early and late in the computation) for SIGTERM, one for the others
 @pytest.mark.parametrize("sig, delay", [(signal.SIGTERM, 0.3), (signal.SIGTERM, 1.5), (signal.SIGINT, 1.5),
@@ -127,7 +135,8 @@ def test_a_signalled_batch_leaves_nothing_running_and_closes_its_output(tmp_path
     out = tmp_path / "out"
     proc = subprocess.Popen([*CSYNTH, "batch", str(specs), "--out", str(out), "--jobs", "2", "--report",
                              str(out / "r.json"), "--junit", str(out / "j.xml")],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, start_new_session=True,
+                            preexec_fn=default_signals)
     family = set()
     try:
         assert _wait_until(lambda: len(_workers_of(proc.pid)) >= 2), "the batch started no workers"
@@ -145,18 +154,21 @@ def test_a_signalled_batch_leaves_nothing_running_and_closes_its_output(tmp_path
     left = _wait_until(lambda: not _running(family), limit=30)
     assert left, f"still running after the batch ended: {_running(family)}"
     text = output.decode()
-    if sig == signal.SIGINT:
+    if sig != signal.SIGKILL:  # the reports of the specs finished, as for SIGINT
         report = json.loads((out / "r.json").read_text())
+        by = "" if sig == signal.SIGINT else f" by {signal.Signals(sig).name}"
         if report["interrupted"]:
-            assert proc.returncode == 130, text
             n = len(report["results"])
-            assert text.splitlines()[-1] == f"interrupted: {n} of 6 specs written", text
+            assert text.splitlines()[-1] == f"interrupted{by}: {n} of 6 specs written", text
             assert report["specs"] == n and report["specs_planned"] == 6
+            assert report.get("signal") == (by[4:] or None)
             suite = ET.parse(out / "j.xml").getroot().find("testsuite")
             assert suite.find("properties/property[@name='interrupted']").get("value") == "true"
         else:  # every spec was written before the signal: the normal end
-            assert proc.returncode == 0 and report["specs"] == 6, text
-    else:
+            assert report["specs"] == 6, text
+    if sig == signal.SIGINT:
+        assert proc.returncode == (130 if report["interrupted"] else 0), text
+    else:  # then the signal's own end
         assert proc.returncode == -sig, (proc.returncode, text)
     if sig != signal.SIGKILL:
         assert _temporaries(out) == []
@@ -298,7 +310,7 @@ except signals.Terminated as t:
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGHUP, signal.SIGUSR1])
 def test_a_signal_during_a_write_removes_the_temporary_file(tmp_path, sig):
     target, flag = tmp_path / "m.mechanism.yaml", tmp_path / "flag"
-    proc = subprocess.Popen([sys.executable, "-c", _SLOW_WRITER, str(target), str(flag)])
+    proc = subprocess.Popen([sys.executable, "-c", _SLOW_WRITER, str(target), str(flag)], preexec_fn=default_signals)
     try:
         assert _wait_until(flag.exists), "the writer never reached its write"
         assert _temporaries(tmp_path)  # the temporary file exists while it is written
