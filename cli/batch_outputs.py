@@ -2,12 +2,13 @@
 every failure's message) and the JSON and JUnit reports."""
 from __future__ import annotations
 
+import os
 import sys
 from contextlib import contextmanager
 
 import typer
 
-__all__ = ["STATUSES", "progress", "summary", "report", "junit", "quiet_when_unread"]
+__all__ = ["STATUSES", "progress", "summary", "report", "junit", "quiet_when_unread", "printable", "name_bytes"]
 
 
 class _QuietWhenUnread:
@@ -97,6 +98,7 @@ def progress(total, quiet=False):
         yield lambda: progress.advance(task)
 
 
+_LINES = "\n\t"  # the control characters a message keeps in the reports
 STATUSES = ("realized", "not realized", "invalid", "skipped", "io error", "timeout", "internal error")
 # JUnit: the user's specs that fail are <failure>; csynth's own faults, outputs that could not be
 # written and specs stopped by --timeout are <error>.
@@ -154,6 +156,53 @@ def _counts(outcomes, elapsed, jobs):
         typer.echo(o.message, err=True)
 
 
+def printable(text, keep=""):
+    """``text`` as valid UTF-8 without control characters, for the reports (JSON and XML parsers
+    accept every string).
+
+    A name is the file system's bytes, decoded by ``os.fsdecode`` (a byte that is not UTF-8 is a
+    lone surrogate); here such bytes are written ``\\xNN`` (``backslashreplace``), and so are
+    control characters (C0 but those in ``keep``, DEL, C1).  ``path_bytes_b64`` keeps the exact
+    bytes (:func:`name_bytes`).
+
+    Parameters
+    ----------
+    text : str
+    keep : str
+        Control characters kept (a message's newlines and tabs).
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> printable("in/bad" + os.fsdecode(b"\\xff") + ".yaml"), printable("ctl\\x01.yaml"), printable("a\\nb", "\\n")
+    ('in/bad\\\\xff.yaml', 'ctl\\\\x01.yaml', 'a\\nb')
+    """
+    text = name_bytes(text).decode("utf-8", "backslashreplace")
+    return "".join(c if c in keep or not _control(c) else f"\\x{ord(c):02x}" for c in text)
+
+
+def _control(c):
+    return ord(c) < 0x20 or 0x7f <= ord(c) <= 0x9f
+
+
+def name_bytes(text) -> bytes:
+    """The bytes a name stands for (``os.fsencode``; a string it cannot encode as UTF-8 with
+    ``backslashreplace``)."""
+    try:
+        return os.fsencode(text)
+    except UnicodeEncodeError:
+        return str(text).encode("utf-8", "backslashreplace")
+
+
+def _b64(text) -> str:
+    import base64
+
+    return base64.b64encode(name_bytes(text)).decode("ascii")
+
+
 def interrupted_line(finished, extra):
     """``interrupted: N of M specs written`` (``interrupted by SIGTERM: …`` for a terminating signal).
 
@@ -201,10 +250,11 @@ def report(results, elapsed, extra=None):
         "interrupted": False,
         **(extra or {}),
         "seconds": elapsed,
-        "results": [{"path": o.spec, "kind": o.kind, "status": o.status, "exit_code": o.exit_code,
-                     "message": o.message, "warnings": list(o.warnings or []),
+        "results": [{"path": printable(o.spec), "path_bytes_b64": _b64(o.spec), "kind": o.kind, "status": o.status,
+                     "exit_code": o.exit_code, "message": printable(o.message, _LINES),
+                     "warnings": [printable(w, _LINES) for w in o.warnings or []],
                      "error": o.epsilon, "tolerance": o.tolerance,
-                     "min_value": o.min_value, "outputs": [str(p) for p in files], "seconds": seconds}
+                     "min_value": o.min_value, "outputs": [printable(str(p)) for p in files], "seconds": seconds}
                     for o, seconds, files in results],
     }
 
@@ -237,22 +287,27 @@ def junit(results, elapsed, extra=None):
             ET.SubElement(props, "property", name="signal", value=extra["signal"])
         ET.SubElement(suite, "system-err").text = interrupted_line(len(results), extra)
     for o, seconds, _ in results:
-        case = ET.SubElement(suite, "testcase", classname=f"csynth.{o.kind or 'spec'}", name=o.spec,
-                             file=o.spec, time=f"{seconds or 0.0:.3f}")
+        name, message, warnings = printable(o.spec), printable(o.message, _LINES), [printable(w, _LINES) for w in
+                                                                                    o.warnings or []]
+        case = ET.SubElement(suite, "testcase", classname=f"csynth.{o.kind or 'spec'}", name=name,
+                             file=name, time=f"{seconds or 0.0:.3f}")
         if o.status == "skipped":
-            ET.SubElement(case, "skipped", message=o.message)
+            ET.SubElement(case, "skipped", message=message)
         elif o.status in _ERRORS:
-            ET.SubElement(case, "error", message=o.message, type=o.status).text = o.message
+            ET.SubElement(case, "error", message=message, type=o.status).text = message
         elif o.exit_code:
-            ET.SubElement(case, "failure", message=o.message, type=o.status).text = o.message
+            ET.SubElement(case, "failure", message=message, type=o.status).text = message
         else:
             ET.SubElement(case, "system-out").text = (f"realized: error {o.epsilon:.3e} <= tolerance "
                                                       f"{o.tolerance:.3e}, min value {o.min_value:.6g}"
-                                                      + "".join(f"\nwarning: {w}" for w in o.warnings or []))
-            if o.warnings:
-                props = ET.SubElement(case, "properties")
-                for w in o.warnings:
-                    ET.SubElement(props, "property", name="warning", value=w)
+                                                      + "".join(f"\nwarning: {w}" for w in warnings))
+        listed = warnings if o.status == "realized" else []
+        if listed or name != o.spec:  # a name written with \xNN: its exact bytes too
+            props = ET.SubElement(case, "properties")
+            if name != o.spec:
+                ET.SubElement(props, "property", name="path_bytes_b64", value=_b64(o.spec))
+            for w in listed:
+                ET.SubElement(props, "property", name="warning", value=w)
     suites = ET.Element("testsuites")
     suites.append(suite)
     ET.indent(suites)

@@ -301,3 +301,32 @@ def test_a_single_command_waiting_on_a_fifo_output_ends_on_a_signal(tmp_path, si
             proc.wait()
     assert proc.returncode == (-sig if sig == signal.SIGTERM else 130), err
     assert fifo.is_fifo() and not list(tmp_path.glob(".*"))
+
+
+# --- names that are not UTF-8, or hold control characters -------------------------------------------
+
+def test_odd_spec_names_give_reports_every_strict_parser_accepts(tmp_path):
+    specs, out = tmp_path / "in", tmp_path / "out"
+    specs.mkdir()
+    names = [b"bad\xff.yaml", b"ctl\x01.yaml", "caf\u00e9.yaml".encode(), b"nl\n.yaml"]
+    for name in names:
+        Path(os.fsdecode(os.fsencode(specs) + b"/" + name)).write_text("mechanism: serial\n" + PAPER_C)
+    proc = subprocess.run([*CSYNTH, "batch", str(specs), "--out", str(out), "--jobs", "1", "--no-svg", "--report",
+                           str(out / "r.json"), "--junit", str(out / "j.xml")], capture_output=True, timeout=HANG)
+    assert proc.returncode == 0, proc.stderr
+    raw_json, raw_xml = (out / "r.json").read_bytes(), (out / "j.xml").read_bytes()
+    report = json.loads(raw_json.decode("utf-8", "strict"))
+    raw_xml.decode("utf-8", "strict")
+    minidom.parseString(raw_xml)
+    suite = ET.fromstring(raw_xml).find("testsuite")
+    by_bytes = {base64.b64decode(r["path_bytes_b64"]): r for r in report["results"]}
+    assert sorted(by_bytes) == sorted(os.fsencode(specs) + b"/" + n for n in names)
+    shown = {Path(r["path"]).name for r in report["results"]}
+    assert shown == {"bad\\xff.yaml", "ctl\\x01.yaml", "caf\u00e9.yaml", "nl\\x0a.yaml"}
+    for r in report["results"]:
+        assert r["status"] == "realized" and not any(ord(c) < 0x20 for c in r["path"] + "".join(r["outputs"]))
+    cases = {Path(c.get("name")).name: c for c in suite.iter("testcase")}
+    assert set(cases) == shown
+    prop = cases["bad\\xff.yaml"].find("properties/property[@name='path_bytes_b64']")
+    assert base64.b64decode(prop.get("value")) == os.fsencode(specs) + b"/bad\xff.yaml"
+    assert cases["caf\u00e9.yaml"].find("properties/property[@name='path_bytes_b64']") is None  # UTF-8 as it is
