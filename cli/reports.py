@@ -138,6 +138,8 @@ def _print(report, mech, err=False):
     console.print(f"{report['file']}: {verdict} — {mech.mechanism} mechanism, "
                   f"ε = {_num(eps, '.3e')} {'≤' if eps is not None and eps <= tau else '>'} "
                   f"τ = {tau:.3e}{why}  (values: {report['value_source']})")
+    for stale in report.get("stale") or []:  # derived fields the file records, not what its matrix gives
+        console.print(f"{report['file']}: warning: {stale['text']}")
     table = Table(show_edge=False, pad_edge=False)
     word = kind.value_name
     for col in ("name", f"{word}\n{vunit}" if vunit else word, "from geometry", "Eq. 25/26 pairing",

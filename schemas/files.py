@@ -14,7 +14,7 @@ from compliance_synth.errors import CsynthError
 
 from .atomic import OutputError, same_file, write_atomically  # noqa: F401 (re-exported)
 
-__all__ = ["mechanism_texts", "verify_mechanism", "refit_mechanism", "write_mechanism", "draw", "diagram_of",
+__all__ = ["mechanism_texts", "verify_mechanism", "stale_fields", "refit_mechanism", "write_mechanism", "draw", "diagram_of",
            "to_mechanism", "deviation_of", "OutputError", "same_file",
            "write_atomically"]
 
@@ -179,6 +179,9 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
     report = verify(mech.mechanism, target, target.form, written_geometry(mech), mech.values, tol=tol,
                     attachments=attachments, units=mech.units.model_dump() if mech.units else None)
     report["conflicts"] = _conflicts_of(mech)
+    stale = stale_fields(mech)
+    if stale:  # only then: the report of a file whose derived fields agree stays as it was
+        report["stale"] = stale
     if within is not None:  # ``verify --within P% --within-angle A``: the deviation and its verdict
         percent, angle = within
         block = deviation_of(target, report, percent, angle)
@@ -199,6 +202,52 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
         except (ArithmeticError, ValueError):  # e.g. a component 1e300 away: the sums overflow
             report["quality"] = None
     return report
+
+
+# How far a recorded derived field may lie from the matrix's before it is stale: relative to the
+# field (ℓ, κ) or to ℓ (the centre); far above the last bits in which csynth versions may differ.
+STALE_TOLERANCE = 1e-9
+
+
+def stale_fields(mech):
+    """The derived target fields a mechanism file records (``target.centre``,
+    ``characteristic_length``, ``kappa``) that differ from what its matrix gives: information only,
+    the verdict is the matrix's (``csynth verify`` warns of each).
+
+    Parameters
+    ----------
+    mech : MechanismFile
+
+    Returns
+    -------
+    list of dict
+        Per stale field, in file order: ``field`` (its key), ``file`` (the value recorded),
+        ``matrix`` (the value the matrix gives) and ``text`` (``stale centre: file says (1.3,
+        -1.14), the matrix gives (1.21, -1.14)``).  Empty when every recorded field agrees (to
+        :data:`STALE_TOLERANCE`) or none is recorded.
+    """
+    import numpy as np
+
+    recorded, target = mech.target, mech.target_object
+    ell = float(target.ell)
+    stale = []
+    if recorded.centre is not None:
+        given, derived = [float(c) for c in recorded.centre], [float(c) for c in target.centre]
+        if not float(np.hypot(given[0] - derived[0], given[1] - derived[1])) <= STALE_TOLERANCE * ell:
+            stale.append(_stale("centre", "centre", given, derived))
+    for field, name, derived in (("characteristic_length", "ℓ (characteristic_length)", ell),
+                                 ("kappa", "κ (kappa)", float(target.kappa))):
+        given = getattr(recorded, field)
+        if given is not None and not abs(float(given) - derived) <= STALE_TOLERANCE * abs(derived):
+            stale.append(_stale(field, name, float(given), derived))
+    return stale
+
+
+def _stale(field, name, given, derived):
+    """One entry of :func:`stale_fields`."""
+    show = (lambda v: f"({v[0]:.6g}, {v[1]:.6g})") if isinstance(given, list) else (lambda v: f"{v:.6g}")
+    return {"field": field, "file": given, "matrix": derived,
+            "text": f"stale {name}: file says {show(given)}, the matrix gives {show(derived)}"}
 
 
 def _conflicts_of(mech):

@@ -330,3 +330,27 @@ def test_odd_spec_names_give_reports_every_strict_parser_accepts(tmp_path):
     prop = cases["bad\\xff.yaml"].find("properties/property[@name='path_bytes_b64']")
     assert base64.b64decode(prop.get("value")) == os.fsencode(specs) + b"/bad\xff.yaml"
     assert cases["caf\u00e9.yaml"].find("properties/property[@name='path_bytes_b64']") is None  # UTF-8 as it is
+
+
+# --- derived target fields edited by hand -----------------------------------------------------------
+
+def test_verify_warns_of_stale_derived_target_fields_and_judges_by_the_matrix(tmp_path):
+    text = (ROOT / "docs" / "paper-serial.mechanism.yaml").read_text()
+    edited = (text.replace("  centre: [1.2142857142857142, -1.1428571428571428]", "  centre: [1.3, -1.1428571428571428]")
+              .replace("  characteristic_length: 1.0714285714285714", "  characteristic_length: 2.0"))
+    assert edited != text
+    path = tmp_path / "m.mechanism.yaml"
+    path.write_text(edited)
+    res = CliRunner().invoke(app, ["verify", str(path)])
+    assert res.exit_code == 0, res.output  # the verdict is the matrix's
+    lines = res.stdout.splitlines()
+    assert "REALIZED" in lines[0]
+    assert lines[1:3] == [f"{path}: warning: stale centre: file says (1.3, -1.14286), the matrix gives (1.21429, -1.14286)",
+                          f"{path}: warning: stale ℓ (characteristic_length): file says 2, the matrix gives 1.07143"]
+    report = json.loads(CliRunner().invoke(app, ["verify", str(path), "--json"]).stdout)
+    assert [s["field"] for s in report["stale"]] == ["centre", "characteristic_length"]
+    assert report["stale"][1] == {"field": "characteristic_length", "file": 2.0, "matrix": 1.0714285714285714,
+                                  "text": "stale ℓ (characteristic_length): file says 2, the matrix gives 1.07143"}
+    same = json.loads(CliRunner().invoke(app, ["verify", str(ROOT / "docs" / "paper-serial.mechanism.yaml"), "--json"]).stdout)
+    assert "stale" not in same and "warning" not in CliRunner().invoke(
+        app, ["verify", str(ROOT / "docs" / "paper-serial.mechanism.yaml")]).stdout
