@@ -185,6 +185,7 @@ def printable(text, keep=""):
 
 
 def _control(c):
+    """Whether ``c`` is a control character (C0, DEL or C1)."""
     return ord(c) < 0x20 or 0x7f <= ord(c) <= 0x9f
 
 
@@ -198,6 +199,7 @@ def name_bytes(text) -> bytes:
 
 
 def _b64(text) -> str:
+    """A name's exact bytes (:func:`name_bytes`) in base64: the reports' ``path_bytes_b64``."""
     import base64
 
     return base64.b64encode(name_bytes(text)).decode("ascii")
