@@ -149,22 +149,20 @@ def _finish(results, planned, elapsed, jobs, quiet, report, junit, interrupted, 
     ``signum``: the terminating signal that stopped the batch (its name goes into the reports of
     an interrupted batch); ``summary`` False: the reports only (they are written again after a
     signal interrupted the first attempt)."""
-    import signal
-
     from .pipeline import OutputError, write_atomically
 
     finished = [r for r in results if r is not None]
     extra = {"interrupted": True, "specs_planned": planned} if interrupted else {}
     if interrupted and signum is not None:
-        extra["signal"] = signal.Signals(signum).name
+        extra["signal"] = signal_name(signum)
     if summary and interrupted:
         typer.echo(interrupted_line(len(finished), extra), err=True)
     elif summary:
         _summary(finished, elapsed, jobs, quiet)
     try:
-        if report is not None:
+        if report is not None and _may_wait(report, signum):
             write_atomically({report: json.dumps(_report(finished, elapsed, extra), indent=2) + "\n"})
-        if junit is not None:
+        if junit is not None and _may_wait(junit, signum):
             write_atomically({junit: _junit(finished, elapsed, extra)})
     except OutputError as exc:
         typer.echo(str(exc), err=True)
@@ -172,6 +170,27 @@ def _finish(results, planned, elapsed, jobs, quiet, report, junit, interrupted, 
     if interrupted:
         return 130
     return 1 if any(o.exit_code for o, _, _ in finished) else 0
+
+
+def _may_wait(path, signum) -> bool:
+    """Whether a report may be written: always, but after a terminating signal when it is a FIFO,
+    socket or device (found with ``stat``): opening one waits for a reader, and once the signal
+    has arrived no second one could end that wait.  Such a report is said to be left out."""
+    what = not_regular(path) if signum is not None else None
+    if what is None or what == "a folder":
+        return True
+    typer.echo(f"{path}: not written after {signal_name(signum)}: not a regular file ({what})", err=True)
+    return False
+
+
+def signal_name(signum) -> str:
+    """``SIGTERM`` for 15 (the number as text for one without a name)."""
+    import signal
+
+    try:
+        return signal.Signals(signum).name
+    except ValueError:
+        return str(signum)
 
 
 def _main_thread():

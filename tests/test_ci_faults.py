@@ -354,3 +354,38 @@ def test_verify_warns_of_stale_derived_target_fields_and_judges_by_the_matrix(tm
     same = json.loads(CliRunner().invoke(app, ["verify", str(ROOT / "docs" / "paper-serial.mechanism.yaml"), "--json"]).stdout)
     assert "stale" not in same and "warning" not in CliRunner().invoke(
         app, ["verify", str(ROOT / "docs" / "paper-serial.mechanism.yaml")]).stdout
+
+
+@needs_proc
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
+def test_sigterm_while_a_fifo_report_waits_for_its_reader_ends_the_batch(tmp_path):
+    """--report FIFO: the batch waits for its reader (outside any section that defers signals);
+    SIGTERM then ends it by that signal, the FIFO left out of the cleanup's reports (no second wait
+    that no signal could end), the JUnit written."""
+    specs, out = _specs(tmp_path / "specs"), tmp_path / "out"
+    out.mkdir()
+    fifo = out / "r.json"
+    os.mkfifo(fifo)
+    proc = subprocess.Popen([*CSYNTH, "batch", str(specs), "--out", str(out), "--jobs", "1", "--no-svg", "--report",
+                             str(fifo), "--junit", str(out / "j.xml")], stderr=subprocess.PIPE, text=True,
+                            start_new_session=True, preexec_fn=default_signals)
+    try:
+        end = time.monotonic() + HANG
+        while proc.poll() is None and time.monotonic() < end:
+            try:
+                if Path(f"/proc/{proc.pid}/wchan").read_text() in ("wait_for_partner", "fifo_open"):
+                    break
+            except OSError:
+                pass
+            time.sleep(0.05)
+        assert proc.poll() is None, proc.stderr.read()
+        os.kill(proc.pid, signal.SIGTERM)
+        _, err = proc.communicate(timeout=HANG)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == -signal.SIGTERM, err
+    assert f"{fifo}: not written after SIGTERM: not a regular file (a FIFO)" in err.splitlines()
+    junit = ET.parse(out / "j.xml").getroot().find("testsuite")
+    assert junit.get("tests") == "2" and fifo.is_fifo() and not list(out.glob(".*"))
