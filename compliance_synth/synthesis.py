@@ -352,7 +352,9 @@ def synthesize(kind: ElementKind, M, options: SynthesisOptions, fixed=None, fixe
         E_w, v_w, items, user_chose_all, slot_fixed = _explicit(job, n, fw, construction, seeds)
     else:
         objectives.check_budget(designs * sum(rounds_of(o)), workspace, job.errors, objective,
-                                objectives.occupied_points(kind, components))
+                                objectives.occupied_points(kind, components), components,
+                                objectives.crossing_units(kind, components, job.fixed_names) if o.avoid_crossings else 1,
+                                designs)
         job.stop_single()
         ranks = np.arange(S) if designs > 1 else np.zeros(S, dtype=int)
         selection = Selection(o, ranks, tuple(job.fixed_names), _given_points(job.fixed_names, fixed_points))
