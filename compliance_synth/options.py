@@ -21,7 +21,7 @@ from .errors import NoMechanismError, SpecError
 from .objectives import OBJECTIVES
 from .workspace import Workspace
 
-__all__ = ["SynthesisOptions", "options_of", "COMPONENTS", "DEFAULT_COMPONENTS", "MAX_SAMPLES", "OBJECTIVES", "SpecBlock",
+__all__ = ["SynthesisOptions", "options_of", "PARALLEL_ONLY", "COMPONENTS", "DEFAULT_COMPONENTS", "MAX_SAMPLES", "OBJECTIVES", "SpecBlock",
            "check_fixed_names", "check_workspace", "disk_radius_needed", "plain_workspace"]
 
 # How many components a mechanism may have (the paper's five by default; README, "Choosing n").
@@ -29,6 +29,10 @@ COMPONENTS = range(3, 9)
 DEFAULT_COMPONENTS = 5
 # The largest candidate budget per round a spec may ask (``samples:``).
 MAX_SAMPLES = 1_000_000
+
+
+# What min_spring_length given to a serial synthesis is told (the spec file and the API alike).
+PARALLEL_ONLY = "only for parallel specs (the least distance between a spring's attachment points)"
 
 
 class SpecBlock(dict):
@@ -263,8 +267,7 @@ def check_options(o: SynthesisOptions) -> None:
         raise SpecError(f"must be a positive integer, got {o.designs!r}", "designs")
     _check_length("min_clearance", o.min_clearance)
     if o.min_spring_length is not None and o.kind is not PARALLEL:
-        raise SpecError("only for parallel specs (the least distance between a spring's attachment points)",
-                        "min_spring_length")
+        raise SpecError(PARALLEL_ONLY, "min_spring_length")
     _check_length("min_spring_length", o.min_spring_length)
     if o.avoid_crossings is not None and not isinstance(o.avoid_crossings, (bool, np.bool_)):
         raise SpecError(f"must be true or false, got {o.avoid_crossings!r}", "avoid_crossings")

@@ -10,7 +10,7 @@ from typing import Annotated, ClassVar, Literal, Optional, Union
 
 from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
 
-from compliance_synth.options import COMPONENTS, DEFAULT_COMPONENTS, MAX_SAMPLES, OBJECTIVES
+from compliance_synth.options import COMPONENTS, DEFAULT_COMPONENTS, MAX_SAMPLES, OBJECTIVES, PARALLEL_ONLY
 
 from .common import Direction as NonZero
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
@@ -265,6 +265,8 @@ def validate_spec(data, kind: str | None, source: str, components: int | None = 
         kind = declared
     elif "mechanism" in data and declared != kind:
         raise SchemaError(f"{source}: mechanism: this spec is for {declared!r}, not {kind!r}")
+    if kind == "serial" and "min_spring_length" in data:  # the engine's own rule and words (options.py)
+        raise SchemaError(f"{source}: min_spring_length: {PARALLEL_ONLY}")
     if components is not None:
         data = {**data, "components": components}
     n = data.get("components")

@@ -95,3 +95,15 @@ def test_the_spec_is_validated_into_its_options(tmp_path):
     assert o.workspace.kind == "disk" and o.workspace.radius == 3.0
     again = synthesis_options(spec, 9, 2)
     assert (again.seed, again.designs, again.samples) == (9, 2, 32) and o.seed == 4
+
+
+def test_a_parallel_only_key_in_a_serial_spec_says_so(tmp_path):
+    """The README's design-control block in a serial spec: one line naming the key and why."""
+    (tmp_path / "s.yaml").write_text(f"compliance: {C}\nmin_spring_length: 0.2\n")
+    res = CliRunner().invoke(app, ["serial", str(tmp_path / "s.yaml"), "-o", str(tmp_path / "m.yaml"), "--no-svg"])
+    assert res.exit_code == 2 and res.stderr.strip() == (
+        f"{tmp_path / 's.yaml'}: min_spring_length: only for parallel specs (the least distance between a "
+        "spring's attachment points)")
+    with pytest.raises(SpecError) as info:
+        cs.synthesize_serial(C, min_spring_length=0.2)
+    assert res.stderr.strip().endswith(str(info.value))
