@@ -80,10 +80,12 @@ class _OneLineErrors(TyperGroup):
 app = typer.Typer(
     name="csynth",
     cls=_OneLineErrors,
-    help="Synthesize planar compliant mechanisms (5-joint serial, 5-spring parallel) that "
-    "realize a given compliance or stiffness (Huang & Schimmels 2019).",
+    help="Synthesize planar compliant mechanisms — serial chains of 3 to 8 elastic revolute joints or "
+    "parallel suspensions of 3 to 8 line springs (five by default) — that realize a given compliance or "
+    "stiffness (Huang & Schimmels 2019).",
+    epilog="Example: csynth serial examples/paper-serial.yaml && csynth verify paper-serial.mechanism.yaml",
     no_args_is_help=True,
-    add_completion=True,
+    add_completion=False,  # csynth's own --install-completion / --show-completion [SHELL] (_root)
     pretty_exceptions_enable=False,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
@@ -97,11 +99,49 @@ def _show_version(value: bool):
         raise typer.Exit(0)
 
 
+_SHELLS = ("bash", "zsh", "fish", "powershell", "pwsh")
+
+
+def _shell(value: str) -> str:
+    """The shell a completion option names."""
+    shell = value
+    if shell not in _SHELLS:
+        raise typer.BadParameter(f"expected one of {', '.join(_SHELLS)}, got {shell!r}")
+    return shell
+
+
+def _show_completion(value: Optional[str]):
+    if value is not None:
+        from typer.completion import get_completion_script
+
+        typer.echo(get_completion_script(prog_name="csynth", complete_var="_CSYNTH_COMPLETE", shell=_shell(value)))
+        raise typer.Exit(0)
+
+
+def _install_completion(value: Optional[str]):
+    if value is not None:
+        from typer.completion import install
+
+        shell, path = install(shell=_shell(value), prog_name="csynth", complete_var="_CSYNTH_COMPLETE")
+        typer.echo(f"{shell} completion installed in {path}; it takes effect in a new shell")
+        raise typer.Exit(0)
+
+
+_COMPLETION_HELP = "bash, zsh, fish, powershell or pwsh."
+
+
 @app.callback()
 def _root(version: Annotated[bool, typer.Option("--version", "-V", callback=_show_version, is_eager=True,
-                                                metavar="", help="Print the version and exit.")] = False):
-    """Synthesize planar compliant mechanisms (5-joint serial, 5-spring parallel) that realize a
-    given compliance or stiffness (Huang & Schimmels 2019)."""
+                                                metavar="", help="Print the version and exit.")] = False,
+          install_completion: Annotated[Optional[str], typer.Option(
+              "--install-completion", metavar="SHELL", callback=_install_completion,
+              is_eager=True, help="Install shell completion for SHELL: " + _COMPLETION_HELP)] = None,
+          show_completion: Annotated[Optional[str], typer.Option(
+              "--show-completion", metavar="SHELL", callback=_show_completion,
+              is_eager=True, help="Print the completion script for SHELL: " + _COMPLETION_HELP)] = None):
+    """Synthesize planar compliant mechanisms — serial chains of 3 to 8 elastic revolute joints or
+    parallel suspensions of 3 to 8 line springs (five by default) — that realize a given compliance
+    or stiffness (Huang & Schimmels 2019)."""
 
 
 def _command(example: str):
@@ -232,6 +272,18 @@ def _check_view(option: str, view: str):
         _fail(f"{option} {view!r}: give construction, build or both", 2)
 
 
+def _not_a_regular_file(path) -> bool:
+    """An existing output that is not a regular file or a folder (a device such as /dev/null, a
+    FIFO, a socket): it is written to directly, and gets no diagram beside it."""
+    import stat
+
+    try:
+        mode = os.stat(path).st_mode
+    except OSError:
+        return False
+    return not (stat.S_ISREG(mode) or stat.S_ISDIR(mode))
+
+
 def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, designs=1, round_digits=3,
                         quiet=False, verbose=False, components=None, svg_view="construction", rounding=None):
     import time
@@ -253,8 +305,8 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
     # the diagram goes beside the mechanism file, with its stem (-o out/a.yaml -> out/a.svg); with
     # -o - (stdout) only where --svg names it
     svg_path = svg or mech_path.with_name(_stem_of(mech_path.name) + ".svg")
-    if to_stdout and svg is None:
-        no_svg = True
+    if svg is None and (to_stdout or _not_a_regular_file(mech_path)):
+        no_svg = True  # -o - or a device or FIFO (/dev/null): no diagram beside it unless --svg names one
     paths = [(None if to_stdout else mech_path, svg_path)] + [(_numbered(mech_path, k), _numbered(svg_path, k))
                                                               for k in range(2, designs + 1)]
     if no_svg:
@@ -293,7 +345,8 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
     names = " and ".join(["stdout"] * to_stdout + [str(p) for p, _ in files])
     if verbose:
         typer.echo(f"{spec}: seed {outcome.seed}; {outcome.detail}", err=True)
-        typer.echo(f"{spec}: synthesized, verified and drawn in {synthesized - start:.3f} s, written in "
+        done = "synthesized and verified" if no_svg else "synthesized, verified and drawn"
+        typer.echo(f"{spec}: {done} in {synthesized - start:.3f} s, written in "
                    f"{time.perf_counter() - synthesized:.3f} s", err=True)
     if not quiet and outcome.within is not None:
         from compliance_synth.rounding import rounding_text
@@ -527,6 +580,10 @@ def main():  # console script entry point
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
     os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+    if "_CSYNTH_COMPLETE" in os.environ:  # a shell asks for completions: typer's shell classes, for that only
+        from typer.completion import completion_init
+
+        completion_init()
     from . import signals
 
     signals.install()  # SIGTERM, SIGHUP ...: an exception, so temporary files and workers are cleaned up

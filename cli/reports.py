@@ -11,8 +11,9 @@ from compliance_synth.tolerances import REACH_LIMIT
 
 def verify_files(paths, tol, as_json, round_digits=3, quiet=False, within=None) -> int:
     """Verify each file in turn (one result each); the exit status is the highest of the files'
-    (2 over 1 over 0).  ``--json`` prints one object for one file, a list for several; a file
-    that cannot be read or is invalid gets its one line on stderr and no entry.  ``within``
+    (2 over 1 over 0).  ``--json`` prints one object for one file, a list for several, one entry
+    each; a file that cannot be read or is invalid gets its one line on stderr and the entry
+    ``{file, error, exit_code}``.  ``within``
     ``(P, A)`` (``--within``): a file's status is 0 when its deviation is within P % (and A°),
     1 otherwise.
 
@@ -36,14 +37,15 @@ def verify_files(paths, tol, as_json, round_digits=3, quiet=False, within=None) 
     for path in paths:
         code, mech, report = _verify_one(path, tol, round_digits, within)
         worst = max(worst, code)
-        if report is None:
+        if mech is None:  # unreadable or invalid: its line is on stderr, its entry says so
+            reports.append(report)
             continue
         reports.append(report)
         if not as_json and not quiet:
             _print(report, mech)
             if within is not None:
                 _print_within(report)
-    if as_json and (len(paths) > 1 or reports):  # one file: its object (nothing when it could not be read)
+    if as_json:  # one object for one file, a list for several: one entry each, in order
         payload = reports if len(paths) > 1 else reports[0]
         typer.echo(json.dumps(_json_safe(payload), indent=2, allow_nan=False))
     return worst
@@ -56,20 +58,27 @@ def _verify_one(path, tol, round_digits, within=None):
     try:
         mech, report = _verify_report(path, tol, round_digits, within)
     except CsynthError as exc:
-        for line in str(exc).splitlines():
-            typer.echo(line if line.startswith(str(path)) else f"{path}: {line}", err=True)
-        return exc.exit_code, None, None
+        lines = [line if line.startswith(str(path)) else f"{path}: {line}" for line in str(exc).splitlines()]
+        for line in lines:
+            typer.echo(line, err=True)
+        return exc.exit_code, None, _unreadable(path, lines, exc.exit_code)
     except (ValueError, FloatingPointError, ZeroDivisionError, ArithmeticError) as exc:
         # Not expected: degenerate geometry is judged (exit 1) and the target is validated on
         # loading; kept so that no numerical surprise ever becomes a traceback.
-        typer.echo(f"{path}: the mechanism cannot be judged numerically ({type(exc).__name__}: {exc})",
-                   err=True)
-        return 2, None, None
+        line = f"{path}: the mechanism cannot be judged numerically ({type(exc).__name__}: {exc})"
+        typer.echo(line, err=True)
+        return 2, None, _unreadable(path, [line], 2)
     report["file"] = str(path)
     report["units"] = mech.units.model_dump() if mech.units else None
     if within is not None:
         return (0 if report["within"]["holds"] else 1), mech, report
     return (0 if report["realized"] else 1), mech, report
+
+
+def _unreadable(path, lines, code):
+    """The ``--json`` entry of a file that could not be read or judged: ``{file, error, exit_code}``."""
+    prefix = f"{path}: "
+    return {"file": str(path), "error": " ".join(ln.removeprefix(prefix) for ln in lines), "exit_code": code}
 
 
 def _verify_report(path, tol, round_digits, within=None):

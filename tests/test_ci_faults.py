@@ -88,7 +88,7 @@ def test_every_example_fits_the_budget():
     import yaml
 
     from compliance_synth import objectives as O
-    from compliance_synth.choice import Selection
+    from compliance_synth.choice import rounds_of
     from compliance_synth.duality import PARALLEL, SERIAL
     from compliance_synth.schemas.spec import load_spec, synthesis_options
 
@@ -98,10 +98,10 @@ def test_every_example_fits_the_budget():
             continue
         opts = synthesis_options(spec)
         kind = SERIAL if spec.mechanism == "serial" else PARALLEL
-        m = opts.get("components", 5)
-        crossings = O.crossing_units(kind, m, tuple(spec.fixed or ())) if opts.get("avoid_crossings") else 1
-        rounds = Selection(opts.get("objective"), opts.get("workspace"), None, opts.get("samples")).rounds
-        assert sum(rounds) * O.candidate_units(opts.get("workspace"), opts.get("objective"),
+        m = opts.components
+        crossings = O.crossing_units(kind, m, tuple(spec.fixed or ())) if opts.avoid_crossings else 1
+        objective = None if opts.objective == "spread" else opts.objective
+        assert sum(rounds_of(opts)) * O.candidate_units(opts.workspace, objective,
                                                O.occupied_points(kind, m), m, crossings) <= O.WORK_BUDGET, path
 
 

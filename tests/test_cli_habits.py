@@ -20,8 +20,7 @@ ROOT = Path(__file__).resolve().parent.parent
 COMMANDS = ["serial", "parallel", "verify", "draw", "schema", "batch"]
 USAGE = {"serial": "[OPTIONS] SPEC", "parallel": "[OPTIONS] SPEC", "verify": "[OPTIONS] MECH...",
          "draw": "[OPTIONS] MECH", "schema": "[OPTIONS]", "batch": "[OPTIONS] PATH..."}
-FLAGS = ["--no-svg", "--quiet", "--verbose", "--help", "--json", "--version", "--install-completion",
-         "--show-completion"]
+FLAGS = ["--no-svg", "--quiet", "--verbose", "--help", "--json", "--version"]
 C_GOOD = "compliance: [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]\n"
 
 
@@ -107,7 +106,7 @@ def test_verify_takes_several_files(two_mechanisms, tmp_path):
     one = json.loads(CliRunner().invoke(app, ["verify", str(good), "--json"]).stdout)
     assert isinstance(one, dict) and one["realized"]
     res = CliRunner().invoke(app, ["verify", str(tmp_path / "missing.yaml"), "--json"])
-    assert res.exit_code == 2 and res.stdout == ""
+    assert res.exit_code == 2 and json.loads(res.stdout)["exit_code"] == 2  # its entry: {file, error, exit_code}
     res = CliRunner().invoke(app, ["verify", str(good), str(tmp_path / "missing.yaml"), str(bad)])
     assert res.exit_code == 2 and len(res.stderr.splitlines()) == 1  # the highest status: 2 over 1 over 0
 
@@ -308,3 +307,44 @@ def test_batch_quiet_prints_the_failures_only(tmp_path):
                           "--out", str(tmp_path / "o2"), "--jobs", "1"], capture_output=True, text=True)
     assert res.returncode == 1 and res.stderr == f"1 failed:\n{good.parent / 'bad.yaml'}: foo: unknown key\n"
     assert (tmp_path / "o2" / "good.mechanism.yaml").exists()
+
+
+@pytest.mark.parametrize("shell, first", [("bash", "_csynth_completion()"), ("zsh", "#compdef csynth"),
+                                          ("fish", "complete --command csynth")])
+def test_completion_is_for_the_shell_named(shell, first):
+    res = CliRunner().invoke(app, ["--show-completion", shell])
+    assert res.exit_code == 0 and res.output.lstrip().startswith(first), res.output[:80]
+    res = CliRunner().invoke(app, ["--show-completion", "tcsh"])
+    assert res.exit_code == 2 and "expected one of bash, zsh, fish, powershell, pwsh" in res.stderr
+
+
+def test_a_device_output_gets_no_diagram_beside_it(tmp_path, monkeypatch):
+    """-o /dev/null writes the mechanism there and no /dev/null.svg; -v says it drew nothing."""
+    import os
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.yaml").write_text(C_GOOD)
+    existed = os.path.exists("/dev/null.svg")
+    res = CliRunner().invoke(app, ["serial", "s.yaml", "-o", "/dev/null", "-v"])
+    assert res.exit_code == 0 and "wrote /dev/null" in res.stdout and ".svg" not in res.stdout
+    assert os.path.exists("/dev/null.svg") == existed
+    assert "synthesized and verified in" in res.stderr and "drawn" not in res.stderr
+    res = CliRunner().invoke(app, ["serial", "s.yaml", "-o", "m.yaml", "--no-svg", "-v"])
+    assert "synthesized and verified in" in res.stderr and "drawn" not in res.stderr
+
+
+def test_verify_json_has_one_entry_per_file(tmp_path):
+    """An unreadable file among others: its entry says why ({file, error, exit_code}); one file alone too."""
+    import json
+
+    (tmp_path / "s.yaml").write_text(C_GOOD)
+    assert CliRunner().invoke(app, ["serial", str(tmp_path / "s.yaml"), "-o", str(tmp_path / "m.yaml"),
+                                    "--no-svg"]).exit_code == 0
+    (tmp_path / "bad.yaml").write_text("x: [\n")
+    res = CliRunner().invoke(app, ["verify", str(tmp_path / "m.yaml"), str(tmp_path / "bad.yaml"), "--json"])
+    entries = json.loads(res.stdout)
+    assert res.exit_code == 2 and len(entries) == 2 and entries[0]["realized"] is True
+    assert entries[1] == {"file": str(tmp_path / "bad.yaml"), "exit_code": 2,
+                          "error": "YAML error at line 2, column 1: did not find expected node content"}
+    res = CliRunner().invoke(app, ["verify", str(tmp_path / "bad.yaml"), "--json"])
+    assert res.exit_code == 2 and json.loads(res.stdout)["exit_code"] == 2
