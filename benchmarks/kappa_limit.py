@@ -43,7 +43,7 @@ import compliance_synth.frames as frames  # noqa: E402
 from compliance_synth.cli.pipeline import synthesize_spec  # noqa: E402
 from compliance_synth.frames import normalization  # noqa: E402
 from compliance_synth.verification import verify  # noqa: E402
-from compliance_synth.schemas.mechanism import validate_mechanism, written_geometry  # noqa: E402
+from compliance_synth.schemas.mechanism import validate_mechanism  # noqa: E402
 from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes  # noqa: E402
 
 
@@ -101,7 +101,7 @@ def run_cell(kind, kappa, distance, n, folder, stats_seed, parallel_form):
         out = synthesize_spec(spec, kind, svg=False)
         if out.exit_code == 0:
             mech = validate_mechanism(load_yaml_bytes(out.mechanism_text.encode()), str(spec))
-            rep = verify(kind, mech.target.matrix, mech.target.form, written_geometry(mech), mech.values)
+            rep = verify(kind, mech.target.matrix, mech.target.form, mech.geometry, mech.values)
             taus.append(rep["tolerance"])
             if rep["realized"] and np.all(mech.values > 0):
                 counts["realized"] += 1

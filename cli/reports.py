@@ -66,7 +66,7 @@ def _verify_one(path, tol, round_digits, within=None):
                    err=True)
         return 2, None, None
     report["file"] = str(path)
-    report["units"] = mech.units.model_dump() if mech.units else None
+    report["units"] = dict(mech.units) if mech.units else None
     if within is not None:
         return (0 if report["within"]["holds"] else 1), mech, report
     return (0 if report["realized"] else 1), mech, report

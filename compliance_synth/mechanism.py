@@ -1,18 +1,21 @@
 """The Mechanism: one synthesized (or read) mechanism as every later layer sees it.
 
-The path runs one way (issue 18): spec → model → :func:`synthesis.synthesize` → :class:`Mechanism`
-→ verify / quality → file and diagram.  A Mechanism holds the geometry *as written* (the floats a
-mechanism file carries: YAML writes them by ``repr``, which reads back to the same float), the
-values, the target with its one normalization (:class:`~compliance_synth.target.Target`), the
+The path runs one way: spec → model → :func:`synthesis.synthesize` → :class:`Mechanism`
+→ verify / quality → file and diagram, and back: the mechanism file's reader returns one.  A
+Mechanism holds its components (:mod:`.components`: joints or springs, each with its geometry
+*as written*, the floats a mechanism file carries -- YAML writes them by ``repr``, which reads back
+to the same float -- its value and its fixed flag), the target with its one normalization (:class:`~compliance_synth.target.Target`), the
 construction record, the warnings and the settings that produced it.  ``schemas/`` maps it to and
 from the mechanism file; nothing downstream recomputes what it holds.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
+from .components import COMPONENTS, PLANAR, component_of
 from .duality import KINDS, LINES, POINTS, ElementKind
 from .target import Target
 
@@ -25,8 +28,8 @@ class Settings:
 
     Attributes
     ----------
-    seed : int
-        The sampler's seed.
+    seed : int or None
+        The sampler's seed (None: a file that records settings but no seed).
     components : int
         The number of joints or springs.
     objective, samples, min_spring_length : str, int, float or None
@@ -39,7 +42,7 @@ class Settings:
         The spec's conflict settings (None: not given; :mod:`conflicts`).
     """
 
-    seed: int
+    seed: int | None
     components: int = 5
     objective: str | None = None
     samples: int | None = None
@@ -54,30 +57,35 @@ class Settings:
 class Mechanism:
     """A serial chain of joints or a parallel suspension of springs, with its target.
 
+    The one model of a mechanism past the file edge: synthesis results become one
+    (:func:`from_synthesis`), the mechanism file's reader returns one, and verification, quality,
+    rounding, conflicts, the file's document and the diagram take one.  It holds its components
+    (:mod:`~compliance_synth.components`); the arrays its consumers read (``geometry``,
+    ``values``, ``elements``, ``fixed``, ``attachments``, ``names``) are derived from them.
+
     Attributes
     ----------
     kind : duality.ElementKind
         :data:`~duality.SERIAL` or :data:`~duality.PARALLEL`.
     target : target.Target
         The behaviour to realize, validated and normalized once.
-    geometry : ndarray, shape (n, 2) or (n, 4)
-        Joint positions, or spring rows ``(px, py, dx, dy)``, as written (read-only).
-    values : ndarray, shape (n,), or None
-        Compliances (rad/(N·length)) or stiffnesses (N/length), read-only; None for geometry only.
-    fixed : tuple of bool, length n
-        Which components the designer placed (``()``: none recorded).
-    attachments : ndarray, shape (n, 2, 2), or None
-        The springs' attachment points (parallel), or None.
+    components : tuple of Joint or tuple of Spring
+        In name order (``J1..Jn`` / ``S1..Sn``); all of the kind's class, all in ``space``; either
+        every one has a value or none does (geometry only).
+    space : str
+        ``"planar"`` (3×3 behaviours, homogeneous 3-vector screws).
     construction : dict or None
         The construction record (file form, :func:`record.construction_record`), or None.
     warnings : tuple of str
-        What the synthesis warned of, then the conflicts (:func:`from_synthesis`).
+        What the synthesis warned of, then the conflicts (:func:`from_synthesis`); for a
+        mechanism read from a file, its ``achieved.warnings`` as written.
     settings : Settings or None
         None for a mechanism read from a file without them.
     units : dict or None
-        ``{"length": ..., "force": ...}``.
+        ``{"length": ..., "force": ...}`` (a file's value unit kept as read beside them).
     extra : dict
-        What a file carried beyond these fields, kept verbatim.
+        What a file carried beyond these fields (``achieved``, ``deviation``, ``quality``,
+        ``written_by``), kept verbatim as plain data; empty for a synthesized mechanism.
 
     Examples
     --------
@@ -86,21 +94,34 @@ class Mechanism:
     >>> mech = from_synthesis(synthesize_serial(C, seed=0))
     >>> mech.mechanism, mech.n, mech.names, mech.geometry.shape, mech.elements.shape
     ('serial', 5, ('J1', 'J2', 'J3', 'J4', 'J5'), (5, 2), (5, 3))
+    >>> mech.space, mech.components[0].type, mech.components[0].name
+    ('planar', 'revolute', 'J1')
     >>> mech.centre.round(6).tolist(), round(mech.ell, 6), round(mech.kappa, 6)
     ([1.214286, -1.142857], 1.071429, 3.5)
     """
 
     kind: ElementKind
     target: Target
-    geometry: np.ndarray
-    values: np.ndarray | None
-    fixed: tuple = ()
-    attachments: np.ndarray | None = None
+    components: tuple
+    space: str = PLANAR
     construction: dict | None = None
     warnings: tuple = ()
     settings: Settings | None = None
     units: dict | None = None
     extra: dict = field(default_factory=dict)  # what a file carried beyond these (kept verbatim)
+
+    def __post_init__(self):
+        comps = tuple(self.components)
+        object.__setattr__(self, "components", comps)
+        cls = COMPONENTS[self.kind.element]
+        for c in comps:
+            if not isinstance(c, cls) or c.space != self.space:
+                raise TypeError(f"a {self.space} {self.kind.mechanism} mechanism has {cls.__name__}s, "
+                                f"got {type(c).__name__} ({c.space})")
+        given = [c.value is not None for c in comps]
+        if any(given) and not all(given):
+            raise ValueError("give a value for every component or for none (geometry only)")
+        object.__setattr__(self, "warnings", tuple(self.warnings))
 
     @property
     def mechanism(self) -> str:
@@ -110,15 +131,50 @@ class Mechanism:
     @property
     def n(self) -> int:
         """The number of components (a count; a normalization is ``target.normalization``)."""
-        return int(self.geometry.shape[0])
+        return len(self.components)
 
     @property
     def names(self):
-        """``J1..Jn`` / ``S1..Sn`` (tuple of str)."""
-        return self.kind.names_of(self.n)
+        """The components' names, ``J1..Jn`` / ``S1..Sn`` (tuple of str)."""
+        return tuple(c.name for c in self.components)
 
     @property
-    def elements(self):
+    def types(self):
+        """The components' types (tuple of str: ``"revolute"``, ``"line"``)."""
+        return tuple(c.type for c in self.components)
+
+    @cached_property
+    def geometry(self) -> np.ndarray:
+        """Joint positions ``(n, 2)``, or spring rows ``(px, py, dx, dy)`` ``(n, 4)``, length
+        units, as written (read-only)."""
+        width = 2 if self.kind.element is POINTS else 4
+        return _read_only(np.array([c.row for c in self.components], dtype=float).reshape(self.n, width))
+
+    @cached_property
+    def values(self) -> np.ndarray | None:
+        """Compliances (rad/(force·length)) or stiffnesses (force/length) ``(n,)``, read-only;
+        None for geometry only."""
+        if not self.components or self.components[0].value is None:
+            return None
+        return _read_only(np.array([c.value for c in self.components], dtype=float))
+
+    @property
+    def fixed(self) -> tuple:
+        """Which components the designer placed (tuple of bool, length n)."""
+        return tuple(c.fixed for c in self.components)
+
+    @cached_property
+    def attachments(self) -> np.ndarray | None:
+        """The springs' attachment points ``(n, 2, 2)``, length units (read-only), when every
+        spring has them; None for a chain, or when a spring has none (:meth:`attachment_list`
+        gives them per spring)."""
+        att = [getattr(c, "attachments", None) for c in self.components]
+        if not att or any(a is None for a in att):
+            return None
+        return _read_only(np.array(att, dtype=float))
+
+    @cached_property
+    def elements(self) -> np.ndarray:
         """Unit screws ``(n, 3)`` of the geometry as written (Eqs. 1, 4)."""
         return self.kind.element.from_written(self.geometry)
 
@@ -146,21 +202,26 @@ class Mechanism:
             ``[[[x, y], [x, y]], ...]`` (an entry None where a spring has none), or None for a
             serial chain.
         """
-        if self.attachments is None:
+        if not self.kind.attached:
             return None
-        return [None if a is None else np.asarray(a, float).tolist() for a in self.attachments]
+        return [None if c.attachments is None else [list(a) for a in c.attachments] for c in self.components]
 
     @classmethod
-    def of(cls, mechanism: str, target: Target, geometry, values=None, **fields):
-        """A Mechanism from plain arrays (copied and made read-only).
+    def of(cls, mechanism: str, target: Target, geometry, values=None, fixed=(), attachments=None, **fields):
+        """A Mechanism from plain arrays (its components built from their rows).
 
         Parameters
         ----------
         mechanism : {"serial", "parallel"}
         target : target.Target
         geometry : array_like, shape (n, 2) or (n, 4)
-            Joint positions, or spring rows ``(px, py, dx, dy)``.
+            Joint positions, or spring rows ``(px, py, dx, dy)``, length units.
         values : array_like, shape (n,), optional
+            Compliances or stiffnesses; None for geometry only.
+        fixed : sequence of bool, length n, optional
+            Which components the designer placed (empty: none).
+        attachments : array_like, shape (n, 2, 2), or sequence of (2, 2) or None, optional
+            The springs' attachment points (an entry None where a spring has none).
         **fields
             The other attributes of :class:`Mechanism`.
 
@@ -173,15 +234,25 @@ class Mechanism:
         >>> from compliance_synth.target import target_of
         >>> K = [[6, -4, 2], [-4, 12, 10], [2, 10, 18]]
         >>> mech = Mechanism.of("parallel", target_of(K, "stiffness"), [[0.0, 1.0, 1.0, 0.0]] * 5)
-        >>> mech.kind, mech.elements[0].tolist(), mech.values
-        (PARALLEL, [1.0, 0.0, -1.0], None)
+        >>> mech.kind, mech.elements[0].tolist(), mech.values, mech.types[0]
+        (PARALLEL, [1.0, 0.0, -1.0], None, 'line')
         """
+        kind = KINDS[mechanism]
         geometry = np.array(geometry, dtype=float)
+        n = len(geometry)
         values = None if values is None else np.array(values, dtype=float)
-        for a in (geometry, values):
-            if a is not None:
-                a.setflags(write=False)
-        return cls(KINDS[mechanism], target, geometry, values, **fields)
+        fixed = tuple(fixed) if len(fixed) else (False,) * n
+        att = [None] * n if attachments is None else list(attachments)
+        components = tuple(component_of(kind.element, name, geometry[i],
+                                        None if values is None else values[i], fixed[i], att[i])
+                           for i, name in enumerate(kind.names_of(n)))
+        return cls(kind, target, components, **fields)
+
+
+def _read_only(a):
+    """``a`` made read-only (a derived array of a frozen Mechanism)."""
+    a.setflags(write=False)
+    return a
 
 
 def from_synthesis(result, target: Target | None = None, settings: Settings | None = None,

@@ -22,7 +22,7 @@ import numpy as np
 from .duality import KINDS, LINES, POINTS
 from .linalg3 import cholesky3, dot, lower_inverse3, matmul, matvec, norm
 
-__all__ = ["enclosing_radius", "value_ratio", "sensitivities", "round_significant", "quality_report"]
+__all__ = ["enclosing_radius", "value_ratio", "sensitivities", "round_significant", "quality_report", "quality_of"]
 
 
 def enclosing_radius(points):
@@ -219,6 +219,30 @@ def quality_report(kind, target, target_form, written, values, attachments=None,
     """
     with np.errstate(all="ignore"):
         return _quality_report(kind, target, target_form, written, values, attachments, digits)
+
+
+def quality_of(mech, values=None, digits=3):
+    """The ``quality`` block of a :class:`~compliance_synth.mechanism.Mechanism` (:func:`quality_report`
+    of its numbers as written; its springs' attachment points when every spring has them).
+
+    Parameters
+    ----------
+    mech : Mechanism
+    values : array_like, shape (n,), optional
+        The values to judge (default the mechanism's: a file of geometry only is judged with the
+        values its verification computed).
+    digits : int
+        Significant digits of the rounding error.
+
+    Returns
+    -------
+    dict
+        As for :func:`quality_report`.
+    """
+    att = mech.attachment_list()
+    whole = att if att is not None and all(a is not None for a in att) else None  # all or none
+    return quality_report(mech.mechanism, mech.target, mech.target.form, mech.geometry,
+                          mech.values if values is None else values, whole, digits)
 
 
 def _quality_report(kind, target, target_form, written, values, attachments, digits):

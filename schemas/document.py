@@ -36,8 +36,6 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
         ``achieved``, ``deviation``, ``quality``, ``construction``, ``seed``, ``settings``,
         ``written_by``.
     """
-    from compliance_synth.duality import PARALLEL, SERIAL
-
     doc = {"mechanism": mech.mechanism}
     if mech.units is not None:
         doc["units"] = value_units(mech.mechanism, mech.units)
@@ -45,8 +43,7 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
     doc["target"] = {t.form: [list(map(float, row)) for row in t.as_given],
                      "centre": [float(c) + 0.0 for c in t.centre], "characteristic_length": float(t.ell),
                      "kappa": float(t.kappa)}
-    item = {SERIAL: _joint_item, PARALLEL: _spring_item}[mech.kind]  # a component as the file writes it
-    doc[mech.kind.components] = [item(mech, i, nm) for i, nm in enumerate(mech.names)]
+    doc[mech.kind.components] = [_ITEMS[c.type](c) for c in mech.components]
     doc["achieved"] = verification_summary(verification, mech.warnings)
     if deviation is not None:
         doc["deviation"] = deviation
@@ -55,27 +52,31 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
     if mech.construction is not None:
         doc["construction"] = mech.construction
     if mech.settings is not None:
-        doc["seed"] = int(mech.settings.seed)
+        if mech.settings.seed is not None:  # a file read with settings but no seed keeps none
+            doc["seed"] = int(mech.settings.seed)
         doc["settings"] = settings_block(mech)
     doc["written_by"] = f"csynth {_version()}"
     return doc
 
 
-def _joint_item(mech, i, name):
-    """Joint ``i`` as the file writes it: name, position, compliance, fixed."""
-    return {"name": name, "position": [float(mech.geometry[i, 0]), float(mech.geometry[i, 1])],
-            "compliance": float(mech.values[i]), "fixed": bool(mech.fixed[i])}
+def _joint_item(joint):
+    """A :class:`~compliance_synth.components.Joint` as the file writes it: name, position,
+    compliance, fixed."""
+    return {"name": joint.name, "position": list(joint.position), "compliance": joint.value, "fixed": joint.fixed}
 
 
-def _spring_item(mech, i, name):
-    """Spring ``i`` as the file writes it: name, axis point and direction, stiffness, fixed, and its
-    attachment points (a file read without attachments keeps none)."""
-    g = mech.geometry
-    spring = {"name": name, "point": [float(g[i, 0]), float(g[i, 1])], "direction": [float(g[i, 2]), float(g[i, 3])],
-              "stiffness": float(mech.values[i]), "fixed": bool(mech.fixed[i])}
-    if mech.attachments is not None and mech.attachments[i] is not None:
-        spring["attachments"] = [[float(c) for c in a] for a in mech.attachments[i]]
-    return spring
+def _spring_item(spring):
+    """A :class:`~compliance_synth.components.Spring` as the file writes it: name, axis point and
+    direction, stiffness, fixed, and its attachment points (a spring read without them keeps none)."""
+    item = {"name": spring.name, "point": list(spring.point), "direction": list(spring.direction),
+            "stiffness": spring.value, "fixed": spring.fixed}
+    if spring.attachments is not None:
+        item["attachments"] = [list(a) for a in spring.attachments]
+    return item
+
+
+# A component as the file writes it, by its type.
+_ITEMS = {"revolute": _joint_item, "line": _spring_item}
 
 
 def value_units(mechanism: str, units: dict) -> dict:

@@ -14,8 +14,7 @@ from compliance_synth.errors import CsynthError
 from .atomic import OutputError, same_file, write_atomically  # noqa: F401 (re-exported)
 
 __all__ = ["mechanism_texts", "verify_mechanism", "refit_mechanism", "write_mechanism", "draw", "diagram_of",
-           "to_mechanism", "deviation_of", "OutputError", "same_file",
-           "write_atomically"]
+           "deviation_of", "OutputError", "same_file", "write_atomically"]
 
 
 def mechanism_texts(mech, svg=True, round_digits=3, view="construction", rounding=None):
@@ -54,18 +53,17 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
         The written numbers do not verify (and ``rounding`` is None).
     """
     from compliance_synth.errors import NoMechanismError
-    from compliance_synth.quality import quality_report
-    from compliance_synth.verification import verify
+    from compliance_synth.quality import quality_of
+    from compliance_synth.verification import verify_of
     from .document import mechanism_document, with_comments
     from .yaml_writer import dump_yaml
 
-    target, att = mech.target, mech.attachment_list()
-    report = verify(mech.mechanism, target, target.form, mech.geometry, mech.values, attachments=att)
+    target = mech.target
+    report = verify_of(mech)
     if not report["realized"] and rounding is None:
         raise NoMechanismError("internal check failed: the written mechanism does not verify "
                                f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
-    whole = att if att is not None and all(a is not None for a in att) else None  # quality: all or none
-    quality = quality_report(mech.mechanism, target, target.form, mech.geometry, mech.values, whole, round_digits)
+    quality = quality_of(mech, digits=round_digits)
     extra = {}
     if rounding is not None:
         positions = rounding.get("positions")
@@ -120,10 +118,12 @@ def deviation_of(target, report, percent=1.0, angle=None):
 
 
 def _as_mechanism(mechanism):
-    """A :class:`~compliance_synth.schemas.mechanism.MechanismFile` from itself or a path."""
-    from .mechanism import MechanismFile, load_mechanism
+    """A :class:`~compliance_synth.mechanism.Mechanism` from itself or a mechanism file's path."""
+    from compliance_synth.mechanism import Mechanism
 
-    if isinstance(mechanism, MechanismFile):
+    from .mechanism import load_mechanism
+
+    if isinstance(mechanism, Mechanism):
         return mechanism
     if isinstance(mechanism, (str, os.PathLike)):
         return load_mechanism(mechanism)
@@ -136,8 +136,9 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
 
     Parameters
     ----------
-    mechanism : path or MechanismFile
-        A mechanism file, or one loaded by :func:`compliance_synth.load_mechanism`.
+    mechanism : path or Mechanism
+        A mechanism file, or a Mechanism (one read by :func:`compliance_synth.load_mechanism`, or
+        synthesized).
     tol : float, optional
         Tolerance on ε instead of the file's τ.
     round_digits : int
@@ -166,17 +167,13 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
     """
     import numpy as np
 
-    from compliance_synth.verification import verify
-
-    from .mechanism import written_geometry
+    from compliance_synth.verification import verify_of
 
     mech = _as_mechanism(mechanism)
     if tol is not None and not (isinstance(tol, (int, float)) and tol >= 0):
         raise CsynthError("--tol must be a non-negative number", "tol")
-    attachments = mech.written_attachments
-    target = mech.target_object  # validated and normalized once, when the file was read
-    report = verify(mech.mechanism, target, target.form, written_geometry(mech), mech.values, tol=tol,
-                    attachments=attachments, units=mech.units.model_dump() if mech.units else None)
+    target = mech.target  # validated and normalized once, when the file was read
+    report = verify_of(mech, tol=tol, units=mech.units)
     report["conflicts"] = _conflicts_of(mech)
     if within is not None:  # ``verify --within P% --within-angle A``: the deviation and its verdict
         percent, angle = within
@@ -189,12 +186,10 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
     if np.all(np.isfinite(values)):
         # defined for any finite values; value_ratio (largest over smallest) only when all are > 0,
         # quality_report sets it to null otherwise
-        from compliance_synth.quality import quality_report
+        from compliance_synth.quality import quality_of
 
-        att = attachments if attachments is not None and all(attachments) else None
         try:
-            report["quality"] = quality_report(mech.mechanism, target, target.form, written_geometry(mech),
-                                               values, att, round_digits)
+            report["quality"] = quality_of(mech, values, round_digits)
         except (ArithmeticError, ValueError):  # e.g. a component 1e300 away: the sums overflow
             report["quality"] = None
     return report
@@ -205,9 +200,8 @@ def _conflicts_of(mech):
     plain data (``what``, ``components``, ``distance`` and ``distance_ell`` or ``point``, ``text``)."""
     from compliance_synth.conflicts import mechanism_conflicts
 
-    mechanism = to_mechanism(mech)
-    found, texts, clearance = mechanism_conflicts(mechanism)
-    ell = mechanism.ell
+    found, texts, clearance = mechanism_conflicts(mech)
+    ell = mech.ell
     return [{"what": c.what, "components": list(c.components), "how": c.how,
              "distance": c.distance, "distance_ell": None if c.distance is None else c.distance / ell,
              "point": None if c.point is None else list(c.point), "clearance": clearance, "text": t}
@@ -228,7 +222,7 @@ def refit_mechanism(mechanism, which, round_digits=3):
 
     Parameters
     ----------
-    mechanism : path or MechanismFile
+    mechanism : path or Mechanism
     which : "values" or a component's name
     round_digits : int
 
@@ -254,18 +248,15 @@ def refit_mechanism(mechanism, which, round_digits=3):
     from compliance_synth.errors import NoMechanismError
     from compliance_synth.verification.suspects import refit_values
 
-    from .mechanism import written_geometry
-
     mech = _as_mechanism(mechanism)
     kind = mech.kind
-    target = mech.target_object
-    geometry = written_geometry(mech)
-    names = list(kind.names_of(len(geometry)))
+    target = mech.target
+    geometry = np.array(mech.geometry, float)
+    names = list(mech.names)
     attachments = _attachment_arrays(mech)
     moved, construction = None, None
     if which == "values":
-        if mech.construction is not None:
-            construction = mech.construction.model_dump(exclude_none=True)
+        construction = mech.construction
     elif which in names:
         geometry, attachments, moved = _move_back(kind, mech, target, geometry, attachments, names.index(which))
     else:
@@ -290,7 +281,7 @@ def _attachment_arrays(mech):
     chain or when no spring has any."""
     import numpy as np
 
-    attachments = mech.written_attachments
+    attachments = mech.attachment_list()
     if attachments is None or not any(attachments):
         return None
     return [None if a is None else np.array(a, float) for a in attachments]
@@ -303,14 +294,14 @@ def _refit_of(mech, target, geometry, values, attachments, construction):
     from compliance_synth.conflicts import mechanism_conflicts, with_conflict_warnings
     from compliance_synth.mechanism import Mechanism, Settings
 
-    written = to_mechanism(mech)  # the file's fixed flags, warnings and units, as read
-    clearance = written.settings.min_clearance if written.settings is not None else None
-    settings = (Settings(seed=mech.seed, components=len(geometry), min_clearance=clearance)
-                if mech.seed is not None else None)
-    refit = Mechanism.of(mech.mechanism, target, geometry, values, fixed=written.fixed, attachments=attachments,
-                         construction=construction, warnings=written.warnings, settings=settings,
-                         units=written.units)
-    return with_conflict_warnings(refit, clearance, mechanism_conflicts(written)[1])
+    written = mech.settings  # the file's fixed flags, warnings and units, as read
+    clearance = written.min_clearance if written is not None else None
+    seed = written.seed if written is not None else None
+    settings = Settings(seed=seed, components=len(geometry), min_clearance=clearance) if seed is not None else None
+    units = None if mech.units is None else {"length": mech.units["length"], "force": mech.units["force"]}
+    refit = Mechanism.of(mech.mechanism, target, geometry, values, fixed=mech.fixed, attachments=attachments,
+                         construction=construction, warnings=mech.warnings, settings=settings, units=units)
+    return with_conflict_warnings(refit, clearance, mechanism_conflicts(mech)[1])
 
 
 def _move_back(kind, mech, target, geometry, attachments, j):
@@ -344,9 +335,9 @@ def _move_back(kind, mech, target, geometry, attachments, j):
 def _no_refit(mechanism, which, target, geometry, values, refit, moved):
     """The exit-3 error of a refit that does not realize, saying why (ε, or the diagnosis)."""
     from compliance_synth.errors import NoMechanismError
-    from compliance_synth.verification import verify
+    from compliance_synth.verification import verify_of
 
-    check = verify(mechanism, target, target.form, geometry, values, attachments=refit.attachment_list())
+    check = verify_of(refit)
     eps = check["epsilon"]
     if eps > check["tolerance"]:
         return NoMechanismError(f"--refit {which}: no admissible refit: the values refit "
@@ -414,7 +405,7 @@ def draw(mechanism, path, view="construction") -> None:
 
     Parameters
     ----------
-    mechanism : path or MechanismFile
+    mechanism : path or Mechanism
     path : the file to write (``.svg``, ``.png`` or ``.pdf``)
     view : ``"construction"`` (default), ``"build"`` or ``"both"`` (``csynth draw --view``)
 
@@ -431,7 +422,7 @@ def draw(mechanism, path, view="construction") -> None:
 
 
 def diagram_of(mechanism, path, view="construction"):
-    """The diagram of ``mechanism`` (a path or MechanismFile) in the format ``path``'s suffix names:
+    """The diagram of ``mechanism`` (a path or Mechanism) in the format ``path``'s suffix names:
     SVG text, or PNG / PDF bytes.  Raises CsynthError for another suffix (before drawing).
 
     The file is verified first (its numbers as written): one that does not realize its target is
@@ -440,7 +431,7 @@ def diagram_of(mechanism, path, view="construction"):
 
     Parameters
     ----------
-    mechanism : str, Path or MechanismFile
+    mechanism : str, Path or Mechanism
     path : str or Path
         Where it will be written (its suffix: ``.svg``, ``.png`` or ``.pdf``).
     view : {"construction", "build", "both"}
@@ -450,7 +441,7 @@ def diagram_of(mechanism, path, view="construction"):
     str or bytes
     """
     from compliance_synth.diagram import FORMATS, VIEWS, render
-    from compliance_synth.verification import verify
+    from compliance_synth.verification import verify_of
 
     fmt = FORMATS.get(Path(path).suffix.lower())
     if fmt is None:
@@ -458,42 +449,8 @@ def diagram_of(mechanism, path, view="construction"):
                           "give a path ending in .svg, .png or .pdf")
     if view not in VIEWS:
         raise CsynthError(f"unknown diagram view {view!r}: give construction, build or both", "view")
-    mech = to_mechanism(_as_mechanism(mechanism))
-    target = mech.target
-    report = verify(mech.mechanism, target, target.form, mech.geometry, mech.values,
-                    attachments=mech.attachment_list())
+    mech = _as_mechanism(mechanism)
+    report = verify_of(mech)
     status = None if report["realized"] else {"epsilon": float(report["epsilon"])}
     return render(mech, fmt, view, status)
 
-
-def to_mechanism(mech_file):
-    """The :class:`~compliance_synth.mechanism.Mechanism` of a validated mechanism file.
-
-    Parameters
-    ----------
-    mech_file : MechanismFile
-
-    Returns
-    -------
-    Mechanism
-        Its numbers as written, its target as validated and normalized when it was read.
-    """
-    import numpy as np
-
-    from compliance_synth.mechanism import Mechanism, Settings
-    from .mechanism import written_geometry
-
-    springs = mech_file.springs or []
-    attachments = None
-    if springs and all(s.attachments for s in springs):
-        attachments = np.array([s.attachments for s in springs], float)
-    record = mech_file.construction.model_dump() if mech_file.construction is not None else None
-    units = mech_file.units.model_dump(include={"length", "force"}) if mech_file.units is not None else None
-    settings = None
-    if mech_file.seed is not None or mech_file.settings is not None:
-        given = mech_file.settings.model_dump(exclude_none=True) if mech_file.settings is not None else {}
-        settings = Settings(seed=mech_file.seed or 0, **given)
-    return Mechanism.of(mech_file.mechanism, mech_file.target_object, written_geometry(mech_file), mech_file.values,
-                        fixed=tuple(bool(c.fixed) for c in mech_file.components), attachments=attachments,
-                        construction=record, units=units, settings=settings,
-                        warnings=tuple((mech_file.achieved.warnings or []) if mech_file.achieved else ()))

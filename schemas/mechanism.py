@@ -1,8 +1,10 @@
-"""The mechanism file (docs/formats.md, "Mechanism file"): model, writer's document, reader.
+"""The mechanism file (docs/formats.md, "Mechanism file"): its model and its reader.
 
-Synthesis writes it; ``verify`` and ``draw`` read it.  Floats are written with full
-precision (``repr``) so a round trip is exact, and ``achieved`` is always recomputed from
-the numbers as written.
+Synthesis writes it (:mod:`.document`); ``verify`` and ``draw`` read it.  The reader validates a
+file with :class:`MechanismFile` and returns the engine's one model of a mechanism, a
+:class:`~compliance_synth.mechanism.Mechanism`: nothing past this module sees the file's model.
+Floats are written with full precision (``repr``) so a round trip is exact, and ``achieved`` is
+always recomputed from the numbers as written.
 """
 from __future__ import annotations
 
@@ -10,7 +12,7 @@ import dataclasses
 from typing import Literal, Optional
 
 import numpy as np
-from pydantic import Field, PrivateAttr, ValidationError, model_validator
+from pydantic import Field, ValidationError, model_validator
 
 from compliance_synth.duality import KINDS, LINES, POINTS
 
@@ -19,7 +21,7 @@ from .common import Matrix, Number, Point, SchemaError, Strict, format_validatio
 from .spec import Units
 from .yaml_loader import YamlLoadError, load_yaml_file
 
-__all__ = ["MechanismFile", "load_mechanism", "validate_mechanism", "written_geometry"]
+__all__ = ["MechanismFile", "load_mechanism", "validate_mechanism", "mechanism_of"]
 
 
 class Target(Strict):
@@ -217,16 +219,6 @@ class MechanismFile(Strict):
     seed: Optional[int] = Field(default=None, ge=0, strict=True)
     settings: Optional[SynthesisSettings] = None
     written_by: Optional[str] = Field(default=None, max_length=80, description="the csynth that wrote the file")
-    _target: object = PrivateAttr(default=None)  # the validated target (compliance_synth.target.Target)
-
-    @property
-    def target_object(self):
-        """The target validated and normalized once by :func:`validate_mechanism` (a Target)."""
-        from compliance_synth.target import target_of
-
-        if self._target is None:
-            self._target = target_of(self.target.matrix, self.target.form, f"target.{self.target.form}")
-        return self._target
 
     @property
     def kind(self):
@@ -252,40 +244,69 @@ class MechanismFile(Strict):
         """The joints or the springs, in name order."""
         return getattr(self, self.kind.components)
 
-    @property
-    def values(self):
-        """The compliances or stiffnesses ``(n,)``, or None for a file of geometry only."""
-        vals = [getattr(c, self.kind.value_name) for c in self.components]
-        return None if vals[0] is None else np.array(vals, float)
-
-    @property
-    def written_attachments(self):
-        """Each spring's attachment points as written (None where a spring has none); None for a
-        chain, whose components have none."""
-        return [c.attachments for c in self.components] if self.kind.attached else None
 
 
-def written_geometry(mech: MechanismFile):
-    """The geometry as written.
+def _joint(item):
+    """A file's joint as the engine's :class:`~compliance_synth.components.Joint`."""
+    from compliance_synth.components import Joint
+
+    return Joint(item.name, item.position, item.compliance, bool(item.fixed))
+
+
+def _spring(item):
+    """A file's spring as the engine's :class:`~compliance_synth.components.Spring` (its attachment
+    points as written, or None)."""
+    from compliance_synth.components import Spring
+
+    return Spring(item.name, item.point, item.direction, item.stiffness, bool(item.fixed), item.attachments)
+
+
+_COMPONENT = {POINTS: _joint, LINES: _spring}  # a file's component as the engine's
+
+# The blocks a file carries that the Mechanism keeps verbatim in ``extra`` (information: verify
+# and the writer compute them again from the numbers as written).
+_EXTRA = ("achieved", "deviation", "quality", "written_by")
+
+
+def mechanism_of(model: MechanismFile, target):
+    """The :class:`~compliance_synth.mechanism.Mechanism` of a validated mechanism file.
 
     Parameters
     ----------
-    mech : MechanismFile
+    model : MechanismFile
+        Validated (:func:`validate_mechanism`).
+    target : compliance_synth.target.Target
+        Its target, validated and normalized once.
 
     Returns
     -------
-    ndarray, shape (n, 2) or (n, 4)
-        Joint positions ``(x, y)``, or spring rows ``(px, py, dx, dy)`` (a point on the axis and
-        its direction).
+    Mechanism
+        Its components as written (``fixed`` absent: False), the construction record and
+        settings as given (null keys left out), the units as read (``length``, ``force`` and the
+        file's value units), the warnings of ``achieved``, and in ``extra`` the blocks
+        ``achieved``, ``deviation``, ``quality`` and ``written_by`` as read.
     """
-    return np.array([_ROW[mech.kind.element](c) for c in mech.components], float)
+    from compliance_synth.mechanism import Mechanism, Settings
+
+    components = tuple(_COMPONENT[model.kind.element](c) for c in model.components)
+    record = model.construction.model_dump(exclude_none=True) if model.construction is not None else None
+    settings = None
+    if model.seed is not None or model.settings is not None:
+        given = model.settings.model_dump(exclude_none=True) if model.settings is not None else {}
+        settings = Settings(seed=model.seed, **given)
+    extra = {}
+    for key in _EXTRA:
+        value = getattr(model, key)
+        if value is not None:
+            extra[key] = value if isinstance(value, str) else value.model_dump(exclude_unset=True)
+    warnings = (model.achieved.warnings or []) if model.achieved is not None else []
+    return Mechanism(model.kind, target, components, construction=record, warnings=tuple(warnings),
+                     settings=settings, units=model.units.model_dump() if model.units is not None else None,
+                     extra=extra)
 
 
-_ROW = {POINTS: lambda joint: joint.position, LINES: lambda spring: [*spring.point, *spring.direction]}
-
-
-def validate_mechanism(data, source: str) -> MechanismFile:
-    """Validate a loaded mechanism document.
+def validate_mechanism(data, source: str):
+    """Validate a loaded mechanism document and return its Mechanism.
 
     The target is checked exactly as a spec's matrix is (``target.check_behaviour``: finite,
     symmetric within τ, positive definite, κ within ``KAPPA_LIMIT`` and τ within ``TAU_LIMIT``), with the
@@ -301,8 +322,8 @@ def validate_mechanism(data, source: str) -> MechanismFile:
 
     Returns
     -------
-    MechanismFile
-        With its target validated and normalized once (:attr:`MechanismFile.target_object`).
+    compliance_synth.mechanism.Mechanism
+        :func:`mechanism_of` the validated file, its target validated and normalized once.
 
     Raises
     ------
@@ -330,12 +351,11 @@ def validate_mechanism(data, source: str) -> MechanismFile:
     except SpecError as exc:
         # the same class and message as for a spec's matrix, the field prefixed by the file
         raise type(exc)(exc.args[0], f"{source}: {exc.field}") from None
-    setattr(mech.target, form, [[float(x) for x in row] for row in target.matrix])
-    mech._target = dataclasses.replace(target, given=None)  # judged as its symmetric part, as written above
-    return mech
+    # judged as its symmetric part (the file's own matrix is not kept beside it)
+    return mechanism_of(mech, dataclasses.replace(target, given=None))
 
 
-def load_mechanism(path) -> MechanismFile:
+def load_mechanism(path):
     """Read, parse and validate a mechanism file.
 
     Parameters
@@ -345,7 +365,8 @@ def load_mechanism(path) -> MechanismFile:
 
     Returns
     -------
-    MechanismFile
+    compliance_synth.mechanism.Mechanism
+        The mechanism as written (:func:`validate_mechanism`).
 
     Raises
     ------

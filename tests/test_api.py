@@ -131,12 +131,15 @@ def test_any_bad_argument_is_a_csynth_error_naming_it(kwargs, field):
 def test_the_file_functions_and_version(tmp_path):
     from importlib.metadata import version
 
+    from compliance_synth.mechanism import Mechanism
+
     assert cs.__version__ == version("csynth")  # the literal pyproject.toml reads (dynamic version)
     r = cs.synthesize_parallel(K, seed=2)
     cs.write_mechanism(r, tmp_path / "m.mechanism.yaml", units={"length": "mm", "force": "N"},
                        svg=tmp_path / "m.svg")
-    mech = cs.load_mechanism(tmp_path / "m.mechanism.yaml")
-    assert mech.units.length == "mm" and cs.verify(mech)["realized"]
+    mech = cs.load_mechanism(tmp_path / "m.mechanism.yaml")  # the engine's Mechanism
+    assert isinstance(mech, Mechanism) and mech.space == "planar" and mech.types == ("line",) * 5
+    assert mech.units["length"] == "mm" and cs.verify(mech)["realized"]
     cs.draw(mech, tmp_path / "again.svg")
     assert (tmp_path / "again.svg").read_text() == (tmp_path / "m.svg").read_text()
     cs.draw(mech, tmp_path / "x.png")  # by the suffix (issue 16)

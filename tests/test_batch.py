@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 from compliance_synth.cli.batch import run_in_processes
 from compliance_synth.cli.main import app
 from compliance_synth.verification import verify
-from compliance_synth.schemas.mechanism import load_mechanism, written_geometry
+from compliance_synth.schemas.mechanism import load_mechanism
 from compliance_synth.schemas.yaml_loader import load_yaml_file
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -133,7 +133,7 @@ def test_failures_do_not_stop_the_batch(mixed):
     for spec in valid:
         mech_path, svg_path = _outputs(out, specs, spec)
         mech = load_mechanism(mech_path)
-        report = verify(mech.mechanism, mech.target.matrix, mech.target.form, written_geometry(mech), mech.values)
+        report = verify(mech.mechanism, mech.target.matrix, mech.target.form, mech.geometry, mech.values)
         assert report["realized"], spec
         assert svg_path.read_text().startswith("<?xml")
     for spec in broken:
@@ -177,9 +177,9 @@ def test_junit_and_report_agree(mixed):
         case = cases[entry["path"]]
         if entry["status"] == "realized":
             mech_path, _ = _outputs(out, specs, Path(entry["path"]))
-            achieved = load_mechanism(mech_path).achieved
-            assert entry["error"] == achieved.error <= entry["tolerance"] == achieved.tolerance
-            assert entry["min_value"] == achieved.min_value > 0
+            achieved = load_mechanism(mech_path).extra["achieved"]  # the file's block as read
+            assert entry["error"] == achieved["error"] <= entry["tolerance"] == achieved["tolerance"]
+            assert entry["min_value"] == achieved["min_value"] > 0
             assert entry["kind"] == load_mechanism(mech_path).mechanism
             assert entry["outputs"] == [str(p) for p in _outputs(out, specs, Path(entry["path"]))]
         else:

@@ -174,11 +174,10 @@ def test_both_views_side_by_side(population):
     spec = next(p for p in population if "workspace" in p[0])[0]
     from compliance_synth.diagram import render_svg
     from compliance_synth.mechanism import Settings
-    from compliance_synth.schemas.files import to_mechanism
-    from compliance_synth.schemas.mechanism import MechanismFile
+    from compliance_synth.schemas.mechanism import validate_mechanism
 
     doc = next(p for p in population if "workspace" in p[0])[1]
-    mech = to_mechanism(MechanismFile.model_validate(doc))
+    mech = validate_mechanism(doc, "doc")
     assert isinstance(mech.settings, Settings) and mech.settings.workspace == spec["workspace"]
     svg = render_svg(mech, "both")
     assert '<g id="workspace">' in svg and '<g id="workspace-build">' in svg

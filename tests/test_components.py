@@ -236,7 +236,7 @@ def test_written_files_verify_for_every_n(kind, n, tmp_path):
     fixed components as given, every component named J1..Jn / S1..Sn; the file without its values
     verifies too (the non-negative least-squares values)."""
     from compliance_synth.cli.pipeline import synthesize_spec
-    from compliance_synth.schemas.mechanism import validate_mechanism, written_geometry
+    from compliance_synth.schemas.mechanism import validate_mechanism
     from compliance_synth.schemas.yaml_loader import load_yaml_bytes
 
     rng = np.random.default_rng(500 + n)
@@ -257,7 +257,7 @@ def test_written_files_verify_for_every_n(kind, n, tmp_path):
         report = cs.verify(mech)
         assert report["realized"] and report["epsilon"] <= report["tolerance"]
         assert all(c["value"] > 0 for c in report["components"])
-        W = written_geometry(mech)
+        W = mech.geometry
         for i, nm in enumerate(names):
             if nm in fixed:
                 given = fixed[nm] if kind == "serial" else fixed[nm]["point"]

@@ -35,7 +35,7 @@ from compliance_synth.cli.main import app
 from compliance_synth import frames
 from compliance_synth.frames import normalization
 from compliance_synth.verification import verify
-from compliance_synth.schemas.mechanism import load_mechanism, written_geometry
+from compliance_synth.schemas.mechanism import load_mechanism
 from compliance_synth.schemas.yaml_loader import dump_yaml
 
 from population import compliance_with, stiffness_with
@@ -150,7 +150,7 @@ def judge(folder: Path, kind: str, doc: dict, label: str):
             mech = load_mechanism(out)
         except Exception as exc:  # the file csynth wrote must load
             return "wrong", f"written file does not load: {exc}"
-        rep = verify(kind, mech.target.matrix, mech.target.form, written_geometry(mech), mech.values)
+        rep = verify(kind, mech.target.matrix, mech.target.form, mech.geometry, mech.values)
         if not rep["realized"]:
             return "wrong", f"written mechanism does not verify: ε = {rep['epsilon']:.3e} > τ = {rep['tolerance']:.3e}"
         if not np.all(mech.values > 0):

@@ -519,7 +519,7 @@ def test_huge_seed_in_spec_is_accepted_or_rejected_cleanly(work, kind, value):
     r = run(kind, path)
     clean(r)
     if r.exit_code == 0:
-        assert load_mechanism(work / "out.mechanism.yaml").seed == int(value)
+        assert load_mechanism(work / "out.mechanism.yaml").settings.seed == int(value)
     else:
         refused(r, path, field="seed")
 
@@ -576,7 +576,7 @@ def test_micrometre_spec_with_small_kappa_is_fine(work, kind, form):
     v = invoke("verify", work / "out.mechanism.yaml")
     assert v.exit_code == 0, v.output
     mech = load_mechanism(work / "out.mechanism.yaml")
-    assert mech.units.length == "µm"
+    assert mech.units["length"] == "µm"
     assert np.all(mech.values > 0)
 
 

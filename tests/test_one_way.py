@@ -52,17 +52,41 @@ def test_the_file_is_built_from_the_mechanism_it_describes():
     """What is written is the Mechanism's numbers, read back to the same floats."""
     from compliance_synth.mechanism import from_synthesis
     from compliance_synth.schemas.files import mechanism_texts
-    from compliance_synth.schemas.mechanism import validate_mechanism, written_geometry
+    from compliance_synth.schemas.mechanism import validate_mechanism
     from compliance_synth.schemas.yaml_loader import load_yaml_bytes
 
     r = cs.synthesize_parallel([[6, -4, 2], [-4, 12, 10], [2, 10, 18]], seed=3)
     mech = from_synthesis(r)
     text, _, report = mechanism_texts(mech, svg=False)
     back = validate_mechanism(load_yaml_bytes(text.encode()), "m")
-    assert (written_geometry(back) == mech.geometry).all()
+    assert (back.geometry == mech.geometry).all()
     assert (back.values == mech.values).all()
-    assert [s.attachments for s in back.springs] == mech.attachment_list()
-    assert back.achieved.error == report["epsilon"]
+    assert back.attachment_list() == mech.attachment_list()
+    assert back.extra["achieved"]["error"] == report["epsilon"]
+
+
+@pytest.mark.parametrize("name", ["paper-serial", "paper-parallel", "rcc-peg-in-hole", "flexure-stage-mm"])
+def test_a_file_read_and_written_again_is_the_same_bytes(name, tmp_path):
+    """file -> Mechanism (the reader) -> document (the writer, achieved and quality recomputed):
+    the same bytes as the file synthesis wrote."""
+    from compliance_synth.cli.main import app
+    from compliance_synth.schemas.files import mechanism_texts
+    from compliance_synth.schemas.mechanism import load_mechanism
+    from typer.testing import CliRunner
+
+    out = tmp_path / f"{name}.mechanism.yaml"
+    r = CliRunner().invoke(app, [_kind_of(name), str(EXAMPLES / f"{name}.yaml"), "-o", str(out), "--no-svg"])
+    assert r.exit_code == 0, r.output
+    mech = load_mechanism(out)
+    text, _, _ = mechanism_texts(mech, svg=False)
+    assert text == out.read_text(encoding="utf-8")
+
+
+def _kind_of(name):
+    """The command of an example spec (its ``mechanism:``)."""
+    import yaml
+
+    return yaml.safe_load((EXAMPLES / f"{name}.yaml").read_text(encoding="utf-8"))["mechanism"]
 
 
 @pytest.mark.parametrize("name", ["paper-serial", "paper-parallel", "rcc-peg-in-hole"])

@@ -12,7 +12,7 @@ from compliance_synth import (compliance_from_stiffness, stiffness_from_complian
                               synthesize_parallel, synthesize_serial)
 from compliance_synth.frames import normalization
 from compliance_synth.verification import verify
-from compliance_synth.schemas.mechanism import load_mechanism, written_geometry
+from compliance_synth.schemas.mechanism import load_mechanism
 from compliance_synth.schemas.spec import construction_dict, fixed_dict, load_spec
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -74,7 +74,7 @@ def test_paper_examples_through_the_cli(kind, tmp_path, monkeypatch):
     res = CliRunner().invoke(app, [kind, str(EXAMPLES / f"paper-{kind}.yaml")])
     assert res.exit_code == 0, res.output
     mech = load_mechanism(tmp_path / f"paper-{kind}.mechanism.yaml")
-    report = verify(mech.mechanism, mech.target.matrix, mech.target.form, written_geometry(mech), mech.values)
+    report = verify(mech.mechanism, mech.target.matrix, mech.target.form, mech.geometry, mech.values)
     assert report["realized"] and report["epsilon"] < 1e-14
     assert (tmp_path / f"paper-{kind}.svg").read_text().startswith("<?xml")
     if kind == "serial":

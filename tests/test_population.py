@@ -30,11 +30,10 @@ import pytest
 from compliance_synth.cli.pipeline import synthesize_spec
 from compliance_synth import stiffness_from_compliance, synthesize_parallel, synthesize_serial
 from compliance_synth.conflicts import mechanism_conflicts
-from compliance_synth.schemas.files import to_mechanism
 from compliance_synth.target import target_of
 from compliance_synth.frames import normalization
 from compliance_synth.verification import verify
-from compliance_synth.schemas.mechanism import validate_mechanism, written_geometry
+from compliance_synth.schemas.mechanism import validate_mechanism
 from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
 
 from population import CLASSES, EXTRA_CLASSES, envelope_case, extra_case
@@ -140,7 +139,7 @@ def _judge(kind, spec, form, M, fixed, mech_text, source):
     mech = validate_mechanism(load_yaml_bytes(mech_text.encode()), source)
     if mech.mechanism != kind:
         problems.append(f"mechanism: {mech.mechanism!r}, expected {kind!r}")
-    if mech.target.form != form or mech.target.matrix != M:
+    if mech.target.form != form or not np.array_equal(mech.target.matrix, M):
         problems.append("target: not the spec's matrix as given")
     values = mech.values
     if values is None:
@@ -153,8 +152,8 @@ def _judge(kind, spec, form, M, fixed, mech_text, source):
         for name in fixed:
             if any(type(x) is not float for x in comps[name].position):
                 problems.append(f"{name}: written position {comps[name].position!r} is not floats")
-    warnings = list(mech.achieved.warnings or []) if mech.achieved is not None else []
-    return problems + _judge_numbers(kind, M, form, fixed, written_geometry(mech), values, warnings)
+    warnings = list(mech.warnings)
+    return problems + _judge_numbers(kind, M, form, fixed, mech.geometry, values, warnings)
 
 
 def _judge_numbers(kind, M, form, fixed, geometry, values, warnings, target=None):
@@ -301,13 +300,13 @@ def test_envelope_is_realized_from_the_written_file(kind, klass, count, tmp_path
             # the engine's population is the CLI's: the same numbers to the last bit, the same warnings
             mech = validate_mechanism(load_yaml_bytes(outcome.mechanism_text.encode()), str(path))
             *_, geometry, values, warnings, _ = engine[i]
-            if geometry is None or not (np.array_equal(written_geometry(mech), geometry)
+            if geometry is None or not (np.array_equal(mech.geometry, geometry)
                                         and np.array_equal(mech.values, values)):
                 problems.append("the written numbers are not the engine's")
             # ... and then the conflicts of the numbers as written (issue 20: the file layer adds them)
-            conflicts = mechanism_conflicts(to_mechanism(mech))[1]
-            if warnings is not None and list(mech.achieved.warnings or []) != list(warnings) + conflicts:
-                problems.append(f"warnings {mech.achieved.warnings} are not the engine's {warnings} "
+            conflicts = mechanism_conflicts(mech)[1]
+            if warnings is not None and list(mech.warnings) != list(warnings) + conflicts:
+                problems.append(f"warnings {list(mech.warnings)} are not the engine's {warnings} "
                                 f"and the file's conflicts {conflicts}")
         except Exception as exc:  # a written file that does not even load is a failure of this spec
             problems = [f"{type(exc).__name__}: {exc}"]

@@ -30,7 +30,7 @@ from compliance_synth import (CsynthError, stiffness_from_compliance, synthesize
                               synthesize_serial)
 from compliance_synth.frames import normalization
 from compliance_synth.verification import verify
-from compliance_synth.schemas.mechanism import load_mechanism, written_geometry
+from compliance_synth.schemas.mechanism import load_mechanism
 from compliance_synth.schemas.yaml_loader import dump_yaml
 
 from population import (CLASSES, compliance_with, envelope_case, exact_parts,
@@ -424,7 +424,7 @@ def test_duality_serial_and_parallel_on_the_same_matrix(klass, pop_seed, seed):
             res = CliRunner().invoke(app, [kind, str(spec), "-o", str(out), "--no-svg"])
             assert res.exit_code == 0, f"{where}: csynth {kind}: exit {res.exit_code}: {res.stderr}"
             mech = load_mechanism(out)
-            rep = verify(kind, matrix, form, written_geometry(mech), mech.values)
+            rep = verify(kind, matrix, form, mech.geometry, mech.values)
             assert rep["realized"] and np.all(mech.values > 0), f"{where}: csynth {kind}: {rep['diagnosis']}"
 
 

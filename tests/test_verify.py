@@ -14,7 +14,7 @@ from compliance_synth.cli.pipeline import synthesize_spec
 from compliance_synth.frames import normalization
 from compliance_synth.screws import twist_from_point, wrench_from_line
 from compliance_synth.verification import achieved_exact, geometric_condition, verify
-from compliance_synth.schemas.mechanism import validate_mechanism, written_geometry
+from compliance_synth.schemas.mechanism import validate_mechanism
 from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
 
 from population import envelope_case
@@ -64,7 +64,7 @@ def _written(tmp_path, kind, seed):
 
 def _judge(doc):
     mech = validate_mechanism(doc, "m.yaml")
-    W = written_geometry(mech)
+    W = mech.geometry
     rep = verify(mech.mechanism, mech.target.matrix, mech.target.form, W, mech.values)
     return mech, W, rep
 

@@ -24,7 +24,8 @@ pairing of each element is reported beside them.
 
 The package, by concern:
 
-* :mod:`.orchestration` — :func:`verify`: the steps in order and the report;
+* :mod:`.orchestration` — :func:`verify`: the steps in order and the report (:func:`verify_of`
+  of a :class:`~compliance_synth.mechanism.Mechanism`);
 * :mod:`.frame` — elements from the written geometry, the exact achieved matrix, the whitened
   problem (the target normalized once);
 * :mod:`.equality` — Eq. 25/26 pairings, ε_min, the minimax / least-squares values;
@@ -43,10 +44,10 @@ from __future__ import annotations
 from ..tolerances import INCIDENCE_TOL, LOW_LEVERAGE, ZERO_LEVERAGE
 from .degeneracies import attachment_checks
 from .frame import achieved_exact, achieved_exact_matrix, written_elements
-from .orchestration import verify
+from .orchestration import verify, verify_of
 from .propositions import centre_region, geometric_condition
 
 INCIDENCE_TOLERANCE = INCIDENCE_TOL  # the verifier's former name of tolerances.INCIDENCE_TOL
 
-__all__ = ["verify", "achieved_exact", "achieved_exact_matrix", "centre_region", "written_elements",
+__all__ = ["verify", "verify_of", "achieved_exact", "achieved_exact_matrix", "centre_region", "written_elements",
            "geometric_condition", "attachment_checks", "INCIDENCE_TOLERANCE", "LOW_LEVERAGE"]

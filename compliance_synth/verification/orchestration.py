@@ -17,7 +17,7 @@ from .equality import computed_values, equality, finish_equality, general_equali
 from .frame import achieved_exact_matrix, whitened_frame, written_elements
 from .propositions import centre_region
 
-__all__ = ["verify"]
+__all__ = ["verify", "verify_of"]
 
 
 def verify(mechanism: str, target, target_form: str, written, values=None, tol=None,
@@ -63,6 +63,28 @@ def verify(mechanism: str, target, target_form: str, written, values=None, tol=N
     # components far away overflow intermediate products; every such case is judged explicitly
     with np.errstate(all="ignore"):
         return _verify(mechanism, target, target_form, written, values, tol, names, attachments, units)
+
+
+def verify_of(mech, tol=None, units=None):
+    """Verify a :class:`~compliance_synth.mechanism.Mechanism`: :func:`verify` of its numbers as
+    written (geometry, values or none, each spring's attachment points) against its target.
+
+    Parameters
+    ----------
+    mech : Mechanism
+    tol : float, optional
+        Override of τ.
+    units : dict, optional
+        ``{"length": ..., "force": ...}``: the units the diagnosis names (a file's own, for
+        ``csynth verify``); None: numbers without units.
+
+    Returns
+    -------
+    dict
+        As for :func:`verify`.
+    """
+    return verify(mech.mechanism, mech.target, mech.target.form, mech.geometry, mech.values, tol=tol,
+                  attachments=mech.attachment_list(), units=units)
 
 
 def _verify(mechanism, target, target_form, written, values, tol, names, attachments, units=None):
