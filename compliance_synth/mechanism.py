@@ -175,8 +175,8 @@ class Mechanism:
 
     @cached_property
     def elements(self) -> np.ndarray:
-        """Unit screws ``(n, 3)`` of the geometry as written (Eqs. 1, 4)."""
-        return self.kind.element.from_written(self.geometry)
+        """Unit screws ``(n, 3)`` of the geometry as written (Eqs. 1, 4), read-only."""
+        return _read_only(self.kind.element.from_written(self.geometry))
 
     @property
     def centre(self):

@@ -255,8 +255,9 @@ def refit_mechanism(mechanism, which, round_digits=3):
     names = list(mech.names)
     attachments = _attachment_arrays(mech)
     moved, construction = None, None
-    if which == "values":
-        construction = mech.construction
+    if which == "values":  # the record kept, without its null entries
+        construction = None if mech.construction is None else {
+            k: v for k, v in mech.construction.items() if v is not None}
     elif which in names:
         geometry, attachments, moved = _move_back(kind, mech, target, geometry, attachments, names.index(which))
     else:

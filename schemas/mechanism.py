@@ -281,15 +281,15 @@ def mechanism_of(model: MechanismFile, target):
     Returns
     -------
     Mechanism
-        Its components as written (``fixed`` absent: False), the construction record and
-        settings as given (null keys left out), the units as read (``length``, ``force`` and the
+        Its components as written (``fixed`` absent: False), the construction record as written,
+        the settings as given (null keys left out), the units as read (``length``, ``force`` and the
         file's value units), the warnings of ``achieved``, and in ``extra`` the blocks
         ``achieved``, ``deviation``, ``quality`` and ``written_by`` as read.
     """
     from compliance_synth.mechanism import Mechanism, Settings
 
     components = tuple(_COMPONENT[model.kind.element](c) for c in model.components)
-    record = model.construction.model_dump(exclude_none=True) if model.construction is not None else None
+    record = model.construction.model_dump(exclude_unset=True) if model.construction is not None else None
     settings = None
     if model.seed is not None or model.settings is not None:
         given = model.settings.model_dump(exclude_none=True) if model.settings is not None else {}

@@ -187,27 +187,30 @@ def test_both_views_side_by_side(population):
     assert any(t.startswith("Serial mechanism (") or t.startswith("Parallel mechanism (") for t in texts)
 
 
-def test_a_hand_written_dict_carries_its_workspace():
+def test_a_hand_written_file_carries_its_workspace():
     from compliance_synth.diagram import render_svg
+    from compliance_synth.schemas.mechanism import validate_mechanism
 
     doc = {"mechanism": "serial", "target": {"compliance": [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34],
                                                              [-0.32, -0.34, 0.28]]},
            "joints": [{"name": f"J{k + 1}", "position": p} for k, p in
                       enumerate([[-2, -2], [-0.5, -0.5], [1, -0.5], [1, -3], [2, -2]])],
            "settings": {"workspace": {"disk": {"centre": [0, -1], "radius": 4}}}}
-    assert '<g id="workspace">' in render_svg(doc) and '<g id="workspace">' in render_svg(doc, "build")
+    mech = validate_mechanism(doc, "hand.mechanism.yaml")
+    assert '<g id="workspace">' in render_svg(mech) and '<g id="workspace">' in render_svg(mech, "build")
     doc["settings"]["workspace"] = {"disk": {"centre": [0, -1], "radius": -4}}  # invalid: left out
-    assert 'id="workspace' not in render_svg(doc)
+    assert 'id="workspace' not in render_svg(validate_mechanism(doc, "hand.mechanism.yaml"))
 
 
 def test_far_construction_points_are_arrows_at_the_edge_with_coordinates():
     from compliance_synth.diagram import diagram_limits
+    from compliance_synth.schemas.mechanism import validate_mechanism
     from compliance_synth.schemas.files import diagram_of
 
     mech = ROOT / "docs" / "paper-parallel.mechanism.yaml"  # T23 1.4 spreads away: drawn in place
     doc, svg = _synthesize(ROOT / "examples" / "linear-flexure-guide.yaml", "construction")
     t23 = doc["construction"]["points"]["T23"]
-    xmin, xmax, ymin, ymax = diagram_limits(doc)
+    xmin, xmax, ymin, ymax = diagram_limits(validate_mechanism(doc, "linear-flexure-guide.mechanism.yaml"))
     assert not (ymin <= t23[1] <= ymax)  # left out of the panel: the springs fill more of it
     att = np.array([a for s in doc["springs"] for a in s["attachments"]])
     assert np.ptp(att[:, 1]) >= 0.3 * (ymax - ymin)  # (with T23: 0.24)

@@ -25,8 +25,16 @@ K_PAPER = [[6.0, -4.0, 2.0], [-4.0, 12.0, 10.0], [2.0, 10.0, 18.0]]
 
 
 # ---------------------------------------------------------------------------------------------
-# Mechanism dicts (as loaded from a mechanism file)
+# Mechanism files' documents (as loaded from a file), drawn as the Mechanism the reader returns
 # ---------------------------------------------------------------------------------------------
+def mech(doc):
+    """The :class:`~compliance_synth.mechanism.Mechanism` of a mechanism file's document, as
+    ``csynth draw`` reads it (:func:`~compliance_synth.schemas.mechanism.validate_mechanism`)."""
+    from compliance_synth.schemas.mechanism import validate_mechanism
+
+    return validate_mechanism(copy.deepcopy(doc), "test.mechanism.yaml")
+
+
 def serial_paper():
     """Sec. 6.1: J1, J5 fixed; l12 slope 1 through J1, l34: x = 1, l23: y = -0.5; exact numbers."""
     joints = [
@@ -176,7 +184,7 @@ def _component_points(m):
 
 @pytest.fixture(scope="module")
 def svgs():
-    return {name: render_svg(make()) for name, make in EXAMPLES.items()}
+    return {name: render_svg(mech(make())) for name, make in EXAMPLES.items()}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -195,7 +203,7 @@ def test_svg_parses_and_labels_every_component(svgs, name):
 @pytest.mark.parametrize("name", sorted(EXAMPLES))
 def test_components_inside_limits(name):
     m = EXAMPLES[name]()
-    xmin, xmax, ymin, ymax = diagram_limits(m)
+    xmin, xmax, ymin, ymax = diagram_limits(mech(m))
     assert xmin < xmax and ymin < ymax
     for x, y in _component_points(m):
         # strictly inside, with room for the label and the symbols
@@ -206,7 +214,7 @@ def test_components_inside_limits(name):
 @pytest.mark.parametrize("name", ["serial_paper", "parallel_paper"])
 def test_construction_points_and_centre_inside_limits(name):
     m = EXAMPLES[name]()
-    xmin, xmax, ymin, ymax = diagram_limits(m)
+    xmin, xmax, ymin, ymax = diagram_limits(mech(m))
     pts = list(m["construction"]["points"].values()) + [[17 / 14, -8 / 7]]
     for x, y in pts:
         assert xmin < x < xmax and ymin < y < ymax
@@ -220,20 +228,20 @@ def test_figure_uses_diagram_limits_and_equal_aspect():
     for make in (serial_paper, parallel_paper, serial_far):
         m = make()
         with matplotlib.rc_context({"svg.hashsalt": "csynth"}):
-            fig = _figure(m)
+            fig = _figure(mech(m))
         ax = fig.axes[0]
-        assert ax.get_xlim() == pytest.approx(diagram_limits(m)[:2])
-        assert ax.get_ylim() == pytest.approx(diagram_limits(m)[2:])
+        assert ax.get_xlim() == pytest.approx(diagram_limits(mech(m))[:2])
+        assert ax.get_ylim() == pytest.approx(diagram_limits(mech(m))[2:])
         assert ax.get_aspect() == 1.0
 
 
 def test_far_construction_points_are_excluded_but_centre_kept():
     m = serial_far()
-    xmin, xmax, ymin, ymax = diagram_limits(m)
+    xmin, xmax, ymin, ymax = diagram_limits(mech(m))
     assert xmax < 100 and ymin > -100  # T99 at (5000, -5000) is left out
     cx, cy = 17 / 14, -8 / 7
     assert xmin < cx < xmax and ymin < cy < ymax
-    texts = _texts(render_svg(m))
+    texts = _texts(render_svg(mech(m)))
     assert "T99" not in texts
 
 
@@ -245,13 +253,13 @@ def test_points_at_infinity_are_skipped(svgs):
 
 def test_deterministic_bytes(svgs):
     for name in ("serial_paper", "parallel_paper"):
-        assert render_svg(EXAMPLES[name]()) == svgs[name]
+        assert render_svg(mech(EXAMPLES[name]())) == svgs[name]
 
 
 def test_deterministic_across_processes(svgs, tmp_path):
     code = ("import sys; sys.path.insert(0, sys.argv[1]); sys.path.insert(0, sys.argv[2]);"
-            "from test_diagram import serial_paper; from compliance_synth.diagram import render_svg;"
-            "sys.stdout.write(render_svg(serial_paper()))")
+            "from test_diagram import mech, serial_paper; from compliance_synth.diagram import render_svg;"
+            "sys.stdout.write(render_svg(mech(serial_paper())))")
     env = dict(os.environ, PYTHONHASHSEED="12345")
     out = subprocess.run([sys.executable, "-c", code, str(ROOT), str(ROOT / "tests")], capture_output=True,
                          env=env, check=True, text=True, encoding="utf-8").stdout
@@ -262,7 +270,11 @@ def test_no_matplotlib_at_import():
     """The package, and the scene computed with numpy only (model, scene, regions, placement)."""
     code = ("import sys, compliance_synth.diagram as d\n"
             "from compliance_synth.diagram import model, scene, regions, placement\n"
-            "d.diagram_limits({}), d.diagram_panels({})\n"
+            "from compliance_synth.mechanism import Mechanism\n"
+            "from compliance_synth.target import target_of\n"
+            "m = Mechanism.of('serial', target_of([[1, 0, 0], [0, 1, 0], [0, 0, 1]], 'compliance'),"
+            " [[0, 0], [1, 0], [0, 1], [1, 1], [2, 1]])\n"
+            "d.diagram_limits(m), d.diagram_panels(m)\n"
             "assert 'matplotlib' not in sys.modules")
     subprocess.run([sys.executable, "-c", code], cwd=ROOT, check=True)
 
@@ -271,7 +283,7 @@ def test_global_matplotlib_state_unchanged():
     import matplotlib
 
     before = dict(matplotlib.rcParams)
-    render_svg(serial_paper())
+    render_svg(mech(serial_paper()))
     after = dict(matplotlib.rcParams)
     assert {k: v for k, v in after.items() if before.get(k) != v} == {}
     if "matplotlib.pyplot" in sys.modules:
@@ -287,7 +299,7 @@ def test_users_matplotlib_settings_do_not_change_the_diagram(svgs):
             "ytick.major.size": 9.0, "grid.color": "blue", "legend.fontsize": 15, "font.size": 20,
             "axes.formatter.use_mathtext": True, "svg.fonttype": "path"}
     with matplotlib.rc_context(mine):
-        assert render_svg(serial_paper()) == svgs["serial_paper"]
+        assert render_svg(mech(serial_paper())) == svgs["serial_paper"]
         assert {k: matplotlib.rcParams[k] for k in mine} == mine  # and theirs are back afterwards
 
 
@@ -344,12 +356,12 @@ def test_admissible_regions_of_the_paper_examples(svgs):
 def test_violated_condition_is_flagged():
     m = serial_paper()
     m["construction"]["points"]["T12"] = [-1.0, -2.5]  # outside triangle J3J4J5
-    texts = _texts(render_svg(m))
+    texts = _texts(render_svg(mech(m)))
     assert "T12 ∈ △J3J4J5 — NOT satisfied" in texts
     p = parallel_paper()
     # y = -1 cuts off T34 = (2, -2) instead of T35 = (2, -0.5)
     p["construction"]["lines"]["w12"] = {"point": [0.0, -1.0], "direction": [1.0, 0.0]}
-    ptexts = _texts(render_svg(p))
+    ptexts = _texts(render_svg(mech(p)))
     assert "△S3S4S5: w12 must cross sides S3, S5 — NOT satisfied" in ptexts
 
 
@@ -357,7 +369,7 @@ def test_roles_map_regions_to_components():
     """Role J2 played by component J4 and vice versa: the T12 region uses the role's joints."""
     m = serial_paper()
     m["construction"]["roles"].update({"J2": "J4", "J4": "J2"})
-    texts = _texts(render_svg(m))
+    texts = _texts(render_svg(mech(m)))
     assert any(t.startswith("T12") and "△J3J2J5" in t for t in texts)
     assert any("roles:" in t and "J2→J4" in t for t in texts)
 
@@ -415,7 +427,7 @@ SEEDED = _seeded_specs()
 
 @pytest.fixture(scope="module")
 def seeded(tmp_path_factory):
-    """name -> (mechanism dict, svg) for every synthesized spec of SEEDED."""
+    """name -> (mechanism file's document, svg) for every synthesized spec of SEEDED."""
     from compliance_synth.cli.pipeline import synthesize_spec
     from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
 
@@ -428,8 +440,8 @@ def seeded(tmp_path_factory):
         if name.endswith("_both") and outcome.exit_code == 3:
             continue  # outside the supported envelope: may legitimately find nothing
         assert outcome.exit_code == 0, outcome.message
-        mech = load_yaml_bytes(outcome.mechanism_text.encode())
-        out[name] = (mech, render_svg(mech))
+        doc = load_yaml_bytes(outcome.mechanism_text.encode())
+        out[name] = (doc, render_svg(mech(doc)))
     return out
 
 
@@ -496,7 +508,7 @@ def test_second_panels_exactly_when_triggered(seeded, name):
     texts = _texts(svg)  # parses
     want_zoom, want_white = _zoom_expected(m), _kappa(m) >= KAPPA_PANEL
     expected = ("main",) + (("zoom",) if want_zoom else ()) + (("whitened",) if want_white else ())
-    assert diagram_panels(m) == expected
+    assert diagram_panels(mech(m)) == expected
     assert any(t.startswith(ZOOM_TITLE) for t in texts) == want_zoom
     assert (WHITENED_TITLE in texts) == want_white
     assert ("zoomed region (panel below)" in texts) == want_zoom
@@ -506,12 +518,12 @@ def test_second_panels_exactly_when_triggered(seeded, name):
 
 
 def test_seeded_cases_cover_both_triggers_and_neither(seeded):
-    panels = [diagram_panels(m) for m, _ in seeded.values()]
+    panels = [diagram_panels(mech(m)) for m, _ in seeded.values()]
     assert any("zoom" in p for p in panels) and any("whitened" in p for p in panels)
     assert any(p == ("main",) for p in panels)  # a far-fixed case whose core is not tiny
-    assert diagram_panels(seeded["ill_reported"][0]) == ("main", "whitened")
-    assert diagram_panels(seeded["far_reported"][0]) == ("main", "zoom")
-    assert diagram_panels(seeded["ill_reported_serial"][0]) == ("main", "whitened")
+    assert diagram_panels(mech(seeded["ill_reported"][0])) == ("main", "whitened")
+    assert diagram_panels(mech(seeded["far_reported"][0])) == ("main", "zoom")
+    assert diagram_panels(mech(seeded["ill_reported_serial"][0])) == ("main", "whitened")
 
 
 @pytest.mark.parametrize("name", sorted(SEEDED))
@@ -538,13 +550,13 @@ def test_second_panels_components_inside_main_panel(seeded, name):
     if name not in seeded:
         pytest.skip("not realized (outside the envelope)")
     m, _ = seeded[name]
-    xmin, xmax, ymin, ymax = diagram_limits(m)
+    xmin, xmax, ymin, ymax = diagram_limits(mech(m))
     for x, y in _component_points(m):
         assert xmin + 0.05 * (xmax - xmin) <= x <= xmax - 0.05 * (xmax - xmin)
         assert ymin + 0.05 * (ymax - ymin) <= y <= ymax - 0.05 * (ymax - ymin)
     with matplotlib.rc_context({"svg.hashsalt": "csynth"}):
-        fig = _figure(m)
-    panels = diagram_panels(m)
+        fig = _figure(mech(m))
+    panels = diagram_panels(mech(m))
     assert len(fig.axes) == len(panels)
     main = fig.axes[0]
     assert main.get_xlim() == pytest.approx((xmin, xmax)) and main.get_ylim() == pytest.approx((ymin, ymax))
@@ -585,10 +597,10 @@ def test_whitened_panel_maps_the_mechanism(seeded, name):
     if name not in seeded:
         pytest.skip("not realized (outside the envelope)")
     m, _ = seeded[name]
-    panels = diagram_panels(m)
+    panels = diagram_panels(mech(m))
     assert "whitened" in panels
     with matplotlib.rc_context({"svg.hashsalt": "csynth"}):
-        fig = _figure(m)
+        fig = _figure(mech(m))
     ax = fig.axes[panels.index("whitened")]
     (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
     assert x0 < 0 < x1 and y0 < 0 < y1  # the centre
@@ -625,12 +637,12 @@ def test_diagrams_do_not_depend_on_those_drawn_before(seeded, tmp_path):
     from compliance_synth.schemas.yaml_loader import dump_yaml
 
     names = sorted(seeded)
-    assert {len(diagram_panels(seeded[n][0])) for n in names} >= {1, 2}
+    assert {len(diagram_panels(mech(seeded[n][0]))) for n in names} >= {1, 2}
     for name in names:
         (tmp_path / f"{name}.yaml").write_text(dump_yaml(seeded[name][0]))
-    code = ("import sys; from pathlib import Path; from compliance_synth.schemas.yaml_loader import load_yaml_file;"
+    code = ("import sys; from pathlib import Path; from compliance_synth.schemas.mechanism import load_mechanism;"
             "from compliance_synth.diagram import render_svg\n"
-            "for p in sys.argv[2:]: Path(p).with_suffix('.svg').write_text(render_svg(load_yaml_file(p)), encoding='utf-8')")
+            "for p in sys.argv[2:]: Path(p).with_suffix('.svg').write_text(render_svg(load_mechanism(p)), encoding='utf-8')")
     files = [str(tmp_path / f"{name}.yaml") for name in reversed(names)]
     subprocess.run([sys.executable, "-c", code, str(ROOT), *files], cwd=ROOT, check=True)
     for name in names:
@@ -640,12 +652,12 @@ def test_diagrams_do_not_depend_on_those_drawn_before(seeded, tmp_path):
 def test_second_panels_deterministic(seeded):
     for name in ("ill_reported", "far_reported"):
         m, svg = seeded[name]
-        assert render_svg(copy.deepcopy(m)) == svg
+        assert render_svg(mech(m)) == svg
 
 
 @pytest.mark.parametrize("name", sorted(EXAMPLES))
 def test_no_second_panel_for_the_examples(svgs, name):
-    assert diagram_panels(EXAMPLES[name]()) == ("main",)
+    assert diagram_panels(mech(EXAMPLES[name]())) == ("main",)
     texts = _texts(svgs[name])
     assert WHITENED_TITLE not in texts and not any(t.startswith(ZOOM_TITLE) for t in texts)
 
@@ -665,7 +677,7 @@ def _tight_box(m):
     from compliance_synth import diagram
 
     with diagram._style():
-        fig, renderer = diagram._build(m)
+        fig, renderer = diagram._build(mech(m))
         tight = fig.get_tightbbox(renderer)  # inches (72 dpi: 1 in = 72 display points)
     height = fig.get_size_inches()[1] * 72
     return tight.x0 * 72, height - tight.y1 * 72, tight.x1 * 72, height - tight.y0 * 72
@@ -761,7 +773,7 @@ def test_fixed_ticks_draw_matplotlibs_own_ticks(svgs, seeded, name, monkeypatch)
 
     m, svg = _drawn(svgs, seeded, name)
     monkeypatch.setattr(figure, "_fix_ticks", lambda axis: None)
-    assert render_svg(copy.deepcopy(m)) == svg
+    assert render_svg(mech(m)) == svg
 
 
 @pytest.mark.parametrize("lim, fixed", [((-0.37, 2.41), True), ((-0.37, 1.0 - 2.0 ** -52), True),
@@ -858,7 +870,8 @@ def test_label_placer_segment_test_is_the_edge_by_edge_loop_also_for_infinite_en
 
 
 def _shifted(m, offset):
-    """``m`` with every position moved by ``offset`` (the target dropped: its centre would not follow)."""
+    """``m`` with every position moved by ``offset`` (the target kept: its centre stays behind, far
+    beyond the limits of the drawing)."""
     m = copy.deepcopy(m)
     for j in m["joints"]:
         j["position"] = [a + b for a, b in zip(j["position"], offset)]
@@ -866,7 +879,6 @@ def _shifted(m, offset):
     c["points"] = {k: [a + b for a, b in zip(v, offset)] for k, v in c["points"].items()}
     for line in c["lines"].values():
         line["point"] = [a + b for a, b in zip(line["point"], offset)]
-    del m["target"]
     return m
 
 
@@ -892,11 +904,11 @@ def test_hand_edited_files_draw_with_matplotlibs_own_ticks(name, monkeypatch):
     from compliance_synth.diagram import figure
 
     m = HAND_EDITED[name]()
-    svg = render_svg(copy.deepcopy(m))
+    svg = render_svg(mech(m))
     texts = _texts(svg)
     assert all(any(t.startswith(j["name"]) for t in texts) for j in m["joints"])
     monkeypatch.setattr(figure, "_fix_ticks", lambda axis: None)
-    assert render_svg(copy.deepcopy(m)) == svg
+    assert render_svg(mech(m)) == svg
 
 
 def test_joint_markers_are_drawn_in_chain_order():
@@ -909,7 +921,7 @@ def test_joint_markers_are_drawn_in_chain_order():
     m["joints"][1]["fixed"], m["joints"][2]["fixed"] = True, False
     m["joints"][2]["position"] = [m["joints"][1]["position"][0] + 0.05, m["joints"][1]["position"][1]]
     with diagram._style():
-        fig, _ = diagram._build(m)
+        fig, _ = diagram._build(mech(m))
     drawn = [(tuple(xy), line.get_marker()) for line in fig.axes[0].lines
              if line.get_zorder() == 6 and line.get_marker() in ("o", "s") for xy in line.get_xydata()]
     assert drawn == [(tuple(j["position"]), "s" if j["fixed"] else "o") for j in m["joints"]]
@@ -985,8 +997,8 @@ def test_plain_savefig_fallback_gives_the_same_valid_deterministic_drawing(svgs,
 
     monkeypatch.setattr(svg, "_OWN", False)
     m = EXAMPLES[name]()
-    plain = render_svg(copy.deepcopy(m))
-    assert render_svg(copy.deepcopy(m)) == plain
+    plain = render_svg(mech(m))
+    assert render_svg(mech(m)) == plain
     assert plain != svgs[name]  # the fallback was taken
     assert "<dc:date>" not in plain and "csynth" not in plain  # no date; the salt only seeds ids
     assert _texts(plain) == _texts(svgs[name])
@@ -994,4 +1006,4 @@ def test_plain_savefig_fallback_gives_the_same_valid_deterministic_drawing(svgs,
     _, _, w0, h0 = _svg_box(svgs[name])
     assert abs(w - w0) <= 6.0 and abs(h - h0) <= 6.0, ((w, h), (w0, h0))
     monkeypatch.undo()
-    assert render_svg(copy.deepcopy(m)) == svgs[name]
+    assert render_svg(mech(m)) == svgs[name]

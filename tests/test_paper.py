@@ -78,12 +78,12 @@ def test_paper_examples_through_the_cli(kind, tmp_path, monkeypatch):
     assert report["realized"] and report["epsilon"] < 1e-14
     assert (tmp_path / f"paper-{kind}.svg").read_text().startswith("<?xml")
     if kind == "serial":
-        np.testing.assert_allclose([j.compliance for j in mech.joints],
+        np.testing.assert_allclose(mech.values,
                                    [0.0022222, 0.0088889, 0.1667433, 0.0221456, 0.08], atol=5e-8)
     else:
-        np.testing.assert_allclose([s.stiffness for s in mech.springs],
+        np.testing.assert_allclose(mech.values,
                                    [4.6666667, 1.6666667, 3.1428571, 6.7460317, 1.7777778], atol=5e-8)
-        assert mech.achieved.warnings
+        assert mech.warnings
 
 
 def test_serial_61_geometry_only_verifies(tmp_path):

@@ -1,7 +1,7 @@
 """Construction diagrams of synthesized mechanisms (paper Figs. 10-13) as SVG text.
 
-``render_svg(mechanism)`` draws a mechanism (a :class:`~compliance_synth.mechanism.Mechanism`, or
-the plain dict of a mechanism file): the components (joints and the chain, or springs and their
+``render_svg(mechanism)`` draws a :class:`~compliance_synth.mechanism.Mechanism` (synthesized, or
+read from a mechanism file by ``compliance_synth.load_mechanism``): the components (joints and the chain, or springs and their
 axes), the compliance/stiffness centre of the target, and, when the file has a
 ``construction`` section, the construction lines and points of Sec. 5.1/5.2 and the admissible
 regions of Proposition 3 (serial) / Proposition 4 (parallel) that the construction relies on
@@ -14,8 +14,8 @@ side.
 
 The modules, by concern:
 
-* :mod:`.model` -- :class:`~.model._Mech`, what is drawn of one mechanism, read from the file's
-  dict (the one place that knows the file's layout);
+* :mod:`.model` -- :class:`~.model._Mech`, what is drawn of one Mechanism (typed components, the
+  construction read from its record);
 * :mod:`.scene` -- limits, the core near the centre, the second panels, the whitened frame and
   the figure's layout (numpy only);
 * :mod:`.regions` -- the admissible regions of Props. 3/4 (ii) and the clipping to a panel
@@ -46,7 +46,7 @@ from .scene import _limits, _panels
 __all__ = ["render_svg", "diagram_limits", "diagram_panels"]
 
 
-def diagram_limits(mechanism: dict) -> tuple[float, float, float, float]:
+def diagram_limits(mechanism) -> tuple[float, float, float, float]:
     """Data limits ``(xmin, xmax, ymin, ymax)`` of the diagram of ``mechanism`` (its main panel).
 
     They contain every joint (serial) or spring point and attachment point (parallel), every
@@ -57,8 +57,8 @@ def diagram_limits(mechanism: dict) -> tuple[float, float, float, float]:
 
     Parameters
     ----------
-    mechanism : Mechanism or dict
-        A :class:`~compliance_synth.mechanism.Mechanism`, or a mechanism file's plain dict.
+    mechanism : Mechanism
+        A :class:`~compliance_synth.mechanism.Mechanism` (a TypeError for anything else).
 
     Returns
     -------
@@ -75,10 +75,10 @@ def diagram_limits(mechanism: dict) -> tuple[float, float, float, float]:
     >>> bool(xmin < -2 and xmax > 2 and ymin < -2 < ymax)  # J1 and J5 inside
     True
     """
-    return _limits(_Mech.of(mechanism))
+    return _limits(_Mech(mechanism))
 
 
-def diagram_panels(mechanism: dict) -> tuple[str, ...]:
+def diagram_panels(mechanism) -> tuple[str, ...]:
     """Names of the panels of the diagram of ``mechanism``: ``"main"``, then ``"zoom"`` when the
     drawing is multi-scale (its content spans >= 8 times the core near the centre: the centre and
     the components and construction points inside the largest gap, by a ratio >= 2, of their
@@ -87,8 +87,8 @@ def diagram_panels(mechanism: dict) -> tuple[str, ...]:
 
     Parameters
     ----------
-    mechanism : Mechanism or dict
-        A :class:`~compliance_synth.mechanism.Mechanism`, or a mechanism file's plain dict.
+    mechanism : Mechanism
+        A :class:`~compliance_synth.mechanism.Mechanism` (a TypeError for anything else).
 
     Returns
     -------
@@ -103,7 +103,7 @@ def diagram_panels(mechanism: dict) -> tuple[str, ...]:
     >>> diagram_panels(mech)
     ('main',)
     """
-    return ("main",) + tuple(p["kind"] for p in _panels(_Mech.of(mechanism)))
+    return ("main",) + tuple(p["kind"] for p in _panels(_Mech(mechanism)))
 
 
 def render_svg(mechanism, view: str = "construction", status=None) -> str:
@@ -114,8 +114,8 @@ def render_svg(mechanism, view: str = "construction", status=None) -> str:
 
     Parameters
     ----------
-    mechanism : Mechanism or dict
-        A :class:`~compliance_synth.mechanism.Mechanism`, or a mechanism file's plain dict.
+    mechanism : Mechanism
+        A :class:`~compliance_synth.mechanism.Mechanism` (a TypeError for anything else).
     view : {"construction", "build", "both"}
         The construction diagram (the default), the build view (the mechanism alone, to scale,
         with its coordinates, values and lengths), or both side by side.
@@ -162,7 +162,7 @@ def render(mechanism, fmt: str = "svg", view: str = "construction", status=None)
 
     Parameters
     ----------
-    mechanism : Mechanism or dict
+    mechanism : Mechanism
         As for :func:`render_svg`.
     fmt : {"svg", "png", "pdf"}
         The format (:data:`FORMATS` maps a file suffix to it).

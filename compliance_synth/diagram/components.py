@@ -27,21 +27,21 @@ _LINK_COLOUR = "#4d4d4d"
 def _value_text(pn, c, letter):
     """A component's value in its label: ``  c = 0.1 rad/(N·m)`` in the build view (with the unit),
     ``  c=0.1`` in the construction view, nothing without a value."""
-    if c["value"] is None:
+    if c.value is None:
         return ""
-    return f"  {letter} = {_fmt(c['value'])}{pn.value_unit()}" if pn.build else f"  {letter}={_fmt(c['value'])}"
+    return f"  {letter} = {_fmt(c.value)}{pn.value_unit()}" if pn.build else f"  {letter}={_fmt(c.value)}"
 
 
 def _last(pn):
     """The last joint's name (J5 for the paper's five)."""
-    return pn.m.components[-1]["name"] if pn.m.components else "J5"
+    return pn.m.components[-1].name if pn.m.components else "J5"
 
 
 def _draw_serial(pn: _Panel):
     """The chain J1 -> J5 in the file's order, the ground under the first joint, the end
     effector after the last, and the joints (free or fixed)."""
     ax, span, placer, handles = pn.ax, pn.span, pn.placer, pn.handles
-    pos = [c["pos"] for c in pn.m.components]
+    pos = [c.position for c in pn.m.components]
     if len(pos) >= 2:
         xs, ys = [p[0] for p in pos], [p[1] for p in pos]
         _plot(ax, xs, ys, color=_LINK_COLOUR, linewidth=2.6, solid_capstyle="round", zorder=4)
@@ -95,9 +95,9 @@ def _draw_joints(pn: _Panel):
     (so that where two overlap, the later is on top, as if each were drawn alone), and their
     labels."""
     comps = pn.m.components
-    any_fixed = any(c["fixed"] for c in comps)
-    for fixed, run in itertools.groupby(comps, key=lambda c: bool(c["fixed"])):
-        xs, ys = zip(*((c["pos"][0], c["pos"][1]) for c in run))
+    any_fixed = any(c.fixed for c in comps)
+    for fixed, run in itertools.groupby(comps, key=lambda c: bool(c.fixed)):
+        xs, ys = zip(*((c.position[0], c.position[1]) for c in run))
         if fixed:
             _plot(pn.ax, xs, ys, marker="s", markersize=9, markerfacecolor="black", markeredgecolor="black",
                   linestyle="none", zorder=6)
@@ -105,10 +105,10 @@ def _draw_joints(pn: _Panel):
             _plot(pn.ax, xs, ys, marker="o", markersize=8.5, markerfacecolor="white", markeredgecolor="black",
                   markeredgewidth=1.6, linestyle="none", zorder=6)
     for c in comps:
-        p = c["pos"]
+        p = c.position
         pn.placer.add_marker(p, 5.0)
-        text = (f"{c['name']} {pn.xy(p)}" if pn.build else c["name"]) + _value_text(pn, c, "c")
-        if c["fixed"]:
+        text = (f"{c.name} {pn.xy(p)}" if pn.build else c.name) + _value_text(pn, c, "c")
+        if c.fixed:
             text += " (fixed)"
         pn.label_component(c, text, [p], "black", [p])
     pn.handles.append(Line2D([], [], marker="o", markersize=8.5, markerfacecolor="white", markeredgecolor="black",
@@ -173,7 +173,7 @@ def _draw_parallel(pn: _Panel):
     any_fixed = False
     for idx, c in enumerate(pn.m.components):
         _draw_spring(pn, c, _SPRING_COLOURS[idx % len(_SPRING_COLOURS)])
-        any_fixed = any_fixed or c["fixed"]
+        any_fixed = any_fixed or c.fixed
     pn.handles.append(Line2D([], [], color="#555555", linewidth=1.5, marker="o", markersize=5.5,
                              markerfacecolor="white", markeredgecolor="#555555",
                              label="line spring (attachment points)"))
@@ -185,19 +185,19 @@ def _draw_parallel(pn: _Panel):
 
 def _draw_spring(pn: _Panel, c, colour):
     ax, placer = pn.ax, pn.placer
-    seg = _clip_line(c["wrench"], pn.lim)
+    seg = _clip_line(c.wrench, pn.lim)
     if seg is not None:
         a, b = seg
         _plot(ax, [a[0], b[0]], [a[1], b[1]], color=colour, linewidth=0.7, alpha=0.55, zorder=2)
-        placer.add_segment(a, b, tag=("axis", c["name"]))
-    e0, e1 = c["ends"]
+        placer.add_segment(a, b, tag=("axis", c.name))
+    e0, e1 = c.ends
     length = norm(e1 - e0)
     amp = min(0.013 * pn.span, 0.15 * length) if length > 0 else 0.0
     zz = _zigzag(e0, e1, amp)
-    lw = 2.6 if c["fixed"] else 1.5
+    lw = 2.6 if c.fixed else 1.5
     _plot(ax, zz[:, 0], zz[:, 1], color=colour, linewidth=lw, zorder=5, solid_joinstyle="miter")
-    placer.add_polyline(list(zz), tag=("spring", c["name"]))
-    if c["fixed"]:
+    placer.add_polyline(list(zz), tag=("spring", c.name))
+    if c.fixed:
         _plot(ax, [e0[0], e1[0]], [e0[1], e1[1]], marker="s", markersize=7, markerfacecolor="black",
               markeredgecolor="black", linestyle="none", zorder=6)
     else:
@@ -205,16 +205,16 @@ def _draw_spring(pn: _Panel, c, colour):
               markeredgecolor=colour, markeredgewidth=1.4, linestyle="none", zorder=6)
     placer.add_marker(e0, 4.0)
     placer.add_marker(e1, 4.0)
-    text = c["name"] + _value_text(pn, c, "k")
+    text = c.name + _value_text(pn, c, "k")
     if pn.build:
-        if c["ends_given"]:
+        if c.ends_given:
             text += f"  L = {pn.length(length)}"
             for e in (e0, e1):
                 pn.pending.append((1, pn.xy(e), [e], 8.5, colour, (), "normal"))
         else:  # no attachments in the file: its axis, as written
-            text += f"  axis through {pn.xy(c['point'])}, direction ({_fmt(c['dir'][0])}, {_fmt(c['dir'][1])})"
-    if c["fixed"]:
+            text += f"  axis through {pn.xy(c.point)}, direction ({_fmt(c.direction[0])}, {_fmt(c.direction[1])})"
+    if c.fixed:
         text += " (fixed)"
     mid = 0.5 * (e0 + e1)
     anchors = [mid, e0 + 0.3 * (e1 - e0), e0 + 0.7 * (e1 - e0)]
-    pn.label_component(c, text, anchors, colour, [c["point"], e0, e1], along=(e0, e1))
+    pn.label_component(c, text, anchors, colour, [c.point, e0, e1], along=(e0, e1))

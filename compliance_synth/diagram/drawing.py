@@ -60,7 +60,7 @@ def _draw_build_panel(pn: _Panel):
 
 def _queue_link_lengths(pn: _Panel):
     """The length of each link, between consecutive joints, at its middle."""
-    pos = [c["pos"] for c in pn.m.components]
+    pos = [c.position for c in pn.m.components]
     for a, b in zip(pos[:-1], pos[1:]):
         mid = 0.5 * (a + b)
         pn.pending.append((2, pn.length(float(norm(b - a))), [mid, a + 0.3 * (b - a), a + 0.7 * (b - a)], 8.5,

@@ -111,13 +111,13 @@ def _blank_figure(size, rects):
 
 def _build(mechanism, view="construction", status=None):
     """The Figure (72 dpi: display units are points, as in the SVG) and the SVG renderer that
-    measured its labels, of a mechanism (a Mechanism or a file's plain dict).  ``view``: the
+    measured its labels, of a :class:`~compliance_synth.mechanism.Mechanism`.  ``view``: the
     construction diagram, the build view (:class:`.scene._BuildScene`) or both side by side;
     ``status``: ``{"epsilon": ε}`` when the file does not realize its target (its construction is
     then left out, the title says so).  Call inside ``svg._style``."""
     if view not in VIEWS:
         raise ValueError(f"unknown diagram view {view!r} (construction, build or both)")
-    m = _Mech.of(mechanism)
+    m = _Mech(mechanism)
     note = None
     if status is not None:
         # the construction record is that of the numbers that realized the target, not of these
@@ -129,7 +129,7 @@ def _build(mechanism, view="construction", status=None):
     return _build_scene(scene, build, note)
 
 
-def _figure(mechanism: dict):
+def _figure(mechanism):
     """Build the matplotlib Figure of the diagram (no pyplot: nothing global is registered).
 
     Call inside ``svg._style`` for identical output.
@@ -214,7 +214,7 @@ def _legend(ax, m, handles, extra=()):
     title naming the values' units, the construction ratio and the roles (when not the paper's),
     then the lines ``extra``."""
     title = []
-    if any(c["value"] is not None for c in m.components):
+    if any(c.value is not None for c in m.components):
         k = m.kind
         u = f" [{k.value_unit(m.force_unit, m.length_unit)}]" if m.force_unit and m.length_unit else ""
         title.append(f"{k.value_symbol}: {k.component} {k.value_name}{u}")

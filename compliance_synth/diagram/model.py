@@ -1,20 +1,21 @@
-"""What the diagram draws of one mechanism: :class:`_Mech`, read leniently from a file's dict.
+"""What the diagram draws of one mechanism: :class:`_Mech`, from a :class:`~compliance_synth.mechanism.Mechanism`.
 
 The scene (:mod:`.scene`), the regions (:mod:`.regions`) and the drawing (:mod:`.drawing`) read
-only this object, never the file's dict: :meth:`_Mech.from_dict` is the one place that knows the
-mechanism file's layout (``docs/formats.md``, "Mechanism file"), and another source of a mechanism (an
-engine object) needs only another constructor filling the same fields.  Numpy only.
+only this object: its components are typed (:class:`_Joint`, :class:`_Spring`, one per component
+type of the Mechanism), its construction is read from the Mechanism's record.  The diagram takes
+a Mechanism and nothing else (a mechanism file is read by ``schemas``).  Numpy only.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from compliance_synth import screws
-from compliance_synth.duality import KINDS, PARALLEL, SERIAL
-from compliance_synth.frames import normalization
 from compliance_synth.linalg3 import norm
+from compliance_synth.mechanism import Mechanism
 
 # A twist whose third component is below this (relative to its norm) is a point at infinity.
 _INF_TOL = 1e-12
@@ -63,24 +64,6 @@ def _step(decimals):
     return "1" if decimals <= 0 else "0." + "0" * (decimals - 1) + "1"
 
 
-def _line_spec(spec):
-    """``{point, direction}`` (or a 3-vector wrench) -> unit wrench, or None."""
-    if spec is None:
-        return None
-    if isinstance(spec, dict):
-        p, d = _vec2(spec.get("point")), _vec2(spec.get("direction"))
-        if p is None or d is None or not norm(d) > 0:
-            return None
-        return screws.wrench_from_line(p, d)
-    try:
-        w = np.asarray(spec, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        return None
-    if w.shape != (3,) or not np.all(np.isfinite(w)) or not norm(w[:2]) > 0:
-        return None
-    return screws.unit_wrench(w)
-
-
 def _finite_point(twist):
     """Point of a homogeneous twist, or None at (or numerically near) infinity."""
     t = np.asarray(twist, dtype=float)
@@ -97,78 +80,91 @@ def _spread(points):
     return float(np.max(np.ptp(arr, axis=0)))
 
 
-def _target_normalization(target):
-    """The normalization (``frames.normalization``: the engine's one computation of the centre,
-    ℓ and the whitened frame) of a file's ``target`` section -- its compliance, else its
-    stiffness, symmetrized -- or None when it has no finite 3×3 matrix."""
-    target = target if isinstance(target, dict) else {}
-    for form in ("compliance", "stiffness"):
-        value = target.get(form)
-        if value is None:
-            continue
-        try:
-            arr = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
-            continue
-        if arr.shape == (3, 3) and np.all(np.isfinite(arr)):
-            with np.errstate(all="ignore"):
-                return normalization(0.5 * (arr + arr.T), form)
-    return None
+@dataclass(frozen=True)
+class _Joint:
+    """A joint as the diagram draws it: ``position`` (ndarray shape (2,), length units), its
+    ``value`` (finite compliance or None), ``fixed``."""
+
+    name: str
+    fixed: bool
+    value: float | None
+    position: np.ndarray
+
+    def points(self):
+        """The points it occupies: its position."""
+        return [self.position]
+
+    def whitened(self, pt, line):
+        """This joint with its position mapped by ``pt``."""
+        return dataclasses.replace(self, position=pt(self.position))
 
 
-def _component_from_dict(kind, item, default_name):
-    """One joint (``pos``) or spring (``point``, ``dir``, ``wrench``, ``attachments``) as the
-    drawing's dict, with ``name``, ``fixed`` and ``value``; None when its geometry is unusable."""
-    item = item or {}
-    comp = {"name": str(item.get("name", default_name)), "fixed": bool(item.get("fixed", False))}
-    return _READ[kind](comp, item)
+@dataclass(frozen=True)
+class _Spring:
+    """A spring as the diagram draws it: its axis (``point``, unit ``direction``, unit ``wrench``),
+    its ``value`` (finite stiffness or None), ``fixed``, its attachment points as given (or None)
+    and the ``ends`` drawn (the attachment points, or the axis point ± half a length:
+    ``ends_given`` says which)."""
+
+    name: str
+    fixed: bool
+    value: float | None
+    point: np.ndarray
+    direction: np.ndarray
+    wrench: np.ndarray
+    attachments: tuple | None
+    ends: tuple = ()
+    ends_given: bool = False
+
+    def points(self):
+        """The points it occupies: its axis point and its two ends."""
+        return [self.point, *self.ends]
+
+    def whitened(self, pt, line):
+        """This spring with its axis mapped by ``line`` and its points by ``pt``."""
+        wrench = line(self.wrench)
+        ends = (pt(self.ends[0]), pt(self.ends[1]))
+        return dataclasses.replace(self, wrench=wrench, direction=screws.line_from_wrench(wrench)[1],
+                                   point=pt(self.point), ends=ends,
+                                   attachments=None if self.attachments is None else ends)
 
 
-def _joint_from_dict(comp, item):
-    comp["pos"] = _vec2(item.get("position"))
-    comp["value"] = _number(item.get("compliance"))
-    return comp if comp["pos"] is not None else None
+def _drawn_joint(mech, joint):
+    """A Mechanism's :class:`~compliance_synth.components.Joint` as drawn; None when its position
+    is not finite."""
+    position = _vec2(joint.position)
+    if position is None:
+        return None
+    return _Joint(joint.name, joint.fixed, _number(joint.value), position)
 
 
-def _spring_from_dict(comp, item):
-    p, d = _vec2(item.get("point")), _vec2(item.get("direction"))
+def _drawn_spring(mech, spring):
+    """A Mechanism's :class:`~compliance_synth.components.Spring` as drawn (its ends set later);
+    None when its axis is not finite.  Its attachment points are drawn as given when every
+    spring has them (``mech.attachments``), else every spring gets the default ends."""
+    p, d = _vec2(spring.point), _vec2(spring.direction)
     if p is None or d is None or not norm(d) > 0:
         return None
-    comp["point"] = p
-    comp["dir"] = d / norm(d)
-    comp["wrench"] = screws.wrench_from_line(p, d)
-    comp["value"] = _number(item.get("stiffness"))
-    att = item.get("attachments")
-    pts = [_vec2(a) for a in att] if isinstance(att, (list, tuple)) else []
-    comp["attachments"] = (pts[0], pts[1]) if len(pts) == 2 and all(a is not None for a in pts) else None
-    return comp
+    att = None
+    if mech.attachments is not None:
+        pts = [_vec2(a) for a in spring.attachments]
+        att = (pts[0], pts[1]) if all(a is not None for a in pts) else None
+    return _Spring(spring.name, spring.fixed, _number(spring.value), p, d / norm(d),
+                   screws.wrench_from_line(p, d), att)
 
 
-def _joint_item(mech, i):
-    """Joint ``i`` of a Mechanism as a file's item (its position and compliance)."""
-    return {"position": mech.geometry[i], "compliance": None if mech.values is None else mech.values[i]}
+_DRAWN = {"revolute": _drawn_joint, "line": _drawn_spring}  # a component as drawn, by its type
 
 
-def _spring_item(mech, i):
-    """Spring ``i`` of a Mechanism as a file's item (its axis, stiffness and attachments)."""
-    g = mech.geometry[i]
-    return {"point": g[:2], "direction": g[2:], "stiffness": None if mech.values is None else mech.values[i],
-            "attachments": None if mech.attachments is None else list(mech.attachments[i])}
-
-
-def _joint_points(comp):
-    """The points a joint occupies: its position."""
-    return [comp["pos"]]
-
-
-def _spring_points(comp):
-    """The points a spring occupies: its axis point and its two ends."""
-    return [comp["point"], *comp["ends"]]
-
-
-_READ = {SERIAL: _joint_from_dict, PARALLEL: _spring_from_dict}  # a file's item, read leniently
-_ITEM = {SERIAL: _joint_item, PARALLEL: _spring_item}  # a Mechanism's component as a file's item
-_POINTS_OF = {SERIAL: _joint_points, PARALLEL: _spring_points}  # what a component occupies
+def _record_line(spec):
+    """A construction record's line ``{point, direction}`` -> unit wrench, or None (at infinity:
+    null, or not finite)."""
+    if not isinstance(spec, dict):
+        return None
+    p, d = _vec2(spec.get("point")), _vec2(spec.get("direction"))
+    if p is None or d is None or not norm(d) > 0:
+        return None
+    return screws.wrench_from_line(p, d)
 
 
 def _workspace_region(spec):
@@ -209,124 +205,73 @@ def _workspace_points(ws):
 
 
 class _Mech:
-    """The mechanism as the diagram draws it.
+    """The mechanism as the diagram draws it, from a :class:`~compliance_synth.mechanism.Mechanism`.
 
-    ``kind`` (:data:`duality.SERIAL` | :data:`duality.PARALLEL`); ``components``: dicts with ``name``, ``fixed``, ``value``
-    and ``pos`` (joint) or ``point``, ``dir``, ``wrench``, ``attachments``, ``ends``,
-    ``ends_given`` (spring); ``normalization`` of the target (or None), and from it ``centre``
-    and ``ell``; the construction: ``has_construction``, ``roles`` (role -> component name),
-    ``lines`` (name -> unit wrench), ``points`` (name -> point), ``ratio``; the units' names;
-    ``workspace`` (:func:`_workspace_region`, or None).
+    ``kind`` (:data:`duality.SERIAL` | :data:`duality.PARALLEL`); ``components``: :class:`_Joint`
+    or :class:`_Spring` (those with finite geometry), ``count`` (all of them, drawn or not);
+    ``normalization`` of the target, and from it ``centre`` and ``ell``; the construction record:
+    ``has_construction``, ``roles`` (role -> component name), ``lines`` (name -> unit wrench),
+    ``points`` (name -> point), ``ratio``; the units' names; ``workspace``
+    (:func:`_workspace_region`, or None).  Nothing is parsed or computed again: the numbers are
+    the Mechanism's as written, the normalization its target's.
     """
 
-    def __init__(self, kind, components, normalization=None, *, length_unit=None, force_unit=None,
-                 has_construction=False, roles=None, lines=None, points=None, ratio=None, count=None,
-                 workspace=None):
-        self.kind = kind
-        self.workspace = workspace
-        self.count = len(components) if count is None else count  # components in the file, drawn or not
-        self.length_unit, self.force_unit = length_unit, force_unit
-        self.normalization = normalization  # once: the centre, ℓ and the whitened frame
+    def __init__(self, mech):
+        if not isinstance(mech, Mechanism):
+            raise TypeError(f"expected a compliance_synth.mechanism.Mechanism, got {type(mech).__name__}")
+        kind = self.kind = mech.kind
+        self.count = mech.n  # components in the mechanism, drawn or not
+        units = mech.units or {}
+        self.length_unit, self.force_unit = units.get("length"), units.get("force")
+        self.workspace = _workspace_region(mech.settings.workspace if mech.settings is not None else None)
+        self.normalization = mech.target.normalization  # once: the centre, ℓ and the whitened frame
         self.centre = self._centre()
         self.ell = self._ell()
-        self.components = components
-        self.by_name = {c["name"]: c for c in components}
-        self.has_construction = has_construction
-        self.roles = {r: str((roles or {}).get(r, r)) for r in kind.names}
-        self.lines = dict(lines or {})
-        self.points = dict(points or {})
-        self.ratio = ratio
+        drawn = [_DRAWN[c.type](mech, c) for c in mech.components]
+        self.components = [c for c in drawn if c is not None]
         if kind.attached:
-            self._spring_geometry()
-
-    @classmethod
-    def of(cls, mechanism):
-        """From a :class:`compliance_synth.mechanism.Mechanism` or a mechanism file's plain dict."""
-        from compliance_synth.mechanism import Mechanism
-
-        return cls.from_mechanism(mechanism) if isinstance(mechanism, Mechanism) else cls.from_dict(mechanism)
-
-    @classmethod
-    def from_mechanism(cls, mech):
-        """From a :class:`compliance_synth.mechanism.Mechanism`: its numbers as written and its
-        target's one normalization (nothing parsed, nothing computed again)."""
-        components = []
-        for i, name in enumerate(mech.names):
-            item = {"name": name, "fixed": bool(mech.fixed[i]) if mech.fixed else False}
-            item.update(_ITEM[mech.kind](mech, i))
-            comp = _component_from_dict(mech.kind, item, name)
-            if comp is not None:
-                components.append(comp)
+            self.components = self._with_ends(self.components)
+        self.by_name = {c.name: c for c in self.components}
         cons = mech.construction or {}
-        units = mech.units or {}
-        return cls(mech.kind, components, mech.target.normalization,
-                   length_unit=units.get("length"), force_unit=units.get("force"),
-                   has_construction=mech.construction is not None, roles=cons.get("roles") or {},
-                   lines={k: w for k, spec in (cons.get("lines") or {}).items() if (w := _line_spec(spec)) is not None},
-                   points={k: p for k, val in (cons.get("points") or {}).items() if (p := _vec2(val)) is not None},
-                   ratio=_number(cons.get("ratio")), count=mech.n,
-                   workspace=_workspace_region(mech.settings.workspace if mech.settings is not None else None))
-
-    @classmethod
-    def from_dict(cls, mech: dict):
-        """Read the plain dict of a mechanism file, leniently: what is missing or malformed is
-        left out (a component without a usable position or axis, a line or point that is null)."""
-        mech = mech or {}
-        written = mech.get("mechanism")
-        kind = KINDS.get(written, SERIAL) if isinstance(written, str) else SERIAL
-        units = mech.get("units") or {}
-        units = units if isinstance(units, dict) else {}
-        items = mech.get(kind.components) or []
-        components = [c for i, item in enumerate(items)
-                      if (c := _component_from_dict(kind, item, f"{kind.prefix}{i + 1}")) is not None]
-        cons = mech.get("construction")
-        has_construction = isinstance(cons, dict)
-        cons = cons if has_construction else {}
-        roles = cons.get("roles") if isinstance(cons.get("roles"), dict) else {}
-        lines = {str(k): w for k, spec in (cons.get("lines") or {}).items() if (w := _line_spec(spec)) is not None}
-        points = {str(k): p for k, val in (cons.get("points") or {}).items() if (p := _vec2(val)) is not None}
-        settings = mech.get("settings")
-        return cls(kind, components, _target_normalization(mech.get("target")),
-                   length_unit=units.get("length"), force_unit=units.get("force"),
-                   has_construction=has_construction, roles=roles, lines=lines, points=points,
-                   ratio=_number(cons.get("ratio")), count=len(items) if isinstance(items, list) else None,
-                   workspace=_workspace_region(settings.get("workspace") if isinstance(settings, dict) else None))
+        self.has_construction = mech.construction is not None
+        roles = cons.get("roles") or {}
+        self.roles = {r: str(roles.get(r, r)) for r in kind.names}
+        self.lines = {k: w for k, spec in (cons.get("lines") or {}).items() if (w := _record_line(spec)) is not None}
+        self.points = {k: p for k, val in (cons.get("points") or {}).items() if (p := _vec2(val)) is not None}
+        self.ratio = _number(cons.get("ratio"))
 
     def _centre(self):
-        n = self.normalization
-        if n is None:
-            return None
-        r = np.asarray(n.centre, float)
+        r = np.asarray(self.normalization.centre, float)
         return r if np.all(np.isfinite(r)) else None
 
     def _ell(self):
         """Characteristic length sqrt(tr(D)/c_phi) in the centre frame (``docs/definitions.md``), or None."""
-        n = self.normalization
-        val = float(n.ell) if n is not None else math.nan
+        val = float(self.normalization.ell)
         return val if math.isfinite(val) and val > 0 else None
 
-    def _spring_geometry(self):
-        """Attachment points of every spring (given, or the axis point +- half a length)."""
-        pts = [c["point"] for c in self.components]
+    def _with_ends(self, springs):
+        """Every spring with its ends: its attachment points as given, or its axis point ± half a
+        length (ℓ, within 0.15 to 0.6 of the springs' spread)."""
+        pts = [c.point for c in springs]
         spread = _spread(pts)
         length = self.ell if self.ell is not None else (spread if spread > 0 else 1.0)
         if spread > 0:
             length = min(max(length, 0.15 * spread), 0.6 * spread)
-        for c in self.components:
-            if c["attachments"] is None:
-                c["ends"] = (c["point"] - 0.5 * length * c["dir"], c["point"] + 0.5 * length * c["dir"])
-                c["ends_given"] = False
-            else:
-                c["ends"] = c["attachments"]
-                c["ends_given"] = True
+        return [dataclasses.replace(c, ends=c.attachments, ends_given=True) if c.attachments is not None else
+                dataclasses.replace(c, ends=(c.point - 0.5 * length * c.direction, c.point + 0.5 * length * c.direction))
+                for c in springs]
+
+    def whitened_components(self, pt, line):
+        """The components with their points mapped by ``pt`` and their lines by ``line``."""
+        return [c.whitened(pt, line) for c in self.components]
 
     def points_of(self, comp):
         """The points component ``comp`` occupies (a joint's position; a spring's axis point and ends)."""
-        return _POINTS_OF[self.kind](comp)
+        return comp.points()
 
     def component_points(self):
         """The points every component occupies, in order."""
-        return [p for c in self.components for p in self.points_of(c)]
+        return [p for c in self.components for p in c.points()]
 
     def role(self, role_name):
         return self.by_name.get(self.roles.get(role_name, role_name))

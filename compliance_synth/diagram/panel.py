@@ -78,7 +78,7 @@ class _Panel:
         if self.hidden(pts):
             return
         if not self.values:
-            text = c["name"]
+            text = c.name
         inside = [a for a in anchors if _inside(a, self.lim)]
         if not inside and along is not None:
             a, b = along
@@ -89,7 +89,7 @@ class _Panel:
         if inside:
             self.pending.append((0, text, inside, 9.5, colour, (), "bold"))
         elif self.offpanel:
-            self.off.append((c["name"], np.asarray(anchors[0], dtype=float), colour))
+            self.off.append((c.name, np.asarray(anchors[0], dtype=float), colour))
 
     def xy(self, p):
         """A point's coordinates as the build view shows them: ``(x, y)`` to ``decimals``."""

@@ -113,17 +113,17 @@ def _serial_regions(m: _Mech, lim):
         comps = _pair_roles(m, roles)
         if comps is None:
             continue
-        t = [screws.twist_from_point(c["pos"]) for c in comps]
+        t = [screws.twist_from_point(c.position) for c in comps]
         tri = t[2:]
         area = float(det3(np.array(tri)))
-        size = max(_spread([c["pos"] for c in comps]), 1e-300)
+        size = max(_spread([c.position for c in comps]), 1e-300)
         if abs(area) <= 1e-12 * size * size:  # (a float's ** 2 raises on overflow; * gives inf)
             continue
         w = screws.join(t[0], t[1])
         if not norm(w[:2]) > 0:
             continue
         pair_label = f"T{_digits(roles[0])}{_digits(roles[1])}"
-        polys, label, bounds = _serial_region(box, tri, w, [c["name"] for c in comps], pair_label)
+        polys, label, bounds = _serial_region(box, tri, w, [c.name for c in comps], pair_label)
         tp = m.points.get(pair_label)
         if tp is not None and condition_ii(tri, w, screws.twist_from_point(tp)) is False:
             label += _NOT_SATISFIED
@@ -176,8 +176,8 @@ def _parallel_regions(m: _Mech, lim):
         comps = _pair_roles(m, roles)
         if comps is None:
             continue
-        w = [c["wrench"] for c in comps]
-        names = [c["name"] for c in comps]
+        w = [c.wrench for c in comps]
+        names = [c.name for c in comps]
         tri = w[2:]
         verts = []
         for q in range(3):

@@ -24,7 +24,6 @@ import math
 import numpy as np
 
 from compliance_synth import screws
-from compliance_synth.duality import PARALLEL, SERIAL
 from compliance_synth.linalg3 import matvec, norm
 
 from .model import _decimals, _Mech, _spread, _workspace_points
@@ -209,33 +208,13 @@ def _whitened(m: _Mech, a, w):
     mw.workspace = None  # the physical panels draw it
     mw.ell = 1.0
     mw.centre = pt(m.centre) if m.centre is not None else None
-    comps = [_WHITEN[m.kind](dict(c), pt, line) for c in m.components]
+    comps = m.whitened_components(pt, line)
     mw.components = comps
-    mw.by_name = {c["name"]: c for c in comps}
+    mw.by_name = {c.name: c for c in comps}
     mw.lines = {k: line(v) for k, v in m.lines.items()}
     mw.points = {k: pt(v) for k, v in m.points.items()}
     return mw
 
-
-
-def _whitened_joint(d, pt, line):
-    """A joint's dict ``d`` with its position mapped by ``pt``."""
-    d["pos"] = pt(d["pos"])
-    return d
-
-
-def _whitened_spring(d, pt, line):
-    """A spring's dict ``d`` with its axis mapped by ``line`` and its points by ``pt``."""
-    d["wrench"] = line(d["wrench"])
-    d["dir"] = screws.line_from_wrench(d["wrench"])[1]
-    d["point"] = pt(d["point"])
-    d["ends"] = (pt(d["ends"][0]), pt(d["ends"][1]))
-    if d["attachments"] is not None:
-        d["attachments"] = d["ends"]
-    return d
-
-
-_WHITEN = {SERIAL: _whitened_joint, PARALLEL: _whitened_spring}
 
 def _squarer(lim):
     """``lim`` widened, if it is taller than wide, to a square: a second panel goes below the
