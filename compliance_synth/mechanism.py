@@ -15,7 +15,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .components import COMPONENTS, PLANAR, component_of
+from .components import PLANAR, component_of
 from .duality import KINDS, LINES, POINTS, ElementKind
 from .target import Target
 
@@ -70,8 +70,9 @@ class Mechanism:
     target : target.Target
         The behaviour to realize, validated and normalized once.
     components : tuple of Joint or tuple of Spring
-        In name order (``J1..Jn`` / ``S1..Sn``); all of the kind's class, all in ``space``; either
-        every one has a value or none does (geometry only).
+        In name order (``J1..Jn`` / ``S1..Sn``); every one's screws of the kind's element geometry
+        (points for a chain, lines for a suspension), every one in ``space``; either every one has
+        a value or none does (geometry only).
     space : str
         ``"planar"`` (3×3 behaviours, homogeneous 3-vector screws).
     construction : dict or None
@@ -113,11 +114,10 @@ class Mechanism:
     def __post_init__(self):
         comps = tuple(self.components)
         object.__setattr__(self, "components", comps)
-        cls = COMPONENTS[self.kind.element]
-        for c in comps:
-            if not isinstance(c, cls) or c.space != self.space:
-                raise TypeError(f"a {self.space} {self.kind.mechanism} mechanism has {cls.__name__}s, "
-                                f"got {type(c).__name__} ({c.space})")
+        for c in comps:  # any component type whose screws are the kind's elements, in this space
+            if getattr(c, "geometry", None) is not self.kind.element or getattr(c, "space", None) != self.space:
+                raise TypeError(f"a {self.space} {self.kind.mechanism} mechanism has {self.kind.components}, "
+                                f"got {type(c).__name__} ({getattr(c, 'space', None)})")
         given = [c.value is not None for c in comps]
         if any(given) and not all(given):
             raise ValueError("give a value for every component or for none (geometry only)")

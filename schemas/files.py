@@ -58,7 +58,6 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
     from .document import mechanism_document, with_comments
     from .yaml_writer import dump_yaml
 
-    target = mech.target
     report = verify_of(mech)
     if not report["realized"] and rounding is None:
         raise NoMechanismError("internal check failed: the written mechanism does not verify "
@@ -69,7 +68,7 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
         positions = rounding.get("positions")
         extra["deviation"] = {"rounding": {"positions": None if positions is None else float(positions),
                                            "values": rounding.get("values")},
-                              **deviation_of(target, report, rounding.get("percent", 1.0), rounding.get("angle"))}
+                              **deviation_of(mech, report, rounding.get("percent", 1.0), rounding.get("angle"))}
     plain = mechanism_document(mech, report, quality, extra.get("deviation"))  # dump_yaml makes it plain data
     svg_text = None
     if svg:
@@ -81,17 +80,18 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
             {**report, "roles": (mech.construction or {}).get("roles"), **extra})
 
 
-def deviation_of(target, report, percent=1.0, angle=None):
-    """The deviation block of a verification report's achieved matrix (in the target's form) with
+def deviation_of(mech, report, percent=1.0, angle=None):
+    """The deviation block of a mechanism's verification report (its achieved matrix against the
+    mechanism's target, in the target's form) with
     its verdict ``within`` (:func:`compliance_synth.deviation.deviation`, :func:`~compliance_synth.deviation.judge`):
     the one computation behind a rounded file's block and ``verify --within``.  A mechanism with a
     negative value or attachments off their axes is never within.
 
     Parameters
     ----------
-    target : Target
+    mech : Mechanism
     report : dict
-        The verification report (its achieved matrix and components).
+        Its verification report (the achieved matrix and components).
     percent : float
         ``--within``: the bound on the relative errors and the centre's shift over ℓ, in %.
     angle : float or None
@@ -109,6 +109,7 @@ def deviation_of(target, report, percent=1.0, angle=None):
 
     if report.get("achieved_matrix") is None:
         return None
+    target = mech.target
     block = deviation(target, np.array(report["achieved_matrix"], float), target.form)
     within = judge(block, percent, angle)
     admissible = (all(c["status"] != "negative" for c in report["components"])
@@ -172,12 +173,11 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
     mech = _as_mechanism(mechanism)
     if tol is not None and not (isinstance(tol, (int, float)) and tol >= 0):
         raise CsynthError("--tol must be a non-negative number", "tol")
-    target = mech.target  # validated and normalized once, when the file was read
-    report = verify_of(mech, tol=tol, units=mech.units)
+    report = verify_of(mech, tol=tol, units=mech.units)  # its target validated when the file was read
     report["conflicts"] = _conflicts_of(mech)
     if within is not None:  # ``verify --within P% --within-angle A``: the deviation and its verdict
         percent, angle = within
-        block = deviation_of(target, report, percent, angle)
+        block = deviation_of(mech, report, percent, angle)
         report["deviation"] = block
         report["within"] = block.pop("within") if block is not None else {
             "percent": float(percent), "angle": None if angle is None else float(angle), "holds": False, "worst": None}
@@ -273,7 +273,7 @@ def refit_mechanism(mechanism, which, round_digits=3):
     try:
         text, _, report = mechanism_texts(refit, svg=False, round_digits=round_digits)
     except NoMechanismError:
-        raise _no_refit(mech.mechanism, which, target, geometry, values, refit, moved) from None
+        raise _no_refit(which, refit, moved) from None
     return text, report, moved
 
 
@@ -333,7 +333,7 @@ def _move_back(kind, mech, target, geometry, attachments, j):
                                    "rotation": rotation}
 
 
-def _no_refit(mechanism, which, target, geometry, values, refit, moved):
+def _no_refit(which, refit, moved):
     """The exit-3 error of a refit that does not realize, saying why (ε, or the diagnosis)."""
     from compliance_synth.errors import NoMechanismError
     from compliance_synth.verification import verify_of
