@@ -14,9 +14,8 @@ from compliance_synth.errors import CsynthError
 
 from .atomic import OutputError, same_file, write_atomically  # noqa: F401 (re-exported)
 
-__all__ = ["mechanism_texts", "verify_mechanism", "stale_fields", "refit_mechanism", "write_mechanism", "draw", "diagram_of",
-           "to_mechanism", "deviation_of", "OutputError", "same_file",
-           "write_atomically"]
+__all__ = ["mechanism_texts", "verify_mechanism", "stale_fields", "refit_mechanism", "write_mechanism", "draw",
+           "diagram_of", "deviation_of", "OutputError", "same_file", "write_atomically"]
 
 
 def mechanism_texts(mech, svg=True, round_digits=3, view="construction", rounding=None):
@@ -55,24 +54,22 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
         The written numbers do not verify (and ``rounding`` is None).
     """
     from compliance_synth.errors import NoMechanismError
-    from compliance_synth.quality import quality_report
-    from compliance_synth.verification import verify
+    from compliance_synth.quality import quality_of
+    from compliance_synth.verification import verify_of
     from .document import mechanism_document, with_comments
     from .yaml_writer import dump_yaml
 
-    target, att = mech.target, mech.attachment_list()
-    report = verify(mech.mechanism, target, target.form, mech.geometry, mech.values, attachments=att)
+    report = verify_of(mech)
     if not report["realized"] and rounding is None:
         raise NoMechanismError("internal check failed: the written mechanism does not verify "
                                f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
-    whole = att if att is not None and all(a is not None for a in att) else None  # quality: all or none
-    quality = quality_report(mech.mechanism, target, target.form, mech.geometry, mech.values, whole, round_digits)
+    quality = quality_of(mech, digits=round_digits)
     extra = {}
     if rounding is not None:
         positions = rounding.get("positions")
         extra["deviation"] = {"rounding": {"positions": None if positions is None else float(positions),
                                            "values": rounding.get("values")},
-                              **deviation_of(target, report, rounding.get("percent", 1.0), rounding.get("angle"))}
+                              **deviation_of(mech, report, rounding.get("percent", 1.0), rounding.get("angle"))}
     plain = mechanism_document(mech, report, quality, extra.get("deviation"))  # dump_yaml makes it plain data
     svg_text = None
     if svg:
@@ -84,17 +81,18 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
             {**report, "roles": (mech.construction or {}).get("roles"), **extra})
 
 
-def deviation_of(target, report, percent=1.0, angle=None):
-    """The deviation block of a verification report's achieved matrix (in the target's form) with
+def deviation_of(mech, report, percent=1.0, angle=None):
+    """The deviation block of a mechanism's verification report (its achieved matrix against the
+    mechanism's target, in the target's form) with
     its verdict ``within`` (:func:`compliance_synth.deviation.deviation`, :func:`~compliance_synth.deviation.judge`):
     the one computation behind a rounded file's block and ``verify --within``.  A mechanism with a
     negative value or attachments off their axes is never within.
 
     Parameters
     ----------
-    target : Target
+    mech : Mechanism
     report : dict
-        The verification report (its achieved matrix and components).
+        Its verification report (the achieved matrix and components).
     percent : float
         ``--within``: the bound on the relative errors and the centre's shift over ℓ, in %.
     angle : float or None
@@ -112,6 +110,7 @@ def deviation_of(target, report, percent=1.0, angle=None):
 
     if report.get("achieved_matrix") is None:
         return None
+    target = mech.target
     block = deviation(target, np.array(report["achieved_matrix"], float), target.form)
     within = judge(block, percent, angle)
     admissible = (all(c["status"] != "negative" for c in report["components"])
@@ -121,10 +120,12 @@ def deviation_of(target, report, percent=1.0, angle=None):
 
 
 def _as_mechanism(mechanism):
-    """A :class:`~compliance_synth.schemas.mechanism.MechanismFile` from itself or a path."""
-    from .mechanism import MechanismFile, load_mechanism
+    """A :class:`~compliance_synth.mechanism.Mechanism` from itself or a mechanism file's path."""
+    from compliance_synth.mechanism import Mechanism
 
-    if isinstance(mechanism, MechanismFile):
+    from .mechanism import load_mechanism
+
+    if isinstance(mechanism, Mechanism):
         return mechanism
     if isinstance(mechanism, (str, os.PathLike)):
         return load_mechanism(mechanism)
@@ -137,8 +138,9 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
 
     Parameters
     ----------
-    mechanism : path or MechanismFile
-        A mechanism file, or one loaded by :func:`compliance_synth.load_mechanism`.
+    mechanism : path or Mechanism
+        A mechanism file, or a Mechanism (one read by :func:`compliance_synth.load_mechanism`, or
+        synthesized).
     tol : float, optional
         Tolerance on ε instead of the file's τ.
     round_digits : int
@@ -167,24 +169,19 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
     """
     import numpy as np
 
-    from compliance_synth.verification import verify
-
-    from .mechanism import written_geometry
+    from compliance_synth.verification import verify_of
 
     mech = _as_mechanism(mechanism)
     if tol is not None and not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
         raise CsynthError("--tol must be a finite positive number", "tol")
-    attachments = mech.written_attachments
-    target = mech.target_object  # validated and normalized once, when the file was read
-    report = verify(mech.mechanism, target, target.form, written_geometry(mech), mech.values, tol=tol,
-                    attachments=attachments, units=mech.units.model_dump() if mech.units else None)
+    report = verify_of(mech, tol=tol, units=mech.units)  # its target validated when the file was read
     report["conflicts"] = _conflicts_of(mech)
     stale = stale_fields(mech)
     if stale:  # only then: the report of a file whose derived fields agree stays as it was
         report["stale"] = stale
     if within is not None:  # ``verify --within P% --within-angle A``: the deviation and its verdict
         percent, angle = within
-        block = deviation_of(target, report, percent, angle)
+        block = deviation_of(mech, report, percent, angle)
         report["deviation"] = block
         report["within"] = block.pop("within") if block is not None else {
             "percent": float(percent), "angle": None if angle is None else float(angle), "holds": False, "worst": None}
@@ -193,12 +190,10 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
     if np.all(np.isfinite(values)):
         # defined for any finite values; value_ratio (largest over smallest) only when all are > 0,
         # quality_report sets it to null otherwise
-        from compliance_synth.quality import quality_report
+        from compliance_synth.quality import quality_of
 
-        att = attachments if attachments is not None and all(attachments) else None
         try:
-            report["quality"] = quality_report(mech.mechanism, target, target.form, written_geometry(mech),
-                                               values, att, round_digits)
+            report["quality"] = quality_of(mech, values, round_digits)
         except (ArithmeticError, ValueError):  # e.g. a component 1e300 away: the sums overflow
             report["quality"] = None
     return report
@@ -216,7 +211,9 @@ def stale_fields(mech):
 
     Parameters
     ----------
-    mech : MechanismFile
+    mech : Mechanism
+        As read (:func:`~compliance_synth.schemas.mechanism.load_mechanism`: ``extra["target"]`` holds
+        the recorded fields).
 
     Returns
     -------
@@ -228,16 +225,16 @@ def stale_fields(mech):
     """
     import numpy as np
 
-    recorded, target = mech.target, mech.target_object
+    recorded, target = mech.extra.get("target", {}), mech.target
     ell = float(target.ell)
     stale = []
-    if recorded.centre is not None:
-        given, derived = [float(c) for c in recorded.centre], [float(c) for c in target.centre]
+    if recorded.get("centre") is not None:
+        given, derived = [float(c) for c in recorded["centre"]], [float(c) for c in target.centre]
         if not float(np.hypot(given[0] - derived[0], given[1] - derived[1])) <= STALE_TOLERANCE * ell:
             stale.append(_stale("centre", "centre", given, derived))
     for field, name, derived in (("characteristic_length", "ℓ (characteristic_length)", ell),
                                  ("kappa", "κ (kappa)", float(target.kappa))):
-        given = getattr(recorded, field)
+        given = recorded.get(field)
         if given is not None and not abs(float(given) - derived) <= STALE_TOLERANCE * abs(derived):
             stale.append(_stale(field, name, float(given), derived))
     return stale
@@ -255,9 +252,8 @@ def _conflicts_of(mech):
     plain data (``what``, ``components``, ``distance`` and ``distance_ell`` or ``point``, ``text``)."""
     from compliance_synth.conflicts import mechanism_conflicts
 
-    mechanism = to_mechanism(mech)
-    found, texts, clearance = mechanism_conflicts(mechanism)
-    ell = mechanism.ell
+    found, texts, clearance = mechanism_conflicts(mech)
+    ell = mech.ell
     return [{"what": c.what, "components": list(c.components), "how": c.how,
              "distance": c.distance, "distance_ell": None if c.distance is None else c.distance / ell,
              "point": None if c.point is None else list(c.point), "clearance": clearance, "text": t}
@@ -278,7 +274,7 @@ def refit_mechanism(mechanism, which, round_digits=3):
 
     Parameters
     ----------
-    mechanism : path or MechanismFile
+    mechanism : path or Mechanism
     which : "values" or a component's name
     round_digits : int
 
@@ -304,18 +300,16 @@ def refit_mechanism(mechanism, which, round_digits=3):
     from compliance_synth.errors import NoMechanismError
     from compliance_synth.verification.suspects import refit_values
 
-    from .mechanism import written_geometry
-
     mech = _as_mechanism(mechanism)
     kind = mech.kind
-    target = mech.target_object
-    geometry = written_geometry(mech)
-    names = list(kind.names_of(len(geometry)))
+    target = mech.target
+    geometry = np.array(mech.geometry, float)
+    names = list(mech.names)
     attachments = _attachment_arrays(mech)
     moved, construction = None, None
-    if which == "values":
-        if mech.construction is not None:
-            construction = mech.construction.model_dump(exclude_none=True)
+    if which == "values":  # the record kept, without its null entries
+        construction = None if mech.construction is None else {
+            k: v for k, v in mech.construction.items() if v is not None}
     elif which in names:
         geometry, attachments, moved = _move_back(kind, mech, target, geometry, attachments, names.index(which))
     else:
@@ -331,7 +325,7 @@ def refit_mechanism(mechanism, which, round_digits=3):
     try:
         text, _, report = mechanism_texts(refit, svg=False, round_digits=round_digits)
     except NoMechanismError:
-        raise _no_refit(mech.mechanism, which, target, geometry, values, refit, moved) from None
+        raise _no_refit(which, refit, moved) from None
     return text, report, moved
 
 
@@ -340,7 +334,7 @@ def _attachment_arrays(mech):
     chain or when no spring has any."""
     import numpy as np
 
-    attachments = mech.written_attachments
+    attachments = mech.attachment_list()
     if attachments is None or not any(attachments):
         return None
     return [None if a is None else np.array(a, float) for a in attachments]
@@ -353,14 +347,14 @@ def _refit_of(mech, target, geometry, values, attachments, construction):
     from compliance_synth.conflicts import mechanism_conflicts, with_conflict_warnings
     from compliance_synth.mechanism import Mechanism, Settings
 
-    written = to_mechanism(mech)  # the file's fixed flags, warnings and units, as read
-    clearance = written.settings.min_clearance if written.settings is not None else None
-    settings = (Settings(seed=mech.seed, components=len(geometry), min_clearance=clearance)
-                if mech.seed is not None else None)
-    refit = Mechanism.of(mech.mechanism, target, geometry, values, fixed=written.fixed, attachments=attachments,
-                         construction=construction, warnings=written.warnings, settings=settings,
-                         units=written.units)
-    return with_conflict_warnings(refit, clearance, mechanism_conflicts(written)[1])
+    written = mech.settings  # the file's fixed flags, warnings and units, as read
+    clearance = written.min_clearance if written is not None else None
+    seed = written.seed if written is not None else None
+    settings = Settings(seed=seed, components=len(geometry), min_clearance=clearance) if seed is not None else None
+    units = None if mech.units is None else {"length": mech.units["length"], "force": mech.units["force"]}
+    refit = Mechanism.of(mech.mechanism, target, geometry, values, fixed=mech.fixed, attachments=attachments,
+                         construction=construction, warnings=mech.warnings, settings=settings, units=units)
+    return with_conflict_warnings(refit, clearance, mechanism_conflicts(mech)[1])
 
 
 def _move_back(kind, mech, target, geometry, attachments, j):
@@ -391,12 +385,12 @@ def _move_back(kind, mech, target, geometry, attachments, j):
                                    "rotation": rotation}
 
 
-def _no_refit(mechanism, which, target, geometry, values, refit, moved):
+def _no_refit(which, refit, moved):
     """The exit-3 error of a refit that does not realize, saying why (ε, or the diagnosis)."""
     from compliance_synth.errors import NoMechanismError
-    from compliance_synth.verification import verify
+    from compliance_synth.verification import verify_of
 
-    check = verify(mechanism, target, target.form, geometry, values, attachments=refit.attachment_list())
+    check = verify_of(refit)
     eps = check["epsilon"]
     if eps > check["tolerance"]:
         return NoMechanismError(f"--refit {which}: no admissible refit: the values refit "
@@ -463,7 +457,7 @@ def draw(mechanism, path, view="construction") -> None:
 
     Parameters
     ----------
-    mechanism : path or MechanismFile
+    mechanism : path or Mechanism
     path : the file to write (``.svg``, ``.png`` or ``.pdf``)
     view : ``"construction"`` (default), ``"build"`` or ``"both"`` (``csynth draw --view``)
 
@@ -480,7 +474,7 @@ def draw(mechanism, path, view="construction") -> None:
 
 
 def diagram_of(mechanism, path, view="construction"):
-    """The diagram of ``mechanism`` (a path or MechanismFile) in the format ``path``'s suffix names:
+    """The diagram of ``mechanism`` (a path or Mechanism) in the format ``path``'s suffix names:
     SVG text, or PNG / PDF bytes.  Raises CsynthError for another suffix (before drawing).
 
     The file is verified first (its numbers as written): one that does not realize its target is
@@ -489,7 +483,7 @@ def diagram_of(mechanism, path, view="construction"):
 
     Parameters
     ----------
-    mechanism : str, Path or MechanismFile
+    mechanism : str, Path or Mechanism
     path : str or Path
         Where it will be written (its suffix: ``.svg``, ``.png`` or ``.pdf``).
     view : {"construction", "build", "both"}
@@ -499,7 +493,7 @@ def diagram_of(mechanism, path, view="construction"):
     str or bytes
     """
     from compliance_synth.diagram import FORMATS, VIEWS, render
-    from compliance_synth.verification import verify
+    from compliance_synth.verification import verify_of
 
     fmt = FORMATS.get(Path(path).suffix.lower())
     if fmt is None:
@@ -507,42 +501,8 @@ def diagram_of(mechanism, path, view="construction"):
                           "give a path ending in .svg, .png or .pdf")
     if view not in VIEWS:
         raise CsynthError(f"unknown diagram view {view!r}: give construction, build or both", "view")
-    mech = to_mechanism(_as_mechanism(mechanism))
-    target = mech.target
-    report = verify(mech.mechanism, target, target.form, mech.geometry, mech.values,
-                    attachments=mech.attachment_list())
+    mech = _as_mechanism(mechanism)
+    report = verify_of(mech)
     status = None if report["realized"] else {"epsilon": float(report["epsilon"])}
     return render(mech, fmt, view, status)
 
-
-def to_mechanism(mech_file):
-    """The :class:`~compliance_synth.mechanism.Mechanism` of a validated mechanism file.
-
-    Parameters
-    ----------
-    mech_file : MechanismFile
-
-    Returns
-    -------
-    Mechanism
-        Its numbers as written, its target as validated and normalized when it was read.
-    """
-    import numpy as np
-
-    from compliance_synth.mechanism import Mechanism, Settings
-    from .mechanism import written_geometry
-
-    springs = mech_file.springs or []
-    attachments = None
-    if springs and all(s.attachments for s in springs):
-        attachments = np.array([s.attachments for s in springs], float)
-    record = mech_file.construction.model_dump() if mech_file.construction is not None else None
-    units = mech_file.units.model_dump(include={"length", "force"}) if mech_file.units is not None else None
-    settings = None
-    if mech_file.seed is not None or mech_file.settings is not None:
-        given = mech_file.settings.model_dump(exclude_none=True) if mech_file.settings is not None else {}
-        settings = Settings(seed=mech_file.seed or 0, **given)
-    return Mechanism.of(mech_file.mechanism, mech_file.target_object, written_geometry(mech_file), mech_file.values,
-                        fixed=tuple(bool(c.fixed) for c in mech_file.components), attachments=attachments,
-                        construction=record, units=units, settings=settings,
-                        warnings=tuple((mech_file.achieved.warnings or []) if mech_file.achieved else ()))
