@@ -10,7 +10,7 @@ BSTAMP := $(VENV)/.installed-bench
 JOBS   ?= auto
 XDIST  := $(if $(filter 0,$(JOBS)),-p no:xdist,-n $(JOBS) --maxprocesses 4 --dist loadgroup)
 
-.PHONY: test quick demo bench diagrams schemas clean
+.PHONY: test test-latest quick demo bench diagrams schemas clean
 
 $(STAMP): pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +26,25 @@ $(BSTAMP): $(STAMP)
 ## test: the whole test suite
 test: $(STAMP)
 	$(PY) -m pytest -q $(XDIST)
+
+## test-latest: the suite against the newest release of every dependency (no constraints file), in
+## .venv-latest; tests that compare bytes committed with the pinned versions skip, saying so. The
+## versions used and the result are written to docs/compatibility.md.
+LVENV  := .venv-latest
+test-latest:
+	rm -rf $(LVENV)
+	$(PYTHON) -m venv $(LVENV)
+	$(LVENV)/bin/python -m pip install --quiet --upgrade pip
+	$(LVENV)/bin/python -m pip install --quiet --upgrade -e '.[test]'
+	CSYNTH_UNPINNED=1 $(LVENV)/bin/python -m pytest -q -rs $(XDIST) > $(LVENV)/pytest.log 2>&1; \
+	  status=$$?; cat $(LVENV)/pytest.log; \
+	  { echo "# Compatibility: the suite against the newest releases (make test-latest)"; echo; \
+	    echo "Written by \`make test-latest\` on $$(date -u +%Y-%m-%d) (Python $$($(LVENV)/bin/python -c 'import platform; print(platform.python_version())')):"; \
+	    echo "the newest release of every dependency pip found, no constraints file; the tests that compare"; \
+	    echo "bytes committed with the pinned versions (constraints.txt) skip there, saying so."; echo; \
+	    echo "Result: \`$$(tail -1 $(LVENV)/pytest.log)\`"; echo; echo '```'; \
+	    $(LVENV)/bin/python -m pip freeze --exclude-editable; echo '```'; } > docs/compatibility.md; \
+	  exit $$status
 
 ## quick: the suite without the tests marked slow (large populations, fuzzing), while working
 quick: $(STAMP)

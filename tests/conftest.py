@@ -1,6 +1,8 @@
 """Shared fixtures: the paper's Section 6 behaviour and seeded spec populations."""
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
@@ -11,6 +13,14 @@ settings.load_profile("csynth")
 
 K_PAPER = np.array([[6.0, -4.0, 2.0], [-4.0, 12.0, 10.0], [2.0, 10.0, 18.0]])
 C_PAPER = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
+
+
+# `make test-latest` runs the suite against the newest release of every dependency (no constraints
+# file, CSYNTH_UNPINNED=1): the tests that compare bytes committed with the pinned versions
+# (constraints.txt: docs/ diagrams, schemas/*.json) skip there, with this reason printed (-rs).
+UNPINNED = os.environ.get("CSYNTH_UNPINNED") == "1"
+pinned_bytes = pytest.mark.skipif(UNPINNED, reason="compares bytes committed with the versions pinned in "
+                                  "constraints.txt; make test-latest runs the newest releases")
 
 
 @pytest.fixture

@@ -12,6 +12,7 @@ import pytest
 
 from compliance_synth.cli.pipeline import synthesize_spec
 from compliance_synth.schemas.yaml_loader import load_yaml_bytes
+from conftest import pinned_bytes
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -56,6 +57,7 @@ def _texts(svg: str):
 
 
 @pytest.mark.parametrize("kind", ["serial", "parallel"])
+@pinned_bytes
 def test_committed_paper_diagrams_are_current(kind):
     outcome = synthesize_spec(ROOT / "examples" / f"paper-{kind}.yaml", kind)
     assert outcome.exit_code == 0, outcome.message

@@ -11,11 +11,13 @@ from typer.testing import CliRunner
 from compliance_synth.cli.main import app
 from compliance_synth.schemas.export import json_schemas
 from compliance_synth.schemas.spec import validate_spec
+from conftest import pinned_bytes
 
 SCHEMAS = Path(__file__).resolve().parent.parent / "schemas"
 
 
 @pytest.mark.parametrize("key", ["spec", "mechanism"])
+@pinned_bytes
 def test_committed_schema_files_are_current(key):
     committed = json.loads((SCHEMAS / f"{key}.schema.json").read_text())
     assert committed == json_schemas()[key], "stale: run `make schemas`"
