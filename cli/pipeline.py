@@ -113,7 +113,7 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None,
                 rounding=None, data=None):
     from compliance_synth.mechanism import from_synthesis
     from compliance_synth.schemas.files import mechanism_texts
-    from compliance_synth.schemas.spec import load_spec, spec_settings, synthesis_options
+    from compliance_synth.schemas.spec import load_spec, synthesis_options
     from compliance_synth.target import target_of
 
     spec = load_spec(source, kind, components, data)
@@ -138,9 +138,8 @@ def _synthesize(source, kind, seed, svg, designs, round_digits, components=None,
         shortfall = [f"only {len(found)} of the {designs} designs asked are admissible and distinct: "
                      f"wrote {len(found)}; raise samples: (the sampler's candidate budget) to search further"]
         singles = found
-    settings = spec_settings(spec, seed)
     units = spec.units.model_dump() if spec.units is not None else None
-    mechs = [from_synthesis(r, target, settings, units) for r in singles]  # warnings: with its conflicts
+    mechs = [from_synthesis(r, target, options, units) for r in singles]  # the options as its settings  # warnings: with its conflicts
     if rounding is not None:
         mechs = [_rounded(m, rounding, options.workspace, k, len(mechs))
                  for k, m in enumerate(mechs, start=1)]

@@ -17,40 +17,10 @@ import numpy as np
 
 from .components import PLANAR, component_of
 from .duality import KINDS, LINES, POINTS, ElementKind
+from .options import SynthesisOptions
 from .target import Target
 
-__all__ = ["Mechanism", "Settings", "from_synthesis"]
-
-
-@dataclass(frozen=True)
-class Settings:
-    """What produced a synthesized mechanism (recorded in its file).
-
-    Attributes
-    ----------
-    seed : int or None
-        The sampler's seed (None: a file that records settings but no seed).
-    components : int
-        The number of joints or springs.
-    objective, samples, min_spring_length : str, int, float or None
-        The spec's sampler settings (None: defaults).
-    workspace : dict or None
-        The spec's workspace as written (``{box: ...}``, ``{disk: ...}`` or ``{polygon: ...}``).
-    construction : dict or None
-        The explicit construction choices the spec gave (role name -> choice as written).
-    min_clearance, avoid_crossings : float, bool or None
-        The spec's conflict settings (None: not given; :mod:`conflicts`).
-    """
-
-    seed: int | None
-    components: int = 5
-    objective: str | None = None
-    samples: int | None = None
-    min_spring_length: float | None = None
-    workspace: dict | None = None
-    construction: dict | None = None  # the explicit choices the spec gave (role -> choice)
-    min_clearance: float | None = None
-    avoid_crossings: bool | None = None
+__all__ = ["Mechanism", "from_synthesis"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,7 +50,7 @@ class Mechanism:
     warnings : tuple of str
         What the synthesis warned of, then the conflicts (:func:`from_synthesis`); for a
         mechanism read from a file, its ``achieved.warnings`` as written.
-    settings : Settings or None
+    settings : options.SynthesisOptions or None
         None for a mechanism read from a file without them.
     units : dict or None
         ``{"length": ..., "force": ...}`` (a file's value unit kept as read beside them).
@@ -107,7 +77,7 @@ class Mechanism:
     space: str = PLANAR
     construction: dict | None = None
     warnings: tuple = ()
-    settings: Settings | None = None
+    settings: SynthesisOptions | None = None
     units: dict | None = None
     extra: dict = field(default_factory=dict)  # what a file carried beyond these (kept verbatim)
 
@@ -255,7 +225,7 @@ def _read_only(a):
     return a
 
 
-def from_synthesis(result, target: Target | None = None, settings: Settings | None = None,
+def from_synthesis(result, target: Target | None = None, settings: SynthesisOptions | None = None,
                    units: dict | None = None) -> Mechanism:
     """The Mechanism of a single synthesis result (``synthesize_serial`` / ``synthesize_parallel``).
 
@@ -270,7 +240,8 @@ def from_synthesis(result, target: Target | None = None, settings: Settings | No
     result : synthesis.Synthesis
         Of one target (elements shape (n, 3)).
     target : target.Target, optional
-    settings : Settings, optional
+    settings : options.SynthesisOptions, optional
+        What to record as having produced it (default: the result's own options).
     units : dict, optional
         ``{"length": ..., "force": ...}``.
 
@@ -288,8 +259,8 @@ def from_synthesis(result, target: Target | None = None, settings: Settings | No
     mech = Mechanism.of(result.kind.mechanism, target, geometry, result.values,
                         fixed=tuple(bool(f) for f in result.fixed), attachments=attachments,
                         construction=construction_record(result), warnings=tuple(result.warnings),
-                        settings=settings, units=units)
-    return with_conflict_warnings(mech, getattr(result, "min_clearance", None))
+                        settings=settings if settings is not None else result.options, units=units)
+    return with_conflict_warnings(mech, result.min_clearance)
 
 
 def _joint_rows(result):

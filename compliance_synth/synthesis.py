@@ -71,10 +71,9 @@ class Synthesis:
         Parallel: the fixed springs' points as given.
     attachments : ndarray, shape (n, 2, 2), or None
         Parallel: each spring's two attachment points, computed once with the final geometry
-        (:func:`objectives.mounted_attachments`); None for a chain.
-    min_clearance : float or None
-        The clearance its conflicts are judged by (None: the default).
-    avoid_crossings : bool
+        (:func:`sliding.mounted_attachments`); None for a chain.
+    options : options.SynthesisOptions
+        What produced it (recorded as its Mechanism's settings).
     """
 
     kind: ElementKind
@@ -92,10 +91,26 @@ class Synthesis:
     whitened: tuple
     given_points: dict = field(default_factory=dict)
     attachments: np.ndarray | None = None
-    min_clearance: float | None = None
-    avoid_crossings: bool = False
+    options: SynthesisOptions | None = None
 
     ok = True  # a single call that returns has succeeded (a failure raises)
+
+    @property
+    def min_clearance(self):
+        """The clearance its conflicts are judged by, length units (None: the default)."""
+        return _clearance(self.options)
+
+    @property
+    def avoid_crossings(self) -> bool:
+        return bool(self.options is not None and self.options.avoid_crossings)
+
+    @functools.cached_property
+    def mechanism(self):
+        """The :class:`~compliance_synth.mechanism.Mechanism` of this result (its own target, its
+        options as settings, no units; :func:`mechanism.from_synthesis` takes others)."""
+        from .mechanism import from_synthesis
+
+        return from_synthesis(self)
 
     @property
     def target_object(self):
@@ -137,7 +152,7 @@ class SynthesisStack:
     tau : ndarray, shape (S,)
     whitened : tuple
         ``(M_w (S, 3, 3), the final whitened elements (S, n, 3))``.
-    given_points, attachments, min_clearance, avoid_crossings
+    given_points, attachments, options
         As :class:`Synthesis` (attachments ``(..., n, 2, 2)``).
     """
 
@@ -159,8 +174,7 @@ class SynthesisStack:
     whitened: tuple
     given_points: dict = field(default_factory=dict)
     attachments: np.ndarray | None = None
-    min_clearance: float | None = None
-    avoid_crossings: bool = False
+    options: SynthesisOptions | None = None
 
     # the single result type of each stack type (the kind's API subclasses map to theirs)
     single = Synthesis
@@ -169,6 +183,14 @@ class SynthesisStack:
     def names(self):
         """Component names in row order (``J1..Jn`` / ``S1..Sn``)."""
         return self.kind.names_of(self.elements.shape[-2])
+
+    @property
+    def min_clearance(self):
+        return _clearance(self.options)
+
+    @property
+    def avoid_crossings(self) -> bool:
+        return bool(self.options is not None and self.options.avoid_crossings)
 
     def take(self, i: int):
         """Element ``i`` of the stack (its flat index, C order), as a single result (:attr:`single`).
@@ -207,8 +229,12 @@ class SynthesisStack:
             construction=self.constructions[i] if self.constructions else None,
             normalization=self.normalization.take(i), tau=float(np.asarray(self.tau)[i]),
             whitened=tuple(a[i] for a in self.whitened), given_points=self.given_points,
-            attachments=None if self.attachments is None else flat(self.attachments, n, 2, 2),
-            min_clearance=self.min_clearance, avoid_crossings=self.avoid_crossings)
+            attachments=None if self.attachments is None else flat(self.attachments, n, 2, 2), options=self.options)
+
+
+def _clearance(options):
+    """The clearance of a result's options as a float (None: not given, the default applies)."""
+    return None if options is None or options.min_clearance is None else float(options.min_clearance)
 
 
 def fields_of(result) -> dict:
@@ -370,8 +396,7 @@ def synthesize(kind: ElementKind, M, options: SynthesisOptions, fixed=None, fixe
     _judge(job, v, residual, tau, deg, worst, waived, user_chose_all, Ew_final)
     job.stop_single()
     result = _result(job, M, sym, n, tau, E_raw, Ew_final, v, residual, deg, seeds, items)
-    return dataclasses.replace(result, min_clearance=None if o.min_clearance is None else float(o.min_clearance),
-                               avoid_crossings=bool(o.avoid_crossings))
+    return dataclasses.replace(result, options=o)
 
 
 def _given_points(fixed_names, fixed_points):

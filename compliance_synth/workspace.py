@@ -6,7 +6,7 @@ dimensions of points ``(..., 2)`` and lines (point, unit direction).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -37,6 +37,9 @@ class Workspace:
         A disk's centre (None for a polygon).
     radius : float, optional
         A disk's radius (None for a polygon).
+    spec : dict, optional
+        The spec's plain data it was made from (:meth:`from_spec`), as a file records it; None for
+        one made by :func:`box`, :func:`disk` or :func:`polygon`.
 
     Examples
     --------
@@ -50,6 +53,7 @@ class Workspace:
     vertices: np.ndarray | None = None
     centre: np.ndarray | None = None
     radius: float | None = None
+    spec: dict | None = field(default=None, compare=False, repr=False)
 
     @classmethod
     def from_spec(cls, data) -> "Workspace":

@@ -131,8 +131,8 @@ def settings_block(mech) -> dict:
 
         block["min_spring_length"] = float(s.min_spring_length if s.min_spring_length is not None
                                            else DEFAULT_SPRING_LENGTH * mech.ell)
-    if s.workspace is not None:
-        block["workspace"] = s.workspace
+    if s.workspace is not None and s.workspace.spec is not None:  # as the spec gave it
+        block["workspace"] = s.workspace.spec
     if s.construction is not None:
         block["construction"] = s.construction
     for key in ("min_clearance", "avoid_crossings"):  # only as the spec gave them

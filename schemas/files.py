@@ -345,12 +345,14 @@ def _refit_of(mech, target, geometry, values, attachments, construction):
     units and settings as read, with its conflicts judged again (those of the file's geometry
     replaced by those of the refit's)."""
     from compliance_synth.conflicts import mechanism_conflicts, with_conflict_warnings
-    from compliance_synth.mechanism import Mechanism, Settings
+    from compliance_synth.mechanism import Mechanism
+    from compliance_synth.options import SynthesisOptions
 
     written = mech.settings  # the file's fixed flags, warnings and units, as read
     clearance = written.min_clearance if written is not None else None
     seed = written.seed if written is not None else None
-    settings = Settings(seed=seed, components=len(geometry), min_clearance=clearance) if seed is not None else None
+    settings = (SynthesisOptions(mech.kind, seed=seed, components=len(geometry), min_clearance=clearance)
+                if seed is not None else None)
     units = None if mech.units is None else {"length": mech.units["length"], "force": mech.units["force"]}
     refit = Mechanism.of(mech.mechanism, target, geometry, values, fixed=mech.fixed, attachments=attachments,
                          construction=construction, warnings=mech.warnings, settings=settings, units=units)
@@ -429,7 +431,9 @@ def write_mechanism(result, path, *, units=None, svg=None) -> None:
     >>> cs.verify(out)["realized"]
     True
     """
-    from compliance_synth.mechanism import Settings, from_synthesis
+    from compliance_synth.mechanism import from_synthesis
+    from compliance_synth.options import SynthesisOptions
+
     from .spec import Units
 
     from compliance_synth.synthesis import Synthesis
@@ -442,9 +446,10 @@ def write_mechanism(result, path, *, units=None, svg=None) -> None:
             units = Units.model_validate(units).model_dump()
         except ValueError as exc:
             raise CsynthError(f"expected {{length: ..., force: ...}}: {exc}".splitlines()[0], "units") from None
-    mech = from_synthesis(result, settings=Settings(seed=result.seed, components=len(result.names),
-                                                    min_clearance=getattr(result, "min_clearance", None)),
-                          units=units)
+    # the file records the seed, the count and the clearance (the API's other options are not a spec's)
+    settings = SynthesisOptions(result.kind, seed=result.seed, components=len(result.names),
+                                min_clearance=result.min_clearance)
+    mech = from_synthesis(result, settings=settings, units=units)
     text, svg_text, _ = mechanism_texts(mech, svg is not None)
     files = {Path(path): text}
     if svg is not None:

@@ -268,6 +268,30 @@ _COMPONENT = {POINTS: _joint, LINES: _spring}  # a file's component as the engin
 _EXTRA = ("achieved", "deviation", "quality", "written_by")
 
 
+def _settings_of(model: MechanismFile):
+    """The file's ``seed`` and ``settings`` as the :class:`~compliance_synth.options.SynthesisOptions`
+    that produced it (validated by the engine's checks: a hand-edited setting that no synthesis
+    takes is an error naming ``settings.<key>``); the workspace keeps its plain data as written."""
+    from compliance_synth.errors import SpecError
+    from compliance_synth.options import SynthesisOptions
+
+    given = model.settings.model_dump(exclude_none=True) if model.settings is not None else {}
+    given.setdefault("components", len(model.components))
+    if "workspace" in given:
+        from .spec import Workspace
+
+        try:
+            given["workspace"] = Workspace.model_validate(given["workspace"]).region()
+        except ValueError as exc:
+            raise SpecError(one_line(format_validation_error(exc)) if hasattr(exc, "errors") else str(exc),
+                            "settings.workspace") from None
+    try:
+        return SynthesisOptions(model.kind, seed=model.seed, **given)
+    except SpecError as exc:
+        raise SpecError(str(exc).removeprefix(f"{exc.field}: ") if exc.field else str(exc),
+                        f"settings.{exc.field}" if exc.field else "settings") from None
+
+
 def mechanism_of(model: MechanismFile, target):
     """The :class:`~compliance_synth.mechanism.Mechanism` of a validated mechanism file.
 
@@ -287,14 +311,13 @@ def mechanism_of(model: MechanismFile, target):
         ``achieved``, ``deviation``, ``quality`` and ``written_by`` as read, and ``target``: the
         target's derived fields as recorded (``centre``, ``characteristic_length``, ``kappa``).
     """
-    from compliance_synth.mechanism import Mechanism, Settings
+    from compliance_synth.mechanism import Mechanism
 
     components = tuple(_COMPONENT[model.kind.element](c) for c in model.components)
     record = model.construction.model_dump(exclude_unset=True) if model.construction is not None else None
     settings = None
     if model.seed is not None or model.settings is not None:
-        given = model.settings.model_dump(exclude_none=True) if model.settings is not None else {}
-        settings = Settings(seed=model.seed, **given)
+        settings = _settings_of(model)
     extra = {}
     for key in _EXTRA:
         value = getattr(model, key)
@@ -357,7 +380,10 @@ def validate_mechanism(data, source: str):
         # the same class and message as for a spec's matrix, the field prefixed by the file
         raise type(exc)(exc.args[0], f"{source}: {exc.field}") from None
     # judged as its symmetric part (the file's own matrix is not kept beside it)
-    return mechanism_of(mech, dataclasses.replace(target, given=None))
+    try:
+        return mechanism_of(mech, dataclasses.replace(target, given=None))
+    except SpecError as exc:  # its settings, checked as a synthesis' options are
+        raise SchemaError(f"{source}: {exc}") from None
 
 
 def load_mechanism(path):

@@ -116,13 +116,19 @@ class Workspace(Strict):
         return self
 
     def region(self):
+        """The engine's :class:`~compliance_synth.workspace.Workspace`, carrying this plain data as
+        its ``spec`` (what a mechanism file records)."""
+        import dataclasses
+
         from compliance_synth.workspace import box, disk, polygon
 
         if self.box is not None:
-            return box(self.box.min, self.box.max)
-        if self.disk is not None:
-            return disk(self.disk.centre, self.disk.radius)
-        return polygon(self.polygon)
+            region = box(self.box.min, self.box.max)
+        elif self.disk is not None:
+            region = disk(self.disk.centre, self.disk.radius)
+        else:
+            region = polygon(self.polygon)
+        return dataclasses.replace(region, spec=self.model_dump(exclude_none=True))
 
 
 class Units(Strict):
@@ -356,17 +362,6 @@ def synthesis_options(spec, seed: int | None = None, designs: int = 1):
     if (seed, designs) == (options.seed, options.designs):
         return options
     return dataclasses.replace(options, seed=seed, designs=designs)
-
-
-def spec_settings(spec, seed: int):
-    """The :class:`~compliance_synth.mechanism.Settings` a spec synthesizes with (``seed``: the one used)."""
-    from compliance_synth.mechanism import Settings
-
-    return Settings(seed=int(seed), components=spec.n, objective=spec.objective, samples=spec.samples,
-                    min_spring_length=getattr(spec, "min_spring_length", None),
-                    workspace=spec.workspace.model_dump(exclude_none=True) if spec.workspace is not None else None,
-                    construction=construction_dict(spec), min_clearance=spec.min_clearance,
-                    avoid_crossings=spec.avoid_crossings)
 
 
 def fixed_dict(spec) -> dict:

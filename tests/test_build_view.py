@@ -173,12 +173,12 @@ def test_the_workspace_is_drawn_in_both_views_when_given(population, i):
 def test_both_views_side_by_side(population):
     spec = next(p for p in population if "workspace" in p[0])[0]
     from compliance_synth.diagram import render_svg
-    from compliance_synth.mechanism import Settings
+    from compliance_synth.options import SynthesisOptions
     from compliance_synth.schemas.mechanism import validate_mechanism
 
     doc = next(p for p in population if "workspace" in p[0])[1]
     mech = validate_mechanism(doc, "doc")
-    assert isinstance(mech.settings, Settings) and mech.settings.workspace == spec["workspace"]
+    assert isinstance(mech.settings, SynthesisOptions) and mech.settings.workspace.spec == spec["workspace"]
     svg = render_svg(mech, "both")
     assert '<g id="workspace">' in svg and '<g id="workspace-build">' in svg
     check_build_text(doc, svg)
@@ -198,8 +198,11 @@ def test_a_hand_written_file_carries_its_workspace():
            "settings": {"workspace": {"disk": {"centre": [0, -1], "radius": 4}}}}
     mech = validate_mechanism(doc, "hand.mechanism.yaml")
     assert '<g id="workspace">' in render_svg(mech) and '<g id="workspace">' in render_svg(mech, "build")
-    doc["settings"]["workspace"] = {"disk": {"centre": [0, -1], "radius": -4}}  # invalid: left out
-    assert 'id="workspace' not in render_svg(validate_mechanism(doc, "hand.mechanism.yaml"))
+    doc["settings"]["workspace"] = {"disk": {"centre": [0, -1], "radius": -4}}  # invalid: refused, named
+    from compliance_synth.schemas.common import SchemaError
+
+    with pytest.raises(SchemaError, match=r"^hand.mechanism.yaml: settings.workspace: disk.radius: radius must be positive"):
+        validate_mechanism(doc, "hand.mechanism.yaml")
 
 
 def test_far_construction_points_are_arrows_at_the_edge_with_coordinates():

@@ -126,7 +126,7 @@ def test_seeded_population(tmp_path, kind):
     component off the grid: the written file agrees with the independent recomputation, fixed
     components keep their numbers, the others lie on the grid and every value has N digits."""
     from compliance_synth import synthesize_parallel, synthesize_serial
-    from compliance_synth.mechanism import Settings, from_synthesis
+    from compliance_synth.mechanism import from_synthesis
     from compliance_synth.schemas.files import mechanism_texts
     from population import compliance_with
 
@@ -140,7 +140,7 @@ def test_seeded_population(tmp_path, kind):
         else:
             result = synthesize_parallel(np.linalg.inv(C), fixed={"S1": {"point": at, "direction": [1.0, 0.3]}},
                                          seed=case)
-        mech = from_synthesis(result, settings=Settings(seed=case))
+        mech = from_synthesis(result)  # its options (seed = case) as settings
         step = _step_for(float(mech.ell))
         rounded = round_mechanism(mech, step, 3, percent=5.0)
         rounding = {"positions": step, "values": 3, "percent": 5.0, "angle": 10.0}
@@ -162,11 +162,11 @@ def test_seeded_population(tmp_path, kind):
 
 def test_fixed_components_are_not_rounded_and_points_round_inward():
     from compliance_synth import synthesize_serial
-    from compliance_synth.mechanism import Settings, from_synthesis
+    from compliance_synth.mechanism import from_synthesis
     from compliance_synth.workspace import box
 
     C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
-    mech = from_synthesis(synthesize_serial(C, fixed={"J1": (-2.0123, -1.98765)}, seed=3), settings=Settings(seed=3))
+    mech = from_synthesis(synthesize_serial(C, fixed={"J1": (-2.0123, -1.98765)}, seed=3))
     x = mech.geometry[:, 0]
     j = int(np.argmax(np.where(np.array(mech.fixed), -np.inf, x)))
     # a box whose right edge passes through J_j, with a grid whose nearest point is beyond it

@@ -167,20 +167,11 @@ def _record_line(spec):
     return screws.wrench_from_line(p, d)
 
 
-def _workspace_region(spec):
-    """The region of a workspace in spec form (``{box: ...}``, ``{disk: ...}``, ``{polygon: ...}``,
-    as ``Settings.workspace`` and a file's ``settings.workspace`` hold it) as the drawing's dict:
-    ``{"kind": "polygon", "vertices": (n, 2)}`` (a box is its four corners) or ``{"kind": "disk",
-    "centre", "radius"}``; None when there is none or it is not a valid workspace (a hand-edited
-    file is drawn without it)."""
-    if not isinstance(spec, dict) or not spec:
-        return None
-    from compliance_synth.errors import CsynthError
-    from compliance_synth.workspace import Workspace
-
-    try:
-        region = Workspace.from_spec(spec)
-    except (CsynthError, TypeError, ValueError):
+def _workspace_region(region):
+    """The settings' workspace (a :class:`~compliance_synth.workspace.Workspace`) as the drawing's
+    dict: ``{"kind": "polygon", "vertices": (n, 2)}`` (a box is its four corners) or ``{"kind":
+    "disk", "centre", "radius"}``; None when there is none."""
+    if region is None:
         return None
     if region.kind == "disk":
         centre = _vec2(region.centre)
