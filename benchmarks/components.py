@@ -1,4 +1,4 @@
-"""Any number of components: realization rates and where the free components go (issue 19).
+"""Any number of components: realization rates and where the free components go.
 
 For n = 3..8 and each kind, random targets (seeded) with k fixed components placed 0.3–3 ℓ from
 the centre in random directions (springs: random directions too), synthesized with the

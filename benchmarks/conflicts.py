@@ -1,4 +1,4 @@
-"""Conflicts (issue 20): how often a synthesized mechanism has them, and whether
+"""Conflicts: how often a synthesized mechanism has them, and whether
 ``avoid_crossings: true`` removes them.
 
 Seeded random targets per kind and number of components n, with k fixed components (0, 1 or 2;

@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 
 from compliance_synth.cli.pipeline import synthesize_spec  # noqa: E402
-from compliance_synth.schemas.yaml_loader import dump_yaml  # noqa: E402
+from compliance_synth.schemas.yaml_writer import dump_yaml  # noqa: E402
 from test_numerics_robust import C_PAPER, K_PAPER, PARALLEL_ROLES, SERIAL_ROLES, _choice  # noqa: E402
 
 

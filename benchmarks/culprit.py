@@ -1,4 +1,4 @@
-"""verify points at the culprit (issue 20): one component of a realized mechanism displaced.
+"""verify points at the culprit: one component of a realized mechanism displaced.
 
 Seeded populations: random targets (compliance for serial, stiffness for parallel, random units
 of length ×10^U(−2,2)), and targets across the supported envelope (κ up to 1e6, centres up to
@@ -32,7 +32,8 @@ from compliance_synth.errors import CsynthError
 from compliance_synth.frames import normalization
 from compliance_synth.schemas.files import refit_mechanism, verify_mechanism
 from compliance_synth.schemas.mechanism import load_mechanism
-from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
+from compliance_synth.schemas.yaml_loader import load_yaml_bytes
+from compliance_synth.schemas.yaml_writer import dump_yaml
 
 
 def envelope_target(rng, kind):

@@ -44,7 +44,8 @@ from compliance_synth.cli.pipeline import synthesize_spec  # noqa: E402
 from compliance_synth.frames import normalization  # noqa: E402
 from compliance_synth.verification import verify  # noqa: E402
 from compliance_synth.schemas.mechanism import validate_mechanism  # noqa: E402
-from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes  # noqa: E402
+from compliance_synth.schemas.yaml_loader import load_yaml_bytes  # noqa: E402
+from compliance_synth.schemas.yaml_writer import dump_yaml  # noqa: E402
 
 
 def behaviour(rng, kind, kappa, distance, parallel_form="stiffness"):

@@ -1,4 +1,4 @@
-"""Benchmarks of csynth (issue 8); writes BENCHMARKS.md at the repository root.
+"""Benchmarks of csynth; writes BENCHMARKS.md at the repository root.
 
 Run with ``make bench`` (or ``python benchmarks/run.py`` in a venv with csynth and scipy).
 
@@ -66,14 +66,14 @@ CLASS_TEXT = {
 }
 CSYNTH = Path(sys.executable).parent / "csynth"
 
-# Issue 8 targets.
+# The targets.
 TARGET_BATCH_NOSVG = 10.0  # s for 1,000 specs without SVG
 TARGET_BATCH_SVG = 60.0  # s for 1,000 specs with SVG
 TARGET_STACK = 20_000.0  # specs/s through the stacked API
-TARGET_SINGLE_MS = 1.0  # issues 2, 3: median in-process time per spec
-TARGET_RATIO = 10.0  # issue 17 (was 50, retired): peer median / csynth median, single calls
-TARGET_STACK_RATIO = 300.0  # issue 17: peer median / csynth's per-spec time within a stack
-# issue 17: whole-process start-up against the imports it needs, measured in the same run
+TARGET_SINGLE_MS = 1.0  # median in-process time per spec
+TARGET_RATIO = 10.0  # (was 50, retired): peer median / csynth median, single calls
+TARGET_STACK_RATIO = 300.0  # peer median / csynth's per-spec time within a stack
+# whole-process start-up against the imports it needs, measured in the same run
 TARGET_START_NOSVG = 1.5  # `csynth serial --no-svg` / `python -c "import numpy, yaml, pydantic"`
 TARGET_START_VERIFY = 1.5  # `csynth verify` / the same floor
 TARGET_START_SVG = 1.3  # `csynth serial` with SVG / importing matplotlib and saving a trivial figure
@@ -383,11 +383,11 @@ def bench_stack(count, judged=200):
 
 
 # ----------------------------------------------------------------------------- report
-TARGET_COMPONENTS_RATIO = 1.5  # issue 19: per-spec time for n ≠ 5 within 1.5× of n = 5
+TARGET_COMPONENTS_RATIO = 1.5  # per-spec time for n ≠ 5 within 1.5× of n = 5
 
 
 def bench_components(count):
-    """Per-spec time by number of components (issue 19): the same seeded targets (any frame and
+    """Per-spec time by number of components: the same seeded targets (any frame and
     units, κ 1..1e6: tests/population.py's free class) synthesized with n = 3..8 and k = n − 3 fixed
     components placed 0.3–3 ℓ from the centre, in-process, best of CSYNTH_REPEATS passes per spec;
     every result judged by the exact ε of its numbers."""

@@ -9,7 +9,7 @@ determinants, the best-spread one, its values by least squares (Eq. 8) and its r
 leaves out everything csynth must also do for a spec: validation (finite, symmetric, positive
 definite, κ), fixed components, the tolerance τ (γ, docs/definitions.md), the naming of the joints, the
 checks of the result, error messages and the result object.  No user could use it; its time is
-what numpy's fixed cost per call leaves of the peer-ratio budget of issue 8.
+what numpy's fixed cost per call leaves of the peer-ratio budget.
 
 ``make bench`` reports its time for scale (``benchmarks/run.py``).
 """

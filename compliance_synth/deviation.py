@@ -1,5 +1,5 @@
 """The deviation of an achieved behaviour from its target in physical terms, and its verdict
-against a physical tolerance (``--within P%``, ``--within-angle A``; issue 20).
+against a physical tolerance (``--within P%``, ``--within-angle A``).
 
 The **deviation** (:func:`deviation`) is stated in compliance terms for both kinds of mechanism
 (a stiffness K is the compliance C = K⁻¹): with the target and the achieved behaviour each taken

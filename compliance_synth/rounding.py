@@ -1,4 +1,4 @@
-"""Rounding as a design step (issue 20): a mechanism rounded to numbers a designer can make, and
+"""Rounding as a design step: a mechanism rounded to numbers a designer can make, and
 its deviation from the target in physical terms.
 
 A realized mechanism carries full-precision floats; a part is made to a drawing's grid (hole

@@ -52,7 +52,7 @@ from yaml.events import AliasEvent, ScalarEvent, SequenceStartEvent, StreamEndEv
 from yaml.nodes import ScalarNode
 from yaml.resolver import BaseResolver
 
-__all__ = ["MAX_BYTES", "MAX_DEPTH", "YamlLoadError", "dump_yaml", "load_yaml_bytes", "load_yaml_file"]
+__all__ = ["MAX_BYTES", "MAX_DEPTH", "YamlLoadError", "load_yaml_bytes", "load_yaml_file"]
 
 #: Largest input, in bytes, that :func:`load_yaml_bytes` accepts by default.
 MAX_BYTES = 1_000_000
@@ -73,15 +73,6 @@ class _PythonParser(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser
 # The parser only (what gives events): the C one when PyYAML was built with libyaml.  Tests may
 # swap it for ``yaml.SafeLoader`` (or any loader class) to exercise the pure-Python parser.
 _LOADER = yaml.cyaml.CParser if yaml.__with_libyaml__ else _PythonParser
-
-
-def __getattr__(name: str):
-    """The writer's names, still importable from here (:mod:`.yaml_writer` imports this module)."""
-    if name == "dump_yaml":
-        from . import yaml_writer
-
-        return getattr(yaml_writer, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 class YamlLoadError(ValueError):

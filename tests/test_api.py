@@ -1,4 +1,4 @@
-"""Issue 17: a Python API that fits users' habits — plain data in, plain Python out, only
+"""A Python API that fits users' habits — plain data in, plain Python out, only
 CsynthError subclasses raised, the file functions public and loaded lazily."""
 from __future__ import annotations
 
@@ -153,10 +153,10 @@ def test_the_file_functions_and_version(tmp_path):
     assert mech.units["length"] == "mm" and cs.verify(mech)["realized"]
     cs.draw(mech, tmp_path / "again.svg")
     assert (tmp_path / "again.svg").read_text() == (tmp_path / "m.svg").read_text()
-    cs.draw(mech, tmp_path / "x.png")  # by the suffix (issue 16)
+    cs.draw(mech, tmp_path / "x.png")  # by the suffix
     assert (tmp_path / "x.png").read_bytes().startswith(b"\x89PNG")
     with pytest.raises(cs.CsynthError):
-        cs.draw(mech, tmp_path / "x.gif")  # SVG, PNG or PDF by the suffix (issue 16): another is an error
+        cs.draw(mech, tmp_path / "x.gif")  # SVG, PNG or PDF by the suffix: another is an error
     with pytest.raises(cs.CsynthError):
         cs.write_mechanism(cs.synthesize_serial(np.broadcast_to(np.array(C), (2, 3, 3))), tmp_path / "s.yaml")
 

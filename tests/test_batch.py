@@ -377,7 +377,7 @@ def test_every_shipped_example_synthesizes(tmp_path):
 
 
 def test_files_that_are_not_specs_are_skipped_and_excluded_files_not_read(tmp_path):
-    """Issue 16 (part): a mechanism file or any YAML without compliance/stiffness in a spec folder
+    """A mechanism file or any YAML without compliance/stiffness in a spec folder
     is skipped and listed (report status, JUnit <skipped>), not failed; a spec with a slip in its
     matrix key still fails with its suggestion; --exclude GLOB leaves files out; counts are
     grammatical."""

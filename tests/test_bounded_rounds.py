@@ -1,4 +1,4 @@
-"""Issue 21: a round of candidates larger than choice.BLOCK is drawn and judged in blocks, keeping
+"""A round of candidates larger than choice.BLOCK is drawn and judged in blocks, keeping
 only the best between blocks, so memory is bounded whatever ``samples`` is; rounds of at most BLOCK
 (every default round) are drawn at once, as before."""
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Issue 20 (diagram part): the build view, the workspace in both views, far construction points at
+"""The build view, the workspace in both views, far construction points at
 the panel's edge, and the diagram of a file that does not realize its target.
 
 The build view's text is read back from the SVG (text stays text) and compared with the numbers of

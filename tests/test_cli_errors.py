@@ -1,4 +1,4 @@
-"""Every bad input of issues 2 and 3, through the CLI (README, "Use").
+"""Every bad input, through the CLI (README, "Use").
 
 For each: exit code 2, one line on stderr per error, each naming the spec file and the field
 path (``spec.yaml: fixed.J7: unknown joint (expected J1..J5)``), no traceback, nothing on stdout,

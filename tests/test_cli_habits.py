@@ -1,4 +1,4 @@
-"""Issue 17: a command line that fits users' habits — help, version, completion, quiet/verbose,
+"""A command line that fits users' habits — help, version, completion, quiet/verbose,
 several files for verify, a closed or full stdout, misspelt keys and the wrong kind of file."""
 from __future__ import annotations
 
@@ -206,7 +206,7 @@ def test_specific_messages(tmp_path, monkeypatch, two_mechanisms):
 
 
 def test_warnings_reach_the_user_and_the_svg_goes_beside_the_mechanism(tmp_path, monkeypatch):
-    """Issue 16 (part): the paper's Sec. 6.2 mechanism is degenerate by its own definition: the
+    """The paper's Sec. 6.2 mechanism is degenerate by its own definition: the
     warning is a line on stderr after the result line (-q silences it), in batch's report and in
     JUnit; without --svg the diagram goes beside -o with its stem."""
     import xml.etree.ElementTree as ET
@@ -233,7 +233,7 @@ def test_warnings_reach_the_user_and_the_svg_goes_beside_the_mechanism(tmp_path,
 
 
 def test_stdout_stdin_symlinks_and_fifos(tmp_path, monkeypatch):
-    """Issue 16 (part): `-o -` pipes a mechanism into `verify -`; a symlinked output keeps its link
+    """`-o -` pipes a mechanism into `verify -`; a symlinked output keeps its link
     and updates its target; a FIFO output receives the file and stays a FIFO; a folder is exit 2."""
     import stat
     import threading
@@ -272,7 +272,7 @@ def test_stdout_stdin_symlinks_and_fifos(tmp_path, monkeypatch):
 
 
 def test_fewer_designs_than_asked_are_written_with_a_warning(tmp_path, monkeypatch):
-    """Issue 16 (part): --designs N that finds k < N writes the k found (exit 0) and says how many,
+    """--designs N that finds k < N writes the k found (exit 0) and says how many,
     suggesting a larger samples: budget."""
     monkeypatch.chdir(tmp_path)
     (tmp_path / "f.yaml").write_text("compliance: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\nsamples: 2\n"
@@ -286,7 +286,7 @@ def test_fewer_designs_than_asked_are_written_with_a_warning(tmp_path, monkeypat
 
 
 def test_quiet_on_every_command_that_prints_a_result(tmp_path):
-    """-q prints errors only: draw and schema too (issue 17: -q/-v were on three commands)."""
+    """-q prints errors only: draw and schema too (-q/-v were on three commands)."""
     mech = ROOT / "docs" / "paper-serial.mechanism.yaml"
     for args in (["draw", str(mech), "-o", str(tmp_path / "d.svg"), "-q"], ["schema", "--out", str(tmp_path), "-q"]):
         res = CliRunner().invoke(app, args)

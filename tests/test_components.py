@@ -132,7 +132,7 @@ def test_n_minus_1_fixed_from_a_realizing_mechanism(kind, n):
 
 @pytest.mark.parametrize("kind", ["serial", "parallel"])
 def test_four_components_three_fixed_follow_the_closed_form(kind):
-    """n = 4, k = 3: realized exactly when G₁₂G₁₃G₂₃ > 0 and every w_i > 0 (issue 19)."""
+    """n = 4, k = 3: realized exactly when G₁₂G₁₃G₂₃ > 0 and every w_i > 0."""
     from compliance_synth.linalg3 import cholesky3, solve_lower3
     from compliance_synth.synthesis import _fixed_whitened
     from compliance_synth.frames import normalization as norm_of
@@ -219,7 +219,7 @@ def test_collinear_fixed_joints_are_the_designers_choice():
 # --- through the files: what a user gets from `csynth serial|parallel` and `csynth verify` -----
 
 def _spec_text(kind, M, n, fixed, seed):
-    from compliance_synth.schemas.yaml_loader import dump_yaml
+    from compliance_synth.schemas.yaml_writer import dump_yaml
 
     doc = {"mechanism": kind, KINDS[kind].form: np.asarray(M).tolist(), "components": n, "seed": seed}
     if fixed:
@@ -337,7 +337,7 @@ def _envelope_case(rng, kind, klass, n):
 @pytest.mark.parametrize("kind", ["serial", "parallel"])
 @pytest.mark.parametrize("n", [3, 4, 6, 7, 8])
 def test_envelope_for_every_n_judged_from_the_file(kind, n, tmp_path):
-    """Issue 19's acceptance, sized for the suite (the full counts: benchmarks/components.py):
+    """The acceptance, sized for the suite (the full counts: benchmarks/components.py):
     every envelope class with k ≤ n − 3 fixed is realized, judged from the written file."""
     from compliance_synth import stiffness_from_compliance
     from compliance_synth.cli.pipeline import synthesize_spec

@@ -1,4 +1,4 @@
-"""Issue 20, conflicts as warnings: components closer than min_clearance, crossing springs and
+"""Conflicts as warnings: components closer than min_clearance, crossing springs and
 crossing links — in the mechanism file, on stderr, in verify's report — and ``avoid_crossings``."""
 from __future__ import annotations
 

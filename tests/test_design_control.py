@@ -1,4 +1,4 @@
-"""Issue 9: workspaces, objectives, designs, and the quality report."""
+"""Workspaces, objectives, designs, and the quality report."""
 from __future__ import annotations
 
 import numpy as np

@@ -406,7 +406,7 @@ def _seeded_specs():
              "ill_reported_serial": dict(ILL_SPEC, mechanism="serial")}
     for kind in ("serial", "parallel"):
         for klass in ("ill", "far"):
-            for s in (0, 2):  # of seeds 0..3 before issue 18: 0 draws a zoom panel, 2 (far) none
+            for s in (0, 2):  # of seeds 0..3 before 0 draws a zoom panel, 2 (far) none
                 C, fixed = envelope_case(np.random.default_rng(1000 * s + 3), kind, klass)
                 fixed = {k: (list(map(float, v)) if kind == "serial" else
                              {"point": list(map(float, v["point"])), "direction": list(map(float, v["direction"]))})
@@ -429,7 +429,8 @@ SEEDED = _seeded_specs()
 def seeded(tmp_path_factory):
     """name -> (mechanism file's document, svg) for every synthesized spec of SEEDED."""
     from compliance_synth.cli.pipeline import synthesize_spec
-    from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
+    from compliance_synth.schemas.yaml_loader import load_yaml_bytes
+    from compliance_synth.schemas.yaml_writer import dump_yaml
 
     out = {}
     folder = tmp_path_factory.mktemp("specs")
@@ -634,7 +635,7 @@ def test_diagrams_do_not_depend_on_those_drawn_before(seeded, tmp_path):
     """Every diagram unpickles its own blank figure (one per number of panels, made by the first
     diagram that needs it): another process drawing the seeded cases in the reverse order, so
     that other diagrams make the blanks and precede each one, writes the same bytes."""
-    from compliance_synth.schemas.yaml_loader import dump_yaml
+    from compliance_synth.schemas.yaml_writer import dump_yaml
 
     names = sorted(seeded)
     assert {len(diagram_panels(mech(seeded[n][0]))) for n in names} >= {1, 2}

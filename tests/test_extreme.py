@@ -1,4 +1,4 @@
-"""Issue 7: extreme but valid specs outside the supported envelope (docs/definitions.md).
+"""Extreme but valid specs outside the supported envelope (docs/definitions.md).
 
 Outside the envelope a spec may be refused, but only honestly: each spec below is either
 realized -- the mechanism file csynth wrote loads and verifies with
@@ -36,7 +36,7 @@ from compliance_synth import frames
 from compliance_synth.frames import normalization
 from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import load_mechanism
-from compliance_synth.schemas.yaml_loader import dump_yaml
+from compliance_synth.schemas.yaml_writer import dump_yaml
 
 from population import compliance_with, stiffness_with
 
@@ -171,7 +171,7 @@ def judge(folder: Path, kind: str, doc: dict, label: str):
 
 
 # Specs per class: sized for the suite (every class, kind and form; about half the seeds of
-# before issue 18); CSYNTH_LARGE=1 runs the former counts.
+# before the suite was sized); CSYNTH_LARGE=1 runs the former counts.
 def _count(suite, large):
     return large if os.environ.get("CSYNTH_LARGE") == "1" else suite
 
@@ -322,7 +322,7 @@ def test_successful_runs_print_nothing_on_stderr(tmp_path, command):
     spec.write_text(dump_yaml({"compliance": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0],
                                               [0.0, 0.0, 3.1481817113766174e-262]]}))
     mech = str(tmp_path / "m.mechanism.yaml")
-    # -q: csynth's own warnings (its springs cross: a conflict, issue 20) silenced, numpy's would not be
+    # -q: csynth's own warnings (its springs cross: a conflict) silenced, numpy's would not be
     commands = [[command, str(spec), "-o", mech, "--svg", str(tmp_path / "m.svg"), "-q"], ["verify", mech],
                 ["draw", mech, "-o", str(tmp_path / "again.svg")]]
     script = ("import json, sys\nfrom compliance_synth.cli.main import main\n"

@@ -1,4 +1,4 @@
-"""Faults a CI job meets (issue 21): signals to ``csynth batch`` at any moment, killed workers and
+"""Faults a CI job meets: signals to ``csynth batch`` at any moment, killed workers and
 parents, leftover temporary files, special files in input folders, long names, unbounded work.
 
 Signal trials run the real command in a subprocess, a few each; every wait has a generous limit

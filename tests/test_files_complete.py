@@ -1,4 +1,4 @@
-"""Issue 16: files a user can rely on — readable by any YAML tool, valid against csynth's own JSON
+"""Files a user can rely on — readable by any YAML tool, valid against csynth's own JSON
 Schemas, complete (centre, ℓ, κ, value units, settings, version), and with every written point in
 the workspace as written."""
 from __future__ import annotations

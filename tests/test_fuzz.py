@@ -1,4 +1,4 @@
-"""Issue 7: fuzzing the CLI -- whatever the bytes, csynth answers with an exit code.
+"""Fuzzing the CLI -- whatever the bytes, csynth answers with an exit code.
 
 Hypothesis feeds ``csynth serial`` / ``csynth parallel`` arbitrary bytes, YAML-ish token soup,
 arbitrary structured documents and spec-like documents with random values in every field, and
@@ -27,7 +27,8 @@ from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 from compliance_synth.cli.main import app
-from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
+from compliance_synth.schemas.yaml_loader import load_yaml_bytes
+from compliance_synth.schemas.yaml_writer import dump_yaml
 
 pytestmark = pytest.mark.slow  # Makefile: `make quick` skips these
 

@@ -1,4 +1,4 @@
-"""Issue 7: hostile input through the CLI never crashes, hangs, executes or loses data.
+"""Hostile input through the CLI never crashes, hangs, executes or loses data.
 
 Every case runs ``csynth serial``, ``csynth parallel`` or ``csynth verify`` in-process through
 ``typer.testing.CliRunner`` (this typer vendors click 8.2's runner: ``result.stderr`` and
@@ -28,7 +28,8 @@ from compliance_synth.cli.main import app
 from compliance_synth import frames
 from compliance_synth.frames import normalization
 from compliance_synth.schemas.mechanism import load_mechanism
-from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
+from compliance_synth.schemas.yaml_loader import load_yaml_bytes
+from compliance_synth.schemas.yaml_writer import dump_yaml
 
 from population import compliance_with
 
@@ -323,7 +324,7 @@ CLI_SCRIPT = "import sys; from compliance_synth.cli.main import main; sys.argv[0
 @pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no FIFOs here")
 @pytest.mark.parametrize("command", ["serial", "verify"])
 def test_a_fifo_is_refused_not_waited_on(work, command):
-    """Issue 21: a FIFO as the spec or the mechanism file, with nobody writing to it, is exit 2
+    """A FIFO as the spec or the mechanism file, with nobody writing to it, is exit 2
     "not a regular file" instead of a process blocked forever (``-`` is the way to stream).  A
     real process, so that a hang fails this test (timeout) instead of freezing the suite."""
     fifo = work / "f.yaml"

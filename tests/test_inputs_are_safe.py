@@ -1,4 +1,4 @@
-"""Outputs never replace inputs, and bad documents get one clear line (issues 2, 6, 7, 9).
+"""Outputs never replace inputs, and bad documents get one clear line.
 
 Every case: exit 2, one line on stderr naming the file and the field or option, no traceback,
 and the input files unchanged byte for byte.

@@ -1,4 +1,4 @@
-"""Issue 15: no numerical exception escapes, symmetry and singularity judged by τ.
+"""No numerical exception escapes, symmetry and singularity judged by τ.
 
 Whatever the BLAS kernel makes of a singular candidate, csynth answers in its own terms: a
 realized mechanism, exit 3 with a reason, or exit 2 for an invalid input — never a raw numpy

@@ -1,4 +1,4 @@
-"""Issue 18: one way through the house — a spec's target is validated and normalized once, and
+"""One way through the house — a spec's target is validated and normalized once, and
 every later layer (synthesis, the verifier, the quality report, the file, the diagram) uses that
 one normalization (compliance_synth.target.Target, compliance_synth.mechanism.Mechanism)."""
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The installed package: one top-level import name, ``compliance_synth`` (issue "CLI and API habits").
+"""The installed package: one top-level import name, ``compliance_synth``.
 
 The folders ``cli/`` and ``schemas/`` stay where the design card puts them and are installed as
 ``compliance_synth.cli`` and ``compliance_synth.schemas`` (pyproject's package-dir mapping).

@@ -1,4 +1,4 @@
-"""Acceptance of issues 2 and 3: 100 % of the supported envelope is realized (docs/definitions.md).
+"""100 % of the supported envelope is realized (docs/definitions.md).
 
 Every spec of the population (1,020 per kind) goes through the engine's API the way the CLI calls
 it (:func:`compliance_synth.synthesize_serial` / ``synthesize_parallel``: the free specs in the kind's
@@ -34,7 +34,8 @@ from compliance_synth.target import target_of
 from compliance_synth.frames import normalization
 from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import validate_mechanism
-from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
+from compliance_synth.schemas.yaml_loader import load_yaml_bytes
+from compliance_synth.schemas.yaml_writer import dump_yaml
 
 from population import CLASSES, EXTRA_CLASSES, envelope_case, extra_case
 
@@ -43,7 +44,7 @@ PER_CLASS = 170
 PER_EXTRA = 40
 # Of them, through the CLI path and judged from the written file: every combination of i % 2 (form),
 # i % 3 (`mechanism:` key) and i % 4 (seed source), once per class.
-# CSYNTH_LARGE=1: every spec also through the CLI path (as before issue 18; about 3x the time).
+# CSYNTH_LARGE=1: every spec also through the CLI path (about 3x the time).
 FILE_SAMPLE = PER_CLASS if os.environ.get("CSYNTH_LARGE") == "1" else 12
 FILE_SAMPLE_EXTRA = PER_EXTRA if os.environ.get("CSYNTH_LARGE") == "1" else 12
 BASE_SEED = 20190113  # population seed: rng = default_rng([BASE_SEED, kind, class, index])
@@ -303,7 +304,7 @@ def test_envelope_is_realized_from_the_written_file(kind, klass, count, tmp_path
             if geometry is None or not (np.array_equal(mech.geometry, geometry)
                                         and np.array_equal(mech.values, values)):
                 problems.append("the written numbers are not the engine's")
-            # ... and then the conflicts of the numbers as written (issue 20: the file layer adds them)
+            # ... and then the conflicts of the numbers as written (the file layer adds them)
             conflicts = mechanism_conflicts(mech)[1]
             if warnings is not None and list(mech.warnings) != list(warnings) + conflicts:
                 problems.append(f"warnings {list(mech.warnings)} are not the engine's {warnings} "

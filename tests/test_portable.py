@@ -1,4 +1,4 @@
-"""Issue 15: the engine computes what it writes with elementwise arithmetic only.
+"""The engine computes what it writes with elementwise arithmetic only.
 
 numpy's ``@``/matmul, ``dot``, ``linalg`` (``inv``, ``solve``, ``cholesky``, ``qr``, ``eigvalsh``,
 ``det`` …) run BLAS/LAPACK kernels that OpenBLAS picks by CPU at run time, and numpy's wheel ships

@@ -20,7 +20,8 @@ from typer.testing import CliRunner
 
 from compliance_synth import jacobi
 from compliance_synth.cli.main import app
-from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
+from compliance_synth.schemas.yaml_loader import load_yaml_bytes
+from compliance_synth.schemas.yaml_writer import dump_yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 SHAPES = [(), (4,), (2, 3)]

@@ -31,7 +31,7 @@ from compliance_synth import (CsynthError, stiffness_from_compliance, synthesize
 from compliance_synth.frames import normalization
 from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import load_mechanism
-from compliance_synth.schemas.yaml_loader import dump_yaml
+from compliance_synth.schemas.yaml_writer import dump_yaml
 
 from population import (CLASSES, compliance_with, envelope_case, exact_parts,
                         exact_translation_pair, short)

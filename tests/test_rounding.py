@@ -1,4 +1,4 @@
-"""Issue 20, rounding as a design step: ``--round positions=D,values=N`` writes the rounded design
+"""Rounding as a design step: ``--round positions=D,values=N`` writes the rounded design
 with its deviation block; ``--within`` bounds it; ``verify --within`` judges a file the same way.
 
 The acceptance test re-reads each written file and recomputes, independently of csynth (numpy's

@@ -15,7 +15,8 @@ from compliance_synth.frames import normalization
 from compliance_synth.screws import twist_from_point, wrench_from_line
 from compliance_synth.verification import achieved_exact, geometric_condition, verify
 from compliance_synth.schemas.mechanism import validate_mechanism
-from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
+from compliance_synth.schemas.yaml_loader import load_yaml_bytes
+from compliance_synth.schemas.yaml_writer import dump_yaml
 
 from population import envelope_case
 

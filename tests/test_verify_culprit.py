@@ -1,4 +1,4 @@
-"""Issue 20, "verify that points at the culprit": the suspects of a diagnosis and ``--refit``.
+"""Verify points at the culprit: the suspects of a diagnosis and ``--refit``.
 
 The full counts (500 cases per kind) are measured by ``benchmarks/culprit.py``
 (docs/culprit-rates.txt); here the same cases, sized for the suite."""
@@ -13,7 +13,8 @@ import pytest
 from typer.testing import CliRunner
 
 from compliance_synth.cli.main import app
-from compliance_synth.schemas.yaml_loader import dump_yaml, load_yaml_bytes
+from compliance_synth.schemas.yaml_loader import load_yaml_bytes
+from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.verification import verify
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -41,7 +42,7 @@ def _moved_paper(tmp_path, dx=0.05, dy=0.0, j=2, key="position", name="paper-ser
 
 @pytest.mark.parametrize("kind,turn", [("serial", False), ("parallel", False), ("parallel", True)])
 def test_the_displaced_component_is_named_first_and_refit_realizes(tmp_path, kind, turn):
-    """Issue 20's acceptance on 20 seeded cases per kind (n = 3..8 in turn; the benchmark: 500)."""
+    """The acceptance on 20 seeded cases per kind (n = 3..8 in turn; the benchmark: 500)."""
     bench = _benchmark()
     outcomes, seed = [], 0
     while len(outcomes) < 20:

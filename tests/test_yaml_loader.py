@@ -10,12 +10,12 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from compliance_synth.schemas import yaml_loader
+from compliance_synth.schemas import yaml_loader, yaml_writer
+from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.schemas.yaml_loader import (
     MAX_BYTES,
     MAX_DEPTH,
     YamlLoadError,
-    dump_yaml,
     load_yaml_bytes,
     load_yaml_file,
 )
@@ -526,7 +526,7 @@ def test_load_directory(tmp_path):
 
 @pytest.mark.timeout(10)
 def test_load_special_files_refused_without_blocking(tmp_path):
-    """Issue 21: a FIFO (nobody writing), a socket or a device is refused at once."""
+    """A FIFO (nobody writing), a socket or a device is refused at once."""
     import socket
 
     specials = []
@@ -739,7 +739,7 @@ def test_matrix_round_trip_and_layout(matrix):
 
 
 def test_written_numbers_read_back_as_the_same_floats_under_pyyaml():
-    """Issue 16: PyYAML's YAML 1.1 resolver (``yaml.safe_load``) reads every number csynth writes
+    """PyYAML's YAML 1.1 resolver (``yaml.safe_load``) reads every number csynth writes
     as the same float csynth's YAML 1.2 loader reads (``1.0e-09``, never ``1e-09``)."""
     import math
     from pathlib import Path
@@ -765,7 +765,7 @@ def test_written_numbers_read_back_as_the_same_floats_under_pyyaml():
     rng = np.random.default_rng(16)
     values = [float(v) for v in rng.normal(size=500) * 10.0 ** rng.integers(-300, 300, 500)]
     values += [1e-9, 1e-5, 1e20, 5e-324, 1.7976931348623157e308, 1e16, -0.0]
-    text = yaml_loader.dump_yaml({"v": values, "m": [values[:3], values[3:6]]})
+    text = yaml_writer.dump_yaml({"v": values, "m": [values[:3], values[3:6]]})
     same(pyyaml.safe_load(text), yaml_loader.load_yaml_bytes(text.encode()), "values")
     examples = Path(__file__).resolve().parent.parent / "examples"
     for spec in sorted(examples.glob("*.yaml")):

@@ -1,0 +1,34 @@
+"""Rules of the house that a reader of the code relies on: code and docs state rules, not the numbers
+of an issue tracker that is not in the repository; tests import what they use from the modules that
+define it (no shims kept for them)."""
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+ISSUE = re.compile(r"\b[Ii]ssues? #?\d+|\(issue \d")
+
+
+def _texts():
+    for folder in ("compliance_synth", "cli", "schemas", "tests", "benchmarks", "docs"):
+        for path in sorted((ROOT / folder).rglob("*")):
+            if path.suffix in (".py", ".md") and "__pycache__" not in path.parts:
+                yield path
+    yield ROOT / "README.md"
+
+
+def test_no_issue_numbers_in_code_or_docs():
+    found = [f"{p.relative_to(ROOT)}:{i}" for p in _texts() if p.name != "test_house_rules.py"
+             for i, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1) if ISSUE.search(line)]
+    assert found == [], found[:10]
+
+
+def test_the_rule_can_fail():
+    assert ISSUE.search("see issue 20") and ISSUE.search("(issue 7, part)") and not ISSUE.search("issues")
+
+
+def test_the_loader_keeps_no_shim_for_the_writer():
+    from compliance_synth.schemas import yaml_loader
+
+    assert not hasattr(yaml_loader, "dump_yaml") and not hasattr(yaml_loader, "__getattr__")
