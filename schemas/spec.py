@@ -10,6 +10,7 @@ from typing import Annotated, ClassVar, Literal, Optional, Union
 
 from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
 
+from compliance_synth.units import FORCES, LENGTHS, check_unit
 from compliance_synth.options import COMPONENTS, DEFAULT_COMPONENTS, MAX_SAMPLES, OBJECTIVES, PARALLEL_ONLY
 
 from .common import Direction as NonZero
@@ -132,11 +133,22 @@ class Workspace(Strict):
 
 
 class Units(Strict):
-    """The spec's units, names only (e.g. length mm, force N): csynth never converts, the
-    mechanism file and the reports carry them."""
+    """The spec's units, from a fixed table checked by dimension (``compliance_synth.units``:
+    length m, cm, mm, µm/um, nm, in, ft; force N, kN, mN, µN/uN, lbf, kgf): csynth computes in
+    the units the numbers are written in; the mechanism file and the reports carry the names."""
 
-    length: str = Field(min_length=1, max_length=32)
-    force: str = Field(min_length=1, max_length=32)
+    length: str = Field(min_length=1, max_length=32, json_schema_extra={"enum": list(LENGTHS)})
+    force: str = Field(min_length=1, max_length=32, json_schema_extra={"enum": list(FORCES)})
+
+    @field_validator("length")
+    @classmethod
+    def _length(cls, name):
+        return check_unit("length", name)
+
+    @field_validator("force")
+    @classmethod
+    def _force(cls, name):
+        return check_unit("force", name)
 
 
 class SerialConstruction(Strict):
