@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Annotated, ClassVar, Literal, Optional, Union
 
-from pydantic import Field, PrivateAttr, ValidationError, field_validator, model_validator
+from pydantic import BeforeValidator, Field, PrivateAttr, ValidationError, WithJsonSchema, field_validator, model_validator
 
 from compliance_synth.units import FORCES, LENGTHS, check_unit
 from compliance_synth.options import COMPONENTS, DEFAULT_COMPONENTS, MAX_SAMPLES, OBJECTIVES, PARALLEL_ONLY
@@ -132,6 +132,56 @@ class Workspace(Strict):
         return dataclasses.replace(region, spec=self.model_dump(exclude_none=True))
 
 
+class PrincipalForm(Strict):
+    """A behaviour by its principal values at its centre (``compliance_synth.principal``): the
+    translational ones along ``angle`` (degrees) and perpendicular to it, and the rotational one."""
+
+    centre: Point
+    translational: Point
+    angle: Number
+    rotational: Number
+
+    @model_validator(mode="after")
+    def _positive(self):
+        if not (self.translational[0] > 0 and self.translational[1] > 0 and self.rotational > 0):
+            raise ValueError("principal values must be positive (translational and rotational)")
+        return self
+
+
+class GivenMatrix(list):
+    """A target matrix (rows of floats) that remembers the principal form it was computed from
+    (``given``; None when the spec gave the matrix itself)."""
+
+    given = None
+
+
+def _matrix_or_principal(value):
+    """The matrix a spec's ``compliance:`` / ``stiffness:`` holds: three rows as given, or computed from
+    a principal form (a mapping; the form is kept on the result as ``given``)."""
+    from pydantic import ValidationError
+
+    from .common import _matrix
+
+    if not isinstance(value, dict):
+        return GivenMatrix(_matrix(value))
+    try:
+        form = PrincipalForm.model_validate(value)
+    except ValidationError as exc:
+        raise ValueError(one_line(format_validation_error(exc))) from None
+    return form  # made a matrix by the spec (it knows which form: compliance or stiffness)
+
+
+_PRINCIPAL_SCHEMA = {"type": "object", "required": ["centre", "translational", "angle", "rotational"],
+                     "properties": {"centre": {"type": "array", "items": {"type": "number"}},
+                                    "translational": {"type": "array", "items": {"type": "number"}},
+                                    "angle": {"type": "number"}, "rotational": {"type": "number"}},
+                     "additionalProperties": False}
+TargetMatrix = Annotated[object, BeforeValidator(_matrix_or_principal), WithJsonSchema(
+    {"anyOf": [{"type": "array", "minItems": 3, "maxItems": 3,
+                "items": {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3}},
+               _PRINCIPAL_SCHEMA]})]
+
+
 class Units(Strict):
     """The spec's units, from a fixed table checked by dimension (``compliance_synth.units``:
     length m, cm, mm, µm/um, nm, in, ft; force N, kN, mN, µN/uN, lbf, kgf): csynth computes in
@@ -176,8 +226,8 @@ MIN_COMPONENTS, MAX_COMPONENTS = COMPONENTS[0], COMPONENTS[-1]
 
 
 class _Spec(Strict):
-    compliance: Optional[Matrix] = None
-    stiffness: Optional[Matrix] = None
+    compliance: Optional[TargetMatrix] = None
+    stiffness: Optional[TargetMatrix] = None
     seed: Optional[int] = Field(default=None, ge=0, strict=True)
     units: Optional[Units] = None
     workspace: Optional[Workspace] = None
@@ -195,6 +245,15 @@ class _Spec(Strict):
     def _one_matrix(self):
         if (self.compliance is None) == (self.stiffness is None):
             raise ValueError("give exactly one of compliance / stiffness")
+        for form in ("compliance", "stiffness"):  # a principal form becomes its matrix, remembered
+            given = getattr(self, form)
+            if isinstance(given, PrincipalForm):
+                from compliance_synth.principal import matrix_from_principal
+
+                matrix = GivenMatrix(matrix_from_principal(form, given.centre, given.translational, given.angle,
+                                                           given.rotational))
+                matrix.given = given.model_dump()
+                setattr(self, form, matrix)
         # every option checked by the engine's own rules (a SpecError is a ValueError naming its field)
         self._options = spec_options(self)
         return self
