@@ -76,6 +76,13 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
         from compliance_synth.diagram import render_svg
 
         status = None if report["realized"] else {"epsilon": float(report["epsilon"])}
+        if status is not None and rounding is not None and extra["deviation"]["within"]["holds"]:
+            from compliance_synth.deviation import bound_text
+            from compliance_synth.rounding import rounding_text
+
+            # accepted as within its bound: the title says that, not "not realized"
+            status["note"] = (f"rounded ({rounding_text(rounding.get('positions'), rounding.get('values'))}): within "
+                              f"{bound_text(rounding.get('percent', 1.0), rounding.get('angle'))}")
         svg_text = render_svg(mech, view, status) if status else render_svg(mech, view)
     return (with_comments(dump_yaml(plain)), svg_text,
             {**report, "roles": (mech.construction or {}).get("roles"), **extra})

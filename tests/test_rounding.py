@@ -225,3 +225,17 @@ def test_command_line(tmp_path, monkeypatch):
     assert res.exit_code == 1 and "NOT within 0.01 %" in res.output and "worst:" in res.output
     res = run(app, ["verify", "r.yaml"])
     assert res.exit_code == 1  # ε > τ: not realized, as the file says
+
+
+def test_a_rounded_design_within_its_bound_is_titled_so(tmp_path):
+    """Exit 0 'within 1 %': the diagram's title says rounded and within, never 'not realized'."""
+    from typer.testing import CliRunner
+
+    from compliance_synth.cli.main import app
+
+    res = CliRunner().invoke(app, ["serial", str(ROOT / "examples" / "rcc-peg-in-hole.yaml"), "--round",
+                                   "positions=0.001,values=3", "-o", str(tmp_path / "r.yaml"), "--svg",
+                                   str(tmp_path / "r.svg")])
+    assert res.exit_code == 0, res.stderr
+    svg = (tmp_path / "r.svg").read_text()
+    assert "rounded (positions=0.001,values=3): within 1 %" in svg and "not realized" not in svg

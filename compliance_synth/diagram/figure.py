@@ -114,7 +114,8 @@ def _build(mechanism, view="construction", status=None):
     measured its labels, of a :class:`~compliance_synth.mechanism.Mechanism`.  ``view``: the
     construction diagram, the build view (:class:`.scene._BuildScene`) or both side by side;
     ``status``: ``{"epsilon": ε}`` when the file does not realize its target (its construction is
-    then left out, the title says so).  Call inside ``svg._style``."""
+    then left out, the title says so; ``"note"``, when given, is the title's words instead: a
+    rounded design within its bound says so).  Call inside ``svg._style``."""
     if view not in VIEWS:
         raise ValueError(f"unknown diagram view {view!r} (construction, build or both)")
     m = _Mech(mechanism)
@@ -123,7 +124,7 @@ def _build(mechanism, view="construction", status=None):
         # the construction record is that of the numbers that realized the target, not of these
         m = copy.copy(m)
         m.has_construction, m.points, m.lines = False, {}, {}
-        note = f"not realized (ε = {status['epsilon']:.2e})"
+        note = status.get("note") or f"not realized (ε = {status['epsilon']:.2e})"
     scene = _Scene(m) if view != "build" else None
     build = _BuildScene(m) if view != "construction" else None
     return _build_scene(scene, build, note)
