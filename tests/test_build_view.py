@@ -270,3 +270,15 @@ def test_svg_view_on_synthesis_writes_the_build_view(tmp_path):
     r = CliRunner().invoke(app, ["draw", str(tmp_path / "m.mechanism.yaml"), "-o", str(tmp_path / "d.svg"),
                                  "--view", "build"])
     assert (tmp_path / "d.svg").read_text() == svg  # draw of the file: the synthesis' own build view
+
+
+def test_the_build_view_values_show_the_four_digits_its_legend_promises(tmp_path):
+    """A value of 0.08 reads 0.08000 and 836 reads 836.0 in the build view (construction view as before)."""
+    from compliance_synth.diagram.panel import _sig4
+
+    assert [_sig4(v) for v in (0.08, 836.0, 1278.3, 0.001088)] == ["0.08000", "836.0", "1278", "0.001088"]
+    res = CliRunner().invoke(app, ["serial", str(ROOT / "examples" / "paper-serial.yaml"), "-o",
+                                   str(tmp_path / "m.yaml"), "--svg", str(tmp_path / "b.svg"), "--svg-view", "build"])
+    assert res.exit_code == 0
+    texts = _texts((tmp_path / "b.svg").read_text())
+    assert any(t.startswith("J5 ") and "c = 0.08000" in t for t in texts), [t for t in texts if t.startswith("J5")]

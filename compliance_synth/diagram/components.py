@@ -13,7 +13,7 @@ from matplotlib.path import Path
 from compliance_synth.linalg3 import norm
 
 from .model import _spread
-from .panel import _add, _fmt, _Panel, _plot
+from .panel import _add, _fmt, _Panel, _plot, _sig4
 from .placement import _box_of
 from .regions import _clip_line
 
@@ -29,7 +29,7 @@ def _value_text(pn, c, letter):
     ``  c=0.1`` in the construction view, nothing without a value."""
     if c.value is None:
         return ""
-    return f"  {letter} = {_fmt(c.value)}{pn.value_unit()}" if pn.build else f"  {letter}={_fmt(c.value)}"
+    return f"  {letter} = {_sig4(c.value)}{pn.value_unit()}" if pn.build else f"  {letter}={_fmt(c.value)}"
 
 
 def _last(pn):

@@ -40,6 +40,13 @@ def _fmt(v):
     return f"{v:.4g}"
 
 
+def _sig4(v):
+    """``v`` to exactly 4 significant digits, trailing zeros kept (the build view's values, as its
+    legend says: ``c = 0.08000``, ``k = 836.0``, ``1278``)."""
+    text = f"{v:#.4g}"
+    return text[:-1] if text.endswith(".") else text
+
+
 def _inside(p, lim):
     return lim[0] <= p[0] <= lim[1] and lim[2] <= p[1] <= lim[3]
 
