@@ -148,13 +148,71 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
                 chosen[s], chosen_v[s], conf = found
                 pending[s] = bool(selection.avoid_crossings and conf > 0)
                 fallback[s] = conf
+    constructed = np.zeros(S, int)  # chains built on the circle of radius R_min (a disk, no fixed joints)
+    if kind is SERIAL and k == 0 and _is_disk(selection.workspace):
+        for s in np.nonzero(pending & np.isnan(chosen).all(axis=(-1, -2)))[0]:
+            found, constructed[s] = on_circle(judge, s, n, Mn[s], components, selection.workspace, rngs[s],
+                                              int(ranks[s]))
+            if found is not None:
+                chosen[s], chosen_v[s], conf = found
+                pending[s] = bool(selection.avoid_crossings and conf > 0)
+                fallback[s] = conf
     if selection.avoid_crossings:
         _keep_fewest_conflicts(kind, pending, fallback, tried, warnings, judge.determined)
     for s in np.nonzero(pending)[0]:
         errors[s] = NoMechanismError(_not_found(kind, n, s, Mn[s], fw[s], components, selection, int(ranks[s]),
                                                 int(tried[s]), int(finite_seen[s]), int(far_seen[s]),
-                                                int(searched[s])))
+                                                int(searched[s]), int(constructed[s])))
     return chosen, chosen_v
+
+
+def _is_disk(workspace):
+    return workspace is not None and workspace.kind == "disk"
+
+
+# Chains built on the circle of radius R_min about a disk's centre (:mod:`circle`), per batch, when
+# the seeded rounds found no admissible candidate in the disk: one batch, a second only if none of
+# the first is admissible.
+CIRCLE_BATCHES = (256, 2048)
+
+
+def on_circle(judge, s, n, Mn, components, workspace, rng, rank):
+    """Chains of spec ``s`` (serial, no fixed joints, a disk workspace) whose joints lie on the circle
+    of radius R_min about the disk's centre (:func:`circle.circle_chains`: exact realizations, every
+    compliance positive), each judged as a drawn candidate is (:class:`_Judge`: values, degeneracy,
+    reach, workspace as written, objective, conflicts).  ``rng`` the spec's own, continued.
+
+    Returns
+    -------
+    found : tuple or None
+        ``(unit elements (n, 3), values (n,), conflicts)`` of the best acceptable chain.
+    count : int
+        The chains judged.
+    """
+    from .circle import circle_chains
+
+    A = n.twist_map[s]
+    count = 0
+    for size in CIRCLE_BATCHES:
+        d, _, w, _ = circle_chains(n.centre[s], n.D[s], float(n.c_phi[s]), workspace.centre, components, rng, size,
+                                  workspace.radius)
+        E = np.empty((1, size, components, 3))
+        # the whitened twist of a joint at p: [H R₉₀(p − p₀), 1] (frames: A = [[H, Hτ], [0, 1]])
+        E[0, ..., 0] = A[0, 0] * d[..., 1] - A[0, 1] * d[..., 0]
+        E[0, ..., 1] = A[1, 0] * d[..., 1] - A[1, 1] * d[..., 0]
+        E[0, ..., 2] = 1.0
+        v = (w * Mn[2, 2])[None]
+        good = np.all(np.isfinite(E), axis=(-1, -2)) & np.all(np.isfinite(v), axis=-1)
+        E = np.where(good[..., None, None], E, np.nan)
+        v = np.where(good[..., None], v, np.nan)
+        sc, Eu, v_unit, _, conflicts, _ = judge.elements(np.array([s]), E, v)
+        count += size
+        best = _merge(None, sc, Eu, v_unit, 0, rank + 1, conflicts)
+        pick = min(rank, best[0].shape[1] - 1)
+        if np.isfinite(best[0][0, pick]):
+            conf = int(best[4][0, pick]) if conflicts is not None else 0
+            return (best[1][0, pick], best[2][0, pick], conf), count
+    return None, count
 
 
 def _draw_round(judge, rngs, idx, count, components, width, R, tried, finite_seen, far_seen):
@@ -305,8 +363,13 @@ class _Judge:
         self.free_mask, self.waived, self.selection, self.determined = free_mask, waived, selection, determined
 
     def __call__(self, idx, gauss, unif):
-        kind, selection = self.kind, self.selection
         E, v = sampler.free_candidates(self.Mn[idx], self.fw[idx], gauss, unif)
+        return self.elements(idx, E, v)
+
+    def elements(self, idx, E, v):
+        """The scores of given candidates: whitened elements ``E`` ``(len(idx), N, n, 3)`` with values
+        ``v`` ``(len(idx), N, n)`` (``Mn = Σ v e eᵀ``), judged as drawn ones are."""
+        kind, selection = self.kind, self.selection
         Eu = kind.unit(E)
         w = self.mask[idx][:, None, :] if self.mask is not None else None
         # Scoring only ranks candidates and compares with DEGENERACY_MIN: single precision suffices.
@@ -355,9 +418,10 @@ def _merge(best, sc, Eu, v_unit, start, R, conflicts=None):
 _WORDS = {3: "three", 4: "four", 5: "five", 6: "six", 7: "seven", 8: "eight"}
 
 
-def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, far=0, searched=0):
+def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, far=0, searched=0, constructed=0):
     """Why no candidate of spec ``s`` was admissible (exit 3), in the user's terms (``far``: usable
-    candidates refused for an element beyond the reach limit)."""
+    candidates refused for an element beyond the reach limit; ``constructed``: chains built on the
+    circle of radius R_min, :func:`on_circle`)."""
     k = fw.shape[0]
     m = components - k
     count = _WORDS[components]
@@ -394,7 +458,7 @@ def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, f
         ws = selection.workspace
         size = (2 * ws.scale if ws.kind == "disk" else ws.scale) / float(n.ell[s])
         why = _INSIDE[kind].format(count=count) + (f"; the workspace measures {size * float(n.ell[s]):.3g} across [{size:.3g} ℓ, "
-                f"ℓ = {float(n.ell[s]):.3g}]") + _disk_feasible(kind, n, s, ws, k)
+                f"ℓ = {float(n.ell[s]):.3g}]") + _disk_feasible(kind, n, s, ws, k, constructed)
     elif far:
         why = (f" ({far} of them would put a {kind.component} beyond the reach limit Λ = {REACH_LIMIT:.0e} ℓ "
                "from the centre)")
@@ -404,10 +468,12 @@ def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, f
             + why + (f" (design {rank + 1})" if rank else ""))
 
 
-def _disk_feasible(kind, n, s, ws, k):
+def _disk_feasible(kind, n, s, ws, k, constructed=0):
     """For a chain in a disk the sampler did not fit: what the exact test says (the disk passed it,
     :func:`options.disk_radius_needed`) — a mechanism exists without fixed joints, so searching
-    further can succeed; with fixed joints the test is necessary only."""
+    further can succeed (``constructed``: the chains on the circle of radius R_min judged too, none
+    acceptable: degenerate, or refused by the objective's or the workspace's rounding); with fixed
+    joints the test is necessary only."""
     if kind is not SERIAL or ws.kind != "disk":
         return ""
     from .options import disk_radius_needed
@@ -416,9 +482,11 @@ def _disk_feasible(kind, n, s, ws, k):
     if k:
         return (f"; the disk's radius {ws.radius:.6g} is at least R_min = {need:.6g} (necessary; with fixed joints "
                 "not sufficient): not found, not shown impossible")
+    built = (f"; none of the {constructed} chains built with their joints on that circle was acceptable"
+             if constructed else "")
     return (f"; a mechanism exists (the disk's radius {ws.radius:.6g} ≥ R_min = {need:.6g}: three joints on the circle "
-            "of radius R_min about its centre realize the target), so this is not found, not impossible: raise "
-            "samples: to search further")
+            f"of radius R_min about its centre realize the target){built}, so this is not found, not impossible: "
+            "raise samples: to search further")
 
 
 def _reachable(finite, far, tried):

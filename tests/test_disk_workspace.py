@@ -52,8 +52,9 @@ def test_a_disk_below_r_min_is_impossible_with_r_min_in_the_message(offset):
 
 
 def test_the_cli_tells_impossible_from_not_found(tmp_path):
-    """Exit 3 both ways, with different words: "impossible" below R_min, "not found, not impossible"
-    (raise samples) above it when the sampler misses."""
+    """Exit 3 below R_min, "impossible"; above it a chain without fixed joints is realized (built on
+    the circle of radius R_min when the sampler misses, even with samples: 1); with a fixed joint the
+    test is necessary only, and a miss says "not found, not shown impossible"."""
     C = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 2.0]]  # centre (0, 0), ℓ = 1
     (tmp_path / "small.yaml").write_text(f"compliance: {C}\nworkspace: {{disk: {{centre: [0, 0], radius: 0.99}}}}\n")
     res = CliRunner().invoke(app, ["serial", str(tmp_path / "small.yaml"), "-o", str(tmp_path / "m.yaml"), "--no-svg"])
@@ -62,5 +63,11 @@ def test_the_cli_tells_impossible_from_not_found(tmp_path):
     (tmp_path / "tight.yaml").write_text(f"compliance: {C}\nsamples: 1\n"
                                          "workspace: {disk: {centre: [0, 0], radius: 1.0001}}\n")
     res = CliRunner().invoke(app, ["serial", str(tmp_path / "tight.yaml"), "-o", str(tmp_path / "m.yaml"), "--no-svg"])
+    assert res.exit_code == 0, res.stderr
+    joints = cs.load_mechanism(tmp_path / "m.yaml").geometry
+    assert np.all(np.sum(np.asarray(joints) ** 2, axis=-1) <= 1.0001 ** 2)
+    (tmp_path / "fixed.yaml").write_text(f"compliance: {C}\nsamples: 1\nfixed: {{J1: [0.5, 0.0]}}\n"
+                                         "workspace: {disk: {centre: [0, 0], radius: 1.0001}}\n")
+    res = CliRunner().invoke(app, ["serial", str(tmp_path / "fixed.yaml"), "-o", str(tmp_path / "f.yaml"), "--no-svg"])
     assert res.exit_code == 3 and "impossible: no serial chain" not in res.stderr, res.stderr
-    assert "a mechanism exists" in res.stderr and "R_min = 1:" in res.stderr and "not found, not impossible" in res.stderr
+    assert "R_min = 1 (necessary; with fixed joints not sufficient): not found, not shown impossible" in res.stderr
