@@ -91,8 +91,9 @@ def circle_chains(p0, D, c_phi, centre, n, rng, count, radius=None):
             fq = np.concatenate([np.ones((count, 1)), q], axis=-1)
             y = matvec(lower_inverse3(cholesky3(M)), fq)
             q2 = np.sum(q * q, axis=-1)
-            # at most half its Christoffel bound, and r'² = (1 − ε|q|²)/(1 − ε) ≤ 0.9 + 0.1 λ²
-            eps = np.minimum(0.5 / np.sum(y * y, axis=-1), 0.1 * (lam2 - 1.0) / (lam2 - q2 + 0.1 * (lam2 - 1.0)))
+            # at most half its Christoffel bound, and r'² = (1 − ε|q|²)/(1 − ε) ≤ 1 + (λ² − 1)/2
+            half = 0.5 * (lam2 - 1.0)
+            eps = np.minimum(0.5 / np.sum(y * y, axis=-1), half / (1.0 + half - q2))
             Mq = M - eps[:, None, None] * fq[:, :, None] * fq[:, None, :]
             r = np.sqrt((Mq[:, 1, 1] + Mq[:, 2, 2]) / Mq[:, 0, 0])  # r'
             P = np.stack([np.ones(count), 1.0 / r, 1.0 / r], axis=-1)

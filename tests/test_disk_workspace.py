@@ -71,3 +71,79 @@ def test_the_cli_tells_impossible_from_not_found(tmp_path):
     res = CliRunner().invoke(app, ["serial", str(tmp_path / "fixed.yaml"), "-o", str(tmp_path / "f.yaml"), "--no-svg"])
     assert res.exit_code == 3 and "impossible: no serial chain" not in res.stderr, res.stderr
     assert "R_min = 1 (necessary; with fixed joints not sufficient): not found, not shown impossible" in res.stderr
+
+
+def _disk_population(seed, ns, ratios, count):
+    """``(C, n, disk centre, R)`` with R = ratio · R_min, the centre at 0 or 0.8 ℓ from p₀."""
+    rng = np.random.default_rng(seed)
+    for n in ns:
+        for offset in (0.0, 0.8):
+            for ratio in ratios:
+                for _ in range(count):
+                    C, p0, ell = _target(rng)
+                    a = rng.normal(size=2)
+                    c = p0 + offset * ell * a / np.linalg.norm(a)
+                    yield C, n, c, float(ratio * disk_radius_needed(p0, ell, c)), int(rng.integers(1 << 16))
+
+
+def _realized_inside(C, n, c, R, seed):
+    """Synthesized in the disk, every joint inside as returned, verified from the numbers."""
+    r = cs.synthesize_serial(C, components=n, workspace={"disk": {"centre": c.tolist(), "radius": R}}, seed=seed)
+    p, v = np.asarray(r.positions, float), np.asarray(r.compliances, float)
+    assert np.all(np.sum((p - c) ** 2, axis=-1) <= R * R) and np.all(v > 0)
+    rep = cs.verification.verify("serial", C, "compliance", p, values=v)
+    assert rep["realized"], rep
+
+
+def test_circle_chains_realize_the_target_on_the_circle():
+    """Every chain built: positive weights summing to 1, mean p₀, covariance R₉₀DR₉₀ᵀ/c_φ (to 1e-13),
+    joints on the circle of radius R_min (six: one inside, the rest within the given radius); the
+    same bits from the same seed."""
+    from compliance_synth.circle import circle_chains
+
+    rng = np.random.default_rng(32)
+    for n in range(3, 9):
+        for _ in range(5):
+            C, p0, ell = _target(rng)
+            nz = normalization(C, "compliance")
+            c = p0 + ell * rng.normal(size=2)
+            need = disk_radius_needed(p0, ell, c)
+            d, u, w, rho = circle_chains(p0, nz.D, float(nz.c_phi), c, n, np.random.default_rng(n), 64, 1.01 * need)
+            d2, *_ = circle_chains(p0, nz.D, float(nz.c_phi), c, n, np.random.default_rng(n), 64, 1.01 * need)
+            assert np.array_equal(d, d2) and rho == pytest.approx(need, rel=1e-14)
+            assert np.all(w > 0) and np.allclose(w.sum(-1), 1.0, rtol=0, atol=1e-14)
+            assert np.allclose(np.einsum("cn,cni->ci", w, d) / ell, 0.0, rtol=0, atol=1e-13)
+            S = np.array([[nz.D[1, 1], -nz.D[0, 1]], [-nz.D[1, 0], nz.D[0, 0]]]) / float(nz.c_phi)
+            assert np.allclose(np.einsum("cn,cni,cnj->cij", w, d, d) / ell ** 2, S / ell ** 2, rtol=0, atol=1e-13)
+            r = np.sqrt(np.sum(u * u, axis=-1))
+            if n == 6:
+                assert np.all(r[:, 0] < 0.9) and np.all(r[:, 1:] <= 1.01 * (1 + 1e-15))
+            else:
+                assert np.allclose(r, 1.0, rtol=0, atol=1e-15)
+
+
+def test_a_feasible_disk_is_realized():
+    """R ≥ R_min and no fixed joints: a chain in the disk (n = 3..8, tight disks, the sampler's misses
+    built on the circle of radius R_min)."""
+    for spec in _disk_population(33, range(3, 9), (1.01, 1.03), 1):
+        _realized_inside(*spec)
+
+
+@pytest.mark.slow
+def test_a_feasible_disk_is_realized_population():
+    """480 seeded specs (n = 3..8, δ ∈ {0, 0.8}, R/R_min ∈ {1.01, 1.03, 1.10, 1.25}, ten each): all
+    realized inside, verified from their numbers."""
+    for spec in _disk_population(34, range(3, 9), (1.01, 1.03, 1.10, 1.25), 10):
+        _realized_inside(*spec)
+
+
+def test_the_circle_is_not_built_when_the_rounds_find_a_chain(monkeypatch):
+    """A roomy disk the seeded rounds fill: the construction never runs (their outputs unchanged)."""
+    from compliance_synth import choice
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("built on the circle")
+
+    monkeypatch.setattr(choice, "on_circle", refuse)
+    for C, n, c, R, seed in _disk_population(35, (3, 5, 8), (2.0,), 1):
+        cs.synthesize_serial(C, components=n, workspace={"disk": {"centre": c.tolist(), "radius": R}}, seed=seed)
