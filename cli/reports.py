@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import typer
 
@@ -33,6 +34,8 @@ def verify_files(paths, tol, as_json, round_digits=3, quiet=False, within=None) 
     int
         The exit status, the highest of the files' (2 over 1 over 0).
     """
+    from compliance_synth.verification.report import report_json
+
     reports, worst = [], 0
     for path in paths:
         code, mech, report = _verify_one(path, tol, round_digits, within)
@@ -40,19 +43,21 @@ def verify_files(paths, tol, as_json, round_digits=3, quiet=False, within=None) 
         if mech is None:  # unreadable or invalid: its line is on stderr, its entry says so
             reports.append(report)
             continue
-        reports.append(report)
+        reports.append(report_json(report))
         if not as_json and not quiet:
             _print(report, mech)
             if within is not None:
                 _print_within(report)
     if as_json:  # one object for one file, a list for several: one entry each, in order
         payload = reports if len(paths) > 1 else reports[0]
-        typer.echo(json.dumps(_json_safe(payload), indent=2, allow_nan=False))
+        typer.echo(json.dumps(payload, indent=2, allow_nan=False))
     return worst
 
 
 def _verify_one(path, tol, round_digits, within=None):
-    """``(exit code, mechanism, report)``; an error is printed here (one line) and gives None."""
+    """``(exit code, mechanism, report)``: the report a
+    :class:`~compliance_synth.verification.report.VerificationReport`; an error is printed here
+    (one line) and gives the mechanism None and the entry ``{file, error, exit_code}``."""
     from compliance_synth.errors import CsynthError
 
     try:
@@ -68,11 +73,10 @@ def _verify_one(path, tol, round_digits, within=None):
         line = f"{path}: the mechanism cannot be judged numerically ({type(exc).__name__}: {exc})"
         typer.echo(line, err=True)
         return 2, None, _unreadable(path, [line], 2)
-    report["file"] = str(path)
-    report["units"] = dict(mech.units) if mech.units else None
+    report = replace(report, file=str(path), units=dict(mech.units) if mech.units else None)
     if within is not None:
-        return (0 if report["within"]["holds"] else 1), mech, report
-    return (0 if report["realized"] else 1), mech, report
+        return (0 if report.within["holds"] else 1), mech, report
+    return (0 if report.realized else 1), mech, report
 
 
 def _unreadable(path, lines, code):
@@ -82,44 +86,33 @@ def _unreadable(path, lines, code):
 
 
 def _verify_report(path, tol, round_digits, within=None):
-    """The loaded mechanism and the engine's report with its quality block."""
-    from compliance_synth.schemas.files import verify_mechanism
+    """The loaded mechanism and its typed report with the file layer's blocks."""
+    from compliance_synth.schemas.files import verification_report_of
     from compliance_synth.schemas.mechanism import load_mechanism
 
     mech = load_mechanism(path)
-    return mech, verify_mechanism(mech, tol=tol, round_digits=round_digits, within=within)
+    return mech, verification_report_of(mech, tol=tol, round_digits=round_digits, within=within)
 
 
 def _print_within(report):
     """The ``--within`` verdict: ``within 1 % (worst: centre shift 0.08 % of ℓ …)`` or ``NOT within``."""
     from compliance_synth.deviation import bound_text, worst_text
 
-    w = report["within"]
+    w = report.within
     bound = bound_text(w["percent"], w["angle"])
     verdict = "within" if w["holds"] else "NOT within"
-    if report["deviation"] is None:
-        typer.echo(f"{report['file']}: NOT within {bound}: the achieved matrix is not representable")
+    if report.deviation is None:
+        typer.echo(f"{report.file}: NOT within {bound}: the achieved matrix is not representable")
         return
-    unit = (report.get("units") or {}).get("length")
+    unit = (report.units or {}).get("length")
     why = ""
     if not w["holds"] and w["worst"]["value"] <= w["worst"]["bound"]:
         why = " (a value is negative or attachments are off their axes)"
-    typer.echo(f"{report['file']}: {verdict} {bound}{why} — worst: "
-               f"{worst_text(w, report['deviation'], report['characteristic_length'], unit)}")
-    note = report["deviation"].get("note")
+    typer.echo(f"{report.file}: {verdict} {bound}{why} — worst: "
+               f"{worst_text(w, report.deviation, report.characteristic_length, unit)}")
+    note = report.deviation.get("note")
     if note:
-        typer.echo(f"{report['file']}: {note}")
-
-
-def _json_safe(x):
-    """The report as JSON data: numbers that are not finite (ε of a component 1e300 away) → null."""
-    if isinstance(x, float):
-        return x if math.isfinite(x) else None
-    if isinstance(x, dict):
-        return {k: _json_safe(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_json_safe(v) for v in x]
-    return x
+        typer.echo(f"{report.file}: {note}")
 
 
 def _num(x, fmt):
@@ -136,35 +129,35 @@ def _print(report, mech, err=False):
     # are derived from the file, so no rich markup ("[rad/(N·m)]" is not a style tag), no emoji
     # codes and no highlighting.
     console = Console(highlight=False, soft_wrap=True, markup=False, emoji=False, stderr=err)
-    units = report["units"]
+    units = report.units
     kind = mech.kind
     vunit = f"[{kind.value_unit(units['force'], units['length'])}]" if units else ""
-    verdict = "REALIZED" if report["realized"] else "NOT REALIZED"
-    eps, tau = report["epsilon"], report["tolerance"]
+    verdict = "REALIZED" if report.realized else "NOT REALIZED"
+    eps, tau = report.epsilon, report.tolerance
     why = ""
-    if not report["realized"] and eps is not None and eps <= tau:  # realized but for these
-        reasons = [f"{c['name']} < 0" for c in report["components"] if c["status"] == "negative"]
-        reasons += [f"{a['spring']}'s attachments fail" for a in report["attachments"] if not a["holds"]]
-        far = [f"{d['components'][0]} {_num(d['distance'], '.3g')} ℓ" for d in report["degeneracies"]
+    if not report.realized and eps is not None and eps <= tau:  # realized but for these
+        reasons = [f"{c['name']} < 0" for c in report.components if c["status"] == "negative"]
+        reasons += [f"{a['spring']}'s attachments fail" for a in report.attachments if not a["holds"]]
+        far = [f"{d['components'][0]} {_num(d['distance'], '.3g')} ℓ" for d in report.degeneracies
                if d["kind"] == "far"]
         if far:
             reasons.append(", ".join(far) + f" from the centre, beyond the reach limit Λ = {REACH_LIMIT:.0e} ℓ")
         why = " but " + ", ".join(reasons)
-    console.print(f"{report['file']}: {verdict} — {mech.mechanism} mechanism, "
+    console.print(f"{report.file}: {verdict} — {mech.mechanism} mechanism, "
                   f"ε = {_num(eps, '.3e')} {'≤' if eps is not None and eps <= tau else '>'} "
-                  f"τ = {tau:.3e}{why}  (values: {report['value_source']})")
-    for stale in report.get("stale") or []:  # derived fields the file records, not what its matrix gives
-        console.print(f"{report['file']}: warning: {stale['text']}")
+                  f"τ = {tau:.3e}{why}  (values: {report.value_source})")
+    for stale in report.stale or []:  # derived fields the file records, not what its matrix gives
+        console.print(f"{report.file}: warning: {stale['text']}")
     table = Table(show_edge=False, pad_edge=False)
     word = kind.value_name
     for col in ("name", f"{word}\n{vunit}" if vunit else word, "from geometry", "Eq. 25/26 pairing",
                 "leverage", "status"):
         table.add_column(Text(col), justify="left" if col in ("name", "status") else "right")
-    for c in report["components"]:
+    for c in report.components:
         table.add_row(*(Text(x) for x in (c["name"], f"{c['value']:.10g}", f"{c['computed']:.10g}",
                                           _num(c["pairing"], ".10g"), f"{c['leverage']:.4f}", c["status"])))
     console.print(table)
-    eq = report["equality"]
+    eq = report.equality
     eqn = kind.equality_eq
     verdict_eq = "holds" if eq["holds"] else "FAILS"
     if eq["lhs"] is not None:
@@ -173,27 +166,27 @@ def _print(report, mech, err=False):
                       f"{eq['relative_difference']:.2e}, ε ≤ τ allows {eq['tolerance']:.2e}; smallest ε of "
                       f"any values {eq['error']:.3e}) — {verdict_eq}")
     else:
-        none = ("no two Eq. 25/26 pairings are defined" if len(report["components"]) == 5
-                else f"Eq. 25/26 pairings are the paper's, for five components (this one has {len(report['components'])})")
+        none = ("no two Eq. 25/26 pairings are defined" if len(report.components) == 5
+                else f"Eq. 25/26 pairings are the paper's, for five components (this one has {len(report.components)})")
         console.print(f"equality (Eq. {eqn}): {none}"
-                      f"{'' if report['values_determined'] else ' (the values are not determined)'}; "
+                      f"{'' if report.values_determined else ' (the values are not determined)'}; "
                       f"smallest ε of any values {_num(eq['error'], '.3e')} — {verdict_eq}")
-    ineq = ", ".join(f"{i['element']} {i['value']:.4g}{'' if i['holds'] else ' FAILS'}" for i in report["inequalities"])
+    ineq = ", ".join(f"{i['element']} {i['value']:.4g}{'' if i['holds'] else ' FAILS'}" for i in report.inequalities)
     console.print(f"inequalities (Eq. {mech.kind.sign_eq}): {ineq}")
-    console.print(f"degeneracy {report['degeneracy']:.4g} (smallest at {'/'.join(report['degenerate_triple'])})"
-                  f"{' — DEGENERATE' if report['degenerate'] else ''}; "
-                  f"centre ({report['centre'][0]:.6g}, {report['centre'][1]:.6g}) "
-                  f"{'is' if report['centre_region']['holds'] else 'is NOT'} {report['centre_region']['requirement']}")
-    if report["realized"]:  # a failing verdict lists them in the diagnosis
-        for d in report["degeneracies"]:
+    console.print(f"degeneracy {report.degeneracy:.4g} (smallest at {'/'.join(report.degenerate_triple)})"
+                  f"{' — DEGENERATE' if report.degenerate else ''}; "
+                  f"centre ({report.centre[0]:.6g}, {report.centre[1]:.6g}) "
+                  f"{'is' if report.centre_region['holds'] else 'is NOT'} {report.centre_region['requirement']}")
+    if report.realized:  # a failing verdict lists them in the diagnosis
+        for d in report.degeneracies:
             console.print(f"degenerate: {d['text']}")
-    if report["attachments"]:
-        bad = [a["spring"] for a in report["attachments"] if not a["holds"]]
+    if report.attachments:
+        bad = [a["spring"] for a in report.attachments if not a["holds"]]
         console.print("attachments: " + (f"FAIL for {', '.join(bad)} (see below)" if bad else
-                                         f"{', '.join(a['spring'] for a in report['attachments'])} on their axes"))
-    for c in report.get("conflicts") or []:  # physical conflicts as written (compliance_synth.conflicts)
+                                         f"{', '.join(a['spring'] for a in report.attachments)} on their axes"))
+    for c in report.conflicts or []:  # physical conflicts as written (compliance_synth.conflicts)
         console.print(f"conflict: {c['text']}")
-    q = report.get("quality")
+    q = report.quality
     if q:
         sens = q.get("sensitivity") or {}
         rounding = q.get("rounding") or {}
@@ -202,11 +195,11 @@ def _print(report, mech, err=False):
                       "sensitivity per ℓ: " + ", ".join(f"{k} {v:.3g}" for k, v in sens.items())
                       + f"; values rounded to {rounding.get('digits', 'n/a')} digits give ε = "
                       + _num(rounding.get("error"), ".3e"))
-    for line in report["diagnosis"]:
+    for line in report.diagnosis:
         console.print(f"- {line}")
-    if report.get("suspects"):
+    if report.suspects:
         console.print("suspects (ε left when each alone is undone, the other numbers as written): " + ", ".join(
-            f"{s['name']} {s['kind']} {s['epsilon_after']:.2e}" for s in report["suspects"][:4]))
+            f"{s['name']} {s['kind']} {s['epsilon_after']:.2e}" for s in report.suspects[:4]))
 
 
 def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -> int:
@@ -237,6 +230,7 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
 
     from compliance_synth.errors import CsynthError
     from compliance_synth.schemas.files import OutputError, refit_mechanism, write_atomically
+    from compliance_synth.verification.report import report_json
 
     to_stdout = output is not None and str(output) == "-"
     if to_stdout and as_json:
@@ -257,8 +251,8 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
     except CsynthError as exc:
         message = " ".join(str(exc).split())
         if as_json:
-            report["refit"] = {"which": which, "written": None, "error": message}
-            typer.echo(json.dumps(_json_safe(report), indent=2, allow_nan=False))
+            report = replace(report, refit={"which": which, "written": None, "error": message})
+            typer.echo(json.dumps(report_json(report), indent=2, allow_nan=False))
         typer.echo(f"{path}: {message}: nothing written", err=True)
         return exc.exit_code
     if not to_stdout:
@@ -269,9 +263,10 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
             return 2
     written = "stdout" if to_stdout else str(output)
     if as_json:
-        report["refit"] = {"which": which, "written": written, "moved": moved, "epsilon": refit["epsilon"],
-                           "tolerance": refit["tolerance"], "values": [c["value"] for c in refit["components"]]}
-        typer.echo(json.dumps(_json_safe(report), indent=2, allow_nan=False))
+        report = replace(report, refit={"which": which, "written": written, "moved": moved,
+                                        "epsilon": refit["epsilon"], "tolerance": refit["tolerance"],
+                                        "values": [c["value"] for c in refit["components"]]})
+        typer.echo(json.dumps(report_json(report), indent=2, allow_nan=False))
     else:
         import sys
 
@@ -288,9 +283,9 @@ def _moved_text(moved, report):
     """``J3 moved by (−1.00, 0.00) mm [0.05 ℓ; ℓ = 20 mm]``: the refit's move (refit minus written)."""
     from compliance_synth.verification.diagnosis import _pair
 
-    units = report.get("units")
+    units = report.units
     length = f" {units['length']}" if units else ""
-    ell = report["characteristic_length"]
+    ell = report.characteristic_length
     dx, dy = -moved["displacement"][0], -moved["displacement"][1]
     where = f"[{math.hypot(dx, dy) / ell:.3g} ℓ; ℓ = {ell:.4g}{length}]"
     if moved["rotation"] is None:

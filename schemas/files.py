@@ -14,7 +14,7 @@ from compliance_synth.errors import CsynthError
 
 from .atomic import OutputError, same_file, write_atomically  # noqa: F401 (re-exported)
 
-__all__ = ["mechanism_texts", "verify_mechanism", "stale_fields", "refit_mechanism", "write_mechanism", "draw",
+__all__ = ["mechanism_texts", "verify_mechanism", "verification_report_of", "stale_fields", "refit_mechanism", "write_mechanism", "draw",
            "diagram_of", "deviation_of", "OutputError", "same_file", "write_atomically"]
 
 
@@ -55,27 +55,28 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
     """
     from compliance_synth.errors import NoMechanismError
     from compliance_synth.quality import quality_of
-    from compliance_synth.verification import verify_of
+    from compliance_synth.verification import report_dict, report_of
     from .document import mechanism_document, with_comments
     from .yaml_writer import dump_yaml
 
-    report = verify_of(mech)
-    if not report["realized"] and rounding is None:
+    typed = report_of(mech)
+    report = report_dict(typed)
+    if not typed.realized and rounding is None:
         raise NoMechanismError("internal check failed: the written mechanism does not verify "
-                               f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
+                               f"(ε = {typed.epsilon:.3e} > τ = {typed.tolerance:.3e})")
     quality = quality_of(mech, digits=round_digits)
     extra = {}
     if rounding is not None:
         positions = rounding.get("positions")
         extra["deviation"] = {"rounding": {"positions": None if positions is None else float(positions),
                                            "values": rounding.get("values")},
-                              **deviation_of(mech, report, rounding.get("percent", 1.0), rounding.get("angle"))}
+                              **deviation_of(mech, typed, rounding.get("percent", 1.0), rounding.get("angle"))}
     plain = mechanism_document(mech, report, quality, extra.get("deviation"))  # dump_yaml makes it plain data
     svg_text = None
     if svg:
         from compliance_synth.diagram import render_svg
 
-        status = None if report["realized"] else {"epsilon": float(report["epsilon"])}
+        status = None if typed.realized else {"epsilon": float(typed.epsilon)}
         svg_text = render_svg(mech, view, status) if status else render_svg(mech, view)
     return (with_comments(dump_yaml(plain)), svg_text,
             {**report, "roles": (mech.construction or {}).get("roles"), **extra})
@@ -91,8 +92,8 @@ def deviation_of(mech, report, percent=1.0, angle=None):
     Parameters
     ----------
     mech : Mechanism
-    report : dict
-        Its verification report (the achieved matrix and components).
+    report : VerificationReport
+        Its verification report (the achieved matrix, components and attachments).
     percent : float
         ``--within``: the bound on the relative errors and the centre's shift over ℓ, in %.
     angle : float or None
@@ -108,13 +109,13 @@ def deviation_of(mech, report, percent=1.0, angle=None):
 
     from compliance_synth.deviation import deviation, judge
 
-    if report.get("achieved_matrix") is None:
+    if report.achieved_matrix is None:
         return None
     target = mech.target
-    block = deviation(target, np.array(report["achieved_matrix"], float), target.form)
+    block = deviation(target, np.array(report.achieved_matrix, float), target.form)
     within = judge(block, percent, angle)
-    admissible = (all(c["status"] != "negative" for c in report["components"])
-                  and all(a["holds"] for a in report.get("attachments") or []))
+    admissible = (all(c["status"] != "negative" for c in report.components)
+                  and all(a["holds"] for a in report.attachments or []))
     within["holds"] = bool(within["holds"] and admissible)
     return {**block, "within": within}
 
@@ -153,7 +154,9 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
     -------
     dict
         The report ``csynth verify --json`` prints (``docs/verify-json.md``): ``realized``,
-        ``epsilon``, ``tolerance``, ``components``, the diagnosis, ``quality`` ...
+        ``epsilon``, ``tolerance``, ``components``, the diagnosis, ``quality`` ... as plain data
+        (:func:`~compliance_synth.verification.report_dict` of :func:`verification_report_of`;
+        a number that is not finite stays a float here, where the JSON has null).
 
     Raises
     ------
@@ -167,36 +170,62 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
     >>> report["realized"], report["epsilon"] <= report["tolerance"]
     (True, True)
     """
+    from compliance_synth.verification import report_dict
+
+    return report_dict(verification_report_of(mechanism, tol, round_digits, within))
+
+
+def verification_report_of(mechanism, tol=None, round_digits=3, within=None):
+    """:func:`verify_mechanism` as a typed value: the engine's report with what the file layer
+    judges (conflicts, stale fields, the deviation with ``within``, quality).
+
+    Parameters
+    ----------
+    mechanism, tol, round_digits, within
+        As for :func:`verify_mechanism`.
+
+    Returns
+    -------
+    VerificationReport
+        ``file``, ``units`` and ``refit`` ABSENT (the command line adds them).
+
+    Raises
+    ------
+    CsynthError
+        The file cannot be read or is invalid, or ``tol`` is not finite and positive.
+    """
+    from dataclasses import replace
+
     import numpy as np
 
-    from compliance_synth.verification import verify_of
+    from compliance_synth.verification import report_of
 
     mech = _as_mechanism(mechanism)
     if tol is not None and not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
         raise CsynthError("--tol must be a finite positive number", "tol")
-    report = verify_of(mech, tol=tol, units=mech.units)  # its target validated when the file was read
-    report["conflicts"] = _conflicts_of(mech)
+    report = report_of(mech, tol=tol, units=mech.units)  # its target validated when the file was read
+    extra = {"conflicts": _conflicts_of(mech)}
     stale = stale_fields(mech)
     if stale:  # only then: the report of a file whose derived fields agree stays as it was
-        report["stale"] = stale
+        extra["stale"] = stale
     if within is not None:  # ``verify --within P% --within-angle A``: the deviation and its verdict
         percent, angle = within
         block = deviation_of(mech, report, percent, angle)
-        report["deviation"] = block
-        report["within"] = block.pop("within") if block is not None else {
+        extra["deviation"] = block
+        extra["within"] = block.pop("within") if block is not None else {
             "percent": float(percent), "angle": None if angle is None else float(angle), "holds": False, "worst": None}
-    values = np.array([c["value"] for c in report["components"]])
-    report["quality"] = None
+    values = np.array([c["value"] for c in report.components])
+    extra["quality"] = None
     if np.all(np.isfinite(values)):
         # defined for any finite values; value_ratio (largest over smallest) only when all are > 0,
         # quality_report sets it to null otherwise
         from compliance_synth.quality import quality_of
 
         try:
-            report["quality"] = quality_of(mech, values, round_digits)
+            extra["quality"] = quality_of(mech, values, round_digits)
         except (ArithmeticError, ValueError):  # e.g. a component 1e300 away: the sums overflow
-            report["quality"] = None
-    return report
+            extra["quality"] = None
+    return replace(report, **extra)
 
 
 # How far a recorded derived field may lie from the matrix's before it is stale: relative to the
@@ -498,7 +527,7 @@ def diagram_of(mechanism, path, view="construction"):
     str or bytes
     """
     from compliance_synth.diagram import FORMATS, VIEWS, render
-    from compliance_synth.verification import verify_of
+    from compliance_synth.verification import report_of
 
     fmt = FORMATS.get(Path(path).suffix.lower())
     if fmt is None:
@@ -507,7 +536,7 @@ def diagram_of(mechanism, path, view="construction"):
     if view not in VIEWS:
         raise CsynthError(f"unknown diagram view {view!r}: give construction, build or both", "view")
     mech = _as_mechanism(mechanism)
-    report = verify_of(mech)
-    status = None if report["realized"] else {"epsilon": float(report["epsilon"])}
+    report = report_of(mech)
+    status = None if report.realized else {"epsilon": float(report.epsilon)}
     return render(mech, fmt, view, status)
 

@@ -25,7 +25,10 @@ pairing of each element is reported beside them.
 The package, by concern:
 
 * :mod:`.orchestration` — :func:`verify`: the steps in order and the report (:func:`verify_of`
-  of a :class:`~compliance_synth.mechanism.Mechanism`);
+  of a :class:`~compliance_synth.mechanism.Mechanism`; :func:`verification_report` and
+  :func:`report_of` give it typed);
+* :mod:`.report` — :class:`VerificationReport` and :func:`report_json`, the one conversion to
+  ``csynth verify --json``;
 * :mod:`.frame` — elements from the written geometry, the exact achieved matrix, the whitened
   problem (the target normalized once);
 * :mod:`.equality` — Eq. 25/26 pairings, ε_min, the minimax / least-squares values;
@@ -44,10 +47,12 @@ from __future__ import annotations
 from ..tolerances import INCIDENCE_TOL, LOW_LEVERAGE, ZERO_LEVERAGE
 from .degeneracies import attachment_checks
 from .frame import achieved_exact, achieved_exact_matrix, written_elements
-from .orchestration import verify, verify_of
+from .orchestration import report_of, verification_report, verify, verify_of
+from .report import VerificationReport, report_dict, report_json
 from .propositions import centre_region, geometric_condition
 
 INCIDENCE_TOLERANCE = INCIDENCE_TOL  # the verifier's former name of tolerances.INCIDENCE_TOL
 
-__all__ = ["verify", "verify_of", "achieved_exact", "achieved_exact_matrix", "centre_region", "written_elements",
+__all__ = ["verify", "verify_of", "verification_report", "report_of", "VerificationReport", "report_dict",
+           "report_json", "achieved_exact", "achieved_exact_matrix", "centre_region", "written_elements",
            "geometric_condition", "attachment_checks", "INCIDENCE_TOLERANCE", "LOW_LEVERAGE"]

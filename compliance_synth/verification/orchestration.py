@@ -16,8 +16,9 @@ from .degeneracies import attachment_checks, degeneracies, far_distances
 from .equality import computed_values, equality, finish_equality, general_equality, pairings, rank
 from .frame import achieved_exact_matrix, whitened_frame, written_elements
 from .propositions import centre_region
+from .report import VerificationReport, report_dict
 
-__all__ = ["verify", "verify_of"]
+__all__ = ["verify", "verify_of", "verification_report", "report_of"]
 
 
 def verify(mechanism: str, target, target_form: str, written, values=None, tol=None,
@@ -60,6 +61,25 @@ def verify(mechanism: str, target, target_form: str, written, values=None, tol=N
     >>> rep["values_determined"], rep["value_source"].startswith("computed")
     (True, True)
     """
+    return report_dict(verification_report(mechanism, target, target_form, written, values, tol, names,
+                                           attachments, units))
+
+
+def verification_report(mechanism: str, target, target_form: str, written, values=None, tol=None,
+                        names=None, attachments=None, units=None) -> VerificationReport:
+    """:func:`verify` as a typed value: the same judgement, a
+    :class:`~compliance_synth.verification.report.VerificationReport` (the engine's fields; the
+    file layer's are ABSENT).
+
+    Parameters
+    ----------
+    mechanism, target, target_form, written, values, tol, names, attachments, units
+        As for :func:`verify`.
+
+    Returns
+    -------
+    VerificationReport
+    """
     # components far away overflow intermediate products; every such case is judged explicitly
     with np.errstate(all="ignore"):
         return _verify(mechanism, target, target_form, written, values, tol, names, attachments, units)
@@ -83,8 +103,25 @@ def verify_of(mech, tol=None, units=None):
     dict
         As for :func:`verify`.
     """
-    return verify(mech.mechanism, mech.target, mech.target.form, mech.geometry, mech.values, tol=tol,
-                  attachments=mech.attachment_list(), units=units)
+    return report_dict(report_of(mech, tol=tol, units=units))
+
+
+def report_of(mech, tol=None, units=None) -> VerificationReport:
+    """:func:`verify_of` as a typed value.
+
+    Parameters
+    ----------
+    mech : Mechanism
+    tol : float, optional
+    units : dict, optional
+        As for :func:`verify_of`.
+
+    Returns
+    -------
+    VerificationReport
+    """
+    return verification_report(mech.mechanism, mech.target, mech.target.form, mech.geometry, mech.values,
+                               tol=tol, attachments=mech.attachment_list(), units=units)
 
 
 def _verify(mechanism, target, target_form, written, values, tol, names, attachments, units=None):
@@ -142,31 +179,31 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
 
             diagnosis.append(suspect_line(kind, culprits[0], float(frame.n.ell), tau, units))
     achieved = _achieved_float(exact, kind.form, target_form, known)
-    return {
-        "mechanism": mechanism,
-        "achieved_matrix": ([[float(x) for x in row] for row in achieved]
-                            if achieved is not None and np.all(np.isfinite(achieved)) else None),
-        "realized": realized,
-        "epsilon": eps,
-        "tolerance": tau,
-        "value_source": "file" if given else _value_source(count),
-        "components": components,
-        "min_value": float(np.min(v)),
-        "equality": equality_block,
-        "inequalities": _inequalities(names, frame, best, best_ok, paired, computed if pairing else v),
-        "degeneracy": deg,
-        "degenerate_triple": [names[kk] for kk in triples(count)[tri]],
-        "degenerate": bool(deg < DEGENERACY_MIN),
-        "degeneracies": found,
-        "values_determined": bool(determined),
-        "attachments": att,
-        "centre": [float(c) for c in frame.n.centre],
-        "centre_region": {"holds": bool(holds), "requirement": region},
-        "characteristic_length": float(frame.n.ell),
-        "kappa": float(frame.n.kappa),
-        "diagnosis": diagnosis,
-        "suspects": culprits,
-    }
+    return VerificationReport(
+        mechanism=mechanism,
+        achieved_matrix=([[float(x) for x in row] for row in achieved]
+                         if achieved is not None and np.all(np.isfinite(achieved)) else None),
+        realized=realized,
+        epsilon=eps,
+        tolerance=tau,
+        value_source="file" if given else _value_source(count),
+        components=components,
+        min_value=float(np.min(v)),
+        equality=equality_block,
+        inequalities=_inequalities(names, frame, best, best_ok, paired, computed if pairing else v),
+        degeneracy=deg,
+        degenerate_triple=[names[kk] for kk in triples(count)[tri]],
+        degenerate=bool(deg < DEGENERACY_MIN),
+        degeneracies=found,
+        values_determined=bool(determined),
+        attachments=att,
+        centre=[float(c) for c in frame.n.centre],
+        centre_region={"holds": bool(holds), "requirement": region},
+        characteristic_length=float(frame.n.ell),
+        kappa=float(frame.n.kappa),
+        diagnosis=diagnosis,
+        suspects=culprits,
+    )
 
 
 def _equality_and_values(kind, names, frame, determined):
