@@ -1,0 +1,99 @@
+"""The contract of ``csynth verify --json``: docs/verify-json.md lists the fields of
+:class:`~compliance_synth.verification.report.VerificationReport`, and the JSON carries them."""
+from __future__ import annotations
+
+import dataclasses
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+from compliance_synth.verification.report import ABSENT, VerificationReport, json_safe, report_dict, report_json
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+PAPER_SERIAL = DOCS / "paper-serial.mechanism.yaml"
+
+
+def documented_keys(text):
+    """The keys named in the first column of the report table (``| `a`, `b` | type | meaning |``),
+    up to the first heading after it."""
+    table = text.split("| key | type | meaning |", 1)[1].split("\n## ", 1)[0]
+    keys = []
+    for line in table.splitlines():
+        cells = line.split("|")
+        if len(cells) > 2 and not set(cells[1].strip()) <= set("- "):
+            keys += re.findall(r"`([a-z_]+)`", cells[1])
+    return keys
+
+
+def contract_difference(doc_keys, field_names):
+    """What differs between the documented keys and the dataclass fields: ``(undocumented,
+    documented but no field)``; both empty when they agree."""
+    doc, fields = set(doc_keys), set(field_names)
+    return sorted(fields - doc), sorted(doc - fields)
+
+
+FIELDS = [f.name for f in dataclasses.fields(VerificationReport)]
+
+
+def test_documented_keys_are_the_fields():
+    keys = documented_keys((DOCS / "verify-json.md").read_text(encoding="utf-8"))
+    assert len(keys) == len(set(keys)), "a key documented twice"
+    assert contract_difference(keys, FIELDS) == ([], [])
+
+
+def test_the_comparison_fails_when_they_differ():
+    text = (DOCS / "verify-json.md").read_text(encoding="utf-8")
+    without_kappa = text.replace("| `characteristic_length`, `kappa` |", "| `characteristic_length` |")
+    assert contract_difference(documented_keys(without_kappa), FIELDS) == (["kappa"], [])
+    extra = text.replace("| `units` |", "| `units`, `colour` |")
+    assert contract_difference(documented_keys(extra), FIELDS) == ([], ["colour"])
+
+
+def test_every_field_has_a_docstring_entry():
+    doc = VerificationReport.__doc__
+    for name in FIELDS:
+        assert re.search(rf"^    {name} : ", doc, re.M), name
+
+
+@pytest.fixture(scope="module")
+def cli_json():
+    from typer.testing import CliRunner
+
+    from cli.main import app
+
+    res = CliRunner().invoke(app, ["verify", str(PAPER_SERIAL), "--json", "--within", "1"])
+    assert res.exit_code == 0, res.output
+    return json.loads(res.stdout)
+
+
+def test_the_json_keys_are_fields_in_their_order(cli_json):
+    keys = list(cli_json)
+    assert set(keys) <= set(FIELDS)
+    assert keys == [name for name in FIELDS if name in keys]
+    assert set(FIELDS) - set(keys) == {"stale", "refit"}  # only when non-empty / with --refit
+
+
+def test_report_json_is_the_cli_json(cli_json):
+    from compliance_synth.schemas.files import verification_report_of
+    from compliance_synth.schemas.mechanism import load_mechanism
+
+    mech = load_mechanism(PAPER_SERIAL)
+    report = dataclasses.replace(verification_report_of(mech, within=(1.0, None)), file=str(PAPER_SERIAL),
+                                 units=dict(mech.units))
+    assert report_json(report) == cli_json
+
+
+def test_absent_fields_are_left_out_and_non_finite_numbers_are_null():
+    from compliance_synth.verification import report_of
+    from compliance_synth.schemas.mechanism import load_mechanism
+
+    report = report_of(load_mechanism(PAPER_SERIAL))
+    assert report.quality is ABSENT and "quality" not in report_dict(report)
+    far = dataclasses.replace(report, epsilon=float("inf"), quality=None)
+    assert report_dict(far)["epsilon"] == float("inf") and report_dict(far)["quality"] is None
+    assert report_json(far)["epsilon"] is None
+    assert json_safe({"a": (1.0, float("nan"))}) == {"a": [1.0, None]}
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        report.realized = False
