@@ -188,10 +188,10 @@ def _print(report, mech, err=False):
         console.print(f"conflict: {c['text']}")
     q = report.quality
     if q:
-        sens = q.get("sensitivity") or {}
-        rounding = q.get("rounding") or {}
-        console.print(f"quality: enclosing radius {_num(q.get('enclosing_radius'), '.6g')}, value ratio "
-                      f"{_num(q.get('value_ratio'), '.4g')}, margin (smallest leverage) {_num(q.get('margin'), '.4g')}; "
+        sens = q.sensitivity or {}
+        rounding = q.rounding or {}
+        console.print(f"quality: enclosing radius {_num(q.enclosing_radius, '.6g')}, value ratio "
+                      f"{_num(q.value_ratio, '.4g')}, margin (smallest leverage) {_num(q.margin, '.4g')}; "
                       "sensitivity per ℓ: " + ", ".join(f"{k} {v:.3g}" for k, v in sens.items())
                       + f"; values rounded to {rounding.get('digits', 'n/a')} digits give ε = "
                       + _num(rounding.get("error"), ".3e"))

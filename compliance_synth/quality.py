@@ -16,13 +16,51 @@
 from __future__ import annotations
 
 import itertools
+from dataclasses import dataclass
 
 import numpy as np
 
 from .duality import KINDS, LINES, POINTS
 from .linalg3 import cholesky3, dot, lower_inverse3, matmul, matvec, norm
 
-__all__ = ["enclosing_radius", "value_ratio", "sensitivities", "round_significant", "quality_report", "quality_of"]
+__all__ = ["QualityReport", "enclosing_radius", "value_ratio", "sensitivities", "round_significant",
+           "quality_report", "quality_of", "mechanism_quality"]
+
+
+@dataclass(frozen=True)
+class QualityReport:
+    """The ``quality`` block of a mechanism file and of ``csynth verify`` (the module's measures).
+
+    Attributes
+    ----------
+    enclosing_radius : float or None
+        The smallest circle containing the joints, or the springs' attachment points, in length
+        units; None for springs without attachments.
+    value_ratio : float or None
+        Largest over smallest value; None unless every value is > 0.
+    margin : float
+        The smallest leverage (≤ 0 when a value is).
+    sensitivity : dict of str to float
+        Per component (by name, in order): ε per ℓ of displacement, first order.
+    rounding : dict
+        ``digits``, the rounded ``values`` and the ε they give (``error``).
+    """
+
+    enclosing_radius: float | None
+    value_ratio: float | None
+    margin: float
+    sensitivity: dict
+    rounding: dict
+
+    def as_dict(self):
+        """The block as plain data, keys in the order of the fields (the file's and the JSON's).
+
+        Returns
+        -------
+        dict
+        """
+        return {"enclosing_radius": self.enclosing_radius, "value_ratio": self.value_ratio,
+                "margin": self.margin, "sensitivity": self.sensitivity, "rounding": self.rounding}
 
 
 def enclosing_radius(points):
@@ -218,7 +256,7 @@ def quality_report(kind, target, target_form, written, values, attachments=None,
     (2.0, 0.2889, [0.00222, 0.00889, 0.167, 0.0221, 0.08])
     """
     with np.errstate(all="ignore"):
-        return _quality_report(kind, target, target_form, written, values, attachments, digits)
+        return _quality_report(kind, target, target_form, written, values, attachments, digits).as_dict()
 
 
 def quality_of(mech, values=None, digits=3):
@@ -239,10 +277,28 @@ def quality_of(mech, values=None, digits=3):
     dict
         As for :func:`quality_report`.
     """
+    return mechanism_quality(mech, values, digits).as_dict()
+
+
+def mechanism_quality(mech, values=None, digits=3) -> QualityReport:
+    """:func:`quality_of` as a typed value.
+
+    Parameters
+    ----------
+    mech : Mechanism
+    values : array_like, shape (n,), optional
+    digits : int
+        As for :func:`quality_of`.
+
+    Returns
+    -------
+    QualityReport
+    """
     att = mech.attachment_list()
     whole = att if att is not None and all(a is not None for a in att) else None  # all or none
-    return quality_report(mech.mechanism, mech.target, mech.target.form, mech.geometry,
-                          mech.values if values is None else values, whole, digits)
+    with np.errstate(all="ignore"):
+        return _quality_report(mech.mechanism, mech.target, mech.target.form, mech.geometry,
+                               mech.values if values is None else values, whole, digits)
 
 
 def _quality_report(kind, target, target_form, written, values, attachments, digits):
@@ -276,14 +332,13 @@ def _quality_report(kind, target, target_form, written, values, attachments, dig
     eps_round = exact_error(target, target_form, achieved_exact_matrix(kind_, W, rounded), own,
                             None if given is None else given.normalization)
     names = kind_.names_of(len(E))
-    report = {
-        "enclosing_radius": float(enclosing_radius(pts)) if pts is not None else None,
-        "value_ratio": float(value_ratio(v)) if np.all(v > 0) else None,
-        "margin": float(np.min(lev)),
-        "sensitivity": {nm: float(s) for nm, s in zip(names, sens)},
-        "rounding": {"digits": int(digits), "values": [float(x) for x in rounded], "error": float(eps_round)},
-    }
-    return report
+    return QualityReport(
+        enclosing_radius=float(enclosing_radius(pts)) if pts is not None else None,
+        value_ratio=float(value_ratio(v)) if np.all(v > 0) else None,
+        margin=float(np.min(lev)),
+        sensitivity={nm: float(s) for nm, s in zip(names, sens)},
+        rounding={"digits": int(digits), "values": [float(x) for x in rounded], "error": float(eps_round)},
+    )
 
 
 def _joint_moves(B, ell, W, attachments):

@@ -219,10 +219,10 @@ def verification_report_of(mechanism, tol=None, round_digits=3, within=None):
     if np.all(np.isfinite(values)):
         # defined for any finite values; value_ratio (largest over smallest) only when all are > 0,
         # quality_report sets it to null otherwise
-        from compliance_synth.quality import quality_of
+        from compliance_synth.quality import mechanism_quality
 
         try:
-            extra["quality"] = quality_of(mech, values, round_digits)
+            extra["quality"] = mechanism_quality(mech, values, round_digits)
         except (ArithmeticError, ValueError):  # e.g. a component 1e300 away: the sums overflow
             extra["quality"] = None
     return replace(report, **extra)

@@ -97,3 +97,13 @@ def test_absent_fields_are_left_out_and_non_finite_numbers_are_null():
     assert json_safe({"a": (1.0, float("nan"))}) == {"a": [1.0, None]}
     with pytest.raises(dataclasses.FrozenInstanceError):
         report.realized = False
+
+
+def test_quality_fields_are_the_documented_block(cli_json):
+    from compliance_synth.quality import QualityReport
+
+    names = [f.name for f in dataclasses.fields(QualityReport)]
+    assert list(cli_json["quality"]) == names
+    row = next(ln for ln in (DOCS / "verify-json.md").read_text(encoding="utf-8").splitlines()
+               if ln.startswith("| `quality`"))
+    assert all(f"`{name}`" in row for name in names)

@@ -42,7 +42,7 @@ class VerificationReport:
     """One mechanism judged against its target, from its numbers as written.
 
     The nested blocks (components, equality, …) are plain data, as ``docs/verify-json.md``
-    describes them; ``quality`` is a :class:`~compliance_synth.quality_report.QualityReport`.
+    describes them; ``quality`` is a :class:`~compliance_synth.quality.QualityReport`.
 
     Attributes
     ----------
