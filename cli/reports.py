@@ -109,8 +109,8 @@ def _print_within(report):
     if not w["holds"] and w["worst"]["value"] <= w["worst"]["bound"]:
         why = " (a value is negative or attachments are off their axes)"
     typer.echo(f"{report.file}: {verdict} {bound}{why} — worst: "
-               f"{worst_text(w, report.deviation, report.characteristic_length, unit)}")
-    note = report.deviation.get("note")
+               f"{worst_text(w, report.deviation.as_dict(), report.characteristic_length, unit)}")
+    note = report.deviation.note
     if note:
         typer.echo(f"{report.file}: {note}")
 

@@ -17,12 +17,55 @@ series, not libm's or numpy's arctangent): the same bits on every CPU.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from .frames import _eig2, normalization
 
-__all__ = ["QUANTITIES", "atan2_degrees", "deviation", "judge", "worst_text", "bound_text"]
+__all__ = ["QUANTITIES", "Deviation", "atan2_degrees", "deviation", "deviation_report", "judge", "worst_text",
+           "bound_text"]
+
+
+@dataclass(frozen=True)
+class Deviation:
+    """An achieved behaviour against its target in compliance terms (:func:`deviation_report`).
+
+    Attributes
+    ----------
+    centre : dict
+        ``target``, ``achieved``, ``shift`` (length units), ``distance``, ``distance_ell`` (over the
+        target's ℓ).
+    translational : dict
+        ``target``, ``achieved``, ``relative_error``, each ``[major, minor]`` (the eigenvalues of D).
+    rotational : dict
+        ``target``, ``achieved``, ``relative_error`` of c_φ.
+    direction : dict or None
+        ``target``, ``achieved`` (unit major eigenvectors), ``rotation`` (degrees); None when a
+        translational compliance is isotropic (``note`` says which).
+    note : str or None
+        Why ``direction`` is None; None otherwise (then no key in the block).
+    """
+
+    centre: dict
+    translational: dict
+    rotational: dict
+    direction: dict | None
+    note: str | None = None
+
+    def as_dict(self):
+        """The block as plain data (a mechanism file's ``deviation``, ``verify --json``'s), ``note``
+        only when there is one.
+
+        Returns
+        -------
+        dict
+        """
+        block = {"centre": self.centre, "translational": self.translational, "rotational": self.rotational,
+                 "direction": self.direction}
+        if self.note is not None:
+            block["note"] = self.note
+        return block
 
 # The quantities a physical tolerance bounds, in the order reports list them.
 QUANTITIES = ("centre shift", "major translational compliance", "minor translational compliance",
@@ -171,27 +214,43 @@ def deviation(target, achieved, form: str) -> dict:
     >>> round(d["translational"]["relative_error"][0], 12), d["direction"]["rotation"]
     (0.01, 0.0)
     """
+    return deviation_report(target, achieved, form).as_dict()
+
+
+def deviation_report(target, achieved, form: str) -> Deviation:
+    """:func:`deviation` as a typed value.
+
+    Parameters
+    ----------
+    target : target.Target
+    achieved : array_like, shape (3, 3)
+    form : {"compliance", "stiffness"}
+        As for :func:`deviation`.
+
+    Returns
+    -------
+    Deviation
+    """
     q = _quantities(target, normalization(np.asarray(achieved, float), form))
-    block = {"centre": {"target": [float(c) + 0.0 for c in target.centre],
+    parts = {"centre": {"target": [float(c) + 0.0 for c in target.centre],
                         "achieved": [float(c) + 0.0 for c in q["n_hat"].centre],
                         "shift": [float(c) + 0.0 for c in q["shift"]], "distance": float(q["distance"]),
                         "distance_ell": float(q["distance_ell"])},
              "translational": {key: [float(q["major"][k]), float(q["minor"][k])]
                                for k, key in enumerate(("target", "achieved", "relative_error"))},
              "rotational": {key: float(q["rotational"][k])
-                            for k, key in enumerate(("target", "achieved", "relative_error"))},
-             "direction": None}
+                            for k, key in enumerate(("target", "achieved", "relative_error"))}}
     if q["target_isotropic"]:
-        block["note"] = ("the target's translational compliance is isotropic (within its τ): its principal "
-                         "directions are not defined, so their rotation is not stated")
-    elif not np.isfinite(q["rotation"]):
-        block["note"] = ("the achieved translational compliance is isotropic (within the target's τ): its "
-                         "principal directions are not defined, so their rotation is not stated")
-    else:
-        v, w = q["directions"]
-        block["direction"] = {"target": _major_direction(v), "achieved": _major_direction(w),
-                              "rotation": float(q["rotation"]) + 0.0}
-    return block
+        return Deviation(**parts, direction=None,
+                         note=("the target's translational compliance is isotropic (within its τ): its principal "
+                               "directions are not defined, so their rotation is not stated"))
+    if not np.isfinite(q["rotation"]):
+        return Deviation(**parts, direction=None,
+                         note=("the achieved translational compliance is isotropic (within the target's τ): its "
+                               "principal directions are not defined, so their rotation is not stated"))
+    v, w = q["directions"]
+    return Deviation(**parts, direction={"target": _major_direction(v), "achieved": _major_direction(w),
+                                         "rotation": float(q["rotation"]) + 0.0})
 
 
 def _block_quantities(block):

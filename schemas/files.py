@@ -15,7 +15,7 @@ from compliance_synth.errors import CsynthError
 from .atomic import OutputError, same_file, write_atomically  # noqa: F401 (re-exported)
 
 __all__ = ["mechanism_texts", "verify_mechanism", "verification_report_of", "stale_fields", "refit_mechanism", "write_mechanism", "draw",
-           "diagram_of", "deviation_of", "OutputError", "same_file", "write_atomically"]
+           "diagram_of", "deviation_of", "deviation_verdict", "OutputError", "same_file", "write_atomically"]
 
 
 def mechanism_texts(mech, svg=True, round_digits=3, view="construction", rounding=None):
@@ -83,9 +83,31 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
 
 
 def deviation_of(mech, report, percent=1.0, angle=None):
-    """The deviation block of a mechanism's verification report (its achieved matrix against the
-    mechanism's target, in the target's form) with
-    its verdict ``within`` (:func:`compliance_synth.deviation.deviation`, :func:`~compliance_synth.deviation.judge`):
+    """The deviation block of a mechanism's verification report with its verdict ``within``, as
+    plain data (:func:`deviation_verdict`): a rounded file's block.
+
+    Parameters
+    ----------
+    mech : Mechanism
+    report : VerificationReport
+    percent : float
+    angle : float or None
+        As for :func:`deviation_verdict`.
+
+    Returns
+    -------
+    dict or None
+        The block with ``within``; None when the achieved matrix is not representable (values not
+        finite).
+    """
+    block, within = deviation_verdict(mech, report, percent, angle)
+    return None if block is None else {**block.as_dict(), "within": within}
+
+
+def deviation_verdict(mech, report, percent=1.0, angle=None):
+    """The deviation of a mechanism's verification report (its achieved matrix against the
+    mechanism's target, in the target's form) and its verdict
+    (:func:`compliance_synth.deviation.deviation_report`, :func:`~compliance_synth.deviation.judge`):
     the one computation behind a rounded file's block and ``verify --within``.  A mechanism with a
     negative value or attachments off their axes is never within.
 
@@ -101,23 +123,25 @@ def deviation_of(mech, report, percent=1.0, angle=None):
 
     Returns
     -------
-    dict or None
-        The block with ``within``; None when the achieved matrix is not representable (values not
-        finite).
+    block : Deviation or None
+        None when the achieved matrix is not representable (values not finite).
+    within : dict
+        ``percent``, ``angle``, ``holds``, ``worst`` (None without a block, which is never within).
     """
     import numpy as np
 
-    from compliance_synth.deviation import deviation, judge
+    from compliance_synth.deviation import deviation_report, judge
 
     if report.achieved_matrix is None:
-        return None
+        return None, {"percent": float(percent), "angle": None if angle is None else float(angle),
+                      "holds": False, "worst": None}
     target = mech.target
-    block = deviation(target, np.array(report.achieved_matrix, float), target.form)
-    within = judge(block, percent, angle)
+    block = deviation_report(target, np.array(report.achieved_matrix, float), target.form)
+    within = judge(block.as_dict(), percent, angle)
     admissible = (all(c["status"] != "negative" for c in report.components)
                   and all(a["holds"] for a in report.attachments or []))
     within["holds"] = bool(within["holds"] and admissible)
-    return {**block, "within": within}
+    return block, within
 
 
 def _as_mechanism(mechanism):
@@ -148,7 +172,7 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
         Significant digits of the quality block's rounding check.
     within : (percent, angle or None), optional
         A physical tolerance (``verify --within``): the report gains ``deviation``
-        (:func:`deviation_of`) and ``within`` (its verdict).
+        (:func:`deviation_verdict`) and ``within`` (its verdict).
 
     Returns
     -------
@@ -209,11 +233,7 @@ def verification_report_of(mechanism, tol=None, round_digits=3, within=None):
     if stale:  # only then: the report of a file whose derived fields agree stays as it was
         extra["stale"] = stale
     if within is not None:  # ``verify --within P% --within-angle A``: the deviation and its verdict
-        percent, angle = within
-        block = deviation_of(mech, report, percent, angle)
-        extra["deviation"] = block
-        extra["within"] = block.pop("within") if block is not None else {
-            "percent": float(percent), "angle": None if angle is None else float(angle), "holds": False, "worst": None}
+        extra["deviation"], extra["within"] = deviation_verdict(mech, report, *within)
     values = np.array([c["value"] for c in report.components])
     extra["quality"] = None
     if np.all(np.isfinite(values)):

@@ -107,3 +107,11 @@ def test_quality_fields_are_the_documented_block(cli_json):
     row = next(ln for ln in (DOCS / "verify-json.md").read_text(encoding="utf-8").splitlines()
                if ln.startswith("| `quality`"))
     assert all(f"`{name}`" in row for name in names)
+
+
+def test_deviation_fields_are_the_block(cli_json):
+    from compliance_synth.deviation import Deviation
+
+    names = [f.name for f in dataclasses.fields(Deviation)]
+    assert list(cli_json["deviation"]) == [n for n in names if n != "note"]  # note: only when stated
+    assert set(cli_json["within"]) == {"percent", "angle", "holds", "worst"}

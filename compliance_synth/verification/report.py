@@ -42,7 +42,8 @@ class VerificationReport:
     """One mechanism judged against its target, from its numbers as written.
 
     The nested blocks (components, equality, …) are plain data, as ``docs/verify-json.md``
-    describes them; ``quality`` is a :class:`~compliance_synth.quality.QualityReport`.
+    describes them; ``quality`` is a :class:`~compliance_synth.quality.QualityReport` and
+    ``deviation`` a :class:`~compliance_synth.deviation.Deviation`.
 
     Attributes
     ----------
@@ -94,8 +95,9 @@ class VerificationReport:
         Physical conflicts as written (the file layer).
     stale : list of dict or ABSENT
         Derived fields the file records that differ from what its matrix gives; ABSENT when none.
-    deviation : dict or None or ABSENT
-        ``--within``: the deviation block (None: the achieved matrix is not representable).
+    deviation : Deviation or None or ABSENT
+        ``--within``: the :class:`~compliance_synth.deviation.Deviation` of the achieved matrix
+        (None: the achieved matrix is not representable).
     within : dict or ABSENT
         ``--within``: its verdict.
     quality : QualityReport or None or ABSENT
@@ -132,7 +134,7 @@ class VerificationReport:
     suspects: list
     conflicts: list = ABSENT
     stale: list = ABSENT
-    deviation: dict | None = ABSENT
+    deviation: Any = ABSENT
     within: dict = ABSENT
     quality: Any = ABSENT
     file: str = ABSENT
@@ -142,7 +144,7 @@ class VerificationReport:
 
 def report_dict(report):
     """The report as plain Python data: its fields in order, the ABSENT ones left out, the
-    quality block as its dict (numbers as computed: ``inf`` stays ``inf``).
+    quality and deviation blocks as their dicts (numbers as computed: ``inf`` stays ``inf``).
 
     Parameters
     ----------
