@@ -242,7 +242,9 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
         stem = "stdin" if str(path) == "-" else _stem_of(Path(path).name)
         output = (Path(".") if str(path) == "-" else Path(path).parent) / f"{stem}.refit.mechanism.yaml"
     code, mech, report = _verify_one(path, tol, round_digits)
-    if report is None:
+    if mech is None:  # unreadable or invalid: its line is on stderr; --json prints its entry
+        if as_json:
+            typer.echo(json.dumps(report, indent=2, allow_nan=False))
         return code
     if not as_json and not quiet:
         _print(report, mech, err=to_stdout)

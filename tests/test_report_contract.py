@@ -115,3 +115,16 @@ def test_deviation_fields_are_the_block(cli_json):
     names = [f.name for f in dataclasses.fields(Deviation)]
     assert list(cli_json["deviation"]) == [n for n in names if n != "note"]  # note: only when stated
     assert set(cli_json["within"]) == {"percent", "angle", "holds", "worst"}
+
+
+def test_refit_of_an_unreadable_file_is_its_one_line(tmp_path):
+    from typer.testing import CliRunner
+
+    from cli.main import app
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("garbage: [\n", encoding="utf-8")
+    res = CliRunner().invoke(app, ["verify", str(bad), "--refit", "values"])
+    assert res.exit_code == 2 and "internal error" not in res.output and res.stderr.count("\n") == 1
+    res = CliRunner().invoke(app, ["verify", str(bad), "--refit", "values", "--json"])
+    assert res.exit_code == 2 and set(json.loads(res.stdout)) == {"file", "error", "exit_code"}
