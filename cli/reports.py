@@ -136,7 +136,7 @@ def _print(report, mech, err=False):
     eps, tau = report.epsilon, report.tolerance
     why = ""
     if not report.realized and eps is not None and eps <= tau:  # realized but for these
-        reasons = [f"{c['name']} < 0" for c in report.components if c["status"] == "negative"]
+        reasons = [f"{c.name} < 0" for c in report.components if c.status == "negative"]
         reasons += [f"{a['spring']}'s attachments fail" for a in report.attachments if not a["holds"]]
         far = [f"{d['components'][0]} {_num(d['distance'], '.3g')} ℓ" for d in report.degeneracies
                if d["kind"] == "far"]
@@ -154,8 +154,8 @@ def _print(report, mech, err=False):
                 "leverage", "status"):
         table.add_column(Text(col), justify="left" if col in ("name", "status") else "right")
     for c in report.components:
-        table.add_row(*(Text(x) for x in (c["name"], f"{c['value']:.10g}", f"{c['computed']:.10g}",
-                                          _num(c["pairing"], ".10g"), f"{c['leverage']:.4f}", c["status"])))
+        table.add_row(*(Text(x) for x in (c.name, f"{c.value:.10g}", f"{c.computed:.10g}",
+                                          _num(c.pairing, ".10g"), f"{c.leverage:.4f}", c.status)))
     console.print(table)
     eq = report.equality
     eqn = kind.equality_eq
@@ -171,7 +171,7 @@ def _print(report, mech, err=False):
         console.print(f"equality (Eq. {eqn}): {none}"
                       f"{'' if report.values_determined else ' (the values are not determined)'}; "
                       f"smallest ε of any values {_num(eq['error'], '.3e')} — {verdict_eq}")
-    ineq = ", ".join(f"{i['element']} {i['value']:.4g}{'' if i['holds'] else ' FAILS'}" for i in report.inequalities)
+    ineq = ", ".join(f"{i.element} {i.value:.4g}{'' if i.holds else ' FAILS'}" for i in report.inequalities)
     console.print(f"inequalities (Eq. {mech.kind.sign_eq}): {ineq}")
     console.print(f"degeneracy {report.degeneracy:.4g} (smallest at {'/'.join(report.degenerate_triple)})"
                   f"{' — DEGENERATE' if report.degenerate else ''}; "

@@ -138,7 +138,7 @@ def deviation_verdict(mech, report, percent=1.0, angle=None):
     target = mech.target
     block = deviation_report(target, np.array(report.achieved_matrix, float), target.form)
     within = judge(block.as_dict(), percent, angle)
-    admissible = (all(c["status"] != "negative" for c in report.components)
+    admissible = (all(c.status != "negative" for c in report.components)
                   and all(a["holds"] for a in report.attachments or []))
     within["holds"] = bool(within["holds"] and admissible)
     return block, within
@@ -234,7 +234,7 @@ def verification_report_of(mechanism, tol=None, round_digits=3, within=None):
         extra["stale"] = stale
     if within is not None:  # ``verify --within P% --within-angle A``: the deviation and its verdict
         extra["deviation"], extra["within"] = deviation_verdict(mech, report, *within)
-    values = np.array([c["value"] for c in report.components])
+    values = np.array([c.value for c in report.components])
     extra["quality"] = None
     if np.all(np.isfinite(values)):
         # defined for any finite values; value_ratio (largest over smallest) only when all are > 0,

@@ -128,3 +128,22 @@ def test_refit_of_an_unreadable_file_is_its_one_line(tmp_path):
     assert res.exit_code == 2 and "internal error" not in res.output and res.stderr.count("\n") == 1
     res = CliRunner().invoke(app, ["verify", str(bad), "--refit", "values", "--json"])
     assert res.exit_code == 2 and set(json.loads(res.stdout)) == {"file", "error", "exit_code"}
+
+
+@pytest.mark.parametrize("record, row", [("ComponentCheck", "components"), ("InequalityCheck", "inequalities")])
+def test_entry_fields_are_documented_and_are_the_json(cli_json, record, row):
+    from compliance_synth.verification import report as module
+
+    names = [f.name for f in dataclasses.fields(getattr(module, record))]
+    assert all(list(entry) == names for entry in cli_json[row])
+    line = next(ln for ln in (DOCS / "verify-json.md").read_text(encoding="utf-8").splitlines()
+                if ln.startswith(f"| `{row}`"))
+    assert all(f"`{name}`" in line for name in names)
+
+
+def test_the_api_report_is_plain_data():
+    from compliance_synth.verification import verify_of
+    from compliance_synth.schemas.mechanism import load_mechanism
+
+    plain = verify_of(load_mechanism(PAPER_SERIAL))
+    assert type(plain["components"][0]) is dict and type(plain["inequalities"][0]) is dict

@@ -16,7 +16,7 @@ from .degeneracies import attachment_checks, degeneracies, far_distances
 from .equality import computed_values, equality, finish_equality, general_equality, pairings, rank
 from .frame import achieved_exact_matrix, whitened_frame, written_elements
 from .propositions import centre_region
-from .report import VerificationReport, report_dict
+from .report import ComponentCheck, InequalityCheck, VerificationReport, report_dict
 
 __all__ = ["verify", "verify_of", "verification_report", "report_of"]
 
@@ -155,7 +155,7 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     equality_block = _equality_block(eq, tau, names, frame)
     att = attachment_checks(written, attachments, frame.n, names) if kind.attached else []
     holds, region = centre_region(kind, E, frame.n.centre)
-    negative = [c["name"] for c in components if c["status"] == "negative"]
+    negative = [c.name for c in components if c.status == "negative"]
     beyond = [d for d in found if d["kind"] == "far"]  # beyond the reach limit: not buildable
     realized = bool(eps <= tau and not negative and all(a["holds"] for a in att) and not beyond)
     diagnosis = []
@@ -268,9 +268,9 @@ def _components(kind, names, frame, pairing, v, computed, lev):
             status = kind.zero_status
         elif v[i] < 0:
             status = "negative"
-        components.append({"name": nm, "value": float(v[i]), "computed": float(computed[i]),
-                           "pairing": float(paired[i]) if best_ok[i] else None,
-                           "leverage": float(lev[i]), "status": status})
+        components.append(ComponentCheck(name=nm, value=float(v[i]), computed=float(computed[i]),
+                                         pairing=float(paired[i]) if best_ok[i] else None,
+                                         leverage=float(lev[i]), status=status))
     return components, best, best_ok, paired
 
 
@@ -295,8 +295,8 @@ def _inequalities(names, frame, best, best_ok, paired, computed):
             value, pair = float(paired[rr]), [names[i] + names[j], names[p] + names[q]]
         else:  # every pairing of this element is 0/0: the value the geometry implies instead
             value, pair = float(computed[rr]), None
-        out.append({"element": names[rr], "pairing": pair, "value": value,
-                    "margin": float(value / frame.scale), "holds": bool(value >= 0)})
+        out.append(InequalityCheck(element=names[rr], pairing=pair, value=value,
+                                   margin=float(value / frame.scale), holds=bool(value >= 0)))
     return out
 
 

@@ -14,7 +14,8 @@ import math
 from dataclasses import dataclass, fields
 from typing import Any
 
-__all__ = ["ABSENT", "VerificationReport", "report_dict", "report_json", "json_safe"]
+__all__ = ["ABSENT", "ComponentCheck", "InequalityCheck", "VerificationReport", "report_dict", "report_json",
+           "json_safe"]
 
 
 class _Absent:
@@ -37,11 +38,76 @@ class _Absent:
 ABSENT: Any = _Absent()
 
 
+class _Record:
+    """A report entry: :meth:`as_dict` gives its fields in order, as plain data."""
+
+    def as_dict(self):
+        """The entry as plain data (the JSON's object), keys in the order of the fields.
+
+        Returns
+        -------
+        dict
+        """
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class ComponentCheck(_Record):
+    """One component as verified (an entry of ``components``).
+
+    Attributes
+    ----------
+    name : str
+        ``J1`` … or ``S1`` ….
+    value : float
+        The value used for ε (the file's, or the computed one for a geometry-only file).
+    computed : float
+        The value from the geometry (the values with the smallest ε).
+    pairing : float or None
+        The best-conditioned Eq. 25/26 pairing's value; None when every pairing is 0/0.
+    leverage : float
+        ``v_i e_iᵀ M⁻¹ e_i`` (they sum to 3 when realized).
+    status : str
+        ``ok``, ``negative``, ``rigid joint`` or ``absent spring``.
+    """
+
+    name: str
+    value: float
+    computed: float
+    pairing: float | None
+    leverage: float
+    status: str
+
+
+@dataclass(frozen=True)
+class InequalityCheck(_Record):
+    """Eq. 21/24 for one element (an entry of ``inequalities``).
+
+    Attributes
+    ----------
+    element : str
+    pairing : list of str or None
+        The two co-element pairs used; None when every pairing is 0/0 (``value`` is then the
+        value computed from the geometry).
+    value : float
+    margin : float
+        The value in the whitened frame.
+    holds : bool
+    """
+
+    element: str
+    pairing: list | None
+    value: float
+    margin: float
+    holds: bool
+
+
 @dataclass(frozen=True)
 class VerificationReport:
     """One mechanism judged against its target, from its numbers as written.
 
-    The nested blocks (components, equality, …) are plain data, as ``docs/verify-json.md``
+    ``components`` and ``inequalities`` hold :class:`ComponentCheck` and :class:`InequalityCheck`;
+    the other nested blocks (equality, degeneracies, …) are plain data, as ``docs/verify-json.md``
     describes them; ``quality`` is a :class:`~compliance_synth.quality.QualityReport` and
     ``deviation`` a :class:`~compliance_synth.deviation.Deviation`.
 
@@ -59,13 +125,13 @@ class VerificationReport:
         τ, or the ``--tol`` value.
     value_source : str
         ``"file"``, or how a geometry-only file's values were computed.
-    components : list of dict
+    components : list of ComponentCheck
         Per component: ``name``, ``value``, ``computed``, ``pairing``, ``leverage``, ``status``.
     min_value : float
         The smallest value.
     equality : dict
         The equality Eq. 20/23 and ε_min.
-    inequalities : list of dict
+    inequalities : list of InequalityCheck
         Eq. 21/24 per element.
     degeneracy : float
         The smallest whitened triple determinant.
@@ -143,8 +209,8 @@ class VerificationReport:
 
 
 def report_dict(report):
-    """The report as plain Python data: its fields in order, the ABSENT ones left out, the
-    quality and deviation blocks as their dicts (numbers as computed: ``inf`` stays ``inf``).
+    """The report as plain Python data: its fields in order, the ABSENT ones left out, its typed
+    entries and blocks as their dicts (numbers as computed: ``inf`` stays ``inf``).
 
     Parameters
     ----------
@@ -160,8 +226,18 @@ def report_dict(report):
         value = getattr(report, f.name)
         if value is ABSENT:
             continue
-        out[f.name] = value.as_dict() if hasattr(value, "as_dict") else value
+        out[f.name] = _plain(value)
     return out
+
+
+def _plain(value):
+    """A field's value as plain data: a typed entry or block as its dict, a list of them as a list
+    of dicts; anything else as it is."""
+    if hasattr(value, "as_dict"):
+        return value.as_dict()
+    if isinstance(value, list) and any(hasattr(v, "as_dict") for v in value):
+        return [v.as_dict() if hasattr(v, "as_dict") else v for v in value]
+    return value
 
 
 def report_json(report):
