@@ -61,7 +61,7 @@ def test_every_field_has_a_docstring_entry():
 def cli_json():
     from typer.testing import CliRunner
 
-    from cli.main import app
+    from compliance_synth.cli.main import app
 
     res = CliRunner().invoke(app, ["verify", str(PAPER_SERIAL), "--json", "--within", "1"])
     assert res.exit_code == 0, res.output
@@ -120,7 +120,7 @@ def test_deviation_fields_are_the_block(cli_json):
 def test_refit_of_an_unreadable_file_is_its_one_line(tmp_path):
     from typer.testing import CliRunner
 
-    from cli.main import app
+    from compliance_synth.cli.main import app
 
     bad = tmp_path / "bad.yaml"
     bad.write_text("garbage: [\n", encoding="utf-8")
