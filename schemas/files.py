@@ -61,9 +61,9 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
 
     typed = report_of(mech)
     report = report_dict(typed)
-    if not typed.realized and rounding is None:
+    if not report["realized"] and rounding is None:
         raise NoMechanismError("internal check failed: the written mechanism does not verify "
-                               f"(ε = {typed.epsilon:.3e} > τ = {typed.tolerance:.3e})")
+                               f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
     quality = quality_of(mech, digits=round_digits)
     extra = {}
     if rounding is not None:
@@ -76,7 +76,7 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
     if svg:
         from compliance_synth.diagram import render_svg
 
-        status = None if typed.realized else {"epsilon": float(typed.epsilon)}
+        status = None if report["realized"] else {"epsilon": float(report["epsilon"])}
         svg_text = render_svg(mech, view, status) if status else render_svg(mech, view)
     return (with_comments(dump_yaml(plain)), svg_text,
             {**report, "roles": (mech.construction or {}).get("roles"), **extra})
