@@ -75,7 +75,7 @@ def _verify_one(path, tol, round_digits, within=None):
         return 2, None, _unreadable(path, [line], 2)
     report = replace(report, file=str(path), units=dict(mech.units) if mech.units else None)
     if within is not None:
-        return (0 if report.within["holds"] else 1), mech, report
+        return (0 if report.within.holds else 1), mech, report
     return (0 if report.realized else 1), mech, report
 
 
@@ -99,17 +99,17 @@ def _print_within(report):
     from compliance_synth.deviation import bound_text, worst_text
 
     w = report.within
-    bound = bound_text(w["percent"], w["angle"])
-    verdict = "within" if w["holds"] else "NOT within"
+    bound = bound_text(w.percent, w.angle)
+    verdict = "within" if w.holds else "NOT within"
     if report.deviation is None:
         typer.echo(f"{report.file}: NOT within {bound}: the achieved matrix is not representable")
         return
     unit = (report.units or {}).get("length")
     why = ""
-    if not w["holds"] and w["worst"]["value"] <= w["worst"]["bound"]:
+    if not w.holds and w.worst["value"] <= w.worst["bound"]:
         why = " (a value is negative or attachments are off their axes)"
     typer.echo(f"{report.file}: {verdict} {bound}{why} — worst: "
-               f"{worst_text(w, report.deviation.as_dict(), report.characteristic_length, unit)}")
+               f"{worst_text(w.as_dict(), report.deviation.as_dict(), report.characteristic_length, unit)}")
     note = report.deviation.note
     if note:
         typer.echo(f"{report.file}: {note}")

@@ -23,8 +23,8 @@ import numpy as np
 
 from .frames import _eig2, normalization
 
-__all__ = ["QUANTITIES", "Deviation", "atan2_degrees", "deviation", "deviation_report", "judge", "worst_text",
-           "bound_text"]
+__all__ = ["QUANTITIES", "Deviation", "Within", "atan2_degrees", "deviation", "deviation_report", "judge", "verdict",
+           "worst_text", "bound_text"]
 
 
 @dataclass(frozen=True)
@@ -75,6 +75,39 @@ _DEGREES = 180.0 / math.pi
 # atan(t) = Σ (−1)^k t^(2k+1)/(2k+1) for |t| ≤ tan(π/32) after three halvings: twelve terms leave
 # less than t^25/25 < 1e-26 (below a double's roundoff).
 _ATAN_SERIES = tuple((-1.0) ** k / (2 * k + 1) for k in range(12))
+
+
+@dataclass(frozen=True)
+class Within:
+    """A deviation judged against a physical tolerance (:func:`verdict`).
+
+    Attributes
+    ----------
+    percent : float
+        The bound on the centre shift (over ℓ) and the three relative errors, in percent.
+    angle : float or None
+        The bound on the principal directions' rotation, in degrees (None: not bounded).
+    holds : bool
+        Every quantity within its bound (the caller may add conditions: never within with a
+        negative value).
+    worst : dict or None
+        ``quantity``, ``value``, ``bound``, ``unit`` of the quantity with the largest ratio to
+        its bound; None without a deviation.
+    """
+
+    percent: float
+    angle: float | None
+    holds: bool
+    worst: dict | None
+
+    def as_dict(self):
+        """The verdict as plain data (a file's ``deviation.within``, ``verify --json``'s ``within``).
+
+        Returns
+        -------
+        dict
+        """
+        return {"percent": self.percent, "angle": self.angle, "holds": self.holds, "worst": self.worst}
 
 
 def atan2_degrees(y, x):
@@ -292,13 +325,30 @@ def judge(block, percent: float = 1.0, angle: float | None = None) -> dict:
     >>> judge(d)["holds"], judge(d, percent=5.0)["holds"], judge(d)["worst"]["quantity"]
     (False, True, 'major translational compliance')
     """
+    return verdict(block, percent, angle).as_dict()
+
+
+def verdict(block, percent: float = 1.0, angle: float | None = None) -> Within:
+    """:func:`judge` as a typed value.
+
+    Parameters
+    ----------
+    block : dict
+    percent : float, optional
+    angle : float, optional
+        As for :func:`judge`.
+
+    Returns
+    -------
+    Within
+    """
     q = _block_quantities(block)
     percent, angle = float(percent), None if angle is None else float(angle)
     rows = _ratios(q, percent, angle)
     name, value, bound, _ = max(rows, key=lambda row: float(np.where(np.isfinite(row[3]), row[3], np.inf)))
-    return {"percent": percent, "angle": angle, "holds": bool(float(_score(q, percent, angle)) <= 1.0),
-            "worst": {"quantity": name, "value": float(value), "bound": float(bound),
-                      "unit": "degrees" if name == QUANTITIES[4] else ("ℓ" if name == QUANTITIES[0] else "relative")}}
+    return Within(percent=percent, angle=angle, holds=bool(float(_score(q, percent, angle)) <= 1.0),
+                  worst={"quantity": name, "value": float(value), "bound": float(bound),
+                         "unit": "degrees" if name == QUANTITIES[4] else ("ℓ" if name == QUANTITIES[0] else "relative")})
 
 
 def bound_text(percent: float, angle: float | None = None) -> str:

@@ -101,7 +101,7 @@ def deviation_of(mech, report, percent=1.0, angle=None):
         finite).
     """
     block, within = deviation_verdict(mech, report, percent, angle)
-    return None if block is None else {**block.as_dict(), "within": within}
+    return None if block is None else {**block.as_dict(), "within": within.as_dict()}
 
 
 def deviation_verdict(mech, report, percent=1.0, angle=None):
@@ -125,23 +125,25 @@ def deviation_verdict(mech, report, percent=1.0, angle=None):
     -------
     block : Deviation or None
         None when the achieved matrix is not representable (values not finite).
-    within : dict
-        ``percent``, ``angle``, ``holds``, ``worst`` (None without a block, which is never within).
+    within : Within
+        Its verdict (:class:`compliance_synth.deviation.Within`; never within without a block,
+        ``worst`` then None).
     """
     import numpy as np
 
-    from compliance_synth.deviation import deviation_report, judge
+    from dataclasses import replace
+
+    from compliance_synth.deviation import Within, deviation_report, verdict
 
     if report.achieved_matrix is None:
-        return None, {"percent": float(percent), "angle": None if angle is None else float(angle),
-                      "holds": False, "worst": None}
+        return None, Within(percent=float(percent), angle=None if angle is None else float(angle), holds=False,
+                            worst=None)
     target = mech.target
     block = deviation_report(target, np.array(report.achieved_matrix, float), target.form)
-    within = judge(block.as_dict(), percent, angle)
+    within = verdict(block.as_dict(), percent, angle)
     admissible = (all(c.status != "negative" for c in report.components)
                   and all(a["holds"] for a in report.attachments or []))
-    within["holds"] = bool(within["holds"] and admissible)
-    return block, within
+    return block, replace(within, holds=bool(within.holds and admissible))
 
 
 def _as_mechanism(mechanism):

@@ -114,7 +114,9 @@ def test_deviation_fields_are_the_block(cli_json):
 
     names = [f.name for f in dataclasses.fields(Deviation)]
     assert list(cli_json["deviation"]) == [n for n in names if n != "note"]  # note: only when stated
-    assert set(cli_json["within"]) == {"percent", "angle", "holds", "worst"}
+    from compliance_synth.deviation import Within
+
+    assert list(cli_json["within"]) == [f.name for f in dataclasses.fields(Within)]
 
 
 def test_refit_of_an_unreadable_file_is_its_one_line(tmp_path):

@@ -164,8 +164,8 @@ class VerificationReport:
     deviation : Deviation or None or ABSENT
         ``--within``: the :class:`~compliance_synth.deviation.Deviation` of the achieved matrix
         (None: the achieved matrix is not representable).
-    within : dict or ABSENT
-        ``--within``: its verdict.
+    within : Within or ABSENT
+        ``--within``: its verdict (:class:`~compliance_synth.deviation.Within`).
     quality : QualityReport or None or ABSENT
         The quality block (None: it cannot be computed).
     file : str or ABSENT
@@ -201,7 +201,7 @@ class VerificationReport:
     conflicts: list = ABSENT
     stale: list = ABSENT
     deviation: Any = ABSENT
-    within: dict = ABSENT
+    within: Any = ABSENT
     quality: Any = ABSENT
     file: str = ABSENT
     units: dict | None = ABSENT
