@@ -17,12 +17,55 @@ series, not libm's or numpy's arctangent): the same bits on every CPU.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from .frames import _eig2, normalization
 
-__all__ = ["QUANTITIES", "atan2_degrees", "deviation", "judge", "worst_text", "bound_text"]
+__all__ = ["QUANTITIES", "Deviation", "Within", "atan2_degrees", "deviation", "deviation_report", "judge", "verdict",
+           "worst_text", "bound_text"]
+
+
+@dataclass(frozen=True)
+class Deviation:
+    """An achieved behaviour against its target in compliance terms (:func:`deviation_report`).
+
+    Attributes
+    ----------
+    centre : dict
+        ``target``, ``achieved``, ``shift`` (length units), ``distance``, ``distance_ell`` (over the
+        target's ℓ).
+    translational : dict
+        ``target``, ``achieved``, ``relative_error``, each ``[major, minor]`` (the eigenvalues of D).
+    rotational : dict
+        ``target``, ``achieved``, ``relative_error`` of c_φ.
+    direction : dict or None
+        ``target``, ``achieved`` (unit major eigenvectors), ``rotation`` (degrees); None when a
+        translational compliance is isotropic (``note`` says which).
+    note : str or None
+        Why ``direction`` is None; None otherwise (then no key in the block).
+    """
+
+    centre: dict
+    translational: dict
+    rotational: dict
+    direction: dict | None
+    note: str | None = None
+
+    def as_dict(self):
+        """The block as plain data (a mechanism file's ``deviation``, ``verify --json``'s), ``note``
+        only when there is one.
+
+        Returns
+        -------
+        dict
+        """
+        block = {"centre": self.centre, "translational": self.translational, "rotational": self.rotational,
+                 "direction": self.direction}
+        if self.note is not None:
+            block["note"] = self.note
+        return block
 
 # The quantities a physical tolerance bounds, in the order reports list them.
 QUANTITIES = ("centre shift", "major translational compliance", "minor translational compliance",
@@ -32,6 +75,39 @@ _DEGREES = 180.0 / math.pi
 # atan(t) = Σ (−1)^k t^(2k+1)/(2k+1) for |t| ≤ tan(π/32) after three halvings: twelve terms leave
 # less than t^25/25 < 1e-26 (below a double's roundoff).
 _ATAN_SERIES = tuple((-1.0) ** k / (2 * k + 1) for k in range(12))
+
+
+@dataclass(frozen=True)
+class Within:
+    """A deviation judged against a physical tolerance (:func:`verdict`).
+
+    Attributes
+    ----------
+    percent : float
+        The bound on the centre shift (over ℓ) and the three relative errors, in percent.
+    angle : float or None
+        The bound on the principal directions' rotation, in degrees (None: not bounded).
+    holds : bool
+        Every quantity within its bound (the caller may add conditions: never within with a
+        negative value).
+    worst : dict or None
+        ``quantity``, ``value``, ``bound``, ``unit`` of the quantity with the largest ratio to
+        its bound; None without a deviation.
+    """
+
+    percent: float
+    angle: float | None
+    holds: bool
+    worst: dict | None
+
+    def as_dict(self):
+        """The verdict as plain data (a file's ``deviation.within``, ``verify --json``'s ``within``).
+
+        Returns
+        -------
+        dict
+        """
+        return {"percent": self.percent, "angle": self.angle, "holds": self.holds, "worst": self.worst}
 
 
 def atan2_degrees(y, x):
@@ -171,27 +247,43 @@ def deviation(target, achieved, form: str) -> dict:
     >>> round(d["translational"]["relative_error"][0], 12), d["direction"]["rotation"]
     (0.01, 0.0)
     """
+    return deviation_report(target, achieved, form).as_dict()
+
+
+def deviation_report(target, achieved, form: str) -> Deviation:
+    """:func:`deviation` as a typed value.
+
+    Parameters
+    ----------
+    target : target.Target
+    achieved : array_like, shape (3, 3)
+    form : {"compliance", "stiffness"}
+        As for :func:`deviation`.
+
+    Returns
+    -------
+    Deviation
+    """
     q = _quantities(target, normalization(np.asarray(achieved, float), form))
-    block = {"centre": {"target": [float(c) + 0.0 for c in target.centre],
+    parts = {"centre": {"target": [float(c) + 0.0 for c in target.centre],
                         "achieved": [float(c) + 0.0 for c in q["n_hat"].centre],
                         "shift": [float(c) + 0.0 for c in q["shift"]], "distance": float(q["distance"]),
                         "distance_ell": float(q["distance_ell"])},
              "translational": {key: [float(q["major"][k]), float(q["minor"][k])]
                                for k, key in enumerate(("target", "achieved", "relative_error"))},
              "rotational": {key: float(q["rotational"][k])
-                            for k, key in enumerate(("target", "achieved", "relative_error"))},
-             "direction": None}
+                            for k, key in enumerate(("target", "achieved", "relative_error"))}}
     if q["target_isotropic"]:
-        block["note"] = ("the target's translational compliance is isotropic (within its τ): its principal "
-                         "directions are not defined, so their rotation is not stated")
-    elif not np.isfinite(q["rotation"]):
-        block["note"] = ("the achieved translational compliance is isotropic (within the target's τ): its "
-                         "principal directions are not defined, so their rotation is not stated")
-    else:
-        v, w = q["directions"]
-        block["direction"] = {"target": _major_direction(v), "achieved": _major_direction(w),
-                              "rotation": float(q["rotation"]) + 0.0}
-    return block
+        return Deviation(**parts, direction=None,
+                         note=("the target's translational compliance is isotropic (within its τ): its principal "
+                               "directions are not defined, so their rotation is not stated"))
+    if not np.isfinite(q["rotation"]):
+        return Deviation(**parts, direction=None,
+                         note=("the achieved translational compliance is isotropic (within the target's τ): its "
+                               "principal directions are not defined, so their rotation is not stated"))
+    v, w = q["directions"]
+    return Deviation(**parts, direction={"target": _major_direction(v), "achieved": _major_direction(w),
+                                         "rotation": float(q["rotation"]) + 0.0})
 
 
 def _block_quantities(block):
@@ -233,13 +325,30 @@ def judge(block, percent: float = 1.0, angle: float | None = None) -> dict:
     >>> judge(d)["holds"], judge(d, percent=5.0)["holds"], judge(d)["worst"]["quantity"]
     (False, True, 'major translational compliance')
     """
+    return verdict(block, percent, angle).as_dict()
+
+
+def verdict(block, percent: float = 1.0, angle: float | None = None) -> Within:
+    """:func:`judge` as a typed value.
+
+    Parameters
+    ----------
+    block : dict
+    percent : float, optional
+    angle : float, optional
+        As for :func:`judge`.
+
+    Returns
+    -------
+    Within
+    """
     q = _block_quantities(block)
     percent, angle = float(percent), None if angle is None else float(angle)
     rows = _ratios(q, percent, angle)
     name, value, bound, _ = max(rows, key=lambda row: float(np.where(np.isfinite(row[3]), row[3], np.inf)))
-    return {"percent": percent, "angle": angle, "holds": bool(float(_score(q, percent, angle)) <= 1.0),
-            "worst": {"quantity": name, "value": float(value), "bound": float(bound),
-                      "unit": "degrees" if name == QUANTITIES[4] else ("ℓ" if name == QUANTITIES[0] else "relative")}}
+    return Within(percent=percent, angle=angle, holds=bool(float(_score(q, percent, angle)) <= 1.0),
+                  worst={"quantity": name, "value": float(value), "bound": float(bound),
+                         "unit": "degrees" if name == QUANTITIES[4] else ("ℓ" if name == QUANTITIES[0] else "relative")})
 
 
 def bound_text(percent: float, angle: float | None = None) -> str:

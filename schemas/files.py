@@ -14,8 +14,8 @@ from compliance_synth.errors import CsynthError
 
 from .atomic import OutputError, same_file, write_atomically  # noqa: F401 (re-exported)
 
-__all__ = ["mechanism_texts", "verify_mechanism", "stale_fields", "refit_mechanism", "write_mechanism", "draw",
-           "diagram_of", "deviation_of", "OutputError", "same_file", "write_atomically"]
+__all__ = ["mechanism_texts", "verify_mechanism", "verification_report_of", "stale_fields", "refit_mechanism", "write_mechanism", "draw",
+           "diagram_of", "deviation_of", "deviation_verdict", "OutputError", "same_file", "write_atomically"]
 
 
 def mechanism_texts(mech, svg=True, round_digits=3, view="construction", rounding=None):
@@ -55,11 +55,12 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
     """
     from compliance_synth.errors import NoMechanismError
     from compliance_synth.quality import quality_of
-    from compliance_synth.verification import verify_of
+    from compliance_synth.verification import report_dict, report_of
     from .document import mechanism_document, with_comments
     from .yaml_writer import dump_yaml
 
-    report = verify_of(mech)
+    typed = report_of(mech)
+    report = report_dict(typed)
     if not report["realized"] and rounding is None:
         raise NoMechanismError("internal check failed: the written mechanism does not verify "
                                f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
@@ -69,7 +70,7 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
         positions = rounding.get("positions")
         extra["deviation"] = {"rounding": {"positions": None if positions is None else float(positions),
                                            "values": rounding.get("values")},
-                              **deviation_of(mech, report, rounding.get("percent", 1.0), rounding.get("angle"))}
+                              **deviation_of(mech, typed, rounding.get("percent", 1.0), rounding.get("angle"))}
     plain = mechanism_document(mech, report, quality, extra.get("deviation"))  # dump_yaml makes it plain data
     svg_text = None
     if svg:
@@ -89,21 +90,16 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
 
 
 def deviation_of(mech, report, percent=1.0, angle=None):
-    """The deviation block of a mechanism's verification report (its achieved matrix against the
-    mechanism's target, in the target's form) with
-    its verdict ``within`` (:func:`compliance_synth.deviation.deviation`, :func:`~compliance_synth.deviation.judge`):
-    the one computation behind a rounded file's block and ``verify --within``.  A mechanism with a
-    negative value or attachments off their axes is never within.
+    """The deviation block of a mechanism's verification report with its verdict ``within``, as
+    plain data (:func:`deviation_verdict`): a rounded file's block.
 
     Parameters
     ----------
     mech : Mechanism
-    report : dict
-        Its verification report (the achieved matrix and components).
+    report : VerificationReport
     percent : float
-        ``--within``: the bound on the relative errors and the centre's shift over ℓ, in %.
     angle : float or None
-        ``--within-angle``: the bound on the rotation of the principal directions, in degrees.
+        As for :func:`deviation_verdict`.
 
     Returns
     -------
@@ -111,19 +107,50 @@ def deviation_of(mech, report, percent=1.0, angle=None):
         The block with ``within``; None when the achieved matrix is not representable (values not
         finite).
     """
+    block, within = deviation_verdict(mech, report, percent, angle)
+    return None if block is None else {**block.as_dict(), "within": within.as_dict()}
+
+
+def deviation_verdict(mech, report, percent=1.0, angle=None):
+    """The deviation of a mechanism's verification report (its achieved matrix against the
+    mechanism's target, in the target's form) and its verdict
+    (:func:`compliance_synth.deviation.deviation_report`, :func:`~compliance_synth.deviation.judge`):
+    the one computation behind a rounded file's block and ``verify --within``.  A mechanism with a
+    negative value or attachments off their axes is never within.
+
+    Parameters
+    ----------
+    mech : Mechanism
+    report : VerificationReport
+        Its verification report (the achieved matrix, components and attachments).
+    percent : float
+        ``--within``: the bound on the relative errors and the centre's shift over ℓ, in %.
+    angle : float or None
+        ``--within-angle``: the bound on the rotation of the principal directions, in degrees.
+
+    Returns
+    -------
+    block : Deviation or None
+        None when the achieved matrix is not representable (values not finite).
+    within : Within
+        Its verdict (:class:`compliance_synth.deviation.Within`; never within without a block,
+        ``worst`` then None).
+    """
     import numpy as np
 
-    from compliance_synth.deviation import deviation, judge
+    from dataclasses import replace
 
-    if report.get("achieved_matrix") is None:
-        return None
+    from compliance_synth.deviation import Within, deviation_report, verdict
+
+    if report.achieved_matrix is None:
+        return None, Within(percent=float(percent), angle=None if angle is None else float(angle), holds=False,
+                            worst=None)
     target = mech.target
-    block = deviation(target, np.array(report["achieved_matrix"], float), target.form)
-    within = judge(block, percent, angle)
-    admissible = (all(c["status"] != "negative" for c in report["components"])
-                  and all(a["holds"] for a in report.get("attachments") or []))
-    within["holds"] = bool(within["holds"] and admissible)
-    return {**block, "within": within}
+    block = deviation_report(target, np.array(report.achieved_matrix, float), target.form)
+    within = verdict(block.as_dict(), percent, angle)
+    admissible = (all(c.status != "negative" for c in report.components)
+                  and all(a["holds"] for a in report.attachments or []))
+    return block, replace(within, holds=bool(within.holds and admissible))
 
 
 def _as_mechanism(mechanism):
@@ -154,13 +181,15 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
         Significant digits of the quality block's rounding check.
     within : (percent, angle or None), optional
         A physical tolerance (``verify --within``): the report gains ``deviation``
-        (:func:`deviation_of`) and ``within`` (its verdict).
+        (:func:`deviation_verdict`) and ``within`` (its verdict).
 
     Returns
     -------
     dict
         The report ``csynth verify --json`` prints (``docs/verify-json.md``): ``realized``,
-        ``epsilon``, ``tolerance``, ``components``, the diagnosis, ``quality`` ...
+        ``epsilon``, ``tolerance``, ``components``, the diagnosis, ``quality`` ... as plain data
+        (:func:`~compliance_synth.verification.report_dict` of :func:`verification_report_of`;
+        a number that is not finite stays a float here, where the JSON has null).
 
     Raises
     ------
@@ -174,36 +203,58 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
     >>> report["realized"], report["epsilon"] <= report["tolerance"]
     (True, True)
     """
+    from compliance_synth.verification import report_dict
+
+    return report_dict(verification_report_of(mechanism, tol, round_digits, within))
+
+
+def verification_report_of(mechanism, tol=None, round_digits=3, within=None):
+    """:func:`verify_mechanism` as a typed value: the engine's report with what the file layer
+    judges (conflicts, stale fields, the deviation with ``within``, quality).
+
+    Parameters
+    ----------
+    mechanism, tol, round_digits, within
+        As for :func:`verify_mechanism`.
+
+    Returns
+    -------
+    VerificationReport
+        ``file``, ``units`` and ``refit`` ABSENT (the command line adds them).
+
+    Raises
+    ------
+    CsynthError
+        The file cannot be read or is invalid, or ``tol`` is not finite and positive.
+    """
+    from dataclasses import replace
+
     import numpy as np
 
-    from compliance_synth.verification import verify_of
+    from compliance_synth.verification import report_of
 
     mech = _as_mechanism(mechanism)
     if tol is not None and not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
         raise CsynthError("--tol must be a finite positive number", "tol")
-    report = verify_of(mech, tol=tol, units=mech.units)  # its target validated when the file was read
-    report["conflicts"] = _conflicts_of(mech)
+    report = report_of(mech, tol=tol, units=mech.units)  # its target validated when the file was read
+    extra = {"conflicts": _conflicts_of(mech)}
     stale = stale_fields(mech)
     if stale:  # only then: the report of a file whose derived fields agree stays as it was
-        report["stale"] = stale
+        extra["stale"] = stale
     if within is not None:  # ``verify --within P% --within-angle A``: the deviation and its verdict
-        percent, angle = within
-        block = deviation_of(mech, report, percent, angle)
-        report["deviation"] = block
-        report["within"] = block.pop("within") if block is not None else {
-            "percent": float(percent), "angle": None if angle is None else float(angle), "holds": False, "worst": None}
-    values = np.array([c["value"] for c in report["components"]])
-    report["quality"] = None
+        extra["deviation"], extra["within"] = deviation_verdict(mech, report, *within)
+    values = np.array([c.value for c in report.components])
+    extra["quality"] = None
     if np.all(np.isfinite(values)):
         # defined for any finite values; value_ratio (largest over smallest) only when all are > 0,
         # quality_report sets it to null otherwise
-        from compliance_synth.quality import quality_of
+        from compliance_synth.quality import mechanism_quality
 
         try:
-            report["quality"] = quality_of(mech, values, round_digits)
+            extra["quality"] = mechanism_quality(mech, values, round_digits)
         except (ArithmeticError, ValueError):  # e.g. a component 1e300 away: the sums overflow
-            report["quality"] = None
-    return report
+            extra["quality"] = None
+    return replace(report, **extra)
 
 
 # How far a recorded derived field may lie from the matrix's before it is stale: relative to the
@@ -505,7 +556,7 @@ def diagram_of(mechanism, path, view="construction"):
     str or bytes
     """
     from compliance_synth.diagram import FORMATS, VIEWS, render
-    from compliance_synth.verification import verify_of
+    from compliance_synth.verification import report_of
 
     fmt = FORMATS.get(Path(path).suffix.lower())
     if fmt is None:
@@ -514,7 +565,7 @@ def diagram_of(mechanism, path, view="construction"):
     if view not in VIEWS:
         raise CsynthError(f"unknown diagram view {view!r}: give construction, build or both", "view")
     mech = _as_mechanism(mechanism)
-    report = verify_of(mech)
-    status = None if report["realized"] else {"epsilon": float(report["epsilon"])}
+    report = report_of(mech)
+    status = None if report.realized else {"epsilon": float(report.epsilon)}
     return render(mech, fmt, view, status)
 

@@ -1,0 +1,275 @@
+"""The verification report as a typed value: :class:`VerificationReport`, and the one conversion
+to the data ``csynth verify --json`` prints (:func:`report_json`; ``docs/verify-json.md``).
+
+The engine's verifier fills the judgement (:func:`~.orchestration.verification_report`); the file
+layer adds what it judges of a file (conflicts, stale fields, the deviation, quality) and the
+command line the file's name, units and a refit, each with :func:`dataclasses.replace`.  A field
+whose value is :data:`ABSENT` is not part of the report (not judged on that path: for instance
+``deviation`` and ``within`` without ``--within``); every other field is a key of the JSON, in the
+order of the fields.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+__all__ = ["ABSENT", "ComponentCheck", "InequalityCheck", "VerificationReport", "report_dict", "report_json",
+           "json_safe"]
+
+
+class _Absent:
+    """The marker of a report field that is not part of the report (no key in the JSON)."""
+
+    _instance = None
+
+    def __new__(cls):
+        if cls._instance is None:
+            cls._instance = super().__new__(cls)
+        return cls._instance
+
+    def __repr__(self):
+        return "ABSENT"
+
+    def __bool__(self):
+        return False
+
+
+ABSENT: Any = _Absent()
+
+
+class _Record:
+    """A report entry: :meth:`as_dict` gives its fields in order, as plain data."""
+
+    def as_dict(self):
+        """The entry as plain data (the JSON's object), keys in the order of the fields.
+
+        Returns
+        -------
+        dict
+        """
+        return {f.name: getattr(self, f.name) for f in fields(self)}
+
+
+@dataclass(frozen=True)
+class ComponentCheck(_Record):
+    """One component as verified (an entry of ``components``).
+
+    Attributes
+    ----------
+    name : str
+        ``J1`` … or ``S1`` ….
+    value : float
+        The value used for ε (the file's, or the computed one for a geometry-only file).
+    computed : float
+        The value from the geometry (the values with the smallest ε).
+    pairing : float or None
+        The best-conditioned Eq. 25/26 pairing's value; None when every pairing is 0/0.
+    leverage : float
+        ``v_i e_iᵀ M⁻¹ e_i`` (they sum to 3 when realized).
+    status : str
+        ``ok``, ``negative``, ``rigid joint`` or ``absent spring``.
+    """
+
+    name: str
+    value: float
+    computed: float
+    pairing: float | None
+    leverage: float
+    status: str
+
+
+@dataclass(frozen=True)
+class InequalityCheck(_Record):
+    """Eq. 21/24 for one element (an entry of ``inequalities``).
+
+    Attributes
+    ----------
+    element : str
+    pairing : list of str or None
+        The two co-element pairs used; None when every pairing is 0/0 (``value`` is then the
+        value computed from the geometry).
+    value : float
+    margin : float
+        The value in the whitened frame.
+    holds : bool
+    """
+
+    element: str
+    pairing: list | None
+    value: float
+    margin: float
+    holds: bool
+
+
+@dataclass(frozen=True)
+class VerificationReport:
+    """One mechanism judged against its target, from its numbers as written.
+
+    ``components`` and ``inequalities`` hold :class:`ComponentCheck` and :class:`InequalityCheck`;
+    the other nested blocks (equality, degeneracies, …) are plain data, as ``docs/verify-json.md``
+    describes them; ``quality`` is a :class:`~compliance_synth.quality.QualityReport` and
+    ``deviation`` a :class:`~compliance_synth.deviation.Deviation`.
+
+    Attributes
+    ----------
+    mechanism : {"serial", "parallel"}
+    achieved_matrix : list of list of float or None
+        The achieved matrix in the target's form; None when it leaves the float range.
+    realized : bool
+        ε ≤ τ, no value negative, every spring's attachments on its axis, no component beyond
+        the reach limit.
+    epsilon : float
+        The realization error ε (``inf`` when not finite).
+    tolerance : float
+        τ, or the ``--tol`` value.
+    value_source : str
+        ``"file"``, or how a geometry-only file's values were computed.
+    components : list of ComponentCheck
+        Per component: ``name``, ``value``, ``computed``, ``pairing``, ``leverage``, ``status``.
+    min_value : float
+        The smallest value.
+    equality : dict
+        The equality Eq. 20/23 and ε_min.
+    inequalities : list of InequalityCheck
+        Eq. 21/24 per element.
+    degeneracy : float
+        The smallest whitened triple determinant.
+    degenerate_triple : list of str
+        The triple at which it is smallest.
+    degenerate : bool
+        ``degeneracy`` below the degeneracy threshold.
+    degeneracies : list of dict
+        What is degenerate, named by component.
+    values_determined : bool
+        The geometry determines the values.
+    attachments : list of dict
+        Per spring with attachments, whether they lie on its axis.
+    centre : list of float
+        The compliance / stiffness centre ``[x, y]``.
+    centre_region : dict
+        ``holds``, ``requirement`` (Section 4.4).
+    characteristic_length : float
+        ℓ of the target.
+    kappa : float
+        κ of the target.
+    diagnosis : list of str
+        Empty when realized; otherwise what does not hold, one line each.
+    suspects : list of dict
+        Single changes that explain the error, best first.
+    conflicts : list of dict or ABSENT
+        Physical conflicts as written (the file layer).
+    stale : list of dict or ABSENT
+        Derived fields the file records that differ from what its matrix gives; ABSENT when none.
+    deviation : Deviation or None or ABSENT
+        ``--within``: the :class:`~compliance_synth.deviation.Deviation` of the achieved matrix
+        (None: the achieved matrix is not representable).
+    within : Within or ABSENT
+        ``--within``: its verdict (:class:`~compliance_synth.deviation.Within`).
+    quality : QualityReport or None or ABSENT
+        The quality block (None: it cannot be computed).
+    file : str or ABSENT
+        The mechanism file (the command line).
+    units : dict or None or ABSENT
+        The file's units.
+    refit : dict or ABSENT
+        ``--refit``: what was written, or why nothing was.
+    """
+
+    mechanism: str
+    achieved_matrix: list | None
+    realized: bool
+    epsilon: float
+    tolerance: float
+    value_source: str
+    components: list
+    min_value: float
+    equality: dict
+    inequalities: list
+    degeneracy: float
+    degenerate_triple: list
+    degenerate: bool
+    degeneracies: list
+    values_determined: bool
+    attachments: list
+    centre: list
+    centre_region: dict
+    characteristic_length: float
+    kappa: float
+    diagnosis: list
+    suspects: list
+    conflicts: list = ABSENT
+    stale: list = ABSENT
+    deviation: Any = ABSENT
+    within: Any = ABSENT
+    quality: Any = ABSENT
+    file: str = ABSENT
+    units: dict | None = ABSENT
+    refit: dict = ABSENT
+
+
+def report_dict(report):
+    """The report as plain Python data: its fields in order, the ABSENT ones left out, its typed
+    entries and blocks as their dicts (numbers as computed: ``inf`` stays ``inf``).
+
+    Parameters
+    ----------
+    report : VerificationReport
+
+    Returns
+    -------
+    dict
+        What the Python API's ``verify`` returns.
+    """
+    out = {}
+    for f in fields(report):
+        value = getattr(report, f.name)
+        if value is ABSENT:
+            continue
+        out[f.name] = _plain(value)
+    return out
+
+
+def _plain(value):
+    """A field's value as plain data: a typed entry or block as its dict, a list of them as a list
+    of dicts; anything else as it is."""
+    if hasattr(value, "as_dict"):
+        return value.as_dict()
+    if isinstance(value, list) and any(hasattr(v, "as_dict") for v in value):
+        return [v.as_dict() if hasattr(v, "as_dict") else v for v in value]
+    return value
+
+
+def report_json(report):
+    """The data ``csynth verify --json`` prints for one file: :func:`report_dict` made JSON-safe
+    (:func:`json_safe`).
+
+    Parameters
+    ----------
+    report : VerificationReport
+
+    Returns
+    -------
+    dict
+    """
+    return json_safe(report_dict(report))
+
+
+def json_safe(x):
+    """JSON data: numbers that are not finite (ε of a component 1e300 away) → None (null).
+
+    Parameters
+    ----------
+    x : dict, list, tuple, float or other plain data
+
+    Returns
+    -------
+    The same data, tuples as lists, non-finite floats as None.
+    """
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    if isinstance(x, dict):
+        return {k: json_safe(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [json_safe(v) for v in x]
+    return x
