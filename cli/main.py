@@ -13,6 +13,8 @@ from typing import Annotated, Optional
 import typer
 from typer.core import TyperCommand, TyperGroup
 
+from .output_names import numbered, stem_of
+
 
 def _flag_help_option(command, ctx):
     """The help option of ``command`` without a value metavar (it takes none)."""
@@ -247,24 +249,6 @@ def _fail(lines: str, code: int):
     raise typer.Exit(code)
 
 
-def _stem_of(name: str) -> str:
-    """A mechanism file's name without ``.mechanism.yaml`` / ``.yaml`` / ``.yml`` (other names as they
-    are): the stem its diagram takes."""
-    for suffix in (".mechanism.yaml", ".yaml", ".yml"):
-        if name.endswith(suffix):
-            return name[: -len(suffix)]
-    return name
-
-
-def _numbered(path: Path, k: int) -> Path:
-    """``name.mechanism.yaml`` -> ``name-k.mechanism.yaml`` (design k of --designs)."""
-    name = path.name
-    for suffix in (".mechanism.yaml", ".yaml", ".yml", ".svg"):
-        if name.endswith(suffix):
-            return path.with_name(f"{name[: -len(suffix)]}-{k}{suffix}")
-    return path.with_name(f"{name}-{k}")
-
-
 def _check_view(option: str, view: str):
     from compliance_synth.diagram import VIEWS
 
@@ -304,10 +288,10 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
     mech_path = output or Path(f"{stem}.mechanism.yaml")
     # the diagram goes beside the mechanism file, with its stem (-o out/a.yaml -> out/a.svg); with
     # -o - (stdout) only where --svg names it
-    svg_path = svg or mech_path.with_name(_stem_of(mech_path.name) + ".svg")
+    svg_path = svg or mech_path.with_name(stem_of(mech_path.name) + ".svg")
     if svg is None and (to_stdout or _not_a_regular_file(mech_path)):
         no_svg = True  # -o - or a device or FIFO (/dev/null): no diagram beside it unless --svg names one
-    paths = [(None if to_stdout else mech_path, svg_path)] + [(_numbered(mech_path, k), _numbered(svg_path, k))
+    paths = [(None if to_stdout else mech_path, svg_path)] + [(numbered(mech_path, k), numbered(svg_path, k))
                                                               for k in range(2, designs + 1)]
     if no_svg:
         paths = [(m, None) for m, _ in paths]
@@ -445,7 +429,7 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
 
     _check_view("--view", view)
 
-    target = output or Path(f"{_stem_of(mech.name)}.svg")
+    target = output or Path(f"{stem_of(mech.name)}.svg")
     clash = same_file([mech, target], "the diagram needs its own path")
     if clash:
         _fail(clash, 2)

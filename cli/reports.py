@@ -237,9 +237,9 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
         typer.echo("--json and -o - would both write to stdout: give -o a file", err=True)
         return 2
     if output is None:
-        from .main import _stem_of
+        from .output_names import stem_of
 
-        stem = "stdin" if str(path) == "-" else _stem_of(Path(path).name)
+        stem = "stdin" if str(path) == "-" else stem_of(Path(path).name)
         output = (Path(".") if str(path) == "-" else Path(path).parent) / f"{stem}.refit.mechanism.yaml"
     code, mech, report = _verify_one(path, tol, round_digits)
     if mech is None:  # unreadable or invalid: its line is on stderr; --json prints its entry

@@ -151,7 +151,7 @@ def render_svg(mechanism, view: str = "construction", status=None) -> str:
 FORMATS = {".svg": "svg", ".png": "png", ".pdf": "pdf"}
 # The views a diagram shows (csynth draw --view, --svg-view on synthesis): the construction
 # diagram (the default), the build view, or both side by side.
-VIEWS = ("construction", "build", "both")
+from .model import VIEWS  # noqa: E402 (defined beside the drawing model: figure.py imports it too)
 
 
 def render(mechanism, fmt: str = "svg", view: str = "construction", status=None):

@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties
 from matplotlib.ticker import FixedFormatter, FixedLocator, MaxNLocator
 
-from . import VIEWS
+from .model import VIEWS
 from .drawing import _draw_build_panel, _draw_panel
 from .model import _Mech, _step
 from .panel import _fmt, _Panel

@@ -21,6 +21,10 @@ from compliance_synth.mechanism import Mechanism
 _INF_TOL = 1e-12
 
 
+# What a diagram can show: the paper's construction, the build view, or both side by side.
+VIEWS = ("construction", "build", "both")
+
+
 def _vec2(value):
     """A finite 2-vector as a float array, or None (missing, null, malformed, infinite)."""
     if value is None:

@@ -1,0 +1,149 @@
+"""The layers, read from every import (module level and inside functions): engine
+(``compliance_synth.*``) → ``schemas`` (I/O: models, YAML, files) → service → ``cli``, each importing
+only downwards, and no import cycle.  What still goes against it is listed below, each with its
+reason, so that nothing new can: the list may only shrink."""
+from __future__ import annotations
+
+import ast
+import collections
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+# Upward imports that remain (engine → schemas), each inside a function: the API's plain spec data
+# (fixed=, construction=, workspace= as a spec file holds them) is validated by the spec file's
+# own pydantic models.  They go when those checks are engine code (or move to a service layer).
+KNOWN_UPWARD = {("compliance_synth.options", "compliance_synth.schemas.arguments"),
+                ("compliance_synth.workspace", "compliance_synth.schemas.common"),
+                ("compliance_synth.workspace", "compliance_synth.schemas.spec")}
+# Cycles that remain through imports inside functions: the one above, and objectives ↔ sliding (the
+# sampler's conflict count slides segments; the slide asks the objectives for the names' order).
+KNOWN_CYCLES = [{"compliance_synth.options", "compliance_synth.schemas.arguments", "compliance_synth.schemas.spec",
+                 "compliance_synth.workspace"},
+                {"compliance_synth.objectives", "compliance_synth.sliding"}]
+# csynth names imported inside functions (start-up: matplotlib, pydantic, YAML and the other kind's
+# modules load only when used; a few break the cycles above); counted so that the number is seen,
+# and may only fall.
+FUNCTION_LEVEL_IMPORTS_AT_MOST = 213
+
+
+def layer(module: str) -> int:
+    """0 engine, 1 schemas, 2 service, 3 cli."""
+    if module.startswith("compliance_synth.cli"):
+        return 3
+    if module.startswith("compliance_synth.service"):
+        return 2
+    if module.startswith("compliance_synth.schemas"):
+        return 1
+    return 0
+
+
+def modules(root: Path):
+    """Installed module name -> file (``cli/`` and ``schemas/`` are ``compliance_synth.cli`` / ``.schemas``)."""
+    out = {}
+    for folder in ("compliance_synth", "cli", "schemas"):
+        for path in (root / folder).rglob("*.py"):
+            if "__pycache__" in path.parts:
+                continue
+            parts = list(path.relative_to(root).with_suffix("").parts)
+            if parts[0] != "compliance_synth":
+                parts = ["compliance_synth"] + parts
+            if parts[-1] == "__init__":
+                parts = parts[:-1]
+            out[".".join(parts)] = path
+    return out
+
+
+def imports(mods):
+    """``(importer, imported, at_module_level)`` for every import of a csynth module by another."""
+    found = []
+    for name, path in mods.items():
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+        top = {id(n) for stmt in tree.body for n in ast.walk(stmt)
+               if not isinstance(stmt, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))}
+        for node in ast.walk(tree):
+            targets = []
+            if isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    parts = package.split(".")[: len(package.split(".")) - node.level + 1]
+                    base = ".".join(parts + ([base] if base else []))
+                if base.startswith("compliance_synth"):
+                    targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in mods else base for a in node.names]
+            elif isinstance(node, ast.Import):
+                targets = [a.name for a in node.names if a.name.startswith("compliance_synth")]
+            found += [(name, t, id(node) in top) for t in targets if t != name and t in mods]
+    return found
+
+
+def cycles(edges):
+    """The strongly connected components of more than one module (Tarjan)."""
+    graph = collections.defaultdict(set)
+    for a, b in edges:
+        graph[a].add(b)
+    index, low, stack, on, out, counter = {}, {}, [], set(), [], [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in graph[v]:
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = set()
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.add(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(comp)
+
+    for v in list(graph):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def check(root: Path):
+    """``(upward imports, module-level cycles, all cycles, count of function-level imports)``."""
+    mods = modules(root)
+    found = imports(mods)
+    upward = {(a, b) for a, b, _ in found if layer(b) > layer(a)}
+    return (upward, cycles([(a, b) for a, b, top in found if top]), cycles([(a, b) for a, b, _ in found]),
+            sum(1 for *_, top in found if not top))
+
+
+def test_imports_point_down_the_layers_and_make_no_cycle():
+    upward, top_cycles, all_cycles, inside = check(ROOT)
+    assert upward <= KNOWN_UPWARD, f"an upward import: {sorted(upward - KNOWN_UPWARD)}"
+    assert top_cycles == [], top_cycles
+    assert all(c in KNOWN_CYCLES for c in all_cycles), [sorted(c) for c in all_cycles if c not in KNOWN_CYCLES]
+    assert inside <= FUNCTION_LEVEL_IMPORTS_AT_MOST, f"{inside} imports inside functions"
+    print(f"imports inside functions: {inside}; remaining upward imports: {len(upward)}; "
+          f"remaining cycles: {len(all_cycles)}")
+
+
+def test_the_check_fails_on_a_deliberate_upward_import_and_a_cycle(tmp_path):
+    """A copy of the layout with the engine importing the CLI (inside a function) and two engine
+    modules importing each other at module level: both found."""
+    (tmp_path / "compliance_synth").mkdir()
+    (tmp_path / "cli").mkdir()
+    (tmp_path / "schemas").mkdir()
+    (tmp_path / "compliance_synth" / "__init__.py").write_text("")
+    (tmp_path / "cli" / "__init__.py").write_text("")
+    (tmp_path / "cli" / "main.py").write_text("from compliance_synth import engine\n")
+    (tmp_path / "schemas" / "__init__.py").write_text("")
+    (tmp_path / "compliance_synth" / "engine.py").write_text(
+        "from . import other\n\ndef f():\n    from .cli import main\n")
+    (tmp_path / "compliance_synth" / "other.py").write_text("from . import engine\n")
+    upward, top_cycles, _, inside = check(tmp_path)
+    assert upward == {("compliance_synth.engine", "compliance_synth.cli.main")}
+    assert top_cycles == [{"compliance_synth.engine", "compliance_synth.other"}] and inside == 1
