@@ -14,7 +14,7 @@ import numpy as np
 from .compensated import two_product
 from .duality import PARALLEL, SERIAL, ElementKind
 
-__all__ = ["assign_free_names"]
+__all__ = ["assign_free_names", "candidate_order", "given_frame"]
 
 
 def assign_free_names(kind: ElementKind, E_raw, E_w, fixed_names):
@@ -117,3 +117,35 @@ def _chain_tables(base, free_idx, k):
 
 
 _ORDER = {SERIAL: _chain_order, PARALLEL: _angle_order}  # the naming rule of each kind
+
+
+def given_frame(kind, n, E):
+    """Whitened candidate elements ``(S, N, m, 3)`` back in the given frame (the inverse whitening
+    map of each spec's normalization ``n``)."""
+    B_inv = kind.element_map_inv(n)  # (S, 3, 3)
+    return np.einsum("sij,snmj->snmi", B_inv, E)
+
+
+def candidate_order(kind, n, E, fixed_names, raw=None):
+    """The slot of each name the candidates will have (:func:`naming.assign_free_names`).
+
+    Parameters
+    ----------
+    kind : ElementKind
+    n : Normalization
+        Of the ``S`` specs.
+    E : ndarray, shape (S, N, m, 3)
+        Whitened candidate elements, slots in fixed-first order.
+    fixed_names : sequence of str
+    raw : ndarray, shape (S, N, m, 3), optional
+        ``E`` in the given frame, if already computed.
+
+    Returns
+    -------
+    ndarray of int, shape (S, N, m)
+        For each name J1..Jn / S1..Sn in order, its slot.
+    """
+    m = E.shape[2]
+    raw = given_frame(kind, n, E) if raw is None else raw
+    return assign_free_names(kind, kind.unit(raw).reshape(-1, m, 3), kind.unit(E).reshape(-1, m, 3),
+                             list(fixed_names)).reshape(E.shape[:3])

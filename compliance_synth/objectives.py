@@ -17,19 +17,17 @@ import math
 
 import numpy as np
 
+from .attachments import DEFAULT_SPRING_LENGTH, spring_attachments
 from .duality import PARALLEL, SERIAL
+from .naming import candidate_order, given_frame
 from .quality import enclosing_radius
 from .linalg3 import cholesky3, solve_lower3
 from .screws import line_from_wrench, point_from_twist
 
-__all__ = ["OBJECTIVES", "metric", "within_workspace", "spring_attachments", "DEFAULT_SPRING_LENGTH",
+__all__ = ["OBJECTIVES", "metric", "within_workspace",
            "check_budget", "candidate_units", "crossing_units", "WORK_BUDGET", "CHUNK_UNITS", "conflict_counts", "occupied_points"]
 
 OBJECTIVES = ("spread", "compact", "balanced", "robust")
-# Default minimum distance between a spring's attachment points, in characteristic lengths.
-DEFAULT_SPRING_LENGTH = 0.25
-# Without a workspace, attachments lie this many ℓ either side of the axis point.
-ATTACHMENT_HALF_SPAN = 0.5
 
 
 # Candidates are evaluated in chunks of at most this many units (a unit: one component of one
@@ -266,53 +264,7 @@ def _units(workspace, per_component=1, components=5):
 
 
 def _raw(kind, n, E):
-    B_inv = kind.element_map_inv(n)  # (S, 3, 3)
-    return np.einsum("sij,snmj->snmi", B_inv, E)
-
-
-def spring_attachments(points, directions, ell, workspace=None, min_length=None):
-    """Two attachment points per spring axis, and whether they are acceptable.
-
-    The half span is ``ATTACHMENT_HALF_SPAN`` ℓ, or half of ``min_length`` when that is longer, so
-    the points are always at least ``min_length`` apart.  Without a workspace: the half span either
-    side of the axis point.  With one: the middle of the longest chord of the axis inside it, at
-    most the half span either side, and the chord must be at least ``min_length`` long.
-
-    Parameters
-    ----------
-    points : array_like, shape (..., 2)
-        A point on each axis.
-    directions : array_like, shape (..., 2)
-        Unit directions of the axes.
-    ell : array_like, shape (...)
-        The characteristic length ℓ (broadcasting).
-    workspace : Workspace or None
-    min_length : array_like, shape (...), or None
-        The minimum spring length (length units); required with a workspace.
-
-    Returns
-    -------
-    attachments : ndarray, shape (..., 2, 2)
-        The two points of each spring.
-    ok : ndarray of bool, shape (...)
-        Whether each spring can be mounted so (always, without a workspace).
-    """
-    p = np.asarray(points, float)
-    d = np.asarray(directions, float)
-    ell = np.asarray(ell, float)[..., None]
-    half = ATTACHMENT_HALF_SPAN * ell
-    if min_length is not None:
-        half = np.maximum(half, 0.5 * np.asarray(min_length, float)[..., None])
-    if workspace is None:
-        a, b = p - half * d, p + half * d
-        ok = np.ones(p.shape[:-1], bool)
-    else:
-        start, end, length = workspace.chord(p, d)
-        mid = 0.5 * (start + end)
-        h = np.minimum(0.5 * length[..., None], half)
-        a, b = mid - h * d, mid + h * d
-        ok = length >= min_length
-    return np.stack([a, b], axis=-2), ok
+    return given_frame(kind, n, E)
 
 
 def _axes(kind, n, E):
@@ -507,33 +459,6 @@ def _conflict_frame(n, E, selection):
     i, j = np.triu_indices(m, 1)
     free = j >= k  # pairs of fixed components only are the designer's choice: not counted
     return clearance_of(selection.min_clearance, ell), CROSSING_MARGIN * ell, m, k, i, j, free
-
-
-def candidate_order(kind, n, E, fixed_names, raw=None):
-    """The slot of each name the candidates will have (:func:`naming.assign_free_names`).
-
-    Parameters
-    ----------
-    kind : ElementKind
-    n : Normalization
-        Of the ``S`` specs.
-    E : ndarray, shape (S, N, m, 3)
-        Whitened candidate elements, slots in fixed-first order.
-    fixed_names : sequence of str
-    raw : ndarray, shape (S, N, m, 3), optional
-        ``E`` in the given frame, if already computed.
-
-    Returns
-    -------
-    ndarray of int, shape (S, N, m)
-        For each name J1..Jn / S1..Sn in order, its slot.
-    """
-    from .naming import assign_free_names
-
-    m = E.shape[2]
-    raw = _raw(kind, n, E) if raw is None else raw
-    return assign_free_names(kind, kind.unit(raw).reshape(-1, m, 3), kind.unit(E).reshape(-1, m, 3),
-                             list(fixed_names)).reshape(E.shape[:3])
 
 
 def _chain_conflicts(kind, n, E, selection, inner):

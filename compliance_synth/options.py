@@ -325,7 +325,7 @@ def check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_ra
     kind : ElementKind
     workspace : Workspace
     min_spring_length : float or None
-        In length units (springs; None: :data:`objectives.DEFAULT_SPRING_LENGTH` ℓ).
+        In length units (springs; None: :data:`attachments.DEFAULT_SPRING_LENGTH` ℓ).
     n : Normalization
         Of the ``S`` specs.
     fixed_names : list of str
@@ -417,7 +417,7 @@ def _disk_too_small(disk, centre, ell, tau):
 def _springs_in_workspace(s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw, tau=0.0):
     """Spec ``s``: some segment inside (``longest``: the workspace's diameter) as long as the
     minimum spring length, and every fixed axis crossing the workspace over at least that length."""
-    from .objectives import DEFAULT_SPRING_LENGTH, spring_attachments
+    from .attachments import DEFAULT_SPRING_LENGTH, spring_attachments
     from .screws import line_from_wrench
 
     if min_spring_length is not None and min_spring_length > longest:

@@ -1,7 +1,7 @@
 """``avoid_crossings``: free springs' segments slid along their axes away from conflicts.
 
 A spring's mechanics is its line of action: any segment on the axis realizes the same stiffness.
-The segment :func:`objectives.spring_attachments` places (centred near the stiffness centre, or on
+The segment :func:`attachments.spring_attachments` places (centred near the stiffness centre, or on
 the middle of the axis' chord inside a workspace) is moved along the axis by one of
 :data:`SLIDE_STEPS` times its half length, spring by spring (greedily, :data:`SLIDE_PASSES`
 passes over the springs in name order): a free one moves when an offset has fewer conflicts
@@ -32,7 +32,7 @@ def slide_room(points, directions, attachments, workspace):
     Parameters
     ----------
     points, directions : ndarray, shape (..., 2)
-        A point and the unit direction of each axis (as :func:`objectives.spring_attachments` took them).
+        A point and the unit direction of each axis (as :func:`attachments.spring_attachments` took them).
     attachments : ndarray, shape (..., 2, 2)
         The segments it placed.
     workspace : Workspace or None
@@ -146,7 +146,7 @@ def slide_candidates(kind, n, E, selection, points, directions, attachments, cle
     points, directions : ndarray, shape (S, N, m, 2)
         The axes in the given frame (fixed springs: their given points).
     attachments : ndarray, shape (S, N, m, 2, 2)
-        Their segments as :func:`objectives.spring_attachments` placed them.
+        Their segments as :func:`attachments.spring_attachments` placed them.
     clearance, margin : ndarray, shape (S, 1)
         Length units.
 
@@ -154,7 +154,7 @@ def slide_candidates(kind, n, E, selection, points, directions, attachments, cle
     -------
     ndarray, shape (S, N, m, 2, 2)
     """
-    from .objectives import candidate_order
+    from .naming import candidate_order
 
     k = len(selection.fixed_names)
     room = slide_room(points, directions, attachments, selection.workspace)
@@ -168,7 +168,7 @@ def slide_candidates(kind, n, E, selection, points, directions, attachments, cle
 
 def mounted_attachments(points, directions, ell, fixed, min_clearance, workspace, min_length, avoid_crossings):
     """Two attachment points per spring, once, with the final geometry: centred on each axis point
-    (:func:`objectives.spring_attachments`, inside the workspace when one is given), with
+    (:func:`attachments.spring_attachments`, inside the workspace when one is given), with
     ``avoid_crossings`` the free springs' segments slid off conflicts as the sampler counted them
     (:func:`slide_segments`), and points that rounding put outside the workspace as written moved in
     by a few ulps (off the axis by as much: far within the incidence tolerance).
@@ -193,7 +193,7 @@ def mounted_attachments(points, directions, ell, fixed, min_clearance, workspace
     ndarray, shape (..., n, 2, 2)
     """
     from .conflicts import CROSSING_MARGIN, clearance_of
-    from .objectives import DEFAULT_SPRING_LENGTH, spring_attachments
+    from .attachments import DEFAULT_SPRING_LENGTH, spring_attachments
 
     with np.errstate(invalid="ignore"):  # the NaN rows of a stack's failed elements stay NaN
         if min_length is None:

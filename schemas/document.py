@@ -127,7 +127,7 @@ def settings_block(mech) -> dict:
     if s.samples is not None:
         block["samples"] = int(s.samples)
     if mech.kind.attached:  # springs: the distance between their attachment points
-        from compliance_synth.objectives import DEFAULT_SPRING_LENGTH
+        from compliance_synth.attachments import DEFAULT_SPRING_LENGTH
 
         block["min_spring_length"] = float(s.min_spring_length if s.min_spring_length is not None
                                            else DEFAULT_SPRING_LENGTH * mech.ell)

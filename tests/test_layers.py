@@ -16,15 +16,13 @@ ROOT = Path(__file__).resolve().parent.parent
 KNOWN_UPWARD = {("compliance_synth.options", "compliance_synth.schemas.arguments"),
                 ("compliance_synth.workspace", "compliance_synth.schemas.common"),
                 ("compliance_synth.workspace", "compliance_synth.schemas.spec")}
-# Cycles that remain through imports inside functions: the one above, and objectives ↔ sliding (the
-# sampler's conflict count slides segments; the slide asks the objectives for the names' order).
+# Cycles that remain through imports inside functions: the one above.
 KNOWN_CYCLES = [{"compliance_synth.options", "compliance_synth.schemas.arguments", "compliance_synth.schemas.spec",
-                 "compliance_synth.workspace"},
-                {"compliance_synth.objectives", "compliance_synth.sliding"}]
+                 "compliance_synth.workspace"}]
 # csynth names imported inside functions (start-up: matplotlib, pydantic, YAML and the other kind's
 # modules load only when used; a few break the cycles above); counted so that the number is seen,
 # and may only fall.
-FUNCTION_LEVEL_IMPORTS_AT_MOST = 213
+FUNCTION_LEVEL_IMPORTS_AT_MOST = 212
 
 
 def layer(module: str) -> int:
