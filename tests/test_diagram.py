@@ -223,7 +223,7 @@ def test_construction_points_and_centre_inside_limits(name):
 def test_figure_uses_diagram_limits_and_equal_aspect():
     import matplotlib
 
-    from compliance_synth.diagram import _figure
+    from compliance_synth.diagram.figure import _figure
 
     for make in (serial_paper, parallel_paper, serial_far):
         m = make()
@@ -546,7 +546,7 @@ def test_second_panels_keep_every_component_label(seeded, name):
 def test_second_panels_components_inside_main_panel(seeded, name):
     import matplotlib
 
-    from compliance_synth.diagram import _figure
+    from compliance_synth.diagram.figure import _figure
 
     if name not in seeded:
         pytest.skip("not realized (outside the envelope)")
@@ -592,7 +592,7 @@ def test_whitened_panel_maps_the_mechanism(seeded, name):
     centre at the origin, the free joints / spring attachments inside the panel."""
     import matplotlib
 
-    from compliance_synth.diagram import _figure
+    from compliance_synth.diagram.figure import _figure
     from compliance_synth.frames import normalization
 
     if name not in seeded:
@@ -675,10 +675,10 @@ def _svg_box(svg):
 def _tight_box(m):
     """matplotlib's own tight box of the figure (what ``bbox_inches="tight"`` crops to), as
     ``(x0, y0, x1, y1)`` in the SVG's coordinates (points, y down)."""
-    from compliance_synth import diagram
+    from compliance_synth.diagram import figure as figure_module, svg as svg_module
 
-    with diagram._style():
-        fig, renderer = diagram._build(mech(m))
+    with svg_module._style():
+        fig, renderer = figure_module._build(mech(m))
         tight = fig.get_tightbbox(renderer)  # inches (72 dpi: 1 in = 72 display points)
     height = fig.get_size_inches()[1] * 72
     return tight.x0 * 72, height - tight.y1 * 72, tight.x1 * 72, height - tight.y0 * 72
@@ -721,10 +721,10 @@ def test_cached_font_heights_give_matplotlibs_layout():
     from matplotlib.backends.backend_svg import RendererSVG
     from matplotlib.figure import Figure
 
-    from compliance_synth import diagram
+    from compliance_synth.diagram import figure as figure_module, svg as svg_module
 
-    _, renderer_class = diagram._svg_classes()
-    with diagram._style():
+    _, renderer_class = svg_module._svg_classes()
+    with svg_module._style():
         fig = Figure(figsize=(4, 3), dpi=72)
         ours, theirs = renderer_class(288, 216, _io.StringIO()), RendererSVG(288, 216, _io.StringIO())
         for text, size, weight in (("J2  c=0.008889", 9.5, "bold"), ("T12", 8.5, "normal"),
@@ -744,12 +744,13 @@ def test_document_box_holds_collections_too():
     from matplotlib.figure import Figure
     from matplotlib.path import Path as MPath
 
+    from compliance_synth.diagram import figure as figure_module, svg as svg_module
     from compliance_synth import diagram
 
-    canvas_class, _ = diagram._svg_classes()
+    canvas_class, _ = svg_module._svg_classes()
     right = []
     for far in (False, True):
-        with diagram._style():
+        with svg_module._style():
             fig = Figure(figsize=(3, 2), dpi=72)
             canvas_class(fig)
             ax = fig.add_axes((0.2, 0.2, 0.5, 0.6))
@@ -786,14 +787,15 @@ def test_fix_ticks_keeps_the_ticks_matplotlib_draws_and_leaves_offsets_automatic
     from matplotlib.figure import Figure
     from matplotlib.ticker import FixedLocator
 
+    from compliance_synth.diagram import figure as figure_module, svg as svg_module
     from compliance_synth import diagram
 
-    with diagram._style():
+    with svg_module._style():
         ax = Figure().add_subplot()
         ax.set_xlim(*lim)
         located = len(ax.xaxis.get_majorticklocs())
         drawn = [(t.get_loc(), t.label1.get_text()) for t in ax.xaxis._update_ticks()]  # matplotlib's own choice
-        diagram._fix_ticks(ax.xaxis)
+        figure_module._fix_ticks(ax.xaxis)
         assert isinstance(ax.xaxis.get_major_locator(), FixedLocator) == fixed
         if fixed:
             assert [(t.get_loc(), t.label1.get_text()) for t in ax.xaxis._update_ticks()] == drawn
@@ -810,7 +812,7 @@ def test_label_placer_finds_exactly_the_segments_that_meet_a_box(segments, boxes
     """The placer's Liang-Barsky test against separating axes in exact integer arithmetic: a
     segment and a box (both closed) are apart iff the x axis, the y axis or the segment's normal
     separates them. Small integers keep every float division exact enough to decide touching."""
-    from compliance_synth.diagram import _Placer
+    from compliance_synth.diagram.placement import _Placer
 
     p = np.array([s[:2] for s in segments], dtype=float)
     q = np.array([s[2:] for s in segments], dtype=float)
@@ -858,7 +860,7 @@ _ends = st.one_of(st.integers(-60, 60).map(float), st.sampled_from([math.inf, -m
 def test_label_placer_segment_test_is_the_edge_by_edge_loop_also_for_infinite_ends(segments, boxes):
     """Segments of far-away or infinite construction elements reach the placer with infinite or
     NaN ends (points of a 1e301 coordinate): its all-edges-at-once test answers as the loop does."""
-    from compliance_synth.diagram import _Placer
+    from compliance_synth.diagram.placement import _Placer
 
     p = np.array([s[:2] for s in segments], dtype=float)
     q = np.array([s[2:] for s in segments], dtype=float)
@@ -916,13 +918,13 @@ def test_joint_markers_are_drawn_in_chain_order():
     """Joints are drawn as lines of markers, one per run of free or fixed joints, so the chain's
     order is the drawing order: where a fixed joint overlaps the free one after it, the free
     one is on top, as when each joint was a line of its own."""
-    from compliance_synth import diagram
+    from compliance_synth.diagram import figure as figure_module, svg as svg_module
 
     m = serial_paper()
     m["joints"][1]["fixed"], m["joints"][2]["fixed"] = True, False
     m["joints"][2]["position"] = [m["joints"][1]["position"][0] + 0.05, m["joints"][1]["position"][1]]
-    with diagram._style():
-        fig, _ = diagram._build(mech(m))
+    with svg_module._style():
+        fig, _ = figure_module._build(mech(m))
     drawn = [(tuple(xy), line.get_marker()) for line in fig.axes[0].lines
              if line.get_zorder() == 6 and line.get_marker() in ("o", "s") for xy in line.get_xydata()]
     assert drawn == [(tuple(j["position"]), "s" if j["fixed"] else "o") for j in m["joints"]]
@@ -963,7 +965,7 @@ def test_a_construction_label_names_one_thing_in_each_panel(shipped, seeded, nam
 
 
 def test_symbols_near_the_edge_are_made_smaller_not_clipped():
-    from compliance_synth.diagram import _fitted_size
+    from compliance_synth.diagram.components import _fitted_size
 
     lim, span = (0.0, 10.0, 0.0, 8.0), 10.0
     gripper = np.array([[1.3, 0.0], [2.1, 0.55], [1.3, 0.55], [1.3, -0.55], [2.1, -0.55]])

@@ -32,3 +32,10 @@ def test_the_loader_keeps_no_shim_for_the_writer():
     from compliance_synth.schemas import yaml_loader
 
     assert not hasattr(yaml_loader, "dump_yaml") and not hasattr(yaml_loader, "__getattr__")
+
+
+def test_the_diagram_package_re_exports_no_internals():
+    """Tests import the drawing's internals from the modules that define them (figure, svg, placement)."""
+    import compliance_synth.diagram as diagram
+
+    assert not hasattr(diagram, "__getattr__") and not hasattr(diagram, "_build") and not hasattr(diagram, "_LAZY")

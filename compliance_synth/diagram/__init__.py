@@ -36,7 +36,6 @@ records the box of everything it draws and the document is cut to it (what
 from __future__ import annotations
 
 import gc
-import importlib
 
 import numpy as np
 
@@ -248,30 +247,3 @@ def _draw(mechanism, fmt, view, status):
         fig.savefig(buf, format=fmt, dpi=150, bbox_inches="tight", pad_inches=_TIGHT_PAD / 72, metadata=metadata)
         return buf.getvalue()
 
-
-
-# The drawing's internals, for tests and for callers of the single module this package was:
-# importable from here, loaded (with matplotlib) on first use.
-_LAZY = {"_build": "figure", "_figure": "figure", "_fix_ticks": "figure", "_style": "svg",
-         "_svg_classes": "svg", "_Placer": "placement", "_fitted_size": "components"}
-
-
-def __getattr__(name):
-    """The drawing's internals of :data:`_LAZY`, imported (with matplotlib) on first use (PEP 562).
-
-    Parameters
-    ----------
-    name : str
-
-    Returns
-    -------
-    object
-
-    Raises
-    ------
-    AttributeError
-        For any other name.
-    """
-    if name in _LAZY:
-        return getattr(importlib.import_module(f"{__name__}.{_LAZY[name]}"), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
