@@ -58,18 +58,16 @@ class _OneLineErrors(TyperGroup):
     get_params = _flag_params
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
-        from typer import _click  # the click that typer vendors (there is no other)
-
         try:
             rv = super().main(args=args, prog_name=prog_name, complete_var=complete_var,
                               standalone_mode=False, **extra)
-        except _click.exceptions.NoArgsIsHelpError as exc:
-            exc.show()
-            rv = exc.exit_code
-        except _click.exceptions.ClickException as exc:
-            message = " ".join(exc.format_message().split())
-            command = exc.ctx.command_path if getattr(exc, "ctx", None) else (prog_name or "csynth")
-            typer.echo(f"{command}: {message}", err=True)
+        except typer.TyperException as exc:  # typer's public base of its usage errors
+            ctx = getattr(exc, "ctx", None)
+            if self.no_args_is_help and not (sys.argv[1:] if args is None else list(args)):
+                exc.show()  # `csynth` alone: typer's help
+            else:
+                command = ctx.command_path if ctx is not None else (prog_name or "csynth")
+                typer.echo(f"{command}: {' '.join(exc.format_message().split())}", err=True)
             rv = exc.exit_code
         except typer.Abort:
             typer.echo("aborted", err=True)

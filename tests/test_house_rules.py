@@ -39,3 +39,15 @@ def test_the_diagram_package_re_exports_no_internals():
     import compliance_synth.diagram as diagram
 
     assert not hasattr(diagram, "__getattr__") and not hasattr(diagram, "_build") and not hasattr(diagram, "_LAZY")
+
+
+def test_no_private_module_of_a_dependency_is_imported():
+    """typer's vendored click (typer._click) and other underscored modules of a dependency change
+    with its releases: the product uses public names only."""
+    private = re.compile(r"^\s*(from|import)\s+(typer|matplotlib|numpy|pydantic|yaml|rich)\.?_\w*|"
+                         r"^\s*from\s+(typer|matplotlib|numpy|pydantic|yaml|rich)\S*\s+import\s+_")
+    found = [f"{p.relative_to(ROOT)}:{i}" for folder in ("compliance_synth", "cli", "schemas")
+             for p in sorted((ROOT / folder).rglob("*.py"))
+             for i, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1) if private.search(line)]
+    assert found == [], found
+    assert private.search("        from typer import _click") and private.search("import matplotlib._api")
