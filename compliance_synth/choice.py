@@ -14,7 +14,7 @@ from . import objectives, sampler
 from .duality import PARALLEL, SERIAL
 from .errors import NoMechanismError
 from .tolerances import REACH_LIMIT
-__all__ = ["ROUNDS", "BLOCK", "Selection", "rounds_of", "choose_free", "search_last"]
+__all__ = ["ROUNDS", "BLOCK", "Selection", "rounds_of", "choose_free", "search_last", "AT_INFINITY_TYPE"]
 
 # Candidates per spec in successive rounds; a spec moves on only while no candidate of the
 # previous round was acceptable.  16 suffice for nearly every spec in the envelope.
@@ -451,7 +451,7 @@ def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, f
                 f"on the {shape} where the {k} fixed {kind.component}s leave a rank-one remainder (Eq. "
                 f"{kind.sum_eq}); each gave a value ≤ 0, a degenerate configuration or a {kind.component} "
                 f"beyond the reach limit Λ = {REACH_LIMIT:.0e} ℓ; move a fixed component or leave one more free")
-    if m == 2 and (finite == 0 or far) and not _reachable(finite, far, tried):
+    if m == 2 and (finite == 0 or far) and not _reachable(finite, far):
         return _AT_INFINITY[kind].format(k=k, fixed=_named(selection.fixed_names), tried=tried,
                                          limit=f"{REACH_LIMIT:.0e}")
     if selection.workspace is not None:
@@ -489,10 +489,10 @@ def _disk_feasible(kind, n, s, ws, k, constructed=0):
             "raise samples: to search further")
 
 
-def _reachable(finite, far, tried):
-    """Whether some candidate had all its elements finite and within the reach limit (with values
-    of either sign): then the reason of a failure is not the reach."""
-    return finite - far > 0 and far < tried and finite > far
+def _reachable(finite, far):
+    """Whether some finite candidate was not refused for the reach limit (``far`` counts the finite
+    ones beyond it): then the reason of a failure is not the reach."""
+    return finite > far
 
 
 def _named(names):
@@ -511,15 +511,14 @@ def _last_beyond(kind, L, r):
         d = float(kind.element.reach(kind.unit(matvec(L, r))))
     at = (f"would lie {d:.3g} ℓ from the {kind.form} centre (whitened), beyond the reach limit Λ = "
           f"{REACH_LIMIT:.0e} ℓ" if np.isfinite(d) else "would be at infinity")
-    return (f"{kind.component} {at}: {_TYPE_AT_INFINITY[kind]}; move a fixed {kind.component} away from the "
-            "centre")
+    element, what = AT_INFINITY_TYPE[kind]
+    return (f"{kind.component} {at}: it would have to be a {element} ({what}), which csynth does not place yet; "
+            f"move a fixed {kind.component} away from the centre")
 
 
-# What an element at infinity is (the element types csynth does not place yet).
-_TYPE_AT_INFINITY = {
-    SERIAL: "it would have to be a prismatic joint (a point at infinity), which csynth does not place yet",
-    PARALLEL: ("it would have to be a torsional spring (a pure couple: a line at infinity), which csynth does "
-               "not place yet")}
+# What an element at infinity is, and what it is called: the element types csynth does not place yet.
+AT_INFINITY_TYPE = {SERIAL: ("prismatic joint", "a point at infinity"),
+                    PARALLEL: ("torsional spring", "a pure couple: a line at infinity")}
 # Why two free components of a spec were not found when every candidate put one at infinity or
 # beyond the reach limit (serial: a fixed joint of a three-joint chain at or near the centre).
 _AT_INFINITY = {

@@ -12,7 +12,7 @@ target and live here too (:func:`check_workspace`).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import numpy as np
 
@@ -168,8 +168,8 @@ def options_of(kind, options, fixed, seed, construction, keywords) -> SynthesisO
     return options
 
 
-_KEYWORDS = {"components", "samples", "designs", "objective", "workspace", "min_clearance", "avoid_crossings",
-             "min_spring_length"}
+# The keywords of SynthesisOptions.of: every option but those it takes by position.
+_KEYWORDS = {f.name for f in fields(SynthesisOptions)} - {"kind", "fixed", "construction", "seed"}
 
 
 def _is_int(x):

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import objectives, sampler
-from .choice import ROUNDS, Selection, choose_free, rounds_of
+from .choice import AT_INFINITY_TYPE, ROUNDS, Selection, choose_free, rounds_of
 from .duality import PARALLEL, SERIAL, ElementKind
 from .errors import NoMechanismError, SpecError
 from .frames import Normalization
@@ -33,8 +33,26 @@ __all__ = ["Synthesis", "SynthesisStack", "fields_of", "synthesize", "ROUNDS", "
            "COMPONENTS"]
 
 
+class _Derived:
+    """What a single result and a stack derive alike from their fields."""
+
+    @property
+    def names(self):
+        """Component names in row order (``J1..Jn`` / ``S1..Sn``)."""
+        return self.kind.names_of(self.elements.shape[-2])
+
+    @property
+    def min_clearance(self):
+        """The clearance its conflicts are judged by, length units (None: the default)."""
+        return None if self.options is None or self.options.min_clearance is None else float(self.options.min_clearance)
+
+    @property
+    def avoid_crossings(self) -> bool:
+        return bool(self.options is not None and self.options.avoid_crossings)
+
+
 @dataclass(frozen=True, eq=False)
-class Synthesis:
+class Synthesis(_Derived):
     """The result of :func:`synthesize` for one target.
 
     ``n`` below is the number of components (``components=``, 3 to 8; the paper's 5).  A single
@@ -95,15 +113,6 @@ class Synthesis:
 
     ok = True  # a single call that returns has succeeded (a failure raises)
 
-    @property
-    def min_clearance(self):
-        """The clearance its conflicts are judged by, length units (None: the default)."""
-        return _clearance(self.options)
-
-    @property
-    def avoid_crossings(self) -> bool:
-        return bool(self.options is not None and self.options.avoid_crossings)
-
     @functools.cached_property
     def mechanism(self):
         """The :class:`~compliance_synth.mechanism.Mechanism` of this result (its own target, its
@@ -117,14 +126,9 @@ class Synthesis:
         """The target as a :class:`~compliance_synth.target.Target` (its normalization, once)."""
         return Target(np.asarray(self.target, float), self.kind.form, self.normalization, np.asarray(self.tau))
 
-    @property
-    def names(self):
-        """Component names in row order (``J1..Jn`` / ``S1..Sn``)."""
-        return self.kind.names_of(self.elements.shape[-2])
-
 
 @dataclass(frozen=True, eq=False)
-class SynthesisStack:
+class SynthesisStack(_Derived):
     """The result of :func:`synthesize` for a stack of targets ``(..., 3, 3)`` (or ``designs > 1``):
     every array carries the stack's leading shape; one failing element never aborts the stack.
 
@@ -179,19 +183,6 @@ class SynthesisStack:
     # the single result type of each stack type (the kind's API subclasses map to theirs)
     single = Synthesis
 
-    @property
-    def names(self):
-        """Component names in row order (``J1..Jn`` / ``S1..Sn``)."""
-        return self.kind.names_of(self.elements.shape[-2])
-
-    @property
-    def min_clearance(self):
-        return _clearance(self.options)
-
-    @property
-    def avoid_crossings(self) -> bool:
-        return bool(self.options is not None and self.options.avoid_crossings)
-
     def take(self, i: int):
         """Element ``i`` of the stack (its flat index, C order), as a single result (:attr:`single`).
 
@@ -230,11 +221,6 @@ class SynthesisStack:
             normalization=self.normalization.take(i), tau=float(np.asarray(self.tau)[i]),
             whitened=tuple(a[i] for a in self.whitened), given_points=self.given_points,
             attachments=None if self.attachments is None else flat(self.attachments, n, 2, 2), options=self.options)
-
-
-def _clearance(options):
-    """The clearance of a result's options as a float (None: not given, the default applies)."""
-    return None if options is None or options.min_clearance is None else float(options.min_clearance)
 
 
 def fields_of(result) -> dict:
@@ -493,7 +479,7 @@ def _fix(job, n):
             errors[s] = NoMechanismError(
                 f"{names[j]} lies {reach[s, j]:.3g} characteristic lengths from the {kind.form} centre "
                 f"(whitened): beyond the reach limit Λ = {REACH_LIMIT:.0e} ℓ of a mechanism one can build "
-                f"({_BEYOND[kind]})", f"fixed.{names[j]}")
+                f"({_beyond(kind)})", f"fixed.{names[j]}")
     job.stop_single()
     fw = np.where(np.isfinite(fw), fw, 0.0)
     waived = np.zeros(S, bool)
@@ -535,9 +521,9 @@ def _degenerate_shape(kind):
     return kind.element.degenerate
 
 
-# What an element beyond the reach limit is, in effect (the element types csynth does not place yet).
-_BEYOND = {SERIAL: "a joint that far is in effect a prismatic joint",
-           PARALLEL: "a spring that far is in effect a torsional spring"}
+def _beyond(kind):
+    """What an element beyond the reach limit is, in effect (:data:`choice.AT_INFINITY_TYPE`)."""
+    return f"a {kind.component} that far is in effect a {AT_INFINITY_TYPE[kind][0]}"
 
 
 def _explicit(job, n, fw, construction, seeds):
@@ -628,7 +614,7 @@ def _judge(job, v, residual, tau, deg, worst, waived, user_chose_all, Ew_final):
             job.errors[s] = NoMechanismError(
                 f"no admissible mechanism: {names[i]} would lie {float(kind.element.reach(unit[s, i])):.3g} ℓ "
                 f"from the {kind.form} centre (whitened), beyond the reach limit Λ = {REACH_LIMIT:.0e} ℓ "
-                f"({_BEYOND[kind]})")
+                f"({_beyond(kind)})")
         elif not positive[s]:
             bad = [f"{names[i]} = {v[s, i]:.3g}" for i in range(job.n) if not v[s, i] > 0]
             job.errors[s] = NoMechanismError("no admissible mechanism: the final values are not all "

@@ -333,9 +333,10 @@ def _indefinite_reason(M, form):
         if not M[i, i] > 0:
             return f"{sym}[{i}][{i}] = {M[i, i]:.6g} ≤ 0, and every diagonal entry must be positive; {smallest}"
     d = 1.0 / np.sqrt(np.diagonal(M))  # the unit-free form of M: unit diagonal (a congruence: same signs)
-    if eigh3(M * d[:, None] * d[None, :])[0][0] > -_NEARLY_SINGULAR:
+    unit_smallest = eigh3(M * d[:, None] * d[None, :])[0][0]
+    if unit_smallest > -_NEARLY_SINGULAR:
         return (f"it is singular or nearly so in its own digits ({smallest}; of its unit-diagonal form "
-                f"{eigh3(M * d[:, None] * d[None, :])[0][0]:.2g}): rigid or free in a direction, e.g. a cable "
+                f"{unit_smallest:.2g}): rigid or free in a direction, e.g. a cable "
                 "suspension whose axes all pass through one point; csynth realizes only positive definite targets")
     if not M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0] > 0:
         return (f"{smallest}: the translational block {sym}[0..1][0..1] is not positive definite ({sym}[0][1]² ≥ "
