@@ -30,7 +30,8 @@ import numpy as np
 import compliance_synth as cs
 from compliance_synth.errors import CsynthError
 from compliance_synth.frames import normalization
-from compliance_synth.schemas.files import refit_mechanism, verify_mechanism
+from compliance_synth.service.refit import refit_mechanism
+from compliance_synth.service.verify import verify_mechanism
 from compliance_synth.schemas.mechanism import load_mechanism
 from compliance_synth.schemas.yaml_loader import load_yaml_bytes
 from compliance_synth.schemas.yaml_writer import dump_yaml

@@ -149,7 +149,7 @@ def _finish(results, planned, elapsed, jobs, quiet, report, junit, interrupted, 
     ``signum``: the terminating signal that stopped the batch (its name goes into the reports of
     an interrupted batch); ``summary`` False: the reports only (they are written again after a
     signal interrupted the first attempt)."""
-    from .pipeline import OutputError, write_atomically
+    from compliance_synth.schemas.atomic import OutputError, write_atomically
 
     finished = [r for r in results if r is not None]
     extra = {"interrupted": True, "specs_planned": planned} if interrupted else {}

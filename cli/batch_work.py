@@ -27,7 +27,7 @@ def write(outcome, files):
     list of Path
         The files written (none for a failure).
     """
-    from .pipeline import OutputError, write_atomically
+    from compliance_synth.schemas.atomic import OutputError, write_atomically
 
     texts, outcome.mechanism_text, outcome.svg_text = (outcome.mechanism_text, outcome.svg_text), None, None
     if outcome.exit_code or outcome.status == "skipped":

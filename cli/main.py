@@ -270,7 +270,9 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
                         quiet=False, verbose=False, components=None, svg_view="construction", rounding=None):
     import time
 
-    from .pipeline import OutputError, synthesize_spec, write_atomically
+    from compliance_synth.schemas.atomic import OutputError, write_atomically
+
+    from .pipeline import synthesize_spec
 
     _check_view("--svg-view", svg_view)
 
@@ -423,7 +425,7 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
     in the title."""
     from compliance_synth.errors import CsynthError
 
-    from .pipeline import OutputError, same_file, write_atomically
+    from compliance_synth.schemas.atomic import OutputError, same_file, write_atomically
 
     _check_view("--view", view)
 
@@ -432,7 +434,7 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
     if clash:
         _fail(clash, 2)
     try:
-        from compliance_synth.schemas.files import diagram_of
+        from compliance_synth.service.outputs import diagram_of
 
         picture = diagram_of(mech, target, view)
     except CsynthError as exc:
@@ -457,7 +459,7 @@ def schema(out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", h
 
     from compliance_synth.schemas.export import json_schemas
 
-    from .pipeline import OutputError, write_atomically
+    from compliance_synth.schemas.atomic import OutputError, write_atomically
 
     schemas = json_schemas()
     if out is None:

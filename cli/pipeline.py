@@ -1,4 +1,6 @@
-"""From a spec file to the mechanism document and its diagram (no printing, no exits).
+"""One spec's outcome: the service's synthesis of a spec file
+(:func:`compliance_synth.service.synthesize.synthesize_file`) as the record the commands print and
+write, its errors as a status and one-line message (no printing, no exits).
 
 Shared by the single commands and by ``csynth batch`` workers, so every path gives the same
 bytes and the same one-line messages.
@@ -6,8 +8,6 @@ bytes and the same one-line messages.
 from __future__ import annotations
 
 from dataclasses import dataclass
-
-from compliance_synth.schemas.files import OutputError, same_file, write_atomically  # noqa: F401 (re-exported)
 
 
 @dataclass
@@ -92,10 +92,11 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
         CsynthError).
     """
     from compliance_synth.errors import CsynthError, InternalError
+    from compliance_synth.service.synthesize import synthesize_file
 
     source = str(path)
     try:
-        return _synthesize(source, kind, seed, svg, designs, round_digits, components, svg_view, rounding, data)
+        made = synthesize_file(source, kind, seed, svg, designs, round_digits, components, svg_view, rounding, data)
     except InternalError as exc:  # a defect of csynth, never filed as the user's fault
         return Outcome(source, kind, "internal error", f"{source}: {exc}", exit_code=exc.exit_code)
     except CsynthError as exc:
@@ -107,81 +108,7 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
     except Exception as exc:  # a defect: still one line, never a traceback
         return Outcome(source, kind, "internal error",
                        f"{source}: internal error: {type(exc).__name__}: {exc}", exit_code=2)
-
-
-def _synthesize(source, kind, seed, svg, designs, round_digits, components=None, svg_view="construction",
-                rounding=None, data=None):
-    from compliance_synth.mechanism import from_synthesis
-    from compliance_synth.schemas.files import mechanism_texts
-    from compliance_synth.schemas.spec import load_spec, synthesis_options
-    from compliance_synth.target import target_of
-
-    spec = load_spec(source, kind, components, data)
-    kind = kind or spec.mechanism
-    target = target_of(spec.matrix, spec.form)  # validated and normalized once, for every layer below
-    seed = seed if seed is not None else (spec.seed if spec.seed is not None else 0)
-    import compliance_synth
-
-    synth = getattr(compliance_synth, f"synthesize_{kind}")  # loaded on first use: the other kind's module is not
-    options = synthesis_options(spec, seed, designs)
-    result = synth(target, options=options)
-    singles = [result] if designs == 1 else [result.take(i) for i in range(designs) if result.ok[i]]
-    shortfall = []
-    if designs > 1 and len(singles) < designs:
-        from compliance_synth.errors import NoMechanismError
-
-        found = singles
-        if not found:
-            raise NoMechanismError(f"no admissible distinct design found, {designs} asked: raise samples: "
-                                   "(the sampler's candidate budget) to search further")
-        # the designs found are written (numbered 1..k), with a warning that says how to find more
-        shortfall = [f"only {len(found)} of the {designs} designs asked are admissible and distinct: "
-                     f"wrote {len(found)}; raise samples: (the sampler's candidate budget) to search further"]
-        singles = found
-    units = spec.units.model_dump() if spec.units is not None else None
-    mechs = [from_synthesis(r, target, options, units) for r in singles]  # the options as its settings  # warnings: with its conflicts
-    if rounding is not None:
-        mechs = [_rounded(m, rounding, options.workspace, k, len(mechs))
-                 for k, m in enumerate(mechs, start=1)]
-    made = [mechanism_texts(m, svg, round_digits, view=svg_view, rounding=rounding) for m in mechs]
-    text, svg_text, report = made[0]
-    roles = (report.get("roles") or {})
-    detail = (f"degeneracy {report['degeneracy']:.3g} (bar 1e-3), smallest value {report['min_value']:.4g}"
-              + (f", paper roles {', '.join(f'{k}={v}' for k, v in roles.items())}" if roles else ""))
-    return Outcome(source, kind, "realized", "", text, svg_text, report["epsilon"],
-                   report["tolerance"], report["min_value"],
-                   extra_designs=[(t, g) for t, g, _ in made[1:]], seed=seed, detail=detail,
-                   warnings=list(mechs[0].warnings) + shortfall,
-                   within=_within_words(report, target, units) if rounding is not None else None)
-
-
-def _rounded(mech, rounding, workspace, k, count):
-    """Design ``k`` rounded (``--round``); NoMechanismError (exit 3) naming the worst quantity and
-    the first finer roundings that meet the bound when it is not within ``--within``."""
-    from compliance_synth.errors import NoMechanismError
-    from compliance_synth.deviation import bound_text, worst_text
-    from compliance_synth.rounding import finer_roundings, round_mechanism, rounding_text
-
-    args = (rounding.get("positions"), rounding.get("values"), workspace, rounding.get("percent", 1.0),
-            rounding.get("angle"))
-    rounded = round_mechanism(mech, *args)
-    if rounded.within["holds"]:
-        return rounded.mechanism
-    bound = bound_text(rounding.get("percent", 1.0), rounding.get("angle"))
-    unit = (mech.units or {}).get("length")
-    finer = finer_roundings(mech, *args)
-    hint = ("; finer rounding that meets it: " + ", or ".join(rounding_text(f["positions"], f["values"]) for f in finer)
-            if finer else "; no finer rounding tried (positions D/2 … D/16, values N+1 … N+4) meets it")
-    design = f"design {k}: " if count > 1 else ""
-    raise NoMechanismError(f"{design}the rounded design ({rounding_text(args[0], args[1])}) is not within {bound}: "
-                           f"worst: {worst_text(rounded.within, rounded.deviation, mech.ell, unit)}{hint}; "
-                           "nothing written")
-
-
-def _within_words(report, target, units):
-    """The rounded design's verdict for the result line: ``{"holds", "worst", "text"}``."""
-    from compliance_synth.deviation import worst_text
-
-    block = report["deviation"]
-    unit = (units or {}).get("length")
-    return {**block["within"], "text": worst_text(block["within"], block, float(target.ell), unit)}
+    (text, svg_text), report = made.texts[0], made.report
+    return Outcome(source, made.kind, "realized", "", text, svg_text, report["epsilon"], report["tolerance"],
+                   report["min_value"], extra_designs=made.texts[1:], seed=made.seed, detail=made.detail,
+                   warnings=made.warnings, within=made.within)

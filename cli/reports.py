@@ -87,7 +87,7 @@ def _unreadable(path, lines, code):
 
 def _verify_report(path, tol, round_digits, within=None):
     """The loaded mechanism and its typed report with the file layer's blocks."""
-    from compliance_synth.schemas.files import verification_report_of
+    from compliance_synth.service.verify import verification_report_of
     from compliance_synth.schemas.mechanism import load_mechanism
 
     mech = load_mechanism(path)
@@ -204,7 +204,7 @@ def _print(report, mech, err=False):
 
 def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -> int:
     """``csynth verify MECH --refit values|NAME [-o OUT]``: verify MECH (its report as without
-    --refit), then write the refit file (:func:`compliance_synth.schemas.files.refit_mechanism`).
+    --refit), then write the refit file (:func:`compliance_synth.service.refit.refit_mechanism`).
     Exit 0 when written (it realizes its target), 3 when no admissible refit (nothing written), 2
     for a bad input or an output that cannot be written.  ``-o -``: the refit YAML on stdout, the
     report and the result line on stderr.
@@ -229,7 +229,8 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
     from pathlib import Path
 
     from compliance_synth.errors import CsynthError
-    from compliance_synth.schemas.files import OutputError, refit_mechanism, write_atomically
+    from compliance_synth.schemas.atomic import OutputError, write_atomically
+    from compliance_synth.service.refit import refit_mechanism
     from compliance_synth.verification.report import report_json
 
     to_stdout = output is not None and str(output) == "-"

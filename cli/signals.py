@@ -7,7 +7,7 @@ caller ignores, as ``nohup`` does SIGHUP, stays ignored) raise :class:`Terminate
 thread; once the cleanup has run, :func:`die` ends the process by that same signal, so that the
 caller sees the status it expects (143 in a shell for SIGTERM).  SIGINT keeps Python's
 KeyboardInterrupt (exit 130); SIGKILL cannot be caught (stale temporaries are removed by the next
-write into the folder, ``schemas/files.py``).
+write into the folder, ``schemas/atomic.py``).
 """
 from __future__ import annotations
 

@@ -1,17 +1,18 @@
 """csynth engine: geometry-based synthesis of planar compliances (Huang & Schimmels 2019).
 
 Importing the package loads only its exceptions (:mod:`.errors`).  The API functions are imported
-on first use (:func:`__getattr__`): the engine's ``synthesize_serial``, ``synthesize_parallel``,
-``compliance_from_stiffness`` and ``stiffness_from_compliance`` (numpy), and the file functions
-``load_mechanism``, ``verify``, ``write_mechanism`` and ``draw`` (from
-:mod:`compliance_synth.schemas`), so ``import compliance_synth`` loads neither YAML, pydantic nor
-matplotlib; matplotlib is imported by :mod:`compliance_synth.diagram` when a diagram is drawn.
+on first use (:func:`__getattr__`) from the service layer (:mod:`compliance_synth.service`):
+``synthesize_serial`` and ``synthesize_parallel`` (the engine's, their spec-form arguments validated
+by the spec's models when given as plain data), ``load_mechanism``, ``verify``, ``write_mechanism``
+and ``draw``; ``compliance_from_stiffness`` and ``stiffness_from_compliance`` are the engine's
+(numpy).  So ``import compliance_synth`` loads neither YAML, pydantic nor matplotlib; matplotlib is
+imported by :mod:`compliance_synth.diagram` when a diagram is drawn.
 
 Examples
 --------
 >>> import compliance_synth
 >>> compliance_synth.synthesize_serial.__module__, compliance_synth.verify.__name__
-('compliance_synth.serial', 'verify_mechanism')
+('compliance_synth.service.api', 'verify_mechanism')
 """
 from .errors import CsynthError, InternalError, NoMechanismError, NumericallySingularError, SpecError
 
@@ -39,14 +40,14 @@ __all__ = [
 # Loaded on first use: numpy for the engine, YAML/pydantic for files; importing the package (as
 # ``csynth --help`` does, through compliance_synth.cli) loads none of them.
 _LAZY = {
-    "synthesize_serial": ("compliance_synth.serial", "synthesize_serial"),
-    "synthesize_parallel": ("compliance_synth.parallel", "synthesize_parallel"),
+    "synthesize_serial": ("compliance_synth.service.api", "synthesize_serial"),
+    "synthesize_parallel": ("compliance_synth.service.api", "synthesize_parallel"),
     "compliance_from_stiffness": ("compliance_synth.frames", "compliance_from_stiffness"),
     "stiffness_from_compliance": ("compliance_synth.frames", "stiffness_from_compliance"),
     "load_mechanism": ("compliance_synth.schemas.mechanism", "load_mechanism"),
-    "verify": ("compliance_synth.schemas.files", "verify_mechanism"),
-    "write_mechanism": ("compliance_synth.schemas.files", "write_mechanism"),
-    "draw": ("compliance_synth.schemas.files", "draw"),
+    "verify": ("compliance_synth.service.verify", "verify_mechanism"),
+    "write_mechanism": ("compliance_synth.service.outputs", "write_mechanism"),
+    "draw": ("compliance_synth.service.outputs", "draw"),
 }
 
 
@@ -61,7 +62,7 @@ def __getattr__(name):
     -------
     function
         ``synthesize_serial``, ``synthesize_parallel``, ``compliance_from_stiffness``,
-        ``stiffness_from_compliance``, ``load_mechanism``, ``verify`` (``schemas.files.verify_mechanism``),
+        ``stiffness_from_compliance``, ``load_mechanism``, ``verify`` (``service.verify.verify_mechanism``),
         ``write_mechanism`` or ``draw``.
 
     Raises

@@ -22,7 +22,7 @@ from .objectives import OBJECTIVES
 from .workspace import Workspace
 
 __all__ = ["SynthesisOptions", "options_of", "PARALLEL_ONLY", "COMPONENTS", "DEFAULT_COMPONENTS", "MAX_SAMPLES", "OBJECTIVES", "SpecBlock",
-           "check_fixed_names", "check_workspace", "disk_radius_needed", "plain_workspace"]
+           "check_fixed_names", "check_workspace", "disk_radius_needed"]
 
 # How many components a mechanism may have (the paper's five by default; README, "Choosing n").
 COMPONENTS = range(3, 9)
@@ -106,16 +106,17 @@ class SynthesisOptions:
 
     @classmethod
     def of(cls, kind: ElementKind, fixed=None, construction=None, seed=0, **options) -> "SynthesisOptions":
-        """The options of an API call: ``fixed`` and ``construction`` in the plain data a spec file
-        holds (tuples and numpy arrays taken as the lists they hold) validated by the spec file's
-        own checks, a workspace given as a spec's plain data made a
-        :class:`~compliance_synth.workspace.Workspace`, the rest as keywords.
+        """The options of an engine call: ``fixed`` and ``construction`` validated already
+        (:class:`SpecBlock`, as the spec file's models make them), the rest as keywords.
+
+        Plain data as a spec file holds it (``fixed={"J1": (0, 1)}``, ``workspace={"box": ...}``) is
+        validated by those models before it reaches the engine: ``compliance_synth.synthesize_serial``
+        / ``synthesize_parallel`` do so (:mod:`compliance_synth.service.api`).
 
         Parameters
         ----------
         kind : duality.ElementKind
-        fixed, construction : dict or None
-            A :class:`SpecBlock` (validated already) is taken as it is.
+        fixed, construction : SpecBlock or None
         seed : int or array_like of int
         **options
             The other attributes, by name.
@@ -127,21 +128,18 @@ class SynthesisOptions:
         Raises
         ------
         SpecError
-            The first problem, naming the field (an unknown keyword too).
+            The first problem, naming the field (an unknown keyword, plain data, too).
         """
         unknown = sorted(set(options) - _KEYWORDS)
         if unknown:
             raise SpecError(f"unknown option (expected one of {', '.join(sorted(_KEYWORDS))})", unknown[0])
-        if fixed is None:
-            fixed = {}
-        given = [b for b in (fixed, construction) if b and not isinstance(b, SpecBlock)]
-        if given:
-            from .schemas.arguments import spec_arguments  # only when plain data is given (start-up)
-
-            components = options.get("components", DEFAULT_COMPONENTS)
-            fixed, construction = spec_arguments(kind, fixed, construction,
-                                                 components if _is_int(components) else None)
-        return cls(kind, fixed=dict(fixed), construction=construction, seed=seed, **plain_workspace(options))
+        plain = [name for name, block in (("fixed", fixed), ("construction", construction),
+                                          ("workspace", options.get("workspace")))
+                 if isinstance(block, dict) and block and not isinstance(block, SpecBlock)]
+        if plain:
+            raise SpecError(f"plain spec data is validated by the spec file's models first: call "
+                            f"compliance_synth.synthesize_{kind.mechanism}, which does", plain[0])
+        return cls(kind, fixed=dict(fixed or {}), construction=construction, seed=seed, **options)
 
     @property
     def names(self):
@@ -295,25 +293,6 @@ def _check_construction(o):
     if steering:
         raise SpecError(f"explicit construction choices cannot be combined with {', '.join(steering)} "
                         "(the sampler's settings: workspace, objective, samples, avoid_crossings)", "construction")
-
-
-def plain_workspace(options: dict) -> dict:
-    """``options`` with a spec-form ``workspace`` made a :class:`~compliance_synth.workspace.Workspace`.
-
-    Parameters
-    ----------
-    options : dict
-        Keyword options of a synthesis; ``workspace`` may be plain data as in a spec file.
-
-    Returns
-    -------
-    dict
-        ``options`` itself when its workspace is not plain data, else a copy
-        (:meth:`Workspace.from_spec`).
-    """
-    if isinstance(options.get("workspace"), dict):
-        return {**options, "workspace": Workspace.from_spec(options["workspace"])}
-    return options
 
 
 def check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_raw, errors, tau=None):

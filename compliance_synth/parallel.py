@@ -111,15 +111,16 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, *, options=Non
     ----------
     K : array_like, shape (3, 3) or (..., 3, 3)
         Symmetric positive-definite stiffness.
-    fixed : dict, optional
-        Spring axes already placed, ``{"S1": {"point": (x, y), "direction": (dx, dy)}}``: up to
-        ``components − 1`` of S1..Sn, in the form of a spec file's ``fixed:`` (tuples and numpy
-        arrays are taken as lists), validated by the spec file's model with its messages.
+    fixed : SpecBlock, optional
+        Spring axes already placed, ``{"S1": {"point": [x, y], "direction": [dx, dy]}}``: up to
+        ``components − 1`` of S1..Sn, a spec file's ``fixed:`` validated by its model
+        (:class:`~compliance_synth.options.SpecBlock`; ``compliance_synth.synthesize_parallel``
+        validates plain data and calls this).
     seed : int or array_like of int, shape (...)
         The sampler's seed, or one per target of a stack.
     construction : dict, optional
-        Explicit choices of Sec. 5.2 by role name (``T12``, ``T34``, ``T23``, ``l5``, ``T14``), in the
-        form of a spec file's ``construction:`` and validated as it is.
+        Explicit choices of Sec. 5.2 by role name (``T12``, ``T34``, ``T23``, ``l5``, ``T14``): a spec
+        file's ``construction:`` validated by its model (a ``SpecBlock``, as ``fixed``).
     options : options.SynthesisOptions, optional
         Every option at once (made and validated already; then ``fixed``, ``seed``,
         ``construction`` and the keywords must not be given).
@@ -148,7 +149,8 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, *, options=Non
     Examples
     --------
     >>> K = [[6, -4, 2], [-4, 12, 10], [2, 10, 18]]
-    >>> r = synthesize_parallel(K, fixed={"S1": {"point": (0, 0), "direction": (1, 0)}}, seed=0)
+    >>> from compliance_synth.options import SpecBlock
+    >>> r = synthesize_parallel(K, fixed=SpecBlock({"S1": {"point": [0.0, 0.0], "direction": [1.0, 0.0]}}), seed=0)
     >>> r.directions.shape, bool((r.stiffnesses > 0).all())
     ((5, 2), True)
     """

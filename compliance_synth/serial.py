@@ -74,15 +74,15 @@ def synthesize_serial(C, fixed=None, seed=0, construction=None, *, options=None,
     ----------
     C : array_like, shape (3, 3) or (..., 3, 3)
         Symmetric positive-definite compliance, in a frame with lengths in any unit.
-    fixed : dict, optional
-        Joints already placed, ``{"J1": (x, y), "J5": (x, y)}``: up to ``components − 1`` of J1..Jn,
-        in the form of a spec file's ``fixed:`` (tuples and numpy arrays are taken as lists),
-        validated by the spec file's model with its messages.
+    fixed : SpecBlock, optional
+        Joints already placed, ``{"J1": [x, y], "J5": [x, y]}``: up to ``components − 1`` of J1..Jn,
+        a spec file's ``fixed:`` validated by its model (:class:`~compliance_synth.options.SpecBlock`;
+        ``compliance_synth.synthesize_serial`` validates plain data and calls this).
     seed : int or array_like of int, shape (...)
         The sampler's seed, or one per target of a stack.
     construction : dict, optional
-        Explicit choices of Sec. 5.1/5.3 by role name (``l12``, ``l34``, ``l23``, ``l14``, ``J5``), in
-        the form of a spec file's ``construction:`` and validated as it is.
+        Explicit choices of Sec. 5.1/5.3 by role name (``l12``, ``l34``, ``l23``, ``l14``, ``J5``): a
+        spec file's ``construction:`` validated by its model (a ``SpecBlock``, as ``fixed``).
     options : options.SynthesisOptions, optional
         Every option at once (made and validated already; then ``fixed``, ``seed``,
         ``construction`` and the keywords must not be given).
@@ -111,7 +111,8 @@ def synthesize_serial(C, fixed=None, seed=0, construction=None, *, options=None,
     Examples
     --------
     >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
-    >>> r = synthesize_serial(C, fixed={"J1": (-2, -2), "J5": (2, -2)}, seed=0)
+    >>> from compliance_synth.options import SpecBlock
+    >>> r = synthesize_serial(C, fixed=SpecBlock({"J1": [-2.0, -2.0], "J5": [2.0, -2.0]}), seed=0)
     >>> r.positions.shape, bool((r.compliances > 0).all())
     ((5, 2), True)
     """

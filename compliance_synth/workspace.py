@@ -24,9 +24,10 @@ CHUNK_UNITS = 1 << 20
 class Workspace:
     """A closed region where components may be placed: a polygon (either orientation) or a disk.
 
-    Make one with :func:`box`, :func:`disk` or :func:`polygon`, or from a spec's plain data with
-    :meth:`from_spec`; pass it as ``workspace=`` to ``synthesize_serial`` / ``synthesize_parallel``
-    (which also take the plain data directly).
+    Make one with :func:`box`, :func:`disk` or :func:`polygon` (a spec's plain data is made one by
+    the spec's own model: :func:`compliance_synth.service.api.workspace_from_spec`); pass it as
+    ``workspace=`` to ``synthesize_serial`` / ``synthesize_parallel`` (``compliance_synth``'s also
+    take the plain data).
 
     Parameters
     ----------
@@ -38,15 +39,13 @@ class Workspace:
     radius : float, optional
         A disk's radius (None for a polygon).
     spec : dict, optional
-        The spec's plain data it was made from (:meth:`from_spec`), as a file records it; None for
+        The spec's plain data it was made from, as a file records it; None for
         one made by :func:`box`, :func:`disk` or :func:`polygon`.
 
     Examples
     --------
     >>> box((-3, -3), (3, 3)).contains([[0, 0], [4, 0]]).tolist()
     [True, False]
-    >>> Workspace.from_spec({"disk": {"centre": [0, 0], "radius": 2}}).radius
-    2.0
     """
 
     kind: str
@@ -54,47 +53,6 @@ class Workspace:
     centre: np.ndarray | None = None
     radius: float | None = None
     spec: dict | None = field(default=None, compare=False, repr=False)
-
-    @classmethod
-    def from_spec(cls, data) -> "Workspace":
-        """The workspace of a spec's ``workspace:`` block, as plain data.
-
-        Validated by the spec file's own model with its messages.
-
-        Parameters
-        ----------
-        data : dict
-            ``{"box": {"min": [x, y], "max": [x, y]}}``, ``{"disk": {"centre": [x, y], "radius": r}}``
-            or ``{"polygon": [[x, y], ...]}``.
-
-        Returns
-        -------
-        Workspace
-
-        Raises
-        ------
-        SpecError
-            The data is not a valid workspace (the message names the field, ``workspace.…``).
-
-        Examples
-        --------
-        >>> Workspace.from_spec({"box": {"min": [0, 0], "max": [2, 1]}}).vertices.tolist()
-        [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]]
-        """
-        from pydantic import ValidationError
-
-        from .errors import SpecError
-        from .schemas.common import format_validation_error, one_line
-        from .schemas.spec import Workspace as WorkspaceModel
-
-        try:
-            model = WorkspaceModel.model_validate(data)
-        except ValidationError as exc:
-            lines = [f"workspace.{ln}" if ln[:1].isalpha() else f"workspace{ln}"
-                     for ln in format_validation_error(exc)]
-            field, _, message = one_line(lines).partition(": ")
-            raise SpecError(message, field) from None
-        return model.region()
 
     @property
     def diameter(self) -> float:

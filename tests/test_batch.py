@@ -329,21 +329,23 @@ def test_a_dying_worker_fails_only_its_spec():
 def test_an_internal_error_is_its_own_status_and_a_junit_error(tmp_path, monkeypatch):
     """A defect met while synthesizing one spec is an internal error in the summary, the report
     and JUnit (``<error>``), never "invalid"; the other specs go on."""
-    import compliance_synth
     import xml.etree.ElementTree as ET
+
+    import compliance_synth
+    from compliance_synth.service import api
 
     (tmp_path / "in").mkdir()
     for name in ("a", "b"):
         (tmp_path / "in" / f"{name}.yaml").write_text(
             "mechanism: serial\ncompliance: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n" + ("seed: 7\n" if name == "b" else ""))
-    real = compliance_synth.synthesize_serial
+    real = api.synthesize_serial
 
     def flaky(C, *, options):
         if options.seed == 7:
             raise compliance_synth.InternalError("internal error: LinAlgError: Singular matrix")
         return real(C, options=options)
 
-    monkeypatch.setattr(compliance_synth, "synthesize_serial", flaky)
+    monkeypatch.setattr(api, "synthesize_serial", flaky)
     out = tmp_path / "out"
     res = CliRunner().invoke(app, ["batch", str(tmp_path / "in"), "--out", str(out), "--jobs", "1",
                                    "--report", str(tmp_path / "r.json"), "--junit", str(tmp_path / "j.xml")])

@@ -208,7 +208,7 @@ def test_a_hand_written_file_carries_its_workspace():
 def test_far_construction_points_are_arrows_at_the_edge_with_coordinates():
     from compliance_synth.diagram import diagram_limits
     from compliance_synth.schemas.mechanism import validate_mechanism
-    from compliance_synth.schemas.files import diagram_of
+    from compliance_synth.service.outputs import diagram_of
 
     mech = ROOT / "docs" / "paper-parallel.mechanism.yaml"  # T23 1.4 spreads away: drawn in place
     doc, svg = _synthesize(ROOT / "examples" / "linear-flexure-guide.yaml", "construction")

@@ -26,7 +26,7 @@ from compliance_synth.cli import batch as B
 from compliance_synth.cli.batch_work import declared_kind
 from compliance_synth.cli.main import app
 from compliance_synth.cli.pipeline import Outcome
-from compliance_synth.schemas import files as F
+from compliance_synth.schemas import atomic as F
 from compliance_synth.schemas.atomic import _host_tag
 
 PAPER_C = "compliance:\n  - [0.58, 0.46, -0.32]\n  - [0.46, 0.52, -0.34]\n  - [-0.32, -0.34, 0.28]\n"
@@ -270,7 +270,7 @@ def test_sigint_at_any_moment(tmp_path, monkeypatch, moment):
 
     monkeypatch.setattr(B, "_write", write)
     monkeypatch.setattr(B, "_summary", summary)
-    monkeypatch.setattr("compliance_synth.cli.pipeline.write_atomically", atomic)
+    monkeypatch.setattr("compliance_synth.schemas.atomic.write_atomically", atomic)
     res = CliRunner().invoke(app, ["batch", str(specs), "--out", str(out), "--jobs", "1", "--no-svg",
                                    "--report", str(out / "r.json"), "--junit", str(out / "j.xml")])
     report = json.loads((out / "r.json").read_text())
@@ -292,7 +292,7 @@ _SLOW_WRITER = """
 import os, sys, time
 from pathlib import Path
 from compliance_synth.cli import signals
-from compliance_synth.schemas.files import write_atomically
+from compliance_synth.schemas.atomic import write_atomically
 signals.install()
 real = os.fsync
 def slow(fd):

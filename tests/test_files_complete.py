@@ -12,7 +12,8 @@ import pytest
 import yaml
 
 from compliance_synth.cli.pipeline import synthesize_spec
-from compliance_synth.workspace import Workspace, box, disk, polygon
+from compliance_synth.service.api import workspace_from_spec
+from compliance_synth.workspace import box, disk, polygon
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
@@ -120,7 +121,7 @@ def test_written_points_lie_in_the_workspace_as_written(tmp_path):
             assert o.exit_code == 3, o.message
             continue
         doc = yaml.safe_load(o.mechanism_text)
-        region = Workspace.from_spec(doc["settings"]["workspace"])
+        region = workspace_from_spec(doc["settings"]["workspace"])
         pts = [j["position"] for j in doc.get("joints") or []] + [a for s in doc.get("springs") or []
                                                                    for a in s["attachments"]]
         assert region.contains(np.array(pts, float), exact=True).all()

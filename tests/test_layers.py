@@ -1,7 +1,8 @@
 """The layers, read from every import (module level and inside functions): engine
-(``compliance_synth.*``) → ``schemas`` (I/O: models, YAML, files) → service → ``cli``, each importing
-only downwards, and no import cycle.  What still goes against it is listed below, each with its
-reason, so that nothing new can: the list may only shrink."""
+(``compliance_synth.*`` but the service) → ``schemas`` (I/O: models, YAML, schema export, atomic
+writes) → service (``compliance_synth.service``) → ``cli``, each importing only downwards, and no
+import cycle: so the service is the only part of ``compliance_synth/`` that imports ``schemas``, and
+the engine imports neither ``schemas`` nor ``cli``."""
 from __future__ import annotations
 
 import ast
@@ -10,19 +11,13 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 
-# Upward imports that remain (engine → schemas), each inside a function: the API's plain spec data
-# (fixed=, construction=, workspace= as a spec file holds them) is validated by the spec file's
-# own pydantic models.  They go when those checks are engine code (or move to a service layer).
-KNOWN_UPWARD = {("compliance_synth.options", "compliance_synth.schemas.arguments"),
-                ("compliance_synth.workspace", "compliance_synth.schemas.common"),
-                ("compliance_synth.workspace", "compliance_synth.schemas.spec")}
-# Cycles that remain through imports inside functions: the one above.
-KNOWN_CYCLES = [{"compliance_synth.options", "compliance_synth.schemas.arguments", "compliance_synth.schemas.spec",
-                 "compliance_synth.workspace"}]
+# Upward imports and cycles that remain, each with its reason: none (the list may only stay empty).
+KNOWN_UPWARD: set = set()
+KNOWN_CYCLES: list = []
 # csynth names imported inside functions (start-up: matplotlib, pydantic, YAML and the other kind's
 # modules load only when used; a few break the cycles above); counted so that the number is seen,
 # and may only fall.
-FUNCTION_LEVEL_IMPORTS_AT_MOST = 212
+FUNCTION_LEVEL_IMPORTS_AT_MOST = 170
 
 
 def layer(module: str) -> int:

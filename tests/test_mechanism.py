@@ -11,7 +11,7 @@ import compliance_synth as cs
 from compliance_synth.components import Joint, Spring
 from compliance_synth.duality import PARALLEL, SERIAL
 from compliance_synth.mechanism import Mechanism, from_synthesis
-from compliance_synth.schemas.files import mechanism_texts
+from compliance_synth.service.documents import mechanism_texts
 from compliance_synth.schemas.mechanism import load_mechanism, validate_mechanism
 from compliance_synth.schemas.yaml_loader import load_yaml_bytes, load_yaml_file
 from compliance_synth.target import target_of

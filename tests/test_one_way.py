@@ -51,7 +51,7 @@ def test_verifying_a_file_normalizes_its_target_once(tmp_path, normalizations):
 def test_the_file_is_built_from_the_mechanism_it_describes():
     """What is written is the Mechanism's numbers, read back to the same floats."""
     from compliance_synth.mechanism import from_synthesis
-    from compliance_synth.schemas.files import mechanism_texts
+    from compliance_synth.service.documents import mechanism_texts
     from compliance_synth.schemas.mechanism import validate_mechanism
     from compliance_synth.schemas.yaml_loader import load_yaml_bytes
 
@@ -70,7 +70,7 @@ def test_a_file_read_and_written_again_is_the_same_bytes(name, tmp_path):
     """file -> Mechanism (the reader) -> document (the writer, achieved and quality recomputed):
     the same bytes as the file synthesis wrote."""
     from compliance_synth.cli.main import app
-    from compliance_synth.schemas.files import mechanism_texts
+    from compliance_synth.service.documents import mechanism_texts
     from compliance_synth.schemas.mechanism import load_mechanism
     from typer.testing import CliRunner
 

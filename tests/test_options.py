@@ -107,3 +107,24 @@ def test_a_parallel_only_key_in_a_serial_spec_says_so(tmp_path):
     with pytest.raises(SpecError) as info:
         cs.synthesize_serial(C, min_spring_length=0.2)
     assert res.stderr.strip().endswith(str(info.value))
+
+
+def test_the_engine_takes_typed_values_and_the_api_validates_plain_data():
+    """Plain spec data is the spec models' to validate (the service's API front); the engine's own
+    function refuses it naming the field, and takes what the front made of it to the same result."""
+    import compliance_synth as cs
+    from compliance_synth.errors import SpecError
+    from compliance_synth.options import SpecBlock
+    from compliance_synth.serial import synthesize_serial as engine
+
+    C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+    for kwargs, field in (({"fixed": {"J1": (-2, -2)}}, "fixed"),
+                          ({"workspace": {"box": {"min": [-3, -3], "max": [3, 3]}}}, "workspace")):
+        with pytest.raises(SpecError) as err:
+            engine(C, **kwargs)
+        assert err.value.field == field and "compliance_synth.synthesize_serial" in str(err.value)
+    api = cs.synthesize_serial(C, fixed={"J1": (-2, -2)}, seed=3)
+    typed = engine(C, fixed=SpecBlock({"J1": [-2.0, -2.0]}), seed=3)
+    assert api.positions.tolist() == typed.positions.tolist() and api.values.tolist() == typed.values.tolist()
+    with pytest.raises(SpecError, match="expected a number"):
+        cs.synthesize_serial(C, fixed={"J1": (0, "a")})

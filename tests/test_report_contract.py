@@ -76,7 +76,7 @@ def test_the_json_keys_are_fields_in_their_order(cli_json):
 
 
 def test_report_json_is_the_cli_json(cli_json):
-    from compliance_synth.schemas.files import verification_report_of
+    from compliance_synth.service.verify import verification_report_of
     from compliance_synth.schemas.mechanism import load_mechanism
 
     mech = load_mechanism(PAPER_SERIAL)

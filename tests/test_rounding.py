@@ -17,7 +17,7 @@ import pytest
 from compliance_synth.cli.pipeline import synthesize_spec
 from compliance_synth.deviation import atan2_degrees, deviation
 from compliance_synth.rounding import round_mechanism
-from compliance_synth.schemas.files import verify_mechanism
+from compliance_synth.service.verify import verify_mechanism
 from compliance_synth.schemas.yaml_loader import load_yaml_file
 from compliance_synth.target import target_of
 
@@ -127,7 +127,7 @@ def test_seeded_population(tmp_path, kind):
     components keep their numbers, the others lie on the grid and every value has N digits."""
     from compliance_synth import synthesize_parallel, synthesize_serial
     from compliance_synth.mechanism import from_synthesis
-    from compliance_synth.schemas.files import mechanism_texts
+    from compliance_synth.service.documents import mechanism_texts
     from population import compliance_with
 
     rng = np.random.default_rng(20)

@@ -1,0 +1,121 @@
+"""The Python API's synthesis functions (``compliance_synth.synthesize_serial`` /
+``synthesize_parallel``): the engine's, with their spec-form arguments validated first.
+
+``fixed=``, ``construction=`` and ``workspace=`` may be given as the plain data a spec file holds
+under the keys of the same names; they are validated here by the spec file's own models
+(:mod:`compliance_synth.schemas.arguments`, :mod:`compliance_synth.schemas.spec`), so a bad argument
+gets the spec file's message naming the field, and the engine
+(:func:`compliance_synth.serial.synthesize_serial`, :func:`compliance_synth.parallel.synthesize_parallel`)
+receives typed values only.  The models (pydantic) are imported only when such data is given:
+``cs.synthesize_serial(C)`` loads none of them.
+"""
+from __future__ import annotations
+
+from compliance_synth.duality import PARALLEL, SERIAL
+from compliance_synth.options import DEFAULT_COMPONENTS, SpecBlock
+
+__all__ = ["synthesize_serial", "synthesize_parallel", "workspace_from_spec"]
+
+
+def synthesize_serial(C, fixed=None, seed=0, construction=None, *, options=None, **keywords):
+    """:func:`compliance_synth.serial.synthesize_serial`, its ``fixed``, ``construction`` and
+    ``workspace`` accepted as a spec file's plain data (see there for every parameter).
+
+    Examples
+    --------
+    >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+    >>> r = synthesize_serial(C, fixed={"J1": (-2, -2), "J5": (2, -2)}, seed=0)
+    >>> r.positions.shape, bool((r.compliances > 0).all())
+    ((5, 2), True)
+    """
+    from compliance_synth.serial import synthesize_serial as engine
+
+    fixed, construction, keywords = spec_form(SERIAL, fixed, construction, keywords)
+    return engine(C, fixed, seed, construction, options=options, **keywords)
+
+
+def synthesize_parallel(K, fixed=None, seed=0, construction=None, *, options=None, **keywords):
+    """:func:`compliance_synth.parallel.synthesize_parallel`, its ``fixed``, ``construction`` and
+    ``workspace`` accepted as a spec file's plain data (see there for every parameter).
+
+    Examples
+    --------
+    >>> K = [[6, -4, 2], [-4, 12, 10], [2, 10, 18]]
+    >>> r = synthesize_parallel(K, fixed={"S1": {"point": (0, 0), "direction": (1, 0)}}, seed=0)
+    >>> r.directions.shape, bool((r.stiffnesses > 0).all())
+    ((5, 2), True)
+    """
+    from compliance_synth.parallel import synthesize_parallel as engine
+
+    fixed, construction, keywords = spec_form(PARALLEL, fixed, construction, keywords)
+    return engine(K, fixed, seed, construction, options=options, **keywords)
+
+
+def spec_form(kind, fixed, construction, keywords):
+    """``fixed``, ``construction`` and a keyword ``workspace`` given as plain data, validated by the
+    spec file's models and returned marked validated (:class:`~compliance_synth.options.SpecBlock`, a
+    :class:`~compliance_synth.workspace.Workspace`); typed values and absent ones as given.
+
+    Raises
+    ------
+    SpecError
+        The spec file's first message, naming the field (``fixed.J1: expected a pair [x, y]``).
+    """
+    plain = [b for b in (fixed, construction) if b and not isinstance(b, SpecBlock)]
+    if plain:
+        from compliance_synth.schemas.arguments import spec_arguments
+
+        components = keywords.get("components", DEFAULT_COMPONENTS)
+        valid, made = spec_arguments(kind, fixed, construction, components if _is_count(components) else None)
+        fixed = SpecBlock(valid) if fixed else fixed
+        construction = None if made is None else SpecBlock(made)
+    if isinstance(keywords.get("workspace"), dict):
+        keywords = {**keywords, "workspace": workspace_from_spec(keywords["workspace"])}
+    return fixed, construction, keywords
+
+
+def _is_count(x):
+    """An integer (not a bool): a count the names can be checked against."""
+    import numbers
+
+    return isinstance(x, numbers.Integral) and not isinstance(x, bool)
+
+
+def workspace_from_spec(data):
+    """The workspace of a spec's ``workspace:`` block given as plain data, validated by the spec
+    file's own model with its messages.
+
+    Parameters
+    ----------
+    data : dict
+        ``{"box": {"min": [x, y], "max": [x, y]}}``, ``{"disk": {"centre": [x, y], "radius": r}}``
+        or ``{"polygon": [[x, y], ...]}``.
+
+    Returns
+    -------
+    Workspace
+
+    Raises
+    ------
+    SpecError
+        The data is not a valid workspace (the message names the field, ``workspace.…``).
+
+    Examples
+    --------
+    >>> workspace_from_spec({"box": {"min": [0, 0], "max": [2, 1]}}).vertices.tolist()
+    [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]]
+    """
+    from pydantic import ValidationError
+
+    from compliance_synth.errors import SpecError
+    from compliance_synth.schemas.common import format_validation_error, one_line
+    from compliance_synth.schemas.spec import Workspace as WorkspaceModel
+
+    try:
+        model = WorkspaceModel.model_validate(data)
+    except ValidationError as exc:
+        lines = [f"workspace.{ln}" if ln[:1].isalpha() else f"workspace{ln}"
+                 for ln in format_validation_error(exc)]
+        field, _, message = one_line(lines).partition(": ")
+        raise SpecError(message, field) from None
+    return model.region()

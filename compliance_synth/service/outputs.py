@@ -1,0 +1,121 @@
+"""Files written from results: a synthesis as its mechanism file (and diagram), a mechanism's diagram
+as SVG, PNG or PDF -- atomically (:func:`compliance_synth.schemas.atomic.write_atomically`).
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from compliance_synth.errors import CsynthError
+from compliance_synth.mechanism import from_synthesis
+from compliance_synth.options import SynthesisOptions
+from compliance_synth.schemas.atomic import write_atomically
+from compliance_synth.schemas.spec import Units
+from compliance_synth.synthesis import Synthesis
+from compliance_synth.verification import report_of
+
+from .documents import as_mechanism, mechanism_texts
+
+__all__ = ["write_mechanism", "draw", "diagram_of"]
+
+
+def write_mechanism(result, path, *, units=None, svg=None) -> None:
+    """Write a single synthesis result as a mechanism file (and optionally its diagram), as
+    ``csynth serial|parallel`` writes them: achieved values recomputed from the written numbers,
+    the file verified before it is written, atomically.
+
+    Parameters
+    ----------
+    result : the result of ``synthesize_serial`` / ``synthesize_parallel`` for one target
+    path : the mechanism file to write (YAML)
+    units : dict, optional
+        ``{"length": ..., "force": ...}``, recorded in the file.
+    svg : path, optional
+        Also draw the construction diagram there.
+
+    Raises
+    ------
+    CsynthError
+        A stacked result, a failed one, or an output that cannot be written.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import compliance_synth as cs
+    >>> r = cs.synthesize_serial([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "chain.mechanism.yaml"
+    >>> cs.write_mechanism(r, out)
+    >>> cs.verify(out)["realized"]
+    True
+    """
+
+    if not isinstance(result, Synthesis):
+        raise CsynthError("expected the result of one synthesize_serial / synthesize_parallel call "
+                          "(a stack: write each element's .take(i))", "result")
+    if units is not None:
+        try:
+            units = Units.model_validate(units).model_dump()
+        except ValueError as exc:
+            raise CsynthError(f"expected {{length: ..., force: ...}}: {exc}".splitlines()[0], "units") from None
+    # the file records the seed, the count and the clearance (the API's other options are not a spec's)
+    settings = SynthesisOptions(result.kind, seed=result.seed, components=len(result.names),
+                                min_clearance=result.min_clearance)
+    mech = from_synthesis(result, settings=settings, units=units)
+    text, svg_text, _ = mechanism_texts(mech, svg is not None)
+    files = {Path(path): text}
+    if svg is not None:
+        files[Path(svg)] = svg_text
+    write_atomically(files)
+
+
+def draw(mechanism, path, view="construction") -> None:
+    """Draw a mechanism's diagram (``csynth draw``), as SVG, PNG or PDF by the suffix of ``path``.
+
+    Parameters
+    ----------
+    mechanism : path or Mechanism
+    path : the file to write (``.svg``, ``.png`` or ``.pdf``)
+    view : ``"construction"`` (default), ``"build"`` or ``"both"`` (``csynth draw --view``)
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> import compliance_synth as cs
+    >>> out = pathlib.Path(tempfile.mkdtemp()) / "paper.svg"
+    >>> cs.draw("docs/paper-serial.mechanism.yaml", out)
+    >>> out.read_text().startswith("<?xml")
+    True
+    """
+    write_atomically({Path(path): diagram_of(mechanism, path, view)})
+
+
+def diagram_of(mechanism, path, view="construction"):
+    """The diagram of ``mechanism`` (a path or Mechanism) in the format ``path``'s suffix names:
+    SVG text, or PNG / PDF bytes.  Raises CsynthError for another suffix (before drawing).
+
+    The file is verified first (its numbers as written): one that does not realize its target is
+    drawn without its construction record (that of other numbers), "not realized (ε = …)" in the
+    title.
+
+    Parameters
+    ----------
+    mechanism : str, Path or Mechanism
+    path : str or Path
+        Where it will be written (its suffix: ``.svg``, ``.png`` or ``.pdf``).
+    view : {"construction", "build", "both"}
+
+    Returns
+    -------
+    str or bytes
+    """
+    from compliance_synth.diagram import FORMATS, VIEWS, render  # matplotlib: only when a diagram is drawn
+
+    fmt = FORMATS.get(Path(path).suffix.lower())
+    if fmt is None:
+        raise CsynthError(f"{path}: unknown diagram format {Path(path).suffix or '(no suffix)'!r}: "
+                          "give a path ending in .svg, .png or .pdf")
+    if view not in VIEWS:
+        raise CsynthError(f"unknown diagram view {view!r}: give construction, build or both", "view")
+    mech = as_mechanism(mechanism)
+    report = report_of(mech)
+    status = None if report.realized else {"epsilon": float(report.epsilon)}
+    return render(mech, fmt, view, status)

@@ -1,0 +1,140 @@
+"""A spec file to its mechanism documents and diagrams (``csynth serial``, ``parallel`` and every
+``batch`` worker): read and validate the spec, synthesize, round (``--round``), and make each
+design's file text, diagram and report.  No printing, no exits, nothing written.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from compliance_synth.deviation import bound_text, worst_text
+from compliance_synth.errors import NoMechanismError
+from compliance_synth.mechanism import from_synthesis
+from compliance_synth.schemas.spec import load_spec, synthesis_options
+from compliance_synth.target import target_of
+
+from . import api
+from .documents import mechanism_texts
+
+__all__ = ["SpecSynthesis", "synthesize_file"]
+
+
+@dataclass(frozen=True)
+class SpecSynthesis:
+    """What one spec produced (its designs realized; any failure raised instead).
+
+    Attributes
+    ----------
+    kind : {"serial", "parallel"}
+    seed : int
+        The seed used (``--seed``, else the spec's, else 0).
+    texts : list of (str, str or None)
+        Per design (1..N): its mechanism file's text and its diagram's SVG (None without one).
+    report : dict
+        Design 1's verification report (:func:`~compliance_synth.service.documents.mechanism_texts`).
+    warnings : list of str
+        Design 1's file warnings, and a shortfall of designs if fewer were admissible than asked.
+    detail : str
+        What ``--verbose`` shows of the sampler's choices.
+    within : dict or None
+        ``--round``: the rounded design's verdict and its words (``holds``, ``worst``, ``text``).
+    """
+
+    kind: str
+    seed: int
+    texts: list
+    report: dict
+    warnings: list
+    detail: str
+    within: dict | None = None
+
+
+def synthesize_file(source, kind, seed, svg, designs, round_digits, components=None, svg_view="construction",
+                    rounding=None, data=None) -> SpecSynthesis:
+    """Synthesize one spec file (``csynth serial|parallel``, a ``batch`` worker).
+
+    Parameters
+    ----------
+    source : str
+        The spec's path (``-``: stdin).
+    kind : {"serial", "parallel"} or None
+        The command's kind; None (batch): the spec's ``mechanism:``.
+    seed : int or None
+        ``--seed`` (None: the spec's, else 0).
+    svg : bool
+        Whether to draw each design's diagram.
+    designs : int
+        ``--designs``.
+    round_digits : int
+        Significant digits of the quality report's rounding check.
+    components : int or None
+        ``--components``.
+    svg_view : {"construction", "build", "both"}
+    rounding : dict or None
+        ``{"positions": D, "values": N, "percent": P, "angle": A}`` (``--round``, ``--within``).
+    data : optional
+        The spec's document, if already read (batch reads it to tell specs from other files).
+
+    Returns
+    -------
+    SpecSynthesis
+
+    Raises
+    ------
+    CsynthError
+        The spec is invalid (exit 2) or no admissible design was found (NoMechanismError, exit 3).
+    """
+    spec = load_spec(source, kind, components, data)
+    kind = kind or spec.mechanism
+    target = target_of(spec.matrix, spec.form)  # validated and normalized once, for every layer below
+    seed = seed if seed is not None else (spec.seed if spec.seed is not None else 0)
+    synth = getattr(api, f"synthesize_{kind}")  # imports its kind's engine module only
+    options = synthesis_options(spec, seed, designs)
+    result = synth(target, options=options)
+    singles = [result] if designs == 1 else [result.take(i) for i in range(designs) if result.ok[i]]
+    shortfall = []
+    if designs > 1 and len(singles) < designs:
+        if not singles:
+            raise NoMechanismError(f"no admissible distinct design found, {designs} asked: raise samples: "
+                                   "(the sampler's candidate budget) to search further")
+        # the designs found are written (numbered 1..k), with a warning that says how to find more
+        shortfall = [f"only {len(singles)} of the {designs} designs asked are admissible and distinct: "
+                     f"wrote {len(singles)}; raise samples: (the sampler's candidate budget) to search further"]
+    units = spec.units.model_dump() if spec.units is not None else None
+    mechs = [from_synthesis(r, target, options, units) for r in singles]  # the options as its settings
+    if rounding is not None:
+        mechs = [_rounded(m, rounding, options.workspace, k, len(mechs)) for k, m in enumerate(mechs, start=1)]
+    made = [mechanism_texts(m, svg, round_digits, view=svg_view, rounding=rounding) for m in mechs]
+    report = made[0][2]
+    roles = report.get("roles") or {}
+    detail = (f"degeneracy {report['degeneracy']:.3g} (bar 1e-3), smallest value {report['min_value']:.4g}"
+              + (f", paper roles {', '.join(f'{k}={v}' for k, v in roles.items())}" if roles else ""))
+    return SpecSynthesis(kind, seed, [(t, g) for t, g, _ in made], report, list(mechs[0].warnings) + shortfall,
+                         detail, _within_words(report, target, units) if rounding is not None else None)
+
+
+def _rounded(mech, rounding, workspace, k, count):
+    """Design ``k`` rounded (``--round``); NoMechanismError (exit 3) naming the worst quantity and
+    the first finer roundings that meet the bound when it is not within ``--within``."""
+    from compliance_synth.rounding import finer_roundings, round_mechanism, rounding_text  # --round only
+
+    args = (rounding.get("positions"), rounding.get("values"), workspace, rounding.get("percent", 1.0),
+            rounding.get("angle"))
+    rounded = round_mechanism(mech, *args)
+    if rounded.within["holds"]:
+        return rounded.mechanism
+    bound = bound_text(rounding.get("percent", 1.0), rounding.get("angle"))
+    unit = (mech.units or {}).get("length")
+    finer = finer_roundings(mech, *args)
+    hint = ("; finer rounding that meets it: " + ", or ".join(rounding_text(f["positions"], f["values"]) for f in finer)
+            if finer else "; no finer rounding tried (positions D/2 … D/16, values N+1 … N+4) meets it")
+    design = f"design {k}: " if count > 1 else ""
+    raise NoMechanismError(f"{design}the rounded design ({rounding_text(args[0], args[1])}) is not within {bound}: "
+                           f"worst: {worst_text(rounded.within, rounded.deviation, mech.ell, unit)}{hint}; "
+                           "nothing written")
+
+
+def _within_words(report, target, units):
+    """The rounded design's verdict for the result line: ``{"holds", "worst", "text"}``."""
+    block = report["deviation"]
+    unit = (units or {}).get("length")
+    return {**block["within"], "text": worst_text(block["within"], block, float(target.ell), unit)}

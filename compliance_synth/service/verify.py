@@ -1,0 +1,160 @@
+"""``csynth verify``: a mechanism judged against its target from its numbers as written, with what the
+file layer adds to the engine's report (conflicts, stale recorded fields, the deviation and its
+verdict, quality).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from compliance_synth.conflicts import mechanism_conflicts
+from compliance_synth.errors import CsynthError
+from compliance_synth.quality import mechanism_quality
+from compliance_synth.verification import report_dict, report_of
+
+from .documents import as_mechanism, deviation_verdict
+
+__all__ = ["verify_mechanism", "verification_report_of", "stale_fields", "STALE_TOLERANCE"]
+
+
+def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
+    """Judge a mechanism against its target, from its numbers as written (``csynth verify``).
+
+    Parameters
+    ----------
+    mechanism : path or Mechanism
+        A mechanism file, or a Mechanism (one read by :func:`compliance_synth.load_mechanism`, or
+        synthesized).
+    tol : float, optional
+        Tolerance on ε instead of the file's τ.
+    round_digits : int
+        Significant digits of the quality block's rounding check.
+    within : (percent, angle or None), optional
+        A physical tolerance (``verify --within``): the report gains ``deviation``
+        (:func:`deviation_verdict`) and ``within`` (its verdict).
+
+    Returns
+    -------
+    dict
+        The report ``csynth verify --json`` prints (``docs/verify-json.md``): ``realized``,
+        ``epsilon``, ``tolerance``, ``components``, the diagnosis, ``quality`` ... as plain data
+        (:func:`~compliance_synth.verification.report_dict` of :func:`verification_report_of`;
+        a number that is not finite stays a float here, where the JSON has null).
+
+    Raises
+    ------
+    CsynthError
+        The file cannot be read or is invalid (exit 2 on the command line).
+
+    Examples
+    --------
+    >>> import compliance_synth as cs
+    >>> report = cs.verify("docs/paper-serial.mechanism.yaml")
+    >>> report["realized"], report["epsilon"] <= report["tolerance"]
+    (True, True)
+    """
+
+    return report_dict(verification_report_of(mechanism, tol, round_digits, within))
+
+
+def verification_report_of(mechanism, tol=None, round_digits=3, within=None):
+    """:func:`verify_mechanism` as a typed value: the engine's report with what the file layer
+    judges (conflicts, stale fields, the deviation with ``within``, quality).
+
+    Parameters
+    ----------
+    mechanism, tol, round_digits, within
+        As for :func:`verify_mechanism`.
+
+    Returns
+    -------
+    VerificationReport
+        ``file``, ``units`` and ``refit`` ABSENT (the command line adds them).
+
+    Raises
+    ------
+    CsynthError
+        The file cannot be read or is invalid, or ``tol`` is not finite and positive.
+    """
+
+    mech = as_mechanism(mechanism)
+    if tol is not None and not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
+        raise CsynthError("--tol must be a finite positive number", "tol")
+    report = report_of(mech, tol=tol, units=mech.units)  # its target validated when the file was read
+    extra = {"conflicts": _conflicts_of(mech)}
+    stale = stale_fields(mech)
+    if stale:  # only then: the report of a file whose derived fields agree stays as it was
+        extra["stale"] = stale
+    if within is not None:  # ``verify --within P% --within-angle A``: the deviation and its verdict
+        extra["deviation"], extra["within"] = deviation_verdict(mech, report, *within)
+    values = np.array([c.value for c in report.components])
+    extra["quality"] = None
+    if np.all(np.isfinite(values)):
+        # defined for any finite values; value_ratio (largest over smallest) only when all are > 0,
+        # quality_report sets it to null otherwise
+        try:
+            extra["quality"] = mechanism_quality(mech, values, round_digits)
+        except (ArithmeticError, ValueError):  # e.g. a component 1e300 away: the sums overflow
+            extra["quality"] = None
+    return replace(report, **extra)
+
+
+# How far a recorded derived field may lie from the matrix's before it is stale: relative to the
+# field (ℓ, κ) or to ℓ (the centre); far above the last bits in which csynth versions may differ.
+STALE_TOLERANCE = 1e-9
+
+
+def stale_fields(mech):
+    """The derived target fields a mechanism file records (``target.centre``,
+    ``characteristic_length``, ``kappa``) that differ from what its matrix gives: information only,
+    the verdict is the matrix's (``csynth verify`` warns of each).
+
+    Parameters
+    ----------
+    mech : Mechanism
+        As read (:func:`~compliance_synth.schemas.mechanism.load_mechanism`: ``extra["target"]`` holds
+        the recorded fields).
+
+    Returns
+    -------
+    list of dict
+        Per stale field, in file order: ``field`` (its key), ``file`` (the value recorded),
+        ``matrix`` (the value the matrix gives) and ``text`` (``stale centre: file says (1.3,
+        -1.14), the matrix gives (1.21, -1.14)``).  Empty when every recorded field agrees (to
+        :data:`STALE_TOLERANCE`) or none is recorded.
+    """
+
+    recorded, target = mech.extra.get("target", {}), mech.target
+    ell = float(target.ell)
+    stale = []
+    if recorded.get("centre") is not None:
+        given, derived = [float(c) for c in recorded["centre"]], [float(c) for c in target.centre]
+        if not float(np.hypot(given[0] - derived[0], given[1] - derived[1])) <= STALE_TOLERANCE * ell:
+            stale.append(_stale("centre", "centre", given, derived))
+    for field, name, derived in (("characteristic_length", "ℓ (characteristic_length)", ell),
+                                 ("kappa", "κ (kappa)", float(target.kappa))):
+        given = recorded.get(field)
+        if given is not None and not abs(float(given) - derived) <= STALE_TOLERANCE * abs(derived):
+            stale.append(_stale(field, name, float(given), derived))
+    return stale
+
+
+def _stale(field, name, given, derived):
+    """One entry of :func:`stale_fields`."""
+    show = (lambda v: f"({v[0]:.6g}, {v[1]:.6g})") if isinstance(given, list) else (lambda v: f"{v:.6g}")
+    return {"field": field, "file": given, "matrix": derived,
+            "text": f"stale {name}: file says {show(given)}, the matrix gives {show(derived)}"}
+
+
+def _conflicts_of(mech):
+    """The report's ``conflicts``: each of :func:`compliance_synth.conflicts.mechanism_conflicts` as
+    plain data (``what``, ``components``, ``distance`` and ``distance_ell`` or ``point``, ``text``)."""
+
+    found, texts, clearance = mechanism_conflicts(mech)
+    ell = mech.ell
+    return [{"what": c.what, "components": list(c.components), "how": c.how,
+             "distance": c.distance, "distance_ell": None if c.distance is None else c.distance / ell,
+             "point": None if c.point is None else list(c.point), "clearance": clearance, "text": t}
+            for c, t in zip(found, texts)]
