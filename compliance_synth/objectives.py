@@ -20,15 +20,13 @@ import numpy as np
 from .attachments import DEFAULT_SPRING_LENGTH, spring_attachments
 from .duality import PARALLEL, SERIAL
 from .naming import candidate_order, given_frame
+from .options import OBJECTIVES
 from .quality import enclosing_radius
 from .linalg3 import cholesky3, solve_lower3
 from .screws import line_from_wrench, point_from_twist
 
-__all__ = ["OBJECTIVES", "metric", "within_workspace",
+__all__ = ["metric", "within_workspace",
            "check_budget", "candidate_units", "crossing_units", "WORK_BUDGET", "CHUNK_UNITS", "conflict_counts", "occupied_points"]
-
-OBJECTIVES = ("spread", "compact", "balanced", "robust")
-
 
 # Candidates are evaluated in chunks of at most this many units (a unit: one component of one
 # candidate against one workspace vertex), so that the temporary arrays stay near 100 MB whatever

@@ -18,7 +18,6 @@ import numpy as np
 
 from .duality import PARALLEL, SERIAL, ElementKind
 from .errors import NoMechanismError, SpecError
-from .objectives import OBJECTIVES
 from .workspace import Workspace
 
 __all__ = ["SynthesisOptions", "options_of", "PARALLEL_ONLY", "COMPONENTS", "DEFAULT_COMPONENTS", "MAX_SAMPLES", "OBJECTIVES", "SpecBlock",
@@ -27,6 +26,9 @@ __all__ = ["SynthesisOptions", "options_of", "PARALLEL_ONLY", "COMPONENTS", "DEF
 # How many components a mechanism may have (the paper's five by default; README, "Choosing n").
 COMPONENTS = range(3, 9)
 DEFAULT_COMPONENTS = 5
+# The sampler's objectives (``objective:``), the default first (:mod:`compliance_synth.objectives`).
+OBJECTIVES = ("spread", "compact", "balanced", "robust")
+
 # The largest candidate budget per round a spec may ask (``samples:``).
 MAX_SAMPLES = 1_000_000
 
