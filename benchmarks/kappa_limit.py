@@ -5,7 +5,7 @@ limits").  For κ = 1e6, 1e7, …, 1e14 and frames whose origin lies 0, 5 and 30
 compliance centre, it writes ~100 seeded specs per cell (serial specs as a compliance, parallel
 specs as a stiffness; random rotation, lengths scaled 10^U(-3,3), values 10^U(-3,3), no fixed
 components), runs each through the same pipeline as ``csynth serial|parallel``
-(``cli.pipeline.synthesize_spec``) with ``compliance_synth.frames.KAPPA_LIMIT`` raised for the
+(``cli.pipeline.synthesize_spec``) with ``compliance_synth.tolerances.KAPPA_LIMIT`` raised for the
 run, and re-verifies every written mechanism independently from its text
 (``compliance_synth.verification.verify``: ε ≤ τ and every value > 0).
 
@@ -39,7 +39,7 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
-import compliance_synth.frames as frames  # noqa: E402
+import compliance_synth.tolerances as tolerances  # noqa: E402
 from compliance_synth.cli.pipeline import synthesize_spec  # noqa: E402
 from compliance_synth.frames import normalization  # noqa: E402
 from compliance_synth.verification import verify  # noqa: E402
@@ -144,8 +144,8 @@ def main(argv=None):
     kinds = args.kinds.split(",")
     distances = [float(d) for d in args.distances.split(",")]
 
-    saved = frames.KAPPA_LIMIT
-    # Raise the limit wherever it is read (frames, and any module that imported the name).
+    saved = tolerances.KAPPA_LIMIT
+    # Raise the limit wherever it is read (tolerances, and any module that imported the name).
     patched = [m for m in list(sys.modules.values())
                if m is not None and getattr(m, "__name__", "").startswith("compliance_synth")
                and isinstance(getattr(m, "KAPPA_LIMIT", None), float)]

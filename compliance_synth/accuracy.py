@@ -24,6 +24,7 @@ from .duality import FORMS, LINES, POINTS
 from .frames import normalization, ordinary, prescaled
 from .frames import symmetric_part as _sym
 from .linalg3 import cholesky3, congruence, dot, eigvalsh_extremes3, lower_inverse3, matmul, sym_norm3
+from .tolerances import TAU_FLOOR
 
 __all__ = ["U", "tolerance", "exact_error", "element_outer_integer", "ExactMatrix",
            "exact_matrix", "weighted_sum_exact"]
@@ -70,8 +71,7 @@ def _conditioning_matrix(M, form, n=None):
         return _sym(congruence(Li, np.abs(M)))
 
 
-# τ's floor, and the γ below which 100 u γ cannot exceed it
-TAU_FLOOR = 1e-9
+# the γ below which 100 u γ cannot exceed τ's floor
 _GAMMA_FLOOR = TAU_FLOOR / (100.0 * U)
 
 
@@ -96,7 +96,7 @@ def tolerance(M, form, n=None):
     Returns
     -------
     ndarray, shape (...)
-        τ, at least :data:`TAU_FLOOR`.
+        τ, at least :data:`~compliance_synth.tolerances.TAU_FLOOR`.
 
     Examples
     --------

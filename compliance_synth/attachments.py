@@ -6,12 +6,38 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["spring_attachments", "DEFAULT_SPRING_LENGTH", "ATTACHMENT_HALF_SPAN"]
+__all__ = ["spring_attachments", "least_spring_length", "DEFAULT_SPRING_LENGTH", "ATTACHMENT_HALF_SPAN"]
 
 # Default minimum distance between a spring's attachment points, in characteristic lengths.
 DEFAULT_SPRING_LENGTH = 0.25
 # Without a workspace, attachments lie this many ℓ either side of the axis point.
 ATTACHMENT_HALF_SPAN = 0.5
+
+
+def least_spring_length(min_spring_length, ell):
+    """The least distance between a spring's attachment points, in length units: the spec's
+    ``min_spring_length`` when it gives one, else ``DEFAULT_SPRING_LENGTH`` ℓ (ℓ/4).
+
+    Parameters
+    ----------
+    min_spring_length : float or None
+        The spec's value (length units), or None.
+    ell : float or array_like
+        The characteristic length ℓ (broadcasting).
+
+    Returns
+    -------
+    float or ndarray
+        ``min_spring_length`` itself when given; ``DEFAULT_SPRING_LENGTH * ell`` otherwise.
+
+    Examples
+    --------
+    >>> least_spring_length(None, 2.0), least_spring_length(0.3, 2.0)
+    (0.5, 0.3)
+    """
+    if min_spring_length is None:
+        return DEFAULT_SPRING_LENGTH * ell
+    return min_spring_length
 
 
 def spring_attachments(points, directions, ell, workspace=None, min_length=None):

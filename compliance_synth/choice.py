@@ -13,7 +13,7 @@ import numpy as np
 from . import objectives, sampler
 from .duality import PARALLEL, SERIAL
 from .errors import NoMechanismError
-from .tolerances import REACH_LIMIT
+from .tolerances import CONJUGATE_TOL, REACH_LIMIT
 __all__ = ["ROUNDS", "BLOCK", "Selection", "rounds_of", "choose_free", "search_last", "AT_INFINITY_TYPE"]
 
 # Candidates per spec in successive rounds; a spec moves on only while no candidate of the
@@ -431,7 +431,7 @@ def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, f
         return _four_component_reason(kind, Mn, fw)
     if m == 1 and k == 2:
         from .linalg3 import cholesky3, solve_lower3
-        from .remainder import CONJUGATE_TOL, conjugate_pair
+        from .remainder import conjugate_pair
 
         L = cholesky3(Mn)
         _, r, cos = conjugate_pair(solve_lower3(L[None, None], fw[None]))

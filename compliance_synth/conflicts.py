@@ -10,8 +10,8 @@ overlap of positive length (two consecutive links folded back onto each other); 
 which share a joint, do not cross otherwise.  The tests on the written numbers are exact
 (orientation signs of the given floats via fractions); distances are Euclidean, in the file's length
 units.  The sampler's bulk filter (:func:`segment_pairs_meet`, :func:`near_pairs`) is conservative:
-it counts segments within :data:`CROSSING_MARGIN` of meeting as crossing and points within a
-relative :data:`CLEARANCE_MARGIN` of the clearance as too close, so that what it accepts passes the
+it counts segments within :data:`~compliance_synth.tolerances.CROSSING_MARGIN` of meeting as crossing and points within a
+relative :data:`~compliance_synth.tolerances.CLEARANCE_MARGIN` of the clearance as too close, so that what it accepts passes the
 exact test after the numbers are rounded to the file's floats.
 """
 from __future__ import annotations
@@ -23,6 +23,7 @@ import numpy as np
 
 from .duality import LINES, POINTS
 from .segments import meeting_point, orientation, segments_conflict, segments_touch  # noqa: F401 (re-exported)
+from .tolerances import CLEARANCE_MARGIN, CROSSING_MARGIN
 
 __all__ = ["DEFAULT_CLEARANCE", "Conflict", "clearance_of", "orientation", "segments_touch", "segments_conflict",
            "find_conflicts", "conflict_text", "mechanism_conflicts", "with_conflict_warnings", "segment_pairs_meet",
@@ -32,11 +33,6 @@ __all__ = ["DEFAULT_CLEARANCE", "Conflict", "clearance_of", "orientation", "segm
 # points, closer than this are warned of (the spec's ``min_clearance:`` overrides it, in length units).
 # The same fraction of ℓ as the near-coincidence of fixed components (tolerances.NEAR_COINCIDENT).
 DEFAULT_CLEARANCE = 0.05
-# The sampler's filter: segments within this many ℓ (times their length) of meeting count as
-# crossing, points within this relative margin of the clearance as too close.  Far above the
-# roundoff between a candidate and its written floats (~1e-15 ℓ), far below any physical size.
-CROSSING_MARGIN = 1e-9
-CLEARANCE_MARGIN = 1e-9
 
 
 def _overlap_length(a, b, c, d) -> float:
@@ -314,7 +310,7 @@ def folded_back(a, b, c, margin):
 
 
 def near_pairs(p, q, clearance):
-    """Whether points are closer than the clearance (grown by :data:`CLEARANCE_MARGIN`).
+    """Whether points are closer than the clearance (grown by :data:`~compliance_synth.tolerances.CLEARANCE_MARGIN`).
 
     Parameters
     ----------

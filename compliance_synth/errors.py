@@ -49,8 +49,8 @@ class SpecError(CsynthError, ValueError):
 class NumericallySingularError(SpecError):
     """The behaviour is beyond what double precision synthesizes reliably (a :class:`SpecError`, exit 2).
 
-    Its intrinsic condition number κ exceeds ``frames.KAPPA_LIMIT``, or its tolerance τ in the
-    frame it was given in exceeds ``frames.TAU_LIMIT`` (its entries fix the behaviour only to
+    Its intrinsic condition number κ exceeds ``tolerances.KAPPA_LIMIT``, or its tolerance τ in the
+    frame it was given in exceeds ``tolerances.TAU_LIMIT`` (its entries fix the behaviour only to
     that relative accuracy: give it in or near its centre frame).
 
     Examples

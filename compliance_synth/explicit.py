@@ -16,7 +16,7 @@ from .duality import LINES, PARALLEL, POINTS, SERIAL, ElementKind
 from .errors import NoMechanismError, SpecError
 from .linalg3 import dot, matvec, norm
 from .screws import twist_at_infinity, twist_from_point, wrench_from_line
-from .tolerances import DEGENERACY_MIN, INCIDENCE_TOL
+from .tolerances import CLOSURE_RESIDUAL, DEGENERACY_MIN, INCIDENCE_TOL
 
 __all__ = ["complete_construction", "role_vectors"]
 
@@ -233,8 +233,8 @@ def _complete_one(kind, M_w, given, fixed, all_given, rng, rank):
             if all_given and not off[0] <= INCIDENCE_TOL:
                 raise NoMechanismError("does not lie on l_t (Eq. 66): the equality condition "
                                        "(Eq. 65) fails", "construction.T14")
-        admissible = np.all(v > 0, axis=-1) & (res < 1e-8)
-        closed = np.all(np.isfinite(v), axis=-1) & (res < 1e-8)
+        admissible = np.all(v > 0, axis=-1) & (res < CLOSURE_RESIDUAL)
+        closed = np.all(np.isfinite(v), axis=-1) & (res < CLOSURE_RESIDUAL)
         singular += int(np.sum(~closed))
         nonpositive += int(np.sum(closed & ~admissible))
         if all_given:
@@ -276,7 +276,7 @@ def _inadmissible(kind, v, res, M_w, E):
     evaluated in the whitened frame."""
     from .verification import geometric_condition
 
-    if not np.all(np.isfinite(v)) or not res < 1e-8:
+    if not np.all(np.isfinite(v)) or not res < CLOSURE_RESIDUAL:
         return ("inadmissible: the chosen lines and points give a singular construction "
                 "(coincident or parallel choices)")
     prop = f"Proposition {kind.sign_prop} (Eq. {kind.sign_eq})"

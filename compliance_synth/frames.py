@@ -30,29 +30,15 @@ import numpy as np
 from .compensated import two_product
 from .errors import guarded
 from .linalg3 import congruence, matmul, spd_inverse3
+from .tolerances import ORDINARY_RANGE
 
 __all__ = [
-    "KAPPA_LIMIT",
-    "TAU_LIMIT",
     "Normalization",
     "normalization",
     "compliance_from_stiffness",
     "stiffness_from_compliance",
     "inverse_in_frame",
 ]
-
-# κ beyond which a behaviour is refused as numerically singular.  Measured (README,
-# "Numerical limits"): up to this κ every seeded spec of the population synthesizes and
-# verifies with ε ≤ τ; beyond it the Schur complement D = A − b bᵀ/c33 loses all digits
-# of its small eigenvalue for ordinary frames.
-KAPPA_LIMIT = 1e10
-# Entries (and non-zero diagonal entries) csynth computes with: beyond, sums of two entries or of
-# the whitened values can leave the double range (measured: 1e306·I synthesizes, 1e308·I cannot).
-ENTRY_RANGE = (1e-300, 1e300)
-# docs/definitions.md, "Symmetry and numerical singularity": a behaviour whose own digits fix it to worse than this τ (1 %)
-# is numerically singular in its frame (e.g. four cable axes through one point: rank 2 in exact
-# arithmetic, positive definite only by rounding) and is refused instead of "realized" within τ.
-TAU_LIMIT = 1e-2
 
 _FORMS = ("compliance", "stiffness")
 
@@ -167,11 +153,12 @@ def _prescale_exponents(M):
 
 
 def ordinary(M) -> bool:
-    """Every entry within 1e100 and every diagonal entry at least 1e-100 in magnitude: products
-    of two entries (and of their square roots) stay well inside the float range."""
+    """Every entry within 1e100 and every diagonal entry at least 1e-100 in magnitude
+    (:data:`~compliance_synth.tolerances.ORDINARY_RANGE`): products of two entries (and of their
+    square roots) stay well inside the float range."""
     with np.errstate(invalid="ignore"):
         diag = np.abs(np.diagonal(M, axis1=-2, axis2=-1))
-        return bool(np.all(np.abs(M) <= 1e100) and np.all(diag >= 1e-100))
+        return bool(np.all(np.abs(M) <= ORDINARY_RANGE[1]) and np.all(diag >= ORDINARY_RANGE[0]))
 
 
 def prescaled(M):

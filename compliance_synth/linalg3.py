@@ -18,6 +18,8 @@ import functools
 
 import numpy as np
 
+from .tolerances import EIGEN_BRACKET_MARGIN
+
 U = 2.0 ** -53  # unit roundoff of IEEE double
 
 # Inside a quiet function already (this thread or task): its errstate holds for the nested calls,
@@ -431,7 +433,7 @@ def eigvalsh_extremes3(S, sides=(0, 1)):
     p3 = a * (b * c - e * e) - d * (d * c - e * f) + f * (d * e - b * f)
     m = p1 / 3.0
     frob2 = a * a + b * b + c * c + 2.0 * (d * d + e * e + f * f)
-    spread = np.sqrt(np.maximum(frob2 / 3.0 - m * m, 0.0) * 2.0) * (1.0 + 1e-12)
+    spread = np.sqrt(np.maximum(frob2 / 3.0 - m * m, 0.0) * 2.0) * (1.0 + EIGEN_BRACKET_MARGIN)
     sign = np.array([-1.0, 1.0])[list(sides)].reshape((len(sides),) + (1,) * np.ndim(m))
     lam = m + sign * spread  # below (side 0) and above (side 1) every eigenvalue
     inward = -sign

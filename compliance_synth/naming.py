@@ -13,6 +13,7 @@ import numpy as np
 
 from .compensated import two_product
 from .duality import PARALLEL, SERIAL, ElementKind
+from .tolerances import RELATIVE_TIE
 
 __all__ = ["assign_free_names", "candidate_order", "given_frame"]
 
@@ -73,7 +74,7 @@ def _chain_order(E_raw, E_w, base, free_idx, k):
     diff = pts[:, :, None, :] - pts[:, None, :, :]
     dist = np.sqrt(diff[..., 0] ** 2 + diff[..., 1] ** 2).reshape(S, n * n)
     length = dist[:, links].sum(-1)  # (S, P)
-    tied = length <= length.min(axis=1, keepdims=True) * (1.0 + 1e-9)
+    tied = length <= length.min(axis=1, keepdims=True) * (1.0 + RELATIVE_TIE)
     first_x = -E_w[..., 1][:, table[:, 0]]  # whitened x of the joint taking J1, (S, P)
     return table[np.argmin(np.where(tied, first_x, np.inf), axis=1)]
 

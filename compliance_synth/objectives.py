@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 
-from .attachments import DEFAULT_SPRING_LENGTH, spring_attachments
+from .attachments import least_spring_length, spring_attachments
 from .duality import PARALLEL, SERIAL
 from .naming import candidate_order, given_frame
 from .quality import enclosing_radius
@@ -278,9 +278,7 @@ def _axes(kind, n, E):
 
 def _min_length(n, min_spring_length):
     """Minimum spring length per spec, shaped (S, 1, 1) to broadcast over candidates and springs."""
-    if min_spring_length is None:
-        return DEFAULT_SPRING_LENGTH * n.ell[:, None, None]
-    return np.full((n.ell.shape[0], 1, 1), float(min_spring_length))
+    return np.zeros((n.ell.shape[0], 1, 1)) + least_spring_length(min_spring_length, n.ell[:, None, None])
 
 
 def within_workspace(kind, n, E, workspace, min_spring_length=None):
@@ -298,7 +296,7 @@ def within_workspace(kind, n, E, workspace, min_spring_length=None):
     workspace : Workspace or None
         The region candidates must fit in (None: no limit).
     min_spring_length : float or None
-        Springs: length units (None: :data:`DEFAULT_SPRING_LENGTH` ℓ).
+        Springs: length units (None: :func:`~compliance_synth.attachments.least_spring_length`, ℓ/4).
 
     Returns
     -------
@@ -452,7 +450,8 @@ def _suspension_conflict_plan(kind, selection, m):
 def _conflict_frame(n, E, selection):
     """What both kinds' counts share: clearance and crossing margin ``(S, 1, 1)``, the pairs
     ``i < j`` of slots and which of them count (not both fixed)."""
-    from .conflicts import CROSSING_MARGIN, clearance_of
+    from .conflicts import clearance_of
+    from .tolerances import CROSSING_MARGIN
 
     ell = n.ell[:, None, None]
     m, k = E.shape[2], len(selection.fixed_names)

@@ -22,6 +22,7 @@ import numpy as np
 
 from .duality import KINDS, LINES, POINTS
 from .linalg3 import cholesky3, dot, lower_inverse3, matmul, matvec, norm
+from .tolerances import RELATIVE_TIE, SCALE_FLOOR
 
 __all__ = ["QualityReport", "enclosing_radius", "value_ratio", "sensitivities", "round_significant",
            "quality_report", "quality_of", "mechanism_quality"]
@@ -121,7 +122,7 @@ def _enclosing_radius_unit(P):
     R = np.concatenate(radii, axis=-1)  # (..., m)
     with np.errstate(invalid="ignore"):
         far = norm(P[..., None, :, :] - C[..., :, None, :]).max(-1)
-        ok = np.isfinite(R) & (far <= R * (1 + 1e-9) + 1e-300)
+        ok = np.isfinite(R) & (far <= R * (1 + RELATIVE_TIE) + SCALE_FLOOR)
     return np.min(np.where(ok, R, np.inf), axis=-1)
 
 

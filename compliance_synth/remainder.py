@@ -24,9 +24,10 @@ import numpy as np
 
 from .linalg3 import _quiet, cholesky3, dot, lstsq_columns, matvec, norm, solve_lower3, spd_inverse3
 from .realization import design_matrix, sym_unvec, sym_vec
+from .tolerances import CONJUGATE_TOL
 
 __all__ = ["pd_values", "rank_two", "rank_one", "conjugate_pair", "four_component_condition", "FIXED_SHARE",
-           "CONJUGATE_TOL", "cone_matrix", "cone_directions_at", "last_row_margins", "orthonormal_pair"]
+           "cone_matrix", "cone_directions_at", "last_row_margins", "orthonormal_pair"]
 
 # Fixed-component values are drawn as this fraction range of the largest value that keeps the
 # remainder positive definite: away from 0 (the fixed component must carry load) and from the
@@ -174,11 +175,6 @@ def rank_two(u, gaussians, uniforms):
     x = f1[..., None, :] * c0[..., None] + f2[..., None, :] * c1[..., None]  # rows (S, N, 2, 3)
     return v, x
 
-
-# Two fixed elements of a three-component mechanism must be conjugate (their whitened directions
-# orthogonal) to this relative accuracy; a mechanism that realizes M has them orthogonal to
-# within rounding (a few units of 1e-16 times the condition of the whitening).
-CONJUGATE_TOL = 1e-9
 
 
 @_quiet

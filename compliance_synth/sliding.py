@@ -185,20 +185,19 @@ def mounted_attachments(points, directions, ell, fixed, min_clearance, workspace
         In length units (None: :data:`conflicts.DEFAULT_CLEARANCE` ℓ).
     workspace : Workspace or None
     min_length : float or None
-        The least distance between a spring's attachment points (None: ``DEFAULT_SPRING_LENGTH`` ℓ).
+        The least distance between a spring's attachment points (None: :func:`~compliance_synth.attachments.least_spring_length`, ℓ/4).
     avoid_crossings : bool
 
     Returns
     -------
     ndarray, shape (..., n, 2, 2)
     """
-    from .conflicts import CROSSING_MARGIN, clearance_of
-    from .attachments import DEFAULT_SPRING_LENGTH, spring_attachments
+    from .conflicts import clearance_of
+    from .tolerances import CROSSING_MARGIN
+    from .attachments import least_spring_length, spring_attachments
 
     with np.errstate(invalid="ignore"):  # the NaN rows of a stack's failed elements stay NaN
-        if min_length is None:
-            min_length = DEFAULT_SPRING_LENGTH * ell
-        att, _ = spring_attachments(points, directions, ell, workspace, min_length)
+        att, _ = spring_attachments(points, directions, ell, workspace, least_spring_length(min_length, ell))
         if avoid_crossings:
             room = slide_room(points, directions, att, workspace)
             att = slide_segments(att, directions, room, ~np.asarray(fixed, bool),

@@ -21,9 +21,10 @@ import numpy as np
 from .accuracy import tolerance
 from .duality import FORMS
 from .errors import NumericallySingularError, SpecError
-from .frames import (ENTRY_RANGE, KAPPA_LIMIT, TAU_LIMIT, Normalization, inverse_in_frame, normalization,
+from .frames import (Normalization, inverse_in_frame, normalization,
                      symmetric_part)
 from .linalg3 import cholesky3, congruence, lower_inverse3, spd_inverse3
+from .tolerances import ASYMMETRY_NAMED, ENTRY_RANGE, KAPPA_LIMIT, NEARLY_SINGULAR, TAU_LIMIT
 
 
 __all__ = ["Target", "assess_target", "target_of", "assess_behaviours", "check_behaviour", "as_matrix"]
@@ -294,30 +295,20 @@ def assess_behaviours(M, form: str, field: str | None = None):
     return sym, errors, n, tau
 
 
-# Two entries M[i][j] and M[j][i] are "a pair that differs" when they differ by more than this
-# fraction of the larger (far beyond the rounding of K = inv(C), a few units of 1e-16 times κ).
-_ASYMMETRY_NAMED = 1e-6
-
-
 def _asymmetric_pair(M, form):
     """``"C[0][1] = 2 but C[1][0] = 0"`` for the pair of entries (rows and columns from 0) that differ
-    most, relative to the larger, when some pair differs by more than :data:`_ASYMMETRY_NAMED`; else None."""
+    most, relative to the larger, when some pair differs by more than :data:`~compliance_synth.tolerances.ASYMMETRY_NAMED`; else None."""
     worst, where = 0.0, None
     for i, j in ((0, 1), (0, 2), (1, 2)):
         a, b = float(M[i, j]), float(M[j, i])
         big = max(abs(a), abs(b))
-        if big > 0 and abs(a - b) > _ASYMMETRY_NAMED * big and abs(a - b) / big > worst:
+        if big > 0 and abs(a - b) > ASYMMETRY_NAMED * big and abs(a - b) / big > worst:
             worst, where = abs(a - b) / big, (i, j, a, b)
     if where is None:
         return None
     i, j, a, b = where
     sym = "C" if form == "compliance" else "K"
     return f"{sym}[{i}][{j}] = {a:.6g} but {sym}[{j}][{i}] = {b:.6g} (rows and columns from 0)"
-
-
-# A symmetric matrix with positive diagonal whose unit-diagonal form D M D (D = diag(M)^(-1/2)) has
-# its smallest eigenvalue above −this is singular up to the rounding of its entries, not a typo.
-_NEARLY_SINGULAR = 1e-9
 
 
 def _indefinite_reason(M, form):
@@ -334,7 +325,7 @@ def _indefinite_reason(M, form):
             return f"{sym}[{i}][{i}] = {M[i, i]:.6g} ≤ 0, and every diagonal entry must be positive; {smallest}"
     d = 1.0 / np.sqrt(np.diagonal(M))  # the unit-free form of M: unit diagonal (a congruence: same signs)
     unit_smallest = eigh3(M * d[:, None] * d[None, :])[0][0]
-    if unit_smallest > -_NEARLY_SINGULAR:
+    if unit_smallest > -NEARLY_SINGULAR:
         return (f"it is singular or nearly so in its own digits ({smallest}; of its unit-diagonal form "
                 f"{unit_smallest:.2g}): rigid or free in a direction, e.g. a cable "
                 "suspension whose axes all pass through one point; csynth realizes only positive definite targets")

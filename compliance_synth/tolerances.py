@@ -11,8 +11,11 @@ frame (the centre at the origin, ℓ = 1; ``docs/definitions.md``).
 """
 from __future__ import annotations
 
-__all__ = ["INCIDENCE_TOL", "DEGENERACY_MIN", "NEAR_COINCIDENT", "REACH_LIMIT", "AT_INFINITY", "PARALLEL_MEET",
-           "HOMOGENEOUS_ZERO", "LOW_LEVERAGE", "ZERO_LEVERAGE"]
+__all__ = ["INCIDENCE_TOL", "CLOSURE_RESIDUAL", "CONJUGATE_TOL", "DEGENERACY_MIN", "NEAR_COINCIDENT", "REACH_LIMIT",
+           "AT_INFINITY", "PARALLEL_MEET", "HOMOGENEOUS_ZERO", "SCALE_FLOOR", "KAPPA_LIMIT", "TAU_LIMIT", "TAU_FLOOR",
+           "ENTRY_RANGE", "ORDINARY_RANGE", "ASYMMETRY_NAMED", "NEARLY_SINGULAR", "CROSSING_MARGIN",
+           "CLEARANCE_MARGIN", "RELATIVE_TIE", "EIGEN_BRACKET_MARGIN", "NNLS_TOL", "NNLS_DROP", "REFIT_PROGRESS",
+           "LOW_LEVERAGE", "ZERO_LEVERAGE", "LABEL_TIE", "TICK_VIEW_MARGIN", "DRAWN_DEGENERACY"]
 
 # ---------------------------------------------------------------------------------------------
 # Incidence
@@ -25,6 +28,14 @@ __all__ = ["INCIDENCE_TOL", "DEGENERACY_MIN", "NEAR_COINCIDENT", "REACH_LIMIT", 
 # spring attachments off their axis.  (Formerly ``synthesis.INCIDENCE_TOL`` and
 # ``verification.INCIDENCE_TOLERANCE``, both still importable under those names.)
 INCIDENCE_TOL = 1e-9
+# The whitened residual of the least-squares values (Eq. 8 / Eq. 10) of a completed construction
+# above which the construction is singular (coincident, parallel or concurrent choices): a proper
+# construction closes to rounding (~1e-15), a singular one leaves a residual of order 1.
+CLOSURE_RESIDUAL = 1e-8
+# Two fixed elements of a three-component mechanism must be conjugate (their whitened directions
+# orthogonal) to this relative accuracy; a mechanism that realizes M has them orthogonal to
+# within rounding (a few units of 1e-16 times the condition of the whitening).
+CONJUGATE_TOL = 1e-9
 
 # ---------------------------------------------------------------------------------------------
 # Degeneracy
@@ -52,8 +63,10 @@ NEAR_COINCIDENT = 0.05
 # envelope populations reach 1.6e3 ℓ; 1e3 would refuse specs the envelope promises.  Free elements
 # csynth places lie far closer (the suite's farthest: 8e2 ℓ; the envelope's: 12 ℓ).
 REACH_LIMIT = 1e4
-# A construction point (a homogeneous twist, whitened frame) whose third component is this small
-# relative to its norm is recorded as at infinity: it would be more than 1e9 ℓ away.
+# A homogeneous point (a twist) whose third component is this small relative to its norm is at
+# infinity: it would be more than 1e9 units away, far beyond REACH_LIMIT.  A construction point
+# (whitened frame) is then recorded as null; the diagram (length units) draws no point, clip or
+# corner there; a panel spans a few ℓ, so a point 1e9 units out is off it whatever the units.
 AT_INFINITY = 1e-9
 # Two spring axes whose meet (a homogeneous twist) has a third component below this fraction of
 # its norm are parallel (or identical) for the Section 4.4 region: their "corner" is at infinity.
@@ -62,6 +75,63 @@ PARALLEL_MEET = 1e-14
 # The absolute zero of a homogeneous third component in Props. 3/4 (ii): below it the point is at
 # infinity (dividing by it would overflow), e.g. T_ij = C·w_ij when l_ij passes through the centre.
 HOMOGENEOUS_ZERO = 1e-300
+# The floor put under a norm, a scale or a magnitude that divides or scales a relative test, so
+# that an exact zero gives 0/floor = 0 (not NaN) and "x ≤ tol · scale" a test against ~0: above
+# the subnormals (2.2e-308), below every non-zero entry csynth accepts (ENTRY_RANGE).
+SCALE_FLOOR = 1e-300
+
+# ---------------------------------------------------------------------------------------------
+# The behaviours csynth accepts (the spec's matrix)
+
+# κ beyond which a behaviour is refused as numerically singular.  Measured (README,
+# "Numerical limits"): up to this κ every seeded spec of the population synthesizes and
+# verifies with ε ≤ τ; beyond it the Schur complement D = A − b bᵀ/c33 loses all digits
+# of its small eigenvalue for ordinary frames.
+KAPPA_LIMIT = 1e10
+# docs/definitions.md, "Symmetry and numerical singularity": a behaviour whose own digits fix it
+# to worse than this τ (1 %) is numerically singular in its frame (e.g. four cable axes through
+# one point: rank 2 in exact arithmetic, positive definite only by rounding) and is refused
+# instead of "realized" within τ.
+TAU_LIMIT = 1e-2
+# τ's floor (τ = max(TAU_FLOOR, 100 u γ(M))): the finest realization csynth judges, far above the
+# rounding of a well-conditioned spec (100 u ≈ 1.1e-14) and below any tolerance a user asks for.
+TAU_FLOOR = 1e-9
+# Entries (and non-zero diagonal entries) csynth computes with: beyond, sums of two entries or of
+# the whitened values can leave the double range (measured: 1e306·I synthesizes, 1e308·I cannot).
+ENTRY_RANGE = (1e-300, 1e300)
+# A matrix with every entry within the upper bound and every diagonal entry at least the lower
+# one in magnitude is "ordinary": products of two entries (and of their square roots) stay well
+# inside the float range, so τ's bound γ(M) is computed in it without prescaling.
+ORDINARY_RANGE = (1e-100, 1e100)
+# Two entries M[i][j] and M[j][i] are "a pair that differs" when they differ by more than this
+# fraction of the larger (far beyond the rounding of K = inv(C), a few units of 1e-16 times κ).
+ASYMMETRY_NAMED = 1e-6
+# A symmetric matrix with positive diagonal whose unit-diagonal form D M D (D = diag(M)^(-1/2)) has
+# its smallest eigenvalue above −this is singular up to the rounding of its entries, not a typo.
+NEARLY_SINGULAR = 1e-9
+
+# ---------------------------------------------------------------------------------------------
+# Margins of comparisons
+
+# The sampler's filter: segments within this many ℓ (times their length) of meeting count as
+# crossing, points within this relative margin of the clearance as too close.  Far above the
+# roundoff between a candidate and its written floats (~1e-15 ℓ), far below any physical size.
+CROSSING_MARGIN = 1e-9
+CLEARANCE_MARGIN = 1e-9
+# Two lengths computed along different paths are equal when they agree to this relative margin
+# (their rounding is ~1e-15): chain lengths that tie (naming), a point on a circle's rim
+# (quality's circumradius), a point on a panel's edge (the diagram's clipping).
+RELATIVE_TIE = 1e-9
+# The eigenvalue bracket of a 3×3 symmetric matrix (mean ± the spread √(2(‖S‖²/3 − m²))) widened
+# by this relative margin, so that its ends lie strictly outside every eigenvalue despite rounding.
+EIGEN_BRACKET_MARGIN = 1e-12
+# Non-negative least squares (the refit of a file's values): a gradient below this fraction of
+# ‖Aᵀb‖∞ is zero (the optimum), a passive variable below NNLS_DROP times that leaves the set.
+NNLS_TOL = 1e-12
+NNLS_DROP = 1e-4
+# The refit of one component's row stops when a step lowers its residual by less than this
+# relative amount: no further progress worth a step.
+REFIT_PROGRESS = 1e-6
 
 # ---------------------------------------------------------------------------------------------
 # Leverage (verifier reports)
@@ -72,3 +142,15 @@ LOW_LEVERAGE = 1e-3
 # A value computed from the geometry whose leverage is below this is the rounding noise of a zero
 # value: setting it to 0 moves ε by less than 1e-12, far below any τ (≥ 1e-9).
 ZERO_LEVERAGE = 1e-12
+
+# ---------------------------------------------------------------------------------------------
+# The diagram (length units of the drawing)
+
+# Two label placements whose scores (points² of overlap plus penalties) differ by less than this
+# are tied, and the earlier candidate (anchor, then rank) is kept.
+LABEL_TIE = 1e-9
+# matplotlib's own "inside the view" test for a tick: within this fraction of the view's span.
+TICK_VIEW_MARGIN = 1e-10
+# A triangle drawn for a region whose area is below this times its spread² (three joints), or whose
+# triple of unit axes has |det| below it (three springs), is degenerate: no region is drawn for it.
+DRAWN_DEGENERACY = 1e-12

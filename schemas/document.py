@@ -127,10 +127,9 @@ def settings_block(mech) -> dict:
     if s.samples is not None:
         block["samples"] = int(s.samples)
     if mech.kind.attached:  # springs: the distance between their attachment points
-        from compliance_synth.attachments import DEFAULT_SPRING_LENGTH
+        from compliance_synth.attachments import least_spring_length
 
-        block["min_spring_length"] = float(s.min_spring_length if s.min_spring_length is not None
-                                           else DEFAULT_SPRING_LENGTH * mech.ell)
+        block["min_spring_length"] = float(least_spring_length(s.min_spring_length, mech.ell))
     if s.workspace is not None and s.workspace.spec is not None:  # as the spec gave it
         block["workspace"] = s.workspace.spec
     if s.construction is not None:

@@ -32,7 +32,7 @@ import pytest
 from typer.testing import CliRunner
 
 from compliance_synth.cli.main import app
-from compliance_synth import frames
+from compliance_synth import tolerances
 from compliance_synth.frames import normalization
 from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import load_mechanism
@@ -81,7 +81,7 @@ def make_spec(klass, kind, form, i):
     a = 10 ** rng.uniform(-3, 3)
     nfix, reach = 0, 3.0
     if klass == "ill":
-        kappa = 10 ** rng.uniform(6, np.log10(frames.KAPPA_LIMIT) - 0.01)
+        kappa = 10 ** rng.uniform(6, np.log10(tolerances.KAPPA_LIMIT) - 0.01)
         dist = rng.uniform(0, 5)
         nfix = int(rng.integers(0, 3))
         distances = rng.uniform(0, reach, 2)
@@ -165,7 +165,7 @@ def judge(folder: Path, kind: str, doc: dict, label: str):
         return "exit 3", None
     if r.exit_code == 2 and "numerically singular" in lines[0]:
         form = "compliance" if "compliance" in doc else "stiffness"
-        if float(normalization(np.array(doc[form]), form).kappa) > frames.KAPPA_LIMIT:
+        if float(normalization(np.array(doc[form]), form).kappa) > tolerances.KAPPA_LIMIT:
             return "singular", None
     return f"exit {r.exit_code}", f"a valid spec refused with exit {r.exit_code}: {lines[0]}"
 
@@ -299,7 +299,7 @@ C_KAPPA_1E8 = [
 @pytest.mark.parametrize("kind", ["serial", "parallel"])
 def test_ill_conditioned_compliance_is_not_refused_as_indefinite(tmp_path, kind):
     n = normalization(C_KAPPA_1E8, "compliance")
-    assert 0.9e8 < float(n.kappa) < 1.1e8 < frames.KAPPA_LIMIT
+    assert 0.9e8 < float(n.kappa) < 1.1e8 < tolerances.KAPPA_LIMIT
     outcome, problem = judge(tmp_path, kind, {"compliance": C_KAPPA_1E8}, "kappa-1e8")
     assert problem is None, problem
 

@@ -25,7 +25,7 @@ import pytest
 from typer.testing import CliRunner
 
 from compliance_synth.cli.main import app
-from compliance_synth import frames
+from compliance_synth import tolerances
 from compliance_synth.frames import normalization
 from compliance_synth.schemas.mechanism import load_mechanism
 from compliance_synth.schemas.yaml_loader import load_yaml_bytes
@@ -601,7 +601,7 @@ def test_micrometre_spec_with_kappa_2_is_fine(work, kind):
 @pytest.mark.parametrize("form", ["compliance", "stiffness"])
 def test_kappa_beyond_limit_is_numerically_singular(work, kind, form, factor):
     rng = np.random.default_rng(int(factor))
-    kappa = frames.KAPPA_LIMIT * factor
+    kappa = tolerances.KAPPA_LIMIT * factor
     C, _, _ = compliance_with(rng, kappa, 0.0, length_scale=1e-3)
     if form == "stiffness":
         # built exactly in stiffness form (the centre is at the origin: K = diag-block inverse)
@@ -612,7 +612,7 @@ def test_kappa_beyond_limit_is_numerically_singular(work, kind, form, factor):
         M = 0.5 * (M + M.T)
     else:
         M = C
-    assert normalization(M, form).kappa > frames.KAPPA_LIMIT
+    assert normalization(M, form).kappa > tolerances.KAPPA_LIMIT
     path = work / "k.yaml"
     path.write_text(dump_yaml({form: M.tolist()}))
     lines = refused(run(kind, path), path, field=form, contains="numerically singular")

@@ -9,9 +9,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from compliance_synth.remainder import (CONJUGATE_TOL, FIXED_SHARE, conjugate_pair, four_component_condition,
+from compliance_synth.remainder import (FIXED_SHARE, conjugate_pair, four_component_condition,
                                         pd_values, rank_one, rank_two)
 from compliance_synth.screws import twist_from_point
+from compliance_synth.tolerances import CONJUGATE_TOL
 
 from conftest import C_PAPER
 

@@ -17,6 +17,7 @@ from .panel import _fmt, _Panel
 from .placement import _Placer
 from .scene import _BuildScene, _Scene, _side_by_side
 from .svg import _backend
+from compliance_synth.tolerances import TICK_VIEW_MARGIN
 
 
 def _blank_axes(ax):
@@ -69,7 +70,7 @@ def _fix_ticks(axis):
     if formatter.get_offset():
         return
     lo, hi = sorted(axis.get_view_interval())
-    tol = (hi - lo) * 1e-10  # matplotlib's own "inside the view" test, within 1e-10 of its span
+    tol = (hi - lo) * TICK_VIEW_MARGIN  # matplotlib's own "inside the view" test
     inside = [(loc, label) for loc, label in zip(locs, labels) if lo - tol <= loc <= hi + tol]
     axis.set_major_locator(FixedLocator([loc for loc, _ in inside]))
     axis.set_major_formatter(FixedFormatter([label for _, label in inside]))

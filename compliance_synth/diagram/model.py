@@ -16,9 +16,7 @@ import numpy as np
 from compliance_synth import screws
 from compliance_synth.linalg3 import norm
 from compliance_synth.mechanism import Mechanism
-
-# A twist whose third component is below this (relative to its norm) is a point at infinity.
-_INF_TOL = 1e-12
+from compliance_synth.tolerances import AT_INFINITY
 
 
 # What a diagram can show: the paper's construction, the build view, or both side by side.
@@ -71,7 +69,7 @@ def _step(decimals):
 def _finite_point(twist):
     """Point of a homogeneous twist, or None at (or numerically near) infinity."""
     t = np.asarray(twist, dtype=float)
-    if not np.all(np.isfinite(t)) or abs(t[2]) <= _INF_TOL * max(norm(t), 1e-300):
+    if not np.all(np.isfinite(t)) or abs(t[2]) <= AT_INFINITY * norm(t):
         return None
     p = screws.point_from_twist(t)
     return p if np.all(np.isfinite(p)) else None

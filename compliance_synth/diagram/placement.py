@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 
+from compliance_synth.tolerances import LABEL_TIE
+
 # Candidate offsets around an anchor, in rank order (rank = radius index * 8 + direction index):
 # (ox, oy, ux, uy) with (ox, oy) the offset of the box corner/edge nearest the anchor.
 _PLACE_RADII = (4.0, 9.0, 16.0, 26.0)
@@ -156,7 +158,7 @@ class _Placer:
         rank = np.arange(len(self.candidates), dtype=float)
         best, pick = None, None
         for i, a in enumerate(anchors):
-            if best is not None and best < 0.5 * i - 1e-9:
+            if best is not None and best < 0.5 * i - LABEL_TIE:
                 break
             ax_, ay_ = self.to_pt(a)
             x0 = np.where(ux > 0, ax_ + ox, np.where(ux < 0, ax_ + ox - w, ax_ - w / 2))
@@ -166,7 +168,7 @@ class _Placer:
             # first candidate better than every earlier one by more than 1e-9 (a scalar scan keeps
             # the tie-breaking of the rank order exactly)
             for k, sk in enumerate(sc.tolist()):
-                if best is None or sk < best - 1e-9:
+                if best is None or sk < best - LABEL_TIE:
                     best, pick = sk, (i, k, (float(x0[k]), float(y0[k]), float(x1[k]), float(y1[k])), (ax_, ay_))
         i, k, box, ap = pick
         anchor = anchors[i]

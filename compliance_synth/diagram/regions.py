@@ -26,6 +26,7 @@ from compliance_synth.linalg3 import det3, dot, norm
 from compliance_synth.regions import condition_ii, side
 
 from compliance_synth.duality import PARALLEL, SERIAL
+from compliance_synth.tolerances import DRAWN_DEGENERACY, RELATIVE_TIE, SCALE_FLOOR
 
 from .model import _finite_point, _Mech, _spread
 
@@ -47,7 +48,7 @@ def _box_lines(lim):
 def _clip_line(w, lim):
     """The segment of line ``w`` inside the box ``lim``, as two points, or None."""
     xmin, xmax, ymin, ymax = lim
-    eps = 1e-9 * max(xmax - xmin, ymax - ymin)
+    eps = RELATIVE_TIE * max(xmax - xmin, ymax - ymin)
     pts = []
     for edge in _box_lines(lim):
         p = _finite_point(screws.meet(w, edge))
@@ -116,8 +117,8 @@ def _serial_regions(m: _Mech, lim):
         t = [screws.twist_from_point(c.position) for c in comps]
         tri = t[2:]
         area = float(det3(np.array(tri)))
-        size = max(_spread([c.position for c in comps]), 1e-300)
-        if abs(area) <= 1e-12 * size * size:  # (a float's ** 2 raises on overflow; * gives inf)
+        size = max(_spread([c.position for c in comps]), SCALE_FLOOR)
+        if abs(area) <= DRAWN_DEGENERACY * size * size:  # (a float's ** 2 raises on overflow; * gives inf)
             continue
         w = screws.join(t[0], t[1])
         if not norm(w[:2]) > 0:
@@ -186,7 +187,7 @@ def _parallel_regions(m: _Mech, lim):
         if any(_finite_point(v) is None for v in verts):
             continue  # two of the three axes are parallel: no bounded triangle
         vp = [screws.unit_twist(v) for v in verts]
-        if abs(float(det3(np.array(tri)))) <= 1e-12:
+        if abs(float(det3(np.array(tri)))) <= DRAWN_DEGENERACY:
             continue  # concurrent axes
         tp = _finite_point(screws.meet(w[0], w[1]))
         tri_planes = [(tri[q], side(tri[q], vp[q])) for q in range(3)]

@@ -25,6 +25,7 @@ import numpy as np
 
 from compliance_synth import screws
 from compliance_synth.linalg3 import matvec, norm
+from compliance_synth.tolerances import SCALE_FLOOR
 
 from .model import _decimals, _Mech, _spread, _workspace_points
 
@@ -130,7 +131,7 @@ def _build_limits(m: _Mech):
     pts = list(comps) + ([m.centre] if m.centre is not None else [])
     ws = _workspace_points(m.workspace)
     spread = _spread(comps)
-    if ws and (not comps or _spread(ws) <= _BUILD_WORKSPACE_FACTOR * max(spread, 1e-300)):
+    if ws and (not comps or _spread(ws) <= _BUILD_WORKSPACE_FACTOR * max(spread, SCALE_FLOOR)):
         pts += ws
     return _framed(pts if pts else [np.zeros(2)], m.ell)
 

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..tolerances import LOW_LEVERAGE
+from ..tolerances import LOW_LEVERAGE, SCALE_FLOOR
 from .propositions import geometric_condition
 
 __all__ = ["Findings", "diagnose", "finer_than_tau", "equality_text", "suspect_line"]
@@ -156,7 +156,7 @@ def _moved_lines(f):
     ``|Δv̂_i| |L⁻¹ê_i|²``."""
     with np.errstate(all="ignore"):
         moved = np.abs(f.v_unit - f.computed_unit) * f.col
-        rel = np.abs(f.v - f.computed) / np.maximum(np.abs(f.computed), 1e-300)
+        rel = np.abs(f.v - f.computed) / np.maximum(np.abs(f.computed), SCALE_FLOOR)
     moved = np.nan_to_num(moved, nan=np.inf)
     picked = [i for i in np.argsort(-moved) if moved[i] > 0.1 * f.tau] or [int(np.argmax(moved))]
     return [f"{f.names[i]}: {f.kind.value_name} {f.v[i]:.10g} differs from the value the geometry implies "

@@ -19,7 +19,7 @@ import numpy as np
 from ..jacobi import eigh3, lstsq_min_norm, numerical_rank, svd_jacobi
 from ..linalg3 import lstsq_columns, matmul, matvec, norm
 from ..realization import PAIRINGS, pairing_terms, sym_unvec, sym_vec, whitened_deviation
-from ..tolerances import INCIDENCE_TOL, ZERO_LEVERAGE
+from ..tolerances import INCIDENCE_TOL, NNLS_DROP, NNLS_TOL, SCALE_FLOOR, ZERO_LEVERAGE
 
 __all__ = ["pairings", "rank", "equality", "finish_equality", "computed_values", "general_equality",
            "nonnegative_least_squares"]
@@ -156,7 +156,7 @@ def _equality(kind, names, pv, inc, usable, f_a, f_b, d_a, d_b, L, Phi, col, det
     out["nuclear"] = nuclear
     out["error"] = float(diff / nuclear)
     if out["lhs"] is not None:
-        big = max(abs(out["lhs"]), abs(out["rhs"]), 1e-300)
+        big = max(abs(out["lhs"]), abs(out["rhs"]), SCALE_FLOOR)
         out["relative_difference"] = float(diff / big)
         out["tolerance"] = float(nuclear / big)  # times τ: see finish_equality
     return out
@@ -279,7 +279,7 @@ def nonnegative_least_squares(A, b, max_iterations=None):
     x = np.zeros(k)
     passive = np.zeros(k, bool)
     scale = float(np.max(np.abs(matvec(A.T, b)))) or 1.0
-    tol = 1e-12 * scale
+    tol = NNLS_TOL * scale
     for _ in range(max_iterations or 3 * k):
         w = matvec(A.T, b - matvec(A, x))
         free = np.where(~passive, w, -np.inf)
@@ -295,7 +295,7 @@ def nonnegative_least_squares(A, b, max_iterations=None):
             blocked = passive & (z <= 0)
             alpha = np.min(x[blocked] / (x[blocked] - z[blocked]))
             x = x + alpha * (z - x)
-            passive &= x > tol * 1e-4
+            passive &= x > tol * NNLS_DROP
             x = np.where(passive, x, 0.0)
     return x
 

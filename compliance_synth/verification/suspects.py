@@ -31,6 +31,7 @@ from ..duality import LINES, POINTS
 from ..linalg3 import eigvalsh_extremes3, lstsq_columns, matvec, solve_lower3
 from ..realization import sym_vec, whitened_deviation
 from ..screws import line_from_wrench, point_from_twist
+from ..tolerances import REFIT_PROGRESS
 from .frame import achieved_exact_matrix
 
 __all__ = ["suspects", "component_fit", "value_fit", "realizing_row", "on_axis", "refit_values", "rotation_degrees"]
@@ -171,7 +172,7 @@ def _gauss_newton(kind, frame, U, vh, j, row):
             step = step / 2.0
         else:
             break
-        done = ft >= f * (1.0 - 1e-6)  # no further progress worth a step
+        done = ft >= f * (1.0 - REFIT_PROGRESS)  # no further progress worth a step
         row, U, s, f = trial, Ut, st, ft
         if done or f == 0.0:
             break
