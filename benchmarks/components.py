@@ -22,7 +22,7 @@ from compliance_synth.accuracy import exact_error, tolerance
 from compliance_synth.duality import KINDS
 from compliance_synth.errors import NoMechanismError
 from compliance_synth.frames import normalization
-from compliance_synth.verification import achieved_exact_matrix
+from compliance_synth.achieved import achieved_exact_matrix
 
 
 def target(rng, kind):

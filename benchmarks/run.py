@@ -394,7 +394,7 @@ def bench_components(count):
     from compliance_synth.accuracy import exact_error
     from compliance_synth.duality import KINDS as DUAL
     from compliance_synth.frames import normalization
-    from compliance_synth.verification import achieved_exact_matrix
+    from compliance_synth.achieved import achieved_exact_matrix
 
     out = []
     for kind in KINDS:

@@ -23,7 +23,7 @@ import numpy as np
 
 from .duality import LINES, POINTS
 from .segments import meeting_point, orientation, segments_conflict, segments_touch  # noqa: F401 (re-exported)
-from .tolerances import CLEARANCE_MARGIN, CROSSING_MARGIN
+from .tolerances import CLEARANCE_MARGIN
 
 __all__ = ["DEFAULT_CLEARANCE", "Conflict", "clearance_of", "orientation", "segments_touch", "segments_conflict",
            "find_conflicts", "conflict_text", "mechanism_conflicts", "with_conflict_warnings", "segment_pairs_meet",

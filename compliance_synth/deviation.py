@@ -21,9 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .frames import _eig2, normalization
+from .frames import eigvalsh2, normalization
 
-__all__ = ["QUANTITIES", "Deviation", "Within", "atan2_degrees", "deviation", "deviation_report", "judge", "verdict",
+__all__ = ["QUANTITIES", "Deviation", "Within", "atan2_degrees", "deviation", "deviation_quantities", "deviation_score", "deviation_report", "judge", "verdict",
            "worst_text", "bound_text"]
 
 
@@ -154,12 +154,12 @@ def _anisotropy(lo, hi):
         return (hi - lo) / (hi + lo)
 
 
-def _quantities(target, n_hat):
+def deviation_quantities(target, n_hat):
     """The deviation of behaviours (normalization ``n_hat``, any leading shape) from ``target``:
     a dict of arrays (see :func:`deviation`)."""
     n = target.normalization
-    lo, hi = _eig2(n.D)
-    lo_h, hi_h = _eig2(n_hat.D)
+    lo, hi = eigvalsh2(n.D)
+    lo_h, hi_h = eigvalsh2(n_hat.D)
     shift = n_hat.centre - n.centre
     with np.errstate(all="ignore"):
         distance = np.sqrt(shift[..., 0] * shift[..., 0] + shift[..., 1] * shift[..., 1])
@@ -188,7 +188,7 @@ def _ratios(q, percent, angle):
     return out
 
 
-def _score(q, percent, angle):
+def deviation_score(q, percent, angle):
     """The largest ratio of a quantity to its bound (``inf`` where not finite): what the rounding
     minimizes and what :func:`judge` compares with 1."""
     worst = np.zeros(np.shape(q["distance"]))
@@ -264,7 +264,7 @@ def deviation_report(target, achieved, form: str) -> Deviation:
     -------
     Deviation
     """
-    q = _quantities(target, normalization(np.asarray(achieved, float), form))
+    q = deviation_quantities(target, normalization(np.asarray(achieved, float), form))
     parts = {"centre": {"target": [float(c) + 0.0 for c in target.centre],
                         "achieved": [float(c) + 0.0 for c in q["n_hat"].centre],
                         "shift": [float(c) + 0.0 for c in q["shift"]], "distance": float(q["distance"]),
@@ -346,7 +346,7 @@ def verdict(block, percent: float = 1.0, angle: float | None = None) -> Within:
     percent, angle = float(percent), None if angle is None else float(angle)
     rows = _ratios(q, percent, angle)
     name, value, bound, _ = max(rows, key=lambda row: float(np.where(np.isfinite(row[3]), row[3], np.inf)))
-    return Within(percent=percent, angle=angle, holds=bool(float(_score(q, percent, angle)) <= 1.0),
+    return Within(percent=percent, angle=angle, holds=bool(float(deviation_score(q, percent, angle)) <= 1.0),
                   worst={"quantity": name, "value": float(value), "bound": float(bound),
                          "unit": "degrees" if name == QUANTITIES[4] else ("ℓ" if name == QUANTITIES[0] else "relative")})
 

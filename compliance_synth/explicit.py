@@ -274,7 +274,7 @@ def _no_completion(kind, singular, nonpositive, draws):
 def _inadmissible(kind, v, res, M_w, E):
     """Name the failed condition; the geometric reading (Props. 3/4) is affine invariant, so it is
     evaluated in the whitened frame."""
-    from .verification import geometric_condition
+    from .propositions import geometric_condition
 
     if not np.all(np.isfinite(v)) or not res < CLOSURE_RESIDUAL:
         return ("inadmissible: the chosen lines and points give a singular construction "

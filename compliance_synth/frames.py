@@ -38,6 +38,7 @@ __all__ = [
     "compliance_from_stiffness",
     "stiffness_from_compliance",
     "inverse_in_frame",
+    "eigvalsh2",
 ]
 
 _FORMS = ("compliance", "stiffness")
@@ -65,7 +66,7 @@ def _inv2(X):
     return out
 
 
-def _eig2(X):
+def eigvalsh2(X):
     """Eigenvalues (λ_min, λ_max) of symmetric 2×2 matrices, λ_min from the determinant."""
     a, b, d = X[..., 0, 0], X[..., 0, 1], X[..., 1, 1]
     half = 0.5 * (a + d)
@@ -243,7 +244,7 @@ def _normalization_unit_scale(M, form: str) -> Normalization:
     with np.errstate(all="ignore"):
         c_phi, tau, D, root_D, inv_root_D, (T, t, k) = _FORM[form].at_centre(top, col, corner)
         centre = np.stack([tau[..., 1], -tau[..., 0]], axis=-1)
-        lmin, lmax = _eig2(D)
+        lmin, lmax = eigvalsh2(D)
         kappa = lmax / lmin
         ell = np.sqrt((D[..., 0, 0] + D[..., 1, 1]) / c_phi)
         scale = np.sqrt(c_phi / 2.0)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .linalg3 import U, _power_of_two_scale, _quiet, dot, matvec
+from .linalg3 import U, power_of_two_scale, quiet, dot, matvec
 
 __all__ = ["eigh3", "svd_jacobi", "numerical_rank", "lstsq_min_norm"]
 
@@ -31,7 +31,7 @@ def _rotation_tangent(theta):
     return np.where(big, 0.5 / theta, sign / (np.abs(safe) + np.sqrt(safe * safe + 1.0)))
 
 
-@_quiet
+@quiet
 def eigh3(S, sweeps=_JACOBI_SWEEPS):
     """Eigenvalues (ascending) and orthonormal eigenvectors (columns) of symmetric 3×3 stacks.
 
@@ -64,7 +64,7 @@ def eigh3(S, sweeps=_JACOBI_SWEEPS):
     ([1.0, 3.0, 5.0], (3, 3))
     """
     S = np.asarray(S, float)
-    A, shift = _power_of_two_scale(S, (-1, -2))
+    A, shift = power_of_two_scale(S, (-1, -2))
     d = [A[..., 0, 0], A[..., 1, 1], A[..., 2, 2]]
     off = {(0, 1): A[..., 1, 0], (0, 2): A[..., 2, 0], (1, 2): A[..., 2, 1]}
     one, zero = np.ones(shift.shape), np.zeros(shift.shape)
@@ -101,7 +101,7 @@ def eigh3(S, sweeps=_JACOBI_SWEEPS):
     return np.ldexp(w, shift[..., None]), vectors
 
 
-@_quiet
+@quiet
 def svd_jacobi(A, sweeps=_SVD_SWEEPS):
     """Singular value decomposition of small stacks by one-sided Jacobi.
 
@@ -135,7 +135,7 @@ def svd_jacobi(A, sweeps=_SVD_SWEEPS):
     ([4.0, 3.0], (3, 2), (2, 2))
     """
     A = np.asarray(A, float)
-    A, shift = _power_of_two_scale(A, (-1, -2))
+    A, shift = power_of_two_scale(A, (-1, -2))
     n = A.shape[-1]
     X = np.ascontiguousarray(np.swapaxes(A, -1, -2))  # (..., n, m): row j is column j of A
     Vt = np.array(np.broadcast_to(np.eye(n), shift.shape + (n, n)))  # row j: column j of V
@@ -195,7 +195,7 @@ def numerical_rank(A, rtol, svd=None):
     return np.sum(s > rtol * s[..., :1], axis=-1)
 
 
-@_quiet
+@quiet
 def lstsq_min_norm(A, b, rcond=None, svd=None):
     """The minimum-norm least-squares solution of ``A x ≈ b`` for small stacks.
 

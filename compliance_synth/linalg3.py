@@ -18,7 +18,7 @@ import functools
 
 import numpy as np
 
-from .tolerances import EIGEN_BRACKET_MARGIN
+from .tolerances import EIGEN_BRACKET_MARGIN, NNLS_DROP, NNLS_TOL
 
 U = 2.0 ** -53  # unit roundoff of IEEE double
 
@@ -28,7 +28,7 @@ U = 2.0 ** -53  # unit roundoff of IEEE double
 _QUIET = contextvars.ContextVar("csynth_linalg3_quiet", default=False)
 
 
-def _quiet(function):
+def quiet(function):
     """No floating-point warnings: a singular or overflowing element gives inf/NaN, which the
     callers judge (a candidate discarded, a check failed) — never a warning on a user's stderr."""
     @functools.wraps(function)
@@ -45,10 +45,11 @@ def _quiet(function):
     return wrapper
 
 __all__ = ["cholesky3", "solve_lower3", "lower_inverse3", "lstsq_columns", "dot", "norm", "matmul", "matvec",
-           "congruence", "det3", "spd_inverse3", "eigvalsh_extremes3", "sym_norm3"]
+           "congruence", "det3", "spd_inverse3", "eigvalsh_extremes3", "sym_norm3", "quiet", "power_of_two_scale",
+           "nonnegative_least_squares"]
 
 
-def _power_of_two_scale(X, axes):
+def power_of_two_scale(X, axes):
     """``(X 2^-k, k)`` with the largest ``|entry|`` over ``axes`` in [0.5, 1) (exact), so that
     squares and products neither overflow nor underflow whatever the units (0 for a zero or
     non-finite element)."""
@@ -57,7 +58,7 @@ def _power_of_two_scale(X, axes):
     return np.ldexp(X, -np.expand_dims(shift, axes)), shift
 
 
-@_quiet
+@quiet
 def cholesky3(M):
     """Closed-form lower Cholesky factor of SPD 3×3 matrices.
 
@@ -89,7 +90,7 @@ def cholesky3(M):
     return L
 
 
-@_quiet
+@quiet
 def solve_lower3(L, b):
     """``L⁻¹ b`` by forward substitution for lower-triangular 3×3 stacks.
 
@@ -117,7 +118,7 @@ def solve_lower3(L, b):
     return np.stack([x0, x1, x2], axis=-1)
 
 
-@_quiet
+@quiet
 def lower_inverse3(L):
     """Inverse of lower-triangular 3×3 matrices in closed form.
 
@@ -153,7 +154,7 @@ def lower_inverse3(L):
     return Li
 
 
-@_quiet
+@quiet
 def lstsq_columns(A, b):
     """Least-squares solutions ``x`` of ``A x ≈ b`` for small stacks of full column rank.
 
@@ -185,7 +186,7 @@ def lstsq_columns(A, b):
     Q = np.concatenate([A, np.asarray(b, float)[..., :, None]], axis=-1)  # (..., m, k + 1), a copy
     # Each column scaled by a power of two to a largest entry in [0.5, 1) (exact): the squares
     # below then neither overflow nor underflow whatever the units.
-    Q, shift = _power_of_two_scale(Q, -2)
+    Q, shift = power_of_two_scale(Q, -2)
     R = np.zeros(A.shape[:-2] + (k, k + 1))
     for j in range(k):
         q = Q[..., :, j]
@@ -208,7 +209,7 @@ def lstsq_columns(A, b):
 # elementwise products in a fixed order do not (README, "Same bits on every machine").
 
 
-@_quiet
+@quiet
 def dot(a, b):
     """``Σ_k a[..., k] b[..., k]`` over the last axis, summed left to right.
 
@@ -234,7 +235,7 @@ def dot(a, b):
     return acc
 
 
-@_quiet
+@quiet
 def norm(a, keepdims=False):
     """Euclidean norm over the last axis (``sqrt`` of :func:`dot`; no BLAS ``nrm2``).
 
@@ -259,7 +260,7 @@ def norm(a, keepdims=False):
     return out[..., None] if keepdims else out
 
 
-@_quiet
+@quiet
 def matmul(A, B):
     """``A @ B`` for stacks, summed over ``k`` left to right.
 
@@ -286,7 +287,7 @@ def matmul(A, B):
     return acc
 
 
-@_quiet
+@quiet
 def matvec(A, x):
     """``A @ x`` for stacks of matrices and vectors, summed left to right.
 
@@ -313,7 +314,7 @@ def matvec(A, x):
     return acc
 
 
-@_quiet
+@quiet
 def congruence(X, M):
     """``X M Xᵀ`` over stacks (:func:`matmul` twice).
 
@@ -336,7 +337,7 @@ def congruence(X, M):
     return matmul(matmul(X, M), np.swapaxes(X, -1, -2))
 
 
-@_quiet
+@quiet
 def det3(M):
     """Determinants of 3×3 stacks, expanded along the first row.
 
@@ -360,7 +361,7 @@ def det3(M):
             + M[..., 0, 2] * (M[..., 1, 0] * M[..., 2, 1] - M[..., 1, 1] * M[..., 2, 0]))
 
 
-@_quiet
+@quiet
 def spd_inverse3(M):
     """Inverses of SPD 3×3 stacks: ``L⁻ᵀ L⁻¹`` with ``M = L Lᵀ`` (:func:`cholesky3`).
 
@@ -383,7 +384,7 @@ def spd_inverse3(M):
     return matmul(np.swapaxes(Li, -1, -2), Li)
 
 
-@_quiet
+@quiet
 def eigvalsh_extremes3(S, sides=(0, 1)):
     """Smallest and largest eigenvalue of symmetric 3×3 stacks.
 
@@ -424,7 +425,7 @@ def eigvalsh_extremes3(S, sides=(0, 1)):
     S = np.asarray(S, float)
     # in units where the largest entry is in [0.5, 1) (a power of two: exact), so that the
     # cubic's coefficients neither overflow nor underflow
-    S, shift = _power_of_two_scale(S, (-1, -2))
+    S, shift = power_of_two_scale(S, (-1, -2))
     a, b, c = S[..., 0, 0], S[..., 1, 1], S[..., 2, 2]
     d, e, f = S[..., 0, 1], S[..., 1, 2], S[..., 0, 2]
     # p(λ) = λ³ − p1 λ² + p2 λ − p3, with p' = 3λ² − 2 p1 λ + p2 and p'' = 6λ − 2 p1
@@ -456,7 +457,7 @@ def eigvalsh_extremes3(S, sides=(0, 1)):
     return out if len(out) > 1 else out[0]
 
 
-@_quiet
+@quiet
 def sym_norm3(S):
     """2-norm of symmetric 3×3 stacks: ``max(|λ_min|, |λ_max|)`` (:func:`eigvalsh_extremes3`).
 
@@ -477,3 +478,57 @@ def sym_norm3(S):
     """
     lo, hi = eigvalsh_extremes3(S)
     return np.maximum(np.abs(lo), np.abs(hi))
+
+
+def nonnegative_least_squares(A, b, max_iterations=None):
+    """``argmin ‖A x − b‖₂`` subject to ``x ≥ 0`` (Lawson & Hanson 1974, Ch. 23), for a small ``A``.
+
+    The active-set method with each passive-set solve by :func:`linalg3.lstsq_columns` (no LAPACK:
+    the same bits on every CPU, and so the same vertex where the solution is not unique, as for
+    more than six components).  Deterministic: ties go to the lowest index.
+
+    Parameters
+    ----------
+    A : array_like, shape (m, k)
+        The design matrix (one matrix, not a stack).
+    b : array_like, shape (m,)
+        The right-hand side.
+    max_iterations : int, optional
+        Most outer iterations (default ``3 k``).
+
+    Returns
+    -------
+    ndarray, shape (k,)
+        The solution, every entry ``≥ 0`` (entries of the active set exactly 0).
+
+    Examples
+    --------
+    >>> nonnegative_least_squares(np.eye(2), np.array([1.0, -1.0])).tolist()
+    [1.0, 0.0]
+    >>> nonnegative_least_squares(np.array([[1.0, 1.0], [1.0, 0.0]]), np.array([2.0, 1.0])).round(12).tolist()
+    [1.0, 1.0]
+    """
+    A, b = np.asarray(A, float), np.asarray(b, float)
+    k = A.shape[1]
+    x = np.zeros(k)
+    passive = np.zeros(k, bool)
+    scale = float(np.max(np.abs(matvec(A.T, b)))) or 1.0
+    tol = NNLS_TOL * scale
+    for _ in range(max_iterations or 3 * k):
+        w = matvec(A.T, b - matvec(A, x))
+        free = np.where(~passive, w, -np.inf)
+        if not passive.all() and free.max() <= tol or passive.all():
+            break
+        passive[int(np.argmax(free))] = True
+        for _ in range(3 * k):
+            z = np.zeros(k)
+            z[passive] = lstsq_columns(A[:, passive], b)
+            if np.all(z[passive] > 0):
+                x = z
+                break
+            blocked = passive & (z <= 0)
+            alpha = np.min(x[blocked] / (x[blocked] - z[blocked]))
+            x = x + alpha * (z - x)
+            passive &= x > tol * NNLS_DROP
+            x = np.where(passive, x, 0.0)
+    return x

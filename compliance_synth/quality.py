@@ -306,8 +306,7 @@ def _quality_report(kind, target, target_form, written, values, attachments, dig
     from .accuracy import exact_error
     from .frames import normalization
     from .realization import leverages
-    from .verification import achieved_exact_matrix, written_elements
-    from .verification.frame import own_form
+    from .achieved import achieved_exact_matrix, own_form, written_elements
 
     from .target import Target
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .linalg3 import _quiet, cholesky3, dot, lstsq_columns, matvec, norm, solve_lower3, spd_inverse3
+from .linalg3 import quiet, cholesky3, dot, lstsq_columns, matvec, norm, solve_lower3, spd_inverse3
 from .realization import design_matrix, sym_unvec, sym_vec
 from .tolerances import CONJUGATE_TOL
 
@@ -40,7 +40,7 @@ def _share(uniforms):
     return lo + (hi - lo) * uniforms
 
 
-@_quiet
+@quiet
 def _gershgorin_bound(u, u2, mask=None):
     """``1 / (1 + max_i Σ_{j≠i} |ρ_ij|)`` over the fixed directions ``u`` ``(S, k, 3)`` (``ρ`` their
     cosines; ``mask`` ``(S, N, k)`` which of them count): at most ``1 / λ_max`` of their Gram matrix,
@@ -56,7 +56,7 @@ def _gershgorin_bound(u, u2, mask=None):
     return 1.0 / (1.0 + rows.max(-1))  # (S, N)
 
 
-@_quiet
+@quiet
 def pd_values(u, uniforms):
     """Values of ``k`` fixed directions that keep the remainder ``I − Σ v_i u_i u_iᵀ`` positive
     definite (``m ≥ 3``, module docstring).
@@ -107,7 +107,7 @@ def _last_index(uniforms, k):
     return np.minimum((uniforms * k).astype(int), k - 1)
 
 
-@_quiet
+@quiet
 def orthonormal_pair(z):
     """Two unit vectors ``(…, 3)`` completing the unit ``z`` to an orthonormal basis (no branches on
     the data beyond the choice of the coordinate axis least aligned with ``z``)."""
@@ -119,7 +119,7 @@ def orthonormal_pair(z):
     return b1, np.cross(z, b1)
 
 
-@_quiet
+@quiet
 def rank_two(u, gaussians, uniforms):
     """Fixed values and two free rows for ``m = 2`` (module docstring).
 
@@ -177,7 +177,7 @@ def rank_two(u, gaussians, uniforms):
 
 
 
-@_quiet
+@quiet
 def conjugate_pair(u):
     """Three components, two fixed (``n = 3``, ``k = 2``): the rank-one condition is conjugacy.
 
@@ -214,7 +214,7 @@ def conjugate_pair(u):
     return np.where(ok[:, None], 1.0 / u2, np.nan), r, cos
 
 
-@_quiet
+@quiet
 def four_component_condition(u):
     """The closed-form rank-one condition for three fixed directions ``u`` ``(S, 3, 3)`` (``n = 4``).
 
@@ -256,7 +256,7 @@ def four_component_condition(u):
     return w, p, unit, product
 
 
-@_quiet
+@quiet
 def rank_one(u, gaussians, uniforms):
     """Fixed values and the one free row for ``m = 1`` (module docstring).
 
@@ -322,7 +322,7 @@ def rank_one(u, gaussians, uniforms):
     return np.concatenate([v_pre, v], axis=-1), (np.sqrt(rho2)[..., None] * d)[:, :, None]
 
 
-@_quiet
+@quiet
 def _values_and_reach(u, d, A):
     """Least-squares ``[s(u uᵀ) … | s(d dᵀ)] x = s(A)``: values ``(S, N, k)`` and ``ρ²`` ``(S, N)``."""
     S, N = d.shape[:2]
@@ -332,7 +332,7 @@ def _values_and_reach(u, d, A):
     return x[..., :-1], x[..., -1]
 
 
-@_quiet
+@quiet
 def _cone_directions(u, gaussians, choice):
     """Unit directions ``(S, N, 3)`` on the cone ``dᵀ Q d = 0`` of four fixed directions (see
     :func:`rank_one`), one per candidate: a root of ``Q`` on the great circle through two
@@ -360,7 +360,7 @@ def cone_matrix(u):
     return sym_unvec(_normal(basis))
 
 
-@_quiet
+@quiet
 def last_row_margins(u, d, pre_share=0.5):
     """How far each direction ``d`` of the last row is from admissible: the smallest share of the
     trace (``v_i |u_i|²`` of a fixed element, ``ρ²`` of the free one; they sum to 3) over the
@@ -394,7 +394,7 @@ def last_row_margins(u, d, pre_share=0.5):
     return np.minimum(np.min(v * u2[:, None, :], axis=-1), rho2)
 
 
-@_quiet
+@quiet
 def cone_directions_at(Q, t, half):
     """Unit directions ``(N, 3)`` on the real cone ``dᵀ Q d = 0`` of one ``Q`` ``(3, 3)``.
 
@@ -430,7 +430,7 @@ def cone_directions_at(Q, t, half):
     return d / norm(d, keepdims=True)
 
 
-@_quiet
+@quiet
 def _normal(basis):
     """A unit vector ``(S, 6)`` orthogonal to the five columns of ``basis`` ``(S, 6, 5)``: modified
     Gram-Schmidt, then the coordinate axis with the largest residual, orthogonalized."""

@@ -9,7 +9,7 @@ the values to ``N`` significant digits, choosing among the grid neighbours: for 
 starts from the nearest grid point inside the workspace and keeps the other corner of its grid
 cell where that makes the deviation smaller (one pass, in component order), and for each
 geometry it re-fits the values to the rounded geometry (the non-negative least squares of
-``verify --refit values``, :func:`verification.suspects.refit_values`) and picks, among the
+``verify --refit values``, :func:`achieved.refit_values`) and picks, among the
 N-digit neighbours of the re-fitted (and of the original) values, the combination whose
 deviation is smallest.  Fixed components keep their geometry (their values are rounded).
 
@@ -28,7 +28,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from .deviation import _quantities, _score, deviation, judge
+from .deviation import deviation_quantities, deviation_score, deviation, judge
 from .duality import PARALLEL, SERIAL
 from .frames import normalization
 from .mechanism import Mechanism
@@ -203,8 +203,7 @@ def _best_values(mech, G, digits, percent, angle):
     """``(score, values)``: among the ``digits``-digit neighbours of the values re-fitted to ``G``
     and of the original values (all values as they are for ``digits`` None), the combination whose
     deviation is smallest (the first of equal ones)."""
-    from .verification import written_elements
-    from .verification.suspects import refit_values
+    from .achieved import refit_values, written_elements
 
     kind, target = mech.kind, mech.target
     bases = [np.asarray(mech.values, float)]
@@ -222,7 +221,7 @@ def _best_values(mech, G, digits, percent, angle):
     for i in range(len(E)):  # Eq. 8 / Eq. 10, in a fixed order
         M = M + V[:, i, None, None] * (E[i][:, None] * E[i][None, :])
     with np.errstate(all="ignore"):
-        score = _score(_quantities(target, normalization(M, kind.form)), percent, angle)
+        score = deviation_score(deviation_quantities(target, normalization(M, kind.form)), percent, angle)
     k = int(np.argmin(np.where(np.isfinite(score), score, np.inf)))
     return float(score[k]), V[k]
 
@@ -280,8 +279,7 @@ def round_mechanism(mech: Mechanism, positions=None, values: int | None = None, 
     """
     from .conflicts import mechanism_conflicts, with_conflict_warnings
     from .errors import NoMechanismError
-    from .verification.frame import achieved_exact_matrix
-    from .verification.orchestration import _achieved_float
+    from .achieved import achieved_exact_matrix, achieved_float
 
     step = None if positions is None else grid_step(positions)
     slots, inward = _slots(mech, step, workspace) if step is not None else ([], ())
@@ -297,7 +295,7 @@ def round_mechanism(mech: Mechanism, positions=None, values: int | None = None, 
     # its conflicts judged again on the rounded numbers: those of the unrounded geometry replaced
     rounded = with_conflict_warnings(rounded, replacing=mechanism_conflicts(mech)[1])
     target = mech.target
-    achieved = _achieved_float(achieved_exact_matrix(mech.kind, G, V), mech.kind.form, target.form, target)
+    achieved = achieved_float(achieved_exact_matrix(mech.kind, G, V), mech.kind.form, target.form, target)
     block = deviation(target, achieved, target.form)
     return Rounded(rounded, block, judge(block, percent, angle), inward)
 

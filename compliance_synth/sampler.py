@@ -23,7 +23,7 @@ import numpy as np
 from . import remainder
 from .construction import construct
 from .duality import ElementKind
-from .linalg3 import _quiet, cholesky3, matmul, matvec, norm, solve_lower3
+from .linalg3 import quiet, cholesky3, matmul, matvec, norm, solve_lower3
 from .realization import triple_dets, values_by_solve, whitened_residual
 from .tolerances import DEGENERACY_MIN  # named with its reason in tolerances; importable from here
 
@@ -77,7 +77,7 @@ def _orthonormal_components(g):
     return np.stack([q0, q1, q2])
 
 
-@_quiet
+@quiet
 def score(kind: ElementKind, E_unit, free_mask, waived_triples=None):
     """Spread of candidates (larger is better) and their degeneracy, in the whitened frame.
 

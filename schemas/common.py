@@ -15,7 +15,7 @@ from compliance_synth.errors import CsynthError
 
 from .yaml_loader import Underflow
 
-__all__ = ["Number", "Point", "Row", "Matrix", "Strict", "SchemaError", "format_validation_error", "one_line"]
+__all__ = ["Number", "Point", "Row", "Matrix", "matrix_rows", "Strict", "SchemaError", "format_validation_error", "one_line"]
 
 
 def _number(value):
@@ -48,7 +48,9 @@ def _row(value):
     return [_number(v) for v in value]
 
 
-def _matrix(value):
+def matrix_rows(value):
+    """A 3×3 matrix as three rows of three numbers (lists of float), or ValueError naming the row:
+    the validator of :data:`Matrix`, and of the spec's given matrix."""
     if not isinstance(value, (list, tuple)) or len(value) != 3:
         raise ValueError("expected a 3x3 matrix (three rows of three numbers)")
     out = []
@@ -73,7 +75,7 @@ def _nonzero(d):
 # A line's direction: any non-zero vector (spec lines, construction choices, spring axes).
 Direction = Annotated[Point, AfterValidator(_nonzero)]
 Row = Annotated[list[float], BeforeValidator(_row)]
-Matrix = Annotated[list[list[float]], BeforeValidator(_matrix), WithJsonSchema(
+Matrix = Annotated[list[list[float]], BeforeValidator(matrix_rows), WithJsonSchema(
     {"type": "array", "minItems": 3, "maxItems": 3,
      "items": {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3}})]
 
@@ -226,7 +228,7 @@ def format_validation_error(exc: ValidationError) -> list[str]:
         scan = loc[:-1] if err["type"] == "extra_forbidden" else loc  # a key `Compliance` is no branch
         branch = next((i for i, p in enumerate(scan) if isinstance(p, str) and _BRANCH.fullmatch(p)
                        and not p.startswith(("function-before[_number", "list[float]", "list[list[float]]",
-                                             "function-before[_matrix", "function-before[_row"))), None)
+                                             "function-before[matrix_rows", "function-before[_row"))), None)
         msg = err["msg"]
         if msg.startswith("Value error, "):
             msg = msg[len("Value error, "):]

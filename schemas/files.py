@@ -324,7 +324,7 @@ def refit_mechanism(mechanism, which, round_digits=3):
     component back by its suspect displacement (the move that, the values held as written, best
     explains the error: :func:`compliance_synth.verification.suspects.realizing_row`), then
     recomputes the values.  Values: the non-negative least-squares ones in the target's whitened
-    frame (:func:`~compliance_synth.verification.suspects.refit_values`).  A moved spring's
+    frame (:func:`~compliance_synth.achieved.refit_values`).  A moved spring's
     attachments are projected onto its new axis; a moved component drops the file's construction
     record (it belonged to the old geometry), a values refit keeps it.  The text is built as
     synthesis builds it (:class:`~compliance_synth.mechanism.Mechanism`, :func:`mechanism_texts`):
@@ -356,7 +356,7 @@ def refit_mechanism(mechanism, which, round_digits=3):
     import numpy as np
 
     from compliance_synth.errors import NoMechanismError
-    from compliance_synth.verification.suspects import refit_values
+    from compliance_synth.achieved import refit_values
 
     mech = _as_mechanism(mechanism)
     kind = mech.kind
@@ -423,7 +423,7 @@ def _move_back(kind, mech, target, geometry, attachments, j):
     import numpy as np
 
     from compliance_synth.errors import NoMechanismError
-    from compliance_synth.verification.frame import whitened_frame, written_elements
+    from compliance_synth.achieved import whitened_frame, written_elements
     from compliance_synth.verification.suspects import on_axis, realizing_row
 
     which = kind.names_of(len(geometry))[j]

@@ -160,10 +160,10 @@ def _matrix_or_principal(value):
     a principal form (a mapping; the form is kept on the result as ``given``)."""
     from pydantic import ValidationError
 
-    from .common import _matrix
+    from .common import matrix_rows
 
     if not isinstance(value, dict):
-        return GivenMatrix(_matrix(value))
+        return GivenMatrix(matrix_rows(value))
     try:
         form = PrincipalForm.model_validate(value)
     except ValidationError as exc:

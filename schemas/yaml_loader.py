@@ -52,7 +52,7 @@ from yaml.events import AliasEvent, ScalarEvent, SequenceStartEvent, StreamEndEv
 from yaml.nodes import ScalarNode
 from yaml.resolver import BaseResolver
 
-__all__ = ["MAX_BYTES", "MAX_DEPTH", "YamlLoadError", "load_yaml_bytes", "load_yaml_file"]
+__all__ = ["MAX_BYTES", "MAX_DEPTH", "TAG_STR", "YamlLoadError", "load_yaml_bytes", "load_yaml_file", "shown"]
 
 #: Largest input, in bytes, that :func:`load_yaml_bytes` accepts by default.
 MAX_BYTES = 1_000_000
@@ -98,7 +98,8 @@ class Underflow(float):
 # --------------------------------------------------------------------------
 
 _TAG = "tag:yaml.org,2002:"
-_TAG_STR = _TAG + "str"
+# The core schema's tag of a string (the writer quotes a string that would resolve to another).
+TAG_STR = _TAG + "str"
 
 
 class CoreResolver(BaseResolver):
@@ -128,7 +129,7 @@ def _one_line(text: str) -> str:
     return " ".join(str(text).split())
 
 
-def _show(value: object, limit: int = 60) -> str:
+def shown(value: object, limit: int = 60) -> str:
     """``repr`` of a value for a message, shortened to about ``limit`` chars."""
     text = repr(value)
     return text if len(text) <= limit else text[: limit - 3] + "..."
@@ -171,7 +172,7 @@ class CoreConstructor(BaseConstructor):
                                     f"at {_where(key_node.start_mark)}")
             key = constructors[key_node.tag](self, key_node)
             if key is None or key in items:
-                problem = "null mapping key" if key is None else f"duplicate key {_show(key)}"
+                problem = "null mapping key" if key is None else f"duplicate key {shown(key)}"
                 raise YamlLoadError(f"{problem} at {_where(key_node.start_mark)}")
             items[key] = constructors[value_node.tag](self, value_node)
         return items
@@ -245,12 +246,12 @@ def _refused(event) -> str:
     """Why an alias, an anchor or an explicit tag is refused, and where."""
     where = _where(event.start_mark)
     if isinstance(event, AliasEvent):
-        what = f"alias {_show('*' + str(event.anchor))}"
+        what = f"alias {shown('*' + str(event.anchor))}"
     elif event.anchor is not None:
-        what = f"anchor {_show('&' + str(event.anchor))}"
+        what = f"anchor {shown('&' + str(event.anchor))}"
     else:
         tag = "!!" + event.tag[len(_TAG):] if event.tag.startswith(_TAG) else event.tag
-        return f"explicit tag {_show(tag)} is not allowed at {where}"
+        return f"explicit tag {shown(tag)} is not allowed at {where}"
     return f"{what} is not allowed (anchors and aliases are not supported) at {where}"
 
 

@@ -19,7 +19,7 @@ from typing import Any
 import yaml
 from yaml.nodes import ScalarNode
 
-from .yaml_loader import _TAG_STR, MAX_DEPTH, CoreResolver, _show
+from .yaml_loader import TAG_STR, MAX_DEPTH, CoreResolver, shown
 
 __all__ = ["dump_yaml"]
 
@@ -56,7 +56,7 @@ def _plain_data(obj: object, depth: int = 0) -> object:
                 if plain_key is None:
                     raise ValueError("cannot write YAML with a None mapping key")
                 if plain_key in out:
-                    raise ValueError(f"duplicate key {_show(plain_key)}")
+                    raise ValueError(f"duplicate key {shown(plain_key)}")
                 out[plain_key] = _plain_data(value, depth + 1)
             return out
         return [_plain_data(item, depth + 1) for item in obj]
@@ -158,8 +158,8 @@ def _quoted(text: str) -> str:
 def _reads_as_str(text: str) -> bool:
     """Whether the plain scalar ``text`` reads as a string under YAML 1.2 core and YAML 1.1."""
     implicit = (True, False)
-    return (_CORE.resolve(ScalarNode, text, implicit) == _TAG_STR
-            and _YAML11.resolve(ScalarNode, text, implicit) == _TAG_STR)
+    return (_CORE.resolve(ScalarNode, text, implicit) == TAG_STR
+            and _YAML11.resolve(ScalarNode, text, implicit) == TAG_STR)
 
 
 def _scalar(value, key: bool = False) -> str:

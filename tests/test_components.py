@@ -14,7 +14,7 @@ from compliance_synth.accuracy import exact_error, tolerance
 from compliance_synth.errors import NoMechanismError, SpecError
 from compliance_synth.frames import normalization
 from compliance_synth.remainder import four_component_condition
-from compliance_synth.verification import achieved_exact_matrix
+from compliance_synth.achieved import achieved_exact_matrix
 from compliance_synth.duality import SERIAL, PARALLEL
 
 KINDS = {"serial": SERIAL, "parallel": PARALLEL}
@@ -274,7 +274,7 @@ def test_written_files_verify_for_every_n(kind, n, tmp_path):
 def test_nonnegative_least_squares_matches_a_brute_force_search():
     from itertools import combinations
 
-    from compliance_synth.verification.equality import nonnegative_least_squares
+    from compliance_synth.linalg3 import nonnegative_least_squares
 
     rng = np.random.default_rng(11)
     for _ in range(200):

@@ -12,7 +12,8 @@ from compliance_synth.duality import SERIAL
 from compliance_synth.frames import normalization, stiffness_from_compliance
 from compliance_synth.quality import enclosing_radius, quality_report, round_significant, value_ratio
 from compliance_synth.realization import leverages
-from compliance_synth.verification import achieved_exact, verify
+from compliance_synth.achieved import achieved_exact
+from compliance_synth.verification import verify
 from compliance_synth.workspace import box, disk, polygon
 
 from population import compliance_with

@@ -17,12 +17,12 @@ from compliance_synth.duality import KINDS
 from compliance_synth.frames import normalization
 from compliance_synth.realization import whitened_deviation
 from compliance_synth.screws import twist_from_point, wrench_from_line
+from compliance_synth import achieved as fr
+from compliance_synth import propositions as pr
 from compliance_synth.verification import degeneracies as dg
 from compliance_synth.verification import diagnosis as dx
 from compliance_synth.verification import equality as eqm
-from compliance_synth.verification import frame as fr
 from compliance_synth.verification import orchestration as orch
-from compliance_synth.verification import propositions as pr
 
 SERIAL, PARALLEL = KINDS["serial"], KINDS["parallel"]
 NAMES = ["J1", "J2", "J3", "J4", "J5"]
@@ -337,11 +337,11 @@ def test_equality_text_quotes_the_pairings():
 
 def test_exact_epsilon_and_achieved_float():
     assert orch._exact_epsilon(None, C_PAPER, "compliance", "compliance") == float("inf")
-    assert orch._achieved_float(None, "compliance", "compliance") is None
+    assert fr.achieved_float(None, "compliance", "compliance") is None
     exact = fr.achieved_exact_matrix(SERIAL, JOINTS, COMPLIANCES)
     eps = orch._exact_epsilon(exact, C_PAPER, "compliance", "compliance")
     assert 0.0 < eps < 1e-14
-    K = orch._achieved_float(exact, "compliance", "stiffness")
+    K = fr.achieved_float(exact, "compliance", "stiffness")
     np.testing.assert_allclose(K, np.linalg.inv(C_PAPER), rtol=1e-12)
 
 

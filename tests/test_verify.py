@@ -13,7 +13,9 @@ from compliance_synth.cli.main import app
 from compliance_synth.cli.pipeline import synthesize_spec
 from compliance_synth.frames import normalization
 from compliance_synth.screws import twist_from_point, wrench_from_line
-from compliance_synth.verification import achieved_exact, geometric_condition, verify
+from compliance_synth.achieved import achieved_exact
+from compliance_synth.propositions import geometric_condition
+from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import validate_mechanism
 from compliance_synth.schemas.yaml_loader import load_yaml_bytes
 from compliance_synth.schemas.yaml_writer import dump_yaml

@@ -29,14 +29,16 @@ The package, by concern:
   :func:`report_of` give it typed);
 * :mod:`.report` — :class:`VerificationReport` and :func:`report_json`, the one conversion to
   ``csynth verify --json``;
-* :mod:`.frame` — elements from the written geometry, the exact achieved matrix, the whitened
-  problem (the target normalized once);
 * :mod:`.equality` — Eq. 25/26 pairings, ε_min, the minimax / least-squares values;
-* :mod:`.propositions` — Props. 3/4 (ii) and the Section 4.4 region of the centre;
 * :mod:`.degeneracies` — degeneracies named by component, spring attachments;
 * :mod:`.diagnosis` — the wording of a diagnosis;
 * :mod:`.suspects` — which single component or value, undone, explains a realization error
   (the report's ``suspects``; ``csynth verify --refit``).
+
+Below it, shared with the design code (which imports nothing from here):
+:mod:`compliance_synth.achieved` (elements from the written geometry, the exact achieved matrix,
+the whitened problem, the refit) and :mod:`compliance_synth.propositions` (Props. 3/4 (ii) and the
+Section 4.4 region of the centre).
 
 Every tolerance is named in :mod:`compliance_synth.tolerances`; ``INCIDENCE_TOLERANCE``,
 ``LOW_LEVERAGE`` and ``ZERO_LEVERAGE`` stay importable from here (the former ``FAR``, 1e8 ℓ, is the reach
@@ -44,12 +46,12 @@ limit ``tolerances.REACH_LIMIT``).
 """
 from __future__ import annotations
 
+from ..achieved import achieved_exact, achieved_exact_matrix, written_elements
+from ..propositions import centre_region, geometric_condition
 from ..tolerances import INCIDENCE_TOL, LOW_LEVERAGE, ZERO_LEVERAGE
 from .degeneracies import attachment_checks
-from .frame import achieved_exact, achieved_exact_matrix, written_elements
 from .orchestration import report_of, verification_report, verify, verify_of
 from .report import VerificationReport, report_dict, report_json
-from .propositions import centre_region, geometric_condition
 
 INCIDENCE_TOLERANCE = INCIDENCE_TOL  # the verifier's former name of tolerances.INCIDENCE_TOL
 

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..propositions import geometric_condition
 from ..tolerances import LOW_LEVERAGE, SCALE_FLOOR
-from .propositions import geometric_condition
 
 __all__ = ["Findings", "diagnose", "finer_than_tau", "equality_text", "suspect_line"]
 

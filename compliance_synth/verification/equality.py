@@ -17,12 +17,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..jacobi import eigh3, lstsq_min_norm, numerical_rank, svd_jacobi
-from ..linalg3 import lstsq_columns, matmul, matvec, norm
+from ..linalg3 import lstsq_columns, matmul, nonnegative_least_squares, norm
 from ..realization import PAIRINGS, pairing_terms, sym_unvec, sym_vec, whitened_deviation
-from ..tolerances import INCIDENCE_TOL, NNLS_DROP, NNLS_TOL, SCALE_FLOOR, ZERO_LEVERAGE
+from ..tolerances import INCIDENCE_TOL, SCALE_FLOOR, ZERO_LEVERAGE
 
-__all__ = ["pairings", "rank", "equality", "finish_equality", "computed_values", "general_equality",
-           "nonnegative_least_squares"]
+__all__ = ["pairings", "rank", "equality", "finish_equality", "computed_values", "general_equality"]
 
 
 def pairings(M, U):
@@ -246,67 +245,13 @@ def computed_values(frame, eq):
     return computed_unit, computed
 
 
-def nonnegative_least_squares(A, b, max_iterations=None):
-    """``argmin ‖A x − b‖₂`` subject to ``x ≥ 0`` (Lawson & Hanson 1974, Ch. 23), for a small ``A``.
-
-    The active-set method with each passive-set solve by :func:`linalg3.lstsq_columns` (no LAPACK:
-    the same bits on every CPU, and so the same vertex where the solution is not unique, as for
-    more than six components).  Deterministic: ties go to the lowest index.
-
-    Parameters
-    ----------
-    A : array_like, shape (m, k)
-        The design matrix (one matrix, not a stack).
-    b : array_like, shape (m,)
-        The right-hand side.
-    max_iterations : int, optional
-        Most outer iterations (default ``3 k``).
-
-    Returns
-    -------
-    ndarray, shape (k,)
-        The solution, every entry ``≥ 0`` (entries of the active set exactly 0).
-
-    Examples
-    --------
-    >>> nonnegative_least_squares(np.eye(2), np.array([1.0, -1.0])).tolist()
-    [1.0, 0.0]
-    >>> nonnegative_least_squares(np.array([[1.0, 1.0], [1.0, 0.0]]), np.array([2.0, 1.0])).round(12).tolist()
-    [1.0, 1.0]
-    """
-    A, b = np.asarray(A, float), np.asarray(b, float)
-    k = A.shape[1]
-    x = np.zeros(k)
-    passive = np.zeros(k, bool)
-    scale = float(np.max(np.abs(matvec(A.T, b)))) or 1.0
-    tol = NNLS_TOL * scale
-    for _ in range(max_iterations or 3 * k):
-        w = matvec(A.T, b - matvec(A, x))
-        free = np.where(~passive, w, -np.inf)
-        if not passive.all() and free.max() <= tol or passive.all():
-            break
-        passive[int(np.argmax(free))] = True
-        for _ in range(3 * k):
-            z = np.zeros(k)
-            z[passive] = lstsq_columns(A[:, passive], b)
-            if np.all(z[passive] > 0):
-                x = z
-                break
-            blocked = passive & (z <= 0)
-            alpha = np.min(x[blocked] / (x[blocked] - z[blocked]))
-            x = x + alpha * (z - x)
-            passive &= x > tol * NNLS_DROP
-            x = np.where(passive, x, 0.0)
-    return x
-
-
 def general_equality(frame, determined):
     """The equality block and the values the geometry implies for ``n ≠ 5`` components.
 
     Where no Eq. 25/26 pairings exist (they are the paper's, for five): ε_min as the ε of the
     least-squares values (unconstrained: does any set of values realize the target at this
     geometry?), and as the implied values the non-negative least-squares ones
-    (:func:`nonnegative_least_squares`).
+    (:func:`~compliance_synth.linalg3.nonnegative_least_squares`).
 
     Parameters
     ----------

@@ -5,17 +5,16 @@ from __future__ import annotations
 import numpy as np
 
 from ..accuracy import exact_error, tolerance
+from ..achieved import achieved_exact_matrix, achieved_float, whitened_frame, written_elements
 from ..duality import KINDS
 from ..errors import CsynthError
-from ..frames import compliance_from_stiffness, stiffness_from_compliance
 from ..linalg3 import matvec
+from ..propositions import centre_region
 from ..realization import PAIRINGS, degeneracy, triples
 from ..target import Target, target_of
 from ..tolerances import DEGENERACY_MIN
 from .degeneracies import attachment_checks, degeneracies, far_distances
 from .equality import computed_values, equality, finish_equality, general_equality, pairings, rank
-from .frame import achieved_exact_matrix, whitened_frame, written_elements
-from .propositions import centre_region
 from .report import ComponentCheck, InequalityCheck, VerificationReport, report_dict
 
 __all__ = ["verify", "verify_of", "verification_report", "report_of"]
@@ -178,7 +177,7 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
             from .diagnosis import suspect_line
 
             diagnosis.append(suspect_line(kind, culprits[0], float(frame.n.ell), tau, units))
-    achieved = _achieved_float(exact, kind.form, target_form, known)
+    achieved = achieved_float(exact, kind.form, target_form, known)
     return VerificationReport(
         mechanism=mechanism,
         achieved_matrix=([[float(x) for x in row] for row in achieved]
@@ -311,22 +310,3 @@ def _exact_epsilon(exact, target, target_form, own, given=None):
     except (OverflowError, ZeroDivisionError):  # exact_error calls no LAPACK: no LinAlgError
         return float("inf")
     return float(eps) if np.isfinite(eps) else float("inf")
-
-
-def _achieved_float(exact, own, target_form, known=None):
-    """The achieved matrix in the target's form, in double (None where it is not representable)."""
-    if exact is None:
-        return None
-    try:
-        achieved = exact.to_float()
-    except OverflowError:
-        return None
-    if target_form != own:
-        try:
-            if known is not None:  # inverted in the target's whitened frame: no second normalization
-                return known.inverse(achieved, own)
-            achieved = (stiffness_from_compliance(achieved) if own == "compliance"
-                        else compliance_from_stiffness(achieved))
-        except (ValueError, CsynthError):
-            return None
-    return achieved

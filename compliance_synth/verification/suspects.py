@@ -27,14 +27,14 @@ import math
 import numpy as np
 
 from ..accuracy import exact_error
+from ..achieved import achieved_exact_matrix
 from ..duality import LINES, POINTS
 from ..linalg3 import eigvalsh_extremes3, lstsq_columns, matvec, solve_lower3
 from ..realization import sym_vec, whitened_deviation
 from ..screws import line_from_wrench, point_from_twist
 from ..tolerances import REFIT_PROGRESS
-from .frame import achieved_exact_matrix
 
-__all__ = ["suspects", "component_fit", "value_fit", "realizing_row", "on_axis", "refit_values", "rotation_degrees"]
+__all__ = ["suspects", "component_fit", "value_fit", "realizing_row", "on_axis", "rotation_degrees"]
 
 _ITERATIONS = 12
 
@@ -262,7 +262,7 @@ def value_fit(frame, vh, j):
     >>> from compliance_synth.target import target_of
     >>> C = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
     >>> P = [[-2, -2], [-0.5, -0.5], [1, -0.5], [1, -52 / 17], [2, -2]]
-    >>> from compliance_synth.verification.frame import whitened_frame, written_elements
+    >>> from compliance_synth.achieved import refit_values, whitened_frame, written_elements
     >>> frame = whitened_frame(SERIAL, C, "compliance", written_elements("serial", P))
     >>> vh = frame.to_unit(refit_values(SERIAL, target_of(C, "compliance"), P))
     >>> vh[2] *= 1.1
@@ -275,45 +275,6 @@ def value_fit(frame, vh, j):
     if not (np.isfinite(aa) and aa > 0):
         return None
     return -float(np.sum(a * s)) / aa
-
-
-def refit_values(kind, target, written):
-    """Values for a geometry (``--refit``), on the elements as written; same bits on every CPU.
-
-    The non-negative least-squares values in the whitened frame
-    (:func:`.equality.nonnegative_least_squares`: the report's ``computed`` for n ≠ 5 and, where
-    the geometry realizes the target with positive values, the realizing ones for any n).
-
-    Parameters
-    ----------
-    kind : duality.ElementKind
-    target : compliance_synth.target.Target
-        The target, validated and normalized once.
-    written : array_like, shape (n, 2) or (n, 4)
-        The geometry as written (:func:`.frame.written_elements`).
-
-    Returns
-    -------
-    ndarray, shape (n,)
-        Compliances (serial) or stiffnesses (parallel), non-negative.
-
-    Examples
-    --------
-    >>> from compliance_synth.duality import SERIAL
-    >>> from compliance_synth.target import target_of
-    >>> C = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
-    >>> P = [[-2, -2], [-0.5, -0.5], [1, -0.5], [1, -52 / 17], [2, -2]]
-    >>> refit_values(SERIAL, target_of(C, "compliance"), P).round(6).tolist()
-    [0.002222, 0.008889, 0.166743, 0.022146, 0.08]
-    """
-    from .equality import nonnegative_least_squares
-    from .frame import whitened_frame, written_elements
-
-    E = written_elements(kind.mechanism, written)
-    frame = whitened_frame(kind, target.as_given, target.form, E, target)
-    with np.errstate(all="ignore"):
-        unit = nonnegative_least_squares(frame.design, sym_vec(np.eye(3))) / frame.col
-    return frame.to_file(unit) + 0.0
 
 
 def _exact_eps(kind, target, written, values):

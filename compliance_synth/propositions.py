@@ -6,12 +6,12 @@ import itertools
 
 import numpy as np
 
-from ..duality import KINDS, PARALLEL, SERIAL
-from ..linalg3 import matvec, norm
-from ..regions import condition_ii
-from ..regions import side as _side
-from ..screws import join, meet, point_from_twist
-from ..tolerances import HOMOGENEOUS_ZERO, PARALLEL_MEET
+from .duality import KINDS, PARALLEL, SERIAL
+from .linalg3 import matvec, norm
+from .regions import condition_ii
+from .regions import side as _side
+from .screws import join, meet, point_from_twist
+from .tolerances import HOMOGENEOUS_ZERO, PARALLEL_MEET
 
 __all__ = ["centre_region", "geometric_condition"]
 

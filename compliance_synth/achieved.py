@@ -1,5 +1,7 @@
-"""The verifier's frame: elements from the written geometry, the exact achieved matrix, and the
-whitened problem (target normalized once, elements of norm 1, the target made the identity)."""
+"""What a written mechanism achieves, shared by the design code (rounding, quality) and the verifier:
+its elements from the written geometry (Eqs. 3/4), the exact achieved matrix ``Σ v_i e_i e_iᵀ``
+(Eq. 8 / Eq. 10) and its double in the target's form, the whitened problem (target normalized once,
+elements of norm 1, the target made the identity) and the values that fit a written geometry."""
 from __future__ import annotations
 
 import functools
@@ -7,15 +9,16 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..accuracy import weighted_sum_exact
-from ..duality import KINDS
-from ..frames import Normalization, compliance_from_stiffness, normalization, stiffness_from_compliance
-from ..jacobi import svd_jacobi
-from ..linalg3 import cholesky3, matvec, norm, solve_lower3
-from ..realization import design_matrix
+from .accuracy import weighted_sum_exact
+from .duality import KINDS
+from .errors import CsynthError
+from .frames import Normalization, compliance_from_stiffness, normalization, stiffness_from_compliance
+from .jacobi import svd_jacobi
+from .linalg3 import cholesky3, matvec, nonnegative_least_squares, norm, solve_lower3
+from .realization import design_matrix, sym_vec
 
-__all__ = ["written_elements", "achieved_exact", "achieved_exact_matrix", "own_form", "WhitenedFrame",
-           "whitened_frame"]
+__all__ = ["written_elements", "achieved_exact", "achieved_exact_matrix", "achieved_float", "own_form",
+           "WhitenedFrame", "whitened_frame", "refit_values"]
 
 
 def written_elements(mechanism, written):
@@ -79,6 +82,51 @@ def achieved_exact_matrix(kind, written, values):
     accuracy.ExactMatrix
     """
     return weighted_sum_exact(kind.element, np.asarray(written, float), np.asarray(values, float))
+
+
+def achieved_float(exact, own, target_form, known=None):
+    """The achieved matrix ``Σ v_i e_i e_iᵀ`` (Eq. 8 / Eq. 10) in the target's form, in double.
+
+    Parameters
+    ----------
+    exact : accuracy.ExactMatrix or None
+        The exact achieved matrix in the mechanism's own form (:func:`achieved_exact_matrix`).
+    own : {"compliance", "stiffness"}
+        The mechanism's own form (compliance for serial, stiffness for parallel).
+    target_form : {"compliance", "stiffness"}
+        The target's form: the achieved matrix is inverted when it differs from ``own``.
+    known : compliance_synth.target.Target, optional
+        The target normalized once: the inverse is then taken in its whitened frame.
+
+    Returns
+    -------
+    ndarray, shape (3, 3), or None
+        None where it is not representable (``exact`` None, overflow, or not invertible).
+
+    Examples
+    --------
+    >>> from compliance_synth.duality import SERIAL
+    >>> exact = achieved_exact_matrix(SERIAL, [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], [1.0, 1.0, 1.0])
+    >>> achieved_float(exact, "compliance", "compliance").tolist()
+    [[1.0, 0.0, 1.0], [0.0, 1.0, -1.0], [1.0, -1.0, 3.0]]
+    >>> achieved_float(None, "compliance", "stiffness") is None
+    True
+    """
+    if exact is None:
+        return None
+    try:
+        achieved = exact.to_float()
+    except OverflowError:
+        return None
+    if target_form != own:
+        try:
+            if known is not None:  # inverted in the target's whitened frame: no second normalization
+                return known.inverse(achieved, own)
+            achieved = (stiffness_from_compliance(achieved) if own == "compliance"
+                        else compliance_from_stiffness(achieved))
+        except (ValueError, CsynthError):
+            return None
+    return achieved
 
 
 def own_form(kind, target, target_form):
@@ -255,3 +303,39 @@ def whitened_frame(kind, target, target_form, E, given=None):
     col = np.sum(Ul * Ul, axis=-1)  # |L⁻¹ ê_i|²
     return WhitenedFrame(M=M, n=n, B=B, M_w=M_w, scale=scale, L=L, Uw=Uw, r=r, k=k, Ul=Ul, col=col,
                          Phi=design_matrix(Ul))
+
+
+def refit_values(kind, target, written):
+    """Values for a geometry (``--refit``), on the elements as written; same bits on every CPU.
+
+    The non-negative least-squares values in the whitened frame
+    (:func:`~compliance_synth.linalg3.nonnegative_least_squares`: the report's ``computed`` for n ≠ 5 and, where
+    the geometry realizes the target with positive values, the realizing ones for any n).
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    target : compliance_synth.target.Target
+        The target, validated and normalized once.
+    written : array_like, shape (n, 2) or (n, 4)
+        The geometry as written (:func:`written_elements`).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Compliances (serial) or stiffnesses (parallel), non-negative.
+
+    Examples
+    --------
+    >>> from compliance_synth.duality import SERIAL
+    >>> from compliance_synth.target import target_of
+    >>> C = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
+    >>> P = [[-2, -2], [-0.5, -0.5], [1, -0.5], [1, -52 / 17], [2, -2]]
+    >>> refit_values(SERIAL, target_of(C, "compliance"), P).round(6).tolist()
+    [0.002222, 0.008889, 0.166743, 0.022146, 0.08]
+    """
+    E = written_elements(kind.mechanism, written)
+    frame = whitened_frame(kind, target.as_given, target.form, E, target)
+    with np.errstate(all="ignore"):
+        unit = nonnegative_least_squares(frame.design, sym_vec(np.eye(3))) / frame.col
+    return frame.to_file(unit) + 0.0
