@@ -274,9 +274,9 @@ def test_svg_view_on_synthesis_writes_the_build_view(tmp_path):
 
 def test_the_build_view_values_show_the_four_digits_its_legend_promises(tmp_path):
     """A value of 0.08 reads 0.08000 and 836 reads 836.0 in the build view (construction view as before)."""
-    from compliance_synth.diagram.panel import _sig4
+    from compliance_synth.diagram.panel import sig4
 
-    assert [_sig4(v) for v in (0.08, 836.0, 1278.3, 0.001088)] == ["0.08000", "836.0", "1278", "0.001088"]
+    assert [sig4(v) for v in (0.08, 836.0, 1278.3, 0.001088)] == ["0.08000", "836.0", "1278", "0.001088"]
     res = CliRunner().invoke(app, ["serial", str(ROOT / "examples" / "paper-serial.yaml"), "-o",
                                    str(tmp_path / "m.yaml"), "--svg", str(tmp_path / "b.svg"), "--svg-view", "build"])
     assert res.exit_code == 0

@@ -677,8 +677,8 @@ def _tight_box(m):
     ``(x0, y0, x1, y1)`` in the SVG's coordinates (points, y down)."""
     from compliance_synth.diagram import figure as figure_module, svg as svg_module
 
-    with svg_module._style():
-        fig, renderer = figure_module._build(mech(m))
+    with svg_module.drawing_style():
+        fig, renderer = figure_module.build_figure(mech(m))
         tight = fig.get_tightbbox(renderer)  # inches (72 dpi: 1 in = 72 display points)
     height = fig.get_size_inches()[1] * 72
     return tight.x0 * 72, height - tight.y1 * 72, tight.x1 * 72, height - tight.y0 * 72
@@ -724,7 +724,7 @@ def test_cached_font_heights_give_matplotlibs_layout():
     from compliance_synth.diagram import figure as figure_module, svg as svg_module
 
     _, renderer_class = svg_module._svg_classes()
-    with svg_module._style():
+    with svg_module.drawing_style():
         fig = Figure(figsize=(4, 3), dpi=72)
         ours, theirs = renderer_class(288, 216, _io.StringIO()), RendererSVG(288, 216, _io.StringIO())
         for text, size, weight in (("J2  c=0.008889", 9.5, "bold"), ("T12", 8.5, "normal"),
@@ -750,7 +750,7 @@ def test_document_box_holds_collections_too():
     canvas_class, _ = svg_module._svg_classes()
     right = []
     for far in (False, True):
-        with svg_module._style():
+        with svg_module.drawing_style():
             fig = Figure(figsize=(3, 2), dpi=72)
             canvas_class(fig)
             ax = fig.add_axes((0.2, 0.2, 0.5, 0.6))
@@ -790,7 +790,7 @@ def test_fix_ticks_keeps_the_ticks_matplotlib_draws_and_leaves_offsets_automatic
     from compliance_synth.diagram import figure as figure_module, svg as svg_module
     from compliance_synth import diagram
 
-    with svg_module._style():
+    with svg_module.drawing_style():
         ax = Figure().add_subplot()
         ax.set_xlim(*lim)
         located = len(ax.xaxis.get_majorticklocs())
@@ -812,13 +812,13 @@ def test_label_placer_finds_exactly_the_segments_that_meet_a_box(segments, boxes
     """The placer's Liang-Barsky test against separating axes in exact integer arithmetic: a
     segment and a box (both closed) are apart iff the x axis, the y axis or the segment's normal
     separates them. Small integers keep every float division exact enough to decide touching."""
-    from compliance_synth.diagram.placement import _Placer
+    from compliance_synth.diagram.placement import Placer
 
     p = np.array([s[:2] for s in segments], dtype=float)
     q = np.array([s[2:] for s in segments], dtype=float)
     x0, y0 = (np.array([b[i] for b in boxes], dtype=float) for i in (0, 1))
     x1, y1 = x0 + [b[2] for b in boxes], y0 + [b[3] for b in boxes]
-    hit = _Placer._segs_hit_boxes(p, q, x0, y0, x1, y1)
+    hit = Placer._segs_hit_boxes(p, q, x0, y0, x1, y1)
     assert hit.shape == (len(boxes), len(segments))
     for i, (bx, by, bw, bh) in enumerate(boxes):
         for k, (px, py, qx, qy) in enumerate(segments):
@@ -860,14 +860,14 @@ _ends = st.one_of(st.integers(-60, 60).map(float), st.sampled_from([math.inf, -m
 def test_label_placer_segment_test_is_the_edge_by_edge_loop_also_for_infinite_ends(segments, boxes):
     """Segments of far-away or infinite construction elements reach the placer with infinite or
     NaN ends (points of a 1e301 coordinate): its all-edges-at-once test answers as the loop does."""
-    from compliance_synth.diagram.placement import _Placer
+    from compliance_synth.diagram.placement import Placer
 
     p = np.array([s[:2] for s in segments], dtype=float)
     q = np.array([s[2:] for s in segments], dtype=float)
     x0, y0 = (np.array([b[i] for b in boxes], dtype=float) for i in (0, 1))
     x1, y1 = x0 + [b[2] for b in boxes], y0 + [b[3] for b in boxes]
     with np.errstate(all="ignore"):  # as render_svg draws: inf - inf is NaN, without a warning
-        hit = _Placer._segs_hit_boxes(p, q, x0, y0, x1, y1)
+        hit = Placer._segs_hit_boxes(p, q, x0, y0, x1, y1)
     want = [[_liang_barsky(*s, x0[i], y0[i], x1[i], y1[i]) for s in segments] for i in range(len(boxes))]
     assert hit.tolist() == want
 
@@ -923,8 +923,8 @@ def test_joint_markers_are_drawn_in_chain_order():
     m = serial_paper()
     m["joints"][1]["fixed"], m["joints"][2]["fixed"] = True, False
     m["joints"][2]["position"] = [m["joints"][1]["position"][0] + 0.05, m["joints"][1]["position"][1]]
-    with svg_module._style():
-        fig, _ = figure_module._build(mech(m))
+    with svg_module.drawing_style():
+        fig, _ = figure_module.build_figure(mech(m))
     drawn = [(tuple(xy), line.get_marker()) for line in fig.axes[0].lines
              if line.get_zorder() == 6 and line.get_marker() in ("o", "s") for xy in line.get_xydata()]
     assert drawn == [(tuple(j["position"]), "s" if j["fixed"] else "o") for j in m["joints"]]

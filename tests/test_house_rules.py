@@ -38,7 +38,7 @@ def test_the_diagram_package_re_exports_no_internals():
     """Tests import the drawing's internals from the modules that define them (figure, svg, placement)."""
     import compliance_synth.diagram as diagram
 
-    assert not hasattr(diagram, "__getattr__") and not hasattr(diagram, "_build") and not hasattr(diagram, "_LAZY")
+    assert not hasattr(diagram, "__getattr__") and not hasattr(diagram, "_build") and not hasattr(diagram, "build_figure") and not hasattr(diagram, "_LAZY")
 
 
 def test_no_private_module_of_a_dependency_is_imported():

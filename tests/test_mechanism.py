@@ -93,7 +93,7 @@ def test_the_diagram_takes_a_mechanism_and_nothing_else():
     for draw in (diagram.render_svg, diagram.diagram_limits, diagram.diagram_panels):
         with pytest.raises(TypeError, match="Mechanism"):
             draw(doc)
-    assert not hasattr(model._Mech, "from_dict") and not hasattr(model._Mech, "of")
+    assert not hasattr(model.Mech, "from_dict") and not hasattr(model.Mech, "of")
     assert not any(hasattr(model, name) for name in ("_component_from_dict", "_target_normalization",
                                                      "_line_spec", "_joint_from_dict", "_spring_from_dict"))
     assert diagram.diagram_panels(load_mechanism(DOCS["serial"])) == ("main",)

@@ -22,8 +22,6 @@ ROOT = Path(__file__).resolve().parent.parent
 CSYNTH = ("compliance_synth", "cli", "schemas")
 
 PENDING = {("cli/reports.py", "compliance_synth.verification.diagnosis", "_pair")}
-# The diagram's modules still share their private names with each other.
-PENDING_WITHIN = "compliance_synth/diagram/"
 
 
 def _imported(tree, package):
@@ -68,8 +66,7 @@ def verification_imports(tree, package):
 
 
 def test_no_private_name_is_imported_across_modules():
-    found = {(rel, m, n) for rel, package, tree in _modules() for m, n in private_imports(tree, package)
-             if not rel.startswith(PENDING_WITHIN)}
+    found = {(rel, m, n) for rel, package, tree in _modules() for m, n in private_imports(tree, package)}
     assert sorted(found - PENDING) == []
     assert sorted(PENDING - found) == [], "no longer there: remove from PENDING"
 

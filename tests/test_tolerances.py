@@ -88,10 +88,10 @@ def test_one_value_for_at_infinity():
     the same homogeneous points "at infinity"."""
     import numpy as np
 
-    from compliance_synth.diagram.model import _finite_point
+    from compliance_synth.diagram.model import finite_point
     from compliance_synth.duality import POINTS
 
     far = np.array([1.0, 0.0, 0.5 * tolerances.AT_INFINITY])  # 2e9 units out
     near = np.array([1.0, 0.0, 2.0 * tolerances.AT_INFINITY])  # 5e8 units out
-    assert POINTS.as_written(far) is None and _finite_point(far) is None
-    assert POINTS.as_written(near) is not None and _finite_point(near) is not None
+    assert POINTS.as_written(far) is None and finite_point(far) is None
+    assert POINTS.as_written(near) is not None and finite_point(near) is not None

@@ -14,7 +14,7 @@ side.
 
 The modules, by concern:
 
-* :mod:`.model` -- :class:`~.model._Mech`, what is drawn of one Mechanism (typed components, the
+* :mod:`.model` -- :class:`~.model.Mech`, what is drawn of one Mechanism (typed components, the
   construction read from its record);
 * :mod:`.scene` -- limits, the core near the centre, the second panels, the whitened frame and
   the figure's layout (numpy only);
@@ -39,8 +39,8 @@ import gc
 
 import numpy as np
 
-from .model import _Mech
-from .scene import _limits, _panels
+from .model import Mech
+from .scene import scene_limits, second_panels
 
 __all__ = ["render_svg", "diagram_limits", "diagram_panels"]
 
@@ -74,7 +74,7 @@ def diagram_limits(mechanism) -> tuple[float, float, float, float]:
     >>> bool(xmin < -2 and xmax > 2 and ymin < -2 < ymax)  # J1 and J5 inside
     True
     """
-    return _limits(_Mech(mechanism))
+    return scene_limits(Mech(mechanism))
 
 
 def diagram_panels(mechanism) -> tuple[str, ...]:
@@ -102,7 +102,7 @@ def diagram_panels(mechanism) -> tuple[str, ...]:
     >>> diagram_panels(mech)
     ('main',)
     """
-    return ("main",) + tuple(p["kind"] for p in _panels(_Mech(mechanism)))
+    return ("main",) + tuple(p["kind"] for p in second_panels(Mech(mechanism)))
 
 
 def render_svg(mechanism, view: str = "construction", status=None) -> str:
@@ -227,13 +227,13 @@ def _draw(mechanism, fmt, view, status):
         # Headless by default; never switch a backend a caller's pyplot already uses
         # (switching closes their figures). The figure below does not go through pyplot.
         matplotlib.use("Agg")
-    from .figure import _build
-    from .svg import _TIGHT_PAD, _save_svg, _style
+    from .figure import build_figure
+    from .svg import TIGHT_PAD, drawing_style, save_svg
 
-    with _style():
-        fig, _ = _build(mechanism, view, status)
+    with drawing_style():
+        fig, _ = build_figure(mechanism, view, status)
         if fmt == "svg":
-            return _save_svg(fig)
+            return save_svg(fig)
         import io
 
         if fmt == "png":
@@ -244,6 +244,6 @@ def _draw(mechanism, fmt, view, status):
             metadata = {"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None}
         canvas(fig)
         buf = io.BytesIO()
-        fig.savefig(buf, format=fmt, dpi=150, bbox_inches="tight", pad_inches=_TIGHT_PAD / 72, metadata=metadata)
+        fig.savefig(buf, format=fmt, dpi=150, bbox_inches="tight", pad_inches=TIGHT_PAD / 72, metadata=metadata)
         return buf.getvalue()
 

@@ -12,10 +12,10 @@ from matplotlib.path import Path
 
 from compliance_synth.linalg3 import norm
 
-from .model import _spread
-from .panel import _add, _fmt, _Panel, _plot, _sig4
-from .placement import _box_of
-from .regions import _clip_line
+from .model import spread_of
+from .panel import put_artist, short_number, Panel, plot_line, sig4
+from .placement import box_of
+from .regions import clip_line
 
 _SPRING_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#8c564b")
 _LINK_COLOUR = "#4d4d4d"
@@ -29,7 +29,7 @@ def _value_text(pn, c, letter):
     ``  c=0.1`` in the construction view, nothing without a value."""
     if c.value is None:
         return ""
-    return f"  {letter} = {_sig4(c.value)}{pn.value_unit()}" if pn.build else f"  {letter}={_fmt(c.value)}"
+    return f"  {letter} = {sig4(c.value)}{pn.value_unit()}" if pn.build else f"  {letter}={short_number(c.value)}"
 
 
 def _last(pn):
@@ -37,17 +37,17 @@ def _last(pn):
     return pn.m.components[-1].name if pn.m.components else "J5"
 
 
-def _draw_serial(pn: _Panel):
+def draw_serial(pn: Panel):
     """The chain J1 -> J5 in the file's order, the ground under the first joint, the end
     effector after the last, and the joints (free or fixed)."""
     ax, span, placer, handles = pn.ax, pn.span, pn.placer, pn.handles
     pos = [c.position for c in pn.m.components]
     if len(pos) >= 2:
         xs, ys = [p[0] for p in pos], [p[1] for p in pos]
-        _plot(ax, xs, ys, color=_LINK_COLOUR, linewidth=2.6, solid_capstyle="round", zorder=4)
+        plot_line(ax, xs, ys, color=_LINK_COLOUR, linewidth=2.6, solid_capstyle="round", zorder=4)
         placer.add_polyline(pos, tag="chain")
         handles.append(Line2D([], [], color=_LINK_COLOUR, linewidth=2.6, label=f"link (chain J1→{_last(pn)})"))
-    spread = _spread(pos)
+    spread = spread_of(pos)
     # symbol size: a fraction of the plot, but small against a tight cluster of joints
     size = min(0.035 * span, 0.12 * spread) if spread > 0 else 0.035 * span
     if pos:
@@ -57,20 +57,20 @@ def _draw_serial(pn: _Panel):
     _draw_joints(pn)
 
 
-def _draw_ground(pn: _Panel, g, size):
+def _draw_ground(pn: Panel, g, size):
     """The ground symbol under the first joint ``g``."""
     tri_at = np.array([[0.0, 0.0], [-0.6, -1.0], [0.6, -1.0]])  # in units of the symbol size
     base_at = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, -1.45], [-1.0, -1.45]])
     gsize = _fitted_size(g, np.vstack([tri_at, base_at]), size, pn.lim, pn.span)
     tri, base = g + gsize * tri_at, g + gsize * base_at
-    _add(pn.ax, Polygon(tri, closed=True, facecolor="#d9d9d9", edgecolor="black", linewidth=1.0, zorder=3))
-    _add(pn.ax, Polygon(base, closed=True, facecolor="white", edgecolor="black", hatch="////",
+    put_artist(pn.ax, Polygon(tri, closed=True, facecolor="#d9d9d9", edgecolor="black", linewidth=1.0, zorder=3))
+    put_artist(pn.ax, Polygon(base, closed=True, facecolor="white", edgecolor="black", hatch="////",
                         linewidth=0.8, zorder=3))
-    pn.placer.markers.append(_box_of(pn.placer, np.vstack([tri, base])))
+    pn.placer.markers.append(box_of(pn.placer, np.vstack([tri, base])))
     pn.handles.append(Patch(facecolor="white", edgecolor="black", hatch="////", label="ground (base, at J1)"))
 
 
-def _draw_end_effector(pn: _Panel, e, prev, size):
+def _draw_end_effector(pn: Panel, e, prev, size):
     """The end-effector symbol after the last joint ``e``: the last link (from ``prev``)
     continued, ending in a gripper."""
     d = e - prev
@@ -81,16 +81,16 @@ def _draw_end_effector(pn: _Panel, e, prev, size):
                        stem_at - 0.55 * nrm, stem_at - 0.55 * nrm + 0.8 * d])
     esize = _fitted_size(e, np.vstack([[stem_at], jaw_at]), size, pn.lim, pn.span)
     stem_end = e + esize * stem_at
-    _plot(pn.ax, [e[0], stem_end[0]], [e[1], stem_end[1]], color=_LINK_COLOUR, linewidth=2.6, zorder=4,
+    plot_line(pn.ax, [e[0], stem_end[0]], [e[1], stem_end[1]], color=_LINK_COLOUR, linewidth=2.6, zorder=4,
           solid_capstyle="round")
     jaw = e + esize * jaw_at
-    _plot(pn.ax, jaw[:, 0], jaw[:, 1], color=_LINK_COLOUR, linewidth=2.2, zorder=4, solid_capstyle="round")
-    pn.placer.markers.append(_box_of(pn.placer, np.vstack([jaw, [e]])))
+    plot_line(pn.ax, jaw[:, 0], jaw[:, 1], color=_LINK_COLOUR, linewidth=2.2, zorder=4, solid_capstyle="round")
+    pn.placer.markers.append(box_of(pn.placer, np.vstack([jaw, [e]])))
     pn.handles.append(Line2D([], [], color=_LINK_COLOUR, marker=_gripper_marker(), markersize=12,
                              markeredgewidth=2.0, linestyle="none", label=f"end effector (after {_last(pn)})"))
 
 
-def _draw_joints(pn: _Panel):
+def _draw_joints(pn: Panel):
     """The joints: one line of markers for each run of free or of fixed joints along the chain
     (so that where two overlap, the later is on top, as if each were drawn alone), and their
     labels."""
@@ -99,10 +99,10 @@ def _draw_joints(pn: _Panel):
     for fixed, run in itertools.groupby(comps, key=lambda c: bool(c.fixed)):
         xs, ys = zip(*((c.position[0], c.position[1]) for c in run))
         if fixed:
-            _plot(pn.ax, xs, ys, marker="s", markersize=9, markerfacecolor="black", markeredgecolor="black",
+            plot_line(pn.ax, xs, ys, marker="s", markersize=9, markerfacecolor="black", markeredgecolor="black",
                   linestyle="none", zorder=6)
         else:
-            _plot(pn.ax, xs, ys, marker="o", markersize=8.5, markerfacecolor="white", markeredgecolor="black",
+            plot_line(pn.ax, xs, ys, marker="o", markersize=8.5, markerfacecolor="white", markeredgecolor="black",
                   markeredgewidth=1.6, linestyle="none", zorder=6)
     for c in comps:
         p = c.position
@@ -168,7 +168,7 @@ def _zigzag(a, b, amplitude, turns=6):
     return np.array(pts)
 
 
-def _draw_parallel(pn: _Panel):
+def draw_parallel(pn: Panel):
     """Each spring's axis (clipped), zig-zag and attachment points, then the legend entries."""
     any_fixed = False
     for idx, c in enumerate(pn.m.components):
@@ -183,25 +183,25 @@ def _draw_parallel(pn: _Panel):
                                  markerfacecolor="black", markeredgecolor="black", label="fixed spring (given)"))
 
 
-def _draw_spring(pn: _Panel, c, colour):
+def _draw_spring(pn: Panel, c, colour):
     ax, placer = pn.ax, pn.placer
-    seg = _clip_line(c.wrench, pn.lim)
+    seg = clip_line(c.wrench, pn.lim)
     if seg is not None:
         a, b = seg
-        _plot(ax, [a[0], b[0]], [a[1], b[1]], color=colour, linewidth=0.7, alpha=0.55, zorder=2)
+        plot_line(ax, [a[0], b[0]], [a[1], b[1]], color=colour, linewidth=0.7, alpha=0.55, zorder=2)
         placer.add_segment(a, b, tag=("axis", c.name))
     e0, e1 = c.ends
     length = norm(e1 - e0)
     amp = min(0.013 * pn.span, 0.15 * length) if length > 0 else 0.0
     zz = _zigzag(e0, e1, amp)
     lw = 2.6 if c.fixed else 1.5
-    _plot(ax, zz[:, 0], zz[:, 1], color=colour, linewidth=lw, zorder=5, solid_joinstyle="miter")
+    plot_line(ax, zz[:, 0], zz[:, 1], color=colour, linewidth=lw, zorder=5, solid_joinstyle="miter")
     placer.add_polyline(list(zz), tag=("spring", c.name))
     if c.fixed:
-        _plot(ax, [e0[0], e1[0]], [e0[1], e1[1]], marker="s", markersize=7, markerfacecolor="black",
+        plot_line(ax, [e0[0], e1[0]], [e0[1], e1[1]], marker="s", markersize=7, markerfacecolor="black",
               markeredgecolor="black", linestyle="none", zorder=6)
     else:
-        _plot(ax, [e0[0], e1[0]], [e0[1], e1[1]], marker="o", markersize=5.5, markerfacecolor="white",
+        plot_line(ax, [e0[0], e1[0]], [e0[1], e1[1]], marker="o", markersize=5.5, markerfacecolor="white",
               markeredgecolor=colour, markeredgewidth=1.4, linestyle="none", zorder=6)
     placer.add_marker(e0, 4.0)
     placer.add_marker(e1, 4.0)
@@ -212,7 +212,7 @@ def _draw_spring(pn: _Panel, c, colour):
             for e in (e0, e1):
                 pn.pending.append((1, pn.xy(e), [e], 8.5, colour, (), "normal"))
         else:  # no attachments in the file: its axis, as written
-            text += f"  axis through {pn.xy(c.point)}, direction ({_fmt(c.direction[0])}, {_fmt(c.direction[1])})"
+            text += f"  axis through {pn.xy(c.point)}, direction ({short_number(c.direction[0])}, {short_number(c.direction[1])})"
     if c.fixed:
         text += " (fixed)"
     mid = 0.5 * (e0 + e1)

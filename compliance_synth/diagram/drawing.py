@@ -10,10 +10,10 @@ from compliance_synth.linalg3 import norm
 
 from compliance_synth.duality import PARALLEL, SERIAL
 
-from .components import _draw_parallel, _draw_serial
-from .panel import _POINT_COLOUR, _ZOOM_COLOUR, _add, _darker, _Panel, _plot
-from .placement import _box_of
-from .regions import _clip_line, _parallel_regions, _serial_regions
+from .components import draw_parallel, draw_serial
+from .panel import POINT_COLOUR, ZOOM_COLOUR, put_artist, darker, Panel, plot_line
+from .placement import box_of
+from .regions import clip_line, parallel_regions, serial_regions
 
 _LINE_COLOURS = ("#1f5fbf", "#2e8b57", "#c0392b", "#8e44ad", "#b8860b", "#16a085", "#d35400")
 _NAMED_LINE_COLOURS = {"l12": "#1f5fbf", "l34": "#8e44ad", "l23": "#c0392b", "l14": "#2e8b57",
@@ -25,7 +25,7 @@ _CENTRE_COLOUR = "#d00000"
 _ALONG = (0.5, 0.35, 0.65, 0.2, 0.8, 0.1, 0.9, 0.04, 0.96)
 
 
-def _draw_panel(pn: _Panel):
+def draw_panel(pn: Panel):
     """Draw the mechanism ``pn.m`` in the axes ``pn.ax`` within ``pn.lim``: admissible regions,
     construction lines, components, construction points, the centre, then the labels."""
     m = pn.m
@@ -45,7 +45,7 @@ def _draw_panel(pn: _Panel):
     _place_labels(pn)
 
 
-def _draw_build_panel(pn: _Panel):
+def draw_build_panel(pn: Panel):
     """The build view: the workspace, the mechanism alone (no construction), each component
     labelled with its coordinates and value, the links' (serial) or springs' (parallel) lengths,
     the centre with its coordinates, then the labels (placed with leaders)."""
@@ -58,7 +58,7 @@ def _draw_build_panel(pn: _Panel):
     _place_labels(pn)
 
 
-def _queue_link_lengths(pn: _Panel):
+def _queue_link_lengths(pn: Panel):
     """The length of each link, between consecutive joints, at its middle."""
     pos = [c.position for c in pn.m.components]
     for a, b in zip(pos[:-1], pos[1:]):
@@ -67,7 +67,7 @@ def _queue_link_lengths(pn: _Panel):
                            "#4d4d4d", (), "normal"))  # beside the link, not over it
 
 
-def _draw_workspace(pn: _Panel):
+def _draw_workspace(pn: Panel):
     """The workspace (box, disk, polygon) as one patch with the SVG id ``pn.workspace_gid``."""
     ws = pn.m.workspace
     style = {"facecolor": _WORKSPACE_FILL, "edgecolor": _WORKSPACE_COLOUR, "linewidth": 1.2,
@@ -77,44 +77,44 @@ def _draw_workspace(pn: _Panel):
     else:
         patch = Polygon(np.asarray(ws["vertices"], dtype=float), closed=True, **style)
     patch.set_gid(pn.workspace_gid)
-    _add(pn.ax, patch)
+    put_artist(pn.ax, patch)
     pn.handles.append(Patch(facecolor=_WORKSPACE_FILL, edgecolor=_WORKSPACE_COLOUR, linestyle=(0, (6, 3)),
                             label="workspace"))
 
 
-def _draw_regions(pn: _Panel):
+def _draw_regions(pn: Panel):
     """The admissible regions of Props. 3/4 (ii) (:mod:`.regions`) and their bounding lines."""
     ax, m, lim = pn.ax, pn.m, pn.lim
     regions = _REGIONS[m.kind](m, lim)
     for reg in regions:
         colour = reg["colour"]
         for poly in reg["polys"]:
-            _add(ax, Polygon(np.asarray(poly), closed=True, facecolor=colour, edgecolor="none",
+            put_artist(ax, Polygon(np.asarray(poly), closed=True, facecolor=colour, edgecolor="none",
                              alpha=0.16, zorder=1))
         pn.handles.append(Patch(facecolor=colour, edgecolor="none", alpha=0.3, label=reg["label"]))
         for name, w in reg["lines"]:
-            seg = _clip_line(w, lim)
+            seg = clip_line(w, lim)
             if seg is None:
                 continue
             a, b = seg
-            _plot(ax, [a[0], b[0]], [a[1], b[1]], linestyle=(0, (1.5, 2.0)), linewidth=0.9,
+            plot_line(ax, [a[0], b[0]], [a[1], b[1]], linestyle=(0, (1.5, 2.0)), linewidth=0.9,
                   color=colour, zorder=2)
             pn.placer.add_segment(a, b, tag=("line", name))
             anchors = [a + f * (b - a) for f in _ALONG]
-            pn.pending.append((3, name, anchors, 8.5, _darker(colour), (("line", name),), "normal"))
+            pn.pending.append((3, name, anchors, 8.5, darker(colour), (("line", name),), "normal"))
 
 
-def _draw_construction_lines(pn: _Panel):
+def _draw_construction_lines(pn: Panel):
     ax, m = pn.ax, pn.m
     others = iter(_LINE_COLOURS[4:] * 8)
     for name, w in sorted(m.lines.items()):
-        seg = _clip_line(w, pn.lim)
+        seg = clip_line(w, pn.lim)
         if seg is None:
             continue
         # a line keeps its colour whatever else the file has
         colour = _NAMED_LINE_COLOURS.get(name) or next(others, "#555555")
         a, b = seg
-        _plot(ax, [a[0], b[0]], [a[1], b[1]], linestyle=(0, (5, 3)), linewidth=0.9, color=colour, zorder=2)
+        plot_line(ax, [a[0], b[0]], [a[1], b[1]], linestyle=(0, (5, 3)), linewidth=0.9, color=colour, zorder=2)
         pn.placer.add_segment(a, b, tag=("line", name))
         anchors = [a + f * (b - a) for f in _ALONG]
         pn.pending.append((3, name, anchors, 8.5, colour, (("line", name),), "normal"))
@@ -123,30 +123,30 @@ def _draw_construction_lines(pn: _Panel):
                                  label="construction line"))
 
 
-def _draw_construction_points(pn: _Panel):
+def _draw_construction_points(pn: Panel):
     xmin, xmax, ymin, ymax = pn.lim
     shown = [(name, p) for name, p in sorted(pn.m.points.items())
              if xmin <= p[0] <= xmax and ymin <= p[1] <= ymax and name not in pn.far]
     if shown:
-        _plot(pn.ax, [p[0] for _, p in shown], [p[1] for _, p in shown], marker="D", markersize=4.5,
-              color=_POINT_COLOUR, linestyle="none", zorder=6)
+        plot_line(pn.ax, [p[0] for _, p in shown], [p[1] for _, p in shown], marker="D", markersize=4.5,
+              color=POINT_COLOUR, linestyle="none", zorder=6)
     for name, p in shown:
         pn.placer.add_marker(p, 3.5)
         if not pn.hidden([p]):
-            pn.pending.append((2, name, [p], 8.5, _POINT_COLOUR, (), "normal"))
-    pn.handles.append(Line2D([], [], marker="D", markersize=4.5, color=_POINT_COLOUR, linestyle="none",
+            pn.pending.append((2, name, [p], 8.5, POINT_COLOUR, (), "normal"))
+    pn.handles.append(Line2D([], [], marker="D", markersize=4.5, color=POINT_COLOUR, linestyle="none",
                              label="construction point"))
 
 
-def _draw_centre(pn: _Panel):
+def _draw_centre(pn: Panel):
     """The compliance (serial) or stiffness (parallel) centre, when it is inside the panel."""
     m, (xmin, xmax, ymin, ymax) = pn.m, pn.lim
     if m.centre is None or not (xmin <= m.centre[0] <= xmax and ymin <= m.centre[1] <= ymax):
         return
     c = m.centre
-    _plot(pn.ax, [c[0]], [c[1]], marker="o", markersize=9, markerfacecolor="white",
+    plot_line(pn.ax, [c[0]], [c[1]], marker="o", markersize=9, markerfacecolor="white",
           markeredgecolor=_CENTRE_COLOUR, markeredgewidth=1.4, linestyle="none", zorder=7)
-    _plot(pn.ax, [c[0]], [c[1]], marker="+", markersize=9, color=_CENTRE_COLOUR, markeredgewidth=1.4,
+    plot_line(pn.ax, [c[0]], [c[1]], marker="+", markersize=9, color=_CENTRE_COLOUR, markeredgewidth=1.4,
           linestyle="none", zorder=8)
     pn.placer.add_marker(c, 5.5)
     cname = m.kind.centre_symbol
@@ -159,19 +159,19 @@ def _draw_centre(pn: _Panel):
                              label=m.kind.centre_name))
 
 
-def _draw_zoom_box(pn: _Panel):
+def _draw_zoom_box(pn: Panel):
     """The region the zoom panel shows, as a dashed box."""
     zx0, zx1, zy0, zy1 = pn.zoom_box
-    _add(pn.ax, Rectangle((zx0, zy0), zx1 - zx0, zy1 - zy0, fill=False, edgecolor=_ZOOM_COLOUR,
+    put_artist(pn.ax, Rectangle((zx0, zy0), zx1 - zx0, zy1 - zy0, fill=False, edgecolor=ZOOM_COLOUR,
                           linewidth=1.1, linestyle=(0, (3, 2)), zorder=9))
     corners = [np.array([zx1, zy1]), np.array([zx0, zy1]), np.array([zx1, zy0]), np.array([zx0, zy0])]
-    pn.placer.markers.append(_box_of(pn.placer, corners))
-    pn.pending.append((1, "zoom: panel below", corners, 8.5, _ZOOM_COLOUR, (), "normal"))
-    pn.handles.append(Patch(facecolor="none", edgecolor=_ZOOM_COLOUR, linestyle=(0, (3, 2)),
+    pn.placer.markers.append(box_of(pn.placer, corners))
+    pn.pending.append((1, "zoom: panel below", corners, 8.5, ZOOM_COLOUR, (), "normal"))
+    pn.handles.append(Patch(facecolor="none", edgecolor=ZOOM_COLOUR, linestyle=(0, (3, 2)),
                             label="zoomed region (panel below)"))
 
 
-def _place_labels(pn: _Panel):
+def _place_labels(pn: Panel):
     """The queued labels, in priority order (components first), each where the placer finds room."""
     for _, text, anchors, size, colour, ignore, weight in sorted(pn.pending, key=lambda r: r[0]):
         anchor, (dx, dy) = pn.placer.place(text, anchors, size, ignore, weight)
@@ -186,6 +186,6 @@ def _place_labels(pn: _Panel):
 
 
 # What differs between a chain and a suspension in the drawing, keyed by the kind.
-_DRAW = {SERIAL: _draw_serial, PARALLEL: _draw_parallel}  # the components
-_BUILD = {SERIAL: (_draw_serial, _queue_link_lengths), PARALLEL: (_draw_parallel,)}  # build view: + link lengths
-_REGIONS = {SERIAL: _serial_regions, PARALLEL: _parallel_regions}  # Props. 3/4 (ii)
+_DRAW = {SERIAL: draw_serial, PARALLEL: draw_parallel}  # the components
+_BUILD = {SERIAL: (draw_serial, _queue_link_lengths), PARALLEL: (draw_parallel,)}  # build view: + link lengths
+_REGIONS = {SERIAL: serial_regions, PARALLEL: parallel_regions}  # Props. 3/4 (ii)

@@ -11,12 +11,12 @@ from matplotlib.font_manager import FontProperties
 from matplotlib.ticker import FixedFormatter, FixedLocator, MaxNLocator
 
 from .model import VIEWS
-from .drawing import _draw_build_panel, _draw_panel
-from .model import _Mech, _step
-from .panel import _fmt, _Panel
-from .placement import _Placer
-from .scene import _BuildScene, _Scene, _side_by_side
-from .svg import _backend
+from .drawing import draw_build_panel, draw_panel
+from .model import Mech, decimal_step
+from .panel import short_number, Panel
+from .placement import Placer
+from .scene import BuildScene, Scene, side_by_side
+from .svg import svg_backend
 from compliance_synth.tolerances import TICK_VIEW_MARGIN
 
 
@@ -88,9 +88,9 @@ def _blank_figure(size, rects):
     with as many panels.  So each number of axes is made once per process, with ``_BLANK_TICKS``
     major ticks on every axis (an axis makes more if it needs them and draws only those it
     needs), and pickled; every diagram unpickles its own copy: new objects each time, so nothing
-    of one diagram reaches the next.  Call inside :func:`_style`, as the first blank was made.
+    of one diagram reaches the next.  Call inside :func:`drawing_style`, as the first blank was made.
     """
-    canvas_class, _ = _backend()
+    canvas_class, _ = svg_backend()
     blob = _BLANK_FIGURES.get(len(rects))
     if blob is None:
         blank = Figure(dpi=72)
@@ -110,46 +110,46 @@ def _blank_figure(size, rects):
 
 
 
-def _build(mechanism, view="construction", status=None):
+def build_figure(mechanism, view="construction", status=None):
     """The Figure (72 dpi: display units are points, as in the SVG) and the SVG renderer that
     measured its labels, of a :class:`~compliance_synth.mechanism.Mechanism`.  ``view``: the
-    construction diagram, the build view (:class:`.scene._BuildScene`) or both side by side;
+    construction diagram, the build view (:class:`.scene.BuildScene`) or both side by side;
     ``status``: ``{"epsilon": ε}`` when the file does not realize its target (its construction is
     then left out, the title says so; ``"note"``, when given, is the title's words instead: a
-    rounded design within its bound says so).  Call inside ``svg._style``."""
+    rounded design within its bound says so).  Call inside ``svg.drawing_style``."""
     if view not in VIEWS:
         raise ValueError(f"unknown diagram view {view!r} (construction, build or both)")
-    m = _Mech(mechanism)
+    m = Mech(mechanism)
     note = None
     if status is not None:
         # the construction record is that of the numbers that realized the target, not of these
         m = copy.copy(m)
         m.has_construction, m.points, m.lines = False, {}, {}
         note = status.get("note") or f"not realized (ε = {status['epsilon']:.2e})"
-    scene = _Scene(m) if view != "build" else None
-    build = _BuildScene(m) if view != "construction" else None
+    scene = Scene(m) if view != "build" else None
+    build = BuildScene(m) if view != "construction" else None
     return _build_scene(scene, build, note)
 
 
 def _figure(mechanism):
     """Build the matplotlib Figure of the diagram (no pyplot: nothing global is registered).
 
-    Call inside ``svg._style`` for identical output.
+    Call inside ``svg.drawing_style`` for identical output.
     """
-    return _build(mechanism)[0]
+    return build_figure(mechanism)[0]
 
 
 def _build_scene(scene, build=None, note=None):
-    """The Figure and the renderer of :func:`_build`, of a computed scene (or None) and build
+    """The Figure and the renderer of :func:`build_figure`, of a computed scene (or None) and build
     scene (or None).
 
     The main panel is the mechanism as built; the second panels of ``scene.extra`` go below it,
-    at the same width, each drawn by the same :func:`.drawing._draw_panel`.  The legend (right
+    at the same width, each drawn by the same :func:`.drawing.draw_panel`.  The legend (right
     of the main panel) serves them all.  The build view goes right of it, with its own legend.
     """
-    _, renderer_class = _backend()
+    _, renderer_class = svg_backend()
     layouts = ([(scene.size, scene.rects)] if scene is not None else []) + ([(build.size, build.rects)] if build else [])
-    (fw, fh), rects = layouts[0] if len(layouts) == 1 else _side_by_side(layouts)
+    (fw, fh), rects = layouts[0] if len(layouts) == 1 else side_by_side(layouts)
     fig = _blank_figure((fw, fh), rects)
 
     # Text is measured as the SVG backend measures it when it draws (unhinted, 72 dpi); this
@@ -168,12 +168,12 @@ def _build_scene(scene, build=None, note=None):
         ax, axes2 = fig.axes[0], fig.axes[1:1 + len(extra)]
         _setup_panels(m, scene.lim, ax, extra, axes2, note)
         zoom = scene.zoom
-        main = _Panel(ax, m, scene.lim, _Placer(ax, renderer, fontprops_for),
+        main = Panel(ax, m, scene.lim, Placer(ax, renderer, fontprops_for),
                       hide=zoom["lim"] if zoom else None, zoom_box=zoom["lim"] if zoom else None,
                       far=scene.far, workspace_gid="workspace")
-        _draw_panel(main)
+        draw_panel(main)
         for p, ax2 in zip(extra, axes2):
-            _draw_panel(_Panel(ax2, p["mech"], p["lim"], _Placer(ax2, renderer, fontprops_for),
+            draw_panel(Panel(ax2, p["mech"], p["lim"], Placer(ax2, renderer, fontprops_for),
                                values=p["kind"] == "zoom", offpanel=p["kind"] == "whitened" and p["focused"],
                                workspace_gid="workspace-zoom" if p["kind"] == "zoom" else None))
         _legend(ax, m, main.handles)
@@ -182,11 +182,11 @@ def _build_scene(scene, build=None, note=None):
         unit = f" [{mb.length_unit}]" if mb.length_unit else ""
         title = f"{mb.kind.mechanism.capitalize()} mechanism ({mb.count} {mb.kind.components}): build view, to scale"
         _setup_axes(axb, build.lim, title + (f" — {note}" if note else ""), f"x{unit}", f"y{unit}")
-        pn = _Panel(axb, mb, build.lim, _Placer(axb, renderer, fontprops_for, far=True),
+        pn = Panel(axb, mb, build.lim, Placer(axb, renderer, fontprops_for, far=True),
                     workspace_gid="workspace" if scene is None else "workspace-build", build=True,
                     decimals=build.decimals)
-        _draw_build_panel(pn)
-        lu, step = f" {mb.length_unit}" if mb.length_unit else "", _step(build.decimals)
+        draw_build_panel(pn)
+        lu, step = f" {mb.length_unit}" if mb.length_unit else "", decimal_step(build.decimals)
         _legend(axb, mb, pn.handles, extra=[f"coordinates and lengths{' in' + lu if lu else ''} to {step}{lu}",
                                             "values to 4 significant digits"])
     return fig, renderer
@@ -221,7 +221,7 @@ def _legend(ax, m, handles, extra=()):
         u = f" [{k.value_unit(m.force_unit, m.length_unit)}]" if m.force_unit and m.length_unit else ""
         title.append(f"{k.value_symbol}: {k.component} {k.value_name}{u}")
     if m.has_construction and m.ratio is not None:
-        title.append(f"construction ratio γ′ = {_fmt(m.ratio)}")
+        title.append(f"construction ratio γ′ = {short_number(m.ratio)}")
     non_identity = [f"{r}→{n}" for r, n in m.roles.items() if r != n]
     if m.has_construction and non_identity:
         title.append("roles: " + ", ".join(non_identity))

@@ -1,4 +1,4 @@
-"""What the diagram draws of one mechanism: :class:`_Mech`, from a :class:`~compliance_synth.mechanism.Mechanism`.
+"""What the diagram draws of one mechanism: :class:`Mech`, from a :class:`~compliance_synth.mechanism.Mechanism`.
 
 The scene (:mod:`.scene`), the regions (:mod:`.regions`) and the drawing (:mod:`.drawing`) read
 only this object: its components are typed (:class:`_Joint`, :class:`_Spring`, one per component
@@ -46,7 +46,7 @@ def _number(value):
     return x if math.isfinite(x) else None
 
 
-def _decimals(scale):
+def decimals_for(scale):
     """Decimals that show 4 significant digits of ``scale`` (> 0): 200 -> 1, 4 -> 3, 0.16 -> 4.
     The exponent is read from the number's own decimal form (no logarithm: the same on every CPU)."""
     if not (scale > 0 and math.isfinite(scale)):
@@ -55,18 +55,18 @@ def _decimals(scale):
     return min(max(3 - exponent, 0), 15)
 
 
-def _fixed(v, decimals):
+def fixed_text(v, decimals):
     """``v`` with ``decimals`` decimals, ASCII minus, never "-0.0"."""
     text = f"{float(v):.{decimals}f}"
     return text[1:] if text.startswith("-") and float(text) == 0 else text
 
 
-def _step(decimals):
+def decimal_step(decimals):
     """The resolution of ``decimals`` decimals as text: 0 -> "1", 2 -> "0.01"."""
     return "1" if decimals <= 0 else "0." + "0" * (decimals - 1) + "1"
 
 
-def _finite_point(twist):
+def finite_point(twist):
     """Point of a homogeneous twist, or None at (or numerically near) infinity."""
     t = np.asarray(twist, dtype=float)
     if not np.all(np.isfinite(t)) or abs(t[2]) <= AT_INFINITY * norm(t):
@@ -75,7 +75,8 @@ def _finite_point(twist):
     return p if np.all(np.isfinite(p)) else None
 
 
-def _spread(points):
+def spread_of(points):
+    """The larger side of the bounding box of ``points`` (0 for none), in length units."""
     if not points:
         return 0.0
     arr = np.asarray(points, dtype=float)
@@ -187,7 +188,7 @@ def _workspace_region(region):
     return {"kind": "polygon", "vertices": v}
 
 
-def _workspace_points(ws):
+def workspace_points(ws):
     """Points whose bounding box is the workspace's (a disk's four extreme points)."""
     if ws is None:
         return []
@@ -197,7 +198,7 @@ def _workspace_points(ws):
     return list(ws["vertices"])
 
 
-class _Mech:
+class Mech:
     """The mechanism as the diagram draws it, from a :class:`~compliance_synth.mechanism.Mechanism`.
 
     ``kind`` (:data:`duality.SERIAL` | :data:`duality.PARALLEL`); ``components``: :class:`_Joint`
@@ -246,7 +247,7 @@ class _Mech:
         """Every spring with its ends: its attachment points as given, or its axis point ± half a
         length (ℓ, within 0.15 to 0.6 of the springs' spread)."""
         pts = [c.point for c in springs]
-        spread = _spread(pts)
+        spread = spread_of(pts)
         length = self.ell if self.ell is not None else (spread if spread > 0 else 1.0)
         if spread > 0:
             length = min(max(length, 0.15 * spread), 0.6 * spread)

@@ -1,6 +1,6 @@
 """One panel (axes) of the diagram and what its drawing functions share; small drawing helpers.
 
-:class:`_Panel` queues the labels of what is drawn in it (placed at the end, by
+:class:`Panel` queues the labels of what is drawn in it (placed at the end, by
 :mod:`.placement`) and draws the arrows at its edge for the components off it.
 """
 from __future__ import annotations
@@ -12,35 +12,38 @@ from matplotlib.lines import Line2D
 
 from compliance_synth.linalg3 import dot, norm
 
-from .model import _fixed
+from .model import fixed_text
 
-_ZOOM_COLOUR = "#333333"
-_POINT_COLOUR = "#b03a00"  # construction points (drawing.py)
+# The colour of a zoom panel's frame and of the lines that tie it to the main panel.
+ZOOM_COLOUR = "#333333"
+POINT_COLOUR = "#b03a00"  # construction points (drawing.py)
 
 
-def _add(ax, artist):
+def put_artist(ax, artist):
     """Put ``artist`` in ``ax``: ``add_line`` and ``add_patch`` would also grow the data limits
     (for a patch, from its Bezier segments), but every axes' limits are set before anything is
     drawn in it."""
     return ax.add_artist(artist)
 
 
-def _plot(ax, xs, ys, **style):
+def plot_line(ax, xs, ys, **style):
     """``ax.plot(xs, ys, **style)`` for one line whose style is given: the Line2D is added
     directly (plot's argument parsing costs as much as the line itself)."""
-    return _add(ax, Line2D(xs, ys, **style))
+    return put_artist(ax, Line2D(xs, ys, **style))
 
 
-def _darker(colour, f=0.7):
+def darker(colour, f=0.7):
+    """The ``#rrggbb`` colour ``colour`` with each channel scaled by ``f`` (rounded down)."""
     r, g, b = (int(colour[i:i + 2], 16) for i in (1, 3, 5))
     return "#%02x%02x%02x" % (int(r * f), int(g * f), int(b * f))
 
 
-def _fmt(v):
+def short_number(v):
+    """``v`` to 4 significant digits, trailing zeros dropped (``f"{v:.4g}"``): the diagram's labels."""
     return f"{v:.4g}"
 
 
-def _sig4(v):
+def sig4(v):
     """``v`` to exactly 4 significant digits, trailing zeros kept (the build view's values, as its
     legend says: ``c = 0.08000``, ``k = 836.0``, ``1278``)."""
     text = f"{v:#.4g}"
@@ -51,7 +54,7 @@ def _inside(p, lim):
     return lim[0] <= p[0] <= lim[1] and lim[2] <= p[1] <= lim[3]
 
 
-class _Panel:
+class Panel:
     """One axes of the diagram and what its drawing functions share.
 
     ``values``: component labels with values and "(fixed)" (else names only, as in the
@@ -100,12 +103,12 @@ class _Panel:
 
     def xy(self, p):
         """A point's coordinates as the build view shows them: ``(x, y)`` to ``decimals``."""
-        return f"({_fixed(p[0], self.decimals)}, {_fixed(p[1], self.decimals)})"
+        return f"({fixed_text(p[0], self.decimals)}, {fixed_text(p[1], self.decimals)})"
 
     def length(self, d):
         """A length as the build view shows it, with the file's length unit."""
         unit = f" {self.m.length_unit}" if self.m.length_unit else ""
-        return f"{_fixed(d, self.decimals)}{unit}"
+        return f"{fixed_text(d, self.decimals)}{unit}"
 
     def value_unit(self):
         """The unit of the values (joint compliance or spring stiffness), or "" without units."""
@@ -124,7 +127,7 @@ class _Panel:
 
         def text(name, p, c0):
             dist = float(norm(p - (ref if ref is not None else c0)))
-            return f"{name}: {_fmt(dist)} ℓ away"
+            return f"{name}: {short_number(dist)} ℓ away"
 
         self._edge_arrows(self.off, text)
 
@@ -134,9 +137,9 @@ class _Panel:
         if not self.far:
             return
         unit = f" {self.m.length_unit}" if self.m.length_unit else ""
-        self._edge_arrows([(name, np.asarray(p, dtype=float), _POINT_COLOUR) for name, p in sorted(self.far.items())],
-                          lambda name, p, c0: f"{name} at ({_fmt(p[0])}, {_fmt(p[1])}){unit}")
-        self.handles.append(Line2D([], [], color=_POINT_COLOUR, marker=">", markersize=6, linewidth=1.4,
+        self._edge_arrows([(name, np.asarray(p, dtype=float), POINT_COLOUR) for name, p in sorted(self.far.items())],
+                          lambda name, p, c0: f"{name} at ({short_number(p[0])}, {short_number(p[1])}){unit}")
+        self.handles.append(Line2D([], [], color=POINT_COLOUR, marker=">", markersize=6, linewidth=1.4,
                                    label="far construction point (arrow at the edge)"))
 
     def _edge_arrows(self, off, text_of):
@@ -165,7 +168,7 @@ class _Panel:
                      0.46 * (ymax - ymin) / abs(u[1]) if u[1] != 0 else math.inf]
             tip = c0 + min(reach) * u
             tail = tip - 0.07 * self.span * u
-            colour = group[0][3] if len(group) == 1 else _ZOOM_COLOUR
+            colour = group[0][3] if len(group) == 1 else ZOOM_COLOUR
             self.ax.annotate("", xy=(tip[0], tip[1]), xytext=(tail[0], tail[1]), zorder=9,
                              arrowprops={"arrowstyle": "-|>", "color": colour, "linewidth": 1.4,
                                          "shrinkA": 0, "shrinkB": 0, "mutation_scale": 12})

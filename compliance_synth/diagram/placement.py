@@ -35,7 +35,7 @@ _CANDIDATES = _candidate_offsets()
 _FAR_CANDIDATES = _candidate_offsets(_FAR_RADII)
 
 
-class _Placer:
+class Placer:
     """Greedy placement of text boxes avoiding markers, segments and earlier labels.
 
     Everything is in display points (the figure is drawn at 72 dpi).  The candidates of one
@@ -178,7 +178,7 @@ class _Placer:
 
 
 
-def _box_of(placer, pts):
+def box_of(placer, pts):
     """The box ``(x0, y0, x1, y1)`` in display points of the data points ``pts``."""
     arr = np.array([placer.to_pt(p) for p in pts])
     return (arr[:, 0].min(), arr[:, 1].min(), arr[:, 0].max(), arr[:, 1].max())

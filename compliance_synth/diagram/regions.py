@@ -28,7 +28,7 @@ from compliance_synth.regions import condition_ii, side
 from compliance_synth.duality import PARALLEL, SERIAL
 from compliance_synth.tolerances import DRAWN_DEGENERACY, RELATIVE_TIE, SCALE_FLOOR
 
-from .model import _finite_point, _Mech, _spread
+from .model import finite_point, Mech, spread_of
 
 # (pair, other three) of the construction: Prop. 3/4 (ii) is checked for these two pairs.
 _REGION_PAIRS = (((0, 1), (2, 3, 4)), ((2, 3), (0, 1, 4)))
@@ -45,13 +45,13 @@ def _box_lines(lim):
             screws.wrench_from_line([0.0, ymin], [1.0, 0.0]), screws.wrench_from_line([0.0, ymax], [1.0, 0.0])]
 
 
-def _clip_line(w, lim):
+def clip_line(w, lim):
     """The segment of line ``w`` inside the box ``lim``, as two points, or None."""
     xmin, xmax, ymin, ymax = lim
     eps = RELATIVE_TIE * max(xmax - xmin, ymax - ymin)
     pts = []
     for edge in _box_lines(lim):
-        p = _finite_point(screws.meet(w, edge))
+        p = finite_point(screws.meet(w, edge))
         if p is not None and xmin - eps <= p[0] <= xmax + eps and ymin - eps <= p[1] <= ymax + eps:
             pts.append(p)
     if len(pts) < 2:
@@ -79,7 +79,7 @@ def _clip_polygon(poly, halfplanes):
             if vp >= 0:
                 new.append(p)
             if (vp >= 0) != (vq >= 0):
-                x = _finite_point(screws.meet(screws.join(screws.twist_from_point(p),
+                x = finite_point(screws.meet(screws.join(screws.twist_from_point(p),
                                                           screws.twist_from_point(q)), w))
                 if x is not None:
                     new.append(x)
@@ -96,7 +96,7 @@ def _digits(name):
     return name[1:] if len(name) > 1 and name[0] in "JS" else name
 
 
-def _pair_roles(m: _Mech, roles):
+def _pair_roles(m: Mech, roles):
     """The components of the pair and the other three (by role), or None if one is missing."""
     comps = [m.role(r) for r in roles]
     return None if any(c is None for c in comps) else comps
@@ -105,7 +105,7 @@ def _pair_roles(m: _Mech, roles):
 # --------------------------------------------------------------------------------------------
 # Serial: Prop. 3 (ii)
 # --------------------------------------------------------------------------------------------
-def _serial_regions(m: _Mech, lim):
+def serial_regions(m: Mech, lim):
     """Region dicts (polys, label, colour, lines) for Prop. 3 (ii) on the pairs (J1,J2), (J3,J4)."""
     out = []
     box = _box_polygon(lim)
@@ -117,7 +117,7 @@ def _serial_regions(m: _Mech, lim):
         t = [screws.twist_from_point(c.position) for c in comps]
         tri = t[2:]
         area = float(det3(np.array(tri)))
-        size = max(_spread([c.position for c in comps]), SCALE_FLOOR)
+        size = max(spread_of([c.position for c in comps]), SCALE_FLOOR)
         if abs(area) <= DRAWN_DEGENERACY * size * size:  # (a float's ** 2 raises on overflow; * gives inf)
             continue
         w = screws.join(t[0], t[1])
@@ -168,7 +168,7 @@ def _serial_region(box, tri, w, names, pair_label):
 # --------------------------------------------------------------------------------------------
 # Parallel: Prop. 4 (ii)
 # --------------------------------------------------------------------------------------------
-def _parallel_regions(m: _Mech, lim):
+def parallel_regions(m: Mech, lim):
     """Region dicts (polys, label, colour, lines) for Prop. 4 (ii) on the pairs (S1,S2), (S3,S4)."""
     out = []
     box = _box_polygon(lim)
@@ -184,12 +184,12 @@ def _parallel_regions(m: _Mech, lim):
         for q in range(3):
             a, b = [tri[r] for r in range(3) if r != q]
             verts.append(screws.meet(a, b))  # vertex opposite axis q
-        if any(_finite_point(v) is None for v in verts):
+        if any(finite_point(v) is None for v in verts):
             continue  # two of the three axes are parallel: no bounded triangle
         vp = [screws.unit_twist(v) for v in verts]
         if abs(float(det3(np.array(tri)))) <= DRAWN_DEGENERACY:
             continue  # concurrent axes
-        tp = _finite_point(screws.meet(w[0], w[1]))
+        tp = finite_point(screws.meet(w[0], w[1]))
         tri_planes = [(tri[q], side(tri[q], vp[q])) for q in range(3)]
         tri_poly = _clip_polygon(box, tri_planes)
         if tp is None or not tri_poly:

@@ -27,7 +27,7 @@ from compliance_synth import screws
 from compliance_synth.linalg3 import matvec, norm
 from compliance_synth.tolerances import SCALE_FLOOR
 
-from .model import _decimals, _Mech, _spread, _workspace_points
+from .model import decimals_for, Mech, spread_of, workspace_points
 
 # Margin added on each side of the bounding box of everything drawn (fraction of its size).
 _MARGIN = 0.12
@@ -37,7 +37,7 @@ _FAR_FACTOR = 20.0
 # Construction points farther than this many times the components' spread beyond the components'
 # bounding box are "far" (linear-flexure-guide: T23 2.4 spreads below the springs): the physical
 # panels leave them out of their limits, so the mechanism fills the panel, and the main panel
-# shows each as an arrow at its edge with the point's coordinates (:meth:`.panel._Panel.draw_far_points`).
+# shows each as an arrow at its edge with the point's coordinates (:meth:`.panel.Panel.draw_far_points`).
 # The paper's Sec. 6.2 T23 (1.4 spreads beyond) stays in the drawing.
 _EDGE_FACTOR = 1.5
 # The build view's limits contain the workspace unless it spans more than this many times the
@@ -46,7 +46,7 @@ _BUILD_WORKSPACE_FACTOR = 4.0
 # Height/width ratio of the plotted area is kept within these bounds (the shorter side grows).
 _ASPECT_MIN, _ASPECT_MAX = 0.55, 1.45
 _AXES_WIDTH_IN = 6.6
-# Second panels (see _panels).  Whitened frame: from κ = 100 on, the whitened unit disc is drawn
+# Second panels (see second_panels).  Whitened frame: from κ = 100 on, the whitened unit disc is drawn
 # as an ellipse of axis ratio sqrt(κ) >= 10, so lines 45° apart in the whitened frame (where the
 # sampler spreads them) are drawn within 6° of each other and points along the weak direction
 # within a tenth of the spread: axes and joints overlap and their labels pile up.
@@ -62,11 +62,11 @@ _GAP_RATIO = 2.0
 # --------------------------------------------------------------------------------------------
 # Limits
 # --------------------------------------------------------------------------------------------
-def _far_points(m: _Mech):
+def _far_points(m: Mech):
     """The construction points (name -> point) more than ``_EDGE_FACTOR`` spreads of the
     components beyond their bounding box (none without components or with a spread of 0)."""
     comps = m.component_points()
-    spread = _spread(comps)
+    spread = spread_of(comps)
     if not comps or not spread > 0:
         return {}
     arr = np.asarray(comps, dtype=float)
@@ -76,7 +76,7 @@ def _far_points(m: _Mech):
             if max(lo[0] - p[0], p[0] - hi[0], lo[1] - p[1], p[1] - hi[1]) > reach}
 
 
-def _content_points(m: _Mech, edge=True):
+def _content_points(m: Mech, edge=True):
     """What the limits of a whole-mechanism panel contain: every component point, and the
     construction points and centre within ``_FAR_FACTOR`` spreads of the components; with
     ``edge`` (the physical panels) not the far points of :func:`_far_points` either."""
@@ -87,7 +87,7 @@ def _content_points(m: _Mech, edge=True):
         arr = np.asarray(comps)
         lo, hi = arr.min(axis=0), arr.max(axis=0)
         mid = 0.5 * (lo + hi)
-        spread = _spread(comps)
+        spread = spread_of(comps)
         scale = spread if spread > 0 else (m.ell if m.ell is not None else 1.0)
         keep = [p for p in extra if norm(p - mid) <= _FAR_FACTOR * scale]
     else:
@@ -120,18 +120,20 @@ def _framed(allpts, ell):
             float(mid[1] - size[1] / 2), float(mid[1] + size[1] / 2))
 
 
-def _limits(m: _Mech, edge=True):
+def scene_limits(m: Mech, edge=True):
+    """``(xmin, xmax, ymin, ymax)`` of the main panel: what it shows (:func:`_content_points`; the
+    far points left out with ``edge``) within a margin, its aspect ratio bounded (:func:`_framed`)."""
     return _framed(_content_points(m, edge), m.ell)
 
 
-def _build_limits(m: _Mech):
+def _build_limits(m: Mech):
     """Limits of the build view: the components, the centre and the workspace (unless it spans
     more than ``_BUILD_WORKSPACE_FACTOR`` times the components' spread)."""
     comps = m.component_points()
     pts = list(comps) + ([m.centre] if m.centre is not None else [])
-    ws = _workspace_points(m.workspace)
-    spread = _spread(comps)
-    if ws and (not comps or _spread(ws) <= _BUILD_WORKSPACE_FACTOR * max(spread, SCALE_FLOOR)):
+    ws = workspace_points(m.workspace)
+    spread = spread_of(comps)
+    if ws and (not comps or spread_of(ws) <= _BUILD_WORKSPACE_FACTOR * max(spread, SCALE_FLOOR)):
         pts += ws
     return _framed(pts if pts else [np.zeros(2)], m.ell)
 
@@ -139,7 +141,7 @@ def _build_limits(m: _Mech):
 # --------------------------------------------------------------------------------------------
 # Second panels: zoom on the core, whitened frame
 # --------------------------------------------------------------------------------------------
-def _focus_points(m: _Mech):
+def _focus_points(m: Mech):
     """The core near the centre: the centre and the components and construction points inside
     the largest gap of their distances from it.
 
@@ -174,11 +176,11 @@ def _focus_points(m: _Mech):
 def _clustered(content, focus):
     """The multi-scale trigger: the plotted content spans at least ``_ZOOM_FACTOR`` times the
     extent of the core and its construction points (larger side of each bounding box)."""
-    f = _spread(focus)
-    return len(focus) >= 2 and f > 0 and _spread(content) >= _ZOOM_FACTOR * f
+    f = spread_of(focus)
+    return len(focus) >= 2 and f > 0 and spread_of(content) >= _ZOOM_FACTOR * f
 
 
-def _whitening(m: _Mech):
+def _whitening(m: Mech):
     """``(κ, A, A^-T)`` of the target (``compliance_synth.frames.normalization``), or None when
     the file has no usable target (missing, not positive definite)."""
     n = m.normalization
@@ -193,7 +195,7 @@ def _whitening(m: _Mech):
     return kappa, a, w
 
 
-def _whitened(m: _Mech, a, w):
+def _whitened(m: Mech, a, w):
     """``m`` in the whitened frame: points (joints, attachment and construction points, the
     centre) mapped by the twist map ``a``, lines (spring axes, construction lines) by the
     wrench map ``w = a^-T``.  Incidences and the sides of lines are kept, so the admissible
@@ -228,7 +230,7 @@ def _squarer(lim):
     return (mid - h / 2, mid + h / 2, ymin, ymax)
 
 
-def _panels(m: _Mech):
+def second_panels(m: Mech):
     """The second panels the mechanism needs, in drawing order (below the main panel).
 
     * ``zoom`` -- multi-scale: :func:`_clustered` on the physical drawing (the main panel's
@@ -244,7 +246,7 @@ def _panels(m: _Mech):
     focus = _focus_points(m)
     if _clustered(_content_points(m), focus):
         lim = _squarer(_framed(focus, m.ell))
-        main = _limits(m)
+        main = scene_limits(m)
         mag = max(main[1] - main[0], main[3] - main[2]) / max(lim[1] - lim[0], lim[3] - lim[2])
         out.append({"kind": "zoom", "mech": m, "lim": lim, "focused": True, "magnification": mag})
     wh = _whitening(m)
@@ -252,7 +254,7 @@ def _panels(m: _Mech):
         mw = _whitened(m, wh[1], wh[2])
         focus_w = _focus_points(mw)
         focused = _clustered(_content_points(mw, edge=False), focus_w)
-        lim = _squarer(_framed(focus_w, 1.0) if focused else _limits(mw, edge=False))
+        lim = _squarer(_framed(focus_w, 1.0) if focused else scene_limits(mw, edge=False))
         out.append({"kind": "whitened", "mech": mw, "lim": lim, "focused": focused, "kappa": wh[0]})
     return out
 
@@ -260,36 +262,36 @@ def _panels(m: _Mech):
 # --------------------------------------------------------------------------------------------
 # The figure's layout
 # --------------------------------------------------------------------------------------------
-class _Scene:
+class Scene:
     """Everything the drawing needs before matplotlib is involved: the mechanism ``m``, the
-    main panel's limits ``lim``, the second panels ``extra`` (:func:`_panels`), the figure's
+    main panel's limits ``lim``, the second panels ``extra`` (:func:`second_panels`), the figure's
     ``size`` (inches) and the axes' ``rects`` (figure fractions; the main panel first)."""
 
-    def __init__(self, m: _Mech):
+    def __init__(self, m: Mech):
         self.m = m
-        self.lim = _limits(m)
-        self.extra = _panels(m)
+        self.lim = scene_limits(m)
+        self.extra = second_panels(m)
         self.size, self.rects = _layout(self.lim, self.extra)
         self.zoom = next((p for p in self.extra if p["kind"] == "zoom"), None)
         self.far = _far_points(m)
 
 
-class _BuildScene:
+class BuildScene:
     """The build view: the mechanism alone (``m`` without its construction), the limits
     (:func:`_build_limits`), the layout of one panel with its legend, and the ``decimals`` of
     its coordinates and lengths: 4 significant digits of the components' extent (200 mm: 0.1 mm)."""
 
-    def __init__(self, m: _Mech):
+    def __init__(self, m: Mech):
         mb = copy.copy(m)
         mb.has_construction, mb.points, mb.lines = False, {}, {}
         self.m = mb
         self.lim = _build_limits(mb)
         self.size, self.rects = _layout(self.lim, [])
-        spread = _spread(mb.component_points())
-        self.decimals = _decimals(spread if spread > 0 else (mb.ell or 1.0))
+        spread = spread_of(mb.component_points())
+        self.decimals = decimals_for(spread if spread > 0 else (mb.ell or 1.0))
 
 
-def _side_by_side(layouts):
+def side_by_side(layouts):
     """One figure of several layouts ``(size, rects)`` side by side, their tops aligned:
     ``((width, height), rects)`` with every rect in the new figure's fractions."""
     width = sum(size[0] for size, _ in layouts)

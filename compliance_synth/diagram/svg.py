@@ -10,7 +10,7 @@ used only on the matplotlib versions it copies and when the internals it calls a
 (:func:`_own_backend`, :func:`_font_heights_cached`); otherwise the figure is drawn on
 matplotlib's plain ``FigureCanvasSVG`` and saved by ``savefig(format="svg",
 bbox_inches="tight")``: the same drawing, a valid and deterministic document (no date,
-``svg.hashsalt`` fixed by :func:`_style`), only measured and cut by matplotlib itself.
+``svg.hashsalt`` fixed by :func:`drawing_style`), only measured and cut by matplotlib itself.
 
 This module imports matplotlib: it is imported when a diagram is drawn, not with the package.
 """
@@ -37,7 +37,7 @@ from matplotlib.path import Path
 _OWN_BACKEND_VERSIONS = ((3, 8), (3, 11))
 _FONT_HEIGHT_VERSIONS = ((3, 11), (3, 11))
 
-# matplotlib settings of every drawing, over matplotlib's defaults (see _style)
+# matplotlib settings of every drawing, over matplotlib's defaults (see drawing_style)
 _RC = {
     "svg.fonttype": "none",
     "svg.hashsalt": "csynth",
@@ -53,13 +53,13 @@ _RC = {
 _TEXT_METRICS: dict = {}  # (text, font, ismath) -> (width, height, descent) at 72 dpi
 _FONT_HEIGHTS: dict = {}  # font -> (ascent, descent, line gap) at 72 dpi
 _TEXT_METRICS_MAX = 20000
-_TIGHT_PAD = 0.15 * 72  # points of margin around everything drawn (bbox_inches="tight", pad_inches=0.15)
+TIGHT_PAD = 0.15 * 72  # points of margin around everything drawn (bbox_inches="tight", pad_inches=0.15)
 _UNDRAWN = (Path.STOP, Path.CLOSEPOLY)  # codes whose vertex is ignored
 _short_float_fmt = getattr(backend_svg, "_short_float_fmt", None)  # private: checked by _own_backend
 _OWN = None  # whether the recording canvas is used (_own_backend), decided once
 
 
-def _style():
+def drawing_style():
     """The settings every drawing is made in: matplotlib's defaults, not the user's matplotlibrc
     or rcParams (the same file gives the same SVG on every machine), with ``_RC`` over them.
     A context manager; everything is restored on leaving it."""
@@ -333,7 +333,7 @@ class Canvas(FigureCanvasSVG):
         """
         # FigureCanvasSVG.print_svg (matplotlib 3.8-3.11) with the recording renderer; the
         # document is then cut to the box of what was drawn (the figure's background
-        # excepted), ``_TIGHT_PAD`` points around it, by its size and viewBox.
+        # excepted), ``TIGHT_PAD`` points around it, by its size and viewBox.
         dpi = self.figure.dpi
         self.figure.dpi = 72
         width, height = self.figure.get_size_inches()
@@ -357,7 +357,7 @@ class Canvas(FigureCanvasSVG):
         renderer.finalize()
         text = out.getvalue()
         x0, y0, x1, y1 = svg.ink
-        x0, y0, x1, y1 = x0 - _TIGHT_PAD, y0 - _TIGHT_PAD, x1 + _TIGHT_PAD, y1 + _TIGHT_PAD
+        x0, y0, x1, y1 = x0 - TIGHT_PAD, y0 - TIGHT_PAD, x1 + TIGHT_PAD, y1 + TIGHT_PAD
         f = _short_float_fmt
         old = f'width="{f(w)}pt" height="{f(h)}pt" viewBox="0 0 {f(w)} {f(h)}"'
         new = (f'width="{f(x1 - x0)}pt" height="{f(y1 - y0)}pt" '
@@ -386,20 +386,20 @@ def _svg_classes():
     return Canvas, Renderer
 
 
-def _backend():
+def svg_backend():
     """``(canvas class, renderer class)`` a diagram is drawn with: the recording ones where
     :func:`_own_backend`, else matplotlib's own ``FigureCanvasSVG`` and ``RendererSVG``."""
     return _svg_classes() if _own_backend() else (FigureCanvasSVG, RendererSVG)
 
 
-def _save_svg(fig) -> str:
-    """The SVG text of ``fig`` (drawn on a canvas of :func:`_backend`), without a date: cut to
+def save_svg(fig) -> str:
+    """The SVG text of ``fig`` (drawn on a canvas of :func:`svg_backend`), without a date: cut to
     what is drawn by the recording canvas itself, or by matplotlib's ``bbox_inches="tight"``
-    (``_TIGHT_PAD`` around it as well) on its plain canvas.  Call inside :func:`_style`."""
+    (``TIGHT_PAD`` around it as well) on its plain canvas.  Call inside :func:`drawing_style`."""
     buf = io.StringIO()
     if isinstance(fig.canvas, Canvas):
         fig.savefig(buf, format="svg", metadata={"Date": None})
     else:
         fig.savefig(buf, format="svg", metadata={"Date": None}, bbox_inches="tight",
-                    pad_inches=_TIGHT_PAD / 72)
+                    pad_inches=TIGHT_PAD / 72)
     return buf.getvalue()
