@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .linalg3 import U, power_of_two_scale, quiet, dot, matvec
+from .linalg3 import U, dot, matvec, power_of_two_scale, quiet
 
 __all__ = ["eigh3", "svd_jacobi", "numerical_rank", "lstsq_min_norm"]
 

@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .linalg3 import quiet, cholesky3, dot, lstsq_columns, matvec, norm, solve_lower3, spd_inverse3
+from .linalg3 import cholesky3, dot, lstsq_columns, matvec, norm, quiet, solve_lower3, spd_inverse3
 from .realization import design_matrix, sym_unvec, sym_vec
 from .tolerances import CONJUGATE_TOL
 

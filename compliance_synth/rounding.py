@@ -28,7 +28,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from .deviation import deviation_quantities, deviation_score, deviation, judge
+from .deviation import deviation, deviation_quantities, deviation_score, judge
 from .duality import PARALLEL, SERIAL
 from .frames import normalization
 from .mechanism import Mechanism

@@ -23,7 +23,7 @@ import numpy as np
 from . import remainder
 from .construction import construct
 from .duality import ElementKind
-from .linalg3 import quiet, cholesky3, matmul, matvec, norm, solve_lower3
+from .linalg3 import cholesky3, matmul, matvec, norm, quiet, solve_lower3
 from .realization import triple_dets, values_by_solve, whitened_residual
 from .tolerances import DEGENERACY_MIN  # named with its reason in tolerances; importable from here
 

@@ -30,7 +30,7 @@ __all__ = ["INCIDENCE_TOL", "CLOSURE_RESIDUAL", "CONJUGATE_TOL", "DEGENERACY_MIN
 INCIDENCE_TOL = 1e-9
 # The whitened residual of the least-squares values (Eq. 8 / Eq. 10) of a completed construction
 # above which the construction is singular (coincident, parallel or concurrent choices): a proper
-# construction closes to rounding (~1e-15), a singular one leaves a residual of order 1.
+# construction closes to rounding (~1e-15), a singular one has no finite values (residual inf).
 CLOSURE_RESIDUAL = 1e-8
 # Two fixed elements of a three-component mechanism must be conjugate (their whitened directions
 # orthogonal) to this relative accuracy; a mechanism that realizes M has them orthogonal to

@@ -19,7 +19,7 @@ from typing import Any
 import yaml
 from yaml.nodes import ScalarNode
 
-from .yaml_loader import TAG_STR, MAX_DEPTH, CoreResolver, shown
+from .yaml_loader import MAX_DEPTH, TAG_STR, CoreResolver, shown
 
 __all__ = ["dump_yaml"]
 

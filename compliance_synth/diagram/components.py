@@ -13,7 +13,7 @@ from matplotlib.path import Path
 from compliance_synth.linalg3 import norm
 
 from .model import spread_of
-from .panel import put_artist, short_number, Panel, plot_line, sig4
+from .panel import Panel, plot_line, put_artist, short_number, sig4
 from .placement import box_of
 from .regions import clip_line
 

@@ -11,7 +11,7 @@ from compliance_synth.linalg3 import norm
 from compliance_synth.duality import PARALLEL, SERIAL
 
 from .components import draw_parallel, draw_serial
-from .panel import POINT_COLOUR, ZOOM_COLOUR, put_artist, darker, Panel, plot_line
+from .panel import POINT_COLOUR, ZOOM_COLOUR, Panel, darker, plot_line, put_artist
 from .placement import box_of
 from .regions import clip_line, parallel_regions, serial_regions
 

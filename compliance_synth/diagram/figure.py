@@ -10,14 +10,15 @@ from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties
 from matplotlib.ticker import FixedFormatter, FixedLocator, MaxNLocator
 
+from compliance_synth.tolerances import TICK_VIEW_MARGIN
+
 from .model import VIEWS
 from .drawing import draw_build_panel, draw_panel
 from .model import Mech, decimal_step
-from .panel import short_number, Panel
+from .panel import Panel, short_number
 from .placement import Placer
 from .scene import BuildScene, Scene, side_by_side
 from .svg import svg_backend
-from compliance_synth.tolerances import TICK_VIEW_MARGIN
 
 
 def _blank_axes(ax):

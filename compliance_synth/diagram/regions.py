@@ -28,7 +28,7 @@ from compliance_synth.regions import condition_ii, side
 from compliance_synth.duality import PARALLEL, SERIAL
 from compliance_synth.tolerances import DRAWN_DEGENERACY, RELATIVE_TIE, SCALE_FLOOR
 
-from .model import finite_point, Mech, spread_of
+from .model import Mech, finite_point, spread_of
 
 # (pair, other three) of the construction: Prop. 3/4 (ii) is checked for these two pairs.
 _REGION_PAIRS = (((0, 1), (2, 3, 4)), ((2, 3), (0, 1, 4)))

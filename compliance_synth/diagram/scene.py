@@ -27,7 +27,7 @@ from compliance_synth import screws
 from compliance_synth.linalg3 import matvec, norm
 from compliance_synth.tolerances import SCALE_FLOOR
 
-from .model import decimals_for, Mech, spread_of, workspace_points
+from .model import Mech, decimals_for, spread_of, workspace_points
 
 # Margin added on each side of the bounding box of everything drawn (fraction of its size).
 _MARGIN = 0.12
