@@ -284,7 +284,7 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
 
 def _moved_text(moved, report):
     """``J3 moved by (−1.00, 0.00) mm [0.05 ℓ; ℓ = 20 mm]``: the refit's move (refit minus written)."""
-    from compliance_synth.verification.diagnosis import _pair
+    from compliance_synth.verification.diagnosis import displacement_text
 
     units = report.units
     length = f" {units['length']}" if units else ""
@@ -292,6 +292,6 @@ def _moved_text(moved, report):
     dx, dy = -moved["displacement"][0], -moved["displacement"][1]
     where = f"[{math.hypot(dx, dy) / ell:.3g} ℓ; ℓ = {ell:.4g}{length}]"
     if moved["rotation"] is None:
-        return f"{moved['name']} moved by {_pair(dx, dy)}{length} {where}"
-    return (f"{moved['name']}'s axis shifted by {_pair(dx, dy)}{length} {where} and turned by "
+        return f"{moved['name']} moved by {displacement_text(dx, dy)}{length} {where}"
+    return (f"{moved['name']}'s axis shifted by {displacement_text(dx, dy)}{length} {where} and turned by "
             f"{-moved['rotation']:.3g}°")

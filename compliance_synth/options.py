@@ -306,7 +306,7 @@ def check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_ra
     kind : ElementKind
     workspace : Workspace
     min_spring_length : float or None
-        In length units (springs; None: :data:`attachments.DEFAULT_SPRING_LENGTH` ℓ).
+        In length units (springs; None: :func:`attachments.least_spring_length`).
     n : Normalization
         Of the ``S`` specs.
     fixed_names : list of str
@@ -398,7 +398,7 @@ def _disk_too_small(disk, centre, ell, tau):
 def _springs_in_workspace(s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw, tau=0.0):
     """Spec ``s``: some segment inside (``longest``: the workspace's diameter) as long as the
     minimum spring length, and every fixed axis crossing the workspace over at least that length."""
-    from .attachments import DEFAULT_SPRING_LENGTH, spring_attachments
+    from .attachments import least_spring_length, spring_attachments
     from .screws import line_from_wrench
 
     if min_spring_length is not None and min_spring_length > longest:
@@ -410,7 +410,7 @@ def _springs_in_workspace(s, workspace, longest, min_spring_length, n, fixed_nam
     error = None
     for nm, e in zip(fixed_names, fixed_raw):
         p, d = line_from_wrench(e)
-        min_len = DEFAULT_SPRING_LENGTH * n.ell[s] if min_spring_length is None else min_spring_length
+        min_len = least_spring_length(min_spring_length, n.ell[s])
         _, ok = spring_attachments(p, d, n.ell[s], workspace, min_len)
         if not ok:
             error = SpecError(f"the axis crosses the workspace over less than the minimum "

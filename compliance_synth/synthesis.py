@@ -27,7 +27,7 @@ from .options import COMPONENTS, SynthesisOptions, check_workspace
 from .screws import point_from_twist, twist_from_point
 from .realization import triple_dets, triples, values_and_residual, whitened_residual
 from .target import Target, assess_target
-from .tolerances import INCIDENCE_TOL, NEAR_COINCIDENT, REACH_LIMIT
+from .tolerances import DEGENERACY_SHOWN_ZERO, INCIDENCE_TOL, NEAR_COINCIDENT, REACH_LIMIT
 
 __all__ = ["Synthesis", "SynthesisStack", "fields_of", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL",
            "COMPONENTS"]
@@ -624,7 +624,7 @@ def _judge(job, v, residual, tau, deg, worst, waived, user_chose_all, Ew_final):
                                              f"exceeds the tolerance {tau[s]:.2e}")
         elif user_chose_all:
             trio = ", ".join(names[i] for i in triples(job.n)[worst[s]])
-            level = "≈ 0" if deg[s] < 1e-12 else f"{deg[s]:.2e}"
+            level = "≈ 0" if deg[s] < DEGENERACY_SHOWN_ZERO else f"{deg[s]:.2e}"
             why = ("the chosen construction is singular (Section 5.3): values are unique but some Eq. 25/26 "
                    "pairings are 0/0") if job.construction else (
                    f"the {len(job.fixed_names)} fixed {kind.component}s determine the rest: there is no other choice")

@@ -11,11 +11,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .linalg3 import norm
+from .tolerances import BOUNDARY_TOL, SCALE_FLOOR
 
 __all__ = ["Workspace", "box", "disk", "polygon"]
 
-# Points on the boundary count as inside (a fixed joint placed exactly on the edge is allowed).
-BOUNDARY_TOL = 1e-12
 # Points tested against a polygon's edges at once in a chord (points × vertices): memory, not results.
 CHUNK_UNITS = 1 << 20
 
@@ -101,7 +100,7 @@ class Workspace:
         False
         """
         p = np.asarray(p, float)
-        tol = 0.0 if exact else BOUNDARY_TOL * max(self.scale, 1e-300)
+        tol = 0.0 if exact else BOUNDARY_TOL * max(self.scale, SCALE_FLOOR)
         if self.kind == "disk":
             return norm(p - self.centre) <= self.radius + tol
         V = self.vertices
@@ -171,17 +170,17 @@ class Workspace:
         tolerance (a corner's bisector)."""
         if self.kind == "disk":
             d = self.centre - q
-            return d / np.maximum(norm(d, keepdims=True), 1e-300)
+            return d / np.maximum(norm(d, keepdims=True), SCALE_FLOOR)
         V = self.vertices
         a, b = V, np.roll(V, -1, axis=0)
         ab = b - a
         area = 0.5 * np.sum(a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1])
         normal = np.stack([-ab[:, 1], ab[:, 0]], axis=-1) * (1.0 if area > 0 else -1.0)
-        normal = normal / np.maximum(norm(normal, keepdims=True), 1e-300)  # inward (left of a CCW edge)
+        normal = normal / np.maximum(norm(normal, keepdims=True), SCALE_FLOOR)  # inward (left of a CCW edge)
         dist = self._edge_distances(q[:, None, 0], q[:, None, 1])
         near = dist <= np.maximum(dist.min(axis=-1, keepdims=True), BOUNDARY_TOL * self.scale)
         d = np.einsum("me,ei->mi", near.astype(float), normal)
-        return d / np.maximum(norm(d, keepdims=True), 1e-300)
+        return d / np.maximum(norm(d, keepdims=True), SCALE_FLOOR)
 
     def chord(self, point, direction):
         """The longest segment of each line inside the region.

@@ -10,8 +10,8 @@ from compliance_synth.errors import CsynthError, NoMechanismError
 from compliance_synth.mechanism import Mechanism
 from compliance_synth.options import SynthesisOptions
 from compliance_synth.verification import verify_of
-from compliance_synth.verification.frame import whitened_frame, written_elements
-from compliance_synth.verification.suspects import on_axis, realizing_row, refit_values
+from compliance_synth.achieved import refit_values, whitened_frame, written_elements
+from compliance_synth.verification.suspects import on_axis, realizing_row
 
 from .documents import as_mechanism, mechanism_texts
 
@@ -24,7 +24,7 @@ def refit_mechanism(mechanism, which, round_digits=3):
     component back by its suspect displacement (the move that, the values held as written, best
     explains the error: :func:`compliance_synth.verification.suspects.realizing_row`), then
     recomputes the values.  Values: the non-negative least-squares ones in the target's whitened
-    frame (:func:`~compliance_synth.verification.suspects.refit_values`).  A moved spring's
+    frame (:func:`~compliance_synth.achieved.refit_values`).  A moved spring's
     attachments are projected onto its new axis; a moved component drops the file's construction
     record (it belonged to the old geometry), a values refit keeps it.  The text is built as
     synthesis builds it (:class:`~compliance_synth.mechanism.Mechanism`, :func:`mechanism_texts`):

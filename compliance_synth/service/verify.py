@@ -12,11 +12,12 @@ import numpy as np
 from compliance_synth.conflicts import mechanism_conflicts
 from compliance_synth.errors import CsynthError
 from compliance_synth.quality import mechanism_quality
+from compliance_synth.tolerances import STALE_TOLERANCE
 from compliance_synth.verification import report_dict, report_of
 
 from .documents import as_mechanism, deviation_verdict
 
-__all__ = ["verify_mechanism", "verification_report_of", "stale_fields", "STALE_TOLERANCE"]
+__all__ = ["verify_mechanism", "verification_report_of", "stale_fields"]
 
 
 def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
@@ -101,11 +102,6 @@ def verification_report_of(mechanism, tol=None, round_digits=3, within=None):
     return replace(report, **extra)
 
 
-# How far a recorded derived field may lie from the matrix's before it is stale: relative to the
-# field (ℓ, κ) or to ℓ (the centre); far above the last bits in which csynth versions may differ.
-STALE_TOLERANCE = 1e-9
-
-
 def stale_fields(mech):
     """The derived target fields a mechanism file records (``target.centre``,
     ``characteristic_length``, ``kappa``) that differ from what its matrix gives: information only,
@@ -123,7 +119,7 @@ def stale_fields(mech):
         Per stale field, in file order: ``field`` (its key), ``file`` (the value recorded),
         ``matrix`` (the value the matrix gives) and ``text`` (``stale centre: file says (1.3,
         -1.14), the matrix gives (1.21, -1.14)``).  Empty when every recorded field agrees (to
-        :data:`STALE_TOLERANCE`) or none is recorded.
+        :data:`compliance_synth.tolerances.STALE_TOLERANCE`) or none is recorded.
     """
 
     recorded, target = mech.extra.get("target", {}), mech.target

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..tolerances import LOW_LEVERAGE
-from .propositions import geometric_condition
+from ..propositions import geometric_condition
+from ..tolerances import LOW_LEVERAGE, SCALE_FLOOR
 
 __all__ = ["Findings", "diagnose", "finer_than_tau", "equality_text", "suspect_line"]
 
@@ -156,7 +156,7 @@ def _moved_lines(f):
     ``|Δv̂_i| |L⁻¹ê_i|²``."""
     with np.errstate(all="ignore"):
         moved = np.abs(f.v_unit - f.computed_unit) * f.col
-        rel = np.abs(f.v - f.computed) / np.maximum(np.abs(f.computed), 1e-300)
+        rel = np.abs(f.v - f.computed) / np.maximum(np.abs(f.computed), SCALE_FLOOR)
     moved = np.nan_to_num(moved, nan=np.inf)
     picked = [i for i in np.argsort(-moved) if moved[i] > 0.1 * f.tau] or [int(np.argmax(moved))]
     return [f"{f.names[i]}: {f.kind.value_name} {f.v[i]:.10g} differs from the value the geometry implies "
@@ -238,7 +238,7 @@ def equality_text(kind, names, equality, tau):
             f"on these {what} realize {m}; the closest any values come is ε = {equality['error']:.3e} > τ")
 
 
-def _pair(dx, dy):
+def displacement_text(dx, dy):
     """A displacement ``(dx, dy)`` with common decimals, three significant digits on the larger."""
     m = max(abs(dx), abs(dy))
     if m == 0:
@@ -297,9 +297,9 @@ def suspect_line(kind, suspect, ell, tau, units=None):
         dx, dy = suspect["displacement"]
         where = f"[{suspect['distance_ell']:.3g} ℓ; ℓ = {ell:.4g}{length}]"
         if suspect["kind"] == "position":
-            what = f"{name} appears moved by {_pair(dx, dy)}{length} {where} from a realizing position"
+            what = f"{name} appears moved by {displacement_text(dx, dy)}{length} {where} from a realizing position"
         else:
-            what = (f"{name}'s axis appears shifted by {_pair(dx, dy)}{length} {where} at its written point "
+            what = (f"{name}'s axis appears shifted by {displacement_text(dx, dy)}{length} {where} at its written point "
                     f"and turned by {suspect['rotation']:.3g}° from a realizing axis")
     how = "the values" if suspect["kind"] != "value" else "the other values"
     if eps <= tau:
