@@ -632,9 +632,9 @@ def test_whitened_panel_maps_the_mechanism(seeded, name):
 
 
 def test_diagrams_do_not_depend_on_those_drawn_before(seeded, tmp_path):
-    """Every diagram unpickles its own blank figure (one per number of panels, made by the first
-    diagram that needs it): another process drawing the seeded cases in the reverse order, so
-    that other diagrams make the blanks and precede each one, writes the same bytes."""
+    """Nothing of one diagram reaches the next (text metrics, tick caches, ids): another process
+    drawing the seeded cases in the reverse order, so that other diagrams precede each one,
+    writes the same bytes."""
     from compliance_synth.schemas.yaml_writer import dump_yaml
 
     names = sorted(seeded)
@@ -698,73 +698,14 @@ def _drawn(svgs, seeded, name):
 
 @pytest.mark.parametrize("name", sorted(EXAMPLES) + sorted(SEEDED))
 def test_document_is_cut_to_matplotlibs_tight_box(svgs, seeded, name):
-    """The drawing records the box of what it draws and the SVG is cut to it, 0.15 in (10.8 pt)
-    around: that box is matplotlib's own tight box (titles, tick and axis labels, legend, labels
-    outside the frame) within 3 points on every side -- text is measured by its glyphs' box, not
-    matplotlib's line box -- so the document's edge is at least 7.8 pt outside everything
-    matplotlib counts as part of the figure."""
+    """The SVG is cut to matplotlib's own tight box of the figure (titles, tick and axis labels,
+    legend, labels outside the frame), 0.15 in (10.8 pt) around it: its size is that box's plus
+    twice the margin, to the SVG's six decimals."""
     m, svg = _drawn(svgs, seeded, name)
-    x, y, w, h = _svg_box(svg)
-    tight = _tight_box(m)
-    inner = (x + PAD, y + PAD, x + w - PAD, y + h - PAD)
-    for got, want, outward in zip(inner, tight, (-1, -1, 1, 1)):
-        excess = outward * (got - want)  # > 0: the drawn box extends beyond matplotlib's
-        assert abs(excess) <= 3.0, (name, inner, tight)
-
-
-def test_cached_font_heights_give_matplotlibs_layout():
-    """The drawing's renderer answers matplotlib's font-height question from a cache: text laid
-    out with it is laid out exactly as with matplotlib's own SVG renderer (one and two lines,
-    the sizes and weights the diagram uses)."""
-    import io as _io
-
-    from matplotlib.backends.backend_svg import RendererSVG
-    from matplotlib.figure import Figure
-
-    from compliance_synth.diagram import figure as figure_module, svg as svg_module
-
-    _, renderer_class = svg_module._svg_classes()
-    with svg_module._style():
-        fig = Figure(figsize=(4, 3), dpi=72)
-        ours, theirs = renderer_class(288, 216, _io.StringIO()), RendererSVG(288, 216, _io.StringIO())
-        for text, size, weight in (("J2  c=0.008889", 9.5, "bold"), ("T12", 8.5, "normal"),
-                                   ("whitened frame\nκ = 1e+05: read here", 10.5, "normal"), ("lp", 12, "normal")):
-            t = fig.text(0.1, 0.1, text, fontsize=size, fontweight=weight)
-            (box_a, lines_a, *rest_a), (box_b, lines_b, *rest_b) = t._get_layout(ours), t._get_layout(theirs)
-            assert box_a.bounds == box_b.bounds and lines_a == lines_b and repr(rest_a) == repr(rest_b)
-
-
-def test_document_box_holds_collections_too():
-    """The diagram draws no collections, but if a drawing does, the document still holds them:
-    200 markers of one path (which the SVG backend writes as a collection of its own) placed
-    right of the axes, up to x = 3 in, widen the document to reach them."""
-    import io as _io
-
-    from matplotlib.collections import PathCollection
-    from matplotlib.figure import Figure
-    from matplotlib.path import Path as MPath
-
-    from compliance_synth.diagram import figure as figure_module, svg as svg_module
-    from compliance_synth import diagram
-
-    canvas_class, _ = svg_module._svg_classes()
-    right = []
-    for far in (False, True):
-        with svg_module._style():
-            fig = Figure(figsize=(3, 2), dpi=72)
-            canvas_class(fig)
-            ax = fig.add_axes((0.2, 0.2, 0.5, 0.6))
-            ax.plot([0, 1], [0, 1])
-            if far:
-                offsets = np.column_stack([np.linspace(2.5, 3.0, 200), np.full(200, 1.0)])
-                fig.add_artist(PathCollection([MPath.unit_rectangle()], sizes=[4.0], offsets=offsets,
-                                              offset_transform=fig.dpi_scale_trans))
-            buf = _io.StringIO()
-            fig.savefig(buf, format="svg")
-        x, _, w, _ = _svg_box(buf.getvalue())
-        right.append(x + w)
-    assert right[0] < 2.5 * 72
-    assert right[1] >= 3.0 * 72 + PAD
+    _, _, w, h = _svg_box(svg)
+    x0, y0, x1, y1 = _tight_box(m)
+    assert w == pytest.approx(x1 - x0 + 2 * PAD, abs=1e-5), name
+    assert h == pytest.approx(y1 - y0 + 2 * PAD, abs=1e-5), name
 
 
 @pytest.mark.parametrize("name", sorted(EXAMPLES) + sorted(SEEDED))
@@ -978,35 +919,3 @@ def test_symbols_near_the_edge_are_made_smaller_not_clipped():
     assert size == 0.5 * 0.35  # at most halved, even where half still reaches past the edge
 
 
-def test_svg_backend_is_guarded_by_matplotlib_version():
-    """The recording canvas copies matplotlib 3.8-3.11 internals and the font-height cache 3.11's
-    text layout: each is used on those versions only (and with the internals it calls there)."""
-    from compliance_synth.diagram import svg
-
-    assert svg._own_backend()  # the pinned matplotlib (constraints.txt) is one it copies
-    assert svg._own_backend("3.8.0") and svg._own_backend("3.11.9")
-    assert not any(svg._own_backend(v) for v in ("3.7.3", "3.12.0", "4.0.0", "unknown"))
-    assert svg._font_heights_cached("3.11.2")
-    assert not any(svg._font_heights_cached(v) for v in ("3.8.4", "3.10.7", "3.12.0"))
-
-
-@pytest.mark.parametrize("name", ["serial_paper", "parallel_paper"])
-def test_plain_savefig_fallback_gives_the_same_valid_deterministic_drawing(svgs, name, monkeypatch):
-    """With the recording canvas ruled out (as on a matplotlib it does not know), the figure is
-    drawn on matplotlib's own SVG canvas and cut by ``bbox_inches="tight"``: a valid document,
-    the same bytes on every call (no date, the fixed ``svg.hashsalt``), with the same texts in
-    the same order, and within a few points of the recording canvas' size."""
-    from compliance_synth.diagram import svg
-
-    monkeypatch.setattr(svg, "_OWN", False)
-    m = EXAMPLES[name]()
-    plain = render_svg(mech(m))
-    assert render_svg(mech(m)) == plain
-    assert plain != svgs[name]  # the fallback was taken
-    assert "<dc:date>" not in plain and "csynth" not in plain  # no date; the salt only seeds ids
-    assert _texts(plain) == _texts(svgs[name])
-    _, _, w, h = _svg_box(plain)
-    _, _, w0, h0 = _svg_box(svgs[name])
-    assert abs(w - w0) <= 6.0 and abs(h - h0) <= 6.0, ((w, h), (w0, h0))
-    monkeypatch.undo()
-    assert render_svg(mech(m)) == svgs[name]

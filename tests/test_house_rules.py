@@ -51,3 +51,54 @@ def test_no_private_module_of_a_dependency_is_imported():
              for i, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1) if private.search(line)]
     assert found == [], found
     assert private.search("        from typer import _click") and private.search("import matplotlib._api")
+
+
+def _own_private_names():
+    """Every underscored name the product defines itself: functions, classes, assigned names and
+    attributes, imported names."""
+    import ast
+
+    own = set()
+    for folder in ("compliance_synth", "cli", "schemas"):
+        for path in (ROOT / folder).rglob("*.py"):
+            for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                    own.add(node.name)
+                elif isinstance(node, ast.Name) and isinstance(node.ctx, ast.Store):
+                    own.add(node.id)
+                elif isinstance(node, ast.Attribute) and isinstance(node.ctx, ast.Store):
+                    own.add(node.attr)
+                elif isinstance(node, ast.alias):
+                    own.add(node.asname or node.name.split(".")[-1])
+    return own
+
+
+def _foreign_private_uses(source, own):
+    """``(line, name)`` of every underscored attribute ``source`` reads that the product does not
+    define (a dependency's internals), and of every class it derives from a matplotlib class."""
+    import ast
+
+    tree = ast.parse(source)
+    mpl = {a.asname or a.name.split(".")[0] for node in ast.walk(tree) if isinstance(node, (ast.Import, ast.ImportFrom))
+           and (getattr(node, "module", None) or node.names[0].name).startswith("matplotlib") for a in node.names}
+    found = [(node.lineno, node.attr) for node in ast.walk(tree) if isinstance(node, ast.Attribute)
+             and node.attr.startswith("_") and not node.attr.startswith("__") and node.attr not in own]
+    found += [(node.lineno, f"class {node.name}({ast.unparse(base)})") for node in ast.walk(tree)
+              if isinstance(node, ast.ClassDef) for base in node.bases
+              if isinstance(base, (ast.Name, ast.Attribute)) and ast.unparse(base).split(".")[0] in mpl]
+    return found
+
+
+def test_the_diagram_uses_only_matplotlibs_public_api():
+    """The drawing and its SVG output go through matplotlib's public API: no underscored attribute
+    of matplotlib's objects, no subclass of its canvases or renderers, no pickled figures."""
+    own = _own_private_names()
+    found = []
+    for path in sorted((ROOT / "compliance_synth" / "diagram").glob("*.py")):
+        source = path.read_text(encoding="utf-8")
+        found += [f"{path.name}:{line}: {what}" for line, what in _foreign_private_uses(source, own)]
+        found += [f"{path.name}: imports pickle" for line in source.splitlines() if re.match(r"\s*import pickle", line)]
+    assert found == [], found
+    sample = ("from matplotlib.backends.backend_svg import RendererSVG\n"
+              "class R(RendererSVG):\n    pass\nfont = fontManager._find_fonts_by_props(p)\n")
+    assert _foreign_private_uses(sample, own) == [(4, "_find_fonts_by_props"), (2, "class R(RendererSVG)")]

@@ -26,9 +26,7 @@ BANNED_MATH = {"sin", "cos", "tan", "asin", "acos", "atan", "atan2", "exp", "log
                "radians", "degrees"}
 
 # (module, function): why a banned call is allowed there; the module is dotted below compliance_synth/.
-ALLOWED = {
-    ("diagram.svg", "draw_text"): "the SVG backend's ink box follows matplotlib's own text rotation",
-}
+ALLOWED: dict = {}
 
 
 def _banned_calls(path: Path):

@@ -23,15 +23,14 @@ The modules, by concern:
 * :mod:`.placement` -- greedy label placement in display points (numpy only);
 * :mod:`.panel`, :mod:`.drawing`, :mod:`.components`, :mod:`.figure` -- the drawing with
   matplotlib: one panel, its layers, the serial and parallel components, the figure and legend;
-* :mod:`.svg` -- the SVG backend (cached text metrics, the document cut to what is drawn),
-  guarded by matplotlib's version, with matplotlib's plain SVG canvas as the fallback.
+* :mod:`.svg` -- the settings every drawing is made in, and the SVG document saved by
+  matplotlib's public ``savefig`` (cut to what is drawn, no date, fixed ids).
 
 Importing this package costs numpy: matplotlib is imported with the drawing modules, when a
 diagram is drawn.  Only the parts needed are imported (Figure, the SVG backend, lines, patches;
 no pyplot, no mathtext).  The figure is laid out at 72 dpi, so display units are the SVG's
-points; labels are measured with the SVG renderer, and the figure is drawn once: the renderer
-records the box of everything it draws and the document is cut to it (what
-``bbox_inches="tight"`` gets from a whole layout pass before the drawing).
+points; labels are measured with the SVG renderer, as the SVG backend measures them when it
+draws.
 """
 from __future__ import annotations
 
@@ -228,7 +227,7 @@ def _draw(mechanism, fmt, view, status):
         # (switching closes their figures). The figure below does not go through pyplot.
         matplotlib.use("Agg")
     from .figure import _build
-    from .svg import _TIGHT_PAD, _save_svg, _style
+    from .svg import PAD_INCHES, _save_svg, _style
 
     with _style():
         fig, _ = _build(mechanism, view, status)
@@ -244,6 +243,6 @@ def _draw(mechanism, fmt, view, status):
             metadata = {"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None}
         canvas(fig)
         buf = io.BytesIO()
-        fig.savefig(buf, format=fmt, dpi=150, bbox_inches="tight", pad_inches=_TIGHT_PAD / 72, metadata=metadata)
+        fig.savefig(buf, format=fmt, dpi=150, bbox_inches="tight", pad_inches=PAD_INCHES, metadata=metadata)
         return buf.getvalue()
 

@@ -1,11 +1,11 @@
-"""The figure: a blank figure with its axes (made once per number of panels), each axes'
-limits, ticks and title, the panels drawn into it, and the legend."""
+"""The figure: a blank figure with its axes on matplotlib's SVG canvas, each axes' limits, ticks
+and title, the panels drawn into it, and the legend."""
 from __future__ import annotations
 
 import copy
 import io
-import pickle
 
+from matplotlib.backends.backend_svg import FigureCanvasSVG, RendererSVG
 from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties
 from matplotlib.ticker import FixedFormatter, FixedLocator, MaxNLocator
@@ -16,7 +16,6 @@ from .model import _Mech, _step
 from .panel import _fmt, _Panel
 from .placement import _Placer
 from .scene import _BuildScene, _Scene, _side_by_side
-from .svg import _backend
 
 
 def _blank_axes(ax):
@@ -75,38 +74,15 @@ def _fix_ticks(axis):
     axis.set_major_formatter(FixedFormatter([label for _, label in inside]))
 
 
-_BLANK_FIGURES: dict = {}  # number of axes -> an empty Figure, pickled (see _blank_figure)
-_BLANK_TICKS = 8  # major ticks made in advance on every axis of a blank figure
-
-
 def _blank_figure(size, rects):
-    """An empty 72-dpi Figure of ``size`` inches, on the recording SVG canvas, with a blank
-    Axes (:func:`_blank_axes`) at each of ``rects`` (figure fractions).
-
-    Making Axes and their Ticks is about a tenth of a drawing, the same work for every diagram
-    with as many panels.  So each number of axes is made once per process, with ``_BLANK_TICKS``
-    major ticks on every axis (an axis makes more if it needs them and draws only those it
-    needs), and pickled; every diagram unpickles its own copy: new objects each time, so nothing
-    of one diagram reaches the next.  Call inside :func:`_style`, as the first blank was made.
-    """
-    canvas_class, _ = _backend()
-    blob = _BLANK_FIGURES.get(len(rects))
-    if blob is None:
-        blank = Figure(dpi=72)
-        for rect in rects:
-            ax = blank.add_axes(rect)
-            _blank_axes(ax)
-            ax.xaxis.get_major_ticks(_BLANK_TICKS)
-            ax.yaxis.get_major_ticks(_BLANK_TICKS)
-        blob = _BLANK_FIGURES[len(rects)] = pickle.dumps(blank)
-    fig = pickle.loads(blob)
-    canvas_class(fig)
-    fig.set_size_inches(size)
-    for ax, rect in zip(fig.axes, rects):
-        ax.set_position(rect)
-        ax.set_in_layout(True)  # set_position takes an Axes out of layouts; add_axes leaves it in
+    """An empty 72-dpi Figure of ``size`` inches, on matplotlib's SVG canvas, with a blank Axes
+    (:func:`_blank_axes`) at each of ``rects`` (figure fractions).  Call inside ``svg._style``:
+    the axes take their look from the settings in force when they are made."""
+    fig = Figure(figsize=size, dpi=72)
+    FigureCanvasSVG(fig)
+    for rect in rects:
+        _blank_axes(fig.add_axes(rect))
     return fig
-
 
 
 def _build(mechanism, view="construction", status=None):
@@ -146,14 +122,13 @@ def _build_scene(scene, build=None, note=None):
     at the same width, each drawn by the same :func:`.drawing._draw_panel`.  The legend (right
     of the main panel) serves them all.  The build view goes right of it, with its own legend.
     """
-    _, renderer_class = _backend()
     layouts = ([(scene.size, scene.rects)] if scene is not None else []) + ([(build.size, build.rects)] if build else [])
     (fw, fh), rects = layouts[0] if len(layouts) == 1 else _side_by_side(layouts)
     fig = _blank_figure((fw, fh), rects)
 
     # Text is measured as the SVG backend measures it when it draws (unhinted, 72 dpi); this
     # renderer writes its header to a scratch buffer and draws nothing.
-    renderer = renderer_class(fw * 72, fh * 72, io.StringIO())
+    renderer = RendererSVG(fw * 72, fh * 72, io.StringIO())
     base_font = FontProperties()
 
     def fontprops_for(size, weight="normal"):
