@@ -230,9 +230,9 @@ def _draw(mechanism, fmt, view, status):
     from .svg import PAD_INCHES, _save_svg, _style
 
     with _style():
-        fig, _ = _build(mechanism, view, status)
+        fig, renderer = _build(mechanism, view, status)
         if fmt == "svg":
-            return _save_svg(fig)
+            return _save_svg(fig, renderer)
         import io
 
         if fmt == "png":

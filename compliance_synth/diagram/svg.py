@@ -1,6 +1,6 @@
 """The settings every diagram is drawn in and its output as SVG text, through matplotlib's public
 API only: a style context over matplotlib's defaults, and ``Figure.savefig`` on matplotlib's own
-SVG canvas, cut to what is drawn (``bbox_inches="tight"``) and without a date.
+SVG canvas, cut to the figure's tight box (``Figure.get_tightbbox``) and without a date.
 
 The bytes are deterministic for the same drawing and matplotlib: no date in the metadata, the ids
 of clip paths and hatches seeded by the fixed ``svg.hashsalt``, text kept as text
@@ -38,10 +38,16 @@ def _style():
     return matplotlib.style.context(["default", _RC])
 
 
-def _save_svg(fig) -> str:
+def _save_svg(fig, renderer) -> str:
     """The SVG text of ``fig``, cut to what is drawn with :data:`PAD_INCHES` around it and without
     a date (``savefig``'s ``metadata={"Date": None}``).  Call inside :func:`_style`, where the
-    figure was built: the salt of the ids and the text-as-text setting are read while saving."""
+    figure was built: the salt of the ids and the text-as-text setting are read while saving.
+
+    The box is the figure's tight box (``Figure.get_tightbbox``) measured with ``renderer``, the
+    SVG renderer the labels were placed with, and handed to ``savefig`` as ``bbox_inches``: the
+    box ``bbox_inches="tight"`` would find, without the extra drawing pass ``savefig`` makes to
+    find it (a tenth of a first diagram's time)."""
+    box = fig.get_tightbbox(renderer).padded(PAD_INCHES)
     buf = io.StringIO()
-    fig.savefig(buf, format="svg", bbox_inches="tight", pad_inches=PAD_INCHES, metadata={"Date": None})
+    fig.savefig(buf, format="svg", bbox_inches=box, metadata={"Date": None})
     return buf.getvalue()
