@@ -40,6 +40,7 @@ from compliance_synth import (CsynthError, stiffness_from_compliance, synthesize
 from judge import judge  # noqa: E402
 from peer import SOLVER_OPTIONS, peer_parallel, peer_serial  # noqa: E402
 from single_call_floor import floor_ms  # noqa: E402
+from startup import FLOOR_DEPS, FLOOR_SVG, FLOORS, keep_section  # noqa: E402
 import population as _population  # noqa: E402
 
 # The envelope's classes (tests/population.py CLASSES) and, where the test population defines
@@ -74,9 +75,9 @@ TARGET_SINGLE_MS = 1.0  # median in-process time per spec
 TARGET_RATIO = 10.0  # (was 50, retired): peer median / csynth median, single calls
 TARGET_STACK_RATIO = 300.0  # peer median / csynth's per-spec time within a stack
 # whole-process start-up against the imports it needs, measured in the same run
-TARGET_START_NOSVG = 1.5  # `csynth serial --no-svg` / `python -c "import numpy, yaml, pydantic"`
-TARGET_START_VERIFY = 1.5  # `csynth verify` / the same floor
-TARGET_START_SVG = 1.3  # `csynth serial` with SVG / importing matplotlib and saving a trivial figure
+TARGET_START_NOSVG = 1.3  # `csynth serial --no-svg` / the mandated dependencies (startup.FLOOR_DEPS)
+TARGET_START_VERIFY = 1.3  # `csynth verify` / the same floor
+TARGET_START_SVG = 1.4  # `csynth serial` with SVG / those of a drawing, one trivial SVG saved (startup.FLOOR_SVG)
 CLI_RUNS = 7  # whole-process timings: median of this many runs
 CSYNTH_REPEATS = 3  # in-process csynth time per spec: best of this many passes (the peer runs once)
 TARGET_DRAW = 0.5  # s: cost of the diagram in `csynth serial` (svg minus no-svg)
@@ -233,11 +234,8 @@ def bench_cli(tmp):
     cases = [
         ("floor: import numpy, yaml, pydantic", [py, "-c", "import numpy, yaml, pydantic"]),
         ("floor: import typer", [py, "-c", "import typer"]),
-        ("floor: numpy, yaml, typer and one pydantic model", [py, "-c", "import numpy, yaml, typer\n"
-                                                                "from pydantic import BaseModel\n"
-                                                                "class M(BaseModel):\n    x: int\nM(x=1)"]),
-        ("floor: matplotlib, one trivial SVG", [py, "-c", "import matplotlib; matplotlib.use('svg'); "
-                                                "import matplotlib.pyplot as plt; plt.figure().savefig('floor.svg')"]),
+        (FLOOR_DEPS, [py, "-c", FLOORS[FLOOR_DEPS]]),
+        (FLOOR_SVG, [py, "-c", FLOORS[FLOOR_SVG]]),
         ("csynth --help", [str(CSYNTH), "--help"]),
         ("csynth verify paper-serial.mechanism.yaml (output of the next line)", [str(CSYNTH), "verify", mech]),
         ("csynth serial examples/paper-serial.yaml --no-svg",
@@ -509,17 +507,18 @@ def render(info, rows, failures, cli, batch, cand, stack, floor, per_class, tota
     L.append(f"| drawing cost (`csynth serial` with SVG minus `--no-svg`) | < {TARGET_DRAW} s | "
              f"{draw:.3f} s | {mark(draw < TARGET_DRAW)} |")
     import_floor = svg_t["floor: import numpy, yaml, pydantic"]
+    dep = svg_t[FLOOR_DEPS]
+    deps_label = "`import numpy, yaml, typer` + one pydantic model"
     for label, shown, base, base_label, limit in (
-            ("csynth serial examples/paper-serial.yaml --no-svg", "`csynth serial --no-svg`", import_floor,
-             "`import numpy, yaml, pydantic`", TARGET_START_NOSVG),
-            ("csynth verify paper-serial.mechanism.yaml (output of the next line)", "`csynth verify`", import_floor,
-             "`import numpy, yaml, pydantic`", TARGET_START_VERIFY),
+            ("csynth serial examples/paper-serial.yaml --no-svg", "`csynth serial --no-svg`", dep,
+             deps_label, TARGET_START_NOSVG),
+            ("csynth verify paper-serial.mechanism.yaml (output of the next line)", "`csynth verify`", dep,
+             deps_label, TARGET_START_VERIFY),
             ("csynth serial examples/paper-serial.yaml (with SVG)", "`csynth serial` with SVG",
-             svg_t["floor: matplotlib, one trivial SVG"], "matplotlib + one trivial SVG", TARGET_START_SVG)):
+             svg_t[FLOOR_SVG], "`import numpy, yaml, pydantic, matplotlib` + one trivial SVG", TARGET_START_SVG)):
         ratio = svg_t[label] / base
         L.append(f"| {shown} start-up over {base_label} (medians of {CLI_RUNS} processes, same run) | "
                  f"≤ {limit}× | {svg_t[label]:.3f} s / {base:.3f} s = {ratio:.2f}× | {mark(ratio <= limit)} |")
-    dep = svg_t["floor: numpy, yaml, typer and one pydantic model"]
     L.append(f"| the dependencies alone — numpy, yaml, typer and one pydantic model — over `import numpy, "
              f"yaml, pydantic` (reported: the part of each start-up ratio csynth's own code cannot remove) | – | "
              f"{dep:.3f} s / {import_floor:.3f} s = {dep / import_floor:.2f}× | |")
@@ -727,7 +726,7 @@ def main(argv=None):
     total = time.perf_counter() - start
     info["load_end"] = os.getloadavg()[0]
     text = render(info, rows, failures, cli, batch, cand, stack, floor, args.per_class, total, components)
-    args.out.write_text(text)
+    args.out.write_text(keep_section(args.out.read_text() if args.out.exists() else "", text))
     if args.json:
         args.json.write_text(json.dumps({"info": info, "rows": rows, "failures": failures, "cli": cli,
                                          "batch": batch, "candidates": cand, "stack": stack, "floor": floor,
