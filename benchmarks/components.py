@@ -18,11 +18,11 @@ import time
 import numpy as np
 
 import compliance_synth as cs
-from compliance_synth.accuracy import exact_error, tolerance
-from compliance_synth.duality import KINDS
+from compliance_synth.behaviour.accuracy import exact_error, tolerance
+from compliance_synth.behaviour.duality import KINDS
 from compliance_synth.errors import NoMechanismError
-from compliance_synth.frames import normalization
-from compliance_synth.achieved import achieved_exact_matrix
+from compliance_synth.behaviour.frames import normalization
+from compliance_synth.behaviour.achieved import achieved_exact_matrix
 
 
 def target(rng, kind):

@@ -4,8 +4,8 @@
 Seeded random targets per kind and number of components n, with k fixed components (0, 1 or 2;
 placed 0.3–3 ℓ from the centre in random directions, with random names, so that a fixed joint
 may take an inner name of the chain), synthesized with the default and with
-``avoid_crossings=True``; each written mechanism (:func:`compliance_synth.mechanism.from_synthesis`)
-is judged by the exact conflict test of :mod:`compliance_synth.conflicts` on its numbers; a
+``avoid_crossings=True``; each written mechanism (:func:`compliance_synth.design.mechanism.from_synthesis`)
+is judged by the exact conflict test of :mod:`compliance_synth.design.conflicts` on its numbers; a
 conflict among fixed components only (the designer's choice, which no sampler can undo) is not
 counted.
 Reports per (kind, n): specs, with conflicts by default, with conflicts under avoid_crossings
@@ -21,9 +21,9 @@ import time
 import numpy as np
 
 import compliance_synth as cs
-from compliance_synth.conflicts import mechanism_conflicts
+from compliance_synth.design.conflicts import mechanism_conflicts
 from compliance_synth.errors import NoMechanismError
-from compliance_synth.mechanism import from_synthesis
+from compliance_synth.design.mechanism import from_synthesis
 
 
 def case(rng, kind, n):
@@ -31,8 +31,8 @@ def case(rng, kind, n):
     A = rng.standard_normal((3, 3))
     C = A @ A.T + 0.3 * np.eye(3)
     M = C if kind == "serial" else np.linalg.inv(C)
-    from compliance_synth.duality import KINDS
-    from compliance_synth.frames import normalization
+    from compliance_synth.behaviour.duality import KINDS
+    from compliance_synth.behaviour.frames import normalization
 
     norm = normalization(M, KINDS[kind].form)
     c, ell = np.asarray(norm.centre, float), float(norm.ell)

@@ -29,7 +29,7 @@ import numpy as np
 
 import compliance_synth as cs
 from compliance_synth.errors import CsynthError
-from compliance_synth.frames import normalization
+from compliance_synth.behaviour.frames import normalization
 from compliance_synth.service.refit import refit_mechanism
 from compliance_synth.service.verify import verify_mechanism
 from compliance_synth.schemas.mechanism import load_mechanism

@@ -16,8 +16,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 import compliance_synth as cs  # noqa: E402
-from compliance_synth.frames import normalization  # noqa: E402
-from compliance_synth.options import disk_radius_needed  # noqa: E402
+from compliance_synth.behaviour.frames import normalization  # noqa: E402
+from compliance_synth.design.options import disk_radius_needed  # noqa: E402
 from compliance_synth.verification import verify  # noqa: E402
 from population import compliance_with  # noqa: E402
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliance_synth.frames import normalization
-from compliance_synth.screws import twist_from_point, wrench_from_line
+from compliance_synth.behaviour.frames import normalization
+from compliance_synth.geometry.screws import twist_from_point, wrench_from_line
 from compliance_synth.tolerances import INCIDENCE_TOL  # docs/definitions.md "Incidence and equality tolerance"
 from compliance_synth.verification import verify
 
@@ -24,7 +24,7 @@ def _fixed_gap(kind, M, form, written, fixed):
         return 0.0
     own = "compliance" if kind == "serial" else "stiffness"
     if form != own:
-        from compliance_synth.frames import compliance_from_stiffness, stiffness_from_compliance
+        from compliance_synth.behaviour.frames import compliance_from_stiffness, stiffness_from_compliance
 
         M = compliance_from_stiffness(M) if own == "compliance" else stiffness_from_compliance(M)
     n = normalization(np.asarray(M, float), own)

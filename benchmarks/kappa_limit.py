@@ -41,7 +41,7 @@ if str(ROOT) not in sys.path:
 
 import compliance_synth.tolerances as tolerances  # noqa: E402
 from compliance_synth.cli.pipeline import synthesize_spec  # noqa: E402
-from compliance_synth.frames import normalization  # noqa: E402
+from compliance_synth.behaviour.frames import normalization  # noqa: E402
 from compliance_synth.verification import verify  # noqa: E402
 from compliance_synth.schemas.mechanism import validate_mechanism  # noqa: E402
 from compliance_synth.schemas.yaml_loader import load_yaml_bytes  # noqa: E402

@@ -7,7 +7,7 @@ Set-up, in good faith:
 
 * **Frame.** The fit runs in the centre frame with lengths in ℓ — a similarity (translate the
   compliance / stiffness centre to the origin, divide lengths by ℓ), with centre and ℓ from
-  :func:`compliance_synth.frames.normalization`.  Values are divided by their total (serial:
+  :func:`compliance_synth.behaviour.frames.normalization`.  Values are divided by their total (serial:
   ``Σ c_i = c33 = c_φ``; parallel: ``Σ k_i = tr K_top``), so residuals and unknowns are O(1).
   This is *not* csynth's whitening (which also makes D isotropic): an anisotropic behaviour stays
   anisotropic, as it would for any user who knows about centres and characteristic lengths.
@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import least_squares
 
-from compliance_synth.frames import normalization
+from compliance_synth.behaviour.frames import normalization
 
 __all__ = ["peer_serial", "peer_parallel", "SOLVER_OPTIONS"]
 

@@ -131,7 +131,7 @@ def percentile(xs, q):
 
 
 def kappa_of(kind, M):
-    from compliance_synth.frames import normalization
+    from compliance_synth.behaviour.frames import normalization
 
     return float(normalization(M, FORM[kind]).kappa)
 
@@ -302,11 +302,11 @@ def bench_batch(tmp, count, svg_count):
 # ----------------------------------------------------------------------------- engine
 def bench_candidates():
     """Candidates per second of the bulk sampler (free_candidates + unit + score)."""
-    from compliance_synth import sampler, synthesis
-    from compliance_synth.duality import PARALLEL, SERIAL
-    from compliance_synth.frames import normalization
-    from compliance_synth.parallel import fixed_springs
-    from compliance_synth.serial import fixed_joints
+    from compliance_synth.synthesis import sampler, core as synthesis
+    from compliance_synth.behaviour.duality import PARALLEL, SERIAL
+    from compliance_synth.behaviour.frames import normalization
+    from compliance_synth.synthesis.parallel import fixed_springs
+    from compliance_synth.synthesis.serial import fixed_joints
 
     out = []
     S, N = 64, 4096
@@ -389,10 +389,10 @@ def bench_components(count):
     units, κ 1..1e6: tests/population.py's free class) synthesized with n = 3..8 and k = n − 3 fixed
     components placed 0.3–3 ℓ from the centre, in-process, best of CSYNTH_REPEATS passes per spec;
     every result judged by the exact ε of its numbers."""
-    from compliance_synth.accuracy import exact_error
-    from compliance_synth.duality import KINDS as DUAL
-    from compliance_synth.frames import normalization
-    from compliance_synth.achieved import achieved_exact_matrix
+    from compliance_synth.behaviour.accuracy import exact_error
+    from compliance_synth.behaviour.duality import KINDS as DUAL
+    from compliance_synth.behaviour.frames import normalization
+    from compliance_synth.behaviour.achieved import achieved_exact_matrix
 
     out = []
     for kind in KINDS:

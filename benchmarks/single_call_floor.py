@@ -4,7 +4,7 @@
 
 :func:`bare_serial` is the fewest numpy calls that synthesize one free serial spec by csynth's
 method and nothing else: the centre frame and the whitening (Eqs. 27, 54), the Cholesky factor of
-the whitened target, 16 tight-frame candidates (``compliance_synth.sampler``), their triple
+the whitened target, 16 tight-frame candidates (``compliance_synth.synthesis.sampler``), their triple
 determinants, the best-spread one, its values by least squares (Eq. 8) and its residual.  It
 leaves out everything csynth must also do for a spec: validation (finite, symmetric, positive
 definite, κ), fixed components, the tolerance τ (γ, docs/definitions.md), the naming of the joints, the

@@ -333,9 +333,9 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
         typer.echo(f"{spec}: {done} in {synthesized - start:.3f} s, written in "
                    f"{time.perf_counter() - synthesized:.3f} s", err=True)
     if not quiet and outcome.within is not None:
-        from compliance_synth.rounding import rounding_text
+        from compliance_synth.design.rounding import rounding_text
 
-        from compliance_synth.deviation import bound_text
+        from compliance_synth.behaviour.deviation import bound_text
 
         w = outcome.within
         typer.echo(f"{spec}: rounded ({rounding_text(rounding['positions'], rounding['values'])}): within "

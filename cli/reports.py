@@ -96,7 +96,7 @@ def _verify_report(path, tol, round_digits, within=None):
 
 def _print_within(report):
     """The ``--within`` verdict: ``within 1 % (worst: centre shift 0.08 % of ℓ …)`` or ``NOT within``."""
-    from compliance_synth.deviation import bound_text, worst_text
+    from compliance_synth.behaviour.deviation import bound_text, worst_text
 
     w = report.within
     bound = bound_text(w.percent, w.angle)
@@ -184,7 +184,7 @@ def _print(report, mech, err=False):
         bad = [a["spring"] for a in report.attachments if not a["holds"]]
         console.print("attachments: " + (f"FAIL for {', '.join(bad)} (see below)" if bad else
                                          f"{', '.join(a['spring'] for a in report.attachments)} on their axes"))
-    for c in report.conflicts or []:  # physical conflicts as written (compliance_synth.conflicts)
+    for c in report.conflicts or []:  # physical conflicts as written (compliance_synth.design.conflicts)
         console.print(f"conflict: {c['text']}")
     q = report.quality
     if q:

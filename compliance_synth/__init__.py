@@ -42,8 +42,8 @@ __all__ = [
 _LAZY = {
     "synthesize_serial": ("compliance_synth.service.api", "synthesize_serial"),
     "synthesize_parallel": ("compliance_synth.service.api", "synthesize_parallel"),
-    "compliance_from_stiffness": ("compliance_synth.frames", "compliance_from_stiffness"),
-    "stiffness_from_compliance": ("compliance_synth.frames", "stiffness_from_compliance"),
+    "compliance_from_stiffness": ("compliance_synth.behaviour.frames", "compliance_from_stiffness"),
+    "stiffness_from_compliance": ("compliance_synth.behaviour.frames", "stiffness_from_compliance"),
     "load_mechanism": ("compliance_synth.schemas.mechanism", "load_mechanism"),
     "verify": ("compliance_synth.service.verify", "verify_mechanism"),
     "write_mechanism": ("compliance_synth.service.outputs", "write_mechanism"),

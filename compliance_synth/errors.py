@@ -56,7 +56,7 @@ class NumericallySingularError(SpecError):
     Examples
     --------
     >>> import numpy as np
-    >>> from compliance_synth.target import check_behaviour
+    >>> from compliance_synth.behaviour.target import check_behaviour
     >>> try:
     ...     check_behaviour(np.diag([1.0, 1e-20, 1.0]), "compliance")
     ... except NumericallySingularError as exc:

@@ -39,7 +39,7 @@ def spec_arguments(kind, fixed, construction, components=None):
     Parameters
     ----------
     kind : ElementKind
-        ``SERIAL`` or ``PARALLEL`` (``compliance_synth.duality``).
+        ``SERIAL`` or ``PARALLEL`` (``compliance_synth.behaviour.duality``).
     fixed : dict or None
         ``{"J1": [x, y], ...}`` (serial) or ``{"S1": {"point": [x, y], "direction": [dx, dy]}, ...}``
         (parallel); tuples and numpy arrays are taken as the lists they hold.
@@ -61,7 +61,7 @@ def spec_arguments(kind, fixed, construction, components=None):
 
     Examples
     --------
-    >>> from compliance_synth.duality import SERIAL
+    >>> from compliance_synth.behaviour.duality import SERIAL
     >>> spec_arguments(SERIAL, {"J1": (0, np.float64(1))}, None)
     ({'J1': [0.0, 1.0]}, None)
     >>> spec_arguments(SERIAL, {"J1": (0, "a")}, None)

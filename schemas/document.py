@@ -1,5 +1,5 @@
 """The mechanism file's document as written (docs/formats.md, "Mechanism file"): plain data from a
-synthesized :class:`~compliance_synth.mechanism.Mechanism`.
+synthesized :class:`~compliance_synth.design.mechanism.Mechanism`.
 
 No pydantic here: writing a file needs none of the models that read one
 (:mod:`compliance_synth.schemas.mechanism`), so ``csynth serial`` does not create them.
@@ -11,14 +11,14 @@ __all__ = ["mechanism_document", "verification_summary", "value_units", "setting
 
 
 def mechanism_document(mech, verification: dict, quality: dict | None = None, deviation: dict | None = None) -> dict:
-    """The mechanism file of a :class:`~compliance_synth.mechanism.Mechanism` as plain data, in
+    """The mechanism file of a :class:`~compliance_synth.design.mechanism.Mechanism` as plain data, in
     the order of docs/formats.md.
 
     ``verification`` is :func:`compliance_synth.verification.verify` run on the mechanism's numbers
     (exactly those written here), so ``achieved`` is recomputed from the file's own content.  The
     target's centre, ℓ and κ, the value unit, the settings and csynth's version are recorded for the
     reader; they are information (verify computes them again).  ``deviation``: a rounded design's
-    deviation block (:func:`compliance_synth.deviation.deviation`), written after ``achieved``.
+    deviation block (:func:`compliance_synth.behaviour.deviation.deviation`), written after ``achieved``.
 
     Parameters
     ----------
@@ -26,7 +26,7 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
     verification : dict
         The verifier's report on its numbers.
     quality : dict or None
-        :func:`compliance_synth.quality.quality_report` of them.
+        :func:`compliance_synth.design.quality.quality_report` of them.
     deviation : dict or None
 
     Returns
@@ -60,13 +60,13 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
 
 
 def _joint_item(joint):
-    """A :class:`~compliance_synth.components.Joint` as the file writes it: name, position,
+    """A :class:`~compliance_synth.design.components.Joint` as the file writes it: name, position,
     compliance, fixed."""
     return {"name": joint.name, "position": list(joint.position), "compliance": joint.value, "fixed": joint.fixed}
 
 
 def _spring_item(spring):
-    """A :class:`~compliance_synth.components.Spring` as the file writes it: name, axis point and
+    """A :class:`~compliance_synth.design.components.Spring` as the file writes it: name, axis point and
     direction, stiffness, fixed, and its attachment points (a spring read without them keeps none)."""
     item = {"name": spring.name, "point": list(spring.point), "direction": list(spring.direction),
             "stiffness": spring.value, "fixed": spring.fixed}
@@ -101,7 +101,7 @@ def value_units(mechanism: str, units: dict) -> dict:
     >>> value_units("serial", {"length": "mm", "force": "N"})["compliance"]
     'rad/(N·mm)'
     """
-    from compliance_synth.duality import KINDS
+    from compliance_synth.behaviour.duality import KINDS
 
     kind = KINDS[mechanism]
     length, force = units["length"], units["force"]
@@ -127,7 +127,7 @@ def settings_block(mech) -> dict:
     if s.samples is not None:
         block["samples"] = int(s.samples)
     if mech.kind.attached:  # springs: the distance between their attachment points
-        from compliance_synth.attachments import least_spring_length
+        from compliance_synth.design.attachments import least_spring_length
 
         block["min_spring_length"] = float(least_spring_length(s.min_spring_length, mech.ell))
     if s.workspace is not None and s.workspace.spec is not None:  # as the spec gave it

@@ -2,7 +2,7 @@
 
 Synthesis writes it (:mod:`.document`); ``verify`` and ``draw`` read it.  The reader validates a
 file with :class:`MechanismFile` and returns the engine's one model of a mechanism, a
-:class:`~compliance_synth.mechanism.Mechanism`: nothing past this module sees the file's model.
+:class:`~compliance_synth.design.mechanism.Mechanism`: nothing past this module sees the file's model.
 Floats are written with full precision (``repr``) so a round trip is exact, and ``achieved`` is
 always recomputed from the numbers as written.
 """
@@ -14,7 +14,7 @@ from typing import Literal, Optional
 import numpy as np
 from pydantic import Field, ValidationError, model_validator
 
-from compliance_synth.duality import KINDS, LINES, POINTS
+from compliance_synth.behaviour.duality import KINDS, LINES, POINTS
 
 from .common import Direction as NonZero
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
@@ -247,16 +247,16 @@ class MechanismFile(Strict):
 
 
 def _joint(item):
-    """A file's joint as the engine's :class:`~compliance_synth.components.Joint`."""
-    from compliance_synth.components import Joint
+    """A file's joint as the engine's :class:`~compliance_synth.design.components.Joint`."""
+    from compliance_synth.design.components import Joint
 
     return Joint(item.name, item.position, item.compliance, bool(item.fixed))
 
 
 def _spring(item):
-    """A file's spring as the engine's :class:`~compliance_synth.components.Spring` (its attachment
+    """A file's spring as the engine's :class:`~compliance_synth.design.components.Spring` (its attachment
     points as written, or None)."""
-    from compliance_synth.components import Spring
+    from compliance_synth.design.components import Spring
 
     return Spring(item.name, item.point, item.direction, item.stiffness, bool(item.fixed), item.attachments)
 
@@ -269,11 +269,11 @@ _EXTRA = ("achieved", "deviation", "quality", "written_by")
 
 
 def _settings_of(model: MechanismFile):
-    """The file's ``seed`` and ``settings`` as the :class:`~compliance_synth.options.SynthesisOptions`
+    """The file's ``seed`` and ``settings`` as the :class:`~compliance_synth.design.options.SynthesisOptions`
     that produced it (validated by the engine's checks: a hand-edited setting that no synthesis
     takes is an error naming ``settings.<key>``); the workspace keeps its plain data as written."""
     from compliance_synth.errors import SpecError
-    from compliance_synth.options import SynthesisOptions
+    from compliance_synth.design.options import SynthesisOptions
 
     given = model.settings.model_dump(exclude_none=True) if model.settings is not None else {}
     given.setdefault("components", len(model.components))
@@ -293,13 +293,13 @@ def _settings_of(model: MechanismFile):
 
 
 def mechanism_of(model: MechanismFile, target):
-    """The :class:`~compliance_synth.mechanism.Mechanism` of a validated mechanism file.
+    """The :class:`~compliance_synth.design.mechanism.Mechanism` of a validated mechanism file.
 
     Parameters
     ----------
     model : MechanismFile
         Validated (:func:`validate_mechanism`).
-    target : compliance_synth.target.Target
+    target : compliance_synth.behaviour.target.Target
         Its target, validated and normalized once.
 
     Returns
@@ -311,7 +311,7 @@ def mechanism_of(model: MechanismFile, target):
         ``achieved``, ``deviation``, ``quality`` and ``written_by`` as read, and ``target``: the
         target's derived fields as recorded (``centre``, ``characteristic_length``, ``kappa``).
     """
-    from compliance_synth.mechanism import Mechanism
+    from compliance_synth.design.mechanism import Mechanism
 
     components = tuple(_COMPONENT[model.kind.element](c) for c in model.components)
     record = model.construction.model_dump(exclude_unset=True) if model.construction is not None else None
@@ -350,7 +350,7 @@ def validate_mechanism(data, source: str):
 
     Returns
     -------
-    compliance_synth.mechanism.Mechanism
+    compliance_synth.design.mechanism.Mechanism
         :func:`mechanism_of` the validated file, its target validated and normalized once.
 
     Raises
@@ -364,7 +364,7 @@ def validate_mechanism(data, source: str):
         ``source``.  All exit 2.
     """
     from compliance_synth.errors import SpecError
-    from compliance_synth.target import target_of
+    from compliance_synth.behaviour.target import target_of
 
     if not isinstance(data, dict):
         raise SchemaError(f"{source}: expected a mapping of mechanism keys at the top level")
@@ -396,7 +396,7 @@ def load_mechanism(path):
 
     Returns
     -------
-    compliance_synth.mechanism.Mechanism
+    compliance_synth.design.mechanism.Mechanism
         The mechanism as written (:func:`validate_mechanism`).
 
     Raises

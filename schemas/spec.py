@@ -10,8 +10,8 @@ from typing import Annotated, ClassVar, Literal, Optional, Union
 
 from pydantic import BeforeValidator, Field, PrivateAttr, ValidationError, WithJsonSchema, field_validator, model_validator
 
-from compliance_synth.units import FORCES, LENGTHS, check_unit
-from compliance_synth.options import COMPONENTS, DEFAULT_COMPONENTS, MAX_SAMPLES, OBJECTIVES, PARALLEL_ONLY
+from compliance_synth.behaviour.units import FORCES, LENGTHS, check_unit
+from compliance_synth.design.options import COMPONENTS, DEFAULT_COMPONENTS, MAX_SAMPLES, OBJECTIVES, PARALLEL_ONLY
 
 from .common import Direction as NonZero
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
@@ -65,8 +65,8 @@ class DiskRegion(Strict):
 def _crossing_edges(xy):
     """The first two non-adjacent edges of the closed polygon ``xy`` that cross or touch, as
     ``((i, i+1), (j, j+1))`` vertex indices, or None for a simple polygon (exact orientation
-    tests on the given floats: :func:`compliance_synth.segments.segments_touch`)."""
-    from compliance_synth.segments import segments_touch
+    tests on the given floats: :func:`compliance_synth.geometry.segments.segments_touch`)."""
+    from compliance_synth.geometry.segments import segments_touch
 
     given = [(float(x), float(y)) for x, y in xy]
     # a repeated vertex (a polygon given closed, last = first) is one vertex: its zero-length
@@ -117,11 +117,11 @@ class Workspace(Strict):
         return self
 
     def region(self):
-        """The engine's :class:`~compliance_synth.workspace.Workspace`, carrying this plain data as
+        """The engine's :class:`~compliance_synth.geometry.workspace.Workspace`, carrying this plain data as
         its ``spec`` (what a mechanism file records)."""
         import dataclasses
 
-        from compliance_synth.workspace import box, disk, polygon
+        from compliance_synth.geometry.workspace import box, disk, polygon
 
         if self.box is not None:
             region = box(self.box.min, self.box.max)
@@ -133,7 +133,7 @@ class Workspace(Strict):
 
 
 class PrincipalForm(Strict):
-    """A behaviour by its principal values at its centre (``compliance_synth.principal``): the
+    """A behaviour by its principal values at its centre (``compliance_synth.behaviour.principal``): the
     translational ones along ``angle`` (degrees) and perpendicular to it, and the rotational one."""
 
     centre: Point
@@ -183,7 +183,7 @@ TargetMatrix = Annotated[object, BeforeValidator(_matrix_or_principal), WithJson
 
 
 class Units(Strict):
-    """The spec's units, from a fixed table checked by dimension (``compliance_synth.units``:
+    """The spec's units, from a fixed table checked by dimension (``compliance_synth.behaviour.units``:
     length m, cm, mm, µm/um, nm, in, ft; force N, kN, mN, µN/uN, lbf, kgf): csynth computes in
     the units the numbers are written in; the mechanism file and the reports carry the names."""
 
@@ -231,7 +231,7 @@ class _Spec(Strict):
     seed: Optional[int] = Field(default=None, ge=0, strict=True)
     units: Optional[Units] = None
     workspace: Optional[Workspace] = None
-    # the range and the names are the engine's checks (compliance_synth.options), with its messages;
+    # the range and the names are the engine's checks (compliance_synth.design.options), with its messages;
     # the JSON Schema states them for editors
     objective: Optional[Annotated[str, Field(json_schema_extra={"enum": list(OBJECTIVES)})]] = None
     samples: Optional[Annotated[int, Field(strict=True, json_schema_extra={"minimum": 1, "maximum": MAX_SAMPLES})]] = None
@@ -248,7 +248,7 @@ class _Spec(Strict):
         for form in ("compliance", "stiffness"):  # a principal form becomes its matrix, remembered
             given = getattr(self, form)
             if isinstance(given, PrincipalForm):
-                from compliance_synth.principal import matrix_from_principal
+                from compliance_synth.behaviour.principal import matrix_from_principal
 
                 matrix = GivenMatrix(matrix_from_principal(form, given.centre, given.translational, given.angle,
                                                            given.rotational))
@@ -350,9 +350,9 @@ def validate_spec(data, kind: str | None, source: str, components: int | None = 
     n = n if isinstance(n, int) and not isinstance(n, bool) and MIN_COMPONENTS <= n <= MAX_COMPONENTS else 5
     fixed = data.get("fixed")
     if isinstance(fixed, dict):  # the names first: a misnamed entry is named before its value is read
-        from compliance_synth.duality import KINDS
+        from compliance_synth.behaviour.duality import KINDS
         from compliance_synth.errors import SpecError
-        from compliance_synth.options import check_fixed_names
+        from compliance_synth.design.options import check_fixed_names
 
         try:
             check_fixed_names(KINDS[kind], [nm for nm in fixed if nm not in KINDS[kind].names_of(n)], n)
@@ -401,8 +401,8 @@ def load_spec(path, kind: str | None, components: int | None = None, data=None):
 
 def construction_dict(spec) -> dict | None:
     """The explicit choices as plain data for the engine, marked validated
-    (:class:`~compliance_synth.options.SpecBlock`); None when absent."""
-    from compliance_synth.options import SpecBlock
+    (:class:`~compliance_synth.design.options.SpecBlock`); None when absent."""
+    from compliance_synth.design.options import SpecBlock
 
     if spec.construction is None:
         return None
@@ -410,10 +410,10 @@ def construction_dict(spec) -> dict | None:
 
 
 def spec_options(spec):
-    """The :class:`~compliance_synth.options.SynthesisOptions` of a spec (its seed, or 0), made
+    """The :class:`~compliance_synth.design.options.SynthesisOptions` of a spec (its seed, or 0), made
     — and so validated by the engine's rules — while the spec's model is validated."""
-    from compliance_synth.duality import KINDS
-    from compliance_synth.options import SynthesisOptions
+    from compliance_synth.behaviour.duality import KINDS
+    from compliance_synth.design.options import SynthesisOptions
 
     return SynthesisOptions(
         KINDS[spec.kind_name], components=spec.n, fixed=fixed_dict(spec), construction=construction_dict(spec),
@@ -424,7 +424,7 @@ def spec_options(spec):
 
 
 def synthesis_options(spec, seed: int | None = None, designs: int = 1):
-    """The spec's :class:`~compliance_synth.options.SynthesisOptions` with the seed used (``--seed``
+    """The spec's :class:`~compliance_synth.design.options.SynthesisOptions` with the seed used (``--seed``
     or the spec's, else 0) and ``--designs``."""
     import dataclasses
 
@@ -437,8 +437,8 @@ def synthesis_options(spec, seed: int | None = None, designs: int = 1):
 
 def fixed_dict(spec) -> dict:
     """The fixed components as plain data for the engine (``{name: [x, y]}`` or ``{name: {point,
-    direction}}``), marked validated (:class:`~compliance_synth.options.SpecBlock`)."""
-    from compliance_synth.options import SpecBlock
+    direction}}``), marked validated (:class:`~compliance_synth.design.options.SpecBlock`)."""
+    from compliance_synth.design.options import SpecBlock
 
     return SpecBlock({name: (v.model_dump() if hasattr(v, "model_dump") else list(v))
                       for name, v in (spec.fixed or {}).items()})

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import compliance_synth as cs
-from compliance_synth.workspace import box, disk, polygon
+from compliance_synth.geometry.workspace import box, disk, polygon
 
 ROOT = Path(__file__).resolve().parent.parent
 C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
@@ -98,7 +98,7 @@ def test_a_single_call_returns_plain_python(kind):
     """One target: one result type whose fields never change type — plain Python scalars and
     (n, 2) / (n,) arrays, no stack-of-one wrappers; a stack is another type, and its take(i) is
     the single type again."""
-    from compliance_synth.synthesis import Synthesis, SynthesisStack
+    from compliance_synth.synthesis.core import Synthesis, SynthesisStack
 
     r = cs.synthesize_serial(C, seed=0) if kind == "serial" else cs.synthesize_parallel(K, seed=0)
     assert isinstance(r, Synthesis) and not isinstance(r, SynthesisStack) and r.ok is True
@@ -142,7 +142,7 @@ def test_any_bad_argument_is_a_csynth_error_naming_it(kwargs, field):
 def test_the_file_functions_and_version(tmp_path):
     from importlib.metadata import version
 
-    from compliance_synth.mechanism import Mechanism
+    from compliance_synth.design.mechanism import Mechanism
 
     assert cs.__version__ == version("csynth")  # the literal pyproject.toml reads (dynamic version)
     r = cs.synthesize_parallel(K, seed=2)

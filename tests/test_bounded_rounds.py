@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import compliance_synth as cs
-import compliance_synth.choice as choice
-from compliance_synth.choice import _merge
+import compliance_synth.synthesis.choice as choice
+from compliance_synth.synthesis.choice import _merge
 
 C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
 

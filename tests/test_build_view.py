@@ -173,7 +173,7 @@ def test_the_workspace_is_drawn_in_both_views_when_given(population, i):
 def test_both_views_side_by_side(population):
     spec = next(p for p in population if "workspace" in p[0])[0]
     from compliance_synth.diagram import render_svg
-    from compliance_synth.options import SynthesisOptions
+    from compliance_synth.design.options import SynthesisOptions
     from compliance_synth.schemas.mechanism import validate_mechanism
 
     doc = next(p for p in population if "workspace" in p[0])[1]

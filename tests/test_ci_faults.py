@@ -59,10 +59,10 @@ def test_eight_springs_avoiding_crossings_with_a_million_samples_is_refused_up_f
 
 
 def test_the_budget_counts_components_designs_crossings_and_vertices():
-    from compliance_synth import objectives as O
-    from compliance_synth.duality import PARALLEL, SERIAL
+    from compliance_synth.synthesis import objectives as O
+    from compliance_synth.behaviour.duality import PARALLEL, SERIAL
     from compliance_synth.errors import NoMechanismError
-    from compliance_synth.workspace import box
+    from compliance_synth.geometry.workspace import box
 
     assert O.candidate_units(None) == 1
     assert O.candidate_units(box((-1, -1), (1, 1)), components=8, crossings=128) == Fraction(8 * (4 + 127), 5)
@@ -87,9 +87,9 @@ def test_every_example_fits_the_budget():
     """The shipped examples are all accepted (their outputs are checked byte for byte elsewhere)."""
     import yaml
 
-    from compliance_synth import objectives as O
-    from compliance_synth.choice import rounds_of
-    from compliance_synth.duality import PARALLEL, SERIAL
+    from compliance_synth.synthesis import objectives as O
+    from compliance_synth.synthesis.choice import rounds_of
+    from compliance_synth.behaviour.duality import PARALLEL, SERIAL
     from compliance_synth.schemas.spec import load_spec, synthesis_options
 
     for path in sorted((ROOT / "examples").glob("*.yaml")):

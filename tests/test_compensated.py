@@ -8,8 +8,8 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from compliance_synth.compensated import two_product
-from compliance_synth.frames import normalization
+from compliance_synth.numerics.compensated import two_product
+from compliance_synth.behaviour.frames import normalization
 
 U = 2.0 ** -53
 

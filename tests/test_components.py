@@ -10,12 +10,12 @@ import numpy as np
 import pytest
 
 import compliance_synth as cs
-from compliance_synth.accuracy import exact_error, tolerance
+from compliance_synth.behaviour.accuracy import exact_error, tolerance
 from compliance_synth.errors import NoMechanismError, SpecError
-from compliance_synth.frames import normalization
-from compliance_synth.remainder import four_component_condition
-from compliance_synth.achieved import achieved_exact_matrix
-from compliance_synth.duality import SERIAL, PARALLEL
+from compliance_synth.behaviour.frames import normalization
+from compliance_synth.synthesis.remainder import four_component_condition
+from compliance_synth.behaviour.achieved import achieved_exact_matrix
+from compliance_synth.behaviour.duality import SERIAL, PARALLEL
 
 KINDS = {"serial": SERIAL, "parallel": PARALLEL}
 
@@ -133,9 +133,11 @@ def test_n_minus_1_fixed_from_a_realizing_mechanism(kind, n):
 @pytest.mark.parametrize("kind", ["serial", "parallel"])
 def test_four_components_three_fixed_follow_the_closed_form(kind):
     """n = 4, k = 3: realized exactly when G₁₂G₁₃G₂₃ > 0 and every w_i > 0."""
-    from compliance_synth.linalg3 import cholesky3, solve_lower3
-    from compliance_synth.synthesis import _fixed_whitened
-    from compliance_synth.frames import normalization as norm_of
+    from compliance_synth.numerics.linalg3 import cholesky3, solve_lower3
+    from compliance_synth.synthesis.core import _fixed_whitened
+    from compliance_synth.synthesis.parallel import fixed_springs
+    from compliance_synth.synthesis.serial import fixed_joints
+    from compliance_synth.behaviour.frames import normalization as norm_of
 
     rng = np.random.default_rng(4)
     kd = KINDS[kind]
@@ -146,7 +148,7 @@ def test_four_components_three_fixed_follow_the_closed_form(kind):
         if kind == "parallel":
             M = np.linalg.inv(M)
         fixed = _fixed_near_centre(kind, M, names[:3], rng, 0.2, 2.0)
-        raw = (cs.serial.fixed_joints(fixed) if kind == "serial" else cs.parallel.fixed_springs(fixed)[0])
+        raw = (fixed_joints(fixed) if kind == "serial" else fixed_springs(fixed)[0])
         nrm = norm_of(M[None], kd.form)
         fw = _fixed_whitened(kd, nrm, np.array(list(raw.values())))
         Mn = nrm.whitened / np.trace(nrm.whitened, axis1=-2, axis2=-1)[:, None, None]
@@ -274,7 +276,7 @@ def test_written_files_verify_for_every_n(kind, n, tmp_path):
 def test_nonnegative_least_squares_matches_a_brute_force_search():
     from itertools import combinations
 
-    from compliance_synth.linalg3 import nonnegative_least_squares
+    from compliance_synth.numerics.linalg3 import nonnegative_least_squares
 
     rng = np.random.default_rng(11)
     for _ in range(200):
@@ -363,8 +365,8 @@ def test_envelope_for_every_n_judged_from_the_file(kind, n, tmp_path):
 def test_the_construction_record_states_what_the_literature_says_for_three_and_four(kind, n):
     """n = 3: T_ij = C·w_ij is the third joint (dually w_ij = K·t_ij the third axis); n = 4: T_ij on
     the line through the other two joints (w_ij through the point where the other two axes meet)."""
-    from compliance_synth.record import construction_record
-    from compliance_synth.screws import twist_from_point, wrench_from_line
+    from compliance_synth.design.record import construction_record
+    from compliance_synth.geometry.screws import twist_from_point, wrench_from_line
 
     rng = np.random.default_rng(40 + n)
     for trial in range(5):

@@ -12,10 +12,10 @@ from typer.testing import CliRunner
 
 from compliance_synth import SpecError, synthesize_parallel, synthesize_serial
 from compliance_synth.cli.main import app
-from compliance_synth.duality import LINES, POINTS
-from compliance_synth.conflicts import (DEFAULT_CLEARANCE, find_conflicts, mechanism_conflicts, segment_pairs_meet,
+from compliance_synth.behaviour.duality import LINES, POINTS
+from compliance_synth.design.conflicts import (DEFAULT_CLEARANCE, find_conflicts, mechanism_conflicts, segment_pairs_meet,
                                         segments_conflict)
-from compliance_synth.mechanism import from_synthesis
+from compliance_synth.design.mechanism import from_synthesis
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 # A target and seed for which the shortest chain with J3 fixed crosses itself (found by
@@ -201,9 +201,9 @@ def test_avoid_crossings_population_has_none():
 def test_avoid_crossings_slides_springs_within_the_workspace():
     """Inside a workspace the slid segments stay on their chords: inside, min_spring_length long,
     without conflicts; the default places them as before (the chord's middle)."""
-    from compliance_synth.duality import KINDS
-    from compliance_synth.frames import normalization
-    from compliance_synth.workspace import box, disk
+    from compliance_synth.behaviour.duality import KINDS
+    from compliance_synth.behaviour.frames import normalization
+    from compliance_synth.geometry.workspace import box, disk
 
     rng = np.random.default_rng(3)
     for i in range(12):
@@ -256,7 +256,7 @@ def test_spec_keys_are_checked(tmp_path):
 def test_slide_segments_stays_within_its_room_and_never_adds_conflicts():
     """sliding.slide_segments: free segments move along their axes by at most their room, fixed
     ones not at all, and no candidate's count of conflicting pairs grows."""
-    from compliance_synth.sliding import pair_conflicts, slide_segments
+    from compliance_synth.synthesis.sliding import pair_conflicts, slide_segments
 
     rng = np.random.default_rng(7)
     N, m = 400, 6

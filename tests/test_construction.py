@@ -1,4 +1,4 @@
-"""Unit tests of compliance_synth/construction.py: the paper's construction (Secs. 5.1-5.3) on the
+"""Unit tests of compliance_synth/geometry/construction.py: the paper's construction (Secs. 5.1-5.3) on the
 Section 6 examples, in the raw frame, over stacks of shape ``()``, ``(4,)`` and ``(2, 3)``.
 
 The construction is homogeneous: every input may carry any non-zero scale and the elements come
@@ -10,10 +10,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from compliance_synth.construction import construct, incidence_element, ratio
-from compliance_synth.duality import PARALLEL, SERIAL
-from compliance_synth.realization import values_by_solve, whitened_residual
-from compliance_synth.screws import line_from_wrench, point_from_twist, twist_from_point, wrench_from_line
+from compliance_synth.geometry.construction import construct, incidence_element, ratio
+from compliance_synth.behaviour.duality import PARALLEL, SERIAL
+from compliance_synth.behaviour.realization import values_by_solve, whitened_residual
+from compliance_synth.geometry.screws import line_from_wrench, point_from_twist, twist_from_point, wrench_from_line
 
 from conftest import C_PAPER, K_PAPER
 

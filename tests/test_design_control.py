@@ -7,14 +7,14 @@ from typer.testing import CliRunner
 
 from compliance_synth.cli.main import app
 from compliance_synth import NoMechanismError, SpecError, synthesize_parallel, synthesize_serial
-from compliance_synth.accuracy import exact_error
-from compliance_synth.duality import SERIAL
-from compliance_synth.frames import normalization, stiffness_from_compliance
-from compliance_synth.quality import enclosing_radius, quality_report, round_significant, value_ratio
-from compliance_synth.realization import leverages
-from compliance_synth.achieved import achieved_exact
+from compliance_synth.behaviour.accuracy import exact_error
+from compliance_synth.behaviour.duality import SERIAL
+from compliance_synth.behaviour.frames import normalization, stiffness_from_compliance
+from compliance_synth.design.quality import enclosing_radius, quality_report, round_significant, value_ratio
+from compliance_synth.behaviour.realization import leverages
+from compliance_synth.behaviour.achieved import achieved_exact
 from compliance_synth.verification import verify
-from compliance_synth.workspace import box, disk, polygon
+from compliance_synth.geometry.workspace import box, disk, polygon
 
 from population import compliance_with
 
@@ -196,7 +196,7 @@ def test_sensitivity_agrees_with_finite_differences(kind):
     q = quality_report(kind, M, form, written, v, r.attachments if kind == "parallel" else None)
     ell = float(normalization(C, "compliance").ell)
     h = 1e-6
-    from compliance_synth.duality import KINDS
+    from compliance_synth.behaviour.duality import KINDS
 
     for i, name in enumerate(KINDS[kind].names):
         best = 0.0

@@ -28,7 +28,7 @@ K_PAPER = [[6.0, -4.0, 2.0], [-4.0, 12.0, 10.0], [2.0, 10.0, 18.0]]
 # Mechanism files' documents (as loaded from a file), drawn as the Mechanism the reader returns
 # ---------------------------------------------------------------------------------------------
 def mech(doc):
-    """The :class:`~compliance_synth.mechanism.Mechanism` of a mechanism file's document, as
+    """The :class:`~compliance_synth.design.mechanism.Mechanism` of a mechanism file's document, as
     ``csynth draw`` reads it (:func:`~compliance_synth.schemas.mechanism.validate_mechanism`)."""
     from compliance_synth.schemas.mechanism import validate_mechanism
 
@@ -270,8 +270,8 @@ def test_no_matplotlib_at_import():
     """The package, and the scene computed with numpy only (model, scene, regions, placement)."""
     code = ("import sys, compliance_synth.diagram as d\n"
             "from compliance_synth.diagram import model, scene, regions, placement\n"
-            "from compliance_synth.mechanism import Mechanism\n"
-            "from compliance_synth.target import target_of\n"
+            "from compliance_synth.design.mechanism import Mechanism\n"
+            "from compliance_synth.behaviour.target import target_of\n"
             "m = Mechanism.of('serial', target_of([[1, 0, 0], [0, 1, 0], [0, 0, 1]], 'compliance'),"
             " [[0, 0], [1, 0], [0, 1], [1, 1], [2, 1]])\n"
             "d.diagram_limits(m), d.diagram_panels(m)\n"
@@ -447,14 +447,14 @@ def seeded(tmp_path_factory):
 
 
 def _kappa(m):
-    from compliance_synth.frames import normalization
+    from compliance_synth.behaviour.frames import normalization
 
     form = "compliance" if "compliance" in m["target"] else "stiffness"
     return float(normalization(m["target"][form], form).kappa)
 
 
 def _centre(m):
-    from compliance_synth.frames import normalization
+    from compliance_synth.behaviour.frames import normalization
 
     form = "compliance" if "compliance" in m["target"] else "stiffness"
     return np.asarray(normalization(m["target"][form], form).centre, dtype=float)
@@ -581,7 +581,7 @@ def test_second_panels_components_inside_main_panel(seeded, name):
 
 
 def _spec_kappa(spec):
-    from compliance_synth.frames import normalization
+    from compliance_synth.behaviour.frames import normalization
 
     return float(normalization(spec["compliance"], "compliance").kappa)
 
@@ -593,7 +593,7 @@ def test_whitened_panel_maps_the_mechanism(seeded, name):
     import matplotlib
 
     from compliance_synth.diagram.figure import _figure
-    from compliance_synth.frames import normalization
+    from compliance_synth.behaviour.frames import normalization
 
     if name not in seeded:
         pytest.skip("not realized (outside the envelope)")

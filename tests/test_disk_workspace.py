@@ -9,8 +9,8 @@ from typer.testing import CliRunner
 
 import compliance_synth as cs
 from compliance_synth.cli.main import app
-from compliance_synth.frames import normalization
-from compliance_synth.options import disk_radius_needed
+from compliance_synth.behaviour.frames import normalization
+from compliance_synth.design.options import disk_radius_needed
 from population import compliance_with
 
 
@@ -99,7 +99,7 @@ def test_circle_chains_realize_the_target_on_the_circle():
     """Every chain built: positive weights summing to 1, mean p₀, covariance R₉₀DR₉₀ᵀ/c_φ (to 1e-13),
     joints on the circle of radius R_min (six: one inside, the rest within the given radius); the
     same bits from the same seed."""
-    from compliance_synth.circle import circle_chains
+    from compliance_synth.geometry.circle import circle_chains
 
     rng = np.random.default_rng(32)
     for n in range(3, 9):
@@ -139,7 +139,7 @@ def test_a_feasible_disk_is_realized_population():
 
 def test_the_circle_is_not_built_when_the_rounds_find_a_chain(monkeypatch):
     """A roomy disk the seeded rounds fill: the construction never runs (their outputs unchanged)."""
-    from compliance_synth import choice
+    from compliance_synth.synthesis import choice
 
     def refuse(*args, **kwargs):
         raise AssertionError("built on the circle")

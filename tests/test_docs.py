@@ -96,7 +96,7 @@ def test_the_worked_example_of_the_conventions_page():
     import numpy as np
 
     from compliance_synth import synthesize_serial
-    from compliance_synth.frames import normalization
+    from compliance_synth.behaviour.frames import normalization
 
     text = (ROOT / "docs" / "conventions.md").read_text()
     block = re.search(r"```yaml\n(mechanism: serial.*?)```", text, re.S).group(1)

@@ -7,8 +7,8 @@ import pickle
 import numpy as np
 import pytest
 
-from compliance_synth.duality import FORMS, KINDS, LINES, PARALLEL, POINTS, SERIAL
-from compliance_synth.frames import normalization
+from compliance_synth.behaviour.duality import FORMS, KINDS, LINES, PARALLEL, POINTS, SERIAL
+from compliance_synth.behaviour.frames import normalization
 
 C_PAPER = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
 

@@ -33,7 +33,7 @@ from typer.testing import CliRunner
 
 from compliance_synth.cli.main import app
 from compliance_synth import tolerances
-from compliance_synth.frames import normalization
+from compliance_synth.behaviour.frames import normalization
 from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import load_mechanism
 from compliance_synth.schemas.yaml_writer import dump_yaml

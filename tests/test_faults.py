@@ -431,9 +431,9 @@ def test_a_spec_beyond_the_work_budget_is_exit_3_with_the_reason(tmp_path):
 
 
 def test_check_budget_counts_candidates_times_vertices():
-    from compliance_synth import objectives as O
+    from compliance_synth.synthesis import objectives as O
     from compliance_synth.errors import NoMechanismError
-    from compliance_synth.workspace import box, disk, polygon
+    from compliance_synth.geometry.workspace import box, disk, polygon
 
     square, ring = box((-1, -1), (1, 1)), polygon(_polygon(100))
     for ws, vertices in ((square, 4), (ring, 100), (disk((0, 0), 1), 1)):
@@ -456,7 +456,7 @@ def _cases():
     K = 0.5 * (K + K.T)
     star = [[(3 if k % 2 == 0 else 1.2) * np.cos(k * np.pi / 8), (3 if k % 2 == 0 else 1.2) * np.sin(k * np.pi / 8)]
             for k in range(16)]
-    from compliance_synth.workspace import box, disk, polygon
+    from compliance_synth.geometry.workspace import box, disk, polygon
 
     for ws in (box((-3, -3), (3, 3)), disk((0, 0), 2.5), polygon(_polygon(40, 2.5, (-0.5, 0.3))), polygon(star)):
         for obj in (None, "compact", "robust"):
@@ -466,8 +466,8 @@ def _cases():
 
 def test_chunks_change_no_number(monkeypatch):
     """Candidates evaluated a few at a time give exactly the numbers of one evaluation."""
-    from compliance_synth import objectives as O
-    from compliance_synth import workspace as W
+    from compliance_synth.synthesis import objectives as O
+    from compliance_synth.geometry import workspace as W
 
     def run():
         got = []
@@ -507,7 +507,7 @@ def _chord_reference(ws, p, d):
 
 
 def test_chords_are_those_of_testing_every_piece(monkeypatch):
-    from compliance_synth import workspace as W
+    from compliance_synth.geometry import workspace as W
 
     rng = np.random.default_rng(21)
     comb = [[-3, -3], [3, -3], [3, 3]] + [[x, 3 if i % 2 else -2] for i, x in enumerate(np.linspace(2.5, -2.5, 12))] \
@@ -528,9 +528,10 @@ def test_candidate_evaluation_memory_is_bounded():
     stay far below what one evaluation of the whole round would take (~1 GB here)."""
     import tracemalloc
 
-    from compliance_synth import duality, objectives as O
-    from compliance_synth.frames import normalization
-    from compliance_synth.workspace import polygon
+    from compliance_synth.behaviour import duality
+    from compliance_synth.synthesis import objectives as O
+    from compliance_synth.behaviour.frames import normalization
+    from compliance_synth.geometry.workspace import polygon
 
     C = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
     n = normalization(C[None], "compliance")
@@ -549,7 +550,7 @@ def test_candidate_evaluation_memory_is_bounded():
 def test_the_compact_objective_counts_its_points_in_the_budget():
     """compact finds a smallest enclosing circle per candidate (work like points⁴): eight springs'
     sixteen attachment points with samples: 1000000 are refused at once, as a 256-vertex polygon is."""
-    from compliance_synth import objectives as O
+    from compliance_synth.synthesis import objectives as O
     from compliance_synth.errors import NoMechanismError
 
     assert O.compact_units(5) == 1 and O.compact_units(10) == 16 and O.compact_units(16) == 105

@@ -13,7 +13,7 @@ import yaml
 
 from compliance_synth.cli.pipeline import synthesize_spec
 from compliance_synth.service.api import workspace_from_spec
-from compliance_synth.workspace import box, disk, polygon
+from compliance_synth.geometry.workspace import box, disk, polygon
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
@@ -59,7 +59,7 @@ def test_the_file_records_what_its_reader_needs(written):
     """Centre, ℓ, κ (the sensitivities are per ℓ), the unit of the values, the settings used and
     the csynth that wrote it — and they agree with the file's own target."""
     from compliance_synth import __version__
-    from compliance_synth.frames import normalization
+    from compliance_synth.behaviour.frames import normalization
 
     for spec, text in written:
         doc = yaml.safe_load(text)

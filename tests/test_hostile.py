@@ -26,7 +26,7 @@ from typer.testing import CliRunner
 
 from compliance_synth.cli.main import app
 from compliance_synth import tolerances
-from compliance_synth.frames import normalization
+from compliance_synth.behaviour.frames import normalization
 from compliance_synth.schemas.mechanism import load_mechanism
 from compliance_synth.schemas.yaml_loader import load_yaml_bytes
 from compliance_synth.schemas.yaml_writer import dump_yaml
@@ -141,7 +141,7 @@ def assert_nothing_written(work, *inputs):
 @pytest.fixture(scope="module", autouse=True)
 def _warm_imports():
     """Import the heavy modules once, so timings below measure the refusal, not imports."""
-    import compliance_synth.synthesis  # noqa: F401
+    import compliance_synth.synthesis.core  # noqa: F401
     import compliance_synth.schemas.mechanism  # noqa: F401
     import compliance_synth.schemas.spec  # noqa: F401
     RUNNER.invoke(app, ["verify", str(ROOT / "does-not-exist.yaml")])

@@ -7,7 +7,7 @@ import pytest
 
 import compliance_synth as cs
 from compliance_synth.errors import NoMechanismError
-from compliance_synth.frames import stiffness_from_compliance
+from compliance_synth.behaviour.frames import stiffness_from_compliance
 from compliance_synth.verification import verify
 from population import compliance_with
 
@@ -74,7 +74,7 @@ def test_n_minus_one_fixed_from_a_realization_is_realized_for_every_seed(kind, n
 def test_the_cone_of_four_fixed_elements_is_always_real():
     """Q ⟂ s(I) means tr Q = 0: the cone where the last row lies always has real directions, and the
     grid's directions lie on it."""
-    from compliance_synth.remainder import cone_directions_at, cone_matrix
+    from compliance_synth.synthesis.remainder import cone_directions_at, cone_matrix
 
     rng = np.random.default_rng(4)
     for _ in range(50):

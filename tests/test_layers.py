@@ -20,15 +20,25 @@ KNOWN_CYCLES: list = []
 FUNCTION_LEVEL_IMPORTS_AT_MOST = 170
 
 
+# The layers, bottom to top: inside the engine its subpackages in the order of the README's layer
+# picture (errors and tolerances, imported by every layer, at the bottom; the package's own
+# __init__, which only names the API, above the engine), then schemas, the service and cli.
+ENGINE_ORDER = ("numerics", "geometry", "behaviour", "design", "synthesis", "verification", "diagram")
+LAYERS = ("engine", "schemas", "service", "cli")
+
+
 def layer(module: str) -> int:
-    """0 engine, 1 schemas, 2 service, 3 cli."""
-    if module.startswith("compliance_synth.cli"):
-        return 3
-    if module.startswith("compliance_synth.service"):
-        return 2
-    if module.startswith("compliance_synth.schemas"):
-        return 1
-    return 0
+    """The rank of ``module``'s layer: 0 for the engine's modules at its top level (errors,
+    tolerances), 1.. for the engine's subpackages in :data:`ENGINE_ORDER`, then the package's
+    ``__init__``, ``schemas``, the service and ``cli``."""
+    parts = module.split(".")
+    top = len(ENGINE_ORDER) + 1
+    if module == "compliance_synth":
+        return top
+    for k, name in enumerate(("schemas", "service", "cli"), start=1):
+        if parts[1] == name:
+            return top + k
+    return ENGINE_ORDER.index(parts[1]) + 1 if parts[1] in ENGINE_ORDER else 0
 
 
 def modules(root: Path):
@@ -124,6 +134,16 @@ def test_imports_point_down_the_layers_and_make_no_cycle():
           f"remaining cycles: {len(all_cycles)}")
 
 
+def test_engine_subpackages_follow_their_order():
+    """An engine subpackage imports only those below it (a deliberate upward import is caught)."""
+    assert layer("compliance_synth.numerics.linalg3") < layer("compliance_synth.geometry.screws") \
+        < layer("compliance_synth.behaviour.frames") < layer("compliance_synth.design.mechanism") \
+        < layer("compliance_synth.synthesis.core") < layer("compliance_synth.verification.report") \
+        < layer("compliance_synth.diagram.figure") < layer("compliance_synth") \
+        < layer("compliance_synth.schemas.spec") < layer("compliance_synth.service.api") < layer("compliance_synth.cli.main")
+    assert layer("compliance_synth.errors") == layer("compliance_synth.tolerances") == 0
+
+
 def test_the_check_fails_on_a_deliberate_upward_import_and_a_cycle(tmp_path):
     """A copy of the layout with the engine importing the CLI (inside a function) and two engine
     modules importing each other at module level: both found."""
@@ -137,6 +157,13 @@ def test_the_check_fails_on_a_deliberate_upward_import_and_a_cycle(tmp_path):
     (tmp_path / "compliance_synth" / "engine.py").write_text(
         "from . import other\n\ndef f():\n    from .cli import main\n")
     (tmp_path / "compliance_synth" / "other.py").write_text("from . import engine\n")
+    for sub in ("numerics", "design"):
+        (tmp_path / "compliance_synth" / sub).mkdir()
+        (tmp_path / "compliance_synth" / sub / "__init__.py").write_text("")
+    (tmp_path / "compliance_synth" / "design" / "mechanism.py").write_text("")
+    (tmp_path / "compliance_synth" / "numerics" / "linalg3.py").write_text(
+        "from compliance_synth.design import mechanism\n")
     upward, top_cycles, _, inside = check(tmp_path)
-    assert upward == {("compliance_synth.engine", "compliance_synth.cli.main")}
+    assert upward == {("compliance_synth.engine", "compliance_synth.cli.main"),
+                      ("compliance_synth.numerics.linalg3", "compliance_synth.design.mechanism")}
     assert top_cycles == [{"compliance_synth.engine", "compliance_synth.other"}] and inside == 1

@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from compliance_synth.errors import SpecError
-from compliance_synth.target import check_behaviour
+from compliance_synth.behaviour.target import check_behaviour
 
 C_PAPER = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
 

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 
 import compliance_synth as cs
-from compliance_synth.components import Joint, Spring
-from compliance_synth.duality import PARALLEL, SERIAL
-from compliance_synth.mechanism import Mechanism, from_synthesis
+from compliance_synth.design.components import Joint, Spring
+from compliance_synth.behaviour.duality import PARALLEL, SERIAL
+from compliance_synth.design.mechanism import Mechanism, from_synthesis
 from compliance_synth.service.documents import mechanism_texts
 from compliance_synth.schemas.mechanism import load_mechanism, validate_mechanism
 from compliance_synth.schemas.yaml_loader import load_yaml_bytes, load_yaml_file
-from compliance_synth.target import target_of
+from compliance_synth.behaviour.target import target_of
 
 ROOT = Path(__file__).resolve().parent.parent
 C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]

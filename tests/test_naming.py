@@ -1,4 +1,4 @@
-"""Unit tests of compliance_synth/naming.py: which free component takes which name (serial: the
+"""Unit tests of compliance_synth/synthesis/naming.py: which free component takes which name (serial: the
 shortest chain, ties by the whitened x of J1; parallel: axes by angle in [0, π)), over stacks."""
 from __future__ import annotations
 
@@ -6,9 +6,9 @@ import itertools
 
 import numpy as np
 
-from compliance_synth.duality import PARALLEL, SERIAL
-from compliance_synth.naming import assign_free_names
-from compliance_synth.screws import twist_from_point, wrench_from_line
+from compliance_synth.behaviour.duality import PARALLEL, SERIAL
+from compliance_synth.synthesis.naming import assign_free_names
+from compliance_synth.geometry.screws import twist_from_point, wrench_from_line
 
 POSITIONS = np.array([[-2, -2], [-0.5, -0.5], [1, -0.5], [1, -52 / 17], [2, -2]])  # Sec. 6.1
 

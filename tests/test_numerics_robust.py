@@ -12,7 +12,7 @@ import pytest
 from compliance_synth import (CsynthError, InternalError, NoMechanismError, NumericallySingularError, SpecError,
                               compliance_from_stiffness, stiffness_from_compliance, synthesize_parallel,
                               synthesize_serial)
-from compliance_synth.target import check_behaviour
+from compliance_synth.behaviour.target import check_behaviour
 from population import CLASSES, envelope_case
 
 C_PAPER = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])

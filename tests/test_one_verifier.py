@@ -3,7 +3,7 @@
 * The engine outside ``compliance_synth/verification/`` (synthesis, design, geometry, the diagram)
   imports nothing from ``compliance_synth.verification``: what both need (the written elements, the
   exact achieved matrix, the refit, Props. 3/4 (ii)) lives below both, in
-  :mod:`compliance_synth.achieved` and :mod:`compliance_synth.propositions`.  Only the layers above
+  :mod:`compliance_synth.behaviour.achieved` and :mod:`compliance_synth.behaviour.propositions`.  Only the layers above
   the engine (``schemas``, the service, ``cli``) call the verifier.
 * No module of ``compliance_synth/``, ``cli/`` or ``schemas/`` imports an underscored name from
   another csynth module (``from .frames import _eig2``): a name shared across modules is public in

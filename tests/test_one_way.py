@@ -1,6 +1,6 @@
 """One way through the house — a spec's target is validated and normalized once, and
 every later layer (synthesis, the verifier, the quality report, the file, the diagram) uses that
-one normalization (compliance_synth.target.Target, compliance_synth.mechanism.Mechanism)."""
+one normalization (compliance_synth.behaviour.target.Target, compliance_synth.design.mechanism.Mechanism)."""
 from __future__ import annotations
 
 import shutil
@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 import compliance_synth as cs
-import compliance_synth.frames as frames
+import compliance_synth.behaviour.frames as frames
 from compliance_synth.cli.pipeline import synthesize_spec
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
@@ -50,7 +50,7 @@ def test_verifying_a_file_normalizes_its_target_once(tmp_path, normalizations):
 
 def test_the_file_is_built_from_the_mechanism_it_describes():
     """What is written is the Mechanism's numbers, read back to the same floats."""
-    from compliance_synth.mechanism import from_synthesis
+    from compliance_synth.design.mechanism import from_synthesis
     from compliance_synth.service.documents import mechanism_texts
     from compliance_synth.schemas.mechanism import validate_mechanism
     from compliance_synth.schemas.yaml_loader import load_yaml_bytes

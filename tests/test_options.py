@@ -9,11 +9,11 @@ import pytest
 from typer.testing import CliRunner
 
 import compliance_synth as cs
-from compliance_synth import options as options_module
+from compliance_synth.design import options as options_module
 from compliance_synth.cli.main import app
-from compliance_synth.duality import PARALLEL, SERIAL
+from compliance_synth.behaviour.duality import PARALLEL, SERIAL
 from compliance_synth.errors import SpecError
-from compliance_synth.options import SynthesisOptions
+from compliance_synth.design.options import SynthesisOptions
 
 C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
 K = [[6.0, -4.0, 2.0], [-4.0, 12.0, 10.0], [2.0, 10.0, 18.0]]
@@ -114,8 +114,8 @@ def test_the_engine_takes_typed_values_and_the_api_validates_plain_data():
     function refuses it naming the field, and takes what the front made of it to the same result."""
     import compliance_synth as cs
     from compliance_synth.errors import SpecError
-    from compliance_synth.options import SpecBlock
-    from compliance_synth.serial import synthesize_serial as engine
+    from compliance_synth.design.options import SpecBlock
+    from compliance_synth.synthesis.serial import synthesize_serial as engine
 
     C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
     for kwargs, field in (({"fixed": {"J1": (-2, -2)}}, "fixed"),

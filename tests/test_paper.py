@@ -10,7 +10,7 @@ from typer.testing import CliRunner
 from compliance_synth.cli.main import app
 from compliance_synth import (compliance_from_stiffness, stiffness_from_compliance,
                               synthesize_parallel, synthesize_serial)
-from compliance_synth.frames import normalization
+from compliance_synth.behaviour.frames import normalization
 from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import load_mechanism
 from compliance_synth.schemas.spec import construction_dict, fixed_dict, load_spec
@@ -40,7 +40,7 @@ def test_serial_61_from_explicit_choices():
 
 
 def test_serial_61_construction_points():
-    from compliance_synth.record import construction_record
+    from compliance_synth.design.record import construction_record
 
     spec = load_spec(EXAMPLES / "paper-serial.yaml", "serial")
     r = synthesize_serial(spec.compliance, fixed=fixed_dict(spec), construction=construction_dict(spec))

@@ -3,7 +3,7 @@
 Every spec of the population (1,020 per kind) goes through the engine's API the way the CLI calls
 it (:func:`compliance_synth.synthesize_serial` / ``synthesize_parallel``: the free specs in the kind's
 own form as one stack of matrices with their seeds, the others one call per spec with the validated
-:class:`~compliance_synth.target.Target`, as the CLI converts the other form),
+:class:`~compliance_synth.behaviour.target.Target`, as the CLI converts the other form),
 and the numbers are verified again with :func:`compliance_synth.verification.verify` against the
 spec's matrix exactly as the spec gave it.  A sample of every class (the first 12 specs: every
 combination of form, ``mechanism:`` key and seed source) is written as a YAML file, run through the CLI's own path without SVG (:func:`compliance_synth.cli.pipeline.synthesize_spec`)
@@ -29,9 +29,9 @@ import pytest
 
 from compliance_synth.cli.pipeline import synthesize_spec
 from compliance_synth import stiffness_from_compliance, synthesize_parallel, synthesize_serial
-from compliance_synth.conflicts import mechanism_conflicts
-from compliance_synth.target import target_of
-from compliance_synth.frames import normalization
+from compliance_synth.design.conflicts import mechanism_conflicts
+from compliance_synth.behaviour.target import target_of
+from compliance_synth.behaviour.frames import normalization
 from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import validate_mechanism
 from compliance_synth.schemas.yaml_loader import load_yaml_bytes

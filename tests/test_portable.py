@@ -5,7 +5,7 @@ numpy's ``@``/matmul, ``dot``, ``linalg`` (``inv``, ``solve``, ``cholesky``, ``q
 SIMD kernels of ``sin``, ``cos``, ``arctan2`` … whose last bits differ between CPUs.  A mechanism
 file or report computed with them changes with the runner.  This test reads the engine's source
 and fails on any such call outside the few places listed below, each with its reason; the
-functions of ``compliance_synth.linalg3`` that replace them are checked against numpy here too.
+functions of ``compliance_synth.numerics.linalg3`` that replace them are checked against numpy here too.
 """
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from compliance_synth import linalg3
+from compliance_synth.numerics import linalg3
 
 ENGINE = Path(__file__).resolve().parent.parent / "compliance_synth"
 

@@ -3,7 +3,7 @@
 The verifier's diagnosis (rank of the design matrix, minimum-norm and minimax values, the normal
 of the realizable set, the Prop. 3/4 (ii) texts, a suspect's turn in degrees) used LAPACK, BLAS
 products and libm's arctangent, whose last bits change with the CPU's kernel; it now uses the
-Jacobi routines of :mod:`compliance_synth.linalg3`.  Checked here: those routines against numpy
+Jacobi routines of :mod:`compliance_synth.numerics.linalg3`.  Checked here: those routines against numpy
 (to tolerance, over stacks) and on degenerate input, and verify's whole report — realized files
 and files that are not — computed with every numpy.linalg function, numpy's products and libm's
 trigonometry made to raise.
@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from compliance_synth import jacobi
+from compliance_synth.numerics import jacobi
 from compliance_synth.cli.main import app
 from compliance_synth.schemas.yaml_loader import load_yaml_bytes
 from compliance_synth.schemas.yaml_writer import dump_yaml

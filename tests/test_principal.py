@@ -1,4 +1,4 @@
-"""Targets written the way designers think (compliance_synth.principal): principal values at a
+"""Targets written the way designers think (compliance_synth.behaviour.principal): principal values at a
 centre, turned by an angle in degrees; the same bits on every CPU (no library trigonometry)."""
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import pytest
 from typer.testing import CliRunner
 
 from compliance_synth.cli.main import app
-from compliance_synth.frames import normalization
-from compliance_synth.principal import compliance_from_principal, cos_sin_degrees, stiffness_from_principal
+from compliance_synth.behaviour.frames import normalization
+from compliance_synth.behaviour.principal import compliance_from_principal, cos_sin_degrees, stiffness_from_principal
 
 
 @pytest.mark.parametrize("theta", [0.0, 90.0, 180.0, 270.0, -90.0, 360.0, 450.0, -720.0, 1e6 * 90.0])

@@ -28,7 +28,7 @@ from typer.testing import CliRunner
 from compliance_synth.cli.main import app
 from compliance_synth import (CsynthError, stiffness_from_compliance, synthesize_parallel,
                               synthesize_serial)
-from compliance_synth.frames import normalization
+from compliance_synth.behaviour.frames import normalization
 from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import load_mechanism
 from compliance_synth.schemas.yaml_writer import dump_yaml
@@ -531,7 +531,7 @@ def test_one_invalid_element_fails_alone(kind, pop_seed, size, bad, seed, which)
 def test_join_is_the_cross_product_bitwise(seed, shape):
     """screws.join (Eqs. 13, 22) writes the cross product out: the same floats as np.cross,
     broadcasting included, for finite and for infinite/NaN entries."""
-    from compliance_synth import screws
+    from compliance_synth.geometry import screws
 
     rng = np.random.default_rng(seed)
     a = rng.standard_normal(shape) * 10.0 ** rng.integers(-150, 150, shape)

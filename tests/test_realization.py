@@ -1,4 +1,4 @@
-"""Unit tests of compliance_synth/realization.py: the Eq. 25/26 ratios, the least-squares values,
+"""Unit tests of compliance_synth/behaviour/realization.py: the Eq. 25/26 ratios, the least-squares values,
 the whitened residual and the degeneracy, on the paper's Section 6 mechanisms, over stacks of
 shape ``()``, ``(4,)`` and ``(2, 3)``."""
 from __future__ import annotations
@@ -8,11 +8,11 @@ import itertools
 import numpy as np
 import pytest
 
-from compliance_synth.duality import PARALLEL
-from compliance_synth.realization import (PAIRINGS, TRIPLES, co_elements, degeneracy, design_matrix, leverages,
+from compliance_synth.behaviour.duality import PARALLEL
+from compliance_synth.behaviour.realization import (PAIRINGS, TRIPLES, co_elements, degeneracy, design_matrix, leverages,
                                           pairing_terms, sym_unvec, sym_vec, triple_dets, triples, values_and_residual,
                                           values_by_solve, whitened_deviation, whitened_residual)
-from compliance_synth.screws import twist_from_point, wrench_from_line
+from compliance_synth.geometry.screws import twist_from_point, wrench_from_line
 
 from conftest import C_PAPER, K_PAPER
 

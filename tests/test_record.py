@@ -1,4 +1,4 @@
-"""Unit tests of compliance_synth/record.py: the construction record of a synthesized mechanism —
+"""Unit tests of compliance_synth/design/record.py: the construction record of a synthesized mechanism —
 the paper's own roles, lines, points and γ′ for the Section 6 examples, and for a mechanism the
 sampler drew, a record that is the paper's construction of it — over stacks ``()``, ``(4,)``, ``(2, 3)``."""
 from __future__ import annotations
@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from compliance_synth import synthesize_parallel, synthesize_serial
-from compliance_synth.duality import LINES, POINTS
-from compliance_synth.record import construction_record
-from compliance_synth.synthesis import SynthesisStack
-from compliance_synth.screws import twist_from_point, unit_twist, unit_wrench, wrench_from_line
+from compliance_synth.behaviour.duality import LINES, POINTS
+from compliance_synth.design.record import construction_record
+from compliance_synth.synthesis.core import SynthesisStack
+from compliance_synth.geometry.screws import twist_from_point, unit_twist, unit_wrench, wrench_from_line
 
 from conftest import C_PAPER, K_PAPER
 
@@ -156,7 +156,7 @@ def test_record_for_five_components_the_literature_for_three_and_four_and_at_inf
 def _conditioning(kind, M_w, E_w, order):
     """How far from infinity the construction points and lines of one role assignment are (the
     smallest of |t₃|/|t| over points and |n|/|w| over lines), in the whitened frame."""
-    from compliance_synth.construction import construct
+    from compliance_synth.geometry.construction import construct
 
     e = E_w[list(order)]
     f12, f34, f23, f14 = (np.cross(e[a], e[b]) for a, b in ((0, 1), (2, 3), (1, 2), (0, 3)))

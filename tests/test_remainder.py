@@ -1,4 +1,4 @@
-"""Unit tests of compliance_synth/remainder.py: the fixed values and the remainder the free
+"""Unit tests of compliance_synth/synthesis/remainder.py: the fixed values and the remainder the free
 components realize, for m ≥ 3, m = 2 and m = 1 free components, with the paper's Section 6.1
 mechanism as the fixed joints where it applies.  Arrays are ``(S, N, ...)``: the stack shapes
 ``()``, ``(4,)``, ``(2, 3)`` are ``(S, N) = (1, 1), (4, 1), (2, 3)``.
@@ -9,9 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from compliance_synth.remainder import (FIXED_SHARE, conjugate_pair, four_component_condition,
+from compliance_synth.synthesis.remainder import (FIXED_SHARE, conjugate_pair, four_component_condition,
                                         pd_values, rank_one, rank_two)
-from compliance_synth.screws import twist_from_point
+from compliance_synth.geometry.screws import twist_from_point
 from compliance_synth.tolerances import CONJUGATE_TOL
 
 from conftest import C_PAPER

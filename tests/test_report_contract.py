@@ -100,7 +100,7 @@ def test_absent_fields_are_left_out_and_non_finite_numbers_are_null():
 
 
 def test_quality_fields_are_the_documented_block(cli_json):
-    from compliance_synth.quality import QualityReport
+    from compliance_synth.design.quality import QualityReport
 
     names = [f.name for f in dataclasses.fields(QualityReport)]
     assert list(cli_json["quality"]) == names
@@ -110,11 +110,11 @@ def test_quality_fields_are_the_documented_block(cli_json):
 
 
 def test_deviation_fields_are_the_block(cli_json):
-    from compliance_synth.deviation import Deviation
+    from compliance_synth.behaviour.deviation import Deviation
 
     names = [f.name for f in dataclasses.fields(Deviation)]
     assert list(cli_json["deviation"]) == [n for n in names if n != "note"]  # note: only when stated
-    from compliance_synth.deviation import Within
+    from compliance_synth.behaviour.deviation import Within
 
     assert list(cli_json["within"]) == [f.name for f in dataclasses.fields(Within)]
 

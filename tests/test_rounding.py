@@ -15,11 +15,11 @@ import numpy as np
 import pytest
 
 from compliance_synth.cli.pipeline import synthesize_spec
-from compliance_synth.deviation import atan2_degrees, deviation
-from compliance_synth.rounding import round_mechanism
+from compliance_synth.behaviour.deviation import atan2_degrees, deviation
+from compliance_synth.design.rounding import round_mechanism
 from compliance_synth.service.verify import verify_mechanism
 from compliance_synth.schemas.yaml_loader import load_yaml_file
-from compliance_synth.target import target_of
+from compliance_synth.behaviour.target import target_of
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
@@ -126,7 +126,7 @@ def test_seeded_population(tmp_path, kind):
     component off the grid: the written file agrees with the independent recomputation, fixed
     components keep their numbers, the others lie on the grid and every value has N digits."""
     from compliance_synth import synthesize_parallel, synthesize_serial
-    from compliance_synth.mechanism import from_synthesis
+    from compliance_synth.design.mechanism import from_synthesis
     from compliance_synth.service.documents import mechanism_texts
     from population import compliance_with
 
@@ -162,8 +162,8 @@ def test_seeded_population(tmp_path, kind):
 
 def test_fixed_components_are_not_rounded_and_points_round_inward():
     from compliance_synth import synthesize_serial
-    from compliance_synth.mechanism import from_synthesis
-    from compliance_synth.workspace import box
+    from compliance_synth.design.mechanism import from_synthesis
+    from compliance_synth.geometry.workspace import box
 
     C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
     mech = from_synthesis(synthesize_serial(C, fixed={"J1": (-2.0123, -1.98765)}, seed=3))

@@ -1,4 +1,4 @@
-"""Unit tests of compliance_synth/sampler.py: the orthonormalization, the tight-frame candidates
+"""Unit tests of compliance_synth/synthesis/sampler.py: the orthonormalization, the tight-frame candidates
 (free and with fixed components), the spread score and the construction completion, with the
 paper's Section 6 numbers.  The sampler's arrays are ``(S, N, ...)`` (specs × candidates): the stack
 shapes ``()``, ``(4,)``, ``(2, 3)`` are ``(S, N) = (1, 1), (4, 1), (2, 3)`` there."""
@@ -7,11 +7,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from compliance_synth.duality import PARALLEL, SERIAL
-from compliance_synth.frames import normalization
-from compliance_synth.realization import triple_dets, values_by_solve
-from compliance_synth.sampler import completion_candidates, free_candidates, orthonormal_columns, score
-from compliance_synth.screws import point_from_twist, twist_from_point, wrench_from_line
+from compliance_synth.behaviour.duality import PARALLEL, SERIAL
+from compliance_synth.behaviour.frames import normalization
+from compliance_synth.behaviour.realization import triple_dets, values_by_solve
+from compliance_synth.synthesis.sampler import completion_candidates, free_candidates, orthonormal_columns, score
+from compliance_synth.geometry.screws import point_from_twist, twist_from_point, wrench_from_line
 
 from conftest import C_PAPER, K_PAPER
 

@@ -85,7 +85,7 @@ def test_one_value_for_at_infinity():
     import numpy as np
 
     from compliance_synth.diagram.model import finite_point
-    from compliance_synth.duality import POINTS
+    from compliance_synth.behaviour.duality import POINTS
 
     far = np.array([1.0, 0.0, 0.5 * tolerances.AT_INFINITY])  # 2e9 units out
     near = np.array([1.0, 0.0, 2.0 * tolerances.AT_INFINITY])  # 5e8 units out

@@ -1,4 +1,4 @@
-"""The unit table (compliance_synth.units): every unit's exact decimal factor agrees with pint's
+"""The unit table (compliance_synth.behaviour.units): every unit's exact decimal factor agrees with pint's
 (the tests' oracle; csynth never imports pint), and names are checked by dimension."""
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 from typer.testing import CliRunner
 
 from compliance_synth.cli.main import app
-from compliance_synth.units import FORCES, LENGTHS, check_unit
+from compliance_synth.behaviour.units import FORCES, LENGTHS, check_unit
 
 PINT = {"m": "meter", "cm": "centimeter", "mm": "millimeter", "µm": "micrometer", "μm": "micrometer",
         "um": "micrometer", "nm": "nanometer", "in": "inch", "ft": "foot",

@@ -13,12 +13,12 @@ import numpy as np
 import pytest
 
 from compliance_synth import tolerances
-from compliance_synth.duality import KINDS
-from compliance_synth.frames import normalization
-from compliance_synth.realization import whitened_deviation
-from compliance_synth.screws import twist_from_point, wrench_from_line
-from compliance_synth import achieved as fr
-from compliance_synth import propositions as pr
+from compliance_synth.behaviour.duality import KINDS
+from compliance_synth.behaviour.frames import normalization
+from compliance_synth.behaviour.realization import whitened_deviation
+from compliance_synth.geometry.screws import twist_from_point, wrench_from_line
+from compliance_synth.behaviour import achieved as fr
+from compliance_synth.behaviour import propositions as pr
 from compliance_synth.verification import degeneracies as dg
 from compliance_synth.verification import diagnosis as dx
 from compliance_synth.verification import equality as eqm
@@ -46,7 +46,9 @@ def _problem(joints=JOINTS, M=C_PAPER):
 # tolerances: one definition, the old names are the same objects
 
 def test_tolerances_values_and_aliases():
-    from compliance_synth import duality, sampler, synthesis, verification
+    from compliance_synth.behaviour import duality
+    from compliance_synth.synthesis import sampler, core as synthesis
+    from compliance_synth import verification
 
     assert (tolerances.INCIDENCE_TOL, tolerances.DEGENERACY_MIN, tolerances.NEAR_COINCIDENT) == (1e-9, 1e-3, 0.05)
     assert (tolerances.REACH_LIMIT, tolerances.AT_INFINITY, tolerances.PARALLEL_MEET) == (1e4, 1e-9, 1e-14)
@@ -188,8 +190,8 @@ def test_centre_region_parallel_triangles():
 
 
 def test_side_is_the_shared_sign_rule():
-    """The verifier decides Props. 3/4 (ii) with compliance_synth.regions (the diagram's rule)."""
-    assert pr._side is __import__("compliance_synth.regions", fromlist=["side"]).side
+    """The verifier decides Props. 3/4 (ii) with compliance_synth.geometry.regions (the diagram's rule)."""
+    assert pr._side is __import__("compliance_synth.geometry.regions", fromlist=["side"]).side
     line = np.array([0.0, 1.0, 0.0])  # y = 0
     assert pr._side(line, np.array([0.0, 2.0, 1.0])) == -pr._side(line, np.array([0.0, -2.0, 1.0])) != 0
 

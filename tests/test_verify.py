@@ -11,10 +11,10 @@ from typer.testing import CliRunner
 
 from compliance_synth.cli.main import app
 from compliance_synth.cli.pipeline import synthesize_spec
-from compliance_synth.frames import normalization
-from compliance_synth.screws import twist_from_point, wrench_from_line
-from compliance_synth.achieved import achieved_exact
-from compliance_synth.propositions import geometric_condition
+from compliance_synth.behaviour.frames import normalization
+from compliance_synth.geometry.screws import twist_from_point, wrench_from_line
+from compliance_synth.behaviour.achieved import achieved_exact
+from compliance_synth.behaviour.propositions import geometric_condition
 from compliance_synth.verification import verify
 from compliance_synth.schemas.mechanism import validate_mechanism
 from compliance_synth.schemas.yaml_loader import load_yaml_bytes
@@ -37,7 +37,7 @@ def _psd_exact(A):
 
 def exact_verdict(kind, target, written, values, tau):
     """ε ≤ τ  ⟺  τM − Δ ⪰ 0 and τM + Δ ⪰ 0, decided in rational arithmetic."""
-    from compliance_synth.duality import KINDS
+    from compliance_synth.behaviour.duality import KINDS
 
     P = achieved_exact(KINDS[kind], written, values)
     M = [[Fraction(float(x)) for x in row] for row in target]

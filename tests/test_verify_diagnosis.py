@@ -12,7 +12,7 @@ import pytest
 from typer.testing import CliRunner
 
 from compliance_synth.cli.main import app
-from compliance_synth.screws import twist_from_point, wrench_from_line
+from compliance_synth.geometry.screws import twist_from_point, wrench_from_line
 from compliance_synth.verification import verify
 from compliance_synth.schemas.yaml_loader import load_yaml_bytes
 from compliance_synth.schemas.yaml_writer import dump_yaml

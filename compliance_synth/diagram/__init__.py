@@ -1,6 +1,6 @@
 """Construction diagrams of synthesized mechanisms (paper Figs. 10-13) as SVG text.
 
-``render_svg(mechanism)`` draws a :class:`~compliance_synth.mechanism.Mechanism` (synthesized, or
+``render_svg(mechanism)`` draws a :class:`~compliance_synth.design.mechanism.Mechanism` (synthesized, or
 read from a mechanism file by ``compliance_synth.load_mechanism``): the components (joints and the chain, or springs and their
 axes), the compliance/stiffness centre of the target, and, when the file has a
 ``construction`` section, the construction lines and points of Sec. 5.1/5.2 and the admissible
@@ -19,7 +19,7 @@ The modules, by concern:
 * :mod:`.scene` -- limits, the core near the centre, the second panels, the whitened frame and
   the figure's layout (numpy only);
 * :mod:`.regions` -- the admissible regions of Props. 3/4 (ii) and the clipping to a panel
-  (numpy only; the condition itself is :mod:`compliance_synth.regions`, the verifier's);
+  (numpy only; the condition itself is :mod:`compliance_synth.geometry.regions`, the verifier's);
 * :mod:`.placement` -- greedy label placement in display points (numpy only);
 * :mod:`.panel`, :mod:`.drawing`, :mod:`.components`, :mod:`.figure` -- the drawing with
   matplotlib: one panel, its layers, the serial and parallel components, the figure and legend;
@@ -56,7 +56,7 @@ def diagram_limits(mechanism) -> tuple[float, float, float, float]:
     Parameters
     ----------
     mechanism : Mechanism
-        A :class:`~compliance_synth.mechanism.Mechanism` (a TypeError for anything else).
+        A :class:`~compliance_synth.design.mechanism.Mechanism` (a TypeError for anything else).
 
     Returns
     -------
@@ -66,7 +66,7 @@ def diagram_limits(mechanism) -> tuple[float, float, float, float]:
     Examples
     --------
     >>> from compliance_synth import synthesize_serial
-    >>> from compliance_synth.mechanism import from_synthesis
+    >>> from compliance_synth.design.mechanism import from_synthesis
     >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
     >>> mech = from_synthesis(synthesize_serial(C, fixed={"J1": (-2, -2), "J5": (2, -2)}, seed=0))
     >>> xmin, xmax, ymin, ymax = diagram_limits(mech)
@@ -86,7 +86,7 @@ def diagram_panels(mechanism) -> tuple[str, ...]:
     Parameters
     ----------
     mechanism : Mechanism
-        A :class:`~compliance_synth.mechanism.Mechanism` (a TypeError for anything else).
+        A :class:`~compliance_synth.design.mechanism.Mechanism` (a TypeError for anything else).
 
     Returns
     -------
@@ -95,7 +95,7 @@ def diagram_panels(mechanism) -> tuple[str, ...]:
     Examples
     --------
     >>> from compliance_synth import synthesize_serial
-    >>> from compliance_synth.mechanism import from_synthesis
+    >>> from compliance_synth.design.mechanism import from_synthesis
     >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
     >>> mech = from_synthesis(synthesize_serial(C, fixed={"J1": (-2, -2), "J5": (2, -2)}, seed=0))
     >>> diagram_panels(mech)
@@ -113,7 +113,7 @@ def render_svg(mechanism, view: str = "construction", status=None) -> str:
     Parameters
     ----------
     mechanism : Mechanism
-        A :class:`~compliance_synth.mechanism.Mechanism` (a TypeError for anything else).
+        A :class:`~compliance_synth.design.mechanism.Mechanism` (a TypeError for anything else).
     view : {"construction", "build", "both"}
         The construction diagram (the default), the build view (the mechanism alone, to scale,
         with its coordinates, values and lengths), or both side by side.
@@ -135,7 +135,7 @@ def render_svg(mechanism, view: str = "construction", status=None) -> str:
     Examples
     --------
     >>> from compliance_synth import synthesize_serial
-    >>> from compliance_synth.mechanism import from_synthesis
+    >>> from compliance_synth.design.mechanism import from_synthesis
     >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
     >>> mech = from_synthesis(synthesize_serial(C, fixed={"J1": (-2, -2), "J5": (2, -2)}, seed=0))
     >>> svg = render_svg(mech)
@@ -182,7 +182,7 @@ def render(mechanism, fmt: str = "svg", view: str = "construction", status=None)
     Examples
     --------
     >>> from compliance_synth import synthesize_serial
-    >>> from compliance_synth.mechanism import from_synthesis
+    >>> from compliance_synth.design.mechanism import from_synthesis
     >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
     >>> mech = from_synthesis(synthesize_serial(C, fixed={"J1": (-2, -2), "J5": (2, -2)}, seed=0))
     >>> render(mech, "png")[:4]

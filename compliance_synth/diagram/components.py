@@ -10,7 +10,7 @@ from matplotlib.markers import MarkerStyle
 from matplotlib.patches import Patch, Polygon
 from matplotlib.path import Path
 
-from compliance_synth.linalg3 import norm
+from compliance_synth.numerics.linalg3 import norm
 
 from .model import spread_of
 from .panel import Panel, plot_line, put_artist, short_number, sig4

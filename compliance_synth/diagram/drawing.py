@@ -6,9 +6,9 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Polygon, Rectangle
 
-from compliance_synth.linalg3 import norm
+from compliance_synth.numerics.linalg3 import norm
 
-from compliance_synth.duality import PARALLEL, SERIAL
+from compliance_synth.behaviour.duality import PARALLEL, SERIAL
 
 from .components import draw_parallel, draw_serial
 from .panel import POINT_COLOUR, ZOOM_COLOUR, Panel, darker, plot_line, put_artist

@@ -89,7 +89,7 @@ def _blank_figure(size, rects):
 
 def build_figure(mechanism, view="construction", status=None):
     """The Figure (72 dpi: display units are points, as in the SVG) and the SVG renderer that
-    measured its labels, of a :class:`~compliance_synth.mechanism.Mechanism`.  ``view``: the
+    measured its labels, of a :class:`~compliance_synth.design.mechanism.Mechanism`.  ``view``: the
     construction diagram, the build view (:class:`.scene.BuildScene`) or both side by side;
     ``status``: ``{"epsilon": ε}`` when the file does not realize its target (its construction is
     then left out, the title says so; ``"note"``, when given, is the title's words instead: a

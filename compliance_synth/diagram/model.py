@@ -1,4 +1,4 @@
-"""What the diagram draws of one mechanism: :class:`Mech`, from a :class:`~compliance_synth.mechanism.Mechanism`.
+"""What the diagram draws of one mechanism: :class:`Mech`, from a :class:`~compliance_synth.design.mechanism.Mechanism`.
 
 The scene (:mod:`.scene`), the regions (:mod:`.regions`) and the drawing (:mod:`.drawing`) read
 only this object: its components are typed (:class:`_Joint`, :class:`_Spring`, one per component
@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compliance_synth import screws
-from compliance_synth.linalg3 import norm
-from compliance_synth.mechanism import Mechanism
+from compliance_synth.geometry import screws
+from compliance_synth.numerics.linalg3 import norm
+from compliance_synth.design.mechanism import Mechanism
 from compliance_synth.tolerances import AT_INFINITY
 
 
@@ -133,7 +133,7 @@ class _Spring:
 
 
 def _drawn_joint(mech, joint):
-    """A Mechanism's :class:`~compliance_synth.components.Joint` as drawn; None when its position
+    """A Mechanism's :class:`~compliance_synth.design.components.Joint` as drawn; None when its position
     is not finite."""
     position = _vec2(joint.position)
     if position is None:
@@ -142,7 +142,7 @@ def _drawn_joint(mech, joint):
 
 
 def _drawn_spring(mech, spring):
-    """A Mechanism's :class:`~compliance_synth.components.Spring` as drawn (its ends set later);
+    """A Mechanism's :class:`~compliance_synth.design.components.Spring` as drawn (its ends set later);
     None when its axis is not finite.  Its attachment points are drawn as given when every
     spring has them (``mech.attachments``), else every spring gets the default ends."""
     p, d = _vec2(spring.point), _vec2(spring.direction)
@@ -171,7 +171,7 @@ def _record_line(spec):
 
 
 def _workspace_region(region):
-    """The settings' workspace (a :class:`~compliance_synth.workspace.Workspace`) as the drawing's
+    """The settings' workspace (a :class:`~compliance_synth.geometry.workspace.Workspace`) as the drawing's
     dict: ``{"kind": "polygon", "vertices": (n, 2)}`` (a box is its four corners) or ``{"kind":
     "disk", "centre", "radius"}``; None when there is none."""
     if region is None:
@@ -199,7 +199,7 @@ def workspace_points(ws):
 
 
 class Mech:
-    """The mechanism as the diagram draws it, from a :class:`~compliance_synth.mechanism.Mechanism`.
+    """The mechanism as the diagram draws it, from a :class:`~compliance_synth.design.mechanism.Mechanism`.
 
     ``kind`` (:data:`duality.SERIAL` | :data:`duality.PARALLEL`); ``components``: :class:`_Joint`
     or :class:`_Spring` (those with finite geometry), ``count`` (all of them, drawn or not);
@@ -212,7 +212,7 @@ class Mech:
 
     def __init__(self, mech):
         if not isinstance(mech, Mechanism):
-            raise TypeError(f"expected a compliance_synth.mechanism.Mechanism, got {type(mech).__name__}")
+            raise TypeError(f"expected a compliance_synth.design.mechanism.Mechanism, got {type(mech).__name__}")
         kind = self.kind = mech.kind
         self.count = mech.n  # components in the mechanism, drawn or not
         units = mech.units or {}

@@ -10,7 +10,7 @@ import math
 import numpy as np
 from matplotlib.lines import Line2D
 
-from compliance_synth.linalg3 import dot, norm
+from compliance_synth.numerics.linalg3 import dot, norm
 
 from .model import fixed_text
 

@@ -13,19 +13,19 @@ panel, and the clipping of lines and polygons to it.  Numpy only.
   the diagram shades the triangle and names those sides.
 
 A region whose condition the file's own construction point/line violates
-(:func:`compliance_synth.regions.condition_ii`, the verifier's rule) is labelled "NOT satisfied".
-All line/point algebra goes through :mod:`compliance_synth.screws` (points are twists
+(:func:`compliance_synth.geometry.regions.condition_ii`, the verifier's rule) is labelled "NOT satisfied".
+All line/point algebra goes through :mod:`compliance_synth.geometry.screws` (points are twists
 ``[y, -x, 1]``, lines are wrenches ``[nx, ny, px*ny - py*nx]``).
 """
 from __future__ import annotations
 
 import numpy as np
 
-from compliance_synth import screws
-from compliance_synth.linalg3 import det3, dot, norm
-from compliance_synth.regions import condition_ii, side
+from compliance_synth.geometry import screws
+from compliance_synth.numerics.linalg3 import det3, dot, norm
+from compliance_synth.geometry.regions import condition_ii, side
 
-from compliance_synth.duality import PARALLEL, SERIAL
+from compliance_synth.behaviour.duality import PARALLEL, SERIAL
 from compliance_synth.tolerances import DRAWN_DEGENERACY, RELATIVE_TIE, SCALE_FLOOR
 
 from .model import Mech, finite_point, spread_of

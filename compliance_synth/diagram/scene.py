@@ -23,8 +23,8 @@ import math
 
 import numpy as np
 
-from compliance_synth import screws
-from compliance_synth.linalg3 import matvec, norm
+from compliance_synth.geometry import screws
+from compliance_synth.numerics.linalg3 import matvec, norm
 from compliance_synth.tolerances import SCALE_FLOOR
 
 from .model import Mech, decimals_for, spread_of, workspace_points
@@ -181,7 +181,7 @@ def _clustered(content, focus):
 
 
 def _whitening(m: Mech):
-    """``(κ, A, A^-T)`` of the target (``compliance_synth.frames.normalization``), or None when
+    """``(κ, A, A^-T)`` of the target (``compliance_synth.behaviour.frames.normalization``), or None when
     the file has no usable target (missing, not positive definite)."""
     n = m.normalization
     if n is None:

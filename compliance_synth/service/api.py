@@ -5,20 +5,20 @@
 under the keys of the same names; they are validated here by the spec file's own models
 (:mod:`compliance_synth.schemas.arguments`, :mod:`compliance_synth.schemas.spec`), so a bad argument
 gets the spec file's message naming the field, and the engine
-(:func:`compliance_synth.serial.synthesize_serial`, :func:`compliance_synth.parallel.synthesize_parallel`)
+(:func:`compliance_synth.synthesis.serial.synthesize_serial`, :func:`compliance_synth.synthesis.parallel.synthesize_parallel`)
 receives typed values only.  The models (pydantic) are imported only when such data is given:
 ``cs.synthesize_serial(C)`` loads none of them.
 """
 from __future__ import annotations
 
-from compliance_synth.duality import PARALLEL, SERIAL
-from compliance_synth.options import DEFAULT_COMPONENTS, SpecBlock
+from compliance_synth.behaviour.duality import PARALLEL, SERIAL
+from compliance_synth.design.options import DEFAULT_COMPONENTS, SpecBlock
 
 __all__ = ["synthesize_serial", "synthesize_parallel", "workspace_from_spec"]
 
 
 def synthesize_serial(C, fixed=None, seed=0, construction=None, *, options=None, **keywords):
-    """:func:`compliance_synth.serial.synthesize_serial`, its ``fixed``, ``construction`` and
+    """:func:`compliance_synth.synthesis.serial.synthesize_serial`, its ``fixed``, ``construction`` and
     ``workspace`` accepted as a spec file's plain data (see there for every parameter).
 
     Examples
@@ -28,14 +28,14 @@ def synthesize_serial(C, fixed=None, seed=0, construction=None, *, options=None,
     >>> r.positions.shape, bool((r.compliances > 0).all())
     ((5, 2), True)
     """
-    from compliance_synth.serial import synthesize_serial as engine
+    from compliance_synth.synthesis.serial import synthesize_serial as engine
 
     fixed, construction, keywords = spec_form(SERIAL, fixed, construction, keywords)
     return engine(C, fixed, seed, construction, options=options, **keywords)
 
 
 def synthesize_parallel(K, fixed=None, seed=0, construction=None, *, options=None, **keywords):
-    """:func:`compliance_synth.parallel.synthesize_parallel`, its ``fixed``, ``construction`` and
+    """:func:`compliance_synth.synthesis.parallel.synthesize_parallel`, its ``fixed``, ``construction`` and
     ``workspace`` accepted as a spec file's plain data (see there for every parameter).
 
     Examples
@@ -45,7 +45,7 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, *, options=Non
     >>> r.directions.shape, bool((r.stiffnesses > 0).all())
     ((5, 2), True)
     """
-    from compliance_synth.parallel import synthesize_parallel as engine
+    from compliance_synth.synthesis.parallel import synthesize_parallel as engine
 
     fixed, construction, keywords = spec_form(PARALLEL, fixed, construction, keywords)
     return engine(K, fixed, seed, construction, options=options, **keywords)
@@ -53,8 +53,8 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, *, options=Non
 
 def spec_form(kind, fixed, construction, keywords):
     """``fixed``, ``construction`` and a keyword ``workspace`` given as plain data, validated by the
-    spec file's models and returned marked validated (:class:`~compliance_synth.options.SpecBlock`, a
-    :class:`~compliance_synth.workspace.Workspace`); typed values and absent ones as given.
+    spec file's models and returned marked validated (:class:`~compliance_synth.design.options.SpecBlock`, a
+    :class:`~compliance_synth.geometry.workspace.Workspace`); typed values and absent ones as given.
 
     Raises
     ------

@@ -8,10 +8,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from compliance_synth.deviation import Within, bound_text, deviation_report, verdict
+from compliance_synth.behaviour.deviation import Within, bound_text, deviation_report, verdict
 from compliance_synth.errors import CsynthError, NoMechanismError
-from compliance_synth.mechanism import Mechanism
-from compliance_synth.quality import quality_of
+from compliance_synth.design.mechanism import Mechanism
+from compliance_synth.design.quality import quality_of
 from compliance_synth.schemas.document import mechanism_document, with_comments
 from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.verification import report_dict, report_of
@@ -20,12 +20,12 @@ __all__ = ["mechanism_texts", "deviation_of", "deviation_verdict", "as_mechanism
 
 
 def mechanism_texts(mech, svg=True, round_digits=3, view="construction", rounding=None):
-    """A synthesized :class:`~compliance_synth.mechanism.Mechanism` as its file's text (achieved and
+    """A synthesized :class:`~compliance_synth.design.mechanism.Mechanism` as its file's text (achieved and
     quality computed from the numbers as written: the Mechanism holds exactly those floats), its
     diagram's SVG (or None; ``view`` as for ``diagram.render_svg``) and the verification report.  Raises NoMechanismError when the written
     numbers do not verify (a defect: synthesis judged them already).
 
-    ``rounding``: for a rounded design (:func:`compliance_synth.rounding.round_mechanism`), ``{"positions":
+    ``rounding``: for a rounded design (:func:`compliance_synth.design.rounding.round_mechanism`), ``{"positions":
     D, "values": N, "percent": P, "angle": A}``: it need not realize its target (ε is stated as it
     is), the file gets the ``deviation`` block of its achieved matrix as written with the verdict
     of ``--within P% --within-angle A`` (also the report's ``deviation``), and a diagram that is
@@ -74,7 +74,7 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
 
         status = None if report["realized"] else {"epsilon": float(report["epsilon"])}
         if status is not None and rounding is not None and extra["deviation"]["within"]["holds"]:
-            from compliance_synth.rounding import rounding_text  # a rounded design only
+            from compliance_synth.design.rounding import rounding_text  # a rounded design only
 
             # accepted as within its bound: the title says that, not "not realized"
             status["note"] = (f"rounded ({rounding_text(rounding.get('positions'), rounding.get('values'))}): within "
@@ -109,7 +109,7 @@ def deviation_of(mech, report, percent=1.0, angle=None):
 def deviation_verdict(mech, report, percent=1.0, angle=None):
     """The deviation of a mechanism's verification report (its achieved matrix against the
     mechanism's target, in the target's form) and its verdict
-    (:func:`compliance_synth.deviation.deviation_report`, :func:`~compliance_synth.deviation.judge`):
+    (:func:`compliance_synth.behaviour.deviation.deviation_report`, :func:`~compliance_synth.behaviour.deviation.judge`):
     the one computation behind a rounded file's block and ``verify --within``.  A mechanism with a
     negative value or attachments off their axes is never within.
 
@@ -128,7 +128,7 @@ def deviation_verdict(mech, report, percent=1.0, angle=None):
     block : Deviation or None
         None when the achieved matrix is not representable (values not finite).
     within : Within
-        Its verdict (:class:`compliance_synth.deviation.Within`; never within without a block,
+        Its verdict (:class:`compliance_synth.behaviour.deviation.Within`; never within without a block,
         ``worst`` then None).
     """
 
@@ -144,7 +144,7 @@ def deviation_verdict(mech, report, percent=1.0, angle=None):
 
 
 def as_mechanism(mechanism):
-    """A :class:`~compliance_synth.mechanism.Mechanism` from itself or a mechanism file's path."""
+    """A :class:`~compliance_synth.design.mechanism.Mechanism` from itself or a mechanism file's path."""
     if isinstance(mechanism, Mechanism):
         return mechanism
     if isinstance(mechanism, (str, os.PathLike)):

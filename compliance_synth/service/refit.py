@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliance_synth.conflicts import mechanism_conflicts, with_conflict_warnings
+from compliance_synth.design.conflicts import mechanism_conflicts, with_conflict_warnings
 from compliance_synth.errors import CsynthError, NoMechanismError
-from compliance_synth.mechanism import Mechanism
-from compliance_synth.options import SynthesisOptions
+from compliance_synth.design.mechanism import Mechanism
+from compliance_synth.design.options import SynthesisOptions
 from compliance_synth.verification import verify_of
-from compliance_synth.achieved import refit_values, whitened_frame, written_elements
+from compliance_synth.behaviour.achieved import refit_values, whitened_frame, written_elements
 from compliance_synth.verification.suspects import on_axis, realizing_row
 
 from .documents import as_mechanism, mechanism_texts
@@ -24,10 +24,10 @@ def refit_mechanism(mechanism, which, round_digits=3):
     component back by its suspect displacement (the move that, the values held as written, best
     explains the error: :func:`compliance_synth.verification.suspects.realizing_row`), then
     recomputes the values.  Values: the non-negative least-squares ones in the target's whitened
-    frame (:func:`~compliance_synth.achieved.refit_values`).  A moved spring's
+    frame (:func:`~compliance_synth.behaviour.achieved.refit_values`).  A moved spring's
     attachments are projected onto its new axis; a moved component drops the file's construction
     record (it belonged to the old geometry), a values refit keeps it.  The text is built as
-    synthesis builds it (:class:`~compliance_synth.mechanism.Mechanism`, :func:`mechanism_texts`):
+    synthesis builds it (:class:`~compliance_synth.design.mechanism.Mechanism`, :func:`mechanism_texts`):
     ``achieved`` and ``quality`` recomputed from the numbers written.
 
     Parameters
@@ -95,7 +95,7 @@ def _attachment_arrays(mech):
 
 
 def _refit_of(mech, target, geometry, values, attachments, construction):
-    """The refit :class:`~compliance_synth.mechanism.Mechanism`: the file's fixed flags, warnings,
+    """The refit :class:`~compliance_synth.design.mechanism.Mechanism`: the file's fixed flags, warnings,
     units and settings as read, with its conflicts judged again (those of the file's geometry
     replaced by those of the refit's)."""
 

@@ -6,11 +6,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from compliance_synth.deviation import bound_text, worst_text
+from compliance_synth.behaviour.deviation import bound_text, worst_text
 from compliance_synth.errors import NoMechanismError
-from compliance_synth.mechanism import from_synthesis
+from compliance_synth.design.mechanism import from_synthesis
 from compliance_synth.schemas.spec import load_spec, synthesis_options
-from compliance_synth.target import target_of
+from compliance_synth.behaviour.target import target_of
 
 from . import api
 from .documents import mechanism_texts
@@ -115,7 +115,7 @@ def synthesize_file(source, kind, seed, svg, designs, round_digits, components=N
 def _rounded(mech, rounding, workspace, k, count):
     """Design ``k`` rounded (``--round``); NoMechanismError (exit 3) naming the worst quantity and
     the first finer roundings that meet the bound when it is not within ``--within``."""
-    from compliance_synth.rounding import finer_roundings, round_mechanism, rounding_text  # --round only
+    from compliance_synth.design.rounding import finer_roundings, round_mechanism, rounding_text  # --round only
 
     args = (rounding.get("positions"), rounding.get("values"), workspace, rounding.get("percent", 1.0),
             rounding.get("angle"))

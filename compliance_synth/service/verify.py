@@ -9,9 +9,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from compliance_synth.conflicts import mechanism_conflicts
+from compliance_synth.design.conflicts import mechanism_conflicts
 from compliance_synth.errors import CsynthError
-from compliance_synth.quality import mechanism_quality
+from compliance_synth.design.quality import mechanism_quality
 from compliance_synth.tolerances import STALE_TOLERANCE
 from compliance_synth.verification import report_dict, report_of
 
@@ -145,7 +145,7 @@ def _stale(field, name, given, derived):
 
 
 def _conflicts_of(mech):
-    """The report's ``conflicts``: each of :func:`compliance_synth.conflicts.mechanism_conflicts` as
+    """The report's ``conflicts``: each of :func:`compliance_synth.design.conflicts.mechanism_conflicts` as
     plain data (``what``, ``components``, ``distance`` and ``distance_ell`` or ``point``, ``text``)."""
 
     found, texts, clearance = mechanism_conflicts(mech)

@@ -25,7 +25,7 @@ pairing of each element is reported beside them.
 The package, by concern:
 
 * :mod:`.orchestration` — :func:`verify`: the steps in order and the report (:func:`verify_of`
-  of a :class:`~compliance_synth.mechanism.Mechanism`; :func:`verification_report` and
+  of a :class:`~compliance_synth.design.mechanism.Mechanism`; :func:`verification_report` and
   :func:`report_of` give it typed);
 * :mod:`.report` — :class:`VerificationReport` and :func:`report_json`, the one conversion to
   ``csynth verify --json``;
@@ -36,8 +36,8 @@ The package, by concern:
   (the report's ``suspects``; ``csynth verify --refit``).
 
 Below it, shared with the design code (which imports nothing from here):
-:mod:`compliance_synth.achieved` (elements from the written geometry, the exact achieved matrix,
-the whitened problem, the refit) and :mod:`compliance_synth.propositions` (Props. 3/4 (ii) and the
+:mod:`compliance_synth.behaviour.achieved` (elements from the written geometry, the exact achieved matrix,
+the whitened problem, the refit) and :mod:`compliance_synth.behaviour.propositions` (Props. 3/4 (ii) and the
 Section 4.4 region of the centre).
 
 Every tolerance is named in :mod:`compliance_synth.tolerances`; ``INCIDENCE_TOLERANCE``,
@@ -46,9 +46,9 @@ limit ``tolerances.REACH_LIMIT``).
 """
 from __future__ import annotations
 
-from ..achieved import achieved_exact, achieved_exact_matrix, written_elements
-from ..propositions import centre_region, geometric_condition
-from ..tolerances import INCIDENCE_TOL, LOW_LEVERAGE, ZERO_LEVERAGE
+from compliance_synth.behaviour.achieved import achieved_exact, achieved_exact_matrix, written_elements
+from compliance_synth.behaviour.propositions import centre_region, geometric_condition
+from compliance_synth.tolerances import INCIDENCE_TOL, LOW_LEVERAGE, ZERO_LEVERAGE
 from .degeneracies import attachment_checks
 from .orchestration import report_of, verification_report, verify, verify_of
 from .report import VerificationReport, report_dict, report_json

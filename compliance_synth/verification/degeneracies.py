@@ -7,10 +7,10 @@ import itertools
 
 import numpy as np
 
-from ..duality import KINDS, LINES, POINTS
-from ..linalg3 import U, dot, matvec, norm
-from ..screws import join, meet, point_from_twist, wrench_from_line
-from ..tolerances import INCIDENCE_TOL, REACH_LIMIT
+from compliance_synth.behaviour.duality import KINDS, LINES, POINTS
+from compliance_synth.numerics.linalg3 import U, dot, matvec, norm
+from compliance_synth.geometry.screws import join, meet, point_from_twist, wrench_from_line
+from compliance_synth.tolerances import INCIDENCE_TOL, REACH_LIMIT
 
 __all__ = ["join_names", "degeneracies", "far_distances", "attachment_checks"]
 
@@ -232,7 +232,7 @@ def attachment_checks(written, attachments, n, names=None):
 
     Examples
     --------
-    >>> from compliance_synth.frames import normalization
+    >>> from compliance_synth.behaviour.frames import normalization
     >>> n = normalization(np.eye(3), "stiffness")
     >>> rows = [[0, 0, 1, 0], [0, 0, 0, 1]]  # along x and along y, through the origin
     >>> checks = attachment_checks(rows, [[[-1, 0], [1, 0]], [[0.1, -1], [0.1, 1]]], n)

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..propositions import geometric_condition
-from ..tolerances import LOW_LEVERAGE, SCALE_FLOOR
+from compliance_synth.behaviour.propositions import geometric_condition
+from compliance_synth.tolerances import LOW_LEVERAGE, SCALE_FLOOR
 
 __all__ = ["Findings", "diagnose", "finer_than_tau", "equality_text", "suspect_line"]
 
@@ -275,7 +275,7 @@ def suspect_line(kind, suspect, ell, tau, units=None):
 
     Examples
     --------
-    >>> from compliance_synth.duality import SERIAL
+    >>> from compliance_synth.behaviour.duality import SERIAL
     >>> s = {"name": "J3", "kind": "position", "displacement": [1.0, 0.0], "distance": 1.0,
     ...      "distance_ell": 0.05, "epsilon_after": 1e-16}
     >>> suspect_line(SERIAL, s, 20.0, 1e-9, {"length": "mm", "force": "N"})[:77]

@@ -9,17 +9,17 @@ For a fixed geometry the matrices the five elements can realize are the span ``V
 The linear algebra here (rank, minimum-norm and minimax values, the normal of the realizable set)
 is portable like the engine's (README, "Same bits on every machine"): singular values by one-sided
 Jacobi, the symmetric 3×3 eigen-decomposition by cyclic Jacobi and products in a fixed order
-(:mod:`compliance_synth.linalg3`), so ``verify``'s report is the same bits on every CPU too.
+(:mod:`compliance_synth.numerics.linalg3`), so ``verify``'s report is the same bits on every CPU too.
 """
 from __future__ import annotations
 
 
 import numpy as np
 
-from ..jacobi import eigh3, lstsq_min_norm, numerical_rank, svd_jacobi
-from ..linalg3 import lstsq_columns, matmul, nonnegative_least_squares, norm
-from ..realization import PAIRINGS, pairing_terms, sym_unvec, sym_vec, whitened_deviation
-from ..tolerances import INCIDENCE_TOL, SCALE_FLOOR, ZERO_LEVERAGE
+from compliance_synth.numerics.jacobi import eigh3, lstsq_min_norm, numerical_rank, svd_jacobi
+from compliance_synth.numerics.linalg3 import lstsq_columns, matmul, nonnegative_least_squares, norm
+from compliance_synth.behaviour.realization import PAIRINGS, pairing_terms, sym_unvec, sym_vec, whitened_deviation
+from compliance_synth.tolerances import INCIDENCE_TOL, SCALE_FLOOR, ZERO_LEVERAGE
 
 __all__ = ["pairings", "rank", "equality", "finish_equality", "computed_values", "general_equality"]
 
@@ -251,7 +251,7 @@ def general_equality(frame, determined):
     Where no Eq. 25/26 pairings exist (they are the paper's, for five): ε_min as the ε of the
     least-squares values (unconstrained: does any set of values realize the target at this
     geometry?), and as the implied values the non-negative least-squares ones
-    (:func:`~compliance_synth.linalg3.nonnegative_least_squares`).
+    (:func:`~compliance_synth.numerics.linalg3.nonnegative_least_squares`).
 
     Parameters
     ----------

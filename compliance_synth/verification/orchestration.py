@@ -4,15 +4,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..accuracy import exact_error, tolerance
-from ..achieved import achieved_exact_matrix, achieved_float, whitened_frame, written_elements
-from ..duality import KINDS
-from ..errors import CsynthError
-from ..linalg3 import matvec
-from ..propositions import centre_region
-from ..realization import PAIRINGS, degeneracy, triples
-from ..target import Target, target_of
-from ..tolerances import DEGENERACY_MIN
+from compliance_synth.behaviour.accuracy import exact_error, tolerance
+from compliance_synth.behaviour.achieved import achieved_exact_matrix, achieved_float, whitened_frame, written_elements
+from compliance_synth.behaviour.duality import KINDS
+from compliance_synth.errors import CsynthError
+from compliance_synth.numerics.linalg3 import matvec
+from compliance_synth.behaviour.propositions import centre_region
+from compliance_synth.behaviour.realization import PAIRINGS, degeneracy, triples
+from compliance_synth.behaviour.target import Target, target_of
+from compliance_synth.tolerances import DEGENERACY_MIN
 from .degeneracies import attachment_checks, degeneracies, far_distances
 from .equality import computed_values, equality, finish_equality, general_equality, pairings, rank
 from .report import ComponentCheck, InequalityCheck, VerificationReport, report_dict
@@ -27,7 +27,7 @@ def verify(mechanism: str, target, target_form: str, written, values=None, tol=N
     Parameters
     ----------
     mechanism : {"serial", "parallel"}
-    target : array_like, shape (3, 3), or compliance_synth.target.Target
+    target : array_like, shape (3, 3), or compliance_synth.behaviour.target.Target
         The target matrix in ``target_form``; a Target (validated and normalized once) is used as
         it is: nothing is normalized again.
     target_form : {"compliance", "stiffness"}
@@ -85,7 +85,7 @@ def verification_report(mechanism: str, target, target_form: str, written, value
 
 
 def verify_of(mech, tol=None, units=None):
-    """Verify a :class:`~compliance_synth.mechanism.Mechanism`: :func:`verify` of its numbers as
+    """Verify a :class:`~compliance_synth.design.mechanism.Mechanism`: :func:`verify` of its numbers as
     written (geometry, values or none, each spring's attachment points) against its target.
 
     Parameters

@@ -108,8 +108,8 @@ class VerificationReport:
 
     ``components`` and ``inequalities`` hold :class:`ComponentCheck` and :class:`InequalityCheck`;
     the other nested blocks (equality, degeneracies, …) are plain data, as ``docs/verify-json.md``
-    describes them; ``quality`` is a :class:`~compliance_synth.quality.QualityReport` and
-    ``deviation`` a :class:`~compliance_synth.deviation.Deviation`.
+    describes them; ``quality`` is a :class:`~compliance_synth.design.quality.QualityReport` and
+    ``deviation`` a :class:`~compliance_synth.behaviour.deviation.Deviation`.
 
     Attributes
     ----------
@@ -162,10 +162,10 @@ class VerificationReport:
     stale : list of dict or ABSENT
         Derived fields the file records that differ from what its matrix gives; ABSENT when none.
     deviation : Deviation or None or ABSENT
-        ``--within``: the :class:`~compliance_synth.deviation.Deviation` of the achieved matrix
+        ``--within``: the :class:`~compliance_synth.behaviour.deviation.Deviation` of the achieved matrix
         (None: the achieved matrix is not representable).
     within : Within or ABSENT
-        ``--within``: its verdict (:class:`~compliance_synth.deviation.Within`).
+        ``--within``: its verdict (:class:`~compliance_synth.behaviour.deviation.Within`).
     quality : QualityReport or None or ABSENT
         The quality block (None: it cannot be computed).
     file : str or ABSENT

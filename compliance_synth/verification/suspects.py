@@ -26,13 +26,13 @@ import math
 
 import numpy as np
 
-from ..accuracy import exact_error
-from ..achieved import achieved_exact_matrix
-from ..duality import LINES, POINTS
-from ..linalg3 import eigvalsh_extremes3, lstsq_columns, matvec, solve_lower3
-from ..realization import sym_vec, whitened_deviation
-from ..screws import line_from_wrench, point_from_twist
-from ..tolerances import REFIT_PROGRESS
+from compliance_synth.behaviour.accuracy import exact_error
+from compliance_synth.behaviour.achieved import achieved_exact_matrix
+from compliance_synth.behaviour.duality import LINES, POINTS
+from compliance_synth.numerics.linalg3 import eigvalsh_extremes3, lstsq_columns, matvec, solve_lower3
+from compliance_synth.behaviour.realization import sym_vec, whitened_deviation
+from compliance_synth.geometry.screws import line_from_wrench, point_from_twist
+from compliance_synth.tolerances import REFIT_PROGRESS
 
 __all__ = ["suspects", "component_fit", "value_fit", "realizing_row", "on_axis", "rotation_degrees"]
 
@@ -258,11 +258,11 @@ def value_fit(frame, vh, j):
 
     Examples
     --------
-    >>> from compliance_synth.duality import SERIAL
-    >>> from compliance_synth.target import target_of
+    >>> from compliance_synth.behaviour.duality import SERIAL
+    >>> from compliance_synth.behaviour.target import target_of
     >>> C = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
     >>> P = [[-2, -2], [-0.5, -0.5], [1, -0.5], [1, -52 / 17], [2, -2]]
-    >>> from compliance_synth.achieved import refit_values, whitened_frame, written_elements
+    >>> from compliance_synth.behaviour.achieved import refit_values, whitened_frame, written_elements
     >>> frame = whitened_frame(SERIAL, C, "compliance", written_elements("serial", P))
     >>> vh = frame.to_unit(refit_values(SERIAL, target_of(C, "compliance"), P))
     >>> vh[2] *= 1.1
@@ -308,7 +308,7 @@ def rotation_degrees(d_from, d_to):
     >>> rotation_degrees([1.0, 0.0], [0.0, 2.0]), rotation_degrees([1.0, 0.0], [1.0, -1.0])
     (90.0, -45.0)
     """
-    from ..deviation import atan2_degrees  # only for a suspect spring (start-up of a realized run)
+    from compliance_synth.behaviour.deviation import atan2_degrees  # only for a suspect spring (start-up of a realized run)
 
     cross = d_from[0] * d_to[1] - d_from[1] * d_to[0]
     dot = d_from[0] * d_to[0] + d_from[1] * d_to[1]
@@ -399,7 +399,7 @@ def suspects(kind, frame, target, written, values, names):
     kind : duality.ElementKind
     frame : frame.WhitenedFrame
         Of the written geometry.
-    target : compliance_synth.target.Target
+    target : compliance_synth.behaviour.target.Target
     written : ndarray (n, 2) or (n, 4)
     values : ndarray (n,)
         As written (the fit holds them).

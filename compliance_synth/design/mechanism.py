@@ -1,0 +1,278 @@
+"""The Mechanism: one synthesized (or read) mechanism as every later layer sees it.
+
+The path runs one way: spec → model → :func:`synthesis.synthesize` → :class:`Mechanism`
+→ verify / quality → file and diagram, and back: the mechanism file's reader returns one.  A
+Mechanism holds its components (:mod:`.components`: joints or springs, each with its geometry
+*as written*, the floats a mechanism file carries -- YAML writes them by ``repr``, which reads back
+to the same float -- its value and its fixed flag), the target with its one normalization (:class:`~compliance_synth.behaviour.target.Target`), the
+construction record, the warnings and the settings that produced it.  ``schemas/`` maps it to and
+from the mechanism file; nothing downstream recomputes what it holds.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from compliance_synth.design.components import PLANAR, component_of
+from compliance_synth.behaviour.duality import KINDS, LINES, POINTS, ElementKind
+from compliance_synth.design.options import SynthesisOptions
+from compliance_synth.behaviour.target import Target
+
+__all__ = ["Mechanism", "from_synthesis"]
+
+
+@dataclass(frozen=True, eq=False)
+class Mechanism:
+    """A serial chain of joints or a parallel suspension of springs, with its target.
+
+    The one model of a mechanism past the file edge: synthesis results become one
+    (:func:`from_synthesis`), the mechanism file's reader returns one, and verification, quality,
+    rounding, conflicts, the file's document and the diagram take one.  It holds its components
+    (:mod:`~compliance_synth.design.components`); the arrays its consumers read (``geometry``,
+    ``values``, ``elements``, ``fixed``, ``attachments``, ``names``) are derived from them.
+
+    Attributes
+    ----------
+    kind : duality.ElementKind
+        :data:`~duality.SERIAL` or :data:`~duality.PARALLEL`.
+    target : target.Target
+        The behaviour to realize, validated and normalized once.
+    components : tuple of Joint or tuple of Spring
+        In name order (``J1..Jn`` / ``S1..Sn``); every one's screws of the kind's element geometry
+        (points for a chain, lines for a suspension), every one in ``space``; either every one has
+        a value or none does (geometry only).
+    space : str
+        ``"planar"`` (3×3 behaviours, homogeneous 3-vector screws).
+    construction : dict or None
+        The construction record (file form, :func:`record.construction_record`), or None.
+    warnings : tuple of str
+        What the synthesis warned of, then the conflicts (:func:`from_synthesis`); for a
+        mechanism read from a file, its ``achieved.warnings`` as written.
+    settings : options.SynthesisOptions or None
+        None for a mechanism read from a file without them.
+    units : dict or None
+        ``{"length": ..., "force": ...}`` (a file's value unit kept as read beside them).
+    extra : dict
+        What a file carried beyond these fields (``achieved``, ``deviation``, ``quality``,
+        ``written_by``), kept verbatim as plain data; empty for a synthesized mechanism.
+
+    Examples
+    --------
+    >>> from compliance_synth import synthesize_serial
+    >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+    >>> mech = from_synthesis(synthesize_serial(C, seed=0))
+    >>> mech.mechanism, mech.n, mech.names, mech.geometry.shape, mech.elements.shape
+    ('serial', 5, ('J1', 'J2', 'J3', 'J4', 'J5'), (5, 2), (5, 3))
+    >>> mech.space, mech.components[0].type, mech.components[0].name
+    ('planar', 'revolute', 'J1')
+    >>> mech.centre.round(6).tolist(), round(mech.ell, 6), round(mech.kappa, 6)
+    ([1.214286, -1.142857], 1.071429, 3.5)
+    """
+
+    kind: ElementKind
+    target: Target
+    components: tuple
+    space: str = PLANAR
+    construction: dict | None = None
+    warnings: tuple = ()
+    settings: SynthesisOptions | None = None
+    units: dict | None = None
+    extra: dict = field(default_factory=dict)  # what a file carried beyond these (kept verbatim)
+
+    def __post_init__(self):
+        comps = tuple(self.components)
+        object.__setattr__(self, "components", comps)
+        for c in comps:  # any component type whose screws are the kind's elements, in this space
+            if getattr(c, "geometry", None) is not self.kind.element or getattr(c, "space", None) != self.space:
+                raise TypeError(f"a {self.space} {self.kind.mechanism} mechanism has {self.kind.components}, "
+                                f"got {type(c).__name__} ({getattr(c, 'space', None)})")
+        given = [c.value is not None for c in comps]
+        if any(given) and not all(given):
+            raise ValueError("give a value for every component or for none (geometry only)")
+        object.__setattr__(self, "warnings", tuple(self.warnings))
+
+    @property
+    def mechanism(self) -> str:
+        """"serial" or "parallel"."""
+        return self.kind.mechanism
+
+    @property
+    def n(self) -> int:
+        """The number of components (a count; a normalization is ``target.normalization``)."""
+        return len(self.components)
+
+    @property
+    def names(self):
+        """The components' names, ``J1..Jn`` / ``S1..Sn`` (tuple of str)."""
+        return tuple(c.name for c in self.components)
+
+    @property
+    def types(self):
+        """The components' types (tuple of str: ``"revolute"``, ``"line"``)."""
+        return tuple(c.type for c in self.components)
+
+    @cached_property
+    def geometry(self) -> np.ndarray:
+        """Joint positions ``(n, 2)``, or spring rows ``(px, py, dx, dy)`` ``(n, 4)``, length
+        units, as written (read-only)."""
+        width = 2 if self.kind.element is POINTS else 4
+        return _read_only(np.array([c.row for c in self.components], dtype=float).reshape(self.n, width))
+
+    @cached_property
+    def values(self) -> np.ndarray | None:
+        """Compliances (rad/(force·length)) or stiffnesses (force/length) ``(n,)``, read-only;
+        None for geometry only."""
+        if not self.components or self.components[0].value is None:
+            return None
+        return _read_only(np.array([c.value for c in self.components], dtype=float))
+
+    @property
+    def fixed(self) -> tuple:
+        """Which components the designer placed (tuple of bool, length n)."""
+        return tuple(c.fixed for c in self.components)
+
+    @cached_property
+    def attachments(self) -> np.ndarray | None:
+        """The springs' attachment points ``(n, 2, 2)``, length units (read-only), when every
+        spring has them; None for a chain, or when a spring has none (:meth:`attachment_list`
+        gives them per spring)."""
+        att = [getattr(c, "attachments", None) for c in self.components]
+        if not att or any(a is None for a in att):
+            return None
+        return _read_only(np.array(att, dtype=float))
+
+    @cached_property
+    def elements(self) -> np.ndarray:
+        """Unit screws ``(n, 3)`` of the geometry as written (Eqs. 1, 4), read-only."""
+        return _read_only(self.kind.element.from_written(self.geometry))
+
+    @property
+    def centre(self):
+        """The target's compliance / stiffness centre (Eqs. 54, 60), ndarray shape (2,), in length units."""
+        return self.target.centre
+
+    @property
+    def ell(self):
+        """The target's characteristic length ℓ (float, length units)."""
+        return float(self.target.ell)
+
+    @property
+    def kappa(self):
+        """The target's intrinsic condition number κ (float)."""
+        return float(self.target.kappa)
+
+    def attachment_list(self):
+        """Per spring its two attachment points as nested lists.
+
+        Returns
+        -------
+        list or None
+            ``[[[x, y], [x, y]], ...]`` (an entry None where a spring has none), or None for a
+            serial chain.
+        """
+        if not self.kind.attached:
+            return None
+        return [None if c.attachments is None else [list(a) for a in c.attachments] for c in self.components]
+
+    @classmethod
+    def of(cls, mechanism: str, target: Target, geometry, values=None, fixed=(), attachments=None, **fields):
+        """A Mechanism from plain arrays (its components built from their rows).
+
+        Parameters
+        ----------
+        mechanism : {"serial", "parallel"}
+        target : target.Target
+        geometry : array_like, shape (n, 2) or (n, 4)
+            Joint positions, or spring rows ``(px, py, dx, dy)``, length units.
+        values : array_like, shape (n,), optional
+            Compliances or stiffnesses; None for geometry only.
+        fixed : sequence of bool, length n, optional
+            Which components the designer placed (empty: none).
+        attachments : array_like, shape (n, 2, 2), or sequence of (2, 2) or None, optional
+            The springs' attachment points (an entry None where a spring has none).
+        **fields
+            The other attributes of :class:`Mechanism`.
+
+        Returns
+        -------
+        Mechanism
+
+        Examples
+        --------
+        >>> from compliance_synth.behaviour.target import target_of
+        >>> K = [[6, -4, 2], [-4, 12, 10], [2, 10, 18]]
+        >>> mech = Mechanism.of("parallel", target_of(K, "stiffness"), [[0.0, 1.0, 1.0, 0.0]] * 5)
+        >>> mech.kind, mech.elements[0].tolist(), mech.values, mech.types[0]
+        (PARALLEL, [1.0, 0.0, -1.0], None, 'line')
+        """
+        kind = KINDS[mechanism]
+        geometry = np.array(geometry, dtype=float)
+        n = len(geometry)
+        values = None if values is None else np.array(values, dtype=float)
+        fixed = tuple(fixed) if len(fixed) else (False,) * n
+        att = [None] * n if attachments is None else list(attachments)
+        components = tuple(component_of(kind.element, name, geometry[i],
+                                        None if values is None else values[i], fixed[i], att[i])
+                           for i, name in enumerate(kind.names_of(n)))
+        return cls(kind, target, components, **fields)
+
+
+def _read_only(a):
+    """``a`` made read-only (a derived array of a frozen Mechanism)."""
+    a.setflags(write=False)
+    return a
+
+
+def from_synthesis(result, target: Target | None = None, settings: SynthesisOptions | None = None,
+                   units: dict | None = None) -> Mechanism:
+    """The Mechanism of a single synthesis result (``synthesize_serial`` / ``synthesize_parallel``).
+
+    ``target``: the target as the spec gave it (its form may be the other one); default the
+    result's own.  The geometry is what a file writes: joint positions, or each spring's axis point
+    (the foot from the centre, or the given point of a fixed spring) and unit direction.  Its
+    warnings are the synthesis' and then its conflicts as written (:func:`conflicts.with_conflict_warnings`,
+    with the settings' ``min_clearance``, else the result's, else the default).
+
+    Parameters
+    ----------
+    result : synthesis.Synthesis
+        Of one target (elements shape (n, 3)).
+    target : target.Target, optional
+    settings : options.SynthesisOptions, optional
+        What to record as having produced it (default: the result's own options).
+    units : dict, optional
+        ``{"length": ..., "force": ...}``.
+
+    Returns
+    -------
+    Mechanism
+    """
+    from compliance_synth.design.conflicts import with_conflict_warnings
+
+    from compliance_synth.design.record import construction_record
+
+    if target is None:
+        target = result.target_object
+    geometry, attachments = _WRITTEN[result.kind.element](result)
+    mech = Mechanism.of(result.kind.mechanism, target, geometry, result.values,
+                        fixed=tuple(bool(f) for f in result.fixed), attachments=attachments,
+                        construction=construction_record(result), warnings=tuple(result.warnings),
+                        settings=settings if settings is not None else result.options, units=units)
+    return with_conflict_warnings(mech, result.min_clearance)
+
+
+def _joint_rows(result):
+    """A chain's geometry as written: joint positions ``(n, 2)``; no attachments."""
+    return result.positions, None
+
+
+def _spring_rows(result):
+    """A suspension's geometry as written: rows ``(px, py, dx, dy)`` ``(n, 4)`` and the attachment
+    points ``(n, 2, 2)``."""
+    return (np.concatenate([result.points, result.directions], axis=-1),
+            np.array(result.attachments, dtype=float))
+
+
+_WRITTEN = {POINTS: _joint_rows, LINES: _spring_rows}

@@ -1,0 +1,421 @@
+"""Every option of one synthesis in one frozen object, validated once when it is made.
+
+:class:`SynthesisOptions` holds the number of components, the fixed components, the explicit
+construction choices, the seed, the sampler's budget and objective, the workspace and the
+conflict settings.  Its checks are plain engine functions (no pydantic): the spec file's models
+call the same ones (``schemas/spec.py`` makes a SynthesisOptions while it validates a spec), so a
+spec file and the API's keyword arguments get the same messages, naming the spec's field.  The
+engine (:func:`synthesis.synthesize`) receives the object and never validates its options again.
+
+The workspace's own checks against a target (fixed components inside it, Sec. 4.4) need the
+target and live here too (:func:`check_workspace`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from compliance_synth.behaviour.duality import PARALLEL, SERIAL, ElementKind
+from compliance_synth.errors import NoMechanismError, SpecError
+from compliance_synth.geometry.workspace import Workspace
+
+__all__ = ["SynthesisOptions", "options_of", "PARALLEL_ONLY", "COMPONENTS", "DEFAULT_COMPONENTS", "MAX_SAMPLES", "OBJECTIVES", "SpecBlock",
+           "check_fixed_names", "check_workspace", "disk_radius_needed"]
+
+# How many components a mechanism may have (the paper's five by default; README, "Choosing n").
+COMPONENTS = range(3, 9)
+DEFAULT_COMPONENTS = 5
+# The sampler's objectives (``objective:``), the default first (:mod:`compliance_synth.synthesis.objectives`).
+OBJECTIVES = ("spread", "compact", "balanced", "robust")
+
+# The largest candidate budget per round a spec may ask (``samples:``).
+MAX_SAMPLES = 1_000_000
+
+
+# What min_spring_length given to a serial synthesis is told (the spec file and the API alike).
+PARALLEL_ONLY = "only for parallel specs (the least distance between a spring's attachment points)"
+
+
+class SpecBlock(dict):
+    """A ``fixed:`` or ``construction:`` block already validated by the spec file's models (what
+    ``schemas.spec.fixed_dict`` / ``construction_dict`` return): :meth:`SynthesisOptions.of` takes
+    it as it is, so a spec the command line has read is validated once, by its loader."""
+
+
+@dataclass(frozen=True, eq=False)
+class SynthesisOptions:
+    """Every option of one synthesis (frozen; validated when made: the first problem raises).
+
+    Attributes
+    ----------
+    kind : duality.ElementKind
+        :data:`~duality.SERIAL` or :data:`~duality.PARALLEL`.
+    components : int
+        The number of joints or springs, in :data:`COMPONENTS` (default 5).
+    fixed : dict
+        Components already placed, by name (``J1..Jn`` / ``S1..Sn``, at most ``components − 1``):
+        ``[x, y]`` for a joint, ``{"point": [x, y], "direction": [dx, dy]}`` for a spring — the
+        plain data of a spec's ``fixed:``, validated (:meth:`of` validates the API's).
+    construction : dict or None
+        The paper's explicit choices by role name (five components; not with the sampler's
+        settings).
+    seed : int or array_like of int
+        The sampler's seed (an int ≥ 0, or one per target of a stack).
+    samples : int or None
+        Candidates per round, 1 to :data:`MAX_SAMPLES` (None: the default rounds).
+    designs : int
+        How many best distinct designs of a single target (≥ 1).
+    objective : str or None
+        One of :data:`OBJECTIVES` (None: ``"spread"``).
+    workspace : workspace.Workspace or None
+        Where the components must lie.
+    min_clearance : float or None
+        Least distance between two joints or two springs' attachment points, length units
+        (None: :data:`conflicts.DEFAULT_CLEARANCE` ℓ).
+    avoid_crossings : bool or None
+        Prefer designs without conflicts (None: not asked, as False).
+    min_spring_length : float or None
+        Parallel only: least distance between a spring's attachment points (None: ℓ/4).
+
+    Examples
+    --------
+    >>> from compliance_synth.behaviour.duality import SERIAL
+    >>> SynthesisOptions(SERIAL, components=4, samples=64).samples
+    64
+    >>> try:
+    ...     SynthesisOptions(SERIAL, fixed={"J7": [0.0, 0.0]})
+    ... except SpecError as exc:
+    ...     print(exc)
+    fixed.J7: unknown joint (expected J1..J5)
+    """
+
+    kind: ElementKind
+    components: int = DEFAULT_COMPONENTS
+    fixed: dict = field(default_factory=dict)
+    construction: dict | None = None
+    seed: object = 0
+    samples: int | None = None
+    designs: int = 1
+    objective: str | None = None
+    workspace: Workspace | None = None
+    min_clearance: float | None = None
+    avoid_crossings: bool | None = None
+    min_spring_length: float | None = None
+
+    def __post_init__(self):
+        check_options(self)
+
+    @classmethod
+    def of(cls, kind: ElementKind, fixed=None, construction=None, seed=0, **options) -> "SynthesisOptions":
+        """The options of an engine call: ``fixed`` and ``construction`` validated already
+        (:class:`SpecBlock`, as the spec file's models make them), the rest as keywords.
+
+        Plain data as a spec file holds it (``fixed={"J1": (0, 1)}``, ``workspace={"box": ...}``) is
+        validated by those models before it reaches the engine: ``compliance_synth.synthesize_serial``
+        / ``synthesize_parallel`` do so (:mod:`compliance_synth.service.api`).
+
+        Parameters
+        ----------
+        kind : duality.ElementKind
+        fixed, construction : SpecBlock or None
+        seed : int or array_like of int
+        **options
+            The other attributes, by name.
+
+        Returns
+        -------
+        SynthesisOptions
+
+        Raises
+        ------
+        SpecError
+            The first problem, naming the field (an unknown keyword, plain data, too).
+        """
+        unknown = sorted(set(options) - _KEYWORDS)
+        if unknown:
+            raise SpecError(f"unknown option (expected one of {', '.join(sorted(_KEYWORDS))})", unknown[0])
+        plain = [name for name, block in (("fixed", fixed), ("construction", construction),
+                                          ("workspace", options.get("workspace")))
+                 if isinstance(block, dict) and block and not isinstance(block, SpecBlock)]
+        if plain:
+            raise SpecError(f"plain spec data is validated by the spec file's models first: call "
+                            f"compliance_synth.synthesize_{kind.mechanism}, which does", plain[0])
+        return cls(kind, fixed=dict(fixed or {}), construction=construction, seed=seed, **options)
+
+    @property
+    def names(self):
+        """The component names ``J1..Jn`` / ``S1..Sn`` (tuple of str)."""
+        return self.kind.names_of(self.components)
+
+
+def options_of(kind, options, fixed, seed, construction, keywords) -> SynthesisOptions:
+    """The options of an API call: ``options`` as given (a :class:`SynthesisOptions`, with no other
+    argument beside it), or made of the arguments (:meth:`SynthesisOptions.of`).
+
+    Raises
+    ------
+    SpecError
+        ``options`` of another kind or type, or given together with other arguments.
+    """
+    if options is None:
+        return SynthesisOptions.of(kind, fixed, construction, seed, **keywords)
+    if not isinstance(options, SynthesisOptions) or options.kind is not kind:
+        raise SpecError(f"expected SynthesisOptions of a {kind.mechanism} synthesis, got {options!r}"[:200], "options")
+    if fixed is not None or construction is not None or seed != 0 or keywords:
+        raise SpecError("give either options= or the separate arguments (fixed, seed, construction, keywords), "
+                        "not both", "options")
+    return options
+
+
+# The keywords of SynthesisOptions.of: every option but those it takes by position.
+_KEYWORDS = {f.name for f in fields(SynthesisOptions)} - {"kind", "fixed", "construction", "seed"}
+
+
+def _is_int(x):
+    return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_))
+
+
+def check_fixed_names(kind: ElementKind, names, components: int) -> None:
+    """The one rule for the names of fixed components: ``J1..Jn`` / ``S1..Sn``, at most ``n − 1``.
+
+    Parameters
+    ----------
+    kind : duality.ElementKind
+    names : iterable
+        The names given (any objects: a spec's keys).
+    components : int
+        ``n``.
+
+    Raises
+    ------
+    SpecError
+        ``fixed.NAME: unknown joint (expected J1..J5)`` (``… with components n`` when n ≠ 5), or
+        ``fixed: at most … can be fixed``.
+
+    Examples
+    --------
+    >>> from compliance_synth.behaviour.duality import PARALLEL
+    >>> check_fixed_names(PARALLEL, ["S1", "S4"], 4) is None
+    True
+    >>> try:
+    ...     check_fixed_names(PARALLEL, ["S5"], 4)
+    ... except SpecError as exc:
+    ...     print(exc)
+    fixed.S5: unknown spring (expected S1..S4 with components 4)
+    """
+    names = list(names)
+    allowed = kind.names_of(components)
+    for name in names:
+        if name not in allowed:
+            how = "" if components == DEFAULT_COMPONENTS else f" with components {components}"
+            raise SpecError(f"unknown {kind.component} (expected {allowed[0]}..{allowed[-1]}{how})",
+                            f"fixed.{name}" if isinstance(name, str) else "fixed")
+    if len(names) > components - 1:
+        raise SpecError(f"at most {components - 1} of the {components} {kind.component}s can be fixed "
+                        f"(one must stay free), got {len(names)}", "fixed")
+
+
+def _check_length(name, length):
+    if length is not None:
+        ok = isinstance(length, (int, float, np.integer, np.floating)) and not isinstance(length, (bool, np.bool_))
+        if not (ok and np.isfinite(length) and length > 0):
+            raise SpecError(f"must be a positive finite length, got {length!r}", name)
+
+
+def check_options(o: SynthesisOptions) -> None:
+    """Every check of :class:`SynthesisOptions`, in the order a reader of a spec meets its keys;
+    the first problem raises.
+
+    Parameters
+    ----------
+    o : SynthesisOptions
+
+    Raises
+    ------
+    SpecError
+        Naming the option, never a numpy error from deep inside.
+
+    Examples
+    --------
+    >>> from compliance_synth.behaviour.duality import SERIAL
+    >>> try:
+    ...     SynthesisOptions(SERIAL, objective="fastest")
+    ... except SpecError as exc:
+    ...     print(exc.field)
+    objective
+    >>> try:
+    ...     SynthesisOptions(SERIAL, construction={"J5": [0, 0]}, components=4)
+    ... except SpecError as exc:
+    ...     print(exc.field)
+    construction
+    """
+    if o.kind not in (SERIAL, PARALLEL):
+        raise SpecError(f"expected SERIAL or PARALLEL, got {o.kind!r}", "kind")
+    if not (_is_int(o.components) and o.components in COMPONENTS):
+        raise SpecError(f"must be an integer from {COMPONENTS[0]} to {COMPONENTS[-1]}, got {o.components!r}",
+                        "components")
+    if not isinstance(o.fixed, dict):
+        raise SpecError(f"expected a mapping of {o.kind.component} names, got {type(o.fixed).__name__}", "fixed")
+    check_fixed_names(o.kind, o.fixed, o.components)
+    if o.objective is not None and o.objective not in OBJECTIVES:
+        raise SpecError(f"unknown objective {o.objective!r} (expected one of {', '.join(OBJECTIVES)})",
+                        "objective")
+    if o.samples is not None and not (_is_int(o.samples) and 1 <= o.samples <= MAX_SAMPLES):
+        raise SpecError(f"must be an integer from 1 to {MAX_SAMPLES}, got {o.samples!r}", "samples")
+    if not (_is_int(o.designs) and o.designs >= 1):
+        raise SpecError(f"must be a positive integer, got {o.designs!r}", "designs")
+    _check_length("min_clearance", o.min_clearance)
+    if o.min_spring_length is not None and o.kind is not PARALLEL:
+        raise SpecError(PARALLEL_ONLY, "min_spring_length")
+    _check_length("min_spring_length", o.min_spring_length)
+    if o.avoid_crossings is not None and not isinstance(o.avoid_crossings, (bool, np.bool_)):
+        raise SpecError(f"must be true or false, got {o.avoid_crossings!r}", "avoid_crossings")
+    if o.workspace is not None and not isinstance(o.workspace, Workspace):
+        raise SpecError("expected a compliance_synth.geometry.workspace.Workspace (box, disk or polygon) or a spec's "
+                        f"workspace data ({{box: ...}}, {{disk: ...}} or {{polygon: ...}}), got "
+                        f"{type(o.workspace).__name__}", "workspace")
+    _check_construction(o)
+
+
+def _check_construction(o):
+    """The explicit construction: a mapping, for five components, not with the sampler's settings."""
+    if o.construction is None:
+        return
+    if not isinstance(o.construction, dict):
+        raise SpecError(f"expected a mapping of role names to choices, got {type(o.construction).__name__}",
+                        "construction")
+    if o.components != DEFAULT_COMPONENTS:
+        raise SpecError("the paper's explicit construction (Secs. 5.1-5.3) is for five components; "
+                        f"with components: {o.components} leave the choices to the sampler", "construction")
+    steering = [name for name, given in (("workspace", o.workspace is not None),
+                                         ("objective", o.objective not in (None, "spread")),
+                                         ("samples", o.samples is not None),
+                                         ("avoid_crossings", bool(o.avoid_crossings))) if given]
+    if steering:
+        raise SpecError(f"explicit construction choices cannot be combined with {', '.join(steering)} "
+                        "(the sampler's settings: workspace, objective, samples, avoid_crossings)", "construction")
+
+
+def check_workspace(kind, workspace, min_spring_length, n, fixed_names, fixed_raw, errors, tau=None):
+    """Fixed components must lie in the workspace (exit 2); Section 4.4 shortcut and, for a chain in a
+    disk, the exact reach of every realization (:func:`disk_radius_needed`; exit 3).
+
+    Parameters
+    ----------
+    kind : ElementKind
+    workspace : Workspace
+    min_spring_length : float or None
+        In length units (springs; None: :func:`attachments.least_spring_length`).
+    n : Normalization
+        Of the ``S`` specs.
+    fixed_names : list of str
+    fixed_raw : ndarray, shape (k, 3)
+        The fixed unit elements in the given frame.
+    errors : list
+        ``S`` entries, None for a spec still pending; a spec the workspace refuses gets its
+        :class:`SpecError` or :class:`NoMechanismError` there (in place).
+    tau : ndarray, shape (S,), optional
+        The targets' tolerances (the disk test allows the radius a relative shortfall of τ).
+    """
+    longest = workspace.diameter
+    tau = np.zeros(len(errors)) if tau is None else np.asarray(tau, float).reshape(-1)
+    for s in range(len(errors)):
+        if errors[s] is None:
+            errors[s] = _WORKSPACE_CHECK[kind](s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw,
+                                               float(tau[s]))
+
+
+def disk_radius_needed(centre, ell, disk_centre):
+    """The least radius of a disk about ``disk_centre`` that can hold the joints of a serial chain
+    realizing a compliance with centre ``centre`` and characteristic length ``ell``.
+
+    For every realization ``C = Σ cᵢ tᵢtᵢᵀ`` with ``cᵢ ≥ 0`` (any number of revolute joints) the
+    compliance-weighted mean of the joint positions is the compliance centre ``p₀`` and their
+    weighted mean squared distance from it is ``ℓ²`` (``Σ cᵢ = c_φ``, ``Σ cᵢ pᵢ = c_φ p₀``,
+    ``Σ cᵢ |pᵢ − p₀|² = tr D = c_φ ℓ²``; Eqs. 8, 27, 54).  So the weighted mean of ``|pᵢ − c|²`` is
+    ``|p₀ − c|² + ℓ²`` and some joint lies at least ``R_min = √(|p₀ − c|² + ℓ²)`` from ``c``: no chain
+    fits a smaller disk.  Conversely three joints on the circle of radius ``R_min`` about ``c``
+    realize the target (the trigonometric moment problem), so ``R_min`` is exact.
+
+    Parameters
+    ----------
+    centre : array_like, shape (2,)
+        ``p₀``, length units.
+    ell : float
+    disk_centre : array_like, shape (2,)
+
+    Returns
+    -------
+    float
+        ``R_min``, length units.
+
+    Examples
+    --------
+    >>> disk_radius_needed((3.0, 0.0), 4.0, (0.0, 0.0))
+    5.0
+    """
+    dx, dy = float(centre[0]) - float(disk_centre[0]), float(centre[1]) - float(disk_centre[1])
+    return float(np.sqrt(dx * dx + dy * dy + float(ell) * float(ell)))
+
+
+def _joints_in_workspace(s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw, tau=0.0):
+    """Spec ``s``: every fixed joint inside, and the compliance centre inside the workspace (a
+    realization needs it inside the joints' convex hull)."""
+    from compliance_synth.geometry.screws import point_from_twist
+
+    error = None
+    for nm, e in zip(fixed_names, fixed_raw):
+        if not workspace.contains(point_from_twist(e)):
+            error = SpecError("outside the workspace", f"fixed.{nm}")
+    if error is None and not workspace.hull_contains(n.centre[s]):
+        x, y = n.centre[s]
+        error = NoMechanismError(
+            f"the compliance centre ({x + 0.0:.6g}, {y + 0.0:.6g}) lies outside the workspace; a realization "
+            "needs it inside the joints' convex hull (Section 4.4)", "workspace")
+    if error is None and workspace.kind == "disk":
+        error = _disk_too_small(workspace, n.centre[s], float(n.ell[s]), tau)
+    return error
+
+
+def _disk_too_small(disk, centre, ell, tau):
+    """Exit 3 with the exact reason when no chain fits the disk (:func:`disk_radius_needed`): its
+    radius short of ``R_min`` by more than the target's own tolerance τ (relative)."""
+    need = disk_radius_needed(centre, ell, disk.centre)
+    R = float(disk.radius)
+    if not R < need * (1.0 - tau):
+        return None
+    gap = float(np.sqrt(max(R * R - ell * ell, 0.0)))
+    move = (f", or move its centre to within {gap:.6g} of the compliance centre" if R > ell
+            else f" (a disk of radius ≤ ℓ = {ell:.6g} holds no chain wherever it is)")
+    return NoMechanismError(
+        f"impossible: no serial chain fits this disk — the joints of every realization have the compliance "
+        f"centre as their compliance-weighted mean and ℓ as their RMS distance from it, so one lies at least "
+        f"R_min = √(|p₀ − c|² + ℓ²) = {need:.6g} [{need / ell:.4g} ℓ] from the disk's centre c, and its radius is "
+        f"{R:.6g} [{R / ell:.4g} ℓ, ℓ = {ell:.6g}]; enlarge it to at least {need:.6g}{move}", "workspace")
+
+
+def _springs_in_workspace(s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw, tau=0.0):
+    """Spec ``s``: some segment inside (``longest``: the workspace's diameter) as long as the
+    minimum spring length, and every fixed axis crossing the workspace over at least that length."""
+    from compliance_synth.design.attachments import least_spring_length, spring_attachments
+    from compliance_synth.geometry.screws import line_from_wrench
+
+    if min_spring_length is not None and min_spring_length > longest:
+        return NoMechanismError(
+            f"min_spring_length {min_spring_length:.6g} is longer than any segment inside the "
+            f"workspace (the longest measures {longest:.6g} [{longest / float(n.ell[s]):.3g} ℓ]): "
+            "no spring can have both attachments in it; enlarge the workspace or shorten the springs",
+            "min_spring_length")
+    error = None
+    for nm, e in zip(fixed_names, fixed_raw):
+        p, d = line_from_wrench(e)
+        min_len = least_spring_length(min_spring_length, n.ell[s])
+        _, ok = spring_attachments(p, d, n.ell[s], workspace, min_len)
+        if not ok:
+            error = SpecError(f"the axis crosses the workspace over less than the minimum "
+                              f"spring length {min_len:.6g}", f"fixed.{nm}")
+    return error
+
+
+_WORKSPACE_CHECK = {SERIAL: _joints_in_workspace, PARALLEL: _springs_in_workspace}

@@ -1,0 +1,141 @@
+"""Chains whose joints lie on one circle: a constructed realization for a disk workspace.
+
+For every serial realization ``C = Σ cᵢ tᵢtᵢᵀ`` the weights ``wᵢ = cᵢ / c_φ`` are a probability
+measure on the joints with mean ``p₀`` (the compliance centre) and covariance ``S = R₉₀ D R₉₀ᵀ / c_φ``
+(``tr S = ℓ²``); conversely any such measure is a realization (Eq. 8).  On the circle of radius
+``ρ = R_min = √(|p₀ − c|² + ℓ²)`` about a disk's centre ``c`` the measure's moment matrix in the
+circle's units, ``M = E[φφᵀ]`` with ``φ = (1, u_x, u_y)`` and ``u = (p − c)/ρ``, is positive definite
+(``D ≻ 0``) with ``M_xx + M_yy = M_11``.  A chain of ``n`` joints on that circle is then built exactly:
+
+- ``n − 3`` seeded atoms ``uⱼ`` with masses ``fⱼ / (φⱼᵀ M⁻¹ φⱼ)``, ``Σ fⱼ < 1`` (a point's Christoffel
+  bound: what remains, ``M'``, stays positive definite);
+- the canonical representation of ``M'`` through one more seeded atom ``u₀``: its mass
+  ``w₀ = 1/(φ₀ᵀ M'⁻¹ φ₀)`` leaves ``M'' = M' − w₀φ₀φ₀ᵀ`` of rank two, whose kernel ``k = M'⁻¹φ₀`` is the
+  line ``k·φ = 0``; it meets the circle at the last two atoms, and ``M''`` is a non-negative
+  combination of their ``φφᵀ`` (the circle's quadratic vanishes on ``M''``).
+
+Six joints on one circle (a conic) leave their six ``tᵢtᵢᵀ`` linearly dependent and the
+compliances undetermined, so a chain of six puts one seeded joint inside, at ``u_q`` with mass ``ε``:
+the remaining five then lie on the circle of radius ``ρ r'``, ``r'² = (1 − ε|u_q|²)/(1 − ε)``, with ``ε``
+small enough that ``ρ r'`` stays within the disk's radius ``R`` (``R > R_min`` needed).
+
+Every mass is positive, every joint lies within ``ρ`` (``ρ r'`` for six) of ``c``.  Elementwise real arithmetic only (the closed-form 3×3 Cholesky of :mod:`linalg3`, square
+roots; no trigonometry, no LAPACK): the same bits on every CPU.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from compliance_synth.numerics.linalg3 import cholesky3, lower_inverse3, matvec
+
+__all__ = ["circle_chains"]
+
+
+def circle_chains(p0, D, c_phi, centre, n, rng, count, radius=None):
+    """``count`` chains of ``n`` joints on the circle of radius R_min about ``centre`` realizing the
+    compliance with centre ``p0``, block ``D`` and ``c_φ`` (module docstring).
+
+    Parameters
+    ----------
+    p0 : array_like, shape (2,)
+        The compliance centre, length units.
+    D : array_like, shape (2, 2)
+        The translational block at the centre.
+    c_phi : float
+    centre : array_like, shape (2,)
+        The disk's centre ``c``.
+    n : int
+        Joints, 3 to 8.
+    rng : numpy.random.Generator
+        Draws the seeded atoms (normal pairs: uniform directions) and mass fractions.
+    count : int
+    radius : float, optional
+        The disk's radius ``R`` (six joints: the room for one inside; None: ``ρ``, none inside).
+
+    Returns
+    -------
+    offsets : ndarray, shape (count, n, 2)
+        ``p − p₀`` of the joints (non-finite for a draw that failed).
+    radial : ndarray, shape (count, n, 2)
+        ``(p − c)/ρ``: unit vectors (but for the joint inside and the five on the circle of
+        radius ``ρ r'``).
+    weights : ndarray, shape (count, n)
+        ``cᵢ / c_φ``, summing to 1.
+    rho : float
+        R_min.
+
+    Examples
+    --------
+    >>> d, u, w, rho = circle_chains((0.0, 0.0), np.eye(2), 2.0, (0.0, 0.0), 4, np.random.default_rng(0), 2)
+    >>> S = np.einsum("cn,cni,cnj->cij", w, d, d)
+    >>> bool(np.allclose(S, 0.5 * np.eye(2), atol=1e-14)), bool(np.allclose(np.sum(w * d[..., 0], -1), 0, atol=1e-14))
+    (True, True)
+    """
+    p0, c = np.asarray(p0, float), np.asarray(centre, float)
+    D = np.asarray(D, float)
+    g = p0 - c  # p₀ − c
+    S = np.array([[D[1, 1], -D[0, 1]], [-D[1, 0], D[0, 0]]]) / float(c_phi)  # R₉₀ D R₉₀ᵀ / c_φ
+    S = 0.5 * (S + S.T)
+    rho2 = S[0, 0] + S[1, 1] + g[0] * g[0] + g[1] * g[1]
+    rho = float(np.sqrt(rho2))
+    m = g / rho
+    M2 = (S + g[:, None] * g[None, :]) / rho2
+    M = np.array([[1.0, m[0], m[1]], [m[0], M2[0, 0], M2[0, 1]], [m[1], M2[1, 0], M2[1, 1]]])
+    M = np.broadcast_to(M, (count, 3, 3))
+    inner = 1 if n == 6 else 0
+    with np.errstate(all="ignore"):
+        if inner:
+            lam2 = (float(radius) / rho) ** 2 if radius is not None else 1.0
+            q = rng.standard_normal((count, 2))
+            q = q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True)) * (0.9 * rng.random((count, 1)))
+            fq = np.concatenate([np.ones((count, 1)), q], axis=-1)
+            y = matvec(lower_inverse3(cholesky3(M)), fq)
+            q2 = np.sum(q * q, axis=-1)
+            # at most half its Christoffel bound, and r'² = (1 − ε|q|²)/(1 − ε) ≤ 1 + (λ² − 1)/2
+            half = 0.5 * (lam2 - 1.0)
+            eps = np.minimum(0.5 / np.sum(y * y, axis=-1), half / (1.0 + half - q2))
+            Mq = M - eps[:, None, None] * fq[:, :, None] * fq[:, None, :]
+            r = np.sqrt((Mq[:, 1, 1] + Mq[:, 2, 2]) / Mq[:, 0, 0])  # r'
+            P = np.stack([np.ones(count), 1.0 / r, 1.0 / r], axis=-1)
+            radial, weights = _on_unit_circle(Mq * P[:, :, None] * P[:, None, :], n - 1, rng)
+            radial = np.concatenate([q[:, None], radial * r[:, None, None]], axis=1)
+            weights = np.concatenate([eps[:, None], weights], axis=-1)
+        else:
+            radial, weights = _on_unit_circle(M, n, rng)
+        offsets = rho * radial - g  # p − p₀ = (p − c) − (p₀ − c)
+    return offsets, radial, weights, rho
+
+
+def _on_unit_circle(M, n, rng):
+    """``n`` atoms on the unit circle with moment matrices ``M`` ``(count, 3, 3)`` (positive definite,
+    ``M₂₂ + M₃₃ = M₁₁``): ``n − 3`` seeded ones, then the canonical representation of the rest through
+    one more seeded atom (module docstring).  Returns ``(points (count, n, 2), masses (count, n))``."""
+    count = M.shape[0]
+    free = n - 3
+    dirs = rng.standard_normal((count, n - 2, 2))
+    frac = rng.random((count, max(free, 1)))[:, :free]
+    u = dirs / np.sqrt(np.sum(dirs * dirs, axis=-1, keepdims=True))  # (count, n − 2, 2)
+    phi = np.concatenate([np.ones((count, n - 2, 1)), u], axis=-1)
+    Li = lower_inverse3(cholesky3(M))
+    y = matvec(Li[:, None], phi[:, :free])
+    bound = 1.0 / np.sum(y * y, axis=-1)  # the most mass each seeded atom can carry
+    mass = (0.1 + 0.8 * frac) / (free + 1) * bound  # Σ f < 1
+    Mr = M - np.einsum("cj,cja,cjb->cab", mass, phi[:, :free], phi[:, :free])
+    Li = lower_inverse3(cholesky3(Mr))
+    f0 = phi[:, free]
+    y0 = matvec(Li, f0)
+    w0 = 1.0 / np.sum(y0 * y0, axis=-1)
+    k = matvec(np.swapaxes(Li, -1, -2), y0)  # M'⁻¹ φ₀: the line k₀ + k₁x + k₂y = 0
+    G = k[:, 1] * k[:, 1] + k[:, 2] * k[:, 2]
+    root = np.sqrt(G)
+    tx, ty = -k[:, 2] / root, k[:, 1] / root  # along the line
+    fx, fy = -k[:, 0] * k[:, 1] / G, -k[:, 0] * k[:, 2] / G  # its foot from the circle's centre
+    half = np.sqrt(1.0 - k[:, 0] * k[:, 0] / G)
+    r1 = np.stack([fx + half * tx, fy + half * ty], axis=-1)
+    r2 = np.stack([fx - half * tx, fy - half * ty], axis=-1)
+    rest = Mr[:, 0, 0] - w0  # M''₁₁
+    first = Mr[:, 0, 1:] - w0[:, None] * u[:, free]
+    along = (first[:, 0] * tx + first[:, 1] * ty) / half  # α − β (t·r± = ±half)
+    a, b = 0.5 * (rest + along), 0.5 * (rest - along)
+    points = np.concatenate([u, r1[:, None], r2[:, None]], axis=1)
+    return points, np.concatenate([mass, w0[:, None], a[:, None], b[:, None]], axis=-1)
