@@ -13,11 +13,15 @@ from pathlib import Path
 
 import typer
 
+from compliance_synth.schemas.atomic import OutputError, write_atomically
+
 from .batch_outputs import (interrupted_line, junit as _junit, progress as _progress, quiet_when_unread,
                             report as _report, summary as _summary)
 from .batch_plan import UsageError, not_regular, outputs_of, plan
 from .batch_pool import run_in_processes
 from .batch_work import cpus as _cpus, work as _work, write as _write  # _write, _summary: patched by tests
+from .pipeline import Outcome
+from .signals import Terminated, deferred, raise_or_defer
 
 
 def run_batch(inputs, out: Path, jobs, no_svg, report, junit, exclude=(), timeout=None, quiet=False) -> int:
@@ -67,7 +71,6 @@ def _run_batch(inputs, out, jobs, no_svg, report, junit, exclude, timeout, quiet
 
     gc.enable()  # main() turns it off for a single command's run; a batch runs long
 
-    from .signals import Terminated, deferred, raise_or_defer
 
     if timeout is not None and not (timeout > 0 and timeout != float("inf")):
         typer.echo(f"--timeout: must be a positive number of seconds, got {timeout:g}", err=True)
@@ -130,7 +133,6 @@ def _run_batch(inputs, out, jobs, no_svg, report, junit, exclude, timeout, quiet
 def _regular(items):
     """The specs as strings, the results so far (a FIFO, socket or device in a folder: skipped,
     listed, never opened; None for the others) and the indices still to run."""
-    from .pipeline import Outcome
 
     results = [None] * len(items)  # per spec: (outcome, seconds, files written)
     work, todo = [str(spec) for spec, _ in items], []
@@ -149,7 +151,6 @@ def _finish(results, planned, elapsed, jobs, quiet, report, junit, interrupted, 
     ``signum``: the terminating signal that stopped the batch (its name goes into the reports of
     an interrupted batch); ``summary`` False: the reports only (they are written again after a
     signal interrupted the first attempt)."""
-    from compliance_synth.schemas.atomic import OutputError, write_atomically
 
     finished = [r for r in results if r is not None]
     extra = {"interrupted": True, "specs_planned": planned} if interrupted else {}

@@ -8,6 +8,7 @@ import time
 from collections import deque
 
 from .batch_work import declared_kind, work as _work
+from .pipeline import Outcome
 
 __all__ = ["WORKER_DIED", "TIMEOUT_EXIT", "run_in_processes", "worker_main"]
 
@@ -41,7 +42,6 @@ def run_in_processes(work, no_svg, jobs, done, fn=_work, timeout=None):
     -------
     None
     """
-    from .pipeline import Outcome
 
     pool = _Pool(fn, no_svg, timeout)
     try:
@@ -105,7 +105,6 @@ class _Pool:
         """Run these specs; the indices whose worker died, sorted."""
         from multiprocessing.connection import wait
 
-        from .pipeline import Outcome
 
         todo, died = deque(indices), []
         while todo or self.busy:

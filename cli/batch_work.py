@@ -5,7 +5,11 @@ from __future__ import annotations
 import os
 import time
 
+from compliance_synth.schemas.atomic import OutputError, write_atomically
+from compliance_synth.schemas.yaml_loader import load_yaml_file
+
 from .batch_plan import not_regular
+from .pipeline import Outcome, synthesize_spec
 
 __all__ = ["work", "write", "declared_kind", "cpus"]
 
@@ -27,7 +31,6 @@ def write(outcome, files):
     list of Path
         The files written (none for a failure).
     """
-    from compliance_synth.schemas.atomic import OutputError, write_atomically
 
     texts, outcome.mechanism_text, outcome.svg_text = (outcome.mechanism_text, outcome.svg_text), None, None
     if outcome.exit_code or outcome.status == "skipped":
@@ -89,7 +92,6 @@ def work(spec: str, no_svg: bool):
         ``skipped`` for what is not a regular file or not a spec.
     seconds : float
     """
-    from .pipeline import Outcome, synthesize_spec
 
     start = time.perf_counter()
     odd = not_regular(spec)
@@ -110,7 +112,6 @@ def _not_a_spec(spec):
     without ``compliance:`` or ``stiffness:``), or None: such files are skipped and listed, not
     failed; and the document read (None where it could not be: the spec's own reading then fails
     it as invalid, with its message)."""
-    from compliance_synth.schemas.yaml_loader import load_yaml_file
 
     try:
         data = load_yaml_file(spec)
@@ -150,7 +151,6 @@ def declared_kind(spec):
     str or None
         ``"serial"`` or ``"parallel"``; None for anything else (a FIFO is never opened).
     """
-    from compliance_synth.schemas.yaml_loader import load_yaml_file
 
     if not_regular(spec):  # never opened here: a FIFO would block this process
         return None

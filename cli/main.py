@@ -13,6 +13,9 @@ from typing import Annotated, Optional
 import typer
 from typer.core import TyperCommand, TyperGroup
 
+from compliance_synth.errors import CsynthError
+
+from . import signals
 from .output_names import numbered, stem_of
 
 
@@ -93,7 +96,7 @@ app = typer.Typer(
 
 def _show_version(value: bool):
     if value:
-        import compliance_synth
+        import compliance_synth  # start-up: only this command loads it
 
         typer.echo(f"csynth {compliance_synth.__version__}")
         raise typer.Exit(0)
@@ -248,7 +251,7 @@ def _fail(lines: str, code: int):
 
 
 def _check_view(option: str, view: str):
-    from compliance_synth.diagram import VIEWS
+    from compliance_synth.diagram import VIEWS  # start-up: only this command loads it
 
     if view not in VIEWS:
         _fail(f"{option} {view!r}: give construction, build or both", 2)
@@ -270,9 +273,9 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
                         quiet=False, verbose=False, components=None, svg_view="construction", rounding=None):
     import time
 
-    from compliance_synth.schemas.atomic import OutputError, write_atomically
+    from compliance_synth.schemas.atomic import OutputError, write_atomically  # start-up: only this command loads it
 
-    from .pipeline import synthesize_spec
+    from .pipeline import synthesize_spec  # start-up: only this command loads it
 
     _check_view("--svg-view", svg_view)
 
@@ -333,9 +336,9 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
         typer.echo(f"{spec}: {done} in {synthesized - start:.3f} s, written in "
                    f"{time.perf_counter() - synthesized:.3f} s", err=True)
     if not quiet and outcome.within is not None:
-        from compliance_synth.design.rounding import rounding_text
+        from compliance_synth.design.rounding import rounding_text  # start-up: only this command loads it
 
-        from compliance_synth.behaviour.deviation import bound_text
+        from compliance_synth.behaviour.deviation import bound_text  # start-up: only this command loads it
 
         w = outcome.within
         typer.echo(f"{spec}: rounded ({rounding_text(rounding['positions'], rounding['values'])}): within "
@@ -392,7 +395,7 @@ def verify(mechs: Annotated[list[Path], typer.Argument(help="Mechanism files (YA
                                                           "- for stdout).")] = None):
     """Check mechanism files against their targets; exit 1 when one does not realize its target
     (2 for an unreadable or invalid file: the highest status of the files)."""
-    from .reports import refit_file, verify_files
+    from .reports import refit_file, verify_files  # start-up: only this command loads it
 
     if tol is not None and not (math.isfinite(tol) and tol > 0):
         _fail(f"--tol {tol:g}: must be a finite positive number (the tolerance on ε)", 2)
@@ -423,8 +426,8 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
     """Redraw the diagram of a mechanism file (SVG, PNG or PDF): its construction, or the build view.
     A file that does not realize its target is drawn without its construction, "not realized (ε = …)"
     in the title."""
-    from compliance_synth.errors import CsynthError
 
+    # start-up: only this command loads it
     from compliance_synth.schemas.atomic import OutputError, same_file, write_atomically
 
     _check_view("--view", view)
@@ -434,7 +437,7 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
     if clash:
         _fail(clash, 2)
     try:
-        from compliance_synth.service.outputs import diagram_of
+        from compliance_synth.service.outputs import diagram_of  # start-up: only this command loads it
 
         picture = diagram_of(mech, target, view)
     except CsynthError as exc:
@@ -457,9 +460,9 @@ def schema(out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", h
     """Export the JSON Schemas of the spec and mechanism files."""
     import json
 
-    from compliance_synth.schemas.export import json_schemas
+    from compliance_synth.schemas.export import json_schemas  # start-up: only this command loads it
 
-    from compliance_synth.schemas.atomic import OutputError, write_atomically
+    from compliance_synth.schemas.atomic import OutputError, write_atomically  # start-up: only this command loads it
 
     schemas = json_schemas()
     if out is None:
@@ -500,7 +503,7 @@ def batch(inputs: Annotated[list[Path], typer.Argument(help="Spec files or folde
                                                            "default: no limit).")] = None,
           quiet: QuietOpt = False):
     """Synthesize every spec (each names its mechanism:) into --out; exit 1 if any failed."""
-    from .batch import run_batch
+    from .batch import run_batch  # start-up: only this command loads it
 
     raise typer.Exit(run_batch(inputs, out, jobs, no_svg, report, junit, tuple(exclude or ()), timeout, quiet))
 
@@ -568,7 +571,6 @@ def main():  # console script entry point
         from typer.completion import completion_init
 
         completion_init()
-    from . import signals
 
     signals.install()  # SIGTERM, SIGHUP ...: an exception, so temporary files and workers are cleaned up
     stdout = sys.stdout

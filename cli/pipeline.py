@@ -9,6 +9,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from compliance_synth.errors import CsynthError, InternalError
+from compliance_synth.service.synthesize import synthesize_file
+
 
 @dataclass
 class Outcome:
@@ -91,8 +94,6 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
         The texts to write, or the status and one-line message that stopped it (never raises a
         CsynthError).
     """
-    from compliance_synth.errors import CsynthError, InternalError
-    from compliance_synth.service.synthesize import synthesize_file
 
     source = str(path)
     try:

@@ -7,7 +7,17 @@ from dataclasses import replace
 
 import typer
 
+from compliance_synth.behaviour.deviation import bound_text, worst_text
+from compliance_synth.errors import CsynthError
+from compliance_synth.schemas.atomic import OutputError, write_atomically
+from compliance_synth.schemas.mechanism import load_mechanism
+from compliance_synth.service.refit import refit_mechanism
+from compliance_synth.service.verify import verification_report_of
 from compliance_synth.tolerances import REACH_LIMIT
+from compliance_synth.verification.diagnosis import displacement_text
+from compliance_synth.verification.report import report_json
+
+from .output_names import stem_of
 
 
 def verify_files(paths, tol, as_json, round_digits=3, quiet=False, within=None) -> int:
@@ -34,7 +44,6 @@ def verify_files(paths, tol, as_json, round_digits=3, quiet=False, within=None) 
     int
         The exit status, the highest of the files' (2 over 1 over 0).
     """
-    from compliance_synth.verification.report import report_json
 
     reports, worst = [], 0
     for path in paths:
@@ -58,7 +67,6 @@ def _verify_one(path, tol, round_digits, within=None):
     """``(exit code, mechanism, report)``: the report a
     :class:`~compliance_synth.verification.report.VerificationReport`; an error is printed here
     (one line) and gives the mechanism None and the entry ``{file, error, exit_code}``."""
-    from compliance_synth.errors import CsynthError
 
     try:
         mech, report = _verify_report(path, tol, round_digits, within)
@@ -87,8 +95,6 @@ def _unreadable(path, lines, code):
 
 def _verify_report(path, tol, round_digits, within=None):
     """The loaded mechanism and its typed report with the file layer's blocks."""
-    from compliance_synth.service.verify import verification_report_of
-    from compliance_synth.schemas.mechanism import load_mechanism
 
     mech = load_mechanism(path)
     return mech, verification_report_of(mech, tol=tol, round_digits=round_digits, within=within)
@@ -96,7 +102,6 @@ def _verify_report(path, tol, round_digits, within=None):
 
 def _print_within(report):
     """The ``--within`` verdict: ``within 1 % (worst: centre shift 0.08 % of ℓ …)`` or ``NOT within``."""
-    from compliance_synth.behaviour.deviation import bound_text, worst_text
 
     w = report.within
     bound = bound_text(w.percent, w.angle)
@@ -228,17 +233,12 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
     """
     from pathlib import Path
 
-    from compliance_synth.errors import CsynthError
-    from compliance_synth.schemas.atomic import OutputError, write_atomically
-    from compliance_synth.service.refit import refit_mechanism
-    from compliance_synth.verification.report import report_json
 
     to_stdout = output is not None and str(output) == "-"
     if to_stdout and as_json:
         typer.echo("--json and -o - would both write to stdout: give -o a file", err=True)
         return 2
     if output is None:
-        from .output_names import stem_of
 
         stem = "stdin" if str(path) == "-" else stem_of(Path(path).name)
         output = (Path(".") if str(path) == "-" else Path(path).parent) / f"{stem}.refit.mechanism.yaml"
@@ -284,7 +284,6 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
 
 def _moved_text(moved, report):
     """``J3 moved by (−1.00, 0.00) mm [0.05 ℓ; ℓ = 20 mm]``: the refit's move (refit minus written)."""
-    from compliance_synth.verification.diagnosis import displacement_text
 
     units = report.units
     length = f" {units['length']}" if units else ""

@@ -14,6 +14,8 @@ import numpy as np
 
 from compliance_synth.errors import SpecError
 
+from .spec import SchemaError, construction_dict, fixed_dict, validate_spec
+
 __all__ = ["spec_arguments"]
 
 _IDENTITY = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
@@ -68,7 +70,6 @@ def spec_arguments(kind, fixed, construction, components=None):
     Traceback (most recent call last):
     compliance_synth.errors.SpecError: fixed.J1: expected a number, got str 'a'
     """
-    from .spec import SchemaError, construction_dict, fixed_dict, validate_spec
 
     data = {kind.form: _IDENTITY}
     if fixed is not None:

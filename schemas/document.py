@@ -6,6 +6,10 @@ No pydantic here: writing a file needs none of the models that read one
 """
 from __future__ import annotations
 
+from compliance_synth import __version__
+from compliance_synth.behaviour.duality import KINDS
+from compliance_synth.design.attachments import least_spring_length
+
 __all__ = ["mechanism_document", "verification_summary", "value_units", "settings_block", "with_comments",
            "COMMENTS"]
 
@@ -101,7 +105,6 @@ def value_units(mechanism: str, units: dict) -> dict:
     >>> value_units("serial", {"length": "mm", "force": "N"})["compliance"]
     'rad/(N·mm)'
     """
-    from compliance_synth.behaviour.duality import KINDS
 
     kind = KINDS[mechanism]
     length, force = units["length"], units["force"]
@@ -127,7 +130,6 @@ def settings_block(mech) -> dict:
     if s.samples is not None:
         block["samples"] = int(s.samples)
     if mech.kind.attached:  # springs: the distance between their attachment points
-        from compliance_synth.design.attachments import least_spring_length
 
         block["min_spring_length"] = float(least_spring_length(s.min_spring_length, mech.ell))
     if s.workspace is not None and s.workspace.spec is not None:  # as the spec gave it
@@ -185,7 +187,6 @@ def with_comments(text: str) -> str:
 
 
 def _version():
-    from compliance_synth import __version__
 
     return __version__
 

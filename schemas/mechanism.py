@@ -15,10 +15,15 @@ import numpy as np
 from pydantic import Field, ValidationError, model_validator
 
 from compliance_synth.behaviour.duality import KINDS, LINES, POINTS
+from compliance_synth.behaviour.target import target_of
+from compliance_synth.design import components
+from compliance_synth.design.mechanism import Mechanism
+from compliance_synth.design.options import SynthesisOptions
+from compliance_synth.errors import SpecError
 
 from .common import Direction as NonZero
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
-from .spec import Units
+from .spec import MAX_COMPONENTS, MIN_COMPONENTS, Units, Workspace
 from .yaml_loader import YamlLoadError, load_yaml_file
 
 __all__ = ["MechanismFile", "load_mechanism", "validate_mechanism", "mechanism_of"]
@@ -181,7 +186,6 @@ class ConstructionRecord(Strict):
 
 def _names(items, prefix, what):
     """Components named ``J1..Jn`` / ``S1..Sn`` for one n from 3 to 8 (five in the paper), sorted."""
-    from .spec import MAX_COMPONENTS, MIN_COMPONENTS
 
     names = [it.name for it in items]
     n = len(names)
@@ -248,17 +252,15 @@ class MechanismFile(Strict):
 
 def _joint(item):
     """A file's joint as the engine's :class:`~compliance_synth.design.components.Joint`."""
-    from compliance_synth.design.components import Joint
 
-    return Joint(item.name, item.position, item.compliance, bool(item.fixed))
+    return components.Joint(item.name, item.position, item.compliance, bool(item.fixed))
 
 
 def _spring(item):
     """A file's spring as the engine's :class:`~compliance_synth.design.components.Spring` (its attachment
     points as written, or None)."""
-    from compliance_synth.design.components import Spring
 
-    return Spring(item.name, item.point, item.direction, item.stiffness, bool(item.fixed), item.attachments)
+    return components.Spring(item.name, item.point, item.direction, item.stiffness, bool(item.fixed), item.attachments)
 
 
 _COMPONENT = {POINTS: _joint, LINES: _spring}  # a file's component as the engine's
@@ -272,13 +274,10 @@ def _settings_of(model: MechanismFile):
     """The file's ``seed`` and ``settings`` as the :class:`~compliance_synth.design.options.SynthesisOptions`
     that produced it (validated by the engine's checks: a hand-edited setting that no synthesis
     takes is an error naming ``settings.<key>``); the workspace keeps its plain data as written."""
-    from compliance_synth.errors import SpecError
-    from compliance_synth.design.options import SynthesisOptions
 
     given = model.settings.model_dump(exclude_none=True) if model.settings is not None else {}
     given.setdefault("components", len(model.components))
     if "workspace" in given:
-        from .spec import Workspace
 
         try:
             given["workspace"] = Workspace.model_validate(given["workspace"]).region()
@@ -311,7 +310,6 @@ def mechanism_of(model: MechanismFile, target):
         ``achieved``, ``deviation``, ``quality`` and ``written_by`` as read, and ``target``: the
         target's derived fields as recorded (``centre``, ``characteristic_length``, ``kappa``).
     """
-    from compliance_synth.design.mechanism import Mechanism
 
     components = tuple(_COMPONENT[model.kind.element](c) for c in model.components)
     record = model.construction.model_dump(exclude_unset=True) if model.construction is not None else None
@@ -363,8 +361,6 @@ def validate_mechanism(data, source: str):
         subclass), the same class and message as for a spec's matrix, the field prefixed by
         ``source``.  All exit 2.
     """
-    from compliance_synth.errors import SpecError
-    from compliance_synth.behaviour.target import target_of
 
     if not isinstance(data, dict):
         raise SchemaError(f"{source}: expected a mapping of mechanism keys at the top level")

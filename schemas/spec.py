@@ -8,12 +8,19 @@ from __future__ import annotations
 
 from typing import Annotated, ClassVar, Literal, Optional, Union
 
-from pydantic import BeforeValidator, Field, PrivateAttr, ValidationError, WithJsonSchema, field_validator, model_validator
+from pydantic import (BeforeValidator, Field, PrivateAttr, ValidationError, WithJsonSchema, field_validator,
+                      model_validator)
 
+from compliance_synth.behaviour.duality import KINDS
+from compliance_synth.behaviour.principal import matrix_from_principal
 from compliance_synth.behaviour.units import FORCES, LENGTHS, check_unit
-from compliance_synth.design.options import COMPONENTS, DEFAULT_COMPONENTS, MAX_SAMPLES, OBJECTIVES, PARALLEL_ONLY
+from compliance_synth.design.options import (COMPONENTS, DEFAULT_COMPONENTS, MAX_SAMPLES, OBJECTIVES, PARALLEL_ONLY,
+                                             SpecBlock, SynthesisOptions, check_fixed_names)
+from compliance_synth.errors import SpecError
+from compliance_synth.geometry.segments import segments_touch
+from compliance_synth.geometry.workspace import box, disk, polygon
 
-from .common import Direction as NonZero
+from .common import Direction as NonZero, matrix_rows
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
 from .yaml_loader import YamlLoadError, load_yaml_file
 
@@ -66,7 +73,6 @@ def _crossing_edges(xy):
     """The first two non-adjacent edges of the closed polygon ``xy`` that cross or touch, as
     ``((i, i+1), (j, j+1))`` vertex indices, or None for a simple polygon (exact orientation
     tests on the given floats: :func:`compliance_synth.geometry.segments.segments_touch`)."""
-    from compliance_synth.geometry.segments import segments_touch
 
     given = [(float(x), float(y)) for x, y in xy]
     # a repeated vertex (a polygon given closed, last = first) is one vertex: its zero-length
@@ -121,8 +127,6 @@ class Workspace(Strict):
         its ``spec`` (what a mechanism file records)."""
         import dataclasses
 
-        from compliance_synth.geometry.workspace import box, disk, polygon
-
         if self.box is not None:
             region = box(self.box.min, self.box.max)
         elif self.disk is not None:
@@ -160,7 +164,6 @@ def _matrix_or_principal(value):
     a principal form (a mapping; the form is kept on the result as ``given``)."""
     from pydantic import ValidationError
 
-    from .common import matrix_rows
 
     if not isinstance(value, dict):
         return GivenMatrix(matrix_rows(value))
@@ -248,7 +251,6 @@ class _Spec(Strict):
         for form in ("compliance", "stiffness"):  # a principal form becomes its matrix, remembered
             given = getattr(self, form)
             if isinstance(given, PrincipalForm):
-                from compliance_synth.behaviour.principal import matrix_from_principal
 
                 matrix = GivenMatrix(matrix_from_principal(form, given.centre, given.translational, given.angle,
                                                            given.rotational))
@@ -350,9 +352,6 @@ def validate_spec(data, kind: str | None, source: str, components: int | None = 
     n = n if isinstance(n, int) and not isinstance(n, bool) and MIN_COMPONENTS <= n <= MAX_COMPONENTS else 5
     fixed = data.get("fixed")
     if isinstance(fixed, dict):  # the names first: a misnamed entry is named before its value is read
-        from compliance_synth.behaviour.duality import KINDS
-        from compliance_synth.errors import SpecError
-        from compliance_synth.design.options import check_fixed_names
 
         try:
             check_fixed_names(KINDS[kind], [nm for nm in fixed if nm not in KINDS[kind].names_of(n)], n)
@@ -402,7 +401,6 @@ def load_spec(path, kind: str | None, components: int | None = None, data=None):
 def construction_dict(spec) -> dict | None:
     """The explicit choices as plain data for the engine, marked validated
     (:class:`~compliance_synth.design.options.SpecBlock`); None when absent."""
-    from compliance_synth.design.options import SpecBlock
 
     if spec.construction is None:
         return None
@@ -412,8 +410,6 @@ def construction_dict(spec) -> dict | None:
 def spec_options(spec):
     """The :class:`~compliance_synth.design.options.SynthesisOptions` of a spec (its seed, or 0), made
     — and so validated by the engine's rules — while the spec's model is validated."""
-    from compliance_synth.behaviour.duality import KINDS
-    from compliance_synth.design.options import SynthesisOptions
 
     return SynthesisOptions(
         KINDS[spec.kind_name], components=spec.n, fixed=fixed_dict(spec), construction=construction_dict(spec),
@@ -438,7 +434,6 @@ def synthesis_options(spec, seed: int | None = None, designs: int = 1):
 def fixed_dict(spec) -> dict:
     """The fixed components as plain data for the engine (``{name: [x, y]}`` or ``{name: {point,
     direction}}``), marked validated (:class:`~compliance_synth.design.options.SpecBlock`)."""
-    from compliance_synth.design.options import SpecBlock
 
     return SpecBlock({name: (v.model_dump() if hasattr(v, "model_dump") else list(v))
                       for name, v in (spec.fixed or {}).items()})

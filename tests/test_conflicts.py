@@ -14,7 +14,7 @@ from compliance_synth import SpecError, synthesize_parallel, synthesize_serial
 from compliance_synth.cli.main import app
 from compliance_synth.behaviour.duality import LINES, POINTS
 from compliance_synth.design.conflicts import (DEFAULT_CLEARANCE, find_conflicts, mechanism_conflicts, segment_pairs_meet,
-                                        segments_conflict)
+                                               segments_conflict)
 from compliance_synth.design.mechanism import from_synthesis
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"

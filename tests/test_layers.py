@@ -14,10 +14,9 @@ ROOT = Path(__file__).resolve().parent.parent
 # Upward imports and cycles that remain, each with its reason: none (the list may only stay empty).
 KNOWN_UPWARD: set = set()
 KNOWN_CYCLES: list = []
-# csynth names imported inside functions (start-up: matplotlib, pydantic, YAML and the other kind's
-# modules load only when used; a few break the cycles above); counted so that the number is seen,
-# and may only fall.
-FUNCTION_LEVEL_IMPORTS_AT_MOST = 170
+# csynth names imported inside functions, each for start-up (matplotlib, pydantic, one command's or
+# one kind's modules only when used) with a comment saying so: counted, and may only fall.
+FUNCTION_LEVEL_IMPORTS_AT_MOST = 41
 
 
 # The layers, bottom to top: inside the engine its subpackages in the order of the README's layer
@@ -167,3 +166,34 @@ def test_the_check_fails_on_a_deliberate_upward_import_and_a_cycle(tmp_path):
     assert upward == {("compliance_synth.engine", "compliance_synth.cli.main"),
                       ("compliance_synth.numerics.linalg3", "compliance_synth.design.mechanism")}
     assert top_cycles == [{"compliance_synth.engine", "compliance_synth.other"}] and inside == 1
+
+
+def uncommented_function_level_imports(path: Path):
+    """``(line, text)`` of each csynth import inside a function of ``path`` with no comment saying
+    why, on its line or the line above."""
+    source = path.read_text(encoding="utf-8")
+    lines = source.splitlines()
+    found = set()
+    for fn in ast.walk(ast.parse(source)):
+        if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            continue
+        for node in ast.walk(fn):
+            ours = (isinstance(node, ast.ImportFrom) and (node.level > 0 or (node.module or "").startswith("compliance_synth"))
+                    or isinstance(node, ast.Import) and node.names[0].name.startswith("compliance_synth"))
+            if ours:
+                line, above = lines[node.lineno - 1], lines[node.lineno - 2].strip() if node.lineno > 1 else ""
+                if "#" not in line and not above.startswith("#"):
+                    found.add((node.lineno, line.strip()))
+    return sorted(found)
+
+
+def test_every_import_inside_a_function_says_why(tmp_path):
+    """An import inside a function is there for start-up (matplotlib, pydantic, one command's or one
+    kind's modules only when used) and says so in a comment; everything else imports at module level."""
+    missing = [f"{p.relative_to(ROOT)}:{n}: {text}" for p in modules(ROOT).values()
+               for n, text in uncommented_function_level_imports(p)]
+    assert missing == [], missing
+    sample = tmp_path / "sample.py"
+    sample.write_text("def f():\n    from compliance_synth.errors import SpecError\n\n\n"
+                      "def g():\n    from .x import y  # start-up\n")
+    assert uncommented_function_level_imports(sample) == [(2, "from compliance_synth.errors import SpecError")]

@@ -94,11 +94,13 @@ def test_one_spec_is_validated_once(name, monkeypatch):
     """The command line's path enters the spec models once (the loader); the engine takes the
     validated fixed/construction blocks as they are (options.SpecBlock), while the Python API
     validates plain data with the same models (schemas/arguments.py)."""
-    from compliance_synth.schemas import spec as spec_module
+    from compliance_synth.schemas import arguments as arguments_module, spec as spec_module
 
     calls = []
     real = spec_module.validate_spec
-    monkeypatch.setattr(spec_module, "validate_spec", lambda *a, **k: calls.append(a[2]) or real(*a, **k))
+    counted = lambda *a, **k: calls.append(a[2]) or real(*a, **k)  # noqa: E731
+    monkeypatch.setattr(spec_module, "validate_spec", counted)
+    monkeypatch.setattr(arguments_module, "validate_spec", counted)  # the API's plain data, by the same check
     out = synthesize_spec(EXAMPLES / f"{name}.yaml", None, svg=False)
     assert out.status == "realized", out.message
     assert calls == [str(EXAMPLES / f"{name}.yaml")], calls

@@ -10,8 +10,8 @@ import pytest
 
 from compliance_synth.behaviour.duality import PARALLEL
 from compliance_synth.behaviour.realization import (PAIRINGS, TRIPLES, co_elements, degeneracy, design_matrix, leverages,
-                                          pairing_terms, sym_unvec, sym_vec, triple_dets, triples, values_and_residual,
-                                          values_by_solve, whitened_deviation, whitened_residual)
+                                                    pairing_terms, sym_unvec, sym_vec, triple_dets, triples, values_and_residual,
+                                                    values_by_solve, whitened_deviation, whitened_residual)
 from compliance_synth.geometry.screws import twist_from_point, wrench_from_line
 
 from conftest import C_PAPER, K_PAPER

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from compliance_synth.synthesis.remainder import (FIXED_SHARE, conjugate_pair, four_component_condition,
-                                        pd_values, rank_one, rank_two)
+                                                  pd_values, rank_one, rank_two)
 from compliance_synth.geometry.screws import twist_from_point
 from compliance_synth.tolerances import CONJUGATE_TOL
 

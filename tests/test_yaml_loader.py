@@ -13,12 +13,12 @@ from hypothesis import strategies as st
 from compliance_synth.schemas import yaml_loader, yaml_writer
 from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.schemas.yaml_loader import (
-    MAX_BYTES,
-    MAX_DEPTH,
-    YamlLoadError,
-    load_yaml_bytes,
-    load_yaml_file,
-)
+                                                  MAX_BYTES,
+                                                  MAX_DEPTH,
+                                                  YamlLoadError,
+                                                  load_yaml_bytes,
+                                                  load_yaml_file,
+                                                  )
 
 # --------------------------------------------------------------------------
 # Helpers

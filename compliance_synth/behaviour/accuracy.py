@@ -23,7 +23,8 @@ import numpy as np
 from compliance_synth.behaviour.duality import FORMS, LINES, POINTS
 from compliance_synth.behaviour.frames import normalization, ordinary, prescaled
 from compliance_synth.behaviour.frames import symmetric_part as _sym
-from compliance_synth.numerics.linalg3 import cholesky3, congruence, dot, eigvalsh_extremes3, lower_inverse3, matmul, sym_norm3
+from compliance_synth.numerics.linalg3 import (cholesky3, congruence, dot, eigvalsh_extremes3, lower_inverse3, matmul,
+                                               sym_norm3)
 from compliance_synth.tolerances import TAU_FLOOR
 
 __all__ = ["U", "tolerance", "exact_error", "element_outer_integer", "ExactMatrix",

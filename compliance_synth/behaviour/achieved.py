@@ -11,11 +11,12 @@ import numpy as np
 
 from compliance_synth.behaviour.accuracy import weighted_sum_exact
 from compliance_synth.behaviour.duality import KINDS
+from compliance_synth.behaviour.frames import (Normalization, compliance_from_stiffness, normalization,
+                                               stiffness_from_compliance)
+from compliance_synth.behaviour.realization import design_matrix, sym_vec
 from compliance_synth.errors import CsynthError
-from compliance_synth.behaviour.frames import Normalization, compliance_from_stiffness, normalization, stiffness_from_compliance
 from compliance_synth.numerics.jacobi import svd_jacobi
 from compliance_synth.numerics.linalg3 import cholesky3, matvec, nonnegative_least_squares, norm, solve_lower3
-from compliance_synth.behaviour.realization import design_matrix, sym_vec
 
 __all__ = ["written_elements", "achieved_exact", "achieved_exact_matrix", "achieved_float", "own_form",
            "WhitenedFrame", "whitened_frame", "refit_values"]

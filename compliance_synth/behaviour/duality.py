@@ -23,8 +23,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from compliance_synth.behaviour.frames import Normalization
+from compliance_synth.geometry.screws import (line_from_wrench, point_from_twist, twist_from_point, unit_twist,
+                                              unit_wrench, wrench_from_line)
 from compliance_synth.numerics.linalg3 import norm
-from compliance_synth.geometry.screws import line_from_wrench, point_from_twist, twist_from_point, unit_twist, unit_wrench, wrench_from_line
 from compliance_synth.tolerances import AT_INFINITY, REACH_LIMIT
 
 __all__ = ["Geometry", "POINTS", "LINES", "ElementKind", "SERIAL", "PARALLEL", "KINDS", "FORMS",

@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compliance_synth.numerics.compensated import two_product
 from compliance_synth.errors import guarded
+from compliance_synth.numerics.compensated import two_product
 from compliance_synth.numerics.linalg3 import congruence, matmul, spd_inverse3
 from compliance_synth.tolerances import ORDINARY_RANGE
 

@@ -7,10 +7,10 @@ import itertools
 import numpy as np
 
 from compliance_synth.behaviour.duality import KINDS, PARALLEL, SERIAL
-from compliance_synth.numerics.linalg3 import matvec, norm
 from compliance_synth.geometry.regions import condition_ii
 from compliance_synth.geometry.regions import side as _side
 from compliance_synth.geometry.screws import join, meet, point_from_twist
+from compliance_synth.numerics.linalg3 import matvec, norm
 from compliance_synth.tolerances import HOMOGENEOUS_ZERO, PARALLEL_MEET
 
 __all__ = ["centre_region", "geometric_condition"]

@@ -20,9 +20,10 @@ import numpy as np
 
 from compliance_synth.behaviour.accuracy import tolerance
 from compliance_synth.behaviour.duality import FORMS
-from compliance_synth.errors import NumericallySingularError, SpecError
 from compliance_synth.behaviour.frames import (Normalization, inverse_in_frame, normalization,
-                     symmetric_part)
+                                               symmetric_part)
+from compliance_synth.errors import NumericallySingularError, SpecError
+from compliance_synth.numerics.jacobi import eigh3
 from compliance_synth.numerics.linalg3 import cholesky3, congruence, lower_inverse3, spd_inverse3
 from compliance_synth.tolerances import ASYMMETRY_NAMED, ENTRY_RANGE, KAPPA_LIMIT, NEARLY_SINGULAR, TAU_LIMIT
 
@@ -155,7 +156,6 @@ def assess_target(M, form: str, field: str | None = None):
     sym, errors, n, tau = assess_behaviours(M, form, field)
     bad = np.array([e is not None for e in errors], dtype=bool)
     if bad.any():
-        from compliance_synth.behaviour.frames import normalization
 
         sym[bad] = np.diag([1.0, 1.0, 1.0])
         n = normalization(sym, form)
@@ -315,7 +315,6 @@ def _indefinite_reason(M, form):
     """Why a symmetric behaviour is not positive definite, in the user's terms: a diagonal entry ≤ 0,
     or the translational block, or the coupling entries too large for the diagonal (the smallest
     eigenvalue of the matrix as given, by the portable Jacobi method, and the likely cause)."""
-    from compliance_synth.numerics.jacobi import eigh3
 
     sym = "C" if form == "compliance" else "K"
     lam = eigh3(M)[0]

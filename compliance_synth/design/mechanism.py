@@ -15,10 +15,12 @@ from functools import cached_property
 
 import numpy as np
 
-from compliance_synth.design.components import PLANAR, component_of
 from compliance_synth.behaviour.duality import KINDS, LINES, POINTS, ElementKind
-from compliance_synth.design.options import SynthesisOptions
 from compliance_synth.behaviour.target import Target
+from compliance_synth.design.components import PLANAR, component_of
+from compliance_synth.design.conflicts import with_conflict_warnings
+from compliance_synth.design.options import SynthesisOptions
+from compliance_synth.design.record import construction_record
 
 __all__ = ["Mechanism", "from_synthesis"]
 
@@ -249,9 +251,6 @@ def from_synthesis(result, target: Target | None = None, settings: SynthesisOpti
     -------
     Mechanism
     """
-    from compliance_synth.design.conflicts import with_conflict_warnings
-
-    from compliance_synth.design.record import construction_record
 
     if target is None:
         target = result.target_object

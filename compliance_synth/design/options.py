@@ -17,7 +17,9 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL, ElementKind
+from compliance_synth.design.attachments import least_spring_length, spring_attachments
 from compliance_synth.errors import NoMechanismError, SpecError
+from compliance_synth.geometry.screws import line_from_wrench, point_from_twist
 from compliance_synth.geometry.workspace import Workspace
 
 __all__ = ["SynthesisOptions", "options_of", "PARALLEL_ONLY", "COMPONENTS", "DEFAULT_COMPONENTS", "MAX_SAMPLES", "OBJECTIVES", "SpecBlock",
@@ -362,7 +364,6 @@ def disk_radius_needed(centre, ell, disk_centre):
 def _joints_in_workspace(s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw, tau=0.0):
     """Spec ``s``: every fixed joint inside, and the compliance centre inside the workspace (a
     realization needs it inside the joints' convex hull)."""
-    from compliance_synth.geometry.screws import point_from_twist
 
     error = None
     for nm, e in zip(fixed_names, fixed_raw):
@@ -398,8 +399,6 @@ def _disk_too_small(disk, centre, ell, tau):
 def _springs_in_workspace(s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw, tau=0.0):
     """Spec ``s``: some segment inside (``longest``: the workspace's diameter) as long as the
     minimum spring length, and every fixed axis crossing the workspace over at least that length."""
-    from compliance_synth.design.attachments import least_spring_length, spring_attachments
-    from compliance_synth.geometry.screws import line_from_wrench
 
     if min_spring_length is not None and min_spring_length > longest:
         return NoMechanismError(

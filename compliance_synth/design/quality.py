@@ -20,7 +20,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from compliance_synth.behaviour.accuracy import exact_error
+from compliance_synth.behaviour.achieved import achieved_exact_matrix, own_form, written_elements
 from compliance_synth.behaviour.duality import KINDS, LINES, POINTS
+from compliance_synth.behaviour.frames import normalization
+from compliance_synth.behaviour.realization import leverages
+from compliance_synth.behaviour.target import Target
 from compliance_synth.numerics.linalg3 import cholesky3, dot, lower_inverse3, matmul, matvec, norm
 from compliance_synth.tolerances import RELATIVE_TIE, SCALE_FLOOR
 
@@ -303,13 +308,6 @@ def mechanism_quality(mech, values=None, digits=3) -> QualityReport:
 
 
 def _quality_report(kind, target, target_form, written, values, attachments, digits):
-    from compliance_synth.behaviour.accuracy import exact_error
-    from compliance_synth.behaviour.frames import normalization
-    from compliance_synth.behaviour.realization import leverages
-    from compliance_synth.behaviour.achieved import achieved_exact_matrix, own_form, written_elements
-
-    from compliance_synth.behaviour.target import Target
-
     kind_ = KINDS[kind]
     W = np.asarray(written, float)
     E = written_elements(kind, W)

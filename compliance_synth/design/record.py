@@ -13,8 +13,8 @@ import itertools
 
 import numpy as np
 
-from compliance_synth.geometry.construction import construct, ratio
 from compliance_synth.behaviour.duality import LINES, PARALLEL, POINTS, SERIAL
+from compliance_synth.geometry.construction import construct, ratio
 from compliance_synth.numerics.linalg3 import matvec
 
 __all__ = ["construction_record"]

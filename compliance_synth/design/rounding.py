@@ -28,10 +28,13 @@ from fractions import Fraction
 
 import numpy as np
 
+from compliance_synth.behaviour.achieved import achieved_exact_matrix, achieved_float, refit_values, written_elements
 from compliance_synth.behaviour.deviation import deviation, deviation_quantities, deviation_score, judge
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL
 from compliance_synth.behaviour.frames import normalization
+from compliance_synth.design.conflicts import mechanism_conflicts, with_conflict_warnings
 from compliance_synth.design.mechanism import Mechanism
+from compliance_synth.errors import NoMechanismError
 
 __all__ = ["Rounded", "round_mechanism", "finer_roundings", "rounding_text", "grid_step"]
 
@@ -159,7 +162,6 @@ def _slots(mech, step, workspace):
         for j, p in _POSITIONS[mech.kind](mech, i):
             candidates, moved = _point_candidates(p, step, workspace)
             if not candidates:
-                from compliance_synth.errors import NoMechanismError
 
                 raise NoMechanismError(f"no multiple of {float(step):g} near {name} lies in the workspace")
             slots.append((i, j, candidates))
@@ -203,7 +205,6 @@ def _best_values(mech, G, digits, percent, angle):
     """``(score, values)``: among the ``digits``-digit neighbours of the values re-fitted to ``G``
     and of the original values (all values as they are for ``digits`` None), the combination whose
     deviation is smallest (the first of equal ones)."""
-    from compliance_synth.behaviour.achieved import refit_values, written_elements
 
     kind, target = mech.kind, mech.target
     bases = [np.asarray(mech.values, float)]
@@ -277,9 +278,6 @@ def round_mechanism(mech: Mechanism, positions=None, values: int | None = None, 
         No grid point near a component lies in the workspace, or every choice merges a spring's
         attachment points.
     """
-    from compliance_synth.design.conflicts import mechanism_conflicts, with_conflict_warnings
-    from compliance_synth.errors import NoMechanismError
-    from compliance_synth.behaviour.achieved import achieved_exact_matrix, achieved_float
 
     step = None if positions is None else grid_step(positions)
     slots, inward = _slots(mech, step, workspace) if step is not None else ([], ())
@@ -322,7 +320,6 @@ def finer_roundings(mech: Mechanism, positions=None, values: int | None = None, 
         ``{"positions": D' (Fraction) or None, "values": N' or None}``, at most two (the finer grid
         first, then more digits) or the one combined; empty when none meets the bounds.
     """
-    from compliance_synth.errors import NoMechanismError
 
     step = None if positions is None else grid_step(positions)
 

@@ -226,8 +226,8 @@ def _draw(mechanism, fmt, view, status):
         # Headless by default; never switch a backend a caller's pyplot already uses
         # (switching closes their figures). The figure below does not go through pyplot.
         matplotlib.use("Agg")
-    from .figure import build_figure
-    from .svg import PAD_INCHES, drawing_style, save_svg
+    from .figure import build_figure  # matplotlib: only when a diagram is drawn
+    from .svg import PAD_INCHES, drawing_style, save_svg  # matplotlib: only when a diagram is drawn
 
     with drawing_style():
         fig, renderer = build_figure(mechanism, view, status)

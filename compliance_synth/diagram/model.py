@@ -13,9 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from compliance_synth.design.mechanism import Mechanism
 from compliance_synth.geometry import screws
 from compliance_synth.numerics.linalg3 import norm
-from compliance_synth.design.mechanism import Mechanism
 from compliance_synth.tolerances import AT_INFINITY
 
 

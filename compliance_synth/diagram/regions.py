@@ -22,8 +22,8 @@ from __future__ import annotations
 import numpy as np
 
 from compliance_synth.geometry import screws
-from compliance_synth.numerics.linalg3 import det3, dot, norm
 from compliance_synth.geometry.regions import condition_ii, side
+from compliance_synth.numerics.linalg3 import det3, dot, norm
 
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL
 from compliance_synth.tolerances import DRAWN_DEGENERACY, RELATIVE_TIE, SCALE_FLOOR

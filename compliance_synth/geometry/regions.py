@@ -18,8 +18,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliance_synth.numerics.linalg3 import dot
 from compliance_synth.geometry.screws import join
+from compliance_synth.numerics.linalg3 import dot
 
 __all__ = ["side", "value_signs", "condition_ii"]
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL
 from compliance_synth.design.options import DEFAULT_COMPONENTS, SpecBlock
+from compliance_synth.errors import SpecError
 
 __all__ = ["synthesize_serial", "synthesize_parallel", "workspace_from_spec"]
 
@@ -28,6 +29,7 @@ def synthesize_serial(C, fixed=None, seed=0, construction=None, *, options=None,
     >>> r.positions.shape, bool((r.compliances > 0).all())
     ((5, 2), True)
     """
+    # start-up: this kind's engine module only
     from compliance_synth.synthesis.serial import synthesize_serial as engine
 
     fixed, construction, keywords = spec_form(SERIAL, fixed, construction, keywords)
@@ -45,6 +47,7 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, *, options=Non
     >>> r.directions.shape, bool((r.stiffnesses > 0).all())
     ((5, 2), True)
     """
+    # start-up: this kind's engine module only
     from compliance_synth.synthesis.parallel import synthesize_parallel as engine
 
     fixed, construction, keywords = spec_form(PARALLEL, fixed, construction, keywords)
@@ -63,6 +66,7 @@ def spec_form(kind, fixed, construction, keywords):
     """
     plain = [b for b in (fixed, construction) if b and not isinstance(b, SpecBlock)]
     if plain:
+        # start-up: pydantic only when plain data is given
         from compliance_synth.schemas.arguments import spec_arguments
 
         components = keywords.get("components", DEFAULT_COMPONENTS)
@@ -107,8 +111,9 @@ def workspace_from_spec(data):
     """
     from pydantic import ValidationError
 
-    from compliance_synth.errors import SpecError
+    # start-up: pydantic only when plain data is given
     from compliance_synth.schemas.common import format_validation_error, one_line
+    # start-up: pydantic only when plain data is given
     from compliance_synth.schemas.spec import Workspace as WorkspaceModel
 
     try:

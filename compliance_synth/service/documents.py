@@ -9,9 +9,9 @@ from dataclasses import replace
 import numpy as np
 
 from compliance_synth.behaviour.deviation import Within, bound_text, deviation_report, verdict
-from compliance_synth.errors import CsynthError, NoMechanismError
 from compliance_synth.design.mechanism import Mechanism
 from compliance_synth.design.quality import quality_of
+from compliance_synth.errors import CsynthError, NoMechanismError
 from compliance_synth.schemas.document import mechanism_document, with_comments
 from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.verification import report_dict, report_of

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from compliance_synth.errors import CsynthError
 from compliance_synth.design.mechanism import from_synthesis
 from compliance_synth.design.options import SynthesisOptions
+from compliance_synth.errors import CsynthError
 from compliance_synth.schemas.atomic import write_atomically
 from compliance_synth.schemas.spec import Units
 from compliance_synth.synthesis.core import Synthesis

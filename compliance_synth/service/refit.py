@@ -5,12 +5,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from compliance_synth.behaviour.achieved import refit_values, whitened_frame, written_elements
 from compliance_synth.design.conflicts import mechanism_conflicts, with_conflict_warnings
-from compliance_synth.errors import CsynthError, NoMechanismError
 from compliance_synth.design.mechanism import Mechanism
 from compliance_synth.design.options import SynthesisOptions
+from compliance_synth.errors import CsynthError, NoMechanismError
 from compliance_synth.verification import verify_of
-from compliance_synth.behaviour.achieved import refit_values, whitened_frame, written_elements
 from compliance_synth.verification.suspects import on_axis, realizing_row
 
 from .documents import as_mechanism, mechanism_texts

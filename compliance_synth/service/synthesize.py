@@ -7,10 +7,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from compliance_synth.behaviour.deviation import bound_text, worst_text
-from compliance_synth.errors import NoMechanismError
-from compliance_synth.design.mechanism import from_synthesis
-from compliance_synth.schemas.spec import load_spec, synthesis_options
 from compliance_synth.behaviour.target import target_of
+from compliance_synth.design.mechanism import from_synthesis
+from compliance_synth.errors import NoMechanismError
+from compliance_synth.schemas.spec import load_spec, synthesis_options
 
 from . import api
 from .documents import mechanism_texts

@@ -10,8 +10,8 @@ from dataclasses import replace
 import numpy as np
 
 from compliance_synth.design.conflicts import mechanism_conflicts
-from compliance_synth.errors import CsynthError
 from compliance_synth.design.quality import mechanism_quality
+from compliance_synth.errors import CsynthError
 from compliance_synth.tolerances import STALE_TOLERANCE
 from compliance_synth.verification import report_dict, report_of
 

@@ -10,9 +10,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from compliance_synth.synthesis import objectives, sampler
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL
+from compliance_synth.design.options import disk_radius_needed
 from compliance_synth.errors import NoMechanismError
+from compliance_synth.geometry.circle import circle_chains
+from compliance_synth.numerics.linalg3 import cholesky3, matvec, solve_lower3
+from compliance_synth.synthesis import objectives, sampler
+from compliance_synth.synthesis.remainder import (cone_directions_at, cone_matrix, conjugate_pair,
+                                                  four_component_condition, last_row_margins, orthonormal_pair)
 from compliance_synth.tolerances import CONJUGATE_TOL, REACH_LIMIT
 __all__ = ["ROUNDS", "BLOCK", "Selection", "rounds_of", "choose_free", "search_last", "AT_INFINITY_TYPE"]
 
@@ -189,7 +194,6 @@ def on_circle(judge, s, n, Mn, components, workspace, rng, rank):
     count : int
         The chains judged.
     """
-    from compliance_synth.geometry.circle import circle_chains
 
     A = n.twist_map[s]
     count = 0
@@ -261,8 +265,6 @@ def search_last(judge, s, Mn, fw, components, width, rank):
     count : int
         The directions judged.
     """
-    from compliance_synth.numerics.linalg3 import cholesky3, solve_lower3
-    from compliance_synth.synthesis.remainder import cone_directions_at, cone_matrix, last_row_margins, orthonormal_pair
 
     u = solve_lower3(cholesky3(Mn)[None, None], fw[None])  # (1, k, 3)
     k = fw.shape[0]
@@ -430,8 +432,6 @@ def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, f
     if m == 1 and k == 3:
         return _four_component_reason(kind, Mn, fw)
     if m == 1 and k == 2:
-        from compliance_synth.numerics.linalg3 import cholesky3, solve_lower3
-        from compliance_synth.synthesis.remainder import conjugate_pair
 
         L = cholesky3(Mn)
         _, r, cos = conjugate_pair(solve_lower3(L[None, None], fw[None]))
@@ -476,7 +476,6 @@ def _disk_feasible(kind, n, s, ws, k, constructed=0):
     joints the test is necessary only."""
     if kind is not SERIAL or ws.kind != "disk":
         return ""
-    from compliance_synth.design.options import disk_radius_needed
 
     need = disk_radius_needed(n.centre[s], float(n.ell[s]), ws.centre)
     if k:
@@ -505,7 +504,6 @@ def _last_beyond(kind, L, r):
     """Where the last element would be when the fixed components' condition holds but it lies
     beyond the reach limit (or at infinity), from its whitened row ``r`` ``(3,)`` on the Cholesky
     factor ``L``: ``"joint would lie … ℓ from …: it would have to be …"``."""
-    from compliance_synth.numerics.linalg3 import matvec
 
     with np.errstate(all="ignore"):
         d = float(kind.element.reach(kind.unit(matvec(L, r))))
@@ -537,8 +535,6 @@ _INSIDE = {
                "length apart, with all {count} stiffnesses positive (Eq. 24)")}
 def _four_component_reason(kind, Mn, fw):
     """The violated closed-form condition of three fixed components of four (``remainder``)."""
-    from compliance_synth.numerics.linalg3 import cholesky3, solve_lower3
-    from compliance_synth.synthesis.remainder import four_component_condition
 
     L = cholesky3(Mn)
     u = solve_lower3(L[None, None], fw[None])

@@ -16,17 +16,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from compliance_synth.synthesis import objectives, sampler
-from compliance_synth.synthesis.choice import AT_INFINITY_TYPE, ROUNDS, Selection, choose_free, rounds_of
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL, ElementKind
-from compliance_synth.errors import NoMechanismError, SpecError
 from compliance_synth.behaviour.frames import Normalization
-from compliance_synth.numerics.linalg3 import norm
-from compliance_synth.synthesis.naming import assign_free_names
-from compliance_synth.design.options import COMPONENTS, SynthesisOptions, check_workspace
-from compliance_synth.geometry.screws import point_from_twist, twist_from_point
 from compliance_synth.behaviour.realization import triple_dets, triples, values_and_residual, whitened_residual
 from compliance_synth.behaviour.target import Target, assess_target
+from compliance_synth.design.mechanism import from_synthesis
+from compliance_synth.design.options import COMPONENTS, SynthesisOptions, check_workspace
+from compliance_synth.errors import NoMechanismError, SpecError
+from compliance_synth.geometry.screws import point_from_twist, twist_from_point
+from compliance_synth.numerics.linalg3 import norm
+from compliance_synth.synthesis import objectives, sampler
+from compliance_synth.synthesis.choice import AT_INFINITY_TYPE, ROUNDS, Selection, choose_free, rounds_of
+from compliance_synth.synthesis.naming import assign_free_names
 from compliance_synth.tolerances import DEGENERACY_SHOWN_ZERO, INCIDENCE_TOL, NEAR_COINCIDENT, REACH_LIMIT
 
 __all__ = ["Synthesis", "SynthesisStack", "fields_of", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL",
@@ -117,7 +118,6 @@ class Synthesis(_Derived):
     def mechanism(self):
         """The :class:`~compliance_synth.design.mechanism.Mechanism` of this result (its own target, its
         options as settings, no units; :func:`mechanism.from_synthesis` takes others)."""
-        from compliance_synth.design.mechanism import from_synthesis
 
         return from_synthesis(self)
 

@@ -11,11 +11,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliance_synth.synthesis import sampler
 from compliance_synth.behaviour.duality import LINES, PARALLEL, POINTS, SERIAL, ElementKind
+from compliance_synth.behaviour.propositions import geometric_condition
 from compliance_synth.errors import NoMechanismError, SpecError
-from compliance_synth.numerics.linalg3 import dot, matvec, norm
 from compliance_synth.geometry.screws import twist_at_infinity, twist_from_point, wrench_from_line
+from compliance_synth.numerics.linalg3 import dot, matvec, norm
+from compliance_synth.synthesis import sampler
 from compliance_synth.tolerances import CLOSURE_RESIDUAL, DEGENERACY_MIN, INCIDENCE_TOL
 
 __all__ = ["complete_construction", "role_vectors"]
@@ -274,7 +275,6 @@ def _no_completion(kind, singular, nonpositive, draws):
 def _inadmissible(kind, v, res, M_w, E):
     """Name the failed condition; the geometric reading (Props. 3/4) is affine invariant, so it is
     evaluated in the whitened frame."""
-    from compliance_synth.behaviour.propositions import geometric_condition
 
     if not np.all(np.isfinite(v)) or not res < CLOSURE_RESIDUAL:
         return ("inadmissible: the chosen lines and points give a singular construction "

@@ -11,8 +11,8 @@ import itertools
 
 import numpy as np
 
-from compliance_synth.numerics.compensated import two_product
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL, ElementKind
+from compliance_synth.numerics.compensated import two_product
 from compliance_synth.tolerances import RELATIVE_TIE
 
 __all__ = ["assign_free_names", "candidate_order", "given_frame"]

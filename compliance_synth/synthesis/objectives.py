@@ -17,13 +17,17 @@ import math
 
 import numpy as np
 
-from compliance_synth.design.attachments import least_spring_length, spring_attachments
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL
-from compliance_synth.synthesis.naming import candidate_order, given_frame
+from compliance_synth.design.attachments import least_spring_length, spring_attachments
+from compliance_synth.design.conflicts import clearance_of, folded_back, near_pairs, segment_pairs_meet
 from compliance_synth.design.options import OBJECTIVES
 from compliance_synth.design.quality import enclosing_radius
-from compliance_synth.numerics.linalg3 import cholesky3, solve_lower3
+from compliance_synth.errors import NoMechanismError
 from compliance_synth.geometry.screws import line_from_wrench, point_from_twist
+from compliance_synth.numerics.linalg3 import cholesky3, solve_lower3
+from compliance_synth.synthesis.naming import candidate_order, given_frame
+from compliance_synth.synthesis.sliding import SLIDE_PASSES, SLIDE_STEPS, pair_conflicts, slide_candidates
+from compliance_synth.tolerances import CROSSING_MARGIN
 
 __all__ = ["metric", "within_workspace",
            "check_budget", "candidate_units", "crossing_units", "WORK_BUDGET", "CHUNK_UNITS", "conflict_counts", "occupied_points"]
@@ -197,7 +201,6 @@ def check_budget(candidates, workspace, errors, objective=None, points=5, compon
     -------
     None
     """
-    from compliance_synth.errors import NoMechanismError
 
     units = candidate_units(workspace, objective, points, components, crossings)
     work = int(candidates) * units
@@ -439,7 +442,6 @@ def _chain_conflict_plan(kind, selection, m):
 def _suspension_conflict_plan(kind, selection, m):
     """The work per candidate and the counting function of a suspension's conflicts: the
     attachments as :func:`within_workspace` finds them (a chord per spring and vertex), then pairs."""
-    from compliance_synth.synthesis.sliding import SLIDE_PASSES, SLIDE_STEPS
 
     slide = 4 * m * m * (1 + SLIDE_PASSES * (len(SLIDE_STEPS) + 1))  # the pairs of each trial offset
     return max(slide, _units(selection.workspace, 4, m)), _suspension_conflicts
@@ -448,8 +450,6 @@ def _suspension_conflict_plan(kind, selection, m):
 def _conflict_frame(n, E, selection):
     """What both kinds' counts share: clearance and crossing margin ``(S, 1, 1)``, the pairs
     ``i < j`` of slots and which of them count (not both fixed)."""
-    from compliance_synth.design.conflicts import clearance_of
-    from compliance_synth.tolerances import CROSSING_MARGIN
 
     ell = n.ell[:, None, None]
     m, k = E.shape[2], len(selection.fixed_names)
@@ -460,7 +460,6 @@ def _conflict_frame(n, E, selection):
 
 def _chain_conflicts(kind, n, E, selection, inner):
     """``(S, N)``: joints closer than the clearance, and (``inner``) crossing or folded-back links."""
-    from compliance_synth.design.conflicts import folded_back, near_pairs, segment_pairs_meet
 
     clearance, margin, m, k, i, j, free = _conflict_frame(n, E, selection)
     raw = _raw(kind, n, E)
@@ -484,7 +483,6 @@ def _suspension_conflicts(kind, n, E, selection):
     """``(S, N)``: pairs of springs whose attachment points are closer than the clearance, or
     whose segments between them meet, the free springs' segments slid off conflicts first
     (:mod:`sliding`, as the result's attachments are)."""
-    from compliance_synth.synthesis.sliding import pair_conflicts, slide_candidates
 
     clearance, margin, m, k, i, j, free = _conflict_frame(n, E, selection)
     ell = n.ell[:, None, None]

@@ -10,11 +10,11 @@ from __future__ import annotations
 import numpy as np
 
 from compliance_synth.behaviour.duality import PARALLEL
-from compliance_synth.errors import guarded
 from compliance_synth.design.options import options_of
+from compliance_synth.errors import guarded
 from compliance_synth.geometry.screws import line_from_wrench, wrench_from_line
-from compliance_synth.synthesis.sliding import mounted_attachments
 from compliance_synth.synthesis.core import Synthesis, SynthesisStack, fields_of, synthesize
+from compliance_synth.synthesis.sliding import mounted_attachments
 
 __all__ = ["ParallelResult", "ParallelStack", "synthesize_parallel", "fixed_springs"]
 

@@ -22,8 +22,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliance_synth.numerics.linalg3 import cholesky3, dot, lstsq_columns, matvec, norm, quiet, solve_lower3, spd_inverse3
 from compliance_synth.behaviour.realization import design_matrix, sym_unvec, sym_vec
+from compliance_synth.numerics.jacobi import eigh3
+from compliance_synth.numerics.linalg3 import (cholesky3, dot, lstsq_columns, matvec, norm, quiet, solve_lower3,
+                                               spd_inverse3)
 from compliance_synth.tolerances import CONJUGATE_TOL
 
 __all__ = ["pd_values", "rank_two", "rank_one", "conjugate_pair", "four_component_condition", "FIXED_SHARE",
@@ -414,7 +416,6 @@ def cone_directions_at(Q, t, half):
     -------
     ndarray, shape (N, 3)
     """
-    from compliance_synth.numerics.jacobi import eigh3
 
     lam, V = eigh3(Q)
     positive = lam > 0

@@ -20,11 +20,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliance_synth.synthesis import remainder
-from compliance_synth.geometry.construction import construct
 from compliance_synth.behaviour.duality import ElementKind
-from compliance_synth.numerics.linalg3 import cholesky3, matmul, matvec, norm, quiet, solve_lower3
 from compliance_synth.behaviour.realization import triple_dets, values_by_solve, whitened_residual
+from compliance_synth.geometry.construction import construct
+from compliance_synth.numerics.linalg3 import cholesky3, matmul, matvec, norm, quiet, solve_lower3
+from compliance_synth.synthesis import remainder
 from compliance_synth.tolerances import DEGENERACY_MIN  # named with its reason in tolerances; importable from here
 
 __all__ = ["DEGENERACY_MIN", "free_candidates", "score", "orthonormal_columns"]

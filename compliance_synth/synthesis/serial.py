@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from compliance_synth.behaviour.duality import SERIAL
-from compliance_synth.errors import guarded
 from compliance_synth.design.options import options_of
+from compliance_synth.errors import guarded
 from compliance_synth.geometry.screws import point_from_twist, twist_from_point
 from compliance_synth.synthesis.core import Synthesis, SynthesisStack, fields_of, synthesize
 

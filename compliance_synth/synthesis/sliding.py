@@ -17,6 +17,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from compliance_synth.design.attachments import least_spring_length, spring_attachments
+from compliance_synth.design.conflicts import clearance_of, near_pairs, segment_pairs_meet
+from compliance_synth.synthesis.naming import candidate_order
+from compliance_synth.tolerances import CROSSING_MARGIN
+
 __all__ = ["SLIDE_STEPS", "SLIDE_PASSES", "slide_room", "pair_conflicts", "slide_segments", "slide_candidates",
            "mounted_attachments"]
 
@@ -66,7 +71,6 @@ def pair_conflicts(A, B, clearance, margin):
     -------
     ndarray of bool, shape (...)
     """
-    from compliance_synth.design.conflicts import near_pairs, segment_pairs_meet
 
     out = segment_pairs_meet(A[..., 0, :], A[..., 1, :], B[..., 0, :], B[..., 1, :], margin)
     for x in range(2):
@@ -154,7 +158,6 @@ def slide_candidates(kind, n, E, selection, points, directions, attachments, cle
     -------
     ndarray, shape (S, N, m, 2, 2)
     """
-    from compliance_synth.synthesis.naming import candidate_order
 
     k = len(selection.fixed_names)
     room = slide_room(points, directions, attachments, selection.workspace)
@@ -192,9 +195,6 @@ def mounted_attachments(points, directions, ell, fixed, min_clearance, workspace
     -------
     ndarray, shape (..., n, 2, 2)
     """
-    from compliance_synth.design.conflicts import clearance_of
-    from compliance_synth.tolerances import CROSSING_MARGIN
-    from compliance_synth.design.attachments import least_spring_length, spring_attachments
 
     with np.errstate(invalid="ignore"):  # the NaN rows of a stack's failed elements stay NaN
         att, _ = spring_attachments(points, directions, ell, workspace, least_spring_length(min_length, ell))

@@ -8,8 +8,8 @@ import itertools
 import numpy as np
 
 from compliance_synth.behaviour.duality import KINDS, LINES, POINTS
-from compliance_synth.numerics.linalg3 import U, dot, matvec, norm
 from compliance_synth.geometry.screws import join, meet, point_from_twist, wrench_from_line
+from compliance_synth.numerics.linalg3 import U, dot, matvec, norm
 from compliance_synth.tolerances import INCIDENCE_TOL, REACH_LIMIT
 
 __all__ = ["join_names", "degeneracies", "far_distances", "attachment_checks"]

@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from compliance_synth.behaviour.realization import PAIRINGS, pairing_terms, sym_unvec, sym_vec, whitened_deviation
 from compliance_synth.numerics.jacobi import eigh3, lstsq_min_norm, numerical_rank, svd_jacobi
 from compliance_synth.numerics.linalg3 import lstsq_columns, matmul, nonnegative_least_squares, norm
-from compliance_synth.behaviour.realization import PAIRINGS, pairing_terms, sym_unvec, sym_vec, whitened_deviation
 from compliance_synth.tolerances import INCIDENCE_TOL, SCALE_FLOOR, ZERO_LEVERAGE
 
 __all__ = ["pairings", "rank", "equality", "finish_equality", "computed_values", "general_equality"]

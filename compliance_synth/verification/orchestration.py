@@ -7,13 +7,15 @@ import numpy as np
 from compliance_synth.behaviour.accuracy import exact_error, tolerance
 from compliance_synth.behaviour.achieved import achieved_exact_matrix, achieved_float, whitened_frame, written_elements
 from compliance_synth.behaviour.duality import KINDS
-from compliance_synth.errors import CsynthError
-from compliance_synth.numerics.linalg3 import matvec
 from compliance_synth.behaviour.propositions import centre_region
 from compliance_synth.behaviour.realization import PAIRINGS, degeneracy, triples
 from compliance_synth.behaviour.target import Target, target_of
+from compliance_synth.errors import CsynthError
+from compliance_synth.numerics.linalg3 import matvec
 from compliance_synth.tolerances import DEGENERACY_MIN
+
 from .degeneracies import attachment_checks, degeneracies, far_distances
+from .diagnosis import Findings, diagnose, suspect_line
 from .equality import computed_values, equality, finish_equality, general_equality, pairings, rank
 from .report import ComponentCheck, InequalityCheck, VerificationReport, report_dict
 
@@ -165,7 +167,6 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         # --tol asks for more than the file's numbers can show: say that, not a geometric failure
         diagnosis = finer_than_tau(eps, tau, own_tau)
     elif not realized:
-        from .diagnosis import Findings, diagnose
 
         diagnosis = diagnose(Findings(kind, names, frame.M, E, v, computed, v_unit, computed_unit, frame.col,
                                       given, eps, tau, equality_block, determined, r, found, att, holds,
@@ -174,7 +175,6 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     if not realized and given and eps > tau and np.isfinite(eps) and not finer:
         culprits = _culprits(kind, frame, known, target, target_form, written, v, names)
         if culprits:
-            from .diagnosis import suspect_line
 
             diagnosis.append(suspect_line(kind, culprits[0], float(frame.n.ell), tau, units))
     achieved = achieved_float(exact, kind.form, target_form, known)

@@ -29,9 +29,9 @@ import numpy as np
 from compliance_synth.behaviour.accuracy import exact_error
 from compliance_synth.behaviour.achieved import achieved_exact_matrix
 from compliance_synth.behaviour.duality import LINES, POINTS
-from compliance_synth.numerics.linalg3 import eigvalsh_extremes3, lstsq_columns, matvec, solve_lower3
 from compliance_synth.behaviour.realization import sym_vec, whitened_deviation
 from compliance_synth.geometry.screws import line_from_wrench, point_from_twist
+from compliance_synth.numerics.linalg3 import eigvalsh_extremes3, lstsq_columns, matvec, solve_lower3
 from compliance_synth.tolerances import REFIT_PROGRESS
 
 __all__ = ["suspects", "component_fit", "value_fit", "realizing_row", "on_axis", "rotation_degrees"]
