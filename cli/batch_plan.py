@@ -187,7 +187,6 @@ def _make_folders(folders):
             raise UsageError(f"{folder}: output folder not writable: {exc.strerror or exc}") from None
 
 
-
 def not_regular(path) -> str | None:
     """What a path that exists but is not a regular file is, found with ``stat`` (which never opens it).
 

@@ -239,7 +239,6 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
         typer.echo("--json and -o - would both write to stdout: give -o a file", err=True)
         return 2
     if output is None:
-
         stem = "stdin" if str(path) == "-" else stem_of(Path(path).name)
         output = (Path(".") if str(path) == "-" else Path(path).parent) / f"{stem}.refit.mechanism.yaml"
     code, mech, report = _verify_one(path, tol, round_digits)

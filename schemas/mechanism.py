@@ -249,7 +249,6 @@ class MechanismFile(Strict):
         return getattr(self, self.kind.components)
 
 
-
 def _joint(item):
     """A file's joint as the engine's :class:`~compliance_synth.design.components.Joint`."""
 
@@ -278,7 +277,6 @@ def _settings_of(model: MechanismFile):
     given = model.settings.model_dump(exclude_none=True) if model.settings is not None else {}
     given.setdefault("components", len(model.components))
     if "workspace" in given:
-
         try:
             given["workspace"] = Workspace.model_validate(given["workspace"]).region()
         except ValueError as exc:

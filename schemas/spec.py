@@ -242,6 +242,9 @@ class _Spec(Strict):
                                       description="number of joints or springs, 3 to 8 (default 5)")
     min_clearance: Optional[Number] = None
     avoid_crossings: Optional[bool] = Field(default=None, strict=True)
+    types: Optional[list[str]] = Field(default=None, description=(
+        "one letter a slot: serial R (revolute) / P (prismatic), parallel L (line spring) / T (torsional "
+        "spring); components defaults to its length"))
     _options = PrivateAttr(default=None)
 
     @model_validator(mode="after")
@@ -251,7 +254,6 @@ class _Spec(Strict):
         for form in ("compliance", "stiffness"):  # a principal form becomes its matrix, remembered
             given = getattr(self, form)
             if isinstance(given, PrincipalForm):
-
                 matrix = GivenMatrix(matrix_from_principal(form, given.centre, given.translational, given.angle,
                                                            given.rotational))
                 matrix.given = given.model_dump()
@@ -266,8 +268,10 @@ class _Spec(Strict):
 
     @property
     def n(self) -> int:
-        """The number of components (``components:``, default 5)."""
-        return self.components if self.components is not None else DEFAULT_COMPONENTS
+        """The number of components (``components:``; else the number of ``types``; else 5)."""
+        if self.components is not None:
+            return self.components
+        return len(self.types) if self.types is not None else DEFAULT_COMPONENTS
 
     @property
     def matrix(self):
@@ -285,7 +289,6 @@ class SerialSpec(_Spec):
     mechanism: Optional[Literal["serial"]] = None
     fixed: Optional[dict[str, Point]] = Field(default=None, json_schema_extra=_fixed_names("J"))
     construction: Optional[SerialConstruction] = None
-
 
 
 class ParallelSpec(_Spec):
@@ -416,7 +419,8 @@ def spec_options(spec):
         seed=spec.seed if spec.seed is not None else 0, samples=spec.samples, objective=spec.objective,
         workspace=spec.workspace.region() if spec.workspace is not None else None,
         min_clearance=spec.min_clearance, avoid_crossings=spec.avoid_crossings,
-        min_spring_length=getattr(spec, "min_spring_length", None))
+        min_spring_length=getattr(spec, "min_spring_length", None),
+        types=tuple(spec.types) if spec.types is not None else None)
 
 
 def synthesis_options(spec, seed: int | None = None, designs: int = 1):

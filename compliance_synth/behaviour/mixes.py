@@ -14,7 +14,11 @@ what a mix of types can realize is decided by which elements of each type lie in
   parallel lines when e₃ ∈ range(K)), one line for r = 1 (none for pure torsion, range(K) = e₃).
 
 A family of one element can hold one component only: two equal elements (coincident joints,
-duplicate directions) are degenerate, so they count as not realizable.  Then a mix of ``f``
+duplicate directions) are degenerate, so they count as not realizable.  Likewise elements at
+infinity beyond the dimension of their span in the range are degenerate (the degeneracy is judged
+over every r-subset, docs/definitions.md): three prismatic twists all lie in Π, so for r = 3 at most
+two prismatic joints (and for r = 2, c_φ > 0, at most one) — the at-infinity family counts as
+``r − 1`` then, unless the whole range lies at infinity (c_φ = 0).  Then a mix of ``f``
 components of the finite type (revolute, line) and ``a`` at infinity (prismatic, torsional)
 realizes the behaviour iff each count fits its family, ``f + a ≥ r`` (the elements span the
 range), and ``f ≥ 1`` unless the range lies in the span of the elements at infinity (c_φ = 0;
@@ -25,7 +29,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["MANY", "LETTERS", "Families", "families", "realizes", "smallest_mix", "mix_text"]
+__all__ = ["MANY", "LETTERS", "Families", "families", "realizes", "smallest_mix", "nearest_mix", "mix_text"]
 
 # A family with infinitely many distinct elements (a plane of points, a pencil of lines, …).
 MANY = float("inf")
@@ -81,14 +85,14 @@ def families(mechanism: str, rank: int, infinity_only: bool = False, couple_in_r
     Examples
     --------
     >>> families("serial", 3)
-    Families(mechanism='serial', rank=3, finite=inf, at_infinity=inf, needs_finite=True)
+    Families(mechanism='serial', rank=3, finite=inf, at_infinity=2, needs_finite=True)
     >>> families("parallel", 2, couple_in_range=False).at_infinity
     0
     """
     if mechanism == "serial":
         if infinity_only:  # range(C) ⊆ Π: prismatic directions only, an r-dimensional family
             return Families(mechanism, rank, 0, MANY if rank >= 2 else 1, False)
-        prismatic = {3: MANY, 2: 1, 1: 0}[rank]  # directions in range ∩ Π, of dimension r − 1
+        prismatic = rank - 1  # range ∩ Π has dimension r − 1: more prismatic twists than that are dependent
         return Families(mechanism, rank, MANY if rank >= 2 else 1, prismatic, True)
     if infinity_only:  # pure torsion k e₃e₃ᵀ
         return Families(mechanism, 1, 0, 1, False)
@@ -103,8 +107,8 @@ def realizes(fam: Families, finite: int, at_infinity: int) -> bool:
     Examples
     --------
     >>> pd = families("serial", 3)
-    >>> realizes(pd, 1, 2), realizes(pd, 2, 1), realizes(pd, 0, 3), realizes(pd, 2, 0)
-    (True, True, False, False)
+    >>> realizes(pd, 1, 2), realizes(pd, 2, 1), realizes(pd, 0, 3), realizes(pd, 2, 0), realizes(pd, 1, 3)
+    (True, True, False, False, False)
     >>> realizes(families("parallel", 3), 2, 1), realizes(families("parallel", 3), 3, 2)
     (True, False)
     """
@@ -134,6 +138,22 @@ def smallest_mix(fam: Families, most: int = 8):
         for at_infinity in range(total + 1):
             if realizes(fam, total - at_infinity, at_infinity):
                 return total - at_infinity, at_infinity
+    return None
+
+
+def nearest_mix(fam: Families, finite: int, at_infinity: int, most: int = 8):
+    """The realizing mix nearest to one that does not realize: as many components if possible (else
+    the fewest more), keeping as many elements at infinity as it can; None if none realizes.
+
+    Examples
+    --------
+    >>> nearest_mix(families("serial", 3), 0, 3), nearest_mix(families("serial", 3), 1, 1)
+    ((1, 2), (2, 1))
+    """
+    for total in range(max(1, finite + at_infinity), most + 1):
+        for k in range(min(at_infinity, total), -1, -1):
+            if realizes(fam, total - k, k):
+                return total - k, k
     return None
 
 

@@ -156,7 +156,6 @@ def assess_target(M, form: str, field: str | None = None):
     sym, errors, n, tau = assess_behaviours(M, form, field)
     bad = np.array([e is not None for e in errors], dtype=bool)
     if bad.any():
-
         sym[bad] = np.diag([1.0, 1.0, 1.0])
         n = normalization(sym, form)
     return Target(sym, form, n, tau), errors

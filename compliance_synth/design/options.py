@@ -17,6 +17,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL, ElementKind
+from compliance_synth.behaviour.mixes import LETTERS
 from compliance_synth.design.attachments import least_spring_length, spring_attachments
 from compliance_synth.errors import NoMechanismError, SpecError
 from compliance_synth.geometry.screws import line_from_wrench, point_from_twist
@@ -79,6 +80,10 @@ class SynthesisOptions:
         Prefer designs without conflicts (None: not asked, as False).
     min_spring_length : float or None
         Parallel only: least distance between a spring's attachment points (None: ℓ/4).
+    types : tuple of str or None
+        One letter a slot (``R``/``P`` serial: revolute, prismatic; ``L``/``T`` parallel: line,
+        torsional spring; :mod:`compliance_synth.behaviour.mixes`), ``components`` of them; None:
+        every slot of the finite type (revolute joints, line springs), as without ``types``.
 
     Examples
     --------
@@ -104,8 +109,11 @@ class SynthesisOptions:
     min_clearance: float | None = None
     avoid_crossings: bool | None = None
     min_spring_length: float | None = None
+    types: tuple | None = None
 
     def __post_init__(self):
+        if self.types is not None and not isinstance(self.types, tuple) and isinstance(self.types, (list, str)):
+            object.__setattr__(self, "types", tuple(self.types))
         check_options(self)
 
     @classmethod
@@ -143,6 +151,9 @@ class SynthesisOptions:
         if plain:
             raise SpecError(f"plain spec data is validated by the spec file's models first: call "
                             f"compliance_synth.synthesize_{kind.mechanism}, which does", plain[0])
+        types = options.get("types")
+        if types is not None and "components" not in options and isinstance(types, (list, tuple, str)):
+            options = {**options, "components": len(types)}  # ``components`` defaults to len(types)
         return cls(kind, fixed=dict(fixed or {}), construction=construction, seed=seed, **options)
 
     @property
@@ -278,6 +289,56 @@ def check_options(o: SynthesisOptions) -> None:
                         f"workspace data ({{box: ...}}, {{disk: ...}} or {{polygon: ...}}), got "
                         f"{type(o.workspace).__name__}", "workspace")
     _check_construction(o)
+    check_types(o)
+
+
+# What a typed synthesis does not take yet (each would need its typed counterpart: fixed entries
+# with a type, prismatic/torsional components in a workspace, distinct designs of a mix).
+_NOT_WITH_TYPES = ("fixed", "construction", "workspace", "designs", "objective", "avoid_crossings")
+
+
+def check_types(o):
+    """``types``: one letter of the kind's (``R``/``P`` or ``L``/``T``) per slot, ``components`` of
+    them; with a slot at infinity (``P``, ``T``), none of the options a typed synthesis does not
+    take yet.
+
+    Raises
+    ------
+    SpecError
+        Naming ``types`` (or the option it cannot be combined with).
+
+    Examples
+    --------
+    >>> from compliance_synth.behaviour.duality import SERIAL
+    >>> SynthesisOptions(SERIAL, components=3, types=["R", "P", "P"]).types
+    ('R', 'P', 'P')
+    >>> try:
+    ...     SynthesisOptions(SERIAL, components=3, types=("R", "L", "P"))
+    ... except SpecError as exc:
+    ...     print(exc)
+    types[1]: expected R (revolute) or P (prismatic) for a serial mechanism, got 'L'
+    """
+    if o.types is None:
+        return
+    letters = LETTERS[o.kind.mechanism]
+    words = {"R": "revolute", "P": "prismatic", "L": "line spring", "T": "torsional spring"}
+    if not isinstance(o.types, tuple):
+        raise SpecError(f"expected a list of letters ({'/'.join(letters)}), got {type(o.types).__name__}", "types")
+    for i, t in enumerate(o.types):
+        if t not in letters:
+            raise SpecError(f"expected {letters[0]} ({words[letters[0]]}) or {letters[1]} ({words[letters[1]]}) "
+                            f"for a {o.kind.mechanism} mechanism, got {t!r}", f"types[{i}]")
+    if len(o.types) != o.components:
+        raise SpecError(f"{len(o.types)} letters for {o.components} components (components defaults to "
+                        "the number of letters)", "types")
+    if letters[1] in o.types:
+        given = [name for name, on in (("fixed", bool(o.fixed)), ("construction", o.construction is not None),
+                                       ("workspace", o.workspace is not None), ("designs", o.designs != 1),
+                                       ("objective", o.objective not in (None, "spread")),
+                                       ("avoid_crossings", bool(o.avoid_crossings))) if on]
+        if given:
+            raise SpecError(f"{given[0]} is not yet supported with a {words[letters[1]]} in types "
+                            "(a typed synthesis places every component itself)", "types")
 
 
 def _check_construction(o):

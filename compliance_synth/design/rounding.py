@@ -162,7 +162,6 @@ def _slots(mech, step, workspace):
         for j, p in _POSITIONS[mech.kind](mech, i):
             candidates, moved = _point_candidates(p, step, workspace)
             if not candidates:
-
                 raise NoMechanismError(f"no multiple of {float(step):g} near {name} lies in the workspace")
             slots.append((i, j, candidates))
             if moved and name not in inward:

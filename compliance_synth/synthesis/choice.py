@@ -432,7 +432,6 @@ def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, f
     if m == 1 and k == 3:
         return _four_component_reason(kind, Mn, fw)
     if m == 1 and k == 2:
-
         L = cholesky3(Mn)
         _, r, cos = conjugate_pair(solve_lower3(L[None, None], fw[None]))
         head = f"no admissible three-{kind.component} mechanism with these two fixed {kind.component}s: "

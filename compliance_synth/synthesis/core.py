@@ -28,6 +28,7 @@ from compliance_synth.numerics.linalg3 import norm
 from compliance_synth.synthesis import objectives, sampler
 from compliance_synth.synthesis.choice import AT_INFINITY_TYPE, ROUNDS, Selection, choose_free, rounds_of
 from compliance_synth.synthesis.naming import assign_free_names
+from compliance_synth.synthesis.typed import TYPE_NAMES, typed_elements, typed_slots
 from compliance_synth.tolerances import DEGENERACY_SHOWN_ZERO, INCIDENCE_TOL, NEAR_COINCIDENT, REACH_LIMIT
 
 __all__ = ["Synthesis", "SynthesisStack", "fields_of", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL",
@@ -93,6 +94,11 @@ class Synthesis(_Derived):
         (:func:`sliding.mounted_attachments`); None for a chain.
     options : options.SynthesisOptions
         What produced it (recorded as its Mechanism's settings).
+    types : tuple of str or None
+        Each slot's component type (``"revolute"`` / ``"prismatic"``, ``"line"`` / ``"torsional"``)
+        of a synthesis with ``types`` that has a slot at infinity; None: every slot of the finite
+        type (revolute joints, line springs).  A prismatic element is ``[nx, ny, 0]`` with
+        ``|n| = 1``, a torsional one ``[0, 0, 1]`` (Eqs. 1, 4).
     """
 
     kind: ElementKind
@@ -111,6 +117,7 @@ class Synthesis(_Derived):
     given_points: dict = field(default_factory=dict)
     attachments: np.ndarray | None = None
     options: SynthesisOptions | None = None
+    types: tuple | None = None
 
     ok = True  # a single call that returns has succeeded (a failure raises)
 
@@ -356,6 +363,8 @@ def synthesize(kind: ElementKind, M, options: SynthesisOptions, fixed=None, fixe
                M.ndim == 2, [None] * S, [[] for _ in range(S)], designs, construction is not None, workspace)
 
     sym, n, tau = _validate(job, flat) if given is None else _as_stack(given, kind.form, S)
+    if typed_slots(kind, o.types) is not None:
+        return _typed(job, o, sym, n, tau, seeds)
     fw, waived = _fix(job, n)
     if workspace is not None:
         check_workspace(kind, workspace, o.min_spring_length, n, job.fixed_names, job.fixed_raw, job.errors, tau)
@@ -383,6 +392,22 @@ def synthesize(kind: ElementKind, M, options: SynthesisOptions, fixed=None, fixe
     job.stop_single()
     result = _result(job, M, sym, n, tau, E_raw, Ew_final, v, residual, deg, seeds, items)
     return dataclasses.replace(result, options=o)
+
+
+def _typed(job, o, sym, n, tau, seeds):
+    """A synthesis with slots at infinity (prismatic joints, torsional springs): one target, the
+    typed tight frame of :mod:`.typed`, judged as any candidate is (positive values, ε within τ)."""
+    if not job.single:
+        raise SpecError("a synthesis with types takes one target (call it once per target of a stack)", "types")
+    job.stop_single()
+    E_raw, E_w, v, residual, deg = typed_elements(job.kind, n.take(0), o.types, int(seeds[0]), o.samples)
+    if not residual <= float(tau[0]):
+        raise NoMechanismError(f"no admissible mechanism: realization error {residual:.2e} exceeds the tolerance "
+                               f"{float(tau[0]):.2e}")
+    return Synthesis(kind=job.kind, target=sym.reshape(3, 3), elements=E_raw, values=v,
+                     fixed=np.zeros(job.n, dtype=bool), degeneracy=deg, residual=residual, seed=int(seeds[0]),
+                     warnings=(), construction=None, normalization=n.take(0), tau=float(tau[0]),
+                     whitened=(n.whitened[0], E_w), options=o, types=tuple(TYPE_NAMES[t] for t in o.types))
 
 
 def _given_points(fixed_names, fixed_points):

@@ -162,7 +162,12 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, *, options=Non
     names = PARALLEL.names_of(w.shape[-2])
     ell = result.normalization.ell.reshape(*w.shape[:-2], 1)
     fields["given_points"] = points
-    fields["attachments"] = mounted_attachments(
+    types = getattr(result, "types", None)
+    torsional = np.array([t == "torsional" for t in types]) if types is not None else np.zeros(len(names), bool)
+    w = np.where(torsional[:, None], [1.0, 0.0, 0.0], w)  # a torsional spring has no axis to mount on
+    attachments = mounted_attachments(
         _axis_points(w, result.normalization.centre, names, points), line_from_wrench(w)[1], ell, result.fixed,
         result.min_clearance, options.workspace, options.min_spring_length, result.avoid_crossings)
+    attachments[..., torsional, :, :] = np.nan
+    fields["attachments"] = attachments
     return (ParallelStack if isinstance(result, SynthesisStack) else ParallelResult)(**fields)

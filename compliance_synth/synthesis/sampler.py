@@ -30,7 +30,6 @@ from compliance_synth.tolerances import DEGENERACY_MIN  # named with its reason 
 __all__ = ["DEGENERACY_MIN", "free_candidates", "score", "orthonormal_columns"]
 
 
-
 def orthonormal_columns(G):
     """Orthonormalize the three columns of ``G`` ``(..., m, 3)`` (m ≥ 3) by Cholesky QR, twice.
 

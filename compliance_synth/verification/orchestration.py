@@ -167,7 +167,6 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         # --tol asks for more than the file's numbers can show: say that, not a geometric failure
         diagnosis = finer_than_tau(eps, tau, own_tau)
     elif not realized:
-
         diagnosis = diagnose(Findings(kind, names, frame.M, E, v, computed, v_unit, computed_unit, frame.col,
                                       given, eps, tau, equality_block, determined, r, found, att, holds,
                                       region, lev))
@@ -175,7 +174,6 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     if not realized and given and eps > tau and np.isfinite(eps) and not finer:
         culprits = _culprits(kind, frame, known, target, target_form, written, v, names)
         if culprits:
-
             diagnosis.append(suspect_line(kind, culprits[0], float(frame.n.ell), tau, units))
     achieved = achieved_float(exact, kind.form, target_form, known)
     return VerificationReport(

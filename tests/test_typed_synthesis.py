@@ -1,0 +1,178 @@
+"""Typed slots: which mixes of revolute/prismatic joints and line/torsional springs realize a positive
+definite behaviour (the rule of compliance_synth.behaviour.mixes, Sec. 2.3), reproduced by the typed
+synthesis through the API, each result judged by its exact ε recomputed from the elements and values
+it returns; the canonical designs (a revolute joint at the compliance centre with two prismatic ones;
+two lines through the stiffness centre with a torsional spring); the spec's ``types`` and its exit
+codes."""
+from __future__ import annotations
+
+import itertools
+from fractions import Fraction
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import compliance_synth as cs
+from compliance_synth.behaviour.accuracy import exact_error
+from compliance_synth.behaviour.mixes import families, realizes
+from compliance_synth.cli.main import app
+from compliance_synth.errors import NoMechanismError, SpecError
+from compliance_synth.tolerances import INCIDENCE_TOL
+
+PAPER_C = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
+
+# The mixes of the acceptance, and a few more: (finite, at infinity).
+MIXES = [(1, 0), (2, 0), (3, 0), (0, 1), (0, 2), (0, 3), (1, 1), (2, 1), (1, 2), (1, 3), (2, 2), (3, 1), (3, 2)]
+
+
+def _exact_epsilon(result, form):
+    """ε of the result's elements and values as returned (exact sums of their floats)."""
+    E = [[Fraction(float(x)) for x in row] for row in result.elements]
+    V = [Fraction(float(v)) for v in result.values]
+    M = [[sum(v * e[i] * e[j] for v, e in zip(V, E)) for j in range(3)] for i in range(3)]
+    return exact_error(result.target, form, M, form)
+
+
+def _targets(rng, count):
+    """Random positive definite compliances: centre within 3, D's axes 1..10, ℓ from 0.3 to 3."""
+    out = []
+    for _ in range(count):
+        a, b = rng.uniform(1.0, 10.0, 2)
+        g = rng.standard_normal(2)
+        c, s = g / np.sqrt(g @ g)
+        R = np.array([[c, -s], [s, c]])
+        D = R @ np.diag([a, b]) @ R.T
+        c_phi = rng.uniform(0.3, 3.0) ** -2 * (a + b) / 2
+        x, y = rng.uniform(-3.0, 3.0, 2)
+        T = np.array([[1.0, 0.0, y], [0.0, 1.0, -x], [0.0, 0.0, 1.0]])
+        C0 = np.zeros((3, 3))
+        C0[:2, :2], C0[2, 2] = D, c_phi
+        out.append(T @ C0 @ T.T)
+    return out
+
+
+def _run(kind, M, f, k, seed):
+    letters = ("R", "P") if kind == "serial" else ("L", "T")
+    types = [letters[0]] * f + [letters[1]] * k
+    if kind == "serial":
+        return cs.synthesize_serial(M, types=types, seed=seed)
+    return cs.synthesize_parallel(np.linalg.inv(M), types=types, seed=seed)
+
+
+def _cell(kind, f, k, targets):
+    """For each target: realized (ε ≤ τ, positive values) or exit 3 naming a mix (SpecError for
+    fewer than three components)."""
+    outcomes = []
+    for s, M in enumerate(targets):
+        try:
+            r = _run(kind, M, f, k, s)
+        except NoMechanismError as exc:
+            outcomes.append(("refused", str(exc)))
+            continue
+        except SpecError as exc:  # fewer components than csynth builds
+            outcomes.append(("invalid", str(exc)))
+            continue
+        form = "compliance" if kind == "serial" else "stiffness"
+        eps = _exact_epsilon(r, form)
+        outcomes.append(("realized" if eps <= r.tau and np.all(r.values > 0) else f"wrong ε={eps:.2e}", ""))
+    return outcomes
+
+
+@pytest.mark.parametrize("kind", ["serial", "parallel"])
+@pytest.mark.parametrize("mix", MIXES, ids=[f"{f}F+{k}I" for f, k in MIXES])
+def test_the_rule_is_what_synthesis_does(kind, mix):
+    """Realized iff the rule says so (PD targets; fewer than three components are exit 2)."""
+    f, k = mix
+    rule = realizes(families(kind, 3), f, k)
+    outcomes = _cell(kind, f, k, _targets(np.random.default_rng(100 + 10 * f + k), 6))
+    if f + k < 3:
+        assert all(o == "invalid" for o, _ in outcomes), outcomes
+        return
+    if rule:
+        assert all(o == "realized" for o, _ in outcomes), outcomes
+    else:
+        assert all(o == "refused" and "the nearest mix that does" in m for o, m in outcomes), outcomes
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", ["serial", "parallel"])
+def test_the_rule_over_fifty_targets_per_cell(kind):
+    targets = _targets(np.random.default_rng(7), 50)
+    for f, k in MIXES:
+        if f + k < 3:
+            continue
+        outcomes = _cell(kind, f, k, targets)
+        want = "realized" if realizes(families(kind, 3), f, k) else "refused"
+        assert [o for o, _ in outcomes] == [want] * 50, (kind, f, k, outcomes[:3])
+
+
+@pytest.mark.parametrize("c_phi", [1e-4, 1e-6, 1e-8])
+def test_the_near_translational_stage_has_its_revolute_joint_at_the_centre(c_phi):
+    """D = diag(0.01, 0.005) mm/N at (30, 20) mm, stiff in rotation: with types [R, P, P] the
+    revolute joint lies at the compliance centre (within the incidence tolerance of ℓ) and ε ≤ τ —
+    where revolute joints alone reach ~2.3 ℓ from it."""
+    x, y = 30.0, 20.0
+    T = np.array([[1.0, 0.0, y], [0.0, 1.0, -x], [0.0, 0.0, 1.0]])
+    C = T @ np.diag([0.01, 0.005, c_phi]) @ T.T
+    r = cs.synthesize_serial(C, types=["R", "P", "P"], seed=0)
+    ell = float(r.normalization.ell)
+    assert r.types == ("revolute", "prismatic", "prismatic")
+    assert np.hypot(*(r.positions[0] - [x, y])) <= INCIDENCE_TOL * ell
+    assert np.all(r.elements[1:, 2] == 0.0) and np.allclose(np.hypot(*r.elements[1:, :2].T), 1.0, rtol=0, atol=1e-15)
+    assert _exact_epsilon(r, "compliance") <= r.tau and np.all(r.values > 0)
+    plain = cs.synthesize_serial(C, seed=0)
+    assert np.max(np.hypot(*(plain.positions - [x, y]).T)) > ell  # revolute-only chains spread out
+
+
+def test_two_lines_and_a_torsional_spring_pass_through_the_stiffness_centre():
+    K = np.linalg.inv(PAPER_C)
+    r = cs.synthesize_parallel(K, types=["L", "T", "L"], seed=2)
+    assert r.types == ("line", "torsional", "line") and r.elements[1].tolist() == [0.0, 0.0, 1.0]
+    centre, ell = r.normalization.centre, float(r.normalization.ell)
+    # a line [n, m] passes through c when m = n × c (its moment about c vanishes)
+    for i in (0, 2):
+        nx, ny, m = r.elements[i]
+        assert abs(m - (centre[0] * ny - centre[1] * nx)) <= INCIDENCE_TOL * ell
+    assert np.isnan(r.attachments[1]).all() and np.isfinite(r.attachments[[0, 2]]).all()
+    assert _exact_epsilon(r, "stiffness") <= r.tau
+
+
+def test_same_seed_same_bits_and_seeds_differ():
+    a = cs.synthesize_serial(PAPER_C, types="RRPRP", seed=4)
+    b = cs.synthesize_serial(PAPER_C, types="RRPRP", seed=4)
+    c = cs.synthesize_serial(PAPER_C, types="RRPRP", seed=5)
+    assert a.elements.tobytes() == b.elements.tobytes() and a.values.tobytes() == b.values.tobytes()
+    assert a.elements.tobytes() != c.elements.tobytes()
+
+
+def test_a_mix_of_finite_types_only_is_the_untyped_synthesis():
+    a = cs.synthesize_serial(PAPER_C, types=["R"] * 5, seed=3)
+    b = cs.synthesize_serial(PAPER_C, seed=3)
+    assert a.types is None and a.elements.tobytes() == b.elements.tobytes()
+
+
+@pytest.mark.parametrize("text, code, words", [
+    ("types: [R, Q, P]\n", 2, "types[1]: expected R (revolute) or P (prismatic)"),
+    ("types: [R, P, P]\ncomponents: 5\n", 2, "types: 3 letters for 5 components"),
+    ("types: [L, T, L]\n", 2, "types[0]: expected R (revolute) or P (prismatic)"),
+    ("types: [P, P, P]\n", 3, "the nearest mix that does: 1 revolute joint and 2 prismatic joints (types: [R, P, P])"),
+    ("types: [R, P, P, P]\n", 3, "the nearest mix that does: 2 revolute joints and 2 prismatic joints"),
+    ("types: [R, P, P]\nfixed: {J1: [0, 0]}\n", 2, "types: fixed is not yet supported with a prismatic"),
+])
+def test_spec_types_exit_codes(tmp_path, text, code, words):
+    spec = tmp_path / "s.yaml"
+    spec.write_text("mechanism: serial\ncompliance: [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]\n"
+                    + text)
+    res = CliRunner().invoke(app, ["serial", str(spec), "-o", str(tmp_path / "m.yaml"), "--no-svg"])
+    assert res.exit_code == code, res.output
+    assert words in res.stderr and len(res.stderr.strip().splitlines()) == 1, res.stderr
+    assert not (tmp_path / "m.yaml").exists()
+
+
+def test_rule_table_matches_the_stated_cells():
+    """The rule for a positive definite target, as the docs state it."""
+    serial, parallel = families("serial", 3), families("parallel", 3)
+    table = {(f, k): realizes(serial, f, k) for f, k in itertools.product(range(4), range(4))}
+    assert [m for m, ok in table.items() if ok and sum(m) == 3] == [(1, 2), (2, 1), (3, 0)]
+    assert [(f, k) for f in range(5) for k in range(3) if realizes(parallel, f, k) and f + k == 3] == [(2, 1), (3, 0)]
