@@ -19,7 +19,8 @@ from .batch_outputs import (interrupted_line, junit as _junit, progress as _prog
                             report as _report, summary as _summary)
 from .batch_plan import UsageError, not_regular, outputs_of, plan
 from .batch_pool import run_in_processes
-from .batch_work import cpus as _cpus, work as _work, write as _write  # _write, _summary: patched by tests
+# underscored where run_batch's parameters and locals take the plain names (report, junit, ...)
+from .batch_work import cpus as _cpus, work as _work, write as _write
 from .pipeline import Outcome
 from .signals import Terminated, deferred, raise_or_defer
 

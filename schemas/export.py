@@ -39,6 +39,11 @@ _SPEC_KEYS = {
                       "units (default 0.05 ℓ): closer ones are warned of", 2.0),
     "avoid_crossings": ("the sampler prefers designs without crossing links or springs and with min_clearance "
                         "kept (a warning when none is found; default false)", True),
+    "types": ("one letter a slot: serial R (revolute) / P (prismatic), parallel L (line spring) / T (torsional "
+              "spring); components defaults to its length (docs/formats.md: not yet written to files)",
+              ["R", "P", "P"]),
+    "rank": ("the target's rank (default 3, positive definite); 1 or 2: rigid (compliance) or free "
+             "(stiffness) along its kernel, given in the mechanism's own form", 2),
 }
 
 _MECHANISM_KEYS = {

@@ -238,13 +238,13 @@ class _Spec(Strict):
     # the JSON Schema states them for editors
     objective: Optional[Annotated[str, Field(json_schema_extra={"enum": list(OBJECTIVES)})]] = None
     samples: Optional[Annotated[int, Field(strict=True, json_schema_extra={"minimum": 1, "maximum": MAX_SAMPLES})]] = None
-    components: Optional[int] = Field(default=None, ge=MIN_COMPONENTS, le=MAX_COMPONENTS, strict=True,
-                                      description="number of joints or springs, 3 to 8 (default 5)")
+    components: Optional[int] = Field(default=None, ge=1, le=MAX_COMPONENTS, strict=True,
+                                      description="number of joints or springs, 3 to 8 (default 5); "
+                                                  "as few as the rank with rank: 1 or 2")
+    rank: Optional[int] = Field(default=None, ge=1, le=3, strict=True)  # described in schemas/export.py
     min_clearance: Optional[Number] = None
     avoid_crossings: Optional[bool] = Field(default=None, strict=True)
-    types: Optional[list[str]] = Field(default=None, description=(
-        "one letter a slot: serial R (revolute) / P (prismatic), parallel L (line spring) / T (torsional "
-        "spring); components defaults to its length"))
+    types: Optional[list[str]] = None  # described in schemas/export.py
     _options = PrivateAttr(default=None)
 
     @model_validator(mode="after")
@@ -258,6 +258,11 @@ class _Spec(Strict):
                                                            given.rotational))
                 matrix.given = given.model_dump()
                 setattr(self, form, matrix)
+        own = {"serial": "compliance", "parallel": "stiffness"}.get(getattr(self, "kind_name", None))
+        if self.rank in (1, 2) and own is not None and self.form != own:
+            raise SpecError(f"a target of rank {self.rank} is given as the {own} of a {self.kind_name} mechanism "
+                            f"(a {'rigid' if own == 'compliance' else 'free'} direction has no finite "
+                            f"{self.form})", "rank")
         # every option checked by the engine's own rules (a SpecError is a ValueError naming its field)
         self._options = spec_options(self)
         return self
@@ -420,7 +425,7 @@ def spec_options(spec):
         workspace=spec.workspace.region() if spec.workspace is not None else None,
         min_clearance=spec.min_clearance, avoid_crossings=spec.avoid_crossings,
         min_spring_length=getattr(spec, "min_spring_length", None),
-        types=tuple(spec.types) if spec.types is not None else None)
+        types=tuple(spec.types) if spec.types is not None else None, rank=spec.rank)
 
 
 def synthesis_options(spec, seed: int | None = None, designs: int = 1):

@@ -143,15 +143,18 @@ def smallest_mix(fam: Families, most: int = 8):
 
 def nearest_mix(fam: Families, finite: int, at_infinity: int, most: int = 8):
     """The realizing mix nearest to one that does not realize: as many components if possible (else
-    the fewest more), keeping as many elements at infinity as it can; None if none realizes.
+    the fewest more), with the number of elements at infinity nearest to the given one (the larger
+    on a tie); None if none realizes.
 
     Examples
     --------
     >>> nearest_mix(families("serial", 3), 0, 3), nearest_mix(families("serial", 3), 1, 1)
     ((1, 2), (2, 1))
+    >>> nearest_mix(families("serial", 2, infinity_only=True), 3, 0)
+    (0, 3)
     """
     for total in range(max(1, finite + at_infinity), most + 1):
-        for k in range(min(at_infinity, total), -1, -1):
+        for k in sorted(range(total + 1), key=lambda k: (abs(k - at_infinity), -k)):
             if realizes(fam, total - k, k):
                 return total - k, k
     return None

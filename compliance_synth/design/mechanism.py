@@ -252,6 +252,9 @@ def from_synthesis(result, target: Target | None = None, settings: SynthesisOpti
     -------
     Mechanism
     """
+    if getattr(result, "rank", None) is not None:  # a rank-deficient target has no file form yet
+        raise SpecError(f"a target of rank {result.rank} is synthesized (the API's result holds the mechanism) "
+                        "but cannot be written to a mechanism file yet", "rank")
     if getattr(result, "types", None) is not None:  # the components at infinity have no file form yet
         raise SpecError("prismatic joints and torsional springs are synthesized (the API's result holds them) "
                         "but cannot be written to a mechanism file yet", "types")

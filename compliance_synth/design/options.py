@@ -84,6 +84,10 @@ class SynthesisOptions:
         One letter a slot (``R``/``P`` serial: revolute, prismatic; ``L``/``T`` parallel: line,
         torsional spring; :mod:`compliance_synth.behaviour.mixes`), ``components`` of them; None:
         every slot of the finite type (revolute joints, line springs), as without ``types``.
+    rank : int or None
+        The target's declared rank, 1 to 3 (None: 3, positive definite); below 3 the target is rigid
+        (a compliance) or free (a stiffness) along its kernel (:mod:`compliance_synth.behaviour.rank`),
+        and ``components`` may be as low as the rank.
 
     Examples
     --------
@@ -110,6 +114,7 @@ class SynthesisOptions:
     avoid_crossings: bool | None = None
     min_spring_length: float | None = None
     types: tuple | None = None
+    rank: int | None = None
 
     def __post_init__(self):
         if self.types is not None and not isinstance(self.types, tuple) and isinstance(self.types, (list, str)):
@@ -265,9 +270,12 @@ def check_options(o: SynthesisOptions) -> None:
     """
     if o.kind not in (SERIAL, PARALLEL):
         raise SpecError(f"expected SERIAL or PARALLEL, got {o.kind!r}", "kind")
-    if not (_is_int(o.components) and o.components in COMPONENTS):
-        raise SpecError(f"must be an integer from {COMPONENTS[0]} to {COMPONENTS[-1]}, got {o.components!r}",
-                        "components")
+    if o.rank is not None and not (_is_int(o.rank) and o.rank in (1, 2, 3)):
+        raise SpecError(f"must be 1, 2 or 3, got {o.rank!r}", "rank")
+    least = COMPONENTS[0] if o.rank in (None, 3) else o.rank  # a rank-r target: as few as r components
+    if not (_is_int(o.components) and least <= o.components <= COMPONENTS[-1]):
+        raise SpecError(f"must be an integer from {least} to {COMPONENTS[-1]}, got {o.components!r}"
+                        + ("" if least == COMPONENTS[0] else f" (rank {o.rank})"), "components")
     if not isinstance(o.fixed, dict):
         raise SpecError(f"expected a mapping of {o.kind.component} names, got {type(o.fixed).__name__}", "fixed")
     check_fixed_names(o.kind, o.fixed, o.components)
@@ -292,9 +300,14 @@ def check_options(o: SynthesisOptions) -> None:
     check_types(o)
 
 
-# What a typed synthesis does not take yet (each would need its typed counterpart: fixed entries
-# with a type, prismatic/torsional components in a workspace, distinct designs of a mix).
-_NOT_WITH_TYPES = ("fixed", "construction", "workspace", "designs", "objective", "avoid_crossings")
+def _not_with_types(o):
+    """The first option given that a typed or rank-deficient synthesis does not take yet (each would
+    need its typed counterpart: fixed entries with a type, prismatic/torsional components in a
+    workspace, distinct designs of a mix), or None."""
+    given = (("fixed", bool(o.fixed)), ("construction", o.construction is not None),
+             ("workspace", o.workspace is not None), ("designs", o.designs != 1),
+             ("objective", o.objective not in (None, "spread")), ("avoid_crossings", bool(o.avoid_crossings)))
+    return next((name for name, on in given if on), None)
 
 
 def check_types(o):
@@ -318,6 +331,8 @@ def check_types(o):
     ...     print(exc)
     types[1]: expected R (revolute) or P (prismatic) for a serial mechanism, got 'L'
     """
+    if o.rank not in (None, 3) and _not_with_types(o):
+        raise SpecError(f"{_not_with_types(o)} is not yet supported with a target of rank {o.rank}", "rank")
     if o.types is None:
         return
     letters = LETTERS[o.kind.mechanism]
@@ -331,14 +346,9 @@ def check_types(o):
     if len(o.types) != o.components:
         raise SpecError(f"{len(o.types)} letters for {o.components} components (components defaults to "
                         "the number of letters)", "types")
-    if letters[1] in o.types:
-        given = [name for name, on in (("fixed", bool(o.fixed)), ("construction", o.construction is not None),
-                                       ("workspace", o.workspace is not None), ("designs", o.designs != 1),
-                                       ("objective", o.objective not in (None, "spread")),
-                                       ("avoid_crossings", bool(o.avoid_crossings))) if on]
-        if given:
-            raise SpecError(f"{given[0]} is not yet supported with a {words[letters[1]]} in types "
-                            "(a typed synthesis places every component itself)", "types")
+    if letters[1] in o.types and _not_with_types(o):
+        raise SpecError(f"{_not_with_types(o)} is not yet supported with a {words[letters[1]]} in types "
+                        "(a typed synthesis places every component itself)", "types")
 
 
 def _check_construction(o):

@@ -85,7 +85,8 @@ def synthesize_file(source, kind, seed, svg, designs, round_digits, components=N
     """
     spec = load_spec(source, kind, components, data)
     kind = kind or spec.mechanism
-    target = target_of(spec.matrix, spec.form)  # validated and normalized once, for every layer below
+    # validated and normalized once, for every layer below (a rank-1 or -2 target: by its rank test)
+    target = target_of(spec.matrix, spec.form) if spec.rank in (None, 3) else spec.matrix
     seed = seed if seed is not None else (spec.seed if spec.seed is not None else 0)
     synth = getattr(api, f"synthesize_{kind}")  # imports its kind's engine module only
     options = synthesis_options(spec, seed, designs)

@@ -18,6 +18,8 @@ import numpy as np
 
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL, ElementKind
 from compliance_synth.behaviour.frames import Normalization
+from compliance_synth.behaviour.mixes import LETTERS
+from compliance_synth.behaviour.rank import ranked_target
 from compliance_synth.behaviour.realization import triple_dets, triples, values_and_residual, whitened_residual
 from compliance_synth.behaviour.target import Target, assess_target
 from compliance_synth.design.mechanism import from_synthesis
@@ -28,7 +30,7 @@ from compliance_synth.numerics.linalg3 import norm
 from compliance_synth.synthesis import objectives, sampler
 from compliance_synth.synthesis.choice import AT_INFINITY_TYPE, ROUNDS, Selection, choose_free, rounds_of
 from compliance_synth.synthesis.naming import assign_free_names
-from compliance_synth.synthesis.typed import TYPE_NAMES, typed_elements, typed_slots
+from compliance_synth.synthesis.typed import TYPE_NAMES, ranked_elements, typed_elements, typed_slots
 from compliance_synth.tolerances import DEGENERACY_SHOWN_ZERO, INCIDENCE_TOL, NEAR_COINCIDENT, REACH_LIMIT
 
 __all__ = ["Synthesis", "SynthesisStack", "fields_of", "synthesize", "ROUNDS", "NEAR_COINCIDENT", "INCIDENCE_TOL",
@@ -99,6 +101,9 @@ class Synthesis(_Derived):
         of a synthesis with ``types`` that has a slot at infinity; None: every slot of the finite
         type (revolute joints, line springs).  A prismatic element is ``[nx, ny, 0]`` with
         ``|n| = 1``, a torsional one ``[0, 0, 1]`` (Eqs. 1, 4).
+    rank : int or None
+        The target's declared rank when 1 or 2 (:mod:`compliance_synth.behaviour.rank`; then
+        ``normalization`` and ``whitened`` are None, ``tau`` is τ_r and ``residual`` ε); None: 3.
     """
 
     kind: ElementKind
@@ -118,6 +123,7 @@ class Synthesis(_Derived):
     attachments: np.ndarray | None = None
     options: SynthesisOptions | None = None
     types: tuple | None = None
+    rank: int | None = None
 
     ok = True  # a single call that returns has succeeded (a failure raises)
 
@@ -362,6 +368,8 @@ def synthesize(kind: ElementKind, M, options: SynthesisOptions, fixed=None, fixe
     job = _Job(kind, components, list(fixed), np.array(list(fixed.values()), float).reshape(-1, 3),
                M.ndim == 2, [None] * S, [[] for _ in range(S)], designs, construction is not None, workspace)
 
+    if o.rank in (1, 2):
+        return _ranked(job, o, flat, seeds)
     sym, n, tau = _validate(job, flat) if given is None else _as_stack(given, kind.form, S)
     if typed_slots(kind, o.types) is not None:
         return _typed(job, o, sym, n, tau, seeds)
@@ -408,6 +416,23 @@ def _typed(job, o, sym, n, tau, seeds):
                      fixed=np.zeros(job.n, dtype=bool), degeneracy=deg, residual=residual, seed=int(seeds[0]),
                      warnings=(), construction=None, normalization=n.take(0), tau=float(tau[0]),
                      whitened=(n.whitened[0], E_w), options=o, types=tuple(TYPE_NAMES[t] for t in o.types))
+
+
+def _ranked(job, o, flat, seeds):
+    """A synthesis of one target of rank 1 or 2 (:func:`.typed.ranked_elements`): the rank test,
+    then the typed tight frame in the range's coordinates (every slot of the finite type without
+    ``types``).  No normalization (ℓ and the centre need a positive definite target): the result's
+    ``normalization`` is None, ``rank`` its rank, ``tau`` τ_r and ``residual`` ε."""
+    if not job.single:
+        raise SpecError("a target of rank 1 or 2 is synthesized one at a time (call it once per target)", "rank")
+    job.stop_single()
+    target = ranked_target(flat[0], job.kind.form, o.rank, job.kind.form)
+    types = o.types if o.types is not None else (LETTERS[job.kind.mechanism][0],) * job.n
+    E, v, eps, deg = ranked_elements(job.kind, target, types, int(seeds[0]), o.samples)
+    return Synthesis(kind=job.kind, target=target.M, elements=E, values=v, fixed=np.zeros(job.n, dtype=bool),
+                     degeneracy=deg, residual=eps, seed=int(seeds[0]), warnings=(), construction=None,
+                     normalization=None, tau=target.tau, whitened=None, options=o,
+                     types=tuple(TYPE_NAMES[t] for t in types), rank=o.rank)
 
 
 def _given_points(fixed_names, fixed_points):

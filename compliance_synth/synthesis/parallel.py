@@ -160,8 +160,11 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, *, options=Non
     fields = fields_of(result)
     w = result.elements
     names = PARALLEL.names_of(w.shape[-2])
-    ell = result.normalization.ell.reshape(*w.shape[:-2], 1)
     fields["given_points"] = points
+    if result.normalization is None:  # a target of rank 1 or 2: no centre and ℓ to mount by (not yet)
+        fields["attachments"] = np.full((*w.shape[:-1], 2, 2), np.nan)
+        return ParallelResult(**fields)
+    ell = result.normalization.ell.reshape(*w.shape[:-2], 1)
     types = getattr(result, "types", None)
     torsional = np.array([t == "torsional" for t in types]) if types is not None else np.zeros(len(names), bool)
     w = np.where(torsional[:, None], [1.0, 0.0, 0.0], w)  # a torsional spring has no axis to mount on

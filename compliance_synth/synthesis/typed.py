@@ -30,12 +30,13 @@ import numpy as np
 
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL
 from compliance_synth.behaviour.mixes import LETTERS, families, mix_text, nearest_mix, realizes
+from compliance_synth.behaviour.rank import out_of_range, range_error
 from compliance_synth.behaviour.realization import values_and_residual, whitened_residual
 from compliance_synth.errors import NoMechanismError
 from compliance_synth.numerics.linalg3 import cholesky3, dot, matvec, norm
-from compliance_synth.tolerances import DEGENERACY_MIN, REACH_LIMIT
+from compliance_synth.tolerances import DEGENERACY_MIN, HOMOGENEOUS_ZERO, INCIDENCE_TOL, REACH_LIMIT
 
-__all__ = ["TYPE_NAMES", "typed_slots", "check_mix", "typed_elements", "TYPED_CANDIDATES"]
+__all__ = ["TYPE_NAMES", "typed_slots", "check_mix", "typed_elements", "ranked_elements", "TYPED_CANDIDATES"]
 
 # The type of each letter of ``types`` (a slot's component type as a Mechanism names it).
 TYPE_NAMES = {"R": "revolute", "P": "prismatic", "L": "line", "T": "torsional"}
@@ -105,13 +106,15 @@ def _orthonormal(G):
 
 
 def _tight_frames(rng, count, f, k, S, C):
-    """``count`` typed tight frames ``(count, f + k, 3)``: ``f`` finite rows then ``k`` rows in span(S).
+    """``count`` typed tight frames ``(count, f + k, r)``: ``f`` finite rows then ``k`` rows in span(S).
 
-    ``S`` (3, d) and ``C`` (3, 3 − d) are orthonormal bases of the subspace at infinity and of its
-    complement."""
-    d = S.shape[1]
+    ``S`` (r, d) and ``C`` (r, r − d) are orthonormal bases of the subspace at infinity and of its
+    complement in R^r (r = 3 for a positive definite target, the target's rank otherwise)."""
+    r, d = S.shape
     m = min(k, d)
-    need = max(0, 3 - f)  # eigenvalues β that must be 1: what the f finite rows cannot supply
+    need = max(0, r - f)  # eigenvalues β that must be 1: what the f finite rows cannot supply
+    if k == 0 or d == 0:  # no rows at infinity: the finite rows alone are a tight frame of R^r
+        return _orthonormal(rng.standard_normal((count, f, r)))
     beta = np.concatenate([np.ones((count, need)), rng.uniform(*_BETA_RANGE, (count, m - need))], axis=1)
     if d == 2:  # a random rotation of the plane S (a normalized Gaussian pair: no trigonometry)
         g = rng.standard_normal((count, 2))
@@ -123,10 +126,12 @@ def _tight_frames(rng, count, f, k, S, C):
     X = np.einsum("ckm,cm,cdm->ckd", W, np.sqrt(beta), V[:, :, :m])  # (count, k, d)
     rows_inf = np.einsum("ckd,id->cki", X, S)
     # G: the complement, the directions of S with β < 1 (weight √(1 − β)), and those of S beyond V
-    cols = [np.broadcast_to(C[:, j], (count, 3)) for j in range(C.shape[1])]
+    cols = [np.broadcast_to(C[:, j], (count, r)) for j in range(C.shape[1])]
     cols += [np.einsum("id,cd->ci", S, V[:, :, j]) * np.sqrt(1.0 - beta[:, j])[:, None] for j in range(need, m)]
     cols += [np.einsum("id,cd->ci", S, V[:, :, j]) for j in range(m, d)]
-    G = np.stack(cols, -1)  # (count, 3, r), r = 3 − need
+    if f == 0:  # every row at infinity (need = r = d: X has orthonormal columns)
+        return rows_inf
+    G = np.stack(cols, -1)  # (count, r, r − need)
     U = _orthonormal(rng.standard_normal((count, f, G.shape[-1])))
     rows_fin = np.einsum("cfr,cir->cfi", U, G)
     return np.concatenate([rows_fin, rows_inf], axis=1)
@@ -239,3 +244,163 @@ def _lower_solve(L, b):
     x1 = (b[1] - L[1, 0] * x0) / L[1, 1]
     x2 = (b[2] - L[2, 0] * x0 - L[2, 1] * x1) / L[2, 2]
     return np.array([x0, x1, x2])
+
+
+def ranked_elements(kind, target, types, seed, samples=None):
+    """The elements and values of a synthesis of a target of rank 1 or 2, the most spread of its
+    candidates (:mod:`compliance_synth.behaviour.rank`).
+
+    The typed tight frame of the module docstring in the coordinates of the range: ``M ≈ F Fᵀ``
+    (``F`` 3 × r), rows ``u`` with ``Σ uuᵀ = I_r`` and elements ``F u``, so every element lies in
+    range(M) (the kernel kept).  At infinity: serial, ``(F u)₃ = 0``, ``u ⟂ a = Fᵀe₃`` (every ``u`` when
+    ``a = 0``: rigid in rotation, prismatic joints only); parallel, ``F u ∥ e₃`` when the couple lies
+    in the range (``u ∥ F⁺e₃``), no torsional spring otherwise (a virtual pivot).
+
+    Parameters
+    ----------
+    kind : ElementKind
+    target : rank.RankedTarget
+    types : tuple of str
+        One letter a slot.
+    seed : int
+    samples : int or None
+        Candidates to draw (None: :data:`TYPED_CANDIDATES`).
+
+    Returns
+    -------
+    E_raw : ndarray, shape (n, 3)
+        Unit elements by type (as :func:`typed_elements`).
+    values : ndarray, shape (n,)
+    epsilon : float
+        ε of those values (:func:`~compliance_synth.behaviour.rank.range_error`).
+    degeneracy : float
+        The smallest ``|det|`` over r-subsets of the elements in the range's coordinates (``F⁺ e``
+        scaled to unit norm).
+
+    Raises
+    ------
+    NoMechanismError
+        The mix cannot realize the target (naming the nearest that does), or no candidate is
+        admissible.
+    """
+    finite_letter, inf_letter = LETTERS[kind.mechanism]
+    F, r = target.F, target.rank
+    S, C, fam = _range_families(kind, target)
+    _check_ranked_mix(kind, fam, types, target)
+    inf = np.array([t == inf_letter for t in types])
+    f, k = int((~inf).sum()), int(inf.sum())
+    count = samples or TYPED_CANDIDATES
+    rows = _tight_frames(np.random.default_rng(seed), count, f, k, S, C)  # (count, n, r)
+    order = np.concatenate([np.nonzero(~inf)[0], np.nonzero(inf)[0]])
+    u = np.empty_like(rows)
+    u[:, order] = rows
+    raw = sum(F[None, None, :, j] * u[:, :, j, None] for j in range(r))  # F u, value 1 each
+    raw, scale = _unit_by_type(kind, raw, inf)
+    v = scale ** 2
+    w = np.stack([raw[..., 0] * target.F_pinv[j, 0] + raw[..., 1] * target.F_pinv[j, 1]
+                  + raw[..., 2] * target.F_pinv[j, 2] for j in range(r)], -1)  # F⁺ e: range coordinates
+    w = w / np.sqrt(np.sum(w * w, -1, keepdims=True))
+    degeneracy = _subset_degeneracy(w, r)
+    reach = _range_reach(kind, target, w, inf)
+    eps = np.array([range_error(target, _achieved(raw[c], v[c])) for c in range(count)])
+    kept = np.array([np.max(out_of_range(target, raw[c]), initial=0.0) for c in range(count)]) <= INCIDENCE_TOL
+    admissible = (np.all(v > 0, -1) & np.all(reach <= REACH_LIMIT, -1) & (degeneracy >= DEGENERACY_MIN)
+                  & (eps <= target.tau) & kept)
+    if not admissible.any():
+        raise NoMechanismError(f"no admissible mechanism of the mix {mix_text(kind.mechanism, f, k)} found: "
+                               f"{count} candidates drawn (raise samples: to draw more)")
+    spread = degeneracy / np.maximum(1.0, np.max(reach, -1)) ** 2
+    best = int(np.argmax(np.where(admissible, spread, -np.inf)))
+    return raw[best], v[best], float(eps[best]), float(degeneracy[best])
+
+
+def _range_families(kind, target):
+    """The subspace at infinity ``S`` (r, d) and its complement ``C`` (r, r − d) in the range's
+    coordinates, and the element families of the target (:func:`~compliance_synth.behaviour.mixes.families`)."""
+    r = target.rank
+    eye = np.eye(r)
+    if kind is SERIAL:
+        a = target.F[2, :].copy()  # (F u)₃ = a·u
+        size = np.sqrt(np.sum(a * a))
+        if not size > INCIDENCE_TOL * np.sqrt(np.sum(target.F * target.F)):  # rigid in rotation: range ⊆ Π
+            return eye, eye[:, :0], families("serial", r, infinity_only=True)
+        a = a / size
+        S = _complement(a)
+        return S, a[:, None], families("serial", r)
+    couple = np.array([0.0, 0.0, 1.0])
+    if out_of_range(target, couple[None])[0] > INCIDENCE_TOL:  # a virtual pivot: no torsional spring
+        return eye[:, :0], eye, families("parallel", r, couple_in_range=False)
+    b = target.F_pinv[:, 2].copy()
+    b = b / np.sqrt(np.sum(b * b))
+    if r == 1:  # pure torsion
+        return eye, eye[:, :0], families("parallel", 1, infinity_only=True)
+    return b[:, None], _complement(b), families("parallel", r, couple_in_range=True)
+
+
+def _complement(a):
+    """An orthonormal basis (columns) of the complement of the unit vector ``a`` in R^r (r ≤ 3)."""
+    r = a.shape[0]
+    if r == 1:
+        return np.zeros((1, 0))
+    if r == 2:
+        return np.array([[-a[1]], [a[0]]])
+    return np.stack(_complete(a), -1)
+
+
+def _check_ranked_mix(kind, fam, types, target):
+    """The mix of ``types`` against the rule for this target's families (exit 3 naming the nearest
+    mix that realizes it)."""
+    finite, letter = LETTERS[kind.mechanism]
+    f, k = types.count(finite), types.count(letter)
+    if realizes(fam, f, k):
+        return
+    best = nearest_mix(fam, f, k)
+    what = {"serial": "compliance", "parallel": "stiffness"}[kind.mechanism]
+    hint = ("no mix realizes it" if best is None else
+            f"the nearest mix that does: {mix_text(kind.mechanism, *best)} "
+            f"(types: [{', '.join([finite] * best[0] + [letter] * best[1])}])")
+    raise NoMechanismError(f"no admissible mechanism: {mix_text(kind.mechanism, f, k)} cannot realize this rank-"
+                           f"{target.rank} {what} (Sec. 2.3; docs/definitions.md); {hint}")
+
+
+def _subset_degeneracy(w, r):
+    """The smallest ``|det|`` over r-subsets of the unit r-vectors ``w`` ``(c, n, r)``."""
+    n = w.shape[1]
+    if r == 1:
+        return np.ones(w.shape[0])
+    idx = np.array(list(itertools.combinations(range(n), r)))
+    if r == 2:
+        dets = w[:, idx[:, 0], 0] * w[:, idx[:, 1], 1] - w[:, idx[:, 0], 1] * w[:, idx[:, 1], 0]
+    else:
+        dets = dot(w[:, idx[:, 0]], np.cross(w[:, idx[:, 1]], w[:, idx[:, 2]]))
+    return np.abs(dets).min(-1)
+
+
+def _range_reach(kind, target, w, inf):
+    """How far each finite element lies, in the range's coordinates: serial, the tangent of its
+    angle from the direction of ``a = Fᵀe₃`` (the compliance centre's); parallel, the tangent of its
+    angle from the plane orthogonal to the couple's direction ``F⁺e₃`` (0 without a couple in the
+    range: lines through a virtual pivot).  0 for elements at infinity."""
+    if kind is SERIAL:
+        a = target.F[2, :]
+        size = np.sqrt(np.sum(a * a))
+        if not size > 0:
+            return np.zeros(w.shape[:2])
+        along = np.abs(np.sum(w * (a / size), -1))
+        across = np.sqrt(np.maximum(0.0, 1.0 - along * along))
+        return np.where(inf, 0.0, across / np.maximum(along, HOMOGENEOUS_ZERO))
+    couple = np.array([0.0, 0.0, 1.0])
+    if out_of_range(target, couple[None])[0] > INCIDENCE_TOL:
+        return np.zeros(w.shape[:2])
+    b = target.F_pinv[:, 2] / np.sqrt(np.sum(target.F_pinv[:, 2] ** 2))
+    along = np.abs(np.sum(w * b, -1))
+    across = np.sqrt(np.maximum(0.0, 1.0 - along * along))
+    return np.where(inf, 0.0, along / np.maximum(across, HOMOGENEOUS_ZERO))
+
+
+def _achieved(E, v):
+    """``Σ vᵢ eᵢeᵢᵀ`` (3, 3), sums of products in element order."""
+    out = np.zeros((3, 3))
+    for e, c in zip(E, v):
+        out = out + c * (e[:, None] * e[None, :])
+    return out
