@@ -202,7 +202,8 @@ def test_specific_messages(tmp_path, monkeypatch, two_mechanisms):
     (tmp_path / "w.yaml").write_text("compliance: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n"
                                      "workspace: {box: {min: [-0.1, -0.1], max: [0.1, 0.1]}}\n")
     res = CliRunner().invoke(app, ["serial", "w.yaml", "--no-svg"])
-    assert res.exit_code == 3 and "measures 0.2 across [0.141 ℓ, ℓ = 1.41]" in res.stderr, res.stderr
+    assert res.exit_code == 3 and "impossible: no serial chain fits" in res.stderr, res.stderr
+    assert "the workspace measures 0.2 across [0.141 ℓ]" in res.stderr, res.stderr
 
 
 def test_warnings_reach_the_user_and_the_svg_goes_beside_the_mechanism(tmp_path, monkeypatch):

@@ -11,6 +11,7 @@ import compliance_synth as cs
 from compliance_synth.cli.main import app
 from compliance_synth.behaviour.frames import normalization
 from compliance_synth.design.options import disk_radius_needed
+from compliance_synth.verification import verify
 from population import compliance_with
 
 
@@ -91,7 +92,7 @@ def _realized_inside(C, n, c, R, seed):
     r = cs.synthesize_serial(C, components=n, workspace={"disk": {"centre": c.tolist(), "radius": R}}, seed=seed)
     p, v = np.asarray(r.positions, float), np.asarray(r.compliances, float)
     assert np.all(np.sum((p - c) ** 2, axis=-1) <= R * R) and np.all(v > 0)
-    rep = cs.verification.verify("serial", C, "compliance", p, values=v)
+    rep = verify("serial", C, "compliance", p, values=v)
     assert rep["realized"], rep
 
 

@@ -19,6 +19,7 @@ import numpy as np
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL, ElementKind
 from compliance_synth.behaviour.mixes import LETTERS
 from compliance_synth.design.attachments import least_spring_length, spring_attachments
+from compliance_synth.design.certificates import workspace_certificate
 from compliance_synth.errors import NoMechanismError, SpecError
 from compliance_synth.geometry.screws import line_from_wrench, point_from_twist
 from compliance_synth.geometry.workspace import Workspace
@@ -447,7 +448,24 @@ def _joints_in_workspace(s, workspace, longest, min_spring_length, n, fixed_name
             "needs it inside the joints' convex hull (Section 4.4)", "workspace")
     if error is None and workspace.kind == "disk":
         error = _disk_too_small(workspace, n.centre[s], float(n.ell[s]), tau)
+    if error is None and workspace.kind == "polygon":
+        error = _polygon_impossible(workspace, n.centre[s], n.D[s], float(n.c_phi[s]), float(n.ell[s]), tau)
     return error
+
+
+def _polygon_impossible(ws, centre, D, c_phi, ell, tau):
+    """Exit 3 with an exact certificate when no chain fits the polygon (:mod:`.certificates`), else None."""
+    cert = workspace_certificate(ws.vertices, ws.hull_vertices(), centre, D, c_phi, tau)
+    if cert is None:
+        return None
+    (a, u), (b, v) = cert.lines
+    return NoMechanismError(
+        f"impossible: no serial chain fits this workspace — q = (distance inside the line through ({a[0]:.6g}, "
+        f"{a[1]:.6g}) along ({u[0]:.4g}, {u[1]:.4g})) × (distance inside the line through ({b[0]:.6g}, {b[1]:.6g}) "
+        f"along ({v[0]:.4g}, {v[1]:.4g})) is ≥ 0 on the workspace, but its compliance-weighted mean over the joints "
+        f"of every realization is {cert.mean:.4g} (length², fixed by the target's centre and spread; ℓ = {ell:.6g}, "
+        f"the workspace measures {ws.scale:.3g} across [{ws.scale / ell:.3g} ℓ]) < 0: a certificate (docs/definitions.md, \"Workspace certificates\"); widen the workspace across these "
+        "lines", "workspace")
 
 
 def _disk_too_small(disk, centre, ell, tau):

@@ -275,6 +275,16 @@ class Workspace:
             return bool(self.contains(p))
         return bool(_convex_hull(self.vertices).contains(p))
 
+    def hull_vertices(self):
+        """A polygon's convex hull, counter-clockwise, without collinear vertices: ndarray ``(h, 2)``.
+
+        Examples
+        --------
+        >>> polygon([[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]]).hull_vertices().tolist()
+        [[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [1.0, 2.0], [0.0, 2.0]]
+        """
+        return _convex_hull(self.vertices).vertices
+
 
 def _convex_hull(V):
     pts = sorted(map(tuple, np.asarray(V, float)))

@@ -1,0 +1,153 @@
+"""Boxes and polygons, the impossible side: a certificate (compliance_synth.design.certificates) is
+claimed only where it checks — q ≥ 0 on the workspace (sampled densely) and E[q] < 0 from the target's
+own entries — and where an independent LP over a fine grid of sites in the workspace (scipy's HiGHS)
+finds no chain either: 0 contradictions.  Through the CLI: exit 3 "impossible" with the certificate,
+before any sampling."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from matplotlib.path import Path as PolygonPath
+from scipy.optimize import linprog
+from typer.testing import CliRunner
+
+import compliance_synth as cs
+from compliance_synth.behaviour.frames import normalization
+from compliance_synth.cli.main import app
+from compliance_synth.design.certificates import workspace_certificate
+from compliance_synth.errors import NoMechanismError
+from compliance_synth.geometry.workspace import box, polygon
+
+
+def _compliance(rng, spread):
+    """A compliance with centre near the origin, D with axes up to ``spread``², c_φ = 1."""
+    a, b = spread * rng.uniform(0.3, 1.0, 2)
+    g = rng.standard_normal(2)
+    c, s = g / np.sqrt(g @ g)
+    R = np.array([[c, -s], [s, c]])
+    S = R @ np.diag([a * a, b * b]) @ R.T  # the joints' weighted covariance
+    D = np.array([[S[1, 1], -S[0, 1]], [-S[1, 0], S[0, 0]]])  # D = R₉₀ᵀ Σ R₉₀ c_φ
+    x, y = rng.uniform(-0.3, 0.3, 2)
+    T = np.array([[1.0, 0.0, y], [0.0, 1.0, -x], [0.0, 0.0, 1.0]])
+    C0 = np.zeros((3, 3))
+    C0[:2, :2], C0[2, 2] = D, 1.0
+    return T @ C0 @ T.T
+
+
+def _moments(C):
+    """E[1, x, y, x², xy, y²] under the compliance weights, from C's entries (t = [y, −x, 1], Eq. 8)."""
+    c = C[2, 2]
+    return np.array([1.0, -C[1, 2] / c, C[0, 2] / c, C[1, 1] / c, -C[0, 1] / c, C[0, 0] / c])
+
+
+def _workspaces(rng):
+    """A box, a convex polygon and a star-shaped (non-convex) one, each about the origin."""
+    w, h = rng.uniform(0.5, 2.5, 2)
+    yield box([-w / 2, -h / 2], [w / 2, h / 2])
+    angles = np.sort(rng.uniform(0, 2 * np.pi, 7))
+    r = rng.uniform(0.6, 1.6)
+    yield polygon(np.stack([r * np.cos(angles), r * np.sin(angles)], -1))
+    angles = np.linspace(0, 2 * np.pi, 9, endpoint=False) + rng.uniform(0, 0.3)
+    radii = rng.uniform(0.5, 1.8, 9)
+    yield polygon(np.stack([radii * np.cos(angles), radii * np.sin(angles)], -1))
+
+
+def _sites(ws, step):
+    """A grid of sites in the workspace (matplotlib's point-in-polygon: not csynth's) and its vertices."""
+    V = ws.vertices
+    lo, hi = V.min(0), V.max(0)
+    xs, ys = np.meshgrid(np.arange(lo[0], hi[0] + step, step), np.arange(lo[1], hi[1] + step, step))
+    grid = np.stack([xs.ravel(), ys.ravel()], -1)
+    inside = PolygonPath(V).contains_points(grid, radius=-1e-12) | PolygonPath(V[::-1]).contains_points(grid, radius=-1e-12)
+    return np.concatenate([grid[inside], V])
+
+
+def _lp_feasible(sites, m):
+    """Non-negative weights on the sites with the target's moments (HiGHS, to 1e-9)?"""
+    x, y = sites.T
+    A = np.stack([np.ones_like(x), x, y, x * x, x * y, y * y])
+    res = linprog(np.zeros(len(x)), A_eq=A, b_eq=m, bounds=(0, None), method="highs",
+                  options={"primal_feasibility_tolerance": 1e-9})
+    return res.status == 0
+
+
+def _certificate(C, ws):
+    n = normalization(C, "compliance")
+    return workspace_certificate(ws.vertices, ws.hull_vertices(), n.centre, n.D, float(n.c_phi), 1e-9)
+
+
+def _q(cert, p):
+    """The certificate's quadratic at points ``p`` (k, 2), from its lines (point, direction)."""
+    out = np.ones(len(p))
+    for a, d in cert.lines:
+        normal = np.array([-d[1], d[0]]) / np.hypot(*d)  # the workspace on the left
+        out = out * ((p - np.array(a)) @ normal)
+    return out
+
+
+def _check_population(seed, count):
+    rng = np.random.default_rng(seed)
+    claimed = contradictions = infeasible = 0
+    for _ in range(count):
+        C = _compliance(rng, rng.uniform(0.3, 1.2))
+        for ws in _workspaces(rng):
+            cert = _certificate(C, ws)
+            sites = _sites(ws, 0.04)
+            feasible = _lp_feasible(sites, _moments(C))
+            infeasible += not feasible
+            if cert is None:
+                continue
+            claimed += 1
+            dense = _sites(ws, 0.01)
+            assert np.min(_q(cert, dense)) >= -1e-12, cert  # q ≥ 0 on the workspace
+            assert cert.mean < 0 and _expectation(cert, _moments(C)) < 0
+            contradictions += feasible
+    return claimed, contradictions, infeasible
+
+
+def _expectation(cert, m):
+    """E[q] from the moments (an independent expansion of q = g₁g₂)."""
+    coeffs = []
+    for a, d in cert.lines:
+        normal = np.array([-d[1], d[0]]) / np.hypot(*d)
+        coeffs.append((normal[0], normal[1], -normal @ np.array(a)))  # g = αx + βy + γ
+    (a1, b1, c1), (a2, b2, c2) = coeffs
+    # (a1 x + b1 y + c1)(a2 x + b2 y + c2)
+    return (a1 * a2 * m[3] + (a1 * b2 + a2 * b1) * m[4] + b1 * b2 * m[5] + (a1 * c2 + a2 * c1) * m[1]
+            + (b1 * c2 + b2 * c1) * m[2] + c1 * c2 * m[0])
+
+
+def test_a_certificate_checks_and_no_grid_lp_contradicts_it():
+    claimed, contradictions, infeasible = _check_population(3000, 30)
+    assert contradictions == 0
+    assert claimed >= 25 and infeasible >= claimed  # the test sees certificates, not only silence (29 of 30)
+
+
+@pytest.mark.slow
+def test_over_three_hundred_specs():
+    claimed, contradictions, infeasible = _check_population(3100, 100)
+    assert contradictions == 0 and claimed >= 80  # 88 of the 94 the LP finds infeasible
+
+
+def test_the_box_too_narrow_for_the_spread_is_impossible_through_the_cli(tmp_path):
+    spec = tmp_path / "narrow.yaml"
+    spec.write_text("mechanism: serial\ncompliance: [[0.01, 0, 0], [0, 1.0, 0], [0, 0, 1.0]]\n"
+                    "workspace: {box: {min: [-0.8, -1], max: [0.8, 1]}}\n")
+    res = CliRunner().invoke(app, ["serial", str(spec), "-o", str(tmp_path / "m.yaml")])
+    assert res.exit_code == 3
+    assert "impossible: no serial chain fits this workspace" in res.output and "-0.36 (length²" in res.output
+    assert "the line through (0.8, -1) along (0, 1)" in res.output
+    assert not (tmp_path / "m.yaml").exists()
+    # wide enough across x (|x| ≤ 1.05 holds joints at x = ±1): no certificate, a chain is found
+    wide = cs.synthesize_serial(np.diag([0.01, 1.0, 1.0]), workspace=box([-1.6, -1], [1.6, 1]), seed=0)
+    assert box([-1.6, -1], [1.6, 1]).contains(wide.positions).all()
+
+
+def test_the_certificate_is_checked_exactly_before_it_is_claimed():
+    """A pair whose float expectation is negative by less than τ of its scale is not claimed."""
+    ws = box([-1.0, -1.0], [1.0, 1.0])
+    # every joint on x = ±1 with equal weights: E[(1 − x)(1 + x)] = 0 exactly — feasible, at the limit
+    C = np.diag([0.0, 1.0, 1.0]) + np.diag([1e-3, 0.0, 0.0])
+    assert _certificate(C, ws) is None
+    with pytest.raises(NoMechanismError, match="impossible: no serial chain fits"):  # beyond the limit: claimed
+        cs.synthesize_serial(np.diag([1e-3, 1.0001, 1.0]), workspace=ws, seed=0)
