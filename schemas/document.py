@@ -41,8 +41,10 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
         ``written_by``.
     """
     doc = {"mechanism": mech.mechanism}
+    if mech.typed:  # a version key only where a component is prismatic or torsional
+        doc["format"] = TYPED_FORMAT
     if mech.units is not None:
-        doc["units"] = value_units(mech.mechanism, mech.units)
+        doc["units"] = value_units(mech.mechanism, mech.units, mech.types if mech.typed else None)
     t = mech.target
     doc["target"] = {t.form: [list(map(float, row)) for row in t.as_given],
                      "centre": [float(c) + 0.0 for c in t.centre], "characteristic_length": float(t.ell),
@@ -79,11 +81,34 @@ def _spring_item(spring):
     return item
 
 
+def _prismatic_item(joint):
+    """A prismatic :class:`~compliance_synth.design.components.Joint` as the file writes it: name,
+    type, direction, drawing position, compliance (length/force), fixed."""
+    return {"name": joint.name, "type": "prismatic", "direction": list(joint.direction),
+            "position": list(joint.position), "compliance": joint.value, "fixed": joint.fixed}
+
+
+def _torsional_item(spring):
+    """A torsional :class:`~compliance_synth.design.components.Spring` as the file writes it: name,
+    type, drawing point, stiffness (force·length/rad), fixed."""
+    return {"name": spring.name, "type": "torsional", "point": list(spring.point), "stiffness": spring.value,
+            "fixed": spring.fixed}
+
+
 # A component as the file writes it, by its type.
-_ITEMS = {"revolute": _joint_item, "line": _spring_item}
+_ITEMS = {"revolute": _joint_item, "line": _spring_item, "prismatic": _prismatic_item,
+          "torsional": _torsional_item}
+
+# The format version a file with a prismatic joint or a torsional spring declares (files without
+# one carry no ``format`` key).
+TYPED_FORMAT = 2
+
+# The unit of a typed component's value (Eqs. 1, 4): a translation's compliance, a couple's stiffness.
+_TYPED_UNITS = {"prismatic": ("prismatic_compliance", "{length}/{force}"),
+                "torsional": ("torsional_stiffness", "{force}·{length}/rad")}
 
 
-def value_units(mechanism: str, units: dict) -> dict:
+def value_units(mechanism: str, units: dict, types=None) -> dict:
     """The spec's units with the unit of the values.
 
     Parameters
@@ -91,6 +116,10 @@ def value_units(mechanism: str, units: dict) -> dict:
     mechanism : {"serial", "parallel"}
     units : dict
         ``{"length": ..., "force": ...}``, the names as the spec gave them.
+
+    types : sequence of str, optional
+        The components' types: a prismatic joint adds ``prismatic_compliance`` length/force, a
+        torsional spring ``torsional_stiffness`` force·length/rad.
 
     Returns
     -------
@@ -104,11 +133,18 @@ def value_units(mechanism: str, units: dict) -> dict:
     {'length': 'mm', 'force': 'N', 'stiffness': 'N/mm'}
     >>> value_units("serial", {"length": "mm", "force": "N"})["compliance"]
     'rad/(N·mm)'
+    >>> value_units("serial", {"length": "mm", "force": "N"}, ["revolute", "prismatic"])["prismatic_compliance"]
+    'mm/N'
     """
 
     kind = KINDS[mechanism]
     length, force = units["length"], units["force"]
-    return {"length": length, "force": force, kind.value_name: kind.value_unit(force, length)}
+    out = {"length": length, "force": force, kind.value_name: kind.value_unit(force, length)}
+    for t in dict.fromkeys(types or ()):
+        if t in _TYPED_UNITS:
+            key, unit = _TYPED_UNITS[t]
+            out[key] = unit.format(force=force, length=length)
+    return out
 
 
 def settings_block(mech) -> dict:

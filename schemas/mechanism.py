@@ -55,20 +55,66 @@ class Target(Strict):
         return self.compliance if self.compliance is not None else self.stiffness
 
 
+# The format version of a file with a prismatic joint or a torsional spring (a file without one
+# carries no ``format`` key: it is read as it always was).
+TYPED_FORMAT = 2
+
+
 class Joint(Strict):
     name: str
-    position: Point
-    compliance: Optional[Number] = None
+    type: Optional[Literal["revolute", "prismatic"]] = Field(
+        default=None, description="revolute (absent) or prismatic: a translation along `direction`")
+    position: Optional[Point] = Field(default=None, description="a revolute joint's position (required); a "
+                                      "prismatic joint's drawing position only (optional)")
+    direction: Optional[NonZero] = Field(default=None, description="a prismatic joint's direction of "
+                                         "translation (required for it, refused for a revolute joint)")
+    compliance: Optional[Number] = Field(default=None, description="rad/(force·length) for a revolute joint, "
+                                         "length/force for a prismatic one")
     fixed: Optional[bool] = Field(default=None, strict=True)
+
+    @model_validator(mode="after")
+    def _typed(self):
+        if self.type == "prismatic":
+            if self.direction is None:
+                raise ValueError(f"{self.name}: a prismatic joint needs its direction")
+        else:
+            if self.position is None:
+                raise ValueError(f"{self.name}: position: required key missing")
+            if self.direction is not None:
+                raise ValueError(f"{self.name}: a revolute joint has no direction (type: prismatic has one)")
+        return self
+
+    @property
+    def at_infinity(self):
+        return self.type == "prismatic"
 
 
 class Spring(Strict):
     name: str
-    point: Point
-    direction: NonZero
-    stiffness: Optional[Number] = None
+    type: Optional[Literal["line", "torsional"]] = Field(
+        default=None, description="line (absent) or torsional: a pure couple, no axis")
+    point: Optional[Point] = Field(default=None, description="a point on a line spring's axis (required); a "
+                                   "torsional spring's drawing point only (optional)")
+    direction: Optional[NonZero] = None
+    stiffness: Optional[Number] = Field(default=None, description="force/length for a line spring, "
+                                        "force·length/rad for a torsional one")
     fixed: Optional[bool] = Field(default=None, strict=True)
     attachments: Optional[list[Point]] = Field(default=None, min_length=2, max_length=2)
+
+    @model_validator(mode="after")
+    def _typed(self):
+        if self.type == "torsional":
+            if self.direction is not None or self.attachments is not None:
+                raise ValueError(f"{self.name}: a torsional spring has no axis: no direction, no attachments")
+        else:
+            for key in ("point", "direction"):
+                if getattr(self, key) is None:
+                    raise ValueError(f"{self.name}: {key}: required key missing")
+        return self
+
+    @property
+    def at_infinity(self):
+        return self.type == "torsional"
 
 
 class Achieved(Strict):
@@ -159,6 +205,10 @@ class MechanismUnits(Units):
 
     compliance: Optional[str] = Field(default=None, max_length=80, description="unit of the joint compliances")
     stiffness: Optional[str] = Field(default=None, max_length=80, description="unit of the spring stiffnesses")
+    prismatic_compliance: Optional[str] = Field(default=None, max_length=80,
+                                                description="unit of the prismatic joints' compliances")
+    torsional_stiffness: Optional[str] = Field(default=None, max_length=80,
+                                               description="unit of the torsional springs' stiffnesses")
 
 
 class SynthesisSettings(Strict):
@@ -212,6 +262,9 @@ class MechanismFile(Strict):
     docstring.)
     """
     mechanism: Literal["serial", "parallel"]
+    format: Optional[Literal[1, 2]] = Field(default=None, strict=True,
+                                            description="the file format: 2 (required) when a joint is prismatic "
+                                            "or a spring torsional; absent otherwise")
     units: Optional[MechanismUnits] = None
     target: Target
     joints: Optional[list[Joint]] = None
@@ -241,6 +294,10 @@ class MechanismFile(Strict):
         values = [getattr(c, kind.value_name) for c in getattr(self, own)]
         if any(v is None for v in values) and not all(v is None for v in values):
             raise ValueError("give a value for every component or for none (geometry only)")
+        typed = [c.name for c in getattr(self, own) if c.at_infinity]
+        if typed and self.format != TYPED_FORMAT:
+            raise ValueError(f"format: a file with a prismatic joint or a torsional spring ({', '.join(typed)}) "
+                             f"declares `format: {TYPED_FORMAT}`")
         return self
 
     @property
@@ -253,6 +310,8 @@ class MechanismFile(Strict):
 def _joint(item):
     """A file's joint as the engine's :class:`~compliance_synth.design.components.Joint`."""
 
+    if item.type == "prismatic":  # its drawing position as written, or the Mechanism's default
+        return components.Joint.prismatic(item.name, item.direction, item.compliance, bool(item.fixed), item.position)
     return components.Joint(item.name, item.position, item.compliance, bool(item.fixed))
 
 
@@ -260,6 +319,8 @@ def _spring(item):
     """A file's spring as the engine's :class:`~compliance_synth.design.components.Spring` (its attachment
     points as written, or None)."""
 
+    if item.type == "torsional":  # its drawing point as written, or the Mechanism's default
+        return components.Spring.torsional(item.name, item.stiffness, bool(item.fixed), item.point)
     return components.Spring(item.name, item.point, item.direction, item.stiffness, bool(item.fixed), item.attachments)
 
 
@@ -327,8 +388,19 @@ def mechanism_of(model: MechanismFile, target):
         extra["target"] = recorded
     warnings = (model.achieved.warnings or []) if model.achieved is not None else []
     return Mechanism(model.kind, target, components, construction=record, warnings=tuple(warnings),
-                     settings=settings, units=model.units.model_dump() if model.units is not None else None,
+                     settings=settings, units=_units_of(model.units),
                      extra=extra)
+
+
+def _units_of(units):
+    """The file's units as read (the typed components' value units only where written)."""
+    if units is None:
+        return None
+    out = units.model_dump()
+    for key in ("prismatic_compliance", "torsional_stiffness"):
+        if out.get(key) is None:
+            out.pop(key, None)
+    return out
 
 
 def validate_mechanism(data, source: str):

@@ -28,7 +28,7 @@ from compliance_synth.numerics.linalg3 import (cholesky3, congruence, dot, eigva
 from compliance_synth.tolerances import TAU_FLOOR
 
 __all__ = ["U", "tolerance", "exact_error", "element_outer_integer", "ExactMatrix",
-           "exact_matrix", "weighted_sum_exact"]
+           "exact_matrix", "weighted_sum_exact", "typed_outer_integer"]
 
 U = 2.0 ** -53  # unit roundoff of IEEE double
 
@@ -256,10 +256,44 @@ def _line_integer(e):
     return [dx << k, dy << k, px * dy - py * dx], (dx * dx + dy * dy) << (2 * k)
 
 
+def _direction_integer(e):
+    """A written prismatic direction ``(nx, ny)``: the twist ``[nx, ny, 0]`` (Eq. 1, a point at
+    infinity) in integers and ``d = |n|²``, so its unit outer product is exact."""
+    (dx, dy), _ = dyadic(e)
+    return [dx, dy, 0], dx * dx + dy * dy
+
+
+def _couple_integer(e):
+    """A torsional spring: the wrench ``[0, 0, 1]`` (Eq. 4, the line at infinity); its row is ignored."""
+    return [0, 0, 1], 1
+
+
 _INTEGER_SCREW = {POINTS: _point_integer, LINES: _line_integer}
+# The written rows of the element types at infinity (a prismatic joint's direction; a torsional
+# spring, none).
+_TYPED_SCREW = {"prismatic": _direction_integer, "torsional": _couple_integer}
 
 
-def weighted_sum_exact(kind_element, elements, values):
+def typed_outer_integer(kind_element, e, type=None):
+    """:func:`element_outer_integer` of a component of any type: ``type`` ``"prismatic"`` (``e``
+    its written direction) or ``"torsional"`` (``e`` ignored); None, ``"revolute"`` or ``"line"``:
+    :func:`element_outer_integer` itself.
+
+    Examples
+    --------
+    >>> from compliance_synth.behaviour.duality import LINES, POINTS
+    >>> typed_outer_integer(POINTS, [3.0, 4.0], "prismatic")
+    ([[9, 12, 0], [12, 16, 0], [0, 0, 0]], 25)
+    >>> typed_outer_integer(LINES, [float("nan")] * 4, "torsional")
+    ([[0, 0, 0], [0, 0, 0], [0, 0, 1]], 1)
+    """
+    if type in _TYPED_SCREW:
+        w, d = _TYPED_SCREW[type](e)
+        return [[a * b for b in w] for a in w], d
+    return element_outer_integer(kind_element, e)
+
+
+def weighted_sum_exact(kind_element, elements, values, types=None):
     """``Σ v_i e_i e_iᵀ`` exactly, as an :class:`ExactMatrix` (Eq. 8 / Eq. 10).
 
     Parameters
@@ -268,6 +302,8 @@ def weighted_sum_exact(kind_element, elements, values):
     elements : array_like, shape (n, 2) or (n, 4)
         The written rows (:func:`element_outer_integer`).
     values : array_like, shape (n,)
+    types : sequence of str, optional
+        Per row its component type (:func:`typed_outer_integer`); None: every row revolute / line.
 
     Returns
     -------
@@ -284,8 +320,9 @@ def weighted_sum_exact(kind_element, elements, values):
     [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
     """
     terms = []
-    for e, v in zip(elements, values):
-        W, d = element_outer_integer(kind_element, e)
+    types = [None] * len(values) if types is None else list(types)
+    for e, v, ty in zip(elements, values, types):
+        W, d = typed_outer_integer(kind_element, e, ty)
         p, q = float(v).as_integer_ratio()
         terms.append(([[p * x for x in row] for row in W], d * q))
     den = 1

@@ -22,7 +22,7 @@ __all__ = ["written_elements", "achieved_exact", "achieved_exact_matrix", "achie
            "WhitenedFrame", "whitened_frame", "refit_values"]
 
 
-def written_elements(mechanism, written):
+def written_elements(mechanism, written, types=None):
     """Unit elements from the geometry as written.
 
     Parameters
@@ -31,6 +31,11 @@ def written_elements(mechanism, written):
     written : array_like, shape (n, 2) or (n, 4)
         Joint positions ``(x, y)`` (serial) or spring rows ``(px, py, dx, dy)``: a point on the
         axis and its direction (parallel); ``n`` components, 3 to 8 (the paper's 5).
+
+    types : sequence of str, optional
+        Per row its component type: a ``"prismatic"`` row is a direction ``(nx, ny)``, its twist
+        ``[n̂; 0]`` (Eq. 1); a ``"torsional"`` row is ignored, its wrench ``[0, 0, 1]`` (Eq. 4).
+        None: every row revolute / line.
 
     Returns
     -------
@@ -41,8 +46,26 @@ def written_elements(mechanism, written):
     --------
     >>> written_elements("serial", [[1.0, 2.0]] * 5)[0].tolist()
     [2.0, -1.0, 1.0]
+    >>> written_elements("serial", [[1.0, 2.0], [0.0, 2.0]], ["revolute", "prismatic"]).tolist()
+    [[2.0, -1.0, 1.0], [0.0, 1.0, 0.0]]
     """
-    return KINDS[mechanism].element.from_written(np.asarray(written, float))
+    written = np.asarray(written, float)
+    if types is None or not any(t in _AT_INFINITY for t in types):
+        return KINDS[mechanism].element.from_written(written)
+    E = np.empty((len(written), 3))
+    for i, (row, ty) in enumerate(zip(written, types)):
+        if ty == "prismatic":  # [n̂; 0] (Eq. 1)
+            E[i] = np.array([row[0], row[1], 0.0]) / np.sqrt(row[0] * row[0] + row[1] * row[1])
+        elif ty == "torsional":  # [0, 0, 1] (Eq. 4)
+            E[i] = (0.0, 0.0, 1.0)
+        else:
+            E[i] = KINDS[mechanism].element.from_written(row[None, :])[0]
+    return E
+
+
+# The component types whose screw is at infinity (design.components.AT_INFINITY_TYPES, which is
+# above this layer).
+_AT_INFINITY = frozenset({"prismatic", "torsional"})
 
 
 def achieved_exact(kind, written, values):
@@ -69,7 +92,7 @@ def achieved_exact(kind, written, values):
     return achieved_exact_matrix(kind, written, values).fractions()
 
 
-def achieved_exact_matrix(kind, written, values):
+def achieved_exact_matrix(kind, written, values, types=None):
     """:func:`achieved_exact` as an :class:`accuracy.ExactMatrix` (integers over one denominator).
 
     Parameters
@@ -77,12 +100,14 @@ def achieved_exact_matrix(kind, written, values):
     kind : duality.ElementKind
     written : array_like, shape (n, 2) or (n, 4)
     values : array_like, shape (n,)
+    types : sequence of str, optional
+        As for :func:`written_elements`.
 
     Returns
     -------
     accuracy.ExactMatrix
     """
-    return weighted_sum_exact(kind.element, np.asarray(written, float), np.asarray(values, float))
+    return weighted_sum_exact(kind.element, np.asarray(written, float), np.asarray(values, float), types)
 
 
 def achieved_float(exact, own, target_form, known=None):

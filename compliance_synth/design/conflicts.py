@@ -207,13 +207,16 @@ def mechanism_conflicts(mech, min_clearance=None):
     conflicts : list of Conflict
         :func:`find_conflicts` of its written numbers.
     texts : list of str
-        Their warnings (:func:`conflict_text`), in the file's length unit.
+        Their warnings (:func:`conflict_text`), in the file's length unit.  A mechanism with a
+        prismatic joint or a torsional spring is not judged (none: the build view says so).
     clearance : float
         The clearance used, in length units.
     """
     given = getattr(mech.settings, "min_clearance", None) if mech.settings is not None else None
     given = min_clearance if given is None else given
     clearance = float(clearance_of(given, mech.ell))
+    if getattr(mech, "typed", False):  # a prismatic joint / torsional spring has no link or axis to judge
+        return [], [], clearance
     found = find_conflicts(mech.kind.element, mech.names, mech.geometry, mech.attachments, clearance)
     unit = (mech.units or {}).get("length")
     return found, [conflict_text(c, mech.ell, clearance, unit, given is None) for c in found], clearance

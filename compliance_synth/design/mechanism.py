@@ -10,6 +10,7 @@ from the mechanism file; nothing downstream recomputes what it holds.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -17,7 +18,7 @@ import numpy as np
 
 from compliance_synth.behaviour.duality import KINDS, LINES, POINTS, ElementKind
 from compliance_synth.behaviour.target import Target
-from compliance_synth.design.components import PLANAR, component_of
+from compliance_synth.design.components import AT_INFINITY_TYPES, PLANAR, component_of
 from compliance_synth.design.conflicts import with_conflict_warnings
 from compliance_synth.design.options import SynthesisOptions
 from compliance_synth.design.record import construction_record
@@ -93,6 +94,7 @@ class Mechanism:
         given = [c.value is not None for c in comps]
         if any(given) and not all(given):
             raise ValueError("give a value for every component or for none (geometry only)")
+        object.__setattr__(self, "components", _drawn(comps, self.kind, self.target))
         object.__setattr__(self, "warnings", tuple(self.warnings))
 
     @property
@@ -112,13 +114,27 @@ class Mechanism:
 
     @property
     def types(self):
-        """The components' types (tuple of str: ``"revolute"``, ``"line"``)."""
+        """The components' types (tuple of str: ``"revolute"``, ``"prismatic"``, ``"line"``,
+        ``"torsional"``)."""
         return tuple(c.type for c in self.components)
+
+    @property
+    def typed(self) -> bool:
+        """Whether a component is at infinity (a prismatic joint or a torsional spring)."""
+        return any(t in AT_INFINITY_TYPES for t in self.types)
+
+    @property
+    def finite(self) -> tuple:
+        """Per component whether it is a revolute joint / line spring (tuple of bool): the ones
+        judged for reach, conflicts, crossings and a workspace."""
+        return tuple(t not in AT_INFINITY_TYPES for t in self.types)
 
     @cached_property
     def geometry(self) -> np.ndarray:
         """Joint positions ``(n, 2)``, or spring rows ``(px, py, dx, dy)`` ``(n, 4)``, length
-        units, as written (read-only)."""
+        units, as written (read-only).  Typed rows (:attr:`types` says which): a prismatic joint's
+        row is its direction ``(nx, ny)`` as written, a torsional spring's row is four NaN (it has
+        no geometry); their drawing positions are the components' ``position`` / ``point``."""
         width = 2 if self.kind.element is POINTS else 4
         return _read_only(np.array([c.row for c in self.components], dtype=float).reshape(self.n, width))
 
@@ -147,7 +163,10 @@ class Mechanism:
 
     @cached_property
     def elements(self) -> np.ndarray:
-        """Unit screws ``(n, 3)`` of the geometry as written (Eqs. 1, 4), read-only."""
+        """Unit screws ``(n, 3)`` of the geometry as written (Eqs. 1, 4), read-only; a prismatic
+        joint's ``[n̂; 0]``, a torsional spring's ``[0, 0, 1]``."""
+        if self.typed:
+            return _read_only(np.array([c.element for c in self.components], dtype=float).reshape(self.n, 3))
         return _read_only(self.kind.element.from_written(self.geometry))
 
     @property
@@ -179,7 +198,8 @@ class Mechanism:
         return [None if c.attachments is None else [list(a) for a in c.attachments] for c in self.components]
 
     @classmethod
-    def of(cls, mechanism: str, target: Target, geometry, values=None, fixed=(), attachments=None, **fields):
+    def of(cls, mechanism: str, target: Target, geometry, values=None, fixed=(), attachments=None, types=None,
+           drawn=None, **fields):
         """A Mechanism from plain arrays (its components built from their rows).
 
         Parameters
@@ -194,6 +214,13 @@ class Mechanism:
             Which components the designer placed (empty: none).
         attachments : array_like, shape (n, 2, 2), or sequence of (2, 2) or None, optional
             The springs' attachment points (an entry None where a spring has none).
+        types : sequence of str, length n, optional
+            Per slot ``"revolute"`` / ``"prismatic"`` or ``"line"`` / ``"torsional"`` (None: all
+            revolute / line).  A prismatic joint's geometry row is its direction ``(nx, ny)``; a
+            torsional spring's row is ignored (NaN will do).
+        drawn : sequence of (x, y) or None, length n, optional
+            The drawing positions of prismatic joints / torsional springs (None: the default,
+            :class:`Mechanism`).
         **fields
             The other attributes of :class:`Mechanism`.
 
@@ -208,6 +235,11 @@ class Mechanism:
         >>> mech = Mechanism.of("parallel", target_of(K, "stiffness"), [[0.0, 1.0, 1.0, 0.0]] * 5)
         >>> mech.kind, mech.elements[0].tolist(), mech.values, mech.types[0]
         (PARALLEL, [1.0, 0.0, -1.0], None, 'line')
+        >>> C = [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]
+        >>> chain = Mechanism.of("serial", target_of(C, "compliance"), [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]],
+        ...                      types=["revolute", "prismatic", "prismatic"])
+        >>> chain.typed, chain.elements[1].tolist(), chain.components[1].position
+        (True, [1.0, 0.0, 0.0], (0.0, 0.0))
         """
         kind = KINDS[mechanism]
         geometry = np.array(geometry, dtype=float)
@@ -215,10 +247,39 @@ class Mechanism:
         values = None if values is None else np.array(values, dtype=float)
         fixed = tuple(fixed) if len(fixed) else (False,) * n
         att = [None] * n if attachments is None else list(attachments)
+        types = [None] * n if types is None else list(types)
+        drawn = [None] * n if drawn is None else list(drawn)
         components = tuple(component_of(kind.element, name, geometry[i],
-                                        None if values is None else values[i], fixed[i], att[i])
+                                        None if values is None else values[i], fixed[i], att[i], types[i], drawn[i])
                            for i, name in enumerate(kind.names_of(n)))
         return cls(kind, target, components, **fields)
+
+
+def _drawn(components, kind, target):
+    """The components with the default drawing positions given: a prismatic joint without one at
+    the midpoint of its nearest revolute neighbours along the chain (the one neighbour's position
+    when only one side has one; the compliance centre without neighbours), a torsional spring
+    without one at the stiffness centre.  Untouched when none is missing."""
+    missing = [i for i, c in enumerate(components)
+               if c.type in AT_INFINITY_TYPES and (c.position if kind.element is POINTS else c.point) is None]
+    if not missing:
+        return components
+    centre = tuple(float(x) for x in target.centre)  # the compliance and stiffness centre coincide (Eqs. 54, 60)
+    out = list(components)
+    for i in missing:
+        c = components[i]
+        if kind.element is POINTS:
+            before = next((components[j].position for j in range(i - 1, -1, -1)
+                           if components[j].type == "revolute"), None)
+            after = next((components[j].position for j in range(i + 1, len(components))
+                          if components[j].type == "revolute"), None)
+            sides = [p for p in (before, after) if p is not None]
+            where = (tuple((a + b) / 2 for a, b in zip(*sides)) if len(sides) == 2
+                     else sides[0] if sides else centre)
+            out[i] = dataclasses.replace(c, position=where)
+        else:
+            out[i] = dataclasses.replace(c, point=centre)
+    return tuple(out)
 
 
 def _read_only(a):
@@ -254,12 +315,42 @@ def from_synthesis(result, target: Target | None = None, settings: SynthesisOpti
 
     if target is None:
         target = result.target_object
+    types = getattr(result, "types", None)
+    if types is not None:  # typed slots: the components built from the result's elements
+        return with_conflict_warnings(_typed_of(result, target, tuple(types), settings, units), result.min_clearance)
     geometry, attachments = _WRITTEN[result.kind.element](result)
     mech = Mechanism.of(result.kind.mechanism, target, geometry, result.values,
                         fixed=tuple(bool(f) for f in result.fixed), attachments=attachments,
                         construction=construction_record(result), warnings=tuple(result.warnings),
                         settings=settings if settings is not None else result.options, units=units)
     return with_conflict_warnings(mech, result.min_clearance)
+
+
+def _typed_of(result, target, types, settings, units):
+    """The Mechanism of a result with typed slots (``result.types``: ``"revolute"`` /
+    ``"prismatic"`` or ``"line"`` / ``"torsional"`` per slot; ``result.elements`` (n, 3) unit
+    homogeneous vectors in the given frame: a prismatic joint's ``[nx, ny, 0]``, a torsional
+    spring's ``[0, 0, 1]``).  Revolute joints and line springs are written as an untyped result's;
+    a prismatic joint's row is its direction ``(nx, ny)``.  The paper's construction record is for
+    revolute joints / line springs only: a mechanism with a prismatic joint or a torsional spring
+    has none (its diagram says so)."""
+    kind = result.kind
+    E = np.asarray(result.elements, dtype=float)
+    n = len(E)
+    if len(types) != n:
+        raise ValueError(f"{len(types)} types for {n} elements")
+    at_infinity = [t in AT_INFINITY_TYPES for t in types]
+    with np.errstate(all="ignore"):  # the finite rows only are kept; the others are NaN here
+        geometry, attachments = _WRITTEN[kind.element](result)
+    geometry = np.array(geometry, dtype=float)
+    rows = [E[i, :2] if at_infinity[i] and kind.element is POINTS else geometry[i] for i in range(n)]
+    att = None
+    if attachments is not None:
+        att = [None if at_infinity[i] else attachments[i] for i in range(n)]
+    record = None if any(at_infinity) else construction_record(result)
+    return Mechanism.of(kind.mechanism, target, rows, result.values, fixed=tuple(bool(f) for f in result.fixed),
+                        attachments=att, types=types, construction=record, warnings=tuple(result.warnings),
+                        settings=settings if settings is not None else result.options, units=units)
 
 
 def _joint_rows(result):

@@ -304,13 +304,17 @@ def mechanism_quality(mech, values=None, digits=3) -> QualityReport:
     whole = att if att is not None and all(a is not None for a in att) else None  # all or none
     with np.errstate(all="ignore"):
         return _quality_report(mech.mechanism, mech.target, mech.target.form, mech.geometry,
-                               mech.values if values is None else values, whole, digits)
+                               mech.values if values is None else values, whole, digits,
+                               mech.types if mech.typed else None)
 
 
-def _quality_report(kind, target, target_form, written, values, attachments, digits):
+def _quality_report(kind, target, target_form, written, values, attachments, digits, types=None):
+    """With ``types`` (a prismatic joint or torsional spring present): the enclosing radius of the
+    revolute joints only, the sensitivities of the revolute joints / line springs only (a component
+    at infinity has no position to move by ℓ)."""
     kind_ = KINDS[kind]
     W = np.asarray(written, float)
-    E = written_elements(kind, W)
+    E = written_elements(kind, W, types)
     v = np.asarray(values, float)
     own = kind_.form
     given = target if isinstance(target, Target) else None  # normalized once already
@@ -324,17 +328,22 @@ def _quality_report(kind, target, target_form, written, values, attachments, dig
     E_w = matvec(B, E)
     L = cholesky3(M_w)
     lev = leverages(M_w, E_w, v)
+    finite = np.ones(len(W), bool) if types is None else np.array([t in ("revolute", "line") for t in types])
     per_length, pts = _MOVES[kind_.element](B, float(n.ell), W, attachments)
+    if types is not None and kind_.element is POINTS:  # the revolute joints bound the chain
+        pts = W[finite] if np.any(finite) else None
+        if pts is not None and len(pts) < 3:  # the same set, repeated to the three the radius takes
+            pts = np.concatenate([pts, pts[:1].repeat(3 - len(pts), axis=0)])
     sens = sensitivities(kind, L, E_w, v, per_length)
     rounded = round_significant(v, digits)
-    eps_round = exact_error(target, target_form, achieved_exact_matrix(kind_, W, rounded), own,
+    eps_round = exact_error(target, target_form, achieved_exact_matrix(kind_, W, rounded, types), own,
                             None if given is None else given.normalization)
     names = kind_.names_of(len(E))
     return QualityReport(
         enclosing_radius=float(enclosing_radius(pts)) if pts is not None else None,
         value_ratio=float(value_ratio(v)) if np.all(v > 0) else None,
         margin=float(np.min(lev)),
-        sensitivity={nm: float(s) for nm, s in zip(names, sens)},
+        sensitivity={nm: float(s) for nm, s, f in zip(names, sens, finite) if f},
         rounding={"digits": int(digits), "values": [float(x) for x in rounded], "error": float(eps_round)},
     )
 

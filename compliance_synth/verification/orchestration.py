@@ -2,17 +2,20 @@
 report (``docs/verify-json.md``)."""
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from compliance_synth.behaviour.accuracy import exact_error, tolerance
 from compliance_synth.behaviour.achieved import achieved_exact_matrix, achieved_float, whitened_frame, written_elements
-from compliance_synth.behaviour.duality import KINDS
+from compliance_synth.behaviour.duality import KINDS, POINTS
 from compliance_synth.behaviour.propositions import centre_region
 from compliance_synth.behaviour.realization import PAIRINGS, degeneracy, triples
 from compliance_synth.behaviour.target import Target, target_of
+from compliance_synth.design.components import AT_INFINITY_TYPES
 from compliance_synth.errors import CsynthError
-from compliance_synth.numerics.linalg3 import matvec
-from compliance_synth.tolerances import DEGENERACY_MIN
+from compliance_synth.numerics.linalg3 import matvec, norm
+from compliance_synth.tolerances import DEGENERACY_MIN, INCIDENCE_TOL
 
 from .degeneracies import attachment_checks, degeneracies, far_distances
 from .diagnosis import Findings, diagnose, suspect_line
@@ -23,7 +26,7 @@ __all__ = ["verify", "verify_of", "verification_report", "report_of"]
 
 
 def verify(mechanism: str, target, target_form: str, written, values=None, tol=None,
-           names=None, attachments=None, units=None):
+           names=None, attachments=None, units=None, types=None):
     """Verify one mechanism.
 
     Parameters
@@ -46,13 +49,22 @@ def verify(mechanism: str, target, target_form: str, written, values=None, tol=N
         Parallel only: per spring None or its two attachment points.
     units : dict, optional
         ``{"length": ..., "force": ...}``: the units the diagnosis names (lengths, values).
+    types : sequence of str, optional
+        Per component ``"revolute"`` / ``"prismatic"`` or ``"line"`` / ``"torsional"`` (None: all
+        revolute / line).  A prismatic joint's row in ``written`` is its direction ``(nx, ny)``; a
+        torsional spring's row is ignored.  With a prismatic joint or a torsional spring
+        (:func:`_typed_checks`): ε as ever, from the written numbers exactly; the reach limit for
+        revolute joints and line springs only; the degeneracy over the whitened homogeneous
+        vectors; the Eq. 21/24 inequalities, the Section 4.4 region and the suspects "n/a"
+        (the report's ``not_applicable`` says why).
 
     Returns
     -------
     dict
         See ``docs/verify-json.md``; the keys: realized, epsilon, tolerance, values,
         computed_values, value_source, components, equality, inequalities, degeneracy,
-        degeneracies, values_determined, attachments, centre, centre_region, diagnosis, suspects.
+        degeneracies, values_determined, attachments, centre, centre_region, diagnosis, suspects
+        (and ``types``, ``not_applicable`` for a mechanism with a component at infinity).
 
     Examples
     --------
@@ -63,18 +75,18 @@ def verify(mechanism: str, target, target_form: str, written, values=None, tol=N
     (True, True)
     """
     return report_dict(verification_report(mechanism, target, target_form, written, values, tol, names,
-                                           attachments, units))
+                                           attachments, units, types))
 
 
 def verification_report(mechanism: str, target, target_form: str, written, values=None, tol=None,
-                        names=None, attachments=None, units=None) -> VerificationReport:
+                        names=None, attachments=None, units=None, types=None) -> VerificationReport:
     """:func:`verify` as a typed value: the same judgement, a
     :class:`~compliance_synth.verification.report.VerificationReport` (the engine's fields; the
     file layer's are ABSENT).
 
     Parameters
     ----------
-    mechanism, target, target_form, written, values, tol, names, attachments, units
+    mechanism, target, target_form, written, values, tol, names, attachments, units, types
         As for :func:`verify`.
 
     Returns
@@ -83,6 +95,9 @@ def verification_report(mechanism: str, target, target_form: str, written, value
     """
     # components far away overflow intermediate products; every such case is judged explicitly
     with np.errstate(all="ignore"):
+        if types is not None and any(t in AT_INFINITY_TYPES for t in types):
+            return _verify(mechanism, target, target_form, written, values, tol, names, attachments, units,
+                           tuple(types))
         return _verify(mechanism, target, target_form, written, values, tol, names, attachments, units)
 
 
@@ -122,14 +137,15 @@ def report_of(mech, tol=None, units=None) -> VerificationReport:
     VerificationReport
     """
     return verification_report(mech.mechanism, mech.target, mech.target.form, mech.geometry, mech.values,
-                               tol=tol, attachments=mech.attachment_list(), units=units)
+                               tol=tol, attachments=mech.attachment_list(), units=units,
+                               types=mech.types if mech.typed else None)
 
 
-def _verify(mechanism, target, target_form, written, values, tol, names, attachments, units=None):
+def _verify(mechanism, target, target_form, written, values, tol, names, attachments, units=None, types=None):
     kind = KINDS[mechanism]
     written = np.asarray(written, float)
     names = list(names or kind.names_of(len(written)))
-    E = written_elements(mechanism, written)
+    E = written_elements(mechanism, written, types)
     known = target if isinstance(target, Target) else None  # normalized once already
     if known is not None:
         target, target_form = known.as_given, known.form
@@ -138,11 +154,14 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     count = len(E)
     r = rank(frame)
     determined = r == count
-    pairing, eq, computed_unit, computed = _equality_and_values(kind, names, frame, determined)
+    if types is None:
+        pairing, eq, computed_unit, computed = _equality_and_values(kind, names, frame, determined)
+    else:  # the Eq. 25/26 pairings are the paper's, of five revolute joints / line springs
+        pairing, (eq, computed_unit, computed) = None, general_equality(frame, determined)
     given = values is not None
     v = np.asarray(values, float) if given else computed
     # Eq. 8 / Eq. 10 from the written numbers, exactly (once: for ε and the achieved matrix)
-    exact = achieved_exact_matrix(kind, written, v) if np.all(np.isfinite(v)) else None
+    exact = achieved_exact_matrix(kind, written, v, types) if np.all(np.isfinite(v)) else None
     eps = _exact_epsilon(exact, target, target_form, kind.form, known)
     # the finest the file's own floats can be judged
     own_tau = float(known.tau) if known is not None else float(tolerance(target, target_form))
@@ -151,11 +170,17 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     with np.errstate(all="ignore"):
         lev = v_unit * frame.col
     lev = np.where(v == 0, 0.0, lev)
-    deg, tri, found = _degeneracy(kind, names, frame, E)
+    if types is None:
+        deg, tri, found = _degeneracy(kind, names, frame, E)
+    else:
+        deg, tri, found = _typed_degeneracy(kind, names, frame, E, types)
     components, best, best_ok, paired = _components(kind, names, frame, pairing, v, computed, lev)
     equality_block = _equality_block(eq, tau, names, frame)
     att = attachment_checks(written, attachments, frame.n, names) if kind.attached else []
-    holds, region = centre_region(kind, E, frame.n.centre)
+    if types is None:
+        holds, region = centre_region(kind, E, frame.n.centre)
+    else:
+        holds, region = None, "n/a: " + _NOT_APPLICABLE["centre_region"]
     negative = [c.name for c in components if c.status == "negative"]
     beyond = [d for d in found if d["kind"] == "far"]  # beyond the reach limit: not buildable
     realized = bool(eps <= tau and not negative and all(a["holds"] for a in att) and not beyond)
@@ -166,13 +191,15 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
 
         # --tol asks for more than the file's numbers can show: say that, not a geometric failure
         diagnosis = finer_than_tau(eps, tau, own_tau)
+    elif not realized and types is not None:
+        diagnosis = _typed_diagnosis(kind, names, eps, tau, negative, att, beyond, found, deg)
     elif not realized:
 
         diagnosis = diagnose(Findings(kind, names, frame.M, E, v, computed, v_unit, computed_unit, frame.col,
                                       given, eps, tau, equality_block, determined, r, found, att, holds,
                                       region, lev))
     culprits = []
-    if not realized and given and eps > tau and np.isfinite(eps) and not finer:
+    if not realized and given and eps > tau and np.isfinite(eps) and not finer and types is None:
         culprits = _culprits(kind, frame, known, target, target_form, written, v, names)
         if culprits:
 
@@ -189,7 +216,8 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         components=components,
         min_value=float(np.min(v)),
         equality=equality_block,
-        inequalities=_inequalities(names, frame, best, best_ok, paired, computed if pairing else v),
+        inequalities=(_inequalities(names, frame, best, best_ok, paired, computed if pairing else v)
+                      if types is None else []),
         degeneracy=deg,
         degenerate_triple=[names[kk] for kk in triples(count)[tri]],
         degenerate=bool(deg < DEGENERACY_MIN),
@@ -197,12 +225,69 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         values_determined=bool(determined),
         attachments=att,
         centre=[float(c) for c in frame.n.centre],
-        centre_region={"holds": bool(holds), "requirement": region},
+        centre_region={"holds": None if holds is None else bool(holds), "requirement": region},
         characteristic_length=float(frame.n.ell),
         kappa=float(frame.n.kappa),
         diagnosis=diagnosis,
         suspects=culprits,
+        **({} if types is None else {"types": list(types), "not_applicable": dict(_NOT_APPLICABLE)}),
     )
+
+
+# What does not apply to a mechanism with a prismatic joint or a torsional spring, and why.
+_NOT_APPLICABLE = {
+    "inequalities": "Props. 1/2 and the Eq. 21/24 inequalities (Eq. 25/26 pairings) are the paper's, of "
+                    "revolute joints / line springs only; the values are judged by ε and their signs",
+    "centre_region": "the Section 4.4 region (Props. 3/4 (ii)) is stated for finite joints / axes; an element at "
+                     "infinity (a prismatic joint, a torsional spring) has no position in it",
+    "suspects": "the single-change search moves finite joints / axes only",
+    "reach": "the reach limit applies to revolute joints and line springs; a prismatic joint or a torsional "
+             "spring is at infinity by type, not far",
+}
+
+
+def _typed_degeneracy(kind, names, frame, E, types):
+    """The degeneracy of a mechanism with components at infinity: the smallest ``|det|`` over the
+    triples of the whitened elements scaled to norm 1 (homogeneous vectors: a point or line at
+    infinity is one like any other; docs/definitions.md), with its triple; the degeneracies named
+    among the revolute joints / line springs (:func:`degeneracies`, the reach limit theirs only)
+    and, between components at infinity, those that coincide (parallel prismatic joints, two
+    torsional springs)."""
+    with np.errstate(all="ignore"):
+        deg, tri = degeneracy(frame.Uw)
+    finite = [i for i, t in enumerate(types) if t not in AT_INFINITY_TYPES]
+    found = []
+    if finite:
+        sub = [names[i] for i in finite]
+        with np.errstate(all="ignore"):
+            Us = kind.unit(frame.Uw[finite])
+        found = degeneracies(kind, sub, Us, E[finite], far_distances(kind, Us))
+    infinite = [i for i, t in enumerate(types) if t in AT_INFINITY_TYPES]
+    for a, b in itertools.combinations(infinite, 2):
+        gap = min(float(norm(frame.Uw[a] - frame.Uw[b])), float(norm(frame.Uw[a] + frame.Uw[b])))
+        if gap <= INCIDENCE_TOL:
+            what = "prismatic joints along one direction" if kind.element is POINTS else "torsional springs"
+            found.append({"kind": "coincident", "components": [names[a], names[b]],
+                          "text": f"{names[a]} and {names[b]} coincide at infinity: {what} act as one "
+                                  f"(degeneracy 0)"})
+    return float(deg), int(tri), found
+
+
+def _typed_diagnosis(kind, names, eps, tau, negative, att, beyond, found, deg):
+    """Why a mechanism with a prismatic joint or a torsional spring is not realized, one line each
+    (the Props. 3/4 wording is the paper's, of revolute joints / line springs only)."""
+    out = []
+    if not eps <= tau:
+        out.append(f"the achieved {kind.form} differs from the target: ε = {eps:.3g} > τ = {tau:.3g} "
+                   f"(Eq. {8 if kind.element is POINTS else 10}, from the written numbers exactly)")
+    if negative:
+        out.append(f"{', '.join(negative)}: negative value (a {kind.component} cannot have one)")
+    out += [f"{a['spring']}: its attachment points do not lie on its axis or coincide" for a in att if not a["holds"]]
+    out += [d["text"] for d in beyond]
+    if deg < DEGENERACY_MIN:
+        out += [d["text"] for d in found if d["kind"] != "far"] or [
+            f"degenerate: three of the whitened elements are dependent (degeneracy {deg:.3g})"]
+    return out
 
 
 def _equality_and_values(kind, names, frame, determined):

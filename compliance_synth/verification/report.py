@@ -157,6 +157,11 @@ class VerificationReport:
         Empty when realized; otherwise what does not hold, one line each.
     suspects : list of dict
         Single changes that explain the error, best first.
+    types : list of str or ABSENT
+        Per component its type, only for a mechanism with a prismatic joint or a torsional spring.
+    not_applicable : dict or ABSENT
+        For such a mechanism: the checks that do not apply to it (``inequalities``,
+        ``centre_region``, ``suspects``, ``reach``), each with the reason.
     conflicts : list of dict or ABSENT
         Physical conflicts as written (the file layer).
     stale : list of dict or ABSENT
@@ -198,6 +203,8 @@ class VerificationReport:
     kappa: float
     diagnosis: list
     suspects: list
+    types: list = ABSENT
+    not_applicable: dict = ABSENT
     conflicts: list = ABSENT
     stale: list = ABSENT
     deviation: Any = ABSENT
