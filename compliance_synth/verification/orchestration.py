@@ -194,7 +194,6 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     elif not realized and types is not None:
         diagnosis = _typed_diagnosis(kind, names, eps, tau, negative, att, beyond, found, deg)
     elif not realized:
-
         diagnosis = diagnose(Findings(kind, names, frame.M, E, v, computed, v_unit, computed_unit, frame.col,
                                       given, eps, tau, equality_block, determined, r, found, att, holds,
                                       region, lev))
@@ -202,7 +201,6 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     if not realized and given and eps > tau and np.isfinite(eps) and not finer and types is None:
         culprits = _culprits(kind, frame, known, target, target_form, written, v, names)
         if culprits:
-
             diagnosis.append(suspect_line(kind, culprits[0], float(frame.n.ell), tau, units))
     achieved = achieved_float(exact, kind.form, target_form, known)
     return VerificationReport(
