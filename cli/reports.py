@@ -153,6 +153,13 @@ def _print(report, mech, err=False):
                   f"τ = {tau:.3e}{why}  (values: {report.value_source})")
     for stale in report.stale or []:  # derived fields the file records, not what its matrix gives
         console.print(f"{report.file}: warning: {stale['text']}")
+    if isinstance(report.types, list):  # a prismatic joint or a torsional spring: each component's type
+        typed_units = {t: u for t, u in zip(("prismatic", "torsional"), (
+            units.get("prismatic_compliance"), units.get("torsional_stiffness")))} if units else {}
+        vunit = ""  # the values' units differ by type: each is named with its type
+        console.print("types: " + ", ".join(
+            f"{c.name} {t}" + (f" [{typed_units.get(t) or kind.value_unit(units['force'], units['length'])}]"
+                              if units else "") for c, t in zip(report.components, report.types)))
     table = Table(show_edge=False, pad_edge=False)
     word = kind.value_name
     for col in ("name", f"{word}\n{vunit}" if vunit else word, "from geometry", "Eq. 25/26 pairing",
@@ -171,17 +178,23 @@ def _print(report, mech, err=False):
                       f"{eq['relative_difference']:.2e}, ε ≤ τ allows {eq['tolerance']:.2e}; smallest ε of "
                       f"any values {eq['error']:.3e}) — {verdict_eq}")
     else:
-        none = ("no two Eq. 25/26 pairings are defined" if len(report.components) == 5
+        none = ("Eq. 25/26 pairings are the paper's, of revolute joints / line springs"
+                if isinstance(report.types, list)
+                else "no two Eq. 25/26 pairings are defined" if len(report.components) == 5
                 else f"Eq. 25/26 pairings are the paper's, for five components (this one has {len(report.components)})")
         console.print(f"equality (Eq. {eqn}): {none}"
                       f"{'' if report.values_determined else ' (the values are not determined)'}; "
                       f"smallest ε of any values {_num(eq['error'], '.3e')} — {verdict_eq}")
     ineq = ", ".join(f"{i.element} {i.value:.4g}{'' if i.holds else ' FAILS'}" for i in report.inequalities)
+    not_applicable = report.not_applicable if isinstance(report.not_applicable, dict) else {}
+    if "inequalities" in not_applicable:  # a prismatic joint or a torsional spring: say why not
+        ineq = "n/a: " + not_applicable["inequalities"]
     console.print(f"inequalities (Eq. {mech.kind.sign_eq}): {ineq}")
+    region = report.centre_region
+    where = ("" if region["holds"] is None else "is " if region["holds"] else "is NOT ") + region["requirement"]
     console.print(f"degeneracy {report.degeneracy:.4g} (smallest at {'/'.join(report.degenerate_triple)})"
                   f"{' — DEGENERATE' if report.degenerate else ''}; "
-                  f"centre ({report.centre[0]:.6g}, {report.centre[1]:.6g}) "
-                  f"{'is' if report.centre_region['holds'] else 'is NOT'} {report.centre_region['requirement']}")
+                  f"centre ({report.centre[0]:.6g}, {report.centre[1]:.6g}) {where}")
     if report.realized:  # a failing verdict lists them in the diagnosis
         for d in report.degeneracies:
             console.print(f"degenerate: {d['text']}")

@@ -11,7 +11,7 @@ from compliance_synth.behaviour.duality import KINDS
 from compliance_synth.design.attachments import least_spring_length
 
 __all__ = ["mechanism_document", "verification_summary", "value_units", "settings_block", "with_comments",
-           "COMMENTS"]
+           "COMMENTS", "TYPED_FORMAT"]
 
 
 def mechanism_document(mech, verification: dict, quality: dict | None = None, deviation: dict | None = None) -> dict:

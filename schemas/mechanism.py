@@ -9,10 +9,10 @@ always recomputed from the numbers as written.
 from __future__ import annotations
 
 import dataclasses
-from typing import Literal, Optional
+from typing import Annotated, Literal, Optional
 
 import numpy as np
-from pydantic import Field, ValidationError, model_validator
+from pydantic import BeforeValidator, Field, ValidationError, model_validator
 
 from compliance_synth.behaviour.duality import KINDS, LINES, POINTS
 from compliance_synth.behaviour.target import target_of
@@ -23,6 +23,7 @@ from compliance_synth.errors import SpecError
 
 from .common import Direction as NonZero
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
+from .document import TYPED_FORMAT
 from .spec import MAX_COMPONENTS, MIN_COMPONENTS, Units, Workspace
 from .yaml_loader import YamlLoadError, load_yaml_file
 
@@ -55,9 +56,15 @@ class Target(Strict):
         return self.compliance if self.compliance is not None else self.stiffness
 
 
-# The format version of a file with a prismatic joint or a torsional spring (a file without one
-# carries no ``format`` key: it is read as it always was).
-TYPED_FORMAT = 2
+def _format_version(v):
+    """A written ``format``: an integer as YAML reads it (no boolean, no string, no float)."""
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise ValueError("format: expected the integer 1 or 2")
+    return v
+
+
+# ``format: 1`` (every file before the element types; the same as absent) or ``2``.
+FormatVersion = Annotated[Literal[1, 2], BeforeValidator(_format_version)]
 
 
 class Joint(Strict):
@@ -262,7 +269,7 @@ class MechanismFile(Strict):
     docstring.)
     """
     mechanism: Literal["serial", "parallel"]
-    format: Optional[Literal[1, 2]] = Field(default=None, strict=True,
+    format: Optional[FormatVersion] = Field(default=None,
                                             description="the file format: 2 (required) when a joint is prismatic "
                                             "or a spring torsional; absent otherwise")
     units: Optional[MechanismUnits] = None

@@ -22,7 +22,6 @@ from compliance_synth.design.components import AT_INFINITY_TYPES, PLANAR, compon
 from compliance_synth.design.conflicts import with_conflict_warnings
 from compliance_synth.design.options import SynthesisOptions
 from compliance_synth.design.record import construction_record
-from compliance_synth.errors import SpecError
 
 __all__ = ["Mechanism", "from_synthesis"]
 
@@ -313,9 +312,6 @@ def from_synthesis(result, target: Target | None = None, settings: SynthesisOpti
     -------
     Mechanism
     """
-    if getattr(result, "types", None) is not None:  # the components at infinity have no file form yet
-        raise SpecError("prismatic joints and torsional springs are synthesized (the API's result holds them) "
-                        "but cannot be written to a mechanism file yet", "types")
     if target is None:
         target = result.target_object
     types = getattr(result, "types", None)

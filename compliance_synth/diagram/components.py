@@ -55,6 +55,7 @@ def draw_serial(pn: Panel):
     if len(pos) >= 2:
         _draw_end_effector(pn, pos[-1], pos[-2], size)
     _draw_joints(pn)
+    _draw_sliders(pn, size)
 
 
 def _draw_ground(pn: Panel, g, size):
@@ -94,7 +95,7 @@ def _draw_joints(pn: Panel):
     """The joints: one line of markers for each run of free or of fixed joints along the chain
     (so that where two overlap, the later is on top, as if each were drawn alone), and their
     labels."""
-    comps = pn.m.components
+    comps = [c for c in pn.m.components if not c.type == "prismatic"]  # sliders: _draw_sliders
     any_fixed = any(c.fixed for c in comps)
     for fixed, run in itertools.groupby(comps, key=lambda c: bool(c.fixed)):
         xs, ys = zip(*((c.position[0], c.position[1]) for c in run))
@@ -116,6 +117,58 @@ def _draw_joints(pn: Panel):
     if any_fixed:
         pn.handles.append(Line2D([], [], marker="s", markersize=9, markerfacecolor="black",
                                  markeredgecolor="black", linestyle="none", label="fixed joint (given)"))
+
+
+def _typed_unit(pn, unit):
+    """The unit of a prismatic joint's or a torsional spring's value (``unit`` of ``length`` and
+    ``force``), or "" without units."""
+    m = pn.m
+    if not (m.force_unit and m.length_unit):
+        return ""
+    return " " + unit.format(length=m.length_unit, force=m.force_unit)
+
+
+def _typed_value_text(pn, c, letter, unit):
+    """:func:`_value_text` of a prismatic joint / torsional spring, whose value has its own unit."""
+    if c.value is None:
+        return ""
+    if pn.build:
+        return f"  {letter} = {sig4(c.value)}{_typed_unit(pn, unit)}"
+    return f"  {letter}={short_number(c.value)}"
+
+
+def _draw_sliders(pn: Panel, size):
+    """The prismatic joints: each a block on its rail along its direction, at its drawing position
+    (it does not change C: the build view says it has no link length and is not judged for
+    crossings or the workspace), labelled with its direction and compliance (length/force)."""
+    sliders = [c for c in pn.m.components if c.type == "prismatic"]
+    if not sliders:
+        return
+    for c in sliders:
+        p, d = c.position, c.direction
+        nrm = np.array([-d[1], d[0]])
+        rail = np.array([p - 1.6 * size * d, p + 1.6 * size * d])
+        plot_line(pn.ax, rail[:, 0], rail[:, 1], color="black", linewidth=1.2, zorder=5)
+        for r in rail:  # the rail's end stops
+            stop = np.array([r - 0.35 * size * nrm, r + 0.35 * size * nrm])
+            plot_line(pn.ax, stop[:, 0], stop[:, 1], color="black", linewidth=1.2, zorder=5)
+        block = np.array([p + a * 0.6 * size * d + b * 0.4 * size * nrm for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+        put_artist(pn.ax, Polygon(block, closed=True, facecolor="black" if c.fixed else "white", edgecolor="black",
+                                  linewidth=1.6, zorder=6))
+        pn.placer.markers.append(box_of(pn.placer, np.vstack([rail, block])))
+        text = f"{c.name} prismatic" if pn.build else c.name
+        if pn.build:
+            text += f" at {pn.xy(p)}, direction ({short_number(d[0])}, {short_number(d[1])})"
+        text += _typed_value_text(pn, c, "c", "{length}/{force}")
+        if c.fixed:
+            text += " (fixed)"
+        pn.label_component(c, text, [p], "black", [p])
+    if pn.build:
+        pn.pending.append((2, "prismatic joints: drawn where placed, no link length; not judged for "
+                              "crossings or the workspace", [sliders[0].position], 8, "#4d4d4d", (), "normal"))
+    pn.handles.append(Line2D([], [], color="black", marker="s", markersize=7, markerfacecolor="white",
+                             markeredgecolor="black", markeredgewidth=1.6, linewidth=1.2,
+                             label="prismatic joint (slider on its rail)"))
 
 
 def _fitted_size(at, offsets, size, lim, span):
@@ -171,9 +224,17 @@ def _zigzag(a, b, amplitude, turns=6):
 def draw_parallel(pn: Panel):
     """Each spring's axis (clipped), zig-zag and attachment points, then the legend entries."""
     any_fixed = False
+    torsional = False
     for idx, c in enumerate(pn.m.components):
+        if c.type == "torsional":
+            _draw_torsional(pn, c, _SPRING_COLOURS[idx % len(_SPRING_COLOURS)])
+            torsional = True
+            continue
         _draw_spring(pn, c, _SPRING_COLOURS[idx % len(_SPRING_COLOURS)])
         any_fixed = any_fixed or c.fixed
+    if torsional:
+        pn.handles.append(Line2D([], [], color="#555555", linewidth=1.5, marker=_spiral_marker(), markersize=11,
+                                 linestyle="none", fillstyle="none", label="torsional spring (a couple)"))
     pn.handles.append(Line2D([], [], color="#555555", linewidth=1.5, marker="o", markersize=5.5,
                              markerfacecolor="white", markeredgecolor="#555555",
                              label="line spring (attachment points)"))
@@ -218,3 +279,39 @@ def _draw_spring(pn: Panel, c, colour):
     mid = 0.5 * (e0 + e1)
     anchors = [mid, e0 + 0.3 * (e1 - e0), e0 + 0.7 * (e1 - e0)]
     pn.label_component(c, text, anchors, colour, [c.point, e0, e1], along=(e0, e1))
+
+
+def _spiral(centre, radius, turns=2.5):
+    """Polyline of a torsional spring symbol: an Archimedean spiral out to ``radius`` about
+    ``centre``, 24 points a turn (rotations by 15°, whose cosine and sine are square roots: no
+    trigonometric function, the same bits on every CPU)."""
+    c15, s15 = (np.sqrt(6.0) + np.sqrt(2.0)) / 4.0, (np.sqrt(6.0) - np.sqrt(2.0)) / 4.0
+    steps = int(24 * turns)
+    u, pts = np.array([1.0, 0.0]), []
+    for i in range(steps + 1):
+        pts.append(centre + radius * (0.12 + 0.88 * i / steps) * u)
+        u = np.array([c15 * u[0] - s15 * u[1], s15 * u[0] + c15 * u[1]])
+    return np.array(pts)
+
+
+def _spiral_marker():
+    """Legend marker of the torsional spring symbol (the spiral as drawn)."""
+    return MarkerStyle(Path(_spiral(np.zeros(2), 1.0)), fillstyle="none")
+
+
+def _draw_torsional(pn: Panel, c, colour):
+    """A torsional spring: a spiral at its drawing point (a couple acts the same anywhere; without
+    a point, the stiffness centre), labelled with its stiffness (force·length/rad)."""
+    radius = 0.03 * pn.span
+    sp = _spiral(c.point, radius)
+    plot_line(pn.ax, sp[:, 0], sp[:, 1], color=colour, linewidth=2.6 if c.fixed else 1.5, zorder=5)
+    pn.placer.add_polyline(list(sp), tag=("spring", c.name))
+    pn.placer.add_marker(c.point, 4.0)
+    text = f"{c.name} torsional" if pn.build else c.name
+    if pn.build:
+        text += f" at {pn.xy(c.point)}"
+    text += _typed_value_text(pn, c, "k", "{force}·{length}/rad")
+    if c.fixed:
+        text += " (fixed)"
+    anchors = [c.point + radius * np.array(v) for v in ((0.0, 1.4), (1.4, 0.0), (0.0, -1.4), (-1.4, 0.0))]
+    pn.label_component(c, text, anchors, colour, [c.point])

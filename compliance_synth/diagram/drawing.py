@@ -59,9 +59,13 @@ def draw_build_panel(pn: Panel):
 
 
 def _queue_link_lengths(pn: Panel):
-    """The length of each link, between consecutive joints, at its middle."""
-    pos = [c.position for c in pn.m.components]
-    for a, b in zip(pos[:-1], pos[1:]):
+    """The length of each link, between consecutive joints, at its middle (not of a link to a
+    prismatic joint: it is drawn where placed and has none)."""
+    comps = pn.m.components
+    pos = [c.position for c in comps]
+    for i, (a, b) in enumerate(zip(pos[:-1], pos[1:])):
+        if "prismatic" in (comps[i].type, comps[i + 1].type):
+            continue
         mid = 0.5 * (a + b)
         pn.pending.append((2, pn.length(float(norm(b - a))), [mid, a + 0.3 * (b - a), a + 0.7 * (b - a)], 8.5,
                            "#4d4d4d", (), "normal"))  # beside the link, not over it

@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -88,6 +89,7 @@ class _Joint:
     """A joint as the diagram draws it: ``position`` (ndarray shape (2,), length units), its
     ``value`` (finite compliance or None), ``fixed``."""
 
+    type: ClassVar[str] = "revolute"
     name: str
     fixed: bool
     value: float | None
@@ -109,6 +111,7 @@ class _Spring:
     and the ``ends`` drawn (the attachment points, or the axis point ± half a length:
     ``ends_given`` says which)."""
 
+    type: ClassVar[str] = "line"
     name: str
     fixed: bool
     value: float | None
@@ -132,6 +135,51 @@ class _Spring:
                                    attachments=None if self.attachments is None else ends)
 
 
+@dataclass(frozen=True)
+class _Prismatic:
+    """A prismatic joint as the diagram draws it: a slider at its drawing ``position`` (ndarray
+    shape (2,), length units: where the file draws it, which does not change C) on a rail along
+    its unit ``direction``, its ``value`` (finite compliance, length/force, or None), ``fixed``."""
+
+    type: ClassVar[str] = "prismatic"
+    name: str
+    fixed: bool
+    value: float | None
+    position: np.ndarray
+    direction: np.ndarray
+
+    def points(self):
+        """The points it occupies: its drawing position."""
+        return [self.position]
+
+    def whitened(self, pt, line):
+        """This joint with its position mapped by ``pt`` and its direction by ``pt``'s linear part."""
+        p = pt(self.position)
+        d = pt(self.position + self.direction) - p
+        return dataclasses.replace(self, position=p, direction=d / norm(d))
+
+
+@dataclass(frozen=True)
+class _Torsional:
+    """A torsional spring as the diagram draws it: a spiral at its drawing ``point`` (ndarray shape
+    (2,), length units: it acts as a pure couple, wherever it is), its ``value`` (finite stiffness,
+    force·length/rad, or None), ``fixed``."""
+
+    type: ClassVar[str] = "torsional"
+    name: str
+    fixed: bool
+    value: float | None
+    point: np.ndarray
+
+    def points(self):
+        """The points it occupies: its drawing point."""
+        return [self.point]
+
+    def whitened(self, pt, line):
+        """This spring with its point mapped by ``pt``."""
+        return dataclasses.replace(self, point=pt(self.point))
+
+
 def _drawn_joint(mech, joint):
     """A Mechanism's :class:`~compliance_synth.design.components.Joint` as drawn; None when its position
     is not finite."""
@@ -149,14 +197,33 @@ def _drawn_spring(mech, spring):
     if p is None or d is None or not norm(d) > 0:
         return None
     att = None
-    if mech.attachments is not None:
+    if mech.attachments is not None or (mech.typed and all(  # a torsional spring has none to give
+            c.attachments is not None for c in mech.components if c.type == "line")):
         pts = [_vec2(a) for a in spring.attachments]
         att = (pts[0], pts[1]) if all(a is not None for a in pts) else None
     return _Spring(spring.name, spring.fixed, _number(spring.value), p, d / norm(d),
                    screws.wrench_from_line(p, d), att)
 
 
-_DRAWN = {"revolute": _drawn_joint, "line": _drawn_spring}  # a component as drawn, by its type
+def _drawn_prismatic(mech, joint):
+    """A prismatic :class:`~compliance_synth.design.components.Joint` as drawn; None when its drawing
+    position or its direction is not finite."""
+    p, d = _vec2(joint.position), _vec2(joint.direction)
+    if p is None or d is None or not norm(d) > 0:
+        return None
+    return _Prismatic(joint.name, joint.fixed, _number(joint.value), p, d / norm(d))
+
+
+def _drawn_torsional(mech, spring):
+    """A torsional :class:`~compliance_synth.design.components.Spring` as drawn; None when its drawing
+    point is not finite."""
+    p = _vec2(spring.point)
+    return None if p is None else _Torsional(spring.name, spring.fixed, _number(spring.value), p)
+
+
+# A component as drawn, by its type.
+_DRAWN = {"revolute": _drawn_joint, "line": _drawn_spring, "prismatic": _drawn_prismatic,
+          "torsional": _drawn_torsional}
 
 
 def _record_line(spec):
@@ -251,7 +318,8 @@ class Mech:
         length = self.ell if self.ell is not None else (spread if spread > 0 else 1.0)
         if spread > 0:
             length = min(max(length, 0.15 * spread), 0.6 * spread)
-        return [dataclasses.replace(c, ends=c.attachments, ends_given=True) if c.attachments is not None else
+        return [c if c.type == "torsional" else  # a couple: no axis, no ends
+                dataclasses.replace(c, ends=c.attachments, ends_given=True) if c.attachments is not None else
                 dataclasses.replace(c, ends=(c.point - 0.5 * length * c.direction, c.point + 0.5 * length * c.direction))
                 for c in springs]
 
