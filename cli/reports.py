@@ -154,12 +154,12 @@ def _print(report, mech, err=False):
     for stale in report.stale or []:  # derived fields the file records, not what its matrix gives
         console.print(f"{report.file}: warning: {stale['text']}")
     if isinstance(report.types, list):  # a prismatic joint or a torsional spring: each component's type
-        typed_units = {t: u for t, u in zip(("prismatic", "torsional"), (
-            units.get("prismatic_compliance"), units.get("torsional_stiffness")))} if units else {}
-        vunit = ""  # the values' units differ by type: each is named with its type
+        vunit = ""  # the values' units differ by type (Eqs. 1, 4): each is named with its type
+        force, length = (units["force"], units["length"]) if units else (None, None)
+        unit_of = {"prismatic": f"{length}/{force}", "torsional": f"{force}·{length}/rad"}
         console.print("types: " + ", ".join(
-            f"{c.name} {t}" + (f" [{typed_units.get(t) or kind.value_unit(units['force'], units['length'])}]"
-                              if units else "") for c, t in zip(report.components, report.types)))
+            f"{c.name} {t}" + (f" [{unit_of.get(t) or kind.value_unit(force, length)}]" if units else "")
+            for c, t in zip(report.components, report.types)))
     table = Table(show_edge=False, pad_edge=False)
     word = kind.value_name
     for col in ("name", f"{word}\n{vunit}" if vunit else word, "from geometry", "Eq. 25/26 pairing",

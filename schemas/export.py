@@ -39,19 +39,25 @@ _SPEC_KEYS = {
                       "units (default 0.05 ℓ): closer ones are warned of", 2.0),
     "avoid_crossings": ("the sampler prefers designs without crossing links or springs and with min_clearance "
                         "kept (a warning when none is found; default false)", True),
+    "types": ("one letter a slot: serial R (revolute) / P (prismatic), parallel L (line spring) / T (torsional "
+              "spring); components defaults to its length", ["R", "P", "P"]),
 }
 
 _MECHANISM_KEYS = {
     "mechanism": ("serial (joints) or parallel (springs)", "serial"),
+    "format": ("the file format: csynth writes 2 in a file with a prismatic joint or a torsional spring and "
+               "nothing otherwise (absent: 1, or 2 when such a component is present)", 2),
     "units": ("the spec's units and the unit of the values (rad/(force·length) for joint compliances, "
               "force/length for spring stiffnesses)", {"length": "mm", "force": "N", "compliance": "rad/(N·mm)"}),
     "target": ("the target as the spec gave it (compliance or stiffness) and, as information, its centre, "
                "characteristic length ℓ and κ", {"compliance": _MATRIX_EXAMPLE}),
     "joints": ("serial: J1..Jn in chain order from the base to the end effector: position [x, y], "
-               "compliance (rad/(force·length)), fixed", [{"name": "J1", "position": [-2.0, -2.0],
+               "compliance (rad/(force·length)), fixed; a prismatic joint (type: prismatic): direction, "
+               "compliance (length/force), an optional drawing position", [{"name": "J1", "position": [-2.0, -2.0],
                                                           "compliance": 0.1, "fixed": True}]),
     "springs": ("parallel: S1..Sn: a point on the axis, its unit direction, the stiffness (force/length), fixed "
-                "and the two attachment points", [{"name": "S1", "point": [0.0, 0.0], "direction": [1.0, 0.0],
+                "and the two attachment points; a torsional spring (type: torsional): the stiffness "
+                "(force·length/rad), an optional drawing point", [{"name": "S1", "point": [0.0, 0.0], "direction": [1.0, 0.0],
                                                   "stiffness": 4.0, "fixed": False,
                                                   "attachments": [[-0.5, 0.0], [0.5, 0.0]]}]),
     "achieved": ("recomputed from the numbers as written: the matrix, ε, τ, the smallest value, the "

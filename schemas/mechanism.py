@@ -270,8 +270,9 @@ class MechanismFile(Strict):
     """
     mechanism: Literal["serial", "parallel"]
     format: Optional[FormatVersion] = Field(default=None,
-                                            description="the file format: 2 (required) when a joint is prismatic "
-                                            "or a spring torsional; absent otherwise")
+                                            description="the file format: csynth writes 2 when a joint is prismatic "
+                                            "or a spring torsional, and nothing otherwise (absent is 1, or 2 "
+                                            "when such a component is present)")
     units: Optional[MechanismUnits] = None
     target: Target
     joints: Optional[list[Joint]] = None
@@ -302,9 +303,9 @@ class MechanismFile(Strict):
         if any(v is None for v in values) and not all(v is None for v in values):
             raise ValueError("give a value for every component or for none (geometry only)")
         typed = [c.name for c in getattr(self, own) if c.at_infinity]
-        if typed and self.format != TYPED_FORMAT:
+        if typed and self.format is not None and self.format != TYPED_FORMAT:
             raise ValueError(f"format: a file with a prismatic joint or a torsional spring ({', '.join(typed)}) "
-                             f"declares `format: {TYPED_FORMAT}`")
+                             f"is `format: {TYPED_FORMAT}` (or gives none), not {self.format}")
         return self
 
     @property

@@ -331,7 +331,7 @@ def whitened_frame(kind, target, target_form, E, given=None):
                          Phi=design_matrix(Ul))
 
 
-def refit_values(kind, target, written):
+def refit_values(kind, target, written, types=None):
     """Values for a geometry (``--refit``), on the elements as written; same bits on every CPU.
 
     The non-negative least-squares values in the whitened frame
@@ -345,6 +345,8 @@ def refit_values(kind, target, written):
         The target, validated and normalized once.
     written : array_like, shape (n, 2) or (n, 4)
         The geometry as written (:func:`written_elements`).
+    types : sequence of str, optional
+        As for :func:`written_elements` (None: every row revolute / line).
 
     Returns
     -------
@@ -360,7 +362,7 @@ def refit_values(kind, target, written):
     >>> refit_values(SERIAL, target_of(C, "compliance"), P).round(6).tolist()
     [0.002222, 0.008889, 0.166743, 0.022146, 0.08]
     """
-    E = written_elements(kind.mechanism, written)
+    E = written_elements(kind.mechanism, written, types)
     frame = whitened_frame(kind, target.as_given, target.form, E, target)
     with np.errstate(all="ignore"):
         unit = nonnegative_least_squares(frame.design, sym_vec(np.eye(3))) / frame.col

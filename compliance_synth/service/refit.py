@@ -65,13 +65,16 @@ def refit_mechanism(mechanism, which, round_digits=3):
     if which == "values":  # the record kept, without its null entries
         construction = None if mech.construction is None else {
             k: v for k, v in mech.construction.items() if v is not None}
+    elif which in names and mech.typed:  # suspects are of finite components only (docs/verify-json.md)
+        raise NoMechanismError(f"--refit {which}: no admissible refit: a mechanism with a prismatic joint or a "
+                               f"torsional spring has no single-change suspects (refit `values` only)")
     elif which in names:
         geometry, attachments, moved = _move_back(kind, mech, target, geometry, attachments, names.index(which))
     else:
         raise CsynthError(f"--refit {which}: expected `values` or a component of this file "
                           f"({', '.join(names)})", "refit")
     with np.errstate(all="ignore"):
-        values = refit_values(kind, target, geometry)
+        values = refit_values(kind, target, geometry, mech.types if mech.typed else None)
     if not np.all(np.isfinite(values)):
         raise NoMechanismError(f"--refit {which}: no values can be computed for this geometry (degenerate)")
     if attachments is not None and all(a is not None for a in attachments):
@@ -105,8 +108,12 @@ def _refit_of(mech, target, geometry, values, attachments, construction):
     settings = (SynthesisOptions(mech.kind, seed=seed, components=len(geometry), min_clearance=clearance)
                 if seed is not None else None)
     units = None if mech.units is None else {"length": mech.units["length"], "force": mech.units["force"]}
+    typed = {}
+    if mech.typed:  # the types and the drawing positions as read
+        typed = {"types": mech.types, "drawn": [getattr(c, "position", None) if c.type == "prismatic" else
+                                                getattr(c, "point", None) for c in mech.components]}
     refit = Mechanism.of(mech.mechanism, target, geometry, values, fixed=mech.fixed, attachments=attachments,
-                         construction=construction, warnings=mech.warnings, settings=settings, units=units)
+                         construction=construction, warnings=mech.warnings, settings=settings, units=units, **typed)
     return with_conflict_warnings(refit, clearance, mechanism_conflicts(mech)[1])
 
 

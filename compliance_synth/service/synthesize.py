@@ -9,7 +9,7 @@ from dataclasses import dataclass
 from compliance_synth.behaviour.deviation import bound_text, worst_text
 from compliance_synth.behaviour.target import target_of
 from compliance_synth.design.mechanism import from_synthesis
-from compliance_synth.errors import NoMechanismError
+from compliance_synth.errors import NoMechanismError, SpecError
 from compliance_synth.schemas.spec import load_spec, synthesis_options
 
 from . import api
@@ -117,6 +117,9 @@ def _rounded(mech, rounding, workspace, k, count):
     the first finer roundings that meet the bound when it is not within ``--within``."""
     from compliance_synth.design.rounding import finer_roundings, round_mechanism, rounding_text  # --round only
 
+    if mech.typed:  # design.rounding rounds positions and axes: a direction or a couple is neither yet
+        raise SpecError("--round is not yet supported with a prismatic joint or a torsional spring in types",
+                        "types")
     args = (rounding.get("positions"), rounding.get("values"), workspace, rounding.get("percent", 1.0),
             rounding.get("angle"))
     rounded = round_mechanism(mech, *args)

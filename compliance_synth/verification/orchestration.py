@@ -192,7 +192,7 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         # --tol asks for more than the file's numbers can show: say that, not a geometric failure
         diagnosis = finer_than_tau(eps, tau, own_tau)
     elif not realized and types is not None:
-        diagnosis = _typed_diagnosis(kind, names, eps, tau, negative, att, beyond, found, deg)
+        diagnosis = _typed_diagnosis(kind, names, eps, tau, negative, att, beyond, found, deg, equality_block)
     elif not realized:
         diagnosis = diagnose(Findings(kind, names, frame.M, E, v, computed, v_unit, computed_unit, frame.col,
                                       given, eps, tau, equality_block, determined, r, found, att, holds,
@@ -271,13 +271,22 @@ def _typed_degeneracy(kind, names, frame, E, types):
     return float(deg), int(tri), found
 
 
-def _typed_diagnosis(kind, names, eps, tau, negative, att, beyond, found, deg):
+def _typed_diagnosis(kind, names, eps, tau, negative, att, beyond, found, deg, equality=None):
     """Why a mechanism with a prismatic joint or a torsional spring is not realized, one line each
-    (the Props. 3/4 wording is the paper's, of revolute joints / line springs only)."""
+    (the Props. 3/4 wording is the paper's, of revolute joints / line springs only): ε against τ,
+    whether any values at this geometry would realize it (the equality, Eq. 20/23), negative values,
+    attachments, components beyond the reach limit, degeneracies."""
     out = []
     if not eps <= tau:
         out.append(f"the achieved {kind.form} differs from the target: ε = {eps:.3g} > τ = {tau:.3g} "
                    f"(Eq. {8 if kind.element is POINTS else 10}, from the written numbers exactly)")
+        closest = None if equality is None else equality.get("error")
+        if closest is not None and np.isfinite(closest):
+            out.append(f"the geometry realizes the target with other values (smallest ε of any values "
+                       f"{closest:.3g} ≤ τ): a value is wrong" if equality.get("holds") else
+                       f"no {kind.value_name} values at this geometry realize the target (Eq. "
+                       f"{kind.equality_eq}: the closest any values come is ε = {closest:.3g} > τ): an "
+                       f"element's place, direction or type is wrong")
     if negative:
         out.append(f"{', '.join(negative)}: negative value (a {kind.component} cannot have one)")
     out += [f"{a['spring']}: its attachment points do not lie on its axis or coincide" for a in att if not a["holds"]]
