@@ -9,10 +9,10 @@ always recomputed from the numbers as written.
 from __future__ import annotations
 
 import dataclasses
-from typing import Literal, Optional
+from typing import Annotated, Literal, Optional
 
 import numpy as np
-from pydantic import Field, ValidationError, model_validator
+from pydantic import BeforeValidator, Field, ValidationError, model_validator
 
 from compliance_synth.behaviour.duality import KINDS, LINES, POINTS
 from compliance_synth.behaviour.target import target_of
@@ -23,6 +23,7 @@ from compliance_synth.errors import SpecError
 
 from .common import Direction as NonZero
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
+from .document import TYPED_FORMAT
 from .spec import MAX_COMPONENTS, MIN_COMPONENTS, Units, Workspace
 from .yaml_loader import YamlLoadError, load_yaml_file
 
@@ -55,20 +56,72 @@ class Target(Strict):
         return self.compliance if self.compliance is not None else self.stiffness
 
 
+def _format_version(v):
+    """A written ``format``: an integer as YAML reads it (no boolean, no string, no float)."""
+    if isinstance(v, bool) or not isinstance(v, int):
+        raise ValueError("format: expected the integer 1 or 2")
+    return v
+
+
+# ``format: 1`` (every file before the element types; the same as absent) or ``2``.
+FormatVersion = Annotated[Literal[1, 2], BeforeValidator(_format_version)]
+
+
 class Joint(Strict):
     name: str
-    position: Point
-    compliance: Optional[Number] = None
+    type: Optional[Literal["revolute", "prismatic"]] = Field(
+        default=None, description="revolute (absent) or prismatic: a translation along `direction`")
+    position: Optional[Point] = Field(default=None, description="a revolute joint's position (required); a "
+                                      "prismatic joint's drawing position only (optional)")
+    direction: Optional[NonZero] = Field(default=None, description="a prismatic joint's direction of "
+                                         "translation (required for it, refused for a revolute joint)")
+    compliance: Optional[Number] = Field(default=None, description="rad/(force·length) for a revolute joint, "
+                                         "length/force for a prismatic one")
     fixed: Optional[bool] = Field(default=None, strict=True)
+
+    @model_validator(mode="after")
+    def _typed(self):
+        if self.type == "prismatic":
+            if self.direction is None:
+                raise ValueError(f"{self.name}: a prismatic joint needs its direction")
+        else:
+            if self.position is None:
+                raise ValueError(f"{self.name}: position: required key missing")
+            if self.direction is not None:
+                raise ValueError(f"{self.name}: a revolute joint has no direction (type: prismatic has one)")
+        return self
+
+    @property
+    def at_infinity(self):
+        return self.type == "prismatic"
 
 
 class Spring(Strict):
     name: str
-    point: Point
-    direction: NonZero
-    stiffness: Optional[Number] = None
+    type: Optional[Literal["line", "torsional"]] = Field(
+        default=None, description="line (absent) or torsional: a pure couple, no axis")
+    point: Optional[Point] = Field(default=None, description="a point on a line spring's axis (required); a "
+                                   "torsional spring's drawing point only (optional)")
+    direction: Optional[NonZero] = None
+    stiffness: Optional[Number] = Field(default=None, description="force/length for a line spring, "
+                                        "force·length/rad for a torsional one")
     fixed: Optional[bool] = Field(default=None, strict=True)
     attachments: Optional[list[Point]] = Field(default=None, min_length=2, max_length=2)
+
+    @model_validator(mode="after")
+    def _typed(self):
+        if self.type == "torsional":
+            if self.direction is not None or self.attachments is not None:
+                raise ValueError(f"{self.name}: a torsional spring has no axis: no direction, no attachments")
+        else:
+            for key in ("point", "direction"):
+                if getattr(self, key) is None:
+                    raise ValueError(f"{self.name}: {key}: required key missing")
+        return self
+
+    @property
+    def at_infinity(self):
+        return self.type == "torsional"
 
 
 class Achieved(Strict):
@@ -159,6 +212,10 @@ class MechanismUnits(Units):
 
     compliance: Optional[str] = Field(default=None, max_length=80, description="unit of the joint compliances")
     stiffness: Optional[str] = Field(default=None, max_length=80, description="unit of the spring stiffnesses")
+    prismatic_compliance: Optional[str] = Field(default=None, max_length=80,
+                                                description="unit of the prismatic joints' compliances")
+    torsional_stiffness: Optional[str] = Field(default=None, max_length=80,
+                                               description="unit of the torsional springs' stiffnesses")
 
 
 class SynthesisSettings(Strict):
@@ -212,6 +269,10 @@ class MechanismFile(Strict):
     docstring.)
     """
     mechanism: Literal["serial", "parallel"]
+    format: Optional[FormatVersion] = Field(default=None,
+                                            description="the file format: csynth writes 2 when a joint is prismatic "
+                                            "or a spring torsional, and nothing otherwise (absent is 1, or 2 "
+                                            "when such a component is present)")
     units: Optional[MechanismUnits] = None
     target: Target
     joints: Optional[list[Joint]] = None
@@ -241,6 +302,10 @@ class MechanismFile(Strict):
         values = [getattr(c, kind.value_name) for c in getattr(self, own)]
         if any(v is None for v in values) and not all(v is None for v in values):
             raise ValueError("give a value for every component or for none (geometry only)")
+        typed = [c.name for c in getattr(self, own) if c.at_infinity]
+        if typed and self.format is not None and self.format != TYPED_FORMAT:
+            raise ValueError(f"format: a file with a prismatic joint or a torsional spring ({', '.join(typed)}) "
+                             f"is `format: {TYPED_FORMAT}` (or gives none), not {self.format}")
         return self
 
     @property
@@ -252,6 +317,8 @@ class MechanismFile(Strict):
 def _joint(item):
     """A file's joint as the engine's :class:`~compliance_synth.design.components.Joint`."""
 
+    if item.type == "prismatic":  # its drawing position as written, or the Mechanism's default
+        return components.Joint.prismatic(item.name, item.direction, item.compliance, bool(item.fixed), item.position)
     return components.Joint(item.name, item.position, item.compliance, bool(item.fixed))
 
 
@@ -259,6 +326,8 @@ def _spring(item):
     """A file's spring as the engine's :class:`~compliance_synth.design.components.Spring` (its attachment
     points as written, or None)."""
 
+    if item.type == "torsional":  # its drawing point as written, or the Mechanism's default
+        return components.Spring.torsional(item.name, item.stiffness, bool(item.fixed), item.point)
     return components.Spring(item.name, item.point, item.direction, item.stiffness, bool(item.fixed), item.attachments)
 
 
@@ -325,8 +394,19 @@ def mechanism_of(model: MechanismFile, target):
         extra["target"] = recorded
     warnings = (model.achieved.warnings or []) if model.achieved is not None else []
     return Mechanism(model.kind, target, components, construction=record, warnings=tuple(warnings),
-                     settings=settings, units=model.units.model_dump() if model.units is not None else None,
+                     settings=settings, units=_units_of(model.units),
                      extra=extra)
+
+
+def _units_of(units):
+    """The file's units as read (the typed components' value units only where written)."""
+    if units is None:
+        return None
+    out = units.model_dump()
+    for key in ("prismatic_compliance", "torsional_stiffness"):
+        if out.get(key) is None:
+            out.pop(key, None)
+    return out
 
 
 def validate_mechanism(data, source: str):
