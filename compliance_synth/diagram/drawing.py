@@ -173,8 +173,9 @@ def _draw_zoom_box(pn: Panel):
 
 def _place_labels(pn: Panel):
     """The queued labels, in priority order (components first), each where the placer finds room."""
-    for _, text, anchors, size, colour, ignore, weight in sorted(pn.pending, key=lambda r: r[0]):
-        anchor, (dx, dy) = pn.placer.place(text, anchors, size, ignore, weight)
+    queued = sorted(pn.pending, key=lambda r: r[0])
+    spots = pn.placer.place_all([(text, anchors, size, ignore, weight) for _, text, anchors, size, _, ignore, weight in queued])
+    for (_, text, anchors, size, colour, ignore, weight), (anchor, (dx, dy)) in zip(queued, spots):
         # the build view's labels may sit farther from their anchor: a leader joins them
         leader = {"arrowprops": {"arrowstyle": "-", "color": colour, "linewidth": 0.6, "alpha": 0.8,
                                  "shrinkA": 0, "shrinkB": 2}} if pn.build else {}
