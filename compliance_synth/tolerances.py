@@ -16,7 +16,8 @@ __all__ = ["INCIDENCE_TOL", "CLOSURE_RESIDUAL", "CONJUGATE_TOL", "DEGENERACY_MIN
            "ENTRY_RANGE", "ORDINARY_RANGE", "ASYMMETRY_NAMED", "NEARLY_SINGULAR", "CROSSING_MARGIN",
            "CLEARANCE_MARGIN", "BOUNDARY_TOL", "DEGENERACY_SHOWN_ZERO", "STALE_TOLERANCE", "RELATIVE_TIE",
            "EIGEN_BRACKET_MARGIN", "NNLS_TOL", "NNLS_DROP", "REFIT_PROGRESS",
-           "LOW_LEVERAGE", "ZERO_LEVERAGE", "LABEL_TIE", "LABEL_SAME_POINT", "LABEL_OWN_MARGIN", "LABEL_NEARER_WEIGHT", "LABEL_REPAIR_SHARE", "LABEL_REPAIR_TRIALS", "TICK_VIEW_MARGIN", "DRAWN_DEGENERACY"]
+           "LOW_LEVERAGE", "ZERO_LEVERAGE", "LABEL_TIE", "LABEL_SAME_POINT", "LABEL_OWN_MARGIN", "LABEL_RANK_STEP",
+           "TICK_VIEW_MARGIN", "DRAWN_DEGENERACY"]
 
 # ---------------------------------------------------------------------------------------------
 # Incidence
@@ -160,20 +161,19 @@ ZERO_LEVERAGE = 1e-12
 # Two label placements whose scores (points² of overlap plus penalties) differ by less than this
 # are tied, and the earlier candidate (anchor, then rank) is kept.
 LABEL_TIE = 1e-9
-# A marker within this many points of a label's own anchor is its own (a joint drawn where the
-# label's joint is, the attachment point its coordinates name): a label cannot be nearer it.
+# A joint or attachment point within this many points of one a label belongs to is that one (a
+# joint drawn where the label's joint is, another spring attached at its point): the label cannot
+# be nearer it than its own.  Far below a marker's size (8 points), far above rounding.
 LABEL_SAME_POINT = 1e-6
-# A label's box should be nearer its own joint, spring or attachment point than any other marker
-# by this many points (a quarter of a marker's width), so that it reads as its own at a glance.
-LABEL_OWN_MARGIN = 2.0
-# A label nearer another marker than its own, or whose leader crosses another's, costs this fraction
-# of its area (points²): more than a link across it (0.35), less than covering a label (30).
-LABEL_NEARER_WEIGHT = 0.5
-# A label whose penalty is at least this fraction of its area has a fault worth repairing (a link or
-# spring across it costs 0.35, another marker nearer 0.5): the placer tries it first, the rest after.
-LABEL_REPAIR_SHARE = 0.3
-# At most this many orders per label are tried by the repair (each places every label again).
-LABEL_REPAIR_TRIALS = 2
+# A component's label should be nearer its own joint, spring or attachment point than any other
+# joint or attachment point by this many points (a quarter of a joint's marker), so that it reads
+# as its own at a glance.
+LABEL_OWN_MARGIN = 1.0
+# A label's box one step farther along its candidates' order (farther out, a less preferred
+# direction) costs this fraction of its area more: the build view's farthest candidate (step 168)
+# costs less than half a construction line across a box (0.35 of its area), so that any fault
+# outweighs any preference.
+LABEL_RANK_STEP = 1e-3
 # matplotlib's own "inside the view" test for a tick: within this fraction of the view's span.
 TICK_VIEW_MARGIN = 1e-10
 # A triangle drawn for a region whose area is below this times its spread² (three joints), or whose

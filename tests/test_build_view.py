@@ -28,8 +28,19 @@ NUM = r"-?\d+(?:\.\d+)?(?:e[-+]\d+)?"
 
 
 def _texts(svg: str):
+    """The text of every Text drawn in ``svg``: its lines (a ``<text>`` each, in the Text's group)
+    joined back where the placer broke a long label (``placement.line_variants``): a line break
+    stands for a double space, or, after a comma, for the space that followed it."""
     root = ET.fromstring(svg.encode("utf-8"))
-    return ["".join(t.itertext()) for t in root.iter(f"{SVG_NS}text")]
+    texts = []
+    for group in root.iter(f"{SVG_NS}g"):
+        lines = ["".join(t.itertext()) for t in group.findall(f"{SVG_NS}text")]
+        if lines:
+            text = lines[0]
+            for line in lines[1:]:
+                text += (" " if text.endswith(",") else "  ") + line
+            texts.append(text)
+    return texts
 
 
 def _decimals_of(s: str) -> int:

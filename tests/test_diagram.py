@@ -752,13 +752,13 @@ def test_label_placer_finds_exactly_the_segments_that_meet_a_box(segments, boxes
     """The placer's Liang-Barsky test against separating axes in exact integer arithmetic: a
     segment and a box (both closed) are apart iff the x axis, the y axis or the segment's normal
     separates them. Small integers keep every float division exact enough to decide touching."""
-    from compliance_synth.diagram.placement import Placer
+    from compliance_synth.diagram.boxes import segments_meet_boxes
 
     p = np.array([s[:2] for s in segments], dtype=float)
     q = np.array([s[2:] for s in segments], dtype=float)
     x0, y0 = (np.array([b[i] for b in boxes], dtype=float) for i in (0, 1))
     x1, y1 = x0 + [b[2] for b in boxes], y0 + [b[3] for b in boxes]
-    hit = Placer._segs_hit_boxes(p, q, x0, y0, x1, y1)
+    hit = segments_meet_boxes(p, q, x0, y0, x1, y1)
     assert hit.shape == (len(boxes), len(segments))
     for i, (bx, by, bw, bh) in enumerate(boxes):
         for k, (px, py, qx, qy) in enumerate(segments):
@@ -800,14 +800,14 @@ _ends = st.one_of(st.integers(-60, 60).map(float), st.sampled_from([math.inf, -m
 def test_label_placer_segment_test_is_the_edge_by_edge_loop_also_for_infinite_ends(segments, boxes):
     """Segments of far-away or infinite construction elements reach the placer with infinite or
     NaN ends (points of a 1e301 coordinate): its all-edges-at-once test answers as the loop does."""
-    from compliance_synth.diagram.placement import Placer
+    from compliance_synth.diagram.boxes import segments_meet_boxes
 
     p = np.array([s[:2] for s in segments], dtype=float)
     q = np.array([s[2:] for s in segments], dtype=float)
     x0, y0 = (np.array([b[i] for b in boxes], dtype=float) for i in (0, 1))
     x1, y1 = x0 + [b[2] for b in boxes], y0 + [b[3] for b in boxes]
     with np.errstate(all="ignore"):  # as render_svg draws: inf - inf is NaN, without a warning
-        hit = Placer._segs_hit_boxes(p, q, x0, y0, x1, y1)
+        hit = segments_meet_boxes(p, q, x0, y0, x1, y1)
     want = [[_liang_barsky(*s, x0[i], y0[i], x1[i], y1[i]) for s in segments] for i in range(len(boxes))]
     assert hit.tolist() == want
 

@@ -20,7 +20,9 @@ The modules, by concern:
   the figure's layout (numpy only);
 * :mod:`.regions` -- the admissible regions of Props. 3/4 (ii) and the clipping to a panel
   (numpy only; the condition itself is :mod:`compliance_synth.geometry.regions`, the verifier's);
-* :mod:`.placement` -- greedy label placement in display points (numpy only);
+* :mod:`.placement` -- label placement in display points, most constrained first, each
+  component's label by its own joint, spring or attachment point (numpy only); :mod:`.boxes` --
+  the geometry of candidate boxes it scores (elementwise numpy);
 * :mod:`.panel`, :mod:`.drawing`, :mod:`.components`, :mod:`.figure` -- the drawing with
   matplotlib: one panel, its layers, the serial and parallel components, the figure and legend;
 * :mod:`.svg` -- the settings every drawing is made in, and the SVG document saved by

@@ -32,6 +32,12 @@ def _value_text(pn, c, letter):
     return f"  {letter} = {sig4(c.value)}{pn.value_unit()}" if pn.build else f"  {letter}={short_number(c.value)}"
 
 
+def _fixed_text(pn):
+    """What a fixed component's label ends with: " (fixed)"; in the build view "  (fixed)", a part
+    of its own (the placer may put it on a line of its own: :func:`.placement.line_variants`)."""
+    return "  (fixed)" if pn.build else " (fixed)"
+
+
 def _last(pn):
     """The last joint's name (J5 for the paper's five)."""
     return pn.m.components[-1].name if pn.m.components else "J5"
@@ -107,10 +113,11 @@ def _draw_joints(pn: Panel):
     for c in comps:
         p = c.position
         pn.placer.add_marker(p, 5.0)
+        pn.placer.add_site(p)
         text = (f"{c.name} {pn.xy(p)}" if pn.build else c.name) + _value_text(pn, c, "c")
         if c.fixed:
-            text += " (fixed)"
-        pn.label_component(c, text, [p], "black", [p])
+            text += _fixed_text(pn)
+        pn.label_component(c, text, [p], "black", [p], own=[p])
     pn.handles.append(Line2D([], [], marker="o", markersize=8.5, markerfacecolor="white", markeredgecolor="black",
                              markeredgewidth=1.6, linestyle="none", label="revolute joint"))
     if any_fixed:
@@ -205,16 +212,18 @@ def _draw_spring(pn: Panel, c, colour):
               markeredgecolor=colour, markeredgewidth=1.4, linestyle="none", zorder=6)
     placer.add_marker(e0, 4.0)
     placer.add_marker(e1, 4.0)
+    placer.add_site(e0)
+    placer.add_site(e1)
     text = c.name + _value_text(pn, c, "k")
     if pn.build:
         if c.ends_given:
             text += f"  L = {pn.length(length)}"
             for e in (e0, e1):
-                pn.pending.append((1, pn.xy(e), [e], 8.5, colour, (), "normal"))
+                pn.queue(1, pn.xy(e), [e], 8.5, colour, (), "normal", own=[e])
         else:  # no attachments in the file: its axis, as written
             text += f"  axis through {pn.xy(c.point)}, direction ({short_number(c.direction[0])}, {short_number(c.direction[1])})"
     if c.fixed:
-        text += " (fixed)"
+        text += _fixed_text(pn)
     mid = 0.5 * (e0 + e1)
-    anchors = [mid, e0 + 0.3 * (e1 - e0), e0 + 0.7 * (e1 - e0)]
-    pn.label_component(c, text, anchors, colour, [c.point, e0, e1], along=(e0, e1))
+    anchors = [mid] + [e0 + f * (e1 - e0) for f in (0.3, 0.7, 0.15, 0.85)]
+    pn.label_component(c, text, anchors, colour, [c.point, e0, e1], along=(e0, e1), own=list(zz))

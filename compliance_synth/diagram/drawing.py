@@ -63,8 +63,8 @@ def _queue_link_lengths(pn: Panel):
     pos = [c.position for c in pn.m.components]
     for a, b in zip(pos[:-1], pos[1:]):
         mid = 0.5 * (a + b)
-        pn.pending.append((2, pn.length(float(norm(b - a))), [mid, a + 0.3 * (b - a), a + 0.7 * (b - a)], 8.5,
-                           "#4d4d4d", (), "normal"))  # beside the link, not over it
+        pn.queue(2, pn.length(float(norm(b - a))), [mid, a + 0.3 * (b - a), a + 0.7 * (b - a)], 8.5,
+                 "#4d4d4d", (), "normal")  # beside the link, not over it
 
 
 def _draw_workspace(pn: Panel):
@@ -101,7 +101,7 @@ def _draw_regions(pn: Panel):
                   color=colour, zorder=2)
             pn.placer.add_segment(a, b, tag=("line", name))
             anchors = [a + f * (b - a) for f in _ALONG]
-            pn.pending.append((3, name, anchors, 8.5, darker(colour), (("line", name),), "normal"))
+            pn.queue(3, name, anchors, 8.5, darker(colour), (("line", name),), "normal")
 
 
 def _draw_construction_lines(pn: Panel):
@@ -117,7 +117,7 @@ def _draw_construction_lines(pn: Panel):
         plot_line(ax, [a[0], b[0]], [a[1], b[1]], linestyle=(0, (5, 3)), linewidth=0.9, color=colour, zorder=2)
         pn.placer.add_segment(a, b, tag=("line", name))
         anchors = [a + f * (b - a) for f in _ALONG]
-        pn.pending.append((3, name, anchors, 8.5, colour, (("line", name),), "normal"))
+        pn.queue(3, name, anchors, 8.5, colour, (("line", name),), "normal")
     if m.lines:
         pn.handles.append(Line2D([], [], linestyle=(0, (5, 3)), linewidth=0.9, color="#555555",
                                  label="construction line"))
@@ -133,7 +133,7 @@ def _draw_construction_points(pn: Panel):
     for name, p in shown:
         pn.placer.add_marker(p, 3.5)
         if not pn.hidden([p]):
-            pn.pending.append((2, name, [p], 8.5, POINT_COLOUR, (), "normal"))
+            pn.queue(2, name, [p], 8.5, POINT_COLOUR, (), "normal")
     pn.handles.append(Line2D([], [], marker="D", markersize=4.5, color=POINT_COLOUR, linestyle="none",
                              label="construction point"))
 
@@ -153,7 +153,7 @@ def _draw_centre(pn: Panel):
     if pn.build:
         cname += f" {pn.xy(c)}"
     if not pn.hidden([c]):
-        pn.pending.append((1, cname, [c], 9, _CENTRE_COLOUR, (), "bold"))
+        pn.queue(1, cname, [c], 9, _CENTRE_COLOUR, (), "bold")
     pn.handles.append(Line2D([], [], marker="o", markersize=9, markerfacecolor="white",
                              markeredgecolor=_CENTRE_COLOUR, markeredgewidth=1.4, linestyle="none",
                              label=m.kind.centre_name))
@@ -166,22 +166,21 @@ def _draw_zoom_box(pn: Panel):
                           linewidth=1.1, linestyle=(0, (3, 2)), zorder=9))
     corners = [np.array([zx1, zy1]), np.array([zx0, zy1]), np.array([zx1, zy0]), np.array([zx0, zy0])]
     pn.placer.markers.append(box_of(pn.placer, corners))
-    pn.pending.append((1, "zoom: panel below", corners, 8.5, ZOOM_COLOUR, (), "normal"))
+    pn.queue(1, "zoom: panel below", corners, 8.5, ZOOM_COLOUR, (), "normal")
     pn.handles.append(Patch(facecolor="none", edgecolor=ZOOM_COLOUR, linestyle=(0, (3, 2)),
                             label="zoomed region (panel below)"))
 
 
 def _place_labels(pn: Panel):
-    """The queued labels, in priority order (components first), each where the placer finds room."""
-    queued = sorted(pn.pending, key=lambda r: r[0])
-    spots = pn.placer.place_all([(text, anchors, size, ignore, weight) for _, text, anchors, size, _, ignore, weight in queued])
-    for (_, text, anchors, size, colour, ignore, weight), (anchor, (dx, dy)) in zip(queued, spots):
+    """The queued labels, in priority order (components first), where the placer finds room for them."""
+    queued = sorted(pn.pending, key=lambda r: r.priority)
+    for q, (text, anchor, (dx, dy)) in zip(queued, pn.placer.place_all(queued)):
         # the build view's labels may sit farther from their anchor: a leader joins them
-        leader = {"arrowprops": {"arrowstyle": "-", "color": colour, "linewidth": 0.6, "alpha": 0.8,
+        leader = {"arrowprops": {"arrowstyle": "-", "color": q.colour, "linewidth": 0.6, "alpha": 0.8,
                                  "shrinkA": 0, "shrinkB": 2}} if pn.build else {}
         pn.ax.annotate(text, xy=(anchor[0], anchor[1]), xytext=(dx, dy), textcoords="offset points",
-                       ha="center", va="center", fontsize=size, color=colour, fontweight=weight, zorder=10,
-                       annotation_clip=False,
+                       ha="center", va="center", multialignment="left", fontsize=q.size, color=q.colour,
+                       fontweight=q.weight, zorder=10, annotation_clip=False,
                        bbox={"boxstyle": "round,pad=0.12", "facecolor": "white", "edgecolor": "none",
                              "alpha": 0.78}, **leader)
 

@@ -7,7 +7,7 @@ import io
 
 from matplotlib.backends.backend_svg import FigureCanvasSVG, RendererSVG
 from matplotlib.figure import Figure
-from matplotlib.font_manager import FontProperties
+from matplotlib.text import Text
 from matplotlib.ticker import FixedFormatter, FixedLocator, MaxNLocator
 
 from compliance_synth.tolerances import TICK_VIEW_MARGIN
@@ -131,25 +131,19 @@ def _build_scene(scene, build=None, note=None):
     # Text is measured as the SVG backend measures it when it draws (unhinted, 72 dpi); this
     # renderer writes its header to a scratch buffer and draws nothing.
     renderer = RendererSVG(fw * 72, fh * 72, io.StringIO())
-    base_font = FontProperties()
-
-    def fontprops_for(size, weight="normal"):
-        fp = base_font.copy()
-        fp.set_size(size)
-        fp.set_weight(weight)
-        return fp
+    measure = _text_measure(fig, renderer)
 
     if scene is not None:
         m, extra = scene.m, scene.extra
         ax, axes2 = fig.axes[0], fig.axes[1:1 + len(extra)]
         _setup_panels(m, scene.lim, ax, extra, axes2, note)
         zoom = scene.zoom
-        main = Panel(ax, m, scene.lim, Placer(ax, renderer, fontprops_for),
+        main = Panel(ax, m, scene.lim, Placer(ax, renderer, measure),
                       hide=zoom["lim"] if zoom else None, zoom_box=zoom["lim"] if zoom else None,
                       far=scene.far, workspace_gid="workspace")
         draw_panel(main)
         for p, ax2 in zip(extra, axes2):
-            draw_panel(Panel(ax2, p["mech"], p["lim"], Placer(ax2, renderer, fontprops_for),
+            draw_panel(Panel(ax2, p["mech"], p["lim"], Placer(ax2, renderer, measure),
                                values=p["kind"] == "zoom", offpanel=p["kind"] == "whitened" and p["focused"],
                                workspace_gid="workspace-zoom" if p["kind"] == "zoom" else None))
         _legend(ax, m, main.handles)
@@ -158,7 +152,7 @@ def _build_scene(scene, build=None, note=None):
         unit = f" [{mb.length_unit}]" if mb.length_unit else ""
         title = f"{mb.kind.mechanism.capitalize()} mechanism ({mb.count} {mb.kind.components}): build view, to scale"
         _setup_axes(axb, build.lim, title + (f" — {note}" if note else ""), f"x{unit}", f"y{unit}")
-        pn = Panel(axb, mb, build.lim, Placer(axb, renderer, fontprops_for, far=True),
+        pn = Panel(axb, mb, build.lim, Placer(axb, renderer, measure, far=True),
                     workspace_gid="workspace" if scene is None else "workspace-build", build=True,
                     decimals=build.decimals)
         draw_build_panel(pn)
@@ -166,6 +160,23 @@ def _build_scene(scene, build=None, note=None):
         _legend(axb, mb, pn.handles, extra=[f"coordinates and lengths{' in' + lu if lu else ''} to {step}{lu}",
                                             "values to 4 significant digits"])
     return fig, renderer
+
+
+def _text_measure(fig, renderer):
+    """``measure(text, size, weight)``: the width and height (display units) of a label's text,
+    laid out as matplotlib lays out a Text of ``fig`` (its lines, their spacing) and measured
+    with ``renderer``, by a Text that is not drawn."""
+    probe = Text(0, 0, "")
+    probe.set_figure(fig)
+
+    def measure(text, size, weight="normal"):
+        probe.set_text(text)
+        probe.set_fontsize(size)
+        probe.set_fontweight(weight)
+        extent = probe.get_window_extent(renderer)
+        return extent.width, extent.height
+
+    return measure
 
 
 def _setup_panels(m, lim, ax, extra, axes2, note=None):

@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from matplotlib.lines import Line2D
@@ -50,6 +51,21 @@ def sig4(v):
     return text[:-1] if text.endswith(".") else text
 
 
+class Pending(NamedTuple):
+    """A label queued for placement (:meth:`Panel.queue`): placed in order of ``priority``, at one
+    of the ``anchors`` (data), avoiding the segments not tagged ``ignore``; ``own``: the data
+    points it belongs to (a joint, an attachment point, a spring's zig-zag), or None."""
+
+    priority: int
+    text: str
+    anchors: list
+    size: float
+    colour: str
+    ignore: tuple = ()
+    weight: str = "normal"
+    own: list | None = None
+
+
 def _inside(p, lim):
     return lim[0] <= p[0] <= lim[1] and lim[2] <= p[1] <= lim[3]
 
@@ -75,16 +91,21 @@ class Panel:
         self.far = dict(far or {})
         self.workspace_gid, self.build, self.decimals = workspace_gid, build, decimals
         self.handles = []
-        self.pending = []  # (priority, text, anchors, fontsize, colour, ignore_tags, weight)
+        self.pending = []  # the labels to place (Pending)
         self.off = []  # components off the panel: (name, point, colour)
 
     def hidden(self, pts):
         return self.hide is not None and all(_inside(p, self.hide) for p in pts)
 
-    def label_component(self, c, text, anchors, colour, pts, along=None):
+    def queue(self, priority, text, anchors, size, colour, ignore=(), weight="normal", own=None):
+        """Queue a label (:class:`Pending`), placed when everything is drawn."""
+        self.pending.append(Pending(priority, text, anchors, size, colour, ignore, weight, own))
+
+    def label_component(self, c, text, anchors, colour, pts, along=None, own=None):
         """Queue the label of component ``c`` at the anchors inside the panel; failing those, at
         points of the segment ``along`` inside it (a spring crossing the panel); failing those
-        too, at an arrow at the edge (``offpanel``)."""
+        too, at an arrow at the edge (``offpanel``).  ``own``: the points the label belongs to
+        (:class:`Pending`)."""
         if self.hidden(pts):
             return
         if not self.values:
@@ -97,7 +118,8 @@ class Panel:
             middle = 0.5 * (len(seen) - 1)  # the middle of the visible part first
             inside = [seen[i] for i in sorted(range(len(seen)), key=lambda i: (abs(i - middle), i))][:6]
         if inside:
-            self.pending.append((0, text, inside, 9.5, colour, (), "bold"))
+            # the build view's labels are long (coordinates, value, unit): a point smaller
+            self.queue(0, text, inside, 8.5 if self.build else 9.5, colour, (), "bold", own)
         elif self.offpanel:
             self.off.append((c.name, np.asarray(anchors[0], dtype=float), colour))
 
@@ -175,7 +197,7 @@ class Panel:
             self.placer.add_segment(tail, tip)
             self.placer.add_marker(tip, 4.0)
             for _, name, p, col, _ in group:
-                self.pending.append((0, text_of(name, p, c0), [tail, 0.5 * (tail + tip)], 9.5, col, (), "bold"))
+                self.queue(0, text_of(name, p, c0), [tail, 0.5 * (tail + tip)], 9.5, col, (), "bold")
 
 
 _COS_GROUP = 0.9800665778412416  # cos(0.2): off-panel components within 0.2 rad share an arrow

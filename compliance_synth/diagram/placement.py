@@ -1,67 +1,99 @@
-"""Label placement: greedy, in display points, avoiding markers, segments and earlier labels.
+"""Label placement in display points, avoiding markers, segments and the other labels.
+
+A label of a component (a joint, a spring, an attachment point's coordinates) also belongs to
+what it names: its box should be nearer that than any other joint or attachment point (a
+*site*), and no label should lie across a link or a spring (a *stroke*).  In the build view,
+whose long labels are joined to their anchors by leaders, the leaders should not cross.
 
 Numpy only: the placer reads the axes' data-to-display transform and measures text with the
-renderer it is given, but imports nothing of matplotlib.
+renderer it is given, but imports nothing of matplotlib.  The scoring is elementwise arithmetic
+(:mod:`.boxes`), so the same drawing places its labels in the same boxes on every machine.
 """
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
 
-from compliance_synth.tolerances import (LABEL_NEARER_WEIGHT, LABEL_OWN_MARGIN, LABEL_REPAIR_SHARE, LABEL_REPAIR_TRIALS,
-                                         LABEL_SAME_POINT, LABEL_TIE)
+from compliance_synth.tolerances import LABEL_OWN_MARGIN, LABEL_RANK_STEP, LABEL_SAME_POINT, LABEL_TIE
 
-# Candidate offsets around an anchor, in rank order (rank = radius index * 8 + direction index):
-# (ox, oy, ux, uy) with (ox, oy) the offset of the box corner/edge nearest the anchor.
-_PLACE_RADII = (4.0, 9.0, 16.0, 26.0)
-_PLACE_DIRS = ((1, 1), (1, -1), (-1, 1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1))
+from .boxes import (entry_points, overlaps, point_distances, polyline_distance, segments_cross,
+                    segments_meet_boxes)
 
-
+# Candidate boxes around an anchor, in rank order (radius, then direction, then slide):
+# (ox, oy, fx, fy) with the box's lower left corner at the anchor + (ox, oy) - (fx w, fy h) for a
+# box of w x h points: beside the offset point on the side of its direction, centred on it across
+# (fx or fy 0.5), and for a box above or below, also slid along it by the fractions _SLIDES
+# (between two links that leave a joint downwards, say).  The directions: the eight of the
+# compass, then the eight between them (a long label fits between two links at a shallower or
+# steeper angle).
+_RADII = (4.0, 9.0, 16.0, 26.0)
+_DIRS = ((1, 1), (1, -1), (-1, 1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1),
+         (2, 1), (2, -1), (-2, 1), (-2, -1), (1, 2), (1, -2), (-1, 2), (-1, -2))
+_SLIDES = (0.3, 0.7, 0.1, 0.9)
 # The build view's labels are longer (coordinates, values, units) and drawn with leaders: they may
 # also go farther from their anchors.
-_FAR_RADII = _PLACE_RADII + (40.0, 60.0, 90.0)
-# ... and in more directions: the eight, then the eight between them (their long labels fit
-# between the links of a chain at a shallower or steeper angle)
-_FAR_DIRS = _PLACE_DIRS + ((2, 1), (2, -1), (-2, 1), (-2, -1), (1, 2), (1, -2), (-1, 2), (-1, -2))
+_FAR_RADII = _RADII + (40.0, 60.0, 90.0, 130.0)
+
+# The penalties of a box, in points² (or points² per point of a length), over its area ``A``:
+_OUT = 400.0       # per point of the box outside the frame
+_ON_LABEL = 30.0   # per point² over an earlier label
+_ON_MARKER = 12.0  # per point² over a marker
+_ON_LINE = 0.35    # times A, for each segment across the box (a construction line, an axis)
+_ON_STROKE = 3.0   # times A more, for each segment of a link or a spring across it
+_NEARER = 2.0      # times A, for a component's label nearer another site than its own (by the margin) ...
+_SHORT = 1.0       # ... plus its width times this per point it falls short
+_CROSSING = 1.0    # times A, for each earlier leader its leader crosses (build view)
+_MORE_LINES = 0.05  # times A per line after the first (far: a long label where one line finds no room)
+# A box is clean (no fault) below this times its area: a construction line across it at most.
+_CLEAN = 0.5
 
 
-def _candidate_offsets(radii=_PLACE_RADII, dirs=_PLACE_DIRS):
+def _candidate_offsets(radii, dirs, slides=()):
     rows = []
     for r in radii:
         for ux, uy in dirs:
             n = math.hypot(ux, uy)
-            rows.append((r * ux / n, r * uy / n, ux, uy))
+            side = [(0.0 if ux > 0 else 1.0 if ux < 0 else 0.5, 0.0 if uy > 0 else 1.0 if uy < 0 else 0.5)]
+            if ux == 0:
+                side += [(f, side[0][1]) for f in slides]
+            rows += [(r * ux / n, r * uy / n, fx, fy) for fx, fy in side]
     return np.array(rows, dtype=float)
 
 
-_CANDIDATES = _candidate_offsets()
-_FAR_CANDIDATES = _candidate_offsets(_FAR_RADII, _FAR_DIRS)
+_CANDIDATES = _candidate_offsets(_RADII, _DIRS, _SLIDES)
+_FAR_CANDIDATES = _candidate_offsets(_FAR_RADII, _DIRS, _SLIDES)
+
+
+def is_stroke(tag):
+    """Whether a segment tagged ``tag`` is a link (``"chain"``) or a spring (``("spring", name)``)."""
+    return tag == "chain" or (isinstance(tag, tuple) and tag[:1] == ("spring",))
 
 
 class Placer:
-    """Greedy placement of text boxes avoiding markers, segments and earlier labels.
+    """Placement of a panel's labels, avoiding markers, segments and each other (:meth:`place_all`).
 
     Everything is in display points (the figure is drawn at 72 dpi).  The candidates of one
-    label (32 boxes around each of its anchors) are scored at once against all obstacles with
-    numpy; the per-box arithmetic and the summation order are those of the scalar rules
-    (``score``), so the choice is the same box.
+    label (boxes around each of its anchors) are scored at once against all obstacles with
+    numpy; ties go to the earlier candidate (text variant, anchor, rank).  ``far`` (the build
+    view): candidates farther out, long texts also on two or three lines, and the labels'
+    leaders kept from crossing.
     """
 
-    def __init__(self, ax, renderer, fontprops_for, far=False):
+    def __init__(self, ax, renderer, measure, far=False):
         self.ax = ax
-        self.candidates = _FAR_CANDIDATES if far else _CANDIDATES  # far: also 40-90 points away
+        self.far = far
+        self.offsets = _FAR_CANDIDATES if far else _CANDIDATES
         self.renderer = renderer
-        self.fontprops_for = fontprops_for
+        self.measure = measure  # (text, fontsize, weight) -> (width, height) in display units
         self.scale = 72.0 / ax.figure.dpi
         bb = ax.get_window_extent(renderer)
         self.frame = (bb.x0 * self.scale, bb.y0 * self.scale, bb.x1 * self.scale, bb.y1 * self.scale)
-        self.boxes = []      # placed label boxes
-        self.placed = []     # per placed label: its text, box and the anchor (points) it is tied to
+        self.boxes = []      # placed label boxes (a record)
         self.markers = []    # marker boxes
-        self.points = []     # the centres of the point markers (joints, attachment points, ...)
-        self.leaders = []    # (anchor, box centre) of each label placed with a leader (far)
-        self.far = far
+        self.sites = []      # joints and attachment points (points), what component labels belong to
+        self.leaders = []    # (anchor, end) of each placed label's leader (far; a record)
         self.segments = []   # (p, q, tag)
         self._segment_cache = {}
         # data -> points: transData is affine (linear axes) and fixed while the labels are placed
@@ -76,7 +108,10 @@ class Placer:
     def add_marker(self, xy, radius=4.5):
         x, y = self.to_pt(xy)
         self.markers.append((x - radius, y - radius, x + radius, y + radius))
-        self.points.append((float(x), float(y)))
+
+    def add_site(self, xy):
+        """A joint or an attachment point: a component's label must be nearer its own than this."""
+        self.sites.append(self.to_pt(xy))
 
     def add_segment(self, a, b, tag=None):
         self.segments.append((self.to_pt(a), self.to_pt(b), tag))
@@ -87,235 +122,180 @@ class Placer:
             self.add_segment(a, b, tag)
 
     def text_size(self, text, fontsize, weight="normal"):
-        w, h, d = self.renderer.get_text_width_height_descent(
-            text, self.fontprops_for(fontsize, weight), ismath=False)
-        # + the rounded white background box (pad 0.12 em each side) and a little air
+        """The size (points) of the box of ``text`` (its lines as matplotlib lays them out), with
+        the rounded white background box (pad 0.12 em each side) and a little air."""
+        w, h = self.measure(text, fontsize, weight)
         pad = 2 * 0.12 * fontsize + 1.5
         return w * self.scale + pad, h * self.scale + pad
 
-    @staticmethod
-    def _overlaps(x0, y0, x1, y1, others):
-        """Overlap areas of the boxes (x0, y0, x1, y1) (arrays, n) with ``others`` (m, 4): (n, m)."""
-        o = np.asarray(others, dtype=float).reshape(-1, 4)
-        dx = np.minimum(x1[:, None], o[None, :, 2]) - np.maximum(x0[:, None], o[None, :, 0])
-        dy = np.minimum(y1[:, None], o[None, :, 3]) - np.maximum(y0[:, None], o[None, :, 1])
-        return np.where((dx > 0) & (dy > 0), dx * dy, 0.0)
-
-    @staticmethod
-    def _segs_hit_boxes(p, q, x0, y0, x1, y1):
-        """Liang-Barsky for every (box, segment) pair: does segment p[k]q[k] meet box i? (n, m)
-
-        The four edges as one array: the entry parameter t0 and the exit t1 after each edge are
-        running maxima and minima along it, and a pair misses once t0 > t1 after some edge
-        (for finite ends that is after the last; an infinite end can make a later t0 NaN)."""
-        px, py = p[:, 0], p[:, 1]
-        dx, dy = q[:, 0] - px, q[:, 1] - py
-        pp = np.stack([-dx, dx, -dy, dy])[:, None, :]                             # (4, 1, m)
-        qq = np.stack([px - x0[:, None], x1[:, None] - px, py - y0[:, None], y1[:, None] - py])  # (4, n, m)
-        zero = pp == 0
-        with np.errstate(divide="ignore", invalid="ignore"):
-            r = qq / np.where(zero, 1.0, pp)
-        t0 = np.maximum.accumulate(np.where(pp < 0, r, 0.0), axis=0)
-        t1 = np.minimum.accumulate(np.where(pp > 0, r, 1.0), axis=0)
-        return ~((zero & (qq < 0)) | (t0 > t1)).any(axis=0)
-
     def _segment_arrays(self, ignore_tags):
-        """Ends ``p``, ``q`` (m, 2) of the segments not tagged ``ignore_tags`` and their bounding
-        boxes ``lo``, ``hi``; kept until a segment is added (the labels are placed after all are)."""
+        """Ends ``p``, ``q`` (m, 2) of the segments not tagged ``ignore_tags``, their bounding
+        boxes ``lo``, ``hi`` and each one's penalty over a box's area (a stroke's the higher);
+        kept until a segment is added (the labels are placed after all are)."""
         if ignore_tags not in self._segment_cache:
-            kept = [(p, q) for p, q, tag in self.segments if tag is None or tag not in ignore_tags]
+            kept = [(p, q, tag) for p, q, tag in self.segments if tag is None or tag not in ignore_tags]
             p = np.array([s[0] for s in kept], dtype=float).reshape(-1, 2)
             q = np.array([s[1] for s in kept], dtype=float).reshape(-1, 2)
-            self._segment_cache[ignore_tags] = (p, q, np.minimum(p, q), np.maximum(p, q))
+            weight = np.array([_ON_LINE + _ON_STROKE if is_stroke(s[2]) else _ON_LINE for s in kept], dtype=float)
+            self._segment_cache[ignore_tags] = (p, q, np.minimum(p, q), np.maximum(p, q), weight)
         return self._segment_cache[ignore_tags]
 
-    def scores(self, x0, y0, x1, y1, ignore_tags=(), own=None, anchor=None):
-        """Penalty of every candidate box: outside the frame, over earlier labels, over markers,
-        crossed by segments (except those tagged ``ignore_tags``); with ``own`` (:meth:`owner`),
-        nearer another marker than its own; with ``anchor`` (far: the label has a leader from
-        there to the box's centre), a leader crossing an earlier one."""
+    def penalties(self, x0, y0, x1, y1, ignore_tags=(), own=None):
+        """What every candidate box costs whatever the other labels do: outside the frame, over
+        markers, crossed by segments (except those tagged ``ignore_tags``; links and springs the
+        most) and, with ``own`` (:meth:`own_of`), nearer another site than its own."""
         fx0, fy0, fx1, fy1 = self.frame
         area = (x1 - x0) * (y1 - y0)
         out = (np.maximum(0.0, fx0 - x0) + np.maximum(0.0, x1 - fx1) + np.maximum(0.0, fy0 - y0)
                + np.maximum(0.0, y1 - fy1))
-        terms = [(400.0 * out)[:, None]]
-        if self.boxes:
-            terms.append(30.0 * self._overlaps(x0, y0, x1, y1, self.boxes))
+        terms = [(_OUT * out)[:, None]]
         if self.markers:
-            terms.append(12.0 * self._overlaps(x0, y0, x1, y1, self.markers))
-        p, q, lo, hi = self._segment_arrays(ignore_tags)
+            terms.append(_ON_MARKER * overlaps(x0, y0, x1, y1, self.markers))
+        p, q, lo, hi, weight = self._segment_arrays(ignore_tags)
         if len(p):
             # only segments that reach the box around all candidates can hit one; the others
             # would add zero columns (x + 0.0 == x: the sums are unchanged)
             near = ~((hi[:, 0] < x0.min() - 1.0) | (lo[:, 0] > x1.max() + 1.0)
                      | (hi[:, 1] < y0.min() - 1.0) | (lo[:, 1] > y1.max() + 1.0))
             if near.any():
-                hit = self._segs_hit_boxes(p[near], q[near], x0, y0, x1, y1)
-                terms.append(np.where(hit, (0.35 * area)[:, None], 0.0))
+                hit = segments_meet_boxes(p[near], q[near], x0, y0, x1, y1)
+                terms.append(np.where(hit, weight[near][None, :] * area[:, None], 0.0))
         if own is not None:
-            terms.append(self._nearer_penalty(x0, y0, x1, y1, area, own)[:, None])
-        if anchor is not None and self.leaders:
-            terms.append(self._leader_penalty(x0, y0, x1, y1, area, anchor))
+            terms.append(self._nearer(x0, y0, x1, y1, area, own)[:, None])
         # cumulative sum: the same left-to-right additions as a scalar loop over the obstacles
         return np.cumsum(np.hstack(terms), axis=1)[:, -1]
 
-    def owner(self, text, anchors):
-        """What a label belongs to, in display points: ``(points, segments, others)`` -- its
-        anchors and, for a spring's label (its text starts with the name its zig-zag is tagged
-        with), the spring from end to end; ``others`` the centres of the point markers not on
-        its own points (the other joints and attachment points, construction points, ...)."""
-        pts = [tuple(self.to_pt(a)) for a in anchors]
-        words = text.split()
-        name = words[0] if words else None
-        zig = [(p, q) for p, q, tag in self.segments if tag == ("spring", name)]
-        segs = []
-        if zig:
-            e0, e1 = (float(zig[0][0][0]), float(zig[0][0][1])), (float(zig[-1][1][0]), float(zig[-1][1][1]))
-            pts += [e0, e1]
-            segs.append((e0, e1))
-        own = np.array(pts, dtype=float).reshape(-1, 2)
-        others = [p for p in self.points
-                  if not bool((((own[:, 0] - p[0]) ** 2 + (own[:, 1] - p[1]) ** 2) <= LABEL_SAME_POINT ** 2).any())]
-        return own, segs, np.array(others, dtype=float).reshape(-1, 2)
+    def own_of(self, own):
+        """``(polyline, others)`` in display points of a label that belongs to the data points
+        ``own`` (a joint or an attachment point; a spring's zig-zag, its ends its sites): the
+        polyline and the sites that are not its own."""
+        line = np.array([self.to_pt(p) for p in own], dtype=float).reshape(-1, 2)
+        ends = line[[0, -1]]
+        others = [s for s in self.sites
+                  if float(np.min((ends[:, 0] - s[0]) ** 2 + (ends[:, 1] - s[1]) ** 2)) > LABEL_SAME_POINT ** 2]
+        return line, np.array(others, dtype=float).reshape(-1, 2)
 
     @staticmethod
-    def _box_point_d2(x0, y0, x1, y1, pts):
-        """Squared distances (n, m) of the boxes to the points ``pts`` (m, 2); 0 inside."""
-        px, py = pts[None, :, 0], pts[None, :, 1]
-        dx = np.maximum(np.maximum(x0[:, None] - px, 0.0), px - x1[:, None])
-        dy = np.maximum(np.maximum(y0[:, None] - py, 0.0), py - y1[:, None])
-        return dx * dx + dy * dy
-
-    @classmethod
-    def _box_segment_d2(cls, x0, y0, x1, y1, p, q):
-        """Squared distance (n,) of the boxes to the segment ``pq``: 0 where they meet, else the
-        least of its ends against the box and of the box's corners against it."""
-        ends = np.array([p, q], dtype=float)
-        d2 = cls._box_point_d2(x0, y0, x1, y1, ends).min(axis=1)
-        dx, dy = q[0] - p[0], q[1] - p[1]
-        n2 = dx * dx + dy * dy
-        for cx in (x0, x1):
-            for cy in (y0, y1):
-                t = np.clip(((cx - p[0]) * dx + (cy - p[1]) * dy) / n2, 0.0, 1.0) if n2 > 0 else 0.0 * cx
-                ex, ey = cx - p[0] - t * dx, cy - p[1] - t * dy
-                d2 = np.minimum(d2, ex * ex + ey * ey)
-        hit = cls._segs_hit_boxes(np.array([p], dtype=float), np.array([q], dtype=float), x0, y0, x1, y1)[:, 0]
-        return np.where(hit, 0.0, d2)
-
-    def _nearer_penalty(self, x0, y0, x1, y1, area, own):
-        """A box nearer another marker than its own points and segments (``own``, by less than
-        ``LABEL_OWN_MARGIN`` points to spare) costs ``LABEL_NEARER_WEIGHT`` of its area, plus its
-        width per point of the shortfall."""
-        pts, segs, others = own
+    def _nearer(x0, y0, x1, y1, area, own):
+        """A box not nearer its own polyline than every other site by ``LABEL_OWN_MARGIN``: ``_NEARER``
+        times its area plus ``_SHORT`` times its width per point of the shortfall (n,)."""
+        line, others = own
         if not len(others):
             return np.zeros(len(x0))
-        d2_own = self._box_point_d2(x0, y0, x1, y1, pts).min(axis=1)
-        for p, q in segs:
-            d2_own = np.minimum(d2_own, self._box_segment_d2(x0, y0, x1, y1, p, q))
-        d_other = np.sqrt(self._box_point_d2(x0, y0, x1, y1, others).min(axis=1))
-        short = np.sqrt(d2_own) + LABEL_OWN_MARGIN - d_other
-        return np.where(short > 0, LABEL_NEARER_WEIGHT * area + short * (x1 - x0), 0.0)
+        d_own = polyline_distance(x0, y0, x1, y1, line)
+        d_other = point_distances(x0, y0, x1, y1, others).min(axis=1)
+        short = d_own + LABEL_OWN_MARGIN - d_other
+        return np.where(short > 0, _NEARER * area + _SHORT * short * (x1 - x0), 0.0)
 
-    def _leader_penalty(self, x0, y0, x1, y1, area, anchor):
-        """``LABEL_NEARER_WEIGHT`` of the area for each earlier leader the leader from ``anchor``
-        to a box's centre crosses (n, m)."""
-        ax_, ay_ = anchor
-        cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
-        lead = np.array(self.leaders, dtype=float).reshape(-1, 4)
-        a0, a1, c0, c1 = (lead[None, :, k] for k in range(4))
+    def candidates(self, label):
+        """The :class:`Candidates` of a queued label (:class:`.panel.Pending`): the boxes around
+        each of its anchors, with their penalties (:meth:`penalties`); far, also those of its
+        text on two or three lines (:func:`line_variants`), each line a little less preferred."""
+        texts = line_variants(label.text) if self.far else [label.text]
+        own = self.own_of(label.own) if label.own is not None else None
+        ox, oy, fx, fy = self.offsets.T
+        rank = np.arange(len(ox), dtype=float)
+        rows = []
+        for v, text in enumerate(texts):
+            w, h = self.text_size(text, label.size, label.weight)
+            for i, a in enumerate(label.anchors):
+                ax_, ay_ = self.to_pt(a)
+                x0, y0 = ax_ + ox - fx * w, ay_ + oy - fy * h
+                # the preference among clean boxes: one line, near the anchor, in the directions'
+                # order, the first anchor first
+                preference = LABEL_RANK_STEP * w * h * rank + _MORE_LINES * w * h * v + 0.5 * i
+                # scored anchor by anchor: the segments near one anchor's boxes are few
+                penalty = self.penalties(x0, y0, x0 + w, y0 + h, label.ignore, own)
+                rows.append((x0, y0, x0 + w, y0 + h, np.full(len(ox), v), np.full(len(ox), i),
+                             np.full(len(ox), ax_), np.full(len(ox), ay_), penalty, preference))
+        x0, y0, x1, y1, variant, index, ax_, ay_, penalty, preference = (np.concatenate(col) for col in zip(*rows))
+        return Candidates(texts, x0, y0, x1, y1, variant, index, ax_, ay_, penalty, preference, self.far)
 
-        def orient(px, py, qx, qy, rx, ry):
-            return (qx - px) * (ry - py) - (qy - py) * (rx - px)
+    def place_all(self, labels):
+        """Place the queued ``labels`` (:class:`.panel.Pending`, in order of priority); for each,
+        in that order, ``(text, anchor, offset)``: its text (on one line or more), the anchor
+        (data) its box is at, and the offset (points) of the box's centre from it.
 
-        o1 = orient(ax_, ay_, cx[:, None], cy[:, None], a0, a1)
-        o2 = orient(ax_, ay_, cx[:, None], cy[:, None], c0, c1)
-        o3 = orient(a0, a1, c0, c1, ax_, ay_)
-        o4 = orient(a0, a1, c0, c1, cx[:, None], cy[:, None])
-        cross = (o1 * o2 < 0) & (o3 * o4 < 0)
-        return np.where(cross, (LABEL_NEARER_WEIGHT * area)[:, None], 0.0)
-
-    def place(self, text, anchors, fontsize, ignore_tags=(), weight="normal"):
-        """Best box among the candidates around each anchor (data coords); returns
-        (anchor_data, box_centre_points) and records the box.
-
-        Anchor ``i``'s candidates cost at least ``0.5 i`` (penalties and the rank term are
-        non-negative), so once the best so far is below that by more than the 1e-9 tie margin,
-        no later anchor can win: the anchors are scored in turn and the rest skipped (the same
-        choice as scoring all of them, since each candidate's score is computed alone).
-        """
-        w, h = self.text_size(text, fontsize, weight)
-        ox, oy, ux, uy = self.candidates.T
-        rank = np.arange(len(self.candidates), dtype=float)
-        best, pick = None, None
-        own = self.owner(text, anchors)
-        for i, a in enumerate(anchors):
-            if best is not None and best < 0.5 * i - LABEL_TIE:
-                break
-            ax_, ay_ = self.to_pt(a)
-            x0 = np.where(ux > 0, ax_ + ox, np.where(ux < 0, ax_ + ox - w, ax_ - w / 2))
-            y0 = np.where(uy > 0, ay_ + oy, np.where(uy < 0, ay_ + oy - h, ay_ - h / 2))
-            x1, y1 = x0 + w, y0 + h
-            sc = (self.scores(x0, y0, x1, y1, ignore_tags, own, (ax_, ay_) if self.far else None)
-                  + 0.02 * w * h * 0.05 * rank + 0.5 * float(i))
-            # first candidate better than every earlier one by more than 1e-9 (a scalar scan keeps
-            # the tie-breaking of the rank order exactly)
-            for k, sk in enumerate(sc.tolist()):
-                if best is None or sk < best - LABEL_TIE:
-                    best, pick = sk, (i, k, (float(x0[k]), float(y0[k]), float(x1[k]), float(y1[k])), (ax_, ay_))
-        i, k, box, ap = pick
-        anchor = anchors[i]
-        self.boxes.append(box)
-        # the penalty alone: the score less the rank and anchor terms
-        penalty = best - 0.02 * w * h * 0.05 * float(k) - 0.5 * float(i)
-        self.placed.append({"text": text, "box": box, "anchor": ap, "score": best, "penalty": penalty,
-                            "area": w * h})
-        cx, cy = (box[0] + box[2]) / 2, (box[1] + box[3]) / 2
-        if self.far:
-            self.leaders.append((ap[0], ap[1], cx, cy))
-        return anchor, (cx - ap[0], cy - ap[1])
+        Most constrained first: each time, of the labels not placed yet, the one with the
+        fewest clean boxes left (:meth:`Candidates.clean`; labels with none last, ties in order
+        of priority) takes its best box, which the others' boxes then avoid (and, far, its
+        leader theirs).  The same labels, drawn the same, get the same boxes."""
+        cands = [self.candidates(q) for q in labels]
+        left = list(range(len(labels)))
+        spots = [None] * len(labels)
+        while left:
+            counts = {j: int(np.count_nonzero(cands[j].clean())) for j in left}
+            j = min(left, key=lambda j: (counts[j] == 0, counts[j], j))
+            left.remove(j)
+            c = cands[j]
+            k = c.best()
+            box = (float(c.x0[k]), float(c.y0[k]), float(c.x1[k]), float(c.y1[k]))
+            self.boxes.append(box)
+            anchor_pt = (float(c.ax[k]), float(c.ay[k]))
+            leader = None
+            if self.far:
+                end = entry_points(anchor_pt[0], anchor_pt[1], *(np.array([v]) for v in box))[0]
+                leader = (anchor_pt[0], anchor_pt[1], float(end[0]), float(end[1]))
+                self.leaders.append(leader)
+            for o in left:
+                cands[o].avoid(box, leader)
+            cx, cy = (box[0] + box[2]) / 2, (box[1] + box[3]) / 2
+            spots[j] = (c.texts[int(c.variant[k])], labels[j].anchors[int(c.index[k])],
+                        (cx - anchor_pt[0], cy - anchor_pt[1]))
+        return spots
 
 
-    def place_all(self, items):
-        """Place the labels ``items`` ((text, anchors, fontsize, ignore_tags, weight) each, in order
-        of priority) and return what :meth:`place` returns for each, in that order.
+def line_variants(text, most=3):
+    """``text`` on one line, then on two, ... up to ``most`` lines, broken between its parts where
+    its longest line is shortest (in characters; the first such break).  The parts are separated
+    by double spaces (name and coordinates, value, length, "(fixed)"), which a break replaces;
+    a point's coordinates alone, "(x, y)", break after the comma instead."""
+    sep, newline = (", ", ",\n") if text.startswith("(") and "  " not in text else ("  ", "\n")
+    parts = text.split(sep)
+    variants = [text]
+    for n in range(2, min(most, len(parts)) + 1):
+        best = None
+        for cuts in itertools.combinations(range(1, len(parts)), n - 1):
+            lines = [sep.join(parts[a:b]) for a, b in zip((0,) + cuts, cuts + (len(parts),))]
+            longest = max(len(line) for line in lines)
+            if best is None or longest < best[0]:
+                best = (longest, newline.join(lines))
+        variants.append(best[1])
+    return variants
 
-        Greedily in order first; then, while it lowers the sum of their scores, a label whose
-        penalty is at least ``LABEL_REPAIR_SHARE`` of its area (a link across it, another joint
-        nearer, a crossed leader) is placed first and the others after it in their order (the
-        worst such label first, ties by order; at most ``LABEL_REPAIR_TRIALS`` orders per label
-        tried).  Deterministic: the same orders are tried for the same drawing."""
-        start = (len(self.boxes), len(self.placed), len(self.leaders))
-        order = list(range(len(items)))
-        best = self._place_in(items, order, start)
-        tried = {tuple(order)}
-        for _ in range(LABEL_REPAIR_TRIALS * len(items)):
-            spots, total, records = best
-            bad = sorted((k for k in order if records[k]["penalty"] >= LABEL_REPAIR_SHARE * records[k]["area"]),
-                         key=lambda k: (-records[k]["penalty"], k))
-            trials = [[k] + [j for j in order if j != k] for k in bad]
-            trials = [t for t in trials if tuple(t) not in tried]
-            if not trials:
-                break
-            trial = trials[0]
-            tried.add(tuple(trial))
-            got = self._place_in(items, trial, start)
-            if got[1] < total - LABEL_TIE:
-                order, best = trial, got
-        self._place_in(items, order, start)
-        return best[0]
 
-    def _place_in(self, items, order, start):
-        """The labels ``items`` placed in ``order`` after the first ``start`` (boxes, records,
-        leaders) are kept: ``(spots, total score, records)``, spots and records by item."""
-        nb, npl, nl = start
-        del self.boxes[nb:], self.placed[npl:], self.leaders[nl:]
-        spots, records, total = [None] * len(items), [None] * len(items), 0.0
-        for k in order:
-            text, anchors, fontsize, ignore, weight = items[k]
-            spots[k] = self.place(text, anchors, fontsize, ignore, weight)
-            records[k] = self.placed[-1]
-            total += records[k]["score"]
-        return spots, total, records
+class Candidates:
+    """The candidate boxes of one label (arrays (n,)): ``x0, y0, x1, y1``, the ``variant`` of its
+    ``texts`` each holds, the ``index`` of the anchor it is around and that anchor ``ax, ay``
+    (points), the ``penalty`` of the box (its own, then what the labels placed since add) and its
+    ``preference`` (lines, rank, anchor)."""
+
+    def __init__(self, texts, x0, y0, x1, y1, variant, index, ax, ay, penalty, preference, far):
+        self.texts = texts
+        self.x0, self.y0, self.x1, self.y1 = x0, y0, x1, y1
+        self.variant, self.index, self.ax, self.ay = variant, index, ax, ay
+        self.area = (x1 - x0) * (y1 - y0)
+        self.penalty, self.preference, self.far = penalty, preference, far
+
+    def clean(self):
+        """Which boxes have no fault: a penalty below ``_CLEAN`` of their area (no earlier label,
+        link, spring, other site or leader in the way; a construction line across it at most)."""
+        return self.penalty < _CLEAN * self.area
+
+    def best(self):
+        """The index of the best box: the first whose score (penalty and preference) is within
+        ``LABEL_TIE`` of the least."""
+        score = self.penalty + self.preference
+        return int(np.flatnonzero(score <= score.min() + LABEL_TIE)[0])
+
+    def avoid(self, box, leader):
+        """Add the penalty of a label placed at ``box`` (and ``leader``, far) to every box."""
+        self.penalty = self.penalty + _ON_LABEL * overlaps(self.x0, self.y0, self.x1, self.y1, [box])[:, 0]
+        if self.far and leader is not None:
+            ends = entry_points(self.ax, self.ay, self.x0, self.y0, self.x1, self.y1)
+            starts = np.stack([self.ax, self.ay], axis=1)
+            cross = segments_cross(starts, ends, np.array([leader[:2]]), np.array([leader[2:]]))[:, 0]
+            self.penalty = self.penalty + np.where(cross, _CROSSING * self.area, 0.0)
 
 
 def box_of(placer, pts):
