@@ -57,12 +57,13 @@ def second_rename_fails(monkeypatch):
 # Under pytest-xdist (`make test`: -n auto --dist loadgroup) these modules go to one worker each,
 # whole, so that the expensive module-scoped fixture their tests share is made once, not once per
 # worker: the batch runs (test_batch: --jobs 1 and 2, with diagrams), the drawn examples and
-# seeded cases (test_diagram, test_build_view), the wheel built by pip (test_packaging).  Every
+# seeded cases (test_diagram, test_build_view), the examples' mechanisms whose labels are measured
+# (test_label_placement), the wheel built by pip (test_packaging).  Every
 # other test is a unit of its own and goes to whichever worker is free.  (xdist's own loadgroup
 # reads `xdist_group` marks from the test ids, which pytest 9.2's node ids no longer let it
 # change, so the grouping is decided here; test_suite_layout.py checks the list.)
 SHARED_FIXTURE_MODULES = frozenset({"tests/test_batch.py", "tests/test_build_view.py", "tests/test_diagram.py",
-                                    "tests/test_packaging.py"})
+                                    "tests/test_label_placement.py", "tests/test_packaging.py"})
 
 
 @pytest.hookimpl(tryfirst=True, optionalhook=True)  # before xdist's own scheduler; a no-op without xdist
