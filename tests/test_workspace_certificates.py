@@ -151,3 +151,42 @@ def test_the_certificate_is_checked_exactly_before_it_is_claimed():
     assert _certificate(C, ws) is None
     with pytest.raises(NoMechanismError, match="impossible: no serial chain fits"):  # beyond the limit: claimed
         cs.synthesize_serial(np.diag([1e-3, 1.0001, 1.0]), workspace=ws, seed=0)
+
+
+def test_the_suspension_bound_holds_for_every_realization():
+    """Soundness of options.suspension_radius_needed: for synthesized suspensions (any attachments),
+    the disk about a random point c that holds every attachment point, with L the shortest spring,
+    is never smaller than the bound."""
+    from compliance_synth.design.options import suspension_radius_needed
+    from population import compliance_with
+
+    rng = np.random.default_rng(3200)
+    checked = 0
+    for _ in range(40):
+        C, _, _ = compliance_with(rng, 10 ** rng.uniform(0, 2), rng.uniform(0, 2), 1.0, 1.0)
+        K = np.linalg.inv(C)
+        r = cs.synthesize_parallel(K, components=int(rng.integers(3, 9)), seed=int(rng.integers(100)))
+        n = normalization(K, "stiffness")
+        att = r.attachments.reshape(-1, 2)
+        L = float(np.min(np.hypot(*(r.attachments[:, 0] - r.attachments[:, 1]).T)))
+        for c in (n.centre, n.centre + rng.normal(0, float(n.ell), 2)):
+            R = float(np.max(np.hypot(*(att - c).T)))
+            assert suspension_radius_needed(n.centre, n.D, float(n.c_phi), c, L) <= R * (1 + 1e-9)
+            checked += 1
+    assert checked == 80
+
+
+@pytest.mark.parametrize("ratio", [0.9, 0.99])
+def test_a_disk_too_small_for_any_suspension_is_impossible(ratio, tmp_path):
+    from compliance_synth.design.options import suspension_radius_needed
+
+    K = np.array([[6.0, -4.0, 2.0], [-4.0, 12.0, 10.0], [2.0, 10.0, 18.0]])
+    n = normalization(K, "stiffness")
+    c = [float(x) for x in n.centre + np.array([0.3, -0.2]) * float(n.ell)]
+    need = suspension_radius_needed(n.centre, n.D, float(n.c_phi), c, float(n.ell) / 4)
+    spec = tmp_path / "s.yaml"
+    spec.write_text(f"mechanism: parallel\nstiffness: {K.tolist()}\n"
+                    f"workspace: {{disk: {{centre: [{c[0]!r}, {c[1]!r}], radius: {ratio * need!r}}}}}\n")
+    res = CliRunner().invoke(app, ["parallel", str(spec), "--no-svg", "-o", str(tmp_path / "m.yaml")])
+    assert res.exit_code == 3 and "impossible: no parallel suspension fits this disk" in res.output
+    assert f"at least {need:.6g}" in res.output

@@ -25,7 +25,7 @@ from compliance_synth.geometry.screws import line_from_wrench, point_from_twist
 from compliance_synth.geometry.workspace import Workspace
 
 __all__ = ["SynthesisOptions", "options_of", "PARALLEL_ONLY", "COMPONENTS", "DEFAULT_COMPONENTS", "MAX_SAMPLES", "OBJECTIVES", "SpecBlock",
-           "check_fixed_names", "check_workspace", "disk_radius_needed"]
+           "check_fixed_names", "check_workspace", "disk_radius_needed", "suspension_radius_needed"]
 
 # How many components a mechanism may have (the paper's five by default; README, "Choosing n").
 COMPONENTS = range(3, 9)
@@ -503,7 +503,54 @@ def _springs_in_workspace(s, workspace, longest, min_spring_length, n, fixed_nam
         if not ok:
             error = SpecError(f"the axis crosses the workspace over less than the minimum "
                               f"spring length {min_len:.6g}", f"fixed.{nm}")
+    if error is None and workspace.kind == "disk":
+        length = float(least_spring_length(min_spring_length, n.ell[s]))
+        error = _disk_too_small_for_springs(workspace, n.centre[s], n.D[s], float(n.c_phi[s]), float(n.ell[s]),
+                                            length, tau)
     return error
+
+
+def suspension_radius_needed(centre, D, c_phi, disk_centre, spring_length):
+    """The least radius of a disk about ``disk_centre`` that can hold the attachment points of a
+    parallel suspension realizing the stiffness with centre ``centre`` (translational compliance
+    block ``D``, rotational ``c_φ`` there), each spring at least ``spring_length`` long.
+
+    At the centre ``K = diag(B, κ_c)`` with ``B = D⁻¹`` and ``κ_c = 1/c_φ`` (Eqs. 27, 60), so every
+    realization ``K = Σ kᵢ wᵢwᵢᵀ`` (``wᵢ = [nᵢ, mᵢ]``, ``mᵢ`` the moment of the unit line about the
+    centre) has ``Σ kᵢ nᵢnᵢᵀ = B``, ``Σ kᵢ mᵢnᵢ = 0`` and ``Σ kᵢ mᵢ² = κ_c``.  A spring whose two
+    attachment points lie in the disk, at least ``L`` apart, has its line within ``h = √(R² − L²/4)``
+    of the disk's centre ``c``: ``q = h² − (mᵢ − δ⊥·nᵢ)² ≥ 0`` (``δ = c − p₀``, ``δ⊥ = (−δ_y, δ_x)``).
+    Weighted by stiffness, ``Σ kᵢ q = h² tr B − κ_c − δ⊥ᵀ B δ⊥``, which must then be ≥ 0:
+    ``R² ≥ L²/4 + (κ_c + δ⊥ᵀ B δ⊥) / tr B``.  A necessary condition (sufficiency is not claimed).
+
+    Examples
+    --------
+    >>> suspension_radius_needed((0.0, 0.0), np.eye(2), 0.5, (0.0, 0.0), 2.0)  # κ_c = 2, tr B = 2
+    1.4142135623730951
+    """
+    D = np.asarray(D, float)
+    det = D[0, 0] * D[1, 1] - D[0, 1] * D[1, 0]
+    B = np.array([[D[1, 1], -D[0, 1]], [-D[1, 0], D[0, 0]]]) / det  # D⁻¹
+    dx, dy = float(disk_centre[0]) - float(centre[0]), float(disk_centre[1]) - float(centre[1])
+    px, py = -dy, dx  # δ⊥
+    spread = (1.0 / float(c_phi) + px * (B[0, 0] * px + B[0, 1] * py) + py * (B[1, 0] * px + B[1, 1] * py))
+    return float(np.sqrt(0.25 * spring_length * spring_length + spread / (B[0, 0] + B[1, 1])))
+
+
+def _disk_too_small_for_springs(disk, centre, D, c_phi, ell, length, tau):
+    """Exit 3 when no suspension fits the disk (:func:`suspension_radius_needed`): its radius short of
+    the bound by more than the target's own tolerance τ (relative)."""
+    need = suspension_radius_needed(centre, D, c_phi, disk.centre, length)
+    R = float(disk.radius)
+    if not R < need * (1.0 - tau):
+        return None
+    return NoMechanismError(
+        f"impossible: no parallel suspension fits this disk — every spring's attachment points lie in it at least "
+        f"{length:.6g} apart, so its line passes within √(R² − L²/4) of the disk's centre, while the stiffness-"
+        f"weighted mean squared distance of the lines of every realization from that centre is fixed by the "
+        f"target; together they need a radius of at least {need:.6g} [{need / ell:.4g} ℓ, ℓ = {ell:.6g}], and it is "
+        f"{R:.6g} [{R / ell:.4g} ℓ] (docs/definitions.md, \"Workspace certificates\"); enlarge it to at least "
+        f"{need:.6g}, or shorten min_spring_length", "workspace")
 
 
 _WORKSPACE_CHECK = {SERIAL: _joints_in_workspace, PARALLEL: _springs_in_workspace}
