@@ -176,3 +176,49 @@ def test_rule_table_matches_the_stated_cells():
     table = {(f, k): realizes(serial, f, k) for f, k in itertools.product(range(4), range(4))}
     assert [m for m, ok in table.items() if ok and sum(m) == 3] == [(1, 2), (2, 1), (3, 0)]
     assert [(f, k) for f in range(5) for k in range(3) if realizes(parallel, f, k) and f + k == 3] == [(2, 1), (3, 0)]
+
+
+def _stage(c_phi=1e-6):
+    x, y = 30.0, 20.0
+    T = np.array([[1.0, 0.0, y], [0.0, 1.0, -x], [0.0, 0.0, 1.0]])
+    return T @ np.diag([0.01, 0.005, c_phi]) @ T.T
+
+
+def test_a_typed_chain_in_a_workspace_has_its_revolute_joints_inside():
+    """The near-translational stage in a 2 mm box about its centre (ℓ = 122 mm: no revolute-only
+    chain fits, R_min = ℓ): [R, P, P] puts its revolute joint at the centre, inside."""
+    from compliance_synth.geometry.workspace import box
+
+    ws = box([29.0, 19.0], [31.0, 21.0])
+    r = cs.synthesize_serial(_stage(), types=["R", "P", "P"], workspace=ws, seed=0)
+    assert ws.contains(r.positions[0]) and _exact_epsilon(r, "compliance") <= r.tau
+    with pytest.raises(NoMechanismError, match="impossible: no serial chain fits this workspace"):
+        cs.synthesize_serial(_stage(), workspace=ws, seed=0)  # revolute joints only: the certificate
+
+
+def test_a_typed_chain_whose_centre_the_workspace_cannot_hold_is_impossible():
+    from compliance_synth.geometry.workspace import box, polygon
+
+    with pytest.raises(NoMechanismError, match="outside the workspace's convex hull"):
+        cs.synthesize_serial(_stage(), types="RPP", workspace=box([0.0, 0.0], [10.0, 10.0]))
+    # an L-shaped workspace whose notch holds the centre: in the hull, not in the workspace
+    notched = polygon([[25, 15], [35, 15], [35, 19], [29, 19], [29, 25], [25, 25]])
+    with pytest.raises(NoMechanismError, match="with one revolute joint the joint sits at the compliance centre"):
+        cs.synthesize_serial(_stage(), types="RPP", workspace=notched)
+    with pytest.raises(NoMechanismError, match="not found, not impossible"):
+        cs.synthesize_serial(_stage(), types="RRP", workspace=notched)
+
+
+def test_a_typed_spec_with_a_workspace_through_the_cli(tmp_path):
+    runner = CliRunner()
+    spec = tmp_path / "stage.yaml"
+    spec.write_text(f"mechanism: serial\ncompliance: {_stage().tolist()}\ntypes: [R, P, P]\n"
+                    "workspace: {box: {min: [25, 15], max: [35, 25]}}\n")
+    res = runner.invoke(app, ["serial", str(spec), "-o", str(tmp_path / "m.yaml")])
+    assert res.exit_code == 0, res.output
+    assert runner.invoke(app, ["verify", str(tmp_path / "m.yaml")]).exit_code == 0
+    torsional = tmp_path / "t.yaml"
+    torsional.write_text(f"mechanism: parallel\nstiffness: {np.linalg.inv(PAPER_C).tolist()}\ntypes: [L, T, L]\n"
+                         "workspace: {disk: {centre: [0, 0], radius: 10}}\n")
+    res = runner.invoke(app, ["parallel", str(torsional), "-o", str(tmp_path / "p.yaml")])
+    assert res.exit_code == 2 and "workspace is not yet supported with a torsional spring" in res.output

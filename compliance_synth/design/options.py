@@ -301,12 +301,13 @@ def check_options(o: SynthesisOptions) -> None:
     check_types(o)
 
 
-def _not_with_types(o):
+def _not_with_types(o, workspace_taken=False):
     """The first option given that a typed or rank-deficient synthesis does not take yet (each would
-    need its typed counterpart: fixed entries with a type, prismatic/torsional components in a
-    workspace, distinct designs of a mix), or None."""
+    need its typed counterpart: fixed entries with a type, torsional springs in a workspace, distinct
+    designs of a mix), or None; ``workspace_taken``: a chain's workspace is (its revolute joints
+    inside, :func:`compliance_synth.synthesis.typed.typed_elements`)."""
     given = (("fixed", bool(o.fixed)), ("construction", o.construction is not None),
-             ("workspace", o.workspace is not None), ("designs", o.designs != 1),
+             ("workspace", o.workspace is not None and not workspace_taken), ("designs", o.designs != 1),
              ("objective", o.objective not in (None, "spread")), ("avoid_crossings", bool(o.avoid_crossings)))
     return next((name for name, on in given if on), None)
 
@@ -347,8 +348,9 @@ def check_types(o):
     if len(o.types) != o.components:
         raise SpecError(f"{len(o.types)} letters for {o.components} components (components defaults to "
                         "the number of letters)", "types")
-    if letters[1] in o.types and _not_with_types(o):
-        raise SpecError(f"{_not_with_types(o)} is not yet supported with a {words[letters[1]]} in types "
+    serial = o.kind is SERIAL  # a chain in a workspace: its revolute joints inside it
+    if letters[1] in o.types and _not_with_types(o, serial):
+        raise SpecError(f"{_not_with_types(o, serial)} is not yet supported with a {words[letters[1]]} in types "
                         "(a typed synthesis places every component itself)", "types")
 
 

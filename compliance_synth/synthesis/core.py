@@ -408,7 +408,8 @@ def _typed(job, o, sym, n, tau, seeds):
     if not job.single:
         raise SpecError("a synthesis with types takes one target (call it once per target of a stack)", "types")
     job.stop_single()
-    E_raw, E_w, v, residual, deg = typed_elements(job.kind, n.take(0), o.types, int(seeds[0]), o.samples)
+    E_raw, E_w, v, residual, deg = typed_elements(job.kind, n.take(0), o.types, int(seeds[0]), o.samples,
+                                                  o.workspace)
     if not residual <= float(tau[0]):
         raise NoMechanismError(f"no admissible mechanism: realization error {residual:.2e} exceeds the tolerance "
                                f"{float(tau[0]):.2e}")

@@ -137,7 +137,7 @@ def _tight_frames(rng, count, f, k, S, C):
     return np.concatenate([rows_fin, rows_inf], axis=1)
 
 
-def typed_elements(kind, n, types, seed, samples=None):
+def typed_elements(kind, n, types, seed, samples=None, workspace=None):
     """The elements and values of a typed synthesis of one target, the most spread of its candidates.
 
     Parameters
@@ -150,6 +150,12 @@ def typed_elements(kind, n, types, seed, samples=None):
     seed : int
     samples : int or None
         Candidates to draw (None: :data:`TYPED_CANDIDATES`).
+    workspace : geometry.workspace.Workspace or None
+        A chain's: every revolute joint inside it (prismatic joints act the same wherever they are
+        drawn).  The revolute joints' compliance-weighted mean is the compliance centre whatever the
+        prismatic joints (they add nothing to C's third row), so the centre must lie in the
+        workspace's convex hull, and with one revolute joint (which sits at the centre) in the
+        workspace itself: else exit 3 "impossible" before drawing.
 
     Returns
     -------
@@ -173,6 +179,8 @@ def typed_elements(kind, n, types, seed, samples=None):
     finite_letter, inf_letter = LETTERS[kind.mechanism]
     inf = np.array([t == inf_letter for t in types])
     f, k = int((~inf).sum()), int(inf.sum())
+    if workspace is not None:
+        _centre_reachable(workspace, n.centre, f)
     M_w = np.asarray(n.whitened, float)
     A, A_inv = kind.element_map(n), kind.element_map_inv(n)
     L = cholesky3(M_w)
@@ -210,11 +218,30 @@ def typed_elements(kind, n, types, seed, samples=None):
         v = scale ** 2
         residual = whitened_residual(M_w / trace, E_w_final, v / trace)
     admissible = np.all(v > 0, -1) & np.all(far <= REACH_LIMIT, -1) & (degeneracy >= DEGENERACY_MIN)
+    if workspace is not None:  # revolute joints [y, −x, 1] inside (prismatic rows: any point will do)
+        joints = np.stack([-raw[..., 1], raw[..., 0]], -1)
+        admissible &= np.all(np.where(inf, True, workspace.contains(np.where(inf[..., None], 0.0, joints))), -1)
     if not admissible.any():
-        raise NoMechanismError(f"no admissible mechanism of the mix {mix_text(kind.mechanism, f, k)} found: "
-                               f"{count} candidates drawn (raise samples: to draw more)")
+        inside = " with its revolute joints in the workspace" if workspace is not None else ""
+        raise NoMechanismError(f"no admissible mechanism of the mix {mix_text(kind.mechanism, f, k)}{inside} found: "
+                               f"{count} candidates drawn (not found, not impossible: raise samples: to draw more)")
     best = int(np.argmax(np.where(admissible, spread, -np.inf)))
     return raw[best], E_w_final[best], v[best], float(residual[best]), float(degeneracy[best])
+
+
+def _centre_reachable(workspace, centre, finite):
+    """Exit 3 "impossible" when no chain of this mix has its revolute joints in the workspace: the
+    compliance centre outside its convex hull (the joints' weighted mean), or — one revolute joint,
+    which then sits at the centre — outside the workspace."""
+    x, y = (float(c) for c in centre)
+    where = f"the compliance centre ({x + 0.0:.6g}, {y + 0.0:.6g})"
+    if not workspace.hull_contains(centre):
+        raise NoMechanismError(f"impossible: {where} lies outside the workspace's convex hull, and the revolute joints' "
+                               "compliance-weighted mean is the centre whatever the prismatic joints (they add nothing "
+                               "to C's third row; Eq. 8)", "workspace")
+    if finite == 1 and not bool(workspace.contains(centre)):
+        raise NoMechanismError(f"impossible: with one revolute joint the joint sits at {where}, which lies outside "
+                               "the workspace; move the workspace or add a revolute joint to types", "workspace")
 
 
 def _unit_by_type(kind, e, inf):
