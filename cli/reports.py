@@ -125,6 +125,20 @@ def _num(x, fmt):
     return "n/a" if x is None else format(x, fmt)
 
 
+def _principal_line(form, which, units):
+    """``target in principal form: centre (x, y); translational a along θ°, b across; rotational r``."""
+    a, b = form["translational"]
+    x, y = form["centre"]
+    if units:
+        f, l = units["force"], units["length"]
+        tu, ru = (f"{l}/{f}", f"rad/({f}·{l})") if which == "compliance" else (f"{f}/{l}", f"{f}·{l}/rad")
+        tu, ru = f" {tu}", f" {ru}"
+    else:
+        tu = ru = ""
+    return (f"target in principal form ({which}): centre ({x:.10g}, {y:.10g}); translational {a:.10g}{tu} along "
+            f"{form['angle']:.10g}°, {b:.10g}{tu} across; rotational {form['rotational']:.10g}{ru}")
+
+
 def _print(report, mech, err=False):
     from rich.console import Console
     from rich.table import Table
@@ -160,6 +174,7 @@ def _print(report, mech, err=False):
         console.print("types: " + ", ".join(
             f"{c.name} {t}" + (f" [{unit_of.get(t) or kind.value_unit(force, length)}]" if units else "")
             for c, t in zip(report.components, report.types)))
+    console.print(_principal_line(report.target_form, mech.target.form, units))
     table = Table(show_edge=False, pad_edge=False)
     word = kind.value_name
     for col in ("name", f"{word}\n{vunit}" if vunit else word, "from geometry", "Eq. 25/26 pairing",

@@ -49,6 +49,9 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
     doc["target"] = {t.form: [list(map(float, row)) for row in t.as_given],
                      "centre": [float(c) + 0.0 for c in t.centre], "characteristic_length": float(t.ell),
                      "kappa": float(t.kappa)}
+    if t.principal is not None:  # the principal form the matrix was computed from, as the spec gave it
+        doc["target"]["principal"] = {key: t.principal[key] for key in ("centre", "translational", "angle",
+                                                                        "rotational")}
     doc[mech.kind.components] = [_ITEMS[c.type](c) for c in mech.components]
     doc["achieved"] = verification_summary(verification, mech.warnings)
     if deviation is not None:

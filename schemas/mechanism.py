@@ -24,7 +24,7 @@ from compliance_synth.errors import SpecError
 from .common import Direction as NonZero
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
 from .document import TYPED_FORMAT
-from .spec import MAX_COMPONENTS, MIN_COMPONENTS, Units, Workspace
+from .spec import MAX_COMPONENTS, MIN_COMPONENTS, PrincipalForm, Units, Workspace
 from .yaml_loader import YamlLoadError, load_yaml_file
 
 __all__ = ["MechanismFile", "load_mechanism", "validate_mechanism", "mechanism_of"]
@@ -40,6 +40,9 @@ class Target(Strict):
     characteristic_length: Optional[Number] = Field(default=None, description="ℓ = sqrt(tr D / c_φ): the unit "
                                                     "of the sensitivities and of distances in ℓ")
     kappa: Optional[Number] = Field(default=None, description="κ = λ_max(D) / λ_min(D), the intrinsic condition number")
+    principal: Optional[PrincipalForm] = Field(default=None, description="the principal form the spec gave "
+                                               "(centre, translational, angle, rotational) that the matrix was "
+                                               "computed from; information: verify warns when they differ")
 
     @model_validator(mode="after")
     def _one(self):
@@ -390,6 +393,8 @@ def mechanism_of(model: MechanismFile, target):
             extra[key] = value if isinstance(value, str) else value.model_dump(exclude_unset=True)
     recorded = {key: getattr(model.target, key) for key in ("centre", "characteristic_length", "kappa")
                 if getattr(model.target, key, None) is not None}
+    if model.target.principal is not None:
+        recorded["principal"] = model.target.principal.model_dump()
     if recorded:  # the target's derived fields as the file records them (verify warns when stale)
         extra["target"] = recorded
     warnings = (model.achieved.warnings or []) if model.achieved is not None else []

@@ -64,3 +64,48 @@ def test_a_spec_may_give_its_target_in_principal_form(tmp_path):
     (tmp_path / "q.yaml").write_text("compliance: {centre: [0, 0], translational: [1, -1], angle: 0, rotational: 1}\n")
     res = CliRunner().invoke(app, ["serial", str(tmp_path / "q.yaml"), "-o", str(tmp_path / "n.yaml"), "--no-svg"])
     assert res.exit_code == 2 and "principal values must be positive" in res.stderr
+
+
+def test_atan2_degrees_against_an_extended_precision_reference():
+    from compliance_synth.behaviour.principal import atan2_degrees
+
+    rng = np.random.default_rng(32)
+    pi = np.longdouble("3.14159265358979323846264338327950288")
+    for x, y in np.concatenate([rng.standard_normal((2000, 2)), [[1.0, 1.0], [-1.0, 1e-300], [3.0, -4.0]]]):
+        ref = np.arctan2(np.longdouble(y), np.longdouble(x)) * np.longdouble(180) / pi
+        assert abs(atan2_degrees(float(y), float(x)) - float(ref)) <= 1e-13, (x, y)
+
+
+@pytest.mark.parametrize("form", ["compliance", "stiffness"])
+def test_verify_prints_the_form_back_and_the_file_records_it(tmp_path, form):
+    """A spec in principal form: the file's target holds the matrix and the form as given; verify
+    (--json target_form) gives the form back to 1e-12, the larger translational value first."""
+    import json
+
+    import yaml
+
+    given = {"centre": [12.5, -3.0], "translational": [0.02, 0.05], "angle": 25.0, "rotational": 4e-4}
+    if form == "stiffness":
+        given = {"centre": [12.5, -3.0], "translational": [50.0, 20.0], "angle": 25.0, "rotational": 2500.0}
+    spec = tmp_path / "s.yaml"
+    kind = "serial" if form == "compliance" else "parallel"
+    spec.write_text(yaml.safe_dump({"mechanism": kind, form: given}))
+    runner = CliRunner()
+    assert runner.invoke(app, [kind, str(spec), "-o", str(tmp_path / "m.yaml"), "--no-svg"]).exit_code == 0
+    doc = yaml.safe_load((tmp_path / "m.yaml").read_text())
+    assert doc["target"]["principal"] == given and len(doc["target"][form]) == 3
+    res = runner.invoke(app, ["verify", "--json", str(tmp_path / "m.yaml")])
+    back = json.loads(res.stdout)["target_form"]
+    a, b = sorted(given["translational"], reverse=True)
+    angle = given["angle"] + (90.0 if given["translational"][0] < given["translational"][1] else 0.0)
+    angle = angle - 180.0 if angle > 90.0 else angle
+    want = [*given["centre"], a, b, angle, given["rotational"]]
+    got = [*back["centre"], *back["translational"], back["angle"], back["rotational"]]
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12)
+    text = runner.invoke(app, ["verify", str(tmp_path / "m.yaml")]).stdout
+    assert f"target in principal form ({form}): centre (12.5, -3)" in text and "stale" not in text
+    # a hand edit of the recorded form (not of the matrix): a warning, the verdict the matrix's
+    edited = (tmp_path / "m.yaml").read_text().replace("angle: 25.0", "angle: 26.0")
+    (tmp_path / "e.yaml").write_text(edited)
+    res = runner.invoke(app, ["verify", str(tmp_path / "e.yaml")])
+    assert res.exit_code == 0 and "warning: stale principal form" in res.stdout

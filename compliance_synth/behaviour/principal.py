@@ -18,13 +18,21 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["cos_sin_degrees", "compliance_from_principal", "stiffness_from_principal", "matrix_from_principal"]
+__all__ = ["cos_sin_degrees", "atan2_degrees", "compliance_from_principal", "stiffness_from_principal",
+           "matrix_from_principal", "principal_form"]
 
 # Taylor coefficients of sin and cos on |x| ≤ π/4: the terms beyond these are below 1e-19.
 _SIN = (1.0, -1.0 / 6, 1.0 / 120, -1.0 / 5040, 1.0 / 362880, -1.0 / 39916800, 1.0 / 6227020800,
         -1.0 / 1307674368000, 1.0 / 355687428096000)
 _COS = (1.0, -1.0 / 2, 1.0 / 24, -1.0 / 720, 1.0 / 40320, -1.0 / 3628800, 1.0 / 479001600,
         -1.0 / 87178291200, 1.0 / 20922789888000)
+
+
+# tan 15° = 2 − √3: arguments above it are reduced by 30° (:func:`atan2_degrees`).
+_TAN15 = 2.0 - math.sqrt(3.0)
+_SQRT3 = math.sqrt(3.0)
+# arctan's Taylor series on |t| ≤ tan 15°: t·Σ (−1)ᵏ t²ᵏ/(2k + 1); the terms beyond k = 14 are below 1e-18.
+_ATAN = tuple((-1.0) ** k / (2 * k + 1) for k in range(15))
 
 
 def _horner(coefficients, x2):
@@ -69,6 +77,74 @@ def cos_sin_degrees(theta: float) -> tuple[float, float]:
     for _ in range(quarter % 4):  # turn by 90° each: (c, s) -> (−s, c), exact
         c, s = -s, c
     return c + 0.0, s + 0.0  # no negative zeros
+
+
+def atan2_degrees(y: float, x: float) -> float:
+    """The angle of ``(x, y)`` in degrees, in (−180, 180], the same bits on every machine.
+
+    Octant reduction (exact: absolute values and a swap), then ``atan t = 30° + atan((√3t − 1)/(√3 + t))``
+    above tan 15°, then a fixed Taylor polynomial in Horner form: no library trigonometry.
+
+    Examples
+    --------
+    >>> atan2_degrees(1.0, 0.0), atan2_degrees(0.0, -1.0), atan2_degrees(-1.0, 0.0), atan2_degrees(0.0, 0.0)
+    (90.0, 180.0, -90.0, 0.0)
+    >>> abs(atan2_degrees(1.0, 3 ** 0.5) - 30.0) < 1e-13, abs(atan2_degrees(-1.0, -1.0) + 135.0) < 1e-13
+    (True, True)
+    """
+    x, y = float(x), float(y)
+    if x == 0.0 and y == 0.0:
+        return 0.0
+    ax, ay = abs(x), abs(y)
+    swap = ay > ax
+    t = ax / ay if swap else ay / ax  # in [0, 1]
+    base = 0.0
+    if t > _TAN15:
+        t, base = (_SQRT3 * t - 1.0) / (_SQRT3 + t), 30.0
+    a = base + t * _horner(_ATAN, t * t) * (180.0 / math.pi)
+    if swap:
+        a = 90.0 - a
+    if x < 0.0:
+        a = 180.0 - a
+    return (a if y >= 0.0 else -a) + 0.0
+
+
+def principal_form(centre, D, c_phi, form: str) -> dict:
+    """A behaviour in principal form (module docstring) from its centre frame: ``{centre, translational,
+    angle, rotational}`` in ``form``'s values, the larger translational value first, ``angle`` (degrees,
+    in (−90, 90]) its direction.
+
+    ``D`` is the translational compliance block at the centre and ``c_φ`` the rotational compliance
+    (Eq. 27); the stiffness form has the reciprocal values on the same directions (``K₀ = C₀⁻¹``).
+
+    Examples
+    --------
+    >>> C = compliance_from_principal((1.0, 2.0), (0.5, 0.2), 30.0, 0.1)
+    >>> import numpy as np
+    >>> from compliance_synth.behaviour.frames import normalization
+    >>> n = normalization(np.array(C), "compliance")
+    >>> f = principal_form(n.centre, n.D, float(n.c_phi), "compliance")
+    >>> [round(v, 12) for v in (*f["centre"], *f["translational"], f["angle"], f["rotational"])]
+    [1.0, 2.0, 0.5, 0.2, 30.0, 0.1]
+    >>> k = principal_form(n.centre, n.D, float(n.c_phi), "stiffness")  # 1/0.2 along 30° + 90°
+    >>> round(k["translational"][0], 12), round(k["angle"], 12)
+    (5.0, -60.0)
+    """
+    a, b, d = float(D[0][0]), 0.5 * (float(D[0][1]) + float(D[1][0])), float(D[1][1])
+    mid, rad = 0.5 * (a + d), math.sqrt(0.25 * (a - d) * (a - d) + b * b)
+    big, small = mid + rad, mid - rad
+    theta = 0.5 * atan2_degrees(2.0 * b, a - d)  # the direction of the larger compliance
+    if form == "compliance":
+        values, rotational = [big, small], float(c_phi)
+    else:  # the larger stiffness lies along the smaller compliance
+        values, rotational = [1.0 / small, 1.0 / big], 1.0 / float(c_phi)
+        theta = theta - 90.0 if theta > 0.0 else theta + 90.0
+    if theta <= -90.0:
+        theta += 180.0
+    if rad == 0.0:  # isotropic: every direction is principal
+        theta = 0.0
+    return {"centre": [float(centre[0]) + 0.0, float(centre[1]) + 0.0], "translational": values,
+            "angle": theta + 0.0, "rotational": rotational}
 
 
 def _block(a, b, r, theta):

@@ -44,6 +44,9 @@ class Target:
     normalization : frames.Normalization of ``matrix`` (its ``whitened`` in ``form``)
     tau : (...) the tolerance τ of ``matrix`` (docs/definitions.md)
     given : the matrix exactly as the user gave it (what a file records), or None when it is ``matrix``
+    principal : the principal form the spec gave (``centre``, ``translational``, ``angle``,
+        ``rotational``; :mod:`compliance_synth.behaviour.principal`) that ``matrix`` was computed
+        from, or None when the spec gave the matrix (a file records it beside the matrix)
     """
 
     matrix: np.ndarray
@@ -51,6 +54,7 @@ class Target:
     normalization: Normalization
     tau: np.ndarray
     given: np.ndarray | None = None
+    principal: dict | None = None
 
     @property
     def as_given(self):

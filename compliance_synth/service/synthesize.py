@@ -4,6 +4,7 @@ design's file text, diagram and report.  No printing, no exits, nothing written.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 from compliance_synth.behaviour.deviation import bound_text, worst_text
@@ -87,6 +88,8 @@ def synthesize_file(source, kind, seed, svg, designs, round_digits, components=N
     kind = kind or spec.mechanism
     # validated and normalized once, for every layer below (a rank-1 or -2 target: by its rank test)
     target = target_of(spec.matrix, spec.form) if spec.rank in (None, 3) else spec.matrix
+    if getattr(spec.matrix, "given", None) is not None and spec.rank in (None, 3):  # a principal form: kept
+        target = dataclasses.replace(target, principal=spec.matrix.given)
     seed = seed if seed is not None else (spec.seed if spec.seed is not None else 0)
     synth = getattr(api, f"synthesize_{kind}")  # imports its kind's engine module only
     options = synthesis_options(spec, seed, designs)

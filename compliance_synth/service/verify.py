@@ -9,6 +9,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from compliance_synth.behaviour.principal import principal_form
 from compliance_synth.design.conflicts import mechanism_conflicts
 from compliance_synth.design.quality import mechanism_quality
 from compliance_synth.errors import CsynthError
@@ -134,7 +135,42 @@ def stale_fields(mech):
         given = recorded.get(field)
         if given is not None and not abs(float(given) - derived) <= STALE_TOLERANCE * abs(derived):
             stale.append(_stale(field, name, float(given), derived))
+    if recorded.get("principal") is not None and not _same_principal(recorded["principal"], target, ell):
+        derived = principal_form(target.centre, target.normalization.D, float(target.normalization.c_phi),
+                                 target.form)
+        stale.append({"field": "principal", "file": recorded["principal"], "matrix": derived,
+                      "text": f"stale principal form: file says {_form_text(recorded['principal'])}, the matrix "
+                              f"gives {_form_text(derived)}"})
     return stale
+
+
+def _same_principal(given, target, ell):
+    """Whether a recorded principal form is the target's (centre within the stale tolerance of ℓ,
+    values relative, the angle modulo 180° unless the translational values are equal)."""
+    n = target.normalization
+    derived = principal_form(target.centre, n.D, float(n.c_phi), target.form)
+    a, b = (float(v) for v in given["translational"])
+    angle = float(given["angle"])
+    if a < b:  # the larger first, as principal_form gives it
+        a, b, angle = b, a, angle + 90.0
+    tol = STALE_TOLERANCE
+    (x, y), (dx, dy) = given["centre"], derived["centre"]
+    same = (float(np.hypot(float(x) - dx, float(y) - dy)) <= tol * ell and _close(a, derived["translational"][0])
+            and _close(b, derived["translational"][1]) and _close(float(given["rotational"]), derived["rotational"]))
+    turn = abs(math.remainder(angle - derived["angle"], 180.0))
+    return same and (_close(a, b) or turn <= tol * 180.0)
+
+
+def _close(u, v):
+    """Equal to the stale tolerance, relative."""
+    return abs(u - v) <= STALE_TOLERANCE * max(abs(u), abs(v))
+
+
+def _form_text(form):
+    """``centre (1, 2), translational 0.5 along 30°, 0.2 across, rotational 0.1``."""
+    (x, y), (a, b) = form["centre"], form["translational"]
+    return (f"centre ({float(x):.6g}, {float(y):.6g}), translational {float(a):.6g} along {float(form['angle']):.6g}°, "
+            f"{float(b):.6g} across, rotational {float(form['rotational']):.6g}")
 
 
 def _stale(field, name, given, derived):

@@ -9,6 +9,7 @@ import numpy as np
 from compliance_synth.behaviour.accuracy import exact_error, tolerance
 from compliance_synth.behaviour.achieved import achieved_exact_matrix, achieved_float, whitened_frame, written_elements
 from compliance_synth.behaviour.duality import KINDS, POINTS
+from compliance_synth.behaviour.principal import principal_form
 from compliance_synth.behaviour.propositions import centre_region
 from compliance_synth.behaviour.realization import PAIRINGS, degeneracy, triples
 from compliance_synth.behaviour.target import Target, target_of
@@ -226,6 +227,7 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         centre_region={"holds": None if holds is None else bool(holds), "requirement": region},
         characteristic_length=float(frame.n.ell),
         kappa=float(frame.n.kappa),
+        target_form=principal_form(frame.n.centre, frame.n.D, float(frame.n.c_phi), target_form),
         diagnosis=diagnosis,
         suspects=culprits,
         **({} if types is None else {"types": list(types), "not_applicable": dict(_NOT_APPLICABLE)}),

@@ -153,6 +153,10 @@ class VerificationReport:
         ℓ of the target.
     kappa : float
         κ of the target.
+    target_form : dict
+        The target in principal form, in its own form's values (:func:`compliance_synth.behaviour.principal.principal_form`):
+        ``centre``, ``translational`` (the larger first), ``angle`` (degrees of the first's direction,
+        in (−90, 90]) and ``rotational``.
     diagnosis : list of str
         Empty when realized; otherwise what does not hold, one line each.
     suspects : list of dict
@@ -201,6 +205,7 @@ class VerificationReport:
     centre_region: dict
     characteristic_length: float
     kappa: float
+    target_form: dict
     diagnosis: list
     suspects: list
     types: list = ABSENT
