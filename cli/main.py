@@ -13,6 +13,7 @@ from typing import Annotated, Optional
 import typer
 from typer.core import TyperCommand, TyperGroup
 
+from compliance_synth.behaviour.units import check_unit  # the unit table alone (no numpy): 0.4 ms
 from compliance_synth.errors import CsynthError
 
 from . import signals
@@ -185,6 +186,9 @@ WithinOpt = Annotated[Optional[str], typer.Option("--within", metavar="P%", help
                                                   "within P % (with --round: default 1 %).")]
 WithinAngleOpt = Annotated[Optional[str], typer.Option("--within-angle", metavar="A", help="Also bound the "
                                                        "rotation of the principal directions by A degrees.")]
+UnitsOpt = Annotated[Optional[str], typer.Option("--units", metavar="LENGTH,FORCE", help="Write the mechanism "
+                                                 "in these units (e.g. mm,N), converted from the spec's own; "
+                                                 "the file is verified again in them.")]
 
 
 def _positive_number(option: str, text: str, suffixes=()):
@@ -269,8 +273,22 @@ def _not_a_regular_file(path) -> bool:
     return not (stat.S_ISREG(mode) or stat.S_ISDIR(mode))
 
 
+def _units_option(text):
+    """``--units LENGTH,FORCE`` as ``(length, force)``, each of the unit table (exit 2 otherwise)."""
+    if text is None:
+        return None
+    parts = [p.strip() for p in text.split(",")]
+    if len(parts) != 2:
+        _fail(f"--units: expected LENGTH,FORCE (e.g. mm,N), got {text!r}", 2)
+    try:
+        return check_unit("length", parts[0]), check_unit("force", parts[1])
+    except ValueError as exc:
+        _fail(f"--units: {exc}", 2)
+
+
 def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, designs=1, round_digits=3,
-                        quiet=False, verbose=False, components=None, svg_view="construction", rounding=None):
+                        quiet=False, verbose=False, components=None, svg_view="construction", rounding=None,
+                        units=None):
     import time
 
     from compliance_synth.schemas.atomic import OutputError, write_atomically  # start-up: only this command loads it
@@ -312,7 +330,7 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
             _fail(f"{p}: {role} would be the same file as {first}: each output needs its own path", 2)
     outcome = synthesize_spec(spec, kind, seed=seed, svg=not no_svg, designs=designs,
                               round_digits=round_digits, components=components, svg_view=svg_view,
-                              rounding=rounding)
+                              rounding=rounding, units=units)
     if outcome.exit_code:
         _fail(outcome.message, outcome.exit_code)
     synthesized = time.perf_counter()
@@ -357,9 +375,10 @@ def _synthesis_command(kind: str, example: str, doc: str):
                 seed: SeedOpt = None, components: ComponentsOpt = None, designs: DesignsOpt = 1,
                 round_values: RoundOpt = 3, quiet: QuietOpt = False, verbose: VerboseOpt = False,
                 svg_view: SvgViewOpt = "construction", round_design: RoundDesignOpt = None,
-                within: WithinOpt = None, within_angle: WithinAngleOpt = None):
+                within: WithinOpt = None, within_angle: WithinAngleOpt = None, units: UnitsOpt = None):
         _synthesize_command(kind, spec, output, svg, no_svg, seed, designs, round_values, quiet, verbose,
-                            components, svg_view, _rounding_option(round_design, within, within_angle))
+                            components, svg_view, _rounding_option(round_design, within, within_angle),
+                            _units_option(units))
 
     command.__name__ = command.__qualname__ = kind
     command.__doc__ = doc

@@ -63,7 +63,8 @@ class Outcome:
 
 def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool = True,
                     designs: int = 1, round_digits: int = 3, components: int | None = None,
-                    svg_view: str = "construction", rounding: dict | None = None, data=None) -> Outcome:
+                    svg_view: str = "construction", rounding: dict | None = None, data=None,
+                    units: tuple | None = None) -> Outcome:
     """Run one spec; CsynthError subclasses become an Outcome with the message and exit code.
 
     Parameters
@@ -87,6 +88,8 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
         ``{"positions": D, "values": N, "percent": P, "angle": A}`` (``--round``, ``--within``).
     data : optional
         The spec's document, if already read (batch reads it to tell specs from other files).
+    units : (str, str) or None
+        ``--units LENGTH,FORCE``: what is written converted to these units.
 
     Returns
     -------
@@ -97,7 +100,8 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
 
     source = str(path)
     try:
-        made = synthesize_file(source, kind, seed, svg, designs, round_digits, components, svg_view, rounding, data)
+        made = synthesize_file(source, kind, seed, svg, designs, round_digits, components, svg_view, rounding, data,
+                               units)
     except InternalError as exc:  # a defect of csynth, never filed as the user's fault
         return Outcome(source, kind, "internal error", f"{source}: {exc}", exit_code=exc.exit_code)
     except CsynthError as exc:

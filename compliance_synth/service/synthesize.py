@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 from compliance_synth.behaviour.deviation import bound_text, worst_text
 from compliance_synth.behaviour.target import target_of
+from compliance_synth.design.conversion import converted_mechanism
 from compliance_synth.design.mechanism import from_synthesis
 from compliance_synth.errors import NoMechanismError, SpecError
 from compliance_synth.schemas.spec import load_spec, synthesis_options
@@ -50,7 +51,7 @@ class SpecSynthesis:
 
 
 def synthesize_file(source, kind, seed, svg, designs, round_digits, components=None, svg_view="construction",
-                    rounding=None, data=None) -> SpecSynthesis:
+                    rounding=None, data=None, units=None) -> SpecSynthesis:
     """Synthesize one spec file (``csynth serial|parallel``, a ``batch`` worker).
 
     Parameters
@@ -74,6 +75,9 @@ def synthesize_file(source, kind, seed, svg, designs, round_digits, components=N
         ``{"positions": D, "values": N, "percent": P, "angle": A}`` (``--round``, ``--within``).
     data : optional
         The spec's document, if already read (batch reads it to tell specs from other files).
+    units : (str, str) or None
+        ``--units LENGTH,FORCE``: every design converted to them before it is written, verified and
+        drawn (:mod:`compliance_synth.design.conversion`); the spec must name its own units.
 
     Returns
     -------
@@ -103,17 +107,28 @@ def synthesize_file(source, kind, seed, svg, designs, round_digits, components=N
         # the designs found are written (numbered 1..k), with a warning that says how to find more
         shortfall = [f"only {len(singles)} of the {designs} designs asked are admissible and distinct: "
                      f"wrote {len(singles)}; raise samples: (the sampler's candidate budget) to search further"]
-    units = spec.units.model_dump() if spec.units is not None else None
-    mechs = [from_synthesis(r, target, options, units) for r in singles]  # the options as its settings
+    spec_units = spec.units.model_dump() if spec.units is not None else None
+    mechs = [from_synthesis(r, target, options, spec_units) for r in singles]  # the options as its settings
+    if units is not None:
+        mechs = [_converted(m, units) for m in mechs]
     if rounding is not None:
-        mechs = [_rounded(m, rounding, options.workspace, k, len(mechs)) for k, m in enumerate(mechs, start=1)]
+        mechs = [_rounded(m, rounding, m.settings.workspace, k, len(mechs)) for k, m in enumerate(mechs, start=1)]
     made = [mechanism_texts(m, svg, round_digits, view=svg_view, rounding=rounding) for m in mechs]
     report = made[0][2]
     roles = report.get("roles") or {}
     detail = (f"degeneracy {report['degeneracy']:.3g} (bar 1e-3), smallest value {report['min_value']:.4g}"
               + (f", paper roles {', '.join(f'{k}={v}' for k, v in roles.items())}" if roles else ""))
     return SpecSynthesis(kind, seed, [(t, g) for t, g, _ in made], report, list(mechs[0].warnings) + shortfall,
-                         detail, _within_words(report, target, units) if rounding is not None else None)
+                         detail, _within_words(report, mechs[0].target, mechs[0].units) if rounding is not None
+                         else None)
+
+
+def _converted(mech, units):
+    """``--units``: the design written in other units; the spec must name its own."""
+    if mech.units is None:
+        raise SpecError("--units converts from the spec's own units: give them in the spec "
+                        "(units: {length: ..., force: ...})", "units")
+    return converted_mechanism(mech, *units)
 
 
 def _rounded(mech, rounding, workspace, k, count):
