@@ -166,9 +166,42 @@ def _print(report, mech, err=False):
                 "leverage", "status"):
         table.add_column(Text(col), justify="left" if col in ("name", "status") else "right")
     for c in report.components:
-        table.add_row(*(Text(x) for x in (c.name, f"{c.value:.10g}", f"{c.computed:.10g}",
+        computed = "n/a" if c.computed != c.computed else f"{c.computed:.10g}"  # NaN: not defined (rank < 3)
+        table.add_row(*(Text(x) for x in (c.name, f"{c.value:.10g}", computed,
                                           _num(c.pairing, ".10g"), f"{c.leverage:.4f}", c.status)))
     console.print(table)
+    if isinstance(report.rank, int):  # a target of rank 1 or 2: judged in its range, no centre
+        _print_ranked(console, report)
+    else:
+        _print_checks(console, report, mech)
+    for line in report.diagnosis:
+        console.print(f"- {line}")
+    if report.suspects:
+        console.print("suspects (ε left when each alone is undone, the other numbers as written): " + ", ".join(
+            f"{s['name']} {s['kind']} {s['epsilon_after']:.2e}" for s in report.suspects[:4]))
+
+
+def _print_ranked(console, report):
+    """The lines of a rank-deficient target's report: its direction and whether the kernel is
+    kept, the degeneracy over r-subsets, the attachments, and what does not apply."""
+    k = report.kernel
+    worst = max(k["out_of_range"].values(), default=0.0)
+    console.print(f"rank {report.rank}: {k['text']}; kernel {'kept' if k['kept'] else 'NOT kept'} (largest part "
+                  f"out of range {worst:.3g}, tolerance {k['tolerance']:g})")
+    console.print(f"degeneracy {report.degeneracy:.4g} over {report.rank}-subsets (smallest at "
+                  f"{'/'.join(report.degenerate_triple)}){' — DEGENERATE' if report.degenerate else ''}")
+    if report.attachments:
+        bad = [a["spring"] for a in report.attachments if not a["holds"]]
+        console.print("attachments: " + (f"FAIL for {', '.join(bad)} (see below)" if bad else
+                                         f"{', '.join(a['spring'] for a in report.attachments)} on their axes"))
+    console.print("equality, inequalities, centre region, suspects, quality: n/a — "
+                  + report.not_applicable["centre_region"])
+
+
+def _print_checks(console, report, mech):
+    """The lines of a positive definite target's report after the components: the equality, the
+    inequalities, the degeneracy and centre region, attachments, conflicts and quality."""
+    kind = mech.kind
     eq = report.equality
     eqn = kind.equality_eq
     verdict_eq = "holds" if eq["holds"] else "FAILS"
@@ -213,11 +246,6 @@ def _print(report, mech, err=False):
                       "sensitivity per ℓ: " + ", ".join(f"{k} {v:.3g}" for k, v in sens.items())
                       + f"; values rounded to {rounding.get('digits', 'n/a')} digits give ε = "
                       + _num(rounding.get("error"), ".3e"))
-    for line in report.diagnosis:
-        console.print(f"- {line}")
-    if report.suspects:
-        console.print("suspects (ε left when each alone is undone, the other numbers as written): " + ", ".join(
-            f"{s['name']} {s['kind']} {s['epsilon_after']:.2e}" for s in report.suspects[:4]))
 
 
 def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -> int:

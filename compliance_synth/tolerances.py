@@ -17,7 +17,7 @@ __all__ = ["INCIDENCE_TOL", "CLOSURE_RESIDUAL", "CONJUGATE_TOL", "DEGENERACY_MIN
            "CLEARANCE_MARGIN", "BOUNDARY_TOL", "DEGENERACY_SHOWN_ZERO", "STALE_TOLERANCE", "RELATIVE_TIE",
            "EIGEN_BRACKET_MARGIN", "NNLS_TOL", "NNLS_DROP", "REFIT_PROGRESS",
            "LOW_LEVERAGE", "ZERO_LEVERAGE", "LABEL_TIE", "LABEL_SAME_POINT", "LABEL_OWN_MARGIN", "LABEL_RANK_STEP",
-           "TICK_VIEW_MARGIN", "DRAWN_DEGENERACY"]
+           "TICK_VIEW_MARGIN", "DRAWN_DEGENERACY", "SHOWN_ZERO"]
 
 # ---------------------------------------------------------------------------------------------
 # Incidence
@@ -179,3 +179,7 @@ TICK_VIEW_MARGIN = 1e-10
 # A triangle drawn for a region whose area is below this times its spread² (three joints), or whose
 # triple of unit axes has |det| below it (three springs), is degenerate: no region is drawn for it.
 DRAWN_DEGENERACY = 1e-12
+
+# A coordinate of a rank-deficient target's point or direction at most this fraction of the larger
+# one is written as 0 in its words (behaviour/kernel.py: the eigenvectors' rounding, not geometry).
+SHOWN_ZERO = 1e-12

@@ -10,8 +10,8 @@ from compliance_synth import __version__
 from compliance_synth.behaviour.duality import KINDS
 from compliance_synth.design.attachments import least_spring_length
 
-__all__ = ["mechanism_document", "verification_summary", "value_units", "settings_block", "with_comments",
-           "COMMENTS", "TYPED_FORMAT"]
+__all__ = ["mechanism_document", "target_record", "verification_summary", "value_units", "settings_block", "with_comments",
+           "COMMENTS", "RANKED_COMMENTS", "TYPED_FORMAT"]
 
 
 def mechanism_document(mech, verification: dict, quality: dict | None = None, deviation: dict | None = None) -> dict:
@@ -41,14 +41,11 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
         ``written_by``.
     """
     doc = {"mechanism": mech.mechanism}
-    if mech.typed:  # a version key only where a component is prismatic or torsional
+    if mech.typed or mech.rank < 3:  # a version key only where a component is at infinity, or a rank
         doc["format"] = TYPED_FORMAT
     if mech.units is not None:
         doc["units"] = value_units(mech.mechanism, mech.units, mech.types if mech.typed else None)
-    t = mech.target
-    doc["target"] = {t.form: [list(map(float, row)) for row in t.as_given],
-                     "centre": [float(c) + 0.0 for c in t.centre], "characteristic_length": float(t.ell),
-                     "kappa": float(t.kappa)}
+    doc["target"] = target_record(mech.target)
     doc[mech.kind.components] = [_ITEMS[c.type](c) for c in mech.components]
     doc["achieved"] = verification_summary(verification, mech.warnings)
     if deviation is not None:
@@ -63,6 +60,24 @@ def mechanism_document(mech, verification: dict, quality: dict | None = None, de
         doc["settings"] = settings_block(mech)
     doc["written_by"] = f"csynth {_version()}"
     return doc
+
+
+def target_record(t) -> dict:
+    """The file's ``target`` block: the matrix as given, then its centre, ℓ and κ; or, for a target
+    of rank 1 or 2 (:class:`~compliance_synth.behaviour.kernel.RankedBehaviour`), its ``rank`` and
+    its rigid or free ``direction`` in words instead (no centre, ℓ or κ below rank 3).
+
+    Examples
+    --------
+    >>> from compliance_synth.behaviour.kernel import ranked_behaviour
+    >>> target_record(ranked_behaviour([[0.01, 0, 0], [0, 0.005, 0], [0, 0, 0]], "compliance", 2))
+    {'compliance': [[0.01, 0.0, 0.0], [0.0, 0.005, 0.0], [0.0, 0.0, 0.0]], 'rank': 2, 'direction': 'rigid in rotation (compliant in translation only)'}
+    """
+    matrix = [list(map(float, row)) for row in t.as_given]
+    if getattr(t, "rank", 3) < 3:
+        return {t.form: matrix, "rank": int(t.rank), "direction": t.direction.text}
+    return {t.form: matrix, "centre": [float(c) + 0.0 for c in t.centre], "characteristic_length": float(t.ell),
+            "kappa": float(t.kappa)}
 
 
 def _joint_item(joint):
@@ -167,7 +182,7 @@ def settings_block(mech) -> dict:
         block["samples"] = int(s.samples)
     if mech.kind.attached:  # springs: the distance between their attachment points
 
-        block["min_spring_length"] = float(least_spring_length(s.min_spring_length, mech.ell))
+        block["min_spring_length"] = float(least_spring_length(s.min_spring_length, mech.length))
     if s.workspace is not None and s.workspace.spec is not None:  # as the spec gave it
         block["workspace"] = s.workspace.spec
     if s.construction is not None:
@@ -192,13 +207,22 @@ COMMENTS = {
 }
 
 
-def with_comments(text: str) -> str:
+# The comments that differ in the file of a target of rank 1 or 2.
+RANKED_COMMENTS = {
+    "target": "the behaviour to realize, as the spec gave it: of rank 1 or 2, rigid or free in the direction named",
+    "achieved": "Σ v e eᵀ of the numbers above, exactly; ε = ‖F⁺(M̂ − M)F⁺ᵀ‖₂ in the target's range (realized when ε ≤ τ_r)",
+}
+
+
+def with_comments(text: str, comments=None) -> str:
     """``text`` (a mechanism file) with :data:`COMMENTS` before its top-level blocks.
 
     Parameters
     ----------
     text : str
         The YAML text of a mechanism file.
+    comments : dict, optional
+        Comments by key instead of :data:`COMMENTS` (e.g. :data:`RANKED_COMMENTS`).
 
     Returns
     -------
@@ -217,7 +241,7 @@ def with_comments(text: str) -> str:
     for line in text.splitlines(keepends=True):
         key = line.split(":", 1)[0] if line[:1].isalpha() else None
         if key in COMMENTS:
-            out.append(f"# {COMMENTS[key]}\n")
+            out.append(f"# {(comments or {}).get(key, COMMENTS[key])}\n")
         out.append(line)
     return "".join(out)
 

@@ -15,6 +15,7 @@ import numpy as np
 from pydantic import BeforeValidator, Field, ValidationError, model_validator
 
 from compliance_synth.behaviour.duality import KINDS, LINES, POINTS
+from compliance_synth.behaviour.kernel import ranked_behaviour
 from compliance_synth.behaviour.target import target_of
 from compliance_synth.design import components
 from compliance_synth.design.mechanism import Mechanism
@@ -40,11 +41,25 @@ class Target(Strict):
     characteristic_length: Optional[Number] = Field(default=None, description="ℓ = sqrt(tr D / c_φ): the unit "
                                                     "of the sensitivities and of distances in ℓ")
     kappa: Optional[Number] = Field(default=None, description="κ = λ_max(D) / λ_min(D), the intrinsic condition number")
+    rank: Optional[int] = Field(default=None, ge=1, le=3, strict=True,
+                                description="the target's rank (absent: 3, positive definite); 1 or 2: rigid "
+                                "(compliance) or free (stiffness) in the direction named, given in the "
+                                "mechanism's own form (docs/definitions.md)")
+    direction: Optional[str] = Field(default=None, max_length=200,
+                                     description="with rank 1 or 2: its rigid or free direction in words "
+                                     "(information: verify computes it again from the matrix)")
 
     @model_validator(mode="after")
     def _one(self):
         if (self.compliance is None) == (self.stiffness is None):
             raise ValueError("give exactly one of compliance / stiffness")
+        if self.rank in (1, 2):
+            given = [k for k in ("centre", "characteristic_length", "kappa") if getattr(self, k) is not None]
+            if given:
+                raise ValueError(f"rank: a target of rank {self.rank} has no {', '.join(given)} (they need a "
+                                 "positive definite target)")
+        elif self.direction is not None:
+            raise ValueError("direction: only a target of rank 1 or 2 has one (give rank:)")
         return self
 
     @property
@@ -241,14 +256,15 @@ class ConstructionRecord(Strict):
                                      description="for three or four components: what the construction satisfies")
 
 
-def _names(items, prefix, what):
-    """Components named ``J1..Jn`` / ``S1..Sn`` for one n from 3 to 8 (five in the paper), sorted."""
+def _names(items, prefix, what, least=MIN_COMPONENTS):
+    """Components named ``J1..Jn`` / ``S1..Sn`` for one n from ``least`` (3; as few as the rank for a
+    target of rank 1 or 2) to 8 (five in the paper), sorted."""
 
     names = [it.name for it in items]
     n = len(names)
     expected = [f"{prefix}{i}" for i in range(1, n + 1)]
-    if not MIN_COMPONENTS <= n <= MAX_COMPONENTS or sorted(names, key=_number) != expected:
-        raise ValueError(f"expected {MIN_COMPONENTS} to {MAX_COMPONENTS} {what}s named {prefix}1..{prefix}n "
+    if not least <= n <= MAX_COMPONENTS or sorted(names, key=_number) != expected:
+        raise ValueError(f"expected {least} to {MAX_COMPONENTS} {what}s named {prefix}1..{prefix}n "
                          f"(five in the paper), got {names}")
     return sorted(items, key=lambda it: _number(it.name))
 
@@ -298,7 +314,8 @@ class MechanismFile(Strict):
             raise ValueError(f"a {kind.mechanism} mechanism has {own}, not {other}")
         if getattr(self, own) is None:
             raise ValueError(f"{own}: required key missing")
-        setattr(self, own, _names(getattr(self, own), kind.prefix, kind.component))
+        least = self.target.rank if self.target.rank in (1, 2) else MIN_COMPONENTS
+        setattr(self, own, _names(getattr(self, own), kind.prefix, kind.component, least))
         values = [getattr(c, kind.value_name) for c in getattr(self, own)]
         if any(v is None for v in values) and not all(v is None for v in values):
             raise ValueError("give a value for every component or for none (geometry only)")
@@ -306,6 +323,14 @@ class MechanismFile(Strict):
         if typed and self.format is not None and self.format != TYPED_FORMAT:
             raise ValueError(f"format: a file with a prismatic joint or a torsional spring ({', '.join(typed)}) "
                              f"is `format: {TYPED_FORMAT}` (or gives none), not {self.format}")
+        if self.target.rank in (1, 2):
+            if self.format is not None and self.format != TYPED_FORMAT:
+                raise ValueError(f"format: a file with a target of rank {self.target.rank} is "
+                                 f"`format: {TYPED_FORMAT}` (or gives none), not {self.format}")
+            if self.target.form != kind.form:
+                raise ValueError(f"target.rank: a target of rank {self.target.rank} is given in the mechanism's "
+                                 f"own form (target.{kind.form} for a {kind.mechanism} mechanism), not as its "
+                                 f"{self.target.form}")
         return self
 
     @property
@@ -345,6 +370,8 @@ def _settings_of(model: MechanismFile):
 
     given = model.settings.model_dump(exclude_none=True) if model.settings is not None else {}
     given.setdefault("components", len(model.components))
+    if model.target.rank in (1, 2):  # as few components as the rank
+        given["rank"] = model.target.rank
     if "workspace" in given:
         try:
             given["workspace"] = Workspace.model_validate(given["workspace"]).region()
@@ -388,7 +415,7 @@ def mechanism_of(model: MechanismFile, target):
         value = getattr(model, key)
         if value is not None:
             extra[key] = value if isinstance(value, str) else value.model_dump(exclude_unset=True)
-    recorded = {key: getattr(model.target, key) for key in ("centre", "characteristic_length", "kappa")
+    recorded = {key: getattr(model.target, key) for key in ("centre", "characteristic_length", "kappa", "direction")
                 if getattr(model.target, key, None) is not None}
     if recorded:  # the target's derived fields as the file records them (verify warns when stale)
         extra["target"] = recorded
@@ -449,7 +476,10 @@ def validate_mechanism(data, source: str):
     form = mech.target.form
     try:
         with np.errstate(all="ignore"):
-            target = target_of(mech.target.matrix, form, f"target.{form}")  # normalized once, kept
+            if mech.target.rank in (1, 2):  # the rank test (docs/definitions.md), the matrix as written kept
+                target = ranked_behaviour(mech.target.matrix, form, mech.target.rank, "target.rank")
+            else:
+                target = target_of(mech.target.matrix, form, f"target.{form}")  # normalized once, kept
     except SpecError as exc:
         # the same class and message as for a spec's matrix, the field prefixed by the file
         raise type(exc)(exc.args[0], f"{source}: {exc.field}") from None

@@ -189,7 +189,8 @@ def test_rank_in_a_spec(tmp_path):
     res = run(xy)
     assert res.exit_code == 3 and "types: [P, P, P, P, P]" in res.output
     res = run(xy + "types: [P, P, P]\n")
-    assert res.exit_code == 2 and "cannot be written to a mechanism file yet" in res.output
+    assert res.exit_code == 0 and (tmp_path / "m.yaml").exists(), res.output
+    (tmp_path / "m.yaml").unlink()
     res = run(xy.replace("compliance", "stiffness"))
     assert res.exit_code == 2 and "rank: a target of rank 2 is given as the compliance" in res.output
     assert not (tmp_path / "m.yaml").exists()

@@ -72,8 +72,8 @@ def test_the_json_keys_are_fields_in_their_order(cli_json):
     keys = list(cli_json)
     assert set(keys) <= set(FIELDS)
     assert keys == [name for name in FIELDS if name in keys]
-    # only when non-empty / with --refit / with a prismatic joint or a torsional spring
-    assert set(FIELDS) - set(keys) == {"stale", "refit", "types", "not_applicable"}
+    # only when non-empty / with --refit / with a prismatic joint or a torsional spring / below rank 3
+    assert set(FIELDS) - set(keys) == {"stale", "refit", "types", "not_applicable", "rank", "kernel"}
 
 
 def test_report_json_is_the_cli_json(cli_json):

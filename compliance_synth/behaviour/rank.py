@@ -22,6 +22,7 @@ Arithmetic, square roots and Jacobi rotations only: the same bits on every CPU.
 """
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,9 +30,10 @@ import numpy as np
 from compliance_synth.errors import SpecError
 from compliance_synth.numerics.jacobi import eigh3
 from compliance_synth.numerics.linalg3 import U, power_of_two_scale
-from compliance_synth.tolerances import TAU_FLOOR
+from compliance_synth.tolerances import HOMOGENEOUS_ZERO, INCIDENCE_TOL, TAU_FLOOR
 
-__all__ = ["RankedTarget", "ranked_target", "range_error", "out_of_range", "FORMS_OF"]
+__all__ = ["RankedTarget", "ranked_target", "range_error", "difference_error", "out_of_range", "original_kernel",
+           "subset_degeneracy", "range_reach", "FORMS_OF"]
 
 # The form a target of rank r < 3 is given in, by mechanism: its own (C for a chain, K for a suspension).
 FORMS_OF = {"serial": "compliance", "parallel": "stiffness"}
@@ -166,7 +168,20 @@ def range_error(target: RankedTarget, achieved) -> float:
     >>> range_error(t, np.diag([2.0, 1.0, 0.0])), range_error(t, np.diag([2.0, 1.1, 0.0]))
     (0.0, 0.10000000000000009)
     """
-    X = _congruence(target.F_pinv, np.asarray(achieved, float) - target.M)
+    return difference_error(target, np.asarray(achieved, float) - target.M)
+
+
+def difference_error(target: RankedTarget, delta) -> float:
+    """ε ``= ‖F⁺ Δ F⁺ᵀ‖₂`` of a difference ``Δ = M̂ − M`` (3, 3) already formed (e.g. exactly from
+    a file's numbers, then rounded once: :mod:`compliance_synth.verification.ranked`).
+
+    Examples
+    --------
+    >>> t = ranked_target(np.diag([2.0, 1.0, 0.0]), "compliance", 2)
+    >>> difference_error(t, np.diag([0.0, 0.1, 5.0]))  # the kernel's part is not seen
+    0.1
+    """
+    X = _congruence(target.F_pinv, np.asarray(delta, float))
     return _largest_abs_eig(0.5 * (X + X.T))
 
 
@@ -185,3 +200,56 @@ def out_of_range(target: RankedTarget, elements) -> np.ndarray:
     K = target.kernel
     parts = [unit[:, 0] * K[0, j] + unit[:, 1] * K[1, j] + unit[:, 2] * K[2, j] for j in range(K.shape[1])]
     return np.sqrt(sum(p * p for p in parts))
+
+
+def original_kernel(target: RankedTarget) -> np.ndarray:
+    """The kernel of ``M`` itself (columns, shape (3, 3 − r), each of norm 1): ``D v`` for each
+    kernel vector ``v`` of ``D M D`` (``M D v = D⁻¹ (D M D) v = 0``).
+
+    Examples
+    --------
+    >>> original_kernel(ranked_target(np.diag([2.0, 1.0, 0.0]), "compliance", 2))[:, 0].tolist()
+    [0.0, 0.0, 1.0]
+    """
+    K = target.kernel * target.scaling[:, None]
+    return K / np.sqrt(np.sum(K * K, 0))[None, :]
+
+
+def subset_degeneracy(w, r):
+    """The smallest ``|det|`` over r-subsets of the unit r-vectors ``w`` ``(c, n, r)`` (1 at r = 1:
+    every single element spans the range), shape ``(c,)``."""
+    n = w.shape[1]
+    if r == 1:
+        return np.ones(w.shape[0])
+    idx = np.array(list(itertools.combinations(range(n), r)))
+    if r == 2:
+        dets = w[:, idx[:, 0], 0] * w[:, idx[:, 1], 1] - w[:, idx[:, 0], 1] * w[:, idx[:, 1], 0]
+    else:
+        a, b, c = w[:, idx[:, 0]], w[:, idx[:, 1]], w[:, idx[:, 2]]
+        dets = (a[..., 0] * (b[..., 1] * c[..., 2] - b[..., 2] * c[..., 1])
+                - a[..., 1] * (b[..., 0] * c[..., 2] - b[..., 2] * c[..., 0])
+                + a[..., 2] * (b[..., 0] * c[..., 1] - b[..., 1] * c[..., 0]))
+    return np.abs(dets).min(-1)
+
+
+def range_reach(target: RankedTarget, w, inf):
+    """How far each finite element lies, in the range's coordinates ``w`` ``(c, n, r)`` (unit
+    r-vectors ``F⁺e``): serial, the tangent of its angle from the direction of ``a = Fᵀe₃`` (the
+    compliance centre's); parallel, the tangent of its angle from the plane orthogonal to the
+    couple's direction ``F⁺e₃`` (0 without a couple in the range: lines through a virtual pivot).
+    0 for elements at infinity (``inf`` ``(n,)`` bool; docs/definitions.md, "The reach limit")."""
+    if target.form == "compliance":
+        a = target.F[2, :]
+        size = np.sqrt(np.sum(a * a))
+        if not size > 0:
+            return np.zeros(w.shape[:2])
+        along = np.abs(np.sum(w * (a / size), -1))
+        across = np.sqrt(np.maximum(0.0, 1.0 - along * along))
+        return np.where(inf, 0.0, across / np.maximum(along, HOMOGENEOUS_ZERO))
+    couple = np.array([0.0, 0.0, 1.0])
+    if out_of_range(target, couple[None])[0] > INCIDENCE_TOL:
+        return np.zeros(w.shape[:2])
+    b = target.F_pinv[:, 2] / np.sqrt(np.sum(target.F_pinv[:, 2] ** 2))
+    along = np.abs(np.sum(w * b, -1))
+    across = np.sqrt(np.maximum(0.0, 1.0 - along * along))
+    return np.where(inf, 0.0, along / np.maximum(across, HOMOGENEOUS_ZERO))

@@ -6,12 +6,16 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["spring_attachments", "least_spring_length", "DEFAULT_SPRING_LENGTH", "ATTACHMENT_HALF_SPAN"]
+__all__ = ["spring_attachments", "least_spring_length", "DEFAULT_SPRING_LENGTH", "ATTACHMENT_HALF_SPAN",
+           "ATTACHMENT_BEYOND"]
 
 # Default minimum distance between a spring's attachment points, in characteristic lengths.
 DEFAULT_SPRING_LENGTH = 0.25
 # Without a workspace, attachments lie this many ℓ either side of the axis point.
 ATTACHMENT_HALF_SPAN = 0.5
+# Springs through a virtual pivot (a rank-2 stiffness) are mounted beyond it: the nearer attachment
+# this many design lengths from the pivot (design.mechanism).
+ATTACHMENT_BEYOND = 0.25
 
 
 def least_spring_length(min_spring_length, ell):

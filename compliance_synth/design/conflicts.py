@@ -208,12 +208,17 @@ def mechanism_conflicts(mech, min_clearance=None):
         :func:`find_conflicts` of its written numbers.
     texts : list of str
         Their warnings (:func:`conflict_text`), in the file's length unit.  A mechanism with a
-        prismatic joint or a torsional spring is not judged (none: the build view says so).
-    clearance : float
-        The clearance used, in length units.
+        prismatic joint or a torsional spring is not judged (none: the build view says so), nor
+        one of a rank-deficient target (its joints lie on one line or point, its axes through one
+        point or along one direction, by definition; docs/formats.md).
+    clearance : float or None
+        The clearance used, in length units (None: a rank-deficient target's without a
+        ``min_clearance``).
     """
     given = getattr(mech.settings, "min_clearance", None) if mech.settings is not None else None
     given = min_clearance if given is None else given
+    if mech.rank < 3:  # on a force line, through a pivot: its elements meet by design (no ℓ either)
+        return [], [], None if given is None else float(given)
     clearance = float(clearance_of(given, mech.ell))
     if getattr(mech, "typed", False):  # a prismatic joint / torsional spring has no link or axis to judge
         return [], [], clearance

@@ -17,12 +17,14 @@ from functools import cached_property
 import numpy as np
 
 from compliance_synth.behaviour.duality import KINDS, LINES, POINTS, ElementKind
+from compliance_synth.behaviour.kernel import RankedBehaviour, design_length, ranked_behaviour
 from compliance_synth.behaviour.target import Target
+from compliance_synth.design.attachments import ATTACHMENT_BEYOND, least_spring_length, spring_attachments
 from compliance_synth.design.components import AT_INFINITY_TYPES, PLANAR, component_of
 from compliance_synth.design.conflicts import with_conflict_warnings
 from compliance_synth.design.options import SynthesisOptions
 from compliance_synth.design.record import construction_record
-from compliance_synth.errors import SpecError
+from compliance_synth.geometry.screws import line_from_wrench, point_from_twist
 
 __all__ = ["Mechanism", "from_synthesis"]
 
@@ -172,18 +174,33 @@ class Mechanism:
 
     @property
     def centre(self):
-        """The target's compliance / stiffness centre (Eqs. 54, 60), ndarray shape (2,), in length units."""
+        """The target's compliance / stiffness centre (Eqs. 54, 60), ndarray shape (2,), in length
+        units; None for a rank-deficient target."""
         return self.target.centre
 
     @property
     def ell(self):
-        """The target's characteristic length ℓ (float, length units)."""
-        return float(self.target.ell)
+        """The target's characteristic length ℓ (float, length units); None for a rank-deficient target."""
+        return None if self.target.ell is None else float(self.target.ell)
 
     @property
     def kappa(self):
-        """The target's intrinsic condition number κ (float)."""
-        return float(self.target.kappa)
+        """The target's intrinsic condition number κ (float); None for a rank-deficient target."""
+        return None if self.target.kappa is None else float(self.target.kappa)
+
+    @property
+    def rank(self) -> int:
+        """The target's rank: 3, or 1 or 2 for a :class:`~compliance_synth.behaviour.kernel.RankedBehaviour`."""
+        return getattr(self.target, "rank", 3)
+
+    @cached_property
+    def length(self) -> float:
+        """The length the mechanism is sized by: ℓ, or below rank 3 the design length of its finite
+        components' points (:func:`~compliance_synth.behaviour.kernel.design_length`)."""
+        if self.rank == 3:
+            return float(self.target.ell)
+        finite = [c.row[:2] for c in self.components if c.type not in AT_INFINITY_TYPES]
+        return design_length(finite, self.target.anchor)
 
     def attachment_list(self):
         """Per spring its two attachment points as nested lists.
@@ -260,12 +277,14 @@ def _drawn(components, kind, target):
     """The components with the default drawing positions given: a prismatic joint without one at
     the midpoint of its nearest revolute neighbours along the chain (the one neighbour's position
     when only one side has one; the compliance centre without neighbours), a torsional spring
-    without one at the stiffness centre.  Untouched when none is missing."""
+    without one at the stiffness centre (below rank 3: at the anchor of the target's direction,
+    :class:`~compliance_synth.behaviour.kernel.RankedBehaviour`).  Untouched when none is missing."""
     missing = [i for i, c in enumerate(components)
                if c.type in AT_INFINITY_TYPES and (c.position if kind.element is POINTS else c.point) is None]
     if not missing:
         return components
-    centre = tuple(float(x) for x in target.centre)  # the compliance and stiffness centre coincide (Eqs. 54, 60)
+    # the compliance and stiffness centre coincide (Eqs. 54, 60); below rank 3, the direction's anchor
+    centre = tuple(float(x) for x in (target.centre if getattr(target, "rank", 3) == 3 else target.anchor))
     out = list(components)
     for i in missing:
         c = components[i]
@@ -313,9 +332,8 @@ def from_synthesis(result, target: Target | None = None, settings: SynthesisOpti
     -------
     Mechanism
     """
-    if getattr(result, "rank", None) is not None:  # a rank-deficient target has no file form yet
-        raise SpecError(f"a target of rank {result.rank} is synthesized (the API's result holds the mechanism) "
-                        "but cannot be written to a mechanism file yet", "rank")
+    if getattr(result, "rank", None) is not None:  # a target of rank 1 or 2: no normalization
+        return _ranked_of(result, target, settings, units)
     if target is None:
         target = result.target_object
     types = getattr(result, "types", None)
@@ -354,6 +372,45 @@ def _typed_of(result, target, types, settings, units):
     return Mechanism.of(kind.mechanism, target, rows, result.values, fixed=tuple(bool(f) for f in result.fixed),
                         attachments=att, types=types, construction=record, warnings=tuple(result.warnings),
                         settings=settings if settings is not None else result.options, units=units)
+
+
+def _ranked_of(result, target, settings, units):
+    """The Mechanism of a result of rank 1 or 2 (``result.rank``; ``result.types`` set): its target
+    a :class:`~compliance_synth.behaviour.kernel.RankedBehaviour` (``target``: one, the matrix as
+    the spec gave it, or None: the result's own).  Joints are written as a typed result's; a line
+    spring's point is the foot from the anchor of the target's direction, its attachment points at
+    least the design length apart (or ``min_spring_length``), centred there, or for lines through
+    a virtual pivot beyond it (from a quarter of the length on: they meet at the pivot).  No
+    construction record (the paper's construction is for positive definite targets), no conflicts
+    judged (:func:`conflicts.mechanism_conflicts`)."""
+    kind = result.kind
+    if not isinstance(target, RankedBehaviour):
+        target = ranked_behaviour(result.target if target is None else target, kind.form, result.rank, "rank")
+    types = tuple(result.types)
+    E = np.asarray(result.elements, dtype=float)
+    inf = np.array([t in AT_INFINITY_TYPES for t in types])
+    settings = settings if settings is not None else result.options
+    att = None
+    if kind.element is POINTS:
+        with np.errstate(all="ignore"):  # a prismatic joint's point is at infinity: its row is its direction
+            rows = np.where(inf[:, None], E[:, :2], point_from_twist(E))
+    else:
+        foot, d = line_from_wrench(np.where(inf[:, None], [1.0, 0.0, 0.0], E))
+        anchor = np.array(target.anchor, dtype=float)
+        along = (anchor[0] - foot[:, 0]) * d[:, 0] + (anchor[1] - foot[:, 1]) * d[:, 1]
+        pts = foot + along[:, None] * d
+        length = design_length(pts[~inf], target.anchor)
+        least = least_spring_length(getattr(settings, "min_spring_length", None), length)
+        ends, _ = spring_attachments(pts, d, np.full(len(E), length), None, np.full(len(E), least))
+        if target.direction.kind == "pivot":  # every axis through the pivot: mounted beyond it
+            half = 0.5 * (ends[:, 1] - ends[:, 0])
+            shift = half + ATTACHMENT_BEYOND * length * d
+            ends = ends + shift[:, None, :]
+        rows = np.concatenate([pts, d], axis=-1)
+        att = [None if inf[i] else ends[i] for i in range(len(E))]
+    return Mechanism.of(kind.mechanism, target, rows, result.values, fixed=tuple(bool(f) for f in result.fixed),
+                        attachments=att, types=types, construction=None, warnings=tuple(result.warnings),
+                        settings=settings, units=units)
 
 
 def _joint_rows(result):

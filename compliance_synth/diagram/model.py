@@ -302,11 +302,16 @@ class Mech:
         self.ratio = _number(cons.get("ratio"))
 
     def _centre(self):
+        if self.normalization is None:  # a target of rank 1 or 2: no centre
+            return None
         r = np.asarray(self.normalization.centre, float)
         return r if np.all(np.isfinite(r)) else None
 
     def _ell(self):
-        """Characteristic length sqrt(tr(D)/c_phi) in the centre frame (``docs/definitions.md``), or None."""
+        """Characteristic length sqrt(tr(D)/c_phi) in the centre frame (``docs/definitions.md``), or
+        None (also below rank 3: the limits then come from the components)."""
+        if self.normalization is None:
+            return None
         val = float(self.normalization.ell)
         return val if math.isfinite(val) and val > 0 else None
 

@@ -12,7 +12,7 @@ from compliance_synth.behaviour.deviation import Within, bound_text, deviation_r
 from compliance_synth.design.mechanism import Mechanism
 from compliance_synth.design.quality import quality_of
 from compliance_synth.errors import CsynthError, NoMechanismError
-from compliance_synth.schemas.document import mechanism_document, with_comments
+from compliance_synth.schemas.document import RANKED_COMMENTS, mechanism_document, with_comments
 from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.verification import report_dict, report_of
 
@@ -60,7 +60,7 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
     if not report["realized"] and rounding is None:
         raise NoMechanismError("internal check failed: the written mechanism does not verify "
                                f"(ε = {report['epsilon']:.3e} > τ = {report['tolerance']:.3e})")
-    quality = quality_of(mech, digits=round_digits)
+    quality = quality_of(mech, digits=round_digits) if mech.rank == 3 else None  # measured in ℓ
     extra = {}
     if rounding is not None:
         positions = rounding.get("positions")
@@ -80,7 +80,7 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
             status["note"] = (f"rounded ({rounding_text(rounding.get('positions'), rounding.get('values'))}): within "
                               f"{bound_text(rounding.get('percent', 1.0), rounding.get('angle'))}")
         svg_text = render_svg(mech, view, status) if status else render_svg(mech, view)
-    return (with_comments(dump_yaml(plain)), svg_text,
+    return (with_comments(dump_yaml(plain), RANKED_COMMENTS if mech.rank < 3 else None), svg_text,
             {**report, "roles": (mech.construction or {}).get("roles"), **extra})
 
 

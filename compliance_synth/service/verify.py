@@ -83,6 +83,9 @@ def verification_report_of(mechanism, tol=None, round_digits=3, within=None):
     mech = as_mechanism(mechanism)
     if tol is not None and not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
         raise CsynthError("--tol must be a finite positive number", "tol")
+    if within is not None and mech.rank < 3:
+        raise CsynthError("--within: the deviation is measured at the compliance centre and in ℓ, which a target "
+                          f"of rank {mech.rank} does not have", "within")
     report = report_of(mech, tol=tol, units=mech.units)  # its target validated when the file was read
     extra = {"conflicts": _conflicts_of(mech)}
     stale = stale_fields(mech)
@@ -92,7 +95,7 @@ def verification_report_of(mechanism, tol=None, round_digits=3, within=None):
         extra["deviation"], extra["within"] = deviation_verdict(mech, report, *within)
     values = np.array([c.value for c in report.components])
     extra["quality"] = None
-    if np.all(np.isfinite(values)):
+    if np.all(np.isfinite(values)) and mech.rank == 3:  # below rank 3: no ℓ to measure it in
         # defined for any finite values; value_ratio (largest over smallest) only when all are > 0,
         # quality_report sets it to null otherwise
         try:
@@ -123,6 +126,12 @@ def stale_fields(mech):
     """
 
     recorded, target = mech.extra.get("target", {}), mech.target
+    if mech.rank < 3:  # its direction in words only, recomputed by verify (no centre, ℓ or κ)
+        given = recorded.get("direction")
+        derived = target.direction.text
+        return [] if given is None or given == derived else [
+            {"field": "direction", "file": given, "matrix": derived,
+             "text": f"stale direction: file says {given!r}, the matrix gives {derived!r}"}]
     ell = float(target.ell)
     stale = []
     if recorded.get("centre") is not None:

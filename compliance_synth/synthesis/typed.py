@@ -30,7 +30,7 @@ import numpy as np
 
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL
 from compliance_synth.behaviour.mixes import LETTERS, families, mix_text, nearest_mix, realizes
-from compliance_synth.behaviour.rank import out_of_range, range_error
+from compliance_synth.behaviour.rank import out_of_range, range_error, range_reach, subset_degeneracy
 from compliance_synth.behaviour.realization import values_and_residual, whitened_residual
 from compliance_synth.errors import NoMechanismError
 from compliance_synth.numerics.linalg3 import cholesky3, dot, matvec, norm
@@ -300,8 +300,8 @@ def ranked_elements(kind, target, types, seed, samples=None):
     w = np.stack([raw[..., 0] * target.F_pinv[j, 0] + raw[..., 1] * target.F_pinv[j, 1]
                   + raw[..., 2] * target.F_pinv[j, 2] for j in range(r)], -1)  # F⁺ e: range coordinates
     w = w / np.sqrt(np.sum(w * w, -1, keepdims=True))
-    degeneracy = _subset_degeneracy(w, r)
-    reach = _range_reach(kind, target, w, inf)
+    degeneracy = subset_degeneracy(w, r)
+    reach = range_reach(target, w, inf)
     eps = np.array([range_error(target, _achieved(raw[c], v[c])) for c in range(count)])
     kept = np.array([np.max(out_of_range(target, raw[c]), initial=0.0) for c in range(count)]) <= INCIDENCE_TOL
     admissible = (np.all(v > 0, -1) & np.all(reach <= REACH_LIMIT, -1) & (degeneracy >= DEGENERACY_MIN)
@@ -361,41 +361,6 @@ def _check_ranked_mix(kind, fam, types, target):
             f"(types: [{', '.join([finite] * best[0] + [letter] * best[1])}])")
     raise NoMechanismError(f"no admissible mechanism: {mix_text(kind.mechanism, f, k)} cannot realize this rank-"
                            f"{target.rank} {what} (Sec. 2.3; docs/definitions.md); {hint}")
-
-
-def _subset_degeneracy(w, r):
-    """The smallest ``|det|`` over r-subsets of the unit r-vectors ``w`` ``(c, n, r)``."""
-    n = w.shape[1]
-    if r == 1:
-        return np.ones(w.shape[0])
-    idx = np.array(list(itertools.combinations(range(n), r)))
-    if r == 2:
-        dets = w[:, idx[:, 0], 0] * w[:, idx[:, 1], 1] - w[:, idx[:, 0], 1] * w[:, idx[:, 1], 0]
-    else:
-        dets = dot(w[:, idx[:, 0]], np.cross(w[:, idx[:, 1]], w[:, idx[:, 2]]))
-    return np.abs(dets).min(-1)
-
-
-def _range_reach(kind, target, w, inf):
-    """How far each finite element lies, in the range's coordinates: serial, the tangent of its
-    angle from the direction of ``a = Fᵀe₃`` (the compliance centre's); parallel, the tangent of its
-    angle from the plane orthogonal to the couple's direction ``F⁺e₃`` (0 without a couple in the
-    range: lines through a virtual pivot).  0 for elements at infinity."""
-    if kind is SERIAL:
-        a = target.F[2, :]
-        size = np.sqrt(np.sum(a * a))
-        if not size > 0:
-            return np.zeros(w.shape[:2])
-        along = np.abs(np.sum(w * (a / size), -1))
-        across = np.sqrt(np.maximum(0.0, 1.0 - along * along))
-        return np.where(inf, 0.0, across / np.maximum(along, HOMOGENEOUS_ZERO))
-    couple = np.array([0.0, 0.0, 1.0])
-    if out_of_range(target, couple[None])[0] > INCIDENCE_TOL:
-        return np.zeros(w.shape[:2])
-    b = target.F_pinv[:, 2] / np.sqrt(np.sum(target.F_pinv[:, 2] ** 2))
-    along = np.abs(np.sum(w * b, -1))
-    across = np.sqrt(np.maximum(0.0, 1.0 - along * along))
-    return np.where(inf, 0.0, along / np.maximum(across, HOMOGENEOUS_ZERO))
 
 
 def _achieved(E, v):

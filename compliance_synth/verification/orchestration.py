@@ -20,6 +20,7 @@ from compliance_synth.tolerances import DEGENERACY_MIN, INCIDENCE_TOL
 from .degeneracies import attachment_checks, degeneracies, far_distances
 from .diagnosis import Findings, diagnose, suspect_line
 from .equality import computed_values, equality, finish_equality, general_equality, pairings, rank
+from .ranked import ranked_report
 from .report import ComponentCheck, InequalityCheck, VerificationReport, report_dict
 
 __all__ = ["verify", "verify_of", "verification_report", "report_of"]
@@ -136,6 +137,8 @@ def report_of(mech, tol=None, units=None) -> VerificationReport:
     -------
     VerificationReport
     """
+    if mech.rank < 3:  # a target of rank 1 or 2: judged in its range (docs/definitions.md)
+        return ranked_report(mech, tol)
     return verification_report(mech.mechanism, mech.target, mech.target.form, mech.geometry, mech.values,
                                tol=tol, attachments=mech.attachment_list(), units=units,
                                types=mech.types if mech.typed else None)

@@ -145,20 +145,27 @@ class VerificationReport:
         The geometry determines the values.
     attachments : list of dict
         Per spring with attachments, whether they lie on its axis.
-    centre : list of float
-        The compliance / stiffness centre ``[x, y]``.
+    centre : list of float or None
+        The compliance / stiffness centre ``[x, y]`` (None below rank 3).
     centre_region : dict
         ``holds``, ``requirement`` (Section 4.4).
-    characteristic_length : float
-        ℓ of the target.
-    kappa : float
-        κ of the target.
+    characteristic_length : float or None
+        ℓ of the target (None below rank 3).
+    kappa : float or None
+        κ of the target (None below rank 3).
     diagnosis : list of str
         Empty when realized; otherwise what does not hold, one line each.
     suspects : list of dict
         Single changes that explain the error, best first.
+    rank : int or ABSENT
+        The target's rank, only when 1 or 2 (:mod:`~compliance_synth.verification.ranked`).
+    kernel : dict or ABSENT
+        With ``rank``: the target's rigid or free direction (``kind``, ``point``, ``direction``,
+        ``text``) and whether the mechanism keeps it (``kept``, ``tolerance``, ``out_of_range``
+        per component).
     types : list of str or ABSENT
-        Per component its type, only for a mechanism with a prismatic joint or a torsional spring.
+        Per component its type, only for a mechanism with a prismatic joint or a torsional spring
+        (or of a rank-deficient target).
     not_applicable : dict or ABSENT
         For such a mechanism: the checks that do not apply to it (``inequalities``,
         ``centre_region``, ``suspects``, ``reach``), each with the reason.
@@ -203,6 +210,8 @@ class VerificationReport:
     kappa: float
     diagnosis: list
     suspects: list
+    rank: int = ABSENT
+    kernel: dict = ABSENT
     types: list = ABSENT
     not_applicable: dict = ABSENT
     conflicts: list = ABSENT
