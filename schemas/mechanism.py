@@ -236,7 +236,9 @@ class MechanismUnits(Units):
 class SynthesisSettings(Strict):
     """What produced the mechanism besides the target and the seed."""
 
-    components: Optional[int] = Field(default=None, ge=3, le=8, strict=True)
+    components: Optional[int] = Field(default=None, ge=1, le=8, strict=True,
+                                      description="3 to 8; as few as the rank for a target of rank 1 or 2 "
+                                      "(the engine's rule, checked with the target's rank)")
     objective: Optional[Literal["spread", "compact", "balanced", "robust"]] = None
     samples: Optional[int] = Field(default=None, ge=1, strict=True)
     min_spring_length: Optional[Number] = None
