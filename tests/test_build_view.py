@@ -84,6 +84,8 @@ def check_build_text(doc: dict, svg: str):
         assert label, (name, texts)
         label = label[0]
         key, vunit = ("c", units.get("compliance")) if serial else ("k", units.get("stiffness"))
+        vunit = {"prismatic": units.get("prismatic_compliance"),
+                 "torsional": units.get("torsional_stiffness")}.get(item.get("type"), vunit)
         if item.get("compliance" if serial else "stiffness") is not None:
             value = item["compliance" if serial else "stiffness"]
             m = re.search(rf" {key} = ({NUM})( \S+)?", label)
@@ -91,7 +93,7 @@ def check_build_text(doc: dict, svg: str):
             if vunit:
                 assert m.group(2) == f" {vunit}", (label, vunit)
         if serial:
-            m = re.match(rf"{name} \(({NUM}), ({NUM})\)", label)
+            m = re.match(rf"{name} (?:prismatic at )?\(({NUM}), ({NUM})\)", label)
             assert m, label
             for shown, true in zip(m.groups(), item["position"]):
                 assert _close(shown, true, extent), (label, item["position"])
@@ -106,8 +108,12 @@ def check_build_text(doc: dict, svg: str):
     if serial:  # each link's length, between consecutive joints, with the length unit
         shown = [m.group(1) for t in texts if (m := re.fullmatch(rf"({NUM})" + (f" {re.escape(lu)}" if lu else ""), t))]
         for a, b in zip(items[:-1], items[1:]):
+            if "prismatic" in (a.get("type"), b.get("type")):  # a slider's position is where it is drawn only
+                continue
             length = math.dist(a["position"], b["position"])
             assert any(_close(s, length, extent) for s in shown), (length, shown)
+    if "rank" in doc["target"]:  # a target of rank 1 or 2 has no centre to show
+        return
     centre = doc["target"]["centre"]
     cname = "Cc" if serial else "Ck"
     label = [t for t in texts if t.startswith(cname + " (")]

@@ -60,14 +60,19 @@ def test_the_file_records_what_its_reader_needs(written):
     the csynth that wrote it — and they agree with the file's own target."""
     from compliance_synth import __version__
     from compliance_synth.behaviour.frames import normalization
+    from compliance_synth.behaviour.kernel import ranked_behaviour
 
     for spec, text in written:
         doc = yaml.safe_load(text)
         t = doc["target"]
         form = "compliance" if "compliance" in t else "stiffness"
-        n = normalization(np.array(t[form], float), form)
-        assert t["centre"] == [float(c) + 0.0 for c in n.centre]
-        assert t["characteristic_length"] == float(n.ell) and t["kappa"] == float(n.kappa)
+        if "rank" in t:  # a target of rank 1 or 2: its direction in words instead (no centre, ℓ, κ)
+            behaviour = ranked_behaviour(np.array(t[form], float), form, t["rank"])
+            assert t["direction"] == behaviour.direction.text and "centre" not in t
+        else:
+            n = normalization(np.array(t[form], float), form)
+            assert t["centre"] == [float(c) + 0.0 for c in n.centre]
+            assert t["characteristic_length"] == float(n.ell) and t["kappa"] == float(n.kappa)
         assert doc["written_by"] == f"csynth {__version__}"
         assert doc["settings"]["components"] == len(doc.get("joints") or doc.get("springs"))
         assert doc["settings"]["objective"] in ("spread", "compact", "balanced", "robust")

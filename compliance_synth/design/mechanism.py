@@ -278,7 +278,8 @@ def _drawn(components, kind, target):
     the midpoint of its nearest revolute neighbours along the chain (the one neighbour's position
     when only one side has one; the compliance centre without neighbours), a torsional spring
     without one at the stiffness centre (below rank 3: at the anchor of the target's direction,
-    :class:`~compliance_synth.behaviour.kernel.RankedBehaviour`).  Untouched when none is missing."""
+    :class:`~compliance_synth.behaviour.kernel.RankedBehaviour`; a chain of prismatic joints only
+    from there one design length apart along x, in chain order).  Untouched when none is missing."""
     missing = [i for i, c in enumerate(components)
                if c.type in AT_INFINITY_TYPES and (c.position if kind.element is POINTS else c.point) is None]
     if not missing:
@@ -296,6 +297,8 @@ def _drawn(components, kind, target):
             sides = [p for p in (before, after) if p is not None]
             where = (tuple((a + b) / 2 for a, b in zip(*sides)) if len(sides) == 2
                      else sides[0] if sides else centre)
+            if not sides and getattr(target, "rank", 3) < 3:  # an XY stage: its sliders one length apart along x
+                where = (centre[0] + i * design_length([], centre), centre[1])
             out[i] = dataclasses.replace(c, position=where)
         else:
             out[i] = dataclasses.replace(c, point=centre)
