@@ -202,10 +202,12 @@ def test_a_rank_the_matrix_does_not_have_is_exit_2(tmp_path, written):
     assert res.exit_code == 2, res.output
 
 
-def test_within_is_refused_below_rank_3(written):
+def test_within_and_refit_are_refused_below_rank_3(tmp_path, written):
     path, _ = written["parallel-pivot"]
     res = CliRunner().invoke(app, ["verify", str(path), "--within", "1"])
     assert res.exit_code == 2 and "rank 2" in res.output, res.output
+    res = CliRunner().invoke(app, ["verify", str(path), "--refit", "values", "-o", str(tmp_path / "r.yaml")])
+    assert res.exit_code == 2 and "rank 2" in res.output and "internal error" not in res.output, res.output
 
 
 def test_draw_a_ranked_file(tmp_path, written):

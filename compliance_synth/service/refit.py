@@ -56,6 +56,9 @@ def refit_mechanism(mechanism, which, round_digits=3):
 
 
     mech = as_mechanism(mechanism)
+    if mech.rank < 3:  # the refit works in the whitened frame of a positive definite target
+        raise CsynthError(f"--refit is not supported for a target of rank {mech.rank} (its values are fitted in the "
+                          "whitened frame of a positive definite target)", "refit")
     kind = mech.kind
     target = mech.target
     geometry = np.array(mech.geometry, float)

@@ -118,6 +118,9 @@ def _rounded(mech, rounding, workspace, k, count):
     the first finer roundings that meet the bound when it is not within ``--within``."""
     from compliance_synth.design.rounding import finer_roundings, round_mechanism, rounding_text  # --round only
 
+    if mech.rank < 3:  # the deviation is measured at the compliance centre and in ℓ: neither exists
+        raise SpecError(f"--round is not supported for a target of rank {mech.rank} (its deviation is measured at "
+                        "the centre and in ℓ, which it does not have)", "rank")
     if mech.typed:  # design.rounding rounds positions and axes: a direction or a couple is neither yet
         raise SpecError("--round is not yet supported with a prismatic joint or a torsional spring in types",
                         "types")
