@@ -125,6 +125,8 @@ def synthesize_file(source, kind, seed, svg, designs, round_digits, components=N
 
 def _converted(mech, units):
     """``--units``: the design written in other units; the spec must name its own."""
+    if getattr(mech.target, "rank", 3) < 3:
+        raise SpecError("--units is not yet supported with a target of rank 1 or 2", "rank")
     if mech.units is None:
         raise SpecError("--units converts from the spec's own units: give them in the spec "
                         "(units: {length: ..., force: ...})", "units")
@@ -136,6 +138,9 @@ def _rounded(mech, rounding, workspace, k, count):
     the first finer roundings that meet the bound when it is not within ``--within``."""
     from compliance_synth.design.rounding import finer_roundings, round_mechanism, rounding_text  # --round only
 
+    if mech.rank < 3:  # the deviation is measured at the compliance centre and in ℓ: neither exists
+        raise SpecError(f"--round is not supported for a target of rank {mech.rank} (its deviation is measured at "
+                        "the centre and in ℓ, which it does not have)", "rank")
     if mech.typed:  # design.rounding rounds positions and axes: a direction or a couple is neither yet
         raise SpecError("--round is not yet supported with a prismatic joint or a torsional spring in types",
                         "types")
