@@ -192,8 +192,13 @@ def test_a_typed_chain_in_a_workspace_has_its_revolute_joints_inside():
     ws = box([29.0, 19.0], [31.0, 21.0])
     r = cs.synthesize_serial(_stage(), types=["R", "P", "P"], workspace=ws, seed=0)
     assert ws.contains(r.positions[0]) and _exact_epsilon(r, "compliance") <= r.tau
-    with pytest.raises(NoMechanismError, match="impossible: no serial chain fits this workspace"):
-        cs.synthesize_serial(_stage(), workspace=ws, seed=0)  # revolute joints only: the certificate
+    with pytest.raises(NoMechanismError, match=r"impossible: no serial chain fits this workspace.*"
+                                               r"with types: \[R, P, P\] the revolute joint sits at the"):
+        cs.synthesize_serial(_stage(), workspace=ws, seed=0)  # revolute joints only: the certificate, and the hint
+    away = box([31.0, 21.0], [33.0, 23.0])  # the centre outside: no hint
+    with pytest.raises(NoMechanismError) as refused:
+        cs.synthesize_serial(_stage(), workspace=away, seed=0)
+    assert "types" not in str(refused.value)
 
 
 def test_a_typed_chain_whose_centre_the_workspace_cannot_hold_is_impossible():

@@ -452,6 +452,11 @@ def _joints_in_workspace(s, workspace, longest, min_spring_length, n, fixed_name
         error = _disk_too_small(workspace, n.centre[s], float(n.ell[s]), tau)
     if error is None and workspace.kind == "polygon":
         error = _polygon_impossible(workspace, n.centre[s], n.D[s], float(n.c_phi[s]), float(n.ell[s]), tau)
+    if isinstance(error, NoMechanismError) and str(error).startswith("workspace: impossible") and not fixed_names \
+            and bool(workspace.contains(n.centre[s])):
+        error = NoMechanismError(f"{error.args[0]}; prismatic joints realize it inside the workspace: with types: "
+                                 "[R, P, P] the revolute joint sits at the compliance centre, which lies in it, and "
+                                 "the prismatic joints act wherever they are drawn", "workspace")
     return error
 
 
