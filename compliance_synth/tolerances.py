@@ -17,7 +17,7 @@ __all__ = ["INCIDENCE_TOL", "CLOSURE_RESIDUAL", "CONJUGATE_TOL", "DEGENERACY_MIN
            "CLEARANCE_MARGIN", "BOUNDARY_TOL", "DEGENERACY_SHOWN_ZERO", "STALE_TOLERANCE", "RELATIVE_TIE",
            "EIGEN_BRACKET_MARGIN", "NNLS_TOL", "NNLS_DROP", "REFIT_PROGRESS",
            "LOW_LEVERAGE", "ZERO_LEVERAGE", "LABEL_TIE", "LABEL_SAME_POINT", "LABEL_OWN_MARGIN", "LABEL_RANK_STEP",
-           "TICK_VIEW_MARGIN", "DRAWN_DEGENERACY", "SHOWN_ZERO"]
+           "TICK_VIEW_MARGIN", "DRAWN_DEGENERACY", "SHOWN_ZERO", "PRINCIPAL_AXIS_SNAP"]
 
 # ---------------------------------------------------------------------------------------------
 # Incidence
@@ -183,3 +183,8 @@ DRAWN_DEGENERACY = 1e-12
 # A coordinate of a rank-deficient target's point or direction at most this fraction of the larger
 # one is written as 0 in its words (behaviour/kernel.py: the eigenvectors' rounding, not geometry).
 SHOWN_ZERO = 1e-12
+
+# An off-diagonal entry of D at most this fraction of its diagonal is taken as the roundoff of an
+# axis-aligned behaviour when a target is printed in principal form (verify's target_form): its angle
+# is then 0° or 90° exactly, not ±3e-16°.
+PRINCIPAL_AXIS_SNAP = 1e-12

@@ -51,7 +51,8 @@ def _close(shown: str, true: float, extent: float) -> bool:
     """``shown`` (fixed decimals) is ``true`` rounded to its digits, and those digits resolve at
     least 4 significant digits of the mechanism's extent."""
     step = 10.0 ** -_decimals_of(shown)
-    return step <= extent / 1000 * 1.0000001 and abs(float(shown) - true) <= 0.5 * step * (1 + 1e-9) + 1e-12 * abs(true)
+    resolves = extent == 0 or step <= extent / 1000 * 1.0000001  # all drawn at one point: nothing to resolve
+    return resolves and abs(float(shown) - true) <= 0.5 * step * (1 + 1e-9) + 1e-12 * abs(true)
 
 
 def _close_value(shown: str, true: float) -> bool:
@@ -137,7 +138,8 @@ def examples_build():
 def test_the_build_view_shows_every_example_as_written(examples_build, name):
     doc, svg = examples_build[name]
     check_build_text(doc, svg)
-    assert 'id="workspace' not in svg  # no example has a workspace
+    # the workspace is drawn exactly when the example has one
+    assert ('id="workspace' in svg) == ("workspace" in (doc.get("settings") or {}))
 
 
 def _population_spec(i: int, tmp: Path) -> Path:

@@ -100,7 +100,8 @@ def test_examples_rounded_files_agree_with_an_independent_recomputation(tmp_path
     for spec in EXAMPLES:
         doc = load_yaml_file(spec)
         form = "compliance" if "compliance" in doc else "stiffness"
-        if doc.get("rank") in (1, 2):  # no ℓ or centre to measure a deviation by (--round: exit 2)
+        typed = any(t in ("P", "T") for t in doc.get("types") or [])  # --round rounds positions and axes only
+        if doc.get("rank") in (1, 2) or typed:  # no ℓ or centre to measure a deviation by; typed: exit 2 too
             assert synthesize_spec(spec, None, svg=False, rounding={"positions": 0.1, "values": 3}).exit_code == 2
             continue
         step = _step_for(float(target_of(doc[form], form).ell))

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import math
 
+from compliance_synth.tolerances import PRINCIPAL_AXIS_SNAP
+
 __all__ = ["cos_sin_degrees", "atan2_degrees", "compliance_from_principal", "stiffness_from_principal",
            "matrix_from_principal", "principal_form"]
 
@@ -133,6 +135,8 @@ def principal_form(centre, D, c_phi, form: str) -> dict:
     a, b, d = float(D[0][0]), 0.5 * (float(D[0][1]) + float(D[1][0])), float(D[1][1])
     mid, rad = 0.5 * (a + d), math.sqrt(0.25 * (a - d) * (a - d) + b * b)
     big, small = mid + rad, mid - rad
+    if abs(b) <= PRINCIPAL_AXIS_SNAP * (abs(a) + abs(d)):  # roundoff of an axis-aligned D: 0° or 90° exactly
+        b = 0.0
     theta = 0.5 * atan2_degrees(2.0 * b, a - d)  # the direction of the larger compliance
     if form == "compliance":
         values, rotational = [big, small], float(c_phi)
