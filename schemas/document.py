@@ -10,6 +10,8 @@ from compliance_synth import __version__
 from compliance_synth.behaviour.duality import KINDS
 from compliance_synth.design.attachments import least_spring_length
 
+from .spec import SETTINGS_AS_GIVEN
+
 __all__ = ["mechanism_document", "target_record", "verification_summary", "value_units", "settings_block", "with_comments",
            "COMMENTS", "RANKED_COMMENTS", "TYPED_FORMAT"]
 
@@ -190,7 +192,7 @@ def settings_block(mech) -> dict:
         block["workspace"] = s.workspace.spec
     if s.construction is not None:
         block["construction"] = s.construction
-    for key in ("min_clearance", "avoid_crossings"):  # only as the spec gave them
+    for key in SETTINGS_AS_GIVEN:  # only as the spec gave them (min_clearance, avoid_crossings, …)
         if getattr(s, key, None) is not None:
             block[key] = getattr(s, key)
     return block

@@ -12,7 +12,7 @@ import dataclasses
 from typing import Annotated, Literal, Optional
 
 import numpy as np
-from pydantic import BeforeValidator, Field, ValidationError, model_validator
+from pydantic import BeforeValidator, Field, ValidationError, create_model, model_validator
 
 from compliance_synth.behaviour.duality import KINDS, LINES, POINTS
 from compliance_synth.behaviour.kernel import ranked_behaviour
@@ -25,7 +25,8 @@ from compliance_synth.errors import SpecError
 from .common import Direction as NonZero
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
 from .document import TYPED_FORMAT
-from .spec import MAX_COMPONENTS, MIN_COMPONENTS, PrincipalForm, Units, Workspace
+from .spec import (MAX_COMPONENTS, MIN_COMPONENTS, SETTINGS_AS_GIVEN, ParallelSpec, PrincipalForm, SerialSpec,
+                   Units, Workspace)
 from .yaml_loader import YamlLoadError, load_yaml_file
 
 __all__ = ["MechanismFile", "load_mechanism", "validate_mechanism", "mechanism_of"]
@@ -236,7 +237,7 @@ class MechanismUnits(Units):
                                                description="unit of the torsional springs' stiffnesses")
 
 
-class SynthesisSettings(Strict):
+class _ExplicitSettings(Strict):
     """What produced the mechanism besides the target and the seed."""
 
     components: Optional[int] = Field(default=None, ge=1, le=8, strict=True,
@@ -250,6 +251,13 @@ class SynthesisSettings(Strict):
     min_clearance: Optional[Number] = Field(default=None, description="the clearance conflicts were judged by "
                                             "(length units; absent: 0.05 ℓ)")
     avoid_crossings: Optional[bool] = Field(default=None, strict=True)
+
+
+_SPEC_FIELDS = {**SerialSpec.model_fields, **ParallelSpec.model_fields}
+SynthesisSettings = create_model(
+    "SynthesisSettings", __base__=_ExplicitSettings, __doc__=_ExplicitSettings.__doc__,
+    **{name: (_SPEC_FIELDS[name].annotation, None) for name in SETTINGS_AS_GIVEN
+       if name not in _ExplicitSettings.model_fields})
 
 
 class ConstructionRecord(Strict):

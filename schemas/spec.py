@@ -6,6 +6,7 @@ comes from the command (``csynth serial|parallel``) or from ``mechanism:`` (batc
 """
 from __future__ import annotations
 
+import dataclasses
 from typing import Annotated, ClassVar, Literal, Optional, Union
 
 from pydantic import (BeforeValidator, Field, PrivateAttr, ValidationError, WithJsonSchema, field_validator,
@@ -125,8 +126,6 @@ class Workspace(Strict):
     def region(self):
         """The engine's :class:`~compliance_synth.geometry.workspace.Workspace`, carrying this plain data as
         its ``spec`` (what a mechanism file records)."""
-        import dataclasses
-
         if self.box is not None:
             region = box(self.box.min, self.box.max)
         elif self.disk is not None:
@@ -307,6 +306,7 @@ class ParallelSpec(_Spec):
 SPEC_MODELS = {"serial": SerialSpec, "parallel": ParallelSpec}
 
 
+
 def validate_spec(data, kind: str | None, source: str, components: int | None = None):
     """Validate a loaded spec document.
 
@@ -415,24 +415,41 @@ def construction_dict(spec) -> dict | None:
     return SpecBlock(spec.construction.model_dump(exclude_none=True))
 
 
+# The options a spec gives that are not passed as written (made from other keys, or converted).
+_MADE_OPTIONS = ("kind", "components", "fixed", "construction", "seed", "workspace", "types", "designs")
+
+
+def plain_options(model_fields) -> tuple:
+    """The options (:class:`~compliance_synth.design.options.SynthesisOptions` fields) a model has that
+    pass as written: a spec key of the same name, its value unchanged (``samples``, ``objective``,
+    ``min_clearance``, …) — so that a new option needs only its field here and in the options."""
+    return tuple(f.name for f in dataclasses.fields(SynthesisOptions)
+                 if f.name in model_fields and f.name not in _MADE_OPTIONS)
+
+
+# The options a file records as the spec gave them, beyond those written from what was used
+# (components, objective, samples, min_spring_length, workspace, construction) or elsewhere (rank in
+# the target): min_clearance, avoid_crossings and any option the spec passes as written — so a new
+# option needs no change here (plain_options).
+SETTINGS_AS_GIVEN = tuple(name for name in plain_options({**SerialSpec.model_fields, **ParallelSpec.model_fields})
+                          if name not in ("objective", "samples", "min_spring_length", "rank"))
+
+
 def spec_options(spec):
     """The :class:`~compliance_synth.design.options.SynthesisOptions` of a spec (its seed, or 0), made
     — and so validated by the engine's rules — while the spec's model is validated."""
 
     return SynthesisOptions(
         KINDS[spec.kind_name], components=spec.n, fixed=fixed_dict(spec), construction=construction_dict(spec),
-        seed=spec.seed if spec.seed is not None else 0, samples=spec.samples, objective=spec.objective,
+        seed=spec.seed if spec.seed is not None else 0,
         workspace=spec.workspace.region() if spec.workspace is not None else None,
-        min_clearance=spec.min_clearance, avoid_crossings=spec.avoid_crossings,
-        min_spring_length=getattr(spec, "min_spring_length", None),
-        types=tuple(spec.types) if spec.types is not None else None, rank=spec.rank)
+        types=tuple(spec.types) if spec.types is not None else None,
+        **{name: getattr(spec, name) for name in plain_options(type(spec).model_fields)})
 
 
 def synthesis_options(spec, seed: int | None = None, designs: int = 1):
     """The spec's :class:`~compliance_synth.design.options.SynthesisOptions` with the seed used (``--seed``
     or the spec's, else 0) and ``--designs``."""
-    import dataclasses
-
     options = spec._options
     seed = options.seed if seed is None else seed
     if (seed, designs) == (options.seed, options.designs):
