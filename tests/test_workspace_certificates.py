@@ -190,3 +190,21 @@ def test_a_disk_too_small_for_any_suspension_is_impossible(ratio, tmp_path):
     res = CliRunner().invoke(app, ["parallel", str(spec), "--no-svg", "-o", str(tmp_path / "m.yaml")])
     assert res.exit_code == 3 and "impossible: no parallel suspension fits this disk" in res.output
     assert f"at least {need:.6g}" in res.output
+
+
+def test_with_fixed_joints_impossible_is_still_exact_and_a_miss_is_not_found():
+    """The certificates hold for every realization, the fixed joints included: a box too narrow is
+    impossible with a fixed joint too; a disk that passes R_min with fixed joints is necessary only,
+    so a miss there says "not shown impossible", never "impossible"."""
+    from compliance_synth.design.options import disk_radius_needed
+    from compliance_synth.geometry.workspace import disk
+
+    C = np.diag([0.01, 1.0, 1.0])
+    with pytest.raises(NoMechanismError, match="impossible: no serial chain fits this workspace"):
+        cs.synthesize_serial(C, workspace=box([-0.8, -1], [0.8, 1]), fixed={"J1": [0.0, 0.5]}, seed=0)
+    n = normalization(C, "compliance")
+    R = 1.01 * disk_radius_needed(n.centre, float(n.ell), (0.0, 0.0))
+    try:  # a fixed joint on the rim, tight: found or not, never called impossible
+        cs.synthesize_serial(C, workspace=disk((0.0, 0.0), R), fixed={"J1": [0.0, R]}, seed=0, samples=64)
+    except NoMechanismError as exc:
+        assert "impossible" not in str(exc).replace("not shown impossible", "").replace("not impossible", "")
