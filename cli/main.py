@@ -34,7 +34,17 @@ def _flag_params(command, ctx):
     for param in params:
         if getattr(param, "is_flag", False) and param.metavar is None:
             param.metavar = ""
+        if param.param_type_name == "argument" and hasattr(param, "display_type_rich"):
+            # typer >= 0.29 prints an argument's Python annotation (``<list[Path]>``) where 0.28
+            # printed click's type name (``<path>``), with no option to choose: its public
+            # display_type_rich, per parameter, gives 0.28's
+            param.display_type_rich = _path_type
     return params
+
+
+def _path_type(ctx):
+    """``<path>``, as typer 0.28 writes csynth's arguments (all of them paths), on any typer."""
+    return "<path>"
 
 
 def _usage_pieces(command, ctx):

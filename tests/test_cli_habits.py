@@ -40,6 +40,7 @@ def test_every_help_has_a_conventional_usage_line_and_no_flag_metavar(command, f
         for name in FLAGS:
             if re.search(rf"(^|[│\s]){re.escape(name)}\s", line):
                 assert not re.search(r"<\w[\w ]*>", line), line  # e.g. <bool>, <path>
+        assert not re.search(r"<\w+\[|<bool>", line), line  # no Python annotation: <list[Path]>
     assert "Example: csynth" in text
 
 
