@@ -114,6 +114,7 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
         return Outcome(source, kind, "internal error",
                        f"{source}: internal error: {type(exc).__name__}: {exc}", exit_code=2)
     (text, svg_text), report = made.texts[0], made.report
-    return Outcome(source, made.kind, "realized", "", text, svg_text, report["epsilon"], report["tolerance"],
-                   report["min_value"], extra_designs=made.texts[1:], seed=made.seed, detail=made.detail,
+    checked = report.verification
+    return Outcome(source, made.kind, "realized", "", text, svg_text, checked.epsilon, checked.tolerance,
+                   checked.min_value, extra_designs=made.texts[1:], seed=made.seed, detail=made.detail,
                    warnings=made.warnings, within=made.within)

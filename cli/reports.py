@@ -15,7 +15,7 @@ from compliance_synth.service.refit import refit_mechanism
 from compliance_synth.service.verify import verification_report_of
 from compliance_synth.tolerances import REACH_LIMIT
 from compliance_synth.verification.diagnosis import displacement_text
-from compliance_synth.verification.report import report_json
+from compliance_synth.verification.report import RefitRecord, report_json
 
 from .output_names import stem_of
 
@@ -156,9 +156,9 @@ def _print(report, mech, err=False):
     why = ""
     if not report.realized and eps is not None and eps <= tau:  # realized but for these
         reasons = [f"{c.name} < 0" for c in report.components if c.status == "negative"]
-        reasons += [f"{a['spring']}'s attachments fail" for a in report.attachments if not a["holds"]]
-        far = [f"{d['components'][0]} {_num(d['distance'], '.3g')} ℓ" for d in report.degeneracies
-               if d["kind"] == "far"]
+        reasons += [f"{a.spring}'s attachments fail" for a in report.attachments if not a.holds]
+        far = [f"{d.components[0]} {_num(d.distance, '.3g')} ℓ" for d in report.degeneracies
+               if d.kind == "far"]
         if far:
             reasons.append(", ".join(far) + f" from the centre, beyond the reach limit Λ = {REACH_LIMIT:.0e} ℓ")
         why = " but " + ", ".join(reasons)
@@ -166,7 +166,7 @@ def _print(report, mech, err=False):
                   f"ε = {_num(eps, '.3e')} {'≤' if eps is not None and eps <= tau else '>'} "
                   f"τ = {tau:.3e}{why}  (values: {report.value_source})")
     for stale in report.stale or []:  # derived fields the file records, not what its matrix gives
-        console.print(f"{report.file}: warning: {stale['text']}")
+        console.print(f"{report.file}: warning: {stale.text}")
     if isinstance(report.types, list):  # a prismatic joint or a torsional spring: each component's type
         vunit = ""  # the values' units differ by type (Eqs. 1, 4): each is named with its type
         force, length = (units["force"], units["length"]) if units else (None, None)
@@ -194,22 +194,22 @@ def _print(report, mech, err=False):
         console.print(f"- {line}")
     if report.suspects:
         console.print("suspects (ε left when each alone is undone, the other numbers as written): " + ", ".join(
-            f"{s['name']} {s['kind']} {s['epsilon_after']:.2e}" for s in report.suspects[:4]))
+            f"{s.name} {s.kind} {s.epsilon_after:.2e}" for s in report.suspects[:4]))
 
 
 def _print_ranked(console, report):
     """The lines of a rank-deficient target's report: its direction and whether the kernel is
     kept, the degeneracy over r-subsets, the attachments, and what does not apply."""
     k = report.kernel
-    worst = max(k["out_of_range"].values(), default=0.0)
-    console.print(f"rank {report.rank}: {k['text']}; kernel {'kept' if k['kept'] else 'NOT kept'} (largest part "
-                  f"out of range {worst:.3g}, tolerance {k['tolerance']:g})")
+    worst = max(k.out_of_range.values(), default=0.0)
+    console.print(f"rank {report.rank}: {k.text}; kernel {'kept' if k.kept else 'NOT kept'} (largest part "
+                  f"out of range {worst:.3g}, tolerance {k.tolerance:g})")
     console.print(f"degeneracy {report.degeneracy:.4g} over {report.rank}-subsets (smallest at "
                   f"{'/'.join(report.degenerate_triple)}){' — DEGENERATE' if report.degenerate else ''}")
     if report.attachments:
-        bad = [a["spring"] for a in report.attachments if not a["holds"]]
+        bad = [a.spring for a in report.attachments if not a.holds]
         console.print("attachments: " + (f"FAIL for {', '.join(bad)} (see below)" if bad else
-                                         f"{', '.join(a['spring'] for a in report.attachments)} on their axes"))
+                                         f"{', '.join(a.spring for a in report.attachments)} on their axes"))
     console.print("equality, inequalities, centre region, suspects, quality: n/a — "
                   + report.not_applicable["centre_region"])
 
@@ -220,12 +220,12 @@ def _print_checks(console, report, mech):
     kind = mech.kind
     eq = report.equality
     eqn = kind.equality_eq
-    verdict_eq = "holds" if eq["holds"] else "FAILS"
-    if eq["lhs"] is not None:
-        console.print(f"equality (Eq. {eqn}, {eq['element']}: {' vs '.join('|'.join(p) for p in eq['pairings'])}): "
-                      f"{eq['lhs']:.10g} vs {eq['rhs']:.10g} (relative difference "
-                      f"{eq['relative_difference']:.2e}, ε ≤ τ allows {eq['tolerance']:.2e}; smallest ε of "
-                      f"any values {eq['error']:.3e}) — {verdict_eq}")
+    verdict_eq = "holds" if eq.holds else "FAILS"
+    if eq.lhs is not None:
+        console.print(f"equality (Eq. {eqn}, {eq.element}: {' vs '.join('|'.join(p) for p in eq.pairings)}): "
+                      f"{eq.lhs:.10g} vs {eq.rhs:.10g} (relative difference "
+                      f"{eq.relative_difference:.2e}, ε ≤ τ allows {eq.tolerance:.2e}; smallest ε of "
+                      f"any values {eq.error:.3e}) — {verdict_eq}")
     else:
         none = ("Eq. 25/26 pairings are the paper's, of revolute joints / line springs"
                 if isinstance(report.types, list)
@@ -233,26 +233,26 @@ def _print_checks(console, report, mech):
                 else f"Eq. 25/26 pairings are the paper's, for five components (this one has {len(report.components)})")
         console.print(f"equality (Eq. {eqn}): {none}"
                       f"{'' if report.values_determined else ' (the values are not determined)'}; "
-                      f"smallest ε of any values {_num(eq['error'], '.3e')} — {verdict_eq}")
+                      f"smallest ε of any values {_num(eq.error, '.3e')} — {verdict_eq}")
     ineq = ", ".join(f"{i.element} {i.value:.4g}{'' if i.holds else ' FAILS'}" for i in report.inequalities)
     not_applicable = report.not_applicable if isinstance(report.not_applicable, dict) else {}
     if "inequalities" in not_applicable:  # a prismatic joint or a torsional spring: say why not
         ineq = "n/a: " + not_applicable["inequalities"]
     console.print(f"inequalities (Eq. {mech.kind.sign_eq}): {ineq}")
     region = report.centre_region
-    where = ("" if region["holds"] is None else "is " if region["holds"] else "is NOT ") + region["requirement"]
+    where = ("" if region.holds is None else "is " if region.holds else "is NOT ") + region.requirement
     console.print(f"degeneracy {report.degeneracy:.4g} (smallest at {'/'.join(report.degenerate_triple)})"
                   f"{' — DEGENERATE' if report.degenerate else ''}; "
                   f"centre ({report.centre[0]:.6g}, {report.centre[1]:.6g}) {where}")
     if report.realized:  # a failing verdict lists them in the diagnosis
         for d in report.degeneracies:
-            console.print(f"degenerate: {d['text']}")
+            console.print(f"degenerate: {d.text}")
     if report.attachments:
-        bad = [a["spring"] for a in report.attachments if not a["holds"]]
+        bad = [a.spring for a in report.attachments if not a.holds]
         console.print("attachments: " + (f"FAIL for {', '.join(bad)} (see below)" if bad else
-                                         f"{', '.join(a['spring'] for a in report.attachments)} on their axes"))
+                                         f"{', '.join(a.spring for a in report.attachments)} on their axes"))
     for c in report.conflicts or []:  # physical conflicts as written (compliance_synth.design.conflicts)
-        console.print(f"conflict: {c['text']}")
+        console.print(f"conflict: {c.text}")
     q = report.quality
     if q:
         sens = q.sensitivity or {}
@@ -310,7 +310,7 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
     except CsynthError as exc:
         message = " ".join(str(exc).split())
         if as_json:
-            report = replace(report, refit={"which": which, "written": None, "error": message})
+            report = replace(report, refit=RefitRecord(which, None, error=message))
             typer.echo(json.dumps(report_json(report), indent=2, allow_nan=False))
         typer.echo(f"{path}: {message}: nothing written", err=True)
         return exc.exit_code
@@ -322,9 +322,9 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
             return 2
     written = "stdout" if to_stdout else str(output)
     if as_json:
-        report = replace(report, refit={"which": which, "written": written, "moved": moved,
-                                        "epsilon": refit["epsilon"], "tolerance": refit["tolerance"],
-                                        "values": [c["value"] for c in refit["components"]]})
+        report = replace(report, refit=RefitRecord(which, written, moved=moved, epsilon=refit.epsilon,
+                                                   tolerance=refit.tolerance,
+                                                   values=[c.value for c in refit.components]))
         typer.echo(json.dumps(report_json(report), indent=2, allow_nan=False))
     else:
         import sys
@@ -333,8 +333,8 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
             sys.stdout.write(text)
         if not quiet or to_stdout:
             what = "values refit" if moved is None else f"{_moved_text(moved, report)}, values refit"
-            typer.echo(f"{path}: refit ({what}): realized (ε = {refit['epsilon']:.2e} ≤ τ = "
-                       f"{refit['tolerance']:.2e}); wrote {written}", err=to_stdout or quiet)
+            typer.echo(f"{path}: refit ({what}): realized (ε = {refit.epsilon:.2e} ≤ τ = "
+                       f"{refit.tolerance:.2e}); wrote {written}", err=to_stdout or quiet)
     return 0
 
 
@@ -344,9 +344,9 @@ def _moved_text(moved, report):
     units = report.units
     length = f" {units['length']}" if units else ""
     ell = report.characteristic_length
-    dx, dy = -moved["displacement"][0], -moved["displacement"][1]
+    dx, dy = -moved.displacement[0], -moved.displacement[1]
     where = f"[{math.hypot(dx, dy) / ell:.3g} ℓ; ℓ = {ell:.4g}{length}]"
-    if moved["rotation"] is None:
-        return f"{moved['name']} moved by {displacement_text(dx, dy)}{length} {where}"
-    return (f"{moved['name']}'s axis shifted by {displacement_text(dx, dy)}{length} {where} and turned by "
-            f"{-moved['rotation']:.3g}°")
+    if moved.rotation is None:
+        return f"{moved.name} moved by {displacement_text(dx, dy)}{length} {where}"
+    return (f"{moved.name}'s axis shifted by {displacement_text(dx, dy)}{length} {where} and turned by "
+            f"{-moved.rotation:.3g}°")

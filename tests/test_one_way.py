@@ -62,7 +62,7 @@ def test_the_file_is_built_from_the_mechanism_it_describes():
     assert (back.geometry == mech.geometry).all()
     assert (back.values == mech.values).all()
     assert back.attachment_list() == mech.attachment_list()
-    assert back.extra["achieved"]["error"] == report["epsilon"]
+    assert back.extra["achieved"]["error"] == report.verification.epsilon
 
 
 @pytest.mark.parametrize("name", ["paper-serial", "paper-parallel", "rcc-peg-in-hole", "flexure-stage-mm"])

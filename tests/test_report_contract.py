@@ -150,3 +150,43 @@ def test_the_api_report_is_plain_data():
 
     plain = verify_of(load_mechanism(PAPER_SERIAL))
     assert type(plain["components"][0]) is dict and type(plain["inequalities"][0]) is dict
+
+
+# The typed entries and blocks of the report: the key of the table row that describes each.
+from compliance_synth.verification import report as _report  # noqa: E402
+
+NESTED = {"components": _report.ComponentCheck, "inequalities": _report.InequalityCheck,
+          "equality": _report.EqualityCheck, "degeneracies": _report.Degeneracy,
+          "attachments": _report.AttachmentCheck, "conflicts": _report.ConflictCheck,
+          "stale": _report.StaleField, "kernel": _report.KernelCheck, "suspects": _report.Suspect,
+          "refit": _report.RefitRecord, "centre_region": _report.CentreRegion}
+
+
+def row_of(text, key):
+    """The meaning cell of the table row whose first column names ``key``."""
+    for line in text.split("| key | type | meaning |", 1)[1].splitlines():
+        cells = line.split("|")
+        if len(cells) > 3 and f"`{key}`" in cells[1]:
+            return "|".join(cells[3:])
+    raise AssertionError(f"no row for {key}")
+
+
+def undocumented_fields(text, key, record):
+    """The fields of ``record`` its row in docs/verify-json.md does not name in backticks."""
+    row = row_of(text, key)
+    return [f.name for f in dataclasses.fields(record) if f"`{f.name}`" not in row]
+
+
+@pytest.mark.parametrize("key", sorted(NESTED))
+def test_every_typed_entry_field_is_documented_in_its_row(key):
+    text = (DOCS / "verify-json.md").read_text(encoding="utf-8")
+    assert undocumented_fields(text, key, NESTED[key]) == []
+    doc = NESTED[key].__doc__
+    for f in dataclasses.fields(NESTED[key]):
+        assert re.search(rf"^    ([\w, ]*\b)?{f.name}\b[\w, ]* : ", doc, re.M), (key, f.name)
+
+
+def test_the_row_comparison_fails_when_a_field_is_not_named():
+    text = (DOCS / "verify-json.md").read_text(encoding="utf-8")
+    assert undocumented_fields(text.replace("`separation`", "separation"), "attachments",
+                               _report.AttachmentCheck) == ["separation"]

@@ -249,15 +249,15 @@ def test_degeneracies_coincident_collinear_and_none():
     joints = JOINTS.copy()
     joints[3] = joints[1]
     found = _degeneracies(joints)
-    assert [d["kind"] for d in found] == ["coincident"]
-    assert found[0]["components"] == ["J2", "J4"]
-    assert found[0]["text"] == ("J2 and J4 coincide at (-0.5, -0.5): joints at one point act as one "
+    assert [d.kind for d in found] == ["coincident"]
+    assert found[0].components == ["J2", "J4"]
+    assert found[0].text == ("J2 and J4 coincide at (-0.5, -0.5): joints at one point act as one "
                                 "(degeneracy 0)")
     joints = JOINTS.copy()
     joints[2] = 0.5 * (joints[0] + joints[4])  # on the line J1 J5 (y = -2)
     found = _degeneracies(joints)
-    assert [(d["kind"], d["components"]) for d in found] == [("collinear", ["J1", "J3", "J5"])]
-    assert "Proposition 3 assumes no three joints collinear" in found[0]["text"]
+    assert [(d.kind, d.components) for d in found] == [("collinear", ["J1", "J3", "J5"])]
+    assert "Proposition 3 assumes no three joints collinear" in found[0].text
 
 
 def test_far_distances_and_far_component():
@@ -266,13 +266,13 @@ def test_far_distances_and_far_component():
     far = dg.far_distances(SERIAL, Us)
     assert far.shape == (5,) and np.all((far > 0.1) & (far < 10))
     found = dg.degeneracies(SERIAL, NAMES, Us, E, np.array([1.0, 1.0, 1.0, 2e4, 1.0]))
-    assert [(d["kind"], d["components"], d["distance"]) for d in found] == [("far", ["J4"], 2e4)]
-    assert found[0]["text"] == ("J4 lies 2e+04 ℓ from the compliance centre (whitened): beyond the reach limit "
+    assert [(d.kind, d.components, d.distance) for d in found] == [("far", ["J4"], 2e4)]
+    assert found[0].text == ("J4 lies 2e+04 ℓ from the compliance centre (whitened): beyond the reach limit "
                                 "Λ = 1e+04 ℓ of a mechanism one can build, in effect a point at infinity")
     # at the limit itself it is not far; an infinite distance has no number
     assert dg.degeneracies(SERIAL, NAMES, Us, E, np.array([1.0, 1.0, 1.0, 1e4, 1.0])) == []
     found = dg.degeneracies(SERIAL, NAMES, Us, E, np.array([1.0, 1.0, 1.0, np.inf, 1.0]))
-    assert found[0]["distance"] is None and "J4 lies infinitely far" in found[0]["text"]
+    assert found[0].distance is None and "J4 lies infinitely far" in found[0].text
 
 
 def test_attachment_checks_on_and_off_the_axis():
@@ -283,21 +283,30 @@ def test_attachment_checks_on_and_off_the_axis():
     same = [[[1.0, 0.0], [1.0, 0.0]]] + [None] * 4
     assert dg.attachment_checks(rows, None, n) == []
     (a,) = dg.attachment_checks(rows, on, n)
-    assert a["spring"] == "S1" and a["holds"] and a["distances"] == [0.0, 0.0] and a["tolerance"] == 1e-9
+    assert a.spring == "S1" and a.holds and a.distances == [0.0, 0.0] and a.tolerance == 1e-9
     (b,) = dg.attachment_checks(rows, off, n)
-    assert not b["holds"] and b["distances"][0] == 0.0 and b["distances"][1] > 1e-4
+    assert not b.holds and b.distances[0] == 0.0 and b.distances[1] > 1e-4
     (c,) = dg.attachment_checks(rows, same, n)
-    assert not c["holds"] and c["separation"] == 0.0
+    assert not c.holds and c.separation == 0.0
 
 
 # ---------------------------------------------------------------------------------------------
 # diagnosis and orchestration
 
+def _equality(**given):
+    """An equality block with the entries given, the others null."""
+    from compliance_synth.verification.report import EqualityCheck
+
+    empty = dict(lhs=None, rhs=None, relative_difference=None, holds=None, element=None, pairings=None, error=None,
+                 tolerance=None, degenerate_pairings=[])
+    return EqualityCheck(**{**empty, **given})
+
+
 def _findings(**change):
     E = fr.written_elements("serial", JOINTS)
     base = dict(kind=SERIAL, names=NAMES, M=C_PAPER, E=E, v=COMPLIANCES, computed=COMPLIANCES,
                 v_unit=np.ones(5), computed_unit=np.ones(5), col=np.full(5, 0.6), given=True, eps=0.0,
-                tau=1e-9, equality={"holds": True, "error": 0.0, "lhs": None}, determined=True, rank=5,
+                tau=1e-9, equality=_equality(holds=True, error=0.0), determined=True, rank=5,
                 degeneracies=[], attachments=[], holds=True, region="inside the convex hull of the joints",
                 lev=np.full(5, 0.6))
     base.update(change)
@@ -325,15 +334,15 @@ def test_diagnose_names_the_value_that_moved_and_a_negative_one():
 
 
 def test_equality_text_quotes_the_pairings():
-    eq = {"lhs": 1.5, "rhs": 2.5, "element": "J5", "pairings": [["J1J2", "J3J4"], ["J1J3", "J2J4"]],
-          "relative_difference": 0.4, "tolerance": 1e-9, "error": 0.1}
+    eq = _equality(lhs=1.5, rhs=2.5, element="J5", pairings=[["J1J2", "J3J4"], ["J1J3", "J2J4"]],
+                   relative_difference=0.4, tolerance=1e-9, error=0.1, holds=False)
     text = dx.equality_text(SERIAL, NAMES, eq, 1e-9)
     assert text.startswith("the equality condition fails (Proposition 3 (i), Fig. 5: the distance ratios "
                            "differ): Eq. 20 for J5, w12ᵀCw34/((w12ᵀt5)(w34ᵀt5)) = 1.5 but "
                            "w13ᵀCw24/((w13ᵀt5)(w24ᵀt5)) = 2.5")
     assert text.endswith("no compliances on these joints realize C; the closest any values come is "
                          "ε = 1.000e-01 > τ")
-    only = dx.equality_text(PARALLEL, NAMES, {"lhs": None, "error": 0.25}, 1e-9)
+    only = dx.equality_text(PARALLEL, NAMES, _equality(error=0.25, holds=False), 1e-9)
     assert only.startswith("the equality condition fails (Proposition 4 (i)): no stiffnesses")
 
 

@@ -4,7 +4,7 @@ written), its diagram and its verification report -- what synthesis, refit and r
 from __future__ import annotations
 
 import os
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -16,7 +16,27 @@ from compliance_synth.schemas.document import RANKED_COMMENTS, mechanism_documen
 from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.verification import report_dict, report_of
 
-__all__ = ["mechanism_texts", "deviation_of", "deviation_verdict", "as_mechanism"]
+__all__ = ["WrittenReport", "mechanism_texts", "deviation_of", "deviation_verdict", "as_mechanism"]
+
+
+@dataclass(frozen=True)
+class WrittenReport:
+    """What :func:`mechanism_texts` judged of the numbers it wrote.
+
+    Attributes
+    ----------
+    verification : VerificationReport
+        The mechanism as written, judged against its target.
+    roles : dict or None
+        The construction's paper roles by component (the file's ``construction.roles``).
+    deviation : dict or None
+        A rounded design's ``deviation`` block as the file holds it (``rounding``, the deviation,
+        ``within``); None when the design is not rounded.
+    """
+
+    verification: object
+    roles: dict | None
+    deviation: dict | None
 
 
 def mechanism_texts(mech, svg=True, round_digits=3, view="construction", rounding=None):
@@ -46,8 +66,8 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
     text : str
         The mechanism file.
     svg : str or None
-    report : dict
-        The verification report of the numbers written.
+    report : WrittenReport
+        The verification of the numbers written.
 
     Raises
     ------
@@ -81,7 +101,7 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
                               f"{bound_text(rounding.get('percent', 1.0), rounding.get('angle'))}")
         svg_text = render_svg(mech, view, status) if status else render_svg(mech, view)
     return (with_comments(dump_yaml(plain), RANKED_COMMENTS if mech.rank < 3 else None), svg_text,
-            {**report, "roles": (mech.construction or {}).get("roles"), **extra})
+            WrittenReport(typed, (mech.construction or {}).get("roles"), extra.get("deviation")))
 
 
 def deviation_of(mech, report, percent=1.0, angle=None):
@@ -139,7 +159,7 @@ def deviation_verdict(mech, report, percent=1.0, angle=None):
     block = deviation_report(target, np.array(report.achieved_matrix, float), target.form)
     within = verdict(block.as_dict(), percent, angle)
     admissible = (all(c.status != "negative" for c in report.components)
-                  and all(a["holds"] for a in report.attachments or []))
+                  and all(a.holds for a in report.attachments or []))
     return block, replace(within, holds=bool(within.holds and admissible))
 
 

@@ -11,6 +11,7 @@ from compliance_synth.design.mechanism import Mechanism
 from compliance_synth.design.options import SynthesisOptions
 from compliance_synth.errors import CsynthError, NoMechanismError
 from compliance_synth.verification import verify_of
+from compliance_synth.verification.report import RefitMove
 from compliance_synth.verification.suspects import on_axis, realizing_row
 
 from .documents import as_mechanism, mechanism_texts
@@ -40,9 +41,9 @@ def refit_mechanism(mechanism, which, round_digits=3):
     -------
     text : str
         The refit mechanism file.
-    report : dict
-        Its verification report (realized).
-    moved : dict or None
+    report : VerificationReport
+        Its verification (realized).
+    moved : RefitMove or None
         For a component: ``name``, ``displacement`` (written minus refit, length units; a
         spring's normal shift at its written point), ``rotation`` (spring, degrees; else None).
 
@@ -87,7 +88,7 @@ def refit_mechanism(mechanism, which, round_digits=3):
         text, _, report = mechanism_texts(refit, svg=False, round_digits=round_digits)
     except NoMechanismError:
         raise _no_refit(which, refit, moved) from None
-    return text, report, moved
+    return text, report.verification, moved
 
 
 def _attachment_arrays(mech):
@@ -140,8 +141,7 @@ def _move_back(kind, mech, target, geometry, attachments, j):
     geometry[j] = row
     if attachments is not None and attachments[j] is not None:
         attachments[j] = on_axis(row, attachments[j])
-    return geometry, attachments, {"name": which, "displacement": [float(disp[0]), float(disp[1])],
-                                   "rotation": rotation}
+    return geometry, attachments, RefitMove(which, [float(disp[0]), float(disp[1])], rotation)
 
 
 def _no_refit(which, refit, moved):

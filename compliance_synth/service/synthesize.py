@@ -31,8 +31,8 @@ class SpecSynthesis:
         The seed used (``--seed``, else the spec's, else 0).
     texts : list of (str, str or None)
         Per design (1..N): its mechanism file's text and its diagram's SVG (None without one).
-    report : dict
-        Design 1's verification report (:func:`~compliance_synth.service.documents.mechanism_texts`).
+    report : WrittenReport
+        Design 1's verification as written (:func:`~compliance_synth.service.documents.mechanism_texts`).
     warnings : list of str
         Design 1's file warnings, and a shortfall of designs if fewer were admissible than asked.
     detail : str
@@ -44,7 +44,7 @@ class SpecSynthesis:
     kind: str
     seed: int
     texts: list
-    report: dict
+    report: object
     warnings: list
     detail: str
     within: dict | None = None
@@ -115,8 +115,9 @@ def synthesize_file(source, kind, seed, svg, designs, round_digits, components=N
         mechs = [_rounded(m, rounding, m.settings.workspace, k, len(mechs)) for k, m in enumerate(mechs, start=1)]
     made = [mechanism_texts(m, svg, round_digits, view=svg_view, rounding=rounding) for m in mechs]
     report = made[0][2]
-    roles = report.get("roles") or {}
-    detail = (f"degeneracy {report['degeneracy']:.3g} (bar 1e-3), smallest value {report['min_value']:.4g}"
+    roles = report.roles or {}
+    checked = report.verification
+    detail = (f"degeneracy {checked.degeneracy:.3g} (bar 1e-3), smallest value {checked.min_value:.4g}"
               + (f", paper roles {', '.join(f'{k}={v}' for k, v in roles.items())}" if roles else ""))
     return SpecSynthesis(kind, seed, [(t, g) for t, g, _ in made], report, list(mechs[0].warnings) + shortfall,
                          detail, _within_words(report, mechs[0].target, mechs[0].units) if rounding is not None
@@ -162,6 +163,6 @@ def _rounded(mech, rounding, workspace, k, count):
 
 def _within_words(report, target, units):
     """The rounded design's verdict for the result line: ``{"holds", "worst", "text"}``."""
-    block = report["deviation"]
+    block = report.deviation
     unit = (units or {}).get("length")
     return {**block["within"], "text": worst_text(block["within"], block, float(target.ell), unit)}

@@ -15,6 +15,7 @@ from compliance_synth.design.quality import mechanism_quality
 from compliance_synth.errors import CsynthError
 from compliance_synth.tolerances import STALE_TOLERANCE
 from compliance_synth.verification import report_dict, report_of
+from compliance_synth.verification.report import ConflictCheck, StaleField
 
 from .documents import as_mechanism, deviation_verdict
 
@@ -119,7 +120,7 @@ def stale_fields(mech):
 
     Returns
     -------
-    list of dict
+    list of StaleField
         Per stale field, in file order: ``field`` (its key), ``file`` (the value recorded),
         ``matrix`` (the value the matrix gives) and ``text`` (``stale centre: file says (1.3,
         -1.14), the matrix gives (1.21, -1.14)``).  Empty when every recorded field agrees (to
@@ -131,8 +132,7 @@ def stale_fields(mech):
         given = recorded.get("direction")
         derived = target.direction.text
         return [] if given is None or given == derived else [
-            {"field": "direction", "file": given, "matrix": derived,
-             "text": f"stale direction: file says {given!r}, the matrix gives {derived!r}"}]
+            StaleField("direction", given, derived, f"stale direction: file says {given!r}, the matrix gives {derived!r}")]
     ell = float(target.ell)
     stale = []
     if recorded.get("centre") is not None:
@@ -147,9 +147,9 @@ def stale_fields(mech):
     if recorded.get("principal") is not None and not _same_principal(recorded["principal"], target, ell):
         derived = principal_form(target.centre, target.normalization.D, float(target.normalization.c_phi),
                                  target.form)
-        stale.append({"field": "principal", "file": recorded["principal"], "matrix": derived,
-                      "text": f"stale principal form: file says {_form_text(recorded['principal'])}, the matrix "
-                              f"gives {_form_text(derived)}"})
+        stale.append(StaleField("principal", recorded["principal"], derived,
+                                f"stale principal form: file says {_form_text(recorded['principal'])}, the matrix "
+                                f"gives {_form_text(derived)}"))
     return stale
 
 
@@ -185,8 +185,7 @@ def _form_text(form):
 def _stale(field, name, given, derived):
     """One entry of :func:`stale_fields`."""
     show = (lambda v: f"({v[0]:.6g}, {v[1]:.6g})") if isinstance(given, list) else (lambda v: f"{v:.6g}")
-    return {"field": field, "file": given, "matrix": derived,
-            "text": f"stale {name}: file says {show(given)}, the matrix gives {show(derived)}"}
+    return StaleField(field, given, derived, f"stale {name}: file says {show(given)}, the matrix gives {show(derived)}")
 
 
 def _conflicts_of(mech):
@@ -195,7 +194,7 @@ def _conflicts_of(mech):
 
     found, texts, clearance = mechanism_conflicts(mech)
     ell = mech.ell
-    return [{"what": c.what, "components": list(c.components), "how": c.how,
-             "distance": c.distance, "distance_ell": None if c.distance is None else c.distance / ell,
-             "point": None if c.point is None else list(c.point), "clearance": clearance, "text": t}
+    return [ConflictCheck(c.what, list(c.components), c.how, c.distance,
+                          None if c.distance is None else c.distance / ell,
+                          None if c.point is None else list(c.point), clearance, t)
             for c, t in zip(found, texts)]

@@ -12,6 +12,8 @@ from compliance_synth.geometry.screws import join, meet, point_from_twist, wrenc
 from compliance_synth.numerics.linalg3 import U, dot, matvec, norm
 from compliance_synth.tolerances import INCIDENCE_TOL, REACH_LIMIT
 
+from .report import AttachmentCheck, Degeneracy
+
 __all__ = ["join_names", "degeneracies", "far_distances", "attachment_checks"]
 
 
@@ -175,9 +177,9 @@ def degeneracies(kind, names, Us, E, far_distance):
 
     Returns
     -------
-    list of dict
-        ``{"kind", "components", "text"}`` (``far`` entries also ``distance``, in ℓ, None when
-        infinite); ``text`` is one line.
+    list of Degeneracy
+        ``kind``, ``components``, ``text`` (one line); ``far`` entries also ``distance``, in ℓ,
+        None when infinite.
     """
     finite = np.all(np.isfinite(Us), axis=-1) & (far_distance <= REACH_LIMIT)
     size = np.where(finite, norm(np.where(finite[:, None], Us, 0.0)), np.inf)
@@ -189,19 +191,19 @@ def degeneracies(kind, names, Us, E, far_distance):
     groups = _coincident(kind, Us, finite, slack)
     for members in groups:
         if len(members) > 1:
-            out.append({"kind": "coincident", "components": [names[k] for k in members],
-                        "text": _coincident_text(kind, names, E, members)})
+            out.append(Degeneracy("coincident", [names[k] for k in members],
+                                  _coincident_text(kind, names, E, members)))
     reps = [m[0] for m in groups if finite[m[0]]]
     mates = {m[0]: m for m in groups}
     for what, members, where in _aligned(kind, Us, reps, slack):
         everyone = sorted(k for m in members for k in mates[m])
-        out.append({"kind": what, "components": [names[k] for k in everyone],
-                    "text": _aligned_text(what, join_names(names, everyone), E, where)})
+        out.append(Degeneracy(what, [names[k] for k in everyone],
+                              _aligned_text(what, join_names(names, everyone), E, where)))
     for i in range(len(far_distance)):
         if far_distance[i] > REACH_LIMIT:
             d = float(far_distance[i])
-            out.append({"kind": "far", "components": [names[i]], "text": _far_text(kind, names[i], d),
-                        "distance": d if np.isfinite(d) else None})
+            out.append(Degeneracy("far", [names[i]], _far_text(kind, names[i], d),
+                                  d if np.isfinite(d) else None))
     return out
 
 
@@ -226,9 +228,9 @@ def attachment_checks(written, attachments, n, names=None):
 
     Returns
     -------
-    list of dict
-        ``{"spring", "attachments", "distances" (ℓ), "separation" (ℓ), "tolerance" (ℓ), "holds"}``
-        for the springs that have attachments.
+    list of AttachmentCheck
+        ``spring``, ``attachments``, ``distances`` (ℓ), ``separation`` (ℓ), ``tolerance`` (ℓ),
+        ``holds``, for the springs that have attachments.
 
     Examples
     --------
@@ -236,7 +238,7 @@ def attachment_checks(written, attachments, n, names=None):
     >>> n = normalization(np.eye(3), "stiffness")
     >>> rows = [[0, 0, 1, 0], [0, 0, 0, 1]]  # along x and along y, through the origin
     >>> checks = attachment_checks(rows, [[[-1, 0], [1, 0]], [[0.1, -1], [0.1, 1]]], n)
-    >>> [(c["spring"], c["holds"]) for c in checks]
+    >>> [(c.spring, c.holds) for c in checks]
     [('S1', True), ('S2', False)]
     """
     names = list(names or KINDS["parallel"].names_of(len(written)))
@@ -265,6 +267,5 @@ def _attachment_check(name, row, a, n):
         sep_slack = 8 * U * float(np.sqrt(np.sum(A[:2, :2] ** 2)) * np.abs(a).sum())  # ‖·‖_F ≥ ‖·‖₂
     on_axis = bool(np.all(dist <= INCIDENCE_TOL + slack))
     apart = bool(sep > INCIDENCE_TOL + sep_slack)
-    return {"spring": name, "attachments": [[float(c) for c in x] for x in a],
-            "distances": [float(x) for x in dist], "separation": sep,
-            "tolerance": INCIDENCE_TOL, "holds": on_axis and apart}
+    return AttachmentCheck(name, [[float(c) for c in x] for x in a], [float(x) for x in dist], sep,
+                           INCIDENCE_TOL, on_axis and apart)

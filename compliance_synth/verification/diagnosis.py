@@ -32,12 +32,12 @@ class Findings:
         The values come from the file.
     eps, tau : float
         ε and the tolerance it is judged by.
-    equality : dict
+    equality : EqualityCheck
         The equality block (τ applied).
     determined : bool
     rank : int
-    degeneracies : list of dict
-    attachments : list of dict
+    degeneracies : list of Degeneracy
+    attachments : list of AttachmentCheck
     holds : bool
         The centre lies in the Section 4.4 region, described by ``region``.
     region : str
@@ -57,7 +57,7 @@ class Findings:
     given: bool
     eps: float
     tau: float
-    equality: dict
+    equality: object
     determined: bool
     rank: int
     degeneracies: list
@@ -108,7 +108,7 @@ def diagnose(f):
     out = []
     if f.eps > f.tau:
         out.append(f"realization error ε = {f.eps:.3e} exceeds the tolerance τ = {f.tau:.3e}")
-    out += [d["text"] for d in f.degeneracies]
+    out += [d.text for d in f.degeneracies]
     out += _value_lines(f)
     out += _sign_lines(f)
     if f.determined and not f.degeneracies and len(f.v) == 5:  # Props. 3/4: five, none coincident/collinear/concurrent
@@ -137,17 +137,17 @@ def _value_lines(f):
         if n > 6 and f.rank == 6:
             out = [f"the values are not unique: {n} terms of Eq. {kind.sum_eq} in 6 dimensions; "
                    "the least-squares non-negative values (Lawson-Hanson) are taken"]
-        if eq["error"] is not None and eq["error"] > f.tau:
+        if eq.error is not None and eq.error > f.tau:
             out.append(f"no {words} at this configuration realize the target: the closest (least squares) "
-                       f"give ε = {eq['error']:.3e} > τ")
+                       f"give ε = {eq.error:.3e} > τ")
         return out
-    if not eq["holds"]:
+    if not eq.holds:
         return [equality_text(f.kind, f.names, eq, f.tau)]
     if f.given and f.eps > f.tau:
         return _moved_lines(f)
     if f.eps > f.tau:
         return [f"the equality of Eq. {kind.equality_eq} holds within τ (the smallest ε any "
-                f"{words} reach is {eq['error']:.3e}), but the {words} computed give ε = {f.eps:.3e}"]
+                f"{words} reach is {eq.error:.3e}), but the {words} computed give ε = {f.eps:.3e}"]
     return []
 
 
@@ -182,16 +182,16 @@ def _attachment_lines(attachments):
     """Springs whose attachments lie off their axis or coincide."""
     out = []
     for a in attachments:
-        if a["holds"]:
+        if a.holds:
             continue
-        bad = [m for m, d in enumerate(a["distances"]) if not d <= a["tolerance"]]
+        bad = [m for m, d in enumerate(a.distances) if not d <= a.tolerance]
         for m in bad:
-            x, y = a["attachments"][m]
-            out.append(f"{a['spring']}: attachment {m + 1} ({x:.10g}, {y:.10g}) lies {a['distances'][m]:.3e} ℓ "
-                       f"off the axis (tolerance {a['tolerance']:.0e} ℓ): a spring mounted there acts along "
+            x, y = a.attachments[m]
+            out.append(f"{a.spring}: attachment {m + 1} ({x:.10g}, {y:.10g}) lies {a.distances[m]:.3e} ℓ "
+                       f"off the axis (tolerance {a.tolerance:.0e} ℓ): a spring mounted there acts along "
                        f"the line through its attachments, not along the axis verified")
         if not bad:
-            out.append(f"{a['spring']}: its two attachments coincide ({a['separation']:.3e} ℓ apart): "
+            out.append(f"{a.spring}: its two attachments coincide ({a.separation:.3e} ℓ apart): "
                        f"the spring has no line of action")
     return out
 
@@ -220,11 +220,11 @@ def equality_text(kind, names, equality, tau):
     str
     """
     words = kind.value_plural
-    if equality["lhs"] is None:  # no usable pairing pair: only ε_min is known
+    if equality.lhs is None:  # no usable pairing pair: only ε_min is known
         return (f"the equality condition fails (Proposition {kind.geometric_prop} (i)): no {words} at this "
-                f"configuration realize the target; the closest any values come is ε = {equality['error']:.3e} > τ")
-    r = equality["element"][1:]
-    (a1, a2), (b1, b2) = equality["pairings"]
+                f"configuration realize the target; the closest any values come is ε = {equality.error:.3e} > τ")
+    r = equality.element[1:]
+    (a1, a2), (b1, b2) = equality.pairings
     co, el, m = kind.co_element.symbol, kind.element.symbol, kind.matrix_symbol
     prop, fig, eqn = f"Proposition {kind.geometric_prop} (i)", kind.equality_fig, kind.equality_eq
     fa, fb = f"{co}{a1[1]}{a1[3]}", f"{co}{a2[1]}{a2[3]}"
@@ -232,10 +232,10 @@ def equality_text(kind, names, equality, tau):
     e = f"{el}{r}"
     what = kind.carriers
     return (f"the equality condition fails ({prop}, {fig}: the distance ratios differ): Eq. {eqn} for "
-            f"{equality['element']}, {fa}ᵀ{m}{fb}/(({fa}ᵀ{e})({fb}ᵀ{e})) = {equality['lhs']:.10g} but "
-            f"{ga}ᵀ{m}{gb}/(({ga}ᵀ{e})({gb}ᵀ{e})) = {equality['rhs']:.10g} (relative difference "
-            f"{equality['relative_difference']:.2e}, ε ≤ τ allows {equality['tolerance']:.2e}): no {words} "
-            f"on these {what} realize {m}; the closest any values come is ε = {equality['error']:.3e} > τ")
+            f"{equality.element}, {fa}ᵀ{m}{fb}/(({fa}ᵀ{e})({fb}ᵀ{e})) = {equality.lhs:.10g} but "
+            f"{ga}ᵀ{m}{gb}/(({ga}ᵀ{e})({gb}ᵀ{e})) = {equality.rhs:.10g} (relative difference "
+            f"{equality.relative_difference:.2e}, ε ≤ τ allows {equality.tolerance:.2e}): no {words} "
+            f"on these {what} realize {m}; the closest any values come is ε = {equality.error:.3e} > τ")
 
 
 def displacement_text(dx, dy):

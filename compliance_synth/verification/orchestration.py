@@ -22,7 +22,8 @@ from .degeneracies import attachment_checks, degeneracies, far_distances
 from .diagnosis import Findings, diagnose, suspect_line
 from .equality import computed_values, equality, finish_equality, general_equality, pairings, rank
 from .ranked import ranked_report
-from .report import ComponentCheck, InequalityCheck, VerificationReport, report_dict
+from .report import (CentreRegion, ComponentCheck, Degeneracy, EqualityCheck, InequalityCheck, Suspect,
+                     VerificationReport, report_dict)
 
 __all__ = ["verify", "verify_of", "verification_report", "report_of"]
 
@@ -186,8 +187,8 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
     else:
         holds, region = None, "n/a: " + _NOT_APPLICABLE["centre_region"]
     negative = [c.name for c in components if c.status == "negative"]
-    beyond = [d for d in found if d["kind"] == "far"]  # beyond the reach limit: not buildable
-    realized = bool(eps <= tau and not negative and all(a["holds"] for a in att) and not beyond)
+    beyond = [d for d in found if d.kind == "far"]  # beyond the reach limit: not buildable
+    realized = bool(eps <= tau and not negative and all(a.holds for a in att) and not beyond)
     diagnosis = []
     finer = not realized and tol is not None and tau < own_tau and eps <= own_tau
     if finer:
@@ -227,12 +228,12 @@ def _verify(mechanism, target, target_form, written, values, tol, names, attachm
         values_determined=bool(determined),
         attachments=att,
         centre=[float(c) for c in frame.n.centre],
-        centre_region={"holds": None if holds is None else bool(holds), "requirement": region},
+        centre_region=CentreRegion(None if holds is None else bool(holds), region),
         characteristic_length=float(frame.n.ell),
         kappa=float(frame.n.kappa),
         target_form=principal_form(frame.n.centre, frame.n.D, float(frame.n.c_phi), target_form),
         diagnosis=diagnosis,
-        suspects=culprits,
+        suspects=[Suspect(**s) for s in culprits],
         **({} if types is None else {"types": list(types), "not_applicable": dict(_NOT_APPLICABLE)}),
     )
 
@@ -270,9 +271,9 @@ def _typed_degeneracy(kind, names, frame, E, types):
         gap = min(float(norm(frame.Uw[a] - frame.Uw[b])), float(norm(frame.Uw[a] + frame.Uw[b])))
         if gap <= INCIDENCE_TOL:
             what = "prismatic joints along one direction" if kind.element is POINTS else "torsional springs"
-            found.append({"kind": "coincident", "components": [names[a], names[b]],
-                          "text": f"{names[a]} and {names[b]} coincide at infinity: {what} act as one "
-                                  f"(degeneracy 0)"})
+            found.append(Degeneracy("coincident", [names[a], names[b]],
+                                    f"{names[a]} and {names[b]} coincide at infinity: {what} act as one "
+                                    f"(degeneracy 0)"))
     return float(deg), int(tri), found
 
 
@@ -285,19 +286,19 @@ def _typed_diagnosis(kind, names, eps, tau, negative, att, beyond, found, deg, e
     if not eps <= tau:
         out.append(f"the achieved {kind.form} differs from the target: ε = {eps:.3g} > τ = {tau:.3g} "
                    f"(Eq. {8 if kind.element is POINTS else 10}, from the written numbers exactly)")
-        closest = None if equality is None else equality.get("error")
+        closest = None if equality is None else equality.error
         if closest is not None and np.isfinite(closest):
             out.append(f"the geometry realizes the target with other values (smallest ε of any values "
-                       f"{closest:.3g} ≤ τ): a value is wrong" if equality.get("holds") else
+                       f"{closest:.3g} ≤ τ): a value is wrong" if equality.holds else
                        f"no {kind.value_name} values at this geometry realize the target (Eq. "
                        f"{kind.equality_eq}: the closest any values come is ε = {closest:.3g} > τ): an "
                        f"element's place, direction or type is wrong")
     if negative:
         out.append(f"{', '.join(negative)}: negative value (a {kind.component} cannot have one)")
-    out += [f"{a['spring']}: its attachment points do not lie on its axis or coincide" for a in att if not a["holds"]]
-    out += [d["text"] for d in beyond]
+    out += [f"{a.spring}: its attachment points do not lie on its axis or coincide" for a in att if not a.holds]
+    out += [d.text for d in beyond]
     if deg < DEGENERACY_MIN:
-        out += [d["text"] for d in found if d["kind"] != "far"] or [
+        out += [d.text for d in found if d.kind != "far"] or [
             f"degenerate: three of the whitened elements are dependent (degeneracy {deg:.3g})"]
     return out
 
@@ -378,7 +379,7 @@ def _equality_block(eq, tau, names, frame):
         r_el = names.index(block["element"])
         unit = float(frame.to_file(np.ones(len(names)))[r_el])
         block["lhs"], block["rhs"] = block["lhs"] * unit, block["rhs"] * unit
-    return block
+    return EqualityCheck(**block)
 
 
 def _inequalities(names, frame, best, best_ok, paired, computed):

@@ -28,7 +28,8 @@ from compliance_synth.errors import SpecError
 from compliance_synth.numerics.linalg3 import U
 from compliance_synth.tolerances import DEGENERACY_MIN, INCIDENCE_TOL, REACH_LIMIT
 
-from .report import ComponentCheck, VerificationReport
+from .report import (AttachmentCheck, CentreRegion, ComponentCheck, Degeneracy, EqualityCheck, KernelCheck,
+                     VerificationReport)
 
 __all__ = ["ranked_report", "RANKED_NOT_APPLICABLE"]
 
@@ -91,26 +92,26 @@ def ranked_report(mech, tol=None) -> VerificationReport:
                                  leverage=float(leverage[i]),
                                  status="negative" if v[i] < 0 else kind.zero_status if v[i] == 0 else "ok")
                   for i, nm in enumerate(names)]
-    far = [{"kind": "far", "components": [names[i]], "distance": float(reach[i]),
-            "text": f"{names[i]} is beyond the reach limit ({reach[i]:.3g} > {REACH_LIMIT:g} in the range's "
-                    "coordinates): in effect at infinity"} for i in range(len(names)) if reach[i] > REACH_LIMIT]
+    far = [Degeneracy("far", [names[i]], f"{names[i]} is beyond the reach limit ({reach[i]:.3g} > {REACH_LIMIT:g} in "
+                      "the range's coordinates): in effect at infinity", float(reach[i]))
+           for i in range(len(names)) if reach[i] > REACH_LIMIT]
     att = _attachments(mech) if kind.attached else []
     negative = [c.name for c in components if c.status == "negative"]
-    realized = bool(eps <= tau and kept and not negative and all(a["holds"] for a in att) and not far)
+    realized = bool(eps <= tau and kept and not negative and all(a.holds for a in att) and not far)
     direction = behaviour.direction.as_dict()
-    kernel = {**direction, "kept": kept, "tolerance": INCIDENCE_TOL,
-              "out_of_range": {nm: float(parts[i]) for i, nm in enumerate(names)}}
+    kernel = KernelCheck(**direction, kept=kept, tolerance=INCIDENCE_TOL,
+                         out_of_range={nm: float(parts[i]) for i, nm in enumerate(names)})
     diagnosis = [] if realized else _diagnosis(kind, names, eps, tau, parts, direction["text"], negative, att, far,
                                                deg)
     return VerificationReport(
         mechanism=mech.mechanism,
         achieved_matrix=[[float(x) for x in row] for row in achieved] if np.all(np.isfinite(achieved)) else None,
         realized=realized, epsilon=eps, tolerance=tau, value_source="file", components=components,
-        min_value=float(np.min(v)), equality=dict(_NO_EQUALITY),
+        min_value=float(np.min(v)), equality=_NO_EQUALITY,
         inequalities=[], degeneracy=deg, degenerate_triple=[names[i] for i in subset],
         degenerate=bool(deg < DEGENERACY_MIN), degeneracies=far,
         values_determined=_determined(w, target.rank), attachments=att, centre=None,
-        centre_region={"holds": None, "requirement": "n/a: " + RANKED_NOT_APPLICABLE["centre_region"]},
+        centre_region=CentreRegion(None, "n/a: " + RANKED_NOT_APPLICABLE["centre_region"]),
         characteristic_length=None, kappa=None, target_form=None, diagnosis=diagnosis, suspects=[],
         rank=int(target.rank),
         kernel=kernel, types=typed if typed is not None else list(types),
@@ -118,8 +119,8 @@ def ranked_report(mech, tol=None) -> VerificationReport:
 
 
 # The equality block below rank 3: every entry null (``not_applicable.equality`` says why).
-_NO_EQUALITY = {"lhs": None, "rhs": None, "relative_difference": None, "holds": None, "element": None,
-                "pairings": None, "error": None, "tolerance": None, "degenerate_pairings": []}
+_NO_EQUALITY = EqualityCheck(lhs=None, rhs=None, relative_difference=None, holds=None, element=None, pairings=None,
+                             error=None, tolerance=None, degenerate_pairings=[])
 
 
 def _epsilon(kind, written, v, types, target):
@@ -200,9 +201,8 @@ def _attachments(mech):
         gap = a[1] - a[0]
         sep = float(np.sqrt(gap[0] * gap[0] + gap[1] * gap[1]) / size)
         holds = bool(np.all(dist <= INCIDENCE_TOL + slack) and sep > INCIDENCE_TOL)
-        out.append({"spring": c.name, "attachments": [[float(x) for x in pt] for pt in a],
-                    "distances": [float(x) for x in dist], "separation": sep, "tolerance": INCIDENCE_TOL,
-                    "holds": holds})
+        out.append(AttachmentCheck(c.name, [[float(x) for x in pt] for pt in a], [float(x) for x in dist], sep,
+                                   INCIDENCE_TOL, holds))
     return out
 
 
@@ -219,8 +219,8 @@ def _diagnosis(kind, names, eps, tau, parts, words, negative, att, far, deg):
                    f"{'lies' if len(off) == 1 else 'lie'} out of its range (part out of range > {INCIDENCE_TOL:g})")
     if negative:
         out.append(f"{', '.join(negative)}: negative value (a {kind.component} cannot have one)")
-    out += [f"{a['spring']}: its attachment points do not lie on its axis or coincide" for a in att if not a["holds"]]
-    out += [d["text"] for d in far]
+    out += [f"{a.spring}: its attachment points do not lie on its axis or coincide" for a in att if not a.holds]
+    out += [d.text for d in far]
     if deg < DEGENERACY_MIN:
         out.append(f"degenerate: elements dependent in the target's range (degeneracy {deg:.3g})")
     return out

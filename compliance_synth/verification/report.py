@@ -14,8 +14,9 @@ import math
 from dataclasses import dataclass, fields
 from typing import Any
 
-__all__ = ["ABSENT", "ComponentCheck", "InequalityCheck", "VerificationReport", "report_dict", "report_json",
-           "json_safe"]
+__all__ = ["ABSENT", "ComponentCheck", "InequalityCheck", "EqualityCheck", "Degeneracy", "AttachmentCheck",
+           "CentreRegion", "KernelCheck", "Suspect", "StaleField", "ConflictCheck", "RefitMove", "RefitRecord", "VerificationReport",
+           "report_dict", "report_json", "json_safe"]
 
 
 class _Absent:
@@ -42,13 +43,15 @@ class _Record:
     """A report entry: :meth:`as_dict` gives its fields in order, as plain data."""
 
     def as_dict(self):
-        """The entry as plain data (the JSON's object), keys in the order of the fields.
+        """The entry as plain data (the JSON's object), keys in the order of the fields, an
+        :data:`ABSENT` field left out, nested entries as their dicts.
 
         Returns
         -------
         dict
         """
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+        return {f.name: _plain(getattr(self, f.name)) for f in fields(self)
+                if getattr(self, f.name) is not ABSENT}
 
 
 @dataclass(frozen=True)
@@ -103,13 +106,280 @@ class InequalityCheck(_Record):
 
 
 @dataclass(frozen=True)
+class EqualityCheck(_Record):
+    """The equality Eq. 20/23 (Proposition 1/2; 3 (i)/4 (i)) and ε_min (the block ``equality``).
+
+    Attributes
+    ----------
+    lhs, rhs : float or None
+        The two sides, as values of ``element`` in the file's units (None: no element has two
+        usable pairings, or the values are not determined).
+    relative_difference : float or None
+        ``|lhs − rhs| / max(|lhs|, |rhs|)``.
+    holds : bool or None
+        ``error ≤ τ`` (None below rank 3).
+    element : str or None
+        The element whose two best-conditioned Eq. 25/26 pairings are compared (``"J5"``).
+    pairings : list or None
+        The two pairings, e.g. ``[["J1J2", "J3J4"], ["J1J3", "J2J4"]]``.
+    error : float or None
+        ε_min: the smallest ε any values reach at this geometry.
+    tolerance : float or None
+        The relative difference ε ≤ τ allows.
+    degenerate_pairings : list of dict
+        ``{element, pairing}`` skipped as 0/0.
+    """
+
+    lhs: float | None
+    rhs: float | None
+    relative_difference: float | None
+    holds: bool | None
+    element: str | None
+    pairings: list | None
+    error: float | None
+    tolerance: float | None
+    degenerate_pairings: list
+
+
+@dataclass(frozen=True)
+class Degeneracy(_Record):
+    """One degeneracy named by component (an entry of ``degeneracies``).
+
+    Attributes
+    ----------
+    kind : str
+        ``coincident``, ``collinear``, ``concurrent``, ``parallel`` or ``far``.
+    components : list of str
+    text : str
+        One line, as in the diagnosis.
+    distance : float or None or ABSENT
+        ``far`` only: the reach in ℓ (None when infinite).
+    """
+
+    kind: str
+    components: list
+    text: str
+    distance: Any = ABSENT
+
+
+@dataclass(frozen=True)
+class AttachmentCheck(_Record):
+    """Whether a spring's attachment points lie on its axis (an entry of ``attachments``).
+
+    Attributes
+    ----------
+    spring : str
+    attachments : list of list of float
+        The two points as written.
+    distances : list of float
+        Of each from the axis written (ℓ, whitened; design lengths below rank 3).
+    separation : float
+        Between the two, in the same unit.
+    tolerance : float
+        The incidence tolerance.
+    holds : bool
+        Both on the axis and apart.
+    """
+
+    spring: str
+    attachments: list
+    distances: list
+    separation: float
+    tolerance: float
+    holds: bool
+
+
+@dataclass(frozen=True)
+class CentreRegion(_Record):
+    """Section 4.4 (the block ``centre_region``).
+
+    Attributes
+    ----------
+    holds : bool or None
+        None where it does not apply (``requirement`` then starts ``n/a:``).
+    requirement : str
+    """
+
+    holds: bool | None
+    requirement: str
+
+
+@dataclass(frozen=True)
+class KernelCheck(_Record):
+    """A rank-1/2 target's rigid or free direction and whether the mechanism keeps it (``kernel``).
+
+    Attributes
+    ----------
+    kind : str
+        ``force line``, ``couple``, ``rotation``, ``translation``, ``pivot``, ``guide``, ``line`` or
+        ``torsion``.
+    point : list of float or None
+    direction : list of float or None
+    text : str
+        The words the file's ``target.direction`` records.
+    kept : bool
+        Every element in the target's range, within ``tolerance``.
+    tolerance : float
+    out_of_range : dict
+        Per component, its part out of the range.
+    """
+
+    kind: str
+    point: list | None
+    direction: list | None
+    text: str
+    kept: bool
+    tolerance: float
+    out_of_range: dict
+
+
+@dataclass(frozen=True)
+class Suspect(_Record):
+    """A single change that explains the error (an entry of ``suspects``).
+
+    Attributes
+    ----------
+    name : str
+    kind : str
+        ``position``, ``axis`` or ``value``.
+    displacement : list of float or float
+        Written minus realizing (a position's ``[dx, dy]``, an axis' normal shift, a value's change).
+    rotation : float or None
+        An axis' turn from the realizing direction to the written one, degrees.
+    distance, distance_ell : float or None
+        ``|displacement|`` in the file's length unit and in ℓ (None for a value).
+    relative_change : float or None
+        A value's change over the realizing value.
+    epsilon_after : float
+        The exact ε with the change undone.
+    realizing : list of float or float
+        The realizing row or value.
+    """
+
+    name: str
+    kind: str
+    displacement: Any
+    rotation: float | None
+    distance: float | None
+    distance_ell: float | None
+    relative_change: float | None
+    epsilon_after: float
+    realizing: Any
+
+
+@dataclass(frozen=True)
+class StaleField(_Record):
+    """A derived field the file records that its matrix does not give (an entry of ``stale``).
+
+    Attributes
+    ----------
+    field : str
+        ``centre``, ``characteristic_length``, ``kappa``, ``principal`` or ``direction``.
+    file : Any
+        The value recorded.
+    matrix : Any
+        The value the matrix gives.
+    text : str
+        The warning the human report prints.
+    """
+
+    field: str
+    file: Any
+    matrix: Any
+    text: str
+
+
+@dataclass(frozen=True)
+class ConflictCheck(_Record):
+    """A physical conflict of the mechanism as written (an entry of ``conflicts``).
+
+    Attributes
+    ----------
+    what : str
+        ``joints`` or ``attachments`` (closer than the clearance), ``links`` or ``springs`` (crossing).
+    components : list of str
+    how : str or None
+        ``cross`` or ``overlap``; None for a clearance.
+    distance : float or None
+        The distance apart, or an overlap's length, in the file's length unit; None for a crossing.
+    distance_ell : float or None
+        ``distance`` / ℓ.
+    point : list of float or None
+        Where they cross.
+    clearance : float
+        In length units.
+    text : str
+        The warning, as in the mechanism file.
+    """
+
+    what: str
+    components: list
+    how: str | None
+    distance: float | None
+    distance_ell: float | None
+    point: list | None
+    clearance: float
+    text: str
+
+
+@dataclass(frozen=True)
+class RefitMove(_Record):
+    """The component a ``--refit NAME`` moved back (``refit.moved``).
+
+    Attributes
+    ----------
+    name : str
+    displacement : list of float
+        Written minus refit, in the file's length unit (an axis: the shift normal to it).
+    rotation : float or None
+        An axis' turn, degrees; None for a joint.
+    """
+
+    name: str
+    displacement: list
+    rotation: float | None
+
+
+@dataclass(frozen=True)
+class RefitRecord(_Record):
+    """What ``--refit`` wrote, or why nothing was (the block ``refit``).
+
+    Attributes
+    ----------
+    which : str
+        ``values`` or the component.
+    written : str or None
+        The path, ``stdout``, or None when nothing was written.
+    error : str or ABSENT
+        Why no refit is admissible (exit 3); the other fields are then ABSENT.
+    moved : RefitMove or None or ABSENT
+        None for ``values``.
+    epsilon, tolerance : float or ABSENT
+        Of the refit file.
+    values : list of float or ABSENT
+        Of the refit file.
+    """
+
+    which: str
+    written: str | None
+    error: str = ABSENT
+    moved: Any = ABSENT
+    epsilon: float = ABSENT
+    tolerance: float = ABSENT
+    values: list = ABSENT
+
+
+@dataclass(frozen=True)
 class VerificationReport:
     """One mechanism judged against its target, from its numbers as written.
 
-    ``components`` and ``inequalities`` hold :class:`ComponentCheck` and :class:`InequalityCheck`;
-    the other nested blocks (equality, degeneracies, …) are plain data, as ``docs/verify-json.md``
-    describes them; ``quality`` is a :class:`~compliance_synth.design.quality.QualityReport` and
-    ``deviation`` a :class:`~compliance_synth.behaviour.deviation.Deviation`.
+    Its entries and blocks are typed records of this module (:class:`ComponentCheck`,
+    :class:`EqualityCheck`, :class:`Degeneracy`, … : the fields ``docs/verify-json.md`` lists for
+    each, compared by tests/test_report_contract.py); ``quality`` is a
+    :class:`~compliance_synth.design.quality.QualityReport` and ``deviation`` a
+    :class:`~compliance_synth.behaviour.deviation.Deviation`.  Mappings stay mappings: ``units``
+    (the file's, by quantity), ``not_applicable`` (a reason per check), ``target_form`` (the keys a
+    spec's principal form takes) and a kernel's ``out_of_range`` (per component).
 
     Attributes
     ----------
@@ -129,7 +399,7 @@ class VerificationReport:
         Per component: ``name``, ``value``, ``computed``, ``pairing``, ``leverage``, ``status``.
     min_value : float
         The smallest value.
-    equality : dict
+    equality : EqualityCheck
         The equality Eq. 20/23 and ε_min.
     inequalities : list of InequalityCheck
         Eq. 21/24 per element.
@@ -139,15 +409,15 @@ class VerificationReport:
         The triple at which it is smallest.
     degenerate : bool
         ``degeneracy`` below the degeneracy threshold.
-    degeneracies : list of dict
+    degeneracies : list of Degeneracy
         What is degenerate, named by component.
     values_determined : bool
         The geometry determines the values.
-    attachments : list of dict
+    attachments : list of AttachmentCheck
         Per spring with attachments, whether they lie on its axis.
     centre : list of float or None
         The compliance / stiffness centre ``[x, y]`` (None below rank 3).
-    centre_region : dict
+    centre_region : CentreRegion
         ``holds``, ``requirement`` (Section 4.4).
     characteristic_length : float or None
         ℓ of the target (None below rank 3).
@@ -159,11 +429,11 @@ class VerificationReport:
         in (−90, 90]) and ``rotational``; None below rank 3.
     diagnosis : list of str
         Empty when realized; otherwise what does not hold, one line each.
-    suspects : list of dict
+    suspects : list of Suspect
         Single changes that explain the error, best first.
     rank : int or ABSENT
         The target's rank, only when 1 or 2 (:mod:`~compliance_synth.verification.ranked`).
-    kernel : dict or ABSENT
+    kernel : KernelCheck or ABSENT
         With ``rank``: the target's rigid or free direction (``kind``, ``point``, ``direction``,
         ``text``) and whether the mechanism keeps it (``kept``, ``tolerance``, ``out_of_range``
         per component).
@@ -173,9 +443,9 @@ class VerificationReport:
     not_applicable : dict or ABSENT
         For such a mechanism: the checks that do not apply to it (``inequalities``,
         ``centre_region``, ``suspects``, ``reach``), each with the reason.
-    conflicts : list of dict or ABSENT
+    conflicts : list of ConflictCheck or ABSENT
         Physical conflicts as written (the file layer).
-    stale : list of dict or ABSENT
+    stale : list of StaleField or ABSENT
         Derived fields the file records that differ from what its matrix gives; ABSENT when none.
     deviation : Deviation or None or ABSENT
         ``--within``: the :class:`~compliance_synth.behaviour.deviation.Deviation` of the achieved matrix
@@ -188,7 +458,7 @@ class VerificationReport:
         The mechanism file (the command line).
     units : dict or None or ABSENT
         The file's units.
-    refit : dict or ABSENT
+    refit : RefitRecord or ABSENT
         ``--refit``: what was written, or why nothing was.
     """
 
@@ -200,7 +470,7 @@ class VerificationReport:
     value_source: str
     components: list
     min_value: float
-    equality: dict
+    equality: EqualityCheck
     inequalities: list
     degeneracy: float
     degenerate_triple: list
@@ -209,14 +479,14 @@ class VerificationReport:
     values_determined: bool
     attachments: list
     centre: list
-    centre_region: dict
+    centre_region: CentreRegion
     characteristic_length: float
     kappa: float
     target_form: dict
     diagnosis: list
     suspects: list
     rank: int = ABSENT
-    kernel: dict = ABSENT
+    kernel: Any = ABSENT
     types: list = ABSENT
     not_applicable: dict = ABSENT
     conflicts: list = ABSENT
@@ -226,7 +496,7 @@ class VerificationReport:
     quality: Any = ABSENT
     file: str = ABSENT
     units: dict | None = ABSENT
-    refit: dict = ABSENT
+    refit: Any = ABSENT
 
 
 def report_dict(report):
