@@ -42,6 +42,12 @@ def _pair(value):
     return [_number(v) for v in value]
 
 
+def pair(value):
+    """A pair of numbers ``[x, y]`` as floats, or ValueError ("expected a pair [x, y]"): :data:`Point`'s
+    check, for a validator that takes a pair among other forms."""
+    return _pair(value)
+
+
 def _row(value):
     if not isinstance(value, (list, tuple)) or len(value) != 3:
         raise ValueError("expected a row of 3 numbers")

@@ -20,7 +20,8 @@ _SPEC_KEYS = {
     "components": ("number of joints (serial) or springs (parallel), 3 to 8 (default 5, the paper's); "
                    "--components N overrides it", 5),
     "fixed": ("components already placed, by name (J1..Jn or S1..Sn), at most n - 1: a joint's position "
-              "[x, y], a spring's axis {point: [x, y], direction: [dx, dy]}", {"J1": [-2.0, -2.0], "J5": [2.0, -2.0]}),
+              "[x, y] (a prismatic joint's {type: prismatic, direction: [dx, dy]}, with types), a spring's axis "
+              "{point: [x, y], direction: [dx, dy]}", {"J1": [-2.0, -2.0], "J5": [2.0, -2.0]}),
     "construction": ("explicit choices of the paper's procedure (Secs. 5.1-5.3, five components) by role "
                      "name; not with workspace, objective, samples or avoid_crossings",
                      {"l12": {"point": [-2, -2], "direction": [1, 1]}, "J5": [0.5, -1.5]}),

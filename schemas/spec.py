@@ -21,7 +21,7 @@ from compliance_synth.errors import SpecError
 from compliance_synth.geometry.segments import segments_touch
 from compliance_synth.geometry.workspace import box, disk, polygon
 
-from .common import Direction as NonZero, matrix_rows
+from .common import Direction as NonZero, matrix_rows, pair
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
 from .yaml_loader import YamlLoadError, load_yaml_file
 
@@ -37,6 +37,38 @@ class Line(Strict):
 
 class Direction(Strict):
     direction: NonZero
+
+
+class FixedPrismatic(Strict):
+    """A fixed prismatic joint: its slot's type (``types``) and its direction of translation."""
+
+    type: Literal["prismatic"]
+    direction: NonZero
+
+
+def _fixed_joint(value):
+    """A fixed joint: a revolute joint's position ``[x, y]``, or ``{type: prismatic, direction}``."""
+    if isinstance(value, dict):
+        if "type" not in value:
+            raise ValueError("expected a position [x, y] (a revolute joint) or {type: prismatic, direction: [dx, dy]}")
+        if value["type"] not in ("prismatic", "revolute"):
+            raise ValueError(f"type: expected prismatic (a fixed revolute joint is its position [x, y]), got "
+                             f"{value['type']!r}")
+        if value.get("type") == "revolute":
+            raise ValueError("a fixed revolute joint is its position [x, y]")
+        try:
+            return FixedPrismatic.model_validate(value).model_dump()
+        except ValidationError as exc:
+            raise ValueError(one_line(format_validation_error(exc))) from None
+    return pair(value)
+
+
+FixedJoint = Annotated[Union[list[float], dict], BeforeValidator(_fixed_joint), WithJsonSchema(
+    {"oneOf": [{"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2},
+               {"type": "object", "required": ["type", "direction"], "additionalProperties": False,
+                "properties": {"type": {"const": "prismatic"},
+                               "direction": {"type": "array", "items": {"type": "number"}, "minItems": 2,
+                                             "maxItems": 2}}}]})]
 
 
 class AtX(Strict):
@@ -291,7 +323,7 @@ def _fixed_names(prefix):
 class SerialSpec(_Spec):
     kind_name: ClassVar[str] = "serial"
     mechanism: Optional[Literal["serial"]] = None
-    fixed: Optional[dict[str, Point]] = Field(default=None, json_schema_extra=_fixed_names("J"))
+    fixed: Optional[dict[str, FixedJoint]] = Field(default=None, json_schema_extra=_fixed_names("J"))
     construction: Optional[SerialConstruction] = None
 
 
@@ -357,6 +389,9 @@ def validate_spec(data, kind: str | None, source: str, components: int | None = 
     if components is not None:
         data = {**data, "components": components}
     n = data.get("components")
+    types = data.get("types")
+    if n is None and isinstance(types, list):  # components defaults to the number of types
+        n = len(types)
     n = n if isinstance(n, int) and not isinstance(n, bool) and MIN_COMPONENTS <= n <= MAX_COMPONENTS else 5
     fixed = data.get("fixed")
     if isinstance(fixed, dict):  # the names first: a misnamed entry is named before its value is read
@@ -461,5 +496,5 @@ def fixed_dict(spec) -> dict:
     """The fixed components as plain data for the engine (``{name: [x, y]}`` or ``{name: {point,
     direction}}``), marked validated (:class:`~compliance_synth.design.options.SpecBlock`)."""
 
-    return SpecBlock({name: (v.model_dump() if hasattr(v, "model_dump") else list(v))
-                      for name, v in (spec.fixed or {}).items()})
+    return SpecBlock({name: (v.model_dump() if hasattr(v, "model_dump") else dict(v) if isinstance(v, dict)
+                             else list(v)) for name, v in (spec.fixed or {}).items()})

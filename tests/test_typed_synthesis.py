@@ -158,7 +158,10 @@ def test_a_mix_of_finite_types_only_is_the_untyped_synthesis():
     ("types: [L, T, L]\n", 2, "types[0]: expected R (revolute) or P (prismatic)"),
     ("types: [P, P, P]\n", 3, "the nearest mix that does: 1 revolute joint and 2 prismatic joints (types: [R, P, P])"),
     ("types: [R, P, P, P]\n", 3, "the nearest mix that does: 2 revolute joints and 2 prismatic joints"),
-    ("types: [R, P, P]\nfixed: {J1: [0, 0]}\n", 2, "types: fixed is not yet supported with a prismatic"),
+    ("types: [R, P, P]\nfixed: {J1: [0, 0]}\n", 3, "not found with J1 fixed: a typed synthesis leaves the free slots"),
+    ("types: [R, P, P]\nfixed: {J2: [0, 0]}\n", 2, "fixed.J2: types[1] is P: a fixed prismatic joint is written"),
+    ("types: [R, P, R, R]\nfixed: {J2: {type: prismatic, direction: [1, 0]}}\nworkspace: {disk: {centre: [1, -1], "
+     "radius: 5}}\n", 2, "types: workspace is not yet supported with a prismatic in types and fixed components"),
 ])
 def test_spec_types_exit_codes(tmp_path, text, code, words):
     spec = tmp_path / "s.yaml"

@@ -301,13 +301,16 @@ def check_options(o: SynthesisOptions) -> None:
     check_types(o)
 
 
-def _not_with_types(o, workspace_taken=False):
+def _not_with_types(o, workspace_taken=False, fixed_taken=False):
     """The first option given that a typed or rank-deficient synthesis does not take yet (each would
-    need its typed counterpart: fixed entries with a type, torsional springs in a workspace, distinct
-    designs of a mix), or None; ``workspace_taken``: a chain's workspace is (its revolute joints
-    inside, :func:`compliance_synth.synthesis.typed.typed_elements`)."""
-    given = (("fixed", bool(o.fixed)), ("construction", o.construction is not None),
-             ("workspace", o.workspace is not None and not workspace_taken), ("designs", o.designs != 1),
+    need its typed counterpart: fixed components of a rank-deficient target, torsional springs in a
+    workspace, distinct designs of a mix), or None; ``workspace_taken``: a chain's workspace is (its
+    revolute joints inside, :func:`compliance_synth.synthesis.typed.typed_elements`), without fixed
+    components; ``fixed_taken``: fixed components are (a typed synthesis of a positive definite
+    target)."""
+    given = (("fixed", bool(o.fixed) and not fixed_taken), ("construction", o.construction is not None),
+             ("workspace", o.workspace is not None and not (workspace_taken and not o.fixed)),
+             ("designs", o.designs != 1),
              ("objective", o.objective not in (None, "spread")), ("avoid_crossings", bool(o.avoid_crossings)))
     return next((name for name, on in given if on), None)
 
@@ -335,6 +338,7 @@ def check_types(o):
     """
     if o.rank not in (None, 3) and _not_with_types(o):
         raise SpecError(f"{_not_with_types(o)} is not yet supported with a target of rank {o.rank}", "rank")
+    _check_fixed_types(o)
     if o.types is None:
         return
     letters = LETTERS[o.kind.mechanism]
@@ -349,9 +353,33 @@ def check_types(o):
         raise SpecError(f"{len(o.types)} letters for {o.components} components (components defaults to "
                         "the number of letters)", "types")
     serial = o.kind is SERIAL  # a chain in a workspace: its revolute joints inside it
-    if letters[1] in o.types and _not_with_types(o, serial):
-        raise SpecError(f"{_not_with_types(o, serial)} is not yet supported with a {words[letters[1]]} in types "
-                        "(a typed synthesis places every component itself)", "types")
+    if letters[1] in o.types and _not_with_types(o, serial, True):
+        raise SpecError(f"{_not_with_types(o, serial, True)} is not yet supported with a {words[letters[1]]} in types"
+                        + (" and fixed components" if o.fixed and o.workspace is not None else
+                           " (a typed synthesis places every component itself)"), "types")
+
+
+def _check_fixed_types(o):
+    """A fixed entry's type is its slot's: a plain position (serial) or axis (parallel) a slot of the
+    finite type, ``{type: prismatic, direction}`` a ``P`` slot; a torsional spring has no geometry to
+    fix (``types`` alone makes it)."""
+    names = o.kind.names_of(o.components)
+    letters = LETTERS[o.kind.mechanism]
+    for name, entry in o.fixed.items():
+        i = names.index(name)
+        prismatic = isinstance(entry, dict) and entry.get("type") == "prismatic"
+        letter = None if o.types is None or i >= len(o.types) else o.types[i]
+        if prismatic and letter != "P":
+            raise SpecError("a fixed prismatic joint needs P at its slot in types "
+                            + (f"(types[{i}] is {letter!r})" if letter else "(no types given)"), f"fixed.{name}")
+        if not prismatic and letter == "P":
+            raise SpecError(f"types[{i}] is P: a fixed prismatic joint is written {{type: prismatic, direction: "
+                            "[dx, dy]}", f"fixed.{name}")
+        if letter == "T":
+            raise SpecError(f"types[{i}] is T: a torsional spring has no geometry to fix (types alone makes it); "
+                            "leave it out of fixed", f"fixed.{name}")
+        if letter is not None and letter not in letters:  # the letters are checked by check_types
+            return
 
 
 def _check_construction(o):

@@ -48,19 +48,29 @@ def fixed_joints(fixed):
     Parameters
     ----------
     fixed : dict or None
-        ``{name: [x, y]}``, validated (:class:`~compliance_synth.design.options.SynthesisOptions`).
+        ``{name: [x, y]}`` (a revolute joint) or ``{name: {"type": "prismatic", "direction": [dx, dy]}}``,
+        validated (:class:`~compliance_synth.design.options.SynthesisOptions`).
 
     Returns
     -------
     dict of str to ndarray, shape (3,)
-        ``{name: unit twist}``.
+        ``{name: unit twist}``: ``[y, −x, 1]``, or ``[n̂; 0]`` for a prismatic joint (Eq. 1).
 
     Examples
     --------
     >>> fixed_joints({"J1": [1.0, 2.0]})["J1"].tolist()
     [2.0, -1.0, 1.0]
+    >>> fixed_joints({"J2": {"type": "prismatic", "direction": [3.0, 4.0]}})["J2"].tolist()
+    [0.6, 0.8, 0.0]
     """
-    return {name: twist_from_point(np.asarray(pos, dtype=float)) for name, pos in (fixed or {}).items()}
+    return {name: _prismatic_twist(entry["direction"]) if isinstance(entry, dict)
+            else twist_from_point(np.asarray(entry, dtype=float)) for name, entry in (fixed or {}).items()}
+
+
+def _prismatic_twist(direction):
+    """``[n̂; 0]``: a prismatic joint along ``direction`` (Eq. 1, a point at infinity)."""
+    d = np.asarray(direction, dtype=float)
+    return np.array([d[0], d[1], 0.0]) / np.sqrt(d[0] * d[0] + d[1] * d[1])
 
 
 @guarded

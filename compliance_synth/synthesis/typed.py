@@ -137,7 +137,7 @@ def _tight_frames(rng, count, f, k, S, C):
     return np.concatenate([rows_fin, rows_inf], axis=1)
 
 
-def typed_elements(kind, n, types, seed, samples=None, workspace=None):
+def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=None):
     """The elements and values of a typed synthesis of one target, the most spread of its candidates.
 
     Parameters
@@ -156,6 +156,9 @@ def typed_elements(kind, n, types, seed, samples=None, workspace=None):
         prismatic joints (they add nothing to C's third row), so the centre must lie in the
         workspace's convex hull, and with one revolute joint (which sits at the centre) in the
         workspace itself: else exit 3 "impossible" before drawing.
+    fixed : dict or None
+        Slot index → the fixed component's unit element in the given frame (by type, as
+        ``E_raw``): its geometry kept, its value chosen (:func:`_fixed_values`).
 
     Returns
     -------
@@ -175,7 +178,13 @@ def typed_elements(kind, n, types, seed, samples=None, workspace=None):
     NoMechanismError
         The mix cannot realize the target (:func:`check_mix`), or no candidate is admissible.
     """
-    check_mix(kind, types)
+    fixed = dict(fixed or {})
+    free = np.array([i not in fixed for i in range(len(types))])
+    free_types = tuple(t for t, f in zip(types, free) if f)
+    if fixed:
+        _check_free_mix(kind, types, free_types, fixed)
+    else:
+        check_mix(kind, types)
     finite_letter, inf_letter = LETTERS[kind.mechanism]
     inf = np.array([t == inf_letter for t in types])
     f, k = int((~inf).sum()), int(inf.sum())
@@ -183,24 +192,20 @@ def typed_elements(kind, n, types, seed, samples=None, workspace=None):
         _centre_reachable(workspace, n.centre, f)
     M_w = np.asarray(n.whitened, float)
     A, A_inv = kind.element_map(n), kind.element_map_inv(n)
-    L = cholesky3(M_w)
-    e3 = np.array([0.0, 0.0, 1.0])
-    if kind is SERIAL:  # u ⟂ a: the prismatic twists' third component (A⁻¹ L u)₃ = 0
-        a = np.einsum("ij,i->j", matmul3(A_inv, L), e3)
-        a = a / np.sqrt(dot(a, a))
-        S, C = np.stack(_complete(a), -1), a[:, None]
-    else:  # u ∥ b = L⁻¹ (A e₃): the torsional wrench in the whitened frame, through the Cholesky factor
-        b = _lower_solve(L, matvec(A, e3))
-        b = b / np.sqrt(dot(b, b))
-        S, C = b[:, None], np.stack(_complete(b), -1)
     count = samples or TYPED_CANDIDATES
-    rows = _tight_frames(np.random.default_rng(seed), count, f, k, S, C)  # (count, n, 3)
-    order = np.concatenate([np.nonzero(~inf)[0], np.nonzero(inf)[0]])
-    u = np.empty_like(rows)
-    u[:, order] = rows
-    E_w = np.einsum("ij,cnj->cni", L, u)  # whitened elements, value 1 each
-    raw = np.einsum("ij,cnj->cni", A_inv, E_w)
-    raw, scale = _unit_by_type(kind, raw, inf)
+    rng = np.random.default_rng(seed)
+    if not fixed:
+        raw, scale = _free_frames(kind, A, A_inv, cholesky3(M_w), inf, rng, count)
+    else:  # each candidate its fixed values, drawn below each one's Christoffel bound: a PD remainder
+        slots = sorted(fixed)
+        raw, scale = np.empty((count, len(types), 3)), np.empty((count, len(types)))
+        E_fix = np.array([matvec(A, np.asarray(fixed[i], float)) for i in slots])  # whitened, as given
+        v_fix, remainder = _fixed_values(M_w, E_fix, rng, count)
+        raw[:, slots] = np.asarray([fixed[i] for i in slots], float)
+        scale[:, slots] = np.sqrt(v_fix)
+        for c in range(count):  # the free slots: the typed tight frame of what the fixed leave
+            r_raw, r_scale = _free_frames(kind, A, A_inv, cholesky3(remainder[c]), inf[free], rng, 1)
+            raw[c, free], scale[c, free] = r_raw[0], r_scale[0]
     E_w_final = np.einsum("ij,cnj->cni", A, raw)
     unit = E_w_final / norm(E_w_final, keepdims=True)
     idx = np.array(list(itertools.combinations(range(len(types)), 3)))
@@ -223,10 +228,74 @@ def typed_elements(kind, n, types, seed, samples=None, workspace=None):
         admissible &= np.all(np.where(inf, True, workspace.contains(np.where(inf[..., None], 0.0, joints))), -1)
     if not admissible.any():
         inside = " with its revolute joints in the workspace" if workspace is not None else ""
-        raise NoMechanismError(f"no admissible mechanism of the mix {mix_text(kind.mechanism, f, k)}{inside} found: "
-                               f"{count} candidates drawn (not found, not impossible: raise samples: to draw more)")
+        held = " and these fixed components" if fixed else ""
+        raise NoMechanismError(f"no admissible mechanism of the mix {mix_text(kind.mechanism, f, k)}{inside}{held} "
+                               f"found: {count} candidates drawn (not found, not impossible: raise samples: to draw "
+                               "more)")
     best = int(np.argmax(np.where(admissible, spread, -np.inf)))
     return raw[best], E_w_final[best], v[best], float(residual[best]), float(degeneracy[best])
+
+
+def _free_frames(kind, A, A_inv, L, inf, rng, count):
+    """``count`` candidates of the free slots (``inf`` marks those at infinity) realizing
+    ``L Lᵀ`` in the whitened frame: unit elements in the given frame by type ``(count, m, 3)`` and
+    their scales (values ``scale²``)."""
+    f, k = int((~inf).sum()), int(inf.sum())
+    e3 = np.array([0.0, 0.0, 1.0])
+    if kind is SERIAL:  # u ⟂ a: the prismatic twists' third component (A⁻¹ L u)₃ = 0
+        a = np.einsum("ij,i->j", matmul3(A_inv, L), e3)
+        a = a / np.sqrt(dot(a, a))
+        S, C = np.stack(_complete(a), -1), a[:, None]
+    else:  # u ∥ b = L⁻¹ (A e₃): the torsional wrench in the whitened frame, through the Cholesky factor
+        b = _lower_solve(L, matvec(A, e3))
+        b = b / np.sqrt(dot(b, b))
+        S, C = b[:, None], np.stack(_complete(b), -1)
+    rows = _tight_frames(rng, count, f, k, S, C)  # (count, m, 3)
+    order = np.concatenate([np.nonzero(~inf)[0], np.nonzero(inf)[0]])
+    u = np.empty_like(rows)
+    u[:, order] = rows
+    E_w = np.einsum("ij,cnj->cni", L, u)  # whitened elements, value 1 each
+    return _unit_by_type(kind, np.einsum("ij,cnj->cni", A_inv, E_w), inf)
+
+
+# The fixed components' values as fractions of their Christoffel bounds, drawn from this range: the
+# remainder stays positive definite, and no fixed component is left with almost no value.
+_FIXED_FRACTION = (0.2, 0.8)
+
+
+def _fixed_values(M_w, E_fix, rng, count):
+    """Values of the fixed elements (whitened, ``(k, 3)``) for ``count`` candidates, and what they leave.
+
+    One after the other, element ``e`` takes a drawn fraction of its Christoffel bound
+    ``1 / (eᵀ R⁻¹ e)`` in what the earlier ones left, ``R``: below the bound ``R − v eeᵀ`` stays
+    positive definite (its determinant is ``det R · (1 − v eᵀR⁻¹e)``), so the free slots realize a
+    full-rank remainder.  Returns ``(count, k)`` values and ``(count, 3, 3)`` remainders."""
+    k = len(E_fix)
+    fractions = rng.uniform(*_FIXED_FRACTION, (count, k)) / k
+    R = np.array(np.broadcast_to(M_w, (count, 3, 3)))
+    v = np.empty((count, k))
+    for c in range(count):
+        for j in range(k):
+            y = _lower_solve(cholesky3(R[c]), E_fix[j])
+            v[c, j] = fractions[c, j] / dot(y, y)
+            R[c] = R[c] - v[c, j] * np.einsum("i,j->ij", E_fix[j], E_fix[j])
+    return v, R
+
+
+def _check_free_mix(kind, types, free_types, fixed):
+    """With fixed components the free slots realize a full-rank remainder (:func:`_fixed_values`):
+    their own mix must realize a positive definite target (Sec. 2.3; :func:`check_mix`'s rule)."""
+    finite, letter = LETTERS[kind.mechanism]
+    f, k = free_types.count(finite), free_types.count(letter)
+    if realizes(families(kind.mechanism, 3), f, k):
+        return
+    names = kind.names_of(len(types))
+    held = ", ".join(names[i] for i in sorted(fixed))
+    need = {SERIAL: "a revolute joint among three or more", PARALLEL: "two line springs among three or more"}[kind]
+    raise NoMechanismError(f"not found with {held} fixed: a typed synthesis leaves the free slots a full-rank "
+                           f"remainder of the target (each fixed component takes part of it), which "
+                           f"{mix_text(kind.mechanism, f, k)} cannot realize (Sec. 2.3: {need}); free another slot "
+                           "or change a free slot's type")
 
 
 def _centre_reachable(workspace, centre, finite):
