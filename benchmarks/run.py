@@ -381,7 +381,36 @@ def bench_stack(count, judged=200):
 
 
 # ----------------------------------------------------------------------------- report
+TARGET_DISK_RATIO = 3.0  # a serial spec in a disk of 1.03 R_min over the same target without a workspace
 TARGET_COMPONENTS_RATIO = 1.5  # per-spec time for n ≠ 5 within 1.5× of n = 5
+
+
+def bench_disk(count):
+    """A serial chain in a tight disk (radius 1.03 R_min, the exact least radius: design.options
+    .disk_radius_needed) against the same targets without a workspace: median per spec, in-process,
+    best of CSYNTH_REPEATS passes each; realized counted from the results (every joint inside)."""
+    from compliance_synth.geometry.workspace import disk
+    from disk_feasible import disk_spec
+
+    rng = np.random.default_rng(1030)
+    specs = [disk_spec(rng, offset, 1.03) for offset in (0.0, 0.8) for _ in range(count // 2)]
+    times = {"free": [], "disk": []}
+    realized = 0
+    for j, (C, c, R) in enumerate(specs):
+        for what, extra in (("free", {}), ("disk", {"workspace": disk(c, R)})):
+            best, r = np.inf, None
+            for _ in range(CSYNTH_REPEATS):
+                t0 = time.perf_counter()
+                try:
+                    r = synthesize_serial(C, seed=j, **extra)
+                except CsynthError:
+                    r = None
+                best = min(best, time.perf_counter() - t0)
+            times[what].append(best)
+            if what == "disk" and r is not None:
+                realized += bool(np.all(np.hypot(*(r.positions - np.asarray(c)).T) <= R * (1 + 1e-12)))
+    return {"count": len(specs), "realized": realized, "free_ms": 1e3 * statistics.median(times["free"]),
+            "disk_ms": 1e3 * statistics.median(times["disk"])}
 
 
 def bench_components(count):
@@ -455,7 +484,7 @@ def fmt_ratio(x):
     return "—" if not np.isfinite(x) else f"{x:.2g}"
 
 
-def render(info, rows, failures, cli, batch, cand, stack, floor, per_class, total_s, components=()):
+def render(info, rows, failures, cli, batch, cand, stack, floor, per_class, total_s, components=(), disk=None):
     L = []
     L.append("# csynth benchmarks")
     L.append("")
@@ -538,6 +567,12 @@ def render(info, rows, failures, cli, batch, cand, stack, floor, per_class, tota
                 L.append(f"| {kind}, n = {c['n']} (k = {c['k']} fixed): median per spec over n = 5's (same targets) | "
                          f"≤ {TARGET_COMPONENTS_RATIO}× | {c['median_ms']:.2f} ms / {five['median_ms']:.2f} ms = "
                          f"{ratio:.2f}× | {mark(ratio <= TARGET_COMPONENTS_RATIO)} |")
+    if disk:
+        ratio = disk["disk_ms"] / disk["free_ms"]
+        L.append(f"| serial in a disk of radius 1.03 R_min ({disk['count']} targets, δ = 0 and 0.8 ℓ; "
+                 f"{disk['realized']} realized): median per spec over the same targets without a workspace | "
+                 f"≤ {TARGET_DISK_RATIO}× | {disk['disk_ms']:.2f} ms / {disk['free_ms']:.2f} ms = {ratio:.2f}× | "
+                 f"{mark(ratio <= TARGET_DISK_RATIO and disk['realized'] == disk['count'])} |")
     L.append("")
     if components:
         L.append("## Any number of components")
@@ -721,11 +756,13 @@ def main(argv=None):
         cli = bench_cli(tmp)
         log("components")
         components = bench_components(args.components)
+        log("disk workspace")
+        disk = bench_disk(20)
         log("batch")
         batch = bench_batch(tmp, args.batch, args.batch_svg)
     total = time.perf_counter() - start
     info["load_end"] = os.getloadavg()[0]
-    text = render(info, rows, failures, cli, batch, cand, stack, floor, args.per_class, total, components)
+    text = render(info, rows, failures, cli, batch, cand, stack, floor, args.per_class, total, components, disk)
     args.out.write_text(keep_section(args.out.read_text() if args.out.exists() else "", text))
     if args.json:
         args.json.write_text(json.dumps({"info": info, "rows": rows, "failures": failures, "cli": cli,

@@ -129,6 +129,18 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
                    determined=k == components - 1 and k <= 3)
     width = k + 1 if components - k <= 2 else max(2, k)  # uniform draws per candidate
     fallback = np.full(S, _UNCOUNTED)  # avoid_crossings: conflicts of the pick kept so far
+    constructed = np.zeros(S, int)  # chains built on the circle of radius R_min (a disk, no fixed joints)
+    circle = kind is SERIAL and k == 0 and _is_disk(selection.workspace)
+    if circle:  # a tight disk: the circle's chains first, where the seeded rounds seldom find one
+        for s in np.nonzero(pending)[0]:
+            if selection.workspace.radius < CIRCLE_FIRST * disk_radius_needed(n.centre[s], float(n.ell[s]),
+                                                                                selection.workspace.centre):
+                found, constructed[s] = on_circle(judge, s, n, Mn[s], components, selection.workspace, rngs[s],
+                                                  int(ranks[s]))
+                if found is not None:
+                    chosen[s], chosen_v[s], conf = found
+                    pending[s] = bool(selection.avoid_crossings and conf > 0)
+                    fallback[s] = conf
     for count in selection.rounds:
         idx = np.nonzero(pending)[0]
         if idx.size == 0:
@@ -153,9 +165,8 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
                 chosen[s], chosen_v[s], conf = found
                 pending[s] = bool(selection.avoid_crossings and conf > 0)
                 fallback[s] = conf
-    constructed = np.zeros(S, int)  # chains built on the circle of radius R_min (a disk, no fixed joints)
-    if kind is SERIAL and k == 0 and _is_disk(selection.workspace):
-        for s in np.nonzero(pending & np.isnan(chosen).all(axis=(-1, -2)))[0]:
+    if circle:
+        for s in np.nonzero(pending & np.isnan(chosen).all(axis=(-1, -2)) & (constructed == 0))[0]:
             found, constructed[s] = on_circle(judge, s, n, Mn[s], components, selection.workspace, rngs[s],
                                               int(ranks[s]))
             if found is not None:
@@ -179,6 +190,11 @@ def _is_disk(workspace):
 # the seeded rounds found no admissible candidate in the disk: one batch, a second only if none of
 # the first is admissible.
 CIRCLE_BATCHES = (256, 2048)
+
+# Below this R / R_min the circle's chains come before the seeded rounds: there the rounds seldom
+# find a chain inside the disk (measured: 5 of 25 targets at 1.10 with five joints, 3 of 25 at 1.25
+# with eight) and cost the most.
+CIRCLE_FIRST = 1.25
 
 
 def on_circle(judge, s, n, Mn, components, workspace, rng, rank):
