@@ -14,6 +14,7 @@ from compliance_synth.behaviour.duality import PARALLEL, SERIAL
 from compliance_synth.design.options import disk_radius_needed
 from compliance_synth.errors import NoMechanismError
 from compliance_synth.geometry.circle import circle_chains
+from compliance_synth.geometry import moment_sites
 from compliance_synth.numerics.linalg3 import cholesky3, matvec, solve_lower3
 from compliance_synth.synthesis import objectives, sampler
 from compliance_synth.synthesis.remainder import (cone_directions_at, cone_matrix, conjugate_pair,
@@ -162,17 +163,30 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
                 chosen[s], chosen_v[s], conf = found
                 pending[s] = bool(selection.avoid_crossings and conf > 0)
                 fallback[s] = conf
+    site_lp = np.zeros(S, int)  # polygons: 1 where the site LP found a measure, −1 where it found none
+    if kind is SERIAL and k == 0 and _is_polygon(selection.workspace):
+        for s in np.nonzero(pending & np.isnan(chosen).all(axis=(-1, -2)))[0]:
+            found, constructed[s], site_lp[s] = on_polygon(judge, s, n, Mn[s], components, selection.workspace,
+                                                           rngs[s], int(ranks[s]))
+            if found is not None:
+                chosen[s], chosen_v[s], conf = found
+                pending[s] = bool(selection.avoid_crossings and conf > 0)
+                fallback[s] = conf
     if selection.avoid_crossings:
         _keep_fewest_conflicts(kind, pending, fallback, tried, warnings, judge.determined)
     for s in np.nonzero(pending)[0]:
         errors[s] = NoMechanismError(_not_found(kind, n, s, Mn[s], fw[s], components, selection, int(ranks[s]),
                                                 int(tried[s]), int(finite_seen[s]), int(far_seen[s]),
-                                                int(searched[s]), int(constructed[s])))
+                                                int(searched[s]), int(constructed[s]), int(site_lp[s])))
     return chosen, chosen_v
 
 
 def _is_disk(workspace):
     return workspace is not None and workspace.kind == "disk"
+
+
+def _is_polygon(workspace):
+    return workspace is not None and workspace.kind == "polygon"
 
 
 # Chains built on the circle of radius R_min about a disk's centre (:mod:`circle`), per batch, when
@@ -217,6 +231,72 @@ def on_circle(judge, s, n, Mn, components, workspace, rng, rank):
             conf = int(best[4][0, pick]) if conflicts is not None else 0
             return (best[1][0, pick], best[2][0, pick], conf), count
     return None, count
+
+
+# Chains built from the target's moments in a polygon (:mod:`moment_sites`), per batch, when the
+# seeded rounds found no admissible candidate in it: (site-LP chains, completion chains) of one
+# batch, a second batch only if none of the first is admissible.
+POLYGON_BATCHES = ((32, 64), (128, 256))
+
+
+def on_polygon(judge, s, n, Mn, components, workspace, rng, rank):
+    """Chains of spec ``s`` (serial, no fixed joints, a polygon workspace) built from the target's
+    moments (:mod:`moment_sites`: the site LP's basic solutions with the least weight maximized for
+    six joints or more, and the Christoffel completion for every count), each judged as a drawn
+    candidate is (:class:`_Judge`: values, degeneracy, reach, workspace as written, objective,
+    conflicts).  ``rng`` the spec's own, continued.
+
+    Returns
+    -------
+    found : tuple or None
+        ``(unit elements (n, 3), values (n,), conflicts)`` of the best acceptable chain.
+    count : int
+        The chains judged.
+    lp : int
+        1 when the site LP found a measure (a realization by at most six joints at the sites), −1
+        when it found none.
+    """
+
+    A = n.twist_map[s]
+    p0, ell = np.asarray(n.centre[s], float), float(n.ell[s])
+    sites = moment_sites.candidate_sites(workspace)
+    rows = moment_sites.moment_rows(sites, p0, ell)
+    b = moment_sites.target_moments(n.D[s], float(n.c_phi[s]), ell)
+    tab = moment_sites.site_lp(rows, b)
+    lp = 1 if tab is not None else -1
+    count = 0
+    for lp_count, completion_count in POLYGON_BATCHES:
+        chains = []
+        support = None
+        if tab is not None:
+            support = np.nonzero(tab.solution() > 0)[0]  # the phase-1 basic solution: seeds for the completion
+            if components >= 6:
+                chains += [(sites[i] - p0, w) for i, w in moment_sites.lp_chains(rows, b, tab, components, rng,
+                                                                                 lp_count)]
+        chains += moment_sites.completion_chains(sites, p0, ell, b, components, workspace, rng, completion_count,
+                                                 support)
+        if not chains:
+            continue
+        size = len(chains)
+        d = np.stack([c[0] for c in chains])
+        w = np.stack([c[1] for c in chains])
+        E = np.empty((1, size, components, 3))
+        # the whitened twist of a joint at p: [H R₉₀(p − p₀), 1] (frames: A = [[H, Hτ], [0, 1]])
+        E[0, ..., 0] = A[0, 0] * d[..., 1] - A[0, 1] * d[..., 0]
+        E[0, ..., 1] = A[1, 0] * d[..., 1] - A[1, 1] * d[..., 0]
+        E[0, ..., 2] = 1.0
+        v = (w * Mn[2, 2])[None]
+        good = np.all(np.isfinite(E), axis=(-1, -2)) & np.all(np.isfinite(v), axis=-1)
+        E = np.where(good[..., None, None], E, np.nan)
+        v = np.where(good[..., None], v, np.nan)
+        sc, Eu, v_unit, _, conflicts, _ = judge.elements(np.array([s]), E, v)
+        count += size
+        best = _merge(None, sc, Eu, v_unit, 0, rank + 1, conflicts)
+        pick = min(rank, best[0].shape[1] - 1)
+        if np.isfinite(best[0][0, pick]):
+            conf = int(best[4][0, pick]) if conflicts is not None else 0
+            return (best[1][0, pick], best[2][0, pick], conf), count, lp
+    return None, count, lp
 
 
 def _draw_round(judge, rngs, idx, count, components, width, R, tried, finite_seen, far_seen):
@@ -420,10 +500,12 @@ def _merge(best, sc, Eu, v_unit, start, R, conflicts=None):
 _WORDS = {3: "three", 4: "four", 5: "five", 6: "six", 7: "seven", 8: "eight"}
 
 
-def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, far=0, searched=0, constructed=0):
+def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, far=0, searched=0, constructed=0,
+               site_lp=0):
     """Why no candidate of spec ``s`` was admissible (exit 3), in the user's terms (``far``: usable
     candidates refused for an element beyond the reach limit; ``constructed``: chains built on the
-    circle of radius R_min, :func:`on_circle`)."""
+    circle of radius R_min, :func:`on_circle`, or from the moments in a polygon, :func:`on_polygon`,
+    whose site LP found a measure, ``site_lp`` 1, or none, −1)."""
     k = fw.shape[0]
     m = components - k
     count = _WORDS[components]
@@ -456,8 +538,9 @@ def _not_found(kind, n, s, Mn, fw, components, selection, rank, tried, finite, f
     if selection.workspace is not None:
         ws = selection.workspace
         size = (2 * ws.scale if ws.kind == "disk" else ws.scale) / float(n.ell[s])
-        why = _INSIDE[kind].format(count=count) + (f"; the workspace measures {size * float(n.ell[s]):.3g} across [{size:.3g} ℓ, "
+        why = (_INSIDE[kind].format(count=count) + (f"; the workspace measures {size * float(n.ell[s]):.3g} across [{size:.3g} ℓ, "
                 f"ℓ = {float(n.ell[s]):.3g}]") + _disk_feasible(kind, n, s, ws, k, constructed)
+               + _polygon_feasible(kind, ws, components, constructed, site_lp))
     elif far:
         why = (f" ({far} of them would put a {kind.component} beyond the reach limit Λ = {REACH_LIMIT:.0e} ℓ "
                "from the centre)")
@@ -485,6 +568,25 @@ def _disk_feasible(kind, n, s, ws, k, constructed=0):
     return (f"; a mechanism exists (the disk's radius {ws.radius:.6g} ≥ R_min = {need:.6g}: three joints on the circle "
             f"of radius R_min about its centre realize the target){built}, so this is not found, not impossible: "
             "raise samples: to search further")
+
+
+def _polygon_feasible(kind, ws, components, constructed, site_lp):
+    """For a chain without fixed joints in a polygon the sampler did not fit: what the construction
+    from the moments found (:func:`on_polygon`) — the site LP's measure is a realization by at most
+    six joints in the workspace (Eq. 8), so a miss is not found, never impossible; with fewer than six
+    joints such a measure does not always give a chain of that many."""
+    if kind is not SERIAL or ws.kind != "polygon" or not site_lp:
+        return ""
+    if site_lp < 0:
+        return (f"; no measure on the {moment_sites.SITE_EDGE_POINTS} boundary and "
+                f"{moment_sites.SITE_GRID}² grid sites of the workspace has the target's moments either "
+                f"(the site LP, Eq. 8), and {constructed} chains built otherwise were not acceptable: "
+                "not found, not shown impossible")
+    fewer = (f", though with {components} joints (fewer than six) a chain may not exist"
+             if components < 6 else "")
+    return (f"; a mechanism exists (compliances on at most six sites in the workspace realize the target: "
+            f"the site LP, Eq. 8), but none of the {constructed} chains of {components} joints built from its "
+            f"moments was acceptable{fewer}: not found, not impossible; raise samples: to search further")
 
 
 def _reachable(finite, far):
