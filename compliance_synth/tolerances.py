@@ -11,7 +11,8 @@ frame (the centre at the origin, ℓ = 1; ``docs/definitions.md``).
 """
 from __future__ import annotations
 
-__all__ = ["INCIDENCE_TOL", "CLOSURE_RESIDUAL", "CONJUGATE_TOL", "DEGENERACY_MIN", "NEAR_COINCIDENT", "REACH_LIMIT",
+__all__ = ["SITE_LP_FEASIBLE", "SITE_LP_COST_TOL", "SITE_LP_PIVOT_TOL", "SITE_LP_DRIVE_OUT", "SITE_LP_WEIGHT_FLOOR",
+           "INCIDENCE_TOL", "CLOSURE_RESIDUAL", "CONJUGATE_TOL", "DEGENERACY_MIN", "NEAR_COINCIDENT", "REACH_LIMIT",
            "AT_INFINITY", "PARALLEL_MEET", "HOMOGENEOUS_ZERO", "SCALE_FLOOR", "KAPPA_LIMIT", "TAU_LIMIT", "TAU_FLOOR",
            "ENTRY_RANGE", "ORDINARY_RANGE", "ASYMMETRY_NAMED", "NEARLY_SINGULAR", "CROSSING_MARGIN",
            "CLEARANCE_MARGIN", "BOUNDARY_TOL", "DEGENERACY_SHOWN_ZERO", "STALE_TOLERANCE", "RELATIVE_TIE",
@@ -188,3 +189,19 @@ SHOWN_ZERO = 1e-12
 # axis-aligned behaviour when a target is printed in principal form (verify's target_form): its angle
 # is then 0° or 90° exactly, not ±3e-16°.
 PRINCIPAL_AXIS_SNAP = 1e-12
+
+# ---------------------------------------------------------------------------------------------
+# The site LP of a polygon workspace (geometry/moment_sites.py; moments scaled: trace one, |u| ~ 1)
+
+# The phase-1 sum of artificials at most this: the sites hold a measure with the target's moments
+# (the independent check of tests/test_polygon_chains.py asks HiGHS for 1e-9; the chains built are
+# judged afterwards and their compliances recomputed, so a looser feasibility only costs a miss).
+SITE_LP_FEASIBLE = 1e-10
+# Reduced costs below −this enter the basis: well above the tableau's roundoff (entries O(1)).
+SITE_LP_COST_TOL = 1e-12
+# Pivots at least this large; an artificial left in the basis after phase 1 is swapped for a site
+# whose entry in its row is at least SITE_LP_DRIVE_OUT (else the row is dependent and dropped).
+SITE_LP_PIVOT_TOL = 1e-10
+SITE_LP_DRIVE_OUT = 1e-9
+# A weight below this (of the unit mass) is a zero: the atom is left out of a chain.
+SITE_LP_WEIGHT_FLOOR = 1e-12

@@ -275,10 +275,11 @@ def test_stdout_stdin_symlinks_and_fifos(tmp_path, monkeypatch):
 
 def test_fewer_designs_than_asked_are_written_with_a_warning(tmp_path, monkeypatch):
     """--designs N that finds k < N writes the k found (exit 0) and says how many,
-    suggesting a larger samples: budget (a box: a disk's misses are built on its circle)."""
+    suggesting a larger samples: budget (a box with a fixed joint: a disk's or a polygon's misses
+    without fixed joints are built, on the circle or from the moments)."""
     monkeypatch.chdir(tmp_path)
     (tmp_path / "f.yaml").write_text("compliance: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\nsamples: 2\n"
-                                     "workspace: {box: {min: [-4, -4], max: [4, 4]}}\n")
+                                     "fixed: {J1: [0.5, 0.0]}\nworkspace: {box: {min: [-4, -4], max: [4, 4]}}\n")
     res = CliRunner().invoke(app, ["serial", "f.yaml", "--designs", "8", "--no-svg"])
     assert res.exit_code == 0, res.stderr
     written = sorted(p.name for p in tmp_path.glob("f*.mechanism.yaml"))

@@ -38,6 +38,8 @@ from __future__ import annotations
 import numpy as np
 
 from compliance_synth.numerics.linalg3 import quiet, spd_inverse3
+from compliance_synth.tolerances import (SITE_LP_COST_TOL, SITE_LP_DRIVE_OUT, SITE_LP_FEASIBLE, SITE_LP_PIVOT_TOL,
+                                         SITE_LP_WEIGHT_FLOOR)
 
 __all__ = ["candidate_sites", "moment_rows", "target_moments", "site_lp", "lp_chains", "completion_chains",
            "SITE_EDGE_POINTS", "SITE_GRID"]
@@ -52,14 +54,12 @@ SITE_EDGE_POINTS = 512
 # targets of small spread and the extra joints of long chains; a 32 × 32 grid keeps the LP at
 # about 1,300 columns for a box (cost: well under a second for every batch).
 SITE_GRID = 32
-# Feasibility of the site LP: the phase-1 sum of artificials (scaled moments, trace 1) at most this.
-LP_FEASIBLE = 1e-10
-# Reduced costs below −this enter; pivots at least this large (the tableau's entries are O(1)).
-_COST_TOL = 1e-12
-_PIVOT_TOL = 1e-10
+# Feasibility, pivoting and zero weights: compliance_synth.tolerances (SITE_LP_*).
+LP_FEASIBLE = SITE_LP_FEASIBLE
+_COST_TOL = SITE_LP_COST_TOL
+_PIVOT_TOL = SITE_LP_PIVOT_TOL
 _MAX_PIVOTS = 5000
-# A weight below this (of the unit mass) is a zero: the atom is left out.
-_WEIGHT_FLOOR = 1e-12
+_WEIGHT_FLOOR = SITE_LP_WEIGHT_FLOOR
 
 
 def candidate_sites(workspace):
@@ -164,7 +164,7 @@ class _Tableau:
             if self.basis[i] >= self.N:
                 row = np.abs(self.T[i, :self.N])
                 j = int(np.argmax(row))
-                if row[j] > 1e-9:
+                if row[j] > SITE_LP_DRIVE_OUT:
                     self.pivot(i, j)
                     keep.append(i)
             else:

@@ -578,15 +578,19 @@ def _polygon_feasible(kind, ws, components, constructed, site_lp):
     if kind is not SERIAL or ws.kind != "polygon" or not site_lp:
         return ""
     if site_lp < 0:
-        return (f"; no measure on the {moment_sites.SITE_EDGE_POINTS} boundary and "
-                f"{moment_sites.SITE_GRID}² grid sites of the workspace has the target's moments either "
-                f"(the site LP, Eq. 8), and {constructed} chains built otherwise were not acceptable: "
+        return (f"; no measure on the workspace's boundary and grid sites has the target's moments either "
+                f"(the site LP, Eq. 8), and none of the {constructed} chains built otherwise was acceptable: "
                 "not found, not shown impossible")
-    fewer = (f", though with {components} joints (fewer than six) a chain may not exist"
-             if components < 6 else "")
-    return (f"; a mechanism exists (compliances on at most six sites in the workspace realize the target: "
-            f"the site LP, Eq. 8), but none of the {constructed} chains of {components} joints built from its "
-            f"moments was acceptable{fewer}: not found, not impossible; raise samples: to search further")
+    built = (f"none of the {constructed} chains of {components} joints built from its moments was acceptable "
+             "(degenerate, or refused by the objective's or the workspace's rounding)" if constructed
+             else f"no chain of {components} joints could be built from its moments")
+    if components < 6:
+        return (f"; a chain of six joints exists (compliances on at most six sites in the workspace realize the "
+                f"target: the site LP, Eq. 8), but {built}, and one of {components} joints may not exist: "
+                "not found, not shown impossible")
+    return (f"; a chain exists (compliances on at most six sites in the workspace realize the target: the "
+            f"site LP, Eq. 8; near the workspace's limit only degenerate ones may), but {built}: not found, "
+            "not impossible; raise samples: to search further")
 
 
 def _reachable(finite, far):
