@@ -130,7 +130,7 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
                    determined=k == components - 1 and k <= 3)
     width = k + 1 if components - k <= 2 else max(2, k)  # uniform draws per candidate
     fallback = np.full(S, _UNCOUNTED)  # avoid_crossings: conflicts of the pick kept so far
-    constructed = np.zeros(S, int)  # chains built on the circle of radius R_min (a disk, no fixed joints)
+    constructed = np.zeros(S, int)  # chains built: on the circle of radius R_min (a disk), from a polygon's moments
     circle = kind is SERIAL and k == 0 and _is_disk(selection.workspace)
     if circle:  # a tight disk: the circle's chains first, where the seeded rounds seldom find one
         for s in np.nonzero(pending)[0]:
