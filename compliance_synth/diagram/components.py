@@ -151,9 +151,17 @@ def _draw_sliders(pn: Panel, size):
     sliders = [c for c in pn.m.components if c.type == "prismatic"]
     if not sliders:
         return
+    taken = [np.asarray(c.position, float) for c in pn.m.components if c.type != "prismatic"]
+    moved = False
     for c in sliders:
         p, d = c.position, c.direction
         nrm = np.array([-d[1], d[0]])
+        at = np.asarray(p, float)
+        p = _beside(at, nrm, taken, size)  # a slider on a joint or another slider: drawn beside it
+        taken.append(p)
+        if float(norm(p - at)) > 0:  # its place in the chain, dashed
+            plot_line(pn.ax, [at[0], p[0]], [at[1], p[1]], color="#4d4d4d", linewidth=0.8, linestyle="--", zorder=4)
+            moved = True
         rail = np.array([p - 1.6 * size * d, p + 1.6 * size * d])
         plot_line(pn.ax, rail[:, 0], rail[:, 1], color="black", linewidth=1.2, zorder=5)
         for r in rail:  # the rail's end stops
@@ -165,7 +173,7 @@ def _draw_sliders(pn: Panel, size):
         pn.placer.markers.append(box_of(pn.placer, np.vstack([rail, block])))
         text = f"{c.name} prismatic" if pn.build else c.name
         if pn.build:
-            text += f" at {pn.xy(p)}, direction ({short_number(d[0])}, {short_number(d[1])})"
+            text += f" at {pn.xy(at)}, direction ({short_number(d[0])}, {short_number(d[1])})"
         text += _typed_value_text(pn, c, "c", "{length}/{force}")
         if c.fixed:
             text += _fixed_text(pn)
@@ -176,6 +184,22 @@ def _draw_sliders(pn: Panel, size):
     pn.handles.append(Line2D([], [], color="black", marker="s", markersize=7, markerfacecolor="white",
                              markeredgecolor="black", markeredgewidth=1.6, linewidth=1.2,
                              label="prismatic joint (slider on its rail)"))
+    if moved:
+        pn.handles.append(Line2D([], [], color="#4d4d4d", linewidth=0.8, linestyle="--",
+                                 label="a slider drawn beside the joint at its place"))
+
+
+def _beside(at, nrm, taken, size):
+    """Where a slider at ``at`` is drawn: there, or the first of ``at ± k · 3 size · nrm`` (k = 1,
+    2, …; across its rail) clear of the points ``taken`` by 2.5 sizes (a prismatic joint acts the
+    same anywhere: its drawing position is only its place in the chain)."""
+    clear = lambda q: all(float(norm(q - t)) >= 2.5 * size for t in taken)  # noqa: E731
+    for k in range(9):
+        for sign in ((1.0,) if k == 0 else (1.0, -1.0)):
+            q = at + sign * k * 3.0 * size * nrm
+            if clear(q):
+                return q
+    return at
 
 
 def _fitted_size(at, offsets, size, lim, span):

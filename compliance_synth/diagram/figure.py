@@ -205,8 +205,16 @@ def _legend(ax, m, handles, extra=()):
     title = []
     if any(c.value is not None for c in m.components):
         k = m.kind
-        u = f" [{k.value_unit(m.force_unit, m.length_unit)}]" if m.force_unit and m.length_unit else ""
+        units = bool(m.force_unit and m.length_unit)
+        u = f" [{k.value_unit(m.force_unit, m.length_unit)}]" if units else ""
         title.append(f"{k.value_symbol}: {k.component} {k.value_name}{u}")
+        # a prismatic joint's or a torsional spring's value has its own unit (Eqs. 1, 4)
+        typed = {"prismatic": ("prismatic joint", "{length}/{force}"),
+                 "torsional": ("torsional spring", "{force}·{length}/rad")}
+        for kind_of, (words, unit) in typed.items():
+            if any(c.type == kind_of and c.value is not None for c in m.components):
+                own = f" [{unit.format(length=m.length_unit, force=m.force_unit)}]" if units else ""
+                title.append(f"{k.value_symbol} of a {words}{own}")
     if m.has_construction and m.ratio is not None:
         title.append(f"construction ratio γ′ = {short_number(m.ratio)}")
     non_identity = [f"{r}→{n}" for r, n in m.roles.items() if r != n]
