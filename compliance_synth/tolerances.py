@@ -18,7 +18,8 @@ __all__ = ["SITE_LP_FEASIBLE", "SITE_LP_COST_TOL", "SITE_LP_PIVOT_TOL", "SITE_LP
            "CLEARANCE_MARGIN", "BOUNDARY_TOL", "DEGENERACY_SHOWN_ZERO", "STALE_TOLERANCE", "RELATIVE_TIE",
            "EIGEN_BRACKET_MARGIN", "NNLS_TOL", "NNLS_DROP", "REFIT_PROGRESS",
            "LOW_LEVERAGE", "ZERO_LEVERAGE", "LABEL_TIE", "LABEL_SAME_POINT", "LABEL_OWN_MARGIN", "LABEL_RANK_STEP",
-           "TICK_VIEW_MARGIN", "DRAWN_DEGENERACY", "SHOWN_ZERO", "PRINCIPAL_AXIS_SNAP"]
+           "TICK_VIEW_MARGIN", "DRAWN_DEGENERACY", "SHOWN_ZERO", "PRINCIPAL_AXIS_SNAP",
+           "SPATIAL_AT_INFINITY", "RHO_ROUNDING_FACTOR"]
 
 # ---------------------------------------------------------------------------------------------
 # Incidence
@@ -205,3 +206,15 @@ SITE_LP_PIVOT_TOL = 1e-10
 SITE_LP_DRIVE_OUT = 1e-9
 # A weight below this (of the unit mass) is a zero: the atom is left out of a chain.
 SITE_LP_WEIGHT_FLOOR = 1e-12
+
+# ---------------------------------------------------------------------------------------------
+# Spatial behaviours (6×6; docs/definitions.md, "Spatial behaviours (6×6): definitions")
+
+# A column x = [f; m] of the O1 construction whose force part is below this fraction of its moment
+# part over the target's length scale (|f|·s < this·|m|) is a torsional spring (a line more than
+# 1e12 length scales away, far beyond REACH_LIMIT; the dual: an angular velocity this small is a
+# prismatic joint): replacing it by [0; m] changes K by about this relative amount, below τ's floor.
+SPATIAL_AT_INFINITY = 1e-12
+# τ_ρ = RHO_ROUNDING_FACTOR·u·γ₆ (no floor): rounding a spec's entries moves ρ by at most about
+# u·γ₆, so a hundredfold margin, as τ's; a fixed 1e-12 would refuse honest spring sums 1,000 units out.
+RHO_ROUNDING_FACTOR = 100.0

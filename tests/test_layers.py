@@ -22,7 +22,7 @@ FUNCTION_LEVEL_IMPORTS_AT_MOST = 41
 # The layers, bottom to top: inside the engine its subpackages in the order of the README's layer
 # picture (errors and tolerances, imported by every layer, at the bottom; the package's own
 # __init__, which only names the API, above the engine), then schemas, the service and cli.
-ENGINE_ORDER = ("numerics", "geometry", "behaviour", "design", "synthesis", "verification", "diagram")
+ENGINE_ORDER = ("numerics", "geometry", "behaviour", "spatial", "design", "synthesis", "verification", "diagram")
 LAYERS = ("engine", "schemas", "service", "cli")
 
 

@@ -10,14 +10,17 @@ a converged element rotates by exactly the identity).
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from compliance_synth.numerics.linalg3 import U, dot, matvec, power_of_two_scale, quiet
 
-__all__ = ["eigh3", "svd_jacobi", "numerical_rank", "lstsq_min_norm"]
+__all__ = ["eigh3", "eigh_jacobi", "svd_jacobi", "numerical_rank", "lstsq_min_norm"]
 
 _JACOBI_SWEEPS = 12  # 3×3: quadratic convergence, 4 or 5 sweeps in practice
 _SVD_SWEEPS = 30  # one-sided, ≤ 8 columns: 6 to 8 sweeps in practice
+_EIGH_SWEEPS = 30  # two-sided, n ≤ 12: 6 to 9 sweeps in practice
 _HUGE_ANGLE = 2.0 ** 500  # beyond, θ² would overflow: t = 1 / (2θ) to working accuracy
 _add = np.add.reduce  # np.sum without its wrapper (called in the inner loop)
 
@@ -99,6 +102,120 @@ def eigh3(S, sweeps=_JACOBI_SWEEPS):
     w = np.take_along_axis(w, order, axis=-1)
     vectors = np.take_along_axis(vectors, order[..., None, :], axis=-1)
     return np.ldexp(w, shift[..., None]), vectors
+
+
+@quiet
+def eigh_jacobi(S, sweeps=_EIGH_SWEEPS):
+    """Eigenvalues (ascending) and orthonormal eigenvectors of small symmetric n×n stacks.
+
+    :func:`eigh3`'s cyclic Jacobi method for any small n: the
+    pairs (p, q), p < q, row by row, each rotation the same ``+ − × ÷ sqrt`` of
+    :func:`_rotation_tangent`, applied to whole rows and columns of the stack; an off-diagonal
+    entry below ``u·sqrt(|a_pp a_qq|)`` or ``u²`` (of the largest entry, scaled to [0.5, 1)) is set
+    to zero without a rotation, and an element stops when a sweep finds nothing to rotate (a
+    further sweep over it is exactly the identity).  The same bits on every CPU.
+
+    Parameters
+    ----------
+    S : array_like, shape (..., n, n)
+        Symmetric matrices (the lower triangle is read; the upper is taken as its mirror).
+    sweeps : int, optional
+
+    Returns
+    -------
+    w : ndarray, shape (..., n)
+        Eigenvalues, ascending.
+    V : ndarray, shape (..., n, n)
+        Orthonormal eigenvectors as columns.
+
+    Examples
+    --------
+    >>> w, V = eigh_jacobi(np.diag([3.0, 1.0, 2.0, 5.0, 4.0, 0.0]))
+    >>> w.tolist()
+    [0.0, 1.0, 2.0, 3.0, 4.0, 5.0]
+    """
+    S = np.asarray(S, float)
+    n = S.shape[-1]
+    A, shift = power_of_two_scale(S, (-1, -2))
+    if A.ndim == 2:
+        return _eigh_jacobi_one(A, int(shift), sweeps)
+    lower = np.tril(np.ones((n, n), bool), -1)
+    A = np.where(lower, A, np.swapaxes(A, -1, -2))  # the lower triangle, mirrored
+    A = np.array(A)
+    V = np.array(np.broadcast_to(np.eye(n), A.shape))
+    for _ in range(sweeps):
+        busy = np.zeros(shift.shape, bool)
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                apq, app, aqq = A[..., p, q].copy(), A[..., p, p].copy(), A[..., q, q].copy()
+                negligible = ((np.abs(apq) <= U * np.sqrt(np.abs(app)) * np.sqrt(np.abs(aqq)))
+                              | (np.abs(apq) <= U * U))
+                rotate = ~negligible
+                if not rotate.any():
+                    A[..., p, q] = A[..., q, p] = apq * 0.0
+                    continue
+                busy |= rotate
+                t = np.where(rotate, _rotation_tangent((aqq - app) / np.where(rotate, 2.0 * apq, 1.0)), 0.0)
+                c = 1.0 / np.sqrt(t * t + 1.0)
+                s = t * c
+                tau = (s / (1.0 + c))[..., None]
+                s = s[..., None]
+                tapq = np.where(rotate, t * apq, 0.0)
+                rp, rq = A[..., p, :].copy(), A[..., q, :].copy()
+                A[..., p, :], A[..., q, :] = rp - s * (rq + tau * rp), rq + s * (rp - tau * rq)
+                cp, cq = A[..., :, p].copy(), A[..., :, q].copy()
+                A[..., :, p], A[..., :, q] = cp - s * (cq + tau * cp), cq + s * (cp - tau * cq)
+                A[..., p, p], A[..., q, q] = app - tapq, aqq + tapq
+                A[..., p, q] = A[..., q, p] = apq * 0.0  # annihilated, or negligible (NaN stays NaN)
+                vp, vq = V[..., :, p].copy(), V[..., :, q].copy()
+                V[..., :, p], V[..., :, q] = vp - s * (vq + tau * vp), vq + s * (vp - tau * vq)
+        if not busy.any():
+            break
+    w = np.diagonal(A, axis1=-2, axis2=-1).copy()
+    order = np.argsort(w, axis=-1, kind="stable")
+    w = np.take_along_axis(w, order, axis=-1)
+    V = np.take_along_axis(V, order[..., None, :], axis=-1)
+    return np.ldexp(w, shift[..., None]), V
+
+
+def _eigh_jacobi_one(A, shift, sweeps):
+    """:func:`eigh_jacobi` of one matrix (scaled), in Python floats: the same operations in the same
+    order as the stacked path (IEEE double either way), without numpy's per-call cost."""
+    n = A.shape[-1]
+    a = [[float(A[max(i, j), min(i, j)]) for j in range(n)] for i in range(n)]
+    v = [[1.0 if i == j else 0.0 for j in range(n)] for i in range(n)]
+    for _ in range(sweeps):
+        busy = False
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                apq, app, aqq = a[p][q], a[p][p], a[q][q]
+                if (abs(apq) <= U * math.sqrt(abs(app)) * math.sqrt(abs(aqq))) or abs(apq) <= U * U \
+                        or not math.isfinite(apq):
+                    a[p][q] = a[q][p] = apq * 0.0
+                    continue
+                busy = True
+                t = float(_rotation_tangent((aqq - app) / (2.0 * apq)))
+                c = 1.0 / math.sqrt(t * t + 1.0)
+                s = t * c
+                tau = s / (1.0 + c)
+                tapq = t * apq
+                rp, rq = a[p], a[q]
+                a[p] = [x - s * (y + tau * x) for x, y in zip(rp, rq)]
+                a[q] = [y + s * (x - tau * y) for x, y in zip(rp, rq)]
+                for row in a:
+                    x, y = row[p], row[q]
+                    row[p], row[q] = x - s * (y + tau * x), y + s * (x - tau * y)
+                a[p][p], a[q][q] = app - tapq, aqq + tapq
+                a[p][q] = a[q][p] = apq * 0.0
+                for row in v:
+                    x, y = row[p], row[q]
+                    row[p], row[q] = x - s * (y + tau * x), y + s * (x - tau * y)
+        if not busy:
+            break
+    w = np.array([a[i][i] for i in range(n)])
+    V = np.array(v)
+    order = np.argsort(w, kind="stable")
+    return np.ldexp(w[order], shift), V[:, order]
 
 
 @quiet

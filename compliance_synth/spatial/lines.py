@@ -1,0 +1,196 @@
+"""The O1 construction: line and torsional springs from a trace-zero K, revolute and prismatic
+joints from a trace-zero C (docs/definitions.md, O1), and the degeneracy over r-subsets.
+
+On a side ``M = F Fᵀ`` (6 × r) with ``tr(QM) = 0``: ``P = FᵀQF`` has trace 0; at most r − 1 Givens
+rotations make its diagonal zero (:func:`zero_diagonal`); the columns ``x = F u`` of ``F U`` then
+satisfy ``M = Σ x xᵀ`` and ``xᵀQx = 0``, each a line: a spring ``k = |f|²`` along ``n = f/|f|``
+through ``r = f × m/|f|²`` (``f`` ≈ 0: torsional, ``k = |m|²`` about ``m/|m|``), or a joint
+``c = |ω|²``, axis ``ω/|ω|`` through ``ω × v/|ω|²`` (``ω`` ≈ 0: prismatic along v).
+Elementwise arithmetic and square roots only: the same bits on every CPU.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from compliance_synth.errors import SpecError
+from compliance_synth.numerics.jacobi import svd_jacobi
+from compliance_synth.numerics.linalgn import matmul_n
+from compliance_synth.spatial.classify import Side, classify_side, q_matrix, sides
+from compliance_synth.spatial.screws6 import cross, line_spring, prismatic_joint, revolute_joint, torsional_spring
+from compliance_synth.spatial.target6 import Target6
+from compliance_synth.tolerances import SPATIAL_AT_INFINITY
+
+__all__ = ["Element6", "zero_diagonal", "line_elements", "screws_of", "matrix_of", "degeneracy6", "reach6"]
+
+
+@dataclass(frozen=True)
+class Element6:
+    """One element of the O1 construction: ``kind`` line / torsional (springs) or revolute /
+    prismatic (joints); ``value`` k or c; ``axis`` a unit vector; ``point`` on the axis nearest the
+    origin (None for torsional and prismatic)."""
+
+    kind: str
+    value: float
+    axis: tuple
+    point: tuple | None
+
+
+def zero_diagonal(P):
+    """``(U, rotations)``: U orthogonal with ``diag(Uᵀ P U)`` zero to rounding, by at most r − 1
+    Givens rotations, for a symmetric trace-zero P (O1).
+
+    Each step takes the not-yet-zero diagonal entry largest in magnitude (the first of ties) and the
+    one of the opposite sign largest in magnitude, and rotates in their plane by
+    ``t = tan θ = −a/(b + sgn(b)√(b² − ad))`` (the smaller root of ``a + 2bt + dt² = 0``, ``ad < 0``),
+    which zeroes the first; it stops when the rest have one sign (the trace's rounding).
+
+    >>> U, k = zero_diagonal(np.diag([1.0, -1.0]))
+    >>> k, [abs(x) for x in (U.T @ np.diag([1.0, -1.0]) @ U).diagonal().round(15).tolist()]
+    (1, [0.0, 0.0])
+    """
+    P = np.array(P, float)
+    r = P.shape[0]
+    U = np.eye(r)
+    done = [False] * r
+    rotations = 0
+    for _ in range(r - 1):
+        left = [i for i in range(r) if not done[i] and P[i, i] != 0.0]
+        if not left:
+            break
+        i = max(left, key=lambda k: (abs(P[k, k]), -k))
+        opposite = [k for k in left if (P[k, k] > 0) != (P[i, i] > 0)]
+        if not opposite:
+            break
+        j = max(opposite, key=lambda k: (abs(P[k, k]), -k))
+        a, d, b = P[i, i], P[j, j], P[i, j]
+        root = math.sqrt(b * b - a * d)
+        t = -a / (b + (root if b >= 0 else -root))
+        c = 1.0 / math.sqrt(1.0 + t * t)
+        s = t * c
+        # new basis e_i' = c e_i + s e_j, e_j' = −s e_i + c e_j: columns, then rows
+        ci, cj = P[:, i].copy(), P[:, j].copy()
+        P[:, i], P[:, j] = c * ci + s * cj, c * cj - s * ci
+        ri, rj = P[i, :].copy(), P[j, :].copy()
+        P[i, :], P[j, :] = c * ri + s * rj, c * rj - s * ri
+        P[i, i] = 0.0
+        ui, uj = U[:, i].copy(), U[:, j].copy()
+        U[:, i], U[:, j] = c * ui + s * uj, c * uj - s * ui
+        done[i] = True
+        rotations += 1
+    return U, rotations
+
+
+def _length_scale(M, kind):
+    """``s`` with ``|f| s`` comparable to ``|m|`` (springs: √(tr K_mm / tr K_ff); joints:
+    √(tr C_vv / tr C_ωω)), 0 when the denominator is zero: the "at infinity" test's scale."""
+    top = float(M[0, 0] + M[1, 1] + M[2, 2])
+    bottom = float(M[3, 3] + M[4, 4] + M[5, 5])
+    if kind == "parallel":
+        return math.sqrt(bottom / top) if top > 0 else 0.0
+    return math.sqrt(top / bottom) if bottom > 0 else 0.0
+
+
+def line_elements(target: Target6, kind: str = None):
+    """The O1 construction on a side of ``target`` (``kind`` "parallel": springs; "serial": joints;
+    default the target's own form).
+
+    Returns
+    -------
+    elements : list of Element6 (at most the rank; zero columns are left out)
+    rotations : int, the Givens rotations used (≤ r − 1)
+
+    Raises
+    ------
+    SpecError
+        The side does not exist (a singular target's other form) or is not realizable by line
+        elements (|ρ| > τ_ρ: O1, with ρ and ε_min named).
+    """
+    kind = kind or ("parallel" if target.form == "stiffness" else "serial")
+    side: Side = sides(target)[kind]
+    if side is None:
+        raise SpecError(f"a target of rank {target.rank} has no {'stiffness' if kind == 'parallel' else 'compliance'}")
+    verdict = classify_side(side, target)
+    if not verdict.realizable:
+        raise SpecError(f"not realizable by {verdict.line_elements}: ρ = {verdict.rho:.3e} (|ρ| > τ_ρ = "
+                        f"{verdict.rho_tolerance:.1e}); the nearest is ε_min = {verdict.epsilon_min:.3e} away")
+    U, rotations = zero_diagonal(q_matrix(side.factor))
+    X = matmul_n(side.factor, U)
+    scale = _length_scale(side.matrix, kind)
+    elements = []
+    for col in range(X.shape[1]):
+        x = X[:, col]
+        # springs: [f; m] (force first); joints: [v; ω] (the line part ω second)
+        line, moment = (x[:3], x[3:]) if kind == "parallel" else (x[3:], x[:3])
+        a = math.sqrt(float(line[0] * line[0] + line[1] * line[1] + line[2] * line[2]))
+        b = math.sqrt(float(moment[0] * moment[0] + moment[1] * moment[1] + moment[2] * moment[2]))
+        if a == 0.0 and b == 0.0:
+            continue
+        if a * scale < SPATIAL_AT_INFINITY * b or a == 0.0:
+            axis = tuple(float(v) for v in moment / b)
+            elements.append(Element6("torsional" if kind == "parallel" else "prismatic", b * b, axis, None))
+            continue
+        axis = line / a
+        if kind == "parallel":
+            point = cross(line, moment) / (a * a)  # r = f × m / |f|²
+        else:
+            point = cross(line, moment) / (a * a)  # r = ω × v / |ω|²
+        elements.append(Element6("line" if kind == "parallel" else "revolute", a * a,
+                                 tuple(float(v) for v in axis), tuple(float(v) for v in point)))
+    return elements, rotations
+
+
+def screws_of(elements):
+    """The unit screws of elements (the definitions' table), one row each."""
+    rows = []
+    for e in elements:
+        if e.kind == "line":
+            rows.append(line_spring(e.axis, e.point))
+        elif e.kind == "torsional":
+            rows.append(torsional_spring(e.axis))
+        elif e.kind == "revolute":
+            rows.append(revolute_joint(e.axis, e.point))
+        else:
+            rows.append(prismatic_joint(e.axis))
+    return np.array(rows).reshape(-1, 6)
+
+
+def matrix_of(elements):
+    """``Σ vᵢ xᵢxᵢᵀ`` of elements (in the order given, each entry summed in that order)."""
+    X = screws_of(elements)
+    M = np.zeros((6, 6))
+    for x, e in zip(X, elements):
+        M = M + e.value * (x[:, None] * x[None, :])
+    return M
+
+
+def degeneracy6(target: Target6, elements, kind: str = None):
+    """The smallest ``|det|`` of r whitened unit screws over the r-subsets of ``elements`` (definitions:
+    degeneracy; at most C(12, 6) = 924 subsets), ``|det|`` as the product of the singular values."""
+    kind = kind or ("parallel" if target.form == "stiffness" else "serial")
+    side = sides(target)[kind]
+    X = screws_of(elements)
+    Y = matmul_n(side.factor_pinv, X.T).T  # F⁺x, one row each
+    Y = Y / np.sqrt(np.sum(Y * Y, axis=1))[:, None]
+    r = Y.shape[1]
+    worst = math.inf
+    for subset in itertools.combinations(range(len(elements)), r):
+        s = svd_jacobi(Y[list(subset)])[1]
+        det = 1.0
+        for v in s:
+            det *= float(v)
+        worst = min(worst, det)
+    return worst
+
+
+def reach6(target: Target6, element: Element6):
+    """An element's axis distance from the centre p₀ over ℓ₆ (definitions: reach; positive definite
+    targets; None for torsional springs and prismatic joints, which are at infinity by nature)."""
+    if element.point is None or not target.positive_definite:
+        return None
+    d = np.asarray(element.point) - target.centre
+    c = cross(d, np.asarray(element.axis))
+    return float(math.sqrt(float(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]))) / target.ell
