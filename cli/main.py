@@ -303,7 +303,7 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
 
     from compliance_synth.schemas.atomic import OutputError, write_atomically  # start-up: only this command loads it
 
-    from .pipeline import synthesize_spec  # start-up: only this command loads it
+    from .pipeline import rounded_text, synthesize_spec  # start-up: only this command loads it
 
     _check_view("--svg-view", svg_view)
 
@@ -364,14 +364,7 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
         typer.echo(f"{spec}: {done} in {synthesized - start:.3f} s, written in "
                    f"{time.perf_counter() - synthesized:.3f} s", err=True)
     if not quiet and outcome.within is not None:
-        from compliance_synth.design.rounding import rounding_text  # start-up: only this command loads it
-
-        from compliance_synth.behaviour.deviation import bound_text  # start-up: only this command loads it
-
-        w = outcome.within
-        typer.echo(f"{spec}: rounded ({rounding_text(rounding['positions'], rounding['values'])}): within "
-                   f"{bound_text(w['percent'], w['angle'])} (worst: {w['text']}); ε = {outcome.epsilon:.2e} (τ = "
-                   f"{outcome.tolerance:.2e}); wrote {names}", err=to_stdout)
+        typer.echo(f"{spec}: {rounded_text(rounding, outcome)}; wrote {names}", err=to_stdout)
     elif not quiet:
         typer.echo(f"{spec}: realized (ε = {outcome.epsilon:.2e} ≤ τ = {outcome.tolerance:.2e}); wrote {names}",
                    err=to_stdout)
@@ -442,6 +435,17 @@ def verify(mechs: Annotated[list[Path], typer.Argument(help="Mechanism files (YA
     if len(mechs) != 1:
         _fail(f"--refit writes one file: give one mechanism file ({len(mechs)} given)", 2)
     raise typer.Exit(refit_file(mechs[0], refit, output, tol, as_json, round_values, quiet))
+
+
+@_command("csynth classify docs/spatial/rcc.yaml --json")
+def classify(spec: SpecArg,
+             as_json: Annotated[bool, typer.Option("--json", metavar="", help="Print the classification as "
+                                                   "JSON (docs/classify-json.md).")] = False):
+    """Say what a spec's behaviour is (3×3 or 6×6) and which element types realize it: for 6×6
+    the PSD rank, ρ, line springs / revolute joints, the screw elements needed (j*) and ε_min."""
+    from .classify import classify_command  # start-up: only this command loads it
+
+    raise typer.Exit(classify_command(spec, as_json))
 
 
 @_command("csynth draw chain.mechanism.yaml -o chain.svg")

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from compliance_synth.behaviour.deviation import bound_text
+from compliance_synth.design.rounding import rounding_text
 from compliance_synth.errors import CsynthError, InternalError
 from compliance_synth.service.synthesize import synthesize_file
 
@@ -118,3 +120,12 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
     return Outcome(source, made.kind, "realized", "", text, svg_text, checked.epsilon, checked.tolerance,
                    checked.min_value, extra_designs=made.texts[1:], seed=made.seed, detail=made.detail,
                    warnings=made.warnings, within=made.within)
+
+
+def rounded_text(rounding, outcome) -> str:
+    """The result line of a rounded design after its spec's name: ``rounded (…): within … (worst: …);
+    ε = … (τ = …)`` (``--round`` with ``--within``)."""
+    w = outcome.within
+    return (f"rounded ({rounding_text(rounding['positions'], rounding['values'])}): within "
+            f"{bound_text(w['percent'], w['angle'])} (worst: {w['text']}); ε = {outcome.epsilon:.2e} (τ = "
+            f"{outcome.tolerance:.2e})")

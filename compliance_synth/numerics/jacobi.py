@@ -194,7 +194,7 @@ def _eigh_jacobi_one(A, shift, sweeps):
                     a[p][q] = a[q][p] = apq * 0.0
                     continue
                 busy = True
-                t = float(_rotation_tangent((aqq - app) / (2.0 * apq)))
+                t = float(_rotation_tangent(np.float64(aqq - app) / (2.0 * apq)))
                 c = 1.0 / math.sqrt(t * t + 1.0)
                 s = t * c
                 tau = s / (1.0 + c)
