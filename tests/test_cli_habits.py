@@ -17,9 +17,9 @@ from typer.testing import CliRunner
 from compliance_synth.cli.main import app
 
 ROOT = Path(__file__).resolve().parent.parent
-COMMANDS = ["serial", "parallel", "verify", "draw", "schema", "batch"]
+COMMANDS = ["serial", "parallel", "verify", "draw", "schema", "batch", "classify"]
 USAGE = {"serial": "[OPTIONS] SPEC", "parallel": "[OPTIONS] SPEC", "verify": "[OPTIONS] MECH...",
-         "draw": "[OPTIONS] MECH", "schema": "[OPTIONS]", "batch": "[OPTIONS] PATH..."}
+         "draw": "[OPTIONS] MECH", "schema": "[OPTIONS]", "batch": "[OPTIONS] PATH...", "classify": "[OPTIONS] SPEC"}
 FLAGS = ["--no-svg", "--quiet", "--verbose", "--help", "--json", "--version"]
 C_GOOD = "compliance: [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]\n"
 
