@@ -94,9 +94,10 @@ class _OneLineErrors(TyperGroup):
 app = typer.Typer(
     name="csynth",
     cls=_OneLineErrors,
-    help="Synthesize planar compliant mechanisms — serial chains of 3 to 8 elastic revolute joints or "
-    "parallel suspensions of 3 to 8 line springs (five by default) — that realize a given compliance or "
-    "stiffness (Huang & Schimmels 2019).",
+    help="Synthesize planar compliant mechanisms — serial chains of 3 to 8 elastic joints (revolute; "
+    "prismatic with types) or parallel suspensions of 3 to 8 springs (line; torsional with types), five "
+    "by default — that realize a given compliance or stiffness (Huang & Schimmels 2019); classify "
+    "planar and spatial (6×6) behaviours.",
     epilog="Example: csynth serial examples/paper-serial.yaml && csynth verify paper-serial.mechanism.yaml",
     no_args_is_help=True,
     add_completion=False,  # csynth's own --install-completion / --show-completion [SHELL] (_root)
@@ -153,9 +154,10 @@ def _root(version: Annotated[bool, typer.Option("--version", "-V", callback=_sho
           show_completion: Annotated[Optional[str], typer.Option(
               "--show-completion", metavar="SHELL", callback=_show_completion,
               is_eager=True, help="Print the completion script for SHELL: " + _COMPLETION_HELP)] = None):
-    """Synthesize planar compliant mechanisms — serial chains of 3 to 8 elastic revolute joints or
-    parallel suspensions of 3 to 8 line springs (five by default) — that realize a given compliance
-    or stiffness (Huang & Schimmels 2019)."""
+    """Synthesize planar compliant mechanisms — serial chains of 3 to 8 elastic joints (revolute;
+    prismatic with types) or parallel suspensions of 3 to 8 springs (line; torsional with types),
+    five by default — that realize a given compliance or stiffness (Huang & Schimmels 2019);
+    classify planar and spatial (6×6) behaviours."""
 
 
 def _command(example: str):
