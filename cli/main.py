@@ -161,8 +161,12 @@ def _root(version: Annotated[bool, typer.Option("--version", "-V", callback=_sho
 
 
 def _command(example: str):
-    """A command with one example in its help epilog."""
-    return app.command(cls=_Command, epilog=f"Example: {example}")
+    """A command with one example in its help epilog; its docstring is its help, one paragraph (the
+    help panels would keep the docstring's line breaks)."""
+    def register(command):
+        return app.command(cls=_Command, epilog=f"Example: {example}",
+                           help=" ".join((command.__doc__ or "").split()))(command)
+    return register
 
 
 SpecArg = Annotated[Path, typer.Argument(help="Spec file (YAML).", show_default=False, readable=False,
@@ -391,11 +395,11 @@ def _synthesis_command(kind: str, example: str, doc: str):
 
 
 serial = _synthesis_command("serial", "csynth serial examples/paper-serial.yaml -o chain.mechanism.yaml", """\
-Synthesize a serial mechanism of revolute joints (five unless the spec or --components says
-    otherwise) realizing the spec's compliance.""")
+Synthesize a serial mechanism of revolute joints (prismatic ones too with types; five unless the
+    spec or --components says otherwise) realizing the spec's compliance.""")
 parallel = _synthesis_command("parallel", "csynth parallel examples/paper-parallel.yaml --no-svg", """\
-Synthesize a parallel mechanism of line springs (five unless the spec or --components says
-    otherwise) realizing the spec's stiffness.""")
+Synthesize a parallel mechanism of line springs (torsional ones too with types; five unless the
+    spec or --components says otherwise) realizing the spec's stiffness.""")
 
 
 @_command("csynth verify chain.mechanism.yaml other.mechanism.yaml --json")
