@@ -454,7 +454,7 @@ def bench_components(count):
                     W = r.positions if kind == "serial" else np.concatenate([r.points, r.directions], axis=-1)
                     form = DUAL[kind].form
                     eps = exact_error(M, form, achieved_exact_matrix(DUAL[kind], W, r.values), form)
-                    ok += bool(eps <= float(r.tau[0]) and np.all(r.values > 0))
+                    ok += bool(eps <= float(r.tau) and np.all(r.values > 0))
             out.append({"kind": kind, "n": n, "k": n - 3, "count": count, "realized": ok,
                         "median_ms": 1e3 * statistics.median(times), "p95_ms": 1e3 * percentile(times, 95)})
             log(f"  {kind} n={n}: {ok}/{count} realized, median {out[-1]['median_ms']:.2f} ms")
