@@ -492,11 +492,11 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
 
 
 @_command("csynth schema --out schemas")
-def schema(out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Folder for spec.schema.json "
-                                                       "and mechanism.schema.json (default: print one JSON "
-                                                       "object on stdout).")] = None,
+def schema(out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", help="Folder for spec.schema.json, "
+                                                       "mechanism.schema.json and spatial_mechanism.schema.json "
+                                                       "(default: print one JSON object on stdout).")] = None,
            quiet: QuietOpt = False):
-    """Export the JSON Schemas of the spec and mechanism files."""
+    """Export the JSON Schemas of the spec, mechanism and spatial mechanism files."""
     import json
 
     from compliance_synth.schemas.export import json_schemas  # start-up: only this command loads it
@@ -519,7 +519,8 @@ def schema(out: Annotated[Optional[Path], typer.Option("--out", metavar="DIR", h
     except OutputError as exc:
         _fail(str(exc), 2)
     if not quiet:
-        typer.echo(f"wrote {out / 'spec.schema.json'} and {out / 'mechanism.schema.json'}")
+        typer.echo(f"wrote {out / 'spec.schema.json'}, {out / 'mechanism.schema.json'} and "
+                   f"{out / 'spatial_mechanism.schema.json'}")
 
 
 @_command("csynth batch examples --out out --junit out/junit.xml --report out/report.json")

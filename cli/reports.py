@@ -10,12 +10,14 @@ import typer
 from compliance_synth.behaviour.deviation import bound_text, worst_text
 from compliance_synth.errors import CsynthError
 from compliance_synth.schemas.atomic import OutputError, write_atomically
-from compliance_synth.schemas.mechanism import load_mechanism
+from compliance_synth.schemas.mechanism import load_any_mechanism, load_mechanism
 from compliance_synth.service.refit import refit_mechanism
 from compliance_synth.service.verify import verification_report_of
+from compliance_synth.service.verify6 import verify_spatial
+from compliance_synth.spatial.mechanism6 import SpatialMechanism
 from compliance_synth.tolerances import REACH_LIMIT
 from compliance_synth.verification.diagnosis import displacement_text
-from compliance_synth.verification.report import RefitRecord, report_json
+from compliance_synth.verification.report import RefitRecord, json_safe, report_json
 
 from .output_names import stem_of
 
@@ -52,6 +54,11 @@ def verify_files(paths, tol, as_json, round_digits=3, quiet=False, within=None) 
         if mech is None:  # unreadable or invalid: its line is on stderr, its entry says so
             reports.append(report)
             continue
+        if isinstance(mech, SpatialMechanism):  # a spatial file's report is its own (docs/verify-json.md)
+            reports.append(json_safe(report))
+            if not as_json and not quiet:
+                _print_spatial(report)
+            continue
         reports.append(report_json(report))
         if not as_json and not quiet:
             _print(report, mech)
@@ -63,13 +70,13 @@ def verify_files(paths, tol, as_json, round_digits=3, quiet=False, within=None) 
     return worst
 
 
-def _verify_one(path, tol, round_digits, within=None):
+def _verify_one(path, tol, round_digits, within=None, spatial=True):
     """``(exit code, mechanism, report)``: the report a
     :class:`~compliance_synth.verification.report.VerificationReport`; an error is printed here
     (one line) and gives the mechanism None and the entry ``{file, error, exit_code}``."""
 
     try:
-        mech, report = _verify_report(path, tol, round_digits, within)
+        mech, report = _verify_report(path, tol, round_digits, within, spatial)
     except CsynthError as exc:
         lines = [line if line.startswith(str(path)) else f"{path}: {line}" for line in str(exc).splitlines()]
         for line in lines:
@@ -81,6 +88,8 @@ def _verify_one(path, tol, round_digits, within=None):
         line = f"{path}: the mechanism cannot be judged numerically ({type(exc).__name__}: {exc})"
         typer.echo(line, err=True)
         return 2, None, _unreadable(path, [line], 2)
+    if isinstance(mech, SpatialMechanism):
+        return (0 if report["realized"] else 1), mech, report
     report = replace(report, file=str(path), units=dict(mech.units) if mech.units else None)
     if within is not None:
         return (0 if report.within.holds else 1), mech, report
@@ -93,11 +102,41 @@ def _unreadable(path, lines, code):
     return {"file": str(path), "error": " ".join(ln.removeprefix(prefix) for ln in lines), "exit_code": code}
 
 
-def _verify_report(path, tol, round_digits, within=None):
-    """The loaded mechanism and its typed report with the file layer's blocks."""
+def _verify_report(path, tol, round_digits, within=None, spatial=True):
+    """The loaded mechanism and its typed report with the file layer's blocks (a spatial file's:
+    its report dict, unless ``spatial`` is false, when it is refused as :func:`load_mechanism` does)."""
 
-    mech = load_mechanism(path)
+    mech = load_any_mechanism(path) if spatial else load_mechanism(path)
+    if isinstance(mech, SpatialMechanism):
+        if within is not None:
+            raise CsynthError(f"{path}: --within: not for spatial mechanism files yet (the deviation is planar)",
+                              "within")
+        return mech, verify_spatial(mech, tol)
     return mech, verification_report_of(mech, tol=tol, round_digits=round_digits, within=within)
+
+
+def _print_spatial(report):
+    """The human report of a spatial file: the verdict with ε and τ, the degeneracy and reach, then
+    one line per element."""
+    verdict = "REALIZED" if report["realized"] else "NOT REALIZED"
+    n = len(report["elements"])
+    what = "joints" if report["mechanism"] == "serial" else "springs"
+    eps, tau = report["epsilon"], report["tolerance"]
+    rel = "≤" if eps is not None and eps <= tau else ">"
+    name = "τ" if report["tolerance_source"] == "tau" else "--tol"
+    typer.echo(f"{report['file']}: {verdict} (spatial {report['mechanism']}, {n} {what}, target {report['form']} "
+               f"of rank {report['rank']}): ε = {_num(eps, '.3e')} {rel} {name} = {tau:.3e}")
+    for reason in report["reasons"]:
+        if not reason.startswith("ε ="):
+            typer.echo(f"  {reason}")
+    reach = report["largest_reach"]
+    typer.echo(f"  degeneracy {_num(report['degeneracy'], '.3e')}; largest reach "
+               f"{_num(reach, '.4g')}{' ℓ₆' if reach is not None else ''} (limit {report['reach_limit']:.0e})")
+    for e in report["elements"]:
+        pitch = "" if e["pitch"] is None else f", pitch {e['pitch']:.6g}"
+        reach = "" if e["reach"] is None else f", reach {e['reach']:.4g} ℓ₆"
+        off = "" if e["attachment_offset"] is None else f", attachments {e['attachment_offset']:.2e} off the axis"
+        typer.echo(f"  {e['name']}: {e['type']} {_num(e['value'], '.10g')}{pitch}{reach}{off}")
 
 
 def _print_within(report):
@@ -298,7 +337,7 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
     if output is None:
         stem = "stdin" if str(path) == "-" else stem_of(Path(path).name)
         output = (Path(".") if str(path) == "-" else Path(path).parent) / f"{stem}.refit.mechanism.yaml"
-    code, mech, report = _verify_one(path, tol, round_digits)
+    code, mech, report = _verify_one(path, tol, round_digits, spatial=False)  # no refit of spatial files yet
     if mech is None:  # unreadable or invalid: its line is on stderr; --json prints its entry
         if as_json:
             typer.echo(json.dumps(report, indent=2, allow_nan=False))

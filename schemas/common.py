@@ -15,7 +15,7 @@ from compliance_synth.errors import CsynthError
 
 from .yaml_loader import Underflow
 
-__all__ = ["Number", "Point", "Row", "Matrix", "matrix_rows", "Strict", "SchemaError", "format_validation_error", "one_line"]
+__all__ = ["Number", "number", "Point", "Row", "Matrix", "matrix_rows", "Strict", "SchemaError", "format_validation_error", "one_line"]
 
 
 def _number(value):
@@ -34,6 +34,12 @@ def _number(value):
 
 
 Number = Annotated[float, BeforeValidator(_number), WithJsonSchema({"type": "number"})]
+
+
+def number(value):
+    """A finite YAML number as a float, or ValueError: :data:`Number`'s check, for validators of
+    other shapes (the spatial file's 3-vectors and 6×6 matrices)."""
+    return _number(value)
 
 
 def _pair(value):

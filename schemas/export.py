@@ -1,8 +1,9 @@
-"""JSON Schemas of the spec and mechanism files, exported from the pydantic models, with a
+"""JSON Schemas of the spec, mechanism and spatial mechanism files, exported from the pydantic models, with a
 description and an example for every top-level key (what an editor shows; docs/formats.md)."""
 from __future__ import annotations
 
 from .mechanism import MechanismFile
+from .spatial_mechanism import SpatialMechanismFile
 from .spec import ParallelSpec, SerialSpec
 
 __all__ = ["json_schemas"]
@@ -77,6 +78,25 @@ _MECHANISM_KEYS = {
 }
 
 
+_SPATIAL_KEYS = {
+    "space": ("spatial: a 6x6 target and elements in space (docs/formats.md, \"Spatial mechanism files\")",
+              "spatial"),
+    "mechanism": ("serial (joints: C = Σ c t tᵀ) or parallel (springs: K = Σ k w wᵀ)", "parallel"),
+    "units": ("names of the length and force units (information; the values are in them)",
+              {"length": "m", "force": "N"}),
+    "target": ("the 6x6 target, compliance (twists [v; ω]) or stiffness (wrenches [f; m]), and an optional rank",
+               {"stiffness": [[1, 0, 0, 0, 0, 0], [0, 1, 0, 0, 0, 0], [0, 0, 1, 0, 0, 0], [0, 0, 0, 1, 0, 0],
+                              [0, 0, 0, 0, 1, 0], [0, 0, 0, 0, 0, 1]]}),
+    "joints": ("serial: 1 to 12 joints, each {name, type: revolute|prismatic|helical, point (not prismatic), "
+               "axis, pitch (helical), compliance}", [{"name": "J1", "type": "revolute", "point": [0, 0, 0],
+                                                       "axis": [0, 0, 1], "compliance": 0.1}]),
+    "springs": ("parallel: 1 to 12 springs, each {name, type: line|torsional|screw, point (not torsional), "
+                "direction, pitch (screw), stiffness, attachments (line, screw)}",
+                [{"name": "S1", "type": "line", "point": [0, 0, 0], "direction": [1, 0, 0], "stiffness": 2000}]),
+    "written_by": ("the csynth that wrote the file", "csynth 0.1.0"),
+}
+
+
 def _describe(schema: dict, keys: dict) -> dict:
     for key, (description, example) in keys.items():
         prop = schema.get("properties", {}).get(key)
@@ -87,7 +107,8 @@ def _describe(schema: dict, keys: dict) -> dict:
 
 
 def json_schemas() -> dict:
-    """The JSON Schemas of the two file formats (``csynth schema`` writes them to ``schemas/``).
+    """The JSON Schemas of the three file formats: specs, (planar) mechanism files and spatial
+    mechanism files (``csynth schema`` writes them to ``schemas/``).
 
     A spec is a serial or a parallel one; one without ``mechanism:`` and ``fixed:`` is both (the
     command decides), hence ``anyOf``.
@@ -95,13 +116,13 @@ def json_schemas() -> dict:
     Returns
     -------
     dict
-        ``{"spec": ..., "mechanism": ...}``: draft 2020-12 schemas as plain data.
+        ``{"spec": ..., "mechanism": ..., "spatial_mechanism": ...}``: draft 2020-12 schemas as plain data.
 
     Examples
     --------
     >>> s = json_schemas()
     >>> sorted(s), len(s["spec"]["anyOf"]), s["mechanism"]["title"]
-    (['mechanism', 'spec'], 2, 'csynth mechanism')
+    (['mechanism', 'spatial_mechanism', 'spec'], 2, 'csynth mechanism')
     """
     kinds = [_describe(model.model_json_schema(ref_template="#/$defs/{model}"), _SPEC_KEYS)
              for model in (SerialSpec, ParallelSpec)]
@@ -115,4 +136,9 @@ def json_schemas() -> dict:
     mech["$schema"] = "https://json-schema.org/draft/2020-12/schema"
     mech["title"] = "csynth mechanism"
     mech["description"] = "A csynth mechanism file: the mechanism, its target and how well it realizes it"
-    return {"spec": spec, "mechanism": mech}
+    spatial = _describe(SpatialMechanismFile.model_json_schema(), _SPATIAL_KEYS)
+    spatial["$schema"] = "https://json-schema.org/draft/2020-12/schema"
+    spatial["title"] = "csynth spatial mechanism"
+    spatial["description"] = ("A csynth spatial mechanism file: a 6x6 target and the joints or springs in space "
+                              "that realize it (docs/formats.md)")
+    return {"spec": spec, "mechanism": mech, "spatial_mechanism": spatial}

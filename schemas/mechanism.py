@@ -25,11 +25,12 @@ from compliance_synth.errors import SpecError
 from .common import Direction as NonZero
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
 from .document import TYPED_FORMAT
+from .spatial_mechanism import validate_spatial_mechanism
 from .spec import (MAX_COMPONENTS, MIN_COMPONENTS, SETTINGS_AS_GIVEN, ParallelSpec, PrincipalForm, SerialSpec,
                    Units, Workspace)
 from .yaml_loader import YamlLoadError, load_yaml_file
 
-__all__ = ["MechanismFile", "load_mechanism", "validate_mechanism", "mechanism_of"]
+__all__ = ["MechanismFile", "load_mechanism", "load_any_mechanism", "validate_mechanism", "mechanism_of"]
 
 
 class Target(Strict):
@@ -525,6 +526,33 @@ def load_mechanism(path):
         (:func:`validate_mechanism`); exit 2.
     """
     source = str(path)
+    data = _read(path)
+    if _is_spatial(data):
+        raise SchemaError(f"{source}: a spatial mechanism file (`space: spatial`): only `csynth verify` reads "
+                          "it so far (no refit, drawing or rounding of spatial mechanisms yet)")
+    return validate_mechanism(data, source)
+
+
+def load_any_mechanism(path):
+    """Read a planar or a spatial mechanism file: a
+    :class:`~compliance_synth.design.mechanism.Mechanism` as :func:`load_mechanism` gives it, or
+    (``space: spatial``) a :class:`~compliance_synth.spatial.mechanism6.SpatialMechanism`
+    (:func:`~schemas.spatial_mechanism.validate_spatial_mechanism`).  Errors as :func:`load_mechanism`'s."""
+    source = str(path)
+    data = _read(path)
+    if _is_spatial(data):
+        return validate_spatial_mechanism(data, source)
+    return validate_mechanism(data, source)
+
+
+def _is_spatial(data):
+    """Whether a loaded document says ``space: spatial``."""
+    return isinstance(data, dict) and data.get("space") == "spatial"
+
+
+def _read(path):
+    """The loaded YAML document of a mechanism file, refusing a spec (:func:`load_mechanism`)."""
+    source = str(path)
     try:
         data = load_yaml_file(path)
     except YamlLoadError as exc:
@@ -536,5 +564,5 @@ def load_mechanism(path):
             how = f"`csynth {kind}`" if kind else "`csynth serial` or `csynth parallel`"
             raise SchemaError(f"{source}: this is a spec (it has `{found}:` and no `target:`), not a "
                               f"mechanism file: {how} synthesizes a mechanism from it")
-    return validate_mechanism(data, source)
+    return data
 

@@ -16,7 +16,7 @@ from conftest import pinned_bytes
 SCHEMAS = Path(__file__).resolve().parent.parent / "schemas"
 
 
-@pytest.mark.parametrize("key", ["spec", "mechanism"])
+@pytest.mark.parametrize("key", ["spec", "mechanism", "spatial_mechanism"])
 @pinned_bytes
 def test_committed_schema_files_are_current(key):
     committed = json.loads((SCHEMAS / f"{key}.schema.json").read_text())
@@ -26,20 +26,21 @@ def test_committed_schema_files_are_current(key):
 def test_schema_command_prints_both():
     res = CliRunner().invoke(app, ["schema"])
     assert res.exit_code == 0
-    assert set(json.loads(res.output)) == {"spec", "mechanism"}
+    assert set(json.loads(res.output)) == {"spec", "mechanism", "spatial_mechanism"}
 
 
 def test_schema_command_writes_files(tmp_path):
     res = CliRunner().invoke(app, ["schema", "--out", str(tmp_path)])
     assert res.exit_code == 0
-    for key in ("spec", "mechanism"):
+    for key in ("spec", "mechanism", "spatial_mechanism"):
         assert json.loads((tmp_path / f"{key}.schema.json").read_text()) == json_schemas()[key]
 
 
 def test_schema_command_makes_its_folder_and_refuses_a_file(tmp_path):
     res = CliRunner().invoke(app, ["schema", "--out", str(tmp_path / "new" / "schemas")])
     assert res.exit_code == 0, res.output
-    assert sorted(os.listdir(tmp_path / "new" / "schemas")) == ["mechanism.schema.json", "spec.schema.json"]
+    assert sorted(os.listdir(tmp_path / "new" / "schemas")) == ["mechanism.schema.json", "spatial_mechanism.schema.json",
+                                                                   "spec.schema.json"]
     (tmp_path / "plain").write_text("a file\n")
     for out in (tmp_path / "plain", tmp_path / "plain" / "below"):
         res = CliRunner().invoke(app, ["schema", "--out", str(out)])

@@ -20,7 +20,8 @@ from compliance_synth.errors import SpecError
 from compliance_synth.numerics.jacobi import svd_jacobi
 from compliance_synth.numerics.linalgn import matmul_n
 from compliance_synth.spatial.classify import Side, classify_side, q_matrix, sides
-from compliance_synth.spatial.screws6 import cross, line_spring, prismatic_joint, revolute_joint, torsional_spring
+from compliance_synth.spatial.screws6 import (cross, helical_joint, line_spring, prismatic_joint, revolute_joint,
+                                              screw_spring, torsional_spring)
 from compliance_synth.spatial.target6 import Target6
 from compliance_synth.tolerances import SPATIAL_AT_INFINITY
 
@@ -29,14 +30,16 @@ __all__ = ["Element6", "zero_diagonal", "line_elements", "screws_of", "matrix_of
 
 @dataclass(frozen=True)
 class Element6:
-    """One element of the O1 construction: ``kind`` line / torsional (springs) or revolute /
-    prismatic (joints); ``value`` k or c; ``axis`` a unit vector; ``point`` on the axis nearest the
-    origin (None for torsional and prismatic)."""
+    """One spatial element: ``kind`` line / torsional / screw (springs) or revolute / prismatic /
+    helical (joints; the O1 construction makes the first two of each); ``value`` k or c; ``axis`` a
+    unit vector; ``point`` on the axis (the O1 construction's: nearest the origin; None for
+    torsional and prismatic); ``pitch`` h of a screw spring or helical joint (0 otherwise)."""
 
     kind: str
     value: float
     axis: tuple
     point: tuple | None
+    pitch: float = 0.0
 
 
 def zero_diagonal(P):
@@ -144,15 +147,20 @@ def line_elements(target: Target6, kind: str = None):
 
 
 def screws_of(elements):
-    """The unit screws of elements (the definitions' table), one row each."""
+    """The unit screws of elements (the definitions' table), one row each (screw springs and
+    helical joints with their pitch)."""
     rows = []
     for e in elements:
         if e.kind == "line":
             rows.append(line_spring(e.axis, e.point))
         elif e.kind == "torsional":
             rows.append(torsional_spring(e.axis))
+        elif e.kind == "screw":
+            rows.append(screw_spring(e.axis, e.point, e.pitch))
         elif e.kind == "revolute":
             rows.append(revolute_joint(e.axis, e.point))
+        elif e.kind == "helical":
+            rows.append(helical_joint(e.axis, e.point, e.pitch))
         else:
             rows.append(prismatic_joint(e.axis))
     return np.array(rows).reshape(-1, 6)
@@ -176,6 +184,8 @@ def degeneracy6(target: Target6, elements, kind: str = None):
     Y = matmul_n(side.factor_pinv, X.T).T  # F⁺x, one row each
     Y = Y / np.sqrt(np.sum(Y * Y, axis=1))[:, None]
     r = Y.shape[1]
+    if len(elements) < r:  # fewer elements than the rank span no r-space: degenerate
+        return 0.0
     worst = math.inf
     for subset in itertools.combinations(range(len(elements)), r):
         s = svd_jacobi(Y[list(subset)])[1]

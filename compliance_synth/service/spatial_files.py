@@ -1,0 +1,82 @@
+"""Spatial mechanism files without synthesis (docs/formats.md, "Spatial mechanism files"): the O1
+construction (``compliance_synth.spatial.lines.line_elements``) of a trace-zero 6×6 target written
+as a file, line and torsional springs (parallel) or revolute and prismatic joints (serial, the
+dual).  Synthesis proper (choices among realizations, fixed elements, screw elements) is not here.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from compliance_synth.errors import CsynthError
+from compliance_synth.schemas.atomic import write_atomically
+from compliance_synth.schemas.yaml_writer import dump_yaml
+from compliance_synth.spatial.lines import line_elements
+from compliance_synth.spatial.target6 import target6
+
+__all__ = ["spatial_document", "write_spatial_mechanism"]
+
+
+def _floats(v):
+    return [float(x) for x in v]
+
+
+def spatial_document(matrix, form, mechanism, units=None, rank=None, attachments=True) -> dict:
+    """The spatial mechanism document (plain data, as ``dump_yaml`` writes it) of the O1 construction
+    on a 6×6 target.
+
+    Parameters
+    ----------
+    matrix : (6, 6) array_like
+        The target as given (written to ``target`` as is).
+    form : "compliance" or "stiffness"
+    mechanism : "parallel" (springs) or "serial" (joints)
+    units : dict, optional
+        ``{length, force}``.
+    rank : int, optional
+        A declared rank (the mechanism's own form only).
+    attachments : bool
+        Give each line spring attachment points ℓ₆/2 either side of its point (positive definite
+        targets).
+
+    Raises
+    ------
+    SpecError
+        The target is invalid or not realizable by line elements on that side (O1).
+    """
+    if mechanism not in ("serial", "parallel"):
+        raise CsynthError(f"mechanism must be serial or parallel, got {mechanism!r}", "mechanism")
+    M = np.asarray(matrix, float)
+    target = target6(M, form, rank)
+    elements, _ = line_elements(target, mechanism)
+    doc = {"space": "spatial", "mechanism": mechanism}
+    if units:
+        doc["units"] = dict(units)
+    doc["target"] = {form: [_floats(row) for row in M]}
+    if rank is not None:
+        doc["target"]["rank"] = int(rank)
+    items = []
+    prefix = "S" if mechanism == "parallel" else "J"
+    for k, e in enumerate(elements, start=1):
+        item = {"name": f"{prefix}{k}", "type": e.kind}
+        if e.point is not None:
+            item["point"] = _floats(e.point)
+        if mechanism == "parallel":
+            item["direction"] = _floats(e.axis)
+            item["stiffness"] = float(e.value)
+            if attachments and e.kind == "line" and target.ell is not None:
+                half = 0.5 * target.ell
+                item["attachments"] = [[p - half * a for p, a in zip(e.point, e.axis)],
+                                       [p + half * a for p, a in zip(e.point, e.axis)]]
+        else:
+            item["axis"] = _floats(e.axis)
+            item["compliance"] = float(e.value)
+        items.append(item)
+    doc["springs" if mechanism == "parallel" else "joints"] = items
+    return doc
+
+
+def write_spatial_mechanism(path, matrix, form, mechanism, units=None, rank=None, attachments=True) -> dict:
+    """Write :func:`spatial_document` to ``path`` (atomically) and return the document."""
+    doc = spatial_document(matrix, form, mechanism, units, rank, attachments)
+    write_atomically({path: dump_yaml(doc)})
+    return doc

@@ -1,0 +1,131 @@
+"""``csynth verify`` of a spatial mechanism file (docs/formats.md, "Spatial mechanism files";
+docs/verify-json.md, "Spatial files"): ε from the numbers as written, τ, the values' signs, the
+attachments, the degeneracy and the reach (docs/definitions.md, "Spatial behaviours (6×6)").
+
+The achieved matrix ``M̂ = Σ vᵢ xᵢxᵢᵀ`` (xᵢ the unit screws of the definitions' table, computed
+elementwise in floats from the written point, axis and pitch) and the difference ``M̂ − M`` are
+formed exactly (``fractions.Fraction``) and rounded once; ``ε = ‖F⁺ (M̂ − M) F⁺ᵀ‖₂`` with the
+portable congruence and Jacobi norm.
+"""
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import numpy as np
+
+from compliance_synth.errors import CsynthError
+from compliance_synth.numerics.linalgn import congruence_n, sym_norm_n
+from compliance_synth.spatial.classify import sides
+from compliance_synth.spatial.lines import degeneracy6, reach6, screws_of
+from compliance_synth.spatial.mechanism6 import SpatialMechanism
+from compliance_synth.spatial.screws6 import cross
+from compliance_synth.tolerances import INCIDENCE_TOL, REACH_LIMIT
+
+__all__ = ["verify_spatial", "SPATIAL_KEYS", "SPATIAL_ELEMENT_KEYS", "exact_difference"]
+
+# docs/verify-json.md, "Spatial files": the keys of the report, and of each entry of ``elements``
+SPATIAL_KEYS = ("file", "space", "mechanism", "form", "units", "rank", "realized", "epsilon", "tolerance",
+                "tolerance_source", "smallest_value", "attachments_on_axes", "degeneracy", "largest_reach",
+                "reach_limit", "reasons", "achieved", "elements")
+SPATIAL_ELEMENT_KEYS = ("name", "type", "value", "pitch", "reach", "attachment_offset")
+
+
+def exact_difference(values, screws, reference):
+    """``(M̂, M̂ − M)`` as floats: ``M̂ = Σ vᵢ xᵢxᵢᵀ`` and its difference from ``reference`` summed
+    exactly (each entry a Fraction of the floats given) and rounded once."""
+    n = len(values)
+    V = [Fraction(float(v)) for v in values]
+    X = [[Fraction(float(c)) for c in row] for row in np.asarray(screws, float).reshape(n, 6)]
+    achieved = np.zeros((6, 6))
+    delta = np.zeros((6, 6))
+    for i in range(6):
+        for j in range(i, 6):
+            s = sum((V[k] * X[k][i] * X[k][j] for k in range(n)), Fraction(0))
+            achieved[i, j] = achieved[j, i] = float(s)
+            delta[i, j] = delta[j, i] = float(s - Fraction(float(reference[i, j])))
+    return achieved, delta
+
+
+def _offset(element, attachment):
+    """The distance of a point from an element's axis."""
+    d = cross(np.asarray(attachment, float) - np.asarray(element.point, float), np.asarray(element.axis, float))
+    return math.sqrt(float(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]))
+
+
+def verify_spatial(mech: SpatialMechanism, tol=None) -> dict:
+    """Judge a spatial mechanism against its target from its numbers as written.
+
+    Parameters
+    ----------
+    mech : SpatialMechanism
+        As read (``schemas.mechanism.load_any_mechanism``).
+    tol : float, optional
+        Tolerance on ε instead of τ.
+
+    Returns
+    -------
+    dict
+        The report with :data:`SPATIAL_KEYS` (``file`` the mechanism's source); realized iff
+        ε ≤ τ (or ``tol``), every value ≥ 0 and every attachment on its axis.
+
+    Raises
+    ------
+    CsynthError
+        ``tol`` not finite and positive, or the mechanism's side does not exist (exit 2).
+    """
+    if tol is not None and not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
+        raise CsynthError("--tol must be a finite positive number", "tol")
+    target, kind = mech.target, mech.mechanism
+    side = sides(target)[kind]
+    if side is None:
+        raise CsynthError(f"{mech.source}: target: a target of rank {target.rank} has no {mech.form} (a {kind} "
+                          f"mechanism needs its {mech.form})", "target")
+    elements = list(mech.elements)
+    screws = screws_of(elements)
+    with np.errstate(all="ignore"):
+        achieved, delta = exact_difference([e.value for e in elements], screws, side.matrix)
+        if np.all(np.isfinite(delta)):
+            epsilon = float(sym_norm_n(congruence_n(side.factor_pinv, delta)))
+        else:
+            epsilon = math.inf
+        degeneracy = float(degeneracy6(target, elements, kind))
+        reaches = [reach6(target, e) for e in elements]
+    tolerance = float(target.tau) if tol is None else float(tol)
+    values = [e.value for e in elements]
+    smallest = min(values)
+    offsets, on_axes = [], None
+    for e, pair in zip(elements, mech.attachments):
+        if pair is None:
+            offsets.append(None)
+            continue
+        scale = target.ell if target.ell is not None else math.dist(pair[0], pair[1])
+        off = max(_offset(e, pair[0]), _offset(e, pair[1]))
+        offsets.append(off)
+        ok = off <= INCIDENCE_TOL * scale
+        on_axes = ok if on_axes is None else (on_axes and ok)
+    reasons = []
+    if not epsilon <= tolerance:
+        reasons.append(f"ε = {epsilon:.3e} > τ = {tolerance:.3e}" if tol is None else
+                       f"ε = {epsilon:.3e} > --tol {tolerance:.3e}")
+    negative = [n for n, v in zip(mech.names, values) if v < 0]
+    if negative:
+        reasons.append(f"negative value: {', '.join(negative)}")
+    off_names = [n for n, e, o, p in zip(mech.names, elements, offsets, mech.attachments)
+                 if p is not None and not o <= INCIDENCE_TOL * (target.ell if target.ell is not None
+                                                                 else math.dist(p[0], p[1]))]
+    if off_names:
+        reasons.append(f"attachments off their axis: {', '.join(off_names)}")
+    finite_reach = [r for r in reaches if r is not None]
+    return {
+        "file": mech.source, "space": "spatial", "mechanism": kind, "form": mech.form, "units": mech.units,
+        "rank": target.rank, "realized": not reasons, "epsilon": epsilon, "tolerance": tolerance,
+        "tolerance_source": "tau" if tol is None else "tol", "smallest_value": float(smallest),
+        "attachments_on_axes": on_axes, "degeneracy": degeneracy,
+        "largest_reach": max(finite_reach) if finite_reach else None, "reach_limit": REACH_LIMIT,
+        "reasons": reasons, "achieved": [[float(v) for v in row] for row in achieved],
+        "elements": [{"name": n, "type": e.kind, "value": e.value,
+                      "pitch": e.pitch if e.kind in ("screw", "helical") else None, "reach": r,
+                      "attachment_offset": o}
+                     for n, e, r, o in zip(mech.names, elements, reaches, offsets)],
+    }

@@ -1,0 +1,411 @@
+"""Spatial mechanism files (docs/formats.md, "Spatial mechanism files") and ``csynth verify`` on them
+(docs/verify-json.md, "Spatial files"): realizing files from seeded trace-zero targets verify with
+ε ≤ τ, ε recomputed independently (numpy, from the YAML numbers) agrees, tampered files are refused
+(exit 1), invalid files exit 2 naming the field."""
+from __future__ import annotations
+
+import copy
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from typer.testing import CliRunner
+
+from compliance_synth.cli.main import app
+from compliance_synth.schemas.mechanism import load_mechanism
+from compliance_synth.schemas.yaml_writer import dump_yaml
+from compliance_synth.service.spatial_files import spatial_document, write_spatial_mechanism
+from compliance_synth.service.verify6 import SPATIAL_ELEMENT_KEYS, SPATIAL_KEYS
+from compliance_synth.spatial.classify import classify6
+from compliance_synth.spatial.target6 import target6
+
+ROOT = Path(__file__).resolve().parents[1]
+U = 2.0 ** -53
+MEASURED = {}
+
+
+# --- independent helpers (numpy) ------------------------------------------------------------------
+
+def np_unit(v):
+    v = np.asarray(v, float)
+    return v / np.linalg.norm(v)
+
+
+def np_screw(item, serial):
+    """The unit screw of a file's element, from its numbers (the definitions' table)."""
+    axis = np_unit(item["axis"] if serial else item["direction"])
+    kind = item["type"]
+    if kind in ("prismatic", "torsional"):
+        return np.concatenate([axis, np.zeros(3)]) if serial else np.concatenate([np.zeros(3), axis])
+    r = np.asarray(item["point"], float)
+    moment = np.cross(r, axis) + item.get("pitch", 0.0) * axis
+    return np.concatenate([moment, axis]) if serial else np.concatenate([axis, moment])
+
+
+def np_epsilon_of(doc):
+    """ε = ‖L⁻¹(M̂ − M)L⁻ᵀ‖₂ from a document's numbers (numpy; the target in the mechanism's form)."""
+    serial = doc["mechanism"] == "serial"
+    (form, M), = ((k, v) for k, v in doc["target"].items() if k in ("compliance", "stiffness"))
+    M = np.asarray(M, float)
+    M = 0.5 * (M + M.T)
+    if form != ("compliance" if serial else "stiffness"):
+        M = np.linalg.inv(M)
+    items = doc["joints"] if serial else doc["springs"]
+    M_hat = sum(float(i["compliance" if serial else "stiffness"]) * np.outer(np_screw(i, serial), np_screw(i, serial))
+                for i in items)
+    L = np.linalg.cholesky(M)
+    X = np.linalg.solve(L, np.linalg.solve(L, M_hat - M).T)
+    return float(np.linalg.norm(0.5 * (X + X.T), 2))
+
+
+def random_rotation(rng):
+    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
+    return q * np.sign(np.diag(r))
+
+
+def np_line(n, r):
+    n = np_unit(n)
+    return np.concatenate([n, np.cross(r, n)])
+
+
+def np_ell(C):
+    D = C[:3, :3] - C[:3, 3:] @ np.linalg.solve(C[3:, 3:], C[3:, :3])
+    return float(np.sqrt(np.trace(D) / np.trace(C[3:, 3:])))
+
+
+def line_sum(rng):
+    """A random trace-zero positive definite 6×6: 6..10 lines (up to two at infinity), moved up to
+    30 ℓ₆ from the origin, units 10^±3; as a stiffness (lines [n; r × n]) — its block swap is a
+    compliance of revolute and prismatic joints."""
+    n = int(rng.integers(6, 11))
+    W = []
+    for i in range(n):
+        if i < 2 and rng.random() < 0.5:
+            W.append(np.concatenate([np.zeros(3), np_unit(rng.normal(size=3))]))
+        else:
+            W.append(np_line(rng.normal(size=3), rng.normal(size=3)))
+    k = 10.0 ** rng.uniform(-1, 1, n)
+    K = sum(k[i] * np.outer(W[i], W[i]) for i in range(n))
+    p = rng.normal(size=3)
+    p *= 30 * np_ell(np.linalg.inv(K)) * rng.random() / np.linalg.norm(p)
+    R, P = random_rotation(rng), np.array([[0, -p[2], p[1]], [p[2], 0, -p[0]], [-p[1], p[0], 0]])
+    Y = np.zeros((6, 6))
+    Y[:3, :3] = Y[3:, 3:] = R
+    Y[3:, :3] = P @ R
+    K = Y @ K @ Y.T
+    s, a = 10.0 ** rng.uniform(-3, 3), 10.0 ** rng.uniform(-3, 3)
+    d = np.array([1, 1, 1, s, s, s])
+    return a * K * d[:, None] * d[None, :]
+
+
+def trace_zero_target(rng):
+    """``(matrix, form, mechanism)``: half line sums, half the nearest line-element target (O2) of a
+    random positive definite matrix; a quarter of each written as a serial file (the block swap)."""
+    if rng.random() < 0.5:
+        K = line_sum(rng)
+    else:
+        A = rng.normal(size=(6, 6))
+        K = classify6(target6(A @ A.T + 0.1 * np.eye(6), "stiffness"))["parallel"].nearest
+    if rng.random() < 0.5:
+        swap = [3, 4, 5, 0, 1, 2]
+        return K[np.ix_(swap, swap)], "compliance", "serial"
+    return K, "stiffness", "parallel"
+
+
+def verify_json(path, *extra):
+    res = CliRunner().invoke(app, ["verify", "--json", *extra, str(path)])
+    return res.exit_code, (json.loads(res.stdout) if res.stdout.strip() else None), res
+
+
+def write(tmp_path, doc, name="m.mechanism.yaml"):
+    path = tmp_path / name
+    path.write_text(dump_yaml(doc), encoding="utf-8")
+    return path
+
+
+# --- realizing files -----------------------------------------------------------------------------
+
+def _population(tmp_path, count, seed):
+    rng = np.random.default_rng(seed)
+    worst, worst_ratio, worst_gap = 0.0, 0.0, 0.0
+    for case in range(count):
+        M, form, mechanism = trace_zero_target(rng)
+        path = tmp_path / f"c{case}.mechanism.yaml"
+        write_spatial_mechanism(path, M, form, mechanism)
+        code, report, res = verify_json(path)
+        assert code == 0, (case, res.output)
+        assert report["realized"] and report["epsilon"] <= report["tolerance"]
+        doc = yaml.safe_load(path.read_text())
+        eps_np = np_epsilon_of(doc)
+        assert eps_np <= report["tolerance"], case
+        assert abs(report["epsilon"] - eps_np) <= 1e-2 * report["tolerance"], case
+        worst = max(worst, report["epsilon"])
+        worst_ratio = max(worst_ratio, report["epsilon"] / report["tolerance"])
+        worst_gap = max(worst_gap, abs(report["epsilon"] - eps_np))
+    MEASURED[f"population {count}"] = (worst, worst_ratio, worst_gap)
+    print(f"\n{count} files: worst ε {worst:.2e}, worst ε/τ {worst_ratio:.2e}, worst |ε − ε_numpy| {worst_gap:.2e}")
+    return worst_ratio
+
+
+def test_realizing_files_verify(tmp_path):
+    assert _population(tmp_path, 40, 32) < 1e-2
+
+
+@pytest.mark.slow
+def test_realizing_files_verify_population(tmp_path):
+    assert _population(tmp_path, 1000, 3200) < 1e-2
+
+
+def test_rank_deficient_file_verifies(tmp_path):
+    # three line springs along the axes: a rank-3 stiffness
+    K = np.zeros((6, 6))
+    for n, r, k in (([1, 0, 0], [0, 1, 0], 2.0), ([0, 1, 0], [0, 0, 1], 3.0), ([0, 0, 1], [1, 0, 0], 5.0)):
+        w = np_line(np.array(n, float), np.array(r, float))
+        K += k * np.outer(w, w)
+    path = write(tmp_path, spatial_document(K, "stiffness", "parallel", rank=3))
+    code, report, res = verify_json(path)
+    assert code == 0, res.output
+    assert report["rank"] == 3 and report["degeneracy"] > 0.1
+
+
+def screw_file(rng, serial):
+    """A file written directly from six random screw springs (helical joints) with pitches, and its
+    target their sum: realized to rounding."""
+    items, M = [], np.zeros((6, 6))
+    for k in range(6):
+        axis, point, pitch, value = rng.normal(size=3), rng.normal(size=3), float(rng.normal()), float(10 ** rng.uniform(-1, 1))
+        item = {"name": f"{'J' if serial else 'S'}{k + 1}", "type": "helical" if serial else "screw",
+                "point": [float(v) for v in point], ("axis" if serial else "direction"): [float(v) for v in axis],
+                "pitch": pitch, ("compliance" if serial else "stiffness"): value}
+        x = np_screw(item, serial)
+        M += value * np.outer(x, x)
+        items.append(item)
+    form = "compliance" if serial else "stiffness"
+    return {"space": "spatial", "mechanism": "serial" if serial else "parallel",
+            "target": {form: [[float(v) for v in row] for row in M]}, ("joints" if serial else "springs"): items}
+
+
+@pytest.mark.parametrize("serial", [False, True])
+def test_screw_elements_verify_and_a_changed_pitch_is_refused(tmp_path, serial):
+    rng = np.random.default_rng(7 + serial)
+    for case in range(10):
+        doc = screw_file(rng, serial)
+        code, report, res = verify_json(write(tmp_path, doc))
+        assert code == 0, res.output
+        assert abs(report["epsilon"] - np_epsilon_of(doc)) <= 1e-2 * report["tolerance"]
+        bad = copy.deepcopy(doc)
+        item = bad["joints" if serial else "springs"][case % 6]
+        item["pitch"] += 1e-3 * (1 + abs(item["pitch"]))
+        code, report, res = verify_json(write(tmp_path, bad))
+        assert code == 1 and report["epsilon"] > report["tolerance"], res.output
+        assert report["epsilon"] == pytest.approx(np_epsilon_of(bad), rel=1e-6)
+
+
+def test_rcc_example_is_realized_and_its_file_is_current(tmp_path):
+    spec = yaml.safe_load((ROOT / "docs/spatial/rcc.yaml").read_text())
+    committed = ROOT / "docs/spatial/rcc.mechanism.yaml"
+    assert yaml.safe_load(committed.read_text()) == spatial_document(spec["stiffness"], "stiffness", "parallel",
+                                                                     spec["units"])
+    res = CliRunner().invoke(app, ["verify", str(committed)])
+    assert res.exit_code == 0 and "REALIZED" in res.stdout and "NOT REALIZED" not in res.stdout, res.output
+
+
+# --- tampering ------------------------------------------------------------------------------------
+
+def _perpendicular(axis, rng):
+    a = np_unit(axis)
+    v = rng.normal(size=3)
+    v -= (v @ a) * a
+    return np_unit(v)
+
+
+def _tamper(doc, how, rng):
+    """A copy of a realizing file with one change (the first line element, or any element for a
+    value)."""
+    bad = copy.deepcopy(doc)
+    serial = bad["mechanism"] == "serial"
+    items = bad["joints" if serial else "springs"]
+    key = "axis" if serial else "direction"
+    lines = [i for i in items if i["type"] in ("revolute", "line")]
+    T = target6(np.array(bad["target"]["compliance" if serial else "stiffness"]),
+                "compliance" if serial else "stiffness")
+    ell = T.ell
+    if how == "value":
+        item = items[int(rng.integers(len(items)))]
+        item["compliance" if serial else "stiffness"] *= 1.001
+    elif how == "negative":
+        item = items[int(rng.integers(len(items)))]
+        item["compliance" if serial else "stiffness"] *= -1.0
+    elif how == "axis moved":
+        item = lines[0]
+        item["point"] = [float(p + 1e-3 * ell * d) for p, d in zip(item["point"], _perpendicular(item[key], rng))]
+        item.pop("attachments", None)
+    elif how == "direction rotated":
+        item = lines[0]
+        a, b = np_unit(item[key]), _perpendicular(item[key], rng)
+        item[key] = [float(v) for v in np.cos(1e-3) * a + np.sin(1e-3) * b]
+        item.pop("attachments", None)
+    elif how == "pitch":
+        item = lines[0]
+        item["type"] = "helical" if serial else "screw"
+        item["pitch"] = 1e-3 * ell
+        item.pop("attachments", None)
+    elif how == "attachment":
+        item = lines[0]
+        a = item["attachments"][1]
+        item["attachments"][1] = [float(p + 1e-3 * ell * d) for p, d in zip(a, _perpendicular(item[key], rng))]
+    return bad
+
+
+@pytest.mark.parametrize("how", ["value", "negative", "axis moved", "direction rotated", "pitch", "attachment"])
+def test_tampered_files_are_refused(tmp_path, how):
+    rng = np.random.default_rng(abs(hash(how)) % 1000)
+    checked = 0
+    for case in range(30):
+        M, form, mechanism = trace_zero_target(rng)
+        if how == "attachment" and mechanism == "serial":
+            continue
+        doc = spatial_document(M, form, mechanism)
+        if how != "value" and how != "negative" and not any(
+                i["type"] in ("revolute", "line") for i in doc.get("joints", doc.get("springs"))):
+            continue
+        bad = _tamper(doc, how, rng)
+        code, report, res = verify_json(write(tmp_path, bad))
+        assert code == 1 and not report["realized"], (how, case, res.output)
+        if how in ("negative", "attachment"):
+            assert report["reasons"], report
+        else:
+            assert report["epsilon"] > report["tolerance"], (how, case, report["epsilon"])
+            assert report["epsilon"] == pytest.approx(np_epsilon_of(bad), rel=1e-6)
+        checked += 1
+    assert checked >= 10
+
+
+def test_tol_overrides_tau(tmp_path):
+    rng = np.random.default_rng(5)
+    doc = spatial_document(*trace_zero_target(rng))
+    bad = _tamper(doc, "value", rng)
+    path = write(tmp_path, bad)
+    code, report, _ = verify_json(path)
+    assert code == 1
+    code, report, _ = verify_json(path, "--tol", "0.5")
+    assert code == 0 and report["tolerance"] == 0.5 and report["tolerance_source"] == "tol"
+
+
+# --- invalid files --------------------------------------------------------------------------------
+
+def _base():
+    spec = yaml.safe_load((ROOT / "docs/spatial/rcc.yaml").read_text())
+    return spatial_document(spec["stiffness"], "stiffness", "parallel", spec["units"])
+
+
+def _edit(path, value):
+    def apply(doc):
+        *head, last = path
+        node = doc
+        for p in head:
+            node = node[p]
+        if value is KeyError:
+            del node[last]
+        else:
+            node[last] = value
+        return doc
+    return apply
+
+
+INVALID = [
+    ("missing direction", _edit(["springs", 0, "direction"], KeyError), "springs[0].direction"),
+    ("zero direction", _edit(["springs", 0, "direction"], [0, 0, 0]), "springs[0].direction"),
+    ("short point", _edit(["springs", 0, "point"], [0, 0]), "springs[0].point"),
+    ("pitch on a line spring", _edit(["springs", 0, "pitch"], 0.1), "pitch"),
+    ("screw without pitch", _edit(["springs", 0, "type"], "screw"), "pitch"),
+    ("point on a torsional spring", _edit(["springs", 3, "point"], [0, 0, 0]), "springs[3]"),
+    ("unknown type", _edit(["springs", 0, "type"], "coil"), "springs[0].type"),
+    ("unknown key", _edit(["springs", 0, "colour"], "red"), "springs[0].colour"),
+    ("text value", _edit(["springs", 0, "stiffness"], "hard"), "springs[0].stiffness"),
+    ("5 rows", _edit(["target", "stiffness"], [[1] * 6] * 5), "target.stiffness"),
+    ("3x3 target", _edit(["target", "stiffness"], [[1, 0, 0], [0, 1, 0], [0, 0, 1]]), "target.stiffness"),
+    ("not symmetric", lambda d: (d["target"]["stiffness"][0].__setitem__(1, 5.0), d)[1], "target.stiffness"),
+    ("not positive definite", _edit(["target", "stiffness"], [[-1.0 if i == j == 0 else float(i == j)
+                                                              for j in range(6)] for i in range(6)]),
+     "target.stiffness"),
+    ("joints in a parallel file", _edit(["joints"], [{"name": "J1", "type": "prismatic", "axis": [1, 0, 0],
+                                                      "compliance": 1.0}]), "joints"),
+    ("no springs", _edit(["springs"], KeyError), "springs"),
+    ("bad mechanism", _edit(["mechanism"], "hybrid"), "mechanism"),
+    ("duplicate name", _edit(["springs", 1, "name"], "S1"), "S1"),
+    ("one attachment", _edit(["springs", 0, "attachments"], [[0, 0, 0]]), "springs[0].attachments"),
+]
+
+
+@pytest.mark.parametrize("name,edit,field", INVALID, ids=[c[0] for c in INVALID])
+def test_invalid_files_exit_2_naming_the_field(tmp_path, name, edit, field):
+    path = write(tmp_path, edit(_base()))
+    res = CliRunner().invoke(app, ["verify", str(path)])
+    assert res.exit_code == 2, (name, res.output)
+    lines = res.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"{path}: "), res.stderr
+    assert field in lines[0], lines[0]
+    assert "Traceback" not in res.output
+
+
+def test_serial_prismatic_point_and_helical_pitch_are_checked(tmp_path):
+    rng = np.random.default_rng(3)
+    doc = screw_file(rng, True)
+    bad = copy.deepcopy(doc)
+    bad["joints"][0]["type"] = "prismatic"
+    res = CliRunner().invoke(app, ["verify", str(write(tmp_path, bad))])
+    assert res.exit_code == 2 and "joints[0]" in res.stderr and "point" in res.stderr, res.stderr
+    bad = copy.deepcopy(doc)
+    del bad["joints"][2]["pitch"]
+    res = CliRunner().invoke(app, ["verify", str(write(tmp_path, bad))])
+    assert res.exit_code == 2 and "joints[2]" in res.stderr and "pitch" in res.stderr, res.stderr
+
+
+def test_other_commands_refuse_a_spatial_file_in_one_line(tmp_path):
+    path = write(tmp_path, _base())
+    with pytest.raises(Exception, match="spatial mechanism file"):
+        load_mechanism(path)
+    for args in (["draw", str(path)], ["verify", "--refit", "values", str(path)]):
+        res = CliRunner().invoke(app, args)
+        assert res.exit_code == 2 and len(res.stderr.splitlines()) == 1, (args, res.output)
+    res = CliRunner().invoke(app, ["verify", "--within", "1%", str(path)])
+    assert res.exit_code == 2 and "--within" in res.stderr, res.output
+
+
+# --- the JSON report's keys are documented ----------------------------------------------------------
+
+def documented_spatial_keys(text):
+    section = text.split("## Spatial files", 1)[1]
+    table = section.split("| spatial key | type | meaning |", 1)[1].split("\n## ", 1)[0]
+    keys = []
+    for line in table.splitlines():
+        cells = line.split("|")
+        if len(cells) > 2 and not set(cells[1].strip()) <= set("- "):
+            keys += re.findall(r"`([a-z_]+)`", cells[1])
+    return keys
+
+
+def test_json_keys_are_documented(tmp_path):
+    text = (ROOT / "docs/verify-json.md").read_text(encoding="utf-8")
+    keys = documented_spatial_keys(text)
+    assert len(keys) == len(set(keys))
+    assert set(keys) == set(SPATIAL_KEYS)
+    code, report, _ = verify_json(ROOT / "docs/spatial/rcc.mechanism.yaml")
+    assert code == 0 and tuple(report) == SPATIAL_KEYS
+    assert all(tuple(e) == SPATIAL_ELEMENT_KEYS for e in report["elements"])
+    element_row = next(line for line in text.split("## Spatial files", 1)[1].splitlines()
+                       if line.startswith("| `elements`"))
+    assert all(f"`{k}`" in element_row for k in SPATIAL_ELEMENT_KEYS)
+
+
+def test_schema_accepts_the_written_files():
+    jsonschema = pytest.importorskip("jsonschema")
+    schema = json.loads((ROOT / "schemas/spatial_mechanism.schema.json").read_text())
+    jsonschema.validate(yaml.safe_load((ROOT / "docs/spatial/rcc.mechanism.yaml").read_text()), schema)
+    rng = np.random.default_rng(11)
+    for serial in (False, True):
+        jsonschema.validate(screw_file(rng, serial), schema)
