@@ -15,11 +15,13 @@ import yaml
 from typer.testing import CliRunner
 
 from compliance_synth.cli.main import app
+from compliance_synth.errors import SpecError
 from compliance_synth.schemas.mechanism import load_mechanism
 from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.service.spatial_files import spatial_document, write_spatial_mechanism
 from compliance_synth.service.verify6 import SPATIAL_ELEMENT_KEYS, SPATIAL_KEYS
 from compliance_synth.spatial.classify import classify6
+from compliance_synth.spatial.lines import screw_elements
 from compliance_synth.spatial.target6 import target6
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -204,13 +206,57 @@ def test_screw_elements_verify_and_a_changed_pitch_is_refused(tmp_path, serial):
         assert report["epsilon"] == pytest.approx(np_epsilon_of(bad), rel=1e-6)
 
 
-def test_rcc_example_is_realized_and_its_file_is_current(tmp_path):
-    spec = yaml.safe_load((ROOT / "docs/spatial/rcc.yaml").read_text())
-    committed = ROOT / "docs/spatial/rcc.mechanism.yaml"
-    assert yaml.safe_load(committed.read_text()) == spatial_document(spec["stiffness"], "stiffness", "parallel",
-                                                                     spec["units"])
+@pytest.mark.parametrize("name,screws,count", [("rcc", 0, 0), ("wrist", None, 2)])
+def test_examples_are_realized_and_their_files_are_current(name, screws, count):
+    spec = yaml.safe_load((ROOT / f"docs/spatial/{name}.yaml").read_text())
+    committed = ROOT / f"docs/spatial/{name}.mechanism.yaml"
+    doc = spatial_document(spec["stiffness"], "stiffness", "parallel", spec["units"], screws=screws)
+    assert yaml.safe_load(committed.read_text()) == doc
+    assert sum(i["type"] == "screw" for i in doc["springs"]) == count
     res = CliRunner().invoke(app, ["verify", str(committed)])
     assert res.exit_code == 0 and "REALIZED" in res.stdout and "NOT REALIZED" not in res.stdout, res.output
+    assert np_epsilon_of(doc) <= 1e-9
+
+
+def _screw_population(tmp_path, count, seed):
+    """O3's construction (j* screw elements among six) on random positive definite targets
+    (κ₆ up to about 1e4 by a scaled spectrum, moved up to 30 ℓ₆, units 10^±3), written and verified."""
+    rng = np.random.default_rng(seed)
+    worst, js = 0.0, set()
+    for case in range(count):
+        Q_, _ = np.linalg.qr(rng.normal(size=(6, 6)))
+        K = (Q_ * 10.0 ** rng.uniform(-2, 2, 6)) @ Q_.T
+        s, a = 10.0 ** rng.uniform(-3, 3), 10.0 ** rng.uniform(-3, 3)
+        d = np.array([1, 1, 1, s, s, s])
+        K = a * K * d[:, None] * d[None, :]
+        form, mechanism = ("stiffness", "parallel") if case % 2 == 0 else ("compliance", "serial")
+        try:
+            t = target6(K, form)
+        except ValueError:  # beyond the κ₆ limit: not a target
+            continue
+        j = classify6(t)[mechanism].screws_needed
+        js.add(j)
+        path = tmp_path / f"s{case}.mechanism.yaml"
+        doc = write_spatial_mechanism(path, K, form, mechanism, screws=None)
+        items = doc["springs" if mechanism == "parallel" else "joints"]
+        assert sum(i["type"] in ("screw", "helical") for i in items) == j and len(items) == 6
+        code, report, res = verify_json(path)
+        assert code == 0, (case, res.output)
+        assert abs(report["epsilon"] - np_epsilon_of(doc)) <= 1e-2 * report["tolerance"]
+        worst = max(worst, report["epsilon"] / report["tolerance"])
+    print(f"\n{count} screw-element files: j* in {sorted(js)}, worst ε/τ {worst:.2e}")
+    return worst, js
+
+
+def test_screw_construction_files_verify(tmp_path):
+    worst, js = _screw_population(tmp_path, 30, 33)
+    assert worst < 1e-2 and js >= {1, 2}
+
+
+@pytest.mark.slow
+def test_screw_construction_files_verify_population(tmp_path):
+    worst, js = _screw_population(tmp_path, 300, 3300)
+    assert worst < 1e-2 and js >= {1, 2, 3}
 
 
 # --- tampering ------------------------------------------------------------------------------------
@@ -409,3 +455,11 @@ def test_schema_accepts_the_written_files():
     rng = np.random.default_rng(11)
     for serial in (False, True):
         jsonschema.validate(screw_file(rng, serial), schema)
+
+
+def test_too_few_screw_elements_are_refused():
+    K = np.array(yaml.safe_load((ROOT / "docs/spatial/wrist.yaml").read_text())["stiffness"], float)
+    t = target6(K, "stiffness")
+    with pytest.raises(SpecError, match="j\\* = 2"):
+        screw_elements(t, "parallel", 1)
+    assert sum(e.kind == "screw" for e in screw_elements(t, "parallel", 3)) == 3

@@ -1,7 +1,8 @@
 """Spatial mechanism files without synthesis (docs/formats.md, "Spatial mechanism files"): the O1
 construction (``compliance_synth.spatial.lines.line_elements``) of a trace-zero 6×6 target written
 as a file, line and torsional springs (parallel) or revolute and prismatic joints (serial, the
-dual).  Synthesis proper (choices among realizations, fixed elements, screw elements) is not here.
+dual), or O3's with j screw springs (helical joints) among six (``lines.screw_elements``).
+Synthesis proper (choices among realizations, fixed elements, objectives) is not here.
 """
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ import numpy as np
 from compliance_synth.errors import CsynthError
 from compliance_synth.schemas.atomic import write_atomically
 from compliance_synth.schemas.yaml_writer import dump_yaml
-from compliance_synth.spatial.lines import line_elements
+from compliance_synth.spatial.lines import line_elements, screw_elements
 from compliance_synth.spatial.target6 import target6
 
 __all__ = ["spatial_document", "write_spatial_mechanism"]
@@ -20,7 +21,7 @@ def _floats(v):
     return [float(x) for x in v]
 
 
-def spatial_document(matrix, form, mechanism, units=None, rank=None, attachments=True) -> dict:
+def spatial_document(matrix, form, mechanism, units=None, rank=None, attachments=True, screws=0) -> dict:
     """The spatial mechanism document (plain data, as ``dump_yaml`` writes it) of the O1 construction
     on a 6×6 target.
 
@@ -35,8 +36,12 @@ def spatial_document(matrix, form, mechanism, units=None, rank=None, attachments
     rank : int, optional
         A declared rank (the mechanism's own form only).
     attachments : bool
-        Give each line spring attachment points ℓ₆/2 either side of its point (positive definite
-        targets).
+        Give each line or screw spring attachment points ℓ₆/2 either side of its point (positive
+        definite targets).
+    screws : int or None
+        0: line elements only (O1; the target must be trace-zero); j ≥ 1: six elements of which j
+        are screw springs (helical joints; ``lines.screw_elements``, positive definite targets);
+        None: j* of O3.
 
     Raises
     ------
@@ -47,7 +52,10 @@ def spatial_document(matrix, form, mechanism, units=None, rank=None, attachments
         raise CsynthError(f"mechanism must be serial or parallel, got {mechanism!r}", "mechanism")
     M = np.asarray(matrix, float)
     target = target6(M, form, rank)
-    elements, _ = line_elements(target, mechanism)
+    if screws == 0:
+        elements, _ = line_elements(target, mechanism)
+    else:
+        elements = screw_elements(target, mechanism, screws)
     doc = {"space": "spatial", "mechanism": mechanism}
     if units:
         doc["units"] = dict(units)
@@ -62,21 +70,26 @@ def spatial_document(matrix, form, mechanism, units=None, rank=None, attachments
             item["point"] = _floats(e.point)
         if mechanism == "parallel":
             item["direction"] = _floats(e.axis)
+            if e.kind == "screw":
+                item["pitch"] = float(e.pitch)
             item["stiffness"] = float(e.value)
-            if attachments and e.kind == "line" and target.ell is not None:
+            if attachments and e.kind in ("line", "screw") and target.ell is not None:
                 half = 0.5 * target.ell
                 item["attachments"] = [[p - half * a for p, a in zip(e.point, e.axis)],
                                        [p + half * a for p, a in zip(e.point, e.axis)]]
         else:
             item["axis"] = _floats(e.axis)
+            if e.kind == "helical":
+                item["pitch"] = float(e.pitch)
             item["compliance"] = float(e.value)
         items.append(item)
     doc["springs" if mechanism == "parallel" else "joints"] = items
     return doc
 
 
-def write_spatial_mechanism(path, matrix, form, mechanism, units=None, rank=None, attachments=True) -> dict:
+def write_spatial_mechanism(path, matrix, form, mechanism, units=None, rank=None, attachments=True,
+                            screws=0) -> dict:
     """Write :func:`spatial_document` to ``path`` (atomically) and return the document."""
-    doc = spatial_document(matrix, form, mechanism, units, rank, attachments)
+    doc = spatial_document(matrix, form, mechanism, units, rank, attachments, screws)
     write_atomically({path: dump_yaml(doc)})
     return doc

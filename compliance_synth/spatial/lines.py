@@ -17,15 +17,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from compliance_synth.errors import SpecError
-from compliance_synth.numerics.jacobi import svd_jacobi
-from compliance_synth.numerics.linalgn import matmul_n
+from compliance_synth.numerics.jacobi import eigh_jacobi, svd_jacobi
+from compliance_synth.numerics.linalgn import congruence_n, matmul_n, transpose
 from compliance_synth.spatial.classify import Side, classify_side, q_matrix, sides
 from compliance_synth.spatial.screws6 import (cross, helical_joint, line_spring, prismatic_joint, revolute_joint,
                                               screw_spring, torsional_spring)
 from compliance_synth.spatial.target6 import Target6
 from compliance_synth.tolerances import SPATIAL_AT_INFINITY
 
-__all__ = ["Element6", "zero_diagonal", "line_elements", "screws_of", "matrix_of", "degeneracy6", "reach6"]
+__all__ = ["Element6", "zero_diagonal", "line_elements", "screw_elements", "screws_of", "matrix_of", "degeneracy6", "reach6"]
 
 
 @dataclass(frozen=True)
@@ -144,6 +144,93 @@ def line_elements(target: Target6, kind: str = None):
         elements.append(Element6("line" if kind == "parallel" else "revolute", a * a,
                                  tuple(float(v) for v in axis), tuple(float(v) for v in point)))
     return elements, rotations
+
+
+def _column_element(x, kind, scale, screw):
+    """The element of one column ``x = F u``: a screw spring (helical joint) of pitch
+    ``h = (f·m)/|f|²`` when ``screw``, else a line (at infinity when its line part is negligible)."""
+    line, moment = (x[:3], x[3:]) if kind == "parallel" else (x[3:], x[:3])
+    a = math.sqrt(float(line[0] * line[0] + line[1] * line[1] + line[2] * line[2]))
+    b = math.sqrt(float(moment[0] * moment[0] + moment[1] * moment[1] + moment[2] * moment[2]))
+    if a == 0.0 and b == 0.0:
+        return None
+    if not screw and (a * scale < SPATIAL_AT_INFINITY * b or a == 0.0):
+        axis = tuple(float(v) for v in moment / b)
+        return Element6("torsional" if kind == "parallel" else "prismatic", b * b, axis, None)
+    point = tuple(float(v) for v in cross(line, moment) / (a * a))
+    axis = tuple(float(v) for v in line / a)
+    if not screw:
+        return Element6("line" if kind == "parallel" else "revolute", a * a, axis, point)
+    pitch = float(line[0] * moment[0] + line[1] * moment[1] + line[2] * moment[2]) / (a * a)
+    return Element6("screw" if kind == "parallel" else "helical", a * a, axis, point, pitch)
+
+
+def screw_elements(target: Target6, kind: str = None, screws: int = None):
+    """Six elements of which ``screws`` (default j* of O3) are screw springs (helical joints), the
+    rest line and torsional springs (revolute and prismatic joints), realizing a positive definite
+    target (O3's sufficiency, constructed).
+
+    In the whitened space (``S = FᵀQF``, σ = tr S > 0; mirrored for σ < 0) the first j − 1 screw
+    columns are eigenvectors of S for its largest eigenvalues (each restricted to the complement of
+    the previous ones); the j-th mixes the largest and smallest eigenvector of the remaining
+    restriction so that its ``uᵀSu`` is σ minus the others (between them by O3: σ ≤ λ₁ + … + λⱼ,
+    and σ > λ₁ + … + λⱼ₋₁ at j = j*); the remaining 6 − j columns have trace zero and are made
+    zero-diagonal by :func:`zero_diagonal`.  Each column ``x = F u`` is an element (a screw of pitch
+    ``(f·m)/|f|²`` through ``f × m/|f|²``).  Portable arithmetic only.
+
+    Raises
+    ------
+    SpecError
+        The side does not exist, the target is not positive definite, or ``screws`` is fewer than j*.
+    """
+    kind = kind or ("parallel" if target.form == "stiffness" else "serial")
+    side: Side = sides(target)[kind]
+    if side is None or not target.positive_definite:
+        raise SpecError("screw elements: a positive definite target is needed")
+    verdict = classify_side(side, target)
+    need = verdict.screws_needed
+    j = need if screws is None else int(screws)
+    if j == 0:
+        return line_elements(target, kind)[0]
+    if need is None or j < need or j > 3:
+        raise SpecError(f"{j} {verdict.screw_elements} cannot realize it (j* = {need})")
+    F = side.factor
+    S = q_matrix(F)
+    sigma = float(sum(float(S[i, i]) for i in range(6)))
+    sign = 1.0 if sigma >= 0 else -1.0
+    B = np.eye(6)
+    columns, taken = [], 0.0
+    for step in range(j):
+        R = congruence_n(transpose(B), S)
+        w, V = eigh_jacobi(R)
+        order = list(range(len(w)))[::-1] if sign > 0 else list(range(len(w)))  # the largest first (σ > 0)
+        top, bottom = order[0], order[-1]
+        if step < j - 1:
+            columns.append(matmul_n(B, V[:, top:top + 1])[:, 0])
+            taken += float(w[top])
+            B = matmul_n(B, V[:, order[1:]])
+            continue
+        d = sigma - taken
+        lam_a, lam_b = float(w[top]), float(w[bottom])
+        c2 = min(1.0, max(0.0, (d - lam_b) / (lam_a - lam_b))) if lam_a != lam_b else 1.0
+        c, s_ = math.sqrt(c2), math.sqrt(1.0 - c2)
+        mix = c * V[:, top] + s_ * V[:, bottom]
+        rest = -s_ * V[:, top] + c * V[:, bottom]
+        columns.append(matmul_n(B, mix[:, None])[:, 0])
+        others = [k for k in order[1:-1]]
+        B = matmul_n(B, np.concatenate([V[:, others], rest[:, None]], axis=1))
+    R = congruence_n(transpose(B), S)
+    U, _ = zero_diagonal(R)
+    lines = matmul_n(B, U)
+    Ufull = np.concatenate([np.stack(columns, axis=1), lines], axis=1)
+    X = matmul_n(F, Ufull)
+    scale = _length_scale(side.matrix, kind)
+    elements = []
+    for col in range(6):
+        e = _column_element(X[:, col], kind, scale, col < j)
+        if e is not None:
+            elements.append(e)
+    return elements
 
 
 def screws_of(elements):
