@@ -463,3 +463,11 @@ def test_too_few_screw_elements_are_refused():
     with pytest.raises(SpecError, match="j\\* = 2"):
         screw_elements(t, "parallel", 1)
     assert sum(e.kind == "screw" for e in screw_elements(t, "parallel", 3)) == 3
+
+
+def test_an_element_1e300_away_is_not_realized_and_its_epsilon_is_null(tmp_path):
+    doc = _base()
+    doc["springs"][0]["point"] = [0.0, 1e300, 0.1]
+    del doc["springs"][0]["attachments"]
+    code, report, res = verify_json(write(tmp_path, doc))
+    assert code == 1 and report["epsilon"] is None and not report["realized"], res.output

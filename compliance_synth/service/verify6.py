@@ -42,9 +42,17 @@ def exact_difference(values, screws, reference):
     for i in range(6):
         for j in range(i, 6):
             s = sum((V[k] * X[k][i] * X[k][j] for k in range(n)), Fraction(0))
-            achieved[i, j] = achieved[j, i] = float(s)
-            delta[i, j] = delta[j, i] = float(s - Fraction(float(reference[i, j])))
+            achieved[i, j] = achieved[j, i] = _rounded(s)
+            delta[i, j] = delta[j, i] = _rounded(s - Fraction(float(reference[i, j])))
     return achieved, delta
+
+
+def _rounded(x):
+    """A Fraction rounded to a float once (±inf beyond the float range)."""
+    try:
+        return float(x)
+    except OverflowError:
+        return math.inf if x > 0 else -math.inf
 
 
 def _offset(element, attachment):
