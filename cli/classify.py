@@ -6,21 +6,26 @@ import json
 import typer
 
 from compliance_synth.errors import CsynthError
+from compliance_synth.schemas.atomic import OutputError
 from compliance_synth.service.classify import classify_spec
+from compliance_synth.service.spatial_files import write_spec_mechanism
 
 
 def _g(x, digits=6):
     return "n/a" if x is None else f"{x:.{digits}g}"
 
 
-def classify_command(spec, as_json: bool) -> int:
-    """Classify one spec; exit 0, or 2 (one line on stderr naming the file and field) for a bad one."""
+def classify_command(spec, as_json: bool, write_mechanism=None) -> int:
+    """Classify one spec; exit 0, or 2 (one line on stderr naming the file and field) for a bad one.
+    ``write_mechanism``: also write the 6×6 spec's spatial mechanism file there (exit 3 when no
+    construction realizes it)."""
     try:
         doc = classify_spec(spec)
-    except CsynthError as exc:
-        text = str(exc)
+        written = None if write_mechanism is None else write_spec_mechanism(spec, write_mechanism)
+    except (CsynthError, OutputError) as exc:
+        text = " ".join(str(exc).split())
         typer.echo(text if text.startswith(str(spec)) else f"{spec}: {text}", err=True)
-        return exc.exit_code
+        return getattr(exc, "exit_code", 2)
     if as_json:
         typer.echo(json.dumps(doc, indent=2, allow_nan=False))
         return 0
@@ -47,4 +52,9 @@ def classify_command(spec, as_json: bool) -> int:
                    f"{side['screw_elements']} needed j* = {'n/a' if side['screws_needed'] is None else side['screws_needed']}; "
                    f"ε_min = {side['epsilon_min']:.3e}")
     typer.echo("  realized by: " + "; ".join(doc["realized_by"]))
+    if written is not None:
+        items = written.get("springs", written.get("joints"))
+        screws = sum(i["type"] in ("screw", "helical") for i in items)
+        typer.echo(f"  wrote {write_mechanism} ({written['mechanism']}, {len(items)} elements, {screws} of them screw "
+                   "elements)")
     return 0

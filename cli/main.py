@@ -446,12 +446,17 @@ def verify(mechs: Annotated[list[Path], typer.Argument(help="Mechanism files (YA
 @_command("csynth classify docs/spatial/rcc.yaml --json")
 def classify(spec: SpecArg,
              as_json: Annotated[bool, typer.Option("--json", metavar="", help="Print the classification as "
-                                                   "JSON (docs/classify-json.md).")] = False):
+                                                   "JSON (docs/classify-json.md).")] = False,
+             write_mechanism: Annotated[Optional[Path], typer.Option("--write-mechanism", metavar="OUT",
+                                                                     help="6×6 specs: also write a spatial "
+                                                                     "mechanism file realizing it (springs for a "
+                                                                     "stiffness, joints for a compliance; screw "
+                                                                     "elements only where O3 needs them).")] = None):
     """Say what a spec's behaviour is (3×3 or 6×6) and which element types realize it: for 6×6
     the PSD rank, ρ, line springs / revolute joints, the screw elements needed (j*) and ε_min."""
     from .classify import classify_command  # start-up: only this command loads it
 
-    raise typer.Exit(classify_command(spec, as_json))
+    raise typer.Exit(classify_command(spec, as_json, write_mechanism))
 
 
 @_command("csynth draw chain.mechanism.yaml -o chain.svg")

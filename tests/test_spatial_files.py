@@ -471,3 +471,23 @@ def test_an_element_1e300_away_is_not_realized_and_its_epsilon_is_null(tmp_path)
     del doc["springs"][0]["attachments"]
     code, report, res = verify_json(write(tmp_path, doc))
     assert code == 1 and report["epsilon"] is None and not report["realized"], res.output
+
+
+def test_classify_writes_the_mechanism_file(tmp_path):
+    out = tmp_path / "wrist.mechanism.yaml"
+    res = CliRunner().invoke(app, ["classify", str(ROOT / "docs/spatial/wrist.yaml"), "--write-mechanism", str(out)])
+    assert res.exit_code == 0 and "2 of them screw elements" in res.stdout, res.output
+    assert out.read_bytes() == (ROOT / "docs/spatial/wrist.mechanism.yaml").read_bytes()
+    res = CliRunner().invoke(app, ["classify", "--json", str(ROOT / "docs/spatial/rcc.yaml"), "--write-mechanism",
+                                   str(tmp_path / "rcc.mechanism.yaml")])
+    assert res.exit_code == 0 and json.loads(res.stdout)["dimension"] == 6
+    assert verify_json(tmp_path / "rcc.mechanism.yaml")[0] == 0
+    res = CliRunner().invoke(app, ["classify", str(ROOT / "examples/paper-serial.yaml"), "--write-mechanism",
+                                   str(tmp_path / "x.yaml")])
+    assert res.exit_code == 2 and len(res.stderr.splitlines()) == 1 and "6×6" in res.stderr
+    spec = tmp_path / "r2.yaml"
+    rows = [[1, 0, 0, 0.5, 0, 0], [0] * 6, [0] * 6, [0.5, 0, 0, 1, 0, 0], [0] * 6, [0] * 6]
+    spec.write_text(dump_yaml({"stiffness": rows, "rank": 2}))
+    res = CliRunner().invoke(app, ["classify", str(spec), "--write-mechanism", str(tmp_path / "r2.mechanism.yaml")])
+    assert res.exit_code == 3 and len(res.stderr.splitlines()) == 1, res.output
+    assert not (tmp_path / "r2.mechanism.yaml").exists()

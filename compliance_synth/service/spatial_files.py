@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from compliance_synth.errors import CsynthError
+from compliance_synth.errors import CsynthError, NoMechanismError, SpecError
+from compliance_synth.schemas.behaviour_spec import load_behaviour
 from compliance_synth.schemas.atomic import write_atomically
 from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.spatial.lines import line_elements, screw_elements
 from compliance_synth.spatial.target6 import target6
 
-__all__ = ["spatial_document", "write_spatial_mechanism"]
+__all__ = ["spatial_document", "write_spatial_mechanism", "write_spec_mechanism"]
 
 
 def _floats(v):
@@ -93,3 +94,26 @@ def write_spatial_mechanism(path, matrix, form, mechanism, units=None, rank=None
     doc = spatial_document(matrix, form, mechanism, units, rank, attachments, screws)
     write_atomically({path: dump_yaml(doc)})
     return doc
+
+
+def write_spec_mechanism(spec_path, out) -> dict:
+    """``csynth classify SPEC --write-mechanism OUT``: the 6×6 spec's construction written to ``out``
+    — springs for a stiffness, joints for a compliance; line elements when they realize it, else
+    O3's j* screw elements among six (:func:`spatial_document` with ``screws=None``).
+
+    Raises
+    ------
+    SchemaError, SpecError
+        An unreadable, invalid or 3×3 spec (exit 2).
+    NoMechanismError
+        A target of a declared rank that line elements do not realize (exit 3).
+    """
+    spec = load_behaviour(spec_path)
+    if spec.size != 6:
+        raise CsynthError(f"{spec.source}: --write-mechanism: a 6×6 spec only (this one is 3×3: `csynth serial` or "
+                          "`csynth parallel` synthesizes planar mechanisms)")
+    mechanism = "parallel" if spec.form == "stiffness" else "serial"
+    try:
+        return write_spatial_mechanism(out, spec.matrix, spec.form, mechanism, spec.units, spec.rank, screws=None)
+    except SpecError as exc:
+        raise NoMechanismError(f"{spec.source}: --write-mechanism: {exc.args[0]}") from None

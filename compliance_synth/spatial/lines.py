@@ -178,16 +178,24 @@ def screw_elements(target: Target6, kind: str = None, screws: int = None):
     zero-diagonal by :func:`zero_diagonal`.  Each column ``x = F u`` is an element (a screw of pitch
     ``(f·m)/|f|²`` through ``f × m/|f|²``).  Portable arithmetic only.
 
+    ``screws`` 0, or None for a target that line elements realize: :func:`line_elements` (any rank).
+
     Raises
     ------
     SpecError
-        The side does not exist, the target is not positive definite, or ``screws`` is fewer than j*.
+        The side does not exist, the target needs screw elements and is not positive definite, or
+        ``screws`` is fewer than j*.
     """
     kind = kind or ("parallel" if target.form == "stiffness" else "serial")
     side: Side = sides(target)[kind]
-    if side is None or not target.positive_definite:
-        raise SpecError("screw elements: a positive definite target is needed")
+    if side is None:
+        raise SpecError(f"a target of rank {target.rank} has no {'stiffness' if kind == 'parallel' else 'compliance'}")
     verdict = classify_side(side, target)
+    if screws == 0 or (screws is None and verdict.realizable):
+        return line_elements(target, kind)[0]
+    if not target.positive_definite:
+        raise SpecError(f"not realizable by {verdict.line_elements} (ρ = {verdict.rho:.3e}), and screw elements "
+                        "are constructed for positive definite targets only")
     need = verdict.screws_needed
     j = need if screws is None else int(screws)
     if j == 0:
