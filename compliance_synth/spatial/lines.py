@@ -17,26 +17,29 @@ from dataclasses import dataclass
 import numpy as np
 
 from compliance_synth.errors import SpecError
-from compliance_synth.numerics.jacobi import svd_jacobi
-from compliance_synth.numerics.linalgn import matmul_n
+from compliance_synth.numerics.jacobi import eigh_jacobi, svd_jacobi
+from compliance_synth.numerics.linalgn import congruence_n, matmul_n, transpose
 from compliance_synth.spatial.classify import Side, classify_side, q_matrix, sides
-from compliance_synth.spatial.screws6 import cross, line_spring, prismatic_joint, revolute_joint, torsional_spring
+from compliance_synth.spatial.screws6 import (cross, helical_joint, line_spring, prismatic_joint, revolute_joint,
+                                              screw_spring, torsional_spring)
 from compliance_synth.spatial.target6 import Target6
 from compliance_synth.tolerances import SPATIAL_AT_INFINITY
 
-__all__ = ["Element6", "zero_diagonal", "line_elements", "screws_of", "matrix_of", "degeneracy6", "reach6"]
+__all__ = ["Element6", "zero_diagonal", "line_elements", "screw_elements", "screws_of", "matrix_of", "degeneracy6", "reach6"]
 
 
 @dataclass(frozen=True)
 class Element6:
-    """One element of the O1 construction: ``kind`` line / torsional (springs) or revolute /
-    prismatic (joints); ``value`` k or c; ``axis`` a unit vector; ``point`` on the axis nearest the
-    origin (None for torsional and prismatic)."""
+    """One spatial element: ``kind`` line / torsional / screw (springs) or revolute / prismatic /
+    helical (joints; the O1 construction makes the first two of each); ``value`` k or c; ``axis`` a
+    unit vector; ``point`` on the axis (the O1 construction's: nearest the origin; None for
+    torsional and prismatic); ``pitch`` h of a screw spring or helical joint (0 otherwise)."""
 
     kind: str
     value: float
     axis: tuple
     point: tuple | None
+    pitch: float = 0.0
 
 
 def zero_diagonal(P):
@@ -143,16 +146,116 @@ def line_elements(target: Target6, kind: str = None):
     return elements, rotations
 
 
+def _column_element(x, kind, scale, screw):
+    """The element of one column ``x = F u``: a screw spring (helical joint) of pitch
+    ``h = (f·m)/|f|²`` when ``screw``, else a line (at infinity when its line part is negligible)."""
+    line, moment = (x[:3], x[3:]) if kind == "parallel" else (x[3:], x[:3])
+    a = math.sqrt(float(line[0] * line[0] + line[1] * line[1] + line[2] * line[2]))
+    b = math.sqrt(float(moment[0] * moment[0] + moment[1] * moment[1] + moment[2] * moment[2]))
+    if a == 0.0 and b == 0.0:
+        return None
+    if not screw and (a * scale < SPATIAL_AT_INFINITY * b or a == 0.0):
+        axis = tuple(float(v) for v in moment / b)
+        return Element6("torsional" if kind == "parallel" else "prismatic", b * b, axis, None)
+    point = tuple(float(v) for v in cross(line, moment) / (a * a))
+    axis = tuple(float(v) for v in line / a)
+    if not screw:
+        return Element6("line" if kind == "parallel" else "revolute", a * a, axis, point)
+    pitch = float(line[0] * moment[0] + line[1] * moment[1] + line[2] * moment[2]) / (a * a)
+    return Element6("screw" if kind == "parallel" else "helical", a * a, axis, point, pitch)
+
+
+def screw_elements(target: Target6, kind: str = None, screws: int = None):
+    """Six elements of which ``screws`` (default j* of O3) are screw springs (helical joints), the
+    rest line and torsional springs (revolute and prismatic joints), realizing a positive definite
+    target (O3's sufficiency, constructed).
+
+    In the whitened space (``S = FᵀQF``, σ = tr S > 0; mirrored for σ < 0) the first j − 1 screw
+    columns are eigenvectors of S for its largest eigenvalues (each restricted to the complement of
+    the previous ones); the j-th mixes the largest and smallest eigenvector of the remaining
+    restriction so that its ``uᵀSu`` is σ minus the others (between them by O3: σ ≤ λ₁ + … + λⱼ,
+    and σ > λ₁ + … + λⱼ₋₁ at j = j*); the remaining 6 − j columns have trace zero and are made
+    zero-diagonal by :func:`zero_diagonal`.  Each column ``x = F u`` is an element (a screw of pitch
+    ``(f·m)/|f|²`` through ``f × m/|f|²``).  Portable arithmetic only.
+
+    ``screws`` 0, or None for a target that line elements realize: :func:`line_elements` (any rank).
+
+    Raises
+    ------
+    SpecError
+        The side does not exist, the target needs screw elements and is not positive definite, or
+        ``screws`` is fewer than j*.
+    """
+    kind = kind or ("parallel" if target.form == "stiffness" else "serial")
+    side: Side = sides(target)[kind]
+    if side is None:
+        raise SpecError(f"a target of rank {target.rank} has no {'stiffness' if kind == 'parallel' else 'compliance'}")
+    verdict = classify_side(side, target)
+    if screws == 0 or (screws is None and verdict.realizable):
+        return line_elements(target, kind)[0]
+    if not target.positive_definite:
+        raise SpecError(f"not realizable by {verdict.line_elements} (ρ = {verdict.rho:.3e}), and screw elements "
+                        "are constructed for positive definite targets only")
+    need = verdict.screws_needed
+    j = need if screws is None else int(screws)
+    if j == 0:
+        return line_elements(target, kind)[0]
+    if need is None or j < need or j > 3:
+        raise SpecError(f"{j} {verdict.screw_elements} cannot realize it (j* = {need})")
+    F = side.factor
+    S = q_matrix(F)
+    sigma = float(sum(float(S[i, i]) for i in range(6)))
+    sign = 1.0 if sigma >= 0 else -1.0
+    B = np.eye(6)
+    columns, taken = [], 0.0
+    for step in range(j):
+        R = congruence_n(transpose(B), S)
+        w, V = eigh_jacobi(R)
+        order = list(range(len(w)))[::-1] if sign > 0 else list(range(len(w)))  # the largest first (σ > 0)
+        top, bottom = order[0], order[-1]
+        if step < j - 1:
+            columns.append(matmul_n(B, V[:, top:top + 1])[:, 0])
+            taken += float(w[top])
+            B = matmul_n(B, V[:, order[1:]])
+            continue
+        d = sigma - taken
+        lam_a, lam_b = float(w[top]), float(w[bottom])
+        c2 = min(1.0, max(0.0, (d - lam_b) / (lam_a - lam_b))) if lam_a != lam_b else 1.0
+        c, s_ = math.sqrt(c2), math.sqrt(1.0 - c2)
+        mix = c * V[:, top] + s_ * V[:, bottom]
+        rest = -s_ * V[:, top] + c * V[:, bottom]
+        columns.append(matmul_n(B, mix[:, None])[:, 0])
+        others = [k for k in order[1:-1]]
+        B = matmul_n(B, np.concatenate([V[:, others], rest[:, None]], axis=1))
+    R = congruence_n(transpose(B), S)
+    U, _ = zero_diagonal(R)
+    lines = matmul_n(B, U)
+    Ufull = np.concatenate([np.stack(columns, axis=1), lines], axis=1)
+    X = matmul_n(F, Ufull)
+    scale = _length_scale(side.matrix, kind)
+    elements = []
+    for col in range(6):
+        e = _column_element(X[:, col], kind, scale, col < j)
+        if e is not None:
+            elements.append(e)
+    return elements
+
+
 def screws_of(elements):
-    """The unit screws of elements (the definitions' table), one row each."""
+    """The unit screws of elements (the definitions' table), one row each (screw springs and
+    helical joints with their pitch)."""
     rows = []
     for e in elements:
         if e.kind == "line":
             rows.append(line_spring(e.axis, e.point))
         elif e.kind == "torsional":
             rows.append(torsional_spring(e.axis))
+        elif e.kind == "screw":
+            rows.append(screw_spring(e.axis, e.point, e.pitch))
         elif e.kind == "revolute":
             rows.append(revolute_joint(e.axis, e.point))
+        elif e.kind == "helical":
+            rows.append(helical_joint(e.axis, e.point, e.pitch))
         else:
             rows.append(prismatic_joint(e.axis))
     return np.array(rows).reshape(-1, 6)
@@ -176,6 +279,8 @@ def degeneracy6(target: Target6, elements, kind: str = None):
     Y = matmul_n(side.factor_pinv, X.T).T  # F⁺x, one row each
     Y = Y / np.sqrt(np.sum(Y * Y, axis=1))[:, None]
     r = Y.shape[1]
+    if len(elements) < r:  # fewer elements than the rank span no r-space: degenerate
+        return 0.0
     worst = math.inf
     for subset in itertools.combinations(range(len(elements)), r):
         s = svd_jacobi(Y[list(subset)])[1]
