@@ -130,7 +130,15 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
                    determined=k == components - 1 and k <= 3)
     width = k + 1 if components - k <= 2 else max(2, k)  # uniform draws per candidate
     fallback = np.full(S, _UNCOUNTED)  # avoid_crossings: conflicts of the pick kept so far
-    constructed = np.zeros(S, int)  # chains built: on the circle of radius R_min (a disk), from a polygon's moments
+
+    def keep(s, found):
+        """Spec ``s``'s pick from a search or construction ``(elements, values, conflicts)``, if any."""
+        if found is not None:
+            chosen[s], chosen_v[s], conf = found
+            pending[s] = bool(selection.avoid_crossings and conf > 0)
+            fallback[s] = conf
+
+    constructed = np.zeros(S, int)  # chains built: on the circle of R_min (a disk), from a polygon's moments
     circle = kind is SERIAL and k == 0 and _is_disk(selection.workspace)
     if circle:  # a tight disk: the circle's chains first, where the seeded rounds seldom find one
         for s in np.nonzero(pending)[0]:
@@ -138,10 +146,7 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
                                                                                 selection.workspace.centre):
                 found, constructed[s] = on_circle(judge, s, n, Mn[s], components, selection.workspace, rngs[s],
                                                   int(ranks[s]))
-                if found is not None:
-                    chosen[s], chosen_v[s], conf = found
-                    pending[s] = bool(selection.avoid_crossings and conf > 0)
-                    fallback[s] = conf
+                keep(s, found)
     for count in selection.rounds:
         idx = np.nonzero(pending)[0]
         if idx.size == 0:
@@ -162,27 +167,18 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
     if components - k == 1 and k >= 4:  # the seeded rounds found no last element at all: search its geometry
         for s in np.nonzero(pending & np.isnan(chosen).all(axis=(-1, -2)))[0]:
             found, searched[s] = search_last(judge, s, Mn[s], fw[s], components, width, int(ranks[s]))
-            if found is not None:
-                chosen[s], chosen_v[s], conf = found
-                pending[s] = bool(selection.avoid_crossings and conf > 0)
-                fallback[s] = conf
+            keep(s, found)
     if circle:
         for s in np.nonzero(pending & np.isnan(chosen).all(axis=(-1, -2)) & (constructed == 0))[0]:
             found, constructed[s] = on_circle(judge, s, n, Mn[s], components, selection.workspace, rngs[s],
                                               int(ranks[s]))
-            if found is not None:
-                chosen[s], chosen_v[s], conf = found
-                pending[s] = bool(selection.avoid_crossings and conf > 0)
-                fallback[s] = conf
+            keep(s, found)
     site_lp = np.zeros(S, int)  # polygons: 1 where the site LP found a measure, −1 where it found none
     if kind is SERIAL and k == 0 and _is_polygon(selection.workspace):
         for s in np.nonzero(pending & np.isnan(chosen).all(axis=(-1, -2)))[0]:
             found, constructed[s], site_lp[s] = on_polygon(judge, s, n, Mn[s], components, selection.workspace,
                                                            rngs[s], int(ranks[s]))
-            if found is not None:
-                chosen[s], chosen_v[s], conf = found
-                pending[s] = bool(selection.avoid_crossings and conf > 0)
-                fallback[s] = conf
+            keep(s, found)
     if selection.avoid_crossings:
         _keep_fewest_conflicts(kind, pending, fallback, tried, warnings, judge.determined)
     for s in np.nonzero(pending)[0]:
@@ -225,27 +221,14 @@ def on_circle(judge, s, n, Mn, components, workspace, rng, rank):
         The chains judged.
     """
 
-    A = n.twist_map[s]
     count = 0
     for size in CIRCLE_BATCHES:
         d, _, w, _ = circle_chains(n.centre[s], n.D[s], float(n.c_phi[s]), workspace.centre, components, rng, size,
                                   workspace.radius)
-        E = np.empty((1, size, components, 3))
-        # the whitened twist of a joint at p: [H R₉₀(p − p₀), 1] (frames: A = [[H, Hτ], [0, 1]])
-        E[0, ..., 0] = A[0, 0] * d[..., 1] - A[0, 1] * d[..., 0]
-        E[0, ..., 1] = A[1, 0] * d[..., 1] - A[1, 1] * d[..., 0]
-        E[0, ..., 2] = 1.0
-        v = (w * Mn[2, 2])[None]
-        good = np.all(np.isfinite(E), axis=(-1, -2)) & np.all(np.isfinite(v), axis=-1)
-        E = np.where(good[..., None, None], E, np.nan)
-        v = np.where(good[..., None], v, np.nan)
-        sc, Eu, v_unit, _, conflicts, _ = judge.elements(np.array([s]), E, v)
         count += size
-        best = _merge(None, sc, Eu, v_unit, 0, rank + 1, conflicts)
-        pick = min(rank, best[0].shape[1] - 1)
-        if np.isfinite(best[0][0, pick]):
-            conf = int(best[4][0, pick]) if conflicts is not None else 0
-            return (best[1][0, pick], best[2][0, pick], conf), count
+        found = _judged_chains(judge, s, n, Mn, d, w, rank)
+        if found is not None:
+            return found, count
     return None, count
 
 
@@ -273,7 +256,6 @@ def on_polygon(judge, s, n, Mn, components, workspace, rng, rank):
         when it found none.
     """
 
-    A = n.twist_map[s]
     p0, ell = np.asarray(n.centre[s], float), float(n.ell[s])
     sites = moment_sites.candidate_sites(workspace)
     rows = moment_sites.moment_rows(sites, p0, ell)
@@ -296,23 +278,35 @@ def on_polygon(judge, s, n, Mn, components, workspace, rng, rank):
         size = len(chains)
         d = np.stack([c[0] for c in chains])
         w = np.stack([c[1] for c in chains])
-        E = np.empty((1, size, components, 3))
-        # the whitened twist of a joint at p: [H R₉₀(p − p₀), 1] (frames: A = [[H, Hτ], [0, 1]])
-        E[0, ..., 0] = A[0, 0] * d[..., 1] - A[0, 1] * d[..., 0]
-        E[0, ..., 1] = A[1, 0] * d[..., 1] - A[1, 1] * d[..., 0]
-        E[0, ..., 2] = 1.0
-        v = (w * Mn[2, 2])[None]
-        good = np.all(np.isfinite(E), axis=(-1, -2)) & np.all(np.isfinite(v), axis=-1)
-        E = np.where(good[..., None, None], E, np.nan)
-        v = np.where(good[..., None], v, np.nan)
-        sc, Eu, v_unit, _, conflicts, _ = judge.elements(np.array([s]), E, v)
         count += size
-        best = _merge(None, sc, Eu, v_unit, 0, rank + 1, conflicts)
-        pick = min(rank, best[0].shape[1] - 1)
-        if np.isfinite(best[0][0, pick]):
-            conf = int(best[4][0, pick]) if conflicts is not None else 0
-            return (best[1][0, pick], best[2][0, pick], conf), count, lp
+        found = _judged_chains(judge, s, n, Mn, d, w, rank)
+        if found is not None:
+            return found, count, lp
     return None, count, lp
+
+
+def _judged_chains(judge, s, n, Mn, d, w, rank):
+    """The best acceptable of constructed chains of spec ``s`` — joints ``d`` ``(size, m, 2)``
+    relative to the compliance centre, compliance shares ``w`` ``(size, m)`` — judged as drawn
+    candidates are (:class:`_Judge`), or None: ``(unit elements, values, conflicts)``."""
+    A = n.twist_map[s]
+    size, components = d.shape[:2]
+    E = np.empty((1, size, components, 3))
+    # the whitened twist of a joint at p: [H R₉₀(p − p₀), 1] (frames: A = [[H, Hτ], [0, 1]])
+    E[0, ..., 0] = A[0, 0] * d[..., 1] - A[0, 1] * d[..., 0]
+    E[0, ..., 1] = A[1, 0] * d[..., 1] - A[1, 1] * d[..., 0]
+    E[0, ..., 2] = 1.0
+    v = (w * Mn[2, 2])[None]
+    good = np.all(np.isfinite(E), axis=(-1, -2)) & np.all(np.isfinite(v), axis=-1)
+    E = np.where(good[..., None, None], E, np.nan)
+    v = np.where(good[..., None], v, np.nan)
+    sc, Eu, v_unit, _, conflicts, _ = judge.elements(np.array([s]), E, v)
+    best = _merge(None, sc, Eu, v_unit, 0, rank + 1, conflicts)
+    pick = min(rank, best[0].shape[1] - 1)
+    if not np.isfinite(best[0][0, pick]):
+        return None
+    conf = int(best[4][0, pick]) if conflicts is not None else 0
+    return best[1][0, pick], best[2][0, pick], conf
 
 
 def _draw_round(judge, rngs, idx, count, components, width, R, tried, finite_seen, far_seen):
