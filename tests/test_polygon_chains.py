@@ -17,27 +17,7 @@ import compliance_synth as cs
 from compliance_synth.behaviour.frames import normalization
 from compliance_synth.geometry import moment_sites
 from compliance_synth.geometry.workspace import box, polygon
-
-
-def _compliance(rng, spread):
-    """A compliance with centre near the origin, D with axes up to ``spread``², c_φ = 1."""
-    a, b = spread * rng.uniform(0.3, 1.0, 2)
-    g = rng.standard_normal(2)
-    c, s = g / np.sqrt(g @ g)
-    R = np.array([[c, -s], [s, c]])
-    S = R @ np.diag([a * a, b * b]) @ R.T  # the joints' weighted covariance
-    D = np.array([[S[1, 1], -S[0, 1]], [-S[1, 0], S[0, 0]]])  # D = R₉₀ᵀ Σ R₉₀ c_φ
-    x, y = rng.uniform(-0.3, 0.3, 2)
-    T = np.array([[1.0, 0.0, y], [0.0, 1.0, -x], [0.0, 0.0, 1.0]])
-    C0 = np.zeros((3, 3))
-    C0[:2, :2], C0[2, 2] = D, 1.0
-    return T @ C0 @ T.T
-
-
-def _moments(C):
-    """E[1, x, y, x², xy, y²] under the compliance weights, from C's entries (t = [y, −x, 1], Eq. 8)."""
-    c = C[2, 2]
-    return np.array([1.0, -C[1, 2] / c, C[0, 2] / c, C[1, 1] / c, -C[0, 1] / c, C[0, 0] / c])
+from workspace_cases import compliance_near_origin, joint_moments
 
 
 def _shapes(rng):
@@ -97,16 +77,16 @@ def _population(seed, count):
     rng = np.random.default_rng(seed)
     j = 0
     for _ in range(count):
-        C = _compliance(rng, rng.uniform(0.3, 1.2))
+        C = compliance_near_origin(rng, rng.uniform(0.3, 1.2))
         for kind, V in _shapes(rng):
-            f = _limit(V, _moments(C))
+            f = _limit(V, joint_moments(C))
             margin = MARGINS[(j // 3) % len(MARGINS)]  # every kind × margin × n over 54 specs
             n = 3 + (j // (3 * len(MARGINS))) % 6
             j += 1
             if f is None:
                 continue
             W = V * f * margin
-            if not _lp_feasible(_sites(W), _moments(C)):
+            if not _lp_feasible(_sites(W), joint_moments(C)):
                 continue
             ws = box(W[0], W[2]) if kind == "box" else polygon(W)
             yield kind, n, C, ws, margin, int(rng.integers(1 << 16))
@@ -147,9 +127,9 @@ def test_site_lp_chains_realize_the_moments():
     target's moments to 1e-12; every site inside; the same bits from the same seed."""
     rng = np.random.default_rng(40)
     for _ in range(6):
-        C = _compliance(rng, rng.uniform(0.3, 1.2))
+        C = compliance_near_origin(rng, rng.uniform(0.3, 1.2))
         for kind, V in _shapes(rng):
-            f = _limit(V, _moments(C), steps=8)
+            f = _limit(V, joint_moments(C), steps=8)
             if f is None:
                 continue
             ws = polygon(V * f * 1.05)

@@ -17,27 +17,7 @@ from compliance_synth.cli.main import app
 from compliance_synth.design.certificates import workspace_certificate
 from compliance_synth.errors import NoMechanismError
 from compliance_synth.geometry.workspace import box, polygon
-
-
-def _compliance(rng, spread):
-    """A compliance with centre near the origin, D with axes up to ``spread``², c_φ = 1."""
-    a, b = spread * rng.uniform(0.3, 1.0, 2)
-    g = rng.standard_normal(2)
-    c, s = g / np.sqrt(g @ g)
-    R = np.array([[c, -s], [s, c]])
-    S = R @ np.diag([a * a, b * b]) @ R.T  # the joints' weighted covariance
-    D = np.array([[S[1, 1], -S[0, 1]], [-S[1, 0], S[0, 0]]])  # D = R₉₀ᵀ Σ R₉₀ c_φ
-    x, y = rng.uniform(-0.3, 0.3, 2)
-    T = np.array([[1.0, 0.0, y], [0.0, 1.0, -x], [0.0, 0.0, 1.0]])
-    C0 = np.zeros((3, 3))
-    C0[:2, :2], C0[2, 2] = D, 1.0
-    return T @ C0 @ T.T
-
-
-def _moments(C):
-    """E[1, x, y, x², xy, y²] under the compliance weights, from C's entries (t = [y, −x, 1], Eq. 8)."""
-    c = C[2, 2]
-    return np.array([1.0, -C[1, 2] / c, C[0, 2] / c, C[1, 1] / c, -C[0, 1] / c, C[0, 0] / c])
+from workspace_cases import compliance_near_origin, joint_moments
 
 
 def _workspaces(rng):
@@ -89,18 +69,18 @@ def _check_population(seed, count):
     rng = np.random.default_rng(seed)
     claimed = contradictions = infeasible = 0
     for _ in range(count):
-        C = _compliance(rng, rng.uniform(0.3, 1.2))
+        C = compliance_near_origin(rng, rng.uniform(0.3, 1.2))
         for ws in _workspaces(rng):
             cert = _certificate(C, ws)
             sites = _sites(ws, 0.04)
-            feasible = _lp_feasible(sites, _moments(C))
+            feasible = _lp_feasible(sites, joint_moments(C))
             infeasible += not feasible
             if cert is None:
                 continue
             claimed += 1
             dense = _sites(ws, 0.01)
             assert np.min(_q(cert, dense)) >= -1e-12, cert  # q ≥ 0 on the workspace
-            assert cert.mean < 0 and _expectation(cert, _moments(C)) < 0
+            assert cert.mean < 0 and _expectation(cert, joint_moments(C)) < 0
             contradictions += feasible
     return claimed, contradictions, infeasible
 
