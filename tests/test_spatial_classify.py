@@ -14,6 +14,7 @@ from compliance_synth.service.classify import SIDE_KEYS, TOP_KEYS
 from compliance_synth.spatial.classify import classify6
 from compliance_synth.spatial.lines import line_elements
 from compliance_synth.spatial.target6 import target6
+from spatial_cases import np_epsilon, random_rotation
 
 ROOT = Path(__file__).resolve().parents[1]
 Q = np.block([[np.zeros((3, 3)), np.eye(3)], [np.eye(3), np.zeros((3, 3))]])
@@ -36,17 +37,6 @@ def np_ell(K):
     C = np.linalg.inv(K)
     D = C[:3, :3] - C[:3, 3:] @ np.linalg.solve(C[3:, 3:], C[3:, :3])
     return float(np.sqrt(np.trace(D) / np.trace(C[3:, 3:])))
-
-
-def np_epsilon(M, M_hat):
-    L = np.linalg.cholesky(M)
-    X = np.linalg.solve(L, np.linalg.solve(L, M_hat - M).T)
-    return float(np.linalg.norm(0.5 * (X + X.T), 2))
-
-
-def random_rotation(rng):
-    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
-    return q * np.sign(np.diag(r))
 
 
 def wrench_motion(R, p):

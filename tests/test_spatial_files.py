@@ -23,6 +23,7 @@ from compliance_synth.service.verify6 import SPATIAL_ELEMENT_KEYS, SPATIAL_KEYS
 from compliance_synth.spatial.classify import classify6
 from compliance_synth.spatial.lines import screw_elements
 from compliance_synth.spatial.target6 import target6
+from spatial_cases import np_epsilon, random_rotation
 
 ROOT = Path(__file__).resolve().parents[1]
 U = 2.0 ** -53
@@ -58,14 +59,7 @@ def np_epsilon_of(doc):
     items = doc["joints"] if serial else doc["springs"]
     M_hat = sum(float(i["compliance" if serial else "stiffness"]) * np.outer(np_screw(i, serial), np_screw(i, serial))
                 for i in items)
-    L = np.linalg.cholesky(M)
-    X = np.linalg.solve(L, np.linalg.solve(L, M_hat - M).T)
-    return float(np.linalg.norm(0.5 * (X + X.T), 2))
-
-
-def random_rotation(rng):
-    q, r = np.linalg.qr(rng.normal(size=(3, 3)))
-    return q * np.sign(np.diag(r))
+    return np_epsilon(M, M_hat)
 
 
 def np_line(n, r):
