@@ -134,7 +134,8 @@ DEGENERACY_SHOWN_ZERO = 1e-12
 STALE_TOLERANCE = 1e-9
 # Two lengths computed along different paths are equal when they agree to this relative margin
 # (their rounding is ~1e-15): chain lengths that tie (naming), a point on a circle's rim
-# (quality's circumradius), a point on a panel's edge (the diagram's clipping).
+# (quality's circumradius), a point on a panel's edge (the diagram's clipping), two mixes' objective
+# scores (a choice of types: the earlier mix is kept).
 RELATIVE_TIE = 1e-9
 # The eigenvalue bracket of a 3×3 symmetric matrix (mean ± the spread √(2(‖S‖²/3 − m²))) widened
 # by this relative margin, so that its ends lie strictly outside every eigenvalue despite rounding.

@@ -192,6 +192,8 @@ def settings_block(mech) -> dict:
         block["workspace"] = s.workspace.spec
     if s.construction is not None:
         block["construction"] = s.construction
+    if getattr(s, "types", None) is not None:  # as the spec gave them (RP, LT: the choice it allowed)
+        block["types"] = list(s.types)
     for key in SETTINGS_AS_GIVEN:  # only as the spec gave them (min_clearance, avoid_crossings, …)
         if getattr(s, key, None) is not None:
             block[key] = getattr(s, key)

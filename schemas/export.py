@@ -42,7 +42,8 @@ _SPEC_KEYS = {
     "avoid_crossings": ("the sampler prefers designs without crossing links or springs and with min_clearance "
                         "kept (a warning when none is found; default false)", True),
     "types": ("one letter a slot: serial R (revolute) / P (prismatic), parallel L (line spring) / T (torsional "
-              "spring); components defaults to its length", ["R", "P", "P"]),
+              "spring), or both (RP, LT: either type, the synthesis chooses by the objective); components "
+              "defaults to its length", ["R", "P", "P"]),
     "rank": ("the target's rank (default 3, positive definite); 1 or 2: rigid (compliance) or free "
              "(stiffness) along its kernel, given in the mechanism's own form (not yet written to files)", 2),
 }

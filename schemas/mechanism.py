@@ -252,6 +252,9 @@ class _ExplicitSettings(Strict):
     min_clearance: Optional[Number] = Field(default=None, description="the clearance conflicts were judged by "
                                             "(length units; absent: 0.05 ℓ)")
     avoid_crossings: Optional[bool] = Field(default=None, strict=True)
+    types: Optional[list[Annotated[str, Field(max_length=2)]]] = Field(
+        default=None, max_length=8, description="the spec's types, one or two letters a slot (RP, LT: the "
+        "choice it allowed; each component's own type is its type)")
 
 
 _SPEC_FIELDS = {**SerialSpec.model_fields, **ParallelSpec.model_fields}

@@ -7,18 +7,17 @@ codes."""
 from __future__ import annotations
 
 import itertools
-from fractions import Fraction
 
 import numpy as np
 import pytest
 from typer.testing import CliRunner
 
 import compliance_synth as cs
-from compliance_synth.behaviour.accuracy import exact_error
 from compliance_synth.behaviour.mixes import families, realizes
 from compliance_synth.cli.main import app
 from compliance_synth.errors import NoMechanismError, SpecError
 from compliance_synth.tolerances import INCIDENCE_TOL
+from exact_checks import exact_epsilon
 
 PAPER_C = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]])
 
@@ -26,12 +25,6 @@ PAPER_C = np.array([[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.2
 MIXES = [(1, 0), (2, 0), (3, 0), (0, 1), (0, 2), (0, 3), (1, 1), (2, 1), (1, 2), (1, 3), (2, 2), (3, 1), (3, 2)]
 
 
-def _exact_epsilon(result, form):
-    """ε of the result's elements and values as returned (exact sums of their floats)."""
-    E = [[Fraction(float(x)) for x in row] for row in result.elements]
-    V = [Fraction(float(v)) for v in result.values]
-    M = [[sum(v * e[i] * e[j] for v, e in zip(V, E)) for j in range(3)] for i in range(3)]
-    return exact_error(result.target, form, M, form)
 
 
 def _targets(rng, count):
@@ -74,7 +67,7 @@ def _cell(kind, f, k, targets):
             outcomes.append(("invalid", str(exc)))
             continue
         form = "compliance" if kind == "serial" else "stiffness"
-        eps = _exact_epsilon(r, form)
+        eps = exact_epsilon(r, form)
         outcomes.append(("realized" if eps <= r.tau and np.all(r.values > 0) else f"wrong ε={eps:.2e}", ""))
     return outcomes
 
@@ -120,7 +113,7 @@ def test_the_near_translational_stage_has_its_revolute_joint_at_the_centre(c_phi
     assert r.types == ("revolute", "prismatic", "prismatic")
     assert np.hypot(*(r.positions[0] - [x, y])) <= INCIDENCE_TOL * ell
     assert np.all(r.elements[1:, 2] == 0.0) and np.allclose(np.hypot(*r.elements[1:, :2].T), 1.0, rtol=0, atol=1e-15)
-    assert _exact_epsilon(r, "compliance") <= r.tau and np.all(r.values > 0)
+    assert exact_epsilon(r, "compliance") <= r.tau and np.all(r.values > 0)
     plain = cs.synthesize_serial(C, seed=0)
     assert np.max(np.hypot(*(plain.positions - [x, y]).T)) > ell  # revolute-only chains spread out
 
@@ -135,7 +128,7 @@ def test_two_lines_and_a_torsional_spring_pass_through_the_stiffness_centre():
         nx, ny, m = r.elements[i]
         assert abs(m - (centre[0] * ny - centre[1] * nx)) <= INCIDENCE_TOL * ell
     assert np.isnan(r.attachments[1]).all() and np.isfinite(r.attachments[[0, 2]]).all()
-    assert _exact_epsilon(r, "stiffness") <= r.tau
+    assert exact_epsilon(r, "stiffness") <= r.tau
 
 
 def test_same_seed_same_bits_and_seeds_differ():
@@ -153,9 +146,9 @@ def test_a_mix_of_finite_types_only_is_the_untyped_synthesis():
 
 
 @pytest.mark.parametrize("text, code, words", [
-    ("types: [R, Q, P]\n", 2, "types[1]: expected R (revolute) or P (prismatic)"),
+    ("types: [R, Q, P]\n", 2, "types[1]: expected R (revolute), P (prismatic) or RP (either)"),
     ("types: [R, P, P]\ncomponents: 5\n", 2, "types: 3 letters for 5 components"),
-    ("types: [L, T, L]\n", 2, "types[0]: expected R (revolute) or P (prismatic)"),
+    ("types: [L, T, L]\n", 2, "types[0]: expected R (revolute), P (prismatic) or RP (either)"),
     ("types: [P, P, P]\n", 3, "the nearest mix that does: 1 revolute joint and 2 prismatic joints (types: [R, P, P])"),
     ("types: [R, P, P, P]\n", 3, "the nearest mix that does: 2 revolute joints and 2 prismatic joints"),
     ("types: [R, P, P]\nfixed: {J1: [0, 0]}\n", 3, "not found with J1 fixed: a typed synthesis leaves the free slots"),
@@ -194,7 +187,7 @@ def test_a_typed_chain_in_a_workspace_has_its_revolute_joints_inside():
 
     ws = box([29.0, 19.0], [31.0, 21.0])
     r = cs.synthesize_serial(_stage(), types=["R", "P", "P"], workspace=ws, seed=0)
-    assert ws.contains(r.positions[0]) and _exact_epsilon(r, "compliance") <= r.tau
+    assert ws.contains(r.positions[0]) and exact_epsilon(r, "compliance") <= r.tau
     with pytest.raises(NoMechanismError, match=r"impossible: no serial chain fits this workspace.*"
                                                r"with types: \[R, P, P\] the revolute joint sits at the"):
         cs.synthesize_serial(_stage(), workspace=ws, seed=0)  # revolute joints only: the certificate, and the hint

@@ -25,7 +25,7 @@ from compliance_synth.geometry.screws import line_from_wrench, point_from_twist
 from compliance_synth.geometry.workspace import Workspace
 
 __all__ = ["SynthesisOptions", "options_of", "PARALLEL_ONLY", "COMPONENTS", "DEFAULT_COMPONENTS", "MAX_SAMPLES", "OBJECTIVES", "SpecBlock",
-           "check_fixed_names", "check_workspace", "disk_radius_needed", "suspension_radius_needed"]
+           "check_fixed_names", "check_workspace", "disk_radius_needed", "suspension_radius_needed", "slot_letter"]
 
 # How many components a mechanism may have (the paper's five by default; README, "Choosing n").
 COMPONENTS = range(3, 9)
@@ -83,8 +83,10 @@ class SynthesisOptions:
         Parallel only: least distance between a spring's attachment points (None: ℓ/4).
     types : tuple of str or None
         One letter a slot (``R``/``P`` serial: revolute, prismatic; ``L``/``T`` parallel: line,
-        torsional spring; :mod:`compliance_synth.behaviour.mixes`), ``components`` of them; None:
-        every slot of the finite type (revolute joints, line springs), as without ``types``.
+        torsional spring; :mod:`compliance_synth.behaviour.mixes`), or both letters (``RP``,
+        ``LT``: either type, the synthesis chooses — :mod:`compliance_synth.synthesis.mix_choice`),
+        ``components`` of them; None: every slot of the finite type (revolute joints, line
+        springs), as without ``types``.
     rank : int or None
         The target's declared rank, 1 to 3 (None: 3, positive definite); below 3 the target is rigid
         (a compliance) or free (a stiffness) along its kernel (:mod:`compliance_synth.behaviour.rank`),
@@ -301,17 +303,18 @@ def check_options(o: SynthesisOptions) -> None:
     check_types(o)
 
 
-def _not_with_types(o, workspace_taken=False, fixed_taken=False):
+def _not_with_types(o, workspace_taken=False, fixed_taken=False, objective_taken=False):
     """The first option given that a typed or rank-deficient synthesis does not take yet (each would
     need its typed counterpart: fixed components of a rank-deficient target, torsional springs in a
     workspace, distinct designs of a mix), or None; ``workspace_taken``: a chain's workspace is (its
     revolute joints inside, :func:`compliance_synth.synthesis.typed.typed_elements`), without fixed
-    components; ``fixed_taken``: fixed components are (a typed synthesis of a positive definite
-    target)."""
+    components; ``fixed_taken``, ``objective_taken``: fixed components and the objectives are (a
+    typed synthesis of a positive definite target)."""
     given = (("fixed", bool(o.fixed) and not fixed_taken), ("construction", o.construction is not None),
              ("workspace", o.workspace is not None and not (workspace_taken and not o.fixed)),
              ("designs", o.designs != 1),
-             ("objective", o.objective not in (None, "spread")), ("avoid_crossings", bool(o.avoid_crossings)))
+             ("objective", o.objective not in (None, "spread") and not objective_taken),
+             ("avoid_crossings", bool(o.avoid_crossings)))
     return next((name for name, on in given if on), None)
 
 
@@ -334,7 +337,7 @@ def check_types(o):
     ...     SynthesisOptions(SERIAL, components=3, types=("R", "L", "P"))
     ... except SpecError as exc:
     ...     print(exc)
-    types[1]: expected R (revolute) or P (prismatic) for a serial mechanism, got 'L'
+    types[1]: expected R (revolute), P (prismatic) or RP (either) for a serial mechanism, got 'L'
     """
     if o.rank not in (None, 3) and _not_with_types(o):
         raise SpecError(f"{_not_with_types(o)} is not yet supported with a target of rank {o.rank}", "rank")
@@ -346,17 +349,37 @@ def check_types(o):
     if not isinstance(o.types, tuple):
         raise SpecError(f"expected a list of letters ({'/'.join(letters)}), got {type(o.types).__name__}", "types")
     for i, t in enumerate(o.types):
-        if t not in letters:
-            raise SpecError(f"expected {letters[0]} ({words[letters[0]]}) or {letters[1]} ({words[letters[1]]}) "
-                            f"for a {o.kind.mechanism} mechanism, got {t!r}", f"types[{i}]")
+        if not slot_letter(o.kind, t):
+            raise SpecError(f"expected {letters[0]} ({words[letters[0]]}), {letters[1]} ({words[letters[1]]}) "
+                            f"or {''.join(letters)} (either) for a {o.kind.mechanism} mechanism, got {t!r}",
+                            f"types[{i}]")
     if len(o.types) != o.components:
         raise SpecError(f"{len(o.types)} letters for {o.components} components (components defaults to "
                         "the number of letters)", "types")
     serial = o.kind is SERIAL  # a chain in a workspace: its revolute joints inside it
-    if letters[1] in o.types and _not_with_types(o, serial, True):
-        raise SpecError(f"{_not_with_types(o, serial, True)} is not yet supported with a {words[letters[1]]} in types"
-                        + (" and fixed components" if o.fixed and o.workspace is not None else
-                           " (a typed synthesis places every component itself)"), "types")
+    either = any(len(t) > 1 for t in o.types)
+    if either and (o.rank not in (None, 3) or o.designs != 1):
+        raise SpecError(f"a choice of types ({''.join(letters)}) is not yet supported with "
+                        + (f"a target of rank {o.rank}" if o.rank not in (None, 3) else "designs"), "types")
+    if any(letters[1] in t for t in o.types) and _not_with_types(o, serial, True, True):
+        raise SpecError(f"{_not_with_types(o, serial, True, True)} is not yet supported with a {words[letters[1]]} "
+                        "in types" + (" and fixed components" if o.fixed and o.workspace is not None else
+                                      " (a typed synthesis places every component itself)"), "types")
+
+
+def slot_letter(kind, letters):
+    """Whether ``letters`` is a slot of ``types`` for ``kind``: one of its letters, or both (either
+    type, in any order).
+
+    Examples
+    --------
+    >>> from compliance_synth.behaviour.duality import SERIAL
+    >>> slot_letter(SERIAL, "P"), slot_letter(SERIAL, "PR"), slot_letter(SERIAL, "RR"), slot_letter(SERIAL, "L")
+    (True, True, False, False)
+    """
+    own = LETTERS[kind.mechanism]
+    return isinstance(letters, str) and 1 <= len(letters) <= 2 and len(set(letters)) == len(letters) \
+        and set(letters) <= set(own)
 
 
 def _check_fixed_types(o):
@@ -369,7 +392,7 @@ def _check_fixed_types(o):
         i = names.index(name)
         prismatic = isinstance(entry, dict) and entry.get("type") == "prismatic"
         letter = None if o.types is None or i >= len(o.types) else o.types[i]
-        if prismatic and letter != "P":
+        if prismatic and "P" not in (letter or ""):
             raise SpecError("a fixed prismatic joint needs P at its slot in types "
                             + (f"(types[{i}] is {letter!r})" if letter else "(no types given)"), f"fixed.{name}")
         if not prismatic and letter == "P":
@@ -378,7 +401,7 @@ def _check_fixed_types(o):
         if letter == "T":
             raise SpecError(f"types[{i}] is T: a torsional spring has no geometry to fix (types alone makes it); "
                             "leave it out of fixed", f"fixed.{name}")
-        if letter is not None and letter not in letters:  # the letters are checked by check_types
+        if letter is not None and not slot_letter(o.kind, letter):  # the letters are checked by check_types
             return
 
 

@@ -301,6 +301,8 @@ def mechanism_quality(mech, values=None, digits=3) -> QualityReport:
     QualityReport
     """
     att = mech.attachment_list()
+    if att is not None and mech.typed:  # a torsional spring has no attachments: the line springs' bound it
+        att = [a if f else att[next(j for j, g in enumerate(mech.finite) if g)] for a, f in zip(att, mech.finite)]
     whole = att if att is not None and all(a is not None for a in att) else None  # all or none
     with np.errstate(all="ignore"):
         return _quality_report(mech.mechanism, mech.target, mech.target.form, mech.geometry,
@@ -341,11 +343,17 @@ def _quality_report(kind, target, target_form, written, values, attachments, dig
     names = kind_.names_of(len(E))
     return QualityReport(
         enclosing_radius=float(enclosing_radius(pts)) if pts is not None else None,
-        value_ratio=float(value_ratio(v)) if np.all(v > 0) else None,
+        value_ratio=_typed_ratio(v, finite) if np.all(v > 0) else None,
         margin=float(np.min(lev)),
         sensitivity={nm: float(s) for nm, s, f in zip(names, sens, finite) if f},
         rounding={"digits": int(digits), "values": [float(x) for x in rounded], "error": float(eps_round)},
     )
+
+
+def _typed_ratio(v, finite):
+    """:func:`value_ratio` of each type's values, the larger (the values of two types are in two
+    units: a ratio across them would change with the units)."""
+    return float(max(value_ratio(v[sel]) for sel in (finite, ~finite) if np.any(sel)))
 
 
 def _joint_moves(B, ell, W, attachments):

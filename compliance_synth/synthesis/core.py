@@ -29,6 +29,7 @@ from compliance_synth.geometry.screws import point_from_twist, twist_from_point
 from compliance_synth.numerics.linalg3 import norm
 from compliance_synth.synthesis import objectives, sampler
 from compliance_synth.synthesis.choice import AT_INFINITY_TYPE, ROUNDS, Selection, choose_free, rounds_of
+from compliance_synth.synthesis.mix_choice import allows_choice, choose_mix
 from compliance_synth.synthesis.naming import assign_free_names
 from compliance_synth.synthesis.typed import TYPE_NAMES, ranked_elements, typed_elements, typed_slots
 from compliance_synth.tolerances import DEGENERACY_SHOWN_ZERO, INCIDENCE_TOL, NEAR_COINCIDENT, REACH_LIMIT
@@ -356,6 +357,8 @@ def synthesize(kind: ElementKind, M, options: SynthesisOptions, fixed=None, fixe
     (3, 5, 3)
     """
     o = options
+    if allows_choice(o.types):  # a slot of either type: each allowed mix, the best by the objective
+        return choose_mix(synthesize, kind, M, o, fixed, fixed_points)
     components, designs, workspace, construction = o.components, o.designs, o.workspace, o.construction
     objective = None if o.objective == "spread" else o.objective
     given = M if isinstance(M, Target) else None
@@ -411,7 +414,7 @@ def _typed(job, o, sym, n, tau, seeds):
     slot = {nm: i for i, nm in enumerate(job.names)}
     fixed = {slot[nm]: job.fixed_raw[j] for j, nm in enumerate(job.fixed_names)}
     E_raw, E_w, v, residual, deg = typed_elements(job.kind, n.take(0), o.types, int(seeds[0]), o.samples,
-                                                  o.workspace, fixed)
+                                                  o.workspace, fixed, o.objective)
     if not residual <= float(tau[0]):
         raise NoMechanismError(f"no admissible mechanism: realization error {residual:.2e} exceeds the tolerance "
                                f"{float(tau[0]):.2e}")

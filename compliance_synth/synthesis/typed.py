@@ -16,15 +16,14 @@ joint and two prismatic ones the revolute ``u`` is ``â`` itself: the joint at t
 with two line springs and a torsional one the lines pass through the stiffness centre.  Which
 mixes can realize a behaviour at all is :mod:`compliance_synth.behaviour.mixes`.
 
-Candidates are drawn in bulk from the seed and the most spread one kept: the smallest triple
-determinant of the whitened elements, each scaled to unit length (a projective measure that holds
-for elements at infinity too), over the squared distance of the farthest finite one, as the
-sampler's spread (:func:`.sampler.score`).  Arithmetic, square roots and the portable 3×3 algebra only: the
+Candidates are drawn in bulk from the seed and the best one by the objective kept
+(:mod:`.typed_objectives`; by default the most spread: the smallest triple determinant of the
+whitened elements, each scaled to unit length — a projective measure that holds for elements at
+infinity too — over the squared distance of the farthest finite one, as the sampler's spread,
+:func:`.sampler.score`).  Arithmetic, square roots and the portable 3×3 algebra only: the
 same bits on every CPU.
 """
 from __future__ import annotations
-
-import itertools
 
 import numpy as np
 
@@ -34,6 +33,7 @@ from compliance_synth.behaviour.rank import out_of_range, range_error, range_rea
 from compliance_synth.behaviour.realization import values_and_residual, whitened_residual
 from compliance_synth.errors import NoMechanismError
 from compliance_synth.numerics.linalg3 import cholesky3, dot, matvec, norm
+from compliance_synth.synthesis.typed_objectives import projective_degeneracy, typed_metric
 from compliance_synth.tolerances import DEGENERACY_MIN, HOMOGENEOUS_ZERO, INCIDENCE_TOL, REACH_LIMIT
 
 __all__ = ["TYPE_NAMES", "typed_slots", "check_mix", "typed_elements", "ranked_elements", "TYPED_CANDIDATES"]
@@ -137,8 +137,9 @@ def _tight_frames(rng, count, f, k, S, C):
     return np.concatenate([rows_fin, rows_inf], axis=1)
 
 
-def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=None):
-    """The elements and values of a typed synthesis of one target, the most spread of its candidates.
+def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=None, objective=None):
+    """The elements and values of a typed synthesis of one target, the best of its candidates by
+    ``objective`` (:func:`.typed_objectives.typed_metric`; None: the most spread).
 
     Parameters
     ----------
@@ -159,6 +160,8 @@ def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=Non
     fixed : dict or None
         Slot index → the fixed component's unit element in the given frame (by type, as
         ``E_raw``): its geometry kept, its value chosen (:func:`_fixed_values`).
+    objective : {None, "spread", "compact", "balanced", "robust"}
+        What the admissible candidates are ranked by.
 
     Returns
     -------
@@ -207,14 +210,9 @@ def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=Non
             r_raw, r_scale = _free_frames(kind, A, A_inv, cholesky3(remainder[c]), inf[free], rng, 1)
             raw[c, free], scale[c, free] = r_raw[0], r_scale[0]
     E_w_final = np.einsum("ij,cnj->cni", A, raw)
-    unit = E_w_final / norm(E_w_final, keepdims=True)
-    idx = np.array(list(itertools.combinations(range(len(types)), 3)))
-    dets = np.abs(dot(unit[:, idx[:, 0]], np.cross(unit[:, idx[:, 1]], unit[:, idx[:, 2]])))
-    degeneracy = dets.min(-1)
+    degeneracy = projective_degeneracy(E_w_final)
     finite_unit = kind.unit(np.where(inf[None, :, None], 1.0, E_w_final))
     far = np.where(inf, 0.0, kind.element.reach(finite_unit))
-    # the sampler's spread (sampler.score): degeneracy over R^p, R the farthest finite element (≥ 1)
-    spread = degeneracy / np.maximum(1.0, np.max(np.where(inf, 0.0, kind.element.reach_p(finite_unit)), -1))
     trace = np.trace(M_w)
     if len(types) <= 6:
         v, residual = values_and_residual(M_w / trace, E_w_final)
@@ -232,7 +230,9 @@ def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=Non
         raise NoMechanismError(f"no admissible mechanism of the mix {mix_text(kind.mechanism, f, k)}{inside}{held} "
                                f"found: {count} candidates drawn (not found, not impossible: raise samples: to draw "
                                "more)")
-    best = int(np.argmax(np.where(admissible, spread, -np.inf)))
+    # the objective's metric (spread by default: the sampler's, over the finite elements' reach)
+    score = typed_metric(objective, kind, n, M_w, E_w_final, v, inf, degeneracy)
+    best = int(np.argmax(np.where(admissible, score, -np.inf)))
     return raw[best], E_w_final[best], v[best], float(residual[best]), float(degeneracy[best])
 
 
