@@ -130,8 +130,9 @@ def _run(tmp_path, kind, text, *args):
     ("serial", "types: [R, LT, P]\n", "types[1]: expected R (revolute), P (prismatic) or RP (either)"),
     ("parallel", "types: [L, RP, L]\n", "types[1]: expected L (line spring), T (torsional spring) or LT (either)"),
     ("serial", "types: [R, RP, RP]\navoid_crossings: true\n", "avoid_crossings is not yet supported with a prismatic"),
-    ("parallel", "types: [L, LT, LT]\nworkspace: {disk: {centre: [0, 0], radius: 50}}\n",
-     "workspace is not yet supported with a torsional spring in types"),
+    ("parallel", "types: [L, LT, LT]\nworkspace: {disk: {centre: [0, 0], radius: 50}}\n"
+     "fixed: {S1: {point: [0, 0], direction: [1, 0]}}\n",
+     "workspace is not yet supported with a torsional spring in types and fixed components"),
 ])
 def test_bad_choices_exit_2(tmp_path, kind, text, words):
     res, out = _run(tmp_path, kind, text)

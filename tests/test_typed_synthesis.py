@@ -222,4 +222,40 @@ def test_a_typed_spec_with_a_workspace_through_the_cli(tmp_path):
     torsional.write_text(f"mechanism: parallel\nstiffness: {np.linalg.inv(PAPER_C).tolist()}\ntypes: [L, T, L]\n"
                          "workspace: {disk: {centre: [0, 0], radius: 10}}\n")
     res = runner.invoke(app, ["parallel", str(torsional), "-o", str(tmp_path / "p.yaml")])
-    assert res.exit_code == 2 and "workspace is not yet supported with a torsional spring" in res.output
+    assert res.exit_code == 0, res.output
+    assert runner.invoke(app, ["verify", str(tmp_path / "p.yaml")]).exit_code == 0
+    held = tmp_path / "h.yaml"
+    held.write_text(torsional.read_text() + "fixed: {S1: {point: [0, 0], direction: [1, 0]}}\n")
+    res = runner.invoke(app, ["parallel", str(held), "-o", str(tmp_path / "q.yaml")])
+    assert res.exit_code == 2 and "workspace is not yet supported with a torsional spring in types and fixed" \
+        in res.output
+
+
+def test_a_torsional_spring_lets_a_suspension_into_a_disk_lines_cannot_enter():
+    """A disk about the stiffness centre below the line springs' necessary radius (exit 3 impossible):
+    [L, L, T] realizes each of 30 seeded targets (κ 1..1e3, units 10^±2) with both attachment points
+    of each line spring inside, at least ℓ/4 apart (recomputed from the result), ε ≤ τ exactly; and
+    [L, LT, LT] chooses that mix."""
+    from compliance_synth.design.options import suspension_radius_needed
+    from compliance_synth.geometry.workspace import disk
+    from population import stiffness_with
+
+    rng = np.random.default_rng(7)
+    impossible = 0
+    for i in range(30):
+        K, centre, ell = stiffness_with(rng, 10 ** rng.uniform(0, 3), rng.uniform(0, 5), 10 ** rng.uniform(-2, 2))
+        C = np.linalg.inv(K)
+        D = C[:2, :2] - np.outer(C[:2, 2], C[:2, 2]) / C[2, 2]
+        need = suspension_radius_needed(centre, D, C[2, 2], centre, ell / 4)
+        ws = disk(centre, 0.3 * ell)
+        r = cs.synthesize_parallel(K, types=["L", "L", "T"], workspace=ws, seed=i)
+        att = r.attachments[:2]
+        assert bool(np.all(ws.contains(att.reshape(-1, 2))))
+        assert bool(np.all(np.hypot(*(att[:, 0] - att[:, 1]).T) >= ell / 4 * (1 - 1e-12)))
+        assert exact_epsilon(r, "stiffness") <= r.tau
+        assert cs.synthesize_parallel(K, types=["L", "LT", "LT"], workspace=ws, seed=i).types == r.types
+        if 0.3 * ell < need:
+            impossible += 1
+            with pytest.raises(NoMechanismError, match="impossible: no parallel suspension fits this disk"):
+                cs.synthesize_parallel(K, components=3, workspace=ws, seed=i)
+    assert impossible >= 10  # the population holds disks that line springs alone cannot enter

@@ -306,9 +306,9 @@ def check_options(o: SynthesisOptions) -> None:
 def _not_with_types(o, workspace_taken=False, fixed_taken=False, objective_taken=False):
     """The first option given that a typed or rank-deficient synthesis does not take yet (each would
     need its typed counterpart: fixed components of a rank-deficient target, torsional springs in a
-    workspace, distinct designs of a mix), or None; ``workspace_taken``: a chain's workspace is (its
-    revolute joints inside, :func:`compliance_synth.synthesis.typed.typed_elements`), without fixed
-    components; ``fixed_taken``, ``objective_taken``: fixed components and the objectives are (a
+    workspace, distinct designs of a mix), or None; ``workspace_taken``: a workspace is (a chain's
+    revolute joints, a suspension's line springs inside,
+    :func:`compliance_synth.synthesis.typed.typed_elements`), without fixed components; ``fixed_taken``, ``objective_taken``: fixed components and the objectives are (a
     typed synthesis of a positive definite target)."""
     given = (("fixed", bool(o.fixed) and not fixed_taken), ("construction", o.construction is not None),
              ("workspace", o.workspace is not None and not (workspace_taken and not o.fixed)),
@@ -356,13 +356,12 @@ def check_types(o):
     if len(o.types) != o.components:
         raise SpecError(f"{len(o.types)} letters for {o.components} components (components defaults to "
                         "the number of letters)", "types")
-    serial = o.kind is SERIAL  # a chain in a workspace: its revolute joints inside it
     either = any(len(t) > 1 for t in o.types)
     if either and (o.rank not in (None, 3) or o.designs != 1):
         raise SpecError(f"a choice of types ({''.join(letters)}) is not yet supported with "
                         + (f"a target of rank {o.rank}" if o.rank not in (None, 3) else "designs"), "types")
-    if any(letters[1] in t for t in o.types) and _not_with_types(o, serial, True, True):
-        raise SpecError(f"{_not_with_types(o, serial, True, True)} is not yet supported with a {words[letters[1]]} "
+    if any(letters[1] in t for t in o.types) and _not_with_types(o, True, True, True):
+        raise SpecError(f"{_not_with_types(o, True, True, True)} is not yet supported with a {words[letters[1]]} "
                         "in types" + (" and fixed components" if o.fixed and o.workspace is not None else
                                       " (a typed synthesis places every component itself)"), "types")
 

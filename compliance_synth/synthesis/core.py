@@ -414,7 +414,7 @@ def _typed(job, o, sym, n, tau, seeds):
     slot = {nm: i for i, nm in enumerate(job.names)}
     fixed = {slot[nm]: job.fixed_raw[j] for j, nm in enumerate(job.fixed_names)}
     E_raw, E_w, v, residual, deg = typed_elements(job.kind, n.take(0), o.types, int(seeds[0]), o.samples,
-                                                  o.workspace, fixed, o.objective)
+                                                  o.workspace, fixed, o.objective, o.min_spring_length)
     if not residual <= float(tau[0]):
         raise NoMechanismError(f"no admissible mechanism: realization error {residual:.2e} exceeds the tolerance "
                                f"{float(tau[0]):.2e}")

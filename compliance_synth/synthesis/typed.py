@@ -33,7 +33,8 @@ from compliance_synth.behaviour.rank import out_of_range, range_error, range_rea
 from compliance_synth.behaviour.realization import values_and_residual, whitened_residual
 from compliance_synth.errors import NoMechanismError
 from compliance_synth.numerics.linalg3 import cholesky3, dot, matvec, norm
-from compliance_synth.synthesis.typed_objectives import projective_degeneracy, typed_metric
+from compliance_synth.synthesis.objectives import within_workspace
+from compliance_synth.synthesis.typed_objectives import projective_degeneracy, stack_of_one, typed_metric
 from compliance_synth.tolerances import DEGENERACY_MIN, HOMOGENEOUS_ZERO, INCIDENCE_TOL, REACH_LIMIT
 
 __all__ = ["TYPE_NAMES", "typed_slots", "check_mix", "typed_elements", "ranked_elements", "TYPED_CANDIDATES"]
@@ -137,7 +138,8 @@ def _tight_frames(rng, count, f, k, S, C):
     return np.concatenate([rows_fin, rows_inf], axis=1)
 
 
-def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=None, objective=None):
+def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=None, objective=None,
+                   min_spring_length=None):
     """The elements and values of a typed synthesis of one target, the best of its candidates by
     ``objective`` (:func:`.typed_objectives.typed_metric`; None: the most spread).
 
@@ -156,12 +158,17 @@ def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=Non
         drawn).  The revolute joints' compliance-weighted mean is the compliance centre whatever the
         prismatic joints (they add nothing to C's third row), so the centre must lie in the
         workspace's convex hull, and with one revolute joint (which sits at the centre) in the
-        workspace itself: else exit 3 "impossible" before drawing.
+        workspace itself: else exit 3 "impossible" before drawing.  A suspension's: every line
+        spring's attachment points inside it, at least ``min_spring_length`` apart
+        (:func:`~compliance_synth.synthesis.objectives.within_workspace`; a torsional spring acts the
+        same wherever it is drawn).
     fixed : dict or None
         Slot index → the fixed component's unit element in the given frame (by type, as
         ``E_raw``): its geometry kept, its value chosen (:func:`_fixed_values`).
     objective : {None, "spread", "compact", "balanced", "robust"}
         What the admissible candidates are ranked by.
+    min_spring_length : float or None
+        A suspension's springs' least length (None: ℓ/4), in the workspace and for ``compact``.
 
     Returns
     -------
@@ -191,7 +198,7 @@ def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=Non
     finite_letter, inf_letter = LETTERS[kind.mechanism]
     inf = np.array([t == inf_letter for t in types])
     f, k = int((~inf).sum()), int(inf.sum())
-    if workspace is not None:
+    if workspace is not None and kind is SERIAL:
         _centre_reachable(workspace, n.centre, f)
     M_w = np.asarray(n.whitened, float)
     A, A_inv = kind.element_map(n), kind.element_map_inv(n)
@@ -221,17 +228,21 @@ def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=Non
         v = scale ** 2
         residual = whitened_residual(M_w / trace, E_w_final, v / trace)
     admissible = np.all(v > 0, -1) & np.all(far <= REACH_LIMIT, -1) & (degeneracy >= DEGENERACY_MIN)
-    if workspace is not None:  # revolute joints [y, −x, 1] inside (prismatic rows: any point will do)
+    if workspace is not None and kind is SERIAL:  # revolute joints [y, −x, 1] inside (prismatic rows: any point)
         joints = np.stack([-raw[..., 1], raw[..., 0]], -1)
         admissible &= np.all(np.where(inf, True, workspace.contains(np.where(inf[..., None], 0.0, joints))), -1)
+    elif workspace is not None:  # line springs mounted inside (a torsional spring: anywhere)
+        admissible &= within_workspace(kind, stack_of_one(n), E_w_final[None][:, :, ~inf], workspace,
+                                       min_spring_length)[0]
     if not admissible.any():
-        inside = " with its revolute joints in the workspace" if workspace is not None else ""
+        inside = ((" with its revolute joints in the workspace" if kind is SERIAL else
+                   " with its line springs mounted in the workspace") if workspace is not None else "")
         held = " and these fixed components" if fixed else ""
         raise NoMechanismError(f"no admissible mechanism of the mix {mix_text(kind.mechanism, f, k)}{inside}{held} "
                                f"found: {count} candidates drawn (not found, not impossible: raise samples: to draw "
                                "more)")
     # the objective's metric (spread by default: the sampler's, over the finite elements' reach)
-    score = typed_metric(objective, kind, n, M_w, E_w_final, v, inf, degeneracy)
+    score = typed_metric(objective, kind, n, M_w, E_w_final, v, inf, degeneracy, min_spring_length)
     best = int(np.argmax(np.where(admissible, score, -np.inf)))
     return raw[best], E_w_final[best], v[best], float(residual[best]), float(degeneracy[best])
 

@@ -28,7 +28,13 @@ from compliance_synth.behaviour.frames import Normalization
 from compliance_synth.numerics.linalg3 import dot, norm
 from compliance_synth.synthesis.objectives import metric
 
-__all__ = ["projective_degeneracy", "typed_metric"]
+__all__ = ["stack_of_one", "projective_degeneracy", "typed_metric"]
+
+
+def stack_of_one(n):
+    """A single target's normalization (shape ``()``) as a stack of one (``(1,)``), as the
+    sampler's functions take it."""
+    return Normalization(*(np.asarray(getattr(n, f))[None] for f in n.__dataclass_fields__))
 
 
 def projective_degeneracy(E_w):
@@ -73,7 +79,7 @@ def typed_metric(objective, kind, n, M_w, E_w, v, inf, degeneracy=None, min_spri
         ratios = [v[:, sel].max(-1) / v[:, sel].min(-1) for sel in (~inf, inf) if sel.any()]
         return -np.max(ratios, axis=0)
     trace = np.trace(M_w)
-    one = Normalization(*(np.asarray(getattr(n, f))[None] for f in n.__dataclass_fields__))
+    one = stack_of_one(n)
     if objective == "robust":
         return metric("robust", kind, one, (M_w / trace)[None], E_w[None], (v / trace)[None])[0]
     if objective == "compact":
