@@ -35,7 +35,7 @@ def _plain(value):
     return value
 
 
-def spec_arguments(kind, fixed, construction, components=None):
+def spec_arguments(kind, fixed, construction, components=None, types=None):
     """``fixed`` and ``construction`` validated as a spec file's blocks of the same names.
 
     Parameters
@@ -49,6 +49,8 @@ def spec_arguments(kind, fixed, construction, components=None):
         The explicit choices by role name, as under a spec's ``construction:``.
     components : int, optional
         The number of components the names are checked against (default 5).
+    types : sequence of str, optional
+        The slots' types, as a spec's ``types`` (a fixed prismatic joint needs its slot's ``P``).
 
     Returns
     -------
@@ -76,6 +78,8 @@ def spec_arguments(kind, fixed, construction, components=None):
         data["fixed"] = _plain(fixed)
     if construction is not None:
         data["construction"] = _plain(construction)
+    if types is not None:
+        data["types"] = [str(t) for t in types]
     try:
         spec = validate_spec(data, kind.mechanism, _SOURCE, components)
     except SchemaError as exc:

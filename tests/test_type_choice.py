@@ -131,8 +131,8 @@ def _run(tmp_path, kind, text, *args):
     ("parallel", "types: [L, RP, L]\n", "types[1]: expected L (line spring), T (torsional spring) or LT (either)"),
     ("serial", "types: [R, RP, RP]\navoid_crossings: true\n", "avoid_crossings is not yet supported with a prismatic"),
     ("parallel", "types: [L, LT, LT]\nworkspace: {disk: {centre: [0, 0], radius: 50}}\n"
-     "fixed: {S1: {point: [0, 0], direction: [1, 0]}}\n",
-     "workspace is not yet supported with a torsional spring in types and fixed components"),
+     "fixed: {S1: {point: [100, 0], direction: [0, 1]}}\n",
+     "fixed.S1: the axis crosses the workspace over less than the minimum spring length"),
 ])
 def test_bad_choices_exit_2(tmp_path, kind, text, words):
     res, out = _run(tmp_path, kind, text)

@@ -10,6 +10,7 @@ import itertools
 
 import numpy as np
 import pytest
+import yaml
 from typer.testing import CliRunner
 
 import compliance_synth as cs
@@ -153,8 +154,8 @@ def test_a_mix_of_finite_types_only_is_the_untyped_synthesis():
     ("types: [R, P, P, P]\n", 3, "the nearest mix that does: 2 revolute joints and 2 prismatic joints"),
     ("types: [R, P, P]\nfixed: {J1: [0, 0]}\n", 3, "not found with J1 fixed: a typed synthesis leaves the free slots"),
     ("types: [R, P, P]\nfixed: {J2: [0, 0]}\n", 2, "fixed.J2: types[1] is P: a fixed prismatic joint is written"),
-    ("types: [R, P, R, R]\nfixed: {J2: {type: prismatic, direction: [1, 0]}}\nworkspace: {disk: {centre: [1, -1], "
-     "radius: 5}}\n", 2, "types: workspace is not yet supported with a prismatic in types and fixed components"),
+    ("types: [R, P, R, R]\nfixed: {J2: {type: prismatic, direction: [1, 0]}, J1: [9, 9]}\nworkspace: {disk: "
+     "{centre: [1, -1], radius: 5}}\n", 2, "fixed.J1: outside the workspace"),
 ])
 def test_spec_types_exit_codes(tmp_path, text, code, words):
     spec = tmp_path / "s.yaml"
@@ -225,10 +226,35 @@ def test_a_typed_spec_with_a_workspace_through_the_cli(tmp_path):
     assert res.exit_code == 0, res.output
     assert runner.invoke(app, ["verify", str(tmp_path / "p.yaml")]).exit_code == 0
     held = tmp_path / "h.yaml"
-    held.write_text(torsional.read_text() + "fixed: {S1: {point: [0, 0], direction: [1, 0]}}\n")
+    held.write_text(torsional.read_text().replace("[L, T, L]", "[L, T, L, L]")
+                    + "fixed: {S1: {point: [0, 0], direction: [1, 0]}}\n")
     res = runner.invoke(app, ["parallel", str(held), "-o", str(tmp_path / "q.yaml")])
-    assert res.exit_code == 2 and "workspace is not yet supported with a torsional spring in types and fixed" \
-        in res.output
+    assert res.exit_code == 0, res.output
+    assert runner.invoke(app, ["verify", str(tmp_path / "q.yaml")]).exit_code == 0
+    written = yaml.safe_load((tmp_path / "q.yaml").read_text())["springs"][0]
+    assert written["point"] == [0.0, 0.0] and written["direction"] == [1.0, 0.0] and written["fixed"] is True
+    assert all(np.hypot(*a) <= 10 for a in written["attachments"])
+
+
+def test_typed_fixed_components_in_a_workspace():
+    """Fixed components with types in a disk (a prismatic joint and a revolute joint; a line spring
+    beside a torsional one): the fixed geometry kept, every revolute joint / line spring's attachment
+    inside, ε ≤ τ exactly, on 20 seeds each."""
+    from compliance_synth.geometry.workspace import disk
+
+    ws = disk([-1.0, -1.0], 3.0)
+    for seed in range(20):
+        r = cs.synthesize_serial(PAPER_C, types=["R", "P", "R", "R", "R"], workspace=ws, seed=seed,
+                                 fixed={"J1": [-1, -1], "J2": {"type": "prismatic", "direction": [1, 0]}})
+        assert r.positions[0].tolist() == [-1.0, -1.0] and r.elements[1].tolist() == [1.0, 0.0, 0.0]
+        revolute = np.array([t == "revolute" for t in r.types])
+        assert bool(np.all(ws.contains(r.positions[revolute]))) and exact_epsilon(r, "compliance") <= r.tau
+        K = np.linalg.inv(PAPER_C)
+        p = cs.synthesize_parallel(K, types=["L", "T", "L", "L"], workspace=ws, seed=seed,
+                                   fixed={"S1": {"point": [-1, -1], "direction": [1, 0]}})
+        line = np.array([t == "line" for t in p.types])
+        assert bool(np.all(ws.contains(p.attachments[line].reshape(-1, 2))))
+        assert exact_epsilon(p, "stiffness") <= p.tau
 
 
 def test_a_torsional_spring_lets_a_suspension_into_a_disk_lines_cannot_enter():

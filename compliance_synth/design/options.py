@@ -25,7 +25,8 @@ from compliance_synth.geometry.screws import line_from_wrench, point_from_twist
 from compliance_synth.geometry.workspace import Workspace
 
 __all__ = ["SynthesisOptions", "options_of", "PARALLEL_ONLY", "COMPONENTS", "DEFAULT_COMPONENTS", "MAX_SAMPLES", "OBJECTIVES", "SpecBlock",
-           "check_fixed_names", "check_workspace", "disk_radius_needed", "suspension_radius_needed", "slot_letter"]
+           "check_fixed_names", "check_workspace", "disk_radius_needed", "suspension_radius_needed", "slot_letter",
+           "fixed_outside"]
 
 # How many components a mechanism may have (the paper's five by default; README, "Choosing n").
 COMPONENTS = range(3, 9)
@@ -308,10 +309,10 @@ def _not_with_types(o, workspace_taken=False, fixed_taken=False, objective_taken
     need its typed counterpart: fixed components of a rank-deficient target, torsional springs in a
     workspace, distinct designs of a mix), or None; ``workspace_taken``: a workspace is (a chain's
     revolute joints, a suspension's line springs inside,
-    :func:`compliance_synth.synthesis.typed.typed_elements`), without fixed components; ``fixed_taken``, ``objective_taken``: fixed components and the objectives are (a
+    :func:`compliance_synth.synthesis.typed.typed_elements`); ``fixed_taken``, ``objective_taken``: fixed components and the objectives are (a
     typed synthesis of a positive definite target)."""
     given = (("fixed", bool(o.fixed) and not fixed_taken), ("construction", o.construction is not None),
-             ("workspace", o.workspace is not None and not (workspace_taken and not o.fixed)),
+             ("workspace", o.workspace is not None and not workspace_taken),
              ("designs", o.designs != 1),
              ("objective", o.objective not in (None, "spread") and not objective_taken),
              ("avoid_crossings", bool(o.avoid_crossings)))
@@ -362,8 +363,7 @@ def check_types(o):
                         + (f"a target of rank {o.rank}" if o.rank not in (None, 3) else "designs"), "types")
     if any(letters[1] in t for t in o.types) and _not_with_types(o, True, True, True):
         raise SpecError(f"{_not_with_types(o, True, True, True)} is not yet supported with a {words[letters[1]]} "
-                        "in types" + (" and fixed components" if o.fixed and o.workspace is not None else
-                                      " (a typed synthesis places every component itself)"), "types")
+                        "in types (a typed synthesis places every component itself)", "types")
 
 
 def slot_letter(kind, letters):
@@ -485,14 +485,43 @@ def disk_radius_needed(centre, ell, disk_centre):
     return float(np.sqrt(dx * dx + dy * dy + float(ell) * float(ell)))
 
 
+def fixed_outside(kind, workspace, min_spring_length, ell, fixed_names, fixed_raw):
+    """The fixed component the workspace cannot hold (the last such, as a SpecError naming it), or None.
+
+    A revolute joint outside the workspace; a line spring whose axis crosses it over less than the
+    minimum spring length.  A prismatic joint (``[nx, ny, 0]``) acts the same wherever it is drawn.
+
+    Parameters
+    ----------
+    kind : ElementKind
+    workspace : Workspace
+    min_spring_length : float or None
+    ell : float
+        The target's ℓ (the default minimum spring length is ℓ/4).
+    fixed_names : sequence of str
+    fixed_raw : ndarray, shape (k, 3)
+        The fixed unit elements in the given frame.
+    """
+    error = None
+    for nm, e in zip(fixed_names, fixed_raw):
+        if kind is SERIAL:
+            if e[2] != 0 and not workspace.contains(point_from_twist(e)):
+                error = SpecError("outside the workspace", f"fixed.{nm}")
+            continue
+        p, d = line_from_wrench(e)
+        min_len = least_spring_length(min_spring_length, ell)
+        _, ok = spring_attachments(p, d, ell, workspace, min_len)
+        if not ok:
+            error = SpecError(f"the axis crosses the workspace over less than the minimum "
+                              f"spring length {min_len:.6g}", f"fixed.{nm}")
+    return error
+
+
 def _joints_in_workspace(s, workspace, longest, min_spring_length, n, fixed_names, fixed_raw, tau=0.0):
     """Spec ``s``: every fixed joint inside, and the compliance centre inside the workspace (a
     realization needs it inside the joints' convex hull)."""
 
-    error = None
-    for nm, e in zip(fixed_names, fixed_raw):
-        if not workspace.contains(point_from_twist(e)):
-            error = SpecError("outside the workspace", f"fixed.{nm}")
+    error = fixed_outside(SERIAL, workspace, min_spring_length, n.ell[s], fixed_names, fixed_raw)
     if error is None and not workspace.hull_contains(n.centre[s]):
         x, y = n.centre[s]
         error = NoMechanismError(
@@ -552,14 +581,7 @@ def _springs_in_workspace(s, workspace, longest, min_spring_length, n, fixed_nam
             f"workspace (the longest measures {longest:.6g} [{longest / float(n.ell[s]):.3g} ℓ]): "
             "no spring can have both attachments in it; enlarge the workspace or shorten the springs",
             "min_spring_length")
-    error = None
-    for nm, e in zip(fixed_names, fixed_raw):
-        p, d = line_from_wrench(e)
-        min_len = least_spring_length(min_spring_length, n.ell[s])
-        _, ok = spring_attachments(p, d, n.ell[s], workspace, min_len)
-        if not ok:
-            error = SpecError(f"the axis crosses the workspace over less than the minimum "
-                              f"spring length {min_len:.6g}", f"fixed.{nm}")
+    error = fixed_outside(PARALLEL, workspace, min_spring_length, n.ell[s], fixed_names, fixed_raw)
     if error is None and workspace.kind == "disk":
         length = float(least_spring_length(min_spring_length, n.ell[s]))
         error = _disk_too_small_for_springs(workspace, n.centre[s], n.D[s], float(n.c_phi[s]), float(n.ell[s]),

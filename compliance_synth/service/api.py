@@ -69,8 +69,10 @@ def spec_form(kind, fixed, construction, keywords):
         # start-up: pydantic only when plain data is given
         from compliance_synth.schemas.arguments import spec_arguments
 
-        components = keywords.get("components", DEFAULT_COMPONENTS)
-        valid, made = spec_arguments(kind, fixed, construction, components if _is_count(components) else None)
+        types = keywords.get("types")
+        types = list(types) if isinstance(types, (list, tuple, str)) and all(isinstance(t, str) for t in types) else None
+        components = keywords.get("components", DEFAULT_COMPONENTS if types is None else len(types))
+        valid, made = spec_arguments(kind, fixed, construction, components if _is_count(components) else None, types)
         fixed = SpecBlock(valid) if fixed else fixed
         construction = None if made is None else SpecBlock(made)
     if isinstance(keywords.get("workspace"), dict):

@@ -23,7 +23,7 @@ from compliance_synth.behaviour.rank import ranked_target
 from compliance_synth.behaviour.realization import triple_dets, triples, values_and_residual, whitened_residual
 from compliance_synth.behaviour.target import Target, assess_target
 from compliance_synth.design.mechanism import from_synthesis
-from compliance_synth.design.options import COMPONENTS, SynthesisOptions, check_workspace
+from compliance_synth.design.options import COMPONENTS, SynthesisOptions, check_workspace, fixed_outside
 from compliance_synth.errors import NoMechanismError, SpecError
 from compliance_synth.geometry.screws import point_from_twist, twist_from_point
 from compliance_synth.numerics.linalg3 import norm
@@ -411,6 +411,10 @@ def _typed(job, o, sym, n, tau, seeds):
     if not job.single:
         raise SpecError("a synthesis with types takes one target (call it once per target of a stack)", "types")
     job.stop_single()
+    if o.workspace is not None:  # a fixed revolute joint or spring the workspace cannot hold: exit 2
+        outside = fixed_outside(job.kind, o.workspace, o.min_spring_length, n.ell[0], job.fixed_names, job.fixed_raw)
+        if outside is not None:
+            raise outside
     slot = {nm: i for i, nm in enumerate(job.names)}
     fixed = {slot[nm]: job.fixed_raw[j] for j, nm in enumerate(job.fixed_names)}
     E_raw, E_w, v, residual, deg = typed_elements(job.kind, n.take(0), o.types, int(seeds[0]), o.samples,

@@ -37,13 +37,17 @@ from compliance_synth.synthesis.objectives import within_workspace
 from compliance_synth.synthesis.typed_objectives import projective_degeneracy, stack_of_one, typed_metric
 from compliance_synth.tolerances import DEGENERACY_MIN, HOMOGENEOUS_ZERO, INCIDENCE_TOL, REACH_LIMIT
 
-__all__ = ["TYPE_NAMES", "typed_slots", "check_mix", "typed_elements", "ranked_elements", "TYPED_CANDIDATES"]
+__all__ = ["TYPE_NAMES", "typed_slots", "check_mix", "typed_elements", "ranked_elements", "TYPED_CANDIDATES", "TYPED_ROUNDS"]
 
 # The type of each letter of ``types`` (a slot's component type as a Mechanism names it).
 TYPE_NAMES = {"R": "revolute", "P": "prismatic", "L": "line", "T": "torsional"}
 
 # Candidates drawn per typed synthesis when ``samples`` does not say (the sampler's first round).
 TYPED_CANDIDATES = 16
+# The rounds drawn when ``samples`` does not say: a later round only when the earlier ones found no
+# admissible candidate (a tight workspace, fixed components), so a spec the first round realizes
+# keeps its design.
+TYPED_ROUNDS = (TYPED_CANDIDATES, 256, 1024)
 
 # The range the free eigenvalues β of the rows at infinity are drawn from: away from 0 (an element
 # with almost no value) and from 1 (a finite element with almost none).
@@ -152,7 +156,7 @@ def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=Non
         One letter a slot (``R``/``P`` or ``L``/``T``), at least one at infinity.
     seed : int
     samples : int or None
-        Candidates to draw (None: :data:`TYPED_CANDIDATES`).
+        Candidates to draw (None: the rounds of :data:`TYPED_ROUNDS`, each only when the earlier found none).
     workspace : geometry.workspace.Workspace or None
         A chain's: every revolute joint inside it (prismatic joints act the same wherever they are
         drawn).  The revolute joints' compliance-weighted mean is the compliance centre whatever the
@@ -201,9 +205,33 @@ def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=Non
     if workspace is not None and kind is SERIAL:
         _centre_reachable(workspace, n.centre, f)
     M_w = np.asarray(n.whitened, float)
-    A, A_inv = kind.element_map(n), kind.element_map_inv(n)
-    count = samples or TYPED_CANDIDATES
     rng = np.random.default_rng(seed)
+    drawn = 0
+    for count in (samples,) if samples else TYPED_ROUNDS:  # later rounds only when one finds none
+        raw, E_w_final, v, residual, degeneracy, admissible = _candidates(
+            kind, n, M_w, types, inf, rng, count, fixed, workspace, min_spring_length)
+        drawn += count
+        if admissible.any():
+            break
+    else:
+        inside = ((" with its revolute joints in the workspace" if kind is SERIAL else
+                   " with its line springs mounted in the workspace") if workspace is not None else "")
+        held = " and these fixed components" if fixed else ""
+        raise NoMechanismError(f"no admissible mechanism of the mix {mix_text(kind.mechanism, f, k)}{inside}{held} "
+                               f"found: {drawn} candidates drawn (not found, not impossible: raise samples: to draw "
+                               "more)")
+    # the objective's metric (spread by default: the sampler's, over the finite elements' reach)
+    score = typed_metric(objective, kind, n, M_w, E_w_final, v, inf, degeneracy, min_spring_length)
+    best = int(np.argmax(np.where(admissible, score, -np.inf)))
+    return raw[best], E_w_final[best], v[best], float(residual[best]), float(degeneracy[best])
+
+
+def _candidates(kind, n, M_w, types, inf, rng, count, fixed, workspace, min_spring_length):
+    """``count`` typed candidates drawn from ``rng`` (see :func:`typed_elements`): their unit elements
+    in the given frame ``(count, n, 3)``, whitened, values, residuals, degeneracies and which are
+    admissible (values > 0, within the reach limit, spread, inside the workspace)."""
+    A, A_inv = kind.element_map(n), kind.element_map_inv(n)
+    free = np.array([i not in fixed for i in range(len(types))])
     if not fixed:
         raw, scale = _free_frames(kind, A, A_inv, cholesky3(M_w), inf, rng, count)
     else:  # each candidate its fixed values, drawn below each one's Christoffel bound: a PD remainder
@@ -234,17 +262,7 @@ def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=Non
     elif workspace is not None:  # line springs mounted inside (a torsional spring: anywhere)
         admissible &= within_workspace(kind, stack_of_one(n), E_w_final[None][:, :, ~inf], workspace,
                                        min_spring_length)[0]
-    if not admissible.any():
-        inside = ((" with its revolute joints in the workspace" if kind is SERIAL else
-                   " with its line springs mounted in the workspace") if workspace is not None else "")
-        held = " and these fixed components" if fixed else ""
-        raise NoMechanismError(f"no admissible mechanism of the mix {mix_text(kind.mechanism, f, k)}{inside}{held} "
-                               f"found: {count} candidates drawn (not found, not impossible: raise samples: to draw "
-                               "more)")
-    # the objective's metric (spread by default: the sampler's, over the finite elements' reach)
-    score = typed_metric(objective, kind, n, M_w, E_w_final, v, inf, degeneracy, min_spring_length)
-    best = int(np.argmax(np.where(admissible, score, -np.inf)))
-    return raw[best], E_w_final[best], v[best], float(residual[best]), float(degeneracy[best])
+    return raw, E_w_final, v, residual, degeneracy, admissible
 
 
 def _free_frames(kind, A, A_inv, L, inf, rng, count):
