@@ -20,10 +20,32 @@ CASES = [("compliant-wrist", "mm", "N"), ("paper-serial", "mm", "kN"), ("paper-p
          ("mems-stage-um", "nm", "µN"), ("flexure-stage-mm", "m", "N"), ("gripper-pad", "um", "kgf")]
 
 
+# Typed and rank-deficient specs (mm, N) with what their verdict names: the examples with types or a
+# rank, and hand-written ones for the other families (rank 1 of each kind, a force line, a guide with a
+# torsional spring, lines through the centre with one).
+RANKED = ["xy-stage", "virtual-pivot", "leaf-spring-guide", "rotation-stiff-stage"]
+HAND = {
+    "force-line": ("serial", "compliance: [[0.2, -0.2, 0.02], [-0.2, 0.4, -0.02], [0.02, -0.02, 0.002]]\n"
+                   "rank: 2\ntypes: [R, P, R]\n"),
+    "rotation": ("serial", "compliance: [[0.025, -0.015, 0.005], [-0.015, 0.009, -0.003], [0.005, -0.003, 0.001]]\n"
+                 "rank: 1\ncomponents: 1\n"),
+    "translation": ("serial", "compliance: [[0.009, 0.003, 0], [0.003, 0.001, 0], [0, 0, 0]]\nrank: 1\ntypes: [P]\n"),
+    "line": ("parallel", "stiffness: [[50, 0, -100], [0, 0, 0], [-100, 0, 200]]\nrank: 1\ncomponents: 1\n"),
+    "torsion": ("parallel", "stiffness: [[0, 0, 0], [0, 0, 0], [0, 0, 3000]]\nrank: 1\ntypes: [T]\n"),
+    "guide-torsional": ("parallel", "stiffness: [[0, 0, 0], [0, 200, 0], [0, 0, 40000]]\nrank: 2\ntypes: [L, L, T]\n"),
+    "lines-torsional": ("parallel", "stiffness: [[100, 0, 0], [0, 200, 0], [0, 0, 5000]]\ntypes: [L, T, L]\n"),
+}
+# A value's dimension L^a F^b by its component type: (a, b).
+VALUE_DIMENSION = {"revolute": (-1, -1), "prismatic": (1, -1), "line": (-1, 1), "torsional": (1, 1)}
+
+
 def _run(tmp_path, name, *extra):
-    spec = EXAMPLES / f"{name}.yaml"
+    return _run_spec(tmp_path, EXAMPLES / f"{name}.yaml", *extra)
+
+
+def _run_spec(tmp_path, spec, *extra):
     kind = yaml.safe_load(spec.read_text())["mechanism"]
-    out = tmp_path / f"{name}{'-converted' if extra else ''}.yaml"
+    out = tmp_path / f"{spec.stem}{'-converted' if extra else ''}.yaml"
     res = CliRunner().invoke(app, [kind, str(spec), "-o", str(out), "--no-svg", *extra])
     return res, out
 
@@ -32,36 +54,94 @@ def _times(x, factor):
     return float(Decimal(repr(float(x))) * factor)
 
 
+def _factors(a, length, force):
+    """(s_L, s_F): new units per old one, exact decimals, from file ``a``'s units."""
+    return (Decimal(LENGTHS[a["units"]["length"]]) / Decimal(LENGTHS[length]),
+            Decimal(FORCES[a["units"]["force"]]) / Decimal(FORCES[force]))
+
+
+def _check_converted(a, b, length, force):
+    """Every number of file ``b`` is file ``a``'s times its unit's factor, exactly (each entry's
+    shortest repr times the exact decimal factor, rounded once); directions and words kept but for
+    the lengths they name."""
+    assert (b["units"]["length"], b["units"]["force"]) == (length, force)
+    sL, sF = _factors(a, length, force)
+    serial = a["mechanism"] == "serial"
+    for ca, cb in zip(a["joints" if serial else "springs"], b["joints" if serial else "springs"]):
+        kind = ca.get("type", "revolute" if serial else "line")
+        assert cb.get("type", "revolute" if serial else "line") == kind
+        where = "position" if serial else "point"
+        assert cb[where] == [_times(x, sL) for x in ca[where]]
+        value = "compliance" if serial else "stiffness"
+        dl, df = VALUE_DIMENSION[kind]
+        assert cb[value] == _times(ca[value], sL ** dl * sF ** df), (kind, ca[value], cb[value])
+        assert cb.get("direction") == ca.get("direction")  # unitless (a prismatic joint's, a line spring's)
+        if ca.get("attachments") is not None:
+            assert cb["attachments"] == [[_times(x, sL) for x in p] for p in ca["attachments"]]
+    form = "compliance" if "compliance" in a["target"] else "stiffness"  # either form, either kind
+    # by how many of the entry's indices are the rotation's: translational, coupling, rotational block
+    block = ((sL / sF, 1 / sF, 1 / (sF * sL)) if form == "compliance" else (sF / sL, sF, sF * sL))
+    for i in range(3):
+        for j in range(3):
+            assert b["target"][form][i][j] == _times(a["target"][form][i][j], block[(i == 2) + (j == 2)])
+    assert b["target"].get("rank") == a["target"].get("rank")
+    assert b["achieved"]["error"] <= b["achieved"]["tolerance"]  # the file carries its own ε and τ
+
+
+def _verified(path):
+    rep = CliRunner().invoke(app, ["verify", "--json", str(path)])
+    assert rep.exit_code == 0, rep.output
+    data = json.loads(rep.stdout)
+    assert data["realized"] and data["epsilon"] <= data["tolerance"]
+    return data
+
+
 @pytest.mark.parametrize("name,length,force", CASES)
 def test_a_converted_file_is_every_number_by_its_unit_and_realizes(tmp_path, name, length, force):
     res, plain = _run(tmp_path, name)
     assert res.exit_code == 0, res.output
     res, converted = _run(tmp_path, name, "--units", f"{length},{force}")
     assert res.exit_code == 0, res.output
+    _check_converted(yaml.safe_load(plain.read_text()), yaml.safe_load(converted.read_text()), length, force)
+    _verified(converted)
+
+
+def _typed_or_ranked_spec(tmp_path, name):
+    if name in HAND:
+        kind, body = HAND[name]
+        (tmp_path / "specs").mkdir(exist_ok=True)
+        spec = tmp_path / "specs" / f"{name}.yaml"
+        spec.write_text(f"mechanism: {kind}\nunits: {{length: mm, force: N}}\n{body}seed: 0\n")
+        return spec
+    return EXAMPLES / f"{name}.yaml"
+
+
+@pytest.mark.parametrize("name", RANKED + sorted(HAND))
+@pytest.mark.parametrize("length,force", [("m", "kN"), ("in", "lbf")])
+def test_typed_and_rank_deficient_designs_convert_by_type_and_verify_the_same(tmp_path, name, length, force):
+    """A prismatic joint's compliance by length/force, a revolute one's by rad/(force·length), a line
+    spring's stiffness by force/length, a torsional one's by force·length/rad; below rank 3 the
+    target's entries by block too, and the converted file verifies with the same verdict: realized,
+    the same rank, the same kind of rigid or free direction, its point in the new length unit, the
+    kernel kept."""
+    spec = _typed_or_ranked_spec(tmp_path, name)
+    res, plain = _run_spec(tmp_path, spec)
+    assert res.exit_code == 0, res.output
+    res, converted = _run_spec(tmp_path, spec, "--units", f"{length},{force}")
+    assert res.exit_code == 0, res.output
     a, b = yaml.safe_load(plain.read_text()), yaml.safe_load(converted.read_text())
-    assert (b["units"]["length"], b["units"]["force"]) == (length, force)
-    sL = Decimal(LENGTHS[a["units"]["length"]]) / Decimal(LENGTHS[length])
-    sF = Decimal(FORCES[a["units"]["force"]]) / Decimal(FORCES[force])
-    serial = a["mechanism"] == "serial"
-    for ca, cb in zip(a["joints" if serial else "springs"], b["joints" if serial else "springs"]):
-        where = "position" if serial else "point"
-        assert cb[where] == [_times(x, sL) for x in ca[where]]
-        value = "compliance" if serial else "stiffness"
-        assert cb[value] == _times(ca[value], 1 / (sF * sL) if serial else sF / sL)
-        if not serial:
-            assert cb["direction"] == ca["direction"]
-            assert cb["attachments"] == [[_times(x, sL) for x in p] for p in ca["attachments"]]
-    form = "compliance" if "compliance" in a["target"] else "stiffness"  # either form, either kind
-    block = ({(0, 0): sL / sF, (0, 2): 1 / sF, (2, 2): 1 / (sF * sL)} if form == "compliance"
-             else {(0, 0): sF / sL, (0, 2): sF, (2, 2): sF * sL})
-    assert b["target"][form][0][2] == _times(a["target"][form][0][2], block[0, 2])
-    assert b["target"][form][0][0] == _times(a["target"][form][0][0], block[0, 0])
-    assert b["target"][form][2][2] == _times(a["target"][form][2][2], block[2, 2])
-    rep = CliRunner().invoke(app, ["verify", "--json", str(converted)])
-    assert rep.exit_code == 0
-    data = json.loads(rep.stdout)
-    assert data["realized"] and data["epsilon"] <= data["tolerance"]
-    assert b["achieved"]["error"] <= b["achieved"]["tolerance"]  # the file carries its own ε and τ
+    _check_converted(a, b, length, force)
+    before, after = _verified(plain), _verified(converted)
+    assert after.get("rank") == before.get("rank") and after["types"] == before["types"]
+    if before.get("rank") in (1, 2):
+        kb, ka = before["kernel"], after["kernel"]
+        assert ka["kind"] == kb["kind"] and ka["kept"] and kb["kept"]
+        sL, _ = _factors(a, length, force)
+        if kb["point"] is not None:  # the direction's point: a length (from the converted matrix, to roundoff)
+            assert ka["point"] == pytest.approx([float(Decimal(repr(x)) * sL) for x in kb["point"]], rel=1e-12,
+                                                abs=1e-12 * float(sL) * max(1.0, *map(abs, kb["point"])))
+        if kb["direction"] is not None:
+            assert ka["direction"] == pytest.approx(kb["direction"], abs=1e-12)
 
 
 @pytest.mark.parametrize("arg,words", [("mm", "expected LENGTH,FORCE"), ("kg,N", "kg is a mass, not a length"),

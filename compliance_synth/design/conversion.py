@@ -21,6 +21,7 @@ from __future__ import annotations
 import dataclasses
 from decimal import Context, Decimal
 
+from compliance_synth.behaviour.kernel import ranked_behaviour
 from compliance_synth.behaviour.target import target_of
 from compliance_synth.behaviour.units import FORCES, LENGTHS
 from compliance_synth.geometry.workspace import disk, polygon
@@ -128,13 +129,17 @@ def converted_mechanism(mech, length: str, force: str):
     Returns
     -------
     Mechanism
-        Its target revalidated in the new units (τ and the normalization computed again).
+        Its target revalidated in the new units (τ and the normalization computed again; below rank
+        3 the rank test, the factor, τ_r and the direction's words and anchor).
     """
     sL, sF = scale_factors(mech.units, length, force)
     t = mech.target
     given = _matrix(t.as_given, t.form, sL, sF)
-    target = target_of(given, t.form)
-    if t.principal is not None:
+    if mech.rank < 3:  # its rank test, factor, τ_r and direction (its words, its anchor) computed again
+        target = ranked_behaviour(given, t.form, mech.rank, "rank")
+    else:
+        target = target_of(given, t.form)
+    if getattr(t, "principal", None) is not None:
         target = dataclasses.replace(target, principal=_principal(t.principal, t.form, sL, sF))
     settings = mech.settings
     if settings is not None:

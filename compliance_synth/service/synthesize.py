@@ -126,8 +126,6 @@ def synthesize_file(source, kind, seed, svg, designs, round_digits, components=N
 
 def _converted(mech, units):
     """``--units``: the design written in other units; the spec must name its own."""
-    if getattr(mech.target, "rank", 3) < 3:
-        raise SpecError("--units is not yet supported with a target of rank 1 or 2", "rank")
     if mech.units is None:
         raise SpecError("--units converts from the spec's own units: give them in the spec "
                         "(units: {length: ..., force: ...})", "units")
