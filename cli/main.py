@@ -195,8 +195,10 @@ RoundOpt = Annotated[int, typer.Option("--round-values", min=1, max=17, metavar=
 
 RoundDesignOpt = Annotated[Optional[str], typer.Option("--round", metavar="positions=D,values=N", help="Write the "
                                                        "design rounded: free positions to multiples of D (spec units), "
-                                                       "values to N significant digits (either may be left out), with "
-                                                       "its deviation block; exit 3 when not within --within.")]
+                                                       "values to N significant digits, prismatic joints' directions "
+                                                       "to multiples of A degrees (directions=A; each may be left "
+                                                       "out), with its deviation block; exit 3 when not within "
+                                                       "--within.")]
 WithinOpt = Annotated[Optional[str], typer.Option("--within", metavar="P%", help="Physical tolerance: the relative "
                                                   "errors of the principal compliances and the centre's shift over ℓ "
                                                   "within P % (with --round: default 1 %).")]
@@ -235,19 +237,20 @@ def _rounding_option(round_text, within, within_angle):
             _fail("--within and --within-angle bound a rounded design's deviation: give --round too "
                   "(`csynth verify --within` judges a file)", 2)
         return None
-    rounding = {"positions": None, "values": None}
+    rounding = {"positions": None, "values": None, "directions": None}
     for item in round_text.split(","):
         key, eq, value = item.strip().partition("=")
         if not eq or key not in rounding or rounding[key] is not None:
-            _fail(f"--round {round_text!r}: expected positions=D,values=N (each at most once; "
-                  "either may be left out)", 2)
-        if key == "positions":
+            _fail(f"--round {round_text!r}: expected positions=D,values=N[,directions=A] (each at most once; "
+                  "any may be left out)", 2)
+        if key in ("positions", "directions"):  # a step: a length, or an angle in degrees
             try:
-                ok = Fraction(value.strip()) > 0 and _positive_number("--round positions", value.strip()) > 0
+                ok = Fraction(value.strip()) > 0 and _positive_number(f"--round {key}", value.strip()) > 0
             except (ValueError, ZeroDivisionError):
                 ok = False
             if not ok:
-                _fail(f"--round positions={value}: expected a positive length (e.g. 0.1)", 2)
+                _fail(f"--round {key}={value}: expected a positive "
+                      + ("length (e.g. 0.1)" if key == "positions" else "angle in degrees (e.g. 0.5)"), 2)
             rounding[key] = value.strip()
         else:
             if not value.strip().isdigit() or not 1 <= int(value) <= 17:

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from compliance_synth.behaviour.deviation import bound_text
-from compliance_synth.design.rounding import rounding_text
+from compliance_synth.design.rounding import rounding_words
 from compliance_synth.errors import CsynthError, InternalError
 from compliance_synth.service.synthesize import synthesize_file
 
@@ -126,6 +126,6 @@ def rounded_text(rounding, outcome) -> str:
     """The result line of a rounded design after its spec's name: ``rounded (…): within … (worst: …);
     ε = … (τ = …)`` (``--round`` with ``--within``)."""
     w = outcome.within
-    return (f"rounded ({rounding_text(rounding['positions'], rounding['values'])}): within "
+    return (f"rounded ({rounding_words(rounding)}): within "
             f"{bound_text(w['percent'], w['angle'])} (worst: {w['text']}); ε = {outcome.epsilon:.2e} (τ = "
             f"{outcome.tolerance:.2e})")

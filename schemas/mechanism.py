@@ -198,6 +198,8 @@ class PrincipalDirection(Strict):
 class RoundingSteps(Strict):
     positions: Optional[Number] = Field(default=None, description="the position grid D, length units")
     values: Optional[int] = Field(default=None, ge=1, le=17, strict=True, description="significant digits N")
+    directions: Optional[Number] = Field(default=None, description="the angle step A of prismatic joints' "
+                                         "directions, degrees (absent: not rounded)")
 
 
 class WorstQuantity(Strict):

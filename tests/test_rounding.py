@@ -3,6 +3,8 @@ with its deviation block; ``--within`` bounds it; ``verify --within`` judges a f
 
 The acceptance test re-reads each written file and recomputes, independently of csynth (numpy's
 own algebra on the numbers as written), the achieved matrix, ε and the whole deviation block.
+Typed designs (prismatic joints, torsional springs) round too: a prismatic joint's direction to an
+angle that is a multiple of ``directions=A`` degrees, the drawing positions to the grid.
 """
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ import pytest
 
 from compliance_synth.cli.pipeline import synthesize_spec
 from compliance_synth.behaviour.deviation import atan2_degrees, deviation
+from compliance_synth.behaviour.principal import matrix_from_principal
 from compliance_synth.design.rounding import round_mechanism
 from compliance_synth.service.verify import verify_mechanism
 from compliance_synth.schemas.yaml_loader import load_yaml_file
@@ -35,13 +38,17 @@ def _independent(doc):
     target = doc["target"]
     form = "compliance" if "compliance" in target else "stiffness"
     M = np.array(target[form], float)
-    if doc["mechanism"] == "serial":
-        E = np.array([[j["position"][1], -j["position"][0], 1.0] for j in doc["joints"]])
+    if doc["mechanism"] == "serial":  # Eq. 1: [y, −x, 1], or [n̂; 0] for a prismatic joint
+        E = np.array([[*(np.array(j["direction"]) / np.hypot(*j["direction"])), 0.0] if j.get("type") == "prismatic"
+                      else [j["position"][1], -j["position"][0], 1.0] for j in doc["joints"]])
         v = np.array([j["compliance"] for j in doc["joints"]])
         own = "compliance"
     else:
         rows = []
         for s in doc["springs"]:
+            if s.get("type") == "torsional":  # Eq. 4: the couple [0, 0, 1]
+                rows.append([0.0, 0.0, 1.0])
+                continue
             (px, py), d = s["point"], np.array(s["direction"], float) / np.hypot(*s["direction"])
             rows.append([d[0], d[1], px * d[1] - py * d[0]])
         E, v, own = np.array(rows), np.array([s["stiffness"] for s in doc["springs"]]), "stiffness"
@@ -100,12 +107,15 @@ def test_examples_rounded_files_agree_with_an_independent_recomputation(tmp_path
     for spec in EXAMPLES:
         doc = load_yaml_file(spec)
         form = "compliance" if "compliance" in doc else "stiffness"
-        typed = any(t in ("P", "T") for t in doc.get("types") or [])  # --round rounds positions and axes only
-        if doc.get("rank") in (1, 2) or typed:  # no ℓ or centre to measure a deviation by; typed: exit 2 too
-            assert synthesize_spec(spec, None, svg=False, rounding={"positions": 0.1, "values": 3}).exit_code == 2
+        if doc.get("rank") in (1, 2):  # no ℓ or centre to measure a deviation by: exit 2, one line
+            outcome = synthesize_spec(spec, None, svg=False, rounding={"positions": 0.1, "values": 3})
+            assert outcome.exit_code == 2 and "--round is not supported for a target of rank" in outcome.message
+            assert outcome.message.count("\n") == 0
             continue
-        step = _step_for(float(target_of(doc[form], form).ell))
-        rounding = {"positions": step, "values": 3, "percent": 1.0, "angle": None}
+        given = doc[form] if not isinstance(doc[form], dict) else matrix_from_principal(form, **doc[form])
+        step = _step_for(float(target_of(given, form).ell))
+        typed = {"directions": "0.5"} if any(t in ("P", "T") for t in doc.get("types") or []) else {}
+        rounding = {"positions": step, "values": 3, "percent": 1.0, "angle": None, **typed}
         outcome = synthesize_spec(spec, None, svg=False, rounding=rounding)
         if outcome.exit_code:  # not within 1 %: exit 3 with the worst quantity and what finer rounding meets it
             assert outcome.exit_code == 3 and "worst:" in outcome.message, outcome.message
@@ -114,9 +124,10 @@ def test_examples_rounded_files_agree_with_an_independent_recomputation(tmp_path
         path.write_text(outcome.mechanism_text, encoding="utf-8")
         file_doc, report = _check_file(path)
         assert report["within"]["holds"] and outcome.within["holds"]
-        assert file_doc["deviation"]["rounding"] == {"positions": float(step), "values": 3}
+        assert file_doc["deviation"]["rounding"] == {"positions": float(step), "values": 3,
+                                                     **{k: float(v) for k, v in typed.items()}}
         written += 1
-    assert written >= 12
+    assert written >= 13
 
 
 def _on_grid(x, step):
@@ -243,3 +254,121 @@ def test_a_rounded_design_within_its_bound_is_titled_so(tmp_path):
     assert res.exit_code == 0, res.stderr
     svg = (tmp_path / "r.svg").read_text()
     assert "rounded (positions=0.001,values=3): within 1 %" in svg and "not realized" not in svg
+
+
+def _angle_on_grid(direction, step):
+    """Whether a written direction's angle is a multiple of ``step`` degrees (to 1e-9 degrees)."""
+    k = math.degrees(math.atan2(direction[1], direction[0])) / float(step)
+    return abs(k - round(k)) * float(step) <= 1e-9
+
+
+# Typed mixes rounded in the seeded population: serial (R/P) and parallel (L/T) letters.
+TYPED_MIXES = [("serial", "RPP"), ("serial", "RRP"), ("serial", "RPRRP"), ("serial", "RRPRR"),
+               ("parallel", "LTL"), ("parallel", "LLTL"), ("parallel", "LLTLL")]
+
+
+@pytest.mark.parametrize("kind,letters", TYPED_MIXES)
+def test_typed_seeded_population(tmp_path, kind, letters):
+    """Typed designs of random targets (κ up to 1e2, centre up to 2 ℓ from the origin, any units)
+    rounded with positions=ℓ/1000..ℓ/100, values=3, directions=0.5: each written file agrees with the
+    independent recomputation (its achieved matrix from [n̂; 0] and [0, 0, 1] too); the revolute
+    joints' positions and the line springs' attachments lie on the grid, each free prismatic
+    direction's angle is a multiple of 0.5°, every drawing position of a component at infinity is
+    on the grid, every value has 3 digits; ``verify --within`` of the file is the verdict the
+    rounding wrote."""
+    from compliance_synth import synthesize_parallel, synthesize_serial
+    from compliance_synth.design.mechanism import from_synthesis
+    from compliance_synth.service.documents import mechanism_texts
+    from population import compliance_with
+
+    rng = np.random.default_rng(28)
+    written = 0
+    for case in range(4):
+        C, _, _ = compliance_with(rng, 10 ** rng.uniform(0, 2), rng.uniform(0, 2), 10 ** rng.uniform(-2, 2),
+                                  10 ** rng.uniform(-2, 2))
+        result = (synthesize_serial(C, types=letters, seed=case) if kind == "serial"
+                  else synthesize_parallel(np.linalg.inv(C), types=letters, seed=case))
+        mech = from_synthesis(result)
+        step = _step_for(float(mech.ell))
+        rounded = round_mechanism(mech, step, 3, percent=5.0, directions="0.5")
+        rounding = {"positions": step, "values": 3, "percent": 5.0, "angle": None, "directions": "0.5"}
+        text, _, _ = mechanism_texts(rounded.mechanism, svg=False, rounding=rounding)
+        path = tmp_path / f"{kind}-{letters}-{case}.mechanism.yaml"
+        path.write_text(text, encoding="utf-8")
+        doc, report = _check_file(path, 5.0)
+        assert doc["deviation"]["rounding"] == {"positions": float(step), "values": 3, "directions": 0.5}
+        assert report["within"]["holds"] == rounded.within["holds"]
+        written += rounded.within["holds"]
+        items = doc["joints"] if kind == "serial" else doc["springs"]
+        for item, before in zip(items, mech.components):
+            value = item["compliance" if kind == "serial" else "stiffness"]
+            assert float(f"{value:.2e}") == value and item.get("type") in (None, before.type)
+            if item.get("type") == "prismatic":
+                assert _angle_on_grid(item["direction"], "0.5"), item
+                assert abs(math.hypot(*item["direction"]) - 1.0) <= 4e-16
+            elif item.get("type") != "torsional":
+                points = [item["position"]] if kind == "serial" else item["attachments"]
+                assert all(_on_grid(x, step) for p in points for x in p), (item, step)
+            if item.get("type") in ("prismatic", "torsional"):  # drawn on the grid
+                assert all(_on_grid(x, step) for x in item["position" if kind == "serial" else "point"])
+    assert written >= 3  # within 5 % for most (the others' verdict is the file's, as checked above)
+
+
+def test_a_typed_design_not_within_names_the_finer_rounding_that_is(tmp_path, monkeypatch):
+    """rotation-stiff-stage (R, P, P) with its sliders' directions to 10°: exit 3, nothing written,
+    one line naming a finer rounding with a finer angle step; that rounding is then within (exit 0)
+    and the file's directions are on its angle grid; without directions=A the directions are kept;
+    a bad directions=A is exit 2, one line."""
+    from typer.testing import CliRunner
+
+    from compliance_synth.cli.main import app
+
+    monkeypatch.chdir(tmp_path)
+    spec = str(ROOT / "examples" / "rotation-stiff-stage.yaml")
+    run = CliRunner().invoke
+    res = run(app, ["serial", spec, "-o", "coarse.yaml", "--no-svg", "--round", "positions=0.1,values=3,directions=20"])
+    assert res.exit_code == 3 and "not within 1 %" in res.stderr and res.stderr.count("\n") == 1, res.output
+    assert not (tmp_path / "coarse.yaml").exists()
+    hint = res.stderr.split("finer rounding that meets it: ")[1].split(", or ")[0].strip().rstrip(";").split(";")[0]
+    assert "directions=" in hint, res.stderr
+    res = run(app, ["serial", spec, "-o", "fine.yaml", "--no-svg", "--round", hint])
+    assert res.exit_code == 0 and "within 1 %" in res.output, res.output
+    doc, _ = _check_file(tmp_path / "fine.yaml")
+    angle = dict(item.split("=") for item in hint.split(","))["directions"]
+    assert all(_angle_on_grid(j["direction"], angle) for j in doc["joints"] if j.get("type") == "prismatic")
+    res = run(app, ["serial", spec, "-o", "kept.yaml", "--no-svg", "--round", "positions=0.1,values=3"])
+    plain = run(app, ["serial", spec, "-o", "plain.yaml", "--no-svg"])
+    assert res.exit_code == 0 and plain.exit_code == 0
+    kept, unrounded = load_yaml_file(tmp_path / "kept.yaml"), load_yaml_file(tmp_path / "plain.yaml")
+    assert [j.get("direction") for j in kept["joints"]] == [j.get("direction") for j in unrounded["joints"]]
+    assert "directions" not in kept["deviation"]["rounding"]
+    for bad in ("directions=0", "directions=-1", "directions=x", "directions=1,directions=2"):
+        res = run(app, ["serial", spec, "-o", "bad.yaml", "--no-svg", "--round", bad])
+        assert res.exit_code == 2 and res.stderr.count("\n") == 1 and "--round" in res.stderr, (bad, res.output)
+    assert not (tmp_path / "bad.yaml").exists()
+
+
+def test_a_fixed_prismatic_joint_keeps_its_direction_and_drawing_position(tmp_path, monkeypatch):
+    """types [R, P, R, R] with J2 a fixed prismatic joint: rounded with directions=0.5, J2's
+    direction and drawing position are the unrounded file's, its value has 3 digits, the other
+    joints lie on the grid; the file agrees with the independent recomputation."""
+    from typer.testing import CliRunner
+
+    from compliance_synth.cli.main import app
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "specs").mkdir()
+    spec = tmp_path / "specs" / "fixed-p.yaml"
+    spec.write_text("mechanism: serial\ncompliance: [[0.58, 0.46, -0.32], [0.46, 0.52, -0.34], [-0.32, -0.34, 0.28]]\n"
+                    "types: [R, P, R, R]\nfixed: {J2: {type: prismatic, direction: [1.0, 0.3]}}\nseed: 0\n")
+    run = CliRunner().invoke
+    assert run(app, ["serial", str(spec), "-o", "plain.yaml", "--no-svg"]).exit_code == 0
+    res = run(app, ["serial", str(spec), "-o", "r.yaml", "--no-svg", "--within", "5%", "--round",
+                    "positions=0.001,values=3,directions=0.5"])
+    assert res.exit_code == 0, res.output
+    doc, _ = _check_file(tmp_path / "r.yaml", 5.0)
+    plain = load_yaml_file(tmp_path / "plain.yaml")
+    j2, before = doc["joints"][1], plain["joints"][1]
+    assert j2["fixed"] and j2["direction"] == before["direction"] and j2["position"] == before["position"]
+    assert float(f"{j2['compliance']:.2e}") == j2["compliance"]
+    assert all(_on_grid(x, "0.001") for j in doc["joints"] if not j["fixed"] for x in j["position"])

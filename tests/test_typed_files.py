@@ -259,9 +259,17 @@ def test_refit_values_of_a_typed_file_realizes_it_and_a_component_refit_is_refus
     assert not (tmp_path / "no.yaml").exists()
 
 
-def test_round_is_refused_for_a_typed_spec(tmp_path):
+def test_round_takes_a_typed_spec_and_refuses_a_rank_deficient_one(tmp_path):
+    """A typed spec rounds (tests/test_rounding.py checks the numbers); a target of rank 2 is exit 2,
+    one line naming ``rank``, nothing written."""
     spec = _write(tmp_path, f"mechanism: serial\ncompliance: {PAPER_C}\ntypes: [R, P, P]\n", "s.yaml")
     res = CliRunner().invoke(app, ["serial", str(spec), "-o", str(tmp_path / "m.yaml"), "--no-svg",
-                                   "--round", "positions=0.01,values=3"])
-    assert res.exit_code == 2 and "--round is not yet supported" in res.stderr
-    assert not (tmp_path / "m.yaml").exists()
+                                   "--round", "positions=0.01,values=3,directions=0.5", "--within", "5%"])
+    assert res.exit_code == 0 and "rounded (positions=0.01,values=3,directions=0.5): within 5 %" in res.output, \
+        res.output
+    ranked = _write(tmp_path, "mechanism: serial\ncompliance: [[0.01, 0.002, 0], [0.002, 0.005, 0], [0, 0, 0]]\n"
+                    "rank: 2\ntypes: [P, P, P]\n", "r.yaml")
+    res = CliRunner().invoke(app, ["serial", str(ranked), "-o", str(tmp_path / "r.mechanism.yaml"), "--no-svg",
+                                   "--round", "positions=0.01"])
+    assert res.exit_code == 2 and res.stderr.count("\n") == 1 and "rank: --round is not supported" in res.stderr
+    assert not (tmp_path / "r.mechanism.yaml").exists()

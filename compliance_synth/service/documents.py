@@ -84,8 +84,10 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
     extra = {}
     if rounding is not None:
         positions = rounding.get("positions")
-        extra["deviation"] = {"rounding": {"positions": None if positions is None else float(positions),
-                                           "values": rounding.get("values")},
+        steps = {"positions": None if positions is None else float(positions), "values": rounding.get("values")}
+        if rounding.get("directions") is not None:  # a prismatic joint's angle step (absent: not given)
+            steps["directions"] = float(rounding["directions"])
+        extra["deviation"] = {"rounding": steps,
                               **deviation_of(mech, typed, rounding.get("percent", 1.0), rounding.get("angle"))}
     plain = mechanism_document(mech, report, quality, extra.get("deviation"))  # dump_yaml makes it plain data
     svg_text = None
@@ -94,10 +96,10 @@ def mechanism_texts(mech, svg=True, round_digits=3, view="construction", roundin
 
         status = None if report["realized"] else {"epsilon": float(report["epsilon"])}
         if status is not None and rounding is not None and extra["deviation"]["within"]["holds"]:
-            from compliance_synth.design.rounding import rounding_text  # a rounded design only
+            from compliance_synth.design.rounding import rounding_words  # a rounded design only
 
             # accepted as within its bound: the title says that, not "not realized"
-            status["note"] = (f"rounded ({rounding_text(rounding.get('positions'), rounding.get('values'))}): within "
+            status["note"] = (f"rounded ({rounding_words(rounding)}): within "
                               f"{bound_text(rounding.get('percent', 1.0), rounding.get('angle'))}")
         svg_text = render_svg(mech, view, status) if status else render_svg(mech, view)
     return (with_comments(dump_yaml(plain), RANKED_COMMENTS if mech.rank < 3 else None), svg_text,

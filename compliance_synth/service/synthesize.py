@@ -135,26 +135,27 @@ def _converted(mech, units):
 def _rounded(mech, rounding, workspace, k, count):
     """Design ``k`` rounded (``--round``); NoMechanismError (exit 3) naming the worst quantity and
     the first finer roundings that meet the bound when it is not within ``--within``."""
-    from compliance_synth.design.rounding import finer_roundings, round_mechanism, rounding_text  # --round only
+    from compliance_synth.design.rounding import finer_roundings, round_mechanism, rounding_words  # --round only
 
     if mech.rank < 3:  # the deviation is measured at the compliance centre and in ℓ: neither exists
         raise SpecError(f"--round is not supported for a target of rank {mech.rank} (its deviation is measured at "
                         "the centre and in ℓ, which it does not have)", "rank")
-    if mech.typed:  # design.rounding rounds positions and axes: a direction or a couple is neither yet
-        raise SpecError("--round is not yet supported with a prismatic joint or a torsional spring in types",
-                        "types")
     args = (rounding.get("positions"), rounding.get("values"), workspace, rounding.get("percent", 1.0),
             rounding.get("angle"))
-    rounded = round_mechanism(mech, *args)
+    turn = {"directions": rounding.get("directions")}
+    rounded = round_mechanism(mech, *args, **turn)
     if rounded.within["holds"]:
         return rounded.mechanism
     bound = bound_text(rounding.get("percent", 1.0), rounding.get("angle"))
     unit = (mech.units or {}).get("length")
-    finer = finer_roundings(mech, *args)
-    hint = ("; finer rounding that meets it: " + ", or ".join(rounding_text(f["positions"], f["values"]) for f in finer)
-            if finer else "; no finer rounding tried (positions D/2 … D/16, values N+1 … N+4) meets it")
+    finer = finer_roundings(mech, *args, **turn)
+    tried = ", ".join(([] if args[0] is None else ["positions D/2 … D/16"])
+                      + ([] if turn["directions"] is None else ["directions A/2 … A/16"])
+                      + ([] if args[1] is None else ["values N+1 … N+4"]))
+    hint = ("; finer rounding that meets it: " + ", or ".join(rounding_words(f) for f in finer)
+            if finer else f"; no finer rounding tried ({tried}) meets it")
     design = f"design {k}: " if count > 1 else ""
-    raise NoMechanismError(f"{design}the rounded design ({rounding_text(args[0], args[1])}) is not within {bound}: "
+    raise NoMechanismError(f"{design}the rounded design ({rounding_words(rounding)}) is not within {bound}: "
                            f"worst: {worst_text(rounded.within, rounded.deviation, mech.ell, unit)}{hint}; "
                            "nothing written")
 
