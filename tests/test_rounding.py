@@ -372,3 +372,15 @@ def test_a_fixed_prismatic_joint_keeps_its_direction_and_drawing_position(tmp_pa
     assert j2["fixed"] and j2["direction"] == before["direction"] and j2["position"] == before["position"]
     assert float(f"{j2['compliance']:.2e}") == j2["compliance"]
     assert all(_on_grid(x, "0.001") for j in doc["joints"] if not j["fixed"] for x in j["position"])
+
+
+def test_the_engine_refuses_a_rank_deficient_target_in_words():
+    """``round_mechanism`` itself (not only the command line) refuses a target of rank 2 with a
+    ValueError saying why, not an AttributeError of a missing centre."""
+    from compliance_synth import synthesize_serial
+    from compliance_synth.design.mechanism import from_synthesis
+
+    mech = from_synthesis(synthesize_serial([[0.01, 0.002, 0.0], [0.002, 0.005, 0.0], [0.0, 0.0, 0.0]], rank=2,
+                                            types="PPP", seed=0))
+    with pytest.raises(ValueError, match="rank 2 has no compliance centre or ℓ"):
+        round_mechanism(mech, "0.1", 3)

@@ -333,8 +333,14 @@ def round_mechanism(mech: Mechanism, positions=None, values: int | None = None, 
     NoMechanismError
         No grid point near a component lies in the workspace, or every choice merges a spring's
         attachment points.
+    ValueError
+        A target of rank 1 or 2: the deviation is measured at the compliance centre and in ℓ,
+        which it does not have (docs/definitions.md, "Deviation of a rounded design").
     """
 
+    if mech.rank < 3:
+        raise ValueError(f"a target of rank {mech.rank} has no compliance centre or ℓ to measure a rounded "
+                         "design's deviation by")
     step = None if positions is None else grid_step(positions)
     turn = None if directions is None else grid_step(directions)
     slots, inward = _slots(mech, step, workspace, turn)
