@@ -194,7 +194,8 @@ RoundOpt = Annotated[int, typer.Option("--round-values", min=1, max=17, metavar=
 
 
 RoundDesignOpt = Annotated[Optional[str], typer.Option("--round", metavar="positions=D,values=N", help="Write the "
-                                                       "design rounded: free positions to multiples of D (spec units), "
+                                                       "design rounded: free positions to multiples of D (in the units written: "
+                                                       "the spec's, or those of --units), "
                                                        "values to N significant digits, prismatic joints' directions "
                                                        "to multiples of A degrees (directions=A; each may be left "
                                                        "out), with its deviation block; exit 3 when not within "
