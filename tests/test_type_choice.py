@@ -129,7 +129,6 @@ def _run(tmp_path, kind, text, *args):
     ("serial", "types: [R, RPX, P]\n", "types[1]: expected R (revolute), P (prismatic) or RP (either)"),
     ("serial", "types: [R, LT, P]\n", "types[1]: expected R (revolute), P (prismatic) or RP (either)"),
     ("parallel", "types: [L, RP, L]\n", "types[1]: expected L (line spring), T (torsional spring) or LT (either)"),
-    ("serial", "types: [R, RP, RP]\navoid_crossings: true\n", "avoid_crossings is not yet supported with a prismatic"),
     ("parallel", "types: [L, LT, LT]\nworkspace: {disk: {centre: [0, 0], radius: 50}}\n"
      "fixed: {S1: {point: [100, 0], direction: [0, 1]}}\n",
      "fixed.S1: the axis crosses the workspace over less than the minimum spring length"),

@@ -26,7 +26,7 @@ from compliance_synth.geometry.segments import meeting_point, orientation, segme
 from compliance_synth.tolerances import CLEARANCE_MARGIN
 
 __all__ = ["DEFAULT_CLEARANCE", "Conflict", "clearance_of", "orientation", "segments_touch", "segments_conflict",
-           "find_conflicts", "conflict_text", "mechanism_conflicts", "with_conflict_warnings", "segment_pairs_meet",
+           "find_conflicts", "conflict_text", "mechanism_conflicts", "judged_layout", "with_conflict_warnings", "segment_pairs_meet",
            "near_pairs"]
 
 # The default min_clearance, in characteristic lengths: two joints, or two springs' attachment
@@ -207,10 +207,11 @@ def mechanism_conflicts(mech, min_clearance=None):
     conflicts : list of Conflict
         :func:`find_conflicts` of its written numbers.
     texts : list of str
-        Their warnings (:func:`conflict_text`), in the file's length unit.  A mechanism with a
-        prismatic joint or a torsional spring is not judged (none: the build view says so), nor
-        one of a rank-deficient target (its joints lie on one line or point, its axes through one
-        point or along one direction, by definition; docs/formats.md).
+        Their warnings (:func:`conflict_text`), in the file's length unit.  With prismatic joints
+        or torsional springs, the revolute joints and line springs are judged (:func:`judged_layout`:
+        a prismatic joint or a torsional spring has no place of its own, the build view says so);
+        a mechanism of a rank-deficient target is not (its joints lie on one line or point, its axes
+        through one point or along one direction, by definition; docs/formats.md).
     clearance : float or None
         The clearance used, in length units (None: a rank-deficient target's without a
         ``min_clearance``).
@@ -220,11 +221,22 @@ def mechanism_conflicts(mech, min_clearance=None):
     if mech.rank < 3:  # on a force line, through a pivot: its elements meet by design (no ℓ either)
         return [], [], None if given is None else float(given)
     clearance = float(clearance_of(given, mech.ell))
-    if getattr(mech, "typed", False):  # a prismatic joint / torsional spring has no link or axis to judge
-        return [], [], clearance
-    found = find_conflicts(mech.kind.element, mech.names, mech.geometry, mech.attachments, clearance)
+    found = find_conflicts(mech.kind.element, *judged_layout(mech), clearance)
     unit = (mech.units or {}).get("length")
     return found, [conflict_text(c, mech.ell, clearance, unit, given is None) for c in found], clearance
+
+
+def judged_layout(mech):
+    """The names, geometry and attachments :func:`find_conflicts` judges of ``mech``: every component,
+    or with prismatic joints or torsional springs the revolute joints (the chain's links then join
+    consecutive revolute joints: a prismatic joint in between has no link length) and the line
+    springs (their attachment points; None when one has none)."""
+    if not getattr(mech, "typed", False):
+        return mech.names, mech.geometry, mech.attachments
+    keep = [i for i, finite in enumerate(mech.finite) if finite]
+    att = mech.attachment_list()
+    attachments = None if att is None or any(att[i] is None for i in keep) else np.array([att[i] for i in keep], float)
+    return [mech.names[i] for i in keep], np.asarray(mech.geometry, float)[keep], attachments
 
 
 def with_conflict_warnings(mech, min_clearance=None, replacing=()):

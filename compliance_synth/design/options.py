@@ -304,19 +304,19 @@ def check_options(o: SynthesisOptions) -> None:
     check_types(o)
 
 
-def _not_with_types(o, workspace_taken=False, fixed_taken=False, objective_taken=False):
+def _not_with_types(o, taken=frozenset()):
     """The first option given that a typed or rank-deficient synthesis does not take yet (each would
-    need its typed counterpart: fixed components of a rank-deficient target, torsional springs in a
-    workspace, distinct designs of a mix), or None; ``workspace_taken``: a workspace is (a chain's
-    revolute joints, a suspension's line springs inside,
-    :func:`compliance_synth.synthesis.typed.typed_elements`); ``fixed_taken``, ``objective_taken``: fixed components and the objectives are (a
-    typed synthesis of a positive definite target)."""
-    given = (("fixed", bool(o.fixed) and not fixed_taken), ("construction", o.construction is not None),
-             ("workspace", o.workspace is not None and not workspace_taken),
-             ("designs", o.designs != 1),
-             ("objective", o.objective not in (None, "spread") and not objective_taken),
-             ("avoid_crossings", bool(o.avoid_crossings)))
-    return next((name for name, on in given if on), None)
+    need its typed counterpart: fixed components of a rank-deficient target, distinct designs of a
+    mix, the explicit construction), or None; ``taken``: the options it does take (a typed synthesis
+    of a positive definite target: :data:`_TYPED_TAKES`)."""
+    given = (("fixed", bool(o.fixed)), ("construction", o.construction is not None),
+             ("workspace", o.workspace is not None), ("designs", o.designs != 1),
+             ("objective", o.objective not in (None, "spread")), ("avoid_crossings", bool(o.avoid_crossings)))
+    return next((name for name, on in given if on and name not in taken), None)
+
+
+# What a typed synthesis of a positive definite target takes (:func:`compliance_synth.synthesis.typed.typed_elements`).
+_TYPED_TAKES = frozenset({"fixed", "workspace", "objective", "avoid_crossings"})
 
 
 def check_types(o):
@@ -361,8 +361,8 @@ def check_types(o):
     if either and (o.rank not in (None, 3) or o.designs != 1):
         raise SpecError(f"a choice of types ({''.join(letters)}) is not yet supported with "
                         + (f"a target of rank {o.rank}" if o.rank not in (None, 3) else "designs"), "types")
-    if any(letters[1] in t for t in o.types) and _not_with_types(o, True, True, True):
-        raise SpecError(f"{_not_with_types(o, True, True, True)} is not yet supported with a {words[letters[1]]} "
+    if any(letters[1] in t for t in o.types) and _not_with_types(o, _TYPED_TAKES):
+        raise SpecError(f"{_not_with_types(o, _TYPED_TAKES)} is not yet supported with a {words[letters[1]]} "
                         "in types (a typed synthesis places every component itself)", "types")
 
 

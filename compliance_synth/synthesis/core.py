@@ -417,14 +417,15 @@ def _typed(job, o, sym, n, tau, seeds):
             raise outside
     slot = {nm: i for i, nm in enumerate(job.names)}
     fixed = {slot[nm]: job.fixed_raw[j] for j, nm in enumerate(job.fixed_names)}
-    E_raw, E_w, v, residual, deg = typed_elements(job.kind, n.take(0), o.types, int(seeds[0]), o.samples,
-                                                  o.workspace, fixed, o.objective, o.min_spring_length)
+    E_raw, E_w, v, residual, deg, warnings = typed_elements(
+        job.kind, n.take(0), o.types, int(seeds[0]), o.samples, o.workspace, fixed, o.objective, o.min_spring_length,
+        bool(o.avoid_crossings), o.min_clearance)
     if not residual <= float(tau[0]):
         raise NoMechanismError(f"no admissible mechanism: realization error {residual:.2e} exceeds the tolerance "
                                f"{float(tau[0]):.2e}")
     return Synthesis(kind=job.kind, target=sym.reshape(3, 3), elements=E_raw, values=v,
                      fixed=np.array([i in fixed for i in range(job.n)], dtype=bool), degeneracy=deg,
-                     residual=residual, seed=int(seeds[0]), warnings=(), construction=None,
+                     residual=residual, seed=int(seeds[0]), warnings=warnings, construction=None,
                      normalization=n.take(0), tau=float(tau[0]), whitened=(n.whitened[0], E_w), options=o,
                      types=tuple(TYPE_NAMES[t] for t in o.types))
 

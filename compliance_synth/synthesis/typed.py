@@ -31,9 +31,12 @@ from compliance_synth.behaviour.duality import PARALLEL, SERIAL
 from compliance_synth.behaviour.mixes import LETTERS, families, mix_text, nearest_mix, realizes
 from compliance_synth.behaviour.rank import out_of_range, range_error, range_reach, subset_degeneracy
 from compliance_synth.behaviour.realization import values_and_residual, whitened_residual
+from compliance_synth.design.conflicts import clearance_of, find_conflicts
 from compliance_synth.errors import NoMechanismError
+from compliance_synth.geometry.screws import line_from_wrench
 from compliance_synth.numerics.linalg3 import cholesky3, dot, matvec, norm
 from compliance_synth.synthesis.objectives import within_workspace
+from compliance_synth.synthesis.sliding import mounted_attachments
 from compliance_synth.synthesis.typed_objectives import projective_degeneracy, stack_of_one, typed_metric
 from compliance_synth.tolerances import DEGENERACY_MIN, HOMOGENEOUS_ZERO, INCIDENCE_TOL, REACH_LIMIT
 
@@ -143,7 +146,7 @@ def _tight_frames(rng, count, f, k, S, C):
 
 
 def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=None, objective=None,
-                   min_spring_length=None):
+                   min_spring_length=None, avoid_crossings=False, min_clearance=None):
     """The elements and values of a typed synthesis of one target, the best of its candidates by
     ``objective`` (:func:`.typed_objectives.typed_metric`; None: the most spread).
 
@@ -173,6 +176,11 @@ def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=Non
         What the admissible candidates are ranked by.
     min_spring_length : float or None
         A suspension's springs' least length (None: ℓ/4), in the workspace and for ``compact``.
+    avoid_crossings : bool
+        Prefer the candidates with the fewest conflicts of their revolute joints / line springs
+        (:func:`_conflict_counts`), then the objective; a warning when every one has some.
+    min_clearance : float or None
+        The clearance those conflicts are judged by (None: 0.05 ℓ).
 
     Returns
     -------
@@ -222,8 +230,42 @@ def typed_elements(kind, n, types, seed, samples=None, workspace=None, fixed=Non
                                "more)")
     # the objective's metric (spread by default: the sampler's, over the finite elements' reach)
     score = typed_metric(objective, kind, n, M_w, E_w_final, v, inf, degeneracy, min_spring_length)
+    warnings = ()
+    if avoid_crossings:  # the fewest conflicts first, then the objective
+        held = np.array([i in fixed for i in range(len(types))])
+        conflicts = _conflict_counts(kind, n, raw, inf, held, admissible, workspace, min_spring_length, min_clearance)
+        admissible = admissible & (conflicts == conflicts.min())
+        if conflicts.min() > 0:
+            warnings = (f"avoid_crossings: none of the {drawn} candidates drawn keeps its "
+                        f"{'revolute joints' if kind is SERIAL else 'line springs'} clear of crossings and of "
+                        f"min_clearance; kept the one with the fewest conflicts ({int(conflicts.min())}, listed below); "
+                        "raise samples: to search further",)
     best = int(np.argmax(np.where(admissible, score, -np.inf)))
-    return raw[best], E_w_final[best], v[best], float(residual[best]), float(degeneracy[best])
+    return raw[best], E_w_final[best], v[best], float(residual[best]), float(degeneracy[best]), warnings
+
+
+def _conflict_counts(kind, n, raw, inf, held, admissible, workspace, min_spring_length, min_clearance):
+    """The conflicts (:func:`~compliance_synth.design.conflicts.find_conflicts`, exact) of each
+    admissible candidate's revolute joints in chain order (their links join consecutive revolute
+    joints) or line springs mounted as the result will be (:func:`.sliding.mounted_attachments`, the
+    free ones slid off conflicts; ``held`` the fixed slots); the others ``inf``."""
+    ell = float(n.ell)
+    clearance = float(clearance_of(min_clearance, ell))
+    keep = np.nonzero(~inf)[0]
+    names = kind.names_of(len(inf))
+    out = np.full(len(raw), np.inf)
+    for c in np.nonzero(admissible)[0]:
+        e = raw[c, keep]
+        if kind is SERIAL:
+            layout, att = np.stack([-e[:, 1], e[:, 0]], -1), None
+        else:
+            foot, d = line_from_wrench(e)
+            p = foot + np.einsum("ni,ni->n", np.asarray(n.centre, float) - foot, d)[:, None] * d
+            att = mounted_attachments(p, d, np.array([ell]), held[keep], min_clearance, workspace, min_spring_length,
+                                      True)
+            layout = None
+        out[c] = len(find_conflicts(kind.element, [names[i] for i in keep], layout, att, clearance))
+    return out
 
 
 def _candidates(kind, n, M_w, types, inf, rng, count, fixed, workspace, min_spring_length):
