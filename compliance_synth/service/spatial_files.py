@@ -15,7 +15,7 @@ from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.spatial.lines import line_elements, screw_elements
 from compliance_synth.spatial.target6 import target6
 
-__all__ = ["spatial_document", "write_spatial_mechanism", "write_spec_mechanism"]
+__all__ = ["spatial_document", "elements_document", "write_spatial_mechanism", "write_spec_mechanism"]
 
 
 def _floats(v):
@@ -57,16 +57,24 @@ def spatial_document(matrix, form, mechanism, units=None, rank=None, attachments
         elements, _ = line_elements(target, mechanism)
     else:
         elements = screw_elements(target, mechanism, screws)
+    return elements_document(M, form, mechanism, target, elements, units, rank, attachments)
+
+
+def elements_document(matrix, form, mechanism, target, elements, units=None, rank=None, attachments=True,
+                      names=None) -> dict:
+    """The spatial mechanism document of ``elements`` (lines.Element6) realizing ``target`` (the
+    validated ``matrix``, written as given): S1.. / J1.. (or ``names``), attachment points ℓ₆/2
+    either side of each line or screw spring's point when ``attachments`` (positive definite)."""
     doc = {"space": "spatial", "mechanism": mechanism}
     if units:
         doc["units"] = dict(units)
-    doc["target"] = {form: [_floats(row) for row in M]}
+    doc["target"] = {form: [_floats(row) for row in np.asarray(matrix, float)]}
     if rank is not None:
         doc["target"]["rank"] = int(rank)
     items = []
     prefix = "S" if mechanism == "parallel" else "J"
     for k, e in enumerate(elements, start=1):
-        item = {"name": f"{prefix}{k}", "type": e.kind}
+        item = {"name": names[k - 1] if names else f"{prefix}{k}", "type": e.kind}
         if e.point is not None:
             item["point"] = _floats(e.point)
         if mechanism == "parallel":

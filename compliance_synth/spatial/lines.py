@@ -25,7 +25,8 @@ from compliance_synth.spatial.screws6 import (cross, helical_joint, line_spring,
 from compliance_synth.spatial.target6 import Target6
 from compliance_synth.tolerances import SPATIAL_AT_INFINITY
 
-__all__ = ["Element6", "zero_diagonal", "line_elements", "screw_elements", "screws_of", "matrix_of", "degeneracy6", "reach6"]
+__all__ = ["Element6", "zero_diagonal", "zero_diagonals", "line_elements", "screw_elements", "screw_columns",
+           "screws_of", "matrix_of", "degeneracy6", "subset_degeneracy", "abs_det", "reach6", "axis_reach"]
 
 
 @dataclass(frozen=True)
@@ -44,47 +45,66 @@ class Element6:
 
 def zero_diagonal(P):
     """``(U, rotations)``: U orthogonal with ``diag(Uᵀ P U)`` zero to rounding, by at most r − 1
-    Givens rotations, for a symmetric trace-zero P (O1).
-
-    Each step takes the not-yet-zero diagonal entry largest in magnitude (the first of ties) and the
-    one of the opposite sign largest in magnitude, and rotates in their plane by
-    ``t = tan θ = −a/(b + sgn(b)√(b² − ad))`` (the smaller root of ``a + 2bt + dt² = 0``, ``ad < 0``),
-    which zeroes the first; it stops when the rest have one sign (the trace's rounding).
+    Givens rotations, for a symmetric trace-zero P (O1); :func:`zero_diagonals` of one matrix.
 
     >>> U, k = zero_diagonal(np.diag([1.0, -1.0]))
     >>> k, [abs(x) for x in (U.T @ np.diag([1.0, -1.0]) @ U).diagonal().round(15).tolist()]
     (1, [0.0, 0.0])
     """
+    U, rotations = zero_diagonals(np.asarray(P, float)[None])
+    return U[0], int(rotations[0])
+
+
+def zero_diagonals(P):
+    """``(U, rotations)`` for a stack of symmetric trace-zero matrices ``(..., r, r)``: each U
+    orthogonal with ``diag(Uᵀ P U)`` zero to rounding, by at most r − 1 Givens rotations (O1).
+
+    Each step takes, per matrix, the not-yet-zero diagonal entry largest in magnitude (the first of
+    ties) and the one of the opposite sign largest in magnitude, and rotates in their plane by
+    ``t = tan θ = −a/(b + sgn(b)√(b² − ad))`` (the smaller root of ``a + 2bt + dt² = 0``, ``ad < 0``),
+    which zeroes the first; a matrix stops when the rest have one sign (the trace's rounding).
+    Elementwise arithmetic: each matrix gets the same bits alone or in a stack.
+    """
     P = np.array(P, float)
-    r = P.shape[0]
-    U = np.eye(r)
-    done = [False] * r
-    rotations = 0
+    shape = P.shape
+    r = shape[-1]
+    P = P.reshape((-1, r, r))
+    count = P.shape[0]
+    U = np.array(np.broadcast_to(np.eye(r), P.shape))
+    done = np.zeros((count, r), bool)
+    rotations = np.zeros(count, int)
+    active = np.ones(count, bool)
+    rows = np.arange(count)
     for _ in range(r - 1):
-        left = [i for i in range(r) if not done[i] and P[i, i] != 0.0]
-        if not left:
+        d = np.array(np.diagonal(P, axis1=1, axis2=2))
+        left = ~done & (d != 0.0)
+        active &= left.any(axis=1)
+        i = np.argmax(np.where(left, np.abs(d), -1.0), axis=1)
+        a = d[rows, i]
+        opposite = left & ((d > 0) != (a > 0)[:, None])
+        active &= opposite.any(axis=1)
+        if not active.any():
             break
-        i = max(left, key=lambda k: (abs(P[k, k]), -k))
-        opposite = [k for k in left if (P[k, k] > 0) != (P[i, i] > 0)]
-        if not opposite:
-            break
-        j = max(opposite, key=lambda k: (abs(P[k, k]), -k))
-        a, d, b = P[i, i], P[j, j], P[i, j]
-        root = math.sqrt(b * b - a * d)
-        t = -a / (b + (root if b >= 0 else -root))
-        c = 1.0 / math.sqrt(1.0 + t * t)
-        s = t * c
+        j = np.argmax(np.where(opposite, np.abs(d), -1.0), axis=1)
+        dj, b = d[rows, j], P[rows, i, j]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            root = np.sqrt(np.where(active, b * b - a * dj, 1.0))
+            t = np.where(active, -a / np.where(active, b + np.where(b >= 0, root, -root), 1.0), 0.0)
+        c = 1.0 / np.sqrt(1.0 + t * t)
+        s = (t * c)[:, None]
+        c = c[:, None]
+        on = active[:, None]
         # new basis e_i' = c e_i + s e_j, e_j' = −s e_i + c e_j: columns, then rows
-        ci, cj = P[:, i].copy(), P[:, j].copy()
-        P[:, i], P[:, j] = c * ci + s * cj, c * cj - s * ci
-        ri, rj = P[i, :].copy(), P[j, :].copy()
-        P[i, :], P[j, :] = c * ri + s * rj, c * rj - s * ri
-        P[i, i] = 0.0
-        ui, uj = U[:, i].copy(), U[:, j].copy()
-        U[:, i], U[:, j] = c * ui + s * uj, c * uj - s * ui
-        done[i] = True
-        rotations += 1
-    return U, rotations
+        ci, cj = P[rows, :, i], P[rows, :, j]
+        P[rows, :, i], P[rows, :, j] = np.where(on, c * ci + s * cj, ci), np.where(on, c * cj - s * ci, cj)
+        ri, rj = P[rows, i, :], P[rows, j, :]
+        P[rows, i, :], P[rows, j, :] = np.where(on, c * ri + s * rj, ri), np.where(on, c * rj - s * ri, rj)
+        P[rows, i, i] = np.where(active, 0.0, P[rows, i, i])
+        ui, uj = U[rows, :, i], U[rows, :, j]
+        U[rows, :, i], U[rows, :, j] = np.where(on, c * ui + s * uj, ui), np.where(on, c * uj - s * ui, uj)
+        done[rows, i] |= active
+        rotations += active
+    return U.reshape(shape), rotations.reshape(shape[:-2])
 
 
 def _length_scale(M, kind):
@@ -123,38 +143,20 @@ def line_elements(target: Target6, kind: str = None):
     U, rotations = zero_diagonal(q_matrix(side.factor))
     X = matmul_n(side.factor, U)
     scale = _length_scale(side.matrix, kind)
-    elements = []
-    for col in range(X.shape[1]):
-        x = X[:, col]
-        # springs: [f; m] (force first); joints: [v; ω] (the line part ω second)
-        line, moment = (x[:3], x[3:]) if kind == "parallel" else (x[3:], x[:3])
-        a = math.sqrt(float(line[0] * line[0] + line[1] * line[1] + line[2] * line[2]))
-        b = math.sqrt(float(moment[0] * moment[0] + moment[1] * moment[1] + moment[2] * moment[2]))
-        if a == 0.0 and b == 0.0:
-            continue
-        if a * scale < SPATIAL_AT_INFINITY * b or a == 0.0:
-            axis = tuple(float(v) for v in moment / b)
-            elements.append(Element6("torsional" if kind == "parallel" else "prismatic", b * b, axis, None))
-            continue
-        axis = line / a
-        if kind == "parallel":
-            point = cross(line, moment) / (a * a)  # r = f × m / |f|²
-        else:
-            point = cross(line, moment) / (a * a)  # r = ω × v / |ω|²
-        elements.append(Element6("line" if kind == "parallel" else "revolute", a * a,
-                                 tuple(float(v) for v in axis), tuple(float(v) for v in point)))
-    return elements, rotations
+    elements = [_column_element(X[:, col], kind, scale, False) for col in range(X.shape[1])]
+    return [e for e in elements if e is not None], rotations
 
 
-def _column_element(x, kind, scale, screw):
+def _column_element(x, kind, scale, screw, at_infinity=False):
     """The element of one column ``x = F u``: a screw spring (helical joint) of pitch
-    ``h = (f·m)/|f|²`` when ``screw``, else a line (at infinity when its line part is negligible)."""
+    ``h = (f·m)/|f|²`` when ``screw``, else a line (at infinity when its line part is negligible,
+    or when ``at_infinity``: a torsional spring or prismatic joint, its line part dropped)."""
     line, moment = (x[:3], x[3:]) if kind == "parallel" else (x[3:], x[:3])
     a = math.sqrt(float(line[0] * line[0] + line[1] * line[1] + line[2] * line[2]))
     b = math.sqrt(float(moment[0] * moment[0] + moment[1] * moment[1] + moment[2] * moment[2]))
     if a == 0.0 and b == 0.0:
         return None
-    if not screw and (a * scale < SPATIAL_AT_INFINITY * b or a == 0.0):
+    if at_infinity or (not screw and (a * scale < SPATIAL_AT_INFINITY * b or a == 0.0)):
         axis = tuple(float(v) for v in moment / b)
         return Element6("torsional" if kind == "parallel" else "prismatic", b * b, axis, None)
     point = tuple(float(v) for v in cross(line, moment) / (a * a))
@@ -203,10 +205,25 @@ def screw_elements(target: Target6, kind: str = None, screws: int = None):
     if need is None or j < need or j > 3:
         raise SpecError(f"{j} {verdict.screw_elements} cannot realize it (j* = {need})")
     F = side.factor
-    S = q_matrix(F)
-    sigma = float(sum(float(S[i, i]) for i in range(6)))
+    columns, B = screw_columns(q_matrix(F), j)
+    U, _ = zero_diagonal(congruence_n(transpose(B), q_matrix(F)))
+    X = matmul_n(F, np.concatenate([columns, matmul_n(B, U)], axis=1))
+    scale = _length_scale(side.matrix, kind)
+    elements = []
+    for col in range(6):
+        e = _column_element(X[:, col], kind, scale, col < j)
+        if e is not None:
+            elements.append(e)
+    return elements
+
+
+def screw_columns(S, j):
+    """``(columns, B)``: O3's j screw columns (6 × j) in the whitened space of ``S = FᵀQF`` and an
+    orthonormal basis B (6 × (6 − j)) of their complement, on which ``BᵀSB`` has trace zero to
+    rounding when j ≥ j* (the construction of :func:`screw_elements`)."""
+    sigma = float(sum(float(S[i, i]) for i in range(S.shape[0])))
     sign = 1.0 if sigma >= 0 else -1.0
-    B = np.eye(6)
+    B = np.eye(S.shape[0])
     columns, taken = [], 0.0
     for step in range(j):
         R = congruence_n(transpose(B), S)
@@ -227,18 +244,7 @@ def screw_elements(target: Target6, kind: str = None, screws: int = None):
         columns.append(matmul_n(B, mix[:, None])[:, 0])
         others = [k for k in order[1:-1]]
         B = matmul_n(B, np.concatenate([V[:, others], rest[:, None]], axis=1))
-    R = congruence_n(transpose(B), S)
-    U, _ = zero_diagonal(R)
-    lines = matmul_n(B, U)
-    Ufull = np.concatenate([np.stack(columns, axis=1), lines], axis=1)
-    X = matmul_n(F, Ufull)
-    scale = _length_scale(side.matrix, kind)
-    elements = []
-    for col in range(6):
-        e = _column_element(X[:, col], kind, scale, col < j)
-        if e is not None:
-            elements.append(e)
-    return elements
+    return np.stack(columns, axis=1), B
 
 
 def screws_of(elements):
@@ -277,18 +283,52 @@ def degeneracy6(target: Target6, elements, kind: str = None):
     side = sides(target)[kind]
     X = screws_of(elements)
     Y = matmul_n(side.factor_pinv, X.T).T  # F⁺x, one row each
-    Y = Y / np.sqrt(np.sum(Y * Y, axis=1))[:, None]
-    r = Y.shape[1]
-    if len(elements) < r:  # fewer elements than the rank span no r-space: degenerate
-        return 0.0
-    worst = math.inf
-    for subset in itertools.combinations(range(len(elements)), r):
-        s = svd_jacobi(Y[list(subset)])[1]
-        det = 1.0
-        for v in s:
-            det *= float(v)
-        worst = min(worst, det)
-    return worst
+    return float(subset_degeneracy(Y[None])[0])
+
+
+def subset_degeneracy(Y, by="svd"):
+    """The smallest ``|det|`` over the r-subsets of the rows of stacks ``Y (..., n, r)``, each row
+    made unit first (definitions: degeneracy); 0 when n < r.  ``by="svd"``: ``|det|`` as the
+    product of the singular values (the definition; one one-sided Jacobi SVD of the whole stack,
+    the same bits as one at a time); ``"elimination"``: as the product of the pivots of Gaussian
+    elimination with partial pivoting (:func:`abs_det`; equal to rounding, some 20 times faster:
+    the sampler's ranking)."""
+    Y = np.asarray(Y, float)
+    Y = Y / np.sqrt(np.sum(Y * Y, axis=-1))[..., None]
+    n, r = Y.shape[-2:]
+    if n < r:  # fewer elements than the rank span no r-space: degenerate
+        return np.zeros(Y.shape[:-2])
+    subsets = np.array(list(itertools.combinations(range(n), r)))
+    if by == "elimination":
+        return np.min(abs_det(Y[..., subsets, :]), axis=-1)
+    s = svd_jacobi(Y[..., subsets, :])[1]  # (..., subsets, r)
+    det = s[..., 0]
+    for k in range(1, r):
+        det = det * s[..., k]
+    return np.min(det, axis=-1)
+
+
+def abs_det(A):
+    """``|det A|`` of square stacks by Gaussian elimination with partial pivoting (the first of
+    equal pivots), the product of the pivots' magnitudes in order; elementwise.
+
+    >>> float(abs_det(np.array([[0.0, 2.0], [3.0, 1.0]])))
+    6.0
+    """
+    A = np.array(A, float)
+    shape, r = A.shape[:-2], A.shape[-1]
+    A = A.reshape((-1, r, r))
+    rows = np.arange(A.shape[0])
+    det = np.ones(A.shape[0])
+    for k in range(r):
+        p = k + np.argmax(np.abs(A[:, k:, k]), axis=1)
+        top, other = A[rows, k].copy(), A[rows, p].copy()
+        A[rows, k], A[rows, p] = other, top
+        pivot = A[:, k, k]
+        det = det * np.abs(pivot)
+        factor = A[:, k + 1:, k] / np.where(pivot != 0.0, pivot, 1.0)[:, None]
+        A[:, k + 1:, k:] = A[:, k + 1:, k:] - factor[:, :, None] * A[:, None, k, k:]
+    return det.reshape(shape)
 
 
 def reach6(target: Target6, element: Element6):
@@ -296,6 +336,10 @@ def reach6(target: Target6, element: Element6):
     targets; None for torsional springs and prismatic joints, which are at infinity by nature)."""
     if element.point is None or not target.positive_definite:
         return None
-    d = np.asarray(element.point) - target.centre
-    c = cross(d, np.asarray(element.axis))
-    return float(math.sqrt(float(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]))) / target.ell
+    return float(axis_reach(np.asarray(element.point), np.asarray(element.axis), target.centre, target.ell))
+
+
+def axis_reach(points, axes, centre, ell):
+    """``|(r − p₀) × u| / ℓ₆`` of stacks of points r and unit axes u (definitions: reach)."""
+    c = cross(np.asarray(points, float) - centre, axes)
+    return np.sqrt(c[..., 0] * c[..., 0] + c[..., 1] * c[..., 1] + c[..., 2] * c[..., 2]) / ell
