@@ -184,8 +184,9 @@ SeedOpt = Annotated[Optional[int], typer.Option("--seed", min=0, metavar="N",
                                                 help="Sampler seed (overrides the spec's).")]
 DesignsOpt = Annotated[int, typer.Option("--designs", min=1, max=100, metavar="N", help="Write the N best "
                                          "distinct designs (design k > 1 as <name>-k.mechanism.yaml / <name>-k.svg).")]
-ComponentsOpt = Annotated[Optional[int], typer.Option("--components", min=3, max=8, metavar="N", help="Number "
-                                                     "of joints or springs, 3 to 8 (overrides the spec's; default 5).")]
+ComponentsOpt = Annotated[Optional[int], typer.Option("--components", min=1, max=12, metavar="N", help="Number "
+                                                     "of joints or springs, 3 to 8 (overrides the spec's; default 5); "
+                                                     "a 6×6 spec: from its rank to 12 (default 6).")]
 _VIEW_HELP = ("construction (the default: the paper's construction), build (the mechanism alone, to scale, "
               "with coordinates, values and lengths in the file's units) or both side by side.")
 SvgViewOpt = Annotated[str, typer.Option("--svg-view", metavar="VIEW", help="What the diagram shows: " + _VIEW_HELP)]
@@ -349,6 +350,11 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
                               rounding=rounding, units=units)
     if outcome.exit_code:
         _fail(outcome.message, outcome.exit_code)
+    spatial = outcome.space == "spatial"
+    if spatial:  # a 6×6 spec: its spatial mechanism files only
+        if svg is not None:
+            _fail(f"{spec}: --svg: drawings of spatial mechanisms are not yet made", 2)
+        paths, no_svg = [(m, None) for m, _ in paths], True
     synthesized = time.perf_counter()
     texts = [(outcome.mechanism_text, outcome.svg_text), *(outcome.extra_designs or [])]
     files = []
@@ -372,8 +378,8 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
     if not quiet and outcome.within is not None:
         typer.echo(f"{spec}: {rounded_text(rounding, outcome)}; wrote {names}", err=to_stdout)
     elif not quiet:
-        typer.echo(f"{spec}: realized (ε = {outcome.epsilon:.2e} ≤ τ = {outcome.tolerance:.2e}); wrote {names}",
-                   err=to_stdout)
+        typer.echo(f"{spec}: realized (ε = {outcome.epsilon:.2e} ≤ τ = {outcome.tolerance:.2e}); wrote {names}"
+                   + ("; drawings of spatial mechanisms are not yet made" if spatial else ""), err=to_stdout)
         for warning in outcome.warnings or []:  # after the result line; -q silences them
             typer.echo(f"{spec}: warning: {warning}", err=True)
 

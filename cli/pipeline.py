@@ -44,6 +44,8 @@ class Outcome:
         What ``--verbose`` shows of the sampler's choices.
     within : dict or None
         ``--round``: the rounded design's verdict (:func:`deviation.judge`) and its words.
+    space : {"planar", "spatial"}
+        ``"spatial"``: a 6×6 spec, its designs spatial mechanism files without diagrams.
     """
 
     spec: str
@@ -61,6 +63,7 @@ class Outcome:
     warnings: list = None  # the mechanism file's warnings (achieved.warnings), shown to the user
     detail: str = ""  # what `--verbose` shows of the sampler's choices
     within: dict | None = None  # --round: the rounded design's verdict (deviation.judge) and its words
+    space: str = "planar"  # "spatial": a 6×6 spec's spatial mechanism files, no diagrams (not yet made)
 
 
 def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool = True,
@@ -119,7 +122,7 @@ def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool =
     checked = report.verification
     return Outcome(source, made.kind, "realized", "", text, svg_text, checked.epsilon, checked.tolerance,
                    checked.min_value, extra_designs=made.texts[1:], seed=made.seed, detail=made.detail,
-                   warnings=made.warnings, within=made.within)
+                   warnings=made.warnings, within=made.within, space=made.space)
 
 
 def rounded_text(rounding, outcome) -> str:

@@ -12,10 +12,13 @@ from compliance_synth.behaviour.target import target_of
 from compliance_synth.design.conversion import converted_mechanism
 from compliance_synth.design.mechanism import from_synthesis
 from compliance_synth.errors import NoMechanismError, SpecError
+from compliance_synth.schemas.common import SchemaError
 from compliance_synth.schemas.spec import load_spec, synthesis_options
+from compliance_synth.schemas.yaml_loader import YamlLoadError, load_yaml_file
 
 from . import api
 from .documents import mechanism_texts
+from .synthesize6 import is_spatial_spec, synthesize_spatial
 
 __all__ = ["SpecSynthesis", "synthesize_file"]
 
@@ -39,6 +42,8 @@ class SpecSynthesis:
         What ``--verbose`` shows of the sampler's choices.
     within : dict or None
         ``--round``: the rounded design's verdict and its words (``holds``, ``worst``, ``text``).
+    space : {"planar", "spatial"}
+        A spatial (6×6) spec's designs are spatial mechanism files, without diagrams (not yet made).
     """
 
     kind: str
@@ -48,6 +53,7 @@ class SpecSynthesis:
     warnings: list
     detail: str
     within: dict | None = None
+    space: str = "planar"
 
 
 def synthesize_file(source, kind, seed, svg, designs, round_digits, components=None, svg_view="construction",
@@ -88,6 +94,14 @@ def synthesize_file(source, kind, seed, svg, designs, round_digits, components=N
     CsynthError
         The spec is invalid (exit 2) or no admissible design was found (NoMechanismError, exit 3).
     """
+    if data is None:
+        try:
+            data = load_yaml_file(source)
+        except YamlLoadError as exc:
+            raise SchemaError(f"{source}: {exc}") from None
+    if is_spatial_spec(data):  # a 6×6 matrix: the spatial sampler (no diagrams yet)
+        made = synthesize_spatial(source, data, kind, seed, designs, components, rounding, units)
+        return SpecSynthesis(made.kind, made.seed, made.texts, made.report, [], made.detail, space="spatial")
     spec = load_spec(source, kind, components, data)
     kind = kind or spec.mechanism
     # validated and normalized once, for every layer below (a rank-1 or -2 target: by its rank test)

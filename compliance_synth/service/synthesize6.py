@@ -1,0 +1,159 @@
+"""A 6×6 spec to its spatial mechanism documents (``csynth serial|parallel`` on a spatial spec):
+read and validate the spec's keys for space, run the sampler
+(:func:`compliance_synth.spatial.synthesis6.synthesize6`), write each design as a spatial mechanism
+file's text (docs/formats.md, "Spatial mechanism files") and verify it as written
+(:func:`~compliance_synth.service.verify6.verify_spatial`).  No printing, no exits, nothing written;
+no drawings (not yet made for spatial mechanisms).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from compliance_synth.errors import CsynthError, InternalError, SpecError
+from compliance_synth.schemas.behaviour_spec import load_behaviour
+from compliance_synth.schemas.common import SchemaError
+from compliance_synth.schemas.spatial_mechanism import validate_spatial_mechanism
+from compliance_synth.schemas.yaml_writer import dump_yaml
+from compliance_synth.spatial.synthesis6 import DEFAULT_COMPONENTS6, synthesize6
+from compliance_synth.spatial.target6 import target6
+
+from .spatial_files import elements_document
+from .verify6 import verify_spatial
+
+__all__ = ["is_spatial_spec", "synthesize_spatial", "SpatialSynthesis", "SPATIAL_SPEC_KEYS", "NOT_YET_SPATIAL"]
+
+# the keys a 6×6 spec may give to synthesis (docs/formats.md, "Spatial specs")
+SPATIAL_SPEC_KEYS = ("mechanism", "compliance", "stiffness", "rank", "units", "seed", "components", "types",
+                     "objective", "samples", "fixed")
+# planar keys that a 6×6 spec may not give yet
+NOT_YET_SPATIAL = ("workspace", "construction", "min_clearance", "avoid_crossings", "min_spring_length")
+
+
+@dataclass(frozen=True)
+class SpatialReport:
+    """Design 1's verification as written: ε, τ, the smallest value, the degeneracy."""
+
+    epsilon: float
+    tolerance: float
+    min_value: float
+    degeneracy: float
+
+
+@dataclass(frozen=True)
+class SpatialSynthesis:
+    """``kind``, ``seed``, the designs' file texts (best first), design 1's ``report`` (its
+    ``verification`` a :class:`SpatialReport`) and the sampler's ``detail`` words."""
+
+    kind: str
+    seed: int
+    texts: list
+    report: object
+    detail: str
+
+
+@dataclass(frozen=True)
+class _Written:
+    verification: SpatialReport
+
+
+def is_spatial_spec(data) -> bool:
+    """Whether a loaded spec document gives a 6×6 matrix (6 rows) as its compliance or stiffness."""
+    if not isinstance(data, dict):
+        return False
+    return any(isinstance(data.get(form), list) and len(data[form]) == 6 for form in ("compliance", "stiffness"))
+
+
+def _integer(value):
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _options(data, source, kind, components):
+    """The sampler's options of a 6×6 spec, each checked (SchemaError naming the file and field)."""
+    for key in data:
+        if key in NOT_YET_SPATIAL:
+            raise SchemaError(f"{source}: {key}: not yet supported for 6×6 specs")
+        if key not in SPATIAL_SPEC_KEYS:
+            raise SchemaError(f"{source}: {str(key)[:40]}: unknown key for a 6×6 spec (known: "
+                              f"{', '.join(SPATIAL_SPEC_KEYS)})")
+    declared = data.get("mechanism")
+    if "mechanism" in data and declared not in ("serial", "parallel"):
+        raise SchemaError(f"{source}: mechanism: expected serial or parallel, got {str(declared)[:40]!r}")
+    if kind is None:
+        if declared is None:
+            raise SchemaError(f"{source}: mechanism: required (serial or parallel) for batch specs")
+        kind = declared
+    elif "mechanism" in data and declared != kind:
+        raise SchemaError(f"{source}: mechanism: this spec is for {declared!r}, not {kind!r}")
+    if "fixed" in data:
+        raise SchemaError(f"{source}: fixed: fixed components are not yet supported for 6×6 specs")
+    seed = data.get("seed")
+    if seed is not None and not (_integer(seed) and seed >= 0):
+        raise SchemaError(f"{source}: seed: expected a non-negative integer, got {str(seed)[:40]!r}")
+    types = data.get("types")
+    if types is not None and not (isinstance(types, list) and all(isinstance(t, str) for t in types)):
+        raise SchemaError(f"{source}: types: expected a list of letters, one a slot")
+    n = components if components is not None else data.get("components")
+    if n is None:
+        n = len(types) if types is not None else DEFAULT_COMPONENTS6
+    if not _integer(n):
+        raise SchemaError(f"{source}: components: expected an integer, got {str(n)[:40]!r}")
+    objective = data.get("objective")
+    if objective is not None and not isinstance(objective, str):
+        raise SchemaError(f"{source}: objective: expected spread or compact, got {str(objective)[:40]!r}")
+    samples = data.get("samples")
+    if samples is not None and not _integer(samples):
+        raise SchemaError(f"{source}: samples: expected an integer, got {str(samples)[:40]!r}")
+    return kind, {"components": n, "types": types, "objective": objective, "samples": samples}, seed
+
+
+def synthesize_spatial(source, data, kind, seed=None, designs=1, components=None, rounding=None,
+                       units=None) -> SpatialSynthesis:
+    """Synthesize one 6×6 spec (module docstring).
+
+    Parameters
+    ----------
+    source : str
+        The spec's name (prefixed to every message).
+    data : dict
+        Its loaded document (:func:`is_spatial_spec`).
+    kind : "serial", "parallel" or None (batch: the spec's ``mechanism:``)
+    seed : int or None
+        ``--seed`` (None: the spec's, else 0).
+    designs : int
+    components : int or None
+        ``--components``.
+    rounding, units
+        ``--round`` and ``--units``: not yet supported for 6×6 specs (exit 2 when given).
+
+    Raises
+    ------
+    CsynthError
+        An invalid spec (exit 2) or no admissible mechanism (exit 3), naming the file.
+    """
+    for given, option in ((rounding, "--round"), (units, "--units")):
+        if given is not None:
+            raise SpecError(f"{source}: {option} is not yet supported for 6×6 specs")
+    spec = load_behaviour(source, data)
+    kind, options, spec_seed = _options(data, source, kind, components)
+    seed = seed if seed is not None else (spec_seed if spec_seed is not None else 0)
+    try:
+        target = target6(spec.matrix, spec.form, spec.rank)
+        result = synthesize6(target, kind, seed=seed, designs=designs, **options)
+    except CsynthError as exc:
+        raise type(exc)(f"{source}: {exc}") from None
+    texts, reports = [], []
+    for design in result.designs:
+        doc = elements_document(spec.matrix, spec.form, kind, target, design.elements, spec.units, spec.rank)
+        text = dump_yaml(doc)
+        report = verify_spatial(validate_spatial_mechanism(doc, source))
+        if not report["realized"]:  # the sampler checked ε in floats: the exact check must agree
+            raise InternalError(f"{source}: the written design does not verify: {'; '.join(report['reasons'])}")
+        texts.append((text, None))
+        reports.append(report)
+    first, best = reports[0], result.designs[0]
+    verification = SpatialReport(first["epsilon"], first["tolerance"], first["smallest_value"], first["degeneracy"])
+    reach = "n/a" if best.reach is None else f"{best.reach:.3g} ℓ₆"
+    screws = f", {result.screws} screw element(s) (O3)" if result.screws else ""
+    detail = (f"degeneracy {first['degeneracy']:.3g} (bar 1e-3), largest reach {reach}, {result.admissible} of "
+              f"{result.candidates} candidates admissible{screws}")
+    return SpatialSynthesis(kind, seed, texts, _Written(verification), detail)
