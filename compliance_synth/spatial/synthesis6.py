@@ -49,7 +49,8 @@ _CHUNK_SUBSETS = 1 << 15
 
 @dataclass(frozen=True)
 class Design6:
-    """One realization: ``elements`` (lines.Element6, slot order), its ``degeneracy``, its largest
+    """One realization: ``elements`` (lines.Element6, slot order), its ``degeneracy`` (by elimination:
+    ``lines.subset_degeneracy``; the verifier's by the definition agrees to rounding), its largest
     ``reach`` (None without a centre), ``score`` (larger is better) and ``epsilon`` (in floats)."""
 
     elements: tuple
@@ -97,7 +98,7 @@ def screw_certificate(verdict: Classification, allowed: int, noun: str) -> str:
     need = verdict.screws_needed
     many = "" if need == 1 else "s"
     head = f"needs {need} {noun}{many} (j*, O3), types allows {allowed}"
-    line = verdict.line_elements.split(" and ")[0][:-1]  # "line spring" / "revolute joint"
+    line = "line-spring" if verdict.kind == "parallel" else "revolute-joint"
     nearest = "; ".join(", ".join(f"{v:.6g}" for v in row) for row in verdict.nearest)
     return (f"{head}: no {line} {'stiffness' if verdict.kind == 'parallel' else 'compliance'} comes closer than "
             f"ε = |ρ| = {verdict.epsilon_min:.1e} (O2); the nearest is [{nearest}]")
@@ -187,8 +188,12 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
         raise SpecError(f"{far_noun}s are not yet supported for a 6×6 target of a declared rank", "types")
     if t > 3:
         raise SpecError(f"at most 3 {far_noun}s (their screws span three dimensions), {t} given", "types")
-    if n - s - t < r - s - t or n - s - t < 1:
-        raise SpecError(f"{n - s - t} line slots cannot carry the rest of rank {r - s - t}", "types")
+    if s and n > r:
+        raise SpecError(f"{screw_noun}s with more than {r} components are not yet supported (O3's screw columns "
+                        f"leave {r - s} dimensions to {n - s} line elements: degenerate)", "components")
+    if t and r < n < r + t:
+        raise NoMechanismError(f"{t} {far_noun}(s) among {n}: the {n - t} line elements would carry the "
+                               f"{r - t}-dimensional rest, degenerate; give {r} or at least {r + t} components")
     F, P = side.factor, q_matrix(side.factor)
     scale = _length_scale(side.matrix, kind)
     rng = np.random.default_rng(seed)
@@ -209,15 +214,23 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
                  + [i for i, x in enumerate(letters) if x == line_letter])
     slot_of = np.argsort(np.array(order), kind="stable")  # column of each slot
     chunk = max(1, min(256, _CHUNK_SUBSETS // comb(n, r)))
-    found = []  # (score, index, U)
+    found = []  # (score, index, U, degeneracy)
     drawn = admissible = 0
     while drawn < samples:
         count = min(chunk, samples - drawn)
-        if t:
+        if t and n == r:  # orthonormal at-infinity columns: the lines on their complement
             Ot = random_orthogonal(rng, count, 3)
             far = matmul_n(null[None], Ot)  # (count, r, 3)
             base = np.concatenate([far[:, :, t:], np.broadcast_to(rest, (count,) + rest.shape)], axis=2)
             far = far[:, :, :t]
+        elif t:  # at-infinity columns α tₖ (α in [0.3, 0.9)): the lines on (I − Σ α² tₖtₖᵀ)^½, full rank
+            far = matmul_n(null[None], random_orthogonal(rng, count, 3))[:, :, :t]
+            alpha = 0.3 + 0.6 * rng.random((count, t))
+            shrink = 1.0 - np.sqrt(1.0 - alpha * alpha)
+            base = np.array(np.broadcast_to(np.eye(r), (count, r, r)))
+            for k in range(t):
+                base = base - shrink[:, k, None, None] * (far[:, :, k, None] * far[:, None, :, k])
+            far = far * alpha[:, None, :]
         else:
             far = np.zeros((count, r, 0))
             base = np.broadcast_to(B, (count,) + B.shape)
@@ -228,10 +241,10 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
         lines = matmul_n(base, matmul_n(Z, G))
         U = np.concatenate([np.broadcast_to(fixed_cols, (count,) + fixed_cols.shape), far, lines], axis=2)
         U = U[:, :, slot_of]
-        score, ok = _judge(target, kind, F, U, scale, slot_kinds(letters, kind, n, s), objective)
+        score, ok, degeneracy = _judge(target, kind, F, U, scale, slot_kinds(letters, kind, n, s), objective)
         for k in range(count):
             if ok[k]:
-                found.append((-float(score[k]), drawn + k, U[k]))
+                found.append((-float(score[k]), drawn + k, U[k], float(degeneracy[k])))
         admissible += int(ok.sum())
         drawn += count
     if not found:
@@ -240,7 +253,7 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
     found.sort(key=lambda item: (item[0], item[1]))
     kinds = slot_kinds(letters, kind, n, s)
     chosen = []
-    for negative, _, Uk in found:
+    for negative, _, Uk, degeneracy in found:
         X = matmul_n(F, Uk)
         elements = tuple(_column_element(X[:, c], kind, scale, kinds[c] == "screw", kinds[c] == "far")
                          for c in range(n))
@@ -248,7 +261,6 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
         epsilon = float(sym_norm_n(congruence_n(side.factor_pinv, 0.5 * (delta + delta.T))))
         if not epsilon <= target.tau:
             continue
-        degeneracy = float(subset_degeneracy(transpose(Uk)[None])[0])
         reach = _largest_reach(target, elements)
         chosen.append(Design6(elements, degeneracy, reach, -negative, epsilon))
         if len(chosen) == designs:
@@ -297,4 +309,4 @@ def _judge(target, kind, F, U, scale, kinds, objective):
         ok &= np.isfinite(degeneracy) & np.isfinite(R)
         wide = np.maximum(R, 1.0)
         score = degeneracy / (wide * wide) if objective == "spread" else -R
-    return np.where(ok, score, -math.inf), ok
+    return np.where(ok, score, -math.inf), ok, degeneracy
