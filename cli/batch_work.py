@@ -39,9 +39,10 @@ def write(outcome, files):
     if odd:
         outcome.message, outcome.status, outcome.exit_code = odd, "io error", 2
         return []
+    files = [f for f, text in zip(files, texts) if text is not None]  # a 6×6 spec: no diagram (not yet made)
     try:
         files[0].parent.mkdir(parents=True, exist_ok=True)
-        write_atomically(dict(zip(files, texts)))
+        write_atomically({f: text for f, text in zip(files, [t for t in texts if t is not None])})
     except OutputError as exc:
         outcome.message = str(exc)
     except OSError as exc:

@@ -1,4 +1,4 @@
-"""Synthesis of 6×6 specs (issue 32, step 3; docs/definitions.md, "Synthesis of spatial behaviours"):
+"""Synthesis of 6×6 specs (docs/definitions.md, "Synthesis of spatial behaviours"):
 seeded trace-zero positive definite targets realized by the sampler with 0 failures, ε recomputed
 independently with numpy from the written numbers (the engine's elements, and a sample of written
 files through the CLI); j* and the exit-3 certificate; invariance under rigid motions and unit
@@ -81,15 +81,16 @@ def _engine_population(count, seed, samples):
 
 def test_engine_population():
     failures, worst, _ = _engine_population(300, 3201, 16)
-    assert not failures and worst < 1e-2
+    assert not failures and worst < 0.1
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("part", range(4))
 def test_engine_population_large(part):
-    """10⁴ targets in four parts of 2,500 (so that parallel workers share them)."""
+    """10⁴ targets in four parts of 2,500 (so that parallel workers share them); ε recomputed by numpy
+    is itself rounded at about τ/100, hence the bound 0.1 on ε/τ (the requirement is ε ≤ τ)."""
     failures, worst, kappa = _engine_population(2_500, 3210 + part, 8)
-    assert not failures and worst < 1e-2 and kappa > 1e3
+    assert not failures and worst < 0.1 and kappa > 1e3
 
 
 def run(args):

@@ -43,6 +43,8 @@ DEFAULT_COMPONENTS6 = 6
 DEFAULT_SAMPLES6 = 64
 MAX_SAMPLES6 = 4096
 OBJECTIVES6 = ("spread", "compact")
+# rounds of ``samples`` candidates drawn while none is admissible (as the planar sampler's nine)
+_ROUNDS = 9
 # subsets × candidates evaluated at once (the temporary arrays of the degeneracy stay small)
 _CHUNK_SUBSETS = 1 << 15
 
@@ -136,7 +138,8 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
         spread: the degeneracy over max(1, largest reach)²; compact: the smallest largest reach.
     seed : int
     samples : int or None
-        Candidates drawn (default :data:`DEFAULT_SAMPLES6`, at most :data:`MAX_SAMPLES6`).
+        Candidates per round (default :data:`DEFAULT_SAMPLES6`, at most :data:`MAX_SAMPLES6`); further
+        rounds, up to nine, only while none is admissible.
     designs : int
 
     Raises
@@ -216,8 +219,9 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
     chunk = max(1, min(256, _CHUNK_SUBSETS // comb(n, r)))
     found = []  # (score, index, U, degeneracy)
     drawn = admissible = 0
-    while drawn < samples:
-        count = min(chunk, samples - drawn)
+    budget = samples
+    while drawn < budget:
+        count = min(chunk, budget - drawn)
         if t and n == r:  # orthonormal at-infinity columns: the lines on their complement
             Ot = random_orthogonal(rng, count, 3)
             far = matmul_n(null[None], Ot)  # (count, r, 3)
@@ -247,9 +251,12 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
                 found.append((-float(score[k]), drawn + k, U[k], float(degeneracy[k])))
         admissible += int(ok.sum())
         drawn += count
+        if drawn == budget and not found and budget < _ROUNDS * samples:
+            budget += samples  # none admissible yet: another round of samples, up to _ROUNDS
     if not found:
-        raise NoMechanismError(f"none of the {drawn} candidates drawn is admissible (degeneracy ≥ {DEGENERACY_MIN:g}, "
-                               f"reach ≤ {REACH_LIMIT:g} ℓ₆): raise samples: (at most {MAX_SAMPLES6})")
+        raise NoMechanismError(f"none of the {drawn} candidates drawn ({_ROUNDS} rounds of {samples}) is admissible "
+                               f"(degeneracy ≥ {DEGENERACY_MIN:g}, reach ≤ {REACH_LIMIT:g} ℓ₆): raise samples: (at "
+                               f"most {MAX_SAMPLES6})")
     found.sort(key=lambda item: (item[0], item[1]))
     kinds = slot_kinds(letters, kind, n, s)
     chosen = []
