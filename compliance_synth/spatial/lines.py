@@ -25,7 +25,8 @@ from compliance_synth.spatial.screws6 import (cross, helical_joint, line_spring,
 from compliance_synth.spatial.target6 import Target6
 from compliance_synth.tolerances import SPATIAL_AT_INFINITY
 
-__all__ = ["Element6", "zero_diagonal", "zero_diagonals", "line_elements", "screw_elements", "screw_columns",
+__all__ = ["Element6", "zero_diagonal", "zero_diagonals", "line_elements", "screw_elements", "screw_columns", "column_element",
+           "length_scale",
            "screws_of", "matrix_of", "degeneracy6", "subset_degeneracy", "abs_det", "reach6", "axis_reach"]
 
 
@@ -107,7 +108,7 @@ def zero_diagonals(P):
     return U.reshape(shape), rotations.reshape(shape[:-2])
 
 
-def _length_scale(M, kind):
+def length_scale(M, kind):
     """``s`` with ``|f| s`` comparable to ``|m|`` (springs: √(tr K_mm / tr K_ff); joints:
     √(tr C_vv / tr C_ωω)), 0 when the denominator is zero: the "at infinity" test's scale."""
     top = float(M[0, 0] + M[1, 1] + M[2, 2])
@@ -142,12 +143,12 @@ def line_elements(target: Target6, kind: str = None):
                         f"{verdict.rho_tolerance:.1e}); the nearest is ε_min = {verdict.epsilon_min:.3e} away")
     U, rotations = zero_diagonal(q_matrix(side.factor))
     X = matmul_n(side.factor, U)
-    scale = _length_scale(side.matrix, kind)
-    elements = [_column_element(X[:, col], kind, scale, False) for col in range(X.shape[1])]
+    scale = length_scale(side.matrix, kind)
+    elements = [column_element(X[:, col], kind, scale, False) for col in range(X.shape[1])]
     return [e for e in elements if e is not None], rotations
 
 
-def _column_element(x, kind, scale, screw, at_infinity=False):
+def column_element(x, kind, scale, screw, at_infinity=False):
     """The element of one column ``x = F u``: a screw spring (helical joint) of pitch
     ``h = (f·m)/|f|²`` when ``screw``, else a line (at infinity when its line part is negligible,
     or when ``at_infinity``: a torsional spring or prismatic joint, its line part dropped)."""
@@ -208,10 +209,10 @@ def screw_elements(target: Target6, kind: str = None, screws: int = None):
     columns, B = screw_columns(q_matrix(F), j)
     U, _ = zero_diagonal(congruence_n(transpose(B), q_matrix(F)))
     X = matmul_n(F, np.concatenate([columns, matmul_n(B, U)], axis=1))
-    scale = _length_scale(side.matrix, kind)
+    scale = length_scale(side.matrix, kind)
     elements = []
     for col in range(6):
-        e = _column_element(X[:, col], kind, scale, col < j)
+        e = column_element(X[:, col], kind, scale, col < j)
         if e is not None:
             elements.append(e)
     return elements

@@ -24,7 +24,7 @@ from compliance_synth.errors import NoMechanismError, SpecError
 from compliance_synth.numerics.jacobi import svd_jacobi
 from compliance_synth.numerics.linalgn import congruence_n, matmul_n, sym_norm_n, transpose
 from compliance_synth.spatial.classify import Classification, classify_side, q_matrix, sides
-from compliance_synth.spatial.lines import (_column_element, _length_scale, axis_reach, matrix_of, screw_columns,
+from compliance_synth.spatial.lines import (column_element, length_scale, axis_reach, matrix_of, screw_columns,
                                             subset_degeneracy, zero_diagonals)
 from compliance_synth.spatial.screws6 import cross
 from compliance_synth.spatial.target6 import Target6
@@ -198,7 +198,7 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
         raise NoMechanismError(f"{t} {far_noun}(s) among {n}: the {n - t} line elements would carry the "
                                f"{r - t}-dimensional rest, degenerate; give {r} or at least {r + t} components")
     F, P = side.factor, q_matrix(side.factor)
-    scale = _length_scale(side.matrix, kind)
+    scale = length_scale(side.matrix, kind)
     rng = np.random.default_rng(seed)
     fixed_cols = np.zeros((r, 0))
     B = np.eye(r)
@@ -262,7 +262,7 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
     chosen = []
     for negative, _, Uk, degeneracy in found:
         X = matmul_n(F, Uk)
-        elements = tuple(_column_element(X[:, c], kind, scale, kinds[c] == "screw", kinds[c] == "far")
+        elements = tuple(column_element(X[:, c], kind, scale, kinds[c] == "screw", kinds[c] == "far")
                          for c in range(n))
         delta = matrix_of(elements) - side.matrix
         epsilon = float(sym_norm_n(congruence_n(side.factor_pinv, 0.5 * (delta + delta.T))))
