@@ -58,3 +58,16 @@ def test_import_cli_fails_where_only_the_wheel_is(wheel, tmp_path):
         proc = subprocess.run([sys.executable, "-c", f"import {name}"], cwd=tmp_path, env=env,
                               capture_output=True, text=True)
         assert proc.returncode != 0 and "No module named" in proc.stderr, name
+
+
+def test_the_wheel_holds_every_source_module(wheel):
+    """Every module of the source tree is in the wheel (an explicit package list misses a new
+    subpackage: compliance_synth.spatial was left out, so `csynth classify` of a 6×6 spec failed
+    where only the wheel was installed)."""
+    want = {f"compliance_synth/{p.relative_to(ROOT / 'compliance_synth').as_posix()}"
+            for p in (ROOT / "compliance_synth").rglob("*.py") if "__pycache__" not in p.parts}
+    want |= {f"compliance_synth/{top}/{p.relative_to(ROOT / top).as_posix()}"
+             for top in ("cli", "schemas") for p in (ROOT / top).rglob("*.py") if "__pycache__" not in p.parts}
+    with zipfile.ZipFile(wheel) as zf:
+        missing = sorted(want - set(zf.namelist()))
+    assert not missing, missing

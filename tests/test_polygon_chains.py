@@ -166,6 +166,7 @@ def test_tight_specs_are_realized():
 
 
 @pytest.mark.slow
+@pytest.mark.timeout(1800)  # 345 specs: ~200 s alone on a 2-core machine, 580 s beside another suite (the 600 s default)
 def test_tight_population():
     """115 compliances × three shapes, 310 specs feasible for the independent LP: the rates measured
     (README; n ≥ 6: 137 of 143, the 6 misses all at the limit; n < 6: 135 of 167).  n ≥ 6 is realized in every spec 2 % or more above the LP's limit; at the limit itself
