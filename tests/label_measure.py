@@ -186,6 +186,11 @@ def components_of(ax, m):
             markers.append((c.name, p))
     else:
         for c in m.components:
+            if getattr(c, "type", None) == "torsional":  # a spiral at its drawing point: owned as a joint is
+                (p,) = _points(ax, [c.point])
+                owned[c.name] = [p]
+                markers.append((c.name, p))
+                continue
             zz = _drawn_line(ax, c.ends[0], c.ends[1])
             owned[c.name] = zz
             strokes.append(zz)

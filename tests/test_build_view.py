@@ -98,6 +98,8 @@ def check_build_text(doc: dict, svg: str):
             assert m, label
             for shown, true in zip(m.groups(), item["position"]):
                 assert _close(shown, true, extent), (label, item["position"])
+        elif item.get("type") == "torsional":  # a spiral at its point: no attachments, no length
+            assert " L = " not in label, label
         else:
             for a in item["attachments"]:
                 assert any(_close(x, a[0], extent) and _close(y, a[1], extent) for x, y in pairs), (name, a, pairs)
