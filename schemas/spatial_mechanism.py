@@ -96,6 +96,8 @@ class SpatialJoint(Strict):
                              "(prismatic); made unit")
     pitch: Optional[Number] = Field(default=None, description="helical only: h, length per radian")
     compliance: Number = Field(description="c of C = Σ c t tᵀ (t the unit twist)")
+    fixed: Optional[bool] = Field(default=None, strict=True, description="a component the spec fixed (its "
+                                  "axis as given); informative only")
 
     @model_validator(mode="after")
     def _typed(self):
@@ -118,6 +120,8 @@ class SpatialSpring(Strict):
                                   "made unit")
     pitch: Optional[Number] = Field(default=None, description="screw only: h, length per radian")
     stiffness: Number = Field(description="k of K = Σ k w wᵀ (w the unit wrench)")
+    fixed: Optional[bool] = Field(default=None, strict=True, description="a component the spec fixed (its "
+                                  "axis as given); informative only")
     attachments: Optional[list[Vector3]] = Field(default=None, min_length=2, max_length=2,
                                                  description="line and screw springs: two points on the axis")
 

@@ -234,7 +234,7 @@ def test_rank_deficient_target(tmp_path):
 
 @pytest.mark.parametrize("extra,field", [
     ({"components": 13}, "components"), ({"components": 5}, "components"), ({"types": ["L", "X"] + ["L"] * 4}, "types[1]"),
-    ({"types": ["L"] * 5, "components": 6}, "types"), ({"fixed": {"S1": {"point": [0, 0, 0], "direction": [1, 0, 0]}}}, "fixed"),
+    ({"types": ["L"] * 5, "components": 6}, "types"), ({"fixed": {"S1": {"point": [0, 0, 0], "direction": [0, 0, 0]}}}, "fixed.S1.direction"),
     ({"workspace": {"disk": {"centre": [0, 0], "radius": 1}}}, "workspace"), ({"objective": "robust"}, "objective"),
     ({"samples": 0}, "samples"), ({"seed": -1}, "seed"), ({"mechanism": "serial"}, "mechanism"),
     ({"colour": "red"}, "colour"), ({"types": ["S", "S", "S", "S", "L", "L"]}, "types")])

@@ -61,10 +61,11 @@ def spatial_document(matrix, form, mechanism, units=None, rank=None, attachments
 
 
 def elements_document(matrix, form, mechanism, target, elements, units=None, rank=None, attachments=True,
-                      names=None) -> dict:
+                      names=None, fixed=None) -> dict:
     """The spatial mechanism document of ``elements`` (lines.Element6) realizing ``target`` (the
     validated ``matrix``, written as given): S1.. / J1.. (or ``names``), attachment points ℓ₆/2
-    either side of each line or screw spring's point when ``attachments`` (positive definite)."""
+    either side of each line or screw spring's point when ``attachments`` (positive definite),
+    ``fixed: true`` on the slots (0-based) in ``fixed``."""
     doc = {"space": "spatial", "mechanism": mechanism}
     if units:
         doc["units"] = dict(units)
@@ -75,6 +76,8 @@ def elements_document(matrix, form, mechanism, target, elements, units=None, ran
     prefix = "S" if mechanism == "parallel" else "J"
     for k, e in enumerate(elements, start=1):
         item = {"name": names[k - 1] if names else f"{prefix}{k}", "type": e.kind}
+        if fixed and k - 1 in fixed:
+            item["fixed"] = True
         if e.point is not None:
             item["point"] = _floats(e.point)
         if mechanism == "parallel":

@@ -13,6 +13,7 @@ from compliance_synth.errors import CsynthError, InternalError, SpecError
 from compliance_synth.schemas.behaviour_spec import load_behaviour
 from compliance_synth.schemas.common import SchemaError
 from compliance_synth.schemas.spatial_mechanism import validate_spatial_mechanism
+from compliance_synth.schemas.spatial_spec import fixed_entries6
 from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.spatial.synthesis6 import DEFAULT_COMPONENTS6, synthesize6
 from compliance_synth.spatial.target6 import target6
@@ -84,26 +85,26 @@ def _options(data, source, kind, components):
         kind = declared
     elif "mechanism" in data and declared != kind:
         raise SchemaError(f"{source}: mechanism: this spec is for {declared!r}, not {kind!r}")
-    if "fixed" in data:
-        raise SchemaError(f"{source}: fixed: fixed components are not yet supported for 6×6 specs")
     seed = data.get("seed")
     if seed is not None and not (_integer(seed) and seed >= 0):
         raise SchemaError(f"{source}: seed: expected a non-negative integer, got {str(seed)[:40]!r}")
     types = data.get("types")
     if types is not None and not (isinstance(types, list) and all(isinstance(t, str) for t in types)):
         raise SchemaError(f"{source}: types: expected a list of letters, one a slot")
+    fixed = data.get("fixed")
     n = components if components is not None else data.get("components")
-    if n is None:
-        n = len(types) if types is not None else DEFAULT_COMPONENTS6
+    if n is None:  # with k fixed components six free ones by default
+        n = len(types) if types is not None else DEFAULT_COMPONENTS6 + (len(fixed) if isinstance(fixed, dict) else 0)
     if not _integer(n):
         raise SchemaError(f"{source}: components: expected an integer, got {str(n)[:40]!r}")
+    fixed = None if fixed is None else fixed_entries6(fixed, source, kind, n)
     objective = data.get("objective")
     if objective is not None and not isinstance(objective, str):
         raise SchemaError(f"{source}: objective: expected spread or compact, got {str(objective)[:40]!r}")
     samples = data.get("samples")
     if samples is not None and not _integer(samples):
         raise SchemaError(f"{source}: samples: expected an integer, got {str(samples)[:40]!r}")
-    return kind, {"components": n, "types": types, "objective": objective, "samples": samples}, seed
+    return kind, {"components": n, "types": types, "objective": objective, "samples": samples, "fixed": fixed}, seed
 
 
 def synthesize_spatial(source, data, kind, seed=None, designs=1, components=None, rounding=None,
@@ -143,7 +144,8 @@ def synthesize_spatial(source, data, kind, seed=None, designs=1, components=None
         raise type(exc)(f"{source}: {exc}") from None
     texts, reports = [], []
     for design in result.designs:
-        doc = elements_document(spec.matrix, spec.form, kind, target, design.elements, spec.units, spec.rank)
+        doc = elements_document(spec.matrix, spec.form, kind, target, design.elements, spec.units, spec.rank,
+                                fixed=options["fixed"])
         text = dump_yaml(doc)
         report = verify_spatial(validate_spatial_mechanism(doc, source))
         if not report["realized"]:  # the sampler checked ε in floats: the exact check must agree

@@ -9,7 +9,9 @@ or helical joints.  The sampler fixes the screw and at-infinity columns, draws t
 seeded random tight frames on the rest (the first m rows of a product of Householder reflections of
 seeded normals) and makes their Q-diagonal zero by :func:`lines.zero_diagonals` (Givens rotations
 in the column space), keeps the admissible candidates (degeneracy ≥ 1e-3, reach ≤ Λ, no line
-column at infinity) and ranks them by the objective.  Elementwise arithmetic, square roots and the
+column at infinity) and ranks them by the objective.  Fixed line elements (:func:`fixed_values`)
+take seeded fractions of their Christoffel bounds, and the free line columns realize the
+positive definite, trace-zero remainder on its Cholesky factor.  Elementwise arithmetic, square roots and the
 portable Jacobi methods only: the same bits on every CPU.
 """
 from __future__ import annotations
@@ -22,11 +24,11 @@ import numpy as np
 
 from compliance_synth.errors import NoMechanismError, SpecError
 from compliance_synth.numerics.jacobi import svd_jacobi
-from compliance_synth.numerics.linalgn import congruence_n, matmul_n, sym_norm_n, transpose
+from compliance_synth.numerics.linalgn import cholesky_n, congruence_n, lower_inverse_n, matmul_n, sym_norm_n, transpose
 from compliance_synth.spatial.classify import Classification, classify_side, q_matrix, sides
-from compliance_synth.spatial.lines import (column_element, length_scale, axis_reach, matrix_of, screw_columns,
-                                            subset_degeneracy, zero_diagonals)
-from compliance_synth.spatial.screws6 import cross
+from compliance_synth.spatial.lines import (Element6, column_element, length_scale, axis_reach, matrix_of,
+                                            screw_columns, screws_of, subset_degeneracy, zero_diagonals)
+from compliance_synth.spatial.screws6 import cross, unit
 from compliance_synth.spatial.target6 import Target6
 from compliance_synth.tolerances import DEGENERACY_MIN, REACH_LIMIT, SPATIAL_AT_INFINITY
 
@@ -47,6 +49,11 @@ OBJECTIVES6 = ("spread", "compact")
 _ROUNDS = 9
 # subsets × candidates evaluated at once (the temporary arrays of the degeneracy stay small)
 _CHUNK_SUBSETS = 1 << 15
+# each fixed element's value: a seeded fraction in this range, over the number of fixed elements, of
+# its Christoffel bound in what the earlier ones leave (as the planar typed synthesis draws it)
+FIXED_FRACTION6 = (0.2, 0.8)
+# the free slots realize a full-rank remainder: six of them at least
+FREE_MIN6 = 6
 
 
 @dataclass(frozen=True)
@@ -122,7 +129,7 @@ def _letters(types, kind, n):
 
 def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS6, types=None,
                 objective: str | None = None, seed: int = 0, samples: int | None = None,
-                designs: int = 1) -> Synthesis6:
+                designs: int = 1, fixed=None) -> Synthesis6:
     """The best ``designs`` realizations of a 6×6 target by ``components`` elements (module docstring).
 
     Parameters
@@ -141,6 +148,13 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
         Candidates per round (default :data:`DEFAULT_SAMPLES6`, at most :data:`MAX_SAMPLES6`); further
         rounds, up to nine, only while none is admissible.
     designs : int
+    fixed : mapping or None
+        Fixed components: slot (0-based) -> ``(point, axis)``, a line spring through ``point`` along
+        ``axis`` (parallel) or a revolute joint about it (serial), any non-zero ``axis`` (made unit).
+        Their geometry is kept exactly; each value is drawn below its Christoffel bound in what the
+        earlier ones leave (:func:`fixed_values`) and the free slots, at least six, realize the
+        positive definite, trace-zero remainder.  Not yet: with screw or torsional (helical or
+        prismatic) elements, a target that needs screw elements, or a declared rank (exit 2).
 
     Raises
     ------
@@ -174,6 +188,8 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
     far_noun = "torsional spring" if kind == "parallel" else "prismatic joint"
     s = letters.count(screw_letter) if letters is not None else (0 if verdict.realizable else verdict.screws_needed)
     t = letters.count(far_letter) if letters is not None else 0
+    fixed = dict(fixed or {})
+    E_fix = _fixed_screws(fixed, kind, n, target, verdict, s, t, screw_noun, far_noun) if fixed else None
     if not verdict.realizable:
         if not target.positive_definite:
             raise NoMechanismError(f"not realizable by {verdict.line_elements}: ρ = {verdict.rho:.3e} (|ρ| > τ_ρ = "
@@ -208,21 +224,28 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
     if t:
         _, _, V = svd_jacobi(F[:3, :] if kind == "parallel" else F[3:, :])
         rest, null = V[:, :3], V[:, 3:]
-    nl = n - s - t
+    nl = n - s - t - len(fixed)
     # the slots of each kind of column, in the order of the letters (none: the screws first)
-    if letters is None:
+    if fixed:  # the fixed slots first, in slot order (line columns only: no screw or at-infinity slots)
+        order = sorted(fixed) + [i for i in range(n) if i not in fixed]
+    elif letters is None:
         order = list(range(n))
     else:
         order = ([i for i, x in enumerate(letters) if x == screw_letter] + [i for i, x in enumerate(letters) if x == far_letter]
                  + [i for i, x in enumerate(letters) if x == line_letter])
     slot_of = np.argsort(np.array(order), kind="stable")  # column of each slot
     chunk = max(1, min(256, _CHUNK_SUBSETS // comb(n, r)))
-    found = []  # (score, index, U, degeneracy)
+    found = []  # (score, index, U, degeneracy, fixed values)
     drawn = admissible = 0
     budget = samples
     while drawn < budget:
         count = min(chunk, budget - drawn)
-        if t and n == r:  # orthonormal at-infinity columns: the lines on their complement
+        values = None
+        if fixed:  # the fixed columns √v e; the free lines on the remainder's factor (I − Σ v e eᵀ = G Gᵀ)
+            values, base = fixed_values(E_fix, rng, count)
+            far = np.sqrt(values)[:, None, :] * transpose(E_fix)[None]  # (count, r, k): in the place of
+            # the at-infinity columns, which fixed components exclude
+        elif t and n == r:  # orthonormal at-infinity columns: the lines on their complement
             Ot = random_orthogonal(rng, count, 3)
             far = matmul_n(null[None], Ot)  # (count, r, 3)
             base = np.concatenate([far[:, :, t:], np.broadcast_to(rest, (count,) + rest.shape)], axis=2)
@@ -248,22 +271,27 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
         score, ok, degeneracy = _judge(target, kind, F, U, scale, slot_kinds(letters, kind, n, s), objective)
         for k in range(count):
             if ok[k]:
-                found.append((-float(score[k]), drawn + k, U[k], float(degeneracy[k])))
+                found.append((-float(score[k]), drawn + k, U[k], float(degeneracy[k]),
+                              None if values is None else values[k]))
         admissible += int(ok.sum())
         drawn += count
         if drawn == budget and not found and budget < _ROUNDS * samples:
             budget += samples  # none admissible yet: another round of samples, up to _ROUNDS
     if not found:
-        raise NoMechanismError(f"none of the {drawn} candidates drawn ({_ROUNDS} rounds of {samples}) is admissible "
+        raise NoMechanismError(f"{_not_found(kind, fixed)}none of the {drawn} candidates drawn ({_ROUNDS} rounds of "
+                               f"{samples}) is admissible "
                                f"(degeneracy ≥ {DEGENERACY_MIN:g}, reach ≤ {REACH_LIMIT:g} ℓ₆): raise samples: (at "
                                f"most {MAX_SAMPLES6})")
     found.sort(key=lambda item: (item[0], item[1]))
     kinds = slot_kinds(letters, kind, n, s)
     chosen = []
-    for negative, _, Uk, degeneracy in found:
+    for negative, _, Uk, degeneracy, values in found:
         X = matmul_n(F, Uk)
         elements = tuple(column_element(X[:, c], kind, scale, kinds[c] == "screw", kinds[c] == "far")
                          for c in range(n))
+        if fixed:  # the fixed slots as given (the axis made unit), with their drawn values
+            elements = tuple(_fixed_element(fixed[c], kind, float(values[sorted(fixed).index(c)])) if c in fixed
+                             else elements[c] for c in range(n))
         delta = matrix_of(elements) - side.matrix
         epsilon = float(sym_norm_n(congruence_n(side.factor_pinv, 0.5 * (delta + delta.T))))
         if not epsilon <= target.tau:
@@ -273,8 +301,88 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
         if len(chosen) == designs:
             break
     if not chosen:
-        raise NoMechanismError(f"no candidate of the {drawn} drawn realizes it within τ = {target.tau:.1e}")
+        raise NoMechanismError(f"{_not_found(kind, fixed)}no candidate of the {drawn} drawn realizes it within τ = "
+                               f"{target.tau:.1e}")
     return Synthesis6(kind, tuple(chosen), drawn, admissible, s, verdict)
+
+
+def _not_found(kind, fixed, searched=True):
+    """The head of exit 3's words with fixed components ("not found", never "impossible")."""
+    if not fixed:
+        return ""
+    names = ", ".join(f"{'S' if kind == 'parallel' else 'J'}{slot + 1}" for slot in sorted(fixed))
+    why = " (not impossible: other values of the fixed components are not searched)" if searched else ""
+    return f"not found with {names} fixed{why}: "
+
+
+def _fixed_element(entry, kind, value):
+    """The Element6 of a fixed entry ``(point, axis)``: a line spring or revolute joint, axis made unit."""
+    point, axis = entry
+    a = unit(np.array(axis, float))
+    return Element6("line" if kind == "parallel" else "revolute", value, tuple(float(v) for v in a),
+                    tuple(float(v) for v in np.array(point, float)))
+
+
+def _fixed_screws(fixed, kind, n, target, verdict, s, t, screw_noun, far_noun):
+    """The fixed elements' whitened screws ``e = F⁺x`` (k × 6, slot order), each entry checked."""
+    k = len(fixed)
+    for slot in fixed:
+        if not (isinstance(slot, int) and 0 <= slot < n):
+            raise SpecError(f"no slot {slot!r} among {n} components", "fixed")
+    if not target.positive_definite:
+        raise SpecError("fixed components are not yet supported for a 6×6 target of a declared rank", "fixed")
+    if not verdict.realizable:
+        raise SpecError(f"fixed components with a target that needs {screw_noun}s (ρ = {verdict.rho:.3e}, j* = "
+                        f"{verdict.screws_needed}, O3) are not yet supported: give them for a target that "
+                        f"{verdict.line_elements} realize (|ρ| ≤ τ_ρ)", "fixed")
+    if s or t:
+        raise SpecError(f"fixed components with {screw_noun}s or {far_noun}s are not yet supported for 6×6 specs "
+                        "(fixed components take line elements only)", "fixed")
+    if n - k < FREE_MIN6:
+        raise SpecError(f"{k} fixed component(s) among {n}: the free slots realize a full-rank remainder, six of "
+                        f"them at least: give components: {k + FREE_MIN6} or more", "components")
+    side = sides(target)[kind]
+    X = screws_of([_fixed_element(fixed[c], kind, 1.0) for c in sorted(fixed)])  # (k, 6) unit screws
+    E = transpose(matmul_n(side.factor_pinv, transpose(X)))
+    volume = fixed_volume(E)
+    if not volume >= DEGENERACY_MIN:
+        raise NoMechanismError(f"{_not_found(kind, fixed, False)}the fixed components' whitened unit screws span a volume "
+                               f"of {volume:.2g} only, and every six elements that contain them span no more (the "
+                               f"degeneracy bar is {DEGENERACY_MIN:g}): choose fixed lines further apart")
+    return E
+
+
+def fixed_volume(E):
+    """The k-volume ``√det(ÊÊᵀ)`` of the rows of E made unit (the product of the Gram matrix's
+    Cholesky diagonal; 0 when it is singular): every r-subset that contains them has |det| at most
+    this, so below the degeneracy bar no candidate is admissible."""
+    En = E / np.sqrt(_sum_squares(E))[:, None]
+    L = cholesky_n(matmul_n(En, transpose(En)))
+    volume = 1.0
+    for j in range(L.shape[0]):
+        volume *= float(L[j, j])
+    return volume if math.isfinite(volume) else 0.0
+
+
+def fixed_values(E_fix, rng, count):
+    """Values of the fixed elements (whitened screws ``E_fix``, ``(k, r)``) for ``count`` candidates,
+    and the factor of what they leave.
+
+    One after the other, element ``e`` takes a seeded fraction (:data:`FIXED_FRACTION6` over k) of
+    its Christoffel bound ``1/(eᵀR⁻¹e)`` in what the earlier ones left, R (from I): below the bound
+    ``R − v eeᵀ`` stays positive definite (``det R · (1 − v eᵀR⁻¹e)``), and for a line element it
+    keeps ``tr(P R)`` (``eᵀPe = xᵀQx = 0``).  ``eᵀR⁻¹e = |G⁻¹e|²`` with ``R = G Gᵀ`` (the portable
+    Cholesky factor).  Returns ``(count, k)`` values and the ``(count, r, r)`` factor G of the
+    remainder."""
+    k, r = E_fix.shape
+    fractions = rng.uniform(*FIXED_FRACTION6, (count, k)) / k
+    R = np.array(np.broadcast_to(np.eye(r), (count, r, r)))
+    values = np.empty((count, k))
+    for j in range(k):
+        y = matmul_n(lower_inverse_n(cholesky_n(R)), np.broadcast_to(E_fix[j][:, None], (count, r, 1)))[:, :, 0]
+        values[:, j] = fractions[:, j] / _sum_squares(y)
+        R = R - values[:, j, None, None] * (E_fix[j][:, None] * E_fix[j][None, :])
+    return values, cholesky_n(R)
 
 
 def slot_kinds(letters, kind, n, s):
