@@ -51,6 +51,21 @@ def np_epsilon_of(doc):
     return np_epsilon(M, M_hat)
 
 
+def np_element_screw(e, serial):
+    """The unit screw of an engine element (lines.Element6), in numpy (the definitions' table)."""
+    axis = np.asarray(e.axis, float) / np.linalg.norm(e.axis)
+    if e.point is None:
+        return np.concatenate([axis, np.zeros(3)]) if serial else np.concatenate([np.zeros(3), axis])
+    moment = np.cross(np.asarray(e.point, float), axis) + e.pitch * axis
+    return np.concatenate([moment, axis]) if serial else np.concatenate([axis, moment])
+
+
+def np_elements_epsilon(M, elements, serial):
+    """ε of engine elements against the target M (in the mechanism's form), all in numpy."""
+    M_hat = sum(e.value * np.outer(np_element_screw(e, serial), np_element_screw(e, serial)) for e in elements)
+    return np_epsilon(0.5 * (M + M.T), M_hat)
+
+
 def np_line(n, r):
     n = np_unit(n)
     return np.concatenate([n, np.cross(r, n)])
@@ -98,3 +113,15 @@ def trace_zero_target(rng):
         swap = [3, 4, 5, 0, 1, 2]
         return K[np.ix_(swap, swap)], "compliance", "serial"
     return K, "stiffness", "parallel"
+
+
+def supported_targets(rng, count, make=trace_zero_target):
+    """``(case, M, form, mechanism, target)`` of ``count`` draws of ``make``, leaving out those
+    beyond the supported κ₆ or τ (not cases of the populations)."""
+    for case in range(count):
+        M, form, mechanism = make(rng)
+        try:
+            t = target6(M, form)
+        except ValueError:
+            continue
+        yield case, M, form, mechanism, t

@@ -16,18 +16,9 @@ from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.spatial.classify import classify6
 from compliance_synth.spatial.synthesis6 import synthesize6
 from compliance_synth.spatial.target6 import target6
-from spatial_cases import np_epsilon, np_epsilon_of, np_line, random_rotation, trace_zero_target
+from spatial_cases import np_elements_epsilon, np_epsilon_of, np_line, random_rotation, trace_zero_target
 
 MEASURED = {}
-
-
-def np_element_screw(e, serial):
-    """The unit screw of an engine element (lines.Element6), in numpy (the definitions' table)."""
-    axis = np.asarray(e.axis, float) / np.linalg.norm(e.axis)
-    if e.point is None:
-        return np.concatenate([axis, np.zeros(3)]) if serial else np.concatenate([np.zeros(3), axis])
-    moment = np.cross(np.asarray(e.point, float), axis) + e.pitch * axis
-    return np.concatenate([moment, axis]) if serial else np.concatenate([axis, moment])
 
 
 def wide_target(rng):
@@ -66,10 +57,7 @@ def _engine_population(count, seed, samples):
         except NoMechanismError as exc:
             failures.append((case, str(exc)))
             continue
-        serial = mechanism == "serial"
-        M_hat = sum(e.value * np.outer(np_element_screw(e, serial), np_element_screw(e, serial))
-                    for e in design.elements)
-        eps = np_epsilon(0.5 * (M + M.T), M_hat)
+        eps = np_elements_epsilon(M, design.elements, mechanism == "serial")
         if not (eps <= t.tau and len(design.elements) == n and min(e.value for e in design.elements) > 0):
             failures.append((case, eps, t.tau))
         worst = max(worst, eps / t.tau)
