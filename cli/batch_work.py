@@ -39,7 +39,7 @@ def write(outcome, files):
     if odd:
         outcome.message, outcome.status, outcome.exit_code = odd, "io error", 2
         return []
-    files = [f for f, text in zip(files, texts) if text is not None]  # a 6×6 spec: no diagram (not yet made)
+    files = [f for f, text in zip(files, texts) if text is not None]
     try:
         files[0].parent.mkdir(parents=True, exist_ok=True)
         write_atomically({f: text for f, text in zip(files, [t for t in texts if t is not None])})

@@ -354,11 +354,6 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
                               rounding=rounding, units=units)
     if outcome.exit_code:
         _fail(outcome.message, outcome.exit_code)
-    spatial = outcome.space == "spatial"
-    if spatial:  # a 6×6 spec: its spatial mechanism files only
-        if svg is not None:
-            _fail(f"{spec}: --svg: drawings of spatial mechanisms are not yet made", 2)
-        paths, no_svg = [(m, None) for m, _ in paths], True
     synthesized = time.perf_counter()
     texts = [(outcome.mechanism_text, outcome.svg_text), *(outcome.extra_designs or [])]
     files = []
@@ -382,8 +377,8 @@ def _synthesize_command(kind: str, spec: Path, output, svg, no_svg, seed, design
     if not quiet and outcome.within is not None:
         typer.echo(f"{spec}: {rounded_text(rounding, outcome)}; wrote {names}", err=to_stdout)
     elif not quiet:
-        typer.echo(f"{spec}: realized (ε = {outcome.epsilon:.2e} ≤ τ = {outcome.tolerance:.2e}); wrote {names}"
-                   + ("; drawings of spatial mechanisms are not yet made" if spatial else ""), err=to_stdout)
+        typer.echo(f"{spec}: realized (ε = {outcome.epsilon:.2e} ≤ τ = {outcome.tolerance:.2e}); wrote {names}",
+                   err=to_stdout)
         for warning in outcome.warnings or []:  # after the result line; -q silences them
             typer.echo(f"{spec}: warning: {warning}", err=True)
 
@@ -477,9 +472,9 @@ def draw(mech: Annotated[Path, typer.Argument(help="Mechanism file (YAML).", sho
                                                         "stem>.svg in the current folder).")] = None,
          view: Annotated[str, typer.Option("--view", metavar="VIEW", help=_VIEW_HELP)] = "construction",
          quiet: QuietOpt = False):
-    """Redraw the diagram of a mechanism file (SVG, PNG or PDF): its construction, or the build view.
-    A file that does not realize its target is drawn without its construction, "not realized (ε = …)"
-    in the title."""
+    """Redraw the diagram of a mechanism file (SVG, PNG or PDF): its construction, or the build view;
+    a spatial file (space: spatial): its 3-D view, three projections and numbers. A file that does
+    not realize its target is drawn without its construction, "not realized (ε = …)" in the title."""
 
     # start-up: only this command loads it
     from compliance_synth.schemas.atomic import OutputError, same_file, write_atomically

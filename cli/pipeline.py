@@ -45,7 +45,7 @@ class Outcome:
     within : dict or None
         ``--round``: the rounded design's verdict (:func:`deviation.judge`) and its words.
     space : {"planar", "spatial"}
-        ``"spatial"``: a 6×6 spec, its designs spatial mechanism files without diagrams.
+        ``"spatial"``: a 6×6 spec, its designs spatial mechanism files (and their drawings).
     """
 
     spec: str
@@ -63,7 +63,7 @@ class Outcome:
     warnings: list = None  # the mechanism file's warnings (achieved.warnings), shown to the user
     detail: str = ""  # what `--verbose` shows of the sampler's choices
     within: dict | None = None  # --round: the rounded design's verdict (deviation.judge) and its words
-    space: str = "planar"  # "spatial": a 6×6 spec's spatial mechanism files, no diagrams (not yet made)
+    space: str = "planar"  # "spatial": a 6×6 spec's spatial mechanism files and drawings
 
 
 def synthesize_spec(path, kind: str | None, seed: int | None = None, svg: bool = True,

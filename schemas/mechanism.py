@@ -533,8 +533,8 @@ def load_mechanism(path):
     source = str(path)
     data = _read(path)
     if _is_spatial(data):
-        raise SchemaError(f"{source}: a spatial mechanism file (`space: spatial`): only `csynth verify` reads "
-                          "it so far (no refit, drawing or rounding of spatial mechanisms yet)")
+        raise SchemaError(f"{source}: a spatial mechanism file (`space: spatial`): only `csynth verify` and "
+                          "`csynth draw` read it so far (no refit or rounding of spatial mechanisms yet)")
     return validate_mechanism(data, source)
 
 

@@ -328,9 +328,8 @@ def test_other_commands_refuse_a_spatial_file_in_one_line(tmp_path):
     path = write(tmp_path, _base())
     with pytest.raises(Exception, match="spatial mechanism file"):
         load_mechanism(path)
-    for args in (["draw", str(path)], ["verify", "--refit", "values", str(path)]):
-        res = CliRunner().invoke(app, args)
-        assert res.exit_code == 2 and len(res.stderr.splitlines()) == 1, (args, res.output)
+    res = CliRunner().invoke(app, ["verify", "--refit", "values", str(path)])
+    assert res.exit_code == 2 and len(res.stderr.splitlines()) == 1, res.output
     res = CliRunner().invoke(app, ["verify", "--within", "1%", str(path)])
     assert res.exit_code == 2 and "--within" in res.stderr, res.output
 

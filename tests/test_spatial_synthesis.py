@@ -110,10 +110,10 @@ def test_written_files_verify_and_agree_with_numpy(tmp_path):
         M, form, mechanism = wide_target(rng)
         spec = spec_file(tmp_path, f"s{case}.yaml", M, form, components=6 + case % 5, seed=case)
         out = tmp_path / f"s{case}.mechanism.yaml"
-        code, stdout, stderr = run([mechanism, str(spec), "-o", str(out)])
+        # the first two drawn beside the file (tests/test_spatial_drawing.py: the drawings), the rest not
+        code, stdout, stderr = run([mechanism, str(spec), "-o", str(out)] + (["--no-svg"] if case >= 2 else []))
         assert code == 0, stderr
-        assert "drawings of spatial mechanisms are not yet made" in stdout
-        assert not list(tmp_path.glob("*.svg"))
+        assert sorted(p.name for p in tmp_path.glob("*.svg")) == [f"s{k}.svg" for k in range(min(case + 1, 2))]
         code, _, stderr = run(["verify", str(out)])
         assert code == 0, stderr
         doc = yaml.safe_load(out.read_text())
@@ -250,7 +250,7 @@ def test_bad_input_exit_2(tmp_path, extra, field):
 
 
 def test_options_not_yet_for_spatial(tmp_path):
-    for extra in (["--round", "values=3"], ["--units", "mm,N"], ["--svg", str(tmp_path / "x.svg")]):
+    for extra in (["--round", "values=3"], ["--units", "mm,N"]):
         code, _, stderr = run(["parallel", "docs/spatial/rcc.yaml", "-o", str(tmp_path / "o.yaml"), *extra])
         assert code == 2 and "not yet" in stderr, stderr
         assert not (tmp_path / "o.yaml").exists() and not (tmp_path / "x.svg").exists()

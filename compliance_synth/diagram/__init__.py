@@ -40,6 +40,8 @@ import gc
 
 import numpy as np
 
+from compliance_synth.spatial.mechanism6 import SpatialMechanism
+
 from .model import Mech
 from .scene import scene_limits, second_panels
 
@@ -228,11 +230,17 @@ def _draw(mechanism, fmt, view, status):
         # Headless by default; never switch a backend a caller's pyplot already uses
         # (switching closes their figures). The figure below does not go through pyplot.
         matplotlib.use("Agg")
-    from .figure import build_figure  # matplotlib: only when a diagram is drawn
     from .svg import PAD_INCHES, drawing_style, save_svg  # matplotlib: only when a diagram is drawn
 
     with drawing_style():
-        fig, renderer = build_figure(mechanism, view, status)
+        if isinstance(mechanism, SpatialMechanism):
+            from .spatial import spatial_figure  # matplotlib: only when a spatial drawing is drawn
+
+            fig, renderer = spatial_figure(mechanism, status)
+        else:
+            from .figure import build_figure  # matplotlib: only when a diagram is drawn
+
+            fig, renderer = build_figure(mechanism, view, status)
         if fmt == "svg":
             return save_svg(fig, renderer)
         import io

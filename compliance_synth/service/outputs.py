@@ -3,6 +3,7 @@ as SVG, PNG or PDF -- atomically (:func:`compliance_synth.schemas.atomic.write_a
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from compliance_synth.design.mechanism import from_synthesis
@@ -10,10 +11,13 @@ from compliance_synth.design.options import SynthesisOptions
 from compliance_synth.errors import CsynthError
 from compliance_synth.schemas.atomic import write_atomically
 from compliance_synth.schemas.spec import Units
+from compliance_synth.spatial.mechanism6 import SpatialMechanism
 from compliance_synth.synthesis.core import Synthesis
 from compliance_synth.verification import report_of
 
 from .documents import as_mechanism, mechanism_texts
+from .spatial_files import one_drawing
+from .verify6 import verify_spatial
 
 __all__ = ["write_mechanism", "draw", "diagram_of"]
 
@@ -94,7 +98,9 @@ def diagram_of(mechanism, path, view="construction"):
 
     The file is verified first (its numbers as written): one that does not realize its target is
     drawn without its construction record (that of other numbers), "not realized (ε = …)" in the
-    title.
+    title.  A spatial mechanism file (``space: spatial``) is drawn by
+    :mod:`compliance_synth.diagram.spatial` (a 3-D view, three projections, a table of its
+    numbers; ``view`` must be ``"construction"``), its title saying why when it is not realized.
 
     Parameters
     ----------
@@ -115,7 +121,24 @@ def diagram_of(mechanism, path, view="construction"):
                           "give a path ending in .svg, .png or .pdf")
     if view not in VIEWS:
         raise CsynthError(f"unknown diagram view {view!r}: give construction, build or both", "view")
-    mech = as_mechanism(mechanism)
+    mech = _drawable(mechanism)
+    if isinstance(mech, SpatialMechanism):  # one drawing: the 3-D view and the projections
+        if view != "construction":
+            raise CsynthError(f"{mech.source}: {one_drawing('--view', view)}")
+        checked = verify_spatial(mech)
+        status = None if checked["realized"] else {"epsilon": checked["epsilon"],
+                                                   "note": "not realized: " + "; ".join(checked["reasons"])}
+        return render(mech, fmt, view, status)
     report = report_of(mech)
     status = None if report.realized else {"epsilon": float(report.epsilon)}
     return render(mech, fmt, view, status)
+
+
+def _drawable(mechanism):
+    """A Mechanism or SpatialMechanism from itself or a (planar or spatial) mechanism file's path."""
+    if isinstance(mechanism, (str, os.PathLike)):
+        # the file models (pydantic) only when a path is given, as documents.as_mechanism
+        from compliance_synth.schemas.mechanism import load_any_mechanism
+
+        return load_any_mechanism(mechanism)
+    return as_mechanism(mechanism)

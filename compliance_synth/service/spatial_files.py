@@ -15,7 +15,13 @@ from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.spatial.lines import line_elements, screw_elements
 from compliance_synth.spatial.target6 import target6
 
-__all__ = ["spatial_document", "elements_document", "write_spatial_mechanism", "write_spec_mechanism"]
+__all__ = ["spatial_document", "elements_document", "write_spatial_mechanism", "write_spec_mechanism", "one_drawing"]
+
+
+def one_drawing(option, view):
+    """The message for ``--view`` / ``--svg-view`` other than construction on a spatial mechanism."""
+    return (f"{option} {view}: a spatial mechanism has one drawing (the 3-D view, the projections and the "
+            f"table of numbers): leave {option} out")
 
 
 def _floats(v):

@@ -43,7 +43,8 @@ class SpecSynthesis:
     within : dict or None
         ``--round``: the rounded design's verdict and its words (``holds``, ``worst``, ``text``).
     space : {"planar", "spatial"}
-        A spatial (6×6) spec's designs are spatial mechanism files, without diagrams (not yet made).
+        A spatial (6×6) spec's designs are spatial mechanism files, drawn by
+        :mod:`compliance_synth.diagram.spatial` (one view: ``svg_view`` other than construction is exit 2).
     """
 
     kind: str
@@ -99,8 +100,8 @@ def synthesize_file(source, kind, seed, svg, designs, round_digits, components=N
             data = load_yaml_file(source)
         except YamlLoadError as exc:
             raise SchemaError(f"{source}: {exc}") from None
-    if is_spatial_spec(data):  # a 6×6 matrix: the spatial sampler (no diagrams yet)
-        made = synthesize_spatial(source, data, kind, seed, designs, components, rounding, units)
+    if is_spatial_spec(data):  # a 6×6 matrix: the spatial sampler and its drawings (one view)
+        made = synthesize_spatial(source, data, kind, seed, designs, components, rounding, units, svg, svg_view)
         return SpecSynthesis(made.kind, made.seed, made.texts, made.report, [], made.detail, space="spatial")
     spec = load_spec(source, kind, components, data)
     kind = kind or spec.mechanism

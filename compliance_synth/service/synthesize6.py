@@ -2,8 +2,9 @@
 read and validate the spec's keys for space, run the sampler
 (:func:`compliance_synth.spatial.synthesis6.synthesize6`), write each design as a spatial mechanism
 file's text (docs/formats.md, "Spatial mechanism files") and verify it as written
-(:func:`~compliance_synth.service.verify6.verify_spatial`).  No printing, no exits, nothing written;
-no drawings (not yet made for spatial mechanisms).
+(:func:`~compliance_synth.service.verify6.verify_spatial`), and draw it when asked
+(:mod:`compliance_synth.diagram.spatial`: a 3-D view and three projections).  No printing, no exits,
+nothing written.
 """
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.spatial.synthesis6 import DEFAULT_COMPONENTS6, synthesize6
 from compliance_synth.spatial.target6 import target6
 
-from .spatial_files import elements_document
+from .spatial_files import elements_document, one_drawing
 from .verify6 import verify_spatial
 
 __all__ = ["is_spatial_spec", "synthesize_spatial", "SpatialSynthesis", "SPATIAL_SPEC_KEYS", "NOT_YET_SPATIAL"]
@@ -106,8 +107,15 @@ def _options(data, source, kind, components):
     return kind, {"components": n, "types": types, "objective": objective, "samples": samples}, seed
 
 
+def _drawing(mech):
+    """The SVG text of a spatial mechanism's drawing."""
+    from compliance_synth.diagram import render  # matplotlib: only when a diagram is drawn
+
+    return render(mech, "svg")
+
+
 def synthesize_spatial(source, data, kind, seed=None, designs=1, components=None, rounding=None,
-                       units=None) -> SpatialSynthesis:
+                       units=None, svg=False, view="construction") -> SpatialSynthesis:
     """Synthesize one 6×6 spec (module docstring).
 
     Parameters
@@ -124,6 +132,10 @@ def synthesize_spatial(source, data, kind, seed=None, designs=1, components=None
         ``--components``.
     rounding, units
         ``--round`` and ``--units``: not yet supported for 6×6 specs (exit 2 when given).
+    svg : bool
+        Whether to draw each design (its SVG text beside its file's text in ``texts``).
+    view : str
+        ``--svg-view``: a spatial mechanism has one drawing, so only ``"construction"`` (exit 2 else).
 
     Raises
     ------
@@ -133,6 +145,8 @@ def synthesize_spatial(source, data, kind, seed=None, designs=1, components=None
     for given, option in ((rounding, "--round"), (units, "--units")):
         if given is not None:
             raise SpecError(f"{source}: {option} is not yet supported for 6×6 specs")
+    if svg and view != "construction":
+        raise SpecError(f"{source}: {one_drawing('--svg-view', view)}")
     spec = load_behaviour(source, data)
     kind, options, spec_seed = _options(data, source, kind, components)
     seed = seed if seed is not None else (spec_seed if spec_seed is not None else 0)
@@ -145,10 +159,11 @@ def synthesize_spatial(source, data, kind, seed=None, designs=1, components=None
     for design in result.designs:
         doc = elements_document(spec.matrix, spec.form, kind, target, design.elements, spec.units, spec.rank)
         text = dump_yaml(doc)
-        report = verify_spatial(validate_spatial_mechanism(doc, source))
+        written = validate_spatial_mechanism(doc, source)
+        report = verify_spatial(written)
         if not report["realized"]:  # the sampler checked ε in floats: the exact check must agree
             raise InternalError(f"{source}: the written design does not verify: {'; '.join(report['reasons'])}")
-        texts.append((text, None))
+        texts.append((text, _drawing(written) if svg else None))
         reports.append(report)
     first, best = reports[0], result.designs[0]
     verification = SpatialReport(first["epsilon"], first["tolerance"], first["smallest_value"], first["degeneracy"])
