@@ -59,10 +59,12 @@ demo: $(STAMP)
 bench: $(BSTAMP)
 	$(PY) benchmarks/run.py
 
-## diagrams: regenerate the README's diagrams of the paper examples
+## diagrams: regenerate the README's diagrams of the paper examples and the drawings of docs/spatial/
 diagrams: $(STAMP)
 	$(CSYNTH) serial examples/paper-serial.yaml -o docs/paper-serial.mechanism.yaml --svg docs/paper-serial.svg
 	$(CSYNTH) parallel examples/paper-parallel.yaml -o docs/paper-parallel.mechanism.yaml --svg docs/paper-parallel.svg
+	$(CSYNTH) draw docs/spatial/rcc.mechanism.yaml -o docs/spatial/rcc.svg
+	$(CSYNTH) draw docs/spatial/wrist.mechanism.yaml -o docs/spatial/wrist.svg
 
 ## schemas: re-export the JSON Schemas in schemas/
 schemas: $(STAMP)
