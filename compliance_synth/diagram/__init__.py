@@ -26,7 +26,10 @@ The modules, by concern:
 * :mod:`.panel`, :mod:`.drawing`, :mod:`.components`, :mod:`.figure` -- the drawing with
   matplotlib: one panel, its layers, the serial and parallel components, the figure and legend;
 * :mod:`.svg` -- the settings every drawing is made in, and the SVG document saved by
-  matplotlib's public ``savefig`` (cut to what is drawn, no date, fixed ids).
+  matplotlib's public ``savefig`` (cut to what is drawn, no date, fixed ids);
+* :mod:`.spatial` -- the drawing of a spatial mechanism
+  (:class:`~compliance_synth.spatial.mechanism6.SpatialMechanism`, which :func:`render` takes
+  too): a 3-D view, three projections, its labels and its numbers, in the same settings.
 
 Importing this package costs numpy: matplotlib is imported with the drawing modules, when a
 diagram is drawn.  Only the parts needed are imported (Figure, the SVG backend, lines, patches;
