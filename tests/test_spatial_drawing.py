@@ -1,4 +1,4 @@
-"""Drawings of spatial mechanisms (issue #32 step 4; compliance_synth.diagram.spatial): the SVG of
+"""Drawings of spatial mechanisms (compliance_synth.diagram.spatial): the SVG of
 both examples in docs/spatial/ is made, the same bytes on every run, names every element with its
 value (and pitch), its labels do not overlap (measured in the drawn figure), and the committed
 drawings are current; `csynth draw` and `csynth serial|parallel` write it."""
