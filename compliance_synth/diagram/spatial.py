@@ -30,6 +30,7 @@ from matplotlib.backends.backend_svg import FigureCanvasSVG, RendererSVG
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import FancyArrowPatch
+from matplotlib.ticker import MaxNLocator
 from mpl_toolkits.mplot3d import proj3d
 
 from .figure import _blank_axes, _text_measure
@@ -47,7 +48,7 @@ STYLE = {
 WORDS = {"line": "line spring", "screw": "screw spring", "torsional": "torsional spring",
          "revolute": "revolute joint", "helical": "helical joint", "prismatic": "prismatic joint"}
 FREE = ("torsional", "prismatic")  # a direction only: drawn as an arrow from the centre
-PLANES = (("xy", 0, 1), ("xz", 0, 2), ("yz", 1, 2))
+PLANES = (("xy", 0, 1), ("xz", 0, 2), ("yz", 1, 2))  # the projections: the plane, its two coordinates
 # Offsets tried for a label, in display points: radii, then the eight directions at each.
 RADII = (7.0, 16.0, 28.0, 42.0, 60.0, 84.0)
 DIRECTIONS = ((1, 1), (1, -1), (-1, 1), (-1, -1), (1, 0), (-1, 0), (0, 1), (0, -1))
@@ -217,7 +218,7 @@ def _draw_3d(ax, items, centre, lim, units):
     ax.set_ylim(*lim[1])
     ax.set_zlim(*lim[2])
     ax.set_box_aspect((1, 1, 1))
-    for axis, name in ((ax.xaxis, "x"), (ax.yaxis, "y"), (ax.zaxis, "z")):
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
         axis.set_major_locator(_locator())
     ax.set_xlabel("x" + unit)
     ax.set_ylabel("y" + unit)
@@ -242,8 +243,6 @@ def _draw_3d(ax, items, centre, lim, units):
 
 
 def _locator():
-    from matplotlib.ticker import MaxNLocator
-
     return MaxNLocator(nbins=4)
 
 
@@ -256,8 +255,8 @@ def _draw_projection(ax, items, centre, lim, i, j, plane, units):
     ax.tick_params(labelsize=7)
     ax.set_xlabel(plane[0] + unit, fontsize=8)
     ax.set_ylabel(plane[1] + unit, fontsize=8)
-    ax.set_title(f"projection on {plane} (along {'zyx'[PLANES.index(next(p for p in PLANES if p[0] == plane))]})",
-                 fontsize=9)
+    along = "xyz"[3 - i - j]  # the coordinate the projection drops
+    ax.set_title(f"projection on {plane} (along {along})", fontsize=9)
     span = lim[i][1] - lim[i][0]
     for it in items:
         colour, ls = STYLE[it["kind"]]
