@@ -26,7 +26,10 @@ The modules, by concern:
 * :mod:`.panel`, :mod:`.drawing`, :mod:`.components`, :mod:`.figure` -- the drawing with
   matplotlib: one panel, its layers, the serial and parallel components, the figure and legend;
 * :mod:`.svg` -- the settings every drawing is made in, and the SVG document saved by
-  matplotlib's public ``savefig`` (cut to what is drawn, no date, fixed ids).
+  matplotlib's public ``savefig`` (cut to what is drawn, no date, fixed ids);
+* :mod:`.spatial` -- the drawing of a spatial mechanism
+  (:class:`~compliance_synth.spatial.mechanism6.SpatialMechanism`, which :func:`render` takes
+  too): a 3-D view, three projections, its labels and its numbers, in the same settings.
 
 Importing this package costs numpy: matplotlib is imported with the drawing modules, when a
 diagram is drawn.  Only the parts needed are imported (Figure, the SVG backend, lines, patches;
@@ -39,6 +42,8 @@ from __future__ import annotations
 import gc
 
 import numpy as np
+
+from compliance_synth.spatial.mechanism6 import SpatialMechanism
 
 from .model import Mech
 from .scene import scene_limits, second_panels
@@ -228,11 +233,17 @@ def _draw(mechanism, fmt, view, status):
         # Headless by default; never switch a backend a caller's pyplot already uses
         # (switching closes their figures). The figure below does not go through pyplot.
         matplotlib.use("Agg")
-    from .figure import build_figure  # matplotlib: only when a diagram is drawn
     from .svg import PAD_INCHES, drawing_style, save_svg  # matplotlib: only when a diagram is drawn
 
     with drawing_style():
-        fig, renderer = build_figure(mechanism, view, status)
+        if isinstance(mechanism, SpatialMechanism):
+            from .spatial import spatial_figure  # matplotlib: only when a spatial drawing is drawn
+
+            fig, renderer = spatial_figure(mechanism, status)
+        else:
+            from .figure import build_figure  # matplotlib: only when a diagram is drawn
+
+            fig, renderer = build_figure(mechanism, view, status)
         if fmt == "svg":
             return save_svg(fig, renderer)
         import io

@@ -20,7 +20,7 @@ from .placement import Placer
 from .scene import BuildScene, Scene, side_by_side
 
 
-def _blank_axes(ax):
+def blank_axes(ax):
     """What every axes of the diagram has, whatever it shows: equal aspect (by its box), and a
     light grid below everything."""
     ax.set_aspect("equal", adjustable="box")
@@ -29,7 +29,7 @@ def _blank_axes(ax):
 
 
 def _setup_axes(ax, lim, title, xlabel, ylabel, title_size=None, nbins=None):
-    """Limits, ticks, labels and title of an axes of a blank figure (:func:`_blank_axes`)."""
+    """Limits, ticks, labels and title of an axes of a blank figure (:func:`blank_axes`)."""
     xmin, xmax, ymin, ymax = lim
     ax.set_xlim(xmin, xmax)
     ax.set_ylim(ymin, ymax)
@@ -78,12 +78,12 @@ def _fix_ticks(axis):
 
 def _blank_figure(size, rects):
     """An empty 72-dpi Figure of ``size`` inches, on matplotlib's SVG canvas, with a blank Axes
-    (:func:`_blank_axes`) at each of ``rects`` (figure fractions).  Call inside ``svg.drawing_style``:
+    (:func:`blank_axes`) at each of ``rects`` (figure fractions).  Call inside ``svg.drawing_style``:
     the axes take their look from the settings in force when they are made."""
     fig = Figure(figsize=size, dpi=72)
     FigureCanvasSVG(fig)
     for rect in rects:
-        _blank_axes(fig.add_axes(rect))
+        blank_axes(fig.add_axes(rect))
     return fig
 
 
@@ -131,7 +131,7 @@ def _build_scene(scene, build=None, note=None):
     # Text is measured as the SVG backend measures it when it draws (unhinted, 72 dpi); this
     # renderer writes its header to a scratch buffer and draws nothing.
     renderer = RendererSVG(fw * 72, fh * 72, io.StringIO())
-    measure = _text_measure(fig, renderer)
+    measure = text_measure(fig, renderer)
 
     if scene is not None:
         m, extra = scene.m, scene.extra
@@ -162,7 +162,7 @@ def _build_scene(scene, build=None, note=None):
     return fig, renderer
 
 
-def _text_measure(fig, renderer):
+def text_measure(fig, renderer):
     """``measure(text, size, weight)``: the width and height (display units) of a label's text,
     laid out as matplotlib lays out a Text of ``fig`` (its lines, their spacing) and measured
     with ``renderer``, by a Text that is not drawn."""
