@@ -96,8 +96,8 @@ app = typer.Typer(
     cls=_OneLineErrors,
     help="Synthesize planar compliant mechanisms — serial chains of 3 to 8 elastic joints (revolute; "
     "prismatic with types) or parallel suspensions of 3 to 8 springs (line; torsional with types), five "
-    "by default — that realize a given compliance or stiffness (Huang & Schimmels 2019); classify "
-    "planar and spatial (6×6) behaviours.",
+    "by default — that realize a given compliance or stiffness (Huang & Schimmels 2019); spatial (6×6) "
+    "behaviours too: classified, and realized by joints or springs in space (six by default, up to 12).",
     epilog="Example: csynth serial examples/paper-serial.yaml && csynth verify paper-serial.mechanism.yaml",
     no_args_is_help=True,
     add_completion=False,  # csynth's own --install-completion / --show-completion [SHELL] (_root)
@@ -156,8 +156,9 @@ def _root(version: Annotated[bool, typer.Option("--version", "-V", callback=_sho
               is_eager=True, help="Print the completion script for SHELL: " + _COMPLETION_HELP)] = None):
     """Synthesize planar compliant mechanisms — serial chains of 3 to 8 elastic joints (revolute;
     prismatic with types) or parallel suspensions of 3 to 8 springs (line; torsional with types),
-    five by default — that realize a given compliance or stiffness (Huang & Schimmels 2019);
-    classify planar and spatial (6×6) behaviours."""
+    five by default — that realize a given compliance or stiffness (Huang & Schimmels 2019); spatial
+    (6×6) behaviours too: classified, and realized by joints or springs in space (six by default,
+    up to 12)."""
 
 
 def _command(example: str):
@@ -195,8 +196,8 @@ RoundOpt = Annotated[int, typer.Option("--round-values", min=1, max=17, metavar=
 
 
 RoundDesignOpt = Annotated[Optional[str], typer.Option("--round", metavar="positions=D,values=N", help="Write the "
-                                                       "design rounded: free positions to multiples of D (in the units written: "
-                                                       "the spec's, or those of --units), "
+                                                       "design rounded: free positions to multiples of D (in the "
+                                                       "units written: the spec's, or those of --units), "
                                                        "values to N significant digits, prismatic joints' directions "
                                                        "to multiples of A degrees (directions=A; each may be left "
                                                        "out), with its deviation block; exit 3 when not within "
@@ -401,10 +402,12 @@ def _synthesis_command(kind: str, example: str, doc: str):
 
 serial = _synthesis_command("serial", "csynth serial examples/paper-serial.yaml -o chain.mechanism.yaml", """\
 Synthesize a serial mechanism of revolute joints (prismatic ones too with types; five unless the
-    spec or --components says otherwise) realizing the spec's compliance.""")
+    spec or --components says otherwise) realizing the spec's compliance; a 6×6 spec: joints in
+    space (revolute, prismatic, helical; six by default).""")
 parallel = _synthesis_command("parallel", "csynth parallel examples/paper-parallel.yaml --no-svg", """\
 Synthesize a parallel mechanism of line springs (torsional ones too with types; five unless the
-    spec or --components says otherwise) realizing the spec's stiffness.""")
+    spec or --components says otherwise) realizing the spec's stiffness; a 6×6 spec: springs in
+    space (line, torsional, screw; six by default).""")
 
 
 @_command("csynth verify chain.mechanism.yaml other.mechanism.yaml --json")

@@ -1,4 +1,4 @@
-# A spatial remote-centre compliance (6×6 stiffness; csynth classify only, so far): lateral
+# A spatial remote-centre compliance (6×6 stiffness: csynth classify, csynth parallel): lateral
 # stiffness 2000 N/m, angular stiffness 30 N·m/rad about the axis, 40 about the lateral axes, coupled
 # so that its centre is p₀ = (0, 0, 0.1) m.
 units: {length: m, force: N}
