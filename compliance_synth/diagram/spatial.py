@@ -111,7 +111,8 @@ def spatial_items(mech):
             if pair is not None:
                 seg = (np.array(pair[0], float), np.array(pair[1], float))
             else:
-                q = p + float(np.dot(origin - p, u)) * u
+                d = origin - p
+                q = p + float(d[0] * u[0] + d[1] * u[1] + d[2] * u[2]) * u  # elementwise: no BLAS kernel
                 seg = (q - 0.5 * scale * u, q + 0.5 * scale * u)
             anchor = seg[0] + 0.72 * (seg[1] - seg[0])
         items.append({"name": name, "kind": e.kind, "value": e.value, "pitch": e.pitch, "segment": seg,
