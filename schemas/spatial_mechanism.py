@@ -87,6 +87,16 @@ class SpatialTarget(Strict):
         return self.compliance if self.compliance is not None else self.stiffness
 
 
+def _located_and_pitched(element, at_infinity, pitched, noun):
+    """A joint's or spring's ``point`` present unless it is the type ``at_infinity``, and ``pitch``
+    exactly for the type ``pitched`` (ValueError naming the element and the key)."""
+    if element.type != at_infinity and element.point is None:
+        raise ValueError(f"{element.name}: point: required key missing")
+    if (element.type == pitched) != (element.pitch is not None):
+        raise ValueError(f"{element.name}: pitch: " + ("required key missing" if element.type == pitched else
+                                                       f"only a {pitched} {noun} has one, not a {element.type} {noun}"))
+
+
 class SpatialJoint(Strict):
     name: str = Field(max_length=40)
     type: Literal["revolute", "prismatic", "helical"]
@@ -103,11 +113,7 @@ class SpatialJoint(Strict):
     def _typed(self):
         if self.type == "prismatic" and self.point is not None:
             raise ValueError(f"{self.name}: point: a prismatic joint has no axis position (no point)")
-        if self.type != "prismatic" and self.point is None:
-            raise ValueError(f"{self.name}: point: required key missing")
-        if (self.type == "helical") != (self.pitch is not None):
-            raise ValueError(f"{self.name}: pitch: " + ("required key missing" if self.type == "helical" else
-                                                        f"only a helical joint has one, not a {self.type} joint"))
+        _located_and_pitched(self, "prismatic", "helical", "joint")
         return self
 
 
@@ -130,11 +136,7 @@ class SpatialSpring(Strict):
         if self.type == "torsional":
             if self.point is not None or self.attachments is not None:
                 raise ValueError(f"{self.name}: a torsional spring has no axis position: no point, no attachments")
-        elif self.point is None:
-            raise ValueError(f"{self.name}: point: required key missing")
-        if (self.type == "screw") != (self.pitch is not None):
-            raise ValueError(f"{self.name}: pitch: " + ("required key missing" if self.type == "screw" else
-                                                        f"only a screw spring has one, not a {self.type} spring"))
+        _located_and_pitched(self, "torsional", "screw", "spring")
         return self
 
 

@@ -25,7 +25,7 @@ from .common import Direction as NonZero, matrix_rows, pair
 from .common import Matrix, Number, Point, SchemaError, Strict, format_validation_error, one_line
 from .yaml_loader import YamlLoadError, load_yaml_file
 
-__all__ = ["Line", "Units", "SerialSpec", "ParallelSpec", "SPEC_MODELS", "load_spec", "validate_spec"]
+__all__ = ["Line", "Units", "SerialSpec", "ParallelSpec", "SPEC_MODELS", "load_spec", "validate_spec", "spec_mechanism"]
 
 
 class Line(Strict):
@@ -339,6 +339,27 @@ SPEC_MODELS = {"serial": SerialSpec, "parallel": ParallelSpec}
 
 
 
+def spec_mechanism(data, source, kind):
+    """The mechanism a spec is synthesized as: ``kind`` (the command's) checked against the spec's own
+    ``mechanism:`` key, or that key when ``kind`` is None (batch).
+
+    Raises
+    ------
+    SchemaError
+        The key malformed, missing in a batch spec, or naming the other kind.
+    """
+    declared = data.get("mechanism")
+    if "mechanism" in data and declared not in ("serial", "parallel"):
+        raise SchemaError(f"{source}: mechanism: expected serial or parallel, got {str(declared)[:40]!r}")
+    if kind is None:
+        if declared is None:
+            raise SchemaError(f"{source}: mechanism: required (serial or parallel) for batch specs")
+        kind = declared
+    elif "mechanism" in data and declared != kind:
+        raise SchemaError(f"{source}: mechanism: this spec is for {declared!r}, not {kind!r}")
+    return kind
+
+
 def validate_spec(data, kind: str | None, source: str, components: int | None = None):
     """Validate a loaded spec document.
 
@@ -375,15 +396,7 @@ def validate_spec(data, kind: str | None, source: str, components: int | None = 
     """
     if not isinstance(data, dict):
         raise SchemaError(f"{source}: expected a mapping of spec keys at the top level")
-    declared = data.get("mechanism")
-    if "mechanism" in data and declared not in ("serial", "parallel"):
-        raise SchemaError(f"{source}: mechanism: expected serial or parallel, got {str(declared)[:40]!r}")
-    if kind is None:
-        if declared is None:
-            raise SchemaError(f"{source}: mechanism: required (serial or parallel) for batch specs")
-        kind = declared
-    elif "mechanism" in data and declared != kind:
-        raise SchemaError(f"{source}: mechanism: this spec is for {declared!r}, not {kind!r}")
+    kind = spec_mechanism(data, source, kind)
     if kind == "serial" and "min_spring_length" in data:  # the engine's own rule and words (options.py)
         raise SchemaError(f"{source}: min_spring_length: {PARALLEL_ONLY}")
     if components is not None:

@@ -15,6 +15,7 @@ from compliance_synth.schemas.behaviour_spec import load_behaviour
 from compliance_synth.schemas.common import SchemaError
 from compliance_synth.schemas.spatial_mechanism import validate_spatial_mechanism
 from compliance_synth.schemas.spatial_spec import fixed_entries6
+from compliance_synth.schemas.spec import spec_mechanism
 from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.spatial.synthesis6 import DEFAULT_COMPONENTS6, synthesize6
 from compliance_synth.spatial.target6 import target6
@@ -77,15 +78,7 @@ def _options(data, source, kind, components):
         if key not in SPATIAL_SPEC_KEYS:
             raise SchemaError(f"{source}: {str(key)[:40]}: unknown key for a 6×6 spec (known: "
                               f"{', '.join(SPATIAL_SPEC_KEYS)})")
-    declared = data.get("mechanism")
-    if "mechanism" in data and declared not in ("serial", "parallel"):
-        raise SchemaError(f"{source}: mechanism: expected serial or parallel, got {str(declared)[:40]!r}")
-    if kind is None:
-        if declared is None:
-            raise SchemaError(f"{source}: mechanism: required (serial or parallel) for batch specs")
-        kind = declared
-    elif "mechanism" in data and declared != kind:
-        raise SchemaError(f"{source}: mechanism: this spec is for {declared!r}, not {kind!r}")
+    kind = spec_mechanism(data, source, kind)
     seed = data.get("seed")
     if seed is not None and not (_integer(seed) and seed >= 0):
         raise SchemaError(f"{source}: seed: expected a non-negative integer, got {str(seed)[:40]!r}")

@@ -20,14 +20,12 @@ import dataclasses
 import numpy as np
 
 from compliance_synth.behaviour.mixes import LETTERS, families, mix_text, realizes
+from compliance_synth.design.components import AT_INFINITY_TYPES
 from compliance_synth.errors import NoMechanismError
 from compliance_synth.synthesis.typed_objectives import typed_metric
 from compliance_synth.tolerances import RELATIVE_TIE
 
 __all__ = ["allows_choice", "concrete_mixes", "design_score", "choose_mix"]
-
-# The component types at infinity, as a result's ``types`` names them.
-_AT_INFINITY = ("prismatic", "torsional")
 
 
 def allows_choice(types) -> bool:
@@ -83,7 +81,7 @@ def design_score(result, objective, min_spring_length=None) -> float:
     kind, n = result.kind, result.normalization
     A = kind.element_map(n)
     E_w = np.einsum("ij,nj->ni", A, np.asarray(result.elements, float))
-    inf = np.array([t in _AT_INFINITY for t in (result.types or ("",) * len(result.values))])
+    inf = np.array([t in AT_INFINITY_TYPES for t in (result.types or ("",) * len(result.values))])
     return float(typed_metric(objective, kind, n, np.asarray(result.whitened[0], float), E_w[None],
                               np.asarray(result.values, float)[None], inf, min_spring_length=min_spring_length)[0])
 
