@@ -44,7 +44,8 @@ _LAZY = {
     "synthesize_parallel": ("compliance_synth.service.api", "synthesize_parallel"),
     "compliance_from_stiffness": ("compliance_synth.behaviour.frames", "compliance_from_stiffness"),
     "stiffness_from_compliance": ("compliance_synth.behaviour.frames", "stiffness_from_compliance"),
-    "load_mechanism": ("compliance_synth.schemas.mechanism", "load_mechanism"),
+    # a planar file's Mechanism, or a spatial file's SpatialMechanism
+    "load_mechanism": ("compliance_synth.schemas.mechanism", "load_any_mechanism"),
     "verify": ("compliance_synth.service.verify", "verify_mechanism"),
     "write_mechanism": ("compliance_synth.service.outputs", "write_mechanism"),
     "draw": ("compliance_synth.service.outputs", "draw"),
@@ -62,7 +63,8 @@ def __getattr__(name):
     -------
     function
         ``synthesize_serial``, ``synthesize_parallel``, ``compliance_from_stiffness``,
-        ``stiffness_from_compliance``, ``load_mechanism``, ``verify`` (``service.verify.verify_mechanism``),
+        ``stiffness_from_compliance``, ``load_mechanism`` (``schemas.mechanism.load_any_mechanism``: a
+        planar or a spatial file), ``verify`` (``service.verify.verify_mechanism``),
         ``write_mechanism`` or ``draw``.
 
     Raises

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from .mechanism import MechanismFile
 from .spatial_mechanism import SpatialMechanismFile
+from .spatial_spec import ParallelSpec6, SerialSpec6
 from .spec import ParallelSpec, SerialSpec
 
 __all__ = ["json_schemas"]
@@ -78,6 +79,24 @@ _MECHANISM_KEYS = {
     "written_by": ("the csynth that wrote the file", "csynth 0.1.0"),
 }
 
+_EYE6 = [[1 if i == j else 0 for j in range(6)] for i in range(6)]
+
+# the keys of a 6×6 spec (their descriptions are the models' own: schemas/spatial_spec.py)
+_SPEC6_KEYS = {
+    "mechanism": ("serial or parallel; optional for `csynth serial|parallel` (must match), required in "
+                  "specs given to `csynth batch`", "parallel"),
+    "compliance": ("", _EYE6),
+    "stiffness": ("", _EYE6),
+    "rank": ("", 6),
+    "units": ("names of the length and force units, copied to the mechanism file and the drawing",
+              {"length": "mm", "force": "N"}),
+    "seed": ("", 0),
+    "components": ("", 6),
+    "types": ("", ["L", "L", "L", "L", "S", "S"]),
+    "objective": ("", "compact"),
+    "samples": ("", 256),
+    "fixed": ("", {"S1": {"point": [0, 0, 0], "direction": [1, 0, 0]}}),
+}
 
 _SPATIAL_KEYS = {
     "space": ("spatial: a 6x6 target and elements in space (docs/formats.md, \"Spatial mechanism files\")",
@@ -102,7 +121,8 @@ def _describe(schema: dict, keys: dict) -> dict:
     for key, (description, example) in keys.items():
         prop = schema.get("properties", {}).get(key)
         if prop is not None:
-            prop.setdefault("description", description)
+            if description:  # else the model's own
+                prop.setdefault("description", description)
             prop.setdefault("examples", [example])
     return schema
 
@@ -111,8 +131,8 @@ def json_schemas() -> dict:
     """The JSON Schemas of the three file formats: specs, (planar) mechanism files and spatial
     mechanism files (``csynth schema`` writes them to ``schemas/``).
 
-    A spec is a serial or a parallel one; one without ``mechanism:`` and ``fixed:`` is both (the
-    command decides), hence ``anyOf``.
+    A spec is a serial or a parallel one, planar (3×3) or spatial (6×6); one without ``mechanism:``
+    and ``fixed:`` is both kinds (the command decides), hence ``anyOf``.
 
     Returns
     -------
@@ -123,15 +143,17 @@ def json_schemas() -> dict:
     --------
     >>> s = json_schemas()
     >>> sorted(s), len(s["spec"]["anyOf"]), s["mechanism"]["title"]
-    (['mechanism', 'spatial_mechanism', 'spec'], 2, 'csynth mechanism')
+    (['mechanism', 'spatial_mechanism', 'spec'], 4, 'csynth mechanism')
     """
-    kinds = [_describe(model.model_json_schema(ref_template="#/$defs/{model}"), _SPEC_KEYS)
-             for model in (SerialSpec, ParallelSpec)]
+    kinds = [_describe(model.model_json_schema(ref_template="#/$defs/{model}"), keys)
+             for model, keys in ((SerialSpec, _SPEC_KEYS), (ParallelSpec, _SPEC_KEYS), (SerialSpec6, _SPEC6_KEYS),
+                                 (ParallelSpec6, _SPEC6_KEYS))]
     defs = {}
     for sub in kinds:
         defs.update(sub.pop("$defs", {}))
     spec = {"$schema": "https://json-schema.org/draft/2020-12/schema", "title": "csynth spec",
-            "description": "A csynth spec: the target behaviour and what the designer fixed (docs/formats.md)",
+            "description": ("A csynth spec: the target behaviour (3×3 planar or 6×6 spatial) and what the designer "
+                            "fixed (docs/formats.md)"),
             "anyOf": kinds, "$defs": defs}
     mech = _describe(MechanismFile.model_json_schema(), _MECHANISM_KEYS)
     mech["$schema"] = "https://json-schema.org/draft/2020-12/schema"

@@ -20,9 +20,10 @@ from typer.testing import CliRunner
 from compliance_synth.cli.main import app
 from compliance_synth.cli.pipeline import synthesize_spec
 from population import compliance_with, stiffness_with
+from shipped import PLANAR_EXAMPLES
 
 ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+EXAMPLES = PLANAR_EXAMPLES  # the spatial ones: tests/test_spatial_examples.py
 SVG_NS = "{http://www.w3.org/2000/svg}"
 NUM = r"-?\d+(?:\.\d+)?(?:e[-+]\d+)?"
 

@@ -92,7 +92,9 @@ def test_every_example_fits_the_budget():
     from compliance_synth.behaviour.duality import PARALLEL, SERIAL
     from compliance_synth.schemas.spec import load_spec, synthesis_options
 
-    for path in sorted((ROOT / "examples").glob("*.yaml")):
+    from shipped import PLANAR_EXAMPLES  # a 6×6 spec has its own sampler and budget (synthesis6)
+
+    for path in PLANAR_EXAMPLES:
         spec = load_spec(str(path), None, None, yaml.safe_load(path.read_text()))
         if spec.construction is not None:
             continue

@@ -14,9 +14,10 @@ import yaml
 from compliance_synth.cli.pipeline import synthesize_spec
 from compliance_synth.service.api import workspace_from_spec
 from compliance_synth.geometry.workspace import box, disk, polygon
+from shipped import PLANAR_EXAMPLES
 
 ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+EXAMPLES = PLANAR_EXAMPLES  # the spatial ones: tests/test_spatial_examples.py
 SCHEMAS = {name: json.loads((ROOT / "schemas" / f"{name}.schema.json").read_text()) for name in ("spec", "mechanism")}
 
 

@@ -21,9 +21,10 @@ from compliance_synth.diagram.placement import line_variants
 from compliance_synth.schemas.mechanism import validate_mechanism
 from label_measure import KINDS_OF_FAULT, drawn_figure, faulty, figure_labels, labels_of
 from population import compliance_with, stiffness_with
+from shipped import PLANAR_EXAMPLES
 
 ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+EXAMPLES = PLANAR_EXAMPLES  # the spatial ones: tests/test_spatial_examples.py
 VIEWS = ("construction", "build")
 # At most this share of a population's labels may be faulty: a few mechanisms crowd their joints or
 # attachment points closer than a label is long (an attachment point 2 points from another, a

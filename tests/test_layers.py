@@ -18,7 +18,9 @@ KNOWN_CYCLES: list = []
 # one kind's modules only when used) with a comment saying so: counted, and may only fall.
 # 44: 41, and three for the spatial drawings (diagram.spatial, imported when one is drawn; the
 # diagram package from synthesize6 and the file models from outputs.diagram_of, as the planar ones).
-FUNCTION_LEVEL_IMPORTS_AT_MOST = 44
+# 46: and two for 6×6 targets in the API (the spatial engine from service.api, the fixed entries'
+# models, pydantic, from service.api6 only when fixed components are given).
+FUNCTION_LEVEL_IMPORTS_AT_MOST = 46
 
 
 # The layers, bottom to top: inside the engine its subpackages in the order of the README's layer

@@ -23,9 +23,10 @@ from compliance_synth.design.rounding import round_mechanism
 from compliance_synth.service.verify import verify_mechanism
 from compliance_synth.schemas.yaml_loader import load_yaml_file
 from compliance_synth.behaviour.target import target_of
+from shipped import PLANAR_EXAMPLES
 
 ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+EXAMPLES = PLANAR_EXAMPLES  # the spatial ones: tests/test_spatial_examples.py
 
 
 def _step_for(ell):

@@ -11,6 +11,8 @@ receives typed values only.  The models (pydantic) are imported only when such d
 """
 from __future__ import annotations
 
+import numpy as np
+
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL
 from compliance_synth.design.options import DEFAULT_COMPONENTS, SpecBlock
 from compliance_synth.errors import SpecError
@@ -29,6 +31,8 @@ def synthesize_serial(C, fixed=None, seed=0, construction=None, *, options=None,
     >>> r.positions.shape, bool((r.compliances > 0).all())
     ((5, 2), True)
     """
+    if _is_6x6(C):  # a 6×6 compliance (or a stack): joints in space
+        return _spatial("serial", C, fixed, seed, construction, options, keywords)
     # start-up: this kind's engine module only
     from compliance_synth.synthesis.serial import synthesize_serial as engine
 
@@ -47,6 +51,8 @@ def synthesize_parallel(K, fixed=None, seed=0, construction=None, *, options=Non
     >>> r.directions.shape, bool((r.stiffnesses > 0).all())
     ((5, 2), True)
     """
+    if _is_6x6(K):  # a 6×6 stiffness (or a stack): springs in space
+        return _spatial("parallel", K, fixed, seed, construction, options, keywords)
     # start-up: this kind's engine module only
     from compliance_synth.synthesis.parallel import synthesize_parallel as engine
 
@@ -78,6 +84,19 @@ def spec_form(kind, fixed, construction, keywords):
     if isinstance(keywords.get("workspace"), dict):
         keywords = {**keywords, "workspace": workspace_from_spec(keywords["workspace"])}
     return fixed, construction, keywords
+
+
+def _spatial(kind, M, fixed, seed, construction, options, keywords):
+    """:func:`compliance_synth.service.api6.synthesize6_api`, the spatial engine loaded on first use."""
+    from .api6 import synthesize6_api  # start-up: the spatial engine only for 6×6 targets
+
+    return synthesize6_api(kind, M, fixed, seed, construction, options, **keywords)
+
+
+def _is_6x6(M):
+    """Whether ``M`` is a 6×6 matrix or a stack of them (the spatial engine's)."""
+    shape = np.shape(M)
+    return len(shape) >= 2 and tuple(shape[-2:]) == (6, 6)
 
 
 def _is_count(x):

@@ -14,9 +14,12 @@ from compliance_synth.design.quality import quality_of
 from compliance_synth.errors import CsynthError, NoMechanismError
 from compliance_synth.schemas.document import RANKED_COMMENTS, mechanism_document, with_comments
 from compliance_synth.schemas.yaml_writer import dump_yaml
+from compliance_synth.spatial.mechanism6 import SpatialMechanism
+from compliance_synth.spatial.result6 import SpatialResult
 from compliance_synth.verification import report_dict, report_of
 
-__all__ = ["WrittenReport", "mechanism_texts", "deviation_of", "deviation_verdict", "as_mechanism"]
+__all__ = ["WrittenReport", "mechanism_texts", "deviation_of", "deviation_verdict", "as_mechanism",
+           "as_any_mechanism"]
 
 
 @dataclass(frozen=True)
@@ -163,6 +166,21 @@ def deviation_verdict(mech, report, percent=1.0, angle=None):
     admissible = (all(c.status != "negative" for c in report.components)
                   and all(a.holds for a in report.attachments or []))
     return block, replace(within, holds=bool(within.holds and admissible))
+
+
+def as_any_mechanism(mechanism):
+    """A planar Mechanism or a SpatialMechanism: itself, a 6×6 API result's, or a (planar or spatial)
+    mechanism file's, read."""
+    if isinstance(mechanism, (str, os.PathLike)):
+        # the file models (pydantic) only when a path is given, as as_mechanism
+        from compliance_synth.schemas.mechanism import load_any_mechanism
+
+        return load_any_mechanism(mechanism)
+    if isinstance(mechanism, SpatialResult):  # a 6×6 design of the API
+        return mechanism.mechanism
+    if isinstance(mechanism, SpatialMechanism):
+        return mechanism
+    return as_mechanism(mechanism)
 
 
 def as_mechanism(mechanism):

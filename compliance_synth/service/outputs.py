@@ -3,7 +3,6 @@ as SVG, PNG or PDF -- atomically (:func:`compliance_synth.schemas.atomic.write_a
 """
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 from compliance_synth.design.mechanism import from_synthesis
@@ -12,11 +11,13 @@ from compliance_synth.errors import CsynthError
 from compliance_synth.schemas.atomic import write_atomically
 from compliance_synth.schemas.spec import Units
 from compliance_synth.spatial.mechanism6 import SpatialMechanism
+from compliance_synth.spatial.result6 import SpatialResult
 from compliance_synth.synthesis.core import Synthesis
 from compliance_synth.verification import report_of
 
-from .documents import as_mechanism, mechanism_texts
+from .documents import as_any_mechanism, mechanism_texts
 from .spatial_files import one_drawing
+from .synthesize6 import design_texts
 from .verify6 import verify_spatial
 
 __all__ = ["write_mechanism", "draw", "diagram_of"]
@@ -29,7 +30,8 @@ def write_mechanism(result, path, *, units=None, svg=None) -> None:
 
     Parameters
     ----------
-    result : the result of ``synthesize_serial`` / ``synthesize_parallel`` for one target
+    result : the result of ``synthesize_serial`` / ``synthesize_parallel`` for one target (3×3: a
+        mechanism file; 6×6: a spatial mechanism file, docs/formats.md)
     path : the mechanism file to write (YAML)
     units : dict, optional
         ``{"length": ..., "force": ...}``, recorded in the file.
@@ -52,7 +54,7 @@ def write_mechanism(result, path, *, units=None, svg=None) -> None:
     True
     """
 
-    if not isinstance(result, Synthesis):
+    if not isinstance(result, (Synthesis, SpatialResult)):
         raise CsynthError("expected the result of one synthesize_serial / synthesize_parallel call "
                           "(a stack: write each element's .take(i))", "result")
     if units is not None:
@@ -60,6 +62,13 @@ def write_mechanism(result, path, *, units=None, svg=None) -> None:
             units = Units.model_validate(units).model_dump()
         except ValueError as exc:
             raise CsynthError(f"expected {{length: ..., force: ...}}: {exc}".splitlines()[0], "units") from None
+    if isinstance(result, SpatialResult):  # a 6×6 design: its spatial mechanism file (and drawing)
+        t = result.target
+        rank = None if t.positive_definite else t.rank
+        text, svg_text, _ = design_texts(result.given, t.form, result.kind, t, result.elements, units, rank,
+                                         set(result.fixed), str(path), svg is not None)
+        write_atomically({Path(path): text} | ({} if svg is None else {Path(svg): svg_text}))
+        return
     # the file records the seed, the count and the clearance (the API's other options are not a spec's)
     settings = SynthesisOptions(result.kind, seed=result.seed, components=len(result.names),
                                 min_clearance=result.min_clearance)
@@ -76,7 +85,7 @@ def draw(mechanism, path, view="construction") -> None:
 
     Parameters
     ----------
-    mechanism : path or Mechanism
+    mechanism : path, Mechanism, SpatialMechanism or a 6×6 result (``SpatialResult``)
     path : the file to write (``.svg``, ``.png`` or ``.pdf``)
     view : ``"construction"`` (default), ``"build"`` or ``"both"`` (``csynth draw --view``)
 
@@ -121,7 +130,7 @@ def diagram_of(mechanism, path, view="construction"):
                           "give a path ending in .svg, .png or .pdf")
     if view not in VIEWS:
         raise CsynthError(f"unknown diagram view {view!r}: give construction, build or both", "view")
-    mech = _drawable(mechanism)
+    mech = as_any_mechanism(mechanism)
     if isinstance(mech, SpatialMechanism):  # one drawing: the 3-D view and the projections
         if view != "construction":
             raise CsynthError(f"{mech.source}: {one_drawing('--view', view)}")
@@ -132,13 +141,3 @@ def diagram_of(mechanism, path, view="construction"):
     report = report_of(mech)
     status = None if report.realized else {"epsilon": float(report.epsilon)}
     return render(mech, fmt, view, status)
-
-
-def _drawable(mechanism):
-    """A Mechanism or SpatialMechanism from itself or a (planar or spatial) mechanism file's path."""
-    if isinstance(mechanism, (str, os.PathLike)):
-        # the file models (pydantic) only when a path is given, as documents.as_mechanism
-        from compliance_synth.schemas.mechanism import load_any_mechanism
-
-        return load_any_mechanism(mechanism)
-    return as_mechanism(mechanism)

@@ -14,7 +14,7 @@ from compliance_synth.errors import CsynthError, InternalError, SpecError
 from compliance_synth.schemas.behaviour_spec import load_behaviour
 from compliance_synth.schemas.common import SchemaError
 from compliance_synth.schemas.spatial_mechanism import validate_spatial_mechanism
-from compliance_synth.schemas.spatial_spec import fixed_entries6
+from compliance_synth.schemas.spatial_spec import fixed_entries6, spec_options6
 from compliance_synth.schemas.spec import spec_mechanism
 from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.spatial.synthesis6 import DEFAULT_COMPONENTS6, synthesize6
@@ -23,7 +23,7 @@ from compliance_synth.spatial.target6 import target6
 from .spatial_files import elements_document, one_drawing
 from .verify6 import verify_spatial
 
-__all__ = ["is_spatial_spec", "synthesize_spatial", "SpatialSynthesis", "SPATIAL_SPEC_KEYS", "NOT_YET_SPATIAL"]
+__all__ = ["is_spatial_spec", "synthesize_spatial", "design_texts", "SpatialSynthesis", "SPATIAL_SPEC_KEYS", "NOT_YET_SPATIAL"]
 
 # the keys a 6×6 spec may give to synthesis (docs/formats.md, "Spatial specs")
 SPATIAL_SPEC_KEYS = ("mechanism", "compliance", "stiffness", "rank", "units", "seed", "components", "types",
@@ -66,10 +66,6 @@ def is_spatial_spec(data) -> bool:
     return any(isinstance(data.get(form), list) and len(data[form]) == 6 for form in ("compliance", "stiffness"))
 
 
-def _integer(value):
-    return isinstance(value, int) and not isinstance(value, bool)
-
-
 def _options(data, source, kind, components):
     """The sampler's options of a 6×6 spec, each checked (SchemaError naming the file and field)."""
     for key in data:
@@ -79,25 +75,13 @@ def _options(data, source, kind, components):
             raise SchemaError(f"{source}: {str(key)[:40]}: unknown key for a 6×6 spec (known: "
                               f"{', '.join(SPATIAL_SPEC_KEYS)})")
     kind = spec_mechanism(data, source, kind)
-    seed = data.get("seed")
-    if seed is not None and not (_integer(seed) and seed >= 0):
-        raise SchemaError(f"{source}: seed: expected a non-negative integer, got {str(seed)[:40]!r}")
-    types = data.get("types")
-    if types is not None and not (isinstance(types, list) and all(isinstance(t, str) for t in types)):
-        raise SchemaError(f"{source}: types: expected a list of letters, one a slot")
-    fixed = data.get("fixed")
-    n = components if components is not None else data.get("components")
+    model = spec_options6(data, source, kind)  # seed, components, types, objective, samples, rank, units
+    seed, types, fixed = model.seed, model.types, data.get("fixed")
+    n = components if components is not None else model.components
     if n is None:  # with k fixed components six free ones by default
         n = len(types) if types is not None else DEFAULT_COMPONENTS6 + (len(fixed) if isinstance(fixed, dict) else 0)
-    if not _integer(n):
-        raise SchemaError(f"{source}: components: expected an integer, got {str(n)[:40]!r}")
     fixed = None if fixed is None else fixed_entries6(fixed, source, kind, n)
-    objective = data.get("objective")
-    if objective is not None and not isinstance(objective, str):
-        raise SchemaError(f"{source}: objective: expected spread or compact, got {str(objective)[:40]!r}")
-    samples = data.get("samples")
-    if samples is not None and not _integer(samples):
-        raise SchemaError(f"{source}: samples: expected an integer, got {str(samples)[:40]!r}")
+    objective, samples = model.objective, model.samples
     return kind, {"components": n, "types": types, "objective": objective, "samples": samples, "fixed": fixed}, seed
 
 
@@ -106,6 +90,19 @@ def _drawing(mech):
     from compliance_synth.diagram import render  # matplotlib: only when a diagram is drawn
 
     return render(mech, "svg")
+
+
+def design_texts(given, form, kind, target, elements, units, rank, fixed, source, svg):
+    """``(file text, SVG text or None, verify report)`` of one spatial design: its document
+    (``spatial_files.elements_document``), verified as written (an InternalError if the exact check
+    disagrees with the sampler's), drawn when ``svg``."""
+    doc = elements_document(given, form, kind, target, elements, units, rank, fixed=fixed)
+    text = dump_yaml(doc)
+    written = validate_spatial_mechanism(doc, source)
+    report = verify_spatial(written)
+    if not report["realized"]:  # the sampler checked ε in floats: the exact check must agree
+        raise InternalError(f"{source}: the written design does not verify: {'; '.join(report['reasons'])}")
+    return text, _drawing(written) if svg else None, report
 
 
 def synthesize_spatial(source, data, kind, seed=None, designs=1, components=None, rounding=None,
@@ -151,14 +148,9 @@ def synthesize_spatial(source, data, kind, seed=None, designs=1, components=None
         raise type(exc)(f"{source}: {exc}") from None
     texts, reports = [], []
     for design in result.designs:
-        doc = elements_document(spec.matrix, spec.form, kind, target, design.elements, spec.units, spec.rank,
-                                fixed=options["fixed"])
-        text = dump_yaml(doc)
-        written = validate_spatial_mechanism(doc, source)
-        report = verify_spatial(written)
-        if not report["realized"]:  # the sampler checked ε in floats: the exact check must agree
-            raise InternalError(f"{source}: the written design does not verify: {'; '.join(report['reasons'])}")
-        texts.append((text, _drawing(written) if svg else None))
+        text, drawing, report = design_texts(spec.matrix, spec.form, kind, target, design.elements, spec.units,
+                                             spec.rank, options["fixed"], source, svg)
+        texts.append((text, drawing))
         reports.append(report)
     first, best = reports[0], result.designs[0]
     verification = SpatialReport(first["epsilon"], first["tolerance"], first["smallest_value"], first["degeneracy"])

@@ -13,11 +13,13 @@ from compliance_synth.behaviour.principal import principal_form
 from compliance_synth.design.conflicts import mechanism_conflicts
 from compliance_synth.design.quality import mechanism_quality
 from compliance_synth.errors import CsynthError
+from compliance_synth.spatial.mechanism6 import SpatialMechanism
 from compliance_synth.tolerances import STALE_TOLERANCE
 from compliance_synth.verification import report_dict, report_of
 from compliance_synth.verification.report import ConflictCheck, StaleField
 
-from .documents import as_mechanism, deviation_verdict
+from .documents import as_any_mechanism, as_mechanism, deviation_verdict
+from .verify6 import verify_spatial
 
 __all__ = ["verify_mechanism", "verification_report_of", "stale_fields"]
 
@@ -27,9 +29,10 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
 
     Parameters
     ----------
-    mechanism : path or Mechanism
+    mechanism : path, Mechanism, SpatialMechanism or a 6×6 result
         A mechanism file, or a Mechanism (one read by :func:`compliance_synth.load_mechanism`, or
-        synthesized).
+        synthesized); a spatial file (``space: spatial``), SpatialMechanism or 6×6 result gets the
+        spatial report (docs/verify-json.md, "Spatial files"; ``round_digits`` unused).
     tol : float, optional
         Tolerance on ε instead of the file's τ.
     round_digits : int
@@ -59,6 +62,12 @@ def verify_mechanism(mechanism, tol=None, round_digits=3, within=None) -> dict:
     (True, True)
     """
 
+    mechanism = as_any_mechanism(mechanism)
+    if isinstance(mechanism, SpatialMechanism):  # its own report (docs/verify-json.md, "Spatial files")
+        if within is not None:
+            raise CsynthError(f"{mechanism.source}: --within: not for spatial mechanism files yet (the deviation "
+                              "is planar)", "within")
+        return verify_spatial(mechanism, tol)
     return report_dict(verification_report_of(mechanism, tol, round_digits, within))
 
 
