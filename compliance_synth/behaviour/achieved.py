@@ -13,10 +13,10 @@ from compliance_synth.behaviour.accuracy import weighted_sum_exact
 from compliance_synth.behaviour.duality import KINDS
 from compliance_synth.behaviour.frames import (Normalization, compliance_from_stiffness, normalization,
                                                stiffness_from_compliance)
-from compliance_synth.behaviour.realization import design_matrix, sym_vec
+from compliance_synth.behaviour.realization import design_matrix, nonnegative_values
 from compliance_synth.errors import CsynthError
 from compliance_synth.numerics.jacobi import svd_jacobi
-from compliance_synth.numerics.linalg3 import cholesky3, matvec, nonnegative_least_squares, norm, solve_lower3
+from compliance_synth.numerics.linalg3 import cholesky3, matvec, norm, solve_lower3
 
 __all__ = ["written_elements", "achieved_exact", "achieved_exact_matrix", "achieved_float", "own_form",
            "WhitenedFrame", "whitened_frame", "refit_values"]
@@ -335,7 +335,7 @@ def refit_values(kind, target, written, types=None):
     """Values for a geometry (``--refit``), on the elements as written; same bits on every CPU.
 
     The non-negative least-squares values in the whitened frame
-    (:func:`~compliance_synth.numerics.linalg3.nonnegative_least_squares`: the report's ``computed`` for n ≠ 5 and, where
+    (:func:`~compliance_synth.behaviour.realization.nonnegative_values`: the report's ``computed`` for n ≠ 5 and, where
     the geometry realizes the target with positive values, the realizing ones for any n).
 
     Parameters
@@ -365,5 +365,5 @@ def refit_values(kind, target, written, types=None):
     E = written_elements(kind.mechanism, written, types)
     frame = whitened_frame(kind, target.as_given, target.form, E, target)
     with np.errstate(all="ignore"):
-        unit = nonnegative_least_squares(frame.design, sym_vec(np.eye(3))) / frame.col
+        unit = nonnegative_values(frame.Ul)  # on Ul: the columns frame.design, the values / frame.col
     return frame.to_file(unit) + 0.0

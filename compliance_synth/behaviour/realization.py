@@ -22,7 +22,7 @@ import itertools
 
 import numpy as np
 
-from compliance_synth.numerics.linalg3 import cholesky3, lstsq_columns, solve_lower3
+from compliance_synth.numerics.linalg3 import cholesky3, lstsq_columns, nonnegative_least_squares, solve_lower3
 
 __all__ = [
     "PAIRINGS",
@@ -40,6 +40,7 @@ __all__ = [
     "sym_vec",
     "sym_unvec",
     "design_matrix",
+    "nonnegative_values",
 ]
 
 @functools.lru_cache(maxsize=None)
@@ -193,26 +194,40 @@ _IU = np.triu_indices(3)
 _WEIGHT = np.where(_IU[0] == _IU[1], 1.0, np.sqrt(2.0))
 
 
+@functools.lru_cache(maxsize=None)
+def _upper(size):
+    """The upper triangle's indices of a ``size × size`` matrix (row by row) and their weights (1 on
+    the diagonal, √2 off it); 3: :data:`_IU`, :data:`_WEIGHT`."""
+    if size == 3:
+        return _IU, _WEIGHT
+    iu = np.triu_indices(size)
+    return iu, np.where(iu[0] == iu[1], 1.0, np.sqrt(2.0))
+
+
 def sym_vec(X):
-    """Isometric vectorization of symmetric 3×3 matrices: the upper triangle, off-diagonal entries
-    times √2, so the Frobenius norm is the Euclidean norm.
+    """Isometric vectorization of symmetric matrices (3×3 here; any size, the 6×6 refit's too): the
+    upper triangle row by row, off-diagonal entries times √2, so the Frobenius norm is the
+    Euclidean norm.
 
     Parameters
     ----------
-    X : ndarray, shape (..., 3, 3)
+    X : ndarray, shape (..., r, r)
         Symmetric matrices (only the upper triangle is read).
 
     Returns
     -------
-    ndarray, shape (..., 6)
-        ``X00, √2 X01, √2 X02, X11, √2 X12, X22``.
+    ndarray, shape (..., r (r + 1) / 2)
+        ``X00, √2 X01, √2 X02, X11, √2 X12, X22`` for r = 3.
 
     Examples
     --------
     >>> sym_vec(np.array([[1.0, 2.0, 3.0], [2.0, 4.0, 5.0], [3.0, 5.0, 6.0]])).round(6).tolist()
     [1.0, 2.828427, 4.242641, 4.0, 7.071068, 6.0]
+    >>> sym_vec(np.array([[1.0, 2.0], [2.0, 4.0]])).round(6).tolist()
+    [1.0, 2.828427, 4.0]
     """
-    return X[..., _IU[0], _IU[1]] * _WEIGHT
+    iu, weight = _upper(X.shape[-1])
+    return X[..., iu[0], iu[1]] * weight
 
 
 def sym_unvec(y):
@@ -245,12 +260,12 @@ def design_matrix(U):
 
     Parameters
     ----------
-    U : ndarray, shape (..., n, 3)
-        Elements (in the whitened frame where it is used).
+    U : ndarray, shape (..., n, r)
+        Elements (in the whitened frame where it is used; r = 3, or the 6×6 refit's r ≤ 6).
 
     Returns
     -------
-    ndarray, shape (..., 6, n)
+    ndarray, shape (..., r (r + 1) / 2, n)
 
     Examples
     --------
@@ -260,7 +275,35 @@ def design_matrix(U):
     >>> design_matrix(E).shape
     (6, 5)
     """
-    return np.swapaxes(U[..., :, _IU[0]] * U[..., :, _IU[1]] * _WEIGHT, -1, -2)
+    iu, weight = _upper(U.shape[-1])
+    return np.swapaxes(U[..., :, iu[0]] * U[..., :, iu[1]] * weight, -1, -2)
+
+
+def nonnegative_values(U):
+    """The values ``v ≥ 0`` that minimize ``‖Σ vᵢ uᵢuᵢᵀ − I‖_F`` for whitened elements ``U`` (the
+    target made the identity): non-negative least squares
+    (:func:`~compliance_synth.numerics.linalg3.nonnegative_least_squares`, elementwise: the same bits
+    on every CPU) on the columns ``sym_vec(ûᵢûᵢᵀ)`` of the elements scaled to norm 1, then back to
+    ``uᵢ`` (``vᵢ = v̂ᵢ / |uᵢ|²``).  One algebra for the planar ``--refit`` (r = 3) and the 6×6
+    refit (r ≤ 6).
+
+    Parameters
+    ----------
+    U : ndarray, shape (n, r)
+        The elements in the whitened frame (not necessarily of norm 1).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The values; non-finite where an element is 0 or its coordinates leave the float range.
+
+    Examples
+    --------
+    >>> nonnegative_values(np.array([[2.0, 0.0], [0.0, 1.0], [1.0, 1.0]])).tolist()
+    [0.25, 1.0, 0.0]
+    """
+    col = np.sum(U * U, axis=-1)  # |uᵢ|²
+    return nonnegative_least_squares(design_matrix(U) / col, sym_vec(np.eye(U.shape[-1]))) / col
 
 
 def _values_from_whitened(U):
