@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from compliance_synth.behaviour.realization import nonnegative_values
 from compliance_synth.errors import SpecError
 from compliance_synth.numerics.jacobi import eigh_jacobi, svd_jacobi
 from compliance_synth.numerics.linalgn import congruence_n, matmul_n, transpose
@@ -27,7 +28,7 @@ from compliance_synth.tolerances import SPATIAL_AT_INFINITY
 
 __all__ = ["Element6", "zero_diagonal", "zero_diagonals", "line_elements", "screw_elements", "screw_columns", "column_element",
            "length_scale",
-           "screws_of", "matrix_of", "degeneracy6", "subset_degeneracy", "abs_det", "reach6", "axis_reach"]
+           "screws_of", "matrix_of", "degeneracy6", "refit_values6", "subset_degeneracy", "abs_det", "reach6", "axis_reach"]
 
 
 @dataclass(frozen=True)
@@ -285,6 +286,30 @@ def degeneracy6(target: Target6, elements, kind: str = None):
     X = screws_of(elements)
     Y = matmul_n(side.factor_pinv, X.T).T  # F⁺x, one row each
     return float(subset_degeneracy(Y[None])[0])
+
+
+def refit_values6(target: Target6, elements, kind: str = None):
+    """The values for the elements' geometry as written (``csynth verify --refit values`` of a
+    spatial file): ``v ≥ 0`` minimizing the whitened error ``‖F⁺(Σ vᵢ xᵢxᵢᵀ − M)F⁺ᵀ‖_F``, xᵢ the
+    unit screws (:func:`screws_of`; the values written are not read), by the planar refit's
+    non-negative least squares (:func:`~compliance_synth.behaviour.realization.nonnegative_values`
+    on ``F⁺xᵢ``; ``F⁺MF⁺ᵀ = I``): elementwise, the same bits on every CPU.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The values, in the side's units; non-finite where an element has no whitened part (F⁺x = 0)
+        or its screw leaves the float range.
+    """
+    kind = kind or ("parallel" if target.form == "stiffness" else "serial")
+    side = sides(target)[kind]
+    X = screws_of(elements)
+    with np.errstate(all="ignore"):
+        Y = transpose(matmul_n(side.factor_pinv, transpose(X)))  # F⁺x, one row each
+        col = np.sum(Y * Y, axis=-1)
+        if not (np.all(np.isfinite(col)) and np.all(col > 0)):  # no values to fit (null in the report)
+            return np.full(len(X), np.nan)
+        return nonnegative_values(Y) + 0.0
 
 
 def subset_degeneracy(Y, by="svd"):
