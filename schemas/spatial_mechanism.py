@@ -211,4 +211,5 @@ def validate_spatial_mechanism(data, source: str) -> SpatialMechanism:
     units = None if model.units is None else model.units.model_dump()
     return SpatialMechanism(model.mechanism, target, tuple(i.name for i in items),
                             tuple(_element(i, serial) for i in items), attachments, units, source,
-                            np.array(model.target.matrix, float))
+                            np.array(model.target.matrix, float), tuple(k for k, i in enumerate(items) if i.fixed),
+                            tuple(tuple(float(v) for v in (i.axis if serial else i.direction)) for i in items))

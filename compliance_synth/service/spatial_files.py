@@ -70,7 +70,8 @@ def elements_document(matrix, form, mechanism, target, elements, units=None, ran
                       names=None, fixed=None) -> dict:
     """The spatial mechanism document of ``elements`` (lines.Element6) realizing ``target`` (the
     validated ``matrix``, written as given): S1.. / J1.. (or ``names``), attachment points ℓ₆/2
-    either side of each line or screw spring's point when ``attachments`` (positive definite),
+    either side of each line or screw spring's point when ``attachments`` is true (positive
+    definite) — or, a sequence, each spring's pair as given (None: none; a refit keeps the file's) —
     ``fixed: true`` on the slots (0-based) in ``fixed``."""
     doc = {"space": "spatial", "mechanism": mechanism}
     if units:
@@ -91,7 +92,10 @@ def elements_document(matrix, form, mechanism, target, elements, units=None, ran
             if e.kind == "screw":
                 item["pitch"] = float(e.pitch)
             item["stiffness"] = float(e.value)
-            if attachments and e.kind in ("line", "screw") and target.ell is not None:
+            if isinstance(attachments, (list, tuple)):
+                if attachments[k - 1] is not None:
+                    item["attachments"] = [_floats(p) for p in attachments[k - 1]]
+            elif attachments and e.kind in ("line", "screw") and target.ell is not None:
                 half = 0.5 * target.ell
                 item["attachments"] = [[p - half * a for p, a in zip(e.point, e.axis)],
                                        [p + half * a for p, a in zip(e.point, e.axis)]]

@@ -18,7 +18,10 @@ class SpatialMechanism:
     ``target`` the validated 6×6 target; ``names`` and ``elements``
     (:class:`~compliance_synth.spatial.lines.Element6`: kind, value, unit axis, point, pitch) in
     file order; ``attachments`` per element (two points, or None); ``units`` as written (or None);
-    ``source`` the file's name; ``written`` the target's matrix as written (before its symmetric part)."""
+    ``source`` the file's name; ``written`` the target's matrix as written (before its symmetric part);
+    ``fixed`` the 0-based positions of the elements marked ``fixed: true`` (informative; a refit keeps it);
+    ``directions`` each element's axis (direction) as written, before it is made unit (a refit
+    writes it back as read; empty: the unit axes)."""
 
     mechanism: str
     target: Target6
@@ -28,6 +31,8 @@ class SpatialMechanism:
     units: dict | None
     source: str
     written: np.ndarray
+    fixed: tuple = ()
+    directions: tuple = ()
 
     @property
     def form(self):
