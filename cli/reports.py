@@ -1,6 +1,7 @@
 """``csynth verify``: read a mechanism file, run the engine's check, print the report."""
 from __future__ import annotations
 
+import functools
 import json
 import math
 from dataclasses import replace
@@ -11,7 +12,7 @@ from compliance_synth.behaviour.deviation import bound_text, worst_text
 from compliance_synth.errors import CsynthError
 from compliance_synth.schemas.atomic import OutputError, write_atomically
 from compliance_synth.schemas.mechanism import load_any_mechanism, load_mechanism
-from compliance_synth.service.refit import refit_mechanism
+from compliance_synth.service.refit import refit_mechanism, refit_spatial
 from compliance_synth.service.verify import verification_report_of
 from compliance_synth.service.verify6 import verify_spatial
 from compliance_synth.spatial.mechanism6 import SpatialMechanism
@@ -115,28 +116,38 @@ def _verify_report(path, tol, round_digits, within=None, spatial=True):
     return mech, verification_report_of(mech, tol=tol, round_digits=round_digits, within=within)
 
 
-def _print_spatial(report):
+def _print_spatial(report, err=False):
     """The human report of a spatial file: the verdict with ε and τ, the degeneracy and reach, then
-    one line per element."""
+    one line per element; when not realized, the values refit for its geometry and their ε."""
+    echo = functools.partial(typer.echo, err=err)
     verdict = "REALIZED" if report["realized"] else "NOT REALIZED"
     n = len(report["elements"])
     what = "joints" if report["mechanism"] == "serial" else "springs"
     eps, tau = report["epsilon"], report["tolerance"]
     rel = "≤" if eps is not None and eps <= tau else ">"
     name = "τ" if report["tolerance_source"] == "tau" else "--tol"
-    typer.echo(f"{report['file']}: {verdict} (spatial {report['mechanism']}, {n} {what}, target {report['form']} "
-               f"of rank {report['rank']}): ε = {_num(eps, '.3e')} {rel} {name} = {tau:.3e}")
+    echo(f"{report['file']}: {verdict} (spatial {report['mechanism']}, {n} {what}, target {report['form']} "
+         f"of rank {report['rank']}): ε = {_num(eps, '.3e')} {rel} {name} = {tau:.3e}")
     for reason in report["reasons"]:
         if not reason.startswith("ε ="):
-            typer.echo(f"  {reason}")
+            echo(f"  {reason}")
     reach = report["largest_reach"]
-    typer.echo(f"  degeneracy {_num(report['degeneracy'], '.3e')}; largest reach "
-               f"{_num(reach, '.4g')}{' ℓ₆' if reach is not None else ''} (limit {report['reach_limit']:.0e})")
+    echo(f"  degeneracy {_num(report['degeneracy'], '.3e')}; largest reach "
+         f"{_num(reach, '.4g')}{' ℓ₆' if reach is not None else ''} (limit {report['reach_limit']:.0e})")
     for e in report["elements"]:
         pitch = "" if e["pitch"] is None else f", pitch {e['pitch']:.6g}"
         reach = "" if e["reach"] is None else f", reach {e['reach']:.4g} ℓ₆"
         off = "" if e["attachment_offset"] is None else f", attachments {e['attachment_offset']:.2e} off the axis"
-        typer.echo(f"  {e['name']}: {e['type']} {_num(e['value'], '.10g')}{pitch}{reach}{off}")
+        echo(f"  {e['name']}: {e['type']} {_num(e['value'], '.10g')}{pitch}{reach}{off}")
+    if not report["realized"]:  # what values alone would do for this geometry (--refit values)
+        refit = report["refit_epsilon"]
+        if refit is None:
+            echo("  refit values: none can be computed for this geometry")
+        else:
+            values = ", ".join(f"{e['name']} {e['refit_value']:.10g}" for e in report["elements"])
+            rel = "≤" if refit <= tau else ">"
+            echo(f"  refit values (non-negative least squares for the geometry as written): ε = {refit:.3e} {rel} "
+                 f"{name} = {tau:.3e}: {values}")
 
 
 def _print_within(report):
@@ -337,11 +348,13 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
     if output is None:
         stem = "stdin" if str(path) == "-" else stem_of(Path(path).name)
         output = (Path(".") if str(path) == "-" else Path(path).parent) / f"{stem}.refit.mechanism.yaml"
-    code, mech, report = _verify_one(path, tol, round_digits, spatial=False)  # no refit of spatial files yet
+    code, mech, report = _verify_one(path, tol, round_digits)
     if mech is None:  # unreadable or invalid: its line is on stderr; --json prints its entry
         if as_json:
             typer.echo(json.dumps(report, indent=2, allow_nan=False))
         return code
+    if isinstance(mech, SpatialMechanism):  # its values refit (docs/verify-json.md, "Spatial files")
+        return _refit_spatial_file(path, mech, report, which, output, to_stdout, as_json, quiet)
     if not as_json and not quiet:
         _print(report, mech, err=to_stdout)
     try:
@@ -374,6 +387,42 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
             what = "values refit" if moved is None else f"{_moved_text(moved, report)}, values refit"
             typer.echo(f"{path}: refit ({what}): realized (ε = {refit.epsilon:.2e} ≤ τ = "
                        f"{refit.tolerance:.2e}); wrote {written}", err=to_stdout or quiet)
+    return 0
+
+
+def _refit_spatial_file(path, mech, report, which, output, to_stdout, as_json, quiet):
+    """:func:`refit_file` of a spatial file: its report (as without --refit), then its values refit
+    (:func:`compliance_synth.service.refit.refit_spatial`) written; the JSON report gains ``refit``."""
+    if not as_json and not quiet:
+        _print_spatial(report, err=to_stdout)
+    try:
+        text, refit = refit_spatial(mech, which, "stdout" if to_stdout else output)
+    except CsynthError as exc:
+        message = " ".join(str(exc).split())
+        if as_json:
+            entry = dict(report, refit=RefitRecord(which, None, error=message).as_dict())
+            typer.echo(json.dumps(json_safe(entry), indent=2, allow_nan=False))
+        typer.echo(f"{path}: {message}: nothing written", err=True)
+        return exc.exit_code
+    if not to_stdout:
+        try:
+            write_atomically({output: text})
+        except OutputError as exc:
+            typer.echo(str(exc), err=True)
+            return 2
+    written = "stdout" if to_stdout else str(output)
+    if as_json:
+        record = RefitRecord(which, written, moved=None, epsilon=refit["epsilon"], tolerance=refit["tolerance"],
+                             values=[e["value"] for e in refit["elements"]])
+        typer.echo(json.dumps(json_safe(dict(report, refit=record.as_dict())), indent=2, allow_nan=False))
+        return 0
+    if to_stdout:
+        import sys
+
+        sys.stdout.write(text)
+    if not quiet or to_stdout:
+        typer.echo(f"{path}: refit (values refit): realized (ε = {refit['epsilon']:.2e} ≤ τ = "
+                   f"{refit['tolerance']:.2e}); wrote {written}", err=to_stdout or quiet)
     return 0
 
 

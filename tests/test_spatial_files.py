@@ -19,7 +19,7 @@ from compliance_synth.errors import SpecError
 from compliance_synth.schemas.mechanism import load_mechanism
 from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.service.spatial_files import spatial_document, write_spatial_mechanism
-from compliance_synth.service.verify6 import SPATIAL_ELEMENT_KEYS, SPATIAL_KEYS
+from compliance_synth.service.verify6 import SPATIAL_ELEMENT_KEYS, SPATIAL_KEYS, SPATIAL_REFIT_KEYS
 from compliance_synth.spatial.classify import classify6
 from compliance_synth.spatial.lines import screw_elements
 from compliance_synth.spatial.target6 import target6
@@ -328,8 +328,9 @@ def test_other_commands_refuse_a_spatial_file_in_one_line(tmp_path):
     path = write(tmp_path, _base())
     with pytest.raises(Exception, match="spatial mechanism file"):
         load_mechanism(path)
-    res = CliRunner().invoke(app, ["verify", "--refit", "values", str(path)])
-    assert res.exit_code == 2 and len(res.stderr.splitlines()) == 1, res.output
+    res = CliRunner().invoke(app, ["verify", "--refit", "S1", str(path)])
+    assert res.exit_code == 2 and len(res.stderr.splitlines()) == 1 and "--refit values" in res.stderr, res.output
+    assert "Traceback" not in res.output and not (tmp_path / "m.refit.mechanism.yaml").exists()
     res = CliRunner().invoke(app, ["verify", "--within", "1%", str(path)])
     assert res.exit_code == 2 and "--within" in res.stderr, res.output
 
@@ -351,7 +352,7 @@ def test_json_keys_are_documented(tmp_path):
     text = (ROOT / "docs/verify-json.md").read_text(encoding="utf-8")
     keys = documented_spatial_keys(text)
     assert len(keys) == len(set(keys))
-    assert set(keys) == set(SPATIAL_KEYS)
+    assert set(keys) == set(SPATIAL_KEYS) | set(SPATIAL_REFIT_KEYS)
     code, report, _ = verify_json(ROOT / "docs/spatial/rcc.mechanism.yaml")
     assert code == 0 and tuple(report) == SPATIAL_KEYS
     assert all(tuple(e) == SPATIAL_ELEMENT_KEYS for e in report["elements"])

@@ -1,7 +1,10 @@
 """``csynth verify --refit``: a mechanism file's values refit for its geometry, or one component moved
-back by its suspect displacement first.
+back by its suspect displacement first; a spatial file's values refit for its geometry
+(:func:`refit_spatial`).
 """
 from __future__ import annotations
+
+from dataclasses import replace
 
 import numpy as np
 
@@ -10,13 +13,78 @@ from compliance_synth.design.conflicts import mechanism_conflicts, with_conflict
 from compliance_synth.design.mechanism import Mechanism
 from compliance_synth.design.options import SynthesisOptions
 from compliance_synth.errors import CsynthError, NoMechanismError
+from compliance_synth.schemas.spatial_mechanism import validate_spatial_mechanism
+from compliance_synth.schemas.yaml_loader import load_yaml_bytes
+from compliance_synth.schemas.yaml_writer import dump_yaml
+from compliance_synth.spatial.lines import refit_values6
 from compliance_synth.verification import verify_of
 from compliance_synth.verification.report import RefitMove
 from compliance_synth.verification.suspects import on_axis, realizing_row
 
 from .documents import as_mechanism, mechanism_texts
+from .spatial_files import elements_document
+from .verify6 import verify_spatial
 
-__all__ = ["refit_mechanism"]
+__all__ = ["refit_mechanism", "refit_spatial"]
+
+
+def refit_spatial(mech, which, source=None):
+    """A spatial mechanism file refit (``csynth verify SPATIAL --refit values``): its values
+    recomputed for its geometry as written — the non-negative least-squares values in the target's
+    whitened frame (:func:`compliance_synth.spatial.lines.refit_values6`), everything else as read
+    (names, types, points, axes, pitches, attachments, ``fixed`` marks, units and the target, as
+    written) — built as synthesis builds a spatial file
+    (:func:`~compliance_synth.service.spatial_files.elements_document`), read back and verified at
+    the file's own τ before it is returned.
+
+    Parameters
+    ----------
+    mech : SpatialMechanism
+        As read (``schemas.mechanism.load_any_mechanism``).
+    which : str
+        ``"values"``; a component's name (moving it back) is planar only so far.
+    source : str, optional
+        The name the refit file is verified under (default: the mechanism's source).
+
+    Returns
+    -------
+    text : str
+        The refit spatial mechanism file.
+    report : dict
+        Its :func:`~compliance_synth.service.verify6.verify_spatial` report (realized).
+
+    Raises
+    ------
+    CsynthError
+        Exit 2: ``which`` is not ``values``.  NoMechanismError (exit 3): no values can be computed
+        for this geometry, or the refit does not realize the target (ε > τ, or the reach or the
+        attachments as written fail).
+    """
+    if which != "values":
+        raise CsynthError(f"--refit {which}: a spatial file is refit by its values only (--refit values); moving "
+                          "one element back is for planar files so far", "refit")
+    target = mech.target
+    with np.errstate(all="ignore"):
+        values = refit_values6(target, mech.elements, mech.mechanism)
+    if not np.all(np.isfinite(values)):
+        raise NoMechanismError("--refit values: no values can be computed for this geometry (an element has no "
+                               "part in the target's range, or its screw leaves the float range)")
+    directions = mech.directions or tuple(e.axis for e in mech.elements)  # the axes as written, not made unit again
+    elements = [replace(e, value=float(v), axis=d) for e, v, d in zip(mech.elements, values, directions)]
+    doc = elements_document(mech.written, target.form, mech.mechanism, target, elements, mech.units,
+                            target.rank if target.rank < 6 else None, attachments=list(mech.attachments),
+                            names=list(mech.names), fixed=set(mech.fixed))
+    text = dump_yaml(doc)
+    name = mech.source if source is None else str(source)
+    report = verify_spatial(validate_spatial_mechanism(load_yaml_bytes(text.encode("utf-8")), name))
+    if not report["realized"]:
+        eps, tau = report["epsilon"], report["tolerance"]
+        if not eps <= tau:
+            why = f"the values refit give ε = {eps:.3e} > τ = {tau:.3e}"
+        else:
+            why = f"ε = {eps:.3e} ≤ τ, but: {'; '.join(report['reasons'])}"
+        raise NoMechanismError(f"--refit values: no admissible refit: {why}")
+    return text, report
 
 
 def refit_mechanism(mechanism, which, round_digits=3):

@@ -1,6 +1,7 @@
 """``csynth verify`` of a spatial mechanism file (docs/formats.md, "Spatial mechanism files";
 docs/verify-json.md, "Spatial files"): ε from the numbers as written, τ, the values' signs, the
-attachments, the degeneracy and the reach (docs/definitions.md, "Spatial behaviours (6×6)").
+attachments, the degeneracy, the reach and the values refit for the geometry as written (non-negative least squares in the
+whitened frame, ``lines.refit_values6``) with their ε (docs/definitions.md, "Spatial behaviours (6×6)").
 
 The achieved matrix ``M̂ = Σ vᵢ xᵢxᵢᵀ`` (xᵢ the unit screws of the definitions' table, computed
 elementwise in floats from the written point, axis and pitch) and the difference ``M̂ − M`` are
@@ -17,18 +18,21 @@ import numpy as np
 from compliance_synth.errors import CsynthError
 from compliance_synth.numerics.linalgn import congruence_n, sym_norm_n
 from compliance_synth.spatial.classify import sides
-from compliance_synth.spatial.lines import degeneracy6, reach6, screws_of
+from compliance_synth.spatial.lines import degeneracy6, reach6, refit_values6, screws_of
 from compliance_synth.spatial.mechanism6 import SpatialMechanism
 from compliance_synth.spatial.screws6 import cross
 from compliance_synth.tolerances import INCIDENCE_TOL, REACH_LIMIT
 
-__all__ = ["verify_spatial", "SPATIAL_KEYS", "SPATIAL_ELEMENT_KEYS", "exact_difference"]
+__all__ = ["verify_spatial", "SPATIAL_KEYS", "SPATIAL_REFIT_KEYS", "SPATIAL_ELEMENT_KEYS", "exact_difference",
+           "spatial_epsilon"]
 
-# docs/verify-json.md, "Spatial files": the keys of the report, and of each entry of ``elements``
+# docs/verify-json.md, "Spatial files": the keys of the report, those only ``--refit`` adds, and the
+# keys of each entry of ``elements``
 SPATIAL_KEYS = ("file", "space", "mechanism", "form", "units", "rank", "realized", "epsilon", "tolerance",
                 "tolerance_source", "smallest_value", "attachments_on_axes", "degeneracy", "largest_reach",
-                "reach_limit", "reasons", "achieved", "elements")
-SPATIAL_ELEMENT_KEYS = ("name", "type", "value", "pitch", "reach", "attachment_offset")
+                "reach_limit", "reasons", "refit_epsilon", "achieved", "elements")
+SPATIAL_REFIT_KEYS = ("refit",)
+SPATIAL_ELEMENT_KEYS = ("name", "type", "value", "refit_value", "pitch", "reach", "attachment_offset")
 
 
 def exact_difference(values, screws, reference):
@@ -45,6 +49,17 @@ def exact_difference(values, screws, reference):
             achieved[i, j] = achieved[j, i] = _rounded(s)
             delta[i, j] = delta[j, i] = _rounded(s - Fraction(float(reference[i, j])))
     return achieved, delta
+
+
+def spatial_epsilon(values, screws, side):
+    """``(M̂, ε)``: the achieved matrix of ``values`` on the unit ``screws`` and
+    ``ε = ‖F⁺(M̂ − M)F⁺ᵀ‖₂`` on a side (:func:`exact_difference`, then the portable congruence and
+    Jacobi norm); ε is inf when M̂ − M leaves the float range."""
+    with np.errstate(all="ignore"):
+        achieved, delta = exact_difference(values, screws, side.matrix)
+        if np.all(np.isfinite(delta)):
+            return achieved, float(sym_norm_n(congruence_n(side.factor_pinv, delta)))
+    return achieved, math.inf
 
 
 def _rounded(x):
@@ -75,7 +90,9 @@ def verify_spatial(mech: SpatialMechanism, tol=None) -> dict:
     -------
     dict
         The report with :data:`SPATIAL_KEYS` (``file`` the mechanism's source); realized iff
-        ε ≤ τ (or ``tol``), every value ≥ 0 and every attachment on its axis.
+        ε ≤ τ (or ``tol``), every value ≥ 0 and every attachment on its axis.  ``refit_epsilon`` and each element's
+        ``refit_value``: the values refit for the geometry as written (``lines.refit_values6``) and
+        their ε (None when they cannot be computed).
 
     Raises
     ------
@@ -91,14 +108,12 @@ def verify_spatial(mech: SpatialMechanism, tol=None) -> dict:
                           f"mechanism needs its {mech.form})", "target")
     elements = list(mech.elements)
     screws = screws_of(elements)
+    achieved, epsilon = spatial_epsilon([e.value for e in elements], screws, side)
     with np.errstate(all="ignore"):
-        achieved, delta = exact_difference([e.value for e in elements], screws, side.matrix)
-        if np.all(np.isfinite(delta)):
-            epsilon = float(sym_norm_n(congruence_n(side.factor_pinv, delta)))
-        else:
-            epsilon = math.inf
         degeneracy = float(degeneracy6(target, elements, kind))
         reaches = [reach6(target, e) for e in elements]
+        refit = [float(v) for v in refit_values6(target, elements, kind)]
+    refit_epsilon = spatial_epsilon(refit, screws, side)[1] if all(math.isfinite(v) for v in refit) else None
     tolerance = float(target.tau) if tol is None else float(tol)
     values = [e.value for e in elements]
     smallest = min(values)
@@ -131,9 +146,9 @@ def verify_spatial(mech: SpatialMechanism, tol=None) -> dict:
         "tolerance_source": "tau" if tol is None else "tol", "smallest_value": float(smallest),
         "attachments_on_axes": on_axes, "degeneracy": degeneracy,
         "largest_reach": max(finite_reach) if finite_reach else None, "reach_limit": REACH_LIMIT,
-        "reasons": reasons, "achieved": [[float(v) for v in row] for row in achieved],
-        "elements": [{"name": n, "type": e.kind, "value": e.value,
+        "reasons": reasons, "refit_epsilon": refit_epsilon, "achieved": [[float(v) for v in row] for row in achieved],
+        "elements": [{"name": n, "type": e.kind, "value": e.value, "refit_value": v if math.isfinite(v) else None,
                       "pitch": e.pitch if e.kind in ("screw", "helical") else None, "reach": r,
                       "attachment_offset": o}
-                     for n, e, r, o in zip(mech.names, elements, reaches, offsets)],
+                     for n, e, v, r, o in zip(mech.names, elements, refit, reaches, offsets)],
     }
