@@ -1,6 +1,6 @@
 """``csynth verify`` of a spatial file: the values refit for its geometry as written (non-negative
 least squares in the whitened frame; docs/verify-json.md, "Spatial files") in the report and by
-``--refit values``.
+``--refit values``, and the reach limit judged as in the plane.
 
 Tampered files: a changed value is undone by the refit (refit ε ≤ τ, the values of the untampered
 file to 1e-9 relative, the written file verifies); a moved or turned axis or a changed pitch is not
@@ -302,3 +302,30 @@ def test_refit_is_the_same_bits_every_run(tmp_path):
         assert run("verify", path, "--refit", "values", "-o", out)[0] == 0
         texts.append(out.read_bytes())
     assert texts[0] == texts[1]
+
+
+# --- the reach limit, as in the plane -------------------------------------------------------------------
+
+def _far(tmp_path, reach):
+    """rcc's construction with its first line spring moved out to ``reach`` ℓ₆ from the centre along a
+    perpendicular of its axis, the value kept: judged with a --tol that its ε passes."""
+    spec = yaml.safe_load(ROOT_SPEC.read_text(encoding="utf-8"))
+    doc = spatial_document(spec["stiffness"], "stiffness", "parallel", spec["units"])
+    t = target6(np.array(spec["stiffness"], float), "stiffness")
+    item = doc["springs"][0]
+    perp = _perpendicular(item["direction"], np.random.default_rng(0))
+    item["point"] = [float(c + reach * t.ell * d) for c, d in zip(t.centre, perp)]
+    item.pop("attachments")
+    return write(tmp_path, doc, f"far{reach:g}.mechanism.yaml")
+
+
+def test_an_element_beyond_the_reach_limit_is_not_realized(tmp_path):
+    code, report, res = verify_json(_far(tmp_path, 2e4), "--tol", "1e30")
+    assert code == 1 and not report["realized"] and report["epsilon"] <= 1e30, res.output
+    assert report["elements"][0]["reach"] == pytest.approx(2e4, rel=1e-9)
+    assert report["reasons"] == [next(r for r in report["reasons"] if "reach limit" in r)]
+    assert "S1 2e+04 ℓ₆" in report["reasons"][0]
+    code, res = run("verify", "--tol", "1e30", _far(tmp_path, 2e4))
+    assert code == 1 and any("beyond the reach limit" in ln for ln in res.stdout.splitlines()), res.output
+    code, report, res = verify_json(_far(tmp_path, 5e3), "--tol", "1e30")  # within Λ: only ε is judged
+    assert code == 0 and report["realized"], res.output

@@ -1,6 +1,7 @@
 """``csynth verify`` of a spatial mechanism file (docs/formats.md, "Spatial mechanism files";
 docs/verify-json.md, "Spatial files"): ε from the numbers as written, τ, the values' signs, the
-attachments, the degeneracy, the reach and the values refit for the geometry as written (non-negative least squares in the
+attachments, the degeneracy, the reach (an element beyond the reach limit Λ is not realized, as in
+the plane) and the values refit for the geometry as written (non-negative least squares in the
 whitened frame, ``lines.refit_values6``) with their ε (docs/definitions.md, "Spatial behaviours (6×6)").
 
 The achieved matrix ``M̂ = Σ vᵢ xᵢxᵢᵀ`` (xᵢ the unit screws of the definitions' table, computed
@@ -90,7 +91,8 @@ def verify_spatial(mech: SpatialMechanism, tol=None) -> dict:
     -------
     dict
         The report with :data:`SPATIAL_KEYS` (``file`` the mechanism's source); realized iff
-        ε ≤ τ (or ``tol``), every value ≥ 0 and every attachment on its axis.  ``refit_epsilon`` and each element's
+        ε ≤ τ (or ``tol``), every value ≥ 0, every attachment on its axis and no element beyond
+        the reach limit Λ (in ℓ₆ from the centre).  ``refit_epsilon`` and each element's
         ``refit_value``: the values refit for the geometry as written (``lines.refit_values6``) and
         their ε (None when they cannot be computed).
 
@@ -139,6 +141,10 @@ def verify_spatial(mech: SpatialMechanism, tol=None) -> dict:
                                                                  else math.dist(p[0], p[1]))]
     if off_names:
         reasons.append(f"attachments off their axis: {', '.join(off_names)}")
+    far = [(n, r) for n, r in zip(mech.names, reaches) if r is not None and not r <= REACH_LIMIT]
+    if far:  # as in the plane (definitions: the reach limit): in effect at infinity, not buildable
+        reasons.append(f"beyond the reach limit Λ = {REACH_LIMIT:.0e} ℓ₆ from the centre: " + ", ".join(
+            f"{n} {r:.3g} ℓ₆" if math.isfinite(r) else f"{n} infinitely far" for n, r in far))
     finite_reach = [r for r in reaches if r is not None]
     return {
         "file": mech.source, "space": "spatial", "mechanism": kind, "form": mech.form, "units": mech.units,
