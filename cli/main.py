@@ -425,7 +425,8 @@ def verify(mechs: Annotated[list[Path], typer.Argument(help="Mechanism files (YA
            refit: Annotated[Optional[str], typer.Option("--refit", metavar="values|NAME", help="Write the file "
                                                         "refit: `values` recomputes the values for the geometry; "
                                                         "a component (J3, S2) is first moved back by its suspect "
-                                                        "displacement. Exit 0 written, 3 no admissible refit.")] = None,
+                                                        "displacement (planar files; a spatial file: `values` "
+                                                        "only). Exit 0 written, 3 no admissible refit.")] = None,
            output: Annotated[Optional[Path], typer.Option("-o", "--output", metavar="PATH", help="The refit file "
                                                           "(default: <stem>.refit.mechanism.yaml beside MECH; "
                                                           "- for stdout).")] = None):
