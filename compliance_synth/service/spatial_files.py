@@ -13,6 +13,7 @@ from compliance_synth.schemas.behaviour_spec import load_behaviour
 from compliance_synth.schemas.atomic import write_atomically
 from compliance_synth.schemas.yaml_writer import dump_yaml
 from compliance_synth.spatial.lines import line_elements, screw_elements
+from compliance_synth.spatial.result6 import default_attachments
 from compliance_synth.spatial.target6 import target6
 
 __all__ = ["spatial_document", "elements_document", "write_spatial_mechanism", "write_spec_mechanism", "one_drawing"]
@@ -70,7 +71,8 @@ def elements_document(matrix, form, mechanism, target, elements, units=None, ran
                       names=None, fixed=None) -> dict:
     """The spatial mechanism document of ``elements`` (lines.Element6) realizing ``target`` (the
     validated ``matrix``, written as given): S1.. / J1.. (or ``names``), attachment points ℓ₆/2
-    either side of each line or screw spring's point when ``attachments`` (positive definite),
+    either side of each line or screw spring's point when ``attachments`` is true (positive
+    definite) — or, a sequence, each spring's pair as given (None: none; a refit keeps the file's) —
     ``fixed: true`` on the slots (0-based) in ``fixed``."""
     doc = {"space": "spatial", "mechanism": mechanism}
     if units:
@@ -78,6 +80,10 @@ def elements_document(matrix, form, mechanism, target, elements, units=None, ran
     doc["target"] = {form: [_floats(row) for row in np.asarray(matrix, float)]}
     if rank is not None:
         doc["target"]["rank"] = int(rank)
+    if isinstance(attachments, (list, tuple)):
+        pairs = attachments
+    else:  # ℓ₆/2 either side of each line or screw spring's point (positive definite targets)
+        pairs = default_attachments(target, mechanism, elements) if attachments else None
     items = []
     prefix = "S" if mechanism == "parallel" else "J"
     for k, e in enumerate(elements, start=1):
@@ -91,10 +97,8 @@ def elements_document(matrix, form, mechanism, target, elements, units=None, ran
             if e.kind == "screw":
                 item["pitch"] = float(e.pitch)
             item["stiffness"] = float(e.value)
-            if attachments and e.kind in ("line", "screw") and target.ell is not None:
-                half = 0.5 * target.ell
-                item["attachments"] = [[p - half * a for p, a in zip(e.point, e.axis)],
-                                       [p + half * a for p, a in zip(e.point, e.axis)]]
+            if pairs is not None and pairs[k - 1] is not None:
+                item["attachments"] = [_floats(p) for p in pairs[k - 1]]
         else:
             item["axis"] = _floats(e.axis)
             if e.kind == "helical":

@@ -157,7 +157,7 @@ class SpatialResult(_Words):
         file written from it reads back (attachments ℓ₆/2 either side of each spring's point)."""
         return SpatialMechanism(self.kind, self.target, self.names, tuple(self.elements),
                                 default_attachments(self.target, self.kind, self.elements), None, API_SOURCE,
-                                np.asarray(self.given, float))
+                                np.asarray(self.given, float), fixed=tuple(self.fixed))
 
 
 @dataclass(frozen=True, eq=False)
