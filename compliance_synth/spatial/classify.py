@@ -31,7 +31,8 @@ from compliance_synth.spatial.screws6 import trace_q
 from compliance_synth.spatial.target6 import Target6
 from compliance_synth.tolerances import RHO_ROUNDING_FACTOR
 
-__all__ = ["Side", "Classification", "sides", "q_matrix", "classify_side", "classify6", "screws_needed"]
+__all__ = ["Side", "Classification", "sides", "other_side", "q_matrix", "classify_side", "classify6", "verdicts",
+           "screws_needed", "screws_needed_n"]
 
 # what realizes each side with line elements, and with screw elements (definitions' table)
 _ELEMENTS = {"parallel": ("line and torsional springs", "screw springs"),
@@ -93,17 +94,23 @@ def sides(target: Target6) -> dict:
     other = "serial" if own == "parallel" else "parallel"
     out = {own: Side(own, target.matrix, target.factor, target.factor_pinv, True), other: None}
     if target.positive_definite:
-        G = transpose(target.factor_pinv)  # L⁻ᵀ: M⁻¹ = L⁻ᵀ L⁻¹
-        M_inv = matmul_n(G, target.factor_pinv)
-        out[other] = Side(other, 0.5 * (M_inv + M_inv.T), G, transpose(target.factor), False)
+        out[other] = Side(other, *other_side(target.factor, target.factor_pinv), False)
     return out
 
 
+def other_side(factor, factor_pinv):
+    """``(matrix, factor, factor_pinv)`` of a positive definite target's other form, from its own
+    factor L (stacks): ``M⁻¹ = L⁻ᵀ L⁻¹`` (its symmetric part), factor ``L⁻ᵀ``, whitening ``Lᵀ``."""
+    G = transpose(factor_pinv)  # L⁻ᵀ: M⁻¹ = L⁻ᵀ L⁻¹
+    M_inv = matmul_n(G, factor_pinv)
+    return 0.5 * (M_inv + transpose(M_inv)), G, transpose(factor)
+
+
 def q_matrix(F):
-    """``S = FᵀQF = F_topᵀ F_bottom + F_bottomᵀ F_top`` (r × r, symmetric; O1, O4)."""
-    top, bottom = F[:3, :], F[3:, :]
+    """``S = FᵀQF = F_topᵀ F_bottom + F_bottomᵀ F_top`` (r × r, symmetric; O1, O4; stacks)."""
+    top, bottom = F[..., :3, :], F[..., 3:, :]
     A = matmul_n(transpose(top), bottom)
-    return A + A.T
+    return A + transpose(A)
 
 
 def screws_needed(sigma, eigenvalues, nuclear, tol):
@@ -125,17 +132,10 @@ def screws_needed(sigma, eigenvalues, nuclear, tol):
 
 def classify_side(side: Side, target: Target6) -> Classification:
     """ρ, tr QM, the eigenvalues, the verdict, j*, ε_min and M̂ of one side (O1–O4)."""
-    S = q_matrix(side.factor)
-    w, V = eigh_jacobi(S)
-    lam = w[::-1]
-    nuclear = 0.0
-    for value in lam:  # a fixed order
-        nuclear += abs(float(value))
-    sigma = float(trace_q(side.matrix)) if side.given else float(sum(float(S[i, i]) for i in range(S.shape[0])))
-    rho = sigma / nuclear if nuclear > 0 else 0.0
-    tol = RHO_ROUNDING_FACTOR * U * target.gamma
-    realizable = abs(rho) <= tol
-    j = screws_needed(sigma, lam, nuclear, tol) if target.positive_definite else (0 if realizable else None)
+    S, w, V, lam, sigma, rho, tol, realizable, j = verdicts(side.factor, side.matrix, side.given, target.gamma,
+                                                            target.positive_definite)
+    sigma, rho, tol, realizable = float(sigma), float(rho), float(tol), bool(realizable)
+    j = None if j < 0 else int(j)
     nearest = None
     if not realizable:
         signs = np.where(w > 0, 1.0, np.where(w < 0, -1.0, 0.0))
@@ -144,7 +144,48 @@ def classify_side(side: Side, target: Target6) -> Classification:
         nearest = matmul_n(matmul_n(side.factor, inner), side.factor.T)
         nearest = 0.5 * (nearest + nearest.T)
     line, screw = _ELEMENTS[side.kind]
-    return Classification(side.kind, line, screw, sigma, rho, tol, lam, bool(realizable), j, abs(rho), nearest)
+    return Classification(side.kind, line, screw, sigma, rho, tol, lam, realizable, j, abs(rho), nearest)
+
+
+def verdicts(factor, matrix, given, gamma, positive_definite):
+    """The numbers of :func:`classify_side` for stacks of one side's ``factor`` and ``matrix``
+    (``given``: the target's own form; ``gamma`` γ): ``(S, w, V, λ descending, σ, ρ, τ_ρ, realizable,
+    j*)``, j* −1 where :func:`classify_side` says None.  One matrix takes the Jacobi method's
+    scalar path, a stack its stacked path: the same bits."""
+    S = q_matrix(factor)
+    w, V = eigh_jacobi(S)
+    lam = w[..., ::-1]
+    nuclear = np.zeros(lam.shape[:-1])
+    for k in range(lam.shape[-1]):  # a fixed order
+        nuclear = nuclear + np.abs(lam[..., k])
+    if given:
+        sigma = trace_q(matrix)
+    else:
+        sigma = np.zeros(lam.shape[:-1])
+        for i in range(S.shape[-1]):
+            sigma = sigma + S[..., i, i]
+    with np.errstate(all="ignore"):
+        rho = np.where(nuclear > 0, sigma / np.where(nuclear > 0, nuclear, 1.0), 0.0)
+    tol = RHO_ROUNDING_FACTOR * U * np.asarray(gamma, float)
+    realizable = np.abs(rho) <= tol
+    if positive_definite:
+        j = screws_needed_n(sigma, lam, nuclear, tol)
+    else:
+        j = np.where(realizable, 0, -1)
+    return S, w, V, lam, sigma, rho, tol, realizable, j
+
+
+def screws_needed_n(sigma, lam, nuclear, tol):
+    """:func:`screws_needed` of stacks (λ descending), −1 for None."""
+    bound = tol * nuclear
+    seq = np.where((sigma > 0)[..., None], lam, lam[..., ::-1])
+    j = np.where(np.abs(sigma) <= bound, 0, -1)
+    total = np.zeros(np.shape(sigma))
+    for k in range(seq.shape[-1]):
+        total = total + seq[..., k]
+        close = np.where(sigma > 0, sigma - total, total - sigma) <= bound
+        j = np.where((j < 0) & close, k + 1, j)
+    return j
 
 
 def classify6(target: Target6) -> dict:
