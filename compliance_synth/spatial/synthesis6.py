@@ -33,7 +33,9 @@ from compliance_synth.spatial.target6 import Target6
 from compliance_synth.tolerances import DEGENERACY_MIN, REACH_LIMIT, SPATIAL_AT_INFINITY
 
 __all__ = ["Design6", "Synthesis6", "synthesize6", "LETTERS6", "COMPONENTS6", "DEFAULT_COMPONENTS6",
-           "DEFAULT_SAMPLES6", "MAX_SAMPLES6", "OBJECTIVES6", "random_orthogonal", "screw_certificate"]
+           "DEFAULT_SAMPLES6", "MAX_SAMPLES6", "OBJECTIVES6", "random_orthogonal", "householder_product",
+           "screw_certificate", "CandidateSpace", "candidate_chunk", "draw_candidates", "candidates",
+           "judge_candidates", "slot_kinds", "fixed_values", "fixed_volume"]
 
 # the letters of ``types`` per side: line, at infinity, screw (definitions' table)
 LETTERS6 = {"parallel": {"L": "line", "T": "torsional", "S": "screw"},
@@ -93,12 +95,18 @@ def _sum_squares(v):
 def random_orthogonal(rng, count, n):
     """``count`` seeded random orthogonal n×n matrices: products of n Householder reflections
     ``I − 2vvᵀ/vᵀv`` of standard normal v (elementwise: the same bits on every CPU)."""
-    V = rng.standard_normal((count, n, n))
-    O = np.array(np.broadcast_to(np.eye(n), (count, n, n)))
+    return householder_product(rng.standard_normal((count, n, n)))
+
+
+def householder_product(V):
+    """The orthogonal matrices of :func:`random_orthogonal` from its normals ``V (..., n, n)`` (row k
+    the k-th reflection's v); stacks broadcast, each element the same bits alone or in a stack."""
+    n = V.shape[-1]
+    O = np.array(np.broadcast_to(np.eye(n), V.shape))
     for k in range(n):
-        v = V[:, k, :]
-        Ov = matmul_n(O, v[:, :, None])[:, :, 0]
-        O = O - (2.0 / _sum_squares(v))[:, None, None] * (Ov[:, :, None] * v[:, None, :])
+        v = V[..., k, :]
+        Ov = matmul_n(O, v[..., :, None])[..., :, 0]
+        O = O - (2.0 / _sum_squares(v))[..., None, None] * (Ov[..., :, None] * v[..., None, :])
     return O
 
 
@@ -234,10 +242,16 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
         order = ([i for i, x in enumerate(letters) if x == screw_letter] + [i for i, x in enumerate(letters) if x == far_letter]
                  + [i for i, x in enumerate(letters) if x == line_letter])
     slot_of = np.argsort(np.array(order), kind="stable")  # column of each slot
-    chunk = max(1, min(256, _CHUNK_SUBSETS // comb(n, r)))
+    kinds = slot_kinds(letters, kind, n, s)
+    chunk = candidate_chunk(n, r)
     found = []  # (score, index, U, degeneracy, fixed values)
     drawn = admissible = 0
     budget = samples
+    space = CandidateSpace(kind, n, s, t, slot_of, kinds, objective, target.positive_definite, F[None], P[None],
+                           np.array([scale]), fixed_cols[None], B[None], None if null is None else null[None],
+                           None if rest is None else rest[None],
+                           None if target.centre is None else np.asarray(target.centre)[None],
+                           None if target.ell is None else np.array([target.ell]))
     while drawn < budget:
         count = min(chunk, budget - drawn)
         values = None
@@ -245,30 +259,11 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
             values, base = fixed_values(E_fix, rng, count)
             far = np.sqrt(values)[:, None, :] * transpose(E_fix)[None]  # (count, r, k): in the place of
             # the at-infinity columns, which fixed components exclude
-        elif t and n == r:  # orthonormal at-infinity columns: the lines on their complement
-            Ot = random_orthogonal(rng, count, 3)
-            far = matmul_n(null[None], Ot)  # (count, r, 3)
-            base = np.concatenate([far[:, :, t:], np.broadcast_to(rest, (count,) + rest.shape)], axis=2)
-            far = far[:, :, :t]
-        elif t:  # at-infinity columns α tₖ (α in [0.3, 0.9)): the lines on (I − Σ α² tₖtₖᵀ)^½, full rank
-            far = matmul_n(null[None], random_orthogonal(rng, count, 3))[:, :, :t]
-            alpha = 0.3 + 0.6 * rng.random((count, t))
-            shrink = 1.0 - np.sqrt(1.0 - alpha * alpha)
-            base = np.array(np.broadcast_to(np.eye(r), (count, r, r)))
-            for k in range(t):
-                base = base - shrink[:, k, None, None] * (far[:, :, k, None] * far[:, None, :, k])
-            far = far * alpha[:, None, :]
+            draws = {"base": base[None], "far": far[None], "z": rng.standard_normal((count, nl, nl))[None]}
         else:
-            far = np.zeros((count, r, 0))
-            base = np.broadcast_to(B, (count,) + B.shape)
-        m = base.shape[2]
-        Z = random_orthogonal(rng, count, nl)[:, :m, :]
-        Pm = congruence_n(transpose(base), P)  # Bᵀ P B, trace zero to rounding
-        G, _ = zero_diagonals(congruence_n(transpose(Z), Pm))
-        lines = matmul_n(base, matmul_n(Z, G))
-        U = np.concatenate([np.broadcast_to(fixed_cols, (count,) + fixed_cols.shape), far, lines], axis=2)
-        U = U[:, :, slot_of]
-        score, ok, degeneracy = _judge(target, kind, F, U, scale, slot_kinds(letters, kind, n, s), objective)
+            draws = {key: value[None] for key, value in draw_candidates(rng, count, n, r, t, nl).items()}
+        U, score, ok, degeneracy = candidates(space, draws)
+        U, score, ok, degeneracy = U[0], score[0], ok[0], degeneracy[0]
         for k in range(count):
             if ok[k]:
                 found.append((-float(score[k]), drawn + k, U[k], float(degeneracy[k]),
@@ -283,7 +278,6 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
                                f"(degeneracy ≥ {DEGENERACY_MIN:g}, reach ≤ {REACH_LIMIT:g} ℓ₆): raise samples: (at "
                                f"most {MAX_SAMPLES6})")
     found.sort(key=lambda item: (item[0], item[1]))
-    kinds = slot_kinds(letters, kind, n, s)
     chosen = []
     for negative, _, Uk, degeneracy, values in found:
         X = matmul_n(F, Uk)
@@ -399,29 +393,116 @@ def _largest_reach(target, elements):
     return max(reaches) if reaches else None
 
 
-def _judge(target, kind, F, U, scale, kinds, objective):
-    """``(score, admissible)`` of candidates ``U (count, r, n)``: degeneracy ≥ 1e-3, every line and
-    screw column finite (not at infinity), every reach ≤ Λ; spread or compact."""
-    X = matmul_n(F[None], U)  # (count, 6, n)
-    line, moment = (X[:, :3, :], X[:, 3:, :]) if kind == "parallel" else (X[:, 3:, :], X[:, :3, :])
-    line, moment = np.swapaxes(line, 1, 2), np.swapaxes(moment, 1, 2)  # (count, n, 3)
+def candidate_chunk(n, r):
+    """Candidates drawn at once for n elements on rank r (the degeneracy's C(n, r) subsets of each
+    stay within :data:`_CHUNK_SUBSETS`, at most 256)."""
+    return max(1, min(256, _CHUNK_SUBSETS // comb(n, r)))
+
+
+@dataclass(frozen=True, eq=False)
+class CandidateSpace:
+    """What the sampler's candidates of a stack of G specs share (:func:`candidates`): the side
+    ``kind``, n, the screw and at-infinity counts s and t, the slot order and kinds, the objective,
+    whether the targets are positive definite; and per spec (leading axis G) the factor F (6 × r),
+    ``P = FᵀQF``, the length scale, the screw columns and their complement B, the at-infinity null
+    space and its complement (t > 0), the centre and ℓ₆ (positive definite)."""
+
+    kind: str
+    n: int
+    s: int
+    t: int
+    slot_of: np.ndarray
+    kinds: list
+    objective: str
+    positive_definite: bool
+    F: np.ndarray
+    P: np.ndarray
+    scale: np.ndarray
+    fixed_cols: np.ndarray
+    B: np.ndarray
+    null: np.ndarray | None
+    rest: np.ndarray | None
+    centre: np.ndarray | None
+    ell: np.ndarray | None
+
+
+def draw_candidates(rng, count, n, r, t, nl):
+    """One spec's seeded draws for ``count`` candidates (module docstring), in the order the
+    sampler has always drawn them: the at-infinity rotation's normals and α's uniforms (t > 0), then
+    the line columns' normals (``nl`` line slots)."""
+    out = {}
+    if t:
+        out["far"] = rng.standard_normal((count, 3, 3))
+        if n != r:
+            out["alpha"] = rng.random((count, t))
+    out["z"] = rng.standard_normal((count, nl, nl))
+    return out
+
+
+def candidates(space: CandidateSpace, draws):
+    """``(U, score, admissible, degeneracy)`` of the candidates of G specs from their draws
+    (:func:`draw_candidates` of each, stacked: leading axes (G, count)); fixed components give
+    ``draws["base"]`` and ``draws["far"]`` instead.  Elementwise on the stack: each spec's
+    candidates have the same bits alone or among others."""
+    z = draws["z"]
+    G, count = z.shape[:2]
+    r = space.F.shape[-1]
+    t = space.t
+    if "base" in draws:
+        base, far = draws["base"], draws["far"]
+    elif t and space.n == r:  # orthonormal at-infinity columns: the lines on their complement
+        far = matmul_n(space.null[:, None], householder_product(draws["far"]))  # (G, count, r, 3)
+        rest = np.broadcast_to(space.rest[:, None], (G, count) + space.rest.shape[1:])
+        base = np.concatenate([far[..., t:], rest], axis=-1)
+        far = far[..., :t]
+    elif t:  # at-infinity columns α tₖ (α in [0.3, 0.9)): the lines on (I − Σ α² tₖtₖᵀ)^½, full rank
+        far = matmul_n(space.null[:, None], householder_product(draws["far"]))[..., :t]
+        alpha = 0.3 + 0.6 * draws["alpha"]
+        shrink = 1.0 - np.sqrt(1.0 - alpha * alpha)
+        base = np.array(np.broadcast_to(np.eye(r), (G, count, r, r)))
+        for k in range(t):
+            base = base - shrink[..., k, None, None] * (far[..., :, k, None] * far[..., None, :, k])
+        far = far * alpha[..., None, :]
+    else:
+        far = np.zeros((G, count, r, 0))
+        base = np.broadcast_to(space.B[:, None], (G, count) + space.B.shape[1:])
+    m = base.shape[-1]
+    Z = householder_product(z)[..., :m, :]
+    Pm = congruence_n(transpose(base), space.P[:, None])  # Bᵀ P B, trace zero to rounding
+    Gz, _ = zero_diagonals(congruence_n(transpose(Z), Pm))
+    lines = matmul_n(base, matmul_n(Z, Gz))
+    fixed_cols = np.broadcast_to(space.fixed_cols[:, None], (G, count) + space.fixed_cols.shape[1:])
+    U = np.concatenate([fixed_cols, far, lines], axis=-1)
+    U = U[..., space.slot_of]
+    score, ok, degeneracy = judge_candidates(space, U)
+    return U, score, ok, degeneracy
+
+
+def judge_candidates(space: CandidateSpace, U):
+    """``(score, admissible, degeneracy)`` of candidates ``U (G, count, r, n)``: degeneracy ≥ 1e-3,
+    every line and screw column finite (not at infinity), every reach ≤ Λ; spread or compact."""
+    X = matmul_n(space.F[:, None], U)  # (G, count, 6, n)
+    parallel = space.kind == "parallel"
+    line, moment = (X[..., :3, :], X[..., 3:, :]) if parallel else (X[..., 3:, :], X[..., :3, :])
+    line, moment = np.swapaxes(line, -1, -2), np.swapaxes(moment, -1, -2)  # (G, count, n, 3)
     a2, b2 = _sum_squares(line), _sum_squares(moment)
     a, b = np.sqrt(a2), np.sqrt(b2)
-    finite = np.array([k != "far" for k in kinds])
+    finite = np.array([k != "far" for k in space.kinds])
     with np.errstate(invalid="ignore", divide="ignore"):
-        at_infinity = (a * scale < SPATIAL_AT_INFINITY * b) | (a == 0.0)
-        ok = ~np.any(at_infinity & finite[None, :], axis=1)
-        degeneracy = subset_degeneracy(np.swapaxes(U, 1, 2), by="elimination")
+        at_infinity = (a * space.scale[:, None, None] < SPATIAL_AT_INFINITY * b) | (a == 0.0)
+        ok = ~np.any(at_infinity & finite, axis=-1)
+        degeneracy = subset_degeneracy(np.swapaxes(U, -1, -2), by="elimination")
         ok &= degeneracy >= DEGENERACY_MIN
-        if target.positive_definite and finite.any():
+        if space.positive_definite and finite.any():
             points = cross(line, moment) / a2[..., None]
             axes = line / a[..., None]
-            reach = np.where(finite[None, :], axis_reach(points, axes, target.centre, target.ell), 0.0)
-            R = np.max(reach, axis=1)
+            reach = np.where(finite, axis_reach(points, axes, space.centre[:, None, None],
+                                                space.ell[:, None, None]), 0.0)
+            R = np.max(reach, axis=-1)
             ok &= R <= REACH_LIMIT
         else:
-            R = np.zeros(U.shape[0])
+            R = np.zeros(U.shape[:2])
         ok &= np.isfinite(degeneracy) & np.isfinite(R)
         wide = np.maximum(R, 1.0)
-        score = degeneracy / (wide * wide) if objective == "spread" else -R
+        score = degeneracy / (wide * wide) if space.objective == "spread" else -R
     return np.where(ok, score, -math.inf), ok, degeneracy
