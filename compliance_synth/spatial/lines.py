@@ -26,7 +26,7 @@ from compliance_synth.spatial.target6 import Target6
 from compliance_synth.tolerances import SPATIAL_AT_INFINITY
 
 __all__ = ["Element6", "zero_diagonal", "zero_diagonals", "line_elements", "screw_elements", "screw_columns", "column_element",
-           "length_scale",
+           "column_arrays", "element_at", "ELEMENT_CODES", "screws_n", "matrix_n", "length_scale",
            "screws_of", "matrix_of", "degeneracy6", "subset_degeneracy", "abs_det", "reach6", "axis_reach"]
 
 
@@ -152,20 +152,69 @@ def column_element(x, kind, scale, screw, at_infinity=False):
     """The element of one column ``x = F u``: a screw spring (helical joint) of pitch
     ``h = (f·m)/|f|²`` when ``screw``, else a line (at infinity when its line part is negligible,
     or when ``at_infinity``: a torsional spring or prismatic joint, its line part dropped)."""
-    line, moment = (x[:3], x[3:]) if kind == "parallel" else (x[3:], x[:3])
-    a = math.sqrt(float(line[0] * line[0] + line[1] * line[1] + line[2] * line[2]))
-    b = math.sqrt(float(moment[0] * moment[0] + moment[1] * moment[1] + moment[2] * moment[2]))
-    if a == 0.0 and b == 0.0:
+    arrays = column_arrays(np.asarray(x, float)[:, None], kind, np.float64(scale), np.array([bool(screw)]),
+                           np.array([bool(at_infinity)]))
+    return element_at(kind, *(a[0] for a in arrays))
+
+
+# the element kinds by column code (column_arrays): none, line, at infinity, screw
+ELEMENT_CODES = {"parallel": (None, "line", "torsional", "screw"), "serial": (None, "revolute", "prismatic", "helical")}
+
+
+def column_arrays(X, kind, scale, screw, at_infinity):
+    """:func:`column_element` of the columns of stacks ``X (..., 6, n)`` (``scale`` per stack
+    element, ``screw`` and ``at_infinity`` per column): ``(code, value, axis, point, pitch)``, code 0
+    for a zero column, 1 a line, 2 at infinity, 3 a screw (:data:`ELEMENT_CODES`); point NaN at
+    infinity, pitch 0 but for screws.  Elementwise: the same bits as one column at a time."""
+    X = np.asarray(X, float)
+    line, moment = (X[..., :3, :], X[..., 3:, :]) if kind == "parallel" else (X[..., 3:, :], X[..., :3, :])
+    line, moment = np.swapaxes(line, -1, -2), np.swapaxes(moment, -1, -2)  # (..., n, 3)
+    with np.errstate(all="ignore"):
+        a = np.sqrt(line[..., 0] * line[..., 0] + line[..., 1] * line[..., 1] + line[..., 2] * line[..., 2])
+        b = np.sqrt(moment[..., 0] * moment[..., 0] + moment[..., 1] * moment[..., 1] + moment[..., 2] * moment[..., 2])
+        scale = np.asarray(scale, float)[..., None]
+        far = at_infinity | (~screw & ((a * scale < SPATIAL_AT_INFINITY * b) | (a == 0.0)))
+        code = np.where((a == 0.0) & (b == 0.0), 0, np.where(far, 2, np.where(screw, 3, 1)))
+        a2 = a * a
+        point = np.where(far[..., None], np.nan, cross(line, moment) / a2[..., None])
+        axis = np.where(far[..., None], moment / b[..., None], line / a[..., None])
+        value = np.where(far, b * b, a2)
+        dot = line[..., 0] * moment[..., 0] + line[..., 1] * moment[..., 1] + line[..., 2] * moment[..., 2]
+        pitch = np.where(code == 3, dot / a2, 0.0)
+    return code, value, axis, point, pitch
+
+
+def element_at(kind, code, value, axis, point, pitch):
+    """The Element6 of one entry of :func:`column_arrays` (None for code 0)."""
+    name = ELEMENT_CODES[kind][int(code)]
+    if name is None:
         return None
-    if at_infinity or (not screw and (a * scale < SPATIAL_AT_INFINITY * b or a == 0.0)):
-        axis = tuple(float(v) for v in moment / b)
-        return Element6("torsional" if kind == "parallel" else "prismatic", b * b, axis, None)
-    point = tuple(float(v) for v in cross(line, moment) / (a * a))
-    axis = tuple(float(v) for v in line / a)
-    if not screw:
-        return Element6("line" if kind == "parallel" else "revolute", a * a, axis, point)
-    pitch = float(line[0] * moment[0] + line[1] * moment[1] + line[2] * moment[2]) / (a * a)
-    return Element6("screw" if kind == "parallel" else "helical", a * a, axis, point, pitch)
+    at_infinity = int(code) == 2
+    return Element6(name, float(value), tuple(float(v) for v in axis),
+                    None if at_infinity else tuple(float(v) for v in point), float(pitch) if int(code) == 3 else 0.0)
+
+
+def screws_n(kind, code, axis, point, pitch):
+    """The unit screws of stacks of elements given as :func:`column_arrays` (``(..., n, 6)``): the
+    definitions' table, as :func:`screws_of` computes them one by one (axis made unit again)."""
+    u = np.asarray(axis, float)
+    with np.errstate(all="ignore"):
+        u = u / np.sqrt(u[..., 0] * u[..., 0] + u[..., 1] * u[..., 1] + u[..., 2] * u[..., 2])[..., None]
+        c = cross(point, u)
+        m = np.where((code == 3)[..., None], c + np.asarray(pitch, float)[..., None] * u, c)
+    far = (code == 2)[..., None]
+    zero = np.zeros(u.shape)
+    if kind == "parallel":
+        return np.concatenate([np.where(far, zero, u), np.where(far, u, m)], axis=-1)
+    return np.concatenate([np.where(far, u, m), np.where(far, zero, u)], axis=-1)
+
+
+def matrix_n(values, X):
+    """``Σ vᵢ xᵢxᵢᵀ`` of stacks (``values (..., n)``, screws ``X (..., n, 6)``), summed in slot order."""
+    M = np.zeros(X.shape[:-2] + (6, 6))
+    for i in range(X.shape[-2]):
+        M = M + values[..., i, None, None] * (X[..., i, :, None] * X[..., i, None, :])
+    return M
 
 
 def screw_elements(target: Target6, kind: str = None, screws: int = None):
@@ -248,33 +297,31 @@ def screw_columns(S, j):
     return np.stack(columns, axis=1), B
 
 
+# each element kind's column code (ELEMENT_CODES) and whether it is a joint
+_KIND_CODES = {"line": (1, False), "torsional": (2, False), "screw": (3, False), "revolute": (1, True),
+               "prismatic": (2, True), "helical": (3, True)}
+
+
 def screws_of(elements):
     """The unit screws of elements (the definitions' table), one row each (screw springs and
-    helical joints with their pitch)."""
-    rows = []
-    for e in elements:
-        if e.kind == "line":
-            rows.append(line_spring(e.axis, e.point))
-        elif e.kind == "torsional":
-            rows.append(torsional_spring(e.axis))
-        elif e.kind == "screw":
-            rows.append(screw_spring(e.axis, e.point, e.pitch))
-        elif e.kind == "revolute":
-            rows.append(revolute_joint(e.axis, e.point))
-        elif e.kind == "helical":
-            rows.append(helical_joint(e.axis, e.point, e.pitch))
-        else:
-            rows.append(prismatic_joint(e.axis))
-    return np.array(rows).reshape(-1, 6)
+    helical joints with their pitch); :func:`screws_n` of their numbers."""
+    elements = list(elements)
+    if not elements:
+        return np.zeros((0, 6))
+    codes = [_KIND_CODES.get(e.kind, (2, True)) for e in elements]  # another kind: as a prismatic joint
+    code = np.array([c for c, _ in codes])
+    joint = np.array([j for _, j in codes])
+    axis = np.array([e.axis for e in elements], float)
+    point = np.array([(math.nan,) * 3 if e.point is None else e.point for e in elements], float)
+    pitch = np.array([e.pitch for e in elements], float)
+    springs, joints = screws_n("parallel", code, axis, point, pitch), screws_n("serial", code, axis, point, pitch)
+    return np.where(joint[:, None], joints, springs)
 
 
 def matrix_of(elements):
     """``Σ vᵢ xᵢxᵢᵀ`` of elements (in the order given, each entry summed in that order)."""
-    X = screws_of(elements)
-    M = np.zeros((6, 6))
-    for x, e in zip(X, elements):
-        M = M + e.value * (x[:, None] * x[None, :])
-    return M
+    elements = list(elements)
+    return matrix_n(np.array([e.value for e in elements], float), screws_of(elements))
 
 
 def degeneracy6(target: Target6, elements, kind: str = None):

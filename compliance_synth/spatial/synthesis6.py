@@ -26,7 +26,7 @@ from compliance_synth.errors import NoMechanismError, SpecError
 from compliance_synth.numerics.jacobi import svd_jacobi
 from compliance_synth.numerics.linalgn import cholesky_n, congruence_n, lower_inverse_n, matmul_n, sym_norm_n, transpose
 from compliance_synth.spatial.classify import Classification, classify_side, q_matrix, sides
-from compliance_synth.spatial.lines import (Element6, column_element, length_scale, axis_reach, matrix_of,
+from compliance_synth.spatial.lines import (Element6, column_arrays, element_at, length_scale, axis_reach, matrix_of,
                                             screw_columns, screws_of, subset_degeneracy, zero_diagonals)
 from compliance_synth.spatial.screws6 import cross, unit
 from compliance_synth.spatial.target6 import Target6
@@ -35,7 +35,7 @@ from compliance_synth.tolerances import DEGENERACY_MIN, REACH_LIMIT, SPATIAL_AT_
 __all__ = ["Design6", "Synthesis6", "synthesize6", "LETTERS6", "COMPONENTS6", "DEFAULT_COMPONENTS6",
            "DEFAULT_SAMPLES6", "MAX_SAMPLES6", "OBJECTIVES6", "random_orthogonal", "householder_product",
            "screw_certificate", "CandidateSpace", "candidate_chunk", "draw_candidates", "candidates",
-           "judge_candidates", "slot_kinds", "fixed_values", "fixed_volume"]
+           "judge_candidates", "slot_kinds", "fixed_values", "fixed_volume", "check_letters", "check_combination"]
 
 # the letters of ``types`` per side: line, at infinity, screw (definitions' table)
 LETTERS6 = {"parallel": {"L": "line", "T": "torsional", "S": "screw"},
@@ -121,7 +121,8 @@ def screw_certificate(verdict: Classification, allowed: int, noun: str) -> str:
             f"ε = |ρ| = {verdict.epsilon_min:.1e} (O2); the nearest is [{nearest}]")
 
 
-def _letters(types, kind, n):
+def check_letters(types, kind, n):
+    """The slots' letters (a list; None without ``types``), each checked for the kind (SpecError)."""
     letters = LETTERS6[kind]
     if types is None:
         return None
@@ -188,7 +189,7 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
     samples = DEFAULT_SAMPLES6 if samples is None else samples
     if not (isinstance(samples, int) and 1 <= samples <= MAX_SAMPLES6):
         raise SpecError(f"a 6×6 spec draws 1 to {MAX_SAMPLES6} candidates, got {samples!r}", "samples")
-    letters = _letters(types, kind, n)
+    letters = check_letters(types, kind, n)
     names = LETTERS6[kind]
     line_letter, far_letter, screw_letter = names
     verdict = classify_side(side, target)
@@ -205,22 +206,7 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
                                    "positive definite targets only")
         if s < verdict.screws_needed:
             raise NoMechanismError(screw_certificate(verdict, s, screw_noun))
-    if s > 3:
-        raise SpecError(f"at most 3 {screw_noun}s (j* ≤ 3, O3), {s} given", "types")
-    if s and t:
-        raise SpecError(f"{screw_noun}s and {far_noun}s together are not yet supported for 6×6 specs", "types")
-    if s and not target.positive_definite:
-        raise SpecError(f"{screw_noun}s are constructed for positive definite targets only", "types")
-    if t and not target.positive_definite:
-        raise SpecError(f"{far_noun}s are not yet supported for a 6×6 target of a declared rank", "types")
-    if t > 3:
-        raise SpecError(f"at most 3 {far_noun}s (their screws span three dimensions), {t} given", "types")
-    if s and n > r:
-        raise SpecError(f"{screw_noun}s with more than {r} components are not yet supported (O3's screw columns "
-                        f"leave {r - s} dimensions to {n - s} line elements: degenerate)", "components")
-    if t and r < n < r + t:
-        raise NoMechanismError(f"{t} {far_noun}(s) among {n}: the {n - t} line elements would carry the "
-                               f"{r - t}-dimensional rest, degenerate; give {r} or at least {r + t} components")
+    check_combination(kind, s, t, n, r, target.positive_definite)
     F, P = side.factor, q_matrix(side.factor)
     scale = length_scale(side.matrix, kind)
     rng = np.random.default_rng(seed)
@@ -278,11 +264,11 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
                                f"(degeneracy ≥ {DEGENERACY_MIN:g}, reach ≤ {REACH_LIMIT:g} ℓ₆): raise samples: (at "
                                f"most {MAX_SAMPLES6})")
     found.sort(key=lambda item: (item[0], item[1]))
+    screw_slots, far_slots = np.array([k == "screw" for k in kinds]), np.array([k == "far" for k in kinds])
     chosen = []
     for negative, _, Uk, degeneracy, values in found:
-        X = matmul_n(F, Uk)
-        elements = tuple(column_element(X[:, c], kind, scale, kinds[c] == "screw", kinds[c] == "far")
-                         for c in range(n))
+        arrays = column_arrays(matmul_n(F, Uk), kind, scale, screw_slots, far_slots)
+        elements = tuple(element_at(kind, *(a[c] for a in arrays)) for c in range(n))
         if fixed:  # the fixed slots as given (the axis made unit), with their drawn values
             elements = tuple(_fixed_element(fixed[c], kind, float(values[sorted(fixed).index(c)])) if c in fixed
                              else elements[c] for c in range(n))
@@ -298,6 +284,29 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
         raise NoMechanismError(f"{_not_found(kind, fixed)}no candidate of the {drawn} drawn realizes it within τ = "
                                f"{target.tau:.1e}")
     return Synthesis6(kind, tuple(chosen), drawn, admissible, s, verdict)
+
+
+def check_combination(kind, s, t, n, r, positive_definite):
+    """The refusals of s screw and t at-infinity slots among n on rank r (a positive definite target
+    or not): SpecError, or NoMechanismError for n strictly between r and r + t."""
+    screw_noun = "screw spring" if kind == "parallel" else "helical joint"
+    far_noun = "torsional spring" if kind == "parallel" else "prismatic joint"
+    if s > 3:
+        raise SpecError(f"at most 3 {screw_noun}s (j* ≤ 3, O3), {s} given", "types")
+    if s and t:
+        raise SpecError(f"{screw_noun}s and {far_noun}s together are not yet supported for 6×6 specs", "types")
+    if s and not positive_definite:
+        raise SpecError(f"{screw_noun}s are constructed for positive definite targets only", "types")
+    if t and not positive_definite:
+        raise SpecError(f"{far_noun}s are not yet supported for a 6×6 target of a declared rank", "types")
+    if t > 3:
+        raise SpecError(f"at most 3 {far_noun}s (their screws span three dimensions), {t} given", "types")
+    if s and n > r:
+        raise SpecError(f"{screw_noun}s with more than {r} components are not yet supported (O3's screw columns "
+                        f"leave {r - s} dimensions to {n - s} line elements: degenerate)", "components")
+    if t and r < n < r + t:
+        raise NoMechanismError(f"{t} {far_noun}(s) among {n}: the {n - t} line elements would carry the "
+                               f"{r - t}-dimensional rest, degenerate; give {r} or at least {r + t} components")
 
 
 def _not_found(kind, fixed, searched=True):
