@@ -33,7 +33,7 @@ from compliance_synth.spatial.target6 import target6, targets6
 __all__ = ["Stack6", "synthesize6_stack", "STACK_SUBSETS6"]
 
 # specs × candidates × r-subsets judged at once (the degeneracy's temporary arrays stay some 100 MB)
-STACK_SUBSETS6 = 1 << 17
+STACK_SUBSETS6 = 1 << 14
 _ROUNDS = 9  # as synthesis6: rounds of samples while none is admissible
 
 
