@@ -12,7 +12,9 @@ Measured, on seeded populations of the supported envelope (``tests/population.py
   each next to its target with a pass/fail mark.
 
 Options: ``--per-class N`` (default 100), ``--batch N`` (default 1000), ``--batch-svg N``
-(default 1000), ``--stack N`` (default 20000), ``--out PATH`` (default BENCHMARKS.md).
+(default 1000), ``--stack N`` (default 20000), ``--out PATH`` (default BENCHMARKS.md),
+``--spatial-specs N`` (100) and ``--spatial-stack N`` (1000) for the 6×6 section
+(``benchmarks/spatial.py``), ``--only spatial`` to run that section alone and rewrite it in place.
 """
 from __future__ import annotations
 
@@ -40,6 +42,7 @@ from compliance_synth import (CsynthError, stiffness_from_compliance, synthesize
 from judge import judge  # noqa: E402
 from peer import SOLVER_OPTIONS, peer_parallel, peer_serial  # noqa: E402
 from single_call_floor import floor_ms  # noqa: E402
+from spatial import bench_spatial, render_spatial  # noqa: E402
 from startup import FLOOR_DEPS, FLOOR_SVG, FLOORS, keep_section  # noqa: E402
 import population as _population  # noqa: E402
 
@@ -484,7 +487,29 @@ def fmt_ratio(x):
     return "—" if not np.isfinite(x) else f"{x:.2g}"
 
 
-def render(info, rows, failures, cli, batch, cand, stack, floor, per_class, total_s, components=(), disk=None):
+SPATIAL_HEADING = "## Spatial (6×6) against a least-squares peer"
+
+
+def replace_spatial(old: str, section: str) -> str:
+    """``old`` (a BENCHMARKS.md text) with its spatial section replaced by ``section`` (inserted
+    before "## Command line", or before the start-up section, or at the end, if it has none): what
+    ``--only spatial`` writes, the other sections' numbers left as they were."""
+    section = section.rstrip("\n") + "\n\n"
+    if SPATIAL_HEADING in old:
+        start = old.index(SPATIAL_HEADING)
+        rest = old[start + len(SPATIAL_HEADING):]
+        ends = [k for k in (rest.find("\n## "), rest.find("\n<!--")) if k >= 0]
+        end = start + len(SPATIAL_HEADING) + (min(ends) + 1 if ends else len(rest))
+        return old[:start] + section + old[end:]
+    for mark in ("## Command line", "<!-- start-up section"):
+        if mark in old:
+            k = old.index(mark)
+            return old[:k] + section + old[k:]
+    return old.rstrip("\n") + "\n\n" + section
+
+
+def render(info, rows, failures, cli, batch, cand, stack, floor, per_class, total_s, components=(), disk=None,
+           spatial=None):
     L = []
     L.append("# csynth benchmarks")
     L.append("")
@@ -669,6 +694,8 @@ def render(info, rows, failures, cli, batch, cand, stack, floor, per_class, tota
                  "residual of ~1e-12 there (where the fits stop, cost ~1e-25) is a realization error of up to ~1e-12·κ, so a fit that "
                  "converges can still miss τ at large κ; csynth works in the whitened frame (D isotropic).")
         L.append("")
+    if spatial is not None:
+        L += render_spatial(spatial)
     L.append(f"## Command line (whole processes, median of {CLI_RUNS} runs)")
     L.append("")
     L.append("| command | median wall time | exit |")
@@ -731,7 +758,24 @@ def main(argv=None):
     ap.add_argument("--components", type=int, default=100, help="specs per (kind, n) for the table by n")
     ap.add_argument("--out", type=Path, default=ROOT / "BENCHMARKS.md")
     ap.add_argument("--json", type=Path, default=None, help="also dump the raw numbers as JSON")
+    ap.add_argument("--spatial-specs", type=int, default=100, help="6×6 specs for the single calls and the peer")
+    ap.add_argument("--spatial-stack", type=int, default=1000, help="6×6 specs in the stack")
+    ap.add_argument("--only", choices=["spatial"], default=None,
+                    help="run one section and rewrite it alone in --out (the others' numbers kept)")
     args = ap.parse_args(argv)
+    if args.only == "spatial":
+        load0 = os.getloadavg()[0]
+        when = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+        measured = bench_spatial(args.spatial_specs, args.spatial_stack, log)
+        lines = render_spatial(measured)
+        lines.append(f"Measured by `benchmarks/run.py --only spatial` on {when} (this section alone; load average "
+                     f"(1 min) {load0:.2f} at the start, {os.getloadavg()[0]:.2f} at the end, {os.cpu_count()} cores).")
+        old = args.out.read_text(encoding="utf-8") if args.out.exists() else ""
+        args.out.write_text(replace_spatial(old, "\n".join(lines)), encoding="utf-8")
+        if args.json:
+            args.json.write_text(json.dumps(measured, indent=1, default=str))
+        log(f"wrote the spatial section of {args.out}")
+        return
     # Byte-compile the project first, as an installed tool is (`make` does the same): on a machine
     # with PYTHONDONTWRITEBYTECODE set, every csynth process would otherwise compile its modules.
     subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "cli"), str(ROOT / "compliance_synth"),
@@ -756,13 +800,16 @@ def main(argv=None):
         cli = bench_cli(tmp)
         log("components")
         components = bench_components(args.components)
+        log("spatial (6×6) against a least-squares peer")
+        spatial = bench_spatial(args.spatial_specs, args.spatial_stack, log)
         log("disk workspace")
         disk = bench_disk(20)
         log("batch")
         batch = bench_batch(tmp, args.batch, args.batch_svg)
     total = time.perf_counter() - start
     info["load_end"] = os.getloadavg()[0]
-    text = render(info, rows, failures, cli, batch, cand, stack, floor, args.per_class, total, components, disk)
+    text = render(info, rows, failures, cli, batch, cand, stack, floor, args.per_class, total, components, disk,
+                  spatial)
     args.out.write_text(keep_section(args.out.read_text() if args.out.exists() else "", text))
     if args.json:
         args.json.write_text(json.dumps({"info": info, "rows": rows, "failures": failures, "cli": cli,
