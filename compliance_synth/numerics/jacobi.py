@@ -34,6 +34,15 @@ def _rotation_tangent(theta):
     return np.where(big, 0.5 / theta, sign / (np.abs(safe) + np.sqrt(safe * safe + 1.0)))
 
 
+def _rotation_tangent_one(theta):
+    """:func:`_rotation_tangent` of one Python float: the same IEEE operations, without numpy's
+    per-call cost (the scalar Jacobi path calls it once a rotation)."""
+    if abs(theta) > _HUGE_ANGLE:
+        return 0.5 / theta
+    sign = -1.0 if math.copysign(1.0, theta) < 0 else 1.0
+    return sign / (abs(theta) + math.sqrt(theta * theta + 1.0))
+
+
 @quiet
 def eigh3(S, sweeps=_JACOBI_SWEEPS):
     """Eigenvalues (ascending) and orthonormal eigenvectors (columns) of symmetric 3×3 stacks.
@@ -105,7 +114,7 @@ def eigh3(S, sweeps=_JACOBI_SWEEPS):
 
 
 @quiet
-def eigh_jacobi(S, sweeps=_EIGH_SWEEPS):
+def eigh_jacobi(S, sweeps=_EIGH_SWEEPS, vectors=True):
     """Eigenvalues (ascending) and orthonormal eigenvectors of small symmetric n×n stacks.
 
     :func:`eigh3`'s cyclic Jacobi method for any small n: the
@@ -120,13 +129,15 @@ def eigh_jacobi(S, sweeps=_EIGH_SWEEPS):
     S : array_like, shape (..., n, n)
         Symmetric matrices (the lower triangle is read; the upper is taken as its mirror).
     sweeps : int, optional
+    vectors : bool, optional
+        False: the eigenvalues only (the same bits; V is None), a quarter of the work less.
 
     Returns
     -------
     w : ndarray, shape (..., n)
         Eigenvalues, ascending.
     V : ndarray, shape (..., n, n)
-        Orthonormal eigenvectors as columns.
+        Orthonormal eigenvectors as columns (None without ``vectors``).
 
     Examples
     --------
@@ -138,7 +149,7 @@ def eigh_jacobi(S, sweeps=_EIGH_SWEEPS):
     n = S.shape[-1]
     A, shift = power_of_two_scale(S, (-1, -2))
     if A.ndim == 2:
-        return _eigh_jacobi_one(A, int(shift), sweeps)
+        return _eigh_jacobi_one(A, int(shift), sweeps, vectors)
     lower = np.tril(np.ones((n, n), bool), -1)
     A = np.where(lower, A, np.swapaxes(A, -1, -2))  # the lower triangle, mirrored
     A = np.array(A)
@@ -167,18 +178,19 @@ def eigh_jacobi(S, sweeps=_EIGH_SWEEPS):
                 A[..., :, p], A[..., :, q] = cp - s * (cq + tau * cp), cq + s * (cp - tau * cq)
                 A[..., p, p], A[..., q, q] = app - tapq, aqq + tapq
                 A[..., p, q] = A[..., q, p] = apq * 0.0  # annihilated, or negligible (NaN stays NaN)
-                vp, vq = V[..., :, p].copy(), V[..., :, q].copy()
-                V[..., :, p], V[..., :, q] = vp - s * (vq + tau * vp), vq + s * (vp - tau * vq)
+                if vectors:
+                    vp, vq = V[..., :, p].copy(), V[..., :, q].copy()
+                    V[..., :, p], V[..., :, q] = vp - s * (vq + tau * vp), vq + s * (vp - tau * vq)
         if not busy.any():
             break
     w = np.diagonal(A, axis1=-2, axis2=-1).copy()
     order = np.argsort(w, axis=-1, kind="stable")
     w = np.take_along_axis(w, order, axis=-1)
-    V = np.take_along_axis(V, order[..., None, :], axis=-1)
+    V = np.take_along_axis(V, order[..., None, :], axis=-1) if vectors else None
     return np.ldexp(w, shift[..., None]), V
 
 
-def _eigh_jacobi_one(A, shift, sweeps):
+def _eigh_jacobi_one(A, shift, sweeps, vectors=True):
     """:func:`eigh_jacobi` of one matrix (scaled), in Python floats: the same operations in the same
     order as the stacked path (IEEE double either way), without numpy's per-call cost."""
     n = A.shape[-1]
@@ -194,7 +206,7 @@ def _eigh_jacobi_one(A, shift, sweeps):
                     a[p][q] = a[q][p] = apq * 0.0
                     continue
                 busy = True
-                t = float(_rotation_tangent(np.float64(aqq - app) / (2.0 * apq)))
+                t = _rotation_tangent_one((aqq - app) / (2.0 * apq))
                 c = 1.0 / math.sqrt(t * t + 1.0)
                 s = t * c
                 tau = s / (1.0 + c)
@@ -207,15 +219,16 @@ def _eigh_jacobi_one(A, shift, sweeps):
                     row[p], row[q] = x - s * (y + tau * x), y + s * (x - tau * y)
                 a[p][p], a[q][q] = app - tapq, aqq + tapq
                 a[p][q] = a[q][p] = apq * 0.0
+                if not vectors:
+                    continue
                 for row in v:
                     x, y = row[p], row[q]
                     row[p], row[q] = x - s * (y + tau * x), y + s * (x - tau * y)
         if not busy:
             break
     w = np.array([a[i][i] for i in range(n)])
-    V = np.array(v)
     order = np.argsort(w, kind="stable")
-    return np.ldexp(w[order], shift), V[:, order]
+    return np.ldexp(w[order], shift), (np.array(v)[:, order] if vectors else None)
 
 
 @quiet

@@ -93,5 +93,5 @@ def sym_norm_n(S):
     >>> float(sym_norm_n(np.diag([1.0, -3.0, 2.0])))
     3.0
     """
-    w, _ = eigh_jacobi(S)
+    w, _ = eigh_jacobi(S, vectors=False)
     return np.maximum(np.abs(w[..., 0]), np.abs(w[..., -1]))
