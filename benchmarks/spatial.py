@@ -80,14 +80,18 @@ def line_stiffness(rng):
     return 0.5 * (K + K.T)
 
 
+KAPPA_MAX6 = 1e4  # the population's κ₆ at most (as the spatial tests' populations)
+
+
 def population6(count, seed=6000):
-    """``count`` seeded stiffnesses that csynth accepts as targets (κ₆ ≤ 1e10, τ ≤ 1e-2)."""
+    """``count`` seeded stiffnesses that csynth accepts as targets, κ₆ ≤ :data:`KAPPA_MAX6`."""
     rng = np.random.default_rng(seed)
     out = []
     while len(out) < count:
         K = line_stiffness(rng)
         try:
-            target6(K, "stiffness")
+            if not target6(K, "stiffness").kappa <= KAPPA_MAX6:
+                continue
         except CsynthError:
             continue
         out.append(K)
@@ -136,6 +140,7 @@ def peer6(K, seed=0, springs=6):
         n = d / norm[:, None]
         return np.concatenate([n, np.cross(p, n)], axis=1), n, norm
 
+    @np.errstate(all="ignore")  # a diverging start overflows; least_squares judges it
     def fun(x):
         p, d, s = unpack(x)
         W, _, _ = screws(p, d)
@@ -143,6 +148,7 @@ def peer6(K, seed=0, springs=6):
         R = (np.exp(s)[:, None, None] * (Y[:, :, None] * Y[:, None, :])).sum(axis=0) - np.eye(6)
         return R[_IU]
 
+    @np.errstate(all="ignore")
     def jac(x):
         p, d, s = unpack(x)
         W, n, norm = screws(p, d)
