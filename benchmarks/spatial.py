@@ -1,5 +1,5 @@
 """Spatial (6×6) benchmark: csynth's sampler against a generic least-squares peer over six line
-springs (issue #32: ≥ 10× per single call, ≥ 300× per spec in a stack, the peer's success rate).
+springs (targets: ≥ 10× per single call, ≥ 300× per spec in a stack; the peer's success rate reported).
 
 Population: seeded trace-zero positive definite 6×6 stiffnesses, each a sum of 6..10 line springs
 (values 10^±1, or 10^±2 for half of them, so that κ₆ reaches 1e3–1e4), moved up to 30 ℓ₆ from the
@@ -51,6 +51,7 @@ TARGET_SINGLE6 = 10.0  # peer median / csynth median, single calls
 TARGET_STACK6 = 300.0  # peer median / csynth per spec within a stack
 RESTARTS = 3  # the peer's seeded starts at most (it stops at its first success)
 REPEATS = 3  # csynth: best of this many passes (the peer runs once)
+FEW_SAMPLES = 8  # the stack measured again with samples: 8 (reported, not a target)
 _IU = np.triu_indices(6)  # the 21 independent entries
 
 
@@ -217,7 +218,18 @@ def bench_spatial(specs=100, stack=1000, log=print):
             single[i] = min(single[i], time.perf_counter() - t0)
             if design is not None and all(e.kind == "line" for e in design.elements):
                 single_ok[i] = judged(K, taus[i], *_csynth_springs(design.elements))[0]
-    log(f"  spatial csynth single: median {1e3 * np.median(single):.2f} ms, ok {single_ok.mean():.3f}")
+    targets = [target6(K, "stiffness") for K in few]
+    engine = np.full(specs, np.inf)  # synthesize6 alone, on the validated target
+    for _ in range(REPEATS):
+        for i, t in enumerate(targets):
+            t0 = time.perf_counter()
+            try:
+                synthesize6(t, "parallel", 6, seed=int(seeds[i]))
+            except CsynthError:
+                pass
+            engine[i] = min(engine[i], time.perf_counter() - t0)
+    log(f"  spatial csynth single: median {1e3 * np.median(single):.2f} ms ({1e3 * np.median(engine):.2f} ms "
+        f"without target6), ok {single_ok.mean():.3f}")
     # csynth, stacked
     synthesize6_stack(Ks[:20], "stiffness", "parallel", seeds[:20])  # warm-up
     times = []
@@ -229,6 +241,13 @@ def bench_spatial(specs=100, stack=1000, log=print):
     for i in range(stack):
         if result.ok[i] and all(k == "line" for k in result.kinds[i]):
             stack_ok[i] = judged(Ks[i], taus[i], result.points[i], result.axes[i], result.values[i])[0]
+    few_times = []  # reported beside it: the same stack with samples: 8 (a spec's own option; not the target's)
+    for _ in range(REPEATS):
+        t0 = time.perf_counter()
+        result8 = synthesize6_stack(Ks[:stack], "stiffness", "parallel", seeds[:stack], samples=FEW_SAMPLES)
+        few_times.append(time.perf_counter() - t0)
+    few_ok = sum(bool(result8.ok[i]) and judged(Ks[i], taus[i], result8.points[i], result8.axes[i], result8.values[i])[0]
+                 for i in range(stack))
     per_spec = min(times) / stack
     log(f"  spatial csynth stack: {stack} in {min(times):.2f} s = {1e3 * per_spec:.3f} ms per spec, "
         f"ok {stack_ok.mean():.4f}")
@@ -247,6 +266,7 @@ def bench_spatial(specs=100, stack=1000, log=print):
             log(f"  spatial peer: {i + 1}/{specs}, median so far {1e3 * np.median(peer[:i + 1]):.0f} ms, "
                 f"ok {peer_ok[:i + 1].mean():.2f}")
     return {"specs": specs, "stack": stack, "single_s": single.tolist(), "single_ok": int(single_ok.sum()),
+            "engine_s": engine.tolist(), "few_times": few_times, "few_ok": int(few_ok),
             "stack_times": times, "stack_ok": int(stack_ok.sum()), "peer_s": peer.tolist(),
             "peer_ok": int(peer_ok.sum()), "peer_starts": starts, "peer_nfev": nfev,
             "kappa_max": float(kappas[:stack].max()), "kappa_median": float(np.median(kappas[:stack])),
@@ -295,6 +315,9 @@ def render_spatial(m):
              f"{pm / cm:.1f}× | {_mark(pm / cm >= TARGET_SINGLE6)} |")
     L.append(f"| peer median per call / csynth per spec in a stack of {S:,} | ≥ {TARGET_STACK6:.0f}× | {pm:.1f} ms / "
              f"{per:.3f} ms = {pm / per:.0f}× | {_mark(pm / per >= TARGET_STACK6)} |")
+    few = 1e3 * min(m["few_times"]) / S
+    L.append(f"| (reported) the same, both with `samples: {FEW_SAMPLES}` instead of 64: peer median / csynth per spec "
+             f"in the stack | – | {pm:.1f} ms / {few:.3f} ms = {pm / few:.0f}× ({m['few_ok']}/{S} realized) | |")
     L.append(f"| csynth success, single calls | – | {m['single_ok']}/{n} = {100 * m['single_ok'] / n:.1f} % | |")
     L.append(f"| csynth success, stack | – | {m['stack_ok']}/{S} = {100 * m['stack_ok'] / S:.1f} % | |")
     L.append(f"| peer success (up to {RESTARTS} starts) | – | {m['peer_ok']}/{n} = {100 * m['peer_ok'] / n:.1f} % | |")
@@ -304,7 +327,8 @@ def render_spatial(m):
     peer_p95 = 1e3 * float(np.percentile(m["peer_s"], 95))
     L.append(f"Peer: median {pm:.1f} ms, p95 {peer_p95:.1f} ms per call, median {statistics.median(m['peer_nfev']):.0f} "
              f"function evaluations, {sum(s > 1 for s in m['peer_starts'])} of {n} specs needed more than one start. "
-             f"csynth single call: median {cm:.2f} ms, p95 {1e3 * float(np.percentile(m['single_s'], 95)):.2f} ms; "
+             f"csynth single call: median {cm:.2f} ms, p95 {1e3 * float(np.percentile(m['single_s'], 95)):.2f} ms "
+             f"(`synthesize6` alone on the validated target: median {1e3 * statistics.median(m['engine_s']):.2f} ms); "
              f"stack: {', '.join(f'{t:.2f}' for t in m['stack_times'])} s for {S:,} specs.")
     L.append("")
     return L
