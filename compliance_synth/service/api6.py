@@ -4,9 +4,10 @@
 spec's own model), the sampler of :mod:`compliance_synth.spatial.synthesis6`, and its designs as
 :class:`~compliance_synth.spatial.result6.SpatialResult` / ``SpatialStack``.
 
-A stack ``(..., 6, 6)`` goes through the stacked sampler (every element seeded ``seed + i`` in C
-order, or by an int array of the leading shape), reporting per element (``ok``, ``messages``)
-instead of raising.  The planar options (``construction``, ``workspace``, ``min_clearance``,
+A stack ``(..., 6, 6)`` goes through the stacked sampler
+(:func:`compliance_synth.spatial.stack6.synthesize6_stack`, one numpy pass; every element seeded
+``seed + i`` in C order, or by an int array of the leading shape, and its design the single call's
+bit for bit), reporting per element (``ok``, ``messages``) instead of raising.  The planar options (``construction``, ``workspace``, ``min_clearance``,
 ``avoid_crossings``, ``options=``) are refused for 6×6 targets, naming the argument.
 """
 from __future__ import annotations
@@ -17,6 +18,7 @@ import numpy as np
 
 from compliance_synth.errors import CsynthError, NoMechanismError, SpecError, guarded
 from compliance_synth.spatial.result6 import SpatialResult, SpatialStack
+from compliance_synth.spatial.stack6 import synthesize6_stack
 from compliance_synth.spatial.synthesis6 import DEFAULT_COMPONENTS6, synthesize6
 from compliance_synth.spatial.target6 import target6
 
@@ -136,28 +138,15 @@ def _seeds(seed, lead):
 
 
 def _stack(kind, matrices, form, rank, seeds, keywords):
-    """Every element of a stack through the sampler, one failure never aborting the others."""
+    """Every element of a stack through the stacked sampler (:func:`stack6.synthesize6_stack`: one
+    pass; each element the single call's design bit for bit), one failure never aborting the others."""
     lead = matrices.shape[:-2]
-    flat = matrices.reshape((-1, 6, 6))
-    size = flat.shape[0]
-    elements, errors = [None] * size, [None] * size
-    degeneracy, epsilon, screws = np.full(size, np.nan), np.full(size, np.nan), np.zeros(size, dtype=np.int64)
-    for i in range(size):
-        try:
-            target = target6(flat[i], form, rank)
-            result = synthesize6(target, kind, seed=int(seeds[i]), **keywords)
-        except SpecError as exc:
-            if exc.field in API_KEYWORDS6:
-                raise  # an argument's error: common to every element
-            errors[i] = exc
-            continue
-        except CsynthError as exc:
-            errors[i] = exc
-            continue
-        d = result.designs[0]
-        elements[i], degeneracy[i], epsilon[i], screws[i] = d.elements, d.degeneracy, d.epsilon, result.screws
-    return _packed(kind, matrices, form, rank, elements, errors, degeneracy, epsilon, seeds, screws, lead,
-                   keywords["components"], ())
+    made = synthesize6_stack(matrices.reshape((-1, 6, 6)), form, kind, seeds, rank=rank, **keywords)
+    size = made.ok.shape[0]
+    elements = [made.elements(i) if made.ok[i] else None for i in range(size)]
+    screws = np.where(made.ok, made.screws, 0)
+    return _packed(kind, matrices, form, rank, elements, list(made.errors), made.degeneracy, made.epsilon, seeds,
+                   screws, lead, keywords["components"], ())
 
 
 def _designs_stack(kind, given, form, rank, made, designs, components, fixed):
