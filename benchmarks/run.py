@@ -12,7 +12,8 @@ Measured, on seeded populations of the supported envelope (``tests/population.py
   each next to its target with a pass/fail mark.
 
 Options: ``--per-class N`` (default 100), ``--batch N`` (default 1000), ``--batch-svg N``
-(default 1000), ``--stack N`` (default 20000), ``--out PATH`` (default BENCHMARKS.md).
+(default 1000), ``--stack N`` (default 20000), ``--out PATH`` (default BENCHMARKS.md),
+``--only suspensions`` (rerun only ``benchmarks/suspension_workspace.py``'s section; a full run keeps it).
 """
 from __future__ import annotations
 
@@ -41,6 +42,7 @@ from judge import judge  # noqa: E402
 from peer import SOLVER_OPTIONS, peer_parallel, peer_serial  # noqa: E402
 from single_call_floor import floor_ms  # noqa: E402
 from startup import FLOOR_DEPS, FLOOR_SVG, FLOORS, keep_section  # noqa: E402
+import suspension_workspace  # noqa: E402
 import population as _population  # noqa: E402
 
 # The envelope's classes (tests/population.py CLASSES) and, where the test population defines
@@ -731,7 +733,11 @@ def main(argv=None):
     ap.add_argument("--components", type=int, default=100, help="specs per (kind, n) for the table by n")
     ap.add_argument("--out", type=Path, default=ROOT / "BENCHMARKS.md")
     ap.add_argument("--json", type=Path, default=None, help="also dump the raw numbers as JSON")
+    ap.add_argument("--only", choices=["suspensions"], help="regenerate only this section of --out")
     args = ap.parse_args(argv)
+    if args.only == "suspensions":
+        suspension_workspace.main(["--write", "--out", str(args.out)])
+        return
     # Byte-compile the project first, as an installed tool is (`make` does the same): on a machine
     # with PYTHONDONTWRITEBYTECODE set, every csynth process would otherwise compile its modules.
     subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "cli"), str(ROOT / "compliance_synth"),
@@ -763,7 +769,8 @@ def main(argv=None):
     total = time.perf_counter() - start
     info["load_end"] = os.getloadavg()[0]
     text = render(info, rows, failures, cli, batch, cand, stack, floor, args.per_class, total, components, disk)
-    args.out.write_text(keep_section(args.out.read_text() if args.out.exists() else "", text))
+    old = args.out.read_text() if args.out.exists() else ""
+    args.out.write_text(suspension_workspace.keep_section(old, keep_section(old, text)))
     if args.json:
         args.json.write_text(json.dumps({"info": info, "rows": rows, "failures": failures, "cli": cli,
                                          "batch": batch, "candidates": cand, "stack": stack, "floor": floor,

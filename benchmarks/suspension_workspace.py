@@ -54,6 +54,9 @@ from population import compliance_with  # noqa: E402
 
 BEGIN = "<!-- suspensions section: written by benchmarks/suspension_workspace.py --write, kept by benchmarks/run.py -->"
 END = "<!-- end of the suspensions section -->"
+BEFORE_LABEL = ("e823c54, the commit before the #30 work (`CSYNTH_CHECKOUT=<its checkout> python "
+                "benchmarks/suspension_workspace.py --restarts 0 --sample 0 --power 0 --json "
+                "benchmarks/suspension_workspace_before.json`)")
 RATIOS = (0.90, 0.97, 1.03, 1.10, 1.50, 2.00, 3.00)
 SHAPES = ("disk", "box1", "box3", "L")
 KINDS = ("realized", "impossible", "not found")
@@ -151,28 +154,71 @@ def search(spec, n, restarts, seed):
     w = 10.0 / spec["ell"]
 
     def outside(P):
+        """Distance of each point outside the (shrunk) workspace and its gradient (m, 2)."""
         if boxes is None:
-            return np.maximum(np.hypot(*(P - c).T) - (R - shrink), 0.0)
-        dist = np.full(len(P), np.inf)
+            r = P - c
+            dist = np.hypot(*r.T)
+            grad = r / np.maximum(dist, 1e-300)[:, None]
+            out = dist - (R - shrink)
+            return np.maximum(out, 0.0), grad * (out > 0)[:, None]
+        best, grad = np.full(len(P), np.inf), np.zeros_like(P)
         for lo, hi in boxes:
-            q = np.maximum(np.maximum(lo - P, P - hi), 0.0)
-            dist = np.minimum(dist, np.hypot(*q.T))
-        return dist
+            below, above = lo - P, P - hi
+            q = np.maximum(np.maximum(below, above), 0.0)
+            dist = np.hypot(*q.T)
+            g = np.where(above >= below, 1.0, -1.0) * q / np.maximum(dist, 1e-300)[:, None]
+            take = dist < best
+            best = np.where(take, dist, best)
+            grad = np.where(take[:, None], g, grad)
+        return best, grad * (best > 0)[:, None]
 
     def unpack(x):
         return x[:4 * n].reshape(n, 2, 2), np.exp(x[4 * n:])
 
-    def residual(x):
+    def parts(x):
         A, k = unpack(x)
-        d = A[:, 1] - A[:, 0]
+        a, d = A[:, 0], A[:, 1] - A[:, 0]
         ln = np.hypot(*d.T)
         u = d / np.maximum(ln, 1e-300)[:, None]
-        W = np.column_stack([u, A[:, 0, 0] * u[:, 1] - A[:, 0, 1] * u[:, 0]])
-        Kh = (W.T * k) @ W
-        X = Li @ (Kh - K) @ Li.T
-        return np.concatenate([X[iu], w * outside(A.reshape(-1, 2)), w * np.maximum(L * (1 + 1e-7) - ln, 0.0), pad])
+        W = np.column_stack([u, a[:, 0] * u[:, 1] - a[:, 1] * u[:, 0]])
+        return A, k, a, ln, u, W
 
     pad = np.zeros(2 * n)  # MINPACK's LM needs as many residuals as unknowns (5n)
+    LKL = Li @ K @ Li.T
+
+    def residual(x):
+        A, k, a, ln, u, W = parts(x)
+        V = W @ Li.T
+        X = (V.T * k) @ V - LKL
+        return np.concatenate([X[iu], w * outside(A.reshape(-1, 2))[0], w * np.maximum(L * (1 + 1e-7) - ln, 0.0), pad])
+
+    def jacobian(x):
+        A, k, a, ln, u, W = parts(x)
+        V = W @ Li.T  # (n, 3): v_i = Li w_i
+        J = np.zeros((6 + 2 * n + n + 2 * n, 5 * n))
+        P = np.eye(2)[None] - u[:, :, None] * u[:, None, :]  # (n, 2, 2)
+        dud = P / ln[:, None, None]  # du/d(b − a)
+        for i in range(n):
+            # dw/dθ for θ = a_x, a_y, b_x, b_y: (4, 3)
+            du = np.concatenate([-dud[i].T, dud[i].T])  # row j: du/dθ_j
+            dm = a[i, 0] * du[:, 1] - a[i, 1] * du[:, 0]
+            dm[0] += u[i, 1]
+            dm[1] -= u[i, 0]
+            dW = np.column_stack([du, dm])
+            dV = dW @ Li.T  # (4, 3)
+            for j in range(4):
+                M = k[i] * (np.outer(V[i], dV[j]) + np.outer(dV[j], V[i]))
+                J[:6, 4 * i + j] = M[iu]
+            J[:6, 4 * n + i] = (k[i] * np.outer(V[i], V[i]))[iu]
+        _, g = outside(A.reshape(-1, 2))
+        for p in range(2 * n):  # point p is A[p // 2, p % 2]: columns 2p, 2p + 1
+            J[6 + p, 2 * p:2 * p + 2] = w * g[p]
+        short = (L * (1 + 1e-7) - ln) > 0
+        for i in range(n):
+            if short[i]:
+                J[6 + 2 * n + i, 4 * i:4 * i + 2] = w * u[i]
+                J[6 + 2 * n + i, 4 * i + 2:4 * i + 4] = -w * u[i]
+        return J
 
     rng = np.random.default_rng(seed)
     lo_bb, hi_bb = c - R, c + R
@@ -185,7 +231,7 @@ def search(spec, n, restarts, seed):
                 pts.append(p)
         x0 = np.concatenate([np.ravel(pts), np.log(trB / n) + rng.normal(0, 0.5, n)])
         try:
-            sol = least_squares(residual, x0, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=60 * (5 * n + 1))
+            sol = least_squares(residual, x0, jac=jacobian, method="lm", xtol=1e-15, ftol=1e-15, gtol=1e-15, max_nfev=300)
         except Exception:  # noqa: BLE001
             continue
         A, k = unpack(sol.x)
@@ -260,6 +306,49 @@ def search_summary(cells):
     return contra, checked, found, nf, again, ok, wrong
 
 
+def load_cells(path):
+    import json
+    return {tuple(k): v for k, v in json.loads(Path(path).read_text())}
+
+
+def render(cells, shapes, ns, ratios, count, restarts, sample, power, seconds, before=None, before_label=""):
+    """The section's Markdown (between BEGIN and END)."""
+    contra, checked, found, nf, again, ok, wrong = search_summary(cells)
+    L = ["## Suspensions in tight workspaces", "",
+         f"Measured by `python benchmarks/suspension_workspace.py --count {count} --ns {' '.join(map(str, ns))} "
+         f"--restarts {restarts} --sample {sample} --power {power} --write` ({seconds:.0f} s; "
+         "`benchmarks/run.py --only suspensions` reruns it, a full run keeps the section). "
+         f"{count} seeded targets per cell (`tests/population.py`: κ up to 1e2, random frames and units; cell "
+         "seeds `[shape, n, 100 t]`, csynth's `seed=` drawn from them), `synthesize_parallel(K, components=n, "
+         "workspace=…, seed=…)`, the default `min_spring_length` L = ℓ/4. Each workspace is about a centre `c` "
+         "0.5 ℓ from the stiffness centre (random direction); its size is the tightness t times "
+         "R_bound = √(L²/4 + (κ_c + δ⊥ᵀBδ⊥)/tr B), the necessary radius of a disk about `c` "
+         "(`options.suspension_radius_needed`): a disk of radius t·R_bound; a square and a 3:1 box whose "
+         "half-diagonal, and an L-shaped hexagon (the square less a quarter) whose farthest vertex from `c`, "
+         "is t·R_bound — below t = 1 each lies inside a disk no suspension fits.", "",
+         "Cells: realized / impossible / not found"
+         + (f", before → after (before: {before_label}, the same targets and seeds)" if before else "")
+         + ". Realized: every attachment point inside, every spring at least L long, `verify`'s ε ≤ τ; "
+         "impossible: `NoMechanismError` saying impossible; not found: any other `NoMechanismError`.", "",
+         table(cells, shapes, ns, ratios, before), "",
+         f"Independent search (`scipy.optimize.least_squares`, {restarts} seeded restarts: the 2n attachment "
+         "points and n log-stiffnesses, the whitened error and hinge penalties keeping the points inside and "
+         "the springs at least L long; a result counts only when judged as csynth's are):", "",
+         f"- on every spec csynth called impossible: **{contra} contradictions** of {checked} "
+         "(the search realized none of them);",
+         f"- on up to {sample} not-found specs per cell: realized {found} of {nf} (what csynth misses; the rest "
+         "may be infeasible or beyond the search);",
+         f"- its power, on up to {power} realized spec(s) per cell: it realized {again} of {ok}."]
+    if wrong:
+        L.append(f"- csynth results judged not realized or outside: {wrong}.")
+    missed = [(k, c) for k, c in cells.items() if c["nf_found"]]
+    if missed:
+        L += ["", "Cells where the search realized specs csynth did not find: "
+              + ", ".join(f"{k[0]} n = {k[1]} t = {k[2]:.2f} ({c['nf_found']}/{c['nf_checked']})" for k, c in missed)
+              + "."]
+    return "\n".join(L)
+
+
 def write_section(path, body):
     text = path.read_text(encoding="utf-8")
     section = f"{BEGIN}\n{body.strip()}\n{END}"
@@ -283,10 +372,15 @@ def main(argv=None):
     ap.add_argument("--ns", type=int, nargs="+", default=[3, 5, 8])
     ap.add_argument("--shapes", nargs="+", default=list(SHAPES), choices=SHAPES)
     ap.add_argument("--ratios", type=float, nargs="+", default=list(RATIOS))
-    ap.add_argument("--restarts", type=int, default=6)
-    ap.add_argument("--sample", type=int, default=3, help="not-found specs per cell given to the search")
-    ap.add_argument("--power", type=int, default=1, help="realized specs per cell given to the search")
+    ap.add_argument("--restarts", type=int, default=8)
+    ap.add_argument("--sample", type=int, default=10, help="not-found specs per cell given to the search")
+    ap.add_argument("--power", type=int, default=2, help="realized specs per cell given to the search")
     ap.add_argument("--json", type=Path, help="dump the cells as JSON")
+    ap.add_argument("--before", type=Path, default=HERE / "suspension_workspace_before.json",
+                    help="cells measured on the checkout before (JSON of --json), shown beside")
+    ap.add_argument("--before-label", default=BEFORE_LABEL)
+    ap.add_argument("--write", action="store_true", help="write the section into BENCHMARKS.md")
+    ap.add_argument("--out", type=Path, default=HERE.parent / "BENCHMARKS.md")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
     cells = measure(args.count, args.ns, args.shapes, args.ratios, args.restarts, args.sample, args.power)
@@ -297,6 +391,10 @@ def main(argv=None):
     if args.json:
         import json
         args.json.write_text(json.dumps([[list(k), v] for k, v in cells.items()], indent=0))
+    if args.write:
+        before = load_cells(args.before) if args.before and args.before.exists() else None
+        write_section(args.out, render(cells, args.shapes, args.ns, args.ratios, args.count, args.restarts,
+                                       args.sample, args.power, time.perf_counter() - t0, before, args.before_label))
 
 
 if __name__ == "__main__":
