@@ -28,7 +28,7 @@ import numpy as np
 
 from compliance_synth.numerics.linalg3 import cholesky3, lower_inverse3, matvec
 
-__all__ = ["circle_chains"]
+__all__ = ["circle_chains", "tangent_suspensions"]
 
 
 def circle_chains(p0, D, c_phi, centre, n, rng, count, radius=None):
@@ -104,6 +104,72 @@ def circle_chains(p0, D, c_phi, centre, n, rng, count, radius=None):
             radial, weights = _on_unit_circle(M, n, rng)
         offsets = rho * radial - g  # p − p₀ = (p − c) − (p₀ − c)
     return offsets, radial, weights, rho
+
+
+def tangent_suspensions(centre, D, c_phi, disk_centre, n, rng, count):
+    """``count`` suspensions of ``n`` line springs tangent to the circle of radius
+    ``ρ = √(κ_c' / tr B)`` about ``disk_centre`` realizing the stiffness with centre ``centre``
+    (translational compliance block ``D``, rotational ``c_φ`` there): the dual of :func:`circle_chains`.
+
+    About the disk's centre ``c`` the target is ``K_c = [[B, Bδ'], [δ'ᵀB, κ_c']]`` (``B = D⁻¹``,
+    ``δ' = (δ_y, −δ_x)``, ``δ = c − p₀``, ``κ_c' = 1/c_φ + δ'ᵀBδ'``).  Read as a compliance, ``K_c`` is a
+    chain's: ``K_c = Σ cᵢ tᵢtᵢᵀ`` with ``tᵢ = (y, −x, 1)`` for joints at ``(x, y)`` about ``c``, and the
+    joints of :func:`circle_chains` lie on the circle of radius ``1/ρ`` (R_min of ``K_c`` about ``c``:
+    ``ρ'² = tr B / κ_c'``).  Each such ``tᵢ`` is the wrench of the line of direction ``(y, −x)/|p|`` at
+    distance ``1/|p| = ρ`` from ``c`` (stiffness ``cᵢ|p|²``).  So every positive definite target is
+    realized by springs whose lines touch that circle, each crossing a disk of radius ``R`` about
+    ``c`` over ``2√(R² − ρ²)``: at least ``L`` exactly when ``R ≥ √(L²/4 + ρ²)``, the necessary radius
+    of :func:`~compliance_synth.design.options.suspension_radius_needed`, which is therefore exact.
+    Six springs: :func:`circle_chains`' sixth joint inside maps to a line farther than ``ρ``
+    (judged as any candidate).
+
+    Parameters
+    ----------
+    centre : array_like, shape (2,)
+        The stiffness centre ``p₀``, length units.
+    D : array_like, shape (2, 2)
+    c_phi : float
+    disk_centre : array_like, shape (2,)
+    n : int
+        Springs, 3 to 8.
+    rng : numpy.random.Generator
+    count : int
+
+    Returns
+    -------
+    wrenches : ndarray, shape (count, n, 3)
+        In the given frame, ``(u_x, u_y, moment about the origin)`` with ``|u| = 1`` (non-finite for
+        a draw that failed).
+    values : ndarray, shape (count, n)
+        The stiffnesses: ``K = Σ kᵢ wᵢwᵢᵀ``.
+
+    Examples
+    --------
+    >>> W, k = tangent_suspensions((0.0, 0.0), np.eye(2), 0.5, (0.3, 0.0), 3, np.random.default_rng(0), 2)
+    >>> K = np.einsum("cn,cni,cnj->cij", k, W, W)
+    >>> bool(np.allclose(K, np.diag([1.0, 1.0, 2.0]), atol=1e-13))
+    True
+    """
+    D = np.asarray(D, float)
+    det = D[0, 0] * D[1, 1] - D[0, 1] * D[1, 0]
+    B = np.array([[D[1, 1], -D[0, 1]], [-D[1, 0], D[0, 0]]]) / det
+    B = 0.5 * (B + B.T)
+    cx, cy = float(disk_centre[0]), float(disk_centre[1])
+    dx, dy = cx - float(centre[0]), cy - float(centre[1])
+    b = np.array([B[0, 0] * dy - B[0, 1] * dx, B[1, 0] * dy - B[1, 1] * dx])  # B δ'
+    k33 = 1.0 / float(c_phi) + dy * b[0] - dx * b[1]  # κ_c' = 1/c_φ + δ'ᵀBδ'
+    # K_c as a compliance: its centre q with (q_y, −q_x) = b / κ_c', its block B − b bᵀ/κ_c'
+    q = np.array([-b[1], b[0]]) / k33
+    Dq = B - b[:, None] * b[None, :] / k33
+    d, _, w, rho = circle_chains(q, Dq, k33, (0.0, 0.0), n, rng, count, None if n != 6 else 2.0 * np.sqrt(
+        (Dq[0, 0] + Dq[1, 1]) / k33 + q[0] * q[0] + q[1] * q[1]))
+    with np.errstate(all="ignore"):
+        p = d + q  # the joints about c
+        r = np.sqrt(p[..., 0] * p[..., 0] + p[..., 1] * p[..., 1])
+        ux, uy, m = p[..., 1] / r, -p[..., 0] / r, 1.0 / r  # the unit wrench, moment about c
+        W = np.stack([ux, uy, m - cy * ux + cx * uy], axis=-1)  # moment about the origin
+        values = k33 * w * r * r
+    return W, values
 
 
 def _on_unit_circle(M, n, rng):

@@ -13,7 +13,7 @@ import numpy as np
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL
 from compliance_synth.design.options import disk_radius_needed
 from compliance_synth.errors import NoMechanismError
-from compliance_synth.geometry.circle import circle_chains
+from compliance_synth.geometry.circle import circle_chains, tangent_suspensions
 from compliance_synth.geometry import moment_sites
 from compliance_synth.numerics.linalg3 import cholesky3, matvec, solve_lower3
 from compliance_synth.synthesis import objectives, sampler
@@ -173,6 +173,11 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
             found, constructed[s] = on_circle(judge, s, n, Mn[s], components, selection.workspace, rngs[s],
                                               int(ranks[s]))
             keep(s, found)
+    if kind is PARALLEL and k == 0 and _is_disk(selection.workspace):  # lines touching one circle
+        for s in np.nonzero(pending & np.isnan(chosen).all(axis=(-1, -2)))[0]:
+            found, constructed[s] = on_tangent_circle(judge, s, n, components, selection.workspace, rngs[s],
+                                                      int(ranks[s]))
+            keep(s, found)
     site_lp = np.zeros(S, int)  # polygons: 1 where the site LP found a measure, −1 where it found none
     if kind is SERIAL and k == 0 and _is_polygon(selection.workspace):
         for s in np.nonzero(pending & np.isnan(chosen).all(axis=(-1, -2)))[0]:
@@ -227,6 +232,27 @@ def on_circle(judge, s, n, Mn, components, workspace, rng, rank):
                                   workspace.radius)
         count += size
         found = _judged_chains(judge, s, n, Mn, d, w, rank)
+        if found is not None:
+            return found, count
+    return None, count
+
+
+def on_tangent_circle(judge, s, n, components, workspace, rng, rank):
+    """Suspensions of spec ``s`` (parallel, no fixed springs, a disk workspace) whose lines touch the
+    circle about the disk's centre that every realization's stiffness-weighted lines average
+    (:func:`circle.tangent_suspensions`: exact realizations, every stiffness positive, each line
+    crossing a disk of at least the necessary radius over at least the minimum spring length), judged
+    as drawn candidates are; batches of :data:`CIRCLE_BATCHES`.  Returns ``(found, count)`` as
+    :func:`on_circle`."""
+
+    count = 0
+    A = PARALLEL.element_map(n.take(np.array([s])))[0]
+    for size in CIRCLE_BATCHES:
+        W, k = tangent_suspensions(n.centre[s], n.D[s], float(n.c_phi[s]), workspace.centre, components, rng, size)
+        count += size
+        E = np.einsum("ij,cnj->cni", A, W)[None]
+        v = (k / np.sum(k * np.sum(E[0] * E[0], axis=-1), axis=-1, keepdims=True))[None]
+        found = _judged_elements(judge, s, E, v, rank)
         if found is not None:
             return found, count
     return None, count
@@ -297,6 +323,12 @@ def _judged_chains(judge, s, n, Mn, d, w, rank):
     E[0, ..., 1] = A[1, 0] * d[..., 1] - A[1, 1] * d[..., 0]
     E[0, ..., 2] = 1.0
     v = (w * Mn[2, 2])[None]
+    return _judged_elements(judge, s, E, v, rank)
+
+
+def _judged_elements(judge, s, E, v, rank):
+    """The best acceptable of constructed whitened elements ``E`` ``(1, size, m, 3)`` with values ``v``
+    ``(1, size, m)`` (``Mn = Σ v e eᵀ``) of spec ``s``, judged as drawn candidates are, or None."""
     good = np.all(np.isfinite(E), axis=(-1, -2)) & np.all(np.isfinite(v), axis=-1)
     E = np.where(good[..., None, None], E, np.nan)
     v = np.where(good[..., None], v, np.nan)
