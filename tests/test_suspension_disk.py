@@ -11,7 +11,7 @@ import compliance_synth as cs
 from compliance_synth.behaviour.frames import normalization
 from compliance_synth.design.options import suspension_radius_needed
 from compliance_synth.geometry.circle import tangent_suspensions
-from compliance_synth.geometry.workspace import disk
+from compliance_synth.geometry.workspace import box, disk
 from compliance_synth.verification import verify
 from population import compliance_with
 
@@ -69,3 +69,48 @@ def test_below_the_bound_stays_impossible():
         K, nz, c, R, ell = _spec(rng, 0.97)
         with pytest.raises(cs.NoMechanismError, match="impossible: no parallel suspension fits this disk"):
             cs.synthesize_parallel(K, components=5, workspace=disk(c, R), seed=s)
+
+
+def _box_about(c, r, aspect):
+    h = r * np.array([aspect, 1.0]) / np.hypot(aspect, 1.0)
+    return box(c - h, c + h)
+
+
+@pytest.mark.parametrize("aspect", [1.0, 3.0])
+def test_a_box_inside_an_impossible_disk_is_impossible(aspect):
+    """A box whose half-diagonal is below the bound about its centre is exit 3 impossible naming the
+    disk; one twice as large is realized (5 seeded targets each)."""
+    rng = np.random.default_rng(int(10 * aspect))
+    for s in range(5):
+        K, nz, c, R, ell = _spec(rng, 0.97)
+        with pytest.raises(cs.NoMechanismError, match="impossible: no parallel suspension fits this workspace"):
+            cs.synthesize_parallel(K, components=4, workspace=_box_about(c, R, aspect), seed=s)
+        r = cs.synthesize_parallel(K, components=4, workspace=_box_about(c, 3.0 * R, aspect), seed=s)
+        assert np.all(np.isfinite(np.asarray(r.attachments, float)))
+
+
+def test_the_polygon_certificate_never_refuses_a_realized_suspension():
+    """Sound: the bounding box of the attachment points of 60 synthesized suspensions (3 to 8
+    springs, no workspace; those with every spring at least ℓ/4 long, the default minimum) and an
+    L-shaped polygon around it are never called impossible."""
+    from compliance_synth.geometry.workspace import polygon
+
+    rng = np.random.default_rng(61)
+    checked = 0
+    for j in range(60):
+        K, nz, c, R, ell = _spec(rng, 2.0)
+        n = 3 + j % 6
+        r = cs.synthesize_parallel(K, components=n, seed=j)
+        A = np.asarray(r.attachments, float)
+        if np.min(np.hypot(*(A[:, 1] - A[:, 0]).T)) < ell / 4:
+            continue
+        lo, hi = A.reshape(-1, 2).min(0), A.reshape(-1, 2).max(0)
+        w, h = hi - lo
+        for ws in (box(lo, hi), polygon([lo, [hi[0] + w, lo[1]], [hi[0] + w, hi[1]], hi, [hi[0], hi[1] + h],
+                                         [lo[0], hi[1] + h]])):
+            checked += 1
+            try:
+                cs.synthesize_parallel(K, components=n, workspace=ws, seed=j)
+            except cs.NoMechanismError as exc:
+                assert "impossible" not in str(exc).split(";")[0], str(exc)
+    assert checked >= 40

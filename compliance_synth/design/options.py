@@ -586,6 +586,10 @@ def _springs_in_workspace(s, workspace, longest, min_spring_length, n, fixed_nam
         length = float(least_spring_length(min_spring_length, n.ell[s]))
         error = _disk_too_small_for_springs(workspace, n.centre[s], n.D[s], float(n.c_phi[s]), float(n.ell[s]),
                                             length, tau)
+    if error is None and workspace.kind == "polygon":
+        length = float(least_spring_length(min_spring_length, n.ell[s]))
+        error = _polygon_in_too_small_a_disk(workspace, n.centre[s], n.D[s], float(n.c_phi[s]), float(n.ell[s]),
+                                             length, tau)
     return error
 
 
@@ -630,6 +634,33 @@ def _disk_too_small_for_springs(disk, centre, D, c_phi, ell, length, tau):
         f"target; together they need a radius of at least {need:.6g} [{need / ell:.4g} ℓ, ℓ = {ell:.6g}], and it is "
         f"{R:.6g} [{R / ell:.4g} ℓ] (docs/definitions.md, \"Workspace certificates\"); enlarge it to at least "
         f"{need:.6g}, or shorten min_spring_length", "workspace")
+
+
+def _polygon_in_too_small_a_disk(ws, centre, D, c_phi, ell, length, tau):
+    """Exit 3 when a polygon lies inside a disk no suspension fits: the disk about ``c`` through its
+    farthest vertex (which holds the polygon) short of :func:`suspension_radius_needed` about ``c``
+    by more than τ (relative), for ``c`` the bounding box's centre, the vertices' mean, the stiffness
+    centre or a point between it and the box's centre (any ``c`` gives a sound certificate)."""
+    V = np.asarray(ws.vertices, float)
+    p0 = np.asarray(centre, float)
+    mid = 0.5 * (np.min(V, axis=0) + np.max(V, axis=0))
+    best = None
+    for c in [mid, np.mean(V, axis=0)] + [p0 + f * (mid - p0) for f in (0.0, 0.25, 0.5, 0.75)]:
+        r = float(np.sqrt(np.max((V[:, 0] - c[0]) ** 2 + (V[:, 1] - c[1]) ** 2)))
+        need = suspension_radius_needed(p0, D, c_phi, c, length)
+        if r < need * (1.0 - tau) and (best is None or r / need < best[0]):
+            best = (r / need, c, r, need)
+    if best is None:
+        return None
+    _, c, r, need = best
+    return NoMechanismError(
+        f"impossible: no parallel suspension fits this workspace — it lies within {r:.6g} [{r / ell:.4g} ℓ, "
+        f"ℓ = {ell:.6g}] of ({c[0] + 0.0:.6g}, {c[1] + 0.0:.6g}), and a disk about that point needs a radius of "
+        f"at least {need:.6g} [{need / ell:.4g} ℓ] to hold a suspension (every spring's attachment points lie in "
+        f"it at least {length:.6g} apart, so its line passes within √(R² − L²/4) of the centre, while the "
+        f"stiffness-weighted mean squared distance of the lines of every realization from it is fixed by the "
+        f"target; docs/definitions.md, \"Workspace certificates\"); enlarge the workspace or shorten "
+        "min_spring_length", "workspace")
 
 
 _WORKSPACE_CHECK = {SERIAL: _joints_in_workspace, PARALLEL: _springs_in_workspace}
