@@ -106,7 +106,7 @@ def circle_chains(p0, D, c_phi, centre, n, rng, count, radius=None):
     return offsets, radial, weights, rho
 
 
-def tangent_suspensions(centre, D, c_phi, disk_centre, n, rng, count):
+def tangent_suspensions(centre, D, c_phi, disk_centre, n, rng, count, radius=None, length=None):
     """``count`` suspensions of ``n`` line springs tangent to the circle of radius
     ``ρ = √(κ_c' / tr B)`` about ``disk_centre`` realizing the stiffness with centre ``centre``
     (translational compliance block ``D``, rotational ``c_φ`` there): the dual of :func:`circle_chains`.
@@ -120,8 +120,12 @@ def tangent_suspensions(centre, D, c_phi, disk_centre, n, rng, count):
     realized by springs whose lines touch that circle, each crossing a disk of radius ``R`` about
     ``c`` over ``2√(R² − ρ²)``: at least ``L`` exactly when ``R ≥ √(L²/4 + ρ²)``, the necessary radius
     of :func:`~compliance_synth.design.options.suspension_radius_needed`, which is therefore exact.
-    Six springs: :func:`circle_chains`' sixth joint inside maps to a line farther than ``ρ``
-    (judged as any candidate).
+
+    Six lines touching one circle leave their ``wᵢwᵢᵀ`` dependent (the values undetermined), so six
+    springs put a seeded one at distance ``d < ρ`` from ``c`` (direction and ``d/ρ`` uniform in
+    ``[0, 0.9)``) with stiffness ``ε`` at most half its Christoffel bound and small enough that the
+    rest touches the circle of radius ``ρ'' = √((κ_c' − εd²)/(tr B − ε))`` with ``ρ''² ≤ (ρ² + h²)/2``,
+    ``h² = R² − L²/4``: it needs ``radius`` and ``length`` with ``R`` above the bound (else NaN).
 
     Parameters
     ----------
@@ -134,6 +138,8 @@ def tangent_suspensions(centre, D, c_phi, disk_centre, n, rng, count):
         Springs, 3 to 8.
     rng : numpy.random.Generator
     count : int
+    radius, length : float, optional
+        The disk's radius ``R`` and the minimum spring length ``L`` (six springs).
 
     Returns
     -------
@@ -158,18 +164,53 @@ def tangent_suspensions(centre, D, c_phi, disk_centre, n, rng, count):
     dx, dy = cx - float(centre[0]), cy - float(centre[1])
     b = np.array([B[0, 0] * dy - B[0, 1] * dx, B[1, 0] * dy - B[1, 1] * dx])  # B δ'
     k33 = 1.0 / float(c_phi) + dy * b[0] - dx * b[1]  # κ_c' = 1/c_φ + δ'ᵀBδ'
-    # K_c as a compliance: its centre q with (q_y, −q_x) = b / κ_c', its block B − b bᵀ/κ_c'
+    if n != 6:
+        W, values = _touching(B, b, k33, n, rng, count)
+        return _about_origin(W, cx, cy), values
+    groups = 8
+    per = -(-count // groups)
+    W, values = np.full((groups * per, 6, 3), np.nan), np.full((groups * per, 6), np.nan)
+    h2 = np.nan if radius is None or length is None else float(radius) ** 2 - 0.25 * float(length) ** 2
+    trB = B[0, 0] + B[1, 1]
+    sigma = 0.5 * (k33 / trB + h2)
+    Kc = np.array([[B[0, 0], B[0, 1], b[0]], [B[1, 0], B[1, 1], b[1]], [b[0], b[1], k33]])
+    Li = lower_inverse3(cholesky3(Kc))
+    with np.errstate(all="ignore"):
+        for g in range(groups):
+            u = rng.standard_normal(2)
+            u = u / np.sqrt(u[0] * u[0] + u[1] * u[1])
+            d = 0.9 * rng.random() * np.sqrt(k33 / trB)
+            w0 = np.array([u[0], u[1], d])
+            y = matvec(Li, w0)
+            eps = min(0.5 / float(np.sum(y * y)), (sigma * trB - k33) / (sigma - d * d))
+            if not eps > 0:
+                continue
+            B1 = B - eps * u[:, None] * u[None, :]
+            Wg, vg = _touching(B1, b - eps * d * u, k33 - eps * d * d, 5, rng, per)
+            W[g * per:(g + 1) * per, 0] = w0
+            values[g * per:(g + 1) * per, 0] = eps
+            W[g * per:(g + 1) * per, 1:] = Wg
+            values[g * per:(g + 1) * per, 1:] = vg
+    return _about_origin(W[:count], cx, cy), values[:count]
+
+
+def _touching(B, b, k33, n, rng, count):
+    """Lines touching the circle of radius √(κ/tr B) about ``c`` realizing ``[[B, b], [bᵀ, κ]]`` (moments
+    about ``c``): ``(wrenches (count, n, 3) about c, stiffnesses (count, n))``."""
+    # K_c as a compliance: its centre q with (q_y, −q_x) = b / κ, its block B − b bᵀ/κ
     q = np.array([-b[1], b[0]]) / k33
     Dq = B - b[:, None] * b[None, :] / k33
-    d, _, w, rho = circle_chains(q, Dq, k33, (0.0, 0.0), n, rng, count, None if n != 6 else 2.0 * np.sqrt(
-        (Dq[0, 0] + Dq[1, 1]) / k33 + q[0] * q[0] + q[1] * q[1]))
+    d, _, w, _ = circle_chains(q, Dq, k33, (0.0, 0.0), n, rng, count)
     with np.errstate(all="ignore"):
         p = d + q  # the joints about c
         r = np.sqrt(p[..., 0] * p[..., 0] + p[..., 1] * p[..., 1])
-        ux, uy, m = p[..., 1] / r, -p[..., 0] / r, 1.0 / r  # the unit wrench, moment about c
-        W = np.stack([ux, uy, m - cy * ux + cx * uy], axis=-1)  # moment about the origin
-        values = k33 * w * r * r
-    return W, values
+        W = np.stack([p[..., 1] / r, -p[..., 0] / r, 1.0 / r], axis=-1)  # unit wrench, moment about c
+        return W, k33 * w * r * r
+
+
+def _about_origin(W, cx, cy):
+    """Wrenches with moments about ``c`` given with moments about the origin."""
+    return np.stack([W[..., 0], W[..., 1], W[..., 2] - cy * W[..., 0] + cx * W[..., 1]], axis=-1)
 
 
 def _on_unit_circle(M, n, rng):

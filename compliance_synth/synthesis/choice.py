@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from compliance_synth.behaviour.duality import PARALLEL, SERIAL
+from compliance_synth.design.attachments import least_spring_length
 from compliance_synth.design.options import disk_radius_needed
 from compliance_synth.errors import NoMechanismError
 from compliance_synth.geometry.circle import circle_chains, tangent_suspensions
@@ -175,8 +176,8 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
             keep(s, found)
     if kind is PARALLEL and k == 0 and _is_disk(selection.workspace):  # lines touching one circle
         for s in np.nonzero(pending & np.isnan(chosen).all(axis=(-1, -2)))[0]:
-            found, constructed[s] = on_tangent_circle(judge, s, n, components, selection.workspace, rngs[s],
-                                                      int(ranks[s]))
+            found, constructed[s] = on_tangent_circle(judge, s, n, components, selection.workspace,
+                                                      selection.min_spring_length, rngs[s], int(ranks[s]))
             keep(s, found)
     site_lp = np.zeros(S, int)  # polygons: 1 where the site LP found a measure, −1 where it found none
     if kind is SERIAL and k == 0 and _is_polygon(selection.workspace):
@@ -237,7 +238,7 @@ def on_circle(judge, s, n, Mn, components, workspace, rng, rank):
     return None, count
 
 
-def on_tangent_circle(judge, s, n, components, workspace, rng, rank):
+def on_tangent_circle(judge, s, n, components, workspace, min_spring_length, rng, rank):
     """Suspensions of spec ``s`` (parallel, no fixed springs, a disk workspace) whose lines touch the
     circle about the disk's centre that every realization's stiffness-weighted lines average
     (:func:`circle.tangent_suspensions`: exact realizations, every stiffness positive, each line
@@ -247,8 +248,10 @@ def on_tangent_circle(judge, s, n, components, workspace, rng, rank):
 
     count = 0
     A = PARALLEL.element_map(n.take(np.array([s])))[0]
+    length = float(least_spring_length(min_spring_length, n.ell[s]))
     for size in CIRCLE_BATCHES:
-        W, k = tangent_suspensions(n.centre[s], n.D[s], float(n.c_phi[s]), workspace.centre, components, rng, size)
+        W, k = tangent_suspensions(n.centre[s], n.D[s], float(n.c_phi[s]), workspace.centre, components, rng, size,
+                                   workspace.radius, length)
         count += size
         E = np.einsum("ij,cnj->cni", A, W)[None]
         v = (k / np.sum(k * np.sum(E[0] * E[0], axis=-1), axis=-1, keepdims=True))[None]
