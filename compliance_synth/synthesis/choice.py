@@ -174,7 +174,7 @@ def choose_free(kind, M_w, n, fw, seeds, waived, mask, errors, selection, compon
             found, constructed[s] = on_circle(judge, s, n, Mn[s], components, selection.workspace, rngs[s],
                                               int(ranks[s]))
             keep(s, found)
-    if kind is PARALLEL and k == 0 and _is_disk(selection.workspace):  # lines touching one circle
+    if kind is PARALLEL and k == 0 and selection.workspace is not None:  # lines touching one circle
         for s in np.nonzero(pending & np.isnan(chosen).all(axis=(-1, -2)))[0]:
             found, constructed[s] = on_tangent_circle(judge, s, n, components, selection.workspace,
                                                       selection.min_spring_length, rngs[s], int(ranks[s]))
@@ -239,19 +239,26 @@ def on_circle(judge, s, n, Mn, components, workspace, rng, rank):
 
 
 def on_tangent_circle(judge, s, n, components, workspace, min_spring_length, rng, rank):
-    """Suspensions of spec ``s`` (parallel, no fixed springs, a disk workspace) whose lines touch the
-    circle about the disk's centre that every realization's stiffness-weighted lines average
-    (:func:`circle.tangent_suspensions`: exact realizations, every stiffness positive, each line
-    crossing a disk of at least the necessary radius over at least the minimum spring length), judged
-    as drawn candidates are; batches of :data:`CIRCLE_BATCHES`.  Returns ``(found, count)`` as
-    :func:`on_circle`."""
+    """Suspensions of spec ``s`` (parallel, no fixed springs, a disk or polygon workspace) whose lines
+    touch one circle (:func:`circle.tangent_suspensions`: exact realizations, every stiffness
+    positive): about a disk's centre, where each line crosses a disk of at least the necessary radius
+    over at least the minimum spring length (batches of :data:`CIRCLE_BATCHES`); about a polygon's
+    bounding-box centre and its vertices' mean (one batch each), where the judge keeps those whose
+    every chord fits.  Judged as drawn candidates are.  Returns ``(found, count)`` as :func:`on_circle`."""
 
     count = 0
     A = PARALLEL.element_map(n.take(np.array([s])))[0]
     length = float(least_spring_length(min_spring_length, n.ell[s]))
-    for size in CIRCLE_BATCHES:
-        W, k = tangent_suspensions(n.centre[s], n.D[s], float(n.c_phi[s]), workspace.centre, components, rng, size,
-                                   workspace.radius, length)
+    if workspace.kind == "disk":
+        tries = [(workspace.centre, workspace.radius, size) for size in CIRCLE_BATCHES]
+    else:
+        V = np.asarray(workspace.vertices, float)
+        tries = []
+        for c in (0.5 * (np.min(V, axis=0) + np.max(V, axis=0)), np.mean(V, axis=0)):
+            tries.append((c, float(np.sqrt(np.max((V[:, 0] - c[0]) ** 2 + (V[:, 1] - c[1]) ** 2))),
+                          CIRCLE_BATCHES[0]))
+    for c, radius, size in tries:
+        W, k = tangent_suspensions(n.centre[s], n.D[s], float(n.c_phi[s]), c, components, rng, size, radius, length)
         count += size
         E = np.einsum("ij,cnj->cni", A, W)[None]
         v = (k / np.sum(k * np.sum(E[0] * E[0], axis=-1), axis=-1, keepdims=True))[None]
