@@ -54,9 +54,15 @@ from population import compliance_with  # noqa: E402
 
 BEGIN = "<!-- suspensions section: written by benchmarks/suspension_workspace.py --write, kept by benchmarks/run.py -->"
 END = "<!-- end of the suspensions section -->"
-BEFORE_LABEL = ("e823c54, the commit before the #30 work (`CSYNTH_CHECKOUT=<its checkout> python "
-                "benchmarks/suspension_workspace.py --restarts 0 --sample 0 --power 0 --json "
-                "benchmarks/suspension_workspace_before.json`)")
+# Earlier measurements shown before this checkout's: label -> (JSON of --json, what was measured). Made
+# with `git worktree add --detach /tmp/x COMMIT` and `CSYNTH_CHECKOUT=/tmp/x python
+# benchmarks/suspension_workspace.py --restarts 0 --sample 0 --power 0 --json benchmarks/FILE` (the
+# "main" one with the search too, its numbers in the section's text).
+BEFORES = {
+    "before": ("suspension_workspace_before.json", "e823c54, the commit before the #30 work"),
+    "main": ("suspension_workspace_main.json", "c25aaf2, with the disk bound, before the constructions "
+             "and the polygon certificate"),
+}
 RATIOS = (0.90, 0.97, 1.03, 1.10, 1.50, 2.00, 3.00)
 SHAPES = ("disk", "box1", "box3", "L")
 KINDS = ("realized", "impossible", "not found")
@@ -276,21 +282,17 @@ SHAPE_WORDS = {"disk": "disk, radius t·R_bound", "box1": "square, half-diagonal
                "box3": "3:1 box, half-diagonal t·R_bound", "L": "L-shaped hexagon, farthest vertex t·R_bound"}
 
 
-def table(cells, shapes, ns, ratios, before=None):
+def table(cells, shapes, ns, ratios, befores=()):
     """Markdown: one row per (shape, n), one column per tightness; cells 'realized/impossible/not
-    found', with the before counts after an arrow when given."""
+    found', earlier measurements' counts first, joined by arrows (``befores``: cells dicts)."""
     L = ["| workspace | n | " + " | ".join(f"t = {r:.2f}" for r in ratios) + " |",
          "| --- | ---: |" + " ---: |" * len(ratios)]
     for shape in shapes:
         for n in ns:
             row = []
             for r in ratios:
-                c = cells[shape, n, r]
-                now = "/".join(str(c[k]) for k in KINDS)
-                if before is not None and (shape, n, r) in before:
-                    b = before[shape, n, r]
-                    now = "/".join(str(b[k]) for k in KINDS) + " → " + now
-                row.append(now)
+                parts = [b[shape, n, r] for b in befores if (shape, n, r) in b] + [cells[shape, n, r]]
+                row.append(" → ".join("/".join(str(c[k]) for k in KINDS) for c in parts))
             L.append(f"| {shape} | {n} | " + " | ".join(row) + " |")
     return "\n".join(L)
 
@@ -311,7 +313,7 @@ def load_cells(path):
     return {tuple(k): v for k, v in json.loads(Path(path).read_text())}
 
 
-def render(cells, shapes, ns, ratios, count, restarts, sample, power, seconds, before=None, before_label=""):
+def render(cells, shapes, ns, ratios, count, restarts, sample, power, seconds, befores=()):
     """The section's Markdown (between BEGIN and END)."""
     contra, checked, found, nf, again, ok, wrong = search_summary(cells)
     L = ["## Suspensions in tight workspaces", "",
@@ -327,18 +329,23 @@ def render(cells, shapes, ns, ratios, count, restarts, sample, power, seconds, b
          "half-diagonal, and an L-shaped hexagon (the square less a quarter) whose farthest vertex from `c`, "
          "is t·R_bound — below t = 1 each lies inside a disk no suspension fits.", "",
          "Cells: realized / impossible / not found"
-         + (f", before → after (before: {before_label}, the same targets and seeds)" if before else "")
+         + (", " + " → ".join(befores) + " → this checkout (the same targets and seeds; "
+            + "; ".join(f"{lab}: {what}" for lab, (what, _) in befores.items()) + ")" if befores else "")
          + ". Realized: every attachment point inside, every spring at least L long, `verify`'s ε ≤ τ; "
          "impossible: `NoMechanismError` saying impossible; not found: any other `NoMechanismError`.", "",
-         table(cells, shapes, ns, ratios, before), "",
+         table(cells, shapes, ns, ratios, [b for _, b in befores.values()]), "",
          f"Independent search (`scipy.optimize.least_squares`, {restarts} seeded restarts: the 2n attachment "
          "points and n log-stiffnesses, the whitened error and hinge penalties keeping the points inside and "
          "the springs at least L long; a result counts only when judged as csynth's are):", "",
-         f"- on every spec csynth called impossible: **{contra} contradictions** of {checked} "
-         "(the search realized none of them);",
+         f"- on every spec csynth called impossible: **{contra} contradictions** of {checked};",
          f"- on up to {sample} not-found specs per cell: realized {found} of {nf} (what csynth misses; the rest "
          "may be infeasible or beyond the search);",
          f"- its power, on up to {power} realized spec(s) per cell: it realized {again} of {ok}."]
+    for lab, (what, b) in befores.items():
+        bc, bk, bf, bn, ba, bo, _ = search_summary(b)
+        if bk or bn:
+            L.append(f"- the same search on {lab}'s outcomes: {bc} contradictions of {bk} impossible, realized {bf} "
+                     f"of its {bn} not found, {ba} of {bo} of its realized.")
     if wrong:
         L.append(f"- csynth results judged not realized or outside: {wrong}.")
     missed = [(k, c) for k, c in cells.items() if c["nf_found"]]
@@ -376,9 +383,8 @@ def main(argv=None):
     ap.add_argument("--sample", type=int, default=10, help="not-found specs per cell given to the search")
     ap.add_argument("--power", type=int, default=2, help="realized specs per cell given to the search")
     ap.add_argument("--json", type=Path, help="dump the cells as JSON")
-    ap.add_argument("--before", type=Path, default=HERE / "suspension_workspace_before.json",
-                    help="cells measured on the checkout before (JSON of --json), shown beside")
-    ap.add_argument("--before-label", default=BEFORE_LABEL)
+    ap.add_argument("--before", nargs="*", default=list(BEFORES),
+                    help="labels of BEFORES (cells measured on earlier checkouts, JSON of --json) shown first")
     ap.add_argument("--write", action="store_true", help="write the section into BENCHMARKS.md")
     ap.add_argument("--out", type=Path, default=HERE.parent / "BENCHMARKS.md")
     args = ap.parse_args(argv)
@@ -392,9 +398,9 @@ def main(argv=None):
         import json
         args.json.write_text(json.dumps([[list(k), v] for k, v in cells.items()], indent=0))
     if args.write:
-        before = load_cells(args.before) if args.before and args.before.exists() else None
+        befores = {lab: (BEFORES[lab][1], load_cells(HERE / BEFORES[lab][0])) for lab in args.before}
         write_section(args.out, render(cells, args.shapes, args.ns, args.ratios, args.count, args.restarts,
-                                       args.sample, args.power, time.perf_counter() - t0, before, args.before_label))
+                                       args.sample, args.power, time.perf_counter() - t0, befores))
 
 
 if __name__ == "__main__":
