@@ -385,11 +385,17 @@ def main(argv=None):
     ap.add_argument("--json", type=Path, help="dump the cells as JSON")
     ap.add_argument("--before", nargs="*", default=list(BEFORES),
                     help="labels of BEFORES (cells measured on earlier checkouts, JSON of --json) shown first")
+    ap.add_argument("--cells", type=Path, help="render these cells (JSON of --json, same arguments) instead of measuring")
+    ap.add_argument("--seconds", type=float, default=0.0, help="with --cells: the time the measurement took")
     ap.add_argument("--write", action="store_true", help="write the section into BENCHMARKS.md")
     ap.add_argument("--out", type=Path, default=HERE.parent / "BENCHMARKS.md")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
-    cells = measure(args.count, args.ns, args.shapes, args.ratios, args.restarts, args.sample, args.power)
+    if args.cells:  # a measurement made before (--json), rendered only
+        cells = load_cells(args.cells)
+        t0 -= args.seconds
+    else:
+        cells = measure(args.count, args.ns, args.shapes, args.ratios, args.restarts, args.sample, args.power)
     print(table(cells, args.shapes, args.ns, args.ratios))
     print("contradictions %d of %d impossible; search realized %d of %d not found, %d of %d csynth realized; "
           "wrong results %d" % search_summary(cells))
