@@ -348,6 +348,13 @@ def render(cells, shapes, ns, ratios, count, restarts, sample, power, seconds, b
                      f"of its {bn} not found, {ba} of {bo} of its realized.")
     if wrong:
         L.append(f"- csynth results judged not realized or outside: {wrong}.")
+    L += ["", "Reading: a disk is decided exactly (below R_bound impossible by the bound's proof, at or above it "
+          "the lines touching the circle of radius ρ realize the target: docs/definitions.md, \"Workspace "
+          "certificates\"); below t = 1 every workspace here lies inside a disk below its bound, which is a "
+          "certificate for boxes and polygons too. Between t = 1 and the first realized column a box or "
+          "polygon has no certificate either way: those specs stay \"not found\" (the square's inscribed disk "
+          "is t/√2 R_bound, the 3:1 box's t/√10 R_bound: many may be infeasible; the search realized none there "
+          "unless listed below). The before column ran no search (`--restarts 0`)."]
     missed = [(k, c) for k, c in cells.items() if c["nf_found"]]
     if missed:
         L += ["", "Cells where the search realized specs csynth did not find: "
