@@ -7,6 +7,10 @@ Below the bound every spec is impossible by the bound's proof: before the certif
 "not found" (exit 3, the same sentence as a feasible spec the sampler missed); above it nothing
 changed. Targets from tests/population.py (κ up to 1e2, random frames and units), seeded; the disk's
 centre 0.5 ℓ from the stiffness centre in a random direction.
+
+Superseded by benchmarks/suspension_workspace.py (disks, boxes and an L-shaped polygon, an
+independent search's verdicts, the section of BENCHMARKS.md); since the tangent construction
+(geometry.circle.tangent_suspensions) every cell at or above the bound is realized.
 """
 from __future__ import annotations
 
