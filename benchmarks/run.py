@@ -15,6 +15,7 @@ Options: ``--per-class N`` (default 100), ``--batch N`` (default 1000), ``--batc
 (default 1000), ``--stack N`` (default 20000), ``--out PATH`` (default BENCHMARKS.md),
 ``--spatial-specs N`` (100) and ``--spatial-stack N`` (1000) for the 6×6 section
 (``benchmarks/spatial.py``), ``--only spatial`` to run that section alone and rewrite it in place.
+``--only suspensions`` (rerun only ``benchmarks/suspension_workspace.py``'s section; a full run keeps it).
 """
 from __future__ import annotations
 
@@ -44,6 +45,7 @@ from peer import SOLVER_OPTIONS, peer_parallel, peer_serial  # noqa: E402
 from single_call_floor import floor_ms  # noqa: E402
 from spatial import bench_spatial, render_spatial  # noqa: E402
 from startup import FLOOR_DEPS, FLOOR_SVG, FLOORS, keep_section  # noqa: E402
+import suspension_workspace  # noqa: E402
 import population as _population  # noqa: E402
 
 # The envelope's classes (tests/population.py CLASSES) and, where the test population defines
@@ -760,9 +762,12 @@ def main(argv=None):
     ap.add_argument("--json", type=Path, default=None, help="also dump the raw numbers as JSON")
     ap.add_argument("--spatial-specs", type=int, default=100, help="6×6 specs for the single calls and the peer")
     ap.add_argument("--spatial-stack", type=int, default=1000, help="6×6 specs in the stack")
-    ap.add_argument("--only", choices=["spatial"], default=None,
+    ap.add_argument("--only", choices=["spatial", "suspensions"], default=None,
                     help="run one section and rewrite it alone in --out (the others' numbers kept)")
     args = ap.parse_args(argv)
+    if args.only == "suspensions":
+        suspension_workspace.main(["--write", "--out", str(args.out)])
+        return
     if args.only == "spatial":
         load0 = os.getloadavg()[0]
         when = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
@@ -810,7 +815,8 @@ def main(argv=None):
     info["load_end"] = os.getloadavg()[0]
     text = render(info, rows, failures, cli, batch, cand, stack, floor, args.per_class, total, components, disk,
                   spatial)
-    args.out.write_text(keep_section(args.out.read_text() if args.out.exists() else "", text))
+    old = args.out.read_text() if args.out.exists() else ""
+    args.out.write_text(suspension_workspace.keep_section(old, keep_section(old, text)))
     if args.json:
         args.json.write_text(json.dumps({"info": info, "rows": rows, "failures": failures, "cli": cli,
                                          "batch": batch, "candidates": cand, "stack": stack, "floor": floor,

@@ -28,7 +28,7 @@ import numpy as np
 
 from compliance_synth.numerics.linalg3 import cholesky3, lower_inverse3, matvec
 
-__all__ = ["circle_chains"]
+__all__ = ["circle_chains", "tangent_suspensions"]
 
 
 def circle_chains(p0, D, c_phi, centre, n, rng, count, radius=None):
@@ -104,6 +104,113 @@ def circle_chains(p0, D, c_phi, centre, n, rng, count, radius=None):
             radial, weights = _on_unit_circle(M, n, rng)
         offsets = rho * radial - g  # p − p₀ = (p − c) − (p₀ − c)
     return offsets, radial, weights, rho
+
+
+def tangent_suspensions(centre, D, c_phi, disk_centre, n, rng, count, radius=None, length=None):
+    """``count`` suspensions of ``n`` line springs tangent to the circle of radius
+    ``ρ = √(κ_c' / tr B)`` about ``disk_centre`` realizing the stiffness with centre ``centre``
+    (translational compliance block ``D``, rotational ``c_φ`` there): the dual of :func:`circle_chains`.
+
+    About the disk's centre ``c`` the target is ``K_c = [[B, Bδ'], [δ'ᵀB, κ_c']]`` (``B = D⁻¹``,
+    ``δ' = (δ_y, −δ_x)``, ``δ = c − p₀``, ``κ_c' = 1/c_φ + δ'ᵀBδ'``).  Read as a compliance, ``K_c`` is a
+    chain's: ``K_c = Σ cᵢ tᵢtᵢᵀ`` with ``tᵢ = (y, −x, 1)`` for joints at ``(x, y)`` about ``c``, and the
+    joints of :func:`circle_chains` lie on the circle of radius ``1/ρ`` (R_min of ``K_c`` about ``c``:
+    ``ρ'² = tr B / κ_c'``).  Each such ``tᵢ`` is the wrench of the line of direction ``(y, −x)/|p|`` at
+    distance ``1/|p| = ρ`` from ``c`` (stiffness ``cᵢ|p|²``).  So every positive definite target is
+    realized by springs whose lines touch that circle, each crossing a disk of radius ``R`` about
+    ``c`` over ``2√(R² − ρ²)``: at least ``L`` exactly when ``R ≥ √(L²/4 + ρ²)``, the necessary radius
+    of :func:`~compliance_synth.design.options.suspension_radius_needed`, which is therefore exact.
+
+    Six lines touching one circle leave their ``wᵢwᵢᵀ`` dependent (the values undetermined), so six
+    springs put a seeded one at distance ``d < ρ`` from ``c`` (direction and ``d/ρ`` uniform in
+    ``[0, 0.9)``) with stiffness ``ε`` at most half its Christoffel bound and small enough that the
+    rest touches the circle of radius ``ρ'' = √((κ_c' − εd²)/(tr B − ε))`` with ``ρ''² ≤ (ρ² + h²)/2``,
+    ``h² = R² − L²/4``: it needs ``radius`` and ``length`` with ``R`` above the bound (else NaN).
+
+    Parameters
+    ----------
+    centre : array_like, shape (2,)
+        The stiffness centre ``p₀``, length units.
+    D : array_like, shape (2, 2)
+    c_phi : float
+    disk_centre : array_like, shape (2,)
+    n : int
+        Springs, 3 to 8.
+    rng : numpy.random.Generator
+    count : int
+    radius, length : float, optional
+        The disk's radius ``R`` and the minimum spring length ``L`` (six springs).
+
+    Returns
+    -------
+    wrenches : ndarray, shape (count, n, 3)
+        In the given frame, ``(u_x, u_y, moment about the origin)`` with ``|u| = 1`` (non-finite for
+        a draw that failed).
+    values : ndarray, shape (count, n)
+        The stiffnesses: ``K = Σ kᵢ wᵢwᵢᵀ``.
+
+    Examples
+    --------
+    >>> W, k = tangent_suspensions((0.0, 0.0), np.eye(2), 0.5, (0.3, 0.0), 3, np.random.default_rng(0), 2)
+    >>> K = np.einsum("cn,cni,cnj->cij", k, W, W)
+    >>> bool(np.allclose(K, np.diag([1.0, 1.0, 2.0]), atol=1e-13))
+    True
+    """
+    D = np.asarray(D, float)
+    det = D[0, 0] * D[1, 1] - D[0, 1] * D[1, 0]
+    B = np.array([[D[1, 1], -D[0, 1]], [-D[1, 0], D[0, 0]]]) / det
+    B = 0.5 * (B + B.T)
+    cx, cy = float(disk_centre[0]), float(disk_centre[1])
+    dx, dy = cx - float(centre[0]), cy - float(centre[1])
+    b = np.array([B[0, 0] * dy - B[0, 1] * dx, B[1, 0] * dy - B[1, 1] * dx])  # B δ'
+    k33 = 1.0 / float(c_phi) + dy * b[0] - dx * b[1]  # κ_c' = 1/c_φ + δ'ᵀBδ'
+    if n != 6:
+        W, values = _touching(B, b, k33, n, rng, count)
+        return _about_origin(W, cx, cy), values
+    groups = 8
+    per = -(-count // groups)
+    W, values = np.full((groups * per, 6, 3), np.nan), np.full((groups * per, 6), np.nan)
+    h2 = np.nan if radius is None or length is None else float(radius) ** 2 - 0.25 * float(length) ** 2
+    trB = B[0, 0] + B[1, 1]
+    sigma = 0.5 * (k33 / trB + h2)
+    Kc = np.array([[B[0, 0], B[0, 1], b[0]], [B[1, 0], B[1, 1], b[1]], [b[0], b[1], k33]])
+    Li = lower_inverse3(cholesky3(Kc))
+    with np.errstate(all="ignore"):
+        for g in range(groups):
+            u = rng.standard_normal(2)
+            u = u / np.sqrt(u[0] * u[0] + u[1] * u[1])
+            d = 0.9 * rng.random() * np.sqrt(k33 / trB)
+            w0 = np.array([u[0], u[1], d])
+            y = matvec(Li, w0)
+            eps = min(0.5 / float(np.sum(y * y)), (sigma * trB - k33) / (sigma - d * d))
+            if not eps > 0:
+                continue
+            B1 = B - eps * u[:, None] * u[None, :]
+            Wg, vg = _touching(B1, b - eps * d * u, k33 - eps * d * d, 5, rng, per)
+            W[g * per:(g + 1) * per, 0] = w0
+            values[g * per:(g + 1) * per, 0] = eps
+            W[g * per:(g + 1) * per, 1:] = Wg
+            values[g * per:(g + 1) * per, 1:] = vg
+    return _about_origin(W[:count], cx, cy), values[:count]
+
+
+def _touching(B, b, k33, n, rng, count):
+    """Lines touching the circle of radius √(κ/tr B) about ``c`` realizing ``[[B, b], [bᵀ, κ]]`` (moments
+    about ``c``): ``(wrenches (count, n, 3) about c, stiffnesses (count, n))``."""
+    # K_c as a compliance: its centre q with (q_y, −q_x) = b / κ, its block B − b bᵀ/κ
+    q = np.array([-b[1], b[0]]) / k33
+    Dq = B - b[:, None] * b[None, :] / k33
+    d, _, w, _ = circle_chains(q, Dq, k33, (0.0, 0.0), n, rng, count)
+    with np.errstate(all="ignore"):
+        p = d + q  # the joints about c
+        r = np.sqrt(p[..., 0] * p[..., 0] + p[..., 1] * p[..., 1])
+        W = np.stack([p[..., 1] / r, -p[..., 0] / r, 1.0 / r], axis=-1)  # unit wrench, moment about c
+        return W, k33 * w * r * r
+
+
+def _about_origin(W, cx, cy):
+    """Wrenches with moments about ``c`` given with moments about the origin."""
+    return np.stack([W[..., 0], W[..., 1], W[..., 2] - cy * W[..., 0] + cx * W[..., 1]], axis=-1)
 
 
 def _on_unit_circle(M, n, rng):
