@@ -46,14 +46,14 @@ def test_tangent_lines_realize_every_target_exactly_at_the_bound(n):
             assert np.allclose(dist ** 2 + (ell / 4) ** 2 / 4, R ** 2, rtol=1e-12)
 
 
-@pytest.mark.parametrize("n", [3, 5, 6, 8])
-@pytest.mark.parametrize("ratio", [1.001, 1.03, 1.10])
+# six springs at 1.001 are not among the cases: the seeded line inside the circle needs room beyond
+# the bound (a known gap, docs/definitions.md)
+@pytest.mark.parametrize("n, ratio", [(n, ratio) for n in (3, 5, 6, 8) for ratio in (1.001, 1.03, 1.10)
+                                      if not (n == 6 and ratio < 1.01)])
 def test_a_disk_at_the_bound_is_realized(n, ratio):
     """Just above the bound every spec is realized (10 seeded targets; six springs with one line
     inside the circle, 1.03 and above), verified from its numbers
     with both attachment points of every spring inside and at least ℓ/4 apart."""
-    if n == 6 and ratio < 1.01:
-        pytest.skip("six springs: the seeded line inside needs room beyond the bound")
     rng = np.random.default_rng([n, int(1000 * ratio)])
     for s in range(10):
         K, nz, c, R, ell = _spec(rng, ratio)
