@@ -233,3 +233,30 @@ def test_batch_reports_each_specs_space(tmp_path):
     assert rows["paper-serial"]["space"] == "planar"
     assert rows["broken"]["space"] is None and "samples" in rows["broken"]["message"]
     assert (tmp_path / "out" / "spatial-wrist.mechanism.yaml").exists() and (tmp_path / "out" / "spatial-wrist.svg").exists()
+
+
+def test_api_edge_arguments_of_6x6_calls():
+    """Found in review: a stack whose types no target can take reports per element with the single
+    call's words; seeds beyond int64 in a stack are a SpecError naming seed; a numpy integer is a
+    count and a bool is not; designs at most 100 (as --designs); an empty stack is an empty result."""
+    rng = np.random.default_rng(1)
+    A = rng.normal(size=(6, 6))
+    K = A @ A.T + 6 * np.eye(6)
+    stack = cs.synthesize_parallel(np.stack([K, K]), types="LLLLLTT")
+    with pytest.raises(cs.NoMechanismError) as single:
+        cs.synthesize_parallel(K, types="LLLLLTT")
+    assert stack.ok.tolist() == [False, False] and stack.messages[0] == str(single.value)
+    for seed in (2 ** 63 - 1, 2 ** 70, np.array([2 ** 63, 1], dtype=np.uint64)):
+        with pytest.raises(cs.SpecError, match="^seed: "):
+            cs.synthesize_parallel(np.stack([K, K]), seed=seed)
+    assert cs.synthesize_parallel(np.stack([K, K]), seed=2 ** 63 - 2).ok.all()
+    assert cs.synthesize_parallel(K, samples=np.int64(50)).values.tolist() == \
+        cs.synthesize_parallel(K, samples=50).values.tolist()
+    with pytest.raises(cs.SpecError, match="^samples: "):
+        cs.synthesize_parallel(K, samples=True)
+    with pytest.raises(cs.SpecError, match="^designs: "):
+        cs.synthesize_parallel(K, designs=101)
+    empty = cs.synthesize_parallel(np.zeros((0, 6, 6)))
+    assert empty.ok.shape == (0,) and empty.values.shape == (0, 6)
+    with pytest.raises(cs.CsynthError):  # a ragged matrix: a csynth error, as before 6×6 targets
+        cs.synthesize_parallel([[1, 0, 0], [0, 1], [0, 0, 1]])

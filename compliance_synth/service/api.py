@@ -94,8 +94,12 @@ def _spatial(kind, M, fixed, seed, construction, options, keywords):
 
 
 def _is_6x6(M):
-    """Whether ``M`` is a 6×6 matrix or a stack of them (the spatial engine's)."""
-    shape = np.shape(M)
+    """Whether ``M`` is a 6×6 matrix or a stack of them (the spatial engine's); an array_like numpy
+    cannot shape (ragged rows) is not, and the planar engine reports it."""
+    try:
+        shape = np.shape(M)
+    except (TypeError, ValueError):
+        return False
     return len(shape) >= 2 and tuple(shape[-2:]) == (6, 6)
 
 

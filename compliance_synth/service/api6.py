@@ -26,6 +26,10 @@ __all__ = ["synthesize6_api", "API_KEYWORDS6"]
 
 # the keywords a 6×6 call takes beside fixed and seed (a 6×6 spec's keys)
 API_KEYWORDS6 = ("components", "types", "objective", "samples", "designs", "rank")
+# designs of one 6×6 target at most (as `--designs`)
+MAX_DESIGNS6 = 100
+# a stack's seeds are int64 (the largest seed of a single call is any integer)
+_SEED_MAX = 2 ** 63 - 1
 
 
 def _count(x):
@@ -71,8 +75,9 @@ def synthesize6_api(kind, M, fixed=None, seed=0, construction=None, options=None
             raise SpecError(f"not a keyword of a 6×6 synthesis (its keywords: {', '.join(API_KEYWORDS6)}; "
                             "workspaces, clearances and crossings are not yet supported for 6×6 targets)", key)
     designs = keywords.pop("designs", 1)
-    if not (_count(designs) and designs >= 1):
-        raise SpecError(f"expected a positive integer, got {designs!r}"[:200], "designs")
+    if not (_count(designs) and 1 <= designs <= MAX_DESIGNS6):
+        raise SpecError(f"expected an integer 1..{MAX_DESIGNS6} (as `--designs`), got {designs!r}"[:200], "designs")
+    designs = int(designs)
     rank = keywords.pop("rank", None)
     if rank is not None and not (_count(rank) and 1 <= rank <= 6):
         raise SpecError(f"expected an integer 1..6, got {rank!r}"[:200], "rank")
@@ -128,12 +133,15 @@ def _seeds(seed, lead):
     """One seed per element of a stack: ``seed + i`` (C order) or an int array of the leading shape."""
     size = int(np.prod(lead, dtype=np.int64))
     if _count(seed):
-        if seed < 0:
-            raise SpecError(f"expected a non-negative integer, got {seed!r}", "seed")
-        return np.arange(size, dtype=np.int64) + int(seed)
+        if not 0 <= int(seed) <= _SEED_MAX - max(size - 1, 0):
+            raise SpecError(f"expected a non-negative integer with seed + {max(size - 1, 0)} (the last element's) at "
+                            f"most 2**63 - 1, got {seed!r}"[:200], "seed")
+        return np.arange(size, dtype=np.int64) + np.int64(int(seed))
     seeds = np.asarray(seed)
-    if seeds.shape != tuple(lead) or seeds.dtype.kind not in "iu" or (seeds < 0).any():
-        raise SpecError(f"expected a non-negative integer or an integer array of shape {tuple(lead)}", "seed")
+    if (seeds.shape != tuple(lead) or seeds.dtype.kind not in "iu" or (seeds < 0).any()
+            or (seeds.size and int(seeds.max()) > _SEED_MAX)):
+        raise SpecError(f"expected a non-negative integer or an integer array of shape {tuple(lead)} (each at most "
+                        "2**63 - 1)", "seed")
     return seeds.reshape(-1).astype(np.int64)
 
 

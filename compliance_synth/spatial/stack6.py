@@ -27,7 +27,7 @@ from compliance_synth.spatial.lines import (ELEMENT_CODES, column_arrays, elemen
 from compliance_synth.spatial.synthesis6 import (COMPONENTS6, DEFAULT_SAMPLES6, LETTERS6, MAX_SAMPLES6, OBJECTIVES6,
                                                  CandidateSpace, candidate_chunk, candidates, check_combination,
                                                  check_letters,
-                                                 draw_candidates, slot_kinds, synthesize6)
+                                                 draw_candidates, is_count, slot_kinds, synthesize6)
 from compliance_synth.spatial.target6 import target6, targets6
 
 __all__ = ["Stack6", "synthesize6_stack", "STACK_SUBSETS6"]
@@ -113,13 +113,18 @@ def synthesize6_stack(matrices, form, kind, seeds, *, rank=None, components=6, t
     if objective not in OBJECTIVES6:
         raise SpecError(f"expected one of {', '.join(OBJECTIVES6)} for a 6×6 spec, got {objective!r}", "objective")
     samples = DEFAULT_SAMPLES6 if samples is None else samples
-    if not (isinstance(samples, int) and 1 <= samples <= MAX_SAMPLES6):
+    if not (is_count(samples) and 1 <= samples <= MAX_SAMPLES6):
         raise SpecError(f"a 6×6 spec draws 1 to {MAX_SAMPLES6} candidates, got {samples!r}", "samples")
+    samples = int(samples)
     letters = check_letters(types, kind, n)
     line_letter, far_letter, screw_letter = LETTERS6[kind]
     t = letters.count(far_letter) if letters is not None else 0
+    every_refused = False
     if letters is not None:  # the combinations no target of the stack can take: as the single call
-        check_combination(kind, letters.count(screw_letter), t, n, r, pd)
+        try:
+            check_combination(kind, letters.count(screw_letter), t, n, r, pd)
+        except NoMechanismError:  # per target, after its verdict (the single call's words): all retried
+            every_refused = True
 
     if side_form == form:
         M_side, F, F_pinv, given = T.matrix, T.factor, T.factor_pinv, True
@@ -131,6 +136,8 @@ def synthesize6_stack(matrices, form, kind, seeds, *, rank=None, components=6, t
     refused = ~T.ok | (~realizable & ((not pd) | (needed < 0) | (s_of < needed))) | (s_of < 0) | (s_of > 3)
     if letters is None:
         refused |= (s_of > 0) & (n > r)
+    if every_refused:
+        refused = np.ones(S, bool)
 
     out = _Outcome(S, n)
     for i in np.flatnonzero(~T.ok):

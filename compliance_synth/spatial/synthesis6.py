@@ -17,6 +17,7 @@ portable Jacobi methods only: the same bits on every CPU.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from math import comb
 
@@ -32,7 +33,7 @@ from compliance_synth.spatial.screws6 import cross, unit
 from compliance_synth.spatial.target6 import Target6
 from compliance_synth.tolerances import DEGENERACY_MIN, REACH_LIMIT, SPATIAL_AT_INFINITY
 
-__all__ = ["Design6", "Synthesis6", "synthesize6", "LETTERS6", "COMPONENTS6", "DEFAULT_COMPONENTS6",
+__all__ = ["is_count", "Design6", "Synthesis6", "synthesize6", "LETTERS6", "COMPONENTS6", "DEFAULT_COMPONENTS6",
            "DEFAULT_SAMPLES6", "MAX_SAMPLES6", "OBJECTIVES6", "random_orthogonal", "householder_product",
            "screw_certificate", "CandidateSpace", "candidate_chunk", "draw_candidates", "candidates",
            "judge_candidates", "slot_kinds", "fixed_values", "fixed_volume", "check_letters", "check_combination"]
@@ -82,6 +83,11 @@ class Synthesis6:
     admissible: int
     screws: int
     verdict: Classification
+
+
+def is_count(x):
+    """An integer (a numpy integer too), not a bool: a count of candidates, components, designs."""
+    return isinstance(x, numbers.Integral) and not isinstance(x, (bool, np.bool_))
 
 
 def _sum_squares(v):
@@ -187,8 +193,9 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
     if objective not in OBJECTIVES6:
         raise SpecError(f"expected one of {', '.join(OBJECTIVES6)} for a 6×6 spec, got {objective!r}", "objective")
     samples = DEFAULT_SAMPLES6 if samples is None else samples
-    if not (isinstance(samples, int) and 1 <= samples <= MAX_SAMPLES6):
+    if not (is_count(samples) and 1 <= samples <= MAX_SAMPLES6):
         raise SpecError(f"a 6×6 spec draws 1 to {MAX_SAMPLES6} candidates, got {samples!r}", "samples")
+    samples = int(samples)
     letters = check_letters(types, kind, n)
     names = LETTERS6[kind]
     line_letter, far_letter, screw_letter = names
