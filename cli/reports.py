@@ -366,12 +366,8 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
             typer.echo(json.dumps(report_json(report), indent=2, allow_nan=False))
         typer.echo(f"{path}: {message}: nothing written", err=True)
         return exc.exit_code
-    if not to_stdout:
-        try:
-            write_atomically({output: text})
-        except OutputError as exc:
-            typer.echo(str(exc), err=True)
-            return 2
+    if not to_stdout and not _written(output, text):
+        return 2
     written = "stdout" if to_stdout else str(output)
     if as_json:
         report = replace(report, refit=RefitRecord(which, written, moved=moved, epsilon=refit.epsilon,
@@ -390,6 +386,16 @@ def refit_file(path, which, output, tol, as_json, round_digits=3, quiet=False) -
     return 0
 
 
+def _written(output, text) -> bool:
+    """Whether ``text`` was written to ``output`` (atomically); its one-line message on stderr if not."""
+    try:
+        write_atomically({output: text})
+    except OutputError as exc:
+        typer.echo(str(exc), err=True)
+        return False
+    return True
+
+
 def _refit_spatial_file(path, mech, report, which, output, to_stdout, as_json, quiet):
     """:func:`refit_file` of a spatial file: its report (as without --refit), then its values refit
     (:func:`compliance_synth.service.refit.refit_spatial`) written; the JSON report gains ``refit``."""
@@ -404,12 +410,8 @@ def _refit_spatial_file(path, mech, report, which, output, to_stdout, as_json, q
             typer.echo(json.dumps(json_safe(entry), indent=2, allow_nan=False))
         typer.echo(f"{path}: {message}: nothing written", err=True)
         return exc.exit_code
-    if not to_stdout:
-        try:
-            write_atomically({output: text})
-        except OutputError as exc:
-            typer.echo(str(exc), err=True)
-            return 2
+    if not to_stdout and not _written(output, text):
+        return 2
     written = "stdout" if to_stdout else str(output)
     if as_json:
         record = RefitRecord(which, written, moved=None, epsilon=refit["epsilon"], tolerance=refit["tolerance"],

@@ -82,9 +82,7 @@ def synthesize6_api(kind, M, fixed=None, seed=0, construction=None, options=None
     if rank is not None and not (_count(rank) and 1 <= rank <= 6):
         raise SpecError(f"expected an integer 1..6, got {rank!r}"[:200], "rank")
     types = keywords.get("types")
-    if isinstance(types, str):
-        types = keywords["types"] = list(types)
-    elif types is not None:
+    if types is not None:  # a list, a tuple or a string of letters
         types = keywords["types"] = list(types)
     if "components" not in keywords:
         keywords["components"] = (len(types) if types is not None else

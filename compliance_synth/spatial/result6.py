@@ -53,7 +53,25 @@ def default_attachments(target: Target6, kind: str, elements):
 
 
 class _Words:
-    """The arrays under each side's own names (single or stack alike)."""
+    """The arrays (``_arrays``: values, axes, points, pitches) and their names on each side (single
+    or stack alike)."""
+
+    @property
+    def values(self):
+        """Each element's value k or c."""
+        return self._arrays[0]
+
+    @property
+    def axes(self):
+        return self._arrays[1]
+
+    @property
+    def points(self):
+        return self._arrays[2]
+
+    @property
+    def pitches(self):
+        return self._arrays[3]
 
     @property
     def compliances(self):
@@ -116,22 +134,6 @@ class SpatialResult(_Words):
     @functools.cached_property
     def _arrays(self):
         return element_arrays(self.elements)
-
-    @property
-    def values(self):
-        return self._arrays[0]
-
-    @property
-    def axes(self):
-        return self._arrays[1]
-
-    @property
-    def points(self):
-        return self._arrays[2]
-
-    @property
-    def pitches(self):
-        return self._arrays[3]
 
     @property
     def reach(self):
@@ -212,22 +214,6 @@ class SpatialStack(_Words):
                 for a, b in zip(out, element_arrays(elements)):
                     a[i] = b
         return tuple(a.reshape(lead + a.shape[1:]) for a in out)
-
-    @property
-    def values(self):
-        return self._arrays[0]
-
-    @property
-    def axes(self):
-        return self._arrays[1]
-
-    @property
-    def points(self):
-        return self._arrays[2]
-
-    @property
-    def pitches(self):
-        return self._arrays[3]
 
     def take(self, i: int) -> SpatialResult:
         """Element ``i`` (its flat index, C order) as a :class:`SpatialResult`.

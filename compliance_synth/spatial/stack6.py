@@ -24,10 +24,9 @@ from compliance_synth.numerics.linalgn import congruence_n, matmul_n, sym_norm_n
 from compliance_synth.spatial.classify import other_side, verdicts
 from compliance_synth.spatial.lines import (ELEMENT_CODES, column_arrays, element_at, matrix_n, screw_columns,
                                             screws_n)
-from compliance_synth.spatial.synthesis6 import (COMPONENTS6, DEFAULT_SAMPLES6, LETTERS6, MAX_SAMPLES6, OBJECTIVES6,
-                                                 CandidateSpace, candidate_chunk, candidates, check_combination,
-                                                 check_letters,
-                                                 draw_candidates, is_count, slot_kinds, synthesize6)
+from compliance_synth.spatial.synthesis6 import (LETTERS6, CandidateSpace, candidate_chunk, candidates,
+                                                 check_combination, check_letters, checked_options, draw_candidates,
+                                                 slot_kinds, synthesize6)
 from compliance_synth.spatial.target6 import target6, targets6
 
 __all__ = ["Stack6", "synthesize6_stack", "STACK_SUBSETS6"]
@@ -105,17 +104,7 @@ def synthesize6_stack(matrices, form, kind, seeds, *, rank=None, components=6, t
     if side_form != form and not pd:
         raise SpecError(f"a target of rank {r} has no {side_form} (a {kind} mechanism needs it): give the "
                         f"{side_form} of rank {r}", "rank")
-    if not (isinstance(components, int) and max(r, 1) <= components <= COMPONENTS6[-1]):
-        raise SpecError(f"a 6×6 target of rank {r} takes {r} to {COMPONENTS6[-1]} components, got {components!r}",
-                        "components")
-    n = components
-    objective = objective or "spread"
-    if objective not in OBJECTIVES6:
-        raise SpecError(f"expected one of {', '.join(OBJECTIVES6)} for a 6×6 spec, got {objective!r}", "objective")
-    samples = DEFAULT_SAMPLES6 if samples is None else samples
-    if not (is_count(samples) and 1 <= samples <= MAX_SAMPLES6):
-        raise SpecError(f"a 6×6 spec draws 1 to {MAX_SAMPLES6} candidates, got {samples!r}", "samples")
-    samples = int(samples)
+    n, objective, samples = checked_options(components, r, objective, samples)
     letters = check_letters(types, kind, n)
     line_letter, far_letter, screw_letter = LETTERS6[kind]
     t = letters.count(far_letter) if letters is not None else 0

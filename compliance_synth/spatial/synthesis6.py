@@ -33,7 +33,7 @@ from compliance_synth.spatial.screws6 import cross, unit
 from compliance_synth.spatial.target6 import Target6
 from compliance_synth.tolerances import DEGENERACY_MIN, REACH_LIMIT, SPATIAL_AT_INFINITY
 
-__all__ = ["is_count", "Design6", "Synthesis6", "synthesize6", "LETTERS6", "COMPONENTS6", "DEFAULT_COMPONENTS6",
+__all__ = ["is_count", "checked_options", "Design6", "Synthesis6", "synthesize6", "LETTERS6", "COMPONENTS6", "DEFAULT_COMPONENTS6",
            "DEFAULT_SAMPLES6", "MAX_SAMPLES6", "OBJECTIVES6", "random_orthogonal", "householder_product",
            "screw_certificate", "CandidateSpace", "candidate_chunk", "draw_candidates", "candidates",
            "judge_candidates", "slot_kinds", "fixed_values", "fixed_volume", "check_letters", "check_combination"]
@@ -88,6 +88,22 @@ class Synthesis6:
 def is_count(x):
     """An integer (a numpy integer too), not a bool: a count of candidates, components, designs."""
     return isinstance(x, numbers.Integral) and not isinstance(x, (bool, np.bool_))
+
+
+def checked_options(components, r, objective, samples):
+    """``(n, objective, samples)`` of a synthesis on a target of rank r, each checked against its
+    range (a SpecError naming it); the defaults filled in (spread, :data:`DEFAULT_SAMPLES6`)."""
+    if not (isinstance(components, int) and max(r, 1) <= components <= COMPONENTS6[-1]):
+        raise SpecError(f"a 6×6 target of rank {r} takes {r} to {COMPONENTS6[-1]} components, got {components!r}",
+                        "components")
+    objective = objective or "spread"
+    if objective not in OBJECTIVES6:
+        raise SpecError(f"expected one of {', '.join(OBJECTIVES6)} for a 6×6 spec, got {objective!r}", "objective")
+    samples = DEFAULT_SAMPLES6 if samples is None else samples
+    if not (is_count(samples) and 1 <= samples <= MAX_SAMPLES6):
+        raise SpecError(f"a 6×6 spec draws 1 to {MAX_SAMPLES6} candidates, got {samples!r}", "samples")
+    samples = int(samples)
+    return components, objective, samples
 
 
 def _sum_squares(v):
@@ -185,17 +201,7 @@ def synthesize6(target: Target6, kind: str, components: int = DEFAULT_COMPONENTS
         raise SpecError(f"a target of rank {target.rank} has no {form} (a {kind} mechanism needs it): give the "
                         f"{form} of rank {target.rank}", "rank")
     r = target.rank
-    if not (isinstance(components, int) and max(r, 1) <= components <= COMPONENTS6[-1]):
-        raise SpecError(f"a 6×6 target of rank {r} takes {r} to {COMPONENTS6[-1]} components, got {components!r}",
-                        "components")
-    n = components
-    objective = objective or "spread"
-    if objective not in OBJECTIVES6:
-        raise SpecError(f"expected one of {', '.join(OBJECTIVES6)} for a 6×6 spec, got {objective!r}", "objective")
-    samples = DEFAULT_SAMPLES6 if samples is None else samples
-    if not (is_count(samples) and 1 <= samples <= MAX_SAMPLES6):
-        raise SpecError(f"a 6×6 spec draws 1 to {MAX_SAMPLES6} candidates, got {samples!r}", "samples")
-    samples = int(samples)
+    n, objective, samples = checked_options(components, r, objective, samples)
     letters = check_letters(types, kind, n)
     names = LETTERS6[kind]
     line_letter, far_letter, screw_letter = names
